@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the test suites need, only those missing, only when root.
+set -euo pipefail
+
+needed=(
+  chromium                  # browser tests (driven by playwright-core, never a downloaded browser)
+  postgresql                # the throwaway PostgreSQL cluster the server tests start
+  gcc-arm-none-eabi         # cross-build of the firmware core for the Cortex-M4F
+  libnewlib-arm-none-eabi   # its C library
+  cmake g++ libgtest-dev    # host build and tests of the firmware core
+)
+missing=()
+for pkg in "${needed[@]}"; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "missing system packages: ${missing[*]}; run: sudo apt-get install ${missing[*]}" >&2
+  exit 1
+fi
+echo "installing system packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
