@@ -1,0 +1,102 @@
+"""Capture and trajectory CSV files.
+
+Capture header: time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps[,mx_uT,my_uT,mz_uT]
+Trajectory header: time_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,speed_mps
+Capture values are written in Python's shortest round-trip form (repr), so a value that was
+count * LSB in the simulator reads back as the same float and `round(value / LSB)` is the count.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .types import ImuSamples, KinematicsResult, Truth
+
+CAPTURE_COLUMNS = ("time_s", "ax_g", "ay_g", "az_g", "gx_dps", "gy_dps", "gz_dps")
+MAG_COLUMNS = ("mx_uT", "my_uT", "mz_uT")
+TRAJECTORY_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps")
+
+
+class CaptureCsvError(ValueError):
+    """A malformed capture file; the message names the line and column."""
+
+
+def read_capture_csv(path: str | Path) -> ImuSamples:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise CaptureCsvError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+    lines = text.splitlines()
+    if not lines or not lines[0].strip():
+        raise CaptureCsvError(f"{path}: line 1: empty file, expected header {','.join(CAPTURE_COLUMNS)}")
+    header = [h.strip() for h in lines[0].lstrip("\ufeff").split(",")]
+    expected = list(CAPTURE_COLUMNS)
+    with_mag = expected + list(MAG_COLUMNS)
+    if header not in (expected, with_mag):
+        for col, (got, want) in enumerate(zip(header, with_mag), start=1):
+            if got != want:
+                raise CaptureCsvError(
+                    f"{path}: line 1, column {col}: expected header {want!r}, got {got!r}"
+                )
+        raise CaptureCsvError(
+            f"{path}: line 1: expected {len(expected)} or {len(with_mag)} columns, got {len(header)}"
+        )
+    ncol = len(header)
+    rows: list[list[float]] = []
+    for lineno, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue  # a trailing blank line is harmless
+        fields = line.split(",")
+        if len(fields) != ncol:
+            raise CaptureCsvError(f"{path}: line {lineno}: expected {ncol} columns, got {len(fields)}")
+        row = []
+        for col, field in enumerate(fields, start=1):
+            try:
+                value = float(field)
+            except ValueError:
+                raise CaptureCsvError(
+                    f"{path}: line {lineno}, column {col} ({header[col - 1]}): "
+                    f"expected a number, got {field.strip()!r}"
+                ) from None
+            if not math.isfinite(value):
+                raise CaptureCsvError(
+                    f"{path}: line {lineno}, column {col} ({header[col - 1]}): "
+                    f"expected a finite number, got {field.strip()!r}"
+                )
+            row.append(value)
+        if rows and row[0] <= rows[-1][0]:
+            raise CaptureCsvError(
+                f"{path}: line {lineno}, column 1 (time_s): time must increase, "
+                f"got {row[0]!r} after {rows[-1][0]!r}"
+            )
+        rows.append(row)
+    if len(rows) < 2:
+        raise CaptureCsvError(f"{path}: line {len(lines) + 1}: need at least 2 samples, got {len(rows)}")
+    data = np.array(rows)
+    mag = data[:, 7:10] if ncol == 10 else None
+    return ImuSamples(data[:, 0], data[:, 1:4], data[:, 4:7], mag)
+
+
+def _write(path: str | Path, columns: tuple[str, ...], data: np.ndarray, exact: bool = False) -> None:
+    fmt = repr if exact else "{:.10g}".format
+    body = "\n".join(",".join(fmt(v) for v in row) for row in data.tolist())
+    Path(path).write_text(",".join(columns) + "\n" + body + "\n", encoding="utf-8")
+
+
+def write_capture_csv(path: str | Path, samples: ImuSamples) -> None:
+    columns = CAPTURE_COLUMNS
+    parts = [samples.time_s[:, None], samples.accel_g, samples.gyro_dps]
+    if samples.mag_uT is not None:
+        columns = columns + MAG_COLUMNS
+        parts.append(samples.mag_uT)
+    _write(path, columns, np.hstack(parts), exact=True)
+
+
+def write_trajectory_csv(path: str | Path, result: KinematicsResult | Truth) -> None:
+    data = np.hstack(
+        (result.time_s[:, None], result.position_m, result.velocity_mps, result.speed_mps[:, None])
+    )
+    _write(path, TRAJECTORY_COLUMNS, data)

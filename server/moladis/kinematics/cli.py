@@ -1,0 +1,92 @@
+"""Sub-commands `simulate`, `process` and `bench` of the `moladis` command."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .sensors import DEFAULT_SENSOR, SENSOR_MODELS
+
+EXIT_BAD_INPUT = 2
+
+
+def _sensor_help() -> str:
+    return "; ".join(f"{name}: {m.description}" for name, m in SENSOR_MODELS.items())
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    sim = subparsers.add_parser(
+        "simulate",
+        help="write a synthetic discus throw capture and its ground truth",
+        description="Synthetic discus throw (about 6 s at 476 Hz) with ground truth.",
+    )
+    sim.add_argument("--seed", type=int, required=True, help="random seed (same seed, same throw)")
+    sim.add_argument("--out", required=True, help="capture CSV to write")
+    sim.add_argument("--truth", required=True, help="ground-truth trajectory CSV to write")
+    sim.add_argument("--sensor", default=DEFAULT_SENSOR, choices=list(SENSOR_MODELS),
+                     help=f"sensor model (default {DEFAULT_SENSOR}). {_sensor_help()}")
+    sim.add_argument("--release-speed-mps", type=float, default=None,
+                     help="peak hand speed (default: drawn from 12-26 m/s by the seed)")
+    sim.set_defaults(func=_simulate)
+
+    proc = subparsers.add_parser(
+        "process",
+        help="reconstruct the trajectory of a capture",
+        description="Capture CSV -> trajectory CSV; prints a JSON summary on stdout.",
+    )
+    proc.add_argument("capture", help="capture CSV: time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps[,mx_uT,my_uT,mz_uT]")
+    proc.add_argument("--out", required=True, help="trajectory CSV to write")
+    proc.add_argument("--accel-range-g", type=float, default=16.0, help="accelerometer full scale (default 16)")
+    proc.add_argument("--gyro-range-dps", type=float, default=2000.0, help="gyroscope full scale (default 2000)")
+    proc.add_argument("--method", choices=("moladis", "thesis"), default="moladis",
+                      help="moladis (default) or thesis (the original chain, for comparison)")
+    proc.set_defaults(func=_process)
+
+    bench = subparsers.add_parser("bench", help="accuracy and speed benchmarks (write bench/*.md)")
+    bench.add_argument("which", choices=("accuracy", "speed"))
+    bench.add_argument("--out", default=None, help="markdown file (default bench/<which>.md)")
+    bench.add_argument("--quick", action="store_true", help="fewer throws, for a smoke test")
+    bench.set_defaults(func=_bench)
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from . import simulate_throw, write_capture_csv, write_trajectory_csv
+
+    samples, truth = simulate_throw(args.seed, args.sensor, args.release_speed_mps)
+    write_capture_csv(args.out, samples)
+    write_trajectory_csv(args.truth, truth)
+    print(json.dumps({
+        "sensor": args.sensor, "seed": args.seed, "samples": len(samples),
+        "peak_speed_mps": round(truth.peak_speed_mps, 4), "peak_time_s": round(truth.peak_time_s, 6),
+        "release_height_m": round(truth.release_height_m, 4),
+        "release_angle_deg": round(truth.release_angle_deg, 3), "clipped_ms": round(truth.clipped_ms, 3),
+    }))
+    return 0
+
+
+def _process(args: argparse.Namespace) -> int:
+    from . import CaptureCsvError, process_imu, read_capture_csv, write_trajectory_csv
+
+    try:
+        samples = read_capture_csv(args.capture)
+    except (CaptureCsvError, OSError) as exc:
+        print(f"moladis process: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if len(samples) < 16:
+        print(f"moladis process: {args.capture}: capture too short: need at least 16 samples, "
+              f"got {len(samples)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    result = process_imu(samples, accel_range_g=args.accel_range_g,
+                         gyro_range_dps=args.gyro_range_dps, method=args.method)
+    write_trajectory_csv(args.out, result)
+    print(json.dumps(result.summary()))
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    if args.which == "accuracy":
+        from .bench_accuracy import main as run
+    else:
+        from .bench_speed import main as run
+    return run(out=args.out, quick=args.quick)

@@ -1,0 +1,126 @@
+"""Saturated accelerometer samples: detection, and reconstruction from a rigid lever arm.
+
+During the turn the sensor rides on a nearly rigid body (shoulders + arm) turning about the
+thrower's axis. For a point at a constant lever arm r (body frame) from a pivot whose earth-frame
+acceleration is c'', the specific force is
+
+    f = w x (w x r) + w' x r + R^T (c'' / g0 + z)        [g, body frame]
+
+The gyroscope gives w and w' (it does not saturate) and the orientation R, so f is linear in
+the unknowns r (3), and c'' modelled as constant + linear in time over the window (6). They are
+fitted by least squares on every unclipped axis sample in a window around the clipped stretch,
+and the model replaces the clipped axes (never below the clip level, which the truth exceeds).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .stationary import runs
+from .types import STANDARD_GRAVITY_MPS2
+
+CLIP_NEAR_RANGE = 0.95  # a flat top at >= 95 % of the nominal range is saturation
+CLIP_TOLERANCE = 1e-3  # relative: saturated readings repeat the same count
+MERGE_GAP_S = 0.10  # clipped stretches closer than this share one fit
+FIT_MARGIN_S = 0.15  # unclipped data on each side of a stretch used by the fit
+SLOPE_RIDGE = 1e-3  # keeps the pivot-acceleration slope from soaking up model error
+POOR_FIT_RMS_G = 0.6  # residual above this: flag clip_fit_poor
+
+
+@dataclass
+class ClipReport:
+    mask: np.ndarray  # (N, 3) True where the axis was saturated
+    level_g: np.ndarray  # (3, 2) saturation level per axis, [negative, positive]; 0 = none
+    fit_rms_g: float = 0.0  # worst fit residual over the stretches
+    lever_arm_m: list[np.ndarray] | None = None
+
+
+def detect_clipping(accel_g: np.ndarray, accel_range_g: float) -> ClipReport:
+    mask = np.zeros(accel_g.shape, dtype=bool)
+    level = np.zeros((3, 2))
+    for axis in range(3):
+        for side, sign in enumerate((-1.0, 1.0)):
+            x = sign * accel_g[:, axis]
+            top = float(x.max())
+            if top < CLIP_NEAR_RANGE * accel_range_g:
+                continue
+            sel = x >= top * (1.0 - CLIP_TOLERANCE)
+            if np.count_nonzero(sel) >= 2:
+                mask[sel, axis] = True
+                level[axis, side] = top
+    return ClipReport(mask=mask, level_g=level)
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    z = np.zeros(len(v))
+    x, y, w = v[:, 0], v[:, 1], v[:, 2]
+    return np.stack((np.stack((z, -w, y), -1), np.stack((w, z, -x), -1), np.stack((-y, x, z), -1)), -2)
+
+
+def angular_acceleration(time_s: np.ndarray, gyro_rps: np.ndarray) -> np.ndarray:
+    alpha = np.empty_like(gyro_rps)
+    alpha[1:-1] = (gyro_rps[2:] - gyro_rps[:-2]) / (time_s[2:] - time_s[:-2])[:, None]
+    alpha[0] = (gyro_rps[1] - gyro_rps[0]) / (time_s[1] - time_s[0])
+    alpha[-1] = (gyro_rps[-1] - gyro_rps[-2]) / (time_s[-1] - time_s[-2])
+    return alpha
+
+
+def reconstruct_clipped(
+    accel_g: np.ndarray,
+    report: ClipReport,
+    time_s: np.ndarray,
+    gyro_rps: np.ndarray,
+    rot_body_to_earth: np.ndarray,
+) -> np.ndarray:
+    """Accelerometer with the clipped axis samples replaced by the lever-arm model."""
+    fixed = accel_g.copy()
+    any_clip = report.mask.any(axis=1)
+    if not any_clip.any():
+        return fixed
+    stretches = runs(any_clip)
+    merged = [list(stretches[0])]
+    for s, e in stretches[1:]:
+        if time_s[s] - time_s[merged[-1][1]] < MERGE_GAP_S:
+            merged[-1][1] = e
+        else:
+            merged.append([s, e])
+    n = len(time_s)
+    alpha = angular_acceleration(time_s, gyro_rps)
+    arms = []
+    worst = 0.0
+    for s, e in merged:
+        lo = int(np.searchsorted(time_s, time_s[s] - FIT_MARGIN_S))
+        hi = int(np.searchsorted(time_s, time_s[e] + FIT_MARGIN_S, side="right"))
+        lo, hi = max(lo, 0), min(hi, n)
+        w = gyro_rps[lo:hi]
+        sw = _skew(w)
+        lever = (sw @ sw + _skew(alpha[lo:hi])) / STANDARD_GRAVITY_MPS2  # (m, 3, 3) acting on r
+        rt = np.transpose(rot_body_to_earth[lo:hi], (0, 2, 1))  # earth -> body
+        tau = (time_s[lo:hi] - 0.5 * (time_s[s] + time_s[e]))[:, None, None]
+        design = np.concatenate((lever, rt, tau * rt), axis=2)  # (m, 3, 9)
+        target = accel_g[lo:hi] - rt[:, :, 2]  # minus gravity's direction (z column of R^T)
+        ok = ~report.mask[lo:hi]
+        a_rows, y_rows = design[ok], target[ok]
+        # Ridge on the slope terms only; sqrt weighting by row count keeps it scale-free.
+        ridge = np.zeros((3, 9))
+        ridge[:, 6:] = np.eye(3) * np.sqrt(SLOPE_RIDGE * len(y_rows))
+        stacked = np.vstack((a_rows, ridge))
+        solution, *_ = np.linalg.lstsq(stacked, np.concatenate((y_rows, np.zeros(3))), rcond=None)
+        model = np.einsum("mij,j->mi", design, solution) + rt[:, :, 2]
+        if len(y_rows):
+            worst = max(worst, float(np.sqrt(np.mean((a_rows @ solution - y_rows) ** 2))))
+        arms.append(solution[:3])
+        clipped = report.mask[lo:hi]
+        for axis in range(3):
+            rows = np.flatnonzero(clipped[:, axis])
+            if not len(rows):
+                continue
+            sign = np.sign(accel_g[lo + rows, axis])
+            floor = report.level_g[axis, (sign > 0).astype(int)]
+            # The truth is at least as large as the saturated reading, and has its sign.
+            fixed[lo + rows, axis] = sign * np.maximum(sign * model[rows, axis], floor)
+    report.fit_rms_g = worst
+    report.lever_arm_m = arms
+    return fixed

@@ -1,0 +1,40 @@
+"""Velocity with zero-velocity updates and drift removal; position."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .stationary import runs
+
+
+def zupt_velocity(accel_earth_mps2: np.ndarray, time_s: np.ndarray, still: np.ndarray) -> np.ndarray:
+    """Trapezoid-integrated velocity, zero on still samples.
+
+    Each motion stretch starts from zero at the still sample before it; the velocity left over at
+    the still sample after it is drift (bias, tilt error) and is removed linearly in time, as in
+    x-io's Gait-Tracking. A stretch that runs to the end of the capture keeps its drift.
+    """
+    n = len(time_s)
+    dt = np.diff(time_s)
+    increment = np.zeros_like(accel_earth_mps2)
+    increment[1:] = 0.5 * (accel_earth_mps2[1:] + accel_earth_mps2[:-1]) * dt[:, None]
+    velocity = np.zeros_like(accel_earth_mps2)
+    for start, end in runs(~still):
+        anchor = max(start - 1, 0)  # last still sample (velocity 0)
+        stop = min(end + 1, n - 1)  # first still sample after the stretch
+        v = np.cumsum(increment[anchor + 1 : stop + 1], axis=0)
+        if end + 1 < n and stop > anchor:
+            frac = (time_s[anchor + 1 : stop + 1] - time_s[anchor]) / (time_s[stop] - time_s[anchor])
+            v -= frac[:, None] * v[-1]
+        velocity[anchor + 1 : stop + 1] = v
+        if end + 1 < n:
+            velocity[stop] = 0.0
+    velocity[still] = 0.0
+    return velocity
+
+
+def integrate_position(velocity_mps: np.ndarray, time_s: np.ndarray) -> np.ndarray:
+    dt = np.diff(time_s)
+    position = np.zeros_like(velocity_mps)
+    position[1:] = np.cumsum(0.5 * (velocity_mps[1:] + velocity_mps[:-1]) * dt[:, None], axis=0)
+    return position

@@ -1,0 +1,105 @@
+"""The moladis pipeline: calibrated samples -> trajectory, release metrics and quality flags."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import quaternion as quat
+from .clipping import POOR_FIT_RMS_G, detect_clipping, reconstruct_clipped
+from .integration import integrate_position, zupt_velocity
+from .orientation import initial_orientation, smooth_orientation
+from .stationary import DEFAULT_STATIONARY, StationarySettings, detect_stationary, runs
+from .types import STANDARD_GRAVITY_MPS2, ImuSamples, KinematicsResult
+
+MIN_STILL_START_S = 0.30  # shorter: gyro bias and initial tilt are not trustworthy
+MIN_STILL_END_S = 0.20
+MIN_SAMPLES = 16
+GYRO_OVER_RANGE = 0.995  # fraction of the nominal range
+MAG_FIELD_RANGE_UT = (20.0, 75.0)  # earth's field anywhere; outside: something magnetic nearby
+MAG_DEVIATION = 0.15  # relative change of |m| during the capture that counts as disturbed
+
+
+def _mag_disturbed(mag_ut: np.ndarray, start_mean_ut: np.ndarray) -> bool:
+    ref = float(np.linalg.norm(start_mean_ut))
+    if not MAG_FIELD_RANGE_UT[0] <= ref <= MAG_FIELD_RANGE_UT[1]:
+        return True
+    norm = np.linalg.norm(mag_ut, axis=1)
+    return bool(np.any(np.abs(norm - ref) > MAG_DEVIATION * ref))
+
+
+def release_metrics(time_s, position_m, velocity_mps, speed_mps):
+    k = int(np.argmax(speed_mps))
+    v = velocity_mps[k]
+    angle = math.degrees(math.atan2(v[2], math.hypot(v[0], v[1]))) if speed_mps[k] > 0 else 0.0
+    return k, float(speed_mps[k]), float(time_s[k]), float(position_m[k, 2]), angle
+
+
+def process_moladis(
+    samples: ImuSamples,
+    *,
+    accel_range_g: float = 16.0,
+    gyro_range_dps: float = 2000.0,
+    stationary: StationarySettings = DEFAULT_STATIONARY,
+) -> KinematicsResult:
+    t = samples.time_s
+    n = len(t)
+    flags: list[str] = []
+    dt = np.empty(n)
+    dt[1:] = np.diff(t)
+    dt[0] = dt[1]
+    period_s = float(np.median(dt))
+    accel, gyro_dps, mag = samples.accel_g, samples.gyro_dps, samples.mag_uT
+
+    clip = detect_clipping(accel, accel_range_g)
+    if np.any(np.abs(gyro_dps) >= GYRO_OVER_RANGE * gyro_range_dps):
+        flags.append("gyro_over_range")
+
+    still = detect_stationary(accel, gyro_dps, period_s, stationary)
+    still_runs = runs(still)
+    has_start = bool(still_runs) and still_runs[0][0] == 0 and (
+        t[still_runs[0][1]] - t[0] >= MIN_STILL_START_S
+    )
+    has_end = bool(still_runs) and still_runs[-1][1] == n - 1 and (
+        t[-1] - t[still_runs[-1][0]] >= MIN_STILL_END_S
+    )
+    if not has_start:
+        flags.append("no_still_start")
+    if not has_end:
+        flags.append("no_still_end")
+
+    # Opening still: gyro bias, tilt and heading. Without one, use the first 0.1 s as best we can.
+    first = slice(0, still_runs[0][1] + 1) if has_start else slice(0, max(2, int(0.1 / period_s)))
+    gyro_bias_dps = gyro_dps[first].mean(axis=0) if has_start else np.zeros(3)
+    gyro_rps = np.radians(gyro_dps - gyro_bias_dps)
+    mag_mean = None
+    if mag is not None:
+        mag_mean = mag[first].mean(axis=0)
+        if _mag_disturbed(mag, mag_mean):
+            flags.append("mag_disturbed")
+            mag_mean = None
+    q0 = initial_orientation(accel[first].mean(axis=0), mag_mean)
+    q_raw = quat.integrate_gyro(q0, gyro_rps, dt)
+    # Tilt corrections use only still runs that are far from saturation (they always are).
+    q = smooth_orientation(q_raw, accel, gyro_rps, dt, still_runs if has_start else [])
+    rot = quat.to_matrix(q)
+
+    accel_fixed = reconstruct_clipped(accel, clip, t, gyro_rps, rot)
+    clipped_any = clip.mask.any(axis=1)
+    clipped_ms = float(np.sum(dt[clipped_any]) * 1e3)
+    if clipped_any.any():
+        flags.append("accel_clipped")
+        if clip.fit_rms_g > POOR_FIT_RMS_G:
+            flags.append("clip_fit_poor")
+
+    accel_earth = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_fixed) - [0.0, 0.0, 1.0])
+    velocity = zupt_velocity(accel_earth, t, still)
+    position = integrate_position(velocity, t)
+    speed = np.linalg.norm(velocity, axis=1)
+    k, peak, peak_t, height, angle = release_metrics(t, position, velocity, speed)
+    return KinematicsResult(
+        time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,
+        peak_speed_mps=peak, peak_time_s=peak_t, release_height_m=height, release_angle_deg=angle,
+        clipped_ms=clipped_ms, flags=flags, method="moladis", peak_index=k, quaternion_wxyz=q,
+    )

@@ -1,0 +1,127 @@
+"""Quaternions (w, x, y, z), unit, rotating body vectors into the earth frame: v_e = q v_b q*.
+
+Array functions take (..., 4) and (..., 3) and broadcast; the integrator is a plain loop because
+the firmware runs the same recursion sample by sample.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    pw, px, py, pz = np.moveaxis(np.asarray(p, dtype=float), -1, 0)
+    qw, qx, qy, qz = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
+    return np.stack(
+        (
+            pw * qw - px * qx - py * qy - pz * qz,
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+        ),
+        axis=-1,
+    )
+
+
+def conjugate(q: np.ndarray) -> np.ndarray:
+    return np.asarray(q, dtype=float) * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3), body -> earth."""
+    w, x, y, z = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
+    return np.stack(
+        (
+            np.stack((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)), axis=-1),
+            np.stack((2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)), axis=-1),
+            np.stack((2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)), axis=-1),
+        ),
+        axis=-2,
+    )
+
+
+def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Body -> earth: R(q) v."""
+    return np.einsum("...ij,...j->...i", to_matrix(q), v)
+
+
+def rotate_inverse(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Earth -> body: R(q)^T v."""
+    return np.einsum("...ji,...j->...i", to_matrix(q), v)
+
+
+def from_rotation_vector(rv: np.ndarray) -> np.ndarray:
+    rv = np.asarray(rv, dtype=float)
+    angle = np.linalg.norm(rv, axis=-1)
+    half = 0.5 * angle
+    # sin(half)/angle -> 1/2 as angle -> 0
+    scale = np.where(angle > 1e-12, np.sin(half) / np.where(angle > 1e-12, angle, 1.0), 0.5)
+    return np.concatenate((np.cos(half)[..., None], rv * scale[..., None]), axis=-1)
+
+
+def to_rotation_vector(q: np.ndarray) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    q = np.where(q[..., :1] < 0, -q, q)  # shortest rotation
+    vec = q[..., 1:]
+    s = np.linalg.norm(vec, axis=-1)
+    angle = 2.0 * np.arctan2(s, q[..., 0])
+    scale = np.where(s > 1e-12, angle / np.where(s > 1e-12, s, 1.0), 2.0)
+    return vec * scale[..., None]
+
+
+def from_two_vectors(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Shortest rotation taking direction a onto direction b (single vectors)."""
+    a = np.asarray(a, dtype=float) / np.linalg.norm(a)
+    b = np.asarray(b, dtype=float) / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    s = np.linalg.norm(axis)
+    c = float(np.dot(a, b))
+    if s < 1e-12:
+        if c > 0:
+            return np.array([1.0, 0.0, 0.0, 0.0])
+        ortho = np.cross(a, [1.0, 0.0, 0.0])
+        if np.linalg.norm(ortho) < 1e-6:
+            ortho = np.cross(a, [0.0, 1.0, 0.0])
+        ortho /= np.linalg.norm(ortho)
+        return np.array([0.0, *ortho])
+    return from_rotation_vector(axis / s * math.atan2(s, c))
+
+
+def about_z(angle_rad: float) -> np.ndarray:
+    return np.array([math.cos(angle_rad / 2), 0.0, 0.0, math.sin(angle_rad / 2)])
+
+
+def integrate_gyro(q0: np.ndarray, gyro_rps: np.ndarray, dt_s: np.ndarray) -> np.ndarray:
+    """Orientation at every sample from the body rate, q[0] = q0.
+
+    Step k rotates by the mean of the rates at k-1 and k over dt_s[k] (exact exponential map of
+    that mean rate), which is second-order accurate and has no normalisation drift.
+    """
+    n = len(gyro_rps)
+    out = np.empty((n, 4))
+    w, x, y, z = (float(v) for v in q0)
+    out[0] = (w, x, y, z)
+    g = gyro_rps.tolist()
+    dts = dt_s.tolist()
+    sin, cos, sqrt = math.sin, math.cos, math.sqrt
+    for k in range(1, n):
+        a, b = g[k - 1], g[k]
+        h = 0.5 * dts[k]
+        rx, ry, rz = (a[0] + b[0]) * h, (a[1] + b[1]) * h, (a[2] + b[2]) * h  # rotation vector
+        angle = sqrt(rx * rx + ry * ry + rz * rz)
+        if angle > 1e-9:
+            s = sin(0.5 * angle) / angle
+            dw, dx, dy, dz = cos(0.5 * angle), rx * s, ry * s, rz * s
+        else:
+            dw, dx, dy, dz = 1.0, 0.5 * rx, 0.5 * ry, 0.5 * rz
+        # q <- q * dq (the increment is in the body frame)
+        w, x, y, z = (
+            w * dw - x * dx - y * dy - z * dz,
+            w * dx + x * dw + y * dz - z * dy,
+            w * dy - x * dz + y * dw + z * dx,
+            w * dz + x * dy - y * dx + z * dw,
+        )
+        out[k] = (w, x, y, z)
+    return out

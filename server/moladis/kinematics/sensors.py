@@ -1,0 +1,125 @@
+"""Sensor models: full-scale ranges, int16 scale factors, saturation and error budgets.
+
+One table, used by the simulator (to make captures) and documented for the firmware and the
+C++ device simulator (which turns a capture CSV back into int16 counts with these scales).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+ODR_HZ = 476.0  # every model runs at the LSM9DS1's 476 Hz accelerometer/gyroscope rate
+INT16_MAX = 32767
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    name: str
+    description: str
+    accel_range_g: float  # nominal full-scale setting
+    accel_clip_g: float  # where the output really saturates (LSM9DS1 "16 g" saturates near 20 g)
+    accel_g_per_lsb: float
+    gyro_range_dps: float
+    gyro_dps_per_lsb: float
+    has_mag: bool
+    mag_ut_per_lsb: float  # 0 when there is no magnetometer
+    accel_noise_g: float  # white noise, one sigma per sample at ODR_HZ
+    gyro_noise_dps: float
+    mag_noise_ut: float
+    odr_hz: float = ODR_HZ
+
+    @property
+    def accel_clip_counts(self) -> int:
+        return min(INT16_MAX, round(self.accel_clip_g / self.accel_g_per_lsb))
+
+    @property
+    def gyro_clip_counts(self) -> int:
+        # Gyroscopes in this table saturate at the int16 limit, a little above the nominal range.
+        return INT16_MAX
+
+
+SENSOR_MODELS: dict[str, SensorModel] = {
+    model.name: model
+    for model in (
+        SensorModel(
+            name="lsm9ds1_8g",
+            description="LSM9DS1 at +-8 g (the thesis setting), +-2000 dps, magnetometer +-4 gauss",
+            accel_range_g=8.0,
+            accel_clip_g=8.0,
+            accel_g_per_lsb=0.000244,
+            gyro_range_dps=2000.0,
+            gyro_dps_per_lsb=0.07,
+            has_mag=True,
+            mag_ut_per_lsb=0.014,
+            accel_noise_g=0.0030,
+            gyro_noise_dps=0.10,
+            mag_noise_ut=0.4,
+        ),
+        SensorModel(
+            name="lsm9ds1_16g",
+            description="LSM9DS1 at +-16 g (saturates near 20 g), +-2000 dps, magnetometer +-4 gauss",
+            accel_range_g=16.0,
+            accel_clip_g=20.0,
+            accel_g_per_lsb=0.000732,
+            gyro_range_dps=2000.0,
+            gyro_dps_per_lsb=0.07,
+            has_mag=True,
+            mag_ut_per_lsb=0.014,
+            accel_noise_g=0.0035,
+            gyro_noise_dps=0.10,
+            mag_noise_ut=0.4,
+        ),
+        SensorModel(
+            name="bmi270",
+            description="BMI270 at +-16 g, +-2000 dps, with BMM150 magnetometer (Nano 33 BLE Rev2)",
+            accel_range_g=16.0,
+            accel_clip_g=16.0,
+            accel_g_per_lsb=1.0 / 2048.0,
+            gyro_range_dps=2000.0,
+            gyro_dps_per_lsb=1.0 / 16.4,
+            has_mag=True,
+            mag_ut_per_lsb=0.3,  # BMM150 resolution, about 0.3 uT
+            accel_noise_g=0.0025,
+            gyro_noise_dps=0.08,
+            mag_noise_ut=0.6,
+        ),
+        SensorModel(
+            name="lsm6dso32",
+            description="LSM6DSO32 at +-32 g, +-2000 dps, no magnetometer",
+            accel_range_g=32.0,
+            accel_clip_g=32.0,
+            accel_g_per_lsb=0.000976,
+            gyro_range_dps=2000.0,
+            gyro_dps_per_lsb=0.07,
+            has_mag=False,
+            mag_ut_per_lsb=0.0,
+            accel_noise_g=0.0030,
+            gyro_noise_dps=0.08,
+            mag_noise_ut=0.0,
+        ),
+        SensorModel(
+            name="highg",
+            description="high-g accelerometer (ADXL375 class, +-200 g, 49 mg/LSB) with a +-2000 dps gyro",
+            accel_range_g=200.0,
+            accel_clip_g=200.0,
+            accel_g_per_lsb=0.049,
+            gyro_range_dps=2000.0,
+            gyro_dps_per_lsb=0.07,
+            has_mag=False,
+            mag_ut_per_lsb=0.0,
+            accel_noise_g=0.06,
+            gyro_noise_dps=0.10,
+            mag_noise_ut=0.0,
+        ),
+    )
+}
+
+DEFAULT_SENSOR = "lsm9ds1_16g"
+
+
+def sensor_model(name: str) -> SensorModel:
+    try:
+        return SENSOR_MODELS[name]
+    except KeyError:
+        known = ", ".join(SENSOR_MODELS)
+        raise ValueError(f"unknown sensor model {name!r}: expected one of {known}") from None

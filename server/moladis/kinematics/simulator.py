@@ -1,0 +1,274 @@
+"""Synthetic discus throws with ground truth.
+
+The hand is the end of a rigid "arm" body (shoulders + arm) that turns about a pivot (the
+thrower's axis) travelling across the 2.5 m circle. Everything is built on a fine time grid
+(FINE_STEPS points per sample) from smooth profiles, then differentiated numerically, so the
+gyroscope reads the body rate of the very orientation the truth uses and the accelerometer reads
+the specific force R^T (p'' + g z). Sensor errors are applied last: scale/cross-axis error,
+residual bias, white noise, saturation at the model's clip level and int16 quantisation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import quaternion as quat
+from .sensors import DEFAULT_SENSOR, SensorModel, sensor_model
+from .types import STANDARD_GRAVITY_MPS2, ImuSamples, Truth
+
+CAPTURE_S = 6.0
+FINE_STEPS = 8  # fine-grid points per sample; second differences on it err by < 0.01 m/s^2
+SMOOTH_S = 0.03  # Gaussian smoothing of the piecewise-linear profiles (muscle force is smooth)
+EARTH_FIELD_UT = 45.0
+EARTH_DIP_DEG = 55.0  # inclination in Madrid
+
+
+def _smooth(values: np.ndarray, step_s: float) -> np.ndarray:
+    sigma = SMOOTH_S / step_s
+    half = int(4 * sigma)
+    kernel = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
+    kernel /= kernel.sum()
+    padded = np.concatenate((np.full(half, values[0]), values, np.full(half, values[-1])))
+    return np.convolve(padded, kernel, mode="valid")
+
+
+def _rot_x(a: np.ndarray) -> np.ndarray:
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    return np.stack((np.stack((o, z, z), -1), np.stack((z, c, -s), -1), np.stack((z, s, c), -1)), -2)
+
+
+def _rot_y(a: np.ndarray) -> np.ndarray:
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    return np.stack((np.stack((c, z, s), -1), np.stack((z, o, z), -1), np.stack((-s, z, c), -1)), -2)
+
+
+def _rot_z(a: np.ndarray) -> np.ndarray:
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    return np.stack((np.stack((c, -s, z), -1), np.stack((s, c, z), -1), np.stack((z, z, o), -1)), -2)
+
+
+def _matrix_to_quaternion(m: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) to unit quaternions, robust branch by largest diagonal."""
+    m = np.asarray(m)
+    out = np.empty(m.shape[:-2] + (4,))
+    tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    cases = np.stack((tr, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]), -1).argmax(-1)
+    for case in range(4):
+        sel = cases == case
+        if not np.any(sel):
+            continue
+        r = m[sel]
+        if case == 0:
+            s = np.sqrt(1.0 + r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2]) * 2
+            q = np.stack((0.25 * s, (r[:, 2, 1] - r[:, 1, 2]) / s, (r[:, 0, 2] - r[:, 2, 0]) / s,
+                          (r[:, 1, 0] - r[:, 0, 1]) / s), -1)
+        elif case == 1:
+            s = np.sqrt(1.0 + r[:, 0, 0] - r[:, 1, 1] - r[:, 2, 2]) * 2
+            q = np.stack(((r[:, 2, 1] - r[:, 1, 2]) / s, 0.25 * s, (r[:, 0, 1] + r[:, 1, 0]) / s,
+                          (r[:, 0, 2] + r[:, 2, 0]) / s), -1)
+        elif case == 2:
+            s = np.sqrt(1.0 + r[:, 1, 1] - r[:, 0, 0] - r[:, 2, 2]) * 2
+            q = np.stack(((r[:, 0, 2] - r[:, 2, 0]) / s, (r[:, 0, 1] + r[:, 1, 0]) / s, 0.25 * s,
+                          (r[:, 1, 2] + r[:, 2, 1]) / s), -1)
+        else:
+            s = np.sqrt(1.0 + r[:, 2, 2] - r[:, 0, 0] - r[:, 1, 1]) * 2
+            q = np.stack(((r[:, 1, 0] - r[:, 0, 1]) / s, (r[:, 0, 2] + r[:, 2, 0]) / s,
+                          (r[:, 1, 2] + r[:, 2, 1]) / s, 0.25 * s), -1)
+        out[sel] = q
+    out *= np.where(out[..., :1] < 0, -1.0, 1.0)
+    return out
+
+
+def _random_rotation(rng: np.random.Generator) -> np.ndarray:
+    q = rng.normal(size=4)
+    return quat.to_matrix(q / np.linalg.norm(q))
+
+
+class _Profiles:
+    """Scalar motion profiles on the fine grid; knots are (time_s, value), linear then smoothed."""
+
+    def __init__(self, t: np.ndarray, step_s: float) -> None:
+        self.t = t
+        self.step_s = step_s
+
+    def knots(self, times: list[float], values: list[float]) -> np.ndarray:
+        return _smooth(np.interp(self.t, times, values), self.step_s)
+
+
+def _throw_kinematics(rng: np.random.Generator, t: np.ndarray, step_s: float, release_speed_mps: float):
+    """Hand position (n,3) and sensor orientation (n,3,3) on the fine grid, plus parameters."""
+    prof = _Profiles(t, step_s)
+    still_start_s = rng.uniform(0.9, 1.2)
+    windup_s = rng.uniform(0.9, 1.2)
+    follow_s = rng.uniform(0.5, 0.7)
+    arm_m = rng.uniform(1.0, 1.5)  # pivot-to-hand radius
+    arm_wobble_m = rng.uniform(0.02, 0.05)  # the arm is not perfectly rigid
+    windup_rad = math.radians(rng.uniform(80.0, 120.0))
+    turn_start_rps = rng.uniform(2.5, 3.5)
+    exponent = rng.uniform(1.2, 1.8)
+    tilt_rad = math.radians(rng.uniform(20.0, 38.0))  # tilt of the hand's plane at release
+    heading_rad = rng.uniform(-math.pi, math.pi)
+    travel_m = rng.uniform(1.4, 2.0)  # pivot travel across the circle
+    mount = _random_rotation(rng)  # how the sensor sits on the wrist
+    roll_amp_rad = math.radians(rng.uniform(10.0, 30.0))
+
+    def build(rate_scale: float):
+        peak_rps = rate_scale * release_speed_mps / arm_m
+        turn_s = 3.0 * math.pi / (turn_start_rps + (peak_rps - turn_start_rps) / (exponent + 1.0))
+        t_w0 = still_start_s
+        t_turn0 = t_w0 + windup_s
+        t_rel = t_turn0 + turn_s
+        t_end = t_rel + follow_s
+        back_rps = 2.0 * windup_rad / (0.7 * windup_s)
+        u = np.linspace(0.0, 1.0, 40)
+        k_times = [0.0, t_w0, t_w0 + 0.35 * windup_s, t_w0 + 0.7 * windup_s, t_turn0]
+        k_rates = [0.0, 0.0, -back_rps, 0.0, turn_start_rps]
+        k_times += list(t_turn0 + u[1:] * turn_s)
+        k_rates += list(turn_start_rps + (peak_rps - turn_start_rps) * u[1:] ** exponent)
+        k_times += list(t_rel + u[1:] * follow_s) + [CAPTURE_S + 1.0]
+        k_rates += list(peak_rps * (1.0 - u[1:]) ** 2) + [0.0]
+        psi_rate = prof.knots(k_times, k_rates)
+        psi = np.concatenate(([0.0], np.cumsum(0.5 * (psi_rate[1:] + psi_rate[:-1]) * step_s)))
+        psi_at_release = np.interp(t_rel, t, psi)
+        # Arm elevation: hangs at rest, raised during the wind-up, level in the turn, drops after.
+        elev = prof.knots(
+            [0.0, t_w0, t_turn0, t_rel - 0.3, t_rel, t_end, t_end + 0.3, CAPTURE_S + 1.0],
+            [-0.7, -0.7, -0.25, -0.05, 0.05, -0.4, -0.5, -0.5],
+        )
+        tilt = prof.knots([0.0, t_turn0, t_rel - 0.4, t_rel, t_end, CAPTURE_S + 1.0],
+                          [0.0, 0.0, tilt_rad, tilt_rad, 0.3 * tilt_rad, 0.3 * tilt_rad])
+        envelope = prof.knots([0.0, t_w0, t_w0 + 0.3, t_end, t_end + 0.3, CAPTURE_S + 1.0],
+                              [0.0, 0.0, 1.0, 1.0, 0.0, 0.0])
+        arm = arm_m + arm_wobble_m * envelope * np.sin(2 * math.pi * 0.8 * (t - t_w0))
+        roll = roll_amp_rad * envelope * np.sin(2 * math.pi * 0.7 * (t - t_w0))
+        # Pivot: shoulder height, knees bend in the turn, travels across the circle.
+        s = np.clip((t - t_turn0) / (t_rel - t_turn0 + 0.2), 0.0, 1.0)
+        smoothstep = s**3 * (10 - 15 * s + 6 * s * s)
+        dip = prof.knots([0.0, t_w0, t_turn0, t_rel, t_end, CAPTURE_S + 1.0], [0, 0, -0.1, -0.05, 0, 0])
+        sway = 0.003 * np.sin(2 * math.pi * 0.4 * t)  # nobody stands perfectly still
+        along = travel_m * smoothstep  # along the throw direction
+        pivot = np.stack((along * math.cos(heading_rad) + sway, along * math.sin(heading_rad) + sway,
+                          1.45 + dip), -1)
+        # Arm frame: heading, plane tilt (about the throw-line axis), turn, elevation.
+        phase = psi - psi_at_release  # release with the arm along the tilt axis: velocity rises
+        r_arm = (_rot_z(np.full_like(t, heading_rad)) @ _rot_z(np.full_like(t, -0.5 * math.pi))
+                 @ _rot_x(tilt) @ _rot_z(phase) @ _rot_y(-elev))
+        hand = pivot + r_arm[:, :, 0] * arm[:, None]
+        rot_sensor = r_arm @ _rot_x(roll) @ mount
+        return hand, rot_sensor, t_rel
+
+    params = dict(arm_m=arm_m, tilt_deg=math.degrees(tilt_rad), travel_m=travel_m,
+                  still_start_s=still_start_s)
+    return build, params
+
+
+def _derivatives(x: np.ndarray, step_s: float) -> tuple[np.ndarray, np.ndarray]:
+    v = np.gradient(x, step_s, axis=0, edge_order=2)
+    a = np.empty_like(x)
+    a[1:-1] = (x[2:] - 2 * x[1:-1] + x[:-2]) / step_s**2
+    a[0], a[-1] = a[1], a[-2]
+    return v, a
+
+
+def _body_rate(rot: np.ndarray, step_s: float) -> np.ndarray:
+    """Body angular rate (n,3) rad/s from log(R[k-1]^T R[k+1]) / (2 step)."""
+    rel = np.einsum("nji,njk->nik", rot[:-2], rot[2:])
+    rv = quat.to_rotation_vector(_matrix_to_quaternion(rel)) / (2 * step_s)
+    return np.concatenate((rv[:1], rv, rv[-1:]))
+
+
+def _apply_errors(rng, value, noise, scale_sigma, cross_sigma, bias_sigma):
+    n = len(value)
+    m = np.eye(3) + np.diag(rng.normal(0.0, scale_sigma, 3))
+    m += rng.normal(0.0, cross_sigma, (3, 3)) * (1 - np.eye(3))
+    bias = rng.normal(0.0, bias_sigma, 3)
+    return value @ m.T + bias + rng.normal(0.0, noise, (n, 3))
+
+
+def _quantise(value: np.ndarray, lsb: float, clip_counts: int) -> np.ndarray:
+    counts = np.clip(np.rint(value / lsb), -clip_counts, clip_counts)
+    # Rounded to 12 decimals so the CSV reads 0.903288, not 0.9032880000000001; still the
+    # nearest float to count * LSB for every scale in the table.
+    return np.round(counts * lsb, 12)
+
+
+def simulate_throw(
+    seed: int, sensor: str = DEFAULT_SENSOR, release_speed_mps: float | None = None
+) -> tuple[ImuSamples, Truth]:
+    """One seeded throw: (capture as the sensor would report it, ground truth)."""
+    model: SensorModel = sensor_model(sensor)
+    # The motion depends on the seed only, so every sensor model sees the same throw.
+    rng = np.random.default_rng([seed, 0x4D4F4C41])
+    if release_speed_mps is None:
+        release_speed_mps = float(rng.uniform(12.0, 26.0))
+    else:
+        rng.uniform(12.0, 26.0)  # keep the stream aligned
+    clock_error = rng.normal(0.0, 0.003)
+    period_s = 1.0 / (model.odr_hz * (1.0 + clock_error))
+    n = int(round(CAPTURE_S * model.odr_hz))
+    step_s = period_s / FINE_STEPS
+    t_fine = np.arange((n - 1) * FINE_STEPS + 1) * step_s
+    build, params = _throw_kinematics(rng, t_fine, step_s, release_speed_mps)
+
+    # The pivot's own speed adds to the arm's: rescale the turn rate until the peak matches.
+    rate_scale = 1.0
+    for _ in range(4):
+        hand, rot, t_rel = build(rate_scale)
+        vel, _ = _derivatives(hand, step_s)
+        peak = np.linalg.norm(vel[::FINE_STEPS], axis=1).max()
+        rate_scale *= release_speed_mps / peak
+    hand, rot, t_rel = build(rate_scale)
+    vel, acc = _derivatives(hand, step_s)
+    omega = _body_rate(rot, step_s)
+
+    idx = np.arange(n) * FINE_STEPS
+    rot_s, vel_s, acc_s, omega_s = rot[idx], vel[idx], acc[idx], omega[idx]
+    gravity = np.array([0.0, 0.0, STANDARD_GRAVITY_MPS2])
+    specific_force_g = np.einsum("nji,nj->ni", rot_s, acc_s + gravity) / STANDARD_GRAVITY_MPS2
+
+    sensor_rng = np.random.default_rng([seed, 0x53454E53, list(_SENSOR_INDEX).index(sensor)])
+    accel = _apply_errors(sensor_rng, specific_force_g, model.accel_noise_g, 0.003, 0.001, 0.006)
+    gyro = _apply_errors(sensor_rng, np.degrees(omega_s), model.gyro_noise_dps, 0.002, 0.001, 0.3)
+    accel_q = _quantise(accel, model.accel_g_per_lsb, model.accel_clip_counts)
+    gyro_q = _quantise(gyro, model.gyro_dps_per_lsb, model.gyro_clip_counts)
+    clipped = np.any(np.abs(np.rint(accel / model.accel_g_per_lsb)) >= model.accel_clip_counts, axis=1)
+    mag_q = None
+    if model.has_mag:
+        dip = math.radians(EARTH_DIP_DEG)
+        field_e = EARTH_FIELD_UT * np.array([math.cos(dip), 0.0, -math.sin(dip)])
+        mag = np.einsum("nji,j->ni", rot_s, field_e) + sensor_rng.normal(0.0, 1.0, 3)
+        mag += sensor_rng.normal(0.0, model.mag_noise_ut, mag.shape)
+        mag_q = _quantise(mag, model.mag_ut_per_lsb, 32767)
+
+    true_time_s = np.arange(n) * period_s
+    # The MCU stamps each reading when it reads it: microsecond clock, tens of microseconds late.
+    stamp_s = true_time_s + np.abs(sensor_rng.normal(0.0, 40e-6, n))
+    stamp_s = np.maximum.accumulate(np.round(stamp_s * 1e6)) / 1e6
+
+    position = hand[idx] - hand[0]
+    speed = np.linalg.norm(vel_s, axis=1)
+    k = int(np.argmax(speed))
+    v = vel_s[k]
+    truth = Truth(
+        time_s=true_time_s,
+        position_m=position,
+        velocity_mps=vel_s,
+        speed_mps=speed,
+        peak_speed_mps=float(speed[k]),
+        peak_time_s=float(true_time_s[k]),
+        peak_index=k,
+        release_position_m=position[k].copy(),
+        release_height_m=float(position[k, 2]),
+        release_angle_deg=float(math.degrees(math.atan2(v[2], math.hypot(v[0], v[1])))),
+        clipped_ms=float(clipped.sum() * period_s * 1e3),
+        quaternion_wxyz=_matrix_to_quaternion(rot_s),
+        params=dict(params, sensor=sensor, seed=seed, release_speed_mps=release_speed_mps,
+                    peak_accel_g=float(np.linalg.norm(specific_force_g, axis=1).max()),
+                    peak_gyro_dps=float(np.degrees(np.linalg.norm(omega_s, axis=1)).max())),
+    )
+    return ImuSamples(stamp_s, accel_q, gyro_q, mag_q), truth
+
+
+_SENSOR_INDEX = ("lsm9ds1_8g", "lsm9ds1_16g", "bmi270", "lsm6dso32", "highg")

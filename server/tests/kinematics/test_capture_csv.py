@@ -1,0 +1,48 @@
+import numpy as np
+import pytest
+
+from moladis.kinematics import (
+    SENSOR_MODELS,
+    CaptureCsvError,
+    read_capture_csv,
+    simulate_throw,
+    write_capture_csv,
+)
+
+HEADER = "time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps"
+
+
+def test_round_trip_keeps_int16_counts(tmp_path):
+    samples, _ = simulate_throw(5, "bmi270")
+    path = tmp_path / "capture.csv"
+    write_capture_csv(path, samples)
+    back = read_capture_csv(path)
+    model = SENSOR_MODELS["bmi270"]
+    counts = back.accel_g / model.accel_g_per_lsb
+    assert np.array_equal(counts, np.rint(counts))  # exact multiples of the LSB after text
+    assert np.all(np.abs(counts) <= 32767)
+    assert np.array_equal(back.gyro_dps, samples.gyro_dps)
+    assert back.mag_uT is not None and np.array_equal(back.mag_uT, samples.mag_uT)
+    assert np.array_equal(back.time_s, samples.time_s)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,abc,0,0,0,0\n",
+         "line 3, column 3 (ay_g): expected a number, got 'abc'"),
+        (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,0,0,0,0\n", "line 3: expected 7 columns, got 6"),
+        ("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz\n0,1,0,0,0,0,0\n",
+         "line 1, column 7: expected header 'gz_dps', got 'gz'"),
+        (f"{HEADER}\n0,1,0,0,0,0,0\n0,1,0,0,0,0,0\n",
+         "line 3, column 1 (time_s): time must increase, got 0.0 after 0.0"),
+        (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,0,nan,0,0,0\n",
+         "line 3, column 4 (az_g): expected a finite number, got 'nan'"),
+    ],
+)
+def test_malformed_file_names_line_and_column(tmp_path, text, message):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(CaptureCsvError) as info:
+        read_capture_csv(path)
+    assert str(info.value) == f"{path}: {message}"

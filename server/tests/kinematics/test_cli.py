@@ -1,0 +1,29 @@
+import json
+
+from moladis.cli import main
+
+
+def test_simulate_then_process(tmp_path, capsys):
+    cap, truth, traj = tmp_path / "cap.csv", tmp_path / "truth.csv", tmp_path / "traj.csv"
+    assert main(["simulate", "--seed", "3", "--out", str(cap), "--truth", str(truth)]) == 0
+    sim = json.loads(capsys.readouterr().out)
+    assert main(["process", str(cap), "--out", str(traj)]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    for key in ("peak_speed_mps", "peak_time_s", "release_height_m", "release_angle_deg",
+                "clipped_ms", "flags", "samples"):
+        assert key in summary
+    assert summary["samples"] == sim["samples"] == 2856
+    assert abs(summary["peak_speed_mps"] / sim["peak_speed_mps"] - 1) < 0.03
+    lines = traj.read_text().splitlines()
+    assert lines[0] == "time_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,speed_mps"
+    assert len(lines) == 2857
+    assert lines[1].split(",")[1:4] == ["0", "0", "0"]  # starts at the origin
+
+
+def test_malformed_capture_exits_2_with_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps\n0,1,0,0,0,0,0\n0.1,1,0,zz,0,0,0\n")
+    assert main(["process", str(bad), "--out", str(tmp_path / "t.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "line 3, column 4 (az_g)" in err

@@ -1,0 +1,48 @@
+import numpy as np
+
+from moladis.kinematics import quaternion as quat
+from moladis.kinematics.clipping import detect_clipping, reconstruct_clipped
+from moladis.kinematics.types import STANDARD_GRAVITY_MPS2
+
+
+def _rigid_lever_arm(clip_g):
+    """Sensor at r = 1.2 m on a body spinning up about the earth z axis, 476 Hz."""
+    t = np.arange(0, 1.0, 1 / 476)
+    rate = 4.0 + 16.0 * np.sin(np.pi * t) ** 2  # rad/s, peaks at 20 rad/s (49 g at 1.2 m)
+    angle = np.concatenate(([0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))))
+    q = quat.from_rotation_vector(np.outer(angle, [0.0, 0.0, 1.0]))
+    gyro = np.outer(rate, [0.0, 0.0, 1.0])
+    alpha = np.outer(16.0 * np.pi * np.sin(2 * np.pi * t), [0.0, 0.0, 1.0])
+    r = np.array([0.9, 0.7, 0.3])
+    centripetal = np.cross(gyro, np.cross(gyro, r)) + np.cross(alpha, r)
+    up_body = quat.rotate_inverse(q, np.array([0.0, 0.0, 1.0]))
+    truth = centripetal / STANDARD_GRAVITY_MPS2 + up_body
+    clipped = np.clip(truth, -clip_g, clip_g)
+    return t, q, gyro, truth, clipped
+
+
+def test_flat_tops_are_detected_as_clipping():
+    _, _, _, truth, clipped = _rigid_lever_arm(16.0)
+    report = detect_clipping(clipped, accel_range_g=16.0)
+    assert np.all(report.mask[np.abs(truth) >= 16.0])
+    # Within the 0.1 % tolerance of the flat top, and nowhere else.
+    assert np.array_equal(report.mask, np.abs(clipped) >= 16.0 * (1 - 1e-3))
+    assert report.level_g[0, 0] == 16.0
+
+
+def test_rigid_lever_arm_is_recovered():
+    t, q, gyro, truth, clipped = _rigid_lever_arm(16.0)
+    report = detect_clipping(clipped, accel_range_g=16.0)
+    assert report.mask.sum() > 100
+    fixed = reconstruct_clipped(clipped, report, t, gyro, quat.to_matrix(q))
+    # Exact model, exact data: only the numerical angular acceleration errs.
+    assert np.max(np.abs(fixed - truth)) < 0.05
+    # A spin about z cannot see r_z (it looks like pivot acceleration); x and y are exact.
+    assert np.allclose(report.lever_arm_m[0][:2], [0.9, 0.7], atol=2e-3)
+
+
+def test_nothing_clipped_changes_nothing():
+    t, q, gyro, truth, _ = _rigid_lever_arm(100.0)
+    report = detect_clipping(truth, accel_range_g=100.0)
+    assert not report.mask.any()
+    assert np.array_equal(reconstruct_clipped(truth, report, t, gyro, quat.to_matrix(q)), truth)

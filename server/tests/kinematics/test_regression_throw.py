@@ -1,0 +1,18 @@
+"""One small regression throw: seed 3 on the default sensor (clips for 70 ms)."""
+
+from moladis.kinematics import process_imu, simulate_throw
+
+
+def test_regression_throw_moladis_and_thesis():
+    samples, truth = simulate_throw(3)
+    assert 60 < truth.clipped_ms < 80
+    ours = process_imu(samples)
+    thesis = process_imu(samples, method="thesis")
+    ours_err = abs(ours.peak_speed_mps / truth.peak_speed_mps - 1)
+    thesis_err = abs(thesis.peak_speed_mps / truth.peak_speed_mps - 1)
+    assert ours_err < 0.02
+    assert thesis_err > 3 * ours_err  # the point of the project
+    assert "accel_clipped" in ours.flags
+    assert abs(ours.clipped_ms - truth.clipped_ms) < 5
+    assert abs(ours.peak_time_s - truth.peak_time_s) < 0.02
+    assert abs(ours.release_angle_deg - truth.release_angle_deg) < 3
