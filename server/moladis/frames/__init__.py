@@ -1,0 +1,29 @@
+"""MOLADIS frame spec v1 codec (shared/frame_spec/SPEC.md): encoder, decoder, capture-log reassembler.
+
+Pure Python; numpy only in the unit-conversion helpers of `imu`.
+"""
+
+from .canonical import canonical_json
+from .control import decode_command, decode_status, encode_command, encode_status
+from .errors import ERROR_CODES, FrameError
+from .imu import SENSOR_SCALES, capture_log_from_imu, session_to_imu
+from .legacy import decode_legacy_frame, decode_legacy_log, encode_legacy_frame, encode_legacy_log
+from .model import (
+    Calibration,
+    Command,
+    LegacySession,
+    Session,
+    SessionEnd,
+    SessionHeader,
+    Status,
+    Transport,
+)
+from .stream import chunk_bytes_for_mtu, crc32, decode_capture_log, encode_capture_log, encode_stream
+
+__all__ = [
+    "ERROR_CODES", "SENSOR_SCALES", "Calibration", "Command", "FrameError", "LegacySession", "Session",
+    "SessionEnd", "SessionHeader", "Status", "Transport", "canonical_json", "capture_log_from_imu",
+    "chunk_bytes_for_mtu", "crc32", "decode_capture_log", "decode_command", "decode_legacy_frame",
+    "decode_legacy_log", "decode_status", "encode_capture_log", "encode_command", "encode_legacy_frame",
+    "encode_legacy_log", "encode_status", "encode_stream", "session_to_imu",
+]

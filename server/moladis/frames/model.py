@@ -1,0 +1,269 @@
+"""Decoded values of the v1 frame spec, mirroring the canonical JSON of SPEC section 9."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+SENSOR_MODELS: dict[str, int] = {"LSM9DS1": 1, "BMI270_BMM150": 2, "LSM6DSO32": 3, "HIGH_G": 4}
+SENSOR_MODEL_NAMES: dict[int, str] = {v: k for k, v in SENSOR_MODELS.items()}
+
+RawSample = tuple[int, ...]  # dt_us, ax, ay, az, gx, gy, gz[, mx, my, mz]
+TrajSample = tuple[int, int, int, int, int, int, int]  # x,y,z mm, vx,vy,vz mm/s, speed mm/s
+
+
+def _ints(values: Any, n: int, name: str) -> tuple[int, ...]:
+    out = tuple(int(v) for v in values)
+    if len(out) != n:
+        raise ValueError(f"{name}: need {n} values, got {len(out)}")
+    return out
+
+
+@dataclass
+class Calibration:
+    """Calibration in effect on the device (SPEC 4.1); identity by default."""
+
+    id: int = 0
+    accel_bias: tuple[int, int, int] = (0, 0, 0)
+    accel_gain_ppm: tuple[int, int, int] = (0, 0, 0)
+    gyro_bias: tuple[int, int, int] = (0, 0, 0)
+    gyro_gain_ppm: tuple[int, int, int] = (0, 0, 0)
+    mag_hard_iron: tuple[int, int, int] = (0, 0, 0)
+    mag_soft_iron_ppm: tuple[int, ...] = (1000000, 0, 0, 0, 1000000, 0, 0, 0, 1000000)
+
+    def to_canonical(self) -> dict:
+        return {
+            "accel_bias": list(self.accel_bias),
+            "accel_gain_ppm": list(self.accel_gain_ppm),
+            "gyro_bias": list(self.gyro_bias),
+            "gyro_gain_ppm": list(self.gyro_gain_ppm),
+            "id": self.id,
+            "mag_hard_iron": list(self.mag_hard_iron),
+            "mag_soft_iron_ppm": list(self.mag_soft_iron_ppm),
+        }
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> Calibration:
+        return cls(
+            id=int(d["id"]),
+            accel_bias=_ints(d["accel_bias"], 3, "accel_bias"),
+            accel_gain_ppm=_ints(d["accel_gain_ppm"], 3, "accel_gain_ppm"),
+            gyro_bias=_ints(d["gyro_bias"], 3, "gyro_bias"),
+            gyro_gain_ppm=_ints(d["gyro_gain_ppm"], 3, "gyro_gain_ppm"),
+            mag_hard_iron=_ints(d["mag_hard_iron"], 3, "mag_hard_iron"),
+            mag_soft_iron_ppm=_ints(d["mag_soft_iron_ppm"], 9, "mag_soft_iron_ppm"),
+        )
+
+
+@dataclass
+class SessionHeader:
+    """SessionHeader frame body (SPEC 4.1). `flags` bit 0 is `has_mag`; reserved is always 0."""
+
+    sensor_model: str = "LSM9DS1"
+    device_id: str = "000000000000"  # 12 lowercase hex digits, transmitted byte order
+    firmware: str = "1.0.0"
+    has_mag: bool = False
+    capture_id: int = 1
+    sample_count: int = 1
+    odr_mhz: int = 476000
+    accel_range_g: int = 16
+    gyro_range_dps: int = 2000
+    mag_range_uT: int = 0
+    accel_scale_ng: int = 732000
+    gyro_scale_udps: int = 70000
+    mag_scale_pT: int = 0
+    start_unix_ms: int = 0
+    start_uptime_ms: int = 0
+    raw_per_frame: int = 17
+    traj_per_frame: int = 17
+    traj_stride: int = 0
+    calibration: Calibration = field(default_factory=Calibration)
+    spec_version: int = 1
+
+    @property
+    def traj_count(self) -> int:
+        """Trajectory samples this header promises: ceil(sample_count / traj_stride)."""
+        if self.traj_stride == 0:
+            return 0
+        return -(-self.sample_count // self.traj_stride)
+
+    def to_canonical(self) -> dict:
+        return {
+            "accel_range_g": self.accel_range_g,
+            "accel_scale_ng": self.accel_scale_ng,
+            "calibration": self.calibration.to_canonical(),
+            "capture_id": self.capture_id,
+            "device_id": self.device_id,
+            "firmware": self.firmware,
+            "gyro_range_dps": self.gyro_range_dps,
+            "gyro_scale_udps": self.gyro_scale_udps,
+            "has_mag": self.has_mag,
+            "mag_range_uT": self.mag_range_uT,
+            "mag_scale_pT": self.mag_scale_pT,
+            "odr_mhz": self.odr_mhz,
+            "raw_per_frame": self.raw_per_frame,
+            "sample_count": self.sample_count,
+            "sensor_model": self.sensor_model,
+            "spec_version": self.spec_version,
+            "start_unix_ms": self.start_unix_ms,
+            "start_uptime_ms": self.start_uptime_ms,
+            "traj_per_frame": self.traj_per_frame,
+            "traj_stride": self.traj_stride,
+        }
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> SessionHeader:
+        plain = {k: d[k] for k in (
+            "sensor_model", "device_id", "firmware", "has_mag", "capture_id", "sample_count",
+            "odr_mhz", "accel_range_g", "gyro_range_dps", "mag_range_uT", "accel_scale_ng",
+            "gyro_scale_udps", "mag_scale_pT", "start_unix_ms", "start_uptime_ms",
+            "raw_per_frame", "traj_per_frame", "traj_stride", "spec_version")}
+        return cls(calibration=Calibration.from_canonical(d["calibration"]), **plain)
+
+
+@dataclass
+class SessionEnd:
+    raw_count: int
+    traj_count: int
+    crc32: int
+
+    def to_canonical(self) -> dict:
+        return {"crc32": self.crc32, "raw_count": self.raw_count, "traj_count": self.traj_count}
+
+
+@dataclass
+class Transport:
+    """How the stream travelled: chunk bytes per notification and how many notifications."""
+
+    chunk_bytes: int = 242
+    notifications: int = 0
+
+    def to_canonical(self) -> dict:
+        return {"chunk_bytes": self.chunk_bytes, "notifications": self.notifications}
+
+
+@dataclass
+class Session:
+    """One decoded capture: header, raw int16 counts, device trajectory, end, transport."""
+
+    header: SessionHeader
+    raw: list[RawSample]
+    trajectory: list[TrajSample] = field(default_factory=list)
+    end: SessionEnd | None = None
+    transport: Transport = field(default_factory=Transport)
+
+    def to_canonical(self) -> dict:
+        if self.end is None:
+            raise ValueError("a session without its SessionEnd has no canonical form")
+        return {
+            "end": self.end.to_canonical(),
+            "header": self.header.to_canonical(),
+            "raw": [list(map(int, s)) for s in self.raw],
+            "trajectory": [list(map(int, s)) for s in self.trajectory],
+            "transport": self.transport.to_canonical(),
+        }
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> Session:
+        end = d.get("end")
+        transport = d.get("transport") or {"chunk_bytes": 242, "notifications": 0}
+        return cls(
+            header=SessionHeader.from_canonical(d["header"]),
+            raw=[tuple(int(v) for v in s) for s in d["raw"]],
+            trajectory=[tuple(int(v) for v in s) for s in d.get("trajectory", [])],
+            end=SessionEnd(int(end["raw_count"]), int(end["traj_count"]), int(end["crc32"])) if end else None,
+            transport=Transport(int(transport["chunk_bytes"]), int(transport["notifications"])),
+        )
+
+
+LegacySample = tuple[int, int, int, int]  # x_cm, y_cm, z_cm, speed_cmps
+
+
+@dataclass
+class LegacySession:
+    """A thesis-device capture: positions and speed in hundredths, as the device printed them."""
+
+    samples: list[LegacySample]
+    notifications: int = 0
+
+    def to_canonical(self) -> dict:
+        return {"legacy": [list(s) for s in self.samples], "transport": {"notifications": self.notifications}}
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> LegacySession:
+        return cls([tuple(int(v) for v in s) for s in d["legacy"]], int(d["transport"]["notifications"]))
+
+
+STATES: tuple[str, ...] = (
+    "idle", "stabilising", "capturing", "processing", "ready", "transferring", "acknowledged", "error",
+)
+RESULTS: tuple[str, ...] = (
+    "ok", "unknown_command", "bad_length", "no_such_capture", "busy", "mtu_changed", "crc_mismatch", "bad_range",
+)
+
+
+@dataclass
+class Status:
+    """The 14-byte `status` characteristic (SPEC 7)."""
+
+    state: str = "idle"
+    battery_pct: int = 255
+    firmware: str = "1.0.0"
+    mtu: int = 23
+    captures_held: int = 0
+    oldest_capture_id: int = 0xFFFF
+    last_result: str = "ok"
+    last_peak_speed_cmps: int = 0xFFFF
+    status_version: int = 1
+
+    def to_canonical(self) -> dict:
+        return {
+            "battery_pct": self.battery_pct,
+            "captures_held": self.captures_held,
+            "firmware": self.firmware,
+            "last_peak_speed_cmps": self.last_peak_speed_cmps,
+            "last_result": self.last_result,
+            "mtu": self.mtu,
+            "oldest_capture_id": self.oldest_capture_id,
+            "state": self.state,
+            "status_version": self.status_version,
+        }
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> Status:
+        return cls(**{k: d[k] for k in (
+            "state", "battery_pct", "firmware", "mtu", "captures_held", "oldest_capture_id",
+            "last_result", "last_peak_speed_cmps", "status_version")})
+
+
+# op name -> (op byte, fields with their struct format), SPEC 6.
+COMMANDS: dict[str, tuple[int, tuple[tuple[str, str], ...]]] = {
+    "start_capture": (0x01, ()),
+    "start_transfer": (0x02, (("capture_id", "H"),)),
+    "resend": (0x03, (("capture_id", "H"), ("from_seq", "H"), ("to_seq", "H"))),
+    "ack": (0x04, (("capture_id", "H"), ("crc32", "I"))),
+    "set_time": (0x05, (("unix_ms", "Q"),)),
+    "abort": (0x06, ()),
+}
+
+
+@dataclass
+class Command:
+    """A `control` write. Only the fields of `op` are meaningful; the rest stay None."""
+
+    op: str
+    capture_id: int | None = None
+    from_seq: int | None = None
+    to_seq: int | None = None
+    crc32: int | None = None
+    unix_ms: int | None = None
+
+    def to_canonical(self) -> dict:
+        out: dict[str, Any] = {"op": self.op}
+        for name, _ in COMMANDS[self.op][1]:
+            out[name] = getattr(self, name)
+        return out
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> Command:
+        return cls(**d)

@@ -1,0 +1,362 @@
+"""Frames of the session stream (SPEC 4) and the capture log around them (SPEC 3, 5).
+
+Encoding is split into small pieces (`header_body`, `frame`, `chunk_stream`, `log_from_records`)
+so the vector generator can build deliberately broken logs from the same parts.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from collections.abc import Iterable, Sequence
+
+from .errors import FrameError
+from .model import (
+    SENSOR_MODEL_NAMES,
+    SENSOR_MODELS,
+    Calibration,
+    Session,
+    SessionEnd,
+    SessionHeader,
+    Transport,
+)
+
+T_HEADER, T_RAW, T_TRAJ, T_END = 0x01, 0x02, 0x03, 0x04
+HEADER_BODY_BYTES = 138
+END_BODY_BYTES = 12
+FRAME_PREFIX_BYTES = 3
+SAMPLE_PREFIX_BYTES = 5
+RAW_SAMPLE_BYTES, RAW_SAMPLE_BYTES_MAG, TRAJ_SAMPLE_BYTES = 14, 20, 14
+RECORD_LEN_MIN, RECORD_LEN_MAX = 3, 244
+CHUNK_BYTES_MAX = RECORD_LEN_MAX - 2
+
+# SessionHeader body up to the calibration block, then the calibration block (SPEC 4.1).
+_HEADER_FMT = struct.Struct("<BB6s3BBHIIHHHIIIQIBBBB")
+_CAL_FMT = struct.Struct("<I3h3i3h3i3h9i")
+assert _HEADER_FMT.size + _CAL_FMT.size == HEADER_BODY_BYTES
+_PREFIX_FMT = struct.Struct("<BH")
+_SAMPLES_FMT = struct.Struct("<IB")
+_END_FMT = struct.Struct("<III")
+_RAW_FMT = struct.Struct("<H6h")
+_RAW_MAG_FMT = struct.Struct("<H9h")
+_TRAJ_FMT = struct.Struct("<6hH")
+
+
+def crc32(data: bytes) -> int:
+    """CRC-32 of SPEC 4.4 (IEEE 802.3, the same as zlib's)."""
+    return zlib.crc32(data) & 0xFFFFFFFF
+
+
+def chunk_bytes_for_mtu(mtu: int) -> int:
+    """Stream bytes per notification for a negotiated ATT MTU (SPEC 3)."""
+    if mtu < 23:
+        raise FrameError("value_out_of_range", 0, f"ATT MTU must be at least 23, got {mtu}")
+    return min(mtu, 247) - 3 - 2
+
+
+# ---------------------------------------------------------------- encoding
+
+
+def _range(value: int, lo: int, hi: int, what: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise FrameError("value_out_of_range", 0, f"{what}: need an integer in {lo}..{hi}, got {value!r}")
+    return value
+
+
+def header_body(h: SessionHeader, *, flags: int | None = None, reserved: int = 0) -> bytes:
+    """The 138-byte SessionHeader body; `flags`/`reserved` overrides exist for invalid vectors."""
+    if h.sensor_model not in SENSOR_MODELS:
+        raise FrameError("value_out_of_range", 0, f"sensor_model: need one of {sorted(SENSOR_MODELS)}, got {h.sensor_model!r}")
+    try:
+        device_id = bytes.fromhex(h.device_id)
+    except ValueError:
+        device_id = b""
+    if len(device_id) != 6 or h.device_id != h.device_id.lower():
+        raise FrameError("value_out_of_range", 0, f"device_id: need 12 lowercase hex digits, got {h.device_id!r}")
+    parts = h.firmware.split(".")
+    if len(parts) != 3 or not all(p.isdigit() and str(int(p)) == p for p in parts):
+        raise FrameError("value_out_of_range", 0, f"firmware: need 'major.minor.patch', got {h.firmware!r}")
+    fw = [_range(int(p), 0, 255, "firmware part") for p in parts]
+    c = h.calibration
+    u8, u16, u32 = 0xFF, 0xFFFF, 0xFFFFFFFF
+    head = _HEADER_FMT.pack(
+        _range(h.spec_version, 0, u8, "spec_version"), SENSOR_MODELS[h.sensor_model], device_id, *fw,
+        (1 if h.has_mag else 0) if flags is None else flags,
+        _range(h.capture_id, 0, u16, "capture_id"),
+        _range(h.sample_count, 0, u32, "sample_count"), _range(h.odr_mhz, 0, u32, "odr_mhz"),
+        _range(h.accel_range_g, 0, u16, "accel_range_g"), _range(h.gyro_range_dps, 0, u16, "gyro_range_dps"),
+        _range(h.mag_range_uT, 0, u16, "mag_range_uT"), _range(h.accel_scale_ng, 0, u32, "accel_scale_ng"),
+        _range(h.gyro_scale_udps, 0, u32, "gyro_scale_udps"), _range(h.mag_scale_pT, 0, u32, "mag_scale_pT"),
+        _range(h.start_unix_ms, 0, 2**64 - 1, "start_unix_ms"), _range(h.start_uptime_ms, 0, u32, "start_uptime_ms"),
+        _range(h.raw_per_frame, 0, u8, "raw_per_frame"), _range(h.traj_per_frame, 0, u8, "traj_per_frame"),
+        _range(h.traj_stride, 0, u8, "traj_stride"), reserved,
+    )
+    i16 = (-(2**15), 2**15 - 1)
+    i32 = (-(2**31), 2**31 - 1)
+    for name, values, (lo, hi) in (
+        ("accel_bias", c.accel_bias, i16), ("accel_gain_ppm", c.accel_gain_ppm, i32),
+        ("gyro_bias", c.gyro_bias, i16), ("gyro_gain_ppm", c.gyro_gain_ppm, i32),
+        ("mag_hard_iron", c.mag_hard_iron, i16), ("mag_soft_iron_ppm", c.mag_soft_iron_ppm, i32),
+    ):
+        for v in values:
+            _range(v, lo, hi, f"calibration.{name}")
+    cal = _CAL_FMT.pack(
+        _range(c.id, 0, u32, "calibration.id"), *c.accel_bias, *c.accel_gain_ppm, *c.gyro_bias,
+        *c.gyro_gain_ppm, *c.mag_hard_iron, *c.mag_soft_iron_ppm,
+    )
+    return head + cal
+
+
+def frame(frame_type: int, body: bytes) -> bytes:
+    return _PREFIX_FMT.pack(frame_type, len(body)) + body
+
+
+def raw_body(first_index: int, samples: Sequence[Sequence[int]], has_mag: bool) -> bytes:
+    fmt = _RAW_MAG_FMT if has_mag else _RAW_FMT
+    width = 10 if has_mag else 7
+    out = [_SAMPLES_FMT.pack(first_index, len(samples))]
+    for k, s in enumerate(samples):
+        if len(s) != width:
+            raise FrameError("value_out_of_range", 0, f"raw sample {first_index + k}: need {width} values, got {len(s)}")
+        _range(s[0], 0, 0xFFFF, f"raw sample {first_index + k} dt_us")
+        for v in s[1:]:
+            _range(v, -(2**15), 2**15 - 1, f"raw sample {first_index + k} count")
+        out.append(fmt.pack(*s))
+    return b"".join(out)
+
+
+def traj_body(first_index: int, samples: Sequence[Sequence[int]]) -> bytes:
+    out = [_SAMPLES_FMT.pack(first_index, len(samples))]
+    for k, s in enumerate(samples):
+        if len(s) != 7:
+            raise FrameError("value_out_of_range", 0, f"trajectory sample {first_index + k}: need 7 values, got {len(s)}")
+        for v in s[:6]:
+            _range(v, -(2**15), 2**15 - 1, f"trajectory sample {first_index + k}")
+        _range(s[6], 0, 0xFFFF, f"trajectory sample {first_index + k} speed_mmps")
+        out.append(_TRAJ_FMT.pack(*s))
+    return b"".join(out)
+
+
+def end_body(raw_count: int, traj_count: int, stream_before: bytes) -> bytes:
+    """SessionEnd body; the CRC covers the stream so far plus the two counts."""
+    counts = struct.pack("<II", raw_count, traj_count)
+    prefix = _PREFIX_FMT.pack(T_END, END_BODY_BYTES)
+    return counts + struct.pack("<I", crc32(stream_before + prefix + counts))
+
+
+def encode_stream(session: Session) -> bytes:
+    """The canonical session stream: header, full RawSamples frames, Trajectory frames, end."""
+    h = session.header
+    if h.sample_count != len(session.raw):
+        raise FrameError("value_out_of_range", 0,
+                         f"header.sample_count is {h.sample_count} but raw holds {len(session.raw)} samples")
+    if h.sample_count < 1:
+        raise FrameError("value_out_of_range", 0, "a session needs at least 1 raw sample, got 0")
+    if h.traj_count != len(session.trajectory):
+        raise FrameError("value_out_of_range", 0,
+                         f"traj_stride {h.traj_stride} needs {h.traj_count} trajectory samples, got {len(session.trajectory)}")
+    if h.raw_per_frame < 1 or h.traj_per_frame < 1:
+        raise FrameError("value_out_of_range", 0, "raw_per_frame and traj_per_frame: need at least 1, got 0")
+    parts = [frame(T_HEADER, header_body(h))]
+    n = h.raw_per_frame
+    for i in range(0, len(session.raw), n):
+        parts.append(frame(T_RAW, raw_body(i, session.raw[i:i + n], h.has_mag)))
+    n = h.traj_per_frame
+    for i in range(0, len(session.trajectory), n):
+        parts.append(frame(T_TRAJ, traj_body(i, session.trajectory[i:i + n])))
+    stream = b"".join(parts)
+    return stream + frame(T_END, end_body(len(session.raw), len(session.trajectory), stream))
+
+
+def chunk_stream(stream: bytes, chunk_bytes: int) -> list[bytes]:
+    """Notification values (u16 seq + chunk) for a stream, seq 0, 1, 2, ..."""
+    _range(chunk_bytes, 1, CHUNK_BYTES_MAX, "chunk_bytes")
+    return [struct.pack("<H", k) + stream[i:i + chunk_bytes]
+            for k, i in enumerate(range(0, len(stream), chunk_bytes))]
+
+
+def log_from_records(records: Iterable[bytes]) -> bytes:
+    """A capture log: each notification value prefixed by its u16 little-endian length."""
+    return b"".join(struct.pack("<H", len(r)) + r for r in records)
+
+
+def encode_capture_log(session: Session, chunk_bytes: int | None = None) -> bytes:
+    """The canonical capture log of a session (SPEC 9, last paragraph)."""
+    stream = encode_stream(session)
+    cb = session.transport.chunk_bytes if chunk_bytes is None else chunk_bytes
+    return log_from_records(chunk_stream(stream, cb))
+
+
+# ---------------------------------------------------------------- decoding
+
+
+class _Records:
+    """Capture-log records sorted by seq, with stream position -> log offset mapping."""
+
+    def __init__(self, data: bytes) -> None:
+        n = len(data)
+        if n == 0:
+            raise FrameError("empty_log", 0, "capture log is empty: need at least one record")
+        records: list[tuple[int, int, int]] = []  # (seq, record offset, chunk length)
+        seen: set[int] = set()
+        o = 0
+        while o < n:
+            if n - o < 2:
+                raise FrameError("truncated", o, f"record length cut short: need 2 bytes, got {n - o}")
+            length = data[o] | data[o + 1] << 8
+            if not RECORD_LEN_MIN <= length <= RECORD_LEN_MAX:
+                raise FrameError("bad_length", o,
+                                 f"record length: need {RECORD_LEN_MIN}..{RECORD_LEN_MAX}, got {length}")
+            if o + 2 + length > n:
+                raise FrameError("truncated", o, f"record cut short: need {length} bytes, got {n - o - 2}")
+            seq = data[o + 2] | data[o + 3] << 8
+            if seq in seen:
+                raise FrameError("duplicate_sequence", o, f"notification {seq} appears twice")
+            seen.add(seq)
+            records.append((seq, o, length - 2))
+            o += 2 + length
+        records.sort()
+        for expected, (seq, offset, _) in enumerate(records):
+            if seq != expected:
+                missing = f"{expected}" if seq == expected + 1 else f"{expected}-{seq - 1}"
+                raise FrameError("sequence_gap", offset, f"capture log has a gap: notifications {missing} missing")
+        chunk_bytes = records[0][2]
+        for k, (seq, offset, length) in enumerate(records):
+            last = k == len(records) - 1
+            if (length != chunk_bytes and not last) or length > chunk_bytes:
+                raise FrameError("bad_length", offset,
+                                 f"notification {seq}: need a {chunk_bytes}-byte chunk"
+                                 f"{' or shorter' if last else ''}, got {length}")
+        self.offsets = [offset for _, offset, _ in records]
+        self.chunk_bytes = chunk_bytes
+        self.log_length = n
+        self.stream = b"".join(data[offset + 4:offset + 4 + length] for _, offset, length in records)
+
+    def log_offset(self, p: int) -> int:
+        k = p // self.chunk_bytes
+        return self.offsets[k] + 4 + (p - k * self.chunk_bytes)
+
+
+def _parse_header(body: bytes, fail) -> SessionHeader:
+    if len(body) < 1:
+        fail("bad_length", f"SessionHeader body: need {HEADER_BODY_BYTES} bytes, got 0")
+    if body[0] != 1:
+        fail("unknown_version", f"spec version: need 1, got {body[0]}")
+    if len(body) != HEADER_BODY_BYTES:
+        fail("bad_length", f"SessionHeader body: need {HEADER_BODY_BYTES} bytes, got {len(body)}")
+    (version, model, device_id, fw_major, fw_minor, fw_patch, flags, capture_id, sample_count, odr_mhz,
+     accel_range_g, gyro_range_dps, mag_range_ut, accel_scale_ng, gyro_scale_udps, mag_scale_pt,
+     start_unix_ms, start_uptime_ms, raw_per_frame, traj_per_frame, traj_stride, reserved,
+     ) = _HEADER_FMT.unpack_from(body, 0)
+    cal = _CAL_FMT.unpack_from(body, _HEADER_FMT.size)
+    for bad, what in (
+        (model not in SENSOR_MODEL_NAMES, f"sensor_model: need 1..4, got {model}"),
+        (flags & ~1, f"flags: need only bit 0, got 0x{flags:02x}"),
+        (sample_count == 0, "sample_count: need at least 1, got 0"),
+        (odr_mhz == 0, "odr_mhz: need above 0, got 0"),
+        (raw_per_frame == 0, "raw_per_frame: need at least 1, got 0"),
+        (traj_per_frame == 0, "traj_per_frame: need at least 1, got 0"),
+        (reserved != 0, f"reserved header byte: need 0, got {reserved}"),
+    ):
+        if bad:
+            fail("bad_field", what)
+    return SessionHeader(
+        sensor_model=SENSOR_MODEL_NAMES[model], device_id=device_id.hex(),
+        firmware=f"{fw_major}.{fw_minor}.{fw_patch}", has_mag=bool(flags & 1), capture_id=capture_id,
+        sample_count=sample_count, odr_mhz=odr_mhz, accel_range_g=accel_range_g,
+        gyro_range_dps=gyro_range_dps, mag_range_uT=mag_range_ut, accel_scale_ng=accel_scale_ng,
+        gyro_scale_udps=gyro_scale_udps, mag_scale_pT=mag_scale_pt, start_unix_ms=start_unix_ms,
+        start_uptime_ms=start_uptime_ms, raw_per_frame=raw_per_frame, traj_per_frame=traj_per_frame,
+        traj_stride=traj_stride, spec_version=version,
+        calibration=Calibration(
+            id=cal[0], accel_bias=cal[1:4], accel_gain_ppm=cal[4:7], gyro_bias=cal[7:10],
+            gyro_gain_ppm=cal[10:13], mag_hard_iron=cal[13:16], mag_soft_iron_ppm=cal[16:25],
+        ),
+    )
+
+
+def decode_capture_log(data: bytes) -> Session:
+    """Reassemble and decode a capture log, checking in the order of SPEC 5.1."""
+    rec = _Records(bytes(data))
+    stream = rec.stream
+    size = len(stream)
+    header: SessionHeader | None = None
+    raw: list[tuple[int, ...]] = []
+    traj: list[tuple[int, ...]] = []
+    seen_traj = False
+    p = 0
+    while p < size:
+        at = rec.log_offset(p)
+
+        def fail(code: str, message: str, _at: int = at) -> None:
+            raise FrameError(code, _at, message)
+
+        if size - p < FRAME_PREFIX_BYTES:
+            fail("truncated", f"frame header cut short: need 3 bytes, got {size - p}")
+        frame_type = stream[p]
+        length = stream[p + 1] | stream[p + 2] << 8
+        if p + FRAME_PREFIX_BYTES + length > size:
+            fail("truncated", f"frame too short: need {FRAME_PREFIX_BYTES + length} bytes, got {size - p}")
+        if header is None and frame_type != T_HEADER:
+            fail("missing_header", f"first frame: need a SessionHeader (type 1), got type {frame_type}")
+        if not T_HEADER <= frame_type <= T_END:
+            fail("unknown_frame_type", f"frame type: need 1..4, got {frame_type}")
+        if header is not None and frame_type == T_HEADER:
+            fail("unexpected_frame", "a second SessionHeader")
+        if frame_type == T_RAW and seen_traj:
+            fail("unexpected_frame", "a RawSamples frame after a Trajectory frame")
+        if frame_type == T_TRAJ and header is not None and header.traj_stride == 0:
+            fail("unexpected_frame", "a Trajectory frame while traj_stride is 0")
+        body = stream[p + FRAME_PREFIX_BYTES:p + FRAME_PREFIX_BYTES + length]
+
+        if frame_type == T_HEADER:
+            header = _parse_header(body, fail)
+        elif frame_type in (T_RAW, T_TRAJ):
+            assert header is not None
+            is_raw = frame_type == T_RAW
+            name = "RawSamples" if is_raw else "Trajectory"
+            if length < SAMPLE_PREFIX_BYTES:
+                fail("bad_length", f"{name} body: need at least 5 bytes, got {length}")
+            first_index, count = _SAMPLES_FMT.unpack_from(body, 0)
+            per_frame = header.raw_per_frame if is_raw else header.traj_per_frame
+            if count == 0 or count > per_frame:
+                fail("bad_field", f"{name} count: need 1..{per_frame}, got {count}")
+            if is_raw:
+                fmt = _RAW_MAG_FMT if header.has_mag else _RAW_FMT
+            else:
+                fmt = _TRAJ_FMT
+            need = SAMPLE_PREFIX_BYTES + count * fmt.size
+            if length != need:
+                fail("bad_length", f"{name} body for {count} samples: need {need} bytes, got {length}")
+            so_far = len(raw) if is_raw else len(traj)
+            if first_index != so_far:
+                fail("sample_index_mismatch", f"{name} first_index: need {so_far}, got {first_index}")
+            total = header.sample_count if is_raw else header.traj_count
+            if so_far + count > total:
+                fail("count_mismatch", f"{name}: header allows {total} samples, this frame brings {so_far + count}")
+            (raw if is_raw else traj).extend(fmt.iter_unpack(body[SAMPLE_PREFIX_BYTES:]))
+            seen_traj = seen_traj or not is_raw
+        else:
+            assert header is not None
+            if length != END_BODY_BYTES:
+                fail("bad_length", f"SessionEnd body: need {END_BODY_BYTES} bytes, got {length}")
+            raw_count, traj_count, crc = _END_FMT.unpack(body)
+            actual = crc32(stream[:p + FRAME_PREFIX_BYTES + 8])
+            if crc != actual:
+                fail("crc_mismatch", f"session CRC-32: computed 0x{actual:08x}, frame says 0x{crc:08x}")
+            if raw_count != header.sample_count or raw_count != len(raw):
+                fail("count_mismatch", f"raw samples: header {header.sample_count}, received {len(raw)}, "
+                                       f"SessionEnd {raw_count}")
+            if traj_count != header.traj_count or traj_count != len(traj):
+                fail("count_mismatch", f"trajectory samples: expected {header.traj_count}, received {len(traj)}, "
+                                       f"SessionEnd {traj_count}")
+            after = p + FRAME_PREFIX_BYTES + END_BODY_BYTES
+            if after < size:
+                raise FrameError("trailing_data", rec.log_offset(after),
+                                 f"stream ends at the SessionEnd: need 0 more bytes, got {size - after}")
+            return Session(
+                header=header, raw=raw, trajectory=traj, end=SessionEnd(raw_count, traj_count, crc),
+                transport=Transport(rec.chunk_bytes, len(rec.offsets)),
+            )
+        p += FRAME_PREFIX_BYTES + length
+    raise FrameError("incomplete", rec.log_length, "capture log ends before the SessionEnd frame")

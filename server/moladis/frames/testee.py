@@ -1,0 +1,57 @@
+"""Conformance testee (SPEC 10): one hex input per stdin line, one canonical JSON line out."""
+
+from __future__ import annotations
+
+import re
+import sys
+
+from .canonical import canonical_json
+from .control import decode_command, decode_status
+from .errors import FrameError
+from .legacy import decode_legacy_log
+from .stream import decode_capture_log
+
+_HEX = re.compile(r"[0-9a-fA-F]*\Z")
+_KINDS = ("log", "legacy", "status", "command")
+
+
+def answer(line: str) -> str:
+    """The canonical answer to one input line (without its trailing newline)."""
+    kind, sep, text = line.partition(":")
+    if not sep:
+        kind, text = "log", line
+    if kind not in _KINDS or not _HEX.match(text) or len(text) % 2:
+        return canonical_json({"error": "bad_hex", "offset": 0, "ok": False})
+    data = bytes.fromhex(text)
+    try:
+        if kind == "log":
+            out = {"ok": True, "session": decode_capture_log(data).to_canonical()}
+        elif kind == "legacy":
+            out = {"ok": True, "session": decode_legacy_log(data).to_canonical()}
+        elif kind == "status":
+            out = {"ok": True, "status": decode_status(data).to_canonical()}
+        else:
+            out = {"ok": True, "command": decode_command(data).to_canonical()}
+    except FrameError as exc:
+        out = exc.to_canonical()
+    return canonical_json(out)
+
+
+def main() -> int:
+    stdin = sys.stdin.buffer
+    out = sys.stdout
+    for raw in stdin:
+        if raw.endswith(b"\n"):
+            raw = raw[:-1]
+        try:
+            line = raw.decode("ascii")
+        except UnicodeDecodeError:
+            out.write(canonical_json({"error": "bad_hex", "offset": 0, "ok": False}) + "\n")
+            continue
+        out.write(answer(line) + "\n")
+    out.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
