@@ -1,0 +1,747 @@
+#include "moladis/frame_spec/host/codec.h"
+
+#include <string.h>
+
+#include <limits>
+#include <memory>
+#include <type_traits>
+
+namespace moladis {
+namespace frame_spec {
+namespace host {
+namespace {
+
+// ---- decoding -------------------------------------------------------------------------
+
+class CollectingVisitor : public SessionVisitor {
+ public:
+  explicit CollectingVisitor(Session* s) : s_(s) {}
+  void onHeader(const SessionHeader& header) override {
+    s_->header = header;
+    // Reserve from the header only within reason: a corrupt sample_count must not allocate GBs.
+    const uint32_t n = header.sample_count < 1u << 20 ? header.sample_count : 1u << 20;
+    s_->raw.reserve(n);
+  }
+  void onRawSample(uint32_t, const RawSample& sample) override { s_->raw.push_back(sample); }
+  void onTrajectorySample(uint32_t, const TrajectorySample& sample) override { s_->trajectory.push_back(sample); }
+  void onEnd(const SessionEnd& end) override { s_->end = end; }
+
+ private:
+  Session* s_;
+};
+
+class LegacyCollector : public LegacyVisitor {
+ public:
+  explicit LegacyCollector(LegacyLog* l) : l_(l) {}
+  void onLegacySample(uint32_t, const LegacySample& sample) override { l_->samples.push_back(sample); }
+
+ private:
+  LegacyLog* l_;
+};
+
+LogDecoder& sharedDecoder() {
+  static std::unique_ptr<uint32_t[]> slots(new uint32_t[kSeqSlotsFull]);
+  static LogDecoder decoder(slots.get(), kSeqSlotsFull);
+  return decoder;
+}
+
+// ---- canonical JSON writing -----------------------------------------------------------
+
+template <typename T>
+void appendArray(std::string* out, const T* v, int n) {
+  out->push_back('[');
+  for (int i = 0; i < n; ++i) {
+    if (i) out->push_back(',');
+    appendInt(out, v[i]);
+  }
+  out->push_back(']');
+}
+
+void appendKey(std::string* out, const char* key) {
+  out->push_back('"');
+  out->append(key);
+  out->append("\":");
+}
+
+void appendFirmware(std::string* out, const uint8_t fw[3]) {
+  out->push_back('"');
+  appendUint(out, fw[0]);
+  out->push_back('.');
+  appendUint(out, fw[1]);
+  out->push_back('.');
+  appendUint(out, fw[2]);
+  out->push_back('"');
+}
+
+// ---- canonical JSON reading -----------------------------------------------------------
+
+// Reads typed fields out of one JSON object, remembering the first error.
+class FieldReader {
+ public:
+  FieldReader(const Json& obj, const std::string& where, std::string* why) : obj_(obj), where_(where), why_(why) {
+    if (obj.kind != Json::Kind::Object) fail(FrameResult::BadField, where + ": expected an object");
+  }
+
+  bool ok() const { return error_.ok(); }
+  FrameError error() const { return error_; }
+
+  const Json* need(const char* key, Json::Kind kind, const char* kind_name) {
+    if (!ok()) return nullptr;
+    const Json* v = obj_.find(key);
+    if (v == nullptr) {
+      fail(FrameResult::BadField, where_ + "." + key + ": missing");
+      return nullptr;
+    }
+    if (v->kind != kind) {
+      fail(FrameResult::BadField, where_ + "." + key + ": expected " + kind_name);
+      return nullptr;
+    }
+    return v;
+  }
+
+  template <typename T>
+  void integer(const char* key, T* out) {
+    const Json* v = need(key, Json::Kind::Int, "an integer");
+    if (v != nullptr) convert(*v, std::string(key), out);
+  }
+
+  template <typename T>
+  void integers(const char* key, T* out, size_t n) {
+    const Json* v = need(key, Json::Kind::Array, "an array");
+    if (v == nullptr) return;
+    if (v->items.size() != n) {
+      fail(FrameResult::BadField, where_ + "." + key + ": expected " + std::to_string(n) + " integers, got " +
+                                      std::to_string(v->items.size()));
+      return;
+    }
+    for (size_t i = 0; i < n && ok(); ++i) convert(v->items[i], std::string(key) + "[" + std::to_string(i) + "]", &out[i]);
+  }
+
+  // One value of an integer array row, with the row's own name in errors.
+  template <typename T>
+  void convert(const Json& v, const std::string& name, T* out) {
+    if (!ok()) return;
+    if (v.kind != Json::Kind::Int) {
+      fail(FrameResult::BadField, where_ + "." + name + ": expected an integer");
+      return;
+    }
+    if (std::is_signed<T>::value) {
+      int64_t x = 0;
+      if (!v.toInt64(std::numeric_limits<T>::min(), std::numeric_limits<T>::max(), &x)) return outOfRange(name, v);
+      *out = static_cast<T>(x);
+    } else {
+      uint64_t x = 0;
+      if (!v.toUint64(std::numeric_limits<T>::max(), &x)) return outOfRange(name, v);
+      *out = static_cast<T>(x);
+    }
+  }
+
+  void fail(FrameResult r, const std::string& text) {
+    if (!ok()) return;
+    error_ = frameError(r, 0);
+    if (why_ != nullptr) *why_ = text;
+  }
+
+ private:
+  void outOfRange(const std::string& name, const Json& v) {
+    fail(FrameResult::ValueOutOfRange, where_ + "." + name + ": " + jsonCanonical(v) + " does not fit the field");
+  }
+
+  const Json& obj_;
+  std::string where_;
+  std::string* why_;
+  FrameError error_ = frameOk();
+};
+
+int hexDigit(unsigned char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+bool parseDeviceId(const std::string& s, uint8_t out[6]) {
+  if (s.size() != 12) return false;
+  for (size_t i = 0; i < 6; ++i) {
+    const unsigned char hi = static_cast<unsigned char>(s[2 * i]);
+    const unsigned char lo = static_cast<unsigned char>(s[2 * i + 1]);
+    // Canonical form is lowercase only.
+    if ((hi >= 'A' && hi <= 'F') || (lo >= 'A' && lo <= 'F')) return false;
+    const int h = hexDigit(hi), l = hexDigit(lo);
+    if (h < 0 || l < 0) return false;
+    out[i] = static_cast<uint8_t>(h * 16 + l);
+  }
+  return true;
+}
+
+// "M.m.p" with each part a decimal 0..255 written without leading zeros.
+FrameResult parseFirmware(const std::string& s, uint8_t out[3]) {
+  size_t i = 0;
+  for (int part = 0; part < 3; ++part) {
+    if (part > 0) {
+      if (i >= s.size() || s[i] != '.') return FrameResult::BadField;
+      ++i;
+    }
+    const size_t start = i;
+    uint32_t v = 0;
+    while (i < s.size() && s[i] >= '0' && s[i] <= '9' && i - start < 6) v = v * 10 + static_cast<uint32_t>(s[i++] - '0');
+    if (i == start || (s[start] == '0' && i - start > 1)) return FrameResult::BadField;
+    if (v > 255) return FrameResult::ValueOutOfRange;
+    out[part] = static_cast<uint8_t>(v);
+  }
+  return i == s.size() ? FrameResult::Ok : FrameResult::BadField;
+}
+
+void readFirmware(FieldReader& r, const char* where, uint8_t out[3], std::string* why) {
+  const Json* fw = r.need("firmware", Json::Kind::String, "a string");
+  if (fw == nullptr) return;
+  const FrameResult res = parseFirmware(fw->text, out);
+  if (res != FrameResult::Ok) r.fail(res, std::string(where) + ".firmware: expected \"major.minor.patch\" of 0..255, got \"" + fw->text + "\"");
+  (void)why;
+}
+
+class VectorSource : public SampleSource {
+ public:
+  explicit VectorSource(const Session& s) : s_(s) {}
+  bool rawSample(uint32_t index, RawSample* out) const override {
+    if (index >= s_.raw.size()) return false;
+    *out = s_.raw[index];
+    return true;
+  }
+  bool trajectorySample(uint32_t index, TrajectorySample* out) const override {
+    if (index >= s_.trajectory.size()) return false;
+    *out = s_.trajectory[index];
+    return true;
+  }
+
+ private:
+  const Session& s_;
+};
+
+void appendRecord(Bytes* log, const uint8_t* value, size_t len) {
+  log->push_back(static_cast<uint8_t>(len));
+  log->push_back(static_cast<uint8_t>(len >> 8));
+  log->insert(log->end(), value, value + len);
+}
+
+}  // namespace
+
+FrameError decodeLog(const Bytes& log, Session* session) {
+  *session = Session();
+  CollectingVisitor visitor(session);
+  const LogDecodeResult r = sharedDecoder().decode(log.data(), log.size(), visitor);
+  if (!r.error.ok()) {
+    *session = Session();
+    return r.error;
+  }
+  session->chunk_bytes = r.chunk_bytes;
+  session->notifications = r.notifications;
+  return r.error;
+}
+
+FrameError decodeLegacyLog(const Bytes& log, LegacyLog* legacy) {
+  *legacy = LegacyLog();
+  LegacyCollector visitor(legacy);
+  const LegacyDecodeResult r = legacyLogDecode(log.data(), log.size(), visitor);
+  if (!r.error.ok()) {
+    *legacy = LegacyLog();
+    return r.error;
+  }
+  legacy->notifications = r.notifications;
+  return r.error;
+}
+
+// Keys are written in code-point order by hand; the tests re-sort the output to prove it.
+std::string sessionJson(const Session& s) {
+  const SessionHeader& h = s.header;
+  const Calibration& c = h.calibration;
+  std::string out;
+  out.reserve(512 + s.raw.size() * 48 + s.trajectory.size() * 40);
+  out.append("{\"end\":{\"crc32\":");
+  appendUint(&out, s.end.crc32);
+  out.append(",\"raw_count\":");
+  appendUint(&out, s.end.raw_count);
+  out.append(",\"traj_count\":");
+  appendUint(&out, s.end.traj_count);
+  out.append("},\"header\":{");
+  appendKey(&out, "accel_range_g");
+  appendUint(&out, h.accel_range_g);
+  out.append(",\"accel_scale_ng\":");
+  appendUint(&out, h.accel_scale_ng);
+  out.append(",\"calibration\":{\"accel_bias\":");
+  appendArray(&out, c.accel_bias, 3);
+  out.append(",\"accel_gain_ppm\":");
+  appendArray(&out, c.accel_gain_ppm, 3);
+  out.append(",\"gyro_bias\":");
+  appendArray(&out, c.gyro_bias, 3);
+  out.append(",\"gyro_gain_ppm\":");
+  appendArray(&out, c.gyro_gain_ppm, 3);
+  out.append(",\"id\":");
+  appendUint(&out, c.id);
+  out.append(",\"mag_hard_iron\":");
+  appendArray(&out, c.mag_hard_iron, 3);
+  out.append(",\"mag_soft_iron_ppm\":");
+  appendArray(&out, c.mag_soft_iron_ppm, 9);
+  out.append("},\"capture_id\":");
+  appendUint(&out, h.capture_id);
+  out.append(",\"device_id\":\"");
+  static const char kHex[] = "0123456789abcdef";
+  for (uint8_t b : h.device_id) {
+    out.push_back(kHex[b >> 4]);
+    out.push_back(kHex[b & 15]);
+  }
+  out.append("\",\"firmware\":");
+  appendFirmware(&out, h.firmware);
+  out.append(",\"gyro_range_dps\":");
+  appendUint(&out, h.gyro_range_dps);
+  out.append(",\"gyro_scale_udps\":");
+  appendUint(&out, h.gyro_scale_udps);
+  out.append(",\"has_mag\":");
+  out.append(h.hasMag() ? "true" : "false");
+  out.append(",\"mag_range_uT\":");
+  appendUint(&out, h.mag_range_uT);
+  out.append(",\"mag_scale_pT\":");
+  appendUint(&out, h.mag_scale_pT);
+  out.append(",\"odr_mhz\":");
+  appendUint(&out, h.odr_mhz);
+  out.append(",\"raw_per_frame\":");
+  appendUint(&out, h.raw_per_frame);
+  out.append(",\"sample_count\":");
+  appendUint(&out, h.sample_count);
+  out.append(",\"sensor_model\":\"");
+  out.append(sensorModelName(h.sensor_model));
+  out.append("\",\"spec_version\":");
+  appendUint(&out, h.spec_version);
+  out.append(",\"start_unix_ms\":");
+  appendUint(&out, h.start_unix_ms);
+  out.append(",\"start_uptime_ms\":");
+  appendUint(&out, h.start_uptime_ms);
+  out.append(",\"traj_per_frame\":");
+  appendUint(&out, h.traj_per_frame);
+  out.append(",\"traj_stride\":");
+  appendUint(&out, h.traj_stride);
+  out.append("},\"raw\":[");
+  const bool mag = h.hasMag();
+  for (size_t i = 0; i < s.raw.size(); ++i) {
+    const RawSample& r = s.raw[i];
+    if (i) out.push_back(',');
+    out.push_back('[');
+    appendUint(&out, r.dt_us);
+    for (int k = 0; k < 3; ++k) out.push_back(','), appendInt(&out, r.accel[k]);
+    for (int k = 0; k < 3; ++k) out.push_back(','), appendInt(&out, r.gyro[k]);
+    if (mag) {
+      for (int k = 0; k < 3; ++k) out.push_back(','), appendInt(&out, r.mag[k]);
+    }
+    out.push_back(']');
+  }
+  out.append("],\"trajectory\":[");
+  for (size_t i = 0; i < s.trajectory.size(); ++i) {
+    const TrajectorySample& t = s.trajectory[i];
+    if (i) out.push_back(',');
+    out.push_back('[');
+    for (int k = 0; k < 3; ++k) appendInt(&out, t.position_mm[k]), out.push_back(',');
+    for (int k = 0; k < 3; ++k) appendInt(&out, t.velocity_mmps[k]), out.push_back(',');
+    appendUint(&out, t.speed_mmps);
+    out.push_back(']');
+  }
+  out.append("],\"transport\":{\"chunk_bytes\":");
+  appendUint(&out, s.chunk_bytes);
+  out.append(",\"notifications\":");
+  appendUint(&out, s.notifications);
+  out.append("}}");
+  return out;
+}
+
+std::string legacyJson(const LegacyLog& l) {
+  std::string out("{\"legacy\":[");
+  for (size_t i = 0; i < l.samples.size(); ++i) {
+    const LegacySample& s = l.samples[i];
+    if (i) out.push_back(',');
+    const int32_t v[4] = {s.x_cm, s.y_cm, s.z_cm, s.speed_cmps};
+    appendArray(&out, v, 4);
+  }
+  out.append("],\"transport\":{\"notifications\":");
+  appendUint(&out, l.notifications);
+  out.append("}}");
+  return out;
+}
+
+std::string statusJson(const DeviceStatus& s) {
+  std::string out("{\"battery_pct\":");
+  appendUint(&out, s.battery_pct);
+  out.append(",\"captures_held\":");
+  appendUint(&out, s.captures_held);
+  out.append(",\"firmware\":");
+  appendFirmware(&out, s.firmware);
+  out.append(",\"last_peak_speed_cmps\":");
+  appendUint(&out, s.last_peak_speed_cmps);
+  out.append(",\"last_result\":\"");
+  out.append(commandResultName(s.last_result));
+  out.append("\",\"mtu\":");
+  appendUint(&out, s.mtu);
+  out.append(",\"oldest_capture_id\":");
+  appendUint(&out, s.oldest_capture_id);
+  out.append(",\"state\":\"");
+  out.append(deviceStateName(s.state));
+  out.append("\",\"status_version\":");
+  appendUint(&out, s.status_version);
+  out.push_back('}');
+  return out;
+}
+
+std::string commandJson(const ControlCommand& c) {
+  const std::string op = std::string("\"op\":\"") + commandOpName(static_cast<uint8_t>(c.op)) + "\"";
+  std::string out("{");
+  switch (c.op) {
+    case CommandOp::StartTransfer:
+      out.append("\"capture_id\":");
+      appendUint(&out, c.capture_id);
+      out.append("," + op);
+      break;
+    case CommandOp::Resend:
+      out.append("\"capture_id\":");
+      appendUint(&out, c.capture_id);
+      out.append(",\"from_seq\":");
+      appendUint(&out, c.from_seq);
+      out.append("," + op + ",\"to_seq\":");
+      appendUint(&out, c.to_seq);
+      break;
+    case CommandOp::Ack:
+      out.append("\"capture_id\":");
+      appendUint(&out, c.capture_id);
+      out.append(",\"crc32\":");
+      appendUint(&out, c.crc32);
+      out.append("," + op);
+      break;
+    case CommandOp::SetTime:
+      out.append(op + ",\"unix_ms\":");
+      appendUint(&out, c.unix_ms);
+      break;
+    case CommandOp::StartCapture:
+    case CommandOp::Abort: out.append(op); break;
+  }
+  out.push_back('}');
+  return out;
+}
+
+FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
+  *s = Session();
+  FieldReader top(json, "session", why);
+  const Json* hj = top.need("header", Json::Kind::Object, "an object");
+  const Json* rawj = top.need("raw", Json::Kind::Array, "an array");
+  const Json* trajj = top.need("trajectory", Json::Kind::Array, "an array");
+  if (!top.ok()) return top.error();
+
+  SessionHeader& h = s->header;
+  FieldReader r(*hj, "header", why);
+  r.integer("spec_version", &h.spec_version);
+  if (r.ok() && h.spec_version != kSpecVersion) {
+    r.fail(FrameResult::UnknownVersion, "header.spec_version: expected 1, got " + std::to_string(h.spec_version));
+  }
+  if (const Json* model = r.need("sensor_model", Json::Kind::String, "a string")) {
+    h.sensor_model = sensorModelFromName(model->text.c_str());
+    if (h.sensor_model == 0) r.fail(FrameResult::BadField, "header.sensor_model: unknown model \"" + model->text + "\"");
+  }
+  if (const Json* id = r.need("device_id", Json::Kind::String, "a string")) {
+    if (!parseDeviceId(id->text, h.device_id)) {
+      r.fail(FrameResult::BadField, "header.device_id: expected 12 lowercase hex digits, got \"" + id->text + "\"");
+    }
+  }
+  readFirmware(r, "header", h.firmware, why);
+  if (const Json* mag = r.need("has_mag", Json::Kind::Bool, "true or false")) h.flags = mag->boolean ? kFlagHasMag : 0;
+  r.integer("capture_id", &h.capture_id);
+  r.integer("sample_count", &h.sample_count);
+  r.integer("odr_mhz", &h.odr_mhz);
+  r.integer("accel_range_g", &h.accel_range_g);
+  r.integer("gyro_range_dps", &h.gyro_range_dps);
+  r.integer("mag_range_uT", &h.mag_range_uT);
+  r.integer("accel_scale_ng", &h.accel_scale_ng);
+  r.integer("gyro_scale_udps", &h.gyro_scale_udps);
+  r.integer("mag_scale_pT", &h.mag_scale_pT);
+  r.integer("start_unix_ms", &h.start_unix_ms);
+  r.integer("start_uptime_ms", &h.start_uptime_ms);
+  r.integer("raw_per_frame", &h.raw_per_frame);
+  r.integer("traj_per_frame", &h.traj_per_frame);
+  r.integer("traj_stride", &h.traj_stride);
+  if (!r.ok()) return r.error();
+  const Json* cj = r.need("calibration", Json::Kind::Object, "an object");
+  if (!r.ok()) return r.error();
+  Calibration& c = h.calibration;
+  FieldReader cr(*cj, "header.calibration", why);
+  cr.integer("id", &c.id);
+  cr.integers("accel_bias", c.accel_bias, 3);
+  cr.integers("accel_gain_ppm", c.accel_gain_ppm, 3);
+  cr.integers("gyro_bias", c.gyro_bias, 3);
+  cr.integers("gyro_gain_ppm", c.gyro_gain_ppm, 3);
+  cr.integers("mag_hard_iron", c.mag_hard_iron, 3);
+  cr.integers("mag_soft_iron_ppm", c.mag_soft_iron_ppm, 9);
+  if (!cr.ok()) return cr.error();
+  if (headerCheck(h) != FrameResult::Ok) {
+    r.fail(FrameResult::BadField, "header: a field the decoder would refuse (sample_count, odr_mhz or per-frame count 0)");
+    return r.error();
+  }
+
+  const size_t width = h.hasMag() ? 10 : 7;
+  s->raw.resize(rawj->items.size());
+  for (size_t i = 0; i < rawj->items.size(); ++i) {
+    const Json& row = rawj->items[i];
+    const std::string name = "raw[" + std::to_string(i) + "]";
+    if (row.kind != Json::Kind::Array || row.items.size() != width) {
+      top.fail(FrameResult::BadField, "session." + name + ": expected " + std::to_string(width) + " integers");
+      return top.error();
+    }
+    RawSample& x = s->raw[i];
+    top.convert(row.items[0], name + "[0]", &x.dt_us);
+    if (top.ok() && x.dt_us > 0xFFFF) {
+      top.fail(FrameResult::ValueOutOfRange, "session." + name + "[0]: dt_us " + std::to_string(x.dt_us) + " above 65535");
+    }
+    for (int k = 0; k < 3; ++k) top.convert(row.items[1 + k], name, &x.accel[k]);
+    for (int k = 0; k < 3; ++k) top.convert(row.items[4 + k], name, &x.gyro[k]);
+    for (int k = 0; k < 3; ++k) {
+      if (width == 10) {
+        top.convert(row.items[7 + k], name, &x.mag[k]);
+      } else {
+        x.mag[k] = 0;
+      }
+    }
+    if (!top.ok()) return top.error();
+  }
+  s->trajectory.resize(trajj->items.size());
+  for (size_t i = 0; i < trajj->items.size(); ++i) {
+    const Json& row = trajj->items[i];
+    const std::string name = "trajectory[" + std::to_string(i) + "]";
+    if (row.kind != Json::Kind::Array || row.items.size() != 7) {
+      top.fail(FrameResult::BadField, "session." + name + ": expected 7 integers");
+      return top.error();
+    }
+    TrajectorySample& t = s->trajectory[i];
+    for (int k = 0; k < 3; ++k) top.convert(row.items[k], name, &t.position_mm[k]);
+    for (int k = 0; k < 3; ++k) top.convert(row.items[3 + k], name, &t.velocity_mmps[k]);
+    top.convert(row.items[6], name, &t.speed_mmps);
+    if (!top.ok()) return top.error();
+  }
+  if (s->raw.size() != h.sample_count || s->trajectory.size() != trajectoryCount(h)) {
+    top.fail(FrameResult::CountMismatch, "session: header wants " + std::to_string(h.sample_count) + " raw and " +
+                                             std::to_string(trajectoryCount(h)) + " trajectory samples, got " +
+                                             std::to_string(s->raw.size()) + " and " + std::to_string(s->trajectory.size()));
+    return top.error();
+  }
+  // end and transport are results of encoding, not inputs; read them when present.
+  if (const Json* ej = json.find("end")) {
+    FieldReader er(*ej, "end", why);
+    er.integer("raw_count", &s->end.raw_count);
+    er.integer("traj_count", &s->end.traj_count);
+    er.integer("crc32", &s->end.crc32);
+    if (!er.ok()) return er.error();
+  }
+  if (const Json* tj = json.find("transport")) {
+    FieldReader tr(*tj, "transport", why);
+    tr.integer("chunk_bytes", &s->chunk_bytes);
+    tr.integer("notifications", &s->notifications);
+    if (!tr.ok()) return tr.error();
+  }
+  return frameOk();
+}
+
+FrameError legacyFromJson(const Json& json, LegacyLog* l, std::string* why) {
+  *l = LegacyLog();
+  FieldReader top(json, "session", why);
+  const Json* rows = top.need("legacy", Json::Kind::Array, "an array");
+  if (!top.ok()) return top.error();
+  for (size_t i = 0; i < rows->items.size(); ++i) {
+    const Json& row = rows->items[i];
+    const std::string name = "legacy[" + std::to_string(i) + "]";
+    if (row.kind != Json::Kind::Array || row.items.size() != 4) {
+      top.fail(FrameResult::BadField, "session." + name + ": expected 4 integers");
+      return top.error();
+    }
+    int32_t v[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 4; ++k) top.convert(row.items[k], name, &v[k]);
+    if (!top.ok()) return top.error();
+    l->samples.push_back(LegacySample{v[0], v[1], v[2], v[3]});
+  }
+  if (const Json* tj = json.find("transport")) {
+    FieldReader tr(*tj, "transport", why);
+    tr.integer("notifications", &l->notifications);
+    if (!tr.ok()) return tr.error();
+  }
+  return frameOk();
+}
+
+FrameError statusFromJson(const Json& json, DeviceStatus* s, std::string* why) {
+  *s = DeviceStatus{};
+  FieldReader r(json, "status", why);
+  r.integer("status_version", &s->status_version);
+  r.integer("battery_pct", &s->battery_pct);
+  readFirmware(r, "status", s->firmware, why);
+  r.integer("mtu", &s->mtu);
+  r.integer("captures_held", &s->captures_held);
+  r.integer("oldest_capture_id", &s->oldest_capture_id);
+  r.integer("last_peak_speed_cmps", &s->last_peak_speed_cmps);
+  if (const Json* st = r.need("state", Json::Kind::String, "a string")) {
+    if (!deviceStateFromName(st->text.c_str(), &s->state)) r.fail(FrameResult::BadField, "status.state: unknown \"" + st->text + "\"");
+  }
+  if (const Json* lr = r.need("last_result", Json::Kind::String, "a string")) {
+    if (!commandResultFromName(lr->text.c_str(), &s->last_result)) {
+      r.fail(FrameResult::BadField, "status.last_result: unknown \"" + lr->text + "\"");
+    }
+  }
+  return r.error();
+}
+
+FrameError commandFromJson(const Json& json, ControlCommand* c, std::string* why) {
+  *c = ControlCommand{};
+  FieldReader r(json, "command", why);
+  const Json* op = r.need("op", Json::Kind::String, "a string");
+  if (op == nullptr) return r.error();
+  uint8_t code = 0;
+  if (!commandOpFromName(op->text.c_str(), &code)) {
+    r.fail(FrameResult::UnknownCommand, "command.op: unknown \"" + op->text + "\"");
+    return r.error();
+  }
+  c->op = static_cast<CommandOp>(code);
+  switch (c->op) {
+    case CommandOp::StartTransfer: r.integer("capture_id", &c->capture_id); break;
+    case CommandOp::Resend:
+      r.integer("capture_id", &c->capture_id);
+      r.integer("from_seq", &c->from_seq);
+      r.integer("to_seq", &c->to_seq);
+      break;
+    case CommandOp::Ack:
+      r.integer("capture_id", &c->capture_id);
+      r.integer("crc32", &c->crc32);
+      break;
+    case CommandOp::SetTime: r.integer("unix_ms", &c->unix_ms); break;
+    case CommandOp::StartCapture:
+    case CommandOp::Abort: break;
+  }
+  return r.error();
+}
+
+FrameError encodeLog(const Session& s, uint32_t chunk_bytes, Bytes* log) {
+  log->clear();
+  if (chunk_bytes == 0 || chunk_bytes > kChunkBytesMax) return frameError(FrameResult::ValueOutOfRange, 0);
+  if (s.raw.size() != s.header.sample_count || s.trajectory.size() != trajectoryCount(s.header)) {
+    return frameError(FrameResult::CountMismatch, 0);
+  }
+  const VectorSource source(s);
+  SessionEncoder encoder(s.header, source, static_cast<uint8_t>(chunk_bytes));
+  const FrameError e = encoder.begin();
+  if (!e.ok()) return e;
+  log->reserve(encoder.streamBytes() + encoder.notificationCount() * 4);
+  uint8_t value[kNotificationBytesMax];
+  for (uint32_t k = 0; k < encoder.notificationCount(); ++k) {
+    const size_t n = encoder.notification(k, value, sizeof value);
+    if (n == 0) return frameError(FrameResult::BadField, k);
+    appendRecord(log, value, n);
+  }
+  return frameOk();
+}
+
+FrameError encodeLegacyLog(const LegacyLog& l, Bytes* log) {
+  log->clear();
+  uint8_t frame[kLegacyFrameBytes];
+  for (size_t i = 0; i < l.samples.size(); ++i) {
+    const FrameError e = legacyFrameEncode(l.samples[i], frame);
+    if (!e.ok()) return frameError(e.result, static_cast<uint32_t>(i));
+    appendRecord(log, frame, sizeof frame);
+  }
+  return frameOk();
+}
+
+bool hexDecode(const std::string& hex, Bytes* out) {
+  out->clear();
+  if (hex.size() % 2 != 0) return false;
+  out->resize(hex.size() / 2);
+  for (size_t i = 0; i < out->size(); ++i) {
+    const int hi = hexDigit(static_cast<unsigned char>(hex[2 * i]));
+    const int lo = hexDigit(static_cast<unsigned char>(hex[2 * i + 1]));
+    if (hi < 0 || lo < 0) {
+      out->clear();
+      return false;
+    }
+    (*out)[i] = static_cast<uint8_t>(hi * 16 + lo);
+  }
+  return true;
+}
+
+std::string hexEncode(const Bytes& bytes) {
+  static const char kHex[] = "0123456789abcdef";
+  std::string out(bytes.size() * 2, '0');
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    out[2 * i] = kHex[bytes[i] >> 4];
+    out[2 * i + 1] = kHex[bytes[i] & 15];
+  }
+  return out;
+}
+
+std::string errorJson(FrameError e) {
+  std::string out("{\"error\":\"");
+  out.append(frameResultName(e.result));
+  out.append("\",\"offset\":");
+  appendUint(&out, e.offset);
+  out.append(",\"ok\":false}");
+  return out;
+}
+
+std::string testeeAnswer(const std::string& line) {
+  std::string kind = "log";
+  std::string text = line;
+  const size_t colon = line.find(':');
+  if (colon != std::string::npos) {
+    kind = line.substr(0, colon);
+    text = line.substr(colon + 1);
+  }
+  Bytes data;
+  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command";
+  if (!known || !hexDecode(text, &data)) return errorJson(frameError(FrameResult::BadHex, 0));
+
+  if (kind == "log") {
+    Session s;
+    const FrameError e = decodeLog(data, &s);
+    return e.ok() ? "{\"ok\":true,\"session\":" + sessionJson(s) + "}" : errorJson(e);
+  }
+  if (kind == "legacy") {
+    LegacyLog l;
+    const FrameError e = decodeLegacyLog(data, &l);
+    return e.ok() ? "{\"ok\":true,\"session\":" + legacyJson(l) + "}" : errorJson(e);
+  }
+  if (kind == "status") {
+    DeviceStatus st;
+    const FrameError e = statusDecode(data.data(), data.size(), &st);
+    return e.ok() ? "{\"ok\":true,\"status\":" + statusJson(st) + "}" : errorJson(e);
+  }
+  ControlCommand c;
+  const FrameError e = commandDecode(data.data(), data.size(), &c);
+  return e.ok() ? "{\"command\":" + commandJson(c) + ",\"ok\":true}" : errorJson(e);
+}
+
+std::string testeeEncode(const std::string& line) {
+  Json request;
+  std::string why;
+  if (!jsonParse(line, &request, &why) || request.kind != Json::Kind::Object) {
+    return errorJson(frameError(FrameResult::BadField, 0));
+  }
+  const Json* sj = request.find("session");
+  const Json* cb = request.find("chunk_bytes");
+  if (sj == nullptr || sj->kind != Json::Kind::Object) return errorJson(frameError(FrameResult::BadField, 0));
+  Bytes log;
+  FrameError e = frameOk();
+  if (sj->find("legacy") != nullptr) {
+    LegacyLog l;
+    e = legacyFromJson(*sj, &l, &why);
+    if (e.ok()) e = encodeLegacyLog(l, &log);
+  } else {
+    uint64_t chunk = 0;
+    if (cb == nullptr || !cb->isInt()) return errorJson(frameError(FrameResult::BadField, 0));
+    if (!cb->toUint64(kChunkBytesMax, &chunk) || chunk == 0) return errorJson(frameError(FrameResult::ValueOutOfRange, 0));
+    Session s;
+    e = sessionFromJson(*sj, &s, &why);
+    if (e.ok()) e = encodeLog(s, static_cast<uint32_t>(chunk), &log);
+  }
+  return e.ok() ? hexEncode(log) : errorJson(e);
+}
+
+}  // namespace host
+}  // namespace frame_spec
+}  // namespace moladis

@@ -1,0 +1,45 @@
+// Commands written to the `control` characteristic (SPEC section 6).
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "moladis/frame_spec/frame_result.h"
+
+namespace moladis {
+namespace frame_spec {
+
+enum class CommandOp : uint8_t {
+  StartCapture = 0x01, StartTransfer = 0x02, Resend = 0x03, Ack = 0x04, SetTime = 0x05, Abort = 0x06,
+};
+
+constexpr uint16_t kOldestCapture = 0xFFFF;   // start_transfer capture_id: the oldest held
+constexpr uint16_t kLastSeq = 0xFFFF;         // resend to_seq: up to the last notification
+constexpr size_t kCommandBytesMax = 9;        // set_time: op + u64
+
+// Only the fields of `op` are meaningful (SPEC 6); the others are ignored by the encoder
+// and zeroed by the decoder.
+struct ControlCommand {
+  CommandOp op;
+  uint16_t capture_id;            // start_transfer, resend, ack
+  uint16_t from_seq;              // resend
+  uint16_t to_seq;                // resend, inclusive
+  uint32_t crc32;                 // ack
+  uint64_t unix_ms;               // set_time
+};
+
+// "start_capture", ...; nullptr for an unknown op.
+const char* commandOpName(uint8_t op);
+bool commandOpFromName(const char* name, uint8_t* out);
+
+// Length of the command with this op, body included; 0 for an unknown op.
+size_t commandBytes(uint8_t op);
+
+// Writes the command and returns its length; 0 for an unknown op or too small a buffer.
+size_t commandEncode(const ControlCommand& command, uint8_t* out, size_t capacity);
+
+// Errors: BadLength at 0 (empty, or wrong length for the op), UnknownCommand at 0.
+FrameError commandDecode(const uint8_t* data, size_t len, ControlCommand* command);
+
+}  // namespace frame_spec
+}  // namespace moladis
