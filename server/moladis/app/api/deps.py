@@ -1,0 +1,76 @@
+"""Dependencies as named aliases. The `Visible*` ones resolve a path id to a row the current
+user may see (through crud.access), so routes never repeat ownership checks."""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Iterator
+from typing import Annotated
+
+from fastapi import Depends, HTTPException, Request
+from fastapi.security import OAuth2PasswordBearer
+from sqlalchemy.orm import Session
+
+from moladis.app.core.config import Settings
+from moladis.app.core.security import decode_access_token
+from moladis.app.crud import access
+from moladis.app.models import Athlete, Device, Squad, Throw, TrainingSession, User
+
+oauth2_scheme = OAuth2PasswordBearer(tokenUrl="/api/auth/token")
+
+
+def get_settings_dep(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def get_db(request: Request) -> Iterator[Session]:
+    db = request.app.state.sessionmaker()
+    try:
+        yield db
+    finally:
+        db.close()
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings_dep)]
+SessionDep = Annotated[Session, Depends(get_db)]
+TokenDep = Annotated[str, Depends(oauth2_scheme)]
+
+CREDENTIALS_ERROR = "Could not validate credentials"
+
+
+def get_current_user(db: SessionDep, token: TokenDep, settings: SettingsDep) -> User:
+    user_id = decode_access_token(token, secret_key=settings.secret_key)
+    user = db.get(User, user_id) if user_id is not None else None
+    if user is None or not user.is_active:
+        raise HTTPException(401, CREDENTIALS_ERROR, headers={"WWW-Authenticate": "Bearer"})
+    return user
+
+
+CurrentUser = Annotated[User, Depends(get_current_user)]
+
+
+def visible_squad(squad_id: int, db: SessionDep, user: CurrentUser) -> Squad:
+    return access.get_squad(db, user=user, squad_id=squad_id)
+
+
+def visible_athlete(athlete_id: int, db: SessionDep, user: CurrentUser) -> Athlete:
+    return access.get_athlete(db, user=user, athlete_id=athlete_id)
+
+
+def visible_session(session_id: int, db: SessionDep, user: CurrentUser) -> TrainingSession:
+    return access.get_session(db, user=user, session_id=session_id)
+
+
+def visible_device(device_id: int, db: SessionDep, user: CurrentUser) -> Device:
+    return access.get_device(db, user=user, device_id=device_id)
+
+
+def visible_throw(throw_id: uuid.UUID, db: SessionDep, user: CurrentUser) -> Throw:
+    return access.get_throw(db, user=user, throw_id=throw_id)
+
+
+VisibleSquad = Annotated[Squad, Depends(visible_squad)]
+VisibleAthlete = Annotated[Athlete, Depends(visible_athlete)]
+VisibleSession = Annotated[TrainingSession, Depends(visible_session)]
+VisibleDevice = Annotated[Device, Depends(visible_device)]
+VisibleThrow = Annotated[Throw, Depends(visible_throw)]

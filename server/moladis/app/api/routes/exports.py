@@ -1,0 +1,134 @@
+"""CSV exports and figures: views of stored throws, computed on request."""
+
+from __future__ import annotations
+
+import csv
+import datetime as dt
+import io
+
+from fastapi import APIRouter, Query, Response
+from fastapi.responses import HTMLResponse
+
+from moladis.app import figures, report, schemas
+from moladis.app.api.deps import SessionDep, VisibleAthlete, VisibleSquad, VisibleThrow
+from moladis.app.crud import throws as crud
+from moladis.app.crud.stats import athlete_trends, squad_comparison
+from moladis.app.models import Squad, Throw
+from sqlalchemy import select
+
+router = APIRouter()
+
+HISTORY_COLUMNS = (
+    "throw_id", "captured_at", "implement_kg", "peak_speed_mps", "peak_time_s", "release_height_m",
+    "release_angle_deg", "clipped_ms", "measured_distance_m", "session_id", "device_id", "sensor_model",
+    "pipeline_version", "flags", "notes",
+)
+
+
+def _csv(header: tuple[str, ...] | list[str], rows, filename: str) -> Response:  # noqa: ANN001
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return Response(
+        buf.getvalue(), media_type="text/csv",
+        headers={"Content-Disposition": f'attachment; filename="{filename}"'},
+    )
+
+
+def _fmt(value: object) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+@router.get("/throws/{throw_id}/export.csv", tags=["exports"], response_class=Response,
+            responses={200: {"content": {"text/csv": {}}}})
+def export_throw_csv(throw: VisibleThrow, db: SessionDep) -> Response:
+    """The server trajectory, one row per raw sample."""
+    arr = crud.server_arrays(crud.get_data(db, throw=throw))
+    rows = ([f"{v:.6g}" for v in row] for row in arr.astype(float).tolist())
+    return _csv(crud.TRAJ_COLUMNS, rows, f"throw-{throw.id}.csv")
+
+
+@router.get("/athletes/{athlete_id}/throws.csv", tags=["exports"], response_class=Response,
+            responses={200: {"content": {"text/csv": {}}}})
+def export_athlete_csv(
+    athlete: VisibleAthlete,
+    db: SessionDep,
+    date_from: dt.date | None = None,
+    date_to: dt.date | None = None,
+    implement_kg: float | None = None,
+) -> Response:
+    """The athlete's throw history, oldest first."""
+    stmt = crud.apply_filters(
+        select(Throw).where(Throw.athlete_id == athlete.id),
+        date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+    ).order_by(Throw.captured_at, Throw.id)
+    rows = (
+        [_fmt(t.id), t.captured_at.isoformat(), _fmt(t.implement_kg), _fmt(t.peak_speed_mps), _fmt(t.peak_time_s),
+         _fmt(t.release_height_m), _fmt(t.release_angle_deg), _fmt(t.clipped_ms), _fmt(t.measured_distance_m),
+         _fmt(t.session_id), _fmt(t.device_id), t.sensor_model, t.pipeline_version, ";".join(t.flags), t.notes]
+        for t in db.scalars(stmt)
+    )
+    return _csv(HISTORY_COLUMNS, rows, f"athlete-{athlete.id}-throws.csv")
+
+
+@router.get("/throws/{throw_id}/figures/speed", tags=["figures"])
+def throw_speed_figure(throw: VisibleThrow, db: SessionDep) -> dict:
+    """Plotly figure JSON: hand speed over time (server and device), peak marked."""
+    data = crud.get_data(db, throw=throw)
+    fig = figures.speed_figure(schemas.ThrowPublic.model_validate(throw), crud.server_arrays(data), crud.device_arrays(data))
+    return figures.figure_json(fig)
+
+
+@router.get("/athletes/{athlete_id}/figures/trend", tags=["figures"])
+def athlete_trend_figure(
+    athlete: VisibleAthlete,
+    db: SessionDep,
+    date_from: dt.date | None = None,
+    date_to: dt.date | None = None,
+    implement_kg: float | None = None,
+    rolling_n: int = Query(default=10, ge=1, le=1000),
+) -> dict:
+    """Plotly figure JSON: every throw, best of each day, rolling best, personal best."""
+    trends = athlete_trends(db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to,
+                            implement_kg=implement_kg)
+    return figures.figure_json(figures.trend_figure(trends, athlete.name))
+
+
+@router.get("/athletes/{athlete_id}/figures/implements", tags=["figures"])
+def athlete_implement_figure(athlete: VisibleAthlete, db: SessionDep) -> dict:
+    """Plotly figure JSON: best and mean peak speed per implement mass."""
+    trends = athlete_trends(db, athlete=athlete, rolling_n=1)
+    return figures.figure_json(figures.implement_figure(trends, athlete.name))
+
+
+@router.get("/squads/{squad_id}/figures/comparison", tags=["figures"])
+def squad_comparison_figure(
+    squad: VisibleSquad,
+    db: SessionDep,
+    date_from: dt.date | None = None,
+    date_to: dt.date | None = None,
+    implement_kg: float | None = None,
+) -> dict:
+    """Plotly figure JSON: a box of peak speeds per athlete."""
+    cmp = squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    return figures.figure_json(figures.squad_figure(cmp, squad.name))
+
+
+@router.get("/athletes/{athlete_id}/report", tags=["reports"], response_class=HTMLResponse)
+def athlete_report(athlete: VisibleAthlete, db: SessionDep) -> HTMLResponse:
+    """A self-contained HTML report (plotly.js inlined): trends, implements, recent throws."""
+    trends = athlete_trends(db, athlete=athlete, rolling_n=10)
+    recent = db.scalars(
+        select(Throw).where(Throw.athlete_id == athlete.id).order_by(Throw.captured_at.desc()).limit(30)
+    )
+    squad = db.get(Squad, athlete.squad_id)
+    page = report.athlete_report_html(
+        athlete_name=athlete.name, squad_name=squad.name if squad else "",
+        trends=trends, recent=[schemas.ThrowPublic.model_validate(t) for t in recent],
+    )
+    return HTMLResponse(page, headers={"Content-Disposition": f'inline; filename="athlete-{athlete.id}-report.html"'})

@@ -1,0 +1,33 @@
+from __future__ import annotations
+
+from fastapi import APIRouter, HTTPException
+from sqlalchemy import text
+
+from moladis.app import schemas
+from moladis.app.api.deps import SessionDep, SettingsDep
+
+router = APIRouter(tags=["health"])
+
+
+def _pipeline_version() -> str:
+    try:
+        from moladis.kinematics import PIPELINE_VERSION
+    except ImportError:
+        return "unavailable"
+    return PIPELINE_VERSION
+
+
+@router.get("/health", responses={503: {"description": "Database unreachable"}})
+def health(db: SessionDep, settings: SettingsDep) -> schemas.Health:
+    try:
+        db.execute(text("SELECT 1"))
+    except Exception:  # noqa: BLE001 - any failure means unhealthy; details go to the log only
+        raise HTTPException(503, "Database unreachable") from None
+    from moladis.app import __version__
+
+    return schemas.Health(
+        status="ok",
+        database="sqlite" if settings.is_sqlite else "postgresql",
+        pipeline_version=_pipeline_version(),
+        version=__version__,
+    )

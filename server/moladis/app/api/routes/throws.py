@@ -1,0 +1,115 @@
+from __future__ import annotations
+
+import datetime as dt
+
+import numpy as np
+from fastapi import APIRouter, Query, Response
+
+from moladis.app import schemas
+from moladis.app.api.deps import CurrentUser, SessionDep, VisibleThrow
+from moladis.app.crud import throws as crud
+from moladis.app.models import Throw
+
+router = APIRouter(prefix="/throws", tags=["throws"])
+
+CAPTURE_ERROR_RESPONSE = {
+    422: {
+        "description": "The capture log did not decode (codec error code and byte offset), or a field is invalid",
+        "content": {"application/json": {"example": {"detail": "Capture log rejected: ...", "code": "crc_mismatch", "offset": 1234}}},
+    }
+}
+
+
+@router.post("", status_code=201, responses={200: {"description": "Already stored (same id)"}, **CAPTURE_ERROR_RESPONSE})
+def upload_throw(
+    payload: schemas.ThrowCreate, response: Response, user: CurrentUser, db: SessionDep
+) -> schemas.ThrowPublic:
+    """Decode, check, process and store a capture. The same `id` again returns the stored throw
+    with 200 instead of 201, and stores nothing."""
+    throw, created = crud.create_throw(db, user=user, payload=payload)
+    response.status_code = 201 if created else 200
+    return throw
+
+
+@router.get("")
+def list_throws(
+    user: CurrentUser,
+    db: SessionDep,
+    athlete_id: int | None = None,
+    session_id: int | None = None,
+    squad_id: int | None = None,
+    date_from: dt.date | None = None,
+    date_to: dt.date | None = None,
+    implement_kg: float | None = None,
+    limit: int = Query(default=100, ge=1, le=1000),
+    offset: int = Query(default=0, ge=0),
+) -> list[schemas.ThrowPublic]:
+    """Newest first."""
+    stmt = crud.throws_query(
+        user=user, athlete_id=athlete_id, session_id=session_id, squad_id=squad_id,
+        date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+    )
+    return list(db.scalars(stmt.order_by(Throw.captured_at.desc(), Throw.id).limit(limit).offset(offset)))
+
+
+def _arrays(arr: np.ndarray, max_points: int) -> schemas.TrajectoryArrays:
+    if max_points and len(arr) > max_points:
+        arr = arr[np.linspace(0, len(arr) - 1, max_points).round().astype(int)]
+    cols = arr.astype(np.float64).T
+    return schemas.TrajectoryArrays(**{name: [round(v, 6) for v in col.tolist()] for name, col in zip(crud.TRAJ_COLUMNS, cols, strict=True)})
+
+
+@router.get("/{throw_id}")
+def read_throw(
+    throw: VisibleThrow, db: SessionDep, max_points: int = Query(default=0, ge=0, le=100000)
+) -> schemas.ThrowDetail:
+    """The throw with the server's trajectory and speed arrays (and the device's own, if it sent
+    one). `max_points` > 0 thins the arrays evenly for a quick first draw."""
+    from moladis.kinematics import FLAG_MESSAGES
+
+    data = crud.get_data(db, throw=throw)
+    device = crud.device_arrays(data)
+    return schemas.ThrowDetail(
+        **schemas.ThrowPublic.model_validate(throw).model_dump(),
+        flag_messages=[
+            schemas.FlagPublic(code=f, message=FLAG_MESSAGES.get(f, f).format(clipped_ms=throw.clipped_ms))
+            for f in throw.flags
+        ],
+        server_trajectory=_arrays(crud.server_arrays(data), max_points),
+        device_trajectory=_arrays(device, max_points) if device is not None else None,
+    )
+
+
+@router.patch("/{throw_id}")
+def update_throw(
+    throw: VisibleThrow, data: schemas.ThrowUpdate, user: CurrentUser, db: SessionDep
+) -> schemas.ThrowPublic:
+    return crud.update_throw(db, user=user, throw=throw, data=data)
+
+
+@router.delete("/{throw_id}", status_code=204)
+def delete_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> Response:
+    crud.delete_throw(db, user=user, throw=throw)
+    return Response(status_code=204)
+
+
+@router.post("/{throw_id}/reprocess")
+def reprocess_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> schemas.ThrowPublic:
+    """Recompute from the stored raw samples with the current pipeline."""
+    from moladis.app.crud import access
+    from moladis.app.models import Athlete
+
+    access.require_athlete_manager(db, user, db.get(Athlete, throw.athlete_id))
+    return crud.reprocess_throw(db, throw=throw)
+
+
+@router.post("/reprocess")
+def reprocess_all(user: CurrentUser, db: SessionDep, only_outdated: bool = True) -> schemas.ReprocessResult:
+    """Recompute every throw the user manages (by default only those made by an older pipeline)."""
+    from moladis.app.crud import access
+    from moladis.app.models import Role
+    from moladis.kinematics import PIPELINE_VERSION
+
+    access.require_role(user, Role.coach, Role.admin)
+    count = crud.reprocess_all(db, user=user, only_outdated=only_outdated)
+    return schemas.ReprocessResult(reprocessed=count, pipeline_version=PIPELINE_VERSION)

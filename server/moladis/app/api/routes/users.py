@@ -1,0 +1,41 @@
+from __future__ import annotations
+
+from fastapi import APIRouter
+from sqlalchemy import select
+
+from moladis.app import schemas
+from moladis.app.api.deps import CurrentUser, SessionDep
+from moladis.app.crud import access
+from moladis.app.crud.errors import ForbiddenError
+from moladis.app.crud import users as crud
+from moladis.app.models import Role, User
+
+router = APIRouter(prefix="/users", tags=["users"])
+
+
+def _public(db, user: User) -> schemas.UserPublic:  # noqa: ANN001
+    out = schemas.UserPublic.model_validate(user)
+    out.athlete_id = crud.linked_athlete_id(db, user=user)
+    return out
+
+
+@router.get("/me")
+def read_me(user: CurrentUser, db: SessionDep) -> schemas.UserPublic:
+    return _public(db, user)
+
+
+@router.get("")
+def list_users(user: CurrentUser, db: SessionDep) -> list[schemas.UserPublic]:
+    access.require_role(user, Role.admin)
+    return [_public(db, u) for u in db.scalars(select(User).order_by(User.id))]
+
+
+@router.post("", status_code=201)
+def create_user(data: schemas.UserCreate, user: CurrentUser, db: SessionDep) -> schemas.UserPublic:
+    """Admins create any login; coaches create athlete logins (to link to their athletes)."""
+    access.require_role(user, Role.admin, Role.coach)
+    if user.role == Role.coach and data.role != Role.athlete:
+        raise ForbiddenError("Coaches can only create athlete logins")
+    created = crud.create_user(db, email=data.email, password=data.password, role=data.role, full_name=data.full_name)
+    db.commit()
+    return _public(db, created)

@@ -1,0 +1,97 @@
+"""`moladis serve`, `moladis users create`, `moladis demo seed` (registered by moladis/cli.py)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    serve = subparsers.add_parser("serve", help="run migrations, then serve the API and the web app")
+    serve.add_argument("--host", default="127.0.0.1")
+    serve.add_argument("--port", type=int, default=8000)
+    serve.add_argument("--workers", type=int, default=None, help="uvicorn workers (default MOLADIS_WORKERS or 1)")
+    serve.set_defaults(func=cmd_serve)
+
+    users = subparsers.add_parser("users", help="manage logins")
+    users_sub = users.add_subparsers(dest="users_command", required=True)
+    create = users_sub.add_parser("create", help="create a login")
+    create.add_argument("--email", required=True)
+    create.add_argument("--password", required=True)
+    create.add_argument("--role", required=True, choices=["coach", "athlete", "admin"])
+    create.add_argument("--name", default="", help="full name")
+    create.set_defaults(func=cmd_users_create)
+
+    demo = subparsers.add_parser("demo", help="demo data")
+    demo_sub = demo.add_subparsers(dest="demo_command", required=True)
+    seed = demo_sub.add_parser("seed", help="a demo coach and squad with three months of simulated throws")
+    seed.set_defaults(func=cmd_demo_seed)
+
+
+def _settings():  # noqa: ANN202
+    from moladis.app.core.config import SettingsError, get_settings
+
+    try:
+        return get_settings()
+    except SettingsError as exc:
+        print(f"moladis: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from moladis.app.core.db import run_migrations
+
+    settings = _settings()
+    run_migrations(settings.database_url)  # once, before any worker starts
+    workers = args.workers or settings.workers
+    web = settings.web_dist / "index.html"
+    print(f"MOLADIS on http://{args.host}:{args.port} ({workers} worker(s), "
+          f"{'sqlite' if settings.is_sqlite else 'postgresql'}, web: {web if web.is_file() else 'build missing'})",
+          flush=True)
+    uvicorn.run("moladis.app.main:create_app", factory=True, host=args.host, port=args.port,
+                workers=workers, log_level="warning", proxy_headers=False)
+    return 0
+
+
+def cmd_users_create(args: argparse.Namespace) -> int:
+    from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
+    from moladis.app.crud.errors import ConflictError
+    from moladis.app.crud.users import create_user
+
+    settings = _settings()
+    run_migrations(settings.database_url)
+    if len(args.password) < 8:
+        print("moladis: password must be at least 8 characters", file=sys.stderr)
+        return 2
+    engine = make_engine(settings.database_url)
+    try:
+        with make_sessionmaker(engine)() as db:
+            try:
+                user = create_user(db, email=args.email, password=args.password, role=args.role, full_name=args.name)
+                db.commit()
+            except ConflictError as exc:
+                print(f"moladis: {exc.detail}: {args.email}", file=sys.stderr)
+                return 1
+            print(f"created {user.role} {user.email} (id {user.id})")
+    finally:
+        engine.dispose()
+    return 0
+
+
+def cmd_demo_seed(args: argparse.Namespace) -> int:
+    from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
+    from moladis.app.demo import DEMO_EMAIL, DEMO_PASSWORD, seed_demo
+
+    settings = _settings()
+    run_migrations(settings.database_url)
+    engine = make_engine(settings.database_url)
+    try:
+        with make_sessionmaker(engine)() as db:
+            report = seed_demo(db)
+    finally:
+        engine.dispose()
+    print(report)
+    print(f"demo login: {DEMO_EMAIL} / {DEMO_PASSWORD}")
+    return 0

@@ -1,0 +1,120 @@
+"""Settings, read from the environment by one function (never at import time).
+
+Every environment name the server reads is listed in ENV_NAMES so the docker-compose test can
+check that the compose file sets only names that exist.
+"""
+
+from __future__ import annotations
+
+import os
+import secrets
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ENV_NAMES: tuple[str, ...] = (
+    "MOLADIS_DATABASE_URL",
+    "MOLADIS_SECRET_KEY",
+    "MOLADIS_DATA_DIR",
+    "MOLADIS_TOKEN_EXPIRE_MINUTES",
+    "MOLADIS_CORS_ORIGINS",
+    "MOLADIS_MAX_UPLOAD_BYTES",
+    "MOLADIS_LOGIN_MAX_ATTEMPTS",
+    "MOLADIS_LOGIN_WINDOW_S",
+    "MOLADIS_WEB_DIST",
+    "MOLADIS_WORKERS",
+)
+
+# The repository root, for web/dist when the package runs from the checkout (editable install).
+REPO_ROOT = Path(__file__).resolve().parents[4]
+
+
+class SettingsError(RuntimeError):
+    """A setting is missing or malformed; the message names the variable."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    database_url: str
+    secret_key: str = field(repr=False)
+    data_dir: Path = Path("data")
+    token_expire_minutes: int = 8 * 60
+    cors_origins: tuple[str, ...] = ()
+    # A 6 s, 476 Hz capture is ~60 kB as base64; 4 MiB leaves room for long captures, not abuse.
+    max_upload_bytes: int = 4 * 1024 * 1024
+    login_max_attempts: int = 5
+    login_window_s: int = 300
+    web_dist: Path = REPO_ROOT / "web" / "dist"
+    workers: int = 1
+
+    @property
+    def is_sqlite(self) -> bool:
+        return self.database_url.startswith("sqlite")
+
+
+def _int(env: dict[str, str], name: str, default: int, minimum: int = 1) -> int:
+    raw = env.get(name)
+    if raw is None or raw == "":
+        return default
+    try:
+        value = int(raw)
+    except ValueError:
+        raise SettingsError(f"{name} must be an integer, got {raw!r}") from None
+    if value < minimum:
+        raise SettingsError(f"{name} must be >= {minimum}, got {value}")
+    return value
+
+
+def normalize_database_url(url: str) -> str:
+    """Plain `postgresql://` URLs mean psycopg 3 here (SQLAlchemy would pick psycopg2)."""
+    for prefix in ("postgresql://", "postgres://"):
+        if url.startswith(prefix):
+            return "postgresql+psycopg://" + url[len(prefix):]
+    return url
+
+
+def _local_secret(data_dir: Path) -> str:
+    """A per-install random key for the default SQLite setup, kept beside the database so every
+    worker and restart signs tokens with the same key. PostgreSQL deployments must set one."""
+    path = data_dir / "secret_key"
+    if path.exists():
+        return path.read_text().strip()
+    data_dir.mkdir(parents=True, exist_ok=True)
+    key = secrets.token_urlsafe(48)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(key)
+    return key
+
+
+def get_settings(environ: dict[str, str] | None = None) -> Settings:
+    env = dict(os.environ if environ is None else environ)
+    data_dir = Path(env.get("MOLADIS_DATA_DIR") or "data")
+    url = env.get("MOLADIS_DATABASE_URL") or ""
+    default_db = url == ""
+    if default_db:
+        url = f"sqlite:///{(data_dir / 'moladis.db').as_posix()}"
+    url = normalize_database_url(url)
+    secret = env.get("MOLADIS_SECRET_KEY") or ""
+    if not secret:
+        if not default_db:
+            raise SettingsError(
+                "MOLADIS_SECRET_KEY is required when MOLADIS_DATABASE_URL is set "
+                "(only the default local SQLite setup generates its own key)"
+            )
+        secret = _local_secret(data_dir)
+    if len(secret) < 32:  # HS256 wants a key of at least 256 bits (RFC 7518 3.2)
+        raise SettingsError(f"MOLADIS_SECRET_KEY must be at least 32 characters, got {len(secret)}")
+    origins = tuple(o.strip() for o in env.get("MOLADIS_CORS_ORIGINS", "").split(",") if o.strip())
+    web_dist = Path(env["MOLADIS_WEB_DIST"]) if env.get("MOLADIS_WEB_DIST") else REPO_ROOT / "web" / "dist"
+    return Settings(
+        database_url=url,
+        secret_key=secret,
+        data_dir=data_dir,
+        token_expire_minutes=_int(env, "MOLADIS_TOKEN_EXPIRE_MINUTES", 8 * 60),
+        cors_origins=origins,
+        max_upload_bytes=_int(env, "MOLADIS_MAX_UPLOAD_BYTES", 4 * 1024 * 1024),
+        login_max_attempts=_int(env, "MOLADIS_LOGIN_MAX_ATTEMPTS", 5),
+        login_window_s=_int(env, "MOLADIS_LOGIN_WINDOW_S", 300),
+        web_dist=web_dist,
+        workers=_int(env, "MOLADIS_WORKERS", 1),
+    )

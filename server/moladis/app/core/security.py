@@ -1,0 +1,46 @@
+"""Password hashing (argon2 via pwdlib) and signed, expiring access tokens (JWT, HS256)."""
+
+from __future__ import annotations
+
+import datetime as dt
+from functools import lru_cache
+
+import jwt
+from pwdlib import PasswordHash
+
+ALGORITHM = "HS256"
+
+
+@lru_cache(maxsize=1)
+def _hasher() -> PasswordHash:
+    return PasswordHash.recommended()
+
+
+def hash_password(password: str) -> str:
+    return _hasher().hash(password)
+
+
+def verify_password(password: str, hashed: str) -> bool:
+    return _hasher().verify(password, hashed)
+
+
+# Verifying against this when the email is unknown keeps the response time the same, so the
+# login endpoint does not reveal which emails exist.
+@lru_cache(maxsize=1)
+def dummy_hash() -> str:
+    return hash_password("not-a-real-password")
+
+
+def create_access_token(*, user_id: int, secret_key: str, expire_minutes: int) -> str:
+    now = dt.datetime.now(dt.UTC)
+    payload = {"sub": str(user_id), "iat": now, "exp": now + dt.timedelta(minutes=expire_minutes)}
+    return jwt.encode(payload, secret_key, algorithm=ALGORITHM)
+
+
+def decode_access_token(token: str, *, secret_key: str) -> int | None:
+    """The user id, or None for a bad, forged or expired token."""
+    try:
+        payload = jwt.decode(token, secret_key, algorithms=[ALGORITHM], options={"require": ["exp", "sub"]})
+        return int(payload["sub"])
+    except (jwt.PyJWTError, ValueError, KeyError):
+        return None

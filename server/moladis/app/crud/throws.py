@@ -1,0 +1,311 @@
+"""Throws: upload (decode, check, process, store in one transaction), listing, reprocessing.
+
+Routes never parse bytes: the codec (moladis.frames) decodes, the pipeline
+(moladis.kinematics) computes, and this module stores.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import datetime as dt
+import math
+import uuid
+from dataclasses import dataclass
+
+import numpy as np
+from sqlalchemy import Select, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from moladis.app import schemas
+from moladis.app.crud import access
+from moladis.app.crud.devices import upsert_capture_device
+from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
+from moladis.app.models import Athlete, Throw, ThrowData, User, utcnow
+
+TRAJ_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps")
+
+
+@dataclass
+class Processed:
+    """A decoded and processed capture, ready to store."""
+
+    session: object  # moladis.frames Session
+    result: object  # moladis.kinematics KinematicsResult
+    pipeline_version: str
+
+
+def _finite(value: float | None) -> float | None:
+    return None if value is None or not math.isfinite(float(value)) else float(value)
+
+
+def decode_b64(text: str) -> bytes:
+    try:
+        return base64.b64decode(text, validate=True)
+    except (binascii.Error, ValueError):
+        raise CaptureLogError("capture_log_b64 is not valid base64", code="bad_base64", offset=0) from None
+
+
+def decode_and_process(log: bytes) -> Processed:
+    from moladis.frames import FrameError, decode_capture_log
+
+    try:
+        session = decode_capture_log(log)
+    except FrameError as exc:
+        raise CaptureLogError(f"Capture log rejected: {exc.detail}", code=exc.code, offset=exc.offset) from None
+    return process_session(session)
+
+
+def process_session(session) -> Processed:  # noqa: ANN001
+    from moladis.frames import session_to_imu
+    from moladis.kinematics import PIPELINE_VERSION, process_imu
+
+    header = session.header
+    result = process_imu(
+        session_to_imu(session),
+        accel_range_g=float(header.accel_range_g),
+        gyro_range_dps=float(header.gyro_range_dps),
+    )
+    return Processed(session=session, result=result, pipeline_version=PIPELINE_VERSION)
+
+
+# --- array blobs -----------------------------------------------------------------------------
+def pack_raw(session) -> tuple[int, bytes]:  # noqa: ANN001
+    cols = 10 if session.header.has_mag else 7
+    arr = np.asarray(session.raw, dtype="<i4").reshape(-1, cols)
+    return cols, arr.tobytes()
+
+
+def unpack_raw(data: ThrowData) -> list[tuple[int, ...]]:
+    arr = np.frombuffer(data.raw_samples, dtype="<i4").reshape(-1, data.raw_columns)
+    return [tuple(row) for row in arr.tolist()]
+
+
+def pack_device_trajectory(session) -> bytes:  # noqa: ANN001
+    return np.asarray(session.trajectory, dtype="<i4").reshape(-1, 7).tobytes()
+
+
+def pack_server_trajectory(result) -> bytes:  # noqa: ANN001
+    arr = np.column_stack(
+        [result.time_s, result.position_m, result.velocity_mps, result.speed_mps]
+    ).astype("<f4")
+    return arr.tobytes()
+
+
+def server_arrays(data: ThrowData) -> np.ndarray:
+    return np.frombuffer(data.server_trajectory, dtype="<f4").reshape(-1, len(TRAJ_COLUMNS))
+
+
+def device_arrays(data: ThrowData) -> np.ndarray | None:
+    """The device trajectory in SI units, timed by its raw samples (SPEC §4.3: sample i*stride)."""
+    traj = np.frombuffer(data.device_trajectory, dtype="<i4").reshape(-1, 7)
+    stride = int(data.header.get("traj_stride", 0))
+    if len(traj) == 0 or stride == 0:
+        return None
+    raw = np.frombuffer(data.raw_samples, dtype="<i4").reshape(-1, data.raw_columns)
+    raw_time_s = np.cumsum(raw[:, 0].astype(np.float64)) * 1e-6
+    index = np.minimum(np.arange(len(traj)) * stride, len(raw_time_s) - 1)
+    out = np.empty((len(traj), 8), dtype=np.float64)
+    out[:, 0] = raw_time_s[index]
+    out[:, 1:] = traj.astype(np.float64) * 1e-3
+    return out
+
+
+# --- upload ----------------------------------------------------------------------------------
+def _apply_result(throw: Throw, data: ThrowData, processed: Processed) -> None:
+    r = processed.result
+    throw.pipeline_version = processed.pipeline_version
+    throw.processed_at = utcnow()
+    throw.peak_speed_mps = float(r.peak_speed_mps)
+    throw.peak_time_s = float(r.peak_time_s)
+    throw.release_height_m = _finite(r.release_height_m)
+    throw.release_angle_deg = _finite(r.release_angle_deg)
+    throw.clipped_ms = float(r.clipped_ms)
+    throw.flags = list(r.flags)
+    data.server_trajectory = pack_server_trajectory(r)
+    data.pipeline_version = processed.pipeline_version
+
+
+def _same_upload(existing: Throw, db: Session, payload: schemas.ThrowCreate, log: bytes) -> bool:
+    stored = db.scalar(select(ThrowData.capture_log).where(ThrowData.throw_id == existing.id))
+    return existing.athlete_id == payload.athlete_id and stored == log
+
+
+def _existing(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes) -> Throw | None:
+    """The stored throw for a repeated UUID; a UUID taken by a different capture is a conflict."""
+    existing = db.get(Throw, payload.id)
+    if existing is None:
+        return None
+    try:
+        visible = access.get_throw(db, user=user, throw_id=payload.id)
+    except NotFoundError:
+        raise ConflictError("Throw id is already used by another throw") from None
+    if not _same_upload(visible, db, payload, log):
+        raise ConflictError("Throw id is already used by a different capture")
+    return visible
+
+
+def create_throw(db: Session, *, user: User, payload: schemas.ThrowCreate) -> tuple[Throw, bool]:
+    """Store an upload; returns (throw, created). Idempotent on `payload.id`, also when two
+    uploads of the same UUID race: the primary key decides, the loser returns the winner's row."""
+    log = decode_b64(payload.capture_log_b64)
+    found = _existing(db, user=user, payload=payload, log=log)
+    if found is not None:
+        return found, False
+    athlete = access.get_athlete(db, user=user, athlete_id=payload.athlete_id)
+    if payload.session_id is not None:
+        _check_session(db, user=user, athlete=athlete, session_id=payload.session_id)
+    processed = decode_and_process(log)  # outside any write: nothing is stored if it fails
+    for attempt in range(3):
+        try:
+            throw = _insert(db, user=user, payload=payload, log=log, processed=processed)
+            return throw, True
+        except IntegrityError:
+            db.rollback()
+            found = _existing(db, user=user, payload=payload, log=log)
+            if found is not None:
+                return found, False
+            if attempt == 2:
+                raise
+            # otherwise a concurrent first upload from the same device registered it: retry
+    raise AssertionError("unreachable")
+
+
+def _check_session(db: Session, *, user: User, athlete: Athlete, session_id: int) -> None:
+    try:
+        session = access.get_session(db, user=user, session_id=session_id)
+    except NotFoundError:
+        raise InvalidError(f"session_id {session_id} is not a session you can see") from None
+    if session.squad_id != athlete.squad_id:
+        raise InvalidError("The session belongs to another squad than the athlete")
+
+
+def _insert(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes, processed: Processed) -> Throw:
+    session = processed.session
+    header = session.header
+    device = upsert_capture_device(db, user=user, header=header)
+    captured_at = (
+        dt.datetime.fromtimestamp(header.start_unix_ms / 1000.0, tz=dt.UTC) if header.start_unix_ms else utcnow()
+    )
+    device_speeds = [s[6] for s in session.trajectory]
+    raw_columns, raw_blob = pack_raw(session)
+    throw = Throw(
+        id=payload.id,
+        athlete_id=payload.athlete_id,
+        device_id=device.id,
+        session_id=payload.session_id,
+        uploaded_by=user.id,
+        captured_at=captured_at,
+        implement_kg=payload.implement_kg,
+        measured_distance_m=payload.measured_distance_m,
+        notes=payload.notes,
+        capture_id=header.capture_id,
+        sensor_model=header.sensor_model,
+        firmware=header.firmware,
+        sample_count=header.sample_count,
+        sample_rate_hz=header.odr_mhz / 1000.0,
+        crc32=session.end.crc32 if session.end else 0,
+        device_peak_speed_mps=max(device_speeds) / 1000.0 if device_speeds else None,
+    )
+    data = ThrowData(
+        throw_id=payload.id,
+        capture_log=log,
+        header=header.to_canonical(),
+        raw_columns=raw_columns,
+        raw_samples=raw_blob,
+        device_trajectory=pack_device_trajectory(session),
+    )
+    _apply_result(throw, data, processed)
+    db.add(throw)
+    db.flush()  # the throw row first: a duplicate UUID fails here, before the blobs are sent
+    db.add(data)
+    db.commit()
+    return throw
+
+
+# --- reading and changing --------------------------------------------------------------------
+def throws_query(
+    *,
+    user: User,
+    athlete_id: int | None = None,
+    session_id: int | None = None,
+    squad_id: int | None = None,
+    date_from: dt.date | None = None,
+    date_to: dt.date | None = None,
+    implement_kg: float | None = None,
+) -> Select:
+    stmt = select(Throw).where(access.throw_filter(user))
+    if athlete_id is not None:
+        stmt = stmt.where(Throw.athlete_id == athlete_id)
+    if session_id is not None:
+        stmt = stmt.where(Throw.session_id == session_id)
+    if squad_id is not None:
+        stmt = stmt.where(Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id)))
+    return apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+
+
+def apply_filters(
+    stmt: Select, *, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None
+) -> Select:
+    """Date range (inclusive, UTC days) and implement mass (to the gram)."""
+    if date_from is not None:
+        stmt = stmt.where(Throw.captured_at >= dt.datetime.combine(date_from, dt.time(), dt.UTC))
+    if date_to is not None:
+        end = dt.datetime.combine(date_to + dt.timedelta(days=1), dt.time(), dt.UTC)
+        stmt = stmt.where(Throw.captured_at < end)
+    if implement_kg is not None:
+        stmt = stmt.where(Throw.implement_kg.between(implement_kg - 0.0005, implement_kg + 0.0005))
+    return stmt
+
+
+def get_data(db: Session, *, throw: Throw) -> ThrowData:
+    return db.get(ThrowData, throw.id)
+
+
+def update_throw(db: Session, *, user: User, throw: Throw, data: schemas.ThrowUpdate) -> Throw:
+    athlete = db.get(Athlete, throw.athlete_id)
+    access.require_athlete_manager(db, user, athlete)
+    fields = data.model_dump(exclude_unset=True)
+    if fields.get("session_id") is not None:
+        _check_session(db, user=user, athlete=athlete, session_id=fields["session_id"])
+    for name, value in fields.items():
+        if value is None and name in ("implement_kg", "notes"):
+            continue  # not nullable: null means "leave as is"
+        setattr(throw, name, value)
+    db.commit()
+    return throw
+
+
+def delete_throw(db: Session, *, user: User, throw: Throw) -> None:
+    access.require_athlete_manager(db, user, db.get(Athlete, throw.athlete_id))
+    db.delete(throw)
+    db.commit()
+
+
+def reprocess_throw(db: Session, *, throw: Throw, commit: bool = True) -> Throw:
+    """Recompute from the stored decoded raw samples and header, not from the device's result."""
+    from moladis.frames.model import Session as CaptureSession, SessionHeader
+
+    data = get_data(db, throw=throw)
+    session = CaptureSession(header=SessionHeader.from_canonical(data.header), raw=unpack_raw(data))
+    _apply_result(throw, data, process_session(session))
+    if commit:
+        db.commit()
+    return throw
+
+
+def reprocess_all(db: Session, *, user: User, only_outdated: bool) -> int:
+    from moladis.kinematics import PIPELINE_VERSION
+
+    stmt = select(Throw).where(access.throw_filter(user))
+    if only_outdated:
+        stmt = stmt.where(Throw.pipeline_version != PIPELINE_VERSION)
+    count = 0
+    for throw in db.scalars(stmt.order_by(Throw.captured_at)).all():
+        reprocess_throw(db, throw=throw, commit=False)
+        count += 1
+        if count % 50 == 0:
+            db.commit()
+    db.commit()
+    return count

@@ -1,0 +1,88 @@
+"""The FastAPI application, built by `create_app` (engines are made here, not at import)."""
+
+from __future__ import annotations
+
+import logging
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.middleware.cors import CORSMiddleware
+from fastapi.responses import JSONResponse
+from fastapi.routing import APIRoute
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from moladis.app import __version__
+from moladis.app.api.main import api_router
+from moladis.app.core.config import Settings, get_settings
+from moladis.app.core.db import make_engine, make_sessionmaker
+from moladis.app.core.limits import BodySizeLimit
+from moladis.app.crud.errors import CaptureLogError, CrudError
+from moladis.app.web import mount_web
+
+log = logging.getLogger("moladis.app")
+
+
+def operation_id(route: APIRoute) -> str:
+    """Stable, readable ids for the generated TypeScript client: `<tag>-<function name>`."""
+    return f"{route.tags[0]}-{route.name}" if route.tags else route.name
+
+
+def _validation_message(exc: RequestValidationError) -> str:
+    first = exc.errors()[0] if exc.errors() else {}
+    loc = ".".join(str(p) for p in first.get("loc", ()) if p not in ("body", "query", "path"))
+    msg = first.get("msg", "invalid value")
+    return f"Invalid request: {loc}: {msg}" if loc else f"Invalid request: {msg}"
+
+
+def install_error_handlers(app: FastAPI) -> None:
+    @app.exception_handler(CaptureLogError)
+    async def _capture(_: Request, exc: CaptureLogError) -> JSONResponse:
+        return JSONResponse({"detail": exc.detail, "code": exc.code, "offset": exc.offset}, status_code=422)
+
+    @app.exception_handler(CrudError)
+    async def _crud(_: Request, exc: CrudError) -> JSONResponse:
+        return JSONResponse({"detail": exc.detail}, status_code=exc.status_code)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = [{"loc": list(e.get("loc", ())), "msg": e.get("msg", ""), "type": e.get("type", "")} for e in exc.errors()]
+        return JSONResponse({"detail": _validation_message(exc), "errors": errors}, status_code=422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+        return JSONResponse({"detail": exc.detail}, status_code=exc.status_code, headers=exc.headers)
+
+    @app.exception_handler(Exception)
+    async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
+        # The trace goes to the server log, never to the client.
+        log.exception("unhandled error on %s %s", request.method, request.url.path)
+        return JSONResponse({"detail": "Internal server error"}, status_code=500)
+
+
+def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> FastAPI:
+    settings = settings or get_settings()
+    app = FastAPI(
+        title="MOLADIS",
+        version=__version__,
+        description="Discus throw captures, kinematics, trends and squad comparison.",
+        openapi_url="/api/openapi.json",
+        docs_url="/api/docs",
+        redoc_url=None,
+        generate_unique_id_function=operation_id,
+    )
+    app.state.settings = settings
+    app.state.engine = make_engine(settings.database_url)
+    app.state.sessionmaker = make_sessionmaker(app.state.engine)
+    install_error_handlers(app)
+    app.include_router(api_router)
+    if settings.cors_origins:  # closed unless configured
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=list(settings.cors_origins),
+            allow_methods=["GET", "POST", "PATCH", "DELETE"],
+            allow_headers=["Authorization", "Content-Type"],
+        )
+    app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_upload_bytes)
+    if serve_web:
+        mount_web(app, settings.web_dist)
+    return app

@@ -1,0 +1,215 @@
+"""ORM models (SQLAlchemy 2 typed). Heavy blobs of a throw live in `throw_data`, apart from
+the metrics row, so trend and squad queries scan narrow rows."""
+
+from __future__ import annotations
+
+import datetime as dt
+import enum
+import uuid
+
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    Boolean,
+    Date,
+    DateTime,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    LargeBinary,
+    String,
+    Text,
+    TypeDecorator,
+    Uuid,
+)
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+
+
+def utcnow() -> dt.datetime:
+    return dt.datetime.now(dt.UTC)
+
+
+class UTCDateTime(TypeDecorator[dt.datetime]):
+    """Stored as naive UTC (SQLite keeps no zone); always returned timezone-aware."""
+
+    impl = DateTime
+    cache_ok = True
+
+    def process_bind_param(self, value: dt.datetime | None, dialect) -> dt.datetime | None:  # noqa: ANN001
+        if value is None:
+            return None
+        if value.tzinfo is None:
+            raise ValueError("naive datetime given; MOLADIS stores UTC-aware datetimes only")
+        return value.astimezone(dt.UTC).replace(tzinfo=None)
+
+    def process_result_value(self, value: dt.datetime | None, dialect) -> dt.datetime | None:  # noqa: ANN001
+        return None if value is None else value.replace(tzinfo=dt.UTC)
+
+
+class Role(enum.StrEnum):
+    coach = "coach"
+    athlete = "athlete"
+    admin = "admin"
+
+
+class Base(DeclarativeBase):
+    pass
+
+
+class User(Base):
+    __tablename__ = "users"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    email: Mapped[str] = mapped_column(String(320), unique=True)
+    hashed_password: Mapped[str] = mapped_column(String(255))
+    role: Mapped[str] = mapped_column(String(16))
+    full_name: Mapped[str] = mapped_column(String(200), default="")
+    is_active: Mapped[bool] = mapped_column(Boolean, default=True)
+    is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class LoginAttempt(Base):
+    """Failed logins, in the database so every worker sees the same count."""
+
+    __tablename__ = "login_attempts"
+    __table_args__ = (Index("ix_login_attempts_key_time", "key", "attempted_at"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    key: Mapped[str] = mapped_column(String(400))  # "<email>|<ip>"
+    attempted_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Squad(Base):
+    __tablename__ = "squads"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(200))
+    coach_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="RESTRICT"), index=True)
+    is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Athlete(Base):
+    __tablename__ = "athletes"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    squad_id: Mapped[int] = mapped_column(ForeignKey("squads.id", ondelete="CASCADE"), index=True)
+    user_id: Mapped[int | None] = mapped_column(
+        ForeignKey("users.id", ondelete="SET NULL"), unique=True, nullable=True
+    )
+    name: Mapped[str] = mapped_column(String(200))
+    birth_year: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+    squad: Mapped[Squad] = relationship(lazy="joined")
+
+
+class Device(Base):
+    __tablename__ = "devices"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    ble_id: Mapped[str] = mapped_column(String(12), unique=True)  # 12 lowercase hex digits
+    owner_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="RESTRICT"), index=True)
+    name: Mapped[str] = mapped_column(String(200), default="")
+    firmware: Mapped[str] = mapped_column(String(20), default="")
+    sensor_model: Mapped[str] = mapped_column(String(20), default="")
+    is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class DeviceCalibration(Base):
+    """One calibration the device reported (SPEC §4.1) or a coach entered; the history of a
+    device is its rows by `recorded_at`."""
+
+    __tablename__ = "device_calibrations"
+    __table_args__ = (Index("ix_device_calibrations_device", "device_id", "calibration_id"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    device_id: Mapped[int] = mapped_column(ForeignKey("devices.id", ondelete="CASCADE"))
+    calibration_id: Mapped[int] = mapped_column(Integer)
+    values: Mapped[dict] = mapped_column(JSON)  # the spec's calibration block, integer counts
+    source: Mapped[str] = mapped_column(String(20), default="capture")  # capture | manual
+    notes: Mapped[str] = mapped_column(Text, default="")
+    recorded_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class TrainingSession(Base):
+    __tablename__ = "training_sessions"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    squad_id: Mapped[int] = mapped_column(ForeignKey("squads.id", ondelete="CASCADE"), index=True)
+    date: Mapped[dt.date] = mapped_column(Date)
+    place: Mapped[str] = mapped_column(String(200), default="")
+    notes: Mapped[str] = mapped_column(Text, default="")
+    is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
+class Throw(Base):
+    __tablename__ = "throws"
+    __table_args__ = (
+        Index("ix_throws_athlete_time", "athlete_id", "captured_at"),
+        Index("ix_throws_session", "session_id"),
+    )
+
+    id: Mapped[uuid.UUID] = mapped_column(Uuid, primary_key=True)  # client-generated
+    athlete_id: Mapped[int] = mapped_column(ForeignKey("athletes.id", ondelete="CASCADE"))
+    device_id: Mapped[int | None] = mapped_column(
+        ForeignKey("devices.id", ondelete="SET NULL"), nullable=True, index=True
+    )
+    session_id: Mapped[int | None] = mapped_column(
+        ForeignKey("training_sessions.id", ondelete="SET NULL"), nullable=True
+    )
+    uploaded_by: Mapped[int | None] = mapped_column(
+        ForeignKey("users.id", ondelete="SET NULL"), nullable=True
+    )
+    captured_at: Mapped[dt.datetime] = mapped_column(UTCDateTime)
+    uploaded_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    implement_kg: Mapped[float] = mapped_column(Float)
+    measured_distance_m: Mapped[float | None] = mapped_column(Float, nullable=True)
+    notes: Mapped[str] = mapped_column(Text, default="")
+    is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
+    # What the capture was
+    capture_id: Mapped[int] = mapped_column(Integer, default=0)
+    sensor_model: Mapped[str] = mapped_column(String(20), default="")
+    firmware: Mapped[str] = mapped_column(String(20), default="")
+    sample_count: Mapped[int] = mapped_column(Integer, default=0)
+    sample_rate_hz: Mapped[float] = mapped_column(Float, default=0.0)
+    crc32: Mapped[int] = mapped_column(BigInteger, default=0)  # u32 does not fit PG INTEGER
+    # The server's result
+    pipeline_version: Mapped[str] = mapped_column(String(40), default="")
+    processed_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime, nullable=True)
+    peak_speed_mps: Mapped[float] = mapped_column(Float)
+    peak_time_s: Mapped[float] = mapped_column(Float, default=0.0)
+    release_height_m: Mapped[float | None] = mapped_column(Float, nullable=True)
+    release_angle_deg: Mapped[float | None] = mapped_column(Float, nullable=True)
+    clipped_ms: Mapped[float] = mapped_column(Float, default=0.0)
+    flags: Mapped[list] = mapped_column(JSON, default=list)
+    device_peak_speed_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
+
+    athlete: Mapped[Athlete] = relationship(lazy="raise")
+    data: Mapped[ThrowData] = relationship(lazy="raise", cascade="all, delete-orphan", uselist=False)
+
+
+class ThrowData(Base):
+    """Everything needed to recompute a throw, and the arrays its detail view shows.
+
+    Array blobs are little-endian numpy buffers (shapes in the column comments) so a 6 s capture
+    stays ~100 kB instead of megabytes of JSON.
+    """
+
+    __tablename__ = "throw_data"
+
+    throw_id: Mapped[uuid.UUID] = mapped_column(
+        ForeignKey("throws.id", ondelete="CASCADE"), primary_key=True
+    )
+    capture_log: Mapped[bytes] = mapped_column(LargeBinary)  # exactly as uploaded
+    header: Mapped[dict] = mapped_column(JSON)  # canonical header (SPEC §9)
+    raw_columns: Mapped[int] = mapped_column(Integer)  # 7 or 10 (with magnetometer)
+    raw_samples: Mapped[bytes] = mapped_column(LargeBinary)  # int32 (n, raw_columns), SPEC §9 "raw"
+    device_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # int32 (m, 7), SPEC §9 "trajectory"
+    server_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # float32 (n, 8): t, xyz, vxyz, speed
+    pipeline_version: Mapped[str] = mapped_column(String(40))

@@ -1,0 +1,304 @@
+"""Request and response bodies, a family per entity (Create / Update / Public)."""
+
+from __future__ import annotations
+
+import datetime as dt
+import uuid
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+RoleName = Literal["coach", "athlete", "admin"]
+
+
+class ORM(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+
+
+# --- auth and users -------------------------------------------------------------------------
+class Token(BaseModel):
+    access_token: str
+    token_type: Literal["bearer"] = "bearer"
+    expires_in_s: int
+
+
+class UserCreate(BaseModel):
+    email: str = Field(min_length=3, max_length=320, pattern=r"^[^@\s]+@[^@\s]+$")
+    password: str = Field(min_length=8, max_length=200)
+    role: RoleName
+    full_name: str = Field(default="", max_length=200)
+
+
+class UserPublic(ORM):
+    id: int
+    email: str
+    role: RoleName
+    full_name: str
+    is_active: bool
+    is_demo: bool
+    athlete_id: int | None = None  # the athlete record linked to this login, if any
+
+
+# --- squads, athletes, sessions ---------------------------------------------------------------
+class SquadCreate(BaseModel):
+    name: str = Field(min_length=1, max_length=200)
+    coach_id: int | None = None  # admins only; a coach always owns what they create
+
+
+class SquadUpdate(BaseModel):
+    name: str | None = Field(default=None, min_length=1, max_length=200)
+
+
+class SquadPublic(ORM):
+    id: int
+    name: str
+    coach_id: int
+    is_demo: bool
+    created_at: dt.datetime
+
+
+class AthleteCreate(BaseModel):
+    squad_id: int
+    name: str = Field(min_length=1, max_length=200)
+    birth_year: int | None = Field(default=None, ge=1900, le=2100)
+    user_id: int | None = None
+
+
+class AthleteUpdate(BaseModel):
+    squad_id: int | None = None
+    name: str | None = Field(default=None, min_length=1, max_length=200)
+    birth_year: int | None = Field(default=None, ge=1900, le=2100)
+    user_id: int | None = None
+
+
+class AthletePublic(ORM):
+    id: int
+    squad_id: int
+    name: str
+    birth_year: int | None
+    user_id: int | None
+    is_demo: bool
+    created_at: dt.datetime
+
+
+class SessionCreate(BaseModel):
+    squad_id: int
+    date: dt.date
+    place: str = Field(default="", max_length=200)
+    notes: str = Field(default="", max_length=5000)
+
+
+class SessionUpdate(BaseModel):
+    date: dt.date | None = None
+    place: str | None = Field(default=None, max_length=200)
+    notes: str | None = Field(default=None, max_length=5000)
+
+
+class SessionPublic(ORM):
+    id: int
+    squad_id: int
+    date: dt.date
+    place: str
+    notes: str
+    is_demo: bool
+
+
+# --- devices ---------------------------------------------------------------------------------
+BleId = Field(pattern=r"^[0-9a-f]{12}$", description="BLE address, 12 lowercase hex digits")
+
+
+class DeviceCreate(BaseModel):
+    ble_id: str = BleId
+    name: str = Field(default="", max_length=200)
+    firmware: str = Field(default="", max_length=20)
+    sensor_model: str = Field(default="", max_length=20)
+
+
+class DeviceUpdate(BaseModel):
+    name: str | None = Field(default=None, max_length=200)
+    firmware: str | None = Field(default=None, max_length=20)
+    sensor_model: str | None = Field(default=None, max_length=20)
+
+
+class DevicePublic(ORM):
+    id: int
+    ble_id: str
+    owner_id: int
+    name: str
+    firmware: str
+    sensor_model: str
+    is_demo: bool
+    created_at: dt.datetime
+
+
+class CalibrationValues(BaseModel):
+    """The calibration block of SPEC §4.1, integer counts and ppm."""
+
+    accel_bias: list[int] = Field(min_length=3, max_length=3)
+    accel_gain_ppm: list[int] = Field(min_length=3, max_length=3)
+    gyro_bias: list[int] = Field(min_length=3, max_length=3)
+    gyro_gain_ppm: list[int] = Field(min_length=3, max_length=3)
+    mag_hard_iron: list[int] = Field(min_length=3, max_length=3)
+    mag_soft_iron_ppm: list[int] = Field(min_length=9, max_length=9)
+
+
+class CalibrationCreate(BaseModel):
+    calibration_id: int = Field(ge=0)
+    values: CalibrationValues
+    notes: str = Field(default="", max_length=2000)
+
+
+class CalibrationPublic(ORM):
+    id: int
+    device_id: int
+    calibration_id: int
+    values: dict
+    source: str
+    notes: str
+    recorded_at: dt.datetime
+
+
+# --- throws ----------------------------------------------------------------------------------
+class ThrowCreate(BaseModel):
+    id: uuid.UUID = Field(description="client-generated UUID; sending it again returns the stored throw")
+    athlete_id: int
+    session_id: int | None = None
+    implement_kg: float = Field(gt=0, le=10)
+    measured_distance_m: float | None = Field(default=None, ge=0, le=120)
+    notes: str = Field(default="", max_length=5000)
+    capture_log_b64: str = Field(min_length=1, description="the capture log (SPEC §5), base64")
+
+
+class ThrowUpdate(BaseModel):
+    session_id: int | None = None
+    implement_kg: float | None = Field(default=None, gt=0, le=10)
+    measured_distance_m: float | None = Field(default=None, ge=0, le=120)
+    notes: str | None = Field(default=None, max_length=5000)
+
+
+class ThrowPublic(ORM):
+    id: uuid.UUID
+    athlete_id: int
+    device_id: int | None
+    session_id: int | None
+    captured_at: dt.datetime
+    uploaded_at: dt.datetime
+    implement_kg: float
+    measured_distance_m: float | None
+    notes: str
+    is_demo: bool
+    capture_id: int
+    sensor_model: str
+    firmware: str
+    sample_count: int
+    sample_rate_hz: float
+    crc32: int
+    pipeline_version: str
+    peak_speed_mps: float
+    peak_time_s: float
+    release_height_m: float | None
+    release_angle_deg: float | None
+    clipped_ms: float
+    flags: list[str]
+    device_peak_speed_mps: float | None
+
+
+class FlagPublic(BaseModel):
+    code: str
+    message: str
+
+
+class TrajectoryArrays(BaseModel):
+    time_s: list[float]
+    x_m: list[float]
+    y_m: list[float]
+    z_m: list[float]
+    vx_mps: list[float]
+    vy_mps: list[float]
+    vz_mps: list[float]
+    speed_mps: list[float]
+
+
+class ThrowDetail(ThrowPublic):
+    flag_messages: list[FlagPublic]
+    server_trajectory: TrajectoryArrays
+    device_trajectory: TrajectoryArrays | None
+
+
+class ReprocessResult(BaseModel):
+    reprocessed: int
+    pipeline_version: str
+
+
+# --- trends and squads -----------------------------------------------------------------------
+class ThrowPoint(BaseModel):
+    throw_id: uuid.UUID
+    captured_at: dt.datetime
+    implement_kg: float
+    peak_speed_mps: float
+
+
+class DayPoint(BaseModel):
+    date: dt.date
+    count: int
+    best_peak_speed_mps: float
+    mean_peak_speed_mps: float
+
+
+class RollingPoint(BaseModel):
+    throw_id: uuid.UUID
+    captured_at: dt.datetime
+    rolling_best_mps: float
+
+
+class ImplementStats(BaseModel):
+    implement_kg: float
+    count: int
+    best_peak_speed_mps: float
+    mean_peak_speed_mps: float
+
+
+class AthleteTrends(BaseModel):
+    athlete_id: int
+    count: int
+    rolling_n: int
+    personal_best: ThrowPoint | None
+    per_throw: list[ThrowPoint]
+    per_day: list[DayPoint]
+    rolling_best: list[RollingPoint]
+    by_implement: list[ImplementStats]
+
+
+class AthleteDistribution(BaseModel):
+    athlete_id: int
+    name: str
+    count: int
+    best_peak_speed_mps: float | None
+    mean_peak_speed_mps: float | None
+    min_peak_speed_mps: float | None
+    p25_peak_speed_mps: float | None
+    median_peak_speed_mps: float | None
+    p75_peak_speed_mps: float | None
+    max_peak_speed_mps: float | None
+    trend_slope_mps_per_day: float | None
+
+
+class LeaderboardEntry(BaseModel):
+    rank: int
+    athlete_id: int
+    name: str
+    best_peak_speed_mps: float
+    best_throw_id: uuid.UUID
+
+
+class SquadComparison(BaseModel):
+    squad_id: int
+    athletes: list[AthleteDistribution]
+    leaderboard: list[LeaderboardEntry]
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    database: str
+    pipeline_version: str
+    version: str

@@ -1,0 +1,69 @@
+"""Test helpers: users with tokens, squads and athletes written straight to the database."""
+
+from __future__ import annotations
+
+import base64
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+from sqlalchemy.orm import Session
+
+from moladis.app.core.security import create_access_token
+from moladis.app.models import Athlete, Squad, User
+
+SECRET = "test-secret-key-0123456789abcdef"
+PASSWORD = "correct horse battery"
+REPO_ROOT = Path(__file__).resolve().parents[3]
+
+
+@dataclass
+class Actor:
+    user: User
+    headers: dict[str, str]
+
+    @property
+    def id(self) -> int:
+        return self.user.id
+
+
+class World:
+    """Builds users, squads and athletes straight into the database for a test."""
+
+    def __init__(self, db: Session, password_hash: str) -> None:
+        self.db = db
+        self.password_hash = password_hash
+        self._n = 0
+
+    def user(self, role: str, email: str | None = None) -> Actor:
+        self._n += 1
+        user = User(email=(email or f"{role}{self._n}@example.org").lower(), hashed_password=self.password_hash, role=role)
+        self.db.add(user)
+        self.db.commit()
+        token = create_access_token(user_id=user.id, secret_key=SECRET, expire_minutes=60)
+        return Actor(user, {"Authorization": f"Bearer {token}"})
+
+    def squad(self, coach: Actor, name: str = "Squad") -> Squad:
+        squad = Squad(name=name, coach_id=coach.id)
+        self.db.add(squad)
+        self.db.commit()
+        return squad
+
+    def athlete(self, squad: Squad, name: str = "Athlete", login: Actor | None = None) -> Athlete:
+        athlete = Athlete(squad_id=squad.id, name=name, user_id=login.id if login else None)
+        self.db.add(athlete)
+        self.db.commit()
+        return athlete
+
+
+def upload_body(athlete_id: int, log: bytes, **extra) -> dict:  # noqa: ANN003
+    body = {
+        "id": str(extra.pop("id", uuid.uuid4())),
+        "athlete_id": athlete_id,
+        "implement_kg": extra.pop("implement_kg", 2.0),
+        "capture_log_b64": base64.b64encode(log).decode(),
+    }
+    body.update(extra)
+    return body
+
+
