@@ -1,7 +1,9 @@
 """Synthetic discus throws with ground truth.
 
-The hand is the end of a rigid "arm" body (shoulders + arm) that turns about a pivot (the
-thrower's axis) travelling across the 2.5 m circle. Everything is built on a fine time grid
+The trunk turns about the thrower's axis, which travels across the 2.5 m circle; the throwing
+shoulder sits 0.18-0.25 m off that axis and the arm hangs from it, lagging the trunk by up to
+35 degrees through the turn and whipping ahead just before release. The sensor rides on the
+wrist, so a single rigid lever arm only approximates the motion (as on a real athlete). Everything is built on a fine time grid
 (FINE_STEPS points per sample) from smooth profiles, then differentiated numerically, so the
 gyroscope reads the body rate of the very orientation the truth uses and the accelerometer reads
 the specific force R^T (p'' + g z). Sensor errors are applied last: scale/cross-axis error,
@@ -103,7 +105,9 @@ def _throw_kinematics(rng: np.random.Generator, t: np.ndarray, step_s: float, re
     still_start_s = rng.uniform(0.9, 1.2)
     windup_s = rng.uniform(0.9, 1.2)
     follow_s = rng.uniform(0.5, 0.7)
-    arm_m = rng.uniform(1.0, 1.5)  # pivot-to-hand radius
+    arm_m = rng.uniform(1.0, 1.5)  # axis-to-hand radius with the arm in line
+    shoulder_m = rng.uniform(0.18, 0.25)  # axis to throwing shoulder
+    lag_rad = math.radians(rng.uniform(15.0, 35.0))  # arm lag behind the trunk in the turn
     arm_wobble_m = rng.uniform(0.02, 0.05)  # the arm is not perfectly rigid
     windup_rad = math.radians(rng.uniform(80.0, 120.0))
     turn_start_rps = rng.uniform(2.5, 3.5)
@@ -141,7 +145,9 @@ def _throw_kinematics(rng: np.random.Generator, t: np.ndarray, step_s: float, re
                           [0.0, 0.0, tilt_rad, tilt_rad, 0.3 * tilt_rad, 0.3 * tilt_rad])
         envelope = prof.knots([0.0, t_w0, t_w0 + 0.3, t_end, t_end + 0.3, CAPTURE_S + 1.0],
                               [0.0, 0.0, 1.0, 1.0, 0.0, 0.0])
-        arm = arm_m + arm_wobble_m * envelope * np.sin(2 * math.pi * 0.8 * (t - t_w0))
+        arm = arm_m - shoulder_m + arm_wobble_m * envelope * np.sin(2 * math.pi * 0.8 * (t - t_w0))
+        lag = prof.knots([0.0, t_turn0, t_turn0 + 0.5 * turn_s, t_rel - 0.25, t_rel, t_end, CAPTURE_S + 1.0],
+                         [0.0, 0.0, -lag_rad, -lag_rad, 0.2 * lag_rad, 0.0, 0.0])
         roll = roll_amp_rad * envelope * np.sin(2 * math.pi * 0.7 * (t - t_w0))
         # Pivot: shoulder height, knees bend in the turn, travels across the circle.
         s = np.clip((t - t_turn0) / (t_rel - t_turn0 + 0.2), 0.0, 1.0)
@@ -151,15 +157,17 @@ def _throw_kinematics(rng: np.random.Generator, t: np.ndarray, step_s: float, re
         along = travel_m * smoothstep  # along the throw direction
         pivot = np.stack((along * math.cos(heading_rad) + sway, along * math.sin(heading_rad) + sway,
                           1.45 + dip), -1)
-        # Arm frame: heading, plane tilt (about the throw-line axis), turn, elevation.
+        # Trunk frame: heading, plane tilt (about the throw-line axis), turn. Arm: lag, elevation.
         phase = psi - psi_at_release  # release with the arm along the tilt axis: velocity rises
-        r_arm = (_rot_z(np.full_like(t, heading_rad)) @ _rot_z(np.full_like(t, -0.5 * math.pi))
-                 @ _rot_x(tilt) @ _rot_z(phase) @ _rot_y(-elev))
-        hand = pivot + r_arm[:, :, 0] * arm[:, None]
+        r_trunk = (_rot_z(np.full_like(t, heading_rad)) @ _rot_z(np.full_like(t, -0.5 * math.pi))
+                   @ _rot_x(tilt) @ _rot_z(phase))
+        r_arm = r_trunk @ _rot_z(lag) @ _rot_y(-elev)
+        shoulder = pivot + r_trunk[:, :, 0] * shoulder_m
+        hand = shoulder + r_arm[:, :, 0] * arm[:, None]
         rot_sensor = r_arm @ _rot_x(roll) @ mount
         return hand, rot_sensor, t_rel
 
-    params = dict(arm_m=arm_m, tilt_deg=math.degrees(tilt_rad), travel_m=travel_m,
+    params = dict(arm_m=arm_m, shoulder_m=shoulder_m, lag_deg=math.degrees(lag_rad), tilt_deg=math.degrees(tilt_rad), travel_m=travel_m,
                   still_start_s=still_start_s)
     return build, params
 

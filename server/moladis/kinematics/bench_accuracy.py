@@ -1,0 +1,134 @@
+"""`moladis bench accuracy`: seeded throws x sensor models x methods, plus the x-io walks.
+
+Every sensor model sees the same throws (the motion depends on the seed only); release speeds
+are spread evenly over 12-26 m/s. Writes a markdown table to bench/accuracy.md.
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import PIPELINE_VERSION, SENSOR_MODELS, process_imu, simulate_throw
+from .metrics import throw_errors
+from .walks import default_walk_dir, run_walk
+
+THROWS = 24
+QUICK_THROWS = 5
+SPEED_RANGE_MPS = (12.0, 26.0)
+METHODS = ("moladis", "thesis")
+SIXTEEN_G = ("lsm9ds1_16g", "bmi270")
+UNCLIPPED = ("highg",)
+
+
+def default_bench_dir() -> Path:
+    return Path(__file__).resolve().parents[3] / "bench"
+
+
+def release_speeds(count: int) -> list[float]:
+    lo, hi = SPEED_RANGE_MPS
+    return [lo + (hi - lo) * (i + 0.5) / count for i in range(count)]
+
+
+def _stats(errors: list) -> dict:
+    speed = np.abs([e.peak_speed_pct for e in errors])
+    return {
+        "n": len(errors),
+        "speed_med": float(np.median(speed)),
+        "speed_p90": float(np.percentile(speed, 90)),
+        "bias": float(np.median([e.peak_speed_pct for e in errors])),
+        "rmse_med": float(np.median([e.rmse_m for e in errors])),
+        "release_med": float(np.median([e.release_point_m for e in errors])),
+        "height_med": float(np.median(np.abs([e.release_height_m for e in errors]))),
+        "angle_med": float(np.median(np.abs([e.release_angle_deg for e in errors]))),
+    }
+
+
+def run_throws(count: int) -> tuple[dict, dict]:
+    """{(sensor, method): [ThrowErrors]}, {sensor: [clipped_ms]}."""
+    errors: dict[tuple[str, str], list] = {}
+    clipped: dict[str, list[float]] = {}
+    for sensor, model in SENSOR_MODELS.items():
+        for seed, speed in enumerate(release_speeds(count)):
+            samples, truth = simulate_throw(seed, sensor, speed)
+            clipped.setdefault(sensor, []).append(truth.clipped_ms)
+            for method in METHODS:
+                result = process_imu(samples, accel_range_g=model.accel_range_g,
+                                     gyro_range_dps=model.gyro_range_dps, method=method)
+                errors.setdefault((sensor, method), []).append(throw_errors(result, truth))
+    return errors, clipped
+
+
+def _row(label: str, method: str, s: dict, clipped_note: str) -> str:
+    return (f"| {label} | {method} | {s['n']} | {clipped_note} | {s['speed_med']:.2f} | "
+            f"{s['speed_p90']:.2f} | {s['bias']:+.2f} | {s['rmse_med']:.3f} | {s['release_med']:.3f} | "
+            f"{s['height_med']:.3f} | {s['angle_med']:.2f} |")
+
+
+def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: int) -> str:
+    lines = [
+        "# Kinematics accuracy benchmark",
+        "",
+        f"Written by `moladis bench accuracy` ({PIPELINE_VERSION}); {count} seeded throws per sensor "
+        f"model, release speeds evenly spread over {SPEED_RANGE_MPS[0]:.0f}-{SPEED_RANGE_MPS[1]:.0f} m/s, "
+        "the same throws for every model. Errors are against the simulator's ground truth: "
+        "|peak speed error| in % (median, 90th percentile, and the signed median as bias), "
+        "trajectory RMSE over the whole capture after aligning heading (both start at the origin), "
+        "release-point error, |release height error|, |release angle error|.",
+        "",
+        "| sensor | method | throws | clipped (median ms) | speed med % | speed p90 % | bias % | "
+        "RMSE med m | release pt med m | height med m | angle med deg |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    groups = [(name, (name,)) for name in SENSOR_MODELS]
+    groups += [("all +-16 g (lsm9ds1_16g, bmi270)", SIXTEEN_G), ("unclipped (highg)", UNCLIPPED)]
+    for label, sensors in groups:
+        ms = np.concatenate([clipped[s] for s in sensors])
+        share = np.mean(ms > 0)
+        note = f"{np.median(ms):.0f} ({share:.0%} clip)"
+        for method in METHODS:
+            errs = [e for s in sensors for e in errors[(s, method)]]
+            lines.append(_row(f"**{label}**" if len(sensors) > 1 or label.startswith("unclipped") else label,
+                              method, _stats(errs), note))
+    lines += ["", "Gain over the thesis chain (ratio of median |peak speed error|, thesis / moladis):", ""]
+    for sensor in SENSOR_MODELS:
+        ours = _stats(errors[(sensor, "moladis")])["speed_med"]
+        theirs = _stats(errors[(sensor, "thesis")])["speed_med"]
+        lines.append(f"- {sensor}: {theirs / max(ours, 1e-9):.1f}x")
+    lines += [
+        "",
+        "## Real data: x-io foot-mounted walks (loops that end where they started)",
+        "",
+        "| walk | samples | duration s | path m | moladis final error m | x-io published m |",
+        "|---|---|---|---|---|---|",
+    ]
+    if walks:
+        for w in walks:
+            lines.append(f"| {w.name} | {w.samples} | {w.duration_s:.1f} | {w.path_length_m:.1f} | "
+                         f"{w.final_error_m:.3f} | {w.published_m:.3f} |")
+    else:
+        lines.append("| (walk files not found) | | | | | |")
+    lines += ["", f"Run time {elapsed_s:.0f} s on {platform.machine()}, Python {sys.version.split()[0]}.", ""]
+    return "\n".join(lines)
+
+
+def main(out: str | None = None, quick: bool = False) -> int:
+    start = time.perf_counter()
+    count = QUICK_THROWS if quick else THROWS
+    errors, clipped = run_throws(count)
+    walks = []
+    walk_dir = default_walk_dir()
+    for name in ("short_walk", "long_walk"):
+        path = walk_dir / f"{name}.csv"
+        if path.exists():
+            walks.append(run_walk(path))
+    text = render(errors, clipped, walks, time.perf_counter() - start, count)
+    print(text)
+    target = Path(out) if out else default_bench_dir() / "accuracy.md"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(text, encoding="utf-8")
+    return 0
