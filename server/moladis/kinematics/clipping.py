@@ -7,9 +7,14 @@ acceleration is c'', the specific force is
     f = w x (w x r) + w' x r + R^T (c'' / g0 + z)        [g, body frame]
 
 The gyroscope gives w and w' (it does not saturate) and the orientation R, so f is linear in
-the unknowns r (3), and c'' modelled as constant + linear in time over the window (6). They are
-fitted by least squares on every unclipped axis sample in a window around the clipped stretch,
-and the model replaces the clipped axes (never below the clip level, which the truth exceeds).
+the unknowns. A real arm is not one rigid body about one pivot (the shoulder is off the trunk's
+axis and the arm lags, then whips ahead), so the effective lever arm is allowed to drift
+quadratically in time, r(tau) = r0 + r1 tau + r2 tau^2, and c'' is constant + linear in time:
+15 unknowns, fitted by ridge-regularised least squares (ridge on everything but r0 and the
+constant c'') on every unclipped axis sample in a window around the clipped stretch. The model
+replaces the clipped axes, never below the clip level, which the truth exceeds. Fitting the
+drift terms gave 0.4 % instead of 1.6-3 % median peak-speed error on +-16 g throws (held-out
+seeds 100-123, see bench/accuracy.md for the benchmark seeds).
 """
 
 from __future__ import annotations
@@ -24,9 +29,9 @@ from .types import STANDARD_GRAVITY_MPS2
 CLIP_NEAR_RANGE = 0.95  # a flat top at >= 95 % of the nominal range is saturation
 CLIP_TOLERANCE = 1e-3  # relative: saturated readings repeat the same count
 MERGE_GAP_S = 0.10  # clipped stretches closer than this share one fit
-FIT_MARGIN_S = 0.15  # unclipped data on each side of a stretch used by the fit
-SLOPE_RIDGE = 1e-3  # keeps the pivot-acceleration slope from soaking up model error
-POOR_FIT_RMS_G = 0.6  # residual above this: flag clip_fit_poor
+FIT_MARGIN_S = 0.10  # unclipped data on each side of a stretch used by the fit
+SLOPE_RIDGE = 1e-3  # per row, on the drift terms: keeps them from soaking up noise
+POOR_FIT_RMS_G = 0.6  # fit residual above this: flag clip_fit_poor
 
 
 @dataclass
@@ -67,6 +72,22 @@ def angular_acceleration(time_s: np.ndarray, gyro_rps: np.ndarray) -> np.ndarray
     return alpha
 
 
+def solve_ridge(a: np.ndarray, y: np.ndarray, ridge: float) -> np.ndarray:
+    """Normal equations (A^T A + ridge on columns 6..) x = A^T y, Jacobi-scaled, Cholesky.
+
+    Written the way the firmware does it: accumulate the 15x15 system, scale by its diagonal
+    (the columns differ by ~100x in size), factor. Scaling keeps float32 factoring stable.
+    """
+    normal = a.T @ a
+    normal[6:, 6:] += ridge * np.eye(a.shape[1] - 6)
+    rhs = a.T @ y
+    scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
+    scaled = normal * scale[:, None] * scale[None, :]
+    chol = np.linalg.cholesky(scaled + 1e-12 * np.eye(len(scale)))
+    z = np.linalg.solve(chol.T, np.linalg.solve(chol, rhs * scale))
+    return z * scale
+
+
 def reconstruct_clipped(
     accel_g: np.ndarray,
     report: ClipReport,
@@ -99,15 +120,13 @@ def reconstruct_clipped(
         lever = (sw @ sw + _skew(alpha[lo:hi])) / STANDARD_GRAVITY_MPS2  # (m, 3, 3) acting on r
         rt = np.transpose(rot_body_to_earth[lo:hi], (0, 2, 1))  # earth -> body
         tau = (time_s[lo:hi] - 0.5 * (time_s[s] + time_s[e]))[:, None, None]
-        design = np.concatenate((lever, rt, tau * rt), axis=2)  # (m, 3, 9)
+        # Columns: r0, c''0, c''1, r1, r2 (3 each).
+        design = np.concatenate((lever, rt, tau * rt, tau * lever, tau * tau * lever), axis=2)
         target = accel_g[lo:hi] - rt[:, :, 2]  # minus gravity's direction (z column of R^T)
         ok = ~report.mask[lo:hi]
         a_rows, y_rows = design[ok], target[ok]
         # Ridge on the slope terms only; sqrt weighting by row count keeps it scale-free.
-        ridge = np.zeros((3, 9))
-        ridge[:, 6:] = np.eye(3) * np.sqrt(SLOPE_RIDGE * len(y_rows))
-        stacked = np.vstack((a_rows, ridge))
-        solution, *_ = np.linalg.lstsq(stacked, np.concatenate((y_rows, np.zeros(3))), rcond=None)
+        solution = solve_ridge(a_rows, y_rows, SLOPE_RIDGE * len(y_rows))
         model = np.einsum("mij,j->mi", design, solution) + rt[:, :, 2]
         if len(y_rows):
             worst = max(worst, float(np.sqrt(np.mean((a_rows @ solution - y_rows) ** 2))))

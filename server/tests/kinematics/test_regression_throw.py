@@ -1,11 +1,11 @@
-"""One small regression throw: seed 3 on the default sensor (clips for 70 ms)."""
+"""One small regression throw: seed 3 on the default sensor (19.5 m/s, clips for about 200 ms)."""
 
 from moladis.kinematics import process_imu, simulate_throw
 
 
 def test_regression_throw_moladis_and_thesis():
     samples, truth = simulate_throw(3)
-    assert 60 < truth.clipped_ms < 80
+    assert 150 < truth.clipped_ms < 250
     ours = process_imu(samples)
     thesis = process_imu(samples, method="thesis")
     ours_err = abs(ours.peak_speed_mps / truth.peak_speed_mps - 1)
