@@ -1,0 +1,77 @@
+# MOLADIS firmware, host build: the portable core, its tests, the device simulator and a
+# type-check of the Arduino layer against stand-in headers.
+#   cmake -S firmware -B build/firmware && cmake --build build/firmware -j2
+#   ctest --test-dir build/firmware --output-on-failure
+# Targets: moladis_core, core_tests (GoogleTest, ASan+UBSan), moladis-devsim,
+# arduino_typecheck (src/ against host/), plus those of lib/frame_spec (moladis_frame_spec,
+# testee-cpp, frame_spec_tests). The device build is platformio.ini; the cross-build of the
+# core for the Cortex-M4F is cross/build.sh.
+cmake_minimum_required(VERSION 3.16)
+project(moladis_firmware LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+enable_testing()
+
+add_subdirectory(lib/frame_spec)
+
+# The warnings of the cross build, so host and device disagree on nothing.
+set(MOLADIS_DEVICE_FLAGS -Wall -Wextra -Wdouble-promotion -Werror -fno-exceptions -fno-rtti)
+
+file(GLOB MOLADIS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/src/*.cpp)
+add_library(moladis_core STATIC ${MOLADIS_CORE_SOURCES})
+target_include_directories(moladis_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/include)
+target_link_libraries(moladis_core PUBLIC moladis_frame_spec)
+target_compile_options(moladis_core PRIVATE ${MOLADIS_DEVICE_FLAGS})
+
+# The same core, instrumented, for the tests: sanitizers catch what the device would not.
+set(MOLADIS_SANITIZE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+file(GLOB MOLADIS_FRAME_SPEC_DEVICE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/src/*.cpp)
+add_library(moladis_core_asan STATIC ${MOLADIS_CORE_SOURCES} ${MOLADIS_FRAME_SPEC_DEVICE_SOURCES})
+target_include_directories(moladis_core_asan PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/include ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/include)
+target_compile_options(moladis_core_asan PUBLIC ${MOLADIS_SANITIZE} PRIVATE ${MOLADIS_DEVICE_FLAGS})
+target_link_options(moladis_core_asan PUBLIC ${MOLADIS_SANITIZE})
+
+# Device simulator: the real core behind fake IMU, clock and BLE.
+add_executable(moladis-devsim tools/devsim.cpp tools/capture_csv.cpp)
+target_include_directories(moladis-devsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+target_link_libraries(moladis-devsim PRIVATE moladis_core)
+target_compile_options(moladis-devsim PRIVATE -Wall -Wextra -Werror)
+set_target_properties(moladis-devsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+if(NOT CMAKE_BUILD_TYPE OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+  # The web tests run devsim many times; an optimised core keeps that quick.
+  target_compile_options(moladis_core PRIVATE -O2)
+  target_compile_options(moladis-devsim PRIVATE -O2)
+endif()
+
+# The Arduino layer (src/), compiled against the stand-in headers of host/: a type-check of
+# every ArduinoBLE, Wire, sensor-library and SSD1306Ascii call. Not linked.
+file(GLOB MOLADIS_ARDUINO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(MOLADIS_ARDUINO_SOURCES)
+foreach(board NANO33BLE NANO33BLE_REV2)
+  string(TOLOWER ${board} board_lower)
+  add_library(arduino_typecheck_${board_lower} OBJECT ${MOLADIS_ARDUINO_SOURCES})
+  target_include_directories(arduino_typecheck_${board_lower} PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/host ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(arduino_typecheck_${board_lower} PRIVATE moladis_core)
+  target_compile_options(arduino_typecheck_${board_lower} PRIVATE ${MOLADIS_DEVICE_FLAGS})
+  target_compile_definitions(arduino_typecheck_${board_lower} PRIVATE MOLADIS_BOARD_${board}=1)
+endforeach()
+endif()
+
+find_package(GTest REQUIRED)
+file(GLOB MOLADIS_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
+add_executable(core_tests ${MOLADIS_CORE_TESTS} tools/capture_csv.cpp)
+target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
+  ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+target_link_libraries(core_tests PRIVATE moladis_core_asan GTest::gtest GTest::gtest_main)
+target_compile_options(core_tests PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(core_tests PRIVATE
+  MOLADIS_REPO_ROOT="${CMAKE_CURRENT_SOURCE_DIR}/.."
+  MOLADIS_DEVSIM="$<TARGET_FILE:moladis-devsim>")
+add_dependencies(core_tests moladis-devsim)
+include(GoogleTest)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

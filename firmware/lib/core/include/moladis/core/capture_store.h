@@ -1,0 +1,95 @@
+// The captures the device holds until the app acknowledges them, in int16 sensor counts.
+//
+// RAM budget (nRF52840: 256 KB SRAM, of which mbed OS + ArduinoBLE take about 60-70 KB):
+//   one capture = 2856 samples (6 s at 476 Hz) x 20 B (u16 dt_us + 9 x i16 counts)  = 57,120 B
+//               + 476 trajectory samples (every 6th raw sample) x 14 B               =  6,664 B
+//               + header and bookkeeping                                              ~   220 B
+//               = 64,004 B per slot, within the 64 KB (65,536 B) target
+//                 (the thesis held one capture as floats: 120,000 B).
+//   two slots (kCaptureSlots) = 128,008 B; the pipeline's scratch adds 34,629 B (pipeline.h).
+// The numbers are checked by static_asserts in capture_store.cpp and printed by the
+// cross-build (firmware/cross/build.sh) from the linked image.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "moladis/frame_spec/session.h"
+#include "moladis/frame_spec/session_encoder.h"
+
+namespace moladis {
+namespace core {
+
+constexpr uint32_t kOdrHz = 476;
+constexpr uint32_t kCaptureSeconds = 6;
+constexpr uint32_t kCaptureSamples = kOdrHz * kCaptureSeconds;   // 2856
+constexpr uint8_t kTrajStride = 6;                                  // 79 Hz trajectory
+constexpr uint32_t kTrajSamples = (kCaptureSamples + kTrajStride - 1) / kTrajStride;  // 476
+constexpr uint32_t kCaptureSlots = 2;
+// Frame sizes of the stream: 12 RawSamples frames and 2 Trajectory frames per capture.
+constexpr uint8_t kRawPerFrame = 238;
+constexpr uint8_t kTrajPerFrame = 238;
+
+// One raw sample as stored: 20 bytes, the wire's layout with the magnetometer.
+struct PackedSample {
+  uint16_t dt_us;
+  int16_t accel[3];
+  int16_t gyro[3];
+  int16_t mag[3];
+};
+
+// What the on-device pipeline says about a capture (SPEC 7 carries the peak in cm/s).
+struct CaptureSummary {
+  float peak_speed_mps;
+  float peak_time_s;
+  float release_height_m;
+  float clipped_ms;
+  uint32_t peak_index;
+  uint16_t flags;                 // PipelineFlag bits (pipeline.h)
+};
+
+enum class SlotState : uint8_t { Free, Filling, Held };
+
+class CaptureSlot final : public frame_spec::SampleSource {
+ public:
+  bool rawSample(uint32_t index, frame_spec::RawSample* out) const override;
+  bool trajectorySample(uint32_t index, frame_spec::TrajectorySample* out) const override;
+
+  SlotState state = SlotState::Free;
+  uint32_t order = 0;             // larger = newer; the oldest held capture is sent first
+  frame_spec::SessionHeader header = {};
+  uint32_t sample_count = 0;      // raw samples stored so far
+  uint32_t long_gaps = 0;         // steps above 65535 us, stored as 65535 (never seen at 476 Hz)
+  uint32_t traj_count = 0;
+  uint32_t crc32 = 0;             // of the session stream, what an ACK must repeat
+  uint8_t transfer_chunk_bytes = 0;  // fixed when its first transfer starts; 0 = never sent
+  CaptureSummary summary = {};
+  PackedSample raw[kCaptureSamples];
+  frame_spec::TrajectorySample traj[kTrajSamples];
+};
+
+class CaptureStore {
+ public:
+  // A free slot, marked Filling; nullptr when every slot holds an unacknowledged capture.
+  CaptureSlot* beginCapture();
+  // The capture is complete and processed: it is held until acknowledged.
+  void hold(CaptureSlot* slot);
+  // Frees a slot (after an ACK with the right CRC, or a cancelled capture).
+  void release(CaptureSlot* slot);
+
+  CaptureSlot* findHeld(uint16_t capture_id);
+  CaptureSlot* oldestHeld();
+  const CaptureSlot* oldestHeld() const;
+  CaptureSlot* newestHeld();
+  uint8_t heldCount() const;
+  bool full() const;
+
+  CaptureSlot& slot(uint32_t i) { return slots_[i]; }
+
+ private:
+  CaptureSlot slots_[kCaptureSlots];
+  uint32_t next_order_ = 1;
+};
+
+}  // namespace core
+}  // namespace moladis

@@ -1,0 +1,151 @@
+// The device's state machine (idle -> stabilising -> capturing -> processing -> ready ->
+// transferring -> acknowledged), the captures it holds, and its answers to the control
+// commands of SPEC 6. Portable: the Arduino layer and the host fakes drive it through
+// ports.h, and it allocates nothing after construction.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <optional>
+
+#include "moladis/core/calibration.h"
+#include "moladis/core/capture_store.h"
+#include "moladis/core/pipeline.h"
+#include "moladis/core/ports.h"
+#include "moladis/core/vibration.h"
+#include "moladis/frame_spec/control_command.h"
+#include "moladis/frame_spec/session_encoder.h"
+#include "moladis/frame_spec/status.h"
+
+namespace moladis {
+namespace core {
+
+// SPEC 7 `state` and `last_result`, as the codec names them.
+using frame_spec::CommandResult;
+using frame_spec::DeviceState;
+
+constexpr size_t kStatusBytes = frame_spec::kStatusBytes;
+constexpr uint16_t kNoPeak = frame_spec::kNoPeakSpeed;
+constexpr uint16_t kNoCapture = frame_spec::kNoCapture;
+
+struct DeviceIdentity {
+  uint8_t device_id[6];           // BLE address, transmitted byte order
+  uint8_t firmware[3];            // major, minor, patch
+};
+
+struct DeviceSettings {
+  uint32_t stabilise_ms;          // thesis: 20 s for the athlete to settle before the capture
+  uint32_t capture_timeout_ms;    // ends a capture whose IMU stopped delivering
+  uint8_t notifications_per_poll; // so buttons and status stay responsive during a transfer
+  uint32_t busy_screen_ms;        // how long "memory full" stays on the OLED
+};
+
+extern const DeviceSettings kDefaultDeviceSettings;
+
+class Device {
+ public:
+  Device(Imu& imu, BleLink& link, Clock& clock, Display& display, Motor& motor,
+         CaptureStore& store, PipelineScratch& scratch, const DeviceIdentity& identity,
+         const Calibration& calibration, const DeviceSettings& settings = kDefaultDeviceSettings);
+
+  // Call as often as possible: reads the IMU, advances the phases, sends notifications.
+  void poll();
+
+  // Left button (thesis: start) and right button (thesis: start over).
+  void pressLeft();
+  void pressRight();
+
+  // A write to the `control` characteristic; the result also lands in status.last_result.
+  CommandResult onControlWrite(const uint8_t* data, size_t len);
+
+  // BLE connection events. A disconnection pauses the transfer (the capture stays held);
+  // the app resumes it with RESEND after reconnecting.
+  void onConnected();
+  void onDisconnected();
+
+  void setBatteryPercent(uint8_t percent) { battery_pct_ = percent; }
+  // Capture numbers continue from a stored value after a power cycle (0 and 0xFFFF skipped).
+  void setNextCaptureId(uint16_t id) { next_capture_id_ = (id == 0 || id == kNoCapture) ? 1 : id; }
+  void setCalibration(const Calibration& calibration) { calibration_ = calibration; }
+
+  DeviceState state() const { return state_; }
+  CommandResult lastResult() const { return last_result_; }
+  uint16_t lastPeakSpeedCmps() const { return last_peak_cmps_; }
+  const CaptureStore& store() const { return store_; }
+  // The capture being sent, or nullptr.
+  const CaptureSlot* transferSlot() const { return transfer_slot_; }
+  const frame_spec::SessionEncoder* transferEncoder() const {
+    return encoder_ ? &*encoder_ : nullptr;
+  }
+  // Notifications sent since start-up (resends included).
+  uint32_t notificationsSent() const { return notifications_sent_; }
+
+  // The 14-byte status value of SPEC 7.
+  void statusBytes(uint8_t out[kStatusBytes]) const;
+
+ private:
+  struct SeqRange {
+    uint16_t from;
+    uint16_t to;                  // inclusive
+  };
+  static constexpr size_t kMaxPendingRanges = 16;
+
+  CommandResult startCapture();
+  CommandResult startTransfer(uint16_t capture_id);
+  CommandResult resend(uint16_t capture_id, uint16_t from_seq, uint16_t to_seq);
+  CommandResult ack(uint16_t capture_id, uint32_t crc32);
+  void abortTransfer();
+  bool openEncoder(CaptureSlot* slot, uint8_t chunk_bytes);
+  void closeTransfer();
+
+  void pollStabilising(uint32_t now_ms);
+  void pollCapturing(uint32_t now_ms);
+  void pollProcessing();
+  void pollTransfer();
+  void finishCapture(uint32_t now_ms);
+  void settle();                  // Ready when captures are held, else Idle
+  void publishIfChanged();
+  void updateDisplay(uint32_t now_ms);
+
+  Imu& imu_;
+  BleLink& link_;
+  Clock& clock_;
+  Display& display_;
+  VibrationPlayer vibration_;
+  CaptureStore& store_;
+  PipelineScratch& scratch_;
+  DeviceIdentity identity_;
+  Calibration calibration_;
+  DeviceSettings settings_;
+
+  DeviceState state_ = DeviceState::Idle;
+  CommandResult last_result_ = CommandResult::Ok;
+  uint8_t battery_pct_ = 255;
+  uint16_t last_peak_cmps_ = kNoPeak;
+  uint16_t next_capture_id_ = 1;
+  bool time_known_ = false;
+  uint64_t unix_ms_at_uptime_zero_ = 0;
+
+  uint32_t phase_start_ms_ = 0;
+  bool start_vibrated_ = false;
+  CaptureSlot* filling_ = nullptr;
+  uint32_t last_timestamp_us_ = 0;
+  uint32_t busy_until_ms_ = 0;
+  bool showing_busy_ = false;
+
+  CaptureSlot* transfer_slot_ = nullptr;
+  std::optional<frame_spec::SessionEncoder> encoder_;
+  SeqRange pending_[kMaxPendingRanges] = {};
+  size_t pending_count_ = 0;
+  uint32_t notifications_sent_ = 0;
+  uint8_t notification_[frame_spec::kNotificationBytesMax] = {};
+
+  uint8_t published_status_[kStatusBytes] = {};
+  bool status_published_ = false;
+  ScreenInfo shown_ = {};
+  bool screen_shown_ = false;
+};
+
+}  // namespace core
+}  // namespace moladis

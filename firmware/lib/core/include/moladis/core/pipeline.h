@@ -1,0 +1,72 @@
+// The on-device kinematics pipeline: a port of the server's `moladis` method
+// (server/moladis/kinematics/pipeline.py and its modules) to float, fixed buffers and a few
+// sequential passes, so it fits the nRF52840. It turns a held capture's counts into the
+// trajectory the session carries and the peak speed the OLED shows right after the throw.
+//
+// The stages, as in the server: calibration; clipping detection; stationary detection;
+// gyroscope bias, tilt and heading from the opening still period; orientation by gyroscope
+// integration, re-levelled at every still period (a smoother, not a causal AHRS);
+// reconstruction of clipped accelerometer samples from a rigid lever-arm model fitted on the
+// unclipped samples around them; gravity removal in the earth frame; zero-velocity updates
+// with linear drift removal; position; peak speed and release metrics.
+//
+// Where it differs: float instead of double (the least-squares fit of the lever arm stays in
+// double); orientation is recomputed in each pass instead of stored (saves 45 KB).
+// Tolerance: peak speed within 1 % of `moladis process` on simulated throws
+// (firmware/tests/pipeline_crosscheck_test.cpp runs both on the same captures).
+#pragma once
+
+#include <stdint.h>
+
+#include "moladis/core/capture_store.h"
+
+namespace moladis {
+namespace core {
+
+// Quality flags; names as the server's (server/moladis/kinematics/types.py).
+enum PipelineFlag : uint16_t {
+  kFlagAccelClipped = 1u << 0,     // accel_clipped
+  kFlagClipFitPoor = 1u << 1,      // clip_fit_poor
+  kFlagGyroOverRange = 1u << 2,    // gyro_over_range
+  kFlagNoStillStart = 1u << 3,     // no_still_start
+  kFlagNoStillEnd = 1u << 4,       // no_still_end
+  kFlagMagDisturbed = 1u << 5,     // mag_disturbed
+  kFlagCaptureTooShort = 1u << 6,  // capture_too_short
+};
+
+// The server's flag names for the bits set in `flags`, in the server's order; returns how
+// many were written (at most `capacity`).
+uint32_t pipelineFlagNames(uint16_t flags, const char** out, uint32_t capacity);
+
+constexpr uint32_t kMaxStillRuns = 64;   // a still run lasts >= 0.1 s and motion between two
+                                         // runs >= 0.3 s (the margins), so 6 s holds < 20
+constexpr uint32_t kBitBytes = (kCaptureSamples + 7) / 8;
+
+struct StillRun {
+  uint16_t start;
+  uint16_t end;                   // inclusive
+  float delta[3];                 // tilt correction revealed at this run (earth frame, rad)
+  float turned_prev_end;          // angle turned (rad) at the end of the previous run
+  float span;                     // angle turned between the previous run and this one
+  float correction[4];            // accumulated correction from this run on (w, x, y, z)
+};
+
+// Working memory for one capture, reused for every capture (one is processed at a time).
+// `vec` is rewritten in place stage by stage: calibrated acceleration (g, sensor frame) ->
+// clipped stretches reconstructed -> earth-frame acceleration (m/s^2) -> velocity (m/s).
+struct PipelineScratch {
+  float vec[kCaptureSamples][3];
+  uint8_t still[kBitBytes];
+  uint8_t moving[kBitBytes];
+  uint8_t clipped[3][kBitBytes];
+  StillRun runs[kMaxStillRuns];
+  uint32_t run_count;
+};
+
+// Processes `slot` (its header, samples and calibration) and writes its trajectory
+// (every header.traj_stride-th sample), traj_count and summary. Returns false when the
+// capture is too short to analyse (fewer than 16 samples: trajectory zero, flag set).
+bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch);
+
+}  // namespace core
+}  // namespace moladis

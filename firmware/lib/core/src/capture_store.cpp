@@ -1,0 +1,95 @@
+#include "moladis/core/capture_store.h"
+
+namespace moladis {
+namespace core {
+
+static_assert(sizeof(PackedSample) == 20, "a stored sample is the wire's 20 bytes");
+static_assert(sizeof(CaptureSlot) <= 65536, "one capture must fit the 64 KB budget");
+static_assert(kCaptureSlots >= 2, "SPEC 6: the device holds at least two captures");
+static_assert((kCaptureSamples + kRawPerFrame - 1) / kRawPerFrame >= 1, "raw frames");
+
+bool CaptureSlot::rawSample(uint32_t index, frame_spec::RawSample* out) const {
+  if (index >= sample_count) return false;
+  const PackedSample& s = raw[index];
+  out->dt_us = s.dt_us;
+  for (int i = 0; i < 3; ++i) {
+    out->accel[i] = s.accel[i];
+    out->gyro[i] = s.gyro[i];
+    out->mag[i] = s.mag[i];
+  }
+  return true;
+}
+
+bool CaptureSlot::trajectorySample(uint32_t index, frame_spec::TrajectorySample* out) const {
+  if (index >= traj_count) return false;
+  *out = traj[index];
+  return true;
+}
+
+CaptureSlot* CaptureStore::beginCapture() {
+  for (CaptureSlot& s : slots_) {
+    if (s.state == SlotState::Free) {
+      s.state = SlotState::Filling;
+      s.order = next_order_++;
+      s.sample_count = 0;
+      s.long_gaps = 0;
+      s.traj_count = 0;
+      s.crc32 = 0;
+      s.transfer_chunk_bytes = 0;
+      s.summary = CaptureSummary{};
+      return &s;
+    }
+  }
+  return nullptr;
+}
+
+void CaptureStore::hold(CaptureSlot* slot) { slot->state = SlotState::Held; }
+
+void CaptureStore::release(CaptureSlot* slot) {
+  slot->state = SlotState::Free;
+  slot->sample_count = 0;
+  slot->traj_count = 0;
+}
+
+CaptureSlot* CaptureStore::findHeld(uint16_t capture_id) {
+  for (CaptureSlot& s : slots_) {
+    if (s.state == SlotState::Held && s.header.capture_id == capture_id) return &s;
+  }
+  return nullptr;
+}
+
+CaptureSlot* CaptureStore::oldestHeld() {
+  CaptureSlot* best = nullptr;
+  for (CaptureSlot& s : slots_) {
+    if (s.state == SlotState::Held && (best == nullptr || s.order < best->order)) best = &s;
+  }
+  return best;
+}
+
+const CaptureSlot* CaptureStore::oldestHeld() const {
+  return const_cast<CaptureStore*>(this)->oldestHeld();
+}
+
+CaptureSlot* CaptureStore::newestHeld() {
+  CaptureSlot* best = nullptr;
+  for (CaptureSlot& s : slots_) {
+    if (s.state == SlotState::Held && (best == nullptr || s.order > best->order)) best = &s;
+  }
+  return best;
+}
+
+uint8_t CaptureStore::heldCount() const {
+  uint8_t n = 0;
+  for (const CaptureSlot& s : slots_) n += s.state == SlotState::Held ? 1 : 0;
+  return n;
+}
+
+bool CaptureStore::full() const {
+  for (const CaptureSlot& s : slots_) {
+    if (s.state == SlotState::Free) return false;
+  }
+  return true;
+}
+
+}  // namespace core
+}  // namespace moladis

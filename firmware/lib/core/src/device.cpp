@@ -1,0 +1,450 @@
+#include "moladis/core/device.h"
+
+#include <string.h>
+
+
+namespace moladis {
+namespace core {
+
+using frame_spec::CommandOp;
+using frame_spec::ControlCommand;
+using frame_spec::FrameResult;
+using frame_spec::SessionEncoder;
+
+const DeviceSettings kDefaultDeviceSettings = {
+    20000,  // stabilise_ms
+    8000,   // capture_timeout_ms: 6 s of samples plus margin
+    8,      // notifications_per_poll
+    3000,   // busy_screen_ms
+};
+
+namespace {
+
+// The vibration ends half a second before the capture so the motor does not shake the
+// opening still period the pipeline takes its orientation from.
+constexpr uint32_t kStartVibrationLeadMs = 1000;
+
+uint16_t toCmps(float speed_mps) {
+  const float cmps = speed_mps * 100.0f + 0.5f;
+  if (!(cmps >= 0.0f)) return 0;
+  if (cmps >= 65534.0f) return 65534;
+  return static_cast<uint16_t>(cmps);
+}
+
+}  // namespace
+
+Device::Device(Imu& imu, BleLink& link, Clock& clock, Display& display, Motor& motor,
+               CaptureStore& store, PipelineScratch& scratch, const DeviceIdentity& identity,
+               const Calibration& calibration, const DeviceSettings& settings)
+    : imu_(imu),
+      link_(link),
+      clock_(clock),
+      display_(display),
+      vibration_(motor),
+      store_(store),
+      scratch_(scratch),
+      identity_(identity),
+      calibration_(calibration),
+      settings_(settings) {}
+
+// ---------------------------------------------------------------------------------------
+// Phases
+
+void Device::poll() {
+  const uint32_t now_ms = clock_.nowMs();
+  vibration_.poll(now_ms);
+  switch (state_) {
+    case DeviceState::Stabilising: pollStabilising(now_ms); break;
+    case DeviceState::Capturing: pollCapturing(now_ms); break;
+    case DeviceState::Processing: pollProcessing(); break;
+    case DeviceState::Transferring: pollTransfer(); break;
+    default: {
+      // Keep the IMU's FIFO from overflowing while nobody needs its samples.
+      ImuReading discard;
+      for (int i = 0; i < 32 && imu_.read(&discard); ++i) {
+      }
+      break;
+    }
+  }
+  publishIfChanged();
+  updateDisplay(clock_.nowMs());
+}
+
+void Device::pollStabilising(uint32_t now_ms) {
+  ImuReading discard;
+  while (imu_.read(&discard)) {
+  }
+  const uint32_t elapsed = now_ms - phase_start_ms_;
+  const uint32_t lead = settings_.stabilise_ms > kStartVibrationLeadMs ? kStartVibrationLeadMs : 0;
+  if (!start_vibrated_ && elapsed + lead >= settings_.stabilise_ms) {
+    vibration_.play(Vibration::CaptureStarting, now_ms);
+    start_vibrated_ = true;
+  }
+  if (elapsed >= settings_.stabilise_ms) {
+    state_ = DeviceState::Capturing;
+    phase_start_ms_ = now_ms;
+  }
+}
+
+void Device::pollCapturing(uint32_t now_ms) {
+  CaptureSlot& slot = *filling_;
+  ImuReading r;
+  while (slot.sample_count < kCaptureSamples && imu_.read(&r)) {
+    PackedSample& s = slot.raw[slot.sample_count];
+    if (slot.sample_count == 0) {
+      s.dt_us = 0;
+      slot.header.start_uptime_ms = now_ms;
+      slot.header.start_unix_ms = time_known_ ? unix_ms_at_uptime_zero_ + now_ms : 0;
+    } else {
+      const uint32_t dt = r.timestamp_us - last_timestamp_us_;
+      if (dt > 0xFFFFu) ++slot.long_gaps;
+      s.dt_us = static_cast<uint16_t>(dt > 0xFFFFu ? 0xFFFFu : dt);
+    }
+    last_timestamp_us_ = r.timestamp_us;
+    for (int i = 0; i < 3; ++i) {
+      s.accel[i] = r.accel[i];
+      s.gyro[i] = r.gyro[i];
+      s.mag[i] = imu_.config().has_mag ? r.mag[i] : 0;
+    }
+    ++slot.sample_count;
+  }
+  if (slot.sample_count >= kCaptureSamples ||
+      now_ms - phase_start_ms_ >= settings_.capture_timeout_ms) {
+    finishCapture(now_ms);
+  }
+}
+
+void Device::finishCapture(uint32_t now_ms) {
+  if (filling_->sample_count == 0) {
+    // The IMU delivered nothing: nothing to keep or send.
+    store_.release(filling_);
+    filling_ = nullptr;
+    state_ = DeviceState::Error;
+    vibration_.play(Vibration::Refused, now_ms);
+    return;
+  }
+  vibration_.play(Vibration::CaptureDone, now_ms);
+  // Processing runs on the next poll, so the status notify and the OLED say so first.
+  state_ = DeviceState::Processing;
+}
+
+void Device::pollProcessing() {
+  CaptureSlot& slot = *filling_;
+  frame_spec::SessionHeader& h = slot.header;
+  h.sample_count = slot.sample_count;
+  pipelineRun(slot, scratch_);
+  // The CRC is known from now on, so an ACK is checked even when the capture was received in
+  // an earlier connection than the one the ACK arrives on.
+  SessionEncoder hasher(h, slot, frame_spec::kChunkBytesMax);
+  const frame_spec::FrameError error = hasher.begin();
+  filling_ = nullptr;
+  if (!error.ok()) {
+    // Only a step above 65535 us can get here (counts and header are ours); such a capture
+    // cannot be encoded, so it is dropped rather than held forever.
+    store_.release(&slot);
+    state_ = DeviceState::Error;
+    return;
+  }
+  slot.crc32 = hasher.crc32();
+  store_.hold(&slot);
+  last_peak_cmps_ = toCmps(slot.summary.peak_speed_mps);
+  state_ = DeviceState::Ready;
+}
+
+void Device::settle() {
+  state_ = store_.heldCount() > 0 ? DeviceState::Ready : DeviceState::Idle;
+}
+
+// ---------------------------------------------------------------------------------------
+// Buttons and commands
+
+void Device::pressLeft() {
+  last_result_ = startCapture();
+  publishIfChanged();
+}
+
+void Device::pressRight() {
+  const uint32_t now_ms = clock_.nowMs();
+  showing_busy_ = false;
+  if (state_ == DeviceState::Stabilising) {
+    // Start over: the athlete was not ready.
+    store_.release(filling_);
+    filling_ = nullptr;
+    settle();
+  } else if (state_ == DeviceState::Acknowledged || state_ == DeviceState::Error) {
+    settle();
+  }
+  publishIfChanged();
+  updateDisplay(now_ms);
+}
+
+CommandResult Device::startCapture() {
+  const uint32_t now_ms = clock_.nowMs();
+  switch (state_) {
+    case DeviceState::Stabilising:
+    case DeviceState::Capturing:
+    case DeviceState::Processing:
+    case DeviceState::Transferring:
+      return CommandResult::Busy;
+    default:
+      break;
+  }
+  CaptureSlot* slot = store_.beginCapture();
+  if (slot == nullptr) {
+    vibration_.play(Vibration::Refused, now_ms);
+    showing_busy_ = true;
+    busy_until_ms_ = now_ms + settings_.busy_screen_ms;
+    return CommandResult::Busy;
+  }
+  const SensorConfig& sensor = imu_.config();
+  frame_spec::SessionHeader& h = slot->header;
+  h = frame_spec::SessionHeader{};
+  h.spec_version = frame_spec::kSpecVersion;
+  h.sensor_model = static_cast<uint8_t>(sensor.model);
+  memcpy(h.device_id, identity_.device_id, sizeof h.device_id);
+  memcpy(h.firmware, identity_.firmware, sizeof h.firmware);
+  h.flags = sensor.has_mag ? frame_spec::kFlagHasMag : 0;
+  h.capture_id = next_capture_id_;
+  next_capture_id_ = static_cast<uint16_t>(next_capture_id_ + 1);
+  if (next_capture_id_ == kNoCapture) next_capture_id_ = 1;  // 0xFFFF means "oldest"
+  h.odr_mhz = sensor.odr_mhz;
+  h.accel_range_g = sensor.accel_range_g;
+  h.gyro_range_dps = sensor.gyro_range_dps;
+  h.mag_range_uT = sensor.has_mag ? sensor.mag_range_uT : 0;
+  h.accel_scale_ng = sensor.accel_scale_ng;
+  h.gyro_scale_udps = sensor.gyro_scale_udps;
+  h.mag_scale_pT = sensor.has_mag ? sensor.mag_scale_pT : 0;
+  h.raw_per_frame = kRawPerFrame;
+  h.traj_per_frame = kTrajPerFrame;
+  h.traj_stride = kTrajStride;
+  h.reserved = 0;
+  h.calibration = calibration_;
+  filling_ = slot;
+  showing_busy_ = false;
+  start_vibrated_ = false;
+  phase_start_ms_ = now_ms;
+  state_ = DeviceState::Stabilising;
+  if (settings_.stabilise_ms == 0) pollStabilising(now_ms);
+  return CommandResult::Ok;
+}
+
+CommandResult Device::onControlWrite(const uint8_t* data, size_t len) {
+  ControlCommand command;
+  const frame_spec::FrameError error = frame_spec::commandDecode(data, len, &command);
+  CommandResult result = CommandResult::Ok;
+  if (!error.ok()) {
+    result = error.result == FrameResult::UnknownCommand ? CommandResult::UnknownCommand
+                                                          : CommandResult::BadLength;
+  } else {
+    switch (command.op) {
+      case CommandOp::StartCapture: result = startCapture(); break;
+      case CommandOp::StartTransfer: result = startTransfer(command.capture_id); break;
+      case CommandOp::Resend:
+        result = resend(command.capture_id, command.from_seq, command.to_seq);
+        break;
+      case CommandOp::Ack: result = ack(command.capture_id, command.crc32); break;
+      case CommandOp::SetTime:
+        unix_ms_at_uptime_zero_ = command.unix_ms - clock_.nowMs();
+        time_known_ = true;
+        break;
+      case CommandOp::Abort: abortTransfer(); break;
+    }
+  }
+  last_result_ = result;
+  publishIfChanged();
+  return result;
+}
+
+bool Device::openEncoder(CaptureSlot* slot, uint8_t chunk_bytes) {
+  if (transfer_slot_ == slot && encoder_ && encoder_->chunkBytes() == chunk_bytes) return true;
+  encoder_.emplace(slot->header, *slot, chunk_bytes);
+  if (!encoder_->begin().ok()) {
+    encoder_.reset();
+    transfer_slot_ = nullptr;
+    return false;
+  }
+  transfer_slot_ = slot;
+  return true;
+}
+
+CommandResult Device::startTransfer(uint16_t capture_id) {
+  if (state_ == DeviceState::Stabilising || state_ == DeviceState::Capturing ||
+      state_ == DeviceState::Processing) {
+    return CommandResult::Busy;
+  }
+  CaptureSlot* slot =
+      capture_id == frame_spec::kOldestCapture ? store_.oldestHeld() : store_.findHeld(capture_id);
+  if (slot == nullptr) return CommandResult::NoSuchCapture;
+  // A new transfer fixes chunk_bytes from this connection's MTU (SPEC 3).
+  const uint8_t chunk = frame_spec::chunkBytesForMtu(link_.mtu());
+  if (!openEncoder(slot, chunk)) return CommandResult::NoSuchCapture;
+  slot->transfer_chunk_bytes = chunk;
+  pending_count_ = 0;
+  pending_[pending_count_++] =
+      SeqRange{0, static_cast<uint16_t>(encoder_->notificationCount() - 1)};
+  state_ = DeviceState::Transferring;
+  return CommandResult::Ok;
+}
+
+CommandResult Device::resend(uint16_t capture_id, uint16_t from_seq, uint16_t to_seq) {
+  if (state_ == DeviceState::Stabilising || state_ == DeviceState::Capturing ||
+      state_ == DeviceState::Processing) {
+    return CommandResult::Busy;
+  }
+  CaptureSlot* slot = store_.findHeld(capture_id);
+  if (slot == nullptr) return CommandResult::NoSuchCapture;
+  // A resend continues a transfer that was started; there is no chunk size to resend with
+  // before that.
+  if (slot->transfer_chunk_bytes == 0) return CommandResult::BadRange;
+  if (frame_spec::chunkBytesForMtu(link_.mtu()) < slot->transfer_chunk_bytes) {
+    // ArduinoBLE would truncate every notification: the app must start the transfer again.
+    return CommandResult::MtuChanged;
+  }
+  if (!openEncoder(slot, slot->transfer_chunk_bytes)) return CommandResult::NoSuchCapture;
+  const uint32_t last = encoder_->notificationCount() - 1;
+  const uint32_t to = to_seq == frame_spec::kLastSeq ? last : to_seq;
+  if (from_seq > to || to > last) return CommandResult::BadRange;
+  if (pending_count_ == kMaxPendingRanges) return CommandResult::Busy;
+  // Resends go before the rest of the transfer: they fill holes the app is waiting on.
+  for (size_t i = pending_count_; i > 0; --i) pending_[i] = pending_[i - 1];
+  pending_[0] = SeqRange{from_seq, static_cast<uint16_t>(to)};
+  ++pending_count_;
+  state_ = DeviceState::Transferring;
+  return CommandResult::Ok;
+}
+
+CommandResult Device::ack(uint16_t capture_id, uint32_t crc32) {
+  CaptureSlot* slot = store_.findHeld(capture_id);
+  if (slot == nullptr) return CommandResult::NoSuchCapture;
+  if (slot->crc32 != crc32) return CommandResult::CrcMismatch;
+  if (transfer_slot_ == slot) closeTransfer();
+  store_.release(slot);
+  vibration_.play(Vibration::Acknowledged, clock_.nowMs());
+  if (state_ == DeviceState::Ready || state_ == DeviceState::Transferring ||
+      state_ == DeviceState::Idle || state_ == DeviceState::Acknowledged) {
+    state_ = DeviceState::Acknowledged;
+  }
+  return CommandResult::Ok;
+}
+
+void Device::abortTransfer() {
+  pending_count_ = 0;
+  if (state_ == DeviceState::Transferring) settle();
+}
+
+void Device::closeTransfer() {
+  pending_count_ = 0;
+  encoder_.reset();
+  transfer_slot_ = nullptr;
+}
+
+void Device::onConnected() { publishIfChanged(); }
+
+void Device::onDisconnected() {
+  // The capture stays held and keeps its chunk size; RESEND resumes it (SPEC 6).
+  pending_count_ = 0;
+  if (state_ == DeviceState::Transferring) settle();
+  status_published_ = false;
+}
+
+// ---------------------------------------------------------------------------------------
+// Transfer
+
+void Device::pollTransfer() {
+  if (!link_.connected()) {
+    onDisconnected();
+    return;
+  }
+  const size_t max_value = static_cast<size_t>(link_.mtu() < 23 ? 23 : link_.mtu()) - 3;
+  for (uint8_t sent = 0; sent < settings_.notifications_per_poll && pending_count_ > 0; ++sent) {
+    SeqRange& range = pending_[0];
+    const size_t len = encoder_->notification(range.from, notification_, sizeof notification_);
+    if (len == 0 || len > max_value) {
+      // The MTU shrank under a running transfer: sending would truncate silently.
+      last_result_ = CommandResult::MtuChanged;
+      abortTransfer();
+      return;
+    }
+    if (!link_.notifyData(notification_, len)) return;  // stack full: next poll
+    ++notifications_sent_;
+    if (range.from == range.to) {
+      for (size_t i = 1; i < pending_count_; ++i) pending_[i - 1] = pending_[i];
+      --pending_count_;
+    } else {
+      ++range.from;
+    }
+  }
+  if (pending_count_ == 0) settle();  // sent; held until the ACK
+}
+
+// ---------------------------------------------------------------------------------------
+// Status and display
+
+void Device::statusBytes(uint8_t out[kStatusBytes]) const {
+  frame_spec::DeviceStatus st = {};
+  st.status_version = frame_spec::kStatusVersion;
+  st.state = static_cast<uint8_t>(state_);
+  st.battery_pct = battery_pct_;
+  memcpy(st.firmware, identity_.firmware, sizeof st.firmware);
+  st.mtu = link_.connected() ? link_.mtu() : 23;
+  st.captures_held = store_.heldCount();
+  const CaptureSlot* oldest = store_.oldestHeld();
+  st.oldest_capture_id = oldest ? oldest->header.capture_id : kNoCapture;
+  st.last_result = static_cast<uint8_t>(last_result_);
+  st.last_peak_speed_cmps = last_peak_cmps_;
+  frame_spec::statusEncode(st, out);
+}
+
+void Device::publishIfChanged() {
+  uint8_t status[kStatusBytes];
+  statusBytes(status);
+  if (status_published_ && memcmp(status, published_status_, kStatusBytes) == 0) return;
+  memcpy(published_status_, status, kStatusBytes);
+  status_published_ = true;
+  link_.publishStatus(status, kStatusBytes);
+}
+
+void Device::updateDisplay(uint32_t now_ms) {
+  ScreenInfo info;
+  memset(&info, 0, sizeof info);  // padding too: screens are compared with memcmp
+  info.captures_held = store_.heldCount();
+  info.connected = link_.connected();
+  info.peak_speed_cmps = last_peak_cmps_;
+  switch (state_) {
+    case DeviceState::Idle: info.screen = Screen::Idle; break;
+    case DeviceState::Stabilising: {
+      info.screen = Screen::Stabilising;
+      const uint32_t elapsed = now_ms - phase_start_ms_;
+      const uint32_t left_ms = elapsed >= settings_.stabilise_ms ? 0 : settings_.stabilise_ms - elapsed;
+      info.seconds_left = static_cast<uint16_t>((left_ms + 999) / 1000);
+      break;
+    }
+    case DeviceState::Capturing: info.screen = Screen::Capturing; break;
+    case DeviceState::Processing: info.screen = Screen::Processing; break;
+    case DeviceState::Ready: info.screen = Screen::Ready; break;
+    case DeviceState::Transferring: {
+      info.screen = Screen::Transferring;
+      if (encoder_ && pending_count_ > 0) {
+        const uint32_t total = encoder_->notificationCount();
+        info.percent = static_cast<uint8_t>(pending_[pending_count_ - 1].from * 100u / total);
+      }
+      break;
+    }
+    case DeviceState::Acknowledged: info.screen = Screen::Acknowledged; break;
+    case DeviceState::Error: info.screen = Screen::Idle; break;
+  }
+  if (showing_busy_) {
+    if (static_cast<int32_t>(now_ms - busy_until_ms_) < 0) {
+      info.screen = Screen::Busy;
+    } else {
+      showing_busy_ = false;
+    }
+  }
+  if (screen_shown_ && memcmp(&info, &shown_, sizeof info) == 0) return;
+  memcpy(&shown_, &info, sizeof info);
+  screen_shown_ = true;
+  display_.show(info);
+}
+
+}  // namespace core
+}  // namespace moladis

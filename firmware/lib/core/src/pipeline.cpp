@@ -1,0 +1,863 @@
+// Port of server/moladis/kinematics (method "moladis"). Each block names the Python function
+// it mirrors, so the two can be read side by side.
+#include "moladis/core/pipeline.h"
+
+#include <math.h>
+#include <string.h>
+
+#include <algorithm>
+
+#include "moladis/core/calibration.h"
+
+namespace moladis {
+namespace core {
+
+namespace {
+
+constexpr float kG0 = 9.80665f;            // STANDARD_GRAVITY_MPS2
+constexpr float kDegToRad = 0.017453292519943295f;
+constexpr uint32_t kMinSamples = 16;
+
+// pipeline.py
+constexpr float kMinStillStartS = 0.30f;
+constexpr float kMinStillEndS = 0.20f;
+constexpr float kGyroOverRange = 0.995f;
+constexpr float kMagFieldMinUt = 20.0f;
+constexpr float kMagFieldMaxUt = 75.0f;
+constexpr float kMagDeviation = 0.15f;
+
+// stationary.py StationarySettings
+constexpr float kStillGyroDps = 20.0f;
+constexpr float kStillAccelG = 0.08f;
+constexpr float kStillSmoothS = 0.02f;
+constexpr float kStillMarginBeforeS = 0.10f;
+constexpr float kStillMarginAfterS = 0.20f;
+constexpr float kMinStillS = 0.10f;
+
+// clipping.py
+constexpr float kClipNearRange = 0.95f;
+constexpr float kClipTolerance = 1e-3f;
+constexpr uint32_t kMergeGapUs = 100000;   // MERGE_GAP_S
+constexpr uint32_t kFitMarginUs = 150000;  // FIT_MARGIN_S
+constexpr double kSlopeRidge = 1e-3;
+constexpr float kPoorFitRmsG = 0.6f;
+
+// ---------------------------------------------------------------------------------------
+// Bits
+
+inline bool bitGet(const uint8_t* bits, uint32_t i) { return (bits[i >> 3] >> (i & 7)) & 1u; }
+inline void bitSet(uint8_t* bits, uint32_t i, bool v) {
+  if (v) {
+    bits[i >> 3] = static_cast<uint8_t>(bits[i >> 3] | (1u << (i & 7)));
+  } else {
+    bits[i >> 3] = static_cast<uint8_t>(bits[i >> 3] & ~(1u << (i & 7)));
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Quaternions (w, x, y, z), body -> earth: quaternion.py
+
+struct Quat {
+  float w, x, y, z;
+};
+
+constexpr Quat kIdentity = {1.0f, 0.0f, 0.0f, 0.0f};
+
+Quat qMul(const Quat& p, const Quat& q) {
+  return Quat{p.w * q.w - p.x * q.x - p.y * q.y - p.z * q.z,
+              p.w * q.x + p.x * q.w + p.y * q.z - p.z * q.y,
+              p.w * q.y - p.x * q.z + p.y * q.w + p.z * q.x,
+              p.w * q.z + p.x * q.y - p.y * q.x + p.z * q.w};
+}
+
+// Row-major body -> earth rotation matrix (to_matrix).
+void qMatrix(const Quat& q, float m[9]) {
+  const float w = q.w, x = q.x, y = q.y, z = q.z;
+  m[0] = 1.0f - 2.0f * (y * y + z * z);
+  m[1] = 2.0f * (x * y - w * z);
+  m[2] = 2.0f * (x * z + w * y);
+  m[3] = 2.0f * (x * y + w * z);
+  m[4] = 1.0f - 2.0f * (x * x + z * z);
+  m[5] = 2.0f * (y * z - w * x);
+  m[6] = 2.0f * (x * z - w * y);
+  m[7] = 2.0f * (y * z + w * x);
+  m[8] = 1.0f - 2.0f * (x * x + y * y);
+}
+
+void qRotate(const Quat& q, const float v[3], float out[3]) {
+  float m[9];
+  qMatrix(q, m);
+  for (int r = 0; r < 3; ++r) out[r] = m[r * 3] * v[0] + m[r * 3 + 1] * v[1] + m[r * 3 + 2] * v[2];
+}
+
+Quat qFromRotationVector(const float rv[3]) {
+  const float angle = sqrtf(rv[0] * rv[0] + rv[1] * rv[1] + rv[2] * rv[2]);
+  const float half = 0.5f * angle;
+  const float scale = angle > 1e-12f ? sinf(half) / angle : 0.5f;
+  return Quat{cosf(half), rv[0] * scale, rv[1] * scale, rv[2] * scale};
+}
+
+void cross(const float a[3], const float b[3], float out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+float norm3(const float v[3]) { return sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+// from_two_vectors: shortest rotation taking direction a onto direction b.
+Quat qFromTwoVectors(const float a_in[3], const float b_in[3]) {
+  float a[3], b[3];
+  const float na = norm3(a_in), nb = norm3(b_in);
+  for (int i = 0; i < 3; ++i) {
+    a[i] = a_in[i] / na;
+    b[i] = b_in[i] / nb;
+  }
+  float axis[3];
+  cross(a, b, axis);
+  const float s = norm3(axis);
+  const float c = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  if (s < 1e-12f) {
+    if (c > 0.0f) return kIdentity;
+    const float x_axis[3] = {1.0f, 0.0f, 0.0f};
+    const float y_axis[3] = {0.0f, 1.0f, 0.0f};
+    float ortho[3];
+    cross(a, x_axis, ortho);
+    if (norm3(ortho) < 1e-6f) cross(a, y_axis, ortho);
+    const float no = norm3(ortho);
+    return Quat{0.0f, ortho[0] / no, ortho[1] / no, ortho[2] / no};
+  }
+  const float angle = atan2f(s, c);
+  const float rv[3] = {axis[0] / s * angle, axis[1] / s * angle, axis[2] / s * angle};
+  return qFromRotationVector(rv);
+}
+
+Quat qAboutZ(float angle_rad) { return Quat{cosf(angle_rad / 2.0f), 0.0f, 0.0f, sinf(angle_rad / 2.0f)}; }
+
+// orientation.py initial_orientation
+Quat initialOrientation(const float accel_mean_g[3], const float* mag_mean_ut) {
+  const float up[3] = {0.0f, 0.0f, 1.0f};
+  const Quat q_tilt = qFromTwoVectors(accel_mean_g, up);
+  float ref[3];
+  if (mag_mean_ut != nullptr) {
+    qRotate(q_tilt, mag_mean_ut, ref);
+  } else {
+    const float x_axis[3] = {1.0f, 0.0f, 0.0f};
+    qRotate(q_tilt, x_axis, ref);
+    if (hypotf(ref[0], ref[1]) < 0.2f) {
+      const float y_axis[3] = {0.0f, 1.0f, 0.0f};
+      float r[3];
+      qRotate(q_tilt, y_axis, r);
+      ref[0] = r[1];
+      ref[1] = -r[0];
+      ref[2] = 0.0f;
+    }
+  }
+  const float heading = atan2f(ref[1], ref[0]);
+  return qMul(qAboutZ(-heading), q_tilt);
+}
+
+// orientation.py tilt_correction
+void tiltCorrection(const Quat& q, const float accel_mean_g[3], float out[3]) {
+  float m[3];
+  qRotate(q, accel_mean_g, m);
+  const float nm = norm3(m);
+  for (float& v : m) v /= nm;
+  // axis = m x up = (m_y, -m_x, 0)
+  const float axis[3] = {m[1], -m[0], 0.0f};
+  const float s = norm3(axis);
+  if (s < 1e-12f) {
+    out[0] = out[1] = out[2] = 0.0f;
+    return;
+  }
+  const float angle = atan2f(s, m[2]);
+  for (int i = 0; i < 3; ++i) out[i] = axis[i] / s * angle;
+}
+
+// Integer-round like Python's round() (half to even), for window lengths in samples.
+int32_t pyRound(float v) { return static_cast<int32_t>(lrintf(v)); }
+
+// ---------------------------------------------------------------------------------------
+// The capture, as the stages see it.
+
+class Capture {
+ public:
+  Capture(const CaptureSlot& slot, PipelineScratch& scratch)
+      : slot_(slot),
+        s_(scratch),
+        n_(slot.sample_count),
+        cal_(calibrationApplier(slot.header.calibration, slot.header.accel_scale_ng,
+                                slot.header.gyro_scale_udps, slot.header.mag_scale_pT)) {}
+
+  uint32_t n() const { return n_; }
+  PipelineScratch& s() { return s_; }
+  const CaptureSlot& slot() const { return slot_; }
+
+  // dt of step k (k >= 1), seconds; dt[0] = dt[1] as in pipeline.py.
+  uint32_t dtUs(uint32_t k) const { return slot_.raw[k == 0 ? 1 : k].dt_us; }
+  // t[k] - t[k-1] as stored (0 for k = 0).
+  uint32_t dtUsRaw(uint32_t k) const { return slot_.raw[k].dt_us; }
+  float dtS(uint32_t k) const { return static_cast<float>(dtUs(k)) * 1e-6f; }
+
+  void calibrated(uint32_t i, CalibratedSample* out) const {
+    const PackedSample& p = slot_.raw[i];
+    calibrationApply(cal_, p.accel, p.gyro, p.mag, out);
+  }
+
+  // Body rate with the still-period bias removed, rad/s.
+  void gyroRps(uint32_t i, float out[3]) const {
+    const PackedSample& p = slot_.raw[i];
+    for (int a = 0; a < 3; ++a) {
+      const float dps = (static_cast<float>(p.gyro[a]) - cal_.gyro_bias[a]) * cal_.gyro_factor[a];
+      out[a] = (dps - gyro_bias_dps[a]) * kDegToRad;
+    }
+  }
+
+  // clipping.py angular_acceleration: central differences, one-sided at the ends.
+  void angularAcceleration(uint32_t i, float out[3]) const {
+    const uint32_t lo = i == 0 ? 0 : i - 1;
+    const uint32_t hi = i + 1 >= n_ ? n_ - 1 : i + 1;
+    float a[3], b[3];
+    gyroRps(lo, a);
+    gyroRps(hi, b);
+    uint32_t span_us = 0;
+    for (uint32_t k = lo + 1; k <= hi; ++k) span_us += slot_.raw[k].dt_us;
+    const float span_s = static_cast<float>(span_us) * 1e-6f;
+    for (int k = 0; k < 3; ++k) out[k] = (b[k] - a[k]) / span_s;
+  }
+
+  float gyro_bias_dps[3] = {0.0f, 0.0f, 0.0f};
+  Quat q0 = kIdentity;
+  float period_s = 0.0f;
+
+ private:
+  const CaptureSlot& slot_;
+  PipelineScratch& s_;
+  uint32_t n_;
+  CalibrationApplier cal_;
+};
+
+// ---------------------------------------------------------------------------------------
+// Orientation track: integrate_gyro + smooth_orientation, one sample at a time, so no
+// per-sample quaternion array is needed (it would take 45 KB).
+
+class OrientationTrack {
+ public:
+  OrientationTrack(const Capture& c, const StillRun* runs, uint32_t run_count)
+      : c_(c), runs_(runs), run_count_(run_count) {
+    reset();
+  }
+
+  void reset() {
+    k_ = 0;
+    q_raw_ = c_.q0;
+    turned_ = 0.0f;
+    c_.gyroRps(0, prev_w_);
+  }
+
+  uint32_t index() const { return k_; }
+  float turned() const { return turned_; }
+  const Quat& raw() const { return q_raw_; }
+
+  void advance() {
+    ++k_;
+    float w[3];
+    c_.gyroRps(k_, w);
+    const float h = 0.5f * c_.dtS(k_);
+    const float rv[3] = {(prev_w_[0] + w[0]) * h, (prev_w_[1] + w[1]) * h,
+                         (prev_w_[2] + w[2]) * h};
+    const float angle = norm3(rv);
+    Quat d;
+    if (angle > 1e-9f) {
+      const float s = sinf(0.5f * angle) / angle;
+      d = Quat{cosf(0.5f * angle), rv[0] * s, rv[1] * s, rv[2] * s};
+    } else {
+      d = Quat{1.0f, 0.5f * rv[0], 0.5f * rv[1], 0.5f * rv[2]};
+    }
+    q_raw_ = qMul(q_raw_, d);  // the increment is in the body frame
+    turned_ += norm3(w) * c_.dtS(k_);
+    for (int i = 0; i < 3; ++i) prev_w_[i] = w[i];
+  }
+
+  void seek(uint32_t k) {
+    if (k < k_) reset();
+    while (k_ < k) advance();
+  }
+
+  // Smoothed orientation at the current sample (smooth_orientation). Needs the runs'
+  // corrections (computed by computeCorrections) and at least two runs.
+  Quat smoothed() const {
+    if (run_count_ < 2 || k_ <= runs_[0].end) return q_raw_;
+    for (uint32_t j = 1; j < run_count_; ++j) {
+      const StillRun& cur = runs_[j];
+      const StillRun& prev = runs_[j - 1];
+      if (k_ < cur.start) {
+        // Motion between two still runs: part of this run's correction, in proportion to the
+        // angle turned since the previous run.
+        float weight;
+        if (cur.span > 1e-9f) {
+          weight = (turned_ - cur.turned_prev_end) / cur.span;
+        } else {
+          weight = static_cast<float>(k_ - prev.end) / static_cast<float>(cur.start - prev.end);
+        }
+        const float rv[3] = {weight * cur.delta[0], weight * cur.delta[1], weight * cur.delta[2]};
+        const Quat before = toQuat(prev.correction);
+        return qMul(qFromRotationVector(rv), qMul(before, q_raw_));
+      }
+      if (k_ <= cur.end || j + 1 == run_count_) return qMul(toQuat(cur.correction), q_raw_);
+    }
+    return q_raw_;
+  }
+
+  static Quat toQuat(const float c[4]) { return Quat{c[0], c[1], c[2], c[3]}; }
+
+ private:
+  const Capture& c_;
+  const StillRun* runs_;
+  uint32_t run_count_;
+  uint32_t k_ = 0;
+  Quat q_raw_ = kIdentity;
+  float turned_ = 0.0f;
+  float prev_w_[3] = {0.0f, 0.0f, 0.0f};
+};
+
+// The corrections of smooth_orientation, computed once along the raw track: at every still
+// run after the first, the tilt error its mean acceleration reveals.
+void computeCorrections(const Capture& c, const float (*accel_g)[3], StillRun* runs,
+                        uint32_t run_count) {
+  if (run_count < 2) return;
+  OrientationTrack track(c, runs, 0);
+  Quat correction = kIdentity;
+  runs[0].correction[0] = 1.0f;
+  runs[0].correction[1] = runs[0].correction[2] = runs[0].correction[3] = 0.0f;
+  for (uint32_t j = 1; j < run_count; ++j) {
+    StillRun& cur = runs[j];
+    track.seek(runs[j - 1].end);
+    cur.turned_prev_end = track.turned();
+    track.seek(cur.start);
+    cur.span = track.turned() - cur.turned_prev_end;
+    float mean[3] = {0.0f, 0.0f, 0.0f};
+    for (uint32_t i = cur.start; i <= cur.end; ++i) {
+      for (int a = 0; a < 3; ++a) mean[a] += accel_g[i][a];
+    }
+    const float count = static_cast<float>(cur.end - cur.start + 1);
+    for (float& m : mean) m /= count;
+    tiltCorrection(qMul(correction, track.raw()), mean, cur.delta);
+    correction = qMul(qFromRotationVector(cur.delta), correction);
+    cur.correction[0] = correction.w;
+    cur.correction[1] = correction.x;
+    cur.correction[2] = correction.y;
+    cur.correction[3] = correction.z;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Stationary detection (stationary.py detect_stationary). Writes scratch.still.
+
+void detectStationary(Capture& c) {
+  PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  const int32_t smooth_n = std::max<int32_t>(1, pyRound(kStillSmoothS / c.period_s) | 1);
+  const int32_t half = smooth_n / 2;
+  // moving: |gyro| above threshold or the smoothed |f| away from 1 g.
+  for (uint32_t i = 0; i < n; ++i) {
+    const int32_t lo = std::max<int32_t>(0, static_cast<int32_t>(i) - half);
+    const int32_t hi = std::min<int32_t>(static_cast<int32_t>(n), static_cast<int32_t>(i) + half + 1);
+    float sum = 0.0f;
+    for (int32_t k = lo; k < hi; ++k) sum += norm3(s.vec[k]);
+    const float accel_norm = sum / static_cast<float>(hi - lo);
+    CalibratedSample cs;
+    c.calibrated(i, &cs);
+    const bool moving = norm3(cs.gyro_dps) > kStillGyroDps || fabsf(accel_norm - 1.0f) > kStillAccelG;
+    bitSet(s.moving, i, moving);
+  }
+  // Dilate: motion starts before the thresholds see it and settles after.
+  const int32_t before_n = pyRound(kStillMarginBeforeS / c.period_s);
+  const int32_t after_n = pyRound(kStillMarginAfterS / c.period_s);
+  int32_t count = 0;  // moving samples in [i - after_n, i + before_n]
+  for (int32_t k = 0; k <= before_n && k < static_cast<int32_t>(n); ++k) count += bitGet(s.moving, k);
+  for (int32_t i = 0; i < static_cast<int32_t>(n); ++i) {
+    bitSet(s.still, i, count == 0);
+    const int32_t enter = i + before_n + 1;
+    const int32_t leave = i - after_n;
+    if (enter < static_cast<int32_t>(n)) count += bitGet(s.moving, enter);
+    if (leave >= 0) count -= bitGet(s.moving, leave);
+  }
+  // Short still runs are motion.
+  const int32_t min_n = pyRound(kMinStillS / c.period_s);
+  uint32_t i = 0;
+  while (i < n) {
+    if (!bitGet(s.still, i)) {
+      ++i;
+      continue;
+    }
+    uint32_t end = i;
+    while (end + 1 < n && bitGet(s.still, end + 1)) ++end;
+    if (static_cast<int32_t>(end - i + 1) < min_n) {
+      for (uint32_t k = i; k <= end; ++k) bitSet(s.still, k, false);
+    }
+    i = end + 1;
+  }
+}
+
+// Still runs from scratch.still; false when there are more than kMaxStillRuns.
+bool collectRuns(Capture& c) {
+  PipelineScratch& s = c.s();
+  s.run_count = 0;
+  uint32_t i = 0;
+  while (i < c.n()) {
+    if (!bitGet(s.still, i)) {
+      ++i;
+      continue;
+    }
+    uint32_t end = i;
+    while (end + 1 < c.n() && bitGet(s.still, end + 1)) ++end;
+    if (s.run_count == kMaxStillRuns) return false;
+    StillRun& r = s.runs[s.run_count++];
+    r = StillRun{};
+    r.start = static_cast<uint16_t>(i);
+    r.end = static_cast<uint16_t>(end);
+    i = end + 1;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// Clipping (clipping.py)
+
+struct ClipLevels {
+  float level_g[3][2];  // [axis][negative, positive]; 0 = none
+  bool any;
+};
+
+// detect_clipping: a flat top at >= 95 % of the range, repeated at least twice.
+ClipLevels detectClipping(Capture& c, float accel_range_g) {
+  PipelineScratch& s = c.s();
+  ClipLevels levels = {};
+  memset(s.clipped, 0, sizeof s.clipped);
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      const float sign = side == 0 ? -1.0f : 1.0f;
+      float top = -1e30f;
+      for (uint32_t i = 0; i < c.n(); ++i) top = std::max(top, sign * s.vec[i][axis]);
+      if (top < kClipNearRange * accel_range_g) continue;
+      const float threshold = top * (1.0f - kClipTolerance);
+      uint32_t count = 0;
+      for (uint32_t i = 0; i < c.n(); ++i) count += sign * s.vec[i][axis] >= threshold ? 1 : 0;
+      if (count < 2) continue;
+      for (uint32_t i = 0; i < c.n(); ++i) {
+        if (sign * s.vec[i][axis] >= threshold) bitSet(s.clipped[axis], i, true);
+      }
+      levels.level_g[axis][side] = top;
+      levels.any = true;
+    }
+  }
+  return levels;
+}
+
+bool anyClipped(const PipelineScratch& s, uint32_t i) {
+  return bitGet(s.clipped[0], i) || bitGet(s.clipped[1], i) || bitGet(s.clipped[2], i);
+}
+
+// One design row of the lever-arm model for sample i, axis a (clipping.py
+// reconstruct_clipped): f_a = [(S(w)^2 + S(alpha)) / g0 | R^T | tau R^T]_a . x + (R^T z)_a.
+struct ModelRows {
+  float row[3][9];
+  float gravity[3];  // (R^T z)
+};
+
+void modelRows(const Capture& c, uint32_t i, const Quat& q, float tau_s, ModelRows* out) {
+  float w[3], al[3];
+  c.gyroRps(i, w);
+  c.angularAcceleration(i, al);
+  // S(w)^2 + S(alpha): S(w)S(w) = w w^T - |w|^2 I.
+  const float ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+  const float skew_a[9] = {0.0f, -al[2], al[1], al[2], 0.0f, -al[0], -al[1], al[0], 0.0f};
+  float m[9];
+  qMatrix(q, m);  // body -> earth; R^T[r][k] = m[k][r]
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) {
+      const float sw2 = w[r] * w[k] - (r == k ? ww : 0.0f);
+      out->row[r][k] = (sw2 + skew_a[r * 3 + k]) / kG0;
+      const float rt = m[k * 3 + r];
+      out->row[r][3 + k] = rt;
+      out->row[r][6 + k] = tau_s * rt;
+    }
+    out->gravity[r] = m[2 * 3 + r];
+  }
+}
+
+// Cholesky solve of the 9x9 normal equations, in double: the lever-arm columns are ~10x the
+// others and float would lose the pivot terms. False when not positive definite.
+bool solve9(double a[9][9], double b[9], double x[9]) {
+  for (int j = 0; j < 9; ++j) {
+    double d = a[j][j];
+    for (int k = 0; k < j; ++k) d -= a[j][k] * a[j][k];
+    if (!(d > 1e-12)) return false;
+    a[j][j] = sqrt(d);
+    for (int i = j + 1; i < 9; ++i) {
+      double v = a[i][j];
+      for (int k = 0; k < j; ++k) v -= a[i][k] * a[j][k];
+      a[i][j] = v / a[j][j];
+    }
+  }
+  double y[9];
+  for (int i = 0; i < 9; ++i) {
+    double v = b[i];
+    for (int k = 0; k < i; ++k) v -= a[i][k] * y[k];
+    y[i] = v / a[i][i];
+  }
+  for (int i = 8; i >= 0; --i) {
+    double v = y[i];
+    for (int k = i + 1; k < 9; ++k) v -= a[k][i] * x[k];
+    x[i] = v / a[i][i];
+  }
+  return true;
+}
+
+// reconstruct_clipped: replaces the clipped axis samples in scratch.vec. Returns the worst
+// fit residual (g). Each merged stretch is fitted on its window and then rewritten.
+float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track) {
+  PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  float worst = 0.0f;
+  uint32_t i = 0;
+  while (i < n) {
+    if (!anyClipped(s, i)) {
+      ++i;
+      continue;
+    }
+    // A stretch, merged with the next ones closer than MERGE_GAP_S.
+    const uint32_t start = i;
+    uint32_t end = i;
+    while (end + 1 < n && anyClipped(s, end + 1)) ++end;
+    for (;;) {
+      uint32_t next = end + 1;
+      uint32_t gap_us = 0;
+      while (next < n && !anyClipped(s, next)) {
+        gap_us += c.dtUsRaw(next);
+        ++next;
+      }
+      if (next >= n) break;
+      gap_us += c.dtUsRaw(next);  // t[next] - t[end]
+      if (gap_us >= kMergeGapUs) break;
+      end = next;
+      while (end + 1 < n && anyClipped(s, end + 1)) ++end;
+    }
+    // Window [lo, hi): samples with t >= t[start] - margin and t <= t[end] + margin.
+    uint32_t lo = start;
+    uint32_t back_us = 0;
+    while (lo > 0 && back_us + c.dtUsRaw(lo) <= kFitMarginUs) {
+      back_us += c.dtUsRaw(lo);
+      --lo;
+    }
+    uint32_t hi = end + 1;
+    uint32_t fwd_us = 0;
+    while (hi < n && fwd_us + c.dtUsRaw(hi) <= kFitMarginUs) {
+      fwd_us += c.dtUsRaw(hi);
+      ++hi;
+    }
+    // tau = t - (t[start] + t[end]) / 2: time of lo relative to that midpoint.
+    uint32_t start_to_end_us = 0;
+    for (uint32_t k = start + 1; k <= end; ++k) start_to_end_us += c.dtUsRaw(k);
+    const float tau_lo_s = -(static_cast<float>(back_us) + 0.5f * static_cast<float>(start_to_end_us)) * 1e-6f;
+
+    double ata[9][9] = {};
+    double aty[9] = {};
+    uint32_t rows = 0;
+    track.seek(lo);
+    float tau = tau_lo_s;
+    for (uint32_t k = lo; k < hi; ++k) {
+      if (k > lo) {
+        track.advance();
+        tau += static_cast<float>(c.dtUsRaw(k)) * 1e-6f;
+      }
+      ModelRows m;
+      modelRows(c, k, track.smoothed(), tau, &m);
+      for (int a = 0; a < 3; ++a) {
+        if (bitGet(s.clipped[a], k)) continue;
+        const double y = static_cast<double>(s.vec[k][a] - m.gravity[a]);
+        for (int p = 0; p < 9; ++p) {
+          const double rp = static_cast<double>(m.row[a][p]);
+          aty[p] += rp * y;
+          for (int q = 0; q <= p; ++q) ata[p][q] += rp * static_cast<double>(m.row[a][q]);
+        }
+        ++rows;
+      }
+    }
+    for (int p = 0; p < 9; ++p) {
+      for (int q = p + 1; q < 9; ++q) ata[p][q] = ata[q][p];
+    }
+    for (int p = 6; p < 9; ++p) ata[p][p] += kSlopeRidge * static_cast<double>(rows);
+    double x[9] = {};
+    if (!solve9(ata, aty, x)) {
+      for (double& v : x) v = 0.0;
+      worst = std::max(worst, 1e9f);
+    }
+    float xf[9];
+    for (int p = 0; p < 9; ++p) xf[p] = static_cast<float>(x[p]);
+
+    // Second pass: residual of the fit and the replaced samples.
+    float sq = 0.0f;
+    track.seek(lo);
+    tau = tau_lo_s;
+    for (uint32_t k = lo; k < hi; ++k) {
+      if (k > lo) {
+        track.advance();
+        tau += static_cast<float>(c.dtUsRaw(k)) * 1e-6f;
+      }
+      ModelRows m;
+      modelRows(c, k, track.smoothed(), tau, &m);
+      for (int a = 0; a < 3; ++a) {
+        float model = 0.0f;
+        for (int p = 0; p < 9; ++p) model += m.row[a][p] * xf[p];
+        if (!bitGet(s.clipped[a], k)) {
+          const float r = model - (s.vec[k][a] - m.gravity[a]);
+          sq += r * r;
+          continue;
+        }
+        model += m.gravity[a];
+        const float sign = s.vec[k][a] > 0.0f ? 1.0f : (s.vec[k][a] < 0.0f ? -1.0f : 0.0f);
+        const float floor = levels.level_g[a][sign > 0.0f ? 1 : 0];
+        // The truth is at least as large as the saturated reading, and has its sign.
+        s.vec[k][a] = sign * std::max(sign * model, floor);
+      }
+    }
+    if (rows > 0) worst = std::max(worst, sqrtf(sq / static_cast<float>(rows)));
+    i = end + 1;
+  }
+  return worst;
+}
+
+}  // namespace
+
+uint32_t pipelineFlagNames(uint16_t flags, const char** out, uint32_t capacity) {
+  // The server's order of appending: gyro range, still start/end, mag, clipping.
+  static const struct {
+    uint16_t bit;
+    const char* name;
+  } kNames[] = {
+      {kFlagCaptureTooShort, "capture_too_short"}, {kFlagGyroOverRange, "gyro_over_range"},
+      {kFlagNoStillStart, "no_still_start"},       {kFlagNoStillEnd, "no_still_end"},
+      {kFlagMagDisturbed, "mag_disturbed"},        {kFlagAccelClipped, "accel_clipped"},
+      {kFlagClipFitPoor, "clip_fit_poor"},
+  };
+  uint32_t count = 0;
+  for (const auto& entry : kNames) {
+    if ((flags & entry.bit) != 0 && count < capacity) out[count++] = entry.name;
+  }
+  return count;
+}
+
+bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
+  slot.summary = CaptureSummary{};
+  const frame_spec::SessionHeader& h = slot.header;
+  const uint32_t n = slot.sample_count;
+  const uint32_t stride = h.traj_stride == 0 ? 1 : h.traj_stride;
+  slot.traj_count = h.traj_stride == 0 ? 0 : (n + stride - 1) / stride;
+  if (slot.traj_count > kTrajSamples) slot.traj_count = kTrajSamples;
+  memset(slot.traj, 0, sizeof slot.traj);
+  if (n < kMinSamples) {
+    slot.summary.flags = kFlagCaptureTooShort;
+    return false;
+  }
+  Capture c(slot, scratch);
+  PipelineScratch& s = scratch;
+  uint16_t flags = 0;
+
+  // Median step (np.median of dt with dt[0] = dt[1]), using vec as a temporary.
+  {
+    uint16_t* tmp = reinterpret_cast<uint16_t*>(&s.vec[0][0]);
+    for (uint32_t k = 0; k < n; ++k) tmp[k] = static_cast<uint16_t>(c.dtUs(k));
+    std::nth_element(tmp, tmp + n / 2, tmp + n);
+    float median = static_cast<float>(tmp[n / 2]);
+    if (n % 2 == 0) {
+      const uint16_t below = *std::max_element(tmp, tmp + n / 2);
+      median = 0.5f * (median + static_cast<float>(below));
+    }
+    c.period_s = median * 1e-6f;
+  }
+
+  // Calibrated acceleration; gyroscope over range.
+  const float gyro_limit = kGyroOverRange * static_cast<float>(h.gyro_range_dps);
+  for (uint32_t i = 0; i < n; ++i) {
+    CalibratedSample cs;
+    c.calibrated(i, &cs);
+    for (int a = 0; a < 3; ++a) {
+      s.vec[i][a] = cs.accel_g[a];
+      if (fabsf(cs.gyro_dps[a]) >= gyro_limit) flags |= kFlagGyroOverRange;
+    }
+  }
+  const ClipLevels clip = detectClipping(c, static_cast<float>(h.accel_range_g));
+
+  detectStationary(c);
+  if (!collectRuns(c)) s.run_count = 0;  // cannot happen in 6 s (see kMaxStillRuns)
+  // Time from sample a to sample b, s.
+  auto span_s = [&](uint32_t a, uint32_t b) {
+    uint32_t us = 0;
+    for (uint32_t k = a + 1; k <= b; ++k) us += slot.raw[k].dt_us;
+    return static_cast<float>(us) * 1e-6f;
+  };
+  const bool has_start = s.run_count > 0 && s.runs[0].start == 0 &&
+                         span_s(0, s.runs[0].end) >= kMinStillStartS;
+  const bool has_end = s.run_count > 0 && s.runs[s.run_count - 1].end == n - 1 &&
+                       span_s(s.runs[s.run_count - 1].start, n - 1) >= kMinStillEndS;
+  if (!has_start) flags |= kFlagNoStillStart;
+  if (!has_end) flags |= kFlagNoStillEnd;
+
+  // Opening still: gyroscope bias, tilt and heading.
+  const uint32_t first_end = has_start
+                                 ? static_cast<uint32_t>(s.runs[0].end) + 1
+                                 : std::max<uint32_t>(2, static_cast<uint32_t>(0.1f / c.period_s));
+  float accel_mean[3] = {0.0f, 0.0f, 0.0f}, gyro_mean[3] = {0.0f, 0.0f, 0.0f},
+        mag_mean[3] = {0.0f, 0.0f, 0.0f};
+  for (uint32_t i = 0; i < first_end && i < n; ++i) {
+    CalibratedSample cs;
+    c.calibrated(i, &cs);
+    for (int a = 0; a < 3; ++a) {
+      accel_mean[a] += s.vec[i][a];
+      gyro_mean[a] += cs.gyro_dps[a];
+      mag_mean[a] += cs.mag_uT[a];
+    }
+  }
+  const float first_count = static_cast<float>(std::min(first_end, n));
+  for (int a = 0; a < 3; ++a) {
+    accel_mean[a] /= first_count;
+    gyro_mean[a] /= first_count;
+    mag_mean[a] /= first_count;
+    c.gyro_bias_dps[a] = has_start ? gyro_mean[a] : 0.0f;
+  }
+  bool use_mag = h.hasMag();
+  if (use_mag) {
+    const float ref = norm3(mag_mean);
+    bool disturbed = !(ref >= kMagFieldMinUt && ref <= kMagFieldMaxUt);
+    for (uint32_t i = 0; i < n && !disturbed; ++i) {
+      CalibratedSample cs;
+      c.calibrated(i, &cs);
+      disturbed = fabsf(norm3(cs.mag_uT) - ref) > kMagDeviation * ref;
+    }
+    if (disturbed) {
+      flags |= kFlagMagDisturbed;
+      use_mag = false;
+    }
+  }
+  c.q0 = initialOrientation(accel_mean, use_mag ? mag_mean : nullptr);
+
+  // Tilt corrections only from still runs when the capture opens still (as the server).
+  const uint32_t smooth_runs = has_start ? s.run_count : 0;
+  computeCorrections(c, s.vec, s.runs, smooth_runs);
+  OrientationTrack track(c, s.runs, smooth_runs);
+
+  float clipped_ms = 0.0f;
+  if (clip.any) {
+    const float worst = reconstructClipped(c, clip, track);
+    for (uint32_t i = 0; i < n; ++i) {
+      if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;
+    }
+    flags |= kFlagAccelClipped;
+    if (worst > kPoorFitRmsG) flags |= kFlagClipFitPoor;
+  }
+
+  // Gravity removal in the earth frame.
+  track.reset();
+  for (uint32_t i = 0; i < n; ++i) {
+    if (i > 0) track.advance();
+    float m[9];
+    qMatrix(track.smoothed(), m);
+    const float* f = s.vec[i];
+    float e[3];
+    for (int r = 0; r < 3; ++r) e[r] = m[r * 3] * f[0] + m[r * 3 + 1] * f[1] + m[r * 3 + 2] * f[2];
+    e[2] -= 1.0f;
+    for (int r = 0; r < 3; ++r) s.vec[i][r] = kG0 * e[r];
+  }
+
+  // integration.py zupt_velocity. First the trapezoid increments, in place from the back.
+  for (uint32_t i = n - 1; i >= 1; --i) {
+    const float h_s = 0.5f * c.dtS(i);
+    for (int a = 0; a < 3; ++a) s.vec[i][a] = (s.vec[i][a] + s.vec[i - 1][a]) * h_s;
+  }
+  s.vec[0][0] = s.vec[0][1] = s.vec[0][2] = 0.0f;
+  // Then each motion stretch from zero at the still sample before it, its left-over
+  // velocity at the still sample after it removed linearly in time.
+  {
+    uint32_t i = 0;
+    while (i < n) {
+      if (bitGet(s.still, i)) {
+        ++i;
+        continue;
+      }
+      const uint32_t start = i;
+      uint32_t end = i;
+      while (end + 1 < n && !bitGet(s.still, end + 1)) ++end;
+      const uint32_t anchor = start == 0 ? 0 : start - 1;
+      const uint32_t stop = end + 1 < n ? end + 1 : n - 1;
+      float v[3] = {0.0f, 0.0f, 0.0f};
+      for (uint32_t k = anchor + 1; k <= stop; ++k) {
+        for (int a = 0; a < 3; ++a) {
+          v[a] += s.vec[k][a];
+          s.vec[k][a] = v[a];
+        }
+      }
+      if (end + 1 < n && stop > anchor) {
+        const float total_s = span_s(anchor, stop);
+        float t = 0.0f;
+        for (uint32_t k = anchor + 1; k <= stop; ++k) {
+          t += c.dtS(k);
+          const float frac = t / total_s;
+          for (int a = 0; a < 3; ++a) s.vec[k][a] -= frac * v[a];
+        }
+        s.vec[stop][0] = s.vec[stop][1] = s.vec[stop][2] = 0.0f;
+      }
+      i = end + 1;
+    }
+    for (uint32_t k = 0; k < n; ++k) {
+      if (bitGet(s.still, k)) s.vec[k][0] = s.vec[k][1] = s.vec[k][2] = 0.0f;
+    }
+  }
+
+  // Position, speed, peak, trajectory.
+  float pos[3] = {0.0f, 0.0f, 0.0f};
+  float peak = -1.0f;
+  uint32_t peak_index = 0;
+  float peak_height = 0.0f;
+  float time_s = 0.0f, peak_time_s = 0.0f;
+  auto clampI16 = [](float v) -> int16_t {
+    const float r = roundf(v);
+    if (r > 32767.0f) return 32767;
+    if (r < -32768.0f) return -32768;
+    return static_cast<int16_t>(r);
+  };
+  for (uint32_t i = 0; i < n; ++i) {
+    if (i > 0) {
+      const float h_s = 0.5f * c.dtS(i);
+      time_s += c.dtS(i);
+      for (int a = 0; a < 3; ++a) pos[a] += (s.vec[i][a] + s.vec[i - 1][a]) * h_s;
+    }
+    const float speed = norm3(s.vec[i]);
+    if (speed > peak) {
+      peak = speed;
+      peak_index = i;
+      peak_height = pos[2];
+      peak_time_s = time_s;
+    }
+    if (i % stride == 0 && i / stride < slot.traj_count) {
+      frame_spec::TrajectorySample& t = slot.traj[i / stride];
+      for (int a = 0; a < 3; ++a) {
+        t.position_mm[a] = clampI16(pos[a] * 1000.0f);
+        t.velocity_mmps[a] = clampI16(s.vec[i][a] * 1000.0f);
+      }
+      const float mmps = roundf(speed * 1000.0f);
+      t.speed_mmps = mmps > 65535.0f ? 65535 : static_cast<uint16_t>(mmps);
+    }
+  }
+  slot.summary.peak_speed_mps = peak;
+  slot.summary.peak_index = peak_index;
+  slot.summary.peak_time_s = peak_time_s;
+  slot.summary.release_height_m = peak_height;
+  slot.summary.clipped_ms = clipped_ms;
+  slot.summary.flags = flags;
+  return true;
+}
+
+}  // namespace core
+}  // namespace moladis

@@ -1,0 +1,110 @@
+// Host-only: a Device with all its fakes, for the simulator and the tests.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "host_fakes.h"
+#include "moladis/core/device.h"
+#include "moladis/frame_spec/control_command.h"
+
+namespace moladis {
+namespace fakes {
+
+struct DeviceRig {
+  explicit DeviceRig(const core::SensorConfig& sensor,
+                     const core::DeviceSettings& settings = core::kDefaultDeviceSettings,
+                     const frame_spec::Calibration& calibration = core::calibrationIdentity())
+      : imu(sensor, clock),
+        store(new core::CaptureStore()),
+        scratch(new core::PipelineScratch()),
+        device(imu, ble, clock, display, motor, *store, *scratch, identity(), calibration, settings) {}
+
+  static core::DeviceIdentity identity() {
+    return core::DeviceIdentity{{0x10, 0x32, 0x54, 0x76, 0x98, 0xba}, {1, 0, 0}};
+  }
+
+  void advance(uint32_t ms, uint32_t step_ms = 5) {
+    const uint32_t end = clock.now_ms + ms;
+    while (clock.now_ms < end) {
+      clock.now_ms += step_ms;
+      device.poll();
+    }
+  }
+
+  // Left button, stabilisation, then the readings replayed at their own times; returns once
+  // the capture is processed (or the device gave up).
+  void capture(const std::vector<core::ImuReading>& readings) {
+    device.pressLeft();
+    while (device.state() == core::DeviceState::Stabilising) advance(10);
+    imu.replay(readings, clock.now_ms * 1000u);
+    while (device.state() == core::DeviceState::Capturing ||
+           device.state() == core::DeviceState::Processing) {
+      advance(10);
+    }
+  }
+
+  core::CommandResult command(const frame_spec::ControlCommand& c) {
+    uint8_t bytes[frame_spec::kCommandBytesMax];
+    const size_t len = frame_spec::commandEncode(c, bytes, sizeof bytes);
+    return device.onControlWrite(bytes, len);
+  }
+
+  core::CommandResult startTransfer(uint16_t capture_id) {
+    frame_spec::ControlCommand c = {};
+    c.op = frame_spec::CommandOp::StartTransfer;
+    c.capture_id = capture_id;
+    return command(c);
+  }
+  core::CommandResult resend(uint16_t capture_id, uint16_t from, uint16_t to) {
+    frame_spec::ControlCommand c = {};
+    c.op = frame_spec::CommandOp::Resend;
+    c.capture_id = capture_id;
+    c.from_seq = from;
+    c.to_seq = to;
+    return command(c);
+  }
+  core::CommandResult ack(uint16_t capture_id, uint32_t crc32) {
+    frame_spec::ControlCommand c = {};
+    c.op = frame_spec::CommandOp::Ack;
+    c.capture_id = capture_id;
+    c.crc32 = crc32;
+    return command(c);
+  }
+  core::CommandResult setTime(uint64_t unix_ms) {
+    frame_spec::ControlCommand c = {};
+    c.op = frame_spec::CommandOp::SetTime;
+    c.unix_ms = unix_ms;
+    return command(c);
+  }
+
+  void connect(uint16_t mtu) {
+    ble.is_connected = true;
+    ble.mtu_value = mtu;
+    device.onConnected();
+  }
+  void disconnect() {
+    ble.is_connected = false;
+    device.onDisconnected();
+  }
+
+  // Polls until the device has nothing left to send.
+  void drain(uint32_t max_polls = 100000) {
+    for (uint32_t i = 0; i < max_polls && device.state() == core::DeviceState::Transferring; ++i) {
+      clock.now_ms += 1;
+      device.poll();
+    }
+  }
+
+  FakeClock clock;
+  FakeImu imu;
+  FakeBle ble;
+  FakeDisplay display;
+  FakeMotor motor;
+  std::unique_ptr<core::CaptureStore> store;
+  std::unique_ptr<core::PipelineScratch> scratch;
+  core::Device device;
+};
+
+}  // namespace fakes
+}  // namespace moladis

@@ -1,0 +1,103 @@
+// Host-only fakes of the core's ports (IMU, clock, BLE, display, motor), shared by the device
+// simulator and the tests. They record what the core did so it can be checked.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <deque>
+#include <vector>
+
+#include "moladis/core/ports.h"
+#include "moladis/core/sensor.h"
+
+namespace moladis {
+namespace fakes {
+
+class FakeClock final : public core::Clock {
+ public:
+  uint32_t nowMs() const override { return now_ms; }
+  uint32_t now_ms = 1000;
+};
+
+// Replays readings; a reading becomes available once the clock reaches its time stamp
+// (offset by `start_us`, the uptime at which the replay starts).
+class FakeImu final : public core::Imu {
+ public:
+  FakeImu(const core::SensorConfig& sensor, const FakeClock& clock) : sensor_(sensor), clock_(clock) {}
+
+  bool read(core::ImuReading* out) override {
+    if (queue.empty()) return false;
+    const uint64_t now_us = static_cast<uint64_t>(clock_.now_ms) * 1000u;
+    if (static_cast<uint64_t>(queue.front().timestamp_us) > now_us) return false;
+    *out = queue.front();
+    queue.pop_front();
+    ++delivered;
+    return true;
+  }
+  const core::SensorConfig& config() const override { return sensor_; }
+
+  // Queues `readings` with their time stamps shifted to start at `start_us`.
+  void replay(const std::vector<core::ImuReading>& readings, uint32_t start_us) {
+    for (core::ImuReading r : readings) {
+      r.timestamp_us += start_us;
+      queue.push_back(r);
+    }
+  }
+
+  std::deque<core::ImuReading> queue;
+  uint32_t delivered = 0;
+
+ private:
+  const core::SensorConfig& sensor_;
+  const FakeClock& clock_;
+};
+
+class FakeBle final : public core::BleLink {
+ public:
+  bool connected() const override { return is_connected; }
+  uint16_t mtu() const override { return mtu_value; }
+  bool notifyData(const uint8_t* value, size_t len) override {
+    if (!is_connected) return false;
+    if (refuse_next > 0) {
+      --refuse_next;
+      return false;
+    }
+    // ArduinoBLE would truncate silently; the fake records what would have gone on air.
+    const size_t on_air = len > static_cast<size_t>(mtu_value - 3) ? mtu_value - 3 : len;
+    if (on_air != len) ++truncated;
+    notifications.emplace_back(value, value + on_air);
+    return true;
+  }
+  void publishStatus(const uint8_t* value, size_t len) override {
+    status.assign(value, value + len);
+    ++status_updates;
+  }
+
+  bool is_connected = false;
+  uint16_t mtu_value = 23;
+  uint32_t refuse_next = 0;  // the next N notifications find the stack full
+  uint32_t truncated = 0;
+  std::vector<std::vector<uint8_t>> notifications;
+  std::vector<uint8_t> status;
+  uint32_t status_updates = 0;
+};
+
+class FakeDisplay final : public core::Display {
+ public:
+  void show(const core::ScreenInfo& info) override { shown.push_back(info); }
+  std::vector<core::ScreenInfo> shown;
+};
+
+class FakeMotor final : public core::Motor {
+ public:
+  void set(bool on) override {
+    if (on != is_on) edges.push_back(on);
+    is_on = on;
+  }
+  bool is_on = false;
+  std::vector<bool> edges;
+};
+
+}  // namespace fakes
+}  // namespace moladis
