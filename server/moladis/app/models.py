@@ -197,8 +197,9 @@ class Throw(Base):
 class ThrowData(Base):
     """Everything needed to recompute a throw, and the arrays its detail view shows.
 
-    Array blobs are little-endian numpy buffers (shapes in the column comments) so a 6 s capture
-    stays ~100 kB instead of megabytes of JSON.
+    Array blobs are little-endian numpy buffers (shapes in the column comments; the integer ones
+    are the spec's 2-byte fields, see crud/throws.py) so a 6 s capture stays ~200 kB instead of
+    megabytes of JSON.
     """
 
     __tablename__ = "throw_data"
@@ -209,7 +210,7 @@ class ThrowData(Base):
     capture_log: Mapped[bytes] = mapped_column(LargeBinary)  # exactly as uploaded
     header: Mapped[dict] = mapped_column(JSON)  # canonical header (SPEC §9)
     raw_columns: Mapped[int] = mapped_column(Integer)  # 7 or 10 (with magnetometer)
-    raw_samples: Mapped[bytes] = mapped_column(LargeBinary)  # int32 (n, raw_columns), SPEC §9 "raw"
-    device_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # int32 (m, 7), SPEC §9 "trajectory"
+    raw_samples: Mapped[bytes] = mapped_column(LargeBinary)  # 2-byte words (n, raw_columns), SPEC §9 "raw"
+    device_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # 2-byte words (m, 7), SPEC §9 "trajectory"
     server_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # float32 (n, 8): t, xyz, vxyz, speed
     pipeline_version: Mapped[str] = mapped_column(String(40))

@@ -67,3 +67,18 @@ def upload_body(athlete_id: int, log: bytes, **extra) -> dict:  # noqa: ANN003
     return body
 
 
+
+
+def add_metric_rows(db: Session, athlete: Athlete, rows) -> list[uuid.UUID]:  # noqa: ANN001
+    """Throw rows with given (captured_at, implement_kg, peak_speed_mps), no capture data: enough
+    for trends and squad views, which read only these columns."""
+    from moladis.app.models import Throw
+
+    ids = []
+    for captured_at, kg, speed in rows:
+        throw = Throw(id=uuid.uuid4(), athlete_id=athlete.id, captured_at=captured_at, implement_kg=kg,
+                      peak_speed_mps=speed, flags=[])
+        db.add(throw)
+        ids.append(throw.id)
+    db.commit()
+    return ids

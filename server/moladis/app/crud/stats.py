@@ -23,7 +23,7 @@ SECONDS_PER_DAY = 86400.0
 
 
 def _points(db: Session, stmt) -> list[tuple]:  # noqa: ANN001
-    return list(db.execute(stmt).tuples())
+    return list(db.execute(stmt).all())
 
 
 def athlete_trends(
@@ -108,7 +108,7 @@ def squad_comparison(
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
 ) -> schemas.SquadComparison:
-    athletes = list(db.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id)).tuples())
+    athletes = list(db.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id)).all())
     stmt = select(Throw.athlete_id, Throw.captured_at, Throw.peak_speed_mps, Throw.id).join(
         Athlete, Athlete.id == Throw.athlete_id
     ).where(Athlete.squad_id == squad_id)

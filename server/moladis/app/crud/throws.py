@@ -72,18 +72,30 @@ def process_session(session) -> Processed:  # noqa: ANN001
 
 # --- array blobs -----------------------------------------------------------------------------
 def pack_raw(session) -> tuple[int, bytes]:  # noqa: ANN001
+    """Raw samples as little-endian 2-byte words (n, 7 or 10): dt_us as u16, counts as i16."""
     cols = 10 if session.header.has_mag else 7
-    arr = np.asarray(session.raw, dtype="<i4").reshape(-1, cols)
-    return cols, arr.tobytes()
+    arr = np.asarray(session.raw, dtype=np.int64).reshape(-1, cols)
+    return cols, arr.astype(np.uint16).astype("<u2").tobytes()  # two's complement keeps i16 exact
+
+
+def _unpack_words(blob: bytes, cols: int, unsigned_col: int) -> np.ndarray:
+    words = np.frombuffer(blob, dtype="<u2").reshape(-1, cols)
+    out = words.view("<i2").astype(np.int64)
+    out[:, unsigned_col] = words[:, unsigned_col]
+    return out
+
+
+def raw_array(data: ThrowData) -> np.ndarray:
+    return _unpack_words(data.raw_samples, data.raw_columns, 0)
 
 
 def unpack_raw(data: ThrowData) -> list[tuple[int, ...]]:
-    arr = np.frombuffer(data.raw_samples, dtype="<i4").reshape(-1, data.raw_columns)
-    return [tuple(row) for row in arr.tolist()]
+    return [tuple(row) for row in raw_array(data).tolist()]
 
 
 def pack_device_trajectory(session) -> bytes:  # noqa: ANN001
-    return np.asarray(session.trajectory, dtype="<i4").reshape(-1, 7).tobytes()
+    """Device trajectory as 2-byte words (m, 7): mm and mm/s as i16, speed_mmps as u16."""
+    return np.asarray(session.trajectory, dtype=np.int64).reshape(-1, 7).astype(np.uint16).astype("<u2").tobytes()
 
 
 def pack_server_trajectory(result) -> bytes:  # noqa: ANN001
@@ -99,11 +111,11 @@ def server_arrays(data: ThrowData) -> np.ndarray:
 
 def device_arrays(data: ThrowData) -> np.ndarray | None:
     """The device trajectory in SI units, timed by its raw samples (SPEC §4.3: sample i*stride)."""
-    traj = np.frombuffer(data.device_trajectory, dtype="<i4").reshape(-1, 7)
+    traj = _unpack_words(data.device_trajectory, 7, 6)
     stride = int(data.header.get("traj_stride", 0))
     if len(traj) == 0 or stride == 0:
         return None
-    raw = np.frombuffer(data.raw_samples, dtype="<i4").reshape(-1, data.raw_columns)
+    raw = raw_array(data)
     raw_time_s = np.cumsum(raw[:, 0].astype(np.float64)) * 1e-6
     index = np.minimum(np.arange(len(traj)) * stride, len(raw_time_s) - 1)
     out = np.empty((len(traj), 8), dtype=np.float64)
@@ -182,6 +194,29 @@ def _check_session(db: Session, *, user: User, athlete: Athlete, session_id: int
 
 
 def _insert(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes, processed: Processed) -> Throw:
+    return store_throw(
+        db, user=user, throw_id=payload.id, athlete_id=payload.athlete_id, session_id=payload.session_id,
+        implement_kg=payload.implement_kg, measured_distance_m=payload.measured_distance_m, notes=payload.notes,
+        log=log, processed=processed,
+    )
+
+
+def store_throw(
+    db: Session,
+    *,
+    user: User,
+    throw_id: uuid.UUID,
+    athlete_id: int,
+    session_id: int | None,
+    implement_kg: float,
+    measured_distance_m: float | None,
+    notes: str,
+    log: bytes,
+    processed: Processed,
+    is_demo: bool = False,
+    commit: bool = True,
+) -> Throw:
+    """Insert a throw and its data (and register its device) in the caller's transaction."""
     session = processed.session
     header = session.header
     device = upsert_capture_device(db, user=user, header=header)
@@ -191,15 +226,16 @@ def _insert(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes
     device_speeds = [s[6] for s in session.trajectory]
     raw_columns, raw_blob = pack_raw(session)
     throw = Throw(
-        id=payload.id,
-        athlete_id=payload.athlete_id,
+        id=throw_id,
+        athlete_id=athlete_id,
         device_id=device.id,
-        session_id=payload.session_id,
+        session_id=session_id,
         uploaded_by=user.id,
         captured_at=captured_at,
-        implement_kg=payload.implement_kg,
-        measured_distance_m=payload.measured_distance_m,
-        notes=payload.notes,
+        implement_kg=implement_kg,
+        measured_distance_m=measured_distance_m,
+        notes=notes,
+        is_demo=is_demo,
         capture_id=header.capture_id,
         sensor_model=header.sensor_model,
         firmware=header.firmware,
@@ -209,7 +245,7 @@ def _insert(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes
         device_peak_speed_mps=max(device_speeds) / 1000.0 if device_speeds else None,
     )
     data = ThrowData(
-        throw_id=payload.id,
+        throw_id=throw_id,
         capture_log=log,
         header=header.to_canonical(),
         raw_columns=raw_columns,
@@ -220,7 +256,8 @@ def _insert(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes
     db.add(throw)
     db.flush()  # the throw row first: a duplicate UUID fails here, before the blobs are sent
     db.add(data)
-    db.commit()
+    if commit:
+        db.commit()
     return throw
 
 

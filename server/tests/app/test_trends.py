@@ -1,0 +1,107 @@
+"""Trends per athlete and squad comparison, checked against plain-Python references."""
+
+from __future__ import annotations
+
+import datetime as dt
+import statistics
+
+import numpy as np
+import pytest
+
+from moladis.app.crud.stats import rolling_max
+
+from .helpers import add_metric_rows
+
+DAY0 = dt.datetime(2026, 9, 1, 17, 0, tzinfo=dt.UTC)
+
+
+def at(day: int, minute: int = 0) -> dt.datetime:
+    return DAY0 + dt.timedelta(days=day, minutes=minute)
+
+
+@pytest.fixture
+def ana(world):  # noqa: ANN201
+    coach = world.user("coach")
+    squad = world.squad(coach, "Throwers")
+    athlete = world.athlete(squad, "Ana")
+    rows = [(at(0, 0), 1.0, 15.0), (at(0, 5), 1.0, 16.5), (at(0, 9), 0.75, 17.2),
+            (at(2, 0), 1.0, 16.0), (at(2, 3), 1.0, 18.1), (at(5, 0), 1.0, 17.0), (at(5, 1), 0.75, 17.9)]
+    ids = add_metric_rows(world.db, athlete, rows)
+    return coach, squad, athlete, rows, ids
+
+
+def test_rolling_max_matches_a_plain_loop():
+    rng = np.random.default_rng(7)
+    values = rng.normal(18, 2, 200)
+    for n in (1, 3, 10, 250):
+        expected = [max(values[max(0, i - n + 1): i + 1]) for i in range(len(values))]
+        assert rolling_max(values, n).tolist() == expected
+
+
+def test_trends_per_throw_day_best_rolling_and_implement(client, ana):
+    coach, _, athlete, rows, ids = ana
+    res = client.get(f"/api/athletes/{athlete.id}/trends?rolling_n=3", headers=coach.headers)
+    assert res.status_code == 200
+    t = res.json()
+    assert t["count"] == 7
+    assert [p["peak_speed_mps"] for p in t["per_throw"]] == [r[2] for r in rows]
+    assert t["personal_best"]["peak_speed_mps"] == 18.1 and t["personal_best"]["throw_id"] == str(ids[4])
+    assert t["per_day"] == [
+        {"date": "2026-09-01", "count": 3, "best_peak_speed_mps": 17.2, "mean_peak_speed_mps": pytest.approx(16.2333333)},
+        {"date": "2026-09-03", "count": 2, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(17.05)},
+        {"date": "2026-09-06", "count": 2, "best_peak_speed_mps": 17.9, "mean_peak_speed_mps": pytest.approx(17.45)},
+    ]
+    assert [p["rolling_best_mps"] for p in t["rolling_best"]] == [15.0, 16.5, 17.2, 17.2, 18.1, 18.1, 18.1]
+    assert t["by_implement"] == [
+        {"implement_kg": 0.75, "count": 2, "best_peak_speed_mps": 17.9, "mean_peak_speed_mps": pytest.approx(17.55)},
+        {"implement_kg": 1.0, "count": 5, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(16.52)},
+    ]
+
+
+def test_trend_filters_by_date_range_and_implement(client, ana):
+    coach, _, athlete, _, _ = ana
+    url = f"/api/athletes/{athlete.id}/trends"
+    t = client.get(f"{url}?date_from=2026-09-02&date_to=2026-09-03", headers=coach.headers).json()
+    assert [p["peak_speed_mps"] for p in t["per_throw"]] == [16.0, 18.1]
+    t = client.get(f"{url}?implement_kg=0.75", headers=coach.headers).json()
+    assert [p["peak_speed_mps"] for p in t["per_throw"]] == [17.2, 17.9]
+    t = client.get(f"{url}?date_from=2027-01-01", headers=coach.headers).json()
+    assert t["count"] == 0 and t["personal_best"] is None and t["per_day"] == []
+    bad = client.get(f"{url}?date_from=yesterday", headers=coach.headers)
+    assert bad.status_code == 422 and bad.json()["detail"].startswith("Invalid request: date_from:")
+
+
+def test_squad_comparison_distribution_slope_and_leaderboard(client, world, ana):
+    coach, squad, athlete, rows, ids = ana
+    bea = world.athlete(squad, "Bea")
+    bea_rows = [(at(d), 1.0, 14.0 + 0.5 * d) for d in range(6)]  # exactly +0.5 m/s per day
+    bea_ids = add_metric_rows(world.db, bea, bea_rows)
+    world.athlete(squad, "Cy")  # no throws yet
+    res = client.get(f"/api/squads/{squad.id}/comparison", headers=coach.headers)
+    assert res.status_code == 200
+    cmp = res.json()
+    by_name = {a["name"]: a for a in cmp["athletes"]}
+    speeds = [r[2] for r in rows]
+    q1, med, q3 = statistics.quantiles(speeds, n=4, method="inclusive")
+    a = by_name["Ana"]
+    assert a["count"] == 7 and a["best_peak_speed_mps"] == 18.1 and a["min_peak_speed_mps"] == 15.0
+    assert a["p25_peak_speed_mps"] == pytest.approx(q1) and a["median_peak_speed_mps"] == pytest.approx(med)
+    assert a["p75_peak_speed_mps"] == pytest.approx(q3)
+    days = [(r[0] - rows[0][0]).total_seconds() / 86400 for r in rows]
+    assert a["trend_slope_mps_per_day"] == pytest.approx(statistics.linear_regression(days, speeds).slope)
+    assert by_name["Bea"]["trend_slope_mps_per_day"] == pytest.approx(0.5)
+    assert by_name["Cy"]["count"] == 0 and by_name["Cy"]["best_peak_speed_mps"] is None
+    assert cmp["leaderboard"] == [
+        {"rank": 1, "athlete_id": athlete.id, "name": "Ana", "best_peak_speed_mps": 18.1, "best_throw_id": str(ids[4])},
+        {"rank": 2, "athlete_id": bea.id, "name": "Bea", "best_peak_speed_mps": 16.5, "best_throw_id": str(bea_ids[5])},
+    ]
+
+
+def test_squad_comparison_filters(client, world, ana):
+    coach, squad, _, _, _ = ana
+    cmp = client.get(f"/api/squads/{squad.id}/comparison?implement_kg=0.75", headers=coach.headers).json()
+    assert cmp["athletes"][0]["count"] == 2 and cmp["leaderboard"][0]["best_peak_speed_mps"] == 17.9
+    cmp = client.get(f"/api/squads/{squad.id}/comparison?date_to=2026-09-01", headers=coach.headers).json()
+    assert cmp["athletes"][0]["count"] == 3
+    # One day of throws has no slope.
+    assert cmp["athletes"][0]["trend_slope_mps_per_day"] is None
