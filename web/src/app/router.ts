@@ -1,0 +1,91 @@
+// History-API router: each page is a lazily imported module, so a page's code (and plotly,
+// for the chart pages) loads only when that page opens. The server's SPA fallback and the
+// service worker both answer any path with index.html.
+
+export interface Page {
+  /** Renders into `root`; returns a cleanup that stops timers, listeners and WebGL. */
+  mount(root: HTMLElement, params: Record<string, string>): Promise<() => void> | (() => void);
+}
+
+export interface Route {
+  pattern: RegExp;
+  keys: readonly string[];
+  load: () => Promise<Page>;
+}
+
+export function route(path: string, load: () => Promise<Page>): Route {
+  const keys: string[] = [];
+  const source = path.replace(/:([a-z_]+)/g, (_m, key: string) => {
+    keys.push(key);
+    return "([^/]+)";
+  });
+  return { pattern: new RegExp(`^${source}/?$`), keys, load };
+}
+
+export function matchRoute(
+  routes: readonly Route[],
+  pathname: string,
+): { route: Route; params: Record<string, string> } | null {
+  for (const candidate of routes) {
+    const match = candidate.pattern.exec(pathname);
+    if (!match) continue;
+    const params: Record<string, string> = {};
+    candidate.keys.forEach((key, i) => {
+      params[key] = decodeURIComponent(match[i + 1] ?? "");
+    });
+    return { route: candidate, params };
+  }
+  return null;
+}
+
+export class Router {
+  private cleanup: (() => void) | null = null;
+  private generation = 0;
+
+  constructor(
+    private readonly routes: readonly Route[],
+    private readonly root: HTMLElement,
+    private readonly onNavigate: (pathname: string) => void,
+  ) {
+    window.addEventListener("popstate", () => void this.render());
+    document.addEventListener("click", (event) => {
+      const link = (event.target as Element | null)?.closest?.("a[data-link]");
+      if (!(link instanceof HTMLAnchorElement)) return;
+      if (event.defaultPrevented || event.button !== 0 || event.metaKey || event.ctrlKey) return;
+      event.preventDefault();
+      this.go(link.pathname + link.search);
+    });
+  }
+
+  go(path: string, replace = false): void {
+    if (replace) history.replaceState(null, "", path);
+    else history.pushState(null, "", path);
+    void this.render();
+  }
+
+  async render(): Promise<void> {
+    const generation = ++this.generation;
+    this.cleanup?.();
+    this.cleanup = null;
+    const pathname = location.pathname === "/" ? "/capture" : location.pathname;
+    const found = matchRoute(this.routes, pathname);
+    this.root.replaceChildren();
+    this.onNavigate(pathname);
+    if (!found) {
+      this.root.innerHTML = `<section class="card"><h1>Page not found</h1><p>No page at ${escapeHtml(pathname)}.</p><p><a href="/capture" data-link>Go to capture</a></p></section>`;
+      return;
+    }
+    const page = await found.route.load();
+    if (generation !== this.generation) return; // another navigation started meanwhile
+    const cleanup = await page.mount(this.root, found.params);
+    if (generation !== this.generation) {
+      cleanup();
+      return;
+    }
+    this.cleanup = cleanup;
+  }
+}
+
+export function escapeHtml(text: string): string {
+  return text.replace(/[&<>"']/g, (c) => `&#${c.charCodeAt(0)};`);
+}

@@ -1,0 +1,56 @@
+// What the phone can say about a capture before the server has processed it, in plain words.
+// (After the upload the server's flags, with its own messages, replace these.)
+import type { Session } from "../frame-spec";
+
+export interface QualityNote {
+  code: "accel_clipped" | "gyro_over_range" | "timing_gaps" | "capture_too_short" | "no_device_trajectory";
+  message: string;
+}
+
+const I16_LIMIT = 32767; // a count at ±full scale means the sensor saturated
+const MIN_CAPTURE_S = 1;
+
+/** Duration in ms of the samples where any of the three axes `from..from+2` is at full scale. */
+function saturatedMs(session: Session, from: number): number {
+  let us = 0;
+  const nominal_us = 1e9 / session.header.odr_mhz;
+  for (const s of session.raw) {
+    if (Math.abs(s[from]!) >= I16_LIMIT || Math.abs(s[from + 1]!) >= I16_LIMIT || Math.abs(s[from + 2]!) >= I16_LIMIT) {
+      us += s[0]! > 0 ? s[0]! : nominal_us;
+    }
+  }
+  return us / 1000;
+}
+
+export function qualityNotes(session: Session): QualityNote[] {
+  const notes: QualityNote[] = [];
+  const accel_ms = saturatedMs(session, 1);
+  if (accel_ms > 0) {
+    notes.push({ code: "accel_clipped", message: `accelerometer clipped for ${Math.round(accel_ms)} ms — the device's speed there is too low; the server reconstructs it` });
+  }
+  const gyro_ms = saturatedMs(session, 4);
+  if (gyro_ms > 0) {
+    notes.push({ code: "gyro_over_range", message: `gyroscope went over range for ${Math.round(gyro_ms)} ms — orientation and speed are unreliable` });
+  }
+  const nominal_us = 1e9 / session.header.odr_mhz;
+  let gaps = 0;
+  let longest_us = 0;
+  let total_us = 0;
+  for (const s of session.raw.slice(1)) {
+    total_us += s[0]!;
+    if (s[0]! > 2 * nominal_us) {
+      gaps++;
+      longest_us = Math.max(longest_us, s[0]!);
+    }
+  }
+  if (gaps > 0) {
+    notes.push({ code: "timing_gaps", message: `${gaps} ${gaps === 1 ? "gap" : "gaps"} in the sensor timing (longest ${(longest_us / 1000).toFixed(1)} ms) — samples were missed on the device` });
+  }
+  if (total_us / 1e6 < MIN_CAPTURE_S) {
+    notes.push({ code: "capture_too_short", message: `capture is only ${(total_us / 1e6).toFixed(2)} s long — too short to analyse` });
+  }
+  if (session.trajectory.length === 0) {
+    notes.push({ code: "no_device_trajectory", message: "the device sent no trajectory — the path appears once the server has processed the throw" });
+  }
+  return notes;
+}

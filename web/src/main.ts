@@ -1,0 +1,87 @@
+import "./styles.css";
+import type { AppContext } from "./app/context";
+import { route, Router, type Page } from "./app/router";
+import { loadUser } from "./app/session";
+import { openThrowDb } from "./storage/throw-db";
+import { UploadQueue } from "./storage/upload-queue";
+import { uploadThrow } from "./storage/uploader";
+
+async function start(): Promise<void> {
+  const root = document.getElementById("app")!;
+  const nav = document.getElementById("nav")!;
+  const badge = document.getElementById("queue-badge") as HTMLAnchorElement;
+  const db = await openThrowDb();
+  const queue = new UploadQueue(db, uploadThrow);
+
+  const ctx: AppContext = {
+    db,
+    queue,
+    user: null,
+    offline: false,
+    go: (path) => router.go(path),
+    refreshUser: async () => {
+      const state = await loadUser(db);
+      ctx.user = state.user;
+      ctx.offline = state.offline;
+      renderNav(location.pathname);
+      if (state.user && !state.offline) void queue.loggedIn();
+    },
+  };
+
+  const withCtx = (load: () => Promise<{ page(ctx: AppContext): Page }>) => async () => (await load()).page(ctx);
+  const routes = [
+    route("/capture", withCtx(() => import("./pages/capture-page"))),
+    route("/login", withCtx(() => import("./pages/login-page"))),
+    route("/history", withCtx(() => import("./pages/history-page"))),
+    route("/history/:athlete_id", withCtx(() => import("./pages/history-page"))),
+    route("/throws/:throw_id", withCtx(() => import("./pages/throw-page"))),
+    route("/squad", withCtx(() => import("./pages/squad-page"))),
+  ];
+
+  function renderNav(pathname: string): void {
+    const links: [string, string][] = [["/capture", "Capture"]];
+    if (ctx.user) links.push(["/history", "History"]);
+    if (ctx.user && ctx.user.role !== "athlete") links.push(["/squad", "Squad"]);
+    links.push(ctx.user ? ["/login", ctx.user.email] : ["/login", "Log in"]);
+    nav.replaceChildren(
+      ...links.map(([href, text]) => {
+        const a = document.createElement("a");
+        a.href = href;
+        a.dataset.link = "";
+        a.textContent = text;
+        if (pathname === href || (href !== "/capture" && pathname.startsWith(href))) a.setAttribute("aria-current", "page");
+        return a;
+      }),
+    );
+  }
+
+  const router = new Router(routes, root, renderNav);
+
+  queue.subscribe((state) => {
+    const parts: string[] = [];
+    if (state.pending > 0) parts.push(`${state.pending} ${state.pending === 1 ? "throw" : "throws"} waiting to upload`);
+    if (state.needsLogin && state.pending > 0) parts.push("log in to upload");
+    if (state.rejected > 0) parts.push(`${state.rejected} refused by the server`);
+    badge.hidden = parts.length === 0;
+    badge.textContent = parts.join(" · ");
+    badge.dataset.pending = String(state.pending);
+    badge.href = state.needsLogin ? "/login" : "/capture";
+  });
+  window.addEventListener("online", () => void queue.flush({ ignoreBackoff: true }));
+  document.addEventListener("visibilitychange", () => {
+    if (document.visibilityState === "visible") void queue.flush();
+  });
+
+  await ctx.refreshUser();
+  await queue.refresh();
+  void queue.flush({ ignoreBackoff: true });
+  await router.render();
+
+  if ("serviceWorker" in navigator && import.meta.env.PROD) {
+    navigator.serviceWorker.register("/sw.js").catch((error: unknown) => {
+      console.warn("service worker not registered; the app will not work offline", error);
+    });
+  }
+}
+
+void start();

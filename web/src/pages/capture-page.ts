@@ -1,0 +1,483 @@
+// The capture page: connect, watch the device, receive a throw, see it, save it.
+import { api, call, type ThrowDetail } from "../api/client";
+import type { AppContext } from "../app/context";
+import { el, escapeHtml, fmt } from "../app/dom";
+import type { Page } from "../app/router";
+import { loadAthletes } from "../app/session";
+import { qualityNotes } from "../capture/quality";
+import { pathFromLegacy, pathFromSession, peakSpeed_mps } from "../capture/session-path";
+import { CaptureTransfer, type TransferProgress } from "../capture/transfer";
+import { bluetoothAvailable, detectKind, NO_BLUETOOTH_MESSAGE, requestDevice } from "../device/choose-device";
+import { DeviceError, describeError } from "../device/device-error";
+import { LegacyLink, legacyCaptureLog } from "../device/legacy-link";
+import { MoladisLink } from "../device/moladis-link";
+import { SimulatedDevice } from "../device/simulated-device";
+import { decodeCaptureLog, decodeLegacyLog, type Status } from "../frame-spec";
+import type { PathData } from "../scene/path-data";
+import { allThrows, deleteThrow, getThrow, saveDraft, type StoredThrow } from "../storage/throw-db";
+import { ThrowView } from "../views/throw-view";
+
+export const SIMULATED_LOG_URL = "/sim/demo-capture.log";
+const LEGACY_IDLE_MS = 1500; // the thesis device has no end marker: quiet means done
+const STATE_WORDS: Record<Status["state"], string> = {
+  idle: "idle — ready to capture",
+  stabilising: "hold still… stabilising",
+  capturing: "capturing — throw now",
+  processing: "processing the throw",
+  ready: "throw ready to download",
+  transferring: "sending the throw",
+  acknowledged: "throw received and freed on the device",
+  error: "device error",
+};
+
+/** Timings the browser tests read (reported in web/README.md, not asserted). */
+interface Metrics {
+  lastNotification_ms: number;
+  pathDrawn_ms: number;
+  transfer: TransferProgress | null;
+}
+declare global {
+  interface Window {
+    moladisMetrics?: Metrics;
+  }
+}
+
+interface ShownThrow {
+  id: string;
+  kind: "moladis" | "legacy";
+  path: PathData | null;
+  devicePeak_mps: number | null;
+}
+
+export function page(ctx: AppContext): Page {
+  return {
+    mount(root) {
+      root.innerHTML = TEMPLATE;
+      const controller = new CapturePage(root, ctx);
+      return () => controller.dispose();
+    },
+  };
+}
+
+class CapturePage {
+  private link: MoladisLink | null = null;
+  private legacy: LegacyLink | null = null;
+  private sim: SimulatedDevice | null = null;
+  private transfer: CaptureTransfer | null = null;
+  private view: ThrowView | null = null;
+  private shown: ShownThrow | null = null;
+  private status: Status | null = null;
+  private legacyValues: Uint8Array[] = [];
+  private legacyTimer: ReturnType<typeof setTimeout> | null = null;
+  private disposed = false;
+  private readonly offs: (() => void)[] = [];
+
+  constructor(
+    private readonly root: HTMLElement,
+    private readonly ctx: AppContext,
+  ) {
+    const btNotice = el(root, "bt-missing");
+    if (!bluetoothAvailable()) {
+      btNotice.hidden = false;
+      btNotice.textContent = NO_BLUETOOTH_MESSAGE;
+      el<HTMLButtonElement>(root, "connect").disabled = true;
+    }
+    el(root, "connect").addEventListener("click", () => void this.guard(() => this.connectReal()));
+    el(root, "simulate").addEventListener("click", () => void this.guard(() => this.connectSimulated()));
+    el(root, "start-capture").addEventListener("click", () => void this.guard(() => this.requireLink().send({ op: "start_capture" })));
+    el(root, "download").addEventListener("click", () => void this.guard(() => this.runTransfer()));
+    el(root, "disconnect").addEventListener("click", () => this.disconnect());
+    el<HTMLFormElement>(root, "save-form").addEventListener("submit", (event) => {
+      event.preventDefault();
+      void this.guard(() => this.save());
+    });
+    this.offs.push(ctx.queue.subscribe(() => void this.renderLocalThrows()));
+    void this.renderLocalThrows();
+    void this.fillAthletes();
+  }
+
+  dispose(): void {
+    this.disposed = true;
+    this.transfer?.cancel();
+    this.disconnect();
+    this.view?.dispose();
+    for (const off of this.offs) off();
+  }
+
+  // ---- connecting -------------------------------------------------------------------------
+
+  private async connectReal(): Promise<void> {
+    this.disconnect();
+    this.setDeviceLine("Choose the device in the browser's list…");
+    const device = await requestDevice();
+    const kind = await detectKind(device);
+    if (kind === "legacy") return this.setupLegacy(new LegacyLink(device));
+    return this.setupMoladis(new MoladisLink(device));
+  }
+
+  private async connectSimulated(): Promise<void> {
+    this.disconnect();
+    const response = await fetch(SIMULATED_LOG_URL);
+    if (!response.ok) throw new Error(`the bundled capture ${SIMULATED_LOG_URL} did not load: HTTP ${response.status}`);
+    this.sim = new SimulatedDevice(new Uint8Array(await response.arrayBuffer()));
+    await this.setupMoladis(new MoladisLink(this.sim));
+  }
+
+  private async setupMoladis(link: MoladisLink): Promise<void> {
+    this.link = link;
+    await link.connect();
+    this.offs.push(
+      link.on("status", (status) => this.onStatus(status)),
+      link.on("error", (error) => this.showError(error.message)),
+      link.on("disconnected", () => {
+        if (!this.transfer) this.setDeviceLine(`${link.name}: disconnected`);
+      }),
+    );
+    const [info, battery] = [await link.readInfo(), await link.readBattery_pct()];
+    await link.send({ op: "set_time", unix_ms: BigInt(Date.now()) }); // so captures carry wall-clock time
+    el(this.root, "device-info").textContent = [info.manufacturer, info.model, battery === null ? null : `battery ${battery} %`].filter(Boolean).join(" · ");
+    this.root.querySelector<HTMLElement>("[data-role=device-panel]")!.dataset.connected = "moladis";
+    this.onStatus(await link.readStatus());
+  }
+
+  private async setupLegacy(link: LegacyLink): Promise<void> {
+    this.legacy = link;
+    await link.connect();
+    this.root.querySelector<HTMLElement>("[data-role=device-panel]")!.dataset.connected = "legacy";
+    this.setDeviceLine(`${link.name} (thesis device): connected — throw, and the path appears when it stops sending`);
+    this.offs.push(
+      link.on("data", (value) => {
+        this.legacyValues.push(value);
+        this.renderLegacyProgress();
+        if (this.legacyTimer) clearTimeout(this.legacyTimer);
+        this.legacyTimer = setTimeout(() => void this.guard(() => this.finishLegacy()), LEGACY_IDLE_MS);
+      }),
+      link.on("disconnected", () => this.setDeviceLine(`${link.name}: disconnected`)),
+    );
+  }
+
+  private disconnect(): void {
+    this.link?.disconnect();
+    this.legacy?.disconnect();
+    this.sim?.dispose();
+    this.link = null;
+    this.legacy = null;
+    this.sim = null;
+    if (this.legacyTimer) clearTimeout(this.legacyTimer);
+    const panel = this.root.querySelector<HTMLElement>("[data-role=device-panel]");
+    if (panel) delete panel.dataset.connected;
+  }
+
+  private requireLink(): MoladisLink {
+    if (!this.link) throw new DeviceError("disconnected", "Connect a device first.");
+    return this.link;
+  }
+
+  // ---- status and transfer ----------------------------------------------------------------
+
+  private onStatus(status: Status): void {
+    this.status = status;
+    const name = this.link?.name ?? "device";
+    this.setDeviceLine(`${name}: ${STATE_WORDS[status.state]}`);
+    el(this.root, "status").innerHTML = `
+      <dt>State</dt><dd data-role="state">${status.state}</dd>
+      <dt>Battery</dt><dd>${status.battery_pct === 255 ? "unknown" : `${status.battery_pct} %`}</dd>
+      <dt>Firmware</dt><dd>${escapeHtml(status.firmware)}</dd>
+      <dt>MTU</dt><dd data-role="mtu">${status.mtu}</dd>
+      <dt>Captures held</dt><dd data-role="held">${status.captures_held}</dd>
+      ${status.last_result !== "ok" ? `<dt>Last command</dt><dd>${status.last_result.replace(/_/g, " ")}</dd>` : ""}`;
+    el<HTMLButtonElement>(this.root, "download").disabled = status.captures_held === 0 || this.transfer !== null;
+    // A throw on the device comes to the phone at once: the coach sees it seconds after it ends.
+    if (status.captures_held > 0 && status.state === "ready" && !this.transfer) void this.guard(() => this.runTransfer());
+  }
+
+  private async runTransfer(): Promise<void> {
+    const link = this.requireLink();
+    if (this.transfer) return;
+    let draftId = "";
+    const transfer = new CaptureTransfer(link, {
+      beforeAck: async (log, session) => {
+        draftId = crypto.randomUUID();
+        const path = pathFromSession(session);
+        await saveDraft(this.ctx.db, { id: draftId, created_ms: Date.now(), capture_log: log, device_peak_speed_mps: path ? peakSpeed_mps(path) : null });
+      },
+    });
+    this.transfer = transfer;
+    el<HTMLButtonElement>(this.root, "download").disabled = true;
+    const notes = el(this.root, "notes");
+    notes.replaceChildren();
+    el(this.root, "transfer").hidden = false;
+    let frame = 0;
+    const offs = [
+      transfer.on("progress", (p) => {
+        if (!frame) frame = requestAnimationFrame(() => ((frame = 0), this.renderProgress(p)));
+      }),
+      transfer.on("phase", (phase) => {
+        el(this.root, "phase").textContent = phase;
+      }),
+      transfer.on("note", (note) => {
+        const li = document.createElement("li");
+        li.textContent = note;
+        notes.append(li);
+      }),
+    ];
+    try {
+      const result = await transfer.run();
+      this.renderProgress(result.progress);
+      window.moladisMetrics = { lastNotification_ms: result.lastNotification_ms, pathDrawn_ms: 0, transfer: result.progress };
+      await this.showThrow({ id: draftId, kind: "moladis", path: pathFromSession(result.session), devicePeak_mps: null }, qualityNotes(result.session).map((n) => n.message));
+    } finally {
+      offs.forEach((off) => off());
+      this.transfer = null;
+      if (this.link && this.status) el<HTMLButtonElement>(this.root, "download").disabled = this.status.captures_held === 0;
+    }
+  }
+
+  private renderProgress(p: TransferProgress): void {
+    const bar = el<HTMLProgressElement>(this.root, "progress");
+    const total = p.expectedNotifications ?? 0;
+    bar.max = Math.max(1, total);
+    bar.value = p.notificationsReceived;
+    el(this.root, "progress-text").textContent =
+      `${p.samplesDecoded}${p.sampleCount ? ` / ${p.sampleCount}` : ""} samples · ${p.notificationsReceived}${total ? ` / ${total}` : ""} notifications · ` +
+      `${fmt(p.rate_kBps, 1)} kB/s · ${Math.round(p.samplesPerSecond)} samples/s` +
+      (p.resentRequested ? ` · ${p.resentRequested} asked again` : "") +
+      (p.reconnects ? ` · ${p.reconnects} reconnection${p.reconnects > 1 ? "s" : ""}` : "");
+  }
+
+  private renderLegacyProgress(): void {
+    el(this.root, "transfer").hidden = false;
+    el(this.root, "phase").textContent = "receiving (thesis device)";
+    el(this.root, "progress-text").textContent = `${this.legacyValues.length} samples`;
+  }
+
+  private async finishLegacy(): Promise<void> {
+    const log = legacyCaptureLog(this.legacyValues);
+    this.legacyValues = [];
+    const legacy = decodeLegacyLog(log); // a malformed frame (the thesis's -12.34 overflow) throws with its offset
+    await this.showThrow({ id: crypto.randomUUID(), kind: "legacy", path: pathFromLegacy(legacy), devicePeak_mps: null }, [
+      "thesis device: positions and speed as the device computed them; no raw sensor data, so this throw cannot be uploaded or reprocessed",
+    ]);
+  }
+
+  // ---- the throw ----------------------------------------------------------------------------
+
+  private async showThrow(shown: ShownThrow, notes: string[]): Promise<void> {
+    if (this.disposed) return;
+    shown.devicePeak_mps = shown.path ? peakSpeed_mps(shown.path) : null;
+    this.shown = shown;
+    const section = el(this.root, "throw");
+    section.hidden = false;
+    this.view ??= new ThrowView(el(this.root, "throw-view"));
+    if (shown.path) {
+      const off = this.view.pathView?.onRender(() => {
+        off?.();
+        if (window.moladisMetrics) window.moladisMetrics.pathDrawn_ms = performance.now();
+      });
+      this.view.show(shown.path);
+    }
+    el(this.root, "device-peak").textContent = fmt(shown.devicePeak_mps, 2, "m/s");
+    el(this.root, "server-peak").textContent = "not uploaded yet";
+    this.renderFlags(notes);
+    el(this.root, "save").hidden = shown.kind !== "moladis";
+    el(this.root, "save-result").textContent = "";
+    el<HTMLButtonElement>(this.root, "save-button").disabled = false;
+  }
+
+  private renderFlags(messages: string[]): void {
+    const list = el(this.root, "flags");
+    list.replaceChildren(
+      ...(messages.length ? messages : ["no problems found in the data"]).map((m) => {
+        const li = document.createElement("li");
+        li.textContent = m;
+        return li;
+      }),
+    );
+  }
+
+  private async fillAthletes(): Promise<void> {
+    const select = el<HTMLSelectElement>(this.root, "athlete");
+    const hint = el(this.root, "login-hint");
+    if (!this.ctx.user) {
+      hint.hidden = false;
+      select.disabled = true;
+      return;
+    }
+    const { athletes, offline } = await loadAthletes(this.ctx.db);
+    if (this.disposed) return;
+    select.replaceChildren(
+      ...athletes.map((a) => {
+        const option = document.createElement("option");
+        option.value = String(a.id);
+        option.textContent = a.name;
+        if (a.user_id === this.ctx.user?.id) option.selected = true;
+        return option;
+      }),
+    );
+    if (offline) el(this.root, "athletes-offline").hidden = false;
+    const lastKg = localStorage.getItem("moladis.implement_kg");
+    if (lastKg) el<HTMLInputElement>(this.root, "implement").value = lastKg;
+  }
+
+  private async save(): Promise<void> {
+    const shown = this.shown;
+    if (!shown || shown.kind !== "moladis") throw new Error("nothing to save: receive a throw first");
+    const draft = await getThrow(this.ctx.db, shown.id);
+    if (!draft) throw new Error(`the capture ${shown.id} is no longer on this phone`);
+    if (draft.status !== "draft") throw new Error("this throw is already saved");
+    const form = el<HTMLFormElement>(this.root, "save-form");
+    const data = new FormData(form);
+    const select = el<HTMLSelectElement>(this.root, "athlete");
+    const athlete_id = Number(data.get("athlete"));
+    if (!Number.isInteger(athlete_id) || athlete_id <= 0) throw new Error("choose an athlete");
+    const implement_kg = Number(data.get("implement"));
+    const distance = String(data.get("distance") ?? "").trim();
+    localStorage.setItem("moladis.implement_kg", String(implement_kg));
+    el<HTMLButtonElement>(this.root, "save-button").disabled = true;
+    await this.ctx.queue.enqueue({
+      id: draft.id,
+      created_ms: draft.created_ms,
+      capture_log: draft.capture_log,
+      device_peak_speed_mps: draft.device_peak_speed_mps,
+      athlete_id,
+      athlete_name: select.selectedOptions[0]?.textContent ?? "",
+      session_id: null,
+      implement_kg,
+      measured_distance_m: distance === "" ? null : Number(distance),
+      notes: String(data.get("notes") ?? ""),
+    });
+    el(this.root, "save-result").textContent = "Saved on this phone. It uploads by itself when the server can be reached.";
+  }
+
+  /** After the upload: the server's own numbers and flags replace the device's. */
+  private async showServerResult(record: StoredThrow): Promise<void> {
+    if (this.shown?.id !== record.id || this.root.dataset.serverShown === record.id) return;
+    this.root.dataset.serverShown = record.id;
+    const detail: ThrowDetail = await call(api.GET("/api/throws/{throw_id}", { params: { path: { throw_id: record.id } } }));
+    if (this.disposed || this.shown?.id !== record.id) return;
+    el(this.root, "server-peak").textContent = fmt(detail.peak_speed_mps, 2, "m/s");
+    el(this.root, "server-peak").dataset.value = String(detail.peak_speed_mps);
+    this.renderFlags(detail.flag_messages.map((f) => f.message));
+    const link = el<HTMLAnchorElement>(this.root, "detail-link");
+    link.href = `/throws/${record.id}`;
+    link.hidden = false;
+  }
+
+  private async renderLocalThrows(): Promise<void> {
+    const rows = (await allThrows(this.ctx.db)).slice(0, 12);
+    if (this.disposed) return;
+    const list = el(this.root, "local");
+    el(this.root, "local-section").hidden = rows.length === 0;
+    list.replaceChildren(
+      ...rows.map((r) => {
+        const li = document.createElement("li");
+        li.dataset.status = r.status;
+        li.dataset.id = r.id;
+        const when = new Date(r.created_ms).toLocaleTimeString();
+        const what = r.status === "draft" ? "not saved yet" : `${escapeHtml(r.athlete_name)} · ${r.implement_kg} kg`;
+        const state = { draft: "on this phone only", pending: "waiting to upload", uploaded: "uploaded", rejected: "refused by the server" }[r.status];
+        li.innerHTML = `<span>${when} · ${what} · device peak ${fmt(r.device_peak_speed_mps, 2, "m/s")}</span> <strong class="badge ${r.status}">${state}</strong>` +
+          (r.last_error && r.status !== "uploaded" ? ` <span class="muted">${escapeHtml(r.last_error)}</span>` : "") +
+          (r.status === "uploaded" ? ` <a href="/throws/${r.id}" data-link>open</a>` : "") +
+          (r.status === "draft" ? ` <button type="button" data-open="${r.id}">open</button> <button type="button" data-discard="${r.id}">discard</button>` : "");
+        return li;
+      }),
+    );
+    list.querySelectorAll<HTMLButtonElement>("[data-open]").forEach((b) => b.addEventListener("click", () => void this.guard(() => this.openDraft(b.dataset.open!))));
+    list.querySelectorAll<HTMLButtonElement>("[data-discard]").forEach((b) =>
+      b.addEventListener("click", () => {
+        if (confirm("Discard this capture? It is not on the device any more.")) void deleteThrow(this.ctx.db, b.dataset.discard!).then(() => this.renderLocalThrows());
+      }),
+    );
+    const current = rows.find((r) => r.id === this.shown?.id);
+    if (current?.status === "uploaded") void this.guard(() => this.showServerResult(current));
+    if (current?.status === "rejected") el(this.root, "save-result").textContent = `The server refused this throw: ${current.last_error ?? ""}`;
+  }
+
+  private async openDraft(id: string): Promise<void> {
+    const draft = await getThrow(this.ctx.db, id);
+    if (!draft) return;
+    const session = decodeCaptureLog(draft.capture_log);
+    await this.showThrow({ id, kind: "moladis", path: pathFromSession(session), devicePeak_mps: null }, qualityNotes(session).map((n) => n.message));
+  }
+
+  // ---- helpers --------------------------------------------------------------------------------
+
+  private setDeviceLine(text: string): void {
+    el(this.root, "device-line").textContent = text;
+  }
+
+  private showError(message: string): void {
+    const box = el(this.root, "error");
+    box.hidden = false;
+    box.textContent = message;
+  }
+
+  private async guard(fn: () => Promise<unknown>): Promise<void> {
+    el(this.root, "error").hidden = true;
+    try {
+      await fn();
+    } catch (error) {
+      if (this.disposed) return;
+      if (error instanceof DeviceError && error.code === "cancelled") {
+        this.setDeviceLine("No device chosen.");
+        return;
+      }
+      this.showError(describeError(error));
+    }
+  }
+}
+
+const TEMPLATE = `
+  <section class="card" data-role="device-panel">
+    <h1>Capture</h1>
+    <p class="notice" data-role="bt-missing" hidden></p>
+    <div class="row">
+      <button type="button" data-role="connect">Connect device</button>
+      <button type="button" data-role="simulate" class="secondary">Use simulated device</button>
+    </div>
+    <p data-role="device-line" class="device-line">No device connected.</p>
+    <p data-role="device-info" class="muted"></p>
+    <dl class="status" data-role="status"></dl>
+    <div class="row moladis-only">
+      <button type="button" data-role="start-capture">Start capture</button>
+      <button type="button" data-role="download" class="secondary" disabled>Download capture</button>
+      <button type="button" data-role="disconnect" class="secondary">Disconnect</button>
+    </div>
+    <p class="error" data-role="error" role="alert" hidden></p>
+  </section>
+  <section class="card" data-role="transfer" hidden>
+    <h2>Transfer <span class="muted" data-role="phase"></span></h2>
+    <progress data-role="progress" value="0" max="1"></progress>
+    <p data-role="progress-text" class="mono"></p>
+    <ul data-role="notes" class="notes"></ul>
+  </section>
+  <section class="card" data-role="throw" hidden>
+    <h2>The throw</h2>
+    <div class="peaks">
+      <div>Peak hand speed (device) <strong data-role="device-peak">–</strong></div>
+      <div>Peak hand speed (server) <strong data-role="server-peak">–</strong></div>
+      <a data-role="detail-link" data-link hidden>Open the throw</a>
+    </div>
+    <div data-role="throw-view"></div>
+    <h3>Data quality</h3>
+    <ul data-role="flags" class="flags"></ul>
+    <div data-role="save">
+      <h3>Save</h3>
+      <p class="notice" data-role="login-hint" hidden>The throw is kept on this phone. <a href="/login" data-link>Log in</a> to assign it to an athlete and upload it.</p>
+      <p class="muted" data-role="athletes-offline" hidden>Offline: the athlete list is the last one seen.</p>
+      <form data-role="save-form" class="grid-form">
+        <label>Athlete <select name="athlete" data-role="athlete" required></select></label>
+        <label>Implement (kg) <input name="implement" data-role="implement" type="number" min="0.5" max="10" step="0.25" value="2" list="implements" required /></label>
+        <datalist id="implements"><option value="1"></option><option value="1.5"></option><option value="1.75"></option><option value="2"></option></datalist>
+        <label>Measured distance (m) <input name="distance" type="number" min="0" max="120" step="0.01" placeholder="optional" /></label>
+        <label class="wide">Notes <textarea name="notes" rows="2" maxlength="5000"></textarea></label>
+        <button type="submit" data-role="save-button">Save throw</button>
+      </form>
+      <p data-role="save-result" role="status"></p>
+    </div>
+  </section>
+  <section class="card" data-role="local-section" hidden>
+    <h2>On this phone</h2>
+    <ul data-role="local" class="local-throws"></ul>
+  </section>`;

@@ -1,0 +1,65 @@
+// What the 3D view and the chart draw, whichever source it came from: the device's trajectory
+// frames (live capture), the server's trajectory (history) or a legacy thesis log.
+
+export interface PathData {
+  time_s: Float64Array;
+  x_m: Float64Array;
+  y_m: Float64Array;
+  z_m: Float64Array;
+  speed_mps: Float64Array;
+  /** Index of the release (peak speed unless the server says otherwise). */
+  release_index: number;
+  /** Ground height in the path's frame when known (release z minus release height). */
+  ground_z_m: number | null;
+  label: string;
+}
+
+export function indexOfMax(values: ArrayLike<number>): number {
+  let best = 0;
+  for (let i = 1; i < values.length; i++) if ((values[i] ?? -Infinity) > (values[best] ?? -Infinity)) best = i;
+  return best;
+}
+
+export function pathFromArrays(input: {
+  time_s: ArrayLike<number>;
+  x_m: ArrayLike<number>;
+  y_m: ArrayLike<number>;
+  z_m: ArrayLike<number>;
+  speed_mps: ArrayLike<number>;
+  release_index?: number | null;
+  ground_z_m?: number | null;
+  label?: string;
+}): PathData {
+  const n = input.time_s.length;
+  for (const [name, arr] of Object.entries(input)) {
+    if (arr && typeof arr === "object" && "length" in arr && (arr as ArrayLike<number>).length !== n) {
+      throw new Error(`path arrays differ in length: time_s has ${n} samples, ${name} has ${(arr as ArrayLike<number>).length}`);
+    }
+  }
+  if (n === 0) throw new Error("path has no samples");
+  const speed = Float64Array.from(input.speed_mps);
+  return {
+    time_s: Float64Array.from(input.time_s),
+    x_m: Float64Array.from(input.x_m),
+    y_m: Float64Array.from(input.y_m),
+    z_m: Float64Array.from(input.z_m),
+    speed_mps: speed,
+    release_index: input.release_index ?? indexOfMax(speed),
+    ground_z_m: input.ground_z_m ?? null,
+    label: input.label ?? "throw",
+  };
+}
+
+/** The sample at or just before `t_s` (binary search; time is increasing). */
+export function indexAtTime(path: PathData, t_s: number): number {
+  let lo = 0;
+  let hi = path.time_s.length - 1;
+  if (t_s <= (path.time_s[0] ?? 0)) return 0;
+  if (t_s >= (path.time_s[hi] ?? 0)) return hi;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if ((path.time_s[mid] ?? 0) <= t_s) lo = mid;
+    else hi = mid;
+  }
+  return lo;
+}

@@ -1,0 +1,41 @@
+// How a stored throw is sent: POST /api/throws with its client UUID, and how each answer
+// maps to what the queue does next.
+import { api, detailOf, getToken } from "../api/client";
+import type { StoredThrow } from "./throw-db";
+import type { UploadOutcome } from "./upload-queue";
+
+export function toBase64(bytes: Uint8Array): string {
+  let text = "";
+  const step = 0x8000; // String.fromCharCode takes a limited number of arguments
+  for (let i = 0; i < bytes.length; i += step) text += String.fromCharCode(...bytes.subarray(i, i + step));
+  return btoa(text);
+}
+
+export function outcomeFor(status: number, body: unknown, id: string | null): UploadOutcome {
+  if ((status === 200 || status === 201) && id) return { kind: "stored", server_throw_id: id };
+  const detail = detailOf(body, status);
+  if (status === 401) return { kind: "unauthorized", message: detail };
+  if (status === 408 || status === 429 || status >= 500) return { kind: "retry", message: `server answered ${status}: ${detail}` };
+  if (status === 422 && body && typeof body === "object" && "code" in body) {
+    const { code, offset } = body as { code: unknown; offset: unknown };
+    return { kind: "rejected", message: `${detail} (${String(code)} at byte ${String(offset)})` };
+  }
+  return { kind: "rejected", message: `server refused the throw (${status}): ${detail}` };
+}
+
+export async function uploadThrow(record: StoredThrow): Promise<UploadOutcome> {
+  if (!getToken()) return { kind: "unauthorized", message: "log in to upload" };
+  // A network failure throws here; the queue turns it into a retry.
+  const { data, error, response } = await api.POST("/api/throws", {
+    body: {
+      id: record.id,
+      athlete_id: record.athlete_id,
+      session_id: record.session_id,
+      implement_kg: record.implement_kg,
+      measured_distance_m: record.measured_distance_m,
+      notes: record.notes,
+      capture_log_b64: toBase64(record.capture_log),
+    },
+  });
+  return outcomeFor(response.status, error ?? data, data?.id ?? null);
+}
