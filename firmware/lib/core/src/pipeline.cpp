@@ -38,8 +38,9 @@ constexpr float kMinStillS = 0.10f;
 constexpr float kClipNearRange = 0.95f;
 constexpr float kClipTolerance = 1e-3f;
 constexpr uint32_t kMergeGapUs = 100000;   // MERGE_GAP_S
-constexpr uint32_t kFitMarginUs = 150000;  // FIT_MARGIN_S
-constexpr double kSlopeRidge = 1e-3;
+constexpr uint32_t kFitMarginUs = 100000;  // FIT_MARGIN_S
+constexpr double kSlopeRidge = 1e-3;       // per row, on the drift terms
+constexpr int kUnknowns = 15;              // r0, c''0, c''1, r1, r2 (3 each)
 constexpr float kPoorFitRmsG = 0.6f;
 
 // ---------------------------------------------------------------------------------------
@@ -460,9 +461,11 @@ bool anyClipped(const PipelineScratch& s, uint32_t i) {
 }
 
 // One design row of the lever-arm model for sample i, axis a (clipping.py
-// reconstruct_clipped): f_a = [(S(w)^2 + S(alpha)) / g0 | R^T | tau R^T]_a . x + (R^T z)_a.
+// reconstruct_clipped): with L = (S(w)^2 + S(alpha)) / g0,
+// f_a = [L | R^T | tau R^T | tau L | tau^2 L]_a . x + (R^T z)_a: a lever arm that drifts
+// quadratically in time and a pivot acceleration linear in time.
 struct ModelRows {
-  float row[3][9];
+  float row[3][kUnknowns];
   float gravity[3];  // (R^T z)
 };
 
@@ -478,40 +481,50 @@ void modelRows(const Capture& c, uint32_t i, const Quat& q, float tau_s, ModelRo
   for (int r = 0; r < 3; ++r) {
     for (int k = 0; k < 3; ++k) {
       const float sw2 = w[r] * w[k] - (r == k ? ww : 0.0f);
-      out->row[r][k] = (sw2 + skew_a[r * 3 + k]) / kG0;
+      const float lever = (sw2 + skew_a[r * 3 + k]) / kG0;
       const float rt = m[k * 3 + r];
+      out->row[r][k] = lever;
       out->row[r][3 + k] = rt;
       out->row[r][6 + k] = tau_s * rt;
+      out->row[r][9 + k] = tau_s * lever;
+      out->row[r][12 + k] = tau_s * tau_s * lever;
     }
     out->gravity[r] = m[2 * 3 + r];
   }
 }
 
-// Cholesky solve of the 9x9 normal equations, in double: the lever-arm columns are ~10x the
-// others and float would lose the pivot terms. False when not positive definite.
-bool solve9(double a[9][9], double b[9], double x[9]) {
-  for (int j = 0; j < 9; ++j) {
+// clipping.py solve_ridge: the normal equations, Jacobi-scaled by their diagonal (the columns
+// differ ~100x in size), Cholesky-factored, in double. False when not positive definite.
+bool solveNormal(double a[kUnknowns][kUnknowns], const double b[kUnknowns], double x[kUnknowns]) {
+  double scale[kUnknowns];
+  for (int i = 0; i < kUnknowns; ++i) scale[i] = 1.0 / sqrt(std::max(a[i][i], 1e-300));
+  for (int i = 0; i < kUnknowns; ++i) {
+    for (int j = 0; j < kUnknowns; ++j) a[i][j] *= scale[i] * scale[j];
+    a[i][i] += 1e-12;
+  }
+  for (int j = 0; j < kUnknowns; ++j) {
     double d = a[j][j];
     for (int k = 0; k < j; ++k) d -= a[j][k] * a[j][k];
-    if (!(d > 1e-12)) return false;
+    if (!(d > 0.0)) return false;
     a[j][j] = sqrt(d);
-    for (int i = j + 1; i < 9; ++i) {
+    for (int i = j + 1; i < kUnknowns; ++i) {
       double v = a[i][j];
       for (int k = 0; k < j; ++k) v -= a[i][k] * a[j][k];
       a[i][j] = v / a[j][j];
     }
   }
-  double y[9];
-  for (int i = 0; i < 9; ++i) {
-    double v = b[i];
+  double y[kUnknowns];
+  for (int i = 0; i < kUnknowns; ++i) {
+    double v = b[i] * scale[i];
     for (int k = 0; k < i; ++k) v -= a[i][k] * y[k];
     y[i] = v / a[i][i];
   }
-  for (int i = 8; i >= 0; --i) {
+  for (int i = kUnknowns - 1; i >= 0; --i) {
     double v = y[i];
-    for (int k = i + 1; k < 9; ++k) v -= a[k][i] * x[k];
+    for (int k = i + 1; k < kUnknowns; ++k) v -= a[k][i] * x[k];
     x[i] = v / a[i][i];
   }
+  for (int i = 0; i < kUnknowns; ++i) x[i] *= scale[i];
   return true;
 }
 
@@ -562,8 +575,8 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     for (uint32_t k = start + 1; k <= end; ++k) start_to_end_us += c.dtUsRaw(k);
     const float tau_lo_s = -(static_cast<float>(back_us) + 0.5f * static_cast<float>(start_to_end_us)) * 1e-6f;
 
-    double ata[9][9] = {};
-    double aty[9] = {};
+    double ata[kUnknowns][kUnknowns] = {};
+    double aty[kUnknowns] = {};
     uint32_t rows = 0;
     track.seek(lo);
     float tau = tau_lo_s;
@@ -577,7 +590,7 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       for (int a = 0; a < 3; ++a) {
         if (bitGet(s.clipped[a], k)) continue;
         const double y = static_cast<double>(s.vec[k][a] - m.gravity[a]);
-        for (int p = 0; p < 9; ++p) {
+        for (int p = 0; p < kUnknowns; ++p) {
           const double rp = static_cast<double>(m.row[a][p]);
           aty[p] += rp * y;
           for (int q = 0; q <= p; ++q) ata[p][q] += rp * static_cast<double>(m.row[a][q]);
@@ -585,17 +598,17 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
         ++rows;
       }
     }
-    for (int p = 0; p < 9; ++p) {
-      for (int q = p + 1; q < 9; ++q) ata[p][q] = ata[q][p];
+    for (int p = 0; p < kUnknowns; ++p) {
+      for (int q = p + 1; q < kUnknowns; ++q) ata[p][q] = ata[q][p];
     }
-    for (int p = 6; p < 9; ++p) ata[p][p] += kSlopeRidge * static_cast<double>(rows);
-    double x[9] = {};
-    if (!solve9(ata, aty, x)) {
+    for (int p = 6; p < kUnknowns; ++p) ata[p][p] += kSlopeRidge * static_cast<double>(rows);
+    double x[kUnknowns] = {};
+    if (!solveNormal(ata, aty, x)) {
       for (double& v : x) v = 0.0;
       worst = std::max(worst, 1e9f);
     }
-    float xf[9];
-    for (int p = 0; p < 9; ++p) xf[p] = static_cast<float>(x[p]);
+    float xf[kUnknowns];
+    for (int p = 0; p < kUnknowns; ++p) xf[p] = static_cast<float>(x[p]);
 
     // Second pass: residual of the fit and the replaced samples.
     float sq = 0.0f;
@@ -610,7 +623,7 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       modelRows(c, k, track.smoothed(), tau, &m);
       for (int a = 0; a < 3; ++a) {
         float model = 0.0f;
-        for (int p = 0; p < 9; ++p) model += m.row[a][p] * xf[p];
+        for (int p = 0; p < kUnknowns; ++p) model += m.row[a][p] * xf[p];
         if (!bitGet(s.clipped[a], k)) {
           const float r = model - (s.vec[k][a] - m.gravity[a]);
           sq += r * r;
