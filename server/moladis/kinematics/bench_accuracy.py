@@ -103,15 +103,16 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
         "",
         "## Real data: x-io foot-mounted walks (loops that end where they started)",
         "",
-        "| walk | samples | duration s | path m | moladis final error m | x-io published m |",
-        "|---|---|---|---|---|---|",
+        "| walk | samples | duration s | path m | moladis final error m | x-io published m | "
+        "x-io script re-run here m |",
+        "|---|---|---|---|---|---|---|",
     ]
     if walks:
         for w in walks:
             lines.append(f"| {w.name} | {w.samples} | {w.duration_s:.1f} | {w.path_length_m:.1f} | "
-                         f"{w.final_error_m:.3f} | {w.published_m:.3f} |")
+                         f"{w.final_error_m:.3f} | {w.published_m:.3f} | {w.xio_rerun_m:.3f} |")
     else:
-        lines.append("| (walk files not found) | | | | | |")
+        lines.append("| (walk files not found) | | | | | | |")
     lines += ["", f"Run time {elapsed_s:.0f} s on {platform.machine()}, Python {sys.version.split()[0]}.", ""]
     return "\n".join(lines)
 

@@ -203,9 +203,16 @@ def _quantise(value: np.ndarray, lsb: float, clip_counts: int) -> np.ndarray:
 
 
 def simulate_throw(
-    seed: int, sensor: str = DEFAULT_SENSOR, release_speed_mps: float | None = None
+    seed: int,
+    sensor: str = DEFAULT_SENSOR,
+    release_speed_mps: float | None = None,
+    *,
+    ideal: bool = False,
 ) -> tuple[ImuSamples, Truth]:
-    """One seeded throw: (capture as the sensor would report it, ground truth)."""
+    """One seeded throw: (capture as the sensor would report it, ground truth).
+
+    `ideal=True` (tests only): no sensor errors, no quantisation or saturation, exact timestamps.
+    """
     model: SensorModel = sensor_model(sensor)
     # The motion depends on the seed only, so every sensor model sees the same throw.
     rng = np.random.default_rng([seed, 0x4D4F4C41])
@@ -241,6 +248,8 @@ def simulate_throw(
     gyro = _apply_errors(sensor_rng, np.degrees(omega_s), model.gyro_noise_dps, 0.002, 0.001, 0.3)
     accel_q = _quantise(accel, model.accel_g_per_lsb, model.accel_clip_counts)
     gyro_q = _quantise(gyro, model.gyro_dps_per_lsb, model.gyro_clip_counts)
+    if ideal:
+        accel_q, gyro_q = specific_force_g, np.degrees(omega_s)
     clipped = np.any(np.abs(np.rint(accel / model.accel_g_per_lsb)) >= model.accel_clip_counts, axis=1)
     mag_q = None
     if model.has_mag:
@@ -249,11 +258,15 @@ def simulate_throw(
         mag = np.einsum("nji,j->ni", rot_s, field_e) + sensor_rng.normal(0.0, 1.0, 3)
         mag += sensor_rng.normal(0.0, model.mag_noise_ut, mag.shape)
         mag_q = _quantise(mag, model.mag_ut_per_lsb, 32767)
+        if ideal:
+            mag_q = np.einsum("nji,j->ni", rot_s, field_e)
 
     true_time_s = np.arange(n) * period_s
     # The MCU stamps each reading when it reads it: microsecond clock, tens of microseconds late.
     stamp_s = true_time_s + np.abs(sensor_rng.normal(0.0, 40e-6, n))
     stamp_s = np.maximum.accumulate(np.round(stamp_s * 1e6)) / 1e6
+    if ideal:
+        stamp_s = true_time_s
 
     position = hand[idx] - hand[0]
     speed = np.linalg.norm(vel_s, axis=1)

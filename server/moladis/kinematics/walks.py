@@ -13,11 +13,11 @@ from .types import ImuSamples
 
 XIO_PUBLISHED_M = {"short_walk": 0.082, "long_walk": 0.421}
 
-# A foot in stance still rolls a little and the NGIMU is noisier than a wrist at rest; these are
-# the only settings that differ from a throw (x-io's own detector is a 3 m/s^2 threshold).
+# A foot in stance still rolls (up to ~45 dps at heel-off) and a stance lasts only 0.2-0.3 s;
+# these are the only settings that differ from a throw. Margins are x-io's (0.1 s each side).
 WALK_STATIONARY = StationarySettings(
-    gyro_threshold_dps=60.0, accel_threshold_g=0.15, smooth_s=0.02,
-    margin_before_s=0.1, margin_after_s=0.2, min_still_s=0.05,
+    gyro_threshold_dps=45.0, accel_threshold_g=0.05, smooth_s=0.02,
+    margin_before_s=0.1, margin_after_s=0.1, min_still_s=0.05,
 )
 
 
@@ -39,6 +39,7 @@ class WalkResult:
     path_length_m: float
     final_error_m: float
     published_m: float
+    xio_rerun_m: float  # x-io's Gait-Tracking script re-run here with the installed imufusion
 
 
 def run_walk(path: Path, settings: StationarySettings = WALK_STATIONARY) -> WalkResult:
@@ -52,4 +53,58 @@ def run_walk(path: Path, settings: StationarySettings = WALK_STATIONARY) -> Walk
         path_length_m=float(np.sum(np.linalg.norm(steps, axis=1))),
         final_error_m=float(np.linalg.norm(result.position_m[-1])),
         published_m=XIO_PUBLISHED_M.get(path.stem, float("nan")),
+        xio_rerun_m=xio_gait_tracking(samples),
     )
+
+
+def xio_gait_tracking(samples: ImuSamples, sample_rate_hz: float = 400.0) -> float:
+    """Final error of x-io's Gait-Tracking process.py, ported to imufusion 1.3's API.
+
+    Fusion AHRS (NWU, gain 0.5, 2000 dps, acceleration rejection 10 deg, rejection timeout 5 s)
+    with gyro bias tracking; moving where |earth acceleration| > 3 m/s^2, widened by 0.1 s on
+    both sides; rectangle integration, linear drift removal per moving period. Context only:
+    the published 82 mm / 421 mm came from an older imufusion.
+    """
+    import imufusion
+
+    t = samples.time_s
+    n = len(t)
+    dt = np.diff(t, prepend=t[0])
+    bias = imufusion.Bias()
+    bias.set_settings(imufusion.BiasSettings(sample_rate=sample_rate_hz))
+    ahrs = imufusion.Ahrs()
+    ahrs.set_settings(imufusion.AhrsSettings(
+        sample_rate=sample_rate_hz, convention=imufusion.CONVENTION_NWU, gain=0.5,
+        gyroscope_range=2000.0, acceleration_rejection=10.0, magnetic_rejection=0.0,
+        rejection_timeout=5.0 * sample_rate_hz))
+    accel = np.empty((n, 3))
+    for i in range(n):
+        gyro = bias.update(samples.gyro_dps[i].copy())
+        ahrs.set_sample_period(dt[i] if dt[i] > 0 else 1.0 / sample_rate_hz)
+        ahrs.update_no_magnetometer(gyro, samples.accel_g[i].copy())
+        accel[i] = 9.81 * ahrs.get_earth_acceleration()
+    raw = np.linalg.norm(accel, axis=1) > 3.0
+    margin = int(0.1 * sample_rate_hz)
+    moving = raw.copy()
+    for i in range(n - margin):
+        moving[i] = raw[i : i + margin].any()
+    lead = moving.copy()
+    for i in range(n - 1, margin, -1):
+        moving[i] = lead[i - margin : i].any()
+    velocity = np.zeros((n, 3))
+    for i in range(1, n):
+        if moving[i]:
+            velocity[i] = velocity[i - 1] + dt[i] * accel[i]
+    edges = np.diff(moving.astype(np.int8))
+    starts = list(np.flatnonzero(edges == 1) + 1)
+    stops = list(np.flatnonzero(edges == -1))
+    if moving[0]:
+        starts.insert(0, 0)
+    if moving[-1]:
+        stops.append(n - 1)
+    for a, b in zip(starts, stops):
+        if b > a:
+            frac = (t[a : b + 1] - t[a]) / (t[b] - t[a])
+            velocity[a : b + 1] -= velocity[a] + frac[:, None] * (velocity[b] - velocity[a])
+    position = np.cumsum(dt[:, None] * velocity, axis=0)
+    return float(np.linalg.norm(position[-1]))

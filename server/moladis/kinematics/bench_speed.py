@@ -1,0 +1,55 @@
+"""`moladis bench speed`: time to process one 6 s, 476 Hz capture, ours beside the thesis chain."""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from . import PIPELINE_VERSION, process_imu, simulate_throw
+from .bench_accuracy import default_bench_dir
+
+REPEATS = 40
+QUICK_REPEATS = 5
+SEED = 3
+TARGET_MS = 30.0
+
+
+def _time_ms(samples, method: str, repeats: int) -> list[float]:
+    process_imu(samples, method=method)  # warm caches and lazy imports
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        process_imu(samples, method=method)
+        times.append((time.perf_counter() - start) * 1e3)
+    return times
+
+
+def main(out: str | None = None, quick: bool = False) -> int:
+    repeats = QUICK_REPEATS if quick else REPEATS
+    samples, truth = simulate_throw(SEED)
+    lines = [
+        "# Kinematics speed benchmark",
+        "",
+        f"Written by `moladis bench speed` ({PIPELINE_VERSION}): one simulated capture (seed {SEED}, "
+        f"lsm9ds1_16g, {len(samples)} samples, {samples.time_s[-1] - samples.time_s[0]:.2f} s, "
+        f"{truth.clipped_ms:.0f} ms clipped), processed {repeats} times per method after one warm-up run; "
+        "wall-clock time of `process_imu` only (no file I/O).",
+        "",
+        "| method | median ms | min ms | max ms | target ms |",
+        "|---|---|---|---|---|",
+    ]
+    for method in ("moladis", "thesis"):
+        t = _time_ms(samples, method, repeats)
+        target = f"{TARGET_MS:.0f}" if method == "moladis" else "-"
+        lines.append(f"| {method} | {statistics.median(t):.2f} | {min(t):.2f} | {max(t):.2f} | {target} |")
+    lines += ["", f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {sys.version.split()[0]}.", ""]
+    text = "\n".join(lines)
+    print(text)
+    target_path = Path(out) if out else default_bench_dir() / "speed.md"
+    target_path.parent.mkdir(parents=True, exist_ok=True)
+    target_path.write_text(text, encoding="utf-8")
+    return 0
