@@ -17,11 +17,17 @@ def figure_json(fig: go.Figure) -> dict:
     return json.loads(fig.to_json())
 
 
+def _list(values: np.ndarray) -> list[float]:
+    return [round(v, 5) for v in np.asarray(values, dtype=float).tolist()]
+
+
 def speed_figure(throw: schemas.ThrowPublic, server: np.ndarray, device: np.ndarray | None) -> go.Figure:
     fig = go.Figure()
-    fig.add_trace(go.Scatter(x=server[:, 0], y=server[:, 7], mode="lines", name="server (pipeline)"))
+    # Lists, not numpy arrays: plotly would send numpy as base64 typed arrays ("bdata").
+    fig.add_trace(go.Scatter(x=_list(server[:, 0]), y=_list(server[:, 7]), mode="lines", name="server (pipeline)"))
     if device is not None:
-        fig.add_trace(go.Scatter(x=device[:, 0], y=device[:, 7], mode="lines", name="device", line=dict(dash="dot")))
+        fig.add_trace(go.Scatter(x=_list(device[:, 0]), y=_list(device[:, 7]), mode="lines", name="device",
+                                 line=dict(dash="dot")))
     fig.add_trace(go.Scatter(
         x=[throw.peak_time_s], y=[throw.peak_speed_mps], mode="markers", name="peak",
         marker=dict(size=10, symbol="star"),

@@ -20,7 +20,7 @@ def list_squads(db: Session, *, user: User) -> list[Squad]:
 def create_squad(db: Session, *, user: User, data: schemas.SquadCreate) -> Squad:
     access.require_role(user, Role.coach, Role.admin)
     coach_id = user.id
-    if data.coach_id is not None and data.coach_id != user.id:
+    if data.coach_id is not None and not (user.role == Role.coach and data.coach_id == user.id):
         access.require_role(user, Role.admin)
         coach = db.get(User, data.coach_id)
         if coach is None or coach.role != Role.coach:

@@ -1,0 +1,71 @@
+"""CSV exports, plotly figure JSON and the self-contained HTML report."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import pytest
+
+from .helpers import upload_body
+
+
+@pytest.fixture
+def uploaded(client, world, simulated):  # noqa: ANN201
+    coach = world.user("coach")
+    squad = world.squad(coach, "Throwers")
+    athlete = world.athlete(squad, "Ana <b>")
+    throws = [client.post("/api/throws", json=upload_body(athlete.id, simulated[s], implement_kg=kg),
+                          headers=coach.headers).json() for s, kg in ((1, 1.0), (2, 1.0), (3, 0.75))]
+    return coach, squad, athlete, throws
+
+
+def test_throw_csv_has_one_row_per_sample(client, uploaded):
+    coach, _, _, throws = uploaded
+    res = client.get(f"/api/throws/{throws[0]['id']}/export.csv", headers=coach.headers)
+    assert res.status_code == 200 and res.headers["content-type"].startswith("text/csv")
+    rows = list(csv.reader(io.StringIO(res.text)))
+    assert rows[0] == ["time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps"]
+    assert len(rows) == 1 + throws[0]["sample_count"]
+    assert max(float(r[7]) for r in rows[1:]) == pytest.approx(throws[0]["peak_speed_mps"], rel=1e-5)
+
+
+def test_athlete_history_csv(client, uploaded):
+    coach, _, athlete, throws = uploaded
+    res = client.get(f"/api/athletes/{athlete.id}/throws.csv", headers=coach.headers)
+    rows = list(csv.DictReader(io.StringIO(res.text)))
+    ordered = sorted(throws, key=lambda t: t["captured_at"])
+    assert [r["throw_id"] for r in rows] == [t["id"] for t in ordered]
+    assert [float(r["peak_speed_mps"]) for r in rows] == pytest.approx([t["peak_speed_mps"] for t in ordered], rel=1e-5)
+    res = client.get(f"/api/athletes/{athlete.id}/throws.csv?implement_kg=0.75", headers=coach.headers)
+    assert len(list(csv.DictReader(io.StringIO(res.text)))) == 1
+
+
+def test_figures_are_plotly_json(client, uploaded):
+    coach, squad, athlete, throws = uploaded
+    speed = client.get(f"/api/throws/{throws[0]['id']}/figures/speed", headers=coach.headers).json()
+    assert speed["data"][0]["type"] == "scatter" and "layout" in speed
+    assert "bdata" not in str(speed)  # plain lists, not base64 typed arrays
+    assert max(speed["data"][0]["y"]) == pytest.approx(throws[0]["peak_speed_mps"], abs=1e-4)
+    trend = client.get(f"/api/athletes/{athlete.id}/figures/trend", headers=coach.headers).json()
+    names = [t["name"] for t in trend["data"]]
+    assert names == ["throw", "best of the day", "best of last 10", "personal best"]
+    assert len(trend["data"][0]["y"]) == 3
+    assert trend["data"][3]["y"] == [pytest.approx(max(t["peak_speed_mps"] for t in throws))]
+    kg = client.get(f"/api/athletes/{athlete.id}/figures/implements", headers=coach.headers).json()
+    assert kg["data"][0]["x"] == ["0.75 kg", "1 kg"]
+    box = client.get(f"/api/squads/{squad.id}/figures/comparison", headers=coach.headers).json()
+    assert box["data"][0]["type"] == "box" and box["data"][0]["x"] == ["Ana <b>"]
+
+
+def test_report_is_self_contained_html(client, uploaded):
+    coach, _, athlete, throws = uploaded
+    res = client.get(f"/api/athletes/{athlete.id}/report", headers=coach.headers)
+    assert res.status_code == 200 and res.headers["content-type"].startswith("text/html")
+    page = res.text
+    assert "<h1>Ana &lt;b&gt;</h1>" in page  # names are escaped
+    assert "Squad: Throwers · throws: 3" in page
+    best = max(t["peak_speed_mps"] for t in throws)
+    assert f"personal best: {best:.2f} m/s" in page
+    assert "<script src=" not in page  # plotly.js is inlined: opens offline
+    assert "Plotly.newPlot" in page and len(page) > 1_000_000
