@@ -26,7 +26,9 @@ target_link_libraries(moladis_core PUBLIC moladis_frame_spec)
 target_compile_options(moladis_core PRIVATE ${MOLADIS_DEVICE_FLAGS})
 
 # The same core, instrumented, for the tests: sanitizers catch what the device would not.
-set(MOLADIS_SANITIZE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+# vptr checks need RTTI, which the device code is built without.
+set(MOLADIS_SANITIZE -fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer
+  -fno-sanitize-recover=all)
 file(GLOB MOLADIS_FRAME_SPEC_DEVICE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/src/*.cpp)
 add_library(moladis_core_asan STATIC ${MOLADIS_CORE_SOURCES} ${MOLADIS_FRAME_SPEC_DEVICE_SOURCES})
