@@ -1,0 +1,83 @@
+"""docker-compose.yml and server/Dockerfile: no Docker engine here, so check their structure and
+that every setting they pass is one the server reads."""
+
+from __future__ import annotations
+
+import inspect
+import re
+
+import pytest
+import yaml
+
+from moladis.app.core import config
+
+from .helpers import REPO_ROOT
+
+SECRET_NAMES = ("MOLADIS_SECRET_KEY", "MOLADIS_DB_PASSWORD")
+
+
+@pytest.fixture(scope="module")
+def compose() -> dict:
+    path = REPO_ROOT / "docker-compose.yml"
+    assert path.is_file(), f"missing {path}"
+    return yaml.safe_load(path.read_text())
+
+
+def test_env_names_list_is_what_the_settings_read():
+    source = inspect.getsource(config.get_settings)
+    for name in config.ENV_NAMES:
+        assert f'"{name}"' in source, f"{name} is listed but get_settings does not read it"
+    read = set(re.findall(r'"(MOLADIS_[A-Z_]+)"', source))
+    assert read == set(config.ENV_NAMES)
+
+
+def test_services_healthchecks_and_start_order(compose):
+    services = compose["services"]
+    assert set(services) == {"db", "server"}
+    assert services["db"]["image"].startswith("postgres:")
+    for name in ("db", "server"):
+        assert services[name]["healthcheck"]["test"], name
+    assert services["server"]["depends_on"]["db"]["condition"] == "service_healthy"
+    assert services["server"]["build"]["dockerfile"] == "server/Dockerfile"
+    # `moladis serve` runs the migrations before the workers start.
+    assert services["server"]["command"][:2] == ["moladis", "serve"]
+    assert "/api/health" in " ".join(services["server"]["healthcheck"]["test"])
+
+
+def test_server_environment_matches_the_settings(compose):
+    env = compose["services"]["server"]["environment"]
+    assert set(env) <= set(config.ENV_NAMES), set(env) - set(config.ENV_NAMES)
+    assert {"MOLADIS_DATABASE_URL", "MOLADIS_SECRET_KEY"} <= set(env)
+    url = env["MOLADIS_DATABASE_URL"]
+    assert url.startswith("postgresql+psycopg://moladis:") and url.endswith("@db:5432/moladis")
+    db_env = compose["services"]["db"]["environment"]
+    assert url.rsplit("/", 1)[1] == db_env["POSTGRES_DB"] and f"//{db_env['POSTGRES_USER']}:" in url
+
+
+def _all_values(compose: dict) -> list[str]:
+    out = []
+    for service in compose["services"].values():
+        out.extend(str(v) for v in service.get("environment", {}).values())
+    return out
+
+
+def test_secrets_come_from_the_environment_without_defaults(compose):
+    values = _all_values(compose)
+    for name in SECRET_NAMES:
+        uses = [v for v in values if name in v]
+        assert uses, f"{name} is not used"
+        for v in uses:
+            assert f"${{{name}:?" in v, f"{name} must be required (${{{name}:?...}}), got {v!r}"
+            assert f"${{{name}:-" not in v and f"${{{name}-" not in v, f"{name} has a default in {v!r}"
+    db_pw = compose["services"]["db"]["environment"]["POSTGRES_PASSWORD"]
+    assert db_pw.startswith("${MOLADIS_DB_PASSWORD:?")
+    assert compose["services"]["server"]["environment"]["MOLADIS_SECRET_KEY"].startswith("${MOLADIS_SECRET_KEY:?")
+
+
+def test_dockerfile_serves_with_known_settings():
+    text = (REPO_ROOT / "server" / "Dockerfile").read_text()
+    assert 'CMD ["moladis", "serve", "--host", "0.0.0.0", "--port", "8000"]' in text
+    env_names = set(re.findall(r"\b(MOLADIS_[A-Z_]+)=", text))
+    assert env_names and env_names <= set(config.ENV_NAMES)
+    assert "MOLADIS_SECRET_KEY" not in text  # never baked into an image
+    assert "/api/health" in text
