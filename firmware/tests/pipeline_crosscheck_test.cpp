@@ -1,0 +1,209 @@
+// The on-device pipeline against the server's, live: `moladis simulate` makes a throw,
+// `moladis process` (the Python pipeline) and the core (through the fake IMU, as on the
+// device) both process it, and the peak speeds must agree within 1 %. Running the Python
+// side live (not a stored reference) catches drift whenever either side changes. Also checks
+// that devsim's capture logs decode with the Python codec. A missing venv fails the test.
+#include <gtest/gtest.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <regex>
+#include <string>
+
+#include "capture_csv.h"
+#include "device_rig.h"
+#include "moladis/core/pipeline.h"
+
+namespace moladis {
+namespace {
+
+const std::string kRepo = MOLADIS_REPO_ROOT;
+const std::string kMoladis = kRepo + "/.venv/bin/moladis";
+const std::string kPython = kRepo + "/.venv/bin/python";
+const std::string kDevsim = MOLADIS_DEVSIM;
+
+int run(const std::string& command, std::string* out) {
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[4096];
+  out->clear();
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  const int status = pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+double jsonNumber(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\": ?(-?[0-9.eE+-]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return NAN;
+  return std::stod(m[1]);
+}
+
+std::string jsonFlags(const std::string& json) {
+  const std::regex re("\"flags\": ?\\[([^\\]]*)\\]");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return "<none>";
+  return std::regex_replace(std::string(m[1]), std::regex(" "), "");
+}
+
+class Crosscheck : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    struct stat st;
+    ASSERT_EQ(stat(kMoladis.c_str(), &st), 0)
+        << "the Python pipeline is needed for this check: expected " << kMoladis
+        << " (make setup creates it), found nothing";
+    char tmpl[] = "/tmp/moladis-crosscheck-XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir = tmpl;
+  }
+  void TearDown() override {
+    if (!dir.empty()) {
+      std::string ignored;
+      run("rm -rf '" + dir + "'", &ignored);
+    }
+  }
+
+  // Simulates a throw; returns the CSV path.
+  std::string simulate(int seed, const std::string& sensor) {
+    const std::string csv = dir + "/c" + std::to_string(seed) + sensor + ".csv";
+    std::string out;
+    const int rc = run(kMoladis + " simulate --seed " + std::to_string(seed) + " --sensor " + sensor +
+                           " --out '" + csv + "' --truth '" + dir + "/truth.csv'",
+                       &out);
+    EXPECT_EQ(rc, 0) << out;
+    return csv;
+  }
+
+  std::string dir;
+};
+
+struct Case {
+  int seed;
+  const char* sensor;
+};
+
+class PipelineCrosscheck : public Crosscheck, public ::testing::WithParamInterface<Case> {};
+
+TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
+  const Case c = GetParam();
+  const core::SensorConfig* sensor = core::sensorConfigByName(c.sensor);
+  ASSERT_NE(sensor, nullptr);
+  const std::string csv = simulate(c.seed, c.sensor);
+  std::string py;
+  ASSERT_EQ(run(kMoladis + " process '" + csv + "' --out '" + dir + "/traj.csv' --accel-range-g " +
+                    std::to_string(sensor->accel_range_g) + " --gyro-range-dps " +
+                    std::to_string(sensor->gyro_range_dps),
+                &py),
+            0)
+      << py;
+  const double py_peak = jsonNumber(py, "peak_speed_mps");
+  ASSERT_TRUE(std::isfinite(py_peak)) << py;
+
+  tools::CsvCapture capture;
+  std::string error;
+  ASSERT_TRUE(tools::readCaptureCsv(csv, &capture, &error)) << error;
+  std::vector<core::ImuReading> readings;
+  EXPECT_EQ(tools::captureToReadings(capture, *sensor, &readings), 0u);
+  fakes::DeviceRig rig(*sensor);
+  rig.capture(readings);
+  ASSERT_EQ(rig.device.state(), core::DeviceState::Ready);
+  const core::CaptureSummary& s = rig.store->newestHeld()->summary;
+  const double dev_peak = s.peak_speed_mps;
+  EXPECT_NEAR(dev_peak, py_peak, 0.01 * py_peak)
+      << "device " << dev_peak << " m/s, server " << py_peak << " m/s";
+  // The OLED shows what the status carries: the same peak, in cm/s.
+  EXPECT_NEAR(rig.device.lastPeakSpeedCmps(), py_peak * 100.0, py_peak);
+
+  const char* names[8];
+  const uint32_t n = core::pipelineFlagNames(s.flags, names, 8);
+  std::string flags;
+  for (uint32_t i = 0; i < n; ++i) flags += (i ? ",\"" : "\"") + std::string(names[i]) + "\"";
+  EXPECT_EQ(flags, jsonFlags(py));
+  EXPECT_NEAR(s.clipped_ms, jsonNumber(py, "clipped_ms"), 2.5);  // one sample
+  EXPECT_NEAR(s.release_height_m, jsonNumber(py, "release_height_m"), 0.02);
+}
+
+// Seed 1 does not clip; the others clip at 16 g for 10-400 ms; lsm9ds1_8g clips longest.
+INSTANTIATE_TEST_SUITE_P(Throws, PipelineCrosscheck,
+                         ::testing::Values(Case{1, "lsm9ds1_16g"}, Case{2, "lsm9ds1_16g"},
+                                           Case{8, "lsm9ds1_16g"}, Case{3, "bmi270"},
+                                           Case{5, "lsm9ds1_8g"}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return std::string(info.param.sensor) + "_seed" +
+                                  std::to_string(info.param.seed);
+                         });
+
+// devsim's logs as the Python codec (the server's) reads them.
+class DevsimLogs : public Crosscheck {
+ protected:
+  std::string decodeWithPython(const std::string& log) {
+    std::string out;
+    run(kPython + " -c \"import sys; from moladis.frames import decode_capture_log; "
+                  "s = decode_capture_log(open(sys.argv[1], 'rb').read()); "
+                  "print('ok', s.header.capture_id, len(s.raw), len(s.trajectory), s.end.crc32)\" '" +
+            log + "'",
+        &out);
+    return out;
+  }
+};
+
+TEST_F(DevsimLogs, CompleteLogDecodesAndMatchesTheSummary) {
+  const std::string csv = simulate(2, "lsm9ds1_16g");
+  std::string out;
+  ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --out '" + dir + "/a.log' --capture-id 7 " +
+                    "--notifications-out '" + dir + "/a.json'",
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(jsonNumber(out, "notifications"), 265);
+  EXPECT_EQ(jsonNumber(out, "capture_id"), 7);
+  const long crc = static_cast<long>(jsonNumber(out, "crc32"));
+  const std::string py = decodeWithPython(dir + "/a.log");
+  EXPECT_EQ(py, "ok 7 2856 476 " + std::to_string(crc) + "\n");
+}
+
+TEST_F(DevsimLogs, DroppedNotificationsAreAGapUntilResent) {
+  const std::string csv = simulate(1, "lsm9ds1_16g");
+  std::string out;
+  ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 23 --out '" + dir + "/gap.log' --drop 5,17", &out), 0)
+      << out;
+  EXPECT_NE(decodeWithPython(dir + "/gap.log").find("sequence_gap"), std::string::npos);
+  ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 23 --out '" + dir + "/re.log' --drop 5,17,18 " +
+                    "--resend-dropped",
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(jsonNumber(out, "resent"), 3);
+  EXPECT_EQ(decodeWithPython(dir + "/re.log").rfind("ok 1 2856 476", 0), 0u);
+}
+
+TEST_F(DevsimLogs, DuplicatedNotificationIsRejectedAsTheSpecSays) {
+  const std::string csv = simulate(1, "lsm9ds1_16g");
+  std::string out;
+  ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 185 --out '" + dir + "/dup.log' --dup 3", &out), 0)
+      << out;
+  EXPECT_NE(decodeWithPython(dir + "/dup.log").find("duplicate_sequence"), std::string::npos);
+}
+
+TEST_F(DevsimLogs, BadInputIsNamed) {
+  const std::string csv = dir + "/bad.csv";
+  FILE* f = fopen(csv.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  fputs("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps\n0.0,0,0,1,0,0,0\n0.002,0,x,1,0,0,0\n", f);
+  fclose(f);
+  std::string out;
+  EXPECT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --out '" + dir + "/x.log'", &out), 2);
+  EXPECT_NE(out.find("line 3, column 3: expected a number, got 'x'"), std::string::npos) << out;
+  EXPECT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --out '" + dir + "/x.log' --sensor lsm303", &out), 2);
+  EXPECT_NE(out.find("--sensor: expected one of lsm9ds1_16g, lsm9ds1_8g, bmi270, got 'lsm303'"),
+            std::string::npos)
+      << out;
+}
+
+}  // namespace
+}  // namespace moladis
