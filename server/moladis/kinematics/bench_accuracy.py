@@ -15,6 +15,7 @@ import numpy as np
 
 from . import PIPELINE_VERSION, SENSOR_MODELS, process_imu, simulate_throw
 from .metrics import throw_errors
+from .pipeline import process_moladis
 from .walks import default_walk_dir, run_walk
 
 THROWS = 24
@@ -48,6 +49,13 @@ def _stats(errors: list) -> dict:
     }
 
 
+# What each part is worth: the moladis pipeline with one part swapped out.
+ABLATIONS = {
+    "moladis without clip reconstruction": dict(reconstruct=False),
+    "moladis with Fusion AHRS orientation": dict(orientation="fusion"),
+}
+
+
 def run_throws(count: int) -> tuple[dict, dict]:
     """{(sensor, method): [ThrowErrors]}, {sensor: [clipped_ms]}."""
     errors: dict[tuple[str, str], list] = {}
@@ -60,6 +68,11 @@ def run_throws(count: int) -> tuple[dict, dict]:
                 result = process_imu(samples, accel_range_g=model.accel_range_g,
                                      gyro_range_dps=model.gyro_range_dps, method=method)
                 errors.setdefault((sensor, method), []).append(throw_errors(result, truth))
+            if sensor in SIXTEEN_G + UNCLIPPED:
+                for name, options in ABLATIONS.items():
+                    result = process_moladis(samples, accel_range_g=model.accel_range_g,
+                                             gyro_range_dps=model.gyro_range_dps, **options)
+                    errors.setdefault((sensor, name), []).append(throw_errors(result, truth))
     return errors, clipped
 
 
@@ -94,6 +107,23 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
             errs = [e for s in sensors for e in errors[(s, method)]]
             lines.append(_row(f"**{label}**" if len(sensors) > 1 or label.startswith("unclipped") else label,
                               method, _stats(errs), note))
+    lines += [
+        "",
+        "Ablations (same throws): the moladis pipeline with one part swapped out, beside the thesis.",
+        "",
+        "| sensors | variant | throws | clipped (median ms) | speed med % | speed p90 % | bias % | "
+        "RMSE med m | release pt med m | height med m | angle med deg |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for label, sensors, only_clipped in (("+-16 g", SIXTEEN_G, False),
+                                         ("+-16 g, clipped throws only", SIXTEEN_G, True),
+                                         ("highg", UNCLIPPED, False)):
+        keep = {s: [ms > 0 or not only_clipped for ms in clipped[s]] for s in sensors}
+        ms = np.array([m for s in sensors for m, k in zip(clipped[s], keep[s]) if k])
+        note = f"{np.median(ms):.0f} ({np.mean(ms > 0):.0%} clip)"
+        for name in ("moladis", "thesis", *ABLATIONS):
+            errs = [e for s in sensors for e, k in zip(errors[(s, name)], keep[s]) if k]
+            lines.append(_row(label, name, _stats(errs), note))
     lines += ["", "Gain over the thesis chain (ratio of median |peak speed error|, thesis / moladis):", ""]
     for sensor in SENSOR_MODELS:
         ours = _stats(errors[(sensor, "moladis")])["speed_med"]

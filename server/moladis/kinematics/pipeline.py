@@ -29,6 +29,29 @@ def _mag_disturbed(mag_ut: np.ndarray, start_mean_ut: np.ndarray) -> bool:
     return bool(np.any(np.abs(norm - ref) > MAG_DEVIATION * ref))
 
 
+def fusion_orientation(q0, gyro_dps, accel_g, dt_s, gyro_range_dps) -> np.ndarray:
+    """x-io Fusion AHRS (gain 0.5, 10 degree acceleration rejection), started at q0.
+
+    The alternative we measured against the smoother (bench/accuracy.md, ablation rows)."""
+    import imufusion
+
+    rate_hz = 1.0 / float(np.median(dt_s))
+    ahrs = imufusion.Ahrs()
+    ahrs.set_settings(imufusion.AhrsSettings(
+        sample_rate=rate_hz, convention=imufusion.CONVENTION_NWU, gain=0.5,
+        gyroscope_range=gyro_range_dps, acceleration_rejection=10.0, magnetic_rejection=0.0,
+        rejection_timeout=5.0 * rate_hz))
+    ahrs.set_quaternion(np.asarray(q0, dtype=float))
+    ahrs.skip_startup()
+    out = np.empty((len(dt_s), 4))
+    out[0] = q0
+    for k in range(1, len(dt_s)):
+        ahrs.set_sample_period(float(dt_s[k]))
+        ahrs.update_no_magnetometer(gyro_dps[k].copy(), accel_g[k].copy())
+        out[k] = ahrs.get_quaternion()
+    return out
+
+
 def release_metrics(time_s, position_m, velocity_mps, speed_mps):
     k = int(np.argmax(speed_mps))
     v = velocity_mps[k]
@@ -42,7 +65,11 @@ def process_moladis(
     accel_range_g: float = 16.0,
     gyro_range_dps: float = 2000.0,
     stationary: StationarySettings = DEFAULT_STATIONARY,
+    reconstruct: bool = True,
+    orientation: str = "smoother",
 ) -> KinematicsResult:
+    """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
+    (what the clip reconstruction and the orientation smoother are each worth)."""
     t = samples.time_s
     n = len(t)
     flags: list[str] = []
@@ -80,12 +107,14 @@ def process_moladis(
             flags.append("mag_disturbed")
             mag_mean = None
     q0 = initial_orientation(accel[first].mean(axis=0), mag_mean)
-    q_raw = quat.integrate_gyro(q0, gyro_rps, dt)
-    # Tilt corrections use only still runs that are far from saturation (they always are).
-    q = smooth_orientation(q_raw, accel, gyro_rps, dt, still_runs if has_start else [])
+    if orientation == "fusion":
+        q = fusion_orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
+    else:
+        q_raw = quat.integrate_gyro(q0, gyro_rps, dt)
+        q = smooth_orientation(q_raw, accel, gyro_rps, dt, still_runs if has_start else [])
     rot = quat.to_matrix(q)
 
-    accel_fixed = reconstruct_clipped(accel, clip, t, gyro_rps, rot)
+    accel_fixed = reconstruct_clipped(accel, clip, t, gyro_rps, rot) if reconstruct else accel
     clipped_any = clip.mask.any(axis=1)
     clipped_ms = float(np.sum(dt[clipped_any]) * 1e3)
     if clipped_any.any():
