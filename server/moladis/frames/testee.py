@@ -1,7 +1,12 @@
-"""Conformance testee (SPEC 10): one hex input per stdin line, one canonical JSON line out."""
+"""Conformance testee (SPEC 10): one hex input per stdin line, one canonical JSON line out.
+
+With `--encode`, each line is `{"chunk_bytes":N,"session":S}` (chunk_bytes optional) and the answer
+is the hex capture log, or an error line.
+"""
 
 from __future__ import annotations
 
+import json
 import re
 import sys
 
@@ -9,7 +14,8 @@ from .canonical import canonical_json
 from .control import decode_command, decode_status
 from .errors import FrameError
 from .legacy import decode_legacy_log
-from .stream import decode_capture_log
+from .model import Session
+from .stream import decode_capture_log, encode_capture_log
 
 _HEX = re.compile(r"[0-9a-fA-F]*\Z")
 _KINDS = ("log", "legacy", "status", "command")
@@ -37,9 +43,26 @@ def answer(line: str) -> str:
     return canonical_json(out)
 
 
+def answer_encode(line: str) -> str:
+    try:
+        request = json.loads(line)
+        return encode_capture_log(Session.from_canonical(request["session"]), request.get("chunk_bytes")).hex()
+    except FrameError as exc:
+        return canonical_json(exc.to_canonical())
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        print(f"testee-py: cannot encode: {exc!r}", file=sys.stderr)
+        return canonical_json({"error": "bad_field", "offset": 0, "ok": False})
+
+
 def main() -> int:
     stdin = sys.stdin.buffer
     out = sys.stdout
+    if "--encode" in sys.argv[1:]:
+        for raw in stdin:
+            if raw.strip():
+                out.write(answer_encode(raw.decode("utf-8")) + "\n")
+        out.flush()
+        return 0
     for raw in stdin:
         if raw.endswith(b"\n"):
             raw = raw[:-1]
