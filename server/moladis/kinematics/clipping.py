@@ -27,7 +27,8 @@ from .stationary import runs
 from .types import STANDARD_GRAVITY_MPS2
 
 CLIP_NEAR_RANGE = 0.95  # a flat top at >= 95 % of the nominal range is saturation
-CLIP_TOLERANCE = 1e-3  # relative: saturated readings repeat the same count
+CLIP_TOLERANCE = 1e-4  # relative (2-3 LSB): saturated readings repeat the same count
+CLIP_MIN_SAMPLES = 3  # a smooth unclipped peak rarely has 3 samples that close to its top
 MERGE_GAP_S = 0.10  # clipped stretches closer than this share one fit
 FIT_MARGIN_S = 0.10  # unclipped data on each side of a stretch used by the fit
 SLOPE_RIDGE = 1e-3  # per row, on the drift terms: keeps them from soaking up noise
@@ -52,7 +53,7 @@ def detect_clipping(accel_g: np.ndarray, accel_range_g: float) -> ClipReport:
             if top < CLIP_NEAR_RANGE * accel_range_g:
                 continue
             sel = x >= top * (1.0 - CLIP_TOLERANCE)
-            if np.count_nonzero(sel) >= 2:
+            if np.count_nonzero(sel) >= CLIP_MIN_SAMPLES:
                 mask[sel, axis] = True
                 level[axis, side] = top
     return ClipReport(mask=mask, level_g=level)

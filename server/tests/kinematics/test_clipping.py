@@ -25,8 +25,8 @@ def test_flat_tops_are_detected_as_clipping():
     _, _, _, truth, clipped = _rigid_lever_arm(16.0)
     report = detect_clipping(clipped, accel_range_g=16.0)
     assert np.all(report.mask[np.abs(truth) >= 16.0])
-    # Within the 0.1 % tolerance of the flat top, and nowhere else.
-    assert np.array_equal(report.mask, np.abs(clipped) >= 16.0 * (1 - 1e-3))
+    # Within the 0.01 % tolerance of the flat top, and nowhere else.
+    assert np.array_equal(report.mask, np.abs(clipped) >= 16.0 * (1 - 1e-4))
     assert report.level_g[0, 0] == 16.0
 
 
