@@ -30,8 +30,9 @@ class SensorScales:
 SENSOR_SCALES: dict[str, SensorScales] = {
     "LSM9DS1": SensorScales({2: 61000, 4: 122000, 8: 244000, 16: 732000},
                             {245: 8750, 500: 17500, 2000: 70000}, (400, 14000)),
+    # BMI270 gyroscope: 16.4 LSB/dps at 2000 dps (datasheet), not 2000/32768.
     "BMI270_BMM150": SensorScales({2: 61035, 4: 122070, 8: 244141, 16: 488281},
-                                  {125: 3815, 250: 7629, 500: 15259, 1000: 30518, 2000: 61035}, (1300, 312500)),
+                                  {125: 3815, 250: 7622, 500: 15244, 1000: 30488, 2000: 60976}, (1300, 312500)),
     "LSM6DSO32": SensorScales({4: 122000, 8: 244000, 16: 488000, 32: 976000},
                               {125: 4375, 250: 8750, 500: 17500, 1000: 35000, 2000: 70000}, None),
     # A +-200 g part (ADXL375, 49 mg/LSB) beside a 2000 dps gyroscope, for the fastest throws.

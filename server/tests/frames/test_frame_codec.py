@@ -162,3 +162,13 @@ def test_canonical_json_refuses_floats_and_sorts_keys() -> None:
 ])
 def test_testee_line_handling(line: str, expected: str) -> None:
     assert answer(line) == expected
+
+
+def test_scale_table_matches_spec_json() -> None:
+    from moladis.frames import SENSOR_SCALES
+
+    for model, scales in SPEC["sensor_scales"].items():
+        ours = SENSOR_SCALES[model]
+        assert {int(k): v for k, v in scales["accel_scale_ng"].items()} == ours.accel_ng
+        assert {int(k): v for k, v in scales["gyro_scale_udps"].items()} == ours.gyro_udps
+        assert (scales["mag_range_uT"], scales["mag_scale_pT"]) == (ours.mag or (0, 0))
