@@ -35,9 +35,14 @@ def initial_orientation(accel_mean_g: np.ndarray, mag_mean_ut: np.ndarray | None
     return quat.multiply(quat.about_z(-heading), q_tilt)
 
 
-def tilt_correction(q: np.ndarray, accel_mean_g: np.ndarray) -> np.ndarray:
-    """Earth-frame rotation vector (horizontal) that makes the measured gravity vertical."""
-    measured_up_e = quat.rotate(q, accel_mean_g)
+def tilt_correction(q: np.ndarray, accel_g: np.ndarray) -> np.ndarray:
+    """Earth-frame rotation vector (horizontal) that makes the measured gravity vertical.
+
+    q and accel_g are one sample or matching (n, 4), (n, 3) arrays: each reading is rotated to
+    the earth frame with its own orientation before averaging, because a foot in stance still
+    rolls (10 degrees in 0.25 s) and averaging in the body frame would blur that into tilt.
+    """
+    measured_up_e = np.atleast_2d(quat.rotate(q, accel_g)).mean(axis=0)
     measured_up_e = measured_up_e / np.linalg.norm(measured_up_e)
     axis = np.cross(measured_up_e, UP)
     s = np.linalg.norm(axis)
@@ -60,8 +65,8 @@ def smooth_orientation(
     correction = np.array([1.0, 0.0, 0.0, 0.0])  # earth-frame correction applied so far
     turned = np.concatenate(([0.0], np.cumsum(np.linalg.norm(gyro_rps[1:], axis=1) * dt_s[1:])))
     for (_, prev_end), (start, end) in zip(still_runs[:-1], still_runs[1:]):
-        q_here = quat.multiply(correction, q_raw[start])
-        delta = tilt_correction(q_here, accel_g[start : end + 1].mean(axis=0))
+        q_here = quat.multiply(correction, q_raw[start : end + 1])
+        delta = tilt_correction(q_here, accel_g[start : end + 1])
         span = turned[start] - turned[prev_end]
         seg = slice(prev_end + 1, start)
         if span > 1e-9:
