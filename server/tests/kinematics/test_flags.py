@@ -1,0 +1,98 @@
+import json
+
+import numpy as np
+import pytest
+
+from moladis.kinematics import (
+    FLAG_MESSAGES,
+    Calibration,
+    ImuSamples,
+    flag_message,
+    process_imu,
+    simulate_throw,
+)
+
+
+@pytest.fixture(scope="module")
+def throw():
+    return simulate_throw(9, "bmi270", 21.0)
+
+
+def _cut(samples: ImuSamples, keep: slice) -> ImuSamples:
+    mag = None if samples.mag_uT is None else samples.mag_uT[keep]
+    return ImuSamples(samples.time_s[keep], samples.accel_g[keep], samples.gyro_dps[keep], mag)
+
+
+def test_clean_capture_has_only_the_clip_flag(throw):
+    samples, truth = throw
+    result = process_imu(samples)
+    assert truth.clipped_ms > 0
+    assert result.flags == ["accel_clipped"]
+
+
+def test_missing_still_periods_are_flagged(throw):
+    samples, truth = throw
+    late_start = _cut(samples, slice(int(truth.params["still_start_s"] * 476) + 20, None))
+    assert "no_still_start" in process_imu(late_start).flags
+    early_end = _cut(samples, slice(0, truth.peak_index + 100))
+    flags = process_imu(early_end).flags
+    assert "no_still_end" in flags and "no_still_start" not in flags
+
+
+def test_magnet_near_the_sensor_is_flagged(throw):
+    samples, _ = throw
+    mag = samples.mag_uT.copy()
+    mag[1500:1700] += [60.0, 0.0, 0.0]  # a steel rail next to the circle
+    disturbed = ImuSamples(samples.time_s, samples.accel_g, samples.gyro_dps, mag)
+    assert "mag_disturbed" in process_imu(disturbed).flags
+    assert "mag_disturbed" not in process_imu(samples).flags
+
+
+def test_gyro_over_range_is_flagged(throw):
+    samples, _ = throw
+    fast = ImuSamples(samples.time_s, samples.accel_g, samples.gyro_dps * 4.0, samples.mag_uT)
+    assert "gyro_over_range" in process_imu(fast).flags
+
+
+def test_motionless_capture_gives_zero_speed():
+    t = np.arange(0, 2, 1 / 476)
+    still = ImuSamples(t, np.tile([0.0, 0.0, 1.0], (len(t), 1)), np.zeros((len(t), 3)))
+    result = process_imu(still)
+    assert result.peak_speed_mps == 0.0 and result.release_angle_deg == 0.0
+    assert np.all(result.position_m == 0)
+    assert result.flags == []
+
+
+def test_every_flag_has_a_sentence_and_summary_is_json(throw):
+    samples, _ = throw
+    summary = process_imu(samples).summary()
+    json.dumps(summary)
+    assert summary["messages"] == [flag_message(code, clipped_ms=summary["clipped_ms"])
+                                   for code in summary["flags"]]
+    assert flag_message("accel_clipped", clipped_ms=140.2) == \
+        "accelerometer clipped for 140 ms — speed reconstructed"
+    for code in ("accel_clipped", "gyro_over_range", "no_still_start", "no_still_end",
+                 "mag_disturbed", "clip_fit_poor"):
+        assert FLAG_MESSAGES[code]
+
+
+def test_calibration_is_applied_first(throw):
+    samples, _ = throw
+    cal = Calibration(accel_offset_g=(0.02, -0.01, 0.03), accel_slope=(1.01, 0.99, 1.0),
+                      gyro_offset_dps=(0.5, -0.4, 0.2), gyro_slope=(1.1, 1.0, 0.95),
+                      mag_hard_iron_uT=(3.0, -2.0, 10.0))
+    # Undo the calibration on the data, then let process_imu apply it: same answer.
+    raw = ImuSamples(
+        samples.time_s,
+        samples.accel_g / np.array(cal.accel_slope) + np.array(cal.accel_offset_g),
+        samples.gyro_dps / np.array(cal.gyro_slope) + np.array(cal.gyro_offset_dps),
+        samples.mag_uT + np.array(cal.mag_hard_iron_uT),
+    )
+    ours = process_imu(raw, calibration=cal)
+    reference = process_imu(samples)
+    assert abs(ours.peak_speed_mps - reference.peak_speed_mps) < 1e-6
+
+
+def test_unknown_method_is_rejected(throw):
+    with pytest.raises(ValueError, match="unknown method 'kalman': expected one of moladis, thesis"):
+        process_imu(throw[0], method="kalman")
