@@ -27,3 +27,22 @@ def test_malformed_capture_exits_2_with_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1
     assert "line 3, column 4 (az_g)" in err
+
+
+def test_bench_accuracy_quick_writes_the_table(tmp_path, capsys):
+    out = tmp_path / "accuracy.md"
+    assert main(["bench", "accuracy", "--quick", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "| **all +-16 g (lsm9ds1_16g, bmi270)** | moladis | 10 |" in text
+    assert "| lsm9ds1_16g | thesis | 5 |" in text
+    assert "short_walk" in text  # the x-io walks are part of the benchmark
+
+
+def test_simulate_help_lists_sensor_models(capsys):
+    import pytest
+
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    help_text = capsys.readouterr().out
+    for name in ("lsm9ds1_8g", "lsm9ds1_16g", "bmi270", "lsm6dso32", "highg"):
+        assert name in help_text
