@@ -129,31 +129,29 @@ def table(rows: list[Row], agreeing: list[str], n: int) -> str:
             f"byte-identically by {', '.join(codecs[c] for c in agreeing)}.\n\n" + "\n".join(lines))
 
 
+def measure() -> tuple[list[Row], list[bytes], int]:
+    """The table rows and the v1 logs they were measured from."""
+    samples, traj = capture()
+    n = len(samples.time_s)
+    configs = [(mtu, stride, has_mag, "v1") for has_mag in (False, True) for mtu in (23, 247) for stride in (1, 4)]
+    configs += [(mtu, 6, True, "v1 (firmware default)") for mtu in (23, 247)]
+    rows, logs = [], []
+    for mtu, stride, has_mag, label in configs:
+        log = encode(samples, traj, mtu=mtu, stride=stride, has_mag=has_mag)
+        recs = records(log)
+        rows.append(Row(label, mtu, stride, has_mag, sum(map(len, recs)), len(recs), len(log), n))
+        logs.append(log)
+    for k in (5, 7):  # magnetometer, traj_stride 4, MTU 23 and 247
+        rows.append(delta_row(decode_capture_log(logs[k]), rows[k]))
+    return rows, logs, n
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-write", action="store_true", help="print the table, leave SPEC.md alone")
     args = parser.parse_args()
-    samples, traj = capture()
-    n = len(samples.time_s)
-    rows, logs, sessions = [], [], []
-    for has_mag in (False, True):
-        for mtu in (23, 247):
-            for stride in (1, 4):
-                log = encode(samples, traj, mtu=mtu, stride=stride, has_mag=has_mag)
-                recs = records(log)
-                rows.append(Row("v1", mtu, stride, has_mag, sum(map(len, recs)), len(recs), len(log), n))
-                logs.append(log)
-                sessions.append(decode_capture_log(log))
-    for mtu in (23, 247):  # the firmware's own setting
-        log = encode(samples, traj, mtu=mtu, stride=6, has_mag=True)
-        recs = records(log)
-        rows.append(Row("v1 (firmware default)", mtu, 6, True, sum(map(len, recs)), len(recs), len(log), n))
-        logs.append(log)
-        sessions.append(decode_capture_log(log))
-    agreeing = other_codecs(logs)
-    for k in (5, 7):  # mag, stride 4, MTU 23 and 247
-        rows.append(delta_row(sessions[k], rows[k]))
-    text = table(rows, agreeing, n)
+    rows, logs, n = measure()
+    text = table(rows, other_codecs(logs), n)
     print(text)
     if not args.no_write:
         spec = SPEC.read_text()
