@@ -63,8 +63,8 @@ def _range(value: int, lo: int, hi: int, what: str) -> int:
     return value
 
 
-def header_body(h: SessionHeader, *, flags: int | None = None, reserved: int = 0) -> bytes:
-    """The 138-byte SessionHeader body; `flags`/`reserved` overrides exist for invalid vectors."""
+def header_body(h: SessionHeader) -> bytes:
+    """The 138-byte SessionHeader body."""
     if h.sensor_model not in SENSOR_MODELS:
         raise FrameError("value_out_of_range", 0, f"sensor_model: need one of {sorted(SENSOR_MODELS)}, got {h.sensor_model!r}")
     try:
@@ -80,16 +80,16 @@ def header_body(h: SessionHeader, *, flags: int | None = None, reserved: int = 0
     c = h.calibration
     u8, u16, u32 = 0xFF, 0xFFFF, 0xFFFFFFFF
     head = _HEADER_FMT.pack(
-        _range(h.spec_version, 0, u8, "spec_version"), SENSOR_MODELS[h.sensor_model], device_id, *fw,
-        (1 if h.has_mag else 0) if flags is None else flags,
+        _range(h.spec_version, 1, 1, "spec_version"), SENSOR_MODELS[h.sensor_model], device_id, *fw,
+        1 if h.has_mag else 0,
         _range(h.capture_id, 0, u16, "capture_id"),
-        _range(h.sample_count, 0, u32, "sample_count"), _range(h.odr_mhz, 0, u32, "odr_mhz"),
+        _range(h.sample_count, 1, u32, "sample_count"), _range(h.odr_mhz, 1, u32, "odr_mhz"),
         _range(h.accel_range_g, 0, u16, "accel_range_g"), _range(h.gyro_range_dps, 0, u16, "gyro_range_dps"),
         _range(h.mag_range_uT, 0, u16, "mag_range_uT"), _range(h.accel_scale_ng, 0, u32, "accel_scale_ng"),
         _range(h.gyro_scale_udps, 0, u32, "gyro_scale_udps"), _range(h.mag_scale_pT, 0, u32, "mag_scale_pT"),
         _range(h.start_unix_ms, 0, 2**64 - 1, "start_unix_ms"), _range(h.start_uptime_ms, 0, u32, "start_uptime_ms"),
         _range(h.raw_per_frame, 0, u8, "raw_per_frame"), _range(h.traj_per_frame, 0, u8, "traj_per_frame"),
-        _range(h.traj_stride, 0, u8, "traj_stride"), reserved,
+        _range(h.traj_stride, 0, u8, "traj_stride"), 0,
     )
     i16 = (-(2**15), 2**15 - 1)
     i32 = (-(2**31), 2**31 - 1)

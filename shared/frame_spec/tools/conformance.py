@@ -282,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=20261213)
     parser.add_argument("--timeout", type=float, default=900.0, help="seconds per testee")
     parser.add_argument("--show", type=int, default=MAX_SHOWN, help="disagreements to print")
+    parser.add_argument("--testee", action="append", default=[], metavar="NAME=PATH",
+                        help="run PATH in place of tests/conformance/testee-NAME (to test the runner itself)")
     args = parser.parse_args(argv)
 
     wanted = [t.strip() for t in args.only.split(",") if t.strip()]
@@ -289,6 +291,11 @@ def main(argv: list[str] | None = None) -> int:
     if unknown or not wanted:
         parser.error(f"--only: need names from {','.join(TESTEES)}, got {args.only!r}")
     testees = {t: CONFORMANCE_DIR / f"testee-{t}" for t in wanted}
+    for override in args.testee:
+        name, sep, path = override.partition("=")
+        if not sep or name not in testees:
+            parser.error(f"--testee: need NAME=PATH with NAME in --only, got {override!r}")
+        testees[name] = Path(path)
     missing = [str(p) for p in testees.values() if not (p.is_file() and os.access(p, os.X_OK))]
     if missing:
         print(f"missing testee(s): {', '.join(missing)} (build them with `make setup`, or pass --only)")

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import random
 import struct
 import sys
@@ -35,7 +34,6 @@ from moladis.frames import (
     encode_legacy_log,
     encode_status,
 )
-from moladis.frames.legacy import encode_legacy_frame
 from moladis.frames.model import RESULTS, STATES
 from moladis.frames.stream import (
     T_END,
@@ -128,13 +126,6 @@ def frames_of(s: Session) -> list[bytes]:
         p += 3 + n
     assert out[-1][0] == T_END
     return out[:-1]
-
-
-def header_frame(s: Session, **overrides) -> bytes:
-    body = bytearray(header_body(s.header))
-    for offset, value in overrides.get("patch", {}).items():
-        body[offset] = value
-    return frame(T_HEADER, bytes(body))
 
 
 # ------------------------------------------------------------------ vector table
@@ -235,7 +226,7 @@ def valid_logs() -> None:
                                        mag_soft_iron_ppm=(1010000, -2000, 1500, -2000, 990000, 300, 1500, 300, 1005000))
     add("log_calibration", "log", log_of(s), "A non-identity calibration with negative biases and gains.")
     add("log_bmi270_bmm150", "log", log_of(session(5, has_mag=True, sensor_model="BMI270_BMM150", accel_scale_ng=488281,
-                                                  gyro_scale_udps=61035, mag_scale_pT=312500, mag_range_uT=1300)),
+                                                  gyro_scale_udps=60976, mag_scale_pT=312500, mag_range_uT=1300)),
         "Rev2 board: BMI270 with BMM150 magnetometer and its scale factors.")
     add("log_lsm6dso32", "log", log_of(session(5, sensor_model="LSM6DSO32", accel_range_g=32,
                                               accel_scale_ng=976000)), "LSM6DSO32 at +-32 g, no magnetometer.")

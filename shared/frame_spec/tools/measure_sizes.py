@@ -11,7 +11,6 @@ any codec writes different bytes or any testee decodes them differently.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import re
 import subprocess
