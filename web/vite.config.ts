@@ -1,17 +1,27 @@
 /// <reference types="vitest/config" />
 import { createHash } from "node:crypto";
-import { readFileSync } from "node:fs";
+import { readdirSync, readFileSync } from "node:fs";
+import { join, relative } from "node:path";
 import { fileURLToPath } from "node:url";
 import { defineConfig, type Plugin } from "vite";
 
 const swTemplatePath = fileURLToPath(new URL("./src/sw/service-worker.js", import.meta.url));
+const publicDir = fileURLToPath(new URL("./public", import.meta.url));
+
+/** public/ files (manifest, icons, the simulated device's capture) are copied, not bundled. */
+function publicFiles(dir = publicDir): string[] {
+  return readdirSync(dir, { withFileTypes: true }).flatMap((entry) => {
+    const path = join(dir, entry.name);
+    return entry.isDirectory() ? publicFiles(path) : [`/${relative(publicDir, path).split("\\").join("/")}`];
+  });
+}
 
 /** Files the service worker caches on install: everything but chunks that pull in plotly
  * (about 1.4 MB; cached at run time the first time a chart page opens). */
 type BundleItem = { type: "chunk"; moduleIds: string[] } | { type: "asset" };
 
 function precacheList(bundle: Record<string, BundleItem>): string[] {
-  const files = ["/", "/index.html"];
+  const files = ["/", "/index.html", ...publicFiles()];
   for (const [fileName, item] of Object.entries(bundle)) {
     if (fileName.endsWith(".map") || fileName === "sw.js" || fileName.startsWith(".vite/")) continue;
     if (item.type === "chunk" && item.moduleIds.some((id) => id.includes("plotly.js-dist-min"))) continue;

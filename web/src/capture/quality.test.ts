@@ -28,6 +28,14 @@ describe("qualityNotes", () => {
     expect(note?.message).toBe("accelerometer clipped for 141 ms — the device's speed there is too low; the server reconstructs it");
   });
 
+  it("finds clipping below the int16 end, where the sensor's own limit holds for several samples", () => {
+    const raw = Array.from({ length: 952 }, (_, i) => [i ? STEP_US : 0, 10, i >= 200 && i < 300 ? -27322 : 100, 2048, 0, 0, 0]);
+    expect(qualityNotes(session(raw))[0]?.message).toContain("accelerometer clipped for 210 ms");
+    // a single large value is a peak, not a rail
+    const peak = Array.from({ length: 952 }, (_, i) => [i ? STEP_US : 0, i === 300 ? 27322 : 10, 0, 2048, 0, 0, 0]);
+    expect(qualityNotes(session(peak))).toEqual([]);
+  });
+
   it("reports timing gaps, a short capture and a missing device trajectory", () => {
     const raw = Array.from({ length: 100 }, (_, i) => [i === 0 ? 0 : i === 50 ? 12000 : STEP_US, 0, 0, 0, 0, 0, 0]);
     expect(qualityNotes(session(raw, [])).map((n) => n.code)).toEqual(["timing_gaps", "capture_too_short", "no_device_trajectory"]);

@@ -10,14 +10,30 @@ export interface QualityNote {
 const I16_LIMIT = 32767; // a count at ±full scale means the sensor saturated
 const MIN_CAPTURE_S = 1;
 
-/** Duration in ms of the samples where any of the three axes `from..from+2` is at full scale. */
+/** A sensor clips at its real limit, which can sit below the int16 range (the LSM9DS1 at ±16 g
+ * stops near 20 g, 27322 counts): an axis is clipped where it holds its largest magnitude for
+ * several samples, or reaches the int16 end. */
+const MIN_RAIL_SAMPLES = 3;
+const MIN_RAIL_FRACTION = 0.5;
+
+function railOf(session: Session, column: number): number | null {
+  let max = 0;
+  for (const s of session.raw) max = Math.max(max, Math.abs(s[column]!));
+  if (max >= I16_LIMIT) return max;
+  if (max < MIN_RAIL_FRACTION * I16_LIMIT) return null;
+  let atMax = 0;
+  for (const s of session.raw) if (Math.abs(s[column]!) === max) atMax++;
+  return atMax >= MIN_RAIL_SAMPLES ? max : null;
+}
+
+/** Duration in ms of the samples where any of the three axes `from..from+2` is clipped. */
 function saturatedMs(session: Session, from: number): number {
-  let us = 0;
+  const rails = [from, from + 1, from + 2].map((c) => [c, railOf(session, c)] as const).filter(([, r]) => r !== null);
+  if (rails.length === 0) return 0;
   const nominal_us = 1e9 / session.header.odr_mhz;
+  let us = 0;
   for (const s of session.raw) {
-    if (Math.abs(s[from]!) >= I16_LIMIT || Math.abs(s[from + 1]!) >= I16_LIMIT || Math.abs(s[from + 2]!) >= I16_LIMIT) {
-      us += s[0]! > 0 ? s[0]! : nominal_us;
-    }
+    if (rails.some(([c, rail]) => Math.abs(s[c]!) >= rail!)) us += s[0]! > 0 ? s[0]! : nominal_us;
   }
   return us / 1000;
 }

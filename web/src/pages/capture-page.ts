@@ -277,6 +277,8 @@ class CapturePage {
       this.view.show(shown.path);
     }
     el(this.root, "device-peak").textContent = fmt(shown.devicePeak_mps, 2, "m/s");
+    el(this.root, "device-peak").dataset.value = String(shown.devicePeak_mps ?? "");
+    delete el(this.root, "server-peak").dataset.value;
     el(this.root, "server-peak").textContent = "not uploaded yet";
     this.renderFlags(notes);
     el(this.root, "save").hidden = shown.kind !== "moladis";

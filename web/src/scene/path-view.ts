@@ -154,6 +154,7 @@ export class PathView {
       this.dirty = false;
       this.renderer.render(this.scene, this.camera);
       this.renderCount++;
+      this.canvas.dataset.renders = String(this.renderCount); // read by the orbit frame-rate measurement
       if (this.main) this.lastPathRender_ms = performance.now();
       for (const listener of this.renderListeners) listener();
     });

@@ -1,0 +1,110 @@
+// Debian's Chromium through playwright-core: a fresh profile per test, every console error and
+// page error collected, the fake Bluetooth injected when a test wants a device.
+import { mkdirSync, mkdtempSync, readFileSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+import { chromium, type BrowserContext, type Page } from "playwright-core";
+import type { DevsimCapture } from "./devsim";
+import { logRecords } from "./devsim";
+import { ROOT } from "./server";
+
+export const ARTIFACTS = join(ROOT, "test-artifacts/e2e");
+const FAKE_SOURCE = readFileSync(join(import.meta.dirname, "../fake-bluetooth.js"), "utf8");
+
+export interface FakeOptions {
+  disconnectAfterSeq?: number | null;
+  failReconnects?: number;
+  heldAtStart?: number;
+}
+
+export interface Session {
+  context: BrowserContext;
+  page: Page;
+  errors: string[];
+  close(): Promise<void>;
+}
+
+export async function openBrowser(name: string, options: { viewport?: { width: number; height: number } } = {}): Promise<Session> {
+  const profile = mkdtempSync(join(tmpdir(), "moladis-e2e-chromium-"));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath: "/usr/bin/chromium",
+    headless: true,
+    viewport: options.viewport ?? { width: 1000, height: 860 },
+    args: ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+  });
+  const page = context.pages()[0] ?? (await context.newPage());
+  const errors: string[] = [];
+  const watch = (p: Page) => {
+    p.on("console", (m) => {
+      if (m.type() === "error") errors.push(`[${name}] console: ${m.text()} @ ${p.url()}`);
+    });
+    p.on("pageerror", (e) => errors.push(`[${name}] page error: ${e.message} @ ${p.url()}`));
+  };
+  watch(page);
+  context.on("page", watch);
+  return {
+    context,
+    page,
+    errors,
+    close: async () => {
+      await context.close();
+      rmSync(profile, { recursive: true, force: true });
+    },
+  };
+}
+
+/** navigator.bluetooth replaying `capture` (firstPass = devsim's log, resends from its list). */
+export async function installFakeBluetooth(context: BrowserContext, capture: DevsimCapture, options: FakeOptions = {}): Promise<void> {
+  const config = {
+    name: "MOLADIS-e5f6",
+    notifications: capture.notifications,
+    firstPass: logRecords(capture.log),
+    crc32: capture.summary.crc32,
+    captureId: capture.summary.capture_id,
+    peakCmps: Math.round(capture.summary.peak_speed_mps * 100),
+    mtu: capture.summary.mtu,
+    battery: 81,
+    firmware: "1.0.0",
+    perTick: 4,
+    tick_ms: 5,
+    phases_ms: [300, 600, 200],
+    heldAtStart: options.heldAtStart ?? 0,
+    disconnectAfterSeq: options.disconnectAfterSeq ?? null,
+    failReconnects: options.failReconnects ?? 0,
+  };
+  await context.addInitScript({ content: `window.__FAKE_BLE_CONFIG__ = ${JSON.stringify(config)};\n${FAKE_SOURCE}` });
+}
+
+export async function screenshot(page: Page, name: string): Promise<void> {
+  mkdirSync(ARTIFACTS, { recursive: true });
+  await page.screenshot({ path: join(ARTIFACTS, `${name}.png`), fullPage: true });
+}
+
+export async function login(page: Page, base: string, email: string, password: string): Promise<void> {
+  await page.goto(`${base}/login`);
+  await page.fill("input[name=email]", email);
+  await page.fill("input[name=password]", password);
+  await page.click("form [type=submit]");
+  await page.waitForURL((url) => !url.pathname.startsWith("/login"), { timeout: 15_000 });
+}
+
+/** Pixels of the 3D view that carry colour (the speed-coloured path): the background, grid and
+ * circle are all grey or near-black, so a blank or path-less scene has almost none. */
+export async function colourfulPixels(page: Page, selector = "canvas.path-canvas"): Promise<number> {
+  return page.evaluate((sel) => {
+    const canvas = document.querySelector<HTMLCanvasElement>(sel);
+    if (!canvas) return -1;
+    const copy = document.createElement("canvas");
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const g = copy.getContext("2d")!;
+    g.drawImage(canvas, 0, 0);
+    const px = g.getImageData(0, 0, copy.width, copy.height).data;
+    let n = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const r = px[i]!, gg = px[i + 1]!, b = px[i + 2]!;
+      if (Math.max(r, gg, b) - Math.min(r, gg, b) > 60) n++;
+    }
+    return n;
+  }, selector);
+}

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Browser tests: builds what they need (device simulator, web app), then runs tests/e2e/runner.ts.
+#   tests/e2e/run.sh                         SQLite and PostgreSQL
+#   E2E_DATABASES=sqlite tests/e2e/run.sh    one database
+#   E2E_ONLY=disconnect tests/e2e/run.sh     tests whose name contains a word
+# Needs: Debian's chromium and postgresql (installed here with apt when missing and run as root),
+# the repo's .venv (make setup) and web/node_modules (npm ci in web/).
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+cd "$ROOT"
+
+need_apt=()
+[ -x /usr/bin/chromium ] || need_apt+=(chromium)
+compgen -G "/usr/lib/postgresql/*/bin/initdb" >/dev/null || need_apt+=(postgresql)
+if [ ${#need_apt[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ]; then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
+  else
+    echo "e2e: missing Debian packages: ${need_apt[*]} (apt-get install ${need_apt[*]})" >&2
+    echo "0 passed, 1 failed"
+    exit 1
+  fi
+fi
+[ -x .venv/bin/moladis ] || { echo "e2e: .venv missing: run make setup" >&2; echo "0 passed, 1 failed"; exit 1; }
+[ -d web/node_modules ] || (cd web && npm ci --no-audit --no-fund)
+
+if [ ! -x build/firmware/moladis-devsim ]; then
+  cmake -S firmware -B build/firmware -DCMAKE_BUILD_TYPE=Debug >/dev/null
+  cmake --build build/firmware -j2 --target moladis-devsim >/dev/null
+fi
+(cd web && npx vite build --logLevel warn)
+
+# Node resolves playwright-core for tests/e2e from here (node_modules/ is gitignored).
+ln -sfn ../../web/node_modules tests/e2e/node_modules
+exec web/node_modules/.bin/tsx tests/e2e/runner.ts

@@ -1,0 +1,61 @@
+// MOLADIS browser tests: the built web app served by the real server, on SQLite and then on
+// PostgreSQL, driven in Debian's Chromium with a fake navigator.bluetooth that replays the
+// firmware device simulator's notifications. Last line: "N passed, N failed".
+import { mkdirSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
+import { ARTIFACTS } from "./lib/browser";
+import { results, runTest } from "./lib/harness";
+import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
+import { onceSpecs, seed, specs } from "./specs";
+
+const only = process.env.E2E_ONLY; // a substring of test names, for working on one test
+const databases = (process.env.E2E_DATABASES ?? "sqlite,postgresql").split(",");
+
+async function round(kind: string, makeDb: () => Promise<Database>, withOnce: boolean, measurements: Record<string, number>): Promise<void> {
+  console.log(`\n== ${kind} ==`);
+  let db: Database | null = null;
+  let server: MoladisServer | null = null;
+  try {
+    db = await makeDb();
+    server = new MoladisServer(db, await freePort());
+    await server.start();
+    const world = await seed(server);
+    world.tag = kind;
+    world.measurements = measurements;
+    const tests = [...specs(world), ...(withOnce ? onceSpecs(world) : [])];
+    for (const [name, fn] of tests) {
+      if (only && !name.includes(only)) continue;
+      const ok = await runTest(name, fn);
+      if (!ok) console.log(`    server log (tail):\n${server.logs().split("\n").slice(-15).join("\n")}`);
+    }
+  } catch (error) {
+    results.push({ name: `${kind}: set-up`, ok: false, ms: 0, error: String(error) });
+    console.log(`  set-up FAILED: ${(error as Error).stack ?? error}`);
+  } finally {
+    await server?.stop();
+    await db?.close();
+  }
+}
+
+async function main(): Promise<number> {
+  const started = Date.now();
+  const measurements: Record<string, number> = {};
+  if (databases.includes("sqlite")) await round("sqlite", async () => sqliteDatabase(), true, measurements);
+  if (databases.includes("postgresql")) await round("postgresql", postgresDatabase, !databases.includes("sqlite"), measurements);
+  mkdirSync(ARTIFACTS, { recursive: true });
+  writeFileSync(join(ARTIFACTS, "measurements.json"), JSON.stringify(measurements, null, 2));
+  writeFileSync(join(ARTIFACTS, "results.json"), JSON.stringify(results, null, 2));
+  console.log("\nmeasurements (reported, not asserted):");
+  for (const [k, v] of Object.entries(measurements)) console.log(`  ${k.padEnd(42)} ${v}`);
+  const passed = results.filter((r) => r.ok).length;
+  const failed = results.length - passed;
+  console.log(`\ne2e: ${((Date.now() - started) / 1000).toFixed(0)} s, screenshots in test-artifacts/e2e/`);
+  console.log(`${passed} passed, ${failed} failed`);
+  return failed === 0 && passed > 0 ? 0 : 1;
+}
+
+main().then((code) => process.exit(code), (error: unknown) => {
+  console.error(error);
+  console.log("0 passed, 1 failed");
+  process.exit(1);
+});

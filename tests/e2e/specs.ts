@@ -1,0 +1,347 @@
+// The browser tests. Each opens a fresh Chromium profile against the real server and checks
+// what a coach or athlete would see, and what the server really stored.
+import { randomUUID } from "node:crypto";
+import { execFileSync } from "node:child_process";
+import { mkdtempSync, readFileSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+import type { Page } from "playwright-core";
+import { generate } from "../../web/scripts/api-types";
+import { colourfulPixels, installFakeBluetooth, login, openBrowser, screenshot, type FakeOptions, type Session } from "./lib/browser";
+import { base64, devsim, type DevsimCapture } from "./lib/devsim";
+import { expect, expectEqual, waitFor } from "./lib/harness";
+import { Api, ROOT, type MoladisServer } from "./lib/server";
+
+export interface World {
+  server: MoladisServer;
+  coachApi: Api;
+  squadId: number;
+  ana: { id: number; name: string; email: string; password: string };
+  ben: { id: number; name: string; email: string; password: string };
+  benThrowId: string;
+  anaThrowId: string;
+  coach: { email: string; password: string };
+  measurements: Record<string, number>;
+  tag: string;
+}
+
+interface ThrowDetail {
+  id: string;
+  athlete_id: number;
+  peak_speed_mps: number;
+  device_peak_speed_mps: number | null;
+  crc32: number;
+  capture_id: number;
+}
+
+const MIN_PATH_PIXELS = 400;
+
+export async function seed(server: MoladisServer): Promise<World> {
+  const coach = { email: "coach@e2e.test", password: "coach-pass-1" };
+  server.createUser(coach.email, coach.password, "coach", "Coach E2E");
+  const anaUser = server.createUser("ana@e2e.test", "ana-pass-123", "athlete", "Ana Atleta");
+  const benUser = server.createUser("ben@e2e.test", "ben-pass-123", "athlete", "Ben Lanzador");
+  const coachApi = await Api.login(server.base, coach.email, coach.password);
+  const squad = await coachApi.post<{ id: number }>("/api/squads", { name: "E2E squad" });
+  const ana = await coachApi.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ana Atleta", user_id: anaUser });
+  const ben = await coachApi.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ben Lanzador", user_id: benUser });
+  const upload = async (athlete_id: number, seed: number) => {
+    const id = randomUUID();
+    await coachApi.post("/api/throws", { id, athlete_id, implement_kg: 2, capture_log_b64: base64(devsim(seed).log) });
+    return id;
+  };
+  return {
+    server,
+    coachApi,
+    squadId: squad.id,
+    ana: { id: ana.id, name: "Ana Atleta", email: "ana@e2e.test", password: "ana-pass-123" },
+    ben: { id: ben.id, name: "Ben Lanzador", email: "ben@e2e.test", password: "ben-pass-123" },
+    benThrowId: await upload(ben.id, 11),
+    anaThrowId: await upload(ana.id, 12),
+    coach,
+    measurements: {},
+    tag: "",
+  };
+}
+
+function assertNoErrors(session: Session): void {
+  expect(session.errors.length === 0, `console or page errors:\n${session.errors.join("\n")}`);
+}
+
+async function withBrowser(name: string, fn: (s: Session) => Promise<void>, options: { allowErrors?: (e: string) => boolean } = {}): Promise<void> {
+  const session = await openBrowser(name);
+  try {
+    await fn(session);
+    const errors = options.allowErrors ? session.errors.filter((e) => !options.allowErrors!(e)) : session.errors;
+    expect(errors.length === 0, `console or page errors:\n${errors.join("\n")}`);
+  } catch (error) {
+    await screenshot(session.page, `FAILED-${name}`).catch(() => {});
+    throw error;
+  } finally {
+    await session.close();
+  }
+}
+
+/** Capture page: connect to the fake device, start a capture, wait until the throw is drawn. */
+async function captureWithDevice(page: Page, w: World, capture: DevsimCapture, fake: FakeOptions = {}): Promise<void> {
+  await installFakeBluetooth(page.context(), capture, fake);
+  await page.goto(`${w.server.base}/capture`);
+  await page.click("[data-role=connect]");
+  await page.waitForSelector("[data-role=device-panel][data-connected=moladis]");
+  await waitFor("status MTU shown", async () => (await page.textContent("[data-role=mtu]")) === String(capture.summary.mtu));
+  await page.click("[data-role=start-capture]");
+  await page.waitForSelector("[data-role=throw]:not([hidden])", { timeout: 30_000 });
+  await waitFor("the path drawn", () => page.evaluate(() => (window.moladisMetrics?.pathDrawn_ms ?? 0) > 0));
+}
+
+async function saveThrow(page: Page, athleteName: string, distance: string, notes: string): Promise<string> {
+  await page.selectOption("select[name=athlete]", { label: athleteName });
+  await page.fill("input[name=implement]", "2");
+  await page.fill("input[name=distance]", distance);
+  await page.fill("textarea[name=notes]", notes);
+  await page.click("[data-role=save-button]");
+  const id = await waitFor("the saved throw in the local list", () =>
+    page.evaluate(() => document.querySelector<HTMLElement>("[data-role=local] li:not([data-status=draft])")?.dataset.id ?? null),
+  );
+  return id;
+}
+
+async function fakeLog(page: Page): Promise<{ commands: Record<string, number | string>[]; sent: number[]; failedConnects: number; connects: number; disconnects: number; requestDeviceOptions: { filters: { services?: string[]; name?: string }[] } }> {
+  return page.evaluate(() => (window as unknown as { __fakeBle: never }).__fakeBle);
+}
+
+function checkAck(log: Awaited<ReturnType<typeof fakeLog>>, capture: DevsimCapture): void {
+  const acks = log.commands.filter((c) => c.op === "ack");
+  expectEqual(acks.length, 1, "ACK commands");
+  const ack = acks[0]!;
+  expectEqual(ack.crc32, capture.summary.crc32, "ACK CRC-32 (devsim's)");
+  expectEqual(ack.capture_id, capture.summary.capture_id, "ACK capture id");
+  expect(log.commands.at(-1)?.op === "ack", `ACK must be the last command, got ${JSON.stringify(log.commands.map((c) => c.op))}`);
+  const distinct = new Set(log.sent).size;
+  expectEqual(distinct, capture.summary.notifications, "distinct notifications sent before the ACK");
+}
+
+async function uploadedOnce(w: World, id: string, athleteId: number): Promise<ThrowDetail> {
+  const detail = await w.coachApi.get<ThrowDetail>(`/api/throws/${id}`);
+  const list = await w.coachApi.get<{ id: string }[]>(`/api/throws?athlete_id=${athleteId}&limit=1000`);
+  expectEqual(list.filter((t) => t.id === id).length, 1, `copies of throw ${id} on the server`);
+  return detail;
+}
+
+export function specs(w: World): [string, () => Promise<void>][] {
+  const t = (name: string) => `${w.tag} ${name}`;
+  return [
+    [t("connect, capture, path drawn, upload, history, trend"), () => withBrowser(`${w.tag}-capture`, async ({ page }) => {
+      const capture = devsim(3);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await captureWithDevice(page, w, capture);
+      const log = await fakeLog(page);
+      expect(log.requestDeviceOptions.filters.some((f) => f.services?.includes("4d4f4c41-0001-4a8e-9c1b-2f5d3e7a6b10")), "requestDevice filters by the MOLADIS service");
+      expect(log.requestDeviceOptions.filters.some((f) => f.name === "Arduino"), "requestDevice offers the legacy 'Arduino' device");
+      checkAck(log, capture);
+      expectEqual(log.commands.filter((c) => c.op === "start_transfer").length, 1, "START_TRANSFER commands");
+      const pixels = await colourfulPixels(page);
+      expect(pixels > MIN_PATH_PIXELS, `the 3D view shows a coloured path: ${pixels} coloured pixels, expected > ${MIN_PATH_PIXELS}`);
+      const metrics = await page.evaluate(() => window.moladisMetrics!);
+      w.measurements[`${w.tag}_last_notification_to_path_ms`] = Math.round(metrics.pathDrawn_ms - metrics.lastNotification_ms);
+      expect((await page.textContent("[data-role=progress-text]"))?.includes(`${capture.summary.samples} / ${capture.summary.samples} samples`), "progress shows every sample received");
+      await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
+      const devicePeak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
+      await screenshot(page, `${w.tag}-capture`);
+
+      const id = await saveThrow(page, w.ana.name, "45.5", "e2e capture");
+      await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });
+      const serverShown = await waitFor("the server's peak speed on the capture page", () => page.getAttribute("[data-role=server-peak]", "data-value"));
+      const detail = await uploadedOnce(w, id, w.ana.id);
+      expectEqual(Number(serverShown), detail.peak_speed_mps, "peak speed shown vs the server's");
+      expectEqual((await page.textContent("[data-role=server-peak]"))?.trim(), `${detail.peak_speed_mps.toFixed(2)} m/s`, "server peak text");
+      expect(detail.device_peak_speed_mps !== null && Math.abs(devicePeak - detail.device_peak_speed_mps) < 0.0015, `device peak shown ${devicePeak} vs the server's device peak ${detail.device_peak_speed_mps}`);
+      expectEqual(detail.crc32, capture.summary.crc32, "stored capture CRC-32 (devsim's)");
+      const badge = await page.getAttribute("#queue-badge", "data-pending");
+      expectEqual(badge, "0", "throws waiting after the upload");
+
+      await page.click("#nav a[href='/history']");
+      await page.waitForSelector("[data-role=athlete]");
+      await page.selectOption("[data-role=athlete]", String(w.ana.id));
+      await page.waitForSelector(`[data-throw-id="${id}"]`, { timeout: 15_000 });
+      expectEqual((await page.textContent(`[data-throw-id="${id}"] [data-role=peak]`))?.replace(" PB", "").trim(), `${detail.peak_speed_mps.toFixed(2)} m/s`, "history row peak speed");
+      await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
+      const trends = await w.coachApi.get<{ personal_best: { peak_speed_mps: number } }>(`/api/athletes/${w.ana.id}/trends`);
+      expectEqual(Number(await page.getAttribute("[data-role=pb]", "data-value")), trends.personal_best.peak_speed_mps, "personal best shown vs the server's");
+      await screenshot(page, `${w.tag}-history`);
+
+      await page.click(`[data-throw-id="${id}"] a`);
+      await page.waitForSelector("canvas.path-canvas");
+      await waitFor("throw page path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
+      expectEqual(Number(await page.getAttribute("[data-role=peak]", "data-value")), detail.peak_speed_mps, "throw page peak speed");
+      await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
+      await screenshot(page, `${w.tag}-throw`);
+    })],
+
+    [t("a dropped notification is asked for again (RESEND) and the capture is whole"), () => withBrowser(`${w.tag}-resend`, async ({ page }) => {
+      const capture = devsim(4, { drop: [5, 17] });
+      expectEqual(capture.summary.dropped, [5, 17], "devsim dropped");
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await captureWithDevice(page, w, capture);
+      const log = await fakeLog(page);
+      const resends = log.commands.filter((c) => c.op === "resend").map((c) => [c.from_seq, c.to_seq]);
+      expectEqual(resends, [[5, 5], [17, 17]], "RESEND ranges");
+      checkAck(log, capture);
+      const notes = (await page.textContent("[data-role=notes]")) ?? "";
+      expect(notes.includes("notifications 5, 17 missing"), `the page says which notifications went missing: ${notes}`);
+      const id = await saveThrow(page, w.ana.name, "", "after resend");
+      await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });
+      const detail = await uploadedOnce(w, id, w.ana.id);
+      expectEqual(detail.crc32, capture.summary.crc32, "stored CRC-32 after resend");
+    })],
+
+    [t("a disconnect mid-transfer reconnects with backoff and resumes, not restarts"), () => withBrowser(`${w.tag}-disconnect`, async ({ page }) => {
+      const capture = devsim(5);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await captureWithDevice(page, w, capture, { disconnectAfterSeq: 100, failReconnects: 1 });
+      const log = await fakeLog(page);
+      expectEqual(log.disconnects, 1, "link drops");
+      expectEqual(log.failedConnects, 1, "failed reconnection attempts (then backoff)");
+      expectEqual(log.commands.filter((c) => c.op === "start_transfer").length, 1, "START_TRANSFER commands (a restart would send two)");
+      const resends = log.commands.filter((c) => c.op === "resend").map((c) => [c.from_seq, c.to_seq]);
+      expectEqual(resends, [[101, 0xffff]], "RESEND after reconnecting: from the first missing seq to the end");
+      checkAck(log, capture);
+      expect((await page.textContent("[data-role=progress-text]"))?.includes("1 reconnection"), "progress shows the reconnection");
+      const id = await saveThrow(page, w.ana.name, "", "after disconnect");
+      await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });
+      expectEqual((await uploadedOnce(w, id, w.ana.id)).crc32, capture.summary.crc32, "stored CRC-32 after resume");
+      await screenshot(page, `${w.tag}-resumed`);
+    })],
+
+    [t("server down: throw queued, survives a reload, stored exactly once when it is back"), () => withBrowser(`${w.tag}-offline`, async ({ page }) => {
+      const capture = devsim(6);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await captureWithDevice(page, w, capture);
+      // the app shell must be cached by the service worker before the server goes away
+      await waitFor("the service worker controls the page", () => page.evaluate(() => navigator.serviceWorker.controller !== null), 15_000);
+      const before = (await w.coachApi.get<unknown[]>(`/api/throws?athlete_id=${w.ana.id}&limit=1000`)).length;
+      await w.server.stop();
+      try {
+        const id = await saveThrow(page, w.ana.name, "51.2", "queued while offline");
+        await waitFor("the waiting-to-upload badge", async () => (await page.textContent("#queue-badge"))?.includes("1 throw waiting to upload"));
+        await screenshot(page, `${w.tag}-queued`);
+        await page.reload();
+        await page.waitForSelector("[data-role=device-panel]");
+        await waitFor("the badge after the reload", async () => (await page.textContent("#queue-badge"))?.includes("1 throw waiting to upload"));
+        expect(await page.isVisible(`[data-role=local] li[data-id="${id}"][data-status=pending]`), "the throw is still on the phone after the reload");
+        await w.server.start();
+        await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 45_000 });
+        await uploadedOnce(w, id, w.ana.id);
+        const after = (await w.coachApi.get<unknown[]>(`/api/throws?athlete_id=${w.ana.id}&limit=1000`)).length;
+        expectEqual(after - before, 1, "throws added to the server");
+        await waitFor("the badge gone", async () => (await page.getAttribute("#queue-badge", "data-pending")) === "0");
+      } finally {
+        await w.server.start().catch(() => {});
+      }
+    }, { allowErrors: (e) => e.includes("ERR_CONNECTION_REFUSED") || e.includes("Failed to load resource") })],
+
+    [t("an athlete sees only their own throws"), () => withBrowser(`${w.tag}-athlete`, async ({ page }) => {
+      await login(page, w.server.base, w.ana.email, w.ana.password);
+      await page.waitForSelector("[data-role=throws] li[data-throw-id]", { timeout: 15_000 });
+      const shown = await page.$$eval("[data-role=throws] li[data-throw-id]", (lis) => lis.map((li) => (li as HTMLElement).dataset.throwId!));
+      const own = (await w.coachApi.get<{ id: string }[]>(`/api/throws?athlete_id=${w.ana.id}&limit=1000`)).map((x) => x.id);
+      expectEqual([...shown].sort(), [...own].sort(), "throws listed for the athlete");
+      expect(!shown.includes(w.benThrowId), "another athlete's throw is not listed");
+      expect(await page.$("[data-role=athlete]") === null, "no athlete picker for an athlete login");
+      expect(!(await page.isVisible("#nav a[href='/squad']")), "no squad page for an athlete");
+      await screenshot(page, `${w.tag}-athlete-history`);
+      await page.goto(`${w.server.base}/throws/${w.benThrowId}`);
+      expectEqual((await page.textContent("[data-role=error]"))?.trim(), "Throw not found", "another athlete's throw page");
+      const anaApi = await Api.login(w.server.base, w.ana.email, w.ana.password);
+      expectEqual((await anaApi.request("GET", `/api/throws/${w.benThrowId}`)).status, 404, "API status for another athlete's throw");
+    }, { allowErrors: (e) => e.includes("404") })],
+
+    [t("squad dashboard: leaderboard, distributions, trends, filters"), () => withBrowser(`${w.tag}-squad`, async ({ page }) => {
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/squad`);
+      await page.waitForSelector("main [data-loaded=true], [data-loaded=true]", { timeout: 30_000 });
+      const comparison = await w.coachApi.get<{ leaderboard: { athlete_id: number; best_peak_speed_mps: number }[] }>(`/api/squads/${w.squadId}/comparison`);
+      const rows = await page.$$eval("[data-role=board] tr[data-athlete-id]", (trs) => trs.map((tr) => [Number((tr as HTMLElement).dataset.athleteId), tr.querySelectorAll("td")[2]!.textContent!.trim()]));
+      expectEqual(rows, comparison.leaderboard.map((e) => [e.athlete_id, e.best_peak_speed_mps.toFixed(2)]), "leaderboard rows vs the server's");
+      await page.waitForSelector("[data-role=dist] .main-svg");
+      await page.waitForSelector("[data-role=trends] .main-svg");
+      await screenshot(page, `${w.tag}-squad`);
+      await page.selectOption("select[name=implement]", "1.75");
+      await waitFor("filtered leaderboard", async () => (await page.textContent("[data-role=board]"))?.includes("No throws match these filters"));
+    })],
+  ];
+}
+
+/** Tests that do not depend on the database: run once. */
+export function onceSpecs(w: World): [string, () => Promise<void>][] {
+  return [
+    ["no Web Bluetooth: a clear message, and the simulated device works", () => withBrowser("no-bluetooth", async ({ page }) => {
+      await page.goto(`${w.server.base}/capture`);
+      const message = (await page.textContent("[data-role=bt-missing]")) ?? "";
+      expect(await page.isVisible("[data-role=bt-missing]"), "the missing-Bluetooth message is visible");
+      expect(message.includes("Web Bluetooth") && message.includes("HTTPS or on localhost"), `message explains Web Bluetooth: ${message}`);
+      expect(await page.isDisabled("[data-role=connect]"), "Connect is disabled without Web Bluetooth");
+      await page.click("[data-role=simulate]");
+      await page.click("[data-role=start-capture]");
+      await page.waitForSelector("[data-role=throw]:not([hidden])", { timeout: 30_000 });
+      await waitFor("simulated path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
+      const peak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
+      expect(peak > 10 && peak < 40, `simulated throw peak speed is plausible: ${peak}`);
+      expect((await page.textContent("[data-role=flags]"))?.includes("accelerometer clipped for"), "quality flags in plain words");
+      await screenshot(page, "simulated-device");
+    })],
+
+    ["installable PWA: manifest, service worker, capture page offline", () => withBrowser("pwa", async ({ page }) => {
+      await page.goto(`${w.server.base}/capture`);
+      const manifest = await page.evaluate(async () => (await fetch(document.querySelector<HTMLLinkElement>("link[rel=manifest]")!.href)).json());
+      expectEqual(manifest.start_url, "/capture", "manifest start_url");
+      expectEqual(manifest.display, "standalone", "manifest display");
+      expectEqual((manifest.icons as { sizes: string }[]).map((i) => i.sizes).sort(), ["192x192", "512x512"], "manifest icon sizes");
+      await waitFor("the service worker controls the page", () => page.evaluate(() => navigator.serviceWorker.controller?.scriptURL.endsWith("/sw.js") ?? false), 15_000);
+      await page.context().setOffline(true);
+      await page.reload();
+      await page.waitForSelector("[data-role=simulate]");
+      await page.click("[data-role=simulate]");
+      await page.waitForSelector("[data-role=device-panel][data-connected=moladis]", { timeout: 10_000 });
+      await page.context().setOffline(false);
+    }, { allowErrors: (e) => e.includes("ERR_INTERNET_DISCONNECTED") || e.includes("Failed to load resource") })],
+
+    ["the typed API client matches the live server's OpenAPI", async () => {
+      const live = await (await fetch(`${w.server.base}/api/openapi.json`)).json();
+      const generated = await generate(live as Record<string, unknown>);
+      const committed = readFileSync(join(ROOT, "web/src/api/schema.d.ts"), "utf8");
+      expect(committed === generated, "web/src/api/schema.d.ts differs from the types generated from the live server: run cd web && npx tsx scripts/api-types.ts");
+    }],
+
+    ["the bundled simulated-device capture is the device simulator's output", async () => {
+      const out = join(mkdtempSync(join(tmpdir(), "moladis-e2e-demo-")), "demo.log");
+      execFileSync(join(ROOT, "web/scripts/make-demo-capture.sh"), [out], { stdio: "ignore" });
+      expect(Buffer.compare(readFileSync(out), readFileSync(join(ROOT, "web/public/sim/demo-capture.log"))) === 0, "web/public/sim/demo-capture.log differs from what devsim writes now: run web/scripts/make-demo-capture.sh");
+    }],
+
+    ["orbit frame rate with a full-capture path (measured, not asserted)", () => withBrowser("orbit", async ({ page }) => {
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/throws/${w.anaThrowId}?compare=${w.benThrowId}`);
+      await page.waitForSelector("canvas.path-canvas");
+      await waitFor("path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
+      for (const [label, url] of [["orbit_fps_one_path", `/throws/${w.anaThrowId}`], ["orbit_fps_two_paths", `/throws/${w.anaThrowId}?compare=${w.benThrowId}`]] as const) {
+        await page.goto(`${w.server.base}${url}`);
+        await page.waitForSelector("canvas.path-canvas");
+        await waitFor("path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
+        const box = (await page.locator("canvas.path-canvas").boundingBox())!;
+        const cx = box.x + box.width / 2;
+        const cy = box.y + box.height / 2;
+        await page.mouse.move(cx, cy);
+        await page.mouse.down();
+        const r0 = Number(await page.getAttribute("canvas.path-canvas", "data-renders"));
+        const t0 = Date.now();
+        for (let i = 0; Date.now() - t0 < 3000; i++) await page.mouse.move(cx + 200 * Math.sin(i / 15), cy + 60 * Math.cos(i / 20));
+        const r1 = Number(await page.getAttribute("canvas.path-canvas", "data-renders"));
+        const seconds = (Date.now() - t0) / 1000;
+        await page.mouse.up();
+        w.measurements[label] = Math.round(((r1 - r0) / seconds) * 10) / 10;
+      }
+      w.measurements.orbit_path_points = (await w.coachApi.get<{ server_trajectory: { time_s: number[] } }>(`/api/throws/${w.anaThrowId}?max_points=3000`)).server_trajectory.time_s.length;
+    })],
+  ];
+}
