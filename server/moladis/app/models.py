@@ -23,6 +23,7 @@ from sqlalchemy import (
     TypeDecorator,
     Uuid,
 )
+from sqlalchemy import event
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 
@@ -151,7 +152,7 @@ class TrainingSession(Base):
 class Throw(Base):
     __tablename__ = "throws"
     __table_args__ = (
-        Index("ix_throws_athlete_time", "athlete_id", "captured_at"),
+        Index("ix_throws_athlete_time", "athlete_id", "captured_unix_ms"),
         Index("ix_throws_session", "session_id"),
     )
 
@@ -167,6 +168,9 @@ class Throw(Base):
         ForeignKey("users.id", ondelete="SET NULL"), nullable=True
     )
     captured_at: Mapped[dt.datetime] = mapped_column(UTCDateTime)
+    # The same instant as an integer (kept in step by `_sync_unix_ms`): trend and squad queries
+    # filter, sort and fit on it without parsing a datetime per row.
+    captured_unix_ms: Mapped[int] = mapped_column(BigInteger)
     uploaded_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
     implement_kg: Mapped[float] = mapped_column(Float)
     measured_distance_m: Mapped[float | None] = mapped_column(Float, nullable=True)
@@ -192,6 +196,15 @@ class Throw(Base):
 
     athlete: Mapped[Athlete] = relationship(lazy="raise")
     data: Mapped[ThrowData] = relationship(lazy="raise", cascade="all, delete-orphan", uselist=False)
+
+
+def unix_ms(when: dt.datetime) -> int:
+    return round(when.timestamp() * 1000)
+
+
+@event.listens_for(Throw.captured_at, "set", retval=False)
+def _sync_unix_ms(target: Throw, value: dt.datetime, _old, _initiator) -> None:  # noqa: ANN001
+    target.captured_unix_ms = unix_ms(value)
 
 
 class ThrowData(Base):

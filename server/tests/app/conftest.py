@@ -19,7 +19,7 @@ from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
 from moladis.app.core.security import hash_password
 from moladis.app.main import create_app
 from moladis.app.models import Base
-from . import pg
+from moladis.app import pgcluster as pg
 from .helpers import PASSWORD, SECRET, World
 
 

@@ -17,7 +17,7 @@ from moladis.app.demo import DEMO_EMAIL, Plan, seed_demo
 from moladis.app.models import Athlete, Squad, Throw, ThrowData, User
 from moladis.frames import decode_capture_log
 
-from . import pg
+from moladis.app import pgcluster as pg
 
 MOLADIS = [sys.executable, "-m", "moladis.cli"]
 

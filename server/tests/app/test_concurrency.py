@@ -21,7 +21,7 @@ from moladis.app.crud.throws import create_throw
 from moladis.app.models import Device, Throw, ThrowData
 from moladis.frames import decode_capture_log, encode_capture_log
 
-from . import pg
+from moladis.app import pgcluster as pg
 from .helpers import SECRET, upload_body
 
 

@@ -8,6 +8,7 @@ import statistics
 import numpy as np
 import pytest
 
+from moladis.app import schemas
 from moladis.app.crud.stats import rolling_max
 
 from .helpers import add_metric_rows
@@ -43,9 +44,11 @@ def test_trends_per_throw_day_best_rolling_and_implement(client, ana):
     res = client.get(f"/api/athletes/{athlete.id}/trends?rolling_n=3", headers=coach.headers)
     assert res.status_code == 200
     t = res.json()
+    schemas.AthleteTrends.model_validate(t)  # the documented shape
     assert t["count"] == 7
     assert [p["peak_speed_mps"] for p in t["per_throw"]] == [r[2] for r in rows]
-    assert t["personal_best"]["peak_speed_mps"] == 18.1 and t["personal_best"]["throw_id"] == str(ids[4])
+    assert t["personal_best"] == {"throw_id": str(ids[4]), "captured_at": "2026-09-03T17:03:00Z",
+                                  "implement_kg": 1.0, "peak_speed_mps": 18.1}
     assert t["per_day"] == [
         {"date": "2026-09-01", "count": 3, "best_peak_speed_mps": 17.2, "mean_peak_speed_mps": pytest.approx(16.2333333)},
         {"date": "2026-09-03", "count": 2, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(17.05)},
@@ -80,6 +83,7 @@ def test_squad_comparison_distribution_slope_and_leaderboard(client, world, ana)
     res = client.get(f"/api/squads/{squad.id}/comparison", headers=coach.headers)
     assert res.status_code == 200
     cmp = res.json()
+    schemas.SquadComparison.model_validate(cmp)
     by_name = {a["name"]: a for a in cmp["athletes"]}
     speeds = [r[2] for r in rows]
     q1, med, q3 = statistics.quantiles(speeds, n=4, method="inclusive")

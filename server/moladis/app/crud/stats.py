@@ -1,8 +1,9 @@
 """Trends per athlete and squad comparison, computed with numpy over narrow rows.
 
-The queries read four columns of `throws` through the (athlete_id, captured_at) index; the
-statistics are a few vectorised passes, so an athlete with 1,000 throws or a squad with 10,000
-answers in milliseconds.
+Speed matters here (a coach's dashboard opens several of these at once), so the queries read
+plain numbers through Core (no ORM objects, no datetime parsing: `captured_unix_ms`), the
+statistics are vectorised, and the results are plain dicts that the routes serialise once.
+The shapes are `schemas.AthleteTrends` and `schemas.SquadComparison` (tests validate them).
 """
 
 from __future__ import annotations
@@ -12,18 +13,51 @@ import uuid
 from collections import defaultdict
 
 import numpy as np
-from sqlalchemy import select
+from sqlalchemy import String, and_, cast, or_, select
 from sqlalchemy.orm import Session
 
-from moladis.app import schemas
 from moladis.app.crud.throws import apply_filters
 from moladis.app.models import Athlete, Throw
 
-SECONDS_PER_DAY = 86400.0
+MS_PER_DAY = 86_400_000.0
 
 
-def _points(db: Session, stmt) -> list[tuple]:  # noqa: ANN001
-    return list(db.execute(stmt).all())
+def iso_utc(ms: int) -> str:
+    """The same text pydantic writes for an aware UTC datetime."""
+    return dt.datetime.fromtimestamp(ms / 1000.0, dt.UTC).isoformat().replace("+00:00", "Z")
+
+
+def uuid_text(value: object) -> str:
+    """Throw ids as canonical UUID text (PostgreSQL answers uuid, SQLite 32 hex digits)."""
+    if isinstance(value, uuid.UUID):
+        return str(value)
+    text = str(value)
+    if len(text) == 32:
+        return f"{text[:8]}-{text[8:12]}-{text[12:16]}-{text[16:20]}-{text[20:]}"
+    return text
+
+
+def rolling_max(values: np.ndarray, n: int) -> np.ndarray:
+    """Best of the last `n` values at each position (fewer at the start)."""
+    if len(values) == 0:
+        return values
+    padded = np.concatenate([np.full(n - 1, -np.inf), values])
+    return np.lib.stride_tricks.sliding_window_view(padded, n).max(axis=1)
+
+
+def trend_slope_per_day(time_ms: np.ndarray, values: np.ndarray) -> float | None:
+    """Least-squares slope of value over time, per day; None without two distinct days."""
+    if len(values) < 2:
+        return None
+    days = (time_ms - time_ms.min()) / MS_PER_DAY
+    if np.ptp(np.floor(days)) < 1:
+        return None
+    dx = days - days.mean()
+    return float(np.dot(dx, values - values.mean()) / np.dot(dx, dx))
+
+
+def _mean(values: list[float]) -> float:
+    return float(sum(values) / len(values))
 
 
 def athlete_trends(
@@ -34,70 +68,51 @@ def athlete_trends(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
-) -> schemas.AthleteTrends:
-    stmt = select(Throw.id, Throw.captured_at, Throw.implement_kg, Throw.peak_speed_mps).where(
+) -> dict:
+    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps).where(
         Throw.athlete_id == athlete.id
     )
     stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
-    rows = _points(db, stmt.order_by(Throw.captured_at, Throw.id))
-    per_throw = [
-        schemas.ThrowPoint(throw_id=i, captured_at=t, implement_kg=kg, peak_speed_mps=v) for i, t, kg, v in rows
-    ]
+    rows = db.connection().execute(stmt.order_by(Throw.captured_unix_ms, Throw.id)).all()
+    ids = [uuid_text(r[0]) for r in rows]
+    times = [iso_utc(r[1]) for r in rows]
     speeds = np.array([r[3] for r in rows], dtype=float)
-
-    by_day: dict[dt.date, list[float]] = defaultdict(list)
+    per_throw = [
+        {"throw_id": i, "captured_at": t, "implement_kg": r[2], "peak_speed_mps": r[3]}
+        for i, t, r in zip(ids, times, rows, strict=True)
+    ]
+    by_day: dict[str, list[float]] = defaultdict(list)
     by_kg: dict[float, list[float]] = defaultdict(list)
-    for _, t, kg, v in rows:
-        by_day[t.date()].append(v)
-        by_kg[round(kg, 3)].append(v)
-    per_day = [
-        schemas.DayPoint(
-            date=d, count=len(v), best_peak_speed_mps=max(v), mean_peak_speed_mps=float(np.mean(v))
-        )
-        for d, v in sorted(by_day.items())
-    ]
-    by_implement = [
-        schemas.ImplementStats(
-            implement_kg=kg, count=len(v), best_peak_speed_mps=max(v), mean_peak_speed_mps=float(np.mean(v))
-        )
-        for kg, v in sorted(by_kg.items())
-    ]
-    rolling = rolling_max(speeds, rolling_n)
-    rolling_best = [
-        schemas.RollingPoint(throw_id=r[0], captured_at=r[1], rolling_best_mps=float(b))
-        for r, b in zip(rows, rolling, strict=True)
-    ]
-    best = per_throw[int(np.argmax(speeds))] if len(rows) else None
-    return schemas.AthleteTrends(
-        athlete_id=athlete.id,
-        count=len(rows),
-        rolling_n=rolling_n,
-        personal_best=best,
-        per_throw=per_throw,
-        per_day=per_day,
-        rolling_best=rolling_best,
-        by_implement=by_implement,
-    )
+    for t, r in zip(times, rows, strict=True):
+        by_day[t[:10]].append(r[3])
+        by_kg[round(r[2], 3)].append(r[3])
+    rolling = rolling_max(speeds, rolling_n).tolist()
+    return {
+        "athlete_id": athlete.id,
+        "count": len(rows),
+        "rolling_n": rolling_n,
+        "personal_best": per_throw[int(np.argmax(speeds))] if rows else None,
+        "per_throw": per_throw,
+        "per_day": [
+            {"date": d, "count": len(v), "best_peak_speed_mps": max(v), "mean_peak_speed_mps": _mean(v)}
+            for d, v in sorted(by_day.items())
+        ],
+        "rolling_best": [
+            {"throw_id": i, "captured_at": t, "rolling_best_mps": b}
+            for i, t, b in zip(ids, times, rolling, strict=True)
+        ],
+        "by_implement": [
+            {"implement_kg": kg, "count": len(v), "best_peak_speed_mps": max(v), "mean_peak_speed_mps": _mean(v)}
+            for kg, v in sorted(by_kg.items())
+        ],
+    }
 
 
-def rolling_max(values: np.ndarray, n: int) -> np.ndarray:
-    """Best of the last `n` values at each position (fewer at the start)."""
-    if len(values) == 0:
-        return values
-    padded = np.concatenate([np.full(n - 1, -np.inf), values])
-    windows = np.lib.stride_tricks.sliding_window_view(padded, n)
-    return windows.max(axis=1)
-
-
-def trend_slope_per_day(time_s: np.ndarray, values: np.ndarray) -> float | None:
-    """Least-squares slope of value over time, per day; None with fewer than two distinct days."""
-    if len(values) < 2:
-        return None
-    days = (time_s - time_s.min()) / SECONDS_PER_DAY
-    if np.ptp(np.floor(days)) < 1:
-        return None
-    dx = days - days.mean()
-    return float(np.dot(dx, values - values.mean()) / np.dot(dx, dx))
+def _empty_distribution(athlete_id: int, name: str) -> dict:
+    keys = ("best", "mean", "min", "p25", "median", "p75", "max")
+    out = {"athlete_id": athlete_id, "name": name, "count": 0, "trend_slope_mps_per_day": None}
+    out.update({f"{k}_peak_speed_mps": None for k in keys})
+    return out
 
 
 def squad_comparison(
@@ -107,44 +122,49 @@ def squad_comparison(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
-) -> schemas.SquadComparison:
-    athletes = list(db.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id)).all())
-    stmt = select(Throw.athlete_id, Throw.captured_at, Throw.peak_speed_mps, Throw.id).join(
-        Athlete, Athlete.id == Throw.athlete_id
-    ).where(Athlete.squad_id == squad_id)
+) -> dict:
+    conn = db.connection()
+    athletes = conn.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id).order_by(Athlete.id)).all()
+    stmt = select(Throw.athlete_id, Throw.captured_unix_ms, Throw.peak_speed_mps).where(
+        Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))
+    )
     stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
-    rows = _points(db, stmt)
-    ids = np.array([r[0] for r in rows], dtype=np.int64)
-    time_s = np.array([r[1].timestamp() for r in rows], dtype=float)
-    speed = np.array([r[2] for r in rows], dtype=float)
-    throw_ids = [r[3] for r in rows]
+    data = np.array(conn.execute(stmt).all(), dtype=float).reshape(-1, 3)
+    order = np.argsort(data[:, 0], kind="stable")
+    data = data[order]
+    ids, starts = np.unique(data[:, 0], return_index=True)
+    groups = dict(zip(ids.astype(int).tolist(), np.split(data, starts[1:]) if len(data) else [], strict=False))
 
-    out: list[schemas.AthleteDistribution] = []
-    leaders: list[tuple[float, int, str, uuid.UUID]] = []
-    for athlete_id, name in sorted(athletes):
-        sel = np.flatnonzero(ids == athlete_id)
-        if len(sel) == 0:
-            out.append(schemas.AthleteDistribution(
-                athlete_id=athlete_id, name=name, count=0, best_peak_speed_mps=None,
-                mean_peak_speed_mps=None, min_peak_speed_mps=None, p25_peak_speed_mps=None,
-                median_peak_speed_mps=None, p75_peak_speed_mps=None, max_peak_speed_mps=None,
-                trend_slope_mps_per_day=None,
-            ))
+    out, leaders = [], []
+    for athlete_id, name in athletes:
+        group = groups.get(athlete_id)
+        if group is None:
+            out.append(_empty_distribution(athlete_id, name))
             continue
-        v = speed[sel]
-        lo, q1, med, q3, hi = np.quantile(v, [0.0, 0.25, 0.5, 0.75, 1.0])
-        out.append(schemas.AthleteDistribution(
-            athlete_id=athlete_id, name=name, count=len(v), best_peak_speed_mps=float(hi),
-            mean_peak_speed_mps=float(v.mean()), min_peak_speed_mps=float(lo),
-            p25_peak_speed_mps=float(q1), median_peak_speed_mps=float(med),
-            p75_peak_speed_mps=float(q3), max_peak_speed_mps=float(hi),
-            trend_slope_mps_per_day=trend_slope_per_day(time_s[sel], v),
-        ))
-        best = int(sel[int(np.argmax(v))])
-        leaders.append((float(hi), athlete_id, name, throw_ids[best]))
+        v = group[:, 2]
+        lo, q1, med, q3, hi = np.quantile(v, [0.0, 0.25, 0.5, 0.75, 1.0]).tolist()
+        out.append({
+            "athlete_id": athlete_id, "name": name, "count": len(v), "best_peak_speed_mps": hi,
+            "mean_peak_speed_mps": float(v.mean()), "min_peak_speed_mps": lo, "p25_peak_speed_mps": q1,
+            "median_peak_speed_mps": med, "p75_peak_speed_mps": q3, "max_peak_speed_mps": hi,
+            "trend_slope_mps_per_day": trend_slope_per_day(group[:, 1], v),
+        })
+        leaders.append((hi, athlete_id, name))
+    best_ids = _best_throw_ids(db, leaders)
     leaders.sort(key=lambda e: (-e[0], e[1]))
     board = [
-        schemas.LeaderboardEntry(rank=i + 1, athlete_id=a, name=n, best_peak_speed_mps=b, best_throw_id=t)
-        for i, (b, a, n, t) in enumerate(leaders)
+        {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b, "best_throw_id": best_ids[a]}
+        for i, (b, a, n) in enumerate(leaders)
     ]
-    return schemas.SquadComparison(squad_id=squad_id, athletes=out, leaderboard=board)
+    return {"squad_id": squad_id, "athletes": out, "leaderboard": board}
+
+
+def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]]) -> dict[int, str]:
+    """The throw holding each athlete's best (one query; the earliest on a tie)."""
+    if not leaders:
+        return {}
+    match = or_(*(and_(Throw.athlete_id == a, Throw.peak_speed_mps == best) for best, a, _ in leaders))
+    stmt = select(Throw.athlete_id, cast(Throw.id, String)).where(match).order_by(
+        Throw.captured_unix_ms.desc(), Throw.id.desc()
+    )
+    return {a: uuid_text(i) for a, i in db.connection().execute(stmt).all()}

@@ -22,7 +22,7 @@ from moladis.app import schemas
 from moladis.app.crud import access
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
-from moladis.app.models import Athlete, Throw, ThrowData, User, utcnow
+from moladis.app.models import Athlete, Throw, ThrowData, User, unix_ms, utcnow
 
 TRAJ_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps")
 
@@ -287,10 +287,10 @@ def apply_filters(
 ) -> Select:
     """Date range (inclusive, UTC days) and implement mass (to the gram)."""
     if date_from is not None:
-        stmt = stmt.where(Throw.captured_at >= dt.datetime.combine(date_from, dt.time(), dt.UTC))
+        stmt = stmt.where(Throw.captured_unix_ms >= unix_ms(dt.datetime.combine(date_from, dt.time(), dt.UTC)))
     if date_to is not None:
         end = dt.datetime.combine(date_to + dt.timedelta(days=1), dt.time(), dt.UTC)
-        stmt = stmt.where(Throw.captured_at < end)
+        stmt = stmt.where(Throw.captured_unix_ms < unix_ms(end))
     if implement_kg is not None:
         stmt = stmt.where(Throw.implement_kg.between(implement_kg - 0.0005, implement_kg + 0.0005))
     return stmt

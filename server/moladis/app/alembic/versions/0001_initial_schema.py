@@ -117,6 +117,7 @@ def upgrade() -> None:
     sa.Column('session_id', sa.Integer(), nullable=True),
     sa.Column('uploaded_by', sa.Integer(), nullable=True),
     sa.Column('captured_at', sa.DateTime(), nullable=False),
+    sa.Column('captured_unix_ms', sa.BigInteger(), nullable=False),
     sa.Column('uploaded_at', sa.DateTime(), nullable=False),
     sa.Column('implement_kg', sa.Float(), nullable=False),
     sa.Column('measured_distance_m', sa.Float(), nullable=True),
@@ -144,7 +145,7 @@ def upgrade() -> None:
     sa.PrimaryKeyConstraint('id')
     )
     with op.batch_alter_table('throws', schema=None) as batch_op:
-        batch_op.create_index('ix_throws_athlete_time', ['athlete_id', 'captured_at'], unique=False)
+        batch_op.create_index('ix_throws_athlete_time', ['athlete_id', 'captured_unix_ms'], unique=False)
         batch_op.create_index(batch_op.f('ix_throws_device_id'), ['device_id'], unique=False)
         batch_op.create_index('ix_throws_session', ['session_id'], unique=False)
 

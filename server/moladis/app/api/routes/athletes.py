@@ -6,6 +6,7 @@ from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleAthlete
+from moladis.app.api.responses import PrebuiltJSON
 from moladis.app.crud import squads as crud
 from moladis.app.crud.stats import athlete_trends
 
@@ -40,7 +41,7 @@ def delete_athlete(athlete: VisibleAthlete, user: CurrentUser, db: SessionDep) -
     return Response(status_code=204)
 
 
-@router.get("/{athlete_id}/trends")
+@router.get("/{athlete_id}/trends", response_model=schemas.AthleteTrends, response_class=PrebuiltJSON)
 def read_trends(
     athlete: VisibleAthlete,
     db: SessionDep,
@@ -48,9 +49,9 @@ def read_trends(
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
     rolling_n: int = Query(default=10, ge=1, le=1000),
-) -> schemas.AthleteTrends:
+) -> PrebuiltJSON:
     """Peak speed per throw and per day, personal best, rolling best of the last N throws, by
     implement mass."""
-    return athlete_trends(
+    return PrebuiltJSON(athlete_trends(
         db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg
-    )
+    ))

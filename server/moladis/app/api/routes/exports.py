@@ -94,15 +94,15 @@ def athlete_trend_figure(
     rolling_n: int = Query(default=10, ge=1, le=1000),
 ) -> dict:
     """Plotly figure JSON: every throw, best of each day, rolling best, personal best."""
-    trends = athlete_trends(db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to,
-                            implement_kg=implement_kg)
+    trends = schemas.AthleteTrends.model_validate(athlete_trends(
+        db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg))
     return figures.figure_json(figures.trend_figure(trends, athlete.name))
 
 
 @router.get("/athletes/{athlete_id}/figures/implements", tags=["figures"])
 def athlete_implement_figure(athlete: VisibleAthlete, db: SessionDep) -> dict:
     """Plotly figure JSON: best and mean peak speed per implement mass."""
-    trends = athlete_trends(db, athlete=athlete, rolling_n=1)
+    trends = schemas.AthleteTrends.model_validate(athlete_trends(db, athlete=athlete, rolling_n=1))
     return figures.figure_json(figures.implement_figure(trends, athlete.name))
 
 
@@ -115,14 +115,15 @@ def squad_comparison_figure(
     implement_kg: float | None = None,
 ) -> dict:
     """Plotly figure JSON: a box of peak speeds per athlete."""
-    cmp = squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    cmp = schemas.SquadComparison.model_validate(
+        squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg))
     return figures.figure_json(figures.squad_figure(cmp, squad.name))
 
 
 @router.get("/athletes/{athlete_id}/report", tags=["reports"], response_class=HTMLResponse)
 def athlete_report(athlete: VisibleAthlete, db: SessionDep) -> HTMLResponse:
     """A self-contained HTML report (plotly.js inlined): trends, implements, recent throws."""
-    trends = athlete_trends(db, athlete=athlete, rolling_n=10)
+    trends = schemas.AthleteTrends.model_validate(athlete_trends(db, athlete=athlete, rolling_n=10))
     recent = db.scalars(
         select(Throw).where(Throw.athlete_id == athlete.id).order_by(Throw.captured_at.desc()).limit(30)
     )

@@ -6,6 +6,7 @@ from fastapi import APIRouter, Response
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleSquad
+from moladis.app.api.responses import PrebuiltJSON
 from moladis.app.crud import squads as crud
 from moladis.app.crud.stats import squad_comparison
 
@@ -40,13 +41,15 @@ def delete_squad(squad: VisibleSquad, user: CurrentUser, db: SessionDep) -> Resp
     return Response(status_code=204)
 
 
-@router.get("/{squad_id}/comparison")
+@router.get("/{squad_id}/comparison", response_model=schemas.SquadComparison, response_class=PrebuiltJSON)
 def compare_squad(
     squad: VisibleSquad,
     db: SessionDep,
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
-) -> schemas.SquadComparison:
+) -> PrebuiltJSON:
     """Each athlete's peak-speed distribution, best, trend slope, and a leaderboard by best."""
-    return squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    return PrebuiltJSON(
+        squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    )

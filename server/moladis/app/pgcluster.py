@@ -1,4 +1,4 @@
-"""A throwaway PostgreSQL cluster from Debian's packages, for the test session.
+"""A throwaway PostgreSQL cluster from Debian's packages, for the tests and the benchmark.
 
 initdb into a temp dir, pg_ctl start on a free port with the unix socket in that dir (no TCP),
 createdb, and stop + remove on teardown. As root, the server binaries run as the `postgres` system

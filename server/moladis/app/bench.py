@@ -1,0 +1,216 @@
+"""Server benchmark: trend and squad endpoints with 50 athletes x 1,000 throws, and uploads.
+
+    .venv/bin/python -m moladis.app.bench            # writes bench/server.md
+
+Synthetic throw rows are bulk-inserted straight into the database (the trend and squad views
+read only the metrics columns); uploads go through the real path (decode, check, process, store)
+with simulated 6 s captures. Requests go through the whole ASGI app in-process (FastAPI's
+TestClient), so the times include routing, auth, access checks, queries and JSON, not a network.
+Targets (issue 4): trend and squad p95 <= 50 ms on SQLite and PostgreSQL, upload p50 <= 100 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import datetime as dt
+import platform
+import statistics
+import sys
+import tempfile
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+from sqlalchemy import insert
+
+from moladis.app.core.config import REPO_ROOT, Settings
+from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
+from moladis.app.core.security import create_access_token, hash_password
+from moladis.app.models import Athlete, Squad, Throw, User, unix_ms
+
+SECRET = "bench-secret-key-not-used-anywhere-else"
+SQUADS, ATHLETES_PER_SQUAD, THROWS_PER_ATHLETE = 5, 10, 1000
+START = dt.datetime(2026, 1, 1, tzinfo=dt.UTC)
+
+
+def populate(url: str) -> tuple[int, list[int], list[int], int]:
+    """Coach, 5 squads x 10 athletes x 1,000 throws, plus one 50-athlete squad view (same rows)."""
+    engine = make_engine(url)
+    factory = make_sessionmaker(engine)
+    rng = np.random.default_rng(50_1000)
+    with factory() as db:
+        coach = User(email="bench@example.org", hashed_password=hash_password("bench-password"), role="coach")
+        db.add(coach)
+        db.flush()
+        squads = [Squad(name=f"Squad {i}", coach_id=coach.id) for i in range(SQUADS)]
+        db.add_all(squads)
+        db.flush()
+        athletes = [Athlete(squad_id=s.id, name=f"Athlete {s.id}-{k}") for s in squads for k in range(ATHLETES_PER_SQUAD)]
+        db.add_all(athletes)
+        db.commit()
+        coach_id, squad_ids, athlete_ids = coach.id, [s.id for s in squads], [a.id for a in athletes]
+    rows = []
+    for athlete_id in athlete_ids:
+        base = rng.uniform(15, 21)
+        days = np.sort(rng.uniform(0, 365, THROWS_PER_ATHLETE))
+        speeds = base + 0.004 * days + rng.normal(0, 0.7, THROWS_PER_ATHLETE)
+        kgs = rng.choice([0.75, 1.0, 1.5, 2.0], THROWS_PER_ATHLETE)
+        for d, v, kg in zip(days, speeds, kgs, strict=True):
+            captured = START + dt.timedelta(days=float(d))
+            rows.append(dict(
+                id=uuid.UUID(bytes=rng.bytes(16), version=4), athlete_id=athlete_id,
+                captured_at=captured, captured_unix_ms=unix_ms(captured), uploaded_at=START, implement_kg=float(kg),
+                notes="", is_demo=False, capture_id=0, sensor_model="LSM9DS1", firmware="1.0.0",
+                sample_count=2856, sample_rate_hz=476.0, crc32=0, pipeline_version="bench",
+                peak_speed_mps=float(v), peak_time_s=3.0, clipped_ms=0.0, flags=[],
+            ))
+    with engine.begin() as conn:
+        for i in range(0, len(rows), 5000):
+            conn.execute(insert(Throw), rows[i:i + 5000])
+    # One squad holding all 50 athletes: the worst case of the squad view (50,000 rows).
+    with factory() as db:
+        big = Squad(name="Everyone", coach_id=coach_id)
+        db.add(big)
+        db.commit()
+        big_id = big.id
+    engine.dispose()
+    return coach_id, squad_ids, athlete_ids, big_id
+
+
+def _timed(client, method: str, url: str, headers: dict, n: int, **kw) -> list[float]:  # noqa: ANN001, ANN003
+    times = []
+    for i in range(n):
+        target = url(i) if callable(url) else url
+        body = kw["json"](i) if callable(kw.get("json")) else kw.get("json")
+        t0 = time.perf_counter()
+        res = client.request(method, target, headers=headers, json=body)
+        times.append((time.perf_counter() - t0) * 1000)
+        if res.status_code not in (200, 201):
+            raise RuntimeError(f"{method} {target}: {res.status_code} {res.text[:200]}")
+    return times
+
+
+def _p(values: list[float], q: float) -> float:
+    return float(np.percentile(values, q))
+
+
+def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
+    from fastapi.testclient import TestClient
+
+    from moladis.app.main import create_app
+
+    run_migrations(url)
+    t0 = time.perf_counter()
+    coach_id, squad_ids, athlete_ids, big_id = populate(url)
+    populate_s = time.perf_counter() - t0
+    settings = Settings(database_url=url, secret_key=SECRET, web_dist=Path("/nonexistent"))
+    app = create_app(settings, serve_web=False)
+    headers = {"Authorization": "Bearer " + create_access_token(user_id=coach_id, secret_key=SECRET, expire_minutes=60)}
+    rng = np.random.default_rng(7)
+    results = []
+    with TestClient(app) as client:
+        # The big squad view needs the athletes in it: point a copy of the squad at them by
+        # moving them for that measurement only would change the data; instead measure it last.
+        pick = rng.choice(athlete_ids, 400)
+        spick = rng.choice(squad_ids, 200)
+        _timed(client, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", headers, 20)  # warm-up
+        cases = [
+            ("trend (1 athlete, 1,000 throws)", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 200, 50.0),
+            ("trend, filtered (date range + implement)", "GET",
+             lambda i: f"/api/athletes/{pick[i]}/trends?date_from=2026-03-01&date_to=2026-09-30&implement_kg=1",
+             200, 50.0),
+            ("squad comparison (10 athletes, 10,000 throws)", "GET", lambda i: f"/api/squads/{spick[i]}/comparison",
+             100, 50.0),
+            ("squad figure JSON (10 athletes)", "GET", lambda i: f"/api/squads/{spick[i]}/figures/comparison", 50, None),
+            ("trend figure JSON (1 athlete)", "GET", lambda i: f"/api/athletes/{pick[i]}/figures/trend", 50, None),
+        ]
+        for label, method, url_fn, n, target in cases:
+            times = _timed(client, method, url_fn, headers, n)
+            results.append(dict(backend=name, case=label, n=n, p50=_p(times, 50), p95=_p(times, 95), target=target,
+                                metric="p95"))
+        # Uploads: the real path, distinct 6 s captures.
+        athlete = int(athlete_ids[0])
+        bodies = [dict(id=str(uuid.uuid4()), athlete_id=athlete, implement_kg=2.0,
+                       capture_log_b64=base64.b64encode(log).decode()) for log in logs]
+        _timed(client, "POST", "/api/throws", headers, 3, json=lambda i: bodies[i])  # warm-up
+        times = _timed(client, "POST", "/api/throws", headers, len(bodies) - 3, json=lambda i: bodies[i + 3])
+        results.append(dict(backend=name, case="upload + processing (6 s capture, 2,856 samples)", n=len(times),
+                            p50=_p(times, 50), p95=_p(times, 95), target=100.0, metric="p50"))
+        # Worst case: one squad of all 50 athletes (50,000 throws), no target in the issue.
+        with make_sessionmaker(app.state.engine)() as db:
+            db.query(Athlete).update({Athlete.squad_id: big_id})
+            db.commit()
+        times = _timed(client, "GET", f"/api/squads/{big_id}/comparison", headers, 30)
+        results.append(dict(backend=name, case="squad comparison, one squad of 50 (50,000 throws)", n=30,
+                            p50=_p(times, 50), p95=_p(times, 95), target=None, metric="p95"))
+    app.state.engine.dispose()
+    print(f"{name}: populated 50,000 throws in {populate_s:.1f} s", file=sys.stderr)
+    return results
+
+
+def simulated_logs(n: int) -> list[bytes]:
+    from moladis.frames import capture_log_from_imu
+    from moladis.kinematics import simulate_throw
+
+    logs = []
+    for seed in range(n):
+        samples, _ = simulate_throw(700 + seed)
+        logs.append(capture_log_from_imu(samples, sensor_model="LSM9DS1", capture_id=seed + 1,
+                                         device_id=bytes.fromhex("be0c00000001")))
+    return logs
+
+
+def render(results: list[dict], meta: str) -> str:
+    lines = [
+        "# Server benchmark",
+        "",
+        "Generated by `.venv/bin/python -m moladis.app.bench` (server/moladis/app/bench.py). " + meta,
+        "",
+        "Data: 5 squads x 10 athletes x 1,000 throws = 50,000 throws, bulk-inserted; uploads through the",
+        "real path (base64 decode, frame decode + CRC, kinematics pipeline, one-transaction insert) with",
+        "distinct simulated 6 s LSM9DS1 captures. Requests run in-process through the full ASGI app",
+        "(TestClient): routing, token check, access filter, query, statistics, JSON; no network.",
+        "",
+        "| backend | case | n | p50 (ms) | p95 (ms) | target | pass |",
+        "|---|---|---:|---:|---:|---|---|",
+    ]
+    for r in results:
+        if r["target"] is None:
+            target, ok = "-", "-"
+        else:
+            value = r[r["metric"]]
+            target, ok = f"{r['metric']} <= {r['target']:.0f} ms", "yes" if value <= r["target"] else "NO"
+        lines.append(f"| {r['backend']} | {r['case']} | {r['n']} | {r['p50']:.1f} | {r['p95']:.1f} | {target} | {ok} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=REPO_ROOT / "bench" / "server.md")
+    parser.add_argument("--uploads", type=int, default=33)
+    args = parser.parse_args(argv)
+    from moladis.app import pgcluster
+
+    logs = simulated_logs(args.uploads)
+    results = []
+    with tempfile.TemporaryDirectory() as tmp:
+        results += bench_backend("sqlite", f"sqlite:///{tmp}/bench.db", logs)
+    cluster = pgcluster.start_cluster()
+    try:
+        results += bench_backend("postgresql", cluster.url, logs)
+    finally:
+        cluster.stop()
+    meta = (f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
+            f"2 shared cores; PostgreSQL from /usr/lib/postgresql (fsync off, a test cluster); "
+            f"run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC.")
+    text = render(results, meta)
+    args.out.write_text(text)
+    print(text)
+    failed = [r for r in results if r["target"] is not None and r[r["metric"]] > r["target"]]
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
