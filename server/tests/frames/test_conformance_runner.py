@@ -33,13 +33,24 @@ def test_agreeing_testees_pass(tmp_path: Path) -> None:
 
 def test_one_wrong_answer_is_reported(tmp_path: Path) -> None:
     # Same answers as testee-py except the 120th line, which is replaced.
-    fake = _fake(tmp_path, f'"{TESTEE_PY}" | awk \'NR==120{{print "{{\\"ok\\":false}}"; next}} {{print}}\'')
-    run = _run("--only", "py,ts", "--testee", f"ts={fake}", "--mutations", "300")
+    fake = _fake(tmp_path, f'"{TESTEE_PY}" "$@" | awk \'NR==120{{print "{{\\"ok\\":false}}"; next}} {{print}}\'')
+    run = _run("--only", "py,ts", "--testee", f"ts={fake}", "--mutations", "300", "--no-encode")
     assert run.returncode == 1
     lines = run.stdout.strip().splitlines()
     assert lines[-1].endswith(" passed, 1 failed")
     assert any(line.startswith("--- #119 ") for line in lines)
     assert any('ts: {"ok":false}' in line for line in lines)
+
+
+def test_one_wrong_encoding_is_reported(tmp_path: Path) -> None:
+    # Decodes like testee-py; in --encode mode the first answer loses its last hex digit pair.
+    fake = _fake(tmp_path, f'if [ "${{1:-}}" = --encode ]; then "{TESTEE_PY}" "$@" | sed "1s/..$//"; '
+                           f'else exec "{TESTEE_PY}"; fi')
+    run = _run("--only", "py,ts", "--testee", f"ts={fake}", "--mutations", "100")
+    assert run.returncode == 1
+    lines = run.stdout.strip().splitlines()
+    assert lines[-1].endswith(" passed, 1 failed")
+    assert any(line.startswith("--- #0 encode(") for line in lines)
 
 
 def test_missing_testee_fails(tmp_path: Path) -> None:

@@ -3,7 +3,9 @@
 
 Feeds every vector plus seeded mutations of them to each testee in one process per testee, and
 requires every testee to print the same line for every input (and the vector's `expect_line` for
-vectors). Prints the first few disagreements and one closing line `N passed, N failed`.
+vectors). Then every session that decoded is re-encoded by each testee's `--encode`, which must give
+the same bytes (a round-trip vector's own). Prints the first few disagreements and one closing line
+`N passed, N failed`.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ class Case:
     label: str  # vector name or mutation description
     line: str  # the testee input line
     expect: str | None = None  # required answer (vectors only)
+    roundtrip: bool = False
 
 
 # ------------------------------------------------------------------ inputs
@@ -47,7 +50,7 @@ def load_vectors() -> list[Case]:
         if not path.exists():
             raise SystemExit(f"vector file missing: {path}")
         v = json.loads(path.read_text())
-        cases.append(Case(name, f"{v['kind']}:{v['hex']}", v["expect_line"]))
+        cases.append(Case(name, f"{v['kind']}:{v['hex']}", v["expect_line"], v["roundtrip"]))
     return cases
 
 
@@ -225,7 +228,7 @@ class Mutator:
 # ------------------------------------------------------------------ running
 
 
-def run_testee(path: Path, lines: list[str], timeout_s: float) -> tuple[list[str], str]:
+def run_testee(path: Path, lines: list[str], extra: list[str], timeout_s: float) -> tuple[list[str], str]:
     """All lines through one process; returns its output lines and a problem note ('' if none).
 
     A writer thread feeds stdin while this thread drains stdout, so neither pipe can fill up and
@@ -233,7 +236,7 @@ def run_testee(path: Path, lines: list[str], timeout_s: float) -> tuple[list[str
     """
     payload = ("\n".join(lines) + "\n").encode("ascii")
     with tempfile.TemporaryFile() as err:
-        proc = subprocess.Popen([str(path)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=err)
+        proc = subprocess.Popen([str(path), *extra], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=err)
 
         def feed() -> None:
             try:
@@ -281,6 +284,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--mutations", type=int, default=10_000)
     parser.add_argument("--seed", type=int, default=20261213)
     parser.add_argument("--timeout", type=float, default=900.0, help="seconds per testee")
+    parser.add_argument("--no-encode", action="store_true",
+                        help="skip re-encoding the decoded sessions through each testee's --encode")
     parser.add_argument("--show", type=int, default=MAX_SHOWN, help="disagreements to print")
     parser.add_argument("--testee", action="append", default=[], metavar="NAME=PATH",
                         help="run PATH in place of tests/conformance/testee-NAME (to test the runner itself)")
@@ -302,45 +307,74 @@ def main(argv: list[str] | None = None) -> int:
         print("0 passed, 1 failed")
         return 1
 
-    cases = load_vectors()
-    mutator = Mutator(cases, args.seed)
-    cases += [mutator.make() for _ in range(args.mutations)]
+    vectors = load_vectors()
+    mutator = Mutator(vectors, args.seed)
+    cases = vectors + [mutator.make() for _ in range(args.mutations)]
     lines = [c.line for c in cases]
 
+    outputs = run_all(testees, lines, [], args.timeout)
+    passed, failed, shown = judge(cases, outputs, args.show)
+
+    # Encoders: every session some input decoded to, re-encoded by each codec's `--encode`, must
+    # give the same bytes (and a round-trip vector's own bytes).
+    roundtrip = {c.label: c.line.partition(":")[2] for c in cases[:len(vectors)] if c.roundtrip}
+    encode_cases = []
+    if not args.no_encode:
+        reference = outputs[next(iter(testees))]
+        for i, case in enumerate(cases):
+            answer = reference[i] if i < len(reference) else ""
+            if case.line.startswith("log:") and answer.startswith('{"ok":true,"session":{"end"') and \
+                    all(i < len(outputs[t]) and outputs[t][i] == answer for t in testees):
+                session = json.loads(answer)["session"]
+                request = json.dumps({"chunk_bytes": session["transport"]["chunk_bytes"], "session": session},
+                                     sort_keys=True, separators=(",", ":"))
+                encode_cases.append(Case(f"encode({case.label})", "encode:" + request, roundtrip.get(case.label)))
+        encoded = run_all(testees, [c.line.partition(":")[2] for c in encode_cases], ["--encode"], args.timeout)
+        p2, f2, _ = judge(encode_cases, encoded, args.show - shown)
+        passed, failed = passed + p2, failed + f2
+    print(f"{passed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
+def run_all(testees: dict[str, Path], lines: list[str], extra: list[str], timeout_s: float) -> dict[str, list[str]]:
+    """Every testee over the same lines, concurrently; problems are printed."""
     outputs: dict[str, list[str]] = {}
     notes: dict[str, str] = {}
-    threads = []
-    for name, path in testees.items():
-        def work(name=name, path=path) -> None:
-            outputs[name], notes[name] = run_testee(path, lines, args.timeout)
-        threads.append(threading.Thread(target=work))
-        threads[-1].start()
+
+    def work(name: str, path: Path) -> None:
+        outputs[name], notes[name] = run_testee(path, lines, extra, timeout_s)
+
+    threads = [threading.Thread(target=work, args=item) for item in testees.items()]
+    for t in threads:
+        t.start()
     for t in threads:
         t.join()
     for name in testees:
         if notes[name]:
-            print(f"testee-{name}: {notes[name]}")
+            print(f"testee-{name}{' ' + ' '.join(extra) if extra else ''}: {notes[name]}")
+    return outputs
 
-    passed = failed = 0
-    shown = 0
+
+def judge(cases: list[Case], outputs: dict[str, list[str]], show: int) -> tuple[int, int, int]:
+    """(passed, failed, shown): a case passes when every testee gave one answer, the expected one."""
+    passed = failed = shown = 0
     for i, case in enumerate(cases):
-        answers = {name: (outputs[name][i] if i < len(outputs[name]) else "<no output>") for name in testees}
+        answers = {name: (out[i] if i < len(out) else "<no output>") for name, out in outputs.items()}
         distinct = set(answers.values())
-        ok = len(distinct) == 1 and (case.expect is None or case.expect in distinct)
-        if ok:
+        if len(distinct) == 1 and (case.expect is None or case.expect in distinct):
             passed += 1
             continue
         failed += 1
-        if shown < args.show:
+        if shown < show:
             shown += 1
-            kind, _, hexed = case.line.partition(":")
-            print(f"--- #{i} {case.label} [{kind}] {hexed[:64]}{'...' if len(hexed) > 64 else ''} ({len(hexed) // 2} bytes)")
+            kind, _, text = case.line.partition(":")
+            print(f"--- #{i} {case.label} [{kind}] {text[:64]}{'...' if len(text) > 64 else ''} "
+                  f"({len(text) // 2 if kind != 'encode' else len(text)} {'bytes' if kind != 'encode' else 'chars'})")
             if case.expect is not None:
                 print(f"    expect: {case.expect[:240]}")
             for name, answer in answers.items():
                 print(f"    {name:>6}: {answer[:240]}")
-    print(f"{passed} passed, {failed} failed")
-    return 1 if failed else 0
+    return passed, failed, shown
 
 
 if __name__ == "__main__":
