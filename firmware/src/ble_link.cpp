@@ -1,0 +1,147 @@
+#include "ble_link.h"
+
+#include <stdio.h>
+#include <utility/ATT.h>
+
+#include "moladis/frame_spec/control_command.h"
+#include "moladis/frame_spec/session.h"
+#include "moladis/frame_spec/status.h"
+
+namespace moladis {
+
+namespace {
+
+// SPEC 2 (shared/frame_spec/spec.json "gatt").
+BLEService moladisService("4d4f4c41-0001-4a8e-9c1b-2f5d3e7a6b10");
+BLECharacteristic dataCharacteristic("4d4f4c41-0002-4a8e-9c1b-2f5d3e7a6b10", BLENotify,
+                                     static_cast<int>(frame_spec::kRecordLengthMax), false);
+BLECharacteristic controlCharacteristic("4d4f4c41-0003-4a8e-9c1b-2f5d3e7a6b10", BLEWrite,
+                                        static_cast<int>(frame_spec::kCommandBytesMax), false);
+BLECharacteristic statusCharacteristic("4d4f4c41-0004-4a8e-9c1b-2f5d3e7a6b10",
+                                       BLERead | BLENotify,
+                                       static_cast<int>(frame_spec::kStatusBytes), true);
+
+BLEService deviceInformationService("180A");
+BLECharacteristic manufacturerName("2A29", BLERead, "MOLADIS");
+BLECharacteristic* modelNumber = nullptr;       // value known at begin()
+BLECharacteristic* firmwareRevision = nullptr;
+
+BLEService batteryService("180F");
+BLEUnsignedCharCharacteristic batteryLevel("2A19", BLERead | BLENotify);
+
+ArduinoBleLink* instance = nullptr;
+char localName[16] = "MOLADIS-0000";
+
+int hexNibble(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+// "aa:bb:cc:dd:ee:ff" (most significant first) -> bytes; false when malformed.
+bool parseAddress(const String& text, uint8_t msb_first[6]) {
+  if (text.length() != 17) return false;
+  for (int i = 0; i < 6; ++i) {
+    const int hi = hexNibble(text.charAt(static_cast<unsigned int>(i * 3)));
+    const int lo = hexNibble(text.charAt(static_cast<unsigned int>(i * 3 + 1)));
+    if (hi < 0 || lo < 0) return false;
+    msb_first[i] = static_cast<uint8_t>(hi * 16 + lo);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ArduinoBleLink::begin(const char* model_name, const char* firmware_revision) {
+  instance = this;
+  if (!BLE.begin()) return false;
+  // Statics with values only known now; created once, never freed (start-up only).
+  static BLECharacteristic model("2A24", BLERead, model_name);
+  static BLECharacteristic firmware("2A26", BLERead, firmware_revision);
+  modelNumber = &model;
+  firmwareRevision = &firmware;
+
+  uint8_t id[6];
+  deviceId(id);
+  snprintf(localName, sizeof localName, "MOLADIS-%02x%02x", id[1], id[0]);
+  BLE.setLocalName(localName);
+  BLE.setDeviceName(localName);
+  BLE.setAdvertisedService(moladisService);
+  // Ask for a short interval (7.5-15 ms): a 6 s capture is ~265 notifications at MTU 247.
+  BLE.setConnectionInterval(6, 12);
+
+  moladisService.addCharacteristic(dataCharacteristic);
+  moladisService.addCharacteristic(controlCharacteristic);
+  moladisService.addCharacteristic(statusCharacteristic);
+  BLE.addService(moladisService);
+  deviceInformationService.addCharacteristic(manufacturerName);
+  deviceInformationService.addCharacteristic(*modelNumber);
+  deviceInformationService.addCharacteristic(*firmwareRevision);
+  BLE.addService(deviceInformationService);
+  batteryService.addCharacteristic(batteryLevel);
+  BLE.addService(batteryService);
+  batteryLevel.writeValue(battery_pct_);
+
+  BLE.setEventHandler(BLEConnected, onConnected);
+  BLE.setEventHandler(BLEDisconnected, onDisconnected);
+  controlCharacteristic.setEventHandler(BLEWritten, onControlWritten);
+  return BLE.advertise() != 0;
+}
+
+void ArduinoBleLink::deviceId(uint8_t out[6]) const {
+  uint8_t msb_first[6] = {0, 0, 0, 0, 0, 0};
+  parseAddress(BLE.address(), msb_first);
+  for (int i = 0; i < 6; ++i) out[i] = msb_first[5 - i];  // BLE sends the LSB first
+}
+
+void ArduinoBleLink::setBatteryPercent(uint8_t percent) {
+  if (percent == battery_pct_) return;
+  battery_pct_ = percent;
+  batteryLevel.writeValue(percent);
+}
+
+bool ArduinoBleLink::connected() const { return BLE.connected(); }
+
+uint16_t ArduinoBleLink::mtu() const {
+  // ArduinoBLE keeps the negotiated MTU per connection in ATT but has no public accessor on
+  // BLEDevice: find the central's connection handle by its address (public or random).
+  BLEDevice central = BLE.central();
+  if (!central) return 23;
+  uint8_t msb_first[6];
+  if (!parseAddress(central.address(), msb_first)) return 23;
+  uint8_t lsb_first[6];
+  for (int i = 0; i < 6; ++i) lsb_first[i] = msb_first[5 - i];
+  for (uint8_t type = 0; type < 2; ++type) {
+    const uint16_t handle = ATT.connectionHandle(type, lsb_first);
+    if (handle != 0xFFFF) return ATT.mtu(handle);
+  }
+  return 23;
+}
+
+bool ArduinoBleLink::notifyData(const uint8_t* value, size_t len) {
+  // Before the app subscribes a notification goes nowhere: hold it back.
+  if (!dataCharacteristic.subscribed()) return false;
+  return dataCharacteristic.writeValue(value, static_cast<int>(len)) > 0;
+}
+
+void ArduinoBleLink::publishStatus(const uint8_t* value, size_t len) {
+  statusCharacteristic.writeValue(value, static_cast<int>(len));
+}
+
+void ArduinoBleLink::onConnected(BLEDevice) {
+  if (instance != nullptr && instance->device_ != nullptr) instance->device_->onConnected();
+}
+
+void ArduinoBleLink::onDisconnected(BLEDevice) {
+  if (instance != nullptr && instance->device_ != nullptr) instance->device_->onDisconnected();
+  BLE.advertise();
+}
+
+void ArduinoBleLink::onControlWritten(BLEDevice, BLECharacteristic characteristic) {
+  if (instance == nullptr || instance->device_ == nullptr) return;
+  instance->device_->onControlWrite(characteristic.value(),
+                                    static_cast<size_t>(characteristic.valueLength()));
+}
+
+}  // namespace moladis

@@ -1,0 +1,37 @@
+// The GATT profile of SPEC 2 on ArduinoBLE, as the core's BleLink.
+#pragma once
+
+#include <ArduinoBLE.h>
+
+#include "moladis/core/device.h"
+#include "moladis/core/ports.h"
+
+namespace moladis {
+
+class ArduinoBleLink final : public core::BleLink {
+ public:
+  // Starts the BLE stack, adds the services and advertises as MOLADIS-xxxx.
+  // `model_name` goes to Device Information's Model Number ("LSM9DS1", "BMI270_BMM150").
+  bool begin(const char* model_name, const char* firmware_revision);
+  // Commands and connection events go to `device` from now on.
+  void attach(core::Device* device) { device_ = device; }
+  // BLE address in transmitted byte order (the session header's device_id).
+  void deviceId(uint8_t out[6]) const;
+  void setBatteryPercent(uint8_t percent);
+  void poll() { BLE.poll(); }
+
+  bool connected() const override;
+  uint16_t mtu() const override;
+  bool notifyData(const uint8_t* value, size_t len) override;
+  void publishStatus(const uint8_t* value, size_t len) override;
+
+ private:
+  static void onConnected(BLEDevice central);
+  static void onDisconnected(BLEDevice central);
+  static void onControlWritten(BLEDevice central, BLECharacteristic characteristic);
+
+  core::Device* device_ = nullptr;
+  uint8_t battery_pct_ = 255;
+};
+
+}  // namespace moladis

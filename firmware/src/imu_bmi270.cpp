@@ -1,0 +1,68 @@
+#include "imu_bmi270.h"
+
+#if defined(MOLADIS_BOARD_NANO33BLE_REV2)
+
+namespace moladis {
+
+const core::SensorConfig kBmi270Bmm150At400Hz = {
+    "bmi270", frame_spec::SensorModel::Bmi270Bmm150, 400000u, 16, 2000, 1300,
+    488281u, 61035u, 312500u, true, 32767,
+};
+
+int8_t Bmi270Sensor::configure_sensor(struct bmi2_dev* dev) {
+  dev_ = dev;
+  struct bmi2_int_pin_config pin = {};
+  pin.pin_type = BMI2_INT1;
+  pin.int_latch = BMI2_INT_NON_LATCH;
+  pin.pin_cfg[0].lvl = BMI2_INT_ACTIVE_HIGH;
+  pin.pin_cfg[0].od = BMI2_INT_PUSH_PULL;
+  pin.pin_cfg[0].output_en = BMI2_INT_OUTPUT_ENABLE;
+  pin.pin_cfg[0].input_en = BMI2_INT_INPUT_DISABLE;
+  struct bmi2_sens_config cfg[2] = {};
+  cfg[0].type = BMI2_ACCEL;
+  cfg[0].cfg.acc.odr = BMI2_ACC_ODR_400HZ;
+  cfg[0].cfg.acc.bwp = BMI2_ACC_NORMAL_AVG4;
+  cfg[0].cfg.acc.filter_perf = BMI2_PERF_OPT_MODE;
+  cfg[0].cfg.acc.range = BMI2_ACC_RANGE_16G;
+  cfg[1].type = BMI2_GYRO;
+  cfg[1].cfg.gyr.odr = BMI2_GYR_ODR_400HZ;
+  cfg[1].cfg.gyr.bwp = BMI2_GYR_NORMAL_MODE;
+  cfg[1].cfg.gyr.filter_perf = BMI2_PERF_OPT_MODE;
+  cfg[1].cfg.gyr.range = BMI2_GYR_RANGE_2000;
+  cfg[1].cfg.gyr.ois_range = BMI2_GYR_OIS_2000;
+  const uint8_t sensors[2] = {BMI2_ACCEL, BMI2_GYRO};
+  int8_t r = bmi2_set_int_pin_config(&pin, dev);
+  if (r == BMI2_OK) r = bmi2_map_data_int(BMI2_DRDY_INT, BMI2_INT1, dev);
+  if (r == BMI2_OK) r = bmi2_set_sensor_config(cfg, 2, dev);
+  if (r == BMI2_OK) r = bmi2_sensor_enable(sensors, 2, dev);
+  return r;
+}
+
+bool Bmi270Imu::begin() { return sensor_.begin() != 0 && sensor_.device() != nullptr; }
+
+const core::SensorConfig& Bmi270Imu::config() const { return kBmi270Bmm150At400Hz; }
+
+bool Bmi270Imu::read(core::ImuReading* out) {
+  if (!sensor_.accelerationAvailable()) return false;
+  struct bmi2_sens_data data = {};
+  if (bmi2_get_sensor_data(&data, sensor_.device()) != BMI2_OK) return false;
+  out->timestamp_us = static_cast<uint32_t>(micros());
+  if (sensor_.magneticFieldAvailable()) {
+    float m[3];
+    if (sensor_.readMagneticField(m[0], m[1], m[2])) {
+      for (int a = 0; a < 3; ++a) mag_[a] = static_cast<int16_t>(lroundf(m[a] / 0.3125f));
+    }
+  }
+  out->accel[0] = data.acc.x;
+  out->accel[1] = data.acc.y;
+  out->accel[2] = data.acc.z;
+  out->gyro[0] = data.gyr.x;
+  out->gyro[1] = data.gyr.y;
+  out->gyro[2] = data.gyr.z;
+  for (int a = 0; a < 3; ++a) out->mag[a] = mag_[a];
+  return true;
+}
+
+}  // namespace moladis
+
+#endif  // MOLADIS_BOARD_NANO33BLE_REV2

@@ -1,0 +1,42 @@
+// BMI270 + BMM150 (Nano 33 BLE Rev2) through Arduino_BMI270_BMM150: the library's
+// configure_sensor() hook sets +-16 g, +-2000 dps at 400 Hz (the BMI270 has no 476 Hz), and
+// raw counts are read with the Bosch API on the device the hook hands over. The BMM150's
+// compensated field (uT, from the library) is stored in SPEC counts of 0.3125 uT.
+#pragma once
+
+#include <Arduino_BMI270_BMM150.h>
+
+#include "moladis/core/ports.h"
+
+namespace moladis {
+
+class Bmi270Sensor final : public BoschSensorClass {
+ public:
+  explicit Bmi270Sensor(TwoWire& wire) : BoschSensorClass(wire) {}
+  struct bmi2_dev* device() const { return dev_; }
+
+ protected:
+  int8_t configure_sensor(struct bmi2_dev* dev) override;
+  int8_t configure_sensor(struct bmm150_dev* dev) override { return BoschSensorClass::configure_sensor(dev); }
+
+ private:
+  struct bmi2_dev* dev_ = nullptr;
+};
+
+class Bmi270Imu final : public core::Imu {
+ public:
+  explicit Bmi270Imu(TwoWire& wire) : sensor_(wire) {}
+
+  bool begin();
+  bool read(core::ImuReading* out) override;
+  const core::SensorConfig& config() const override;
+
+ private:
+  Bmi270Sensor sensor_;
+  int16_t mag_[3] = {0, 0, 0};
+};
+
+// The Rev2's sensor configuration: SPEC 4.1 scale factors at 400 Hz.
+extern const core::SensorConfig kBmi270Bmm150At400Hz;
+
+}  // namespace moladis
