@@ -187,7 +187,7 @@ describe("encoder refusals", () => {
   it("samples that disagree with sample_count", () => {
     const s = makeSession({ sampleCount: 2 });
     s.raw.pop();
-    expect(() => encodeCaptureLog(s)).toThrowError(expect.objectContaining({ code: "count_mismatch" }));
+    expect(() => encodeCaptureLog(s)).toThrowError(expect.objectContaining({ code: "value_out_of_range" }));
   });
   it("chunk_bytes outside 1..242", () => {
     expect(() => encodeCaptureLog(makeSession(), 243)).toThrowError(expect.objectContaining({ code: "value_out_of_range" }));

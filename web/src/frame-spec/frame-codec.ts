@@ -351,8 +351,8 @@ function endFrame(w: ByteWriter, lenAt: number): void {
  * The canonical session stream for a decoded session: header, ceil(n/raw_per_frame)
  * RawSamples frames, the Trajectory frames the same way, and a SessionEnd whose counts and
  * CRC-32 are computed here (the session's `end` is not trusted). Throws `value_out_of_range`
- * for a value that does not fit its field, `count_mismatch` when the sample arrays do not
- * match the header's counts.
+ * (the encoders' one code, SPEC §11) for a value that does not fit its field and for sample
+ * arrays that do not match the header's counts.
  */
 export function encodeSessionStream(session: {
   header: SessionHeader;
@@ -368,12 +368,12 @@ export function encodeSessionStream(session: {
   const raw = session.raw;
   const traj = session.trajectory;
   if (!Array.isArray(raw) || raw.length !== h.sample_count) {
-    throw new FrameError("count_mismatch", 0, `header sample_count is ${h.sample_count}, got ${describe(raw)} raw samples`);
+    throw new FrameError("value_out_of_range", 0, `header sample_count is ${h.sample_count}, got ${describe(raw)} raw samples`);
   }
   const trajExpected = expectedTrajectoryCount(h);
   checkInt("traj_stride", "u8", h.traj_stride);
   if (!Array.isArray(traj) || traj.length !== trajExpected) {
-    throw new FrameError("count_mismatch", 0, `expected ${trajExpected} trajectory samples (ceil(${h.sample_count}/${h.traj_stride})), got ${describe(traj)}`);
+    throw new FrameError("value_out_of_range", 0, `expected ${trajExpected} trajectory samples (ceil(${h.sample_count}/${h.traj_stride})), got ${describe(traj)}`);
   }
   const width = h.has_mag ? 10 : 7;
   for (let first = 0; first < raw.length; first += h.raw_per_frame) {

@@ -91,6 +91,16 @@ describe("Reassembler", () => {
     expect(r.toCaptureLog()).toEqual(log);
   });
 
+  it("accepts the DataView Web Bluetooth delivers, copying it", () => {
+    const r = new Reassembler();
+    const buffer = new Uint8Array(64);
+    buffer.set(notes[0]!, 10);
+    const dv = new DataView(buffer.buffer, 10, notes[0]!.length);
+    expect(r.push(dv)).toEqual({ kind: "new", seq: 0 });
+    buffer.fill(0); // the browser may reuse the buffer
+    expect(r.push(notes[0]!)).toEqual({ kind: "duplicate", seq: 0 });
+  });
+
   it("refuses a value that cannot be a notification, without throwing", () => {
     const r = new Reassembler();
     const result = r.push(new Uint8Array(2));

@@ -38,8 +38,9 @@ export interface ReassemblerProgress {
 }
 
 export class Reassembler {
-  private readonly bySeq = new Map<number, Uint8Array>();
-  private readonly arrival: Uint8Array[] = [];
+  // Not readonly: reset() replaces every field with a fresh instance's.
+  private bySeq = new Map<number, Uint8Array>();
+  private arrival: Uint8Array[] = [];
   private highest = -1;
   /** Seqs 0 .. contiguous-1 are all present. */
   private contiguous = 0;
@@ -52,9 +53,12 @@ export class Reassembler {
   private _endReached = false;
   private _bytesReceived = 0;
   private _duplicates = 0;
-  private readonly _conflicts: number[] = [];
+  private _conflicts: number[] = [];
 
-  push(notification: Uint8Array): PushResult {
+  /** One `data` notification value (Web Bluetooth hands a DataView: pass it as is). */
+  push(input: Uint8Array | DataView): PushResult {
+    const notification =
+      input instanceof Uint8Array ? input : new Uint8Array(input.buffer, input.byteOffset, input.byteLength);
     const length = notification.length;
     if (length < TRANSPORT.recordLengthMin || length > TRANSPORT.recordLengthMax) {
       return {
