@@ -29,6 +29,12 @@ from .types import STANDARD_GRAVITY_MPS2
 CLIP_NEAR_RANGE = 0.95  # a flat top at >= 95 % of the nominal range is saturation
 CLIP_TOLERANCE = 1e-4  # relative (2-3 LSB): saturated readings repeat the same count
 CLIP_MIN_SAMPLES = 3  # a smooth unclipped peak rarely has 3 samples that close to its top
+# A capture processed with the wrong --accel-range-g (an 8 g sensor read as 16 g) still shows
+# its flat top: accept one anywhere above 2 g if it is longer and the top is at least 1000
+# LSB (on a coarse high-g part, a smooth peak repeats its top count by chance).
+CLIP_ANY_RANGE_MIN_G = 2.0
+CLIP_ANY_RANGE_SAMPLES = 5
+CLIP_ANY_RANGE_MIN_LSB = 1000
 MERGE_GAP_S = 0.10  # clipped stretches closer than this share one fit
 FIT_MARGIN_S = 0.10  # unclipped data on each side of a stretch used by the fit
 SLOPE_RIDGE = 1e-3  # per row, on the drift terms: keeps them from soaking up noise
@@ -50,13 +56,24 @@ def detect_clipping(accel_g: np.ndarray, accel_range_g: float) -> ClipReport:
         for side, sign in enumerate((-1.0, 1.0)):
             x = sign * accel_g[:, axis]
             top = float(x.max())
-            if top < CLIP_NEAR_RANGE * accel_range_g:
+            if top < CLIP_ANY_RANGE_MIN_G:
                 continue
             sel = x >= top * (1.0 - CLIP_TOLERANCE)
-            if np.count_nonzero(sel) >= CLIP_MIN_SAMPLES:
+            if top >= CLIP_NEAR_RANGE * accel_range_g:
+                clipped = np.count_nonzero(sel) >= CLIP_MIN_SAMPLES
+            else:
+                clipped = (np.count_nonzero(sel) >= CLIP_ANY_RANGE_SAMPLES
+                           and top >= CLIP_ANY_RANGE_MIN_LSB * _lsb_estimate(accel_g[:, axis]))
+            if clipped:
                 mask[sel, axis] = True
                 level[axis, side] = top
     return ClipReport(mask=mask, level_g=level)
+
+
+def _lsb_estimate(x: np.ndarray) -> float:
+    """Smallest step between distinct readings: the LSB, for quantised data."""
+    steps = np.diff(np.unique(x))
+    return float(steps.min()) if len(steps) else 0.0
 
 
 def _skew(v: np.ndarray) -> np.ndarray:

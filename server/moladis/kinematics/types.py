@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-PIPELINE_VERSION = "moladis-1.2"
+PIPELINE_VERSION = "moladis-1.3"
 STANDARD_GRAVITY_MPS2 = 9.80665
 
 # User-visible quality flags. The codes are stable API (the web and the database store them);

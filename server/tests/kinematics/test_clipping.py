@@ -46,3 +46,25 @@ def test_nothing_clipped_changes_nothing():
     report = detect_clipping(truth, accel_range_g=100.0)
     assert not report.mask.any()
     assert np.array_equal(reconstruct_clipped(truth, report, t, gyro, quat.to_matrix(q)), truth)
+
+
+def test_flat_top_found_even_with_the_wrong_range():
+    # An 8 g sensor processed as if it were 16 g: its flat tops are still saturation.
+    from moladis.kinematics import process_imu, simulate_throw
+
+    samples, truth = simulate_throw(2, "lsm9ds1_8g", 20.0)
+    right = process_imu(samples, accel_range_g=8.0)
+    wrong = process_imu(samples, accel_range_g=16.0)
+    assert wrong.flags == right.flags == ["accel_clipped"]
+    assert wrong.clipped_ms == right.clipped_ms
+    assert abs(wrong.clipped_ms - truth.clipped_ms) < 5
+
+
+def test_coarse_high_g_peak_is_not_clipping():
+    from moladis.kinematics import process_imu, simulate_throw
+
+    from moladis.kinematics.bench_accuracy import release_speeds
+
+    samples, truth = simulate_throw(5, "highg", release_speeds(24)[5])  # repeats its top count
+    assert truth.clipped_ms == 0
+    assert "accel_clipped" not in process_imu(samples, accel_range_g=200.0).flags
