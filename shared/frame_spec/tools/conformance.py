@@ -107,7 +107,7 @@ class Mutator:
         self.ops = [
             (self.bit_flip, 3), (self.truncate, 2), (self.splice, 1), (self.reorder, 2),
             (self.duplicate_record, 1), (self.drop_record, 1), (self.random_kind, 1), (self.random_bytes, 1),
-            (self.stream_byte, 3), (self.rechunk, 1), (self.record_header, 1), (self.bad_hex, 0.1),
+            (self.stream_byte, 2), (self.frame_field, 2), (self.rechunk, 1), (self.record_header, 1), (self.bad_hex, 0.1),
         ]
         self.weights = [w for _, w in self.ops]
 
@@ -185,6 +185,22 @@ class Mutator:
             stream[i] = self.rng.choice((0, 1, 2, 3, 4, 5, 0xFF, 0x7F, 0x80, stream[i] ^ 1, self.rng.randrange(256)))
         size = self.rng.choice((18, 242, self.rng.randint(1, 242)))
         return f"stream_byte({name})", "log", chunk(fix_crc(bytes(stream)), size)
+
+    def frame_field(self):
+        """Rewrite a frame's type, len, first_index or count, or a header byte, under a fixed CRC."""
+        name, _, data = self.pick(self.valid_logs)
+        stream = bytearray(stream_of(data))
+        starts, p = [], 0
+        while p + 3 <= len(stream):
+            starts.append(p)
+            p += 3 + (stream[p + 1] | stream[p + 2] << 8)
+        at = self.rng.choice(starts)
+        offset = self.rng.choice((0, 1, 2, 3, 4, 5, 6, 7) if at else (0, 1, 2, *range(3, 141)))
+        value = self.rng.choice((0, 1, 2, 3, 4, 5, 0xFF, 0x7F, 0x80, stream[at + offset] + 1 & 0xFF,
+                                 stream[at + offset] - 1 & 0xFF, self.rng.randrange(256)))
+        stream[at + offset] = value
+        size = self.rng.choice((18, 242, self.rng.randint(1, 242)))
+        return f"frame_field({name}, {at}+{offset}={value})", "log", chunk(fix_crc(bytes(stream)), size)
 
     def rechunk(self):
         name, _, data = self.pick(self.valid_logs)
