@@ -49,6 +49,8 @@ describe("gatt.ts matches shared/frame_spec/spec.json", () => {
     expect(G.RAW_SAMPLE_BYTES_WITH_MAG).toBe(spec.raw_samples.sample_bytes_with_mag);
     expect(G.TRAJECTORY_SAMPLE_BYTES).toBe(spec.trajectory.sample_bytes);
     expect(G.SENSOR_MODELS).toEqual(spec.sensor_models);
+    // JSON object keys are strings; the table's numeric keys compare equal after JSON.
+    expect(JSON.parse(JSON.stringify(G.SENSOR_SCALES))).toEqual(spec.sensor_scales);
   });
   it("header field offsets used by the decoder", () => {
     const offsets = Object.fromEntries(spec.session_header.fields.map((f: [string, number]) => [f[0], f[1]]));

@@ -78,6 +78,48 @@ export const SENSOR_MODELS = {
 } as const;
 export type SensorModelName = keyof typeof SENSOR_MODELS;
 
+export interface SensorScales {
+  /** configured range in g -> nano-g per LSB */
+  accel_scale_ng: Readonly<Record<number, number>>;
+  /** configured range in °/s -> micro-°/s per LSB */
+  gyro_scale_udps: Readonly<Record<number, number>>;
+  /** 0 without a magnetometer */
+  mag_range_uT: number;
+  /** pico-tesla per LSB, 0 without a magnetometer */
+  mag_scale_pT: number;
+}
+
+/**
+ * Scale factors an encoder writes for each model (SPEC §4.1 table). Decoders never use these:
+ * they take whatever the header says.
+ */
+export const SENSOR_SCALES: Readonly<Record<SensorModelName, SensorScales>> = {
+  LSM9DS1: {
+    accel_scale_ng: { 2: 61000, 4: 122000, 8: 244000, 16: 732000 },
+    gyro_scale_udps: { 245: 8750, 500: 17500, 2000: 70000 },
+    mag_range_uT: 400,
+    mag_scale_pT: 14000,
+  },
+  BMI270_BMM150: {
+    accel_scale_ng: { 2: 61035, 4: 122070, 8: 244141, 16: 488281 },
+    gyro_scale_udps: { 125: 3815, 250: 7622, 500: 15244, 1000: 30488, 2000: 60976 },
+    mag_range_uT: 1300,
+    mag_scale_pT: 312500,
+  },
+  LSM6DSO32: {
+    accel_scale_ng: { 4: 122000, 8: 244000, 16: 488000, 32: 976000 },
+    gyro_scale_udps: { 125: 4375, 250: 8750, 500: 17500, 1000: 35000, 2000: 70000 },
+    mag_range_uT: 0,
+    mag_scale_pT: 0,
+  },
+  HIGH_G: {
+    accel_scale_ng: { 200: 49000000 },
+    gyro_scale_udps: { 2000: 70000 },
+    mag_range_uT: 0,
+    mag_scale_pT: 0,
+  },
+};
+
 export const COMMAND_OPS = {
   start_capture: 0x01,
   start_transfer: 0x02,
