@@ -152,7 +152,8 @@ class TrainingSession(Base):
 class Throw(Base):
     __tablename__ = "throws"
     __table_args__ = (
-        Index("ix_throws_athlete_time", "athlete_id", "captured_unix_ms"),
+        # Covers the trend and squad queries: they never touch the table rows.
+        Index("ix_throws_athlete_time", "athlete_id", "captured_unix_ms", "peak_speed_mps", "implement_kg", "id"),
         Index("ix_throws_session", "session_id"),
     )
 

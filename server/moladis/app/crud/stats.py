@@ -129,7 +129,8 @@ def squad_comparison(
         Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))
     )
     stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
-    data = np.array(conn.execute(stmt).all(), dtype=float).reshape(-1, 3)
+    # Plain tuples first: numpy inspects Row objects one by one, ~50x slower.
+    data = np.array([tuple(r) for r in conn.execute(stmt).all()], dtype=float).reshape(-1, 3)
     order = np.argsort(data[:, 0], kind="stable")
     data = data[order]
     ids, starts = np.unique(data[:, 0], return_index=True)

@@ -145,7 +145,7 @@ def upgrade() -> None:
     sa.PrimaryKeyConstraint('id')
     )
     with op.batch_alter_table('throws', schema=None) as batch_op:
-        batch_op.create_index('ix_throws_athlete_time', ['athlete_id', 'captured_unix_ms'], unique=False)
+        batch_op.create_index('ix_throws_athlete_time', ['athlete_id', 'captured_unix_ms', 'peak_speed_mps', 'implement_kg', 'id'], unique=False)
         batch_op.create_index(batch_op.f('ix_throws_device_id'), ['device_id'], unique=False)
         batch_op.create_index('ix_throws_session', ['session_id'], unique=False)
 
