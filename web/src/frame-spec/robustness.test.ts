@@ -10,6 +10,8 @@ import { describe, expect, it } from "vitest";
 
 import { fromHex } from "./bytes.js";
 import { decodeCaptureLog, encodeCaptureLog } from "./capture-log.js";
+import { answerEncode } from "./conformance.js";
+import { sessionToCanonicalJson } from "./canonical.js";
 import { decodeCommand } from "./commands.js";
 import { FrameError } from "./errors.js";
 import { decodeLegacyLog } from "./legacy.js";
@@ -113,5 +115,23 @@ describe("robustness (seeded)", () => {
       const legacy = logOf(records);
       outcome(() => decodeLegacyLog(legacy), legacy.length);
     }
+  }, TIMEOUT_MS);
+
+  it("mutated canonical JSON to --encode: an error line or hex, never an exception", () => {
+    const next = rng(99);
+    const texts = logs.slice(0, 8).map((log) => sessionToCanonicalJson(decodeCaptureLog(log)));
+    const alphabet = '{}[],:"-0123456789eE.truefalsnl \\u';
+    let errors = 0;
+    for (let n = 0; n < 2000; n++) {
+      const text = texts[randInt(next, 0, texts.length - 1)]!.split("");
+      for (let k = randInt(next, 1, 4); k > 0; k--) {
+        text[randInt(next, 0, text.length - 1)] = alphabet[randInt(next, 0, alphabet.length - 1)]!;
+      }
+      const answer = answerEncode(`{"session":${text.join("")}}`);
+      expect(answer).not.toContain("internal_error");
+      if (answer.startsWith("{")) errors++;
+      else expect(answer).toMatch(/^[0-9a-f]+$/);
+    }
+    expect(errors).toBeGreaterThan(100);
   }, TIMEOUT_MS);
 });
