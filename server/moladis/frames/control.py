@@ -32,16 +32,23 @@ def decode_status(b: bytes) -> Status:
 
 
 def encode_status(s: Status) -> bytes:
+    def bad(what: str) -> FrameError:
+        return FrameError("value_out_of_range", 0, f"status {what}")
+
+    if s.state not in STATES:
+        raise bad(f"state: need one of {', '.join(STATES)}, got {s.state!r}")
+    if s.last_result not in RESULTS:
+        raise bad(f"last_result: need one of {', '.join(RESULTS)}, got {s.last_result!r}")
+    parts = s.firmware.split(".")
+    if len(parts) != 3 or not all(p.isdigit() and int(p) <= 255 for p in parts):
+        raise bad(f"firmware: need 'major.minor.patch' of 0..255, got {s.firmware!r}")
     try:
-        fw = [int(p) for p in s.firmware.split(".")]
-        if len(fw) != 3:
-            raise ValueError
         return _STATUS_FMT.pack(
-            s.status_version, STATES.index(s.state), s.battery_pct, *fw, s.mtu, s.captures_held,
+            s.status_version, STATES.index(s.state), s.battery_pct, *map(int, parts), s.mtu, s.captures_held,
             s.oldest_capture_id, RESULTS.index(s.last_result), s.last_peak_speed_cmps,
         )
-    except (ValueError, struct.error) as exc:
-        raise FrameError("value_out_of_range", 0, f"status cannot be encoded: {exc or s.firmware!r}") from None
+    except struct.error as exc:
+        raise bad(f"field out of range: {exc}") from None
 
 
 def decode_command(b: bytes) -> Command:

@@ -172,3 +172,15 @@ def test_scale_table_matches_spec_json() -> None:
         assert {int(k): v for k, v in scales["accel_scale_ng"].items()} == ours.accel_ng
         assert {int(k): v for k, v in scales["gyro_scale_udps"].items()} == ours.gyro_udps
         assert (scales["mag_range_uT"], scales["mag_scale_pT"]) == (ours.mag or (0, 0))
+
+
+def test_status_encoder_names_the_bad_field() -> None:
+    from moladis.frames import Status, encode_status
+
+    with pytest.raises(FrameError, match=r"status state: need one of idle, .*, got 'sleeping'"):
+        encode_status(Status(state="sleeping"))
+    with pytest.raises(FrameError, match=r"firmware: need 'major.minor.patch' of 0..255, got '1.2'"):
+        encode_status(Status(firmware="1.2"))
+    with pytest.raises(FrameError, match="out of range") as err:
+        encode_status(Status(mtu=70000))
+    assert err.value.code == "value_out_of_range"
