@@ -27,8 +27,10 @@ SessionEncoder::SessionEncoder(const SessionHeader& header, const SampleSource& 
 
 FrameError SessionEncoder::begin() {
   ready_ = false;
-  if (header_.spec_version != kSpecVersion) return frameError(FrameResult::UnknownVersion, 0);
-  if (headerCheck(header_) != FrameResult::Ok) return frameError(FrameResult::BadField, 0);
+  // Refusals are all value_out_of_range, the one encoder code of SPEC 11.
+  if (header_.spec_version != kSpecVersion || headerCheck(header_) != FrameResult::Ok) {
+    return frameError(FrameResult::ValueOutOfRange, 0);
+  }
   if (chunk_bytes_ == 0 || chunk_bytes_ > kChunkBytesMax) return frameError(FrameResult::ValueOutOfRange, 0);
   const uint64_t notifications = (layout_.stream_bytes + chunk_bytes_ - 1) / chunk_bytes_;
   if (notifications > kMaxNotifications) return frameError(FrameResult::ValueOutOfRange, 0);

@@ -101,8 +101,10 @@ class FieldReader {
 
   template <typename T>
   void integer(const char* key, T* out) {
-    const Json* v = need(key, Json::Kind::Int, "an integer");
-    if (v != nullptr) convert(*v, std::string(key), out);
+    if (!ok()) return;
+    const Json* v = obj_.find(key);
+    if (v == nullptr) return fail(FrameResult::BadField, where_ + "." + key + ": missing");
+    convert(*v, std::string(key), out);
   }
 
   template <typename T>
@@ -121,6 +123,8 @@ class FieldReader {
   template <typename T>
   void convert(const Json& v, const std::string& name, T* out) {
     if (!ok()) return;
+    // An integer literal beyond 64 bits is a number that does not fit, not a wrong type.
+    if (v.kind == Json::Kind::Number && v.text.find_first_of(".eE") == std::string::npos) return outOfRange(name, v);
     if (v.kind != Json::Kind::Int) {
       fail(FrameResult::BadField, where_ + "." + name + ": expected an integer");
       return;
@@ -196,7 +200,7 @@ void readFirmware(FieldReader& r, const char* where, uint8_t out[3], std::string
   const Json* fw = r.need("firmware", Json::Kind::String, "a string");
   if (fw == nullptr) return;
   const FrameResult res = parseFirmware(fw->text, out);
-  if (res != FrameResult::Ok) r.fail(res, std::string(where) + ".firmware: expected \"major.minor.patch\" of 0..255, got \"" + fw->text + "\"");
+  if (res != FrameResult::Ok) r.fail(FrameResult::ValueOutOfRange, std::string(where) + ".firmware: expected \"major.minor.patch\" of 0..255, got \"" + fw->text + "\"");
   (void)why;
 }
 
@@ -429,22 +433,29 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   FieldReader top(json, "session", why);
   const Json* hj = top.need("header", Json::Kind::Object, "an object");
   const Json* rawj = top.need("raw", Json::Kind::Array, "an array");
-  const Json* trajj = top.need("trajectory", Json::Kind::Array, "an array");
+  if (!top.ok()) return top.error();
+  // A session without trajectory may leave the key out (as testee-py allows).
+  static const Json kNoRows = [] {
+    Json j;
+    j.kind = Json::Kind::Array;
+    return j;
+  }();
+  const Json* trajj = json.find("trajectory") ? top.need("trajectory", Json::Kind::Array, "an array") : &kNoRows;
   if (!top.ok()) return top.error();
 
   SessionHeader& h = s->header;
   FieldReader r(*hj, "header", why);
   r.integer("spec_version", &h.spec_version);
   if (r.ok() && h.spec_version != kSpecVersion) {
-    r.fail(FrameResult::UnknownVersion, "header.spec_version: expected 1, got " + std::to_string(h.spec_version));
+    r.fail(FrameResult::ValueOutOfRange, "header.spec_version: expected 1, got " + std::to_string(h.spec_version));
   }
   if (const Json* model = r.need("sensor_model", Json::Kind::String, "a string")) {
     h.sensor_model = sensorModelFromName(model->text.c_str());
-    if (h.sensor_model == 0) r.fail(FrameResult::BadField, "header.sensor_model: unknown model \"" + model->text + "\"");
+    if (h.sensor_model == 0) r.fail(FrameResult::ValueOutOfRange, "header.sensor_model: unknown model \"" + model->text + "\"");
   }
   if (const Json* id = r.need("device_id", Json::Kind::String, "a string")) {
     if (!parseDeviceId(id->text, h.device_id)) {
-      r.fail(FrameResult::BadField, "header.device_id: expected 12 lowercase hex digits, got \"" + id->text + "\"");
+      r.fail(FrameResult::ValueOutOfRange, "header.device_id: expected 12 lowercase hex digits, got \"" + id->text + "\"");
     }
   }
   readFirmware(r, "header", h.firmware, why);
@@ -477,7 +488,7 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   cr.integers("mag_soft_iron_ppm", c.mag_soft_iron_ppm, 9);
   if (!cr.ok()) return cr.error();
   if (headerCheck(h) != FrameResult::Ok) {
-    r.fail(FrameResult::BadField, "header: a field the decoder would refuse (sample_count, odr_mhz or per-frame count 0)");
+    r.fail(FrameResult::ValueOutOfRange, "header: a field the decoder would refuse (sample_count, odr_mhz or per-frame count 0)");
     return r.error();
   }
 
@@ -486,8 +497,12 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   for (size_t i = 0; i < rawj->items.size(); ++i) {
     const Json& row = rawj->items[i];
     const std::string name = "raw[" + std::to_string(i) + "]";
-    if (row.kind != Json::Kind::Array || row.items.size() != width) {
-      top.fail(FrameResult::BadField, "session." + name + ": expected " + std::to_string(width) + " integers");
+    if (row.kind != Json::Kind::Array) {
+      top.fail(FrameResult::BadField, "session." + name + ": expected an array");
+      return top.error();
+    }
+    if (row.items.size() != width) {
+      top.fail(FrameResult::ValueOutOfRange, "session." + name + ": expected " + std::to_string(width) + " integers");
       return top.error();
     }
     RawSample& x = s->raw[i];
@@ -510,8 +525,12 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   for (size_t i = 0; i < trajj->items.size(); ++i) {
     const Json& row = trajj->items[i];
     const std::string name = "trajectory[" + std::to_string(i) + "]";
-    if (row.kind != Json::Kind::Array || row.items.size() != 7) {
-      top.fail(FrameResult::BadField, "session." + name + ": expected 7 integers");
+    if (row.kind != Json::Kind::Array) {
+      top.fail(FrameResult::BadField, "session." + name + ": expected an array");
+      return top.error();
+    }
+    if (row.items.size() != 7) {
+      top.fail(FrameResult::ValueOutOfRange, "session." + name + ": expected 7 integers");
       return top.error();
     }
     TrajectorySample& t = s->trajectory[i];
@@ -521,7 +540,7 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
     if (!top.ok()) return top.error();
   }
   if (s->raw.size() != h.sample_count || s->trajectory.size() != trajectoryCount(h)) {
-    top.fail(FrameResult::CountMismatch, "session: header wants " + std::to_string(h.sample_count) + " raw and " +
+    top.fail(FrameResult::ValueOutOfRange, "session: header wants " + std::to_string(h.sample_count) + " raw and " +
                                              std::to_string(trajectoryCount(h)) + " trajectory samples, got " +
                                              std::to_string(s->raw.size()) + " and " + std::to_string(s->trajectory.size()));
     return top.error();
@@ -551,8 +570,12 @@ FrameError legacyFromJson(const Json& json, LegacyLog* l, std::string* why) {
   for (size_t i = 0; i < rows->items.size(); ++i) {
     const Json& row = rows->items[i];
     const std::string name = "legacy[" + std::to_string(i) + "]";
-    if (row.kind != Json::Kind::Array || row.items.size() != 4) {
-      top.fail(FrameResult::BadField, "session." + name + ": expected 4 integers");
+    if (row.kind != Json::Kind::Array) {
+      top.fail(FrameResult::BadField, "session." + name + ": expected an array");
+      return top.error();
+    }
+    if (row.items.size() != 4) {
+      top.fail(FrameResult::ValueOutOfRange, "session." + name + ": expected 4 integers");
       return top.error();
     }
     int32_t v[4] = {0, 0, 0, 0};
@@ -622,7 +645,7 @@ FrameError encodeLog(const Session& s, uint32_t chunk_bytes, Bytes* log) {
   log->clear();
   if (chunk_bytes == 0 || chunk_bytes > kChunkBytesMax) return frameError(FrameResult::ValueOutOfRange, 0);
   if (s.raw.size() != s.header.sample_count || s.trajectory.size() != trajectoryCount(s.header)) {
-    return frameError(FrameResult::CountMismatch, 0);
+    return frameError(FrameResult::ValueOutOfRange, 0);
   }
   const VectorSource source(s);
   SessionEncoder encoder(s.header, source, static_cast<uint8_t>(chunk_bytes));
@@ -732,12 +755,18 @@ std::string testeeEncode(const std::string& line) {
     e = legacyFromJson(*sj, &l, &why);
     if (e.ok()) e = encodeLegacyLog(l, &log);
   } else {
-    uint64_t chunk = 0;
-    if (cb == nullptr || !cb->isInt()) return errorJson(frameError(FrameResult::BadField, 0));
-    if (!cb->toUint64(kChunkBytesMax, &chunk) || chunk == 0) return errorJson(frameError(FrameResult::ValueOutOfRange, 0));
     Session s;
     e = sessionFromJson(*sj, &s, &why);
-    if (e.ok()) e = encodeLog(s, static_cast<uint32_t>(chunk), &log);
+    if (!e.ok()) return errorJson(e);
+    // Without chunk_bytes the session's own transport.chunk_bytes applies (as testee-py does).
+    uint64_t chunk = s.chunk_bytes;
+    if (cb != nullptr) {
+      if (!cb->isInt()) return errorJson(frameError(FrameResult::BadField, 0));
+      if (!cb->toUint64(kChunkBytesMax, &chunk) || chunk == 0) return errorJson(frameError(FrameResult::ValueOutOfRange, 0));
+    } else if (sj->find("transport") == nullptr) {
+      chunk = kChunkBytesMax;  // the default of testee-py's Transport
+    }
+    e = encodeLog(s, static_cast<uint32_t>(chunk), &log);
   }
   return e.ok() ? hexEncode(log) : errorJson(e);
 }

@@ -36,10 +36,10 @@ class SessionEncoder {
   SessionEncoder(const SessionHeader& header, const SampleSource& source, uint8_t chunk_bytes);
 
   // Checks header, samples and chunk size, and hashes the stream once (one pass over the
-  // samples) so the SessionEnd can carry its CRC-32. Errors: UnknownVersion, BadField
-  // (header as the decoder would reject it, or a sample the source cannot give),
-  // ValueOutOfRange (dt_us above 65535, chunk_bytes outside 1..242, more than 65536
-  // notifications). The offset of the FrameError is the raw sample index for sample errors.
+  // samples) so the SessionEnd can carry its CRC-32. Errors: ValueOutOfRange (spec_version
+  // other than 1, a header the decoder would reject, dt_us above 65535, chunk_bytes outside
+  // 1..242, more than 65536 notifications); BadField (the source cannot give a sample).
+  // For sample errors the offset is the sample index, else 0.
   FrameError begin();
 
   bool ready() const { return ready_; }

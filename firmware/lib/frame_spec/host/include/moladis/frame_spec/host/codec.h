@@ -41,9 +41,11 @@ std::string legacyJson(const LegacyLog& legacy);
 std::string statusJson(const DeviceStatus& status);
 std::string commandJson(const ControlCommand& command);
 
-// From canonical JSON back to values. Errors: BadField (a key missing or of the wrong type,
-// an unknown name), ValueOutOfRange (a number that does not fit its field), UnknownVersion,
-// CountMismatch (raw/trajectory lengths that disagree with the header). `why` says which.
+// From canonical JSON back to values, as an encoder sees them. Errors: BadField (a key
+// missing or of the wrong JSON type), ValueOutOfRange (anything the wire cannot carry or a
+// decoder would refuse: a number that does not fit its field, an unknown name, spec_version
+// other than 1, raw/trajectory lengths that disagree with the header), UnknownCommand for a
+// command op. `why` says which. The same codes as the Python encoder (testee-py --encode).
 FrameError sessionFromJson(const Json& json, Session* session, std::string* why);
 FrameError legacyFromJson(const Json& json, LegacyLog* legacy, std::string* why);
 FrameError statusFromJson(const Json& json, DeviceStatus* status, std::string* why);
@@ -61,7 +63,8 @@ std::string errorJson(FrameError error);
 
 // One testee answer (SPEC 10) for a line without its '\n'.
 std::string testeeAnswer(const std::string& line);
-// --encode mode: `{"session":S,"chunk_bytes":N}` -> the hex log, or an error JSON line.
+// --encode mode: `{"session":S,"chunk_bytes":N}` -> the hex log, or an error JSON line;
+// without chunk_bytes, the session's transport.chunk_bytes.
 std::string testeeEncode(const std::string& line);
 
 }  // namespace host
