@@ -36,7 +36,11 @@ constexpr float kMinStillS = 0.10f;
 
 // clipping.py
 constexpr float kClipNearRange = 0.95f;
-constexpr float kClipTolerance = 1e-3f;
+constexpr float kClipTolerance = 1e-4f;     // 2-3 LSB: saturated readings repeat one count
+constexpr uint32_t kClipMinSamples = 3;
+constexpr float kClipAnyRangeMinG = 2.0f;   // below this a side never clipped
+constexpr uint32_t kClipAnyRangeSamples = 5;
+constexpr float kClipAnyRangeMinLsb = 1000.0f;
 constexpr uint32_t kMergeGapUs = 100000;   // MERGE_GAP_S
 constexpr uint32_t kFitMarginUs = 100000;  // FIT_MARGIN_S
 constexpr double kSlopeRidge = 1e-3;       // per row, on the drift terms
@@ -158,10 +162,10 @@ Quat initialOrientation(const float accel_mean_g[3], const float* mag_mean_ut) {
   return qMul(qAboutZ(-heading), q_tilt);
 }
 
-// orientation.py tilt_correction
-void tiltCorrection(const Quat& q, const float accel_mean_g[3], float out[3]) {
-  float m[3];
-  qRotate(q, accel_mean_g, m);
+// orientation.py tilt_correction, from the measured up direction already in the earth frame
+// (the mean of each still reading rotated with its own orientation).
+void tiltCorrection(const float measured_up_e[3], float out[3]) {
+  float m[3] = {measured_up_e[0], measured_up_e[1], measured_up_e[2]};
   const float nm = norm3(m);
   for (float& v : m) v /= nm;
   // axis = m x up = (m_y, -m_x, 0)
@@ -276,6 +280,10 @@ class OrientationTrack {
       d = Quat{1.0f, 0.5f * rv[0], 0.5f * rv[1], 0.5f * rv[2]};
     }
     q_raw_ = qMul(q_raw_, d);  // the increment is in the body frame
+    // float32 drifts off unit length over thousands of steps (float64 Python does not).
+    const float qn = sqrtf(q_raw_.w * q_raw_.w + q_raw_.x * q_raw_.x + q_raw_.y * q_raw_.y +
+                           q_raw_.z * q_raw_.z);
+    q_raw_ = Quat{q_raw_.w / qn, q_raw_.x / qn, q_raw_.y / qn, q_raw_.z / qn};
     turned_ += norm3(w) * c_.dtS(k_);
     for (int i = 0; i < 3; ++i) prev_w_[i] = w[i];
   }
@@ -337,13 +345,16 @@ void computeCorrections(const Capture& c, const float (*accel_g)[3], StillRun* r
     cur.turned_prev_end = track.turned();
     track.seek(cur.start);
     cur.span = track.turned() - cur.turned_prev_end;
-    float mean[3] = {0.0f, 0.0f, 0.0f};
+    // Each still reading rotated to the earth frame with its own orientation, then averaged
+    // (moladis-1.2: a hand or foot at rest still rolls a little).
+    float up[3] = {0.0f, 0.0f, 0.0f};
     for (uint32_t i = cur.start; i <= cur.end; ++i) {
-      for (int a = 0; a < 3; ++a) mean[a] += accel_g[i][a];
+      if (i > cur.start) track.advance();
+      float e[3];
+      qRotate(qMul(correction, track.raw()), accel_g[i], e);
+      for (int a = 0; a < 3; ++a) up[a] += e[a];
     }
-    const float count = static_cast<float>(cur.end - cur.start + 1);
-    for (float& m : mean) m /= count;
-    tiltCorrection(qMul(correction, track.raw()), mean, cur.delta);
+    tiltCorrection(up, cur.delta);
     correction = qMul(qFromRotationVector(cur.delta), correction);
     cur.correction[0] = correction.w;
     cur.correction[1] = correction.x;
@@ -431,8 +442,10 @@ struct ClipLevels {
   bool any;
 };
 
-// detect_clipping: a flat top at >= 95 % of the range, repeated at least twice.
-ClipLevels detectClipping(Capture& c, float accel_range_g) {
+// detect_clipping (moladis-1.3): a flat top at >= 95 % of the range repeated at least 3
+// times, or, below that (a capture processed with the wrong range), 5 times at >= 1000 LSB.
+// `lsb_g[axis]` is the smallest step between distinct readings of that axis.
+ClipLevels detectClipping(Capture& c, float accel_range_g, const float lsb_g[3]) {
   PipelineScratch& s = c.s();
   ClipLevels levels = {};
   memset(s.clipped, 0, sizeof s.clipped);
@@ -441,11 +454,15 @@ ClipLevels detectClipping(Capture& c, float accel_range_g) {
       const float sign = side == 0 ? -1.0f : 1.0f;
       float top = -1e30f;
       for (uint32_t i = 0; i < c.n(); ++i) top = std::max(top, sign * s.vec[i][axis]);
-      if (top < kClipNearRange * accel_range_g) continue;
+      if (top < kClipAnyRangeMinG) continue;
       const float threshold = top * (1.0f - kClipTolerance);
       uint32_t count = 0;
       for (uint32_t i = 0; i < c.n(); ++i) count += sign * s.vec[i][axis] >= threshold ? 1 : 0;
-      if (count < 2) continue;
+      const bool clipped = top >= kClipNearRange * accel_range_g
+                               ? count >= kClipMinSamples
+                               : count >= kClipAnyRangeSamples &&
+                                     top >= kClipAnyRangeMinLsb * lsb_g[axis];
+      if (!clipped) continue;
       for (uint32_t i = 0; i < c.n(); ++i) {
         if (sign * s.vec[i][axis] >= threshold) bitSet(s.clipped[axis], i, true);
       }
@@ -691,6 +708,34 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
     c.period_s = median * 1e-6f;
   }
 
+  // Smallest step between distinct readings per accelerometer axis: one count, scaled,
+  // unless the capture never moved that axis by exactly one count. vec is the temporary.
+  float lsb_g[3];
+  {
+    int16_t* tmp = reinterpret_cast<int16_t*>(&s.vec[0][0]);
+    CalibratedSample one, zero;
+    const int16_t counts_one[3] = {1, 1, 1}, counts_zero[3] = {0, 0, 0};
+    for (int a = 0; a < 3; ++a) {
+      for (uint32_t k = 0; k < n; ++k) tmp[k] = slot.raw[k].accel[a];
+      std::sort(tmp, tmp + n);
+      int32_t step = 0;
+      for (uint32_t k = 1; k < n; ++k) {
+        const int32_t d = static_cast<int32_t>(tmp[k]) - static_cast<int32_t>(tmp[k - 1]);
+        if (d > 0 && (step == 0 || d < step)) step = d;
+      }
+      lsb_g[a] = static_cast<float>(step);
+    }
+    const CalibrationApplier applier = calibrationApplier(
+        h.calibration, h.accel_scale_ng, h.gyro_scale_udps, h.mag_scale_pT);
+    calibrationApply(applier, counts_one, counts_zero, counts_zero, &one);
+    calibrationApply(applier, counts_zero, counts_zero, counts_zero, &zero);
+    for (int a = 0; a < 3; ++a) {
+      const float g_per_count = fabsf(one.accel_g[a] - zero.accel_g[a]);
+      // No two distinct readings: no step, and the ">= 1000 LSB" rule can never hold.
+      lsb_g[a] = lsb_g[a] > 0.0f ? lsb_g[a] * g_per_count : 1e30f;
+    }
+  }
+
   // Calibrated acceleration; gyroscope over range.
   const float gyro_limit = kGyroOverRange * static_cast<float>(h.gyro_range_dps);
   for (uint32_t i = 0; i < n; ++i) {
@@ -701,7 +746,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
       if (fabsf(cs.gyro_dps[a]) >= gyro_limit) flags |= kFlagGyroOverRange;
     }
   }
-  const ClipLevels clip = detectClipping(c, static_cast<float>(h.accel_range_g));
+  const ClipLevels clip = detectClipping(c, static_cast<float>(h.accel_range_g), lsb_g);
 
   detectStationary(c);
   if (!collectRuns(c)) s.run_count = 0;  // cannot happen in 6 s (see kMaxStillRuns)
