@@ -56,6 +56,21 @@ ABLATIONS = {
 }
 
 
+HELD_OUT_SEED = 100  # the clip-fit constants were chosen on seeds 0-23; 100+ were never looked at
+
+
+def run_held_out(count: int) -> tuple[list, list]:
+    """moladis on +-16 g throws from seeds the constants were not tuned on."""
+    errors, clipped = [], []
+    for i, speed in enumerate(release_speeds(count)):
+        for sensor in SIXTEEN_G:
+            samples, truth = simulate_throw(HELD_OUT_SEED + i, sensor, speed)
+            result = process_imu(samples, accel_range_g=SENSOR_MODELS[sensor].accel_range_g)
+            errors.append(throw_errors(result, truth))
+            clipped.append(truth.clipped_ms)
+    return errors, clipped
+
+
 def run_throws(count: int) -> tuple[dict, dict]:
     """{(sensor, method): [ThrowErrors]}, {sensor: [clipped_ms]}."""
     errors: dict[tuple[str, str], list] = {}
@@ -82,7 +97,8 @@ def _row(label: str, method: str, s: dict, clipped_note: str) -> str:
             f"{s['height_med']:.3f} | {s['angle_med']:.2f} |")
 
 
-def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: int) -> str:
+def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: int,
+           held_out: tuple[list, list] | None = None) -> str:
     lines = [
         "# Kinematics accuracy benchmark",
         "",
@@ -107,6 +123,19 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
             errs = [e for s in sensors for e in errors[(s, method)]]
             lines.append(_row(f"**{label}**" if len(sensors) > 1 or label.startswith("unclipped") else label,
                               method, _stats(errs), note))
+    sixteen = _stats([e for s in SIXTEEN_G for e in errors[(s, "moladis")]])
+    clean = _stats([e for s in UNCLIPPED for e in errors[(s, "moladis")]])
+    checks = [
+        ("+-16 g median |peak speed error| <= 2 %", sixteen["speed_med"], 2.0, "%"),
+        ("+-16 g p90 |peak speed error| <= 5 %", sixteen["speed_p90"], 5.0, "%"),
+        ("+-16 g median trajectory RMSE <= 0.25 m", sixteen["rmse_med"], 0.25, "m"),
+        ("unclipped median |peak speed error| <= 1 %", clean["speed_med"], 1.0, "%"),
+        ("unclipped median trajectory RMSE <= 0.15 m", clean["rmse_med"], 0.15, "m"),
+    ]
+    lines += ["", "Targets (issue 3):", ""]
+    for text, value, limit, unit in checks:
+        verdict = "met" if value <= limit else f"MISSED by {value - limit:.3g} {unit}"
+        lines.append(f"- {text}: {value:.3g} {unit}, {verdict}")
     lines += [
         "",
         "Ablations (same throws): the moladis pipeline with one part swapped out, beside the thesis.",
@@ -124,6 +153,11 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
         for name in ("moladis", "thesis", *ABLATIONS):
             errs = [e for s in sensors for e, k in zip(errors[(s, name)], keep[s]) if k]
             lines.append(_row(label, name, _stats(errs), note))
+    if held_out is not None:
+        errs, ms = held_out
+        ms = np.array(ms)
+        note = f"{np.median(ms):.0f} ({np.mean(ms > 0):.0%} clip)"
+        lines.append(_row(f"+-16 g, held-out seeds {HELD_OUT_SEED}+", "moladis", _stats(errs), note))
     lines += ["", "Gain over the thesis chain (ratio of median |peak speed error|, thesis / moladis):", ""]
     for sensor in SENSOR_MODELS:
         ours = _stats(errors[(sensor, "moladis")])["speed_med"]
@@ -141,6 +175,11 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
         for w in walks:
             lines.append(f"| {w.name} | {w.samples} | {w.duration_s:.1f} | {w.path_length_m:.1f} | "
                          f"{w.final_error_m:.3f} | {w.published_m:.3f} | {w.xio_rerun_m:.3f} |")
+        lines += ["", "Target: no worse than x-io's published figures: " + ", ".join(
+            f"{w.name} {'met' if w.final_error_m <= w.published_m else 'MISSED'} "
+            f"({w.final_error_m / w.published_m:.1f}x)" for w in walks) + ". The re-run column is "
+            "x-io's own Gait-Tracking script ported to the installed imufusion; it does not "
+            "reproduce the published numbers either."]
     else:
         lines.append("| (walk files not found) | | | | | | |")
     lines += ["", f"Run time {elapsed_s:.0f} s on {platform.machine()}, Python {sys.version.split()[0]}.", ""]
@@ -151,13 +190,14 @@ def main(out: str | None = None, quick: bool = False) -> int:
     start = time.perf_counter()
     count = QUICK_THROWS if quick else THROWS
     errors, clipped = run_throws(count)
+    held_out = run_held_out(count)
     walks = []
     walk_dir = default_walk_dir()
     for name in ("short_walk", "long_walk"):
         path = walk_dir / f"{name}.csv"
         if path.exists():
             walks.append(run_walk(path))
-    text = render(errors, clipped, walks, time.perf_counter() - start, count)
+    text = render(errors, clipped, walks, time.perf_counter() - start, count, held_out)
     print(text)
     target = Path(out) if out else default_bench_dir() / "accuracy.md"
     target.parent.mkdir(parents=True, exist_ok=True)

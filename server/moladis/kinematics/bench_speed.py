@@ -60,14 +60,25 @@ def main(out: str | None = None, quick: bool = False) -> int:
         "| method | median ms | min ms | max ms | target ms |",
         "|---|---|---|---|---|",
     ]
+    medians = {}
     for method in ("moladis", "thesis"):
         t = _time_ms(samples, method, repeats)
+        medians[method] = statistics.median(t)
         target = f"{TARGET_MS:.0f}" if method == "moladis" else "-"
-        lines.append(f"| {method} | {statistics.median(t):.2f} | {min(t):.2f} | {max(t):.2f} | {target} |")
+        lines.append(f"| {method} | {medians[method]:.2f} | {min(t):.2f} | {max(t):.2f} | {target} |")
     t = _time_cli_ms(samples, CLI_REPEATS if not quick else 2)
     lines.append(f"| `moladis process` command (start-up, CSV in and out) | {statistics.median(t):.0f} | "
                  f"{min(t):.0f} | {max(t):.0f} | - |")
-    lines += ["", f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {sys.version.split()[0]}.", ""]
+    verdict = "met" if medians["moladis"] <= TARGET_MS else f"MISSED by {medians['moladis'] - TARGET_MS:.1f} ms"
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    lines += [
+        "",
+        f"Target (issue 3): median <= {TARGET_MS:.0f} ms for moladis: {verdict}.",
+        "",
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {sys.version.split()[0]}, "
+        f"1-minute load average {load:.1f} when run (other jobs slow every row).",
+        "",
+    ]
     text = "\n".join(lines)
     print(text)
     target_path = Path(out) if out else default_bench_dir() / "speed.md"
