@@ -10,6 +10,7 @@ from moladis.app import schemas
 from moladis.app.crud import access
 from moladis.app.crud.errors import ConflictError
 from moladis.app.models import Device, DeviceCalibration, User
+from moladis.frames import SessionHeader
 
 
 def list_devices(db: Session, *, user: User) -> list[Device]:
@@ -67,7 +68,7 @@ def add_calibration(
     return row
 
 
-def upsert_capture_device(db: Session, *, user: User, header) -> Device:  # noqa: ANN001
+def upsert_capture_device(db: Session, *, user: User, header: SessionHeader) -> Device:
     """The device a capture came from, registered on first sight (owner: the uploader), its
     firmware and sensor kept current, and a calibration it reports added to its history.
     Runs inside the caller's transaction (the throw insert)."""

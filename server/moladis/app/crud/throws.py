@@ -1,7 +1,8 @@
 """Throws: upload (decode, check, process, store in one transaction), listing, reprocessing.
 
 Routes never parse bytes: the codec (moladis.frames) decodes, the pipeline
-(moladis.kinematics) computes, and this module stores.
+(moladis.kinematics) computes, and this module stores. Processing runs before the write
+transaction opens, so a slow pipeline never holds database locks.
 """
 
 from __future__ import annotations
@@ -23,6 +24,9 @@ from moladis.app.crud import access
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
 from moladis.app.models import Athlete, Throw, ThrowData, User, unix_ms, utcnow
+from moladis.frames import FrameError, SessionHeader, decode_capture_log, session_to_imu
+from moladis.frames import Session as CaptureSession
+from moladis.kinematics import PIPELINE_VERSION, KinematicsResult, process_imu
 
 TRAJ_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps")
 
@@ -31,8 +35,8 @@ TRAJ_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "sp
 class Processed:
     """A decoded and processed capture, ready to store."""
 
-    session: object  # moladis.frames Session
-    result: object  # moladis.kinematics KinematicsResult
+    session: CaptureSession
+    result: KinematicsResult
     pipeline_version: str
 
 
@@ -48,8 +52,6 @@ def decode_b64(text: str) -> bytes:
 
 
 def decode_and_process(log: bytes) -> Processed:
-    from moladis.frames import FrameError, decode_capture_log
-
     try:
         session = decode_capture_log(log)
     except FrameError as exc:
@@ -57,10 +59,7 @@ def decode_and_process(log: bytes) -> Processed:
     return process_session(session)
 
 
-def process_session(session) -> Processed:  # noqa: ANN001
-    from moladis.frames import session_to_imu
-    from moladis.kinematics import PIPELINE_VERSION, process_imu
-
+def process_session(session: CaptureSession) -> Processed:
     header = session.header
     result = process_imu(
         session_to_imu(session),
@@ -71,7 +70,7 @@ def process_session(session) -> Processed:  # noqa: ANN001
 
 
 # --- array blobs -----------------------------------------------------------------------------
-def pack_raw(session) -> tuple[int, bytes]:  # noqa: ANN001
+def pack_raw(session: CaptureSession) -> tuple[int, bytes]:
     """Raw samples as little-endian 2-byte words (n, 7 or 10): dt_us as u16, counts as i16."""
     cols = 10 if session.header.has_mag else 7
     arr = np.asarray(session.raw, dtype=np.int64).reshape(-1, cols)
@@ -93,12 +92,12 @@ def unpack_raw(data: ThrowData) -> list[tuple[int, ...]]:
     return [tuple(row) for row in raw_array(data).tolist()]
 
 
-def pack_device_trajectory(session) -> bytes:  # noqa: ANN001
+def pack_device_trajectory(session: CaptureSession) -> bytes:
     """Device trajectory as 2-byte words (m, 7): mm and mm/s as i16, speed_mmps as u16."""
     return np.asarray(session.trajectory, dtype=np.int64).reshape(-1, 7).astype(np.uint16).astype("<u2").tobytes()
 
 
-def pack_server_trajectory(result) -> bytes:  # noqa: ANN001
+def pack_server_trajectory(result: KinematicsResult) -> bytes:
     arr = np.column_stack(
         [result.time_s, result.position_m, result.velocity_mps, result.speed_mps]
     ).astype("<f4")
@@ -322,8 +321,6 @@ def delete_throw(db: Session, *, user: User, throw: Throw) -> None:
 
 def reprocess_throw(db: Session, *, throw: Throw, commit: bool = True) -> Throw:
     """Recompute from the stored decoded raw samples and header, not from the device's result."""
-    from moladis.frames.model import Session as CaptureSession, SessionHeader
-
     data = get_data(db, throw=throw)
     session = CaptureSession(header=SessionHeader.from_canonical(data.header), raw=unpack_raw(data))
     _apply_result(throw, data, process_session(session))
@@ -333,8 +330,6 @@ def reprocess_throw(db: Session, *, throw: Throw, commit: bool = True) -> Throw:
 
 
 def reprocess_all(db: Session, *, user: User, only_outdated: bool) -> int:
-    from moladis.kinematics import PIPELINE_VERSION
-
     stmt = select(Throw).where(access.throw_filter(user))
     if only_outdated:
         stmt = stmt.where(Throw.pipeline_version != PIPELINE_VERSION)

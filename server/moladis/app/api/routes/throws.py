@@ -7,20 +7,24 @@ from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleThrow
+from moladis.app.crud import access
 from moladis.app.crud import throws as crud
-from moladis.app.models import Throw
+from moladis.app.models import Athlete, Role, Throw
+from moladis.kinematics import FLAG_MESSAGES, PIPELINE_VERSION
 
 router = APIRouter(prefix="/throws", tags=["throws"])
 
 CAPTURE_ERROR_RESPONSE = {
     422: {
         "description": "The capture log did not decode (codec error code and byte offset), or a field is invalid",
-        "content": {"application/json": {"example": {"detail": "Capture log rejected: ...", "code": "crc_mismatch", "offset": 1234}}},
+        "content": {"application/json": {"example": {
+            "detail": "Capture log rejected: ...", "code": "crc_mismatch", "offset": 1234}}},
     }
 }
 
 
-@router.post("", status_code=201, responses={200: {"description": "Already stored (same id)"}, **CAPTURE_ERROR_RESPONSE})
+@router.post("", status_code=201,
+             responses={200: {"description": "Already stored (same id)"}, **CAPTURE_ERROR_RESPONSE})
 def upload_throw(
     payload: schemas.ThrowCreate, response: Response, user: CurrentUser, db: SessionDep
 ) -> schemas.ThrowPublic:
@@ -56,7 +60,9 @@ def _arrays(arr: np.ndarray, max_points: int) -> schemas.TrajectoryArrays:
     if max_points and len(arr) > max_points:
         arr = arr[np.linspace(0, len(arr) - 1, max_points).round().astype(int)]
     cols = arr.astype(np.float64).T
-    return schemas.TrajectoryArrays(**{name: [round(v, 6) for v in col.tolist()] for name, col in zip(crud.TRAJ_COLUMNS, cols, strict=True)})
+    return schemas.TrajectoryArrays(
+        **{name: [round(v, 6) for v in col.tolist()] for name, col in zip(crud.TRAJ_COLUMNS, cols, strict=True)}
+    )
 
 
 @router.get("/{throw_id}")
@@ -65,8 +71,6 @@ def read_throw(
 ) -> schemas.ThrowDetail:
     """The throw with the server's trajectory and speed arrays (and the device's own, if it sent
     one). `max_points` > 0 thins the arrays evenly for a quick first draw."""
-    from moladis.kinematics import FLAG_MESSAGES
-
     data = crud.get_data(db, throw=throw)
     device = crud.device_arrays(data)
     return schemas.ThrowDetail(
@@ -96,9 +100,6 @@ def delete_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> Resp
 @router.post("/{throw_id}/reprocess")
 def reprocess_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> schemas.ThrowPublic:
     """Recompute from the stored raw samples with the current pipeline."""
-    from moladis.app.crud import access
-    from moladis.app.models import Athlete
-
     access.require_athlete_manager(db, user, db.get(Athlete, throw.athlete_id))
     return crud.reprocess_throw(db, throw=throw)
 
@@ -106,10 +107,6 @@ def reprocess_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> s
 @router.post("/reprocess")
 def reprocess_all(user: CurrentUser, db: SessionDep, only_outdated: bool = True) -> schemas.ReprocessResult:
     """Recompute every throw the user manages (by default only those made by an older pipeline)."""
-    from moladis.app.crud import access
-    from moladis.app.models import Role
-    from moladis.kinematics import PIPELINE_VERSION
-
     access.require_role(user, Role.coach, Role.admin)
     count = crud.reprocess_all(db, user=user, only_outdated=only_outdated)
     return schemas.ReprocessResult(reprocessed=count, pipeline_version=PIPELINE_VERSION)
