@@ -1,0 +1,238 @@
+// Bare-metal image of the portable core for the nRF52840 (Cortex-M4F): links lib/core and
+// lib/frame_spec exactly as the firmware uses them, so arm-none-eabi-size reports their real
+// flash and RAM, and runs one capture end to end (stabilise, capture, process, transfer, ACK)
+// from a simulated throw held in flash. Under QEMU (cross/build.sh --run) it also counts the
+// instructions of each phase with SysTick and reports them over semihosting; on a real board
+// semihosting would trap, so this image is for measuring only.
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "moladis/core/device.h"
+#include "moladis/frame_spec/control_command.h"
+
+// The throw: 2856 stored samples (u16 dt_us + 9 x i16), `moladis simulate --seed 2` at
+// LSM9DS1 +-16 g, converted with the SPEC 4.1 scale factors (clips for 309 ms).
+extern "C" const uint8_t kThrow[];
+extern "C" const uint8_t kThrowEnd[];
+__asm__(
+    "  .section .rodata.throw,\"a\"\n"
+    "  .balign 4\n"
+    "  .global kThrow\n"
+    "kThrow:\n"
+    "  .incbin \"" MOLADIS_THROW_BIN "\"\n"
+    "  .global kThrowEnd\n"
+    "kThrowEnd:\n"
+    "  .text\n");
+
+namespace {
+
+using namespace moladis;
+
+// ----- instruction counter: SysTick under QEMU -icount (one tick per 40 instructions) -----
+volatile uint32_t systick_wraps = 0;
+constexpr uint32_t kSysTickReload = 0xFFFFFF;
+volatile uint32_t* const kSysTickCtrl = reinterpret_cast<volatile uint32_t*>(0xE000E010);
+volatile uint32_t* const kSysTickLoad = reinterpret_cast<volatile uint32_t*>(0xE000E014);
+volatile uint32_t* const kSysTickVal = reinterpret_cast<volatile uint32_t*>(0xE000E018);
+
+uint64_t ticks() {
+  uint32_t wraps, val;
+  do {
+    wraps = systick_wraps;
+    val = *kSysTickVal;
+  } while (wraps != systick_wraps);
+  return static_cast<uint64_t>(wraps) * (kSysTickReload + 1u) + (kSysTickReload - val);
+}
+
+// ----- semihosting (ARM: bkpt 0xAB, r0 = operation, r1 = argument) -----
+int semihost(int op, const void* arg) {
+  register int r0 __asm__("r0") = op;
+  register const void* r1 __asm__("r1") = arg;
+  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
+  return r0;
+}
+void print(const char* s) { semihost(0x04, s); }  // SYS_WRITE0
+[[noreturn]] void exitQemu(int code) {
+  const uint32_t block[2] = {0x20026u, static_cast<uint32_t>(code)};  // ApplicationExit
+  semihost(0x20, block);                                              // SYS_EXIT_EXTENDED
+  for (;;) {
+  }
+}
+
+// ----- ports -----
+class TickClock final : public core::Clock {
+ public:
+  uint32_t nowMs() const override { return now_ms; }
+  uint32_t now_ms = 1000;
+};
+
+class FlashImu final : public core::Imu {
+ public:
+  explicit FlashImu(const TickClock& clock) : clock_(clock) {}
+  void start(uint32_t at_ms) {
+    start_us_ = at_ms * 1000u;
+    next_ = 0;
+    t_us_ = 0;
+  }
+  bool read(core::ImuReading* out) override {
+    const size_t count = static_cast<size_t>(kThrowEnd - kThrow) / sizeof(core::PackedSample);
+    if (next_ >= count) return false;
+    core::PackedSample s;
+    memcpy(&s, kThrow + next_ * sizeof s, sizeof s);
+    const uint32_t t = t_us_ + s.dt_us;
+    if (start_us_ + t > clock_.now_ms * 1000u) return false;
+    t_us_ = t;
+    ++next_;
+    out->timestamp_us = start_us_ + t;
+    memcpy(out->accel, s.accel, sizeof s.accel);
+    memcpy(out->gyro, s.gyro, sizeof s.gyro);
+    memcpy(out->mag, s.mag, sizeof s.mag);
+    return true;
+  }
+  const core::SensorConfig& config() const override { return core::kLsm9ds1_16g; }
+
+ private:
+  const TickClock& clock_;
+  uint32_t start_us_ = 0;
+  uint32_t t_us_ = 0;
+  size_t next_ = 0;
+};
+
+class CountingLink final : public core::BleLink {
+ public:
+  bool connected() const override { return true; }
+  uint16_t mtu() const override { return 247; }
+  bool notifyData(const uint8_t* value, size_t len) override {
+    ++notifications;
+    bytes += len;
+    (void)value;
+    return true;
+  }
+  void publishStatus(const uint8_t* value, size_t len) override {
+    memcpy(status, value, len < sizeof status ? len : sizeof status);
+  }
+  uint32_t notifications = 0;
+  uint32_t bytes = 0;
+  uint8_t status[14] = {};
+};
+
+class NoDisplay final : public core::Display {
+ public:
+  void show(const core::ScreenInfo&) override {}
+};
+class NoMotor final : public core::Motor {
+ public:
+  void set(bool) override {}
+};
+
+core::CaptureStore store;
+core::PipelineScratch scratch;
+TickClock clock_ms;
+FlashImu imu(clock_ms);
+CountingLink link;
+NoDisplay display;
+NoMotor motor;
+
+}  // namespace
+
+extern "C" void SysTick_Handler() { systick_wraps = systick_wraps + 1; }
+
+int main() {
+  *kSysTickLoad = kSysTickReload;
+  *kSysTickVal = 0;
+  *kSysTickCtrl = 7;  // processor clock, interrupt, enable
+  while (*kSysTickVal == 0) {
+  }  // VAL reads 0 until the first reload: only then is ticks() monotonic
+
+  // How many instructions one SysTick tick is under QEMU: 2,000,000 instructions of a known
+  // loop (subs + bne per iteration), so the conversion is measured, not assumed.
+  const uint64_t c0 = ticks();
+  {
+    register uint32_t n __asm__("r4") = 1000000u;
+    __asm__ volatile("1: subs %0, %0, #1\n bne 1b" : "+r"(n) : : "cc");
+  }
+  const uint64_t c1 = ticks();
+  const double insn_per_tick = 2000000.0 / static_cast<double>(c1 - c0);
+  auto insn = [&](uint64_t t) { return static_cast<unsigned long>(static_cast<double>(t) * insn_per_tick); };
+
+  static const core::DeviceIdentity identity = {{1, 2, 3, 4, 5, 6}, {1, 0, 0}};
+  static core::Device device(imu, link, clock_ms, display, motor, store, scratch, identity,
+                             core::calibrationIdentity());
+  char line[320];
+  device.pressLeft();
+  while (device.state() == core::DeviceState::Stabilising) {
+    clock_ms.now_ms += 10;
+    device.poll();
+  }
+  imu.start(clock_ms.now_ms);
+  const uint64_t t0 = ticks();
+  while (device.state() == core::DeviceState::Capturing) {
+    clock_ms.now_ms += 10;
+    device.poll();
+  }
+  const uint64_t t1 = ticks();
+  device.poll();  // processing: pipeline + CRC
+  const uint64_t t2 = ticks();
+  const core::CaptureSlot* slot = store.newestHeld();
+  uint8_t cmd[frame_spec::kCommandBytesMax];
+  frame_spec::ControlCommand start = {};
+  start.op = frame_spec::CommandOp::StartTransfer;
+  start.capture_id = slot->header.capture_id;
+  device.onControlWrite(cmd, frame_spec::commandEncode(start, cmd, sizeof cmd));
+  while (device.state() == core::DeviceState::Transferring) device.poll();
+  const uint64_t t3 = ticks();
+  const uint32_t samples = slot->sample_count;
+  frame_spec::ControlCommand ack = {};
+  ack.op = frame_spec::CommandOp::Ack;
+  ack.capture_id = slot->header.capture_id;
+  ack.crc32 = slot->crc32;
+  const bool acked =
+      device.onControlWrite(cmd, frame_spec::commandEncode(ack, cmd, sizeof cmd)) ==
+      core::CommandResult::Ok;
+  snprintf(line, sizeof line,
+           "{\"acked\":%s,\"capture_insn\":%lu,\"insn_per_tick\":%lu,\"notifications\":%lu,"
+           "\"peak_speed_cmps\":%u,\"process_insn\":%lu,\"samples\":%lu,\"transfer_insn\":%lu,"
+           "\"loop_ticks\":%lu,\"process_ticks\":%lu}\n",
+           acked ? "true" : "false", insn(t1 - t0), static_cast<unsigned long>(insn_per_tick + 0.5),
+           static_cast<unsigned long>(link.notifications), device.lastPeakSpeedCmps(),
+           insn(t2 - t1), static_cast<unsigned long>(samples), insn(t3 - t2),
+           static_cast<unsigned long>(c1 - c0), static_cast<unsigned long>(t2 - t1));
+  print(line);
+  exitQemu(acked ? 0 : 1);
+}
+
+// ----- start-up -----
+extern "C" {
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern void (*__preinit_array_start[])(void);
+extern void (*__preinit_array_end[])(void);
+extern void (*__init_array_start[])(void);
+extern void (*__init_array_end[])(void);
+
+[[noreturn]] void Reset_Handler() {
+  // The FPU first: the core's float code must not fault.
+  volatile uint32_t* const cpacr = reinterpret_cast<volatile uint32_t*>(0xE000ED88);
+  *cpacr |= 0xFu << 20;
+  __asm__ volatile("dsb\n isb" ::: "memory");
+  for (uint32_t *src = &_sidata, *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
+  for (uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0;
+  for (auto* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
+  for (auto* f = __init_array_start; f < __init_array_end; ++f) (*f)();
+  main();
+  for (;;) {
+  }
+}
+
+void Default_Handler() {
+  for (;;) {
+  }
+}
+
+__attribute__((section(".isr_vector"), used)) void (*const kVectors[16])() = {
+    reinterpret_cast<void (*)()>(&_estack), Reset_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, nullptr, nullptr, nullptr, nullptr,
+    Default_Handler, Default_Handler, nullptr, Default_Handler, SysTick_Handler,
+};
+}

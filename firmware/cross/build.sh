@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Cross-build of the portable core (lib/core + lib/frame_spec) for the Cortex-M4F of the
+# nRF52840 with Debian's arm-none-eabi-g++, linked into a bare-metal image (cross/nrf52840.ld,
+# nosys specs), and its flash/RAM use. Fails on any warning (-Werror) and when the image does
+# not fit 1 MB flash / 256 KB RAM.
+#   bash firmware/cross/build.sh          build + size (part of `make test`)
+#   bash firmware/cross/build.sh --run    also run it under qemu-system-arm (mps2-an386,
+#                                         a Cortex-M4F) and count instructions per phase
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+fw="$(dirname "$here")"
+out="${MOLADIS_CROSS_OUT:-$fw/../build/firmware-cross}"
+mkdir -p "$out/obj"
+command -v arm-none-eabi-g++ >/dev/null || {
+  echo "arm-none-eabi-g++ not found: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi" >&2
+  exit 1
+}
+
+CXXFLAGS=(-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+  -std=c++17 -Os -g -Wall -Wextra -Wdouble-promotion -Werror
+  -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections -fdata-sections
+  -I"$fw/lib/core/include" -I"$fw/lib/frame_spec/include"
+  -DMOLADIS_THROW_BIN="\"$here/throw_seed2_lsm9ds1_16g.bin\"")
+sources=("$fw"/lib/core/src/*.cpp "$fw"/lib/frame_spec/src/*.cpp "$here/baremetal_main.cpp")
+objects=()
+for src in "${sources[@]}"; do
+  obj="$out/obj/$(basename "$(dirname "$(dirname "$src")")")_$(basename "${src%.cpp}").o"
+  [ "$src" = "$here/baremetal_main.cpp" ] && obj="$out/obj/baremetal_main.o"
+  arm-none-eabi-g++ "${CXXFLAGS[@]}" -c "$src" -o "$obj"
+  objects+=("$obj")
+done
+# The device-only objects, without the measuring main, for the core's own footprint.
+arm-none-eabi-ar rcs "$out/libmoladis_core_arm.a" "${objects[@]:0:${#objects[@]}-1}"
+arm-none-eabi-g++ -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard \
+  --specs=nosys.specs --specs=nano.specs -nostartfiles -Wl,--gc-sections \
+  -T "$here/nrf52840.ld" -Wl,-Map="$out/moladis_core.map" \
+  "$out/obj/baremetal_main.o" "$out/libmoladis_core_arm.a" -lm -o "$out/moladis_core.elf"
+
+echo "== arm-none-eabi-size (Berkeley): text = flash code+rodata, data = initialised RAM, bss = zeroed RAM"
+arm-none-eabi-size "$out/moladis_core.elf"
+read -r text data bss _ < <(arm-none-eabi-size "$out/moladis_core.elf" | tail -1)
+throw_bytes=$(stat -c %s "$here/throw_seed2_lsm9ds1_16g.bin")
+flash=$((text + data))
+ram=$((data + bss))
+stack=8192
+echo "flash: $flash B of 1048576 ($((flash * 100 / 1048576)) %), of which $throw_bytes B is the test throw (not in the firmware)"
+echo "RAM:   $ram B static + $stack B stack = $((ram + stack)) B of 262144 ($(((ram + stack) * 100 / 262144)) %)"
+echo "== largest RAM symbols"
+arm-none-eabi-nm -C --size-sort -S "$out/moladis_core.elf" | awk '$3 ~ /[bBdD]/' | tail -4
+
+if [ "${1:-}" = "--run" ]; then
+  command -v qemu-system-arm >/dev/null || {
+    echo "qemu-system-arm not found: apt-get install qemu-system-arm" >&2
+    exit 1
+  }
+  echo "== qemu-system-arm -M mps2-an386 -icount shift=0 (1 instruction per virtual ns)"
+  timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
+    -semihosting-config enable=on,target=native -icount shift=0,align=off,sleep=off \
+    -kernel "$out/moladis_core.elf"
+fi
