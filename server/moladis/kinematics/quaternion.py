@@ -97,8 +97,25 @@ def integrate_gyro(q0: np.ndarray, gyro_rps: np.ndarray, dt_s: np.ndarray) -> np
     """Orientation at every sample from the body rate, q[0] = q0.
 
     Step k rotates by the mean of the rates at k-1 and k over dt_s[k] (exact exponential map of
-    that mean rate), which is second-order accurate and has no normalisation drift.
+    that mean rate), which is second-order accurate and has no normalisation drift:
+        q[k] = q[k-1] * Exp((w[k-1] + w[k]) / 2 * dt[k])
+    The firmware runs that loop; here the same product is formed as a parallel prefix product
+    (log2 N vectorised multiplications; the product is associative, only rounding differs),
+    because a Python loop was 60 % of the processing time.
     """
+    n = len(gyro_rps)
+    steps = np.empty((n, 4))
+    steps[0] = q0
+    steps[1:] = from_rotation_vector(0.5 * (gyro_rps[1:] + gyro_rps[:-1]) * dt_s[1:, None])
+    offset = 1
+    while offset < n:
+        steps[offset:] = multiply(steps[:-offset], steps[offset:])
+        offset *= 2
+    return steps / np.linalg.norm(steps, axis=1, keepdims=True)
+
+
+def integrate_gyro_loop(q0: np.ndarray, gyro_rps: np.ndarray, dt_s: np.ndarray) -> np.ndarray:
+    """The sequential form of `integrate_gyro`, as the firmware runs it (kept for the tests)."""
     n = len(gyro_rps)
     out = np.empty((n, 4))
     w, x, y, z = (float(v) for v in q0)

@@ -31,3 +31,14 @@ def test_from_two_vectors_maps_a_onto_b():
     a, b = np.array([0.2, -0.9, 0.4]), np.array([0.0, 0.0, 1.0])
     q = quat.from_two_vectors(a, b)
     assert np.allclose(quat.rotate(q, a / np.linalg.norm(a)), b)
+
+
+def test_prefix_product_equals_the_firmware_loop():
+    rng = np.random.default_rng(3)
+    n = 2856
+    gyro = rng.normal(0.0, 10.0, (n, 3))  # rad/s, much wilder than a throw
+    dt = rng.uniform(0.0015, 0.0027, n)
+    q0 = quat.from_rotation_vector(np.array([0.2, -0.5, 1.0]))
+    fast = quat.integrate_gyro(q0, gyro, dt)
+    loop = quat.integrate_gyro_loop(q0, gyro, dt)
+    assert np.abs(fast - loop).max() < 1e-10
