@@ -47,7 +47,7 @@ if(MOLADIS_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(testee-cpp PRIVATE moladis_frame_spec_host)
   target_compile_options(testee-cpp PRIVATE -Wall -Wextra -Werror)
   set_target_properties(testee-cpp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  if(NOT CMAKE_CONFIGURATION_TYPES AND (NOT CMAKE_BUILD_TYPE OR CMAKE_BUILD_TYPE STREQUAL "Debug"))
     # The testee must chew through 10,000+ lines quickly; default to an optimised build.
     target_compile_options(moladis_frame_spec PRIVATE -O2)
     target_compile_options(moladis_frame_spec_host PRIVATE -O2)

@@ -25,7 +25,15 @@ SessionEncoder::SessionEncoder(const SessionHeader& header, const SampleSource& 
   stream_bytes_ = layout_.stream_bytes > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<uint32_t>(layout_.stream_bytes);
 }
 
-FrameError SessionEncoder::begin() {
+FrameError SessionEncoder::begin(uint32_t known_crc32) {
+  const FrameError e = checkShape();
+  if (!e.ok()) return e;
+  crc_ = known_crc32;
+  ready_ = true;
+  return frameOk();
+}
+
+FrameError SessionEncoder::checkShape() {
   ready_ = false;
   // Refusals are all value_out_of_range, the one encoder code of SPEC 11.
   if (header_.spec_version != kSpecVersion || headerCheck(header_) != FrameResult::Ok) {
@@ -35,7 +43,12 @@ FrameError SessionEncoder::begin() {
   const uint64_t notifications = (layout_.stream_bytes + chunk_bytes_ - 1) / chunk_bytes_;
   if (notifications > kMaxNotifications) return frameError(FrameResult::ValueOutOfRange, 0);
   notification_count_ = static_cast<uint32_t>(notifications);
+  return frameOk();
+}
 
+FrameError SessionEncoder::begin() {
+  const FrameError shape = checkShape();
+  if (!shape.ok()) return shape;
   for (uint32_t i = 0; i < layout_.raw_count; ++i) {
     RawSample s;
     if (!source_.rawSample(i, &s)) return frameError(FrameResult::BadField, i);

@@ -173,6 +173,24 @@ TEST(SessionEncoder, RefusesWhatTheDecoderWouldRejectOrCannotCarry) {
   }
 }
 
+TEST(SessionEncoder, BeginWithKnownCrcSendsTheSameBytes) {
+  const host::Session s = makeSession(100, false, 2, 21);
+  SessionSource source(s);
+  SessionEncoder first(s.header, source, 95);
+  ASSERT_TRUE(first.begin().ok());
+  SessionEncoder again(s.header, source, 95);
+  ASSERT_TRUE(again.begin(first.crc32()).ok());
+  ASSERT_EQ(again.notificationCount(), first.notificationCount());
+  uint8_t a[kNotificationBytesMax], b[kNotificationBytesMax];
+  for (uint32_t k = 0; k < first.notificationCount(); ++k) {
+    const size_t n = first.notification(k, a, sizeof a);
+    ASSERT_EQ(again.notification(k, b, sizeof b), n);
+    ASSERT_TRUE(std::equal(a, a + n, b)) << k;
+  }
+  SessionEncoder bad(s.header, source, 0);
+  EXPECT_EQ(bad.begin(first.crc32()).result, FrameResult::ValueOutOfRange) << "shape checks still apply";
+}
+
 TEST(SessionEncoder, NotificationBoundsAndCapacity) {
   const host::Session s = makeSession(40, true, 2, 9);
   SessionSource source(s);

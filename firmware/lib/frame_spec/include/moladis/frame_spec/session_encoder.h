@@ -42,6 +42,11 @@ class SessionEncoder {
   // For sample errors the offset is the sample index, else 0.
   FrameError begin();
 
+  // For a capture whose CRC is already known (from an earlier begin()): the same header and
+  // chunk checks, but no pass over the samples, so opening a RESEND costs nothing. The
+  // caller vouches that `known_crc32` is what begin() computed for these samples.
+  FrameError begin(uint32_t known_crc32);
+
   bool ready() const { return ready_; }
   uint32_t streamBytes() const { return stream_bytes_; }
   uint32_t notificationCount() const { return notification_count_; }
@@ -61,6 +66,7 @@ class SessionEncoder {
   size_t readStream(uint32_t pos, uint8_t* out, size_t len) const;
 
  private:
+  FrameError checkShape();
   // Reads from a run of equal sample frames starting at stream position `start`.
   size_t readSampleSection(uint32_t rel, uint8_t* out, size_t len, bool trajectory) const;
   bool sampleBytes(bool trajectory, uint32_t index, uint8_t* out) const;
