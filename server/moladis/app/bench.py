@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 import base64
 import datetime as dt
+import os
 import platform
-import statistics
 import sys
 import tempfile
 import time
@@ -69,6 +69,9 @@ def populate(url: str) -> tuple[int, list[int], list[int], int]:
     with engine.begin() as conn:
         for i in range(0, len(rows), 5000):
             conn.execute(insert(Throw), rows[i:i + 5000])
+    with engine.begin() as conn:
+        # Planner statistics, as autovacuum would gather after a bulk load of this size.
+        conn.exec_driver_sql("ANALYZE")
     # One squad holding all 50 athletes: the worst case of the squad view (50,000 rows).
     with factory() as db:
         big = Squad(name="Everyone", coach_id=coach_id)
@@ -79,21 +82,35 @@ def populate(url: str) -> tuple[int, list[int], list[int], int]:
     return coach_id, squad_ids, athlete_ids, big_id
 
 
+CPU: dict[int, list[float]] = {}  # id(wall list) -> CPU ms per request of the same run
+
+
 def _timed(client, method: str, url: str, headers: dict, n: int, **kw) -> list[float]:  # noqa: ANN001, ANN003
-    times = []
+    """Wall-clock ms per request; the process CPU ms of each request is kept in CPU (the app runs
+    in a thread of this process, so CPU time is the request's own work, whatever else loads the
+    shared machine)."""
+    times, cpu = [], []
     for i in range(n):
         target = url(i) if callable(url) else url
         body = kw["json"](i) if callable(kw.get("json")) else kw.get("json")
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         res = client.request(method, target, headers=headers, json=body)
         times.append((time.perf_counter() - t0) * 1000)
+        cpu.append((time.process_time() - c0) * 1000)
         if res.status_code not in (200, 201):
             raise RuntimeError(f"{method} {target}: {res.status_code} {res.text[:200]}")
+    CPU[id(times)] = cpu
     return times
 
 
 def _p(values: list[float], q: float) -> float:
     return float(np.percentile(values, q))
+
+
+def _row(name: str, case: str, times: list[float], target: float | None, metric: str) -> dict:
+    cpu = CPU[id(times)]
+    return dict(backend=name, case=case, n=len(times), p50=_p(times, 50), p95=_p(times, 95),
+                cpu50=_p(cpu, 50), cpu95=_p(cpu, 95), target=target, metric=metric)
 
 
 def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
@@ -111,8 +128,6 @@ def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
     rng = np.random.default_rng(7)
     results = []
     with TestClient(app) as client:
-        # The big squad view needs the athletes in it: point a copy of the squad at them by
-        # moving them for that measurement only would change the data; instead measure it last.
         pick = rng.choice(athlete_ids, 400)
         spick = rng.choice(squad_ids, 200)
         _timed(client, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", headers, 20)  # warm-up
@@ -128,23 +143,21 @@ def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
         ]
         for label, method, url_fn, n, target in cases:
             times = _timed(client, method, url_fn, headers, n)
-            results.append(dict(backend=name, case=label, n=n, p50=_p(times, 50), p95=_p(times, 95), target=target,
-                                metric="p95"))
+            results.append(_row(name, label, times, target, "p95"))
         # Uploads: the real path, distinct 6 s captures.
         athlete = int(athlete_ids[0])
         bodies = [dict(id=str(uuid.uuid4()), athlete_id=athlete, implement_kg=2.0,
                        capture_log_b64=base64.b64encode(log).decode()) for log in logs]
         _timed(client, "POST", "/api/throws", headers, 3, json=lambda i: bodies[i])  # warm-up
         times = _timed(client, "POST", "/api/throws", headers, len(bodies) - 3, json=lambda i: bodies[i + 3])
-        results.append(dict(backend=name, case="upload + processing (6 s capture, 2,856 samples)", n=len(times),
-                            p50=_p(times, 50), p95=_p(times, 95), target=100.0, metric="p50"))
-        # Worst case: one squad of all 50 athletes (50,000 throws), no target in the issue.
+        results.append(_row(name, "upload + processing (6 s capture, 2,856 samples)", times, 100.0, "p50"))
+        # Worst case, measured last because it moves every athlete into one squad of 50
+        # (50,000 throws); the issue sets no target for it.
         with make_sessionmaker(app.state.engine)() as db:
             db.query(Athlete).update({Athlete.squad_id: big_id})
             db.commit()
         times = _timed(client, "GET", f"/api/squads/{big_id}/comparison", headers, 30)
-        results.append(dict(backend=name, case="squad comparison, one squad of 50 (50,000 throws)", n=30,
-                            p50=_p(times, 50), p95=_p(times, 95), target=None, metric="p95"))
+        results.append(_row(name, "squad comparison, one squad of 50 (50,000 throws)", times, None, "p95"))
     app.state.engine.dispose()
     print(f"{name}: populated 50,000 throws in {populate_s:.1f} s", file=sys.stderr)
     return results
@@ -173,8 +186,11 @@ def render(results: list[dict], meta: str) -> str:
         "distinct simulated 6 s LSM9DS1 captures. Requests run in-process through the full ASGI app",
         "(TestClient): routing, token check, access filter, query, statistics, JSON; no network.",
         "",
-        "| backend | case | n | p50 (ms) | p95 (ms) | target | pass |",
-        "|---|---|---:|---:|---:|---|---|",
+        "Wall-clock times are what a client waits; CPU times are the process CPU spent on each request",
+        "(the app runs in-process), which other load on the shared 2-core machine does not inflate.",
+        "",
+        "| backend | case | n | p50 (ms) | p95 (ms) | CPU p50 (ms) | CPU p95 (ms) | target | pass |",
+        "|---|---|---:|---:|---:|---:|---:|---|---|",
     ]
     for r in results:
         if r["target"] is None:
@@ -182,7 +198,8 @@ def render(results: list[dict], meta: str) -> str:
         else:
             value = r[r["metric"]]
             target, ok = f"{r['metric']} <= {r['target']:.0f} ms", "yes" if value <= r["target"] else "NO"
-        lines.append(f"| {r['backend']} | {r['case']} | {r['n']} | {r['p50']:.1f} | {r['p95']:.1f} | {target} | {ok} |")
+        lines.append(f"| {r['backend']} | {r['case']} | {r['n']} | {r['p50']:.1f} | {r['p95']:.1f} | "
+                     f"{r['cpu50']:.1f} | {r['cpu95']:.1f} | {target} | {ok} |")
     return "\n".join(lines) + "\n"
 
 
@@ -194,6 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     from moladis.app import pgcluster
 
     logs = simulated_logs(args.uploads)
+    load_before = os.getloadavg()[0]
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         results += bench_backend("sqlite", f"sqlite:///{tmp}/bench.db", logs)
@@ -203,7 +221,8 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         cluster.stop()
     meta = (f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
-            f"2 shared cores; PostgreSQL from /usr/lib/postgresql (fsync off, a test cluster); "
+            f"{os.cpu_count()} shared cores, load average {load_before:.1f} before and {os.getloadavg()[0]:.1f} "
+            f"after the run; PostgreSQL from /usr/lib/postgresql (fsync off, a test cluster); "
             f"run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC.")
     text = render(results, meta)
     args.out.write_text(text)

@@ -50,7 +50,7 @@ def trend_figure(trends: schemas.AthleteTrends, name: str) -> go.Figure:
         mode="lines+markers", name="best of the day",
     ))
     fig.add_trace(go.Scatter(
-        x=[p.captured_at for p in trends.rolling_best], y=[p.rolling_best_mps for p in trends.rolling_best],
+        x=[p.captured_at for p in trends.per_throw], y=trends.rolling_best_mps,
         mode="lines", name=f"best of last {trends.rolling_n}", line=dict(shape="hv"),
     ))
     if trends.personal_best is not None:

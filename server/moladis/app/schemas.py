@@ -245,12 +245,6 @@ class DayPoint(BaseModel):
     mean_peak_speed_mps: float
 
 
-class RollingPoint(BaseModel):
-    throw_id: uuid.UUID
-    captured_at: dt.datetime
-    rolling_best_mps: float
-
-
 class ImplementStats(BaseModel):
     implement_kg: float
     count: int
@@ -263,9 +257,9 @@ class AthleteTrends(BaseModel):
     count: int
     rolling_n: int
     personal_best: ThrowPoint | None
-    per_throw: list[ThrowPoint]
+    per_throw: list[ThrowPoint]  # oldest first
+    rolling_best_mps: list[float] = Field(description="best of the last rolling_n throws, aligned with per_throw")
     per_day: list[DayPoint]
-    rolling_best: list[RollingPoint]
     by_implement: list[ImplementStats]
 
 

@@ -54,7 +54,7 @@ def test_trends_per_throw_day_best_rolling_and_implement(client, ana):
         {"date": "2026-09-03", "count": 2, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(17.05)},
         {"date": "2026-09-06", "count": 2, "best_peak_speed_mps": 17.9, "mean_peak_speed_mps": pytest.approx(17.45)},
     ]
-    assert [p["rolling_best_mps"] for p in t["rolling_best"]] == [15.0, 16.5, 17.2, 17.2, 18.1, 18.1, 18.1]
+    assert t["rolling_best_mps"] == [15.0, 16.5, 17.2, 17.2, 18.1, 18.1, 18.1]
     assert t["by_implement"] == [
         {"implement_kg": 0.75, "count": 2, "best_peak_speed_mps": 17.9, "mean_peak_speed_mps": pytest.approx(17.55)},
         {"implement_kg": 1.0, "count": 5, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(16.52)},

@@ -97,10 +97,7 @@ def athlete_trends(
             {"date": d, "count": len(v), "best_peak_speed_mps": max(v), "mean_peak_speed_mps": _mean(v)}
             for d, v in sorted(by_day.items())
         ],
-        "rolling_best": [
-            {"throw_id": i, "captured_at": t, "rolling_best_mps": b}
-            for i, t, b in zip(ids, times, rolling, strict=True)
-        ],
+        "rolling_best_mps": rolling,
         "by_implement": [
             {"implement_kg": kg, "count": len(v), "best_peak_speed_mps": max(v), "mean_peak_speed_mps": _mean(v)}
             for kg, v in sorted(by_kg.items())
