@@ -1,7 +1,7 @@
 // MOLADIS browser tests: the built web app served by the real server, on SQLite and then on
 // PostgreSQL, driven in Debian's Chromium with a fake navigator.bluetooth that replays the
 // firmware device simulator's notifications. Last line: "N passed, N failed".
-import { mkdirSync, writeFileSync } from "node:fs";
+import { mkdirSync, rmSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { ARTIFACTS } from "./lib/browser";
 import { results, runTest } from "./lib/harness";
@@ -39,6 +39,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
 
 async function main(): Promise<number> {
   const started = Date.now();
+  rmSync(ARTIFACTS, { recursive: true, force: true }); // no screenshots left from an earlier run
   const measurements: Record<string, number> = {};
   if (databases.includes("sqlite")) await round("sqlite", async () => sqliteDatabase(), true, measurements);
   if (databases.includes("postgresql")) await round("postgresql", postgresDatabase, !databases.includes("sqlite"), measurements);

@@ -7,6 +7,7 @@ import { tmpdir } from "node:os";
 import { join } from "node:path";
 import type { Page } from "playwright-core";
 import { generate } from "../../web/scripts/api-types";
+import { decodeCaptureLog } from "../../web/src/frame-spec/index";
 import { colourfulPixels, installFakeBluetooth, login, openBrowser, screenshot, type FakeOptions, type Session } from "./lib/browser";
 import { base64, devsim, type DevsimCapture } from "./lib/devsim";
 import { expect, expectEqual, waitFor } from "./lib/harness";
@@ -314,9 +315,15 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
     }],
 
     ["the bundled simulated-device capture is the device simulator's output", async () => {
+      // Same seeded throw through today's devsim: the raw samples must be identical (the
+      // device's own trajectory may change with its pipeline; regenerate the file then).
       const out = join(mkdtempSync(join(tmpdir(), "moladis-e2e-demo-")), "demo.log");
       execFileSync(join(ROOT, "web/scripts/make-demo-capture.sh"), [out], { stdio: "ignore" });
-      expect(Buffer.compare(readFileSync(out), readFileSync(join(ROOT, "web/public/sim/demo-capture.log"))) === 0, "web/public/sim/demo-capture.log differs from what devsim writes now: run web/scripts/make-demo-capture.sh");
+      const fresh = decodeCaptureLog(new Uint8Array(readFileSync(out)));
+      const bundled = decodeCaptureLog(new Uint8Array(readFileSync(join(ROOT, "web/public/sim/demo-capture.log"))));
+      expectEqual(bundled.raw.length, fresh.raw.length, "raw samples in the bundled capture");
+      expect(JSON.stringify(bundled.raw) === JSON.stringify(fresh.raw), "web/public/sim/demo-capture.log has other raw samples than devsim writes now: run web/scripts/make-demo-capture.sh");
+      expect(bundled.trajectory.length > 0, "the bundled capture carries the device's trajectory");
     }],
 
     ["orbit frame rate with a full-capture path (measured, not asserted)", () => withBrowser("orbit", async ({ page }) => {

@@ -36,7 +36,8 @@ const auth: Middleware = {
   },
 };
 
-export const api = createClient<paths>({ baseUrl: location.origin });
+// Same origin as the page (the server serves the app); unit tests import this without a page.
+export const api = createClient<paths>({ baseUrl: typeof location === "undefined" ? "http://localhost" : location.origin });
 api.use(auth);
 
 /** A failed call, with the server's short message (FastAPI `detail`). */

@@ -1492,7 +1492,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["AthleteTrends"];
+                    "application/json": string;
                 };
             };
             /** @description Validation Error */
@@ -2108,7 +2108,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["SquadComparison"];
+                    "application/json": string;
                 };
             };
             /** @description Validation Error */

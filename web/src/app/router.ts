@@ -69,15 +69,19 @@ export class Router {
     this.cleanup = null;
     const pathname = location.pathname === "/" ? "/capture" : location.pathname;
     const found = matchRoute(this.routes, pathname);
-    this.root.replaceChildren();
+    // Each page gets its own container: a page still loading when the user moves on writes
+    // into a detached element, never over the next page.
+    const container = document.createElement("div");
+    container.className = "page";
+    this.root.replaceChildren(container);
     this.onNavigate(pathname);
     if (!found) {
-      this.root.innerHTML = `<section class="card"><h1>Page not found</h1><p>No page at ${escapeHtml(pathname)}.</p><p><a href="/capture" data-link>Go to capture</a></p></section>`;
+      container.innerHTML = `<section class="card"><h1>Page not found</h1><p>No page at ${escapeHtml(pathname)}.</p><p><a href="/capture" data-link>Go to capture</a></p></section>`;
       return;
     }
     const page = await found.route.load();
     if (generation !== this.generation) return; // another navigation started meanwhile
-    const cleanup = await page.mount(this.root, found.params);
+    const cleanup = await page.mount(container, found.params);
     if (generation !== this.generation) {
       cleanup();
       return;

@@ -131,6 +131,11 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     this.fail(new DeviceError("cancelled", "transfer cancelled"));
   }
 
+  /** performance.now() when the last new notification arrived. */
+  get lastNotificationAt_ms(): number {
+    return this.lastNotification_ms;
+  }
+
   progress(): TransferProgress {
     const p = this.reassembler.progress();
     const elapsed_s = Math.max(1e-3, ((this.lastNotification_ms || this.now()) - this.startedAt_ms) / 1000);

@@ -194,12 +194,17 @@ class CapturePage {
   private async runTransfer(): Promise<void> {
     const link = this.requireLink();
     if (this.transfer) return;
-    let draftId = "";
-    const transfer = new CaptureTransfer(link, {
+    const transfer: CaptureTransfer = new CaptureTransfer(link, {
       beforeAck: async (log, session) => {
-        draftId = crypto.randomUUID();
+        const id = crypto.randomUUID();
         const path = pathFromSession(session);
-        await saveDraft(this.ctx.db, { id: draftId, created_ms: Date.now(), capture_log: log, device_peak_speed_mps: path ? peakSpeed_mps(path) : null });
+        // Draw first (it renders on the next frame), store while it draws, ACK once stored.
+        window.moladisMetrics = { lastNotification_ms: transfer.lastNotificationAt_ms, pathDrawn_ms: 0, transfer: transfer.progress() };
+        void this.showThrow({ id, kind: "moladis", path, devicePeak_mps: null }, qualityNotes(session).map((n) => n.message));
+        const saveButton = el<HTMLButtonElement>(this.root, "save-button");
+        saveButton.disabled = true; // until the draft is on disk
+        await saveDraft(this.ctx.db, { id, created_ms: Date.now(), capture_log: log, device_peak_speed_mps: path ? peakSpeed_mps(path) : null });
+        saveButton.disabled = false;
       },
     });
     this.transfer = transfer;
@@ -224,8 +229,7 @@ class CapturePage {
     try {
       const result = await transfer.run();
       this.renderProgress(result.progress);
-      window.moladisMetrics = { lastNotification_ms: result.lastNotification_ms, pathDrawn_ms: 0, transfer: result.progress };
-      await this.showThrow({ id: draftId, kind: "moladis", path: pathFromSession(result.session), devicePeak_mps: null }, qualityNotes(result.session).map((n) => n.message));
+      void this.renderLocalThrows();
     } finally {
       offs.forEach((off) => off());
       this.transfer = null;

@@ -4,7 +4,12 @@ import { api, call, downloadCsv, type AthletePublic, type AthleteTrends, type Th
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
+
+// The trends and comparison routes send prebuilt JSON, and their OpenAPI entry now says
+// "string"; the body is AthleteTrends / SquadComparison (hence the casts through unknown).
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
+
+const RECENT_ROWS = 30;
 
 export function page(ctx: AppContext): Page {
   return {
@@ -57,13 +62,14 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       <p class="muted">Tick two throws to see them overlaid.</p>
       <button type="button" data-role="compare" disabled>Compare the two ticked throws</button>
       <ul class="throw-list" data-role="throws"></ul>
+      <button type="button" class="secondary" data-role="more" hidden>Show all throws</button>
     </section>`;
   const trendChart = el(root, "trend");
   root.querySelector<HTMLSelectElement>("[data-role=athlete]")?.addEventListener("change", (e) => ctx.go(`/history/${(e.target as HTMLSelectElement).value}`));
   el(root, "csv").addEventListener("click", () => void downloadCsv(`/api/athletes/${athlete.id}/throws.csv`, `${athlete.name}-throws.csv`));
 
   const [trends, throws] = await Promise.all([
-    call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })) as Promise<AthleteTrends>,
+    call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })) as unknown as Promise<AthleteTrends>,
     call(api.GET("/api/throws", { params: { query: { athlete_id: athlete.id, limit: 200 } } })) as Promise<ThrowPublic[]>,
   ]);
   const pb = trends.personal_best;
@@ -90,6 +96,18 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     }),
   );
   if (throws.length === 0) list.innerHTML = `<li class="muted">No throws yet.</li>`;
+  // A phone screen shows the recent ones; the rest are one tap away.
+  const more = el<HTMLButtonElement>(root, "more");
+  const rows = [...list.querySelectorAll<HTMLElement>("li[data-throw-id]")];
+  if (rows.length > RECENT_ROWS) {
+    rows.slice(RECENT_ROWS).forEach((li) => (li.hidden = true));
+    more.hidden = false;
+    more.textContent = `Show all ${rows.length} throws`;
+    more.addEventListener("click", () => {
+      rows.forEach((li) => (li.hidden = false));
+      more.hidden = true;
+    });
+  }
   const compare = el<HTMLButtonElement>(root, "compare");
   list.addEventListener("change", () => {
     compare.disabled = list.querySelectorAll("input:checked").length !== 2;
