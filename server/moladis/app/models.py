@@ -105,8 +105,6 @@ class Athlete(Base):
     is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
-    squad: Mapped[Squad] = relationship(lazy="joined")
-
 
 class Device(Base):
     __tablename__ = "devices"
@@ -195,8 +193,9 @@ class Throw(Base):
     flags: Mapped[list] = mapped_column(JSON, default=list)
     device_peak_speed_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
 
-    athlete: Mapped[Athlete] = relationship(lazy="raise")
-    data: Mapped[ThrowData] = relationship(lazy="raise", cascade="all, delete-orphan", uselist=False)
+    # The database cascades the delete to throw_data; the ORM never loads the blobs to do it.
+    data: Mapped[ThrowData] = relationship(lazy="raise", cascade="all, delete-orphan", uselist=False,
+                                           passive_deletes=True)
 
 
 def unix_ms(when: dt.datetime) -> int:

@@ -122,3 +122,10 @@ def test_devices_are_visible_to_their_owner_only(client, two_squads):
     assert res.status_code == 404 and res.json() == {"detail": "Device not found"}
     res = client.get(f"/api/devices/{device_id}/calibrations", headers=w["coach_b"].headers)
     assert res.status_code == 404
+
+
+def test_reusing_someone_elses_throw_id_is_a_conflict_not_a_leak_of_its_content(client, two_squads, simulated):
+    w = two_squads
+    body = upload_body(w["cy"].id, simulated[3], id=w["throws"]["Ana"])
+    res = client.post("/api/throws", json=body, headers=w["coach_b"].headers)
+    assert res.status_code == 409 and res.json() == {"detail": "Throw id is already used by another throw"}

@@ -104,3 +104,13 @@ def test_openapi_export_is_deterministic_with_readable_operation_ids():
     assert ops["squads-compare_squad"] == ("get", "/api/squads/{squad_id}/comparison")
     assert all("-" in op for op in ops), ops
     assert len(ops) == sum(len(item) for item in doc["paths"].values())  # unique
+
+
+def test_health_is_503_when_the_database_is_unreachable(tmp_path):
+    from moladis.app.core.config import Settings
+
+    url = f"postgresql+psycopg://nobody@/none?host={tmp_path}&port=1"  # no server behind this socket
+    app = create_app(Settings(database_url=url, secret_key="x" * 32), serve_web=False)
+    with TestClient(app) as c:
+        res = c.get("/api/health")
+    assert res.status_code == 503 and res.json() == {"detail": "Database unreachable"}

@@ -101,3 +101,19 @@ def test_device_lifecycle_and_manual_calibration(client, world):
     assert client.patch(f"/api/devices/{device_id}", json={"name": "Wrist A"}, headers=coach.headers).json()["name"] == "Wrist A"
     assert client.delete(f"/api/devices/{device_id}", headers=coach.headers).status_code == 204
     assert client.get("/api/devices", headers=coach.headers).json() == []
+
+
+def test_deleting_a_squad_removes_its_athletes_sessions_and_throws(client, world, db, simulated):
+    from moladis.app.models import Throw, ThrowData, TrainingSession
+
+    from .helpers import upload_body
+
+    coach = world.user("coach")
+    squad = world.squad(coach)
+    athlete = world.athlete(squad, "Ana")
+    client.post("/api/sessions", json={"squad_id": squad.id, "date": "2026-10-05"}, headers=coach.headers)
+    assert client.post("/api/throws", json=upload_body(athlete.id, simulated[1]), headers=coach.headers).status_code == 201
+    assert client.delete(f"/api/squads/{squad.id}", headers=coach.headers).status_code == 204
+    db.expire_all()
+    for model in (Athlete, TrainingSession, Throw, ThrowData):
+        assert db.scalar(select(func.count()).select_from(model)) == 0, model.__name__
