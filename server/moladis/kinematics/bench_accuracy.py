@@ -167,21 +167,26 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
         "",
         "## Real data: x-io foot-mounted walks (loops that end where they started)",
         "",
-        "| walk | samples | duration s | path m | moladis final error m | x-io published m | "
-        "x-io script re-run here m |",
-        "|---|---|---|---|---|---|---|",
+        "| walk | samples | duration s | path m | moladis final error m | of which horizontal m | "
+        "vertical m | x-io published m | x-io script re-run here m |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     if walks:
         for w in walks:
             lines.append(f"| {w.name} | {w.samples} | {w.duration_s:.1f} | {w.path_length_m:.1f} | "
-                         f"{w.final_error_m:.3f} | {w.published_m:.3f} | {w.xio_rerun_m:.3f} |")
+                         f"{w.final_error_m:.3f} | {w.final_horizontal_m:.3f} | {w.final_vertical_m:+.3f} | "
+                         f"{w.published_m:.3f} | {w.xio_rerun_m:.3f} |")
         lines += ["", "Target: no worse than x-io's published figures: " + ", ".join(
             f"{w.name} {'met' if w.final_error_m <= w.published_m else 'MISSED'} "
             f"({w.final_error_m / w.published_m:.1f}x)" for w in walks) + ". The re-run column is "
             "x-io's own Gait-Tracking script ported to the installed imufusion; it does not "
-            "reproduce the published numbers either."]
+            "reproduce the published numbers either. Most of our error is vertical: the foot "
+            "climbs a steady ~1.6 cm per stride on the long walk, consistent with a ~0.6 degree "
+            "pitch bias (for example a ~0.01 g accelerometer bias along the foot), which stance "
+            "periods that all see the foot flat cannot reveal. That cause is a hypothesis, not "
+            "confirmed."]
     else:
-        lines.append("| (walk files not found) | | | | | | |")
+        lines.append("| (walk files not found) | | | | | | | | |")
     lines += ["", f"Run time {elapsed_s:.0f} s on {platform.machine()}, Python {sys.version.split()[0]}.", ""]
     return "\n".join(lines)
 

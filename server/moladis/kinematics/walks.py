@@ -38,6 +38,8 @@ class WalkResult:
     duration_s: float
     path_length_m: float
     final_error_m: float
+    final_horizontal_m: float
+    final_vertical_m: float  # signed
     published_m: float
     xio_rerun_m: float  # x-io's Gait-Tracking script re-run here with the installed imufusion
 
@@ -52,6 +54,8 @@ def run_walk(path: Path, settings: StationarySettings = WALK_STATIONARY) -> Walk
         duration_s=float(samples.time_s[-1] - samples.time_s[0]),
         path_length_m=float(np.sum(np.linalg.norm(steps, axis=1))),
         final_error_m=float(np.linalg.norm(result.position_m[-1])),
+        final_horizontal_m=float(np.linalg.norm(result.position_m[-1, :2])),
+        final_vertical_m=float(result.position_m[-1, 2]),
         published_m=XIO_PUBLISHED_M.get(path.stem, float("nan")),
         xio_rerun_m=xio_gait_tracking(samples),
     )
