@@ -19,7 +19,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sim = subparsers.add_parser(
         "simulate",
         help="write a synthetic discus throw capture and its ground truth",
-        description="Synthetic discus throw (about 6 s at 476 Hz) with ground truth.",
+        description="Synthetic discus throw (about 6 s at 476 Hz) with ground truth. The truth CSV "
+        "has the trajectory header (time_s,x_m,...,speed_mps) at the true sample instants; the "
+        "capture's time_s carries the MCU's timestamp jitter. Rows match one to one.",
     )
     sim.add_argument("--seed", type=int, required=True, help="random seed (same seed, same throw)")
     sim.add_argument("--out", required=True, help="capture CSV to write")
