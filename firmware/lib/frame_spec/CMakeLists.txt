@@ -21,6 +21,7 @@ set(MOLADIS_FRAME_SPEC_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/frame_result.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/legacy.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/log_decoder.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/log_reassembler.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/session.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/session_encoder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/status.cpp

@@ -12,6 +12,7 @@ add_executable(frame_spec_tests
   encoder_test.cpp
   codec_test.cpp
   fuzz_test.cpp
+  reassembler_test.cpp
   ${MOLADIS_FRAME_SPEC_SOURCES}
   ${MOLADIS_FRAME_SPEC_HOST_SOURCES}
 )

@@ -7,6 +7,7 @@
 #include "moladis/frame_spec/frame_result.h"
 #include "moladis/frame_spec/legacy.h"
 #include "moladis/frame_spec/log_decoder.h"
+#include "moladis/frame_spec/log_reassembler.h"
 #include "moladis/frame_spec/session.h"
 #include "moladis/frame_spec/session_encoder.h"
 #include "moladis/frame_spec/status.h"
