@@ -28,7 +28,7 @@ if [ ! -x build/firmware/moladis-devsim ]; then
   cmake -S firmware -B build/firmware -DCMAKE_BUILD_TYPE=Debug >/dev/null
   cmake --build build/firmware -j2 --target moladis-devsim >/dev/null
 fi
-(cd web && npx vite build --logLevel warn)
+(cd web && npx vite build --logLevel error)
 
 # Node resolves playwright-core for tests/e2e from here (node_modules/ is gitignored).
 ln -sfn ../../web/node_modules tests/e2e/node_modules

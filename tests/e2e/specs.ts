@@ -267,6 +267,17 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=dist] .main-svg");
       await page.waitForSelector("[data-role=trends] .main-svg");
       await screenshot(page, `${w.tag}-squad`);
+      const [download] = await Promise.all([page.waitForEvent("download"), page.click(`[data-csv="${w.ana.id}"]`)]);
+      const csv = readFileSync((await download.path())!, "utf8");
+      const apiCsv = (await w.coachApi.request<string>("GET", `/api/athletes/${w.ana.id}/throws.csv`)).body;
+      expectEqual(csv, apiCsv, "downloaded CSV vs the server's export");
+      expect(csv.split("\n")[0]!.includes("peak_speed_mps"), `CSV header names its units: ${csv.split("\n")[0]}`);
+      await page.fill("input[name=from]", "2001-01-01");
+      await page.fill("input[name=to]", "2001-01-02");
+      await page.dispatchEvent("form[data-role=filters]", "change");
+      await waitFor("date-filtered leaderboard", async () => (await page.textContent("[data-role=board]"))?.includes("No throws match these filters"));
+      await page.fill("input[name=from]", "");
+      await page.fill("input[name=to]", "");
       await page.selectOption("select[name=implement]", "1.75");
       await waitFor("filtered leaderboard", async () => (await page.textContent("[data-role=board]"))?.includes("No throws match these filters"));
     })],
@@ -335,18 +346,23 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
         await page.goto(`${w.server.base}${url}`);
         await page.waitForSelector("canvas.path-canvas");
         await waitFor("path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
+        await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 30_000 }); // plotly parsed and drawn: the main thread is free
         const box = (await page.locator("canvas.path-canvas").boundingBox())!;
         const cx = box.x + box.width / 2;
         const cy = box.y + box.height / 2;
         await page.mouse.move(cx, cy);
         await page.mouse.down();
+        for (let i = 0; i < 20; i++) await page.mouse.move(cx + 5 * i, cy); // warm-up: shaders compiled
         const r0 = Number(await page.getAttribute("canvas.path-canvas", "data-renders"));
+        const ms0 = Number(await page.getAttribute("canvas.path-canvas", "data-render-ms"));
         const t0 = Date.now();
         for (let i = 0; Date.now() - t0 < 3000; i++) await page.mouse.move(cx + 200 * Math.sin(i / 15), cy + 60 * Math.cos(i / 20));
         const r1 = Number(await page.getAttribute("canvas.path-canvas", "data-renders"));
+        const ms1 = Number(await page.getAttribute("canvas.path-canvas", "data-render-ms"));
         const seconds = (Date.now() - t0) / 1000;
         await page.mouse.up();
         w.measurements[label] = Math.round(((r1 - r0) / seconds) * 10) / 10;
+        w.measurements[`${label.replace("fps", "render_js_ms")}`] = Math.round(((ms1 - ms0) / Math.max(1, r1 - r0)) * 100) / 100;
       }
       w.measurements.orbit_path_points = (await w.coachApi.get<{ server_trajectory: { time_s: number[] } }>(`/api/throws/${w.anaThrowId}?max_points=3000`)).server_trajectory.time_s.length;
     })],

@@ -586,8 +586,11 @@ export interface components {
             /** Per Throw */
             per_throw: components["schemas"]["ThrowPoint"][];
             personal_best: components["schemas"]["ThrowPoint"] | null;
-            /** Rolling Best */
-            rolling_best: components["schemas"]["RollingPoint"][];
+            /**
+             * Rolling Best Mps
+             * @description best of the last rolling_n throws, aligned with per_throw
+             */
+            rolling_best_mps: number[];
             /** Rolling N */
             rolling_n: number;
         };
@@ -804,21 +807,6 @@ export interface components {
             pipeline_version: string;
             /** Reprocessed */
             reprocessed: number;
-        };
-        /** RollingPoint */
-        RollingPoint: {
-            /**
-             * Captured At
-             * Format: date-time
-             */
-            captured_at: string;
-            /** Rolling Best Mps */
-            rolling_best_mps: number;
-            /**
-             * Throw Id
-             * Format: uuid
-             */
-            throw_id: string;
         };
         /** SessionCreate */
         SessionCreate: {

@@ -79,9 +79,17 @@ export class Router {
       container.innerHTML = `<section class="card"><h1>Page not found</h1><p>No page at ${escapeHtml(pathname)}.</p><p><a href="/capture" data-link>Go to capture</a></p></section>`;
       return;
     }
-    const page = await found.route.load();
-    if (generation !== this.generation) return; // another navigation started meanwhile
-    const cleanup = await page.mount(container, found.params);
+    let cleanup: () => void;
+    try {
+      const page = await found.route.load();
+      if (generation !== this.generation) return; // another navigation started meanwhile
+      cleanup = await page.mount(container, found.params);
+    } catch (error) {
+      // Say so on the page (offline, server error, a bug) instead of leaving it blank.
+      container.innerHTML = `<section class="card"><h1>This page did not load</h1><p class="error" data-role="page-error">${escapeHtml(error instanceof Error ? error.message : String(error))}</p><p><a href="${escapeHtml(location.pathname)}">Try again</a></p></section>`;
+      console.error("page failed to load", error);
+      return;
+    }
     if (generation !== this.generation) {
       cleanup();
       return;

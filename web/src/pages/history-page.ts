@@ -76,7 +76,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   el(root, "pb").textContent = pb ? fmt(pb.peak_speed_mps, 2, "m/s") : "–";
   if (pb) el(root, "pb").dataset.value = String(pb.peak_speed_mps);
   el(root, "count").textContent = String(trends.count);
-  el(root, "rolling").textContent = fmt(trends.rolling_best.at(-1)?.rolling_best_mps, 2, "m/s");
+  el(root, "rolling").textContent = fmt(trends.rolling_best_mps.at(-1), 2, "m/s");
 
   const list = el(root, "throws");
   list.replaceChildren(

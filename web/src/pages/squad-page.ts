@@ -90,8 +90,8 @@ export function page(ctx: AppContext): Page {
             type: "scatter",
             mode: "lines+markers",
             name,
-            x: t.rolling_best.map((p) => p.captured_at),
-            y: t.rolling_best.map((p) => p.rolling_best_mps),
+            x: t.per_throw.map((p) => p.captured_at), // rolling_best_mps is aligned with per_throw
+            y: t.rolling_best_mps,
             marker: { size: 4 },
           })),
           { ...BASE_LAYOUT, yaxis: { title: { text: "peak hand speed (m/s)" } }, xaxis: { type: "date" } },

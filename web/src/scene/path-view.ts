@@ -46,6 +46,8 @@ export class PathView {
   readonly canvas: HTMLCanvasElement;
   /** Frames actually rendered, for the orbit frame-rate measurement. */
   renderCount = 0;
+  /** Main-thread time spent in renderer.render, summed. */
+  renderTime_ms = 0;
   /** performance.now() of the last render that showed a path. */
   lastPathRender_ms = 0;
   private readonly renderer: WebGLRenderer;
@@ -152,9 +154,13 @@ export class PathView {
       this.frame = 0;
       if (!this.dirty) return;
       this.dirty = false;
+      const t0 = performance.now();
       this.renderer.render(this.scene, this.camera);
+      this.renderTime_ms += performance.now() - t0;
       this.renderCount++;
-      this.canvas.dataset.renders = String(this.renderCount); // read by the orbit frame-rate measurement
+      // read by the orbit frame-rate measurement (browser tests)
+      this.canvas.dataset.renders = String(this.renderCount);
+      this.canvas.dataset.renderMs = this.renderTime_ms.toFixed(1);
       if (this.main) this.lastPathRender_ms = performance.now();
       for (const listener of this.renderListeners) listener();
     });
