@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from . import quaternion as quat
-from .clipping import POOR_FIT_RMS_G, detect_clipping, reconstruct_clipped
+from .clipping import LONG_STRETCH_S, POOR_FIT_RMS_G, detect_clipping, reconstruct_clipped
 from .integration import integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
 from .stationary import DEFAULT_STATIONARY, StationarySettings, detect_stationary, runs
@@ -119,7 +119,7 @@ def process_moladis(
     clipped_ms = float(np.sum(dt[clipped_any]) * 1e3)
     if clipped_any.any():
         flags.append("accel_clipped")
-        if clip.fit_rms_g > POOR_FIT_RMS_G:
+        if reconstruct and (clip.fit_rms_g > POOR_FIT_RMS_G or clip.longest_stretch_s > LONG_STRETCH_S):
             flags.append("clip_fit_poor")
 
     accel_earth = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_fixed) - [0.0, 0.0, 1.0])

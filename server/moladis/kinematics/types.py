@@ -6,14 +6,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-PIPELINE_VERSION = "moladis-1.3"
+PIPELINE_VERSION = "moladis-1.4"
 STANDARD_GRAVITY_MPS2 = 9.80665
 
 # User-visible quality flags. The codes are stable API (the web and the database store them);
 # the sentences are what a coach reads. `{clipped_ms}` is filled in by `flag_message`.
 FLAG_MESSAGES: dict[str, str] = {
     "accel_clipped": "accelerometer clipped for {clipped_ms:.0f} ms — speed reconstructed",
-    "clip_fit_poor": "the clipped stretch could not be reconstructed well — peak speed is uncertain",
+    "clip_fit_poor": "the accelerometer clipped too long to reconstruct well — peak speed may be off by several %",
     "gyro_over_range": "gyroscope went over range — orientation and speed are unreliable",
     "no_still_start": "no still period at the start — hold the device still for 1 s before the throw",
     "no_still_end": "no still period at the end — velocity drift could not be removed",

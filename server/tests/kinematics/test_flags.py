@@ -96,3 +96,9 @@ def test_calibration_is_applied_first(throw):
 def test_unknown_method_is_rejected(throw):
     with pytest.raises(ValueError, match="unknown method 'kalman': expected one of moladis, thesis"):
         process_imu(throw[0], method="kalman")
+
+
+def test_long_clipped_stretch_is_flagged_uncertain():
+    samples, truth = simulate_throw(6, "lsm9ds1_8g", 24.0)
+    assert truth.clipped_ms > 600
+    assert process_imu(samples, accel_range_g=8.0).flags == ["accel_clipped", "clip_fit_poor"]
