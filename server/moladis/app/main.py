@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import gc
 import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -59,9 +62,22 @@ def install_error_handlers(app: FastAPI) -> None:
         return JSONResponse({"detail": "Internal server error"}, status_code=500)
 
 
+@asynccontextmanager
+async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+    # Everything imported and built so far lives as long as the process: move it out of the
+    # cyclic collector's reach. Without this, a full collection during a 10,000-row squad query
+    # walks every module object too and turns a 15 ms request into 60 ms (bench/server.md).
+    if not gc.get_freeze_count():  # once per process (tests start many apps)
+        gc.collect()
+        gc.freeze()
+    yield
+    app.state.engine.dispose()
+
+
 def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> FastAPI:
     settings = settings or get_settings()
     app = FastAPI(
+        lifespan=lifespan,
         title="MOLADIS",
         version=__version__,
         description="Discus throw captures, kinematics, trends and squad comparison.",
