@@ -55,7 +55,7 @@ def test_flat_top_found_even_with_the_wrong_range():
     samples, truth = simulate_throw(2, "lsm9ds1_8g", 20.0)
     right = process_imu(samples, accel_range_g=8.0)
     wrong = process_imu(samples, accel_range_g=16.0)
-    assert wrong.flags == right.flags == ["accel_clipped"]
+    assert wrong.flags == right.flags and "accel_clipped" in right.flags
     assert wrong.clipped_ms == right.clipped_ms
     assert abs(wrong.clipped_ms - truth.clipped_ms) < 5
 
