@@ -9,8 +9,9 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 fw="$(dirname "$here")"
-out="${MOLADIS_CROSS_OUT:-$fw/../build/firmware-cross}"
+out="${MOLADIS_CROSS_OUT:-$(dirname "$fw")/build/firmware-cross}"
 mkdir -p "$out/obj"
+out="$(cd "$out" && pwd)"
 command -v arm-none-eabi-g++ >/dev/null || {
   echo "arm-none-eabi-g++ not found: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi" >&2
   exit 1
