@@ -35,33 +35,49 @@ bool loadJson(const std::string& path, host::Json* out) {
   return true;
 }
 
-bool loadVectors(std::vector<Vector>* out, std::string* error) {
+bool loadVectorNames(std::vector<std::string>* out, std::string* error) {
   out->clear();
-  const std::string index_path = specPath("vectors/index.json");
+  const std::string path = specPath("vectors/index.json");
   std::string text, why;
   host::Json index;
-  if (!readFile(index_path, &text)) return *error = "missing vector index " + index_path, false;
-  if (!host::jsonParse(text, &index, &why)) return *error = index_path + ": " + why, false;
+  if (!readFile(path, &text)) return *error = "missing vector index " + path, false;
+  if (!host::jsonParse(text, &index, &why)) return *error = path + ": " + why, false;
   const host::Json* names = index.find("vectors");
-  if (names == nullptr || names->kind != host::Json::Kind::Array) return *error = index_path + ": no \"vectors\" array", false;
-  for (const host::Json& n : names->items) {
+  if (names == nullptr || names->kind != host::Json::Kind::Array) return *error = path + ": no \"vectors\" array", false;
+  for (const host::Json& n : names->items) out->push_back(n.text);
+  return true;
+}
+
+bool loadVector(const std::string& name, Vector* v, std::string* error) {
+  const std::string path = specPath("vectors/" + name + ".json");
+  std::string text, why;
+  host::Json j;
+  if (!readFile(path, &text)) return *error = "missing vector file " + path, false;
+  if (!host::jsonParse(text, &j, &why)) return *error = path + ": " + why, false;
+  const host::Json* kind = j.find("kind");
+  const host::Json* hex = j.find("hex");
+  const host::Json* line = j.find("expect_line");
+  const host::Json* expect = j.find("expect");
+  const host::Json* roundtrip = j.find("roundtrip");
+  if (!kind || !hex || !line || !expect || !roundtrip) {
+    return *error = path + ": needs kind, hex, expect_line, expect, roundtrip", false;
+  }
+  v->name = name;
+  v->kind = kind->text;
+  v->hex = hex->text;
+  v->expect_line = line->text;
+  v->expect = *expect;
+  v->roundtrip = roundtrip->boolean;
+  return true;
+}
+
+bool loadVectors(std::vector<Vector>* out, std::string* error) {
+  out->clear();
+  std::vector<std::string> names;
+  if (!loadVectorNames(&names, error)) return false;
+  for (const std::string& name : names) {
     Vector v;
-    v.name = n.text;
-    const std::string path = specPath("vectors/" + v.name + ".json");
-    host::Json j;
-    if (!readFile(path, &text)) return *error = "missing vector file " + path, false;
-    if (!host::jsonParse(text, &j, &why)) return *error = path + ": " + why, false;
-    const host::Json* kind = j.find("kind");
-    const host::Json* hex = j.find("hex");
-    const host::Json* line = j.find("expect_line");
-    const host::Json* expect = j.find("expect");
-    const host::Json* roundtrip = j.find("roundtrip");
-    if (!kind || !hex || !line || !expect || !roundtrip) return *error = path + ": needs kind, hex, expect_line, expect, roundtrip", false;
-    v.kind = kind->text;
-    v.hex = hex->text;
-    v.expect_line = line->text;
-    v.expect = *expect;
-    v.roundtrip = roundtrip->boolean;
+    if (!loadVector(name, &v, error)) return false;
     out->push_back(std::move(v));
   }
   return true;

@@ -29,7 +29,13 @@ struct Vector {
   host::Json expect;
 };
 
-// The vector files listed by vectors/index.json; an error text when any is missing.
+// The names vectors/index.json lists; an error text when the index is missing or malformed.
+bool loadVectorNames(std::vector<std::string>* out, std::string* error);
+
+// One vector file; an error text when it is missing or lacks a key.
+bool loadVector(const std::string& name, Vector* out, std::string* error);
+
+// Every vector the index lists; an error text when any is missing.
 bool loadVectors(std::vector<Vector>* out, std::string* error);
 
 // A synthetic capture: `samples` raw samples at 476 Hz (dt 2100 us with jitter), magnetometer

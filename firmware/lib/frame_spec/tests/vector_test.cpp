@@ -50,11 +50,14 @@ std::string encodeExpected(const Vector& v, std::string* why) {
   return host::hexEncode(bytes);
 }
 
+// Reads its file when it runs, so a missing file fails exactly this vector's test.
 class VectorTest : public ::testing::Test {
  public:
-  explicit VectorTest(Vector v) : v_(std::move(v)) {}
+  explicit VectorTest(std::string name) : name_(std::move(name)) {}
 
   void TestBody() override {
+    std::string error;
+    ASSERT_TRUE(loadVector(name_, &v_, &error)) << error;
     // The vector agrees with itself, and our canonical writer agrees with Python's.
     EXPECT_EQ(host::jsonCanonical(v_.expect), v_.expect_line) << "expect and expect_line differ";
     const std::string answer = host::testeeAnswer(v_.kind + ":" + v_.hex);
@@ -71,6 +74,7 @@ class VectorTest : public ::testing::Test {
   }
 
  private:
+  std::string name_;
   Vector v_;
 };
 
@@ -86,16 +90,16 @@ class MissingVectorsTest : public ::testing::Test {
 }  // namespace
 
 void registerVectorTests() {
-  std::vector<Vector> vectors;
+  std::vector<std::string> names;
   std::string error;
-  if (!loadVectors(&vectors, &error)) {
-    ::testing::RegisterTest("Vectors", "Load", nullptr, nullptr, __FILE__, __LINE__,
+  if (!loadVectorNames(&names, &error)) {
+    ::testing::RegisterTest("Vectors", "Index", nullptr, nullptr, __FILE__, __LINE__,
                             [error]() -> ::testing::Test* { return new MissingVectorsTest(error); });
     return;
   }
-  for (const Vector& v : vectors) {
-    ::testing::RegisterTest("Vectors", v.name.c_str(), nullptr, nullptr, __FILE__, __LINE__,
-                            [v]() -> ::testing::Test* { return new VectorTest(v); });
+  for (const std::string& name : names) {
+    ::testing::RegisterTest("Vectors", name.c_str(), nullptr, nullptr, __FILE__, __LINE__,
+                            [name]() -> ::testing::Test* { return new VectorTest(name); });
   }
 }
 
