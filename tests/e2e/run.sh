@@ -2,7 +2,7 @@
 # Browser tests: builds what they need (device simulator, web app), then runs tests/e2e/runner.ts.
 #   tests/e2e/run.sh                         SQLite and PostgreSQL
 #   E2E_DATABASES=sqlite tests/e2e/run.sh    one database
-#   E2E_ONLY=disconnect tests/e2e/run.sh     tests whose name contains a word
+#   E2E_ONLY=disconnect,orbit tests/e2e/run.sh   tests whose names contain one of these
 # Needs: Debian's chromium and postgresql (installed here with apt when missing and run as root),
 # the repo's .venv (make setup) and web/node_modules (npm ci in web/).
 set -euo pipefail

@@ -8,7 +8,8 @@ import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { onceSpecs, seed, specs } from "./specs";
 
-const only = process.env.E2E_ONLY; // a substring of test names, for working on one test
+// Comma-separated substrings of test names, for working on a few tests.
+const only = process.env.E2E_ONLY ? process.env.E2E_ONLY.split(",") : null;
 const databases = (process.env.E2E_DATABASES ?? "sqlite,postgresql").split(",");
 
 async function round(kind: string, makeDb: () => Promise<Database>, withOnce: boolean, measurements: Record<string, number>): Promise<void> {
@@ -24,7 +25,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     world.measurements = measurements;
     const tests = [...specs(world), ...(withOnce ? onceSpecs(world) : [])];
     for (const [name, fn] of tests) {
-      if (only && !name.includes(only)) continue;
+      if (only && !only.some((o) => name.includes(o))) continue;
       const ok = await runTest(name, fn);
       if (!ok) console.log(`    server log (tail):\n${server.logs().split("\n").slice(-15).join("\n")}`);
     }

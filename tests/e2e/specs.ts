@@ -36,6 +36,7 @@ interface ThrowDetail {
 }
 
 const MIN_PATH_PIXELS = 400;
+const PHONE = { width: 390, height: 844 }; // athletes look at their history on a phone
 
 export async function seed(server: MoladisServer): Promise<World> {
   const coach = { email: "coach@e2e.test", password: "coach-pass-1" };
@@ -69,8 +70,12 @@ function assertNoErrors(session: Session): void {
   expect(session.errors.length === 0, `console or page errors:\n${session.errors.join("\n")}`);
 }
 
-async function withBrowser(name: string, fn: (s: Session) => Promise<void>, options: { allowErrors?: (e: string) => boolean } = {}): Promise<void> {
-  const session = await openBrowser(name);
+async function withBrowser(
+  name: string,
+  fn: (s: Session) => Promise<void>,
+  options: { allowErrors?: (e: string) => boolean; viewport?: { width: number; height: number } } = {},
+): Promise<void> {
+  const session = await openBrowser(name, { viewport: options.viewport });
   try {
     await fn(session);
     const errors = options.allowErrors ? session.errors.filter((e) => !options.allowErrors!(e)) : session.errors;
@@ -255,7 +260,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
       expectEqual((await page.textContent("[data-role=error]"))?.trim(), "Throw not found", "another athlete's throw page");
       const anaApi = await Api.login(w.server.base, w.ana.email, w.ana.password);
       expectEqual((await anaApi.request("GET", `/api/throws/${w.benThrowId}`)).status, 404, "API status for another athlete's throw");
-    }, { allowErrors: (e) => e.includes("404") })],
+    }, { allowErrors: (e) => e.includes("404"), viewport: PHONE })],
 
     [t("squad dashboard: leaderboard, distributions, trends, filters"), () => withBrowser(`${w.tag}-squad`, async ({ page }) => {
       await login(page, w.server.base, w.coach.email, w.coach.password);

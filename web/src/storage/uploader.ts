@@ -25,17 +25,23 @@ export function outcomeFor(status: number, body: unknown, id: string | null): Up
 
 export async function uploadThrow(record: StoredThrow): Promise<UploadOutcome> {
   if (!getToken()) return { kind: "unauthorized", message: "log in to upload" };
-  // A network failure throws here; the queue turns it into a retry.
-  const { data, error, response } = await api.POST("/api/throws", {
-    body: {
-      id: record.id,
-      athlete_id: record.athlete_id,
-      session_id: record.session_id,
-      implement_kg: record.implement_kg,
-      measured_distance_m: record.measured_distance_m,
-      notes: record.notes,
-      capture_log_b64: toBase64(record.capture_log),
-    },
-  });
+  let result;
+  try {
+    result = await api.POST("/api/throws", {
+      body: {
+        id: record.id,
+        athlete_id: record.athlete_id,
+        session_id: record.session_id,
+        implement_kg: record.implement_kg,
+        measured_distance_m: record.measured_distance_m,
+        notes: record.notes,
+        capture_log_b64: toBase64(record.capture_log),
+      },
+    });
+  } catch (error) {
+    // fetch rejects only when no answer came: offline, server down, connection cut
+    return { kind: "retry", message: `server not reachable (${(error as Error).message}); trying again` };
+  }
+  const { data, error, response } = result;
   return outcomeFor(response.status, error ?? data, data?.id ?? null);
 }
