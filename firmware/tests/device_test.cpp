@@ -292,6 +292,26 @@ TEST_F(DeviceTest, HoldsTwoCapturesThenRefusesWithBusy) {
   EXPECT_EQ(rig.device.state(), DeviceState::Stabilising);
 }
 
+TEST_F(DeviceTest, OneCaptureIsSentAtATime) {
+  const uint16_t first = captureOne();
+  const uint16_t second = captureOne();
+  const std::vector<Bytes> a = transferAll(first, 247);
+  const uint32_t crc_a = testing::decodeLog(testing::logOf(a))->end.crc32;
+  ASSERT_EQ(rig.startTransfer(second), CommandResult::Ok);
+  rig.clock.now_ms += 1;
+  rig.device.poll();
+  // While the second is being sent, a resend of the first would mix the two streams.
+  EXPECT_EQ(rig.resend(first, 0, 0), CommandResult::Busy);
+  // The ACK of the first is fine and does not stop the second.
+  EXPECT_EQ(rig.ack(first, crc_a), CommandResult::Ok);
+  EXPECT_EQ(rig.device.state(), DeviceState::Transferring);
+  rig.ble.notifications.clear();
+  rig.drain();
+  EXPECT_EQ(rig.device.state(), DeviceState::Ready);
+  EXPECT_EQ(rig.store->heldCount(), 1);
+  EXPECT_FALSE(rig.ble.notifications.empty());
+}
+
 TEST_F(DeviceTest, SmallerMtuAfterReconnectAnswersMtuChangedAndRestartWorks) {
   const uint16_t id = captureOne();
   rig.connect(247);

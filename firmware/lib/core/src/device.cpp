@@ -293,6 +293,8 @@ CommandResult Device::resend(uint16_t capture_id, uint16_t from_seq, uint16_t to
   }
   CaptureSlot* slot = store_.findHeld(capture_id);
   if (slot == nullptr) return CommandResult::NoSuchCapture;
+  // One capture is sent at a time: the pending ranges belong to the current one.
+  if (pending_count_ > 0 && slot != transfer_slot_) return CommandResult::Busy;
   // A resend continues a transfer that was started; there is no chunk size to resend with
   // before that.
   if (slot->transfer_chunk_bytes == 0) return CommandResult::BadRange;
@@ -320,8 +322,10 @@ CommandResult Device::ack(uint16_t capture_id, uint32_t crc32) {
   if (transfer_slot_ == slot) closeTransfer();
   store_.release(slot);
   vibration_.play(Vibration::Acknowledged, clock_.nowMs());
-  if (state_ == DeviceState::Ready || state_ == DeviceState::Transferring ||
-      state_ == DeviceState::Idle || state_ == DeviceState::Acknowledged) {
+  // A transfer of another capture keeps going; a capture in progress keeps its phase.
+  const bool other_transfer = state_ == DeviceState::Transferring && pending_count_ > 0;
+  if (!other_transfer && (state_ == DeviceState::Ready || state_ == DeviceState::Transferring ||
+                          state_ == DeviceState::Idle || state_ == DeviceState::Acknowledged)) {
     state_ = DeviceState::Acknowledged;
   }
   return CommandResult::Ok;
