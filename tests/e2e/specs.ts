@@ -21,6 +21,7 @@ export interface World {
   ben: { id: number; name: string; email: string; password: string };
   benThrowId: string;
   anaThrowId: string;
+  anaThrowId2: string;
   coach: { email: string; password: string };
   measurements: Record<string, number>;
   tag: string;
@@ -60,6 +61,7 @@ export async function seed(server: MoladisServer): Promise<World> {
     ben: { id: ben.id, name: "Ben Lanzador", email: "ben@e2e.test", password: "ben-pass-123" },
     benThrowId: await upload(ben.id, 11),
     anaThrowId: await upload(ana.id, 12),
+    anaThrowId2: await upload(ana.id, 13),
     coach,
     measurements: {},
     tag: "",
@@ -219,6 +221,20 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await screenshot(page, `${w.tag}-resumed`);
     })],
 
+    [t("a capture held on the device comes over as soon as the page connects"), () => withBrowser(`${w.tag}-held`, async ({ page }) => {
+      const capture = devsim(7);
+      await installFakeBluetooth(page.context(), capture, { heldAtStart: 1 });
+      await page.goto(`${w.server.base}/capture`);
+      await page.click("[data-role=connect]");
+      await page.waitForSelector("[data-role=throw]:not([hidden])", { timeout: 30_000 });
+      const log = await fakeLog(page);
+      expect(!log.commands.some((c) => c.op === "start_capture"), "no START_CAPTURE: the athlete had already thrown");
+      checkAck(log, capture);
+      expect(await page.isVisible("[data-role=login-hint]"), "without a login the page says the throw is kept and how to upload it");
+      const kept = await page.$$eval("[data-role=local] li[data-status=draft]", (lis) => lis.length);
+      expectEqual(kept, 1, "captures kept on this phone as drafts");
+    })],
+
     [t("server down: throw queued, survives a reload, stored exactly once when it is back"), () => withBrowser(`${w.tag}-offline`, async ({ page }) => {
       const capture = devsim(6);
       await login(page, w.server.base, w.coach.email, w.coach.password);
@@ -256,6 +272,16 @@ export function specs(w: World): [string, () => Promise<void>][] {
       expect(await page.$("[data-role=athlete]") === null, "no athlete picker for an athlete login");
       expect(!(await page.isVisible("#nav a[href='/squad']")), "no squad page for an athlete");
       await screenshot(page, `${w.tag}-athlete-history`);
+      await page.check(`li[data-throw-id="${w.anaThrowId}"] input[type=checkbox]`);
+      await page.check(`li[data-throw-id="${w.anaThrowId2}"] input[type=checkbox]`);
+      await page.click("[data-role=compare]");
+      await page.waitForURL((url) => url.searchParams.has("compare"));
+      await page.waitForSelector("canvas.path-canvas");
+      await waitFor("two paths drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
+      await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
+      const traces = await page.$$eval("[data-role=chart] .scatterlayer .trace", (els) => els.length);
+      expect(traces >= 4, `the chart overlays both throws (line + peak marker each): ${traces} traces`);
+      await screenshot(page, `${w.tag}-athlete-compare`);
       await page.goto(`${w.server.base}/throws/${w.benThrowId}`);
       expectEqual((await page.textContent("[data-role=error]"))?.trim(), "Throw not found", "another athlete's throw page");
       const anaApi = await Api.login(w.server.base, w.ana.email, w.ana.password);
@@ -292,7 +318,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
 /** Tests that do not depend on the database: run once. */
 export function onceSpecs(w: World): [string, () => Promise<void>][] {
   return [
-    ["no Web Bluetooth: a clear message, and the simulated device works", () => withBrowser("no-bluetooth", async ({ page }) => {
+    ["no Web Bluetooth: a clear message, and the simulated device works (phone size)", () => withBrowser("no-bluetooth", async ({ page }) => {
       await page.goto(`${w.server.base}/capture`);
       const message = (await page.textContent("[data-role=bt-missing]")) ?? "";
       expect(await page.isVisible("[data-role=bt-missing]"), "the missing-Bluetooth message is visible");
@@ -305,8 +331,9 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
       const peak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
       expect(peak > 10 && peak < 40, `simulated throw peak speed is plausible: ${peak}`);
       expect((await page.textContent("[data-role=flags]"))?.includes("accelerometer clipped for"), "quality flags in plain words");
-      await screenshot(page, "simulated-device");
-    })],
+      await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
+      await screenshot(page, "simulated-device-phone");
+    }, { viewport: PHONE })],
 
     ["installable PWA: manifest, service worker, capture page offline", () => withBrowser("pwa", async ({ page }) => {
       await page.goto(`${w.server.base}/capture`);
