@@ -179,29 +179,27 @@ bool parseDeviceId(const std::string& s, uint8_t out[6]) {
 }
 
 // "M.m.p" with each part a decimal 0..255 written without leading zeros.
-FrameResult parseFirmware(const std::string& s, uint8_t out[3]) {
+bool parseFirmware(const std::string& s, uint8_t out[3]) {
   size_t i = 0;
   for (int part = 0; part < 3; ++part) {
     if (part > 0) {
-      if (i >= s.size() || s[i] != '.') return FrameResult::BadField;
+      if (i >= s.size() || s[i] != '.') return false;
       ++i;
     }
     const size_t start = i;
     uint32_t v = 0;
-    while (i < s.size() && s[i] >= '0' && s[i] <= '9' && i - start < 6) v = v * 10 + static_cast<uint32_t>(s[i++] - '0');
-    if (i == start || (s[start] == '0' && i - start > 1)) return FrameResult::BadField;
-    if (v > 255) return FrameResult::ValueOutOfRange;
+    while (i < s.size() && s[i] >= '0' && s[i] <= '9' && i - start < 4) v = v * 10 + static_cast<uint32_t>(s[i++] - '0');
+    if (i == start || (s[start] == '0' && i - start > 1) || v > 255) return false;
     out[part] = static_cast<uint8_t>(v);
   }
-  return i == s.size() ? FrameResult::Ok : FrameResult::BadField;
+  return i == s.size();
 }
 
-void readFirmware(FieldReader& r, const char* where, uint8_t out[3], std::string* why) {
+void readFirmware(FieldReader& r, const char* where, uint8_t out[3]) {
   const Json* fw = r.need("firmware", Json::Kind::String, "a string");
-  if (fw == nullptr) return;
-  const FrameResult res = parseFirmware(fw->text, out);
-  if (res != FrameResult::Ok) r.fail(FrameResult::ValueOutOfRange, std::string(where) + ".firmware: expected \"major.minor.patch\" of 0..255, got \"" + fw->text + "\"");
-  (void)why;
+  if (fw == nullptr || parseFirmware(fw->text, out)) return;
+  r.fail(FrameResult::ValueOutOfRange,
+         std::string(where) + ".firmware: expected \"major.minor.patch\" of 0..255, got \"" + fw->text + "\"");
 }
 
 class VectorSource : public SampleSource {
@@ -458,7 +456,7 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
       r.fail(FrameResult::ValueOutOfRange, "header.device_id: expected 12 lowercase hex digits, got \"" + id->text + "\"");
     }
   }
-  readFirmware(r, "header", h.firmware, why);
+  readFirmware(r, "header", h.firmware);
   if (const Json* mag = r.need("has_mag", Json::Kind::Bool, "true or false")) h.flags = mag->boolean ? kFlagHasMag : 0;
   r.integer("capture_id", &h.capture_id);
   r.integer("sample_count", &h.sample_count);
@@ -596,7 +594,7 @@ FrameError statusFromJson(const Json& json, DeviceStatus* s, std::string* why) {
   FieldReader r(json, "status", why);
   r.integer("status_version", &s->status_version);
   r.integer("battery_pct", &s->battery_pct);
-  readFirmware(r, "status", s->firmware, why);
+  readFirmware(r, "status", s->firmware);
   r.integer("mtu", &s->mtu);
   r.integer("captures_held", &s->captures_held);
   r.integer("oldest_capture_id", &s->oldest_capture_id);
