@@ -1,7 +1,7 @@
 # frame_spec_tests: one GoogleTest case per shared vector (both directions for round-trip
 # vectors), API tests of the device codec, and a seeded fuzz loop. The codec sources are
 # compiled into the test binary again so they run under AddressSanitizer and UBSan too.
-option(MOLADIS_SANITIZE "Build frame_spec_tests with -fsanitize=address,undefined" ON)
+option(MOLADIS_FRAME_SPEC_SANITIZE "Build frame_spec_tests with -fsanitize=address,undefined" ON)
 
 get_filename_component(MOLADIS_SPEC_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../../../../shared/frame_spec" ABSOLUTE)
 
@@ -22,7 +22,7 @@ target_include_directories(frame_spec_tests PRIVATE
 )
 target_compile_definitions(frame_spec_tests PRIVATE MOLADIS_SPEC_DIR="${MOLADIS_SPEC_DIR}")
 target_compile_options(frame_spec_tests PRIVATE -Wall -Wextra -Werror -g)
-if(MOLADIS_SANITIZE)
+if(MOLADIS_FRAME_SPEC_SANITIZE)
   target_compile_options(frame_spec_tests PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
   target_link_options(frame_spec_tests PRIVATE -fsanitize=address,undefined)
 endif()
