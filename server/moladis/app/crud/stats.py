@@ -13,7 +13,8 @@ import uuid
 from collections import defaultdict
 
 import numpy as np
-from sqlalchemy import String, and_, cast, or_, select
+from sqlalchemy import String, Text, and_, cast, func, literal_column, or_, select
+from sqlalchemy.dialects.postgresql import aggregate_order_by
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.throws import apply_filters
@@ -122,30 +123,20 @@ def squad_comparison(
 ) -> dict:
     conn = db.connection()
     athletes = conn.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id).order_by(Athlete.id)).all()
-    stmt = select(Throw.athlete_id, Throw.captured_unix_ms, Throw.peak_speed_mps).where(
-        Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))
-    )
-    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
-    # Plain tuples first: numpy inspects Row objects one by one, ~50x slower.
-    data = np.array([tuple(r) for r in conn.execute(stmt).all()], dtype=float).reshape(-1, 3)
-    order = np.argsort(data[:, 0], kind="stable")
-    data = data[order]
-    ids, starts = np.unique(data[:, 0], return_index=True)
-    groups = dict(zip(ids.astype(int).tolist(), np.split(data, starts[1:]) if len(data) else [], strict=False))
-
+    groups = _series_by_athlete(db, squad_id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
     out, leaders = [], []
     for athlete_id, name in athletes:
         group = groups.get(athlete_id)
         if group is None:
             out.append(_empty_distribution(athlete_id, name))
             continue
-        v = group[:, 2]
+        time_ms, v = group
         lo, q1, med, q3, hi = np.quantile(v, [0.0, 0.25, 0.5, 0.75, 1.0]).tolist()
         out.append({
             "athlete_id": athlete_id, "name": name, "count": len(v), "best_peak_speed_mps": hi,
             "mean_peak_speed_mps": float(v.mean()), "min_peak_speed_mps": lo, "p25_peak_speed_mps": q1,
             "median_peak_speed_mps": med, "p75_peak_speed_mps": q3, "max_peak_speed_mps": hi,
-            "trend_slope_mps_per_day": trend_slope_per_day(group[:, 1], v),
+            "trend_slope_mps_per_day": trend_slope_per_day(time_ms, v),
         })
         leaders.append((hi, athlete_id, name))
     best_ids = _best_throw_ids(db, leaders)
@@ -155,6 +146,36 @@ def squad_comparison(
         for i, (b, a, n) in enumerate(leaders)
     ]
     return {"squad_id": squad_id, "athletes": out, "leaderboard": board}
+
+
+def _series_by_athlete(
+    db: Session, squad_id: int, *, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None
+) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Each athlete's (captured_unix_ms, peak_speed_mps) arrays.
+
+    The database joins each athlete's values into one text per column, so Python parses 2
+    strings per athlete in C instead of building 10,000 row objects (3x faster on SQLite and
+    PostgreSQL; bench/server.md). Floats travel as round-trip-exact text (17 significant digits),
+    so the leaderboard can look the best throw up by its exact value.
+    """
+    conn = db.connection()
+    if conn.dialect.name == "postgresql":
+        order = (Throw.captured_unix_ms, Throw.id)
+        times = func.string_agg(cast(Throw.captured_unix_ms, Text), aggregate_order_by(literal_column("','"), *order))
+        speeds = func.string_agg(cast(Throw.peak_speed_mps, Text), aggregate_order_by(literal_column("','"), *order))
+    else:
+        # SQLite walks the same rows in the same order for both aggregates of one group; its
+        # printf needs the "!" flag to write all 17 digits.
+        times = func.group_concat(Throw.captured_unix_ms, ",")
+        speeds = func.group_concat(func.printf("%!.17g", Throw.peak_speed_mps), ",")
+    stmt = select(Throw.athlete_id, times, speeds).where(
+        Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))
+    )
+    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    return {
+        athlete_id: (np.fromstring(t, sep=","), np.fromstring(v, sep=","))
+        for athlete_id, t, v in conn.execute(stmt.group_by(Throw.athlete_id)).all()
+    }
 
 
 def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]]) -> dict[int, str]:
