@@ -104,6 +104,11 @@ def test_openapi_export_is_deterministic_with_readable_operation_ids():
     assert ops["squads-compare_squad"] == ("get", "/api/squads/{squad_id}/comparison")
     assert all("-" in op for op in ops), ops
     assert len(ops) == sum(len(item) for item in doc["paths"].values())  # unique
+    # Routes that send prebuilt JSON still document their body for the typed client.
+    for path, model in (("/api/athletes/{athlete_id}/trends", "AthleteTrends"),
+                        ("/api/squads/{squad_id}/comparison", "SquadComparison")):
+        schema = doc["paths"][path]["get"]["responses"]["200"]["content"]["application/json"]["schema"]
+        assert schema == {"$ref": f"#/components/schemas/{model}"}
 
 
 def test_health_is_503_when_the_database_is_unreachable(tmp_path):

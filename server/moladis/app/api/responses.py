@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import json
 
-from fastapi.responses import Response
+from fastapi.responses import JSONResponse
 
 
-class PrebuiltJSON(Response):
-    media_type = "application/json"
+class PrebuiltJSON(JSONResponse):
+    """A JSONResponse (so OpenAPI shows the route's response_model) rendered compactly."""
 
     def render(self, content: object) -> bytes:
         return json.dumps(content, separators=(",", ":"), allow_nan=False).encode()
