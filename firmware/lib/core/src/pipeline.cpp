@@ -46,6 +46,8 @@ constexpr uint32_t kFitMarginUs = 100000;  // FIT_MARGIN_S
 constexpr double kSlopeRidge = 1e-3;       // per row, on the drift terms
 constexpr int kUnknowns = 15;              // r0, c''0, c''1, r1, r2 (3 each)
 constexpr float kPoorFitRmsG = 0.6f;
+constexpr uint32_t kLongStretchUs = 500000;  // LONG_STRETCH_S (moladis-1.4): longer clipped
+                                             // stretches are reconstructed poorly
 
 // ---------------------------------------------------------------------------------------
 // Bits
@@ -546,8 +548,11 @@ bool solveNormal(double a[kUnknowns][kUnknowns], const double b[kUnknowns], doub
 }
 
 // reconstruct_clipped: replaces the clipped axis samples in scratch.vec. Returns the worst
-// fit residual (g). Each merged stretch is fitted on its window and then rewritten.
-float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track) {
+// fit residual (g) and the longest merged stretch. Each merged stretch is fitted on its
+// window and then rewritten.
+float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track,
+                         uint32_t* longest_stretch_us) {
+  *longest_stretch_us = 0;
   PipelineScratch& s = c.s();
   const uint32_t n = c.n();
   float worst = 0.0f;
@@ -590,6 +595,7 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     // tau = t - (t[start] + t[end]) / 2: time of lo relative to that midpoint.
     uint32_t start_to_end_us = 0;
     for (uint32_t k = start + 1; k <= end; ++k) start_to_end_us += c.dtUsRaw(k);
+    *longest_stretch_us = std::max(*longest_stretch_us, start_to_end_us);
     const float tau_lo_s = -(static_cast<float>(back_us) + 0.5f * static_cast<float>(start_to_end_us)) * 1e-6f;
 
     double ata[kUnknowns][kUnknowns] = {};
@@ -808,12 +814,13 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
 
   float clipped_ms = 0.0f;
   if (clip.any) {
-    const float worst = reconstructClipped(c, clip, track);
+    uint32_t longest_us = 0;
+    const float worst = reconstructClipped(c, clip, track, &longest_us);
     for (uint32_t i = 0; i < n; ++i) {
       if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;
     }
     flags |= kFlagAccelClipped;
-    if (worst > kPoorFitRmsG) flags |= kFlagClipFitPoor;
+    if (worst > kPoorFitRmsG || longest_us > kLongStretchUs) flags |= kFlagClipFitPoor;
   }
 
   // Gravity removal in the earth frame.

@@ -1,5 +1,5 @@
-// The on-device kinematics pipeline: a port of the server's `moladis` method
-// (server/moladis/kinematics/pipeline.py and its modules) to float, fixed buffers and a few
+// The on-device kinematics pipeline: a port of the server's `moladis` method, version
+// moladis-1.4 (server/moladis/kinematics/ALGORITHM.md) to float, fixed buffers and a few
 // sequential passes, so it fits the nRF52840. It turns a held capture's counts into the
 // trajectory the session carries and the peak speed the OLED shows right after the throw.
 //
