@@ -152,6 +152,9 @@ export function specs(w: World): [string, () => Promise<void>][] {
       expect(pixels > MIN_PATH_PIXELS, `the 3D view shows a coloured path: ${pixels} coloured pixels, expected > ${MIN_PATH_PIXELS}`);
       const metrics = await page.evaluate(() => window.moladisMetrics!);
       w.measurements[`${w.tag}_last_notification_to_path_ms`] = Math.round(metrics.pathDrawn_ms - metrics.lastNotification_ms);
+      w.measurements[`${w.tag}_of_which_decode_ms`] = Math.round(metrics.verified_ms - metrics.lastNotification_ms);
+      w.measurements[`${w.tag}_of_which_scene_build_ms`] = Math.round(metrics.viewReady_ms - metrics.verified_ms);
+      w.measurements[`${w.tag}_of_which_first_render_ms`] = Math.round(metrics.pathDrawn_ms - metrics.viewReady_ms);
       expect((await page.textContent("[data-role=progress-text]"))?.includes(`${capture.summary.samples} / ${capture.summary.samples} samples`), "progress shows every sample received");
       await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
       const devicePeak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));

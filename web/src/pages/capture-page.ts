@@ -33,6 +33,10 @@ const STATE_WORDS: Record<Status["state"], string> = {
 /** Timings the browser tests read (reported in web/README.md, not asserted). */
 interface Metrics {
   lastNotification_ms: number;
+  /** The capture log checked and decoded (decodeCaptureLog done). */
+  verified_ms: number;
+  /** The scene built and the path handed to it (before its first render). */
+  viewReady_ms: number;
   pathDrawn_ms: number;
   transfer: TransferProgress | null;
 }
@@ -199,7 +203,7 @@ class CapturePage {
         const id = crypto.randomUUID();
         const path = pathFromSession(session);
         // Draw first (it renders on the next frame), store while it draws, ACK once stored.
-        window.moladisMetrics = { lastNotification_ms: transfer.lastNotificationAt_ms, pathDrawn_ms: 0, transfer: transfer.progress() };
+        window.moladisMetrics = { lastNotification_ms: transfer.lastNotificationAt_ms, verified_ms: performance.now(), viewReady_ms: 0, pathDrawn_ms: 0, transfer: transfer.progress() };
         void this.showThrow({ id, kind: "moladis", path, devicePeak_mps: null }, qualityNotes(session).map((n) => n.message));
         const saveButton = el<HTMLButtonElement>(this.root, "save-button");
         saveButton.disabled = true; // until the draft is on disk
@@ -208,6 +212,8 @@ class CapturePage {
       },
     });
     this.transfer = transfer;
+    this.view ??= new ThrowView(el(this.root, "throw-view"));
+    if (!this.shown) this.view.warmUp(); // nothing on screen yet: compile the shaders meanwhile
     el<HTMLButtonElement>(this.root, "download").disabled = true;
     const notes = el(this.root, "notes");
     notes.replaceChildren();
@@ -279,6 +285,7 @@ class CapturePage {
         if (window.moladisMetrics) window.moladisMetrics.pathDrawn_ms = performance.now();
       });
       this.view.show(shown.path);
+      if (window.moladisMetrics && !window.moladisMetrics.viewReady_ms) window.moladisMetrics.viewReady_ms = performance.now();
     }
     el(this.root, "device-peak").textContent = fmt(shown.devicePeak_mps, 2, "m/s");
     el(this.root, "device-peak").dataset.value = String(shown.devicePeak_mps ?? "");

@@ -25,7 +25,7 @@ import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { Line2 } from "three/examples/jsm/lines/Line2.js";
 import { LineGeometry } from "three/examples/jsm/lines/LineGeometry.js";
 import { LineMaterial } from "three/examples/jsm/lines/LineMaterial.js";
-import { indexAtTime, type PathData } from "./path-data";
+import { indexAtTime, pathFromArrays, type PathData } from "./path-data";
 import { speedColor } from "./speed-colors";
 
 export type ViewName = "orbit" | "top" | "side";
@@ -113,6 +113,14 @@ export class PathView {
     this.setView("orbit");
   }
 
+  /** Builds and renders a tiny stand-in path so the WebGL programs are compiled before the
+   * real throw arrives (compiling is most of a first render); the real setPath replaces it. */
+  warmUp(): void {
+    if (this.main) return;
+    this.setPath(pathFromArrays({ time_s: [0, 0.5, 1], x_m: [0, 0.1, 0.2], y_m: [0, 0, 0.1], z_m: [0, 0.1, 0], speed_mps: [0, 1, 0.5], label: "warm-up" }));
+    this.setOverlay(null);
+  }
+
   /** A second throw drawn in one colour, for comparison; null removes it. */
   setOverlay(data: PathData | null): void {
     this.clearPath("overlay");
@@ -158,6 +166,7 @@ export class PathView {
       this.renderer.render(this.scene, this.camera);
       this.renderTime_ms += performance.now() - t0;
       this.renderCount++;
+      if (this.main?.data.label === "warm-up") return; // not a path anyone sees
       // read by the orbit frame-rate measurement (browser tests)
       this.canvas.dataset.renders = String(this.renderCount);
       this.canvas.dataset.renderMs = this.renderTime_ms.toFixed(1);
@@ -285,7 +294,9 @@ export class PathView {
     this.world.add(this.releaseDrop);
   }
 
-  private resize(): void {
+  /** Matches the canvas to its container now (also called by the ResizeObserver), so a view
+   * that was hidden does not draw its first frame at the wrong size. */
+  resize(): void {
     const width = Math.max(1, this.container.clientWidth);
     const height = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(width, height, true);

@@ -61,6 +61,7 @@ export class ThrowView {
   /** Draws the throw; the chart follows once plotly has loaded. */
   show(path: PathData, overlay: PathData | null = null): void {
     this.stop();
+    this.pathView?.resize(); // the view may have been hidden until now
     this.path = path;
     this.overlay = overlay;
     this.pathView?.setPath(path);
@@ -70,6 +71,11 @@ export class ThrowView {
     this.slider.value = "1000";
     this.timeLabel.textContent = `${fmt(this.duration_s(), 2)} s`;
     this.chartPending = this.drawChart();
+  }
+
+  /** Prepares WebGL while a transfer runs, so the throw draws quickly when it is in. */
+  warmUp(): void {
+    this.pathView?.warmUp();
   }
 
   /** Resolves when the chart is on screen (plotly loaded and drawn). */
