@@ -189,6 +189,7 @@ class CapturePage {
       <dt>Firmware</dt><dd>${escapeHtml(status.firmware)}</dd>
       <dt>MTU</dt><dd data-role="mtu">${status.mtu}</dd>
       <dt>Captures held</dt><dd data-role="held">${status.captures_held}</dd>
+      ${status.last_peak_speed_cmps !== 0xffff ? `<dt>Newest capture</dt><dd>peak ${(status.last_peak_speed_cmps / 100).toFixed(2)} m/s (device)</dd>` : ""}
       ${status.last_result !== "ok" ? `<dt>Last command</dt><dd>${status.last_result.replace(/_/g, " ")}</dd>` : ""}`;
     el<HTMLButtonElement>(this.root, "download").disabled = status.captures_held === 0 || this.transfer !== null;
     // A throw on the device comes to the phone at once: the coach sees it seconds after it ends.
