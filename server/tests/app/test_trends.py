@@ -109,3 +109,26 @@ def test_squad_comparison_filters(client, world, ana):
     assert cmp["athletes"][0]["count"] == 3
     # One day of throws has no slope.
     assert cmp["athletes"][0]["trend_slope_mps_per_day"] is None
+
+
+def test_squad_statistics_match_numpy_on_interleaved_random_throws(client, world):
+    coach = world.user("coach")
+    squad = world.squad(coach)
+    athletes = [world.athlete(squad, f"A{i}") for i in range(3)]
+    rng = np.random.default_rng(11)
+    expected: dict[int, list[tuple[float, float]]] = {a.id: [] for a in athletes}
+    for k in range(300):  # interleaved, out of time order: storage order must not matter
+        a = athletes[k % 3]
+        day = float(rng.uniform(0, 90))
+        speed = float(20 + 0.03 * day + rng.normal(0, 0.5))
+        add_metric_rows(world.db, a, [(DAY0 + dt.timedelta(days=day), 1.0, speed)])
+        expected[a.id].append((round(day * 86_400_000) / 86_400_000, speed))
+    cmp = client.get(f"/api/squads/{squad.id}/comparison", headers=coach.headers).json()
+    for row in cmp["athletes"]:
+        days, speeds = map(np.array, zip(*expected[row["athlete_id"]], strict=True))
+        assert row["count"] == 100
+        assert row["median_peak_speed_mps"] == pytest.approx(float(np.median(speeds)), abs=1e-12)
+        assert row["p25_peak_speed_mps"] == pytest.approx(float(np.quantile(speeds, 0.25)), abs=1e-12)
+        assert row["trend_slope_mps_per_day"] == pytest.approx(float(np.polyfit(days, speeds, 1)[0]), rel=1e-6)
+        assert row["best_peak_speed_mps"] == max(speeds)  # exact: the best throw is found by value
+    assert len(cmp["leaderboard"]) == 3

@@ -13,8 +13,7 @@ import uuid
 from collections import defaultdict
 
 import numpy as np
-from sqlalchemy import String, Text, and_, cast, func, literal_column, or_, select
-from sqlalchemy.dialects.postgresql import aggregate_order_by
+from sqlalchemy import String, Text, and_, cast, func, or_, select
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.throws import apply_filters
@@ -158,16 +157,16 @@ def _series_by_athlete(
     PostgreSQL; bench/server.md). Floats travel as round-trip-exact text (17 significant digits),
     so the leaderboard can look the best throw up by its exact value.
     """
+    # Both databases feed each row of a group to every aggregate of the query in turn, so the
+    # two texts list the same rows in the same order (no ORDER BY needed: the statistics do not
+    # depend on it, and sorting is the slow part).
     conn = db.connection()
     if conn.dialect.name == "postgresql":
-        order = (Throw.captured_unix_ms, Throw.id)
-        times = func.string_agg(cast(Throw.captured_unix_ms, Text), aggregate_order_by(literal_column("','"), *order))
-        speeds = func.string_agg(cast(Throw.peak_speed_mps, Text), aggregate_order_by(literal_column("','"), *order))
+        times = func.string_agg(cast(Throw.captured_unix_ms, Text), ",")
+        speeds = func.string_agg(cast(Throw.peak_speed_mps, Text), ",")  # shortest exact text (PG >= 12)
     else:
-        # SQLite walks the same rows in the same order for both aggregates of one group; its
-        # printf needs the "!" flag to write all 17 digits.
         times = func.group_concat(Throw.captured_unix_ms, ",")
-        speeds = func.group_concat(func.printf("%!.17g", Throw.peak_speed_mps), ",")
+        speeds = func.group_concat(func.printf("%!.17g", Throw.peak_speed_mps), ",")  # "!": all 17 digits
     stmt = select(Throw.athlete_id, times, speeds).where(
         Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))
     )
