@@ -296,6 +296,8 @@ int main(int argc, char** argv) {
     return 1;
   }
 
+  // The status value a central would read now (state ready, one capture held, this MTU).
+  const std::string status_hex = hex(rig.ble.status);
   uint64_t value_bytes = 0;
   for (const auto& n : sent) value_bytes += n.size();
   if (!opt.notifications_out.empty()) {
@@ -309,7 +311,8 @@ int main(int argc, char** argv) {
       n.resize(encoder->notification(k, n.data(), n.size()));
       json += (k ? ",\"" : "\"") + hex(n) + "\"";
     }
-    json += "],\"stream_bytes\":" + std::to_string(encoder->streamBytes()) + "}\n";
+    json += "],\"status_hex\":\"" + status_hex + "\",\"stream_bytes\":" +
+            std::to_string(encoder->streamBytes()) + "}\n";
     if (!writeFile(opt.notifications_out, json)) {
       fprintf(stderr, "moladis-devsim: cannot write %s\n", opt.notifications_out.c_str());
       return 1;
@@ -331,12 +334,12 @@ int main(int argc, char** argv) {
          "\"dropped\":%s,\"duplicated\":%s,\"flags\":%s,\"log_bytes\":%zu,\"log_records\":%u,"
          "\"mtu\":%u,\"notifications\":%u,\"peak_speed_mps\":%.4f,\"peak_time_s\":%.6f,"
          "\"release_height_m\":%.4f,\"resent\":%u,\"samples\":%u,\"saturated_values\":%u,"
-         "\"sensor\":\"%s\",\"stream_bytes\":%u,\"traj_samples\":%u}\n",
+         "\"sensor\":\"%s\",\"status_hex\":\"%s\",\"stream_bytes\":%u,\"traj_samples\":%u}\n",
          static_cast<unsigned long long>(value_bytes), slot->header.capture_id,
          encoder->chunkBytes(), static_cast<double>(sum.clipped_ms), encoder->crc32(),
          dropped.c_str(), duplicated.c_str(), flags.c_str(), log.size(), records, opt.mtu, count,
          static_cast<double>(sum.peak_speed_mps), static_cast<double>(sum.peak_time_s),
          static_cast<double>(sum.release_height_m), resent, slot->sample_count, saturated,
-         sensor.name, encoder->streamBytes(), slot->traj_count);
+         sensor.name, status_hex.c_str(), encoder->streamBytes(), slot->traj_count);
   return 0;
 }
