@@ -4,9 +4,6 @@ import { api, call, downloadCsv, type AthletePublic, type AthleteTrends, type Th
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
-
-// The trends and comparison routes send prebuilt JSON, and their OpenAPI entry now says
-// "string"; the body is AthleteTrends / SquadComparison (hence the casts through unknown).
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
 
 const RECENT_ROWS = 30;
@@ -68,9 +65,9 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   root.querySelector<HTMLSelectElement>("[data-role=athlete]")?.addEventListener("change", (e) => ctx.go(`/history/${(e.target as HTMLSelectElement).value}`));
   el(root, "csv").addEventListener("click", () => void downloadCsv(`/api/athletes/${athlete.id}/throws.csv`, `${athlete.name}-throws.csv`));
 
-  const [trends, throws] = await Promise.all([
-    call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })) as unknown as Promise<AthleteTrends>,
-    call(api.GET("/api/throws", { params: { query: { athlete_id: athlete.id, limit: 200 } } })) as Promise<ThrowPublic[]>,
+  const [trends, throws]: [AthleteTrends, ThrowPublic[]] = await Promise.all([
+    call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })),
+    call(api.GET("/api/throws", { params: { query: { athlete_id: athlete.id, limit: 200 } } })),
   ]);
   const pb = trends.personal_best;
   el(root, "pb").textContent = pb ? fmt(pb.peak_speed_mps, 2, "m/s") : "–";

@@ -1,12 +1,9 @@
 // Squad dashboard (coach): leaderboard, each athlete's distribution and trend, filters by
 // implement and date, CSV downloads.
-import { api, call, downloadCsv, type AthleteTrends, type SquadComparison, type SquadPublic } from "../api/client";
+import { api, call, downloadCsv, type SquadComparison, type SquadPublic } from "../api/client";
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt } from "../app/dom";
 import type { Page } from "../app/router";
-
-// The trends and comparison routes send prebuilt JSON, and their OpenAPI entry now says
-// "string"; the body is AthleteTrends / SquadComparison (hence the casts through unknown).
 import { BASE_CONFIG, BASE_LAYOUT, drawFigure, loadPlotly, purgeChart } from "../charts/plotly-loader";
 
 interface Filters {
@@ -70,7 +67,7 @@ export function page(ctx: AppContext): Page {
         const squadId = Number(data.get("squad"));
         const query = { implement_kg: filters.implement_kg, date_from: filters.date_from, date_to: filters.date_to };
         const [comparison, figure] = await Promise.all([
-          call(api.GET("/api/squads/{squad_id}/comparison", { params: { path: { squad_id: squadId }, query } })) as unknown as Promise<SquadComparison>,
+          call(api.GET("/api/squads/{squad_id}/comparison", { params: { path: { squad_id: squadId }, query } })),
           call(api.GET("/api/squads/{squad_id}/figures/comparison", { params: { path: { squad_id: squadId }, query } })),
         ]);
         if (g !== generation) return;
@@ -79,7 +76,7 @@ export function page(ctx: AppContext): Page {
         const perAthlete = await Promise.all(
           comparison.athletes.map(async (a) => ({
             name: a.name,
-            trends: (await call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: a.athlete_id }, query: { ...query, rolling_n: 10 } } }))) as unknown as AthleteTrends,
+            trends: await call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: a.athlete_id }, query: { ...query, rolling_n: 10 } } })),
           })),
         );
         if (g !== generation) return;
