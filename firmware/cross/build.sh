@@ -37,6 +37,15 @@ arm-none-eabi-g++ -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard \
   -T "$here/nrf52840.ld" -Wl,-Map="$out/moladis_core.map" \
   "$out/obj/baremetal_main.o" "$out/libmoladis_core_arm.a" -lm -o "$out/moladis_core.elf"
 
+# No heap, no exceptions: the core and codec must not even reference an allocator.
+heap=$(arm-none-eabi-nm -u "$out/libmoladis_core_arm.a" | awk '{print $2}' | sort -u |
+  grep -E '^(malloc|calloc|realloc|free|_malloc_r|_free_r|_Zn[wa]|_Zd[la]|__cxa_throw|__cxa_allocate_exception)' || true)
+if [ -n "$heap" ]; then
+  echo "the core references heap or exception functions: $heap" >&2
+  exit 1
+fi
+echo "== core + codec reference no allocator and no exception function (arm-none-eabi-nm -u)"
+
 echo "== arm-none-eabi-size (Berkeley): text = flash code+rodata, data = initialised RAM, bss = zeroed RAM"
 arm-none-eabi-size "$out/moladis_core.elf"
 read -r text data bss _ < <(arm-none-eabi-size "$out/moladis_core.elf" | tail -1)
