@@ -229,6 +229,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   const core::CaptureSlot* slot = rig.store->oldestHeld();
+  if (slot->long_gaps > 0) {
+    fprintf(stderr, "moladis-devsim: %u time steps above 65535 us in %s were stored as 65535 us\n",
+            slot->long_gaps, opt.csv.c_str());
+  }
 
   rig.connect(opt.mtu);
   const core::CommandResult started = rig.startTransfer(frame_spec::kOldestCapture);
