@@ -1,6 +1,7 @@
-#include "imu_bmi270.h"
-
+// Built only for its board: the other board's build has not got this sensor's library.
 #if defined(MOLADIS_BOARD_NANO33BLE_REV2)
+
+#include "imu_bmi270.h"
 
 namespace moladis {
 

@@ -1,6 +1,7 @@
-#include "imu_lsm9ds1.h"
-
+// Built only for its board: the other board's build has not got this sensor's library.
 #if defined(MOLADIS_BOARD_NANO33BLE)
+
+#include "imu_lsm9ds1.h"
 
 #include <Arduino.h>
 
