@@ -21,6 +21,9 @@ from sqlalchemy.orm import Session
 from moladis.app.core.security import hash_password
 from moladis.app.crud.throws import Processed, process_session, store_throw
 from moladis.app.models import Athlete, Role, Squad, Throw, TrainingSession, User
+from moladis.frames import Session as CaptureSession
+from moladis.frames import capture_log_from_imu, decode_capture_log, encode_capture_log
+from moladis.kinematics import simulate_throw
 
 DEMO_EMAIL = "coach@demo.moladis.org"
 DEMO_ATHLETE_EMAIL = "ana@demo.moladis.org"
@@ -51,11 +54,8 @@ class Plan:
         return self.weeks * self.sessions_per_week
 
 
-def _pool(plan: Plan) -> list[tuple[float, object, Processed]]:
+def _pool(plan: Plan) -> list[tuple[float, CaptureSession, Processed]]:
     """(peak speed, decoded session, processed) for distinct simulated throws, 14..23 m/s."""
-    from moladis.frames import capture_log_from_imu, decode_capture_log
-    from moladis.kinematics import simulate_throw
-
     out = []
     for i, speed in enumerate(np.linspace(14.0, 23.0, plan.pool_size)):
         samples, _ = simulate_throw(9000 + i, release_speed_mps=float(speed))
@@ -81,8 +81,6 @@ def _get_or_create_user(db: Session, email: str, role: Role, name: str) -> User:
 
 
 def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None) -> str:
-    from moladis.frames import encode_capture_log
-
     coach = _get_or_create_user(db, DEMO_EMAIL, Role.coach, "Demo Coach")
     ana_login = _get_or_create_user(db, DEMO_ATHLETE_EMAIL, Role.athlete, "Ana Ruiz")
     squad = db.scalars(select(Squad).where(Squad.coach_id == coach.id, Squad.is_demo.is_(True))).first()
@@ -100,7 +98,7 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None)
             db.flush()
         athletes.append(athlete)
 
-    today = today or dt.date.today()
+    today = today or dt.datetime.now(dt.UTC).date()
     sessions = []
     for s in range(plan.sessions):
         tag = f"demo-session-{s}"
@@ -127,7 +125,7 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None)
         rng = np.random.default_rng(20261213)
         for n, throw_id in enumerate(missing):
             a, s, t = wanted[throw_id]
-            name, kg, start_mps, gain_mps = ATHLETES[a]
+            _name, kg, start_mps, gain_mps = ATHLETES[a]
             progress = s / max(plan.sessions - 1, 1)
             light = s % 4 == 3  # every fourth session with a lighter implement: faster arm
             target = start_mps + gain_mps * progress + (0.8 if light else 0.0) + rng.normal(0.0, 0.45)
@@ -137,8 +135,6 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None)
             session = replace(base, header=replace(base.header, start_unix_ms=int(when.timestamp() * 1000),
                                                    capture_id=(a * 1000 + s * 10 + t) % 65535))
             log = encode_capture_log(session)
-            from moladis.frames import decode_capture_log
-
             decoded = decode_capture_log(log)  # what the server would store for this upload
             peak = processed.result.peak_speed_mps
             distance = round(peak * peak * math.sin(math.radians(70)) / 9.80665 * 0.95, 2) if t == 0 else None
