@@ -64,7 +64,8 @@ bool ArduinoBleLink::begin(const char* model_name, const char* firmware_revision
 
   uint8_t id[6];
   deviceId(id);
-  snprintf(localName, sizeof localName, "MOLADIS-%02x%02x", id[1], id[0]);
+  // SPEC 2: the last two bytes of device_id (transmitted order), as the server names devices.
+  snprintf(localName, sizeof localName, "MOLADIS-%02x%02x", id[4], id[5]);
   BLE.setLocalName(localName);
   BLE.setDeviceName(localName);
   BLE.setAdvertisedService(moladisService);
