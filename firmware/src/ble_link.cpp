@@ -104,7 +104,20 @@ void ArduinoBleLink::setBatteryPercent(uint8_t percent) {
 
 bool ArduinoBleLink::connected() const { return BLE.connected(); }
 
-uint16_t ArduinoBleLink::mtu() const {
+void ArduinoBleLink::poll() {
+  BLE.poll();
+  const uint32_t now = static_cast<uint32_t>(millis());
+  if (now - mtu_checked_ms_ >= 50u) {
+    mtu_checked_ms_ = now;
+    refreshMtu();
+  }
+}
+
+void ArduinoBleLink::refreshMtu() { mtu_ = negotiatedMtu(); }
+
+uint16_t ArduinoBleLink::mtu() const { return mtu_; }
+
+uint16_t ArduinoBleLink::negotiatedMtu() const {
   // ArduinoBLE keeps the negotiated MTU per connection in ATT but has no public accessor on
   // BLEDevice: find the central's connection handle by its address (public or random).
   BLEDevice central = BLE.central();
@@ -135,12 +148,14 @@ void ArduinoBleLink::onConnected(BLEDevice) {
 }
 
 void ArduinoBleLink::onDisconnected(BLEDevice) {
+  if (instance != nullptr) instance->mtu_ = 23;
   if (instance != nullptr && instance->device_ != nullptr) instance->device_->onDisconnected();
   BLE.advertise();
 }
 
 void ArduinoBleLink::onControlWritten(BLEDevice, BLECharacteristic characteristic) {
   if (instance == nullptr || instance->device_ == nullptr) return;
+  instance->refreshMtu();  // START_TRANSFER fixes chunk_bytes from it
   instance->device_->onControlWrite(characteristic.value(),
                                     static_cast<size_t>(characteristic.valueLength()));
 }

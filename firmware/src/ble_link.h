@@ -18,7 +18,9 @@ class ArduinoBleLink final : public core::BleLink {
   // BLE address in transmitted byte order (the session header's device_id).
   void deviceId(uint8_t out[6]) const;
   void setBatteryPercent(uint8_t percent);
-  void poll() { BLE.poll(); }
+  // BLE events (commands arrive here), then the negotiated MTU, at most every 50 ms: status
+  // is built on every loop and asking ATT each time would cost the capture loop.
+  void poll();
 
   bool connected() const override;
   uint16_t mtu() const override;
@@ -26,12 +28,17 @@ class ArduinoBleLink final : public core::BleLink {
   void publishStatus(const uint8_t* value, size_t len) override;
 
  private:
+  uint16_t negotiatedMtu() const;
+  void refreshMtu();
+
   static void onConnected(BLEDevice central);
   static void onDisconnected(BLEDevice central);
   static void onControlWritten(BLEDevice central, BLECharacteristic characteristic);
 
   core::Device* device_ = nullptr;
   uint8_t battery_pct_ = 255;
+  uint16_t mtu_ = 23;  // a stale value is at worst smaller (23 before the exchange): safe
+  uint32_t mtu_checked_ms_ = 0;
 };
 
 }  // namespace moladis
