@@ -291,6 +291,22 @@ class SquadComparison(BaseModel):
     leaderboard: list[LeaderboardEntry]
 
 
+class FieldError(BaseModel):
+    loc: list[str | int]
+    msg: str
+    type: str
+
+
+class ErrorPublic(BaseModel):
+    """Every error body: a short message; a rejected capture log adds the codec's `code` and
+    byte `offset`; invalid fields add `errors`."""
+
+    detail: str
+    code: str | None = None
+    offset: int | None = None
+    errors: list[FieldError] | None = None
+
+
 class Health(BaseModel):
     status: Literal["ok"]
     database: str

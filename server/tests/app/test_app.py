@@ -104,6 +104,13 @@ def test_openapi_export_is_deterministic_with_readable_operation_ids():
     assert ops["squads-compare_squad"] == ("get", "/api/squads/{squad_id}/comparison")
     assert all("-" in op for op in ops), ops
     assert len(ops) == sum(len(item) for item in doc["paths"].values())  # unique
+    # Every documented error has the one error body the handlers write.
+    for path, item in doc["paths"].items():
+        for method, op in item.items():
+            for status, response in op["responses"].items():
+                if status[0] in "45":
+                    schema = response["content"]["application/json"]["schema"]
+                    assert schema == {"$ref": "#/components/schemas/ErrorPublic"}, (method, path, status)
     # Routes that send prebuilt JSON still document their body for the typed client.
     for path, model in (("/api/athletes/{athlete_id}/trends", "AthleteTrends"),
                         ("/api/squads/{squad_id}/comparison", "SquadComparison")):

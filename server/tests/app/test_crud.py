@@ -90,6 +90,7 @@ def test_device_lifecycle_and_manual_calibration(client, world):
     res = client.post("/api/devices", json=body, headers=coach.headers)
     assert res.status_code == 409 and res.json() == {"detail": "A device with BLE id a1b2c3d4e5f6 is already registered"}
     res = client.post("/api/devices", json={**body, "ble_id": "A1B2"}, headers=coach.headers)
+    assert res.json()["errors"][0]["loc"] == ["body", "ble_id"]  # the field list beside the message
     assert res.status_code == 422 and res.json()["detail"].startswith("Invalid request: ble_id: String should match pattern")
     cal = {"calibration_id": 3, "notes": "bench", "values": {
         "accel_bias": [1, 2, 3], "accel_gain_ppm": [0, 0, 0], "gyro_bias": [4, 5, 6], "gyro_gain_ppm": [0, 0, 0],

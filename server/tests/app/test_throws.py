@@ -14,6 +14,7 @@ from moladis.app.models import Device, DeviceCalibration, Throw, ThrowData
 from moladis.frames import FrameError, decode_capture_log, encode_capture_log, session_to_imu
 from moladis.kinematics import PIPELINE_VERSION, process_imu
 
+from moladis.app import schemas
 from moladis.app.crud.throws import unpack_raw
 
 from .helpers import upload_body
@@ -114,6 +115,7 @@ def test_a_corrupt_log_is_422_with_the_codec_code_and_offset_and_nothing_is_stor
     res = client.post("/api/throws", json=body, headers=coach.headers)
     assert res.status_code == 422
     got = res.json()
+    schemas.ErrorPublic.model_validate(got)
     assert got["code"] == expected.code and got["offset"] == expected.offset
     assert got["detail"] == f"Capture log rejected: {expected.detail}"
     assert count(db, Throw) == 0 and count(db, ThrowData) == 0 and count(db, Device) == 0

@@ -13,7 +13,7 @@ from moladis.app.crud.users import LoginThrottled, authenticate
 router = APIRouter(prefix="/auth", tags=["auth"])
 
 
-@router.post("/token")
+@router.post("/token", responses={429: {"model": schemas.ErrorPublic, "description": "Too many failed logins"}})
 def login(
     request: Request,
     form: Annotated[OAuth2PasswordRequestForm, Depends()],

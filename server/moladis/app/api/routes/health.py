@@ -17,7 +17,7 @@ def _pipeline_version() -> str:
     return PIPELINE_VERSION
 
 
-@router.get("/health", responses={503: {"description": "Database unreachable"}})
+@router.get("/health", responses={503: {"model": schemas.ErrorPublic, "description": "Database unreachable"}})
 def health(db: SessionDep, settings: SettingsDep) -> schemas.Health:
     try:
         db.execute(text("SELECT 1"))

@@ -14,8 +14,12 @@ from moladis.kinematics import FLAG_MESSAGES, PIPELINE_VERSION
 
 router = APIRouter(prefix="/throws", tags=["throws"])
 
-CAPTURE_ERROR_RESPONSE = {
+UPLOAD_RESPONSES = {
+    200: {"model": schemas.ThrowPublic, "description": "Already stored (same id): the stored throw"},
+    409: {"model": schemas.ErrorPublic, "description": "The id is taken by a different capture"},
+    413: {"model": schemas.ErrorPublic, "description": "Larger than MOLADIS_MAX_UPLOAD_BYTES"},
     422: {
+        "model": schemas.ErrorPublic,
         "description": "The capture log did not decode (codec error code and byte offset), or a field is invalid",
         "content": {"application/json": {"example": {
             "detail": "Capture log rejected: ...", "code": "crc_mismatch", "offset": 1234}}},
@@ -23,8 +27,7 @@ CAPTURE_ERROR_RESPONSE = {
 }
 
 
-@router.post("", status_code=201,
-             responses={200: {"description": "Already stored (same id)"}, **CAPTURE_ERROR_RESPONSE})
+@router.post("", status_code=201, responses=UPLOAD_RESPONSES)
 def upload_throw(
     payload: schemas.ThrowCreate, response: Response, user: CurrentUser, db: SessionDep
 ) -> schemas.ThrowPublic:
