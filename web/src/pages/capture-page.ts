@@ -5,7 +5,7 @@ import { el, escapeHtml, fmt } from "../app/dom";
 import type { Page } from "../app/router";
 import { loadAthletes } from "../app/session";
 import { qualityNotes } from "../capture/quality";
-import { pathFromLegacy, pathFromSession, peakSpeed_mps } from "../capture/session-path";
+import { pathFromLegacy, pathFromServer, pathFromSession, peakSpeed_mps } from "../capture/session-path";
 import { CaptureTransfer, type TransferProgress } from "../capture/transfer";
 import { bluetoothAvailable, detectKind, NO_BLUETOOTH_MESSAGE, requestDevice } from "../device/choose-device";
 import { DeviceError, describeError } from "../device/device-error";
@@ -280,6 +280,7 @@ class CapturePage {
     const section = el(this.root, "throw");
     section.hidden = false;
     this.view ??= new ThrowView(el(this.root, "throw-view"));
+    el(this.root, "throw-view").hidden = shown.path === null; // no device trajectory: wait for the server's
     if (shown.path) {
       const off = this.view.pathView?.onRender(() => {
         off?.();
@@ -372,6 +373,11 @@ class CapturePage {
     el(this.root, "server-peak").textContent = fmt(detail.peak_speed_mps, 2, "m/s");
     el(this.root, "server-peak").dataset.value = String(detail.peak_speed_mps);
     this.renderFlags(detail.flag_messages.map((f) => f.message));
+    if (!this.shown.path && this.view) {
+      // the device sent no trajectory: draw the server's
+      el(this.root, "throw-view").hidden = false;
+      this.view.show(pathFromServer(detail.server_trajectory, { peak_time_s: detail.peak_time_s, release_height_m: detail.release_height_m }, "server"));
+    }
     const link = el<HTMLAnchorElement>(this.root, "detail-link");
     link.href = `/throws/${record.id}`;
     link.hidden = false;
