@@ -175,7 +175,7 @@ int main() {
   const uint64_t t1 = ticks();
   device.poll();  // processing: pipeline + CRC
   const uint64_t t2 = ticks();
-  const core::CaptureSlot* slot = store.newestHeld();
+  core::CaptureSlot* slot = store.newestHeld();
   uint8_t cmd[frame_spec::kCommandBytesMax];
   frame_spec::ControlCommand start = {};
   start.op = frame_spec::CommandOp::StartTransfer;
@@ -183,6 +183,13 @@ int main() {
   device.onControlWrite(cmd, frame_spec::commandEncode(start, cmd, sizeof cmd));
   while (device.state() == core::DeviceState::Transferring) device.poll();
   const uint64_t t3 = ticks();
+  // The two parts of processing, measured apart (both are deterministic re-runs).
+  const uint64_t p0 = ticks();
+  core::pipelineRun(*slot, scratch);
+  const uint64_t p1 = ticks();
+  frame_spec::SessionEncoder hasher(slot->header, *slot, frame_spec::kChunkBytesMax);
+  hasher.begin();
+  const uint64_t p2 = ticks();
   const uint32_t samples = slot->sample_count;
   frame_spec::ControlCommand ack = {};
   ack.op = frame_spec::CommandOp::Ack;
@@ -194,11 +201,11 @@ int main() {
   snprintf(line, sizeof line,
            "{\"acked\":%s,\"capture_insn\":%lu,\"insn_per_tick\":%lu,\"notifications\":%lu,"
            "\"peak_speed_cmps\":%u,\"process_insn\":%lu,\"samples\":%lu,\"transfer_insn\":%lu,"
-           "\"loop_ticks\":%lu,\"process_ticks\":%lu}\n",
+           "\"pipeline_insn\":%lu,\"crc_pass_insn\":%lu}\n",
            acked ? "true" : "false", insn(t1 - t0), static_cast<unsigned long>(insn_per_tick + 0.5),
            static_cast<unsigned long>(link.notifications), device.lastPeakSpeedCmps(),
            insn(t2 - t1), static_cast<unsigned long>(samples), insn(t3 - t2),
-           static_cast<unsigned long>(c1 - c0), static_cast<unsigned long>(t2 - t1));
+           insn(p1 - p0), insn(p2 - p1));
   print(line);
   exitQemu(acked ? 0 : 1);
 }
