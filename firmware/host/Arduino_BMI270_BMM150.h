@@ -86,11 +86,19 @@ int8_t bmi2_set_int_pin_config(const struct bmi2_int_pin_config* int_cfg, struct
 int8_t bmi2_map_data_int(uint8_t data_int, uint8_t int_pin, struct bmi2_dev* dev);
 }
 
+typedef enum {
+  BOSCH_ACCELEROMETER_ONLY,
+  BOSCH_MAGNETOMETER_ONLY,
+  BOSCH_ACCEL_AND_MAGN
+} CfgBoshSensor_t;
+
 class BoschSensorClass {
  public:
   BoschSensorClass(TwoWire& wire = Wire);
   ~BoschSensorClass() {}
-  int begin();
+  void setContinuousMode();
+  void oneShotMode();
+  int begin(CfgBoshSensor_t cfg = BOSCH_ACCEL_AND_MAGN);
   void end();
   virtual int readAcceleration(float& x, float& y, float& z);
   virtual int accelerationAvailable();
