@@ -28,6 +28,7 @@
   let lastResult = 0;
   let failReconnects = cfg.failReconnects || 0;
   let disconnectAfter = cfg.disconnectAfterSeq ?? null;
+  let corruptOnce = cfg.corruptOnce ?? null; // the one deliberate change to devsim's bytes
   let queue = [];
   let pump = null;
 
@@ -102,8 +103,14 @@
           pump = null;
           return;
         }
-        const bytes = typeof item === "number" ? all[item] : item;
+        let bytes = typeof item === "number" ? all[item] : item;
         const seq = bytes[0] | (bytes[1] << 8);
+        if (corruptOnce && corruptOnce.seq === seq) {
+          bytes = bytes.slice();
+          bytes[corruptOnce.byte] ^= 0x40;
+          corruptOnce = null;
+          log.corrupted = seq;
+        }
         log.sent.push(seq);
         data.notify(bytes);
         if (disconnectAfter !== null && seq === disconnectAfter) {

@@ -190,8 +190,9 @@ export function specs(w: World): [string, () => Promise<void>][] {
     })],
 
     [t("a dropped notification is asked for again (RESEND) and the capture is whole"), () => withBrowser(`${w.tag}-resend`, async ({ page }) => {
-      const capture = devsim(4, { drop: [5, 17] });
+      const capture = devsim(4, { drop: [5, 17], dup: [30] });
       expectEqual(capture.summary.dropped, [5, 17], "devsim dropped");
+      expectEqual(capture.summary.duplicated, [30], "devsim duplicated");
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await captureWithDevice(page, w, capture);
       const log = await fakeLog(page);
@@ -200,6 +201,8 @@ export function specs(w: World): [string, () => Promise<void>][] {
       checkAck(log, capture);
       const notes = (await page.textContent("[data-role=notes]")) ?? "";
       expect(notes.includes("notifications 5, 17 missing"), `the page says which notifications went missing: ${notes}`);
+      const metrics = await page.evaluate(() => window.moladisMetrics!);
+      expectEqual(metrics.transfer?.duplicatesDropped, 1, "duplicate notifications dropped by the reassembler");
       const id = await saveThrow(page, w.ana.name, "", "after resend");
       await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });
       const detail = await uploadedOnce(w, id, w.ana.id);
@@ -222,6 +225,18 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });
       expectEqual((await uploadedOnce(w, id, w.ana.id)).crc32, capture.summary.crc32, "stored CRC-32 after resume");
       await screenshot(page, `${w.tag}-resumed`);
+    })],
+
+    [t("a corrupted notification fails the integrity check: the transfer restarts, ACK only for the whole capture"), () => withBrowser(`${w.tag}-corrupt`, async ({ page }) => {
+      const capture = devsim(8);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await captureWithDevice(page, w, capture, { corruptOnce: { seq: 40, byte: 100 } });
+      const log = await fakeLog(page);
+      expectEqual((log as unknown as { corrupted: number }).corrupted, 40, "the fake corrupted notification");
+      expectEqual(log.commands.filter((c) => c.op === "start_transfer").length, 2, "START_TRANSFER commands (the corrupt capture is fetched again)");
+      checkAck(log, capture);
+      const notes = (await page.textContent("[data-role=notes]")) ?? "";
+      expect(notes.includes("failed its integrity check (crc_mismatch"), `the page says why it fetched again: ${notes}`);
     })],
 
     [t("a capture held on the device comes over as soon as the page connects"), () => withBrowser(`${w.tag}-held`, async ({ page }) => {

@@ -15,6 +15,8 @@ export interface FakeOptions {
   disconnectAfterSeq?: number | null;
   failReconnects?: number;
   heldAtStart?: number;
+  /** Flip one byte of one notification the first time it is sent (a corrupted link). */
+  corruptOnce?: { seq: number; byte: number } | null;
 }
 
 export interface Session {
@@ -71,6 +73,7 @@ export async function installFakeBluetooth(context: BrowserContext, capture: Dev
     heldAtStart: options.heldAtStart ?? 0,
     disconnectAfterSeq: options.disconnectAfterSeq ?? null,
     failReconnects: options.failReconnects ?? 0,
+    corruptOnce: options.corruptOnce ?? null,
   };
   await context.addInitScript({ content: `window.__FAKE_BLE_CONFIG__ = ${JSON.stringify(config)};\n${FAKE_SOURCE}` });
 }
