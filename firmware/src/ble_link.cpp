@@ -1,8 +1,8 @@
 #include "ble_link.h"
 
-#include <stdio.h>
 #include <utility/ATT.h>
 
+#include "moladis/core/identity.h"
 #include "moladis/frame_spec/control_command.h"
 #include "moladis/frame_spec/session.h"
 #include "moladis/frame_spec/status.h"
@@ -32,25 +32,6 @@ BLEUnsignedCharCharacteristic batteryLevel("2A19", BLERead | BLENotify);
 ArduinoBleLink* instance = nullptr;
 char localName[16] = "MOLADIS-0000";
 
-int hexNibble(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-
-// "aa:bb:cc:dd:ee:ff" (most significant first) -> bytes; false when malformed.
-bool parseAddress(const String& text, uint8_t msb_first[6]) {
-  if (text.length() != 17) return false;
-  for (int i = 0; i < 6; ++i) {
-    const int hi = hexNibble(text.charAt(static_cast<unsigned int>(i * 3)));
-    const int lo = hexNibble(text.charAt(static_cast<unsigned int>(i * 3 + 1)));
-    if (hi < 0 || lo < 0) return false;
-    msb_first[i] = static_cast<uint8_t>(hi * 16 + lo);
-  }
-  return true;
-}
-
 }  // namespace
 
 bool ArduinoBleLink::begin(const char* model_name, const char* firmware_revision) {
@@ -64,8 +45,7 @@ bool ArduinoBleLink::begin(const char* model_name, const char* firmware_revision
 
   uint8_t id[6];
   deviceId(id);
-  // SPEC 2: the last two bytes of device_id (transmitted order), as the server names devices.
-  snprintf(localName, sizeof localName, "MOLADIS-%02x%02x", id[4], id[5]);
+  core::advertisedName(id, localName, sizeof localName);
   BLE.setLocalName(localName);
   BLE.setDeviceName(localName);
   BLE.setAdvertisedService(moladisService);
@@ -91,9 +71,8 @@ bool ArduinoBleLink::begin(const char* model_name, const char* firmware_revision
 }
 
 void ArduinoBleLink::deviceId(uint8_t out[6]) const {
-  uint8_t msb_first[6] = {0, 0, 0, 0, 0, 0};
-  parseAddress(BLE.address(), msb_first);
-  for (int i = 0; i < 6; ++i) out[i] = msb_first[5 - i];  // BLE sends the LSB first
+  for (int i = 0; i < 6; ++i) out[i] = 0;
+  core::deviceIdFromAddress(BLE.address().c_str(), out);
 }
 
 void ArduinoBleLink::setBatteryPercent(uint8_t percent) {
@@ -122,10 +101,8 @@ uint16_t ArduinoBleLink::negotiatedMtu() const {
   // BLEDevice: find the central's connection handle by its address (public or random).
   BLEDevice central = BLE.central();
   if (!central) return 23;
-  uint8_t msb_first[6];
-  if (!parseAddress(central.address(), msb_first)) return 23;
-  uint8_t lsb_first[6];
-  for (int i = 0; i < 6; ++i) lsb_first[i] = msb_first[5 - i];
+  uint8_t lsb_first[6];  // ATT keeps addresses in transmitted order, as device_id
+  if (!core::deviceIdFromAddress(central.address().c_str(), lsb_first)) return 23;
   for (uint8_t type = 0; type < 2; ++type) {
     const uint16_t handle = ATT.connectionHandle(type, lsb_first);
     if (handle != 0xFFFF) return ATT.mtu(handle);
