@@ -120,7 +120,16 @@ def squad_comparison_figure(
     return figures.figure_json(figures.squad_figure(cmp, squad.name))
 
 
-@router.get("/athletes/{athlete_id}/report", tags=["reports"], response_class=HTMLResponse)
+# The page is HTML but its errors are JSON like everywhere else (FastAPI would file them under
+# text/html after the route's response class).
+JSON_ERRORS = {
+    code: {"description": text, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorPublic"}}}}
+    for code, text in ((401, "Not logged in"), (403, "Not allowed"), (404, "Not found, or not visible to you"),
+                       (422, "Invalid request"))
+}
+
+
+@router.get("/athletes/{athlete_id}/report", tags=["reports"], response_class=HTMLResponse, responses=JSON_ERRORS)
 def athlete_report(athlete: VisibleAthlete, db: SessionDep) -> HTMLResponse:
     """A self-contained HTML report (plotly.js inlined): trends, implements, recent throws."""
     trends = schemas.AthleteTrends.model_validate(athlete_trends(db, athlete=athlete, rolling_n=10))
