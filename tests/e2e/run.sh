@@ -32,4 +32,5 @@ fi
 
 # Node resolves playwright-core for tests/e2e from here (node_modules/ is gitignored).
 ln -sfn ../../web/node_modules tests/e2e/node_modules
+web/node_modules/.bin/tsc -p tests/e2e/tsconfig.json || { echo "e2e: the tests do not type-check"; echo "0 passed, 1 failed"; exit 1; }
 exec web/node_modules/.bin/tsx tests/e2e/runner.ts

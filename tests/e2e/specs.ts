@@ -13,6 +13,19 @@ import { base64, devsim, type DevsimCapture } from "./lib/devsim";
 import { expect, expectEqual, waitFor } from "./lib/harness";
 import { Api, ROOT, type MoladisServer } from "./lib/server";
 
+/** What the capture page records for the timing measurement (web/src/pages/capture-page.ts). */
+declare global {
+  interface Window {
+    moladisMetrics?: {
+      lastNotification_ms: number;
+      verified_ms: number;
+      viewReady_ms: number;
+      pathDrawn_ms: number;
+      transfer: { duplicatesDropped: number } | null;
+    };
+  }
+}
+
 export interface World {
   server: MoladisServer;
   coachApi: Api;
