@@ -373,6 +373,11 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual(manifest.display, "standalone", "manifest display");
       expectEqual((manifest.icons as { sizes: string }[]).map((i) => i.sizes).sort(), ["192x192", "512x512"], "manifest icon sizes");
       await waitFor("the service worker controls the page", () => page.evaluate(() => navigator.serviceWorker.controller?.scriptURL.endsWith("/sw.js") ?? false), 15_000);
+      // Chrome's own verdict on "installable" (manifest, icons, service worker with fetch handler)
+      const cdp = await page.context().newCDPSession(page);
+      const { installabilityErrors } = (await cdp.send("Page.getInstallabilityErrors")) as { installabilityErrors: { errorId: string }[] };
+      expectEqual(installabilityErrors.map((e) => e.errorId), [], "Chrome's installability errors");
+      await cdp.detach();
       await page.context().setOffline(true);
       await page.reload();
       await page.waitForSelector("[data-role=simulate]");
