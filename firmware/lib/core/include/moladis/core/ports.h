@@ -1,6 +1,7 @@
 // What the core needs from the hardware, as small interfaces: the Arduino layer implements
 // them with the real IMU, ArduinoBLE, millis() and the OLED; the host tests and the device
-// simulator implement them with fakes. Every call is non-blocking.
+// simulator implement them with fakes. Calls must return quickly: the capture loop runs
+// between them.
 #pragma once
 
 #include <stddef.h>
@@ -13,7 +14,7 @@ namespace core {
 
 // One IMU output in the sensor's own counts, sensor frame.
 struct ImuReading {
-  uint32_t timestamp_us;          // when it was read, microsecond uptime (wraps after 71 min)
+  uint32_t timestamp_us;          // when it was sampled, microsecond uptime (wraps after 71 min)
   int16_t accel[3];
   int16_t gyro[3];
   int16_t mag[3];                 // latest magnetometer reading, repeated between its updates
