@@ -63,6 +63,17 @@ export async function postgresDatabase(): Promise<Database> {
   };
 }
 
+// Servers still running when the runner exits (a crash, a timeout) are killed with it.
+const running = new Set<ChildProcess>();
+process.on("exit", () => running.forEach((c) => c.kill("SIGKILL")));
+for (const signal of ["SIGINT", "SIGTERM"] as const) {
+  process.on(signal, () => {
+    console.log(`e2e: ${signal}, stopping`);
+    console.log("0 passed, 1 failed");
+    process.exit(1);
+  });
+}
+
 export class MoladisServer {
   private child: ChildProcess | null = null;
   private output = "";
@@ -87,6 +98,8 @@ export class MoladisServer {
     child.stdout!.on("data", (c: Buffer) => (this.output += c.toString()));
     child.stderr!.on("data", (c: Buffer) => (this.output += c.toString()));
     this.child = child;
+    running.add(child);
+    child.once("exit", () => running.delete(child));
     const deadline = Date.now() + 30_000;
     for (;;) {
       if (child.exitCode !== null) throw new Error(`moladis serve exited with ${child.exitCode}:\n${this.output}`);
