@@ -7,7 +7,7 @@ namespace moladis {
 
 const core::SensorConfig kBmi270Bmm150At400Hz = {
     "bmi270", frame_spec::SensorModel::Bmi270Bmm150, 400000u, 16, 2000, 1300,
-    488281u, 61035u, 312500u, true, 32767,
+    488281u, 60976u, 312500u, true, 32767,  // gyro: 16.4 LSB per dps (SPEC 4.1)
 };
 
 int8_t Bmi270Sensor::configure_sensor(struct bmi2_dev* dev) {

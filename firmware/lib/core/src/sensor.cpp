@@ -21,7 +21,7 @@ const SensorConfig kLsm9ds1_8g = {
 
 const SensorConfig kBmi270Bmm150 = {
     "bmi270", SensorModel::Bmi270Bmm150, 476000u, 16, 2000, 1300,
-    488281u, 61035u, 312500u, true,
+    488281u, 60976u, 312500u, true,  // gyro: the datasheet's 16.4 LSB per dps (SPEC 4.1)
     32767,
 };
 
