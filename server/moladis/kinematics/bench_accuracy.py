@@ -16,7 +16,7 @@ import numpy as np
 from . import PIPELINE_VERSION, SENSOR_MODELS, process_imu, simulate_throw
 from .metrics import throw_errors
 from .pipeline import process_moladis
-from .walks import default_walk_dir, run_walk
+from .walks import WALK_CONFIGS, default_walk_dir, run_walk
 
 THROWS = 24
 QUICK_THROWS = 5
@@ -97,6 +97,39 @@ def _row(label: str, method: str, s: dict, clipped_note: str) -> str:
             f"{s['height_med']:.3f} | {s['angle_med']:.2f} |")
 
 
+# What we know about the walk error (measured on these two files; static text, the rows above are
+# recomputed on every run). Kept here so the numbers and their caveats travel with the table.
+WALK_NOTES = [
+    "Neither configuration meets both targets, and the gap is not significant in either "
+    "direction: on these two recordings the final error swings by 0.1-2 m when a handful of "
+    "samples change sides in the still mask. Measured (short / long, m):",
+    "",
+    "- foot thresholds + smoother (first rows): 0.203 / 0.618, mostly vertical (+0.12 / +0.60: "
+    "a steady ~1.6 cm climb per stride). Shorter or longer stances, or levelling each stance "
+    "from its first vs last half, move the long-walk climb between +0.23 and +0.96 m: the "
+    "sensor on top of a rolling foot is not at rest during a detected stance (it turns at 20-40 "
+    "dps there), so both the zero-velocity update and the accelerometer levelling see motion.",
+    "- x-io's still rule + Fusion (second rows): 0.251 / 0.435; vertical drops (-0.04 / +0.41).",
+    "- the same, but with the still mask taken from x-io's own AHRS run (Fusion started from "
+    "identity with imufusion's gyro-bias tracker, as their script does): 0.068 / 0.344, both "
+    "under target. Not adopted: x-io's AHRS is still converging for the first 0.16 s, so "
+    "that mask's opening still is 19 samples long, shorter than the 0.3 s we need, and our "
+    "gyro-bias removal and initial tilt are skipped; with the mask from our own Fusion run and "
+    "x-io's margin code (one sample different from ours) the long walk becomes 2.39 m. A "
+    "result that fragile is luck, not method.",
+    "- thresholds that also catch the two stances missed during turns (0.10 g, or 60 dps, or "
+    "50 ms smoothing): 0.29-0.38 / 0.65-0.70, i.e. worse.",
+    "- gyroscope advanced against the accelerometer by 2.5 samples (6 ms): 0.103 / 0.420, "
+    "but the vertical zero-velocity residual (velocity left at each stance) triples on the "
+    "short walk and doubles on the long one (0.04 -> 0.12, 0.09 -> 0.19 m/s rms), "
+    "so the data do not support a timing offset; not adopted. Uniform or de-jittered "
+    "timestamps: 0.30-0.33 / 0.75-0.93 (worse; the file's timestamps carry dropped samples).",
+    "- tilt per swing re-estimated from its velocity residual: 0.236 / 0.544.",
+    "",
+    "The throw pipeline is not changed by any of this (walk-only settings, `walks.py`).",
+]
+
+
 def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: int,
            held_out: tuple[list, list] | None = None) -> str:
     lines = [
@@ -167,26 +200,21 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
         "",
         "## Real data: x-io foot-mounted walks (loops that end where they started)",
         "",
-        "| walk | samples | duration s | path m | moladis final error m | of which horizontal m | "
+        "| walk | configuration | samples | duration s | path m | final error m | of which horizontal m | "
         "vertical m | x-io published m | x-io script re-run here m |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     if walks:
         for w in walks:
-            lines.append(f"| {w.name} | {w.samples} | {w.duration_s:.1f} | {w.path_length_m:.1f} | "
+            lines.append(f"| {w.name} | {w.config} | {w.samples} | {w.duration_s:.1f} | {w.path_length_m:.1f} | "
                          f"{w.final_error_m:.3f} | {w.final_horizontal_m:.3f} | {w.final_vertical_m:+.3f} | "
                          f"{w.published_m:.3f} | {w.xio_rerun_m:.3f} |")
-        lines += ["", "Target: no worse than x-io's published figures: " + ", ".join(
-            f"{w.name} {'met' if w.final_error_m <= w.published_m else 'MISSED'} "
-            f"({w.final_error_m / w.published_m:.1f}x)" for w in walks) + ". The re-run column is "
-            "x-io's own Gait-Tracking script ported to the installed imufusion; it does not "
-            "reproduce the published numbers either. Most of our error is vertical: the foot "
-            "climbs a steady ~1.6 cm per stride on the long walk, consistent with a ~0.6 degree "
-            "pitch bias (for example a ~0.01 g accelerometer bias along the foot), which stance "
-            "periods that all see the foot flat cannot reveal. That cause is a hypothesis, not "
-            "confirmed."]
+        lines += ["", "Target: no worse than x-io's published figures: " + "; ".join(
+            f"{w.name} with {w.config}: {'met' if w.final_error_m <= w.published_m else 'MISSED'} "
+            f"({w.final_error_m / w.published_m:.2f}x)" for w in walks) + "."]
+        lines += ["", *WALK_NOTES]
     else:
-        lines.append("| (walk files not found) | | | | | | | | |")
+        lines.append("| (walk files not found) | | | | | | | | | |")
     lines += ["", f"Run time {elapsed_s:.0f} s on {platform.machine()}, Python {sys.version.split()[0]}.", ""]
     return "\n".join(lines)
 
@@ -201,7 +229,9 @@ def main(out: str | None = None, quick: bool = False) -> int:
     for name in ("short_walk", "long_walk"):
         path = walk_dir / f"{name}.csv"
         if path.exists():
-            walks.append(run_walk(path))
+            first = run_walk(path, WALK_CONFIGS[0])
+            walks.append(first)
+            walks += [run_walk(path, c, first.xio_rerun_m) for c in WALK_CONFIGS[1:]]
     text = render(errors, clipped, walks, time.perf_counter() - start, count, held_out)
     print(text)
     target = Path(out) if out else default_bench_dir() / "accuracy.md"

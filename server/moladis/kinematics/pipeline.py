@@ -10,7 +10,14 @@ from . import quaternion as quat
 from .clipping import LONG_STRETCH_S, POOR_FIT_RMS_G, detect_clipping, reconstruct_clipped
 from .integration import integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
-from .stationary import DEFAULT_STATIONARY, StationarySettings, detect_stationary, runs
+from .stationary import (
+    DEFAULT_STATIONARY,
+    EarthStillSettings,
+    StationarySettings,
+    detect_stationary,
+    detect_stationary_earth,
+    runs,
+)
 from .types import STANDARD_GRAVITY_MPS2, ImuSamples, KinematicsResult
 
 MIN_STILL_START_S = 0.30  # shorter: gyro bias and initial tilt are not trustworthy
@@ -67,9 +74,13 @@ def process_moladis(
     stationary: StationarySettings = DEFAULT_STATIONARY,
     reconstruct: bool = True,
     orientation: str = "smoother",
+    zupt_still: EarthStillSettings | None = None,
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
-    (what the clip reconstruction and the orientation smoother are each worth)."""
+    (what the clip reconstruction and the orientation smoother are each worth).
+    `zupt_still` (with `orientation="fusion"`) is the foot-mounted walk configuration
+    (`walks.WALK_SETTINGS`): zero-velocity updates where the earth-frame acceleration is small
+    instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration")."""
     t = samples.time_s
     n = len(t)
     flags: list[str] = []
@@ -123,6 +134,8 @@ def process_moladis(
             flags.append("clip_fit_poor")
 
     accel_earth = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_fixed) - [0.0, 0.0, 1.0])
+    if zupt_still is not None:
+        still = detect_stationary_earth(accel_earth, period_s, zupt_still)
     velocity = zupt_velocity(accel_earth, t, still)
     position = integrate_position(velocity, t)
     speed = np.linalg.norm(velocity, axis=1)

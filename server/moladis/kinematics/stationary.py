@@ -72,3 +72,38 @@ def detect_stationary(
         if end - start + 1 < min_n:
             still[start : end + 1] = False
     return still
+
+
+@dataclass(frozen=True)
+class EarthStillSettings:
+    """Still = gravity-removed (earth-frame) acceleration small; x-io's Gait-Tracking rule.
+
+    For a foot, not a wrist: in stance the foot rolls at 20-40 dps while its linear acceleration
+    stays small, so a gyro threshold cuts stances short or misses them (turns), and the norm of
+    the specific force hides tilt. Needs an orientation first, so it only replaces the ZUPT mask;
+    the opening still (gyro bias, initial tilt) still comes from `detect_stationary`.
+    """
+
+    accel_threshold_mps2: float = 3.0  # |a_earth| above this is motion
+    margin_before_s: float = 0.10
+    margin_after_s: float = 0.10
+    min_still_s: float = 0.0  # shorter still runs are treated as motion (x-io keeps all: 0)
+
+
+def detect_stationary_earth(
+    accel_earth_mps2: np.ndarray, sample_period_s: float, settings: EarthStillSettings
+) -> np.ndarray:
+    """Boolean (N,): True where |gravity-removed earth acceleration| stays under the threshold,
+    with motion widened by the margins (same widening as `detect_stationary`)."""
+    moving = np.linalg.norm(accel_earth_mps2, axis=1) > settings.accel_threshold_mps2
+    moving = _dilate(
+        moving,
+        int(round(settings.margin_before_s / sample_period_s)),
+        int(round(settings.margin_after_s / sample_period_s)),
+    )
+    still = ~moving
+    min_n = int(round(settings.min_still_s / sample_period_s))
+    for start, end in runs(still):
+        if end - start + 1 < min_n:
+            still[start : end + 1] = False
+    return still

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .pipeline import process_moladis
-from .stationary import StationarySettings
+from .stationary import EarthStillSettings, StationarySettings
 from .types import ImuSamples
 
 XIO_PUBLISHED_M = {"short_walk": 0.082, "long_walk": 0.421}
@@ -19,6 +19,30 @@ WALK_STATIONARY = StationarySettings(
     gyro_threshold_dps=45.0, accel_threshold_g=0.05, smooth_s=0.02,
     margin_before_s=0.1, margin_after_s=0.1, min_still_s=0.05,
 )
+
+
+
+
+@dataclass(frozen=True)
+class WalkSettings:
+    """A parameter set for the same machinery on a foot (throws use the defaults)."""
+
+    label: str
+    stationary: StationarySettings = WALK_STATIONARY  # opening still; ZUPTs too unless zupt_still
+    orientation: str = "smoother"  # or "fusion"
+    zupt_still: EarthStillSettings | None = None
+
+
+# Our throw machinery with foot thresholds: orientation smoother, body-frame still detector.
+WALK_SETTINGS = WalkSettings("moladis, foot thresholds, orientation smoother")
+# x-io's reference choices inside our machinery: Fusion AHRS (gain 0.5, 10 deg rejection) for
+# orientation, which a walk allows (the foot's specific force is within 10 deg of gravity much of
+# the swing; a throw's is not), and ZUPTs where |earth acceleration| <= 3 m/s^2, margins 0.1 s.
+WALK_SETTINGS_XIO_RULES = WalkSettings(
+    "moladis, x-io's still rule + Fusion orientation", orientation="fusion",
+    zupt_still=EarthStillSettings(accel_threshold_mps2=3.0, margin_before_s=0.1, margin_after_s=0.1),
+)
+WALK_CONFIGS = (WALK_SETTINGS, WALK_SETTINGS_XIO_RULES)
 
 
 def default_walk_dir() -> Path:
@@ -34,6 +58,7 @@ def read_xio_csv(path: Path) -> ImuSamples:
 @dataclass
 class WalkResult:
     name: str
+    config: str
     samples: int
     duration_s: float
     path_length_m: float
@@ -44,12 +69,16 @@ class WalkResult:
     xio_rerun_m: float  # x-io's Gait-Tracking script re-run here with the installed imufusion
 
 
-def run_walk(path: Path, settings: StationarySettings = WALK_STATIONARY) -> WalkResult:
+def run_walk(path: Path, settings: WalkSettings = WALK_SETTINGS, xio_rerun_m: float | None = None) -> WalkResult:
     samples = read_xio_csv(path)
-    result = process_moladis(samples, accel_range_g=16.0, gyro_range_dps=2000.0, stationary=settings)
+    result = process_moladis(
+        samples, accel_range_g=16.0, gyro_range_dps=2000.0, stationary=settings.stationary,
+        orientation=settings.orientation, zupt_still=settings.zupt_still,
+    )
     steps = np.diff(result.position_m[:, :2], axis=0)
     return WalkResult(
         name=path.stem,
+        config=settings.label,
         samples=len(samples),
         duration_s=float(samples.time_s[-1] - samples.time_s[0]),
         path_length_m=float(np.sum(np.linalg.norm(steps, axis=1))),
@@ -57,7 +86,7 @@ def run_walk(path: Path, settings: StationarySettings = WALK_STATIONARY) -> Walk
         final_horizontal_m=float(np.linalg.norm(result.position_m[-1, :2])),
         final_vertical_m=float(result.position_m[-1, 2]),
         published_m=XIO_PUBLISHED_M.get(path.stem, float("nan")),
-        xio_rerun_m=xio_gait_tracking(samples),
+        xio_rerun_m=xio_gait_tracking(samples) if xio_rerun_m is None else xio_rerun_m,
     )
 
 

@@ -1,0 +1,66 @@
+"""The foot-mounted walk configuration: x-io's still rule on earth-frame acceleration, and the
+throw pipeline's zero-velocity machinery driven by it."""
+
+import math
+
+import numpy as np
+import pytest
+
+from moladis.kinematics.pipeline import process_moladis
+from moladis.kinematics.stationary import EarthStillSettings, detect_stationary_earth, runs
+from moladis.kinematics.types import STANDARD_GRAVITY_MPS2, ImuSamples
+from moladis.kinematics.walks import WALK_CONFIGS, WALK_SETTINGS_XIO_RULES, default_walk_dir, run_walk
+
+PERIOD_S = 0.01
+
+
+def test_earth_still_widens_a_burst_by_the_margins():
+    acc = np.zeros((400, 3))
+    acc[100:150, 1] = 4.0  # above 3 m/s^2: moving on samples 100..149
+    acc[300:310, 0] = 3.0  # exactly at the threshold: still (the rule is strictly above)
+    still = detect_stationary_earth(acc, PERIOD_S, EarthStillSettings(margin_before_s=0.1, margin_after_s=0.2))
+    # 10 samples earlier (0.1 s), 20 later (0.2 s): moving on 90..169.
+    assert runs(~still) == [(90, 169)]
+
+
+def test_earth_still_drops_still_runs_shorter_than_the_minimum():
+    acc = np.zeros((300, 3))
+    acc[100:110, 2] = 5.0
+    acc[135:145, 2] = -5.0  # gap 110..134 minus margins (5 each side): still run 115..129, 15 samples
+    settings = EarthStillSettings(margin_before_s=0.05, margin_after_s=0.05)
+    assert (115, 129) in runs(detect_stationary_earth(acc, PERIOD_S, settings))
+    longer = EarthStillSettings(margin_before_s=0.05, margin_after_s=0.05, min_still_s=0.16)
+    assert runs(~detect_stationary_earth(acc, PERIOD_S, longer)) == [(95, 149)]
+
+
+def _level_slide(duration_s: float, speed_mps: float, start_s: float = 1.0, total_s: float = 3.0) -> ImuSamples:
+    """A level sensor, not rotating, sliding along x with v = V (1 - cos(2 pi tau / T)) / 2.
+
+    Displacement in closed form: V T / 2. Peak acceleration pi V / T (12.6 m/s^2 here), so
+    |a| <= 3 m/s^2 only within 19 ms of the zero crossings, which the 0.1 s margins cover."""
+    t = np.arange(0.0, total_s, 0.002)
+    tau = t - start_s
+    inside = (tau >= 0) & (tau <= duration_s)
+    ax = np.where(inside, math.pi * speed_mps / duration_s * np.sin(2 * math.pi * tau / duration_s), 0.0)
+    accel_g = np.column_stack([ax / STANDARD_GRAVITY_MPS2, np.zeros_like(t), np.ones_like(t)])
+    return ImuSamples(t, accel_g, np.zeros((len(t), 3)), None)
+
+
+@pytest.mark.parametrize("orientation", ["smoother", "fusion"])
+def test_walk_configuration_recovers_a_closed_form_slide(orientation):
+    samples = _level_slide(duration_s=0.5, speed_mps=2.0)
+    result = process_moladis(samples, orientation=orientation, zupt_still=EarthStillSettings())
+    assert result.position_m[-1] == pytest.approx([0.5, 0.0, 0.0], abs=2e-3)
+    assert result.peak_speed_mps == pytest.approx(2.0, rel=2e-3)
+    assert np.all(result.velocity_mps[samples.time_s < 0.85] == 0.0)  # still before the margin
+
+
+def test_walk_configurations_run_on_the_real_short_walk():
+    path = default_walk_dir() / "short_walk.csv"
+    assert path.exists(), f"x-io walk data expected at {path}"
+    labels = [c.label for c in WALK_CONFIGS]
+    assert len(set(labels)) == len(labels)
+    result = run_walk(path, WALK_SETTINGS_XIO_RULES, xio_rerun_m=0.0)
+    # Regression guard, loose on purpose (bench/accuracy.md: 0.251 m; the mask is fragile).
+    assert result.final_error_m < 0.5
+    assert result.path_length_m == pytest.approx(23.5, abs=1.5)
