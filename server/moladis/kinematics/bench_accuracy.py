@@ -113,7 +113,7 @@ WALK_NOTES = [
     "- the same, but with the still mask taken from x-io's own AHRS run (Fusion started from "
     "identity with imufusion's gyro-bias tracker, as their script does): 0.068 / 0.344, both "
     "under target. Not adopted: x-io's AHRS is still converging for the first 0.16 s, so "
-    "that mask's opening still is 19 samples long, shorter than the 0.3 s we need, and our "
+    "that mask's opening still is 18-19 samples long, shorter than the 0.3 s we need, and our "
     "gyro-bias removal and initial tilt are skipped; with the mask from our own Fusion run and "
     "x-io's margin code (one sample different from ours) the long walk becomes 2.39 m. A "
     "result that fragile is luck, not method.",
