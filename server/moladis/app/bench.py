@@ -146,7 +146,7 @@ def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
             results.append(_row(name, label, times, target, "p95"))
         # Uploads: the real path, distinct 6 s captures.
         athlete = int(athlete_ids[0])
-        bodies = [dict(id=str(uuid.uuid4()), athlete_id=athlete, implement_kg=2.0,
+        bodies = [dict(id=str(uuid.UUID(bytes=rng.bytes(16), version=4)), athlete_id=athlete, implement_kg=2.0,
                        capture_log_b64=base64.b64encode(log).decode()) for log in logs]
         _timed(client, "POST", "/api/throws", headers, 3, json=lambda i: bodies[i])  # warm-up
         times = _timed(client, "POST", "/api/throws", headers, len(bodies) - 3, json=lambda i: bodies[i + 3])

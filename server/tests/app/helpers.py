@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import random
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,9 +57,16 @@ class World:
         return athlete
 
 
+_IDS = random.Random(20261213)  # client-style UUIDs, but reproducible run to run
+
+
+def new_throw_id() -> uuid.UUID:
+    return uuid.UUID(int=_IDS.getrandbits(128), version=4)
+
+
 def upload_body(athlete_id: int, log: bytes, **extra) -> dict:  # noqa: ANN003
     body = {
-        "id": str(extra.pop("id", uuid.uuid4())),
+        "id": str(extra.pop("id", new_throw_id())),
         "athlete_id": athlete_id,
         "implement_kg": extra.pop("implement_kg", 2.0),
         "capture_log_b64": base64.b64encode(log).decode(),
@@ -76,7 +84,7 @@ def add_metric_rows(db: Session, athlete: Athlete, rows) -> list[uuid.UUID]:  # 
 
     ids = []
     for captured_at, kg, speed in rows:
-        throw = Throw(id=uuid.uuid4(), athlete_id=athlete.id, captured_at=captured_at, implement_kg=kg,
+        throw = Throw(id=new_throw_id(), athlete_id=athlete.id, captured_at=captured_at, implement_kg=kg,
                       peak_speed_mps=speed, flags=[])
         db.add(throw)
         ids.append(throw.id)
