@@ -7,7 +7,6 @@ import {
   decodeCommand,
   encodeStatus,
   GATT,
-  splitRecords,
   type DeviceState,
   type Session,
   type Status,
@@ -101,8 +100,12 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   constructor(log: Uint8Array, options: SimulatedDeviceOptions = {}) {
     super();
     this.session = decodeCaptureLog(log); // refuse a broken bundled log at once, loudly
-    for (const record of splitRecords(log, () => true, () => new Error("unreachable") as never)) {
-      this.bySeq.set(record.value[0]! | (record.value[1]! << 8), record.value.slice());
+    // The log passed the full check above, so its records can be walked without re-checking.
+    for (let o = 0; o < log.length; ) {
+      const length = log[o]! | (log[o + 1]! << 8);
+      const value = log.slice(o + 2, o + 2 + length);
+      this.bySeq.set(value[0]! | (value[1]! << 8), value);
+      o += 2 + length;
     }
     this.name = options.name ?? "MOLADIS-SIM";
     this.dropOnce = new Set(options.dropOnce ?? []);

@@ -15,20 +15,12 @@ import { SimulatedDevice } from "../device/simulated-device";
 import { decodeCaptureLog, decodeLegacyLog, type Status } from "../frame-spec";
 import type { PathData } from "../scene/path-data";
 import { allThrows, deleteThrow, getThrow, saveDraft, type StoredThrow } from "../storage/throw-db";
+import { renderLocalThrows } from "../views/local-throws";
+import { STATE_WORDS, TEMPLATE } from "./capture-template";
 import { ThrowView } from "../views/throw-view";
 
 export const SIMULATED_LOG_URL = "/sim/demo-capture.log";
 const LEGACY_IDLE_MS = 1500; // the thesis device has no end marker: quiet means done
-const STATE_WORDS: Record<Status["state"], string> = {
-  idle: "idle — ready to capture",
-  stabilising: "hold still… stabilising",
-  capturing: "capturing — throw now",
-  processing: "processing the throw",
-  ready: "throw ready to download",
-  transferring: "sending the throw",
-  acknowledged: "throw received and freed on the device",
-  error: "device error",
-};
 
 /** Timings the browser tests read (reported in web/README.md, not asserted). */
 interface Metrics {
@@ -388,27 +380,12 @@ class CapturePage {
     if (this.disposed) return;
     const list = el(this.root, "local");
     el(this.root, "local-section").hidden = rows.length === 0;
-    list.replaceChildren(
-      ...rows.map((r) => {
-        const li = document.createElement("li");
-        li.dataset.status = r.status;
-        li.dataset.id = r.id;
-        const when = new Date(r.created_ms).toLocaleTimeString();
-        const what = r.status === "draft" ? "not saved yet" : `${escapeHtml(r.athlete_name)} · ${r.implement_kg} kg`;
-        const state = { draft: "on this phone only", pending: "waiting to upload", uploaded: "uploaded", rejected: "refused by the server" }[r.status];
-        li.innerHTML = `<span>${when} · ${what} · device peak ${fmt(r.device_peak_speed_mps, 2, "m/s")}</span> <strong class="badge ${r.status}">${state}</strong>` +
-          (r.last_error && r.status !== "uploaded" ? ` <span class="muted">${escapeHtml(r.last_error)}</span>` : "") +
-          (r.status === "uploaded" ? ` <a href="/throws/${r.id}" data-link>open</a>` : "") +
-          (r.status === "draft" ? ` <button type="button" data-open="${r.id}">open</button> <button type="button" data-discard="${r.id}">discard</button>` : "");
-        return li;
-      }),
-    );
-    list.querySelectorAll<HTMLButtonElement>("[data-open]").forEach((b) => b.addEventListener("click", () => void this.guard(() => this.openDraft(b.dataset.open!))));
-    list.querySelectorAll<HTMLButtonElement>("[data-discard]").forEach((b) =>
-      b.addEventListener("click", () => {
-        if (confirm("Discard this capture? It is not on the device any more.")) void deleteThrow(this.ctx.db, b.dataset.discard!).then(() => this.renderLocalThrows());
-      }),
-    );
+    renderLocalThrows(list, rows, {
+      open: (id) => void this.guard(() => this.openDraft(id)),
+      discard: (id) => {
+        if (confirm("Discard this capture? It is not on the device any more.")) void deleteThrow(this.ctx.db, id).then(() => this.renderLocalThrows());
+      },
+    });
     const current = rows.find((r) => r.id === this.shown?.id);
     if (current?.status === "uploaded") void this.guard(() => this.showServerResult(current));
     if (current?.status === "rejected") el(this.root, "save-result").textContent = `The server refused this throw: ${current.last_error ?? ""}`;
@@ -447,57 +424,3 @@ class CapturePage {
     }
   }
 }
-
-const TEMPLATE = `
-  <section class="card" data-role="device-panel">
-    <h1>Capture</h1>
-    <p class="notice" data-role="bt-missing" hidden></p>
-    <div class="row">
-      <button type="button" data-role="connect">Connect device</button>
-      <button type="button" data-role="simulate" class="secondary">Use simulated device</button>
-    </div>
-    <p data-role="device-line" class="device-line">No device connected.</p>
-    <p data-role="device-info" class="muted"></p>
-    <dl class="status" data-role="status"></dl>
-    <div class="row moladis-only">
-      <button type="button" data-role="start-capture">Start capture</button>
-      <button type="button" data-role="download" class="secondary" disabled>Download capture</button>
-      <button type="button" data-role="disconnect" class="secondary">Disconnect</button>
-    </div>
-    <p class="error" data-role="error" role="alert" hidden></p>
-  </section>
-  <section class="card" data-role="transfer" hidden>
-    <h2>Transfer <span class="muted" data-role="phase"></span></h2>
-    <progress data-role="progress" value="0" max="1"></progress>
-    <p data-role="progress-text" class="mono"></p>
-    <ul data-role="notes" class="notes"></ul>
-  </section>
-  <section class="card" data-role="throw" hidden>
-    <h2>The throw</h2>
-    <div class="peaks">
-      <div>Peak hand speed (device) <strong data-role="device-peak">–</strong></div>
-      <div>Peak hand speed (server) <strong data-role="server-peak">–</strong></div>
-      <a data-role="detail-link" data-link hidden>Open the throw</a>
-    </div>
-    <div data-role="throw-view"></div>
-    <h3>Data quality</h3>
-    <ul data-role="flags" class="flags"></ul>
-    <div data-role="save">
-      <h3>Save</h3>
-      <p class="notice" data-role="login-hint" hidden>The throw is kept on this phone. <a href="/login" data-link>Log in</a> to assign it to an athlete and upload it.</p>
-      <p class="muted" data-role="athletes-offline" hidden>Offline: the athlete list is the last one seen.</p>
-      <form data-role="save-form" class="grid-form">
-        <label>Athlete <select name="athlete" data-role="athlete" required></select></label>
-        <label>Implement (kg) <input name="implement" data-role="implement" type="number" min="0.5" max="10" step="0.25" value="2" list="implements" required /></label>
-        <datalist id="implements"><option value="1"></option><option value="1.5"></option><option value="1.75"></option><option value="2"></option></datalist>
-        <label>Measured distance (m) <input name="distance" type="number" min="0" max="120" step="0.01" placeholder="optional" /></label>
-        <label class="wide">Notes <textarea name="notes" rows="2" maxlength="5000"></textarea></label>
-        <button type="submit" data-role="save-button">Save throw</button>
-      </form>
-      <p data-role="save-result" role="status"></p>
-    </div>
-  </section>
-  <section class="card" data-role="local-section" hidden>
-    <h2>On this phone</h2>
-    <ul data-role="local" class="local-throws"></ul>
-  </section>`;
