@@ -100,30 +100,43 @@ def _row(label: str, method: str, s: dict, clipped_note: str) -> str:
 # What we know about the walk error (measured on these two files; static text, the rows above are
 # recomputed on every run). Kept here so the numbers and their caveats travel with the table.
 WALK_NOTES = [
-    "Neither configuration meets both targets, and the gap is not significant in either "
-    "direction: on these two recordings the final error swings by 0.1-2 m when a handful of "
-    "samples change sides in the still mask. Measured (short / long, m):",
+    "What made the difference (short / long, m): re-levelling the orientation at every foot "
+    "stance, as a throw does at its still periods, gave 0.203 / 0.618, mostly vertical "
+    "(+0.12 / +0.60: a steady ~1.6 cm climb per 1.5 m stride, i.e. a ~0.6 degree tilt). The "
+    "sensor sits on a foot that rolls at 20-40 dps through a 0.15-0.3 s stance and is still "
+    "decelerating or already lifting, so the stance's mean specific force is not vertical: "
+    "levelling each stance from its first half instead of its second moved the long-walk climb "
+    "from +0.23 to +0.96 m, and with no re-levelling at all (gyro only after the opening "
+    "still) the walks gave 0.284 / 0.129. The NGIMU gyroscope reads within 0.21 dps of zero on "
+    "every axis at the opening stills, so the "
+    "walk configuration re-levels only at still runs as long as the opening still the pipeline "
+    "trusts (0.3 s: standing, not a stance; 0.3, 0.5 and 1.0 s give the same result): "
+    "0.165 / 0.138. Every stance still gets its zero-velocity update.",
     "",
-    "- foot thresholds + smoother (first rows): 0.203 / 0.618, mostly vertical (+0.12 / +0.60: "
-    "a steady ~1.6 cm climb per stride). Shorter or longer stances, or levelling each stance "
-    "from its first vs last half, move the long-walk climb between +0.23 and +0.96 m: the "
-    "sensor on top of a rolling foot is not at rest during a detected stance (it turns at 20-40 "
-    "dps there), so both the zero-velocity update and the accelerometer levelling see motion.",
-    "- x-io's still rule + Fusion (second rows): 0.251 / 0.435; vertical drops (-0.04 / +0.41).",
-    "- the same, but with the still mask taken from x-io's own AHRS run (Fusion started from "
-    "identity with imufusion's gyro-bias tracker, as their script does): 0.068 / 0.344, both "
-    "under target. Not adopted: x-io's AHRS is still converging for the first 0.16 s, so "
-    "that mask's opening still is 18-19 samples long, shorter than the 0.3 s we need, and our "
-    "gyro-bias removal and initial tilt are skipped; with the mask from our own Fusion run and "
-    "x-io's margin code (one sample different from ours) the long walk becomes 2.39 m. A "
-    "result that fragile is luck, not method.",
+    "How fragile it is: the final error on these two recordings still moves a lot when a few "
+    "samples change sides in the still mask. With the new configuration: margins 0.05 s "
+    "0.342 / 0.300, 0.15 s 1.773 / 0.093; gyro threshold 30 dps 0.146 / 0.705, 60 dps "
+    "0.215 / 0.408; accel threshold 0.08 g 0.183 / 0.138, 0.10 g 0.185 / 0.135; smoothing "
+    "0.05 s 0.172 / 0.145; minimum still 0.1 s 0.057 / 0.129; x-io's still rule for the "
+    "zero-velocity updates 0.181 / 0.179. We kept the settings that were there before this "
+    "change rather than pick the best of these.",
+    "",
+    "Other things tried, none adopted (short / long, m):",
+    "",
+    "- x-io's script with the imufusion it was published with (1.0.9, built in a scratch "
+    "environment) reproduces 0.082 / 0.421 exactly; the same script on the installed 1.3.3 "
+    "(last column) gives 0.730 / 0.383, so the published figures depend on that library "
+    "version. Its earth acceleration and still mask fed to our integration: 0.080 / 0.419 (our "
+    "trapezoid drift removal matches theirs).",
+    "- x-io's still rule + Fusion 1.3.3 orientation (third rows): 0.251 / 0.435.",
     "- thresholds that also catch the two stances missed during turns (0.10 g, or 60 dps, or "
-    "50 ms smoothing): 0.29-0.38 / 0.65-0.70, i.e. worse.",
-    "- gyroscope advanced against the accelerometer by 2.5 samples (6 ms): 0.103 / 0.420, "
-    "but the vertical zero-velocity residual (velocity left at each stance) triples on the "
-    "short walk and doubles on the long one (0.04 -> 0.12, 0.09 -> 0.19 m/s rms), "
-    "so the data do not support a timing offset; not adopted. Uniform or de-jittered "
-    "timestamps: 0.30-0.33 / 0.75-0.93 (worse; the file's timestamps carry dropped samples).",
+    "50 ms smoothing), with re-levelling at every stance: 0.29-0.38 / 0.65-0.70.",
+    "- gyroscope advanced against the accelerometer by 2.5 samples (6 ms), re-levelling at "
+    "every stance: 0.103 / 0.420, but the vertical zero-velocity residual (velocity left at "
+    "each stance) triples on the short walk and doubles on the long one (0.04 -> 0.12, "
+    "0.09 -> 0.19 m/s rms), so the data do not support a timing offset. Uniform or "
+    "de-jittered timestamps: 0.30-0.33 / 0.75-0.93 (the file's timestamps carry dropped "
+    "samples).",
     "- tilt per swing re-estimated from its velocity residual: 0.236 / 0.544.",
     "",
     "The throw pipeline is not changed by any of this (walk-only settings, `walks.py`).",
@@ -209,9 +222,13 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
             lines.append(f"| {w.name} | {w.config} | {w.samples} | {w.duration_s:.1f} | {w.path_length_m:.1f} | "
                          f"{w.final_error_m:.3f} | {w.final_horizontal_m:.3f} | {w.final_vertical_m:+.3f} | "
                          f"{w.published_m:.3f} | {w.xio_rerun_m:.3f} |")
-        lines += ["", "Target: no worse than x-io's published figures: " + "; ".join(
-            f"{w.name} with {w.config}: {'met' if w.final_error_m <= w.published_m else 'MISSED'} "
-            f"({w.final_error_m / w.published_m:.2f}x)" for w in walks) + "."]
+        reported = [w for w in walks if w.config == WALK_CONFIGS[0].label]
+        lines += ["", f"Target: no worse than x-io's published figures, for the reported configuration "
+                  f"({WALK_CONFIGS[0].label}): " + ", ".join(
+            f"{w.name} {'met' if w.final_error_m <= w.published_m else 'MISSED'} "
+            f"({w.final_error_m / w.published_m:.2f}x)" for w in reported) + ". The other rows "
+            "are the same machinery with other settings, for comparison. The last column is x-io's "
+            "Gait-Tracking script ported to the installed imufusion 1.3.3."]
         lines += ["", *WALK_NOTES]
     else:
         lines.append("| (walk files not found) | | | | | | | | | |")

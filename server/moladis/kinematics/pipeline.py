@@ -75,12 +75,15 @@ def process_moladis(
     reconstruct: bool = True,
     orientation: str = "smoother",
     zupt_still: EarthStillSettings | None = None,
+    level_min_still_s: float = 0.0,
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
     (what the clip reconstruction and the orientation smoother are each worth).
     `zupt_still` (with `orientation="fusion"`) is the foot-mounted walk configuration
     (`walks.WALK_SETTINGS`): zero-velocity updates where the earth-frame acceleration is small
-    instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration")."""
+    instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration").
+    `level_min_still_s`: the orientation smoother re-levels only at still runs at least this long
+    (the opening still always counts); 0 = every still run, as for throws."""
     t = samples.time_s
     n = len(t)
     flags: list[str] = []
@@ -122,7 +125,10 @@ def process_moladis(
         q = fusion_orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
     else:
         q_raw = quat.integrate_gyro(q0, gyro_rps, dt)
-        q = smooth_orientation(q_raw, accel, gyro_rps, dt, still_runs if has_start else [])
+        level_runs = still_runs[:1] + [
+            (a, b) for a, b in still_runs[1:] if t[b] - t[a] >= level_min_still_s
+        ]
+        q = smooth_orientation(q_raw, accel, gyro_rps, dt, level_runs if has_start else [])
     rot = quat.to_matrix(q)
 
     accel_fixed = reconstruct_clipped(accel, clip, t, gyro_rps, rot) if reconstruct else accel

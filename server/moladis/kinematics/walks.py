@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .pipeline import process_moladis
+from .pipeline import MIN_STILL_START_S, process_moladis
 from .stationary import EarthStillSettings, StationarySettings
 from .types import ImuSamples
 
@@ -31,18 +31,28 @@ class WalkSettings:
     stationary: StationarySettings = WALK_STATIONARY  # opening still; ZUPTs too unless zupt_still
     orientation: str = "smoother"  # or "fusion"
     zupt_still: EarthStillSettings | None = None
+    level_min_still_s: float = 0.0  # smoother re-levels only at still runs this long
 
 
-# Our throw machinery with foot thresholds: orientation smoother, body-frame still detector.
-WALK_SETTINGS = WalkSettings("moladis, foot thresholds, orientation smoother")
+# Why a foot stance is not used to re-level: the sensor sits on a foot that rolls at 20-40 dps
+# through a 0.15-0.3 s stance and is still decelerating or already lifting, so the mean specific
+# force there is off vertical by ~0.5-1 degree, the same way at every stride; re-levelling at each
+# stance turns that into a steady climb (~1.6 cm per 1.5 m stride). The gyroscope drifts far less
+# over a minute. So only still runs as long as the opening still we trust (0.3 s, the pipeline's
+# MIN_STILL_START_S: standing, not a stance) re-level; every stance still gets its ZUPT.
+WALK_SETTINGS = WalkSettings(
+    "moladis: foot thresholds, re-level only when standing (>= 0.3 s)",
+    level_min_still_s=MIN_STILL_START_S,
+)
+# The previous walk configuration: re-levels at every stance (as a throw does at its stills).
+WALK_SETTINGS_EVERY_STANCE = WalkSettings("moladis: foot thresholds, re-level at every stance")
 # x-io's reference choices inside our machinery: Fusion AHRS (gain 0.5, 10 deg rejection) for
-# orientation, which a walk allows (the foot's specific force is within 10 deg of gravity much of
-# the swing; a throw's is not), and ZUPTs where |earth acceleration| <= 3 m/s^2, margins 0.1 s.
+# orientation, and ZUPTs where |earth acceleration| <= 3 m/s^2, margins 0.1 s.
 WALK_SETTINGS_XIO_RULES = WalkSettings(
-    "moladis, x-io's still rule + Fusion orientation", orientation="fusion",
+    "moladis: x-io's still rule + Fusion orientation", orientation="fusion",
     zupt_still=EarthStillSettings(accel_threshold_mps2=3.0, margin_before_s=0.1, margin_after_s=0.1),
 )
-WALK_CONFIGS = (WALK_SETTINGS, WALK_SETTINGS_XIO_RULES)
+WALK_CONFIGS = (WALK_SETTINGS, WALK_SETTINGS_EVERY_STANCE, WALK_SETTINGS_XIO_RULES)
 
 
 def default_walk_dir() -> Path:
@@ -74,6 +84,7 @@ def run_walk(path: Path, settings: WalkSettings = WALK_SETTINGS, xio_rerun_m: fl
     result = process_moladis(
         samples, accel_range_g=16.0, gyro_range_dps=2000.0, stationary=settings.stationary,
         orientation=settings.orientation, zupt_still=settings.zupt_still,
+        level_min_still_s=settings.level_min_still_s,
     )
     steps = np.diff(result.position_m[:, :2], axis=0)
     return WalkResult(

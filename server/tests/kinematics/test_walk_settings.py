@@ -9,7 +9,13 @@ import pytest
 from moladis.kinematics.pipeline import process_moladis
 from moladis.kinematics.stationary import EarthStillSettings, detect_stationary_earth, runs
 from moladis.kinematics.types import STANDARD_GRAVITY_MPS2, ImuSamples
-from moladis.kinematics.walks import WALK_CONFIGS, WALK_SETTINGS_XIO_RULES, default_walk_dir, run_walk
+from moladis.kinematics.walks import (
+    WALK_CONFIGS,
+    WALK_SETTINGS,
+    WALK_SETTINGS_XIO_RULES,
+    default_walk_dir,
+    run_walk,
+)
 
 PERIOD_S = 0.01
 
@@ -64,3 +70,39 @@ def test_walk_configurations_run_on_the_real_short_walk():
     # Regression guard, loose on purpose (bench/accuracy.md: 0.251 m; the mask is fragile).
     assert result.final_error_m < 0.5
     assert result.path_length_m == pytest.approx(23.5, abs=1.5)
+
+
+def _tilted_short_still(tilt_deg: float) -> ImuSamples:
+    """Level and not rotating throughout (gyro 0), but during one short still run (~0.15 s,
+    between two vertical pushes) the accelerometer reads up tilted by tilt_deg, as on a foot
+    that is still decelerating in stance."""
+    t = np.arange(0.0, 4.0, 0.002)
+    accel = np.tile([0.0, 0.0, 1.0], (len(t), 1))
+    tilt = math.radians(tilt_deg)
+    accel[(t >= 1.1) & (t < 1.45)] = [math.sin(tilt), 0.0, math.cos(tilt)]
+    accel[((t >= 1.0) & (t < 1.1)) | ((t >= 1.45) & (t < 1.55))] = [0.0, 0.0, 1.5]
+    return ImuSamples(t, accel, np.zeros((len(t), 3)), None)
+
+
+def _tilt_from_start_deg(q: np.ndarray, q0: np.ndarray) -> float:
+    return math.degrees(2 * math.acos(min(1.0, abs(float(np.dot(q, q0))))))
+
+
+@pytest.mark.parametrize("level_min_still_s, expected_deg", [(0.0, 2.0), (0.3, 0.0)])
+def test_short_still_relevels_only_when_allowed(level_min_still_s, expected_deg):
+    samples = _tilted_short_still(2.0)
+    result = process_moladis(samples, stationary=WALK_SETTINGS.stationary, level_min_still_s=level_min_still_s)
+    q = result.quaternion_wxyz
+    short_still = (samples.time_s > 1.22) & (samples.time_s < 1.33)
+    angles = [_tilt_from_start_deg(qk, q[0]) for qk in q[short_still]]
+    assert np.allclose(angles, expected_deg, atol=1e-6)
+    assert _tilt_from_start_deg(q[-1], q[0]) == pytest.approx(0.0, abs=1e-6)  # level at the end
+
+
+def test_walk_default_relevels_only_at_the_opening_and_closing_stills():
+    assert WALK_SETTINGS.level_min_still_s == pytest.approx(0.3)
+    path = default_walk_dir() / "long_walk.csv"
+    assert path.exists(), f"x-io walk data expected at {path}"
+    result = run_walk(path, WALK_SETTINGS, xio_rerun_m=0.0)
+    # bench/accuracy.md: 0.138 m (x-io 0.421); loose, the still mask is fragile.
+    assert result.final_error_m < 0.3
