@@ -79,8 +79,8 @@ def process_moladis(
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
     (what the clip reconstruction and the orientation smoother are each worth).
-    `zupt_still` (with `orientation="fusion"`) is the foot-mounted walk configuration
-    (`walks.WALK_SETTINGS`): zero-velocity updates where the earth-frame acceleration is small
+    `zupt_still` (with `orientation="fusion"`) is x-io's walk rule
+    (`walks.WALK_SETTINGS_XIO_RULES`): zero-velocity updates where the earth-frame acceleration is small
     instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration").
     `level_min_still_s`: the orientation smoother re-levels only at still runs at least this long
     (the opening still always counts); 0 = every still run, as for throws."""

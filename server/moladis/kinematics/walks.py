@@ -21,8 +21,6 @@ WALK_STATIONARY = StationarySettings(
 )
 
 
-
-
 @dataclass(frozen=True)
 class WalkSettings:
     """A parameter set for the same machinery on a foot (throws use the defaults)."""
@@ -107,7 +105,8 @@ def xio_gait_tracking(samples: ImuSamples, sample_rate_hz: float = 400.0) -> flo
     Fusion AHRS (NWU, gain 0.5, 2000 dps, acceleration rejection 10 deg, rejection timeout 5 s)
     with gyro bias tracking; moving where |earth acceleration| > 3 m/s^2, widened by 0.1 s on
     both sides; rectangle integration, linear drift removal per moving period. Context only:
-    the published 82 mm / 421 mm came from an older imufusion.
+    the published 82 mm / 421 mm came from imufusion 1.0.9 (the original script with that
+    version, run in a scratch environment, gives exactly those; with 1.3.3 it does not).
     """
     import imufusion
 
