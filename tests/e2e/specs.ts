@@ -111,8 +111,13 @@ async function captureWithDevice(page: Page, w: World, capture: DevsimCapture, f
   await page.waitForSelector("[data-role=device-panel][data-connected=moladis]");
   await waitFor("status MTU shown", async () => (await page.textContent("[data-role=mtu]")) === String(capture.summary.mtu));
   await page.click("[data-role=start-capture]");
-  await page.waitForSelector("[data-role=throw]:not([hidden])", { timeout: 30_000 });
+  await transferDone(page);
   await waitFor("the path drawn", () => page.evaluate(() => (window.moladisMetrics?.pathDrawn_ms ?? 0) > 0));
+}
+
+/** The page draws the throw first, then stores it, then ACKs: wait for the last step. */
+async function transferDone(page: Page): Promise<void> {
+  await waitFor("the transfer done (stored and acknowledged)", async () => (await page.textContent("[data-role=phase]")) === "done", 30_000);
 }
 
 async function saveThrow(page: Page, athleteName: string, distance: string, notes: string): Promise<string> {
@@ -257,7 +262,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await installFakeBluetooth(page.context(), capture, { heldAtStart: 1 });
       await page.goto(`${w.server.base}/capture`);
       await page.click("[data-role=connect]");
-      await page.waitForSelector("[data-role=throw]:not([hidden])", { timeout: 30_000 });
+      await transferDone(page);
       const log = await fakeLog(page);
       expect(!log.commands.some((c) => c.op === "start_capture"), "no START_CAPTURE: the athlete had already thrown");
       checkAck(log, capture);
@@ -357,7 +362,7 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
       expect(await page.isDisabled("[data-role=connect]"), "Connect is disabled without Web Bluetooth");
       await page.click("[data-role=simulate]");
       await page.click("[data-role=start-capture]");
-      await page.waitForSelector("[data-role=throw]:not([hidden])", { timeout: 30_000 });
+      await transferDone(page);
       await waitFor("simulated path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
       const peak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
       expect(peak > 10 && peak < 40, `simulated throw peak speed is plausible: ${peak}`);

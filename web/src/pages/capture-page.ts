@@ -205,8 +205,15 @@ class CapturePage {
       },
     });
     this.transfer = transfer;
-    this.view ??= new ThrowView(el(this.root, "throw-view"));
-    if (!this.shown) this.view.warmUp(); // nothing on screen yet: compile the shaders meanwhile
+    if (!this.shown) {
+      // Nothing on screen yet: lay out the 3D view and compile its shaders while the data
+      // arrives, so the throw draws quickly once it is in.
+      const section = el(this.root, "throw");
+      section.hidden = false;
+      section.dataset.waiting = "true";
+      this.view ??= new ThrowView(el(this.root, "throw-view"));
+      this.view.warmUp();
+    }
     el<HTMLButtonElement>(this.root, "download").disabled = true;
     const notes = el(this.root, "notes");
     notes.replaceChildren();
@@ -271,6 +278,7 @@ class CapturePage {
     this.shown = shown;
     const section = el(this.root, "throw");
     section.hidden = false;
+    delete section.dataset.waiting;
     this.view ??= new ThrowView(el(this.root, "throw-view"));
     el(this.root, "throw-view").hidden = shown.path === null; // no device trajectory: wait for the server's
     if (shown.path) {

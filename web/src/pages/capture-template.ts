@@ -38,7 +38,7 @@ export const TEMPLATE = `
     <ul data-role="notes" class="notes"></ul>
   </section>
   <section class="card" data-role="throw" hidden>
-    <h2>The throw</h2>
+    <h2>The throw <span class="muted waiting-only">— receiving…</span></h2>
     <div class="peaks">
       <div>Peak hand speed (device) <strong data-role="device-peak">–</strong></div>
       <div>Peak hand speed (server) <strong data-role="server-peak">–</strong></div>

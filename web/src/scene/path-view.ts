@@ -113,12 +113,19 @@ export class PathView {
     this.setView("orbit");
   }
 
-  /** Builds and renders a tiny stand-in path so the WebGL programs are compiled before the
-   * real throw arrives (compiling is most of a first render); the real setPath replaces it. */
+  /** Compiles the WebGL programs before the real throw arrives (compiling is most of a first
+   * render): a stand-in path and ground are built, compiled without drawing, and removed; the
+   * real ones reuse the cached programs. */
   warmUp(): void {
     if (this.main) return;
-    this.setPath(pathFromArrays({ time_s: [0, 0.5, 1], x_m: [0, 0.1, 0.2], y_m: [0, 0, 0.1], z_m: [0, 0.1, 0], speed_mps: [0, 1, 0.5], label: "warm-up" }));
-    this.setOverlay(null);
+    const standIn = pathFromArrays({ time_s: [0, 0.5, 1], x_m: [0, 0.1, 0.2], y_m: [0, 0, 0.1], z_m: [0, 0.1, 0], speed_mps: [0, 1, 0.5] });
+    this.main = this.drawPath(standIn, null);
+    this.buildGround();
+    this.overlay = this.drawPath(standIn, OVERLAY_COLOR);
+    this.renderer.compile(this.scene, this.camera);
+    this.clearPath("main");
+    this.clearPath("overlay");
+    this.clearGround();
   }
 
   /** A second throw drawn in one colour, for comparison; null removes it. */
@@ -166,7 +173,6 @@ export class PathView {
       this.renderer.render(this.scene, this.camera);
       this.renderTime_ms += performance.now() - t0;
       this.renderCount++;
-      if (this.main?.data.label === "warm-up") return; // not a path anyone sees
       // read by the orbit frame-rate measurement (browser tests)
       this.canvas.dataset.renders = String(this.renderCount);
       this.canvas.dataset.renderMs = this.renderTime_ms.toFixed(1);
