@@ -87,6 +87,13 @@ describe("CaptureTransfer", () => {
     expect(result.session.raw).toHaveLength(400);
   });
 
+  it("starts over when the reconnection negotiates a smaller MTU (the chunks no longer line up)", async () => {
+    const { result, device, notes } = await transfer({ disconnectAfterSeq: 5, mtuAfterReconnect: 23 });
+    expect(device.commands.map((c) => c.op)).toEqual(["start_transfer", "start_transfer", "ack"]);
+    expect(notes).toContain("the new link has a smaller MTU (23): starting the transfer again");
+    expect(result.session.raw).toHaveLength(400);
+  });
+
   it("never acknowledges a capture that did not arrive whole", async () => {
     const device = new SimulatedDevice(LOG, { heldAtStart: 1, perTick: 8, tick_ms: 1, dropOnce: [4] });
     const link = new MoladisLink(device);

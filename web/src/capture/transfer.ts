@@ -198,7 +198,9 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
 
   private onStatus(status: Status): void {
     if (this.finished) return;
-    if (status.last_result === "mtu_changed" && this.phase !== "starting") {
+    // The device answers a RESEND on a link with a smaller MTU this way (SPEC §3): the chunks
+    // no longer line up, so the transfer starts over.
+    if (status.last_result === "mtu_changed" && (this.phase === "receiving" || this.phase === "resending")) {
       void this.restart("the device's MTU got smaller after reconnecting").catch((error: unknown) => this.fail(error));
     }
   }

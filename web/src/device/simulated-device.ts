@@ -26,6 +26,8 @@ export interface SimulatedDeviceOptions {
   phases_ms?: readonly [number, number, number];
   /** Captures held when the page connects (the athlete threw before the coach connected). */
   heldAtStart?: number;
+  /** The MTU a reconnection negotiates (tests of the restart when it shrinks). */
+  mtuAfterReconnect?: number;
 }
 
 class SimCharacteristic extends EventTarget implements CharacteristicLike {
@@ -96,6 +98,8 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   private readonly tick_ms: number;
   private readonly phases_ms: readonly [number, number, number];
   private timers: ReturnType<typeof setTimeout>[] = [];
+  private reconnected = false;
+  private readonly mtuAfterReconnect: number | null;
 
   constructor(log: Uint8Array, options: SimulatedDeviceOptions = {}) {
     super();
@@ -114,6 +118,7 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
     this.tick_ms = options.tick_ms ?? 8;
     this.phases_ms = options.phases_ms ?? [500, 1500, 400];
     this.held = options.heldAtStart ?? 0;
+    this.mtuAfterReconnect = options.mtuAfterReconnect ?? null;
     if (this.held > 0) this.state = "ready";
 
     this.data = new SimCharacteristic(GATT.data, () => new Uint8Array(0));
@@ -152,7 +157,8 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   }
 
   get mtu(): number {
-    return (this.session.transport.chunk_bytes) + 5;
+    if (this.reconnected && this.mtuAfterReconnect !== null) return this.mtuAfterReconnect;
+    return this.session.transport.chunk_bytes + 5;
   }
 
   private statusBytes(): Uint8Array {
@@ -257,6 +263,7 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   private drop(): void {
     if (!this.connected) return;
     this.connected = false;
+    this.reconnected = true;
     this.queue = [];
     this.stopPump();
     this.data.notifying = false;
