@@ -24,14 +24,19 @@ class CaptureCsvError(ValueError):
     """A malformed capture file; the message names the line and column."""
 
 
-def read_capture_csv(path: str | Path) -> ImuSamples:
+def read_capture_csv(path: str | Path, *, min_samples: int = 2) -> ImuSamples:
+    """Every error names the line and column (1-based) where the file stops making sense."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
-        raise CaptureCsvError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+        raise CaptureCsvError(
+            f"{path}: line 1, column 1: not UTF-8 text ({exc.reason} at byte {exc.start})"
+        ) from exc
     lines = text.splitlines()
     if not lines or not lines[0].strip():
-        raise CaptureCsvError(f"{path}: line 1: empty file, expected header {','.join(CAPTURE_COLUMNS)}")
+        raise CaptureCsvError(
+            f"{path}: line 1, column 1: empty file, expected header {','.join(CAPTURE_COLUMNS)}"
+        )
     header = [h.strip() for h in lines[0].lstrip("\ufeff").split(",")]
     expected = list(CAPTURE_COLUMNS)
     with_mag = expected + list(MAG_COLUMNS)
@@ -41,17 +46,34 @@ def read_capture_csv(path: str | Path) -> ImuSamples:
                 raise CaptureCsvError(
                     f"{path}: line 1, column {col}: expected header {want!r}, got {got!r}"
                 )
+        if len(header) < len(with_mag):  # a correct prefix that stops early
+            col = len(header) + 1
+            raise CaptureCsvError(
+                f"{path}: line 1, column {col}: expected header {with_mag[col - 1]!r}, "
+                f"the header ends after {len(header)} columns (expected {len(expected)} or {len(with_mag)})"
+            )
         raise CaptureCsvError(
-            f"{path}: line 1: expected {len(expected)} or {len(with_mag)} columns, got {len(header)}"
+            f"{path}: line 1, column {len(with_mag) + 1}: expected {len(expected)} or "
+            f"{len(with_mag)} columns, got {len(header)}"
         )
     ncol = len(header)
     rows: list[list[float]] = []
+    last_line = 1
     for lineno, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue  # a trailing blank line is harmless
+        last_line = lineno
         fields = line.split(",")
-        if len(fields) != ncol:
-            raise CaptureCsvError(f"{path}: line {lineno}: expected {ncol} columns, got {len(fields)}")
+        if len(fields) < ncol:
+            col = len(fields) + 1
+            raise CaptureCsvError(
+                f"{path}: line {lineno}, column {col} ({header[col - 1]}): expected {ncol} columns, "
+                f"got {len(fields)}"
+            )
+        if len(fields) > ncol:
+            raise CaptureCsvError(
+                f"{path}: line {lineno}, column {ncol + 1}: expected {ncol} columns, got {len(fields)}"
+            )
         row = []
         for col, field in enumerate(fields, start=1):
             try:
@@ -73,8 +95,11 @@ def read_capture_csv(path: str | Path) -> ImuSamples:
                 f"got {row[0]!r} after {rows[-1][0]!r}"
             )
         rows.append(row)
-    if len(rows) < 2:
-        raise CaptureCsvError(f"{path}: line {len(lines) + 1}: need at least 2 samples, got {len(rows)}")
+    if len(rows) < max(2, min_samples):
+        raise CaptureCsvError(
+            f"{path}: line {last_line + 1}, column 1 (time_s): need at least "
+            f"{max(2, min_samples)} samples, got {len(rows)}"
+        )
     data = np.array(rows)
     mag = data[:, 7:10] if ncol == 10 else None
     return ImuSamples(data[:, 0], data[:, 1:4], data[:, 4:7], mag)

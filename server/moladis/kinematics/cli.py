@@ -9,6 +9,7 @@ import sys
 from .sensors import DEFAULT_SENSOR, SENSOR_MODELS
 
 EXIT_BAD_INPUT = 2
+MIN_PROCESS_SAMPLES = 16  # process_imu's minimum, checked while reading so the error names a line
 
 
 def _sensor_help() -> str:
@@ -71,13 +72,12 @@ def _process(args: argparse.Namespace) -> int:
     from . import CaptureCsvError, process_imu, read_capture_csv, write_trajectory_csv
 
     try:
-        samples = read_capture_csv(args.capture)
-    except (CaptureCsvError, OSError) as exc:
+        samples = read_capture_csv(args.capture, min_samples=MIN_PROCESS_SAMPLES)
+    except CaptureCsvError as exc:
         print(f"moladis process: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    if len(samples) < 16:
-        print(f"moladis process: {args.capture}: capture too short: need at least 16 samples, "
-              f"got {len(samples)}", file=sys.stderr)
+    except OSError as exc:  # no line or column to name: the file itself cannot be read
+        print(f"moladis process: {args.capture}: cannot read: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     result = process_imu(samples, accel_range_g=args.accel_range_g,
                          gyro_range_dps=args.gyro_range_dps, method=args.method)

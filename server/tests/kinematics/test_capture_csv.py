@@ -31,7 +31,15 @@ def test_round_trip_keeps_int16_counts(tmp_path):
     [
         (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,abc,0,0,0,0\n",
          "line 3, column 3 (ay_g): expected a number, got 'abc'"),
-        (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,0,0,0,0\n", "line 3: expected 7 columns, got 6"),
+        (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,0,0,0,0\n", "line 3, column 7 (gz_dps): expected 7 columns, got 6"),
+        (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,0,0,0,0,0,5\n", "line 3, column 8: expected 7 columns, got 8"),
+        ("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps\n0,1,0,0,0,0\n",
+         "line 1, column 7: expected header 'gz_dps', the header ends after 6 columns (expected 7 or 10)"),
+        (f"{HEADER},mx_uT\n0,1,0,0,0,0,0,1\n",
+         "line 1, column 9: expected header 'my_uT', the header ends after 8 columns (expected 7 or 10)"),
+        (f"{HEADER},mx_uT,my_uT,mz_uT,t_C\n", "line 1, column 11: expected 7 or 10 columns, got 11"),
+        ("", "line 1, column 1: empty file, expected header " + HEADER),
+        (f"{HEADER}\n0,1,0,0,0,0,0\n\n", "line 3, column 1 (time_s): need at least 2 samples, got 1"),
         ("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz\n0,1,0,0,0,0,0\n",
          "line 1, column 7: expected header 'gz_dps', got 'gz'"),
         (f"{HEADER}\n0,1,0,0,0,0,0\n0,1,0,0,0,0,0\n",
@@ -46,3 +54,12 @@ def test_malformed_file_names_line_and_column(tmp_path, text, message):
     with pytest.raises(CaptureCsvError) as info:
         read_capture_csv(path)
     assert str(info.value) == f"{path}: {message}"
+
+
+def test_minimum_sample_count_names_the_line_after_the_last_sample(tmp_path):
+    path = tmp_path / "short.csv"
+    path.write_text(HEADER + "\n" + "".join(f"{k / 476},0,0,1,0,0,0\n" for k in range(5)))
+    assert len(read_capture_csv(path)) == 5
+    with pytest.raises(CaptureCsvError) as info:
+        read_capture_csv(path, min_samples=16)
+    assert str(info.value) == f"{path}: line 7, column 1 (time_s): need at least 16 samples, got 5"

@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from moladis.cli import main
 
 
@@ -27,6 +29,41 @@ def test_malformed_capture_exits_2_with_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1
     assert "line 3, column 4 (az_g)" in err
+
+
+@pytest.mark.parametrize(("body", "where"), [
+    ("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps\n0,1,0,0,0,0,0\n0.1,1,0,0,0,0\n", "line 3, column 7 (gz_dps)"),
+    ("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps\n0,1,0,0,0,0\n", "line 1, column 7"),
+    ("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps\n" + "".join(f"{k},0,0,1,0,0,0\n" for k in range(3)),
+     "line 5, column 1 (time_s): need at least 16 samples, got 3"),
+])
+def test_every_malformed_capture_names_line_and_column(tmp_path, capsys, body, where):
+    bad = tmp_path / "bad.csv"
+    bad.write_text(body)
+    out = tmp_path / "t.csv"
+    assert main(["process", str(bad), "--out", str(out)]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.count("\n") == 1 and where in captured.err
+    assert captured.out == "" and not out.exists()  # nothing half-written
+
+
+def test_missing_capture_file_exits_2(tmp_path, capsys):
+    assert main(["process", str(tmp_path / "nope.csv"), "--out", str(tmp_path / "t.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nope.csv: cannot read: No such file or directory" in err
+
+
+def test_process_subprocess_contract(tmp_path):
+    """The installed command as other checks call it: exit status 2 and one stderr line."""
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps\n0,1,0,0,0,0,0\n0.1,1,0,zz,0,0,0\n")
+    run = subprocess.run([sys.executable, "-m", "moladis.cli", "process", str(bad), "--out", str(tmp_path / "t.csv")],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and run.stdout == ""
+    assert run.stderr.splitlines() == [f"moladis process: {bad}: line 3, column 4 (az_g): expected a number, got 'zz'"]
 
 
 def test_bench_accuracy_quick_writes_the_table(tmp_path, capsys):
