@@ -31,7 +31,8 @@ ZERO_SAMPLES = 60
 
 
 def madgwick(q0, gyro_rps, accel_g, mag_ut, dt_s, beta=MADGWICK_BETA) -> np.ndarray:
-    """Madgwick's MARG/IMU update (his 2010 reference code), one quaternion per sample."""
+    """Madgwick's MARG/IMU update as his reference code and the SensorFusion library (used by the
+    thesis firmware) compute it, one quaternion per sample."""
     q0_, q1, q2, q3 = (float(v) for v in q0)
     out = []
     sqrt = math.sqrt
@@ -58,8 +59,12 @@ def madgwick(q0, gyro_rps, accel_g, mag_ut, dt_s, beta=MADGWICK_BETA) -> np.ndar
                 mx, my, mz = mx / mn, my / mn, mz / mn
                 hx = mx * (q0_*q0_ + q1*q1 - q2*q2 - q3*q3) + 2*my*(q1*q2 - q0_*q3) + 2*mz*(q1*q3 + q0_*q2)
                 hy = 2*mx*(q1*q2 + q0_*q3) + my*(q0_*q0_ - q1*q1 + q2*q2 - q3*q3) + 2*mz*(q2*q3 - q0_*q1)
-                bx = sqrt(hx * hx + hy * hy)
-                bz = 2*mx*(q1*q3 - q0_*q2) + 2*my*(q2*q3 + q0_*q1) + mz*(q0_*q0_ - q1*q1 - q2*q2 + q3*q3)
+                # Half of the field's earth-frame components, as in Madgwick's code and the
+                # SensorFusion library the thesis used (its `_2bx = sqrt(hx*hx + hy*hy)` is 2*bx
+                # with bx half the horizontal field): the gradient then weighs the magnetometer
+                # half as much as the paper's derivation would. Kept, since the thesis ran it.
+                bx = 0.5 * sqrt(hx * hx + hy * hy)
+                bz = 0.5 * (2*mx*(q1*q3 - q0_*q2) + 2*my*(q2*q3 + q0_*q1) + mz*(q0_*q0_ - q1*q1 - q2*q2 + q3*q3))
                 # Objective f and Jacobian J^T f for gravity (first three) and field (last three).
                 f1 = 2 * (q1 * q3 - q0_ * q2) - ax
                 f2 = 2 * (q0_ * q1 + q2 * q3) - ay
@@ -119,6 +124,36 @@ def highpass(x: np.ndarray) -> np.ndarray:
     return y
 
 
+def ewma(x: np.ndarray, alpha: float = EWMA_ALPHA) -> np.ndarray:
+    """jonnieZG/EWMA per column: y_k = y_(k-1) + alpha (x_k - y_(k-1)), first output = first input."""
+    y = np.empty_like(x)
+    out = x[0].copy()
+    for k in range(len(x)):
+        out = out + alpha * (x[k] - out)
+        y[k] = out
+    return y
+
+
+def zero_quiet_velocity(velocity: np.ndarray, accel_mps2: np.ndarray) -> np.ndarray:
+    """The thesis's "aproximacion a 0": per axis, from sample 1 on, count consecutive samples
+    with |a| < 1 m/s^2; the 60th zeroes the velocity over the last 61 samples (k-60..k) and
+    restarts the count. The high-pass filter's state is not touched (it filters the raw
+    velocity), exactly as the firmware does it."""
+    out = velocity.copy()
+    quiet = np.abs(accel_mps2) < ZERO_LIMIT_MPS2
+    for axis in range(out.shape[1]):
+        count = 0
+        for k in range(1, len(out)):
+            if quiet[k, axis]:
+                count += 1
+                if count == ZERO_SAMPLES and k - ZERO_SAMPLES >= 0:
+                    out[k - ZERO_SAMPLES : k + 1, axis] = 0.0
+                    count = 0
+            else:
+                count = 0
+    return out
+
+
 def process_thesis(samples: ImuSamples) -> KinematicsResult:
     t = samples.time_s
     n = len(t)
@@ -131,28 +166,12 @@ def process_thesis(samples: ImuSamples) -> KinematicsResult:
     q = madgwick(q0, np.radians(samples.gyro_dps), accel, mag, dt)
     gravity_body = quat.rotate_inverse(q, np.array([0.0, 0.0, 1.0]))
     accel_earth = quat.rotate(q, STANDARD_GRAVITY_MPS2 * (accel - gravity_body))
-    # EWMA, first output = first input (jonnieZG/EWMA).
-    smoothed = np.empty_like(accel_earth)
-    out = accel_earth[0].copy()
-    for k in range(n):
-        out = out + EWMA_ALPHA * (accel_earth[k] - out)
-        smoothed[k] = out
+    smoothed = ewma(accel_earth)
     velocity_raw = np.zeros_like(smoothed)
     velocity_raw[1:] = np.cumsum(smoothed[1:] * dt[1:, None], axis=0)
     velocity = np.zeros_like(velocity_raw)
     velocity[1:] = highpass(velocity_raw[1:])
-    # Per axis: 60 consecutive quiet samples zero the velocity from n-60 to n, then recount.
-    for axis in range(3):
-        count = 0
-        quiet = np.abs(smoothed[:, axis]) < ZERO_LIMIT_MPS2
-        for k in range(1, n):
-            if quiet[k]:
-                count += 1
-                if count == ZERO_SAMPLES and k - ZERO_SAMPLES >= 0:
-                    velocity[k - ZERO_SAMPLES : k + 1, axis] = 0.0
-                    count = 0
-            else:
-                count = 0
+    velocity = zero_quiet_velocity(velocity, smoothed)
     position = np.zeros_like(velocity)
     last = max(1, n - ZERO_SAMPLES)
     position[1:last] = np.cumsum(velocity[1:last] * dt[1:last, None], axis=0)

@@ -102,3 +102,30 @@ def test_long_clipped_stretch_is_flagged_uncertain():
     samples, truth = simulate_throw(6, "lsm9ds1_8g", 24.0)
     assert truth.clipped_ms > 600
     assert process_imu(samples, accel_range_g=8.0).flags == ["accel_clipped", "clip_fit_poor"]
+
+
+def test_calibration_apply_closed_form_with_a_soft_iron_matrix():
+    soft = ((1.1, 0.05, 0.0), (0.05, 0.9, 0.02), (0.0, 0.02, 1.0))
+    cal = Calibration(accel_offset_g=(0.1, 0.0, -0.1), accel_slope=(2.0, 1.0, 0.5),
+                      gyro_offset_dps=(1.0, 2.0, 3.0), gyro_slope=(1.0, 0.5, 2.0),
+                      mag_hard_iron_uT=(10.0, -5.0, 2.0), mag_soft_iron=soft)
+    raw = ImuSamples(np.array([0.0, 0.01]), np.array([[1.1, 1.0, 0.9], [0.1, 0.0, -0.1]]),
+                     np.array([[2.0, 4.0, 6.0], [1.0, 2.0, 3.0]]), np.array([[20.0, 5.0, 4.0], [10.0, -5.0, 2.0]]))
+    out = cal.apply(raw)
+    assert np.allclose(out.accel_g, [[2.0, 1.0, 0.5], [0.0, 0.0, 0.0]])
+    assert np.allclose(out.gyro_dps, [[1.0, 1.0, 6.0], [0.0, 0.0, 0.0]])
+    # soft @ (raw - hard): (10, 10, 2) -> (11.5, 9.54, 2.2); the hard-iron point maps to zero.
+    assert np.allclose(out.mag_uT, [[11.5, 9.54, 2.2], [0.0, 0.0, 0.0]])
+
+
+def test_without_a_magnetometer_the_speed_is_the_same_and_only_heading_is_lost(throw):
+    samples, truth = throw
+    with_mag = process_imu(samples)
+    no_mag = process_imu(ImuSamples(samples.time_s, samples.accel_g, samples.gyro_dps, None))
+    assert "mag_disturbed" not in no_mag.flags and no_mag.flags == with_mag.flags
+    assert abs(no_mag.peak_speed_mps / truth.peak_speed_mps - 1) < 0.02
+    assert abs(no_mag.peak_speed_mps - with_mag.peak_speed_mps) < 0.01 * with_mag.peak_speed_mps
+    assert abs(no_mag.release_height_m - with_mag.release_height_m) < 0.02
+    # Horizontal distance from the start is heading-free too.
+    k = with_mag.peak_index
+    assert abs(np.hypot(*no_mag.position_m[k, :2]) - np.hypot(*with_mag.position_m[k, :2])) < 0.05
