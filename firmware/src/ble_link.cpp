@@ -97,17 +97,23 @@ void ArduinoBleLink::refreshMtu() { mtu_ = negotiatedMtu(); }
 uint16_t ArduinoBleLink::mtu() const { return mtu_; }
 
 uint16_t ArduinoBleLink::negotiatedMtu() const {
+  // The exchange may finish after the connect event, so ATT is asked again on every refresh;
+  // by handle, so the loop never allocates (central.address() is a heap String).
+  if (connection_handle_ == 0xFFFF) return 23;
+  return ATT.mtu(connection_handle_);
+}
+
+uint16_t ArduinoBleLink::connectionHandleOf(BLEDevice& central) {
   // ArduinoBLE keeps the negotiated MTU per connection in ATT but has no public accessor on
   // BLEDevice: find the central's connection handle by its address (public or random).
-  BLEDevice central = BLE.central();
-  if (!central) return 23;
+  if (!central) return 0xFFFF;
   uint8_t lsb_first[6];  // ATT keeps addresses in transmitted order, as device_id
-  if (!core::deviceIdFromAddress(central.address().c_str(), lsb_first)) return 23;
+  if (!core::deviceIdFromAddress(central.address().c_str(), lsb_first)) return 0xFFFF;
   for (uint8_t type = 0; type < 2; ++type) {
     const uint16_t handle = ATT.connectionHandle(type, lsb_first);
-    if (handle != 0xFFFF) return ATT.mtu(handle);
+    if (handle != 0xFFFF) return handle;
   }
-  return 23;
+  return 0xFFFF;
 }
 
 bool ArduinoBleLink::notifyData(const uint8_t* value, size_t len) {
@@ -120,18 +126,27 @@ void ArduinoBleLink::publishStatus(const uint8_t* value, size_t len) {
   statusCharacteristic.writeValue(value, static_cast<int>(len));
 }
 
-void ArduinoBleLink::onConnected(BLEDevice) {
-  if (instance != nullptr && instance->device_ != nullptr) instance->device_->onConnected();
+void ArduinoBleLink::onConnected(BLEDevice central) {
+  if (instance == nullptr) return;
+  instance->connection_handle_ = connectionHandleOf(central);
+  instance->refreshMtu();
+  if (instance->device_ != nullptr) instance->device_->onConnected();
 }
 
 void ArduinoBleLink::onDisconnected(BLEDevice) {
-  if (instance != nullptr) instance->mtu_ = 23;
+  if (instance != nullptr) {
+    instance->mtu_ = 23;
+    instance->connection_handle_ = 0xFFFF;
+  }
   if (instance != nullptr && instance->device_ != nullptr) instance->device_->onDisconnected();
   BLE.advertise();
 }
 
-void ArduinoBleLink::onControlWritten(BLEDevice, BLECharacteristic characteristic) {
+void ArduinoBleLink::onControlWritten(BLEDevice central, BLECharacteristic characteristic) {
   if (instance == nullptr || instance->device_ == nullptr) return;
+  if (instance->connection_handle_ == 0xFFFF) {  // not found at connect: once more, by address
+    instance->connection_handle_ = connectionHandleOf(central);
+  }
   instance->refreshMtu();  // START_TRANSFER fixes chunk_bytes from it
   instance->device_->onControlWrite(characteristic.value(),
                                     static_cast<size_t>(characteristic.valueLength()));

@@ -30,6 +30,9 @@ class ArduinoBleLink final : public core::BleLink {
  private:
   uint16_t negotiatedMtu() const;
   void refreshMtu();
+  // ATT's handle of `central`'s connection, 0xFFFF when ATT does not know it. Builds a String
+  // (heap), so it runs once per connection, never from the 50 ms MTU poll.
+  static uint16_t connectionHandleOf(BLEDevice& central);
 
   static void onConnected(BLEDevice central);
   static void onDisconnected(BLEDevice central);
@@ -39,6 +42,7 @@ class ArduinoBleLink final : public core::BleLink {
   uint8_t battery_pct_ = 255;
   uint16_t mtu_ = 23;  // a stale value is at worst smaller (23 before the exchange): safe
   uint32_t mtu_checked_ms_ = 0;
+  uint16_t connection_handle_ = 0xFFFF;  // found at connect; the MTU poll reads ATT by it
 };
 
 }  // namespace moladis

@@ -6,7 +6,8 @@
 //               + header and bookkeeping                                              ~   220 B
 //               = 64,004 B per slot, within the 64 KB (65,536 B) target
 //                 (the thesis held one capture as floats: 120,000 B).
-//   two slots (kCaptureSlots) = 128,008 B; the pipeline's scratch adds 34,629 B (pipeline.h).
+//   two slots (kCaptureSlots) = 128,008 B; the pipeline's scratch adds 38,624 B (pipeline.h;
+//   the cross-build's symbol size).
 // The numbers are checked by static_asserts in capture_store.cpp and printed by the
 // cross-build (firmware/cross/build.sh) from the linked image.
 #pragma once
