@@ -307,6 +307,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
       expect(!shown.includes(w.benThrowId), "another athlete's throw is not listed");
       expect(await page.$("[data-role=athlete]") === null, "no athlete picker for an athlete login");
       expect(!(await page.isVisible("#nav a[href='/squad']")), "no squad page for an athlete");
+      await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
       await screenshot(page, `${w.tag}-athlete-history`);
       await page.check(`li[data-throw-id="${w.anaThrowId}"] input[type=checkbox]`);
       await page.check(`li[data-throw-id="${w.anaThrowId2}"] input[type=checkbox]`);
