@@ -13,6 +13,7 @@ export function loadPlotly(): Promise<PlotlyModule> {
 
 export const BASE_LAYOUT: Record<string, unknown> = {
   margin: { l: 50, r: 16, t: 28, b: 44 },
+  autosize: true,
   paper_bgcolor: "rgba(0,0,0,0)",
   plot_bgcolor: "rgba(0,0,0,0)",
   font: { family: "system-ui, sans-serif", size: 12, color: "#1b2733" },
@@ -25,8 +26,13 @@ export const BASE_CONFIG: Record<string, unknown> = { responsive: true, displayl
 export async function drawFigure(root: HTMLElement, figure: { data?: unknown; layout?: unknown }): Promise<void> {
   const Plotly = await loadPlotly();
   const data = Array.isArray(figure.data) ? figure.data : [];
-  const layout = { ...BASE_LAYOUT, ...((figure.layout as Record<string, unknown> | undefined) ?? {}) };
+  const layout: Record<string, unknown> = { ...BASE_LAYOUT, ...((figure.layout as Record<string, unknown> | undefined) ?? {}) };
   delete layout.template; // the server's template would override our colours and fonts
+  // The legend goes below the plot, clear of the x-axis title, so narrow phone screens stay readable.
+  layout.legend = { ...((layout.legend as Record<string, unknown> | undefined) ?? {}), orientation: "h", y: -0.3, yanchor: "top" };
+  layout.margin = { ...((layout.margin as Record<string, unknown> | undefined) ?? {}), b: 90 };
+  delete layout.width;
+  delete layout.height;
   await Plotly.react(root, data, layout, BASE_CONFIG);
 }
 
