@@ -81,13 +81,18 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
     base = f"http://127.0.0.1:{port}"
     try:
         _wait_workers(base, proc)
+        workers = _worker_pids(proc.pid)
+        assert len(workers) == 4, workers  # four uvicorn worker processes, not one
+        cpu_before = {pid: _cpu_s(pid) for pid in workers}
         with httpx.Client(base_url=base, headers=coach.headers, timeout=120,
                           limits=httpx.Limits(max_connections=40)) as http:
             with ThreadPoolExecutor(max_workers=40) as pool:
                 responses = list(pool.map(lambda b: http.post("/api/throws", json=b), requests))
+        busy = [pid for pid in workers if _cpu_s(pid) - cpu_before[pid] > 0.05]
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+    assert len(busy) >= 2, busy  # the uploads were shared between workers on one database
     codes = [r.status_code for r in responses]
     assert set(codes) <= {200, 201}, [r.text for r in responses if r.status_code not in (200, 201)][:3]
     created = [r.json()["id"] for r in responses if r.status_code == 201]
@@ -117,3 +122,22 @@ def _wait_workers(base: str, proc: subprocess.Popen, timeout_s: float = 90.0) ->
             return
         time.sleep(0.25)
     raise AssertionError("server with 4 workers did not become healthy")
+
+
+def _worker_pids(parent: int) -> list[int]:
+    """uvicorn's worker processes: multiprocessing children of the serve process (the other
+    child is multiprocessing's resource tracker)."""
+    children = open(f"/proc/{parent}/task/{parent}/children").read().split()
+    pids = []
+    for pid in map(int, children):
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            if b"spawn_main" in fh.read():
+                pids.append(pid)
+    return pids
+
+
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a process (/proc/<pid>/stat fields 14 and 15)."""
+    with open(f"/proc/{pid}/stat") as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")

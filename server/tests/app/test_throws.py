@@ -146,6 +146,24 @@ def test_upload_over_the_size_limit_is_413_json(client, squad_setup):
     assert res.json() == {"detail": "Upload too large: the limit is 1000000 bytes"}
 
 
+def test_streamed_upload_without_a_length_is_cut_off_at_the_limit(client, db, squad_setup):
+    """A chunked body declares no Content-Length: the limit is enforced while reading."""
+    import json
+
+    coach, _, athlete = squad_setup
+    body = json.dumps(upload_body(athlete.id, bytes(800_000))).encode()
+
+    def chunks():
+        for start in range(0, len(body), 64_000):
+            yield body[start:start + 64_000]
+
+    res = client.post("/api/throws", content=chunks(), headers={**coach.headers, "Content-Type": "application/json"})
+    assert res.request.headers.get("transfer-encoding") == "chunked" and "content-length" not in res.request.headers
+    assert res.status_code == 413
+    assert res.json() == {"detail": "Upload too large: the limit is 1000000 bytes"}
+    assert count(db, Throw) == 0
+
+
 def test_invalid_metadata_gets_a_short_message(client, squad_setup, simulated):
     coach, _, athlete = squad_setup
     res = client.post("/api/throws", json=upload_body(athlete.id, simulated[1], implement_kg=0), headers=coach.headers)
