@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime as dt
 import os
+import sqlite3
 import subprocess
 import sys
 import time
@@ -94,6 +95,11 @@ def test_serve_runs_migrations_and_serves_api_and_placeholder(tmp_path):
         body = _wait_health(f"http://127.0.0.1:{port}", proc)
         assert body["database"] == "sqlite"
         assert (tmp_path / "data" / "moladis.db").exists()
+        # The schema is there at the head revision before the first request: migrations ran on start.
+        with sqlite3.connect(tmp_path / "data" / "moladis.db") as conn:
+            assert conn.execute("SELECT version_num FROM alembic_version").fetchall() == [(_head_revision(),)]
+            tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        assert {"users", "squads", "athletes", "throws"} <= tables
         page = httpx.get(f"http://127.0.0.1:{port}/squads/1")
         assert "The web build is missing" in page.text
     finally:
@@ -114,3 +120,11 @@ def _wait_health(base: str, proc: subprocess.Popen, timeout_s: float = 60.0) -> 
             pass
         time.sleep(0.2)
     raise AssertionError("server did not become healthy")
+
+
+def _head_revision() -> str:
+    from alembic.script import ScriptDirectory
+
+    from moladis.app.core.db import alembic_config
+
+    return ScriptDirectory.from_config(alembic_config("sqlite://")).get_current_head()

@@ -81,3 +81,12 @@ def test_dockerfile_serves_with_known_settings():
     assert env_names and env_names <= set(config.ENV_NAMES)
     assert "MOLADIS_SECRET_KEY" not in text  # never baked into an image
     assert "/api/health" in text
+
+
+def test_server_port_is_the_same_in_command_healthcheck_and_mapping(compose):
+    server = compose["services"]["server"]
+    command = server["command"]
+    port = command[command.index("--port") + 1]
+    assert command[command.index("--host") + 1] == "0.0.0.0"  # reachable from the port mapping
+    assert f"127.0.0.1:{port}/api/health" in " ".join(server["healthcheck"]["test"])
+    assert [str(p).rsplit(":", 1)[1] for p in server["ports"]] == [port]
