@@ -5,9 +5,16 @@
 
 namespace moladis {
 
+// The core's BMI270 entry (its scales are tested against spec.json: sensor_scales_test.cpp)
+// at the 400 Hz the part really runs; copied rather than retyped so the two cannot drift.
+// Safe across translation units: core::kBmi270Bmm150 is constant-initialised.
 const core::SensorConfig kBmi270Bmm150At400Hz = {
-    "bmi270", frame_spec::SensorModel::Bmi270Bmm150, 400000u, 16, 2000, 1300,
-    488281u, 60976u, 312500u, true, 32767,  // gyro: 16.4 LSB per dps (SPEC 4.1)
+    core::kBmi270Bmm150.name,           core::kBmi270Bmm150.model,
+    400000u,                            core::kBmi270Bmm150.accel_range_g,
+    core::kBmi270Bmm150.gyro_range_dps, core::kBmi270Bmm150.mag_range_uT,
+    core::kBmi270Bmm150.accel_scale_ng, core::kBmi270Bmm150.gyro_scale_udps,
+    core::kBmi270Bmm150.mag_scale_pT,   core::kBmi270Bmm150.has_mag,
+    core::kBmi270Bmm150.accel_clip_counts,
 };
 
 int8_t Bmi270Sensor::configure_sensor(struct bmi2_dev* dev) {
