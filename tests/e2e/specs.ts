@@ -205,6 +205,13 @@ export function specs(w: World): [string, () => Promise<void>][] {
       expectEqual(Number(await page.getAttribute("[data-role=peak]", "data-value")), detail.peak_speed_mps, "throw page peak speed");
       await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
       await screenshot(page, `${w.tag}-throw`);
+
+      // back on the capture page: still connected, the throw still there, no second connection
+      await page.click("#nav a[href='/capture']");
+      await page.waitForSelector("[data-role=device-panel][data-connected=moladis]");
+      expectEqual((await fakeLog(page)).connects, log.connects, "GATT connections after visiting other pages (none new)");
+      expectEqual(Number(await page.getAttribute("[data-role=server-peak]", "data-value")), detail.peak_speed_mps, "the throw still shown on the capture page");
+      expect((await colourfulPixels(page)) > MIN_PATH_PIXELS, "the capture page's path is drawn again");
     })],
 
     [t("a dropped notification is asked for again (RESEND) and the capture is whole"), () => withBrowser(`${w.tag}-resend`, async ({ page }) => {

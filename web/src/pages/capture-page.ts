@@ -45,12 +45,23 @@ interface ShownThrow {
   devicePeak_mps: number | null;
 }
 
+/** One capture page for the life of the tab: leaving it (to look at the history between
+ * throws) detaches its markup but keeps the device connected and any transfer running. */
+let kept: { root: HTMLElement; controller: CapturePage } | null = null;
+
 export function page(ctx: AppContext): Page {
   return {
-    mount(root) {
-      root.innerHTML = TEMPLATE;
-      const controller = new CapturePage(root, ctx);
-      return () => controller.dispose();
+    mount(container) {
+      if (!kept) {
+        const root = document.createElement("div");
+        root.className = "page";
+        root.innerHTML = TEMPLATE;
+        kept = { root, controller: new CapturePage(root, ctx) };
+      }
+      container.append(kept.root);
+      kept.controller.shownAgain();
+      const root = kept.root;
+      return () => root.remove();
     },
   };
 }
@@ -65,8 +76,8 @@ class CapturePage {
   private status: Status | null = null;
   private legacyValues: Uint8Array[] = [];
   private legacyTimer: ReturnType<typeof setTimeout> | null = null;
-  private disposed = false;
-  private readonly offs: (() => void)[] = [];
+  /** Listeners on the current link, removed when it is replaced. */
+  private readonly linkOffs: (() => void)[] = [];
 
   constructor(
     private readonly root: HTMLElement,
@@ -87,18 +98,15 @@ class CapturePage {
       event.preventDefault();
       void this.guard(() => this.save());
     });
-    this.offs.push(ctx.queue.subscribe(() => void this.renderLocalThrows()));
-    void this.renderLocalThrows();
-    void this.fillAthletes();
+    ctx.queue.subscribe(() => void this.renderLocalThrows()); // for the life of the tab, like the page
   }
 
-  dispose(): void {
-    this.disposed = true;
-    this.transfer?.cancel();
-    this.disconnect();
-    this.view?.dispose();
-    for (const off of this.offs) off();
+  /** Back on screen: the login may have changed, and uploads may have finished meanwhile. */
+  shownAgain(): void {
+    void this.fillAthletes();
+    void this.renderLocalThrows();
   }
+
 
   // ---- connecting -------------------------------------------------------------------------
 
@@ -122,7 +130,7 @@ class CapturePage {
   private async setupMoladis(link: MoladisLink): Promise<void> {
     this.link = link;
     await link.connect();
-    this.offs.push(
+    this.linkOffs.push(
       link.on("status", (status) => this.onStatus(status)),
       link.on("error", (error) => this.showError(error.message)),
       link.on("disconnected", () => {
@@ -141,7 +149,7 @@ class CapturePage {
     await link.connect();
     this.root.querySelector<HTMLElement>("[data-role=device-panel]")!.dataset.connected = "legacy";
     this.setDeviceLine(`${link.name} (thesis device): connected — throw, and the path appears when it stops sending`);
-    this.offs.push(
+    this.linkOffs.push(
       link.on("data", (value) => {
         this.legacyValues.push(value);
         this.renderLegacyProgress();
@@ -153,6 +161,7 @@ class CapturePage {
   }
 
   private disconnect(): void {
+    for (const off of this.linkOffs.splice(0)) off();
     this.link?.disconnect();
     this.legacy?.disconnect();
     this.sim?.dispose();
@@ -273,7 +282,6 @@ class CapturePage {
   // ---- the throw ----------------------------------------------------------------------------
 
   private async showThrow(shown: ShownThrow, notes: string[]): Promise<void> {
-    if (this.disposed) return;
     shown.devicePeak_mps = shown.path ? peakSpeed_mps(shown.path) : null;
     this.shown = shown;
     const section = el(this.root, "throw");
@@ -313,19 +321,20 @@ class CapturePage {
   private async fillAthletes(): Promise<void> {
     const select = el<HTMLSelectElement>(this.root, "athlete");
     const hint = el(this.root, "login-hint");
+    hint.hidden = this.ctx.user !== null;
+    select.disabled = this.ctx.user === null;
     if (!this.ctx.user) {
-      hint.hidden = false;
-      select.disabled = true;
+      select.replaceChildren();
       return;
     }
     const { athletes, offline } = await loadAthletes(this.ctx.db);
-    if (this.disposed) return;
+    const chosen = select.value; // keep the coach's choice when the page is shown again
     select.replaceChildren(
       ...athletes.map((a) => {
         const option = document.createElement("option");
         option.value = String(a.id);
         option.textContent = a.name;
-        if (a.user_id === this.ctx.user?.id) option.selected = true;
+        option.selected = chosen ? String(a.id) === chosen : a.user_id === this.ctx.user?.id;
         return option;
       }),
     );
@@ -369,7 +378,7 @@ class CapturePage {
     if (this.shown?.id !== record.id || this.root.dataset.serverShown === record.id) return;
     this.root.dataset.serverShown = record.id;
     const detail: ThrowDetail = await call(api.GET("/api/throws/{throw_id}", { params: { path: { throw_id: record.id } } }));
-    if (this.disposed || this.shown?.id !== record.id) return;
+    if (this.shown?.id !== record.id) return;
     el(this.root, "server-peak").textContent = fmt(detail.peak_speed_mps, 2, "m/s");
     el(this.root, "server-peak").dataset.value = String(detail.peak_speed_mps);
     this.renderFlags(detail.flag_messages.map((f) => f.message));
@@ -385,7 +394,6 @@ class CapturePage {
 
   private async renderLocalThrows(): Promise<void> {
     const rows = (await allThrows(this.ctx.db)).slice(0, 12);
-    if (this.disposed) return;
     const list = el(this.root, "local");
     el(this.root, "local-section").hidden = rows.length === 0;
     renderLocalThrows(list, rows, {
@@ -423,7 +431,6 @@ class CapturePage {
     try {
       await fn();
     } catch (error) {
-      if (this.disposed) return;
       if (error instanceof DeviceError && error.code === "cancelled") {
         this.setDeviceLine("No device chosen.");
         return;
