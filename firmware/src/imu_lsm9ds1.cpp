@@ -4,6 +4,7 @@
 #include "imu_lsm9ds1.h"
 
 #include <Arduino.h>
+#include <stdint.h>
 
 namespace moladis {
 
@@ -92,7 +93,12 @@ void Lsm9ds1Imu::refill() {
   if (readRegisters(kAddrMag, kStatusRegM, &status_m, 1) && (status_m & 0x08) != 0) {
     uint8_t m[6];
     if (readRegisters(kAddrMag, kOutXLM | kAutoIncrementM, m, 6)) {
-      for (int a = 0; a < 3; ++a) mag_[a] = le16(m + 2 * a);
+      // The LSM9DS1's magnetometer X points opposite to its accelerometer/gyroscope X (datasheet
+      // figure "Pin indicator and axes"); SPEC 4.2 sends all nine in the accel/gyro axes.
+      const int16_t mx = le16(m);
+      mag_[0] = mx == INT16_MIN ? INT16_MAX : static_cast<int16_t>(-mx);
+      mag_[1] = le16(m + 2);
+      mag_[2] = le16(m + 4);
     }
   }
   // The FIFO holds samples taken every kPeriodUs; the newest was taken about now.
