@@ -1,6 +1,6 @@
 import "fake-indexeddb/auto";
 import { afterEach, beforeEach, describe, expect, it } from "vitest";
-import { allThrows, openThrowDb, type StoredThrow, type ThrowDb } from "./throw-db";
+import { allThrows, openThrowDb, saveDraft, type StoredThrow, type ThrowDb } from "./throw-db";
 import { backoffDelay_ms, UploadQueue, type UploadOutcome } from "./upload-queue";
 
 let dbCounter = 0;
@@ -116,6 +116,19 @@ describe("UploadQueue", () => {
     expect(server.calls).toEqual(["a", "a"]);
     expect(server.stored.size).toBe(1);
     expect((await allThrows(db))[0]?.server_throw_id).toBe(1);
+  });
+
+  it("a draft (received, not saved yet) stays on the phone and is never uploaded until saved", async () => {
+    const server = new FakeServer();
+    const queue = new UploadQueue(db, server.upload, new ManualClock());
+    await saveDraft(db, { id: "d", created_ms: 1, capture_log: new Uint8Array([1, 2, 3]), device_peak_speed_mps: 19 });
+    await queue.flush({ ignoreBackoff: true });
+    expect(server.calls).toEqual([]);
+    expect((await allThrows(db)).map((r) => r.status)).toEqual(["draft"]);
+    await queue.enqueue(sample("d", 1));
+    await queue.flush();
+    expect(server.calls).toEqual(["d"]);
+    expect((await allThrows(db)).map((r) => [r.id, r.status, r.athlete_id])).toEqual([["d", "uploaded", 7]]);
   });
 
   it("concurrent flushes do not upload a throw twice", async () => {
