@@ -24,10 +24,9 @@ fi
 [ -x .venv/bin/moladis ] || { echo "e2e: .venv missing: run make setup" >&2; echo "0 passed, 1 failed"; exit 1; }
 [ -d web/node_modules ] || (cd web && npm ci --no-audit --no-fund)
 
-if [ ! -x build/firmware/moladis-devsim ]; then
-  cmake -S firmware -B build/firmware -DCMAKE_BUILD_TYPE=Debug >/dev/null
-  cmake --build build/firmware -j2 --target moladis-devsim >/dev/null
-fi
+# The device simulator, rebuilt if the firmware changed (incremental: quick when up to date).
+[ -f build/firmware/CMakeCache.txt ] || cmake -S firmware -B build/firmware -DCMAKE_BUILD_TYPE=Debug >/dev/null
+cmake --build build/firmware -j2 --target moladis-devsim >/dev/null
 (cd web && npx vite build --logLevel error)
 
 # Node resolves playwright-core for tests/e2e from here (node_modules/ is gitignored).
