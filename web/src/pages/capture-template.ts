@@ -34,7 +34,7 @@ export const TEMPLATE = `
   <section class="card" data-role="transfer" hidden>
     <h2>Transfer <span class="muted" data-role="phase"></span></h2>
     <progress data-role="progress" value="0" max="1"></progress>
-    <p data-role="progress-text" class="mono"></p>
+    <p data-role="progress-text" class="mono" aria-live="polite"></p>
     <ul data-role="notes" class="notes"></ul>
   </section>
   <section class="card" data-role="throw" hidden>
