@@ -12,14 +12,14 @@ PORT ?= 8000
 
 WEB_SOURCES := $(shell find web/src web/public web/index.html web/vite.config.ts -type f 2>/dev/null)
 
-.PHONY: help setup setup-test run test system-packages firmware clean
+.PHONY: help setup setup-test run test system-packages firmware testees clean
 
 help:
 	@echo "make run    install what the app needs and start it on http://$(HOST):$(PORT)"
 	@echo "make test   install what the tests need and run every suite"
 	@echo "make setup  the project set-up alone (.venv, node_modules, web build)"
 
-setup: $(VENV)/.stamp web/node_modules/.stamp web/dist/index.html
+setup: $(VENV)/.stamp web/node_modules/.stamp web/dist/index.html testees
 
 $(VENV)/.stamp: requirements.lock server/pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -47,8 +47,12 @@ firmware: system-packages
 	cmake -S firmware -B build/firmware -DCMAKE_BUILD_TYPE=Debug >/dev/null
 	cmake --build build/firmware -j2
 
-setup-test: setup system-packages firmware
+# The conformance testees (tests/conformance/testee-*): the TS bundle, and the C++ testee alone
+# (the full firmware build is left to `make test`).
+testees: web/node_modules/.stamp
 	@bash scripts/build-testees.sh
+
+setup-test: setup system-packages firmware
 
 test: setup-test
 	@bash scripts/run-all-tests.sh
