@@ -84,10 +84,17 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
         workers = _worker_pids(proc.pid)
         assert len(workers) == 4, workers  # four uvicorn worker processes, not one
         cpu_before = {pid: _cpu_s(pid) for pid in workers}
+        # All 200 in flight at once: one connection and one thread each, released together.
+        start = threading.Barrier(len(requests))
+
+        def send(body: dict) -> httpx.Response:
+            start.wait()
+            return http.post("/api/throws", json=body)
+
         with httpx.Client(base_url=base, headers=coach.headers, timeout=120,
-                          limits=httpx.Limits(max_connections=40)) as http:
-            with ThreadPoolExecutor(max_workers=40) as pool:
-                responses = list(pool.map(lambda b: http.post("/api/throws", json=b), requests))
+                          limits=httpx.Limits(max_connections=len(requests))) as http:
+            with ThreadPoolExecutor(max_workers=len(requests)) as pool:
+                responses = list(pool.map(send, requests))
         busy = [pid for pid in workers if _cpu_s(pid) - cpu_before[pid] > 0.05]
     finally:
         proc.terminate()

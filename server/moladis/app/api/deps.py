@@ -43,30 +43,51 @@ def get_current_user(db: SessionDep, token: TokenDep, settings: SettingsDep) -> 
     user = db.get(User, user_id) if user_id is not None else None
     if user is None or not user.is_active:
         raise HTTPException(401, CREDENTIALS_ERROR, headers={"WWW-Authenticate": "Bearer"})
+    release_connection(db)
     return user
+
+
+def release_connection(db: Session) -> None:
+    """End the read transaction so the pooled connection goes back before the next dependency
+    or the route runs. FastAPI runs each sync dependency and the route as separate thread-pool
+    jobs; a connection held between them is held by no thread, and with more requests in
+    flight than pooled connections, threads waiting for a connection can take every thread
+    slot while the requests holding the connections wait for a slot (tests/app/
+    test_concurrency.py, 200 uploads at once). Loaded rows stay usable (expire_on_commit=False)."""
+    db.commit()
 
 
 CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
 def visible_squad(squad_id: int, db: SessionDep, user: CurrentUser) -> Squad:
-    return access.get_squad(db, user=user, squad_id=squad_id)
+    squad = access.get_squad(db, user=user, squad_id=squad_id)
+    release_connection(db)
+    return squad
 
 
 def visible_athlete(athlete_id: int, db: SessionDep, user: CurrentUser) -> Athlete:
-    return access.get_athlete(db, user=user, athlete_id=athlete_id)
+    athlete = access.get_athlete(db, user=user, athlete_id=athlete_id)
+    release_connection(db)
+    return athlete
 
 
 def visible_session(session_id: int, db: SessionDep, user: CurrentUser) -> TrainingSession:
-    return access.get_session(db, user=user, session_id=session_id)
+    session = access.get_session(db, user=user, session_id=session_id)
+    release_connection(db)
+    return session
 
 
 def visible_device(device_id: int, db: SessionDep, user: CurrentUser) -> Device:
-    return access.get_device(db, user=user, device_id=device_id)
+    device = access.get_device(db, user=user, device_id=device_id)
+    release_connection(db)
+    return device
 
 
 def visible_throw(throw_id: uuid.UUID, db: SessionDep, user: CurrentUser) -> Throw:
-    return access.get_throw(db, user=user, throw_id=throw_id)
+    throw = access.get_throw(db, user=user, throw_id=throw_id)
+    release_connection(db)
+    return throw
 
 
 VisibleSquad = Annotated[Squad, Depends(visible_squad)]
