@@ -12,11 +12,14 @@ import time
 import uuid
 from concurrent.futures import ThreadPoolExecutor
 
+import fastapi.routing
 import httpx
 import pytest
+from fastapi.routing import APIRoute
 from sqlalchemy import func, select
 
 from moladis.app import schemas
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud.throws import create_throw
 from moladis.app.models import Device, Throw, ThrowData
 from moladis.frames import decode_capture_log, encode_capture_log
@@ -72,13 +75,7 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
     requests = [bodies[i % distinct] for i in range(200)]  # every UUID four times
     random.Random(4).shuffle(requests)
 
-    port = pg.free_port()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("MOLADIS_")}
-    env.update(MOLADIS_DATABASE_URL=backend.url, MOLADIS_SECRET_KEY=SECRET, MOLADIS_DATA_DIR=str(tmp_path),
-               MOLADIS_WEB_DIST=str(tmp_path / "none"))
-    proc = subprocess.Popen([sys.executable, "-m", "moladis.cli", "serve", "--port", str(port), "--workers", "4"],
-                            env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    base = f"http://127.0.0.1:{port}"
+    proc, base = _serve(backend, tmp_path)
     try:
         _wait_workers(base, proc)
         workers = _worker_pids(proc.pid)
@@ -113,6 +110,96 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
     for r in responses:
         by_id.setdefault(r.json()["id"], set()).add(r.json()["peak_speed_mps"])
     assert all(len(v) == 1 for v in by_id.values())  # repeats answered with the stored throw
+
+
+@pytest.mark.parametrize("backend", ["postgresql"], indirect=True)
+def test_four_workers_200_concurrent_reads(backend, world, simulated, tmp_path):
+    """200 GETs in flight at once (throw detail, throw list, trends): more than the pool holds
+    per worker. Routes that returned ORM rows used to keep their read transaction open while
+    waiting for the thread that serializes them (api/release.py); that starved like uploads."""
+    coach = world.user("coach")
+    athletes = [world.athlete(world.squad(coach), f"R{i}") for i in range(5)]
+    logs = _distinct_logs(simulated[2], 10)
+    with backend.session() as db:
+        user = db.get(type(coach.user), coach.id)
+        for i, log in enumerate(logs):
+            create_throw(db, user=user, payload=schemas.ThrowCreate(
+                **upload_body(athletes[i % 5].id, log, id=uuid.UUID(int=1000 + i))))
+    paths = ([f"/api/throws/{uuid.UUID(int=1000 + i % 10)}" for i in range(100)]
+             + [f"/api/throws?athlete_id={athletes[i % 5].id}" for i in range(50)]
+             + [f"/api/athletes/{athletes[i % 5].id}/trends" for i in range(50)])
+    random.Random(5).shuffle(paths)
+
+    proc, base = _serve(backend, tmp_path)
+    try:
+        _wait_workers(base, proc)
+        assert len(_worker_pids(proc.pid)) == 4
+        start = threading.Barrier(len(paths), timeout=30)
+
+        def get(path: str) -> tuple[str, int, object, float]:
+            start.wait()
+            t0 = time.monotonic()
+            r = http.get(path)
+            return path, r.status_code, r.json(), time.monotonic() - t0
+
+        # Bounded: a starved pool shows as timeouts (pool_timeout is 30 s), not as a hang.
+        with httpx.Client(base_url=base, headers=coach.headers, timeout=25,
+                          limits=httpx.Limits(max_connections=len(paths))) as http:
+            t0 = time.monotonic()
+            with ThreadPoolExecutor(max_workers=len(paths)) as pool:
+                results = list(pool.map(get, paths))
+            wall_s = time.monotonic() - t0
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+    bad = [(p, code, body) for p, code, body, _ in results if code != 200]
+    assert not bad, (len(bad), bad[:3])
+    for path, _, body, _ in results:
+        if path.endswith("/trends"):
+            assert body["count"] == 2 and len(body["per_throw"]) == 2  # two throws per athlete
+        elif "?" in path:
+            assert len(body) == 2 and all(t["athlete_id"] == int(path.rsplit("=", 1)[1]) for t in body)
+        else:
+            assert body["id"] == path.rsplit("/", 1)[1] and len(body["server_trajectory"]["time_s"]) > 10
+    slowest_s = max(r[3] for r in results)
+    print(f"200 concurrent reads on 4 workers: wall {wall_s:.2f} s, slowest request {slowest_s:.2f} s")
+
+
+@pytest.mark.parametrize("backend", ["postgresql"], indirect=True)
+def test_no_connection_is_held_while_fastapi_serializes(backend, app, client, world, simulated, monkeypatch):
+    """The invariant behind the test above, checked on every response FastAPI serializes: the
+    route's job gave its connection back (api/release.py). Without it the detail and list
+    routes hold one here, and with enough requests in flight that starves the pool."""
+    assert all(isinstance(r, ReleasingRoute) for r in app.routes
+               if isinstance(r, APIRoute) and r.path.startswith("/api"))  # new routers too
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "S")
+    throw_id = client.post("/api/throws", json=upload_body(athlete.id, simulated[2]),
+                           headers=coach.headers).json()["id"]
+    held: list[int] = []
+    serialize = fastapi.routing.serialize_response
+
+    async def checking(**kwargs):  # noqa: ANN003, ANN202
+        held.append(app.state.engine.pool.checkedout())
+        return await serialize(**kwargs)
+
+    monkeypatch.setattr(fastapi.routing, "serialize_response", checking)
+    for path in (f"/api/throws/{throw_id}", f"/api/throws?athlete_id={athlete.id}", "/api/squads",
+                 f"/api/athletes/{athlete.id}", "/api/health", "/api/devices"):
+        r = client.get(path, headers=coach.headers)
+        assert r.status_code == 200, (path, r.text)
+    assert len(held) == 6 and held == [0] * 6, held
+
+
+def _serve(backend, tmp_path) -> tuple[subprocess.Popen, str]:  # noqa: ANN001
+    """`moladis serve` with 4 workers on the test's PostgreSQL."""
+    port = pg.free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MOLADIS_")}
+    env.update(MOLADIS_DATABASE_URL=backend.url, MOLADIS_SECRET_KEY=SECRET, MOLADIS_DATA_DIR=str(tmp_path),
+               MOLADIS_WEB_DIST=str(tmp_path / "none"))
+    proc = subprocess.Popen([sys.executable, "-m", "moladis.cli", "serve", "--port", str(port), "--workers", "4"],
+                            env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return proc, f"http://127.0.0.1:{port}"
 
 
 def _wait_workers(base: str, proc: subprocess.Popen, timeout_s: float = 90.0) -> None:

@@ -7,10 +7,11 @@ from fastapi import APIRouter, Query, Response
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleAthlete
 from moladis.app.api.responses import PrebuiltJSON
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import squads as crud
 from moladis.app.crud.stats import athlete_trends
 
-router = APIRouter(prefix="/athletes", tags=["athletes"])
+router = APIRouter(route_class=ReleasingRoute, prefix="/athletes", tags=["athletes"])
 
 
 @router.get("")

@@ -7,10 +7,11 @@ from fastapi.security import OAuth2PasswordRequestForm
 
 from moladis.app import schemas
 from moladis.app.api.deps import SessionDep, SettingsDep
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.core.security import create_access_token
 from moladis.app.crud.users import LoginThrottled, authenticate
 
-router = APIRouter(prefix="/auth", tags=["auth"])
+router = APIRouter(route_class=ReleasingRoute, prefix="/auth", tags=["auth"])
 
 
 @router.post("/token", responses={429: {"model": schemas.ErrorPublic, "description": "Too many failed logins"}})

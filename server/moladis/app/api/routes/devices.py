@@ -4,9 +4,10 @@ from fastapi import APIRouter, Response
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleDevice
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import devices as crud
 
-router = APIRouter(prefix="/devices", tags=["devices"])
+router = APIRouter(route_class=ReleasingRoute, prefix="/devices", tags=["devices"])
 
 
 @router.get("")

@@ -11,12 +11,13 @@ from fastapi.responses import HTMLResponse
 
 from moladis.app import figures, report, schemas
 from moladis.app.api.deps import SessionDep, VisibleAthlete, VisibleSquad, VisibleThrow
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import throws as crud
 from moladis.app.crud.stats import athlete_trends, squad_comparison
 from moladis.app.models import Squad, Throw
 from sqlalchemy import select
 
-router = APIRouter()
+router = APIRouter(route_class=ReleasingRoute)
 
 HISTORY_COLUMNS = (
     "throw_id", "captured_at", "implement_kg", "peak_speed_mps", "peak_time_s", "release_height_m",

@@ -5,8 +5,9 @@ from sqlalchemy import text
 
 from moladis.app import schemas
 from moladis.app.api.deps import SessionDep, SettingsDep
+from moladis.app.api.release import ReleasingRoute
 
-router = APIRouter(tags=["health"])
+router = APIRouter(route_class=ReleasingRoute, tags=["health"])
 
 
 def _pipeline_version() -> str:

@@ -4,9 +4,10 @@ from fastapi import APIRouter, Response
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleSession
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import squads as crud
 
-router = APIRouter(prefix="/sessions", tags=["sessions"])
+router = APIRouter(route_class=ReleasingRoute, prefix="/sessions", tags=["sessions"])
 
 
 @router.get("")

@@ -7,10 +7,11 @@ from fastapi import APIRouter, Response
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleSquad
 from moladis.app.api.responses import PrebuiltJSON
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import squads as crud
 from moladis.app.crud.stats import squad_comparison
 
-router = APIRouter(prefix="/squads", tags=["squads"])
+router = APIRouter(route_class=ReleasingRoute, prefix="/squads", tags=["squads"])
 
 
 @router.get("")

@@ -7,12 +7,13 @@ from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleThrow, release_connection
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import access
 from moladis.app.crud import throws as crud
 from moladis.app.models import Athlete, Role, Throw
 from moladis.kinematics import FLAG_MESSAGES, PIPELINE_VERSION
 
-router = APIRouter(prefix="/throws", tags=["throws"])
+router = APIRouter(route_class=ReleasingRoute, prefix="/throws", tags=["throws"])
 
 UPLOAD_RESPONSES = {
     200: {"model": schemas.ThrowPublic, "description": "Already stored (same id): the stored throw"},

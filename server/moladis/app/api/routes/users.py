@@ -5,12 +5,13 @@ from sqlalchemy import select
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep
+from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import access
 from moladis.app.crud.errors import ForbiddenError
 from moladis.app.crud import users as crud
 from moladis.app.models import Role, User
 
-router = APIRouter(prefix="/users", tags=["users"])
+router = APIRouter(route_class=ReleasingRoute, prefix="/users", tags=["users"])
 
 
 def _public(db, user: User) -> schemas.UserPublic:  # noqa: ANN001
