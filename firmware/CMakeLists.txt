@@ -66,9 +66,11 @@ endif()
 
 find_package(GTest REQUIRED)
 file(GLOB MOLADIS_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
-add_executable(core_tests ${MOLADIS_CORE_TESTS} tools/capture_csv.cpp)
+# json.cpp: the codec's host JSON reader (std only), so tests read spec.json the one way.
+add_executable(core_tests ${MOLADIS_CORE_TESTS} tools/capture_csv.cpp
+  lib/frame_spec/host/src/json.cpp)
 target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
-  ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+  ${CMAKE_CURRENT_SOURCE_DIR}/tools ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/host/include)
 target_link_libraries(core_tests PRIVATE moladis_core_asan GTest::gtest GTest::gtest_main)
 target_compile_options(core_tests PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(core_tests PRIVATE

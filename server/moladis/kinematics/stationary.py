@@ -61,17 +61,7 @@ def detect_stationary(
     moving = (np.linalg.norm(gyro_dps, axis=1) > settings.gyro_threshold_dps) | (
         np.abs(accel_norm - 1.0) > settings.accel_threshold_g
     )
-    moving = _dilate(
-        moving,
-        int(round(settings.margin_before_s / sample_period_s)),
-        int(round(settings.margin_after_s / sample_period_s)),
-    )
-    still = ~moving
-    min_n = int(round(settings.min_still_s / sample_period_s))
-    for start, end in runs(still):
-        if end - start + 1 < min_n:
-            still[start : end + 1] = False
-    return still
+    return _still_from_moving(moving, sample_period_s, settings)
 
 
 @dataclass(frozen=True)
@@ -96,6 +86,13 @@ def detect_stationary_earth(
     """Boolean (N,): True where |gravity-removed earth acceleration| stays under the threshold,
     with motion widened by the margins (same widening as `detect_stationary`)."""
     moving = np.linalg.norm(accel_earth_mps2, axis=1) > settings.accel_threshold_mps2
+    return _still_from_moving(moving, sample_period_s, settings)
+
+
+def _still_from_moving(
+    moving: np.ndarray, sample_period_s: float, settings: StationarySettings | EarthStillSettings
+) -> np.ndarray:
+    """Widen motion by the margins, then drop still runs shorter than the minimum."""
     moving = _dilate(
         moving,
         int(round(settings.margin_before_s / sample_period_s)),

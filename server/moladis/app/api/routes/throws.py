@@ -6,7 +6,7 @@ import numpy as np
 from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
-from moladis.app.api.deps import CurrentUser, SessionDep, VisibleThrow, release_connection
+from moladis.app.api.deps import CurrentUser, SessionDep, VisibleThrow
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import access
 from moladis.app.crud import throws as crud
@@ -36,11 +36,7 @@ def upload_throw(
     with 200 instead of 201, and stores nothing."""
     throw, created = crud.create_throw(db, user=user, payload=payload)
     response.status_code = 201 if created else 200
-    public = schemas.ThrowPublic.model_validate(throw)
-    # Give the connection back before FastAPI serializes in another thread-pool job: with many
-    # uploads in flight, connections held between jobs starve the pool (deps.release_connection).
-    release_connection(db)
-    return public
+    return schemas.ThrowPublic.model_validate(throw)
 
 
 @router.get("")
