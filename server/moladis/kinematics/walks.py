@@ -54,8 +54,11 @@ WALK_CONFIGS = (WALK_SETTINGS, WALK_SETTINGS_EVERY_STANCE, WALK_SETTINGS_XIO_RUL
 
 
 def default_walk_dir() -> Path:
-    # server/moladis/kinematics -> repo root -> ../shared/data/xio-gait
-    return Path(__file__).resolve().parents[3].parent / "shared" / "data" / "xio-gait"
+    # A copy (MIT, with its licence) ships in bench/data so a bare clone can run the tests;
+    # the workplace's ../shared/data/xio-gait is the same two files.
+    repo = Path(__file__).resolve().parents[3]
+    shipped = repo / "bench" / "data" / "xio-gait"
+    return shipped if shipped.is_dir() else repo.parent / "shared" / "data" / "xio-gait"
 
 
 def read_xio_csv(path: Path) -> ImuSamples:
