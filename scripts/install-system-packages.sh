@@ -7,6 +7,7 @@ needed=(
   postgresql                # the throwaway PostgreSQL cluster the server tests start
   gcc-arm-none-eabi         # cross-build of the firmware core for the Cortex-M4F
   libnewlib-arm-none-eabi   # its C library
+  libstdc++-arm-none-eabi-newlib  # its C++ headers (<optional>, <cstdint>...): a fresh machine lacks them
   cmake g++ libgtest-dev    # host build and tests of the firmware core
 )
 missing=()
