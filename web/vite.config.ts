@@ -1,8 +1,9 @@
 /// <reference types="vitest/config" />
 import { createHash } from "node:crypto";
-import { readdirSync, readFileSync } from "node:fs";
-import { join, relative } from "node:path";
+import { readdirSync, readFileSync, statSync, writeFileSync } from "node:fs";
+import { join, relative, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
+import { brotliCompressSync, constants as zlibConstants, gzipSync } from "node:zlib";
 import { defineConfig, type Plugin } from "vite";
 
 const swTemplatePath = fileURLToPath(new URL("./src/sw/service-worker.js", import.meta.url));
@@ -16,15 +17,15 @@ function publicFiles(dir = publicDir): string[] {
   });
 }
 
-/** Files the service worker caches on install: everything but chunks that pull in plotly
- * (about 1.4 MB; cached at run time the first time a chart page opens). */
-type BundleItem = { type: "chunk"; moduleIds: string[] } | { type: "asset" };
+/** Files the service worker caches on install: every file of the build the app can load,
+ * plotly and three.js included, so a page opened for the first time offline still draws its
+ * charts (issue 13: the speed chart was blank offline until a chart page had been opened). */
+type BundleItem = { type: "chunk" } | { type: "asset" };
 
 function precacheList(bundle: Record<string, BundleItem>): string[] {
   const files = ["/", "/index.html", ...publicFiles()];
-  for (const [fileName, item] of Object.entries(bundle)) {
+  for (const fileName of Object.keys(bundle)) {
     if (fileName.endsWith(".map") || fileName === "sw.js" || fileName.startsWith(".vite/")) continue;
-    if (item.type === "chunk" && item.moduleIds.some((id) => id.includes("plotly.js-dist-min"))) continue;
     files.push(`/${fileName}`);
   }
   return files.sort();
@@ -46,15 +47,51 @@ function serviceWorker(): Plugin {
   };
 }
 
+/** Text-like files worth compressing; the PNG icons are compressed already. */
+const COMPRESSIBLE = /\.(js|mjs|css|html|svg|json|webmanifest|log|txt)$/;
+
+function filesUnder(dir: string): string[] {
+  return readdirSync(dir, { withFileTypes: true }).flatMap((entry) => {
+    const path = join(dir, entry.name);
+    return entry.isDirectory() ? filesUnder(path) : [path];
+  });
+}
+
+/** Brotli (quality 11) and gzip (level 9) copies beside each file, written once at build time so
+ * the server sends them as they are (server/moladis/app/web.py picks one by Accept-Encoding).
+ * A copy is kept only when it is smaller than the file. */
+function precompress(): Plugin {
+  let outDir = "";
+  return {
+    name: "moladis-precompress",
+    apply: "build",
+    configResolved(config) {
+      outDir = resolve(config.root, config.build.outDir);
+    },
+    closeBundle() {
+      for (const path of filesUnder(outDir)) {
+        if (!COMPRESSIBLE.test(path) || path.includes("/.vite/")) continue;
+        const raw = readFileSync(path);
+        const br = brotliCompressSync(raw, {
+          params: { [zlibConstants.BROTLI_PARAM_QUALITY]: 11, [zlibConstants.BROTLI_PARAM_SIZE_HINT]: statSync(path).size },
+        });
+        const gz = gzipSync(raw, { level: 9 });
+        if (br.length < raw.length) writeFileSync(`${path}.br`, br);
+        if (gz.length < raw.length) writeFileSync(`${path}.gz`, gz);
+      }
+    },
+  };
+}
+
 export default defineConfig({
   build: {
     outDir: "dist",
     emptyOutDir: true,
     manifest: true, // web/scripts/measure-bundle.ts reads it to size each page's initial JS
     sourcemap: false,
-    chunkSizeWarningLimit: 5000, // plotly is big and loaded lazily on purpose
+    chunkSizeWarningLimit: 1500, // plotly's cartesian bundle (~1.4 MB raw) is loaded lazily on purpose
   },
-  plugins: [serviceWorker()],
+  plugins: [serviceWorker(), precompress()],
   server: {
     proxy: { "/api": "http://127.0.0.1:8000" },
   },

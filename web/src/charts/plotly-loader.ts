@@ -1,13 +1,13 @@
 // plotly.js is about 1.4 MB: it is fetched only when a page with a chart opens (a dynamic
 // import makes its own chunk), so the capture page's first load stays small.
-type PlotlyApi = typeof import("plotly.js-dist-min");
+type PlotlyApi = typeof import("plotly.js-cartesian-dist-min");
 type PlotlyModule = Pick<PlotlyApi, "react" | "purge" | "Plots">;
 
 let loading: Promise<PlotlyModule> | null = null;
 
 export function loadPlotly(): Promise<PlotlyModule> {
   // The UMD bundle arrives as a default export; a plain ESM build would not have one.
-  loading ??= import("plotly.js-dist-min").then((m) => (m as unknown as { default?: PlotlyModule }).default ?? m);
+  loading ??= import("plotly.js-cartesian-dist-min").then((m) => (m as unknown as { default?: PlotlyModule }).default ?? m);
   return loading;
 }
 

@@ -1,6 +1,6 @@
-// The part of plotly.js this app calls. (plotly.js-dist-min ships no types, and the
+// The part of plotly.js this app calls. (plotly.js-cartesian-dist-min ships no types, and the
 // community types pull in all of plotly.js's; these four calls are all we need.)
-declare module "plotly.js-dist-min" {
+declare module "plotly.js-cartesian-dist-min" {
   export interface PlotlyFigure {
     data: unknown[];
     layout?: Record<string, unknown>;

@@ -1,10 +1,12 @@
-// MOLADIS service worker: the app shell and the capture page load offline.
-// Written by hand (vite.config.ts fills in this build's file list); /api is never cached,
-// because an upload must reach the server or stay in the IndexedDB queue, never a cache.
+// MOLADIS service worker: every file of the build (app shell, every page chunk, three.js and
+// plotly) is cached at install, so any page's code, and the capture page's speed chart, work
+// offline from the first visit. Written by hand (vite.config.ts fills in this build's file
+// list); /api is never cached, because an upload must reach the server or stay in the
+// IndexedDB queue, never a cache.
 const PRECACHE = __PRECACHE_FILES__;
 const VERSION = __CACHE_VERSION__;
 const SHELL_CACHE = `moladis-shell-${VERSION}`;
-const RUNTIME_CACHE = "moladis-runtime"; // hashed /assets/ files fetched later (plotly)
+const RUNTIME_CACHE = "moladis-runtime"; // hashed /assets/ files not in this build's list (an older tab's)
 
 self.addEventListener("install", (event) => {
   event.waitUntil(
