@@ -1,6 +1,8 @@
 import "./styles.css";
+import "./app/shell.css";
 import type { AppContext } from "./app/context";
 import { route, Router, type Page } from "./app/router";
+import { mountOfflineBanner } from "./app/offline-banner";
 import { loadUser } from "./app/session";
 import { openThrowDb } from "./storage/throw-db";
 import { UploadQueue } from "./storage/upload-queue";
@@ -10,6 +12,7 @@ async function start(): Promise<void> {
   const root = document.getElementById("app")!;
   const nav = document.getElementById("nav")!;
   const badge = document.getElementById("queue-badge") as HTMLAnchorElement;
+  const offlineBanner = mountOfflineBanner(document.querySelector<HTMLElement>("header.topbar")!);
   const db = await openThrowDb();
   const queue = new UploadQueue(db, uploadThrow);
 
@@ -23,6 +26,7 @@ async function start(): Promise<void> {
       const state = await loadUser(db);
       ctx.user = state.user;
       ctx.offline = state.offline;
+      offlineBanner.update(state.offline);
       renderNav(location.pathname);
       if (state.user && !state.offline) void queue.loggedIn();
     },

@@ -69,3 +69,35 @@ def test_report_is_self_contained_html(client, uploaded):
     assert f"personal best: {best:.2f} m/s" in page
     assert "<script src=" not in page  # plotly.js is inlined: opens offline
     assert "Plotly.newPlot" in page and len(page) > 1_000_000
+
+
+def test_squad_csv_has_every_athletes_throws_with_filters(client, world, uploaded, simulated):
+    coach, squad, ana, throws = uploaded
+    bo = world.athlete(squad, "Bo")
+    bo_throw = client.post("/api/throws", json=upload_body(bo.id, simulated[1], implement_kg=1.0), headers=coach.headers)
+    assert bo_throw.status_code == 201, bo_throw.text
+    res = client.get(f"/api/squads/{squad.id}/throws.csv", headers=coach.headers)
+    assert res.status_code == 200 and res.headers["content-type"].startswith("text/csv")
+    assert f'filename="squad-{squad.id}-throws.csv"' in res.headers["content-disposition"]
+    header = res.text.split("\n")[0].split(",")
+    assert header[:3] == ["athlete_id", "athlete_name", "throw_id"] and "peak_speed_mps" in header
+    rows = list(csv.DictReader(io.StringIO(res.text)))
+    # "Ana <b>" sorts before "Bo"; each athlete's throws oldest first.
+    ana_ids = [t["id"] for t in sorted(throws, key=lambda t: t["captured_at"])]
+    assert [r["throw_id"] for r in rows] == [*ana_ids, bo_throw.json()["id"]]
+    assert [r["athlete_name"] for r in rows] == ["Ana <b>"] * 3 + ["Bo"]
+    # The athlete CSV's columns carry the same values.
+    ana_csv = list(csv.DictReader(io.StringIO(client.get(f"/api/athletes/{ana.id}/throws.csv", headers=coach.headers).text)))
+    assert [{k: r[k] for k in ana_csv[0]} for r in rows[:3]] == ana_csv
+    only_075 = list(csv.DictReader(io.StringIO(
+        client.get(f"/api/squads/{squad.id}/throws.csv?implement_kg=0.75", headers=coach.headers).text)))
+    assert [r["implement_kg"] for r in only_075] == ["0.75"]
+    none = client.get(f"/api/squads/{squad.id}/throws.csv?date_from=2001-01-01&date_to=2001-01-02", headers=coach.headers)
+    assert none.text == ",".join(header) + "\n"
+
+
+def test_squad_csv_is_404_for_another_coach(client, world, uploaded):
+    _, squad, _, _ = uploaded
+    other = world.user("coach")
+    res = client.get(f"/api/squads/{squad.id}/throws.csv", headers=other.headers)
+    assert res.status_code == 404 and res.json() == {"detail": "Squad not found"}

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { escapeHtml, matchRoute, route, type Page } from "./router";
+import { escapeHtml, matchRoute, pageTitle, route, type Page } from "./router";
 
 const page: Page = { mount: () => () => {} };
 const routes = [route("/capture", async () => page), route("/history/:athlete_id", async () => page), route("/throws/:throw_id", async () => page)];
@@ -19,4 +19,10 @@ describe("matchRoute", () => {
 
 it("escapeHtml neutralises markup", () => {
   expect(escapeHtml(`<img src=x onerror="a">&'`)).toBe("&#60;img src=x onerror=&#34;a&#34;&#62;&#38;&#39;");
+});
+
+it("pageTitle puts the page's heading before the app name", () => {
+  expect(pageTitle("Throw of  Ana\n Atleta")).toBe("Throw of Ana Atleta · MOLADIS");
+  expect(pageTitle("")).toBe("MOLADIS");
+  expect(pageTitle(null)).toBe("MOLADIS");
 });

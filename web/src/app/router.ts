@@ -38,9 +38,29 @@ export function matchRoute(
   return null;
 }
 
+export const APP_NAME = "MOLADIS";
+
+/** "Ana Atleta · MOLADIS": the page's own heading first, so tabs and history entries differ. */
+export function pageTitle(heading: string | null | undefined): string {
+  const text = (heading ?? "").replace(/\s+/g, " ").trim();
+  return text ? `${text} · ${APP_NAME}` : APP_NAME;
+}
+
+/** After a page is drawn: its title from its heading, and (after a navigation, not on the first
+ * load) keyboard and screen-reader focus on that heading, as a full page load would put it. */
+function announcePage(container: HTMLElement, moveFocus: boolean): void {
+  const heading = container.querySelector<HTMLElement>("h1");
+  document.title = pageTitle(heading?.textContent);
+  if (!heading || !moveFocus) return;
+  heading.tabIndex = -1; // focusable by script, not a tab stop
+  heading.focus({ preventScroll: true });
+  window.scrollTo(0, 0);
+}
+
 export class Router {
   private cleanup: (() => void) | null = null;
   private generation = 0;
+  private rendered = 0;
 
   constructor(
     private readonly routes: readonly Route[],
@@ -75,8 +95,10 @@ export class Router {
     container.className = "page";
     this.root.replaceChildren(container);
     this.onNavigate(pathname);
+    const moveFocus = this.rendered++ > 0;
     if (!found) {
       container.innerHTML = `<section class="card"><h1>Page not found</h1><p>No page at ${escapeHtml(pathname)}.</p><p><a href="/capture" data-link>Go to capture</a></p></section>`;
+      announcePage(container, moveFocus);
       return;
     }
     let cleanup: () => void;
@@ -88,6 +110,7 @@ export class Router {
       // Say so on the page (offline, server error, a bug) instead of leaving it blank.
       container.innerHTML = `<section class="card"><h1>This page did not load</h1><p class="error" data-role="page-error">${escapeHtml(error instanceof Error ? error.message : String(error))}</p><p><a href="${escapeHtml(location.pathname)}">Try again</a></p></section>`;
       console.error("page failed to load", error);
+      announcePage(container, moveFocus);
       return;
     }
     if (generation !== this.generation) {
@@ -95,6 +118,7 @@ export class Router {
       return;
     }
     this.cleanup = cleanup;
+    announcePage(container, moveFocus);
   }
 }
 

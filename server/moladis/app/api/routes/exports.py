@@ -10,11 +10,12 @@ from fastapi import APIRouter, Query, Response
 from fastapi.responses import HTMLResponse
 
 from moladis.app import figures, report, schemas
-from moladis.app.api.deps import SessionDep, VisibleAthlete, VisibleSquad, VisibleThrow
+from moladis.app.api.deps import CurrentUser, SessionDep, VisibleAthlete, VisibleSquad, VisibleThrow
 from moladis.app.api.release import ReleasingRoute
+from moladis.app.crud import access
 from moladis.app.crud import throws as crud
 from moladis.app.crud.stats import athlete_trends, squad_comparison
-from moladis.app.models import Squad, Throw
+from moladis.app.models import Athlete, Squad, Throw
 from sqlalchemy import select
 
 router = APIRouter(route_class=ReleasingRoute)
@@ -68,13 +69,39 @@ def export_athlete_csv(
         select(Throw).where(Throw.athlete_id == athlete.id),
         date_from=date_from, date_to=date_to, implement_kg=implement_kg,
     ).order_by(Throw.captured_at, Throw.id)
-    rows = (
-        [_fmt(t.id), t.captured_at.isoformat(), _fmt(t.implement_kg), _fmt(t.peak_speed_mps), _fmt(t.peak_time_s),
-         _fmt(t.release_height_m), _fmt(t.release_angle_deg), _fmt(t.clipped_ms), _fmt(t.measured_distance_m),
-         _fmt(t.session_id), _fmt(t.device_id), t.sensor_model, t.pipeline_version, ";".join(t.flags), t.notes]
-        for t in db.scalars(stmt)
-    )
+    rows = (_history_row(t) for t in db.scalars(stmt))
     return _csv(HISTORY_COLUMNS, rows, f"athlete-{athlete.id}-throws.csv")
+
+
+def _history_row(t: Throw) -> list[str]:
+    return [_fmt(t.id), t.captured_at.isoformat(), _fmt(t.implement_kg), _fmt(t.peak_speed_mps), _fmt(t.peak_time_s),
+            _fmt(t.release_height_m), _fmt(t.release_angle_deg), _fmt(t.clipped_ms), _fmt(t.measured_distance_m),
+            _fmt(t.session_id), _fmt(t.device_id), t.sensor_model, t.pipeline_version, ";".join(t.flags), t.notes]
+
+
+SQUAD_COLUMNS = ("athlete_id", "athlete_name", *HISTORY_COLUMNS)
+
+
+@router.get("/squads/{squad_id}/throws.csv", tags=["exports"], response_class=Response,
+            responses={200: {"content": {"text/csv": {}}}})
+def export_squad_csv(
+    squad: VisibleSquad,
+    user: CurrentUser,
+    db: SessionDep,
+    date_from: dt.date | None = None,
+    date_to: dt.date | None = None,
+    implement_kg: float | None = None,
+) -> Response:
+    """Every throw of the squad's athletes (same filters as the comparison), by athlete name then
+    oldest first; the athlete CSV's columns after athlete_id and athlete_name. Only the athletes
+    the caller may see one by one: a coach gets the whole squad, an athlete their own rows."""
+    stmt = crud.apply_filters(
+        select(Throw, Athlete.name).join(Athlete, Throw.athlete_id == Athlete.id)
+        .where(Athlete.squad_id == squad.id, access.athlete_filter(user)),
+        date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+    ).order_by(Athlete.name, Athlete.id, Throw.captured_at, Throw.id)
+    rows = ([str(t.athlete_id), name, *_history_row(t)] for t, name in db.execute(stmt))
+    return _csv(SQUAD_COLUMNS, rows, f"squad-{squad.id}-throws.csv")
 
 
 @router.get("/throws/{throw_id}/figures/speed", tags=["figures"])
