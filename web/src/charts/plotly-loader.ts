@@ -1,5 +1,6 @@
-// plotly.js is about 1.4 MB: it is fetched only when a page with a chart opens (a dynamic
-// import makes its own chunk), so the capture page's first load stays small.
+// plotly.js, the cartesian bundle (scatter, bar and box are all the app and the server's figures
+// draw): 1.4 MB, 377 KB as brotli. A dynamic import makes its own chunk, so a page's first
+// paint does not wait for it; the service worker still caches it at install for offline use.
 type PlotlyApi = typeof import("plotly.js-cartesian-dist-min");
 type PlotlyModule = Pick<PlotlyApi, "react" | "purge" | "Plots">;
 
@@ -31,9 +32,31 @@ export async function drawFigure(root: HTMLElement, figure: { data?: unknown; la
   // The legend goes below the plot, clear of the x-axis title, so narrow phone screens stay readable.
   layout.legend = { ...((layout.legend as Record<string, unknown> | undefined) ?? {}), orientation: "h", y: -0.3, yanchor: "top" };
   layout.margin = { ...((layout.margin as Record<string, unknown> | undefined) ?? {}), b: 90 };
+  keepTitleBelowToolbar(layout);
   delete layout.width;
   delete layout.height;
   await Plotly.react(root, data, layout, BASE_CONFIG);
+}
+
+/** plotly draws its toolbar over the top right corner of the figure, where a centred title
+ * runs on a phone. The title goes left-aligned just above the plot area instead, in a top
+ * margin taller than the toolbar (about 30 px), so the two never overlap. */
+const TITLE_TOP_MARGIN_PX = 64;
+
+function keepTitleBelowToolbar(layout: Record<string, unknown>): void {
+  const raw = layout.title;
+  if (raw === undefined || raw === null || raw === "") return;
+  const title: Record<string, unknown> = typeof raw === "string" ? { text: raw } : { ...(raw as Record<string, unknown>) };
+  if (!title.text) return;
+  layout.title = {
+    ...title,
+    x: 0, xref: "paper", xanchor: "left",
+    y: 1, yref: "paper", yanchor: "bottom",
+    pad: { b: 10 },
+    font: { size: 14, ...((title.font as Record<string, unknown> | undefined) ?? {}) },
+  };
+  const margin = layout.margin as Record<string, unknown>;
+  margin.t = Math.max(Number(margin.t) || 0, TITLE_TOP_MARGIN_PX);
 }
 
 export async function purgeChart(root: HTMLElement): Promise<void> {

@@ -4,6 +4,7 @@ import { api, call, downloadCsv, type AthletePublic, type AthleteTrends, type Th
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
+import { compareLabelAttr } from "../views/compare-label";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
 
 const RECENT_ROWS = 30;
@@ -83,7 +84,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       const isPb = pb?.throw_id === t.id;
       li.innerHTML = `
         <label class="row" style="display:flex;flex-direction:row;align-items:center;gap:.6rem">
-          <input type="checkbox" value="${t.id}" style="width:auto" aria-label="tick for comparison" />
+          <input type="checkbox" value="${t.id}" style="width:auto" aria-label="${compareLabelAttr(t)}" />
           <a href="/throws/${t.id}" data-link style="flex:1">
             <span>${fmtDate(t.captured_at)} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}</span>
             <strong class="${isPb ? "pb" : ""}" data-role="peak">${fmt(t.peak_speed_mps, 2, "m/s")}${isPb ? " PB" : ""}</strong>

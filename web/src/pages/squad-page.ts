@@ -1,16 +1,27 @@
-// Squad dashboard (coach): leaderboard, each athlete's distribution and trend, filters by
-// implement and date, CSV downloads.
-import { api, call, downloadCsv, type SquadComparison, type SquadPublic } from "../api/client";
+// Squad dashboard (coach): leaderboard with best, mean and median (sortable by any column),
+// each athlete's distribution and trend, filters by implement and date kept in the URL,
+// CSV downloads per athlete and for the whole squad.
+import { api, call, downloadCsv, type SquadPublic } from "../api/client";
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt } from "../app/dom";
 import type { Page } from "../app/router";
 import { BASE_CONFIG, BASE_LAYOUT, drawFigure, loadPlotly, purgeChart } from "../charts/plotly-loader";
+import { apiFilters, apiQueryString, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, type BoardRow, type BoardState, type SortKey } from "./squad-board";
+import "./squad-page.css";
 
-interface Filters {
-  implement_kg: number | null;
-  date_from: string | null;
-  date_to: string | null;
-}
+const IMPLEMENTS_KG = [0.75, 1, 1.5, 1.6, 1.75, 2];
+
+/** Column headers: label, sort key (none for rank and CSV), numeric alignment. */
+const COLUMNS: { label: string; key: SortKey | null; num: boolean }[] = [
+  { label: "#", key: null, num: false },
+  { label: "Athlete", key: "name", num: false },
+  { label: "Best (m/s)", key: "best", num: true },
+  { label: "Mean (m/s)", key: "mean", num: true },
+  { label: "Median (m/s)", key: "median", num: true },
+  { label: "Throws", key: "count", num: true },
+  { label: "Trend (m/s per week)", key: "trend", num: true },
+  { label: "CSV", key: null, num: false },
+];
 
 export function page(ctx: AppContext): Page {
   return {
@@ -30,48 +41,72 @@ export function page(ctx: AppContext): Page {
         root.innerHTML = `<section class="card"><h1>Squad</h1><p>No squads yet.</p></section>`;
         return () => {};
       }
-      const params = new URLSearchParams(location.search);
+      const state: BoardState = stateFromQuery(location.search);
+      if (state.squad === null || !squads.some((s) => s.id === state.squad)) state.squad = squads[0]!.id;
       root.innerHTML = `
         <section class="card">
           <h1>Squad</h1>
           <form class="filters" data-role="filters">
             <label>Squad <select name="squad">${squads.map((s) => `<option value="${s.id}">${escapeHtml(s.name)}</option>`).join("")}</select></label>
-            <label>Implement <select name="implement"><option value="">all</option>${[0.75, 1, 1.5, 1.6, 1.75, 2].map((kg) => `<option value="${kg}">${kg} kg</option>`).join("")}</select></label>
+            <label>Implement <select name="implement"><option value="">all</option>${IMPLEMENTS_KG.map((kg) => `<option value="${kg}">${kg} kg</option>`).join("")}</select></label>
             <label>From <input type="date" name="from" /></label>
             <label>To <input type="date" name="to" /></label>
+            <button type="button" class="secondary" data-role="squad-csv">Squad CSV (all throws)</button>
           </form>
         </section>
         <section class="card">
-          <h2>Leaderboard</h2>
-          <table><thead><tr><th>#</th><th>Athlete</th><th class="num">Best (m/s)</th><th class="num">Median</th><th class="num">Throws</th><th class="num">Trend (m/s per week)</th><th></th></tr></thead>
-          <tbody data-role="board"></tbody></table>
+          <h2 id="board-title">Leaderboard</h2>
+          <table class="board-table" aria-labelledby="board-title">
+            <thead><tr data-role="board-head"></tr></thead>
+            <tbody data-role="board"></tbody>
+          </table>
         </section>
         <div class="two-col">
           <section class="card"><h2>Distributions</h2><div class="chart" data-role="dist"></div></section>
           <section class="card"><h2>Trends (best of the last 10)</h2><div class="chart" data-role="trends"></div></section>
         </div>`;
       const form = el<HTMLFormElement>(root, "filters");
-      const squadSelect = form.elements.namedItem("squad") as HTMLSelectElement;
-      if (params.get("squad")) squadSelect.value = params.get("squad")!;
+      const field = <T extends HTMLElement>(name: string) => form.elements.namedItem(name) as unknown as T;
+      field<HTMLSelectElement>("squad").value = String(state.squad);
+      field<HTMLSelectElement>("implement").value = state.implement_kg === null ? "" : String(state.implement_kg);
+      field<HTMLInputElement>("from").value = state.date_from ?? "";
+      field<HTMLInputElement>("to").value = state.date_to ?? "";
       const dist = el(root, "dist");
       const trends = el(root, "trends");
+      let rows: BoardRow[] = [];
+
+      const readForm = () => {
+        const data = new FormData(form);
+        state.squad = Number(data.get("squad"));
+        state.implement_kg = data.get("implement") ? Number(data.get("implement")) : null;
+        state.date_from = (data.get("from") as string) || null;
+        state.date_to = (data.get("to") as string) || null;
+      };
+      // replaceState: changing a filter is not a new page for the back button, but a reload or
+      // a shared link shows the same board.
+      const keepInUrl = () => history.replaceState(history.state, "", `${location.pathname}${queryFromState(state)}`);
+      const drawBoard = () => {
+        renderHead(root, state, (key) => {
+          Object.assign(state, nextSort(state, key));
+          keepInUrl();
+          drawBoard();
+          root.querySelector<HTMLButtonElement>(`[data-sort="${key}"]`)?.focus();
+        });
+        renderBoard(root, sortRows(rows, state.sort, state.dir), apiQueryString(state));
+      };
+
       let generation = 0;
       const refresh = async () => {
         const g = ++generation;
-        const data = new FormData(form);
-        const filters: Filters = {
-          implement_kg: data.get("implement") ? Number(data.get("implement")) : null,
-          date_from: (data.get("from") as string) || null,
-          date_to: (data.get("to") as string) || null,
-        };
-        const squadId = Number(data.get("squad"));
-        const query = { implement_kg: filters.implement_kg, date_from: filters.date_from, date_to: filters.date_to };
+        const squadId = state.squad!;
+        const query = apiFilters(state);
         const [comparison, figure] = await Promise.all([
           call(api.GET("/api/squads/{squad_id}/comparison", { params: { path: { squad_id: squadId }, query } })),
           call(api.GET("/api/squads/{squad_id}/figures/comparison", { params: { path: { squad_id: squadId }, query } })),
         ]);
         if (g !== generation) return;
-        renderBoard(root, comparison, filters);
+        rows = boardRows(comparison);
+        drawBoard();
         await drawFigure(dist, figure as { data?: unknown; layout?: unknown });
         const perAthlete = await Promise.all(
           comparison.athletes.map(async (a) => ({
@@ -96,10 +131,20 @@ export function page(ctx: AppContext): Page {
         );
         root.dataset.loaded = "true";
       };
-      form.addEventListener("change", () => void refresh().catch(showError));
       const showError = (error: unknown) => {
-        el(root, "board").innerHTML = `<tr><td colspan="7" class="error">${escapeHtml((error as Error).message)}</td></tr>`;
+        el(root, "board").innerHTML = `<tr><td colspan="${COLUMNS.length}" class="error">${escapeHtml((error as Error).message)}</td></tr>`;
       };
+      form.addEventListener("change", () => {
+        readForm();
+        keepInUrl();
+        void refresh().catch(showError);
+      });
+      el(root, "squad-csv").addEventListener("click", () => {
+        const squad = squads.find((s) => s.id === state.squad);
+        const query = apiQueryString(state);
+        void downloadCsv(`/api/squads/${state.squad}/throws.csv${query ? `?${query}` : ""}`, `${squad?.name ?? "squad"}-throws.csv`).catch(showError);
+      });
+      keepInUrl();
       await refresh().catch(showError);
       return () => {
         generation++;
@@ -110,30 +155,39 @@ export function page(ctx: AppContext): Page {
   };
 }
 
-function renderBoard(root: HTMLElement, comparison: SquadComparison, filters: Filters): void {
-  const byId = new Map(comparison.athletes.map((a) => [a.athlete_id, a]));
-  const query = new URLSearchParams();
-  if (filters.implement_kg !== null) query.set("implement_kg", String(filters.implement_kg));
-  if (filters.date_from) query.set("date_from", filters.date_from);
-  if (filters.date_to) query.set("date_to", filters.date_to);
+function renderHead(root: HTMLElement, state: BoardState, onSort: (key: SortKey) => void): void {
+  const head = el(root, "board-head");
+  head.innerHTML = COLUMNS.map(({ label, key, num }) => {
+    const cls = [num ? "num" : "", key ? "" : "unsortable"].filter(Boolean).join(" ");
+    if (!key) return `<th scope="col" class="${cls}">${escapeHtml(label)}</th>`;
+    const sorted = state.sort === key;
+    const aria = sorted ? ` aria-sort="${state.dir === "asc" ? "ascending" : "descending"}"` : "";
+    const arrow = sorted ? (state.dir === "asc" ? " ▲" : " ▼") : "";
+    return `<th scope="col" class="${cls}"${aria}><button type="button" class="sort" data-sort="${key}">${escapeHtml(label)}<span aria-hidden="true">${arrow}</span></button></th>`;
+  }).join("");
+  head.querySelectorAll<HTMLButtonElement>("[data-sort]").forEach((b) => b.addEventListener("click", () => onSort(b.dataset.sort as SortKey)));
+}
+
+function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: string): void {
   const board = el(root, "board");
+  const label = (i: number) => escapeHtml(COLUMNS[i]!.label); // the column name, shown per cell on a phone
   board.innerHTML =
-    comparison.leaderboard
-      .map((entry) => {
-        const a = byId.get(entry.athlete_id);
-        const slope = a?.trend_slope_mps_per_day;
-        return `<tr data-athlete-id="${entry.athlete_id}">
-          <td>${entry.rank}</td>
-          <td><a href="/history/${entry.athlete_id}" data-link>${escapeHtml(entry.name)}</a></td>
-          <td class="num"><a href="/throws/${entry.best_throw_id}" data-link>${fmt(entry.best_peak_speed_mps, 2)}</a></td>
-          <td class="num">${fmt(a?.median_peak_speed_mps, 2)}</td>
-          <td class="num">${a?.count ?? 0}</td>
-          <td class="num">${slope === null || slope === undefined ? "–" : `${slope >= 0 ? "+" : ""}${(slope * 7).toFixed(2)}`}</td>
-          <td><button type="button" class="secondary" data-csv="${entry.athlete_id}" data-name="${escapeHtml(entry.name)}">CSV</button></td>
+    rows
+      .map((row) => {
+        const trend = row.trend_mps_per_week;
+        return `<tr data-athlete-id="${row.athlete_id}">
+          <td class="rank" data-label="${label(0)}">${row.rank}</td>
+          <td class="athlete" data-label="${label(1)}" data-rank="${row.rank}"><a href="/history/${row.athlete_id}" data-link>${escapeHtml(row.name)}</a></td>
+          <td class="num" data-col="best" data-label="${label(2)}"><a href="/throws/${row.best_throw_id}" data-link>${fmt(row.best_mps, 2)}</a></td>
+          <td class="num" data-col="mean" data-label="${label(3)}">${fmt(row.mean_mps, 2)}</td>
+          <td class="num" data-col="median" data-label="${label(4)}">${fmt(row.median_mps, 2)}</td>
+          <td class="num" data-col="count" data-label="${label(5)}">${row.count}</td>
+          <td class="num" data-col="trend" data-label="${label(6)}">${trend === null ? "–" : `${trend >= 0 ? "+" : ""}${trend.toFixed(2)}`}</td>
+          <td class="csv"><button type="button" class="secondary" data-csv="${row.athlete_id}" data-name="${escapeHtml(row.name)}" aria-label="CSV of ${escapeHtml(row.name)}'s throws">CSV</button></td>
         </tr>`;
       })
-      .join("") || `<tr><td colspan="7" class="muted">No throws match these filters.</td></tr>`;
+      .join("") || `<tr><td colspan="${COLUMNS.length}" class="muted">No throws match these filters.</td></tr>`;
   board.querySelectorAll<HTMLButtonElement>("[data-csv]").forEach((b) =>
-    b.addEventListener("click", () => void downloadCsv(`/api/athletes/${b.dataset.csv}/throws.csv?${query}`, `${b.dataset.name}-throws.csv`)),
+    b.addEventListener("click", () => void downloadCsv(`/api/athletes/${b.dataset.csv}/throws.csv${apiQuery ? `?${apiQuery}` : ""}`, `${b.dataset.name}-throws.csv`)),
   );
 }
