@@ -21,7 +21,13 @@ export const BASE_LAYOUT: Record<string, unknown> = {
   legend: { orientation: "h", y: -0.25 },
 };
 
-export const BASE_CONFIG: Record<string, unknown> = { responsive: true, displaylogo: false };
+// A short toolbar: the lasso/box select and the +/- zoom buttons do nothing useful on these
+// charts, and a shorter bar leaves room for the title on a phone.
+export const BASE_CONFIG: Record<string, unknown> = {
+  responsive: true,
+  displaylogo: false,
+  modeBarButtonsToRemove: ["select2d", "lasso2d", "zoomIn2d", "zoomOut2d", "autoScale2d"],
+};
 
 /** Draws a figure the server built (plotly figure JSON). */
 export async function drawFigure(root: HTMLElement, figure: { data?: unknown; layout?: unknown }): Promise<void> {
@@ -40,8 +46,8 @@ export async function drawFigure(root: HTMLElement, figure: { data?: unknown; la
 
 /** plotly draws its toolbar over the top right corner of the figure, where a centred title
  * runs on a phone. The title goes left-aligned just above the plot area instead, in a top
- * margin taller than the toolbar (about 30 px), so the two never overlap. */
-const TITLE_TOP_MARGIN_PX = 64;
+ * margin taller than the toolbar (about 40 px with its padding), so the two never overlap. */
+const TITLE_TOP_MARGIN_PX = 84;
 
 function keepTitleBelowToolbar(layout: Record<string, unknown>): void {
   const raw = layout.title;
