@@ -90,6 +90,8 @@ export default defineConfig({
     manifest: true, // web/scripts/measure-bundle.ts reads it to size each page's initial JS
     sourcemap: false,
     chunkSizeWarningLimit: 1500, // plotly's cartesian bundle (~1.4 MB raw) is loaded lazily on purpose
+    // Brotli at quality 11 (moladis-precompress) takes a few seconds, on purpose, once per build.
+    rolldownOptions: { checks: { bundlerTimings: false } },
   },
   plugins: [serviceWorker(), precompress()],
   server: {
