@@ -262,7 +262,7 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       expect(labels.length >= 2, `compare checkboxes: ${labels.length}`);
       expect(labels.every((l) => l.startsWith("Compare the throw of ") && l.includes("m/s")), `labels say which throw: ${JSON.stringify(labels)}`);
       expectEqual(new Set(labels).size, labels.length, "every compare label is different");
-      expectEqual(await page.title(), "Ana Atleta · MOLADIS", "title of Ana's history page");
+      await waitFor(`the title of Ana's history page (now "${await page.title()}")`, async () => (await page.title()) === "Ana Atleta · MOLADIS");
     })],
   ];
 }

@@ -8,7 +8,17 @@ import { openThrowDb } from "./storage/throw-db";
 import { UploadQueue } from "./storage/upload-queue";
 import { uploadThrow } from "./storage/uploader";
 
+/** Pages that draw a plotly chart. plotly (1.4 MB of script to fetch, parse and run) is started
+ * as soon as such a page is known, alongside the page's own chunk and API calls, instead of
+ * after them: on a cold load of the history page that is most of the time to the first chart. */
+const CHART_PAGES = /^\/(history|throws|squad)(\/|$)/;
+
+function warmCharts(pathname: string): void {
+  if (CHART_PAGES.test(pathname)) void import("./charts/plotly-loader").then((m) => m.loadPlotly()).catch(() => {});
+}
+
 async function start(): Promise<void> {
+  warmCharts(location.pathname);
   const root = document.getElementById("app")!;
   const nav = document.getElementById("nav")!;
   const badge = document.getElementById("queue-badge") as HTMLAnchorElement;
@@ -59,7 +69,10 @@ async function start(): Promise<void> {
     );
   }
 
-  const router = new Router(routes, root, renderNav);
+  const router = new Router(routes, root, (pathname) => {
+    warmCharts(pathname);
+    renderNav(pathname);
+  });
 
   queue.subscribe((state) => {
     const parts: string[] = [];

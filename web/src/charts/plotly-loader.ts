@@ -8,7 +8,13 @@ let loading: Promise<PlotlyModule> | null = null;
 
 export function loadPlotly(): Promise<PlotlyModule> {
   // The UMD bundle arrives as a default export; a plain ESM build would not have one.
-  loading ??= import("plotly.js-cartesian-dist-min").then((m) => (m as unknown as { default?: PlotlyModule }).default ?? m);
+  // A failed load (offline before the service worker had cached it) is not kept: the next call retries.
+  loading ??= import("plotly.js-cartesian-dist-min")
+    .then((m) => (m as unknown as { default?: PlotlyModule }).default ?? m)
+    .catch((error: unknown) => {
+      loading = null;
+      throw error;
+    });
   return loading;
 }
 
