@@ -133,7 +133,8 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
           const pages: [string, string, string, string | null][] = [
             ["capture", "/capture", "[data-role=simulate]", null],
             ["login", "/login", "h1", null],
-            ["history", `/history/${w.ana.id}`, "[data-role=throws] li[data-throw-id]", "[data-role=trend] .main-svg g.trace"],
+            // Three cold loads of the page the budget is for: the time varies with the shared machine's load.
+            ...[1, 2, 3].map((n) => [`history #${n}`, `/history/${w.ana.id}`, "[data-role=throws] li[data-throw-id]", "[data-role=trend] .main-svg g.trace"] as [string, string, string, string]),
             ["throw", `/throws/${anaThrow}`, "canvas.path-canvas", "[data-role=chart] .main-svg g.trace"],
             ["squad", "/squad", "[data-loaded=true]", "[data-role=dist] .main-svg g.trace"],
           ];
@@ -154,12 +155,15 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       mkdirSync(ARTIFACTS, { recursive: true });
       writeFileSync(join(ARTIFACTS, `cold-load-${w.tag}.md`), `${table}\n`);
       for (const r of rows) {
-        w.measurements[`cold_${r.page}_bytes`] = r.bytes;
-        if (r.chart_ms !== null) w.measurements[`cold_${r.page}_first_chart_ms`] = r.chart_ms;
-        w.measurements[`cold_${r.page}_ready_ms`] = r.ready_ms;
+        const key = r.page.replace(/\W+/g, "_");
+        w.measurements[`cold_${key}_bytes`] = r.bytes;
+        if (r.chart_ms !== null) w.measurements[`cold_${key}_first_chart_ms`] = r.chart_ms;
+        w.measurements[`cold_${key}_ready_ms`] = r.ready_ms;
       }
-      const history = rows.find((r) => r.page === "history")!;
-      expect(history.bytes <= COLD_HISTORY_BUDGET_BYTES, `cold load of the history page sent ${history.bytes} bytes, budget ${COLD_HISTORY_BUDGET_BYTES}`);
+      w.measurements.load_average_1min_after = Number(readFileSync("/proc/loadavg", "utf8").split(" ")[0]);
+      for (const history of rows.filter((r) => r.page.startsWith("history"))) {
+        expect(history.bytes <= COLD_HISTORY_BUDGET_BYTES, `cold load of the history page sent ${history.bytes} bytes, budget ${COLD_HISTORY_BUDGET_BYTES}`);
+      }
     }],
 
     ["offline on a first visit: the capture page's speed chart draws from the precache, the banner says what works", () => withSession("offline-first-visit", async ({ page, context }) => {

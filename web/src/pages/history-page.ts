@@ -66,6 +66,9 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   root.querySelector<HTMLSelectElement>("[data-role=athlete]")?.addEventListener("change", (e) => ctx.go(`/history/${(e.target as HTMLSelectElement).value}`));
   el(root, "csv").addEventListener("click", () => void downloadCsv(`/api/athletes/${athlete.id}/throws.csv`, `${athlete.name}-throws.csv`));
 
+  // The chart's figure is asked for with the numbers, not after them (time to first chart).
+  const figureRequest = call(api.GET("/api/athletes/{athlete_id}/figures/trend", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } }));
+  figureRequest.catch(() => {}); // its error is reported where it is awaited, below
   const [trends, throws]: [AthleteTrends, ThrowPublic[]] = await Promise.all([
     call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })),
     call(api.GET("/api/throws", { params: { query: { athlete_id: athlete.id, limit: 200 } } })),
@@ -115,7 +118,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     if (a && b) ctx.go(`/throws/${a}?compare=${b}`);
   });
 
-  const figure = await call(api.GET("/api/athletes/{athlete_id}/figures/trend", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } }));
+  const figure = await figureRequest;
   await drawFigure(trendChart, figure as { data?: unknown; layout?: unknown });
   trendChart.dataset.drawn = "true";
   return () => void purgeChart(trendChart);
