@@ -61,7 +61,7 @@ async function precacheList(base: string): Promise<string[]> {
 /** Empties the HTTP cache, the service worker and its caches (the login token stays), then
  * loads `path` and waits until the page is ready, the new service worker controls it (its
  * install, which precaches every file, is over) and the network has gone quiet. */
-async function coldLoad(page: Page, counter: ByteCounter, path: string, ready: string, chart: string | null): Promise<{ bytes: number; chart_ms: number | null; ready_ms: number }> {
+async function coldLoad(page: Page, counter: ByteCounter, path: string, ready: string, chart: string | null): Promise<{ bytes: number; chart_ms: number | null; ready_ms: number; plotly_ms: number; api_ms: number }> {
   await page.goto("about:blank");
   const cdp = await page.context().newCDPSession(page);
   await cdp.send("Storage.clearDataForOrigin", { origin: counter.base, storageTypes: "service_workers,cache_storage" });
@@ -80,7 +80,12 @@ async function coldLoad(page: Page, counter: ByteCounter, path: string, ready: s
   const ready_ms = Math.round((await readyHandle.jsonValue()) as number);
   await page.waitForFunction(() => navigator.serviceWorker.controller !== null, null, { timeout: 30_000 });
   await counter.idle();
-  return { bytes: counter.toBrowser, chart_ms, ready_ms };
+  // Where the time went: when the page had plotly's script and its figure/API answers.
+  // (No named functions inside evaluate: tsx would wrap them in a helper the page lacks.)
+  const entries = await page.evaluate(() => performance.getEntriesByType("resource").map((e) => [e.name, Math.round((e as PerformanceResourceTiming).responseEnd)] as [string, number]));
+  const lastEnd = (re: RegExp) => Math.max(0, ...entries.filter(([name]) => re.test(name)).map(([, end]) => end));
+  const received = { plotly_ms: lastEnd(/\/assets\/plotly/), api_ms: lastEnd(/\/api\//) };
+  return { bytes: counter.toBrowser, chart_ms, ready_ms, ...received };
 }
 
 function kb(bytes: number): string {
@@ -125,7 +130,7 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       const port = Number(new URL(w.server.base).port);
       const counter = new ByteCounter(port);
       await counter.start();
-      const rows: { page: string; bytes: number; ready_ms: number; chart_ms: number | null }[] = [];
+      const rows: { page: string; bytes: number; ready_ms: number; chart_ms: number | null; plotly_ms: number; api_ms: number }[] = [];
       try {
         const anaThrow = w.anaThrowId;
         await withSession("cold-load", async ({ page }) => {
@@ -147,9 +152,9 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
         await counter.stop();
       }
       const table = [
-        "| page (cold: empty HTTP cache, no service worker) | bytes from the server, all responses incl. headers and the service worker's precache | ready after navigation | first chart drawn after navigation |",
-        "|---|---|---|---|",
-        ...rows.map((r) => `| ${r.page} | ${r.bytes.toLocaleString("en")} B (${kb(r.bytes)} kB) | ${r.ready_ms} ms | ${r.chart_ms === null ? "no chart" : `${r.chart_ms} ms`} |`),
+        "| page (cold: empty HTTP cache, no service worker) | bytes from the server, all responses incl. headers and the service worker's precache | ready after navigation | first chart drawn after navigation | plotly script in (page's own fetch) | last API answer in |",
+        "|---|---|---|---|---|---|",
+        ...rows.map((r) => `| ${r.page} | ${r.bytes.toLocaleString("en")} B (${kb(r.bytes)} kB) | ${r.ready_ms} ms | ${r.chart_ms === null ? "no chart" : `${r.chart_ms} ms`} | ${r.plotly_ms ? `${r.plotly_ms} ms` : "–"} | ${r.api_ms ? `${r.api_ms} ms` : "–"} |`),
       ].join("\n");
       console.log(`\n${table}\n`);
       mkdirSync(ARTIFACTS, { recursive: true });
