@@ -129,3 +129,21 @@ def test_reusing_someone_elses_throw_id_is_a_conflict_not_a_leak_of_its_content(
     body = upload_body(w["cy"].id, simulated[3], id=w["throws"]["Ana"])
     res = client.post("/api/throws", json=body, headers=w["coach_b"].headers)
     assert res.status_code == 409 and res.json() == {"detail": "Throw id is already used by another throw"}
+
+
+def test_squad_csv_holds_only_the_throws_the_caller_may_see(client, two_squads):
+    import csv
+    import io
+
+    w = two_squads
+    path = f"/api/squads/{w['squad_a'].id}/throws.csv"
+    coach_rows = list(csv.DictReader(io.StringIO(client.get(path, headers=w["coach_a"].headers).text)))
+    assert sorted(r["throw_id"] for r in coach_rows) == sorted([w["throws"]["Ana"], w["throws"]["Bea"]])
+    # Ana may see her squad, but in its CSV only her own throw, never Bea's.
+    ana = client.get(path, headers=w["ana_login"].headers)
+    assert ana.status_code == 200
+    assert [r["throw_id"] for r in csv.DictReader(io.StringIO(ana.text))] == [w["throws"]["Ana"]]
+    other = client.get(path, headers=w["coach_b"].headers)
+    assert other.status_code == 404 and other.json() == {"detail": "Squad not found"}
+    admin_rows = list(csv.DictReader(io.StringIO(client.get(path, headers=w["admin"].headers).text)))
+    assert len(admin_rows) == 2
