@@ -3,8 +3,8 @@
 #   cmake -S firmware -B build/firmware && cmake --build build/firmware -j2
 #   ctest --test-dir build/firmware --output-on-failure
 # Targets: moladis_core, core_tests (GoogleTest, ASan+UBSan), moladis-devsim,
-# arduino_typecheck (src/ against host/), plus those of lib/frame_spec (moladis_frame_spec,
-# testee-cpp, frame_spec_tests). The device build is platformio.ini; the cross-build of the
+# arduino_typecheck (moladis/ against host/), plus those of lib/frame_spec (moladis_frame_spec,
+# testee-cpp, frame_spec_tests). The device build is the sketch moladis/ (arduino-cli, IDE, platformio.ini); the cross-build of the
 # core for the Cortex-M4F is cross/build.sh.
 cmake_minimum_required(VERSION 3.16)
 project(moladis_firmware LANGUAGES C CXX)
@@ -21,9 +21,11 @@ set(MOLADIS_DEVICE_FLAGS -Wall -Wextra -Wdouble-promotion -Werror -fno-exception
 
 file(GLOB MOLADIS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/src/*.cpp)
 add_library(moladis_core STATIC ${MOLADIS_CORE_SOURCES})
-target_include_directories(moladis_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/include)
+target_include_directories(moladis_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/src)
 target_link_libraries(moladis_core PUBLIC moladis_frame_spec)
 target_compile_options(moladis_core PRIVATE ${MOLADIS_DEVICE_FLAGS})
+# What the Arduino IDE compiles libraries in (the core's cxxflags.txt): C++17 must not creep in.
+set_target_properties(moladis_core PROPERTIES CXX_STANDARD 14 CXX_EXTENSIONS ON)
 
 # The same core, instrumented, for the tests: sanitizers catch what the device would not.
 # vptr checks need RTTI, which the device code is built without.
@@ -33,9 +35,10 @@ file(GLOB MOLADIS_FRAME_SPEC_DEVICE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/src/*.cpp)
 add_library(moladis_core_asan STATIC ${MOLADIS_CORE_SOURCES} ${MOLADIS_FRAME_SPEC_DEVICE_SOURCES})
 target_include_directories(moladis_core_asan PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/include ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/include)
+  ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/src ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/src)
 target_compile_options(moladis_core_asan PUBLIC ${MOLADIS_SANITIZE} PRIVATE ${MOLADIS_DEVICE_FLAGS})
 target_link_options(moladis_core_asan PUBLIC ${MOLADIS_SANITIZE})
+set_target_properties(moladis_core_asan PROPERTIES CXX_STANDARD 14 CXX_EXTENSIONS ON)
 
 # Device simulator: the real core behind fake IMU, clock and BLE.
 add_executable(moladis-devsim tools/devsim.cpp tools/capture_csv.cpp)
@@ -49,20 +52,16 @@ if(NOT CMAKE_BUILD_TYPE OR CMAKE_BUILD_TYPE STREQUAL "Debug")
   target_compile_options(moladis-devsim PRIVATE -O2)
 endif()
 
-# The Arduino layer (src/), compiled against the stand-in headers of host/: a type-check of
-# every ArduinoBLE, Wire, sensor-library and SSD1306Ascii call. Not linked.
-file(GLOB MOLADIS_ARDUINO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(MOLADIS_ARDUINO_SOURCES)
-foreach(board NANO33BLE NANO33BLE_REV2)
-  string(TOLOWER ${board} board_lower)
-  add_library(arduino_typecheck_${board_lower} OBJECT ${MOLADIS_ARDUINO_SOURCES})
-  target_include_directories(arduino_typecheck_${board_lower} PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR}/host ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(arduino_typecheck_${board_lower} PRIVATE moladis_core)
-  target_compile_options(arduino_typecheck_${board_lower} PRIVATE ${MOLADIS_DEVICE_FLAGS})
-  target_compile_definitions(arduino_typecheck_${board_lower} PRIVATE MOLADIS_BOARD_${board}=1)
-endforeach()
-endif()
+# The sketch (moladis/), compiled against the stand-in headers of host/: a quick type-check of
+# every ArduinoBLE, Wire, sensor-library and SSD1306Ascii call where the real SDK is absent
+# (tests/arduino_sdk_check.sh compiles the same files against the real one). Not linked.
+file(GLOB MOLADIS_SKETCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/moladis/*.cpp)
+add_library(arduino_typecheck OBJECT ${MOLADIS_SKETCH_SOURCES})
+target_include_directories(arduino_typecheck PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/host ${CMAKE_CURRENT_SOURCE_DIR}/moladis)
+target_link_libraries(arduino_typecheck PRIVATE moladis_core)
+target_compile_options(arduino_typecheck PRIVATE ${MOLADIS_DEVICE_FLAGS})
+set_target_properties(arduino_typecheck PROPERTIES CXX_STANDARD 14 CXX_EXTENSIONS ON)
 
 find_package(GTest REQUIRED)
 file(GLOB MOLADIS_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)

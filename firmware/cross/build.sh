@@ -18,9 +18,9 @@ command -v arm-none-eabi-g++ >/dev/null || {
 }
 
 CXXFLAGS=(-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
-  -std=c++17 -Os -g -Wall -Wextra -Wdouble-promotion -Werror
+  -std=gnu++14 -Os -g -Wall -Wextra -Wdouble-promotion -Werror
   -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections -fdata-sections
-  -I"$fw/lib/core/include" -I"$fw/lib/frame_spec/include"
+  -I"$fw/lib/core/src" -I"$fw/lib/frame_spec/src"
   -DMOLADIS_THROW_BIN="\"$here/throw_seed2_lsm9ds1_16g.bin\"")
 sources=("$fw"/lib/core/src/*.cpp "$fw"/lib/frame_spec/src/*.cpp "$here/baremetal_main.cpp")
 objects=()

@@ -1,4 +1,4 @@
-// Host stand-in: the subset of the Arduino core API that firmware/src uses, with the
+// Host stand-in: the subset of the Arduino core API that firmware/moladis uses, with the
 // ArduinoCore-API signatures. Declarations only (see README.md).
 #pragma once
 
@@ -16,6 +16,8 @@ void digitalWrite(pin_size_t pinNumber, PinStatus status);
 PinStatus digitalRead(pin_size_t pinNumber);
 int analogRead(pin_size_t pinNumber);
 void analogReadResolution(int bits);
+enum analogReferenceMode { AR_VDD, AR_INTERNAL, AR_INTERNAL1V2, AR_INTERNAL2V4 };  // pins_arduino.h (Nano 33 BLE)
+void analogReference(uint8_t mode);
 unsigned long millis(void);
 unsigned long micros(void);
 void delay(unsigned long ms);

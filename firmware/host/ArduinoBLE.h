@@ -1,4 +1,4 @@
-// Host stand-in: the ArduinoBLE 1.3.x API firmware/src uses (src/BLEProperty.h,
+// Host stand-in: the ArduinoBLE 1.3.x API firmware/moladis uses (src/BLEProperty.h,
 // src/BLEDevice.h, src/BLECharacteristic.h, src/BLEService.h, src/BLETypedCharacteristics.h,
 // src/local/BLELocalDevice.h). Declarations only.
 #pragma once

@@ -1,5 +1,5 @@
 // Host stand-in: Arduino_BMI270_BMM150 (src/BoschSensorClass.h) and the parts of Bosch's
-// BMI2 and BMM150 sensor APIs (bmi2_defs.h, bmi2.h, bmm150_defs.h) that firmware/src uses.
+// BMI2 and BMM150 sensor APIs (bmi2_defs.h, bmi2.h, bmm150_defs.h) that firmware/moladis uses.
 #pragma once
 
 #include "Arduino.h"

@@ -1,4 +1,4 @@
-// Host stand-in: the two public ATTClass members firmware/src uses to learn the negotiated
+// Host stand-in: the two public ATTClass members firmware/moladis uses to learn the negotiated
 // MTU (ArduinoBLE src/utility/ATT.h). ArduinoBLE has no public MTU accessor on BLEDevice.
 #pragma once
 

@@ -30,8 +30,10 @@ set(MOLADIS_FRAME_SPEC_SOURCES
 set(MOLADIS_FRAME_SPEC_FLAGS -Wall -Wextra -Wdouble-promotion -Werror -fno-exceptions -fno-rtti)
 
 add_library(moladis_frame_spec STATIC ${MOLADIS_FRAME_SPEC_SOURCES})
-target_include_directories(moladis_frame_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_features(moladis_frame_spec PUBLIC cxx_std_17)
+target_include_directories(moladis_frame_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# gnu++14: the Arduino IDE's language for libraries (ArduinoCore-mbed cxxflags.txt).
+target_compile_features(moladis_frame_spec PUBLIC cxx_std_14)
+set_target_properties(moladis_frame_spec PROPERTIES CXX_STANDARD 14 CXX_EXTENSIONS ON)
 target_compile_options(moladis_frame_spec PRIVATE ${MOLADIS_FRAME_SPEC_FLAGS})
 
 if(MOLADIS_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)

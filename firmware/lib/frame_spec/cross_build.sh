@@ -14,8 +14,8 @@ if ! command -v "$cxx" >/dev/null; then
   echo "cross_build.sh: $cxx not found (apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi)" >&2
   exit 127
 fi
-flags=(-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -std=c++17 -fno-exceptions -fno-rtti
-  -Wall -Wextra -Wdouble-promotion -Werror -Os -ffunction-sections -fdata-sections -I"$here/include")
+flags=(-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -std=gnu++14 -fno-exceptions -fno-rtti
+  -Wall -Wextra -Wdouble-promotion -Werror -Os -ffunction-sections -fdata-sections -I"$here/src")
 objs=()
 for src in "$here"/src/*.cpp; do
   obj="$out/$(basename "$src" .cpp).o"

@@ -2,6 +2,8 @@
 
 #include <string.h>
 
+#include <new>
+
 
 namespace moladis {
 namespace core {
@@ -257,9 +259,10 @@ CommandResult Device::onControlWrite(const uint8_t* data, size_t len) {
 
 bool Device::openEncoder(CaptureSlot* slot, uint8_t chunk_bytes) {
   if (transfer_slot_ == slot && encoder_ && encoder_->chunkBytes() == chunk_bytes) return true;
-  encoder_.emplace(slot->header, *slot, chunk_bytes);
+  closeEncoder();
+  encoder_ = new (encoder_storage_) SessionEncoder(slot->header, *slot, chunk_bytes);
   if (!encoder_->begin().ok()) {
-    encoder_.reset();
+    closeEncoder();
     transfer_slot_ = nullptr;
     return false;
   }
@@ -338,8 +341,13 @@ void Device::abortTransfer() {
 
 void Device::closeTransfer() {
   pending_count_ = 0;
-  encoder_.reset();
+  closeEncoder();
   transfer_slot_ = nullptr;
+}
+
+void Device::closeEncoder() {
+  if (encoder_ != nullptr) encoder_->~SessionEncoder();
+  encoder_ = nullptr;
 }
 
 void Device::onConnected() { publishIfChanged(); }

@@ -17,7 +17,7 @@ add_executable(frame_spec_tests
   ${MOLADIS_FRAME_SPEC_HOST_SOURCES}
 )
 target_include_directories(frame_spec_tests PRIVATE
-  ${CMAKE_CURRENT_SOURCE_DIR}/../include
+  ${CMAKE_CURRENT_SOURCE_DIR}/../src
   ${CMAKE_CURRENT_SOURCE_DIR}/../host/include
 )
 target_compile_definitions(frame_spec_tests PRIVATE MOLADIS_SPEC_DIR="${MOLADIS_SPEC_DIR}")

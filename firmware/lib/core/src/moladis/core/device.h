@@ -7,8 +7,6 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include <optional>
-
 #include "moladis/core/calibration.h"
 #include "moladis/core/capture_store.h"
 #include "moladis/core/pipeline.h"
@@ -75,9 +73,7 @@ class Device {
   const CaptureStore& store() const { return store_; }
   // The capture being sent, or nullptr.
   const CaptureSlot* transferSlot() const { return transfer_slot_; }
-  const frame_spec::SessionEncoder* transferEncoder() const {
-    return encoder_ ? &*encoder_ : nullptr;
-  }
+  const frame_spec::SessionEncoder* transferEncoder() const { return encoder_; }
   // Notifications sent since start-up (resends included).
   uint32_t notificationsSent() const { return notifications_sent_; }
 
@@ -98,6 +94,7 @@ class Device {
   void abortTransfer();
   bool openEncoder(CaptureSlot* slot, uint8_t chunk_bytes);
   void closeTransfer();
+  void closeEncoder();            // destroys the encoder in encoder_storage_, if any
 
   void pollStabilising(uint32_t now_ms);
   void pollCapturing(uint32_t now_ms);
@@ -135,7 +132,10 @@ class Device {
   bool showing_busy_ = false;
 
   CaptureSlot* transfer_slot_ = nullptr;
-  std::optional<frame_spec::SessionEncoder> encoder_;
+  // The open encoder lives in this storage (placement new; gnu++14 has no std::optional,
+  // and the core allocates nothing). encoder_ is null or points into it.
+  alignas(frame_spec::SessionEncoder) uint8_t encoder_storage_[sizeof(frame_spec::SessionEncoder)];
+  frame_spec::SessionEncoder* encoder_ = nullptr;
   SeqRange pending_[kMaxPendingRanges] = {};
   size_t pending_count_ = 0;
   uint32_t notifications_sent_ = 0;

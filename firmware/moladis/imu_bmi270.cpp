@@ -1,6 +1,3 @@
-// Built only for its board: the other board's build has not got this sensor's library.
-#if defined(MOLADIS_BOARD_NANO33BLE_REV2)
-
 #include "imu_bmi270.h"
 
 namespace moladis {
@@ -73,4 +70,3 @@ bool Bmi270Imu::read(core::ImuReading* out) {
 
 }  // namespace moladis
 
-#endif  // MOLADIS_BOARD_NANO33BLE_REV2

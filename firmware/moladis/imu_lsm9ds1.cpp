@@ -1,6 +1,3 @@
-// Built only for its board: the other board's build has not got this sensor's library.
-#if defined(MOLADIS_BOARD_NANO33BLE)
-
 #include "imu_lsm9ds1.h"
 
 #include <Arduino.h>
@@ -128,4 +125,3 @@ bool Lsm9ds1Imu::read(core::ImuReading* out) {
 
 }  // namespace moladis
 
-#endif  // MOLADIS_BOARD_NANO33BLE

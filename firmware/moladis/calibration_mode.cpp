@@ -85,7 +85,7 @@ void runCalibrationMode(core::Imu& imu, uint32_t calibration_id) {
   if (imu.config().has_mag && !core::calibrateMagMinMax(lo, hi, &c)) {
     Serial.println("An axis barely changed: turn about all three axes. Magnetometer left as is.");
   }
-  Serial.println("// Paste into firmware/src/device_calibration.h:");
+  Serial.println("// Paste into firmware/moladis/device_calibration.h:");
   Serial.print("  c.id = ");
   Serial.print(static_cast<unsigned long>(c.id));
   Serial.println(";");

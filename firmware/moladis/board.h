@@ -18,7 +18,7 @@ constexpr uint8_t kOledAddress = 0x3C;    // SSD1306 128x32 on Wire (A4 SDA, A5 
 // Battery service and the status report 255 ("unknown").
 constexpr pin_size_t kBatterySense = A7;
 constexpr uint32_t kBatteryDividerRatio = 2;
-constexpr uint32_t kAdcFullScaleMv = 3300;  // analogReadResolution(12), VDD reference
+constexpr uint32_t kAdcFullScaleMv = 2400;  // analogReadResolution(12), AR_INTERNAL2V4 (0.6 V x 4)
 
 }  // namespace board
 }  // namespace moladis
