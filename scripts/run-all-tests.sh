@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Runs every suite, keeps going after a failure, prints a summary, exits non-zero if any failed.
+# A suite that exits 77 could not run here (e.g. no Arduino SDK): counted as skipped, not passed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p test-artifacts
@@ -9,7 +10,9 @@ suite() {
   local name="$1"; shift
   echo "=== $name: $*"
   local start=$SECONDS
-  if "$@"; then results+=("pass"); else results+=("FAIL"); fi
+  "$@"
+  local rc=$?
+  if [ "$rc" -eq 0 ]; then results+=("pass"); elif [ "$rc" -eq 77 ]; then results+=("SKIP"); else results+=("FAIL"); fi
   names+=("$name ($((SECONDS - start)) s)")
 }
 
@@ -17,14 +20,19 @@ suite python        .venv/bin/python -m pytest server/tests -q -p no:cacheprovid
 suite typescript    bash -c 'cd web && npx tsc --noEmit && npx vitest run'
 suite cpp-host      ctest --test-dir build/firmware --output-on-failure
 suite cpp-cross     bash -c "bash firmware/cross/build.sh && bash firmware/lib/frame_spec/cross_build.sh"
+suite arduino-sdk   bash firmware/arduino/sdk_check.sh
 suite conformance   tests/conformance/run
 suite browser       tests/e2e/run.sh
 
-passed=0; failed=0
+passed=0; failed=0; skipped=0
 echo "=== summary"
 for i in "${!names[@]}"; do
   echo "  ${results[$i]}  ${names[$i]}"
-  if [ "${results[$i]}" = pass ]; then passed=$((passed + 1)); else failed=$((failed + 1)); fi
+  case "${results[$i]}" in
+    pass) passed=$((passed + 1)) ;;
+    SKIP) skipped=$((skipped + 1)) ;;
+    *) failed=$((failed + 1)) ;;
+  esac
 done
-echo "suites: $passed passed, $failed failed"
+echo "suites: $passed passed, $failed failed, $skipped skipped"
 [ "$failed" -eq 0 ]
