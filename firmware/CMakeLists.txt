@@ -66,10 +66,13 @@ set_target_properties(arduino_typecheck PROPERTIES CXX_STANDARD 14 CXX_EXTENSION
 find_package(GTest REQUIRED)
 file(GLOB MOLADIS_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
 # json.cpp: the codec's host JSON reader (std only), so tests read spec.json the one way.
+# ble_link.cpp + fake_arduino.cpp: the sketch's BLE link against a fake ArduinoBLE with the
+# real stack's re-entrancy (tests/fake_arduino/fake_ble.h), for ble_reentrancy_test.cpp.
 add_executable(core_tests ${MOLADIS_CORE_TESTS} tools/capture_csv.cpp
-  lib/frame_spec/host/src/json.cpp)
+  lib/frame_spec/host/src/json.cpp moladis/ble_link.cpp tests/fake_arduino/fake_arduino.cpp)
 target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
-  ${CMAKE_CURRENT_SOURCE_DIR}/tools ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/host/include)
+  ${CMAKE_CURRENT_SOURCE_DIR}/tools ${CMAKE_CURRENT_SOURCE_DIR}/lib/frame_spec/host/include
+  ${CMAKE_CURRENT_SOURCE_DIR}/host ${CMAKE_CURRENT_SOURCE_DIR}/moladis)
 target_link_libraries(core_tests PRIVATE moladis_core_asan GTest::gtest GTest::gtest_main)
 target_compile_options(core_tests PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(core_tests PRIVATE

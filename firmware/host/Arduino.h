@@ -37,6 +37,9 @@ class String {
   const char* c_str() const;
   unsigned int length() const;
   char charAt(unsigned int index) const;
+
+ private:
+  char _buffer[48] = {};  // the real String is on the heap; the host fake keeps it inline
 };
 
 class Print {

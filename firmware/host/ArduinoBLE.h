@@ -1,6 +1,8 @@
 // Host stand-in: the ArduinoBLE 1.3.x API firmware/moladis uses (src/BLEProperty.h,
 // src/BLEDevice.h, src/BLECharacteristic.h, src/BLEService.h, src/BLETypedCharacteristics.h,
-// src/local/BLELocalDevice.h). Declarations only.
+// src/local/BLELocalDevice.h). Declarations, plus the private handles the real classes keep
+// (BLECharacteristic -> its BLELocalCharacteristic, BLEDevice -> address): the host tests
+// link these against tests/fake_arduino/, a fake with the real stack's semantics.
 #pragma once
 
 #include "Arduino.h"
@@ -19,6 +21,8 @@ enum BLECharacteristicEvent { BLESubscribed = 0, BLEUnsubscribed = 1, BLEWritten
 
 class BLEDevice;
 class BLECharacteristic;
+class BLELocalCharacteristic;
+struct FakeBleAccess;
 typedef void (*BLEDeviceEventHandler)(BLEDevice device);
 typedef void (*BLECharacteristicEventHandler)(BLEDevice device, BLECharacteristic characteristic);
 
@@ -37,6 +41,10 @@ class BLECharacteristic {
   bool subscribed();
   void setEventHandler(int event, BLECharacteristicEventHandler eventHandler);
   operator bool() const;
+
+ private:
+  friend struct FakeBleAccess;
+  BLELocalCharacteristic* _local = nullptr;
 };
 
 class BLEUnsignedCharCharacteristic : public BLECharacteristic {
@@ -65,6 +73,12 @@ class BLEDevice {
   virtual bool disconnect();
   virtual String address() const;
   virtual operator bool() const;
+
+ private:
+  friend struct FakeBleAccess;
+  uint8_t _addressType = 0;
+  uint8_t _address[6] = {};
+  bool _valid = false;
 };
 
 class BLELocalDevice {

@@ -139,7 +139,8 @@ void ArduinoBleLink::onDisconnected(BLEDevice) {
     instance->connection_handle_ = 0xFFFF;
   }
   if (instance != nullptr && instance->device_ != nullptr) instance->device_->onDisconnected();
-  BLE.advertise();
+  // No BLE.advertise() here: ArduinoBLE is still parsing this event, and its HCI layer
+  // re-enables advertising by itself after a disconnection (HCI.cpp, EVT_DISCONN_COMPLETE).
 }
 
 void ArduinoBleLink::onControlWritten(BLEDevice central, BLECharacteristic characteristic) {

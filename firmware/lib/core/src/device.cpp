@@ -69,6 +69,7 @@ void Device::poll() {
     }
   }
   publishIfChanged();
+  applyQueued();
   updateDisplay(clock_.nowMs());
 }
 
@@ -163,6 +164,7 @@ void Device::settle() {
 void Device::pressLeft() {
   last_result_ = startCapture();
   publishIfChanged();
+  applyQueued();
 }
 
 void Device::pressRight() {
@@ -177,6 +179,7 @@ void Device::pressRight() {
     settle();
   }
   publishIfChanged();
+  applyQueued();
   updateDisplay(now_ms);
 }
 
@@ -231,6 +234,20 @@ CommandResult Device::startCapture() {
 }
 
 CommandResult Device::onControlWrite(const uint8_t* data, size_t len) {
+  if (link_depth_ > 0) {
+    // Inside writeValue()'s poll(): applied after the send, between notifications.
+    if (!enqueue(EventKind::ControlWrite, data, len)) {
+      last_result_ = CommandResult::Busy;
+      return CommandResult::Busy;
+    }
+    return CommandResult::Ok;
+  }
+  const CommandResult result = applyControlWrite(data, len);
+  applyQueued();
+  return result;
+}
+
+CommandResult Device::applyControlWrite(const uint8_t* data, size_t len) {
   ControlCommand command;
   const frame_spec::FrameError error = frame_spec::commandDecode(data, len, &command);
   CommandResult result = CommandResult::Ok;
@@ -350,13 +367,86 @@ void Device::closeEncoder() {
   encoder_ = nullptr;
 }
 
-void Device::onConnected() { publishIfChanged(); }
+void Device::onConnected() {
+  if (link_depth_ > 0) {
+    enqueue(EventKind::Connected, nullptr, 0);  // full: the next publish covers it anyway
+    return;
+  }
+  publishIfChanged();
+  applyQueued();
+}
 
 void Device::onDisconnected() {
+  if (link_depth_ > 0) {
+    if (!enqueue(EventKind::Disconnected, nullptr, 0)) {
+      // Every queued command came from a connection that is gone now, or an older one.
+      event_count_ = 0;
+      enqueue(EventKind::Disconnected, nullptr, 0);
+    }
+    return;
+  }
+  applyDisconnected();
+  applyQueued();
+}
+
+void Device::applyDisconnected() {
   // The capture stays held and keeps its chunk size; RESEND resumes it (SPEC 6).
   pending_count_ = 0;
   if (state_ == DeviceState::Transferring) settle();
   status_published_ = false;
+}
+
+bool Device::enqueue(EventKind kind, const uint8_t* data, size_t len) {
+  if (event_count_ >= kMaxQueuedEvents) {
+    ++events_dropped_;
+    return false;
+  }
+  QueuedEvent& e = events_[(event_head_ + event_count_) % kMaxQueuedEvents];
+  e.kind = kind;
+  // A longer write is a bad command anyway: keep one byte too many so it stays BadLength.
+  const size_t kept = len > sizeof e.bytes ? sizeof e.bytes : len;
+  e.len = static_cast<uint8_t>(len > sizeof e.bytes ? sizeof e.bytes + 1 : len);
+  if (kept > 0) memcpy(e.bytes, data, kept);
+  ++event_count_;
+  if (event_count_ > events_queued_max_) events_queued_max_ = event_count_;
+  return true;
+}
+
+void Device::applyQueued() {
+  if (link_depth_ > 0 || applying_) return;
+  applying_ = true;
+  while (event_count_ > 0) {
+    // Copied out first: applying it can publish status, which can queue more events.
+    const QueuedEvent e = events_[event_head_];
+    event_head_ = static_cast<uint8_t>((event_head_ + 1) % kMaxQueuedEvents);
+    --event_count_;
+    switch (e.kind) {
+      case EventKind::ControlWrite: {
+        // An over-long write was kept as kCommandBytesMax + 1 bytes: decode a padded copy.
+        uint8_t padded[sizeof e.bytes + 1] = {};
+        const size_t kept = e.len > sizeof e.bytes ? sizeof e.bytes : e.len;
+        memcpy(padded, e.bytes, kept);
+        applyControlWrite(padded, e.len);
+        break;
+      }
+      case EventKind::Connected: publishIfChanged(); break;
+      case EventKind::Disconnected: applyDisconnected(); break;
+    }
+  }
+  applying_ = false;
+}
+
+bool Device::sendNotification(const uint8_t* value, size_t len) {
+  ++link_depth_;
+  const bool accepted = link_.notifyData(value, len);
+  --link_depth_;
+  return accepted;
+}
+
+void Device::sendStatus(const uint8_t* value, size_t len) {
+  ++link_depth_;
+  link_.publishStatus(value, len);
+  --link_depth_;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -364,29 +454,36 @@ void Device::onDisconnected() {
 
 void Device::pollTransfer() {
   if (!link_.connected()) {
-    onDisconnected();
+    applyDisconnected();
     return;
   }
-  const size_t max_value = static_cast<size_t>(link_.mtu() < 23 ? 23 : link_.mtu()) - 3;
-  for (uint8_t sent = 0; sent < settings_.notifications_per_poll && pending_count_ > 0; ++sent) {
-    SeqRange& range = pending_[0];
-    const size_t len = encoder_->notification(range.from, notification_, sizeof notification_);
+  for (uint8_t sent = 0; sent < settings_.notifications_per_poll; ++sent) {
+    // Re-checked every time: the events applied after the previous send may have ended,
+    // redirected or paused the transfer, or changed the MTU.
+    if (state_ != DeviceState::Transferring || pending_count_ == 0 || encoder_ == nullptr) break;
+    const uint16_t seq = pending_[0].from;
+    const size_t max_value = static_cast<size_t>(link_.mtu() < 23 ? 23 : link_.mtu()) - 3;
+    const size_t len = encoder_->notification(seq, notification_, sizeof notification_);
     if (len == 0 || len > max_value) {
       // The MTU shrank under a running transfer: sending would truncate silently.
       last_result_ = CommandResult::MtuChanged;
       abortTransfer();
       return;
     }
-    if (!link_.notifyData(notification_, len)) return;  // stack full: next poll
+    // Not subscribed yet, or no connection: try again on a later poll.
+    if (!sendNotification(notification_, len)) break;
     ++notifications_sent_;
-    if (range.from == range.to) {
+    // Nothing touched pending_ during the send (events were queued): advance past `seq`.
+    if (pending_[0].from == pending_[0].to) {
       for (size_t i = 1; i < pending_count_; ++i) pending_[i - 1] = pending_[i];
       --pending_count_;
     } else {
-      ++range.from;
+      ++pending_[0].from;
     }
+    applyQueued();
   }
-  if (pending_count_ == 0) settle();  // sent; held until the ACK
+  applyQueued();
+  if (state_ == DeviceState::Transferring && pending_count_ == 0) settle();  // held until ACK
 }
 
 // ---------------------------------------------------------------------------------------
@@ -413,7 +510,7 @@ void Device::publishIfChanged() {
   if (status_published_ && memcmp(status, published_status_, kStatusBytes) == 0) return;
   memcpy(published_status_, status, kStatusBytes);
   status_published_ = true;
-  link_.publishStatus(status, kStatusBytes);
+  sendStatus(status, kStatusBytes);
 }
 
 void Device::updateDisplay(uint32_t now_ms) {

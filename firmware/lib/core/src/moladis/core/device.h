@@ -55,10 +55,15 @@ class Device {
   void pressRight();
 
   // A write to the `control` characteristic; the result also lands in status.last_result.
+  // Re-entrancy: ArduinoBLE's writeValue() spins in poll() while the controller's packets are
+  // in flight, and that poll() delivers control writes and connection events. Whatever
+  // arrives while the device is inside a BleLink call is queued and applied once that call
+  // has returned (between two notifications), so no state changes under a running send;
+  // such a queued command returns Ok here and its real result lands in status.last_result.
   CommandResult onControlWrite(const uint8_t* data, size_t len);
 
-  // BLE connection events. A disconnection pauses the transfer (the capture stays held);
-  // the app resumes it with RESEND after reconnecting.
+  // BLE connection events (queued the same way). A disconnection pauses the transfer (the
+  // capture stays held); the app resumes it with RESEND after reconnecting.
   void onConnected();
   void onDisconnected();
 
@@ -76,6 +81,10 @@ class Device {
   const frame_spec::SessionEncoder* transferEncoder() const { return encoder_; }
   // Notifications sent since start-up (resends included).
   uint32_t notificationsSent() const { return notifications_sent_; }
+  // Control writes refused because kMaxQueuedEvents were already waiting (result Busy).
+  uint32_t eventsDropped() const { return events_dropped_; }
+  // Largest number of events that waited at once, for tests of the re-entrant path.
+  uint8_t eventsQueuedMax() const { return events_queued_max_; }
 
   // The 14-byte status value of SPEC 7.
   void statusBytes(uint8_t out[kStatusBytes]) const;
@@ -86,6 +95,26 @@ class Device {
     uint16_t to;                  // inclusive
   };
   static constexpr size_t kMaxPendingRanges = 16;
+
+  // An event that arrived re-entrantly, from inside a BleLink call.
+  enum class EventKind : uint8_t { ControlWrite, Connected, Disconnected };
+  struct QueuedEvent {
+    EventKind kind;
+    uint8_t len;
+    uint8_t bytes[frame_spec::kCommandBytesMax];
+  };
+  // A central writes with response, so it has at most one command in flight per connection;
+  // eight covers commands, reconnects and their status reads piling up during one send.
+  static constexpr uint8_t kMaxQueuedEvents = 8;
+
+  CommandResult applyControlWrite(const uint8_t* data, size_t len);
+  void applyDisconnected();
+  bool enqueue(EventKind kind, const uint8_t* data, size_t len);
+  // Applies queued events, unless a BleLink call is running or they are being applied.
+  void applyQueued();
+  // The only two calls into the BleLink that can re-enter the device.
+  bool sendNotification(const uint8_t* value, size_t len);
+  void sendStatus(const uint8_t* value, size_t len);
 
   CommandResult startCapture();
   CommandResult startTransfer(uint16_t capture_id);
@@ -140,6 +169,14 @@ class Device {
   size_t pending_count_ = 0;
   uint32_t notifications_sent_ = 0;
   uint8_t notification_[frame_spec::kNotificationBytesMax] = {};
+
+  QueuedEvent events_[kMaxQueuedEvents] = {};
+  uint8_t event_head_ = 0;        // index of the oldest queued event
+  uint8_t event_count_ = 0;
+  uint8_t link_depth_ = 0;        // BleLink calls running (nested through status publishes)
+  bool applying_ = false;
+  uint32_t events_dropped_ = 0;
+  uint8_t events_queued_max_ = 0;
 
   uint8_t published_status_[kStatusBytes] = {};
   bool status_published_ = false;
