@@ -6,6 +6,9 @@
 #include "Wire.h"
 
 #define BMI2_OK 0
+#define BMI2_ENABLE UINT8_C(1)
+#define BMI2_DISABLE UINT8_C(0)
+#define BMI2_INTERNAL_STATUS_ADDR UINT8_C(0x21)
 #define BMI2_ACCEL UINT8_C(0)
 #define BMI2_GYRO UINT8_C(1)
 #define BMI2_ACC_ODR_400HZ UINT8_C(0x0A)
@@ -81,6 +84,8 @@ struct bmi2_int_pin_config {
 extern "C" {
 int8_t bmi2_set_sensor_config(struct bmi2_sens_config* sens_cfg, uint8_t n_sens, struct bmi2_dev* dev);
 int8_t bmi2_sensor_enable(const uint8_t* sens_list, uint8_t n_sens, struct bmi2_dev* dev);
+int8_t bmi2_set_adv_power_save(uint8_t enable, struct bmi2_dev* dev);
+int8_t bmi2_get_regs(uint8_t reg_addr, uint8_t* data, uint16_t len, struct bmi2_dev* dev);
 int8_t bmi2_get_sensor_data(struct bmi2_sens_data* data, struct bmi2_dev* dev);
 int8_t bmi2_set_int_pin_config(const struct bmi2_int_pin_config* int_cfg, struct bmi2_dev* dev);
 int8_t bmi2_map_data_int(uint8_t data_int, uint8_t int_pin, struct bmi2_dev* dev);

@@ -36,14 +36,27 @@ int8_t Bmi270Sensor::configure_sensor(struct bmi2_dev* dev) {
   cfg[1].cfg.gyr.range = BMI2_GYR_RANGE_2000;
   cfg[1].cfg.gyr.ois_range = BMI2_GYR_OIS_2000;
   const uint8_t sensors[2] = {BMI2_ACCEL, BMI2_GYRO};
-  int8_t r = bmi2_set_int_pin_config(&pin, dev);
+  // Advanced power save adds ~450 us to every register access; the capture needs none of it.
+  int8_t r = bmi2_set_adv_power_save(BMI2_DISABLE, dev);
+  if (r == BMI2_OK) r = bmi2_set_int_pin_config(&pin, dev);
   if (r == BMI2_OK) r = bmi2_map_data_int(BMI2_DRDY_INT, BMI2_INT1, dev);
   if (r == BMI2_OK) r = bmi2_set_sensor_config(cfg, 2, dev);
   if (r == BMI2_OK) r = bmi2_sensor_enable(sensors, 2, dev);
+  bmi270_result_ = r;
   return r;
 }
 
-bool Bmi270Imu::begin() { return sensor_.begin() != 0 && sensor_.device() != nullptr; }
+bool Bmi270Imu::begin() {
+  const bool library_ok = sensor_.begin() != 0;
+  // begin() runs Wire1.begin(), which puts the bus back to 100 kHz: at that speed 400 Hz of
+  // accel + gyro + magnetometer reads do not fit.
+  wire_.setClock(400000);
+  if (!library_ok || sensor_.device() == nullptr || sensor_.bmi270Result() != BMI2_OK) return false;
+  // INTERNAL_STATUS.message == 1: the BMI270 took its configuration file (bmi270_init).
+  uint8_t status = 0;
+  if (bmi2_get_regs(BMI2_INTERNAL_STATUS_ADDR, &status, 1, sensor_.device()) != BMI2_OK) return false;
+  return (status & 0x0F) == 0x01;
+}
 
 const core::SensorConfig& Bmi270Imu::config() const { return kBmi270Bmm150At400Hz; }
 

@@ -14,6 +14,9 @@ class Bmi270Sensor final : public BoschSensorClass {
  public:
   explicit Bmi270Sensor(TwoWire& wire) : BoschSensorClass(wire) {}
   struct bmi2_dev* device() const { return dev_; }
+  // Our configure_sensor()'s result: the library's begin() overwrites a BMI270 failure with
+  // the BMM150's result, so it can report success after a failed BMI270 set-up.
+  int8_t bmi270Result() const { return bmi270_result_; }
 
  protected:
   int8_t configure_sensor(struct bmi2_dev* dev) override;
@@ -21,11 +24,12 @@ class Bmi270Sensor final : public BoschSensorClass {
 
  private:
   struct bmi2_dev* dev_ = nullptr;
+  int8_t bmi270_result_ = -1;
 };
 
 class Bmi270Imu final : public core::Imu {
  public:
-  explicit Bmi270Imu(TwoWire& wire) : sensor_(wire) {}
+  explicit Bmi270Imu(TwoWire& wire) : sensor_(wire), wire_(wire) {}
 
   bool begin();
   bool read(core::ImuReading* out) override;
@@ -33,6 +37,7 @@ class Bmi270Imu final : public core::Imu {
 
  private:
   Bmi270Sensor sensor_;
+  TwoWire& wire_;
   int16_t mag_[3] = {0, 0, 0};
 };
 
