@@ -13,6 +13,7 @@
 #include "board.h"
 #include "calibration_mode.h"
 #include "device_calibration.h"
+#include "flash_vault.h"
 #include "imu_bmi270.h"
 #include "imu_lsm9ds1.h"
 #include "moladis/core/device.h"
@@ -69,6 +70,7 @@ core::ImuKind imu_kind = core::ImuKind::None;
 core::CaptureStore store;
 core::PipelineScratch scratch;
 ArduinoBleLink link;
+FlashVault vault;
 OledDisplay display;
 PinMotor motor;
 MillisClock clock_ms;
@@ -162,6 +164,14 @@ void setup() {
   alignas(core::Device) static uint8_t device_storage[sizeof(core::Device)];
   device = new (device_storage) core::Device(*imu, link, clock_ms, display, motor, store, scratch,
                                              identity, deviceCalibration());
+  // Held captures that a reset or power loss left in flash are held (and sent) again.
+  if (vault.begin()) {
+    device->attachVault(&vault);
+    Serial.print("captures restored from flash: ");
+    Serial.println(static_cast<unsigned int>(device->restoreFromVault()));
+  } else {
+    Serial.println("flash vault unavailable: held captures live in RAM only");
+  }
   link.attach(device);
   device->setBatteryPercent(readBatteryPercent());
   mbed::Watchdog::get_instance().start(kWatchdogTimeoutMs);

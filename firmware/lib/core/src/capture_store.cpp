@@ -43,6 +43,13 @@ CaptureSlot* CaptureStore::beginCapture() {
   return nullptr;
 }
 
+CaptureSlot* CaptureStore::beginRestore(uint32_t i) {
+  if (i >= kCaptureSlots || slots_[i].state != SlotState::Free) return nullptr;
+  slots_[i].state = SlotState::Filling;
+  slots_[i].order = next_order_++;
+  return &slots_[i];
+}
+
 void CaptureStore::hold(CaptureSlot* slot) { slot->state = SlotState::Held; }
 
 void CaptureStore::release(CaptureSlot* slot) {

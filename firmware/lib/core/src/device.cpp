@@ -150,8 +150,48 @@ void Device::pollProcessing() {
   }
   slot.crc32 = hasher.crc32();
   store_.hold(&slot);
+  // Blocking (erase + program, ~1.5 s of flash on the nRF52840, still in "Calculando"): once
+  // this returns, a reset no longer loses the throw.
+  if (vault_ != nullptr && !vaultSave(*vault_, store_.indexOf(&slot), slot)) ++vault_failures_;
   last_peak_cmps_ = toCmps(slot.summary.peak_speed_mps);
   state_ = DeviceState::Ready;
+}
+
+uint8_t Device::restoreFromVault() {
+  if (vault_ == nullptr) return 0;
+  uint8_t restored = 0;
+  CaptureSlot* newest = nullptr;
+  for (uint32_t i = 0; i < kCaptureSlots; ++i) {
+    CaptureSlot* slot = store_.beginRestore(i);
+    if (slot == nullptr) continue;
+    if (!vaultLoad(*vault_, static_cast<uint8_t>(i), slot)) {
+      store_.release(slot);
+      continue;
+    }
+    store_.hold(slot);
+    ++restored;
+    if (newest == nullptr || static_cast<int16_t>(slot->header.capture_id - newest->header.capture_id) > 0) {
+      newest = slot;
+    }
+  }
+  static_assert(kCaptureSlots == 2, "the order fix-up below assumes two slots");
+  if (restored == 2) {
+    // Send the older capture first, as before the reset (ids are allocated in order).
+    CaptureSlot& a = store_.slot(0);
+    CaptureSlot& b = store_.slot(1);
+    const bool a_newer = &a == newest;
+    if (a_newer == (a.order < b.order)) {
+      const uint32_t order = a.order;
+      a.order = b.order;
+      b.order = order;
+    }
+  }
+  if (newest != nullptr) {
+    setNextCaptureId(static_cast<uint16_t>(newest->header.capture_id + 1));
+    last_peak_cmps_ = toCmps(newest->summary.peak_speed_mps);
+    settle();
+  }
+  return restored;
 }
 
 void Device::settle() {
@@ -340,6 +380,7 @@ CommandResult Device::ack(uint16_t capture_id, uint32_t crc32) {
   if (slot == nullptr) return CommandResult::NoSuchCapture;
   if (slot->crc32 != crc32) return CommandResult::CrcMismatch;
   if (transfer_slot_ == slot) closeTransfer();
+  if (vault_ != nullptr && !vaultForget(*vault_, store_.indexOf(slot))) ++vault_failures_;
   store_.release(slot);
   vibration_.play(Vibration::Acknowledged, clock_.nowMs());
   // A transfer of another capture keeps going; a capture in progress keeps its phase.

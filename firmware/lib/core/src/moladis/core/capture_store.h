@@ -86,6 +86,10 @@ class CaptureStore {
   bool full() const;
 
   CaptureSlot& slot(uint32_t i) { return slots_[i]; }
+  uint8_t indexOf(const CaptureSlot* slot) const { return static_cast<uint8_t>(slot - slots_); }
+  // Slot `i` marked Filling (newest order) for a capture read back from the vault after a
+  // reset; nullptr when that slot is not free.
+  CaptureSlot* beginRestore(uint32_t i);
 
  private:
   CaptureSlot slots_[kCaptureSlots];

@@ -9,6 +9,7 @@
 
 #include "moladis/core/calibration.h"
 #include "moladis/core/capture_store.h"
+#include "moladis/core/capture_vault.h"
 #include "moladis/core/pipeline.h"
 #include "moladis/core/ports.h"
 #include "moladis/core/vibration.h"
@@ -66,6 +67,15 @@ class Device {
   // capture stays held); the app resumes it with RESEND after reconnecting.
   void onConnected();
   void onDisconnected();
+
+  // Non-volatile copies of held captures: each processed capture is written to it, the right
+  // ACK clears it, and restoreFromVault() (at boot, before the first poll) holds again what a
+  // reset or power loss left there. Without a vault, captures live in RAM only.
+  void attachVault(CaptureVault* vault) { vault_ = vault; }
+  // Returns how many captures came back; capture ids continue after the largest.
+  uint8_t restoreFromVault();
+  // Vault writes or clears that failed (the capture is still held in RAM).
+  uint32_t vaultFailures() const { return vault_failures_; }
 
   void setBatteryPercent(uint8_t percent) { battery_pct_ = percent; }
   // Capture numbers continue from a stored value after a power cycle (0 and 0xFFFF skipped).
@@ -159,6 +169,9 @@ class Device {
   uint32_t last_timestamp_us_ = 0;
   uint32_t busy_until_ms_ = 0;
   bool showing_busy_ = false;
+
+  CaptureVault* vault_ = nullptr;
+  uint32_t vault_failures_ = 0;
 
   CaptureSlot* transfer_slot_ = nullptr;
   // The open encoder lives in this storage (placement new; gnu++14 has no std::optional,
