@@ -60,11 +60,29 @@ bool Bmi270Imu::begin() {
 
 const core::SensorConfig& Bmi270Imu::config() const { return kBmi270Bmm150At400Hz; }
 
+// The BMI270's sensor time (read by bmi2_get_sensor_data right after the data) is a 24-bit
+// counter of 39.0625 us ticks. Samples sit on the 400 Hz grid of 64 ticks, so the sample just
+// read belongs to the latest grid point at or before that time: per-sample timing from the
+// sensor's own clock, not from when the loop got round to reading it.
+uint32_t Bmi270Imu::sampleTimeUs(uint32_t sensor_time) {
+  constexpr uint32_t kTicksPerSample = 64;  // 2.5 ms / 39.0625 us
+  const uint32_t grid = sensor_time & 0xFFFFFFu & ~(kTicksPerSample - 1);
+  if (!time_started_) {
+    time_started_ = true;
+    base_us_ = static_cast<uint32_t>(micros());
+    ticks_ = 0;
+  } else {
+    ticks_ += (grid - last_grid_) & 0xFFFFFFu;  // wraps every 655 s
+  }
+  last_grid_ = grid;
+  return base_us_ + static_cast<uint32_t>(ticks_ * 625u / 16u);  // 39.0625 us = 625/16
+}
+
 bool Bmi270Imu::read(core::ImuReading* out) {
   if (!sensor_.accelerationAvailable()) return false;
   struct bmi2_sens_data data = {};
   if (bmi2_get_sensor_data(&data, sensor_.device()) != BMI2_OK) return false;
-  out->timestamp_us = static_cast<uint32_t>(micros());
+  out->timestamp_us = sampleTimeUs(data.sens_time);
   if (sensor_.magneticFieldAvailable()) {
     float m[3];
     if (sensor_.readMagneticField(m[0], m[1], m[2])) {

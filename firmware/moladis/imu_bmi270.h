@@ -1,7 +1,8 @@
 // BMI270 + BMM150 (Nano 33 BLE Rev2) through Arduino_BMI270_BMM150: the library's
 // configure_sensor() hook sets +-16 g, +-2000 dps at 400 Hz (the BMI270 has no 476 Hz), and
 // raw counts are read with the Bosch API on the device the hook hands over. The BMM150's
-// compensated field (uT, from the library) is stored in SPEC counts of 0.3125 uT.
+// compensated field (uT, from the library) is stored in SPEC counts of 0.3125 uT. Samples are
+// timed by the BMI270's own sensor time.
 #pragma once
 
 #include <Arduino_BMI270_BMM150.h>
@@ -36,8 +37,14 @@ class Bmi270Imu final : public core::Imu {
   const core::SensorConfig& config() const override;
 
  private:
+  uint32_t sampleTimeUs(uint32_t sensor_time);
+
   Bmi270Sensor sensor_;
   TwoWire& wire_;
+  bool time_started_ = false;
+  uint32_t base_us_ = 0;          // micros() at the first sample
+  uint64_t ticks_ = 0;            // sensor-time ticks since the first sample
+  uint32_t last_grid_ = 0;
   int16_t mag_[3] = {0, 0, 0};
 };
 
