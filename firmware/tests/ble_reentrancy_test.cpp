@@ -14,6 +14,7 @@
 
 #include "ble_link.h"
 #include "fake_arduino/fake_ble.h"
+#include "fake_flash_vault.h"
 #include "host_fakes.h"
 #include "moladis/core/device.h"
 #include "moladis/frame_spec/control_command.h"
@@ -232,6 +233,107 @@ TEST(BleReentrancy, RandomCentralsGetTheWholeCaptureThroughTheRealStacksReentran
   printf("seeds %u, acknowledged %u, re-entrant dispatches %llu, loop passes %llu\n", seeds,
          acknowledged, static_cast<unsigned long long>(reentrant),
          static_cast<unsigned long long>(polls));
+}
+
+// A central that takes the whole capture at MTU 247 and ACKs it; returns once acknowledged
+// (or after `max_passes` loop passes).
+bool transferAndAck(ArduinoBleLink& link, core::Device& device, uint16_t id, uint32_t crc,
+                    uint32_t stop_after_notifications, uint64_t max_passes) {
+  fakeble::Controller& ctl = fakeble::controller();
+  std::map<uint16_t, Bytes> got;
+  uint32_t total = 0;
+  bool started = false, acked = false;
+  ctl.on_notification = [&](const std::string& uuid, const Bytes& value) {
+    if (uuid == kData) got[static_cast<uint16_t>(value[0] | (value[1] << 8))] = value;
+  };
+  ctl.central = [&] {
+    if (!ctl.connected) {
+      ctl.connect();
+      ctl.exchangeMtu(247);
+      ctl.subscribe(kStatus, true);
+      ctl.subscribe(kData, true);
+      return;
+    }
+    if (ctl.writeInFlight() || acked) return;
+    ControlCommand c = {};
+    c.capture_id = id;
+    if (!started) {
+      c.op = CommandOp::StartTransfer;
+      started = ctl.write(kControl, command(c));
+    } else if (total > 0 && got.size() == total) {
+      c.op = CommandOp::Ack;
+      c.crc32 = crc;
+      acked = ctl.write(kControl, command(c));
+    }
+  };
+  const core::CaptureSlot* slot = heldCapture().oldestHeld();
+  frame_spec::SessionEncoder encoder(slot->header, *slot, frame_spec::chunkBytesForMtu(247));
+  EXPECT_TRUE(encoder.begin().ok());
+  total = encoder.notificationCount();
+  for (uint64_t pass = 0; pass < max_passes && !ctl.hung; ++pass) {
+    link.poll();
+    device.poll();
+    if (got.size() >= stop_after_notifications) break;
+    if (acked && device.store().heldCount() == 0) break;
+  }
+  ctl.central = nullptr;
+  ctl.on_notification = nullptr;
+  return acked && device.store().heldCount() == 0;
+}
+
+TEST(BleReentrancy, AStackStuckInSendAclPktIsAWatchdogResetThatKeepsTheCapture) {
+  fakeble::Controller& ctl = fakeble::controller();
+  testing::FakeFlashVault vault;
+  const core::CaptureSlot* original = heldCapture().oldestHeld();
+  const uint16_t id = original->header.capture_id;
+  const uint32_t crc = original->crc32;
+  fakes::FakeClock imu_clock;
+  fakes::FakeImu imu(core::kLsm9ds1_16g, imu_clock);
+  fakes::FakeDisplay display;
+  fakes::FakeMotor motor;
+  ControllerClock clock;
+  {
+    ctl.reset();
+    std::unique_ptr<core::CaptureStore> store(new core::CaptureStore(heldCapture()));
+    std::unique_ptr<core::PipelineScratch> scratch(new core::PipelineScratch());
+    ArduinoBleLink link;
+    ASSERT_TRUE(link.begin("LSM9DS1", "1.0.0"));
+    core::Device device(imu, link, clock, display, motor, *store, *scratch,
+                        fakes::DeviceRig::identity(), core::calibrationIdentity());
+    device.attachVault(&vault);
+    // What the device wrote when it processed this capture (Device's own save path is
+    // tested in capture_vault_test.cpp).
+    const core::CaptureSlot* held = store->findHeld(id);
+    ASSERT_TRUE(core::vaultSave(vault, store->indexOf(held), *held));
+    link.attach(&device);
+    EXPECT_FALSE(transferAndAck(link, device, id, crc, 40, 100000));
+    // The controller stops completing packets (ArduinoBLE issue #45): the next writeValue()
+    // spins for ever in HCI::sendAclPkt. The fake gives up after 100,000 idle polls; the
+    // device's mbed::Watchdog would reset it long before.
+    ctl.completes_packets = false;
+    transferAndAck(link, device, id, crc, 100000, 100000);
+    ASSERT_TRUE(ctl.hung) << "the stack never got stuck";
+    link.attach(nullptr);
+  }  // watchdog reset: RAM and the controller start afresh, the flash stays
+
+  ctl.reset();
+  std::unique_ptr<core::CaptureStore> store(new core::CaptureStore());
+  std::unique_ptr<core::PipelineScratch> scratch(new core::PipelineScratch());
+  ArduinoBleLink link;
+  ASSERT_TRUE(link.begin("LSM9DS1", "1.0.0"));
+  core::Device device(imu, link, clock, display, motor, *store, *scratch,
+                      fakes::DeviceRig::identity(), core::calibrationIdentity());
+  device.attachVault(&vault);
+  ASSERT_EQ(device.restoreFromVault(), 1u);
+  ASSERT_NE(store->findHeld(id), nullptr);
+  EXPECT_EQ(store->findHeld(id)->crc32, crc);
+  link.attach(&device);
+  EXPECT_TRUE(transferAndAck(link, device, id, crc, 100000, 200000));
+  EXPECT_FALSE(ctl.hung);
+  link.attach(nullptr);
+  core::CaptureStore after;
+  EXPECT_FALSE(core::vaultLoad(vault, 0, &after.slot(0)) || core::vaultLoad(vault, 1, &after.slot(1)))
+      << "the ACK did not clear the flash copy";
 }
 
 }  // namespace

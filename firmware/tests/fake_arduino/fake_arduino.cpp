@@ -231,7 +231,7 @@ void Controller::poll() {
   if (poll_depth > max_poll_depth) max_poll_depth = poll_depth;
   now_ms += 1;
   // HCI Number Of Completed Packets: some of the oldest packets leave the controller.
-  const size_t done = in_flight.empty() ? 0 : rng() % (in_flight.size() + 1);
+  const size_t done = in_flight.empty() || !completes_packets ? 0 : rng() % (in_flight.size() + 1);
   for (size_t i = 0; i < done; ++i) {
     Packet p = in_flight.front();
     in_flight.pop_front();

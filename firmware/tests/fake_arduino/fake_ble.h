@@ -33,6 +33,8 @@ struct Controller {
   // --- what the central and the controller do -------------------------------------
   std::mt19937 rng{1};
   int max_pkt = 4;                 // HCI LE buffer count the controller reported
+  // false: the controller never reports completed packets again (ArduinoBLE issue #45).
+  bool completes_packets = true;
   int pending_pkt = 0;             // HCI::_pendingPkt
   std::deque<Packet> in_flight;
   bool connected = false;
