@@ -319,8 +319,9 @@ bool Device::openEncoder(CaptureSlot* slot, uint8_t chunk_bytes) {
   closeEncoder();
   encoder_ = new (encoder_storage_) SessionEncoder(slot->header, *slot, chunk_bytes);
   if (!encoder_->begin().ok()) {
-    closeEncoder();
-    transfer_slot_ = nullptr;
+    // The running transfer's encoder is gone with it: nothing pending may outlive it.
+    closeTransfer();
+    if (state_ == DeviceState::Transferring) settle();
     return false;
   }
   transfer_slot_ = slot;

@@ -44,7 +44,10 @@ class BleLink {
   virtual bool connected() const = 0;
   // Negotiated ATT MTU of the current connection; 23 when unknown.
   virtual uint16_t mtu() const = 0;
-  // Sends one `data` notification; false when the stack cannot take it now (try again later).
+  // Sends one `data` notification; false when it cannot go now (not subscribed, no
+  // connection: try again later). Both calls may block and run the BLE stack's event loop,
+  // which calls the device's onControlWrite()/onConnected()/onDisconnected() re-entrantly
+  // (ArduinoBLE's writeValue() does); the device queues those until the call returns.
   virtual bool notifyData(const uint8_t* value, size_t len) = 0;
   // Publishes the 14-byte `status` value (read and notify).
   virtual void publishStatus(const uint8_t* value, size_t len) = 0;
