@@ -2,6 +2,8 @@
 
 #include <string.h>
 
+#include <new>
+
 
 namespace moladis {
 namespace core {
@@ -67,6 +69,7 @@ void Device::poll() {
     }
   }
   publishIfChanged();
+  applyQueued();
   updateDisplay(clock_.nowMs());
 }
 
@@ -147,8 +150,48 @@ void Device::pollProcessing() {
   }
   slot.crc32 = hasher.crc32();
   store_.hold(&slot);
+  // Blocking (erase + program, ~1.5 s of flash on the nRF52840, still in "Calculando"): once
+  // this returns, a reset no longer loses the throw.
+  if (vault_ != nullptr && !vaultSave(*vault_, store_.indexOf(&slot), slot)) ++vault_failures_;
   last_peak_cmps_ = toCmps(slot.summary.peak_speed_mps);
   state_ = DeviceState::Ready;
+}
+
+uint8_t Device::restoreFromVault() {
+  if (vault_ == nullptr) return 0;
+  uint8_t restored = 0;
+  CaptureSlot* newest = nullptr;
+  for (uint32_t i = 0; i < kCaptureSlots; ++i) {
+    CaptureSlot* slot = store_.beginRestore(i);
+    if (slot == nullptr) continue;
+    if (!vaultLoad(*vault_, static_cast<uint8_t>(i), slot)) {
+      store_.release(slot);
+      continue;
+    }
+    store_.hold(slot);
+    ++restored;
+    if (newest == nullptr || static_cast<int16_t>(slot->header.capture_id - newest->header.capture_id) > 0) {
+      newest = slot;
+    }
+  }
+  static_assert(kCaptureSlots == 2, "the order fix-up below assumes two slots");
+  if (restored == 2) {
+    // Send the older capture first, as before the reset (ids are allocated in order).
+    CaptureSlot& a = store_.slot(0);
+    CaptureSlot& b = store_.slot(1);
+    const bool a_newer = &a == newest;
+    if (a_newer == (a.order < b.order)) {
+      const uint32_t order = a.order;
+      a.order = b.order;
+      b.order = order;
+    }
+  }
+  if (newest != nullptr) {
+    setNextCaptureId(static_cast<uint16_t>(newest->header.capture_id + 1));
+    last_peak_cmps_ = toCmps(newest->summary.peak_speed_mps);
+    settle();
+  }
+  return restored;
 }
 
 void Device::settle() {
@@ -161,6 +204,7 @@ void Device::settle() {
 void Device::pressLeft() {
   last_result_ = startCapture();
   publishIfChanged();
+  applyQueued();
 }
 
 void Device::pressRight() {
@@ -175,6 +219,7 @@ void Device::pressRight() {
     settle();
   }
   publishIfChanged();
+  applyQueued();
   updateDisplay(now_ms);
 }
 
@@ -229,6 +274,20 @@ CommandResult Device::startCapture() {
 }
 
 CommandResult Device::onControlWrite(const uint8_t* data, size_t len) {
+  if (link_depth_ > 0) {
+    // Inside writeValue()'s poll(): applied after the send, between notifications.
+    if (!enqueue(EventKind::ControlWrite, data, len)) {
+      last_result_ = CommandResult::Busy;
+      return CommandResult::Busy;
+    }
+    return CommandResult::Ok;
+  }
+  const CommandResult result = applyControlWrite(data, len);
+  applyQueued();
+  return result;
+}
+
+CommandResult Device::applyControlWrite(const uint8_t* data, size_t len) {
   ControlCommand command;
   const frame_spec::FrameError error = frame_spec::commandDecode(data, len, &command);
   CommandResult result = CommandResult::Ok;
@@ -257,10 +316,12 @@ CommandResult Device::onControlWrite(const uint8_t* data, size_t len) {
 
 bool Device::openEncoder(CaptureSlot* slot, uint8_t chunk_bytes) {
   if (transfer_slot_ == slot && encoder_ && encoder_->chunkBytes() == chunk_bytes) return true;
-  encoder_.emplace(slot->header, *slot, chunk_bytes);
+  closeEncoder();
+  encoder_ = new (encoder_storage_) SessionEncoder(slot->header, *slot, chunk_bytes);
   if (!encoder_->begin().ok()) {
-    encoder_.reset();
-    transfer_slot_ = nullptr;
+    // The running transfer's encoder is gone with it: nothing pending may outlive it.
+    closeTransfer();
+    if (state_ == DeviceState::Transferring) settle();
     return false;
   }
   transfer_slot_ = slot;
@@ -320,6 +381,7 @@ CommandResult Device::ack(uint16_t capture_id, uint32_t crc32) {
   if (slot == nullptr) return CommandResult::NoSuchCapture;
   if (slot->crc32 != crc32) return CommandResult::CrcMismatch;
   if (transfer_slot_ == slot) closeTransfer();
+  if (vault_ != nullptr && !vaultForget(*vault_, store_.indexOf(slot))) ++vault_failures_;
   store_.release(slot);
   vibration_.play(Vibration::Acknowledged, clock_.nowMs());
   // A transfer of another capture keeps going; a capture in progress keeps its phase.
@@ -338,17 +400,95 @@ void Device::abortTransfer() {
 
 void Device::closeTransfer() {
   pending_count_ = 0;
-  encoder_.reset();
+  closeEncoder();
   transfer_slot_ = nullptr;
 }
 
-void Device::onConnected() { publishIfChanged(); }
+void Device::closeEncoder() {
+  if (encoder_ != nullptr) encoder_->~SessionEncoder();
+  encoder_ = nullptr;
+}
+
+void Device::onConnected() {
+  if (link_depth_ > 0) {
+    enqueue(EventKind::Connected, nullptr, 0);  // full: the next publish covers it anyway
+    return;
+  }
+  publishIfChanged();
+  applyQueued();
+}
 
 void Device::onDisconnected() {
+  if (link_depth_ > 0) {
+    if (!enqueue(EventKind::Disconnected, nullptr, 0)) {
+      // Every queued command came from a connection that is gone now, or an older one.
+      event_count_ = 0;
+      enqueue(EventKind::Disconnected, nullptr, 0);
+    }
+    return;
+  }
+  applyDisconnected();
+  applyQueued();
+}
+
+void Device::applyDisconnected() {
   // The capture stays held and keeps its chunk size; RESEND resumes it (SPEC 6).
   pending_count_ = 0;
   if (state_ == DeviceState::Transferring) settle();
   status_published_ = false;
+}
+
+bool Device::enqueue(EventKind kind, const uint8_t* data, size_t len) {
+  if (event_count_ >= kMaxQueuedEvents) {
+    ++events_dropped_;
+    return false;
+  }
+  QueuedEvent& e = events_[(event_head_ + event_count_) % kMaxQueuedEvents];
+  e.kind = kind;
+  // A longer write is a bad command anyway: keep one byte too many so it stays BadLength.
+  const size_t kept = len > sizeof e.bytes ? sizeof e.bytes : len;
+  e.len = static_cast<uint8_t>(len > sizeof e.bytes ? sizeof e.bytes + 1 : len);
+  if (kept > 0) memcpy(e.bytes, data, kept);
+  ++event_count_;
+  if (event_count_ > events_queued_max_) events_queued_max_ = event_count_;
+  return true;
+}
+
+void Device::applyQueued() {
+  if (link_depth_ > 0 || applying_) return;
+  applying_ = true;
+  while (event_count_ > 0) {
+    // Copied out first: applying it can publish status, which can queue more events.
+    const QueuedEvent e = events_[event_head_];
+    event_head_ = static_cast<uint8_t>((event_head_ + 1) % kMaxQueuedEvents);
+    --event_count_;
+    switch (e.kind) {
+      case EventKind::ControlWrite: {
+        // An over-long write was kept as kCommandBytesMax + 1 bytes: decode a padded copy.
+        uint8_t padded[sizeof e.bytes + 1] = {};
+        const size_t kept = e.len > sizeof e.bytes ? sizeof e.bytes : e.len;
+        memcpy(padded, e.bytes, kept);
+        applyControlWrite(padded, e.len);
+        break;
+      }
+      case EventKind::Connected: publishIfChanged(); break;
+      case EventKind::Disconnected: applyDisconnected(); break;
+    }
+  }
+  applying_ = false;
+}
+
+bool Device::sendNotification(const uint8_t* value, size_t len) {
+  ++link_depth_;
+  const bool accepted = link_.notifyData(value, len);
+  --link_depth_;
+  return accepted;
+}
+
+void Device::sendStatus(const uint8_t* value, size_t len) {
+  ++link_depth_;
+  link_.publishStatus(value, len);
+  --link_depth_;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -356,29 +496,36 @@ void Device::onDisconnected() {
 
 void Device::pollTransfer() {
   if (!link_.connected()) {
-    onDisconnected();
+    applyDisconnected();
     return;
   }
-  const size_t max_value = static_cast<size_t>(link_.mtu() < 23 ? 23 : link_.mtu()) - 3;
-  for (uint8_t sent = 0; sent < settings_.notifications_per_poll && pending_count_ > 0; ++sent) {
-    SeqRange& range = pending_[0];
-    const size_t len = encoder_->notification(range.from, notification_, sizeof notification_);
+  for (uint8_t sent = 0; sent < settings_.notifications_per_poll; ++sent) {
+    // Re-checked every time: the events applied after the previous send may have ended,
+    // redirected or paused the transfer, or changed the MTU.
+    if (state_ != DeviceState::Transferring || pending_count_ == 0 || encoder_ == nullptr) break;
+    const uint16_t seq = pending_[0].from;
+    const size_t max_value = static_cast<size_t>(link_.mtu() < 23 ? 23 : link_.mtu()) - 3;
+    const size_t len = encoder_->notification(seq, notification_, sizeof notification_);
     if (len == 0 || len > max_value) {
       // The MTU shrank under a running transfer: sending would truncate silently.
       last_result_ = CommandResult::MtuChanged;
       abortTransfer();
       return;
     }
-    if (!link_.notifyData(notification_, len)) return;  // stack full: next poll
+    // Not subscribed yet, or no connection: try again on a later poll.
+    if (!sendNotification(notification_, len)) break;
     ++notifications_sent_;
-    if (range.from == range.to) {
+    // Nothing touched pending_ during the send (events were queued): advance past `seq`.
+    if (pending_[0].from == pending_[0].to) {
       for (size_t i = 1; i < pending_count_; ++i) pending_[i - 1] = pending_[i];
       --pending_count_;
     } else {
-      ++range.from;
+      ++pending_[0].from;
     }
+    applyQueued();
   }
-  if (pending_count_ == 0) settle();  // sent; held until the ACK
+  applyQueued();
+  if (state_ == DeviceState::Transferring && pending_count_ == 0) settle();  // held until ACK
 }
 
 // ---------------------------------------------------------------------------------------
@@ -405,7 +552,7 @@ void Device::publishIfChanged() {
   if (status_published_ && memcmp(status, published_status_, kStatusBytes) == 0) return;
   memcpy(published_status_, status, kStatusBytes);
   status_published_ = true;
-  link_.publishStatus(status, kStatusBytes);
+  sendStatus(status, kStatusBytes);
 }
 
 void Device::updateDisplay(uint32_t now_ms) {

@@ -7,10 +7,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include <optional>
-
 #include "moladis/core/calibration.h"
 #include "moladis/core/capture_store.h"
+#include "moladis/core/capture_vault.h"
 #include "moladis/core/pipeline.h"
 #include "moladis/core/ports.h"
 #include "moladis/core/vibration.h"
@@ -57,12 +56,26 @@ class Device {
   void pressRight();
 
   // A write to the `control` characteristic; the result also lands in status.last_result.
+  // Re-entrancy: ArduinoBLE's writeValue() spins in poll() while the controller's packets are
+  // in flight, and that poll() delivers control writes and connection events. Whatever
+  // arrives while the device is inside a BleLink call is queued and applied once that call
+  // has returned (between two notifications), so no state changes under a running send;
+  // such a queued command returns Ok here and its real result lands in status.last_result.
   CommandResult onControlWrite(const uint8_t* data, size_t len);
 
-  // BLE connection events. A disconnection pauses the transfer (the capture stays held);
-  // the app resumes it with RESEND after reconnecting.
+  // BLE connection events (queued the same way). A disconnection pauses the transfer (the
+  // capture stays held); the app resumes it with RESEND after reconnecting.
   void onConnected();
   void onDisconnected();
+
+  // Non-volatile copies of held captures: each processed capture is written to it, the right
+  // ACK clears it, and restoreFromVault() (at boot, before the first poll) holds again what a
+  // reset or power loss left there. Without a vault, captures live in RAM only.
+  void attachVault(CaptureVault* vault) { vault_ = vault; }
+  // Returns how many captures came back; capture ids continue after the largest.
+  uint8_t restoreFromVault();
+  // Vault writes or clears that failed (the capture is still held in RAM).
+  uint32_t vaultFailures() const { return vault_failures_; }
 
   void setBatteryPercent(uint8_t percent) { battery_pct_ = percent; }
   // Capture numbers continue from a stored value after a power cycle (0 and 0xFFFF skipped).
@@ -75,11 +88,13 @@ class Device {
   const CaptureStore& store() const { return store_; }
   // The capture being sent, or nullptr.
   const CaptureSlot* transferSlot() const { return transfer_slot_; }
-  const frame_spec::SessionEncoder* transferEncoder() const {
-    return encoder_ ? &*encoder_ : nullptr;
-  }
+  const frame_spec::SessionEncoder* transferEncoder() const { return encoder_; }
   // Notifications sent since start-up (resends included).
   uint32_t notificationsSent() const { return notifications_sent_; }
+  // Control writes refused because kMaxQueuedEvents were already waiting (result Busy).
+  uint32_t eventsDropped() const { return events_dropped_; }
+  // Largest number of events that waited at once, for tests of the re-entrant path.
+  uint8_t eventsQueuedMax() const { return events_queued_max_; }
 
   // The 14-byte status value of SPEC 7.
   void statusBytes(uint8_t out[kStatusBytes]) const;
@@ -91,6 +106,26 @@ class Device {
   };
   static constexpr size_t kMaxPendingRanges = 16;
 
+  // An event that arrived re-entrantly, from inside a BleLink call.
+  enum class EventKind : uint8_t { ControlWrite, Connected, Disconnected };
+  struct QueuedEvent {
+    EventKind kind;
+    uint8_t len;
+    uint8_t bytes[frame_spec::kCommandBytesMax];
+  };
+  // A central writes with response, so it has at most one command in flight per connection;
+  // eight covers commands, reconnects and their status reads piling up during one send.
+  static constexpr uint8_t kMaxQueuedEvents = 8;
+
+  CommandResult applyControlWrite(const uint8_t* data, size_t len);
+  void applyDisconnected();
+  bool enqueue(EventKind kind, const uint8_t* data, size_t len);
+  // Applies queued events, unless a BleLink call is running or they are being applied.
+  void applyQueued();
+  // The only two calls into the BleLink that can re-enter the device.
+  bool sendNotification(const uint8_t* value, size_t len);
+  void sendStatus(const uint8_t* value, size_t len);
+
   CommandResult startCapture();
   CommandResult startTransfer(uint16_t capture_id);
   CommandResult resend(uint16_t capture_id, uint16_t from_seq, uint16_t to_seq);
@@ -98,6 +133,7 @@ class Device {
   void abortTransfer();
   bool openEncoder(CaptureSlot* slot, uint8_t chunk_bytes);
   void closeTransfer();
+  void closeEncoder();            // destroys the encoder in encoder_storage_, if any
 
   void pollStabilising(uint32_t now_ms);
   void pollCapturing(uint32_t now_ms);
@@ -134,12 +170,26 @@ class Device {
   uint32_t busy_until_ms_ = 0;
   bool showing_busy_ = false;
 
+  CaptureVault* vault_ = nullptr;
+  uint32_t vault_failures_ = 0;
+
   CaptureSlot* transfer_slot_ = nullptr;
-  std::optional<frame_spec::SessionEncoder> encoder_;
+  // The open encoder lives in this storage (placement new; gnu++14 has no std::optional,
+  // and the core allocates nothing). encoder_ is null or points into it.
+  alignas(frame_spec::SessionEncoder) uint8_t encoder_storage_[sizeof(frame_spec::SessionEncoder)];
+  frame_spec::SessionEncoder* encoder_ = nullptr;
   SeqRange pending_[kMaxPendingRanges] = {};
   size_t pending_count_ = 0;
   uint32_t notifications_sent_ = 0;
   uint8_t notification_[frame_spec::kNotificationBytesMax] = {};
+
+  QueuedEvent events_[kMaxQueuedEvents] = {};
+  uint8_t event_head_ = 0;        // index of the oldest queued event
+  uint8_t event_count_ = 0;
+  uint8_t link_depth_ = 0;        // BleLink calls running (nested through status publishes)
+  bool applying_ = false;
+  uint32_t events_dropped_ = 0;
+  uint8_t events_queued_max_ = 0;
 
   uint8_t published_status_[kStatusBytes] = {};
   bool status_published_ = false;

@@ -1,6 +1,3 @@
-// Built only for its board: the other board's build has not got this sensor's library.
-#if defined(MOLADIS_BOARD_NANO33BLE_REV2)
-
 #include "imu_bmi270.h"
 
 namespace moladis {
@@ -39,22 +36,53 @@ int8_t Bmi270Sensor::configure_sensor(struct bmi2_dev* dev) {
   cfg[1].cfg.gyr.range = BMI2_GYR_RANGE_2000;
   cfg[1].cfg.gyr.ois_range = BMI2_GYR_OIS_2000;
   const uint8_t sensors[2] = {BMI2_ACCEL, BMI2_GYRO};
-  int8_t r = bmi2_set_int_pin_config(&pin, dev);
+  // Advanced power save adds ~450 us to every register access; the capture needs none of it.
+  int8_t r = bmi2_set_adv_power_save(BMI2_DISABLE, dev);
+  if (r == BMI2_OK) r = bmi2_set_int_pin_config(&pin, dev);
   if (r == BMI2_OK) r = bmi2_map_data_int(BMI2_DRDY_INT, BMI2_INT1, dev);
   if (r == BMI2_OK) r = bmi2_set_sensor_config(cfg, 2, dev);
   if (r == BMI2_OK) r = bmi2_sensor_enable(sensors, 2, dev);
+  bmi270_result_ = r;
   return r;
 }
 
-bool Bmi270Imu::begin() { return sensor_.begin() != 0 && sensor_.device() != nullptr; }
+bool Bmi270Imu::begin() {
+  const bool library_ok = sensor_.begin() != 0;
+  // begin() runs Wire1.begin(), which puts the bus back to 100 kHz: at that speed 400 Hz of
+  // accel + gyro + magnetometer reads do not fit.
+  wire_.setClock(400000);
+  if (!library_ok || sensor_.device() == nullptr || sensor_.bmi270Result() != BMI2_OK) return false;
+  // INTERNAL_STATUS.message == 1: the BMI270 took its configuration file (bmi270_init).
+  uint8_t status = 0;
+  if (bmi2_get_regs(BMI2_INTERNAL_STATUS_ADDR, &status, 1, sensor_.device()) != BMI2_OK) return false;
+  return (status & 0x0F) == 0x01;
+}
 
 const core::SensorConfig& Bmi270Imu::config() const { return kBmi270Bmm150At400Hz; }
+
+// The BMI270's sensor time (read by bmi2_get_sensor_data right after the data) is a 24-bit
+// counter of 39.0625 us ticks. Samples sit on the 400 Hz grid of 64 ticks, so the sample just
+// read belongs to the latest grid point at or before that time: per-sample timing from the
+// sensor's own clock, not from when the loop got round to reading it.
+uint32_t Bmi270Imu::sampleTimeUs(uint32_t sensor_time) {
+  constexpr uint32_t kTicksPerSample = 64;  // 2.5 ms / 39.0625 us
+  const uint32_t grid = sensor_time & 0xFFFFFFu & ~(kTicksPerSample - 1);
+  if (!time_started_) {
+    time_started_ = true;
+    base_us_ = static_cast<uint32_t>(micros());
+    ticks_ = 0;
+  } else {
+    ticks_ += (grid - last_grid_) & 0xFFFFFFu;  // wraps every 655 s
+  }
+  last_grid_ = grid;
+  return base_us_ + static_cast<uint32_t>(ticks_ * 625u / 16u);  // 39.0625 us = 625/16
+}
 
 bool Bmi270Imu::read(core::ImuReading* out) {
   if (!sensor_.accelerationAvailable()) return false;
   struct bmi2_sens_data data = {};
   if (bmi2_get_sensor_data(&data, sensor_.device()) != BMI2_OK) return false;
-  out->timestamp_us = static_cast<uint32_t>(micros());
+  out->timestamp_us = sampleTimeUs(data.sens_time);
   if (sensor_.magneticFieldAvailable()) {
     float m[3];
     if (sensor_.readMagneticField(m[0], m[1], m[2])) {
@@ -73,4 +101,3 @@ bool Bmi270Imu::read(core::ImuReading* out) {
 
 }  // namespace moladis
 
-#endif  // MOLADIS_BOARD_NANO33BLE_REV2
