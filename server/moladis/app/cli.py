@@ -81,9 +81,12 @@ def cmd_users_create(args: argparse.Namespace) -> int:
 
 
 def cmd_demo_seed(args: argparse.Namespace) -> int:
-    from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
-    from moladis.app.demo import DEMO_EMAIL, DEMO_PASSWORD, seed_demo
+    import time
 
+    from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
+    from moladis.app.demo import DEMO_ATHLETE_EMAIL, DEMO_EMAIL, DEMO_PASSWORD, seed_demo
+
+    started = time.perf_counter()
     settings = _settings()
     run_migrations(settings.database_url)
     engine = make_engine(settings.database_url)
@@ -92,6 +95,7 @@ def cmd_demo_seed(args: argparse.Namespace) -> int:
             report = seed_demo(db)
     finally:
         engine.dispose()
-    print(report)
-    print(f"demo login: {DEMO_EMAIL} / {DEMO_PASSWORD}")
+    print(f"{report} in {time.perf_counter() - started:.1f} s")
+    print(f"demo logins: coach   {DEMO_EMAIL} / {DEMO_PASSWORD}")
+    print(f"             athlete {DEMO_ATHLETE_EMAIL} / {DEMO_PASSWORD}")
     return 0

@@ -1,17 +1,23 @@
 """`moladis demo seed`: a demo coach, a squad of six athletes, three months of simulated throws.
 
-Fast and idempotent: a pool of distinct throws is simulated once (the simulator is the slow
-part, ~0.2 s a throw), each demo throw takes the pool throw nearest to the speed its athlete
-would reach that day, re-stamped with its own time and capture id so every stored capture log
-is a real, distinct log that decodes, and is stored with the pipeline's result for those
-samples. Throw ids are UUID5 of their place in the plan, so a second run adds nothing.
+Fast and idempotent. A pool of distinct throws is simulated once (the simulator is the slow
+part, ~0.2 s a throw, so the pool is built on every core); each demo throw takes the pool throw
+nearest to the speed its athlete would reach that day, re-stamped with its own time and capture
+id (a new header frame and a new SessionEnd CRC around the pool throw's sample frames, built
+with the codec's own pieces), so every stored capture log is a real, distinct log that decodes,
+stored with the pipeline's result for those samples. All rows go in as one bulk insert. Throw
+ids are UUID5 of their place in the plan, so a second run adds nothing. Every throw lies in the
+past of the moment the seed ran.
 """
 
 from __future__ import annotations
 
 import datetime as dt
 import math
+import os
+import struct
 import uuid
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -19,10 +25,12 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from moladis.app.core.security import hash_password
-from moladis.app.crud.throws import Processed, process_session, store_throw
+from moladis.app.crud.devices import upsert_capture_device
+from moladis.app.crud.throws import PackedSamples, Processed, build_throw_rows, pack_samples, process_session
 from moladis.app.models import Athlete, Role, Squad, Throw, TrainingSession, User
 from moladis.frames import Session as CaptureSession
-from moladis.frames import capture_log_from_imu, decode_capture_log, encode_capture_log
+from moladis.frames import SessionEnd, SessionHeader, capture_log_from_imu, decode_capture_log
+from moladis.frames.stream import T_END, T_HEADER, chunk_stream, encode_stream, end_body, frame, header_body, log_from_records
 from moladis.kinematics import simulate_throw
 
 DEMO_EMAIL = "coach@demo.moladis.org"
@@ -41,48 +49,97 @@ ATHLETES = (
     ("Fran Gil", 1.75, 16.5, 1.5),
 )
 THROWS_PER_SESSION = 4
+SESSION_START = dt.time(17, 0)  # UTC; the athletes' throws follow 12 min apart, 2 min per throw
+SESSION_SPAN = dt.timedelta(minutes=(len(ATHLETES) - 1) * 12 + (THROWS_PER_SESSION - 1) * 2 + 1)
+END_FRAME_BYTES = 3 + 12
 
 
 @dataclass(frozen=True)
 class Plan:
     weeks: int = 13
     sessions_per_week: int = 2
-    pool_size: int = 36
+    # 16 speeds over 14.5..22.5 m/s: 0.53 m/s apart, finer than a session's spread (sd 0.45 m/s).
+    pool_size: int = 16
 
     @property
     def sessions(self) -> int:
         return self.weeks * self.sessions_per_week
 
 
-def _pool(plan: Plan) -> list[tuple[float, CaptureSession, Processed]]:
-    """(peak speed, decoded session, processed) for distinct simulated throws, 14..23 m/s."""
-    out = []
-    for i, speed in enumerate(np.linspace(14.0, 23.0, plan.pool_size)):
-        samples, _ = simulate_throw(9000 + i, release_speed_mps=float(speed))
-        session = decode_capture_log(capture_log_from_imu(samples, sensor_model="LSM9DS1", device_id=DEMO_DEVICE_ID))
-        processed = process_session(session)
-        # The device's own trajectory (what the OLED shows), every 4th sample.
-        r = processed.result
-        rows = np.column_stack([r.position_m, r.velocity_mps, r.speed_mps])[::4]
-        session.header.traj_stride = 4
-        session.trajectory = [tuple(int(v) for v in row) for row in np.rint(rows * 1000.0).astype(np.int64)]
-        out.append((float(r.peak_speed_mps), session, processed))
-    return out
+@dataclass(frozen=True)
+class PoolThrow:
+    peak_speed_mps: float
+    stream: bytes  # the canonical session stream; re-stamped per demo throw
+    session: CaptureSession  # as decoded from its capture log
+    processed: Processed
+    packed: PackedSamples  # the same for every demo throw made from this one
 
 
-def _get_or_create_user(db: Session, email: str, role: Role, name: str) -> User:
+def _pool_throw(index: int, speed_mps: float) -> PoolThrow:
+    samples, _ = simulate_throw(9000 + index, release_speed_mps=speed_mps)
+    session = decode_capture_log(capture_log_from_imu(samples, sensor_model="LSM9DS1", device_id=DEMO_DEVICE_ID))
+    processed = process_session(session)
+    # The device's own trajectory (what the OLED shows), every 4th sample.
+    r = processed.result
+    rows = np.column_stack([r.position_m, r.velocity_mps, r.speed_mps])[::4]
+    session.header.traj_stride = 4
+    session.trajectory = [tuple(int(v) for v in row) for row in np.rint(rows * 1000.0).astype(np.int64)]
+    stream = encode_stream(session)
+    session = decode_capture_log(log_from_records(chunk_stream(stream, session.transport.chunk_bytes)))
+    return PoolThrow(float(r.peak_speed_mps), stream, session, replace(processed, session=session),
+                     pack_samples(session))
+
+
+def _pool(plan: Plan) -> list[PoolThrow]:
+    """Distinct simulated throws, 14.5..22.5 m/s, simulated on every core (one is ~0.2 s)."""
+    speeds = [float(v) for v in np.linspace(14.5, 22.5, plan.pool_size)]
+    workers = min(os.cpu_count() or 1, plan.pool_size)
+    if workers < 2:
+        return [_pool_throw(i, v) for i, v in enumerate(speeds)]
+    with ProcessPoolExecutor(max_workers=workers) as executor:
+        return list(executor.map(_pool_throw, range(len(speeds)), speeds))
+
+
+def restamp(base: PoolThrow, *, start_unix_ms: int, capture_id: int) -> tuple[bytes, CaptureSession]:
+    """The capture log of `base` with a new start time and capture id, and the session it
+    decodes to: a new header frame (fixed size) and SessionEnd CRC around the same sample
+    frames, which is what `encode_capture_log` would produce, without re-packing every sample."""
+    header: SessionHeader = replace(base.session.header, start_unix_ms=start_unix_ms, capture_id=capture_id)
+    head = frame(T_HEADER, header_body(header))
+    before_end = head + base.stream[len(head):-END_FRAME_BYTES]
+    end = base.session.end
+    assert end is not None
+    stream = before_end + frame(T_END, end_body(end.raw_count, end.traj_count, before_end))
+    crc = struct.unpack_from("<I", stream, len(stream) - 4)[0]
+    log = log_from_records(chunk_stream(stream, base.session.transport.chunk_bytes))
+    return log, replace(base.session, header=header, end=SessionEnd(end.raw_count, end.traj_count, crc))
+
+
+def _get_or_create_user(db: Session, email: str, role: Role, name: str, hashes: dict[str, str]) -> User:
     user = db.scalars(select(User).where(User.email == email)).first()
     if user is None:
-        user = User(email=email, hashed_password=hash_password(DEMO_PASSWORD), role=role.value, full_name=name,
+        # Both demo logins share one password: hash it once (argon2 is slow on purpose).
+        if "demo" not in hashes:
+            hashes["demo"] = hash_password(DEMO_PASSWORD)
+        user = User(email=email, hashed_password=hashes["demo"], role=role.value, full_name=name,
                     is_demo=True)
         db.add(user)
         db.flush()
     return user
 
 
-def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None) -> str:
-    coach = _get_or_create_user(db, DEMO_EMAIL, Role.coach, "Demo Coach")
-    ana_login = _get_or_create_user(db, DEMO_ATHLETE_EMAIL, Role.athlete, "Ana Ruiz")
+def session_start(day: dt.date, now: dt.datetime) -> dt.datetime:
+    """17:00 UTC that day, or earlier on the seed's own day so its last throw is already past."""
+    start = dt.datetime.combine(day, SESSION_START, dt.UTC)
+    latest = (now - SESSION_SPAN).replace(second=0, microsecond=0)
+    return min(start, latest)
+
+
+def seed_demo(db: Session, plan: Plan = Plan(), *, now: dt.datetime | None = None) -> str:
+    now = now or dt.datetime.now(dt.UTC)
+    hashes: dict[str, str] = {}
+    coach = _get_or_create_user(db, DEMO_EMAIL, Role.coach, "Demo Coach", hashes)
+    ana_login = _get_or_create_user(db, DEMO_ATHLETE_EMAIL, Role.athlete, "Ana Ruiz", hashes)
     squad = db.scalars(select(Squad).where(Squad.coach_id == coach.id, Squad.is_demo.is_(True))).first()
     if squad is None:
         squad = Squad(name="Demo squad", coach_id=coach.id, is_demo=True)
@@ -98,19 +155,20 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None)
             db.flush()
         athletes.append(athlete)
 
-    today = today or dt.datetime.now(dt.UTC).date()
     sessions = []
+    starts = []
     for s in range(plan.sessions):
         tag = f"demo-session-{s}"
         row = db.scalars(select(TrainingSession).where(TrainingSession.squad_id == squad.id,
                                                        TrainingSession.notes == tag)).first()
         if row is None:
             days_back = round((plan.sessions - 1 - s) * 7 / plan.sessions_per_week)
-            row = TrainingSession(squad_id=squad.id, date=today - dt.timedelta(days=days_back),
-                                  place="Demo track", notes=tag, is_demo=True)
+            day = session_start((now - dt.timedelta(days=days_back)).date(), now).date()
+            row = TrainingSession(squad_id=squad.id, date=day, place="Demo track", notes=tag, is_demo=True)
             db.add(row)
             db.flush()
         sessions.append(row)
+        starts.append(session_start(row.date, now))
     db.commit()
 
     wanted = {
@@ -121,30 +179,29 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None)
     missing = [k for k in wanted if k not in have]
     if missing:
         pool = _pool(plan)
-        speeds = np.array([p[0] for p in pool])
+        speeds = np.array([p.peak_speed_mps for p in pool])
+        device = upsert_capture_device(db, user=coach, header=pool[0].session.header)
         rng = np.random.default_rng(20261213)
-        for n, throw_id in enumerate(missing):
+        rows = []
+        for throw_id in missing:
             a, s, t = wanted[throw_id]
             _name, kg, start_mps, gain_mps = ATHLETES[a]
             progress = s / max(plan.sessions - 1, 1)
             light = s % 4 == 3  # every fourth session with a lighter implement: faster arm
             target = start_mps + gain_mps * progress + (0.8 if light else 0.0) + rng.normal(0.0, 0.45)
-            _speed, base, processed = pool[int(np.argmin(np.abs(speeds - target)))]
-            when = dt.datetime.combine(sessions[s].date, dt.time(17, 0), dt.UTC) + dt.timedelta(
-                minutes=a * 12 + t * 2)
-            session = replace(base, header=replace(base.header, start_unix_ms=int(when.timestamp() * 1000),
-                                                   capture_id=(a * 1000 + s * 10 + t) % 65535))
-            log = encode_capture_log(session)
-            decoded = decode_capture_log(log)  # what the server would store for this upload
-            peak = processed.result.peak_speed_mps
+            base = pool[int(np.argmin(np.abs(speeds - target)))]
+            when = starts[s] + dt.timedelta(minutes=a * 12 + t * 2)
+            log, decoded = restamp(base, start_unix_ms=int(when.timestamp() * 1000),
+                                   capture_id=(a * 1000 + s * 10 + t) % 65535)
+            peak = base.processed.result.peak_speed_mps
             distance = round(peak * peak * math.sin(math.radians(70)) / 9.80665 * 0.95, 2) if t == 0 else None
-            store_throw(
-                db, user=coach, throw_id=throw_id, athlete_id=athletes[a].id, session_id=sessions[s].id,
-                implement_kg=kg - (0.25 if light else 0.0), measured_distance_m=distance, notes="demo",
-                log=log, processed=replace(processed, session=decoded), is_demo=True, commit=False,
-            )
-            if n % 100 == 99:
-                db.commit()
+            rows.extend(build_throw_rows(
+                uploader_id=coach.id, device_id=device.id, throw_id=throw_id, athlete_id=athletes[a].id,
+                session_id=sessions[s].id, implement_kg=kg - (0.25 if light else 0.0),
+                measured_distance_m=distance, notes="demo", log=log,
+                processed=replace(base.processed, session=decoded), is_demo=True, packed=base.packed,
+            ))
+        db.add_all(rows)  # one unit of work: the ORM batches each table's INSERTs
         db.commit()
     total = len(wanted)
     return (f"demo: squad '{squad.name}' with {len(athletes)} athletes, {plan.sessions} sessions, "

@@ -15,7 +15,7 @@ from sqlalchemy import func, select
 
 from moladis.app.core.config import SettingsError, get_settings
 from moladis.app.demo import DEMO_EMAIL, Plan, seed_demo
-from moladis.app.models import Athlete, Squad, Throw, ThrowData, User
+from moladis.app.models import Athlete, Squad, Throw, ThrowData, TrainingSession, User, unix_ms
 from moladis.frames import decode_capture_log
 
 from moladis.app import pgcluster as pg
@@ -70,9 +70,11 @@ def test_users_create_command(tmp_path):
 
 def test_demo_seed_is_marked_and_idempotent(db, backend):
     plan = Plan(weeks=1, sessions_per_week=2, pool_size=3)  # the command uses 13 weeks
-    first = seed_demo(db, plan, today=dt.date(2026, 12, 1))
+    # Run at 17:20 UTC: the day's session (17:00 by default) would end in the future.
+    now = dt.datetime(2026, 12, 1, 17, 20, 30, tzinfo=dt.UTC)
+    first = seed_demo(db, plan, now=now)
     assert "6 athletes, 2 sessions, 48 throws (48 added" in first
-    second = seed_demo(db, plan, today=dt.date(2026, 12, 2))
+    second = seed_demo(db, plan, now=now + dt.timedelta(days=1))
     assert "48 throws (0 added, 48 already there)" in second
     assert db.scalar(select(func.count(Throw.id))) == 48
     assert db.scalar(select(func.count(Athlete.id))) == 6
@@ -83,7 +85,28 @@ def test_demo_seed_is_marked_and_idempotent(db, backend):
     # Every stored demo capture is a distinct log that decodes to the stored header.
     data = db.scalars(select(ThrowData)).all()
     assert len({d.capture_log for d in data}) == 48
-    assert decode_capture_log(data[0].capture_log).header.to_canonical() == data[0].header
+    throws = {t.id: t for t in db.scalars(select(Throw))}
+    for d in data:
+        decoded = decode_capture_log(d.capture_log)  # header and SessionEnd CRC re-stamped per throw
+        assert decoded.header.to_canonical() == d.header
+        assert decoded.end.crc32 == throws[d.throw_id].crc32
+        assert decoded.header.start_unix_ms == unix_ms(throws[d.throw_id].captured_at)
+    # Every throw is in the past of the moment the seed ran, the latest within the hour before.
+    latest = max(t.captured_at for t in throws.values())
+    assert now - dt.timedelta(hours=1) < latest < now, latest
+    assert db.scalar(select(func.count(TrainingSession.id)).where(TrainingSession.date > now.date())) == 0
+
+
+def test_demo_seed_command_prints_both_logins(tmp_path):
+    from moladis.app.demo import DEMO_ATHLETE_EMAIL, DEMO_PASSWORD
+
+    env = _env(tmp_path)
+    done = subprocess.run([*MOLADIS, "demo", "seed"], capture_output=True, text=True, env=env, cwd=tmp_path,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "624 throws (624 added, 0 already there) in " in done.stdout
+    assert f"coach   {DEMO_EMAIL} / {DEMO_PASSWORD}" in done.stdout
+    assert f"athlete {DEMO_ATHLETE_EMAIL} / {DEMO_PASSWORD}" in done.stdout
 
 
 def test_serve_runs_migrations_and_serves_api_and_placeholder(tmp_path):

@@ -216,20 +216,50 @@ def store_throw(
     commit: bool = True,
 ) -> Throw:
     """Insert a throw and its data (and register its device) in the caller's transaction."""
+    device = upsert_capture_device(db, user=user, header=processed.session.header)
+    throw, data = build_throw_rows(
+        uploader_id=user.id, device_id=device.id, throw_id=throw_id, athlete_id=athlete_id,
+        session_id=session_id, implement_kg=implement_kg, measured_distance_m=measured_distance_m,
+        notes=notes, log=log, processed=processed, is_demo=is_demo,
+    )
+    db.add(throw)
+    db.flush()  # the throw row first: a duplicate UUID fails here, before the blobs are sent
+    db.add(data)
+    if commit:
+        db.commit()
+    return throw
+
+
+def build_throw_rows(
+    *,
+    uploader_id: int,
+    device_id: int,
+    throw_id: uuid.UUID,
+    athlete_id: int,
+    session_id: int | None,
+    implement_kg: float,
+    measured_distance_m: float | None,
+    notes: str,
+    log: bytes,
+    processed: Processed,
+    is_demo: bool = False,
+    packed: PackedSamples | None = None,
+) -> tuple[Throw, ThrowData]:
+    """The two rows of one throw, not yet added to a session (the demo seed adds many at once,
+    and passes `packed` for throws that share one capture's samples)."""
     session = processed.session
     header = session.header
-    device = upsert_capture_device(db, user=user, header=header)
     captured_at = (
         dt.datetime.fromtimestamp(header.start_unix_ms / 1000.0, tz=dt.UTC) if header.start_unix_ms else utcnow()
     )
     device_speeds = [s[6] for s in session.trajectory]
-    raw_columns, raw_blob = pack_raw(session)
+    packed = packed or pack_samples(session)
     throw = Throw(
         id=throw_id,
         athlete_id=athlete_id,
-        device_id=device.id,
+        device_id=device_id,
         session_id=session_id,
-        uploaded_by=user.id,
+        uploaded_by=uploader_id,
         captured_at=captured_at,
         implement_kg=implement_kg,
         measured_distance_m=measured_distance_m,
@@ -247,17 +277,26 @@ def store_throw(
         throw_id=throw_id,
         capture_log=log,
         header=header.to_canonical(),
-        raw_columns=raw_columns,
-        raw_samples=raw_blob,
-        device_trajectory=pack_device_trajectory(session),
+        raw_columns=packed.raw_columns,
+        raw_samples=packed.raw_samples,
+        device_trajectory=packed.device_trajectory,
     )
     _apply_result(throw, data, processed)
-    db.add(throw)
-    db.flush()  # the throw row first: a duplicate UUID fails here, before the blobs are sent
-    db.add(data)
-    if commit:
-        db.commit()
-    return throw
+    return throw, data
+
+
+@dataclass(frozen=True)
+class PackedSamples:
+    """A capture's samples as the blobs ThrowData stores."""
+
+    raw_columns: int
+    raw_samples: bytes
+    device_trajectory: bytes
+
+
+def pack_samples(session: CaptureSession) -> PackedSamples:
+    raw_columns, raw_blob = pack_raw(session)
+    return PackedSamples(raw_columns, raw_blob, pack_device_trajectory(session))
 
 
 # --- reading and changing --------------------------------------------------------------------
