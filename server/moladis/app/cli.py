@@ -9,8 +9,14 @@ import sys
 def register(subparsers: argparse._SubParsersAction) -> None:
     serve = subparsers.add_parser("serve", help="run migrations, then serve the API and the web app")
     serve.add_argument("--host", default="127.0.0.1")
-    serve.add_argument("--port", type=int, default=8000)
+    serve.add_argument("--port", type=int, default=None, help="default 8000, or 8443 with --tls")
     serve.add_argument("--workers", type=int, default=None, help="uvicorn workers (default MOLADIS_WORKERS or 1)")
+    serve.add_argument("--tls", action="store_true",
+                       help="HTTPS with this install's own CA under <data dir>/tls (created on first use), for a "
+                            "phone at the field; prints the phone URL, a QR code and the Android steps")
+    serve.add_argument("--log-level", default="warning", choices=["critical", "error", "warning", "info", "debug"],
+                       help="uvicorn's log level; 'info' adds one access line per request (client address "
+                            "as the server resolved it)")
     serve.set_defaults(func=cmd_serve)
 
     users = subparsers.add_parser("users", help="manage logins")
@@ -46,12 +52,27 @@ def cmd_serve(args: argparse.Namespace) -> int:
     settings = _settings()
     run_migrations(settings.database_url)  # once, before any worker starts
     workers = args.workers or settings.workers
+    port = args.port or (8443 if args.tls else 8000)
     web = settings.web_dist / "index.html"
-    print(f"MOLADIS on http://{args.host}:{args.port} ({workers} worker(s), "
-          f"{'sqlite' if settings.is_sqlite else 'postgresql'}, web: {web if web.is_file() else 'build missing'})",
-          flush=True)
-    uvicorn.run("moladis.app.main:create_app", factory=True, host=args.host, port=args.port,
-                workers=workers, log_level="warning", proxy_headers=False)
+    app, tls_options = "moladis.app.main:create_app", {}
+    if args.tls:
+        from moladis.app import tls
+
+        files = tls.ensure_certificates(settings.data_dir)
+        app = "moladis.app.tls:create_tls_app"
+        tls_options = {"ssl_certfile": str(files.cert), "ssl_keyfile": str(files.key)}
+        print(tls.field_instructions(files, args.host, port), flush=True)
+    scheme = "https" if args.tls else "http"
+    # X-Forwarded-For is believed only from the proxies named in MOLADIS_TRUSTED_PROXIES (none by
+    # default): the login limiter counts request.client.host, which must be the real client.
+    trusted = settings.trusted_proxies
+    proxies = f", trusting X-Forwarded-For from {','.join(trusted)}" if trusted else ""
+    print(f"MOLADIS on {scheme}://{args.host}:{port} ({workers} worker(s), "
+          f"{'sqlite' if settings.is_sqlite else 'postgresql'}, web: {web if web.is_file() else 'build missing'}"
+          f"{proxies})", flush=True)
+    uvicorn.run(app, factory=True, host=args.host, port=port, workers=workers, log_level=args.log_level,
+                proxy_headers=bool(trusted), forwarded_allow_ips=",".join(trusted) if trusted else None,
+                **tls_options)
     return 0
 
 

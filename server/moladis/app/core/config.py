@@ -6,6 +6,7 @@ check that the compose file sets only names that exist.
 
 from __future__ import annotations
 
+import ipaddress
 import os
 import secrets
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ ENV_NAMES: tuple[str, ...] = (
     "MOLADIS_LOGIN_WINDOW_S",
     "MOLADIS_WEB_DIST",
     "MOLADIS_WORKERS",
+    "MOLADIS_TRUSTED_PROXIES",
 )
 
 # The repository root, for web/dist when the package runs from the checkout (editable install).
@@ -45,6 +47,8 @@ class Settings:
     login_window_s: int = 300
     web_dist: Path = REPO_ROOT / "web" / "dist"
     workers: int = 1
+    # Addresses or networks of the reverse proxies whose X-Forwarded-For is believed; none by default.
+    trusted_proxies: tuple[str, ...] = ()
 
     @property
     def is_sqlite(self) -> bool:
@@ -62,6 +66,23 @@ def _int(env: dict[str, str], name: str, default: int, minimum: int = 1) -> int:
     if value < minimum:
         raise SettingsError(f"{name} must be >= {minimum}, got {value}")
     return value
+
+
+def _networks(env: dict[str, str], name: str) -> tuple[str, ...]:
+    """Comma-separated IP addresses or CIDR networks, each checked (a typo must not trust nobody
+    silently, nor everybody)."""
+    out = []
+    for item in (i.strip() for i in env.get(name, "").split(",")):
+        if not item:
+            continue
+        try:
+            ipaddress.ip_network(item, strict=False)
+        except ValueError:
+            raise SettingsError(
+                f"{name} must list IP addresses or networks (e.g. 172.30.58.2 or 10.0.0.0/8), got {item!r}"
+            ) from None
+        out.append(item)
+    return tuple(out)
 
 
 def normalize_database_url(url: str) -> str:
@@ -117,4 +138,5 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
         login_window_s=_int(env, "MOLADIS_LOGIN_WINDOW_S", 300),
         web_dist=web_dist,
         workers=_int(env, "MOLADIS_WORKERS", 1),
+        trusted_proxies=_networks(env, "MOLADIS_TRUSTED_PROXIES"),
     )
