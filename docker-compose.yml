@@ -1,6 +1,12 @@
-# MOLADIS: PostgreSQL and the server. Secrets come from the environment and have no defaults:
-#   MOLADIS_DB_PASSWORD=... MOLADIS_SECRET_KEY=... docker compose up --build
-# (use URL-safe characters in MOLADIS_DB_PASSWORD: it is part of the database URL).
+# MOLADIS on a public host: Caddy (HTTPS, automatic certificates for MOLADIS_DOMAIN, HSTS,
+# compression) in front of the server, and PostgreSQL. Secrets come from the environment and have
+# no defaults:
+#   MOLADIS_DOMAIN=moladis.example.org MOLADIS_DB_PASSWORD=... MOLADIS_SECRET_KEY=... docker compose up --build
+# (use URL-safe characters in MOLADIS_DB_PASSWORD: it is part of the database URL). The domain's
+# DNS must point at this machine and ports 80/443 reach it, for the certificate.
+# Only the proxy publishes ports: the server is reachable through it alone, and it believes
+# X-Forwarded-For only from the proxy's fixed address (MOLADIS_TRUSTED_PROXIES), so the login
+# limiter counts each real client, never the proxy, nor an address a client claims.
 # The server is stateless, so `MOLADIS_WORKERS` (or more server replicas) share one PostgreSQL;
 # `moladis serve` runs the Alembic migrations once before its workers start.
 name: moladis
@@ -14,6 +20,7 @@ services:
       POSTGRES_PASSWORD: ${MOLADIS_DB_PASSWORD:?set MOLADIS_DB_PASSWORD}
     volumes:
       - pgdata:/var/lib/postgresql/data
+    networks: [backend]
     healthcheck:
       test: ["CMD-SHELL", "pg_isready -U moladis -d moladis"]
       interval: 5s
@@ -34,9 +41,13 @@ services:
       MOLADIS_WORKERS: ${MOLADIS_WORKERS:-4}
       MOLADIS_CORS_ORIGINS: ${MOLADIS_CORS_ORIGINS:-}
       MOLADIS_MAX_UPLOAD_BYTES: ${MOLADIS_MAX_UPLOAD_BYTES:-4194304}
+      MOLADIS_TRUSTED_PROXIES: 172.30.58.2
     command: ["moladis", "serve", "--host", "0.0.0.0", "--port", "8000"]
-    ports:
-      - "8000:8000"
+    expose: ["8000"]  # to the proxy on the edge network; no published port
+    networks:
+      backend: {}
+      edge:
+        ipv4_address: 172.30.58.3
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/health', timeout=3)"]
       interval: 10s
@@ -45,5 +56,39 @@ services:
       start_period: 20s
     restart: unless-stopped
 
+  proxy:
+    image: caddy:2
+    depends_on:
+      server:
+        condition: service_healthy
+    environment:
+      MOLADIS_DOMAIN: ${MOLADIS_DOMAIN:?set MOLADIS_DOMAIN (the public host name, e.g. moladis.example.org)}
+      MOLADIS_UPSTREAM: server:8000
+    ports:
+      - "80:80"
+      - "443:443"
+      - "443:443/udp"  # HTTP/3
+    volumes:
+      - ./deploy/Caddyfile:/etc/caddy/Caddyfile:ro
+      - ./deploy/moladis-site.caddy:/etc/caddy/moladis-site.caddy:ro
+      - caddy_data:/data  # the certificates and the ACME account: keep them across restarts
+      - caddy_config:/config
+    networks:
+      edge:
+        ipv4_address: 172.30.58.2
+    restart: unless-stopped
+
+networks:
+  # PostgreSQL and the server only; no way out to the internet.
+  backend:
+    internal: true
+  # The proxy and the server, on fixed addresses so the server can name the one it trusts.
+  edge:
+    ipam:
+      config:
+        - subnet: 172.30.58.0/24
+
 volumes:
   pgdata:
+  caddy_data:
+  caddy_config:

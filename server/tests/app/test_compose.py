@@ -4,7 +4,11 @@ that every setting they pass is one the server reads."""
 from __future__ import annotations
 
 import inspect
+import ipaddress
+import os
 import re
+import shutil
+import subprocess
 
 import pytest
 import yaml
@@ -13,7 +17,7 @@ from moladis.app.core import config
 
 from .helpers import REPO_ROOT
 
-SECRET_NAMES = ("MOLADIS_SECRET_KEY", "MOLADIS_DB_PASSWORD")
+SECRET_NAMES = ("MOLADIS_SECRET_KEY", "MOLADIS_DB_PASSWORD", "MOLADIS_DOMAIN")
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +37,7 @@ def test_env_names_list_is_what_the_settings_read():
 
 def test_services_healthchecks_and_start_order(compose):
     services = compose["services"]
-    assert set(services) == {"db", "server"}
+    assert set(services) == {"db", "server", "proxy"}
     assert services["db"]["image"].startswith("postgres:")
     for name in ("db", "server"):
         assert services[name]["healthcheck"]["test"], name
@@ -69,6 +73,7 @@ def test_secrets_come_from_the_environment_without_defaults(compose):
         for v in uses:
             assert f"${{{name}:?" in v, f"{name} must be required (${{{name}:?...}}), got {v!r}"
             assert f"${{{name}:-" not in v and f"${{{name}-" not in v, f"{name} has a default in {v!r}"
+    assert compose["services"]["proxy"]["environment"]["MOLADIS_DOMAIN"].startswith("${MOLADIS_DOMAIN:?")
     db_pw = compose["services"]["db"]["environment"]["POSTGRES_PASSWORD"]
     assert db_pw.startswith("${MOLADIS_DB_PASSWORD:?")
     assert compose["services"]["server"]["environment"]["MOLADIS_SECRET_KEY"].startswith("${MOLADIS_SECRET_KEY:?")
@@ -83,10 +88,57 @@ def test_dockerfile_serves_with_known_settings():
     assert "/api/health" in text
 
 
-def test_server_port_is_the_same_in_command_healthcheck_and_mapping(compose):
+def test_server_port_is_the_same_in_command_healthcheck_and_proxy(compose):
     server = compose["services"]["server"]
     command = server["command"]
     port = command[command.index("--port") + 1]
-    assert command[command.index("--host") + 1] == "0.0.0.0"  # reachable from the port mapping
+    assert command[command.index("--host") + 1] == "0.0.0.0"  # reachable from the proxy's network
     assert f"127.0.0.1:{port}/api/health" in " ".join(server["healthcheck"]["test"])
-    assert [str(p).rsplit(":", 1)[1] for p in server["ports"]] == [port]
+    assert compose["services"]["proxy"]["environment"]["MOLADIS_UPSTREAM"] == f"server:{port}"
+
+
+def test_only_the_proxy_publishes_ports_and_the_server_trusts_only_it(compose):
+    services = compose["services"]
+    assert "ports" not in services["server"] and "ports" not in services["db"]
+    assert sorted(str(p) for p in services["proxy"]["ports"]) == ["443:443", "443:443/udp", "80:80"]
+    assert services["proxy"]["image"].startswith("caddy:")  # the official image
+    proxy_address = services["proxy"]["networks"]["edge"]["ipv4_address"]
+    trusted = services["server"]["environment"]["MOLADIS_TRUSTED_PROXIES"]
+    assert trusted == proxy_address  # one address: nobody else on the network is believed
+    subnet = ipaddress.ip_network(compose["networks"]["edge"]["ipam"]["config"][0]["subnet"])
+    assert ipaddress.ip_address(proxy_address) in subnet
+    assert ipaddress.ip_address(services["server"]["networks"]["edge"]["ipv4_address"]) in subnet
+    assert services["db"]["networks"] == ["backend"] and compose["networks"]["backend"]["internal"] is True
+    assert get_settings_trusted(trusted) == (trusted,)
+
+
+def get_settings_trusted(value: str) -> tuple[str, ...]:
+    return config.get_settings({"MOLADIS_TRUSTED_PROXIES": value, "MOLADIS_DATA_DIR": "/nonexistent-unused",
+                                "MOLADIS_DATABASE_URL": "sqlite://",
+                                "MOLADIS_SECRET_KEY": "x" * 32}).trusted_proxies
+
+
+def test_caddyfile_has_hsts_compression_and_the_upstream(compose):
+    proxy = compose["services"]["proxy"]
+    mounts = {v.split(":")[1]: v.split(":")[0] for v in proxy["volumes"] if v.startswith("./")}
+    assert mounts["/etc/caddy/Caddyfile"] == "./deploy/Caddyfile"
+    assert mounts["/etc/caddy/moladis-site.caddy"] == "./deploy/moladis-site.caddy"
+    caddyfile = (REPO_ROOT / "deploy" / "Caddyfile").read_text()
+    assert re.search(r"^\{\$MOLADIS_DOMAIN\} \{\s+import moladis-site.caddy\s+\}", caddyfile, re.M)
+    assert "tls internal" not in caddyfile  # public certificates, automatic
+    site = (REPO_ROOT / "deploy" / "moladis-site.caddy").read_text()
+    assert re.search(r'^header Strict-Transport-Security "max-age=31536000"$', site, re.M)
+    assert re.search(r"^encode zstd gzip$", site, re.M)
+    assert re.search(r"^reverse_proxy \{\$MOLADIS_UPSTREAM\}$", site, re.M)
+    directives = [ln for ln in site.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    assert not any("trusted_proxies" in ln for ln in directives)  # a client's own X-Forwarded-For is never passed on
+
+
+def test_caddy_accepts_the_caddyfile():
+    caddy = shutil.which("caddy")
+    assert caddy, "caddy is missing: apt-get install caddy (scripts/install-system-packages.sh)"
+    env = {**os.environ, "MOLADIS_DOMAIN": "moladis.example.org", "MOLADIS_UPSTREAM": "server:8000"}
+    done = subprocess.run([caddy, "validate", "--config", str(REPO_ROOT / "deploy" / "Caddyfile")],
+                          capture_output=True, text=True, env=env, timeout=60)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "Valid configuration" in done.stdout + done.stderr
