@@ -1,6 +1,7 @@
 # MOLADIS: two commands for a fresh machine.
-#   make run   -> set up the project (.venv, node_modules, web build) and start http://127.0.0.1:8000
+#   make run   -> set up what serving needs (.venv, node_modules, web build), seed the demo, start http://127.0.0.1:8000
 #   make test  -> set up what the tests need (system packages too, when root) and run every suite
+#   make run-tls -> the same over HTTPS on every address (port 8443), for a phone at the field
 # Every step is stamped, so a second run only redoes what changed.
 
 SHELL := /bin/bash
@@ -9,26 +10,31 @@ VENV := .venv
 PY := $(VENV)/bin/python
 HOST ?= 127.0.0.1
 PORT ?= 8000
+TLS_HOST ?= 0.0.0.0
+TLS_PORT ?= 8443
 
 WEB_SOURCES := $(shell find web/src web/public web/index.html web/vite.config.ts -type f 2>/dev/null)
 
-.PHONY: help setup setup-test run test system-packages firmware testees clean
+.PHONY: help setup setup-test run run-tls test system-packages firmware testees clean
 
 help:
-	@echo "make run    install what the app needs and start it on http://$(HOST):$(PORT)"
-	@echo "make test   install what the tests need and run every suite"
-	@echo "make setup  the project set-up alone (.venv, node_modules, web build)"
+	@echo "make run      install what the app needs and start it on http://$(HOST):$(PORT)"
+	@echo "make run-tls  the same over HTTPS for a phone on this network (https://<this machine>:$(TLS_PORT))"
+	@echo "make test     install what the tests need and run every suite"
+	@echo "make setup    the project set-up alone (.venv, node_modules, web build)"
 
-setup: $(VENV)/.stamp web/node_modules/.stamp web/dist/index.html testees
+# What serving needs, nothing more: the test set-up (testees, firmware) is in setup-test.
+setup: $(VENV)/.stamp web/node_modules/.stamp web/dist/index.html
 
+# pip and npm print their progress: a first run downloads for a minute or two.
 $(VENV)/.stamp: requirements.lock server/pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	$(PY) -m pip install --disable-pip-version-check --progress-bar on -r requirements.lock
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e server
 	touch $@
 
 web/node_modules/.stamp: web/package-lock.json
-	cd web && npm ci --no-audit --no-fund --loglevel=error
+	cd web && npm ci --no-audit --no-fund --progress=true
 	touch $@
 
 web/dist/index.html: web/node_modules/.stamp $(WEB_SOURCES)
@@ -38,6 +44,13 @@ web/dist/index.html: web/node_modules/.stamp $(WEB_SOURCES)
 run: setup
 	$(VENV)/bin/moladis demo seed
 	$(VENV)/bin/moladis serve --host $(HOST) --port $(PORT)
+
+# HTTPS with this install's own CA (data/tls/ca.pem, made on first use): prints the phone URL,
+# a QR code of it and the steps to trust ca.pem on Android. Listens on every address: the
+# phone comes over the LAN.
+run-tls: setup
+	$(VENV)/bin/moladis demo seed
+	$(VENV)/bin/moladis serve --tls --host $(TLS_HOST) --port $(TLS_PORT)
 
 # System packages the tests need (Chromium, PostgreSQL, the Arm cross compiler).
 system-packages:
@@ -52,7 +65,7 @@ firmware: system-packages
 testees: web/node_modules/.stamp
 	@bash scripts/build-testees.sh
 
-setup-test: setup system-packages firmware
+setup-test: setup system-packages firmware testees
 
 test: setup-test
 	@bash scripts/run-all-tests.sh

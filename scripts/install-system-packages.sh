@@ -9,7 +9,11 @@ needed=(
   libnewlib-arm-none-eabi   # its C library
   libstdc++-arm-none-eabi-newlib  # its C++ headers (<optional>, <cstdint>...): a fresh machine lacks them
   cmake g++ libgtest-dev    # host build and tests of the firmware core
+  caddy                     # the browser suite's HTTPS journey through a reverse proxy; deploy/Caddyfile check
+  libnss3-tools             # certutil: Chromium in the browser suite trusts the journeys' local CAs
+  iproute2                  # `ip`: the TLS tests compare the certificate with this machine's addresses
 )
+# scripts/suite-needs.sh names, per suite, which of these provides a missing tool or header.
 missing=()
 for pkg in "${needed[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")

@@ -9,7 +9,8 @@ suite() {
   local name="$1"; shift
   echo "=== $name: $*"
   local start=$SECONDS
-  if "$@"; then results+=("pass"); else results+=("FAIL"); fi
+  # A missing tool or header fails the suite with the Debian package to install, not a compiler error.
+  if bash scripts/suite-needs.sh "$name" && "$@"; then results+=("pass"); else results+=("FAIL"); fi
   names+=("$name ($((SECONDS - start)) s)")
 }
 
