@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Browser tests: builds what they need (device simulator, web app), then runs tests/e2e/runner.ts.
-#   tests/e2e/run.sh                         SQLite and PostgreSQL
-#   E2E_DATABASES=sqlite tests/e2e/run.sh    one database
+#   tests/e2e/run.sh                         SQLite, PostgreSQL, then the HTTPS journeys
+#   E2E_DATABASES=sqlite tests/e2e/run.sh    one database (default sqlite,postgresql,tls)
+#   E2E_DATABASES=tls tests/e2e/run.sh       the HTTPS journeys only (caddy, moladis serve --tls)
 #   E2E_ONLY=disconnect,orbit tests/e2e/run.sh   tests whose names contain one of these
-# Needs: Debian's chromium and postgresql (installed here with apt when missing and run as root),
+# Needs: Debian's chromium, postgresql, caddy and libnss3-tools (installed here with apt when
+# missing and run as root),
 # the repo's .venv (make setup) and web/node_modules (npm ci in web/).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -12,6 +14,8 @@ cd "$ROOT"
 need_apt=()
 [ -x /usr/bin/chromium ] || need_apt+=(chromium)
 compgen -G "/usr/lib/postgresql/*/bin/initdb" >/dev/null || need_apt+=(postgresql)
+command -v caddy >/dev/null || need_apt+=(caddy)
+command -v certutil >/dev/null || need_apt+=(libnss3-tools)
 if [ ${#need_apt[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ]; then
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null

@@ -7,10 +7,12 @@ import { ARTIFACTS } from "./lib/browser";
 import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { onceSpecs, seed, specs } from "./specs";
+import { tlsRounds } from "./tls-journeys";
 
 // Comma-separated substrings of test names, for working on a few tests.
 const only = process.env.E2E_ONLY ? process.env.E2E_ONLY.split(",") : null;
-const databases = (process.env.E2E_DATABASES ?? "sqlite,postgresql").split(",");
+// "tls": the HTTPS journeys (tls-journeys.ts), through caddy and against `moladis serve --tls`.
+const databases = (process.env.E2E_DATABASES ?? "sqlite,postgresql,tls").split(",");
 
 async function round(kind: string, makeDb: () => Promise<Database>, withOnce: boolean, measurements: Record<string, number>): Promise<void> {
   console.log(`\n== ${kind} ==`);
@@ -44,6 +46,7 @@ async function main(): Promise<number> {
   const measurements: Record<string, number> = {};
   if (databases.includes("sqlite")) await round("sqlite", async () => sqliteDatabase(), true, measurements);
   if (databases.includes("postgresql")) await round("postgresql", postgresDatabase, !databases.includes("sqlite"), measurements);
+  if (databases.includes("tls")) await tlsRounds(measurements, only);
   mkdirSync(ARTIFACTS, { recursive: true });
   writeFileSync(join(ARTIFACTS, "measurements.json"), JSON.stringify(measurements, null, 2));
   writeFileSync(join(ARTIFACTS, "results.json"), JSON.stringify(results, null, 2));

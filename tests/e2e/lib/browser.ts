@@ -26,13 +26,18 @@ export interface Session {
   close(): Promise<void>;
 }
 
+/** Set by a round for every browser it opens (tests/e2e/tls-journeys.ts: a host-resolver rule
+ * and a HOME whose NSS database trusts the round's CA). */
+export const browserExtras: { args: string[]; env: Record<string, string> } = { args: [], env: {} };
+
 export async function openBrowser(name: string, options: { viewport?: { width: number; height: number } } = {}): Promise<Session> {
   const profile = mkdtempSync(join(tmpdir(), "moladis-e2e-chromium-"));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: "/usr/bin/chromium",
     headless: true,
     viewport: options.viewport ?? { width: 1000, height: 860 },
-    args: ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+    args: ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync", ...browserExtras.args],
+    env: { ...(process.env as Record<string, string>), ...browserExtras.env },
   });
   const page = context.pages()[0] ?? (await context.newPage());
   const errors: string[] = [];
