@@ -6,8 +6,8 @@
 // and that the login limiter sees the real client address whatever X-Forwarded-For claims.
 import { randomUUID } from "node:crypto";
 import { spawnSync } from "node:child_process";
-import { readFileSync, rmSync } from "node:fs";
-import { hostname } from "node:os";
+import { mkdtempSync, readFileSync, rmSync } from "node:fs";
+import { hostname, tmpdir } from "node:os";
 import { join } from "node:path";
 import { browserExtras, login, openBrowser, type Session } from "./lib/browser";
 import { base64, devsim } from "./lib/devsim";
@@ -78,8 +78,31 @@ async function withBrowser(name: string, fn: (s: Session) => Promise<void>): Pro
   }
 }
 
+/** Without the NSS database the same page is refused: the trust is what the other tests rely on. */
+async function untrustedIsRefused(round: Round): Promise<void> {
+  const saved = browserExtras.env;
+  const bareHome = mkdtempSync(join(tmpdir(), "moladis-e2e-bare-home-"));
+  browserExtras.env = { HOME: bareHome };
+  const session = await openBrowser(`${round.tag}-untrusted`);
+  try {
+    const error = await session.page.goto(`${round.base}/capture`).then(() => "", (e: Error) => e.message);
+    expect(error.includes("ERR_CERT_AUTHORITY_INVALID"), `without the CA, Chromium refuses the page: got ${error || "a page"}`);
+  } finally {
+    await session.close();
+    browserExtras.env = saved;
+    rmSync(bareHome, { recursive: true, force: true });
+  }
+}
+
 function secureContextTest(round: Round): () => Promise<void> {
-  return () => withBrowser(`${round.tag}-secure`, async ({ page }) => {
+  return async () => {
+    await untrustedIsRefused(round);
+    await trustedPage(round);
+  };
+}
+
+function trustedPage(round: Round): Promise<void> {
+  return withBrowser(`${round.tag}-secure`, async ({ page }) => {
     const response = await page.goto(`${round.base}/capture`);
     expect(response !== null && response.status() === 200, `the capture page over HTTPS: ${response?.status()}`);
     const hsts = response!.headers()["strict-transport-security"];
