@@ -102,6 +102,7 @@ def cmd_users_create(args: argparse.Namespace) -> int:
 
 
 def cmd_demo_seed(args: argparse.Namespace) -> int:
+    import os
     import time
 
     from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
@@ -116,7 +117,9 @@ def cmd_demo_seed(args: argparse.Namespace) -> int:
             report = seed_demo(db)
     finally:
         engine.dispose()
-    print(f"{report} in {time.perf_counter() - started:.1f} s")
+    cpu = os.times()  # the pool's worker processes count as children once joined
+    cpu_s = cpu.user + cpu.system + cpu.children_user + cpu.children_system
+    print(f"{report} in {time.perf_counter() - started:.1f} s (CPU {cpu_s:.1f} s)")
     print(f"demo logins: coach   {DEMO_EMAIL} / {DEMO_PASSWORD}")
     print(f"             athlete {DEMO_ATHLETE_EMAIL} / {DEMO_PASSWORD}")
     return 0

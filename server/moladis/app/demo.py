@@ -58,8 +58,9 @@ END_FRAME_BYTES = 3 + 12
 class Plan:
     weeks: int = 13
     sessions_per_week: int = 2
-    # 16 speeds over 14.5..22.5 m/s: 0.53 m/s apart, finer than a session's spread (sd 0.45 m/s).
-    pool_size: int = 16
+    # 12 speeds over 14.5..22.5 m/s, 0.73 m/s apart: each simulation is ~0.25 s of CPU, the
+    # largest part of the seed's time (issue 11: <= 5 s on a 2-core machine).
+    pool_size: int = 12
 
     @property
     def sessions(self) -> int:
