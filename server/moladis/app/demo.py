@@ -1,7 +1,9 @@
 """`moladis demo seed`: a demo coach, a squad of six athletes, three months of simulated throws.
 
-Fast and idempotent. A pool of distinct throws is simulated once (the simulator is the slow
-part, ~0.2 s a throw, so the pool is built on every core); each demo throw takes the pool throw
+Fast and idempotent. A pool of distinct simulated throws is processed by the pipeline once (the
+simulator's capture logs for the default plan ship beside this module, demo_pool.json.xz: the
+simulator is ~0.25 s of CPU a throw, most of the seed; other plans simulate on every core); each
+demo throw takes the pool throw
 nearest to the speed its athlete would reach that day, re-stamped with its own time and capture
 id (a new header frame and a new SessionEnd CRC around the pool throw's sample frames, built
 with the codec's own pieces), so every stored capture log is a real, distinct log that decodes,
@@ -12,13 +14,17 @@ past of the moment the seed ran.
 
 from __future__ import annotations
 
+import base64
 import datetime as dt
+import json
+import lzma
 import math
 import os
 import struct
 import uuid
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 from sqlalchemy import select
@@ -52,6 +58,7 @@ THROWS_PER_SESSION = 4
 SESSION_START = dt.time(17, 0)  # UTC; the athletes' throws follow 12 min apart, 2 min per throw
 SESSION_SPAN = dt.timedelta(minutes=(len(ATHLETES) - 1) * 12 + (THROWS_PER_SESSION - 1) * 2 + 1)
 END_FRAME_BYTES = 3 + 12
+POOL_FILE = Path(__file__).with_name("demo_pool.json.xz")
 
 
 @dataclass(frozen=True)
@@ -76,9 +83,14 @@ class PoolThrow:
     packed: PackedSamples  # the same for every demo throw made from this one
 
 
-def _pool_throw(index: int, speed_mps: float) -> PoolThrow:
+def pool_log(index: int, speed_mps: float) -> bytes:
+    """The capture log of pool throw `index`, straight from the simulator (~0.25 s of CPU)."""
     samples, _ = simulate_throw(9000 + index, release_speed_mps=speed_mps)
-    session = decode_capture_log(capture_log_from_imu(samples, sensor_model="LSM9DS1", device_id=DEMO_DEVICE_ID))
+    return capture_log_from_imu(samples, sensor_model="LSM9DS1", device_id=DEMO_DEVICE_ID)
+
+
+def _pool_throw(log: bytes) -> PoolThrow:
+    session = decode_capture_log(log)
     processed = process_session(session)
     # The device's own trajectory (what the OLED shows), every 4th sample.
     r = processed.result
@@ -91,14 +103,43 @@ def _pool_throw(index: int, speed_mps: float) -> PoolThrow:
                      pack_samples(session))
 
 
-def _pool(plan: Plan) -> list[PoolThrow]:
-    """Distinct simulated throws, 14.5..22.5 m/s, simulated on every core (one is ~0.2 s)."""
-    speeds = [float(v) for v in np.linspace(14.5, 22.5, plan.pool_size)]
-    workers = min(os.cpu_count() or 1, plan.pool_size)
+def pool_speeds(plan: Plan) -> list[float]:
+    return [round(float(v), 6) for v in np.linspace(14.5, 22.5, plan.pool_size)]
+
+
+def shipped_pool_logs(plan: Plan) -> list[bytes] | None:
+    """The simulator's logs for the default plan, shipped beside this module (the simulator is
+    most of the seed's CPU time); None when the plan asks for other speeds. A test checks they
+    still are what `pool_log` makes; `python -m moladis.app.demo --write-pool` rewrites them."""
+    if not POOL_FILE.is_file():
+        return None
+    shipped = json.loads(lzma.decompress(POOL_FILE.read_bytes()))
+    if shipped["speeds_mps"] != pool_speeds(plan):
+        return None
+    return [base64.b64decode(text) for text in shipped["logs_b64"]]
+
+
+def _simulated_logs(speeds: list[float]) -> list[bytes]:
+    workers = min(os.cpu_count() or 1, len(speeds))
     if workers < 2:
-        return [_pool_throw(i, v) for i, v in enumerate(speeds)]
-    with ProcessPoolExecutor(max_workers=workers) as executor:
-        return list(executor.map(_pool_throw, range(len(speeds)), speeds))
+        return [pool_log(i, v) for i, v in enumerate(speeds)]
+    with ProcessPoolExecutor(max_workers=workers) as executor:  # one throw per core at a time
+        return list(executor.map(pool_log, range(len(speeds)), speeds))
+
+
+def _pool(plan: Plan) -> list[PoolThrow]:
+    """Distinct simulated throws, 14.5..22.5 m/s, each processed by the pipeline here."""
+    logs = shipped_pool_logs(plan) or _simulated_logs(pool_speeds(plan))
+    return [_pool_throw(log) for log in logs]
+
+
+def write_pool(plan: Plan = Plan()) -> Path:
+    speeds = pool_speeds(plan)
+    logs = _simulated_logs(speeds)
+    body = {"format": 1, "simulator_seeds": [9000 + i for i in range(len(speeds))], "speeds_mps": speeds,
+            "logs_b64": [base64.b64encode(log).decode() for log in logs]}
+    POOL_FILE.write_bytes(lzma.compress(json.dumps(body).encode(), preset=9))
+    return POOL_FILE
 
 
 def restamp(base: PoolThrow, *, start_unix_ms: int, capture_id: int) -> tuple[bytes, CaptureSession]:
@@ -207,3 +248,11 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, now: dt.datetime | None = Non
     total = len(wanted)
     return (f"demo: squad '{squad.name}' with {len(athletes)} athletes, {plan.sessions} sessions, "
             f"{total} throws ({len(missing)} added, {total - len(missing)} already there)")
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:] != ["--write-pool"]:
+        raise SystemExit("usage: python -m moladis.app.demo --write-pool")
+    print(f"wrote {write_pool()}")

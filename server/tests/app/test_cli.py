@@ -10,6 +10,7 @@ import sys
 import time
 
 import httpx
+import numpy as np
 import pytest
 from sqlalchemy import func, select
 
@@ -151,3 +152,20 @@ def _head_revision() -> str:
     from moladis.app.core.db import alembic_config
 
     return ScriptDirectory.from_config(alembic_config("sqlite://")).get_current_head()
+
+
+def test_shipped_demo_pool_is_the_simulators_output():
+    """demo_pool.json.xz holds what `pool_log` makes today (re-make it with
+    `python -m moladis.app.demo --write-pool` after a simulator change). Counts may differ by one
+    LSB where another CPU's floating point rounds a quantisation step the other way."""
+    from moladis.app.demo import pool_log, pool_speeds, shipped_pool_logs
+
+    plan = Plan()
+    shipped = shipped_pool_logs(plan)
+    assert shipped is not None and len(shipped) == plan.pool_size
+    for index in (0, plan.pool_size // 2, plan.pool_size - 1):  # ends and middle: ~0.8 s of simulation
+        mine = decode_capture_log(pool_log(index, pool_speeds(plan)[index]))
+        theirs = decode_capture_log(shipped[index])
+        assert mine.header.to_canonical() == theirs.header.to_canonical()
+        diff = np.abs(np.asarray(mine.raw, dtype=np.int64) - np.asarray(theirs.raw, dtype=np.int64))
+        assert diff.max() <= 1, f"pool throw {index}: counts differ by up to {diff.max()}: re-make the pool"
