@@ -46,9 +46,8 @@ case "$suite" in
     need_cmd g++ g++
     ;;
   *)
-    echo "suite-needs.sh: unknown suite '$suite'" >&2
-    exit 2
-    ;;
+    ;;  # a suite with no system needs listed here yet: nothing to check
+
 esac
 
 if [ ${#missing[@]} -gt 0 ]; then
