@@ -105,10 +105,10 @@ def cmd_demo_seed(args: argparse.Namespace) -> int:
     import os
     import time
 
+    started = time.perf_counter()  # the imports below (numpy, the pipeline) count too
     from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
     from moladis.app.demo import DEMO_ATHLETE_EMAIL, DEMO_EMAIL, DEMO_PASSWORD, seed_demo
 
-    started = time.perf_counter()
     settings = _settings()
     run_migrations(settings.database_url)
     engine = make_engine(settings.database_url)
