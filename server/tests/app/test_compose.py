@@ -127,7 +127,7 @@ def test_caddyfile_has_hsts_compression_and_the_upstream(compose):
     assert re.search(r"^\{\$MOLADIS_DOMAIN\} \{\s+import moladis-site.caddy\s+\}", caddyfile, re.M)
     assert "tls internal" not in caddyfile  # public certificates, automatic
     site = (REPO_ROOT / "deploy" / "moladis-site.caddy").read_text()
-    assert re.search(r'^header Strict-Transport-Security "max-age=31536000"$', site, re.M)
+    assert re.search(r'^header \{\s+defer\s+Strict-Transport-Security "max-age=31536000"\s+\}$', site, re.M)
     assert re.search(r"^encode zstd gzip$", site, re.M)
     assert re.search(r"^reverse_proxy \{\$MOLADIS_UPSTREAM\}$", site, re.M)
     directives = [ln for ln in site.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
