@@ -10,8 +10,10 @@ suite() {
   local name="$1"; shift
   echo "=== $name: $*"
   local start=$SECONDS
-  "$@"
-  local rc=$?
+  # A missing tool or header fails the suite with the Debian package to install, not a compiler error.
+  local rc=0
+  bash scripts/suite-needs.sh "$name" || rc=1
+  if [ "$rc" -eq 0 ]; then "$@"; rc=$?; fi
   if [ "$rc" -eq 0 ]; then results+=("pass"); elif [ "$rc" -eq 77 ]; then results+=("SKIP"); else results+=("FAIL"); fi
   names+=("$name ($((SECONDS - start)) s)")
 }
