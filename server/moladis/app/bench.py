@@ -124,7 +124,11 @@ def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
     populate_s = time.perf_counter() - t0
     settings = Settings(database_url=url, secret_key=SECRET, web_dist=Path("/nonexistent"))
     app = create_app(settings, serve_web=False)
-    headers = {"Authorization": "Bearer " + create_access_token(user_id=coach_id, secret_key=SECRET, expire_minutes=60)}
+    engine = make_engine(url)
+    with make_sessionmaker(engine)() as db:
+        token_key = db.get(User, coach_id).token_key
+    engine.dispose()
+    headers = {"Authorization": "Bearer " + create_access_token(subject=token_key, secret_key=SECRET, expire_minutes=60)}
     rng = np.random.default_rng(7)
     results = []
     with TestClient(app) as client:

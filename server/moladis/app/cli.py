@@ -25,7 +25,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     demo = subparsers.add_parser("demo", help="demo data")
     demo_sub = demo.add_subparsers(dest="demo_command", required=True)
     seed = demo_sub.add_parser("seed", help="a demo coach and squad with three months of simulated throws")
+    seed.add_argument("--force-demo", action="store_true",
+                      help="seed also a database other than the default local SQLite (it creates a known login)")
     seed.set_defaults(func=cmd_demo_seed)
+    remove = demo_sub.add_parser("remove", help="delete the demo data (rows marked is_demo) and the demo logins")
+    remove.set_defaults(func=cmd_demo_remove)
 
 
 def _settings():  # noqa: ANN202
@@ -80,11 +84,23 @@ def cmd_users_create(args: argparse.Namespace) -> int:
     return 0
 
 
+def is_default_database(settings) -> bool:  # noqa: ANN001
+    """The local SQLite that `make run` uses when MOLADIS_DATABASE_URL is not set."""
+    return settings.database_url == f"sqlite:///{(settings.data_dir / 'moladis.db').as_posix()}"
+
+
 def cmd_demo_seed(args: argparse.Namespace) -> int:
     from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
     from moladis.app.demo import DEMO_EMAIL, DEMO_PASSWORD, seed_demo
 
     settings = _settings()
+    if not is_default_database(settings) and not args.force_demo:
+        # The demo creates logins whose password is in the README: never by accident on a
+        # database people use (issue 12, row 7).
+        print("moladis: refusing to seed demo data (with a published demo login) into a configured "
+              "database (MOLADIS_DATABASE_URL); pass --force-demo if that is really wanted, and "
+              "`moladis demo remove` takes it out again", file=sys.stderr)
+        return 2
     run_migrations(settings.database_url)
     engine = make_engine(settings.database_url)
     try:
@@ -94,4 +110,19 @@ def cmd_demo_seed(args: argparse.Namespace) -> int:
         engine.dispose()
     print(report)
     print(f"demo login: {DEMO_EMAIL} / {DEMO_PASSWORD}")
+    return 0
+
+
+def cmd_demo_remove(args: argparse.Namespace) -> int:
+    from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
+    from moladis.app.demo import remove_demo
+
+    settings = _settings()
+    run_migrations(settings.database_url)
+    engine = make_engine(settings.database_url)
+    try:
+        with make_sessionmaker(engine)() as db:
+            print(remove_demo(db))
+    finally:
+        engine.dispose()
     return 0

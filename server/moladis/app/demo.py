@@ -149,3 +149,28 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, today: dt.date | None = None)
     total = len(wanted)
     return (f"demo: squad '{squad.name}' with {len(athletes)} athletes, {plan.sessions} sessions, "
             f"{total} throws ({len(missing)} added, {total - len(missing)} already there)")
+
+
+def remove_demo(db: Session) -> str:
+    """Everything `seed_demo` made (rows marked `is_demo`), and what hangs off the demo logins:
+    their squads (with athletes, sessions and throws) and devices. Real rows stay; a real throw
+    made with the demo device keeps its data and loses only the device link."""
+    from sqlalchemy import delete, func, or_
+
+    from moladis.app.models import Device
+
+    demo_users = select(User.id).where(User.is_demo.is_(True))
+    demo_squads = select(Squad.id).where(or_(Squad.is_demo.is_(True), Squad.coach_id.in_(demo_users)))
+    demo_athletes = select(Athlete.id).where(or_(Athlete.is_demo.is_(True), Athlete.squad_id.in_(demo_squads)))
+    throws = db.scalar(select(func.count(Throw.id)).where(
+        or_(Throw.is_demo.is_(True), Throw.athlete_id.in_(demo_athletes))))
+    # Children first, so the result never depends on the database's own cascades.
+    db.execute(delete(Throw).where(or_(Throw.is_demo.is_(True), Throw.athlete_id.in_(demo_athletes))))
+    athletes = db.execute(delete(Athlete).where(Athlete.id.in_(demo_athletes))).rowcount
+    db.execute(delete(TrainingSession).where(or_(TrainingSession.is_demo.is_(True),
+                                                 TrainingSession.squad_id.in_(demo_squads))))
+    squads = db.execute(delete(Squad).where(Squad.id.in_(demo_squads))).rowcount
+    db.execute(delete(Device).where(or_(Device.is_demo.is_(True), Device.owner_id.in_(demo_users))))
+    users = db.execute(delete(User).where(User.is_demo.is_(True))).rowcount
+    db.commit()
+    return f"demo removed: {users} logins, {squads} squads, {athletes} athletes, {throws} throws"

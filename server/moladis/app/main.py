@@ -17,7 +17,8 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from moladis.app import __version__
 from moladis.app.api.main import api_router
 from moladis.app.core.config import Settings, get_settings
-from moladis.app.core.db import make_engine, make_sessionmaker
+from moladis.app.core.db import RETRY_AFTER_S, UNAVAILABLE_DETAIL, make_engine, make_sessionmaker, unavailable_errors
+from moladis.app.core.headers import SecurityHeaders
 from moladis.app.core.limits import BodySizeLimit
 from moladis.app.crud.errors import CaptureLogError, CrudError
 from moladis.app.web import mount_web
@@ -55,11 +56,14 @@ def install_error_handlers(app: FastAPI) -> None:
     async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
         return JSONResponse({"detail": exc.detail}, status_code=exc.status_code, headers=exc.headers)
 
-    @app.exception_handler(Exception)
-    async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
-        # The trace goes to the server log, never to the client.
-        log.exception("unhandled error on %s %s", request.method, request.url.path)
-        return JSONResponse({"detail": "Internal server error"}, status_code=500)
+    async def _unavailable(request: Request, exc: Exception) -> JSONResponse:
+        log.warning("database unavailable on %s %s: %s", request.method, request.url.path, exc)
+        return JSONResponse({"detail": UNAVAILABLE_DETAIL}, status_code=503,
+                            headers={"Retry-After": str(RETRY_AFTER_S)})
+
+    for error in unavailable_errors():
+        app.add_exception_handler(error, _unavailable)
+    # Any other exception: core/headers.py answers a short JSON 500 (the trace goes to the log).
 
 
 @asynccontextmanager
@@ -99,6 +103,7 @@ def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> F
             allow_headers=["Authorization", "Content-Type"],
         )
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_upload_bytes)
+    app.add_middleware(SecurityHeaders)  # added last: the outermost, so every answer has them
     if serve_web:
         mount_web(app, settings.web_dist)
     return app

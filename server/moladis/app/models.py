@@ -31,6 +31,10 @@ def utcnow() -> dt.datetime:
     return dt.datetime.now(dt.UTC)
 
 
+def new_token_key() -> str:
+    return str(uuid.uuid4())
+
+
 class UTCDateTime(TypeDecorator[dt.datetime]):
     """Stored as naive UTC (SQLite keeps no zone); always returned timezone-aware."""
 
@@ -69,16 +73,29 @@ class User(Base):
     is_active: Mapped[bool] = mapped_column(Boolean, default=True)
     is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    # What a token names (`sub`): random, never reused (row ids are, on SQLite), and replaced
+    # when the user is deactivated, which ends every token issued before.
+    token_key: Mapped[str] = mapped_column(String(36), unique=True, default=new_token_key)
+    # Who made this login (a coach may link only the athlete logins they made).
+    created_by_id: Mapped[int | None] = mapped_column(
+        ForeignKey("users.id", ondelete="SET NULL"), nullable=True
+    )
 
 
 class LoginAttempt(Base):
-    """Failed logins, in the database so every worker sees the same count."""
+    """Login attempts in the window, in the database so every worker sees the same count. An
+    attempt is written before its password is checked (crud/users.py), so parallel guesses
+    count each other."""
 
     __tablename__ = "login_attempts"
-    __table_args__ = (Index("ix_login_attempts_key_time", "key", "attempted_at"),)
+    __table_args__ = (
+        Index("ix_login_attempts_email_time", "email", "attempted_at"),
+        Index("ix_login_attempts_address_time", "address", "attempted_at"),
+    )
 
     id: Mapped[int] = mapped_column(primary_key=True)
-    key: Mapped[str] = mapped_column(String(400))  # "<email>|<ip>"
+    email: Mapped[str] = mapped_column(String(320))  # normalized
+    address: Mapped[str] = mapped_column(String(64))  # the client address (a trusted proxy's X-Forwarded-For)
     attempted_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
 
@@ -88,6 +105,8 @@ class Squad(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     name: Mapped[str] = mapped_column(String(200))
     coach_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="RESTRICT"), index=True)
+    # The coach's choice: may the squad's athletes read the squad comparison (names, statistics)?
+    athletes_see_leaderboard: Mapped[bool] = mapped_column(Boolean, default=False)
     is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
@@ -128,7 +147,7 @@ class DeviceCalibration(Base):
 
     id: Mapped[int] = mapped_column(primary_key=True)
     device_id: Mapped[int] = mapped_column(ForeignKey("devices.id", ondelete="CASCADE"))
-    calibration_id: Mapped[int] = mapped_column(Integer)
+    calibration_id: Mapped[int] = mapped_column(BigInteger)  # u32 (SPEC §4.1)
     values: Mapped[dict] = mapped_column(JSON)  # the spec's calibration block, integer counts
     source: Mapped[str] = mapped_column(String(20), default="capture")  # capture | manual
     notes: Mapped[str] = mapped_column(Text, default="")

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import html
+import re
 
 from moladis.app import figures, schemas
 
@@ -54,3 +57,18 @@ th {{ background: #f3f3f3; }}
 </table>
 </body></html>
 """
+
+
+_INLINE_SCRIPT = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.S)
+
+
+def report_csp(page: str) -> str:
+    """The report's own Content-Security-Policy: it must work as a saved file, so its scripts
+    (plotly.js and the figures) are inline, and each is allowed by its SHA-256, no other script
+    may run ('unsafe-inline' stays off) and nothing is fetched from anywhere."""
+    hashes = " ".join(
+        "'sha256-" + base64.b64encode(hashlib.sha256(body.encode()).digest()).decode() + "'"
+        for body in _INLINE_SCRIPT.findall(page)
+    )
+    return (f"default-src 'none'; script-src {hashes}; style-src 'unsafe-inline'; img-src data: blob:; "
+            "font-src data:; base-uri 'none'; form-action 'none'; frame-ancestors 'none'")

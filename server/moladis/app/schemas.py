@@ -6,9 +6,13 @@ import datetime as dt
 import uuid
 from typing import Literal
 
+from typing import Annotated
+
 from pydantic import BaseModel, ConfigDict, Field
 
 RoleName = Literal["coach", "athlete", "admin"]
+# A row id in a request body: what fits PostgreSQL's INTEGER (api/deps.py MAX_DB_ID).
+DbId = Annotated[int, Field(ge=1, le=2**31 - 1)]
 
 
 class ORM(BaseModel):
@@ -29,6 +33,11 @@ class UserCreate(BaseModel):
     full_name: str = Field(default="", max_length=200)
 
 
+class UserUpdate(BaseModel):
+    is_active: bool | None = None
+    full_name: str | None = Field(default=None, max_length=200)
+
+
 class UserPublic(ORM):
     id: int
     email: str
@@ -42,33 +51,36 @@ class UserPublic(ORM):
 # --- squads, athletes, sessions ---------------------------------------------------------------
 class SquadCreate(BaseModel):
     name: str = Field(min_length=1, max_length=200)
-    coach_id: int | None = None  # admins only; a coach always owns what they create
+    coach_id: DbId | None = None  # admins only; a coach always owns what they create
+    athletes_see_leaderboard: bool = False
 
 
 class SquadUpdate(BaseModel):
     name: str | None = Field(default=None, min_length=1, max_length=200)
+    athletes_see_leaderboard: bool | None = None
 
 
 class SquadPublic(ORM):
     id: int
     name: str
     coach_id: int
+    athletes_see_leaderboard: bool = Field(description="the squad's athletes may read the squad comparison")
     is_demo: bool
     created_at: dt.datetime
 
 
 class AthleteCreate(BaseModel):
-    squad_id: int
+    squad_id: DbId
     name: str = Field(min_length=1, max_length=200)
     birth_year: int | None = Field(default=None, ge=1900, le=2100)
-    user_id: int | None = None
+    user_id: DbId | None = None
 
 
 class AthleteUpdate(BaseModel):
-    squad_id: int | None = None
+    squad_id: DbId | None = None
     name: str | None = Field(default=None, min_length=1, max_length=200)
     birth_year: int | None = Field(default=None, ge=1900, le=2100)
-    user_id: int | None = None
+    user_id: DbId | None = None
 
 
 class AthletePublic(ORM):
@@ -82,7 +94,7 @@ class AthletePublic(ORM):
 
 
 class SessionCreate(BaseModel):
-    squad_id: int
+    squad_id: DbId
     date: dt.date
     place: str = Field(default="", max_length=200)
     notes: str = Field(default="", max_length=5000)
@@ -143,7 +155,7 @@ class CalibrationValues(BaseModel):
 
 
 class CalibrationCreate(BaseModel):
-    calibration_id: int = Field(ge=0)
+    calibration_id: int = Field(ge=0, le=2**32 - 1, description="u32, as in the capture header (SPEC §4.1)")
     values: CalibrationValues
     notes: str = Field(default="", max_length=2000)
 
@@ -161,8 +173,8 @@ class CalibrationPublic(ORM):
 # --- throws ----------------------------------------------------------------------------------
 class ThrowCreate(BaseModel):
     id: uuid.UUID = Field(description="client-generated UUID; sending it again returns the stored throw")
-    athlete_id: int
-    session_id: int | None = None
+    athlete_id: DbId
+    session_id: DbId | None = None
     implement_kg: float = Field(gt=0, le=10)
     measured_distance_m: float | None = Field(default=None, ge=0, le=120)
     notes: str = Field(default="", max_length=5000)
@@ -170,7 +182,7 @@ class ThrowCreate(BaseModel):
 
 
 class ThrowUpdate(BaseModel):
-    session_id: int | None = None
+    session_id: DbId | None = None
     implement_kg: float | None = Field(default=None, gt=0, le=10)
     measured_distance_m: float | None = Field(default=None, ge=0, le=120)
     notes: str | None = Field(default=None, max_length=5000)

@@ -41,7 +41,7 @@ class World:
         user = User(email=(email or f"{role}{self._n}@example.org").lower(), hashed_password=self.password_hash, role=role)
         self.db.add(user)
         self.db.commit()
-        token = create_access_token(user_id=user.id, secret_key=SECRET, expire_minutes=60)
+        token = create_access_token(subject=user.token_key, secret_key=SECRET, expire_minutes=60)
         return Actor(user, {"Authorization": f"Bearer {token}"})
 
     def squad(self, coach: Actor, name: str = "Squad") -> Squad:

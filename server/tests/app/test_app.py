@@ -125,4 +125,4 @@ def test_health_is_503_when_the_database_is_unreachable(tmp_path):
     app = create_app(Settings(database_url=url, secret_key="x" * 32), serve_web=False)
     with TestClient(app) as c:
         res = c.get("/api/health")
-    assert res.status_code == 503 and res.json() == {"detail": "Database unreachable"}
+    assert res.status_code == 503 and res.json() == {"detail": "Database unavailable; try again shortly"}

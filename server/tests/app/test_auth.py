@@ -56,8 +56,8 @@ def test_login_attempts_are_limited_per_email_and_address_in_the_database(client
 def test_missing_expired_and_forged_tokens_are_rejected(client, world):
     coach = world.user("coach")
     assert client.get("/api/users/me").json() == {"detail": "Not authenticated"}
-    expired = create_access_token(user_id=coach.id, secret_key=SECRET, expire_minutes=-1)
-    forged = create_access_token(user_id=coach.id, secret_key="another-secret-0123456789abcdefghijkl", expire_minutes=5)
+    expired = create_access_token(subject=coach.user.token_key, secret_key=SECRET, expire_minutes=-1)
+    forged = create_access_token(subject=coach.user.token_key, secret_key="another-secret-0123456789abcdefghijkl", expire_minutes=5)
     for token in (expired, forged, "not-a-jwt"):
         res = client.get("/api/users/me", headers={"Authorization": f"Bearer {token}"})
         assert res.status_code == 401

@@ -35,7 +35,7 @@ def test_a_foreign_device_id_in_a_capture_leaves_that_device_alone(client, db, c
     device = db.scalars(select(Device)).one()
     before = (device.owner_id, device.firmware, device.sensor_model)
     session = decode_capture_log(simulated[1])
-    injected = replace(session.header.calibration, id=4242, accel_bias=(999, 999, 999))
+    injected = replace(session.header.calibration, id=4242, gyro_gain_ppm=(5, 5, 5))
     forged = replace(session, header=replace(session.header, firmware="6.6.6", calibration=injected, capture_id=9))
     res = client.post("/api/throws", json=upload_body(w["cy"].id, encode_capture_log(forged)),
                       headers=w["cy_login"].headers)
@@ -101,8 +101,9 @@ def test_deactivating_a_user_ends_their_tokens_at_once(client, db, world):
     # Reactivated, the old token stays dead: it named the key the deactivation replaced.
     client.patch(f"/api/users/{coach.id}", json={"is_active": True}, headers=admin.headers)
     assert client.get("/api/users/me", headers=coach.headers).status_code == 401
+    other = world.user("coach")
     assert client.patch(f"/api/users/{admin.id}", json={"is_active": False},
-                        headers=coach.headers).status_code == 403
+                        headers=other.headers).status_code == 403
 
 
 # --- row 6: a coach links only logins that are theirs to link --------------------------------

@@ -71,12 +71,8 @@ def test_every_route_answers_503_with_retry_after_when_the_database_is_down(back
     uuid0 = "00000000-0000-4000-8000-000000000001"
     with TestClient(app, raise_server_exceptions=False) as client:
         checked = 0
-        for route in app.routes:
-            methods = getattr(route, "methods", set()) or set()
-            path = getattr(route, "path", "")
-            if not path.startswith("/api/") or "GET" not in methods or path.startswith("/api/docs"):
-                continue
-            if path in ("/api/openapi.json", "/api/test-boom"):
+        for path, operations in app.openapi()["paths"].items():
+            if "get" not in operations:
                 continue
             concrete = re.sub(r"\{throw_id\}", uuid0, path)
             concrete = re.sub(r"\{[a-z_]+\}", "1", concrete)
@@ -130,7 +126,7 @@ def test_the_reports_inline_scripts_are_allowed_by_hash_only(client, world, simu
     assert client.post("/api/throws", json=upload_body(athlete.id, simulated[1]), headers=coach.headers).status_code == 201
     res = client.get(f"/api/athletes/{athlete.id}/report", headers=coach.headers)
     assert res.status_code == 200
-    scripts = re.findall(r"<script>(.*?)</script>", res.text, flags=re.S)
+    scripts = re.findall(r"<script(?![^>]*src=)[^>]*>(.*?)</script>", res.text, flags=re.S)
     assert scripts
     allowed = _csp(res)["script-src"].split()
     assert "'unsafe-inline'" not in allowed

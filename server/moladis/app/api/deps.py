@@ -7,16 +7,27 @@ import uuid
 from collections.abc import Iterator
 from typing import Annotated
 
-from fastapi import Depends, HTTPException, Request
+from fastapi import Depends, HTTPException, Query, Request
 from fastapi.security import OAuth2PasswordBearer
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from moladis.app.core.config import Settings
 from moladis.app.core.security import decode_access_token
 from moladis.app.crud import access
+from moladis.app.crud.errors import NotFoundError
 from moladis.app.models import Athlete, Device, Squad, Throw, TrainingSession, User
 
-oauth2_scheme = OAuth2PasswordBearer(tokenUrl="/api/auth/token")
+# Not auto_error: the web app authenticates with the session cookie instead (api/session.py).
+oauth2_scheme = OAuth2PasswordBearer(tokenUrl="/api/auth/token", auto_error=False)
+
+SESSION_COOKIE = "moladis_session"
+CSRF_HEADER = "X-MOLADIS-CSRF"
+SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+# Row ids fit PostgreSQL's INTEGER (and so SQLite's); a larger path id cannot name a row.
+MAX_DB_ID = 2**31 - 1
+# An optional id filter in a query string; out of range is a 422 naming the bound.
+QueryId = Annotated[int | None, Query(ge=1, le=MAX_DB_ID)]
 
 
 def get_settings_dep(request: Request) -> Settings:
@@ -33,18 +44,38 @@ def get_db(request: Request) -> Iterator[Session]:
 
 SettingsDep = Annotated[Settings, Depends(get_settings_dep)]
 SessionDep = Annotated[Session, Depends(get_db)]
-TokenDep = Annotated[str, Depends(oauth2_scheme)]
+TokenDep = Annotated[str | None, Depends(oauth2_scheme)]
 
 CREDENTIALS_ERROR = "Could not validate credentials"
 
 
-def get_current_user(db: SessionDep, token: TokenDep, settings: SettingsDep) -> User:
-    user_id = decode_access_token(token, secret_key=settings.secret_key)
-    user = db.get(User, user_id) if user_id is not None else None
+def request_token(request: Request, bearer: str | None) -> str:
+    """The bearer token (API clients) or the session cookie (the web app). A cookie is sent by
+    the browser on its own, so a write it authenticates must also carry the CSRF header, which
+    a cross-site page cannot add (CORS is closed) and a form cannot send."""
+    if bearer:
+        return bearer
+    cookie = request.cookies.get(SESSION_COOKIE)
+    if not cookie:
+        raise HTTPException(401, "Not authenticated", headers={"WWW-Authenticate": "Bearer"})
+    if request.method not in SAFE_METHODS and not request.headers.get(CSRF_HEADER):
+        raise HTTPException(403, f"Missing {CSRF_HEADER} header")
+    return cookie
+
+
+def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
+    key = decode_access_token(request_token(request, bearer), secret_key=settings.secret_key)
+    user = db.scalars(select(User).where(User.token_key == key)).first() if key is not None else None
     if user is None or not user.is_active:
         raise HTTPException(401, CREDENTIALS_ERROR, headers={"WWW-Authenticate": "Bearer"})
     release_connection(db)
     return user
+
+
+def _row_id(value: int, message: str) -> int:
+    if not 1 <= value <= MAX_DB_ID:
+        raise NotFoundError(message)
+    return value
 
 
 def release_connection(db: Session) -> None:
@@ -61,25 +92,25 @@ CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
 def visible_squad(squad_id: int, db: SessionDep, user: CurrentUser) -> Squad:
-    squad = access.get_squad(db, user=user, squad_id=squad_id)
+    squad = access.get_squad(db, user=user, squad_id=_row_id(squad_id, "Squad not found"))
     release_connection(db)
     return squad
 
 
 def visible_athlete(athlete_id: int, db: SessionDep, user: CurrentUser) -> Athlete:
-    athlete = access.get_athlete(db, user=user, athlete_id=athlete_id)
+    athlete = access.get_athlete(db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found"))
     release_connection(db)
     return athlete
 
 
 def visible_session(session_id: int, db: SessionDep, user: CurrentUser) -> TrainingSession:
-    session = access.get_session(db, user=user, session_id=session_id)
+    session = access.get_session(db, user=user, session_id=_row_id(session_id, "Session not found"))
     release_connection(db)
     return session
 
 
 def visible_device(device_id: int, db: SessionDep, user: CurrentUser) -> Device:
-    device = access.get_device(db, user=user, device_id=device_id)
+    device = access.get_device(db, user=user, device_id=_row_id(device_id, "Device not found"))
     release_connection(db)
     return device
 

@@ -67,3 +67,17 @@ def run_migrations(url: str) -> None:
     if url.startswith("sqlite"):
         make_engine(url).dispose()  # creates the data directory
     command.upgrade(alembic_config(url), "head")
+
+
+# --- a database that cannot be reached -------------------------------------------------------
+UNAVAILABLE_DETAIL = "Database unavailable; try again shortly"
+RETRY_AFTER_S = 5
+
+
+def unavailable_errors() -> tuple[type[Exception], ...]:
+    """What SQLAlchemy raises when the database cannot answer at all (refused or dropped
+    connection, server shutting down, pool exhausted, SQLite locked past its busy timeout): the
+    client should retry (503), not report a bug (500)."""
+    from sqlalchemy import exc
+
+    return (exc.OperationalError, exc.InterfaceError, exc.DisconnectionError, exc.TimeoutError)

@@ -31,16 +31,22 @@ def dummy_hash() -> str:
     return hash_password("not-a-real-password")
 
 
-def create_access_token(*, user_id: int, secret_key: str, expire_minutes: int) -> str:
+def create_access_token(*, subject: str, secret_key: str, expire_minutes: int) -> str:
+    """`subject` is the user's `token_key`: random and never reused, unlike a row id (SQLite
+    hands a deleted user's id to the next user), and replaced when the user is deactivated."""
     now = dt.datetime.now(dt.UTC)
-    payload = {"sub": str(user_id), "iat": now, "exp": now + dt.timedelta(minutes=expire_minutes)}
+    payload = {"sub": subject, "iat": now, "exp": now + dt.timedelta(minutes=expire_minutes)}
     return jwt.encode(payload, secret_key, algorithm=ALGORITHM)
 
 
-def decode_access_token(token: str, *, secret_key: str) -> int | None:
-    """The user id, or None for a bad, forged or expired token."""
+def decode_access_token(token: str, *, secret_key: str) -> str | None:
+    """The user's token key, or None for a bad, forged or expired token (or one naming a row id,
+    as tokens did before revision 0002)."""
     try:
         payload = jwt.decode(token, secret_key, algorithms=[ALGORITHM], options={"require": ["exp", "sub"]})
-        return int(payload["sub"])
-    except (jwt.PyJWTError, ValueError, KeyError):
+    except jwt.PyJWTError:
         return None
+    subject = payload["sub"]
+    if not isinstance(subject, str) or len(subject) != 36:
+        return None
+    return subject

@@ -3,8 +3,9 @@ ownership rules live here once:
 
 - admin: everything;
 - coach: the squads they coach, with those squads' athletes, sessions and throws; their devices;
-- athlete: their own athlete record and throws, their squad and its sessions (read only); their
-  devices.
+- athlete: their own athlete record and throws, their squad and its sessions (read only); the
+  squad comparison (teammates' names and statistics) only when the coach turns on the squad's
+  `athletes_see_leaderboard`; devices belong to coaches (and admins), not athletes.
 
 A row the user may not see is reported exactly like a missing one (404), so ids of other
 people's data cannot be probed.
@@ -101,6 +102,13 @@ def can_manage_squad(user: User, squad: Squad) -> bool:
 def require_squad_manager(user: User, squad: Squad) -> None:
     if not can_manage_squad(user, squad):
         raise ForbiddenError("Only the squad's coach or an admin can change this")
+
+
+def require_squad_stats_reader(user: User, squad: Squad) -> None:
+    """The squad comparison shows every athlete's name and statistics: the coach's (and admin's)
+    view, and the athletes' only when the coach shares it (issue 12, row 14)."""
+    if user.role == Role.athlete and not squad.athletes_see_leaderboard:
+        raise ForbiddenError("The squad's coach has not shared the squad comparison with athletes")
 
 
 def require_athlete_manager(db: Session, user: User, athlete: Athlete) -> None:

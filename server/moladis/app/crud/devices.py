@@ -9,7 +9,7 @@ from sqlalchemy.orm import Session
 from moladis.app import schemas
 from moladis.app.crud import access
 from moladis.app.crud.errors import ConflictError
-from moladis.app.models import Device, DeviceCalibration, User
+from moladis.app.models import Athlete, Device, DeviceCalibration, Role, Squad, User
 from moladis.frames import SessionHeader
 
 
@@ -17,14 +17,19 @@ def list_devices(db: Session, *, user: User) -> list[Device]:
     return list(db.scalars(select(Device).where(access.device_filter(user)).order_by(Device.id)))
 
 
+BLE_ID_TAKEN = "This BLE id is already registered"  # the same words for one's own and another's
+
+
 def create_device(db: Session, *, user: User, data: schemas.DeviceCreate) -> Device:
+    """Coaches and admins register devices; athletes throw with their coach's."""
+    access.require_role(user, Role.coach, Role.admin)
     device = Device(owner_id=user.id, **data.model_dump())
     db.add(device)
     try:
         db.commit()
     except IntegrityError:
         db.rollback()
-        raise ConflictError(f"A device with BLE id {data.ble_id} is already registered") from None
+        raise ConflictError(BLE_ID_TAKEN) from None
     return device
 
 
@@ -68,21 +73,41 @@ def add_calibration(
     return row
 
 
-def upsert_capture_device(db: Session, *, user: User, header: SessionHeader) -> Device:
-    """The device a capture came from, registered on first sight (owner: the uploader), its
-    firmware and sensor kept current, and a calibration it reports added to its history.
+def _device_owner_for(db: Session, user: User, athlete_id: int) -> int:
+    """Who a device first seen in this upload belongs to: the uploader if a coach or admin, else
+    (an athlete's own upload) the coach of the athlete's squad. Devices belong to coaches."""
+    if user.role != Role.athlete:
+        return user.id
+    return db.scalar(select(Squad.coach_id).join(Athlete, Athlete.squad_id == Squad.id).where(Athlete.id == athlete_id))
+
+
+def may_report_on(db: Session, *, user: User, device: Device, athlete_id: int) -> bool:
+    """A capture may update a device (firmware, sensor, calibration history) when it comes from
+    the device's owner, an admin, or the owner's own athletes; anyone else's capture is stored
+    with its throw and changes nothing of the device (issue 12, row 4)."""
+    if user.role == Role.admin or device.owner_id == user.id:
+        return True
+    return _device_owner_for(db, user, athlete_id) == device.owner_id
+
+
+def upsert_capture_device(db: Session, *, user: User, header: SessionHeader, athlete_id: int) -> Device | None:
+    """The device a capture came from, registered on first sight (owner: see _device_owner_for),
+    its firmware and sensor kept current, and a calibration it reports added to its history;
+    None for a device registered to someone else (the throw keeps the capture's own header).
     Runs inside the caller's transaction (the throw insert)."""
     device = db.scalars(select(Device).where(Device.ble_id == header.device_id)).first()
     if device is None:
         device = Device(
             ble_id=header.device_id,
-            owner_id=user.id,
+            owner_id=_device_owner_for(db, user, athlete_id),
             name=f"MOLADIS-{header.device_id[-4:]}",
             firmware=header.firmware,
             sensor_model=header.sensor_model,
         )
         db.add(device)
         db.flush()
+    elif not may_report_on(db, user=user, device=device, athlete_id=athlete_id):
+        return None
     else:
         device.firmware = header.firmware
         device.sensor_model = header.sensor_model

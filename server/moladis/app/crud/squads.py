@@ -26,7 +26,7 @@ def create_squad(db: Session, *, user: User, data: schemas.SquadCreate) -> Squad
         if coach is None or coach.role != Role.coach:
             raise InvalidError(f"coach_id {data.coach_id} is not a coach")
         coach_id = coach.id
-    squad = Squad(name=data.name, coach_id=coach_id)
+    squad = Squad(name=data.name, coach_id=coach_id, athletes_see_leaderboard=data.athletes_see_leaderboard)
     db.add(squad)
     db.commit()
     return squad
@@ -36,6 +36,8 @@ def update_squad(db: Session, *, user: User, squad: Squad, data: schemas.SquadUp
     access.require_squad_manager(user, squad)
     if data.name is not None:
         squad.name = data.name
+    if data.athletes_see_leaderboard is not None:
+        squad.athletes_see_leaderboard = data.athletes_see_leaderboard
     db.commit()
     return squad
 
@@ -54,12 +56,27 @@ def list_athletes(db: Session, *, user: User, squad_id: int | None = None) -> li
     return list(db.scalars(stmt))
 
 
-def _check_user_link(db: Session, user_id: int | None) -> None:
+def _check_user_link(db: Session, user: User, user_id: int | None, athlete: Athlete | None = None) -> None:
+    """A coach links an athlete login they created, or one already linked to an athlete of
+    theirs; never another coach's (issue 12, row 6). Admins link any athlete login. Every
+    refusal has the same words, so logins cannot be probed."""
     if user_id is None:
         return
     linked = db.get(User, user_id)
+    refused = InvalidError(f"user_id {user_id} is not an athlete login you can link")
     if linked is None or linked.role != Role.athlete:
-        raise InvalidError(f"user_id {user_id} is not an athlete login")
+        raise refused
+    if user.role == Role.admin:
+        return
+    holder = db.scalars(select(Athlete).where(Athlete.user_id == linked.id)).first()
+    if holder is not None:
+        if athlete is not None and holder.id == athlete.id:
+            return  # unchanged
+        if holder.squad_id not in set(db.scalars(select(Squad.id).where(Squad.coach_id == user.id))):
+            raise refused
+        return  # moving it between the coach's own athletes (the unique link decides)
+    if linked.created_by_id != user.id:
+        raise refused
 
 
 def create_athlete(db: Session, *, user: User, data: schemas.AthleteCreate) -> Athlete:
@@ -68,7 +85,7 @@ def create_athlete(db: Session, *, user: User, data: schemas.AthleteCreate) -> A
     except NotFoundError:
         raise InvalidError(f"squad_id {data.squad_id} is not a squad you can see") from None
     access.require_squad_manager(user, squad)
-    _check_user_link(db, data.user_id)
+    _check_user_link(db, user, data.user_id)
     athlete = Athlete(squad_id=squad.id, name=data.name, birth_year=data.birth_year, user_id=data.user_id)
     db.add(athlete)
     _commit_unique(db, "That login is already linked to another athlete")
@@ -85,7 +102,7 @@ def update_athlete(db: Session, *, user: User, athlete: Athlete, data: schemas.A
             raise InvalidError(f"squad_id {fields['squad_id']} is not a squad you can see") from None
         access.require_squad_manager(user, target)
     if "user_id" in fields:
-        _check_user_link(db, fields["user_id"])
+        _check_user_link(db, user, fields["user_id"], athlete)
     for name, value in fields.items():
         setattr(athlete, name, value)
     _commit_unique(db, "That login is already linked to another athlete")

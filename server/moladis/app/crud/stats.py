@@ -16,10 +16,15 @@ import numpy as np
 from sqlalchemy import String, Text, and_, cast, func, or_, select
 from sqlalchemy.orm import Session
 
+from moladis.app.crud.bounds import MAX_SPEED_MPS
 from moladis.app.crud.throws import apply_filters
 from moladis.app.models import Athlete, Throw
 
 MS_PER_DAY = 86_400_000.0
+# Uploads are bounds-checked (crud/bounds.py), but rows stored before that, or written by other
+# means, may hold NaN, infinities or absurd values: the statistics leave them out instead of
+# failing (PostgreSQL orders NaN above every number, so BETWEEN excludes it too).
+PLAUSIBLE = Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS)
 
 
 def iso_utc(ms: int) -> str:
@@ -70,7 +75,7 @@ def athlete_trends(
     implement_kg: float | None = None,
 ) -> dict:
     stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps).where(
-        Throw.athlete_id == athlete.id
+        Throw.athlete_id == athlete.id, PLAUSIBLE
     )
     stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
     rows = db.connection().execute(stmt.order_by(Throw.captured_unix_ms, Throw.id)).all()
@@ -168,7 +173,7 @@ def _series_by_athlete(
         times = func.group_concat(Throw.captured_unix_ms, ",")
         speeds = func.group_concat(func.printf("%!.17g", Throw.peak_speed_mps), ",")  # "!": all 17 digits
     stmt = select(Throw.athlete_id, times, speeds).where(
-        Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))
+        Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id)), PLAUSIBLE
     )
     stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
     return {

@@ -21,6 +21,7 @@ from sqlalchemy.orm import Session
 
 from moladis.app import schemas
 from moladis.app.crud import access
+from moladis.app.crud.bounds import check_capture, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
 from moladis.app.models import Athlete, Throw, ThrowData, User, unix_ms, utcnow
@@ -28,6 +29,7 @@ from moladis.frames import FrameError, SessionHeader, decode_capture_log, sessio
 from moladis.frames import Session as CaptureSession
 from moladis.kinematics import PIPELINE_VERSION, KinematicsResult, process_imu
 
+ID_TAKEN = "Throw id is already used by a different capture"
 TRAJ_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps")
 
 
@@ -60,12 +62,21 @@ def decode_and_process(log: bytes) -> Processed:
 
 
 def process_session(session: CaptureSession) -> Processed:
+    """Checked before and after the pipeline (crud/bounds.py): what cannot be a real throw is a
+    CaptureLogError (422 with a code), never a stored row and never a 500."""
     header = session.header
-    result = process_imu(
-        session_to_imu(session),
-        accel_range_g=float(header.accel_range_g),
-        gyro_range_dps=float(header.gyro_range_dps),
-    )
+    check_capture(session)
+    try:
+        with np.errstate(all="ignore"):  # a blow-up shows as a non-finite result, checked below
+            result = process_imu(
+                session_to_imu(session),
+                accel_range_g=float(header.accel_range_g),
+                gyro_range_dps=float(header.gyro_range_dps),
+            )
+    except (ValueError, ArithmeticError, IndexError, np.linalg.LinAlgError) as exc:
+        raise CaptureLogError(f"Capture rejected: the pipeline could not process it: {exc}",
+                              code="unprocessable", offset=0) from None
+    check_result(result)
     return Processed(session=session, result=result, pipeline_version=PIPELINE_VERSION)
 
 
@@ -144,16 +155,17 @@ def _same_upload(existing: Throw, db: Session, payload: schemas.ThrowCreate, log
 
 
 def _existing(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes) -> Throw | None:
-    """The stored throw for a repeated UUID; a UUID taken by a different capture is a conflict."""
+    """The stored throw for a repeated UUID; a UUID taken by a different capture is a conflict,
+    in the same words whether or not that capture is the caller's (no probing of ids)."""
     existing = db.get(Throw, payload.id)
     if existing is None:
         return None
     try:
         visible = access.get_throw(db, user=user, throw_id=payload.id)
     except NotFoundError:
-        raise ConflictError("Throw id is already used by another throw") from None
+        raise ConflictError(ID_TAKEN) from None
     if not _same_upload(visible, db, payload, log):
-        raise ConflictError("Throw id is already used by a different capture")
+        raise ConflictError(ID_TAKEN)
     return visible
 
 
@@ -218,7 +230,7 @@ def store_throw(
     """Insert a throw and its data (and register its device) in the caller's transaction."""
     session = processed.session
     header = session.header
-    device = upsert_capture_device(db, user=user, header=header)
+    device = upsert_capture_device(db, user=user, header=header, athlete_id=athlete_id)
     captured_at = (
         dt.datetime.fromtimestamp(header.start_unix_ms / 1000.0, tz=dt.UTC) if header.start_unix_ms else utcnow()
     )
@@ -227,7 +239,7 @@ def store_throw(
     throw = Throw(
         id=throw_id,
         athlete_id=athlete_id,
-        device_id=device.id,
+        device_id=device.id if device is not None else None,
         session_id=session_id,
         uploaded_by=user.id,
         captured_at=captured_at,
@@ -287,7 +299,7 @@ def apply_filters(
     """Date range (inclusive, UTC days) and implement mass (to the gram)."""
     if date_from is not None:
         stmt = stmt.where(Throw.captured_unix_ms >= unix_ms(dt.datetime.combine(date_from, dt.time(), dt.UTC)))
-    if date_to is not None:
+    if date_to is not None and date_to < dt.date.max:  # up to the last day there is: no bound
         end = dt.datetime.combine(date_to + dt.timedelta(days=1), dt.time(), dt.UTC)
         stmt = stmt.where(Throw.captured_unix_ms < unix_ms(end))
     if implement_kg is not None:
@@ -335,7 +347,10 @@ def reprocess_all(db: Session, *, user: User, only_outdated: bool) -> int:
         stmt = stmt.where(Throw.pipeline_version != PIPELINE_VERSION)
     count = 0
     for throw in db.scalars(stmt.order_by(Throw.captured_at)).all():
-        reprocess_throw(db, throw=throw, commit=False)
+        try:
+            reprocess_throw(db, throw=throw, commit=False)
+        except CaptureLogError:
+            continue  # this pipeline cannot process it: the throw keeps the result it has
         count += 1
         if count % 50 == 0:
             db.commit()

@@ -10,7 +10,7 @@ from sqlalchemy.orm import Session
 
 from moladis.app.core.security import dummy_hash, hash_password, verify_password
 from moladis.app.crud.errors import ConflictError
-from moladis.app.models import Athlete, LoginAttempt, Role, User, utcnow
+from moladis.app.models import Athlete, LoginAttempt, Role, User, new_token_key, utcnow
 
 
 def normalize_email(email: str) -> str:
@@ -22,9 +22,11 @@ def get_user_by_email(db: Session, *, email: str) -> User | None:
 
 
 def create_user(
-    db: Session, *, email: str, password: str, role: Role | str, full_name: str = "", is_demo: bool = False
+    db: Session, *, email: str, password: str, role: Role | str, full_name: str = "", is_demo: bool = False,
+    created_by: User | None = None,
 ) -> User:
     user = User(
+        created_by_id=created_by.id if created_by else None,
         email=normalize_email(email),
         hashed_password=hash_password(password),
         role=Role(role).value,
@@ -50,33 +52,67 @@ class LoginThrottled(Exception):
         self.retry_after_s = retry_after_s
 
 
+# An address may try more emails than an email may be tried: a squad behind one NAT logs in
+# together; a guesser rotating emails from one address is still stopped.
+ADDRESS_FACTOR = 4
+MAX_EMAIL_CHARS = 320  # the users.email column; longer cannot be anyone's
+
+
+def _window_count(db: Session, column, value: str, since: dt.datetime):  # noqa: ANN001, ANN202
+    return db.execute(
+        select(func.count(LoginAttempt.id), func.min(LoginAttempt.attempted_at)).where(
+            column == value, LoginAttempt.attempted_at >= since
+        )
+    ).one()
+
+
+def _retry_after_s(oldest: dt.datetime, since: dt.datetime) -> int:
+    oldest = oldest.replace(tzinfo=dt.UTC) if oldest.tzinfo is None else oldest
+    return max(1, int((oldest - since).total_seconds()) + 1)
+
+
 def authenticate(
     db: Session, *, email: str, password: str, client_ip: str, max_attempts: int, window_s: int
 ) -> User | None:
-    """The user for good credentials, None for bad ones; raises LoginThrottled after
-    `max_attempts` failures for this email from this address within `window_s`.
+    """The user for good credentials, None for bad ones; raises LoginThrottled once the email
+    has had `max_attempts` attempts (from any address), or the address ADDRESS_FACTOR times
+    that (for any email), within `window_s`.
 
-    Failures are rows in the database, so all workers (and restarts) count together.
+    The attempt is written and committed before it is counted, and counted before the password
+    is checked: of N parallel guesses the k-th to commit counts at least k, so no more than the
+    limit ever reach the check (a count-then-insert let them all through). The argon2 check runs
+    with no transaction open, so it never holds SQLite's write lock. A good login then removes
+    the email's attempts.
     """
-    key = f"{normalize_email(email)}|{client_ip}"
+    email = normalize_email(email)[:MAX_EMAIL_CHARS + 1]  # too long to match, short enough to store
+    address = client_ip[:64]
     now = utcnow()
     since = now - dt.timedelta(seconds=window_s)
     db.execute(delete(LoginAttempt).where(LoginAttempt.attempted_at < since))
-    failures, oldest = db.execute(
-        select(func.count(LoginAttempt.id), func.min(LoginAttempt.attempted_at)).where(
-            LoginAttempt.key == key, LoginAttempt.attempted_at >= since
-        )
-    ).one()
-    if failures >= max_attempts:
-        db.commit()
-        oldest = oldest.replace(tzinfo=dt.UTC) if oldest.tzinfo is None else oldest
-        raise LoginThrottled(max(1, int((oldest - since).total_seconds()) + 1))
-    user = get_user_by_email(db, email=email)
+    attempt = LoginAttempt(email=email[:MAX_EMAIL_CHARS], address=address, attempted_at=now)
+    db.add(attempt)
+    db.commit()
+    by_email, oldest_email = _window_count(db, LoginAttempt.email, attempt.email, since)
+    by_address, oldest_address = _window_count(db, LoginAttempt.address, address, since)
+    user = get_user_by_email(db, email=email) if len(email) <= MAX_EMAIL_CHARS else None
+    db.commit()  # ends the read: nothing is held while argon2 runs
+    if by_email > max_attempts:
+        raise LoginThrottled(_retry_after_s(oldest_email, since))
+    if by_address > max_attempts * ADDRESS_FACTOR:
+        raise LoginThrottled(_retry_after_s(oldest_address, since))
     ok = verify_password(password, user.hashed_password if user else dummy_hash())
     if user is None or not ok or not user.is_active:
-        db.add(LoginAttempt(key=key, attempted_at=now))
-        db.commit()
         return None
-    db.execute(delete(LoginAttempt).where(LoginAttempt.key == key))
+    db.execute(delete(LoginAttempt).where(LoginAttempt.email == attempt.email))
+    db.commit()
+    return user
+
+
+def set_active(db: Session, *, user: User, active: bool) -> User:
+    """Deactivating replaces the token key, so every token issued before stops at once (and
+    stays dead if the user is activated again)."""
+    if user.is_active and not active:
+        user.token_key = new_token_key()
+    user.is_active = active
     db.commit()
     return user

@@ -5,7 +5,7 @@ import datetime as dt
 from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
-from moladis.app.api.deps import CurrentUser, SessionDep, VisibleAthlete
+from moladis.app.api.deps import CurrentUser, QueryId, SessionDep, VisibleAthlete
 from moladis.app.api.responses import PrebuiltJSON
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import squads as crud
@@ -15,7 +15,7 @@ router = APIRouter(route_class=ReleasingRoute, prefix="/athletes", tags=["athlet
 
 
 @router.get("")
-def list_athletes(user: CurrentUser, db: SessionDep, squad_id: int | None = None) -> list[schemas.AthletePublic]:
+def list_athletes(user: CurrentUser, db: SessionDep, squad_id: QueryId = None) -> list[schemas.AthletePublic]:
     return crud.list_athletes(db, user=user, squad_id=squad_id)
 
 

@@ -2,11 +2,11 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, HTTPException, Request
+from fastapi import APIRouter, Depends, HTTPException, Request, Response
 from fastapi.security import OAuth2PasswordRequestForm
 
 from moladis.app import schemas
-from moladis.app.api.deps import SessionDep, SettingsDep
+from moladis.app.api.deps import SESSION_COOKIE, SessionDep, SettingsDep
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.core.security import create_access_token
 from moladis.app.crud.users import LoginThrottled, authenticate
@@ -14,14 +14,28 @@ from moladis.app.crud.users import LoginThrottled, authenticate
 router = APIRouter(route_class=ReleasingRoute, prefix="/auth", tags=["auth"])
 
 
+def _set_session_cookie(request: Request, response: Response, token: str, max_age_s: int) -> None:
+    """The web app's session: HttpOnly (page scripts never read it), SameSite=Strict (no
+    cross-site request carries it), only under /api, Secure whenever the page came over HTTPS.
+    It lives as long as the token, so a reload at the field, offline, keeps the login."""
+    response.set_cookie(
+        SESSION_COOKIE, token, max_age=max_age_s, path="/api", httponly=True, samesite="strict",
+        secure=request.url.scheme == "https",
+    )
+
+
 @router.post("/token", responses={429: {"model": schemas.ErrorPublic, "description": "Too many failed logins"}})
 def login(
     request: Request,
+    response: Response,
     form: Annotated[OAuth2PasswordRequestForm, Depends()],
     db: SessionDep,
     settings: SettingsDep,
 ) -> schemas.Token:
-    """OAuth2 password flow: `username` is the email."""
+    """OAuth2 password flow: `username` is the email. The token comes in the body (API
+    clients send it as a bearer token) and as the HttpOnly session cookie (the web app)."""
+    # request.client.host is the peer, or the client a trusted proxy names (uvicorn's
+    # forwarded_allow_ips): an untrusted X-Forwarded-For never reaches it.
     client_ip = request.client.host if request.client else "unknown"
     try:
         user = authenticate(
@@ -39,6 +53,16 @@ def login(
     if user is None:
         raise HTTPException(401, "Incorrect email or password", headers={"WWW-Authenticate": "Bearer"})
     token = create_access_token(
-        user_id=user.id, secret_key=settings.secret_key, expire_minutes=settings.token_expire_minutes
+        subject=user.token_key, secret_key=settings.secret_key, expire_minutes=settings.token_expire_minutes
     )
+    _set_session_cookie(request, response, token, settings.token_expire_minutes * 60)
     return schemas.Token(access_token=token, expires_in_s=settings.token_expire_minutes * 60)
+
+
+@router.post("/logout", status_code=204)
+def logout(request: Request) -> Response:
+    """Ends the web app's session cookie (a bearer token simply stops being sent)."""
+    response = Response(status_code=204)
+    response.delete_cookie(SESSION_COOKIE, path="/api", httponly=True, samesite="strict",
+                           secure=request.url.scheme == "https")
+    return response

@@ -10,7 +10,8 @@ from fastapi import APIRouter, Query, Response
 from fastapi.responses import HTMLResponse
 
 from moladis.app import figures, report, schemas
-from moladis.app.api.deps import SessionDep, VisibleAthlete, VisibleSquad, VisibleThrow
+from moladis.app.api.deps import CurrentUser, SessionDep, VisibleAthlete, VisibleSquad, VisibleThrow
+from moladis.app.crud import access
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import throws as crud
 from moladis.app.crud.stats import athlete_trends, squad_comparison
@@ -28,13 +29,22 @@ HISTORY_COLUMNS = (
 
 def _csv(header: tuple[str, ...] | list[str], rows, filename: str) -> Response:  # noqa: ANN001
     buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
+    writer = csv.writer(buf, lineterminator="\r\n")  # RFC 4180; it also quotes a CR inside a cell
     writer.writerow(header)
     writer.writerows(rows)
     return Response(
         buf.getvalue(), media_type="text/csv",
         headers={"Content-Disposition": f'attachment; filename="{filename}"'},
     )
+
+
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _text(value: str) -> str:
+    """A free-text cell a spreadsheet would run as a formula gets a leading apostrophe (OWASP,
+    CSV injection); numbers are written by _fmt and never pass through here."""
+    return "'" + value if value.startswith(FORMULA_STARTS) else value
 
 
 def _fmt(value: object) -> str:
@@ -71,7 +81,8 @@ def export_athlete_csv(
     rows = (
         [_fmt(t.id), t.captured_at.isoformat(), _fmt(t.implement_kg), _fmt(t.peak_speed_mps), _fmt(t.peak_time_s),
          _fmt(t.release_height_m), _fmt(t.release_angle_deg), _fmt(t.clipped_ms), _fmt(t.measured_distance_m),
-         _fmt(t.session_id), _fmt(t.device_id), t.sensor_model, t.pipeline_version, ";".join(t.flags), t.notes]
+         _fmt(t.session_id), _fmt(t.device_id), _text(t.sensor_model), _text(t.pipeline_version),
+         _text(";".join(t.flags)), _text(t.notes)]
         for t in db.scalars(stmt)
     )
     return _csv(HISTORY_COLUMNS, rows, f"athlete-{athlete.id}-throws.csv")
@@ -110,12 +121,14 @@ def athlete_implement_figure(athlete: VisibleAthlete, db: SessionDep) -> dict:
 @router.get("/squads/{squad_id}/figures/comparison", tags=["figures"])
 def squad_comparison_figure(
     squad: VisibleSquad,
+    user: CurrentUser,
     db: SessionDep,
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
 ) -> dict:
-    """Plotly figure JSON: a box of peak speeds per athlete."""
+    """Plotly figure JSON: a box of peak speeds per athlete (athletes: as for the comparison)."""
+    access.require_squad_stats_reader(user, squad)
     cmp = schemas.SquadComparison.model_validate(
         squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg))
     return figures.figure_json(figures.squad_figure(cmp, squad.name))
@@ -142,4 +155,5 @@ def athlete_report(athlete: VisibleAthlete, db: SessionDep) -> HTMLResponse:
         athlete_name=athlete.name, squad_name=squad.name if squad else "",
         trends=trends, recent=[schemas.ThrowPublic.model_validate(t) for t in recent],
     )
-    return HTMLResponse(page, headers={"Content-Disposition": f'inline; filename="athlete-{athlete.id}-report.html"'})
+    return HTMLResponse(page, headers={"Content-Disposition": f'inline; filename="athlete-{athlete.id}-report.html"',
+                                       "Content-Security-Policy": report.report_csp(page)})

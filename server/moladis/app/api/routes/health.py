@@ -6,6 +6,7 @@ from sqlalchemy import text
 from moladis.app import schemas
 from moladis.app.api.deps import SessionDep, SettingsDep
 from moladis.app.api.release import ReleasingRoute
+from moladis.app.core.db import RETRY_AFTER_S, UNAVAILABLE_DETAIL
 
 router = APIRouter(route_class=ReleasingRoute, tags=["health"])
 
@@ -23,7 +24,7 @@ def health(db: SessionDep, settings: SettingsDep) -> schemas.Health:
     try:
         db.execute(text("SELECT 1"))
     except Exception:  # noqa: BLE001 - any failure means unhealthy; details go to the log only
-        raise HTTPException(503, "Database unreachable") from None
+        raise HTTPException(503, UNAVAILABLE_DETAIL, headers={"Retry-After": str(RETRY_AFTER_S)}) from None
     from moladis.app import __version__
 
     return schemas.Health(

@@ -3,7 +3,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Response
 
 from moladis.app import schemas
-from moladis.app.api.deps import CurrentUser, SessionDep, VisibleSession
+from moladis.app.api.deps import CurrentUser, QueryId, SessionDep, VisibleSession
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import squads as crud
 
@@ -11,7 +11,7 @@ router = APIRouter(route_class=ReleasingRoute, prefix="/sessions", tags=["sessio
 
 
 @router.get("")
-def list_sessions(user: CurrentUser, db: SessionDep, squad_id: int | None = None) -> list[schemas.SessionPublic]:
+def list_sessions(user: CurrentUser, db: SessionDep, squad_id: QueryId = None) -> list[schemas.SessionPublic]:
     return crud.list_sessions(db, user=user, squad_id=squad_id)
 
 

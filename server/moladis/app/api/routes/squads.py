@@ -8,6 +8,7 @@ from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleSquad
 from moladis.app.api.responses import PrebuiltJSON
 from moladis.app.api.release import ReleasingRoute
+from moladis.app.crud import access
 from moladis.app.crud import squads as crud
 from moladis.app.crud.stats import squad_comparison
 
@@ -45,12 +46,15 @@ def delete_squad(squad: VisibleSquad, user: CurrentUser, db: SessionDep) -> Resp
 @router.get("/{squad_id}/comparison", response_model=schemas.SquadComparison, response_class=PrebuiltJSON)
 def compare_squad(
     squad: VisibleSquad,
+    user: CurrentUser,
     db: SessionDep,
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
 ) -> PrebuiltJSON:
-    """Each athlete's peak-speed distribution, best, trend slope, and a leaderboard by best."""
+    """Each athlete's peak-speed distribution, best, trend slope, and a leaderboard by best.
+    Athletes of the squad read it only when its coach turned on `athletes_see_leaderboard`."""
+    access.require_squad_stats_reader(user, squad)
     return PrebuiltJSON(
         squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
     )

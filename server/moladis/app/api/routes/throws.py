@@ -6,7 +6,7 @@ import numpy as np
 from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
-from moladis.app.api.deps import CurrentUser, SessionDep, VisibleThrow
+from moladis.app.api.deps import MAX_DB_ID, CurrentUser, QueryId, SessionDep, VisibleThrow
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import access
 from moladis.app.crud import throws as crud
@@ -43,14 +43,14 @@ def upload_throw(
 def list_throws(
     user: CurrentUser,
     db: SessionDep,
-    athlete_id: int | None = None,
-    session_id: int | None = None,
-    squad_id: int | None = None,
+    athlete_id: QueryId = None,
+    session_id: QueryId = None,
+    squad_id: QueryId = None,
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
     limit: int = Query(default=100, ge=1, le=1000),
-    offset: int = Query(default=0, ge=0),
+    offset: int = Query(default=0, ge=0, le=MAX_DB_ID),
 ) -> list[schemas.ThrowPublic]:
     """Newest first."""
     stmt = crud.throws_query(

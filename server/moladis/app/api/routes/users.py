@@ -4,10 +4,10 @@ from fastapi import APIRouter
 from sqlalchemy import select
 
 from moladis.app import schemas
-from moladis.app.api.deps import CurrentUser, SessionDep
+from moladis.app.api.deps import MAX_DB_ID, CurrentUser, SessionDep
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import access
-from moladis.app.crud.errors import ForbiddenError
+from moladis.app.crud.errors import ForbiddenError, NotFoundError
 from moladis.app.crud import users as crud
 from moladis.app.models import Role, User
 
@@ -37,6 +37,22 @@ def create_user(data: schemas.UserCreate, user: CurrentUser, db: SessionDep) -> 
     access.require_role(user, Role.admin, Role.coach)
     if user.role == Role.coach and data.role != Role.athlete:
         raise ForbiddenError("Coaches can only create athlete logins")
-    created = crud.create_user(db, email=data.email, password=data.password, role=data.role, full_name=data.full_name)
+    created = crud.create_user(db, email=data.email, password=data.password, role=data.role, full_name=data.full_name,
+                               created_by=user)
     db.commit()
     return _public(db, created)
+
+
+@router.patch("/{user_id}")
+def update_user(user_id: int, data: schemas.UserUpdate, user: CurrentUser, db: SessionDep) -> schemas.UserPublic:
+    """Admins only. Deactivating a login ends its tokens at once (even if activated again)."""
+    access.require_role(user, Role.admin)
+    target = db.get(User, user_id) if 1 <= user_id <= MAX_DB_ID else None
+    if target is None:
+        raise NotFoundError("User not found")
+    if data.full_name is not None:
+        target.full_name = data.full_name
+    if data.is_active is not None:
+        crud.set_active(db, user=target, active=data.is_active)
+    db.commit()
+    return _public(db, target)
