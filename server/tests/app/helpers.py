@@ -36,9 +36,10 @@ class World:
         self.password_hash = password_hash
         self._n = 0
 
-    def user(self, role: str, email: str | None = None) -> Actor:
+    def user(self, role: str, email: str | None = None, created_by: Actor | None = None) -> Actor:
         self._n += 1
-        user = User(email=(email or f"{role}{self._n}@example.org").lower(), hashed_password=self.password_hash, role=role)
+        user = User(email=(email or f"{role}{self._n}@example.org").lower(), hashed_password=self.password_hash, role=role,
+                    created_by_id=created_by.id if created_by else None)
         self.db.add(user)
         self.db.commit()
         token = create_access_token(subject=user.token_key, secret_key=SECRET, expire_minutes=60)

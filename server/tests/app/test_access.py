@@ -128,4 +128,4 @@ def test_reusing_someone_elses_throw_id_is_a_conflict_not_a_leak_of_its_content(
     w = two_squads
     body = upload_body(w["cy"].id, simulated[3], id=w["throws"]["Ana"])
     res = client.post("/api/throws", json=body, headers=w["coach_b"].headers)
-    assert res.status_code == 409 and res.json() == {"detail": "Throw id is already used by another throw"}
+    assert res.status_code == 409 and res.json() == {"detail": "Throw id is already used by a different capture"}

@@ -23,7 +23,7 @@ def test_login_returns_a_working_expiring_bearer_token(client, world):
     assert body["token_type"] == "bearer"
     assert body["expires_in_s"] == 8 * 3600
     claims = jwt.decode(body["access_token"], SECRET, algorithms=["HS256"])
-    assert claims["sub"] == str(coach.id) and claims["exp"] > claims["iat"]
+    assert claims["sub"] == coach.user.token_key and claims["exp"] > claims["iat"]
     me = client.get("/api/users/me", headers={"Authorization": f"Bearer {body['access_token']}"})
     assert me.status_code == 200
     assert me.json()["email"] == "coach@example.org" and me.json()["role"] == "coach"

@@ -32,7 +32,7 @@ def test_admin_creates_a_squad_for_a_coach(client, world):
 
 def test_athlete_lifecycle_and_login_link(client, world, db):
     coach = world.user("coach")
-    login = world.user("athlete")
+    login = world.user("athlete", created_by=coach)  # a coach links the logins they made
     squad = world.squad(coach)
     res = client.post("/api/athletes", json={"squad_id": squad.id, "name": "Ana", "birth_year": 2005,
                                              "user_id": login.id}, headers=coach.headers)
@@ -46,7 +46,7 @@ def test_athlete_lifecycle_and_login_link(client, world, db):
     # Only athlete logins can be linked.
     res = client.post("/api/athletes", json={"squad_id": squad.id, "name": "C", "user_id": coach.id},
                       headers=coach.headers)
-    assert res.status_code == 422 and res.json() == {"detail": f"user_id {coach.id} is not an athlete login"}
+    assert res.status_code == 422 and res.json() == {"detail": f"user_id {coach.id} is not an athlete login you can link"}
     res = client.patch(f"/api/athletes/{athlete['id']}", json={"name": "Ana R.", "user_id": None}, headers=coach.headers)
     assert res.json()["name"] == "Ana R." and res.json()["user_id"] is None
     listed = client.get(f"/api/athletes?squad_id={squad.id}", headers=coach.headers).json()
@@ -88,7 +88,7 @@ def test_device_lifecycle_and_manual_calibration(client, world):
     assert res.status_code == 201
     device_id = res.json()["id"]
     res = client.post("/api/devices", json=body, headers=coach.headers)
-    assert res.status_code == 409 and res.json() == {"detail": "A device with BLE id a1b2c3d4e5f6 is already registered"}
+    assert res.status_code == 409 and res.json() == {"detail": "This BLE id is already registered"}
     res = client.post("/api/devices", json={**body, "ble_id": "A1B2"}, headers=coach.headers)
     assert res.json()["errors"][0]["loc"] == ["body", "ble_id"]  # the field list beside the message
     assert res.status_code == 422 and res.json()["detail"].startswith("Invalid request: ble_id: String should match pattern")

@@ -1,5 +1,5 @@
 // The server's API, typed from its OpenAPI document (schema.d.ts, generated; see
-// scripts/api-types.ts). Every call goes through openapi-fetch with the bearer token.
+// scripts/api-types.ts). Every call goes through openapi-fetch; the session cookie authenticates.
 import createClient, { type Middleware } from "openapi-fetch";
 import type { components, paths } from "./schema";
 
@@ -13,25 +13,62 @@ export type TrajectoryArrays = Schemas["TrajectoryArrays"];
 export type AthleteTrends = Schemas["AthleteTrends"];
 export type SquadComparison = Schemas["SquadComparison"];
 
-const TOKEN_KEY = "moladis.token";
+// The session is an HttpOnly, SameSite=Strict cookie the server sets at login (path /api): page
+// scripts never see the token, so an injected script cannot carry it off, and the browser keeps
+// it across reloads, which an offline PWA needs (a token kept in memory would be lost on every
+// reload at the field, with no network to log in again). Unsafe methods carry the CSRF header,
+// which the server requires with the cookie and a cross-site page cannot send.
+// What is kept here is only a non-secret marker (when the session ends), so the app knows
+// offline whether to show the login page: server/moladis/app/README.md, "Access".
+const SESSION_KEY = "moladis.session_expires_ms";
+export const CSRF_HEADER = "X-MOLADIS-CSRF";
 
-export function getToken(): string | null {
+export function hasSession(now_ms: number = Date.now()): boolean {
   try {
-    return localStorage.getItem(TOKEN_KEY);
+    const expires = Number(localStorage.getItem(SESSION_KEY));
+    return Number.isFinite(expires) && expires > now_ms;
   } catch {
-    return null;
+    return false;
   }
 }
 
+export function setSession(expires_in_s: number | null, now_ms: number = Date.now()): void {
+  try {
+    if (expires_in_s === null) localStorage.removeItem(SESSION_KEY);
+    else localStorage.setItem(SESSION_KEY, String(now_ms + expires_in_s * 1000));
+  } catch {
+    // storage unavailable (private mode): the cookie still works while online
+  }
+}
+
+/** @deprecated kept for callers written before the cookie session: a marker, never a token. */
+export function getToken(): string | null {
+  return hasSession() ? "session-cookie" : null;
+}
+
+/** @deprecated `setToken(null)` ends the session (here and on the server); use endSession. */
 export function setToken(token: string | null): void {
-  if (token === null) localStorage.removeItem(TOKEN_KEY);
-  else localStorage.setItem(TOKEN_KEY, token);
+  if (token === null) void endSession();
+}
+
+/** Forgets the session here and asks the server to drop the cookie (best effort: offline, the
+ * cookie simply expires). */
+export async function endSession(): Promise<void> {
+  setSession(null);
+  try {
+    await fetch(`${typeof location === "undefined" ? "http://localhost" : location.origin}/api/auth/logout`, {
+      method: "POST",
+      headers: { [CSRF_HEADER]: "1" },
+      credentials: "same-origin",
+    });
+  } catch {
+    // offline
+  }
 }
 
 const auth: Middleware = {
   onRequest({ request }) {
-    const token = getToken();
-    if (token) request.headers.set("Authorization", `Bearer ${token}`);
+    request.headers.set(CSRF_HEADER, "1");
     return request;
   },
 };
@@ -76,13 +113,13 @@ export async function login(email: string, password: string): Promise<void> {
       headers: { "Content-Type": "application/x-www-form-urlencoded" },
     }),
   );
-  setToken(result.access_token);
+  // The cookie came with the answer; the token in the body is for API clients and is not kept.
+  setSession(result.expires_in_s);
 }
 
-/** CSV downloads need the bearer token, so they are fetched and saved as a blob. */
+/** CSV downloads are fetched (the session cookie goes along) and saved as a blob. */
 export async function downloadCsv(path: string, filename: string): Promise<void> {
-  const token = getToken();
-  const response = await fetch(path, { headers: token ? { Authorization: `Bearer ${token}` } : {} });
+  const response = await fetch(path, { credentials: "same-origin" });
   if (!response.ok) throw new ApiError(response.status, detailOf(await response.json().catch(() => null), response.status), null);
   const url = URL.createObjectURL(await response.blob());
   const a = document.createElement("a");

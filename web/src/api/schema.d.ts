@@ -138,6 +138,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/auth/logout": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Logout
+         * @description Ends the web app's session cookie (a bearer token simply stops being sent).
+         */
+        post: operations["auth-logout"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/auth/token": {
         parameters: {
             query?: never;
@@ -149,7 +169,8 @@ export interface paths {
         put?: never;
         /**
          * Login
-         * @description OAuth2 password flow: `username` is the email.
+         * @description OAuth2 password flow: `username` is the email. The token comes in the body (API
+         *     clients send it as a bearer token) and as the HttpOnly session cookie (the web app).
          */
         post: operations["auth-login"];
         delete?: never;
@@ -317,6 +338,7 @@ export interface paths {
         /**
          * Compare Squad
          * @description Each athlete's peak-speed distribution, best, trend slope, and a leaderboard by best.
+         *     Athletes of the squad read it only when its coach turned on `athletes_see_leaderboard`.
          */
         get: operations["squads-compare_squad"];
         put?: never;
@@ -336,7 +358,7 @@ export interface paths {
         };
         /**
          * Squad Comparison Figure
-         * @description Plotly figure JSON: a box of peak speeds per athlete.
+         * @description Plotly figure JSON: a box of peak speeds per athlete (athletes: as for the comparison).
          */
         get: operations["figures-squad_comparison_figure"];
         put?: never;
@@ -496,6 +518,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/users/{user_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        /**
+         * Update User
+         * @description Admins only. Deactivating a login ends its tokens at once (even if activated again).
+         */
+        patch: operations["users-update_user"];
+        trace?: never;
+    };
     "/api/users/me": {
         parameters: {
             query?: never;
@@ -631,7 +673,10 @@ export interface components {
         };
         /** CalibrationCreate */
         CalibrationCreate: {
-            /** Calibration Id */
+            /**
+             * Calibration Id
+             * @description u32, as in the capture header (SPEC §4.1)
+             */
             calibration_id: number;
             /**
              * Notes
@@ -885,6 +930,11 @@ export interface components {
         };
         /** SquadCreate */
         SquadCreate: {
+            /**
+             * Athletes See Leaderboard
+             * @default false
+             */
+            athletes_see_leaderboard: boolean;
             /** Coach Id */
             coach_id?: number | null;
             /** Name */
@@ -892,6 +942,11 @@ export interface components {
         };
         /** SquadPublic */
         SquadPublic: {
+            /**
+             * Athletes See Leaderboard
+             * @description the squad's athletes may read the squad comparison
+             */
+            athletes_see_leaderboard: boolean;
             /** Coach Id */
             coach_id: number;
             /**
@@ -908,6 +963,8 @@ export interface components {
         };
         /** SquadUpdate */
         SquadUpdate: {
+            /** Athletes See Leaderboard */
+            athletes_see_leaderboard?: boolean | null;
             /** Name */
             name?: string | null;
         };
@@ -1158,6 +1215,13 @@ export interface components {
              * @enum {string}
              */
             role: "coach" | "athlete" | "admin";
+        };
+        /** UserUpdate */
+        UserUpdate: {
+            /** Full Name */
+            full_name?: string | null;
+            /** Is Active */
+            is_active?: boolean | null;
         };
     };
     responses: never;
@@ -1731,6 +1795,60 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["AthleteTrends"];
                 };
+            };
+            /** @description Not logged in, or the token is invalid or expired */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Visible, but not yours to change */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Not found, or not visible to you */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Invalid request, or a capture log that does not decode (with code and offset) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+        };
+    };
+    "auth-logout": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
             /** @description Not logged in, or the token is invalid or expired */
             401: {
@@ -3670,6 +3788,68 @@ export interface operations {
         responses: {
             /** @description Successful Response */
             201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["UserPublic"];
+                };
+            };
+            /** @description Not logged in, or the token is invalid or expired */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Visible, but not yours to change */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Not found, or not visible to you */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Invalid request, or a capture log that does not decode (with code and offset) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+        };
+    };
+    "users-update_user": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                user_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["UserUpdate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
                 headers: {
                     [name: string]: unknown;
                 };

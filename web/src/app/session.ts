@@ -1,6 +1,6 @@
 // Who is logged in. The user is cached (IndexedDB) so the capture page knows the coach's
 // athletes with no network at the field.
-import { api, call, getToken, setToken, type AthletePublic, type UserPublic } from "../api/client";
+import { api, call, endSession, hasSession, setSession, type AthletePublic, type UserPublic } from "../api/client";
 import { kvGet, kvSet, type ThrowDb } from "../storage/throw-db";
 
 export interface SessionState {
@@ -10,7 +10,7 @@ export interface SessionState {
 }
 
 export async function loadUser(db: ThrowDb): Promise<SessionState> {
-  if (!getToken()) return { user: null, offline: false };
+  if (!hasSession()) return { user: null, offline: false };
   try {
     const user = await call(api.GET("/api/users/me"));
     await kvSet(db, "user", user);
@@ -18,7 +18,7 @@ export async function loadUser(db: ThrowDb): Promise<SessionState> {
   } catch (error) {
     const status = (error as { status?: number }).status;
     if (status === 401) {
-      setToken(null);
+      setSession(null);
       await kvSet(db, "user", null);
       return { user: null, offline: false };
     }
@@ -38,7 +38,7 @@ export async function loadAthletes(db: ThrowDb): Promise<{ athletes: AthletePubl
 }
 
 export async function logout(db: ThrowDb): Promise<void> {
-  setToken(null);
+  await endSession();
   await kvSet(db, "user", null);
   await kvSet(db, "athletes", []);
 }

@@ -53,6 +53,7 @@ export function page(ctx: AppContext): Page {
       const form = el<HTMLFormElement>(root, "filters");
       const squadSelect = form.elements.namedItem("squad") as HTMLSelectElement;
       if (params.get("squad")) squadSelect.value = params.get("squad")!;
+      void import("./squad-leaderboard-toggle").then((m) => m.mountLeaderboardToggle(form, squads, squadSelect));
       const dist = el(root, "dist");
       const trends = el(root, "trends");
       let generation = 0;

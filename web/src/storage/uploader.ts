@@ -1,6 +1,6 @@
 // How a stored throw is sent: POST /api/throws with its client UUID, and how each answer
 // maps to what the queue does next.
-import { api, detailOf, getToken } from "../api/client";
+import { api, detailOf, hasSession } from "../api/client";
 import type { StoredThrow } from "./throw-db";
 import type { UploadOutcome } from "./upload-queue";
 
@@ -24,7 +24,7 @@ export function outcomeFor(status: number, body: unknown, id: string | null): Up
 }
 
 export async function uploadThrow(record: StoredThrow): Promise<UploadOutcome> {
-  if (!getToken()) return { kind: "unauthorized", message: "log in to upload" };
+  if (!hasSession()) return { kind: "unauthorized", message: "log in to upload" };
   let result;
   try {
     result = await api.POST("/api/throws", {
