@@ -123,6 +123,10 @@ def test_a_coach_cannot_take_over_another_coachs_athlete_login(client, db, coach
     # Coach B links the login B created.
     assert client.patch(f"/api/athletes/{w['cy'].id}", json={"user_id": b_login},
                         headers=w["coach_b"].headers).status_code == 200
+    # A login the operator made (`moladis users create`: no creator) is free for a coach to link.
+    operators = world.user("athlete")
+    assert client.post("/api/athletes", json={"squad_id": w["squad_a"].id, "name": "Op", "user_id": operators.id},
+                       headers=w["coach_a"].headers).status_code == 201
     # A login coach A created is A's to link.
     mine = client.post("/api/users", json={"email": "anew@example.org", "password": "long enough", "role": "athlete"},
                        headers=w["coach_a"].headers).json()["id"]

@@ -57,9 +57,10 @@ def list_athletes(db: Session, *, user: User, squad_id: int | None = None) -> li
 
 
 def _check_user_link(db: Session, user: User, user_id: int | None, athlete: Athlete | None = None) -> None:
-    """A coach links an athlete login they created, or one already linked to an athlete of
-    theirs; never another coach's (issue 12, row 6). Admins link any athlete login. Every
-    refusal has the same words, so logins cannot be probed."""
+    """A coach links an unlinked athlete login that no other coach created (their own, or one the
+    operator made with `moladis users create` or an admin through the API), or one already linked
+    to an athlete of theirs; never another coach's (issue 12, row 6). Admins link any athlete
+    login. Every refusal has the same words, so logins cannot be probed."""
     if user_id is None:
         return
     linked = db.get(User, user_id)
@@ -75,8 +76,10 @@ def _check_user_link(db: Session, user: User, user_id: int | None, athlete: Athl
         if holder.squad_id not in set(db.scalars(select(Squad.id).where(Squad.coach_id == user.id))):
             raise refused
         return  # moving it between the coach's own athletes (the unique link decides)
-    if linked.created_by_id != user.id:
-        raise refused
+    if linked.created_by_id not in (None, user.id):
+        creator = db.get(User, linked.created_by_id)
+        if creator is not None and creator.role == Role.coach:
+            raise refused  # another coach's login
 
 
 def create_athlete(db: Session, *, user: User, data: schemas.AthleteCreate) -> Athlete:
