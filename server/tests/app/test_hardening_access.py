@@ -107,7 +107,7 @@ def test_deactivating_a_user_ends_their_tokens_at_once(client, db, world):
 
 
 # --- row 6: a coach links only logins that are theirs to link --------------------------------
-def test_a_coach_cannot_take_over_another_coachs_athlete_login(client, db, coaches):
+def test_a_coach_cannot_take_over_another_coachs_athlete_login(client, db, world, coaches):
     w = coaches
     res = client.post("/api/users", json={"email": "bnew@example.org", "password": "long enough", "role": "athlete"},
                       headers=w["coach_b"].headers)
