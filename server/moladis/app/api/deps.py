@@ -18,7 +18,8 @@ from moladis.app.crud import access
 from moladis.app.crud.errors import NotFoundError
 from moladis.app.models import Athlete, Device, Squad, Throw, TrainingSession, User
 
-# Not auto_error: the web app authenticates with the session cookie instead (api/session.py).
+# Not auto_error: the web app authenticates with the session cookie instead (SESSION_COOKIE,
+# set by routes/auth.py at login).
 oauth2_scheme = OAuth2PasswordBearer(tokenUrl="/api/auth/token", auto_error=False)
 
 SESSION_COOKIE = "moladis_session"
