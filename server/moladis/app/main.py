@@ -12,6 +12,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
+from sqlalchemy.exc import DataError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from moladis.app import __version__
@@ -63,6 +64,15 @@ def install_error_handlers(app: FastAPI) -> None:
 
     for error in unavailable_errors():
         app.add_exception_handler(error, _unavailable)
+
+    @app.exception_handler(DataError)
+    async def _unstorable(request: Request, exc: DataError) -> JSONResponse:
+        # A value that passed validation but the database refuses (PostgreSQL text holds no NUL
+        # character; a number out of a column's range): the client's input, so a 422. The
+        # session rolls back on close, so nothing is half-written.
+        log.info("value refused by the database on %s %s: %s", request.method, request.url.path, exc.orig)
+        return JSONResponse({"detail": "Invalid request: a value the database cannot store "
+                                       "(for example a NUL character in a text)"}, status_code=422)
     # Any other exception: core/headers.py answers a short JSON 500 (the trace goes to the log).
 
 

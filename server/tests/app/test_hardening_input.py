@@ -203,3 +203,15 @@ def test_conflict_texts_are_the_same_for_own_and_foreign_ids(client, world, simu
     foreign = client.post("/api/throws", json=upload_body(b.id, simulated[2], id=first["id"]), headers=coach_b.headers)
     assert own.status_code == foreign.status_code == 409
     assert own.json() == foreign.json()
+
+
+def test_text_the_database_cannot_hold_is_a_422_not_a_500(client, squad, simulated):
+    """PostgreSQL text cannot contain NUL; the answer says so instead of failing."""
+    coach, sq, athlete, _ = squad
+    for path, body in (("/api/squads", {"name": "A\u0000B"}),
+                       ("/api/sessions", {"squad_id": sq.id, "date": "2026-01-01", "place": "x\u0000"}),
+                       ("/api/throws", upload_body(athlete.id, simulated[1], notes="n\u0000"))):
+        res = client.post(path, json=body, headers=coach.headers)
+        assert res.status_code in (201, 422), (path, res.status_code, res.text[:200])
+    res = client.post("/api/auth/token", data={"username": "a\u0000@example.org", "password": "whatever1"})
+    assert res.status_code in (401, 422), res.text
