@@ -222,7 +222,7 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, now: dt.datetime | None = Non
     if missing:
         pool = _pool(plan)
         speeds = np.array([p.peak_speed_mps for p in pool])
-        device = upsert_capture_device(db, user=coach, header=pool[0].session.header)
+        device = upsert_capture_device(db, user=coach, header=pool[0].session.header, athlete_id=athletes[0].id)
         rng = np.random.default_rng(20261213)
         rows = []
         for throw_id in missing:
@@ -238,7 +238,7 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, now: dt.datetime | None = Non
             peak = base.processed.result.peak_speed_mps
             distance = round(peak * peak * math.sin(math.radians(70)) / 9.80665 * 0.95, 2) if t == 0 else None
             rows.extend(build_throw_rows(
-                uploader_id=coach.id, device_id=device.id, throw_id=throw_id, athlete_id=athletes[a].id,
+                uploader_id=coach.id, device_id=device.id if device is not None else None, throw_id=throw_id, athlete_id=athletes[a].id,
                 session_id=sessions[s].id, implement_kg=kg - (0.25 if light else 0.0),
                 measured_distance_m=distance, notes="demo", log=log,
                 processed=replace(base.processed, session=decoded), is_demo=True, packed=base.packed,
@@ -248,6 +248,31 @@ def seed_demo(db: Session, plan: Plan = Plan(), *, now: dt.datetime | None = Non
     total = len(wanted)
     return (f"demo: squad '{squad.name}' with {len(athletes)} athletes, {plan.sessions} sessions, "
             f"{total} throws ({len(missing)} added, {total - len(missing)} already there)")
+
+
+def remove_demo(db: Session) -> str:
+    """Everything `seed_demo` made (rows marked `is_demo`), and what hangs off the demo logins:
+    their squads (with athletes, sessions and throws) and devices. Real rows stay; a real throw
+    made with the demo device keeps its data and loses only the device link."""
+    from sqlalchemy import delete, func, or_
+
+    from moladis.app.models import Device
+
+    demo_users = select(User.id).where(User.is_demo.is_(True))
+    demo_squads = select(Squad.id).where(or_(Squad.is_demo.is_(True), Squad.coach_id.in_(demo_users)))
+    demo_athletes = select(Athlete.id).where(or_(Athlete.is_demo.is_(True), Athlete.squad_id.in_(demo_squads)))
+    throws = db.scalar(select(func.count(Throw.id)).where(
+        or_(Throw.is_demo.is_(True), Throw.athlete_id.in_(demo_athletes))))
+    # Children first, so the result never depends on the database's own cascades.
+    db.execute(delete(Throw).where(or_(Throw.is_demo.is_(True), Throw.athlete_id.in_(demo_athletes))))
+    athletes = db.execute(delete(Athlete).where(Athlete.id.in_(demo_athletes))).rowcount
+    db.execute(delete(TrainingSession).where(or_(TrainingSession.is_demo.is_(True),
+                                                 TrainingSession.squad_id.in_(demo_squads))))
+    squads = db.execute(delete(Squad).where(Squad.id.in_(demo_squads))).rowcount
+    db.execute(delete(Device).where(or_(Device.is_demo.is_(True), Device.owner_id.in_(demo_users))))
+    users = db.execute(delete(User).where(User.is_demo.is_(True))).rowcount
+    db.commit()
+    return f"demo removed: {users} logins, {squads} squads, {athletes} athletes, {throws} throws"
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ def test_login_returns_a_working_expiring_bearer_token(client, world):
     assert body["token_type"] == "bearer"
     assert body["expires_in_s"] == 8 * 3600
     claims = jwt.decode(body["access_token"], SECRET, algorithms=["HS256"])
-    assert claims["sub"] == str(coach.id) and claims["exp"] > claims["iat"]
+    assert claims["sub"] == coach.user.token_key and claims["exp"] > claims["iat"]
     me = client.get("/api/users/me", headers={"Authorization": f"Bearer {body['access_token']}"})
     assert me.status_code == 200
     assert me.json()["email"] == "coach@example.org" and me.json()["role"] == "coach"
@@ -56,8 +56,8 @@ def test_login_attempts_are_limited_per_email_and_address_in_the_database(client
 def test_missing_expired_and_forged_tokens_are_rejected(client, world):
     coach = world.user("coach")
     assert client.get("/api/users/me").json() == {"detail": "Not authenticated"}
-    expired = create_access_token(user_id=coach.id, secret_key=SECRET, expire_minutes=-1)
-    forged = create_access_token(user_id=coach.id, secret_key="another-secret-0123456789abcdefghijkl", expire_minutes=5)
+    expired = create_access_token(subject=coach.user.token_key, secret_key=SECRET, expire_minutes=-1)
+    forged = create_access_token(subject=coach.user.token_key, secret_key="another-secret-0123456789abcdefghijkl", expire_minutes=5)
     for token in (expired, forged, "not-a-jwt"):
         res = client.get("/api/users/me", headers={"Authorization": f"Bearer {token}"})
         assert res.status_code == 401

@@ -71,6 +71,7 @@ export function page(ctx: AppContext): Page {
       field<HTMLSelectElement>("implement").value = state.implement_kg === null ? "" : String(state.implement_kg);
       field<HTMLInputElement>("from").value = state.date_from ?? "";
       field<HTMLInputElement>("to").value = state.date_to ?? "";
+      void import("./squad-leaderboard-toggle").then((m) => m.mountLeaderboardToggle(form, squads, field<HTMLSelectElement>("squad")));
       const dist = el(root, "dist");
       const trends = el(root, "trends");
       let rows: BoardRow[] = [];
