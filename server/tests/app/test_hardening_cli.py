@@ -38,7 +38,7 @@ def test_demo_remove_takes_out_demo_rows_only(client, db, world, simulated):
     squad = world.squad(coach)
     athlete = world.athlete(squad, "Real")
     assert client.post("/api/throws", json=upload_body(athlete.id, simulated[1]), headers=coach.headers).status_code == 201
-    seed_demo(db, Plan(weeks=1, sessions_per_week=1, pool_size=2), today=dt.date(2026, 12, 1))
+    seed_demo(db, Plan(weeks=1, sessions_per_week=1, pool_size=2), now=dt.datetime(2026, 12, 1, 18, 0, tzinfo=dt.UTC))
     assert db.scalar(select(func.count(Throw.id))) == 25
     report = remove_demo(db)
     assert "24 throws" in report
