@@ -2,9 +2,12 @@
 // sends a stored capture log's notifications, so the "simulated device" choice runs through
 // exactly the connection, reassembly and decoding code a real device does. It answers
 // START_TRANSFER, RESEND (by seq, byte-identical, as the spec requires) and ACK.
+// It keeps time like the firmware: SET_TIME sets its wall clock, and a capture started after it
+// carries that clock in start_unix_ms (SPEC §4.1), so a simulated throw is dated when it was made.
 import {
   decodeCaptureLog,
   decodeCommand,
+  encodeCaptureLog,
   encodeStatus,
   GATT,
   type DeviceState,
@@ -81,8 +84,11 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   readonly gatt: GattServerLike;
   /** Every command the page wrote, decoded: tests look at the RESEND and ACK traffic. */
   readonly commands: ReturnType<typeof decodeCommand>[] = [];
-  private readonly bySeq = new Map<number, Uint8Array>();
-  private readonly session: Session;
+  private bySeq = new Map<number, Uint8Array>();
+  private session: Session;
+  /** The device's wall clock minus Date.now(), once SET_TIME arrived (null: never set, as a
+   * fresh device after power-up). */
+  private clockOffset_ms: number | null = null;
   private readonly data: SimCharacteristic;
   private readonly status: SimCharacteristic;
   private readonly services: Map<string | number, SimService>;
@@ -103,14 +109,7 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
 
   constructor(log: Uint8Array, options: SimulatedDeviceOptions = {}) {
     super();
-    this.session = decodeCaptureLog(log); // refuse a broken bundled log at once, loudly
-    // The log passed the full check above, so its records can be walked without re-checking.
-    for (let o = 0; o < log.length; ) {
-      const length = log[o]! | (log[o + 1]! << 8);
-      const value = log.slice(o + 2, o + 2 + length);
-      this.bySeq.set(value[0]! | (value[1]! << 8), value);
-      o += 2 + length;
-    }
+    this.session = this.load(log); // refuse a broken bundled log at once, loudly
     this.name = options.name ?? "MOLADIS-SIM";
     this.dropOnce = new Set(options.dropOnce ?? []);
     this.disconnectAfterSeq = options.disconnectAfterSeq ?? null;
@@ -156,6 +155,36 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
     };
   }
 
+  /** Decodes a capture log and makes it the one this device holds and sends. */
+  private load(log: Uint8Array): Session {
+    const session = decodeCaptureLog(log);
+    // The log passed the full check above, so its records can be walked without re-checking.
+    const bySeq = new Map<number, Uint8Array>();
+    for (let o = 0; o < log.length; ) {
+      const length = log[o]! | (log[o + 1]! << 8);
+      const value = log.slice(o + 2, o + 2 + length);
+      bySeq.set(value[0]! | (value[1]! << 8), value);
+      o += 2 + length;
+    }
+    this.bySeq = bySeq;
+    this.session = session;
+    return session;
+  }
+
+  /** The wall clock now as the device knows it, or 0 (the spec's "unknown") before SET_TIME. */
+  private deviceClock_ms(): number {
+    return this.clockOffset_ms === null ? 0 : Date.now() + this.clockOffset_ms;
+  }
+
+  /** A new capture: the same movement, stamped with the device's clock at its first sample
+   * (the header changes, so the stream's CRC-32 and the ACK it expects change with it). */
+  private newCapture(firstSample_unix_ms: number): void {
+    if (firstSample_unix_ms === 0) return; // clock never set: the bundled log's own stamp stays
+    const s = this.session;
+    const header = { ...s.header, start_unix_ms: BigInt(firstSample_unix_ms) };
+    this.load(encodeCaptureLog({ header, raw: s.raw, trajectory: s.trajectory }, s.transport.chunk_bytes));
+  }
+
   get mtu(): number {
     if (this.reconnected && this.mtuAfterReconnect !== null) return this.mtuAfterReconnect;
     return this.session.transport.chunk_bytes + 5;
@@ -190,10 +219,15 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
     switch (command.op) {
       case "start_capture": {
         const [stabilise, capture, process] = this.phases_ms;
+        let firstSample_unix_ms = 0;
         this.setState("stabilising");
-        this.later(stabilise, () => this.setState("capturing"));
+        this.later(stabilise, () => {
+          firstSample_unix_ms = this.deviceClock_ms();
+          this.setState("capturing");
+        });
         this.later(stabilise + capture, () => this.setState("processing"));
         this.later(stabilise + capture + process, () => {
+          this.newCapture(firstSample_unix_ms);
           this.held = Math.min(2, this.held + 1);
           this.setState("ready");
         });
@@ -230,6 +264,7 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
         this.setState(this.held > 0 ? "ready" : "idle");
         break;
       case "set_time":
+        this.clockOffset_ms = Number(command.unix_ms) - Date.now();
         break;
     }
   }
