@@ -102,6 +102,9 @@ class Athlete(Base):
     )
     name: Mapped[str] = mapped_column(String(200))
     birth_year: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    # Wrist height standing upright, arm hanging (optional): the release height is measured from
+    # the start position, and this turns it into height above the ground.
+    standing_wrist_height_m: Mapped[float | None] = mapped_column(Float, nullable=True)
     is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
 
@@ -174,6 +177,8 @@ class Throw(Base):
     implement_kg: Mapped[float] = mapped_column(Float)
     measured_distance_m: Mapped[float | None] = mapped_column(Float, nullable=True)
     notes: Mapped[str] = mapped_column(Text, default="")
+    # The coach's labels ("wind", "new technique"): a short list, filtered in the browser.
+    tags: Mapped[list] = mapped_column(JSON, default=list, server_default="[]")
     is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
     # What the capture was
     capture_id: Mapped[int] = mapped_column(Integer, default=0)

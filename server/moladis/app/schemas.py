@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import datetime as dt
 import uuid
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
 RoleName = Literal["coach", "athlete", "admin"]
 
@@ -62,6 +62,7 @@ class AthleteCreate(BaseModel):
     name: str = Field(min_length=1, max_length=200)
     birth_year: int | None = Field(default=None, ge=1900, le=2100)
     user_id: int | None = None
+    standing_wrist_height_m: float | None = Field(default=None, ge=0.3, le=2.5, description="wrist height standing, arm hanging; optional")
 
 
 class AthleteUpdate(BaseModel):
@@ -69,6 +70,7 @@ class AthleteUpdate(BaseModel):
     name: str | None = Field(default=None, min_length=1, max_length=200)
     birth_year: int | None = Field(default=None, ge=1900, le=2100)
     user_id: int | None = None
+    standing_wrist_height_m: float | None = Field(default=None, ge=0.3, le=2.5, description="wrist height standing, arm hanging; optional")
 
 
 class AthletePublic(ORM):
@@ -77,6 +79,7 @@ class AthletePublic(ORM):
     name: str
     birth_year: int | None
     user_id: int | None
+    standing_wrist_height_m: float | None
     is_demo: bool
     created_at: dt.datetime
 
@@ -169,7 +172,12 @@ class ThrowCreate(BaseModel):
     capture_log_b64: str = Field(min_length=1, description="the capture log (SPEC §5), base64")
 
 
+Tag = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=40)]
+
+
 class ThrowUpdate(BaseModel):
+    athlete_id: int | None = Field(default=None, description="move the throw to another athlete (saved to the wrong one)")
+    tags: list[Tag] | None = Field(default=None, max_length=20)
     session_id: int | None = None
     implement_kg: float | None = Field(default=None, gt=0, le=10)
     measured_distance_m: float | None = Field(default=None, ge=0, le=120)
@@ -186,6 +194,7 @@ class ThrowPublic(ORM):
     implement_kg: float
     measured_distance_m: float | None
     notes: str
+    tags: list[str]
     is_demo: bool
     capture_id: int
     sensor_model: str

@@ -525,6 +525,11 @@ export interface components {
             name: string;
             /** Squad Id */
             squad_id: number;
+            /**
+             * Standing Wrist Height M
+             * @description wrist height standing, arm hanging; optional
+             */
+            standing_wrist_height_m?: number | null;
             /** User Id */
             user_id?: number | null;
         };
@@ -570,6 +575,8 @@ export interface components {
             name: string;
             /** Squad Id */
             squad_id: number;
+            /** Standing Wrist Height M */
+            standing_wrist_height_m: number | null;
             /** User Id */
             user_id: number | null;
         };
@@ -602,6 +609,11 @@ export interface components {
             name?: string | null;
             /** Squad Id */
             squad_id?: number | null;
+            /**
+             * Standing Wrist Height M
+             * @description wrist height standing, arm hanging; optional
+             */
+            standing_wrist_height_m?: number | null;
             /** User Id */
             user_id?: number | null;
         };
@@ -996,6 +1008,8 @@ export interface components {
             server_trajectory: components["schemas"]["TrajectoryArrays"];
             /** Session Id */
             session_id: number | null;
+            /** Tags */
+            tags: string[];
             /**
              * Uploaded At
              * Format: date-time
@@ -1073,6 +1087,8 @@ export interface components {
             sensor_model: string;
             /** Session Id */
             session_id: number | null;
+            /** Tags */
+            tags: string[];
             /**
              * Uploaded At
              * Format: date-time
@@ -1081,6 +1097,11 @@ export interface components {
         };
         /** ThrowUpdate */
         ThrowUpdate: {
+            /**
+             * Athlete Id
+             * @description move the throw to another athlete (saved to the wrong one)
+             */
+            athlete_id?: number | null;
             /** Implement Kg */
             implement_kg?: number | null;
             /** Measured Distance M */
@@ -1089,6 +1110,8 @@ export interface components {
             notes?: string | null;
             /** Session Id */
             session_id?: number | null;
+            /** Tags */
+            tags?: string[] | null;
         };
         /** Token */
         Token: {

@@ -69,7 +69,8 @@ def create_athlete(db: Session, *, user: User, data: schemas.AthleteCreate) -> A
         raise InvalidError(f"squad_id {data.squad_id} is not a squad you can see") from None
     access.require_squad_manager(user, squad)
     _check_user_link(db, data.user_id)
-    athlete = Athlete(squad_id=squad.id, name=data.name, birth_year=data.birth_year, user_id=data.user_id)
+    athlete = Athlete(squad_id=squad.id, name=data.name, birth_year=data.birth_year, user_id=data.user_id,
+                      standing_wrist_height_m=data.standing_wrist_height_m)
     db.add(athlete)
     _commit_unique(db, "That login is already linked to another athlete")
     return athlete

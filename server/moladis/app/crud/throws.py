@@ -23,7 +23,7 @@ from moladis.app import schemas
 from moladis.app.crud import access
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
-from moladis.app.models import Athlete, Throw, ThrowData, User, unix_ms, utcnow
+from moladis.app.models import Athlete, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
 from moladis.frames import FrameError, SessionHeader, decode_capture_log, session_to_imu
 from moladis.frames import Session as CaptureSession
 from moladis.kinematics import PIPELINE_VERSION, KinematicsResult, process_imu
@@ -303,14 +303,36 @@ def update_throw(db: Session, *, user: User, throw: Throw, data: schemas.ThrowUp
     athlete = db.get(Athlete, throw.athlete_id)
     access.require_athlete_manager(db, user, athlete)
     fields = data.model_dump(exclude_unset=True)
+    if fields.get("athlete_id") is not None and fields["athlete_id"] != throw.athlete_id:
+        athlete = _moved_to(db, user=user, throw=throw, athlete_id=fields["athlete_id"], fields=fields)
     if fields.get("session_id") is not None:
         _check_session(db, user=user, athlete=athlete, session_id=fields["session_id"])
+    if fields.get("tags") is not None:
+        fields["tags"] = list(dict.fromkeys(fields["tags"]))  # same tag twice is one tag; order kept
     for name, value in fields.items():
-        if value is None and name in ("implement_kg", "notes"):
+        if value is None and name in ("implement_kg", "notes", "athlete_id", "tags"):
             continue  # not nullable: null means "leave as is"
         setattr(throw, name, value)
     db.commit()
     return throw
+
+
+def _moved_to(db: Session, *, user: User, throw: Throw, athlete_id: int, fields: dict) -> Athlete:
+    """The athlete a throw saved to the wrong one moves to: one the user manages too. Its session
+    goes with it only if it belongs to the new athlete's squad (a session is a squad's)."""
+    try:
+        target = access.get_athlete(db, user=user, athlete_id=athlete_id)
+    except NotFoundError:
+        raise InvalidError(f"athlete_id {athlete_id} is not an athlete you can see") from None
+    access.require_athlete_manager(db, user, target)
+    if "session_id" not in fields and throw.session_id is not None:
+        session = db.get(TrainingSession, throw.session_id)
+        if session is not None and session.squad_id != target.squad_id:
+            raise InvalidError(
+                f"the throw's session {throw.session_id} belongs to another squad than {target.name}'s: "
+                "send session_id (one of that squad's sessions, or null) with the move"
+            )
+    return target
 
 
 def delete_throw(db: Session, *, user: User, throw: Throw) -> None:
