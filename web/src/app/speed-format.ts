@@ -14,6 +14,7 @@ export const INTERVAL_SHOWN_ABOVE_FRACTION = 0.01;
 /** The interval fields the kinematics issue adds to throws and trend/PB/leaderboard rows; read
  * as optional until every server sends them. */
 export interface SpeedInterval {
+  peak_speed_mps?: number | null;
   peak_speed_low_mps?: number | null;
   peak_speed_high_mps?: number | null;
   peak_speed_reconstructed?: boolean | null;

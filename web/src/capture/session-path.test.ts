@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import { decodeLegacyLog, encodeLegacyLog } from "../frame-spec";
-import { indexAtTime } from "../scene/path-data";
+import { groundZ_m, indexAtTime, TYPICAL_STANDING_WRIST_HEIGHT_M } from "../scene/path-data";
 import { LEGACY_SAMPLE_RATE_HZ, pathFromLegacy, pathFromServer, peakSpeed_mps } from "./session-path";
 
 describe("pathFromServer", () => {
@@ -14,14 +14,18 @@ describe("pathFromServer", () => {
     vz_mps: [0, 0, 0, 0],
     speed_mps: [0, 5, 9, 20],
   };
-  it("puts the release at the server's peak time, not the largest speed, and the ground under it", () => {
-    const path = pathFromServer(arrays, { peak_time_s: 0.98, release_height_m: 1.5 }, "t");
+  it("puts the release at the server's peak time, not the largest speed, and the start position below it by the release height", () => {
+    const path = pathFromServer(arrays, { peak_time_s: 0.98, release_height_m: 0.3 }, "t");
     expect(path.release_index).toBe(2);
     expect(peakSpeed_mps(path)).toBe(9);
-    expect(path.ground_z_m).toBeCloseTo(1.2 - 1.5, 9);
+    expect(path.start_z_m).toBeCloseTo(1.2 - 0.3, 9);
+    // the ground: the typical standing wrist height below the start, or the athlete's own
+    expect(groundZ_m(path)).toBeCloseTo(0.9 - TYPICAL_STANDING_WRIST_HEIGHT_M, 9);
+    const own = pathFromServer(arrays, { peak_time_s: 0.98, release_height_m: 0.3, wrist_height_m: 0.8 }, "t");
+    expect(groundZ_m(own)).toBeCloseTo(0.9 - 0.8, 9);
   });
-  it("leaves the ground unknown without a release height", () => {
-    expect(pathFromServer(arrays, { peak_time_s: 1.5, release_height_m: null }, "t").ground_z_m).toBeNull();
+  it("takes the first sample as the start position without a release height (as the capture page does)", () => {
+    expect(pathFromServer(arrays, { peak_time_s: 1.5, release_height_m: null }, "t").start_z_m).toBe(0);
   });
   it("indexAtTime finds the sample at or before a time", () => {
     const path = pathFromServer(arrays, { peak_time_s: 1.5, release_height_m: null }, "t");

@@ -35,7 +35,7 @@ export function pathFromLegacy(legacy: LegacySession, label = "thesis device"): 
 
 export function pathFromServer(
   arrays: TrajectoryArrays,
-  release: { peak_time_s: number; release_height_m: number | null },
+  release: { peak_time_s: number; release_height_m: number | null; wrist_height_m?: number | null },
   label: string,
 ): PathData {
   let release_index = 0;
@@ -48,6 +48,8 @@ export function pathFromServer(
     }
   });
   const release_z = arrays.z_m[release_index] ?? 0;
+  // The server measures the release height from the start position: that fixes where the start
+  // is in this frame even if the path's first sample is not exactly it.
   return pathFromArrays({
     time_s: arrays.time_s,
     x_m: arrays.x_m,
@@ -55,7 +57,8 @@ export function pathFromServer(
     z_m: arrays.z_m,
     speed_mps: arrays.speed_mps,
     release_index,
-    ground_z_m: release.release_height_m === null ? null : release_z - release.release_height_m,
+    start_z_m: release.release_height_m === null ? null : release_z - release.release_height_m,
+    wrist_height_m: release.wrist_height_m ?? null,
     label,
   });
 }

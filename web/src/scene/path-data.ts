@@ -9,9 +9,22 @@ export interface PathData {
   speed_mps: Float64Array;
   /** Index of the release (peak speed unless the server says otherwise). */
   release_index: number;
-  /** Ground height in the path's frame when known (release z minus release height). */
-  ground_z_m: number | null;
+  /** Height of the start position (the still hand before the throw) in the path's frame: the
+   * server's release height is measured from it. */
+  start_z_m: number;
+  /** The athlete's standing wrist height when their profile has it: the ground lies that far
+   * below the start position. Null: a typical height is assumed (and said). */
+  wrist_height_m: number | null;
   label: string;
+}
+
+/** Ground below the start position when the athlete's own wrist height is not known: an
+ * adult's wrist, standing with the arm hanging, is about 0.45 of their height. */
+export const TYPICAL_STANDING_WRIST_HEIGHT_M = 0.85;
+
+/** The ground's height in the path's frame; both pages draw it from here. */
+export function groundZ_m(path: Pick<PathData, "start_z_m" | "wrist_height_m">): number {
+  return path.start_z_m - (path.wrist_height_m ?? TYPICAL_STANDING_WRIST_HEIGHT_M);
 }
 
 export function indexOfMax(values: ArrayLike<number>): number {
@@ -27,7 +40,8 @@ export function pathFromArrays(input: {
   z_m: ArrayLike<number>;
   speed_mps: ArrayLike<number>;
   release_index?: number | null;
-  ground_z_m?: number | null;
+  start_z_m?: number | null;
+  wrist_height_m?: number | null;
   label?: string;
 }): PathData {
   const n = input.time_s.length;
@@ -45,7 +59,8 @@ export function pathFromArrays(input: {
     z_m: Float64Array.from(input.z_m),
     speed_mps: speed,
     release_index: input.release_index ?? indexOfMax(speed),
-    ground_z_m: input.ground_z_m ?? null,
+    start_z_m: input.start_z_m ?? Number(input.z_m[0] ?? 0),
+    wrist_height_m: input.wrist_height_m ?? null,
     label: input.label ?? "throw",
   };
 }

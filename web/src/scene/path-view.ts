@@ -1,8 +1,17 @@
-// The throw in 3D: the hand's path coloured by speed, the release point, the 2.5 m circle and
-// a ground grid; orbit and zoom; top and side views; replay up to a time.
+// The throw in 3D: the hand's path coloured by speed, the release point(s), the 2.5 m circle,
+// a 1 m ground grid with x/y/z axes and the throwing direction; orbit and zoom; top and side
+// views; replay up to a time. The ground lies the athlete's standing wrist height below the
+// start position (groundZ_m), on the capture page and the throw page alike.
+//
+// Touch: a vertical one-finger swipe scrolls the page (touch-action: pan-y), a horizontal one
+// orbits about the vertical axis, two fingers zoom and tilt. Chosen over "tap to unlock" because
+// a coach with one hand free never meets a locked page or a mode to remember; Top/Side give the
+// other views in one tap.
 // Renders on demand (as the three.js editor does): anything that changes the picture marks it
 // dirty, and at most one render happens per animation frame. A still scene costs nothing.
 import {
+  ArrowHelper,
+  AxesHelper,
   BufferGeometry,
   Color,
   GridHelper,
@@ -15,6 +24,7 @@ import {
   PerspectiveCamera,
   Scene,
   SphereGeometry,
+  TOUCH,
   Vector3,
   WebGLRenderer,
   Float32BufferAttribute,
@@ -25,13 +35,17 @@ import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { Line2 } from "three/examples/jsm/lines/Line2.js";
 import { LineGeometry } from "three/examples/jsm/lines/LineGeometry.js";
 import { LineMaterial } from "three/examples/jsm/lines/LineMaterial.js";
-import { indexAtTime, pathFromArrays, type PathData } from "./path-data";
+import { headingAt } from "./align";
+import { groundZ_m, indexAtTime, pathFromArrays, type PathData } from "./path-data";
 import { speedColor } from "./speed-colors";
 
 export type ViewName = "orbit" | "top" | "side";
 
 const CIRCLE_RADIUS_M = 1.25; // the discus circle is 2.5 m across
-const DEFAULT_HAND_HEIGHT_M = 1.0; // ground below the first sample when the server has not said
+export const GRID_SIZE_M = 10;
+export const GRID_CELL_M = 1;
+const AXES_LENGTH_M = 1;
+const DIRECTION_ARROW_M = 2.5;
 const OVERLAY_COLOR = 0xf08a24;
 
 interface DrawnPath {
@@ -60,6 +74,7 @@ export class PathView {
   private main: DrawnPath | null = null;
   private overlay: DrawnPath | null = null;
   private readonly releaseMarker: Mesh;
+  private readonly overlayReleaseMarker: Mesh;
   private readonly handMarker: Mesh;
   private releaseDrop: Line | null = null;
   private dirty = false;
@@ -82,7 +97,11 @@ export class PathView {
     this.camera.up.set(0, 0, 1); // the spec's earth frame has z up
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.enableDamping = false; // damping needs a render every frame
+    this.controls.touches = { ONE: TOUCH.ROTATE, TWO: TOUCH.DOLLY_ROTATE };
     this.controls.addEventListener("change", () => this.requestRender());
+    // After OrbitControls (which sets "none"): the browser keeps vertical swipes for scrolling
+    // and cancels the pointer, so the page never gets stuck under the canvas.
+    this.canvas.style.touchAction = "pan-y";
 
     this.scene.add(this.world);
     this.world.add(this.ground);
@@ -90,10 +109,12 @@ export class PathView {
     const markerGeometry = new SphereGeometry(0.06, 20, 14);
     this.disposables.push(markerGeometry);
     this.releaseMarker = new Mesh(markerGeometry, this.track(new MeshBasicMaterial({ color: 0xffffff })));
+    this.overlayReleaseMarker = new Mesh(markerGeometry, this.track(new MeshBasicMaterial({ color: OVERLAY_COLOR })));
     this.handMarker = new Mesh(markerGeometry, this.track(new MeshBasicMaterial({ color: 0xff4d6d })));
     this.releaseMarker.visible = false;
+    this.overlayReleaseMarker.visible = false;
     this.handMarker.visible = false;
-    this.world.add(this.releaseMarker, this.handMarker);
+    this.world.add(this.releaseMarker, this.overlayReleaseMarker, this.handMarker);
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -131,8 +152,24 @@ export class PathView {
   /** A second throw drawn in one colour, for comparison; null removes it. */
   setOverlay(data: PathData | null): void {
     this.clearPath("overlay");
-    if (data) this.overlay = this.drawPath(data, OVERLAY_COLOR);
+    this.overlayReleaseMarker.visible = false;
+    if (data) {
+      this.overlay = this.drawPath(data, OVERLAY_COLOR);
+      const r = data.release_index;
+      this.overlayReleaseMarker.position.set(data.x_m[r] ?? 0, data.y_m[r] ?? 0, data.z_m[r] ?? 0);
+      this.overlayReleaseMarker.visible = true;
+    }
     this.requestRender();
+  }
+
+  /** Release points on screen (CSS pixels in the canvas), for the browser tests and labels. */
+  releasePointsOnScreen(): { main: [number, number] | null; overlay: [number, number] | null } {
+    const project = (m: Mesh): [number, number] | null => {
+      if (!m.visible) return null;
+      const v = m.position.clone().project(this.camera);
+      return [((v.x + 1) / 2) * this.canvas.clientWidth, ((1 - v.y) / 2) * this.canvas.clientHeight];
+    };
+    return { main: project(this.releaseMarker), overlay: project(this.overlayReleaseMarker) };
   }
 
   /** Draws the path up to `t_s` with the hand marker there; null shows the whole throw. */
@@ -277,8 +314,8 @@ export class PathView {
     this.clearGround();
     const path = this.main?.data;
     if (!path) return;
-    const groundZ = path.ground_z_m ?? -DEFAULT_HAND_HEIGHT_M;
-    const grid = new GridHelper(10, 10, 0x5b6b7b, 0x2c3a48);
+    const groundZ = groundZ_m(path);
+    const grid = new GridHelper(GRID_SIZE_M, GRID_SIZE_M / GRID_CELL_M, 0x5b6b7b, 0x2c3a48);
     grid.rotation.x = Math.PI / 2; // GridHelper lies in x-z; our ground is x-y
     grid.position.set(this.center.x, this.center.y, groundZ);
     this.ground.add(grid);
@@ -291,6 +328,15 @@ export class PathView {
     const ringGeometry = new BufferGeometry();
     ringGeometry.setAttribute("position", new Float32BufferAttribute(ring, 3));
     this.ground.add(new LineLoop(ringGeometry, new LineBasicMaterial({ color: 0xffffff })));
+
+    // x red, y green, z (up) blue, 1 m long, at the circle's centre
+    const axes = new AxesHelper(AXES_LENGTH_M);
+    axes.position.set(this.center.x, this.center.y, groundZ + 0.004);
+    this.ground.add(axes);
+    // the throwing direction: where the hand was heading, horizontally, at release
+    const heading = headingAt(path, path.release_index);
+    const arrow = new ArrowHelper(new Vector3(Math.cos(heading), Math.sin(heading), 0), new Vector3(this.center.x, this.center.y, groundZ + 0.006), DIRECTION_ARROW_M, 0xffd166, 0.35, 0.2);
+    this.ground.add(arrow);
 
     const r = path.release_index;
     const rx = path.x_m[r] ?? 0, ry = path.y_m[r] ?? 0, rz = path.z_m[r] ?? 0;
@@ -314,6 +360,12 @@ export class PathView {
 }
 
 function disposeObject(object: Object3D): void {
+  // Helpers (grid, axes, arrow) know their own parts; an arrow has no geometry of its own.
+  const helper = object as Object3D & { dispose?: () => void };
+  if (typeof helper.dispose === "function") {
+    helper.dispose();
+    return;
+  }
   const withGeometry = object as Object3D & { geometry?: { dispose(): void }; material?: Material | Material[] };
   withGeometry.geometry?.dispose();
   const material = withGeometry.material;
