@@ -124,7 +124,10 @@ async function saveThrow(page: Page, athleteName: string, distance: string, note
   await page.selectOption("select[name=athlete]", { label: athleteName });
   await page.fill("input[name=implement]", "2");
   await page.fill("input[name=distance]", distance);
-  await page.fill("textarea[name=notes]", notes);
+  if (notes) {
+    await page.click("[data-role=save-form] details:has(textarea[name=notes]) > summary"); // notes fold away on the field screen
+    await page.fill("textarea[name=notes]", notes);
+  }
   await page.click("[data-role=save-button]");
   const id = await waitFor("the saved throw in the local list", () =>
     page.evaluate(() => document.querySelector<HTMLElement>("[data-role=local] li:not([data-status=draft])")?.dataset.id ?? null),
@@ -175,15 +178,18 @@ export function specs(w: World): [string, () => Promise<void>][] {
       w.measurements[`${w.tag}_of_which_first_render_ms`] = Math.round(metrics.pathDrawn_ms - metrics.viewReady_ms);
       expect((await page.textContent("[data-role=progress-text]"))?.includes(`${capture.summary.samples} / ${capture.summary.samples} samples`), "progress shows every sample received");
       await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
-      const devicePeak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
+      expectEqual(await page.getAttribute("[data-testid=peak-speed]", "data-source"), "device", "the peak shown before the upload is the device's");
+      const devicePeak = Number(await page.getAttribute("[data-testid=peak-speed]", "data-value"));
       await screenshot(page, `${w.tag}-capture`);
 
       const id = await saveThrow(page, w.ana.name, "45.5", "e2e capture");
       await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });
-      const serverShown = await waitFor("the server's peak speed on the capture page", () => page.getAttribute("[data-role=server-peak]", "data-value"));
+      const serverShown = await waitFor("the server's peak speed on the capture page", () => page.getAttribute("[data-testid=peak-speed][data-source=server]", "data-value"));
       const detail = await uploadedOnce(w, id, w.ana.id);
       expectEqual(Number(serverShown), detail.peak_speed_mps, "peak speed shown vs the server's");
-      expectEqual((await page.textContent("[data-role=server-peak]"))?.trim(), `${detail.peak_speed_mps.toFixed(2)} m/s`, "server peak text");
+      const peakText = (await page.textContent("[data-testid=peak-speed]"))?.trim() ?? "";
+      expect(peakText.startsWith(`${detail.peak_speed_mps.toFixed(2)} m/s`), `one peak number, the server's once uploaded: "${peakText}"`);
+      expectEqual(Number(await page.getAttribute("[data-testid=peak-speed]", "data-device-value")), devicePeak, "the device's peak is still known (not shown twice)");
       expect(detail.device_peak_speed_mps !== null && Math.abs(devicePeak - detail.device_peak_speed_mps) < 0.0015, `device peak shown ${devicePeak} vs the server's device peak ${detail.device_peak_speed_mps}`);
       expectEqual(detail.crc32, capture.summary.crc32, "stored capture CRC-32 (devsim's)");
       const badge = await page.getAttribute("#queue-badge", "data-pending");
@@ -210,7 +216,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.click("#nav a[href='/capture']");
       await page.waitForSelector("[data-role=device-panel][data-connected=moladis]");
       expectEqual((await fakeLog(page)).connects, log.connects, "GATT connections after visiting other pages (none new)");
-      expectEqual(Number(await page.getAttribute("[data-role=server-peak]", "data-value")), detail.peak_speed_mps, "the throw still shown on the capture page");
+      expectEqual(Number(await page.getAttribute("[data-testid=peak-speed][data-source=server]", "data-value")), detail.peak_speed_mps, "the throw still shown on the capture page");
       expect((await colourfulPixels(page)) > MIN_PATH_PIXELS, "the capture page's path is drawn again");
     })],
 
@@ -372,7 +378,7 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
       await page.click("[data-role=start-capture]");
       await transferDone(page);
       await waitFor("simulated path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
-      const peak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
+      const peak = Number(await page.getAttribute("[data-testid=peak-speed]", "data-value"));
       expect(peak > 10 && peak < 40, `simulated throw peak speed is plausible: ${peak}`);
       expect((await page.textContent("[data-role=flags]"))?.includes("accelerometer clipped for"), "quality flags in plain words");
       await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });

@@ -2,8 +2,13 @@
 import { api, call, type ThrowDetail } from "../api/client";
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt } from "../app/dom";
+import { releaseHeightWords } from "../app/height-words";
+import { formatSpeedWithInterval, setSpeedUnit, speedUnit, type SpeedInterval } from "../app/speed-format";
+import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../app/training-sessions";
+import { releaseFromPath } from "../capture/release";
 import type { Page } from "../app/router";
 import { loadAthletes } from "../app/session";
+import type { AthletePublic } from "../api/client";
 import { qualityNotes } from "../capture/quality";
 import { pathFromLegacy, pathFromServer, pathFromSession, peakSpeed_mps } from "../capture/session-path";
 import { CaptureTransfer, type TransferProgress } from "../capture/transfer";
@@ -17,6 +22,7 @@ import type { PathData } from "../scene/path-data";
 import { allThrows, deleteThrow, getThrow, saveDraft, type StoredThrow } from "../storage/throw-db";
 import { renderLocalThrows } from "../views/local-throws";
 import { STATE_WORDS, TEMPLATE } from "./capture-template";
+import "./capture.css";
 import { ThrowView } from "../views/throw-view";
 
 export const SIMULATED_LOG_URL = "/sim/demo-capture.log";
@@ -43,7 +49,11 @@ interface ShownThrow {
   kind: "moladis" | "legacy";
   path: PathData | null;
   devicePeak_mps: number | null;
+  /** The server's result once uploaded: its numbers replace the device's on screen. */
+  server: ThrowDetail | null;
 }
+
+const BT_NOTICE_READ_KEY = "moladis.bt_notice_read";
 
 /** One capture page for the life of the tab: leaving it (to look at the history between
  * throws) detaches its markup but keeps the device connected and any transfer running. */
@@ -78,17 +88,34 @@ class CapturePage {
   private legacyTimer: ReturnType<typeof setTimeout> | null = null;
   /** Listeners on the current link, removed when it is replaced. */
   private readonly linkOffs: (() => void)[] = [];
+  private athletes: AthletePublic[] = [];
+  private sessions: SessionPublic[] = [];
 
   constructor(
     private readonly root: HTMLElement,
     private readonly ctx: AppContext,
   ) {
-    const btNotice = el(root, "bt-missing");
+    const btNotice = el<HTMLDetailsElement>(root, "bt-missing");
     if (!bluetoothAvailable()) {
       btNotice.hidden = false;
-      btNotice.textContent = NO_BLUETOOTH_MESSAGE;
+      el(root, "bt-text").textContent = NO_BLUETOOTH_MESSAGE;
+      // Open until read once; then one line, unfolded with a tap.
+      btNotice.open = localStorage.getItem(BT_NOTICE_READ_KEY) !== "1";
       el<HTMLButtonElement>(root, "connect").disabled = true;
     }
+    el(root, "bt-read").addEventListener("click", () => {
+      localStorage.setItem(BT_NOTICE_READ_KEY, "1");
+      btNotice.open = false;
+    });
+    el(root, "unit-toggle").addEventListener("click", () => {
+      setSpeedUnit(speedUnit() === "mps" ? "kmh" : "mps");
+      this.renderResult();
+    });
+    el<HTMLSelectElement>(root, "session").addEventListener("change", () => this.sessionChanged());
+    el<HTMLSelectElement>(root, "athlete").addEventListener("change", () => {
+      this.fillSessions();
+      this.renderResult();
+    });
     el(root, "connect").addEventListener("click", () => void this.guard(() => this.connectReal()));
     el(root, "simulate").addEventListener("click", () => void this.guard(() => this.connectSimulated()));
     el(root, "start-capture").addEventListener("click", () => void this.guard(() => this.requireLink().send({ op: "start_capture" })));
@@ -96,7 +123,8 @@ class CapturePage {
     el(root, "disconnect").addEventListener("click", () => this.disconnect());
     el<HTMLFormElement>(root, "save-form").addEventListener("submit", (event) => {
       event.preventDefault();
-      void this.guard(() => this.save());
+      const next = (event as SubmitEvent).submitter?.dataset.role === "save-next";
+      void this.guard(() => this.save(next));
     });
     ctx.queue.subscribe(() => void this.renderLocalThrows()); // for the life of the tab, like the page
   }
@@ -206,11 +234,10 @@ class CapturePage {
         const path = pathFromSession(session);
         // Draw first (it renders on the next frame), store while it draws, ACK once stored.
         window.moladisMetrics = { lastNotification_ms: transfer.lastNotificationAt_ms, verified_ms: performance.now(), viewReady_ms: 0, pathDrawn_ms: 0, transfer: transfer.progress() };
-        void this.showThrow({ id, kind: "moladis", path, devicePeak_mps: null }, qualityNotes(session).map((n) => n.message));
-        const saveButton = el<HTMLButtonElement>(this.root, "save-button");
-        saveButton.disabled = true; // until the draft is on disk
+        void this.showThrow({ id, kind: "moladis", path, devicePeak_mps: null, server: null }, qualityNotes(session).map((n) => n.message));
+        this.setSaveDisabled(true); // until the draft is on disk
         await saveDraft(this.ctx.db, { id, created_ms: Date.now(), capture_log: log, device_peak_speed_mps: path ? peakSpeed_mps(path) : null });
-        saveButton.disabled = false;
+        this.setSaveDisabled(false);
       },
     });
     this.transfer = transfer;
@@ -220,13 +247,15 @@ class CapturePage {
       const section = el(this.root, "throw");
       section.hidden = false;
       section.dataset.waiting = "true";
-      this.view ??= new ThrowView(el(this.root, "throw-view"));
+      this.view ??= new ThrowView(el(this.root, "throw-view"), { chartHost: el(this.root, "chart-host") });
       this.view.warmUp();
     }
     el<HTMLButtonElement>(this.root, "download").disabled = true;
     const notes = el(this.root, "notes");
     notes.replaceChildren();
     el(this.root, "transfer").hidden = false;
+    // The transfer's numbers are one line; a tap on it shows them.
+    el<HTMLDetailsElement>(this.root, "transfer").open = false;
     let frame = 0;
     const offs = [
       transfer.on("progress", (p) => {
@@ -274,7 +303,7 @@ class CapturePage {
     const log = legacyCaptureLog(this.legacyValues);
     this.legacyValues = [];
     const legacy = decodeLegacyLog(log); // a malformed frame (the thesis's -12.34 overflow) throws with its offset
-    await this.showThrow({ id: crypto.randomUUID(), kind: "legacy", path: pathFromLegacy(legacy), devicePeak_mps: null }, [
+    await this.showThrow({ id: crypto.randomUUID(), kind: "legacy", path: pathFromLegacy(legacy), devicePeak_mps: null, server: null }, [
       "thesis device: positions and speed as the device computed them; no raw sensor data, so this throw cannot be uploaded or reprocessed",
     ]);
   }
@@ -287,8 +316,9 @@ class CapturePage {
     const section = el(this.root, "throw");
     section.hidden = false;
     delete section.dataset.waiting;
-    this.view ??= new ThrowView(el(this.root, "throw-view"));
+    this.view ??= new ThrowView(el(this.root, "throw-view"), { chartHost: el(this.root, "chart-host") });
     el(this.root, "throw-view").hidden = shown.path === null; // no device trajectory: wait for the server's
+    if (shown.path) shown.path.wrist_height_m = this.chosenAthlete()?.standing_wrist_height_m ?? null;
     if (shown.path) {
       const off = this.view.pathView?.onRender(() => {
         off?.();
@@ -297,14 +327,52 @@ class CapturePage {
       this.view.show(shown.path);
       if (window.moladisMetrics && !window.moladisMetrics.viewReady_ms) window.moladisMetrics.viewReady_ms = performance.now();
     }
-    el(this.root, "device-peak").textContent = fmt(shown.devicePeak_mps, 2, "m/s");
-    el(this.root, "device-peak").dataset.value = String(shown.devicePeak_mps ?? "");
-    delete el(this.root, "server-peak").dataset.value;
-    el(this.root, "server-peak").textContent = "not uploaded yet";
+    this.renderResult();
     this.renderFlags(notes);
     el(this.root, "save").hidden = shown.kind !== "moladis";
     el(this.root, "save-result").textContent = "";
-    el<HTMLButtonElement>(this.root, "save-button").disabled = false;
+    this.setSaveDisabled(false);
+  }
+
+  /** The one peak number the coach reads: the server's once uploaded, the device's until then
+   * (said beside it), with the server's interval when it matters; release angle and height. */
+  private renderResult(): void {
+    const shown = this.shown;
+    const unit = speedUnit();
+    el(this.root, "unit-toggle").textContent = unit === "mps" ? "km/h" : "m/s";
+    el(this.root, "unit-toggle").setAttribute("aria-label", `Show speeds in ${unit === "mps" ? "km/h" : "m/s"}`);
+    if (!shown) return;
+    const peak = el(this.root, "peak-speed");
+    const server = shown.server;
+    const mps = server ? server.peak_speed_mps : shown.devicePeak_mps;
+    peak.textContent = formatSpeedWithInterval(mps, server as SpeedInterval | null, unit);
+    peak.dataset.value = String(mps ?? "");
+    peak.dataset.source = server ? "server" : "device";
+    peak.dataset.deviceValue = String(shown.devicePeak_mps ?? "");
+    el(this.root, "peak-source").textContent = server
+      ? "· the server's, from the raw data"
+      : shown.kind === "legacy"
+        ? "· the thesis device's"
+        : "· the device's, until the server has it";
+    const fromPath = shown.path ? releaseFromPath(shown.path) : null;
+    const angle = server ? server.release_angle_deg : (fromPath?.angle_deg ?? null);
+    const height = server ? server.release_height_m : (fromPath?.height_above_start_m ?? null);
+    el(this.root, "release-angle").textContent = fmt(angle, 1, "°");
+    const words = releaseHeightWords(height, this.chosenAthlete()?.standing_wrist_height_m ?? null);
+    const heightCell = el(this.root, "release-height");
+    heightCell.textContent = words.text;
+    heightCell.title = words.detail ?? "measured from where the hand was still before the throw";
+    heightCell.dataset.value = String(words.value_m ?? "");
+  }
+
+  private chosenAthlete(): AthletePublic | undefined {
+    const id = Number(el<HTMLSelectElement>(this.root, "athlete").value);
+    return this.athletes.find((a) => a.id === id);
+  }
+
+  private setSaveDisabled(disabled: boolean): void {
+    el<HTMLButtonElement>(this.root, "save-button").disabled = disabled;
+    el<HTMLButtonElement>(this.root, "save-next").disabled = disabled;
   }
 
   private renderFlags(messages: string[]): void {
@@ -327,23 +395,69 @@ class CapturePage {
       select.replaceChildren();
       return;
     }
-    const { athletes, offline } = await loadAthletes(this.ctx.db);
-    const chosen = select.value; // keep the coach's choice when the page is shown again
+    const [{ athletes, offline }, { sessions }] = await Promise.all([loadAthletes(this.ctx.db), loadSessions(this.ctx.db)]);
+    this.athletes = athletes;
+    this.sessions = sessions;
+    // keep the choice on screen; else the last athlete saved for on this phone; else oneself
+    const chosen = select.value || String(lastChoice().athleteId ?? "");
+    const known = athletes.some((a) => String(a.id) === chosen);
     select.replaceChildren(
       ...athletes.map((a) => {
         const option = document.createElement("option");
         option.value = String(a.id);
         option.textContent = a.name;
-        option.selected = chosen ? String(a.id) === chosen : a.user_id === this.ctx.user?.id;
+        option.selected = known ? String(a.id) === chosen : a.user_id === this.ctx.user?.id;
         return option;
       }),
     );
+    this.fillSessions();
     if (offline) el(this.root, "athletes-offline").hidden = false;
     const lastKg = localStorage.getItem("moladis.implement_kg");
     if (lastKg) el<HTMLInputElement>(this.root, "implement").value = lastKg;
   }
 
-  private async save(): Promise<void> {
+  /** The chosen athlete's squad's sessions, newest first; the last one used stays chosen. */
+  private fillSessions(): void {
+    const select = el<HTMLSelectElement>(this.root, "session");
+    const squad = this.chosenAthlete()?.squad_id;
+    const previous = select.value || String(lastChoice().sessionId ?? "");
+    const options = [["", "— none —"], ...this.sessions.filter((x) => x.squad_id === squad).map((x) => [String(x.id), sessionLabel(x)]), ["new", "+ new session today"]];
+    select.replaceChildren(
+      ...options.map(([value, text]) => {
+        const option = document.createElement("option");
+        option.value = value!;
+        option.textContent = text!;
+        option.selected = value === previous;
+        return option;
+      }),
+    );
+    this.sessionChanged();
+  }
+
+  private sessionChanged(): void {
+    el(this.root, "new-session").hidden = el<HTMLSelectElement>(this.root, "session").value !== "new";
+  }
+
+  /** The session the throw goes to: the chosen one, or a new one made now (online only). */
+  private async chosenSessionId(athlete: AthletePublic | undefined, place: string): Promise<number | null> {
+    const select = el<HTMLSelectElement>(this.root, "session");
+    if (select.value === "") return null;
+    if (select.value !== "new") return Number(select.value);
+    if (!athlete) throw new Error("choose an athlete before making a session");
+    let created: SessionPublic;
+    try {
+      created = await createSession(this.ctx.db, athlete.squad_id, place);
+    } catch (error) {
+      throw new Error(`a new session needs the server (${(error as Error).message}): choose an existing session or none, the throw can go in a session later`);
+    }
+    this.sessions = [created, ...this.sessions];
+    select.value = ""; // fillSessions picks it up as the last one used
+    rememberChoice(athlete.id, created.id);
+    this.fillSessions();
+    return created.id;
+  }
+
+  private async save(next = false): Promise<void> {
     const shown = this.shown;
     if (!shown || shown.kind !== "moladis") throw new Error("nothing to save: receive a throw first");
     const draft = await getThrow(this.ctx.db, shown.id);
@@ -356,8 +470,10 @@ class CapturePage {
     if (!Number.isInteger(athlete_id) || athlete_id <= 0) throw new Error("choose an athlete");
     const implement_kg = Number(data.get("implement"));
     const distance = String(data.get("distance") ?? "").trim();
+    const session_id = await this.chosenSessionId(this.chosenAthlete(), String(data.get("new_session_place") ?? "").trim());
     localStorage.setItem("moladis.implement_kg", String(implement_kg));
-    el<HTMLButtonElement>(this.root, "save-button").disabled = true;
+    rememberChoice(athlete_id, session_id);
+    this.setSaveDisabled(true);
     await this.ctx.queue.enqueue({
       id: draft.id,
       created_ms: draft.created_ms,
@@ -365,12 +481,26 @@ class CapturePage {
       device_peak_speed_mps: draft.device_peak_speed_mps,
       athlete_id,
       athlete_name: select.selectedOptions[0]?.textContent ?? "",
-      session_id: null,
+      session_id,
       implement_kg,
       measured_distance_m: distance === "" ? null : Number(distance),
       notes: String(data.get("notes") ?? ""),
     });
     el(this.root, "save-result").textContent = "Saved on this phone. It uploads by itself when the server can be reached.";
+    form.querySelector<HTMLInputElement>("input[name=distance]")!.value = "";
+    form.querySelector<HTMLTextAreaElement>("textarea[name=notes]")!.value = "";
+    if (next) this.readyForNext();
+  }
+
+  /** "Save & next": the result folds away and Start capture is under the thumb again. */
+  private readyForNext(): void {
+    this.shown = null;
+    el(this.root, "throw").hidden = true;
+    delete this.root.dataset.serverShown;
+    window.scrollTo({ top: 0 });
+    const start = el<HTMLButtonElement>(this.root, "start-capture");
+    if (this.link) start.focus();
+    this.setDeviceLine(this.link ? `${this.link.name}: saved — ${STATE_WORDS[this.status?.state ?? "idle"]}` : "Saved. Connect a device for the next throw.");
   }
 
   /** After the upload: the server's own numbers and flags replace the device's. */
@@ -379,13 +509,13 @@ class CapturePage {
     this.root.dataset.serverShown = record.id;
     const detail: ThrowDetail = await call(api.GET("/api/throws/{throw_id}", { params: { path: { throw_id: record.id } } }));
     if (this.shown?.id !== record.id) return;
-    el(this.root, "server-peak").textContent = fmt(detail.peak_speed_mps, 2, "m/s");
-    el(this.root, "server-peak").dataset.value = String(detail.peak_speed_mps);
+    this.shown.server = detail;
+    this.renderResult();
     this.renderFlags(detail.flag_messages.map((f) => f.message));
     if (!this.shown.path && this.view) {
       // the device sent no trajectory: draw the server's
       el(this.root, "throw-view").hidden = false;
-      this.view.show(pathFromServer(detail.server_trajectory, { peak_time_s: detail.peak_time_s, release_height_m: detail.release_height_m }, "server"));
+      this.view.show(pathFromServer(detail.server_trajectory, { peak_time_s: detail.peak_time_s, release_height_m: detail.release_height_m, wrist_height_m: this.chosenAthlete()?.standing_wrist_height_m ?? null }, "server"));
     }
     const link = el<HTMLAnchorElement>(this.root, "detail-link");
     link.href = `/throws/${record.id}`;
@@ -411,7 +541,7 @@ class CapturePage {
     const draft = await getThrow(this.ctx.db, id);
     if (!draft) return;
     const session = decodeCaptureLog(draft.capture_log);
-    await this.showThrow({ id, kind: "moladis", path: pathFromSession(session), devicePeak_mps: null }, qualityNotes(session).map((n) => n.message));
+    await this.showThrow({ id, kind: "moladis", path: pathFromSession(session), devicePeak_mps: null, server: null }, qualityNotes(session).map((n) => n.message));
   }
 
   // ---- helpers --------------------------------------------------------------------------------

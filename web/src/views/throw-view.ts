@@ -1,9 +1,10 @@
 // One throw on screen: the 3D path (views, replay slider, legend) and the speed chart.
 // Used by the capture page and the throw detail page alike.
 import { el, fmt } from "../app/dom";
-import { indexOfMax, type PathData } from "../scene/path-data";
+import { indexOfMax, TYPICAL_STANDING_WRIST_HEIGHT_M, type PathData } from "../scene/path-data";
 import { PathView, webglAvailable, type ViewName } from "../scene/path-view";
 import { speedGradientCss } from "../scene/speed-colors";
+import "./throw-view.css";
 
 export class ThrowView {
   readonly pathView: PathView | null;
@@ -15,7 +16,9 @@ export class ThrowView {
   private readonly timeLabel: HTMLElement;
   private readonly chart: HTMLElement;
 
-  constructor(private readonly root: HTMLElement) {
+  /** `chartHost`: where the speed chart goes when not right under the 3D view (the capture
+   * page keeps its Save form above the chart, inside the first screen of a phone). */
+  constructor(private readonly root: HTMLElement, options: { chartHost?: HTMLElement } = {}) {
     root.innerHTML = `
       <div class="scene-wrap">
         <div class="scene" data-role="scene"></div>
@@ -27,17 +30,20 @@ export class ThrowView {
         <div class="legend" aria-label="Speed colours">
           <span data-role="legend-min">0</span><span class="legend-bar" style="background:${speedGradientCss()}"></span><span data-role="legend-max">–</span> m/s
           <span class="legend-release">● release</span>
+          <span class="legend-release legend-overlay-release" data-role="legend-overlay" hidden>● compared release</span>
         </div>
+        <div class="scene-scale" aria-label="Scale and directions">grid 1 m · <span class="legend-arrow">→</span> throwing direction · axes <b class="ax-x">x</b> <b class="ax-y">y</b> <b class="ax-z">z↑</b> · ground: <span data-role="ground-rule">–</span></div>
       </div>
       <div class="replay">
         <button type="button" data-role="play" aria-label="Replay the throw">▶</button>
         <input type="range" data-role="slider" min="0" max="1000" value="1000" step="1" aria-label="Replay time" />
         <span data-role="time" class="mono">–</span>
       </div>
-      <div class="chart" data-role="chart" aria-label="Hand speed over time"></div>`;
+      ${options.chartHost ? "" : `<div class="chart" data-role="chart" aria-label="Hand speed over time"></div>`}`;
+    if (options.chartHost) options.chartHost.innerHTML = `<div class="chart" data-role="chart" aria-label="Hand speed over time"></div>`;
     this.slider = el<HTMLInputElement>(root, "slider");
     this.timeLabel = el(root, "time");
-    this.chart = el(root, "chart");
+    this.chart = el(options.chartHost ?? root, "chart");
     const scene = el(root, "scene");
     if (webglAvailable()) {
       this.pathView = new PathView(scene);
@@ -68,6 +74,11 @@ export class ThrowView {
     this.pathView?.setOverlay(overlay);
     const peak = Math.max(path.speed_mps[indexOfMax(path.speed_mps)] ?? 0, overlay ? (overlay.speed_mps[indexOfMax(overlay.speed_mps)] ?? 0) : 0);
     el(this.root, "legend-max").textContent = fmt(peak, 1);
+    el(this.root, "legend-overlay").hidden = overlay === null;
+    el(this.root, "ground-rule").textContent =
+      path.wrist_height_m === null
+        ? `${fmt(TYPICAL_STANDING_WRIST_HEIGHT_M, 2, "m")} below the start position (a typical standing wrist height)`
+        : `${fmt(path.wrist_height_m, 2, "m")} below the start position (the athlete's standing wrist height)`;
     this.slider.value = "1000";
     this.timeLabel.textContent = `${fmt(this.duration_s(), 2)} s`;
     this.chartPending = this.drawChart();

@@ -1,0 +1,47 @@
+// Training sessions for the save form: the squad's sessions from the server (kept for offline
+// use), and the coach's last athlete and session, remembered on this phone.
+import { api, call, type Schemas } from "../api/client";
+import { kvGet, kvSet, type ThrowDb } from "../storage/throw-db";
+
+export type SessionPublic = Schemas["SessionPublic"];
+
+const LAST_ATHLETE_KEY = "moladis.last_athlete_id";
+const LAST_SESSION_KEY = "moladis.last_session_id";
+
+export async function loadSessions(db: ThrowDb): Promise<{ sessions: SessionPublic[]; offline: boolean }> {
+  try {
+    const sessions = await call(api.GET("/api/sessions"));
+    await kvSet(db, "sessions", sessions);
+    return { sessions, offline: false };
+  } catch {
+    return { sessions: (await kvGet<SessionPublic[]>(db, "sessions")) ?? [], offline: true };
+  }
+}
+
+/** Today's date as the server's `date` field wants it, in the coach's own time zone. */
+export function localDate(now = new Date()): string {
+  const pad = (n: number) => String(n).padStart(2, "0");
+  return `${now.getFullYear()}-${pad(now.getMonth() + 1)}-${pad(now.getDate())}`;
+}
+
+export async function createSession(db: ThrowDb, squad_id: number, place: string): Promise<SessionPublic> {
+  const created = await call(api.POST("/api/sessions", { body: { squad_id, date: localDate(), place, notes: "" } }));
+  const cached = (await kvGet<SessionPublic[]>(db, "sessions")) ?? [];
+  await kvSet(db, "sessions", [created, ...cached]);
+  return created;
+}
+
+export function sessionLabel(s: SessionPublic): string {
+  return `${s.date}${s.place ? ` · ${s.place}` : ""}`;
+}
+
+export function rememberChoice(athleteId: number, sessionId: number | null): void {
+  localStorage.setItem(LAST_ATHLETE_KEY, String(athleteId));
+  localStorage.setItem(LAST_SESSION_KEY, sessionId === null ? "" : String(sessionId));
+}
+
+export function lastChoice(): { athleteId: number | null; sessionId: number | null } {
+  const a = Number(localStorage.getItem(LAST_ATHLETE_KEY) || NaN);
+  const s = Number(localStorage.getItem(LAST_SESSION_KEY) || NaN);
+  return { athleteId: Number.isInteger(a) ? a : null, sessionId: Number.isInteger(s) ? s : null };
+}
