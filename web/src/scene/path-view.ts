@@ -158,6 +158,9 @@ export class PathView {
       const r = data.release_index;
       this.overlayReleaseMarker.position.set(data.x_m[r] ?? 0, data.y_m[r] ?? 0, data.z_m[r] ?? 0);
       this.overlayReleaseMarker.visible = true;
+      this.canvas.dataset.overlayRelease = [data.x_m[r], data.y_m[r], data.z_m[r]].map((v) => (v ?? 0).toFixed(4)).join(",");
+    } else {
+      delete this.canvas.dataset.overlayRelease;
     }
     this.requestRender();
   }
@@ -284,6 +287,8 @@ export class PathView {
     this.releaseMarker.position.set(path.x_m[r] ?? 0, path.y_m[r] ?? 0, path.z_m[r] ?? 0);
     this.releaseMarker.visible = true;
     this.handMarker.visible = false;
+    // read by the browser tests (compare aligned at release): world coordinates, metres
+    this.canvas.dataset.release = [path.x_m[r], path.y_m[r], path.z_m[r]].map((v) => (v ?? 0).toFixed(4)).join(",");
 
     let minX = Infinity, maxX = -Infinity, minY = Infinity, maxY = -Infinity, minZ = Infinity, maxZ = -Infinity;
     for (let i = 0; i < path.time_s.length; i++) {
