@@ -199,7 +199,8 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=athlete]");
       await page.selectOption("[data-role=athlete]", String(w.ana.id));
       await page.waitForSelector(`[data-throw-id="${id}"]`, { timeout: 15_000 });
-      expectEqual((await page.textContent(`[data-throw-id="${id}"] [data-role=peak]`))?.replace(" PB", "").trim(), `${detail.peak_speed_mps.toFixed(2)} m/s`, "history row peak speed");
+      const rowPeak = (await page.textContent(`[data-throw-id="${id}"] [data-role=peak]`))?.replace(" PB", "").replace("≈", "").trim() ?? "";
+      expect(rowPeak.startsWith(`${detail.peak_speed_mps.toFixed(2)} m/s`), `history row peak speed "${rowPeak}" vs the server's ${detail.peak_speed_mps}`);
       await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
       const trends = await w.coachApi.get<{ personal_best: { peak_speed_mps: number } }>(`/api/athletes/${w.ana.id}/trends`);
       expectEqual(Number(await page.getAttribute("[data-role=pb]", "data-value")), trends.personal_best.peak_speed_mps, "personal best shown vs the server's");

@@ -1,6 +1,6 @@
 // Training sessions for the save form: the squad's sessions from the server (kept for offline
 // use), and the coach's last athlete and session, remembered on this phone.
-import { api, call, type Schemas } from "../api/client";
+import { api, call, type Schemas, type ThrowPublic } from "../api/client";
 import { kvGet, kvSet, type ThrowDb } from "../storage/throw-db";
 
 export type SessionPublic = Schemas["SessionPublic"];
@@ -44,4 +44,20 @@ export function lastChoice(): { athleteId: number | null; sessionId: number | nu
   const a = Number(localStorage.getItem(LAST_ATHLETE_KEY) || NaN);
   const s = Number(localStorage.getItem(LAST_SESSION_KEY) || NaN);
   return { athleteId: Number.isInteger(a) ? a : null, sessionId: Number.isInteger(s) ? s : null };
+}
+
+/** Throws by training session, each group in the list's order (newest first), groups ordered by
+ * their newest throw; throws without a session form their own group. */
+export function groupBySession(throws: readonly ThrowPublic[], sessions: readonly SessionPublic[]): { session_id: number | null; title: string; rows: ThrowPublic[] }[] {
+  const groups = new Map<number | null, ThrowPublic[]>();
+  for (const t of throws) {
+    const rows = groups.get(t.session_id) ?? [];
+    rows.push(t);
+    groups.set(t.session_id, rows);
+  }
+  return [...groups.entries()].map(([session_id, rows]) => {
+    const session = sessions.find((s) => s.id === session_id);
+    const title = session_id === null ? "Not in a session" : session ? `Session ${sessionLabel(session)}` : `Session ${session_id}`;
+    return { session_id, title, rows };
+  });
 }

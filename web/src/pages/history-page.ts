@@ -5,6 +5,9 @@ import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
+import { openAthleteReport } from "../app/athlete-report";
+import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
+import { groupBySession, loadSessions, type SessionPublic } from "../app/training-sessions";
 
 const RECENT_ROWS = 30;
 
@@ -48,7 +51,10 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
         <div>Throws <strong data-role="count">–</strong></div>
         <div>Best of the last 10 <strong data-role="rolling">–</strong></div>
       </div>
-      <button type="button" class="secondary" data-role="csv">Download CSV</button>
+      <div class="row">
+        <button type="button" class="secondary" data-role="csv">Download CSV</button>
+        <button type="button" class="secondary" data-role="report">Athlete report</button>
+      </div>
     </section>
     <section class="card">
       <h2>Peak hand speed over time</h2>
@@ -56,7 +62,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     </section>
     <section class="card">
       <h2>Throws</h2>
-      <p class="muted">Tick two throws to see them overlaid.</p>
+      <p class="muted">By training session, newest first. Tick two throws to see them overlaid, aligned at release.</p>
       <button type="button" data-role="compare" disabled>Compare the two ticked throws</button>
       <ul class="throw-list" data-role="throws"></ul>
       <button type="button" class="secondary" data-role="more" hidden>Show all throws</button>
@@ -64,34 +70,21 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   const trendChart = el(root, "trend");
   root.querySelector<HTMLSelectElement>("[data-role=athlete]")?.addEventListener("change", (e) => ctx.go(`/history/${(e.target as HTMLSelectElement).value}`));
   el(root, "csv").addEventListener("click", () => void downloadCsv(`/api/athletes/${athlete.id}/throws.csv`, `${athlete.name}-throws.csv`));
+  el(root, "report").addEventListener("click", () => void openAthleteReport(athlete.id).catch((e: unknown) => alert((e as Error).message)));
 
-  const [trends, throws]: [AthleteTrends, ThrowPublic[]] = await Promise.all([
+  const [trends, throws, { sessions }]: [AthleteTrends, ThrowPublic[], { sessions: SessionPublic[] }] = await Promise.all([
     call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })),
     call(api.GET("/api/throws", { params: { query: { athlete_id: athlete.id, limit: 200 } } })),
+    loadSessions(ctx.db),
   ]);
   const pb = trends.personal_best;
-  el(root, "pb").textContent = pb ? fmt(pb.peak_speed_mps, 2, "m/s") : "–";
+  el(root, "pb").innerHTML = pb ? speedHtml(pb.peak_speed_mps, pb as SpeedInterval) : "–";
   if (pb) el(root, "pb").dataset.value = String(pb.peak_speed_mps);
   el(root, "count").textContent = String(trends.count);
-  el(root, "rolling").textContent = fmt(trends.rolling_best_mps.at(-1), 2, "m/s");
+  el(root, "rolling").textContent = formatSpeed(trends.rolling_best_mps.at(-1));
 
   const list = el(root, "throws");
-  list.replaceChildren(
-    ...throws.map((t) => {
-      const li = document.createElement("li");
-      li.dataset.throwId = t.id;
-      const isPb = pb?.throw_id === t.id;
-      li.innerHTML = `
-        <label class="row" style="display:flex;flex-direction:row;align-items:center;gap:.6rem">
-          <input type="checkbox" value="${t.id}" style="width:auto" aria-label="tick for comparison" />
-          <a href="/throws/${t.id}" data-link style="flex:1">
-            <span>${fmtDate(t.captured_at)} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}</span>
-            <strong class="${isPb ? "pb" : ""}" data-role="peak">${fmt(t.peak_speed_mps, 2, "m/s")}${isPb ? " PB" : ""}</strong>
-          </a>
-        </label>`;
-      return li;
-    }),
-  );
+  list.replaceChildren(...groupBySession(throws, sessions).flatMap(({ session_id, title, rows }) => [groupHead(session_id, title, rows.length), ...rows.map((t) => throwRow(t, pb?.throw_id === t.id))]));
   if (throws.length === 0) list.innerHTML = `<li class="muted">No throws yet.</li>`;
   // A phone screen shows the recent ones; the rest are one tap away.
   const more = el<HTMLButtonElement>(root, "more");
@@ -118,4 +111,28 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   await drawFigure(trendChart, figure as { data?: unknown; layout?: unknown });
   trendChart.dataset.drawn = "true";
   return () => void purgeChart(trendChart);
+}
+
+function groupHead(sessionId: number | null, title: string, count: number): HTMLLIElement {
+  const li = document.createElement("li");
+  li.className = "group-head";
+  li.dataset.sessionId = sessionId === null ? "" : String(sessionId);
+  li.innerHTML = `<strong>${escapeHtml(title)}</strong> <span class="muted">${count} ${count === 1 ? "throw" : "throws"}</span>`;
+  return li;
+}
+
+function throwRow(t: ThrowPublic, isPb: boolean): HTMLLIElement {
+  const li = document.createElement("li");
+  li.dataset.throwId = t.id;
+  const when = fmtDate(t.captured_at);
+  const tags = (t as { tags?: string[] }).tags ?? [];
+  li.innerHTML = `
+    <label class="row" style="display:flex;flex-direction:row;align-items:center;gap:.6rem">
+      <input type="checkbox" value="${t.id}" style="width:auto" aria-label="Compare the throw of ${escapeHtml(when)}, ${escapeHtml(formatSpeed(t.peak_speed_mps))}" />
+      <a href="/throws/${t.id}" data-link style="flex:1">
+        <span>${when} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}${tags.length ? ` · ${tags.map((x) => `<span class="badge">${escapeHtml(x)}</span>`).join(" ")}` : ""}</span>
+        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>
+      </a>
+    </label>`;
+  return li;
 }
