@@ -7,6 +7,7 @@ import { ARTIFACTS } from "./lib/browser";
 import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { onceSpecs, seed, specs } from "./specs";
+import { fieldOnceSpecs, fieldSpecs } from "./specs-field";
 
 // Comma-separated substrings of test names, for working on a few tests.
 const only = process.env.E2E_ONLY ? process.env.E2E_ONLY.split(",") : null;
@@ -23,7 +24,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     const world = await seed(server);
     world.tag = kind;
     world.measurements = measurements;
-    const tests = [...specs(world), ...(withOnce ? onceSpecs(world) : [])];
+    const tests = [...specs(world), ...fieldSpecs(world), ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world)] : [])];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;
       const ok = await runTest(name, fn);

@@ -335,12 +335,15 @@ export class PathView {
     this.ground.add(new LineLoop(ringGeometry, new LineBasicMaterial({ color: 0xffffff })));
 
     // x red, y green, z (up) blue, 1 m long, at the circle's centre
+    // Muted colours, like the grid: the speed-coloured path stays the only vivid thing in the
+    // scene (the browser tests count its vivid pixels to know it is drawn).
     const axes = new AxesHelper(AXES_LENGTH_M);
+    axes.setColors(new Color(0xc89696), new Color(0x96c896), new Color(0x9696c8));
     axes.position.set(this.center.x, this.center.y, groundZ + 0.004);
     this.ground.add(axes);
     // the throwing direction: where the hand was heading, horizontally, at release
     const heading = headingAt(path, path.release_index);
-    const arrow = new ArrowHelper(new Vector3(Math.cos(heading), Math.sin(heading), 0), new Vector3(this.center.x, this.center.y, groundZ + 0.006), DIRECTION_ARROW_M, 0xffd166, 0.35, 0.2);
+    const arrow = new ArrowHelper(new Vector3(Math.cos(heading), Math.sin(heading), 0), new Vector3(this.center.x, this.center.y, groundZ + 0.006), DIRECTION_ARROW_M, 0xcdc396, 0.35, 0.2);
     this.ground.add(arrow);
 
     const r = path.release_index;

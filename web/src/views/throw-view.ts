@@ -81,7 +81,21 @@ export class ThrowView {
         : `${fmt(path.wrist_height_m, 2, "m")} below the start position (the athlete's standing wrist height)`;
     this.slider.value = "1000";
     this.timeLabel.textContent = `${fmt(this.duration_s(), 2)} s`;
-    this.chartPending = this.drawChart();
+    // The chart waits for the path's first frame: loading and parsing plotly on the main thread
+    // would otherwise hold back the 3D path the coach is waiting for.
+    this.chartPending = this.afterNextPathRender().then(() => this.drawChart());
+  }
+
+  private afterNextPathRender(): Promise<void> {
+    const view = this.pathView;
+    if (!view) return Promise.resolve();
+    return new Promise((resolve) => {
+      const off = view.onRender(() => {
+        off();
+        resolve();
+      });
+      view.requestRender();
+    });
   }
 
   /** Prepares WebGL while a transfer runs, so the throw draws quickly when it is in. */
