@@ -115,6 +115,13 @@ class CapturePage {
     el<HTMLSelectElement>(root, "athlete").addEventListener("change", () => {
       this.fillSessions();
       this.renderResult();
+      // the ground follows the athlete's standing wrist height
+      const wrist = this.chosenAthlete()?.standing_wrist_height_m ?? null;
+      const path = this.shown?.path;
+      if (path && this.view && path.wrist_height_m !== wrist) {
+        path.wrist_height_m = wrist;
+        this.view.show(path);
+      }
     });
     el(root, "connect").addEventListener("click", () => void this.guard(() => this.connectReal()));
     el(root, "simulate").addEventListener("click", () => void this.guard(() => this.connectSimulated()));
@@ -350,10 +357,10 @@ class CapturePage {
     peak.dataset.source = server ? "server" : "device";
     peak.dataset.deviceValue = String(shown.devicePeak_mps ?? "");
     el(this.root, "peak-source").textContent = server
-      ? "· the server's, from the raw data"
+      ? "· server, from the raw data"
       : shown.kind === "legacy"
-        ? "· the thesis device's"
-        : "· the device's, until the server has it";
+        ? "· thesis device"
+        : "· device, until uploaded";
     const fromPath = shown.path ? releaseFromPath(shown.path) : null;
     const angle = server ? server.release_angle_deg : (fromPath?.angle_deg ?? null);
     const height = server ? server.release_height_m : (fromPath?.height_above_start_m ?? null);

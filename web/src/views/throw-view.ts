@@ -32,8 +32,8 @@ export class ThrowView {
           <span class="legend-release">● release</span>
           <span class="legend-release legend-overlay-release" data-role="legend-overlay" hidden>● compared release</span>
         </div>
-        <div class="scene-scale" aria-label="Scale and directions">grid 1 m · <span class="legend-arrow">→</span> throwing direction · axes <b class="ax-x">x</b> <b class="ax-y">y</b> <b class="ax-z">z↑</b> · ground: <span data-role="ground-rule">–</span></div>
       </div>
+      <div class="scene-scale" aria-label="Scale and directions">grid 1 m · <span class="legend-arrow">→</span> throw · axes <b class="ax-x">x</b> <b class="ax-y">y</b> <b class="ax-z">z↑</b> · ground <span data-role="ground-rule">–</span></div>
       <div class="replay">
         <button type="button" data-role="play" aria-label="Replay the throw">▶</button>
         <input type="range" data-role="slider" min="0" max="1000" value="1000" step="1" aria-label="Replay time" />
@@ -77,8 +77,8 @@ export class ThrowView {
     el(this.root, "legend-overlay").hidden = overlay === null;
     el(this.root, "ground-rule").textContent =
       path.wrist_height_m === null
-        ? `${fmt(TYPICAL_STANDING_WRIST_HEIGHT_M, 2, "m")} below the start position (a typical standing wrist height)`
-        : `${fmt(path.wrist_height_m, 2, "m")} below the start position (the athlete's standing wrist height)`;
+        ? `${fmt(TYPICAL_STANDING_WRIST_HEIGHT_M, 2, "m")} below the start (typical wrist height)`
+        : `${fmt(path.wrist_height_m, 2, "m")} below the start (athlete's wrist height)`;
     this.slider.value = "1000";
     this.timeLabel.textContent = `${fmt(this.duration_s(), 2)} s`;
     // The chart waits for the path's first frame: loading and parsing plotly on the main thread
