@@ -152,6 +152,20 @@ export function fieldSpecs(w: World): [string, () => Promise<void>][] {
       expect(Math.abs(shownDiff - (a.peak_speed_mps - b.peak_speed_mps)) < 1e-9, `peak speed difference ${shownDiff} vs the server's ${a.peak_speed_mps - b.peak_speed_mps}`);
       for (const row of ["peak", "angle", "height"]) expect(await page.isVisible(`[data-role=differences] tr[data-row=${row}]`), `difference row ${row}`);
       await screenshot(page, `${w.tag}-compare-aligned`);
+
+      // the athlete's standing wrist height turns the release height into one above the ground
+      const before = await page.textContent("[data-role=release-height]");
+      expect((before ?? "").includes("above the start position"), `release height without a wrist height: ${before}`);
+      await page.goto(`${w.server.base}/history/${w.ana.id}`);
+      await page.click("[data-role=profile] > summary");
+      await page.fill("[data-role=wrist-form] input[name=wrist]", "0.85");
+      await page.click("[data-role=wrist-form] button[type=submit]");
+      await waitFor("wrist height saved", async () => ((await page.textContent("[data-role=wrist-result]")) ?? "").startsWith("Saved"));
+      expectEqual((await w.coachApi.get<{ standing_wrist_height_m: number | null }>(`/api/athletes/${w.ana.id}`)).standing_wrist_height_m, 0.85, "wrist height stored");
+      await page.goto(`${w.server.base}/throws/${w.anaThrowId}`);
+      const words = (await page.textContent("[data-role=release-height]")) ?? "";
+      const a2 = await w.coachApi.get<ServerThrow & { release_height_m: number }>(`/api/throws/${w.anaThrowId}`);
+      expectEqual(words, `${(0.85 + a2.release_height_m).toFixed(2)} m above the ground`, "release height above the ground");
     })],
   ];
 }

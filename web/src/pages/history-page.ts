@@ -51,6 +51,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
         <div>Throws <strong data-role="count">–</strong></div>
         <div>Best of the last 10 <strong data-role="rolling">–</strong></div>
       </div>
+      ${wristHeightHtml(athlete, ctx.user?.role !== "athlete")}
       <div class="row">
         <button type="button" class="secondary" data-role="csv">Download CSV</button>
         <button type="button" class="secondary" data-role="report">Athlete report</button>
@@ -70,6 +71,19 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   const trendChart = el(root, "trend");
   root.querySelector<HTMLSelectElement>("[data-role=athlete]")?.addEventListener("change", (e) => ctx.go(`/history/${(e.target as HTMLSelectElement).value}`));
   el(root, "csv").addEventListener("click", () => void downloadCsv(`/api/athletes/${athlete.id}/throws.csv`, `${athlete.name}-throws.csv`));
+  root.querySelector<HTMLFormElement>("[data-role=wrist-form]")?.addEventListener("submit", (event) => {
+    event.preventDefault();
+    const input = (event.target as HTMLFormElement).querySelector<HTMLInputElement>("input[name=wrist]")!;
+    const value = input.value.trim() === "" ? null : Number(input.value);
+    const status = el(root, "wrist-result");
+    call(api.PATCH("/api/athletes/{athlete_id}", { params: { path: { athlete_id: athlete.id } }, body: { standing_wrist_height_m: value } }))
+      .then((saved) => {
+        athlete.standing_wrist_height_m = saved.standing_wrist_height_m;
+        status.textContent = "Saved: release heights of this athlete now read from the ground.";
+        if (saved.standing_wrist_height_m === null) status.textContent = "Cleared: release heights read from the start position.";
+      })
+      .catch((error: unknown) => (status.textContent = `Not saved: ${(error as Error).message}`));
+  });
   el(root, "report").addEventListener("click", () => void openAthleteReport(athlete.id).catch((e: unknown) => alert((e as Error).message)));
 
   const [trends, throws, { sessions }]: [AthleteTrends, ThrowPublic[], { sessions: SessionPublic[] }] = await Promise.all([
@@ -135,4 +149,19 @@ function throwRow(t: ThrowPublic, isPb: boolean): HTMLLIElement {
       </a>
     </label>`;
   return li;
+}
+
+/** The athlete's standing wrist height: what turns a release height above the start position
+ * into one above the ground. A coach can set it; an athlete sees it. */
+function wristHeightHtml(athlete: AthletePublic, canEdit: boolean): string {
+  const value = athlete.standing_wrist_height_m;
+  if (!canEdit) return value === null ? "" : `<p class="muted">Standing wrist height ${fmt(value, 2, "m")}</p>`;
+  return `
+    <details data-role="profile"><summary>Standing wrist height: ${value === null ? "not set" : fmt(value, 2, "m")}</summary>
+      <form class="row" data-role="wrist-form">
+        <label>Wrist height standing, arm hanging (m) <input name="wrist" type="number" min="0.3" max="2.5" step="0.01" value="${value ?? ""}" placeholder="e.g. 0.85" /></label>
+        <button type="submit">Save</button>
+      </form>
+      <p class="muted" data-role="wrist-result" role="status">Release heights are measured from the start position; with this they are given above the ground, and the 3D ground is drawn at it.</p>
+    </details>`;
 }
