@@ -37,7 +37,7 @@ function differencesHtml(a: ThrowDetail, b: ThrowDetail, athletes: AthletePublic
   const wrist = (t: ThrowDetail) => athletes.find((x) => x.id === t.athlete_id)?.standing_wrist_height_m ?? null;
   const heightA = releaseHeightWords(a.release_height_m, wrist(a));
   const heightB = releaseHeightWords(b.release_height_m, wrist(b));
-  const signed = (v: number | null, digits: number, unit: string) => (v === null ? "–" : `${v > 0 ? "+" : ""}${v.toFixed(digits)} ${unit}`);
+  const signed = (v: number | null, digits: number, unit: string) => (v === null ? "–" : `${v > 0 ? "+" : v < 0 ? "−" : ""}${Math.abs(v).toFixed(digits)} ${unit}`);
   const diff = (x: number | null | undefined, y: number | null | undefined) => (x === null || x === undefined || y === null || y === undefined ? null : x - y);
   const speedDiff = diff(a.peak_speed_mps, b.peak_speed_mps);
   const speedDiffText = speedDiff === null ? "–" : `${speedDiff > 0 ? "+" : speedDiff < 0 ? "−" : ""}${formatSpeed(Math.abs(speedDiff))}`;
