@@ -43,6 +43,9 @@ export function fieldSpecs(w: World): [string, () => Promise<void>][] {
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await captureWithDevice(page, w, devsim(21));
       await page.waitForSelector("[data-testid=peak-speed][data-source=device]");
+      // the first capture of a fresh browser and page, cold: reported in web/README.md
+      const m = await page.evaluate(() => window.moladisMetrics!);
+      w.measurements[`${w.tag}_phone_first_capture_notification_to_path_ms`] = Math.round(m.pathDrawn_ms - m.lastNotification_ms);
       expectEqual(await page.evaluate(() => window.scrollY), 0, "page scrolled by the app");
       for (const selector of ["[data-testid=peak-speed]", "[data-role=release-height]", "[data-role=save-button]", "[data-role=save-next]", "select[name=session]"]) await insideFirstScreen(page, selector);
       const canvasBox = (await page.locator("canvas.path-canvas").boundingBox())!;
