@@ -435,6 +435,7 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
         await page.waitForSelector("canvas.path-canvas");
         await waitFor("path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
         await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 30_000 }); // plotly parsed and drawn: the main thread is free
+        await page.locator("canvas.path-canvas").scrollIntoViewIfNeeded(); // below the throw's facts and edit form
         const box = (await page.locator("canvas.path-canvas").boundingBox())!;
         const cx = box.x + box.width / 2;
         const cy = box.y + box.height / 2;
