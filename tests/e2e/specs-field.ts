@@ -178,6 +178,15 @@ export function fieldOnceSpecs(w: World): [string, () => Promise<void>][] {
     ["the simulated device keeps time: a simulated throw is dated within a minute of the clock", () => withBrowser("sim-clock", async ({ page }) => {
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await page.goto(`${w.server.base}/capture`);
+      // the Bluetooth notice is open until read, then one line, also after a reload
+      const open = () => page.$eval("[data-role=bt-missing]", (d) => (d as HTMLDetailsElement).open);
+      await page.waitForSelector("[data-role=bt-missing]");
+      expect(await open(), "the Bluetooth notice is open the first time");
+      await page.click("[data-role=bt-read]");
+      expect(!(await open()), "the notice folds away once read");
+      await page.reload();
+      await page.waitForSelector("[data-role=bt-missing]");
+      expect(!(await open()) && (await page.isVisible("[data-role=bt-missing] > summary")), "after a reload it stays one line");
       await page.click("[data-role=simulate]");
       await page.waitForSelector("[data-role=device-panel][data-connected=moladis]");
       await page.click("[data-role=start-capture]");
