@@ -104,6 +104,9 @@ export function page(ctx: AppContext): Page {
           </dl>
           <h3>Data quality</h3>
           <ul class="flags" data-role="flags">${(detail.flag_messages.length ? detail.flag_messages.map((f) => f.message) : ["no problems found in the data"]).map((m) => `<li>${escapeHtml(m)}</li>`).join("")}</ul>
+        </section>
+        <section class="card" data-role="view-card"><div data-role="view"></div></section>
+        <section class="card" data-role="manage-card">
           <div class="row">
             <label>Compare with <select data-role="compare"><option value="">—</option></select></label>
             <button type="button" class="secondary" data-role="csv">Download CSV</button>
@@ -114,8 +117,7 @@ export function page(ctx: AppContext): Page {
         </section>
         <section class="card" data-role="undo-bar" hidden>
           <p role="status"><span data-role="undo-text"></span> <button type="button" data-role="undo">Undo</button></p>
-        </section>
-        <section class="card" data-role="view-card"><div data-role="view"></div></section>`;
+        </section>`;
       const view = new ThrowView(el(root, "view"));
       const main = pathOf(detail, "this throw", athlete);
       view.show(main, other ? alignAtRelease(main, pathOf(other, "compared throw", athletes.find((a) => a.id === other!.athlete_id))) : null);
@@ -139,7 +141,7 @@ export function page(ctx: AppContext): Page {
       // Delete with undo: the card folds away at once; the delete is sent when the window ends.
       let pending: PendingDelete | null = null;
       el(root, "delete").addEventListener("click", () => {
-        const cards = [el(root, "throw-card"), el(root, "view-card")];
+        const cards = [el(root, "throw-card"), el(root, "view-card"), el(root, "manage-card")];
         cards.forEach((c) => (c.hidden = true));
         const bar = el(root, "undo-bar");
         bar.hidden = false;
