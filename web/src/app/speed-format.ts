@@ -36,6 +36,11 @@ export function unitLabel(unit: SpeedUnit = speedUnit()): string {
   return UNIT_LABEL[unit];
 }
 
+/** m/s → the unit's number (charts scale their values with it). */
+export function speedFactor(unit: SpeedUnit = speedUnit()): number {
+  return UNIT_FACTOR[unit];
+}
+
 /** "21.20 m/s" or "76.3 km/h"; "–" when there is no number. */
 export function formatSpeed(mps: number | null | undefined, unit: SpeedUnit = speedUnit()): string {
   if (mps === null || mps === undefined || !Number.isFinite(mps)) return "–";

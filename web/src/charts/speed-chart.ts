@@ -1,5 +1,6 @@
 // Speed over time, peak marked; a second throw can be drawn over it for comparison.
 import type { PathData } from "../scene/path-data";
+import { formatSpeed, speedFactor, unitLabel } from "../app/speed-format";
 import { BASE_CONFIG, BASE_LAYOUT, loadPlotly } from "./plotly-loader";
 
 const COLORS = ["#1f6f8b", "#f08a24"];
@@ -8,6 +9,8 @@ export async function drawSpeedChart(root: HTMLElement, paths: readonly PathData
   const Plotly = await loadPlotly();
   const traces: unknown[] = [];
   const annotations: unknown[] = [];
+  const factor = speedFactor(); // the coach's unit setting
+  const unit = unitLabel();
   paths.forEach((path, k) => {
     const color = COLORS[k % COLORS.length];
     traces.push({
@@ -15,9 +18,9 @@ export async function drawSpeedChart(root: HTMLElement, paths: readonly PathData
       mode: "lines",
       name: path.label,
       x: Array.from(path.time_s),
-      y: Array.from(path.speed_mps),
+      y: Array.from(path.speed_mps, (v) => v * factor),
       line: { color, width: 2 },
-      hovertemplate: "%{x:.3f} s<br>%{y:.2f} m/s<extra></extra>",
+      hovertemplate: `%{x:.3f} s<br>%{y:.2f} ${unit}<extra></extra>`,
     });
     const r = path.release_index;
     const peak_t = path.time_s[r] ?? 0;
@@ -28,11 +31,11 @@ export async function drawSpeedChart(root: HTMLElement, paths: readonly PathData
       name: `${path.label} peak`,
       showlegend: false,
       x: [peak_t],
-      y: [peak_v],
+      y: [peak_v * factor],
       marker: { color, size: 10, symbol: "diamond", line: { color: "#000", width: 1 } },
       hoverinfo: "skip",
     });
-    annotations.push({ x: peak_t, y: peak_v, text: `peak ${peak_v.toFixed(2)} m/s`, showarrow: true, arrowhead: 2, ax: -40, ay: -24 - k * 22 });
+    annotations.push({ x: peak_t, y: peak_v * factor, text: `peak ${formatSpeed(peak_v)}`, showarrow: true, arrowhead: 2, ax: -40, ay: -24 - k * 22 });
   });
   const shapes = cursor_s === null ? [] : [{ type: "line", x0: cursor_s, x1: cursor_s, yref: "paper", y0: 0, y1: 1, line: { color: "#ff4d6d", width: 1 } }];
   await Plotly.react(
@@ -41,7 +44,7 @@ export async function drawSpeedChart(root: HTMLElement, paths: readonly PathData
     {
       ...BASE_LAYOUT,
       xaxis: { title: { text: "time (s)" }, zeroline: false },
-      yaxis: { title: { text: "hand speed (m/s)" }, rangemode: "tozero" },
+      yaxis: { title: { text: `hand speed (${unit})` }, rangemode: "tozero" },
       annotations,
       shapes,
       showlegend: paths.length > 1,

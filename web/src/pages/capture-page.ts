@@ -110,6 +110,7 @@ class CapturePage {
     el(root, "unit-toggle").addEventListener("click", () => {
       setSpeedUnit(speedUnit() === "mps" ? "kmh" : "mps");
       this.renderResult();
+      if (this.shown?.path) this.view?.redrawChart();
     });
     el<HTMLSelectElement>(root, "session").addEventListener("change", () => this.sessionChanged());
     el<HTMLSelectElement>(root, "athlete").addEventListener("change", () => {

@@ -5,6 +5,7 @@ import { indexOfMax, TYPICAL_STANDING_WRIST_HEIGHT_M, type PathData } from "../s
 import { PathView, webglAvailable, type ViewName } from "../scene/path-view";
 import { speedGradientCss } from "../scene/speed-colors";
 import "./throw-view.css";
+import { speedFactor, unitLabel } from "../app/speed-format";
 
 export class ThrowView {
   readonly pathView: PathView | null;
@@ -28,7 +29,7 @@ export class ThrowView {
           <button type="button" data-view="side" aria-pressed="false">Side</button>
         </div>
         <div class="legend" aria-label="Speed colours">
-          <span data-role="legend-min">0</span><span class="legend-bar" style="background:${speedGradientCss()}"></span><span data-role="legend-max">–</span> m/s
+          <span data-role="legend-min">0</span><span class="legend-bar" style="background:${speedGradientCss()}"></span><span data-role="legend-max">–</span> <span data-role="legend-unit">m/s</span>
           <span class="legend-release">● release</span>
           <span class="legend-release legend-overlay-release" data-role="legend-overlay" hidden>● compared release</span>
         </div>
@@ -73,7 +74,8 @@ export class ThrowView {
     this.pathView?.setPath(path);
     this.pathView?.setOverlay(overlay);
     const peak = Math.max(path.speed_mps[indexOfMax(path.speed_mps)] ?? 0, overlay ? (overlay.speed_mps[indexOfMax(overlay.speed_mps)] ?? 0) : 0);
-    el(this.root, "legend-max").textContent = fmt(peak, 1);
+    el(this.root, "legend-max").textContent = fmt(peak * speedFactor(), 1);
+    el(this.root, "legend-unit").textContent = unitLabel();
     el(this.root, "legend-overlay").hidden = overlay === null;
     el(this.root, "ground-rule").textContent =
       path.wrist_height_m === null
@@ -96,6 +98,15 @@ export class ThrowView {
       });
       view.requestRender();
     });
+  }
+
+  /** Draws the chart again (the speed unit changed). */
+  redrawChart(): void {
+    if (!this.path) return;
+    const peak = Math.max(this.path.speed_mps[indexOfMax(this.path.speed_mps)] ?? 0, this.overlay ? (this.overlay.speed_mps[indexOfMax(this.overlay.speed_mps)] ?? 0) : 0);
+    el(this.root, "legend-max").textContent = fmt(peak * speedFactor(), 1);
+    el(this.root, "legend-unit").textContent = unitLabel();
+    this.chartPending = this.drawChart();
   }
 
   /** Prepares WebGL while a transfer runs, so the throw draws quickly when it is in. */
