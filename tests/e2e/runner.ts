@@ -8,6 +8,7 @@ import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { deliverySpecs } from "./delivery-specs";
 import { onceSpecs, seed, specs } from "./specs";
+import { fieldOnceSpecs, fieldSpecs } from "./specs-field";
 import { tlsRounds } from "./tls-journeys";
 
 // Comma-separated substrings of test names, for working on a few tests.
@@ -26,7 +27,10 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     const world = await seed(server);
     world.tag = kind;
     world.measurements = measurements;
-    const tests = [...specs(world), ...(withOnce ? [...onceSpecs(world), ...deliverySpecs(world)] : [])];
+    const tests = [
+      ...specs(world), ...fieldSpecs(world),
+      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world)] : []),
+    ];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;
       const ok = await runTest(name, fn);

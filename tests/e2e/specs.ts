@@ -40,7 +40,7 @@ export interface World {
   tag: string;
 }
 
-interface ThrowDetail {
+export interface ThrowDetail {
   id: string;
   athlete_id: number;
   peak_speed_mps: number;
@@ -49,7 +49,7 @@ interface ThrowDetail {
   capture_id: number;
 }
 
-const MIN_PATH_PIXELS = 400;
+export const MIN_PATH_PIXELS = 400;
 const PHONE = { width: 390, height: 844 }; // athletes look at their history on a phone
 
 export async function seed(server: MoladisServer): Promise<World> {
@@ -85,7 +85,7 @@ function assertNoErrors(session: Session): void {
   expect(session.errors.length === 0, `console or page errors:\n${session.errors.join("\n")}`);
 }
 
-async function withBrowser(
+export async function withBrowser(
   name: string,
   fn: (s: Session) => Promise<void>,
   options: { allowErrors?: (e: string) => boolean; viewport?: { width: number; height: number } } = {},
@@ -104,7 +104,7 @@ async function withBrowser(
 }
 
 /** Capture page: connect to the fake device, start a capture, wait until the throw is drawn. */
-async function captureWithDevice(page: Page, w: World, capture: DevsimCapture, fake: FakeOptions = {}): Promise<void> {
+export async function captureWithDevice(page: Page, w: World, capture: DevsimCapture, fake: FakeOptions = {}): Promise<void> {
   await installFakeBluetooth(page.context(), capture, fake);
   await page.goto(`${w.server.base}/capture`);
   await page.click("[data-role=connect]");
@@ -116,15 +116,18 @@ async function captureWithDevice(page: Page, w: World, capture: DevsimCapture, f
 }
 
 /** The page draws the throw first, then stores it, then ACKs: wait for the last step. */
-async function transferDone(page: Page): Promise<void> {
+export async function transferDone(page: Page): Promise<void> {
   await waitFor("the transfer done (stored and acknowledged)", async () => (await page.textContent("[data-role=phase]")) === "done", 30_000);
 }
 
-async function saveThrow(page: Page, athleteName: string, distance: string, notes: string): Promise<string> {
+export async function saveThrow(page: Page, athleteName: string, distance: string, notes: string): Promise<string> {
   await page.selectOption("select[name=athlete]", { label: athleteName });
   await page.fill("input[name=implement]", "2");
   await page.fill("input[name=distance]", distance);
-  await page.fill("textarea[name=notes]", notes);
+  if (notes) {
+    await page.click("[data-role=save-form] details:has(textarea[name=notes]) > summary"); // notes fold away on the field screen
+    await page.fill("textarea[name=notes]", notes);
+  }
   await page.click("[data-role=save-button]");
   const id = await waitFor("the saved throw in the local list", () =>
     page.evaluate(() => document.querySelector<HTMLElement>("[data-role=local] li:not([data-status=draft])")?.dataset.id ?? null),
@@ -147,7 +150,7 @@ function checkAck(log: Awaited<ReturnType<typeof fakeLog>>, capture: DevsimCaptu
   expectEqual(distinct, capture.summary.notifications, "distinct notifications sent before the ACK");
 }
 
-async function uploadedOnce(w: World, id: string, athleteId: number): Promise<ThrowDetail> {
+export async function uploadedOnce(w: World, id: string, athleteId: number): Promise<ThrowDetail> {
   const detail = await w.coachApi.get<ThrowDetail>(`/api/throws/${id}`);
   const list = await w.coachApi.get<{ id: string }[]>(`/api/throws?athlete_id=${athleteId}&limit=1000`);
   expectEqual(list.filter((t) => t.id === id).length, 1, `copies of throw ${id} on the server`);
@@ -175,15 +178,18 @@ export function specs(w: World): [string, () => Promise<void>][] {
       w.measurements[`${w.tag}_of_which_first_render_ms`] = Math.round(metrics.pathDrawn_ms - metrics.viewReady_ms);
       expect((await page.textContent("[data-role=progress-text]"))?.includes(`${capture.summary.samples} / ${capture.summary.samples} samples`), "progress shows every sample received");
       await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
-      const devicePeak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
+      expectEqual(await page.getAttribute("[data-testid=peak-speed]", "data-source"), "device", "the peak shown before the upload is the device's");
+      const devicePeak = Number(await page.getAttribute("[data-testid=peak-speed]", "data-value"));
       await screenshot(page, `${w.tag}-capture`);
 
       const id = await saveThrow(page, w.ana.name, "45.5", "e2e capture");
       await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });
-      const serverShown = await waitFor("the server's peak speed on the capture page", () => page.getAttribute("[data-role=server-peak]", "data-value"));
+      const serverShown = await waitFor("the server's peak speed on the capture page", () => page.getAttribute("[data-testid=peak-speed][data-source=server]", "data-value"));
       const detail = await uploadedOnce(w, id, w.ana.id);
       expectEqual(Number(serverShown), detail.peak_speed_mps, "peak speed shown vs the server's");
-      expectEqual((await page.textContent("[data-role=server-peak]"))?.trim(), `${detail.peak_speed_mps.toFixed(2)} m/s`, "server peak text");
+      const peakText = (await page.textContent("[data-testid=peak-speed]"))?.trim() ?? "";
+      expect(peakText.startsWith(`${detail.peak_speed_mps.toFixed(2)} m/s`), `one peak number, the server's once uploaded: "${peakText}"`);
+      expectEqual(Number(await page.getAttribute("[data-testid=peak-speed]", "data-device-value")), devicePeak, "the device's peak is still known (not shown twice)");
       expect(detail.device_peak_speed_mps !== null && Math.abs(devicePeak - detail.device_peak_speed_mps) < 0.0015, `device peak shown ${devicePeak} vs the server's device peak ${detail.device_peak_speed_mps}`);
       expectEqual(detail.crc32, capture.summary.crc32, "stored capture CRC-32 (devsim's)");
       const badge = await page.getAttribute("#queue-badge", "data-pending");
@@ -193,7 +199,8 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=athlete]");
       await page.selectOption("[data-role=athlete]", String(w.ana.id));
       await page.waitForSelector(`[data-throw-id="${id}"]`, { timeout: 15_000 });
-      expectEqual((await page.textContent(`[data-throw-id="${id}"] [data-role=peak]`))?.replace(" PB", "").trim(), `${detail.peak_speed_mps.toFixed(2)} m/s`, "history row peak speed");
+      const rowPeak = (await page.textContent(`[data-throw-id="${id}"] [data-role=peak]`))?.replace(" PB", "").replace("≈", "").trim() ?? "";
+      expect(rowPeak.startsWith(`${detail.peak_speed_mps.toFixed(2)} m/s`), `history row peak speed "${rowPeak}" vs the server's ${detail.peak_speed_mps}`);
       await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
       const trends = await w.coachApi.get<{ personal_best: { peak_speed_mps: number } }>(`/api/athletes/${w.ana.id}/trends`);
       expectEqual(Number(await page.getAttribute("[data-role=pb]", "data-value")), trends.personal_best.peak_speed_mps, "personal best shown vs the server's");
@@ -210,7 +217,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.click("#nav a[href='/capture']");
       await page.waitForSelector("[data-role=device-panel][data-connected=moladis]");
       expectEqual((await fakeLog(page)).connects, log.connects, "GATT connections after visiting other pages (none new)");
-      expectEqual(Number(await page.getAttribute("[data-role=server-peak]", "data-value")), detail.peak_speed_mps, "the throw still shown on the capture page");
+      expectEqual(Number(await page.getAttribute("[data-testid=peak-speed][data-source=server]", "data-value")), detail.peak_speed_mps, "the throw still shown on the capture page");
       expect((await colourfulPixels(page)) > MIN_PATH_PIXELS, "the capture page's path is drawn again");
     })],
 
@@ -372,7 +379,7 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
       await page.click("[data-role=start-capture]");
       await transferDone(page);
       await waitFor("simulated path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
-      const peak = Number(await page.getAttribute("[data-role=device-peak]", "data-value"));
+      const peak = Number(await page.getAttribute("[data-testid=peak-speed]", "data-value"));
       expect(peak > 10 && peak < 40, `simulated throw peak speed is plausible: ${peak}`);
       expect((await page.textContent("[data-role=flags]"))?.includes("accelerometer clipped for"), "quality flags in plain words");
       await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 20_000 });
@@ -428,6 +435,7 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
         await page.waitForSelector("canvas.path-canvas");
         await waitFor("path drawn", async () => (await colourfulPixels(page)) > MIN_PATH_PIXELS);
         await page.waitForSelector("[data-role=chart] .main-svg", { timeout: 30_000 }); // plotly parsed and drawn: the main thread is free
+        await page.locator("canvas.path-canvas").scrollIntoViewIfNeeded(); // below the throw's facts and edit form
         const box = (await page.locator("canvas.path-canvas").boundingBox())!;
         const cx = box.x + box.width / 2;
         const cy = box.y + box.height / 2;

@@ -6,6 +6,9 @@ import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
 import { compareLabelAttr } from "../views/compare-label";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
+import { openAthleteReport } from "../app/athlete-report";
+import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
+import { groupBySession, loadSessions, type SessionPublic } from "../app/training-sessions";
 
 const RECENT_ROWS = 30;
 
@@ -49,7 +52,11 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
         <div>Throws <strong data-role="count">–</strong></div>
         <div>Best of the last 10 <strong data-role="rolling">–</strong></div>
       </div>
-      <button type="button" class="secondary" data-role="csv">Download CSV</button>
+      ${wristHeightHtml(athlete, ctx.user?.role !== "athlete")}
+      <div class="row">
+        <button type="button" class="secondary" data-role="csv">Download CSV</button>
+        <button type="button" class="secondary" data-role="report">Athlete report</button>
+      </div>
     </section>
     <section class="card">
       <h2>Peak hand speed over time</h2>
@@ -57,7 +64,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     </section>
     <section class="card">
       <h2>Throws</h2>
-      <p class="muted">Tick two throws to see them overlaid.</p>
+      <p class="muted">By training session, newest first. Tick two throws to see them overlaid, aligned at release.</p>
       <button type="button" data-role="compare" disabled>Compare the two ticked throws</button>
       <ul class="throw-list" data-role="throws"></ul>
       <button type="button" class="secondary" data-role="more" hidden>Show all throws</button>
@@ -65,37 +72,37 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   const trendChart = el(root, "trend");
   root.querySelector<HTMLSelectElement>("[data-role=athlete]")?.addEventListener("change", (e) => ctx.go(`/history/${(e.target as HTMLSelectElement).value}`));
   el(root, "csv").addEventListener("click", () => void downloadCsv(`/api/athletes/${athlete.id}/throws.csv`, `${athlete.name}-throws.csv`));
+  root.querySelector<HTMLFormElement>("[data-role=wrist-form]")?.addEventListener("submit", (event) => {
+    event.preventDefault();
+    const input = (event.target as HTMLFormElement).querySelector<HTMLInputElement>("input[name=wrist]")!;
+    const value = input.value.trim() === "" ? null : Number(input.value);
+    const status = el(root, "wrist-result");
+    call(api.PATCH("/api/athletes/{athlete_id}", { params: { path: { athlete_id: athlete.id } }, body: { standing_wrist_height_m: value } }))
+      .then((saved) => {
+        athlete.standing_wrist_height_m = saved.standing_wrist_height_m;
+        status.textContent = "Saved: release heights of this athlete now read from the ground.";
+        if (saved.standing_wrist_height_m === null) status.textContent = "Cleared: release heights read from the start position.";
+      })
+      .catch((error: unknown) => (status.textContent = `Not saved: ${(error as Error).message}`));
+  });
+  el(root, "report").addEventListener("click", () => void openAthleteReport(athlete.id).catch((e: unknown) => alert((e as Error).message)));
 
   // The chart's figure is asked for with the numbers, not after them (time to first chart).
   const figureRequest = call(api.GET("/api/athletes/{athlete_id}/figures/trend", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } }));
   figureRequest.catch(() => {}); // its error is reported where it is awaited, below
-  const [trends, throws]: [AthleteTrends, ThrowPublic[]] = await Promise.all([
+  const [trends, throws, { sessions }]: [AthleteTrends, ThrowPublic[], { sessions: SessionPublic[] }] = await Promise.all([
     call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })),
     call(api.GET("/api/throws", { params: { query: { athlete_id: athlete.id, limit: 200 } } })),
+    loadSessions(ctx.db),
   ]);
   const pb = trends.personal_best;
-  el(root, "pb").textContent = pb ? fmt(pb.peak_speed_mps, 2, "m/s") : "–";
+  el(root, "pb").innerHTML = pb ? speedHtml(pb.peak_speed_mps, pb as SpeedInterval) : "–";
   if (pb) el(root, "pb").dataset.value = String(pb.peak_speed_mps);
   el(root, "count").textContent = String(trends.count);
-  el(root, "rolling").textContent = fmt(trends.rolling_best_mps.at(-1), 2, "m/s");
+  el(root, "rolling").textContent = formatSpeed(trends.rolling_best_mps.at(-1));
 
   const list = el(root, "throws");
-  list.replaceChildren(
-    ...throws.map((t) => {
-      const li = document.createElement("li");
-      li.dataset.throwId = t.id;
-      const isPb = pb?.throw_id === t.id;
-      li.innerHTML = `
-        <label class="row" style="display:flex;flex-direction:row;align-items:center;gap:.6rem">
-          <input type="checkbox" value="${t.id}" style="width:auto" aria-label="${compareLabelAttr(t)}" />
-          <a href="/throws/${t.id}" data-link style="flex:1">
-            <span>${fmtDate(t.captured_at)} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}</span>
-            <strong class="${isPb ? "pb" : ""}" data-role="peak">${fmt(t.peak_speed_mps, 2, "m/s")}${isPb ? " PB" : ""}</strong>
-          </a>
-        </label>`;
-      return li;
-    }),
-  );
+  list.replaceChildren(...groupBySession(throws, sessions).flatMap(({ session_id, title, rows }) => [groupHead(session_id, title, rows.length), ...rows.map((t) => throwRow(t, pb?.throw_id === t.id))]));
   if (throws.length === 0) list.innerHTML = `<li class="muted">No throws yet.</li>`;
   // A phone screen shows the recent ones; the rest are one tap away.
   const more = el<HTMLButtonElement>(root, "more");
@@ -122,4 +129,43 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   await drawFigure(trendChart, figure as { data?: unknown; layout?: unknown });
   trendChart.dataset.drawn = "true";
   return () => void purgeChart(trendChart);
+}
+
+function groupHead(sessionId: number | null, title: string, count: number): HTMLLIElement {
+  const li = document.createElement("li");
+  li.className = "group-head";
+  li.dataset.sessionId = sessionId === null ? "" : String(sessionId);
+  li.innerHTML = `<strong>${escapeHtml(title)}</strong> <span class="muted">${count} ${count === 1 ? "throw" : "throws"}</span>`;
+  return li;
+}
+
+function throwRow(t: ThrowPublic, isPb: boolean): HTMLLIElement {
+  const li = document.createElement("li");
+  li.dataset.throwId = t.id;
+  const when = fmtDate(t.captured_at);
+  const tags = (t as { tags?: string[] }).tags ?? [];
+  li.innerHTML = `
+    <label class="row" style="display:flex;flex-direction:row;align-items:center;gap:.6rem">
+      <input type="checkbox" value="${t.id}" style="width:auto" aria-label="${compareLabelAttr(t)}" />
+      <a href="/throws/${t.id}" data-link style="flex:1">
+        <span>${when} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}${tags.length ? ` · ${tags.map((x) => `<span class="badge">${escapeHtml(x)}</span>`).join(" ")}` : ""}</span>
+        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>
+      </a>
+    </label>`;
+  return li;
+}
+
+/** The athlete's standing wrist height: what turns a release height above the start position
+ * into one above the ground. A coach can set it; an athlete sees it. */
+function wristHeightHtml(athlete: AthletePublic, canEdit: boolean): string {
+  const value = athlete.standing_wrist_height_m;
+  if (!canEdit) return value === null ? "" : `<p class="muted">Standing wrist height ${fmt(value, 2, "m")}</p>`;
+  return `
+    <details data-role="profile"><summary>Standing wrist height: ${value === null ? "not set" : fmt(value, 2, "m")}</summary>
+      <form class="row" data-role="wrist-form">
+        <label>Wrist height standing, arm hanging (m) <input name="wrist" type="number" min="0.3" max="2.5" step="0.01" value="${value ?? ""}" placeholder="e.g. 0.85" /></label>
+        <button type="submit">Save</button>
+      </form>
+      <p class="muted" data-role="wrist-result" role="status">Release heights are measured from the start position; with this they are given above the ground, and the 3D ground is drawn at it.</p>
+    </details>`;
 }

@@ -1,9 +1,11 @@
 // One throw on screen: the 3D path (views, replay slider, legend) and the speed chart.
 // Used by the capture page and the throw detail page alike.
 import { el, fmt } from "../app/dom";
-import { indexOfMax, type PathData } from "../scene/path-data";
+import { indexOfMax, TYPICAL_STANDING_WRIST_HEIGHT_M, type PathData } from "../scene/path-data";
 import { PathView, webglAvailable, type ViewName } from "../scene/path-view";
 import { speedGradientCss } from "../scene/speed-colors";
+import "./throw-view.css";
+import { speedFactor, unitLabel } from "../app/speed-format";
 
 export class ThrowView {
   readonly pathView: PathView | null;
@@ -15,7 +17,9 @@ export class ThrowView {
   private readonly timeLabel: HTMLElement;
   private readonly chart: HTMLElement;
 
-  constructor(private readonly root: HTMLElement) {
+  /** `chartHost`: where the speed chart goes when not right under the 3D view (the capture
+   * page keeps its Save form above the chart, inside the first screen of a phone). */
+  constructor(private readonly root: HTMLElement, options: { chartHost?: HTMLElement } = {}) {
     root.innerHTML = `
       <div class="scene-wrap">
         <div class="scene" data-role="scene"></div>
@@ -25,19 +29,22 @@ export class ThrowView {
           <button type="button" data-view="side" aria-pressed="false">Side</button>
         </div>
         <div class="legend" aria-label="Speed colours">
-          <span data-role="legend-min">0</span><span class="legend-bar" style="background:${speedGradientCss()}"></span><span data-role="legend-max">–</span> m/s
+          <span data-role="legend-min">0</span><span class="legend-bar" style="background:${speedGradientCss()}"></span><span data-role="legend-max">–</span> <span data-role="legend-unit">m/s</span>
           <span class="legend-release">● release</span>
+          <span class="legend-release legend-overlay-release" data-role="legend-overlay" hidden>● compared release</span>
         </div>
       </div>
+      <div class="scene-scale" aria-label="Scale and directions">grid 1 m · <span class="legend-arrow">→</span> throw · axes <b class="ax-x">x</b> <b class="ax-y">y</b> <b class="ax-z">z↑</b> · ground <span data-role="ground-rule">–</span></div>
       <div class="replay">
         <button type="button" data-role="play" aria-label="Replay the throw">▶</button>
         <input type="range" data-role="slider" min="0" max="1000" value="1000" step="1" aria-label="Replay time" />
         <span data-role="time" class="mono">–</span>
       </div>
-      <div class="chart" data-role="chart" aria-label="Hand speed over time"></div>`;
+      ${options.chartHost ? "" : `<div class="chart" data-role="chart" aria-label="Hand speed over time"></div>`}`;
+    if (options.chartHost) options.chartHost.innerHTML = `<div class="chart" data-role="chart" aria-label="Hand speed over time"></div>`;
     this.slider = el<HTMLInputElement>(root, "slider");
     this.timeLabel = el(root, "time");
-    this.chart = el(root, "chart");
+    this.chart = el(options.chartHost ?? root, "chart");
     const scene = el(root, "scene");
     if (webglAvailable()) {
       this.pathView = new PathView(scene);
@@ -67,9 +74,38 @@ export class ThrowView {
     this.pathView?.setPath(path);
     this.pathView?.setOverlay(overlay);
     const peak = Math.max(path.speed_mps[indexOfMax(path.speed_mps)] ?? 0, overlay ? (overlay.speed_mps[indexOfMax(overlay.speed_mps)] ?? 0) : 0);
-    el(this.root, "legend-max").textContent = fmt(peak, 1);
+    el(this.root, "legend-max").textContent = fmt(peak * speedFactor(), 1);
+    el(this.root, "legend-unit").textContent = unitLabel();
+    el(this.root, "legend-overlay").hidden = overlay === null;
+    el(this.root, "ground-rule").textContent =
+      path.wrist_height_m === null
+        ? `${fmt(TYPICAL_STANDING_WRIST_HEIGHT_M, 2, "m")} below the start (typical wrist height)`
+        : `${fmt(path.wrist_height_m, 2, "m")} below the start (athlete's wrist height)`;
     this.slider.value = "1000";
     this.timeLabel.textContent = `${fmt(this.duration_s(), 2)} s`;
+    // The chart waits for the path's first frame: loading and parsing plotly on the main thread
+    // would otherwise hold back the 3D path the coach is waiting for.
+    this.chartPending = this.afterNextPathRender().then(() => this.drawChart());
+  }
+
+  private afterNextPathRender(): Promise<void> {
+    const view = this.pathView;
+    if (!view) return Promise.resolve();
+    return new Promise((resolve) => {
+      const off = view.onRender(() => {
+        off();
+        resolve();
+      });
+      view.requestRender();
+    });
+  }
+
+  /** Draws the chart again (the speed unit changed). */
+  redrawChart(): void {
+    if (!this.path) return;
+    const peak = Math.max(this.path.speed_mps[indexOfMax(this.path.speed_mps)] ?? 0, this.overlay ? (this.overlay.speed_mps[indexOfMax(this.overlay.speed_mps)] ?? 0) : 0);
+    el(this.root, "legend-max").textContent = fmt(peak * speedFactor(), 1);
+    el(this.root, "legend-unit").textContent = unitLabel();
     this.chartPending = this.drawChart();
   }
 
