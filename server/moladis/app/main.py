@@ -10,10 +10,12 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.cors import CORSMiddleware
+from starlette.middleware.gzip import GZipMiddleware
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
 from sqlalchemy.exc import DataError
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.types import ASGIApp, Receive, Scope, Send
 
 from moladis.app import __version__
 from moladis.app.api.main import api_router
@@ -88,6 +90,20 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     app.state.engine.dispose()
 
 
+class ApiGzip:
+    """GZipMiddleware for /api answers only (pure ASGI, so streaming and errors pass as they are)."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+        self.gzip = GZipMiddleware(app, minimum_size=1024, compresslevel=6)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and scope["path"].startswith("/api/"):
+            await self.gzip(scope, receive, send)
+        else:
+            await self.app(scope, receive, send)
+
+
 def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> FastAPI:
     settings = settings or get_settings()
     app = FastAPI(
@@ -113,6 +129,11 @@ def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> F
             allow_headers=["Authorization", "Content-Type"],
         )
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_upload_bytes)
+    # A throw's detail carries ~2,900 samples of trajectory as JSON (~0.5 MB); gzip makes it a
+    # fraction of that on a field connection. Precompressed static files already carry their
+    # Content-Encoding and pass through untouched.
+    # Only /api: web.py sends the build's own brotli/gzip copies with their Vary header.
+    app.add_middleware(ApiGzip)
     app.add_middleware(SecurityHeaders)  # added last: the outermost, so every answer has them
     if serve_web:
         mount_web(app, settings.web_dist)
