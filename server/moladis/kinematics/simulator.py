@@ -17,14 +17,11 @@ import math
 import numpy as np
 
 from . import quaternion as quat
+from .sensor_stage import CAPTURE_S, FINE_STEPS, derivatives, sense, sensor_rng_for
 from .sensors import DEFAULT_SENSOR, SensorModel, sensor_model
-from .types import STANDARD_GRAVITY_MPS2, ImuSamples, Truth
+from .types import ImuSamples, Truth
 
-CAPTURE_S = 6.0
-FINE_STEPS = 8  # fine-grid points per sample; second differences on it err by < 0.01 m/s^2
 SMOOTH_S = 0.03  # Gaussian smoothing of the piecewise-linear profiles (muscle force is smooth)
-EARTH_FIELD_UT = 45.0
-EARTH_DIP_DEG = 55.0  # inclination in Madrid
 
 
 def _smooth(values: np.ndarray, step_s: float) -> np.ndarray:
@@ -49,38 +46,6 @@ def _rot_y(a: np.ndarray) -> np.ndarray:
 def _rot_z(a: np.ndarray) -> np.ndarray:
     c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
     return np.stack((np.stack((c, -s, z), -1), np.stack((s, c, z), -1), np.stack((z, z, o), -1)), -2)
-
-
-def _matrix_to_quaternion(m: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) to unit quaternions, robust branch by largest diagonal."""
-    m = np.asarray(m)
-    out = np.empty(m.shape[:-2] + (4,))
-    tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
-    cases = np.stack((tr, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]), -1).argmax(-1)
-    for case in range(4):
-        sel = cases == case
-        if not np.any(sel):
-            continue
-        r = m[sel]
-        if case == 0:
-            s = np.sqrt(1.0 + r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2]) * 2
-            q = np.stack((0.25 * s, (r[:, 2, 1] - r[:, 1, 2]) / s, (r[:, 0, 2] - r[:, 2, 0]) / s,
-                          (r[:, 1, 0] - r[:, 0, 1]) / s), -1)
-        elif case == 1:
-            s = np.sqrt(1.0 + r[:, 0, 0] - r[:, 1, 1] - r[:, 2, 2]) * 2
-            q = np.stack(((r[:, 2, 1] - r[:, 1, 2]) / s, 0.25 * s, (r[:, 0, 1] + r[:, 1, 0]) / s,
-                          (r[:, 0, 2] + r[:, 2, 0]) / s), -1)
-        elif case == 2:
-            s = np.sqrt(1.0 + r[:, 1, 1] - r[:, 0, 0] - r[:, 2, 2]) * 2
-            q = np.stack(((r[:, 0, 2] - r[:, 2, 0]) / s, (r[:, 0, 1] + r[:, 1, 0]) / s, 0.25 * s,
-                          (r[:, 1, 2] + r[:, 2, 1]) / s), -1)
-        else:
-            s = np.sqrt(1.0 + r[:, 2, 2] - r[:, 0, 0] - r[:, 1, 1]) * 2
-            q = np.stack(((r[:, 1, 0] - r[:, 0, 1]) / s, (r[:, 0, 2] + r[:, 2, 0]) / s,
-                          (r[:, 1, 2] + r[:, 2, 1]) / s, 0.25 * s), -1)
-        out[sel] = q
-    out *= np.where(out[..., :1] < 0, -1.0, 1.0)
-    return out
 
 
 def _random_rotation(rng: np.random.Generator) -> np.ndarray:
@@ -172,36 +137,6 @@ def _throw_kinematics(rng: np.random.Generator, t: np.ndarray, step_s: float, re
     return build, params
 
 
-def _derivatives(x: np.ndarray, step_s: float) -> tuple[np.ndarray, np.ndarray]:
-    v = np.gradient(x, step_s, axis=0, edge_order=2)
-    a = np.empty_like(x)
-    a[1:-1] = (x[2:] - 2 * x[1:-1] + x[:-2]) / step_s**2
-    a[0], a[-1] = a[1], a[-2]
-    return v, a
-
-
-def _body_rate(rot: np.ndarray, step_s: float) -> np.ndarray:
-    """Body angular rate (n,3) rad/s from log(R[k-1]^T R[k+1]) / (2 step)."""
-    rel = np.einsum("nji,njk->nik", rot[:-2], rot[2:])
-    rv = quat.to_rotation_vector(_matrix_to_quaternion(rel)) / (2 * step_s)
-    return np.concatenate((rv[:1], rv, rv[-1:]))
-
-
-def _apply_errors(rng, value, noise, scale_sigma, cross_sigma, bias_sigma):
-    n = len(value)
-    m = np.eye(3) + np.diag(rng.normal(0.0, scale_sigma, 3))
-    m += rng.normal(0.0, cross_sigma, (3, 3)) * (1 - np.eye(3))
-    bias = rng.normal(0.0, bias_sigma, 3)
-    return value @ m.T + bias + rng.normal(0.0, noise, (n, 3))
-
-
-def _quantise(value: np.ndarray, lsb: float, clip_counts: int) -> np.ndarray:
-    counts = np.clip(np.rint(value / lsb), -clip_counts, clip_counts)
-    # Rounded to 12 decimals so the CSV reads 0.903288, not 0.9032880000000001; still the
-    # nearest float to count * LSB for every scale in the table.
-    return np.round(counts * lsb, 12)
-
-
 def simulate_throw(
     seed: int,
     sensor: str = DEFAULT_SENSOR,
@@ -231,65 +166,10 @@ def simulate_throw(
     rate_scale = 1.0
     for _ in range(4):
         hand, rot, t_rel = build(rate_scale)
-        vel, _ = _derivatives(hand, step_s)
+        vel, _ = derivatives(hand, step_s)
         peak = np.linalg.norm(vel[::FINE_STEPS], axis=1).max()
         rate_scale *= release_speed_mps / peak
     hand, rot, t_rel = build(rate_scale)
-    vel, acc = _derivatives(hand, step_s)
-    omega = _body_rate(rot, step_s)
 
-    idx = np.arange(n) * FINE_STEPS
-    rot_s, vel_s, acc_s, omega_s = rot[idx], vel[idx], acc[idx], omega[idx]
-    gravity = np.array([0.0, 0.0, STANDARD_GRAVITY_MPS2])
-    specific_force_g = np.einsum("nji,nj->ni", rot_s, acc_s + gravity) / STANDARD_GRAVITY_MPS2
-
-    sensor_rng = np.random.default_rng([seed, 0x53454E53, list(_SENSOR_INDEX).index(sensor)])
-    accel = _apply_errors(sensor_rng, specific_force_g, model.accel_noise_g, 0.003, 0.001, 0.006)
-    gyro = _apply_errors(sensor_rng, np.degrees(omega_s), model.gyro_noise_dps, 0.002, 0.001, 0.3)
-    accel_q = _quantise(accel, model.accel_g_per_lsb, model.accel_clip_counts)
-    gyro_q = _quantise(gyro, model.gyro_dps_per_lsb, model.gyro_clip_counts)
-    if ideal:
-        accel_q, gyro_q = specific_force_g, np.degrees(omega_s)
-    clipped = np.any(np.abs(np.rint(accel / model.accel_g_per_lsb)) >= model.accel_clip_counts, axis=1)
-    mag_q = None
-    if model.has_mag:
-        dip = math.radians(EARTH_DIP_DEG)
-        field_e = EARTH_FIELD_UT * np.array([math.cos(dip), 0.0, -math.sin(dip)])
-        mag = np.einsum("nji,j->ni", rot_s, field_e) + sensor_rng.normal(0.0, 1.0, 3)
-        mag += sensor_rng.normal(0.0, model.mag_noise_ut, mag.shape)
-        mag_q = _quantise(mag, model.mag_ut_per_lsb, 32767)
-        if ideal:
-            mag_q = np.einsum("nji,j->ni", rot_s, field_e)
-
-    true_time_s = np.arange(n) * period_s
-    # The MCU stamps each reading when it reads it: microsecond clock, tens of microseconds late.
-    stamp_s = true_time_s + np.abs(sensor_rng.normal(0.0, 40e-6, n))
-    stamp_s = np.maximum.accumulate(np.round(stamp_s * 1e6)) / 1e6
-    if ideal:
-        stamp_s = true_time_s
-
-    position = hand[idx] - hand[0]
-    speed = np.linalg.norm(vel_s, axis=1)
-    k = int(np.argmax(speed))
-    v = vel_s[k]
-    truth = Truth(
-        time_s=true_time_s,
-        position_m=position,
-        velocity_mps=vel_s,
-        speed_mps=speed,
-        peak_speed_mps=float(speed[k]),
-        peak_time_s=float(true_time_s[k]),
-        peak_index=k,
-        release_position_m=position[k].copy(),
-        release_height_m=float(position[k, 2]),
-        release_angle_deg=float(math.degrees(math.atan2(v[2], math.hypot(v[0], v[1])))),
-        clipped_ms=float(clipped.sum() * period_s * 1e3),
-        quaternion_wxyz=_matrix_to_quaternion(rot_s),
-        params=dict(params, sensor=sensor, seed=seed, release_speed_mps=release_speed_mps,
-                    peak_accel_g=float(np.linalg.norm(specific_force_g, axis=1).max()),
-                    peak_gyro_dps=float(np.degrees(np.linalg.norm(omega_s, axis=1)).max())),
-    )
-    return ImuSamples(stamp_s, accel_q, gyro_q, mag_q), truth
-
-
-_SENSOR_INDEX = ("lsm9ds1_8g", "lsm9ds1_16g", "bmi270", "lsm6dso32", "highg")
+    params = dict(params, sensor=sensor, seed=seed, release_speed_mps=release_speed_mps)
+    return sense(model, sensor_rng_for(seed, sensor), step_s, FINE_STEPS, hand, rot, ideal=ideal, params=params)
