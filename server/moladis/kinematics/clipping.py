@@ -19,7 +19,7 @@ seeds 100-123, see bench/accuracy.md for the benchmark seeds).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,21 +36,31 @@ CLIP_ANY_RANGE_MIN_G = 2.0
 CLIP_ANY_RANGE_SAMPLES = 5
 CLIP_ANY_RANGE_MIN_LSB = 1000
 MERGE_GAP_S = 0.10  # clipped stretches closer than this share one fit
-FIT_MARGIN_S = 0.10  # unclipped data on each side of a stretch used by the fit
-SLOPE_RIDGE = 1e-3  # per row, on the drift terms: keeps them from soaking up noise
-POOR_FIT_RMS_G = 0.6  # fit residual above this: flag clip_fit_poor
-# The residual hardly predicts the error; the clipped duration does (benchmark: median error
-# 0.6 % for 200-400 ms stretches, 5 % beyond 550 ms). Longer than this: flag clip_fit_poor.
-LONG_STRETCH_S = 0.5
+POOR_FIT_RMS_G = 0.6  # held-out residual of the chosen model above this: flag clip_fit_poor
+@dataclass
+class StretchFit:
+    """What the model selection decided for one merged clipped stretch."""
+
+    start: int  # first and last clipped sample (indices into the capture)
+    end: int
+    model: str  # the chosen candidate, or "none" (fell back: clipped samples left at the level)
+    heldout_rms_g: float  # the chosen candidate's residual on held-out unclipped samples
+    # Every candidate the cross-validation accepted: {name: accelerometer rows start..end}.
+    alternatives: dict = field(default_factory=dict)
+    scores: dict = field(default_factory=dict)  # {name: held-out RMS g} for every candidate tried
+    end_scale: float = 0.0  # the closing still rescaled the excess over the clip level by 1 + this
+    end_scale_doubt: float = 0.0
 
 
 @dataclass
 class ClipReport:
     mask: np.ndarray  # (N, 3) True where the axis was saturated
     level_g: np.ndarray  # (3, 2) saturation level per axis, [negative, positive]; 0 = none
-    fit_rms_g: float = 0.0  # worst fit residual over the stretches
+    fit_rms_g: float = 0.0  # worst held-out residual over the stretches
     longest_stretch_s: float = 0.0  # longest merged clipped stretch, first to last sample
     lever_arm_m: list[np.ndarray] | None = None
+    stretches: list[StretchFit] = field(default_factory=list)
+    fell_back: bool = False  # some stretch had no model that predicted: left at the clip level
 
 
 def detect_clipping(accel_g: np.ndarray, accel_range_g: float) -> ClipReport:
@@ -94,20 +104,186 @@ def angular_acceleration(time_s: np.ndarray, gyro_rps: np.ndarray) -> np.ndarray
     return alpha
 
 
-def solve_ridge(a: np.ndarray, y: np.ndarray, ridge: float) -> np.ndarray:
-    """Normal equations (A^T A + ridge on columns 6..) x = A^T y, Jacobi-scaled, Cholesky.
 
-    Written the way the firmware does it: accumulate the 15x15 system, scale by its diagonal
-    (the columns differ by ~100x in size), factor. Scaling keeps float32 factoring stable.
-    """
+# --- Reconstruction: candidate models chosen by how well they predict held-out samples ---------
+#
+# For a point at lever arm r (body frame) on a body turning at w (the gyroscope, which does not
+# saturate), the specific force is  f = w x (w x r) + w' x r + a_other  [g, body frame], linear
+# in the unknowns. A real arm is not one rigid body about one fixed pivot, so `a_other` and r
+# are modelled at increasing complexity, and the data decide how much complexity they support:
+# each candidate is fitted on unclipped samples away from the stretch and scored on the ones it
+# did not see (a band next to the stretch, where the force is closest to what clipped, and the
+# unclipped axes inside the stretch). The simplest candidate that predicts about as well as the
+# best is used; the others that also predicted are kept for the interval. A candidate whose
+# lever arm leaves the body's reach, or that predicts worse than FALLBACK_RMS_G, is refused; if
+# none is left the clipped samples stay at the clip level (fall back rather than invent).
+
+# name: (columns, parameter count). Columns: arm r0, body-frame offset b0, earth-frame pivot
+# acceleration c0 (rotated into the body frame), then their drifts in normalised time tau.
+CANDIDATES: dict[str, tuple[tuple[str, ...], int]] = {
+    "arm+offset": (("r", "b"), 6),
+    "arm+pivot": (("r", "c"), 6),
+    "arm+offset+pivot": (("r", "b", "c"), 9),
+    "drifting arm+offset": (("r", "b", "tr", "tb"), 12),
+    "drifting arm+pivot": (("r", "c", "tc", "tr", "ttr"), 15),
+}
+FIT_WINDOWS_S = (0.10, 0.25)  # unclipped data fitted on each side, beyond the held-out band
+HELDOUT_BAND_FRACTION = 0.25  # of the stretch's duration, held out on each side ...
+HELDOUT_BAND_S = (0.03, 0.10)  # ... within these limits
+ACCEPT_RATIO = 1.5  # a candidate predicts "as well" if its held-out RMS <= 1.5 x best + ...
+ACCEPT_FLOOR_G = 0.05  # ... a noise floor (sensor noise x a few)
+FALLBACK_RMS_G = 2.0  # no candidate predicts held-out samples better: leave the clip alone
+ARM_REACH_M = 2.0  # shoulder-axis offset + arm + hand: a fitted lever arm beyond this is invented
+ARM_DRIFT_M = 0.4  # the arm may bend/extend this much over a stretch, no more
+PICK_BEST = True
+DRIFT_RIDGE = 1e-3
+RIDGE = 1e-6  # relative, after scaling the normal matrix to a unit diagonal: conditioning only
+
+
+def _columns(kind: str, lever, rt, eye, tau):
+    if kind == "r":
+        return lever
+    if kind == "b":
+        return eye
+    if kind == "c":
+        return rt
+    if kind == "tr":
+        return tau * lever
+    if kind == "tb":
+        return tau * eye
+    if kind == "tc":
+        return tau * rt
+    if kind == "ttr":
+        return tau * tau * lever
+    raise ValueError(kind)
+
+
+def solve_least_squares(a: np.ndarray, y: np.ndarray, n_fixed: int | None = None) -> np.ndarray:
+    """Normal equations, scaled to a unit diagonal (columns differ ~100x), Cholesky.
+
+    Columns from `n_fixed` on are drift terms: a ridge of DRIFT_RIDGE per row keeps them from
+    soaking up noise. Written the way the firmware does it: accumulate the p x p system, scale,
+    factor."""
     normal = a.T @ a
-    normal[6:, 6:] += ridge * np.eye(a.shape[1] - 6)
+    if n_fixed is not None and n_fixed < a.shape[1]:
+        normal[n_fixed:, n_fixed:] += DRIFT_RIDGE * len(y) * np.eye(a.shape[1] - n_fixed)
     rhs = a.T @ y
     scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
-    scaled = normal * scale[:, None] * scale[None, :]
-    chol = np.linalg.cholesky(scaled + 1e-12 * np.eye(len(scale)))
+    scaled = normal * scale[:, None] * scale[None, :] + RIDGE * np.eye(len(scale))
+    chol = np.linalg.cholesky(scaled)
     z = np.linalg.solve(chol.T, np.linalg.solve(chol, rhs * scale))
     return z * scale
+
+
+def _n_fixed(kinds) -> int:
+    return 3 * sum(1 for k in kinds if not k.startswith("t"))
+
+
+def _arm_ok(kinds, solution, tau_gap) -> bool:
+    """The lever arm r(tau) over the stretch stays within reach and drifts no more than a body can."""
+    parts = dict(zip(kinds, solution.reshape(-1, 3)))
+    r = parts["r"][None, :] + tau_gap[:, None] * parts.get("tr", np.zeros(3))
+    r = r + (tau_gap**2)[:, None] * parts.get("ttr", np.zeros(3))
+    return bool(np.linalg.norm(r, axis=1).max() <= ARM_REACH_M
+                and np.linalg.norm(r - parts["r"], axis=1).max() <= ARM_DRIFT_M)
+
+
+def _fit_stretch(accel_g, mask, time_s, gyro_rps, alpha, rot, s: int, e: int):
+    """(StretchFit, {name: model rows lo..hi}, lo, hi) for the clipped stretch s..e."""
+    t = time_s
+    duration = float(t[e] - t[s])
+    band = float(np.clip(HELDOUT_BAND_FRACTION * duration, *HELDOUT_BAND_S))
+    outer = band + max(FIT_WINDOWS_S)
+    lo = int(np.searchsorted(t, t[s] - outer))
+    hi = int(np.searchsorted(t, t[e] + outer, side="right"))
+    tt = t[lo:hi]
+    sw = _skew(gyro_rps[lo:hi])
+    lever = (sw @ sw + _skew(alpha[lo:hi])) / STANDARD_GRAVITY_MPS2
+    rt = np.transpose(rot[lo:hi], (0, 2, 1))  # earth -> body
+    eye = np.broadcast_to(np.eye(3), lever.shape)
+    half = 0.5 * duration + outer
+    tau = ((tt - 0.5 * (t[s] + t[e])) / half)[:, None, None]
+    target = accel_g[lo:hi] - rt[:, :, 2]  # minus gravity's direction (z column of R^T)
+    ok = ~mask[lo:hi]
+    # Distance (s) of each sample outside the stretch; 0 inside.
+    gap_dist = np.maximum(np.maximum(t[s] - tt, tt - t[e]), 0.0)
+    inside_band = gap_dist <= band
+    heldout = ok & inside_band[:, None]
+    tau_gap = tau[(tt >= t[s]) & (tt <= t[e]), 0, 0]
+    designs = {name: np.concatenate([_columns(k, lever, rt, eye, tau) for k in kinds], axis=2)
+               for name, (kinds, _) in CANDIDATES.items()}
+    scores: dict[str, float] = {}
+    windows: dict[str, float] = {}
+    for name, (kinds, p) in CANDIDATES.items():
+        for window in FIT_WINDOWS_S:
+            train = ok & (~inside_band & (gap_dist <= band + window))[:, None]
+            if np.count_nonzero(train) < 4 * p or not heldout.any():
+                continue
+            sol = solve_least_squares(designs[name][train], target[train], _n_fixed(kinds))
+            if not _arm_ok(kinds, sol, tau_gap):
+                continue
+            resid = designs[name][heldout] @ sol - target[heldout]
+            key = f"{name} {window:g}s"
+            scores[key] = float(np.sqrt(np.mean(resid**2)))
+            windows[key] = (name, window)
+    fit = StretchFit(start=s, end=e, model="none", heldout_rms_g=float("nan"), scores=scores)
+    if not scores:
+        return fit, {}, lo, hi, None
+    floor_score = min(scores.values())
+    if floor_score > FALLBACK_RMS_G:
+        accepted = list(scores)  # none predicts: not applied, only the interval's upper side
+    else:
+        accepted = [n for n, v in scores.items() if v <= ACCEPT_RATIO * floor_score + ACCEPT_FLOOR_G]
+    accepted.sort(key=lambda n: scores[n] if PICK_BEST else (CANDIDATES[windows[n][0]][1], scores[n]))
+    models = {}
+    arm = None
+    for key in accepted:
+        name, window = windows[key]
+        kinds = CANDIDATES[name][0]
+        fit_rows = ok & (gap_dist <= window)[:, None]
+        sol = solve_least_squares(designs[name][fit_rows], target[fit_rows], _n_fixed(kinds))
+        if not _arm_ok(kinds, sol, tau_gap):
+            continue
+        models[key] = np.einsum("mij,j->mi", designs[name], sol) + rt[:, :, 2]
+        if arm is None:
+            arm = sol[:3]
+    if not models:
+        return fit, {}, lo, hi, None
+    if floor_score > FALLBACK_RMS_G:
+        fit.heldout_rms_g = floor_score
+        return fit, models, lo, hi, None
+    fit.model = next(iter(models))
+    fit.heldout_rms_g = scores[fit.model]
+    return fit, models, lo, hi, arm
+
+
+def _apply_model(fixed, accel_g, mask, level_g, model_rows, lo):
+    """Replace the clipped axis samples in lo.. by the model, never below the clip level."""
+    out = fixed.copy()
+    clipped = mask[lo:lo + len(model_rows)]
+    for axis in range(3):
+        rows = np.flatnonzero(clipped[:, axis])
+        if not len(rows):
+            continue
+        sign = np.sign(accel_g[lo + rows, axis])
+        floor = level_g[axis, (sign > 0).astype(int)]
+        # The truth is at least as large as the saturated reading, and has its sign.
+        out[lo + rows, axis] = sign * np.maximum(sign * model_rows[rows, axis], floor)
+    return out
+
+
+def merged_stretches(mask: np.ndarray, time_s: np.ndarray) -> list[list[int]]:
+    any_clip = mask.any(axis=1)
+    if not any_clip.any():
+        return []
+    stretches = runs(any_clip)
+    merged = [list(stretches[0])]
+    for s, e in stretches[1:]:
+        if time_s[s] - time_s[merged[-1][1]] < MERGE_GAP_S:
+            merged[-1][1] = e
+        else:
+            merged.append([s, e])
+    return merged
 
 
 def reconstruct_clipped(
@@ -117,52 +293,81 @@ def reconstruct_clipped(
     gyro_rps: np.ndarray,
     rot_body_to_earth: np.ndarray,
 ) -> np.ndarray:
-    """Accelerometer with the clipped axis samples replaced by the lever-arm model."""
+    """Accelerometer with the clipped axis samples replaced by the chosen model of each stretch.
+
+    `report.stretches[i].alternatives` gets, for every candidate the cross-validation accepted,
+    the accelerometer rows start..end it gives (the interval is their spread)."""
     fixed = accel_g.copy()
-    any_clip = report.mask.any(axis=1)
-    if not any_clip.any():
+    merged = merged_stretches(report.mask, time_s)
+    if not merged:
         return fixed
-    stretches = runs(any_clip)
-    merged = [list(stretches[0])]
-    for s, e in stretches[1:]:
-        if time_s[s] - time_s[merged[-1][1]] < MERGE_GAP_S:
-            merged[-1][1] = e
-        else:
-            merged.append([s, e])
-    n = len(time_s)
     alpha = angular_acceleration(time_s, gyro_rps)
-    arms = []
-    worst = 0.0
+    arms, fits, worst = [], [], 0.0
     for s, e in merged:
-        lo = int(np.searchsorted(time_s, time_s[s] - FIT_MARGIN_S))
-        hi = int(np.searchsorted(time_s, time_s[e] + FIT_MARGIN_S, side="right"))
-        lo, hi = max(lo, 0), min(hi, n)
-        w = gyro_rps[lo:hi]
-        sw = _skew(w)
-        lever = (sw @ sw + _skew(alpha[lo:hi])) / STANDARD_GRAVITY_MPS2  # (m, 3, 3) acting on r
-        rt = np.transpose(rot_body_to_earth[lo:hi], (0, 2, 1))  # earth -> body
-        tau = (time_s[lo:hi] - 0.5 * (time_s[s] + time_s[e]))[:, None, None]
-        # Columns: r0, c''0, c''1, r1, r2 (3 each).
-        design = np.concatenate((lever, rt, tau * rt, tau * lever, tau * tau * lever), axis=2)
-        target = accel_g[lo:hi] - rt[:, :, 2]  # minus gravity's direction (z column of R^T)
-        ok = ~report.mask[lo:hi]
-        a_rows, y_rows = design[ok], target[ok]
-        # Ridge on the slope terms only; sqrt weighting by row count keeps it scale-free.
-        solution = solve_ridge(a_rows, y_rows, SLOPE_RIDGE * len(y_rows))
-        model = np.einsum("mij,j->mi", design, solution) + rt[:, :, 2]
-        if len(y_rows):
-            worst = max(worst, float(np.sqrt(np.mean((a_rows @ solution - y_rows) ** 2))))
-        arms.append(solution[:3])
-        clipped = report.mask[lo:hi]
-        for axis in range(3):
-            rows = np.flatnonzero(clipped[:, axis])
-            if not len(rows):
-                continue
-            sign = np.sign(accel_g[lo + rows, axis])
-            floor = report.level_g[axis, (sign > 0).astype(int)]
-            # The truth is at least as large as the saturated reading, and has its sign.
-            fixed[lo + rows, axis] = sign * np.maximum(sign * model[rows, axis], floor)
+        fit, models, lo, hi, arm = _fit_stretch(accel_g, report.mask, time_s, gyro_rps, alpha,
+                                                rot_body_to_earth, s, e)
+        fits.append((fit, models, lo))
+        if arm is not None:
+            arms.append(arm)
+        if fit.model != "none":
+            fixed = _apply_model(fixed, accel_g, report.mask, report.level_g, models[fit.model], lo)
+            worst = max(worst, fit.heldout_rms_g)
+        else:
+            report.fell_back = True
+    for fit, models, lo in fits:
+        for name, rows in models.items():
+            variant = _apply_model(fixed, accel_g, report.mask, report.level_g, rows, lo)
+            fit.alternatives[name] = variant[fit.start:fit.end + 1]
+        report.stretches.append(fit)
     report.fit_rms_g = worst
     report.longest_stretch_s = max(float(time_s[e] - time_s[s]) for s, e in merged)
     report.lever_arm_m = arms
     return fixed
+
+
+END_SCALE_BOUNDS = (-0.6, 0.6)  # the end still may rescale the reconstructed excess this much
+
+
+def excess_over_level(fixed_rows, raw_rows, mask_rows):
+    """Body-frame part of the reconstruction above the clip level (zero on unclipped axes)."""
+    return np.where(mask_rows, fixed_rows - raw_rows, 0.0)
+
+
+def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch) -> float:
+    """How much to rescale one stretch's reconstructed excess so the athlete ends at rest.
+
+    Velocity is zero at the closing still. Forward-integrated, the velocity left there is drift
+    (bias, tilt: a few tenths of m/s) plus what the reconstruction got wrong; the excess over
+    the clip level, rotated to the earth frame, says in which direction a wrong excess shows.
+    Least squares on that one scale factor, bounded: the ending is physics every generator
+    shares, not a shape of the motion."""
+    s, e = stretch
+    motion = runs(~still)
+    run = next(((a, b) for a, b in motion if a <= s and e <= b), None)
+    if run is None or run[1] + 1 >= len(time_s):
+        return 0.0, 0.0  # no still after the stretch: nothing to calibrate against
+    a, b = run
+    lo, hi = max(a - 1, 0), b + 1
+    acc = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_fixed_g[lo:hi + 1]) - [0, 0, 1])
+    dt = np.diff(time_s[lo:hi + 1])
+    left = (0.5 * (acc[1:] + acc[:-1]) * dt[:, None]).sum(axis=0)
+    ex = excess_over_level(accel_fixed_g[s:e + 1], accel_raw_g[s:e + 1], mask[s:e + 1])
+    ex_e = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[s:e + 1], ex)
+    j = (0.5 * (ex_e[1:] + ex_e[:-1]) * np.diff(time_s[s:e + 1])[:, None]).sum(axis=0)
+    jj = float(j @ j)
+    if jj <= 1e-12:
+        return 0.0, 0.0
+    beta = float(np.clip(-(j @ left) / jj, *END_SCALE_BOUNDS))
+    # What the scale could not explain is drift, or a wrong shape: in scale units, its doubt.
+    doubt = float(np.linalg.norm(left + beta * j) / np.sqrt(jj))
+    return beta, min(doubt, END_SCALE_BOUNDS[1])
+
+
+def end_scaled(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch):
+    """(accelerometer with the stretch's excess rescaled, scale, doubt of the scale)."""
+    s, e = stretch
+    beta, doubt = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch)
+    out = accel_fixed_g.copy()
+    rows = slice(s, e + 1)
+    out[rows] += beta * excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], mask[rows])
+    return out, beta, doubt

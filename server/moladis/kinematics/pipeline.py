@@ -7,7 +7,9 @@ import math
 import numpy as np
 
 from . import quaternion as quat
-from .clipping import LONG_STRETCH_S, POOR_FIT_RMS_G, detect_clipping, reconstruct_clipped
+from .clipping import POOR_FIT_RMS_G, detect_clipping, reconstruct_clipped
+from .interval import calibrate_to_end_still
+from .interval import noise_half_width_mps, peak_interval
 from .integration import integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
 from .stationary import (
@@ -20,6 +22,7 @@ from .stationary import (
 )
 from .types import STANDARD_GRAVITY_MPS2, ImuSamples, KinematicsResult
 
+POOR_WIDTH = 0.08  # peak-speed range wider than 8 % of the speed: flag clip_fit_poor
 MIN_STILL_START_S = 0.30  # shorter: gyro bias and initial tilt are not trustworthy
 MIN_STILL_END_S = 0.20
 MIN_SAMPLES = 16
@@ -132,12 +135,12 @@ def process_moladis(
     rot = quat.to_matrix(q)
 
     accel_fixed = reconstruct_clipped(accel, clip, t, gyro_rps, rot) if reconstruct else accel
+    if reconstruct:
+        accel_fixed = calibrate_to_end_still(accel_fixed, accel, clip, rot, t, still)
     clipped_any = clip.mask.any(axis=1)
     clipped_ms = float(np.sum(dt[clipped_any]) * 1e3)
     if clipped_any.any():
         flags.append("accel_clipped")
-        if reconstruct and (clip.fit_rms_g > POOR_FIT_RMS_G or clip.longest_stretch_s > LONG_STRETCH_S):
-            flags.append("clip_fit_poor")
 
     accel_earth = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_fixed) - [0.0, 0.0, 1.0])
     if zupt_still is not None:
@@ -146,7 +149,17 @@ def process_moladis(
     position = integrate_position(velocity, t)
     speed = np.linalg.norm(velocity, axis=1)
     k, peak, peak_t, height, angle = release_metrics(t, position, velocity, speed)
+    noise = noise_half_width_mps(accel[first], t, still)
+    low, high = peak_interval(peak, accel_fixed, accel, clip, rot, t, still, velocity, noise)
+    reconstructed = reconstruct and any(f.model != "none" for f in clip.stretches)
+    # Honest about it: nothing predicted the held-out samples, or the range is too wide to act on.
+    if reconstruct and clipped_any.any() and (
+            clip.fell_back or clip.fit_rms_g > POOR_FIT_RMS_G or high - low > POOR_WIDTH * max(peak, 1e-9)):
+        flags.append("clip_fit_poor")
+    global LAST_DEBUG
+    LAST_DEBUG = dict(accel_earth=accel_earth, still=still, t=t, clip=clip, rot=rot, accel_fixed=accel_fixed, accel=accel)
     return KinematicsResult(
+        peak_speed_low_mps=max(0.0, low), peak_speed_high_mps=high, peak_speed_reconstructed=reconstructed,
         time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,
         peak_speed_mps=peak, peak_time_s=peak_t, release_height_m=height, release_angle_deg=angle,
         clipped_ms=clipped_ms, flags=flags, method="moladis", peak_index=k, quaternion_wxyz=q,

@@ -6,14 +6,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-PIPELINE_VERSION = "moladis-1.4"
+PIPELINE_VERSION = "moladis-1.5"
 STANDARD_GRAVITY_MPS2 = 9.80665
 
 # User-visible quality flags. The codes are stable API (the web and the database store them);
 # the sentences are what a coach reads. `{clipped_ms}` is filled in by `flag_message`.
 FLAG_MESSAGES: dict[str, str] = {
-    "accel_clipped": "accelerometer clipped for {clipped_ms:.0f} ms — speed reconstructed",
-    "clip_fit_poor": "the accelerometer clipped too long to reconstruct well — peak speed may be off by several %",
+    "accel_clipped": "accelerometer clipped for {clipped_ms:.0f} ms — peak speed reconstructed, shown with its range",
+    "clip_fit_poor": "the clipped stretch could not be reconstructed reliably — trust the speed range, not the single number",
     "gyro_over_range": "gyroscope went over range — orientation and speed are unreliable",
     "no_still_start": "no still period at the start — hold the device still for 1 s before the throw",
     "no_still_end": "no still period at the end — velocity drift could not be removed",
@@ -92,6 +92,10 @@ class KinematicsResult:
     method: str = "moladis"
     peak_index: int = 0
     quaternion_wxyz: np.ndarray | None = None  # (N, 4) body -> earth, for diagnostics and views
+    # Where the true peak may lie (interval.py); = peak -+ sensor noise when nothing clipped.
+    peak_speed_low_mps: float = float("nan")
+    peak_speed_high_mps: float = float("nan")
+    peak_speed_reconstructed: bool = False  # clipped samples were replaced by a fitted model
 
     def summary(self) -> dict:
         """The JSON object printed by `moladis process`."""
@@ -101,6 +105,9 @@ class KinematicsResult:
             "samples": int(len(self.time_s)),
             "duration_s": round(float(self.time_s[-1] - self.time_s[0]), 6) if len(self.time_s) else 0.0,
             "peak_speed_mps": round(self.peak_speed_mps, 4),
+            "peak_speed_low_mps": round(self.peak_speed_low_mps, 4),
+            "peak_speed_high_mps": round(self.peak_speed_high_mps, 4),
+            "peak_speed_reconstructed": bool(self.peak_speed_reconstructed),
             "peak_time_s": round(self.peak_time_s, 6),
             "release_height_m": round(self.release_height_m, 4),
             "release_angle_deg": round(self.release_angle_deg, 3),

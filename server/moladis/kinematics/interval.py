@@ -1,0 +1,79 @@
+"""The peak-speed interval: how far the peak could move given what the data could not pin down.
+
+Two sources, both measured on the capture itself, never a fixed +-x %:
+- clip reconstruction: every model the cross-validation accepted gives its own peak (their
+  spread), and the chosen model's residual on held-out unclipped samples, applied as a bias of
+  either sign on the clipped axes, moves the peak by `RESIDUAL_Z` x that residual's effect.
+  A stretch that fell back (left at the clip level) spans from the left-alone peak (the clip
+  level is a lower bound of the truth) to the highest peak any in-reach model gives.
+- sensor noise: white accelerometer noise (its spread on the opening still) integrated over the
+  motion, as a random walk; this is the whole interval when nothing clipped.
+Velocity is linear in the acceleration, so each alternative costs one integration of its
+difference from the chosen reconstruction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .clipping import end_scaled, excess_over_level
+from .integration import zupt_velocity
+from .types import STANDARD_GRAVITY_MPS2
+
+RESIDUAL_Z = 1.0  # the held-out residual is already a one-sided prediction error
+NOISE_Z = 2.0  # two sigma of the noise random walk
+
+
+def _peak_with(delta_body_g, rows, rot, time_s, still, velocity):
+    """Peak speed when the accelerometer rows `rows` change by `delta_body_g`."""
+    delta = np.zeros((len(time_s), 3))
+    delta[rows] = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[rows], delta_body_g)
+    dv = zupt_velocity(delta, time_s, still)
+    return float(np.linalg.norm(velocity + dv, axis=1).max())
+
+
+def noise_half_width_mps(accel_still_g: np.ndarray, time_s: np.ndarray, still: np.ndarray) -> float:
+    if len(accel_still_g) < 3:
+        return 0.0
+    sigma_g = float(np.mean(np.std(accel_still_g, axis=0)))
+    period_s = float(np.median(np.diff(time_s)))
+    moving_s = float(np.count_nonzero(~still) * period_s)
+    return NOISE_Z * sigma_g * STANDARD_GRAVITY_MPS2 * float(np.sqrt(moving_s * period_s))
+
+
+def peak_interval(peak_mps, accel_fixed_g, accel_raw_g, clip, rot, time_s, still, velocity, noise_mps):
+    """(low, high) m/s around `peak_mps`."""
+    down = up = 0.0
+    for fit in clip.stretches:
+        rows = slice(fit.start, fit.end + 1)
+        base = accel_fixed_g[rows]
+        peaks = [_peak_with(alt - base, rows, rot, time_s, still, velocity) for alt in fit.alternatives.values()]
+        if fit.model != "none" and np.isfinite(fit.heldout_rms_g):
+            mask = clip.mask[rows]
+            unit = np.where(mask, np.sign(accel_raw_g[rows]), 0.0) * fit.heldout_rms_g * RESIDUAL_Z
+            peaks += [_peak_with(unit, rows, rot, time_s, still, velocity),
+                      _peak_with(-unit, rows, rot, time_s, still, velocity)]
+        if peaks:
+            down += max(0.0, peak_mps - min(peaks))
+            up += max(0.0, max(peaks) - peak_mps)
+    return peak_mps - down - noise_mps, peak_mps + up + noise_mps
+
+
+def calibrate_to_end_still(accel_fixed_g, accel_raw_g, clip, rot, time_s, still):
+    """Each reconstructed stretch (and each accepted alternative) rescaled so the athlete ends at
+    rest (clipping.end_still_scale). The scale's doubt becomes two more alternatives."""
+    for fit in clip.stretches:
+        stretch = (fit.start, fit.end)
+        rows = slice(fit.start, fit.end + 1)
+        for name, alt in list(fit.alternatives.items()):
+            variant = accel_fixed_g.copy()
+            variant[rows] = alt
+            fit.alternatives[name] = end_scaled(variant, accel_raw_g, clip.mask, rot, time_s, still, stretch)[0][rows]
+        if fit.model == "none":
+            continue
+        accel_fixed_g, beta, doubt = end_scaled(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, stretch)
+        fit.end_scale, fit.end_scale_doubt = beta, doubt
+        excess = excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], clip.mask[rows]) / (1.0 + beta)
+        for sign in (-1.0, 1.0):
+            fit.alternatives[f"end scale {sign * doubt:+.2f}"] = accel_fixed_g[rows] + sign * doubt * excess
+    return accel_fixed_g
