@@ -25,7 +25,11 @@ class CaptureCsvError(ValueError):
 
 
 def read_capture_csv(path: str | Path, *, min_samples: int = 2) -> ImuSamples:
-    """Every error names the line and column (1-based) where the file stops making sense."""
+    """Every error names the line and column (1-based) where the file stops making sense.
+
+    A row identical to the one before it (same time, same values) is dropped and counted in
+    `duplicates_dropped` (the pipeline flags `duplicate_samples`); the same time with different
+    values is an error."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
@@ -58,6 +62,7 @@ def read_capture_csv(path: str | Path, *, min_samples: int = 2) -> ImuSamples:
         )
     ncol = len(header)
     rows: list[list[float]] = []
+    duplicates = 0
     last_line = 1
     for lineno, line in enumerate(lines[1:], start=2):
         if not line.strip():
@@ -89,6 +94,9 @@ def read_capture_csv(path: str | Path, *, min_samples: int = 2) -> ImuSamples:
                     f"expected a finite number, got {field.strip()!r}"
                 )
             row.append(value)
+        if rows and row == rows[-1]:
+            duplicates += 1  # recorders repeat a row exactly (x-io's short walk: 205 times)
+            continue
         if rows and row[0] <= rows[-1][0]:
             raise CaptureCsvError(
                 f"{path}: line {lineno}, column 1 (time_s): time must increase, "
@@ -102,7 +110,9 @@ def read_capture_csv(path: str | Path, *, min_samples: int = 2) -> ImuSamples:
         )
     data = np.array(rows)
     mag = data[:, 7:10] if ncol == 10 else None
-    return ImuSamples(data[:, 0], data[:, 1:4], data[:, 4:7], mag)
+    samples = ImuSamples(data[:, 0], data[:, 1:4], data[:, 4:7], mag)
+    samples.duplicates_dropped = duplicates
+    return samples
 
 
 def _write(path: str | Path, columns: tuple[str, ...], data: np.ndarray, exact: bool = False) -> None:

@@ -89,7 +89,7 @@ def process_moladis(
     (the opening still always counts); 0 = every still run, as for throws."""
     t = samples.time_s
     n = len(t)
-    flags: list[str] = []
+    flags: list[str] = ["duplicate_samples"] if samples.duplicates_dropped else []
     dt = np.empty(n)
     dt[1:] = np.diff(t)
     dt[0] = dt[1]
@@ -156,8 +156,6 @@ def process_moladis(
     if reconstruct and clipped_any.any() and (
             clip.fell_back or clip.fit_rms_g > POOR_FIT_RMS_G or high - low > POOR_WIDTH * max(peak, 1e-9)):
         flags.append("clip_fit_poor")
-    global LAST_DEBUG
-    LAST_DEBUG = dict(accel_earth=accel_earth, still=still, t=t, clip=clip, rot=rot, accel_fixed=accel_fixed, accel=accel)
     return KinematicsResult(
         peak_speed_low_mps=max(0.0, low), peak_speed_high_mps=high, peak_speed_reconstructed=reconstructed,
         time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,

@@ -19,6 +19,7 @@ FLAG_MESSAGES: dict[str, str] = {
     "no_still_end": "no still period at the end — velocity drift could not be removed",
     "mag_disturbed": "magnetic field disturbed — heading taken from the gyroscope only",
     "capture_too_short": "capture is too short to analyse",
+    "duplicate_samples": "the recorder repeated some rows exactly — the repeats were dropped",
 }
 
 
@@ -34,6 +35,7 @@ class ImuSamples:
     accel_g: np.ndarray  # (N, 3) specific force
     gyro_dps: np.ndarray  # (N, 3)
     mag_uT: np.ndarray | None = None  # (N, 3) or None
+    duplicates_dropped: int = 0  # exact repeated rows the reader dropped
 
     def __post_init__(self) -> None:
         self.time_s = np.asarray(self.time_s, dtype=float)
@@ -74,7 +76,7 @@ class Calibration:
         if samples.mag_uT is not None:
             soft = np.asarray(self.mag_soft_iron, dtype=float)
             mag = (samples.mag_uT - np.asarray(self.mag_hard_iron_uT)) @ soft.T
-        return ImuSamples(samples.time_s, accel, gyro, mag)
+        return ImuSamples(samples.time_s, accel, gyro, mag, samples.duplicates_dropped)
 
 
 @dataclass

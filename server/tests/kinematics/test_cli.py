@@ -12,8 +12,12 @@ def test_simulate_then_process(tmp_path, capsys):
     assert main(["process", str(cap), "--out", str(traj)]) == 0
     summary = json.loads(capsys.readouterr().out)
     for key in ("peak_speed_mps", "peak_time_s", "release_height_m", "release_angle_deg",
-                "clipped_ms", "flags", "samples"):
+                "clipped_ms", "flags", "samples", "peak_speed_low_mps", "peak_speed_high_mps",
+                "peak_speed_reconstructed"):
         assert key in summary
+    assert summary["peak_speed_low_mps"] < summary["peak_speed_mps"] < summary["peak_speed_high_mps"]
+    assert summary["peak_speed_reconstructed"] is True  # seed 3 clips for ~200 ms
+    assert summary["pipeline_version"] == "moladis-1.5"
     assert summary["samples"] == sim["samples"] == 2856
     assert abs(summary["peak_speed_mps"] / sim["peak_speed_mps"] - 1) < 0.03
     lines = traj.read_text().splitlines()
@@ -83,3 +87,30 @@ def test_simulate_help_lists_sensor_models(capsys):
     help_text = capsys.readouterr().out
     for name in ("lsm9ds1_8g", "lsm9ds1_16g", "bmi270", "lsm6dso32", "highg"):
         assert name in help_text
+
+
+def test_exact_duplicate_rows_are_dropped_and_flagged(tmp_path, capsys):
+    """x-io's short walk repeats rows exactly: drop them, say so, keep going."""
+    cap, traj = tmp_path / "cap.csv", tmp_path / "traj.csv"
+    assert main(["simulate", "--seed", "3", "--out", str(cap), "--truth", str(tmp_path / "truth.csv")]) == 0
+    capsys.readouterr()
+    lines = cap.read_text().splitlines()
+    doubled = lines[:1] + [row for k, row in enumerate(lines[1:]) for _ in range(2 if k % 50 == 7 else 1)]
+    dup = tmp_path / "dup.csv"
+    dup.write_text("\n".join(doubled) + "\n")
+    assert main(["process", str(cap), "--out", str(traj)]) == 0
+    clean = json.loads(capsys.readouterr().out)
+    assert main(["process", str(dup), "--out", str(traj)]) == 0
+    dropped = json.loads(capsys.readouterr().out)
+    assert dropped["samples"] == clean["samples"]
+    assert dropped["flags"] == ["duplicate_samples"] + clean["flags"]
+    assert dropped["peak_speed_mps"] == clean["peak_speed_mps"]
+
+
+def test_same_time_different_values_is_still_an_error(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps\n0,1,0,0,0,0,0\n0.1,1,0,0,0,0,0\n"
+                   "0.1,1,0,0,0,0,0\n0.1,1,0.5,0,0,0,0\n")
+    assert main(["process", str(bad), "--out", str(tmp_path / "t.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "line 5, column 1 (time_s): time must increase, got 0.1 after 0.1" in err
