@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import PIPELINE_VERSION, SENSOR_MODELS, process_imu, simulate_throw
+from .generator_bench import available_generators, render_generators, run_generator
 from .metrics import throw_errors
 from .pipeline import process_moladis
 from .walks import WALK_CONFIGS, default_walk_dir, run_walk
@@ -144,7 +145,7 @@ WALK_NOTES = [
 
 
 def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: int,
-           held_out: tuple[list, list] | None = None) -> str:
+           held_out: tuple[list, list] | None = None, generator_lines: list[str] | None = None) -> str:
     lines = [
         "# Kinematics accuracy benchmark",
         "",
@@ -175,14 +176,18 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
         ("+-16 g median |peak speed error| <= 2 %", sixteen["speed_med"], 2.0, "%"),
         ("+-16 g p90 |peak speed error| <= 5 %", sixteen["speed_p90"], 5.0, "%"),
         ("+-16 g median trajectory RMSE <= 0.25 m", sixteen["rmse_med"], 0.25, "m"),
-        ("unclipped median |peak speed error| <= 1 %", clean["speed_med"], 1.0, "%"),
+        ("unclipped median |peak speed error| <= 0.5 %", clean["speed_med"], 0.5, "%"),
         ("unclipped median trajectory RMSE <= 0.15 m", clean["rmse_med"], 0.15, "m"),
     ]
-    lines += ["", "Targets (issue 3):", ""]
+    lines += ["", "Targets (issues 3 and 9, our simulator):", ""]
     for text, value, limit, unit in checks:
         verdict = "met" if value <= limit else f"MISSED by {value - limit:.3g} {unit}"
         lines.append(f"- {text}: {value:.3g} {unit}, {verdict}")
+    if generator_lines:
+        lines += ["", *generator_lines]
     lines += [
+        "",
+        "## Our simulator in detail",
         "",
         "Ablations (same throws): the moladis pipeline with one part swapped out, beside the thesis.",
         "",
@@ -241,6 +246,9 @@ def main(out: str | None = None, quick: bool = False) -> int:
     count = QUICK_THROWS if quick else THROWS
     errors, clipped = run_throws(count)
     held_out = run_held_out(count)
+    speeds = release_speeds(count)
+    records = {name: run_generator(name, make, speeds) for name, make in available_generators().items()}
+    generator_lines = render_generators(records)
     walks = []
     walk_dir = default_walk_dir()
     for name in ("short_walk", "long_walk"):
@@ -249,7 +257,7 @@ def main(out: str | None = None, quick: bool = False) -> int:
             first = run_walk(path, WALK_CONFIGS[0])
             walks.append(first)
             walks += [run_walk(path, c, first.xio_rerun_m) for c in WALK_CONFIGS[1:]]
-    text = render(errors, clipped, walks, time.perf_counter() - start, count, held_out)
+    text = render(errors, clipped, walks, time.perf_counter() - start, count, held_out, generator_lines)
     print(text)
     target = Path(out) if out else default_bench_dir() / "accuracy.md"
     target.parent.mkdir(parents=True, exist_ok=True)

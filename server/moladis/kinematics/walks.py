@@ -63,7 +63,10 @@ def default_walk_dir() -> Path:
 
 def read_xio_csv(path: Path) -> ImuSamples:
     data = np.loadtxt(path, delimiter=",", skiprows=1)
-    return ImuSamples(data[:, 0], data[:, 4:7], data[:, 1:4], None)
+    # The recorder repeats rows exactly (205 in the short walk): dropped, as read_capture_csv does.
+    keep = np.concatenate(([True], np.any(data[1:] != data[:-1], axis=1)))
+    data = data[keep]
+    return ImuSamples(data[:, 0], data[:, 4:7], data[:, 1:4], None, int(np.count_nonzero(~keep)))
 
 
 @dataclass

@@ -61,3 +61,26 @@ def test_same_seed_same_throw_across_sensors():
     _, a = simulate_throw(4, "bmi270")
     _, b = simulate_throw(4, "highg")
     assert np.array_equal(a.position_m, b.position_m)
+
+
+def test_any_motion_goes_through_the_same_sensor_stage():
+    """A hand on a 1.2 m circle at 10 rad/s, sensor x axis pointing outwards: the adapter's
+    accelerometer reads the centripetal 122 m/s^2 (12.2 g, inwards = -x) plus gravity on z."""
+    import numpy as np
+
+    from moladis.kinematics.sensor_stage import Motion, fine_grid, simulate_from_motion
+
+    t, n = fine_grid(1.0 / 476.0)
+    angle = 10.0 * t
+    hand = np.stack((1.2 * np.cos(angle), 1.2 * np.sin(angle), np.full_like(t, 1.5)), -1)
+    c, s, z, o = np.cos(angle), np.sin(angle), np.zeros_like(t), np.ones_like(t)
+    rot = np.stack((np.stack((c, -s, z), -1), np.stack((s, c, z), -1), np.stack((z, z, o), -1)), -2)
+    motion = Motion(t, hand, rot, release_time_s=3.0)
+    ideal, truth = simulate_from_motion(motion, "highg", seed=1, ideal=True)
+    assert len(ideal) == n == 2856
+    assert np.allclose(ideal.accel_g[5:-5], [-1.2 * 100 / 9.80665, 0.0, 1.0], atol=1e-3)
+    assert np.allclose(ideal.gyro_dps[5:-5], [0.0, 0.0, np.degrees(10.0)], atol=1e-6)
+    assert abs(truth.peak_speed_mps - 12.0) < 1e-4  # second-order differences at the ends
+    real, _ = simulate_from_motion(motion, "bmi270", seed=1)
+    assert np.abs(real.accel_g).max() <= 16.0 + 1e-9  # the sensor model's saturation applies
+    assert np.unique(np.round(real.accel_g / (1 / 2048), 6) % 1).size == 1  # int16 counts

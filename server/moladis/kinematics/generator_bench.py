@@ -1,0 +1,143 @@
+"""Per-generator accuracy: every throw generator through the shared sensor stage and `process_imu`.
+
+`simulator` is our own generator, the one the pipeline's constants were chosen on. The others
+(`generators.GENERATORS`, written from discus biomechanics by someone who never saw the
+pipeline) are held out: their numbers are a check, never a tuning target.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import SENSOR_MODELS, process_imu, simulate_throw
+from .metrics import throw_errors
+from .pipeline import process_moladis
+from .sensor_stage import fine_grid, simulate_from_motion
+
+SIXTEEN_G = ("lsm9ds1_16g", "bmi270")
+UNCLIPPED = ("highg",)
+TUNED_ON = ("simulator",)
+SEED_BASE = 200  # generator throws use their own seeds; the simulator keeps 0..count-1
+TARGETS = dict(speed_med=2.0, speed_p90=5.0, speed_max=8.0, rmse_med=0.25, unclipped_med=0.5,
+               coverage=0.80, width_med=6.0)
+
+
+def available_generators() -> dict:
+    """{name: callable or None}; None = our simulator. The others only once the package exists."""
+    found: dict = {"simulator": None}
+    try:
+        from .generators import GENERATORS
+    except ImportError:
+        return found
+    found.update(GENERATORS)
+    return found
+
+
+@dataclass
+class ThrowRecord:
+    generator: str
+    sensor: str
+    speed_pct: float
+    rmse_m: float
+    clipped_ms: float
+    covered: bool
+    width_pct: float
+    unreconstructed_pct: float  # the same capture with the clipped samples left alone
+    reconstructed: bool
+
+
+def throw_capture(generator: str, make, seed: int, sensor: str, speed_mps: float):
+    if make is None:
+        return simulate_throw(seed, sensor, speed_mps)
+    model = SENSOR_MODELS[sensor]
+    rng = np.random.default_rng([SEED_BASE + seed, sum(map(ord, generator))])
+    t_fine, _ = fine_grid(1.0 / model.odr_hz)
+    motion = make(rng, t_fine, speed_mps)
+    return simulate_from_motion(motion, sensor, SEED_BASE + seed)
+
+
+def run_generator(generator: str, make, speeds: list[float], sensors=SIXTEEN_G + UNCLIPPED) -> list[ThrowRecord]:
+    out = []
+    for seed, speed in enumerate(speeds):
+        for sensor in sensors:
+            samples, truth = throw_capture(generator, make, seed, sensor, speed)
+            rng_g = SENSOR_MODELS[sensor].accel_range_g
+            result = process_imu(samples, accel_range_g=rng_g)
+            err = throw_errors(result, truth)
+            plain = process_moladis(samples, accel_range_g=rng_g, reconstruct=False)
+            out.append(ThrowRecord(
+                generator, sensor, err.peak_speed_pct, err.rmse_m, truth.clipped_ms,
+                bool(result.peak_speed_low_mps <= truth.peak_speed_mps <= result.peak_speed_high_mps),
+                100.0 * (result.peak_speed_high_mps - result.peak_speed_low_mps) / max(result.peak_speed_mps, 1e-9),
+                100.0 * (plain.peak_speed_mps / truth.peak_speed_mps - 1.0), result.peak_speed_reconstructed))
+    return out
+
+
+def _summary(recs: list[ThrowRecord]) -> dict:
+    speed = np.abs([r.speed_pct for r in recs])
+    clipped = [r for r in recs if r.clipped_ms > 0]
+    return dict(
+        n=len(recs), clipped_n=len(clipped),
+        clipped_ms=float(np.median([r.clipped_ms for r in clipped])) if clipped else 0.0,
+        speed_med=float(np.median(speed)), speed_p90=float(np.percentile(speed, 90)),
+        speed_max=float(speed.max()), bias=float(np.median([r.speed_pct for r in recs])),
+        rmse_med=float(np.median([r.rmse_m for r in recs])),
+        plain_med=float(np.median(np.abs([r.unreconstructed_pct for r in recs]))),
+        coverage=float(np.mean([r.covered for r in clipped])) if clipped else float("nan"),
+        width_med=float(np.median([r.width_pct for r in clipped])) if clipped else float("nan"),
+        width_all_med=float(np.median([r.width_pct for r in recs])),
+    )
+
+
+def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
+    t = TARGETS
+    lines = [
+        "## Per generator (issue 9)",
+        "",
+        "Every generator's motion goes through the same sensor stage (`sensor_stage.py`) and then "
+        "`process_imu`. `simulator` is the one the pipeline's constants were chosen on; every other "
+        "generator is **held out** (written blind to the pipeline; looked at only as a check). "
+        "\"left alone\" is the same pipeline with the clipped samples not reconstructed (the "
+        "reconstruction must not be worse in median). Coverage and width are over the clipped "
+        "throws: how often the true peak lies in [peak_speed_low_mps, peak_speed_high_mps], and the "
+        "median width in % of the speed.",
+        "",
+        f"| generator | role | sensors | throws | clipped (median ms) | speed med % (<= {t['speed_med']:g}) | "
+        f"p90 % (<= {t['speed_p90']:g}) | max % (<= {t['speed_max']:g}) | bias % | RMSE med m (<= {t['rmse_med']:g}) | "
+        f"left alone med % | coverage (>= {t['coverage']:.0%}) | width med % (<= {t['width_med']:g}) | verdict |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    pooled = []
+    for gen, recs in records.items():
+        role = "tuned on" if gen in TUNED_ON else "held out"
+        for label, sensors in (("+-16 g", SIXTEEN_G), ("unclipped (highg)", UNCLIPPED)):
+            sel = [r for r in recs if r.sensor in sensors]
+            if not sel:
+                continue
+            s = _summary(sel)
+            if sensors == SIXTEEN_G:
+                pooled += [r for r in sel if r.clipped_ms > 0]
+                ok = (s["speed_med"] <= t["speed_med"] and s["speed_p90"] <= t["speed_p90"]
+                      and s["speed_max"] <= t["speed_max"] and s["rmse_med"] <= t["rmse_med"]
+                      and s["speed_med"] <= s["plain_med"])
+            else:
+                ok = s["speed_med"] <= t["unclipped_med"]
+            cov = "-" if np.isnan(s["coverage"]) else f"{s['coverage']:.0%} of {s['clipped_n']}"
+            width = "-" if np.isnan(s["width_med"]) else f"{s['width_med']:.2f}"
+            lines.append(
+                f"| {gen} | {role} | {label} | {s['n']} | {s['clipped_ms']:.0f} ({s['clipped_n']} clipped) | "
+                f"{s['speed_med']:.2f} | {s['speed_p90']:.2f} | {s['speed_max']:.2f} | {s['bias']:+.2f} | "
+                f"{s['rmse_med']:.3f} | {s['plain_med']:.2f} | {cov} | {width} | {'pass' if ok else 'FAIL'} |")
+    if pooled:
+        cov = float(np.mean([r.covered for r in pooled]))
+        width = float(np.median([r.width_pct for r in pooled]))
+        verdict = "met" if cov >= t["coverage"] and width <= t["width_med"] else "MISSED"
+        lines += ["", f"Interval over the clipped +-16 g throws of all generators ({len(pooled)}): coverage "
+                  f"{cov:.0%} (target >= {t['coverage']:.0%}), median width {width:.2f} % (target <= "
+                  f"{t['width_med']:g} %): {verdict}."]
+    if len(records) == 1:
+        lines += ["", "Only our own simulator is here: the held-out generators "
+                  "(`server/moladis/kinematics/generators/`) were not in this tree when this was run."]
+    return lines
