@@ -192,6 +192,11 @@ class Throw(Base):
     clipped_ms: Mapped[float] = mapped_column(Float, default=0.0)
     flags: Mapped[list] = mapped_column(JSON, default=list)
     device_peak_speed_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
+    # Where the true peak may lie, and whether clipped samples were reconstructed (moladis-1.5);
+    # NULL on rows a pipeline before 1.5 computed, until they are reprocessed.
+    peak_speed_low_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
+    peak_speed_high_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
+    peak_speed_reconstructed: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
 
     # The database cascades the delete to throw_data; the ORM never loads the blobs to do it.
     data: Mapped[ThrowData] = relationship(lazy="raise", cascade="all, delete-orphan", uselist=False,

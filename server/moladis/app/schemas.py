@@ -201,6 +201,9 @@ class ThrowPublic(ORM):
     clipped_ms: float
     flags: list[str]
     device_peak_speed_mps: float | None
+    peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
+    peak_speed_high_mps: float | None
+    peak_speed_reconstructed: bool | None
 
 
 class FlagPublic(BaseModel):
@@ -236,6 +239,9 @@ class ThrowPoint(BaseModel):
     captured_at: dt.datetime
     implement_kg: float
     peak_speed_mps: float
+    peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
+    peak_speed_high_mps: float | None
+    peak_speed_reconstructed: bool | None
 
 
 class DayPoint(BaseModel):
@@ -283,6 +289,9 @@ class LeaderboardEntry(BaseModel):
     name: str
     best_peak_speed_mps: float
     best_throw_id: uuid.UUID
+    peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
+    peak_speed_high_mps: float | None
+    peak_speed_reconstructed: bool | None
 
 
 class SquadComparison(BaseModel):

@@ -44,6 +44,10 @@ def test_upload_stores_log_raw_samples_and_pipeline_result(client, db, squad_set
     assert body["peak_speed_mps"] == pytest.approx(expected.peak_speed_mps, abs=1e-9)
     assert body["release_angle_deg"] == pytest.approx(expected.release_angle_deg, abs=1e-9)
     assert body["flags"] == expected.flags
+    assert body["peak_speed_low_mps"] == pytest.approx(expected.peak_speed_low_mps, abs=1e-9)
+    assert body["peak_speed_high_mps"] == pytest.approx(expected.peak_speed_high_mps, abs=1e-9)
+    assert body["peak_speed_low_mps"] < body["peak_speed_mps"] < body["peak_speed_high_mps"]
+    assert body["peak_speed_reconstructed"] is expected.peak_speed_reconstructed
     assert body["pipeline_version"] == PIPELINE_VERSION
     assert body["sample_count"] == len(session.raw) == 2856
     assert body["sensor_model"] == "LSM9DS1"
@@ -252,10 +256,14 @@ def test_reprocess_recomputes_from_stored_raw_samples(client, db, squad_setup, s
     created = client.post("/api/throws", json=upload_body(athlete.id, simulated[1]), headers=coach.headers).json()
     throw = db.get(Throw, uuid.UUID(created["id"]))
     throw.peak_speed_mps, throw.pipeline_version, throw.flags = 0.0, "moladis-0.9", ["gyro_over_range"]
+    throw.peak_speed_low_mps = throw.peak_speed_high_mps = throw.peak_speed_reconstructed = None  # a 1.4 row
     db.commit()
+    assert client.get(f"/api/throws/{created['id']}", headers=coach.headers).json()["peak_speed_low_mps"] is None
     res = client.post(f"/api/throws/{created['id']}/reprocess", headers=coach.headers)
     assert res.status_code == 200
     assert res.json()["peak_speed_mps"] == created["peak_speed_mps"]
+    for key in ("peak_speed_low_mps", "peak_speed_high_mps", "peak_speed_reconstructed"):
+        assert res.json()[key] == created[key] is not None
     assert res.json()["pipeline_version"] == PIPELINE_VERSION and res.json()["flags"] == created["flags"]
 
 

@@ -20,6 +20,10 @@ def at(day: int, minute: int = 0) -> dt.datetime:
     return DAY0 + dt.timedelta(days=day, minutes=minute)
 
 
+# Rows stored before moladis-1.5 (add_metric_rows writes no interval) serve it as null.
+NO_INTERVAL = {"peak_speed_low_mps": None, "peak_speed_high_mps": None, "peak_speed_reconstructed": None}
+
+
 @pytest.fixture
 def ana(world):  # noqa: ANN201
     coach = world.user("coach")
@@ -48,7 +52,10 @@ def test_trends_per_throw_day_best_rolling_and_implement(client, ana):
     assert t["count"] == 7
     assert [p["peak_speed_mps"] for p in t["per_throw"]] == [r[2] for r in rows]
     assert t["personal_best"] == {"throw_id": str(ids[4]), "captured_at": "2026-09-03T17:03:00Z",
-                                  "implement_kg": 1.0, "peak_speed_mps": 18.1}
+                                  "implement_kg": 1.0, "peak_speed_mps": 18.1,
+                                  # rows stored before moladis-1.5 have no interval yet
+                                  "peak_speed_low_mps": None, "peak_speed_high_mps": None,
+                                  "peak_speed_reconstructed": None}
     assert t["per_day"] == [
         {"date": "2026-09-01", "count": 3, "best_peak_speed_mps": 17.2, "mean_peak_speed_mps": pytest.approx(16.2333333)},
         {"date": "2026-09-03", "count": 2, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(17.05)},
@@ -96,8 +103,8 @@ def test_squad_comparison_distribution_slope_and_leaderboard(client, world, ana)
     assert by_name["Bea"]["trend_slope_mps_per_day"] == pytest.approx(0.5)
     assert by_name["Cy"]["count"] == 0 and by_name["Cy"]["best_peak_speed_mps"] is None
     assert cmp["leaderboard"] == [
-        {"rank": 1, "athlete_id": athlete.id, "name": "Ana", "best_peak_speed_mps": 18.1, "best_throw_id": str(ids[4])},
-        {"rank": 2, "athlete_id": bea.id, "name": "Bea", "best_peak_speed_mps": 16.5, "best_throw_id": str(bea_ids[5])},
+        {"rank": 1, "athlete_id": athlete.id, "name": "Ana", "best_peak_speed_mps": 18.1, "best_throw_id": str(ids[4]), **NO_INTERVAL},
+        {"rank": 2, "athlete_id": bea.id, "name": "Bea", "best_peak_speed_mps": 16.5, "best_throw_id": str(bea_ids[5]), **NO_INTERVAL},
     ]
 
 

@@ -817,6 +817,12 @@ export interface components {
             best_throw_id: string;
             /** Name */
             name: string;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /** Rank */
             rank: number;
         };
@@ -977,8 +983,14 @@ export interface components {
             measured_distance_m: number | null;
             /** Notes */
             notes: string;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
             /** Peak Speed Mps */
             peak_speed_mps: number;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /** Peak Time S */
             peak_time_s: number;
             /** Pipeline Version */
@@ -1011,8 +1023,14 @@ export interface components {
             captured_at: string;
             /** Implement Kg */
             implement_kg: number;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
             /** Peak Speed Mps */
             peak_speed_mps: number;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /**
              * Throw Id
              * Format: uuid
@@ -1055,8 +1073,14 @@ export interface components {
             measured_distance_m: number | null;
             /** Notes */
             notes: string;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
             /** Peak Speed Mps */
             peak_speed_mps: number;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /** Peak Time S */
             peak_time_s: number;
             /** Pipeline Version */

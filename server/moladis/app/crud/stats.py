@@ -69,16 +69,15 @@ def athlete_trends(
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
 ) -> dict:
-    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps).where(
-        Throw.athlete_id == athlete.id
-    )
+    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
+                  *INTERVAL_COLUMNS).where(Throw.athlete_id == athlete.id)
     stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
     rows = db.connection().execute(stmt.order_by(Throw.captured_unix_ms, Throw.id)).all()
     ids = [uuid_text(r[0]) for r in rows]
     times = [iso_utc(r[1]) for r in rows]
     speeds = np.array([r[3] for r in rows], dtype=float)
     per_throw = [
-        {"throw_id": i, "captured_at": t, "implement_kg": r[2], "peak_speed_mps": r[3]}
+        {"throw_id": i, "captured_at": t, "implement_kg": r[2], "peak_speed_mps": r[3], **_interval(r[4:])}
         for i, t, r in zip(ids, times, rows, strict=True)
     ]
     by_day: dict[str, list[float]] = defaultdict(list)
@@ -141,7 +140,8 @@ def squad_comparison(
     best_ids = _best_throw_ids(db, leaders)
     leaders.sort(key=lambda e: (-e[0], e[1]))
     board = [
-        {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b, "best_throw_id": best_ids[a]}
+        {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b, "best_throw_id": best_ids[a][0],
+         **best_ids[a][1]}
         for i, (b, a, n) in enumerate(leaders)
     ]
     return {"squad_id": squad_id, "athletes": out, "leaderboard": board}
@@ -177,12 +177,23 @@ def _series_by_athlete(
     }
 
 
-def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]]) -> dict[int, str]:
-    """The throw holding each athlete's best (one query; the earliest on a tie)."""
+def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]]) -> dict[int, tuple[str, dict]]:
+    """The throw holding each athlete's best, with its interval (one query; the earliest on a tie)."""
     if not leaders:
         return {}
     match = or_(*(and_(Throw.athlete_id == a, Throw.peak_speed_mps == best) for best, a, _ in leaders))
-    stmt = select(Throw.athlete_id, cast(Throw.id, String)).where(match).order_by(
+    stmt = select(Throw.athlete_id, cast(Throw.id, String), *INTERVAL_COLUMNS).where(match).order_by(
         Throw.captured_unix_ms.desc(), Throw.id.desc()
     )
-    return {a: uuid_text(i) for a, i in db.connection().execute(stmt).all()}
+    return {r[0]: (uuid_text(r[1]), _interval(r[2:])) for r in db.connection().execute(stmt).all()}
+
+
+# Every row that shows a peak speed also says where the true peak may lie, and whether it was
+# reconstructed from a clipped accelerometer (NULL on rows not yet reprocessed by moladis-1.5).
+INTERVAL_COLUMNS = (Throw.peak_speed_low_mps, Throw.peak_speed_high_mps, Throw.peak_speed_reconstructed)
+
+
+def _interval(values) -> dict:
+    low, high, reconstructed = values
+    return {"peak_speed_low_mps": low, "peak_speed_high_mps": high,
+            "peak_speed_reconstructed": None if reconstructed is None else bool(reconstructed)}

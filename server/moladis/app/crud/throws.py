@@ -133,6 +133,9 @@ def _apply_result(throw: Throw, data: ThrowData, processed: Processed) -> None:
     throw.release_height_m = _finite(r.release_height_m)
     throw.release_angle_deg = _finite(r.release_angle_deg)
     throw.clipped_ms = float(r.clipped_ms)
+    throw.peak_speed_low_mps = _finite(r.peak_speed_low_mps)
+    throw.peak_speed_high_mps = _finite(r.peak_speed_high_mps)
+    throw.peak_speed_reconstructed = bool(r.peak_speed_reconstructed)
     throw.flags = list(r.flags)
     data.server_trajectory = pack_server_trajectory(r)
     data.pipeline_version = processed.pipeline_version
