@@ -257,10 +257,12 @@ def _fit_stretch(accel_g, mask, time_s, gyro_rps, alpha, rot, s: int, e: int):
     return fit, models, lo, hi, arm
 
 
-def _apply_model(fixed, accel_g, mask, level_g, model_rows, lo):
-    """Replace the clipped axis samples in lo.. by the model, never below the clip level."""
+def _apply_model(fixed, accel_g, mask, level_g, model_rows, lo, start, end):
+    """Replace the clipped axis samples start..end (model rows from lo) by the model, never
+    below the clip level."""
     out = fixed.copy()
-    clipped = mask[lo:lo + len(model_rows)]
+    clipped = np.zeros((len(model_rows), 3), dtype=bool)
+    clipped[start - lo:end - lo + 1] = mask[start:end + 1]
     for axis in range(3):
         rows = np.flatnonzero(clipped[:, axis])
         if not len(rows):
@@ -310,13 +312,13 @@ def reconstruct_clipped(
         if arm is not None:
             arms.append(arm)
         if fit.model != "none":
-            fixed = _apply_model(fixed, accel_g, report.mask, report.level_g, models[fit.model], lo)
+            fixed = _apply_model(fixed, accel_g, report.mask, report.level_g, models[fit.model], lo, s, e)
             worst = max(worst, fit.heldout_rms_g)
         else:
             report.fell_back = True
     for fit, models, lo in fits:
         for name, rows in models.items():
-            variant = _apply_model(fixed, accel_g, report.mask, report.level_g, rows, lo)
+            variant = _apply_model(fixed, accel_g, report.mask, report.level_g, rows, lo, fit.start, fit.end)
             fit.alternatives[name] = variant[fit.start:fit.end + 1]
         report.stretches.append(fit)
     report.fit_rms_g = worst
