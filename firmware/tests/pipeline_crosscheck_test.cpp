@@ -116,6 +116,13 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   const double dev_peak = s.peak_speed_mps;
   EXPECT_NEAR(dev_peak, py_peak, 0.01 * py_peak)
       << "device " << dev_peak << " m/s, server " << py_peak << " m/s";
+  // The interval (moladis-1.5) follows: both ends within 1 % of the speed, same verdict on
+  // whether clipped samples were reconstructed.
+  EXPECT_NEAR(s.peak_speed_low_mps, jsonNumber(py, "peak_speed_low_mps"), 0.01 * py_peak);
+  EXPECT_NEAR(s.peak_speed_high_mps, jsonNumber(py, "peak_speed_high_mps"), 0.01 * py_peak);
+  EXPECT_LE(s.peak_speed_low_mps, dev_peak);
+  EXPECT_GE(s.peak_speed_high_mps, dev_peak);
+  EXPECT_EQ(s.peak_speed_reconstructed, py.find("\"peak_speed_reconstructed\": true") != std::string::npos);
   // The OLED shows what the status carries: the same peak, in cm/s.
   EXPECT_NEAR(rig.device.lastPeakSpeedCmps(), py_peak * 100.0, py_peak);
 

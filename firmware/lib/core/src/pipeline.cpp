@@ -42,12 +42,7 @@ constexpr float kClipAnyRangeMinG = 2.0f;   // below this a side never clipped
 constexpr uint32_t kClipAnyRangeSamples = 5;
 constexpr float kClipAnyRangeMinLsb = 1000.0f;
 constexpr uint32_t kMergeGapUs = 100000;   // MERGE_GAP_S
-constexpr uint32_t kFitMarginUs = 100000;  // FIT_MARGIN_S
-constexpr double kSlopeRidge = 1e-3;       // per row, on the drift terms
-constexpr int kUnknowns = 15;              // r0, c''0, c''1, r1, r2 (3 each)
-constexpr float kPoorFitRmsG = 0.6f;
-constexpr uint32_t kLongStretchUs = 500000;  // LONG_STRETCH_S (moladis-1.4): longer clipped
-                                             // stretches are reconstructed poorly
+constexpr float kPoorFitRmsG = 0.6f;  // held-out residual of the chosen model
 
 // ---------------------------------------------------------------------------------------
 // Bits
@@ -198,6 +193,7 @@ class Capture {
 
   uint32_t n() const { return n_; }
   PipelineScratch& s() { return s_; }
+  const PipelineScratch& s() const { return s_; }
   const CaptureSlot& slot() const { return slot_; }
 
   // dt of step k (k >= 1), seconds; dt[0] = dt[1] as in pipeline.py.
@@ -479,16 +475,24 @@ bool anyClipped(const PipelineScratch& s, uint32_t i) {
   return bitGet(s.clipped[0], i) || bitGet(s.clipped[1], i) || bitGet(s.clipped[2], i);
 }
 
-// One design row of the lever-arm model for sample i, axis a (clipping.py
-// reconstruct_clipped): with L = (S(w)^2 + S(alpha)) / g0,
-// f_a = [L | R^T | tau R^T | tau L | tau^2 L]_a . x + (R^T z)_a: a lever arm that drifts
-// quadratically in time and a pivot acceleration linear in time.
-struct ModelRows {
-  float row[3][kUnknowns];
-  float gravity[3];  // (R^T z)
+// ---------------------------------------------------------------------------------------
+// Reconstruction (clipping.py, moladis-1.5): candidate lever-arm models, chosen by how well
+// they predict unclipped samples they were not fitted on, then rescaled so the athlete ends
+// at rest (interval.py calibrate_to_end_still), and the peak-speed interval.
+
+// One row of the 21-column superset of every candidate's columns, for sample i, axis a: with
+// L = (S(w)^2 + S(alpha)) / g0 and R^T earth -> body,
+// [L | I | R^T | tau L | tau I | tau R^T | tau^2 L]_a, and gravity's direction (R^T z)_a.
+enum Group : uint8_t { kGR = 0, kGB = 1, kGC = 2, kGTR = 3, kGTB = 4, kGTC = 5, kGTTR = 6 };
+constexpr int kSuper = 21;
+constexpr int kMaxUnknowns = 15;
+
+struct SuperRows {
+  float row[3][kSuper];
+  float gravity[3];
 };
 
-void modelRows(const Capture& c, uint32_t i, const Quat& q, float tau_s, ModelRows* out) {
+void superRows(const Capture& c, uint32_t i, const Quat& q, float tau, SuperRows* out) {
   float w[3], al[3];
   c.gyroRps(i, w);
   c.angularAcceleration(i, al);
@@ -498,64 +502,235 @@ void modelRows(const Capture& c, uint32_t i, const Quat& q, float tau_s, ModelRo
   float m[9];
   qMatrix(q, m);  // body -> earth; R^T[r][k] = m[k][r]
   for (int r = 0; r < 3; ++r) {
+    float* row = out->row[r];
     for (int k = 0; k < 3; ++k) {
       const float sw2 = w[r] * w[k] - (r == k ? ww : 0.0f);
       const float lever = (sw2 + skew_a[r * 3 + k]) / kG0;
       const float rt = m[k * 3 + r];
-      out->row[r][k] = lever;
-      out->row[r][3 + k] = rt;
-      out->row[r][6 + k] = tau_s * rt;
-      out->row[r][9 + k] = tau_s * lever;
-      out->row[r][12 + k] = tau_s * tau_s * lever;
+      const float eye = r == k ? 1.0f : 0.0f;
+      row[kGR * 3 + k] = lever;
+      row[kGB * 3 + k] = eye;
+      row[kGC * 3 + k] = rt;
+      row[kGTR * 3 + k] = tau * lever;
+      row[kGTB * 3 + k] = tau * eye;
+      row[kGTC * 3 + k] = tau * rt;
+      row[kGTTR * 3 + k] = tau * tau * lever;
     }
     out->gravity[r] = m[2 * 3 + r];
   }
 }
 
-// clipping.py solve_ridge: the normal equations, Jacobi-scaled by their diagonal (the columns
-// differ ~100x in size), Cholesky-factored, in double. False when not positive definite.
-bool solveNormal(double a[kUnknowns][kUnknowns], const double b[kUnknowns], double x[kUnknowns]) {
-  double scale[kUnknowns];
-  for (int i = 0; i < kUnknowns; ++i) scale[i] = 1.0 / sqrt(std::max(a[i][i], 1e-300));
-  for (int i = 0; i < kUnknowns; ++i) {
-    for (int j = 0; j < kUnknowns; ++j) a[i][j] *= scale[i] * scale[j];
-    a[i][i] += 1e-12;
+// clipping.py CANDIDATES, in order of parameter count. `fixed`: leading groups without ridge.
+struct CandidateModel {
+  uint8_t groups[5];
+  uint8_t count;
+  uint8_t fixed;
+};
+constexpr CandidateModel kCandidates[] = {
+    {{kGR, kGB}, 2, 2},                     // arm+offset
+    {{kGR, kGC}, 2, 2},                     // arm+pivot
+    {{kGR, kGB, kGC}, 3, 3},                // arm+offset+pivot
+    {{kGR, kGB, kGTR, kGTB}, 4, 2},         // drifting arm+offset
+    {{kGR, kGC, kGTC, kGTR, kGTTR}, 5, 2},  // drifting arm+pivot
+};
+constexpr int kCandidateCount = 5;
+constexpr int kWindowCount = 2;
+constexpr double kFitWindowsS[kWindowCount] = {0.10, 0.25};  // FIT_WINDOWS_S
+constexpr int kTrials = kCandidateCount * kWindowCount;
+constexpr double kBandFraction = 0.25;  // HELDOUT_BAND_FRACTION
+constexpr double kBandMinS = 0.03;
+constexpr double kBandMaxS = 0.10;
+constexpr double kAcceptRatio = 1.5;
+constexpr double kAcceptFloorG = 0.05;
+constexpr double kFallbackRmsG = 2.0;
+constexpr double kArmReachM = 2.0;
+constexpr double kArmDriftM = 0.4;
+constexpr double kRidge = 1e-6;
+constexpr double kDriftRidge = 1e-3;
+constexpr float kEndScaleMin = -0.6f;  // END_SCALE_BOUNDS
+constexpr float kEndScaleMax = 0.6f;
+constexpr float kResidualZ = 1.0f;  // interval.py
+constexpr float kNoiseZ = 2.0f;
+constexpr float kPoorWidth = 0.08f;  // pipeline.py POOR_WIDTH
+constexpr uint32_t kMaxStretches = 8;  // more clipped stretches than this: left at the level
+
+struct NormalEq {
+  double a[kSuper][kSuper];
+  double b[kSuper];
+  double yy;
+  uint32_t rows;
+
+  void clear() { memset(this, 0, sizeof *this); }
+  void add(const float* row, double y) {
+    for (int p = 0; p < kSuper; ++p) {
+      const double rp = static_cast<double>(row[p]);
+      if (rp == 0.0) continue;
+      b[p] += rp * y;
+      for (int q = 0; q <= p; ++q) a[p][q] += rp * static_cast<double>(row[q]);
+    }
+    yy += y * y;
+    ++rows;
   }
-  for (int j = 0; j < kUnknowns; ++j) {
+  void symmetrize() {
+    for (int p = 0; p < kSuper; ++p) {
+      for (int q = p + 1; q < kSuper; ++q) a[p][q] = a[q][p];
+    }
+  }
+};
+
+// 17 KB of accumulators; one capture is processed at a time.
+struct FitWork {
+  NormalEq train[kWindowCount];  // outside the held-out band, within the window beyond it
+  NormalEq fin[kWindowCount];    // every unclipped sample within the window of the stretch
+  NormalEq held;                 // the held-out band and the stretch's unclipped axes
+};
+FitWork g_fit;
+
+struct StretchModel {
+  float x[kMaxUnknowns];
+  uint8_t candidate;
+  float beta;  // end-still rescaling of this model's excess over the clip level
+};
+
+struct StretchFitC {
+  uint32_t start, end;
+  double tau_start, half_us;  // tau(k) = tau_start + (t_k - t_start) / half
+  int winner;                // index into models; -1: fell back (left at the clip level)
+  float heldout_rms;
+  uint32_t model_count;
+  StretchModel models[kTrials];
+  float beta, doubt;
+};
+StretchFitC g_stretch[kMaxStretches];
+uint32_t g_stretch_count = 0;
+
+int columnIndex(const CandidateModel& m, int j) { return m.groups[j / 3] * 3 + j % 3; }
+
+// clipping.py solve_least_squares: drift ridge, unit-diagonal scaling, tiny ridge, Cholesky.
+bool solveCandidate(const NormalEq& eq, const CandidateModel& m, double x[kMaxUnknowns]) {
+  const int p = 3 * m.count;
+  const int n_fixed = 3 * m.fixed;
+  double a[kMaxUnknowns][kMaxUnknowns];
+  double b[kMaxUnknowns], scale[kMaxUnknowns];
+  for (int i = 0; i < p; ++i) {
+    b[i] = eq.b[columnIndex(m, i)];
+    for (int j = 0; j < p; ++j) a[i][j] = eq.a[columnIndex(m, i)][columnIndex(m, j)];
+    if (i >= n_fixed) a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
+  }
+  for (int i = 0; i < p; ++i) scale[i] = 1.0 / sqrt(std::max(a[i][i], 1e-300));
+  for (int i = 0; i < p; ++i) {
+    for (int j = 0; j < p; ++j) a[i][j] *= scale[i] * scale[j];
+    a[i][i] += kRidge;
+  }
+  for (int j = 0; j < p; ++j) {
     double d = a[j][j];
     for (int k = 0; k < j; ++k) d -= a[j][k] * a[j][k];
     if (!(d > 0.0)) return false;
     a[j][j] = sqrt(d);
-    for (int i = j + 1; i < kUnknowns; ++i) {
+    for (int i = j + 1; i < p; ++i) {
       double v = a[i][j];
       for (int k = 0; k < j; ++k) v -= a[i][k] * a[j][k];
       a[i][j] = v / a[j][j];
     }
   }
-  double y[kUnknowns];
-  for (int i = 0; i < kUnknowns; ++i) {
+  double y[kMaxUnknowns];
+  for (int i = 0; i < p; ++i) {
     double v = b[i] * scale[i];
     for (int k = 0; k < i; ++k) v -= a[i][k] * y[k];
     y[i] = v / a[i][i];
   }
-  for (int i = kUnknowns - 1; i >= 0; --i) {
+  for (int i = p - 1; i >= 0; --i) {
     double v = y[i];
-    for (int k = i + 1; k < kUnknowns; ++k) v -= a[k][i] * x[k];
+    for (int k = i + 1; k < p; ++k) v -= a[k][i] * x[k];
     x[i] = v / a[i][i];
   }
-  for (int i = 0; i < kUnknowns; ++i) x[i] *= scale[i];
+  for (int i = 0; i < p; ++i) x[i] *= scale[i];
   return true;
 }
 
-// reconstruct_clipped: replaces the clipped axis samples in scratch.vec. Returns the worst
-// fit residual (g) and the longest merged stretch. Each merged stretch is fitted on its
-// window and then rewritten.
-float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track,
-                         uint32_t* longest_stretch_us) {
-  *longest_stretch_us = 0;
+// Residual RMS of a solution on the rows of `eq`: sqrt((y'y - 2 x'b + x'Ax) / rows).
+double heldoutRms(const NormalEq& eq, const CandidateModel& m, const double* x) {
+  const int p = 3 * m.count;
+  double ss = eq.yy;
+  for (int i = 0; i < p; ++i) {
+    ss -= 2.0 * x[i] * eq.b[columnIndex(m, i)];
+    for (int j = 0; j < p; ++j) ss += x[i] * eq.a[columnIndex(m, i)][columnIndex(m, j)] * x[j];
+  }
+  return sqrt(std::max(ss, 0.0) / static_cast<double>(eq.rows));
+}
+
+// clipping.py _arm_ok: r(tau) over the stretch within reach, drifting no more than a body can.
+bool armOk(const Capture& c, const CandidateModel& m, const double* x, const StretchFitC& f) {
+  int tr = -1, ttr = -1;
+  for (int j = 0; j < m.count; ++j) {
+    if (m.groups[j] == kGTR) tr = 3 * j;
+    if (m.groups[j] == kGTTR) ttr = 3 * j;
+  }
+  uint32_t us = 0;
+  for (uint32_t k = f.start; k <= f.end; ++k) {
+    if (k > f.start) us += c.dtUsRaw(k);
+    const double tau = f.tau_start + static_cast<double>(us) / f.half_us;
+    double r[3], d2 = 0.0, n2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double drift = (tr >= 0 ? tau * x[tr + a] : 0.0) + (ttr >= 0 ? tau * tau * x[ttr + a] : 0.0);
+      r[a] = x[a] + drift;
+      d2 += drift * drift;
+      n2 += r[a] * r[a];
+    }
+    if (sqrt(n2) > kArmReachM || sqrt(d2) > kArmDriftM) return false;
+  }
+  return true;
+}
+
+float tauAt(const Capture& c, const StretchFitC& f, uint32_t k) {
+  // Signed time from t_start to t_k, us.
+  double us = 0.0;
+  if (k >= f.start) {
+    for (uint32_t j = f.start + 1; j <= k; ++j) us += c.dtUsRaw(j);
+  } else {
+    for (uint32_t j = k + 1; j <= f.start; ++j) us -= c.dtUsRaw(j);
+  }
+  return static_cast<float>(f.tau_start + us / f.half_us);
+}
+
+// The raw (calibrated, unreconstructed) accelerometer reading.
+void rawAccel(const Capture& c, uint32_t k, float out[3]) {
+  CalibratedSample cs;
+  c.calibrated(k, &cs);
+  for (int a = 0; a < 3; ++a) out[a] = cs.accel_g[a];
+}
+
+float signOf(float v) { return v > 0.0f ? 1.0f : (v < 0.0f ? -1.0f : 0.0f); }
+
+// A model's value on the clipped axes of sample k (never below the clip level, with the
+// reading's sign); the unclipped axes are the reading. `beta` rescales the excess.
+void modelSample(const Capture& c, const ClipLevels& levels, const StretchFitC& f, const StretchModel& sm,
+                 uint32_t k, const Quat& q, float tau, float beta, const float raw[3], float out[3]) {
+  const CandidateModel& m = kCandidates[sm.candidate];
+  SuperRows rows;
+  superRows(c, k, q, tau, &rows);
+  const PipelineScratch& s = c.s();
+  for (int a = 0; a < 3; ++a) {
+    out[a] = raw[a];
+    if (!bitGet(s.clipped[a], k)) continue;
+    float model = rows.gravity[a];
+    for (int j = 0; j < 3 * m.count; ++j) model += rows.row[a][columnIndex(m, j)] * sm.x[j];
+    const float sign = signOf(raw[a]);
+    const float floor = levels.level_g[a][sign > 0.0f ? 1 : 0];
+    const float value = sign * std::max(sign * model, floor);
+    out[a] = value + beta * (value - raw[a]);
+  }
+  (void)f;
+}
+
+// reconstruct_clipped: fits every stretch, writes the chosen model into scratch.vec, keeps
+// the accepted models for the interval. Returns the worst held-out residual (g).
+float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track, bool* fell_back) {
   PipelineScratch& s = c.s();
   const uint32_t n = c.n();
   float worst = 0.0f;
+  *fell_back = false;
+  g_stretch_count = 0;
   uint32_t i = 0;
   while (i < n) {
     if (!anyClipped(s, i)) {
@@ -579,90 +754,352 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       end = next;
       while (end + 1 < n && anyClipped(s, end + 1)) ++end;
     }
-    // Window [lo, hi): samples with t >= t[start] - margin and t <= t[end] + margin.
+    i = end + 1;
+    if (g_stretch_count == kMaxStretches) {
+      *fell_back = true;
+      continue;
+    }
+    StretchFitC& f = g_stretch[g_stretch_count++];
+    f = StretchFitC{};
+    f.start = start;
+    f.end = end;
+    f.winner = -1;
+    f.heldout_rms = NAN;
+    uint32_t duration_us = 0;
+    for (uint32_t k = start + 1; k <= end; ++k) duration_us += c.dtUsRaw(k);
+    const double duration_s = static_cast<double>(duration_us) * 1e-6;
+    const double band_s = std::min(kBandMaxS, std::max(kBandMinS, kBandFraction * duration_s));
+    const double outer_s = band_s + kFitWindowsS[kWindowCount - 1];
+    const double outer_us = outer_s * 1e6;
     uint32_t lo = start;
-    uint32_t back_us = 0;
-    while (lo > 0 && back_us + c.dtUsRaw(lo) <= kFitMarginUs) {
+    double back_us = 0.0;
+    while (lo > 0 && back_us + c.dtUsRaw(lo) <= outer_us) {
       back_us += c.dtUsRaw(lo);
       --lo;
     }
     uint32_t hi = end + 1;
-    uint32_t fwd_us = 0;
-    while (hi < n && fwd_us + c.dtUsRaw(hi) <= kFitMarginUs) {
+    double fwd_us = 0.0;
+    while (hi < n && fwd_us + c.dtUsRaw(hi) <= outer_us) {
       fwd_us += c.dtUsRaw(hi);
       ++hi;
     }
-    // tau = t - (t[start] + t[end]) / 2: time of lo relative to that midpoint.
-    uint32_t start_to_end_us = 0;
-    for (uint32_t k = start + 1; k <= end; ++k) start_to_end_us += c.dtUsRaw(k);
-    *longest_stretch_us = std::max(*longest_stretch_us, start_to_end_us);
-    const float tau_lo_s = -(static_cast<float>(back_us) + 0.5f * static_cast<float>(start_to_end_us)) * 1e-6f;
+    f.half_us = 0.5 * static_cast<double>(duration_us) + outer_us;
+    f.tau_start = -0.5 * static_cast<double>(duration_us) / f.half_us;
 
-    double ata[kUnknowns][kUnknowns] = {};
-    double aty[kUnknowns] = {};
-    uint32_t rows = 0;
+    for (int w = 0; w < kWindowCount; ++w) {
+      g_fit.train[w].clear();
+      g_fit.fin[w].clear();
+    }
+    g_fit.held.clear();
     track.seek(lo);
-    float tau = tau_lo_s;
+    double t_us = -back_us;  // t_k - t_start
     for (uint32_t k = lo; k < hi; ++k) {
       if (k > lo) {
         track.advance();
-        tau += static_cast<float>(c.dtUsRaw(k)) * 1e-6f;
+        t_us += c.dtUsRaw(k);
       }
-      ModelRows m;
-      modelRows(c, k, track.smoothed(), tau, &m);
+      const double gap_s = std::max(0.0, std::max(-t_us, t_us - static_cast<double>(duration_us))) * 1e-6;
+      const float tau = static_cast<float>(f.tau_start + t_us / f.half_us);
+      SuperRows rows;
+      superRows(c, k, track.smoothed(), tau, &rows);
+      const bool in_band = gap_s <= band_s;
       for (int a = 0; a < 3; ++a) {
         if (bitGet(s.clipped[a], k)) continue;
-        const double y = static_cast<double>(s.vec[k][a] - m.gravity[a]);
-        for (int p = 0; p < kUnknowns; ++p) {
-          const double rp = static_cast<double>(m.row[a][p]);
-          aty[p] += rp * y;
-          for (int q = 0; q <= p; ++q) ata[p][q] += rp * static_cast<double>(m.row[a][q]);
+        const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
+        if (in_band) g_fit.held.add(rows.row[a], y);
+        for (int w = 0; w < kWindowCount; ++w) {
+          if (!in_band && gap_s <= band_s + kFitWindowsS[w]) g_fit.train[w].add(rows.row[a], y);
+          if (gap_s <= kFitWindowsS[w]) g_fit.fin[w].add(rows.row[a], y);
         }
-        ++rows;
       }
     }
-    for (int p = 0; p < kUnknowns; ++p) {
-      for (int q = p + 1; q < kUnknowns; ++q) ata[p][q] = ata[q][p];
+    for (int w = 0; w < kWindowCount; ++w) {
+      g_fit.train[w].symmetrize();
+      g_fit.fin[w].symmetrize();
     }
-    for (int p = 6; p < kUnknowns; ++p) ata[p][p] += kSlopeRidge * static_cast<double>(rows);
-    double x[kUnknowns] = {};
-    if (!solveNormal(ata, aty, x)) {
-      for (double& v : x) v = 0.0;
-      worst = std::max(worst, 1e9f);
-    }
-    float xf[kUnknowns];
-    for (int p = 0; p < kUnknowns; ++p) xf[p] = static_cast<float>(x[p]);
+    g_fit.held.symmetrize();
 
-    // Second pass: residual of the fit and the replaced samples.
-    float sq = 0.0f;
-    track.seek(lo);
-    tau = tau_lo_s;
-    for (uint32_t k = lo; k < hi; ++k) {
-      if (k > lo) {
-        track.advance();
-        tau += static_cast<float>(c.dtUsRaw(k)) * 1e-6f;
-      }
-      ModelRows m;
-      modelRows(c, k, track.smoothed(), tau, &m);
-      for (int a = 0; a < 3; ++a) {
-        float model = 0.0f;
-        for (int p = 0; p < kUnknowns; ++p) model += m.row[a][p] * xf[p];
-        if (!bitGet(s.clipped[a], k)) {
-          const float r = model - (s.vec[k][a] - m.gravity[a]);
-          sq += r * r;
-          continue;
-        }
-        model += m.gravity[a];
-        const float sign = s.vec[k][a] > 0.0f ? 1.0f : (s.vec[k][a] < 0.0f ? -1.0f : 0.0f);
-        const float floor = levels.level_g[a][sign > 0.0f ? 1 : 0];
-        // The truth is at least as large as the saturated reading, and has its sign.
-        s.vec[k][a] = sign * std::max(sign * model, floor);
+    // Every candidate on every window, scored on the held-out rows.
+    double score[kTrials];
+    int order[kTrials];
+    int tried = 0;
+    double best = INFINITY;
+    for (int cand = 0; cand < kCandidateCount; ++cand) {
+      const CandidateModel& m = kCandidates[cand];
+      for (int w = 0; w < kWindowCount; ++w) {
+        const int trial = cand * kWindowCount + w;
+        score[trial] = INFINITY;
+        if (g_fit.train[w].rows < static_cast<uint32_t>(12 * m.count) || g_fit.held.rows == 0) continue;
+        double x[kMaxUnknowns];
+        if (!solveCandidate(g_fit.train[w], m, x) || !armOk(c, m, x, f)) continue;
+        score[trial] = heldoutRms(g_fit.held, m, x);
+        best = std::min(best, score[trial]);
+        order[tried++] = trial;
       }
     }
-    if (rows > 0) worst = std::max(worst, sqrtf(sq / static_cast<float>(rows)));
-    i = end + 1;
+    if (tried == 0) {
+      *fell_back = true;
+      continue;
+    }
+    const bool none_predicts = best > kFallbackRmsG;
+    int accepted = 0;
+    for (int j = 0; j < tried; ++j) {
+      if (none_predicts || score[order[j]] <= kAcceptRatio * best + kAcceptFloorG) order[accepted++] = order[j];
+    }
+    std::stable_sort(order, order + accepted, [&](int a, int b) { return score[a] < score[b]; });
+    for (int j = 0; j < accepted; ++j) {
+      const int cand = order[j] / kWindowCount, w = order[j] % kWindowCount;
+      const CandidateModel& m = kCandidates[cand];
+      double x[kMaxUnknowns];
+      if (!solveCandidate(g_fit.fin[w], m, x) || !armOk(c, m, x, f)) continue;
+      StretchModel& sm = f.models[f.model_count];
+      sm.candidate = static_cast<uint8_t>(cand);
+      sm.beta = 0.0f;
+      for (int p = 0; p < 3 * m.count; ++p) sm.x[p] = static_cast<float>(x[p]);
+      if (f.model_count == 0 && !none_predicts) {
+        f.winner = 0;
+        f.heldout_rms = static_cast<float>(score[order[j]]);
+      }
+      ++f.model_count;
+    }
+    if (f.winner < 0) {
+      *fell_back = true;
+      continue;
+    }
+    worst = std::max(worst, f.heldout_rms);
+    // Write the chosen model into the stretch's clipped samples.
+    track.seek(start);
+    for (uint32_t k = start; k <= end; ++k) {
+      if (k > start) track.advance();
+      float raw[3], out[3];
+      rawAccel(c, k, raw);
+      modelSample(c, levels, f, f.models[f.winner], k, track.smoothed(), tauAt(c, f, k), 0.0f, raw, out);
+      for (int a = 0; a < 3; ++a) {
+        if (bitGet(s.clipped[a], k)) s.vec[k][a] = out[a];
+      }
+    }
   }
   return worst;
+}
+
+// The motion run (not still) holding sample k: [*a, *b]; false if k is still.
+bool motionRun(const PipelineScratch& s, uint32_t n, uint32_t k, uint32_t* a, uint32_t* b) {
+  if (bitGet(s.still, k)) return false;
+  *a = k;
+  while (*a > 0 && !bitGet(s.still, *a - 1)) --*a;
+  *b = k;
+  while (*b + 1 < n && !bitGet(s.still, *b + 1)) ++*b;
+  return true;
+}
+
+void earth(const Quat& q, const float body[3], float out[3]) {
+  float m[9];
+  qMatrix(q, m);
+  for (int r = 0; r < 3; ++r) out[r] = m[r * 3] * body[0] + m[r * 3 + 1] * body[1] + m[r * 3 + 2] * body[2];
+}
+
+// interval.py calibrate_to_end_still / clipping.py end_still_scale, for every stretch.
+void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack& track) {
+  PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  for (uint32_t si = 0; si < g_stretch_count; ++si) {
+    StretchFitC& f = g_stretch[si];
+    uint32_t a, b;
+    if (!motionRun(s, n, f.start, &a, &b) || b < f.end || b + 1 >= n) continue;  // nothing to calibrate on
+    // Velocity left at the closing still with the current reconstruction.
+    const uint32_t lo = a == 0 ? 0 : a - 1, hi = b + 1;
+    double left[3] = {0.0, 0.0, 0.0};
+    float prev[3] = {0.0f, 0.0f, 0.0f};
+    track.seek(lo);
+    for (uint32_t k = lo; k <= hi; ++k) {
+      if (k > lo) track.advance();
+      float e[3];
+      earth(track.smoothed(), s.vec[k], e);
+      e[2] -= 1.0f;
+      for (int x = 0; x < 3; ++x) {
+        e[x] *= kG0;
+        if (k > lo) left[x] += 0.5 * static_cast<double>((e[x] + prev[x]) * c.dtS(k));
+        prev[x] = e[x];
+      }
+    }
+    // Each model: the direction its excess shows in (j) and how it differs from the current.
+    for (uint32_t mi = 0; mi < f.model_count; ++mi) {
+      double j[3] = {0.0, 0.0, 0.0}, diff[3] = {0.0, 0.0, 0.0};
+      float prev_ex[3] = {0.0f, 0.0f, 0.0f};
+      track.seek(f.start);
+      for (uint32_t k = f.start; k <= f.end; ++k) {
+        if (k > f.start) track.advance();
+        float raw[3], val[3], ex[3], d[3];
+        rawAccel(c, k, raw);
+        modelSample(c, levels, f, f.models[mi], k, track.smoothed(), tauAt(c, f, k), 0.0f, raw, val);
+        for (int x = 0; x < 3; ++x) {
+          ex[x] = bitGet(s.clipped[x], k) ? val[x] - raw[x] : 0.0f;
+          d[x] = bitGet(s.clipped[x], k) ? val[x] - s.vec[k][x] : 0.0f;
+        }
+        float ex_e[3], d_e[3];
+        earth(track.smoothed(), ex, ex_e);
+        earth(track.smoothed(), d, d_e);
+        // Trapezoid weights of a difference that is zero outside the stretch.
+        const double weight = 0.5 * static_cast<double>(c.dtS(k) + (k + 1 < n ? c.dtS(k + 1) : 0.0f));
+        for (int x = 0; x < 3; ++x) {
+          ex_e[x] *= kG0;
+          if (k > f.start) j[x] += 0.5 * static_cast<double>((ex_e[x] + prev_ex[x]) * c.dtS(k));
+          prev_ex[x] = ex_e[x];
+          diff[x] += static_cast<double>(kG0 * d_e[x]) * weight;
+        }
+      }
+      const double jj = j[0] * j[0] + j[1] * j[1] + j[2] * j[2];
+      if (jj <= 1e-12) continue;
+      double jl = 0.0;
+      for (int x = 0; x < 3; ++x) jl += j[x] * (left[x] + diff[x]);
+      const float beta = std::min(kEndScaleMax, std::max(kEndScaleMin, static_cast<float>(-jl / jj)));
+      f.models[mi].beta = beta;
+      if (static_cast<int>(mi) == f.winner) {
+        double r2 = 0.0;
+        for (int x = 0; x < 3; ++x) {
+          const double r = left[x] + diff[x] + static_cast<double>(beta) * j[x];
+          r2 += r * r;
+        }
+        f.beta = beta;
+        f.doubt = std::min(kEndScaleMax, static_cast<float>(sqrt(r2 / jj)));
+      }
+    }
+    if (f.winner < 0) continue;
+    for (uint32_t k = f.start; k <= f.end; ++k) {
+      float raw[3];
+      rawAccel(c, k, raw);
+      for (int x = 0; x < 3; ++x) {
+        if (bitGet(s.clipped[x], k)) s.vec[k][x] += f.beta * (s.vec[k][x] - raw[x]);
+      }
+    }
+  }
+}
+
+// What an alternative changes on a stretch's clipped axes (body frame, g).
+enum AltKind : uint8_t { kAltModel, kAltResidualUp, kAltResidualDown, kAltDoubtUp, kAltDoubtDown };
+
+void altDelta(const Capture& c, const ClipLevels& levels, const StretchFitC& f, AltKind kind, uint32_t mi,
+              uint32_t k, const Quat& q, float out[3]) {
+  const PipelineScratch& s = c.s();
+  float raw[3], fixed[3];
+  rawAccel(c, k, raw);
+  const float tau = tauAt(c, f, k);
+  if (f.winner >= 0) {
+    modelSample(c, levels, f, f.models[f.winner], k, q, tau, f.beta, raw, fixed);
+  } else {
+    for (int a = 0; a < 3; ++a) fixed[a] = raw[a];
+  }
+  if (kind == kAltModel) {
+    float alt[3];
+    modelSample(c, levels, f, f.models[mi], k, q, tau, f.models[mi].beta, raw, alt);
+    for (int a = 0; a < 3; ++a) out[a] = alt[a] - fixed[a];
+    return;
+  }
+  for (int a = 0; a < 3; ++a) {
+    out[a] = 0.0f;
+    if (!bitGet(s.clipped[a], k)) continue;
+    if (kind == kAltResidualUp || kind == kAltResidualDown) {
+      const float sign = kind == kAltResidualUp ? 1.0f : -1.0f;
+      out[a] = sign * signOf(raw[a]) * f.heldout_rms * kResidualZ;
+    } else {
+      const float sign = kind == kAltDoubtUp ? 1.0f : -1.0f;
+      const float excess = (fixed[a] - raw[a]) / (1.0f + f.beta);
+      out[a] = sign * f.doubt * excess;
+    }
+  }
+}
+
+// interval.py _peak_with: the peak speed when an alternative replaces the stretch's samples.
+// scratch.vec holds the velocity; the difference goes through the same zero-velocity update.
+float peakWith(Capture& c, const ClipLevels& levels, OrientationTrack& track, const StretchFitC& f, AltKind kind,
+               uint32_t mi) {
+  PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  uint32_t a, b;
+  float outside = 0.0f;
+  if (!motionRun(s, n, f.start, &a, &b)) return -1.0f;
+  const uint32_t anchor = a == 0 ? 0 : a - 1;
+  const uint32_t stop = b + 1 < n ? b + 1 : n - 1;
+  const bool drift = b + 1 < n;
+  for (uint32_t k = 0; k < n; ++k) {
+    if (k <= anchor || k > stop) outside = std::max(outside, norm3(s.vec[k]));
+  }
+  // Pass 1: the whole change of velocity over the run.
+  float total[3] = {0.0f, 0.0f, 0.0f}, prev[3] = {0.0f, 0.0f, 0.0f};
+  const uint32_t last = std::min(f.end + 1, stop);
+  track.seek(f.start);
+  for (uint32_t k = f.start; k <= last; ++k) {
+    if (k > f.start) track.advance();
+    float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
+    if (k <= f.end) {
+      altDelta(c, levels, f, kind, mi, k, track.smoothed(), d);
+      earth(track.smoothed(), d, e);
+    }
+    for (int x = 0; x < 3; ++x) {
+      e[x] *= kG0;
+      total[x] += 0.5f * (e[x] + prev[x]) * c.dtS(k);
+      prev[x] = e[x];
+    }
+  }
+  // Pass 2: the speed at every sample of the run with the change and its drift removal.
+  uint32_t span_us = 0;
+  for (uint32_t k = anchor + 1; k <= stop; ++k) span_us += c.dtUsRaw(k);
+  float dv[3] = {0.0f, 0.0f, 0.0f};
+  for (int x = 0; x < 3; ++x) prev[x] = 0.0f;
+  float best = outside;
+  uint32_t t_us = 0;
+  track.seek(f.start);
+  for (uint32_t k = anchor + 1; k <= stop; ++k) {
+    t_us += c.dtUsRaw(k);
+    if (k >= f.start && k <= last) {
+      if (k > f.start) track.advance();
+      float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
+      if (k <= f.end) {
+        altDelta(c, levels, f, kind, mi, k, track.smoothed(), d);
+        earth(track.smoothed(), d, e);
+      }
+      for (int x = 0; x < 3; ++x) {
+        e[x] *= kG0;
+        dv[x] += 0.5f * (e[x] + prev[x]) * c.dtS(k);
+        prev[x] = e[x];
+      }
+    }
+    const float frac = drift && span_us > 0 ? static_cast<float>(t_us) / static_cast<float>(span_us) : 0.0f;
+    float v[3];
+    for (int x = 0; x < 3; ++x) v[x] = s.vec[k][x] + dv[x] - frac * total[x];
+    if (drift && k == stop) continue;  // zero at the closing still
+    best = std::max(best, norm3(v));
+  }
+  return best;
+}
+
+// interval.py peak_interval (without the noise term): how far below / above `peak` the
+// alternatives of every stretch reach.
+void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track, float peak, float* down,
+                  float* up) {
+  *down = *up = 0.0f;
+  for (uint32_t si = 0; si < g_stretch_count; ++si) {
+    const StretchFitC& f = g_stretch[si];
+    float lo = INFINITY, hi = -INFINITY;
+    auto consider = [&](AltKind kind, uint32_t mi) {
+      const float p = peakWith(c, levels, track, f, kind, mi);
+      if (p < 0.0f) return;
+      lo = std::min(lo, p);
+      hi = std::max(hi, p);
+    };
+    for (uint32_t mi = 0; mi < f.model_count; ++mi) consider(kAltModel, mi);
+    if (f.winner >= 0 && std::isfinite(f.heldout_rms)) {
+      consider(kAltResidualUp, 0);
+      consider(kAltResidualDown, 0);
+    }
+    if (f.winner >= 0 && f.doubt > 0.0f) {
+      consider(kAltDoubtUp, 0);
+      consider(kAltDoubtDown, 0);
+    }
+    if (hi < lo) continue;
+    *down += std::max(0.0f, peak - lo);
+    *up += std::max(0.0f, hi - peak);
+  }
 }
 
 }  // namespace
@@ -812,15 +1249,38 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   computeCorrections(c, s.vec, s.runs, smooth_runs);
   OrientationTrack track(c, s.runs, smooth_runs);
 
+  // Sensor noise on the opening still (interval.py noise_half_width_mps), before any
+  // sample is reconstructed.
+  float noise_sigma_g = 0.0f;
+  if (first_end >= 3) {
+    const uint32_t count = std::min(first_end, n);
+    for (int a = 0; a < 3; ++a) {
+      double sum = 0.0, sq = 0.0;
+      for (uint32_t i = 0; i < count; ++i) {
+        const double v = static_cast<double>(s.vec[i][a]);
+        sum += v;
+        sq += v * v;
+      }
+      const double mean = sum / count;
+      noise_sigma_g += static_cast<float>(sqrt(std::max(0.0, sq / count - mean * mean))) / 3.0f;
+    }
+  }
+  uint32_t moving_count = 0;
+  for (uint32_t i = 0; i < n; ++i) moving_count += bitGet(s.still, i) ? 0 : 1;
+  const float noise_mps = kNoiseZ * noise_sigma_g * kG0 *
+                          sqrtf(static_cast<float>(moving_count) * c.period_s * c.period_s);
+
   float clipped_ms = 0.0f;
+  bool fell_back = false;
+  float worst = 0.0f;
+  g_stretch_count = 0;
   if (clip.any) {
-    uint32_t longest_us = 0;
-    const float worst = reconstructClipped(c, clip, track, &longest_us);
+    worst = reconstructClipped(c, clip, track, &fell_back);
+    calibrateToEndStill(c, clip, track);
     for (uint32_t i = 0; i < n; ++i) {
       if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;
     }
     flags |= kFlagAccelClipped;
-    if (worst > kPoorFitRmsG || longest_us > kLongStretchUs) flags |= kFlagClipFitPoor;
   }
 
   // Gravity removal in the earth frame.
@@ -915,6 +1375,18 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
       t.speed_mmps = mmps > 65535.0f ? 65535 : static_cast<uint16_t>(mmps);
     }
   }
+  float down = 0.0f, up = 0.0f;
+  if (clip.any) peakInterval(c, clip, track, peak, &down, &up);
+  const float low = std::max(0.0f, peak - down - noise_mps), high = peak + up + noise_mps;
+  bool reconstructed = false;
+  for (uint32_t si = 0; si < g_stretch_count; ++si) reconstructed = reconstructed || g_stretch[si].winner >= 0;
+  // pipeline.py: nothing predicted the held-out samples, or the range is too wide to act on.
+  if (clip.any && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
+    flags |= kFlagClipFitPoor;
+  }
+  slot.summary.peak_speed_low_mps = low;
+  slot.summary.peak_speed_high_mps = high;
+  slot.summary.peak_speed_reconstructed = reconstructed;
   slot.summary.peak_speed_mps = peak;
   slot.summary.peak_index = peak_index;
   slot.summary.peak_time_s = peak_time_s;

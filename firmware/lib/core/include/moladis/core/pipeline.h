@@ -1,17 +1,21 @@
 // The on-device kinematics pipeline: a port of the server's `moladis` method, version
-// moladis-1.4 (server/moladis/kinematics/ALGORITHM.md) to float, fixed buffers and a few
+// moladis-1.5 (server/moladis/kinematics/ALGORITHM.md) to float, fixed buffers and a few
 // sequential passes, so it fits the nRF52840. It turns a held capture's counts into the
 // trajectory the session carries and the peak speed the OLED shows right after the throw.
 //
 // The stages, as in the server: calibration; clipping detection; stationary detection;
 // gyroscope bias, tilt and heading from the opening still period; orientation by gyroscope
 // integration, re-levelled at every still period (a smoother, not a causal AHRS);
-// reconstruction of clipped accelerometer samples from a rigid lever-arm model fitted on the
-// unclipped samples around them; gravity removal in the earth frame; zero-velocity updates
-// with linear drift removal; position; peak speed and release metrics.
+// reconstruction of clipped accelerometer samples: five lever-arm models x two fit windows,
+// the one that best predicts held-out unclipped samples next to the stretch, its excess over
+// the clip level rescaled so the athlete ends at rest; gravity removal in the earth frame;
+// zero-velocity updates with linear drift removal; position; peak speed and release
+// metrics; the peak-speed interval from the accepted models, the held-out residual, the
+// end-still scale's doubt and the sensor noise.
 //
 // Where it differs: float instead of double (the least-squares fit of the lever arm stays in
-// double); orientation is recomputed in each pass instead of stored (saves 45 KB).
+// double, in 17 KB of static accumulators); orientation is recomputed in each pass instead of
+// stored (saves 45 KB), so the interval costs a few passes over each clipped stretch.
 // Tolerance: peak speed within 1 % of `moladis process` on simulated throws
 // (firmware/tests/pipeline_crosscheck_test.cpp runs both on the same captures).
 #pragma once
