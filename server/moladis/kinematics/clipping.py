@@ -135,7 +135,6 @@ ACCEPT_FLOOR_G = 0.05  # ... a noise floor (sensor noise x a few)
 FALLBACK_RMS_G = 2.0  # no candidate predicts held-out samples better: leave the clip alone
 ARM_REACH_M = 2.0  # shoulder-axis offset + arm + hand: a fitted lever arm beyond this is invented
 ARM_DRIFT_M = 0.4  # the arm may bend/extend this much over a stretch, no more
-PICK_BEST = True
 DRIFT_RIDGE = 1e-3
 RIDGE = 1e-6  # relative, after scaling the normal matrix to a unit diagonal: conditioning only
 
@@ -234,7 +233,8 @@ def _fit_stretch(accel_g, mask, time_s, gyro_rps, alpha, rot, s: int, e: int):
         accepted = list(scores)  # none predicts: not applied, only the interval's upper side
     else:
         accepted = [n for n, v in scores.items() if v <= ACCEPT_RATIO * floor_score + ACCEPT_FLOOR_G]
-    accepted.sort(key=lambda n: scores[n] if PICK_BEST else (CANDIDATES[windows[n][0]][1], scores[n]))
+    # Simplest first (fewest unknowns), then the better held-out score; the first is used.
+    accepted.sort(key=lambda n: (CANDIDATES[windows[n][0]][1], scores[n]))
     models = {}
     arm = None
     for key in accepted:

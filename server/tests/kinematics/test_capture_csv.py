@@ -42,7 +42,7 @@ def test_round_trip_keeps_int16_counts(tmp_path):
         (f"{HEADER}\n0,1,0,0,0,0,0\n\n", "line 3, column 1 (time_s): need at least 2 samples, got 1"),
         ("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz\n0,1,0,0,0,0,0\n",
          "line 1, column 7: expected header 'gz_dps', got 'gz'"),
-        (f"{HEADER}\n0,1,0,0,0,0,0\n0,1,0,0,0,0,0\n",
+        (f"{HEADER}\n0,1,0,0,0,0,0\n0,1,0,0,0,0,0.5\n",
          "line 3, column 1 (time_s): time must increase, got 0.0 after 0.0"),
         (f"{HEADER}\n0,1,0,0,0,0,0\n0.1,1,0,nan,0,0,0\n",
          "line 3, column 4 (az_g): expected a finite number, got 'nan'"),

@@ -68,3 +68,45 @@ def test_coarse_high_g_peak_is_not_clipping():
     samples, truth = simulate_throw(5, "highg", release_speeds(24)[5])  # repeats its top count
     assert truth.clipped_ms == 0
     assert "accel_clipped" not in process_imu(samples, accel_range_g=200.0).flags
+
+
+def test_an_exact_simple_model_is_chosen_and_predicts_the_held_out_samples():
+    t, q, gyro, truth, clipped = _rigid_lever_arm(16.0)
+    report = detect_clipping(clipped, accel_range_g=16.0)
+    reconstruct_clipped(clipped, report, t, gyro, quat.to_matrix(q))
+    (fit,) = report.stretches
+    # A rigid arm about a still pivot: a 6-unknown model is exact, so nothing more complex wins.
+    assert fit.model.split(" ")[0] in ("arm+offset", "arm+pivot")
+    assert fit.heldout_rms_g < 0.05
+    assert fit.model in fit.alternatives and not report.fell_back
+
+
+def test_nothing_predicts_so_the_clip_level_is_kept():
+    """Noise where the lever-arm physics should be: no candidate predicts held-out samples,
+    so the clipped samples stay at the clip level (fall back rather than invent)."""
+    t, q, gyro, truth, clipped = _rigid_lever_arm(16.0)
+    rng = np.random.default_rng(4)
+    noisy = clipped.copy()
+    free = np.abs(clipped) < 16.0
+    noisy[free] += rng.normal(0.0, 8.0, clipped.shape)[free]
+    noisy[free] = np.clip(noisy[free], -15.9, 15.9)
+    report = detect_clipping(noisy, accel_range_g=16.0)
+    fixed = reconstruct_clipped(noisy, report, t, gyro, quat.to_matrix(q))
+    assert report.fell_back
+    assert np.array_equal(fixed[report.mask], noisy[report.mask])
+
+
+def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
+    from moladis.kinematics import process_imu, simulate_throw
+
+    samples, truth = simulate_throw(3, "bmi270")
+    clipped = process_imu(samples)
+    assert clipped.peak_speed_reconstructed and truth.clipped_ms > 100
+    assert clipped.peak_speed_low_mps < clipped.peak_speed_mps < clipped.peak_speed_high_mps
+    assert clipped.peak_speed_low_mps <= truth.peak_speed_mps <= clipped.peak_speed_high_mps
+    samples, truth = simulate_throw(3, "highg")
+    clean = process_imu(samples, accel_range_g=200.0)
+    assert not clean.peak_speed_reconstructed and truth.clipped_ms == 0
+    half = 0.5 * (clean.peak_speed_high_mps - clean.peak_speed_low_mps)
+    assert 0 < half < 0.01 * clean.peak_speed_mps  # 0.06 g white noise integrated over ~3.7 s
+    assert abs(clean.peak_speed_high_mps + clean.peak_speed_low_mps - 2 * clean.peak_speed_mps) < 1e-9
