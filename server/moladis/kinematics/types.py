@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -98,6 +99,13 @@ class KinematicsResult:
     peak_speed_low_mps: float = float("nan")
     peak_speed_high_mps: float = float("nan")
     peak_speed_reconstructed: bool = False  # clipped samples were replaced by a fitted model
+
+    def __post_init__(self) -> None:
+        # A method without an interval (the thesis chain) reports a zero-width one, never NaN.
+        if not math.isfinite(self.peak_speed_low_mps):
+            self.peak_speed_low_mps = self.peak_speed_mps
+        if not math.isfinite(self.peak_speed_high_mps):
+            self.peak_speed_high_mps = self.peak_speed_mps
 
     def summary(self) -> dict:
         """The JSON object printed by `moladis process`."""

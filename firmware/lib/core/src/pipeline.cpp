@@ -846,7 +846,11 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     for (int j = 0; j < tried; ++j) {
       if (none_predicts || score[order[j]] <= kAcceptRatio * best + kAcceptFloorG) order[accepted++] = order[j];
     }
-    std::stable_sort(order, order + accepted, [&](int a, int b) { return score[a] < score[b]; });
+    // Simplest first (fewest unknowns), then the better held-out score.
+    std::stable_sort(order, order + accepted, [&](int a, int b) {
+      const int pa = kCandidates[a / kWindowCount].count, pb = kCandidates[b / kWindowCount].count;
+      return pa != pb ? pa < pb : score[a] < score[b];
+    });
     for (int j = 0; j < accepted; ++j) {
       const int cand = order[j] / kWindowCount, w = order[j] % kWindowCount;
       const CandidateModel& m = kCandidates[cand];
