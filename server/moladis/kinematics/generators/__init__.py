@@ -1,0 +1,19 @@
+"""Two independent discus-throw motion generators (see README.md).
+
+Each maps (rng, time grid, release speed) to a Motion: the sensor's world position and
+orientation on a fine grid. They were written from the biomechanics alone, without reading the
+reconstruction pipeline they are meant to test.
+"""
+
+from collections.abc import Callable
+
+import numpy as np
+
+from . import perturbed_turn
+from .base import Motion
+
+GENERATORS: dict[str, Callable[[np.random.Generator, np.ndarray, float], Motion]] = {
+    "perturbed_turn": perturbed_turn.motion,
+}
+
+__all__ = ["GENERATORS", "Motion"]

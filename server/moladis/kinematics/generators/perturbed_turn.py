@@ -1,0 +1,248 @@
+"""A kinematic discus turn: the hand on a moving, tilting, wobbling circle.
+
+The hand is described in cylindrical terms about the body's rotation axis: a hand angle phi(t)
+(integrated from a hand-speed profile), a radius r(t), a height z(t) and the axis' position c(t)
+moving across the circle. Each of rotation rate, radius, height, centre x and y, forearm roll and
+forearm pitch carries its own band-limited (0.5-4 Hz) random perturbation, drawn independently.
+
+The rise of the hand to release comes from a tilted orbit: in the delivery the height follows
+z_base + r * k * L * tanh((phi - phi_release) / L). Its slope at release is k (so the release angle
+is about atan k), and it falls to L * r * k below z_base behind the thrower: the low point at the
+back of the turn. k is calibrated so the measured release angle hits the drawn one; the release
+hand-speed knot is calibrated so the measured peak speed hits the caller's target.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import (
+    Motion,
+    band_limited_noise,
+    cumulative_integral,
+    draw_timeline,
+    knot_profile,
+    progress_profile,
+    mounting_rotation,
+    peak_speed_mps,
+    release_angle_deg,
+    rot_x,
+    rot_y,
+    rot_z,
+    smooth_window,
+    velocity_mps,
+)
+
+WRIST_HALF_THICKNESS_M = 0.025  # the sensor sits this far from the forearm axis, on its back
+SHOULDER_OFF_AXIS_M = 0.2  # used only to point the forearm from shoulder towards the hand
+SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
+
+
+def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> Motion:
+    draw = _draw(rng, time_s, release_speed_mps)
+    speed_knot = release_speed_mps * 0.95
+    tilt_slope = np.tan(np.radians(draw["release_angle_target_deg"]))
+    for iteration in range(12):
+        position, rotation = _build(draw, time_s, speed_knot, tilt_slope)
+        peak = peak_speed_mps(time_s, position)
+        angle = release_angle_deg(time_s, position, draw["t_release_s"])
+        speed_ok = abs(peak / release_speed_mps - 1) < 0.003
+        angle_ok = abs(angle - draw["release_angle_target_deg"]) < 0.2
+        if speed_ok and angle_ok:
+            break
+        speed_knot *= release_speed_mps / peak
+        tilt_slope = np.tan(
+            np.clip(np.arctan(tilt_slope) + np.radians(draw["release_angle_target_deg"] - angle), 0.1, 1.2)
+        )
+    params = {k: float(v) for k, v in draw.items() if np.isscalar(v)}
+    release_index = int(np.argmin(np.abs(time_s - draw["t_release_s"])))
+    params.update(
+        release_hand_speed_knot_mps=float(speed_knot),
+        calibration_iterations=float(iteration + 1),
+        tilt_slope_at_release=float(tilt_slope),
+        peak_speed_mps=peak,
+        release_angle_deg=angle,
+        release_height_m=float(position[release_index, 2]),
+        low_point_height_m=float(
+            position[(time_s > draw["t_windup_s"]) & (time_s < draw["t_release_s"]), 2].min()
+        ),
+    )
+    return Motion(time_s, position, rotation, float(draw["t_release_s"]), params)
+
+
+def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> dict:
+    """Every random number of one throw, drawn up front so the calibration loop is deterministic."""
+    tl = draw_timeline(rng, float(time_s[-1]))
+    d: dict = dict(tl.as_params())
+    d["timeline"] = tl
+    d["release_angle_target_deg"] = rng.uniform(30.0, 42.0)
+    # hand angle: start at the right side, swing forward across the front, back behind the body
+    d["rest_angle_offset_deg"] = rng.uniform(0.0, 40.0)  # hand ahead of the right side at rest
+    d["swing_front_deg"] = rng.uniform(0.0, 30.0)
+    d["windup_back_deg"] = rng.uniform(100.0, 150.0)  # trunk 80-130 deg back plus the arm's lag
+    d["reverse_deg"] = rng.uniform(10.0, 40.0)  # the athlete checks and turns back a little
+    # hand speed about the axis (m/s): accelerating through the turn, most gained in delivery
+    # (8-12 m/s at mid-turn for a ~24 m/s release, so as fractions of the release speed)
+    d["speed_entry_frac"] = rng.uniform(0.22, 0.32)
+    d["speed_mid_frac"] = rng.uniform(0.35, 0.5)
+    d["speed_entry_mps"] = d["speed_entry_frac"] * release_speed_mps
+    d["speed_mid_mps"] = d["speed_mid_frac"] * release_speed_mps
+    d["speed_flight_ratio"] = rng.uniform(0.95, 1.1)
+    d["speed_power_ratio"] = rng.uniform(1.0, 1.2)
+    d["delivery_gain_early"] = rng.uniform(0.5, 0.7)  # share of the delivery's gain by mid-way
+    d["decel_time_s"] = rng.uniform(0.12, 0.25)
+    d["decel_ratio"] = rng.uniform(0.55, 0.75)
+    # radius of the hand about the rotation axis (m)
+    d["radius_rest_m"] = rng.uniform(0.45, 0.7)
+    d["radius_windup_m"] = rng.uniform(1.0, 1.25)
+    d["radius_back_m"] = rng.uniform(1.0, 1.4)
+    d["radius_release_m"] = rng.uniform(1.1, 1.6)
+    d["radius_follow_m"] = rng.uniform(0.5, 0.8)
+    d["radius_end_m"] = rng.uniform(0.3, 0.5)
+    # heights (m above ground)
+    d["height_rest_m"] = rng.uniform(0.95, 1.2)
+    d["height_front_m"] = rng.uniform(1.1, 1.4)
+    d["height_windup_m"] = rng.uniform(1.25, 1.55)
+    d["height_turn_m"] = rng.uniform(1.3, 1.5)
+    d["height_release_m"] = rng.uniform(1.45, 1.8)
+    d["rise_after_m"] = rng.uniform(0.4, 0.6)  # the arm carries on upwards after release
+    d["height_low_m"] = rng.uniform(0.85, 1.15)
+    d["height_follow_m"] = rng.uniform(1.2, 1.5)
+    d["height_end_m"] = rng.uniform(0.8, 1.0)
+    d["shoulder_height_m"] = rng.uniform(1.45, 1.6)
+    d["knee_dip_m"] = rng.uniform(0.08, 0.2)
+    d["tilt_slope_turn"] = rng.uniform(0.05, 0.2)
+    # the rotation axis crossing the circle (m), not at constant speed, with sideways wobble
+    d["travel_m"] = rng.uniform(1.5, 2.2)
+    # speed of the axis across the circle (m/s, relative: scaled to the travel): slow while
+    # pivoting on the left foot, fastest in the airborne part, slowed by the left leg's block
+    d["travel_speeds"] = [rng.uniform(0.3, 0.6), rng.uniform(0.8, 1.0), 1.0,
+                          rng.uniform(0.6, 0.9), rng.uniform(0.1, 0.3), rng.uniform(0.0, 0.15)]
+    d["travel_after_m"] = rng.uniform(0.0, 0.15)
+    d["sideways_m"] = rng.uniform(-0.12, 0.12, 4)
+    # forearm roll (pronation +) and pitch, each at its own pace
+    d["roll_span_deg"] = rng.uniform(20.0, 60.0)
+    d["roll_hz"] = rng.uniform(0.3, 1.0)
+    d["roll_phase_rad"] = rng.uniform(0, 2 * np.pi)
+    d["roll_bias_deg"] = rng.uniform(-20.0, 20.0)
+    d["pitch_bias_deg"] = rng.uniform(-10.0, 10.0)
+    # perturbations: relative RMS amplitudes (5-15 %) and their independent noise signals
+    for name in ("rate", "radius", "height", "roll", "pitch"):
+        d[f"perturb_{name}_rel"] = rng.uniform(0.05, 0.15)
+    d["perturb_centre_m"] = rng.uniform(0.05, 0.15, 2)  # RMS, ~3-8 % of the travel
+    d["noise"] = {
+        name: band_limited_noise(rng, time_s)
+        for name in ("rate", "radius", "height", "centre_x", "centre_y", "roll", "pitch")
+    }
+    d["sway"] = np.stack([band_limited_noise(rng, time_s, 0.1, 0.6, 4) for _ in range(3)], -1)
+    d["sway_m"] = rng.uniform(0.0005, 0.0015)  # postural sway, well under 5 mm
+    d["mount"], mount_info = mounting_rotation(rng, rng.uniform(-40.0, 40.0))
+    d.update(mount_info)
+    return d
+
+
+def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
+    tl = d["timeline"]
+    t = time_s
+    ext = tl.swing_extremes_s
+    t_rel = tl.release_s
+    t_decel = t_rel + d["decel_time_s"]
+    active = smooth_window(t, tl.move_s, tl.rest_s, 0.25)
+
+    def perturbed(value: np.ndarray, name: str) -> np.ndarray:
+        return value * (1 + active * d[f"perturb_{name}_rel"] * d["noise"][name])
+
+    # radius: arm out for the swings and the turn, across the body after release, then hanging
+    r_knots_t = [tl.move_s, *ext, tl.entry_end_s, tl.single1_end_s, tl.single2_end_s,
+                 t_rel - 0.05, t_rel + 0.05, tl.follow_end_s, tl.rest_s]
+    r_knots_v = [d["radius_rest_m"]] + [d["radius_windup_m"]] * len(ext) + [
+        0.5 * (d["radius_windup_m"] + d["radius_back_m"]), d["radius_back_m"],
+        0.5 * (d["radius_back_m"] + d["radius_release_m"]), d["radius_release_m"],
+        d["radius_release_m"], d["radius_follow_m"], d["radius_end_m"]]
+    radius = perturbed(knot_profile(t, r_knots_t, r_knots_v), "radius")
+
+    # hand angle: preliminary swings, then the integrated turn, then a small reverse
+    # a preliminary swing is not a throw: its sweep is capped so the hand stays under ~8 m/s
+    # (a rest-to-rest cubic peaks at 1.5x its mean speed)
+    half_durations = np.diff([tl.move_s, *ext])
+    max_sweep_deg = np.degrees(SWING_PEAK_MPS / 1.5 * half_durations.min() / d["radius_windup_m"])
+    sweep = min(d["swing_front_deg"] + d["windup_back_deg"], max_sweep_deg)
+    front = d["swing_front_deg"] * sweep / (d["swing_front_deg"] + d["windup_back_deg"])
+    back = front - sweep
+    swing_v = [0.0] + [front if i % 2 == 0 else back for i in range(len(ext))]
+    swing_angle = np.radians(knot_profile(t, [tl.move_s, *ext], swing_v))
+    speed_power = d["speed_mid_mps"] * d["speed_power_ratio"]
+    speed_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
+               0.5 * (tl.single2_end_s + t_rel), t_rel, t_decel, tl.follow_end_s]
+    speed_v = [0.0, d["speed_entry_mps"], d["speed_mid_mps"],
+               d["speed_mid_mps"] * d["speed_flight_ratio"], speed_power,
+               speed_power + d["delivery_gain_early"] * (speed_knot - speed_power), speed_knot,
+               speed_knot * d["decel_ratio"], 0.0]
+    hand_speed = perturbed(knot_profile(t, speed_t, speed_v), "rate")
+    turn_angle = cumulative_integral(t, hand_speed / radius)
+    reverse = -np.radians(knot_profile(t, [tl.follow_end_s, tl.rest_s], [0.0, d["reverse_deg"]]))
+    phi_rel_unshifted = np.interp(t_rel, t, swing_angle + turn_angle)
+    # rotate the whole throw so the release velocity points along +x (phi = -90 deg at release)
+    phi = swing_angle + turn_angle + reverse - phi_rel_unshifted - np.pi / 2
+
+    # height: knee dip in the turn, tilted orbit (tanh) rising to release, arm down at the end
+    dip_t = [tl.windup_s, tl.single1_end_s, tl.single2_end_s, t_rel]
+    z_t = [tl.move_s, *ext, *dip_t[1:3], t_rel - 0.04, t_rel + 0.04, tl.follow_end_s, tl.rest_s]
+    z_v = [d["height_rest_m"]] + [d["height_front_m"] if i % 2 == 0 else d["height_windup_m"]
+                                  for i in range(len(ext))]
+    z_v += [d["height_turn_m"] - d["knee_dip_m"], d["height_release_m"] - 0.5 * d["knee_dip_m"],
+            d["height_release_m"], d["height_release_m"], d["height_follow_m"], d["height_end_m"]]
+    z_base = knot_profile(t, z_t, z_v)
+    k = knot_profile(
+        t,
+        [tl.windup_s, tl.entry_end_s, tl.flight_end_s, tl.single2_end_s, t_rel + 0.03,
+         t_rel + 0.3, tl.follow_end_s],
+        [0.0, d["tilt_slope_turn"], d["tilt_slope_turn"], tilt_slope, tilt_slope, 0.0, 0.0],
+    )
+    # tanh with its own scale on each side: slope k at release on both, so the join is C2
+    drop = d["height_release_m"] - d["height_low_m"]
+    u = phi + np.pi / 2  # hand angle past release
+    scale_before = drop / (d["radius_release_m"] * tilt_slope)
+    scale_after = d["rise_after_m"] / (d["radius_release_m"] * tilt_slope)
+    scale = np.where(u < 0, scale_before, scale_after)
+    orbit = radius * k * scale * np.tanh(u / scale)
+    # height wobble: 5-15 % of the ~1 m the hand's height spans in a throw
+    height = z_base + orbit + active * d["perturb_height_rel"] * d["noise"]["height"]
+
+    # rotation axis: crosses the circle along +x during the turn, wobbles sideways
+    cx_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
+            t_rel, tl.follow_end_s]
+    travel = progress_profile(t, cx_t, [0.0, *d["travel_speeds"][:-1], 0.0],
+                              d["travel_m"] + d["travel_after_m"])
+    cy_t = [tl.windup_s, tl.single1_end_s, tl.flight_end_s, t_rel, tl.follow_end_s]
+    cy_v = [0.0, *d["sideways_m"]]
+    centre_x = travel - 0.5 * d["travel_m"] - 0.1
+    centre_y = knot_profile(t, cy_t, cy_v)
+    centre_x = centre_x + active * d["perturb_centre_m"][0] * d["noise"]["centre_x"]
+    centre_y = centre_y + active * d["perturb_centre_m"][1] * d["noise"]["centre_y"]
+
+    wrist = np.stack(
+        [centre_x + radius * np.cos(phi), centre_y + radius * np.sin(phi), height], -1
+    )
+
+    # forearm frame: x out along the forearm (from the shoulder towards the hand), z out of the
+    # back of the wrist (palm down holding the discus), then roll and pitch at their own pace
+    shoulder_z = knot_profile(t, dip_t, [d["shoulder_height_m"], d["shoulder_height_m"] - d["knee_dip_m"],
+                                         d["shoulder_height_m"] - d["knee_dip_m"], d["shoulder_height_m"]])
+    elevation = np.arctan2(height - shoulder_z, np.maximum(radius - SHOULDER_OFF_AXIS_M, 0.15))
+    roll_wave = np.sin(2 * np.pi * d["roll_hz"] * (t - tl.move_s) + d["roll_phase_rad"])
+    roll_deg = active * (d["roll_bias_deg"] + 0.5 * d["roll_span_deg"] * roll_wave)
+    roll = perturbed(np.radians(roll_deg), "roll")
+    pitch = np.radians(active * d["pitch_bias_deg"]) + active * d["perturb_pitch_rel"] * np.radians(
+        30.0
+    ) * d["noise"]["pitch"]
+    forearm = rot_z(phi) @ rot_y(-elevation) @ rot_x(roll) @ rot_y(pitch)
+    position = wrist + WRIST_HALF_THICKNESS_M * forearm[:, :, 2]
+    position = position + d["sway_m"] * d["sway"]
+    rotation = forearm @ d["mount"]
+    return position, rotation
+
+
+def release_velocity(m: Motion) -> np.ndarray:
+    index = int(np.argmin(np.abs(m.time_s - m.release_time_s)))
+    return velocity_mps(m.time_s, m.hand_position_m)[index]
