@@ -9,10 +9,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import perturbed_turn
+from . import perturbed_turn, segment_chain
 from .base import Motion
 
 GENERATORS: dict[str, Callable[[np.random.Generator, np.ndarray, float], Motion]] = {
+    "segment_chain": segment_chain.motion,
     "perturbed_turn": perturbed_turn.motion,
 }
 

@@ -64,6 +64,14 @@ def knot_profile(
     return gaussian_blur(time_s, values, sigma_s)
 
 
+def cached_profile(cache: dict, time_s: np.ndarray, knot_t, knot_v) -> np.ndarray:
+    """knot_profile, memoised on the knots: calibration loops rebuild only what they change."""
+    key = (tuple(np.ravel(knot_t).tolist()), tuple(np.ravel(knot_v).tolist()))
+    if key not in cache:
+        cache[key] = knot_profile(time_s, knot_t, knot_v)
+    return cache[key]
+
+
 def gaussian_blur(time_s: np.ndarray, values: np.ndarray, sigma_s: float) -> np.ndarray:
     """Gaussian smoothing through the FFT, edges padded with the end values (rest stays rest)."""
     dt = float(time_s[1] - time_s[0])
@@ -276,3 +284,35 @@ def draw_timeline(rng: np.random.Generator, capture_s: float) -> Timeline:
         follow_end_s=release + follow,
         rest_s=release + follow + back_to_rest,
     )
+
+
+# --- a summary table over seeds (README numbers come from here) -----------------------------
+
+
+def summary_table(generators: dict, seeds=range(10), speeds_mps=(14.0, 20.0, 25.0)) -> str:
+    """Markdown table: per generator and speed, min-max over seeds of what the tests check."""
+    time_s = np.arange(0.0, 6.0 + 1e-9, 1.0 / (476.0 * 8))
+    dt = float(time_s[1] - time_s[0])
+    rows = ["| generator | target m/s | peak speed error % | release angle deg | release height m "
+            "| low point m | > 16 g s | peak g | max rate dps |", "|" + "---|" * 9]
+    for name, generate in generators.items():
+        for speed in speeds_mps:
+            cols: dict[str, list[float]] = {k: [] for k in ("err", "ang", "h", "low", "clip", "g", "w")}
+            for seed in seeds:
+                m = generate(np.random.default_rng(seed), time_s, speed)
+                p = m.hand_position_m
+                accel = (p[2:] - 2 * p[1:-1] + p[:-2]) / dt**2
+                force_g = np.linalg.norm(accel + [0.0, 0.0, GRAVITY_MPS2], axis=1) / GRAVITY_MPS2
+                i = int(np.argmin(np.abs(time_s - m.release_time_s)))
+                cols["err"].append(100 * (peak_speed_mps(time_s, p) / speed - 1))
+                cols["ang"].append(release_angle_deg(time_s, p, m.release_time_s))
+                cols["h"].append(p[i, 2])
+                cols["low"].append(m.params["low_point_height_m"])
+                cols["clip"].append((force_g > 16.0).sum() * dt)
+                cols["g"].append(force_g.max())
+                cols["w"].append(body_rate_dps(time_s, m.sensor_to_world).max())
+            fmt = {"err": "{:+.2f}", "ang": "{:.1f}", "h": "{:.2f}", "low": "{:.2f}", "clip": "{:.2f}",
+                   "g": "{:.0f}", "w": "{:.0f}"}
+            cells = [f"{fmt[k].format(min(v))} .. {fmt[k].format(max(v))}" for k, v in cols.items()]
+            rows.append(f"| {name} | {speed:.0f} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)

@@ -21,7 +21,7 @@ from .base import (
     band_limited_noise,
     cumulative_integral,
     draw_timeline,
-    knot_profile,
+    cached_profile,
     progress_profile,
     mounting_rotation,
     peak_speed_mps,
@@ -30,11 +30,14 @@ from .base import (
     rot_y,
     rot_z,
     smooth_window,
-    velocity_mps,
 )
 
 WRIST_HALF_THICKNESS_M = 0.025  # the sensor sits this far from the forearm axis, on its back
-SHOULDER_OFF_AXIS_M = 0.2  # used only to point the forearm from shoulder towards the hand
+# The forearm is pointed from a point on the rotation axis at shoulder height: its rate of
+# change is then that of the hand about the axis (v / r), as on a real tilted orbit. Pointing it
+# from the shoulder itself (0.2 m off the axis) would exaggerate the elevation rate on the fast
+# rise to release.
+HEIGHT_SPAN_M = 0.6  # low point at the back to release: the scale of the height wobble
 SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
 
 
@@ -42,21 +45,25 @@ def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: floa
     draw = _draw(rng, time_s, release_speed_mps)
     speed_knot = release_speed_mps * 0.95
     tilt_slope = np.tan(np.radians(draw["release_angle_target_deg"]))
+    height_fix_m = 0.0  # cancels the height wobble at the release instant
+    release_index = int(np.argmin(np.abs(time_s - draw["t_release_s"])))
     for iteration in range(12):
-        position, rotation = _build(draw, time_s, speed_knot, tilt_slope)
+        position, rotation = _build(draw, time_s, speed_knot, tilt_slope, height_fix_m)
         peak = peak_speed_mps(time_s, position)
         angle = release_angle_deg(time_s, position, draw["t_release_s"])
+        height_error_m = draw["height_release_m"] - position[release_index, 2]
         speed_ok = abs(peak / release_speed_mps - 1) < 0.003
         angle_ok = abs(angle - draw["release_angle_target_deg"]) < 0.2
-        if speed_ok and angle_ok:
+        if speed_ok and angle_ok and abs(height_error_m) < 0.01:
             break
         speed_knot *= release_speed_mps / peak
+        height_fix_m += height_error_m
         tilt_slope = np.tan(
             np.clip(np.arctan(tilt_slope) + np.radians(draw["release_angle_target_deg"] - angle), 0.1, 1.2)
         )
-    params = {k: float(v) for k, v in draw.items() if np.isscalar(v)}
-    release_index = int(np.argmin(np.abs(time_s - draw["t_release_s"])))
+    params = {k: float(v) for k, v in draw.items() if np.isscalar(v) and not k.startswith("_")}
     params.update(
+        release_height_fix_m=float(height_fix_m),
         release_hand_speed_knot_mps=float(speed_knot),
         calibration_iterations=float(iteration + 1),
         tilt_slope_at_release=float(tilt_slope),
@@ -84,19 +91,19 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     # hand speed about the axis (m/s): accelerating through the turn, most gained in delivery
     # (8-12 m/s at mid-turn for a ~24 m/s release, so as fractions of the release speed)
     d["speed_entry_frac"] = rng.uniform(0.22, 0.32)
-    d["speed_mid_frac"] = rng.uniform(0.35, 0.5)
+    d["speed_mid_frac"] = rng.uniform(0.33, 0.45)
     d["speed_entry_mps"] = d["speed_entry_frac"] * release_speed_mps
     d["speed_mid_mps"] = d["speed_mid_frac"] * release_speed_mps
-    d["speed_flight_ratio"] = rng.uniform(0.95, 1.1)
-    d["speed_power_ratio"] = rng.uniform(1.0, 1.2)
-    d["delivery_gain_early"] = rng.uniform(0.5, 0.7)  # share of the delivery's gain by mid-way
-    d["decel_time_s"] = rng.uniform(0.12, 0.25)
-    d["decel_ratio"] = rng.uniform(0.55, 0.75)
+    d["speed_flight_ratio"] = rng.uniform(0.95, 1.05)
+    d["speed_power_ratio"] = rng.uniform(1.0, 1.12)
+    d["delivery_gain_early"] = rng.uniform(0.65, 0.8)  # share of the delivery's gain by mid-way
+    d["decel_time_s"] = rng.uniform(0.15, 0.3)
+    d["decel_ratio"] = rng.uniform(0.7, 0.85)
     # radius of the hand about the rotation axis (m)
     d["radius_rest_m"] = rng.uniform(0.45, 0.7)
     d["radius_windup_m"] = rng.uniform(1.0, 1.25)
-    d["radius_back_m"] = rng.uniform(1.0, 1.4)
-    d["radius_release_m"] = rng.uniform(1.1, 1.6)
+    d["radius_back_m"] = rng.uniform(1.1, 1.4)
+    d["radius_release_m"] = rng.uniform(1.0, 1.35)
     d["radius_follow_m"] = rng.uniform(0.5, 0.8)
     d["radius_end_m"] = rng.uniform(0.3, 0.5)
     # heights (m above ground)
@@ -141,9 +148,14 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     return d
 
 
-def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
+def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float, height_fix_m: float):
     tl = d["timeline"]
     t = time_s
+    cache = d.setdefault("_profiles", {})
+
+    def profile(knot_t, knot_v):
+        return cached_profile(cache, t, knot_t, knot_v)
+
     ext = tl.swing_extremes_s
     t_rel = tl.release_s
     t_decel = t_rel + d["decel_time_s"]
@@ -159,7 +171,7 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
         0.5 * (d["radius_windup_m"] + d["radius_back_m"]), d["radius_back_m"],
         0.5 * (d["radius_back_m"] + d["radius_release_m"]), d["radius_release_m"],
         d["radius_release_m"], d["radius_follow_m"], d["radius_end_m"]]
-    radius = perturbed(knot_profile(t, r_knots_t, r_knots_v), "radius")
+    radius = perturbed(profile(r_knots_t, r_knots_v), "radius")
 
     # hand angle: preliminary swings, then the integrated turn, then a small reverse
     # a preliminary swing is not a throw: its sweep is capped so the hand stays under ~8 m/s
@@ -170,7 +182,7 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
     front = d["swing_front_deg"] * sweep / (d["swing_front_deg"] + d["windup_back_deg"])
     back = front - sweep
     swing_v = [0.0] + [front if i % 2 == 0 else back for i in range(len(ext))]
-    swing_angle = np.radians(knot_profile(t, [tl.move_s, *ext], swing_v))
+    swing_angle = np.radians(profile([tl.move_s, *ext], swing_v))
     speed_power = d["speed_mid_mps"] * d["speed_power_ratio"]
     speed_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
                0.5 * (tl.single2_end_s + t_rel), t_rel, t_decel, tl.follow_end_s]
@@ -178,9 +190,9 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
                d["speed_mid_mps"] * d["speed_flight_ratio"], speed_power,
                speed_power + d["delivery_gain_early"] * (speed_knot - speed_power), speed_knot,
                speed_knot * d["decel_ratio"], 0.0]
-    hand_speed = perturbed(knot_profile(t, speed_t, speed_v), "rate")
+    hand_speed = perturbed(profile(speed_t, speed_v), "rate")
     turn_angle = cumulative_integral(t, hand_speed / radius)
-    reverse = -np.radians(knot_profile(t, [tl.follow_end_s, tl.rest_s], [0.0, d["reverse_deg"]]))
+    reverse = -np.radians(profile([tl.follow_end_s, tl.rest_s], [0.0, d["reverse_deg"]]))
     phi_rel_unshifted = np.interp(t_rel, t, swing_angle + turn_angle)
     # rotate the whole throw so the release velocity points along +x (phi = -90 deg at release)
     phi = swing_angle + turn_angle + reverse - phi_rel_unshifted - np.pi / 2
@@ -192,9 +204,8 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
                                   for i in range(len(ext))]
     z_v += [d["height_turn_m"] - d["knee_dip_m"], d["height_release_m"] - 0.5 * d["knee_dip_m"],
             d["height_release_m"], d["height_release_m"], d["height_follow_m"], d["height_end_m"]]
-    z_base = knot_profile(t, z_t, z_v)
-    k = knot_profile(
-        t,
+    z_base = profile(z_t, z_v)
+    k = profile(
         [tl.windup_s, tl.entry_end_s, tl.flight_end_s, tl.single2_end_s, t_rel + 0.03,
          t_rel + 0.3, tl.follow_end_s],
         [0.0, d["tilt_slope_turn"], d["tilt_slope_turn"], tilt_slope, tilt_slope, 0.0, 0.0],
@@ -206,8 +217,12 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
     scale_after = d["rise_after_m"] / (d["radius_release_m"] * tilt_slope)
     scale = np.where(u < 0, scale_before, scale_after)
     orbit = radius * k * scale * np.tanh(u / scale)
-    # height wobble: 5-15 % of the ~1 m the hand's height spans in a throw
-    height = z_base + orbit + active * d["perturb_height_rel"] * d["noise"]["height"]
+    # height wobble: 5-15 % of the ~0.6 m the hand's height spans in the turn
+    height = z_base + orbit + active * d["perturb_height_rel"] * HEIGHT_SPAN_M * d["noise"]["height"]
+    # flat through release, so it moves the release height and not the release angle
+    height = height + profile(
+        [tl.single1_end_s, tl.single2_end_s, t_rel + 0.15, tl.follow_end_s],
+        [0.0, height_fix_m, height_fix_m, 0.0])
 
     # rotation axis: crosses the circle along +x during the turn, wobbles sideways
     cx_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
@@ -217,7 +232,7 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
     cy_t = [tl.windup_s, tl.single1_end_s, tl.flight_end_s, t_rel, tl.follow_end_s]
     cy_v = [0.0, *d["sideways_m"]]
     centre_x = travel - 0.5 * d["travel_m"] - 0.1
-    centre_y = knot_profile(t, cy_t, cy_v)
+    centre_y = profile(cy_t, cy_v)
     centre_x = centre_x + active * d["perturb_centre_m"][0] * d["noise"]["centre_x"]
     centre_y = centre_y + active * d["perturb_centre_m"][1] * d["noise"]["centre_y"]
 
@@ -227,9 +242,9 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
 
     # forearm frame: x out along the forearm (from the shoulder towards the hand), z out of the
     # back of the wrist (palm down holding the discus), then roll and pitch at their own pace
-    shoulder_z = knot_profile(t, dip_t, [d["shoulder_height_m"], d["shoulder_height_m"] - d["knee_dip_m"],
+    shoulder_z = profile(dip_t, [d["shoulder_height_m"], d["shoulder_height_m"] - d["knee_dip_m"],
                                          d["shoulder_height_m"] - d["knee_dip_m"], d["shoulder_height_m"]])
-    elevation = np.arctan2(height - shoulder_z, np.maximum(radius - SHOULDER_OFF_AXIS_M, 0.15))
+    elevation = np.arctan2(height - shoulder_z, radius)
     roll_wave = np.sin(2 * np.pi * d["roll_hz"] * (t - tl.move_s) + d["roll_phase_rad"])
     roll_deg = active * (d["roll_bias_deg"] + 0.5 * d["roll_span_deg"] * roll_wave)
     roll = perturbed(np.radians(roll_deg), "roll")
@@ -242,7 +257,3 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float):
     rotation = forearm @ d["mount"]
     return position, rotation
 
-
-def release_velocity(m: Motion) -> np.ndarray:
-    index = int(np.argmin(np.abs(m.time_s - m.release_time_s)))
-    return velocity_mps(m.time_s, m.hand_position_m)[index]
