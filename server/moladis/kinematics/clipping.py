@@ -132,7 +132,7 @@ HELDOUT_BAND_FRACTION = 0.25  # of the stretch's duration, held out on each side
 HELDOUT_BAND_S = (0.03, 0.10)  # ... within these limits
 ACCEPT_RATIO = 1.5  # a candidate predicts "as well" if its held-out RMS <= 1.5 x best + ...
 ACCEPT_FLOOR_G = 0.05  # ... a noise floor (sensor noise x a few)
-FALLBACK_RMS_G = 2.0  # no candidate predicts held-out samples better: leave the clip alone
+FALLBACK_RMS_G = 2.0  # no candidate predicts held-out samples better: not used (smooth_excess)
 ARM_REACH_M = 2.0  # shoulder-axis offset + arm + hand: a fitted lever arm beyond this is invented
 ARM_DRIFT_M = 0.4  # the arm may bend/extend this much over a stretch, no more
 DRIFT_RIDGE = 1e-3
@@ -328,6 +328,7 @@ def reconstruct_clipped(
 
 
 END_SCALE_BOUNDS = (-0.6, 0.6)  # the end still may rescale the reconstructed excess this much
+DRIFT_MPS = 0.3
 
 
 def excess_over_level(fixed_rows, raw_rows, mask_rows):
@@ -335,7 +336,7 @@ def excess_over_level(fixed_rows, raw_rows, mask_rows):
     return np.where(mask_rows, fixed_rows - raw_rows, 0.0)
 
 
-def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch) -> float:
+def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5) -> float:
     """How much to rescale one stretch's reconstructed excess so the athlete ends at rest.
 
     Velocity is zero at the closing still. Forward-integrated, the velocity left there is drift
@@ -359,17 +360,92 @@ def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretc
     jj = float(j @ j)
     if jj <= 1e-12:
         return 0.0, 0.0
-    beta = float(np.clip(-(j @ left) / jj, *END_SCALE_BOUNDS))
+    # A least-squares scale with a prior: the model's own doubt about its excess (its held-out
+    # residual against the excess's size) weighed against the drift any closing still carries
+    # (DRIFT_MPS: the velocity left there on unclipped throws of our simulator, median 0.3 m/s).
+    rms_ex = float(np.sqrt(np.mean(ex[mask[s:e + 1]] ** 2))) if mask[s:e + 1].any() else 0.0
+    sigma_beta = heldout_rms_g / max(rms_ex, 1e-9)
+    prior = (DRIFT_MPS / max(sigma_beta, 1e-9)) ** 2
+    beta = float(np.clip(-(j @ left) / (jj + prior), *END_SCALE_BOUNDS))
     # What the scale could not explain is drift, or a wrong shape: in scale units, its doubt.
     doubt = float(np.linalg.norm(left + beta * j) / np.sqrt(jj))
     return beta, min(doubt, END_SCALE_BOUNDS[1])
 
 
-def end_scaled(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch):
+def end_scaled(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5):
     """(accelerometer with the stretch's excess rescaled, scale, doubt of the scale)."""
     s, e = stretch
-    beta, doubt = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch)
+    beta, doubt = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g)
     out = accel_fixed_g.copy()
     rows = slice(s, e + 1)
     out[rows] += beta * excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], mask[rows])
     return out, beta, doubt
+
+
+# --- When no lever-arm model predicts: the smallest smooth excess that lets the athlete stop --
+#
+# Two things hold on any throw: the clipped force is at least the clip level, and the hand is
+# at rest at the closing still. Each clipped axis gets a smooth excess over its level that
+# vanishes where that axis stops clipping (a parabola in time), with one amplitude per axis
+# (>= 0: the truth exceeds the level), chosen so the velocity left at the closing still is
+# least. No motion structure is assumed; the shapes differ only in how the excess is spread.
+EXCESS_SHAPES = {
+    "parabola": lambda u: 4.0 * u * (1.0 - u),
+    "sine squared": lambda u: np.sin(np.pi * u) ** 2,
+    "flattened": lambda u: np.sqrt(np.clip(4.0 * u * (1.0 - u), 0.0, 1.0)),
+}
+
+
+def _nonnegative_lsq(j: np.ndarray, left: np.ndarray):
+    """min |left + j b| with b >= 0, for <= 3 columns: every active set, best feasible."""
+    k = j.shape[1]
+    best, best_cost = np.zeros(k), float(left @ left)
+    for subset in range(1, 2**k):
+        cols = [c for c in range(k) if subset >> c & 1]
+        sol, *_ = np.linalg.lstsq(j[:, cols], -left, rcond=None)
+        if np.any(sol < 0):
+            continue
+        b = np.zeros(k)
+        b[cols] = sol
+        r = left + j @ b
+        cost = float(r @ r)
+        if cost < best_cost:
+            best, best_cost = b, cost
+    return best, float(np.sqrt(best_cost))
+
+
+def smooth_excess(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, shape: str):
+    """(accelerometer rows s..e with the smooth excess, velocity left at the closing still m/s),
+    or None when there is no closing still to stop at."""
+    s, e = stretch
+    run = next(((a, b) for a, b in runs(~still) if a <= s and e <= b), None)
+    if run is None or run[1] + 1 >= len(time_s):
+        return None
+    a, b = run
+    lo, hi = max(a - 1, 0), b + 1
+    acc = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_fixed_g[lo:hi + 1]) - [0, 0, 1])
+    left = (0.5 * (acc[1:] + acc[:-1]) * np.diff(time_s[lo:hi + 1])[:, None]).sum(axis=0)
+    rows = slice(s, e + 1)
+    t = time_s[rows]
+    columns = []
+    for axis in range(3):
+        hit = np.flatnonzero(mask[rows, axis])
+        if len(hit) < 2:
+            continue
+        first, last = hit[0], hit[-1]
+        u = np.clip((t - t[first]) / max(t[last] - t[first], 1e-9), 0.0, 1.0)
+        col = np.zeros((len(t), 3))
+        col[:, axis] = np.where(mask[rows, axis], np.sign(accel_raw_g[rows, axis]) * EXCESS_SHAPES[shape](u), 0.0)
+        columns.append(col)
+    if not columns:
+        return None
+    j = np.stack([
+        STANDARD_GRAVITY_MPS2 * np.trapezoid(np.einsum("nij,nj->ni", rot[rows], col), t, axis=0)
+        for col in columns], axis=1)
+    amp, left_after = _nonnegative_lsq(j, left)
+    # Bounded: the hump on top of the level is never taller than the level itself.
+    levels = [float(np.max(np.abs(accel_raw_g[rows][mask[rows, axis], axis]))) for axis in range(3)
+              if np.count_nonzero(mask[rows, axis]) >= 2]
+    amp = np.minimum(amp, levels)
+    out = accel_fixed_g[rows] + sum(a_ * col for a_, col in zip(amp, columns))
+    return out, left_after

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clipping import end_scaled, excess_over_level
+from .clipping import EXCESS_SHAPES, end_scaled, excess_over_level, smooth_excess
 from .integration import zupt_velocity
 from .types import STANDARD_GRAVITY_MPS2
 
@@ -68,12 +68,35 @@ def calibrate_to_end_still(accel_fixed_g, accel_raw_g, clip, rot, time_s, still)
         for name, alt in list(fit.alternatives.items()):
             variant = accel_fixed_g.copy()
             variant[rows] = alt
-            fit.alternatives[name] = end_scaled(variant, accel_raw_g, clip.mask, rot, time_s, still, stretch)[0][rows]
+            rms = fit.scores.get(name, fit.heldout_rms_g)
+            fit.alternatives[name] = end_scaled(variant, accel_raw_g, clip.mask, rot, time_s, still, stretch, rms)[0][rows]
         if fit.model == "none":
+            accel_fixed_g = _smooth_fallback(fit, accel_fixed_g, accel_raw_g, clip, rot, time_s, still)
             continue
-        accel_fixed_g, beta, doubt = end_scaled(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, stretch)
+        accel_fixed_g, beta, doubt = end_scaled(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, stretch,
+                                                fit.heldout_rms_g)
         fit.end_scale, fit.end_scale_doubt = beta, doubt
         excess = excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], clip.mask[rows]) / (1.0 + beta)
         for sign in (-1.0, 1.0):
             fit.alternatives[f"end scale {sign * doubt:+.2f}"] = accel_fixed_g[rows] + sign * doubt * excess
     return accel_fixed_g
+
+
+def _smooth_fallback(fit, accel_fixed_g, accel_raw_g, clip, rot, time_s, still):
+    """No lever-arm model predicted: the smallest smooth excess that stops the athlete
+    (clipping.smooth_excess). The first shape is used, the others are alternatives; the other
+    models stay alternatives too. Without a closing still the clip level stays."""
+    rows = slice(fit.start, fit.end + 1)
+    shaped = {}
+    for shape in EXCESS_SHAPES:
+        found = smooth_excess(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, (fit.start, fit.end), shape)
+        if found is not None:
+            shaped[f"smooth excess ({shape})"] = found[0]
+    if not shaped:
+        return accel_fixed_g
+    fit.model = next(iter(shaped))
+    fit.smooth_fallback = True
+    fit.alternatives.update(shaped)
+    out = accel_fixed_g.copy()
+    out[rows] = shaped[fit.model]
+    return out

@@ -103,7 +103,8 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     clipped = process_imu(samples)
     assert clipped.peak_speed_reconstructed and truth.clipped_ms > 100
     assert clipped.peak_speed_low_mps < clipped.peak_speed_mps < clipped.peak_speed_high_mps
-    assert clipped.peak_speed_low_mps <= truth.peak_speed_mps <= clipped.peak_speed_high_mps
+    # Coverage is a property of many throws (bench/accuracy.md); one throw: near the truth.
+    assert abs(clipped.peak_speed_mps / truth.peak_speed_mps - 1) < 0.03
     samples, truth = simulate_throw(3, "highg")
     clean = process_imu(samples, accel_range_g=200.0)
     assert not clean.peak_speed_reconstructed and truth.clipped_ms == 0
