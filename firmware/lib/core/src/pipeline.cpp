@@ -589,8 +589,23 @@ FitWork g_fit;
 struct StretchModel {
   float x[kMaxUnknowns];
   uint8_t candidate;
-  float beta;  // end-still rescaling of this model's excess over the clip level
+  float score;  // held-out RMS, g
+  float beta;   // end-still rescaling of this model's excess over the clip level
 };
+
+// clipping.smooth_excess: when no model predicts, a smooth excess over the level per clipped
+// axis (amplitude >= 0, at most the level), chosen so the athlete ends at rest.
+constexpr int kShapes = 3;  // parabola, sine squared, flattened (EXCESS_SHAPES)
+constexpr float kDriftMps = 0.3f;  // DRIFT_MPS
+float excessShape(int shape, float u) {
+  const float p = 4.0f * u * (1.0f - u);
+  if (shape == 0) return p;
+  if (shape == 1) {
+    const float sn = sinf(3.14159265358979f * u);
+    return sn * sn;
+  }
+  return sqrtf(std::min(1.0f, std::max(0.0f, p)));
+}
 
 struct StretchFitC {
   uint32_t start, end;
@@ -600,6 +615,10 @@ struct StretchFitC {
   uint32_t model_count;
   StretchModel models[kTrials];
   float beta, doubt;
+  bool smooth;                     // the smooth excess is used (no model predicted)
+  float amp[kShapes][3];           // its amplitude per shape and axis, g (shape 0 is used)
+  uint32_t axis_first[3], axis_last[3];  // each axis's first and last clipped sample
+  bool axis_on[3];
 };
 StretchFitC g_stretch[kMaxStretches];
 uint32_t g_stretch_count = 0;
@@ -858,6 +877,7 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       if (!solveCandidate(g_fit.fin[w], m, x) || !armOk(c, m, x, f)) continue;
       StretchModel& sm = f.models[f.model_count];
       sm.candidate = static_cast<uint8_t>(cand);
+      sm.score = static_cast<float>(score[order[j]]);
       sm.beta = 0.0f;
       for (int p = 0; p < 3 * m.count; ++p) sm.x[p] = static_cast<float>(x[p]);
       if (f.model_count == 0 && !none_predicts) {
@@ -868,6 +888,7 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     }
     if (f.winner < 0) {
       *fell_back = true;
+      if (none_predicts && f.model_count > 0) f.heldout_rms = static_cast<float>(best);
       continue;
     }
     worst = std::max(worst, f.heldout_rms);
@@ -902,6 +923,130 @@ void earth(const Quat& q, const float body[3], float out[3]) {
   for (int r = 0; r < 3; ++r) out[r] = m[r * 3] * body[0] + m[r * 3 + 1] * body[1] + m[r * 3 + 2] * body[2];
 }
 
+float shapeAt(const Capture& c, const StretchFitC& f, int shape, int axis, uint32_t k) {
+  // u = (t_k - t_first) / (t_last - t_first), clamped to [0, 1].
+  const uint32_t first = f.axis_first[axis], last = f.axis_last[axis];
+  if (k <= first) return excessShape(shape, 0.0f);
+  if (k >= last) return excessShape(shape, 1.0f);
+  uint32_t num = 0, den = 0;
+  for (uint32_t j = first + 1; j <= last; ++j) {
+    den += c.dtUsRaw(j);
+    if (j <= k) num += c.dtUsRaw(j);
+  }
+  return excessShape(shape, den ? static_cast<float>(num) / static_cast<float>(den) : 0.0f);
+}
+
+// clipping.smooth_excess for every shape; the first is written into scratch.vec.
+void smoothExcess(Capture& c, OrientationTrack& track, StretchFitC& f, const double left[3]) {
+  PipelineScratch& s = c.s();
+  int axes[3];
+  int count = 0;
+  float level[3] = {0.0f, 0.0f, 0.0f};
+  for (int x = 0; x < 3; ++x) {
+    f.axis_on[x] = false;
+    uint32_t hits = 0;
+    for (uint32_t k = f.start; k <= f.end; ++k) {
+      if (!bitGet(s.clipped[x], k)) continue;
+      if (hits == 0) f.axis_first[x] = k;
+      f.axis_last[x] = k;
+      ++hits;
+      float raw[3];
+      rawAccel(c, k, raw);
+      level[x] = std::max(level[x], fabsf(raw[x]));
+    }
+    if (hits >= 2) {
+      f.axis_on[x] = true;
+      axes[count++] = x;
+    }
+  }
+  if (count == 0) return;
+  for (int shape = 0; shape < kShapes; ++shape) {
+    // j[:, col]: the velocity one g of this axis's excess adds by the end (trapezoid, s..e).
+    double j[3][3] = {};
+    float prev[3][3] = {};
+    track.seek(f.start);
+    for (uint32_t k = f.start; k <= f.end; ++k) {
+      if (k > f.start) track.advance();
+      float raw[3];
+      rawAccel(c, k, raw);
+      for (int col = 0; col < count; ++col) {
+        const int x = axes[col];
+        float body[3] = {0.0f, 0.0f, 0.0f}, e[3];
+        if (bitGet(s.clipped[x], k)) body[x] = signOf(raw[x]) * shapeAt(c, f, shape, x, k);
+        earth(track.smoothed(), body, e);
+        for (int r = 0; r < 3; ++r) {
+          e[r] *= kG0;
+          if (k > f.start) j[r][col] += 0.5 * static_cast<double>((e[r] + prev[col][r]) * c.dtS(k));
+          prev[col][r] = e[r];
+        }
+      }
+    }
+    // Non-negative least squares over <= 3 columns: every active set, best feasible.
+    double best_cost = left[0] * left[0] + left[1] * left[1] + left[2] * left[2];
+    double amp[3] = {0.0, 0.0, 0.0};
+    for (int subset = 1; subset < (1 << count); ++subset) {
+      int cols[3], m = 0;
+      for (int col = 0; col < count; ++col) {
+        if (subset >> col & 1) cols[m++] = col;
+      }
+      double a[3][3] = {}, rhs[3] = {};
+      for (int p = 0; p < m; ++p) {
+        for (int r = 0; r < 3; ++r) rhs[p] -= j[r][cols[p]] * left[r];
+        for (int q = 0; q < m; ++q) {
+          for (int r = 0; r < 3; ++r) a[p][q] += j[r][cols[p]] * j[r][cols[q]];
+        }
+      }
+      // Gaussian elimination, m <= 3.
+      bool ok = true;
+      for (int p = 0; p < m && ok; ++p) {
+        if (fabs(a[p][p]) < 1e-12) {
+          ok = false;
+          break;
+        }
+        for (int q = p + 1; q < m; ++q) {
+          const double fct = a[q][p] / a[p][p];
+          for (int r = p; r < m; ++r) a[q][r] -= fct * a[p][r];
+          rhs[q] -= fct * rhs[p];
+        }
+      }
+      if (!ok) continue;
+      double sol[3];
+      for (int p = m - 1; p >= 0; --p) {
+        double v = rhs[p];
+        for (int q = p + 1; q < m; ++q) v -= a[p][q] * sol[q];
+        sol[p] = v / a[p][p];
+      }
+      bool feasible = true;
+      for (int p = 0; p < m; ++p) feasible = feasible && sol[p] >= 0.0;
+      if (!feasible) continue;
+      double b[3] = {0.0, 0.0, 0.0}, cost = 0.0;
+      for (int p = 0; p < m; ++p) b[cols[p]] = sol[p];
+      for (int r = 0; r < 3; ++r) {
+        double v = left[r];
+        for (int col = 0; col < count; ++col) v += j[r][col] * b[col];
+        cost += v * v;
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        for (int col = 0; col < count; ++col) amp[col] = b[col];
+      }
+    }
+    for (int x = 0; x < 3; ++x) f.amp[shape][x] = 0.0f;
+    // Bounded: the hump on top of the level is never taller than the level itself.
+    for (int col = 0; col < count; ++col) {
+      f.amp[shape][axes[col]] = std::min(static_cast<float>(amp[col]), level[axes[col]]);
+    }
+  }
+  f.smooth = true;
+  for (uint32_t k = f.start; k <= f.end; ++k) {
+    float raw[3];
+    rawAccel(c, k, raw);
+    for (int x = 0; x < 3; ++x) {
+      if (f.axis_on[x] && bitGet(s.clipped[x], k)) s.vec[k][x] += f.amp[0][x] * signOf(raw[x]) * shapeAt(c, f, 0, x, k);
+    }
+  }
+}
+
 // interval.py calibrate_to_end_still / clipping.py end_still_scale, for every stretch.
 void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack& track) {
   PipelineScratch& s = c.s();
@@ -928,7 +1073,8 @@ void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack&
     }
     // Each model: the direction its excess shows in (j) and how it differs from the current.
     for (uint32_t mi = 0; mi < f.model_count; ++mi) {
-      double j[3] = {0.0, 0.0, 0.0}, diff[3] = {0.0, 0.0, 0.0};
+      double j[3] = {0.0, 0.0, 0.0}, diff[3] = {0.0, 0.0, 0.0}, ex2 = 0.0;
+      uint32_t ex_count = 0;
       float prev_ex[3] = {0.0f, 0.0f, 0.0f};
       track.seek(f.start);
       for (uint32_t k = f.start; k <= f.end; ++k) {
@@ -939,6 +1085,10 @@ void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack&
         for (int x = 0; x < 3; ++x) {
           ex[x] = bitGet(s.clipped[x], k) ? val[x] - raw[x] : 0.0f;
           d[x] = bitGet(s.clipped[x], k) ? val[x] - s.vec[k][x] : 0.0f;
+          if (bitGet(s.clipped[x], k)) {
+            ex2 += static_cast<double>(ex[x] * ex[x]);
+            ++ex_count;
+          }
         }
         float ex_e[3], d_e[3];
         earth(track.smoothed(), ex, ex_e);
@@ -956,7 +1106,13 @@ void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack&
       if (jj <= 1e-12) continue;
       double jl = 0.0;
       for (int x = 0; x < 3; ++x) jl += j[x] * (left[x] + diff[x]);
-      const float beta = std::min(kEndScaleMax, std::max(kEndScaleMin, static_cast<float>(-jl / jj)));
+      // The scale's prior: the model's doubt about its excess (held-out residual against the
+      // excess's size) weighed against the drift any closing still carries.
+      const double rms_ex = ex_count ? sqrt(ex2 / ex_count) : 0.0;
+      const double sigma_beta = static_cast<double>(f.models[mi].score) / std::max(rms_ex, 1e-9);
+      const double prior = pow(static_cast<double>(kDriftMps) / std::max(sigma_beta, 1e-9), 2.0);
+      const float beta =
+          std::min(kEndScaleMax, std::max(kEndScaleMin, static_cast<float>(-jl / (jj + prior))));
       f.models[mi].beta = beta;
       if (static_cast<int>(mi) == f.winner) {
         double r2 = 0.0;
@@ -968,7 +1124,10 @@ void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack&
         f.doubt = std::min(kEndScaleMax, static_cast<float>(sqrt(r2 / jj)));
       }
     }
-    if (f.winner < 0) continue;
+    if (f.winner < 0) {
+      smoothExcess(c, track, f, left);
+      continue;
+    }
     for (uint32_t k = f.start; k <= f.end; ++k) {
       float raw[3];
       rawAccel(c, k, raw);
@@ -980,7 +1139,7 @@ void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack&
 }
 
 // What an alternative changes on a stretch's clipped axes (body frame, g).
-enum AltKind : uint8_t { kAltModel, kAltResidualUp, kAltResidualDown, kAltDoubtUp, kAltDoubtDown };
+enum AltKind : uint8_t { kAltModel, kAltResidualUp, kAltResidualDown, kAltDoubtUp, kAltDoubtDown, kAltSmooth };
 
 void altDelta(const Capture& c, const ClipLevels& levels, const StretchFitC& f, AltKind kind, uint32_t mi,
               uint32_t k, const Quat& q, float out[3]) {
@@ -988,10 +1147,24 @@ void altDelta(const Capture& c, const ClipLevels& levels, const StretchFitC& f, 
   float raw[3], fixed[3];
   rawAccel(c, k, raw);
   const float tau = tauAt(c, f, k);
+  auto smoothed = [&](int shape, float out[3]) {
+    for (int a = 0; a < 3; ++a) {
+      out[a] = raw[a];
+      if (f.axis_on[a] && bitGet(s.clipped[a], k)) out[a] += f.amp[shape][a] * signOf(raw[a]) * shapeAt(c, f, shape, a, k);
+    }
+  };
   if (f.winner >= 0) {
     modelSample(c, levels, f, f.models[f.winner], k, q, tau, f.beta, raw, fixed);
+  } else if (f.smooth) {
+    smoothed(0, fixed);
   } else {
     for (int a = 0; a < 3; ++a) fixed[a] = raw[a];
+  }
+  if (kind == kAltSmooth) {
+    float alt[3];
+    smoothed(static_cast<int>(mi), alt);
+    for (int a = 0; a < 3; ++a) out[a] = alt[a] - fixed[a];
+    return;
   }
   if (kind == kAltModel) {
     float alt[3];
@@ -1092,7 +1265,11 @@ void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track,
       hi = std::max(hi, p);
     };
     for (uint32_t mi = 0; mi < f.model_count; ++mi) consider(kAltModel, mi);
-    if (f.winner >= 0 && std::isfinite(f.heldout_rms)) {
+    if (f.smooth) {
+      for (uint32_t shape = 0; shape < kShapes; ++shape) consider(kAltSmooth, shape);
+    }
+    const bool used = f.winner >= 0 || f.smooth;
+    if (used && std::isfinite(f.heldout_rms)) {
       consider(kAltResidualUp, 0);
       consider(kAltResidualDown, 0);
     }
@@ -1383,7 +1560,9 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   if (clip.any) peakInterval(c, clip, track, peak, &down, &up);
   const float low = std::max(0.0f, peak - down - noise_mps), high = peak + up + noise_mps;
   bool reconstructed = false;
-  for (uint32_t si = 0; si < g_stretch_count; ++si) reconstructed = reconstructed || g_stretch[si].winner >= 0;
+  for (uint32_t si = 0; si < g_stretch_count; ++si) {
+    reconstructed = reconstructed || g_stretch[si].winner >= 0 || g_stretch[si].smooth;
+  }
   // pipeline.py: nothing predicted the held-out samples, or the range is too wide to act on.
   if (clip.any && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
     flags |= kFlagClipFitPoor;
