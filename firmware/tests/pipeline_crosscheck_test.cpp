@@ -69,11 +69,11 @@ class Crosscheck : public ::testing::Test {
   }
 
   // Simulates a throw; returns the CSV path.
-  std::string simulate(int seed, const std::string& sensor) {
-    const std::string csv = dir + "/c" + std::to_string(seed) + sensor + ".csv";
+  std::string simulate(int seed, const std::string& sensor, const std::string& generator = "simulator") {
+    const std::string csv = dir + "/c" + std::to_string(seed) + sensor + generator + ".csv";
     std::string out;
     const int rc = run(kMoladis + " simulate --seed " + std::to_string(seed) + " --sensor " + sensor +
-                           " --out '" + csv + "' --truth '" + dir + "/truth.csv'",
+                           " --generator " + generator + " --out '" + csv + "' --truth '" + dir + "/truth.csv'",
                        &out);
     EXPECT_EQ(rc, 0) << out;
     return csv;
@@ -85,6 +85,7 @@ class Crosscheck : public ::testing::Test {
 struct Case {
   int seed;
   const char* sensor;
+  const char* generator;
 };
 
 class PipelineCrosscheck : public Crosscheck, public ::testing::WithParamInterface<Case> {};
@@ -93,7 +94,7 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   const Case c = GetParam();
   const core::SensorConfig* sensor = core::sensorConfigByName(c.sensor);
   ASSERT_NE(sensor, nullptr);
-  const std::string csv = simulate(c.seed, c.sensor);
+  const std::string csv = simulate(c.seed, c.sensor, c.generator);
   std::string py;
   ASSERT_EQ(run(kMoladis + " process '" + csv + "' --out '" + dir + "/traj.csv' --accel-range-g " +
                     std::to_string(sensor->accel_range_g) + " --gyro-range-dps " +
@@ -135,14 +136,20 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   EXPECT_NEAR(s.release_height_m, jsonNumber(py, "release_height_m"), 0.02);
 }
 
-// Seed 1 does not clip; the others clip at 16 g for 10-400 ms; lsm9ds1_8g clips longest.
+// Seed 1 does not clip; the others clip at 16 g for 10-400 ms; lsm9ds1_8g clips longest. The
+// held-out generators' throws take the other paths: no lever-arm model predicts there, so the
+// smooth excess and its alternatives are used (perturbed_turn seed 4, segment_chain seed 7).
 INSTANTIATE_TEST_SUITE_P(Throws, PipelineCrosscheck,
-                         ::testing::Values(Case{1, "lsm9ds1_16g"}, Case{2, "lsm9ds1_16g"},
-                                           Case{8, "lsm9ds1_16g"}, Case{3, "bmi270"},
-                                           Case{5, "lsm9ds1_8g"}),
+                         ::testing::Values(Case{1, "lsm9ds1_16g", "simulator"},
+                                           Case{2, "lsm9ds1_16g", "simulator"},
+                                           Case{8, "lsm9ds1_16g", "simulator"},
+                                           Case{3, "bmi270", "simulator"},
+                                           Case{5, "lsm9ds1_8g", "simulator"},
+                                           Case{4, "bmi270", "perturbed_turn"},
+                                           Case{7, "lsm9ds1_16g", "segment_chain"}),
                          [](const ::testing::TestParamInfo<Case>& info) {
-                           return std::string(info.param.sensor) + "_seed" +
-                                  std::to_string(info.param.seed);
+                           return std::string(info.param.generator) + "_" + info.param.sensor +
+                                  "_seed" + std::to_string(info.param.seed);
                          });
 
 // devsim's logs as the Python codec (the server's) reads them.

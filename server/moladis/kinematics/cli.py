@@ -6,6 +6,8 @@ import argparse
 import json
 import sys
 
+import numpy as np
+
 from .sensors import DEFAULT_SENSOR, SENSOR_MODELS
 
 EXIT_BAD_INPUT = 2
@@ -31,6 +33,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                      help=f"sensor model (default {DEFAULT_SENSOR}). {_sensor_help()}")
     sim.add_argument("--release-speed-mps", type=float, default=None,
                      help="peak hand speed (default: drawn from 12-26 m/s by the seed)")
+    sim.add_argument("--generator", default="simulator",
+                     help="throw motion generator: simulator (default, ours) or one of the held-out "
+                     "generators (kinematics/generators: segment_chain, perturbed_turn); all share "
+                     "the sensor models")
     sim.set_defaults(func=_simulate)
 
     proc = subparsers.add_parser(
@@ -56,11 +62,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _simulate(args: argparse.Namespace) -> int:
     from . import simulate_throw, write_capture_csv, write_trajectory_csv
 
-    samples, truth = simulate_throw(args.seed, args.sensor, args.release_speed_mps)
+    if args.generator == "simulator":
+        samples, truth = simulate_throw(args.seed, args.sensor, args.release_speed_mps)
+    else:
+        from .generator_bench import available_generators, throw_capture
+
+        generators = available_generators()
+        if args.generator not in generators:
+            print(f"moladis simulate: unknown generator {args.generator!r}: expected one of "
+                  f"{', '.join(generators)}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        speed = args.release_speed_mps
+        if speed is None:  # the simulator's rule: drawn from 12-26 m/s by the seed
+            speed = float(np.random.default_rng([args.seed, 0x4D4F4C41]).uniform(12.0, 26.0))
+        samples, truth = throw_capture(args.generator, generators[args.generator], args.seed, args.sensor, speed)
     write_capture_csv(args.out, samples)
     write_trajectory_csv(args.truth, truth)
     print(json.dumps({
-        "sensor": args.sensor, "seed": args.seed, "samples": len(samples),
+        "sensor": args.sensor, "seed": args.seed, "generator": args.generator, "samples": len(samples),
         "peak_speed_mps": round(truth.peak_speed_mps, 4), "peak_time_s": round(truth.peak_time_s, 6),
         "release_height_m": round(truth.release_height_m, 4),
         "release_angle_deg": round(truth.release_angle_deg, 3), "clipped_ms": round(truth.clipped_ms, 3),

@@ -114,3 +114,14 @@ def test_same_time_different_values_is_still_an_error(tmp_path, capsys):
     assert main(["process", str(bad), "--out", str(tmp_path / "t.csv")]) == 2
     err = capsys.readouterr().err
     assert "line 5, column 1 (time_s): time must increase, got 0.1 after 0.1" in err
+
+
+def test_simulate_with_a_held_out_generator_and_an_unknown_one(tmp_path, capsys):
+    cap, truth = tmp_path / "cap.csv", tmp_path / "truth.csv"
+    assert main(["simulate", "--seed", "4", "--generator", "perturbed_turn", "--sensor", "bmi270",
+                 "--release-speed-mps", "22", "--out", str(cap), "--truth", str(truth)]) == 0
+    sim = json.loads(capsys.readouterr().out)
+    assert sim["generator"] == "perturbed_turn" and abs(sim["peak_speed_mps"] - 22.0) < 0.2
+    assert sim["clipped_ms"] > 100  # a +-16 g part clips on this throw
+    assert main(["simulate", "--seed", "4", "--generator", "kalman", "--out", str(cap), "--truth", str(truth)]) == 2
+    assert "unknown generator 'kalman': expected one of simulator, segment_chain, perturbed_turn" in capsys.readouterr().err
