@@ -865,11 +865,21 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     for (int j = 0; j < tried; ++j) {
       if (none_predicts || score[order[j]] <= kAcceptRatio * best + kAcceptFloorG) order[accepted++] = order[j];
     }
-    // Simplest first (fewest unknowns), then the better held-out score.
-    std::stable_sort(order, order + accepted, [&](int a, int b) {
+    // Simplest first (fewest unknowns), then the better held-out score. An insertion sort:
+    // stable like Python's, and no temporary buffer (std::stable_sort allocates one).
+    auto before = [&](int a, int b) {
       const int pa = kCandidates[a / kWindowCount].count, pb = kCandidates[b / kWindowCount].count;
       return pa != pb ? pa < pb : score[a] < score[b];
-    });
+    };
+    for (int j = 1; j < accepted; ++j) {
+      const int item = order[j];
+      int k = j;
+      while (k > 0 && before(item, order[k - 1])) {
+        order[k] = order[k - 1];
+        --k;
+      }
+      order[k] = item;
+    }
     for (int j = 0; j < accepted; ++j) {
       const int cand = order[j] / kWindowCount, w = order[j] % kWindowCount;
       const CandidateModel& m = kCandidates[cand];
