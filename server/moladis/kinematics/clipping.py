@@ -336,7 +336,8 @@ def excess_over_level(fixed_rows, raw_rows, mask_rows):
     return np.where(mask_rows, fixed_rows - raw_rows, 0.0)
 
 
-def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5) -> float:
+def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5,
+                    base=None) -> tuple[float, float]:
     """How much to rescale one stretch's reconstructed excess so the athlete ends at rest.
 
     Velocity is zero at the closing still. Forward-integrated, the velocity left there is drift
@@ -345,15 +346,9 @@ def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretc
     Least squares on that one scale factor, bounded: the ending is physics every generator
     shares, not a shape of the motion."""
     s, e = stretch
-    motion = runs(~still)
-    run = next(((a, b) for a, b in motion if a <= s and e <= b), None)
-    if run is None or run[1] + 1 >= len(time_s):
+    left = velocity_left_at_closing_still(accel_fixed_g, rot, time_s, still, stretch, base)
+    if left is None:
         return 0.0, 0.0  # no still after the stretch: nothing to calibrate against
-    a, b = run
-    lo, hi = max(a - 1, 0), b + 1
-    acc = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_fixed_g[lo:hi + 1]) - [0, 0, 1])
-    dt = np.diff(time_s[lo:hi + 1])
-    left = (0.5 * (acc[1:] + acc[:-1]) * dt[:, None]).sum(axis=0)
     ex = excess_over_level(accel_fixed_g[s:e + 1], accel_raw_g[s:e + 1], mask[s:e + 1])
     ex_e = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[s:e + 1], ex)
     j = (0.5 * (ex_e[1:] + ex_e[:-1]) * np.diff(time_s[s:e + 1])[:, None]).sum(axis=0)
@@ -372,10 +367,32 @@ def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretc
     return beta, min(doubt, END_SCALE_BOUNDS[1])
 
 
-def end_scaled(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5):
+def velocity_left_at_closing_still(accel_g, rot, time_s, still, stretch, base=None):
+    """Velocity (m/s, earth) integrated over the motion run holding the stretch, at the still
+    sample that closes it; None without one. `base` = (accelerometer, its value): only the
+    stretch's rows differ, so only they are integrated again (the same trapezoid sums)."""
+    s, e = stretch
+    if base is not None:
+        base_accel, base_left = base
+        if base_left is None:
+            return None
+        lo, hi = max(s - 1, 0), min(e + 1, len(time_s) - 1)
+        d = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_g[lo:hi + 1] - base_accel[lo:hi + 1])
+        return base_left + (0.5 * (d[1:] + d[:-1]) * np.diff(time_s[lo:hi + 1])[:, None]).sum(axis=0)
+    run = next(((a, b) for a, b in runs(~still) if a <= s and e <= b), None)
+    if run is None or run[1] + 1 >= len(time_s):
+        return None
+    a, b = run
+    lo, hi = max(a - 1, 0), b + 1
+    acc = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_g[lo:hi + 1]) - [0, 0, 1])
+    return (0.5 * (acc[1:] + acc[:-1]) * np.diff(time_s[lo:hi + 1])[:, None]).sum(axis=0)
+
+
+def end_scaled(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5, base=None):
     """(accelerometer with the stretch's excess rescaled, scale, doubt of the scale)."""
     s, e = stretch
-    beta, doubt = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g)
+    beta, doubt = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g,
+                                  base)
     out = accel_fixed_g.copy()
     rows = slice(s, e + 1)
     out[rows] += beta * excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], mask[rows])

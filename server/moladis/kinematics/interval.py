@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clipping import EXCESS_SHAPES, end_scaled, excess_over_level, smooth_excess
+from .clipping import EXCESS_SHAPES, end_scaled, excess_over_level, smooth_excess, velocity_left_at_closing_still
 from .integration import zupt_velocity
 from .types import STANDARD_GRAVITY_MPS2
 
@@ -65,16 +65,18 @@ def calibrate_to_end_still(accel_fixed_g, accel_raw_g, clip, rot, time_s, still)
     for fit in clip.stretches:
         stretch = (fit.start, fit.end)
         rows = slice(fit.start, fit.end + 1)
+        base = (accel_fixed_g, velocity_left_at_closing_still(accel_fixed_g, rot, time_s, still, stretch))
         for name, alt in list(fit.alternatives.items()):
             variant = accel_fixed_g.copy()
             variant[rows] = alt
             rms = fit.scores.get(name, fit.heldout_rms_g)
-            fit.alternatives[name] = end_scaled(variant, accel_raw_g, clip.mask, rot, time_s, still, stretch, rms)[0][rows]
+            fit.alternatives[name] = end_scaled(variant, accel_raw_g, clip.mask, rot, time_s, still, stretch, rms,
+                                                base)[0][rows]
         if fit.model == "none":
             accel_fixed_g = _smooth_fallback(fit, accel_fixed_g, accel_raw_g, clip, rot, time_s, still)
             continue
         accel_fixed_g, beta, doubt = end_scaled(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, stretch,
-                                                fit.heldout_rms_g)
+                                                fit.heldout_rms_g, base)
         fit.end_scale, fit.end_scale_doubt = beta, doubt
         excess = excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], clip.mask[rows]) / (1.0 + beta)
         for sign in (-1.0, 1.0):
