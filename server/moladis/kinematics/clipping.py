@@ -337,7 +337,7 @@ def excess_over_level(fixed_rows, raw_rows, mask_rows):
 
 
 def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5,
-                    base=None) -> tuple[float, float]:
+                    base=None) -> tuple[float, float, float]:
     """How much to rescale one stretch's reconstructed excess so the athlete ends at rest.
 
     Velocity is zero at the closing still. Forward-integrated, the velocity left there is drift
@@ -348,13 +348,13 @@ def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretc
     s, e = stretch
     left = velocity_left_at_closing_still(accel_fixed_g, rot, time_s, still, stretch, base)
     if left is None:
-        return 0.0, 0.0  # no still after the stretch: nothing to calibrate against
+        return 0.0, 0.0, 0.0  # no still after the stretch: nothing to calibrate against
     ex = excess_over_level(accel_fixed_g[s:e + 1], accel_raw_g[s:e + 1], mask[s:e + 1])
     ex_e = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[s:e + 1], ex)
     j = (0.5 * (ex_e[1:] + ex_e[:-1]) * np.diff(time_s[s:e + 1])[:, None]).sum(axis=0)
     jj = float(j @ j)
     if jj <= 1e-12:
-        return 0.0, 0.0
+        return 0.0, 0.0, float(np.linalg.norm(left))
     # A least-squares scale with a prior: the model's own doubt about its excess (its held-out
     # residual against the excess's size) weighed against the drift any closing still carries
     # (DRIFT_MPS: the velocity left there on unclipped throws of our simulator, median 0.3 m/s).
@@ -363,8 +363,9 @@ def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretc
     prior = (DRIFT_MPS / max(sigma_beta, 1e-9)) ** 2
     beta = float(np.clip(-(j @ left) / (jj + prior), *END_SCALE_BOUNDS))
     # What the scale could not explain is drift, or a wrong shape: in scale units, its doubt.
-    doubt = float(np.linalg.norm(left + beta * j) / np.sqrt(jj))
-    return beta, min(doubt, END_SCALE_BOUNDS[1])
+    unexplained = float(np.linalg.norm(left + beta * j))
+    doubt = unexplained / float(np.sqrt(jj))
+    return beta, min(doubt, END_SCALE_BOUNDS[1]), unexplained
 
 
 def velocity_left_at_closing_still(accel_g, rot, time_s, still, stretch, base=None):
@@ -389,14 +390,15 @@ def velocity_left_at_closing_still(accel_g, rot, time_s, still, stretch, base=No
 
 
 def end_scaled(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5, base=None):
-    """(accelerometer with the stretch's excess rescaled, scale, doubt of the scale)."""
+    """(accelerometer with the stretch's excess rescaled, scale, doubt of the scale, velocity m/s
+    still left at the closing still)."""
     s, e = stretch
-    beta, doubt = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g,
-                                  base)
+    beta, doubt, unexplained = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch,
+                                               heldout_rms_g, base)
     out = accel_fixed_g.copy()
     rows = slice(s, e + 1)
     out[rows] += beta * excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], mask[rows])
-    return out, beta, doubt
+    return out, beta, doubt, unexplained
 
 
 # --- When no lever-arm model predicts: the smallest smooth excess that lets the athlete stop --

@@ -3,9 +3,10 @@
 Two sources, both measured on the capture itself, never a fixed +-x %:
 - clip reconstruction: every model the cross-validation accepted gives its own peak (their
   spread), and the chosen model's residual on held-out unclipped samples, applied as a bias of
-  either sign on the clipped axes, moves the peak by `RESIDUAL_Z` x that residual's effect.
-  A stretch that fell back (left at the clip level) spans from the left-alone peak (the clip
-  level is a lower bound of the truth) to the highest peak any in-reach model gives.
+  either sign on the clipped axes, moves the peak by `RESIDUAL_Z` x that residual's effect;
+  the end-still scale's doubt gives two more. A stretch no model predicted (smooth excess)
+  spans its shapes and the models, and at least the velocity it still leaves unexplained at
+  the closing still, either way.
 - sensor noise: white accelerometer noise (its spread on the opening still) integrated over the
   motion, as a random walk; this is the whole interval when nothing clipped.
 Velocity is linear in the acceleration, so each alternative costs one integration of its
@@ -22,6 +23,11 @@ from .types import STANDARD_GRAVITY_MPS2
 
 RESIDUAL_Z = 1.0  # the held-out residual is already a one-sided prediction error
 NOISE_Z = 2.0  # two sigma of the noise random walk
+# Of the velocity still left at the closing still, how much the peak may carry (the linear
+# drift removal already takes out part of it). Chosen on our simulator (+-16 g clipped throws,
+# seeds 0-23 / 100-123): 0.5 gives coverage 0.94 / 0.94 at median width 3.6 / 4.6 %; 1.0 gave
+# 0.97 / 0.97 at 5.9 / 6.1 %; without this term 0.84 / 0.86 at 3.3 / 4.0 %.
+UNEXPLAINED_Z = 0.5
 
 
 def _peak_with(delta_body_g, rows, rot, time_s, still, velocity):
@@ -54,8 +60,9 @@ def peak_interval(peak_mps, accel_fixed_g, accel_raw_g, clip, rot, time_s, still
             peaks += [_peak_with(unit, rows, rot, time_s, still, velocity),
                       _peak_with(-unit, rows, rot, time_s, still, velocity)]
         if peaks:
-            down += max(0.0, peak_mps - min(peaks))
-            up += max(0.0, max(peaks) - peak_mps)
+            unexplained = UNEXPLAINED_Z * getattr(fit, "unexplained_mps", 0.0)
+            down += max(0.0, peak_mps - min(peaks), unexplained)
+            up += max(0.0, max(peaks) - peak_mps, unexplained)
     return peak_mps - down - noise_mps, peak_mps + up + noise_mps
 
 
@@ -75,7 +82,7 @@ def calibrate_to_end_still(accel_fixed_g, accel_raw_g, clip, rot, time_s, still)
         if fit.model == "none":
             accel_fixed_g = _smooth_fallback(fit, accel_fixed_g, accel_raw_g, clip, rot, time_s, still)
             continue
-        accel_fixed_g, beta, doubt = end_scaled(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, stretch,
+        accel_fixed_g, beta, doubt, fit.unexplained_mps = end_scaled(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, stretch,
                                                 fit.heldout_rms_g, base)
         fit.end_scale, fit.end_scale_doubt = beta, doubt
         excess = excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], clip.mask[rows]) / (1.0 + beta)
@@ -89,15 +96,18 @@ def _smooth_fallback(fit, accel_fixed_g, accel_raw_g, clip, rot, time_s, still):
     (clipping.smooth_excess). The first shape is used, the others are alternatives; the other
     models stay alternatives too. Without a closing still the clip level stays."""
     rows = slice(fit.start, fit.end + 1)
-    shaped = {}
+    shaped, left_after = {}, []
     for shape in EXCESS_SHAPES:
         found = smooth_excess(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, (fit.start, fit.end), shape)
         if found is not None:
             shaped[f"smooth excess ({shape})"] = found[0]
+            left_after.append(found[1])
     if not shaped:
         return accel_fixed_g
     fit.model = next(iter(shaped))
-    fit.smooth_fallback = True
+    # The velocity the chosen shape still leaves at the closing still: nothing explains it, so
+    # the peak may be off by as much, either way.
+    fit.unexplained_mps = left_after[0]
     fit.alternatives.update(shaped)
     out = accel_fixed_g.copy()
     out[rows] = shaped[fit.model]

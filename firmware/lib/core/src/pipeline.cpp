@@ -551,6 +551,7 @@ constexpr float kEndScaleMin = -0.6f;  // END_SCALE_BOUNDS
 constexpr float kEndScaleMax = 0.6f;
 constexpr float kResidualZ = 1.0f;  // interval.py
 constexpr float kNoiseZ = 2.0f;
+constexpr float kUnexplainedZ = 0.5f;  // UNEXPLAINED_Z
 constexpr float kPoorWidth = 0.08f;  // pipeline.py POOR_WIDTH
 constexpr uint32_t kMaxStretches = 8;  // more clipped stretches than this: left at the level
 
@@ -615,6 +616,7 @@ struct StretchFitC {
   uint32_t model_count;
   StretchModel models[kTrials];
   float beta, doubt;
+  float unexplained_mps;           // velocity still left at the closing still
   bool smooth;                     // the smooth excess is used (no model predicted)
   float amp[kShapes][3];           // its amplitude per shape and axis, g (shape 0 is used)
   uint32_t axis_first[3], axis_last[3];  // each axis's first and last clipped sample
@@ -1041,6 +1043,7 @@ void smoothExcess(Capture& c, OrientationTrack& track, StretchFitC& f, const dou
         for (int col = 0; col < count; ++col) amp[col] = b[col];
       }
     }
+    if (shape == 0) f.unexplained_mps = static_cast<float>(sqrt(best_cost));
     for (int x = 0; x < 3; ++x) f.amp[shape][x] = 0.0f;
     // Bounded: the hump on top of the level is never taller than the level itself.
     for (int col = 0; col < count; ++col) {
@@ -1113,7 +1116,12 @@ void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack&
         }
       }
       const double jj = j[0] * j[0] + j[1] * j[1] + j[2] * j[2];
-      if (jj <= 1e-12) continue;
+      if (jj <= 1e-12) {
+        if (static_cast<int>(mi) == f.winner) {
+          f.unexplained_mps = static_cast<float>(sqrt(left[0] * left[0] + left[1] * left[1] + left[2] * left[2]));
+        }
+        continue;
+      }
       double jl = 0.0;
       for (int x = 0; x < 3; ++x) jl += j[x] * (left[x] + diff[x]);
       // The scale's prior: the model's doubt about its excess (held-out residual against the
@@ -1132,6 +1140,7 @@ void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack&
         }
         f.beta = beta;
         f.doubt = std::min(kEndScaleMax, static_cast<float>(sqrt(r2 / jj)));
+        f.unexplained_mps = static_cast<float>(sqrt(r2));
       }
     }
     if (f.winner < 0) {
@@ -1288,8 +1297,9 @@ void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track,
       consider(kAltDoubtDown, 0);
     }
     if (hi < lo) continue;
-    *down += std::max(0.0f, peak - lo);
-    *up += std::max(0.0f, hi - peak);
+    const float unexplained = kUnexplainedZ * f.unexplained_mps;
+    *down += std::max(std::max(0.0f, peak - lo), unexplained);
+    *up += std::max(std::max(0.0f, hi - peak), unexplained);
   }
 }
 
