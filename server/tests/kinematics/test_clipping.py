@@ -111,3 +111,30 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     half = 0.5 * (clean.peak_speed_high_mps - clean.peak_speed_low_mps)
     assert 0 < half < 0.01 * clean.peak_speed_mps  # 0.06 g white noise integrated over ~3.7 s
     assert abs(clean.peak_speed_high_mps + clean.peak_speed_low_mps - 2 * clean.peak_speed_mps) < 1e-9
+
+
+def test_when_no_lever_arm_predicts_the_smooth_excess_stops_the_athlete_and_says_so():
+    """A held-out generator's throw where no lever-arm model predicts held-out samples: the
+    smallest smooth excess that brings the hand to rest is used, flagged, with a wide range."""
+    from moladis.kinematics import pipeline, process_imu
+    from moladis.kinematics.generator_bench import available_generators, throw_capture
+
+    samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 4, "bmi270", 22.0)
+    seen = {}
+    original = pipeline.reconstruct_clipped
+
+    def spy(accel, report, *rest):
+        seen["report"] = report
+        return original(accel, report, *rest)
+
+    pipeline.reconstruct_clipped = spy
+    try:
+        result = process_imu(samples)
+    finally:
+        pipeline.reconstruct_clipped = original
+    (fit,) = seen["report"].stretches
+    assert min(fit.scores.values()) > 2.0  # no lever-arm model predicts here
+    assert fit.model == "smooth excess (parabola)" and fit.unexplained_mps > 0
+    assert result.peak_speed_reconstructed and "clip_fit_poor" in result.flags
+    assert process_imu(samples).peak_speed_mps == result.peak_speed_mps  # deterministic
+    assert result.peak_speed_high_mps - result.peak_speed_low_mps > 0.1 * result.peak_speed_mps
