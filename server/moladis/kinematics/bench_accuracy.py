@@ -141,6 +141,13 @@ WALK_NOTES = [
     "- tilt per swing re-estimated from its velocity residual: 0.236 / 0.544.",
     "",
     "The throw pipeline is not changed by any of this (walk-only settings, `walks.py`).",
+    "",
+    "moladis-1.5 drops exact repeated rows (205 in the short walk, 252 in the long one), as "
+    "`moladis process` now does: 0.165 / 0.138 became 0.168 / 0.133 (the figures above predate "
+    "it). Issue 9's short-walk target (<= 82 mm) is still missed; the minimum still run, the "
+    "one setting that reaches it (0.10 s: 0.089 / 0.125), gives 0.131 at 0.09 s and 0.47 at "
+    "0.12 s, so it was not adopted. x-io's script (last column) reads the file as x-io does, "
+    "repeats included; on the de-duplicated file it gives 0.076 / 0.440.",
 ]
 
 

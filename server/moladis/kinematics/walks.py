@@ -61,10 +61,11 @@ def default_walk_dir() -> Path:
     return shipped if shipped.is_dir() else repo.parent / "shared" / "data" / "xio-gait"
 
 
-def read_xio_csv(path: Path) -> ImuSamples:
+def read_xio_csv(path: Path, *, keep_duplicates: bool = False) -> ImuSamples:
     data = np.loadtxt(path, delimiter=",", skiprows=1)
-    # The recorder repeats rows exactly (205 in the short walk): dropped, as read_capture_csv does.
-    keep = np.concatenate(([True], np.any(data[1:] != data[:-1], axis=1)))
+    # The recorder repeats rows exactly (205 in the short walk): dropped, as read_capture_csv does
+    # (x-io's own script reads them all: keep_duplicates, for its re-run column).
+    keep = np.concatenate(([True], np.any(data[1:] != data[:-1], axis=1) | keep_duplicates))
     data = data[keep]
     return ImuSamples(data[:, 0], data[:, 4:7], data[:, 1:4], None, int(np.count_nonzero(~keep)))
 
@@ -101,7 +102,8 @@ def run_walk(path: Path, settings: WalkSettings = WALK_SETTINGS, xio_rerun_m: fl
         final_horizontal_m=float(np.linalg.norm(result.position_m[-1, :2])),
         final_vertical_m=float(result.position_m[-1, 2]),
         published_m=XIO_PUBLISHED_M.get(path.stem, float("nan")),
-        xio_rerun_m=xio_gait_tracking(samples) if xio_rerun_m is None else xio_rerun_m,
+        xio_rerun_m=(xio_gait_tracking(read_xio_csv(path, keep_duplicates=True)) if xio_rerun_m is None
+                     else xio_rerun_m),
     )
 
 
