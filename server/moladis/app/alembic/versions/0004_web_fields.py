@@ -11,7 +11,7 @@ import sqlalchemy as sa
 
 
 revision = '0004_web_fields'
-down_revision = '0002_hardening'
+down_revision = '0003_peak_interval'
 branch_labels = None
 depends_on = None
 
