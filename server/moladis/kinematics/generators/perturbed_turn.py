@@ -38,6 +38,7 @@ WRIST_HALF_THICKNESS_M = 0.025  # the sensor sits this far from the forearm axis
 # from the shoulder itself (0.2 m off the axis) would exaggerate the elevation rate on the fast
 # rise to release.
 HEIGHT_SPAN_M = 0.6  # low point at the back to release: the scale of the height wobble
+PITCH_SCALE_DEG = 30.0  # forearm pitch range over a throw: the scale of the pitch wobble
 SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
 
 
@@ -149,6 +150,7 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
 
 
 def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float, height_fix_m: float):
+    """The hand for one guess of the calibrated triple (speed knot, tilt slope, height fix)."""
     tl = d["timeline"]
     t = time_s
     cache = d.setdefault("_profiles", {})
@@ -156,36 +158,71 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float, he
     def profile(knot_t, knot_v):
         return cached_profile(cache, t, knot_t, knot_v)
 
-    ext = tl.swing_extremes_s
-    t_rel = tl.release_s
-    t_decel = t_rel + d["decel_time_s"]
-    active = smooth_window(t, tl.move_s, tl.rest_s, 0.25)
+    active = smooth_window(t, tl.move_s, tl.rest_s, 0.25)  # perturbations only while moving
 
     def perturbed(value: np.ndarray, name: str) -> np.ndarray:
         return value * (1 + active * d[f"perturb_{name}_rel"] * d["noise"][name])
 
-    # radius: arm out for the swings and the turn, across the body after release, then hanging
-    r_knots_t = [tl.move_s, *ext, tl.entry_end_s, tl.single1_end_s, tl.single2_end_s,
-                 t_rel - 0.05, t_rel + 0.05, tl.follow_end_s, tl.rest_s]
-    r_knots_v = [d["radius_rest_m"]] + [d["radius_windup_m"]] * len(ext) + [
+    radius = perturbed(_radius_profile(d, profile), "radius")
+    phi = _hand_angle(d, t, profile, speed_knot, radius, perturbed)
+    height = _height(d, profile, radius, phi, tilt_slope, height_fix_m)
+    height = height + active * d["perturb_height_rel"] * HEIGHT_SPAN_M * d["noise"]["height"]
+    centre_x, centre_y = _centre(d, t, profile)
+    centre_x = centre_x + active * d["perturb_centre_m"][0] * d["noise"]["centre_x"]
+    centre_y = centre_y + active * d["perturb_centre_m"][1] * d["noise"]["centre_y"]
+    wrist = np.stack([centre_x + radius * np.cos(phi), centre_y + radius * np.sin(phi), height], -1)
+
+    # forearm frame: x out along the forearm, z out of the back of the wrist (palm down holding
+    # the discus), then roll and pitch at their own pace
+    shoulder_z = profile(_dip_times(tl), [d["shoulder_height_m"], d["shoulder_height_m"] - d["knee_dip_m"],
+                                          d["shoulder_height_m"] - d["knee_dip_m"], d["shoulder_height_m"]])
+    elevation = np.arctan2(height - shoulder_z, radius)
+    roll_wave = np.sin(2 * np.pi * d["roll_hz"] * (t - tl.move_s) + d["roll_phase_rad"])
+    roll_deg = active * (d["roll_bias_deg"] + 0.5 * d["roll_span_deg"] * roll_wave)
+    roll = perturbed(np.radians(roll_deg), "roll")
+    pitch = active * np.radians(d["pitch_bias_deg"] + d["perturb_pitch_rel"] * PITCH_SCALE_DEG * d["noise"]["pitch"])
+    forearm = rot_z(phi) @ rot_y(-elevation) @ rot_x(roll) @ rot_y(pitch)
+    position = wrist + WRIST_HALF_THICKNESS_M * forearm[:, :, 2] + d["sway_m"] * d["sway"]
+    return position, forearm @ d["mount"]
+
+
+def _dip_times(tl) -> list[float]:
+    return [tl.windup_s, tl.single1_end_s, tl.single2_end_s, tl.release_s]
+
+
+def _radius_profile(d: dict, profile) -> np.ndarray:
+    """Arm out for the swings and the turn, across the body after release, then hanging."""
+    tl = d["timeline"]
+    ext = tl.swing_extremes_s
+    t_rel = tl.release_s
+    knot_t = [tl.move_s, *ext, tl.entry_end_s, tl.single1_end_s, tl.single2_end_s,
+              t_rel - 0.05, t_rel + 0.05, tl.follow_end_s, tl.rest_s]
+    knot_v = [d["radius_rest_m"]] + [d["radius_windup_m"]] * len(ext) + [
         0.5 * (d["radius_windup_m"] + d["radius_back_m"]), d["radius_back_m"],
         0.5 * (d["radius_back_m"] + d["radius_release_m"]), d["radius_release_m"],
         d["radius_release_m"], d["radius_follow_m"], d["radius_end_m"]]
-    radius = perturbed(profile(r_knots_t, r_knots_v), "radius")
+    return profile(knot_t, knot_v)
 
-    # hand angle: preliminary swings, then the integrated turn, then a small reverse
+
+def _hand_angle(d: dict, t: np.ndarray, profile, speed_knot: float, radius, perturbed) -> np.ndarray:
+    """Preliminary swings, the turn integrated from the hand speed, a small reverse (rad).
+
+    Rotated so the hand is at -90 deg at release, i.e. the release velocity points along +x.
+    """
+    tl = d["timeline"]
+    ext = tl.swing_extremes_s
+    t_rel = tl.release_s
     # a preliminary swing is not a throw: its sweep is capped so the hand stays under ~8 m/s
     # (a rest-to-rest cubic peaks at 1.5x its mean speed)
     half_durations = np.diff([tl.move_s, *ext])
     max_sweep_deg = np.degrees(SWING_PEAK_MPS / 1.5 * half_durations.min() / d["radius_windup_m"])
     sweep = min(d["swing_front_deg"] + d["windup_back_deg"], max_sweep_deg)
     front = d["swing_front_deg"] * sweep / (d["swing_front_deg"] + d["windup_back_deg"])
-    back = front - sweep
-    swing_v = [0.0] + [front if i % 2 == 0 else back for i in range(len(ext))]
+    swing_v = [0.0] + [front if i % 2 == 0 else front - sweep for i in range(len(ext))]
     swing_angle = np.radians(profile([tl.move_s, *ext], swing_v))
     speed_power = d["speed_mid_mps"] * d["speed_power_ratio"]
     speed_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
-               0.5 * (tl.single2_end_s + t_rel), t_rel, t_decel, tl.follow_end_s]
+               0.5 * (tl.single2_end_s + t_rel), t_rel, t_rel + d["decel_time_s"], tl.follow_end_s]
     speed_v = [0.0, d["speed_entry_mps"], d["speed_mid_mps"],
                d["speed_mid_mps"] * d["speed_flight_ratio"], speed_power,
                speed_power + d["delivery_gain_early"] * (speed_knot - speed_power), speed_knot,
@@ -194,11 +231,15 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float, he
     turn_angle = cumulative_integral(t, hand_speed / radius)
     reverse = -np.radians(profile([tl.follow_end_s, tl.rest_s], [0.0, d["reverse_deg"]]))
     phi_rel_unshifted = np.interp(t_rel, t, swing_angle + turn_angle)
-    # rotate the whole throw so the release velocity points along +x (phi = -90 deg at release)
-    phi = swing_angle + turn_angle + reverse - phi_rel_unshifted - np.pi / 2
+    return swing_angle + turn_angle + reverse - phi_rel_unshifted - np.pi / 2
 
-    # height: knee dip in the turn, tilted orbit (tanh) rising to release, arm down at the end
-    dip_t = [tl.windup_s, tl.single1_end_s, tl.single2_end_s, t_rel]
+
+def _height(d: dict, profile, radius, phi, tilt_slope: float, height_fix_m: float) -> np.ndarray:
+    """Knee dip in the turn, the tilted orbit rising to release, the arm down at the end."""
+    tl = d["timeline"]
+    ext = tl.swing_extremes_s
+    t_rel = tl.release_s
+    dip_t = _dip_times(tl)
     z_t = [tl.move_s, *ext, *dip_t[1:3], t_rel - 0.04, t_rel + 0.04, tl.follow_end_s, tl.rest_s]
     z_v = [d["height_rest_m"]] + [d["height_front_m"] if i % 2 == 0 else d["height_windup_m"]
                                   for i in range(len(ext))]
@@ -217,43 +258,20 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float, he
     scale_after = d["rise_after_m"] / (d["radius_release_m"] * tilt_slope)
     scale = np.where(u < 0, scale_before, scale_after)
     orbit = radius * k * scale * np.tanh(u / scale)
-    # height wobble: 5-15 % of the ~0.6 m the hand's height spans in the turn
-    height = z_base + orbit + active * d["perturb_height_rel"] * HEIGHT_SPAN_M * d["noise"]["height"]
     # flat through release, so it moves the release height and not the release angle
-    height = height + profile(
-        [tl.single1_end_s, tl.single2_end_s, t_rel + 0.15, tl.follow_end_s],
-        [0.0, height_fix_m, height_fix_m, 0.0])
+    fix = profile([tl.single1_end_s, tl.single2_end_s, t_rel + 0.15, tl.follow_end_s],
+                  [0.0, height_fix_m, height_fix_m, 0.0])
+    return z_base + orbit + fix
 
-    # rotation axis: crosses the circle along +x during the turn, wobbles sideways
+
+def _centre(d: dict, t: np.ndarray, profile) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation axis: crosses the circle along +x during the turn, drifts sideways."""
+    tl = d["timeline"]
+    t_rel = tl.release_s
     cx_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
             t_rel, tl.follow_end_s]
     travel = progress_profile(t, cx_t, [0.0, *d["travel_speeds"][:-1], 0.0],
                               d["travel_m"] + d["travel_after_m"])
-    cy_t = [tl.windup_s, tl.single1_end_s, tl.flight_end_s, t_rel, tl.follow_end_s]
-    cy_v = [0.0, *d["sideways_m"]]
-    centre_x = travel - 0.5 * d["travel_m"] - 0.1
-    centre_y = profile(cy_t, cy_v)
-    centre_x = centre_x + active * d["perturb_centre_m"][0] * d["noise"]["centre_x"]
-    centre_y = centre_y + active * d["perturb_centre_m"][1] * d["noise"]["centre_y"]
-
-    wrist = np.stack(
-        [centre_x + radius * np.cos(phi), centre_y + radius * np.sin(phi), height], -1
-    )
-
-    # forearm frame: x out along the forearm (from the shoulder towards the hand), z out of the
-    # back of the wrist (palm down holding the discus), then roll and pitch at their own pace
-    shoulder_z = profile(dip_t, [d["shoulder_height_m"], d["shoulder_height_m"] - d["knee_dip_m"],
-                                         d["shoulder_height_m"] - d["knee_dip_m"], d["shoulder_height_m"]])
-    elevation = np.arctan2(height - shoulder_z, radius)
-    roll_wave = np.sin(2 * np.pi * d["roll_hz"] * (t - tl.move_s) + d["roll_phase_rad"])
-    roll_deg = active * (d["roll_bias_deg"] + 0.5 * d["roll_span_deg"] * roll_wave)
-    roll = perturbed(np.radians(roll_deg), "roll")
-    pitch = np.radians(active * d["pitch_bias_deg"]) + active * d["perturb_pitch_rel"] * np.radians(
-        30.0
-    ) * d["noise"]["pitch"]
-    forearm = rot_z(phi) @ rot_y(-elevation) @ rot_x(roll) @ rot_y(pitch)
-    position = wrist + WRIST_HALF_THICKNESS_M * forearm[:, :, 2]
-    position = position + d["sway_m"] * d["sway"]
-    rotation = forearm @ d["mount"]
-    return position, rotation
-
+    centre_y = profile([tl.windup_s, tl.single1_end_s, tl.flight_end_s, t_rel, tl.follow_end_s],
+                       [0.0, *d["sideways_m"]])
+    return travel - 0.5 * d["travel_m"] - 0.1, centre_y

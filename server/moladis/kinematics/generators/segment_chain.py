@@ -22,9 +22,9 @@ import numpy as np
 from .base import (
     Motion,
     band_limited_noise,
+    cached_profile,
     cumulative_integral,
     draw_timeline,
-    cached_profile,
     mounting_rotation,
     peak_speed_mps,
     progress_profile,
@@ -147,6 +147,7 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray) -> dict:
 
 
 def _build(d: dict, time_s: np.ndarray, rate_knot: float, tilt_deg: float):
+    """The chain for one guess of the calibrated pair (release trunk rate, delivery tilt)."""
     tl = d["timeline"]
     t = time_s
     cache = d.setdefault("_profiles", {})
@@ -154,20 +155,62 @@ def _build(d: dict, time_s: np.ndarray, rate_knot: float, tilt_deg: float):
     def profile(knot_t, knot_v):
         return cached_profile(cache, t, knot_t, knot_v)
 
+    rad = np.radians
+    psi = _trunk_heading(d, t, profile, rate_knot)
+    lag, elev, elbow = _arm_angles(d, profile)
+    lean = profile(_posture_times(tl), d["lean_deg"])
+    bend = profile(_posture_times(tl), d["bend_deg"])
+    # the spin axis' backward tilt: calibrated in the delivery, faded over the follow-through
+    # (the arm wraps round the body instead of circling on up; any faster and the un-tilting
+    # itself would sweep the hand faster than at release)
+    tilt = profile(
+        [tl.windup_s, tl.single1_end_s, tl.single2_end_s, tl.release_s + 0.02, tl.follow_end_s, tl.rest_s],
+        [0.0, d["spin_tilt_turn_deg"], 0.7 * tilt_deg, tilt_deg, 0.3 * tilt_deg, 0.0])
+    psi = psi + _heading_for_throw_along_x(d, t, psi)
+    pivot = _pivot_path(d, t, profile)
+
+    tilt_axis = np.array([0.0, -1.0, 0.0])  # rotating +x towards +z: the hand rises at release
+    trunk = rot_axis(tilt_axis, rad(tilt)) @ rot_z(psi) @ rot_y(rad(lean)) @ rot_x(rad(bend))
+    shoulder_in_trunk = [0.0, -(d["pivot_offset_m"] + d["shoulder_offset_m"]), d["shoulder_above_hip_m"]]
+    shoulder = pivot + np.einsum("nij,j->ni", trunk, shoulder_in_trunk)
+    # upper-arm frame, T-pose reference: x along the arm (trunk -y), y forward, z up (back of hand)
+    t_pose = rot_z(np.array(-np.pi / 2))
+    upper = trunk @ rot_z(-rad(lag)) @ rot_x(-rad(elev)) @ t_pose
+    elbow_pos = shoulder + d["upper_arm_m"] * upper[:, :, 0]
+    forearm = upper @ rot_z(rad(elbow)) @ rot_x(rad(_forearm_roll_deg(d, t, profile)))
+    wrist = elbow_pos + d["forearm_m"] * forearm[:, :, 0]
+    position = wrist + WRIST_HALF_THICKNESS_M * forearm[:, :, 2] + d["sway_m"] * d["sway"]
+    rotation = forearm @ _strap_on_wrist(d, profile) @ d["mount"]
+
+    i_rel = int(np.argmin(np.abs(t - tl.release_s)))
+    spin_axis = rot_axis(tilt_axis, rad(tilt[i_rel])) @ np.array([0.0, 0.0, 1.0])
+    arm = position[i_rel] - pivot[i_rel]
+    d["_radius_release_m"] = float(np.linalg.norm(arm - spin_axis * (arm @ spin_axis)))
+    return position, rotation
+
+
+def _swing_pose(tl, front: float, back: float) -> list[float]:
+    """Values at the preliminary swings' extremes: front, back, (front, back)."""
+    return [front if i % 2 == 0 else back for i in range(len(tl.swing_extremes_s))]
+
+
+def _posture_times(tl) -> list[float]:
+    return [tl.move_s, tl.windup_s, tl.single1_end_s, tl.release_s, tl.follow_end_s, tl.rest_s]
+
+
+def _trunk_heading(d: dict, t: np.ndarray, profile, rate_knot: float) -> np.ndarray:
+    """Trunk heading (rad): swings (rest-to-rest cubics), the integrated turn, a small reverse."""
+    tl = d["timeline"]
     ext = tl.swing_extremes_s
     t_rel = tl.release_s
-    rad = np.radians
-    # knot instants shared by the joint profiles: rest, swings, turn phases, release, after
-    turn_t = [tl.entry_end_s, tl.single1_end_s, tl.single2_end_s]
-    swing_pose = lambda front, back: [front if i % 2 == 0 else back for i in range(len(ext))]
-
-    # trunk heading: swings (rest-to-rest cubics), the turn integrated from its rate, a reverse
     reach = d["pivot_offset_m"] + d["shoulder_offset_m"] + d["upper_arm_m"] + d["forearm_m"]
+    # a preliminary swing is not a throw: its sweep is capped so the hand stays under ~8 m/s
+    # (a rest-to-rest cubic peaks at 1.5x its mean speed)
     half_durations = np.diff([tl.move_s, *ext])
     max_sweep = np.degrees(SWING_PEAK_MPS / 1.5 * half_durations.min() / reach)
     sweep = min(d["swing_front_deg"] + d["windup_deg"], max_sweep)
     front = d["swing_front_deg"] * sweep / (d["swing_front_deg"] + d["windup_deg"])
-    psi_swing = profile([tl.move_s, *ext], [0.0, *swing_pose(front, front - sweep)])
+    psi_swing = profile([tl.move_s, *ext], [0.0, *_swing_pose(tl, front, front - sweep)])
     rate_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
               0.5 * (tl.single2_end_s + t_rel), t_rel, t_rel + d["decel_time_s"], tl.follow_end_s]
 
@@ -181,96 +224,87 @@ def _build(d: dict, time_s: np.ndarray, rate_knot: float, tilt_deg: float):
     # the mid-turn rate that makes the turn ~1.5 revolutions whatever the release speed (a slow
     # thrower turns as far, with a weaker delivery), kept to 25-65 % of the release rate
     i_rel = int(np.argmin(np.abs(t - t_rel)))
-    target = rad(d["trunk_turn_target_deg"])
+    target = np.radians(d["trunk_turn_target_deg"])
     lo, hi = 0.25 * rate_knot, 0.65 * rate_knot
     turned_lo = cumulative_integral(t, turn_rate(lo))[i_rel]
     turned_hi = cumulative_integral(t, turn_rate(hi))[i_rel]
     mid = float(np.clip(lo + (target - turned_lo) * (hi - lo) / (turned_hi - turned_lo), lo, hi))
     psi_turn = cumulative_integral(t, turn_rate(mid))
     d["_rate_mid_frac"] = mid / rate_knot
-    psi_reverse = -profile([tl.follow_end_s, tl.rest_s], [0.0, rad(d["reverse_deg"])])
-    psi = rad(psi_swing) + psi_turn + psi_reverse
-    d["_trunk_turn_deg"] = np.degrees(np.interp(t_rel, t, psi_turn))
+    d["_trunk_turn_deg"] = float(np.degrees(psi_turn[i_rel]))
+    psi_reverse = -profile([tl.follow_end_s, tl.rest_s], [0.0, np.radians(d["reverse_deg"])])
+    return np.radians(psi_swing) + psi_turn + psi_reverse
 
-    # arm lag (horizontal extension) and elevation (abduction - 90 deg), elbow flexion
-    all_t = [tl.move_s, *ext, *turn_t, t_rel, tl.follow_end_s, tl.rest_s]
-    # the whip: the lag held into the delivery, then closed fastest just before release
+
+def _arm_angles(d: dict, profile) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Arm lag (horizontal extension, deg), elevation (abduction - 90, deg), elbow flexion (deg)."""
+    tl = d["timeline"]
+    ext = tl.swing_extremes_s
+    t_rel = tl.release_s
+    all_t = [tl.move_s, *ext, tl.entry_end_s, tl.single1_end_s, tl.single2_end_s, t_rel,
+             tl.follow_end_s, tl.rest_s]
+    # the whip: the lag held into the delivery, then closed fastest around release
     lag_power = d["lag_turn_deg"][-1]
     lag = profile(
         [tl.move_s, *ext, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
          0.5 * (tl.single2_end_s + t_rel), t_rel, t_rel + 0.5 * d["decel_time_s"] + 0.05,
          tl.follow_end_s, tl.rest_s],
-        [d["lag_rest_deg"], *swing_pose(d["lag_front_deg"], d["lag_windup_deg"]), *d["lag_turn_deg"],
-         lag_power - d["whip_early"] * (lag_power - d["lag_release_deg"]), d["lag_release_deg"],
-         d["lag_release_deg"] - d["lag_after_deg"], d["lag_follow_deg"], 0.0])
+        [d["lag_rest_deg"], *_swing_pose(tl, d["lag_front_deg"], d["lag_windup_deg"]),
+         *d["lag_turn_deg"], lag_power - d["whip_early"] * (lag_power - d["lag_release_deg"]),
+         d["lag_release_deg"], d["lag_release_deg"] - d["lag_after_deg"], d["lag_follow_deg"], 0.0])
     elev = profile(
-        all_t, [d["elev_rest_deg"], *swing_pose(*d["elev_swing_deg"]), *d["elev_turn_deg"],
-                   d["elev_release_deg"], d["elev_follow_deg"], d["elev_end_deg"]])
-    el_v = d["elbow_deg"]
-    elbow = profile(all_t, [el_v[0], *swing_pose(el_v[1], el_v[1]), el_v[2], el_v[2], el_v[2],
-                                    el_v[3], el_v[4], el_v[5]])
+        all_t, [d["elev_rest_deg"], *_swing_pose(tl, *d["elev_swing_deg"]), *d["elev_turn_deg"],
+                d["elev_release_deg"], d["elev_follow_deg"], d["elev_end_deg"]])
+    e = d["elbow_deg"]
+    elbow = profile(all_t, [e[0], *_swing_pose(tl, e[1], e[1]), e[2], e[2], e[2], e[3], e[4], e[5]])
+    return lag, elev, elbow
 
-    # trunk posture and the spin axis' backward tilt (calibrated in the delivery)
-    post_t = [tl.move_s, tl.windup_s, tl.single1_end_s, t_rel, tl.follow_end_s, tl.rest_s]
-    lean = profile(post_t, d["lean_deg"])
-    bend = profile(post_t, d["bend_deg"])
-    tilt = profile(
-        [tl.windup_s, tl.single1_end_s, tl.single2_end_s, t_rel + 0.02, tl.follow_end_s, tl.rest_s],
-        [0.0, d["spin_tilt_turn_deg"], 0.7 * tilt_deg, tilt_deg, 0.3 * tilt_deg, 0.0])
-    # (the tilt fades over the follow-through: the arm wraps round the body instead of circling
-    # on up; any faster and the un-tilting itself would sweep the hand faster than at release)
 
-    # world heading of the throw: rotate so the release velocity points along +x. The hand's
-    # horizontal angle about the pivot at release, from the trunk-frame arm vector:
-    lag_rel = rad(d["lag_release_deg"])
-    arm_x = -np.sin(lag_rel) * (d["upper_arm_m"] + d["forearm_m"])
-    arm_y = -(d["pivot_offset_m"] + d["shoulder_offset_m"]) - np.cos(lag_rel) * (d["upper_arm_m"] + d["forearm_m"])
-    hand_angle_in_trunk = np.arctan2(arm_y, arm_x)
-    psi_rel = np.interp(t_rel, t, psi)
-    heading0 = -np.pi / 2 - hand_angle_in_trunk - psi_rel  # hand at -y at release: moving +x
-    psi = psi + heading0
+def _heading_for_throw_along_x(d: dict, t: np.ndarray, psi: np.ndarray) -> float:
+    """Constant heading offset putting the hand at -y at release, so it moves along +x.
 
-    # pivot: across the circle along +x, hip height with knee dip and the final extension
+    Uses the trunk-frame arm vector at release (lag only): the tilt is about the y axis, so
+    the throw direction must be known before the chain is built.
+    """
+    lag_rel = np.radians(d["lag_release_deg"])
+    arm_m = d["upper_arm_m"] + d["forearm_m"]
+    arm_x = -np.sin(lag_rel) * arm_m
+    arm_y = -(d["pivot_offset_m"] + d["shoulder_offset_m"]) - np.cos(lag_rel) * arm_m
+    psi_rel = np.interp(d["timeline"].release_s, t, psi)
+    return float(-np.pi / 2 - np.arctan2(arm_y, arm_x) - psi_rel)
+
+
+def _pivot_path(d: dict, t: np.ndarray, profile) -> np.ndarray:
+    """Pivot across the circle along +x; hip height with knee dip and the final extension."""
+    tl = d["timeline"]
+    t_rel = tl.release_s
     travel = progress_profile(
         t, [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
             t_rel, tl.follow_end_s], [0.0, *d["travel_speeds"], 0.0],
         d["travel_m"] + d["travel_after_m"])
     active = smooth_window(t, tl.windup_s, tl.follow_end_s, 0.2)
-    pivot_x = travel - 0.5 * d["travel_m"] - 0.1
-    pivot_y = profile([tl.windup_s, tl.single1_end_s, tl.flight_end_s, t_rel, tl.follow_end_s],
-                           [0.0, *d["sideways_m"]]) + active * d["wobble_m"] * d["wobble"]
-    hip = d["hip_height_m"]
-    pivot_z = profile(
-        [tl.windup_s, tl.entry_end_s, tl.single2_end_s, t_rel, tl.follow_end_s],
-        [hip - 0.3 * d["knee_dip_m"], hip - d["knee_dip_m"], hip - d["knee_dip_m"],
-         hip + d["rise_release_m"], hip - 0.3 * d["knee_dip_m"]])
-    pivot = np.stack([pivot_x, pivot_y, pivot_z], -1)
+    x = travel - 0.5 * d["travel_m"] - 0.1
+    y = profile([tl.windup_s, tl.single1_end_s, tl.flight_end_s, t_rel, tl.follow_end_s],
+                [0.0, *d["sideways_m"]]) + active * d["wobble_m"] * d["wobble"]
+    hip, dip = d["hip_height_m"], d["knee_dip_m"]
+    z = profile([tl.windup_s, tl.entry_end_s, tl.single2_end_s, t_rel, tl.follow_end_s],
+                [hip - 0.3 * dip, hip - dip, hip - dip, hip + d["rise_release_m"], hip - 0.3 * dip])
+    return np.stack([x, y, z], -1)
 
-    # the chain
-    tilt_axis = np.array([0.0, -1.0, 0.0])  # x cross z: tilts up towards -x, the release +x rises
-    trunk = rot_axis(tilt_axis, rad(tilt)) @ rot_z(psi) @ rot_y(rad(lean)) @ rot_x(rad(bend))
-    shoulder = pivot + np.einsum(
-        "nij,j->ni", trunk, [0.0, -(d["pivot_offset_m"] + d["shoulder_offset_m"]), d["shoulder_above_hip_m"]])
-    # upper-arm frame, T-pose reference: x along the arm (trunk -y), y forward, z up (back of hand)
-    t_pose = rot_z(np.array(-np.pi / 2))
-    upper = trunk @ rot_z(-rad(lag)) @ rot_x(-rad(elev)) @ t_pose
-    elbow_pos = shoulder + d["upper_arm_m"] * upper[:, :, 0]
-    roll_knots = d["roll_span_deg"] * np.asarray(d["roll_knots_frac"])
-    roll_wave = d["roll_wave_deg"] * np.sin(2 * np.pi * d["roll_hz"] * (t - tl.move_s) + d["roll_phase_rad"])
-    # knots ~0.5 s apart: pronation runs at its own, slower pace than the turn
-    roll_t = [tl.move_s, tl.windup_s, tl.single1_end_s, t_rel, tl.follow_end_s, tl.rest_s]
-    roll = profile(roll_t, roll_knots)
-    roll = roll + smooth_window(t, tl.move_s, tl.rest_s, 0.3) * roll_wave
-    forearm = upper @ rot_z(rad(elbow)) @ rot_x(rad(roll))
-    wrist_t = [tl.move_s, tl.windup_s, tl.single2_end_s, t_rel, tl.rest_s]
+
+def _forearm_roll_deg(d: dict, t: np.ndarray, profile) -> np.ndarray:
+    """Pronation: knots ~0.5 s apart plus a slow wave, at its own pace rather than the turn's."""
+    tl = d["timeline"]
+    roll_t = [tl.move_s, tl.windup_s, tl.single1_end_s, tl.release_s, tl.follow_end_s, tl.rest_s]
+    roll = profile(roll_t, d["roll_span_deg"] * np.asarray(d["roll_knots_frac"]))
+    wave = d["roll_wave_deg"] * np.sin(2 * np.pi * d["roll_hz"] * (t - tl.move_s) + d["roll_phase_rad"])
+    return roll + smooth_window(t, tl.move_s, tl.rest_s, 0.3) * wave
+
+
+def _strap_on_wrist(d: dict, profile) -> np.ndarray:
+    """The share of wrist flexion/deviation the unit follows (its strap sits over the joint)."""
+    tl = d["timeline"]
+    wrist_t = [tl.move_s, tl.windup_s, tl.single2_end_s, tl.release_s, tl.rest_s]
     flex = profile(wrist_t, d["wrist_flex_deg"])
     dev = profile(wrist_t, d["wrist_dev_deg"])
-    strap = rot_y(rad(d["wrist_share"] * flex)) @ rot_z(rad(d["wrist_share"] * dev))
-    wrist = elbow_pos + d["forearm_m"] * forearm[:, :, 0]
-    position = wrist + WRIST_HALF_THICKNESS_M * forearm[:, :, 2] + d["sway_m"] * d["sway"]
-    rotation = forearm @ strap @ d["mount"]
-    i_rel = int(np.argmin(np.abs(t - t_rel)))
-    spin_axis = rot_axis(tilt_axis, rad(tilt[i_rel])) @ np.array([0.0, 0.0, 1.0])
-    arm = position[i_rel] - pivot[i_rel]
-    d["_radius_release_m"] = float(np.linalg.norm(arm - spin_axis * (arm @ spin_axis)))
-    return position, rotation
+    return rot_y(np.radians(d["wrist_share"] * flex)) @ rot_z(np.radians(d["wrist_share"] * dev))
