@@ -117,7 +117,8 @@ def band_limited_noise(
     high_hz: float = 4.0,
     components: int = 8,
 ) -> np.ndarray:
-    """Unit-RMS sum of sinusoids in [low_hz, high_hz], amplitude ~ 1/f (pink, like body sway).
+    """Sum of sinusoids in [low_hz, high_hz], amplitude ~ 1/f (pink, like body sway), scaled so
+    its largest excursion over time_s is exactly 1: "a 10 % perturbation" then means at most 10 %.
 
     A 1/f spectrum keeps the fast components small, so a 10 % wobble of a metre-sized quantity
     does not turn into tens of g of fake acceleration at 4 Hz.
@@ -126,7 +127,7 @@ def band_limited_noise(
     phase = rng.uniform(0, 2 * np.pi, components)
     amp = (low_hz / freq_hz) * rng.uniform(0.5, 1.0, components)
     signal = (amp[:, None] * np.sin(2 * np.pi * freq_hz[:, None] * time_s + phase[:, None])).sum(0)
-    return signal / np.sqrt(0.5 * np.sum(amp**2))
+    return signal / np.max(np.abs(signal))
 
 
 # --- rotations -------------------------------------------------------------------------------

@@ -37,7 +37,7 @@ WRIST_HALF_THICKNESS_M = 0.025  # the sensor sits this far from the forearm axis
 # change is then that of the hand about the axis (v / r), as on a real tilted orbit. Pointing it
 # from the shoulder itself (0.2 m off the axis) would exaggerate the elevation rate on the fast
 # rise to release.
-HEIGHT_SPAN_M = 0.6  # low point at the back to release: the scale of the height wobble
+HEIGHT_SCALE_M = 1.0  # the height wobble is 5-15 % of this (the hand spans ~1 m in a throw)
 PITCH_SCALE_DEG = 30.0  # forearm pitch range over a throw: the scale of the pitch wobble
 SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
 
@@ -134,10 +134,10 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     d["roll_phase_rad"] = rng.uniform(0, 2 * np.pi)
     d["roll_bias_deg"] = rng.uniform(-20.0, 20.0)
     d["pitch_bias_deg"] = rng.uniform(-10.0, 10.0)
-    # perturbations: relative RMS amplitudes (5-15 %) and their independent noise signals
+    # perturbations: relative peak amplitudes (5-15 %) and their independent noise signals
     for name in ("rate", "radius", "height", "roll", "pitch"):
         d[f"perturb_{name}_rel"] = rng.uniform(0.05, 0.15)
-    d["perturb_centre_m"] = rng.uniform(0.05, 0.15, 2)  # RMS, ~3-8 % of the travel
+    d["perturb_centre_m"] = rng.uniform(0.05, 0.15, 2)  # peak, ~3-8 % of the travel
     d["noise"] = {
         name: band_limited_noise(rng, time_s)
         for name in ("rate", "radius", "height", "centre_x", "centre_y", "roll", "pitch")
@@ -166,7 +166,7 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float, he
     radius = perturbed(_radius_profile(d, profile), "radius")
     phi = _hand_angle(d, t, profile, speed_knot, radius, perturbed)
     height = _height(d, profile, radius, phi, tilt_slope, height_fix_m)
-    height = height + active * d["perturb_height_rel"] * HEIGHT_SPAN_M * d["noise"]["height"]
+    height = height + active * d["perturb_height_rel"] * HEIGHT_SCALE_M * d["noise"]["height"]
     centre_x, centre_y = _centre(d, t, profile)
     centre_x = centre_x + active * d["perturb_centre_m"][0] * d["noise"]["centre_x"]
     centre_y = centre_y + active * d["perturb_centre_m"][1] * d["noise"]["centre_y"]
