@@ -127,3 +127,14 @@ def test_params_are_plain_floats(name: str):
     params = generated(name, 0, 20.0).params
     assert params and all(isinstance(v, float) for v in params.values())
     assert all(not k.startswith("_") for k in params)
+
+
+@pytest.mark.parametrize("name", sorted(GENERATORS))
+def test_bad_grid_or_speed_is_refused_with_what_arrived(name: str):
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match=r"span >= 5.5 s .* got 3.00 s"):
+        GENERATORS[name](rng, np.arange(0.0, 3.0 + 1e-9, 1e-3), 20.0)
+    with pytest.raises(ValueError, match="uniform from 0 s, got start 1.0 s"):
+        GENERATORS[name](rng, GRID_S + 1.0, 20.0)
+    with pytest.raises(ValueError, match="release speed must be 5-30 m/s, got 40.0"):
+        GENERATORS[name](rng, GRID_S, 40.0)

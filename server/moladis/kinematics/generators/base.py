@@ -244,6 +244,20 @@ class Timeline:
         }
 
 
+def check_grid(time_s: np.ndarray) -> None:
+    """The generators assume a uniform grid from 0 s, long enough for a whole throw."""
+    time_s = np.asarray(time_s)
+    if time_s.ndim != 1 or len(time_s) < 1000:
+        raise ValueError(f"time grid must be 1-D with >= 1000 samples, got shape {time_s.shape}")
+    steps = np.diff(time_s)
+    if abs(time_s[0]) > 1e-12 or np.ptp(steps) > 1e-6 * steps.mean():
+        raise ValueError(
+            f"time grid must be uniform from 0 s, got start {time_s[0]} s, "
+            f"steps {steps.min():.3e}-{steps.max():.3e} s")
+    if time_s[-1] < 5.5:
+        raise ValueError(f"time grid must span >= 5.5 s for a whole throw, got {time_s[-1]:.2f} s")
+
+
 def draw_timeline(rng: np.random.Generator, capture_s: float) -> Timeline:
     """Phase durations from the brief's ranges (typical values from the discus literature)."""
     move = rng.uniform(0.8 + EDGE_MARGIN_S, 1.3)

@@ -21,7 +21,9 @@ from .base import (
     band_limited_noise,
     cumulative_integral,
     draw_timeline,
+    gaussian_blur,
     cached_profile,
+    check_grid,
     progress_profile,
     mounting_rotation,
     peak_speed_mps,
@@ -38,11 +40,15 @@ WRIST_HALF_THICKNESS_M = 0.025  # the sensor sits this far from the forearm axis
 # from the shoulder itself (0.2 m off the axis) would exaggerate the elevation rate on the fast
 # rise to release.
 HEIGHT_SCALE_M = 1.0  # the height wobble is 5-15 % of this (the hand spans ~1 m in a throw)
+ORBIT_BLUR_S = 0.02
 PITCH_SCALE_DEG = 30.0  # forearm pitch range over a throw: the scale of the pitch wobble
 SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
 
 
 def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> Motion:
+    check_grid(time_s)
+    if not 5.0 <= release_speed_mps <= 30.0:
+        raise ValueError(f"release speed must be 5-30 m/s, got {release_speed_mps}")
     draw = _draw(rng, time_s, release_speed_mps)
     speed_knot = release_speed_mps * 0.95
     tilt_slope = np.tan(np.radians(draw["release_angle_target_deg"]))
@@ -165,7 +171,7 @@ def _build(d: dict, time_s: np.ndarray, speed_knot: float, tilt_slope: float, he
 
     radius = perturbed(_radius_profile(d, profile), "radius")
     phi = _hand_angle(d, t, profile, speed_knot, radius, perturbed)
-    height = _height(d, profile, radius, phi, tilt_slope, height_fix_m)
+    height = _height(d, t, profile, radius, phi, tilt_slope, height_fix_m)
     height = height + active * d["perturb_height_rel"] * HEIGHT_SCALE_M * d["noise"]["height"]
     centre_x, centre_y = _centre(d, t, profile)
     centre_x = centre_x + active * d["perturb_centre_m"][0] * d["noise"]["centre_x"]
@@ -234,7 +240,7 @@ def _hand_angle(d: dict, t: np.ndarray, profile, speed_knot: float, radius, pert
     return swing_angle + turn_angle + reverse - phi_rel_unshifted - np.pi / 2
 
 
-def _height(d: dict, profile, radius, phi, tilt_slope: float, height_fix_m: float) -> np.ndarray:
+def _height(d: dict, t: np.ndarray, profile, radius, phi, tilt_slope: float, height_fix_m: float) -> np.ndarray:
     """Knee dip in the turn, the tilted orbit rising to release, the arm down at the end."""
     tl = d["timeline"]
     ext = tl.swing_extremes_s
@@ -257,7 +263,8 @@ def _height(d: dict, profile, radius, phi, tilt_slope: float, height_fix_m: floa
     scale_before = drop / (d["radius_release_m"] * tilt_slope)
     scale_after = d["rise_after_m"] / (d["radius_release_m"] * tilt_slope)
     scale = np.where(u < 0, scale_before, scale_after)
-    orbit = radius * k * scale * np.tanh(u / scale)
+    # the two scales meet with a jump in jerk; a 20 ms blur rounds that corner of the acceleration
+    orbit = gaussian_blur(t, radius * k * scale * np.tanh(u / scale), ORBIT_BLUR_S)
     # flat through release, so it moves the release height and not the release angle
     fix = profile([tl.single1_end_s, tl.single2_end_s, t_rel + 0.15, tl.follow_end_s],
                   [0.0, height_fix_m, height_fix_m, 0.0])

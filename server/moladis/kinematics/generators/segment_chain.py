@@ -23,6 +23,7 @@ from .base import (
     Motion,
     band_limited_noise,
     cached_profile,
+    check_grid,
     cumulative_integral,
     draw_timeline,
     mounting_rotation,
@@ -42,6 +43,9 @@ SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
 
 
 def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> Motion:
+    check_grid(time_s)
+    if not 5.0 <= release_speed_mps <= 30.0:
+        raise ValueError(f"release speed must be 5-30 m/s, got {release_speed_mps}")
     d = _draw(rng, time_s)
     reach = d["pivot_offset_m"] + d["shoulder_offset_m"] + d["upper_arm_m"] + d["forearm_m"]
     rate_knot = release_speed_mps / reach  # rad/s of trunk heading at release, first guess
