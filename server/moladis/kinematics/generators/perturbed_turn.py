@@ -42,7 +42,8 @@ WRIST_HALF_THICKNESS_M = 0.025  # the sensor sits this far from the forearm axis
 HEIGHT_SCALE_M = 1.0  # the height wobble is 5-15 % of this (the hand spans ~1 m in a throw)
 ORBIT_BLUR_S = 0.02
 PITCH_SCALE_DEG = 30.0  # forearm pitch range over a throw: the scale of the pitch wobble
-SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
+SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed ...
+SWING_PEAK_OF_RELEASE = 0.4  # ... and below the turn's, on slow throws too
 
 
 def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> Motion:
@@ -99,6 +100,7 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     # (8-12 m/s at mid-turn for a ~24 m/s release, so as fractions of the release speed)
     d["speed_entry_frac"] = rng.uniform(0.22, 0.32)
     d["speed_mid_frac"] = rng.uniform(0.33, 0.45)
+    d["release_speed_mps"] = release_speed_mps
     d["speed_entry_mps"] = d["speed_entry_frac"] * release_speed_mps
     d["speed_mid_mps"] = d["speed_mid_frac"] * release_speed_mps
     d["speed_flight_ratio"] = rng.uniform(0.95, 1.05)
@@ -218,10 +220,11 @@ def _hand_angle(d: dict, t: np.ndarray, profile, speed_knot: float, radius, pert
     tl = d["timeline"]
     ext = tl.swing_extremes_s
     t_rel = tl.release_s
-    # a preliminary swing is not a throw: its sweep is capped so the hand stays under ~8 m/s
+    # a preliminary swing is not a throw: its sweep is capped so the hand stays under the cap
     # (a rest-to-rest cubic peaks at 1.5x its mean speed)
     half_durations = np.diff([tl.move_s, *ext])
-    max_sweep_deg = np.degrees(SWING_PEAK_MPS / 1.5 * half_durations.min() / d["radius_windup_m"])
+    cap_mps = min(SWING_PEAK_MPS, SWING_PEAK_OF_RELEASE * d["release_speed_mps"])
+    max_sweep_deg = np.degrees(cap_mps / 1.5 * half_durations.min() / d["radius_windup_m"])
     sweep = min(d["swing_front_deg"] + d["windup_back_deg"], max_sweep_deg)
     front = d["swing_front_deg"] * sweep / (d["swing_front_deg"] + d["windup_back_deg"])
     swing_v = [0.0] + [front if i % 2 == 0 else front - sweep for i in range(len(ext))]

@@ -39,14 +39,15 @@ from .base import (
 
 WRIST_HALF_THICKNESS_M = 0.025  # forearm axis to the sensor on the back of the wrist
 SENSOR_PROXIMAL_M = 0.03  # the unit sits just above the wrist joint, on the forearm
-SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed
+SWING_PEAK_MPS = 8.0  # preliminary swings stay well below throwing speed ...
+SWING_PEAK_OF_RELEASE = 0.4  # ... and below the turn's, on slow throws too
 
 
 def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> Motion:
     check_grid(time_s)
     if not 5.0 <= release_speed_mps <= 30.0:
         raise ValueError(f"release speed must be 5-30 m/s, got {release_speed_mps}")
-    d = _draw(rng, time_s)
+    d = _draw(rng, time_s, release_speed_mps)
     reach = d["pivot_offset_m"] + d["shoulder_offset_m"] + d["upper_arm_m"] + d["forearm_m"]
     rate_knot = release_speed_mps / reach  # rad/s of trunk heading at release, first guess
     tilt_deg = d["release_angle_target_deg"] - 10.0
@@ -76,7 +77,7 @@ def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: floa
     return Motion(time_s, position, rotation, float(d["t_release_s"]), params)
 
 
-def _draw(rng: np.random.Generator, time_s: np.ndarray) -> dict:
+def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> dict:
     tl = draw_timeline(rng, float(time_s[-1]))
     d: dict = dict(tl.as_params())
     d["timeline"] = tl
@@ -147,7 +148,24 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray) -> dict:
     d["sway_m"] = rng.uniform(0.0005, 0.0015)
     d["mount"], mount_info = mounting_rotation(rng, rng.uniform(-40.0, 40.0))
     d.update(mount_info)
+    d["swing_scale"] = _swing_scale(d, release_speed_mps)
     return d
+
+
+def _swing_scale(d: dict, release_speed_mps: float) -> float:
+    """Shrinks the preliminary swings so the hand stays under the swing speed cap.
+
+    The biggest half swing goes front -> back: the trunk's sweep on the whole reach plus the
+    arm's lag sweep on the arm; a rest-to-rest cubic peaks at 1.5x its mean speed.
+    """
+    tl = d["timeline"]
+    cap_mps = min(SWING_PEAK_MPS, SWING_PEAK_OF_RELEASE * release_speed_mps)
+    arm_m = d["upper_arm_m"] + d["forearm_m"]
+    reach_m = d["pivot_offset_m"] + d["shoulder_offset_m"] + arm_m
+    path_m = (np.radians(d["swing_front_deg"] + d["windup_deg"]) * reach_m
+              + np.radians(d["lag_windup_deg"] - d["lag_front_deg"]) * arm_m)
+    shortest_half_s = float(np.diff([tl.move_s, *tl.swing_extremes_s]).min())
+    return float(min(1.0, cap_mps * shortest_half_s / 1.5 / path_m))
 
 
 def _build(d: dict, time_s: np.ndarray, rate_knot: float, tilt_deg: float):
@@ -207,14 +225,8 @@ def _trunk_heading(d: dict, t: np.ndarray, profile, rate_knot: float) -> np.ndar
     tl = d["timeline"]
     ext = tl.swing_extremes_s
     t_rel = tl.release_s
-    reach = d["pivot_offset_m"] + d["shoulder_offset_m"] + d["upper_arm_m"] + d["forearm_m"]
-    # a preliminary swing is not a throw: its sweep is capped so the hand stays under ~8 m/s
-    # (a rest-to-rest cubic peaks at 1.5x its mean speed)
-    half_durations = np.diff([tl.move_s, *ext])
-    max_sweep = np.degrees(SWING_PEAK_MPS / 1.5 * half_durations.min() / reach)
-    sweep = min(d["swing_front_deg"] + d["windup_deg"], max_sweep)
-    front = d["swing_front_deg"] * sweep / (d["swing_front_deg"] + d["windup_deg"])
-    psi_swing = profile([tl.move_s, *ext], [0.0, *_swing_pose(tl, front, front - sweep)])
+    k = d["swing_scale"]  # a preliminary swing is not a throw
+    psi_swing = profile([tl.move_s, *ext], [0.0, *_swing_pose(tl, k * d["swing_front_deg"], -k * d["windup_deg"])])
     rate_t = [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
               0.5 * (tl.single2_end_s + t_rel), t_rel, t_rel + d["decel_time_s"], tl.follow_end_s]
 
@@ -226,10 +238,11 @@ def _trunk_heading(d: dict, t: np.ndarray, profile, rate_knot: float) -> np.ndar
             rate_knot * d["decel_ratio"], 0.0])
 
     # the mid-turn rate that makes the turn ~1.5 revolutions whatever the release speed (a slow
-    # thrower turns as far, with a weaker delivery), kept to 25-65 % of the release rate
+    # thrower turns as far, with a weaker delivery), kept to 25-55 % of the release rate so
+    # most of the speed is still gained in the delivery
     i_rel = int(np.argmin(np.abs(t - t_rel)))
     target = np.radians(d["trunk_turn_target_deg"])
-    lo, hi = 0.25 * rate_knot, 0.65 * rate_knot
+    lo, hi = 0.25 * rate_knot, 0.55 * rate_knot
     turned_lo = cumulative_integral(t, turn_rate(lo))[i_rel]
     turned_hi = cumulative_integral(t, turn_rate(hi))[i_rel]
     mid = float(np.clip(lo + (target - turned_lo) * (hi - lo) / (turned_hi - turned_lo), lo, hi))
@@ -253,7 +266,8 @@ def _arm_angles(d: dict, profile) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         [tl.move_s, *ext, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
          0.5 * (tl.single2_end_s + t_rel), t_rel, t_rel + 0.5 * d["decel_time_s"] + 0.05,
          tl.follow_end_s, tl.rest_s],
-        [d["lag_rest_deg"], *_swing_pose(tl, d["lag_front_deg"], d["lag_windup_deg"]),
+        [d["lag_rest_deg"], *_swing_pose(tl, d["swing_scale"] * d["lag_front_deg"],
+                                         d["swing_scale"] * d["lag_windup_deg"]),
          *d["lag_turn_deg"], lag_power - d["whip_early"] * (lag_power - d["lag_release_deg"]),
          d["lag_release_deg"], d["lag_release_deg"] - d["lag_after_deg"], d["lag_follow_deg"], 0.0])
     elev = profile(
