@@ -117,7 +117,8 @@ def band_limited_noise(
     high_hz: float = 4.0,
     components: int = 8,
 ) -> np.ndarray:
-    """Unit-RMS sum of sinusoids in [low_hz, high_hz], amplitude ~ 1/f (pink, like body sway).
+    """Sum of sinusoids in [low_hz, high_hz], amplitude ~ 1/f (pink, like body sway), scaled so
+    its largest excursion over time_s is exactly 1: "a 10 % perturbation" then means at most 10 %.
 
     A 1/f spectrum keeps the fast components small, so a 10 % wobble of a metre-sized quantity
     does not turn into tens of g of fake acceleration at 4 Hz.
@@ -126,7 +127,7 @@ def band_limited_noise(
     phase = rng.uniform(0, 2 * np.pi, components)
     amp = (low_hz / freq_hz) * rng.uniform(0.5, 1.0, components)
     signal = (amp[:, None] * np.sin(2 * np.pi * freq_hz[:, None] * time_s + phase[:, None])).sum(0)
-    return signal / np.sqrt(0.5 * np.sum(amp**2))
+    return signal / np.max(np.abs(signal))
 
 
 # --- rotations -------------------------------------------------------------------------------
@@ -241,6 +242,20 @@ class Timeline:
             "t_rest_s": self.rest_s,
             "turn_duration_s": self.release_s - self.windup_s,
         }
+
+
+def check_grid(time_s: np.ndarray) -> None:
+    """The generators assume a uniform grid from 0 s, long enough for a whole throw."""
+    time_s = np.asarray(time_s)
+    if time_s.ndim != 1 or len(time_s) < 1000:
+        raise ValueError(f"time grid must be 1-D with >= 1000 samples, got shape {time_s.shape}")
+    steps = np.diff(time_s)
+    if abs(time_s[0]) > 1e-12 or np.ptp(steps) > 1e-6 * steps.mean():
+        raise ValueError(
+            f"time grid must be uniform from 0 s, got start {time_s[0]} s, "
+            f"steps {steps.min():.3e}-{steps.max():.3e} s")
+    if time_s[-1] < 5.5:
+        raise ValueError(f"time grid must span >= 5.5 s for a whole throw, got {time_s[-1]:.2f} s")
 
 
 def draw_timeline(rng: np.random.Generator, capture_s: float) -> Timeline:
