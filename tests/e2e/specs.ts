@@ -343,9 +343,13 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await page.goto(`${w.server.base}/squad`);
       await page.waitForSelector("main [data-loaded=true], [data-loaded=true]", { timeout: 30_000 });
-      const comparison = await w.coachApi.get<{ leaderboard: { athlete_id: number; best_peak_speed_mps: number }[] }>(`/api/squads/${w.squadId}/comparison`);
-      const rows = await page.$$eval("[data-role=board] tr[data-athlete-id]", (trs) => trs.map((tr) => [Number((tr as HTMLElement).dataset.athleteId), tr.querySelectorAll("td")[2]!.textContent!.trim()]));
-      expectEqual(rows, comparison.leaderboard.map((e) => [e.athlete_id, e.best_peak_speed_mps.toFixed(2)]), "leaderboard rows vs the server's");
+      const comparison = await w.coachApi.get<{ leaderboard: { athlete_id: number; best_peak_speed_mps: number; peak_speed_reconstructed: boolean | null }[] }>(`/api/squads/${w.squadId}/comparison`);
+      const rows = await page.$$eval("[data-role=board] tr[data-athlete-id]", (trs) => trs.map((tr) => {
+        const cell = tr.querySelectorAll("td")[2]!;
+        return [Number((tr as HTMLElement).dataset.athleteId), cell.textContent!.trim().replace(/^≈/, ""), cell.querySelector("[data-reconstructed]") !== null];
+      }));
+      // The board says which best speeds were reconstructed (clipped accelerometer), as the server does.
+      expectEqual(rows, comparison.leaderboard.map((e) => [e.athlete_id, e.best_peak_speed_mps.toFixed(2), e.peak_speed_reconstructed === true]), "leaderboard rows vs the server's");
       await page.waitForSelector("[data-role=dist] .main-svg");
       await page.waitForSelector("[data-role=trends] .main-svg");
       await screenshot(page, `${w.tag}-squad`);

@@ -11,9 +11,9 @@ const comparison: SquadComparison = {
   squad_id: 1,
   athletes: [athlete(1, "Ana", 20, 20.5, 3, 0.1), athlete(2, "Ben", 22, 21, 5, null), athlete(3, "Cy", 18, 18.2, 2, -0.02)],
   leaderboard: [
-    { rank: 1, athlete_id: 2, name: "Ben", best_peak_speed_mps: 23.5, best_throw_id: "b" },
-    { rank: 2, athlete_id: 1, name: "Ana", best_peak_speed_mps: 22.1, best_throw_id: "a" },
-    { rank: 3, athlete_id: 3, name: "Cy", best_peak_speed_mps: 19.0, best_throw_id: "c" },
+    { rank: 1, athlete_id: 2, name: "Ben", best_peak_speed_mps: 23.5, best_throw_id: "b", peak_speed_low_mps: 22.9, peak_speed_high_mps: 24.2, peak_speed_reconstructed: true },
+    { rank: 2, athlete_id: 1, name: "Ana", best_peak_speed_mps: 22.1, best_throw_id: "a", peak_speed_low_mps: 22.05, peak_speed_high_mps: 22.15, peak_speed_reconstructed: false },
+    { rank: 3, athlete_id: 3, name: "Cy", best_peak_speed_mps: 19.0, best_throw_id: "c", peak_speed_low_mps: null, peak_speed_high_mps: null, peak_speed_reconstructed: null },
   ],
 };
 
@@ -24,6 +24,11 @@ describe("boardRows", () => {
     expect(rows[1]).toMatchObject({ mean_mps: 20, median_mps: 20.5, count: 3, best_throw_id: "a" });
     expect(rows[1]!.trend_mps_per_week).toBeCloseTo(0.7, 10);
     expect(rows[0]!.trend_mps_per_week).toBeNull();
+  });
+  it("keeps the best throw's interval and whether it was reconstructed", () => {
+    const rows = boardRows(comparison);
+    expect(rows[0]!.best_interval).toEqual({ peak_speed_low_mps: 22.9, peak_speed_high_mps: 24.2, peak_speed_reconstructed: true });
+    expect(rows[2]!.best_interval.peak_speed_reconstructed).toBeNull();
   });
 });
 

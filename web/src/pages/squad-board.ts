@@ -2,6 +2,7 @@
 // any column, and the page state (squad, filters, sort) kept in the URL so a link or a reload
 // shows the same board. No DOM here, so it is unit-tested in node.
 import type { SquadComparison } from "../api/client";
+import type { SpeedInterval } from "../app/speed-format";
 
 export interface BoardRow {
   rank: number;
@@ -9,6 +10,7 @@ export interface BoardRow {
   name: string;
   best_mps: number;
   best_throw_id: string;
+  best_interval: SpeedInterval; // of the best throw: reconstructed or measured, and its range
   mean_mps: number | null;
   median_mps: number | null;
   count: number;
@@ -42,6 +44,11 @@ export function boardRows(comparison: SquadComparison): BoardRow[] {
       name: entry.name,
       best_mps: entry.best_peak_speed_mps,
       best_throw_id: entry.best_throw_id,
+      best_interval: {
+        peak_speed_low_mps: entry.peak_speed_low_mps,
+        peak_speed_high_mps: entry.peak_speed_high_mps,
+        peak_speed_reconstructed: entry.peak_speed_reconstructed,
+      },
       mean_mps: a?.mean_peak_speed_mps ?? null,
       median_mps: a?.median_peak_speed_mps ?? null,
       count: a?.count ?? 0,
