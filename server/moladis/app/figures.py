@@ -39,12 +39,26 @@ def speed_figure(throw: schemas.ThrowPublic, server: np.ndarray, device: np.ndar
 
 def trend_figure(trends: schemas.AthleteTrends, name: str) -> go.Figure:
     fig = go.Figure()
-    fig.add_trace(go.Scatter(
-        x=[p.captured_at for p in trends.per_throw], y=[p.peak_speed_mps for p in trends.per_throw],
-        mode="markers", name="throw", marker=dict(size=5, opacity=0.5),
-        customdata=[[str(p.throw_id), p.implement_kg] for p in trends.per_throw],
-        hovertemplate="%{y:.2f} m/s, %{customdata[1]} kg<extra></extra>",
-    ))
+    # Measured and reconstructed throws (the accelerometer clipped near the peak) are told apart:
+    # open markers with their interval as error bars, so a coach sees which points are estimates.
+    for reconstructed, label, symbol in ((False, "throw", "circle"), (True, "throw (reconstructed)", "circle-open")):
+        points = [p for p in trends.per_throw if bool(p.peak_speed_reconstructed) == reconstructed]
+        if not points:
+            continue
+        error_y = None
+        if reconstructed:
+            error_y = dict(
+                type="data", symmetric=False, thickness=1, width=0,
+                array=[max((p.peak_speed_high_mps or p.peak_speed_mps) - p.peak_speed_mps, 0.0) for p in points],
+                arrayminus=[max(p.peak_speed_mps - (p.peak_speed_low_mps or p.peak_speed_mps), 0.0) for p in points],
+            )
+        fig.add_trace(go.Scatter(
+            x=[p.captured_at for p in points], y=[p.peak_speed_mps for p in points],
+            mode="markers", name=label, marker=dict(size=5 if not reconstructed else 6, opacity=0.6, symbol=symbol),
+            error_y=error_y,
+            customdata=[[str(p.throw_id), p.implement_kg] for p in points],
+            hovertemplate="%{y:.2f} m/s, %{customdata[1]} kg" + (" (reconstructed)" if reconstructed else "") + "<extra></extra>",
+        ))
     fig.add_trace(go.Scatter(
         x=[str(d.date) for d in trends.per_day], y=[d.best_peak_speed_mps for d in trends.per_day],
         mode="lines+markers", name="best of the day",
@@ -56,7 +70,8 @@ def trend_figure(trends: schemas.AthleteTrends, name: str) -> go.Figure:
     if trends.personal_best is not None:
         pb = trends.personal_best
         fig.add_trace(go.Scatter(
-            x=[pb.captured_at], y=[pb.peak_speed_mps], mode="markers", name="personal best",
+            x=[pb.captured_at], y=[pb.peak_speed_mps], mode="markers",
+            name="personal best (reconstructed)" if pb.peak_speed_reconstructed else "personal best",
             marker=dict(size=14, symbol="star"),
         ))
     fig.update_layout(title=f"{name}: peak hand speed", xaxis_title="date", yaxis_title="peak speed (m/s)", **LAYOUT)

@@ -48,10 +48,20 @@ def test_figures_are_plotly_json(client, uploaded):
     assert "bdata" not in str(speed)  # plain lists, not base64 typed arrays
     assert max(speed["data"][0]["y"]) == pytest.approx(throws[0]["peak_speed_mps"], abs=1e-4)
     trend = client.get(f"/api/athletes/{athlete.id}/figures/trend", headers=coach.headers).json()
-    names = [t["name"] for t in trend["data"]]
-    assert names == ["throw", "best of the day", "best of last 10", "personal best"]
-    assert len(trend["data"][0]["y"]) == 3
-    assert trend["data"][3]["y"] == [pytest.approx(max(t["peak_speed_mps"] for t in throws))]
+    traces = {t["name"]: t for t in trend["data"]}
+    # Measured and reconstructed throws are separate traces, split as the stored throws say.
+    per_throw = client.get(f"/api/athletes/{athlete.id}/trends", headers=coach.headers).json()["per_throw"]
+    recon = sorted(p["peak_speed_mps"] for p in per_throw if p["peak_speed_reconstructed"])
+    measured = sorted(p["peak_speed_mps"] for p in per_throw if not p["peak_speed_reconstructed"])
+    assert sorted(traces.get("throw (reconstructed)", {"y": []})["y"]) == pytest.approx(recon)
+    assert sorted(traces.get("throw", {"y": []})["y"]) == pytest.approx(measured)
+    assert len(recon) + len(measured) == 3
+    if recon:  # their interval drawn as error bars
+        bars = traces["throw (reconstructed)"]["error_y"]
+        assert len(bars["array"]) == len(recon) and all(v >= 0 for v in bars["array"] + bars["arrayminus"])
+    assert {"best of the day", "best of last 10"} <= traces.keys()
+    pb = traces.get("personal best") or traces["personal best (reconstructed)"]
+    assert pb["y"] == [pytest.approx(max(t["peak_speed_mps"] for t in throws))]
     kg = client.get(f"/api/athletes/{athlete.id}/figures/implements", headers=coach.headers).json()
     assert kg["data"][0]["x"] == ["0.75 kg", "1 kg"]
     box = client.get(f"/api/squads/{squad.id}/figures/comparison", headers=coach.headers).json()
