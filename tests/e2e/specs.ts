@@ -320,8 +320,25 @@ export function specs(w: World): [string, () => Promise<void>][] {
       expectEqual([...shown].sort(), [...own].sort(), "throws listed for the athlete");
       expect(!shown.includes(w.benThrowId), "another athlete's throw is not listed");
       expect(await page.$("[data-role=athlete]") === null, "no athlete picker for an athlete login");
-      expect(!(await page.isVisible("#nav a[href='/squad']")), "no squad page for an athlete");
       await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
+      // The squad leaderboard is the coach's to share (off by default): the athlete is told so,
+      // then sees the board, without the coach's tools, once it is shared.
+      await page.click("#nav a[href='/squad']");
+      await page.waitForSelector("[data-role=not-shared]");
+      const shared = await w.coachApi.request("PATCH", `/api/squads/${w.squadId}`, { athletes_see_leaderboard: true });
+      expectEqual(shared.status, 200, "the coach shares the leaderboard");
+      try {
+        await page.reload();
+        await page.waitForSelector("[data-loaded=true] [data-role=board] tr[data-athlete-id]", { timeout: 30_000 });
+        const board = await page.$$eval("[data-role=board] tr[data-athlete-id]", (trs) => trs.map((tr) => Number((tr as HTMLElement).dataset.athleteId)));
+        const comparison = await w.coachApi.get<{ leaderboard: { athlete_id: number }[] }>(`/api/squads/${w.squadId}/comparison`);
+        expectEqual(board, comparison.leaderboard.map((e) => e.athlete_id), "the athlete sees the shared leaderboard");
+        expect(await page.$("[data-csv], [data-role=squad-csv], [data-role=trends], [data-role=athletes-see-leaderboard]") === null, "no CSV, per-athlete trends or sharing toggle for an athlete");
+      } finally {
+        await w.coachApi.request("PATCH", `/api/squads/${w.squadId}`, { athletes_see_leaderboard: false });
+      }
+      await page.goto(`${w.server.base}/history`);
+      await page.waitForSelector("[data-role=throws] li[data-throw-id]", { timeout: 15_000 });
       await screenshot(page, `${w.tag}-athlete-history`);
       await page.check(`li[data-throw-id="${w.anaThrowId}"] input[type=checkbox]`);
       await page.check(`li[data-throw-id="${w.anaThrowId2}"] input[type=checkbox]`);

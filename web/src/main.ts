@@ -55,7 +55,7 @@ async function start(): Promise<void> {
   function renderNav(pathname: string): void {
     const links: [string, string][] = [["/capture", "Capture"]];
     if (ctx.user) links.push(["/history", "History"]);
-    if (ctx.user && ctx.user.role !== "athlete") links.push(["/squad", "Squad"]);
+    if (ctx.user) links.push(["/squad", "Squad"]); // athletes: the leaderboard when their coach shares it
     links.push(ctx.user ? ["/login", ctx.user.email] : ["/login", "Log in"]);
     nav.replaceChildren(
       ...links.map(([href, text]) => {

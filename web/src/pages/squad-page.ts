@@ -27,15 +27,23 @@ const COLUMNS: { label: string; key: SortKey | null; num: boolean }[] = [
 export function page(ctx: AppContext): Page {
   return {
     async mount(root) {
-      if (!ctx.user || ctx.user.role === "athlete") {
-        root.innerHTML = `<section class="card narrow"><h1>Squad</h1><p>The squad dashboard is for coaches. <a href="/login" data-link>Log in</a> as a coach.</p></section>`;
+      if (!ctx.user) {
+        root.innerHTML = `<section class="card narrow"><h1>Squad</h1><p>The squad dashboard needs a login. <a href="/login" data-link>Log in</a>.</p></section>`;
         return () => {};
       }
+      // An athlete sees the leaderboard of a squad whose coach shared it (the squad setting
+      // "athletes see the leaderboard", enforced by the API), and none of the coach's tools.
+      const athleteView = ctx.user.role === "athlete";
       let squads: SquadPublic[];
       try {
         squads = await call(api.GET("/api/squads"));
       } catch (error) {
         root.innerHTML = `<section class="card"><h1>Squad</h1><p class="error">${escapeHtml((error as Error).message)}</p></section>`;
+        return () => {};
+      }
+      if (athleteView) squads = squads.filter((s) => s.athletes_see_leaderboard);
+      if (athleteView && squads.length === 0) {
+        root.innerHTML = `<section class="card narrow"><h1>Squad</h1><p data-role="not-shared">Your coach has not shared the squad leaderboard with athletes.</p></section>`;
         return () => {};
       }
       if (squads.length === 0) {
@@ -52,7 +60,7 @@ export function page(ctx: AppContext): Page {
             <label>Implement <select name="implement"><option value="">all</option>${IMPLEMENTS_KG.map((kg) => `<option value="${kg}">${kg} kg</option>`).join("")}</select></label>
             <label>From <input type="date" name="from" /></label>
             <label>To <input type="date" name="to" /></label>
-            <button type="button" class="secondary" data-role="squad-csv">Squad CSV (all throws)</button>
+            ${athleteView ? "" : `<button type="button" class="secondary" data-role="squad-csv">Squad CSV (all throws)</button>`}
           </form>
         </section>
         <section class="card">
@@ -64,7 +72,7 @@ export function page(ctx: AppContext): Page {
         </section>
         <div class="two-col">
           <section class="card"><h2>Distributions</h2><div class="chart" data-role="dist"></div></section>
-          <section class="card"><h2>Trends (best of the last 10)</h2><div class="chart" data-role="trends"></div></section>
+          ${athleteView ? "" : `<section class="card"><h2>Trends (best of the last 10)</h2><div class="chart" data-role="trends"></div></section>`}
         </div>`;
       const form = el<HTMLFormElement>(root, "filters");
       const field = <T extends HTMLElement>(name: string) => form.elements.namedItem(name) as unknown as T;
@@ -72,9 +80,9 @@ export function page(ctx: AppContext): Page {
       field<HTMLSelectElement>("implement").value = state.implement_kg === null ? "" : String(state.implement_kg);
       field<HTMLInputElement>("from").value = state.date_from ?? "";
       field<HTMLInputElement>("to").value = state.date_to ?? "";
-      void import("./squad-leaderboard-toggle").then((m) => m.mountLeaderboardToggle(form, squads, field<HTMLSelectElement>("squad")));
+      if (!athleteView) void import("./squad-leaderboard-toggle").then((m) => m.mountLeaderboardToggle(form, squads, field<HTMLSelectElement>("squad")));
       const dist = el(root, "dist");
-      const trends = el(root, "trends");
+      const trends = athleteView ? null : el(root, "trends");
       let rows: BoardRow[] = [];
 
       const readForm = () => {
@@ -94,7 +102,7 @@ export function page(ctx: AppContext): Page {
           drawBoard();
           root.querySelector<HTMLButtonElement>(`[data-sort="${key}"]`)?.focus();
         });
-        renderBoard(root, sortRows(rows, state.sort, state.dir), apiQueryString(state));
+        renderBoard(root, sortRows(rows, state.sort, state.dir), apiQueryString(state), athleteView);
       };
 
       let generation = 0;
@@ -110,6 +118,10 @@ export function page(ctx: AppContext): Page {
         rows = boardRows(comparison);
         drawBoard();
         await drawFigure(dist, figure as { data?: unknown; layout?: unknown });
+        if (trends === null) {
+          root.dataset.loaded = "true";
+          return; // teammates' own trends stay theirs (and their coach's)
+        }
         const perAthlete = await Promise.all(
           comparison.athletes.map(async (a) => ({
             name: a.name,
@@ -141,7 +153,7 @@ export function page(ctx: AppContext): Page {
         keepInUrl();
         void refresh().catch(showError);
       });
-      el(root, "squad-csv").addEventListener("click", () => {
+      root.querySelector("[data-role=squad-csv]")?.addEventListener("click", () => {
         const squad = squads.find((s) => s.id === state.squad);
         const query = apiQueryString(state);
         void downloadCsv(`/api/squads/${state.squad}/throws.csv${query ? `?${query}` : ""}`, `${squad?.name ?? "squad"}-throws.csv`).catch(showError);
@@ -151,7 +163,7 @@ export function page(ctx: AppContext): Page {
       return () => {
         generation++;
         void purgeChart(dist);
-        void purgeChart(trends);
+        if (trends) void purgeChart(trends);
       };
     },
   };
@@ -179,7 +191,7 @@ function bestMark(row: BoardRow): string {
   return `<span class="reconstructed" data-reconstructed="true" title="${escapeHtml(title)}">${RECONSTRUCTED_MARK}</span>`;
 }
 
-function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: string): void {
+function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: string, athleteView = false): void {
   const board = el(root, "board");
   const label = (i: number) => escapeHtml(COLUMNS[i]!.label); // the column name, shown per cell on a phone
   board.innerHTML =
@@ -194,7 +206,7 @@ function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: str
           <td class="num" data-col="median" data-label="${label(4)}">${fmt(row.median_mps, 2)}</td>
           <td class="num" data-col="count" data-label="${label(5)}">${row.count}</td>
           <td class="num" data-col="trend" data-label="${label(6)}">${trend === null ? "–" : `${trend >= 0 ? "+" : ""}${trend.toFixed(2)}`}</td>
-          <td class="csv"><button type="button" class="secondary" data-csv="${row.athlete_id}" data-name="${escapeHtml(row.name)}" aria-label="CSV of ${escapeHtml(row.name)}'s throws">CSV</button></td>
+          <td class="csv">${athleteView ? "" : `<button type="button" class="secondary" data-csv="${row.athlete_id}" data-name="${escapeHtml(row.name)}" aria-label="CSV of ${escapeHtml(row.name)}'s throws">CSV</button>`}</td>
         </tr>`;
       })
       .join("") || `<tr><td colspan="${COLUMNS.length}" class="muted">No throws match these filters.</td></tr>`;
