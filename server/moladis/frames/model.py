@@ -7,6 +7,10 @@ from typing import Any
 
 SENSOR_MODELS: dict[str, int] = {"LSM9DS1": 1, "BMI270_BMM150": 2, "LSM6DSO32": 3, "HIGH_G": 4}
 SENSOR_MODEL_NAMES: dict[int, str] = {v: k for k, v in SENSOR_MODELS.items()}
+# The high-g add-on's part (SPEC 4.5), only in a spec_version 2 header.
+HIGHG_PARTS: dict[str, int] = {"ADXL375": 1, "H3LIS331DL": 2}
+HIGHG_PART_NAMES: dict[int, str] = {v: k for k, v in HIGHG_PARTS.items()}
+IDENTITY_PPM: tuple[int, ...] = (1000000, 0, 0, 0, 1000000, 0, 0, 0, 1000000)
 
 RawSample = tuple[int, ...]  # dt_us, ax, ay, az, gx, gy, gz[, mx, my, mz]
 TrajSample = tuple[int, int, int, int, int, int, int]  # x,y,z mm, vx,vy,vz mm/s, speed mm/s
@@ -56,6 +60,35 @@ class Calibration:
 
 
 @dataclass
+class HighGHeader:
+    """The second accelerometer named by a spec_version 2 header (SPEC 4.5)."""
+
+    part: str = "ADXL375"
+    per_frame: int = 240
+    range_g: int = 200
+    scale_ng: int = 49000000
+    odr_mhz: int = 800000
+    sample_count: int = 1
+    # Row-major 3x3 rotation, 1e-6 units: v_imu = R @ v_highg (identity = axes parallel).
+    rotation_ppm: tuple[int, ...] = IDENTITY_PPM
+
+    def to_canonical(self) -> dict:
+        return {
+            "odr_mhz": self.odr_mhz, "part": self.part, "per_frame": self.per_frame,
+            "range_g": self.range_g, "rotation_ppm": list(self.rotation_ppm),
+            "sample_count": self.sample_count, "scale_ng": self.scale_ng,
+        }
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> HighGHeader:
+        return cls(
+            part=d["part"], per_frame=int(d["per_frame"]), range_g=int(d["range_g"]),
+            scale_ng=int(d["scale_ng"]), odr_mhz=int(d["odr_mhz"]), sample_count=int(d["sample_count"]),
+            rotation_ppm=_ints(d["rotation_ppm"], 9, "rotation_ppm"),
+        )
+
+
+@dataclass
 class SessionHeader:
     """SessionHeader frame body (SPEC 4.1). `flags` bit 0 is `has_mag`; reserved is always 0."""
 
@@ -79,6 +112,7 @@ class SessionHeader:
     traj_stride: int = 0
     calibration: Calibration = field(default_factory=Calibration)
     spec_version: int = 1
+    highg: HighGHeader | None = None  # present exactly when spec_version is 2
 
     @property
     def traj_count(self) -> int:
@@ -109,7 +143,7 @@ class SessionHeader:
             "start_uptime_ms": self.start_uptime_ms,
             "traj_per_frame": self.traj_per_frame,
             "traj_stride": self.traj_stride,
-        }
+        } | ({"highg": self.highg.to_canonical()} if self.highg is not None else {})
 
     @classmethod
     def from_canonical(cls, d: dict) -> SessionHeader:
@@ -118,7 +152,8 @@ class SessionHeader:
             "odr_mhz", "accel_range_g", "gyro_range_dps", "mag_range_uT", "accel_scale_ng",
             "gyro_scale_udps", "mag_scale_pT", "start_unix_ms", "start_uptime_ms",
             "raw_per_frame", "traj_per_frame", "traj_stride", "spec_version")}
-        return cls(calibration=Calibration.from_canonical(d["calibration"]), **plain)
+        highg = HighGHeader.from_canonical(d["highg"]) if "highg" in d else None
+        return cls(calibration=Calibration.from_canonical(d["calibration"]), highg=highg, **plain)
 
 
 @dataclass
@@ -151,6 +186,10 @@ class Session:
     trajectory: list[TrajSample] = field(default_factory=list)
     end: SessionEnd | None = None
     transport: Transport = field(default_factory=Transport)
+    # High-g add-on (spec_version 2): counts hx, hy, hz in its own axes, and per HighGSamples frame
+    # the time of its first sample in microseconds after raw sample 0 (SPEC 4.5).
+    highg: list[tuple[int, int, int]] = field(default_factory=list)
+    highg_frame_t_us: list[int] = field(default_factory=list)
 
     def to_canonical(self) -> dict:
         if self.end is None:
@@ -161,11 +200,14 @@ class Session:
             "raw": [list(map(int, s)) for s in self.raw],
             "trajectory": [list(map(int, s)) for s in self.trajectory],
             "transport": self.transport.to_canonical(),
-        }
+        } | ({"highg": {"frame_t_us": list(self.highg_frame_t_us),
+                        "samples": [list(map(int, s)) for s in self.highg]}}
+             if self.header.highg is not None else {})
 
     @classmethod
     def from_canonical(cls, d: dict) -> Session:
         end = d.get("end")
+        highg = d.get("highg") or {"frame_t_us": [], "samples": []}
         transport = d.get("transport") or {"chunk_bytes": 242, "notifications": 0}
         return cls(
             header=SessionHeader.from_canonical(d["header"]),
@@ -173,6 +215,8 @@ class Session:
             trajectory=[tuple(int(v) for v in s) for s in d.get("trajectory", [])],
             end=SessionEnd(int(end["raw_count"]), int(end["traj_count"]), int(end["crc32"])) if end else None,
             transport=Transport(int(transport["chunk_bytes"]), int(transport["notifications"])),
+            highg=[_ints(s, 3, "highg sample") for s in highg["samples"]],
+            highg_frame_t_us=[int(t) for t in highg["frame_t_us"]],
         )
 
 

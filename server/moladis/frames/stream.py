@@ -12,17 +12,22 @@ from collections.abc import Iterable, Sequence
 
 from .errors import FrameError
 from .model import (
+    HIGHG_PART_NAMES,
+    HIGHG_PARTS,
     SENSOR_MODEL_NAMES,
     SENSOR_MODELS,
     Calibration,
+    HighGHeader,
     Session,
     SessionEnd,
     SessionHeader,
     Transport,
 )
 
-T_HEADER, T_RAW, T_TRAJ, T_END = 0x01, 0x02, 0x03, 0x04
+T_HEADER, T_RAW, T_TRAJ, T_END, T_HIGHG = 0x01, 0x02, 0x03, 0x04, 0x05
 HEADER_BODY_BYTES = 138
+HEADER_V2_BODY_BYTES = 190  # v1 body + the high-g block (SPEC 4.5)
+HIGHG_PREFIX_BYTES, HIGHG_SAMPLE_BYTES = 9, 6
 END_BODY_BYTES = 12
 FRAME_PREFIX_BYTES = 3
 SAMPLE_PREFIX_BYTES = 5
@@ -40,6 +45,10 @@ _END_FMT = struct.Struct("<III")
 _RAW_FMT = struct.Struct("<H6h")
 _RAW_MAG_FMT = struct.Struct("<H9h")
 _TRAJ_FMT = struct.Struct("<6hH")
+_HIGHG_HEADER_FMT = struct.Struct("<BBHIII9i")
+assert HEADER_BODY_BYTES + _HIGHG_HEADER_FMT.size == HEADER_V2_BODY_BYTES
+_HIGHG_PREFIX_FMT = struct.Struct("<IBi")
+_HIGHG_FMT = struct.Struct("<3h")
 
 
 def crc32(data: bytes) -> int:
@@ -64,7 +73,7 @@ def _range(value: int, lo: int, hi: int, what: str) -> int:
 
 
 def header_body(h: SessionHeader) -> bytes:
-    """The 138-byte SessionHeader body."""
+    """The SessionHeader body: 138 bytes, or 190 with the high-g block (spec_version 2)."""
     if h.sensor_model not in SENSOR_MODELS:
         raise FrameError("value_out_of_range", 0, f"sensor_model: need one of {sorted(SENSOR_MODELS)}, got {h.sensor_model!r}")
     try:
@@ -80,7 +89,7 @@ def header_body(h: SessionHeader) -> bytes:
     c = h.calibration
     u8, u16, u32 = 0xFF, 0xFFFF, 0xFFFFFFFF
     head = _HEADER_FMT.pack(
-        _range(h.spec_version, 1, 1, "spec_version"), SENSOR_MODELS[h.sensor_model], device_id, *fw,
+        _range(h.spec_version, 1, 2, "spec_version"), SENSOR_MODELS[h.sensor_model], device_id, *fw,
         1 if h.has_mag else 0,
         _range(h.capture_id, 0, u16, "capture_id"),
         _range(h.sample_count, 1, u32, "sample_count"), _range(h.odr_mhz, 1, u32, "odr_mhz"),
@@ -104,7 +113,40 @@ def header_body(h: SessionHeader) -> bytes:
         _range(c.id, 0, u32, "calibration.id"), *c.accel_bias, *c.accel_gain_ppm, *c.gyro_bias,
         *c.gyro_gain_ppm, *c.mag_hard_iron, *c.mag_soft_iron_ppm,
     )
-    return head + cal
+    if (h.spec_version == 2) != (h.highg is not None):
+        raise FrameError("value_out_of_range", 0,
+                         f"spec_version {h.spec_version} with{'' if h.highg else 'out'} a high-g block: "
+                         "need spec_version 2 exactly when the header names a high-g accelerometer")
+    return head + cal + (highg_header_block(h.highg) if h.highg is not None else b"")
+
+
+def highg_header_block(g: HighGHeader) -> bytes:
+    """The 52 bytes a spec_version 2 header adds after the calibration block (SPEC 4.5)."""
+    if g.part not in HIGHG_PARTS:
+        raise FrameError("value_out_of_range", 0, f"highg.part: need one of {sorted(HIGHG_PARTS)}, got {g.part!r}")
+    if len(g.rotation_ppm) != 9:
+        raise FrameError("value_out_of_range", 0, f"highg.rotation_ppm: need 9 values, got {len(g.rotation_ppm)}")
+    for v in g.rotation_ppm:
+        _range(v, -(2**31), 2**31 - 1, "highg.rotation_ppm")
+    return _HIGHG_HEADER_FMT.pack(
+        HIGHG_PARTS[g.part], _range(g.per_frame, 1, 0xFF, "highg.per_frame"),
+        _range(g.range_g, 0, 0xFFFF, "highg.range_g"), _range(g.scale_ng, 0, 0xFFFFFFFF, "highg.scale_ng"),
+        _range(g.odr_mhz, 1, 0xFFFFFFFF, "highg.odr_mhz"),
+        _range(g.sample_count, 1, 0xFFFFFFFF, "highg.sample_count"), *g.rotation_ppm,
+    )
+
+
+def highg_body(first_index: int, t_first_us: int, samples: Sequence[Sequence[int]]) -> bytes:
+    """HighGSamples body: u32 first_index, u8 count, i32 t_first_us, count x (i16 hx, hy, hz)."""
+    out = [_HIGHG_PREFIX_FMT.pack(first_index, len(samples),
+                                  _range(t_first_us, -(2**31), 2**31 - 1, "highg frame t_first_us"))]
+    for k, s in enumerate(samples):
+        if len(s) != 3:
+            raise FrameError("value_out_of_range", 0, f"highg sample {first_index + k}: need 3 values, got {len(s)}")
+        for v in s:
+            _range(v, -(2**15), 2**15 - 1, f"highg sample {first_index + k} count")
+        out.append(_HIGHG_FMT.pack(*s))
+    return b"".join(out)
 
 
 def frame(frame_type: int, body: bytes) -> bytes:
@@ -161,6 +203,17 @@ def encode_stream(session: Session) -> bytes:
     n = h.raw_per_frame
     for i in range(0, len(session.raw), n):
         parts.append(frame(T_RAW, raw_body(i, session.raw[i:i + n], h.has_mag)))
+    if h.highg is not None:
+        n = h.highg.per_frame
+        frames = -(-len(session.highg) // n)
+        if h.highg.sample_count != len(session.highg):
+            raise FrameError("value_out_of_range", 0, f"header.highg.sample_count is {h.highg.sample_count} "
+                                                      f"but highg holds {len(session.highg)} samples")
+        if len(session.highg_frame_t_us) != frames:
+            raise FrameError("value_out_of_range", 0, f"{len(session.highg)} high-g samples in frames of {n} need "
+                                                      f"{frames} frame times, got {len(session.highg_frame_t_us)}")
+        for k, i in enumerate(range(0, len(session.highg), n)):
+            parts.append(frame(T_HIGHG, highg_body(i, session.highg_frame_t_us[k], session.highg[i:i + n])))
     n = h.traj_per_frame
     for i in range(0, len(session.trajectory), n):
         parts.append(frame(T_TRAJ, traj_body(i, session.trajectory[i:i + n])))
@@ -240,10 +293,11 @@ class _Records:
 def _parse_header(body: bytes, fail) -> SessionHeader:
     if len(body) < 1:
         fail("bad_length", f"SessionHeader body: need {HEADER_BODY_BYTES} bytes, got 0")
-    if body[0] != 1:
-        fail("unknown_version", f"spec version: need 1, got {body[0]}")
-    if len(body) != HEADER_BODY_BYTES:
-        fail("bad_length", f"SessionHeader body: need {HEADER_BODY_BYTES} bytes, got {len(body)}")
+    if body[0] not in (1, 2):
+        fail("unknown_version", f"spec version: need 1 or 2, got {body[0]}")
+    need = HEADER_BODY_BYTES if body[0] == 1 else HEADER_V2_BODY_BYTES
+    if len(body) != need:
+        fail("bad_length", f"SessionHeader body (version {body[0]}): need {need} bytes, got {len(body)}")
     (version, model, device_id, fw_major, fw_minor, fw_patch, flags, capture_id, sample_count, odr_mhz,
      accel_range_g, gyro_range_dps, mag_range_ut, accel_scale_ng, gyro_scale_udps, mag_scale_pt,
      start_unix_ms, start_uptime_ms, raw_per_frame, traj_per_frame, traj_stride, reserved,
@@ -260,6 +314,21 @@ def _parse_header(body: bytes, fail) -> SessionHeader:
     ):
         if bad:
             fail("bad_field", what)
+    highg = None
+    if version == 2:
+        part, per_frame, range_g, scale_ng, g_odr, g_count, *rotation = _HIGHG_HEADER_FMT.unpack_from(
+            body, HEADER_BODY_BYTES)
+        for bad, what in (
+            (part not in HIGHG_PART_NAMES, f"highg.part: need 1..2, got {part}"),
+            (per_frame == 0, "highg.per_frame: need at least 1, got 0"),
+            (g_odr == 0, "highg.odr_mhz: need above 0, got 0"),
+            (g_count == 0, "highg.sample_count: need at least 1, got 0"),
+        ):
+            if bad:
+                fail("bad_field", what)
+        highg = HighGHeader(part=HIGHG_PART_NAMES[part], per_frame=per_frame, range_g=range_g,
+                            scale_ng=scale_ng, odr_mhz=g_odr, sample_count=g_count,
+                            rotation_ppm=tuple(rotation))
     return SessionHeader(
         sensor_model=SENSOR_MODEL_NAMES[model], device_id=device_id.hex(),
         firmware=f"{fw_major}.{fw_minor}.{fw_patch}", has_mag=bool(flags & 1), capture_id=capture_id,
@@ -267,7 +336,7 @@ def _parse_header(body: bytes, fail) -> SessionHeader:
         gyro_range_dps=gyro_range_dps, mag_range_uT=mag_range_ut, accel_scale_ng=accel_scale_ng,
         gyro_scale_udps=gyro_scale_udps, mag_scale_pT=mag_scale_pt, start_unix_ms=start_unix_ms,
         start_uptime_ms=start_uptime_ms, raw_per_frame=raw_per_frame, traj_per_frame=traj_per_frame,
-        traj_stride=traj_stride, spec_version=version,
+        traj_stride=traj_stride, spec_version=version, highg=highg,
         calibration=Calibration(
             id=cal[0], accel_bias=cal[1:4], accel_gain_ppm=cal[4:7], gyro_bias=cal[7:10],
             gyro_gain_ppm=cal[10:13], mag_hard_iron=cal[13:16], mag_soft_iron_ppm=cal[16:25],
@@ -283,7 +352,9 @@ def decode_capture_log(data: bytes) -> Session:
     header: SessionHeader | None = None
     raw: list[tuple[int, ...]] = []
     traj: list[tuple[int, ...]] = []
-    seen_traj = False
+    highg: list[tuple[int, ...]] = []
+    highg_t_us: list[int] = []
+    seen_traj = seen_highg = False
     p = 0
     while p < size:
         at = rec.log_offset(p)
@@ -299,18 +370,41 @@ def decode_capture_log(data: bytes) -> Session:
             fail("truncated", f"frame too short: need {FRAME_PREFIX_BYTES + length} bytes, got {size - p}")
         if header is None and frame_type != T_HEADER:
             fail("missing_header", f"first frame: need a SessionHeader (type 1), got type {frame_type}")
-        if not T_HEADER <= frame_type <= T_END:
-            fail("unknown_frame_type", f"frame type: need 1..4, got {frame_type}")
+        last_type = T_HIGHG if header is not None and header.highg is not None else T_END
+        if not T_HEADER <= frame_type <= last_type:
+            fail("unknown_frame_type", f"frame type (spec version {header.spec_version if header else 1}): "
+                                       f"need 1..{last_type}, got {frame_type}")
         if header is not None and frame_type == T_HEADER:
             fail("unexpected_frame", "a second SessionHeader")
-        if frame_type == T_RAW and seen_traj:
-            fail("unexpected_frame", "a RawSamples frame after a Trajectory frame")
+        if frame_type == T_RAW and (seen_traj or seen_highg):
+            fail("unexpected_frame", "a RawSamples frame after a HighGSamples or Trajectory frame")
+        if frame_type == T_HIGHG and seen_traj:
+            fail("unexpected_frame", "a HighGSamples frame after a Trajectory frame")
         if frame_type == T_TRAJ and header is not None and header.traj_stride == 0:
             fail("unexpected_frame", "a Trajectory frame while traj_stride is 0")
         body = stream[p + FRAME_PREFIX_BYTES:p + FRAME_PREFIX_BYTES + length]
 
         if frame_type == T_HEADER:
             header = _parse_header(body, fail)
+        elif frame_type == T_HIGHG:
+            assert header is not None and header.highg is not None
+            g = header.highg
+            if length < HIGHG_PREFIX_BYTES:
+                fail("bad_length", f"HighGSamples body: need at least {HIGHG_PREFIX_BYTES} bytes, got {length}")
+            first_index, count, t_first_us = _HIGHG_PREFIX_FMT.unpack_from(body, 0)
+            if count == 0 or count > g.per_frame:
+                fail("bad_field", f"HighGSamples count: need 1..{g.per_frame}, got {count}")
+            need = HIGHG_PREFIX_BYTES + count * HIGHG_SAMPLE_BYTES
+            if length != need:
+                fail("bad_length", f"HighGSamples body for {count} samples: need {need} bytes, got {length}")
+            if first_index != len(highg):
+                fail("sample_index_mismatch", f"HighGSamples first_index: need {len(highg)}, got {first_index}")
+            if len(highg) + count > g.sample_count:
+                fail("count_mismatch", f"HighGSamples: header allows {g.sample_count} samples, "
+                                       f"this frame brings {len(highg) + count}")
+            highg.extend(_HIGHG_FMT.iter_unpack(body[HIGHG_PREFIX_BYTES:]))
+            highg_t_us.append(t_first_us)
+            seen_highg = True
         elif frame_type in (T_RAW, T_TRAJ):
             assert header is not None
             is_raw = frame_type == T_RAW
@@ -350,6 +444,8 @@ def decode_capture_log(data: bytes) -> Session:
             if traj_count != header.traj_count or traj_count != len(traj):
                 fail("count_mismatch", f"trajectory samples: expected {header.traj_count}, received {len(traj)}, "
                                        f"SessionEnd {traj_count}")
+            if header.highg is not None and len(highg) != header.highg.sample_count:
+                fail("count_mismatch", f"high-g samples: header {header.highg.sample_count}, received {len(highg)}")
             after = p + FRAME_PREFIX_BYTES + END_BODY_BYTES
             if after < size:
                 raise FrameError("trailing_data", rec.log_offset(after),
@@ -357,6 +453,7 @@ def decode_capture_log(data: bytes) -> Session:
             return Session(
                 header=header, raw=raw, trajectory=traj, end=SessionEnd(raw_count, traj_count, crc),
                 transport=Transport(rec.chunk_bytes, len(rec.offsets)),
+                highg=highg, highg_frame_t_us=highg_t_us,
             )
         p += FRAME_PREFIX_BYTES + length
     raise FrameError("incomplete", rec.log_length, "capture log ends before the SessionEnd frame")

@@ -50,6 +50,9 @@ from moladis.frames.stream import (
     traj_body,
 )
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import highg_vectors  # noqa: E402
+
 VECTORS_DIR = Path(__file__).resolve().parent.parent / "vectors"
 MAX_HEX_CHARS = 100_000
 
@@ -267,6 +270,7 @@ def valid_logs() -> None:
         "2nd sample, MTU 247, as capture_log_from_imu writes it.")
     add("log_complete_capture_mtu23", "log", _complete_capture(23),
         "The same capture at MTU 23 (18-byte chunks).")
+    highg_vectors.valid(add, session, log_of)
 
 
 def _uneven() -> bytes:
@@ -383,11 +387,11 @@ def invalid_logs() -> None:
         "A frame of type 5 after the header.", error="unknown_frame_type")
     add("log_unknown_frame_type_zero", "log", stream_log(frames[0] + frame(0, b""), 242),
         "A frame of type 0 after the header.", error="unknown_frame_type", offset=4 + len(frames[0]))
-    v2 = bytearray(frames[0]); v2[3] = 2
-    add("log_unknown_version", "log", stream_log(bytes(v2) + b"".join(frames[1:]), 18),
-        "spec_version 2 in the header.", error="unknown_version", offset=4)
-    add("log_unknown_version_short_header", "log", stream_log(frame(T_HEADER, b"\x02\x01"), 242),
-        "A 2-byte header body of version 2: the version is judged before the length.",
+    v3 = bytearray(frames[0]); v3[3] = 3
+    add("log_unknown_version", "log", stream_log(bytes(v3) + b"".join(frames[1:]), 18),
+        "spec_version 3 in the header.", error="unknown_version", offset=4)
+    add("log_unknown_version_short_header", "log", stream_log(frame(T_HEADER, b"\x03\x01"), 242),
+        "A 2-byte header body of version 3: the version is judged before the length.",
         error="unknown_version", offset=4)
     add("log_header_empty_body", "log", stream_log(frame(T_HEADER, b"") + stream[len(frames[0]):], 18),
         "A SessionHeader with len 0.", error="bad_length", offset=4)
@@ -478,6 +482,7 @@ def invalid_logs() -> None:
         "The last notification arrived first and the CRC is wrong: the error offset is where the "
         "SessionEnd's type byte sits in the reordered log.", error="crc_mismatch",
         offset=expected_at)
+    highg_vectors.invalid(add, session, stream_log, with_end)
 
 
 def _flip_crc(log: bytes, s: Session) -> bytes:

@@ -7,8 +7,8 @@
 import { canonicalJson, parseJson, type JsonValue } from "./canonical-json.js";
 import { describe } from "./bytes.js";
 import { FrameError } from "./errors.js";
-import { COMMAND_OPS, COMMAND_RESULTS, DEVICE_STATES, SENSOR_MODELS, type SensorModelName } from "./gatt.js";
-import type { Calibration, Command, LegacySession, Session, SessionHeader, Status } from "./types.js";
+import { COMMAND_OPS, COMMAND_RESULTS, DEVICE_STATES, HIGHG_PARTS, SENSOR_MODELS, type HighGPartName, type SensorModelName } from "./gatt.js";
+import type { Calibration, Command, HighGHeader, LegacySession, Session, SessionHeader, Status } from "./types.js";
 
 export function toCanonical(session: Session): JsonValue {
   const h = session.header;
@@ -44,10 +44,17 @@ export function toCanonical(session: Session): JsonValue {
       start_uptime_ms: h.start_uptime_ms,
       traj_per_frame: h.traj_per_frame,
       traj_stride: h.traj_stride,
+      ...(h.highg === undefined ? {} : { highg: { ...h.highg, rotation_ppm: [...h.highg.rotation_ppm] } }),
     },
     raw: session.raw.map((s) => [...s]),
     trajectory: session.trajectory.map((s) => [...s]),
     transport: { chunk_bytes: session.transport.chunk_bytes, notifications: session.transport.notifications },
+    ...(h.highg === undefined ? {} : {
+      highg: {
+        frame_t_us: [...(session.highg?.frame_t_us ?? [])],
+        samples: (session.highg?.samples ?? []).map((s) => [...s]),
+      },
+    }),
   };
 }
 
@@ -155,6 +162,7 @@ export function sessionFromCanonical(json: string | JsonValue): Session {
     traj_stride: int(h.traj_stride, "header.traj_stride"),
     calibration,
   };
+  if (h.highg !== undefined) header.highg = highgHeaderFromCanonical(obj(h.highg, "header.highg"));
   const list = (v: JsonValue | undefined, path: string) => {
     if (!Array.isArray(v)) return bad(path, "an array", v);
     return v.map((s, k) => intList(s, `${path}[${k}]`));
@@ -170,6 +178,24 @@ export function sessionFromCanonical(json: string | JsonValue): Session {
       chunk_bytes: int(transport.chunk_bytes, "transport.chunk_bytes"),
       notifications: int(transport.notifications, "transport.notifications"),
     },
+    ...(root.highg === undefined ? {} : {
+      highg: {
+        frame_t_us: intList(obj(root.highg, "highg").frame_t_us, "highg.frame_t_us"),
+        samples: list(obj(root.highg, "highg").samples, "highg.samples"),
+      },
+    }),
+  };
+}
+
+function highgHeaderFromCanonical(g: Record<string, JsonValue>): HighGHeader {
+  return {
+    part: oneOf(g.part, "header.highg.part", Object.keys(HIGHG_PARTS) as HighGPartName[]),
+    per_frame: int(g.per_frame, "header.highg.per_frame"),
+    range_g: int(g.range_g, "header.highg.range_g"),
+    scale_ng: int(g.scale_ng, "header.highg.scale_ng"),
+    odr_mhz: int(g.odr_mhz, "header.highg.odr_mhz"),
+    sample_count: int(g.sample_count, "header.highg.sample_count"),
+    rotation_ppm: intList(g.rotation_ppm, "header.highg.rotation_ppm", 9),
   };
 }
 

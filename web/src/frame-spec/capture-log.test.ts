@@ -129,7 +129,7 @@ describe("frames (SPEC §5.1 step 5)", () => {
   });
   it("empty header body", () => expectError(logOfStream([1, 0, 0]), "bad_length", at(0)));
   it("unknown version before the length check", () => {
-    expectError(logOfStream([1, 1, 0, 2]), "unknown_version", at(0));
+    expectError(logOfStream([1, 1, 0, 3]), "unknown_version", at(0));
     expectError(logOfStream(header((b) => (b[0] = 0))), "unknown_version", at(0));
   });
   it("header of 137 bytes", () => expectError(logOfStream(frame(1, headerBody.slice(0, 137))), "bad_length", at(0)));

@@ -7,7 +7,12 @@
 import { ByteWriter, checkInt, describe, view } from "./bytes.js";
 import { crc32 } from "./crc32.js";
 import { FrameError } from "./errors.js";
+import { readHighGBlock, readHighGSamples, writeHighGBlock } from "./highg.js";
 import {
+  HIGHG_PREFIX_BYTES,
+  HIGHG_SAMPLE_BYTES,
+  SESSION_HEADER_V2_BODY_BYTES,
+  SPEC_VERSION_HIGHG,
   FLAG_HAS_MAG,
   FRAME_HEADER_BYTES,
   FRAME_TYPE,
@@ -21,7 +26,7 @@ import {
   TRAJECTORY_SAMPLE_BYTES,
   type SensorModelName,
 } from "./gatt.js";
-import type { Calibration, RawSample, SessionEnd, SessionHeader, TrajectorySample } from "./types.js";
+import type { Calibration, HighGData, RawSample, SessionEnd, SessionHeader, TrajectorySample } from "./types.js";
 
 const MODEL_NAMES = new Map<number, SensorModelName>(
   Object.entries(SENSOR_MODELS).map(([name, value]) => [value, name as SensorModelName]),
@@ -32,6 +37,7 @@ export interface DecodedStream {
   raw: RawSample[];
   trajectory: TrajectorySample[];
   end: SessionEnd;
+  highg?: HighGData;
 }
 
 /** Bytes per raw sample: 14, or 20 with the magnetometer. */
@@ -49,9 +55,13 @@ export function canonicalStreamBytes(header: SessionHeader): number {
   const n = header.sample_count;
   const t = expectedTrajectoryCount(header);
   const frame = FRAME_HEADER_BYTES + SAMPLES_PREFIX_BYTES;
+  const g = header.highg;
+  const highg = g === undefined ? 0
+    : Math.ceil(g.sample_count / g.per_frame) * (FRAME_HEADER_BYTES + HIGHG_PREFIX_BYTES) + g.sample_count * HIGHG_SAMPLE_BYTES;
   return (
     FRAME_HEADER_BYTES +
-    SESSION_HEADER_BODY_BYTES +
+    (g === undefined ? SESSION_HEADER_BODY_BYTES : SESSION_HEADER_V2_BODY_BYTES) +
+    highg +
     Math.ceil(n / header.raw_per_frame) * frame +
     n * rawSampleBytes(header.has_mag) +
     (t === 0 ? 0 : Math.ceil(t / header.traj_per_frame) * frame + t * TRAJECTORY_SAMPLE_BYTES) +
@@ -73,7 +83,7 @@ function ints(dv: DataView, at: number, count: number, size: 2 | 4): number[] {
 }
 
 /**
- * Decodes a 138-byte SessionHeader body whose spec_version is already known to be 1.
+ * Decodes a SessionHeader body whose spec_version (1 or 2) and length are already checked.
  * Returns the header or the name of the first bad field (SPEC §5.1 step 5.5).
  */
 export function readHeaderBody(body: Uint8Array): SessionHeader | string {
@@ -89,6 +99,11 @@ export function readHeaderBody(body: Uint8Array): SessionHeader | string {
   if (dv.getUint8(52) === 0) return "raw_per_frame: expected >= 1, got 0";
   if (dv.getUint8(53) === 0) return "traj_per_frame: expected >= 1, got 0";
   if (dv.getUint8(55) !== 0) return `reserved byte 55: expected 0, got ${dv.getUint8(55)}`;
+  let highg;
+  if (dv.getUint8(0) === SPEC_VERSION_HIGHG) {
+    highg = readHighGBlock(body);
+    if (typeof highg === "string") return highg;
+  }
   const calibration: Calibration = {
     id: dv.getUint32(56, true),
     accel_bias: ints(dv, 60, 3, 2),
@@ -119,6 +134,7 @@ export function readHeaderBody(body: Uint8Array): SessionHeader | string {
     traj_per_frame: dv.getUint8(53),
     traj_stride: dv.getUint8(54),
     calibration,
+    ...(highg === undefined ? {} : { highg }),
   };
 }
 
@@ -127,6 +143,7 @@ const TYPE_NAMES: Record<number, string> = {
   2: "RawSamples",
   3: "Trajectory",
   4: "SessionEnd",
+  5: "HighGSamples",
 };
 
 /**
@@ -144,6 +161,8 @@ export function decodeSessionStream(
   let sampleBytes = 0;
   let trajExpected = 0;
   let seenTrajectory = false;
+  let seenHighG = false;
+  const highg: HighGData = { frame_t_us: [], samples: [] };
   const raw: RawSample[] = [];
   const trajectory: TrajectorySample[] = [];
   let p = 0;
@@ -164,13 +183,17 @@ export function decodeSessionStream(
     if (header === undefined && type !== FRAME_TYPE.sessionHeader) {
       err("missing_header", `first frame must be a SessionHeader (type 0x01), got type 0x${type.toString(16)}`);
     }
-    if (type < FRAME_TYPE.sessionHeader || type > FRAME_TYPE.sessionEnd) {
-      err("unknown_frame_type", `frame type must be 0x01..0x04, got 0x${type.toString(16)}`);
+    const lastType = header?.highg !== undefined ? FRAME_TYPE.highGSamples : FRAME_TYPE.sessionEnd;
+    if (type < FRAME_TYPE.sessionHeader || type > lastType) {
+      err("unknown_frame_type", `frame type must be 0x01..0x0${lastType} (spec_version ${header?.spec_version ?? 1}), got 0x${type.toString(16)}`);
     }
     if (header !== undefined) {
       if (type === FRAME_TYPE.sessionHeader) err("unexpected_frame", "a second SessionHeader");
-      if (type === FRAME_TYPE.rawSamples && seenTrajectory) {
-        err("unexpected_frame", "a RawSamples frame after a Trajectory frame");
+      if (type === FRAME_TYPE.rawSamples && (seenTrajectory || seenHighG)) {
+        err("unexpected_frame", "a RawSamples frame after a HighGSamples or Trajectory frame");
+      }
+      if (type === FRAME_TYPE.highGSamples && seenTrajectory) {
+        err("unexpected_frame", "a HighGSamples frame after a Trajectory frame");
       }
       if (type === FRAME_TYPE.trajectory && header.traj_stride === 0) {
         err("unexpected_frame", "a Trajectory frame but the header's traj_stride is 0");
@@ -180,17 +203,33 @@ export function decodeSessionStream(
     if (type === FRAME_TYPE.sessionHeader) {
       if (len < 1) err("bad_length", "SessionHeader body is empty, expected 138 bytes");
       const version = dv.getUint8(body);
-      if (version !== SPEC_VERSION) {
-        err("unknown_version", `spec_version ${SPEC_VERSION} expected, got ${version}`);
+      if (version !== SPEC_VERSION && version !== SPEC_VERSION_HIGHG) {
+        err("unknown_version", `spec_version ${SPEC_VERSION} or ${SPEC_VERSION_HIGHG} expected, got ${version}`);
       }
-      if (len !== SESSION_HEADER_BODY_BYTES) {
-        err("bad_length", `SessionHeader body must be ${SESSION_HEADER_BODY_BYTES} bytes, got ${len}`);
+      const need = version === SPEC_VERSION ? SESSION_HEADER_BODY_BYTES : SESSION_HEADER_V2_BODY_BYTES;
+      if (len !== need) {
+        err("bad_length", `SessionHeader body (version ${version}) must be ${need} bytes, got ${len}`);
       }
       const parsed = readHeaderBody(stream.subarray(body, body + len));
       if (typeof parsed === "string") err("bad_field", `SessionHeader ${parsed}`);
       header = parsed as SessionHeader;
       sampleBytes = rawSampleBytes(header.has_mag);
       trajExpected = expectedTrajectoryCount(header);
+    } else if (type === FRAME_TYPE.highGSamples) {
+      const g = header!.highg!;
+      if (len < HIGHG_PREFIX_BYTES) err("bad_length", `HighGSamples body needs >= ${HIGHG_PREFIX_BYTES} bytes, got ${len}`);
+      const first = dv.getUint32(body, true);
+      const count = dv.getUint8(body + 4);
+      if (count === 0 || count > g.per_frame) err("bad_field", `HighGSamples count must be 1..${g.per_frame}, got ${count}`);
+      const need = HIGHG_PREFIX_BYTES + count * HIGHG_SAMPLE_BYTES;
+      if (len !== need) err("bad_length", `HighGSamples of ${count} samples must be ${need} bytes, got ${len}`);
+      const have = highg.samples.length;
+      if (first !== have) err("sample_index_mismatch", `HighGSamples first_index ${have} expected, got ${first}`);
+      if (have + count > g.sample_count) {
+        err("count_mismatch", `HighGSamples would hold ${have + count} samples, header allows ${g.sample_count}`);
+      }
+      highg.frame_t_us.push(readHighGSamples(dv, body, count, highg.samples));
+      seenHighG = true;
     } else if (type === FRAME_TYPE.rawSamples || type === FRAME_TYPE.trajectory) {
       const h = header!;
       const isRaw = type === FRAME_TYPE.rawSamples;
@@ -247,11 +286,14 @@ export function decodeSessionStream(
       if (end.traj_count !== trajExpected || end.traj_count !== trajectory.length) {
         err("count_mismatch", `traj_count ${end.traj_count}: expected ${trajExpected}, ${trajectory.length} trajectory samples received`);
       }
+      if (h.highg !== undefined && highg.samples.length !== h.highg.sample_count) {
+        err("count_mismatch", `high-g samples: header ${h.highg.sample_count}, ${highg.samples.length} received`);
+      }
       const after = body + len;
       if (after < n) {
         throw new FrameError("trailing_data", at(after), `${n - after} bytes after SessionEnd`);
       }
-      return { header: h, raw, trajectory, end };
+      return { header: h, raw, trajectory, end, ...(h.highg === undefined ? {} : { highg }) };
     }
     p = body + len;
   }
@@ -275,8 +317,9 @@ function checkArray(name: string, value: unknown, length: number): unknown[] {
 }
 
 function writeHeaderBody(w: ByteWriter, h: SessionHeader): void {
-  if (h.spec_version !== SPEC_VERSION) {
-    throw new FrameError("value_out_of_range", 0, `spec_version: expected ${SPEC_VERSION}, got ${describe(h.spec_version)}`);
+  const wantVersion = h.highg === undefined ? SPEC_VERSION : SPEC_VERSION_HIGHG;
+  if (h.spec_version !== wantVersion) {
+    throw new FrameError("value_out_of_range", 0, `spec_version: expected ${wantVersion} (${h.highg === undefined ? "no" : "a"} high-g block), got ${describe(h.spec_version)}`);
   }
   const model = SENSOR_MODELS[h.sensor_model];
   if (!Object.hasOwn(SENSOR_MODELS, h.sensor_model) || model === undefined) {
@@ -334,6 +377,7 @@ function writeHeaderBody(w: ByteWriter, h: SessionHeader): void {
   list("gyro_gain_ppm", 3, "i32");
   list("mag_hard_iron", 3, "i16");
   list("mag_soft_iron_ppm", 9, "i32");
+  if (h.highg !== undefined) writeHighGBlock(w, h.highg);
 }
 
 function beginFrame(w: ByteWriter, type: number): number {
@@ -358,6 +402,7 @@ export function encodeSessionStream(session: {
   header: SessionHeader;
   raw: RawSample[];
   trajectory: TrajectorySample[];
+  highg?: HighGData;
 }): Uint8Array {
   const h = session.header;
   const w = new ByteWriter();
@@ -388,6 +433,7 @@ export function encodeSessionStream(session: {
     }
     endFrame(w, lenAt);
   }
+  if (h.highg !== undefined) writeHighGFrames(w, h.highg.sample_count, h.highg.per_frame, session.highg);
   for (let first = 0; first < traj.length; first += h.traj_per_frame) {
     const count = Math.min(h.traj_per_frame, traj.length - first);
     const lenAt = beginFrame(w, FRAME_TYPE.trajectory);
@@ -407,4 +453,28 @@ export function encodeSessionStream(session: {
   w.put("u32", "traj_count", traj.length);
   w.put("u32", "crc32", crc32(w.bytes()));
   return w.bytes();
+}
+
+function writeHighGFrames(w: ByteWriter, sampleCount: number, perFrame: number, data: HighGData | undefined): void {
+  const samples = data?.samples;
+  if (!Array.isArray(samples) || samples.length !== sampleCount) {
+    throw new FrameError("value_out_of_range", 0, `header highg.sample_count is ${sampleCount}, got ${describe(samples)} high-g samples`);
+  }
+  const frames = Math.ceil(samples.length / perFrame);
+  const times = data!.frame_t_us;
+  if (!Array.isArray(times) || times.length !== frames) {
+    throw new FrameError("value_out_of_range", 0, `${samples.length} high-g samples in frames of ${perFrame} need ${frames} frame times, got ${describe(times)}`);
+  }
+  for (let f = 0; f < frames; f++) {
+    const first = f * perFrame;
+    const count = Math.min(perFrame, samples.length - first);
+    const lenAt = beginFrame(w, FRAME_TYPE.highGSamples);
+    w.put("u32", "first_index", first);
+    w.put("u8", "count", count);
+    w.put("i32", `highg frame ${f} t_first_us`, times[f]);
+    for (let k = first; k < first + count; k++) {
+      for (const v of checkArray(`highg[${k}]`, samples[k], 3)) w.put("i16", `highg[${k}]`, v);
+    }
+    endFrame(w, lenAt);
+  }
 }

@@ -40,7 +40,13 @@ describe("gatt.ts matches shared/frame_spec/spec.json", () => {
       rawSamples: spec.frame_types.raw_samples,
       trajectory: spec.frame_types.trajectory,
       sessionEnd: spec.frame_types.session_end,
+      highGSamples: spec.frame_types.highg_samples,
     });
+    expect(G.SPEC_VERSION_HIGHG).toBe(spec.spec_version_highg);
+    expect(G.SESSION_HEADER_V2_BODY_BYTES).toBe(spec.session_header.body_bytes_v2);
+    expect(G.HIGHG_PREFIX_BYTES).toBe(spec.highg_samples.prefix_bytes);
+    expect(G.HIGHG_SAMPLE_BYTES).toBe(spec.highg_samples.sample_bytes);
+    expect(G.HIGHG_PARTS).toEqual(spec.highg_parts);
     expect(G.SESSION_HEADER_BODY_BYTES).toBe(spec.session_header.body_bytes);
     expect(G.FLAG_HAS_MAG).toBe(spec.session_header.flags.has_mag);
     expect(G.SESSION_END_BODY_BYTES).toBe(spec.session_end.body_bytes);

@@ -32,6 +32,8 @@ export const LEGACY_GATT = {
 } as const;
 
 export const SPEC_VERSION = 1;
+/** A header with the high-g add-on's block (SPEC 4.5); written only when the add-on is present. */
+export const SPEC_VERSION_HIGHG = 2;
 export const STATUS_VERSION = 1;
 
 export const TRANSPORT = {
@@ -59,9 +61,16 @@ export const FRAME_TYPE = {
   rawSamples: 0x02,
   trajectory: 0x03,
   sessionEnd: 0x04,
+  /** Only in a spec_version 2 session. */
+  highGSamples: 0x05,
 } as const;
 
 export const SESSION_HEADER_BODY_BYTES = 138;
+export const SESSION_HEADER_V2_BODY_BYTES = 190;
+export const HIGHG_PREFIX_BYTES = 9;
+export const HIGHG_SAMPLE_BYTES = 6;
+export const HIGHG_PARTS = { ADXL375: 1, H3LIS331DL: 2 } as const;
+export type HighGPartName = keyof typeof HIGHG_PARTS;
 export const SESSION_END_BODY_BYTES = 12;
 export const SAMPLES_PREFIX_BYTES = 5;
 export const RAW_SAMPLE_BYTES = 14;

@@ -12,7 +12,15 @@
 import { FrameError } from "./errors.js";
 import { canonicalStreamBytes, readHeaderBody } from "./frame-codec.js";
 import { decodeCaptureLog } from "./capture-log.js";
-import { FRAME_HEADER_BYTES, FRAME_TYPE, SESSION_HEADER_BODY_BYTES, SPEC_VERSION, TRANSPORT } from "./gatt.js";
+import {
+  FRAME_HEADER_BYTES,
+  FRAME_TYPE,
+  SESSION_HEADER_BODY_BYTES,
+  SESSION_HEADER_V2_BODY_BYTES,
+  SPEC_VERSION,
+  SPEC_VERSION_HIGHG,
+  TRANSPORT,
+} from "./gatt.js";
 import type { Session, SessionHeader } from "./types.js";
 
 export type PushResult =
@@ -201,15 +209,16 @@ export class Reassembler {
       if (body + len > this.streamLength) return;
       if (type === FRAME_TYPE.sessionHeader && p === 0) {
         const h =
-          len === SESSION_HEADER_BODY_BYTES && s[body] === SPEC_VERSION
+          (len === SESSION_HEADER_BODY_BYTES && s[body] === SPEC_VERSION) ||
+          (len === SESSION_HEADER_V2_BODY_BYTES && s[body] === SPEC_VERSION_HIGHG)
             ? readHeaderBody(s.subarray(body, body + len))
             : "bad header";
         if (typeof h === "string") this.parsing = false;
         else this._header = h;
       } else if (type === FRAME_TYPE.rawSamples && this._header !== null && len >= 5) {
         this._samplesDecoded += s[body + 4]!;
-      } else if (type === FRAME_TYPE.trajectory && this._header !== null) {
-        // Trajectory frames follow the raw samples; progress counts raw samples only.
+      } else if ((type === FRAME_TYPE.trajectory || type === FRAME_TYPE.highGSamples) && this._header !== null) {
+        // High-g and trajectory frames follow the raw samples; progress counts raw samples only.
       } else if (type === FRAME_TYPE.sessionEnd && this._header !== null) {
         this._endReached = true;
         this.parsing = false;

@@ -4,7 +4,26 @@
  * are `bigint` because they can exceed 2^53.
  */
 
-import type { CommandResult, DeviceState, SensorModelName } from "./gatt.js";
+import type { CommandResult, DeviceState, HighGPartName, SensorModelName } from "./gatt.js";
+
+/** The high-g add-on named by a spec_version 2 header (SPEC 4.5). */
+export interface HighGHeader {
+  part: HighGPartName;
+  per_frame: number;
+  range_g: number;
+  /** nano-g per LSB. */
+  scale_ng: number;
+  odr_mhz: number;
+  sample_count: number;
+  /** Row-major 3x3, 1e-6 units: v_imu = R v_highg. */
+  rotation_ppm: number[];
+}
+
+/** The add-on's samples: [hx, hy, hz] counts, and per HighGSamples frame its first sample's time (us after raw sample 0). */
+export interface HighGData {
+  frame_t_us: number[];
+  samples: number[][];
+}
 
 export interface Calibration {
   /** Which calibration was in effect; 0 = none. */
@@ -51,6 +70,8 @@ export interface SessionHeader {
   /** Trajectory sample i is raw sample i*traj_stride; 0 = no trajectory. */
   traj_stride: number;
   calibration: Calibration;
+  /** Present exactly when spec_version is 2. */
+  highg?: HighGHeader;
 }
 
 export interface SessionEnd {
@@ -78,6 +99,8 @@ export interface Session {
   trajectory: TrajectorySample[];
   end: SessionEnd;
   transport: Transport;
+  /** Present exactly when the header has `highg`. */
+  highg?: HighGData;
 }
 
 /** A decoded legacy (thesis device) capture log; values in hundredths, as sent. */
