@@ -78,9 +78,14 @@ class FrameReader {
       if (!have_header_ && type != static_cast<uint8_t>(FrameType::SessionHeader)) {
         return frameError(FrameResult::MissingHeader, at);
       }
-      if (type < 0x01 || type > 0x04) return frameError(FrameResult::UnknownFrameType, at);
+      // Type 5 exists only in a spec_version 2 session; in a v1 session it is unknown, as it is
+      // to a v1 decoder.
+      const uint8_t last_type = (have_header_ && header_.hasHighG()) ? 0x05 : 0x04;
+      if (type < 0x01 || type > last_type) return frameError(FrameResult::UnknownFrameType, at);
       const FrameType ft = static_cast<FrameType>(type);
-      if ((ft == FrameType::SessionHeader && have_header_) || (ft == FrameType::RawSamples && in_trajectory_) ||
+      if ((ft == FrameType::SessionHeader && have_header_) ||
+          (ft == FrameType::RawSamples && (in_trajectory_ || in_highg_)) ||
+          (ft == FrameType::HighGSamples && in_trajectory_) ||
           (ft == FrameType::Trajectory && header_.traj_stride == 0)) {
         return frameError(FrameResult::UnexpectedFrame, at);
       }
@@ -90,6 +95,7 @@ class FrameReader {
         case FrameType::SessionHeader: r = header(body, len); break;
         case FrameType::RawSamples: r = samples(body, len, false); break;
         case FrameType::Trajectory: r = samples(body, len, true); break;
+        case FrameType::HighGSamples: r = highg(body, len); break;
         case FrameType::SessionEnd: {
           r = end(p, len);
           if (r != FrameResult::Ok) return frameError(r, at);
@@ -107,12 +113,14 @@ class FrameReader {
  private:
   FrameResult header(uint32_t body, uint32_t len) {
     if (len < 1) return FrameResult::BadLength;
-    uint8_t bytes[kHeaderBodyBytes];
+    uint8_t bytes[kHeaderV2BodyBytes];
     s_.read(body, bytes, 1);
-    if (bytes[0] != kSpecVersion) return FrameResult::UnknownVersion;
-    if (len != kHeaderBodyBytes) return FrameResult::BadLength;
-    s_.read(body, bytes, kHeaderBodyBytes);
+    if (bytes[0] != kSpecVersion && bytes[0] != kSpecVersionHighG) return FrameResult::UnknownVersion;
+    const uint32_t need = bytes[0] == kSpecVersion ? kHeaderBodyBytes : kHeaderV2BodyBytes;
+    if (len != need) return FrameResult::BadLength;
+    s_.read(body, bytes, need);
     headerBodyParse(bytes, &header_);
+    if (header_.hasHighG()) highGBlockParse(bytes + kHeaderBodyBytes, &header_.highg);
     if (headerCheck(header_) != FrameResult::Ok) return FrameResult::BadField;
     have_header_ = true;
     traj_expected_ = trajectoryCount(header_);
@@ -160,6 +168,30 @@ class FrameReader {
     return FrameResult::Ok;
   }
 
+  FrameResult highg(uint32_t body, uint32_t len) {
+    if (len < kHighGPrefixBytes) return FrameResult::BadLength;
+    uint8_t prefix[kHighGPrefixBytes];
+    s_.read(body, prefix, kHighGPrefixBytes);
+    const uint32_t first_index = readU32(prefix);
+    const uint32_t count = prefix[4];
+    if (count == 0 || count > header_.highg.per_frame) return FrameResult::BadField;
+    if (len != kHighGPrefixBytes + count * kHighGSampleBytes) return FrameResult::BadLength;
+    if (first_index != highg_received_) return FrameResult::SampleIndexMismatch;
+    if (uint64_t{highg_received_} + count > header_.highg.sample_count) return FrameResult::CountMismatch;
+    in_highg_ = true;
+    visitor_.onHighGFrame(highg_frames_++, readI32(prefix + 5));
+    uint8_t b[kHighGSampleBytes];
+    uint32_t p = body + kHighGPrefixBytes;
+    for (uint32_t i = 0; i < count; ++i, p += kHighGSampleBytes) {
+      s_.read(p, b, kHighGSampleBytes);
+      HighGSample g;
+      for (int k = 0; k < 3; ++k) g.accel[k] = readI16(b + 2 * k);
+      visitor_.onHighGSample(highg_received_ + i, g);
+    }
+    highg_received_ += count;
+    return FrameResult::Ok;
+  }
+
   FrameResult end(uint32_t p, uint32_t len) {
     if (len != kEndBodyBytes) return FrameResult::BadLength;
     uint8_t b[kEndBodyBytes];
@@ -172,6 +204,7 @@ class FrameReader {
         end_.traj_count != traj_expected_ || end_.traj_count != traj_received_) {
       return FrameResult::CountMismatch;
     }
+    if (header_.hasHighG() && highg_received_ != header_.highg.sample_count) return FrameResult::CountMismatch;
     return FrameResult::Ok;
   }
 
@@ -182,6 +215,9 @@ class FrameReader {
   SessionEnd end_{};
   bool have_header_ = false;
   bool in_trajectory_ = false;
+  bool in_highg_ = false;
+  uint32_t highg_received_ = 0;
+  uint32_t highg_frames_ = 0;
   uint32_t raw_sample_bytes_ = kRawSampleBytes;
   uint32_t raw_received_ = 0;
   uint32_t traj_received_ = 0;

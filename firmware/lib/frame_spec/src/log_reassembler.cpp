@@ -9,7 +9,7 @@ namespace frame_spec {
 namespace {
 
 constexpr uint32_t kNoRecord = 0xFFFFFFFFu;
-constexpr uint32_t kHeaderFrameBytes = kFrameHeaderBytes + kHeaderBodyBytes;
+constexpr uint32_t kHeaderFrameBytes = kFrameHeaderBytes + kHeaderV2BodyBytes;  // room for either version
 
 }  // namespace
 
@@ -66,15 +66,21 @@ bool LogReassembler::streamByteAt(uint32_t pos, uint8_t* out) const {
 void LogReassembler::learnHeader() {
   if (chunk_bytes_ == 0) return;
   uint8_t frame[kHeaderFrameBytes];
-  for (uint32_t p = 0; p < kHeaderFrameBytes; ++p) {
+  for (uint32_t p = 0; p < kFrameHeaderBytes + 1; ++p) {
     if (!streamByteAt(p, &frame[p])) return;
   }
-  if (frame[0] != static_cast<uint8_t>(FrameType::SessionHeader) || readU16(frame + 1) != kHeaderBodyBytes ||
-      frame[kFrameHeaderBytes] != kSpecVersion) {
+  const uint8_t version = frame[kFrameHeaderBytes];
+  const uint32_t body = version == kSpecVersionHighG ? kHeaderV2BodyBytes : kHeaderBodyBytes;
+  if (frame[0] != static_cast<uint8_t>(FrameType::SessionHeader) || readU16(frame + 1) != body ||
+      (version != kSpecVersion && version != kSpecVersionHighG)) {
     return;
+  }
+  for (uint32_t p = kFrameHeaderBytes + 1; p < kFrameHeaderBytes + body; ++p) {
+    if (!streamByteAt(p, &frame[p])) return;
   }
   SessionHeader h;
   headerBodyParse(frame + kFrameHeaderBytes, &h);
+  if (h.hasHighG()) highGBlockParse(frame + kFrameHeaderBytes + kHeaderBodyBytes, &h.highg);
   if (headerCheck(h) != FrameResult::Ok) return;
   const uint64_t notifications = (sessionLayout(h).stream_bytes + chunk_bytes_ - 1) / chunk_bytes_;
   if (notifications > kMaxNotifications) return;

@@ -9,6 +9,7 @@ namespace frame_spec {
 namespace {
 
 constexpr const char* kSensorNames[] = {"LSM9DS1", "BMI270_BMM150", "LSM6DSO32", "HIGH_G"};
+constexpr const char* kHighGPartNames[] = {"ADXL375", "H3LIS331DL"};
 
 void writeI16x(uint8_t* p, const int16_t* v, int n) {
   for (int i = 0; i < n; ++i) writeI16(p + 2 * i, v[i]);
@@ -36,6 +37,36 @@ uint8_t sensorModelFromName(const char* name) {
     if (strcmp(kSensorNames[i], name) == 0) return static_cast<uint8_t>(i + 1);
   }
   return 0;
+}
+
+const char* highGPartName(uint8_t part) { return (part >= 1 && part <= 2) ? kHighGPartNames[part - 1] : nullptr; }
+
+uint8_t highGPartFromName(const char* name) {
+  for (uint8_t i = 0; i < 2; ++i) {
+    if (strcmp(kHighGPartNames[i], name) == 0) return static_cast<uint8_t>(i + 1);
+  }
+  return 0;
+}
+
+// Offsets relative to body offset 138 (SPEC 4.5, spec.json "highg_fields").
+void highGBlockEncode(const HighGHeader& g, uint8_t out[kHighGBlockBytes]) {
+  out[0] = g.part;
+  out[1] = g.per_frame;
+  writeU16(out + 2, g.range_g);
+  writeU32(out + 4, g.scale_ng);
+  writeU32(out + 8, g.odr_mhz);
+  writeU32(out + 12, g.sample_count);
+  writeI32x(out + 16, g.rotation_ppm, 9);
+}
+
+void highGBlockParse(const uint8_t in[kHighGBlockBytes], HighGHeader* g) {
+  g->part = in[0];
+  g->per_frame = in[1];
+  g->range_g = readU16(in + 2);
+  g->scale_ng = readU32(in + 4);
+  g->odr_mhz = readU32(in + 8);
+  g->sample_count = readU32(in + 12);
+  readI32x(in + 16, g->rotation_ppm, 9);
 }
 
 // Offsets are those of SPEC 4.1 (spec.json "session_header").
@@ -107,6 +138,12 @@ FrameResult headerCheck(const SessionHeader& h) {
   if (h.sample_count == 0 || h.odr_mhz == 0) return FrameResult::BadField;
   if (h.raw_per_frame == 0 || h.traj_per_frame == 0) return FrameResult::BadField;
   if (h.reserved != 0) return FrameResult::BadField;
+  if (h.hasHighG()) {
+    const HighGHeader& g = h.highg;
+    if (highGPartName(g.part) == nullptr || g.per_frame == 0 || g.odr_mhz == 0 || g.sample_count == 0) {
+      return FrameResult::BadField;
+    }
+  }
   return FrameResult::Ok;
 }
 
@@ -126,8 +163,14 @@ SessionLayout sessionLayout(const SessionHeader& h) {
   l.raw_frames = h.raw_per_frame ? static_cast<uint32_t>(ceilDiv(l.raw_count, h.raw_per_frame)) : 0;
   l.traj_count = trajectoryCount(h);
   l.traj_frames = h.traj_per_frame ? static_cast<uint32_t>(ceilDiv(l.traj_count, h.traj_per_frame)) : 0;
-  l.raw_start = kFrameHeaderBytes + kHeaderBodyBytes;
-  l.traj_start = l.raw_start + uint64_t{l.raw_frames} * prefix + uint64_t{l.raw_count} * l.raw_sample_bytes;
+  if (h.hasHighG()) {
+    l.highg_count = h.highg.sample_count;
+    l.highg_frames = h.highg.per_frame ? static_cast<uint32_t>(ceilDiv(l.highg_count, h.highg.per_frame)) : 0;
+  }
+  l.raw_start = kFrameHeaderBytes + h.bodyBytes();
+  l.highg_start = l.raw_start + uint64_t{l.raw_frames} * prefix + uint64_t{l.raw_count} * l.raw_sample_bytes;
+  l.traj_start = l.highg_start + uint64_t{l.highg_frames} * (kFrameHeaderBytes + kHighGPrefixBytes) +
+                 uint64_t{l.highg_count} * kHighGSampleBytes;
   l.end_start = l.traj_start + uint64_t{l.traj_frames} * prefix + uint64_t{l.traj_count} * kTrajectorySampleBytes;
   l.stream_bytes = l.end_start + kFrameHeaderBytes + kEndBodyBytes;
   return l;

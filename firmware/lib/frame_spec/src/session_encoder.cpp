@@ -19,8 +19,9 @@ size_t minSize(size_t a, size_t b) { return a < b ? a : b; }
 SessionEncoder::SessionEncoder(const SessionHeader& header, const SampleSource& source, uint8_t chunk_bytes)
     : header_(header), source_(source), layout_(sessionLayout(header)), chunk_bytes_(chunk_bytes) {
   header_frame_[0] = static_cast<uint8_t>(FrameType::SessionHeader);
-  writeU16(header_frame_ + 1, static_cast<uint16_t>(kHeaderBodyBytes));
+  writeU16(header_frame_ + 1, static_cast<uint16_t>(header_.bodyBytes()));
   headerBodyEncode(header_, header_frame_ + kFrameHeaderBytes);
+  if (header_.hasHighG()) highGBlockEncode(header_.highg, header_frame_ + kFrameHeaderBytes + kHeaderBodyBytes);
   // Clipped only for absurd headers, which begin() refuses (too many notifications).
   stream_bytes_ = layout_.stream_bytes > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<uint32_t>(layout_.stream_bytes);
 }
@@ -36,7 +37,8 @@ FrameError SessionEncoder::begin(uint32_t known_crc32) {
 FrameError SessionEncoder::checkShape() {
   ready_ = false;
   // Refusals are all value_out_of_range, the one encoder code of SPEC 11.
-  if (header_.spec_version != kSpecVersion || headerCheck(header_) != FrameResult::Ok) {
+  if ((header_.spec_version != kSpecVersion && header_.spec_version != kSpecVersionHighG) ||
+      headerCheck(header_) != FrameResult::Ok) {
     return frameError(FrameResult::ValueOutOfRange, 0);
   }
   if (chunk_bytes_ == 0 || chunk_bytes_ > kChunkBytesMax) return frameError(FrameResult::ValueOutOfRange, 0);
@@ -57,6 +59,14 @@ FrameError SessionEncoder::begin() {
   for (uint32_t i = 0; i < layout_.traj_count; ++i) {
     TrajectorySample s;
     if (!source_.trajectorySample(i, &s)) return frameError(FrameResult::BadField, i);
+  }
+  for (uint32_t i = 0; i < layout_.highg_count; ++i) {
+    HighGSample s;
+    if (!source_.highGSample(i, &s)) return frameError(FrameResult::BadField, i);
+  }
+  for (uint32_t f = 0; f < layout_.highg_frames; ++f) {
+    int32_t t;
+    if (!source_.highGFrameTime(f, &t)) return frameError(FrameResult::BadField, f);
   }
 
   // Hash everything before the crc32 field: the SessionEnd's type, len, raw_count, traj_count.
@@ -91,8 +101,10 @@ size_t SessionEncoder::readStream(uint32_t pos, uint8_t* out, size_t len) const 
     if (pos < layout_.raw_start) {
       n = minSize(len - done, static_cast<size_t>(layout_.raw_start - pos));
       memcpy(out + done, header_frame_ + pos, n);
-    } else if (pos < layout_.traj_start) {
+    } else if (pos < layout_.highg_start) {
       n = readSampleSection(static_cast<uint32_t>(pos - layout_.raw_start), out + done, len - done, false);
+    } else if (pos < layout_.traj_start) {
+      n = readHighGSection(static_cast<uint32_t>(pos - layout_.highg_start), out + done, len - done);
     } else if (pos < layout_.end_start) {
       n = readSampleSection(static_cast<uint32_t>(pos - layout_.traj_start), out + done, len - done, true);
     } else {
@@ -140,6 +152,40 @@ size_t SessionEncoder::readSampleSection(uint32_t rel, uint8_t* out, size_t len,
   uint8_t bytes[kRawSampleBytesWithMag];
   if (!sampleBytes(trajectory, first_index + sample, bytes)) return 0;
   const size_t n = minSize(len, sample_bytes - offset);
+  memcpy(out, bytes + offset, n);
+  return n;
+}
+
+// HighGSamples frames: 9-byte prefix (with the frame's t_first_us), then 6-byte samples.
+size_t SessionEncoder::readHighGSection(uint32_t rel, uint8_t* out, size_t len) const {
+  const uint32_t per = header_.highg.per_frame;
+  const uint32_t total = layout_.highg_count;
+  constexpr uint32_t kOverhead = kFrameHeaderBytes + kHighGPrefixBytes;
+  const uint32_t full_frame = kOverhead + per * kHighGSampleBytes;
+  const uint32_t frame = rel / full_frame;
+  const uint32_t within = rel % full_frame;
+  const uint32_t first_index = frame * per;
+  const uint32_t count = (total - first_index) < per ? (total - first_index) : per;
+  if (within < kOverhead) {
+    uint8_t prefix[kOverhead];
+    int32_t t_first_us = 0;
+    if (!source_.highGFrameTime(frame, &t_first_us)) return 0;
+    prefix[0] = static_cast<uint8_t>(FrameType::HighGSamples);
+    writeU16(prefix + 1, static_cast<uint16_t>(kHighGPrefixBytes + count * kHighGSampleBytes));
+    writeU32(prefix + 3, first_index);
+    prefix[7] = static_cast<uint8_t>(count);
+    writeI32(prefix + 8, t_first_us);
+    const size_t n = minSize(len, kOverhead - within);
+    memcpy(out, prefix + within, n);
+    return n;
+  }
+  const uint32_t sample = (within - kOverhead) / kHighGSampleBytes;
+  const uint32_t offset = (within - kOverhead) % kHighGSampleBytes;
+  HighGSample s;
+  if (!source_.highGSample(first_index + sample, &s)) return 0;
+  uint8_t bytes[kHighGSampleBytes];
+  for (int i = 0; i < 3; ++i) writeI16(bytes + 2 * i, s.accel[i]);
+  const size_t n = minSize(len, kHighGSampleBytes - offset);
   memcpy(out, bytes + offset, n);
   return n;
 }

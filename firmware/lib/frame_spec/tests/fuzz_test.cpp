@@ -111,7 +111,8 @@ TEST(Fuzz, MutatedVectorsGiveTypedResults) {
   }
   Mutator m(kSeed);
   int decoded_ok = 0;
-  for (int i = 0; i < 4000; ++i) {
+  // 5000: with the high-g vectors about 1 in 80 mutations still decodes; 4000 left ~49.
+  for (int i = 0; i < 5000; ++i) {
     const Bytes input = m.mutate(inputs[m.below(inputs.size())], inputs[m.below(inputs.size())]);
     const std::string kind = kKinds[m.below(4)];
     checkAnswer(kind, input, codes);

@@ -24,6 +24,8 @@ class CollectingVisitor : public SessionVisitor {
   }
   void onRawSample(uint32_t, const RawSample& sample) override { s_->raw.push_back(sample); }
   void onTrajectorySample(uint32_t, const TrajectorySample& sample) override { s_->trajectory.push_back(sample); }
+  void onHighGFrame(uint32_t, int32_t t_first_us) override { s_->highg_frame_t_us.push_back(t_first_us); }
+  void onHighGSample(uint32_t, const HighGSample& sample) override { s_->highg.push_back(sample); }
   void onEnd(const SessionEnd& end) override { s_->end = end; }
 
  private:
@@ -215,6 +217,16 @@ class VectorSource : public SampleSource {
     *out = s_.trajectory[index];
     return true;
   }
+  bool highGSample(uint32_t index, HighGSample* out) const override {
+    if (index >= s_.highg.size()) return false;
+    *out = s_.highg[index];
+    return true;
+  }
+  bool highGFrameTime(uint32_t frame, int32_t* t_first_us) const override {
+    if (frame >= s_.highg_frame_t_us.size()) return false;
+    *t_first_us = s_.highg_frame_t_us[frame];
+    return true;
+  }
 
  private:
   const Session& s_;
@@ -300,6 +312,24 @@ std::string sessionJson(const Session& s) {
   appendUint(&out, h.gyro_scale_udps);
   out.append(",\"has_mag\":");
   out.append(h.hasMag() ? "true" : "false");
+  if (h.hasHighG()) {
+    const HighGHeader& g = h.highg;
+    out.append(",\"highg\":{\"odr_mhz\":");
+    appendUint(&out, g.odr_mhz);
+    out.append(",\"part\":\"");
+    out.append(highGPartName(g.part));
+    out.append("\",\"per_frame\":");
+    appendUint(&out, g.per_frame);
+    out.append(",\"range_g\":");
+    appendUint(&out, g.range_g);
+    out.append(",\"rotation_ppm\":");
+    appendArray(&out, g.rotation_ppm, 9);
+    out.append(",\"sample_count\":");
+    appendUint(&out, g.sample_count);
+    out.append(",\"scale_ng\":");
+    appendUint(&out, g.scale_ng);
+    out.push_back('}');
+  }
   out.append(",\"mag_range_uT\":");
   appendUint(&out, h.mag_range_uT);
   out.append(",\"mag_scale_pT\":");
@@ -322,7 +352,21 @@ std::string sessionJson(const Session& s) {
   appendUint(&out, h.traj_per_frame);
   out.append(",\"traj_stride\":");
   appendUint(&out, h.traj_stride);
-  out.append("},\"raw\":[");
+  out.append("}");
+  if (h.hasHighG()) {
+    out.append(",\"highg\":{\"frame_t_us\":[");
+    for (size_t i = 0; i < s.highg_frame_t_us.size(); ++i) {
+      if (i) out.push_back(',');
+      appendInt(&out, s.highg_frame_t_us[i]);
+    }
+    out.append("],\"samples\":[");
+    for (size_t i = 0; i < s.highg.size(); ++i) {
+      if (i) out.push_back(',');
+      appendArray(&out, s.highg[i].accel, 3);
+    }
+    out.append("]}");
+  }
+  out.append(",\"raw\":[");
   const bool mag = h.hasMag();
   for (size_t i = 0; i < s.raw.size(); ++i) {
     const RawSample& r = s.raw[i];
@@ -426,6 +470,62 @@ std::string commandJson(const ControlCommand& c) {
   return out;
 }
 
+namespace {
+
+// header.highg and the session's top-level highg (SPEC 4.5, 9).
+FrameError highGFromJson(const Json& gj, const Json& top_json, Session* s, std::string* why) {
+  HighGHeader& g = s->header.highg;
+  FieldReader r(gj, "header.highg", why);
+  if (gj.kind != Json::Kind::Object) {
+    r.fail(FrameResult::BadField, "header.highg: expected an object");
+    return r.error();
+  }
+  if (const Json* part = r.need("part", Json::Kind::String, "a string")) {
+    g.part = highGPartFromName(part->text.c_str());
+    if (g.part == 0) r.fail(FrameResult::ValueOutOfRange, "header.highg.part: unknown part \"" + part->text + "\"");
+  }
+  r.integer("per_frame", &g.per_frame);
+  r.integer("range_g", &g.range_g);
+  r.integer("scale_ng", &g.scale_ng);
+  r.integer("odr_mhz", &g.odr_mhz);
+  r.integer("sample_count", &g.sample_count);
+  r.integers("rotation_ppm", g.rotation_ppm, 9);
+  if (!r.ok()) return r.error();
+  FieldReader top(top_json, "session", why);
+  const Json* hj = top.need("highg", Json::Kind::Object, "an object");
+  if (!top.ok()) return top.error();
+  FieldReader hr(*hj, "highg", why);
+  const Json* times = hr.need("frame_t_us", Json::Kind::Array, "an array");
+  const Json* samples = hr.need("samples", Json::Kind::Array, "an array");
+  if (!hr.ok()) return hr.error();
+  s->highg_frame_t_us.resize(times->items.size());
+  for (size_t i = 0; i < times->items.size(); ++i) {
+    hr.convert(times->items[i], "frame_t_us[" + std::to_string(i) + "]", &s->highg_frame_t_us[i]);
+  }
+  s->highg.resize(samples->items.size());
+  for (size_t i = 0; i < samples->items.size() && hr.ok(); ++i) {
+    const Json& row = samples->items[i];
+    const std::string name = "samples[" + std::to_string(i) + "]";
+    if (row.kind != Json::Kind::Array || row.items.size() != 3) {
+      hr.fail(row.kind != Json::Kind::Array ? FrameResult::BadField : FrameResult::ValueOutOfRange,
+              "highg." + name + ": expected an array of 3 integers");
+      break;
+    }
+    for (int k = 0; k < 3; ++k) hr.convert(row.items[k], name, &s->highg[i].accel[k]);
+  }
+  if (!hr.ok()) return hr.error();
+  const uint32_t per = g.per_frame ? g.per_frame : 1;
+  if (s->highg.size() != g.sample_count || s->highg_frame_t_us.size() != (s->highg.size() + per - 1) / per) {
+    hr.fail(FrameResult::ValueOutOfRange, "highg: header.highg wants " + std::to_string(g.sample_count) +
+                                              " samples in frames of " + std::to_string(g.per_frame) + ", got " +
+                                              std::to_string(s->highg.size()) + " samples and " +
+                                              std::to_string(s->highg_frame_t_us.size()) + " frame times");
+  }
+  return hr.error();
+}
+
+}  // namespace
+
 FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   *s = Session();
   FieldReader top(json, "session", why);
@@ -444,8 +544,11 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   SessionHeader& h = s->header;
   FieldReader r(*hj, "header", why);
   r.integer("spec_version", &h.spec_version);
-  if (r.ok() && h.spec_version != kSpecVersion) {
-    r.fail(FrameResult::ValueOutOfRange, "header.spec_version: expected 1, got " + std::to_string(h.spec_version));
+  if (r.ok() && h.spec_version != kSpecVersion && h.spec_version != kSpecVersionHighG) {
+    r.fail(FrameResult::ValueOutOfRange, "header.spec_version: expected 1 or 2, got " + std::to_string(h.spec_version));
+  }
+  if (r.ok() && h.hasHighG() != (hj->find("highg") != nullptr)) {
+    r.fail(FrameResult::ValueOutOfRange, "header.highg: needed exactly when spec_version is 2");
   }
   if (const Json* model = r.need("sensor_model", Json::Kind::String, "a string")) {
     h.sensor_model = sensorModelFromName(model->text.c_str());
@@ -485,6 +588,10 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   cr.integers("mag_hard_iron", c.mag_hard_iron, 3);
   cr.integers("mag_soft_iron_ppm", c.mag_soft_iron_ppm, 9);
   if (!cr.ok()) return cr.error();
+  if (h.hasHighG()) {
+    const FrameError e = highGFromJson(*hj->find("highg"), json, s, why);
+    if (!e.ok()) return e;
+  }
   if (headerCheck(h) != FrameResult::Ok) {
     r.fail(FrameResult::ValueOutOfRange, "header: a field the decoder would refuse (sample_count, odr_mhz or per-frame count 0)");
     return r.error();

@@ -22,6 +22,15 @@ class SessionVisitor {
     (void)index;
     (void)sample;
   }
+  // High-g add-on (spec_version 2): each HighGSamples frame's time, then its samples.
+  virtual void onHighGFrame(uint32_t frame, int32_t t_first_us) {
+    (void)frame;
+    (void)t_first_us;
+  }
+  virtual void onHighGSample(uint32_t index, const HighGSample& sample) {
+    (void)index;
+    (void)sample;
+  }
   virtual void onEnd(const SessionEnd& end) { (void)end; }
 
  protected:

@@ -11,11 +11,24 @@ namespace moladis {
 namespace frame_spec {
 
 constexpr uint8_t kSpecVersion = 1;
+// A header naming the high-g add-on (SPEC 4.5); written only when the add-on is present, so a
+// v1 decoder refuses exactly those captures (unknown_version).
+constexpr uint8_t kSpecVersionHighG = 2;
 
-enum class FrameType : uint8_t { SessionHeader = 0x01, RawSamples = 0x02, Trajectory = 0x03, SessionEnd = 0x04 };
+enum class FrameType : uint8_t {
+  SessionHeader = 0x01,
+  RawSamples = 0x02,
+  Trajectory = 0x03,
+  SessionEnd = 0x04,
+  HighGSamples = 0x05,  // only in a spec_version 2 session
+};
 
 constexpr uint32_t kFrameHeaderBytes = 3;          // u8 type + u16 len
 constexpr uint32_t kHeaderBodyBytes = 138;
+constexpr uint32_t kHighGBlockBytes = 52;          // after the v1 body in a spec_version 2 header
+constexpr uint32_t kHeaderV2BodyBytes = kHeaderBodyBytes + kHighGBlockBytes;  // 190
+constexpr uint32_t kHighGPrefixBytes = 9;          // u32 first_index + u8 count + i32 t_first_us
+constexpr uint32_t kHighGSampleBytes = 6;          // i16 hx, hy, hz
 constexpr uint32_t kSampleFramePrefixBytes = 5;    // u32 first_index + u8 count
 constexpr uint32_t kRawSampleBytes = 14;
 constexpr uint32_t kRawSampleBytesWithMag = 20;
@@ -42,6 +55,27 @@ enum class SensorModel : uint8_t { Lsm9ds1 = 1, Bmi270Bmm150 = 2, Lsm6dso32 = 3,
 const char* sensorModelName(uint8_t model);
 // Inverse of sensorModelName; 0 when unknown.
 uint8_t sensorModelFromName(const char* name);
+
+enum class HighGPart : uint8_t { Adxl375 = 1, H3lis331dl = 2 };
+
+// "ADXL375", "H3LIS331DL"; nullptr when unknown.
+const char* highGPartName(uint8_t part);
+uint8_t highGPartFromName(const char* name);
+
+// The second accelerometer (SPEC 4.5), meaningful when spec_version is kSpecVersionHighG.
+struct HighGHeader {
+  uint8_t part;                   // HighGPart
+  uint8_t per_frame;              // samples per HighGSamples frame, >= 1
+  uint16_t range_g;
+  uint32_t scale_ng;              // nano-g per LSB
+  uint32_t odr_mhz;               // > 0
+  uint32_t sample_count;          // >= 1
+  int32_t rotation_ppm[9];        // row-major, 1e-6: v_imu = R v_highg
+};
+
+struct HighGSample {
+  int16_t accel[3];               // the add-on's counts, its own axes
+};
 
 struct Calibration {
   uint32_t id;                    // 0 = none
@@ -76,8 +110,11 @@ struct SessionHeader {
   uint8_t traj_stride;            // 0 = no trajectory
   uint8_t reserved;               // 0
   Calibration calibration;
+  HighGHeader highg;              // only on the wire when spec_version is 2
 
   bool hasMag() const { return (flags & kFlagHasMag) != 0; }
+  bool hasHighG() const { return spec_version == kSpecVersionHighG; }
+  uint32_t bodyBytes() const { return hasHighG() ? kHeaderV2BodyBytes : kHeaderBodyBytes; }
 };
 
 struct RawSample {
@@ -101,9 +138,12 @@ struct SessionEnd {
   uint32_t crc32;
 };
 
-// Header body (138 bytes) to and from its struct. Parsing checks nothing; see headerCheck.
+// Header body (138 bytes, v1 layout) to and from its struct. Parsing checks nothing; see headerCheck.
 void headerBodyEncode(const SessionHeader& header, uint8_t out[kHeaderBodyBytes]);
 void headerBodyParse(const uint8_t in[kHeaderBodyBytes], SessionHeader* header);
+// The 52 bytes at offset 138 of a spec_version 2 body.
+void highGBlockEncode(const HighGHeader& highg, uint8_t out[kHighGBlockBytes]);
+void highGBlockParse(const uint8_t in[kHighGBlockBytes], HighGHeader* highg);
 
 // The bad_field checks of SPEC 5.1 step 5.5 (everything but version and length):
 // Ok or BadField.
@@ -122,7 +162,10 @@ struct SessionLayout {
   uint32_t raw_frames;
   uint32_t traj_count;
   uint32_t traj_frames;
+  uint32_t highg_count;           // 0 without the add-on
+  uint32_t highg_frames;
   uint64_t raw_start;             // first RawSamples type byte
+  uint64_t highg_start;           // first HighGSamples type byte (== traj_start without the add-on)
   uint64_t traj_start;            // first Trajectory type byte (== end_start without trajectory)
   uint64_t end_start;             // SessionEnd type byte
   uint64_t stream_bytes;          // total, SessionEnd included

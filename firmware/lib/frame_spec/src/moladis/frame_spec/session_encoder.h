@@ -21,6 +21,18 @@ class SampleSource {
  public:
   virtual bool rawSample(uint32_t index, RawSample* out) const = 0;
   virtual bool trajectorySample(uint32_t index, TrajectorySample* out) const = 0;
+  // High-g add-on (spec_version 2 headers only): sample `index` below highg.sample_count, and
+  // the time of HighGSamples frame `frame`'s first sample, microseconds after raw sample 0.
+  virtual bool highGSample(uint32_t index, HighGSample* out) const {
+    (void)index;
+    (void)out;
+    return false;
+  }
+  virtual bool highGFrameTime(uint32_t frame, int32_t* t_first_us) const {
+    (void)frame;
+    (void)t_first_us;
+    return false;
+  }
 
  protected:
   ~SampleSource() = default;
@@ -69,12 +81,13 @@ class SessionEncoder {
   FrameError checkShape();
   // Reads from a run of equal sample frames starting at stream position `start`.
   size_t readSampleSection(uint32_t rel, uint8_t* out, size_t len, bool trajectory) const;
+  size_t readHighGSection(uint32_t rel, uint8_t* out, size_t len) const;
   bool sampleBytes(bool trajectory, uint32_t index, uint8_t* out) const;
 
   SessionHeader header_;
   const SampleSource& source_;
   SessionLayout layout_;
-  uint8_t header_frame_[kFrameHeaderBytes + kHeaderBodyBytes];
+  uint8_t header_frame_[kFrameHeaderBytes + kHeaderV2BodyBytes];
   uint8_t chunk_bytes_;
   bool ready_ = false;
   uint32_t stream_bytes_ = 0;

@@ -20,6 +20,9 @@ struct Session {
   SessionHeader header{};
   std::vector<RawSample> raw;
   std::vector<TrajectorySample> trajectory;
+  // High-g add-on (header.hasHighG()): samples, and each HighGSamples frame's t_first_us.
+  std::vector<HighGSample> highg;
+  std::vector<int32_t> highg_frame_t_us;
   SessionEnd end{};
   uint32_t chunk_bytes = 0;
   uint32_t notifications = 0;
@@ -44,7 +47,7 @@ std::string commandJson(const ControlCommand& command);
 // From canonical JSON back to values, as an encoder sees them. Errors: BadField (a key
 // missing or of the wrong JSON type), ValueOutOfRange (anything the wire cannot carry or a
 // decoder would refuse: a number that does not fit its field, an unknown name, spec_version
-// other than 1, raw/trajectory lengths that disagree with the header), UnknownCommand for a
+// other than 1 or 2, raw/trajectory/high-g lengths that disagree with the header), UnknownCommand for a
 // command op. `why` says which. The same codes as the Python encoder (testee-py --encode).
 FrameError sessionFromJson(const Json& json, Session* session, std::string* why);
 FrameError legacyFromJson(const Json& json, LegacyLog* legacy, std::string* why);
