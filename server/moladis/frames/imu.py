@@ -58,7 +58,11 @@ def session_to_imu(session: Session) -> ImuSamples:
     if h.has_mag:
         soft = np.asarray(c.mag_soft_iron_ppm, dtype=np.float64).reshape(3, 3) * 1e-6
         mag_uT = ((raw[:, 7:10] - np.asarray(c.mag_hard_iron)) * (h.mag_scale_pT * 1e-6)) @ soft.T
-    return ImuSamples(time_s=time_s, accel_g=accel_g, gyro_dps=gyro_dps, mag_uT=mag_uT)
+    from .highg import highg_on_imu_times
+
+    # The add-on's samples, rotated into this frame and resampled to these times (SPEC 4.5).
+    highg_g = highg_on_imu_times(session, time_s - time_s[0]) if h.highg is not None else None
+    return ImuSamples(time_s=time_s, accel_g=accel_g, gyro_dps=gyro_dps, mag_uT=mag_uT, highg_g=highg_g)
 
 
 def _counts(values: Any, scale: float, n: int, what: str):
@@ -88,6 +92,7 @@ def capture_log_from_imu(
     odr_mhz: int | None = None,
     raw_per_frame: int | None = None,
     traj_per_frame: int | None = None,
+    highg: dict | None = None,
 ) -> bytes:
     """A canonical capture log of calibrated `samples` (ImuSamples-like), quantised by the sensor.
 
@@ -156,4 +161,11 @@ def capture_log_from_imu(
         traj_stride=traj_stride, calibration=Calibration(),
     )
     session = Session(header=header, raw=raw, trajectory=traj_rows, transport=Transport(chunk, 0))
+    if highg is not None:
+        # {"highg_g": (M, 3) g in the add-on's axes, "time_s": (M,) on this capture's clock, plus
+        # add_highg's keyword arguments}: a spec_version 2 capture.
+        from .highg import add_highg
+
+        opts = dict(highg)
+        add_highg(session, opts.pop("highg_g"), opts.pop("time_s"), imu_t0_s=float(time_s[0]), **opts)
     return encode_capture_log(session)

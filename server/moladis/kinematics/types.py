@@ -34,6 +34,7 @@ class ImuSamples:
     accel_g: np.ndarray  # (N, 3) specific force
     gyro_dps: np.ndarray  # (N, 3)
     mag_uT: np.ndarray | None = None  # (N, 3) or None
+    highg_g: np.ndarray | None = None  # (N, 3) second accelerometer, IMU frame, g
 
     def __post_init__(self) -> None:
         self.time_s = np.asarray(self.time_s, dtype=float)

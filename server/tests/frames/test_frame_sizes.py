@@ -15,7 +15,7 @@ def test_spec_size_table_is_current() -> None:
     sys.modules["measure_sizes"] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     rows, logs, n = module.measure()
-    assert n == 2856 and len(logs) == 10
+    assert n == 2856 and len(logs) == 13
     text = module.table(rows, ["py"], n)
     section = (REPO / "shared" / "frame_spec" / "SPEC.md").read_text().split("<!-- sizes:begin -->")[1]
     for line in text.splitlines()[2:]:

@@ -3,7 +3,7 @@
 
 Run: .venv/bin/python shared/frame_spec/tools/measure_sizes.py [--no-write]
 The capture is moladis.kinematics.simulate_throw (LSM9DS1 +-16 g), with its true trajectory as
-the device's. Each configuration is encoded by the Python codec and, through `--encode` of
+the device's; the v2 rows add a high-g stream over the same 6 s. Each configuration is encoded by the Python codec and, through `--encode` of
 tests/conformance/testee-{ts,cpp} where they exist, by the other two codecs; the script fails if
 any codec writes different bytes or any testee decodes them differently.
 """
@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from moladis.frames import Session, canonical_json, capture_log_from_imu, decode_capture_log
+from moladis.frames.highg import HIGHG_PER_FRAME
 from moladis.frames.testee import answer
 from moladis.kinematics import ImuSamples, simulate_throw
 
@@ -50,12 +51,22 @@ def capture() -> tuple[ImuSamples, np.ndarray]:
     return samples, traj
 
 
-def encode(samples: ImuSamples, traj: np.ndarray, *, mtu: int, stride: int, has_mag: bool) -> bytes:
+def highg_of(samples: ImuSamples, rate_hz: int) -> dict:
+    """A high-g add-on stream over the same 6 s: the IMU's accelerometer interpolated to `rate_hz`
+    (the sizes do not depend on the values: every field has a fixed width)."""
+    t = np.arange(samples.time_s[0], samples.time_s[-1], 1.0 / rate_hz)
+    g = np.column_stack([np.interp(t, samples.time_s, samples.accel_g[:, k]) for k in range(3)])
+    return {"highg_g": g, "time_s": t, "odr_mhz": rate_hz * 1000}
+
+
+def encode(samples: ImuSamples, traj: np.ndarray, *, mtu: int, stride: int, has_mag: bool,
+           highg_hz: int = 0) -> bytes:
+    highg = highg_of(samples, highg_hz) if highg_hz else None
     if not has_mag:
         samples = ImuSamples(time_s=samples.time_s, accel_g=samples.accel_g, gyro_dps=samples.gyro_dps)
     return capture_log_from_imu(samples, mtu=mtu, trajectory=traj[::stride] if stride else None,
                                 traj_stride=stride, raw_per_frame=RAW_PER_FRAME, traj_per_frame=RAW_PER_FRAME,
-                                device_id=bytes.fromhex("c0ffee000001"), start_unix_ms=1765584000000)
+                                device_id=bytes.fromhex("c0ffee000001"), start_unix_ms=1765584000000, highg=highg)
 
 
 def records(log: bytes) -> list[bytes]:
@@ -124,7 +135,8 @@ def table(rows: list[Row], agreeing: list[str], n: int) -> str:
     return (f"Capture: `simulate_throw({SEED})`, LSM9DS1 ±16 g, {n} samples over 6 s; raw_per_frame and "
             f"traj_per_frame {RAW_PER_FRAME} (the firmware's). \"Bytes on air\" is the sum of notification values "
             f"(seq + chunk); a capture log adds 2 bytes per notification. \"Bytes per raw sample\" is bytes on air "
-            f"divided by the raw sample count, so it includes the trajectory and all overhead. v1 rows: encoded "
+            f"divided by the raw (IMU) sample count, so it includes the trajectory, the high-g samples and all "
+            f"overhead. v2 rows: high-g frames of {HIGHG_PER_FRAME} samples, 6 bytes each. v1 and v2 rows: encoded "
             f"byte-identically by {', '.join(codecs[c] for c in agreeing)}.\n\n" + "\n".join(lines))
 
 
@@ -133,10 +145,14 @@ def measure() -> tuple[list[Row], list[bytes], int]:
     samples, traj = capture()
     n = len(samples.time_s)
     configs = [(mtu, stride, has_mag, "v1") for has_mag in (False, True) for mtu in (23, 247) for stride in (1, 4)]
-    configs += [(mtu, 6, True, "v1 (firmware default)") for mtu in (23, 247)]
+    configs = [c + (0,) for c in configs]
+    configs += [(mtu, 6, True, "v1 (firmware default)", 0) for mtu in (23, 247)]
+    # The high-g add-on (spec_version 2, SPEC 4.5): the firmware's ADXL375 rate, and twice it.
+    configs += [(mtu, 6, True, "v2 + ADXL375 at 800 Hz (firmware default with the add-on)", 800) for mtu in (23, 247)]
+    configs += [(247, 6, True, "v2 + ADXL375 at 1600 Hz", 1600)]
     rows, logs = [], []
-    for mtu, stride, has_mag, label in configs:
-        log = encode(samples, traj, mtu=mtu, stride=stride, has_mag=has_mag)
+    for mtu, stride, has_mag, label, highg_hz in configs:
+        log = encode(samples, traj, mtu=mtu, stride=stride, has_mag=has_mag, highg_hz=highg_hz)
         recs = records(log)
         rows.append(Row(label, mtu, stride, has_mag, sum(map(len, recs)), len(recs), len(log), n))
         logs.append(log)
