@@ -52,12 +52,16 @@ struct Decoded : frame_spec::SessionVisitor {
   void onTrajectorySample(uint32_t, const frame_spec::TrajectorySample& s) override {
     traj.push_back(s);
   }
+  void onHighGFrame(uint32_t, int32_t t_first_us) override { highg_t_us.push_back(t_first_us); }
+  void onHighGSample(uint32_t, const frame_spec::HighGSample& s) override { highg.push_back(s); }
   void onEnd(const frame_spec::SessionEnd& e) override { end = e; }
 
   frame_spec::LogDecodeResult result{};
   frame_spec::SessionHeader header{};
   std::vector<frame_spec::RawSample> raw;
   std::vector<frame_spec::TrajectorySample> traj;
+  std::vector<frame_spec::HighGSample> highg;
+  std::vector<int32_t> highg_t_us;
   frame_spec::SessionEnd end{};
 };
 

@@ -10,6 +10,7 @@
 
 #include "moladis/core/ports.h"
 #include "moladis/core/sensor.h"
+#include "moladis/core/highg.h"
 
 namespace moladis {
 namespace fakes {
@@ -50,6 +51,46 @@ class FakeImu final : public core::Imu {
 
  private:
   const core::SensorConfig& sensor_;
+  const FakeClock& clock_;
+};
+
+// The high-g add-on: samples delivered once the clock reaches their time, like a FIFO drained.
+class FakeHighG final : public core::HighGAccel {
+ public:
+  FakeHighG(const core::HighGConfig& config, const FakeClock& clock) : config_(config), clock_(clock) {}
+
+  bool read(core::HighGReading* out) override {
+    if (queue.empty()) return false;
+    const uint64_t now_us = static_cast<uint64_t>(clock_.now_ms) * 1000u;
+    if (static_cast<uint64_t>(queue.front().timestamp_us) > now_us) return false;
+    *out = queue.front();
+    queue.pop_front();
+    return true;
+  }
+  const core::HighGConfig& config() const override { return config_; }
+
+  // The IMU's accelerometer as the add-on would see it (same axes), unclipped, at its own rate:
+  // `true_g(t_s, axis)` in g, counts of its scale, from `start_us` for `seconds`.
+  template <typename F>
+  void replay(F true_g, uint32_t start_us, double seconds) {
+    const double period_us = 1e9 / config_.odr_mhz;
+    const double g_per_count = config_.scale_ng * 1e-9;
+    for (uint32_t i = 0; i * period_us < seconds * 1e6; ++i) {
+      core::HighGReading r = {};
+      r.timestamp_us = start_us + static_cast<uint32_t>(i * period_us + 0.5);
+      for (int k = 0; k < 3; ++k) {
+        double c = true_g(i * period_us * 1e-6, k) / g_per_count;
+        c = c > 32767 ? 32767 : (c < -32768 ? -32768 : c);
+        r.accel[k] = static_cast<int16_t>(c < 0 ? c - 0.5 : c + 0.5);
+      }
+      queue.push_back(r);
+    }
+  }
+
+  std::deque<core::HighGReading> queue;
+
+ private:
+  const core::HighGConfig& config_;
   const FakeClock& clock_;
 };
 

@@ -4,7 +4,8 @@ namespace moladis {
 namespace core {
 
 static_assert(sizeof(PackedSample) == 20, "a stored sample is the wire's 20 bytes");
-static_assert(sizeof(CaptureSlot) <= 65536, "one capture must fit the 64 KB budget");
+static_assert(sizeof(CaptureSlot) - sizeof(HighGWindow) <= 65536, "one capture must fit the 64 KB budget");
+static_assert(sizeof(HighGWindow) <= 5800, "the high-g window of a slot: 960 samples of 6 B and its frame times");
 static_assert(kCaptureSlots >= 2, "SPEC 6: the device holds at least two captures");
 static_assert((kCaptureSamples + kRawPerFrame - 1) / kRawPerFrame >= 1, "raw frames");
 
@@ -26,6 +27,14 @@ bool CaptureSlot::trajectorySample(uint32_t index, frame_spec::TrajectorySample*
   return true;
 }
 
+bool CaptureSlot::highGSample(uint32_t index, frame_spec::HighGSample* out) const {
+  return header.hasHighG() && highg.sample(index, out);
+}
+
+bool CaptureSlot::highGFrameTime(uint32_t frame, int32_t* t_first_us) const {
+  return header.hasHighG() && highg.frameTime(frame, t_first_us);
+}
+
 CaptureSlot* CaptureStore::beginCapture() {
   for (CaptureSlot& s : slots_) {
     if (s.state == SlotState::Free) {
@@ -37,6 +46,7 @@ CaptureSlot* CaptureStore::beginCapture() {
       s.crc32 = 0;
       s.transfer_chunk_bytes = 0;
       s.summary = CaptureSummary{};
+      s.highg.reset();
       return &s;
     }
   }

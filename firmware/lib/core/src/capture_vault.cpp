@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "moladis/frame_spec/crc32.h"
+#include "moladis/frame_spec/session_encoder.h"
 
 namespace moladis {
 namespace core {
@@ -180,6 +181,15 @@ bool vaultLoad(CaptureVault& vault, uint8_t index, CaptureSlot* slot) {
   slot->crc32 = fixed.crc32;
   slot->summary = fixed.summary;
   slot->transfer_chunk_bytes = 0;  // a new connection starts the transfer afresh
+  slot->highg.reset();
+  if (slot->header.hasHighG()) {
+    // The flash region (64 KB a slot) holds the IMU part only: after a reset a dual capture is
+    // sent as the v1 capture it contains, so its CRC (what the ACK must repeat) is recomputed.
+    slot->header.spec_version = frame_spec::kSpecVersion;
+    frame_spec::SessionEncoder hasher(slot->header, *slot, frame_spec::kChunkBytesMax);
+    if (!hasher.begin().ok()) return false;
+    slot->crc32 = hasher.crc32();
+  }
   return true;
 }
 

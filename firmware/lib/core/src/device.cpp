@@ -65,6 +65,7 @@ void Device::poll() {
       ImuReading discard;
       for (int i = 0; i < 32 && imu_.read(&discard); ++i) {
       }
+      drainHighG(nullptr);
       break;
     }
   }
@@ -77,6 +78,7 @@ void Device::pollStabilising(uint32_t now_ms) {
   ImuReading discard;
   while (imu_.read(&discard)) {
   }
+  drainHighG(nullptr);
   const uint32_t elapsed = now_ms - phase_start_ms_;
   const uint32_t lead = settings_.stabilise_ms > kStartVibrationLeadMs ? kStartVibrationLeadMs : 0;
   if (!start_vibrated_ && elapsed + lead >= settings_.stabilise_ms) {
@@ -96,6 +98,7 @@ void Device::pollCapturing(uint32_t now_ms) {
     PackedSample& s = slot.raw[slot.sample_count];
     if (slot.sample_count == 0) {
       s.dt_us = 0;
+      imu_t0_us_ = r.timestamp_us;
       slot.header.start_uptime_ms = now_ms;
       slot.header.start_unix_ms = time_known_ ? unix_ms_at_uptime_zero_ + now_ms : 0;
     } else {
@@ -109,11 +112,31 @@ void Device::pollCapturing(uint32_t now_ms) {
       s.gyro[i] = r.gyro[i];
       s.mag[i] = imu_.config().has_mag ? r.mag[i] : 0;
     }
+    if (highg_ != nullptr) {
+      const int16_t clip = imu_.config().accel_clip_counts;
+      for (int i = 0; i < 3; ++i) {
+        if (r.accel[i] >= clip || r.accel[i] <= -clip) {
+          slot.highg.noteImuClip(r.timestamp_us);
+          break;
+        }
+      }
+    }
     ++slot.sample_count;
   }
+  // Same loop, after the IMU: its FIFO holds what came in meanwhile, each sample with its time.
+  drainHighG(slot.sample_count > 0 ? &slot : nullptr);
   if (slot.sample_count >= kCaptureSamples ||
       now_ms - phase_start_ms_ >= settings_.capture_timeout_ms) {
     finishCapture(now_ms);
+  }
+}
+
+void Device::drainHighG(CaptureSlot* slot) {
+  if (highg_ == nullptr) return;
+  HighGReading r;
+  // Bounded: 64 samples is 80 ms at 800 Hz, more than one loop pass ever waits.
+  for (int i = 0; i < 64 && highg_->read(&r); ++i) {
+    if (slot != nullptr) slot->highg.push(r, imu_t0_us_);
   }
 }
 
@@ -135,6 +158,19 @@ void Device::pollProcessing() {
   CaptureSlot& slot = *filling_;
   frame_spec::SessionHeader& h = slot.header;
   h.sample_count = slot.sample_count;
+  if (highg_ != nullptr && slot.highg.count() > 0) {
+    // spec_version 2 only when the add-on delivered samples (SPEC 4.5): without it, v1 as before.
+    const HighGConfig& g = highg_->config();
+    h.spec_version = frame_spec::kSpecVersionHighG;
+    h.highg.part = static_cast<uint8_t>(g.part);
+    h.highg.per_frame = kHighGPerFrame;
+    h.highg.range_g = g.range_g;
+    h.highg.scale_ng = g.scale_ng;
+    h.highg.odr_mhz = g.odr_mhz;
+    h.highg.sample_count = slot.highg.count();
+    // Mounted beside the Nano with the axes parallel (firmware/README.md): identity.
+    for (int i = 0; i < 9; ++i) h.highg.rotation_ppm[i] = (i % 4 == 0) ? 1000000 : 0;
+  }
   pipelineRun(slot, scratch_);
   // The CRC is known from now on, so an ACK is checked even when the capture was received in
   // an earlier connection than the one the ACK arrives on.

@@ -6,7 +6,8 @@
 //               + header and bookkeeping                                              ~   220 B
 //               = 64,004 B per slot, within the 64 KB (65,536 B) target
 //                 (the thesis held one capture as floats: 120,000 B).
-//   two slots (kCaptureSlots) = 128,008 B; the pipeline's scratch adds 38,624 B (pipeline.h;
+//   + with the high-g add-on's window (highg.h): 960 x 6 B + 4 frame times + counters = 5,792 B
+//   two slots (kCaptureSlots) = 128,008 B (+ 11,584 B of high-g windows, always reserved); the pipeline's scratch adds 38,624 B (pipeline.h;
 //   the cross-build's symbol size).
 // The numbers are checked by static_asserts in capture_store.cpp and printed by the
 // cross-build (firmware/cross/build.sh) from the linked image.
@@ -15,6 +16,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "moladis/core/highg.h"
 #include "moladis/frame_spec/session.h"
 #include "moladis/frame_spec/session_encoder.h"
 
@@ -55,6 +57,8 @@ class CaptureSlot final : public frame_spec::SampleSource {
  public:
   bool rawSample(uint32_t index, frame_spec::RawSample* out) const override;
   bool trajectorySample(uint32_t index, frame_spec::TrajectorySample* out) const override;
+  bool highGSample(uint32_t index, frame_spec::HighGSample* out) const override;
+  bool highGFrameTime(uint32_t frame, int32_t* t_first_us) const override;
 
   SlotState state = SlotState::Free;
   uint32_t order = 0;             // larger = newer; the oldest held capture is sent first
@@ -67,6 +71,7 @@ class CaptureSlot final : public frame_spec::SampleSource {
   CaptureSummary summary = {};
   PackedSample raw[kCaptureSamples];
   frame_spec::TrajectorySample traj[kTrajSamples];
+  HighGWindow highg;              // the add-on's samples; on the wire only in a spec_version 2 header
 };
 
 class CaptureStore {

@@ -10,6 +10,7 @@
 #include "moladis/core/calibration.h"
 #include "moladis/core/capture_store.h"
 #include "moladis/core/capture_vault.h"
+#include "moladis/core/highg.h"
 #include "moladis/core/pipeline.h"
 #include "moladis/core/ports.h"
 #include "moladis/core/vibration.h"
@@ -72,6 +73,8 @@ class Device {
   // ACK clears it, and restoreFromVault() (at boot, before the first poll) holds again what a
   // reset or power loss left there. Without a vault, captures live in RAM only.
   void attachVault(CaptureVault* vault) { vault_ = vault; }
+  // The high-g add-on found at boot (highg.h); nullptr (the default) is single-IMU mode, unchanged.
+  void attachHighG(HighGAccel* highg) { highg_ = highg; }
   // Returns how many captures came back; capture ids continue after the largest.
   uint8_t restoreFromVault();
   // Vault writes or clears that failed (the capture is still held in RAM).
@@ -139,12 +142,15 @@ class Device {
   void pollCapturing(uint32_t now_ms);
   void pollProcessing();
   void pollTransfer();
+  void drainHighG(CaptureSlot* slot);  // into the slot's window, or discarded when slot is nullptr
   void finishCapture(uint32_t now_ms);
   void settle();                  // Ready when captures are held, else Idle
   void publishIfChanged();
   void updateDisplay(uint32_t now_ms);
 
   Imu& imu_;
+  HighGAccel* highg_ = nullptr;
+  uint32_t imu_t0_us_ = 0;        // timestamp of the filling capture's raw sample 0
   BleLink& link_;
   Clock& clock_;
   Display& display_;

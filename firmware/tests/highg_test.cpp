@@ -1,0 +1,165 @@
+// The high-g add-on in the core: detection at boot, the window a capture keeps, and a dual
+// capture from the sampling loop to a spec_version 2 stream the device codec decodes.
+#include "moladis/core/highg.h"
+
+#include <gtest/gtest.h>
+#include <math.h>
+
+#include <map>
+#include <utility>
+
+#include "moladis/core/device.h"
+#include "test_support.h"
+
+namespace moladis {
+namespace {
+
+using core::HighGKind;
+
+class FakeBus final : public core::RegisterReader {
+ public:
+  std::map<std::pair<uint8_t, uint8_t>, uint8_t> regs;
+  bool readRegister(uint8_t address, uint8_t reg, uint8_t* value) override {
+    auto it = regs.find({address, reg});
+    if (it == regs.end()) return false;
+    *value = it->second;
+    return true;
+  }
+};
+
+TEST(HighGDetect, Adxl375AtEitherAddress) {
+  for (uint8_t address : {0x53, 0x1D}) {
+    FakeBus bus;
+    bus.regs[{address, 0x00}] = 0xE5;
+    const core::HighGDetection d = core::detectHighG(bus);
+    EXPECT_EQ(d.kind, HighGKind::Adxl375);
+    EXPECT_EQ(d.address, address);
+  }
+}
+
+TEST(HighGDetect, H3lis331dlAtEitherAddress) {
+  for (uint8_t address : {0x18, 0x19}) {
+    FakeBus bus;
+    bus.regs[{address, 0x0F}] = 0x32;
+    const core::HighGDetection d = core::detectHighG(bus);
+    EXPECT_EQ(d.kind, HighGKind::H3lis331dl);
+    EXPECT_EQ(d.address, address);
+    EXPECT_STREQ(core::highGKindName(d.kind), "H3LIS331DL");
+  }
+}
+
+TEST(HighGDetect, AbsentOrOtherPartsAreNone) {
+  FakeBus empty;
+  EXPECT_EQ(core::detectHighG(empty).kind, HighGKind::None);
+  FakeBus others;
+  others.regs[{0x53, 0x00}] = 0xE6;  // ADXL345 class id, not the ADXL375
+  others.regs[{0x19, 0x0F}] = 0x33;  // LIS3DH/LSM303 accelerometer
+  EXPECT_EQ(core::detectHighG(others).kind, HighGKind::None);
+  EXPECT_EQ(core::highGConfigFor(HighGKind::None), nullptr);
+  EXPECT_STREQ(core::highGKindName(HighGKind::None), "none");
+}
+
+core::HighGReading at(uint32_t t_us, int16_t x) { return core::HighGReading{t_us, {x, 0, 0}}; }
+
+TEST(HighGWindow, KeepsTheLastFourFramesWithTheirTimes) {
+  std::unique_ptr<core::HighGWindow> w(new core::HighGWindow());
+  w->reset();
+  for (uint32_t i = 0; i < 1000; ++i) w->push(at(5000 + i * 1250, static_cast<int16_t>(i)), 5000);
+  // 1000 samples = frames 0..4 (the last holds 40): frame 0 was overwritten, 1..4 remain.
+  EXPECT_EQ(w->frames(), 4u);
+  EXPECT_EQ(w->count(), 760u);
+  frame_spec::HighGSample s;
+  ASSERT_TRUE(w->sample(0, &s));
+  EXPECT_EQ(s.accel[0], 240);
+  ASSERT_TRUE(w->sample(759, &s));
+  EXPECT_EQ(s.accel[0], 999);
+  EXPECT_FALSE(w->sample(760, &s));
+  int32_t t = 0;
+  ASSERT_TRUE(w->frameTime(0, &t));
+  EXPECT_EQ(t, 240 * 1250);
+  ASSERT_TRUE(w->frameTime(3, &t));
+  EXPECT_EQ(t, 960 * 1250);
+  EXPECT_FALSE(w->frameTime(4, &t));
+}
+
+TEST(HighGWindow, StopsThreeTenthsOfASecondAfterTheLastImuClip) {
+  std::unique_ptr<core::HighGWindow> w(new core::HighGWindow());
+  w->reset();
+  for (uint32_t i = 0; i < 4000; ++i) {
+    const uint32_t t = i * 1250;
+    if (i >= 1600 && i < 1900) w->noteImuClip(t);  // clipped from 2.0 s to 2.375 s
+    w->push(at(t, static_cast<int16_t>(i)), 0);
+  }
+  EXPECT_TRUE(w->frozen());
+  // Last clip at sample 1899 (2.37375 s); samples up to 0.3 s later are kept: 1899 + 240 = 2139.
+  frame_spec::HighGSample last;
+  ASSERT_TRUE(w->sample(w->count() - 1, &last));
+  EXPECT_EQ(last.accel[0], 2139);
+  frame_spec::HighGSample first;
+  ASSERT_TRUE(w->sample(0, &first));
+  EXPECT_LT(first.accel[0], 1600);  // the clipped span is inside the window, with a margin before it
+}
+
+// A throw whose centripetal acceleration reaches about 64 g (1600 dps, 0.8 m): the IMU (+-16 g, clips near 20 g) clips,
+// the add-on does not.
+double trueAccelG(double t_s, int axis) {
+  const double w_dps = (t_s > 1.0 && t_s < 2.0) ? 1600.0 * sin(M_PI * (t_s - 1.0)) : 0.0;
+  const double w = w_dps * M_PI / 180.0;
+  if (axis == 0) return -w * w * 0.8 / 9.80665;
+  return axis == 2 ? 1.0 : 0.0;
+}
+
+TEST(HighGDevice, DualCaptureIsSentAsSpecVersion2WithTheClippedSpanInside) {
+  fakes::DeviceRig rig{core::kLsm9ds1_16g};
+  fakes::FakeHighG highg(core::kAdxl375_800Hz, rig.clock);
+  rig.device.attachHighG(&highg);
+  std::vector<core::ImuReading> readings = testing::syntheticThrow(core::kLsm9ds1_16g, core::kCaptureSamples, 1600.0f);
+  rig.device.pressLeft();
+  while (rig.device.state() == core::DeviceState::Stabilising) rig.advance(10);
+  const uint32_t start_us = rig.clock.now_ms * 1000u;
+  rig.imu.replay(readings, start_us);
+  highg.replay(trueAccelG, start_us, 6.0);
+  while (rig.device.state() == core::DeviceState::Capturing || rig.device.state() == core::DeviceState::Processing) {
+    rig.advance(10);
+  }
+  ASSERT_EQ(rig.device.state(), core::DeviceState::Ready);
+  rig.connect(247);
+  ASSERT_EQ(rig.startTransfer(0xFFFF), core::CommandResult::Ok);
+  rig.drain();
+  const auto d = testing::decodeLog(testing::logOf(rig.ble.notifications));
+  ASSERT_TRUE(d->result.error.ok()) << testing::errorName(d->result);
+  EXPECT_EQ(d->header.spec_version, frame_spec::kSpecVersionHighG);
+  EXPECT_EQ(d->header.highg.part, static_cast<uint8_t>(frame_spec::HighGPart::Adxl375));
+  EXPECT_EQ(d->header.highg.odr_mhz, 800000u);
+  EXPECT_EQ(d->header.highg.rotation_ppm[0], 1000000);
+  ASSERT_GT(d->highg.size(), 700u);
+  ASSERT_EQ(d->highg_t_us.size(), (d->highg.size() + 239) / 240);
+  // The window's samples are the add-on's, at the times the frames say: peak near 40 g inside.
+  double peak_g = 0;
+  for (size_t i = 0; i < d->highg.size(); ++i) {
+    const double t_s = (d->highg_t_us[i / 240] + (i % 240) * 1250.0) * 1e-6;
+    const double g = d->highg[i].accel[0] * 0.049;
+    EXPECT_NEAR(g, trueAccelG(t_s, 0), 0.2) << "sample " << i;
+    if (-g > peak_g) peak_g = -g;
+  }
+  EXPECT_GT(peak_g, 39.0);
+  // The v1 part is untouched: the IMU's 2856 samples, clipped where the add-on is not.
+  EXPECT_EQ(d->raw.size(), core::kCaptureSamples);
+  // The ACK must carry this stream's CRC.
+  EXPECT_EQ(rig.ack(d->header.capture_id, d->end.crc32), core::CommandResult::Ok);
+}
+
+TEST(HighGDevice, WithoutTheAddOnTheCaptureStaysVersion1) {
+  fakes::DeviceRig rig{core::kLsm9ds1_16g};
+  rig.capture(testing::syntheticThrow(core::kLsm9ds1_16g));
+  rig.connect(247);
+  ASSERT_EQ(rig.startTransfer(0xFFFF), core::CommandResult::Ok);
+  rig.drain();
+  const auto d = testing::decodeLog(testing::logOf(rig.ble.notifications));
+  ASSERT_TRUE(d->result.error.ok()) << testing::errorName(d->result);
+  EXPECT_EQ(d->header.spec_version, frame_spec::kSpecVersion);
+  EXPECT_TRUE(d->highg.empty());
+}
+
+}  // namespace
+}  // namespace moladis
