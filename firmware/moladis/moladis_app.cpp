@@ -15,6 +15,7 @@
 #include "device_calibration.h"
 #include "flash_vault.h"
 #include "imu_bmi270.h"
+#include "highg_i2c.h"
 #include "imu_lsm9ds1.h"
 #include "moladis/core/device.h"
 #include "moladis/core/imu_detect.h"
@@ -63,6 +64,9 @@ class WireRegisterReader final : public core::RegisterReader {
 Lsm9ds1Imu lsm9ds1(Wire1);
 Bmi270Imu bmi270(Wire1);
 core::Imu* imu = nullptr;
+// The optional high-g add-on on the external bus, shared with the OLED.
+HighGI2c highg(Wire);
+core::HighGDetection highg_found = {core::HighGKind::None, 0};
 core::ImuKind imu_kind = core::ImuKind::None;
 
 // All large buffers are static: 128 KB of captures, 39 KB of pipeline scratch (see
@@ -172,6 +176,21 @@ void setup() {
   } else {
     Serial.println("flash vault unavailable: held captures live in RAM only");
   }
+  // The add-on, if one answers on Wire: absent means single-IMU mode, exactly as before.
+  {
+    WireRegisterReader external(Wire);
+    highg_found = core::detectHighG(external);
+  }
+  Serial.print("high-g add-on: ");
+  Serial.print(core::highGKindName(highg_found.kind));
+  if (highg_found.kind != core::HighGKind::None) {
+    if (highg.begin(highg_found)) {
+      device->attachHighG(&highg);
+    } else {
+      Serial.print(" (found, but its set-up failed: not used)");
+    }
+  }
+  Serial.println();
   link.attach(device);
   device->setBatteryPercent(readBatteryPercent());
   mbed::Watchdog::get_instance().start(kWatchdogTimeoutMs);

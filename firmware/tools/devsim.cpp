@@ -2,7 +2,11 @@
 //
 //   moladis-devsim CAPTURE.csv --mtu 247 --out CAPTURE.log [--drop 5,17] [--dup 3]
 //       [--sensor lsm9ds1_16g] [--capture-id N] [--unix-ms N] [--resend-dropped]
-//       [--notifications-out NOTIFICATIONS.json]
+//       [--notifications-out NOTIFICATIONS.json] [--highg adxl375|h3lis331dl]
+//
+// --highg: a high-g add-on beside the IMU (SPEC 4.5): it sees the CSV's own accelerometer
+// columns (the true specific force, which the IMU's counts saturate), interpolated to the
+// part's rate, and the capture goes out as spec_version 2.
 //
 // The CSV (time_s,ax_g,...,gz_dps[,mx_uT,my_uT,mz_uT], calibrated units, as `moladis
 // simulate` writes it) is turned into the sensor's int16 counts, replayed through a fake IMU
@@ -46,13 +50,14 @@ struct Options {
   bool have_unix_ms = false;
   uint64_t unix_ms = 0;
   bool resend_dropped = false;
+  std::string highg;              // "" = no add-on
 };
 
 void usage(FILE* f) {
   fprintf(f,
           "usage: moladis-devsim CAPTURE.csv --mtu 247 --out CAPTURE.log [--drop 5,17] [--dup 3]\n"
           "       [--sensor lsm9ds1_16g|lsm9ds1_8g|bmi270] [--capture-id N] [--unix-ms N]\n"
-          "       [--resend-dropped] [--notifications-out FILE.json]\n");
+          "       [--resend-dropped] [--notifications-out FILE.json] [--highg adxl375|h3lis331dl]\n");
 }
 
 bool parseUnsigned(const char* text, uint64_t max, uint64_t* out) {
@@ -132,6 +137,13 @@ bool parseArgs(int argc, char** argv, Options* o) {
       }
       o->have_unix_ms = true;
       o->unix_ms = v;
+    } else if (a == "--highg") {
+      const char* t = value("--highg");
+      if (t == nullptr || (strcmp(t, "adxl375") != 0 && strcmp(t, "h3lis331dl") != 0)) {
+        fprintf(stderr, "moladis-devsim: --highg: expected adxl375 or h3lis331dl, got '%s'\n", t ? t : "");
+        return false;
+      }
+      o->highg = t;
     } else if (a == "--resend-dropped") {
       o->resend_dropped = true;
     } else if (a == "-h" || a == "--help") {
@@ -222,7 +234,35 @@ int main(int argc, char** argv) {
   rig.device.setNextCaptureId(opt.capture_id);
   rig.device.setBatteryPercent(87);
   if (opt.have_unix_ms) rig.setTime(opt.unix_ms);
-  rig.capture(readings);
+  const core::HighGConfig& highg_config =
+      opt.highg == "h3lis331dl" ? core::kH3lis331dl_400g : core::kAdxl375_800Hz;
+  fakes::FakeHighG highg(highg_config, rig.clock);
+  if (opt.highg.empty()) {
+    rig.capture(readings);
+  } else {
+    rig.device.attachHighG(&highg);
+    rig.device.pressLeft();
+    while (rig.device.state() == DeviceState::Stabilising) rig.advance(10);
+    const uint32_t start_us = rig.clock.now_ms * 1000u;
+    rig.imu.replay(readings, start_us);
+    const size_t n = csv.rows();
+    const double t0 = n ? csv.time_s[0] : 0.0;
+    const double seconds = n ? csv.time_s[n - 1] - t0 : 0.0;
+    size_t j = 0;
+    highg.replay(
+        [&](double t_s, int axis) {
+          // Linear interpolation of the CSV's accelerometer (columns 0..2) at t0 + t_s.
+          const double t = t0 + t_s;
+          while (j + 1 < n && csv.time_s[j + 1] < t) ++j;
+          if (j + 1 >= n) return csv.values[j * csv.columns() + axis];
+          const double f = (t - csv.time_s[j]) / (csv.time_s[j + 1] - csv.time_s[j]);
+          return csv.values[j * csv.columns() + axis] * (1 - f) + csv.values[(j + 1) * csv.columns() + axis] * f;
+        },
+        start_us, seconds);
+    while (rig.device.state() == DeviceState::Capturing || rig.device.state() == DeviceState::Processing) {
+      rig.advance(10);
+    }
+  }
   if (rig.device.state() != DeviceState::Ready) {
     fprintf(stderr, "moladis-devsim: the device did not finish the capture (state %s)\n",
             frame_spec::deviceStateName(static_cast<uint8_t>(rig.device.state())));
@@ -323,6 +363,13 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Only with --highg, so the single-IMU output stays exactly as before.
+  const std::string highg_json =
+      opt.highg.empty() ? std::string()
+                        : ",\"highg\":\"" + std::string(core::highGKindName(highg_config.kind)) +
+                              "\",\"highg_samples\":" +
+                              std::to_string(slot->header.hasHighG() ? slot->header.highg.sample_count : 0) +
+                              ",\"spec_version\":" + std::to_string(slot->header.spec_version);
   const core::CaptureSummary& sum = slot->summary;
   const char* flag_names[8];
   const uint32_t nflags = core::pipelineFlagNames(sum.flags, flag_names, 8);
@@ -338,12 +385,12 @@ int main(int argc, char** argv) {
          "\"dropped\":%s,\"duplicated\":%s,\"flags\":%s,\"log_bytes\":%zu,\"log_records\":%u,"
          "\"mtu\":%u,\"notifications\":%u,\"peak_speed_mps\":%.4f,\"peak_time_s\":%.6f,"
          "\"release_height_m\":%.4f,\"resent\":%u,\"samples\":%u,\"saturated_values\":%u,"
-         "\"sensor\":\"%s\",\"status_hex\":\"%s\",\"stream_bytes\":%u,\"traj_samples\":%u}\n",
+         "\"sensor\":\"%s\",\"status_hex\":\"%s\",\"stream_bytes\":%u,\"traj_samples\":%u%s}\n",
          static_cast<unsigned long long>(value_bytes), slot->header.capture_id,
          encoder->chunkBytes(), static_cast<double>(sum.clipped_ms), encoder->crc32(),
          dropped.c_str(), duplicated.c_str(), flags.c_str(), log.size(), records, opt.mtu, count,
          static_cast<double>(sum.peak_speed_mps), static_cast<double>(sum.peak_time_s),
          static_cast<double>(sum.release_height_m), resent, slot->sample_count, saturated,
-         sensor.name, status_hex.c_str(), encoder->streamBytes(), slot->traj_count);
+         sensor.name, status_hex.c_str(), encoder->streamBytes(), slot->traj_count, highg_json.c_str());
   return 0;
 }
