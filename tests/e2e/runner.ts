@@ -7,6 +7,7 @@ import { ARTIFACTS } from "./lib/browser";
 import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { deliverySpecs } from "./delivery-specs";
+import { highgSpecs } from "./highg-specs";
 import { onceSpecs, seed, specs } from "./specs";
 
 // Comma-separated substrings of test names, for working on a few tests.
@@ -24,7 +25,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     const world = await seed(server);
     world.tag = kind;
     world.measurements = measurements;
-    const tests = [...specs(world), ...(withOnce ? [...onceSpecs(world), ...deliverySpecs(world)] : [])];
+    const tests = [...specs(world), ...(withOnce ? [...onceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world)] : [])];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;
       const ok = await runTest(name, fn);

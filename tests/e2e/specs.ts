@@ -49,7 +49,7 @@ interface ThrowDetail {
   capture_id: number;
 }
 
-const MIN_PATH_PIXELS = 400;
+export const MIN_PATH_PIXELS = 400;
 const PHONE = { width: 390, height: 844 }; // athletes look at their history on a phone
 
 export async function seed(server: MoladisServer): Promise<World> {
@@ -85,7 +85,7 @@ function assertNoErrors(session: Session): void {
   expect(session.errors.length === 0, `console or page errors:\n${session.errors.join("\n")}`);
 }
 
-async function withBrowser(
+export async function withBrowser(
   name: string,
   fn: (s: Session) => Promise<void>,
   options: { allowErrors?: (e: string) => boolean; viewport?: { width: number; height: number } } = {},
@@ -104,7 +104,7 @@ async function withBrowser(
 }
 
 /** Capture page: connect to the fake device, start a capture, wait until the throw is drawn. */
-async function captureWithDevice(page: Page, w: World, capture: DevsimCapture, fake: FakeOptions = {}): Promise<void> {
+export async function captureWithDevice(page: Page, w: World, capture: DevsimCapture, fake: FakeOptions = {}): Promise<void> {
   await installFakeBluetooth(page.context(), capture, fake);
   await page.goto(`${w.server.base}/capture`);
   await page.click("[data-role=connect]");
@@ -120,7 +120,7 @@ async function transferDone(page: Page): Promise<void> {
   await waitFor("the transfer done (stored and acknowledged)", async () => (await page.textContent("[data-role=phase]")) === "done", 30_000);
 }
 
-async function saveThrow(page: Page, athleteName: string, distance: string, notes: string): Promise<string> {
+export async function saveThrow(page: Page, athleteName: string, distance: string, notes: string): Promise<string> {
   await page.selectOption("select[name=athlete]", { label: athleteName });
   await page.fill("input[name=implement]", "2");
   await page.fill("input[name=distance]", distance);
@@ -132,11 +132,11 @@ async function saveThrow(page: Page, athleteName: string, distance: string, note
   return id;
 }
 
-async function fakeLog(page: Page): Promise<{ commands: Record<string, number | string>[]; sent: number[]; failedConnects: number; connects: number; disconnects: number; requestDeviceOptions: { filters: { services?: string[]; name?: string }[] } }> {
+export async function fakeLog(page: Page): Promise<{ commands: Record<string, number | string>[]; sent: number[]; failedConnects: number; connects: number; disconnects: number; requestDeviceOptions: { filters: { services?: string[]; name?: string }[] } }> {
   return page.evaluate(() => (window as unknown as { __fakeBle: never }).__fakeBle);
 }
 
-function checkAck(log: Awaited<ReturnType<typeof fakeLog>>, capture: DevsimCapture): void {
+export function checkAck(log: Awaited<ReturnType<typeof fakeLog>>, capture: DevsimCapture): void {
   const acks = log.commands.filter((c) => c.op === "ack");
   expectEqual(acks.length, 1, "ACK commands");
   const ack = acks[0]!;
@@ -147,7 +147,7 @@ function checkAck(log: Awaited<ReturnType<typeof fakeLog>>, capture: DevsimCaptu
   expectEqual(distinct, capture.summary.notifications, "distinct notifications sent before the ACK");
 }
 
-async function uploadedOnce(w: World, id: string, athleteId: number): Promise<ThrowDetail> {
+export async function uploadedOnce(w: World, id: string, athleteId: number): Promise<ThrowDetail> {
   const detail = await w.coachApi.get<ThrowDetail>(`/api/throws/${id}`);
   const list = await w.coachApi.get<{ id: string }[]>(`/api/throws?athlete_id=${athleteId}&limit=1000`);
   expectEqual(list.filter((t) => t.id === id).length, 1, `copies of throw ${id} on the server`);

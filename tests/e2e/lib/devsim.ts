@@ -15,7 +15,7 @@ export interface DevsimCapture {
   /** Every notification of the transfer, by seq, as hex. */
   notifications: string[];
   /** devsim's own summary line (peak_speed_mps, crc32, capture_id, ...). */
-  summary: { capture_id: number; crc32: number; peak_speed_mps: number; notifications: number; samples: number; mtu: number; dropped: number[]; duplicated: number[] };
+  summary: { capture_id: number; crc32: number; peak_speed_mps: number; notifications: number; samples: number; mtu: number; dropped: number[]; duplicated: number[]; highg?: string; highg_samples?: number; spec_version?: number };
 }
 
 const work = mkdtempSync(join(tmpdir(), "moladis-e2e-devsim-"));
@@ -30,14 +30,15 @@ function captureCsv(seed: number): string {
   return path;
 }
 
-export function devsim(seed: number, options: { drop?: number[]; dup?: number[]; captureId?: number } = {}): DevsimCapture {
+export function devsim(seed: number, options: { drop?: number[]; dup?: number[]; captureId?: number; highg?: "adxl375" | "h3lis331dl" } = {}): DevsimCapture {
   if (!existsSync(DEVSIM)) throw new Error(`device simulator missing: expected ${DEVSIM} (build it: make firmware)`);
-  const tag = `${seed}-${(options.drop ?? []).join("_")}-${(options.dup ?? []).join("_")}-${options.captureId ?? 1}`;
+  const tag = `${seed}-${(options.drop ?? []).join("_")}-${(options.dup ?? []).join("_")}-${options.captureId ?? 1}-${options.highg ?? "imu"}`;
   const log = join(work, `capture-${tag}.log`);
   const notes = join(work, `notifications-${tag}.json`);
   const args = [captureCsv(seed), "--mtu", "247", "--capture-id", String(options.captureId ?? 1), "--out", log, "--notifications-out", notes];
   if (options.drop?.length) args.push("--drop", options.drop.join(","));
   if (options.dup?.length) args.push("--dup", options.dup.join(","));
+  if (options.highg) args.push("--highg", options.highg);
   const stdout = execFileSync(DEVSIM, args, { encoding: "utf8" });
   return {
     log: new Uint8Array(readFileSync(log)),
