@@ -1,4 +1,4 @@
-"""MOLADIS frame spec v1 codec (shared/frame_spec/SPEC.md): encoder, decoder, capture-log reassembler.
+"""MOLADIS frame spec codec, v1 and v2 (the high-g add-on) (shared/frame_spec/SPEC.md): encoder, decoder, capture-log reassembler.
 
 Pure Python; numpy only in the unit-conversion helpers of `imu`.
 """
@@ -11,6 +11,7 @@ from .legacy import decode_legacy_frame, decode_legacy_log, encode_legacy_frame,
 from .model import (
     Calibration,
     Command,
+    HighGHeader,
     LegacySession,
     Session,
     SessionEnd,
@@ -21,7 +22,7 @@ from .model import (
 from .stream import chunk_bytes_for_mtu, crc32, decode_capture_log, encode_capture_log, encode_stream
 
 __all__ = [
-    "ERROR_CODES", "SENSOR_SCALES", "Calibration", "Command", "FrameError", "LegacySession", "Session",
+    "ERROR_CODES", "SENSOR_SCALES", "Calibration", "Command", "FrameError", "HighGHeader", "LegacySession", "Session",
     "SessionEnd", "SessionHeader", "Status", "Transport", "canonical_json", "capture_log_from_imu",
     "chunk_bytes_for_mtu", "crc32", "decode_capture_log", "decode_command", "decode_legacy_frame",
     "decode_legacy_log", "decode_status", "encode_capture_log", "encode_command", "encode_legacy_frame",
