@@ -8,6 +8,7 @@
 #include <map>
 #include <utility>
 
+#include "fake_flash_vault.h"
 #include "moladis/core/device.h"
 #include "test_support.h"
 
@@ -109,9 +110,7 @@ double trueAccelG(double t_s, int axis) {
   return axis == 2 ? 1.0 : 0.0;
 }
 
-TEST(HighGDevice, DualCaptureIsSentAsSpecVersion2WithTheClippedSpanInside) {
-  fakes::DeviceRig rig{core::kLsm9ds1_16g};
-  fakes::FakeHighG highg(core::kAdxl375_800Hz, rig.clock);
+void captureDual(fakes::DeviceRig& rig, fakes::FakeHighG& highg) {
   rig.device.attachHighG(&highg);
   std::vector<core::ImuReading> readings = testing::syntheticThrow(core::kLsm9ds1_16g, core::kCaptureSamples, 1600.0f);
   rig.device.pressLeft();
@@ -122,6 +121,12 @@ TEST(HighGDevice, DualCaptureIsSentAsSpecVersion2WithTheClippedSpanInside) {
   while (rig.device.state() == core::DeviceState::Capturing || rig.device.state() == core::DeviceState::Processing) {
     rig.advance(10);
   }
+}
+
+TEST(HighGDevice, DualCaptureIsSentAsSpecVersion2WithTheClippedSpanInside) {
+  fakes::DeviceRig rig{core::kLsm9ds1_16g};
+  fakes::FakeHighG highg(core::kAdxl375_800Hz, rig.clock);
+  captureDual(rig, highg);
   ASSERT_EQ(rig.device.state(), core::DeviceState::Ready);
   rig.connect(247);
   ASSERT_EQ(rig.startTransfer(0xFFFF), core::CommandResult::Ok);
@@ -145,8 +150,54 @@ TEST(HighGDevice, DualCaptureIsSentAsSpecVersion2WithTheClippedSpanInside) {
   EXPECT_GT(peak_g, 39.0);
   // The v1 part is untouched: the IMU's 2856 samples, clipped where the add-on is not.
   EXPECT_EQ(d->raw.size(), core::kCaptureSamples);
+  // A RESEND regenerates notifications byte for byte, high-g frames included.
+  const std::vector<testing::Bytes> first = rig.ble.notifications;
+  rig.ble.notifications.clear();
+  ASSERT_EQ(rig.resend(d->header.capture_id, 0, 0xFFFF), core::CommandResult::Ok);
+  rig.drain();
+  EXPECT_EQ(rig.ble.notifications, first);
   // The ACK must carry this stream's CRC.
   EXPECT_EQ(rig.ack(d->header.capture_id, d->end.crc32), core::CommandResult::Ok);
+}
+
+TEST(HighGDevice, AfterAResetTheFlashCopyGoesOutAsItsVersion1Capture) {
+  testing::FakeFlashVault vault;
+  std::vector<frame_spec::RawSample> raw_before;
+  uint16_t id = 0;
+  {
+    fakes::DeviceRig rig{core::kLsm9ds1_16g};
+    fakes::FakeHighG highg(core::kAdxl375_800Hz, rig.clock);
+    rig.device.attachVault(&vault);
+    captureDual(rig, highg);
+    ASSERT_EQ(rig.device.state(), core::DeviceState::Ready);
+    ASSERT_TRUE(rig.store->newestHeld()->header.hasHighG());
+    id = rig.store->newestHeld()->header.capture_id;
+    rig.connect(247);
+    ASSERT_EQ(rig.startTransfer(id), core::CommandResult::Ok);
+    rig.drain();
+    raw_before = testing::decodeLog(testing::logOf(rig.ble.notifications))->raw;
+  }  // reset: the high-g window was in RAM only
+  fakes::DeviceRig after{core::kLsm9ds1_16g};
+  after.device.attachVault(&vault);
+  ASSERT_EQ(after.device.restoreFromVault(), 1u);
+  after.connect(247);
+  ASSERT_EQ(after.startTransfer(id), core::CommandResult::Ok);
+  after.drain();
+  const auto d = testing::decodeLog(testing::logOf(after.ble.notifications));
+  ASSERT_TRUE(d->result.error.ok()) << testing::errorName(d->result);
+  EXPECT_EQ(d->header.spec_version, frame_spec::kSpecVersion);
+  EXPECT_TRUE(d->highg.empty());
+  ASSERT_EQ(d->raw.size(), raw_before.size());
+  for (size_t i = 0; i < raw_before.size(); ++i) {  // field by field: the struct has padding
+    ASSERT_EQ(d->raw[i].dt_us, raw_before[i].dt_us) << i;
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(d->raw[i].accel[k], raw_before[i].accel[k]) << i;
+      ASSERT_EQ(d->raw[i].gyro[k], raw_before[i].gyro[k]) << i;
+      ASSERT_EQ(d->raw[i].mag[k], raw_before[i].mag[k]) << i;
+    }
+  }
+  // Its CRC was recomputed for the v1 stream: the ACK of what arrived frees it.
+  EXPECT_EQ(after.ack(id, d->end.crc32), core::CommandResult::Ok);
 }
 
 TEST(HighGDevice, WithoutTheAddOnTheCaptureStaysVersion1) {
