@@ -49,6 +49,7 @@ int main() {
   uint8_t bytes[kStatusBytes];
   statusEncode(status, bytes);
   sink = bytes[0];
-  static_assert(sizeof(SessionEncoder) <= 400, "SessionEncoder grew; check the device RAM budget");
+  // 496 B since spec_version 2: the header (with its high-g block) and the 193-byte header frame.
+  static_assert(sizeof(SessionEncoder) <= 512, "SessionEncoder grew; check the device RAM budget");
   return 0;
 }
