@@ -7,6 +7,7 @@ import { ARTIFACTS } from "./lib/browser";
 import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { deliverySpecs } from "./delivery-specs";
+import { highgSpecs } from "./highg-specs";
 import { onceSpecs, seed, specs } from "./specs";
 import { fieldOnceSpecs, fieldSpecs } from "./specs-field";
 import { tlsRounds } from "./tls-journeys";
@@ -29,7 +30,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     world.measurements = measurements;
     const tests = [
       ...specs(world), ...fieldSpecs(world),
-      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world)] : []),
+      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world)] : []),
     ];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;

@@ -135,11 +135,11 @@ export async function saveThrow(page: Page, athleteName: string, distance: strin
   return id;
 }
 
-async function fakeLog(page: Page): Promise<{ commands: Record<string, number | string>[]; sent: number[]; failedConnects: number; connects: number; disconnects: number; requestDeviceOptions: { filters: { services?: string[]; name?: string }[] } }> {
+export async function fakeLog(page: Page): Promise<{ commands: Record<string, number | string>[]; sent: number[]; failedConnects: number; connects: number; disconnects: number; requestDeviceOptions: { filters: { services?: string[]; name?: string }[] } }> {
   return page.evaluate(() => (window as unknown as { __fakeBle: never }).__fakeBle);
 }
 
-function checkAck(log: Awaited<ReturnType<typeof fakeLog>>, capture: DevsimCapture): void {
+export function checkAck(log: Awaited<ReturnType<typeof fakeLog>>, capture: DevsimCapture): void {
   const acks = log.commands.filter((c) => c.op === "ack");
   expectEqual(acks.length, 1, "ACK commands");
   const ack = acks[0]!;

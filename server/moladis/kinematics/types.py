@@ -37,6 +37,7 @@ class ImuSamples:
     gyro_dps: np.ndarray  # (N, 3)
     mag_uT: np.ndarray | None = None  # (N, 3) or None
     duplicates_dropped: int = 0  # exact repeated rows the reader dropped
+    highg_g: np.ndarray | None = None  # (N, 3) second accelerometer, IMU frame, g
 
     def __post_init__(self) -> None:
         self.time_s = np.asarray(self.time_s, dtype=float)
