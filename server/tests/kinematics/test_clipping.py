@@ -119,7 +119,7 @@ def test_when_no_lever_arm_predicts_the_smooth_excess_stops_the_athlete_and_says
     from moladis.kinematics import pipeline, process_imu
     from moladis.kinematics.generator_bench import available_generators, throw_capture
 
-    samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 4, "bmi270", 22.0)
+    samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 2, "bmi270", 22.0)
     seen = {}
     original = pipeline.reconstruct_clipped
 
