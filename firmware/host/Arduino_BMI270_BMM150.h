@@ -27,8 +27,30 @@
 #define BMI2_INT_OUTPUT_ENABLE UINT8_C(1)
 #define BMI2_INT_INPUT_DISABLE UINT8_C(0)
 
+#define BMM150_OK INT8_C(0)
+
 struct bmi2_dev;
-struct bmm150_dev;
+
+// bmm150_defs.h: the trim the library's bmm150_init() reads, and the device holding it (only
+// the members firmware/moladis touches; the real struct has more).
+struct bmm150_trim_registers {
+  int8_t dig_x1;
+  int8_t dig_y1;
+  int8_t dig_x2;
+  int8_t dig_y2;
+  uint16_t dig_z1;
+  int16_t dig_z2;
+  int16_t dig_z3;
+  int16_t dig_z4;
+  uint8_t dig_xy1;
+  int8_t dig_xy2;
+  uint16_t dig_xyz1;
+};
+
+struct bmm150_dev {
+  uint8_t chip_id;
+  struct bmm150_trim_registers trim_data;
+};
 
 struct bmi2_accel_config {
   uint8_t odr;
@@ -89,6 +111,7 @@ int8_t bmi2_get_regs(uint8_t reg_addr, uint8_t* data, uint16_t len, struct bmi2_
 int8_t bmi2_get_sensor_data(struct bmi2_sens_data* data, struct bmi2_dev* dev);
 int8_t bmi2_set_int_pin_config(const struct bmi2_int_pin_config* int_cfg, struct bmi2_dev* dev);
 int8_t bmi2_map_data_int(uint8_t data_int, uint8_t int_pin, struct bmi2_dev* dev);
+int8_t bmm150_get_regs(uint8_t reg_addr, uint8_t* reg_data, uint32_t len, struct bmm150_dev* dev);
 }
 
 typedef enum {

@@ -46,12 +46,35 @@ int8_t Bmi270Sensor::configure_sensor(struct bmi2_dev* dev) {
   return r;
 }
 
+// bmm150_init() has read the factory trim into the library's device; the compensation needs
+// it for every reading, so it is copied once (same fields, same types as Bosch's struct).
+static core::Bmm150Trim trimOf(const struct bmm150_dev& dev) {
+  const struct bmm150_trim_registers& t = dev.trim_data;
+  core::Bmm150Trim out;
+  out.dig_x1 = t.dig_x1;
+  out.dig_y1 = t.dig_y1;
+  out.dig_x2 = t.dig_x2;
+  out.dig_y2 = t.dig_y2;
+  out.dig_z1 = t.dig_z1;
+  out.dig_z2 = t.dig_z2;
+  out.dig_z3 = t.dig_z3;
+  out.dig_z4 = t.dig_z4;
+  out.dig_xy1 = t.dig_xy1;
+  out.dig_xy2 = t.dig_xy2;
+  out.dig_xyz1 = t.dig_xyz1;
+  return out;
+}
+
 bool Bmi270Imu::begin() {
   const bool library_ok = sensor_.begin() != 0;
   // begin() runs Wire1.begin(), which puts the bus back to 100 kHz: at that speed 400 Hz of
   // accel + gyro + magnetometer reads do not fit.
   wire_.setClock(400000);
   if (!library_ok || sensor_.device() == nullptr || sensor_.bmi270Result() != BMI2_OK) return false;
+  // A BMM150 whose trim cannot compensate (blank NVM) would send 0 forever: report it.
+  if (sensor_.magnetometer() == nullptr) return false;
+  mag_trim_ = trimOf(*sensor_.magnetometer());
+  if (mag_trim_.dig_xyz1 == 0 || mag_trim_.dig_z1 == 0 || mag_trim_.dig_z2 == 0) return false;
   // INTERNAL_STATUS.message == 1: the BMI270 took its configuration file (bmi270_init).
   uint8_t status = 0;
   if (bmi2_get_regs(BMI2_INTERNAL_STATUS_ADDR, &status, 1, sensor_.device()) != BMI2_OK) return false;
@@ -78,17 +101,24 @@ uint32_t Bmi270Imu::sampleTimeUs(uint32_t sensor_time) {
   return base_us_ + static_cast<uint32_t>(ticks_ * 625u / 16u);  // 39.0625 us = 625/16
 }
 
+// The BMM150's data registers in one burst, compensated in float and mapped into the
+// BMI270's axes. A failed read or an overflowing measurement keeps the previous reading
+// (SPEC 4.2 repeats the latest magnetometer reading between its samples anyway).
+void Bmi270Imu::readMagnetometer() {
+  uint8_t regs[core::kBmm150DataBytes];
+  if (bmm150_get_regs(core::kBmm150DataRegister, regs, sizeof regs, sensor_.magnetometer()) != BMM150_OK) return;
+  int16_t counts[3];
+  if (core::bmm150RegistersToCounts(regs, mag_trim_, config().mag_scale_pT, counts)) {
+    for (int a = 0; a < 3; ++a) mag_[a] = counts[a];
+  }
+}
+
 bool Bmi270Imu::read(core::ImuReading* out) {
   if (!sensor_.accelerationAvailable()) return false;
   struct bmi2_sens_data data = {};
   if (bmi2_get_sensor_data(&data, sensor_.device()) != BMI2_OK) return false;
   out->timestamp_us = sampleTimeUs(data.sens_time);
-  if (sensor_.magneticFieldAvailable()) {
-    float m[3];
-    if (sensor_.readMagneticField(m[0], m[1], m[2])) {
-      for (int a = 0; a < 3; ++a) mag_[a] = static_cast<int16_t>(lroundf(m[a] / 0.3125f));
-    }
-  }
+  if (sensor_.magneticFieldAvailable()) readMagnetometer();
   out->accel[0] = data.acc.x;
   out->accel[1] = data.acc.y;
   out->accel[2] = data.acc.z;
