@@ -81,3 +81,25 @@ target_compile_definitions(core_tests PRIVATE
 add_dependencies(core_tests moladis-devsim)
 include(GoogleTest)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# core/bmm150.h against Bosch's own bmm150.c, compiled from the Arduino SDK's
+# Arduino_BMI270_BMM150 1.2.3 with BMM150_USE_FLOATING_POINT (the SDK is not ours to commit;
+# it is found as arduino/sdk_check.sh finds it). Without the SDK the test does not exist and
+# configure says so: core_tests still checks the formulas against a transcription.
+set(MOLADIS_SDK "$ENV{MOLADIS_ARDUINO_SDK}")
+if(NOT MOLADIS_SDK)
+  set(MOLADIS_SDK ${CMAKE_CURRENT_SOURCE_DIR}/../../shared/arduino-sdk)
+endif()
+set(MOLADIS_BOSCH_BMM150 ${MOLADIS_SDK}/libraries/Arduino_BMI270_BMM150-1.2.3/src/utilities/BMM150-Sensor-API)
+if(EXISTS ${MOLADIS_BOSCH_BMM150}/bmm150.c)
+  add_library(bosch_bmm150_float STATIC ${MOLADIS_BOSCH_BMM150}/bmm150.c)
+  target_include_directories(bosch_bmm150_float PUBLIC ${MOLADIS_BOSCH_BMM150})
+  target_compile_definitions(bosch_bmm150_float PUBLIC BMM150_USE_FLOATING_POINT)
+  add_executable(bmm150_bosch_test tests/bosch/bmm150_bosch_test.cpp)
+  target_link_libraries(bmm150_bosch_test PRIVATE bosch_bmm150_float moladis_core_asan
+    GTest::gtest GTest::gtest_main)
+  target_compile_options(bmm150_bosch_test PRIVATE -Wall -Wextra -Werror)
+  gtest_discover_tests(bmm150_bosch_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+else()
+  message(STATUS "bmm150_bosch_test not built: no ${MOLADIS_BOSCH_BMM150}/bmm150.c (set MOLADIS_ARDUINO_SDK)")
+endif()
