@@ -49,6 +49,7 @@ struct bmm150_trim_registers {
 
 struct bmm150_dev {
   uint8_t chip_id;
+  int8_t intf_rslt;  // BMM150_INTF_RET_TYPE: the bus read's own result
   struct bmm150_trim_registers trim_data;
 };
 

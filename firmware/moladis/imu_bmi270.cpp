@@ -104,9 +104,14 @@ uint32_t Bmi270Imu::sampleTimeUs(uint32_t sensor_time) {
 // The BMM150's data registers in one burst, compensated in float and mapped into the
 // BMI270's axes. A failed read or an overflowing measurement keeps the previous reading
 // (SPEC 4.2 repeats the latest magnetometer reading between its samples anyway).
+// bmm150_get_regs() returns only its null-pointer check; the bus's own result is left in
+// intf_rslt. The library's read leaves bytes it did not receive untouched, so the buffer starts
+// at zero: a short read then has no hall resistance and compensates to no reading.
 void Bmi270Imu::readMagnetometer() {
-  uint8_t regs[core::kBmm150DataBytes];
-  if (bmm150_get_regs(core::kBmm150DataRegister, regs, sizeof regs, sensor_.magnetometer()) != BMM150_OK) return;
+  struct bmm150_dev* dev = sensor_.magnetometer();
+  uint8_t regs[core::kBmm150DataBytes] = {};
+  if (bmm150_get_regs(core::kBmm150DataRegister, regs, sizeof regs, dev) != BMM150_OK) return;
+  if (dev->intf_rslt != BMM150_OK) return;
   int16_t counts[3];
   if (core::bmm150RegistersToCounts(regs, mag_trim_, config().mag_scale_pT, counts)) {
     for (int a = 0; a < 3; ++a) mag_[a] = counts[a];
