@@ -2,23 +2,25 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-PIPELINE_VERSION = "moladis-1.4"
+PIPELINE_VERSION = "moladis-1.5"
 STANDARD_GRAVITY_MPS2 = 9.80665
 
 # User-visible quality flags. The codes are stable API (the web and the database store them);
 # the sentences are what a coach reads. `{clipped_ms}` is filled in by `flag_message`.
 FLAG_MESSAGES: dict[str, str] = {
-    "accel_clipped": "accelerometer clipped for {clipped_ms:.0f} ms — speed reconstructed",
-    "clip_fit_poor": "the accelerometer clipped too long to reconstruct well — peak speed may be off by several %",
+    "accel_clipped": "accelerometer clipped for {clipped_ms:.0f} ms — peak speed reconstructed, shown with its range",
+    "clip_fit_poor": "the clipped stretch could not be reconstructed reliably — trust the speed range, not the single number",
     "gyro_over_range": "gyroscope went over range — orientation and speed are unreliable",
     "no_still_start": "no still period at the start — hold the device still for 1 s before the throw",
     "no_still_end": "no still period at the end — velocity drift could not be removed",
     "mag_disturbed": "magnetic field disturbed — heading taken from the gyroscope only",
     "capture_too_short": "capture is too short to analyse",
+    "duplicate_samples": "the recorder repeated some rows exactly — the repeats were dropped",
 }
 
 
@@ -34,6 +36,7 @@ class ImuSamples:
     accel_g: np.ndarray  # (N, 3) specific force
     gyro_dps: np.ndarray  # (N, 3)
     mag_uT: np.ndarray | None = None  # (N, 3) or None
+    duplicates_dropped: int = 0  # exact repeated rows the reader dropped
 
     def __post_init__(self) -> None:
         self.time_s = np.asarray(self.time_s, dtype=float)
@@ -74,7 +77,7 @@ class Calibration:
         if samples.mag_uT is not None:
             soft = np.asarray(self.mag_soft_iron, dtype=float)
             mag = (samples.mag_uT - np.asarray(self.mag_hard_iron_uT)) @ soft.T
-        return ImuSamples(samples.time_s, accel, gyro, mag)
+        return ImuSamples(samples.time_s, accel, gyro, mag, samples.duplicates_dropped)
 
 
 @dataclass
@@ -92,6 +95,17 @@ class KinematicsResult:
     method: str = "moladis"
     peak_index: int = 0
     quaternion_wxyz: np.ndarray | None = None  # (N, 4) body -> earth, for diagnostics and views
+    # Where the true peak may lie (interval.py); = peak -+ sensor noise when nothing clipped.
+    peak_speed_low_mps: float = float("nan")
+    peak_speed_high_mps: float = float("nan")
+    peak_speed_reconstructed: bool = False  # clipped samples were replaced by a fitted model
+
+    def __post_init__(self) -> None:
+        # A method without an interval (the thesis chain) reports a zero-width one, never NaN.
+        if not math.isfinite(self.peak_speed_low_mps):
+            self.peak_speed_low_mps = self.peak_speed_mps
+        if not math.isfinite(self.peak_speed_high_mps):
+            self.peak_speed_high_mps = self.peak_speed_mps
 
     def summary(self) -> dict:
         """The JSON object printed by `moladis process`."""
@@ -101,6 +115,9 @@ class KinematicsResult:
             "samples": int(len(self.time_s)),
             "duration_s": round(float(self.time_s[-1] - self.time_s[0]), 6) if len(self.time_s) else 0.0,
             "peak_speed_mps": round(self.peak_speed_mps, 4),
+            "peak_speed_low_mps": round(self.peak_speed_low_mps, 4),
+            "peak_speed_high_mps": round(self.peak_speed_high_mps, 4),
+            "peak_speed_reconstructed": bool(self.peak_speed_reconstructed),
             "peak_time_s": round(self.peak_time_s, 6),
             "release_height_m": round(self.release_height_m, 4),
             "release_angle_deg": round(self.release_angle_deg, 3),

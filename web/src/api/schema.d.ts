@@ -839,6 +839,12 @@ export interface components {
             best_throw_id: string;
             /** Name */
             name: string;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /** Rank */
             rank: number;
         };
@@ -999,8 +1005,14 @@ export interface components {
             measured_distance_m: number | null;
             /** Notes */
             notes: string;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
             /** Peak Speed Mps */
             peak_speed_mps: number;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /** Peak Time S */
             peak_time_s: number;
             /** Pipeline Version */
@@ -1033,8 +1045,14 @@ export interface components {
             captured_at: string;
             /** Implement Kg */
             implement_kg: number;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
             /** Peak Speed Mps */
             peak_speed_mps: number;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /**
              * Throw Id
              * Format: uuid
@@ -1077,8 +1095,14 @@ export interface components {
             measured_distance_m: number | null;
             /** Notes */
             notes: string;
+            /** Peak Speed High Mps */
+            peak_speed_high_mps: number | null;
+            /** Peak Speed Low Mps */
+            peak_speed_low_mps: number | null;
             /** Peak Speed Mps */
             peak_speed_mps: number;
+            /** Peak Speed Reconstructed */
+            peak_speed_reconstructed: boolean | null;
             /** Peak Time S */
             peak_time_s: number;
             /** Pipeline Version */
