@@ -32,6 +32,7 @@ def process_imu(
     gyro_range_dps: float = 2000.0,
     method: str = "moladis",
     calibration: Calibration | None = None,
+    highg_range_g: float = 200.0,
 ) -> KinematicsResult:
     """Trajectory and release metrics of one capture (calibrated units unless `calibration`)."""
     if calibration is not None:
@@ -41,7 +42,8 @@ def process_imu(
     if method == "moladis":
         from .pipeline import process_moladis
 
-        return process_moladis(samples, accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
+        return process_moladis(samples, accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps,
+                               highg_range_g=highg_range_g)
     if method == "thesis":
         from .thesis import process_thesis
 

@@ -7,9 +7,10 @@ import math
 import numpy as np
 
 from . import quaternion as quat
-from .clipping import POOR_FIT_RMS_G, detect_clipping, reconstruct_clipped
+from . import highg as highg_addon
+from .clipping import POOR_FIT_RMS_G, ClipReport, detect_clipping, reconstruct_clipped
 from .interval import calibrate_to_end_still
-from .interval import noise_half_width_mps, peak_interval
+from .interval import NOISE_Z, noise_half_width_mps, peak_interval
 from .integration import integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
 from .stationary import (
@@ -79,6 +80,8 @@ def process_moladis(
     orientation: str = "smoother",
     zupt_still: EarthStillSettings | None = None,
     level_min_still_s: float = 0.0,
+    highg_range_g: float = 200.0,
+    use_highg: bool = True,
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
     (what the clip reconstruction and the orientation smoother are each worth).
@@ -86,7 +89,9 @@ def process_moladis(
     (`walks.WALK_SETTINGS_XIO_RULES`): zero-velocity updates where the earth-frame acceleration is small
     instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration").
     `level_min_still_s`: the orientation smoother re-levels only at still runs at least this long
-    (the opening still always counts); 0 = every still run, as for throws."""
+    (the opening still always counts); 0 = every still run, as for throws.
+    `samples.highg_g` (the high-g add-on, highg.py) replaces the IMU where it clips, unless the
+    add-on clipped too or its mounting moved; `use_highg=False` ignores it (benchmark rows)."""
     t = samples.time_s
     n = len(t)
     flags: list[str] = ["duplicate_samples"] if samples.duplicates_dropped else []
@@ -97,6 +102,7 @@ def process_moladis(
     accel, gyro_dps, mag = samples.accel_g, samples.gyro_dps, samples.mag_uT
 
     clip = detect_clipping(accel, accel_range_g)
+    imu_clipped_any = clip.mask.any(axis=1)
     if np.any(np.abs(gyro_dps) >= GYRO_OVER_RANGE * gyro_range_dps):
         flags.append("gyro_over_range")
 
@@ -123,6 +129,19 @@ def process_moladis(
         if _mag_disturbed(mag, mag_mean):
             flags.append("mag_disturbed")
             mag_mean = None
+    # The add-on: where it measured, there is nothing left to reconstruct.
+    fused = None
+    highg_residual_g = None
+    if use_highg and samples.highg_g is not None:
+        fused = highg_addon.fuse(accel, samples.highg_g, clip.mask, first, highg_range_g)
+        if fused is not None:
+            highg_residual_g = fused.alignment.residual_g
+            if fused.alignment.misaligned:
+                flags.append("highg_misaligned")
+                fused = None
+    if fused is not None:
+        accel = fused.accel_g
+        clip = ClipReport(mask=np.zeros(accel.shape, dtype=bool), level_g=np.zeros((3, 2)))
     q0 = initial_orientation(accel[first].mean(axis=0), mag_mean)
     if orientation == "fusion":
         q = fusion_orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
@@ -138,7 +157,8 @@ def process_moladis(
     if reconstruct:
         accel_fixed = calibrate_to_end_still(accel_fixed, accel, clip, rot, t, still)
     clipped_any = clip.mask.any(axis=1)
-    clipped_ms = float(np.sum(dt[clipped_any]) * 1e3)
+    # The IMU's own clipping, even where the add-on measured through it (shown, not flagged).
+    clipped_ms = float(np.sum(dt[imu_clipped_any]) * 1e3)
     if clipped_any.any():
         flags.append("accel_clipped")
 
@@ -150,6 +170,8 @@ def process_moladis(
     speed = np.linalg.norm(velocity, axis=1)
     k, peak, peak_t, height, angle = release_metrics(t, position, velocity, speed)
     noise = noise_half_width_mps(accel[first], t, still)
+    if fused is not None:
+        noise = highg_addon.noise_half_width_mps(fused, ~still, period_s, NOISE_Z, STANDARD_GRAVITY_MPS2)
     low, high = peak_interval(peak, accel_fixed, accel, clip, rot, t, still, velocity, noise)
     reconstructed = reconstruct and any(f.model != "none" for f in clip.stretches)
     # Honest about it: nothing predicted the held-out samples, or the range is too wide to act on.
@@ -161,4 +183,6 @@ def process_moladis(
         time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,
         peak_speed_mps=peak, peak_time_s=peak_t, release_height_m=height, release_angle_deg=angle,
         clipped_ms=clipped_ms, flags=flags, method="moladis", peak_index=k, quaternion_wxyz=q,
+        accel_source="highg" if fused is not None and imu_clipped_any.any() else "imu",
+        highg_residual_g=highg_residual_g,
     )

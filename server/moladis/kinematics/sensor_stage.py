@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import quaternion as quat
-from .sensors import SensorModel, sensor_model
+from .sensors import MOUNT_MISALIGNMENT_SIGMA_DEG, SensorModel, split_sensor
 from .types import STANDARD_GRAVITY_MPS2, ImuSamples, Truth
 
 CAPTURE_S = 6.0
@@ -135,7 +135,8 @@ def sense(
     gravity = np.array([0.0, 0.0, STANDARD_GRAVITY_MPS2])
     specific_force_g = np.einsum("nji,nj->ni", rot_s, acc_s + gravity) / STANDARD_GRAVITY_MPS2
 
-    accel = _apply_errors(sensor_rng, specific_force_g, model.accel_noise_g, 0.003, 0.001, 0.006)
+    accel = _apply_errors(sensor_rng, specific_force_g, model.accel_noise_g, model.accel_scale_sigma, 0.001,
+                          model.accel_bias_sigma_g)
     gyro = _apply_errors(sensor_rng, np.degrees(omega_s), model.gyro_noise_dps, 0.002, 0.001, 0.3)
     accel_q = _quantise(accel, model.accel_g_per_lsb, model.accel_clip_counts)
     gyro_q = _quantise(gyro, model.gyro_dps_per_lsb, model.gyro_clip_counts)
@@ -185,6 +186,30 @@ def sense(
 SENSOR_INDEX = ("lsm9ds1_8g", "lsm9ds1_16g", "bmi270", "lsm6dso32", "highg")
 
 
+def mount_rotation(rng: np.random.Generator, sigma_deg: float = MOUNT_MISALIGNMENT_SIGMA_DEG) -> np.ndarray:
+    """Add-on frame -> IMU frame: a few degrees about every axis."""
+    rv = np.radians(rng.normal(0.0, sigma_deg, 3))
+    return quat.to_matrix(quat.from_rotation_vector(rv))
+
+
+def sense_pair(sensor: str, imu_rng, seed: int, step_s: float, fine_steps: int, hand_m, rot, *,
+               stamp_scale: float = 1.0, ideal: bool = False, params: dict | None = None):
+    """`sense` for a plain IMU name; for '<imu>+<add-on>' the IMU exactly as alone (same error
+    stream) plus the add-on's samples at the same instants, through its own mounting rotation,
+    errors, saturation and quantisation."""
+    model, addon = split_sensor(sensor)
+    samples, truth = sense(model, imu_rng, step_s, fine_steps, hand_m, rot, stamp_scale=stamp_scale,
+                           ideal=ideal, params=params)
+    if addon is None:
+        return samples, truth
+    addon_rng = np.random.default_rng([seed, 0x48494748, sum(map(ord, sensor))])
+    mount = np.eye(3) if ideal else mount_rotation(addon_rng)
+    addon_samples, _ = sense(addon, addon_rng, step_s, fine_steps, hand_m, rot @ mount, ideal=ideal)
+    samples.highg_g = addon_samples.accel_g
+    truth.params["highg_mount_deg"] = float(np.degrees(np.arccos(np.clip((np.trace(mount) - 1) / 2, -1, 1))))
+    return samples, truth
+
+
 def sensor_rng_for(seed: int, sensor: str, salt: int = 0) -> np.random.Generator:
     """Each sensor model gets its own error stream; `salt` keeps generators' streams apart."""
     key = [seed, 0x53454E53, SENSOR_INDEX.index(sensor)]
@@ -197,16 +222,16 @@ def simulate_from_motion(motion, sensor: str, seed: int, *, ideal: bool = False)
     The fine grid must be uniform with a whole number of points per sample period of the model.
     The generator fixed the true sample rate, so the MCU's clock error shows in the timestamps
     (they run fast or slow against true time) instead of in the sample spacing."""
-    model = sensor_model(sensor)
+    model, _ = split_sensor(sensor)
     t = np.asarray(motion.time_s, dtype=float)
     step_s = float(np.median(np.diff(t)))
     fine_steps = int(round(1.0 / (model.odr_hz * step_s)))
     if fine_steps < 2 or abs(fine_steps * step_s * model.odr_hz - 1.0) > 0.02:
         raise ValueError(f"motion grid step {step_s:g} s is not a whole fraction of the {model.odr_hz:g} Hz "
                          f"sample period of {sensor}")
-    rng = sensor_rng_for(seed, sensor, salt=0x4D4F54)
+    rng = sensor_rng_for(seed, model.name, salt=0x4D4F54)
     stamp_scale = 1.0 + rng.normal(0.0, MCU_CLOCK_ERROR)
     params = dict(getattr(motion, "params", {}) or {}, sensor=sensor, seed=seed)
-    return sense(model, rng, step_s, fine_steps, np.asarray(motion.hand_position_m, dtype=float),
-                 np.asarray(motion.sensor_to_world, dtype=float), stamp_scale=stamp_scale,
-                 ideal=ideal, params=params)
+    return sense_pair(sensor, rng, seed, step_s, fine_steps, np.asarray(motion.hand_position_m, dtype=float),
+                      np.asarray(motion.sensor_to_world, dtype=float), stamp_scale=stamp_scale,
+                      ideal=ideal, params=params)

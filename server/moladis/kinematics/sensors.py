@@ -27,6 +27,8 @@ class SensorModel:
     gyro_noise_dps: float
     mag_noise_ut: float
     odr_hz: float = ODR_HZ
+    accel_scale_sigma: float = 0.003  # per-axis sensitivity error left after factory trim
+    accel_bias_sigma_g: float = 0.006  # residual zero-g offset
 
     @property
     def accel_clip_counts(self) -> int:
@@ -115,6 +117,43 @@ SENSOR_MODELS: dict[str, SensorModel] = {
 }
 
 DEFAULT_SENSOR = "lsm9ds1_16g"
+
+# The high-g add-on (issue 14): a second accelerometer beside the IMU, sampled at the IMU's
+# instants. Not an IMU of its own (no gyro), so not in SENSOR_MODELS; a capture names it as
+# "<imu>+<add-on>", e.g. "lsm9ds1_16g+adxl375".
+HIGHG_ADDONS: dict[str, SensorModel] = {
+    "adxl375": SensorModel(
+        name="adxl375",
+        description="ADXL375 on the Nano's I2C, +-200 g, 13-bit (49 mg/LSB)",
+        accel_range_g=200.0,
+        accel_clip_g=200.0,
+        accel_g_per_lsb=0.049,
+        gyro_range_dps=0.0,
+        gyro_dps_per_lsb=1.0,
+        has_mag=False,
+        mag_ut_per_lsb=0.0,
+        # Datasheet noise density ~5 mg/sqrt(Hz) x sqrt(1.6 x 238 Hz bandwidth at this rate).
+        accel_noise_g=0.10,
+        gyro_noise_dps=0.0,
+        mag_noise_ut=0.0,
+        # Sensitivity is specified as 18.4-22.6 LSB/g (about +-10 %) and the 0 g offset to a few
+        # hundred mg: the pipeline's alignment fits both, so the simulator makes them large.
+        accel_scale_sigma=0.03,
+        accel_bias_sigma_g=0.15,
+    ),
+}
+MOUNT_MISALIGNMENT_SIGMA_DEG = 2.0  # per axis: a breakout glued beside the Nano by hand
+SENSOR_PAIRS = ("lsm9ds1_16g+adxl375", "bmi270+adxl375")
+
+
+def split_sensor(name: str) -> tuple[SensorModel, SensorModel | None]:
+    """'bmi270+adxl375' -> (the IMU's model, the add-on's model); a plain name has no add-on."""
+    imu, _, addon = name.partition("+")
+    if not addon:
+        return sensor_model(imu), None
+    if addon not in HIGHG_ADDONS:
+        raise ValueError(f"unknown high-g add-on {addon!r}: expected one of {', '.join(HIGHG_ADDONS)}")
+    return sensor_model(imu), HIGHG_ADDONS[addon]
 
 
 def sensor_model(name: str) -> SensorModel:

@@ -17,8 +17,8 @@ import math
 import numpy as np
 
 from . import quaternion as quat
-from .sensor_stage import CAPTURE_S, FINE_STEPS, derivatives, sense, sensor_rng_for
-from .sensors import DEFAULT_SENSOR, SensorModel, sensor_model
+from .sensor_stage import CAPTURE_S, FINE_STEPS, derivatives, sense_pair, sensor_rng_for
+from .sensors import DEFAULT_SENSOR, SensorModel, split_sensor
 from .types import ImuSamples, Truth
 
 SMOOTH_S = 0.03  # Gaussian smoothing of the piecewise-linear profiles (muscle force is smooth)
@@ -148,7 +148,7 @@ def simulate_throw(
 
     `ideal=True` (tests only): no sensor errors, no quantisation or saturation, exact timestamps.
     """
-    model: SensorModel = sensor_model(sensor)
+    model: SensorModel = split_sensor(sensor)[0]  # "<imu>+<add-on>": the add-on rides along (sense_pair)
     # The motion depends on the seed only, so every sensor model sees the same throw.
     rng = np.random.default_rng([seed, 0x4D4F4C41])
     if release_speed_mps is None:
@@ -172,4 +172,5 @@ def simulate_throw(
     hand, rot, t_rel = build(rate_scale)
 
     params = dict(params, sensor=sensor, seed=seed, release_speed_mps=release_speed_mps)
-    return sense(model, sensor_rng_for(seed, sensor), step_s, FINE_STEPS, hand, rot, ideal=ideal, params=params)
+    return sense_pair(sensor, sensor_rng_for(seed, model.name), seed, step_s, FINE_STEPS, hand, rot, ideal=ideal,
+                      params=params)

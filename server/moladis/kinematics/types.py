@@ -21,6 +21,7 @@ FLAG_MESSAGES: dict[str, str] = {
     "mag_disturbed": "magnetic field disturbed — heading taken from the gyroscope only",
     "capture_too_short": "capture is too short to analyse",
     "duplicate_samples": "the recorder repeated some rows exactly — the repeats were dropped",
+    "highg_misaligned": "the high-g add-on moved on its mounting during the capture — its samples were not used",
 }
 
 
@@ -37,6 +38,7 @@ class ImuSamples:
     gyro_dps: np.ndarray  # (N, 3)
     mag_uT: np.ndarray | None = None  # (N, 3) or None
     duplicates_dropped: int = 0  # exact repeated rows the reader dropped
+    highg_g: np.ndarray | None = None  # (N, 3) second accelerometer, IMU frame, g
 
     def __post_init__(self) -> None:
         self.time_s = np.asarray(self.time_s, dtype=float)
@@ -44,12 +46,17 @@ class ImuSamples:
         self.gyro_dps = np.asarray(self.gyro_dps, dtype=float).reshape(-1, 3)
         if self.mag_uT is not None:
             self.mag_uT = np.asarray(self.mag_uT, dtype=float).reshape(-1, 3)
+        if self.highg_g is not None:
+            self.highg_g = np.asarray(self.highg_g, dtype=float).reshape(-1, 3)
         n = len(self.time_s)
         shapes_ok = len(self.accel_g) == n and len(self.gyro_dps) == n
         if self.mag_uT is not None:
             shapes_ok = shapes_ok and len(self.mag_uT) == n
         if not shapes_ok:
             raise ValueError("time, accelerometer, gyroscope and magnetometer lengths differ")
+        if self.highg_g is not None and len(self.highg_g) != n:
+            raise ValueError(f"high-g accelerometer has {len(self.highg_g)} samples, expected {n} "
+                             "(one per IMU sample, same timestamps)")
 
     def __len__(self) -> int:
         return len(self.time_s)
@@ -77,7 +84,8 @@ class Calibration:
         if samples.mag_uT is not None:
             soft = np.asarray(self.mag_soft_iron, dtype=float)
             mag = (samples.mag_uT - np.asarray(self.mag_hard_iron_uT)) @ soft.T
-        return ImuSamples(samples.time_s, accel, gyro, mag, samples.duplicates_dropped)
+        # The high-g part has its own offsets, estimated by the pipeline's alignment (highg.py).
+        return ImuSamples(samples.time_s, accel, gyro, mag, samples.duplicates_dropped, samples.highg_g)
 
 
 @dataclass
@@ -99,6 +107,9 @@ class KinematicsResult:
     peak_speed_low_mps: float = float("nan")
     peak_speed_high_mps: float = float("nan")
     peak_speed_reconstructed: bool = False  # clipped samples were replaced by a fitted model
+    # "highg": the add-on measured where the IMU clipped; "imu": the IMU alone (or nothing clipped).
+    accel_source: str = "imu"
+    highg_residual_g: float | None = None  # the add-on's alignment residual, RMS g (None: no add-on)
 
     def __post_init__(self) -> None:
         # A method without an interval (the thesis chain) reports a zero-width one, never NaN.
@@ -123,6 +134,8 @@ class KinematicsResult:
             "release_angle_deg": round(self.release_angle_deg, 3),
             "release_position_m": [round(float(x), 4) for x in self.position_m[self.peak_index]],
             "clipped_ms": round(self.clipped_ms, 3),
+            "accel_source": self.accel_source,
+            **({} if self.highg_residual_g is None else {"highg_residual_g": round(self.highg_residual_g, 4)}),
             "flags": list(self.flags),
             "messages": [flag_message(code, clipped_ms=self.clipped_ms) for code in self.flags],
         }

@@ -1,0 +1,126 @@
+"""The high-g add-on (issue 14): align the second accelerometer to the IMU, then measure through the clip.
+
+Alignment. The two parts sit side by side on the wrist, so away from clipping they read the same
+specific force up to the mounting rotation and each part's own scale and offset (an ADXL375's
+sensitivity is only specified to about +-10 %, its 0 g offset to a few hundred mg). One affine
+map, imu ~= A @ highg + c, is fitted by least squares on every sample where the IMU did not clip
+(still periods and wind-up, which spans +-16 g on the radial axes). A = rotation @ stretch (polar
+decomposition) gives the mounting rotation that is reported. The residual (RMS, g) is what the
+map cannot explain: both parts' noise when the mounting held, a multiple of it when the breakout
+moved during the capture; then the add-on is not used and the capture says `highg_misaligned`.
+
+Fusion. Where the IMU axis is unclipped both parts measure it, combined by inverse-variance
+weights from their noise on the opening still (so the IMU dominates, but the blend is continuous
+in the noise levels); where it clips the aligned high-g sample alone is the measurement.
+The clipped samples' neighbours (CLIP_GUARD samples) count as clipped: the IMU's response is not
+linear right at saturation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+CLIP_GUARD = 2  # samples either side of an IMU clip that the high-g part also takes over
+MIN_PAIRS = 50  # fewer unclipped paired samples: no alignment, the add-on is not used
+# The mounting moved when the residual exceeds this many times the two parts' joint still noise
+# (and an absolute floor, because a quantised still can read near zero noise).
+MISALIGNED_NOISE_RATIO = 4.0
+MISALIGNED_FLOOR_G = 0.15
+NEAR_RANGE = 0.95  # a high-g reading this close to its own full scale is treated as clipped
+
+
+@dataclass
+class HighgAlignment:
+    matrix: np.ndarray  # (3, 3) A: imu ~= A @ highg + offset
+    offset_g: np.ndarray  # (3,)
+    rotation: np.ndarray  # (3, 3) the rotation part of A: highg frame -> IMU frame
+    rotation_deg: float  # angle of that rotation (the mounting misalignment)
+    residual_g: float  # RMS of imu - (A @ highg + offset) over the fitted samples
+    pairs: int
+    misaligned: bool
+
+    def apply(self, highg_g: np.ndarray) -> np.ndarray:
+        return highg_g @ self.matrix.T + self.offset_g
+
+
+def _dilate(mask: np.ndarray, width: int) -> np.ndarray:
+    out = mask.copy()
+    for shift in range(1, width + 1):
+        out[shift:] |= mask[:-shift]
+        out[:-shift] |= mask[shift:]
+    return out
+
+
+def _polar_rotation(matrix: np.ndarray) -> np.ndarray:
+    u, _, vt = np.linalg.svd(matrix)
+    d = np.sign(np.linalg.det(u @ vt))
+    return u @ np.diag([1.0, 1.0, d]) @ vt
+
+
+def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_noise_g: float) -> HighgAlignment | None:
+    """Affine fit on the `usable` rows (IMU unclipped, high-g in range). None: too few pairs."""
+    rows = np.flatnonzero(usable)
+    if len(rows) < MIN_PAIRS:
+        return None
+    design = np.column_stack((highg_g[rows], np.ones(len(rows))))
+    coef, *_ = np.linalg.lstsq(design, imu_g[rows], rcond=None)
+    matrix, offset = coef[:3].T, coef[3]
+    resid = imu_g[rows] - design @ coef
+    residual = float(np.sqrt(np.mean(np.sum(resid**2, axis=1) / 3.0)))
+    rotation = _polar_rotation(matrix)
+    angle = float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))))
+    limit = max(MISALIGNED_FLOOR_G, MISALIGNED_NOISE_RATIO * still_noise_g)
+    return HighgAlignment(matrix, offset, rotation, angle, residual, len(rows), residual > limit)
+
+
+@dataclass
+class Fused:
+    accel_g: np.ndarray  # (N, 3) the measurement the pipeline integrates
+    sigma_g: np.ndarray  # (N, 3) one-sigma noise of each fused sample
+    taken: np.ndarray  # (N, 3) True where the high-g part alone is the measurement
+    alignment: HighgAlignment
+    sigma_imu_g: float  # each part's noise on the opening still (the high-g one after alignment)
+    sigma_highg_g: float
+
+
+def still_sigma(values_g: np.ndarray, floor_g: float) -> float:
+    return max(floor_g, float(np.mean(np.std(values_g, axis=0)))) if len(values_g) >= 3 else floor_g
+
+
+def fuse(imu_g, highg_g, imu_clip_mask, first_still: slice, highg_range_g: float,
+         imu_lsb_g: float = 1e-3, highg_lsb_g: float = 0.049) -> Fused | None:
+    """The fused accelerometer, or None when the add-on cannot be used (too few pairs, or it
+    clipped itself). A misaligned fit is returned with `alignment.misaligned` set; the caller
+    decides (the pipeline then keeps the IMU alone)."""
+    highg_clipped = np.any(np.abs(highg_g) >= NEAR_RANGE * highg_range_g, axis=1)
+    if np.any(highg_clipped & imu_clip_mask.any(axis=1)):
+        return None  # beyond the add-on's range too: nothing measured the peak
+    taken = _dilate(imu_clip_mask, CLIP_GUARD)
+    usable = ~taken.any(axis=1) & ~highg_clipped
+    # Quantisation is the least noise a part can have (LSB / sqrt(12)).
+    sigma_imu = still_sigma(imu_g[first_still], imu_lsb_g / np.sqrt(12.0))
+    raw_highg_sigma = still_sigma(highg_g[first_still], highg_lsb_g / np.sqrt(12.0))
+    alignment = align(imu_g, highg_g, usable, float(np.hypot(sigma_imu, raw_highg_sigma)))
+    if alignment is None:
+        return None
+    highg_imu = alignment.apply(highg_g)
+    sigma_h = still_sigma(highg_imu[first_still], highg_lsb_g / np.sqrt(12.0))
+    w_imu = sigma_h**2 / (sigma_h**2 + sigma_imu**2)
+    blended = w_imu * imu_g + (1.0 - w_imu) * highg_imu
+    fused = np.where(taken, highg_imu, blended)
+    sigma_blend = sigma_imu * sigma_h / np.hypot(sigma_imu, sigma_h)
+    sigma = np.where(taken, sigma_h, sigma_blend)
+    return Fused(fused, sigma, taken, alignment, sigma_imu, sigma_h)
+
+
+def noise_half_width_mps(fused: Fused, moving: np.ndarray, period_s: float, z: float, g0: float) -> float:
+    """The fused measurement's white noise integrated over the motion (a random walk), plus what
+    the alignment could not explain beyond the noise, as a bias on the high-g-only samples."""
+    var = float(np.sum(np.mean(fused.sigma_g[moving] ** 2, axis=1)))
+    random_walk = z * g0 * period_s * np.sqrt(var)
+    noise_only = fused.sigma_imu_g**2 + fused.sigma_highg_g**2  # what the residual holds when aligned
+    systematic_g = np.sqrt(max(0.0, fused.alignment.residual_g**2 - noise_only))
+    taken_s = float(np.count_nonzero(fused.taken.any(axis=1) & moving) * period_s)
+    return float(random_walk + g0 * systematic_g * taken_s)
