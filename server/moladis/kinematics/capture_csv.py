@@ -1,6 +1,7 @@
 """Capture and trajectory CSV files.
 
-Capture header: time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps[,mx_uT,my_uT,mz_uT]
+Capture header: time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps[,mx_uT,my_uT,mz_uT][,hx_g,hy_g,hz_g]
+(the last three: the high-g add-on, issue 14, in the IMU's frame at the same instants)
 Trajectory header: time_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,speed_mps
 Capture values are written in Python's shortest round-trip form (repr), so a value that was
 count * LSB in the simulator reads back as the same float and `round(value / LSB)` is the count.
@@ -17,6 +18,7 @@ from .types import ImuSamples, KinematicsResult, Truth
 
 CAPTURE_COLUMNS = ("time_s", "ax_g", "ay_g", "az_g", "gx_dps", "gy_dps", "gz_dps")
 MAG_COLUMNS = ("mx_uT", "my_uT", "mz_uT")
+HIGHG_COLUMNS = ("hx_g", "hy_g", "hz_g")
 TRAJECTORY_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps")
 
 
@@ -43,22 +45,25 @@ def read_capture_csv(path: str | Path, *, min_samples: int = 2) -> ImuSamples:
         )
     header = [h.strip() for h in lines[0].lstrip("\ufeff").split(",")]
     expected = list(CAPTURE_COLUMNS)
-    with_mag = expected + list(MAG_COLUMNS)
-    if header not in (expected, with_mag):
-        for col, (got, want) in enumerate(zip(header, with_mag), start=1):
+    allowed = [expected, expected + list(MAG_COLUMNS), expected + list(HIGHG_COLUMNS),
+               expected + list(MAG_COLUMNS) + list(HIGHG_COLUMNS)]
+    counts = "7, 10 or 13"
+    if header not in allowed:
+        # Compare with the layout the file seems to mean: high-g right after the IMU, or the full one.
+        full = allowed[2] if len(header) > 7 and header[7] == HIGHG_COLUMNS[0] else allowed[3]
+        for col, (got, want) in enumerate(zip(header, full), start=1):
             if got != want:
                 raise CaptureCsvError(
                     f"{path}: line 1, column {col}: expected header {want!r}, got {got!r}"
                 )
-        if len(header) < len(with_mag):  # a correct prefix that stops early
+        if len(header) < len(full):  # a correct prefix that stops early
             col = len(header) + 1
             raise CaptureCsvError(
-                f"{path}: line 1, column {col}: expected header {with_mag[col - 1]!r}, "
-                f"the header ends after {len(header)} columns (expected {len(expected)} or {len(with_mag)})"
+                f"{path}: line 1, column {col}: expected header {full[col - 1]!r}, "
+                f"the header ends after {len(header)} columns (expected {counts})"
             )
         raise CaptureCsvError(
-            f"{path}: line 1, column {len(with_mag) + 1}: expected {len(expected)} or "
-            f"{len(with_mag)} columns, got {len(header)}"
+            f"{path}: line 1, column {len(full) + 1}: expected {counts} columns, got {len(header)}"
         )
     ncol = len(header)
     rows: list[list[float]] = []
@@ -109,8 +114,9 @@ def read_capture_csv(path: str | Path, *, min_samples: int = 2) -> ImuSamples:
             f"{max(2, min_samples)} samples, got {len(rows)}"
         )
     data = np.array(rows)
-    mag = data[:, 7:10] if ncol == 10 else None
-    samples = ImuSamples(data[:, 0], data[:, 1:4], data[:, 4:7], mag)
+    mag = data[:, 7:10] if "mx_uT" in header else None
+    highg = data[:, ncol - 3:] if "hx_g" in header else None
+    samples = ImuSamples(data[:, 0], data[:, 1:4], data[:, 4:7], mag, highg_g=highg)
     samples.duplicates_dropped = duplicates
     return samples
 
@@ -127,6 +133,9 @@ def write_capture_csv(path: str | Path, samples: ImuSamples) -> None:
     if samples.mag_uT is not None:
         columns = columns + MAG_COLUMNS
         parts.append(samples.mag_uT)
+    if samples.highg_g is not None:
+        columns = columns + HIGHG_COLUMNS
+        parts.append(samples.highg_g)
     _write(path, columns, np.hstack(parts), exact=True)
 
 

@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from .sensors import DEFAULT_SENSOR, SENSOR_MODELS
+from .sensors import DEFAULT_SENSOR, SENSOR_MODELS, SENSOR_PAIRS
 
 EXIT_BAD_INPUT = 2
 MIN_PROCESS_SAMPLES = 16  # process_imu's minimum, checked while reading so the error names a line
@@ -29,8 +29,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sim.add_argument("--seed", type=int, required=True, help="random seed (same seed, same throw)")
     sim.add_argument("--out", required=True, help="capture CSV to write")
     sim.add_argument("--truth", required=True, help="ground-truth trajectory CSV to write")
-    sim.add_argument("--sensor", default=DEFAULT_SENSOR, choices=list(SENSOR_MODELS),
-                     help=f"sensor model (default {DEFAULT_SENSOR}). {_sensor_help()}")
+    sim.add_argument("--sensor", default=DEFAULT_SENSOR, choices=list(SENSOR_MODELS) + list(SENSOR_PAIRS),
+                     help=f"sensor model (default {DEFAULT_SENSOR}). {_sensor_help()} "
+                     "'<imu>+adxl375': that IMU plus the high-g add-on (hx_g,hy_g,hz_g columns)")
     sim.add_argument("--release-speed-mps", type=float, default=None,
                      help="peak hand speed (default: drawn from 12-26 m/s by the seed)")
     sim.add_argument("--generator", default="simulator",
@@ -44,9 +45,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="reconstruct the trajectory of a capture",
         description="Capture CSV -> trajectory CSV; prints a JSON summary on stdout.",
     )
-    proc.add_argument("capture", help="capture CSV: time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps[,mx_uT,my_uT,mz_uT]")
+    proc.add_argument("capture", help="capture CSV: time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps[,mx_uT,my_uT,mz_uT]"
+                      "[,hx_g,hy_g,hz_g] (the last three: a high-g accelerometer beside the IMU)")
     proc.add_argument("--out", required=True, help="trajectory CSV to write")
     proc.add_argument("--accel-range-g", type=float, default=16.0, help="accelerometer full scale (default 16)")
+    proc.add_argument("--highg-range-g", type=float, default=200.0,
+                      help="full scale of the high-g accelerometer in the hx_g,hy_g,hz_g columns (default 200)")
     proc.add_argument("--gyro-range-dps", type=float, default=2000.0, help="gyroscope full scale (default 2000)")
     proc.add_argument("--method", choices=("moladis", "thesis"), default="moladis",
                       help="moladis (default) or thesis (the original chain, for comparison)")
@@ -99,7 +103,8 @@ def _process(args: argparse.Namespace) -> int:
         print(f"moladis process: {args.capture}: cannot read: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     result = process_imu(samples, accel_range_g=args.accel_range_g,
-                         gyro_range_dps=args.gyro_range_dps, method=args.method)
+                         gyro_range_dps=args.gyro_range_dps, method=args.method,
+                         highg_range_g=args.highg_range_g)
     write_trajectory_csv(args.out, result)
     print(json.dumps(result.summary()))
     return 0

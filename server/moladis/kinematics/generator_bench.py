@@ -15,6 +15,7 @@ from . import SENSOR_MODELS, process_imu, simulate_throw
 from .metrics import throw_errors
 from .pipeline import process_moladis
 from .sensor_stage import fine_grid, simulate_from_motion
+from .sensors import SENSOR_PAIRS, split_sensor
 
 SIXTEEN_G = ("lsm9ds1_16g", "bmi270")
 UNCLIPPED = ("highg",)
@@ -22,6 +23,8 @@ TUNED_ON = ("simulator",)
 SEED_BASE = 200  # generator throws use their own seeds; the simulator keeps 0..count-1
 TARGETS = dict(speed_med=2.0, speed_p90=5.0, speed_max=8.0, rmse_med=0.25, unclipped_med=0.5,
                coverage=0.80, width_med=6.0)
+# Issue 14: a +-16 g IMU with the high-g add-on, on every generator.
+PAIR_TARGETS = dict(speed_med=0.5, speed_max=2.0, rmse_med=0.15)
 
 
 def available_generators() -> dict:
@@ -51,22 +54,24 @@ class ThrowRecord:
 def throw_capture(generator: str, make, seed: int, sensor: str, speed_mps: float):
     if make is None:
         return simulate_throw(seed, sensor, speed_mps)
-    model = SENSOR_MODELS[sensor]
+    model = split_sensor(sensor)[0]
     rng = np.random.default_rng([SEED_BASE + seed, sum(map(ord, generator))])
     t_fine, _ = fine_grid(1.0 / model.odr_hz)
     motion = make(rng, t_fine, speed_mps)
     return simulate_from_motion(motion, sensor, SEED_BASE + seed)
 
 
-def run_generator(generator: str, make, speeds: list[float], sensors=SIXTEEN_G + UNCLIPPED) -> list[ThrowRecord]:
+def run_generator(generator: str, make, speeds: list[float],
+                  sensors=SIXTEEN_G + UNCLIPPED + SENSOR_PAIRS) -> list[ThrowRecord]:
     out = []
     for seed, speed in enumerate(speeds):
         for sensor in sensors:
             samples, truth = throw_capture(generator, make, seed, sensor, speed)
-            rng_g = SENSOR_MODELS[sensor].accel_range_g
+            rng_g = split_sensor(sensor)[0].accel_range_g
             result = process_imu(samples, accel_range_g=rng_g)
             err = throw_errors(result, truth)
-            plain = process_moladis(samples, accel_range_g=rng_g, reconstruct=False)
+            plain = result if samples.highg_g is not None else process_moladis(samples, accel_range_g=rng_g,
+                                                                                 reconstruct=False)
             out.append(ThrowRecord(
                 generator, sensor, err.peak_speed_pct, err.rmse_m, truth.clipped_ms,
                 bool(result.peak_speed_low_mps <= truth.peak_speed_mps <= result.peak_speed_high_mps),
@@ -112,7 +117,8 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
     pooled = []
     for gen, recs in records.items():
         role = "tuned on" if gen in TUNED_ON else "held out"
-        for label, sensors in (("+-16 g", SIXTEEN_G), ("unclipped (highg)", UNCLIPPED)):
+        for label, sensors in (("+-16 g", SIXTEEN_G), ("unclipped (highg)", UNCLIPPED),
+                               ("+-16 g + ADXL375 add-on", SENSOR_PAIRS)):
             sel = [r for r in recs if r.sensor in sensors]
             if not sel:
                 continue
@@ -122,6 +128,9 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
                 ok = (s["speed_med"] <= t["speed_med"] and s["speed_p90"] <= t["speed_p90"]
                       and s["speed_max"] <= t["speed_max"] and s["rmse_med"] <= t["rmse_med"]
                       and s["speed_med"] <= s["plain_med"])
+            elif sensors == SENSOR_PAIRS:
+                p = PAIR_TARGETS
+                ok = s["speed_med"] <= p["speed_med"] and s["speed_max"] <= p["speed_max"] and s["rmse_med"] <= p["rmse_med"]
             else:
                 ok = s["speed_med"] <= t["unclipped_med"]
             cov = "-" if np.isnan(s["coverage"]) else f"{s['coverage']:.0%} of {s['clipped_n']}"
@@ -130,6 +139,13 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
                 f"| {gen} | {role} | {label} | {s['n']} | {s['clipped_ms']:.0f} ({s['clipped_n']} clipped) | "
                 f"{s['speed_med']:.2f} | {s['speed_p90']:.2f} | {s['speed_max']:.2f} | {s['bias']:+.2f} | "
                 f"{s['rmse_med']:.3f} | {s['plain_med']:.2f} | {cov} | {width} | {'pass' if ok else 'FAIL'} |")
+    p = PAIR_TARGETS
+    lines += ["", f"The add-on rows (issue 14: {', '.join(SENSOR_PAIRS)}; the ADXL375 with its datasheet noise, a "
+              "+-3 % scale and 0.15 g offset error and ~2 degrees per axis of mounting misalignment, all "
+              "estimated by the pipeline's alignment) have their own targets: median <= "
+              f"{p['speed_med']:g} %, max <= {p['speed_max']:g} %, RMSE median <= {p['rmse_med']:g} m. "
+              "Their \"left alone\" column is the same capture with the add-on's samples used but no "
+              "reconstruction (nothing left to reconstruct), so it equals the first column."]
     if pooled:
         cov = float(np.mean([r.covered for r in pooled]))
         width = float(np.median([r.width_pct for r in pooled]))

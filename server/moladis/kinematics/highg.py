@@ -24,9 +24,12 @@ import numpy as np
 
 CLIP_GUARD = 2  # samples either side of an IMU clip that the high-g part also takes over
 MIN_PAIRS = 50  # fewer unclipped paired samples: no alignment, the add-on is not used
-# The mounting moved when the residual exceeds this many times the two parts' joint still noise
-# (and an absolute floor, because a quantised still can read near zero noise).
-MISALIGNED_NOISE_RATIO = 4.0
+# The mounting moved when the residual, in any quarter of the fitted samples (a move shows up in
+# the part of the capture after it), exceeds this many times the two parts' joint still noise
+# (aligned, the residual is that noise: ratio ~1.0 on every generator), with an absolute floor
+# because a quantised still can read near zero noise.
+MISALIGNED_NOISE_RATIO = 1.5
+RESIDUAL_CHUNKS = 4
 MISALIGNED_FLOOR_G = 0.15
 NEAR_RANGE = 0.95  # a high-g reading this close to its own full scale is treated as clipped
 
@@ -37,7 +40,7 @@ class HighgAlignment:
     offset_g: np.ndarray  # (3,)
     rotation: np.ndarray  # (3, 3) the rotation part of A: highg frame -> IMU frame
     rotation_deg: float  # angle of that rotation (the mounting misalignment)
-    residual_g: float  # RMS of imu - (A @ highg + offset) over the fitted samples
+    residual_g: float  # RMS per axis of imu - (A @ highg + offset) over the fitted samples
     pairs: int
     misaligned: bool
 
@@ -68,11 +71,13 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     coef, *_ = np.linalg.lstsq(design, imu_g[rows], rcond=None)
     matrix, offset = coef[:3].T, coef[3]
     resid = imu_g[rows] - design @ coef
-    residual = float(np.sqrt(np.mean(np.sum(resid**2, axis=1) / 3.0)))
+    per_row = np.sum(resid**2, axis=1) / 3.0
+    residual = float(np.sqrt(np.mean(per_row)))
+    worst = max(float(np.sqrt(np.mean(c))) for c in np.array_split(per_row, RESIDUAL_CHUNKS))
     rotation = _polar_rotation(matrix)
     angle = float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))))
     limit = max(MISALIGNED_FLOOR_G, MISALIGNED_NOISE_RATIO * still_noise_g)
-    return HighgAlignment(matrix, offset, rotation, angle, residual, len(rows), residual > limit)
+    return HighgAlignment(matrix, offset, rotation, angle, residual, len(rows), worst > limit)
 
 
 @dataclass

@@ -125,3 +125,45 @@ def test_simulate_with_a_held_out_generator_and_an_unknown_one(tmp_path, capsys)
     assert sim["clipped_ms"] > 100  # a +-16 g part clips on this throw
     assert main(["simulate", "--seed", "4", "--generator", "kalman", "--out", str(cap), "--truth", str(truth)]) == 2
     assert "unknown generator 'kalman': expected one of simulator, segment_chain, perturbed_turn" in capsys.readouterr().err
+
+
+def test_highg_columns_measure_through_the_clip(tmp_path, capsys):
+    """Issue 14: hx_g,hy_g,hz_g after the magnetometer; the add-on measured the peak."""
+    cap, truth, traj = tmp_path / "cap.csv", tmp_path / "truth.csv", tmp_path / "traj.csv"
+    assert main(["simulate", "--seed", "3", "--sensor", "lsm9ds1_16g+adxl375", "--out", str(cap),
+                 "--truth", str(truth)]) == 0
+    sim = json.loads(capsys.readouterr().out)
+    assert cap.read_text().splitlines()[0].endswith(",mx_uT,my_uT,mz_uT,hx_g,hy_g,hz_g")
+    assert main(["process", str(cap), "--out", str(traj)]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert sim["clipped_ms"] > 100 and summary["clipped_ms"] > 100  # the IMU clipped...
+    assert summary["accel_source"] == "highg"  # ...and the add-on measured there
+    assert summary["peak_speed_reconstructed"] is False
+    assert "accel_clipped" not in summary["flags"] and "highg_misaligned" not in summary["flags"]
+    assert 0.0 < summary["highg_residual_g"] < 0.15  # ADXL375 noise ~0.1 g
+    assert abs(summary["peak_speed_mps"] / sim["peak_speed_mps"] - 1) < 0.01
+    # The interval is the noise of the fused measurement: far narrower than a reconstruction's.
+    width = summary["peak_speed_high_mps"] - summary["peak_speed_low_mps"]
+    assert 0.0 < width < 0.02 * summary["peak_speed_mps"]
+    # Without the columns the same capture is an IMU-only reconstruction.
+    assert main(["process", str(cap), "--out", str(traj), "--highg-range-g", "10"]) == 0
+    capped = json.loads(capsys.readouterr().out)
+    assert capped["accel_source"] == "imu"  # the add-on "clipped" at 10 g where the IMU did: not used
+
+
+def test_imu_only_summary_says_imu(tmp_path, capsys):
+    cap, truth, traj = tmp_path / "cap.csv", tmp_path / "truth.csv", tmp_path / "traj.csv"
+    assert main(["simulate", "--seed", "3", "--out", str(cap), "--truth", str(truth)]) == 0
+    capsys.readouterr()
+    assert main(["process", str(cap), "--out", str(traj)]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["accel_source"] == "imu" and "highg_residual_g" not in summary
+
+
+def test_malformed_highg_column_names_line_and_column(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    rows = "".join(f"{k * 0.01},0,0,1,0,0,0,0,0,1\n" for k in range(20))
+    bad.write_text("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,hx_g,hy_g,hz_g\n" + rows + "0.3,0,0,1,0,0,0,0,,1\n")
+    assert main(["process", str(bad), "--out", str(tmp_path / "t.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "line 22, column 9 (hy_g): expected a number, got ''" in err
