@@ -197,6 +197,9 @@ class Throw(Base):
     peak_speed_low_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
     peak_speed_high_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
     peak_speed_reconstructed: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
+    # "highg" when the high-g add-on measured where the IMU clipped, else "imu" (issue 14);
+    # NULL until reprocessed.
+    accel_source: Mapped[str | None] = mapped_column(String(8), nullable=True)
 
     # The database cascades the delete to throw_data; the ORM never loads the blobs to do it.
     data: Mapped[ThrowData] = relationship(lazy="raise", cascade="all, delete-orphan", uselist=False,

@@ -204,6 +204,7 @@ class ThrowPublic(ORM):
     peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
     peak_speed_high_mps: float | None
     peak_speed_reconstructed: bool | None
+    accel_source: str | None = Field(default=None, description='"highg": the high-g add-on measured the peak; "imu": the IMU alone')
 
 
 class FlagPublic(BaseModel):
@@ -242,6 +243,7 @@ class ThrowPoint(BaseModel):
     peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
     peak_speed_high_mps: float | None
     peak_speed_reconstructed: bool | None
+    accel_source: str | None = Field(default=None, description='"highg": the high-g add-on measured the peak; "imu": the IMU alone')
 
 
 class DayPoint(BaseModel):
@@ -292,6 +294,7 @@ class LeaderboardEntry(BaseModel):
     peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
     peak_speed_high_mps: float | None
     peak_speed_reconstructed: bool | None
+    accel_source: str | None = Field(default=None, description='"highg": the high-g add-on measured the peak; "imu": the IMU alone')
 
 
 class SquadComparison(BaseModel):

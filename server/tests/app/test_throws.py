@@ -48,6 +48,7 @@ def test_upload_stores_log_raw_samples_and_pipeline_result(client, db, squad_set
     assert body["peak_speed_high_mps"] == pytest.approx(expected.peak_speed_high_mps, abs=1e-9)
     assert body["peak_speed_low_mps"] < body["peak_speed_mps"] < body["peak_speed_high_mps"]
     assert body["peak_speed_reconstructed"] is expected.peak_speed_reconstructed
+    assert body["accel_source"] == expected.accel_source == "imu"  # a single-IMU capture
     assert body["pipeline_version"] == PIPELINE_VERSION
     assert body["sample_count"] == len(session.raw) == 2856
     assert body["sensor_model"] == "LSM9DS1"

@@ -21,7 +21,8 @@ def at(day: int, minute: int = 0) -> dt.datetime:
 
 
 # Rows stored before moladis-1.5 (add_metric_rows writes no interval) serve it as null.
-NO_INTERVAL = {"peak_speed_low_mps": None, "peak_speed_high_mps": None, "peak_speed_reconstructed": None}
+NO_INTERVAL = {"peak_speed_low_mps": None, "peak_speed_high_mps": None, "peak_speed_reconstructed": None,
+               "accel_source": None}
 
 
 @pytest.fixture
@@ -55,7 +56,7 @@ def test_trends_per_throw_day_best_rolling_and_implement(client, ana):
                                   "implement_kg": 1.0, "peak_speed_mps": 18.1,
                                   # rows stored before moladis-1.5 have no interval yet
                                   "peak_speed_low_mps": None, "peak_speed_high_mps": None,
-                                  "peak_speed_reconstructed": None}
+                                  "peak_speed_reconstructed": None, "accel_source": None}
     assert t["per_day"] == [
         {"date": "2026-09-01", "count": 3, "best_peak_speed_mps": 17.2, "mean_peak_speed_mps": pytest.approx(16.2333333)},
         {"date": "2026-09-03", "count": 2, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(17.05)},
@@ -139,3 +140,45 @@ def test_squad_statistics_match_numpy_on_interleaved_random_throws(client, world
         assert row["trend_slope_mps_per_day"] == pytest.approx(float(np.polyfit(days, speeds, 1)[0]), rel=1e-6)
         assert row["best_peak_speed_mps"] == max(speeds)  # exact: the best throw is found by value
     assert len(cmp["leaderboard"]) == 3
+
+
+def _mark(db, throw_ids, *, reconstructed: bool, source: str) -> None:  # noqa: ANN001
+    from moladis.app.models import Throw
+
+    for throw_id in throw_ids:
+        throw = db.get(Throw, throw_id)
+        throw.peak_speed_reconstructed, throw.accel_source = reconstructed, source
+    db.commit()
+
+
+def test_measured_only_filters_trends_and_leaderboard(client, world, ana):
+    """Issue 14: a coach can keep only throws whose peak was measured (the add-on, or no clip)."""
+    coach, squad, athlete, rows, ids = ana
+    # Ana: her 18.1 m/s best was reconstructed; 17.2 and 17.9 were measured by the add-on.
+    _mark(world.db, [ids[4], ids[0]], reconstructed=True, source="imu")
+    _mark(world.db, [ids[2], ids[6]], reconstructed=False, source="highg")
+    _mark(world.db, [ids[1]], reconstructed=False, source="imu")  # never clipped
+    # ids[3], ids[5] not reprocessed yet (NULL): not known to be measured, left out
+    bea = world.athlete(squad, "Bea")
+    bea_ids = add_metric_rows(world.db, bea, [(at(1), 1.0, 17.5), (at(2), 1.0, 19.0)])
+    _mark(world.db, [bea_ids[0]], reconstructed=False, source="highg")
+    _mark(world.db, [bea_ids[1]], reconstructed=True, source="imu")
+
+    url = f"/api/athletes/{athlete.id}/trends"
+    every = client.get(url, headers=coach.headers).json()
+    assert every["count"] == 7 and every["personal_best"]["peak_speed_mps"] == 18.1
+    measured = client.get(f"{url}?measured_only=true", headers=coach.headers).json()
+    assert [p["peak_speed_mps"] for p in measured["per_throw"]] == [16.5, 17.2, 17.9]
+    assert [p["accel_source"] for p in measured["per_throw"]] == ["imu", "highg", "highg"]
+    assert measured["personal_best"]["peak_speed_mps"] == 17.9
+    assert measured["personal_best"]["accel_source"] == "highg"
+
+    board = client.get(f"/api/squads/{squad.id}/comparison?measured_only=true", headers=coach.headers).json()
+    schemas.SquadComparison.model_validate(board)
+    assert [(e["name"], e["best_peak_speed_mps"], e["best_throw_id"], e["accel_source"]) for e in board["leaderboard"]] == [
+        ("Ana", 17.9, str(ids[6]), "highg"), ("Bea", 17.5, str(bea_ids[0]), "highg")]
+    full = client.get(f"/api/squads/{squad.id}/comparison", headers=coach.headers).json()
+    assert [(e["name"], e["best_peak_speed_mps"], e["peak_speed_reconstructed"]) for e in full["leaderboard"]] == [
+        ("Bea", 19.0, True), ("Ana", 18.1, True)]
+    bad = client.get(f"{url}?measured_only=maybe", headers=coach.headers)
+    assert bad.status_code == 422 and "measured_only" in bad.json()["detail"]

@@ -66,4 +66,5 @@ def run_migrations(url: str) -> None:
 
     if url.startswith("sqlite"):
         make_engine(url).dispose()  # creates the data directory
-    command.upgrade(alembic_config(url), "head")
+    # "heads": helpers add migrations in parallel, each on 0001, until the lead chains them.
+    command.upgrade(alembic_config(url), "heads")

@@ -68,10 +68,12 @@ def athlete_trends(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
+    measured_only: bool = False,
 ) -> dict:
     stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
                   *INTERVAL_COLUMNS).where(Throw.athlete_id == athlete.id)
-    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                         measured_only=measured_only)
     rows = db.connection().execute(stmt.order_by(Throw.captured_unix_ms, Throw.id)).all()
     ids = [uuid_text(r[0]) for r in rows]
     times = [iso_utc(r[1]) for r in rows]
@@ -118,10 +120,12 @@ def squad_comparison(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
+    measured_only: bool = False,
 ) -> dict:
     conn = db.connection()
     athletes = conn.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id).order_by(Athlete.id)).all()
-    groups = _series_by_athlete(db, squad_id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    groups = _series_by_athlete(db, squad_id, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                                measured_only=measured_only)
     out, leaders = [], []
     for athlete_id, name in athletes:
         group = groups.get(athlete_id)
@@ -137,7 +141,7 @@ def squad_comparison(
             "trend_slope_mps_per_day": trend_slope_per_day(time_ms, v),
         })
         leaders.append((hi, athlete_id, name))
-    best_ids = _best_throw_ids(db, leaders)
+    best_ids = _best_throw_ids(db, leaders, measured_only)
     leaders.sort(key=lambda e: (-e[0], e[1]))
     board = [
         {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b, "best_throw_id": best_ids[a][0],
@@ -148,7 +152,8 @@ def squad_comparison(
 
 
 def _series_by_athlete(
-    db: Session, squad_id: int, *, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None
+    db: Session, squad_id: int, *, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None,
+    measured_only: bool = False,
 ) -> dict[int, tuple[np.ndarray, np.ndarray]]:
     """Each athlete's (captured_unix_ms, peak_speed_mps) arrays.
 
@@ -170,14 +175,16 @@ def _series_by_athlete(
     stmt = select(Throw.athlete_id, times, speeds).where(
         Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))
     )
-    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                         measured_only=measured_only)
     return {
         athlete_id: (np.fromstring(t, sep=","), np.fromstring(v, sep=","))
         for athlete_id, t, v in conn.execute(stmt.group_by(Throw.athlete_id)).all()
     }
 
 
-def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]]) -> dict[int, tuple[str, dict]]:
+def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]],
+                    measured_only: bool = False) -> dict[int, tuple[str, dict]]:
     """The throw holding each athlete's best, with its interval (one query; the earliest on a tie)."""
     if not leaders:
         return {}
@@ -185,15 +192,19 @@ def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]]) -> dict[
     stmt = select(Throw.athlete_id, cast(Throw.id, String), *INTERVAL_COLUMNS).where(match).order_by(
         Throw.captured_unix_ms.desc(), Throw.id.desc()
     )
+    if measured_only:  # the same best value may also belong to a reconstructed throw
+        stmt = stmt.where(Throw.peak_speed_reconstructed.is_(False))
     return {r[0]: (uuid_text(r[1]), _interval(r[2:])) for r in db.connection().execute(stmt).all()}
 
 
 # Every row that shows a peak speed also says where the true peak may lie, and whether it was
 # reconstructed from a clipped accelerometer (NULL on rows not yet reprocessed by moladis-1.5).
-INTERVAL_COLUMNS = (Throw.peak_speed_low_mps, Throw.peak_speed_high_mps, Throw.peak_speed_reconstructed)
+INTERVAL_COLUMNS = (Throw.peak_speed_low_mps, Throw.peak_speed_high_mps, Throw.peak_speed_reconstructed,
+                    Throw.accel_source)
 
 
 def _interval(values) -> dict:
-    low, high, reconstructed = values
+    low, high, reconstructed, accel_source = values
     return {"peak_speed_low_mps": low, "peak_speed_high_mps": high,
-            "peak_speed_reconstructed": None if reconstructed is None else bool(reconstructed)}
+            "peak_speed_reconstructed": None if reconstructed is None else bool(reconstructed),
+            "accel_source": accel_source}

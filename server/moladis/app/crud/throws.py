@@ -136,6 +136,7 @@ def _apply_result(throw: Throw, data: ThrowData, processed: Processed) -> None:
     throw.peak_speed_low_mps = _finite(r.peak_speed_low_mps)
     throw.peak_speed_high_mps = _finite(r.peak_speed_high_mps)
     throw.peak_speed_reconstructed = bool(r.peak_speed_reconstructed)
+    throw.accel_source = r.accel_source
     throw.flags = list(r.flags)
     data.server_trajectory = pack_server_trajectory(r)
     data.pipeline_version = processed.pipeline_version
@@ -285,9 +286,14 @@ def throws_query(
 
 
 def apply_filters(
-    stmt: Select, *, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None
+    stmt: Select, *, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None,
+    measured_only: bool = False,
 ) -> Select:
-    """Date range (inclusive, UTC days) and implement mass (to the gram)."""
+    """Date range (inclusive, UTC days), implement mass (to the gram), and `measured_only`: only
+    throws whose peak was measured, not reconstructed from a clipped accelerometer (nothing
+    clipped, or the high-g add-on measured through it; rows not yet reprocessed are left out)."""
+    if measured_only:
+        stmt = stmt.where(Throw.peak_speed_reconstructed.is_(False))
     if date_from is not None:
         stmt = stmt.where(Throw.captured_unix_ms >= unix_ms(dt.datetime.combine(date_from, dt.time(), dt.UTC)))
     if date_to is not None:

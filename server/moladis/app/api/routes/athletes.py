@@ -50,9 +50,12 @@ def read_trends(
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
     rolling_n: int = Query(default=10, ge=1, le=1000),
+    measured_only: bool = Query(default=False, description="only throws whose peak was measured, not reconstructed "
+                                "(nothing clipped, or the high-g add-on measured through the clip)"),
 ) -> PrebuiltJSON:
     """Peak speed per throw and per day, personal best, rolling best of the last N throws, by
     implement mass."""
     return PrebuiltJSON(athlete_trends(
-        db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg
+        db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+        measured_only=measured_only,
     ))

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import datetime as dt
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleSquad
@@ -49,8 +49,11 @@ def compare_squad(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
+    measured_only: bool = Query(default=False, description="only throws whose peak was measured, not reconstructed "
+                                "(nothing clipped, or the high-g add-on measured through the clip)"),
 ) -> PrebuiltJSON:
     """Each athlete's peak-speed distribution, best, trend slope, and a leaderboard by best."""
     return PrebuiltJSON(
-        squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg)
+        squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                         measured_only=measured_only)
     )
