@@ -828,6 +828,11 @@ export interface components {
         };
         /** LeaderboardEntry */
         LeaderboardEntry: {
+            /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
             /** Athlete Id */
             athlete_id: number;
             /** Best Peak Speed Mps */
@@ -968,6 +973,11 @@ export interface components {
         };
         /** ThrowDetail */
         ThrowDetail: {
+            /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
             /** Athlete Id */
             athlete_id: number;
             /** Capture Id */
@@ -1039,6 +1049,11 @@ export interface components {
         /** ThrowPoint */
         ThrowPoint: {
             /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
+            /**
              * Captured At
              * Format: date-time
              */
@@ -1061,6 +1076,11 @@ export interface components {
         };
         /** ThrowPublic */
         ThrowPublic: {
+            /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
             /** Athlete Id */
             athlete_id: number;
             /** Capture Id */
@@ -1759,6 +1779,8 @@ export interface operations {
                 date_from?: string | null;
                 date_to?: string | null;
                 implement_kg?: number | null;
+                /** @description only throws whose peak was measured, not reconstructed (nothing clipped, or the high-g add-on measured through the clip) */
+                measured_only?: boolean;
                 rolling_n?: number;
             };
             header?: never;
@@ -2954,6 +2976,8 @@ export interface operations {
                 date_from?: string | null;
                 date_to?: string | null;
                 implement_kg?: number | null;
+                /** @description only throws whose peak was measured, not reconstructed (nothing clipped, or the high-g add-on measured through the clip) */
+                measured_only?: boolean;
             };
             header?: never;
             path: {

@@ -5,6 +5,7 @@ import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
 import { compareLabelAttr } from "../views/compare-label";
+import { highgBadge } from "../views/highg-badge";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
 
 const RECENT_ROWS = 30;
@@ -91,6 +92,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
           <a href="/throws/${t.id}" data-link style="flex:1">
             <span>${fmtDate(t.captured_at)} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}</span>
             <strong class="${isPb ? "pb" : ""}" data-role="peak">${fmt(t.peak_speed_mps, 2, "m/s")}${isPb ? " PB" : ""}</strong>
+            ${highgBadge(t)}
           </a>
         </label>`;
       return li;

@@ -5,6 +5,7 @@ import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
 import { pathFromServer } from "../capture/session-path";
+import { highgBadge } from "../views/highg-badge";
 import { ThrowView } from "../views/throw-view";
 
 function fetchThrow(id: string): Promise<ThrowDetail> {
@@ -38,7 +39,7 @@ export function page(ctx: AppContext): Page {
           <p><a href="/history/${detail.athlete_id}" data-link>← History</a></p>
           <h1>Throw of ${escapeHtml(label)}</h1>
           <div class="peaks">
-            <div>Peak hand speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${fmt(detail.peak_speed_mps, 2, "m/s")}</strong></div>
+            <div>Peak hand speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${fmt(detail.peak_speed_mps, 2, "m/s")}</strong> ${highgBadge(detail)}</div>
             ${other ? `<div>Compared with <strong style="color:#f08a24">${fmt(other.peak_speed_mps, 2, "m/s")}</strong> (${escapeHtml(fmtDate(other.captured_at))})</div>` : ""}
           </div>
           <dl class="status">
