@@ -1,10 +1,14 @@
 """The high-g add-on (issue 14): align the second accelerometer to the IMU, then measure through the clip.
 
 Alignment. The two parts sit side by side on the wrist, so away from clipping they read the same
-specific force up to the mounting rotation and each part's own scale and offset (an ADXL375's
-sensitivity is only specified to about +-10 %, its 0 g offset to a few hundred mg). One affine
-map, imu ~= A @ highg + c, is fitted by least squares on every sample where the IMU did not clip
-(still periods and wind-up, which spans +-16 g on the radial axes). A = rotation @ stretch (polar
+specific force up to the mounting rotation, each part's own scale and offset (an ADXL375's
+sensitivity is only specified to about +-10 %, its 0 g offset to a few hundred mg: a bench
+calibration, six still positions, takes those out before use; what is left is fitted), and the
+rigid-body difference of two points a few cm apart on a fast-turning wrist (at 2000 dps a 2 cm
+offset reads ~2.5 g more): f_imu = f_highg - ([w]x^2 + [w']x) r / g0, with w from the gyroscope.
+So imu ~= R @ highg + c - M(w, w') r is fitted (R a rotation, c, r: 9 unknowns) on
+every sample where the IMU did not clip (still periods and wind-up, which spans +-16 g on the
+radial axes). A = rotation @ stretch (polar
 decomposition) gives the mounting rotation that is reported. The residual (RMS, g) is what the
 map cannot explain: both parts' noise when the mounting held, a multiple of it when the breakout
 moved during the capture; then the add-on is not used and the capture says `highg_misaligned`.
@@ -31,21 +35,40 @@ MIN_PAIRS = 50  # fewer unclipped paired samples: no alignment, the add-on is no
 MISALIGNED_NOISE_RATIO = 1.5
 RESIDUAL_CHUNKS = 4
 MISALIGNED_FLOOR_G = 0.15
+G0 = 9.80665  # m/s^2 per g (types.STANDARD_GRAVITY_MPS2)
 NEAR_RANGE = 0.95  # a high-g reading this close to its own full scale is treated as clipped
+ALIGN_ROUNDS = 8  # alternations of the rotation and the (offset, lever arm) fits
 
 
 @dataclass
 class HighgAlignment:
-    matrix: np.ndarray  # (3, 3) A: imu ~= A @ highg + offset
+    matrix: np.ndarray  # (3, 3) rotation A: imu ~= A @ highg + offset - lever(gyro) / g0
     offset_g: np.ndarray  # (3,)
+    lever_arm_m: np.ndarray  # (3,) the add-on's position relative to the IMU, IMU frame
     rotation: np.ndarray  # (3, 3) the rotation part of A: highg frame -> IMU frame
     rotation_deg: float  # angle of that rotation (the mounting misalignment)
     residual_g: float  # RMS per axis of imu - (A @ highg + offset) over the fitted samples
     pairs: int
     misaligned: bool
 
-    def apply(self, highg_g: np.ndarray) -> np.ndarray:
-        return highg_g @ self.matrix.T + self.offset_g
+    def apply(self, highg_g: np.ndarray, rigid_g: np.ndarray) -> np.ndarray:
+        """The add-on's samples as the IMU would read them (its frame, scale and point).
+        `rigid_g`: (N, 3, 3) rigid_body_matrices / g0."""
+        return highg_g @ self.matrix.T + self.offset_g - np.einsum("nij,j->ni", rigid_g, self.lever_arm_m)
+
+
+def rigid_body_matrices(gyro_rps: np.ndarray, time_s: np.ndarray) -> np.ndarray:
+    """([w]x^2 + [w']x) per sample, rad^2/s^2: the extra specific force at lever arm r is M @ r."""
+    w = np.asarray(gyro_rps, dtype=float)
+    dw = np.gradient(w, time_s, axis=0)
+
+    def skew(v):
+        z = np.zeros(len(v))
+        return np.stack((np.stack((z, -v[:, 2], v[:, 1]), -1), np.stack((v[:, 2], z, -v[:, 0]), -1),
+                         np.stack((-v[:, 1], v[:, 0], z), -1)), -2)
+
+    sw = skew(w)
+    return sw @ sw + skew(dw)
 
 
 def _dilate(mask: np.ndarray, width: int) -> np.ndarray:
@@ -62,22 +85,38 @@ def _polar_rotation(matrix: np.ndarray) -> np.ndarray:
     return u @ np.diag([1.0, 1.0, d]) @ vt
 
 
-def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_noise_g: float) -> HighgAlignment | None:
-    """Affine fit on the `usable` rows (IMU unclipped, high-g in range). None: too few pairs."""
+def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_noise_g: float,
+          rigid_g: np.ndarray) -> HighgAlignment | None:
+    """Fit on the `usable` rows (IMU unclipped, high-g in range). None: too few pairs.
+    imu_k = R h_k + c - rigid_k r with R a rotation: given R, (c, r) is linear least squares;
+    given (c, r), R is Kabsch (SVD) between h and imu - c + rigid r. A few rounds from R = I.
+    R is kept a rotation: a free scale would trade against r (for a wrist turning about one
+    pivot, the centripetal force is itself ~ rigid @ arm), so the add-on's scale and offset are
+    its bench calibration (firmware README) and c takes only what is left of the offset."""
     rows = np.flatnonzero(usable)
     if len(rows) < MIN_PAIRS:
         return None
-    design = np.column_stack((highg_g[rows], np.ones(len(rows))))
-    coef, *_ = np.linalg.lstsq(design, imu_g[rows], rcond=None)
-    matrix, offset = coef[:3].T, coef[3]
-    resid = imu_g[rows] - design @ coef
+    n = len(rows)
+    h, imu, rig = highg_g[rows], imu_g[rows], rigid_g[rows]
+    design = np.zeros((n, 3, 6))
+    design[:, :, :3] = np.eye(3)
+    design[:, :, 3:] = -rig
+    flat = design.reshape(3 * n, 6)
+    matrix = np.eye(3)
+    for _ in range(ALIGN_ROUNDS):
+        theta, *_ = np.linalg.lstsq(flat, (imu - h @ matrix.T).reshape(-1), rcond=None)
+        target = imu - (design @ theta)  # what R h should be
+        u, _, vt = np.linalg.svd(target.T @ h)
+        matrix = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
+    offset, lever = theta[:3], theta[3:]
+    resid = imu - h @ matrix.T - (design @ theta)
     per_row = np.sum(resid**2, axis=1) / 3.0
     residual = float(np.sqrt(np.mean(per_row)))
     worst = max(float(np.sqrt(np.mean(c))) for c in np.array_split(per_row, RESIDUAL_CHUNKS))
     rotation = _polar_rotation(matrix)
     angle = float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))))
     limit = max(MISALIGNED_FLOOR_G, MISALIGNED_NOISE_RATIO * still_noise_g)
-    return HighgAlignment(matrix, offset, rotation, angle, residual, len(rows), worst > limit)
+    return HighgAlignment(matrix, offset, lever, rotation, angle, residual, len(rows), worst > limit)
 
 
 @dataclass
@@ -94,7 +133,7 @@ def still_sigma(values_g: np.ndarray, floor_g: float) -> float:
     return max(floor_g, float(np.mean(np.std(values_g, axis=0)))) if len(values_g) >= 3 else floor_g
 
 
-def fuse(imu_g, highg_g, imu_clip_mask, first_still: slice, highg_range_g: float,
+def fuse(imu_g, highg_g, imu_clip_mask, first_still: slice, highg_range_g: float, gyro_rps, time_s,
          imu_lsb_g: float = 1e-3, highg_lsb_g: float = 0.049) -> Fused | None:
     """The fused accelerometer, or None when the add-on cannot be used (too few pairs, or it
     clipped itself). A misaligned fit is returned with `alignment.misaligned` set; the caller
@@ -107,10 +146,11 @@ def fuse(imu_g, highg_g, imu_clip_mask, first_still: slice, highg_range_g: float
     # Quantisation is the least noise a part can have (LSB / sqrt(12)).
     sigma_imu = still_sigma(imu_g[first_still], imu_lsb_g / np.sqrt(12.0))
     raw_highg_sigma = still_sigma(highg_g[first_still], highg_lsb_g / np.sqrt(12.0))
-    alignment = align(imu_g, highg_g, usable, float(np.hypot(sigma_imu, raw_highg_sigma)))
+    rigid_g = rigid_body_matrices(gyro_rps, time_s) / G0
+    alignment = align(imu_g, highg_g, usable, float(np.hypot(sigma_imu, raw_highg_sigma)), rigid_g)
     if alignment is None:
         return None
-    highg_imu = alignment.apply(highg_g)
+    highg_imu = alignment.apply(highg_g, rigid_g)
     sigma_h = still_sigma(highg_imu[first_still], highg_lsb_g / np.sqrt(12.0))
     w_imu = sigma_h**2 / (sigma_h**2 + sigma_imu**2)
     blended = w_imu * imu_g + (1.0 - w_imu) * highg_imu

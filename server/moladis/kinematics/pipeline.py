@@ -133,7 +133,7 @@ def process_moladis(
     fused = None
     highg_residual_g = None
     if use_highg and samples.highg_g is not None:
-        fused = highg_addon.fuse(accel, samples.highg_g, clip.mask, first, highg_range_g)
+        fused = highg_addon.fuse(accel, samples.highg_g, clip.mask, first, highg_range_g, gyro_rps, t)
         if fused is not None:
             highg_residual_g = fused.alignment.residual_g
             if fused.alignment.misaligned:

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import quaternion as quat
-from .sensors import MOUNT_MISALIGNMENT_SIGMA_DEG, SensorModel, split_sensor
+from .sensors import MOUNT_MISALIGNMENT_SIGMA_DEG, MOUNT_OFFSET_M, MOUNT_OFFSET_SIGMA_M, SensorModel, split_sensor
 from .types import STANDARD_GRAVITY_MPS2, ImuSamples, Truth
 
 CAPTURE_S = 6.0
@@ -204,8 +204,12 @@ def sense_pair(sensor: str, imu_rng, seed: int, step_s: float, fine_steps: int, 
         return samples, truth
     addon_rng = np.random.default_rng([seed, 0x48494748, sum(map(ord, sensor))])
     mount = np.eye(3) if ideal else mount_rotation(addon_rng)
-    addon_samples, _ = sense(addon, addon_rng, step_s, fine_steps, hand_m, rot @ mount, ideal=ideal)
+    offset_m = np.zeros(3) if ideal else addon_rng.normal(MOUNT_OFFSET_M, MOUNT_OFFSET_SIGMA_M)
+    # The add-on's own point on the wrist, a few cm from the IMU's: it reads that point's force.
+    addon_hand_m = hand_m + np.einsum("nij,j->ni", rot, offset_m)
+    addon_samples, _ = sense(addon, addon_rng, step_s, fine_steps, addon_hand_m, rot @ mount, ideal=ideal)
     samples.highg_g = addon_samples.accel_g
+    truth.params["highg_offset_m"] = offset_m.tolist()
     truth.params["highg_mount_deg"] = float(np.degrees(np.arccos(np.clip((np.trace(mount) - 1) / 2, -1, 1))))
     return samples, truth
 

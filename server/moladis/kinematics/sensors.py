@@ -137,12 +137,16 @@ HIGHG_ADDONS: dict[str, SensorModel] = {
         gyro_noise_dps=0.0,
         mag_noise_ut=0.0,
         # Sensitivity is specified as 18.4-22.6 LSB/g (about +-10 %) and the 0 g offset to a few
-        # hundred mg: the pipeline's alignment fits both, so the simulator makes them large.
-        accel_scale_sigma=0.03,
-        accel_bias_sigma_g=0.15,
+        # hundred mg; what is left after the six-position bench calibration the firmware README
+        # asks for (1 g steps on a 49 mg LSB): 0.5 % and 0.05 g. The pipeline fits the offset again.
+        accel_scale_sigma=0.005,
+        accel_bias_sigma_g=0.05,
     ),
 }
 MOUNT_MISALIGNMENT_SIGMA_DEG = 2.0  # per axis: a breakout glued beside the Nano by hand
+# Where the add-on's chip sits relative to the IMU's (IMU frame, m): beside the 18 mm wide board.
+MOUNT_OFFSET_M = (0.0, 0.022, 0.0)
+MOUNT_OFFSET_SIGMA_M = (0.008, 0.004, 0.004)
 SENSOR_PAIRS = ("lsm9ds1_16g+adxl375", "bmi270+adxl375")
 
 

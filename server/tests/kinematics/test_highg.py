@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from moladis.kinematics import ImuSamples, Calibration, process_imu, simulate_throw
-from moladis.kinematics.highg import align
+from moladis.kinematics.highg import align, rigid_body_matrices
 from moladis.kinematics.sensor_stage import mount_rotation
 
 
@@ -24,15 +24,23 @@ def test_calibration_carries_highg_through():
     assert np.array_equal(out.highg_g, s.highg_g) and np.allclose(out.accel_g, 0.5)
 
 
-def test_alignment_recovers_mounting_scale_and_offset():
+def test_alignment_recovers_mounting_offset_and_lever_arm():
     rng = np.random.default_rng(1)
     imu = rng.normal(0, 6, (2000, 3))
     mount = mount_rotation(rng, 3.0)  # add-on frame -> IMU frame
-    scale = np.diag([1.04, 0.97, 1.01])
-    highg = np.linalg.solve(scale, (imu @ mount).T).T + [0.2, -0.1, 0.3] + rng.normal(0, 0.1, (2000, 3))
-    fit = align(imu, highg, np.ones(2000, bool), 0.1)
+    scale = np.diag([1.004, 0.997, 1.001])  # what a bench calibration leaves
+    t = np.arange(2000) / 476.0
+    gyro = np.column_stack([20 * np.sin(2 * np.pi * f * t + f) for f in (0.7, 1.1, 1.9)])  # up to 1150 dps
+    rigid_g = rigid_body_matrices(gyro, t) / 9.80665
+    lever = np.array([0.004, 0.023, -0.002])
+    at_addon = imu + np.einsum("nij,j->ni", rigid_g, lever)  # the add-on's point turns on a 2.3 cm arm
+    assert np.abs(at_addon - imu).max() > 1.0  # that difference is g's, not noise
+    highg = np.linalg.solve(scale, (at_addon @ mount).T).T + [0.04, -0.03, 0.05] + rng.normal(0, 0.1, (2000, 3))
+    fit = align(imu, highg, np.ones(2000, bool), 0.1, rigid_g)
     assert fit is not None and not fit.misaligned
-    assert np.allclose(fit.apply(highg), imu, atol=0.5)
+    assert np.allclose(fit.lever_arm_m, lever, atol=0.002)
+    assert np.allclose(fit.offset_g, [-0.04, 0.03, -0.05], atol=0.02)
+    assert np.allclose(fit.apply(highg, rigid_g), imu, atol=0.5)
     assert 0.08 < fit.residual_g < 0.13  # the add-on's noise, nothing else
     expected_deg = np.degrees(np.arccos((np.trace(mount) - 1) / 2))
     assert abs(fit.rotation_deg - expected_deg) < 0.2
@@ -46,7 +54,7 @@ def test_mounting_that_moved_is_flagged_and_not_used():
     samples.highg_g = moved
     result = process_imu(samples)
     assert "highg_misaligned" in result.flags
-    assert result.accel_source == "imu" and result.highg_residual_g > 0.15
+    assert result.accel_source == "imu" and result.highg_residual_g > 0.11  # aligned: ~0.10 (the noise)
     assert result.peak_speed_reconstructed  # back to the IMU-only reconstruction
 
 
