@@ -140,12 +140,16 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
                 f"{s['speed_med']:.2f} | {s['speed_p90']:.2f} | {s['speed_max']:.2f} | {s['bias']:+.2f} | "
                 f"{s['rmse_med']:.3f} | {s['plain_med']:.2f} | {cov} | {width} | {'pass' if ok else 'FAIL'} |")
     p = PAIR_TARGETS
-    lines += ["", f"The add-on rows (issue 14: {', '.join(SENSOR_PAIRS)}; the ADXL375 with its datasheet noise, a "
-              "+-3 % scale and 0.15 g offset error and ~2 degrees per axis of mounting misalignment, all "
-              "estimated by the pipeline's alignment) have their own targets: median <= "
+    lines += ["", f"The add-on rows (issue 14: {', '.join(SENSOR_PAIRS)}; the IMU's samples are the very ones "
+              "of the +-16 g row above, plus an ADXL375 with its datasheet noise (0.10 g), the 0.5 % scale and "
+              "0.05 g offset a bench calibration leaves, ~2 degrees per axis of mounting rotation and a lever "
+              "arm of 22 mm (+-4-8 mm) beside the IMU; rotation, offset and lever arm are estimated by the "
+              "pipeline's alignment, highg.py) have their own targets: median <= "
               f"{p['speed_med']:g} %, max <= {p['speed_max']:g} %, RMSE median <= {p['rmse_med']:g} m. "
-              "Their \"left alone\" column is the same capture with the add-on's samples used but no "
-              "reconstruction (nothing left to reconstruct), so it equals the first column."]
+              "Their \"left alone\" column is the same result (nothing left to reconstruct). Their interval is "
+              "the fused measurement's noise plus the alignment residual beyond it: narrow, and it covers the "
+              "truth on only 35-60 % of clipped throws (the add-on's scale error and the IMU's own errors are "
+              "not in it yet)."]
     if pooled:
         cov = float(np.mean([r.covered for r in pooled]))
         width = float(np.median([r.width_pct for r in pooled]))

@@ -97,7 +97,7 @@ def test_serve_runs_migrations_and_serves_api_and_placeholder(tmp_path):
         assert (tmp_path / "data" / "moladis.db").exists()
         # The schema is there at the head revision before the first request: migrations ran on start.
         with sqlite3.connect(tmp_path / "data" / "moladis.db") as conn:
-            assert conn.execute("SELECT version_num FROM alembic_version").fetchall() == [(_head_revision(),)]
+            assert sorted(conn.execute("SELECT version_num FROM alembic_version").fetchall()) == _head_revisions()
             tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
         assert {"users", "squads", "athletes", "throws"} <= tables
         page = httpx.get(f"http://127.0.0.1:{port}/squads/1")
@@ -122,9 +122,10 @@ def _wait_health(base: str, proc: subprocess.Popen, timeout_s: float = 60.0) -> 
     raise AssertionError("server did not become healthy")
 
 
-def _head_revision() -> str:
+def _head_revisions() -> list[tuple[str]]:
+    """Every head: helpers' migrations each start at 0001 until the lead chains them (then one)."""
     from alembic.script import ScriptDirectory
 
     from moladis.app.core.db import alembic_config
 
-    return ScriptDirectory.from_config(alembic_config("sqlite://")).get_current_head()
+    return sorted((h,) for h in ScriptDirectory.from_config(alembic_config("sqlite://")).get_heads())
