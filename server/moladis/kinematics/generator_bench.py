@@ -147,9 +147,8 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
               "pipeline's alignment, highg.py) have their own targets: median <= "
               f"{p['speed_med']:g} %, max <= {p['speed_max']:g} %, RMSE median <= {p['rmse_med']:g} m. "
               "Their \"left alone\" column is the same result (nothing left to reconstruct). Their interval is "
-              "the fused measurement's noise plus the alignment residual beyond it: narrow, and it covers the "
-              "truth on only 35-60 % of clipped throws (the add-on's scale error and the IMU's own errors are "
-              "not in it yet)."]
+              "the fused measurement's noise, the alignment residual beyond it, and two sigma of the add-on's "
+              "calibrated 0.5 % sensitivity error per axis (highg.scale_doubt_mps)."]
     if pooled:
         cov = float(np.mean([r.covered for r in pooled]))
         width = float(np.median([r.width_pct for r in pooled]))

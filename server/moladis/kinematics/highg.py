@@ -36,6 +36,10 @@ MISALIGNED_NOISE_RATIO = 1.5
 RESIDUAL_CHUNKS = 4
 MISALIGNED_FLOOR_G = 0.15
 G0 = 9.80665  # m/s^2 per g (types.STANDARD_GRAVITY_MPS2)
+# The sensitivity error (one sigma, each axis on its own) a six-position bench calibration leaves
+# on the add-on (sensors.HIGHG_ADDONS); the interval takes SCALE_Z sigma of its effect on the peak.
+SCALE_SIGMA = 0.005
+SCALE_Z = 2.0
 NEAR_RANGE = 0.95  # a high-g reading this close to its own full scale is treated as clipped
 ALIGN_ROUNDS = 8  # alternations of the rotation and the (offset, lever arm) fits
 
@@ -169,3 +173,22 @@ def noise_half_width_mps(fused: Fused, moving: np.ndarray, period_s: float, z: f
     systematic_g = np.sqrt(max(0.0, fused.alignment.residual_g**2 - noise_only))
     taken_s = float(np.count_nonzero(fused.taken.any(axis=1) & moving) * period_s)
     return float(random_walk + g0 * systematic_g * taken_s)
+
+
+def scale_doubt_mps(fused: Fused, peak_mps: float, rot, time_s, still, velocity) -> tuple[float, float]:
+    """(down, up) m/s the peak may move because the add-on's sensitivity is known only to
+    SCALE_SIGMA per axis: each axis's effect where the add-on alone measured, by integration,
+    combined in quadrature (independent axes), times SCALE_Z."""
+    from .interval import _peak_with
+
+    rows = np.flatnonzero(fused.taken.any(axis=1))
+    down2 = up2 = 0.0
+    for axis in range(3):
+        col = np.zeros((len(rows), 3))
+        col[:, axis] = np.where(fused.taken[rows, axis], fused.accel_g[rows, axis], 0.0) * SCALE_SIGMA
+        if len(rows) == 0 or not col.any():
+            continue
+        peaks = [_peak_with(sign * col, rows, rot, time_s, still, velocity) for sign in (-1.0, 1.0)]
+        down2 += max(0.0, peak_mps - min(peaks)) ** 2
+        up2 += max(0.0, max(peaks) - peak_mps) ** 2
+    return SCALE_Z * float(np.sqrt(down2)), SCALE_Z * float(np.sqrt(up2))

@@ -173,6 +173,9 @@ def process_moladis(
     if fused is not None:
         noise = highg_addon.noise_half_width_mps(fused, ~still, period_s, NOISE_Z, STANDARD_GRAVITY_MPS2)
     low, high = peak_interval(peak, accel_fixed, accel, clip, rot, t, still, velocity, noise)
+    if fused is not None:
+        down, up = highg_addon.scale_doubt_mps(fused, peak, rot, t, still, velocity)
+        low, high = low - down, high + up
     reconstructed = reconstruct and any(f.model != "none" for f in clip.stretches)
     # Honest about it: nothing predicted the held-out samples, or the range is too wide to act on.
     if reconstruct and clipped_any.any() and (
