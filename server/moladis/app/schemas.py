@@ -223,6 +223,7 @@ class ThrowPublic(ORM):
     peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
     peak_speed_high_mps: float | None
     peak_speed_reconstructed: bool | None
+    accel_source: str | None = Field(default=None, description='"highg": the high-g add-on measured the peak; "imu": the IMU alone')
 
 
 class FlagPublic(BaseModel):
@@ -261,6 +262,7 @@ class ThrowPoint(BaseModel):
     peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
     peak_speed_high_mps: float | None
     peak_speed_reconstructed: bool | None
+    accel_source: str | None = Field(default=None, description='"highg": the high-g add-on measured the peak; "imu": the IMU alone')
 
 
 class DayPoint(BaseModel):
@@ -311,6 +313,7 @@ class LeaderboardEntry(BaseModel):
     peak_speed_low_mps: float | None  # NULL until reprocessed by moladis-1.5
     peak_speed_high_mps: float | None
     peak_speed_reconstructed: bool | None
+    accel_source: str | None = Field(default=None, description='"highg": the high-g add-on measured the peak; "imu": the IMU alone')
 
 
 class SquadComparison(BaseModel):

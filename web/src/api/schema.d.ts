@@ -885,6 +885,11 @@ export interface components {
         };
         /** LeaderboardEntry */
         LeaderboardEntry: {
+            /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
             /** Athlete Id */
             athlete_id: number;
             /** Best Peak Speed Mps */
@@ -1037,6 +1042,11 @@ export interface components {
         };
         /** ThrowDetail */
         ThrowDetail: {
+            /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
             /** Athlete Id */
             athlete_id: number;
             /** Capture Id */
@@ -1110,6 +1120,11 @@ export interface components {
         /** ThrowPoint */
         ThrowPoint: {
             /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
+            /**
              * Captured At
              * Format: date-time
              */
@@ -1132,6 +1147,11 @@ export interface components {
         };
         /** ThrowPublic */
         ThrowPublic: {
+            /**
+             * Accel Source
+             * @description "highg": the high-g add-on measured the peak; "imu": the IMU alone
+             */
+            accel_source?: string | null;
             /** Athlete Id */
             athlete_id: number;
             /** Capture Id */
@@ -1846,6 +1866,8 @@ export interface operations {
                 date_from?: string | null;
                 date_to?: string | null;
                 implement_kg?: number | null;
+                /** @description only throws whose peak was measured, not reconstructed (nothing clipped, or the high-g add-on measured through the clip) */
+                measured_only?: boolean;
                 rolling_n?: number;
             };
             header?: never;
@@ -3095,6 +3117,8 @@ export interface operations {
                 date_from?: string | null;
                 date_to?: string | null;
                 implement_kg?: number | null;
+                /** @description only throws whose peak was measured, not reconstructed (nothing clipped, or the high-g add-on measured through the clip) */
+                measured_only?: boolean;
             };
             header?: never;
             path: {

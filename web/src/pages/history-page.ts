@@ -5,6 +5,7 @@ import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
 import { compareLabelAttr } from "../views/compare-label";
+import { highgBadge } from "../views/highg-badge";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
 import { openAthleteReport } from "../app/athlete-report";
 import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
@@ -149,7 +150,7 @@ function throwRow(t: ThrowPublic, isPb: boolean): HTMLLIElement {
       <input type="checkbox" value="${t.id}" style="width:auto" aria-label="${compareLabelAttr(t)}" />
       <a href="/throws/${t.id}" data-link style="flex:1">
         <span>${when} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}${tags.length ? ` · ${tags.map((x) => `<span class="badge">${escapeHtml(x)}</span>`).join(" ")}` : ""}</span>
-        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>
+        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>${highgBadge(t)}
       </a>
     </label>`;
   return li;
