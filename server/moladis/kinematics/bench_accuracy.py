@@ -17,7 +17,8 @@ from . import PIPELINE_VERSION, SENSOR_MODELS, process_imu, simulate_throw
 from .generator_bench import available_generators, render_generators, run_generator
 from .metrics import throw_errors
 from .pipeline import process_moladis
-from .walks import WALK_CONFIGS, default_walk_dir, run_walk
+from .walk_probes import render_walk_probes
+from .walks import WALK_CONFIGS, XIO_PUBLISHED_M, default_walk_dir, run_walk
 
 THROWS = 24
 QUICK_THROWS = 5
@@ -114,13 +115,7 @@ WALK_NOTES = [
     "trusts (0.3 s: standing, not a stance; 0.3, 0.5 and 1.0 s give the same result): "
     "0.165 / 0.138. Every stance still gets its zero-velocity update.",
     "",
-    "How fragile it is: the final error on these two recordings still moves a lot when a few "
-    "samples change sides in the still mask. With the new configuration: margins 0.05 s "
-    "0.342 / 0.300, 0.15 s 1.773 / 0.093; gyro threshold 30 dps 0.146 / 0.705, 60 dps "
-    "0.215 / 0.408; accel threshold 0.08 g 0.183 / 0.138, 0.10 g 0.185 / 0.135; smoothing "
-    "0.05 s 0.172 / 0.145; minimum still 0.1 s 0.057 / 0.129; x-io's still rule for the "
-    "zero-velocity updates 0.181 / 0.179. We kept the settings that were there before this "
-    "change rather than pick the best of these.",
+    "How fragile it is: see the three probe tables below (recomputed on every run).",
     "",
     "Other things tried, none adopted (short / long, m):",
     "",
@@ -148,6 +143,24 @@ WALK_NOTES = [
     "one setting that reaches it (0.10 s: 0.089 / 0.125), gives 0.131 at 0.09 s and 0.47 at "
     "0.12 s, so it was not adopted. x-io's script (last column) reads the file as x-io does, "
     "repeats included; on the de-duplicated file it gives 0.076 / 0.440.",
+    "",
+    "Issue 9 item 6 (this round), not closed. Tried with exploratory scripts, none adopted "
+    "(short / long, m): a still mask with hysteresis (seed under 20 dps and 0.03 g, extend "
+    "under 45-60 dps and 0.06-0.10 g, margins 0.03-0.10 s): 0.21-0.49 / 0.27-1.05, longer "
+    "zero-velocity windows are worse; each stance's ZUPT cut to a fixed 20-150 ms window "
+    "centred on its quietest sample: 0.11-0.23 / 0.18-0.28; a ZUPT added at the quietest "
+    "point of each gap longer than 1.5 strides (the two missed stances): 0.18-0.24 / 0.12; "
+    "gyro bias from the quietest 0.5-6 s of the opening still: 0.22-0.27 / 0.43-0.64; bias "
+    "interpolated between opening and closing still: 0.23 / 0.37; bias fitted to minimise "
+    "the velocity left at the stances: 1.7 / 3.0 (it asks for -1.2 dps on z, which the "
+    "standing stills rule out); accelerometer magnitude scaled to 1 g at the opening still: "
+    "no change. What the probes below show: the result is the sum of many per-stride errors "
+    "of a few cm (leaving out any one stance moves it by up to +-0.1 m), and it leans on the "
+    "opening still's last second, when the walker is already moving (gyro spread ~5 dps "
+    "against ~0.1 dps while standing): a cleaner bias and tilt from the standing part make "
+    "both walks worse, with a vertical climb of +0.2 to +0.45 m. So a second, vertical error "
+    "(the one that re-levelling at stances also shows as a climb) is being cancelled by a "
+    "contaminated opening still; finding it is the open item.",
 ]
 
 
@@ -242,6 +255,8 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
             "are the same machinery with other settings, for comparison. The last column is x-io's "
             "Gait-Tracking script ported to the installed imufusion 1.3.3."]
         lines += ["", *WALK_NOTES]
+        probes = render_walk_probes(default_walk_dir(), XIO_PUBLISHED_M)
+        lines += ["", *probes] if probes else []
     else:
         lines.append("| (walk files not found) | | | | | | | | | |")
     lines += ["", f"Run time {elapsed_s:.0f} s on {platform.machine()}, Python {sys.version.split()[0]}.", ""]

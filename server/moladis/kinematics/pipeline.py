@@ -79,6 +79,7 @@ def process_moladis(
     orientation: str = "smoother",
     zupt_still: EarthStillSettings | None = None,
     level_min_still_s: float = 0.0,
+    still_mask: np.ndarray | None = None,
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
     (what the clip reconstruction and the orientation smoother are each worth).
@@ -86,7 +87,8 @@ def process_moladis(
     (`walks.WALK_SETTINGS_XIO_RULES`): zero-velocity updates where the earth-frame acceleration is small
     instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration").
     `level_min_still_s`: the orientation smoother re-levels only at still runs at least this long
-    (the opening still always counts); 0 = every still run, as for throws."""
+    (the opening still always counts); 0 = every still run, as for throws.
+    `still_mask` replaces the detector's still mask (the walk benchmark's leave-one-stance-out)."""
     t = samples.time_s
     n = len(t)
     flags: list[str] = ["duplicate_samples"] if samples.duplicates_dropped else []
@@ -100,7 +102,7 @@ def process_moladis(
     if np.any(np.abs(gyro_dps) >= GYRO_OVER_RANGE * gyro_range_dps):
         flags.append("gyro_over_range")
 
-    still = detect_stationary(accel, gyro_dps, period_s, stationary)
+    still = detect_stationary(accel, gyro_dps, period_s, stationary) if still_mask is None else still_mask
     still_runs = runs(still)
     has_start = bool(still_runs) and still_runs[0][0] == 0 and (
         t[still_runs[0][1]] - t[0] >= MIN_STILL_START_S

@@ -159,3 +159,4 @@ def xio_gait_tracking(samples: ImuSamples, sample_rate_hz: float = 400.0) -> flo
             velocity[a : b + 1] -= velocity[a] + frac[:, None] * (velocity[b] - velocity[a])
     position = np.cumsum(dt[:, None] * velocity, axis=0)
     return float(np.linalg.norm(position[-1]))
+
