@@ -152,13 +152,13 @@ WALK_NOTES = [
     "point of each gap longer than 1.5 strides (the two missed stances): 0.18-0.24 / 0.12; "
     "gyro bias from the quietest 0.5-6 s of the opening still: 0.22-0.27 / 0.43-0.64; bias "
     "interpolated between opening and closing still: 0.23 / 0.37; bias fitted to minimise "
-    "the velocity left at the stances: 1.7 / 3.0 (it asks for -1.2 dps on z, which the "
+    "the velocity left at the stances: 1.7 / 3.0 (it asks for -0.8 to -1.25 dps on z, which the "
     "standing stills rule out); accelerometer magnitude scaled to 1 g at the opening still: "
     "no change. What the probes below show: the result is the sum of many per-stride errors "
     "of a few cm (leaving out any one stance moves it by up to +-0.1 m), and it leans on the "
     "opening still's last second, when the walker is already moving (gyro spread ~5 dps "
     "against ~0.1 dps while standing): a cleaner bias and tilt from the standing part make "
-    "both walks worse, with a vertical climb of +0.2 to +0.45 m. So a second, vertical error "
+    "both walks worse (cuts of 1 s or more: a vertical climb of +0.18 to +0.45 m). So a second, vertical error "
     "(the one that re-levelling at stances also shows as a climb) is being cancelled by a "
     "contaminated opening still; finding it is the open item.",
 ]

@@ -1,6 +1,7 @@
 """The foot-mounted walk configuration: x-io's still rule on earth-frame acceleration, and the
 throw pipeline's zero-velocity machinery driven by it."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -106,3 +107,33 @@ def test_walk_default_relevels_only_at_the_opening_and_closing_stills():
     result = run_walk(path, WALK_SETTINGS, xio_rerun_m=0.0)
     # bench/accuracy.md: 0.138 m (x-io 0.421); loose, the still mask is fragile.
     assert result.final_error_m < 0.3
+
+
+def test_still_mask_replaces_the_detector():
+    """The walk probes leave stances out through `still_mask`: the pipeline must use it as given."""
+    samples = _level_slide(duration_s=0.5, speed_mps=2.0)
+    detected = process_moladis(samples)
+    assert detected.position_m[-1][0] == pytest.approx(0.5, abs=2e-3)
+    # Declaring the middle of the slide still zeroes the velocity there: less distance covered.
+    t = samples.time_s
+    mask = (t < 0.9) | (t > 1.6) | ((t > 1.2) & (t < 1.3))
+    forced = process_moladis(samples, still_mask=mask)
+    assert forced.position_m[-1][0] < 0.45
+
+
+def test_stance_count_counts_still_runs_between_the_opening_and_closing_stills():
+    from moladis.kinematics.walk_probes import stance_count
+    from moladis.kinematics.walks import WALK_STATIONARY
+
+    period_s = 0.0025
+    t = np.arange(0.0, 6.0, period_s)
+    gyro = np.zeros((len(t), 3))
+    # Four swings of 0.6 s (100 dps roll) with three 0.4 s stances between them, 1 s stills around.
+    for start in (1.0, 2.0, 3.0, 4.0):
+        gyro[(t >= start) & (t < start + 0.6), 0] = 100.0
+    accel = np.tile([0.0, 0.0, 1.0], (len(t), 1))
+    samples = ImuSamples(t, accel, gyro, None)
+    assert stance_count(samples, WALK_STATIONARY) == 3
+    # Margins of 0.2 s each side swallow a 0.4 s stance: none left.
+    wide = dataclasses.replace(WALK_STATIONARY, margin_before_s=0.2, margin_after_s=0.2)
+    assert stance_count(samples, wide) == 0
