@@ -144,23 +144,34 @@ WALK_NOTES = [
     "0.12 s, so it was not adopted. x-io's script (last column) reads the file as x-io does, "
     "repeats included; on the de-duplicated file it gives 0.076 / 0.440.",
     "",
-    "Issue 9 item 6 (this round), not closed. Tried with exploratory scripts, none adopted "
+    "Issue 9 item 6 (this round): not closed. Tried with exploratory scripts, none adopted "
     "(short / long, m): a still mask with hysteresis (seed under 20 dps and 0.03 g, extend "
-    "under 45-60 dps and 0.06-0.10 g, margins 0.03-0.10 s): 0.21-0.49 / 0.27-1.05, longer "
-    "zero-velocity windows are worse; each stance's ZUPT cut to a fixed 20-150 ms window "
+    "under 45-60 dps and 0.06-0.10 g, margins 0.03-0.10 s): 0.21-0.49 / 0.27-1.05 (longer "
+    "zero-velocity windows are worse); each stance's ZUPT cut to a fixed 0-150 ms window "
     "centred on its quietest sample: 0.11-0.23 / 0.18-0.28; a ZUPT added at the quietest "
-    "point of each gap longer than 1.5 strides (the two missed stances): 0.18-0.24 / 0.12; "
-    "gyro bias from the quietest 0.5-6 s of the opening still: 0.22-0.27 / 0.43-0.64; bias "
-    "interpolated between opening and closing still: 0.23 / 0.37; bias fitted to minimise "
-    "the velocity left at the stances: 1.7 / 3.0 (it asks for -0.8 to -1.25 dps on z, which the "
-    "standing stills rule out); accelerometer magnitude scaled to 1 g at the opening still: "
-    "no change. What the probes below show: the result is the sum of many per-stride errors "
-    "of a few cm (leaving out any one stance moves it by up to +-0.1 m), and it leans on the "
-    "opening still's last second, when the walker is already moving (gyro spread ~5 dps "
-    "against ~0.1 dps while standing): a cleaner bias and tilt from the standing part make "
-    "both walks worse (cuts of 1 s or more: a vertical climb of +0.18 to +0.45 m). So a second, vertical error "
-    "(the one that re-levelling at stances also shows as a climb) is being cancelled by a "
-    "contaminated opening still; finding it is the open item.",
+    "point of each gap longer than 1.5 strides (the missed stances): 0.18-0.24 / 0.12; gyro "
+    "bias from the quietest 0.5-6 s of the opening still: 0.22-0.27 / 0.43-0.64; bias "
+    "interpolated between opening and closing still: 0.23 / 0.37; gyro bias fitted to the "
+    "velocity left at the stances: 1.7 / 3.0 (it asks for -0.8 to -1.25 dps on z, which the "
+    "standing stills rule out); accelerometer offset fitted the same way (linear, converges, "
+    "cuts the long walk's stance residual from 0.17 to 0.04 m/s rms): 0.24 / 0.27; "
+    "accelerometer magnitude scaled to 1 g at the opening still: 0.16 / 0.14; velocity drift "
+    "removed in proportion to |a| or |w| instead of time: 0.22-0.45 / 0.22-0.84; the 67 / 100 "
+    "dropped-sample gaps in motion (5-10 ms, often at 300-500 dps) filled by cubic "
+    "interpolation: 0.18 / 0.12.",
+    "",
+    "What the probe tables below show: no single detector setting, stance or calibration "
+    "change is the cause. The result is a sum of per-stride errors of a few cm (leaving out "
+    "any one stance moves it from 0.168 to 0.069-0.205 m), a 5 mg accelerometer offset or a "
+    "2 ms gyroscope timing shift moves it by up to 0.14 m, and it leans on the opening still's "
+    "last second, when the walker is already moving (gyro spread ~5 dps against ~0.1 dps "
+    "while standing). A bias and tilt from the standing part only make both walks worse, "
+    "with a steady climb (+0.18 to +0.45 m after cuts of 1 s or more; ~+1 cm per stride "
+    "whichever way the walker faces), while the short walk's horizontal error drops to "
+    "~0.01 m. So a vertical error that is the same in the foot's frame every stride (the "
+    "climb that re-levelling at every stance also shows) is being cancelled by a "
+    "contaminated opening still; finding its source is the open item. x-io's own figure is "
+    "as fragile (0.082 with imufusion 1.0.9, 0.730 with 1.3.3).",
 ]
 
 

@@ -132,6 +132,48 @@ def opening_trim_probe(path: Path, trims_s=(0.0, 0.5, 1.0, 2.0, 4.0),
     return out
 
 
+@dataclass
+class CalibrationProbe:
+    change: str
+    final_error_m: dict[str, float]
+
+
+def calibration_probe(paths: list[Path], base: WalkSettings = WALK_SETTINGS,
+                      accel_bias_g: float = 0.005, gyro_lead_ms: float = 2.0) -> list[CalibrationProbe]:
+    """How far errors at the level of a calibrated MEMS sensor move the result: a constant
+    accelerometer offset on one axis (+-`accel_bias_g`), and the gyroscope read `gyro_lead_ms`
+    earlier or later than the accelerometer (linear interpolation). Same still mask throughout."""
+    walks = {p.stem: read_xio_csv(p) for p in paths}
+    changes: list[tuple[str, object]] = [("none", None)]
+    for axis, label in enumerate("xyz"):
+        for sign in (-1.0, 1.0):
+            changes.append((f"accel {label} {sign * accel_bias_g:+.3f} g", (axis, sign * accel_bias_g)))
+    for sign in (-1.0, 1.0):
+        changes.append((f"gyro sample from t {sign * gyro_lead_ms:+g} ms", sign * gyro_lead_ms * 1e-3))
+    out = []
+    for label, change in changes:
+        errors = {}
+        for name, walk in walks.items():
+            period_s = float(np.median(np.diff(walk.time_s)))
+            still = detect_stationary(walk.accel_g, walk.gyro_dps, period_s, base.stationary)
+            accel, gyro = walk.accel_g, walk.gyro_dps
+            if isinstance(change, tuple):
+                accel = accel.copy()
+                accel[:, change[0]] += change[1]
+            elif change is not None:
+                t = walk.time_s
+                gyro = np.column_stack([np.interp(t + change, t, gyro[:, j]) for j in range(3)])
+            moved = ImuSamples(walk.time_s, accel, gyro, None, walk.duplicates_dropped)
+            result = process_moladis(
+                moved, accel_range_g=16.0, gyro_range_dps=2000.0, stationary=base.stationary,
+                orientation=base.orientation, zupt_still=base.zupt_still,
+                level_min_still_s=base.level_min_still_s, still_mask=still,
+            )
+            errors[name] = float(np.linalg.norm(result.position_m[-1]))
+        out.append(CalibrationProbe(label, errors))
+    return out
+
+
 def render_walk_probes(walk_dir: Path, target_m: dict[str, float]) -> list[str]:
     """Markdown lines for bench/accuracy.md (empty if the walk files are missing)."""
     paths = [walk_dir / f"{name}.csv" for name in target_m]
@@ -182,4 +224,16 @@ def render_walk_probes(walk_dir: Path, target_m: dict[str, float]) -> list[str]:
         for o in opening_trim_probe(path):
             bias = " ".join(f"{b:+.3f}" for b in o.gyro_bias_dps)
             lines.append(f"| {path.stem} | {o.trim_s:g} | {bias} | {o.final_error_m:.3f} | {o.final_vertical_m:+.3f} |")
+    lines += [
+        "",
+        "### Calibration-level errors: how far they move the result",
+        "",
+        "Same still mask; one sensor error added (the NGIMU is factory calibrated; offsets of a few mg "
+        "and ms-scale gyro/accelerometer timing are within what such calibration leaves).",
+        "",
+        "| change | " + " | ".join(f"{n} final error m" for n in names) + " |",
+        "|---|" + "---|" * len(names),
+    ]
+    for c in calibration_probe(paths):
+        lines.append(f"| {c.change} | " + " | ".join(f"{c.final_error_m[n]:.3f}" for n in names) + " |")
     return lines
