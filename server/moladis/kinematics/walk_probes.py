@@ -228,8 +228,9 @@ def render_walk_probes(walk_dir: Path, target_m: dict[str, float]) -> list[str]:
         "",
         "### Calibration-level errors: how far they move the result",
         "",
-        "Same still mask; one sensor error added (the NGIMU is factory calibrated; offsets of a few mg "
-        "and ms-scale gyro/accelerometer timing are within what such calibration leaves).",
+        "Same still mask; one small sensor error added: 5 mg (0.5 % of gravity) on one accelerometer "
+        "axis, or the gyroscope read 2 ms (under one 2.5 ms sample) earlier or later than the "
+        "accelerometer.",
         "",
         "| change | " + " | ".join(f"{n} final error m" for n in names) + " |",
         "|---|" + "---|" * len(names),
