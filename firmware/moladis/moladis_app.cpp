@@ -160,7 +160,8 @@ void setup() {
   Serial.print("IMU ");
   Serial.print(core::imuKindName(imu_kind));
   Serial.print(", free heap after BLE.begin(): ");
-  Serial.println(freeHeapBytes());
+  const uint32_t free_heap_after_ble = freeHeapBytes();  // also reported in the status (v2)
+  Serial.println(free_heap_after_ble);
   core::DeviceIdentity identity = {};
   link.deviceId(identity.device_id);
   for (int i = 0; i < 3; ++i) identity.firmware[i] = kFirmware[i];
@@ -183,14 +184,17 @@ void setup() {
   }
   Serial.print("high-g add-on: ");
   Serial.print(core::highGKindName(highg_found.kind));
+  core::HighGKind highg_in_use = core::HighGKind::None;
   if (highg_found.kind != core::HighGKind::None) {
     if (highg.begin(highg_found)) {
       device->attachHighG(&highg);
+      highg_in_use = highg_found.kind;
     } else {
       Serial.print(" (found, but its set-up failed: not used)");
     }
   }
   Serial.println();
+  device->setBootReport(core::BootReport{imu_kind, highg_in_use, free_heap_after_ble});
   link.attach(device);
   device->setBatteryPercent(readBatteryPercent());
   mbed::Watchdog::get_instance().start(kWatchdogTimeoutMs);

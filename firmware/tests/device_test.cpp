@@ -57,6 +57,11 @@ TEST_F(DeviceTest, StartsIdleWithAnHonestStatus) {
   EXPECT_EQ(st.oldest_capture_id, 0xFFFF);
   EXPECT_EQ(st.last_peak_speed_cmps, 0xFFFF);
   EXPECT_EQ(st.firmware[0], 1);
+  // No boot report yet: version 2 says unknown IMU, no add-on, heap not measured.
+  EXPECT_EQ(st.status_version, frame_spec::kStatusVersion);
+  EXPECT_EQ(st.imu, static_cast<uint8_t>(frame_spec::StatusImu::Unknown));
+  EXPECT_EQ(st.highg, static_cast<uint8_t>(frame_spec::StatusHighG::None));
+  EXPECT_EQ(st.free_heap_bytes, frame_spec::kFreeHeapUnknown);
   ASSERT_FALSE(rig.display.shown.empty());
   EXPECT_EQ(rig.display.shown.back().screen, core::Screen::Idle);
 }
@@ -455,6 +460,24 @@ TEST_F(DeviceTest, CaptureIdsContinueFromAStoredValue) {
   rig.device.setNextCaptureId(41);
   EXPECT_EQ(captureOne(), 41);
   EXPECT_EQ(captureOne(), 42);
+}
+
+TEST_F(DeviceTest, StatusNamesTheBootReportImuHighGAndHeap) {
+  rig.device.setBootReport(core::BootReport{core::ImuKind::Bmi270Bmm150, core::HighGKind::Adxl375, 28431});
+  rig.device.poll();
+  frame_spec::DeviceStatus st = statusOf(rig);
+  EXPECT_EQ(st.imu, static_cast<uint8_t>(frame_spec::StatusImu::Bmi270Bmm150));
+  EXPECT_EQ(st.highg, static_cast<uint8_t>(frame_spec::StatusHighG::Adxl375));
+  EXPECT_EQ(st.free_heap_bytes, 28431);
+
+  // A heap above the u16 saturates rather than wrapping; the other IMU and add-on map too.
+  rig.device.setBootReport(core::BootReport{core::ImuKind::Lsm9ds1, core::HighGKind::H3lis331dl, 70000});
+  rig.device.pressLeft();  // a state change publishes the status again
+  rig.device.poll();
+  st = statusOf(rig);
+  EXPECT_EQ(st.imu, static_cast<uint8_t>(frame_spec::StatusImu::Lsm9ds1));
+  EXPECT_EQ(st.highg, static_cast<uint8_t>(frame_spec::StatusHighG::H3lis331dl));
+  EXPECT_EQ(st.free_heap_bytes, 0xFFFF);
 }
 
 }  // namespace

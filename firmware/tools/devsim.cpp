@@ -2,7 +2,11 @@
 //
 //   moladis-devsim CAPTURE.csv --mtu 247 --out CAPTURE.log [--drop 5,17] [--dup 3]
 //       [--sensor lsm9ds1_16g] [--capture-id N] [--unix-ms N] [--resend-dropped]
-//       [--notifications-out NOTIFICATIONS.json] [--highg adxl375|h3lis331dl]
+//       [--notifications-out NOTIFICATIONS.json] [--highg adxl375|h3lis331dl] [--free-heap N]
+//
+// The status (version 2) names the IMU of --sensor, the --highg add-on ("none" without it) and
+// --free-heap bytes: the host has no mbed heap, so without the option it reports 0 (= not
+// measured, SPEC 7).
 //
 // --highg: a high-g add-on beside the IMU (SPEC 4.5): it sees the CSV's own accelerometer
 // columns (the true specific force, which the IMU's counts saturate), interpolated to the
@@ -51,13 +55,15 @@ struct Options {
   uint64_t unix_ms = 0;
   bool resend_dropped = false;
   std::string highg;              // "" = no add-on
+  uint32_t free_heap_bytes = 0;   // status free_heap_bytes; 0 = not measured
 };
 
 void usage(FILE* f) {
   fprintf(f,
           "usage: moladis-devsim CAPTURE.csv --mtu 247 --out CAPTURE.log [--drop 5,17] [--dup 3]\n"
           "       [--sensor lsm9ds1_16g|lsm9ds1_8g|bmi270] [--capture-id N] [--unix-ms N]\n"
-          "       [--resend-dropped] [--notifications-out FILE.json] [--highg adxl375|h3lis331dl]\n");
+          "       [--resend-dropped] [--notifications-out FILE.json] [--highg adxl375|h3lis331dl]\n"
+          "       [--free-heap BYTES]\n");
 }
 
 bool parseUnsigned(const char* text, uint64_t max, uint64_t* out) {
@@ -144,6 +150,13 @@ bool parseArgs(int argc, char** argv, Options* o) {
         return false;
       }
       o->highg = t;
+    } else if (a == "--free-heap") {
+      const char* t = value("--free-heap");
+      if (t == nullptr || !parseUnsigned(t, UINT32_MAX, &v)) {
+        fprintf(stderr, "moladis-devsim: --free-heap: expected bytes 0..4294967295, got '%s'\n", t ? t : "");
+        return false;
+      }
+      o->free_heap_bytes = static_cast<uint32_t>(v);
     } else if (a == "--resend-dropped") {
       o->resend_dropped = true;
     } else if (a == "-h" || a == "--help") {
@@ -237,6 +250,11 @@ int main(int argc, char** argv) {
   const core::HighGConfig& highg_config =
       opt.highg == "h3lis331dl" ? core::kH3lis331dl_400g : core::kAdxl375_800Hz;
   fakes::FakeHighG highg(highg_config, rig.clock);
+  const core::ImuKind imu_kind = sensor.model == frame_spec::SensorModel::Lsm9ds1        ? core::ImuKind::Lsm9ds1
+                                 : sensor.model == frame_spec::SensorModel::Bmi270Bmm150 ? core::ImuKind::Bmi270Bmm150
+                                                                                          : core::ImuKind::None;
+  rig.device.setBootReport(core::BootReport{imu_kind, opt.highg.empty() ? core::HighGKind::None : highg_config.kind,
+                                            opt.free_heap_bytes});
   if (opt.highg.empty()) {
     rig.capture(readings);
   } else {

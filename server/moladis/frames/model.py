@@ -248,7 +248,11 @@ RESULTS: tuple[str, ...] = (
 
 @dataclass
 class Status:
-    """The 14-byte `status` characteristic (SPEC 7)."""
+    """The `status` characteristic (SPEC 7): 14 bytes in version 1, 18 in version 2.
+
+    Version 2 adds which IMU and which high-g add-on the device found at boot and its free heap
+    after `BLE.begin()`; a version-1 status has none of the three (they stay at their defaults and
+    are absent from its canonical JSON)."""
 
     state: str = "idle"
     battery_pct: int = 255
@@ -258,10 +262,14 @@ class Status:
     oldest_capture_id: int = 0xFFFF
     last_result: str = "ok"
     last_peak_speed_cmps: int = 0xFFFF
-    status_version: int = 1
+    status_version: int = 2
+    imu: str = "unknown"
+    highg: str = "none"
+    # 0 = not measured; 65535 = 65535 bytes or more (the device saturates).
+    free_heap_bytes: int = 0
 
     def to_canonical(self) -> dict:
-        return {
+        out = {
             "battery_pct": self.battery_pct,
             "captures_held": self.captures_held,
             "firmware": self.firmware,
@@ -272,12 +280,21 @@ class Status:
             "state": self.state,
             "status_version": self.status_version,
         }
+        if self.status_version >= 2:
+            out.update(free_heap_bytes=self.free_heap_bytes, highg=self.highg, imu=self.imu)
+        return dict(sorted(out.items()))
 
     @classmethod
     def from_canonical(cls, d: dict) -> Status:
-        return cls(**{k: d[k] for k in (
-            "state", "battery_pct", "firmware", "mtu", "captures_held", "oldest_capture_id",
-            "last_result", "last_peak_speed_cmps", "status_version")})
+        keys = ["state", "battery_pct", "firmware", "mtu", "captures_held", "oldest_capture_id",
+                "last_result", "last_peak_speed_cmps", "status_version"]
+        if d.get("status_version") != 1:
+            keys += ["imu", "highg", "free_heap_bytes"]
+        return cls(**{k: d[k] for k in keys})
+
+
+STATUS_IMUS: tuple[str, ...] = ("unknown", "LSM9DS1", "BMI270_BMM150")
+STATUS_HIGHG: tuple[str, ...] = ("none", "ADXL375", "H3LIS331DL")
 
 
 # op name -> (op byte, fields with their struct format), SPEC 6.

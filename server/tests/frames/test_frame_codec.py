@@ -184,3 +184,24 @@ def test_status_encoder_names_the_bad_field() -> None:
     with pytest.raises(FrameError, match="out of range") as err:
         encode_status(Status(mtu=70000))
     assert err.value.code == "value_out_of_range"
+    with pytest.raises(FrameError, match=r"status imu: need one of unknown, LSM9DS1, BMI270_BMM150, got 'MPU6050'"):
+        encode_status(Status(imu="MPU6050"))
+    with pytest.raises(FrameError, match="out of range"):
+        encode_status(Status(free_heap_bytes=65536))
+
+
+def test_status_v2_is_18_bytes_and_v1_stays_14() -> None:
+    from moladis.frames import Status, decode_status, encode_status
+
+    v2 = Status(state="ready", imu="BMI270_BMM150", highg="H3LIS331DL", free_heap_bytes=29000)
+    b = encode_status(v2)
+    assert len(b) == 18 and b[14:] == bytes([2, 2]) + (29000).to_bytes(2, "little")
+    assert decode_status(b) == v2
+    v1 = decode_status(encode_status(Status(state="idle", status_version=1)))
+    assert v1.status_version == 1 and "imu" not in v1.to_canonical()
+    with pytest.raises(FrameError, match="status version 2: need 18 bytes, got 14") as err:
+        decode_status(b"\x02" + encode_status(Status(status_version=1))[1:])
+    assert (err.value.code, err.value.offset) == ("bad_length", 0)
+    with pytest.raises(FrameError, match="status highg: need 0..2, got 7") as err:
+        decode_status(b[:15] + b"\x07" + b[16:])
+    assert err.value.offset == 15

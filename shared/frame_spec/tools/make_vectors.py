@@ -320,9 +320,21 @@ def valid_others() -> None:
         st = Status(state=state, battery_pct=(k * 37) % 101 if k != 7 else 255, firmware=f"1.{k}.{2 * k}",
                     mtu=(23, 247, 185, 23, 247, 100, 247, 23)[k], captures_held=k % 3,
                     oldest_capture_id=0xFFFF if k % 3 == 0 else 100 + k, last_result=results[k],
-                    last_peak_speed_cmps=0xFFFF if k < 4 else 2345 + k)
+                    last_peak_speed_cmps=0xFFFF if k < 4 else 2345 + k, status_version=1)
         add(f"status_{state}", "status", encode_status(st),
-            f"Status in state {state} (last_result {results[k]}).")
+            f"Status version 1 (14 bytes) in state {state} (last_result {results[k]}).")
+    # Version 2 (18 bytes): which IMU and high-g add-on were found at boot, and the free heap.
+    for name, imu, highg, heap, what in (
+        ("status_v2_lsm9ds1", "LSM9DS1", "none", 31744, "an LSM9DS1 board, no add-on, 31744 B free"),
+        ("status_v2_bmi270_adxl375", "BMI270_BMM150", "ADXL375", 27136, "a Rev2 board with an ADXL375 add-on"),
+        ("status_v2_h3lis331dl_heap_saturated", "LSM9DS1", "H3LIS331DL", 0xFFFF,
+         "an H3LIS331DL add-on; free heap 65535 = 65535 B or more (saturated)"),
+        ("status_v2_unknown", "unknown", "none", 0, "IMU not identified, heap not measured (0)"),
+    ):
+        st = Status(state="ready", battery_pct=64, firmware="2.1.0", mtu=247, captures_held=1,
+                    oldest_capture_id=12, last_result="ok", last_peak_speed_cmps=2412, imu=imu, highg=highg,
+                    free_heap_bytes=heap)
+        add(name, "status", encode_status(st), f"Status version 2: {what}.")
     commands = [
         Command("start_capture"), Command("start_transfer", capture_id=0xFFFF),
         Command("resend", capture_id=7, from_seq=12, to_seq=0xFFFF),
@@ -518,10 +530,31 @@ def invalid_others() -> None:
         error="legacy_bad_length", offset=22)
     add("legacy_truncated", "legacy", good[:-3], "The last legacy record is cut short.", error="truncated",
         offset=22)
-    base = encode_status(Status(state="ready", battery_pct=80, mtu=247, captures_held=1, oldest_capture_id=3))
+    base = encode_status(Status(state="ready", battery_pct=80, mtu=247, captures_held=1, oldest_capture_id=3,
+                                status_version=1))
     add("status_bad_length", "status", base[:13], "A 13-byte status.", error="bad_length", offset=0)
     add("status_too_long", "status", base + b"\x00", "A 15-byte status.", error="bad_length", offset=0)
-    add("status_unknown_version", "status", b"\x02" + base[1:], "status_version 2.", error="unknown_version", offset=0)
+    add("status_unknown_version", "status", b"\x03" + base[1:], "status_version 3 at 14 bytes.",
+        error="unknown_version", offset=0)
+    v2 = encode_status(Status(state="ready", battery_pct=80, mtu=247, captures_held=1, oldest_capture_id=3,
+                              imu="LSM9DS1", highg="ADXL375", free_heap_bytes=30000))
+    add("status_empty", "status", b"", "An empty status value.", error="bad_length", offset=0)
+    add("status_v2_19_bytes", "status", v2 + b"\x00", "A 19-byte status (neither 14 nor 18).",
+        error="bad_length", offset=0)
+    add("status_unknown_version_18", "status", b"\x00" + v2[1:], "status_version 0 at 18 bytes: the version "
+        "is checked before the length of that version.", error="unknown_version", offset=0)
+    add("status_v2_at_14_bytes", "status", b"\x02" + base[1:], "status_version 2 in 14 bytes (a version-1 "
+        "length).", error="bad_length", offset=0)
+    add("status_v1_at_18_bytes", "status", b"\x01" + v2[1:], "status_version 1 in 18 bytes.",
+        error="bad_length", offset=0)
+    add("status_v2_bad_imu", "status", v2[:14] + b"\x03" + v2[15:], "Version 2 with imu 3.", error="bad_field",
+        offset=14)
+    add("status_v2_bad_highg", "status", v2[:15] + b"\x03" + v2[16:], "Version 2 with highg 3.",
+        error="bad_field", offset=15)
+    add("status_v2_bad_state_and_imu", "status", v2[:1] + b"\x08" + v2[2:14] + b"\x09" + v2[15:],
+        "Version 2 with state 8 and imu 9: state is checked first.", error="bad_field", offset=1)
+    add("status_v2_bad_imu_and_highg", "status", v2[:14] + b"\x05\x05" + v2[16:],
+        "Version 2 with imu 5 and highg 5: imu is checked first.", error="bad_field", offset=14)
     add("status_bad_state", "status", base[:1] + b"\x08" + base[2:], "state 8.", error="bad_field", offset=1)
     add("status_bad_result", "status", base[:11] + b"\x08" + base[12:], "last_result 8.", error="bad_field",
         offset=11)

@@ -193,8 +193,14 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   private statusBytes(): Uint8Array {
     let peak = 0;
     for (const t of this.session.trajectory) peak = Math.max(peak, t[6] ?? 0);
+    const h = this.session.header;
+    const imu = h.sensor_model === "LSM9DS1" || h.sensor_model === "BMI270_BMM150" ? h.sensor_model : "unknown";
     return encodeStatus({
-      status_version: 1,
+      status_version: 2,
+      imu,
+      highg: h.highg?.part ?? "none",
+      // A plausible boot figure for the simulator (the device measures its own with mbed_stats_heap_get).
+      free_heap_bytes: 30720,
       state: this.state,
       battery_pct: 87,
       firmware: this.session.header.firmware,

@@ -7,7 +7,7 @@
 import { canonicalJson, parseJson, type JsonValue } from "./canonical-json.js";
 import { describe } from "./bytes.js";
 import { FrameError } from "./errors.js";
-import { COMMAND_OPS, COMMAND_RESULTS, DEVICE_STATES, HIGHG_PARTS, SENSOR_MODELS, type HighGPartName, type SensorModelName } from "./gatt.js";
+import { COMMAND_OPS, COMMAND_RESULTS, DEVICE_STATES, HIGHG_PARTS, SENSOR_MODELS, STATUS_HIGHG, STATUS_IMUS, type HighGPartName, type SensorModelName } from "./gatt.js";
 import type { Calibration, Command, HighGHeader, LegacySession, Session, SessionHeader, Status } from "./types.js";
 
 export function toCanonical(session: Session): JsonValue {
@@ -211,7 +211,7 @@ export function legacyFromCanonical(json: string | JsonValue): LegacySession {
 
 export function statusFromCanonical(json: string | JsonValue): Status {
   const s = obj(input(json), "status");
-  return {
+  const status: Status = {
     status_version: int(s.status_version, "status_version"),
     state: oneOf(s.state, "state", DEVICE_STATES),
     battery_pct: int(s.battery_pct, "battery_pct"),
@@ -221,6 +221,13 @@ export function statusFromCanonical(json: string | JsonValue): Status {
     oldest_capture_id: int(s.oldest_capture_id, "oldest_capture_id"),
     last_result: oneOf(s.last_result, "last_result", COMMAND_RESULTS),
     last_peak_speed_cmps: int(s.last_peak_speed_cmps, "last_peak_speed_cmps"),
+  };
+  if (status.status_version === 1) return status;
+  return {
+    ...status,
+    imu: oneOf(s.imu, "imu", STATUS_IMUS),
+    highg: oneOf(s.highg, "highg", STATUS_HIGHG),
+    free_heap_bytes: int(s.free_heap_bytes, "free_heap_bytes"),
   };
 }
 

@@ -34,7 +34,8 @@ export const LEGACY_GATT = {
 export const SPEC_VERSION = 1;
 /** A header with the high-g add-on's block (SPEC 4.5); written only when the add-on is present. */
 export const SPEC_VERSION_HIGHG = 2;
-export const STATUS_VERSION = 1;
+/** What encoders write (SPEC §7); decoders also accept version 1 (14 bytes). */
+export const STATUS_VERSION = 2;
 
 export const TRANSPORT = {
   minMtu: 23,
@@ -154,7 +155,17 @@ export const OLDEST_CAPTURE = 0xffff;
 /** to_seq 0xFFFF in resend: up to the last notification. */
 export const LAST_SEQ = 0xffff;
 
-export const STATUS_BYTES = 14;
+export const STATUS_BYTES = 18;
+/** Value length of each status_version (SPEC §7). */
+export const STATUS_BYTES_BY_VERSION: Readonly<Record<number, number>> = { 1: 14, 2: 18 };
+/** status.imu names by value (version 2): the IMU found at boot. */
+export const STATUS_IMUS = ["unknown", "LSM9DS1", "BMI270_BMM150"] as const;
+export type StatusImu = (typeof STATUS_IMUS)[number];
+/** status.highg names by value (version 2): the high-g add-on found at boot. */
+export const STATUS_HIGHG = ["none", "ADXL375", "H3LIS331DL"] as const;
+export type StatusHighG = (typeof STATUS_HIGHG)[number];
+/** free_heap_bytes 0: not measured; 65535 means 65535 bytes or more. */
+export const FREE_HEAP_UNKNOWN = 0;
 /** status.state names by value (SPEC §7). */
 export const DEVICE_STATES = [
   "idle",

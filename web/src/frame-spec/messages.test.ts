@@ -61,9 +61,11 @@ describe("status", () => {
     const bytes = encodeStatus(status);
     expect(() => decodeStatus(bytes.subarray(0, 13))).toThrowError(expect.objectContaining({ code: "bad_length", offset: 0 }));
     const v2 = bytes.slice();
-    v2[0] = 2;
+    v2[0] = 3;
     v2[1] = 9;
     expect(() => decodeStatus(v2)).toThrowError(expect.objectContaining({ code: "unknown_version", offset: 0 }));
+    v2[0] = 2; // a version-2 value must be 18 bytes
+    expect(() => decodeStatus(v2)).toThrowError(expect.objectContaining({ code: "bad_length", offset: 0 }));
     const st = bytes.slice();
     st[1] = 8;
     st[11] = 8;
@@ -74,6 +76,47 @@ describe("status", () => {
   it("encoder refuses out-of-range values", () => {
     expect(() => encodeStatus({ ...status, mtu: 65536 })).toThrowError(expect.objectContaining({ code: "value_out_of_range" }));
     expect(() => encodeStatus({ ...status, firmware: "1.2" })).toThrowError(expect.objectContaining({ code: "value_out_of_range" }));
+  });
+});
+
+describe("status version 2", () => {
+  const status: Status = {
+    status_version: 2,
+    state: "ready",
+    battery_pct: 60,
+    firmware: "2.1.0",
+    mtu: 185,
+    captures_held: 1,
+    oldest_capture_id: 7,
+    last_result: "ok",
+    last_peak_speed_cmps: 2410,
+    imu: "BMI270_BMM150",
+    highg: "ADXL375",
+    free_heap_bytes: 28672,
+  };
+  it("is 18 bytes with imu, highg, free_heap_bytes at 14, 15, 16", () => {
+    const bytes = encodeStatus(status);
+    expect(bytes.length).toBe(18);
+    expect([bytes[14], bytes[15], bytes[16]! | (bytes[17]! << 8)]).toEqual([2, 1, 28672]);
+    expect(decodeStatus(bytes)).toEqual(status);
+  });
+  it("errors in SPEC order", () => {
+    const bytes = encodeStatus(status);
+    expect(() => decodeStatus(bytes.subarray(0, 17))).toThrowError(expect.objectContaining({ code: "bad_length", offset: 0 }));
+    const st = bytes.slice();
+    st[1] = 8;
+    st[14] = 3;
+    expect(() => decodeStatus(st)).toThrowError(expect.objectContaining({ code: "bad_field", offset: 1 }));
+    st[1] = 4;
+    st[15] = 3;
+    expect(() => decodeStatus(st)).toThrowError(expect.objectContaining({ code: "bad_field", offset: 14 }));
+    st[14] = 1;
+    expect(() => decodeStatus(st)).toThrowError(expect.objectContaining({ code: "bad_field", offset: 15 }));
+  });
+  it("encoder refuses an unknown imu, a free heap above u16, and a missing field", () => {
+    expect(() => encodeStatus({ ...status, imu: "MPU6050" as never })).toThrowError(expect.objectContaining({ code: "value_out_of_range" }));
+    expect(() => encodeStatus({ ...status, free_heap_bytes: 65536 })).toThrowError(expect.objectContaining({ code: "value_out_of_range" }));
+    expect(() => encodeStatus({ ...status, highg: undefined })).toThrowError(expect.objectContaining({ code: "value_out_of_range" }));
   });
 });
 

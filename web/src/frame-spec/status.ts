@@ -1,19 +1,29 @@
-/** The 14-byte `status` characteristic value (SPEC §7). */
+/**
+ * The `status` characteristic value (SPEC §7): 14 bytes in version 1, 18 in version 2
+ * (imu, highg, free_heap_bytes appended). Decoders accept both; encoders write the version the
+ * value names (2 for a device; 1 only to re-encode an old device's value).
+ */
 
 import { ByteWriter, describe, view } from "./bytes.js";
 import { FrameError } from "./errors.js";
-import { COMMAND_RESULTS, DEVICE_STATES, STATUS_BYTES, STATUS_VERSION } from "./gatt.js";
+import { COMMAND_RESULTS, DEVICE_STATES, STATUS_BYTES_BY_VERSION, STATUS_HIGHG, STATUS_IMUS } from "./gatt.js";
 import type { Status } from "./types.js";
 
-/** Decodes a status value; offsets are within the value. */
+const KNOWN_LENGTHS = [...new Set(Object.values(STATUS_BYTES_BY_VERSION))].sort((a, b) => a - b);
+
+/** Decodes a status value; offsets are within the value. Checks in SPEC §7's order. */
 export function decodeStatus(value: Uint8Array): Status {
-  if (value.length !== STATUS_BYTES) {
-    throw new FrameError("bad_length", 0, `status must be ${STATUS_BYTES} bytes, got ${value.length}`);
+  if (!KNOWN_LENGTHS.includes(value.length)) {
+    throw new FrameError("bad_length", 0, `status must be ${KNOWN_LENGTHS.join(" or ")} bytes, got ${value.length}`);
   }
   const dv = view(value);
   const version = dv.getUint8(0);
-  if (version !== STATUS_VERSION) {
-    throw new FrameError("unknown_version", 0, `status_version ${STATUS_VERSION} expected, got ${version}`);
+  const versionBytes = STATUS_BYTES_BY_VERSION[version];
+  if (versionBytes === undefined) {
+    throw new FrameError("unknown_version", 0, `status_version 1 or 2 expected, got ${version}`);
+  }
+  if (value.length !== versionBytes) {
+    throw new FrameError("bad_length", 0, `status version ${version} must be ${versionBytes} bytes, got ${value.length}`);
   }
   const state = DEVICE_STATES[dv.getUint8(1)];
   if (state === undefined) {
@@ -23,7 +33,7 @@ export function decodeStatus(value: Uint8Array): Status {
   if (result === undefined) {
     throw new FrameError("bad_field", 11, `status last_result must be 0..${COMMAND_RESULTS.length - 1}, got ${dv.getUint8(11)}`);
   }
-  return {
+  const status: Status = {
     status_version: version,
     state,
     battery_pct: dv.getUint8(2),
@@ -34,6 +44,16 @@ export function decodeStatus(value: Uint8Array): Status {
     last_result: result,
     last_peak_speed_cmps: dv.getUint16(12, true),
   };
+  if (version === 1) return status;
+  const imu = STATUS_IMUS[dv.getUint8(14)];
+  if (imu === undefined) {
+    throw new FrameError("bad_field", 14, `status imu must be 0..${STATUS_IMUS.length - 1}, got ${dv.getUint8(14)}`);
+  }
+  const highg = STATUS_HIGHG[dv.getUint8(15)];
+  if (highg === undefined) {
+    throw new FrameError("bad_field", 15, `status highg must be 0..${STATUS_HIGHG.length - 1}, got ${dv.getUint8(15)}`);
+  }
+  return { ...status, imu, highg, free_heap_bytes: dv.getUint16(16, true) };
 }
 
 export function encodeStatus(status: Status): Uint8Array {
@@ -43,8 +63,8 @@ export function encodeStatus(status: Status): Uint8Array {
   if (result < 0) throw new FrameError("value_out_of_range", 0, `last_result: expected one of ${COMMAND_RESULTS.join(", ")}, got ${describe(status.last_result)}`);
   const fw = typeof status.firmware === "string" ? /^(\d{1,3})\.(\d{1,3})\.(\d{1,3})$/.exec(status.firmware) : null;
   if (fw === null) throw new FrameError("value_out_of_range", 0, `firmware: expected "major.minor.patch", got ${describe(status.firmware)}`);
-  if (status.status_version !== STATUS_VERSION) {
-    throw new FrameError("value_out_of_range", 0, `status_version: expected ${STATUS_VERSION}, got ${describe(status.status_version)}`);
+  if (status.status_version !== 1 && status.status_version !== 2) {
+    throw new FrameError("value_out_of_range", 0, `status_version: expected 1 or 2, got ${describe(status.status_version)}`);
   }
   const w = new ByteWriter();
   w.put("u8", "status_version", status.status_version);
@@ -56,5 +76,14 @@ export function encodeStatus(status: Status): Uint8Array {
   w.put("u16", "oldest_capture_id", status.oldest_capture_id);
   w.put("u8", "last_result", result);
   w.put("u16", "last_peak_speed_cmps", status.last_peak_speed_cmps);
+  if (status.status_version === 2) {
+    const imu = STATUS_IMUS.indexOf(status.imu as (typeof STATUS_IMUS)[number]);
+    const highg = STATUS_HIGHG.indexOf(status.highg as (typeof STATUS_HIGHG)[number]);
+    if (imu < 0) throw new FrameError("value_out_of_range", 0, `imu: expected one of ${STATUS_IMUS.join(", ")}, got ${describe(status.imu)}`);
+    if (highg < 0) throw new FrameError("value_out_of_range", 0, `highg: expected one of ${STATUS_HIGHG.join(", ")}, got ${describe(status.highg)}`);
+    w.put("u8", "imu", imu);
+    w.put("u8", "highg", highg);
+    w.put("u16", "free_heap_bytes", status.free_heap_bytes);
+  }
   return w.bytes();
 }

@@ -4,7 +4,7 @@
  * are `bigint` because they can exceed 2^53.
  */
 
-import type { CommandResult, DeviceState, HighGPartName, SensorModelName } from "./gatt.js";
+import type { CommandResult, DeviceState, HighGPartName, SensorModelName, StatusHighG, StatusImu } from "./gatt.js";
 
 /** The high-g add-on named by a spec_version 2 header (SPEC 4.5). */
 export interface HighGHeader {
@@ -124,6 +124,12 @@ export interface Status {
   last_result: CommandResult;
   /** Peak speed of the newest capture, cm/s (0xFFFF = none). */
   last_peak_speed_cmps: number;
+  /** Version 2 only (absent in version 1): the IMU found at boot. */
+  imu?: StatusImu;
+  /** Version 2 only: the high-g add-on found at boot ("none" when absent). */
+  highg?: StatusHighG;
+  /** Version 2 only: free heap after BLE.begin(), bytes; 0 = not measured, 65535 = that or more. */
+  free_heap_bytes?: number;
 }
 
 export type Command =

@@ -567,6 +567,29 @@ void Device::pollTransfer() {
 // ---------------------------------------------------------------------------------------
 // Status and display
 
+namespace {
+
+// Spelled out rather than cast: the core's enums and the wire's values are separate lists.
+frame_spec::StatusImu statusImuOf(ImuKind kind) {
+  switch (kind) {
+    case ImuKind::Lsm9ds1: return frame_spec::StatusImu::Lsm9ds1;
+    case ImuKind::Bmi270Bmm150: return frame_spec::StatusImu::Bmi270Bmm150;
+    case ImuKind::None: break;
+  }
+  return frame_spec::StatusImu::Unknown;
+}
+
+frame_spec::StatusHighG statusHighGOf(HighGKind kind) {
+  switch (kind) {
+    case HighGKind::Adxl375: return frame_spec::StatusHighG::Adxl375;
+    case HighGKind::H3lis331dl: return frame_spec::StatusHighG::H3lis331dl;
+    case HighGKind::None: break;
+  }
+  return frame_spec::StatusHighG::None;
+}
+
+}  // namespace
+
 void Device::statusBytes(uint8_t out[kStatusBytes]) const {
   frame_spec::DeviceStatus st = {};
   st.status_version = frame_spec::kStatusVersion;
@@ -579,6 +602,9 @@ void Device::statusBytes(uint8_t out[kStatusBytes]) const {
   st.oldest_capture_id = oldest ? oldest->header.capture_id : kNoCapture;
   st.last_result = static_cast<uint8_t>(last_result_);
   st.last_peak_speed_cmps = last_peak_cmps_;
+  st.imu = static_cast<uint8_t>(statusImuOf(boot_.imu));
+  st.highg = static_cast<uint8_t>(statusHighGOf(boot_.highg));
+  st.free_heap_bytes = frame_spec::freeHeapField(boot_.free_heap_bytes);
   frame_spec::statusEncode(st, out);
 }
 

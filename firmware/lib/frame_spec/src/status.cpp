@@ -13,9 +13,12 @@ constexpr const char* kStates[] = {"idle",  "stabilising",  "capturing",    "pro
 constexpr const char* kResults[] = {"ok",          "unknown_command", "bad_length",   "no_such_capture",
                                     "busy",        "mtu_changed",     "crc_mismatch", "bad_range"};
 constexpr uint8_t kNameCount = 8;
+constexpr const char* kImus[] = {"unknown", "LSM9DS1", "BMI270_BMM150"};
+constexpr const char* kHighG[] = {"none", "ADXL375", "H3LIS331DL"};
+constexpr uint8_t kPartCount = 3;
 
-bool indexOf(const char* const* names, const char* name, uint8_t* out) {
-  for (uint8_t i = 0; i < kNameCount; ++i) {
+bool indexOf(const char* const* names, const char* name, uint8_t* out, uint8_t count = kNameCount) {
+  for (uint8_t i = 0; i < count; ++i) {
     if (strcmp(names[i], name) == 0) {
       *out = i;
       return true;
@@ -31,7 +34,16 @@ const char* commandResultName(uint8_t result) { return result < kNameCount ? kRe
 bool deviceStateFromName(const char* name, uint8_t* out) { return indexOf(kStates, name, out); }
 bool commandResultFromName(const char* name, uint8_t* out) { return indexOf(kResults, name, out); }
 
-void statusEncode(const DeviceStatus& s, uint8_t out[kStatusBytes]) {
+const char* statusImuName(uint8_t imu) { return imu < kPartCount ? kImus[imu] : nullptr; }
+const char* statusHighGName(uint8_t highg) { return highg < kPartCount ? kHighG[highg] : nullptr; }
+bool statusImuFromName(const char* name, uint8_t* out) { return indexOf(kImus, name, out, kPartCount); }
+bool statusHighGFromName(const char* name, uint8_t* out) { return indexOf(kHighG, name, out, kPartCount); }
+uint16_t freeHeapField(uint32_t free_heap_bytes) {
+  return free_heap_bytes > 0xFFFFu ? static_cast<uint16_t>(0xFFFFu) : static_cast<uint16_t>(free_heap_bytes);
+}
+
+size_t statusEncode(const DeviceStatus& s, uint8_t out[kStatusBytes]) {
+  if (s.status_version != 1 && s.status_version != 2) return 0;
   out[0] = s.status_version;
   out[1] = s.state;
   out[2] = s.battery_pct;
@@ -41,14 +53,24 @@ void statusEncode(const DeviceStatus& s, uint8_t out[kStatusBytes]) {
   writeU16(out + 9, s.oldest_capture_id);
   out[11] = s.last_result;
   writeU16(out + 12, s.last_peak_speed_cmps);
+  if (s.status_version == 1) return kStatusBytesV1;
+  out[14] = s.imu;
+  out[15] = s.highg;
+  writeU16(out + 16, s.free_heap_bytes);
+  return kStatusBytes;
 }
 
 FrameError statusDecode(const uint8_t* data, size_t len, DeviceStatus* s) {
-  if (len != kStatusBytes) return frameError(FrameResult::BadLength, 0);
-  if (data[0] != kStatusVersion) return frameError(FrameResult::UnknownVersion, 0);
+  if (len != kStatusBytesV1 && len != kStatusBytes) return frameError(FrameResult::BadLength, 0);
+  const uint8_t version = data[0];
+  if (version != 1 && version != 2) return frameError(FrameResult::UnknownVersion, 0);
+  if (len != (version == 1 ? kStatusBytesV1 : kStatusBytes)) return frameError(FrameResult::BadLength, 0);
   if (data[1] >= kNameCount) return frameError(FrameResult::BadField, 1);
   if (data[11] >= kNameCount) return frameError(FrameResult::BadField, 11);
-  s->status_version = data[0];
+  if (version == 2 && data[14] >= kPartCount) return frameError(FrameResult::BadField, 14);
+  if (version == 2 && data[15] >= kPartCount) return frameError(FrameResult::BadField, 15);
+  *s = DeviceStatus{};
+  s->status_version = version;
   s->state = data[1];
   s->battery_pct = data[2];
   memcpy(s->firmware, data + 3, 3);
@@ -57,6 +79,11 @@ FrameError statusDecode(const uint8_t* data, size_t len, DeviceStatus* s) {
   s->oldest_capture_id = readU16(data + 9);
   s->last_result = data[11];
   s->last_peak_speed_cmps = readU16(data + 12);
+  if (version == 2) {
+    s->imu = data[14];
+    s->highg = data[15];
+    s->free_heap_bytes = readU16(data + 16);
+  }
   return frameOk();
 }
 

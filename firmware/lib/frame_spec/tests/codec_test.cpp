@@ -135,29 +135,62 @@ TEST(LogDecoder, VisitorSeesSamplesInOrder) {
   EXPECT_TRUE(visitor.ordered);
 }
 
-TEST(Status, EncodeDecodeAndErrors) {
-  DeviceStatus st{kStatusVersion, static_cast<uint8_t>(DeviceState::Transferring), 87, {1, 2, 3}, 247, 2, 41,
-                  static_cast<uint8_t>(CommandResult::MtuChanged), 2345};
+TEST(Status, Version1EncodeDecodeAndErrors) {
+  DeviceStatus st{1, static_cast<uint8_t>(DeviceState::Transferring), 87, {1, 2, 3}, 247, 2, 41,
+                  static_cast<uint8_t>(CommandResult::MtuChanged), 2345, 0, 0, 0};
   uint8_t b[kStatusBytes];
-  statusEncode(st, b);
+  ASSERT_EQ(statusEncode(st, b), kStatusBytesV1);
   DeviceStatus back{};
-  ASSERT_TRUE(statusDecode(b, sizeof b, &back).ok());
+  ASSERT_TRUE(statusDecode(b, kStatusBytesV1, &back).ok());
   EXPECT_EQ(host::statusJson(back), host::statusJson(st));
   EXPECT_EQ(host::statusJson(back),
             "{\"battery_pct\":87,\"captures_held\":2,\"firmware\":\"1.2.3\",\"last_peak_speed_cmps\":2345,"
             "\"last_result\":\"mtu_changed\",\"mtu\":247,\"oldest_capture_id\":41,\"state\":\"transferring\","
             "\"status_version\":1}");
   EXPECT_EQ(statusDecode(b, 13, &back).result, FrameResult::BadLength);
+  EXPECT_EQ(statusDecode(b, 0, &back).result, FrameResult::BadLength);
   b[1] = 8;
-  FrameError e = statusDecode(b, sizeof b, &back);
+  FrameError e = statusDecode(b, kStatusBytesV1, &back);
   EXPECT_EQ(e.result, FrameResult::BadField);
   EXPECT_EQ(e.offset, 1u);
   b[1] = 0;
   b[11] = 8;
-  e = statusDecode(b, sizeof b, &back);
+  e = statusDecode(b, kStatusBytesV1, &back);
   EXPECT_EQ(e.offset, 11u);
-  b[0] = 2;
-  EXPECT_EQ(statusDecode(b, sizeof b, &back).result, FrameResult::UnknownVersion);
+  b[0] = 3;
+  EXPECT_EQ(statusDecode(b, kStatusBytesV1, &back).result, FrameResult::UnknownVersion);
+  b[0] = 2;  // version 2 in 14 bytes: the length of that version is wrong
+  EXPECT_EQ(statusDecode(b, kStatusBytesV1, &back).result, FrameResult::BadLength);
+}
+
+TEST(Status, Version2CarriesImuHighGAndHeap) {
+  DeviceStatus st{kStatusVersion, static_cast<uint8_t>(DeviceState::Ready), 60, {2, 1, 0}, 185, 1, 7,
+                  static_cast<uint8_t>(CommandResult::Ok), 2410, static_cast<uint8_t>(StatusImu::Bmi270Bmm150),
+                  static_cast<uint8_t>(StatusHighG::Adxl375), 28672};
+  uint8_t b[kStatusBytes];
+  ASSERT_EQ(statusEncode(st, b), kStatusBytes);
+  EXPECT_EQ(b[14], 2);
+  EXPECT_EQ(b[15], 1);
+  EXPECT_EQ(b[16] | (b[17] << 8), 28672);
+  DeviceStatus back{};
+  ASSERT_TRUE(statusDecode(b, sizeof b, &back).ok());
+  EXPECT_EQ(host::statusJson(back),
+            "{\"battery_pct\":60,\"captures_held\":1,\"firmware\":\"2.1.0\",\"free_heap_bytes\":28672,"
+            "\"highg\":\"ADXL375\",\"imu\":\"BMI270_BMM150\",\"last_peak_speed_cmps\":2410,\"last_result\":\"ok\","
+            "\"mtu\":185,\"oldest_capture_id\":7,\"state\":\"ready\",\"status_version\":2}");
+  b[14] = 3;
+  FrameError e = statusDecode(b, sizeof b, &back);
+  EXPECT_EQ(e.result, FrameResult::BadField);
+  EXPECT_EQ(e.offset, 14u);
+  b[14] = 0;
+  b[15] = 3;
+  EXPECT_EQ(statusDecode(b, sizeof b, &back).offset, 15u);
+  b[0] = 1;  // version 1 in 18 bytes
+  EXPECT_EQ(statusDecode(b, sizeof b, &back).result, FrameResult::BadLength);
+  st.status_version = 3;
+  EXPECT_EQ(statusEncode(st, b), 0u);
+  EXPECT_EQ(freeHeapField(70000), 0xFFFF);
+  EXPECT_EQ(freeHeapField(31000), 31000);
 }
 
 TEST(ControlCommand, EveryOpRoundTripsAndWrongLengthsAreRefused) {

@@ -37,7 +37,7 @@ std::string encodeExpected(const Vector& v, std::string* why) {
     DeviceStatus st;
     e = host::statusFromJson(*value, &st, why);
     bytes.resize(kStatusBytes);
-    if (e.ok()) statusEncode(st, bytes.data());
+    if (e.ok()) bytes.resize(statusEncode(st, bytes.data()));
   } else {
     value = v.expect.find("command");
     if (value == nullptr) return *why = "expect has no command", "";

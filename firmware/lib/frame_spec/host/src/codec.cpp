@@ -419,6 +419,15 @@ std::string statusJson(const DeviceStatus& s) {
   appendUint(&out, s.captures_held);
   out.append(",\"firmware\":");
   appendFirmware(&out, s.firmware);
+  if (s.status_version >= 2) {  // keys in code-point order: free_heap_bytes, highg, imu
+    out.append(",\"free_heap_bytes\":");
+    appendUint(&out, s.free_heap_bytes);
+    out.append(",\"highg\":\"");
+    out.append(statusHighGName(s.highg));
+    out.append("\",\"imu\":\"");
+    out.append(statusImuName(s.imu));
+    out.push_back('"');
+  }
   out.append(",\"last_peak_speed_cmps\":");
   appendUint(&out, s.last_peak_speed_cmps);
   out.append(",\"last_result\":\"");
@@ -712,6 +721,17 @@ FrameError statusFromJson(const Json& json, DeviceStatus* s, std::string* why) {
   if (const Json* lr = r.need("last_result", Json::Kind::String, "a string")) {
     if (!commandResultFromName(lr->text.c_str(), &s->last_result)) {
       r.fail(FrameResult::BadField, "status.last_result: unknown \"" + lr->text + "\"");
+    }
+  }
+  if (s->status_version != 1) {  // version 2 names the IMU, the add-on and the free heap
+    r.integer("free_heap_bytes", &s->free_heap_bytes);
+    if (const Json* imu = r.need("imu", Json::Kind::String, "a string")) {
+      if (!statusImuFromName(imu->text.c_str(), &s->imu)) r.fail(FrameResult::BadField, "status.imu: unknown \"" + imu->text + "\"");
+    }
+    if (const Json* hg = r.need("highg", Json::Kind::String, "a string")) {
+      if (!statusHighGFromName(hg->text.c_str(), &s->highg)) {
+        r.fail(FrameResult::BadField, "status.highg: unknown \"" + hg->text + "\"");
+      }
     }
   }
   return r.error();

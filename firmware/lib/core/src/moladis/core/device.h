@@ -43,6 +43,13 @@ struct DeviceSettings {
 
 extern const DeviceSettings kDefaultDeviceSettings;
 
+// What the sketch found at boot, reported in status version 2 (SPEC 7).
+struct BootReport {
+  ImuKind imu;                    // core::detectImu; None = not identified ("unknown")
+  HighGKind highg;                // the add-on in use: None when absent or when its set-up failed
+  uint32_t free_heap_bytes;       // after BLE.begin() (mbed_stats_heap_get); 0 = not measured
+};
+
 class Device {
  public:
   Device(Imu& imu, BleLink& link, Clock& clock, Display& display, Motor& motor,
@@ -81,6 +88,8 @@ class Device {
   uint32_t vaultFailures() const { return vault_failures_; }
 
   void setBatteryPercent(uint8_t percent) { battery_pct_ = percent; }
+  // Once at boot, before the first poll; without it the status says unknown / none / 0.
+  void setBootReport(const BootReport& report) { boot_ = report; }
   // Capture numbers continue from a stored value after a power cycle (0 and 0xFFFF skipped).
   void setNextCaptureId(uint16_t id) { next_capture_id_ = (id == 0 || id == kNoCapture) ? 1 : id; }
   void setCalibration(const Calibration& calibration) { calibration_ = calibration; }
@@ -164,6 +173,7 @@ class Device {
   DeviceState state_ = DeviceState::Idle;
   CommandResult last_result_ = CommandResult::Ok;
   uint8_t battery_pct_ = 255;
+  BootReport boot_ = {ImuKind::None, HighGKind::None, 0};
   uint16_t last_peak_cmps_ = kNoPeak;
   uint16_t next_capture_id_ = 1;
   bool time_known_ = false;

@@ -1,4 +1,5 @@
-// The 14-byte `status` characteristic value (SPEC section 7).
+// The `status` characteristic value (SPEC section 7): 14 bytes in version 1, 18 in version 2
+// (imu, highg, free_heap_bytes appended). The device writes version 2; decoders accept both.
 #pragma once
 
 #include <stddef.h>
@@ -9,8 +10,10 @@
 namespace moladis {
 namespace frame_spec {
 
-constexpr size_t kStatusBytes = 14;
-constexpr uint8_t kStatusVersion = 1;
+constexpr size_t kStatusBytes = 18;     // version 2, what the device writes (and the buffer size)
+constexpr size_t kStatusBytesV1 = 14;   // version 1, still decoded
+constexpr uint8_t kStatusVersion = 2;
+constexpr uint16_t kFreeHeapUnknown = 0;  // free_heap_bytes when not measured; 65535 = that or more
 constexpr uint16_t kNoCapture = 0xFFFF;       // oldest_capture_id when none is held
 constexpr uint16_t kNoPeakSpeed = 0xFFFF;     // last_peak_speed_cmps when none
 constexpr uint8_t kBatteryUnknown = 255;
@@ -23,6 +26,20 @@ enum class DeviceState : uint8_t {
 enum class CommandResult : uint8_t {
   Ok = 0, UnknownCommand, BadLength, NoSuchCapture, Busy, MtuChanged, CrcMismatch, BadRange,
 };
+
+// status.imu (version 2): the IMU found at boot.
+enum class StatusImu : uint8_t { Unknown = 0, Lsm9ds1 = 1, Bmi270Bmm150 = 2 };
+// status.highg (version 2): the high-g add-on found at boot.
+enum class StatusHighG : uint8_t { None = 0, Adxl375 = 1, H3lis331dl = 2 };
+
+// "unknown", "LSM9DS1", "BMI270_BMM150"; nullptr above 2.
+const char* statusImuName(uint8_t imu);
+// "none", "ADXL375", "H3LIS331DL"; nullptr above 2.
+const char* statusHighGName(uint8_t highg);
+bool statusImuFromName(const char* name, uint8_t* out);
+bool statusHighGFromName(const char* name, uint8_t* out);
+// Saturates at 65535 (the field is a u16).
+uint16_t freeHeapField(uint32_t free_heap_bytes);
 
 // "idle", ...; nullptr above Error.
 const char* deviceStateName(uint8_t state);
@@ -42,11 +59,19 @@ struct DeviceStatus {
   uint16_t oldest_capture_id;     // kNoCapture = none
   uint8_t last_result;            // CommandResult
   uint16_t last_peak_speed_cmps;  // kNoPeakSpeed = none
+  // Version 2 only (left 0 when a version-1 value is decoded):
+  uint8_t imu;                    // StatusImu
+  uint8_t highg;                  // StatusHighG
+  uint16_t free_heap_bytes;       // kFreeHeapUnknown = not measured; 65535 = 65535 or more
 };
 
-void statusEncode(const DeviceStatus& status, uint8_t out[kStatusBytes]);
+// Writes the version `status.status_version` names (1: 14 bytes, 2: 18) and returns the length;
+// 0 (nothing written) for any other version.
+size_t statusEncode(const DeviceStatus& status, uint8_t out[kStatusBytes]);
 
-// Errors: BadLength at 0, UnknownVersion at 0, BadField at 1 (state) or 11 (last_result).
+// Checks in SPEC 7's order: length not 14 or 18 -> BadLength at 0; version not 1 or 2 ->
+// UnknownVersion at 0; length not that version's -> BadLength at 0; BadField at 1 (state),
+// 11 (last_result), then for version 2 at 14 (imu) and 15 (highg).
 FrameError statusDecode(const uint8_t* data, size_t len, DeviceStatus* status);
 
 }  // namespace frame_spec
