@@ -2,6 +2,7 @@
 import { api, call, type ThrowDetail } from "../api/client";
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt } from "../app/dom";
+import { hardwareRows } from "./device-hardware";
 import { releaseHeightWords } from "../app/height-words";
 import { formatSpeedWithInterval, setSpeedUnit, speedUnit, type SpeedInterval } from "../app/speed-format";
 import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../app/training-sessions";
@@ -225,7 +226,7 @@ class CapturePage {
       <dt>Battery</dt><dd>${status.battery_pct === 255 ? "unknown" : `${status.battery_pct} %`}</dd>
       <dt>Firmware</dt><dd>${escapeHtml(status.firmware)}</dd>
       <dt>MTU</dt><dd data-role="mtu">${status.mtu}</dd>
-      <dt>Captures held</dt><dd data-role="held">${status.captures_held}</dd>
+      <dt>Captures held</dt><dd data-role="held">${status.captures_held}</dd>${hardwareRows(status)}
       ${status.last_peak_speed_cmps !== 0xffff ? `<dt>Newest capture</dt><dd>peak ${(status.last_peak_speed_cmps / 100).toFixed(2)} m/s (device)</dd>` : ""}
       ${status.last_result !== "ok" ? `<dt>Last command</dt><dd>${status.last_result.replace(/_/g, " ")}</dd>` : ""}`;
     el<HTMLButtonElement>(this.root, "download").disabled = status.captures_held === 0 || this.transfer !== null;
