@@ -69,10 +69,14 @@
     }
   }
 
+  // devsim's own status (SPEC 7) supplies the version-2 tail (imu, highg, free_heap_bytes); without
+  // it (an older devsim) the fake speaks version 1, which the page must still read.
+  const tail = (cfg.statusTailHex ?? "").match(/../g)?.map((h) => parseInt(h, 16)) ?? [];
   const statusBytes = () => {
-    const b = new Uint8Array(14);
+    const b = new Uint8Array(tail.length === 4 ? 18 : 14);
     const dv = new DataView(b.buffer);
-    b[0] = 1;
+    b[0] = tail.length === 4 ? 2 : 1;
+    if (tail.length === 4) b.set(tail, 14);
     b[1] = state;
     b[2] = cfg.battery;
     const [ma, mi, pa] = cfg.firmware.split(".").map(Number);

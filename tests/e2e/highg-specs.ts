@@ -23,6 +23,10 @@ export function highgSpecs(w: World): [string, () => Promise<void>][] {
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await captureWithDevice(page, w, capture);
       checkAck(await fakeLog(page), capture);  // the page's ACK carries the v2 stream's CRC-32
+      // Status version 2 from devsim's core: the IMU it was given and the add-on in use.
+      expectEqual((await page.textContent("[data-role=status] [data-role=imu]"))?.trim(), "LSM9DS1", "status IMU");
+      expectEqual((await page.textContent("[data-role=status] [data-role=highg]"))?.trim(), "high-g: ADXL375", "status add-on");
+      expectEqual((await page.textContent("[data-role=status] [data-role=free-heap]"))?.trim(), "free heap not measured", "status heap (devsim has no mbed heap)");
       expect((await colourfulPixels(page)) > MIN_PATH_PIXELS, "the capture page draws the dual capture's path");
       const id = await saveThrow(page, w.ana.name, "47.0", "e2e high-g add-on");
       await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 20_000 });

@@ -72,6 +72,8 @@ export async function installFakeBluetooth(context: BrowserContext, capture: Dev
     mtu: capture.summary.mtu,
     battery: 81,
     firmware: "1.0.0",
+    // Bytes 14..17 of devsim's status version 2: the IMU, the add-on and the free heap it reports.
+    statusTailHex: capture.summary.status_hex?.length === 36 ? capture.summary.status_hex.slice(28) : null,
     perTick: 4,
     tick_ms: 5,
     phases_ms: [300, 600, 200],
