@@ -111,3 +111,19 @@ def test_squad_csv_is_404_for_another_coach(client, world, uploaded):
     other = world.user("coach")
     res = client.get(f"/api/squads/{squad.id}/throws.csv", headers=other.headers)
     assert res.status_code == 404 and res.json() == {"detail": "Squad not found"}
+
+
+def test_figures_follow_the_measured_only_filter(client, uploaded):
+    coach, squad, athlete, throws = uploaded
+    measured = [t for t in throws if not t["peak_speed_reconstructed"]]
+    assert 0 < len(measured) < len(throws)  # the fixture has both kinds, or this proves nothing
+    trend = client.get(f"/api/athletes/{athlete.id}/figures/trend?measured_only=true", headers=coach.headers).json()
+    traces = {t["name"]: t for t in trend["data"]}
+    assert "throw (reconstructed)" not in traces
+    assert sorted(traces["throw"]["y"]) == pytest.approx(sorted(t["peak_speed_mps"] for t in measured))
+    # The box is drawn from quartiles: with the filter its fences are those of the measured throws.
+    box = client.get(f"/api/squads/{squad.id}/figures/comparison?measured_only=true", headers=coach.headers).json()["data"][0]
+    assert box["upperfence"] == [pytest.approx(max(t["peak_speed_mps"] for t in measured))]
+    assert box["lowerfence"] == [pytest.approx(min(t["peak_speed_mps"] for t in measured))]
+    every = client.get(f"/api/squads/{squad.id}/figures/comparison", headers=coach.headers).json()["data"][0]
+    assert every["upperfence"] == [pytest.approx(max(t["peak_speed_mps"] for t in throws))]

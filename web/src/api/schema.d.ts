@@ -1681,6 +1681,8 @@ export interface operations {
                 date_from?: string | null;
                 date_to?: string | null;
                 implement_kg?: number | null;
+                /** @description only throws whose peak was measured, not reconstructed */
+                measured_only?: boolean;
                 rolling_n?: number;
             };
             header?: never;
@@ -3181,6 +3183,8 @@ export interface operations {
                 date_from?: string | null;
                 date_to?: string | null;
                 implement_kg?: number | null;
+                /** @description only throws whose peak was measured, not reconstructed */
+                measured_only?: boolean;
             };
             header?: never;
             path: {

@@ -40,6 +40,9 @@ export function page(ctx: AppContext): Page {
 }
 
 async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: AthletePublic, athletes: AthletePublic[]): Promise<() => void> {
+  // Trends and PB of measured throws only (nothing clipped, or the high-g add-on measured through
+  // the clip), kept in the URL so a reload or a shared link shows the same.
+  const measuredOnly = new URLSearchParams(location.search).get("measured") === "1";
   const picker =
     athletes.length > 1
       ? `<label>Athlete <select data-role="athlete">${athletes.map((a) => `<option value="${a.id}" ${a.id === athlete.id ? "selected" : ""}>${escapeHtml(a.name)}</option>`).join("")}</select></label>`
@@ -61,6 +64,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     </section>
     <section class="card">
       <h2>Peak hand speed over time</h2>
+      <label class="inline"><input type="checkbox" data-role="measured-only" style="width:auto" ${measuredOnly ? "checked" : ""} /> Measured peaks only (leave out reconstructed ones)</label>
       <div class="chart" data-role="trend"></div>
     </section>
     <section class="card">
@@ -86,13 +90,15 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       })
       .catch((error: unknown) => (status.textContent = `Not saved: ${(error as Error).message}`));
   });
+  root.querySelector<HTMLInputElement>("[data-role=measured-only]")?.addEventListener("change", (e) =>
+    ctx.go(`/history/${athlete.id}${(e.target as HTMLInputElement).checked ? "?measured=1" : ""}`));
   el(root, "report").addEventListener("click", () => void openAthleteReport(athlete.id).catch((e: unknown) => alert((e as Error).message)));
 
   // The chart's figure is asked for with the numbers, not after them (time to first chart).
-  const figureRequest = call(api.GET("/api/athletes/{athlete_id}/figures/trend", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } }));
+  const figureRequest = call(api.GET("/api/athletes/{athlete_id}/figures/trend", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10, measured_only: measuredOnly } } }));
   figureRequest.catch(() => {}); // its error is reported where it is awaited, below
   const [trends, throws, { sessions }]: [AthleteTrends, ThrowPublic[], { sessions: SessionPublic[] }] = await Promise.all([
-    call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10 } } })),
+    call(api.GET("/api/athletes/{athlete_id}/trends", { params: { path: { athlete_id: athlete.id }, query: { rolling_n: 10, measured_only: measuredOnly } } })),
     call(api.GET("/api/throws", { params: { query: { athlete_id: athlete.id, limit: 200 } } })),
     loadSessions(ctx.db),
   ]);

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { SquadComparison } from "../api/client";
-import { boardRows, nextSort, queryFromState, sortRows, stateFromQuery, DEFAULT_STATE, apiQueryString } from "./squad-board";
+import { apiFilters, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, DEFAULT_STATE, apiQueryString } from "./squad-board";
 
 const athlete = (athlete_id: number, name: string, mean: number | null, median: number | null, count: number, slope: number | null) => ({
   athlete_id, name, count, best_peak_speed_mps: null, mean_peak_speed_mps: mean, min_peak_speed_mps: null, p25_peak_speed_mps: null,
@@ -59,14 +59,19 @@ it("nextSort flips the sorted column and starts others at their natural directio
 
 describe("URL state", () => {
   it("round-trips through the query string", () => {
-    const state = { squad: 4, implement_kg: 1.75, date_from: "2026-01-01", date_to: "2026-02-01", sort: "median" as const, dir: "asc" as const };
+    const state = { squad: 4, implement_kg: 1.75, date_from: "2026-01-01", date_to: "2026-02-01", measured_only: true, sort: "median" as const, dir: "asc" as const };
     const query = queryFromState(state);
-    expect(query).toBe("?squad=4&implement=1.75&from=2026-01-01&to=2026-02-01&sort=median&dir=asc");
+    expect(query).toBe("?squad=4&implement=1.75&from=2026-01-01&to=2026-02-01&measured=1&sort=median&dir=asc");
     expect(stateFromQuery(query)).toEqual(state);
   });
   it("leaves defaults out and ignores malformed values", () => {
     expect(queryFromState(DEFAULT_STATE)).toBe("");
     expect(stateFromQuery("?squad=x&implement=&from=yesterday&sort=drop+table&dir=up")).toEqual(DEFAULT_STATE);
+  });
+  it("asks the API for measured throws only when the box is ticked", () => {
+    expect(apiFilters({ ...DEFAULT_STATE, measured_only: true }).measured_only).toBe(true);
+    expect(apiFilters(DEFAULT_STATE).measured_only).toBe(false);
+    expect(stateFromQuery("?measured=yes").measured_only).toBe(false);
   });
   it("names the API's filter parameters", () => {
     expect(apiQueryString({ ...DEFAULT_STATE, implement_kg: 2, date_to: "2026-03-01" })).toBe("implement_kg=2&date_to=2026-03-01");

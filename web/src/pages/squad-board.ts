@@ -26,6 +26,7 @@ export interface BoardState {
   implement_kg: number | null;
   date_from: string | null; // YYYY-MM-DD
   date_to: string | null;
+  measured_only: boolean; // leave out reconstructed peaks (URL: measured=1)
   sort: SortKey;
   dir: SortDir;
 }
@@ -93,7 +94,7 @@ export function nextSort(state: Pick<BoardState, "sort" | "dir">, key: SortKey):
   return { sort: key, dir: key === "name" ? "asc" : "desc" };
 }
 
-export const DEFAULT_STATE: BoardState = { squad: null, implement_kg: null, date_from: null, date_to: null, sort: "best", dir: "desc" };
+export const DEFAULT_STATE: BoardState = { squad: null, implement_kg: null, date_from: null, date_to: null, measured_only: false, sort: "best", dir: "desc" };
 
 /** The page state from `location.search`; anything malformed falls back to the default. */
 export function stateFromQuery(search: string): BoardState {
@@ -114,6 +115,7 @@ export function stateFromQuery(search: string): BoardState {
     implement_kg: num("implement"),
     date_from: date("from"),
     date_to: date("to"),
+    measured_only: q.get("measured") === "1",
     sort: (SORT_KEYS as readonly string[]).includes(sort ?? "") ? (sort as SortKey) : DEFAULT_STATE.sort,
     dir: dir === "asc" || dir === "desc" ? dir : DEFAULT_STATE.dir,
   };
@@ -126,6 +128,7 @@ export function queryFromState(state: BoardState): string {
   if (state.implement_kg !== null) q.set("implement", String(state.implement_kg));
   if (state.date_from) q.set("from", state.date_from);
   if (state.date_to) q.set("to", state.date_to);
+  if (state.measured_only) q.set("measured", "1");
   if (state.sort !== DEFAULT_STATE.sort || state.dir !== DEFAULT_STATE.dir) {
     q.set("sort", state.sort);
     q.set("dir", state.dir);
@@ -135,8 +138,8 @@ export function queryFromState(state: BoardState): string {
 }
 
 /** The filters as the API's query parameters (comparison, figures, CSV exports). */
-export function apiFilters(state: BoardState): { implement_kg: number | null; date_from: string | null; date_to: string | null } {
-  return { implement_kg: state.implement_kg, date_from: state.date_from, date_to: state.date_to };
+export function apiFilters(state: BoardState): { implement_kg: number | null; date_from: string | null; date_to: string | null; measured_only: boolean } {
+  return { implement_kg: state.implement_kg, date_from: state.date_from, date_to: state.date_to, measured_only: state.measured_only };
 }
 
 export function apiQueryString(state: BoardState): string {

@@ -60,6 +60,7 @@ export function page(ctx: AppContext): Page {
             <label>Implement <select name="implement"><option value="">all</option>${IMPLEMENTS_KG.map((kg) => `<option value="${kg}">${kg} kg</option>`).join("")}</select></label>
             <label>From <input type="date" name="from" /></label>
             <label>To <input type="date" name="to" /></label>
+            <label class="inline"><input type="checkbox" name="measured" style="width:auto" /> Measured peaks only</label>
             ${athleteView ? "" : `<button type="button" class="secondary" data-role="squad-csv">Squad CSV (all throws)</button>`}
           </form>
         </section>
@@ -80,6 +81,7 @@ export function page(ctx: AppContext): Page {
       field<HTMLSelectElement>("implement").value = state.implement_kg === null ? "" : String(state.implement_kg);
       field<HTMLInputElement>("from").value = state.date_from ?? "";
       field<HTMLInputElement>("to").value = state.date_to ?? "";
+      field<HTMLInputElement>("measured").checked = state.measured_only;
       if (!athleteView) void import("./squad-leaderboard-toggle").then((m) => m.mountLeaderboardToggle(form, squads, field<HTMLSelectElement>("squad")));
       const dist = el(root, "dist");
       const trends = athleteView ? null : el(root, "trends");
@@ -91,6 +93,7 @@ export function page(ctx: AppContext): Page {
         state.implement_kg = data.get("implement") ? Number(data.get("implement")) : null;
         state.date_from = (data.get("from") as string) || null;
         state.date_to = (data.get("to") as string) || null;
+        state.measured_only = data.get("measured") === "on";
       };
       // replaceState: changing a filter is not a new page for the back button, but a reload or
       // a shared link shows the same board.

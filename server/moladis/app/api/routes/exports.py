@@ -130,10 +130,12 @@ def athlete_trend_figure(
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
     rolling_n: int = Query(default=10, ge=1, le=1000),
+    measured_only: bool = Query(default=False, description="only throws whose peak was measured, not reconstructed"),
 ) -> dict:
     """Plotly figure JSON: every throw, best of each day, rolling best, personal best."""
     trends = schemas.AthleteTrends.model_validate(athlete_trends(
-        db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg))
+        db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+        measured_only=measured_only))
     return figures.figure_json(figures.trend_figure(trends, athlete.name))
 
 
@@ -152,11 +154,13 @@ def squad_comparison_figure(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
+    measured_only: bool = Query(default=False, description="only throws whose peak was measured, not reconstructed"),
 ) -> dict:
     """Plotly figure JSON: a box of peak speeds per athlete (athletes: as for the comparison)."""
     access.require_squad_stats_reader(user, squad)
     cmp = schemas.SquadComparison.model_validate(
-        squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg))
+        squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                         measured_only=measured_only))
     return figures.figure_json(figures.squad_figure(cmp, squad.name))
 
 
