@@ -339,6 +339,19 @@ export function specs(w: World): [string, () => Promise<void>][] {
       }
       await page.goto(`${w.server.base}/history`);
       await page.waitForSelector("[data-role=throws] li[data-throw-id]", { timeout: 15_000 });
+      // "Measured peaks only": the trend leaves reconstructed throws out, and the URL keeps it.
+      await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
+      await page.check("[data-role=measured-only]");
+      await page.waitForURL((url) => url.searchParams.get("measured") === "1");
+      await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
+      const trendTraces = await page.$eval("[data-role=trend]", (div) => ((div as unknown as { data?: { name?: string; y?: number[] }[] }).data ?? []).map((t) => [t.name ?? "", t.y?.length ?? 0] as const));
+      const all = await w.coachApi.get<{ per_throw: { peak_speed_reconstructed: boolean | null }[] }>(`/api/athletes/${w.ana.id}/trends`);
+      const measuredCount = all.per_throw.filter((p) => !p.peak_speed_reconstructed).length;
+      const plotted = trendTraces.filter(([name]) => name.startsWith("throw")).map(([name, n]) => `${name}:${n}`);
+      expectEqual(plotted, measuredCount ? [`throw:${measuredCount}`] : [], `throws plotted with measured only (of ${all.per_throw.length})`);
+      expect(await page.isChecked("[data-role=measured-only]"), "the box stays ticked after the reload of the page state");
+      await page.goto(`${w.server.base}/history`);
+      await page.waitForSelector("[data-role=throws] li[data-throw-id]", { timeout: 15_000 });
       await screenshot(page, `${w.tag}-athlete-history`);
       await page.check(`li[data-throw-id="${w.anaThrowId}"] input[type=checkbox]`);
       await page.check(`li[data-throw-id="${w.anaThrowId2}"] input[type=checkbox]`);
