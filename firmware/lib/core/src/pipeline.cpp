@@ -555,36 +555,42 @@ constexpr float kUnexplainedZ = 0.5f;  // UNEXPLAINED_Z
 constexpr float kPoorWidth = 0.08f;  // pipeline.py POOR_WIDTH
 constexpr uint32_t kMaxStretches = 8;  // more clipped stretches than this: left at the level
 
+// The normal equations of one fit: A = sum r r^T is symmetric, so only its lower triangle is
+// kept (231 of 441 doubles); at() reads either half. The sums are the ones the full matrix
+// held, in the same order, so every solution is bit-for-bit what it was.
+constexpr int kTriangle = kSuper * (kSuper + 1) / 2;
 struct NormalEq {
-  double a[kSuper][kSuper];
+  double tri[kTriangle];  // a[p][q] for q <= p at p * (p + 1) / 2 + q
   double b[kSuper];
   double yy;
   uint32_t rows;
 
+  static int index(int p, int q) { return p * (p + 1) / 2 + q; }
+  double at(int i, int j) const { return i >= j ? tri[index(i, j)] : tri[index(j, i)]; }
   void clear() { memset(this, 0, sizeof *this); }
   void add(const float* row, double y) {
     for (int p = 0; p < kSuper; ++p) {
       const double rp = static_cast<double>(row[p]);
       if (rp == 0.0) continue;
       b[p] += rp * y;
-      for (int q = 0; q <= p; ++q) a[p][q] += rp * static_cast<double>(row[q]);
+      double* lower = &tri[index(p, 0)];
+      for (int q = 0; q <= p; ++q) lower[q] += rp * static_cast<double>(row[q]);
     }
     yy += y * y;
     ++rows;
   }
-  void symmetrize() {
-    for (int p = 0; p < kSuper; ++p) {
-      for (int q = p + 1; q < kSuper; ++q) a[p][q] = a[q][p];
-    }
-  }
 };
 
-// 17 KB of accumulators; one capture is processed at a time.
+// The accumulators of one stretch, 6 KB; one capture is processed at a time. Scoring needs
+// train[] and held together; the final fit's sums (every unclipped sample within each window
+// of the stretch) are gathered afterwards, in a second pass, into the train[] slots.
 struct FitWork {
-  NormalEq train[kWindowCount];  // outside the held-out band, within the window beyond it
-  NormalEq fin[kWindowCount];    // every unclipped sample within the window of the stretch
+  NormalEq train[kWindowCount];  // pass 1: outside the held-out band, within the window beyond
+                                 // it; pass 2: every unclipped sample within the window
   NormalEq held;                 // the held-out band and the stretch's unclipped axes
 };
+static_assert(sizeof(FitWork) == 3 * (kTriangle + kSuper + 2) * sizeof(double),
+              "FitWork: three packed normal equations (train x 2 windows, held) and nothing else");
 FitWork g_fit;
 
 struct StretchModel {
@@ -635,7 +641,7 @@ bool solveCandidate(const NormalEq& eq, const CandidateModel& m, double x[kMaxUn
   double b[kMaxUnknowns], scale[kMaxUnknowns];
   for (int i = 0; i < p; ++i) {
     b[i] = eq.b[columnIndex(m, i)];
-    for (int j = 0; j < p; ++j) a[i][j] = eq.a[columnIndex(m, i)][columnIndex(m, j)];
+    for (int j = 0; j < p; ++j) a[i][j] = eq.at(columnIndex(m, i), columnIndex(m, j));
     if (i >= n_fixed) a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
   }
   for (int i = 0; i < p; ++i) scale[i] = 1.0 / sqrt(std::max(a[i][i], 1e-300));
@@ -675,7 +681,7 @@ double heldoutRms(const NormalEq& eq, const CandidateModel& m, const double* x) 
   double ss = eq.yy;
   for (int i = 0; i < p; ++i) {
     ss -= 2.0 * x[i] * eq.b[columnIndex(m, i)];
-    for (int j = 0; j < p; ++j) ss += x[i] * eq.a[columnIndex(m, i)][columnIndex(m, j)] * x[j];
+    for (int j = 0; j < p; ++j) ss += x[i] * eq.at(columnIndex(m, i), columnIndex(m, j)) * x[j];
   }
   return sqrt(std::max(ss, 0.0) / static_cast<double>(eq.rows));
 }
@@ -807,38 +813,38 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     f.half_us = 0.5 * static_cast<double>(duration_us) + outer_us;
     f.tau_start = -0.5 * static_cast<double>(duration_us) / f.half_us;
 
-    for (int w = 0; w < kWindowCount; ++w) {
-      g_fit.train[w].clear();
-      g_fit.fin[w].clear();
-    }
-    g_fit.held.clear();
-    track.seek(lo);
-    double t_us = -back_us;  // t_k - t_start
-    for (uint32_t k = lo; k < hi; ++k) {
-      if (k > lo) {
-        track.advance();
-        t_us += c.dtUsRaw(k);
-      }
-      const double gap_s = std::max(0.0, std::max(-t_us, t_us - static_cast<double>(duration_us))) * 1e-6;
-      const float tau = static_cast<float>(f.tau_start + t_us / f.half_us);
-      SuperRows rows;
-      superRows(c, k, track.smoothed(), tau, &rows);
-      const bool in_band = gap_s <= band_s;
-      for (int a = 0; a < 3; ++a) {
-        if (bitGet(s.clipped[a], k)) continue;
-        const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
-        if (in_band) g_fit.held.add(rows.row[a], y);
-        for (int w = 0; w < kWindowCount; ++w) {
-          if (!in_band && gap_s <= band_s + kFitWindowsS[w]) g_fit.train[w].add(rows.row[a], y);
-          if (gap_s <= kFitWindowsS[w]) g_fit.fin[w].add(rows.row[a], y);
+    // One pass over [lo, hi): pass 1 (scoring) fills train[] and held, pass 2 (final) fills
+    // train[] with the final fit's sums (what fin[] held before: same rows, same order).
+    auto accumulate = [&](bool final_fit) {
+      for (int w = 0; w < kWindowCount; ++w) g_fit.train[w].clear();
+      g_fit.held.clear();
+      track.seek(lo);
+      double t_us = -back_us;  // t_k - t_start
+      for (uint32_t k = lo; k < hi; ++k) {
+        if (k > lo) {
+          track.advance();
+          t_us += c.dtUsRaw(k);
+        }
+        const double gap_s = std::max(0.0, std::max(-t_us, t_us - static_cast<double>(duration_us))) * 1e-6;
+        const float tau = static_cast<float>(f.tau_start + t_us / f.half_us);
+        SuperRows rows;
+        superRows(c, k, track.smoothed(), tau, &rows);
+        const bool in_band = gap_s <= band_s;
+        for (int a = 0; a < 3; ++a) {
+          if (bitGet(s.clipped[a], k)) continue;
+          const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
+          if (!final_fit && in_band) g_fit.held.add(rows.row[a], y);
+          for (int w = 0; w < kWindowCount; ++w) {
+            if (final_fit) {
+              if (gap_s <= kFitWindowsS[w]) g_fit.train[w].add(rows.row[a], y);
+            } else if (!in_band && gap_s <= band_s + kFitWindowsS[w]) {
+              g_fit.train[w].add(rows.row[a], y);
+            }
+          }
         }
       }
-    }
-    for (int w = 0; w < kWindowCount; ++w) {
-      g_fit.train[w].symmetrize();
-      g_fit.fin[w].symmetrize();
-    }
-    g_fit.held.symmetrize();
+    };
+    accumulate(false);
 
     // Every candidate on every window, scored on the held-out rows.
     double score[kTrials];
@@ -882,11 +888,13 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       }
       order[k] = item;
     }
+    accumulate(true);
+    const NormalEq* fin = g_fit.train;  // now the final fit's sums, per window
     for (int j = 0; j < accepted; ++j) {
       const int cand = order[j] / kWindowCount, w = order[j] % kWindowCount;
       const CandidateModel& m = kCandidates[cand];
       double x[kMaxUnknowns];
-      if (!solveCandidate(g_fit.fin[w], m, x) || !armOk(c, m, x, f)) continue;
+      if (!solveCandidate(fin[w], m, x) || !armOk(c, m, x, f)) continue;
       StretchModel& sm = f.models[f.model_count];
       sm.candidate = static_cast<uint8_t>(cand);
       sm.score = static_cast<float>(score[order[j]]);
