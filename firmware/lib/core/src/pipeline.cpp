@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include <algorithm>
+#include <new>
 
 #include "moladis/core/calibration.h"
 
@@ -581,7 +582,9 @@ struct NormalEq {
   }
 };
 
-// The accumulators of one stretch, 6 KB; one capture is processed at a time. Scoring needs
+// The accumulators of one stretch, 6 KB. They need no RAM of their own: they live in the
+// processed slot's trajectory buffer, which pipelineRun clears and only writes in its
+// position pass, long after the last fit (see fitWorkIn). Scoring needs
 // train[] and held together; the final fit's sums (every unclipped sample within each window
 // of the stretch) are gathered afterwards, in a second pass, into the train[] slots.
 struct FitWork {
@@ -591,7 +594,13 @@ struct FitWork {
 };
 static_assert(sizeof(FitWork) == 3 * (kTriangle + kSuper + 2) * sizeof(double),
               "FitWork: three packed normal equations (train x 2 windows, held) and nothing else");
-FitWork g_fit;
+static_assert(sizeof(FitWork) <= sizeof(CaptureSlot::traj),
+              "the fit accumulators must fit the trajectory buffer they borrow");
+
+// The slot's trajectory buffer as fit accumulators, until the position pass rewrites it
+// (CaptureSlot::traj is alignas(8) for the doubles). Nothing reads the trajectory while the
+// slot is Filling, and pipelineRun zeroes the buffer again before writing it.
+FitWork& fitWorkIn(CaptureSlot& slot) { return *new (static_cast<void*>(slot.traj)) FitWork; }
 
 struct StretchModel {
   float x[kMaxUnknowns];
@@ -752,7 +761,8 @@ void modelSample(const Capture& c, const ClipLevels& levels, const StretchFitC& 
 
 // reconstruct_clipped: fits every stretch, writes the chosen model into scratch.vec, keeps
 // the accepted models for the interval. Returns the worst held-out residual (g).
-float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track, bool* fell_back) {
+float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
+                         bool* fell_back) {
   PipelineScratch& s = c.s();
   const uint32_t n = c.n();
   float worst = 0.0f;
@@ -816,8 +826,8 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     // One pass over [lo, hi): pass 1 (scoring) fills train[] and held, pass 2 (final) fills
     // train[] with the final fit's sums (what fin[] held before: same rows, same order).
     auto accumulate = [&](bool final_fit) {
-      for (int w = 0; w < kWindowCount; ++w) g_fit.train[w].clear();
-      g_fit.held.clear();
+      for (int w = 0; w < kWindowCount; ++w) fit.train[w].clear();
+      fit.held.clear();
       track.seek(lo);
       double t_us = -back_us;  // t_k - t_start
       for (uint32_t k = lo; k < hi; ++k) {
@@ -833,12 +843,12 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
         for (int a = 0; a < 3; ++a) {
           if (bitGet(s.clipped[a], k)) continue;
           const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
-          if (!final_fit && in_band) g_fit.held.add(rows.row[a], y);
+          if (!final_fit && in_band) fit.held.add(rows.row[a], y);
           for (int w = 0; w < kWindowCount; ++w) {
             if (final_fit) {
-              if (gap_s <= kFitWindowsS[w]) g_fit.train[w].add(rows.row[a], y);
+              if (gap_s <= kFitWindowsS[w]) fit.train[w].add(rows.row[a], y);
             } else if (!in_band && gap_s <= band_s + kFitWindowsS[w]) {
-              g_fit.train[w].add(rows.row[a], y);
+              fit.train[w].add(rows.row[a], y);
             }
           }
         }
@@ -856,10 +866,10 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       for (int w = 0; w < kWindowCount; ++w) {
         const int trial = cand * kWindowCount + w;
         score[trial] = INFINITY;
-        if (g_fit.train[w].rows < static_cast<uint32_t>(12 * m.count) || g_fit.held.rows == 0) continue;
+        if (fit.train[w].rows < static_cast<uint32_t>(12 * m.count) || fit.held.rows == 0) continue;
         double x[kMaxUnknowns];
-        if (!solveCandidate(g_fit.train[w], m, x) || !armOk(c, m, x, f)) continue;
-        score[trial] = heldoutRms(g_fit.held, m, x);
+        if (!solveCandidate(fit.train[w], m, x) || !armOk(c, m, x, f)) continue;
+        score[trial] = heldoutRms(fit.held, m, x);
         best = std::min(best, score[trial]);
         order[tried++] = trial;
       }
@@ -889,7 +899,7 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       order[k] = item;
     }
     accumulate(true);
-    const NormalEq* fin = g_fit.train;  // now the final fit's sums, per window
+    const NormalEq* fin = fit.train;  // now the final fit's sums, per window
     for (int j = 0; j < accepted; ++j) {
       const int cand = order[j] / kWindowCount, w = order[j] % kWindowCount;
       const CandidateModel& m = kCandidates[cand];
@@ -1484,7 +1494,8 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   float worst = 0.0f;
   g_stretch_count = 0;
   if (clip.any) {
-    worst = reconstructClipped(c, clip, track, &fell_back);
+    worst = reconstructClipped(c, clip, track, fitWorkIn(slot), &fell_back);
+    memset(slot.traj, 0, sizeof slot.traj);  // the fit's accumulators are done with
     calibrateToEndStill(c, clip, track);
     for (uint32_t i = 0; i < n; ++i) {
       if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;

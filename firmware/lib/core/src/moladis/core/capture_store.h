@@ -73,7 +73,9 @@ class CaptureSlot final : public frame_spec::SampleSource {
   uint8_t transfer_chunk_bytes = 0;  // fixed when its first transfer starts; 0 = never sent
   CaptureSummary summary = {};
   PackedSample raw[kCaptureSamples];
-  frame_spec::TrajectorySample traj[kTrajSamples];
+  // alignas(8): while the pipeline runs, before it writes the trajectory, this buffer holds
+  // its clip-fit accumulators (doubles; pipeline.cpp fitWorkIn).
+  alignas(8) frame_spec::TrajectorySample traj[kTrajSamples];
   HighGWindow highg;              // the add-on's samples; on the wire only in a spec_version 2 header
 };
 
