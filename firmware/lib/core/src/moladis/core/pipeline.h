@@ -14,7 +14,8 @@
 // end-still scale's doubt and the sensor noise.
 //
 // Where it differs: float instead of double (the least-squares fit of the lever arm stays in
-// double, in 17 KB of static accumulators); orientation is recomputed in each pass instead of
+// double, in 6 KB of accumulators that borrow the slot's trajectory buffer until the position
+// pass writes it); orientation is recomputed in each pass instead of
 // stored (saves 45 KB), so the interval costs a few passes over each clipped stretch.
 // Tolerance: peak speed within 1 % of `moladis process` on simulated throws
 // (firmware/tests/pipeline_crosscheck_test.cpp runs both on the same captures).
