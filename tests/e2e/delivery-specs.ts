@@ -10,26 +10,12 @@ import type { Page } from "playwright-core";
 import { ARTIFACTS, colourfulPixels, login, openBrowser, screenshot, type Session } from "./lib/browser";
 import { ByteCounter } from "./lib/byte-counter";
 import { expect, expectEqual, waitFor } from "./lib/harness";
-import type { World } from "./specs";
+import { withBrowser, type World } from "./specs";
 
 /** Issue 13's budget for a cold load of the history page, everything included. */
 const COLD_HISTORY_BUDGET_BYTES = 700_000;
 const PHONE_412 = { width: 412, height: 915 };
 const COMPRESSIBLE = /\.(js|css|html|webmanifest|log|json|svg)$|\/$/;
-
-async function withSession(name: string, fn: (s: Session) => Promise<void>, options: { viewport?: { width: number; height: number }; allowErrors?: (e: string) => boolean } = {}): Promise<void> {
-  const session = await openBrowser(name, { viewport: options.viewport });
-  try {
-    await fn(session);
-    const errors = options.allowErrors ? session.errors.filter((e) => !options.allowErrors!(e)) : session.errors;
-    expect(errors.length === 0, `console or page errors:\n${errors.join("\n")}`);
-  } catch (error) {
-    await screenshot(session.page, `FAILED-${name}`).catch(() => {});
-    throw error;
-  } finally {
-    await session.close();
-  }
-}
 
 interface RawResponse {
   status: number;
@@ -133,7 +119,7 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       const rows: { page: string; bytes: number; ready_ms: number; chart_ms: number | null; plotly_ms: number; api_ms: number }[] = [];
       try {
         const anaThrow = w.anaThrowId;
-        await withSession("cold-load", async ({ page }) => {
+        await withBrowser("cold-load", async ({ page }) => {
           await login(page, counter.base, w.coach.email, w.coach.password);
           const pages: [string, string, string, string | null][] = [
             ["capture", "/capture", "[data-role=simulate]", null],
@@ -171,7 +157,7 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       }
     }],
 
-    ["offline on a first visit: the capture page's speed chart draws from the precache, the banner says what works", () => withSession("offline-first-visit", async ({ page, context }) => {
+    ["offline on a first visit: the capture page's speed chart draws from the precache, the banner says what works", () => withBrowser("offline-first-visit", async ({ page, context }) => {
       await page.goto(`${w.server.base}/capture`);
       await waitFor("the service worker controls the page (install, with its precache, is over)", () => page.evaluate(() => navigator.serviceWorker.controller !== null), 20_000);
       const loadedScripts = await page.evaluate(() => performance.getEntriesByType("resource").map((e) => e.name).filter((n) => n.includes("plotly")));
@@ -193,7 +179,7 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=offline-banner]", { state: "hidden", timeout: 5_000 });
     }, { allowErrors: (e) => e.includes("ERR_INTERNET_DISCONNECTED") || e.includes("Failed to load resource") || e.includes("Failed to fetch") })],
 
-    ["squad page at 412×915: mean and median, sortable, filters in the URL, squad CSV, nothing cut off, toolbar clear of titles", () => withSession("squad-phone", async ({ page }) => {
+    ["squad page at 412×915: mean and median, sortable, filters in the URL, squad CSV, nothing cut off, toolbar clear of titles", () => withBrowser("squad-phone", async ({ page }) => {
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await page.goto(`${w.server.base}/squad`);
       await page.waitForSelector("[data-loaded=true]", { timeout: 30_000 });
@@ -250,7 +236,7 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       expect(csv.split("\n").filter(Boolean).length >= 4, "the squad CSV has a row per seeded throw");
     }, { viewport: PHONE_412 })],
 
-    ["navigation moves focus to the page heading and sets a title per page; compare checkboxes name their throw", () => withSession("focus-titles", async ({ page }) => {
+    ["navigation moves focus to the page heading and sets a title per page; compare checkboxes name their throw", () => withBrowser("focus-titles", async ({ page }) => {
       await page.goto(`${w.server.base}/capture`);
       await page.waitForSelector("[data-role=simulate]");
       expectEqual(await page.title(), "Capture · MOLADIS", "title of the capture page");

@@ -42,7 +42,7 @@ async function seedOverTls(round: Round, measurements: Record<string, number>): 
   createUser(round.env, coach.email, coach.password, "coach", "Coach E2E");
   const anaUser = createUser(round.env, "ana@e2e.test", "ana-pass-123", "athlete", "Ana Atleta");
   const benUser = createUser(round.env, "ben@e2e.test", "ben-pass-123", "athlete", "Ben Lanzador");
-  const api = await TlsApi.login(round.base, round.ca, coach.email, coach.password);
+  const api = await TlsApi.loginTls(round.base, round.ca, coach.email, coach.password);
   const squad = await api.post<{ id: number }>("/api/squads", { name: "E2E squad" });
   const ana = await api.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ana Atleta", user_id: anaUser });
   const ben = await api.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ben Lanzador", user_id: benUser });

@@ -156,13 +156,19 @@ export class Api {
     return new Api(base, ((await r.json()) as { access_token: string }).access_token);
   }
 
+  /** The transport: plain fetch here; TlsApi (lib/tls.ts) sends over HTTPS with its own CA. */
+  protected async send(url: string, init: { method: string; headers: Record<string, string>; body?: string }): Promise<{ status: number; text: string }> {
+    const r = await fetch(url, init);
+    return { status: r.status, text: await r.text() };
+  }
+
   async request<T = unknown>(method: string, path: string, body?: unknown): Promise<{ status: number; body: T }> {
-    const r = await fetch(`${this.base}${path}`, {
+    const r = await this.send(`${this.base}${path}`, {
       method,
       headers: { Authorization: `Bearer ${this.token}`, ...(body === undefined ? {} : { "Content-Type": "application/json" }) },
       body: body === undefined ? undefined : JSON.stringify(body),
     });
-    const text = await r.text();
+    const text = r.text;
     let parsed: unknown = text;
     try {
       parsed = JSON.parse(text);

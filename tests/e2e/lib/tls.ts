@@ -8,7 +8,7 @@ import type { IncomingHttpHeaders } from "node:http";
 import type { LookupFunction } from "node:net";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
-import { MOLADIS, ROOT } from "./server";
+import { Api, MOLADIS, ROOT } from "./server";
 
 export interface Reply {
   status: number;
@@ -54,10 +54,12 @@ export function https(url: string, options: HttpsOptions): Promise<Reply> {
 }
 
 /** The Api of lib/server.ts over HTTPS with one CA (Node's fetch cannot be given a CA). */
-export class TlsApi {
-  constructor(readonly base: string, private readonly ca: string, private token = "") {}
+export class TlsApi extends Api {
+  constructor(base: string, private readonly ca: string, token = "") {
+    super(base, token);
+  }
 
-  static async login(base: string, ca: string, email: string, password: string): Promise<TlsApi> {
+  static async loginTls(base: string, ca: string, email: string, password: string): Promise<TlsApi> {
     const r = await https(`${base}/api/auth/token`, {
       ca, method: "POST", headers: { "Content-Type": "application/x-www-form-urlencoded" },
       body: new URLSearchParams({ username: email, password, grant_type: "password" }).toString(),
@@ -66,31 +68,9 @@ export class TlsApi {
     return new TlsApi(base, ca, (JSON.parse(r.body) as { access_token: string }).access_token);
   }
 
-  async request<T = unknown>(method: string, path: string, body?: unknown): Promise<{ status: number; body: T }> {
-    const r = await https(`${this.base}${path}`, {
-      ca: this.ca, method,
-      headers: { Authorization: `Bearer ${this.token}`, ...(body === undefined ? {} : { "Content-Type": "application/json" }) },
-      body: body === undefined ? undefined : JSON.stringify(body),
-    });
-    let parsed: unknown = r.body;
-    try {
-      parsed = JSON.parse(r.body);
-    } catch {
-      // CSV and HTML stay text
-    }
-    return { status: r.status, body: parsed as T };
-  }
-
-  async get<T = unknown>(path: string): Promise<T> {
-    const r = await this.request<T>("GET", path);
-    if (r.status !== 200) throw new Error(`GET ${path}: expected 200, got ${r.status} ${JSON.stringify(r.body)}`);
-    return r.body;
-  }
-
-  async post<T = unknown>(path: string, body: unknown, expected = [200, 201]): Promise<T> {
-    const r = await this.request<T>("POST", path, body);
-    if (!expected.includes(r.status)) throw new Error(`POST ${path}: expected ${expected.join("/")}, got ${r.status} ${JSON.stringify(r.body)}`);
-    return r.body;
+  protected override async send(url: string, init: { method: string; headers: Record<string, string>; body?: string }): Promise<{ status: number; text: string }> {
+    const r = await https(url, { ca: this.ca, ...init });
+    return { status: r.status, text: r.body };
   }
 }
 
