@@ -15,6 +15,10 @@ constant c'') on every unclipped axis sample in a window around the clipped stre
 replaces the clipped axes, never below the clip level, which the truth exceeds. Fitting the
 drift terms gave 0.4 % instead of 1.6-3 % median peak-speed error on +-16 g throws (held-out
 seeds 100-123, see bench/accuracy.md for the benchmark seeds).
+
+moladis-1.6: where a still closes the motion, clip_constrained fits the same candidates under
+the velocity that closing still implies, and this module's fit (`reconstruct_clipped`) is
+used only for the stretches without one.
 """
 
 from __future__ import annotations
@@ -48,8 +52,7 @@ class StretchFit:
     # Every candidate the cross-validation accepted: {name: accelerometer rows start..end}.
     alternatives: dict = field(default_factory=dict)
     scores: dict = field(default_factory=dict)  # {name: held-out RMS g} for every candidate tried
-    end_scale: float = 0.0  # the closing still rescaled the excess over the clip level by 1 + this
-    end_scale_doubt: float = 0.0
+    unexplained_mps: float = 0.0  # velocity (m/s) the fit still leaves at the closing still
 
 
 @dataclass
@@ -294,13 +297,16 @@ def reconstruct_clipped(
     time_s: np.ndarray,
     gyro_rps: np.ndarray,
     rot_body_to_earth: np.ndarray,
+    only: list | None = None,
 ) -> np.ndarray:
     """Accelerometer with the clipped axis samples replaced by the chosen model of each stretch.
 
     `report.stretches[i].alternatives` gets, for every candidate the cross-validation accepted,
-    the accelerometer rows start..end it gives (the interval is their spread)."""
+    the accelerometer rows start..end it gives (the interval is their spread). `only`: fit just
+    these [start, end] stretches (moladis-1.6: those without a closing still; the others are
+    clip_constrained's)."""
     fixed = accel_g.copy()
-    merged = merged_stretches(report.mask, time_s)
+    merged = merged_stretches(report.mask, time_s) if only is None else [list(x) for x in only]
     if not merged:
         return fixed
     alpha = angular_acceleration(time_s, gyro_rps)
@@ -321,51 +327,10 @@ def reconstruct_clipped(
             variant = _apply_model(fixed, accel_g, report.mask, report.level_g, rows, lo, fit.start, fit.end)
             fit.alternatives[name] = variant[fit.start:fit.end + 1]
         report.stretches.append(fit)
-    report.fit_rms_g = worst
-    report.longest_stretch_s = max(float(time_s[e] - time_s[s]) for s, e in merged)
-    report.lever_arm_m = arms
+    report.fit_rms_g = max(report.fit_rms_g, worst)
+    report.longest_stretch_s = max([report.longest_stretch_s] + [float(time_s[e] - time_s[s]) for s, e in merged])
+    report.lever_arm_m = (report.lever_arm_m or []) + arms
     return fixed
-
-
-END_SCALE_BOUNDS = (-0.6, 0.6)  # the end still may rescale the reconstructed excess this much
-DRIFT_MPS = 0.3
-
-
-def excess_over_level(fixed_rows, raw_rows, mask_rows):
-    """Body-frame part of the reconstruction above the clip level (zero on unclipped axes)."""
-    return np.where(mask_rows, fixed_rows - raw_rows, 0.0)
-
-
-def end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5,
-                    base=None) -> tuple[float, float, float]:
-    """How much to rescale one stretch's reconstructed excess so the athlete ends at rest.
-
-    Velocity is zero at the closing still. Forward-integrated, the velocity left there is drift
-    (bias, tilt: a few tenths of m/s) plus what the reconstruction got wrong; the excess over
-    the clip level, rotated to the earth frame, says in which direction a wrong excess shows.
-    Least squares on that one scale factor, bounded: the ending is physics every generator
-    shares, not a shape of the motion."""
-    s, e = stretch
-    left = velocity_left_at_closing_still(accel_fixed_g, rot, time_s, still, stretch, base)
-    if left is None:
-        return 0.0, 0.0, 0.0  # no still after the stretch: nothing to calibrate against
-    ex = excess_over_level(accel_fixed_g[s:e + 1], accel_raw_g[s:e + 1], mask[s:e + 1])
-    ex_e = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[s:e + 1], ex)
-    j = (0.5 * (ex_e[1:] + ex_e[:-1]) * np.diff(time_s[s:e + 1])[:, None]).sum(axis=0)
-    jj = float(j @ j)
-    if jj <= 1e-12:
-        return 0.0, 0.0, float(np.linalg.norm(left))
-    # A least-squares scale with a prior: the model's own doubt about its excess (its held-out
-    # residual against the excess's size) weighed against the drift any closing still carries
-    # (DRIFT_MPS: the velocity left there on unclipped throws of our simulator, median 0.3 m/s).
-    rms_ex = float(np.sqrt(np.mean(ex[mask[s:e + 1]] ** 2))) if mask[s:e + 1].any() else 0.0
-    sigma_beta = heldout_rms_g / max(rms_ex, 1e-9)
-    prior = (DRIFT_MPS / max(sigma_beta, 1e-9)) ** 2
-    beta = float(np.clip(-(j @ left) / (jj + prior), *END_SCALE_BOUNDS))
-    # What the scale could not explain is drift, or a wrong shape: in scale units, its doubt.
-    unexplained = float(np.linalg.norm(left + beta * j))
-    doubt = unexplained / float(np.sqrt(jj))
-    return beta, min(doubt, END_SCALE_BOUNDS[1]), unexplained
 
 
 def velocity_left_at_closing_still(accel_g, rot, time_s, still, stretch, base=None):
@@ -387,84 +352,3 @@ def velocity_left_at_closing_still(accel_g, rot, time_s, still, stretch, base=No
     lo, hi = max(a - 1, 0), b + 1
     acc = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_g[lo:hi + 1]) - [0, 0, 1])
     return (0.5 * (acc[1:] + acc[:-1]) * np.diff(time_s[lo:hi + 1])[:, None]).sum(axis=0)
-
-
-def end_scaled(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, heldout_rms_g=0.5, base=None):
-    """(accelerometer with the stretch's excess rescaled, scale, doubt of the scale, velocity m/s
-    still left at the closing still)."""
-    s, e = stretch
-    beta, doubt, unexplained = end_still_scale(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch,
-                                               heldout_rms_g, base)
-    out = accel_fixed_g.copy()
-    rows = slice(s, e + 1)
-    out[rows] += beta * excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], mask[rows])
-    return out, beta, doubt, unexplained
-
-
-# --- When no lever-arm model predicts: the smallest smooth excess that lets the athlete stop --
-#
-# Two things hold on any throw: the clipped force is at least the clip level, and the hand is
-# at rest at the closing still. Each clipped axis gets a smooth excess over its level that
-# vanishes where that axis stops clipping (a parabola in time), with one amplitude per axis
-# (>= 0: the truth exceeds the level), chosen so the velocity left at the closing still is
-# least. No motion structure is assumed; the shapes differ only in how the excess is spread.
-EXCESS_SHAPES = {
-    "parabola": lambda u: 4.0 * u * (1.0 - u),
-    "sine squared": lambda u: np.sin(np.pi * u) ** 2,
-    "flattened": lambda u: np.sqrt(np.clip(4.0 * u * (1.0 - u), 0.0, 1.0)),
-}
-
-
-def _nonnegative_lsq(j: np.ndarray, left: np.ndarray):
-    """min |left + j b| with b >= 0, for <= 3 columns: every active set, best feasible."""
-    k = j.shape[1]
-    best, best_cost = np.zeros(k), float(left @ left)
-    for subset in range(1, 2**k):
-        cols = [c for c in range(k) if subset >> c & 1]
-        sol, *_ = np.linalg.lstsq(j[:, cols], -left, rcond=None)
-        if np.any(sol < 0):
-            continue
-        b = np.zeros(k)
-        b[cols] = sol
-        r = left + j @ b
-        cost = float(r @ r)
-        if cost < best_cost:
-            best, best_cost = b, cost
-    return best, float(np.sqrt(best_cost))
-
-
-def smooth_excess(accel_fixed_g, accel_raw_g, mask, rot, time_s, still, stretch, shape: str):
-    """(accelerometer rows s..e with the smooth excess, velocity left at the closing still m/s),
-    or None when there is no closing still to stop at."""
-    s, e = stretch
-    run = next(((a, b) for a, b in runs(~still) if a <= s and e <= b), None)
-    if run is None or run[1] + 1 >= len(time_s):
-        return None
-    a, b = run
-    lo, hi = max(a - 1, 0), b + 1
-    acc = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_fixed_g[lo:hi + 1]) - [0, 0, 1])
-    left = (0.5 * (acc[1:] + acc[:-1]) * np.diff(time_s[lo:hi + 1])[:, None]).sum(axis=0)
-    rows = slice(s, e + 1)
-    t = time_s[rows]
-    columns = []
-    for axis in range(3):
-        hit = np.flatnonzero(mask[rows, axis])
-        if len(hit) < 2:
-            continue
-        first, last = hit[0], hit[-1]
-        u = np.clip((t - t[first]) / max(t[last] - t[first], 1e-9), 0.0, 1.0)
-        col = np.zeros((len(t), 3))
-        col[:, axis] = np.where(mask[rows, axis], np.sign(accel_raw_g[rows, axis]) * EXCESS_SHAPES[shape](u), 0.0)
-        columns.append(col)
-    if not columns:
-        return None
-    j = np.stack([
-        STANDARD_GRAVITY_MPS2 * np.trapezoid(np.einsum("nij,nj->ni", rot[rows], col), t, axis=0)
-        for col in columns], axis=1)
-    amp, left_after = _nonnegative_lsq(j, left)
-    # Bounded: the hump on top of the level is never taller than the level itself.
-    levels = [float(np.max(np.abs(accel_raw_g[rows][mask[rows, axis], axis]))) for axis in range(3)
-              if np.count_nonzero(mask[rows, axis]) >= 2]
-    amp = np.minimum(amp, levels)
-    out = accel_fixed_g[rows] + sum(a_ * col for a_, col in zip(amp, columns))
-    return out, left_after

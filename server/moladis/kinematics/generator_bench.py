@@ -116,7 +116,7 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
     ]
     pooled = []
     for gen, recs in records.items():
-        role = "tuned on" if gen in TUNED_ON else "held out"
+        role = "tuned on" if gen in TUNED_ON else "held out (seen during the design of moladis-1.6)"
         for label, sensors in (("+-16 g", SIXTEEN_G), ("unclipped (highg)", UNCLIPPED),
                                ("+-16 g + ADXL375 add-on", SENSOR_PAIRS)):
             sel = [r for r in recs if r.sensor in sensors]

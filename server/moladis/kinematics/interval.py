@@ -1,12 +1,12 @@
 """The peak-speed interval: how far the peak could move given what the data could not pin down.
 
 Two sources, both measured on the capture itself, never a fixed +-x %:
-- clip reconstruction: every model the cross-validation accepted gives its own peak (their
-  spread), and the chosen model's residual on held-out unclipped samples, applied as a bias of
-  either sign on the clipped axes, moves the peak by `RESIDUAL_Z` x that residual's effect;
-  the end-still scale's doubt gives two more. A stretch no model predicted (smooth excess)
-  spans its shapes and the models, and at least the velocity it still leaves unexplained at
-  the closing still, either way.
+- clip reconstruction: each stretch's alternatives (clip_constrained: the other lever-arm
+  candidates and windows, one-sided fits, the constraint moved by the closing still's drift, the
+  held-out residual as a timing perturbation; all meeting the velocity constraint) each give a
+  peak: their spread, and at least UNEXPLAINED_Z x the velocity the fit still leaves at the
+  closing still. A stretch without a closing still (clipping.reconstruct_clipped's fit) also
+  gets the held-out residual as a free bias of either sign on the clipped axes.
 - sensor noise: white accelerometer noise (its spread on the opening still) integrated over the
   motion, as a random walk; this is the whole interval when nothing clipped.
 Velocity is linear in the acceleration, so each alternative costs one integration of its
@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clipping import EXCESS_SHAPES, end_scaled, excess_over_level, smooth_excess, velocity_left_at_closing_still
 from .integration import zupt_velocity
 from .types import STANDARD_GRAVITY_MPS2
 
@@ -27,7 +26,7 @@ NOISE_Z = 2.0  # two sigma of the noise random walk
 # drift removal already takes out part of it). Chosen on our simulator (+-16 g clipped throws,
 # seeds 0-23 / 100-123): 0.5 gives coverage 0.94 / 0.94 at median width 3.6 / 4.6 %; 1.0 gave
 # 0.97 / 0.97 at 5.9 / 6.1 %; without this term 0.84 / 0.86 at 3.3 / 4.0 %.
-UNEXPLAINED_Z = 0.5
+UNEXPLAINED_Z = 0.5  # (moladis-1.5's choice; moladis-1.6 keeps it)
 
 
 def _peak_with(delta_body_g, rows, rot, time_s, still, velocity):
@@ -54,61 +53,15 @@ def peak_interval(peak_mps, accel_fixed_g, accel_raw_g, clip, rot, time_s, still
         rows = slice(fit.start, fit.end + 1)
         base = accel_fixed_g[rows]
         peaks = [_peak_with(alt - base, rows, rot, time_s, still, velocity) for alt in fit.alternatives.values()]
-        if fit.model != "none" and np.isfinite(fit.heldout_rms_g):
+        # A velocity-constrained fit's residual is already an alternative (clip_constrained: the
+        # profile's timing); a free bias of that size would break the constraint it meets.
+        if fit.model != "none" and np.isfinite(fit.heldout_rms_g) and "constrained" not in fit.model:
             mask = clip.mask[rows]
             unit = np.where(mask, np.sign(accel_raw_g[rows]), 0.0) * fit.heldout_rms_g * RESIDUAL_Z
             peaks += [_peak_with(unit, rows, rot, time_s, still, velocity),
                       _peak_with(-unit, rows, rot, time_s, still, velocity)]
         if peaks:
-            unexplained = UNEXPLAINED_Z * getattr(fit, "unexplained_mps", 0.0)
+            unexplained = UNEXPLAINED_Z * fit.unexplained_mps
             down += max(0.0, peak_mps - min(peaks), unexplained)
             up += max(0.0, max(peaks) - peak_mps, unexplained)
     return peak_mps - down - noise_mps, peak_mps + up + noise_mps
-
-
-def calibrate_to_end_still(accel_fixed_g, accel_raw_g, clip, rot, time_s, still):
-    """Each reconstructed stretch (and each accepted alternative) rescaled so the athlete ends at
-    rest (clipping.end_still_scale). The scale's doubt becomes two more alternatives."""
-    for fit in clip.stretches:
-        stretch = (fit.start, fit.end)
-        rows = slice(fit.start, fit.end + 1)
-        base = (accel_fixed_g, velocity_left_at_closing_still(accel_fixed_g, rot, time_s, still, stretch))
-        for name, alt in list(fit.alternatives.items()):
-            variant = accel_fixed_g.copy()
-            variant[rows] = alt
-            rms = fit.scores.get(name, fit.heldout_rms_g)
-            fit.alternatives[name] = end_scaled(variant, accel_raw_g, clip.mask, rot, time_s, still, stretch, rms,
-                                                base)[0][rows]
-        if fit.model == "none":
-            accel_fixed_g = _smooth_fallback(fit, accel_fixed_g, accel_raw_g, clip, rot, time_s, still)
-            continue
-        accel_fixed_g, beta, doubt, fit.unexplained_mps = end_scaled(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, stretch,
-                                                fit.heldout_rms_g, base)
-        fit.end_scale, fit.end_scale_doubt = beta, doubt
-        excess = excess_over_level(accel_fixed_g[rows], accel_raw_g[rows], clip.mask[rows]) / (1.0 + beta)
-        for sign in (-1.0, 1.0):
-            fit.alternatives[f"end scale {sign * doubt:+.2f}"] = accel_fixed_g[rows] + sign * doubt * excess
-    return accel_fixed_g
-
-
-def _smooth_fallback(fit, accel_fixed_g, accel_raw_g, clip, rot, time_s, still):
-    """No lever-arm model predicted: the smallest smooth excess that stops the athlete
-    (clipping.smooth_excess). The first shape is used, the others are alternatives; the other
-    models stay alternatives too. Without a closing still the clip level stays."""
-    rows = slice(fit.start, fit.end + 1)
-    shaped, left_after = {}, []
-    for shape in EXCESS_SHAPES:
-        found = smooth_excess(accel_fixed_g, accel_raw_g, clip.mask, rot, time_s, still, (fit.start, fit.end), shape)
-        if found is not None:
-            shaped[f"smooth excess ({shape})"] = found[0]
-            left_after.append(found[1])
-    if not shaped:
-        return accel_fixed_g
-    fit.model = next(iter(shaped))
-    # The velocity the chosen shape still leaves at the closing still: nothing explains it, so
-    # the peak may be off by as much, either way.
-    fit.unexplained_mps = left_after[0]
-    fit.alternatives.update(shaped)
-    out = accel_fixed_g.copy()
-    out[rows] = shaped[fit.model]
-    return out

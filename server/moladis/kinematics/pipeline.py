@@ -9,7 +9,7 @@ import numpy as np
 from . import quaternion as quat
 from . import highg as highg_addon
 from .clipping import POOR_FIT_RMS_G, ClipReport, detect_clipping, reconstruct_clipped
-from .interval import calibrate_to_end_still
+from .clip_constrained import reconstruct_constrained
 from .interval import NOISE_Z, noise_half_width_mps, peak_interval
 from .integration import integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
@@ -155,9 +155,16 @@ def process_moladis(
         q = smooth_orientation(q_raw, accel, gyro_rps, dt, level_runs if has_start else [])
     rot = quat.to_matrix(q)
 
-    accel_fixed = reconstruct_clipped(accel, clip, t, gyro_rps, rot) if reconstruct else accel
+    accel_fixed = accel
     if reconstruct:
-        accel_fixed = calibrate_to_end_still(accel_fixed, accel, clip, rot, t, still)
+        # The velocity constraint where a closing still gives one (clip_constrained), the
+        # unconstrained lever-arm fit elsewhere (clipping.reconstruct_clipped).
+        accel_fixed = reconstruct_constrained(accel, clip, t, gyro_rps, rot, still)
+        rest = [f for f in clip.stretches if f.model == "none"]
+        clip.stretches = [f for f in clip.stretches if f.model != "none"]
+        if rest:
+            accel_fixed = reconstruct_clipped(accel_fixed, clip, t, gyro_rps, rot, only=[(f.start, f.end) for f in rest])
+            clip.stretches.sort(key=lambda f: f.start)
     clipped_any = clip.mask.any(axis=1)
     # The IMU's own clipping, even where the add-on measured through it (shown, not flagged).
     clipped_ms = float(np.sum(dt[imu_clipped_any]) * 1e3)

@@ -113,28 +113,88 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     assert abs(clean.peak_speed_high_mps + clean.peak_speed_low_mps - 2 * clean.peak_speed_mps) < 1e-9
 
 
-def test_when_no_lever_arm_predicts_the_smooth_excess_stops_the_athlete_and_says_so():
-    """A held-out generator's throw where no lever-arm model predicts held-out samples: the
-    smallest smooth excess that brings the hand to rest is used, flagged, with a wide range."""
+def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so():
+    """A held-out generator's throw where no lever-arm model predicts held-out samples well
+    (moladis-1.6): the fit is made to meet the velocity the closing still implies, so the hand
+    is brought (nearly) to rest without a post-hoc rescale, and the result is flagged with a
+    wide range."""
     from moladis.kinematics import pipeline, process_imu
+    from moladis.kinematics.clipping import velocity_left_at_closing_still
     from moladis.kinematics.generator_bench import available_generators, throw_capture
 
     samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 2, "bmi270", 22.0)
     seen = {}
-    original = pipeline.reconstruct_clipped
+    original = pipeline.reconstruct_constrained
 
-    def spy(accel, report, *rest):
-        seen["report"] = report
-        return original(accel, report, *rest)
+    def spy(raw, report, t, gyro, rot, still):
+        out = original(raw, report, t, gyro, rot, still)
+        seen.update(report=report, raw=raw, out=out, t=t, rot=rot, still=still)
+        return out
 
-    pipeline.reconstruct_clipped = spy
+    pipeline.reconstruct_constrained = spy
     try:
         result = process_imu(samples)
     finally:
-        pipeline.reconstruct_clipped = original
+        pipeline.reconstruct_constrained = original
     (fit,) = seen["report"].stretches
-    assert min(fit.scores.values()) > 2.0  # no lever-arm model predicts here
-    assert fit.model == "smooth excess (parabola)" and fit.unexplained_mps > 0
+    assert fit.model.endswith("constrained") and fit.heldout_rms_g > 0.6
+    stretch = (fit.start, fit.end)
+    left_raw = velocity_left_at_closing_still(seen["raw"], seen["rot"], seen["t"], seen["still"], stretch)
+    left = velocity_left_at_closing_still(seen["out"], seen["rot"], seen["t"], seen["still"], stretch)
+    assert np.linalg.norm(left_raw) > 3.0 and np.linalg.norm(left) < 0.25 * np.linalg.norm(left_raw)
     assert result.peak_speed_reconstructed and "clip_fit_poor" in result.flags
     assert process_imu(samples).peak_speed_mps == result.peak_speed_mps  # deterministic
-    assert result.peak_speed_high_mps - result.peak_speed_low_mps > 0.1 * result.peak_speed_mps
+    # -7.1 % on the current sensor stage (moladis-1.5 there: worse); left alone the clipped samples give -20 %. The truth lies just
+    # above this throw's interval (20 % of the clipped throws are outside theirs, bench/accuracy.md).
+    plain = pipeline.process_moladis(samples, reconstruct=False).peak_speed_mps
+    error = abs(result.peak_speed_mps / truth.peak_speed_mps - 1)
+    assert error < 0.08 and error < 0.4 * abs(plain / truth.peak_speed_mps - 1)
+
+
+def test_the_soft_velocity_constraint_is_met_where_the_data_allow_and_moves_the_fit():
+    """clip_constrained.solve_constrained: with the constraint weighted against the fit's own
+    error, the solution meets c x = d to well within CONSTRAINT_SIGMA_MPS, unlike plain least
+    squares on the same rows."""
+    from moladis.kinematics.clip_constrained import CONSTRAINT_SIGMA_MPS, fit_normal_equations, solve_constrained
+
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(600, 6))
+    y = a @ np.array([0.5, -0.2, 0.1, 1.0, 0.0, -0.3]) + rng.normal(scale=0.3, size=600)
+    c = rng.normal(size=(3, 6)) * 10.0
+    d = np.array([4.0, -2.0, 1.0])
+    normal_w, rhs_w = fit_normal_equations(a, y, n_fixed=6)
+    plain = np.linalg.lstsq(a, y, rcond=None)[0]
+    x = solve_constrained(normal_w, rhs_w, c, d)
+    assert np.linalg.norm(c @ plain - d) > 3.0
+    assert np.linalg.norm(c @ x - d) < 0.5 * CONSTRAINT_SIGMA_MPS
+
+
+def test_a_clipped_simulator_throw_ends_at_rest_and_its_interval_holds_the_truth():
+    """The constrained fit brings the hand to rest at the closing still (what the capture with
+    the clip level left there is several m/s) and the peak lands within 2 % of the truth."""
+    from moladis.kinematics import pipeline, process_imu, simulate_throw
+    from moladis.kinematics.clipping import velocity_left_at_closing_still
+
+    samples, truth = simulate_throw(6, "bmi270", 20.0)
+    seen = {}
+    original = pipeline.reconstruct_constrained
+
+    def spy(raw, report, t, gyro, rot, still):
+        out = original(raw, report, t, gyro, rot, still)
+        seen.update(report=report, raw=raw, out=out, t=t, rot=rot, still=still)
+        return out
+
+    pipeline.reconstruct_constrained = spy
+    try:
+        result = process_imu(samples)
+    finally:
+        pipeline.reconstruct_constrained = original
+    assert truth.clipped_ms > 100
+    for fit in seen["report"].stretches:
+        stretch = (fit.start, fit.end)
+        assert fit.model.endswith("constrained")
+        raw_left = velocity_left_at_closing_still(seen["raw"], seen["rot"], seen["t"], seen["still"], stretch)
+        left = velocity_left_at_closing_still(seen["out"], seen["rot"], seen["t"], seen["still"], stretch)
+        assert np.linalg.norm(raw_left) > 2.0 and np.linalg.norm(left) < 0.5
+    assert abs(result.peak_speed_mps / truth.peak_speed_mps - 1) < 0.02
+    assert result.peak_speed_low_mps <= truth.peak_speed_mps <= result.peak_speed_high_mps

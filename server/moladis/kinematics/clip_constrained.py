@@ -1,0 +1,250 @@
+"""Clipped-stretch reconstruction under the two-sided velocity constraint (moladis-1.6).
+
+Velocity integrated forward from the opening still is good up to the clip start; integrated
+backward from the closing still (the athlete ends at rest) it is good back to the clip end. So
+the earth-frame integral of the reconstructed specific force over the stretch must equal the
+difference of the two: three linear equations every admissible reconstruction meets, on any
+throw, whatever the motion's structure. Each lever-arm candidate is fitted by least squares on
+the unclipped samples next to the stretch *subject to* those equations (a KKT system), so the
+fit supplies only the shape over the stretch (from the gyroscope) and the constraint supplies
+the size. The candidates that meet the constraint and predict held-out samples become the
+interval's alternatives: their spread is what the data could not pin down.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .clipping import (
+    ACCEPT_FLOOR_G,
+    ACCEPT_RATIO,
+    CANDIDATES,
+    DRIFT_RIDGE,
+    FIT_WINDOWS_S,
+    HELDOUT_BAND_FRACTION,
+    HELDOUT_BAND_S,
+    _columns,
+    _skew,
+    StretchFit,
+    angular_acceleration,
+    merged_stretches,
+    velocity_left_at_closing_still,
+)
+from .types import STANDARD_GRAVITY_MPS2
+
+CONSTRAINED_CANDIDATES = tuple(CANDIDATES)
+# Written only from the simple candidates: with the size pinned by the constraint, the drifting
+# models' extra freedom only bends the shape (on the simulator they do not help); they stay as
+# alternatives, so where the arm really drifts (a long stretch) the interval says so.
+CHOSEN_FROM = ("arm+offset", "arm+pivot", "arm+offset+pivot")
+RESIDUAL_Z = 1.0
+CLAMP_ITERATIONS = 3  # active set for "never below the clip level"
+# The constraint is as good as the closing still's drift (0.3 m/s median on unclipped
+# simulator throws, moladis-1.5): the interval also shifts it by this much per axis.
+CONSTRAINT_DRIFT_MPS = 0.3
+CONSTRAINT_SIGMA_MPS = 0.3
+FIT_SIGMA_G = 0.02  # floor of the model error on unclipped samples (sensor noise)
+CORRELATED_ROWS = 320  # chosen on the simulator (5, 20, 80, 320, 2000 tried: 320 best median and max)
+
+
+def _scaled_solve(normal, rhs):
+    scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
+    ns = normal * scale[:, None] * scale[None, :] + 1e-9 * np.eye(len(scale))
+    return np.linalg.solve(ns, rhs * scale) * scale
+
+
+def fit_normal_equations(a, y, n_fixed):
+    """(A'A + drift ridge, A'y) over the rows, each row weighted by the model's own error
+    there: 1 / (sigma^2 CORRELATED_ROWS), sigma = the plain (unconstrained) fit's RMS residual,
+    at least FIT_SIGMA_G. Accumulated once per candidate and row set (the firmware's pass)."""
+    p = a.shape[1]
+    normal = a.T @ a
+    if n_fixed < p:
+        normal[n_fixed:, n_fixed:] += DRIFT_RIDGE * len(y) * np.eye(p - n_fixed)
+    rhs = a.T @ y
+    x0 = _scaled_solve(normal, rhs)
+    sigma_g = max(float(np.sqrt(np.mean((a @ x0 - y) ** 2))), FIT_SIGMA_G)
+    w = 1.0 / (sigma_g**2 * CORRELATED_ROWS)
+    return normal * w, rhs * w
+
+
+def solve_constrained(normal_w, rhs_w, c, d):
+    """min |a x - y|^2 / (sigma^2 CORRELATED_ROWS) + |c x - d|^2 / CONSTRAINT_SIGMA_MPS^2.
+
+    Soft, not hard: where the clipped axes can barely change the velocity (a direction the
+    excess cannot reach), a hard constraint would demand a huge arm; a weighted one leaves the
+    closing still's drift where it is."""
+    return _scaled_solve(normal_w + c.T @ c / CONSTRAINT_SIGMA_MPS**2, rhs_w + c.T @ d / CONSTRAINT_SIGMA_MPS**2)
+
+
+class _Stretch:
+    """Design matrices of one stretch, shared by every candidate and window."""
+
+    def __init__(self, accel_g, mask, time_s, gyro_rps, alpha, rot, s, e, level_g):
+        t = time_s
+        self.s, self.e = s, e
+        duration = float(t[e] - t[s])
+        self.band = float(np.clip(HELDOUT_BAND_FRACTION * duration, *HELDOUT_BAND_S))
+        outer = self.band + max(FIT_WINDOWS_S)
+        self.lo = lo = int(np.searchsorted(t, t[s] - outer))
+        self.hi = hi = int(np.searchsorted(t, t[e] + outer, side="right"))
+        tt = t[lo:hi]
+        sw = _skew(gyro_rps[lo:hi])
+        lever = (sw @ sw + _skew(alpha[lo:hi])) / STANDARD_GRAVITY_MPS2
+        self.rt = rt = np.transpose(rot[lo:hi], (0, 2, 1))
+        eye = np.broadcast_to(np.eye(3), lever.shape)
+        tau = ((tt - 0.5 * (t[s] + t[e])) / (0.5 * duration + outer))[:, None, None]
+        self.target = accel_g[lo:hi] - rt[:, :, 2]
+        self.ok = ~mask[lo:hi]
+        self.before = tt < 0.5 * (t[s] + t[e])
+        self.gap = np.maximum(np.maximum(t[s] - tt, tt - t[e]), 0.0)
+        self.designs = {name: np.concatenate([_columns(k, lever, rt, eye, tau) for k in CANDIDATES[name][0]], axis=2)
+                        for name in CONSTRAINED_CANDIDATES}
+        # Trapezoid weights of the stretch's samples (its neighbours are unclipped, unchanged).
+        k = np.arange(s, e + 1)
+        self.w = 0.5 * (t[np.minimum(k + 1, len(t) - 1)] - t[np.maximum(k - 1, 0)])
+        self.rot = rot[s:e + 1]
+        self.raw = accel_g[s:e + 1]
+        self.clip = mask[s:e + 1]
+        self._normal = {}
+        inside = slice(s - lo, e - lo + 1)
+        self.stretch_designs = {name: d[inside] for name, d in self.designs.items()}
+        self.gravity_body = rt[inside, :, 2]
+        self.weighted_rot = STANDARD_GRAVITY_MPS2 * self.w[:, None, None] * self.rot
+        self.sign = np.sign(self.raw)
+        self.floor = np.where(self.sign > 0, level_g[:, 1][None, :], level_g[:, 0][None, :])
+
+    def constraint(self, name, active):
+        """(J, j0): earth velocity change (m/s) from replacing the `active` clipped entries by
+        the model, = J x + j0."""
+        a = self.stretch_designs[name] * active[:, :, None]
+        g = np.where(active, self.gravity_body - self.raw, 0.0)
+        return np.einsum("nij,njp->ip", self.weighted_rot, a), np.einsum("nij,nj->i", self.weighted_rot, g)
+
+    def model_rows(self, name, x):
+        """Model accelerometer (g) on the stretch's samples."""
+        return self.stretch_designs[name] @ x + self.gravity_body
+
+    def fit(self, name, rows, left, shift=np.zeros(3), key=None):
+        """Constrained fit on `rows` (bool lo..hi x 3); the stretch's clipped entries written
+        with the model, never below the clip level. (x, stretch rows) or None. `key` names the
+        row set, so its normal equations are accumulated once."""
+        kinds, p = CANDIDATES[name]
+        if np.count_nonzero(rows) < 4 * p:
+            return None
+        n_fixed = 3 * sum(1 for k in kinds if not k.startswith("t"))
+        cache_key = (name, key)
+        if key is None or cache_key not in self._normal:
+            try:
+                self._normal[cache_key] = fit_normal_equations(self.designs[name][rows], self.target[rows], n_fixed)
+            except np.linalg.LinAlgError:
+                return None
+        normal_w, rhs_w = self._normal[cache_key]
+        active = self.clip.copy()
+        sign, floor = self.sign, self.floor
+        x = None
+        for _ in range(CLAMP_ITERATIONS):
+            jac, j0 = self.constraint(name, active)
+            try:
+                x = solve_constrained(normal_w, rhs_w, jac, -(left + j0) + shift)
+            except np.linalg.LinAlgError:
+                return None
+            model = self.model_rows(name, x)
+            below = self.clip & (sign * model < floor)
+            if not np.any(below & active):
+                break
+            active = self.clip & ~below
+        out = self.raw.copy()
+        out[self.clip] = (sign * np.maximum(sign * model, floor))[self.clip]
+        return x, out
+
+    def score(self, name, x):
+        heldout = self.ok & (self.gap <= self.band)[:, None]
+        if not heldout.any():
+            return float("nan")
+        r = self.designs[name][heldout] @ x - self.target[heldout]
+        return float(np.sqrt(np.mean(r**2)))
+
+
+def reconstruct_constrained(accel_raw_g, clip, time_s, gyro_rps, rot, still):
+    """Fit every merged clipped stretch that has a closing still under the velocity constraint.
+
+    Returns the accelerometer; `clip.stretches` gets one StretchFit per merged stretch, with
+    `model`, `heldout_rms_g`, `alternatives` (each meeting the constraint) and
+    `unexplained_mps`; model "none" where there is no closing still (or no candidate could be
+    fitted): the caller then uses the unconstrained fit (clipping.reconstruct_clipped)."""
+    fixed = accel_raw_g.copy()
+    merged = merged_stretches(clip.mask, time_s)
+    clip.stretches = [StretchFit(start=s, end=e, model="none", heldout_rms_g=float("nan")) for s, e in merged]
+    if not merged:
+        return fixed
+    alpha = angular_acceleration(time_s, gyro_rps)
+    # Stretches sharing a motion run share its closing still: a second pass refits each with
+    # the others' reconstruction in place (in the first, later ones are still at the level).
+    passes = 2 if len(merged) > 1 else 1
+    for fit in clip.stretches * passes:
+        s, e = fit.start, fit.end
+        st = _Stretch(accel_raw_g, clip.mask, time_s, gyro_rps, alpha, rot, s, e, clip.level_g)
+        base = fixed.copy()
+        base[s:e + 1] = accel_raw_g[s:e + 1]
+        left = velocity_left_at_closing_still(base, rot, time_s, still, (s, e))
+        if left is None:
+            continue
+        results = {}
+        for name in CONSTRAINED_CANDIDATES:
+            for window in FIT_WINDOWS_S:
+                train = st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
+                found = st.fit(name, train, left, key=f"train {window}")
+                if found is None:
+                    continue
+                score = st.score(name, found[0])
+                final = st.fit(name, st.ok & (st.gap <= window)[:, None], left, key=f"final {window}")
+                if final is not None and np.isfinite(score):
+                    results[f"{name} {window:g}s constrained"] = (score, final[1], name, window)
+        if not results:
+            continue
+        simple = {k: v for k, v in results.items() if v[2] in CHOSEN_FROM}
+        if not simple:
+            continue
+        best = min(v[0] for v in simple.values())
+        accepted = {k: v for k, v in simple.items() if v[0] <= ACCEPT_RATIO * best + ACCEPT_FLOOR_G}
+        order = sorted(accepted, key=lambda k: (CANDIDATES[accepted[k][2]][1], accepted[k][0]))
+        chosen = order[0]
+        fit.model = chosen
+        fit.heldout_rms_g = accepted[chosen][0]
+        fit.scores = {k: v[0] for k, v in results.items()}
+        # Every constrained candidate meets the same velocities: their spread is the shape's doubt.
+        fit.alternatives = {k: v[1] for k, v in results.items() if k != chosen}
+        name, window = accepted[chosen][2], accepted[chosen][3]
+        rows = st.ok & (st.gap <= window)[:, None]
+        for axis in range(3):
+            for sign in (-1.0, 1.0):
+                shift = np.zeros(3)
+                shift[axis] = sign * CONSTRAINT_DRIFT_MPS
+                found = st.fit(name, rows, left, shift, key=f"final {window}")
+                if found is not None:
+                    fit.alternatives[f"constraint {'xyz'[axis]}{sign:+.0f}"] = found[1]
+        # The model's held-out error as a bias on the clipped axes, outwards over the first half
+        # of the stretch and inwards over the second (and the reverse), refitted so the
+        # velocities still hold: the profile's timing, which the constraint does not pin.
+        count = np.cumsum(st.clip.sum(axis=1))
+        half = (count <= 0.5 * count[-1]).astype(float)[:, None]
+        for sign in (-1.0, 1.0):
+            bias = sign * RESIDUAL_Z * fit.heldout_rms_g * (2.0 * half - 1.0)
+            moved = accepted[chosen][1] + np.where(st.clip, bias * np.sign(st.raw), 0.0)
+            fit.alternatives[f"held-out timing {sign:+.0f}"] = np.where(
+                st.clip, np.sign(st.raw) * np.maximum(np.abs(moved), np.abs(st.raw)), moved)
+        # One side only: a model that describes the motion predicts the stretch the same from
+        # either side; where it does not, the two one-sided fits (both meeting the velocities)
+        # differ in shape, and so in the peak inside the stretch.
+        for label, side in (("before", st.before), ("after", ~st.before)):
+            found = st.fit(name, rows & side[:, None], left, key=f"{label} {window}")
+            if found is not None:
+                fit.alternatives[f"{label} only"] = found[1]
+        fixed[s:e + 1] = accepted[chosen][1]
+        # Soft: what the fit still leaves at the closing still widens the interval (interval.py).
+        fit.unexplained_mps = float(np.linalg.norm(velocity_left_at_closing_still(fixed, rot, time_s, still, (s, e))))
+    used = [f.heldout_rms_g for f in clip.stretches if f.model != "none"]
+    clip.fit_rms_g = max(used, default=0.0)
+    clip.longest_stretch_s = max(float(time_s[e] - time_s[s]) for s, e in merged)
+    return fixed
