@@ -60,9 +60,11 @@ class WireRegisterReader final : public core::RegisterReader {
   TwoWire& wire_;
 };
 
-// Both drivers are in the image; the one whose chip answers is used.
-Lsm9ds1Imu lsm9ds1(Wire1);
-Bmi270Imu bmi270(Wire1);
+// Both drivers are in the image; only the one whose chip answers is constructed, in storage
+// the two share (issue 10's RAM budget: 624 B saved; they are never alive together).
+constexpr size_t kImuBytes = sizeof(Lsm9ds1Imu) > sizeof(Bmi270Imu) ? sizeof(Lsm9ds1Imu) : sizeof(Bmi270Imu);
+constexpr size_t kImuAlign = alignof(Lsm9ds1Imu) > alignof(Bmi270Imu) ? alignof(Lsm9ds1Imu) : alignof(Bmi270Imu);
+alignas(kImuAlign) unsigned char imu_storage[kImuBytes];
 core::Imu* imu = nullptr;
 // The optional high-g add-on on the external bus, shared with the OLED.
 HighGI2c highg(Wire);
@@ -117,12 +119,16 @@ bool startImu() {
   WireRegisterReader bus(Wire1);
   imu_kind = core::detectImu(bus);
   switch (imu_kind) {
-    case core::ImuKind::Lsm9ds1:
-      imu = &lsm9ds1;
-      return lsm9ds1.begin();
-    case core::ImuKind::Bmi270Bmm150:
-      imu = &bmi270;
-      return bmi270.begin();
+    case core::ImuKind::Lsm9ds1: {
+      Lsm9ds1Imu* lsm9ds1 = new (imu_storage) Lsm9ds1Imu(Wire1);
+      imu = lsm9ds1;
+      return lsm9ds1->begin();
+    }
+    case core::ImuKind::Bmi270Bmm150: {
+      Bmi270Imu* bmi270 = new (imu_storage) Bmi270Imu(Wire1);
+      imu = bmi270;
+      return bmi270->begin();
+    }
     case core::ImuKind::None:
       break;
   }

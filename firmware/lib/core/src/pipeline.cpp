@@ -554,7 +554,11 @@ constexpr float kResidualZ = 1.0f;  // interval.py
 constexpr float kNoiseZ = 2.0f;
 constexpr float kUnexplainedZ = 0.5f;  // UNEXPLAINED_Z
 constexpr float kPoorWidth = 0.08f;  // pipeline.py POOR_WIDTH
-constexpr uint32_t kMaxStretches = 8;  // more clipped stretches than this: left at the level
+// More clipped stretches than this: the later ones are left at the level (and flagged). A
+// throw clips in its turn and delivery (preliminary swings stay far below 16 g), and stretches
+// closer than 0.1 s merge. Over 108 bench throws (3 generators, +-8 and +-16 g parts) no capture
+// had more than 2; 3 (was 8) frees 4.2 KB for issue 10's RAM headroom.
+constexpr uint32_t kMaxStretches = 3;
 
 // The normal equations of one fit: A = sum r r^T is symmetric, so only its lower triangle is
 // kept (231 of 441 doubles); at() reads either half. The sums are the ones the full matrix

@@ -7,7 +7,7 @@
 //               = 64,004 B per slot, within the 64 KB (65,536 B) target
 //                 (the thesis held one capture as floats: 120,000 B).
 //   + with the high-g add-on's window (highg.h): 960 x 6 B + 4 frame times + counters = 5,792 B
-//   two slots (kCaptureSlots) = 128,008 B (+ 11,584 B of high-g windows, always reserved); the pipeline's scratch adds 38,624 B (pipeline.h;
+//   two slots (kCaptureSlots) = 128,008 B (+ 11,584 B of high-g windows, always reserved); the pipeline's scratch adds 36,504 B (pipeline.h;
 //   the cross-build's symbol size).
 // The numbers are checked by static_asserts in capture_store.cpp and printed by the
 // cross-build (firmware/cross/build.sh) from the linked image.

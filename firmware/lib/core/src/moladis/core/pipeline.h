@@ -43,8 +43,8 @@ enum PipelineFlag : uint16_t {
 // many were written (at most `capacity`).
 uint32_t pipelineFlagNames(uint16_t flags, const char** out, uint32_t capacity);
 
-constexpr uint32_t kMaxStillRuns = 64;   // a still run lasts >= 0.1 s and motion between two
-                                         // runs >= 0.3 s (the margins), so 6 s holds < 20
+constexpr uint32_t kMaxStillRuns = 20;   // a still run lasts >= 0.1 s and motion between two
+                                         // runs >= 0.3 s (the margins), so 6 s holds <= 16
 constexpr uint32_t kBitBytes = (kCaptureSamples + 7) / 8;
 
 struct StillRun {
@@ -62,9 +62,13 @@ struct StillRun {
 struct PipelineScratch {
   float vec[kCaptureSamples][3];
   uint8_t still[kBitBytes];
-  uint8_t moving[kBitBytes];
   uint8_t clipped[3][kBitBytes];
-  StillRun runs[kMaxStillRuns];
+  // `moving` is detectStationary's temporary and dead before collectRuns writes `runs`: they
+  // share their bytes (357 B of issue 10's RAM headroom).
+  union {
+    uint8_t moving[kBitBytes];
+    StillRun runs[kMaxStillRuns];
+  };
   uint32_t run_count;
 };
 
