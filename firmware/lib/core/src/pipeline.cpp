@@ -477,9 +477,10 @@ bool anyClipped(const PipelineScratch& s, uint32_t i) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Reconstruction (clipping.py, moladis-1.5): candidate lever-arm models, chosen by how well
-// they predict unclipped samples they were not fitted on, then rescaled so the athlete ends
-// at rest (interval.py calibrate_to_end_still), and the peak-speed interval.
+// Reconstruction (moladis-1.6): candidate lever-arm models, each fitted with the closing
+// still's velocity weighted into its least squares (clip_constrained.py) where a still closes
+// the motion, chosen by how well they predict unclipped samples they were not fitted on;
+// clipping.py's unconstrained fit elsewhere; and the peak-speed interval (interval.py).
 
 // One row of the 21-column superset of every candidate's columns, for sample i, axis a: with
 // L = (S(w)^2 + S(alpha)) / g0 and R^T earth -> body,
@@ -548,9 +549,15 @@ constexpr double kArmReachM = 2.0;
 constexpr double kArmDriftM = 0.4;
 constexpr double kRidge = 1e-6;
 constexpr double kDriftRidge = 1e-3;
-constexpr float kEndScaleMin = -0.6f;  // END_SCALE_BOUNDS
-constexpr float kEndScaleMax = 0.6f;
-constexpr float kResidualZ = 1.0f;  // interval.py
+// clip_constrained.py
+constexpr int kChosenFrom = 3;  // CHOSEN_FROM: the first three candidates (no drift terms)
+constexpr int kClampIterations = 3;            // CLAMP_ITERATIONS
+constexpr double kConstraintDriftMps = 0.3;    // CONSTRAINT_DRIFT_MPS
+constexpr double kConstraintSigmaMps = 0.3;    // CONSTRAINT_SIGMA_MPS
+constexpr double kFitSigmaG = 0.02;            // FIT_SIGMA_G
+constexpr double kCorrelatedRows = 320.0;      // CORRELATED_ROWS
+constexpr double kSolveRidge = 1e-9;           // _scaled_solve
+constexpr float kResidualZ = 1.0f;  // interval.py, clip_constrained.py RESIDUAL_Z
 constexpr float kNoiseZ = 2.0f;
 constexpr float kUnexplainedZ = 0.5f;  // UNEXPLAINED_Z
 constexpr float kPoorWidth = 0.08f;  // pipeline.py POOR_WIDTH
@@ -588,12 +595,14 @@ struct NormalEq {
 
 // The accumulators of one stretch, 6 KB. They need no RAM of their own: they live in the
 // processed slot's trajectory buffer, which pipelineRun clears and only writes in its
-// position pass, long after the last fit (see fitWorkIn). Scoring needs
-// train[] and held together; the final fit's sums (every unclipped sample within each window
-// of the stretch) are gathered afterwards, in a second pass, into the train[] slots.
+// position pass, long after the last fit (see fitWorkIn). Three row sets at a time, so a
+// stretch takes up to three passes over its window: scoring (train[] and held), the final
+// fits (every unclipped sample within each window, into the train[] slots) and, for the
+// constrained fit, the chosen window's samples before / after the stretch's midpoint.
 struct FitWork {
   NormalEq train[kWindowCount];  // pass 1: outside the held-out band, within the window beyond
-                                 // it; pass 2: every unclipped sample within the window
+                                 // it; pass 2: every unclipped sample within the window;
+                                 // pass 3: the chosen window before / after the midpoint
   NormalEq held;                 // the held-out band and the stretch's unclipped axes
 };
 static_assert(sizeof(FitWork) == 3 * (kTriangle + kSuper + 2) * sizeof(double),
@@ -606,45 +615,61 @@ static_assert(sizeof(FitWork) <= sizeof(CaptureSlot::traj),
 // slot is Filling, and pipelineRun zeroes the buffer again before writing it.
 FitWork& fitWorkIn(CaptureSlot& slot) { return *new (static_cast<void*>(slot.traj)) FitWork; }
 
-struct StretchModel {
-  float x[kMaxUnknowns];
-  uint8_t candidate;
-  float score;  // held-out RMS, g
-  float beta;   // end-still rescaling of this model's excess over the clip level
+// What one alternative of the interval replaces a stretch's clipped axes with.
+enum AltKind : uint8_t {
+  kAltModel,         // a candidate x window's fit (its solution in the pool)
+  kAltShift,         // constrained: the chosen fit, the constraint moved by +-0.3 m/s on one axis
+  kAltSide,          // constrained: the chosen fit on its rows before / after the midpoint only
+  kAltTimingUp,      // constrained: + held-out residual over the first half of the clipped
+  kAltTimingDown,    //   entries and - over the second (and the reverse)
+  kAltResidualUp,    // unconstrained: the held-out residual as a bias of either sign
+  kAltResidualDown,
+};
+struct Alternative {
+  uint8_t kind;    // AltKind
+  uint8_t trial;   // candidate * kWindowCount + window
+  uint16_t offset; // its solution's first unknown in StretchFitC::pool
 };
 
-// clipping.smooth_excess: when no model predicts, a smooth excess over the level per clipped
-// axis (amplitude >= 0, at most the level), chosen so the athlete ends at rest.
-constexpr int kShapes = 3;  // parabola, sine squared, flattened (EXCESS_SHAPES)
-constexpr float kDriftMps = 0.3f;  // DRIFT_MPS
-float excessShape(int shape, float u) {
-  const float p = 4.0f * u * (1.0f - u);
-  if (shape == 0) return p;
-  if (shape == 1) {
-    const float sn = sinf(3.14159265358979f * u);
-    return sn * sn;
-  }
-  return sqrtf(std::min(1.0f, std::max(0.0f, p)));
-}
+constexpr int unknownsOf(int cand) { return 3 * kCandidates[cand].count; }
+constexpr int sumUnknowns(int cand) { return cand < 0 ? 0 : unknownsOf(cand) + sumUnknowns(cand - 1); }
+// A constrained stretch keeps every candidate x window (10), the chosen one moved six ways and
+// fitted on either side (8 more of a chosen candidate, <= 9 unknowns), and the two timing ones;
+// an unconstrained one its accepted models (<= 10) and the residual's two.
+constexpr int kMaxAlternatives = kTrials + 6 + 2 + 2;
+constexpr int kPoolFloats = kWindowCount * sumUnknowns(kCandidateCount - 1) + 8 * unknownsOf(kChosenFrom - 1);
+static_assert(kPoolFloats == 168, "pool: 96 floats of candidate x window fits + 72 of the chosen's variants");
 
 struct StretchFitC {
   uint32_t start, end;
   double tau_start, half_us;  // tau(k) = tau_start + (t_k - t_start) / half
-  int winner;                // index into models; -1: fell back (left at the clip level)
+  int8_t winner;              // the alternative written into the stretch; -1: left at the level
+  bool constrained;           // clip_constrained's fit (else reconstruct_clipped's)
+  uint8_t alt_count;
+  uint16_t pool_used;
+  uint32_t timing_split;      // first sample past the first half of the clipped entries
   float heldout_rms;
-  uint32_t model_count;
-  StretchModel models[kTrials];
-  float beta, doubt;
-  float unexplained_mps;           // velocity still left at the closing still
-  bool smooth;                     // the smooth excess is used (no model predicted)
-  float amp[kShapes][3];           // its amplitude per shape and axis, g (shape 0 is used)
-  uint32_t axis_first[3], axis_last[3];  // each axis's first and last clipped sample
-  bool axis_on[3];
+  float unexplained_mps;      // velocity the written fit still leaves at the closing still
+  Alternative alts[kMaxAlternatives];
+  float pool[kPoolFloats];    // the alternatives' solutions, packed
 };
 StretchFitC g_stretch[kMaxStretches];
 uint32_t g_stretch_count = 0;
 
 int columnIndex(const CandidateModel& m, int j) { return m.groups[j / 3] * 3 + j % 3; }
+
+// False only past the capacities above, which the fits' counts cannot exceed.
+bool addAlternative(StretchFitC& f, AltKind kind, int trial, const double* x) {
+  const int p = x == nullptr ? 0 : unknownsOf(trial / kWindowCount);
+  if (f.alt_count == kMaxAlternatives || f.pool_used + p > kPoolFloats) return false;
+  Alternative& alt = f.alts[f.alt_count++];
+  alt.kind = kind;
+  alt.trial = static_cast<uint8_t>(trial);
+  alt.offset = f.pool_used;
+  for (int i = 0; i < p; ++i) f.pool[f.pool_used + i] = static_cast<float>(x[i]);
+  f.pool_used = static_cast<uint16_t>(f.pool_used + p);
+  return true;
+}
 
 // clipping.py solve_least_squares: drift ridge, unit-diagonal scaling, tiny ridge, Cholesky.
 bool solveCandidate(const NormalEq& eq, const CandidateModel& m, double x[kMaxUnknowns]) {
@@ -742,11 +767,14 @@ void rawAccel(const Capture& c, uint32_t k, float out[3]) {
 
 float signOf(float v) { return v > 0.0f ? 1.0f : (v < 0.0f ? -1.0f : 0.0f); }
 
+// The clip level a clipped reading of this sign stays at or above.
+float floorOf(const ClipLevels& levels, int axis, float sign) { return levels.level_g[axis][sign > 0.0f ? 1 : 0]; }
+
 // A model's value on the clipped axes of sample k (never below the clip level, with the
-// reading's sign); the unclipped axes are the reading. `beta` rescales the excess.
-void modelSample(const Capture& c, const ClipLevels& levels, const StretchFitC& f, const StretchModel& sm,
-                 uint32_t k, const Quat& q, float tau, float beta, const float raw[3], float out[3]) {
-  const CandidateModel& m = kCandidates[sm.candidate];
+// reading's sign); the unclipped axes are the reading.
+void modelSample(const Capture& c, const ClipLevels& levels, int cand, const float* x, uint32_t k, const Quat& q,
+                 float tau, const float raw[3], float out[3]) {
+  const CandidateModel& m = kCandidates[cand];
   SuperRows rows;
   superRows(c, k, q, tau, &rows);
   const PipelineScratch& s = c.s();
@@ -754,24 +782,552 @@ void modelSample(const Capture& c, const ClipLevels& levels, const StretchFitC& 
     out[a] = raw[a];
     if (!bitGet(s.clipped[a], k)) continue;
     float model = rows.gravity[a];
-    for (int j = 0; j < 3 * m.count; ++j) model += rows.row[a][columnIndex(m, j)] * sm.x[j];
+    for (int j = 0; j < 3 * m.count; ++j) model += rows.row[a][columnIndex(m, j)] * x[j];
     const float sign = signOf(raw[a]);
-    const float floor = levels.level_g[a][sign > 0.0f ? 1 : 0];
-    const float value = sign * std::max(sign * model, floor);
-    out[a] = value + beta * (value - raw[a]);
+    out[a] = sign * std::max(sign * model, floorOf(levels, a, sign));
   }
-  (void)f;
 }
 
-// reconstruct_clipped: fits every stretch, writes the chosen model into scratch.vec, keeps
-// the accepted models for the interval. Returns the worst held-out residual (g).
-float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
-                         bool* fell_back) {
+const float* solutionOf(const StretchFitC& f, const Alternative& alt) { return f.pool + alt.offset; }
+
+// The fit written into the stretch, or the reading where none is.
+void writtenSample(const Capture& c, const ClipLevels& levels, const StretchFitC& f, uint32_t k, const Quat& q,
+                   float tau, const float raw[3], float out[3]) {
+  if (f.winner < 0) {
+    for (int a = 0; a < 3; ++a) out[a] = raw[a];
+    return;
+  }
+  const Alternative& w = f.alts[f.winner];
+  modelSample(c, levels, w.trial / kWindowCount, solutionOf(f, w), k, q, tau, raw, out);
+}
+
+// The window of a stretch's fits (_fit_stretch / clip_constrained._Stretch): [lo, hi) holds
+// every sample within `outer` s of the stretch; also sets the stretch's tau.
+struct StretchSpan {
+  uint32_t lo, hi;
+  double back_us;        // t_start - t_lo
+  uint32_t duration_us;  // t_end - t_start
+  double band_s;         // held-out band on each side
+};
+
+StretchSpan stretchSpan(const Capture& c, StretchFitC& f) {
+  StretchSpan sp;
+  sp.duration_us = 0;
+  for (uint32_t k = f.start + 1; k <= f.end; ++k) sp.duration_us += c.dtUsRaw(k);
+  const double duration_s = static_cast<double>(sp.duration_us) * 1e-6;
+  sp.band_s = std::min(kBandMaxS, std::max(kBandMinS, kBandFraction * duration_s));
+  const double outer_us = (sp.band_s + kFitWindowsS[kWindowCount - 1]) * 1e6;
+  sp.lo = f.start;
+  sp.back_us = 0.0;
+  while (sp.lo > 0 && sp.back_us + c.dtUsRaw(sp.lo) <= outer_us) {
+    sp.back_us += c.dtUsRaw(sp.lo);
+    --sp.lo;
+  }
+  sp.hi = f.end + 1;
+  double fwd_us = 0.0;
+  while (sp.hi < c.n() && fwd_us + c.dtUsRaw(sp.hi) <= outer_us) {
+    fwd_us += c.dtUsRaw(sp.hi);
+    ++sp.hi;
+  }
+  f.half_us = 0.5 * static_cast<double>(sp.duration_us) + outer_us;
+  f.tau_start = -0.5 * static_cast<double>(sp.duration_us) / f.half_us;
+  return sp;
+}
+
+// Which rows one pass over a stretch's window gathers (see FitWork).
+enum RowSet : uint8_t { kRowsScoring, kRowsFinal, kRowsSides };
+
+// One pass over [lo, hi): every unclipped axis sample, as a row of the superset, into the
+// normal equations of the row set. kRowsSides: the window `side_window`'s final rows before
+// the stretch's midpoint into train[0], after it into train[1].
+void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f, const StretchSpan& sp,
+                FitWork& fit, RowSet set, int side_window) {
+  const PipelineScratch& s = c.s();
+  for (int w = 0; w < kWindowCount; ++w) fit.train[w].clear();
+  fit.held.clear();
+  track.seek(sp.lo);
+  const double duration_us = static_cast<double>(sp.duration_us);
+  double t_us = -sp.back_us;  // t_k - t_start
+  for (uint32_t k = sp.lo; k < sp.hi; ++k) {
+    if (k > sp.lo) {
+      track.advance();
+      t_us += c.dtUsRaw(k);
+    }
+    const double gap_s = std::max(0.0, std::max(-t_us, t_us - duration_us)) * 1e-6;
+    const float tau = static_cast<float>(f.tau_start + t_us / f.half_us);
+    SuperRows rows;
+    superRows(c, k, track.smoothed(), tau, &rows);
+    const bool in_band = gap_s <= sp.band_s;
+    const bool before = t_us < 0.5 * duration_us;  // tt < (t[s] + t[e]) / 2
+    for (int a = 0; a < 3; ++a) {
+      if (bitGet(s.clipped[a], k)) continue;
+      const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
+      if (set == kRowsSides) {
+        if (gap_s <= kFitWindowsS[side_window]) fit.train[before ? 0 : 1].add(rows.row[a], y);
+        continue;
+      }
+      if (set == kRowsScoring && in_band) fit.held.add(rows.row[a], y);
+      for (int w = 0; w < kWindowCount; ++w) {
+        if (set == kRowsFinal) {
+          if (gap_s <= kFitWindowsS[w]) fit.train[w].add(rows.row[a], y);
+        } else if (!in_band && gap_s <= sp.band_s + kFitWindowsS[w]) {
+          fit.train[w].add(rows.row[a], y);
+        }
+      }
+    }
+  }
+}
+
+// The motion run (not still) holding sample k: [*a, *b]; false if k is still.
+bool motionRun(const PipelineScratch& s, uint32_t n, uint32_t k, uint32_t* a, uint32_t* b) {
+  if (bitGet(s.still, k)) return false;
+  *a = k;
+  while (*a > 0 && !bitGet(s.still, *a - 1)) --*a;
+  *b = k;
+  while (*b + 1 < n && !bitGet(s.still, *b + 1)) ++*b;
+  return true;
+}
+
+void earth(const Quat& q, const float body[3], float out[3]) {
+  float m[9];
+  qMatrix(q, m);
+  for (int r = 0; r < 3; ++r) out[r] = m[r * 3] * body[0] + m[r * 3 + 1] * body[1] + m[r * 3 + 2] * body[2];
+}
+
+// clipping.py velocity_left_at_closing_still: the earth-frame velocity (m/s) integrated over
+// the motion run holding the stretch, at the still sample that closes it, of scratch.vec (with
+// the stretch's own rows as read when `raw_inside`); false without a closing still.
+bool velocityLeft(const Capture& c, OrientationTrack& track, const StretchFitC& f, bool raw_inside,
+                  double left[3]) {
+  const PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  uint32_t a, b;
+  if (!motionRun(s, n, f.start, &a, &b) || b < f.end || b + 1 >= n) return false;
+  const uint32_t lo = a == 0 ? 0 : a - 1, hi = b + 1;
+  left[0] = left[1] = left[2] = 0.0;
+  float prev[3] = {0.0f, 0.0f, 0.0f};
+  track.seek(lo);
+  for (uint32_t k = lo; k <= hi; ++k) {
+    if (k > lo) track.advance();
+    float body[3], e[3];
+    if (raw_inside && k >= f.start && k <= f.end) {
+      rawAccel(c, k, body);
+    } else {
+      for (int x = 0; x < 3; ++x) body[x] = s.vec[k][x];
+    }
+    earth(track.smoothed(), body, e);
+    e[2] -= 1.0f;
+    for (int x = 0; x < 3; ++x) {
+      e[x] *= kG0;
+      if (k > lo) left[x] += 0.5 * static_cast<double>((e[x] + prev[x]) * c.dtS(k));
+      prev[x] = e[x];
+    }
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// clip_constrained.py (moladis-1.6): each candidate fitted with the closing still's velocity
+// weighted into its least squares.
+
+// The earth-frame velocity change (m/s) from replacing a set of clipped entries by a model:
+// J x + j0 over the superset's columns (_Stretch.constraint), trapezoid weights
+// w_k = (t[k+1] - t[k-1]) / 2 (the stretch's neighbours are unclipped, unchanged).
+struct Constraint {
+  double j[3][kSuper];
+  double j0[3];
+  void clear() { memset(this, 0, sizeof *this); }
+  void add(const Capture& c, uint32_t k, const Quat& q, const SuperRows& rows, int axis, float raw) {
+    const uint32_t next_us = k + 1 < c.n() ? c.dtUsRaw(k + 1) : 0;
+    const double w_s = 0.5 * static_cast<double>(c.dtUsRaw(k) + next_us) * 1e-6;
+    float m[9];
+    qMatrix(q, m);  // body -> earth
+    for (int i = 0; i < 3; ++i) {
+      const double coef = static_cast<double>(kG0) * w_s * static_cast<double>(m[i * 3 + axis]);
+      for (int col = 0; col < kSuper; ++col) j[i][col] += coef * static_cast<double>(rows.row[axis][col]);
+      j0[i] += coef * static_cast<double>(rows.gravity[axis] - raw);
+    }
+  }
+};
+
+// A candidate's normal equations over one row set, weighted by its own error there
+// (fit_normal_equations): N = A'A + drift ridge, A'y, both x 1 / (sigma^2 CORRELATED_ROWS),
+// sigma = the plain fit's RMS residual, at least FIT_SIGMA_G.
+struct WeightedSystem {
+  double a[kMaxUnknowns][kMaxUnknowns];
+  double b[kMaxUnknowns];
+  int p;
+};
+
+// _scaled_solve: unit-diagonal scaling, a 1e-9 ridge, then Gaussian elimination with partial
+// pivoting (numpy.linalg.solve). `a` and `b` are overwritten.
+bool scaledSolve(double a[kMaxUnknowns][kMaxUnknowns], double b[kMaxUnknowns], int p, double x[kMaxUnknowns]) {
+  double scale[kMaxUnknowns];
+  for (int i = 0; i < p; ++i) scale[i] = 1.0 / sqrt(std::max(a[i][i], 1e-300));
+  for (int i = 0; i < p; ++i) {
+    for (int j = 0; j < p; ++j) a[i][j] *= scale[i] * scale[j];
+    a[i][i] += kSolveRidge;
+    b[i] *= scale[i];
+  }
+  for (int col = 0; col < p; ++col) {
+    int pivot = col;
+    for (int r = col + 1; r < p; ++r) {
+      if (fabs(a[r][col]) > fabs(a[pivot][col])) pivot = r;
+    }
+    if (!(fabs(a[pivot][col]) > 0.0)) return false;
+    if (pivot != col) {
+      for (int j = 0; j < p; ++j) std::swap(a[col][j], a[pivot][j]);
+      std::swap(b[col], b[pivot]);
+    }
+    for (int r = col + 1; r < p; ++r) {
+      const double factor = a[r][col] / a[col][col];
+      for (int j = col; j < p; ++j) a[r][j] -= factor * a[col][j];
+      b[r] -= factor * b[col];
+    }
+  }
+  for (int i = p - 1; i >= 0; --i) {
+    double v = b[i];
+    for (int j = i + 1; j < p; ++j) v -= a[i][j] * x[j];
+    x[i] = v / a[i][i];
+  }
+  for (int i = 0; i < p; ++i) x[i] *= scale[i];
+  return true;
+}
+
+bool weightedSystem(const NormalEq& eq, const CandidateModel& m, WeightedSystem* out) {
+  const int p = 3 * m.count;
+  const int n_fixed = 3 * m.fixed;
+  out->p = p;
+  for (int i = 0; i < p; ++i) {
+    out->b[i] = eq.b[columnIndex(m, i)];
+    for (int j = 0; j < p; ++j) out->a[i][j] = eq.at(columnIndex(m, i), columnIndex(m, j));
+    if (i >= n_fixed) out->a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
+  }
+  double a[kMaxUnknowns][kMaxUnknowns], b[kMaxUnknowns], x0[kMaxUnknowns];
+  memcpy(a, out->a, sizeof a);
+  memcpy(b, out->b, sizeof b);
+  if (!scaledSolve(a, b, p, x0)) return false;
+  const double sigma_g = std::max(heldoutRms(eq, m, x0), kFitSigmaG);
+  const double w = 1.0 / (sigma_g * sigma_g * kCorrelatedRows);
+  for (int i = 0; i < p; ++i) {
+    out->b[i] *= w;
+    for (int j = 0; j < p; ++j) out->a[i][j] *= w;
+  }
+  return true;
+}
+
+// Iterates the stretch's samples with their orientation and tau (from a track already at
+// f.start, which it leaves untouched).
+template <typename Visit>
+void forStretch(const Capture& c, const OrientationTrack& at_start, const StretchFitC& f, Visit visit) {
+  OrientationTrack track = at_start;
+  double us = 0.0;  // t_k - t_start (tauAt, one step at a time)
+  for (uint32_t k = f.start; k <= f.end; ++k) {
+    if (k > f.start) {
+      track.advance();
+      us += c.dtUsRaw(k);
+    }
+    visit(k, track.smoothed(), static_cast<float>(f.tau_start + us / f.half_us));
+  }
+}
+
+// _Stretch.fit's solves: solve_constrained, then the clip level as an active set (entries
+// whose model falls below it leave the constraint; at most CLAMP_ITERATIONS solves).
+// `full`: the constraint of every clipped entry; `target` = shift - left (m/s).
+bool fitConstrained(const Capture& c, const ClipLevels& levels, const OrientationTrack& at_start,
+                    const StretchFitC& f, int cand, const WeightedSystem& sys, const Constraint& full,
+                    const double target[3], double x[kMaxUnknowns]) {
+  const CandidateModel& m = kCandidates[cand];
+  const int p = sys.p;
+  const double inv_var = 1.0 / (kConstraintSigmaMps * kConstraintSigmaMps);
+  const PipelineScratch& s = c.s();
+  Constraint con = full;
+  double x_prev[kMaxUnknowns] = {};
+  for (int it = 0; it < kClampIterations; ++it) {
+    double a[kMaxUnknowns][kMaxUnknowns], b[kMaxUnknowns];
+    for (int i = 0; i < p; ++i) {
+      const int ci = columnIndex(m, i);
+      b[i] = sys.b[i];
+      for (int r = 0; r < 3; ++r) b[i] += con.j[r][ci] * (target[r] - con.j0[r]) * inv_var;
+      for (int j = 0; j < p; ++j) {
+        const int cj = columnIndex(m, j);
+        double jj = 0.0;
+        for (int r = 0; r < 3; ++r) jj += con.j[r][ci] * con.j[r][cj];
+        a[i][j] = sys.a[i][j] + jj * inv_var;
+      }
+    }
+    if (!scaledSolve(a, b, p, x)) return false;
+    if (it + 1 == kClampIterations) break;
+    // Entries whose model is below the level: any still in the constraint -> solve again
+    // with the constraint of the others (active = clipped and not below, as in the Python).
+    bool below_active = false;
+    Constraint next;
+    next.clear();
+    forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
+      SuperRows rows;
+      superRows(c, k, q, tau, &rows);
+      float raw[3];
+      rawAccel(c, k, raw);
+      for (int ax = 0; ax < 3; ++ax) {
+        if (!bitGet(s.clipped[ax], k)) continue;
+        double model = static_cast<double>(rows.gravity[ax]), model_prev = model;
+        for (int j = 0; j < p; ++j) {
+          const double r = static_cast<double>(rows.row[ax][columnIndex(m, j)]);
+          model += r * x[j];
+          model_prev += r * x_prev[j];
+        }
+        const float sign = signOf(raw[ax]);
+        const double floor = static_cast<double>(floorOf(levels, ax, sign));
+        const double sg = static_cast<double>(sign);
+        const bool below = sg * model < floor;
+        const bool active = it == 0 || !(sg * model_prev < floor);
+        if (below && active) below_active = true;
+        if (!below) next.add(c, k, q, rows, ax, raw[ax]);
+      }
+    });
+    if (!below_active) break;
+    con = next;
+    for (int i = 0; i < p; ++i) x_prev[i] = x[i];
+  }
+  return true;
+}
+
+// clip_constrained.reconstruct_constrained for one stretch (one of its passes): every
+// candidate x window fitted under the velocity the closing still implies, the chosen one
+// written into scratch.vec, the others and the chosen's variants kept for the interval.
+// False (nothing written) without a closing still or a fit.
+bool reconstructConstrained(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
+                            StretchFitC& f) {
+  PipelineScratch& s = c.s();
+  double left[3];
+  if (!velocityLeft(c, track, f, true, left)) return false;
+  const StretchSpan sp = stretchSpan(c, f);
+  track.seek(f.start);
+  const OrientationTrack at_start = track;
+  Constraint full;
+  full.clear();
+  forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
+    SuperRows rows;
+    superRows(c, k, q, tau, &rows);
+    float raw[3];
+    rawAccel(c, k, raw);
+    for (int ax = 0; ax < 3; ++ax) {
+      if (bitGet(s.clipped[ax], k)) full.add(c, k, q, rows, ax, raw[ax]);
+    }
+  });
+  const double no_shift[3] = {-left[0], -left[1], -left[2]};
+
+  // Every candidate on every window, fitted on its training rows, scored on the held-out ones.
+  double score[kTrials];
+  accumulate(c, track, f, sp, fit, kRowsScoring, 0);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    score[trial] = NAN;
+    const int cand = trial / kWindowCount, w = trial % kWindowCount;
+    const CandidateModel& m = kCandidates[cand];
+    WeightedSystem sys;
+    double x[kMaxUnknowns];
+    if (fit.train[w].rows < static_cast<uint32_t>(4 * unknownsOf(cand)) || fit.held.rows == 0) continue;
+    if (!weightedSystem(fit.train[w], m, &sys) ||
+        !fitConstrained(c, levels, at_start, f, cand, sys, full, no_shift, x)) {
+      continue;
+    }
+    score[trial] = heldoutRms(fit.held, m, x);
+  }
+  // Refitted on the final rows: these are the results (the interval's alternatives). A second
+  // pass that found none (it cannot, short of a singular solve) would leave the stretch to the
+  // unconstrained fit, where the Python keeps its first pass.
+  accumulate(c, track, f, sp, fit, kRowsFinal, 0);
+  f.alt_count = 0;
+  f.pool_used = 0;
+  f.winner = -1;
+  f.constrained = false;
+  int8_t alt_of[kTrials];
+  for (int trial = 0; trial < kTrials; ++trial) {
+    alt_of[trial] = -1;
+    if (!std::isfinite(score[trial])) continue;
+    const int cand = trial / kWindowCount, w = trial % kWindowCount;
+    if (fit.train[w].rows < static_cast<uint32_t>(4 * unknownsOf(cand))) continue;
+    WeightedSystem sys;
+    double x[kMaxUnknowns];
+    if (!weightedSystem(fit.train[w], kCandidates[cand], &sys) ||
+        !fitConstrained(c, levels, at_start, f, cand, sys, full, no_shift, x)) {
+      continue;
+    }
+    alt_of[trial] = static_cast<int8_t>(f.alt_count);
+    if (!addAlternative(f, kAltModel, trial, x)) return false;
+  }
+  // Written only from CHOSEN_FROM: accepted = score <= 1.5 best + 0.05, then the fewest
+  // unknowns, then the better score (sorted() is stable: ties keep the results' order).
+  double best = INFINITY;
+  for (int trial = 0; trial < kChosenFrom * kWindowCount; ++trial) {
+    if (alt_of[trial] >= 0) best = std::min(best, score[trial]);
+  }
+  if (!std::isfinite(best)) return false;
+  int chosen = -1;
+  for (int trial = 0; trial < kChosenFrom * kWindowCount; ++trial) {
+    if (alt_of[trial] < 0 || !(score[trial] <= kAcceptRatio * best + kAcceptFloorG)) continue;
+    if (chosen < 0) {
+      chosen = trial;
+      continue;
+    }
+    const int pa = unknownsOf(trial / kWindowCount), pb = unknownsOf(chosen / kWindowCount);
+    if (pa < pb || (pa == pb && score[trial] < score[chosen])) chosen = trial;
+  }
+  const int cand = chosen / kWindowCount, w = chosen % kWindowCount;
+  const CandidateModel& m = kCandidates[cand];
+  f.winner = alt_of[chosen];
+  f.constrained = true;
+  f.heldout_rms = static_cast<float>(score[chosen]);
+  // The constraint moved by the closing still's own drift, each earth axis either way.
+  WeightedSystem sys;
+  if (weightedSystem(fit.train[w], m, &sys)) {
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int sign = -1; sign <= 1; sign += 2) {
+        double target[3] = {no_shift[0], no_shift[1], no_shift[2]};
+        target[axis] += static_cast<double>(sign) * kConstraintDriftMps;
+        double x[kMaxUnknowns];
+        if (fitConstrained(c, levels, at_start, f, cand, sys, full, target, x)) {
+          addAlternative(f, kAltShift, chosen, x);
+        }
+      }
+    }
+  }
+  // The held-out residual as the profile's timing: split after half the clipped entries.
+  {
+    uint32_t total = 0;
+    for (uint32_t k = f.start; k <= f.end; ++k) {
+      for (int ax = 0; ax < 3; ++ax) total += bitGet(s.clipped[ax], k) ? 1u : 0u;
+    }
+    uint32_t count = 0;
+    f.timing_split = f.end + 1;
+    for (uint32_t k = f.start; k <= f.end; ++k) {
+      for (int ax = 0; ax < 3; ++ax) count += bitGet(s.clipped[ax], k) ? 1u : 0u;
+      if (static_cast<double>(count) > 0.5 * static_cast<double>(total)) {
+        f.timing_split = k;
+        break;
+      }
+    }
+    addAlternative(f, kAltTimingDown, chosen, nullptr);
+    addAlternative(f, kAltTimingUp, chosen, nullptr);
+  }
+  // One side only: the chosen window's rows before the midpoint, then after it.
+  accumulate(c, track, f, sp, fit, kRowsSides, w);
+  for (int side = 0; side < 2; ++side) {
+    if (fit.train[side].rows < static_cast<uint32_t>(4 * unknownsOf(cand))) continue;
+    double x[kMaxUnknowns];
+    if (weightedSystem(fit.train[side], m, &sys) && fitConstrained(c, levels, at_start, f, cand, sys, full, no_shift, x)) {
+      addAlternative(f, kAltSide, chosen, x);
+    }
+  }
+  // Written; what it still leaves at the closing still widens the interval.
+  forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
+    float raw[3], out[3];
+    rawAccel(c, k, raw);
+    writtenSample(c, levels, f, k, q, tau, raw, out);
+    for (int a = 0; a < 3; ++a) {
+      if (bitGet(s.clipped[a], k)) s.vec[k][a] = out[a];
+    }
+  });
+  double after[3];
+  velocityLeft(c, track, f, false, after);
+  f.unexplained_mps = static_cast<float>(sqrt(after[0] * after[0] + after[1] * after[1] + after[2] * after[2]));
+  return true;
+}
+
+// clipping.py reconstruct_clipped / _fit_stretch (moladis-1.5's fit, without the end-still
+// rescale 1.6 dropped) for a stretch clip_constrained left alone: every candidate on every
+// window scored on held-out rows, the simplest that predicts about as well as the best
+// written, the accepted ones kept for the interval. Returns whether a model was written.
+bool reconstructUnconstrained(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
+                              StretchFitC& f) {
+  PipelineScratch& s = c.s();
+  f.alt_count = 0;
+  f.pool_used = 0;
+  f.winner = -1;
+  f.constrained = false;
+  f.heldout_rms = NAN;
+  f.unexplained_mps = 0.0f;
+  const StretchSpan sp = stretchSpan(c, f);
+  accumulate(c, track, f, sp, fit, kRowsScoring, 0);
+  double score[kTrials];
+  int order[kTrials];
+  int tried = 0;
+  double best = INFINITY;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const int cand = trial / kWindowCount, w = trial % kWindowCount;
+    const CandidateModel& m = kCandidates[cand];
+    score[trial] = INFINITY;
+    if (fit.train[w].rows < static_cast<uint32_t>(12 * m.count) || fit.held.rows == 0) continue;
+    double x[kMaxUnknowns];
+    if (!solveCandidate(fit.train[w], m, x) || !armOk(c, m, x, f)) continue;
+    score[trial] = heldoutRms(fit.held, m, x);
+    best = std::min(best, score[trial]);
+    order[tried++] = trial;
+  }
+  if (tried == 0) return false;
+  const bool none_predicts = best > kFallbackRmsG;
+  int accepted = 0;
+  for (int j = 0; j < tried; ++j) {
+    if (none_predicts || score[order[j]] <= kAcceptRatio * best + kAcceptFloorG) order[accepted++] = order[j];
+  }
+  // Simplest first (fewest unknowns), then the better held-out score. An insertion sort:
+  // stable like Python's, and no temporary buffer (std::stable_sort allocates one).
+  auto before = [&](int a, int b) {
+    const int pa = kCandidates[a / kWindowCount].count, pb = kCandidates[b / kWindowCount].count;
+    return pa != pb ? pa < pb : score[a] < score[b];
+  };
+  for (int j = 1; j < accepted; ++j) {
+    const int item = order[j];
+    int k = j;
+    while (k > 0 && before(item, order[k - 1])) {
+      order[k] = order[k - 1];
+      --k;
+    }
+    order[k] = item;
+  }
+  accumulate(c, track, f, sp, fit, kRowsFinal, 0);
+  for (int j = 0; j < accepted; ++j) {
+    const int cand = order[j] / kWindowCount, w = order[j] % kWindowCount;
+    const CandidateModel& m = kCandidates[cand];
+    double x[kMaxUnknowns];
+    if (!solveCandidate(fit.train[w], m, x) || !armOk(c, m, x, f)) continue;
+    if (f.alt_count == 0 && !none_predicts) {
+      f.winner = 0;
+      f.heldout_rms = static_cast<float>(score[order[j]]);
+    }
+    addAlternative(f, kAltModel, order[j], x);
+  }
+  if (f.winner < 0) {
+    if (none_predicts && f.alt_count > 0) f.heldout_rms = static_cast<float>(best);
+    return false;
+  }
+  if (std::isfinite(f.heldout_rms)) {
+    addAlternative(f, kAltResidualUp, f.alts[f.winner].trial, nullptr);
+    addAlternative(f, kAltResidualDown, f.alts[f.winner].trial, nullptr);
+  }
+  // Write the chosen model into the stretch's clipped samples.
+  track.seek(f.start);
+  const OrientationTrack at_start = track;
+  forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
+    float raw[3], out[3];
+    rawAccel(c, k, raw);
+    writtenSample(c, levels, f, k, q, tau, raw, out);
+    for (int a = 0; a < 3; ++a) {
+      if (bitGet(s.clipped[a], k)) s.vec[k][a] = out[a];
+    }
+  });
+  return true;
+}
+
+// pipeline.py's reconstruction: the merged clipped stretches; clip_constrained on those a
+// still closes (every stretch twice over when there are several, so each sees the others'
+// fits), reconstruct_clipped on the rest. Returns the worst written held-out residual (g).
+float reconstruct(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit, bool* fell_back) {
   PipelineScratch& s = c.s();
   const uint32_t n = c.n();
-  float worst = 0.0f;
   *fell_back = false;
   g_stretch_count = 0;
+  uint32_t merged = 0;
   uint32_t i = 0;
   while (i < n) {
     if (!anyClipped(s, i)) {
@@ -796,8 +1352,9 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
       while (end + 1 < n && anyClipped(s, end + 1)) ++end;
     }
     i = end + 1;
+    ++merged;
     if (g_stretch_count == kMaxStretches) {
-      *fell_back = true;
+      *fell_back = true;  // left at the level
       continue;
     }
     StretchFitC& f = g_stretch[g_stretch_count++];
@@ -806,431 +1363,77 @@ float reconstructClipped(Capture& c, const ClipLevels& levels, OrientationTrack&
     f.end = end;
     f.winner = -1;
     f.heldout_rms = NAN;
-    uint32_t duration_us = 0;
-    for (uint32_t k = start + 1; k <= end; ++k) duration_us += c.dtUsRaw(k);
-    const double duration_s = static_cast<double>(duration_us) * 1e-6;
-    const double band_s = std::min(kBandMaxS, std::max(kBandMinS, kBandFraction * duration_s));
-    const double outer_s = band_s + kFitWindowsS[kWindowCount - 1];
-    const double outer_us = outer_s * 1e6;
-    uint32_t lo = start;
-    double back_us = 0.0;
-    while (lo > 0 && back_us + c.dtUsRaw(lo) <= outer_us) {
-      back_us += c.dtUsRaw(lo);
-      --lo;
-    }
-    uint32_t hi = end + 1;
-    double fwd_us = 0.0;
-    while (hi < n && fwd_us + c.dtUsRaw(hi) <= outer_us) {
-      fwd_us += c.dtUsRaw(hi);
-      ++hi;
-    }
-    f.half_us = 0.5 * static_cast<double>(duration_us) + outer_us;
-    f.tau_start = -0.5 * static_cast<double>(duration_us) / f.half_us;
-
-    // One pass over [lo, hi): pass 1 (scoring) fills train[] and held, pass 2 (final) fills
-    // train[] with the final fit's sums (what fin[] held before: same rows, same order).
-    auto accumulate = [&](bool final_fit) {
-      for (int w = 0; w < kWindowCount; ++w) fit.train[w].clear();
-      fit.held.clear();
-      track.seek(lo);
-      double t_us = -back_us;  // t_k - t_start
-      for (uint32_t k = lo; k < hi; ++k) {
-        if (k > lo) {
-          track.advance();
-          t_us += c.dtUsRaw(k);
+  }
+  const int passes = merged > 1 ? 2 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    for (uint32_t si = 0; si < g_stretch_count; ++si) {
+      StretchFitC& f = g_stretch[si];
+      const bool had_fit = f.winner >= 0;
+      if (!reconstructConstrained(c, levels, track, fit, f) && had_fit) {
+        // (see reconstructConstrained) back to the level, for the unconstrained fit
+        for (uint32_t k = f.start; k <= f.end; ++k) {
+          float raw[3];
+          rawAccel(c, k, raw);
+          for (int a = 0; a < 3; ++a) s.vec[k][a] = raw[a];
         }
-        const double gap_s = std::max(0.0, std::max(-t_us, t_us - static_cast<double>(duration_us))) * 1e-6;
-        const float tau = static_cast<float>(f.tau_start + t_us / f.half_us);
-        SuperRows rows;
-        superRows(c, k, track.smoothed(), tau, &rows);
-        const bool in_band = gap_s <= band_s;
-        for (int a = 0; a < 3; ++a) {
-          if (bitGet(s.clipped[a], k)) continue;
-          const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
-          if (!final_fit && in_band) fit.held.add(rows.row[a], y);
-          for (int w = 0; w < kWindowCount; ++w) {
-            if (final_fit) {
-              if (gap_s <= kFitWindowsS[w]) fit.train[w].add(rows.row[a], y);
-            } else if (!in_band && gap_s <= band_s + kFitWindowsS[w]) {
-              fit.train[w].add(rows.row[a], y);
-            }
-          }
-        }
-      }
-    };
-    accumulate(false);
-
-    // Every candidate on every window, scored on the held-out rows.
-    double score[kTrials];
-    int order[kTrials];
-    int tried = 0;
-    double best = INFINITY;
-    for (int cand = 0; cand < kCandidateCount; ++cand) {
-      const CandidateModel& m = kCandidates[cand];
-      for (int w = 0; w < kWindowCount; ++w) {
-        const int trial = cand * kWindowCount + w;
-        score[trial] = INFINITY;
-        if (fit.train[w].rows < static_cast<uint32_t>(12 * m.count) || fit.held.rows == 0) continue;
-        double x[kMaxUnknowns];
-        if (!solveCandidate(fit.train[w], m, x) || !armOk(c, m, x, f)) continue;
-        score[trial] = heldoutRms(fit.held, m, x);
-        best = std::min(best, score[trial]);
-        order[tried++] = trial;
+        f.winner = -1;
       }
     }
-    if (tried == 0) {
-      *fell_back = true;
-      continue;
-    }
-    const bool none_predicts = best > kFallbackRmsG;
-    int accepted = 0;
-    for (int j = 0; j < tried; ++j) {
-      if (none_predicts || score[order[j]] <= kAcceptRatio * best + kAcceptFloorG) order[accepted++] = order[j];
-    }
-    // Simplest first (fewest unknowns), then the better held-out score. An insertion sort:
-    // stable like Python's, and no temporary buffer (std::stable_sort allocates one).
-    auto before = [&](int a, int b) {
-      const int pa = kCandidates[a / kWindowCount].count, pb = kCandidates[b / kWindowCount].count;
-      return pa != pb ? pa < pb : score[a] < score[b];
-    };
-    for (int j = 1; j < accepted; ++j) {
-      const int item = order[j];
-      int k = j;
-      while (k > 0 && before(item, order[k - 1])) {
-        order[k] = order[k - 1];
-        --k;
-      }
-      order[k] = item;
-    }
-    accumulate(true);
-    const NormalEq* fin = fit.train;  // now the final fit's sums, per window
-    for (int j = 0; j < accepted; ++j) {
-      const int cand = order[j] / kWindowCount, w = order[j] % kWindowCount;
-      const CandidateModel& m = kCandidates[cand];
-      double x[kMaxUnknowns];
-      if (!solveCandidate(fin[w], m, x) || !armOk(c, m, x, f)) continue;
-      StretchModel& sm = f.models[f.model_count];
-      sm.candidate = static_cast<uint8_t>(cand);
-      sm.score = static_cast<float>(score[order[j]]);
-      sm.beta = 0.0f;
-      for (int p = 0; p < 3 * m.count; ++p) sm.x[p] = static_cast<float>(x[p]);
-      if (f.model_count == 0 && !none_predicts) {
-        f.winner = 0;
-        f.heldout_rms = static_cast<float>(score[order[j]]);
-      }
-      ++f.model_count;
-    }
-    if (f.winner < 0) {
-      *fell_back = true;
-      if (none_predicts && f.model_count > 0) f.heldout_rms = static_cast<float>(best);
-      continue;
-    }
-    worst = std::max(worst, f.heldout_rms);
-    // Write the chosen model into the stretch's clipped samples.
-    track.seek(start);
-    for (uint32_t k = start; k <= end; ++k) {
-      if (k > start) track.advance();
-      float raw[3], out[3];
-      rawAccel(c, k, raw);
-      modelSample(c, levels, f, f.models[f.winner], k, track.smoothed(), tauAt(c, f, k), 0.0f, raw, out);
-      for (int a = 0; a < 3; ++a) {
-        if (bitGet(s.clipped[a], k)) s.vec[k][a] = out[a];
-      }
-    }
+  }
+  float worst = 0.0f;
+  for (uint32_t si = 0; si < g_stretch_count; ++si) {
+    StretchFitC& f = g_stretch[si];
+    if (f.winner < 0 && !reconstructUnconstrained(c, levels, track, fit, f)) *fell_back = true;
+    if (f.winner >= 0) worst = std::max(worst, f.heldout_rms);
   }
   return worst;
 }
 
-// The motion run (not still) holding sample k: [*a, *b]; false if k is still.
-bool motionRun(const PipelineScratch& s, uint32_t n, uint32_t k, uint32_t* a, uint32_t* b) {
-  if (bitGet(s.still, k)) return false;
-  *a = k;
-  while (*a > 0 && !bitGet(s.still, *a - 1)) --*a;
-  *b = k;
-  while (*b + 1 < n && !bitGet(s.still, *b + 1)) ++*b;
-  return true;
-}
-
-void earth(const Quat& q, const float body[3], float out[3]) {
-  float m[9];
-  qMatrix(q, m);
-  for (int r = 0; r < 3; ++r) out[r] = m[r * 3] * body[0] + m[r * 3 + 1] * body[1] + m[r * 3 + 2] * body[2];
-}
-
-float shapeAt(const Capture& c, const StretchFitC& f, int shape, int axis, uint32_t k) {
-  // u = (t_k - t_first) / (t_last - t_first), clamped to [0, 1].
-  const uint32_t first = f.axis_first[axis], last = f.axis_last[axis];
-  if (k <= first) return excessShape(shape, 0.0f);
-  if (k >= last) return excessShape(shape, 1.0f);
-  uint32_t num = 0, den = 0;
-  for (uint32_t j = first + 1; j <= last; ++j) {
-    den += c.dtUsRaw(j);
-    if (j <= k) num += c.dtUsRaw(j);
-  }
-  return excessShape(shape, den ? static_cast<float>(num) / static_cast<float>(den) : 0.0f);
-}
-
-// clipping.smooth_excess for every shape; the first is written into scratch.vec.
-void smoothExcess(Capture& c, OrientationTrack& track, StretchFitC& f, const double left[3]) {
-  PipelineScratch& s = c.s();
-  int axes[3];
-  int count = 0;
-  float level[3] = {0.0f, 0.0f, 0.0f};
-  for (int x = 0; x < 3; ++x) {
-    f.axis_on[x] = false;
-    uint32_t hits = 0;
-    for (uint32_t k = f.start; k <= f.end; ++k) {
-      if (!bitGet(s.clipped[x], k)) continue;
-      if (hits == 0) f.axis_first[x] = k;
-      f.axis_last[x] = k;
-      ++hits;
-      float raw[3];
-      rawAccel(c, k, raw);
-      level[x] = std::max(level[x], fabsf(raw[x]));
-    }
-    if (hits >= 2) {
-      f.axis_on[x] = true;
-      axes[count++] = x;
-    }
-  }
-  if (count == 0) return;
-  for (int shape = 0; shape < kShapes; ++shape) {
-    // j[:, col]: the velocity one g of this axis's excess adds by the end (trapezoid, s..e).
-    double j[3][3] = {};
-    float prev[3][3] = {};
-    track.seek(f.start);
-    for (uint32_t k = f.start; k <= f.end; ++k) {
-      if (k > f.start) track.advance();
-      float raw[3];
-      rawAccel(c, k, raw);
-      for (int col = 0; col < count; ++col) {
-        const int x = axes[col];
-        float body[3] = {0.0f, 0.0f, 0.0f}, e[3];
-        if (bitGet(s.clipped[x], k)) body[x] = signOf(raw[x]) * shapeAt(c, f, shape, x, k);
-        earth(track.smoothed(), body, e);
-        for (int r = 0; r < 3; ++r) {
-          e[r] *= kG0;
-          if (k > f.start) j[r][col] += 0.5 * static_cast<double>((e[r] + prev[col][r]) * c.dtS(k));
-          prev[col][r] = e[r];
-        }
-      }
-    }
-    // Non-negative least squares over <= 3 columns: every active set, best feasible.
-    double best_cost = left[0] * left[0] + left[1] * left[1] + left[2] * left[2];
-    double amp[3] = {0.0, 0.0, 0.0};
-    for (int subset = 1; subset < (1 << count); ++subset) {
-      int cols[3], m = 0;
-      for (int col = 0; col < count; ++col) {
-        if (subset >> col & 1) cols[m++] = col;
-      }
-      double a[3][3] = {}, rhs[3] = {};
-      for (int p = 0; p < m; ++p) {
-        for (int r = 0; r < 3; ++r) rhs[p] -= j[r][cols[p]] * left[r];
-        for (int q = 0; q < m; ++q) {
-          for (int r = 0; r < 3; ++r) a[p][q] += j[r][cols[p]] * j[r][cols[q]];
-        }
-      }
-      // Gaussian elimination, m <= 3.
-      bool ok = true;
-      for (int p = 0; p < m && ok; ++p) {
-        if (fabs(a[p][p]) < 1e-12) {
-          ok = false;
-          break;
-        }
-        for (int q = p + 1; q < m; ++q) {
-          const double fct = a[q][p] / a[p][p];
-          for (int r = p; r < m; ++r) a[q][r] -= fct * a[p][r];
-          rhs[q] -= fct * rhs[p];
-        }
-      }
-      if (!ok) continue;
-      double sol[3];
-      for (int p = m - 1; p >= 0; --p) {
-        double v = rhs[p];
-        for (int q = p + 1; q < m; ++q) v -= a[p][q] * sol[q];
-        sol[p] = v / a[p][p];
-      }
-      bool feasible = true;
-      for (int p = 0; p < m; ++p) feasible = feasible && sol[p] >= 0.0;
-      if (!feasible) continue;
-      double b[3] = {0.0, 0.0, 0.0}, cost = 0.0;
-      for (int p = 0; p < m; ++p) b[cols[p]] = sol[p];
-      for (int r = 0; r < 3; ++r) {
-        double v = left[r];
-        for (int col = 0; col < count; ++col) v += j[r][col] * b[col];
-        cost += v * v;
-      }
-      if (cost < best_cost) {
-        best_cost = cost;
-        for (int col = 0; col < count; ++col) amp[col] = b[col];
-      }
-    }
-    if (shape == 0) f.unexplained_mps = static_cast<float>(sqrt(best_cost));
-    for (int x = 0; x < 3; ++x) f.amp[shape][x] = 0.0f;
-    // Bounded: the hump on top of the level is never taller than the level itself.
-    for (int col = 0; col < count; ++col) {
-      f.amp[shape][axes[col]] = std::min(static_cast<float>(amp[col]), level[axes[col]]);
-    }
-  }
-  f.smooth = true;
-  for (uint32_t k = f.start; k <= f.end; ++k) {
-    float raw[3];
-    rawAccel(c, k, raw);
-    for (int x = 0; x < 3; ++x) {
-      if (f.axis_on[x] && bitGet(s.clipped[x], k)) s.vec[k][x] += f.amp[0][x] * signOf(raw[x]) * shapeAt(c, f, 0, x, k);
-    }
-  }
-}
-
-// interval.py calibrate_to_end_still / clipping.py end_still_scale, for every stretch.
-void calibrateToEndStill(Capture& c, const ClipLevels& levels, OrientationTrack& track) {
-  PipelineScratch& s = c.s();
-  const uint32_t n = c.n();
-  for (uint32_t si = 0; si < g_stretch_count; ++si) {
-    StretchFitC& f = g_stretch[si];
-    uint32_t a, b;
-    if (!motionRun(s, n, f.start, &a, &b) || b < f.end || b + 1 >= n) continue;  // nothing to calibrate on
-    // Velocity left at the closing still with the current reconstruction.
-    const uint32_t lo = a == 0 ? 0 : a - 1, hi = b + 1;
-    double left[3] = {0.0, 0.0, 0.0};
-    float prev[3] = {0.0f, 0.0f, 0.0f};
-    track.seek(lo);
-    for (uint32_t k = lo; k <= hi; ++k) {
-      if (k > lo) track.advance();
-      float e[3];
-      earth(track.smoothed(), s.vec[k], e);
-      e[2] -= 1.0f;
-      for (int x = 0; x < 3; ++x) {
-        e[x] *= kG0;
-        if (k > lo) left[x] += 0.5 * static_cast<double>((e[x] + prev[x]) * c.dtS(k));
-        prev[x] = e[x];
-      }
-    }
-    // Each model: the direction its excess shows in (j) and how it differs from the current.
-    for (uint32_t mi = 0; mi < f.model_count; ++mi) {
-      double j[3] = {0.0, 0.0, 0.0}, diff[3] = {0.0, 0.0, 0.0}, ex2 = 0.0;
-      uint32_t ex_count = 0;
-      float prev_ex[3] = {0.0f, 0.0f, 0.0f};
-      track.seek(f.start);
-      for (uint32_t k = f.start; k <= f.end; ++k) {
-        if (k > f.start) track.advance();
-        float raw[3], val[3], ex[3], d[3];
-        rawAccel(c, k, raw);
-        modelSample(c, levels, f, f.models[mi], k, track.smoothed(), tauAt(c, f, k), 0.0f, raw, val);
-        for (int x = 0; x < 3; ++x) {
-          ex[x] = bitGet(s.clipped[x], k) ? val[x] - raw[x] : 0.0f;
-          d[x] = bitGet(s.clipped[x], k) ? val[x] - s.vec[k][x] : 0.0f;
-          if (bitGet(s.clipped[x], k)) {
-            ex2 += static_cast<double>(ex[x] * ex[x]);
-            ++ex_count;
-          }
-        }
-        float ex_e[3], d_e[3];
-        earth(track.smoothed(), ex, ex_e);
-        earth(track.smoothed(), d, d_e);
-        // Trapezoid weights of a difference that is zero outside the stretch.
-        const double weight = 0.5 * static_cast<double>(c.dtS(k) + (k + 1 < n ? c.dtS(k + 1) : 0.0f));
-        for (int x = 0; x < 3; ++x) {
-          ex_e[x] *= kG0;
-          if (k > f.start) j[x] += 0.5 * static_cast<double>((ex_e[x] + prev_ex[x]) * c.dtS(k));
-          prev_ex[x] = ex_e[x];
-          diff[x] += static_cast<double>(kG0 * d_e[x]) * weight;
-        }
-      }
-      const double jj = j[0] * j[0] + j[1] * j[1] + j[2] * j[2];
-      if (jj <= 1e-12) {
-        if (static_cast<int>(mi) == f.winner) {
-          f.unexplained_mps = static_cast<float>(sqrt(left[0] * left[0] + left[1] * left[1] + left[2] * left[2]));
-        }
-        continue;
-      }
-      double jl = 0.0;
-      for (int x = 0; x < 3; ++x) jl += j[x] * (left[x] + diff[x]);
-      // The scale's prior: the model's doubt about its excess (held-out residual against the
-      // excess's size) weighed against the drift any closing still carries.
-      const double rms_ex = ex_count ? sqrt(ex2 / ex_count) : 0.0;
-      const double sigma_beta = static_cast<double>(f.models[mi].score) / std::max(rms_ex, 1e-9);
-      const double prior = pow(static_cast<double>(kDriftMps) / std::max(sigma_beta, 1e-9), 2.0);
-      const float beta =
-          std::min(kEndScaleMax, std::max(kEndScaleMin, static_cast<float>(-jl / (jj + prior))));
-      f.models[mi].beta = beta;
-      if (static_cast<int>(mi) == f.winner) {
-        double r2 = 0.0;
-        for (int x = 0; x < 3; ++x) {
-          const double r = left[x] + diff[x] + static_cast<double>(beta) * j[x];
-          r2 += r * r;
-        }
-        f.beta = beta;
-        f.doubt = std::min(kEndScaleMax, static_cast<float>(sqrt(r2 / jj)));
-        f.unexplained_mps = static_cast<float>(sqrt(r2));
-      }
-    }
-    if (f.winner < 0) {
-      smoothExcess(c, track, f, left);
-      continue;
-    }
-    for (uint32_t k = f.start; k <= f.end; ++k) {
-      float raw[3];
-      rawAccel(c, k, raw);
-      for (int x = 0; x < 3; ++x) {
-        if (bitGet(s.clipped[x], k)) s.vec[k][x] += f.beta * (s.vec[k][x] - raw[x]);
-      }
-    }
-  }
-}
-
-// What an alternative changes on a stretch's clipped axes (body frame, g).
-enum AltKind : uint8_t { kAltModel, kAltResidualUp, kAltResidualDown, kAltDoubtUp, kAltDoubtDown, kAltSmooth };
-
-void altDelta(const Capture& c, const ClipLevels& levels, const StretchFitC& f, AltKind kind, uint32_t mi,
-              uint32_t k, const Quat& q, float out[3]) {
+// What an alternative changes on a stretch's clipped axes (body frame, g), against what was
+// written there.
+void altDelta(const Capture& c, const ClipLevels& levels, const StretchFitC& f, const Alternative& alt, uint32_t k,
+              const Quat& q, float out[3]) {
   const PipelineScratch& s = c.s();
-  float raw[3], fixed[3];
+  float raw[3], fixed[3], value[3];
   rawAccel(c, k, raw);
   const float tau = tauAt(c, f, k);
-  auto smoothed = [&](int shape, float out[3]) {
-    for (int a = 0; a < 3; ++a) {
-      out[a] = raw[a];
-      if (f.axis_on[a] && bitGet(s.clipped[a], k)) out[a] += f.amp[shape][a] * signOf(raw[a]) * shapeAt(c, f, shape, a, k);
+  writtenSample(c, levels, f, k, q, tau, raw, fixed);
+  switch (alt.kind) {
+    case kAltModel:
+    case kAltShift:
+    case kAltSide:
+      modelSample(c, levels, alt.trial / kWindowCount, solutionOf(f, alt), k, q, tau, raw, value);
+      break;
+    case kAltTimingUp:
+    case kAltTimingDown: {
+      // Outwards over the first half of the clipped entries, inwards after (or the reverse),
+      // never below the reading.
+      const float sign = alt.kind == kAltTimingUp ? 1.0f : -1.0f;
+      const float bias = sign * kResidualZ * f.heldout_rms * (k < f.timing_split ? 1.0f : -1.0f);
+      for (int a = 0; a < 3; ++a) {
+        value[a] = fixed[a];
+        if (!bitGet(s.clipped[a], k)) continue;
+        const float moved = fixed[a] + bias * signOf(raw[a]);
+        value[a] = signOf(raw[a]) * std::max(fabsf(moved), fabsf(raw[a]));
+      }
+      break;
     }
-  };
-  if (f.winner >= 0) {
-    modelSample(c, levels, f, f.models[f.winner], k, q, tau, f.beta, raw, fixed);
-  } else if (f.smooth) {
-    smoothed(0, fixed);
-  } else {
-    for (int a = 0; a < 3; ++a) fixed[a] = raw[a];
-  }
-  if (kind == kAltSmooth) {
-    float alt[3];
-    smoothed(static_cast<int>(mi), alt);
-    for (int a = 0; a < 3; ++a) out[a] = alt[a] - fixed[a];
-    return;
-  }
-  if (kind == kAltModel) {
-    float alt[3];
-    modelSample(c, levels, f, f.models[mi], k, q, tau, f.models[mi].beta, raw, alt);
-    for (int a = 0; a < 3; ++a) out[a] = alt[a] - fixed[a];
-    return;
-  }
-  for (int a = 0; a < 3; ++a) {
-    out[a] = 0.0f;
-    if (!bitGet(s.clipped[a], k)) continue;
-    if (kind == kAltResidualUp || kind == kAltResidualDown) {
-      const float sign = kind == kAltResidualUp ? 1.0f : -1.0f;
-      out[a] = sign * signOf(raw[a]) * f.heldout_rms * kResidualZ;
-    } else {
-      const float sign = kind == kAltDoubtUp ? 1.0f : -1.0f;
-      const float excess = (fixed[a] - raw[a]) / (1.0f + f.beta);
-      out[a] = sign * f.doubt * excess;
+    default: {  // kAltResidualUp / Down: a free bias on the clipped axes
+      const float sign = alt.kind == kAltResidualUp ? 1.0f : -1.0f;
+      for (int a = 0; a < 3; ++a) {
+        value[a] = fixed[a];
+        if (bitGet(s.clipped[a], k)) value[a] += sign * signOf(raw[a]) * f.heldout_rms * kResidualZ;
+      }
+      break;
     }
   }
+  for (int a = 0; a < 3; ++a) out[a] = value[a] - fixed[a];
 }
 
 // interval.py _peak_with: the peak speed when an alternative replaces the stretch's samples.
 // scratch.vec holds the velocity; the difference goes through the same zero-velocity update.
-float peakWith(Capture& c, const ClipLevels& levels, OrientationTrack& track, const StretchFitC& f, AltKind kind,
-               uint32_t mi) {
+float peakWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_start, const StretchFitC& f,
+               const Alternative& alt) {
   PipelineScratch& s = c.s();
   const uint32_t n = c.n();
   uint32_t a, b;
@@ -1245,12 +1448,12 @@ float peakWith(Capture& c, const ClipLevels& levels, OrientationTrack& track, co
   // Pass 1: the whole change of velocity over the run.
   float total[3] = {0.0f, 0.0f, 0.0f}, prev[3] = {0.0f, 0.0f, 0.0f};
   const uint32_t last = std::min(f.end + 1, stop);
-  track.seek(f.start);
+  OrientationTrack track = at_start;
   for (uint32_t k = f.start; k <= last; ++k) {
     if (k > f.start) track.advance();
     float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
     if (k <= f.end) {
-      altDelta(c, levels, f, kind, mi, k, track.smoothed(), d);
+      altDelta(c, levels, f, alt, k, track.smoothed(), d);
       earth(track.smoothed(), d, e);
     }
     for (int x = 0; x < 3; ++x) {
@@ -1266,15 +1469,15 @@ float peakWith(Capture& c, const ClipLevels& levels, OrientationTrack& track, co
   for (int x = 0; x < 3; ++x) prev[x] = 0.0f;
   float best = outside;
   uint32_t t_us = 0;
-  track.seek(f.start);
+  OrientationTrack again = at_start;
   for (uint32_t k = anchor + 1; k <= stop; ++k) {
     t_us += c.dtUsRaw(k);
     if (k >= f.start && k <= last) {
-      if (k > f.start) track.advance();
+      if (k > f.start) again.advance();
       float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
       if (k <= f.end) {
-        altDelta(c, levels, f, kind, mi, k, track.smoothed(), d);
-        earth(track.smoothed(), d, e);
+        altDelta(c, levels, f, alt, k, again.smoothed(), d);
+        earth(again.smoothed(), d, e);
       }
       for (int x = 0; x < 3; ++x) {
         e[x] *= kG0;
@@ -1292,31 +1495,23 @@ float peakWith(Capture& c, const ClipLevels& levels, OrientationTrack& track, co
 }
 
 // interval.py peak_interval (without the noise term): how far below / above `peak` the
-// alternatives of every stretch reach.
+// alternatives of every stretch reach, and at least UNEXPLAINED_Z x the velocity a constrained
+// fit still leaves at the closing still.
 void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track, float peak, float* down,
                   float* up) {
   *down = *up = 0.0f;
   for (uint32_t si = 0; si < g_stretch_count; ++si) {
     const StretchFitC& f = g_stretch[si];
     float lo = INFINITY, hi = -INFINITY;
-    auto consider = [&](AltKind kind, uint32_t mi) {
-      const float p = peakWith(c, levels, track, f, kind, mi);
-      if (p < 0.0f) return;
+    track.seek(f.start);
+    const OrientationTrack at_start = track;
+    for (uint32_t ai = 0; ai < f.alt_count; ++ai) {
+      // The constrained fit's own result is not among its alternatives (reconstruct_clipped's is).
+      if (f.constrained && static_cast<int>(ai) == f.winner) continue;
+      const float p = peakWith(c, levels, at_start, f, f.alts[ai]);
+      if (p < 0.0f) continue;
       lo = std::min(lo, p);
       hi = std::max(hi, p);
-    };
-    for (uint32_t mi = 0; mi < f.model_count; ++mi) consider(kAltModel, mi);
-    if (f.smooth) {
-      for (uint32_t shape = 0; shape < kShapes; ++shape) consider(kAltSmooth, shape);
-    }
-    const bool used = f.winner >= 0 || f.smooth;
-    if (used && std::isfinite(f.heldout_rms)) {
-      consider(kAltResidualUp, 0);
-      consider(kAltResidualDown, 0);
-    }
-    if (f.winner >= 0 && f.doubt > 0.0f) {
-      consider(kAltDoubtUp, 0);
-      consider(kAltDoubtDown, 0);
     }
     if (hi < lo) continue;
     const float unexplained = kUnexplainedZ * f.unexplained_mps;
@@ -1498,9 +1693,8 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   float worst = 0.0f;
   g_stretch_count = 0;
   if (clip.any) {
-    worst = reconstructClipped(c, clip, track, fitWorkIn(slot), &fell_back);
+    worst = reconstruct(c, clip, track, fitWorkIn(slot), &fell_back);
     memset(slot.traj, 0, sizeof slot.traj);  // the fit's accumulators are done with
-    calibrateToEndStill(c, clip, track);
     for (uint32_t i = 0; i < n; ++i) {
       if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;
     }
@@ -1604,7 +1798,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   const float low = std::max(0.0f, peak - down - noise_mps), high = peak + up + noise_mps;
   bool reconstructed = false;
   for (uint32_t si = 0; si < g_stretch_count; ++si) {
-    reconstructed = reconstructed || g_stretch[si].winner >= 0 || g_stretch[si].smooth;
+    reconstructed = reconstructed || g_stretch[si].winner >= 0;
   }
   // pipeline.py: nothing predicted the held-out samples, or the range is too wide to act on.
   if (clip.any && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
