@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <regex>
 #include <string>
 
@@ -86,7 +87,29 @@ struct Case {
   int seed;
   const char* sensor;
   const char* generator;
+  // > 0: from this sample on, the gyroscope's z reads 300 dps, so the motion never ends in a
+  // still: no velocity constraint, the clipped stretch takes the unconstrained fit.
+  int spin_from_sample;
 };
+
+// Rewrites the capture CSV's gz_dps column (the 7th) from data row `from` on.
+void spinFrom(const std::string& csv, int from) {
+  std::ifstream in(csv);
+  std::string line, out;
+  int row = -1;  // the header
+  while (std::getline(in, line)) {
+    if (row >= from) {
+      size_t pos = 0;
+      for (int comma = 0; comma < 6; ++comma) pos = line.find(',', pos) + 1;
+      const size_t next = line.find(',', pos);
+      line = line.substr(0, pos) + "300.0" + (next == std::string::npos ? "" : line.substr(next));
+    }
+    out += line + "\n";
+    ++row;
+  }
+  in.close();
+  std::ofstream(csv) << out;
+}
 
 class PipelineCrosscheck : public Crosscheck, public ::testing::WithParamInterface<Case> {};
 
@@ -95,6 +118,7 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   const core::SensorConfig* sensor = core::sensorConfigByName(c.sensor);
   ASSERT_NE(sensor, nullptr);
   const std::string csv = simulate(c.seed, c.sensor, c.generator);
+  if (c.spin_from_sample > 0) spinFrom(csv, c.spin_from_sample);
   std::string py;
   ASSERT_EQ(run(kMoladis + " process '" + csv + "' --out '" + dir + "/traj.csv' --accel-range-g " +
                     std::to_string(sensor->accel_range_g) + " --gyro-range-dps " +
@@ -117,7 +141,7 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   const double dev_peak = s.peak_speed_mps;
   EXPECT_NEAR(dev_peak, py_peak, 0.01 * py_peak)
       << "device " << dev_peak << " m/s, server " << py_peak << " m/s";
-  // The interval (moladis-1.5) follows: both ends within 1 % of the speed, same verdict on
+  // The interval (moladis-1.6) follows: both ends within 1 % of the speed, same verdict on
   // whether clipped samples were reconstructed.
   EXPECT_NEAR(s.peak_speed_low_mps, jsonNumber(py, "peak_speed_low_mps"), 0.01 * py_peak);
   EXPECT_NEAR(s.peak_speed_high_mps, jsonNumber(py, "peak_speed_high_mps"), 0.01 * py_peak);
@@ -136,20 +160,29 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   EXPECT_NEAR(s.release_height_m, jsonNumber(py, "release_height_m"), 0.02);
 }
 
-// Seed 1 does not clip; the others clip at 16 g for 10-400 ms; lsm9ds1_8g clips longest. The
-// held-out generators' throws take the other paths: no lever-arm model predicts there, so the
-// smooth excess and its alternatives are used (perturbed_turn seed 4, segment_chain seed 7).
+// Seeds 1 and 8 do not clip; the others clip at 16 g for 10-400 ms; lsm9ds1_8g clips longest.
+// moladis-1.6 fits every stretch a still closes under its velocity constraint: one stretch on
+// the simulator's throws and the held-out generators' (perturbed_turn seed 4, segment_chain
+// seed 7); two (perturbed_turn seed 14) and three (segment_chain seed 20) sharing one closing
+// still, fitted twice over; and, spinning from sample 1800 on (no closing still), seed 2's
+// stretch (samples 1461-1607) by the unconstrained fit with its held-out residual.
 INSTANTIATE_TEST_SUITE_P(Throws, PipelineCrosscheck,
-                         ::testing::Values(Case{1, "lsm9ds1_16g", "simulator"},
-                                           Case{2, "lsm9ds1_16g", "simulator"},
-                                           Case{8, "lsm9ds1_16g", "simulator"},
-                                           Case{3, "bmi270", "simulator"},
-                                           Case{5, "lsm9ds1_8g", "simulator"},
-                                           Case{4, "bmi270", "perturbed_turn"},
-                                           Case{7, "lsm9ds1_16g", "segment_chain"}),
+                         ::testing::Values(Case{1, "lsm9ds1_16g", "simulator", 0},
+                                           Case{2, "lsm9ds1_16g", "simulator", 0},
+                                           Case{8, "lsm9ds1_16g", "simulator", 0},
+                                           Case{3, "bmi270", "simulator", 0},
+                                           Case{5, "lsm9ds1_8g", "simulator", 0},
+                                           Case{4, "bmi270", "perturbed_turn", 0},
+                                           Case{7, "lsm9ds1_16g", "segment_chain", 0},
+                                           Case{14, "lsm9ds1_8g", "perturbed_turn", 0},
+                                           Case{20, "lsm9ds1_8g", "segment_chain", 0},
+                                           Case{2, "lsm9ds1_16g", "simulator", 1800}),
                          [](const ::testing::TestParamInfo<Case>& info) {
                            return std::string(info.param.generator) + "_" + info.param.sensor +
-                                  "_seed" + std::to_string(info.param.seed);
+                                  "_seed" + std::to_string(info.param.seed) +
+                                  (info.param.spin_from_sample > 0
+                                       ? "_spinning_from" + std::to_string(info.param.spin_from_sample)
+                                       : "");
                          });
 
 // devsim's logs as the Python codec (the server's) reads them.

@@ -20,7 +20,8 @@
 // order) is what the browser would record: a dropped notification is absent, a duplicated
 // one appears twice; with --resend-dropped the simulated app then asks for the dropped ones
 // with RESEND and they are appended where they would arrive, at the end.
-// stdout: one JSON line (capture_id, samples, notifications, bytes, peak_speed_mps, crc32...).
+// stdout: one JSON line (capture_id, samples, notifications, bytes, peak_speed_mps and its
+// interval's ends, crc32...).
 // Exit status: 0 ok, 2 bad arguments or input, 1 the device failed.
 #include <stdio.h>
 #include <stdlib.h>
@@ -401,12 +402,14 @@ int main(int argc, char** argv) {
   duplicated += "]";
   printf("{\"bytes\":%llu,\"capture_id\":%u,\"chunk_bytes\":%u,\"clipped_ms\":%.3f,\"crc32\":%u,"
          "\"dropped\":%s,\"duplicated\":%s,\"flags\":%s,\"log_bytes\":%zu,\"log_records\":%u,"
-         "\"mtu\":%u,\"notifications\":%u,\"peak_speed_mps\":%.4f,\"peak_time_s\":%.6f,"
+         "\"mtu\":%u,\"notifications\":%u,\"peak_speed_high_mps\":%.4f,\"peak_speed_low_mps\":%.4f,"
+         "\"peak_speed_mps\":%.4f,\"peak_time_s\":%.6f,"
          "\"release_height_m\":%.4f,\"resent\":%u,\"samples\":%u,\"saturated_values\":%u,"
          "\"sensor\":\"%s\",\"status_hex\":\"%s\",\"stream_bytes\":%u,\"traj_samples\":%u%s}\n",
          static_cast<unsigned long long>(value_bytes), slot->header.capture_id,
          encoder->chunkBytes(), static_cast<double>(sum.clipped_ms), encoder->crc32(),
          dropped.c_str(), duplicated.c_str(), flags.c_str(), log.size(), records, opt.mtu, count,
+         static_cast<double>(sum.peak_speed_high_mps), static_cast<double>(sum.peak_speed_low_mps),
          static_cast<double>(sum.peak_speed_mps), static_cast<double>(sum.peak_time_s),
          static_cast<double>(sum.release_height_m), resent, slot->sample_count, saturated,
          sensor.name, status_hex.c_str(), encoder->streamBytes(), slot->traj_count, highg_json.c_str());
