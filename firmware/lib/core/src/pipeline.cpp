@@ -580,16 +580,27 @@ struct NormalEq {
   static int index(int p, int q) { return p * (p + 1) / 2 + q; }
   double at(int i, int j) const { return i >= j ? tri[index(i, j)] : tri[index(j, i)]; }
   void clear() { memset(this, 0, sizeof *this); }
+  // Zero entries (the offset columns' other axes) are skipped: adding their 0 products
+  // changes no sum, and on the Cortex-M4F each double multiply-add is a library call.
   void add(const float* row, double y) {
     for (int p = 0; p < kSuper; ++p) {
+      if (row[p] == 0.0f) continue;
       const double rp = static_cast<double>(row[p]);
-      if (rp == 0.0) continue;
       b[p] += rp * y;
       double* lower = &tri[index(p, 0)];
-      for (int q = 0; q <= p; ++q) lower[q] += rp * static_cast<double>(row[q]);
+      for (int q = 0; q <= p; ++q) {
+        if (row[q] != 0.0f) lower[q] += rp * static_cast<double>(row[q]);
+      }
     }
     yy += y * y;
     ++rows;
+  }
+  // Adds another set of rows' sums (the wider window = the narrower one + its outer ring).
+  void merge(const NormalEq& other) {
+    for (int i = 0; i < kTriangle; ++i) tri[i] += other.tri[i];
+    for (int i = 0; i < kSuper; ++i) b[i] += other.b[i];
+    yy += other.yy;
+    rows += other.rows;
   }
 };
 
@@ -747,17 +758,6 @@ bool armOk(const Capture& c, const CandidateModel& m, const double* x, const Str
   return true;
 }
 
-float tauAt(const Capture& c, const StretchFitC& f, uint32_t k) {
-  // Signed time from t_start to t_k, us.
-  double us = 0.0;
-  if (k >= f.start) {
-    for (uint32_t j = f.start + 1; j <= k; ++j) us += c.dtUsRaw(j);
-  } else {
-    for (uint32_t j = k + 1; j <= f.start; ++j) us -= c.dtUsRaw(j);
-  }
-  return static_cast<float>(f.tau_start + us / f.half_us);
-}
-
 // The raw (calibrated, unreconstructed) accelerometer reading.
 void rawAccel(const Capture& c, uint32_t k, float out[3]) {
   CalibratedSample cs;
@@ -772,12 +772,9 @@ float floorOf(const ClipLevels& levels, int axis, float sign) { return levels.le
 
 // A model's value on the clipped axes of sample k (never below the clip level, with the
 // reading's sign); the unclipped axes are the reading.
-void modelSample(const Capture& c, const ClipLevels& levels, int cand, const float* x, uint32_t k, const Quat& q,
-                 float tau, const float raw[3], float out[3]) {
+void modelFromRows(const PipelineScratch& s, const ClipLevels& levels, int cand, const float* x, uint32_t k,
+                   const SuperRows& rows, const float raw[3], float out[3]) {
   const CandidateModel& m = kCandidates[cand];
-  SuperRows rows;
-  superRows(c, k, q, tau, &rows);
-  const PipelineScratch& s = c.s();
   for (int a = 0; a < 3; ++a) {
     out[a] = raw[a];
     if (!bitGet(s.clipped[a], k)) continue;
@@ -788,9 +785,26 @@ void modelSample(const Capture& c, const ClipLevels& levels, int cand, const flo
   }
 }
 
+void modelSample(const Capture& c, const ClipLevels& levels, int cand, const float* x, uint32_t k, const Quat& q,
+                 float tau, const float raw[3], float out[3]) {
+  SuperRows rows;
+  superRows(c, k, q, tau, &rows);
+  modelFromRows(c.s(), levels, cand, x, k, rows, raw, out);
+}
+
 const float* solutionOf(const StretchFitC& f, const Alternative& alt) { return f.pool + alt.offset; }
 
 // The fit written into the stretch, or the reading where none is.
+void writtenFromRows(const PipelineScratch& s, const ClipLevels& levels, const StretchFitC& f, uint32_t k,
+                     const SuperRows& rows, const float raw[3], float out[3]) {
+  if (f.winner < 0) {
+    for (int a = 0; a < 3; ++a) out[a] = raw[a];
+    return;
+  }
+  const Alternative& w = f.alts[f.winner];
+  modelFromRows(s, levels, w.trial / kWindowCount, f.pool + w.offset, k, rows, raw, out);
+}
+
 void writtenSample(const Capture& c, const ClipLevels& levels, const StretchFitC& f, uint32_t k, const Quat& q,
                    float tau, const float raw[3], float out[3]) {
   if (f.winner < 0) {
@@ -866,15 +880,23 @@ void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f,
         if (gap_s <= kFitWindowsS[side_window]) fit.train[before ? 0 : 1].add(rows.row[a], y);
         continue;
       }
-      if (set == kRowsScoring && in_band) fit.held.add(rows.row[a], y);
+      if (set == kRowsScoring && in_band) {
+        fit.held.add(rows.row[a], y);
+        continue;
+      }
+      // The windows are nested: each row goes to the first that holds it, and the wider
+      // window's sums get the narrower's below.
+      const double beyond_s = set == kRowsFinal ? 0.0 : sp.band_s;
       for (int w = 0; w < kWindowCount; ++w) {
-        if (set == kRowsFinal) {
-          if (gap_s <= kFitWindowsS[w]) fit.train[w].add(rows.row[a], y);
-        } else if (!in_band && gap_s <= sp.band_s + kFitWindowsS[w]) {
+        if (gap_s <= beyond_s + kFitWindowsS[w]) {
           fit.train[w].add(rows.row[a], y);
+          break;
         }
       }
     }
+  }
+  if (set != kRowsSides) {
+    for (int w = 1; w < kWindowCount; ++w) fit.train[w].merge(fit.train[w - 1]);
   }
 }
 
@@ -937,9 +959,11 @@ struct Constraint {
   double j[3][kSuper];
   double j0[3];
   void clear() { memset(this, 0, sizeof *this); }
-  void add(const Capture& c, uint32_t k, const Quat& q, const SuperRows& rows, int axis, float raw) {
+  // `sign` -1 takes an entry's contribution out again.
+  void add(const Capture& c, uint32_t k, const Quat& q, const SuperRows& rows, int axis, float raw,
+           double sign = 1.0) {
     const uint32_t next_us = k + 1 < c.n() ? c.dtUsRaw(k + 1) : 0;
-    const double w_s = 0.5 * static_cast<double>(c.dtUsRaw(k) + next_us) * 1e-6;
+    const double w_s = sign * 0.5 * static_cast<double>(c.dtUsRaw(k) + next_us) * 1e-6;
     float m[9];
     qMatrix(q, m);  // body -> earth
     for (int i = 0; i < 3; ++i) {
@@ -1021,7 +1045,7 @@ bool weightedSystem(const NormalEq& eq, const CandidateModel& m, WeightedSystem*
 template <typename Visit>
 void forStretch(const Capture& c, const OrientationTrack& at_start, const StretchFitC& f, Visit visit) {
   OrientationTrack track = at_start;
-  double us = 0.0;  // t_k - t_start (tauAt, one step at a time)
+  double us = 0.0;  // t_k - t_start, one step at a time
   for (uint32_t k = f.start; k <= f.end; ++k) {
     if (k > f.start) {
       track.advance();
@@ -1041,16 +1065,18 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
   const int p = sys.p;
   const double inv_var = 1.0 / (kConstraintSigmaMps * kConstraintSigmaMps);
   const PipelineScratch& s = c.s();
+  int cols[kMaxUnknowns];
+  for (int j = 0; j < p; ++j) cols[j] = columnIndex(m, j);
   Constraint con = full;
-  double x_prev[kMaxUnknowns] = {};
+  float xf[kMaxUnknowns] = {}, xf_prev[kMaxUnknowns] = {};
   for (int it = 0; it < kClampIterations; ++it) {
     double a[kMaxUnknowns][kMaxUnknowns], b[kMaxUnknowns];
     for (int i = 0; i < p; ++i) {
-      const int ci = columnIndex(m, i);
+      const int ci = cols[i];
       b[i] = sys.b[i];
       for (int r = 0; r < 3; ++r) b[i] += con.j[r][ci] * (target[r] - con.j0[r]) * inv_var;
       for (int j = 0; j < p; ++j) {
-        const int cj = columnIndex(m, j);
+        const int cj = cols[j];
         double jj = 0.0;
         for (int r = 0; r < 3; ++r) jj += con.j[r][ci] * con.j[r][cj];
         a[i][j] = sys.a[i][j] + jj * inv_var;
@@ -1059,35 +1085,36 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
     if (!scaledSolve(a, b, p, x)) return false;
     if (it + 1 == kClampIterations) break;
     // Entries whose model is below the level: any still in the constraint -> solve again
-    // with the constraint of the others (active = clipped and not below, as in the Python).
+    // with the constraint of the others (active = clipped and not below, as in the Python):
+    // the full constraint less the entries below. The models in float, as they are written.
+    for (int j = 0; j < p; ++j) xf[j] = static_cast<float>(x[j]);
     bool below_active = false;
-    Constraint next;
-    next.clear();
+    Constraint next = full;
     forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
+      if (!anyClipped(s, k)) return;
       SuperRows rows;
       superRows(c, k, q, tau, &rows);
       float raw[3];
       rawAccel(c, k, raw);
       for (int ax = 0; ax < 3; ++ax) {
         if (!bitGet(s.clipped[ax], k)) continue;
-        double model = static_cast<double>(rows.gravity[ax]), model_prev = model;
+        float model = rows.gravity[ax], model_prev = model;
         for (int j = 0; j < p; ++j) {
-          const double r = static_cast<double>(rows.row[ax][columnIndex(m, j)]);
-          model += r * x[j];
-          model_prev += r * x_prev[j];
+          const float r = rows.row[ax][cols[j]];
+          model += r * xf[j];
+          model_prev += r * xf_prev[j];
         }
         const float sign = signOf(raw[ax]);
-        const double floor = static_cast<double>(floorOf(levels, ax, sign));
-        const double sg = static_cast<double>(sign);
-        const bool below = sg * model < floor;
-        const bool active = it == 0 || !(sg * model_prev < floor);
+        const float floor = floorOf(levels, ax, sign);
+        const bool below = sign * model < floor;
+        const bool active = it == 0 || !(sign * model_prev < floor);
         if (below && active) below_active = true;
-        if (!below) next.add(c, k, q, rows, ax, raw[ax]);
+        if (below) next.add(c, k, q, rows, ax, raw[ax], -1.0);
       }
     });
     if (!below_active) break;
     con = next;
-    for (int i = 0; i < p; ++i) x_prev[i] = x[i];
+    for (int j = 0; j < p; ++j) xf_prev[j] = xf[j];
   }
   return true;
 }
@@ -1219,17 +1246,25 @@ bool reconstructConstrained(Capture& c, const ClipLevels& levels, OrientationTra
       addAlternative(f, kAltSide, chosen, x);
     }
   }
-  // Written; what it still leaves at the closing still widens the interval.
+  // Written; what it still leaves at the closing still widens the interval: `left` plus the
+  // change the written rows make (velocity_left_at_closing_still's `base` shortcut, the same
+  // trapezoid sums, since only the stretch's rows differ).
+  double after[3] = {left[0], left[1], left[2]};
   forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
-    float raw[3], out[3];
+    if (!anyClipped(s, k)) return;
+    float raw[3], out[3], m[9];
     rawAccel(c, k, raw);
     writtenSample(c, levels, f, k, q, tau, raw, out);
+    qMatrix(q, m);  // body -> earth
+    const uint32_t next_us = k + 1 < c.n() ? c.dtUsRaw(k + 1) : 0;
+    const double w_s = 0.5 * static_cast<double>(c.dtUsRaw(k) + next_us) * 1e-6;
     for (int a = 0; a < 3; ++a) {
-      if (bitGet(s.clipped[a], k)) s.vec[k][a] = out[a];
+      if (!bitGet(s.clipped[a], k)) continue;
+      s.vec[k][a] = out[a];
+      const double change = static_cast<double>(kG0) * w_s * static_cast<double>(out[a] - raw[a]);
+      for (int i = 0; i < 3; ++i) after[i] += change * static_cast<double>(m[i * 3 + a]);
     }
   });
-  double after[3];
-  velocityLeft(c, track, f, false, after);
   f.unexplained_mps = static_cast<float>(sqrt(after[0] * after[0] + after[1] * after[1] + after[2] * after[2]));
   return true;
 }
@@ -1390,19 +1425,22 @@ float reconstruct(Capture& c, const ClipLevels& levels, OrientationTrack& track,
 }
 
 // What an alternative changes on a stretch's clipped axes (body frame, g), against what was
-// written there.
+// written there (both from one set of superset rows).
 void altDelta(const Capture& c, const ClipLevels& levels, const StretchFitC& f, const Alternative& alt, uint32_t k,
-              const Quat& q, float out[3]) {
+              const Quat& q, float tau, float out[3]) {
   const PipelineScratch& s = c.s();
+  out[0] = out[1] = out[2] = 0.0f;
+  if (!anyClipped(s, k)) return;
   float raw[3], fixed[3], value[3];
   rawAccel(c, k, raw);
-  const float tau = tauAt(c, f, k);
-  writtenSample(c, levels, f, k, q, tau, raw, fixed);
+  SuperRows rows;
+  superRows(c, k, q, tau, &rows);
+  writtenFromRows(s, levels, f, k, rows, raw, fixed);
   switch (alt.kind) {
     case kAltModel:
     case kAltShift:
     case kAltSide:
-      modelSample(c, levels, alt.trial / kWindowCount, solutionOf(f, alt), k, q, tau, raw, value);
+      modelFromRows(s, levels, alt.trial / kWindowCount, solutionOf(f, alt), k, rows, raw, value);
       break;
     case kAltTimingUp:
     case kAltTimingDown: {
@@ -1449,11 +1487,15 @@ float peakWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_
   float total[3] = {0.0f, 0.0f, 0.0f}, prev[3] = {0.0f, 0.0f, 0.0f};
   const uint32_t last = std::min(f.end + 1, stop);
   OrientationTrack track = at_start;
+  double us = 0.0;  // t_k - t_start, for tau
   for (uint32_t k = f.start; k <= last; ++k) {
-    if (k > f.start) track.advance();
+    if (k > f.start) {
+      track.advance();
+      us += c.dtUsRaw(k);
+    }
     float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
     if (k <= f.end) {
-      altDelta(c, levels, f, alt, k, track.smoothed(), d);
+      altDelta(c, levels, f, alt, k, track.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), d);
       earth(track.smoothed(), d, e);
     }
     for (int x = 0; x < 3; ++x) {
@@ -1470,13 +1512,17 @@ float peakWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_
   float best = outside;
   uint32_t t_us = 0;
   OrientationTrack again = at_start;
+  us = 0.0;
   for (uint32_t k = anchor + 1; k <= stop; ++k) {
     t_us += c.dtUsRaw(k);
     if (k >= f.start && k <= last) {
-      if (k > f.start) again.advance();
+      if (k > f.start) {
+        again.advance();
+        us += c.dtUsRaw(k);
+      }
       float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
       if (k <= f.end) {
-        altDelta(c, levels, f, alt, k, again.smoothed(), d);
+        altDelta(c, levels, f, alt, k, again.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), d);
         earth(again.smoothed(), d, e);
       }
       for (int x = 0; x < 3; ++x) {

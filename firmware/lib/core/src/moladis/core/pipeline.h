@@ -1,5 +1,5 @@
 // The on-device kinematics pipeline: a port of the server's `moladis` method, version
-// moladis-1.5 (server/moladis/kinematics/ALGORITHM.md) to float, fixed buffers and a few
+// moladis-1.6 (server/moladis/kinematics/ALGORITHM.md) to float, fixed buffers and a few
 // sequential passes, so it fits the nRF52840. It turns a held capture's counts into the
 // trajectory the session carries and the peak speed the OLED shows right after the throw.
 //
@@ -7,18 +7,21 @@
 // gyroscope bias, tilt and heading from the opening still period; orientation by gyroscope
 // integration, re-levelled at every still period (a smoother, not a causal AHRS);
 // reconstruction of clipped accelerometer samples: five lever-arm models x two fit windows,
-// the one that best predicts held-out unclipped samples next to the stretch, its excess over
-// the clip level rescaled so the athlete ends at rest; gravity removal in the earth frame;
-// zero-velocity updates with linear drift removal; position; peak speed and release
-// metrics; the peak-speed interval from the accepted models, the held-out residual, the
-// end-still scale's doubt and the sensor noise.
+// each fitted with the velocity the closing still implies weighted into its least squares
+// (clip_constrained.py), the one that best predicts held-out unclipped samples next to the
+// stretch written, and where no still closes the motion the unconstrained fit
+// (clipping.py); gravity removal in the earth frame; zero-velocity updates with linear drift
+// removal; position; peak speed and release metrics; the peak-speed interval from the other
+// candidates, the chosen one with its constraint moved, fitted on one side, or with its
+// held-out residual as timing (or, unconstrained, as a bias), the velocity the fit still
+// leaves at the closing still, and the sensor noise.
 //
-// Where it differs: float instead of double (the least-squares fit of the lever arm stays in
+// Where it differs: float instead of double (the least-squares fits of the lever arm stay in
 // double, in 6 KB of accumulators that borrow the slot's trajectory buffer until the position
 // pass writes it); orientation is recomputed in each pass instead of
-// stored (saves 45 KB), so the interval costs a few passes over each clipped stretch.
-// Tolerance: peak speed within 1 % of `moladis process` on simulated throws
-// (firmware/tests/pipeline_crosscheck_test.cpp runs both on the same captures).
+// stored (saves 45 KB), so the fits and the interval cost a few passes over each clipped
+// stretch. Tolerance: peak speed and both interval ends within 1 % of `moladis process` on
+// simulated throws (firmware/tests/pipeline_crosscheck_test.cpp runs both on the same captures).
 #pragma once
 
 #include <stdint.h>
