@@ -542,6 +542,7 @@ constexpr int kTrials = kCandidateCount * kWindowCount;
 constexpr double kBandFraction = 0.25;  // HELDOUT_BAND_FRACTION
 constexpr double kBandMinS = 0.03;
 constexpr double kBandMaxS = 0.10;
+static_assert(kBandMaxS <= kFitWindowsS[0], "the held-out band lies inside every final window (accumulate)");
 constexpr double kAcceptRatio = 1.5;
 constexpr double kAcceptFloorG = 0.05;
 constexpr double kFallbackRmsG = 2.0;
@@ -852,13 +853,15 @@ StretchSpan stretchSpan(const Capture& c, StretchFitC& f) {
 enum RowSet : uint8_t { kRowsScoring, kRowsFinal, kRowsSides };
 
 // One pass over [lo, hi): every unclipped axis sample, as a row of the superset, into the
-// normal equations of the row set. kRowsSides: the window `side_window`'s final rows before
-// the stretch's midpoint into train[0], after it into train[1].
+// normal equations of the row set. kRowsFinal follows kRowsScoring of the same stretch and
+// reuses its held-out band (held, which it leaves as it is). kRowsSides: the window
+// `side_window`'s final rows before the stretch's midpoint into train[0], after it into
+// train[1].
 void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f, const StretchSpan& sp,
                 FitWork& fit, RowSet set, int side_window) {
   const PipelineScratch& s = c.s();
   for (int w = 0; w < kWindowCount; ++w) fit.train[w].clear();
-  fit.held.clear();
+  if (set != kRowsFinal) fit.held.clear();
   track.seek(sp.lo);
   const double duration_us = static_cast<double>(sp.duration_us);
   double t_us = -sp.back_us;  // t_k - t_start
@@ -880,9 +883,9 @@ void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f,
         if (gap_s <= kFitWindowsS[side_window]) fit.train[before ? 0 : 1].add(rows.row[a], y);
         continue;
       }
-      if (set == kRowsScoring && in_band) {
-        fit.held.add(rows.row[a], y);
-        continue;
+      if (in_band && set != kRowsSides) {
+        if (set == kRowsScoring) fit.held.add(rows.row[a], y);
+        continue;  // kRowsFinal: already in held
       }
       // The windows are nested: each row goes to the first that holds it, and the wider
       // window's sums get the narrower's below.
@@ -895,6 +898,7 @@ void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f,
       }
     }
   }
+  if (set == kRowsFinal) fit.train[0].merge(fit.held);  // every final window holds the band
   if (set != kRowsSides) {
     for (int w = 1; w < kWindowCount; ++w) fit.train[w].merge(fit.train[w - 1]);
   }
@@ -1424,67 +1428,78 @@ float reconstruct(Capture& c, const ClipLevels& levels, OrientationTrack& track,
   return worst;
 }
 
-// What an alternative changes on a stretch's clipped axes (body frame, g), against what was
-// written there (both from one set of superset rows).
-void altDelta(const Capture& c, const ClipLevels& levels, const StretchFitC& f, const Alternative& alt, uint32_t k,
-              const Quat& q, float tau, float out[3]) {
+// What each alternative changes on a stretch's clipped axes at sample k, in the earth frame
+// (m/s^2), against what was written there; one set of superset rows for all of them. The
+// constrained fit's own result (alternative f.winner) is not one of its alternatives.
+void altDeltas(const Capture& c, const ClipLevels& levels, const StretchFitC& f, uint32_t k, const Quat& q,
+               float tau, float out[kMaxAlternatives][3]) {
   const PipelineScratch& s = c.s();
-  out[0] = out[1] = out[2] = 0.0f;
+  for (uint32_t ai = 0; ai < f.alt_count; ++ai) out[ai][0] = out[ai][1] = out[ai][2] = 0.0f;
   if (!anyClipped(s, k)) return;
-  float raw[3], fixed[3], value[3];
+  float raw[3], fixed[3];
   rawAccel(c, k, raw);
   SuperRows rows;
   superRows(c, k, q, tau, &rows);
   writtenFromRows(s, levels, f, k, rows, raw, fixed);
-  switch (alt.kind) {
-    case kAltModel:
-    case kAltShift:
-    case kAltSide:
-      modelFromRows(s, levels, alt.trial / kWindowCount, solutionOf(f, alt), k, rows, raw, value);
-      break;
-    case kAltTimingUp:
-    case kAltTimingDown: {
-      // Outwards over the first half of the clipped entries, inwards after (or the reverse),
-      // never below the reading.
-      const float sign = alt.kind == kAltTimingUp ? 1.0f : -1.0f;
-      const float bias = sign * kResidualZ * f.heldout_rms * (k < f.timing_split ? 1.0f : -1.0f);
-      for (int a = 0; a < 3; ++a) {
-        value[a] = fixed[a];
-        if (!bitGet(s.clipped[a], k)) continue;
-        const float moved = fixed[a] + bias * signOf(raw[a]);
-        value[a] = signOf(raw[a]) * std::max(fabsf(moved), fabsf(raw[a]));
+  for (uint32_t ai = 0; ai < f.alt_count; ++ai) {
+    const Alternative& alt = f.alts[ai];
+    float value[3];
+    switch (alt.kind) {
+      case kAltModel:
+      case kAltShift:
+      case kAltSide:
+        modelFromRows(s, levels, alt.trial / kWindowCount, solutionOf(f, alt), k, rows, raw, value);
+        break;
+      case kAltTimingUp:
+      case kAltTimingDown: {
+        // Outwards over the first half of the clipped entries, inwards after (or the reverse),
+        // never below the reading.
+        const float sign = alt.kind == kAltTimingUp ? 1.0f : -1.0f;
+        const float bias = sign * kResidualZ * f.heldout_rms * (k < f.timing_split ? 1.0f : -1.0f);
+        for (int a = 0; a < 3; ++a) {
+          value[a] = fixed[a];
+          if (!bitGet(s.clipped[a], k)) continue;
+          const float moved = fixed[a] + bias * signOf(raw[a]);
+          value[a] = signOf(raw[a]) * std::max(fabsf(moved), fabsf(raw[a]));
+        }
+        break;
       }
-      break;
-    }
-    default: {  // kAltResidualUp / Down: a free bias on the clipped axes
-      const float sign = alt.kind == kAltResidualUp ? 1.0f : -1.0f;
-      for (int a = 0; a < 3; ++a) {
-        value[a] = fixed[a];
-        if (bitGet(s.clipped[a], k)) value[a] += sign * signOf(raw[a]) * f.heldout_rms * kResidualZ;
+      default: {  // kAltResidualUp / Down: a free bias on the clipped axes
+        const float sign = alt.kind == kAltResidualUp ? 1.0f : -1.0f;
+        for (int a = 0; a < 3; ++a) {
+          value[a] = fixed[a];
+          if (bitGet(s.clipped[a], k)) value[a] += sign * signOf(raw[a]) * f.heldout_rms * kResidualZ;
+        }
+        break;
       }
-      break;
     }
+    float d[3];
+    for (int a = 0; a < 3; ++a) d[a] = value[a] - fixed[a];
+    earth(q, d, out[ai]);
+    for (int a = 0; a < 3; ++a) out[ai][a] *= kG0;
   }
-  for (int a = 0; a < 3; ++a) out[a] = value[a] - fixed[a];
 }
 
-// interval.py _peak_with: the peak speed when an alternative replaces the stretch's samples.
-// scratch.vec holds the velocity; the difference goes through the same zero-velocity update.
-float peakWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_start, const StretchFitC& f,
-               const Alternative& alt) {
+// interval.py _peak_with for every alternative of a stretch at once: the peak speed when it
+// replaces the stretch's samples (-1 where the stretch opens on a still sample). scratch.vec
+// holds the velocity; each difference goes through the same zero-velocity update.
+void peaksWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_start, const StretchFitC& f,
+               float peaks[kMaxAlternatives]) {
   PipelineScratch& s = c.s();
   const uint32_t n = c.n();
+  const uint32_t count = f.alt_count;
   uint32_t a, b;
-  float outside = 0.0f;
-  if (!motionRun(s, n, f.start, &a, &b)) return -1.0f;
+  for (uint32_t ai = 0; ai < count; ++ai) peaks[ai] = -1.0f;
+  if (!motionRun(s, n, f.start, &a, &b)) return;
   const uint32_t anchor = a == 0 ? 0 : a - 1;
   const uint32_t stop = b + 1 < n ? b + 1 : n - 1;
   const bool drift = b + 1 < n;
+  float outside = 0.0f;
   for (uint32_t k = 0; k < n; ++k) {
     if (k <= anchor || k > stop) outside = std::max(outside, norm3(s.vec[k]));
   }
+  float e[kMaxAlternatives][3], prev[kMaxAlternatives][3] = {}, total[kMaxAlternatives][3] = {};
   // Pass 1: the whole change of velocity over the run.
-  float total[3] = {0.0f, 0.0f, 0.0f}, prev[3] = {0.0f, 0.0f, 0.0f};
   const uint32_t last = std::min(f.end + 1, stop);
   OrientationTrack track = at_start;
   double us = 0.0;  // t_k - t_start, for tau
@@ -1493,23 +1508,26 @@ float peakWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_
       track.advance();
       us += c.dtUsRaw(k);
     }
-    float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
     if (k <= f.end) {
-      altDelta(c, levels, f, alt, k, track.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), d);
-      earth(track.smoothed(), d, e);
+      altDeltas(c, levels, f, k, track.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), e);
+    } else {
+      for (uint32_t ai = 0; ai < count; ++ai) e[ai][0] = e[ai][1] = e[ai][2] = 0.0f;
     }
-    for (int x = 0; x < 3; ++x) {
-      e[x] *= kG0;
-      total[x] += 0.5f * (e[x] + prev[x]) * c.dtS(k);
-      prev[x] = e[x];
+    for (uint32_t ai = 0; ai < count; ++ai) {
+      for (int x = 0; x < 3; ++x) {
+        total[ai][x] += 0.5f * (e[ai][x] + prev[ai][x]) * c.dtS(k);
+        prev[ai][x] = e[ai][x];
+      }
     }
   }
   // Pass 2: the speed at every sample of the run with the change and its drift removal.
   uint32_t span_us = 0;
   for (uint32_t k = anchor + 1; k <= stop; ++k) span_us += c.dtUsRaw(k);
-  float dv[3] = {0.0f, 0.0f, 0.0f};
-  for (int x = 0; x < 3; ++x) prev[x] = 0.0f;
-  float best = outside;
+  float dv[kMaxAlternatives][3] = {};
+  for (uint32_t ai = 0; ai < count; ++ai) {
+    prev[ai][0] = prev[ai][1] = prev[ai][2] = 0.0f;
+    peaks[ai] = outside;
+  }
   uint32_t t_us = 0;
   OrientationTrack again = at_start;
   us = 0.0;
@@ -1520,24 +1538,26 @@ float peakWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_
         again.advance();
         us += c.dtUsRaw(k);
       }
-      float d[3] = {0.0f, 0.0f, 0.0f}, e[3] = {0.0f, 0.0f, 0.0f};
       if (k <= f.end) {
-        altDelta(c, levels, f, alt, k, again.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), d);
-        earth(again.smoothed(), d, e);
+        altDeltas(c, levels, f, k, again.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), e);
+      } else {
+        for (uint32_t ai = 0; ai < count; ++ai) e[ai][0] = e[ai][1] = e[ai][2] = 0.0f;
       }
-      for (int x = 0; x < 3; ++x) {
-        e[x] *= kG0;
-        dv[x] += 0.5f * (e[x] + prev[x]) * c.dtS(k);
-        prev[x] = e[x];
+      for (uint32_t ai = 0; ai < count; ++ai) {
+        for (int x = 0; x < 3; ++x) {
+          dv[ai][x] += 0.5f * (e[ai][x] + prev[ai][x]) * c.dtS(k);
+          prev[ai][x] = e[ai][x];
+        }
       }
     }
-    const float frac = drift && span_us > 0 ? static_cast<float>(t_us) / static_cast<float>(span_us) : 0.0f;
-    float v[3];
-    for (int x = 0; x < 3; ++x) v[x] = s.vec[k][x] + dv[x] - frac * total[x];
     if (drift && k == stop) continue;  // zero at the closing still
-    best = std::max(best, norm3(v));
+    const float frac = drift && span_us > 0 ? static_cast<float>(t_us) / static_cast<float>(span_us) : 0.0f;
+    for (uint32_t ai = 0; ai < count; ++ai) {
+      float v[3];
+      for (int x = 0; x < 3; ++x) v[x] = s.vec[k][x] + dv[ai][x] - frac * total[ai][x];
+      peaks[ai] = std::max(peaks[ai], norm3(v));
+    }
   }
-  return best;
 }
 
 // interval.py peak_interval (without the noise term): how far below / above `peak` the
@@ -1548,16 +1568,17 @@ void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track,
   *down = *up = 0.0f;
   for (uint32_t si = 0; si < g_stretch_count; ++si) {
     const StretchFitC& f = g_stretch[si];
-    float lo = INFINITY, hi = -INFINITY;
     track.seek(f.start);
     const OrientationTrack at_start = track;
+    float peaks[kMaxAlternatives];
+    peaksWith(c, levels, at_start, f, peaks);
+    float lo = INFINITY, hi = -INFINITY;
     for (uint32_t ai = 0; ai < f.alt_count; ++ai) {
       // The constrained fit's own result is not among its alternatives (reconstruct_clipped's is).
       if (f.constrained && static_cast<int>(ai) == f.winner) continue;
-      const float p = peakWith(c, levels, at_start, f, f.alts[ai]);
-      if (p < 0.0f) continue;
-      lo = std::min(lo, p);
-      hi = std::max(hi, p);
+      if (peaks[ai] < 0.0f) continue;
+      lo = std::min(lo, peaks[ai]);
+      hi = std::max(hi, peaks[ai]);
     }
     if (hi < lo) continue;
     const float unexplained = kUnexplainedZ * f.unexplained_mps;
