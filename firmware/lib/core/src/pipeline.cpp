@@ -982,9 +982,10 @@ struct Constraint {
 // (fit_normal_equations): N = A'A + drift ridge, A'y, both x 1 / (sigma^2 CORRELATED_ROWS),
 // sigma = the plain fit's RMS residual, at least FIT_SIGMA_G.
 struct WeightedSystem {
-  double a[kMaxUnknowns][kMaxUnknowns];
+  double tri[kMaxUnknowns * (kMaxUnknowns + 1) / 2];  // symmetric: the lower triangle, as NormalEq
   double b[kMaxUnknowns];
   int p;
+  double at(int i, int j) const { return i >= j ? tri[i * (i + 1) / 2 + j] : tri[j * (j + 1) / 2 + i]; }
 };
 
 // _scaled_solve: unit-diagonal scaling, a 1e-9 ridge, then Gaussian elimination with partial
@@ -1026,21 +1027,23 @@ bool weightedSystem(const NormalEq& eq, const CandidateModel& m, WeightedSystem*
   const int p = 3 * m.count;
   const int n_fixed = 3 * m.fixed;
   out->p = p;
-  for (int i = 0; i < p; ++i) {
-    out->b[i] = eq.b[columnIndex(m, i)];
-    for (int j = 0; j < p; ++j) out->a[i][j] = eq.at(columnIndex(m, i), columnIndex(m, j));
-    if (i >= n_fixed) out->a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
-  }
+  // The candidate's system, solved plainly for its residual, then kept weighted (packed: the
+  // stack holds one full matrix at a time).
   double a[kMaxUnknowns][kMaxUnknowns], b[kMaxUnknowns], x0[kMaxUnknowns];
-  memcpy(a, out->a, sizeof a);
-  memcpy(b, out->b, sizeof b);
+  for (int i = 0; i < p; ++i) {
+    b[i] = eq.b[columnIndex(m, i)];
+    for (int j = 0; j < p; ++j) a[i][j] = eq.at(columnIndex(m, i), columnIndex(m, j));
+    if (i >= n_fixed) a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
+  }
+  for (int i = 0; i < p; ++i) {
+    out->b[i] = b[i];
+    for (int j = 0; j <= i; ++j) out->tri[i * (i + 1) / 2 + j] = a[i][j];
+  }
   if (!scaledSolve(a, b, p, x0)) return false;
   const double sigma_g = std::max(heldoutRms(eq, m, x0), kFitSigmaG);
   const double w = 1.0 / (sigma_g * sigma_g * kCorrelatedRows);
-  for (int i = 0; i < p; ++i) {
-    out->b[i] *= w;
-    for (int j = 0; j < p; ++j) out->a[i][j] *= w;
-  }
+  for (int i = 0; i < p; ++i) out->b[i] *= w;
+  for (int i = 0; i < p * (p + 1) / 2; ++i) out->tri[i] *= w;
   return true;
 }
 
@@ -1083,7 +1086,7 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
         const int cj = cols[j];
         double jj = 0.0;
         for (int r = 0; r < 3; ++r) jj += con.j[r][ci] * con.j[r][cj];
-        a[i][j] = sys.a[i][j] + jj * inv_var;
+        a[i][j] = sys.at(i, j) + jj * inv_var;
       }
     }
     if (!scaledSolve(a, b, p, x)) return false;
@@ -1093,7 +1096,7 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
     // the full constraint less the entries below. The models in float, as they are written.
     for (int j = 0; j < p; ++j) xf[j] = static_cast<float>(x[j]);
     bool below_active = false;
-    Constraint next = full;
+    con = full;  // becomes the next solve's constraint
     forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
       if (!anyClipped(s, k)) return;
       SuperRows rows;
@@ -1113,11 +1116,10 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
         const bool below = sign * model < floor;
         const bool active = it == 0 || !(sign * model_prev < floor);
         if (below && active) below_active = true;
-        if (below) next.add(c, k, q, rows, ax, raw[ax], -1.0);
+        if (below) con.add(c, k, q, rows, ax, raw[ax], -1.0);
       }
     });
     if (!below_active) break;
-    con = next;
     for (int j = 0; j < p; ++j) xf_prev[j] = xf[j];
   }
   return true;
