@@ -36,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                      help="peak hand speed (default: drawn from 12-26 m/s by the seed)")
     sim.add_argument("--generator", default="simulator",
                      help="throw motion generator: simulator (default, ours) or one of the held-out "
-                     "generators (kinematics/generators: segment_chain, perturbed_turn); all share "
+                     "generators (kinematics/generators: segment_chain, perturbed_turn, keyframe_ik); all share "
                      "the sensor models")
     sim.set_defaults(func=_simulate)
 

@@ -20,6 +20,17 @@ from .sensors import SENSOR_PAIRS, split_sensor
 SIXTEEN_G = ("lsm9ds1_16g", "bmi270")
 UNCLIPPED = ("highg",)
 TUNED_ON = ("simulator",)
+# Held-out generators whose throws were looked at while moladis-1.6 was designed (its constants
+# were still chosen on the simulator); any other generator arrived after it and was never seen.
+SEEN_DURING_DESIGN = ("segment_chain", "perturbed_turn")
+
+
+def role_of(generator: str) -> str:
+    if generator in TUNED_ON:
+        return "tuned on"
+    if generator in SEEN_DURING_DESIGN:
+        return "held out (seen during the design of moladis-1.6)"
+    return "held out (written after moladis-1.6, never seen during its design)"
 SEED_BASE = 200  # generator throws use their own seeds; the simulator keeps 0..count-1
 TARGETS = dict(speed_med=2.0, speed_p90=5.0, speed_max=8.0, rmse_med=0.25, unclipped_med=0.5,
                coverage=0.80, width_med=6.0)
@@ -116,7 +127,7 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
     ]
     pooled = []
     for gen, recs in records.items():
-        role = "tuned on" if gen in TUNED_ON else "held out (seen during the design of moladis-1.6)"
+        role = role_of(gen)
         for label, sensors in (("+-16 g", SIXTEEN_G), ("unclipped (highg)", UNCLIPPED),
                                ("+-16 g + ADXL375 add-on", SENSOR_PAIRS)):
             sel = [r for r in recs if r.sensor in sensors]
