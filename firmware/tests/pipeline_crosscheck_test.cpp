@@ -1,6 +1,7 @@
 // The on-device pipeline against the server's, live: `moladis simulate` makes a throw,
 // `moladis process` (the Python pipeline) and the core (through the fake IMU, as on the
-// device) both process it, and the peak speeds must agree within 1 %. Running the Python
+// device) both process it, and the peak speeds and both ends of their intervals must agree
+// within 1 % of the peak, with the same flags (clip_fit_poor included). Running the Python
 // side live (not a stored reference) catches drift whenever either side changes. Also checks
 // that devsim's capture logs decode with the Python codec. A missing venv fails the test.
 #include <gtest/gtest.h>
