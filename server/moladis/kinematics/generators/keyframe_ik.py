@@ -1,0 +1,753 @@
+"""Key-framed wrist path in world space, traversed by arc length, with the arm solved by IK.
+
+Structure (different from segment_chain's joint chain and perturbed_turn's cylinder):
+
+    events (rest, swings, entry, single support, flight, single support, release, follow, rest)
+      -> 3-D key positions of the WRIST at those events (each jittered), grouped into "moves"
+         between the points where the hand stops or reverses
+      -> per move: a natural cubic spline in space through its keys (chord parameter), then
+         re-parameterised by arc length; progress along it s(t) is a cubic Hermite through the
+         keys' (time, arc length), slopes = the hand speed at each key, blurred 15 ms (C-inf)
+      -> the moves' displacements are summed, so a stop/reversal is smooth by construction
+      -> + smooth random deviations off the spline (a few cm, 1-5 Hz)
+      -> SHOULDER on a path of its own (pivot crossing the circle, trunk centre and shoulder
+         offsets rotating with the trunk heading), ELBOW by two-link inverse kinematics with a
+         smoothly varying swivel angle (elbow low/behind)
+      -> sensor frame: x along the forearm (elbow -> wrist), rolled about it (pronation), tilted
+         by part of the wrist's flexion/deviation, then a fixed mounting rotation.
+
+The peak sensor speed is calibrated (a gain on the speed knots around release) to within
+0.3 % of the target, and the release angle (the rise of the key after release) to the drawn one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .base import (
+    Motion,
+    band_limited_noise,
+    check_grid,
+    gaussian_blur,
+    knot_profile,
+    mounting_rotation,
+    rot_x,
+    rot_y,
+    rot_z,
+    smooth_window,
+)
+
+PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
+SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
+SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
+MAX_REACH = 0.995  # wrist-shoulder distance is soft-limited to this share of the arm length
+REACH_SOFTNESS = 0.008  # share of the arm length over which the soft limit bends
+GL_NODES, GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
+
+
+# --- a spline in space, walked by arc length --------------------------------------------------
+
+
+class SpacePath:
+    """Natural cubic spline through 3-D keys (chord-length parameter) with arc length S(u)."""
+
+    def __init__(self, keys_m: np.ndarray):
+        self.keys = np.asarray(keys_m, dtype=float)
+        chord = np.linalg.norm(np.diff(self.keys, axis=0), axis=1)
+        if np.any(chord < 1e-6):
+            raise ValueError(f"two consecutive keys coincide: chords {chord.round(4).tolist()} m")
+        self.u = np.concatenate([[0.0], np.cumsum(chord)])
+        self.m = self._second_derivatives()
+        seg_len = self._arc_in_segment(np.arange(len(self.u) - 1), self.u[1:])
+        self.key_s = np.concatenate([[0.0], np.cumsum(seg_len)])
+        self.length = float(self.key_s[-1])
+        dense_u = np.linspace(0.0, self.u[-1], 4000)
+        self._table_u, self._table_s = dense_u, self.arc_length(dense_u)
+
+    def _second_derivatives(self) -> np.ndarray:
+        k, h, p = len(self.u), np.diff(self.u), self.keys
+        m = np.zeros_like(p)
+        if k > 2:
+            a = np.zeros((k - 2, k - 2))
+            rhs = 6 * ((p[2:] - p[1:-1]) / h[1:, None] - (p[1:-1] - p[:-2]) / h[:-1, None])
+            for i in range(k - 2):
+                a[i, i] = 2 * (h[i] + h[i + 1])
+                if i > 0:
+                    a[i, i - 1] = h[i]
+                if i < k - 3:
+                    a[i, i + 1] = h[i + 1]
+            m[1:-1] = np.linalg.solve(a, rhs)
+        return m
+
+    def _segment(self, u: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.u, u, side="right") - 1, 0, len(self.u) - 2)
+
+    def _coeffs(self, i: np.ndarray):
+        h = (self.u[i + 1] - self.u[i])[:, None]
+        p0, p1, m0, m1 = self.keys[i], self.keys[i + 1], self.m[i], self.m[i + 1]
+        b = (p1 - p0) / h - h * (2 * m0 + m1) / 6
+        return p0, b, m0, (m1 - m0) / (6 * h)
+
+    def point(self, u: np.ndarray) -> np.ndarray:
+        i = self._segment(u)
+        p0, b, c2, c3 = self._coeffs(i)
+        t = (u - self.u[i])[:, None]
+        return p0 + t * (b + t * (c2 / 2 + t * c3))
+
+    def tangent(self, u: np.ndarray, i: np.ndarray | None = None) -> np.ndarray:
+        i = self._segment(u) if i is None else i
+        _, b, c2, c3 = self._coeffs(i)
+        t = (u - self.u[i])[:, None]
+        return b + t * (c2 + 3 * t * c3)
+
+    def _arc_in_segment(self, i: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Arc length from the start of segment i to u (8-point Gauss-Legendre: smooth in u)."""
+        half = 0.5 * (u - self.u[i])
+        nodes = self.u[i][:, None] + half[:, None] * (GL_NODES + 1)
+        speed = np.linalg.norm(self.tangent(nodes.ravel(), np.repeat(i, len(GL_NODES))), axis=1)
+        return half * (speed.reshape(nodes.shape) @ GL_WEIGHTS)
+
+    def arc_length(self, u: np.ndarray) -> np.ndarray:
+        i = self._segment(u)
+        return self.key_s[i] + self._arc_in_segment(i, u)
+
+    def at_arc_length(self, s: np.ndarray) -> np.ndarray:
+        """Points at arc lengths s: table guess, then Newton on the smooth S(u) (exact root)."""
+        u = np.interp(s, self._table_s, self._table_u)
+        for _ in range(4):
+            u = u - (self.arc_length(u) - s) / np.linalg.norm(self.tangent(u), axis=1)
+            u = np.clip(u, 0.0, self.u[-1])
+        return self.point(u)
+
+
+def hermite_progress(time_s, key_t, key_s, key_v) -> np.ndarray:
+    """s(t) through (key_t, key_s) with slopes key_v, constant outside; C1 (blurred later)."""
+    t = np.clip(time_s, key_t[0], key_t[-1])
+    i = np.clip(np.searchsorted(key_t, t, side="right") - 1, 0, len(key_t) - 2)
+    h = key_t[i + 1] - key_t[i]
+    x = (t - key_t[i]) / h
+    return (
+        (1 + 2 * x) * (1 - x) ** 2 * key_s[i]
+        + x * (1 - x) ** 2 * h * key_v[i]
+        + x * x * (3 - 2 * x) * key_s[i + 1]
+        + x * x * (x - 1) * h * key_v[i + 1]
+    )
+
+
+def key_speeds(key_t, key_s, wanted_v) -> np.ndarray:
+    """Hand speed at each key: wanted where given (not NaN), else the Fritsch-Carlson harmonic
+    mean of the neighbouring secants; 0 at both ends; then limited so s(t) stays monotone."""
+    secant = np.diff(key_s) / np.diff(key_t)
+    v = np.zeros(len(key_t))
+    for k in range(1, len(key_t) - 1):
+        a, b = secant[k - 1], secant[k]
+        v[k] = wanted_v[k] if np.isfinite(wanted_v[k]) else 2 * a * b / (a + b)
+    for k in range(len(secant)):  # Fritsch-Carlson: alpha^2 + beta^2 <= 9 keeps s(t) monotone
+        alpha, beta = v[k] / secant[k], v[k + 1] / secant[k]
+        r = np.hypot(alpha, beta)
+        if r > 3.0:
+            v[k] *= 3.0 / r
+            v[k + 1] *= 3.0 / r
+    return v
+
+
+# --- the draw ---------------------------------------------------------------------------------
+
+
+@dataclass
+class Move:
+    key_t: np.ndarray  # (K,) times the wrist passes the keys
+    key_p: np.ndarray  # (K, 3) wrist positions
+    wanted_v: np.ndarray  # (K,) hand speed wanted at a key (m/s), NaN = from the secants
+    progress: Callable[[SpacePath], np.ndarray] | None = None  # s(t), when not the Hermite
+
+
+def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
+    """Every random number of one throw, drawn up front: the calibration loop is deterministic."""
+    d: dict = {}
+    v = release_speed_mps
+    slow = float(np.clip((24.0 - v) / 10.0, 0.0, 1.0))  # slow throwers turn a little slower
+    d["height_m"] = rng.uniform(1.75, 2.05)
+    d["upper_arm_m"] = 0.19 * d["height_m"] * rng.uniform(0.97, 1.03)
+    d["forearm_m"] = 0.15 * d["height_m"] * rng.uniform(0.97, 1.03)
+    # timeline
+    d["t_move_s"] = rng.uniform(0.95, 1.3)
+    lo = np.array([0.25, 0.25, 0.05, 0.15, 0.15])
+    hi = np.array([0.45, 0.40, 0.15, 0.30, 0.25])
+    phases = lo + (hi - lo) * (0.35 * slow + 0.65 * rng.uniform(0, 1, 5))
+    phases *= np.clip(phases.sum(), 1.0, 1.4) / phases.sum()
+    follow, back = rng.uniform(0.4, 0.8), rng.uniform(0.4, 0.6)
+    n_halves = 2 * int(rng.integers(1, 3))
+    halves = rng.uniform(0.45, 0.6, n_halves)
+    budget = 6.0 - 1.05 - d["t_move_s"] - phases.sum() - follow - back
+    if halves.sum() > budget and n_halves == 4:
+        halves = halves[2:]
+    if halves.sum() > budget:  # make room by shortening the follow-through and the return
+        short = halves.sum() - budget
+        follow, back = follow - short * 0.6, back - short * 0.4
+    d["n_swings"] = float(len(halves) / 2)
+    extremes = d["t_move_s"] + np.cumsum(halves)
+    d["_extremes_s"] = extremes
+    events = extremes[-1] + np.cumsum(phases)
+    for name, t in zip(["entry_end", "single1_end", "flight_end", "single2_end", "release"], events):
+        d[f"t_{name}_s"] = float(t)
+    d["t_windup_s"] = float(extremes[-1])
+    d["t_follow_end_s"] = d["t_release_s"] + follow
+    d["t_rest_s"] = d["t_follow_end_s"] + back
+    d["turn_duration_s"] = float(phases.sum())
+    # trunk heading (deg; 180 = facing back, away from the throw; counter-clockwise turn)
+    d["psi_rest_deg"] = 180.0 + rng.uniform(-10, 10)
+    d["psi_front_deg"] = 180.0 + rng.uniform(0, 20)
+    d["windup_back_deg"] = rng.uniform(80, 130)
+    d["release_direction_deg"] = rng.uniform(-5, 5)  # of the hand's velocity, off +x
+    d["trunk_after_release_deg"] = rng.uniform(40, 70)
+    d["trunk_back_at_rest_deg"] = rng.uniform(-20, 10)
+    # pivot (body's rotation axis) crossing the circle, trunk and shoulder offsets from it
+    d["travel_m"] = rng.uniform(1.5, 2.2)
+    d["pivot_start_x_m"] = -0.5 * d["travel_m"] - rng.uniform(0.05, 0.2)
+    d["_pivot_y_m"] = rng.uniform(-0.08, 0.08, 6)
+    d["trunk_offset_m"] = rng.uniform(0.12, 0.22)  # trunk centre to the right of the pivot
+    d["shoulder_offset_m"] = rng.uniform(0.18, 0.25)  # right shoulder off the trunk centre
+    d["shoulder_height_m"] = 0.815 * d["height_m"] * rng.uniform(0.98, 1.02)
+    d["knee_dip_m"] = rng.uniform(0.10, 0.18)
+    d["toe_lift_m"] = rng.uniform(0.0, 0.06)
+    # wrist keys at wind-up, entry, single support, flight, single support: how far the shoulder
+    # leads the hand round the rotation axis (deg), the arm's elevation (deg), reach shares
+    d["_turn_lag_deg"] = np.array([rng.uniform(30, 45), rng.uniform(25, 45), rng.uniform(25, 45),
+                                   rng.uniform(20, 40), rng.uniform(20, 40)])
+    d["_turn_elev_deg"] = np.array([rng.uniform(-5, 10), rng.uniform(-18, -5), rng.uniform(-32, -18),
+                                    rng.uniform(-32, -18), rng.uniform(-28, -12)])
+    d["_turn_reach"] = rng.uniform(0.9, 0.97, 5)
+    d["_turn_height_jitter_m"] = rng.uniform(-0.03, 0.03, 5)
+    d["release_lag_deg"] = rng.uniform(-12, 3)  # the hand has whipped past the shoulder
+    d["release_reach"] = rng.uniform(0.975, 0.99)
+    d["release_height_target_m"] = rng.uniform(1.45, 1.75)
+    d["release_angle_target_deg"] = rng.uniform(30, 42)
+    d["low_before_release_deg"] = rng.uniform(75, 100)  # the low key, this far before release
+    d["follow1_after_deg"] = rng.uniform(70, 100)  # a key this far round after release
+    d["follow1_reach"] = rng.uniform(0.85, 0.95)
+    d["follow1_rise_m"] = rng.uniform(0.05, 0.25)  # the hand still rising after release
+    d["_fe_rel_deg"] = rng.uniform(100, 150)  # follow-through end: arm across the body
+    d["follow_end_elev_deg"] = rng.uniform(-30, 0)
+    d["follow_end_reach"] = rng.uniform(0.65, 0.8)
+    d["_swing_back_lag_deg"] = rng.uniform(20, 40, 2)
+    d["_swing_back_elev_deg"] = rng.uniform(-5, 10, 2)
+    d["_swing_front_deg"] = rng.uniform(30, 60, 2)
+    d["_swing_front_elev_deg"] = rng.uniform(-10, 10, 2)
+    d["_swing_mid_elev_deg"] = rng.uniform(-20, -5, 4)  # the arm dips between the extremes
+    d["_rest_az_deg"] = rng.uniform(0, 40, 2)  # hanging arm, a little forward of the side
+    d["_rest_elev_deg"] = rng.uniform(-75, -62, 2)
+    d["_rest_reach"] = rng.uniform(0.92, 0.97, 2)
+    # the hand's speed schedule round the turn (knots; the mid-turn level is solved)
+    d["_turn_speed_shape"] = np.array([rng.uniform(0.6, 0.8), rng.uniform(0.9, 1.0), rng.uniform(0.85, 0.95),
+                                       rng.uniform(0.95, 1.05), rng.uniform(1.0, 1.1)])
+    d["ramp_s"] = rng.uniform(0.15, 0.3)  # the last rise to release speed
+    d["decel_s"] = rng.uniform(0.1, 0.15)  # after release the speed falls to a level ...
+    d["decel_frac"] = 0.4  # ... (solved so the hand goes follow_deg further), then to rest
+    d["follow_deg"] = rng.uniform(150, 210)
+    # deviations off the spline, sway, swivel, roll, wrist
+    d["deviation_m"] = rng.uniform(0.015, 0.035)
+    d["_deviation"] = rng.integers(0, 2**31, 3)
+    d["_sway"] = rng.integers(0, 2**31, 3)
+    d["sway_m"] = rng.uniform(0.0008, 0.002)
+    d["_swivel_deg"] = rng.uniform(0, 30, 6)
+    d["roll_bias_deg"] = rng.uniform(-20, 20)
+    d["roll_span_deg"] = rng.uniform(20, 60)
+    d["_roll_knots"] = rng.uniform(-0.5, 0.5, 16)
+    d["_roll_pace_s"] = rng.uniform(0.35, 0.7, 15)
+    d["_wrist_knots_deg"] = rng.uniform(-20, 20, (2, 16))
+    d["strap_follow"] = rng.uniform(0.2, 0.4)
+    d["sensor_proximal_m"] = rng.uniform(*SENSOR_PROXIMAL_M)
+    d["sensor_height_m"] = rng.uniform(*SENSOR_HEIGHT_M)
+    d["_mount"], info = mounting_rotation(rng, rng.uniform(-40, 40))
+    d.update(info)
+    d["release_speed_mps"] = v
+    return d
+
+
+# --- the body: pivot, trunk heading, shoulder -------------------------------------------------
+
+
+def _turn_times(d: dict) -> list[float]:
+    return [d[f"t_{n}_s"] for n in ("windup", "entry_end", "single1_end", "flight_end", "single2_end")]
+
+
+def _nominal_radius_m(d: dict) -> float:
+    """Wrist distance from the rotation axis for a typical turn key (lead 30 deg, arm 15 deg
+    down, reach 0.95): converts the speed schedule (m/s) into the hand's angle round the axis."""
+    q = d["trunk_offset_m"] + d["shoulder_offset_m"]
+    h = 0.95 * (d["upper_arm_m"] + d["forearm_m"]) * np.cos(np.radians(15))
+    lead = np.radians(30)
+    return float(q * np.cos(lead) + np.sqrt(h * h - (q * np.sin(lead)) ** 2))
+
+
+def _hand_schedule(d: dict, time_s: np.ndarray, v_release: float, radius: float) -> tuple[np.ndarray, float]:
+    """The hand's angle round the rotation axis (deg, on the grid) from the wind-up to the end of
+    the follow-through, integrated from a speed schedule: 0 at the wind-up, accelerating through
+    the entry, level (slight dip in the flight) at a mid-turn speed solved so the hand arrives at
+    release pointing its velocity along +x, then the last rise to the release speed over ramp_s.
+    Returns the angle and the solved mid-turn speed. Only key times/angles are read from it."""
+    t_w, t_e, t_s1, t_fl, t_s2 = _turn_times(d)
+    t_r, t_fe = d["t_release_s"], d["t_follow_end_s"]
+    t_ramp = max(t_r - d["ramp_s"], t_fl + 0.03)
+    shape = d["_turn_speed_shape"]
+    a_w = d["psi_rest_deg"] - d["windup_back_deg"] - 90.0 - d["_turn_lag_deg"][0]
+    a_r = 630.0 + d["release_direction_deg"]  # hand at the thrower's right, moving along +x
+
+    dt = float(time_s[1] - time_s[0])
+    rate_r = np.degrees(v_release / radius)  # deg/s at release
+
+    def angle(v_mid: float, after_frac: float) -> np.ndarray:
+        kt = [t_w, t_e, t_s1, t_fl] + ([t_s2] if t_s2 < t_ramp - 0.03 else []) + [t_ramp, t_r,
+                                                                                  t_r + d["decel_s"], t_fe]
+        kv = [0.0, *(v_mid * shape[:3])] + ([v_mid * shape[3]] if t_s2 < t_ramp - 0.03 else []) + [
+            v_mid * shape[4], v_release, after_frac * v_release, 0.0]
+        speed = knot_profile(time_s, kt, kv)
+        speed[time_s < t_w] = 0.0
+        return a_w + np.degrees(np.cumsum(speed) * dt / radius)
+
+    i_r = int(np.argmin(np.abs(time_s - t_r)))
+    lo_v, hi_v = 1.0, 0.8 * v_release / shape[4]  # the mid turn stays below the release speed
+    f = d["decel_frac"]
+    lo_a, hi_a = angle(lo_v, f)[i_r], angle(hi_v, f)[i_r]
+    v_mid = lo_v + (a_r - lo_a) * (hi_v - lo_v) / (hi_a - lo_a)  # the angle is ~linear in v_mid
+    v_mid = float(np.clip(v_mid, lo_v, hi_v))  # capped: the wind-up key just sits less far back
+    # after release: the level the speed falls to is solved so the hand travels follow_deg more
+    lo_f, hi_f = 0.05, 0.8
+    after_lo = angle(v_mid, lo_f)
+    after_hi = angle(v_mid, hi_f)
+    span_lo, span_hi = after_lo[-1] - after_lo[i_r], after_hi[-1] - after_hi[i_r]
+    f = float(np.clip(lo_f + (d["follow_deg"] - span_lo) * (hi_f - lo_f) / (span_hi - span_lo), lo_f, hi_f))
+    a = angle(v_mid, f)
+    del rate_r
+    return a + (a_r - a[i_r]), v_mid
+
+
+def _body(d: dict, time_s: np.ndarray, hand_deg: np.ndarray) -> dict:
+    """Pivot (the body's rotation axis), trunk heading and right shoulder on the grid. In the
+    turn the heading is the hand's angle round the axis plus the shoulder's lead over it."""
+    ext = list(d["_extremes_s"])
+    t_turn = _turn_times(d)
+    t_r, t_fe, t_rest = d["t_release_s"], d["t_follow_end_s"], d["t_rest_s"]
+    # heading: swings alternate front/back, the last back extreme is the wind-up
+    psi_w = d["psi_rest_deg"] - d["windup_back_deg"]
+    swing_psi = [d["psi_front_deg"] if i % 2 == 0 else d["psi_rest_deg"] - 0.8 * d["windup_back_deg"]
+                 for i in range(len(ext))]
+    swing_psi[-1] = psi_w
+    after = d["trunk_after_release_deg"]
+    turn_psi = [_at(time_s, hand_deg, t) + 90.0 + lag for t, lag in zip(t_turn[1:], d["_turn_lag_deg"][1:])]
+    psi_r = _at(time_s, hand_deg, t_r) + 90.0 + d["release_lag_deg"]
+    psi_t = [0.0, d["t_move_s"], *ext, *t_turn[1:], t_r, t_r + 0.1, t_fe, t_rest]
+    psi_v = [d["psi_rest_deg"], d["psi_rest_deg"], *swing_psi, *turn_psi, psi_r, psi_r + 0.6 * after,
+             psi_r + after, psi_r + after + d["trunk_back_at_rest_deg"]]
+    psi = np.radians(knot_profile(time_s, psi_t, psi_v))
+    # pivot: still in the swings, then across the circle along +x with a little sideways wander
+    x0, travel, wy = d["pivot_start_x_m"], d["travel_m"], d["_pivot_y_m"]
+    piv_t = [0.0, d["t_move_s"], ext[-1], *t_turn[1:], t_r, t_fe, t_rest]
+    piv_x = x0 + travel * np.array([0, 0, -0.03, 0.12, 0.45, 0.65, 0.82, 0.95, 1.0, 1.0])
+    piv_y = np.array([0, 0, wy[0], wy[1], wy[2], wy[3], wy[4], wy[5], wy[5], wy[5]]) * 0.5
+    pivot = np.stack([knot_profile(time_s, piv_t, piv_x), knot_profile(time_s, piv_t, piv_y)], -1)
+    # shoulder height: knee bend in the turn, up on the toes at release
+    h0, dip = d["shoulder_height_m"], d["knee_dip_m"]
+    z_t = [0.0, d["t_move_s"], ext[-1], *t_turn[1:], t_r, t_fe, t_rest]
+    z_v = [h0, h0, h0 - 0.5 * dip, h0 - dip, h0 - dip, h0 - 0.8 * dip, h0 - 0.9 * dip,
+           h0 - 0.2 * dip + d["toe_lift_m"], h0 - 0.04, h0]
+    forward = np.stack([np.cos(psi), np.sin(psi)], -1)
+    right = np.stack([np.sin(psi), -np.cos(psi)], -1)
+    shoulder_xy = pivot + right * (d["trunk_offset_m"] + d["shoulder_offset_m"])
+    shoulder = np.column_stack([shoulder_xy, knot_profile(time_s, z_t, z_v)])
+    return {"psi": psi, "pivot": pivot, "forward": forward, "shoulder": shoulder, "hand_deg": hand_deg}
+
+
+# --- the wrist path: keys, moves, arc-length progress -----------------------------------------
+
+
+def _at(time_s: np.ndarray, values: np.ndarray, t: float) -> np.ndarray:
+    """A profile on the grid, read at one instant."""
+    if values.ndim == 1:
+        return np.interp(t, time_s, values)
+    return np.array([np.interp(t, time_s, values[:, j]) for j in range(values.shape[1])])
+
+
+class Keys:
+    """Wrist key positions from the shoulder at the key's instant, an azimuth and a reach."""
+
+    def __init__(self, d: dict, body: dict, time_s: np.ndarray):
+        self.d, self.body, self.time_s = d, body, time_s
+        self.arm_m = d["upper_arm_m"] + d["forearm_m"]
+
+    def psi_deg(self, t: float) -> float:
+        return float(np.degrees(_at(self.time_s, self.body["psi"], t)))
+
+    def by_elevation(self, t: float, az_deg: float, elev_deg: float, reach: float) -> np.ndarray:
+        s = _at(self.time_s, self.body["shoulder"], t)
+        r, az, el = reach * self.arm_m, np.radians(az_deg), np.radians(elev_deg)
+        return s + r * np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+
+    def by_height(self, t: float, az_deg: float, z_m: float, reach: float) -> np.ndarray:
+        s = _at(self.time_s, self.body["shoulder"], t)
+        sin_el = np.clip((z_m - s[2]) / (reach * self.arm_m), -0.9, MAX_ARM_SIN)
+        return self.by_elevation(t, az_deg, float(np.degrees(np.arcsin(sin_el))), reach)
+
+    def round_axis(self, t: float, az_deg: float, z_m: float, reach: float) -> np.ndarray:
+        """The wrist at angle az_deg round the rotation axis, height z_m, reach share from the
+        shoulder: where that vertical half-plane meets the arm's sphere (outer root)."""
+        s = _at(self.time_s, self.body["shoulder"], t)
+        pivot = _at(self.time_s, self.body["pivot"], t)
+        rise = np.clip(z_m - s[2], -0.9 * reach * self.arm_m, MAX_ARM_SIN * reach * self.arm_m)
+        z_m = s[2] + rise  # the arm stays below MAX_ARM_SIN elevation: never vertical
+        h2 = (reach * self.arm_m) ** 2 - rise**2
+        u = np.array([np.cos(np.radians(az_deg)), np.sin(np.radians(az_deg))])
+        q = s[:2] - pivot
+        b = float(u @ q)
+        rho = b + np.sqrt(max(b * b - q @ q + h2, 1e-4))
+        return np.array([*(pivot + rho * u), z_m])
+
+    def height(self, t: float, elev_deg: float, reach: float) -> float:
+        return float(_at(self.time_s, self.body["shoulder"][:, 2], t) + reach * self.arm_m * np.sin(np.radians(elev_deg)))
+
+    def side_az(self, t: float) -> float:
+        """Azimuth of the thrower's right side at t (the arm's neutral direction in the turn)."""
+        return self.psi_deg(t) - 90.0
+
+
+MAX_ARM_SIN = 0.88  # sin of the highest arm elevation at a key (~62 deg)
+MAX_KEY_GAP_DEG = 45.0
+ORBIT_KEY_GAP_DEG = 20.0  # key spacing on the tilted orbit around release
+ORBIT_SINE_DEG = 60.0  # the orbit is a sine from 90 deg before release to this far after ...
+ORBIT_LEVEL = 2.0  # ... then levels off (exponentially, per radian)  # keys closer than this round the turn keep the spline near a circle
+
+
+def _move(keys: Keys, spec: list[tuple[float, float, float, float]], release_v: float | None = None,
+          release_index: int | None = None) -> Move:
+    """A move from key specs (time s, azimuth off the right side deg, elevation deg, reach share),
+    with keys added between any two that are more than MAX_KEY_GAP_DEG apart round the body
+    (time, side-relative azimuth, elevation and reach interpolated linearly)."""
+    rows: list[tuple[float, float, float, float]] = []
+    wanted: list[float] = []
+    for j, (a, b) in enumerate(zip(spec[:-1], spec[1:])):
+        gap = abs((keys.side_az(b[0]) + b[1]) - (keys.side_az(a[0]) + a[1]))
+        parts = max(1, int(np.ceil(gap / MAX_KEY_GAP_DEG)))
+        for q in range(parts):
+            f = q / parts
+            rows.append(tuple(x + f * (y - x) for x, y in zip(a, b)))
+            wanted.append(release_v if (q == 0 and j == release_index) else np.nan)
+    rows.append(spec[-1])
+    wanted.append(np.nan)
+    wanted[0] = wanted[-1] = 0.0
+    key_p = np.array([keys.by_elevation(t, keys.side_az(t) + rel, el, r) for t, rel, el, r in rows])
+    return Move(np.array([r[0] for r in rows]), key_p, np.array(wanted))
+
+
+def _moves(d: dict, body: dict, time_s: np.ndarray, gain: float, rise_after_m: float) -> list[Move]:
+    keys = Keys(d, body, time_s)
+    v_release = d["release_speed_mps"] * gain
+    ext = list(d["_extremes_s"])
+    last = len(ext) - 1
+
+    def extreme(j: int) -> tuple[float, float, float, float]:
+        if j == last:  # the wind-up: arm back behind the trunk at about shoulder height
+            return ext[j], -d["_turn_lag_deg"][0], d["_turn_elev_deg"][0], d["_turn_reach"][0]
+        if j % 2 == 0:  # front: arm across the front of the chest
+            return ext[j], d["_swing_front_deg"][j // 2], d["_swing_front_elev_deg"][j // 2], 0.85
+        return ext[j], -d["_swing_back_lag_deg"][j // 2], d["_swing_back_elev_deg"][j // 2], 0.94
+
+    rest0 = (d["t_move_s"], d["_rest_az_deg"][0], d["_rest_elev_deg"][0], d["_rest_reach"][0])
+    moves: list[Move] = []
+    prev = rest0
+    for j in range(len(ext)):  # rest -> front, then the half swings, each through a low mid key
+        e = extreme(j)
+        t_mid = 0.5 * (prev[0] + e[0])
+        mid_el = -35.0 if j == 0 else d["_swing_mid_elev_deg"][j]
+        moves.append(_move(keys, [prev, (t_mid, 0.5 * (prev[1] + e[1]), mid_el, 0.92), e]))
+        prev = e
+    moves.append(_turn_move(d, body, keys, prev, v_release, rise_after_m))
+    fe_key = moves[-1].key_p[-1]
+    t_fe = d["t_follow_end_s"]
+    fe = (t_fe, d["_fe_rel_deg"], d["follow_end_elev_deg"], d["follow_end_reach"])  # mid key only
+    # back to rest, through a mid key with the elbow bending
+    t_rest = d["t_rest_s"]
+    rest1 = (t_rest, d["_rest_az_deg"][1], d["_rest_elev_deg"][1], d["_rest_reach"][1])
+    t_mid = 0.5 * (t_fe + t_rest)
+    back = _move(keys, [fe, (t_mid, 0.5 * (fe[1] + rest1[1]), -45.0, 0.8), rest1])
+    back.key_p[0] = fe_key  # starts where the follow-through ended
+    moves.append(back)
+    return moves
+
+
+def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_factor: float) -> Move:
+    """Wind-up to the end of the follow-through. Keys sit round the rotation axis at the angle
+    the hand's schedule gives for their time: at the phase events (heights from drawn arm
+    elevations), then from 90 deg before release on every 20 deg on a tilted orbit (low point
+    at the back, rising through release at the calibrated slope, levelling off after it), then
+    every MAX_KEY_GAP_DEG down to the follow-through's end across the body."""
+    time_s, hand = keys.time_s, body["hand_deg"]
+    t_r, t_fe = d["t_release_s"], d["t_follow_end_s"]
+    a_r = _at(time_s, hand, t_r)
+    z_r = d["release_height_target_m"]
+    turn = (time_s >= d["t_windup_s"]) & (time_s <= t_fe)
+    t_turn, a_turn = time_s[turn], np.maximum.accumulate(hand[turn])
+
+    def when(a_deg: float) -> float:
+        return float(np.interp(a_deg, a_turn, t_turn))
+
+    radius = _nominal_radius_m(d)
+    rise_m = radius * slope_factor * np.tan(np.radians(d["release_angle_target_deg"]))  # per rad
+
+    def orbit_z(x_deg: float) -> float:
+        """Height at x deg past release: a sine (low point 90 deg before), levelling off after."""
+        x, x1 = np.radians(x_deg), np.radians(ORBIT_SINE_DEG)
+        if x <= x1:
+            return z_r + rise_m * np.sin(x)
+        return z_r + rise_m * (np.sin(x1) + np.cos(x1) * (1 - np.exp(-ORBIT_LEVEL * (x - x1))) / ORBIT_LEVEL)
+
+    # (time, angle, height, reach) of each key
+    w_t = windup[0]
+    spec = [(w_t, _at(time_s, hand, w_t), keys.height(w_t, windup[2], windup[3]), windup[3])]
+    a_low = a_r - 90.0
+    a_w, z_w, z_low = spec[0][1], spec[0][2], orbit_z(-90.0)
+    for k, name in enumerate(["entry_end", "single1_end", "flight_end", "single2_end"], start=1):
+        t = d[f"t_{name}_s"]
+        a = _at(time_s, hand, t)
+        if a < a_low - 10.0:  # from the wind-up height down to the low point at the back
+            z = z_low + (z_w - z_low) * 0.5 * (1 + np.cos(np.pi * (a - a_w) / (a_low - a_w)))
+            spec.append((t, a, z + d["_turn_height_jitter_m"][k], d["_turn_reach"][k]))
+    orbit = [(a_low + x, orbit_z(x - 90.0)) for x in np.arange(0.0, 180.1, ORBIT_KEY_GAP_DEG)]
+    for a, z in orbit:
+        x = a - a_r
+        reach = (0.95 + (d["release_reach"] - 0.95) * (1 + x / 90)) if x <= 0 else d["release_reach"] - (
+            d["release_reach"] - d["follow1_reach"]) * x / 90
+        spec.append((when(a), a, z, reach))
+    a_fe = _at(time_s, hand, t_fe)
+    z_fe = keys.height(t_fe, d["follow_end_elev_deg"], d["follow_end_reach"])
+    last = spec[-1]
+    parts = max(1, int(np.ceil((a_fe - last[1]) / MAX_KEY_GAP_DEG)))
+    for q in range(1, parts + 1):
+        f = q / parts
+        a = last[1] + f * (a_fe - last[1])
+        spec.append((when(a) if q < parts else t_fe, a, last[2] + f * (z_fe - last[2]),
+                     last[3] + f * (d["follow_end_reach"] - last[3])))
+    # fill the early turn's gaps (wind-up to the low point) at MAX_KEY_GAP_DEG
+    filled = [spec[0]]
+    for b in spec[1:]:
+        a0 = filled[-1]
+        parts = max(1, int(np.ceil((b[1] - a0[1]) / MAX_KEY_GAP_DEG)))
+        for q in range(1, parts):
+            f = q / parts
+            ang = a0[1] + f * (b[1] - a0[1])
+            filled.append((when(ang), ang, a0[2] + f * (b[2] - a0[2]), a0[3] + f * (b[3] - a0[3])))
+        filled.append(b)
+    key_t = np.array([x[0] for x in filled])
+    keep = np.concatenate([[True], np.diff(key_t) > 1e-3])  # the schedule is flat at the ends
+    filled = [x for x, k in zip(filled, keep) if k]
+    key_t = np.array([x[0] for x in filled])
+    release_key = int(np.argmin(np.abs(key_t - t_r)))
+    for _ in range(3):  # re-time the keys to when the walk along the path reaches them
+        rows = [keys.round_axis(t, a, z, r) for t, (_, a, z, r) in zip(key_t, filled)]
+        rows[0] = keys.by_elevation(w_t, keys.side_az(w_t) + windup[1], windup[2], windup[3])
+        path = SpacePath(np.array(rows))
+        s = _turn_progress(d, time_s, v_release, float(path.key_s[release_key]), path.length)
+        new_t = np.interp(path.key_s, s, time_s)
+        new_t[0], new_t[release_key], new_t[-1] = w_t, t_r, t_fe
+        key_t = np.maximum.accumulate(new_t)
+
+    def progress(path: SpacePath) -> np.ndarray:
+        return _turn_progress(d, time_s, v_release, float(path.key_s[release_key]), path.length)
+
+    return Move(key_t, np.array(rows), np.full(len(key_t), np.nan), progress)
+
+
+def _turn_progress(d: dict, time_s: np.ndarray, v_release: float, release_s_m: float, length_m: float):
+    """Distance along the turn's spline over time, walked at the speed schedule of _hand_schedule
+    (now in m/s along the path): its mid-turn level is solved so the hand is at the release key
+    at the release instant, its follow-through level so it stops at the path's end."""
+    t_w, t_e, t_s1, t_fl, t_s2 = _turn_times(d)
+    t_r, t_fe = d["t_release_s"], d["t_follow_end_s"]
+    t_ramp = max(t_r - d["ramp_s"], t_fl + 0.03)
+    shape = d["_turn_speed_shape"]
+    with_s2 = t_s2 < t_ramp - 0.03
+    dt = float(time_s[1] - time_s[0])
+    i_r = int(np.argmin(np.abs(time_s - t_r)))
+
+    def distance(v_mid: float, after_frac: float) -> np.ndarray:
+        kt = [t_w, t_e, t_s1, t_fl] + ([t_s2] if with_s2 else []) + [t_ramp, t_r, t_r + d["decel_s"], t_fe]
+        kv = [0.0, *(v_mid * shape[:3])] + ([v_mid * shape[3]] if with_s2 else []) + [
+            v_mid * shape[4], v_release, after_frac * v_release, 0.0]
+        return np.cumsum(knot_profile(time_s, kt, kv)) * dt
+
+    cap = 0.85 * v_release / shape[4]  # the mid turn stays below the release speed
+    lo, hi = distance(1.0, 0.3), distance(cap, 0.3)
+    v_mid = 1.0 + (release_s_m - lo[i_r]) * (cap - 1.0) / (hi[i_r] - lo[i_r])  # linear in v_mid
+    v_mid = float(np.clip(v_mid, 1.0, cap))
+    lo, hi = distance(v_mid, 0.05), distance(v_mid, 0.9)
+    span_lo, span_hi = lo[-1] - lo[i_r], hi[-1] - hi[i_r]
+    after = 0.05 + (length_m - release_s_m - span_lo) * 0.85 / (span_hi - span_lo)
+    s = distance(v_mid, float(np.clip(after, 0.05, 0.9)))
+    return s * (length_m / s[-1])
+
+
+def _wrist_path(moves: list[Move], time_s: np.ndarray) -> np.ndarray:
+    """The keys' start plus each move's displacement along its arc-length-walked spline."""
+    wrist = np.tile(moves[0].key_p[0], (len(time_s), 1))
+    for mv in moves:
+        path = SpacePath(mv.key_p)
+        if mv.progress is not None:
+            s = mv.progress(path)
+        else:
+            v = key_speeds(mv.key_t, path.key_s, mv.wanted_v)
+            s = gaussian_blur(time_s, hermite_progress(time_s, mv.key_t, path.key_s, v), PROGRESS_BLUR_S)
+        eps = 1e-12 * path.length  # the FFT blur leaves ~1e-16 ripples on the flat ends
+        moving = (s > eps) & (s < path.length - eps)
+        wrist[moving] += path.at_arc_length(s[moving]) - mv.key_p[0]
+        wrist[s >= path.length - eps] += mv.key_p[-1] - mv.key_p[0]
+    return wrist
+
+
+# --- arm: soft reach limit, two-link IK, sensor frame -----------------------------------------
+
+
+@dataclass
+class Arm:
+    """Joint centres on the grid (world frame, m), exposed so tests can check the IK."""
+
+    shoulder_m: np.ndarray
+    elbow_m: np.ndarray
+    wrist_m: np.ndarray
+    upper_arm_m: float
+    forearm_m: float
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _limit_reach(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> np.ndarray:
+    """Pull the wrist in where the path runs out of reach: a smooth (softplus) cap on |w - s|."""
+    offset = wrist - shoulder
+    dist = np.linalg.norm(offset, axis=1)
+    cap, soft = MAX_REACH * arm_m, REACH_SOFTNESS * arm_m
+    limited = cap - soft * np.logaddexp(0.0, (cap - dist) / soft)
+    return shoulder + offset * (limited / dist)[:, None]
+
+
+def _knots_from(t0: float, t1: float, pace_s: np.ndarray) -> np.ndarray:
+    t = t0 + np.concatenate([[0.0], np.cumsum(pace_s)])
+    return np.append(t[t < t1 - 0.15], t1)
+
+
+def _arm_and_sensor(d: dict, body: dict, wrist: np.ndarray, time_s: np.ndarray):
+    l1, l2 = d["upper_arm_m"], d["forearm_m"]
+    shoulder = body["shoulder"] + body["sway"]
+    wrist = _limit_reach(shoulder, wrist, l1 + l2)
+    to_wrist = wrist - shoulder
+    dist = np.linalg.norm(to_wrist, axis=1)
+    n = to_wrist / dist[:, None]
+    # swivel: the elbow hangs low (the downward direction off the shoulder-wrist line; the arm is
+    # never vertical, |elevation| <= 75 deg), turned about that line by a smooth swivel angle
+    t_move, t_rest = d["t_move_s"], d["t_rest_s"]
+    sw_t = [t_move, d["t_windup_s"], d["t_single1_end_s"], d["t_release_s"], d["t_follow_end_s"], t_rest]
+    swivel = np.radians(knot_profile(time_s, sw_t, d["_swivel_deg"]))
+    down = np.array([0.0, 0.0, -1.0])
+    b0 = _unit(down - (n @ down)[:, None] * n)
+    b = np.cos(swivel)[:, None] * b0 + np.sin(swivel)[:, None] * np.cross(n, b0)
+    cos_a = np.clip((l1**2 + dist**2 - l2**2) / (2 * l1 * dist), -1.0, 1.0)
+    elbow = shoulder + l1 * (cos_a[:, None] * n + np.sqrt(1 - cos_a**2)[:, None] * b)
+    # forearm frame: x elbow -> wrist, y towards the elbow's side of the shoulder-wrist line
+    x = _unit(wrist - elbow)
+    y = _unit(b - np.sum(b * x, axis=1, keepdims=True) * x)
+    forearm = np.stack([x, y, np.cross(x, y)], axis=-1)  # columns: forearm axes in world
+    # pronation/supination at its own pace, wrist flexion/deviation partly followed by the strap
+    kt = _knots_from(t_move, t_rest, d["_roll_pace_s"])
+    roll_v = d["roll_bias_deg"] + d["roll_span_deg"] * d["_roll_knots"][: len(kt)]
+    roll = np.radians(knot_profile(time_s, kt, roll_v))
+    flex = np.radians(knot_profile(time_s, kt, d["_wrist_knots_deg"][0][: len(kt)]))
+    dev = np.radians(knot_profile(time_s, kt, d["_wrist_knots_deg"][1][: len(kt)]))
+    rolled = forearm @ rot_x(roll)
+    strap = rot_x(np.radians(d["mount_strap_roll_deg"]))
+    back_of_forearm = (rolled @ strap)[:, :, 2]
+    k = d["strap_follow"]
+    sensor_to_world = rolled @ rot_y(k * flex) @ rot_z(k * dev) @ d["_mount"]
+    position = wrist - d["sensor_proximal_m"] * x + d["sensor_height_m"] * back_of_forearm
+    return position, sensor_to_world, Arm(shoulder, elbow, wrist, l1, l2)
+
+
+# --- build and calibrate ----------------------------------------------------------------------
+
+
+def _deviations(d: dict, time_s: np.ndarray, seeds, amplitude_m: float, low_hz: float, high_hz: float,
+                window: np.ndarray) -> np.ndarray:
+    cols = [band_limited_noise(np.random.default_rng(int(s)), time_s, low_hz, high_hz) for s in seeds]
+    return amplitude_m * np.column_stack(cols) * window[:, None]
+
+
+def _build(d: dict, time_s: np.ndarray, gain: float, rise_after_m: float, cache: dict):
+    if "deviation" not in cache:  # these do not depend on the calibrated numbers
+        cache["sway"] = _deviations(d, time_s, d["_sway"], d["sway_m"], 0.1, 0.6, np.ones(len(time_s)))
+        window = smooth_window(time_s, d["t_move_s"] + 0.02, d["t_rest_s"] - 0.02, 0.3)
+        cache["deviation"] = _deviations(d, time_s, d["_deviation"], d["deviation_m"], 1.0, 5.0, window)
+    radius = cache.get("path_m_per_rad", _nominal_radius_m(d))
+    hand_deg, cache["mid_turn_speed_mps"] = _hand_schedule(d, time_s, d["release_speed_mps"] * gain, radius)
+    body = _body(d, time_s, hand_deg)
+    body["sway"] = cache["sway"]
+    cache["body"] = body
+    moves = _moves(d, body, time_s, gain, rise_after_m)
+    wrist = _wrist_path(moves, time_s)
+    # metres of turn path per radian of the schedule: the next build converts with this, so the
+    # hand walked along the path stays in step with the trunk that was set from the schedule
+    turn = SpacePath(moves[-2].key_p)
+    t_key = moves[-2].key_t
+    i_r = int(np.argmin(np.abs(t_key - d["t_release_s"])))
+    swept = np.radians(_at(time_s, hand_deg, t_key[i_r]) - _at(time_s, hand_deg, t_key[0]))
+    cache["path_m_per_rad"] = float(turn.key_s[i_r] / swept)
+    wrist = wrist + cache["deviation"] + body["sway"]
+    return _arm_and_sensor(d, body, wrist, time_s)
+
+
+def _measure(time_s: np.ndarray, position: np.ndarray, t_release: float):
+    velocity = np.gradient(position, time_s, axis=0)
+    speed = np.linalg.norm(velocity, axis=1)
+    near = np.flatnonzero(np.abs(time_s - t_release) < 0.04)
+    i = int(near[np.argmax(speed[near])])  # the release: the speed peak next to the release key
+    angle = float(np.degrees(np.arctan2(velocity[i, 2], np.hypot(velocity[i, 0], velocity[i, 1]))))
+    return float(speed.max()), i, angle
+
+
+def motion_and_arm(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float):
+    """The Motion plus the arm's joint centres (for tests of the inverse kinematics)."""
+    check_grid(time_s)
+    if not 5.0 <= release_speed_mps <= 30.0:
+        raise ValueError(f"release speed must be 5-30 m/s, got {release_speed_mps}")
+    d = _draw(rng, release_speed_mps)
+    target_angle = d["release_angle_target_deg"]
+    gain, rise = 1.0, 1.0
+    cache: dict = {}
+    history: list[tuple[float, float]] = []  # (rise, angle): secant steps on the angle
+    for iteration in range(14):
+        position, rotation, arm = _build(d, time_s, gain, rise, cache)
+        peak, i, angle = _measure(time_s, position, d["t_release_s"])
+        if abs(peak / release_speed_mps - 1) < 0.003 and abs(angle - target_angle) < 0.3:
+            break
+        history.append((rise, angle))
+        slope = 25.0  # deg of release angle per unit of the slope factor, a first guess
+        if len(history) >= 2 and abs(history[-1][0] - history[-2][0]) > 1e-4:
+            measured = (history[-1][1] - history[-2][1]) / (history[-1][0] - history[-2][0])
+            slope = measured if measured > 2.0 else slope
+        rise = float(np.clip(rise + (target_angle - angle) / slope, 0.2, 3.0))
+        gain *= release_speed_mps / peak
+    params = {k: float(v) for k, v in d.items() if np.isscalar(v) and not k.startswith("_")}
+    release_time = float(time_s[i])
+    turn = (time_s > d["t_windup_s"]) & (time_s < release_time)
+    params.update(
+        speed_gain=float(gain), release_slope_factor=rise, mid_turn_speed_mps=float(cache["mid_turn_speed_mps"]), calibration_iterations=float(iteration + 1),
+        peak_speed_mps=peak, release_angle_deg=angle, release_height_m=float(position[i, 2]),
+        low_point_height_m=float(position[turn, 2].min()),
+        release_radius_m=float(np.hypot(*(arm.wrist_m[i, :2] - cache["body"]["pivot"][i]))),
+    )
+    return Motion(time_s, position, rotation, release_time, params), arm
+
+
+def motion(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float) -> Motion:
+    return motion_and_arm(rng, time_s, release_speed_mps)[0]
