@@ -22,7 +22,6 @@ The peak sensor speed is calibrated (a gain on the speed knots around release) t
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +39,7 @@ from .base import (
     smooth_window,
 )
 
+HEADING_BLEND_S = 0.12  # the heading hands over from its own knots to the hand's in this time
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
@@ -162,7 +162,8 @@ class Move:
     key_t: np.ndarray  # (K,) times the wrist passes the keys
     key_p: np.ndarray  # (K, 3) wrist positions
     wanted_v: np.ndarray  # (K,) hand speed wanted at a key (m/s), NaN = from the secants
-    progress: Callable[[SpacePath], np.ndarray] | None = None  # s(t), when not the Hermite
+    progress: np.ndarray | None = None  # s(t) on the grid, when not the Hermite through the keys
+    key_angle_deg: np.ndarray | None = None  # the turn's keys: angle round the rotation axis
 
 
 def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
@@ -214,6 +215,7 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["shoulder_height_m"] = 0.815 * d["height_m"] * rng.uniform(0.98, 1.02)
     d["knee_dip_m"] = rng.uniform(0.10, 0.18)
     d["toe_lift_m"] = rng.uniform(0.0, 0.06)
+    d["shoulder_tilt_share"] = rng.uniform(0.35, 0.5)
     # wrist keys at wind-up, entry, single support, flight, single support: how far the shoulder
     # leads the hand round the rotation axis (deg), the arm's elevation (deg), reach shares
     d["_turn_lag_deg"] = np.array([rng.uniform(30, 45), rng.uniform(25, 45), rng.uniform(25, 45),
@@ -224,7 +226,7 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["_turn_height_jitter_m"] = rng.uniform(-0.03, 0.03, 5)
     d["release_lag_deg"] = rng.uniform(-12, 3)  # the hand has whipped past the shoulder
     d["release_reach"] = rng.uniform(0.975, 0.99)
-    d["release_height_target_m"] = rng.uniform(1.45, 1.75)
+    d["release_height_target_m"] = rng.uniform(1.5, 1.8)
     d["release_angle_target_deg"] = rng.uniform(30, 42)
     d["low_before_release_deg"] = rng.uniform(75, 100)  # the low key, this far before release
     d["follow1_after_deg"] = rng.uniform(70, 100)  # a key this far round after release
@@ -284,51 +286,84 @@ def _nominal_radius_m(d: dict) -> float:
     return float(q * np.cos(lead) + np.sqrt(h * h - (q * np.sin(lead)) ** 2))
 
 
-def _hand_schedule(d: dict, time_s: np.ndarray, v_release: float, radius: float) -> tuple[np.ndarray, float]:
+def _orbit_slope(x_rad: np.ndarray, rise_m: float) -> np.ndarray:
+    """dz/dx (m per rad) of the orbit heights, x in rad past release: rising linearly from 0 at
+    the low point (ORBIT_LOW_DEG before release) to rise_m at release, back to 0 at the high
+    point ORBIT_HIGH_DEG after it; flat outside. Its integral is orbit_height."""
+    lo, hi = np.radians(ORBIT_LOW_DEG), np.radians(ORBIT_HIGH_DEG)
+    up = rise_m * (1 + x_rad / lo)
+    down = rise_m * (1 - x_rad / hi)
+    return np.where(x_rad < -lo, 0.0, np.where(x_rad <= 0, up, np.where(x_rad <= hi, down, 0.0)))
+
+
+def orbit_height(x_rad: float, z_release_m: float, rise_m: float) -> float:
+    """Height on the orbit x rad past release: two parabolas meeting at release with slope rise_m."""
+    lo, hi = np.radians(ORBIT_LOW_DEG), np.radians(ORBIT_HIGH_DEG)
+    x = float(np.clip(x_rad, -lo, hi))
+    return z_release_m + rise_m * (x + x * x / (2 * lo) if x <= 0 else x - x * x / (2 * hi))
+
+
+def _modelled_m(d, hand_deg, time_s, t_key, i_r, radius, rise_m) -> float:
+    """Path length the schedule assumed from the wind-up key to the release key."""
+    a0, a1 = _at(time_s, hand_deg, t_key[0]), _at(time_s, hand_deg, t_key[i_r])
+    a = np.linspace(a0, a1, 2000)
+    a_r = _at(time_s, hand_deg, d["t_release_s"])
+    per_rad = radius * np.sqrt(1 + (_orbit_slope(np.radians(a - a_r), rise_m) / radius) ** 2)
+    return float(np.sum(0.5 * (per_rad[1:] + per_rad[:-1]) * np.radians(np.diff(a))))
+
+
+def _hand_schedule(d: dict, time_s: np.ndarray, v_release: float, radius: float, rise_m: float):
     """The hand's angle round the rotation axis (deg, on the grid) from the wind-up to the end of
-    the follow-through, integrated from a speed schedule: 0 at the wind-up, accelerating through
-    the entry, level (slight dip in the flight) at a mid-turn speed solved so the hand arrives at
-    release pointing its velocity along +x, then the last rise to the release speed over ramp_s.
-    Returns the angle and the solved mid-turn speed. Only key times/angles are read from it."""
+    the follow-through, and its speed along the path (m/s). The speed schedule: 0 at the wind-up,
+    accelerating through the entry, level (slight dip in the flight) at a mid-turn speed solved
+    so the hand arrives at release pointing its velocity along +x, the last rise to the release
+    speed over ramp_s, then down to a level solved so the hand goes follow_deg further. Speed
+    becomes angle through the path's metres per radian: the radius and the orbit's climb.
+    Only the keys' times, angles and speeds are read from it."""
     t_w, t_e, t_s1, t_fl, t_s2 = _turn_times(d)
     t_r, t_fe = d["t_release_s"], d["t_follow_end_s"]
     t_ramp = max(t_r - d["ramp_s"], t_fl + 0.03)
     shape = d["_turn_speed_shape"]
     a_w = d["psi_rest_deg"] - d["windup_back_deg"] - 90.0 - d["_turn_lag_deg"][0]
     a_r = 630.0 + d["release_direction_deg"]  # hand at the thrower's right, moving along +x
-
+    a_grid = np.linspace(a_w - 5.0, a_r + d["follow_deg"] + 60.0, 6000)
+    per_rad = radius * np.sqrt(1 + (_orbit_slope(np.radians(a_grid - a_r), rise_m) / radius) ** 2)
+    dist_of_a = np.concatenate([[0.0], np.cumsum(0.5 * (per_rad[1:] + per_rad[:-1]) * np.radians(np.diff(a_grid)))])
+    need_pre = np.interp(a_r, a_grid, dist_of_a) - np.interp(a_w, a_grid, dist_of_a)
+    need_post = np.interp(a_r + d["follow_deg"], a_grid, dist_of_a) - np.interp(a_r, a_grid, dist_of_a)
     dt = float(time_s[1] - time_s[0])
-    rate_r = np.degrees(v_release / radius)  # deg/s at release
-
-    def angle(v_mid: float, after_frac: float) -> np.ndarray:
-        kt = [t_w, t_e, t_s1, t_fl] + ([t_s2] if t_s2 < t_ramp - 0.03 else []) + [t_ramp, t_r,
-                                                                                  t_r + d["decel_s"], t_fe]
-        kv = [0.0, *(v_mid * shape[:3])] + ([v_mid * shape[3]] if t_s2 < t_ramp - 0.03 else []) + [
-            v_mid * shape[4], v_release, after_frac * v_release, 0.0]
-        speed = knot_profile(time_s, kt, kv)
-        speed[time_s < t_w] = 0.0
-        return a_w + np.degrees(np.cumsum(speed) * dt / radius)
-
     i_r = int(np.argmin(np.abs(time_s - t_r)))
+    with_s2 = t_s2 < t_ramp - 0.03
+
+    def speed(v_mid: float, after_frac: float) -> np.ndarray:
+        kt = [t_w, t_e, t_s1, t_fl] + ([t_s2] if with_s2 else []) + [t_ramp, t_r, t_r + d["decel_s"], t_fe]
+        kv = [0.0, *(v_mid * shape[:3])] + ([v_mid * shape[3]] if with_s2 else []) + [
+            v_mid * shape[4], v_release, after_frac * v_release, 0.0]
+        v = knot_profile(time_s, kt, kv)
+        v[time_s < t_w] = 0.0
+        return v
+
+    def spans(v: np.ndarray) -> tuple[float, float]:
+        walked = np.cumsum(v) * dt
+        return walked[i_r], walked[-1] - walked[i_r]
+
     lo_v, hi_v = 1.0, 0.8 * v_release / shape[4]  # the mid turn stays below the release speed
-    f = d["decel_frac"]
-    lo_a, hi_a = angle(lo_v, f)[i_r], angle(hi_v, f)[i_r]
-    v_mid = lo_v + (a_r - lo_a) * (hi_v - lo_v) / (hi_a - lo_a)  # the angle is ~linear in v_mid
-    v_mid = float(np.clip(v_mid, lo_v, hi_v))  # capped: the wind-up key just sits less far back
-    # after release: the level the speed falls to is solved so the hand travels follow_deg more
+    f = 0.4
+    lo, hi = spans(speed(lo_v, f))[0], spans(speed(hi_v, f))[0]
+    v_mid = float(np.clip(lo_v + (need_pre - lo) * (hi_v - lo_v) / (hi - lo), lo_v, hi_v))
     lo_f, hi_f = 0.05, 0.8
-    after_lo = angle(v_mid, lo_f)
-    after_hi = angle(v_mid, hi_f)
-    span_lo, span_hi = after_lo[-1] - after_lo[i_r], after_hi[-1] - after_hi[i_r]
-    f = float(np.clip(lo_f + (d["follow_deg"] - span_lo) * (hi_f - lo_f) / (span_hi - span_lo), lo_f, hi_f))
-    a = angle(v_mid, f)
-    del rate_r
-    return a + (a_r - a[i_r]), v_mid
+    lo, hi = spans(speed(v_mid, lo_f))[1], spans(speed(v_mid, hi_f))[1]
+    f = float(np.clip(lo_f + (need_post - lo) * (hi_f - lo_f) / (hi - lo), lo_f, hi_f))
+    v = speed(v_mid, f)
+    walked = np.cumsum(v) * dt
+    walked += np.interp(a_r, a_grid, dist_of_a) - walked[i_r]  # at the release angle at release
+    return np.interp(walked, dist_of_a, a_grid), v, v_mid
 
 
-def _body(d: dict, time_s: np.ndarray, hand_deg: np.ndarray) -> dict:
+def _body(d: dict, time_s: np.ndarray, hand_deg: np.ndarray, psi_rad: np.ndarray | None = None) -> dict:
     """Pivot (the body's rotation axis), trunk heading and right shoulder on the grid. In the
-    turn the heading is the hand's angle round the axis plus the shoulder's lead over it."""
+    turn the heading is the hand's angle round the axis plus the shoulder's lead over it: first
+    from the schedule (to place the keys), then (psi_rad) from the walked wrist itself."""
     ext = list(d["_extremes_s"])
     t_turn = _turn_times(d)
     t_r, t_fe, t_rest = d["t_release_s"], d["t_follow_end_s"], d["t_rest_s"]
@@ -343,7 +378,7 @@ def _body(d: dict, time_s: np.ndarray, hand_deg: np.ndarray) -> dict:
     psi_t = [0.0, d["t_move_s"], *ext, *t_turn[1:], t_r, t_r + 0.1, t_fe, t_rest]
     psi_v = [d["psi_rest_deg"], d["psi_rest_deg"], *swing_psi, *turn_psi, psi_r, psi_r + 0.6 * after,
              psi_r + after, psi_r + after + d["trunk_back_at_rest_deg"]]
-    psi = np.radians(knot_profile(time_s, psi_t, psi_v))
+    psi = np.radians(knot_profile(time_s, psi_t, psi_v)) if psi_rad is None else psi_rad
     # pivot: still in the swings, then across the circle along +x with a little sideways wander
     x0, travel, wy = d["pivot_start_x_m"], d["travel_m"], d["_pivot_y_m"]
     piv_t = [0.0, d["t_move_s"], ext[-1], *t_turn[1:], t_r, t_fe, t_rest]
@@ -359,7 +394,55 @@ def _body(d: dict, time_s: np.ndarray, hand_deg: np.ndarray) -> dict:
     right = np.stack([np.sin(psi), -np.cos(psi)], -1)
     shoulder_xy = pivot + right * (d["trunk_offset_m"] + d["shoulder_offset_m"])
     shoulder = np.column_stack([shoulder_xy, knot_profile(time_s, z_t, z_v)])
-    return {"psi": psi, "pivot": pivot, "forward": forward, "shoulder": shoulder, "hand_deg": hand_deg}
+    return {"psi": psi, "pivot": pivot, "forward": forward, "shoulder": shoulder, "hand_deg": hand_deg,
+            "time_s": time_s}
+
+
+def _shoulder_tilt_m(d: dict, time_s, hand_z_m, t=None):
+    """The right shoulder drops with the hand at the back of the turn and rises with it after
+    release (the shoulder axis tilts): a share of the hand's height off the release height, in
+    the turn only. hand_z_m and t: one key (floats), or t=None and arrays on the grid."""
+    t = time_s if t is None else t
+    w = smooth_window(np.atleast_1d(np.asarray(t, dtype=float)), d["t_windup_s"], d["t_follow_end_s"], 0.2)
+    tilt = d["shoulder_tilt_share"] * (np.asarray(hand_z_m) - d["release_height_target_m"]) * w
+    return tilt if np.ndim(hand_z_m) else float(tilt[0])
+
+
+def _lead_of_angle(d: dict, body: dict):
+    """The shoulder's lead over the hand round the axis (deg) as a smooth function of the hand's
+    angle: the drawn leads at the phase events' angles (from the schedule), the whip through to
+    the release lead, the hand well ahead at the follow-through's end. A function of angle, not
+    time, so a key and the trunk that later follows the walked hand agree wherever it is."""
+    time_s, hand = body["time_s"], body["hand_deg"]
+    times = [*_turn_times(d), d["t_release_s"], d["t_follow_end_s"]]
+    knot_a = np.array([_at(time_s, hand, t) for t in times])
+    knot_a = np.maximum.accumulate(knot_a + np.arange(len(knot_a)) * 1e-3)
+    lead_fe = d["release_lag_deg"] + d["trunk_after_release_deg"] - d["follow_deg"]
+    knot_v = [*d["_turn_lag_deg"], d["release_lag_deg"], max(lead_fe, -60.0)]
+    grid = np.linspace(knot_a[0] - 30.0, knot_a[-1] + 30.0, 4000)
+    step = grid[1] - grid[0]
+    smooth = gaussian_blur(grid - grid[0], knot_profile(grid - grid[0], knot_a - grid[0], knot_v), 8.0 * 0 + 8.0)
+
+    def lead(a_deg: np.ndarray) -> np.ndarray:
+        return np.interp(a_deg, grid, smooth)
+
+    del step
+    return lead
+
+
+def _heading_from_hand(d: dict, time_s: np.ndarray, wrist: np.ndarray, body: dict) -> np.ndarray:
+    """Trunk heading in the turn = the walked wrist's angle round the rotation axis + the
+    shoulder's lead over the hand at that angle; the knots' heading outside the turn."""
+    t_w, t_fe = d["t_windup_s"], d["t_follow_end_s"]
+    rel = wrist[:, :2] - body["pivot"]
+    hand_az = np.degrees(np.unwrap(np.arctan2(rel[:, 1], rel[:, 0])))
+    i = int(np.argmin(np.abs(time_s - (t_w + HEADING_BLEND_S))))
+    hand_az += 360.0 * np.round((_at(time_s, body["hand_deg"], time_s[i]) - hand_az[i]) / 360.0)
+    psi_hand = hand_az + 90.0 + _lead_of_angle(d, body)(hand_az)
+    psi_knots = np.degrees(body["psi"])
+    psi_hand += 360.0 * np.round((psi_knots[i] - psi_hand[i]) / 360.0)
+    w = smooth_window(time_s, t_w, t_fe, HEADING_BLEND_S)
+    return np.radians(w * psi_hand + (1 - w) * psi_knots)
 
 
 # --- the wrist path: keys, moves, arc-length progress -----------------------------------------
@@ -392,12 +475,30 @@ class Keys:
         sin_el = np.clip((z_m - s[2]) / (reach * self.arm_m), -0.9, MAX_ARM_SIN)
         return self.by_elevation(t, az_deg, float(np.degrees(np.arcsin(sin_el))), reach)
 
+    def round_axis_lead(self, t: float, az_deg: float, z_m: float, reach: float, lead_deg: float) -> np.ndarray:
+        """The wrist at angle az_deg round the rotation axis, height z_m, at reach from a
+        shoulder that leads it round the axis by lead_deg at the shoulder's radius (that is where
+        the trunk will be put when the hand gets there, whatever the time)."""
+        pivot = _at(self.time_s, self.body["pivot"], t)
+        sz = _at(self.time_s, self.body["shoulder"][:, 2], t) + _shoulder_tilt_m(self.d, self.time_s, z_m, t)
+        top, soft = MAX_ARM_SIN * reach * self.arm_m, 0.05
+        rise = top - soft * np.logaddexp(0.0, (top - (z_m - sz)) / soft)  # smooth cap
+        rise = max(rise, -0.9 * reach * self.arm_m)
+        h2 = (reach * self.arm_m) ** 2 - rise**2
+        r_s = self.d["trunk_offset_m"] + self.d["shoulder_offset_m"]
+        lead = np.radians(lead_deg)
+        rho = r_s * np.cos(lead) + np.sqrt(max(h2 - (r_s * np.sin(lead)) ** 2, 0.01))
+        u = np.array([np.cos(np.radians(az_deg)), np.sin(np.radians(az_deg))])
+        return np.array([*(pivot + rho * u), sz + rise])
+
     def round_axis(self, t: float, az_deg: float, z_m: float, reach: float) -> np.ndarray:
         """The wrist at angle az_deg round the rotation axis, height z_m, reach share from the
         shoulder: where that vertical half-plane meets the arm's sphere (outer root)."""
         s = _at(self.time_s, self.body["shoulder"], t)
         pivot = _at(self.time_s, self.body["pivot"], t)
-        rise = np.clip(z_m - s[2], -0.9 * reach * self.arm_m, MAX_ARM_SIN * reach * self.arm_m)
+        top, soft = MAX_ARM_SIN * reach * self.arm_m, 0.05
+        rise = top - soft * np.logaddexp(0.0, (top - (z_m - s[2])) / soft)  # smooth cap
+        rise = max(rise, -0.9 * reach * self.arm_m)
         z_m = s[2] + rise  # the arm stays below MAX_ARM_SIN elevation: never vertical
         h2 = (reach * self.arm_m) ** 2 - rise**2
         u = np.array([np.cos(np.radians(az_deg)), np.sin(np.radians(az_deg))])
@@ -416,9 +517,9 @@ class Keys:
 
 MAX_ARM_SIN = 0.88  # sin of the highest arm elevation at a key (~62 deg)
 MAX_KEY_GAP_DEG = 45.0
-ORBIT_KEY_GAP_DEG = 20.0  # key spacing on the tilted orbit around release
-ORBIT_SINE_DEG = 60.0  # the orbit is a sine from 90 deg before release to this far after ...
-ORBIT_LEVEL = 2.0  # ... then levels off (exponentially, per radian)  # keys closer than this round the turn keep the spline near a circle
+ORBIT_LOW_DEG = 120.0  # the hand's low point, this far round before release ...
+ORBIT_HIGH_DEG = 45.0  # ... and its high point after it
+ORBIT_KEYS_DEG = (-120, -100, -80, -62, -46, -30, -15, 0, 15, 30, 45, 65, 85)  # keys, off release  # keys closer than this round the turn keep the spline near a circle
 
 
 def _move(keys: Keys, spec: list[tuple[float, float, float, float]], release_v: float | None = None,
@@ -498,28 +599,24 @@ def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_
     rise_m = radius * slope_factor * np.tan(np.radians(d["release_angle_target_deg"]))  # per rad
 
     def orbit_z(x_deg: float) -> float:
-        """Height at x deg past release: a sine (low point 90 deg before), levelling off after."""
-        x, x1 = np.radians(x_deg), np.radians(ORBIT_SINE_DEG)
-        if x <= x1:
-            return z_r + rise_m * np.sin(x)
-        return z_r + rise_m * (np.sin(x1) + np.cos(x1) * (1 - np.exp(-ORBIT_LEVEL * (x - x1))) / ORBIT_LEVEL)
+        return orbit_height(np.radians(x_deg), z_r, rise_m)
 
     # (time, angle, height, reach) of each key
     w_t = windup[0]
     spec = [(w_t, _at(time_s, hand, w_t), keys.height(w_t, windup[2], windup[3]), windup[3])]
-    a_low = a_r - 90.0
-    a_w, z_w, z_low = spec[0][1], spec[0][2], orbit_z(-90.0)
+    a_low = a_r - ORBIT_LOW_DEG
+    a_w, z_w, z_low = spec[0][1], spec[0][2], orbit_z(-ORBIT_LOW_DEG)
     for k, name in enumerate(["entry_end", "single1_end", "flight_end", "single2_end"], start=1):
         t = d[f"t_{name}_s"]
         a = _at(time_s, hand, t)
         if a < a_low - 10.0:  # from the wind-up height down to the low point at the back
             z = z_low + (z_w - z_low) * 0.5 * (1 + np.cos(np.pi * (a - a_w) / (a_low - a_w)))
             spec.append((t, a, z + d["_turn_height_jitter_m"][k], d["_turn_reach"][k]))
-    orbit = [(a_low + x, orbit_z(x - 90.0)) for x in np.arange(0.0, 180.1, ORBIT_KEY_GAP_DEG)]
+    orbit = [(a_r + x, orbit_z(x)) for x in ORBIT_KEYS_DEG]
     for a, z in orbit:
         x = a - a_r
-        reach = (0.95 + (d["release_reach"] - 0.95) * (1 + x / 90)) if x <= 0 else d["release_reach"] - (
-            d["release_reach"] - d["follow1_reach"]) * x / 90
+        reach = (0.95 + (d["release_reach"] - 0.95) * (1 + x / ORBIT_LOW_DEG)) if x <= 0 else (
+            d["release_reach"] - (d["release_reach"] - d["follow1_reach"]) * x / 80.0)
         spec.append((when(a), a, z, reach))
     a_fe = _at(time_s, hand, t_fe)
     z_fe = keys.height(t_fe, d["follow_end_elev_deg"], d["follow_end_reach"])
@@ -544,20 +641,12 @@ def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_
     keep = np.concatenate([[True], np.diff(key_t) > 1e-3])  # the schedule is flat at the ends
     filled = [x for x, k in zip(filled, keep) if k]
     key_t = np.array([x[0] for x in filled])
-    release_key = int(np.argmin(np.abs(key_t - t_r)))
-    for _ in range(3):  # re-time the keys to when the walk along the path reaches them
-        rows = [keys.round_axis(t, a, z, r) for t, (_, a, z, r) in zip(key_t, filled)]
-        rows[0] = keys.by_elevation(w_t, keys.side_az(w_t) + windup[1], windup[2], windup[3])
-        path = SpacePath(np.array(rows))
-        s = _turn_progress(d, time_s, v_release, float(path.key_s[release_key]), path.length)
-        new_t = np.interp(path.key_s, s, time_s)
-        new_t[0], new_t[release_key], new_t[-1] = w_t, t_r, t_fe
-        key_t = np.maximum.accumulate(new_t)
-
-    def progress(path: SpacePath) -> np.ndarray:
-        return _turn_progress(d, time_s, v_release, float(path.key_s[release_key]), path.length)
-
-    return Move(key_t, np.array(rows), np.full(len(key_t), np.nan), progress)
+    lead = _lead_of_angle(d, body)
+    rows = [keys.round_axis_lead(t, a, z, r, float(lead(np.array([a]))[0])) for t, a, z, r in filled]
+    rows[0] = keys.by_elevation(w_t, keys.side_az(w_t) + windup[1], windup[2], windup[3])
+    wanted = np.interp(key_t, time_s, body["hand_speed"])  # the schedule's speed at each key
+    wanted[0] = wanted[-1] = 0.0
+    return Move(key_t, np.array(rows), wanted, key_angle_deg=np.array([x[1] for x in filled]))
 
 
 def _turn_progress(d: dict, time_s: np.ndarray, v_release: float, release_s_m: float, length_m: float):
@@ -595,7 +684,7 @@ def _wrist_path(moves: list[Move], time_s: np.ndarray) -> np.ndarray:
     for mv in moves:
         path = SpacePath(mv.key_p)
         if mv.progress is not None:
-            s = mv.progress(path)
+            s = mv.progress
         else:
             v = key_speeds(mv.key_t, path.key_s, mv.wanted_v)
             s = gaussian_blur(time_s, hermite_progress(time_s, mv.key_t, path.key_s, v), PROGRESS_BLUR_S)
@@ -624,13 +713,14 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def _limit_reach(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> np.ndarray:
-    """Pull the wrist in where the path runs out of reach: a smooth (softplus) cap on |w - s|."""
+def _shoulder_follows(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> np.ndarray:
+    """Where the path runs out of reach the shoulder follows the hand (trunk leaning into the
+    throw): a smooth (softplus) cap on |wrist - shoulder|; the hand path itself is kept."""
     offset = wrist - shoulder
     dist = np.linalg.norm(offset, axis=1)
     cap, soft = MAX_REACH * arm_m, REACH_SOFTNESS * arm_m
     limited = cap - soft * np.logaddexp(0.0, (cap - dist) / soft)
-    return shoulder + offset * (limited / dist)[:, None]
+    return wrist - offset * (limited / dist)[:, None]
 
 
 def _knots_from(t0: float, t1: float, pace_s: np.ndarray) -> np.ndarray:
@@ -641,12 +731,12 @@ def _knots_from(t0: float, t1: float, pace_s: np.ndarray) -> np.ndarray:
 def _arm_and_sensor(d: dict, body: dict, wrist: np.ndarray, time_s: np.ndarray):
     l1, l2 = d["upper_arm_m"], d["forearm_m"]
     shoulder = body["shoulder"] + body["sway"]
-    wrist = _limit_reach(shoulder, wrist, l1 + l2)
+    shoulder = _shoulder_follows(shoulder, wrist, l1 + l2)
     to_wrist = wrist - shoulder
     dist = np.linalg.norm(to_wrist, axis=1)
     n = to_wrist / dist[:, None]
-    # swivel: the elbow hangs low (the downward direction off the shoulder-wrist line; the arm is
-    # never vertical, |elevation| <= 75 deg), turned about that line by a smooth swivel angle
+    # swivel: the elbow hangs low (the downward direction off the shoulder-wrist line; keys keep
+    # the arm well off vertical), turned about that line by a smooth swivel angle
     t_move, t_rest = d["t_move_s"], d["t_rest_s"]
     sw_t = [t_move, d["t_windup_s"], d["t_single1_end_s"], d["t_release_s"], d["t_follow_end_s"], t_rest]
     swivel = np.radians(knot_profile(time_s, sw_t, d["_swivel_deg"]))
@@ -688,20 +778,26 @@ def _build(d: dict, time_s: np.ndarray, gain: float, rise_after_m: float, cache:
         cache["sway"] = _deviations(d, time_s, d["_sway"], d["sway_m"], 0.1, 0.6, np.ones(len(time_s)))
         window = smooth_window(time_s, d["t_move_s"] + 0.02, d["t_rest_s"] - 0.02, 0.3)
         cache["deviation"] = _deviations(d, time_s, d["_deviation"], d["deviation_m"], 1.0, 5.0, window)
-    radius = cache.get("path_m_per_rad", _nominal_radius_m(d))
-    hand_deg, cache["mid_turn_speed_mps"] = _hand_schedule(d, time_s, d["release_speed_mps"] * gain, radius)
+    radius = _nominal_radius_m(d)
+    rise_m = radius * rise_after_m * np.tan(np.radians(d["release_angle_target_deg"]))
+    v_release = d["release_speed_mps"] * gain
+    hand_deg, hand_speed, cache["mid_turn_speed_mps"] = _hand_schedule(d, time_s, v_release, radius, rise_m)
+    t_r = d["t_release_s"]
     body = _body(d, time_s, hand_deg)
+    body["hand_speed"] = hand_speed
+    moves = _moves(d, body, time_s, gain, rise_after_m)
+    turn = moves[-2]
+    path = SpacePath(turn.key_p)
+    i_r = int(np.argmin(np.abs(turn.key_t - t_r)))
+    # walk the turn's path at the speed schedule, at the release key at the release instant
+    turn.progress = _turn_progress(d, time_s, v_release, float(path.key_s[i_r]), path.length)
+    wrist = _wrist_path(moves, time_s)
+    # the hand walked the path at its own pace: the trunk now follows it (the shoulder leads
+    # the hand round the axis by the drawn angles), so the keys' body poses are only a start
+    body = _body(d, time_s, hand_deg, _heading_from_hand(d, time_s, wrist, body))
+    body["shoulder"][:, 2] += _shoulder_tilt_m(d, time_s, wrist[:, 2])
     body["sway"] = cache["sway"]
     cache["body"] = body
-    moves = _moves(d, body, time_s, gain, rise_after_m)
-    wrist = _wrist_path(moves, time_s)
-    # metres of turn path per radian of the schedule: the next build converts with this, so the
-    # hand walked along the path stays in step with the trunk that was set from the schedule
-    turn = SpacePath(moves[-2].key_p)
-    t_key = moves[-2].key_t
-    i_r = int(np.argmin(np.abs(t_key - d["t_release_s"])))
-    swept = np.radians(_at(time_s, hand_deg, t_key[i_r]) - _at(time_s, hand_deg, t_key[0]))
-    cache["path_m_per_rad"] = float(turn.key_s[i_r] / swept)
     wrist = wrist + cache["deviation"] + body["sway"]
     return _arm_and_sensor(d, body, wrist, time_s)
 
