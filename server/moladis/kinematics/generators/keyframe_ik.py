@@ -39,12 +39,14 @@ from .base import (
     smooth_window,
 )
 
+ELBOW_PULL_S = 0.08  # the elbow reference settles back to 'down' over about this time
 HEADING_BLEND_S = 0.12  # the heading hands over from its own knots to the hand's in this time
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
 MAX_REACH = 0.995  # wrist-shoulder distance is soft-limited to this share of the arm length
 REACH_SOFTNESS = 0.008  # share of the arm length over which the soft limit bends
+TRACE = False
 GL_NODES, GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
 
 
@@ -202,7 +204,7 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     # trunk heading (deg; 180 = facing back, away from the throw; counter-clockwise turn)
     d["psi_rest_deg"] = 180.0 + rng.uniform(-10, 10)
     d["psi_front_deg"] = 180.0 + rng.uniform(0, 20)
-    d["windup_back_deg"] = rng.uniform(80, 130)
+    d["windup_back_deg"] = max(80.0, rng.uniform(80, 130) - 40.0 * slow)  # slow: less wound up
     d["release_direction_deg"] = rng.uniform(-5, 5)  # of the hand's velocity, off +x
     d["trunk_after_release_deg"] = rng.uniform(40, 70)
     d["trunk_back_at_rest_deg"] = rng.uniform(-20, 10)
@@ -210,12 +212,12 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["travel_m"] = rng.uniform(1.5, 2.2)
     d["pivot_start_x_m"] = -0.5 * d["travel_m"] - rng.uniform(0.05, 0.2)
     d["_pivot_y_m"] = rng.uniform(-0.08, 0.08, 6)
-    d["trunk_offset_m"] = rng.uniform(0.12, 0.22)  # trunk centre to the right of the pivot
+    d["trunk_offset_m"] = rng.uniform(0.2, 0.3)  # trunk centre to the right of the pivot
     d["shoulder_offset_m"] = rng.uniform(0.18, 0.25)  # right shoulder off the trunk centre
     d["shoulder_height_m"] = 0.815 * d["height_m"] * rng.uniform(0.98, 1.02)
     d["knee_dip_m"] = rng.uniform(0.10, 0.18)
     d["toe_lift_m"] = rng.uniform(0.0, 0.06)
-    d["shoulder_tilt_share"] = rng.uniform(0.35, 0.5)
+    d["shoulder_tilt_share"] = rng.uniform(0.5, 0.65)
     # wrist keys at wind-up, entry, single support, flight, single support: how far the shoulder
     # leads the hand round the rotation axis (deg), the arm's elevation (deg), reach shares
     d["_turn_lag_deg"] = np.array([rng.uniform(30, 45), rng.uniform(25, 45), rng.uniform(25, 45),
@@ -237,11 +239,11 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["follow_end_reach"] = rng.uniform(0.65, 0.8)
     d["_swing_back_lag_deg"] = rng.uniform(20, 40, 2)
     d["_swing_back_elev_deg"] = rng.uniform(-5, 10, 2)
-    d["_swing_front_deg"] = rng.uniform(30, 60, 2)
+    d["_swing_front_deg"] = rng.uniform(10, 40, 2)
     d["_swing_front_elev_deg"] = rng.uniform(-10, 10, 2)
     d["_swing_mid_elev_deg"] = rng.uniform(-20, -5, 4)  # the arm dips between the extremes
     d["_rest_az_deg"] = rng.uniform(0, 40, 2)  # hanging arm, a little forward of the side
-    d["_rest_elev_deg"] = rng.uniform(-75, -62, 2)
+    d["_rest_elev_deg"] = rng.uniform(-60, -50, 2)
     d["_rest_reach"] = rng.uniform(0.92, 0.97, 2)
     # the hand's speed schedule round the turn (knots; the mid-turn level is solved)
     d["_turn_speed_shape"] = np.array([rng.uniform(0.6, 0.8), rng.uniform(0.9, 1.0), rng.uniform(0.85, 0.95),
@@ -347,13 +349,8 @@ def _hand_schedule(d: dict, time_s: np.ndarray, v_release: float, radius: float,
         walked = np.cumsum(v) * dt
         return walked[i_r], walked[-1] - walked[i_r]
 
-    lo_v, hi_v = 1.0, 0.8 * v_release / shape[4]  # the mid turn stays below the release speed
-    f = 0.4
-    lo, hi = spans(speed(lo_v, f))[0], spans(speed(hi_v, f))[0]
-    v_mid = float(np.clip(lo_v + (need_pre - lo) * (hi_v - lo_v) / (hi - lo), lo_v, hi_v))
-    lo_f, hi_f = 0.05, 0.8
-    lo, hi = spans(speed(v_mid, lo_f))[1], spans(speed(v_mid, hi_f))[1]
-    f = float(np.clip(lo_f + (need_post - lo) * (hi_f - lo_f) / (hi - lo), lo_f, hi_f))
+    v_mid = _solve(lambda x: spans(speed(x, 0.4))[0], need_pre, 1.0, 0.9 * v_release / shape[4])
+    f = _solve(lambda x: spans(speed(v_mid, x))[1], need_post, 0.05, 0.9)
     v = speed(v_mid, f)
     walked = np.cumsum(v) * dt
     walked += np.interp(a_r, a_grid, dist_of_a) - walked[i_r]  # at the release angle at release
@@ -369,7 +366,7 @@ def _body(d: dict, time_s: np.ndarray, hand_deg: np.ndarray, psi_rad: np.ndarray
     t_r, t_fe, t_rest = d["t_release_s"], d["t_follow_end_s"], d["t_rest_s"]
     # heading: swings alternate front/back, the last back extreme is the wind-up
     psi_w = d["psi_rest_deg"] - d["windup_back_deg"]
-    swing_psi = [d["psi_front_deg"] if i % 2 == 0 else d["psi_rest_deg"] - 0.8 * d["windup_back_deg"]
+    swing_psi = [d["psi_front_deg"] if i % 2 == 0 else d["psi_rest_deg"] - 0.6 * d["windup_back_deg"]
                  for i in range(len(ext))]
     swing_psi[-1] = psi_w
     after = d["trunk_after_release_deg"]
@@ -389,7 +386,7 @@ def _body(d: dict, time_s: np.ndarray, hand_deg: np.ndarray, psi_rad: np.ndarray
     h0, dip = d["shoulder_height_m"], d["knee_dip_m"]
     z_t = [0.0, d["t_move_s"], ext[-1], *t_turn[1:], t_r, t_fe, t_rest]
     z_v = [h0, h0, h0 - 0.5 * dip, h0 - dip, h0 - dip, h0 - 0.8 * dip, h0 - 0.9 * dip,
-           h0 - 0.2 * dip + d["toe_lift_m"], h0 - 0.04, h0]
+           h0 + d["toe_lift_m"], h0 - 0.04, h0]
     forward = np.stack([np.cos(psi), np.sin(psi)], -1)
     right = np.stack([np.sin(psi), -np.cos(psi)], -1)
     shoulder_xy = pivot + right * (d["trunk_offset_m"] + d["shoulder_offset_m"])
@@ -430,19 +427,26 @@ def _lead_of_angle(d: dict, body: dict):
     return lead
 
 
-def _heading_from_hand(d: dict, time_s: np.ndarray, wrist: np.ndarray, body: dict) -> np.ndarray:
+def _heading_from_hand(d: dict, time_s: np.ndarray, turn: Move, turn_path: SpacePath, body: dict) -> np.ndarray:
     """Trunk heading in the turn = the walked wrist's angle round the rotation axis + the
     shoulder's lead over the hand at that angle; the knots' heading outside the turn."""
     t_w, t_fe = d["t_windup_s"], d["t_follow_end_s"]
-    rel = wrist[:, :2] - body["pivot"]
-    hand_az = np.degrees(np.unwrap(np.arctan2(rel[:, 1], rel[:, 0])))
+    # the hand's angle from how far it has walked: each key's angle at its arc length, joined
+    # by a blurred monotone cubic in arc length (no atan2 of a hand passing near the axis)
+    s_grid = np.linspace(0.0, turn_path.length, 4000)
+    a_of_s = knot_profile(s_grid, turn_path.key_s, turn.key_angle_deg, sigma_s=0.03)
+    hand_az = np.interp(turn.progress, s_grid, a_of_s)
     i = int(np.argmin(np.abs(time_s - (t_w + HEADING_BLEND_S))))
-    hand_az += 360.0 * np.round((_at(time_s, body["hand_deg"], time_s[i]) - hand_az[i]) / 360.0)
     psi_hand = hand_az + 90.0 + _lead_of_angle(d, body)(hand_az)
     psi_knots = np.degrees(body["psi"])
     psi_hand += 360.0 * np.round((psi_knots[i] - psi_hand[i]) / 360.0)
-    w = smooth_window(time_s, t_w, t_fe, HEADING_BLEND_S)
-    return np.radians(w * psi_hand + (1 - w) * psi_knots)
+    # offset of the hand's heading from the knots': faded in over the wind-up, and held at its
+    # follow-through-end value afterwards (the trunk's return to rest is the knots', shifted)
+    offset = psi_hand - psi_knots
+    end = offset[int(np.argmin(np.abs(time_s - t_fe)))]
+    fade_in = smooth_window(time_s, t_w, time_s[-1] + 1.0, HEADING_BLEND_S)
+    hold = smooth_window(time_s, -1.0, t_fe, HEADING_BLEND_S)
+    return np.radians(psi_knots + fade_in * (hold * offset + (1 - hold) * end))
 
 
 # --- the wrist path: keys, moves, arc-length progress -----------------------------------------
@@ -515,11 +519,11 @@ class Keys:
         return self.psi_deg(t) - 90.0
 
 
-MAX_ARM_SIN = 0.88  # sin of the highest arm elevation at a key (~62 deg)
+MAX_ARM_SIN = 0.8  # sin of the highest arm elevation at a key (~53 deg)
 MAX_KEY_GAP_DEG = 45.0
 ORBIT_LOW_DEG = 120.0  # the hand's low point, this far round before release ...
-ORBIT_HIGH_DEG = 45.0  # ... and its high point after it
-ORBIT_KEYS_DEG = (-120, -100, -80, -62, -46, -30, -15, 0, 15, 30, 45, 65, 85)  # keys, off release  # keys closer than this round the turn keep the spline near a circle
+ORBIT_HIGH_DEG = 60.0  # ... and its high point after it
+ORBIT_KEYS_DEG = (-120, -100, -80, -62, -46, -30, -15, 0, 15, 30, 45, 60, 80)  # keys, off release  # keys closer than this round the turn keep the spline near a circle
 
 
 def _move(keys: Keys, spec: list[tuple[float, float, float, float]], release_v: float | None = None,
@@ -568,14 +572,17 @@ def _moves(d: dict, body: dict, time_s: np.ndarray, gain: float, rise_after_m: f
     moves.append(_turn_move(d, body, keys, prev, v_release, rise_after_m))
     fe_key = moves[-1].key_p[-1]
     t_fe = d["t_follow_end_s"]
-    fe = (t_fe, d["_fe_rel_deg"], d["follow_end_elev_deg"], d["follow_end_reach"])  # mid key only
     # back to rest, through a mid key with the elbow bending
     t_rest = d["t_rest_s"]
     rest1 = (t_rest, d["_rest_az_deg"][1], d["_rest_elev_deg"][1], d["_rest_reach"][1])
     t_mid = 0.5 * (t_fe + t_rest)
-    back = _move(keys, [fe, (t_mid, 0.5 * (fe[1] + rest1[1]), -45.0, 0.8), rest1])
-    back.key_p[0] = fe_key  # starts where the follow-through ended
-    moves.append(back)
+    rest_key = keys.by_elevation(t_rest, keys.side_az(t_rest) + rest1[1], rest1[2], rest1[3])
+    mid_key = 0.5 * (fe_key + rest_key)  # the arm drops back down, kept out from the body:
+    s_mid = _at(time_s, body["shoulder"], t_mid)  # a hanging-vertical arm leaves the elbow's
+    out = mid_key[:2] - s_mid[:2]  # swivel direction undefined
+    mid_key[:2] = s_mid[:2] + out * max(1.0, 0.5 * keys.arm_m / max(float(np.linalg.norm(out)), 1e-3))
+    moves.append(Move(np.array([t_fe, t_mid, t_rest]), np.array([fe_key, mid_key, rest_key]),
+                      np.array([0.0, np.nan, 0.0])))
     return moves
 
 
@@ -649,6 +656,25 @@ def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_
     return Move(key_t, np.array(rows), wanted, key_angle_deg=np.array([x[1] for x in filled]))
 
 
+def _solve(f, target: float, lo: float, hi: float, steps: int = 5) -> float:
+    """x in [lo, hi] with f(x) = target for an increasing, nearly linear f (clamped secant)."""
+    f_lo, f_hi = f(lo), f(hi)
+    if target <= f_lo:
+        return lo
+    if target >= f_hi:
+        return hi
+    for _ in range(steps):
+        x = lo + (target - f_lo) * (hi - lo) / (f_hi - f_lo)
+        fx = f(x)
+        if abs(fx - target) < 1e-4 * abs(target):
+            return float(x)
+        if fx < target:
+            lo, f_lo = x, fx
+        else:
+            hi, f_hi = x, fx
+    return float(x)
+
+
 def _turn_progress(d: dict, time_s: np.ndarray, v_release: float, release_s_m: float, length_m: float):
     """Distance along the turn's spline over time, walked at the speed schedule of _hand_schedule
     (now in m/s along the path): its mid-turn level is solved so the hand is at the release key
@@ -667,14 +693,10 @@ def _turn_progress(d: dict, time_s: np.ndarray, v_release: float, release_s_m: f
             v_mid * shape[4], v_release, after_frac * v_release, 0.0]
         return np.cumsum(knot_profile(time_s, kt, kv)) * dt
 
-    cap = 0.85 * v_release / shape[4]  # the mid turn stays below the release speed
-    lo, hi = distance(1.0, 0.3), distance(cap, 0.3)
-    v_mid = 1.0 + (release_s_m - lo[i_r]) * (cap - 1.0) / (hi[i_r] - lo[i_r])  # linear in v_mid
-    v_mid = float(np.clip(v_mid, 1.0, cap))
-    lo, hi = distance(v_mid, 0.05), distance(v_mid, 0.9)
-    span_lo, span_hi = lo[-1] - lo[i_r], hi[-1] - hi[i_r]
-    after = 0.05 + (length_m - release_s_m - span_lo) * 0.85 / (span_hi - span_lo)
-    s = distance(v_mid, float(np.clip(after, 0.05, 0.9)))
+    cap = 0.9 * v_release / shape[4]  # the mid turn stays below the release speed
+    v_mid = _solve(lambda v: distance(v, 0.3)[i_r], release_s_m, 1.0, cap)
+    after = _solve(lambda f: (lambda w: w[-1] - w[i_r])(distance(v_mid, f)), length_m - release_s_m, 0.05, 0.9)
+    s = distance(v_mid, after)
     return s * (length_m / s[-1])
 
 
@@ -723,6 +745,30 @@ def _shoulder_follows(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> 
     return wrist - offset * (limited / dist)[:, None]
 
 
+def _elbow_reference(time_s: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Unit vectors perpendicular to the shoulder-wrist direction n, low: carried from sample to
+    sample with the least turning (so an arm passing through vertical does not flip it) and
+    pulled towards 'down' with a time constant of ELBOW_PULL_S. Computed every few samples and
+    interpolated (then re-projected)."""
+    step = 4
+    dt = float(time_s[1] - time_s[0]) * step
+    pull = dt / ELBOW_PULL_S
+    coarse = n[::step]
+    out = np.empty_like(coarse)
+    bx, by, bz = 0.0, 0.0, -1.0
+    for k, (nx, ny, nz) in enumerate(coarse.tolist()):
+        bz -= pull * (1.0 - abs(nz))  # towards down, weaker as the arm nears vertical
+        dot = bx * nx + by * ny + bz * nz
+        bx, by, bz = bx - dot * nx, by - dot * ny, bz - dot * nz
+        norm = (bx * bx + by * by + bz * bz) ** 0.5
+        bx, by, bz = bx / norm, by / norm, bz / norm
+        out[k] = (bx, by, bz)
+    t_coarse = time_s[::step]
+    b = np.column_stack([np.interp(time_s, t_coarse, out[:, j]) for j in range(3)])
+    b = gaussian_blur(time_s, b, 0.004) if False else b
+    return _unit(b - np.sum(b * n, axis=1, keepdims=True) * n)
+
+
 def _knots_from(t0: float, t1: float, pace_s: np.ndarray) -> np.ndarray:
     t = t0 + np.concatenate([[0.0], np.cumsum(pace_s)])
     return np.append(t[t < t1 - 0.15], t1)
@@ -735,13 +781,12 @@ def _arm_and_sensor(d: dict, body: dict, wrist: np.ndarray, time_s: np.ndarray):
     to_wrist = wrist - shoulder
     dist = np.linalg.norm(to_wrist, axis=1)
     n = to_wrist / dist[:, None]
-    # swivel: the elbow hangs low (the downward direction off the shoulder-wrist line; keys keep
-    # the arm well off vertical), turned about that line by a smooth swivel angle
+    # swivel: the elbow hangs low (a reference carried along with the arm, pulled towards the
+    # downward direction off the shoulder-wrist line), turned about that line by a smooth swivel
     t_move, t_rest = d["t_move_s"], d["t_rest_s"]
     sw_t = [t_move, d["t_windup_s"], d["t_single1_end_s"], d["t_release_s"], d["t_follow_end_s"], t_rest]
     swivel = np.radians(knot_profile(time_s, sw_t, d["_swivel_deg"]))
-    down = np.array([0.0, 0.0, -1.0])
-    b0 = _unit(down - (n @ down)[:, None] * n)
+    b0 = _elbow_reference(time_s, n)
     b = np.cos(swivel)[:, None] * b0 + np.sin(swivel)[:, None] * np.cross(n, b0)
     cos_a = np.clip((l1**2 + dist**2 - l2**2) / (2 * l1 * dist), -1.0, 1.0)
     elbow = shoulder + l1 * (cos_a[:, None] * n + np.sqrt(1 - cos_a**2)[:, None] * b)
@@ -794,7 +839,7 @@ def _build(d: dict, time_s: np.ndarray, gain: float, rise_after_m: float, cache:
     wrist = _wrist_path(moves, time_s)
     # the hand walked the path at its own pace: the trunk now follows it (the shoulder leads
     # the hand round the axis by the drawn angles), so the keys' body poses are only a start
-    body = _body(d, time_s, hand_deg, _heading_from_hand(d, time_s, wrist, body))
+    body = _body(d, time_s, hand_deg, _heading_from_hand(d, time_s, turn, path, body))
     body["shoulder"][:, 2] += _shoulder_tilt_m(d, time_s, wrist[:, 2])
     body["sway"] = cache["sway"]
     cache["body"] = body
@@ -819,13 +864,17 @@ def motion_and_arm(rng: np.random.Generator, time_s: np.ndarray, release_speed_m
     d = _draw(rng, release_speed_mps)
     target_angle = d["release_angle_target_deg"]
     gain, rise = 1.0, 1.0
+    height_wanted = d["release_height_target_m"]
     cache: dict = {}
     history: list[tuple[float, float]] = []  # (rise, angle): secant steps on the angle
     for iteration in range(14):
         position, rotation, arm = _build(d, time_s, gain, rise, cache)
         peak, i, angle = _measure(time_s, position, d["t_release_s"])
-        if abs(peak / release_speed_mps - 1) < 0.003 and abs(angle - target_angle) < 0.3:
+        if TRACE: print(f"  it{iteration} gain {gain:.3f} rise {rise:.3f} peak {peak:.2f} at {time_s[int(np.argmax(np.linalg.norm(np.gradient(position, time_s, axis=0), axis=1)))]:.3f} angle {angle:.2f}")
+        height_error = height_wanted - position[i, 2]
+        if abs(peak / release_speed_mps - 1) < 0.003 and abs(angle - target_angle) < 0.3 and abs(height_error) < 0.02:
             break
+        d["release_height_target_m"] = float(np.clip(d["release_height_target_m"] + height_error, 1.3, 2.0))
         history.append((rise, angle))
         slope = 25.0  # deg of release angle per unit of the slope factor, a first guess
         if len(history) >= 2 and abs(history[-1][0] - history[-2][0]) > 1e-4:
@@ -833,6 +882,8 @@ def motion_and_arm(rng: np.random.Generator, time_s: np.ndarray, release_speed_m
             slope = measured if measured > 2.0 else slope
         rise = float(np.clip(rise + (target_angle - angle) / slope, 0.2, 3.0))
         gain *= release_speed_mps / peak
+    d["release_height_key_m"] = d["release_height_target_m"]
+    d["release_height_target_m"] = height_wanted
     params = {k: float(v) for k, v in d.items() if np.isscalar(v) and not k.startswith("_")}
     release_time = float(time_s[i])
     turn = (time_s > d["t_windup_s"]) & (time_s < release_time)
