@@ -44,6 +44,7 @@ HEADING_BLEND_S = 0.12  # the heading hands over from its own knots to the hand'
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
+MIN_REACH = 0.4  # ... and kept above this share
 MAX_REACH = 0.995  # wrist-shoulder distance is soft-limited to this share of the arm length
 REACH_SOFTNESS = 0.008  # share of the arm length over which the soft limit bends
 TRACE = False
@@ -212,7 +213,7 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["travel_m"] = rng.uniform(1.5, 2.2)
     d["pivot_start_x_m"] = -0.5 * d["travel_m"] - rng.uniform(0.05, 0.2)
     d["_pivot_y_m"] = rng.uniform(-0.08, 0.08, 6)
-    d["trunk_offset_m"] = rng.uniform(0.2, 0.3)  # trunk centre to the right of the pivot
+    d["trunk_offset_m"] = rng.uniform(0.25, 0.35)  # trunk centre to the right of the pivot
     d["shoulder_offset_m"] = rng.uniform(0.18, 0.25)  # right shoulder off the trunk centre
     d["shoulder_height_m"] = 0.815 * d["height_m"] * rng.uniform(0.98, 1.02)
     d["knee_dip_m"] = rng.uniform(0.10, 0.18)
@@ -236,7 +237,7 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["follow1_rise_m"] = rng.uniform(0.05, 0.25)  # the hand still rising after release
     d["_fe_rel_deg"] = rng.uniform(100, 150)  # follow-through end: arm across the body
     d["follow_end_elev_deg"] = rng.uniform(-30, 0)
-    d["follow_end_reach"] = rng.uniform(0.65, 0.8)
+    d["follow_end_reach"] = rng.uniform(0.75, 0.9)
     d["_swing_back_lag_deg"] = rng.uniform(20, 40, 2)
     d["_swing_back_elev_deg"] = rng.uniform(-5, 10, 2)
     d["_swing_front_deg"] = rng.uniform(10, 40, 2)
@@ -415,7 +416,7 @@ def _lead_of_angle(d: dict, body: dict):
     knot_a = np.array([_at(time_s, hand, t) for t in times])
     knot_a = np.maximum.accumulate(knot_a + np.arange(len(knot_a)) * 1e-3)
     lead_fe = d["release_lag_deg"] + d["trunk_after_release_deg"] - d["follow_deg"]
-    knot_v = [*d["_turn_lag_deg"], d["release_lag_deg"], max(lead_fe, -60.0)]
+    knot_v = [*d["_turn_lag_deg"], d["release_lag_deg"], max(lead_fe, -40.0)]
     grid = np.linspace(knot_a[0] - 30.0, knot_a[-1] + 30.0, 4000)
     step = grid[1] - grid[0]
     smooth = gaussian_blur(grid - grid[0], knot_profile(grid - grid[0], knot_a - grid[0], knot_v), 8.0 * 0 + 8.0)
@@ -522,8 +523,8 @@ class Keys:
 MAX_ARM_SIN = 0.8  # sin of the highest arm elevation at a key (~53 deg)
 MAX_KEY_GAP_DEG = 45.0
 ORBIT_LOW_DEG = 120.0  # the hand's low point, this far round before release ...
-ORBIT_HIGH_DEG = 60.0  # ... and its high point after it
-ORBIT_KEYS_DEG = (-120, -100, -80, -62, -46, -30, -15, 0, 15, 30, 45, 60, 80)  # keys, off release  # keys closer than this round the turn keep the spline near a circle
+ORBIT_HIGH_DEG = 75.0  # ... and its high point after it
+ORBIT_KEYS_DEG = (-120, -100, -80, -62, -46, -30, -15, 0, 15, 30, 45, 60, 75, 90)  # keys, off release  # keys closer than this round the turn keep the spline near a circle
 
 
 def _move(keys: Keys, spec: list[tuple[float, float, float, float]], release_v: float | None = None,
@@ -572,18 +573,32 @@ def _moves(d: dict, body: dict, time_s: np.ndarray, gain: float, rise_after_m: f
     moves.append(_turn_move(d, body, keys, prev, v_release, rise_after_m))
     fe_key = moves[-1].key_p[-1]
     t_fe = d["t_follow_end_s"]
-    # back to rest, through a mid key with the elbow bending
-    t_rest = d["t_rest_s"]
-    rest1 = (t_rest, d["_rest_az_deg"][1], d["_rest_elev_deg"][1], d["_rest_reach"][1])
-    t_mid = 0.5 * (t_fe + t_rest)
-    rest_key = keys.by_elevation(t_rest, keys.side_az(t_rest) + rest1[1], rest1[2], rest1[3])
-    mid_key = 0.5 * (fe_key + rest_key)  # the arm drops back down, kept out from the body:
-    s_mid = _at(time_s, body["shoulder"], t_mid)  # a hanging-vertical arm leaves the elbow's
-    out = mid_key[:2] - s_mid[:2]  # swivel direction undefined
-    mid_key[:2] = s_mid[:2] + out * max(1.0, 0.5 * keys.arm_m / max(float(np.linalg.norm(out)), 1e-3))
-    moves.append(Move(np.array([t_fe, t_mid, t_rest]), np.array([fe_key, mid_key, rest_key]),
-                      np.array([0.0, np.nan, 0.0])))
+    moves.append(_back_to_rest(d, body, time_s, moves[-1].key_p[-1]))
     return moves
+
+
+def _back_to_rest(d: dict, body: dict, time_s: np.ndarray, fe_key: np.ndarray) -> Move:
+    """From the follow-through's end back to the hanging rest pose, placed from the body that
+    will hold the arm (built again once the trunk has followed the walked hand)."""
+    keys = Keys(d, body, time_s)
+    t_fe, t_rest = d["t_follow_end_s"], d["t_rest_s"]
+    rel, elev, reach = d["_rest_az_deg"][1], d["_rest_elev_deg"][1], d["_rest_reach"][1]
+    t_mid = 0.5 * (t_fe + t_rest)
+    rest_key = keys.by_elevation(t_rest, keys.side_az(t_rest) + rel, elev, reach)
+    mid_key = 0.5 * (fe_key + rest_key)  # the arm drops back down, kept out from the body:
+    s_mid = _at(time_s, body["shoulder"], t_mid)  # a hand passing close to the shoulder would
+    out = mid_key[:2] - s_mid[:2]  # fold the elbow shut
+    mid_key[:2] = s_mid[:2] + out * max(1.0, 0.5 * keys.arm_m / max(float(np.linalg.norm(out)), 1e-3))
+    return Move(np.array([t_fe, t_mid, t_rest]), np.array([fe_key, mid_key, rest_key]), np.array([0.0, np.nan, 0.0]))
+
+
+def _layout(d: dict, name: str, decide):
+    """The turn's key layout (which keys, how many between two) is decided on the first build
+    and kept: the calibration then moves keys smoothly instead of adding or dropping one."""
+    memo = d.setdefault("_layout", {})
+    if name not in memo:
+        memo[name] = decide()
+    return memo[name]
 
 
 def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_factor: float) -> Move:
@@ -616,7 +631,7 @@ def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_
     for k, name in enumerate(["entry_end", "single1_end", "flight_end", "single2_end"], start=1):
         t = d[f"t_{name}_s"]
         a = _at(time_s, hand, t)
-        if a < a_low - 10.0:  # from the wind-up height down to the low point at the back
+        if _layout(d, f"event{k}", lambda: a < a_low - 10.0):  # down to the low point at the back
             z = z_low + (z_w - z_low) * 0.5 * (1 + np.cos(np.pi * (a - a_w) / (a_low - a_w)))
             spec.append((t, a, z + d["_turn_height_jitter_m"][k], d["_turn_reach"][k]))
     orbit = [(a_r + x, orbit_z(x)) for x in ORBIT_KEYS_DEG]
@@ -628,7 +643,7 @@ def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_
     a_fe = _at(time_s, hand, t_fe)
     z_fe = keys.height(t_fe, d["follow_end_elev_deg"], d["follow_end_reach"])
     last = spec[-1]
-    parts = max(1, int(np.ceil((a_fe - last[1]) / MAX_KEY_GAP_DEG)))
+    parts = _layout(d, "follow_parts", lambda: max(1, int(np.ceil((a_fe - last[1]) / MAX_KEY_GAP_DEG))))
     for q in range(1, parts + 1):
         f = q / parts
         a = last[1] + f * (a_fe - last[1])
@@ -638,14 +653,14 @@ def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_
     filled = [spec[0]]
     for b in spec[1:]:
         a0 = filled[-1]
-        parts = max(1, int(np.ceil((b[1] - a0[1]) / MAX_KEY_GAP_DEG)))
+        parts = _layout(d, f"parts{len(filled)}", lambda: max(1, int(np.ceil((b[1] - a0[1]) / MAX_KEY_GAP_DEG))))
         for q in range(1, parts):
             f = q / parts
             ang = a0[1] + f * (b[1] - a0[1])
             filled.append((when(ang), ang, a0[2] + f * (b[2] - a0[2]), a0[3] + f * (b[3] - a0[3])))
         filled.append(b)
     key_t = np.array([x[0] for x in filled])
-    keep = np.concatenate([[True], np.diff(key_t) > 1e-3])  # the schedule is flat at the ends
+    keep = _layout(d, "keep", lambda: np.concatenate([[True], np.diff(key_t) > 1e-3]))  # flat ends
     filled = [x for x, k in zip(filled, keep) if k]
     key_t = np.array([x[0] for x in filled])
     lead = _lead_of_angle(d, body)
@@ -742,6 +757,8 @@ def _shoulder_follows(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> 
     dist = np.linalg.norm(offset, axis=1)
     cap, soft = MAX_REACH * arm_m, REACH_SOFTNESS * arm_m
     limited = cap - soft * np.logaddexp(0.0, (cap - dist) / soft)
+    floor = MIN_REACH * arm_m  # and backs off where the hand comes too close (elbow folded shut)
+    limited = floor + soft * np.logaddexp(0.0, (limited - floor) / soft)
     return wrist - offset * (limited / dist)[:, None]
 
 
@@ -841,6 +858,8 @@ def _build(d: dict, time_s: np.ndarray, gain: float, rise_after_m: float, cache:
     # the hand round the axis by the drawn angles), so the keys' body poses are only a start
     body = _body(d, time_s, hand_deg, _heading_from_hand(d, time_s, turn, path, body))
     body["shoulder"][:, 2] += _shoulder_tilt_m(d, time_s, wrist[:, 2])
+    moves[-1] = _back_to_rest(d, body, time_s, turn.key_p[-1])
+    wrist = _wrist_path(moves, time_s)
     body["sway"] = cache["sway"]
     cache["body"] = body
     wrist = wrist + cache["deviation"] + body["sway"]
@@ -872,16 +891,22 @@ def motion_and_arm(rng: np.random.Generator, time_s: np.ndarray, release_speed_m
         peak, i, angle = _measure(time_s, position, d["t_release_s"])
         if TRACE: print(f"  it{iteration} gain {gain:.3f} rise {rise:.3f} peak {peak:.2f} at {time_s[int(np.argmax(np.linalg.norm(np.gradient(position, time_s, axis=0), axis=1)))]:.3f} angle {angle:.2f}")
         height_error = height_wanted - position[i, 2]
-        if abs(peak / release_speed_mps - 1) < 0.003 and abs(angle - target_angle) < 0.3 and abs(height_error) < 0.02:
+        if abs(peak / release_speed_mps - 1) < 0.003 and abs(angle - target_angle) < 0.5 and abs(height_error) < 0.03:
             break
-        d["release_height_target_m"] = float(np.clip(d["release_height_target_m"] + height_error, 1.3, 2.0))
+        d["release_height_target_m"] = float(np.clip(d["release_height_target_m"] + 0.8 * height_error, 1.3, 2.0))
         history.append((rise, angle))
         slope = 25.0  # deg of release angle per unit of the slope factor, a first guess
         if len(history) >= 2 and abs(history[-1][0] - history[-2][0]) > 1e-4:
             measured = (history[-1][1] - history[-2][1]) / (history[-1][0] - history[-2][0])
             slope = measured if measured > 2.0 else slope
-        rise = float(np.clip(rise + (target_angle - angle) / slope, 0.2, 3.0))
+        rise = float(np.clip(rise + 0.8 * (target_angle - angle) / slope, 0.2, 3.0))
         gain *= release_speed_mps / peak
+    for _ in range(4):  # finish on the speed alone if the three together did not settle
+        if abs(peak / release_speed_mps - 1) < 0.003:
+            break
+        gain *= release_speed_mps / peak
+        position, rotation, arm = _build(d, time_s, gain, rise, cache)
+        peak, i, angle = _measure(time_s, position, d["t_release_s"])
     d["release_height_key_m"] = d["release_height_target_m"]
     d["release_height_target_m"] = height_wanted
     params = {k: float(v) for k, v in d.items() if np.isscalar(v) and not k.startswith("_")}
