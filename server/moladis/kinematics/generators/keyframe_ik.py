@@ -48,7 +48,7 @@ MIN_REACH = 0.4  # ... and kept above this share
 MAX_REACH = 0.995  # wrist-shoulder distance is soft-limited to this share of the arm length
 REACH_SOFTNESS = 0.008  # share of the arm length over which the soft limit bends
 TRACE = False
-GL_NODES, GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
+GL_NODES, GL_WEIGHTS = np.polynomial.legendre.leggauss(5)
 
 
 # --- a spline in space, walked by arc length --------------------------------------------------
@@ -64,10 +64,11 @@ class SpacePath:
             raise ValueError(f"two consecutive keys coincide: chords {chord.round(4).tolist()} m")
         self.u = np.concatenate([[0.0], np.cumsum(chord)])
         self.m = self._second_derivatives()
+        self._segment_coeffs()
         seg_len = self._arc_in_segment(np.arange(len(self.u) - 1), self.u[1:])
         self.key_s = np.concatenate([[0.0], np.cumsum(seg_len)])
         self.length = float(self.key_s[-1])
-        dense_u = np.linspace(0.0, self.u[-1], 4000)
+        dense_u = np.linspace(0.0, self.u[-1], 8000)
         self._table_u, self._table_s = dense_u, self.arc_length(dense_u)
 
     def _second_derivatives(self) -> np.ndarray:
@@ -88,11 +89,14 @@ class SpacePath:
     def _segment(self, u: np.ndarray) -> np.ndarray:
         return np.clip(np.searchsorted(self.u, u, side="right") - 1, 0, len(self.u) - 2)
 
+    def _segment_coeffs(self) -> None:
+        h = np.diff(self.u)[:, None]
+        p0, p1, m0, m1 = self.keys[:-1], self.keys[1:], self.m[:-1], self.m[1:]
+        self._b = (p1 - p0) / h - h * (2 * m0 + m1) / 6
+        self._c3 = (m1 - m0) / (6 * h)
+
     def _coeffs(self, i: np.ndarray):
-        h = (self.u[i + 1] - self.u[i])[:, None]
-        p0, p1, m0, m1 = self.keys[i], self.keys[i + 1], self.m[i], self.m[i + 1]
-        b = (p1 - p0) / h - h * (2 * m0 + m1) / 6
-        return p0, b, m0, (m1 - m0) / (6 * h)
+        return self.keys[i], self._b[i], self.m[i], self._c3[i]
 
     def point(self, u: np.ndarray) -> np.ndarray:
         i = self._segment(u)
@@ -107,7 +111,7 @@ class SpacePath:
         return b + t * (c2 + 3 * t * c3)
 
     def _arc_in_segment(self, i: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Arc length from the start of segment i to u (8-point Gauss-Legendre: smooth in u)."""
+        """Arc length from the start of segment i to u (5-point Gauss-Legendre: smooth in u)."""
         half = 0.5 * (u - self.u[i])
         nodes = self.u[i][:, None] + half[:, None] * (GL_NODES + 1)
         speed = np.linalg.norm(self.tangent(nodes.ravel(), np.repeat(i, len(GL_NODES))), axis=1)
@@ -120,7 +124,7 @@ class SpacePath:
     def at_arc_length(self, s: np.ndarray) -> np.ndarray:
         """Points at arc lengths s: table guess, then Newton on the smooth S(u) (exact root)."""
         u = np.interp(s, self._table_s, self._table_u)
-        for _ in range(4):
+        for _ in range(2):  # Newton from the dense table's guess (~1e-7 m off): ~1e-13 m after 2
             u = u - (self.arc_length(u) - s) / np.linalg.norm(self.tangent(u), axis=1)
             u = np.clip(u, 0.0, self.u[-1])
         return self.point(u)
@@ -715,9 +719,9 @@ def _turn_progress(d: dict, time_s: np.ndarray, v_release: float, release_s_m: f
     return s * (length_m / s[-1])
 
 
-def _wrist_path(moves: list[Move], time_s: np.ndarray) -> np.ndarray:
+def _wrist_path(moves: list[Move], time_s: np.ndarray, start_m: np.ndarray | None = None) -> np.ndarray:
     """The keys' start plus each move's displacement along its arc-length-walked spline."""
-    wrist = np.tile(moves[0].key_p[0], (len(time_s), 1))
+    wrist = np.tile(moves[0].key_p[0] if start_m is None else start_m, (len(time_s), 1))
     for mv in moves:
         path = SpacePath(mv.key_p)
         if mv.progress is not None:
@@ -858,8 +862,9 @@ def _build(d: dict, time_s: np.ndarray, gain: float, rise_after_m: float, cache:
     # the hand round the axis by the drawn angles), so the keys' body poses are only a start
     body = _body(d, time_s, hand_deg, _heading_from_hand(d, time_s, turn, path, body))
     body["shoulder"][:, 2] += _shoulder_tilt_m(d, time_s, wrist[:, 2])
+    old_back = moves[-1]
     moves[-1] = _back_to_rest(d, body, time_s, turn.key_p[-1])
-    wrist = _wrist_path(moves, time_s)
+    wrist += _wrist_path([moves[-1]], time_s, np.zeros(3)) - _wrist_path([old_back], time_s, np.zeros(3))
     body["sway"] = cache["sway"]
     cache["body"] = body
     wrist = wrist + cache["deviation"] + body["sway"]
@@ -886,7 +891,7 @@ def motion_and_arm(rng: np.random.Generator, time_s: np.ndarray, release_speed_m
     height_wanted = d["release_height_target_m"]
     cache: dict = {}
     history: list[tuple[float, float]] = []  # (rise, angle): secant steps on the angle
-    for iteration in range(14):
+    for iteration in range(8):
         position, rotation, arm = _build(d, time_s, gain, rise, cache)
         peak, i, angle = _measure(time_s, position, d["t_release_s"])
         if TRACE: print(f"  it{iteration} gain {gain:.3f} rise {rise:.3f} peak {peak:.2f} at {time_s[int(np.argmax(np.linalg.norm(np.gradient(position, time_s, axis=0), axis=1)))]:.3f} angle {angle:.2f}")
