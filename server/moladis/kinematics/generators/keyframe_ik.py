@@ -1,23 +1,35 @@
-"""Key-framed wrist path in world space, traversed by arc length, with the arm solved by IK.
+"""Key-framed wrist path in world space, walked by arc length, with the arm solved by IK.
 
 Structure (different from segment_chain's joint chain and perturbed_turn's cylinder):
 
-    events (rest, swings, entry, single support, flight, single support, release, follow, rest)
-      -> 3-D key positions of the WRIST at those events (each jittered), grouped into "moves"
-         between the points where the hand stops or reverses
-      -> per move: a natural cubic spline in space through its keys (chord parameter), then
-         re-parameterised by arc length; progress along it s(t) is a cubic Hermite through the
-         keys' (time, arc length), slopes = the hand speed at each key, blurred 15 ms (C-inf)
-      -> the moves' displacements are summed, so a stop/reversal is smooth by construction
-      -> + smooth random deviations off the spline (a few cm, 1-5 Hz)
-      -> SHOULDER on a path of its own (pivot crossing the circle, trunk centre and shoulder
-         offsets rotating with the trunk heading), ELBOW by two-link inverse kinematics with a
-         smoothly varying swivel angle (elbow low/behind)
-      -> sensor frame: x along the forearm (elbow -> wrist), rolled about it (pronation), tilted
-         by part of the wrist's flexion/deviation, then a fixed mounting rotation.
+    phase events (rest, swings, wind-up, entry, single support, flight, single support, release,
+    follow-through, rest) -> 3-D key positions of the WRIST, each jittered, grouped into moves
+    between the points where the hand stops or reverses:
+      * rest -> swings -> wind-up: keys placed from the shoulder (arm azimuth off the trunk's
+        right side, elevation, reach share);
+      * the turn: keys round the body's rotation axis at the angle a speed schedule gives for
+        their time, at the distance from the axis where an arm of the drawn reach meets a
+        shoulder that leads the hand by the drawn angle; heights from the wind-up down to a low
+        point 120 deg before release, then two parabolas (the "orbit") meeting at release with
+        the calibrated slope; then across the body to the follow-through's end;
+      * back to rest.
+    -> per move a natural cubic spline in space through its keys (chord parameter), walked by
+       arc length: the turn at the speed schedule itself (0 at the wind-up, a solved mid-turn
+       level, the last rise to the release speed, down again after), the others by a cubic
+       Hermite s(t) through the keys' times (blurred 15 ms); the moves' displacements are summed
+    -> + smooth random deviations off the spline (1.5-3.5 cm, 1-5 Hz) and a mm of sway
+    -> the trunk FOLLOWS the walked hand: heading = the hand's angle round the axis + the lead;
+       the right shoulder sits 0.18-0.25 m off a trunk centre 0.25-0.35 m off the axis, tilting
+       with the hand's height; where the hand is out of reach the shoulder follows it
+    -> ELBOW by two-link inverse kinematics; the elbow's direction (a low reference carried
+       along the arm) turned by a smooth swivel angle
+    -> sensor frame: x along the forearm (elbow -> wrist), rolled about it (pronation) at its
+       own pace, tilted by part of the wrist's flexion/deviation, then a fixed mounting rotation;
+       the sensor 2-4 cm above the wrist on the back of the forearm.
 
-The peak sensor speed is calibrated (a gain on the speed knots around release) to within
-0.3 % of the target, and the release angle (the rise of the key after release) to the drawn one.
+Calibrated (3-8 builds): the release speed knot so the peak sensor speed is within 0.3 % of the
+target, the orbit's slope so the release angle is within 0.5 deg of the drawn one, and the
+release key's height so the sensor's release height is within 3 cm of the drawn one.
 """
 
 from __future__ import annotations
@@ -47,7 +59,6 @@ SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on it
 MIN_REACH = 0.4  # ... and kept above this share
 MAX_REACH = 0.995  # wrist-shoulder distance is soft-limited to this share of the arm length
 REACH_SOFTNESS = 0.008  # share of the arm length over which the soft limit bends
-TRACE = False
 GL_NODES, GL_WEIGHTS = np.polynomial.legendre.leggauss(5)
 
 
@@ -227,6 +238,7 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     # leads the hand round the rotation axis (deg), the arm's elevation (deg), reach shares
     d["_turn_lag_deg"] = np.array([rng.uniform(30, 45), rng.uniform(25, 45), rng.uniform(25, 45),
                                    rng.uniform(20, 40), rng.uniform(20, 40)])
+    # (only the wind-up's elevation is used: the turn's heights come from the orbit below)
     d["_turn_elev_deg"] = np.array([rng.uniform(-5, 10), rng.uniform(-18, -5), rng.uniform(-32, -18),
                                     rng.uniform(-32, -18), rng.uniform(-28, -12)])
     d["_turn_reach"] = rng.uniform(0.9, 0.97, 5)
@@ -235,11 +247,10 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["release_reach"] = rng.uniform(0.975, 0.99)
     d["release_height_target_m"] = rng.uniform(1.5, 1.8)
     d["release_angle_target_deg"] = rng.uniform(30, 42)
-    d["low_before_release_deg"] = rng.uniform(75, 100)  # the low key, this far before release
-    d["follow1_after_deg"] = rng.uniform(70, 100)  # a key this far round after release
+    rng.uniform(75, 100, 2)  # spare draws: they keep every seed's throw as measured in README
     d["follow1_reach"] = rng.uniform(0.85, 0.95)
     d["follow1_rise_m"] = rng.uniform(0.05, 0.25)  # the hand still rising after release
-    d["_fe_rel_deg"] = rng.uniform(100, 150)  # follow-through end: arm across the body
+    rng.uniform(100, 150)  # spare draw (as above)
     d["follow_end_elev_deg"] = rng.uniform(-30, 0)
     d["follow_end_reach"] = rng.uniform(0.75, 0.9)
     d["_swing_back_lag_deg"] = rng.uniform(20, 40, 2)
@@ -254,8 +265,8 @@ def _draw(rng: np.random.Generator, release_speed_mps: float) -> dict:
     d["_turn_speed_shape"] = np.array([rng.uniform(0.6, 0.8), rng.uniform(0.9, 1.0), rng.uniform(0.85, 0.95),
                                        rng.uniform(0.95, 1.05), rng.uniform(1.0, 1.1)])
     d["ramp_s"] = rng.uniform(0.15, 0.3)  # the last rise to release speed
-    d["decel_s"] = rng.uniform(0.1, 0.15)  # after release the speed falls to a level ...
-    d["decel_frac"] = 0.4  # ... (solved so the hand goes follow_deg further), then to rest
+    d["decel_s"] = rng.uniform(0.1, 0.15)  # after release the speed falls to a level (solved
+    # so the hand goes follow_deg further round) this long after, then to rest
     d["follow_deg"] = rng.uniform(150, 210)
     # deviations off the spline, sway, swivel, roll, wrist
     d["deviation_m"] = rng.uniform(0.015, 0.035)
@@ -308,15 +319,6 @@ def orbit_height(x_rad: float, z_release_m: float, rise_m: float) -> float:
     lo, hi = np.radians(ORBIT_LOW_DEG), np.radians(ORBIT_HIGH_DEG)
     x = float(np.clip(x_rad, -lo, hi))
     return z_release_m + rise_m * (x + x * x / (2 * lo) if x <= 0 else x - x * x / (2 * hi))
-
-
-def _modelled_m(d, hand_deg, time_s, t_key, i_r, radius, rise_m) -> float:
-    """Path length the schedule assumed from the wind-up key to the release key."""
-    a0, a1 = _at(time_s, hand_deg, t_key[0]), _at(time_s, hand_deg, t_key[i_r])
-    a = np.linspace(a0, a1, 2000)
-    a_r = _at(time_s, hand_deg, d["t_release_s"])
-    per_rad = radius * np.sqrt(1 + (_orbit_slope(np.radians(a - a_r), rise_m) / radius) ** 2)
-    return float(np.sum(0.5 * (per_rad[1:] + per_rad[:-1]) * np.radians(np.diff(a))))
 
 
 def _hand_schedule(d: dict, time_s: np.ndarray, v_release: float, radius: float, rise_m: float):
@@ -422,13 +424,11 @@ def _lead_of_angle(d: dict, body: dict):
     lead_fe = d["release_lag_deg"] + d["trunk_after_release_deg"] - d["follow_deg"]
     knot_v = [*d["_turn_lag_deg"], d["release_lag_deg"], max(lead_fe, -40.0)]
     grid = np.linspace(knot_a[0] - 30.0, knot_a[-1] + 30.0, 4000)
-    step = grid[1] - grid[0]
-    smooth = gaussian_blur(grid - grid[0], knot_profile(grid - grid[0], knot_a - grid[0], knot_v), 8.0 * 0 + 8.0)
+    smooth = knot_profile(grid - grid[0], knot_a - grid[0], knot_v, sigma_s=8.0)  # blurred over 8 deg
 
     def lead(a_deg: np.ndarray) -> np.ndarray:
         return np.interp(a_deg, grid, smooth)
 
-    del step
     return lead
 
 
@@ -499,22 +499,6 @@ class Keys:
         rho = r_s * np.cos(lead) + np.sqrt(max(h2 - (r_s * np.sin(lead)) ** 2, 0.01))
         u = np.array([np.cos(np.radians(az_deg)), np.sin(np.radians(az_deg))])
         return np.array([*(pivot + rho * u), sz + rise])
-
-    def round_axis(self, t: float, az_deg: float, z_m: float, reach: float) -> np.ndarray:
-        """The wrist at angle az_deg round the rotation axis, height z_m, reach share from the
-        shoulder: where that vertical half-plane meets the arm's sphere (outer root)."""
-        s = _at(self.time_s, self.body["shoulder"], t)
-        pivot = _at(self.time_s, self.body["pivot"], t)
-        top, soft = MAX_ARM_SIN * reach * self.arm_m, 0.05
-        rise = top - soft * np.logaddexp(0.0, (top - (z_m - s[2])) / soft)  # smooth cap
-        rise = max(rise, -0.9 * reach * self.arm_m)
-        z_m = s[2] + rise  # the arm stays below MAX_ARM_SIN elevation: never vertical
-        h2 = (reach * self.arm_m) ** 2 - rise**2
-        u = np.array([np.cos(np.radians(az_deg)), np.sin(np.radians(az_deg))])
-        q = s[:2] - pivot
-        b = float(u @ q)
-        rho = b + np.sqrt(max(b * b - q @ q + h2, 1e-4))
-        return np.array([*(pivot + rho * u), z_m])
 
     def height(self, t: float, elev_deg: float, reach: float) -> float:
         return float(_at(self.time_s, self.body["shoulder"][:, 2], t) + reach * self.arm_m * np.sin(np.radians(elev_deg)))
@@ -786,7 +770,6 @@ def _elbow_reference(time_s: np.ndarray, n: np.ndarray) -> np.ndarray:
         out[k] = (bx, by, bz)
     t_coarse = time_s[::step]
     b = np.column_stack([np.interp(time_s, t_coarse, out[:, j]) for j in range(3)])
-    b = gaussian_blur(time_s, b, 0.004) if False else b
     return _unit(b - np.sum(b * n, axis=1, keepdims=True) * n)
 
 
@@ -894,7 +877,6 @@ def motion_and_arm(rng: np.random.Generator, time_s: np.ndarray, release_speed_m
     for iteration in range(8):
         position, rotation, arm = _build(d, time_s, gain, rise, cache)
         peak, i, angle = _measure(time_s, position, d["t_release_s"])
-        if TRACE: print(f"  it{iteration} gain {gain:.3f} rise {rise:.3f} peak {peak:.2f} at {time_s[int(np.argmax(np.linalg.norm(np.gradient(position, time_s, axis=0), axis=1)))]:.3f} angle {angle:.2f}")
         height_error = height_wanted - position[i, 2]
         if abs(peak / release_speed_mps - 1) < 0.003 and abs(angle - target_angle) < 0.5 and abs(height_error) < 0.03:
             break
