@@ -619,7 +619,7 @@ def _turn_move(d: dict, body: dict, keys: Keys, windup, v_release: float, slope_
     for k, name in enumerate(["entry_end", "single1_end", "flight_end", "single2_end"], start=1):
         t = d[f"t_{name}_s"]
         a = _at(time_s, hand, t)
-        if _layout(d, f"event{k}", lambda: a < a_low - 10.0):  # down to the low point at the back
+        if _layout(d, f"event{k}", lambda: a < a_low - 30.0):  # down to the low point at the back
             z = z_low + (z_w - z_low) * 0.5 * (1 + np.cos(np.pi * (a - a_w) / (a_low - a_w)))
             spec.append((t, a, z + d["_turn_height_jitter_m"][k], d["_turn_reach"][k]))
     orbit = [(a_r + x, orbit_z(x)) for x in ORBIT_KEYS_DEG]
