@@ -52,7 +52,7 @@ from .base import (
 )
 
 ELBOW_PULL_S = 0.08  # the elbow reference settles back to 'down' over about this time
-HEADING_BLEND_S = 0.12  # the heading hands over from its own knots to the hand's in this time
+HEADING_BLEND_S = 0.2  # the heading hands over from its own knots to the hand's in this time
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
