@@ -54,6 +54,8 @@ from .base import (
 ELBOW_PULL_S = 0.08  # the elbow reference settles back to 'down' over about this time
 HEADING_BLEND_S = 0.2  # the heading hands over from its own knots to the hand's in this time
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
+TABLE_BLUR_S = 0.01  # blur of profiles read from tables by linear interpolation (kinks)
+OUTPUT_BLUR_S = 0.02  # final blur of the sensor's path and frame (see _smooth_output)
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
 MIN_REACH = 0.4  # ... and kept above this share
@@ -451,7 +453,10 @@ def _heading_from_hand(d: dict, time_s: np.ndarray, turn: Move, turn_path: Space
     end = offset[int(np.argmin(np.abs(time_s - t_fe)))]
     fade_in = smooth_window(time_s, t_w, time_s[-1] + 1.0, HEADING_BLEND_S)
     hold = smooth_window(time_s, -1.0, t_fe, HEADING_BLEND_S)
-    return np.radians(psi_knots + fade_in * (hold * offset + (1 - hold) * end))
+    psi = np.radians(psi_knots + fade_in * (hold * offset + (1 - hold) * end))
+    # the tables above are read by linear interpolation: a kink every few mm of path, which at
+    # 20 m/s put 4 % of the shoulder's acceleration energy above 50 Hz; a 10 ms blur removes them
+    return gaussian_blur(time_s, psi, TABLE_BLUR_S)
 
 
 # --- the wrist path: keys, moves, arc-length progress -----------------------------------------
@@ -768,8 +773,9 @@ def _elbow_reference(time_s: np.ndarray, n: np.ndarray) -> np.ndarray:
         norm = (bx * bx + by * by + bz * bz) ** 0.5
         bx, by, bz = bx / norm, by / norm, bz / norm
         out[k] = (bx, by, bz)
-    t_coarse = time_s[::step]
-    b = np.column_stack([np.interp(time_s, t_coarse, out[:, j]) for j in range(3)])
+    t_coarse = time_s[::step]  # linear between the coarse samples: blurred, or a kink every 4
+    b = np.column_stack([gaussian_blur(time_s, np.interp(time_s, t_coarse, out[:, j]), TABLE_BLUR_S)
+                         for j in range(3)])
     return _unit(b - np.sum(b * n, axis=1, keepdims=True) * n)
 
 
@@ -851,7 +857,23 @@ def _build(d: dict, time_s: np.ndarray, gain: float, rise_after_m: float, cache:
     body["sway"] = cache["sway"]
     cache["body"] = body
     wrist = wrist + cache["deviation"] + body["sway"]
-    return _arm_and_sensor(d, body, wrist, time_s)
+    position, rotation, arm = _arm_and_sensor(d, body, wrist, time_s)
+    position, rotation = _smooth_output(time_s, position, rotation)
+    return position, rotation, arm
+
+
+def _smooth_output(time_s: np.ndarray, position: np.ndarray, rotation: np.ndarray):
+    """A 20 ms Gaussian blur of the sensor's path and of its frame's nine entries (re-projected
+    onto the nearest rotation). Why: every step above is C2 only in the mathematical sense; the
+    IK near full extension (the reach soft limit bends over 5 mm), the shoulder following the
+    hand, the elbow reference and the spline's jerk jumps at its keys leave 1e-4..1e-3 of the
+    acceleration's energy above 50 Hz, which a 476 Hz IMU cannot carry and human motion does not
+    have. The blur takes that to < 1e-6 and is part of every calibration build."""
+    position = np.column_stack([gaussian_blur(time_s, position[:, j], OUTPUT_BLUR_S) for j in range(3)])
+    flat = rotation.reshape(len(time_s), 9)
+    blurred = np.column_stack([gaussian_blur(time_s, flat[:, j], OUTPUT_BLUR_S) for j in range(9)])
+    u, _, vt = np.linalg.svd(blurred.reshape(-1, 3, 3))
+    return position, u @ vt  # polar factor; det +1 while the blurred frame stays near a rotation
 
 
 def _measure(time_s: np.ndarray, position: np.ndarray, t_release: float):
