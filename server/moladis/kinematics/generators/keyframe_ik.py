@@ -755,19 +755,22 @@ def _shoulder_follows(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> 
     return wrist - offset * (limited / dist)[:, None]
 
 
-def _elbow_reference(time_s: np.ndarray, n: np.ndarray) -> np.ndarray:
+def _elbow_reference(time_s: np.ndarray, n: np.ndarray, t_rest_s: float) -> np.ndarray:
     """Unit vectors perpendicular to the shoulder-wrist direction n, low: carried from sample to
     sample with the least turning (so an arm passing through vertical does not flip it) and
     pulled towards 'down' with a time constant of ELBOW_PULL_S. Computed every few samples and
     interpolated (then re-projected)."""
     step = 4
     dt = float(time_s[1] - time_s[0]) * step
-    pull = dt / ELBOW_PULL_S
+    # the pull fades out over the return to rest: with the hanging arm near vertical it is weak,
+    # and a reference still settling kept the elbow drifting (up to 0.15 m/s, 80 dps) through
+    # the final stillness; faded out, the arm holds whatever pose the return ended in
+    pull = dt / ELBOW_PULL_S * smooth_window(time_s[::step], -1.0, t_rest_s, 0.3)
     coarse = n[::step]
     out = np.empty_like(coarse)
     bx, by, bz = 0.0, 0.0, -1.0
     for k, (nx, ny, nz) in enumerate(coarse.tolist()):
-        bz -= pull * (1.0 - abs(nz))  # towards down, weaker as the arm nears vertical
+        bz -= pull[k] * (1.0 - abs(nz))  # towards down, weaker as the arm nears vertical
         dot = bx * nx + by * ny + bz * nz
         bx, by, bz = bx - dot * nx, by - dot * ny, bz - dot * nz
         norm = (bx * bx + by * by + bz * bz) ** 0.5
@@ -796,7 +799,7 @@ def _arm_and_sensor(d: dict, body: dict, wrist: np.ndarray, time_s: np.ndarray):
     t_move, t_rest = d["t_move_s"], d["t_rest_s"]
     sw_t = [t_move, d["t_windup_s"], d["t_single1_end_s"], d["t_release_s"], d["t_follow_end_s"], t_rest]
     swivel = np.radians(knot_profile(time_s, sw_t, d["_swivel_deg"]))
-    b0 = _elbow_reference(time_s, n)
+    b0 = _elbow_reference(time_s, n, t_rest)
     b = np.cos(swivel)[:, None] * b0 + np.sin(swivel)[:, None] * np.cross(n, b0)
     cos_a = np.clip((l1**2 + dist**2 - l2**2) / (2 * l1 * dist), -1.0, 1.0)
     elbow = shoulder + l1 * (cos_a[:, None] * n + np.sqrt(1 - cos_a**2)[:, None] * b)
