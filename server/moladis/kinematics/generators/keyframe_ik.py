@@ -55,7 +55,7 @@ ELBOW_PULL_S = 0.08  # the elbow reference settles back to 'down' over about thi
 HEADING_BLEND_S = 0.2  # the heading hands over from its own knots to the hand's in this time
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 TABLE_BLUR_S = 0.01  # blur of profiles read from tables by linear interpolation (kinks)
-OUTPUT_BLUR_S = 0.02  # final blur of the sensor's path and frame (see _smooth_output)
+JOINT_BLUR_S = 0.02  # blur of the wrist and shoulder paths fed to the IK (see _arm_and_sensor)
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
 MIN_REACH = 0.4  # ... and kept above this share
@@ -791,6 +791,14 @@ def _arm_and_sensor(d: dict, body: dict, wrist: np.ndarray, time_s: np.ndarray):
     l1, l2 = d["upper_arm_m"], d["forearm_m"]
     shoulder = body["shoulder"] + body["sway"]
     shoulder = _shoulder_follows(shoulder, wrist, l1 + l2)
+    # Both joint paths blurred by the same 20 ms Gaussian. Why: every step above is C2 only in
+    # the mathematical sense (the spline's curvature is piecewise linear, so walked at 20+ m/s
+    # its acceleration kinks at a key every 10-20 ms; the soft reach limit bends over 5 mm),
+    # leaving 1e-4..1e-3 of the acceleration's energy above 50 Hz, which human motion does not
+    # have and a 476 Hz IMU cannot carry. A blur is an average, and the norm of an average is at
+    # most the average of the norms: the blurred wrist stays within the soft reach limit.
+    wrist = np.column_stack([gaussian_blur(time_s, wrist[:, j], JOINT_BLUR_S) for j in range(3)])
+    shoulder = np.column_stack([gaussian_blur(time_s, shoulder[:, j], JOINT_BLUR_S) for j in range(3)])
     to_wrist = wrist - shoulder
     dist = np.linalg.norm(to_wrist, axis=1)
     n = to_wrist / dist[:, None]
@@ -860,23 +868,7 @@ def _build(d: dict, time_s: np.ndarray, gain: float, rise_after_m: float, cache:
     body["sway"] = cache["sway"]
     cache["body"] = body
     wrist = wrist + cache["deviation"] + body["sway"]
-    position, rotation, arm = _arm_and_sensor(d, body, wrist, time_s)
-    position, rotation = _smooth_output(time_s, position, rotation)
-    return position, rotation, arm
-
-
-def _smooth_output(time_s: np.ndarray, position: np.ndarray, rotation: np.ndarray):
-    """A 20 ms Gaussian blur of the sensor's path and of its frame's nine entries (re-projected
-    onto the nearest rotation). Why: every step above is C2 only in the mathematical sense; the
-    IK near full extension (the reach soft limit bends over 5 mm), the shoulder following the
-    hand, the elbow reference and the spline's jerk jumps at its keys leave 1e-4..1e-3 of the
-    acceleration's energy above 50 Hz, which a 476 Hz IMU cannot carry and human motion does not
-    have. The blur takes that to < 1e-6 and is part of every calibration build."""
-    position = np.column_stack([gaussian_blur(time_s, position[:, j], OUTPUT_BLUR_S) for j in range(3)])
-    flat = rotation.reshape(len(time_s), 9)
-    blurred = np.column_stack([gaussian_blur(time_s, flat[:, j], OUTPUT_BLUR_S) for j in range(9)])
-    u, _, vt = np.linalg.svd(blurred.reshape(-1, 3, 3))
-    return position, u @ vt  # polar factor; det +1 while the blurred frame stays near a rotation
+    return _arm_and_sensor(d, body, wrist, time_s)
 
 
 def _measure(time_s: np.ndarray, position: np.ndarray, t_release: float):
