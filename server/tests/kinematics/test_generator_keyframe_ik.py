@@ -116,6 +116,50 @@ def test_arm_is_a_reachable_two_link_chain(seed: int, speed: float):
     assert 0.85 <= m.params["release_radius_m"] <= 1.6
 
 
+SPECTRAL_CASES = [(seed, float(speed)) for seed, speed in zip(range(30), np.linspace(12.0, 26.0, 30))]
+
+
+def energy_above(signal: np.ndarray, cutoff_hz: float) -> float:
+    """Share of the energy of (signal - mean), summed over its columns, above cutoff_hz."""
+    spectrum = np.abs(np.fft.rfft(signal - signal.mean(axis=0), axis=0)) ** 2
+    freq_hz = np.fft.rfftfreq(len(signal), DT_S)
+    per_bin = spectrum.sum(axis=1)
+    return float(per_bin[freq_hz > cutoff_hz].sum() / per_bin.sum())
+
+
+def angular_rate_vector(r: np.ndarray) -> np.ndarray:
+    """log(R[k-1]^T R[k+1]) / (2 dt) as a body-frame vector (rad/s), exact for any angle < pi."""
+    rel = np.einsum("nji,njk->nik", r[:-2], r[2:])
+    angle = np.arccos(np.clip((np.trace(rel, axis1=1, axis2=2) - 1) / 2, -1, 1))
+    vee = 0.5 * np.stack([rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0], rel[:, 1, 0] - rel[:, 0, 1]], -1)
+    sin = np.sin(angle)
+    scale = np.where(sin > 1e-12, angle / np.maximum(sin, 1e-300), 1.0)
+    return vee * scale[:, None] / (2 * DT_S)
+
+
+@pytest.mark.parametrize("seed,speed", SPECTRAL_CASES)
+def test_motion_has_no_content_an_imu_cannot_carry(seed: int, speed: float):
+    """Human hand motion has essentially nothing above ~20 Hz: a kink in the path or the frame
+    shows up as energy above 50 Hz in the second differences / the angular rate."""
+    m = keyframe_ik.motion(np.random.default_rng(seed), GRID_S, speed)
+    p = m.hand_position_m
+    accel = (p[2:] - 2 * p[1:-1] + p[:-2]) / DT_S**2
+    assert energy_above(accel, 50.0) < 1e-6, f"acceleration: {energy_above(accel, 50.0):.2e} above 50 Hz"
+    rate = angular_rate_vector(m.sensor_to_world)
+    assert energy_above(rate, 50.0) < 1e-6, f"angular rate: {energy_above(rate, 50.0):.2e} above 50 Hz"
+
+
+def test_spectral_check_sees_a_kink():
+    """The measure above must be able to fail: a 1 mm step in a smooth path trips it."""
+    m, _ = generated(0, 20.0)
+    p = m.hand_position_m.copy()
+    accel = (p[2:] - 2 * p[1:-1] + p[:-2]) / DT_S**2
+    assert energy_above(accel, 50.0) < 1e-6
+    p[len(p) // 2 :, 0] += 0.001
+    kinked = (p[2:] - 2 * p[1:-1] + p[:-2]) / DT_S**2
+    assert energy_above(kinked, 50.0) > 1e-3
+
+
 def test_same_seed_same_throw():
     a = keyframe_ik.motion(np.random.default_rng(7), GRID_S, 22.0)
     b = keyframe_ik.motion(np.random.default_rng(7), GRID_S, 22.0)

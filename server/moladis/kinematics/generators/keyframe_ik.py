@@ -55,7 +55,7 @@ ELBOW_PULL_S = 0.08  # the elbow reference settles back to 'down' over about thi
 HEADING_BLEND_S = 0.2  # the heading hands over from its own knots to the hand's in this time
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 TABLE_BLUR_S = 0.01  # blur of profiles read from tables by linear interpolation (kinks)
-JOINT_BLUR_S = 0.02  # blur of the wrist and shoulder paths fed to the IK (see _arm_and_sensor)
+JOINT_BLUR_S = 0.02  # blur of the wrist path and the shoulder's following (see _blur_round_axis)
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
 MIN_REACH = 0.4  # ... and kept above this share
@@ -755,6 +755,33 @@ def _shoulder_follows(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> 
     return wrist - offset * (limited / dist)[:, None]
 
 
+def _blur_round_axis(time_s: np.ndarray, wrist: np.ndarray, pivot_xy: np.ndarray) -> np.ndarray:
+    """The wrist path blurred by JOINT_BLUR_S in cylindrical coordinates round the body's rotation
+    axis (angle, distance, height), so the blur does not pull a fast circle inwards (in x, y, z
+    it would, by a * sigma^2 / 2: 8 cm at 40 g, bending the elbow at release).
+    Why blur at all: every step above is C2 only in the mathematical sense (the spline's
+    curvature is piecewise linear in its parameter, so walked at 20+ m/s the acceleration kinks
+    at a key every 10-20 ms), leaving 3e-4 of the acceleration's energy above 50 Hz, which
+    human motion does not have and a 476 Hz IMU cannot carry."""
+    rel = wrist[:, :2] - pivot_xy
+    angle = np.unwrap(np.arctan2(rel[:, 1], rel[:, 0]))
+    cyl = [angle, np.hypot(rel[:, 0], rel[:, 1]), wrist[:, 2]]
+    angle, radius, z = (gaussian_blur(time_s, c, JOINT_BLUR_S) for c in cyl)
+    return np.column_stack([pivot_xy + radius[:, None] * np.column_stack([np.cos(angle), np.sin(angle)]), z])
+
+
+def _blur_arm_vector(time_s: np.ndarray, arm_vec: np.ndarray) -> np.ndarray:
+    """Shoulder-to-wrist vectors with their length and their direction blurred apart: the soft
+    reach limit bends over 5 mm (a sharp feature at 25 m/s), a blurred length stays below the
+    limit, and a blurred unit vector, renormalised, keeps the direction of an arm swinging at an
+    even rate (blurring the vector itself would shorten a swinging arm)."""
+    length = np.linalg.norm(arm_vec, axis=1)
+    direction = arm_vec / length[:, None]
+    length = gaussian_blur(time_s, length, JOINT_BLUR_S)
+    direction = _unit(np.column_stack([gaussian_blur(time_s, direction[:, j], JOINT_BLUR_S) for j in range(3)]))
+    return length[:, None] * direction
+
+
 def _elbow_reference(time_s: np.ndarray, n: np.ndarray, t_rest_s: float) -> np.ndarray:
     """Unit vectors perpendicular to the shoulder-wrist direction n, low: carried from sample to
     sample with the least turning (so an arm passing through vertical does not flip it) and
@@ -790,15 +817,8 @@ def _knots_from(t0: float, t1: float, pace_s: np.ndarray) -> np.ndarray:
 def _arm_and_sensor(d: dict, body: dict, wrist: np.ndarray, time_s: np.ndarray):
     l1, l2 = d["upper_arm_m"], d["forearm_m"]
     shoulder = body["shoulder"] + body["sway"]
-    shoulder = _shoulder_follows(shoulder, wrist, l1 + l2)
-    # Both joint paths blurred by the same 20 ms Gaussian. Why: every step above is C2 only in
-    # the mathematical sense (the spline's curvature is piecewise linear, so walked at 20+ m/s
-    # its acceleration kinks at a key every 10-20 ms; the soft reach limit bends over 5 mm),
-    # leaving 1e-4..1e-3 of the acceleration's energy above 50 Hz, which human motion does not
-    # have and a 476 Hz IMU cannot carry. A blur is an average, and the norm of an average is at
-    # most the average of the norms: the blurred wrist stays within the soft reach limit.
-    wrist = np.column_stack([gaussian_blur(time_s, wrist[:, j], JOINT_BLUR_S) for j in range(3)])
-    shoulder = np.column_stack([gaussian_blur(time_s, shoulder[:, j], JOINT_BLUR_S) for j in range(3)])
+    wrist = _blur_round_axis(time_s, wrist, body["pivot"])
+    shoulder = wrist - _blur_arm_vector(time_s, wrist - _shoulder_follows(shoulder, wrist, l1 + l2))
     to_wrist = wrist - shoulder
     dist = np.linalg.norm(to_wrist, axis=1)
     n = to_wrist / dist[:, None]
