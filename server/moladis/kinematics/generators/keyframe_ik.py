@@ -56,6 +56,7 @@ HEADING_BLEND_S = 0.2  # the heading hands over from its own knots to the hand's
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 TABLE_BLUR_S = 0.01  # blur of profiles read from tables by linear interpolation (kinks)
 JOINT_BLUR_S = 0.02  # blur of the wrist path and the shoulder's following (see _blur_round_axis)
+RADIUS_BLUR_S = 0.01  # ... but its distance from the axis only 10 ms: its fast fall after release (30 cm in 60 ms) would otherwise pull the release radius in and bend the elbow
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
 MIN_REACH = 0.4  # ... and kept above this share
@@ -756,7 +757,7 @@ def _shoulder_follows(shoulder: np.ndarray, wrist: np.ndarray, arm_m: float) -> 
 
 
 def _blur_round_axis(time_s: np.ndarray, wrist: np.ndarray, pivot_xy: np.ndarray) -> np.ndarray:
-    """The wrist path blurred by JOINT_BLUR_S in cylindrical coordinates round the body's rotation
+    """The wrist path blurred in cylindrical coordinates round the body's rotation
     axis (angle, distance, height), so the blur does not pull a fast circle inwards (in x, y, z
     it would, by a * sigma^2 / 2: 8 cm at 40 g, bending the elbow at release).
     Why blur at all: every step above is C2 only in the mathematical sense (the spline's
@@ -766,7 +767,7 @@ def _blur_round_axis(time_s: np.ndarray, wrist: np.ndarray, pivot_xy: np.ndarray
     rel = wrist[:, :2] - pivot_xy
     angle = np.unwrap(np.arctan2(rel[:, 1], rel[:, 0]))
     cyl = [angle, np.hypot(rel[:, 0], rel[:, 1]), wrist[:, 2]]
-    angle, radius, z = (gaussian_blur(time_s, c, JOINT_BLUR_S) for c in cyl)
+    angle, radius, z = (gaussian_blur(time_s, c, sigma) for c, sigma in zip(cyl, (JOINT_BLUR_S, RADIUS_BLUR_S, JOINT_BLUR_S)))
     return np.column_stack([pivot_xy + radius[:, None] * np.column_stack([np.cos(angle), np.sin(angle)]), z])
 
 
