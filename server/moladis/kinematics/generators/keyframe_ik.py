@@ -54,7 +54,7 @@ from .base import (
 ELBOW_PULL_S = 0.08  # the elbow reference settles back to 'down' over about this time
 HEADING_BLEND_S = 0.2  # the heading hands over from its own knots to the hand's in this time
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
-TABLE_BLUR_S = 0.01  # blur of profiles read from tables by linear interpolation (kinks)
+TABLE_BLUR_S = 0.01  # blur of profiles read from tables by linear interpolation (their kinks)
 JOINT_BLUR_S = 0.02  # blur of the wrist path and the shoulder's following (see _blur_round_axis)
 RADIUS_BLUR_S = 0.01  # ... but its distance from the axis only 10 ms: its fast fall after release (30 cm in 60 ms) would otherwise pull the release radius in and bend the elbow
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
