@@ -23,6 +23,9 @@ Structure (different from segment_chain's joint chain and perturbed_turn's cylin
        with the hand's height; where the hand is out of reach the shoulder follows it
     -> ELBOW by two-link inverse kinematics; the elbow's direction (a low reference carried
        along the arm) turned by a smooth swivel angle
+    -> smoothing (C2 in practice, < 1e-6 of the energy above 50 Hz): the wrist path blurred round
+       the rotation axis, the arm vector's length and direction blurred apart (_blur_round_axis,
+       _blur_arm_vector), the heading and elbow reference de-kinked
     -> sensor frame: x along the forearm (elbow -> wrist), rolled about it (pronation) at its
        own pace, tilted by part of the wrist's flexion/deviation, then a fixed mounting rotation;
        the sensor 2-4 cm above the wrist on the back of the forearm.
@@ -56,7 +59,8 @@ HEADING_BLEND_S = 0.2  # the heading hands over from its own knots to the hand's
 PROGRESS_BLUR_S = 0.015  # blur of s(t): the Hermite is only C1, the blur makes it C-infinity
 TABLE_BLUR_S = 0.01  # blur of profiles read from tables by linear interpolation (their kinks)
 JOINT_BLUR_S = 0.02  # blur of the wrist path and the shoulder's following (see _blur_round_axis)
-RADIUS_BLUR_S = 0.01  # ... but its distance from the axis only 10 ms: its fast fall after release (30 cm in 60 ms) would otherwise pull the release radius in and bend the elbow
+RADIUS_BLUR_S = 0.01  # ... its distance from the axis only 10 ms: it falls fast after release
+# (30 cm in 60 ms), and a 20 ms blur pulled the release radius in and bent the elbow to 40 deg
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # the unit sits this far above the wrist ...
 SENSOR_HEIGHT_M = (0.018, 0.025)  # ... and this far off the forearm axis, on its back
 MIN_REACH = 0.4  # ... and kept above this share
