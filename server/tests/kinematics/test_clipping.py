@@ -113,16 +113,10 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     assert abs(clean.peak_speed_high_mps + clean.peak_speed_low_mps - 2 * clean.peak_speed_mps) < 1e-9
 
 
-def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so():
-    """A held-out generator's throw where no lever-arm model predicts held-out samples well
-    (moladis-1.6): the fit is made to meet the velocity the closing still implies, so the hand
-    is brought (nearly) to rest without a post-hoc rescale, and the result is flagged with a
-    wide range."""
+def _process_seeing_the_fit(samples):
+    """process_imu, with what the pipeline handed clip_constrained and what it got back."""
     from moladis.kinematics import pipeline, process_imu
-    from moladis.kinematics.clipping import velocity_left_at_closing_still
-    from moladis.kinematics.generator_bench import available_generators, throw_capture
 
-    samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 2, "bmi270", 22.0)
     seen = {}
     original = pipeline.reconstruct_constrained
 
@@ -133,9 +127,22 @@ def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so(
 
     pipeline.reconstruct_constrained = spy
     try:
-        result = process_imu(samples)
+        return process_imu(samples), seen
     finally:
         pipeline.reconstruct_constrained = original
+
+
+def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so():
+    """A held-out generator's throw where no lever-arm model predicts held-out samples well
+    (moladis-1.6): the fit is made to meet the velocity the closing still implies, so the hand
+    is brought (nearly) to rest without a post-hoc rescale, and the result is flagged with a
+    wide range."""
+    from moladis.kinematics import pipeline, process_imu
+    from moladis.kinematics.clipping import velocity_left_at_closing_still
+    from moladis.kinematics.generator_bench import available_generators, throw_capture
+
+    samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 2, "bmi270", 22.0)
+    result, seen = _process_seeing_the_fit(samples)
     (fit,) = seen["report"].stretches
     assert fit.model.endswith("constrained") and fit.heldout_rms_g > 0.6
     stretch = (fit.start, fit.end)
@@ -145,7 +152,7 @@ def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so(
     assert result.peak_speed_reconstructed and "clip_fit_poor" in result.flags
     assert process_imu(samples).peak_speed_mps == result.peak_speed_mps  # deterministic
     # -7.1 % on the current sensor stage (moladis-1.5 there: worse); left alone the clipped samples give -20 %. The truth lies just
-    # above this throw's interval (20 % of the clipped throws are outside theirs, bench/accuracy.md).
+    # above this throw's interval (13 % of the clipped throws are outside theirs, bench/accuracy.md).
     plain = pipeline.process_moladis(samples, reconstruct=False).peak_speed_mps
     error = abs(result.peak_speed_mps / truth.peak_speed_mps - 1)
     assert error < 0.08 and error < 0.4 * abs(plain / truth.peak_speed_mps - 1)
@@ -170,25 +177,13 @@ def test_the_soft_velocity_constraint_is_met_where_the_data_allow_and_moves_the_
 
 
 def test_a_clipped_simulator_throw_ends_at_rest_and_its_interval_holds_the_truth():
-    """The constrained fit brings the hand to rest at the closing still (what the capture with
+    from moladis.kinematics import simulate_throw
     the clip level left there is several m/s) and the peak lands within 2 % of the truth."""
     from moladis.kinematics import pipeline, process_imu, simulate_throw
     from moladis.kinematics.clipping import velocity_left_at_closing_still
 
     samples, truth = simulate_throw(6, "bmi270", 20.0)
-    seen = {}
-    original = pipeline.reconstruct_constrained
-
-    def spy(raw, report, t, gyro, rot, still):
-        out = original(raw, report, t, gyro, rot, still)
-        seen.update(report=report, raw=raw, out=out, t=t, rot=rot, still=still)
-        return out
-
-    pipeline.reconstruct_constrained = spy
-    try:
-        result = process_imu(samples)
-    finally:
-        pipeline.reconstruct_constrained = original
+    result, seen = _process_seeing_the_fit(samples)
     assert truth.clipped_ms > 100
     for fit in seen["report"].stretches:
         stretch = (fit.start, fit.end)
