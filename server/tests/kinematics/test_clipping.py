@@ -177,9 +177,9 @@ def test_the_soft_velocity_constraint_is_met_where_the_data_allow_and_moves_the_
 
 
 def test_a_clipped_simulator_throw_ends_at_rest_and_its_interval_holds_the_truth():
-    from moladis.kinematics import simulate_throw
+    """The constrained fit brings the hand to rest at the closing still (what the capture with
     the clip level left there is several m/s) and the peak lands within 2 % of the truth."""
-    from moladis.kinematics import pipeline, process_imu, simulate_throw
+    from moladis.kinematics import simulate_throw
     from moladis.kinematics.clipping import velocity_left_at_closing_still
 
     samples, truth = simulate_throw(6, "bmi270", 20.0)
