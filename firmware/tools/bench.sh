@@ -63,7 +63,7 @@ PY
     bash "$fw/cross/build.sh" --run 2>&1 | grep -v "^== largest" | grep -v " b \| d " || true
   else
     bash "$fw/cross/build.sh" 2>&1 | grep -v "^== largest" | grep -v " b \| d " || true
-    echo "(qemu-system-arm not installed: no instruction counts)"
+    echo "(qemu-system-arm not installed: no instruction counts; scripts/install-system-packages.sh --bench installs it)"
   fi
   echo '```'
 } | tee "$fw/BENCH.md"

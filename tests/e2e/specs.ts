@@ -53,11 +53,25 @@ export const MIN_PATH_PIXELS = 400;
 const PHONE = { width: 390, height: 844 }; // athletes look at their history on a phone
 
 export async function seed(server: MoladisServer): Promise<World> {
+  return seedWorld(server, (...user) => server.createUser(...user), (email, password) => Api.login(server.base, email, password));
+}
+
+type CreateUser = (email: string, password: string, role: string, name: string) => number;
+
+/** The users, squad and throws every journey starts from; `login` makes the coach's API client
+ * (plain HTTP here, HTTPS with a round's CA in tls-journeys.ts). */
+export async function seedWorld(
+  server: MoladisServer,
+  createUser: CreateUser,
+  login: (email: string, password: string) => Promise<Api>,
+  measurements: Record<string, number> = {},
+  tag = "",
+): Promise<World> {
   const coach = { email: "coach@e2e.test", password: "coach-pass-1" };
-  server.createUser(coach.email, coach.password, "coach", "Coach E2E");
-  const anaUser = server.createUser("ana@e2e.test", "ana-pass-123", "athlete", "Ana Atleta");
-  const benUser = server.createUser("ben@e2e.test", "ben-pass-123", "athlete", "Ben Lanzador");
-  const coachApi = await Api.login(server.base, coach.email, coach.password);
+  createUser(coach.email, coach.password, "coach", "Coach E2E");
+  const anaUser = createUser("ana@e2e.test", "ana-pass-123", "athlete", "Ana Atleta");
+  const benUser = createUser("ben@e2e.test", "ben-pass-123", "athlete", "Ben Lanzador");
+  const coachApi = await login(coach.email, coach.password);
   const squad = await coachApi.post<{ id: number }>("/api/squads", { name: "E2E squad" });
   const ana = await coachApi.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ana Atleta", user_id: anaUser });
   const ben = await coachApi.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ben Lanzador", user_id: benUser });
@@ -76,8 +90,8 @@ export async function seed(server: MoladisServer): Promise<World> {
     anaThrowId: await upload(ana.id, 12),
     anaThrowId2: await upload(ana.id, 13),
     coach,
-    measurements: {},
-    tag: "",
+    measurements,
+    tag,
   };
 }
 

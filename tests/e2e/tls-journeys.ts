@@ -4,17 +4,15 @@
 // and reaches a real host name that a resolver rule maps to 127.0.0.1, so the secure context
 // comes from HTTPS, not from the loopback exception. Each round also checks the service worker,
 // and that the login limiter sees the real client address whatever X-Forwarded-For claims.
-import { randomUUID } from "node:crypto";
 import { spawnSync } from "node:child_process";
 import { mkdtempSync, readFileSync, rmSync } from "node:fs";
 import { hostname, tmpdir } from "node:os";
 import { join } from "node:path";
-import { browserExtras, login, openBrowser, type Session } from "./lib/browser";
-import { base64, devsim } from "./lib/devsim";
+import { browserExtras, login, openBrowser } from "./lib/browser";
 import { expect, expectEqual, results, runTest, waitFor } from "./lib/harness";
-import { freePort, MOLADIS, ROOT, sqliteDatabase, type Api, type MoladisServer } from "./lib/server";
+import { freePort, MOLADIS, ROOT, sqliteDatabase, type MoladisServer } from "./lib/server";
 import { accessLogClients, https, moladisServe, nssHome, startCaddy, TlsApi, type Child } from "./lib/tls";
-import { specs, type World } from "./specs";
+import { seedWorld, specs, withBrowser, type World } from "./specs";
 
 const ATTACKER = "127.0.0.5"; // a second loopback address: another client on the network
 const FORGED = "203.0.113.9"; // what the attacker claims to be (RFC 5737 documentation range)
@@ -37,45 +35,11 @@ function createUser(env: Record<string, string>, email: string, password: string
 }
 
 /** The same users, squad and throws as specs.ts's seed(), through HTTPS. */
-async function seedOverTls(round: Round, measurements: Record<string, number>): Promise<World> {
-  const coach = { email: "coach@e2e.test", password: "coach-pass-1" };
-  createUser(round.env, coach.email, coach.password, "coach", "Coach E2E");
-  const anaUser = createUser(round.env, "ana@e2e.test", "ana-pass-123", "athlete", "Ana Atleta");
-  const benUser = createUser(round.env, "ben@e2e.test", "ben-pass-123", "athlete", "Ben Lanzador");
-  const api = await TlsApi.loginTls(round.base, round.ca, coach.email, coach.password);
-  const squad = await api.post<{ id: number }>("/api/squads", { name: "E2E squad" });
-  const ana = await api.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ana Atleta", user_id: anaUser });
-  const ben = await api.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ben Lanzador", user_id: benUser });
-  const upload = async (athlete_id: number, seed: number) => {
-    const id = randomUUID();
-    await api.post("/api/throws", { id, athlete_id, implement_kg: 2, capture_log_b64: base64(devsim(seed).log) });
-    return id;
-  };
+function seedOverTls(round: Round, measurements: Record<string, number>): Promise<World> {
   // The journey reads `server.base` and `server.logs()` only; the API client verifies with the round's CA.
   const server = { base: round.base, logs: () => round.server.logs() } as unknown as MoladisServer;
-  return {
-    server,
-    coachApi: api as unknown as Api,
-    squadId: squad.id,
-    ana: { id: ana.id, name: "Ana Atleta", email: "ana@e2e.test", password: "ana-pass-123" },
-    ben: { id: ben.id, name: "Ben Lanzador", email: "ben@e2e.test", password: "ben-pass-123" },
-    benThrowId: await upload(ben.id, 11),
-    anaThrowId: await upload(ana.id, 12),
-    anaThrowId2: await upload(ana.id, 13),
-    coach,
-    measurements,
-    tag: round.tag,
-  };
-}
-
-async function withBrowser(name: string, fn: (s: Session) => Promise<void>): Promise<void> {
-  const session = await openBrowser(name);
-  try {
-    await fn(session);
-    expect(session.errors.length === 0, `console or page errors:\n${session.errors.join("\n")}`);
-  } finally {
-    await session.close();
-  }
+  return seedWorld(server, (...user) => createUser(round.env, ...user),
+    (email, password) => TlsApi.loginTls(round.base, round.ca, email, password), measurements, round.tag);
 }
 
 /** Without the NSS database the same page is refused: the trust is what the other tests rely on. */

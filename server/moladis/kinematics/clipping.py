@@ -135,7 +135,7 @@ HELDOUT_BAND_FRACTION = 0.25  # of the stretch's duration, held out on each side
 HELDOUT_BAND_S = (0.03, 0.10)  # ... within these limits
 ACCEPT_RATIO = 1.5  # a candidate predicts "as well" if its held-out RMS <= 1.5 x best + ...
 ACCEPT_FLOOR_G = 0.05  # ... a noise floor (sensor noise x a few)
-FALLBACK_RMS_G = 2.0  # no candidate predicts held-out samples better: not used (smooth_excess)
+FALLBACK_RMS_G = 2.0  # no candidate predicts held-out samples better than this: none applied (left at the level)
 ARM_REACH_M = 2.0  # shoulder-axis offset + arm + hand: a fitted lever arm beyond this is invented
 ARM_DRIFT_M = 0.4  # the arm may bend/extend this much over a stretch, no more
 DRIFT_RIDGE = 1e-3
