@@ -108,6 +108,10 @@ def _boundary_velocities(accel_g, rot, time_s, still, s, e):
     return v_before, v_after, run
 
 
+RATE2 = None  # per-sample multiplier of the basis (|w|^2 normalised), experiments
+COEF_PENALTY = False
+
+
 def _axis_fit(accel_g, mask, rot, time_s, s, e, axis, lo, hi, a, b):
     """Basis, curvature penalty and impulse of one axis's excess; None if it barely clipped."""
     rows = np.flatnonzero(mask[s:e + 1, axis]) + s
@@ -117,6 +121,8 @@ def _axis_fit(accel_g, mask, rot, time_s, s, e, axis, lo, hi, a, b):
     first, last = rows[0] - 1, rows[-1] + 1
     count = int(np.clip(round((t[last] - t[first]) / KNOT_S) + 3, 4, MAX_COEFFICIENTS))
     basis = bspline_basis(t[rows], t[first], t[last], count)
+    if RATE2 is not None:
+        basis = basis * RATE2[rows][:, None]
     sign = np.sign(accel_g[rows, axis])
     # The force on the window lo..hi: measured (or at the level) plus the excess on `rows`.
     window = np.zeros((hi - lo + 1, count))
@@ -126,6 +132,10 @@ def _axis_fit(accel_g, mask, rot, time_s, s, e, axis, lo, hi, a, b):
     d2f0 = f0[2:] - 2.0 * f0[1:-1] + f0[:-2]
     normal = d2.T @ d2
     rhs = -d2.T @ d2f0
+    if RATE2 is not None and COEF_PENALTY:
+        dc = np.diff(np.eye(count), 2, axis=0)
+        normal = dc.T @ dc + 1e-6 * np.eye(count)
+        rhs = np.zeros(count)
     wab = _trapezoid_weights(t, a, b)
     impulse = STANDARD_GRAVITY_MPS2 * np.einsum("k,ki,k,km->im", wab[rows], rot[rows][:, :, axis], sign, basis)
     return SplineFit(axis=axis, rows=rows, sign=sign, basis=basis, normal=normal, impulse=impulse), rhs
@@ -309,3 +319,90 @@ def peak_doubt_mps(clip, rot, time_s, still, velocity, peak_index) -> tuple[floa
             bridge += abs(sum(float(g @ fit.coefficients) for g, fit in zip(grads, st.axes)))
     sd = float(np.sqrt(var))
     return sd + bridge, sd + bridge
+
+
+def reconstruct_spline6(accel_raw_g, clip, time_s, gyro_rps, rot, still):
+    """reconstruct_spline with reconstruct_constrained's signature (eval_method.py)."""
+    return reconstruct_spline(accel_raw_g, clip, time_s, rot, still)
+
+
+def fit_run(accel_g, mask, rot, time_s, still, stretches, run):
+    """Every stretch of one motion run at once: one closing still, one impulse to supply."""
+    n = len(time_s)
+    p, q = run
+    axes, rhs = [], []
+    for s, e in stretches:
+        if s < 1 or e + 1 >= n:
+            continue
+        a, b = s - 1, e + 1
+        margin = int(round(MARGIN_S / float(np.median(np.diff(time_s)))))
+        lo, hi = max(a - margin, 0), min(b + margin, n - 1)
+        for axis in range(3):
+            fit, r = _axis_fit(accel_g, mask, rot, time_s, s, e, axis, lo, hi, a, b)
+            if fit is not None:
+                axes.append(fit)
+                rhs.append(r)
+    if not axes:
+        return None
+    needed = None
+    if q + 1 < n:
+        acc0 = _earth_accel(rot, accel_g)
+        w = _trapezoid_weights(time_s, max(p - 1, 0), q + 1)
+        needed = -(acc0 * w[:, None]).sum(axis=0)
+    free = [np.ones(len(f.normal), dtype=bool) for f in axes]
+    base = [f.normal.copy() for f in axes]
+    pinned = [np.zeros(len(f.rows), dtype=bool) for f in axes]
+    for _ in range(NONNEGATIVE_ROUNDS):
+        weight, residual, coupling = _solve_free(axes, rhs, free, needed)
+        negative = [(f.basis @ f.coefficients) < -1e-6 for f in axes]
+        if not any((n_ & ~p_).any() for n_, p_ in zip(negative, pinned)):
+            break
+        for f, b0, n_, p_ in zip(axes, base, negative, pinned):
+            p_ |= n_
+            rows = f.basis[p_]
+            f.normal = b0 + PIN_WEIGHT * np.trace(b0) / len(b0) * rows.T @ rows
+    for f, fr in zip(axes, free):
+        f.free = fr
+    return SplineStretch(stretches[0][0], stretches[-1][1], axes, weight, residual, coupling)
+
+
+def reconstruct_spline_joint(accel_raw_g, clip, time_s, gyro_rps, rot, still):
+    fixed = accel_raw_g.copy()
+    merged = merged_stretches(clip.mask, time_s)
+    clip.spline = []
+    done = 0
+    for run in runs(~still):
+        inside = [(s, e) for s, e in merged if run[0] <= s and e <= run[1]]
+        if not inside:
+            continue
+        st = fit_run(fixed, clip.mask, rot, time_s, still, inside, run)
+        if st is None:
+            continue
+        done += len(inside)
+        clip.spline.append(st)
+        fixed = apply_stretch(fixed, accel_raw_g, clip.level_g, st)
+        name = "smoothest excess" if st.weight > 0 else "smoothest excess, no closing still"
+        for s, e in inside:
+            clip.stretches.append(StretchFit(start=s, end=e, model=name, heldout_rms_g=0.0))
+    clip.fell_back = any(st.weight == 0 for st in clip.spline) or done < len(merged)
+    return fixed
+
+
+def reconstruct_omega(accel_raw_g, clip, time_s, gyro_rps, rot, still):
+    """The joint fit with the excess = |w|^2 x a smooth lever (experiment)."""
+    global RATE2
+    w2 = np.sum(gyro_rps**2, axis=1)
+    RATE2 = w2 / max(float(np.median(w2[clip.mask.any(axis=1)])), 1e-9)
+    try:
+        return reconstruct_spline_joint(accel_raw_g, clip, time_s, gyro_rps, rot, still)
+    finally:
+        RATE2 = None
+
+
+def reconstruct_omega_coef(accel_raw_g, clip, time_s, gyro_rps, rot, still):
+    global COEF_PENALTY
+    COEF_PENALTY = True
+    try:
+        return reconstruct_omega(accel_raw_g, clip, time_s, gyro_rps, rot, still)
+    finally:
+        COEF_PENALTY = False

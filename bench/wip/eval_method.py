@@ -1,0 +1,64 @@
+"""Any clip reconstruction (module:function, same signature as reconstruct_constrained) on the
+bench's clipped +-16 g throws of each generator: |peak error| median / p90 / max, and per throw.
+
+    PYTHONPATH=server:bench/wip .venv/bin/python bench/wip/eval_method.py clip_bodyvel:reconstruct_bodyvel keyframe_ik
+(method "baseline" = moladis-1.6 as landed)
+"""
+import importlib
+import json
+import sys
+
+import numpy as np
+
+from moladis.kinematics import generator_bench as bench
+from moladis.kinematics import pipeline
+from moladis.kinematics.sensors import split_sensor
+
+
+def run(method, generator, seed, sensor, speed):
+    samples, truth = bench.throw_capture(generator, bench.available_generators()[generator], seed, sensor, speed)
+    seen = {}
+    original = pipeline.reconstruct_constrained
+
+    def wrapped(accel, clip, t, gyro_rps, rot, still):
+        seen["clip"] = clip
+        return (method or original)(accel, clip, t, gyro_rps, rot, still)
+
+    pipeline.reconstruct_constrained = wrapped
+    try:
+        result = pipeline.process_moladis(samples, accel_range_g=split_sensor(sensor)[0].accel_range_g)
+    finally:
+        pipeline.reconstruct_constrained = original
+    return truth, result, seen["clip"]
+
+
+def main():
+    spec, generators = sys.argv[1], sys.argv[2].split(",")
+    method = None
+    if spec != "baseline":
+        mod, fn = spec.split(":")
+        method = getattr(importlib.import_module(mod), fn)
+    seeds = int(sys.argv[3]) if len(sys.argv) > 3 else 24
+    rows = []
+    for generator in generators:
+        errors = []
+        for seed, speed in enumerate(np.linspace(12.0, 26.0, seeds)):
+            for sensor in bench.SIXTEEN_G:
+                truth, result, clip = run(method, generator, seed, sensor, float(speed))
+                if not clip.mask.any():
+                    continue
+                err = 100.0 * (result.peak_speed_mps / truth.peak_speed_mps - 1.0)
+                naxes = int(clip.mask.any(axis=0).sum())
+                errors.append(err)
+                rows.append(dict(g=generator, seed=seed, sensor=sensor, speed=float(speed), err=err, axes=naxes,
+                                 low=result.peak_speed_low_mps, high=result.peak_speed_high_mps,
+                                 truth=truth.peak_speed_mps, peak=result.peak_speed_mps))
+        e = np.abs(errors)
+        print(f"{spec} {generator}: {len(e)} clipped, |err| median {np.median(e):.2f} p90 {np.percentile(e, 90):.2f} "
+              f"max {e.max():.2f} %  signed median {np.median(errors):+.2f}", flush=True)
+    out = f"/tmp/eval_{spec.replace(':', '_')}_{'_'.join(generators)}.json"
+    json.dump(rows, open(out, "w"))
+
+
+if __name__ == "__main__":
+    main()
