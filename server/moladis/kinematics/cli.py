@@ -57,7 +57,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     proc.set_defaults(func=_process)
 
     bench = subparsers.add_parser("bench", help="accuracy and speed benchmarks (write bench/*.md)")
-    bench.add_argument("which", choices=("accuracy", "speed"))
+    bench.add_argument("which", choices=("accuracy", "speed", "identifiability"))
     bench.add_argument("--out", default=None, help="markdown file (default bench/<which>.md)")
     bench.add_argument("--quick", action="store_true", help="fewer throws, for a smoke test")
     bench.set_defaults(func=_bench)
@@ -113,6 +113,8 @@ def _process(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     if args.which == "accuracy":
         from .bench_accuracy import main as run
+    elif args.which == "identifiability":
+        from .bench_identifiability import main as run
     else:
         from .bench_speed import main as run
     return run(out=args.out, quick=args.quick)
