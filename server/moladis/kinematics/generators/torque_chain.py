@@ -82,7 +82,7 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     d["body_height_m"] = rng.uniform(1.75, 1.90) if female else rng.uniform(1.80, 2.05)
     d["body_mass_kg"] = rng.uniform(80.0, 100.0) if female else rng.uniform(90.0, 120.0)
     d["disc_mass_kg"] = 1.0 if female else 2.0
-    d["shoulder_radius_m"] = rng.uniform(0.36, 0.48)  # right shoulder from the left-side axis
+    d["shoulder_radius_m"] = rng.uniform(0.42, 0.56)  # right shoulder from the left-side axis
     d["sensor_proximal_m"] = rng.uniform(*SENSOR_PROXIMAL_M)
     d["sensor_height_m"] = rng.uniform(0.015, 0.025)  # on the back of the forearm
     d["trunk_inertia_coeff"] = rng.uniform(0.008, 0.012)  # I = c m H^2 about the spin axis
@@ -90,11 +90,10 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     d["tilt_turn_frac"] = rng.uniform(0.3, 0.5)  # of the release tilt, through the turn
     d["tilt_sideways_deg"] = rng.uniform(-4.0, 4.0, 3)
     # the turn's drive: mid-turn hand speed, as a share of the release speed
-    d["mid_speed_mps"] = float(min(rng.uniform(8.5, 11.5), 0.68 * release_speed_mps))
+    d["mid_speed_mps"] = float(min(rng.uniform(8.5, 11.5), 0.5 * release_speed_mps))
     d["second_single_drive"] = rng.uniform(0.25, 0.5)  # of the entry drive
     d["delivery_drive_share"] = rng.uniform(0.5, 0.8)  # trunk drive / shoulder adduction
     d["brake_share"] = rng.uniform(0.8, 1.3)  # trunk brake / trunk drive
-    d["follow_brake_share"] = rng.uniform(0.1, 0.25)
     d["windup_deg"] = rng.uniform(80.0, 130.0)
     d["swing_front_deg"] = rng.uniform(20.0, 45.0)
     # the arm's loose plan (deg): horizontal angle (+ ahead), elevation, elbow
@@ -103,7 +102,7 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     d["arm_swing_back"] = [rng.uniform(-50.0, -35.0), rng.uniform(-10.0, 0.0), rng.uniform(5.0, 20.0)]
     d["arm_turn"] = [rng.uniform(-40.0, -20.0), rng.uniform(-8.0, 0.0), rng.uniform(5.0, 15.0)]
     d["arm_release"] = [rng.uniform(-5.0, 10.0), rng.uniform(0.0, 8.0), rng.uniform(0.0, 8.0)]
-    d["arm_follow"] = [rng.uniform(70.0, 100.0), rng.uniform(-25.0, -5.0), rng.uniform(30.0, 60.0)]
+    d["arm_follow"] = [rng.uniform(70.0, 100.0), rng.uniform(-25.0, -5.0), rng.uniform(20.0, 45.0)]
     # the axis across the circle, knee dip, up on the toes at release
     d["travel_m"] = rng.uniform(1.5, 2.1)
     d["travel_speeds"] = [rng.uniform(0.3, 0.6), rng.uniform(0.8, 1.0), 1.0, rng.uniform(0.6, 0.9),
@@ -117,8 +116,9 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     d["sway_m"] = rng.uniform(0.0005, 0.0015)
     d["mount"], info = mounting_rotation(rng, rng.uniform(-40.0, 40.0))
     d.update(info)
-    d["delivery_scale"] = 1.0
-    d["entry_scale"] = 1.0
+    # starting guesses of the two calibrated scales (typical solutions over seeds)
+    d["delivery_scale"] = 0.9 * (release_speed_mps / 25.0) ** 2.2
+    d["entry_scale"] = 1.1 + 0.058 * max(0.0, 20.0 - release_speed_mps)
     d["tilt_release_deg"] = d["release_angle_target_deg"] - 3.0
     return d
 
@@ -190,30 +190,32 @@ class _Simulation:
 
     # -- prescribed profiles (fine grid) --
     def frame(self):
-        """Tilt of the shoulder plane (rad, backwards) and sideways, and the axis' path."""
-        d, tl, t = self.d, self.d["timeline"], self.t
-        beta_rel = math.radians(d["tilt_release_deg"])
-        # nothing before the wind-up turns with the heading: the calibration rotates that part
-        beta = knot_profile(
-            t, [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.single2_end_s, tl.release_s,
-                tl.follow_end_s, tl.rest_s],
-            [0.0, 0.5 * d["tilt_turn_frac"] * beta_rel, d["tilt_turn_frac"] * beta_rel,
-             0.5 * (1 + d["tilt_turn_frac"]) * beta_rel, beta_rel, 0.4 * beta_rel, 0.0])
-        side = knot_profile(t, [tl.windup_s, tl.single1_end_s, tl.release_s, tl.follow_end_s, tl.rest_s],
-                            np.radians([0.0, *d["tilt_sideways_deg"], 0.0]))
-        frame = rot_x(side) @ rot_y(-beta)
-        travel = progress_profile(
-            t, [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s, tl.single2_end_s,
-                tl.release_s, tl.release_s + 0.2], [0.0, *d["travel_speeds"], 0.0], d["travel_m"])
-        x = travel - 0.55 * d["travel_m"]
-        y = knot_profile(t, [tl.windup_s, tl.single1_end_s, tl.release_s, tl.follow_end_s],
-                         [0.0, *d["sideways_m"]])
-        shoulder_z = 0.818 * d["body_height_m"]
-        dip = knot_profile(t, [tl.move_s, tl.windup_s, tl.entry_end_s, tl.single2_end_s,
-                               tl.release_s, tl.follow_end_s, tl.rest_s],
-                           [0.0, 0.5, 1.0, 0.8, -d["rise_release_m"] / d["knee_dip_m"], 0.3, 0.0])
-        z = shoulder_z - d["knee_dip_m"] * dip
-        return frame, np.stack([x, y, z], -1)
+        """Tilt of the shoulder plane (backwards; its shape is drawn, its size at release is
+        calibrated) and sideways, and the axis' path across the circle, on the fine grid."""
+        if getattr(self, "_frame_parts", None) is None:
+            d, tl, t = self.d, self.d["timeline"], self.t
+            frac = d["tilt_turn_frac"]
+            tilt_shape = knot_profile(  # per radian of tilt at release
+                t, [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.single2_end_s, tl.release_s,
+                    tl.release_s + 0.2, tl.follow_end_s, tl.rest_s],
+                [0.0, 0.5 * frac, frac, 0.5 * (1 + frac), 1.0, 0.5, 0.25, 0.0])
+            side = knot_profile(t, [tl.windup_s, tl.single1_end_s, tl.release_s, tl.follow_end_s,
+                                    tl.rest_s], np.radians([0.0, *d["tilt_sideways_deg"], 0.0]))
+            travel = progress_profile(
+                t, [tl.windup_s, tl.entry_end_s, tl.single1_end_s, tl.flight_end_s,
+                    tl.single2_end_s, tl.release_s, tl.release_s + 0.2],
+                [0.0, *d["travel_speeds"], 0.0], d["travel_m"])
+            x = travel - 0.55 * d["travel_m"]
+            y = knot_profile(t, [tl.windup_s, tl.single1_end_s, tl.release_s, tl.follow_end_s],
+                             [0.0, *d["sideways_m"]])
+            dip = knot_profile(t, [tl.move_s, tl.windup_s, tl.entry_end_s, tl.single2_end_s,
+                                   tl.release_s, tl.follow_end_s, tl.rest_s],
+                               [0.0, 0.5, 1.0, 0.8, -d["rise_release_m"] / d["knee_dip_m"], 0.3, 0.0])
+            z = 0.818 * d["body_height_m"] - d["knee_dip_m"] * dip  # shoulder height
+            self._frame_parts = (tilt_shape, rot_x(side), np.stack([x, y, z], -1))
+        tilt_shape, side_rot, origin = self._frame_parts
+        beta = math.radians(self.d["tilt_release_deg"]) * tilt_shape
+        return side_rot @ rot_y(-beta), origin
 
     def schedule(self) -> dict:
         d, tl, t, b = self.d, self.d["timeline"], self.t, self.body
@@ -245,27 +247,30 @@ class _Simulation:
                   tl.release_s + 0.25, tl.follow_end_s, tl.rest_s]
         trunk_hz = knot_profile(t, gain_t, [2.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         trunk_damp = knot_profile(t, gain_t, [0.9, 0.9, 0.0, 0.0, 0.0, 0.6, 1.0, 1.8])
-        arm_hz = knot_profile(t, gain_t, [3.0, 3.0, 1.5, 1.2, 0.8, 1.2, 1.5, 3.0])
+        arm_hz = knot_profile(t, gain_t, [3.0, 3.0, 2.2, 1.8, 0.8, 1.2, 1.5, 3.0])
         # per unit of the joint's inertia (the EOM multiplies by M_jj): 1/s^2 and 1/s
         w_trunk = 2 * np.pi * trunk_hz
         w_arm = 2 * np.pi * arm_hz
         stiff = [w_trunk ** 2] + [w_arm ** 2] * 3
         # the trunk's damping also works unstiffened: it stops the turn in the recovery
-        damp = [2 * 0.8 * w_trunk + 12.0 * trunk_damp] + [2 * 0.9 * w_arm] * 3
+        arm_zeta = knot_profile(t, gain_t, [0.9, 0.9, 0.9, 0.9, 0.9, 2.0, 1.5, 1.0])
+        damp = [2 * 0.8 * w_trunk + 12.0 * trunk_damp] + [2 * arm_zeta * w_arm] * 3
 
         # torque bumps (N m), timed to the phases
         k = d["delivery_scale"]
         drive = self._entry_drive(inert)
+        # the second single support's drive belongs to the delivery's effort: scaled with it
         trunk = drive * (_bump(t, tl.windup_s, tl.single1_end_s)
-                         + d["second_single_drive"] * _bump(t, tl.flight_end_s, tl.single2_end_s + 0.06))
+                         + k * d["second_single_drive"] * _bump(t, tl.flight_end_s, tl.single2_end_s + 0.06))
         sh_amp = k * 60.0 * b.upper_arm_m / 0.35 * (inert[1] / 1.5) * 8.0
         trunk_del = sh_amp * d["delivery_drive_share"] * 2.0
         # the delivery: the legs drive the trunk into the power position, then the blocking left
         # side brakes it while the shoulder adducts: the arm overtakes a slowing trunk
         trunk = trunk + trunk_del * (_bump(t, tl.single2_end_s - 0.1, tl.release_s - 0.08)
-                                     - d["brake_share"] * _bump(t, tl.release_s - 0.15, tl.release_s + 0.25))
-        shoulder = sh_amp * (_bump(t, tl.single2_end_s - 0.02, tl.release_s + 0.02)
-                             - d["follow_brake_share"] * _bump(t, tl.release_s + 0.02, tl.release_s + 0.35))
+                                     - d["brake_share"] * _bump(t, tl.release_s - 0.15, tl.release_s + 0.12))
+        # after release the shoulder muscles brake the arm through their damping (below), not a
+        # torque pulse: a pulse strong enough to matter swings the arm back into its stop
+        shoulder = sh_amp * _bump(t, tl.single2_end_s - 0.02, tl.release_s + 0.02)
         zero = np.zeros_like(t)
         bumps = [trunk, shoulder, zero, zero]
 
@@ -336,7 +341,7 @@ class _Simulation:
         self.prefix, self.prefix_acc = prefix, prefix_acc[:-1]
         steps = int((tl.release_s + 0.14 - self.half_times[0]) / self.step_s) - self.save_node
         # x = (log delivery scale, log entry drive) -> F = (log peak / target, log mid / target)
-        x = np.zeros(2)
+        x = np.log([d["delivery_scale"], d["entry_scale"]])
         jac = np.array([[0.5, 0.3], [0.0, 0.8]])
         max_step = np.array([0.6, 0.4])
         prev = None
