@@ -50,7 +50,7 @@ def at_release(m: Motion) -> int:
 
 
 def test_both_generators_are_registered():
-    assert set(GENERATORS) == {"segment_chain", "perturbed_turn", "keyframe_ik"}
+    assert set(GENERATORS) == {"segment_chain", "perturbed_turn", "keyframe_ik", "torque_chain"}
 
 
 @pytest.mark.parametrize("name,seed,speed", CASES)

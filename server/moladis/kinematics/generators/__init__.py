@@ -9,13 +9,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import keyframe_ik, perturbed_turn, segment_chain
+from . import keyframe_ik, perturbed_turn, segment_chain, torque_chain
 from .base import Motion
 
 GENERATORS: dict[str, Callable[[np.random.Generator, np.ndarray, float], Motion]] = {
     "segment_chain": segment_chain.motion,
     "perturbed_turn": perturbed_turn.motion,
     "keyframe_ik": keyframe_ik.motion,
+    "torque_chain": torque_chain.motion,
 }
 
 __all__ = ["GENERATORS", "Motion"]

@@ -43,11 +43,14 @@ SPEED_TOLERANCE = 0.003
 RELEASE_RAMP_S = 0.12  # the discus' mass fades from the hand over 120 ms (C-infinity; see README)
 ANGLE_BLUR_S = 0.008  # Gaussian blur of the resampled joint angles
 SENSOR_PROXIMAL_M = (0.02, 0.04)  # sensor centre proximal to the wrist
-LIMITS_DEG = {"shoulder_horizontal": (-75.0, 125.0), "shoulder_elevation": (-84.0, 60.0),
+LIMITS_DEG = {"shoulder_horizontal": (-75.0, 140.0), "shoulder_elevation": (-84.0, 60.0),
               "elbow_flexion": (-2.0, 140.0)}  # passive ranges; the springs stiffen past them
-LIMIT_WIDTH_DEG = 10.0  # over which a limit spring reaches its full stiffness
+# over which a limit spring reaches its full stiffness: wide at the shoulder, where the arm
+# arrives fast after release (a 10 deg onset there put 1e-5 of the energy above 50 Hz)
+LIMIT_HZ = {"shoulder_horizontal": 6.0, "shoulder_elevation": 12.0, "elbow_flexion": 12.0}  # stiffness
+LIMIT_WIDTH_DEG = {"shoulder_horizontal": 25.0, "shoulder_elevation": 10.0, "elbow_flexion": 10.0}
 BUMP_AREA = 1.2069  # integral of exp(1 - 1/(1 - x^2)) over [-1, 1]
-MAX_CALIBRATION_RUNS = 14
+MAX_CALIBRATION_RUNS = 10
 
 
 # de Leva (1996), Table 4 (as recalled, not re-checked): mass % of body mass, COM % of the
@@ -93,7 +96,7 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     d["mid_speed_mps"] = float(min(rng.uniform(8.5, 11.5), 0.5 * release_speed_mps))
     d["second_single_drive"] = rng.uniform(0.25, 0.5)  # of the entry drive
     d["delivery_drive_share"] = rng.uniform(0.5, 0.8)  # trunk drive / shoulder adduction
-    d["brake_share"] = rng.uniform(0.8, 1.3)  # trunk brake / trunk drive
+    d["brake_share"] = rng.uniform(1.2, 1.7)  # trunk brake / trunk drive
     d["windup_deg"] = rng.uniform(80.0, 130.0)
     d["swing_front_deg"] = rng.uniform(20.0, 45.0)
     # the arm's loose plan (deg): horizontal angle (+ ahead), elevation, elbow
@@ -246,15 +249,23 @@ class _Simulation:
         gain_t = [tl.move_s, tl.windup_s, tl.windup_s + 0.1, tl.single2_end_s, tl.release_s,
                   tl.release_s + 0.25, tl.follow_end_s, tl.rest_s]
         trunk_hz = knot_profile(t, gain_t, [2.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        trunk_damp = knot_profile(t, gain_t, [0.9, 0.9, 0.0, 0.0, 0.0, 0.6, 1.0, 1.8])
+        trunk_damp = knot_profile(t, gain_t, [0.9, 0.9, 0.0, 0.0, 0.0, 0.25, 0.8, 1.8])
         arm_hz = knot_profile(t, gain_t, [3.0, 3.0, 2.2, 1.8, 0.8, 1.2, 1.5, 3.0])
         # per unit of the joint's inertia (the EOM multiplies by M_jj): 1/s^2 and 1/s
+        # the elbow is held firmer after release: the braked arm would otherwise whip the
+        # forearm round it (a second, unwanted whip: > 2000 dps at 25 m/s)
+        elbow_hz = knot_profile(t, gain_t, [3.0, 3.0, 2.2, 1.8, 1.2, 3.0, 3.0, 3.0])
         w_trunk = 2 * np.pi * trunk_hz
         w_arm = 2 * np.pi * arm_hz
-        stiff = [w_trunk ** 2] + [w_arm ** 2] * 3
+        w_elbow = 2 * np.pi * elbow_hz
+        stiff = [w_trunk ** 2, w_arm ** 2, w_arm ** 2, w_elbow ** 2]
         # the trunk's damping also works unstiffened: it stops the turn in the recovery
-        arm_zeta = knot_profile(t, gain_t, [0.9, 0.9, 0.9, 0.9, 0.9, 2.0, 1.5, 1.0])
-        damp = [2 * 0.8 * w_trunk + 12.0 * trunk_damp] + [2 * arm_zeta * w_arm] * 3
+        # the arm's muscles brake it as soon as the discus is gone (damping ratio up within 80 ms)
+        brake_t = [tl.move_s, tl.release_s, tl.release_s + 0.08, tl.follow_end_s, tl.rest_s]
+        arm_zeta = knot_profile(t, brake_t, [0.9, 0.9, 3.0, 2.0, 1.0])
+        elbow_zeta = knot_profile(t, brake_t, [0.9, 1.2, 4.0, 2.0, 1.0])
+        damp = [2 * 0.8 * w_trunk + 12.0 * trunk_damp, 2 * arm_zeta * w_arm, 2 * arm_zeta * w_arm,
+                2 * elbow_zeta * w_elbow]
 
         # torque bumps (N m), timed to the phases
         k = d["delivery_scale"]
@@ -266,8 +277,8 @@ class _Simulation:
         trunk_del = sh_amp * d["delivery_drive_share"] * 2.0
         # the delivery: the legs drive the trunk into the power position, then the blocking left
         # side brakes it while the shoulder adducts: the arm overtakes a slowing trunk
-        trunk = trunk + trunk_del * (_bump(t, tl.single2_end_s - 0.1, tl.release_s - 0.08)
-                                     - d["brake_share"] * _bump(t, tl.release_s - 0.15, tl.release_s + 0.12))
+        trunk = trunk + trunk_del * (_bump(t, tl.single2_end_s - 0.12, tl.release_s - 0.1)
+                                     - d["brake_share"] * _bump(t, tl.release_s - 0.15, tl.release_s + 0.08))
         # after release the shoulder muscles brake the arm through their damping (below), not a
         # torque pulse: a pulse strong enough to matter swings the arm back into its stop
         shoulder = sh_amp * _bump(t, tl.single2_end_s - 0.02, tl.release_s + 0.02)
@@ -310,9 +321,9 @@ class _Simulation:
         """Passive ranges (rad) per arm joint: (low, high, width, stiffness, damping)."""
         inert = self._joint_inertias()
         out = [None]
-        for j, (lo, hi) in zip((1, 2, 3), LIMITS_DEG.values()):
-            w_lim = 2 * np.pi * 12.0
-            out.append((math.radians(lo), math.radians(hi), math.radians(LIMIT_WIDTH_DEG),
+        for name, (lo, hi) in LIMITS_DEG.items():
+            w_lim = 2 * np.pi * LIMIT_HZ[name]
+            out.append((math.radians(lo), math.radians(hi), math.radians(LIMIT_WIDTH_DEG[name]),
                         w_lim ** 2, 2 * 0.5 * w_lim))  # per unit of inertia, as the muscles
         return out
 
@@ -364,7 +375,7 @@ class _Simulation:
             except np.linalg.LinAlgError:
                 step = -f / np.diag(jac)
             prev = (x.copy(), f)
-            x = x + np.clip(step, -max_step, max_step)
+            x = np.clip(x + np.clip(step, -max_step, max_step), np.log([0.03, 0.5]), np.log([3.0, 2.0]))
 
     def _run_from_save(self, steps: int):
         chain = self._chain()
@@ -372,7 +383,7 @@ class _Simulation:
         st, ac = integrate(chain, self.prefix[-1], 2 * self.save_node, steps, self._release_watch(), self._along())
         self.chain, self.states, self.accels = chain, self.prefix[:-1] + st, self.prefix_acc + ac
 
-    def _align(self, q: np.ndarray, sl: slice):
+    def _align(self, q: np.ndarray, sl: slice, search_from: int = 0):
         """Heading and release tilt: the frame's kinematics, fitted to the integrated chain.
 
         The heading turns the chain (about the vertical) so the release velocity is along +x;
@@ -386,8 +397,8 @@ class _Simulation:
             pos, rot = sensor_track(self, q, sl)
             v = np.gradient(pos, self.dt, axis=0)
             speed = np.linalg.norm(v, axis=1)
-            edge = 3 * NODE_STRIDE
-            i = edge + int(np.argmax(speed[edge:-edge]))
+            lo = max(search_from, 3 * NODE_STRIDE)
+            i = lo + int(np.argmax(speed[lo:-3 * NODE_STRIDE]))
             azimuth = math.atan2(v[i, 1], v[i, 0])
             angle = math.degrees(math.atan2(v[i, 2], math.hypot(v[i, 0], v[i, 1])))
             err = d["release_angle_target_deg"] - angle
@@ -400,12 +411,14 @@ class _Simulation:
         return pos, rot, i, speed
 
     def _measure_window(self):
-        """Peak sensor speed and the speed at mid-turn, over the re-integrated window."""
+        """Peak sensor speed in the delivery, and the mean speed over mid-turn (+-0.1 s)."""
         q, sl = self._q_window(self.save_node)
-        _, _, i, speed = self._align(q, sl)
         tl = self.d["timeline"]
-        i_mid = int(0.5 * (tl.windup_s + tl.release_s) / self.dt) - sl.start
-        return float(speed[i]), float(speed[i_mid])
+        delivery_from = int((tl.single2_end_s - 0.15) / self.dt) - sl.start
+        _, _, i, speed = self._align(q, sl, delivery_from)
+        mid = int(0.5 * (tl.windup_s + tl.release_s) / self.dt) - sl.start
+        half = int(0.1 / self.dt)
+        return float(speed[i]), float(speed[mid - half: mid + half].mean())
 
     def _q_window(self, first_node: int):
         states = np.array(self.states)
@@ -439,7 +452,8 @@ class _Simulation:
         q = q + blend[:, None] * (q_nodes[-1] - q)
         q = _blur_columns(self.t, q)
         self.q_full = q
-        position, rotation, i_rel, _ = self._align(q, slice(0, n))
+        delivery_from = int((self.d["timeline"].single2_end_s - 0.15) / self.dt)
+        position, rotation, i_rel, _ = self._align(q, slice(0, n), delivery_from)
         self.release_index_fine = i_rel
         return position, rotation, float(self.t[i_rel])
 
@@ -449,6 +463,8 @@ class _Simulation:
         i = self.release_index_fine
         turn = (t > tl.windup_s) & (t < release_s)
         q = self.q_full
+        rates = np.gradient(q, self.dt, axis=0)
+        turn_idx = np.flatnonzero(turn)
         out = {k: float(v_) for k, v_ in d.items() if np.isscalar(v_) and not k.startswith("_")}
         b = self.body
         out.update(
@@ -456,8 +472,12 @@ class _Simulation:
             release_angle_deg=float(math.degrees(math.atan2(v[i, 2], math.hypot(v[i, 0], v[i, 1])))),
             release_height_m=float(position[i, 2]),
             low_point_height_m=float(position[turn, 2].min()),
-            trunk_turn_deg=float(math.degrees(q[i, 0] - q[int(tl.windup_s / self.dt), 0])),
-            trunk_rate_release_dps=float(math.degrees(np.gradient(q[:, 0], self.dt)[i])),
+            # from the most wound-up instant (the plan's wind-up time, give or take the lag)
+            trunk_turn_deg=float(math.degrees(q[i, 0] - q[(t > tl.windup_s - 0.4) & (t < release_s), 0].min())),
+            trunk_rate_release_dps=float(math.degrees(rates[i, 0])),
+            trunk_rate_peak_dps=float(math.degrees(rates[turn_idx, 0].max())),
+            trunk_rate_peak_s=float(t[turn_idx][int(np.argmax(rates[turn_idx, 0]))]),
+            shoulder_horizontal_rate_release_dps=float(math.degrees(rates[i, 1])),
             upper_arm_m=b.upper_arm_m, forearm_m=b.forearm_m,
             trunk_inertia_kgm2=b.trunk_inertia_kgm2,
             entry_drive_peak_nm=float(self._entry_drive(self._joint_inertias())),
@@ -465,5 +485,4 @@ class _Simulation:
         for j, name in enumerate(("shoulder_horizontal", "shoulder_elevation", "elbow_flexion")):
             out[f"{name}_min_deg"] = float(np.degrees(q[:, j + 1].min()))
             out[f"{name}_max_deg"] = float(np.degrees(q[:, j + 1].max()))
-        out.pop("female_flag", None)
         return out
