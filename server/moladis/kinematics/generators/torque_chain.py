@@ -1,17 +1,21 @@
 """torque_chain: a discus throw that comes out of integrating the equations of motion.
 
-A torque-driven chain (trunk turning about a tilted, travelling spin axis; shoulder horizontal
-angle and elevation; elbow flexion) is integrated with fixed-step RK4 (torque_chain_dynamics).
-Nothing about the arm's angles is prescribed in the turn or the delivery: the joint torques are
-smooth bumps timed to the phases of the throw plus weak muscle stiffness round a loose plan, and
-passive joint limits are smooth stiff springs. The whip is the chain's own: the trunk is driven
-in the entry and the second single support, braked in the delivery (the blocking left side)
-while the shoulder adducts, and the arm overtakes it. Only the swings before the turn and the
-recovery after it follow a plan closely (stiffer muscles), and the forearm's roll is kinematic.
+A torque-driven chain (trunk turning about the spin axis; shoulder horizontal angle and
+elevation; elbow flexion; the discus at the hand) is integrated with fixed-step RK4
+(torque_chain_dynamics). Nothing about the arm's angles is prescribed in the turn or the
+delivery: the joint torques are smooth bumps timed to the phases of the throw plus weak muscle
+stiffness round a loose plan, gravity is held by the muscles, and passive joint limits are
+smooth stiff springs. The whip is the chain's own: the trunk is driven in the entry and the
+second single support, braked in the delivery (the blocking left side) while the shoulder
+adducts, and the arm overtakes it. The swings before the turn and the recovery after it follow
+their plan more closely (stiffer muscles); the forearm's roll is kinematic.
 
-Calibrated: a scale on the delivery torques until the peak sensor speed is within 0.3 % of the
-target, the shoulder plane's tilt at release until the release angle is on its drawn target, and
-the initial heading until the release velocity points along +x.
+The chain's base (the spin axis) travels across the circle and tilts backwards (the shoulder
+plane: lean plus shoulder-axis tilt) kinematically: that motion is not fed back into the
+chain's equations, so the dynamics do not depend on the heading, and the heading and the
+tilt at release are fitted afterwards without re-integrating (release along +x, the drawn
+release angle). Calibrated by re-integration: the delivery torques' scale (peak sensor speed
+within 0.3 % of the target) and the entry drive's (the mid-turn speed).
 """
 
 from __future__ import annotations
@@ -93,7 +97,8 @@ def _draw(rng: np.random.Generator, time_s: np.ndarray, release_speed_mps: float
     d["tilt_turn_frac"] = rng.uniform(0.3, 0.5)  # of the release tilt, through the turn
     d["tilt_sideways_deg"] = rng.uniform(-4.0, 4.0, 3)
     # the turn's drive: mid-turn hand speed, as a share of the release speed
-    d["mid_speed_mps"] = float(min(rng.uniform(8.5, 11.5), 0.5 * release_speed_mps))
+    share = 0.5 - 0.03 * max(0.0, 14.0 - release_speed_mps)  # slow throws: a weaker entry still
+    d["mid_speed_mps"] = float(min(rng.uniform(8.5, 11.5), share * release_speed_mps))
     d["second_single_drive"] = rng.uniform(0.25, 0.5)  # of the entry drive
     d["delivery_drive_share"] = rng.uniform(0.5, 0.8)  # trunk drive / shoulder adduction
     d["brake_share"] = rng.uniform(1.2, 1.7)  # trunk brake / trunk drive
@@ -188,7 +193,6 @@ class _Simulation:
         self.half_times = time_s[self.i_start::NODE_STRIDE // 2][: 2 * self.steps + 1]
         self.step_s = NODE_STRIDE * self.dt
         self.limits = self._limits()
-        self.nodes = None
         self.debug = False
 
     # -- prescribed profiles (fine grid) --
@@ -375,7 +379,7 @@ class _Simulation:
             except np.linalg.LinAlgError:
                 step = -f / np.diag(jac)
             prev = (x.copy(), f)
-            x = np.clip(x + np.clip(step, -max_step, max_step), np.log([0.03, 0.5]), np.log([3.0, 2.0]))
+            x = np.clip(x + np.clip(step, -max_step, max_step), np.log([0.03, 0.5]), np.log([3.0, 3.0]))
 
     def _run_from_save(self, steps: int):
         chain = self._chain()
@@ -411,14 +415,19 @@ class _Simulation:
         return pos, rot, i, speed
 
     def _measure_window(self):
-        """Peak sensor speed in the delivery, and the mean speed over mid-turn (+-0.1 s)."""
+        """Peak sensor speed in the delivery, and the mean speed over mid-turn (+-0.1 s)
+        relative to the travelling axis: the world speed there depends on the fitted heading
+        (the travel adds or subtracts ~1.5 m/s), which jumps where two speed peaks compete."""
         q, sl = self._q_window(self.save_node)
         tl = self.d["timeline"]
         delivery_from = int((tl.single2_end_s - 0.15) / self.dt) - sl.start
-        _, _, i, speed = self._align(q, sl, delivery_from)
         mid = int(0.5 * (tl.windup_s + tl.release_s) / self.dt) - sl.start
         half = int(0.1 / self.dt)
-        return float(speed[i]), float(speed[mid - half: mid + half].mean())
+        lo, hi = mid - half - 1, mid + half + 1
+        pos_axis, _ = sensor_track(self, q[lo:hi], slice(sl.start + lo, sl.start + hi), axis_frame=True)
+        mid_speed = float(np.linalg.norm(np.diff(pos_axis, axis=0), axis=1).mean() / self.dt)
+        _, _, i, speed = self._align(q, sl, delivery_from)
+        return float(speed[i]), mid_speed
 
     def _q_window(self, first_node: int):
         states = np.array(self.states)

@@ -6,10 +6,11 @@ Four generalised coordinates q = (phi, th1, th2, th3), all in radians:
        the chest; - = lagging behind, horizontal abduction),
   th2  shoulder elevation out of the shoulder plane (0 = shoulder height, - = arm lowered),
   th3  elbow flexion in the upper arm's own plane (+ = hand ahead; 0 = straight).
-Frame A is the shoulder plane: origin on the spin axis at shoulder height, z_A the spin axis. A
-moves (prescribed: the axis travels across the circle, dips, tilts backwards) and rotates with
-Omega about a horizontal axis; both enter here exactly, as a frame acceleration folded into an
-effective gravity and as the Omega / dOmega/dt terms of the absolute accelerations.
+Frame A is the shoulder plane: origin on the spin axis at shoulder height, z_A the spin axis.
+The equations allow A to move (a frame acceleration folded into an effective gravity, and the
+Omega / dOmega/dt terms of the absolute accelerations), but torque_chain passes a fixed A (its
+travel and tilt are kinematic, see torque_chain.py), so those terms are zero there and only the
+fixed-frame equations are tested (energy conservation, in the tests).
 
 Bodies: the trunk (its inertia about the spin axis only: a symmetric top on that axis, so the tilt
 adds nothing to its equation), the upper arm, and the forearm + hand + discus as one body whose

@@ -40,8 +40,9 @@ def forearm_roll_rad(sim) -> np.ndarray:
     return sim.roll_fine
 
 
-def sensor_track(sim, q: np.ndarray, sl: slice):
-    """World position and sensor-to-world rotation for joint angles q on fine samples sl."""
+def sensor_track(sim, q: np.ndarray, sl: slice, axis_frame: bool = False):
+    """World position and sensor-to-world rotation for joint angles q on fine samples sl (or,
+    with axis_frame, relative to the travelling, tilting spin axis: the chain's own frame)."""
     b, d = sim.body, sim.d
     phi, t1, t2, t3 = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
     psi = phi - 0.5 * np.pi + t1
@@ -59,10 +60,12 @@ def sensor_track(sim, q: np.ndarray, sl: slice):
     shoulder = b.shoulder_radius_m * np.stack([np.sin(phi), -np.cos(phi), zero], -1)
     along = b.forearm_m - d["sensor_proximal_m"]
     p_a = shoulder + b.upper_arm_m * u + along * f + d["sensor_height_m"] * back
+    forearm = np.stack([f, g_r, back], -1)  # columns: x along the forearm (elbow -> wrist)
+    if axis_frame:
+        return p_a, forearm @ d["mount"]
     # the chain's own frame turned by the heading that sends the release along +x, then tilted
     heading = rot_z(np.array(-sim.align_rad))
     frame = sim.frame_fine[sl] @ heading
     position = sim.origin_fine[sl] + np.einsum("nij,nj->ni", frame, p_a) + d["sway_m"] * d["sway"][sl]
-    forearm = np.stack([f, g_r, back], -1)  # columns: x along the forearm (elbow -> wrist)
     rotation = frame @ forearm @ d["mount"]
     return position, rotation
