@@ -42,7 +42,7 @@ from .base import (
 from .torque_chain_dynamics import Body, Chain, integrate
 from .torque_chain_output import quintic_resample, sensor_track
 
-NODE_STRIDE = 12  # fine-grid samples per RK4 step (3.15 ms on the 3808 Hz grid)
+NODE_STRIDE = 16  # fine-grid samples per RK4 step (4.2 ms on the 3808 Hz grid)
 SPEED_TOLERANCE = 0.003
 RELEASE_RAMP_S = 0.12  # the discus' mass fades from the hand over 120 ms (C-infinity; see README)
 ANGLE_BLUR_S = 0.008  # Gaussian blur of the resampled joint angles
