@@ -36,7 +36,6 @@ from .base import (
     progress_profile,
     rot_x,
     rot_y,
-    rot_z,
     smooth_window,
 )
 from .torque_chain_dynamics import Body, Chain, integrate
@@ -50,7 +49,8 @@ SENSOR_PROXIMAL_M = (0.02, 0.04)  # sensor centre proximal to the wrist
 LIMITS_DEG = {"shoulder_horizontal": (-75.0, 140.0), "shoulder_elevation": (-84.0, 60.0),
               "elbow_flexion": (-2.0, 140.0)}  # passive ranges; the springs stiffen past them
 # over which a limit spring reaches its full stiffness: wide at the shoulder, where the arm
-# arrives fast after release (a 10 deg onset there put 1e-5 of the energy above 50 Hz)
+# arrives fast after release (with a 10 deg onset, seed 8 at 25 m/s had 4e-6..6e-6 of the
+# energy above 50 Hz)
 LIMIT_HZ = {"shoulder_horizontal": 6.0, "shoulder_elevation": 12.0, "elbow_flexion": 12.0}  # stiffness
 LIMIT_WIDTH_DEG = {"shoulder_horizontal": 25.0, "shoulder_elevation": 10.0, "elbow_flexion": 10.0}
 BUMP_AREA = 1.2069  # integral of exp(1 - 1/(1 - x^2)) over [-1, 1]
@@ -193,7 +193,6 @@ class _Simulation:
         self.half_times = time_s[self.i_start::NODE_STRIDE // 2][: 2 * self.steps + 1]
         self.step_s = NODE_STRIDE * self.dt
         self.limits = self._limits()
-        self.debug = False
 
     # -- prescribed profiles (fine grid) --
     def frame(self):
@@ -366,8 +365,6 @@ class _Simulation:
             peak, mid = self._measure_window()
             d["calibration_iterations"] = float(it + 1)
             f = np.array([math.log(peak / target_mps), math.log(mid / d["mid_speed_mps"])])
-            if self.debug:
-                print(it, np.round(x, 3), np.round(f, 4), round(peak, 2), round(mid, 1))
             if abs(f[0]) < SPEED_TOLERANCE and abs(f[1]) < 0.1:
                 break
             if prev is not None:
@@ -432,7 +429,7 @@ class _Simulation:
     def _q_window(self, first_node: int):
         states = np.array(self.states)
         accels = np.array(self.accels)
-        q, _ = quintic_resample(states[first_node:], accels[first_node:], self.step_s, NODE_STRIDE)
+        q = quintic_resample(states[first_node:], accels[first_node:], self.step_s, NODE_STRIDE)
         q = _blur_columns(self.t[: len(q)], q)
         lo = self.i_start + first_node * NODE_STRIDE
         return q, slice(lo, lo + len(q))
@@ -446,7 +443,7 @@ class _Simulation:
         self.accels = self.accels[:node0] + ac
         states = np.array(self.states)
         accels = np.array(self.accels)
-        q_nodes, _ = quintic_resample(states, accels, self.step_s, NODE_STRIDE)
+        q_nodes = quintic_resample(states, accels, self.step_s, NODE_STRIDE)
         n = len(self.t)
         q = np.empty((n, 4))
         lo = self.i_start

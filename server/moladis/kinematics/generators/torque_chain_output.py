@@ -12,7 +12,7 @@ from .base import knot_profile, rot_z
 
 
 def quintic_resample(states: np.ndarray, accels: np.ndarray, step_s: float, stride: int):
-    """q and dq/dt on the fine grid from node states (q, qd) and accelerations: C2 quintic Hermite."""
+    """q on the fine grid from node states (q, qd) and accelerations: C2 quintic Hermite."""
     p0, p1 = states[:-1, :4], states[1:, :4]
     v0, v1 = states[:-1, 4:] * step_s, states[1:, 4:] * step_s
     a0, a1 = accels[:-1] * step_s ** 2, accels[1:] * step_s ** 2
@@ -27,7 +27,7 @@ def quintic_resample(states: np.ndarray, accels: np.ndarray, step_s: float, stri
     q = (h0 * p0[:, None] + h1 * v0[:, None] + h2 * a0[:, None] + h3 * a1[:, None]
          + h4 * v1[:, None] + h5 * p1[:, None])
     q = np.concatenate([q.reshape(-1, 4), states[-1:, :4]])
-    return q, None
+    return q
 
 
 def forearm_roll_rad(sim) -> np.ndarray:
