@@ -463,6 +463,11 @@ class _Simulation:
         self.release_index_fine = i_rel
         return position, rotation, float(self.t[i_rel])
 
+    def _radius_at(self, i: int) -> float:
+        """The sensor's distance from the spin axis (in the chain's own frame) at sample i."""
+        p_axis, _ = sensor_track(self, self.q_full[i:i + 1], slice(i, i + 1), axis_frame=True)
+        return float(np.hypot(p_axis[0, 0], p_axis[0, 1]))
+
     def params(self, position: np.ndarray, release_s: float) -> dict[str, float]:
         d, tl, t = self.d, self.d["timeline"], self.t
         v = np.gradient(position, self.dt, axis=0)
@@ -484,6 +489,8 @@ class _Simulation:
             trunk_rate_peak_dps=float(math.degrees(rates[turn_idx, 0].max())),
             trunk_rate_peak_s=float(t[turn_idx][int(np.argmax(rates[turn_idx, 0]))]),
             shoulder_horizontal_rate_release_dps=float(math.degrees(rates[i, 1])),
+            radius_release_m=self._radius_at(i),
+            windup_reached_deg=float(-math.degrees(q[(t > tl.move_s) & (t < tl.windup_s + 0.4), 0].min())),
             upper_arm_m=b.upper_arm_m, forearm_m=b.forearm_m,
             trunk_inertia_kgm2=b.trunk_inertia_kgm2,
             entry_drive_peak_nm=float(self._entry_drive(self._joint_inertias())),
