@@ -21,7 +21,7 @@ def run(method, generator, seed, sensor, speed):
     original = pipeline.reconstruct_constrained
 
     def wrapped(accel, clip, t, gyro_rps, rot, still):
-        seen["clip"] = clip
+        seen.update(clip=clip, t=t, rot=rot, still=still)
         return (method or original)(accel, clip, t, gyro_rps, rot, still)
 
     pipeline.reconstruct_constrained = wrapped
@@ -29,7 +29,11 @@ def run(method, generator, seed, sensor, speed):
         result = pipeline.process_moladis(samples, accel_range_g=split_sensor(sensor)[0].accel_range_g)
     finally:
         pipeline.reconstruct_constrained = original
-    return truth, result, seen["clip"]
+    if getattr(seen["clip"], "spline", None):
+        import clip_spline
+        seen["doubt"] = clip_spline.peak_doubt_mps(seen["clip"], seen["rot"], seen["t"], seen["still"],
+                                                   result.velocity_mps, result.peak_index)
+    return truth, result, seen["clip"], seen.get("doubt")
 
 
 def main():
@@ -44,7 +48,7 @@ def main():
         errors = []
         for seed, speed in enumerate(np.linspace(12.0, 26.0, seeds)):
             for sensor in bench.SIXTEEN_G:
-                truth, result, clip = run(method, generator, seed, sensor, float(speed))
+                truth, result, clip, doubt = run(method, generator, seed, sensor, float(speed))
                 if not clip.mask.any():
                     continue
                 err = 100.0 * (result.peak_speed_mps / truth.peak_speed_mps - 1.0)
@@ -52,7 +56,8 @@ def main():
                 errors.append(err)
                 rows.append(dict(g=generator, seed=seed, sensor=sensor, speed=float(speed), err=err, axes=naxes,
                                  low=result.peak_speed_low_mps, high=result.peak_speed_high_mps,
-                                 truth=truth.peak_speed_mps, peak=result.peak_speed_mps))
+                                 truth=truth.peak_speed_mps, peak=result.peak_speed_mps,
+                                 sd=None if doubt is None else doubt[0]))
         e = np.abs(errors)
         print(f"{spec} {generator}: {len(e)} clipped, |err| median {np.median(e):.2f} p90 {np.percentile(e, 90):.2f} "
               f"max {e.max():.2f} %  signed median {np.median(errors):+.2f}", flush=True)

@@ -10,6 +10,7 @@ from . import quaternion as quat
 from . import highg as highg_addon
 from .clipping import POOR_FIT_RMS_G, ClipReport, detect_clipping, reconstruct_clipped
 from .clip_constrained import reconstruct_constrained
+from .clip_smooth import reconstruct_smooth
 from .interval import NOISE_Z, noise_half_width_mps, peak_interval
 from .integration import integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
@@ -182,6 +183,18 @@ def process_moladis(
     if fused is not None:
         noise = highg_addon.noise_half_width_mps(fused, ~still, period_s, NOISE_Z, STANDARD_GRAVITY_MPS2)
     low, high = peak_interval(peak, accel_fixed, accel, clip, rot, t, still, velocity, noise)
+    if reconstruct and clipped_any.any():
+        # moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
+        # lever-arm alternatives widened to include it (the two priors' disagreement is doubt).
+        smooth, refitted = reconstruct_smooth(accel_fixed, accel, clip, t, gyro_rps, rot, still)
+        if refitted:
+            accel_fixed = smooth
+            accel_earth = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_fixed) - [0.0, 0.0, 1.0])
+            velocity = zupt_velocity(accel_earth, t, still)
+            position = integrate_position(velocity, t)
+            speed = np.linalg.norm(velocity, axis=1)
+            k, peak, peak_t, height, angle = release_metrics(t, position, velocity, speed)
+            low, high = min(low, peak), max(high, peak)
     if fused is not None:
         down, up = highg_addon.scale_doubt_mps(fused, peak, rot, t, still, velocity)
         low, high = low - down, high + up
