@@ -20,17 +20,21 @@ from .sensors import SENSOR_PAIRS, split_sensor
 SIXTEEN_G = ("lsm9ds1_16g", "bmi270")
 UNCLIPPED = ("highg",)
 TUNED_ON = ("simulator",)
-# Held-out generators whose throws were looked at while moladis-1.6 was designed (its constants
-# were still chosen on the simulator); any other generator arrived after it and was never seen.
-SEEN_DURING_DESIGN = ("segment_chain", "perturbed_turn")
+# Blind generators whose throws were looked at while moladis-1.6/1.7 were designed (1.7's step 7d
+# was chosen among six priors on these three). torque_chain arrived after every candidate was
+# built and its constants fixed, but its results decided between the last two (|w|^2-scaled or
+# plain smooth excess: 6.8 % and 9.3 % max), so it is not pristine either.
+SEEN_DURING_DESIGN = ("segment_chain", "perturbed_turn", "keyframe_ik")
 
 
 def role_of(generator: str) -> str:
     if generator in TUNED_ON:
         return "tuned on"
     if generator in SEEN_DURING_DESIGN:
-        return "held out (seen during the design of moladis-1.6)"
-    return "held out (written after moladis-1.6, never seen during its design)"
+        return "blind, but seen during the design of moladis-1.7"
+    if generator == "torque_chain":
+        return "blind, arrived after 1.7's candidates were built (it picked between the last two)"
+    return "blind, never seen during the design"
 SEED_BASE = 200  # generator throws use their own seeds; the simulator keeps 0..count-1
 TARGETS = dict(speed_med=2.0, speed_p90=5.0, speed_max=8.0, rmse_med=0.25, unclipped_med=0.5,
                coverage=0.80, width_med=6.0)
@@ -114,7 +118,8 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
         "",
         "Every generator's motion goes through the same sensor stage (`sensor_stage.py`) and then "
         "`process_imu`. `simulator` is the one the pipeline's constants were chosen on; every other "
-        "generator is **held out** (written blind to the pipeline; looked at only as a check). "
+        "generator was written **blind** to the pipeline by a helper from a physics brief; the role "
+        "column says which of them the choice of moladis-1.7's step 7d looked at. "
         "\"left alone\" is the same pipeline with the clipped samples not reconstructed (the "
         "reconstruction must not be worse in median). Coverage and width are over the clipped "
         "throws: how often the true peak lies in [peak_speed_low_mps, peak_speed_high_mps], and the "
@@ -122,7 +127,7 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
         "",
         f"| generator | role | sensors | throws | clipped (median ms) | speed med % (<= {t['speed_med']:g}) | "
         f"p90 % (<= {t['speed_p90']:g}) | max % (<= {t['speed_max']:g}) | bias % | RMSE med m (<= {t['rmse_med']:g}) | "
-        f"left alone med % | coverage (>= {t['coverage']:.0%}) | width med % (<= {t['width_med']:g}) | verdict |",
+        f"left alone med % | coverage (>= {t['coverage']:.0%}) | width med % (<= {t['width_med']:g}) | accuracy verdict (the interval is judged pooled, below) |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     pooled = []
