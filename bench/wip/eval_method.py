@@ -25,15 +25,25 @@ def run(method, generator, seed, sensor, speed):
         return (method or original)(accel, clip, t, gyro_rps, rot, still)
 
     pipeline.reconstruct_constrained = wrapped
+    smooth = pipeline.reconstruct_smooth
+    if V16:  # moladis-1.6 as it was: no step 7d
+        pipeline.reconstruct_smooth = lambda fixed, *a: (fixed, 0)
     try:
         result = pipeline.process_moladis(samples, accel_range_g=split_sensor(sensor)[0].accel_range_g)
     finally:
         pipeline.reconstruct_constrained = original
+        pipeline.reconstruct_smooth = smooth
     if getattr(seen["clip"], "spline", None):
         import clip_spline
         seen["doubt"] = clip_spline.peak_doubt_mps(seen["clip"], seen["rot"], seen["t"], seen["still"],
                                                    result.velocity_mps, result.peak_index)
     return truth, result, seen["clip"], seen.get("doubt")
+
+
+import os
+
+V16 = os.environ.get("V16") == "1"
+SENSORS = tuple(os.environ.get("SENSORS", ",".join(bench.SIXTEEN_G)).split(","))
 
 
 def main():
@@ -47,7 +57,7 @@ def main():
     for generator in generators:
         errors = []
         for seed, speed in enumerate(np.linspace(12.0, 26.0, seeds)):
-            for sensor in bench.SIXTEEN_G:
+            for sensor in SENSORS:
                 truth, result, clip, doubt = run(method, generator, seed, sensor, float(speed))
                 if not clip.mask.any():
                     continue
