@@ -1589,6 +1589,624 @@ void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track,
   }
 }
 
+
+// ---------------------------------------------------------------------------------------
+// clip_smooth.py (moladis-1.7): every motion run a still closes refitted at once: on each
+// clipped axis of each of its stretches the missing excess is |w|^2 (measured, normalised by
+// the median over clipped rows) times cubic B-splines (25 ms knots, <= 24 per axis), the one
+// whose force is least curved over the stretch +- 50 ms, weighted against the velocity the
+// closing still says the excess must supply (empirical Bayes over the weight), samples whose
+// excess came out negative pinned. The basis is evaluated on the fly (<= 4 non-zero splines a
+// row); nothing per row is stored.
+
+constexpr double kSmoothMarginS = 0.05;     // MARGIN_S
+constexpr double kKnotS = 0.025;            // KNOT_S
+constexpr int kMaxCoefficients = 24;        // MAX_COEFFICIENTS
+constexpr double kSmoothDriftMps = 0.3;     // DRIFT_MPS
+constexpr int kWeightCount = 41;            // WEIGHTS = logspace(-4, 6, 41)
+constexpr int kNonnegativeRounds = 6;       // NONNEGATIVE_ROUNDS
+constexpr double kPinWeight = 100.0;        // PIN_WEIGHT
+constexpr double kSmoothRidge = 1e-10;      // RIDGE
+constexpr double kNegativeG = -1e-6;        // an excess below this is negative
+constexpr uint32_t kMaxSmoothFits = kMaxStretches * 3;
+constexpr int kCoefTriangle = kMaxCoefficients * (kMaxCoefficients + 1) / 2;
+
+// What the step borrows: the slot's trajectory buffer (as the 1.6 fit does; the position pass
+// rewrites it afterwards) holds the pins and every fit's solutions (x0 | K, float: they are
+// combined once mu is known); the stretch records, dead once the interval is computed and
+// moladis-1.6's reconstruction rewritten from them, hold one fit's normal equations at a time.
+struct SmoothWork {
+  union {
+    float rate2[kCaptureSamples / 2];        // the clipped rows' |w|^2, for their median
+    struct {
+      uint8_t pinned[3][kBitBytes];          // per axis: a sample pinned to the level
+      float solution[kMaxSmoothFits][kMaxCoefficients][4];  // x0, K[:, 0..2]
+    } fit;
+  };
+};
+static_assert(sizeof(SmoothWork) <= sizeof(CaptureSlot::traj), "clip_smooth's work must fit the trajectory buffer");
+static_assert(sizeof(g_stretch) >= kCoefTriangle * sizeof(double),
+              "one axis's normal equations must fit the stretch records they borrow");
+static_assert(alignof(StretchFitC) >= alignof(double), "the stretch records hold doubles");
+
+// One clipped axis of one stretch (AxisFit without its arrays).
+struct SmoothFit {
+  uint32_t start, end;   // the stretch
+  uint32_t lo, hi;       // the curvature's window (inclusive)
+  uint32_t first;        // rows[0] - 1 (the first knot's sample)
+  int axis;
+  int m;                 // coefficients
+  double step_us;        // knot spacing
+  uint32_t first_from_lo_us;  // t[first] - t[lo]
+};
+
+// cubic_bspline: the uniform cubic B-spline centred at 0 (support [-2, 2]).
+double cubicBspline(double u) {
+  const double a = fabs(u);
+  if (a < 1.0) return (4.0 - 6.0 * a * a + 3.0 * a * a * a) / 6.0;
+  if (a < 2.0) return (2.0 - a) * (2.0 - a) * (2.0 - a) / 6.0;
+  return 0.0;
+}
+
+// The |w|^2-scaled splines of the row `since_first_us` after t[first]: columns j0 .. j0 + 3
+// (0 outside [0, m)); returns j0.
+int basisAt(const SmoothFit& f, double since_first_us, double rate2, double v[4]) {
+  const double x = since_first_us / f.step_us;
+  const int j0 = static_cast<int>(floor(x)) - 1;
+  for (int i = 0; i < 4; ++i) {
+    const int j = j0 + i;
+    v[i] = j >= 0 && j < f.m ? cubicBspline(x - static_cast<double>(j)) * rate2 : 0.0;
+  }
+  return j0;
+}
+
+float rate2Of(const Capture& c, uint32_t k, float scale) {
+  float w[3];
+  c.gyroRps(k, w);
+  return (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * scale;
+}
+
+// axis_fit's set-up: false if the axis clipped on fewer than two samples of the stretch.
+bool smoothFitOf(const Capture& c, uint32_t start, uint32_t end, int axis, int margin, SmoothFit* f) {
+  const PipelineScratch& s = c.s();
+  uint32_t first_row = end + 1, last_row = 0, rows = 0;
+  for (uint32_t k = start; k <= end; ++k) {
+    if (!bitGet(s.clipped[axis], k)) continue;
+    first_row = std::min(first_row, k);
+    last_row = k;
+    ++rows;
+  }
+  if (rows < 2) return false;
+  f->start = start;
+  f->end = end;
+  f->axis = axis;
+  f->first = first_row - 1;
+  uint32_t span_us = 0;
+  for (uint32_t k = first_row; k <= last_row + 1; ++k) span_us += c.dtUsRaw(k);
+  const double span_s = static_cast<double>(span_us) * 1e-6;
+  f->m = static_cast<int>(std::min<long>(kMaxCoefficients, std::max<long>(4, lrint(span_s / kKnotS) + 3)));
+  f->step_us = static_cast<double>(span_us) / static_cast<double>(f->m - 1);
+  const int32_t lo = static_cast<int32_t>(start) - 1 - margin;
+  f->lo = lo < 0 ? 0 : static_cast<uint32_t>(lo);
+  f->hi = std::min(end + 1 + static_cast<uint32_t>(margin), c.n() - 1);
+  f->first_from_lo_us = 0;
+  for (uint32_t k = f->lo + 1; k <= f->first; ++k) f->first_from_lo_us += c.dtUsRaw(k);
+  return true;
+}
+
+// The axis's least-curvature normal equations (with its pins) into `tri` (lower triangle),
+// rhs[:, 0] = the measured margins' pull, rhs[:, 1..3] = impulse^T; `impulse` (3 x m) as
+// well. One pass over the window; `track` is at the stretch's start.
+void smoothSystem(const Capture& c, const OrientationTrack& at_start, const SmoothFit& f, float rate2_scale,
+                  const uint8_t* pinned, double* tri, double rhs[kMaxCoefficients][4],
+                  double impulse[3][kMaxCoefficients]) {
+  const PipelineScratch& s = c.s();
+  const int m = f.m;
+  for (int i = 0; i < m * (m + 1) / 2; ++i) tri[i] = 0.0;
+  for (int i = 0; i < m; ++i) rhs[i][0] = rhs[i][1] = rhs[i][2] = rhs[i][3] = 0.0;
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < m; ++j) impulse[r][j] = 0.0;
+  }
+  struct Row {
+    int j0;
+    double v[4];  // sign x basis (0 where the axis is not clipped)
+    double f0;
+  } w[3];
+  OrientationTrack track = at_start;
+  double since_first_us = -static_cast<double>(f.first_from_lo_us);
+  for (uint32_t k = f.lo; k <= f.hi; ++k) {
+    if (k > f.lo) since_first_us += c.dtUsRaw(k);
+    Row& row = w[(k - f.lo) % 3];
+    row.f0 = static_cast<double>(s.vec[k][f.axis]);
+    row.j0 = 0;
+    row.v[0] = row.v[1] = row.v[2] = row.v[3] = 0.0;
+    if (k > f.start && k <= f.end) track.advance();
+    if (k >= f.start && k <= f.end && bitGet(s.clipped[f.axis], k)) {
+      const double sign = static_cast<double>(signOf(s.vec[k][f.axis]));
+      double b[4];
+      row.j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), b);
+      for (int i = 0; i < 4; ++i) row.v[i] = sign * b[i];
+      // The velocity each coefficient adds (trapezoid weight (t[k+1] - t[k-1]) / 2).
+      float rot[9];
+      qMatrix(track.smoothed(), rot);
+      const double w_s = 0.5 * static_cast<double>(c.dtUsRaw(k) + c.dtUsRaw(k + 1)) * 1e-6;
+      for (int r = 0; r < 3; ++r) {
+        const double coef = static_cast<double>(kG0) * w_s * static_cast<double>(rot[r * 3 + f.axis]);
+        for (int i = 0; i < 4; ++i) {
+          if (row.v[i] != 0.0) impulse[r][row.j0 + i] += coef * row.v[i];
+        }
+      }
+    }
+    if (k < f.lo + 2) continue;
+    // Second difference centred on k - 1: rows k - 2, k - 1, k.
+    const Row& a = w[(k - 2 - f.lo) % 3];
+    const Row& b = w[(k - 1 - f.lo) % 3];
+    const Row& cc = row;
+    double d[kMaxCoefficients + 6] = {};  // columns j + 3 (j0 may be -1 .. m - 1)
+    int lo_j = kMaxCoefficients + 6, hi_j = -1;
+    const Row* rows3[3] = {&a, &b, &cc};
+    const double weights3[3] = {1.0, -2.0, 1.0};
+    for (int r = 0; r < 3; ++r) {
+      for (int i = 0; i < 4; ++i) {
+        if (rows3[r]->v[i] == 0.0) continue;
+        const int j = rows3[r]->j0 + i;
+        d[j] += weights3[r] * rows3[r]->v[i];
+        lo_j = std::min(lo_j, j);
+        hi_j = std::max(hi_j, j);
+      }
+    }
+    const double d2f0 = cc.f0 - 2.0 * b.f0 + a.f0;
+    for (int p = lo_j; p <= hi_j; ++p) {
+      if (d[p] == 0.0) continue;
+      rhs[p][0] -= d[p] * d2f0;
+      double* lower = tri + p * (p + 1) / 2;
+      for (int q = lo_j; q <= p; ++q) lower[q] += d[p] * d[q];
+    }
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int j = 0; j < m; ++j) rhs[j][1 + r] = impulse[r][j];
+  }
+  // Pins: PIN_WEIGHT x the curvature's mean diagonal x basis^T basis over the pinned rows.
+  double trace = 0.0;
+  for (int j = 0; j < m; ++j) trace += tri[j * (j + 1) / 2 + j];
+  const double pin = kPinWeight * trace / static_cast<double>(m);
+  since_first_us = -static_cast<double>(f.first_from_lo_us);
+  for (uint32_t k = f.lo; k <= f.end; ++k) {
+    if (k > f.lo) since_first_us += c.dtUsRaw(k);
+    if (k < f.start || !bitGet(pinned, k) || !bitGet(s.clipped[f.axis], k)) continue;
+    double b[4];
+    const int j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), b);
+    for (int i = 0; i < 4; ++i) {
+      if (b[i] == 0.0) continue;
+      double* lower = tri + (j0 + i) * (j0 + i + 1) / 2;
+      for (int q = 0; q <= i; ++q) {
+        if (b[q] != 0.0) lower[j0 + q] += pin * b[i] * b[q];
+      }
+    }
+  }
+}
+
+// solve_spd with 4 right-hand sides: unit-diagonal scaling, the ridge, Cholesky (the matrix
+// is a sum of squares plus the ridge). `tri` is overwritten; `rhs` becomes the solution.
+void solveSpd4(double* tri, int m, double rhs[kMaxCoefficients][4]) {
+  double scale[kMaxCoefficients];
+  for (int i = 0; i < m; ++i) scale[i] = 1.0 / sqrt(std::max(tri[i * (i + 1) / 2 + i], 1e-300));
+  for (int i = 0; i < m; ++i) {
+    double* row = tri + i * (i + 1) / 2;
+    for (int j = 0; j <= i; ++j) row[j] *= scale[i] * scale[j];
+    row[i] += kSmoothRidge;
+    for (int r = 0; r < 4; ++r) rhs[i][r] *= scale[i];
+  }
+  for (int j = 0; j < m; ++j) {
+    double* rj = tri + j * (j + 1) / 2;
+    double d = rj[j];
+    for (int k = 0; k < j; ++k) d -= rj[k] * rj[k];
+    rj[j] = sqrt(std::max(d, 1e-300));
+    for (int i = j + 1; i < m; ++i) {
+      double* ri = tri + i * (i + 1) / 2;
+      double v = ri[j];
+      for (int k = 0; k < j; ++k) v -= ri[k] * rj[k];
+      ri[j] = v / rj[j];
+    }
+  }
+  for (int r = 0; r < 4; ++r) {
+    for (int i = 0; i < m; ++i) {
+      const double* ri = tri + i * (i + 1) / 2;
+      double v = rhs[i][r];
+      for (int k = 0; k < i; ++k) v -= ri[k] * rhs[k][r];
+      rhs[i][r] = v / ri[i];
+    }
+    for (int i = m - 1; i >= 0; --i) {
+      double v = rhs[i][r];
+      for (int k = i + 1; k < m; ++k) v -= tri[k * (k + 1) / 2 + i] * rhs[k][r];
+      rhs[i][r] = v / tri[i * (i + 1) / 2 + i];
+    }
+  }
+  for (int i = 0; i < m; ++i) {
+    for (int r = 0; r < 4; ++r) rhs[i][r] *= scale[i];
+  }
+}
+
+// 3 x 3 Gaussian elimination with partial pivoting (numpy.linalg.solve / slogdet): x = a^-1 b,
+// returns log |det a|.
+double solve3(double a[3][3], double b[3], double x[3]) {
+  double logdet = 0.0;
+  for (int col = 0; col < 3; ++col) {
+    int pivot = col;
+    for (int r = col + 1; r < 3; ++r) {
+      if (fabs(a[r][col]) > fabs(a[pivot][col])) pivot = r;
+    }
+    if (pivot != col) {
+      for (int j = 0; j < 3; ++j) std::swap(a[col][j], a[pivot][j]);
+      std::swap(b[col], b[pivot]);
+    }
+    logdet += log(fabs(a[col][col]));
+    for (int r = col + 1; r < 3; ++r) {
+      const double factor = a[r][col] / a[col][col];
+      for (int j = col; j < 3; ++j) a[r][j] -= factor * a[col][j];
+      b[r] -= factor * b[col];
+    }
+  }
+  for (int i = 2; i >= 0; --i) {
+    double v = b[i];
+    for (int j = i + 1; j < 3; ++j) v -= a[i][j] * x[j];
+    x[i] = v / a[i][i];
+  }
+  return logdet;
+}
+
+// choose_weight: the weight under which d0 ~ N(0, DRIFT^2 (I + w M)) is most probable.
+double chooseWeight(const double coupling[3][3], const double d0[3]) {
+  double best = 0.0, best_ll = -INFINITY;
+  for (int i = 0; i < kWeightCount; ++i) {
+    const double w = pow(10.0, -4.0 + 0.25 * static_cast<double>(i));
+    double cov[3][3], b[3] = {d0[0], d0[1], d0[2]}, x[3];
+    for (int r = 0; r < 3; ++r) {
+      for (int q = 0; q < 3; ++q) cov[r][q] = kSmoothDriftMps * kSmoothDriftMps * ((r == q ? 1.0 : 0.0) + w * coupling[r][q]);
+    }
+    const double logdet = solve3(cov, b, x);
+    const double ll = -0.5 * logdet - 0.5 * (d0[0] * x[0] + d0[1] * x[1] + d0[2] * x[2]);
+    if (ll > best_ll || i == 0) {
+      best = w;
+      best_ll = ll;
+    }
+  }
+  return best;
+}
+
+// The excess x0 + K mu of a fit at one row.
+double excessAt(const float (*sol)[4], int j0, const double b[4], const double mu[3], int m) {
+  double v = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const int j = j0 + i;
+    if (j < 0 || j >= m || b[i] == 0.0) continue;
+    const double coef = static_cast<double>(sol[j][0]) + static_cast<double>(sol[j][1]) * mu[0] +
+                        static_cast<double>(sol[j][2]) * mu[1] + static_cast<double>(sol[j][3]) * mu[2];
+    v += b[i] * coef;
+  }
+  return v;
+}
+
+struct SmoothStretch {
+  uint32_t start, end;
+};
+
+// fit_run + the write-back of reconstruct_smooth for the motion run [p, q] (a still at q + 1)
+// and the stretches inside it; scratch.vec holds the accelerometer (g, sensor frame). False
+// (nothing changed) when no axis of theirs can be fitted.
+bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, SmoothWork& work, double* tri,
+               const SmoothStretch* inside, uint32_t inside_count, uint32_t p, uint32_t q, int margin,
+               float rate2_scale) {
+  PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  SmoothFit fits[kMaxSmoothFits];
+  uint32_t count = 0;
+  for (uint32_t si = 0; si < inside_count; ++si) {
+    if (inside[si].start < 1 || inside[si].end + 1 >= n) continue;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (smoothFitOf(c, inside[si].start, inside[si].end, axis, margin, &fits[count])) ++count;
+    }
+  }
+  if (count == 0) return false;
+  // The level: every clipped entry of the run's stretches as read.
+  for (uint32_t si = 0; si < inside_count; ++si) {
+    for (uint32_t k = inside[si].start; k <= inside[si].end; ++k) {
+      if (!anyClipped(s, k)) continue;
+      float raw[3];
+      rawAccel(c, k, raw);
+      for (int a = 0; a < 3; ++a) {
+        if (bitGet(s.clipped[a], k)) s.vec[k][a] = raw[a];
+      }
+    }
+  }
+  // The run must end at rest: the velocity the excess must supply.
+  double needed[3] = {0.0, 0.0, 0.0};
+  {
+    const uint32_t a = p == 0 ? 0 : p - 1, b = q + 1;
+    track.seek(a);
+    float prev[3] = {0.0f, 0.0f, 0.0f};
+    for (uint32_t k = a; k <= b; ++k) {
+      if (k > a) track.advance();
+      float e[3];
+      earth(track.smoothed(), s.vec[k], e);
+      e[2] -= 1.0f;
+      for (int x = 0; x < 3; ++x) {
+        e[x] *= kG0;
+        if (k > a) needed[x] -= 0.5 * static_cast<double>(e[x] + prev[x]) * static_cast<double>(c.dtS(k));
+        prev[x] = e[x];
+      }
+    }
+  }
+  for (uint32_t fi = 0; fi < count; ++fi) {
+    for (uint32_t k = fits[fi].start; k <= fits[fi].end; ++k) bitSet(work.fit.pinned[fits[fi].axis], k, false);
+  }
+  double mu[3] = {0.0, 0.0, 0.0};
+  for (int round = 0; round < kNonnegativeRounds; ++round) {
+    // solve_run: x0 and K per axis, the coupling summed over them.
+    double coupling[3][3] = {}, d0[3] = {needed[0], needed[1], needed[2]};
+    for (uint32_t fi = 0; fi < count; ++fi) {
+      const SmoothFit& f = fits[fi];
+      double rhs[kMaxCoefficients][4], impulse[3][kMaxCoefficients];
+      track.seek(f.start);
+      smoothSystem(c, track, f, rate2_scale, work.fit.pinned[f.axis], tri, rhs, impulse);
+      solveSpd4(tri, f.m, rhs);
+      for (int r = 0; r < 3; ++r) {
+        for (int j = 0; j < f.m; ++j) {
+          d0[r] -= impulse[r][j] * rhs[j][0];
+          for (int col = 0; col < 3; ++col) coupling[r][col] += impulse[r][j] * rhs[j][1 + col];
+        }
+      }
+      for (int j = 0; j < f.m; ++j) {
+        for (int col = 0; col < 4; ++col) work.fit.solution[fi][j][col] = static_cast<float>(rhs[j][col]);
+      }
+    }
+    const double weight = chooseWeight(coupling, d0);
+    double a[3][3], b[3] = {d0[0], d0[1], d0[2]};
+    for (int r = 0; r < 3; ++r) {
+      for (int col = 0; col < 3; ++col) a[r][col] = (r == col ? 1.0 / weight : 0.0) + coupling[r][col];
+    }
+    solve3(a, b, mu);
+    // Samples whose excess came out negative are pinned to the level (an active set that
+    // only grows); none new: done.
+    bool new_negative = false;
+    for (uint32_t fi = 0; fi < count; ++fi) {
+      const SmoothFit& f = fits[fi];
+      double since_first_us = -static_cast<double>(f.first_from_lo_us);
+      for (uint32_t k = f.lo; k <= f.end; ++k) {
+        if (k > f.lo) since_first_us += c.dtUsRaw(k);
+        if (k < f.start || !bitGet(s.clipped[f.axis], k)) continue;
+        double bv[4];
+        const int j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), bv);
+        if (excessAt(work.fit.solution[fi], j0, bv, mu, f.m) < kNegativeG && !bitGet(work.fit.pinned[f.axis], k)) {
+          new_negative = true;
+          bitSet(work.fit.pinned[f.axis], k, true);
+        }
+      }
+    }
+    if (!new_negative) break;
+  }
+  // Written back, never below the clip level.
+  for (uint32_t fi = 0; fi < count; ++fi) {
+    const SmoothFit& f = fits[fi];
+    double since_first_us = -static_cast<double>(f.first_from_lo_us);
+    for (uint32_t k = f.lo; k <= f.end; ++k) {
+      if (k > f.lo) since_first_us += c.dtUsRaw(k);
+      if (k < f.start || !bitGet(s.clipped[f.axis], k)) continue;
+      double bv[4];
+      const int j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), bv);
+      const float raw = s.vec[k][f.axis];  // the level
+      const float sign = signOf(raw);
+      const float value = sign * raw + static_cast<float>(excessAt(work.fit.solution[fi], j0, bv, mu, f.m));
+      s.vec[k][f.axis] = sign * std::max(value, floorOf(levels, f.axis, sign));
+    }
+  }
+  return true;
+}
+
+// The stretches a run refit would touch: some axis of a stretch inside a motion run that a
+// still closes clipped on two samples or more.
+bool smoothApplies(const Capture& c, const SmoothStretch* stretches, uint32_t count) {
+  const PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  for (uint32_t si = 0; si < count; ++si) {
+    const SmoothStretch& st = stretches[si];
+    uint32_t a, b;
+    if (st.start < 1 || st.end + 1 >= n || !motionRun(s, n, st.start, &a, &b) || b < st.end || b + 1 >= n) continue;
+    for (int axis = 0; axis < 3; ++axis) {
+      uint32_t rows = 0;
+      for (uint32_t k = st.start; k <= st.end; ++k) rows += bitGet(s.clipped[axis], k) ? 1u : 0u;
+      if (rows >= 2) return true;
+    }
+  }
+  return false;
+}
+
+// scratch.vec back to moladis-1.6's reconstruction (the readings, each stretch's written fit
+// on its clipped axes: the same sums as when it was written), after the velocity replaced it.
+void rewriteReconstruction(Capture& c, const ClipLevels& levels, OrientationTrack& track) {
+  PipelineScratch& s = c.s();
+  for (uint32_t i = 0; i < c.n(); ++i) rawAccel(c, i, s.vec[i]);
+  for (uint32_t si = 0; si < g_stretch_count; ++si) {
+    const StretchFitC& f = g_stretch[si];
+    if (f.winner < 0) continue;
+    track.seek(f.start);
+    const OrientationTrack at_start = track;
+    forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
+      if (!anyClipped(s, k)) return;
+      float raw[3], out[3];
+      rawAccel(c, k, raw);
+      writtenSample(c, levels, f, k, q, tau, raw, out);
+      for (int a = 0; a < 3; ++a) {
+        if (bitGet(s.clipped[a], k)) s.vec[k][a] = out[a];
+      }
+    });
+  }
+}
+
+struct CoefNormal {
+  double tri[kCoefTriangle];
+};
+
+// reconstruct_smooth: scratch.vec (moladis-1.6's reconstruction) with every motion run that a
+// still closes refitted; returns how many runs were. Borrows the slot's trajectory buffer and
+// the stretch records (see SmoothWork).
+uint32_t reconstructSmooth(Capture& c, const ClipLevels& levels, OrientationTrack& track, CaptureSlot& slot,
+                           const SmoothStretch* stretches, uint32_t stretch_count) {
+  PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  SmoothWork& work = *new (static_cast<void*>(slot.traj)) SmoothWork;
+  // |w|^2 normalised by its median over the clipped rows (np.median: the mean of the two
+  // middle values of an even count).
+  uint32_t rows = 0;
+  for (uint32_t k = 0; k < n; ++k) {
+    if (!anyClipped(s, k)) continue;
+    if (rows == sizeof work.rate2 / sizeof work.rate2[0]) return 0;  // > 3 s clipped: 1.6 stays
+    work.rate2[rows++] = rate2Of(c, k, 1.0f);
+  }
+  if (rows == 0) return 0;
+  std::nth_element(work.rate2, work.rate2 + rows / 2, work.rate2 + rows);
+  float median = work.rate2[rows / 2];
+  if (rows % 2 == 0) median = 0.5f * (median + *std::max_element(work.rate2, work.rate2 + rows / 2));
+  const float rate2_scale = 1.0f / std::max(median, 1e-9f);
+  double* tri = (new (static_cast<void*>(g_stretch)) CoefNormal)->tri;
+  const int margin = static_cast<int>(lrint(kSmoothMarginS / static_cast<double>(c.period_s)));
+  uint32_t refitted = 0;
+  uint32_t i = 0;
+  while (i < n) {
+    if (bitGet(s.still, i)) {
+      ++i;
+      continue;
+    }
+    uint32_t q = i;
+    while (q + 1 < n && !bitGet(s.still, q + 1)) ++q;
+    const uint32_t p = i;
+    i = q + 1;
+    if (q + 1 >= n) continue;  // no closing still: 1.6's unconstrained fit stays
+    SmoothStretch inside[kMaxStretches];
+    uint32_t inside_count = 0;
+    for (uint32_t si = 0; si < stretch_count; ++si) {
+      if (p <= stretches[si].start && stretches[si].end <= q) inside[inside_count++] = stretches[si];
+    }
+    if (inside_count == 0) continue;
+    if (smoothRun(c, levels, track, work, tri, inside, inside_count, p, q, margin, rate2_scale)) ++refitted;
+  }
+  return refitted;
+}
+
+// Gravity removal, zupt_velocity, integrate_position and release_metrics on scratch.vec
+// (the accelerometer, g, sensor frame; the velocity, m/s, on return), writing the slot's
+// trajectory (zeroed first).
+struct PeakMetrics {
+  float peak;
+  uint32_t index;
+  float height_m;
+  float time_s;
+};
+
+PeakMetrics integrateTrajectory(Capture& c, CaptureSlot& slot, OrientationTrack& track, uint32_t stride) {
+  PipelineScratch& s = c.s();
+  const uint32_t n = c.n();
+  memset(slot.traj, 0, sizeof slot.traj);
+  auto span_s = [&](uint32_t a, uint32_t b) {
+    uint32_t us = 0;
+    for (uint32_t k = a + 1; k <= b; ++k) us += slot.raw[k].dt_us;
+    return static_cast<float>(us) * 1e-6f;
+  };
+  // Gravity removal in the earth frame.
+  track.reset();
+  for (uint32_t i = 0; i < n; ++i) {
+    if (i > 0) track.advance();
+    float m[9];
+    qMatrix(track.smoothed(), m);
+    const float* f = s.vec[i];
+    float e[3];
+    for (int r = 0; r < 3; ++r) e[r] = m[r * 3] * f[0] + m[r * 3 + 1] * f[1] + m[r * 3 + 2] * f[2];
+    e[2] -= 1.0f;
+    for (int r = 0; r < 3; ++r) s.vec[i][r] = kG0 * e[r];
+  }
+
+  // integration.py zupt_velocity. First the trapezoid increments, in place from the back.
+  for (uint32_t i = n - 1; i >= 1; --i) {
+    const float h_s = 0.5f * c.dtS(i);
+    for (int a = 0; a < 3; ++a) s.vec[i][a] = (s.vec[i][a] + s.vec[i - 1][a]) * h_s;
+  }
+  s.vec[0][0] = s.vec[0][1] = s.vec[0][2] = 0.0f;
+  // Then each motion stretch from zero at the still sample before it, its left-over
+  // velocity at the still sample after it removed linearly in time.
+  {
+    uint32_t i = 0;
+    while (i < n) {
+      if (bitGet(s.still, i)) {
+        ++i;
+        continue;
+      }
+      const uint32_t start = i;
+      uint32_t end = i;
+      while (end + 1 < n && !bitGet(s.still, end + 1)) ++end;
+      const uint32_t anchor = start == 0 ? 0 : start - 1;
+      const uint32_t stop = end + 1 < n ? end + 1 : n - 1;
+      float v[3] = {0.0f, 0.0f, 0.0f};
+      for (uint32_t k = anchor + 1; k <= stop; ++k) {
+        for (int a = 0; a < 3; ++a) {
+          v[a] += s.vec[k][a];
+          s.vec[k][a] = v[a];
+        }
+      }
+      if (end + 1 < n && stop > anchor) {
+        const float total_s = span_s(anchor, stop);
+        float t = 0.0f;
+        for (uint32_t k = anchor + 1; k <= stop; ++k) {
+          t += c.dtS(k);
+          const float frac = t / total_s;
+          for (int a = 0; a < 3; ++a) s.vec[k][a] -= frac * v[a];
+        }
+        s.vec[stop][0] = s.vec[stop][1] = s.vec[stop][2] = 0.0f;
+      }
+      i = end + 1;
+    }
+    for (uint32_t k = 0; k < n; ++k) {
+      if (bitGet(s.still, k)) s.vec[k][0] = s.vec[k][1] = s.vec[k][2] = 0.0f;
+    }
+  }
+
+  // Position, speed, peak, trajectory.
+  float pos[3] = {0.0f, 0.0f, 0.0f};
+  float peak = -1.0f;
+  uint32_t peak_index = 0;
+  float peak_height = 0.0f;
+  float time_s = 0.0f, peak_time_s = 0.0f;
+  auto clampI16 = [](float v) -> int16_t {
+    const float r = roundf(v);
+    if (r > 32767.0f) return 32767;
+    if (r < -32768.0f) return -32768;
+    return static_cast<int16_t>(r);
+  };
+  for (uint32_t i = 0; i < n; ++i) {
+    if (i > 0) {
+      const float h_s = 0.5f * c.dtS(i);
+      time_s += c.dtS(i);
+      for (int a = 0; a < 3; ++a) pos[a] += (s.vec[i][a] + s.vec[i - 1][a]) * h_s;
+    }
+    const float speed = norm3(s.vec[i]);
+    if (speed > peak) {
+      peak = speed;
+      peak_index = i;
+      peak_height = pos[2];
+      peak_time_s = time_s;
+    }
+    if (i % stride == 0 && i / stride < slot.traj_count) {
+      frame_spec::TrajectorySample& t = slot.traj[i / stride];
+      for (int a = 0; a < 3; ++a) {
+        t.position_mm[a] = clampI16(pos[a] * 1000.0f);
+        t.velocity_mmps[a] = clampI16(s.vec[i][a] * 1000.0f);
+      }
+      const float mmps = roundf(speed * 1000.0f);
+      t.speed_mmps = mmps > 65535.0f ? 65535 : static_cast<uint16_t>(mmps);
+    }
+  }
+  return PeakMetrics{peak, peak_index, peak_height, peak_time_s};
+}
+
 }  // namespace
 
 uint32_t pipelineFlagNames(uint16_t flags, const char** out, uint32_t capacity) {
@@ -1770,105 +2388,34 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
     flags |= kFlagAccelClipped;
   }
 
-  // Gravity removal in the earth frame.
-  track.reset();
-  for (uint32_t i = 0; i < n; ++i) {
-    if (i > 0) track.advance();
-    float m[9];
-    qMatrix(track.smoothed(), m);
-    const float* f = s.vec[i];
-    float e[3];
-    for (int r = 0; r < 3; ++r) e[r] = m[r * 3] * f[0] + m[r * 3 + 1] * f[1] + m[r * 3 + 2] * f[2];
-    e[2] -= 1.0f;
-    for (int r = 0; r < 3; ++r) s.vec[i][r] = kG0 * e[r];
-  }
-
-  // integration.py zupt_velocity. First the trapezoid increments, in place from the back.
-  for (uint32_t i = n - 1; i >= 1; --i) {
-    const float h_s = 0.5f * c.dtS(i);
-    for (int a = 0; a < 3; ++a) s.vec[i][a] = (s.vec[i][a] + s.vec[i - 1][a]) * h_s;
-  }
-  s.vec[0][0] = s.vec[0][1] = s.vec[0][2] = 0.0f;
-  // Then each motion stretch from zero at the still sample before it, its left-over
-  // velocity at the still sample after it removed linearly in time.
-  {
-    uint32_t i = 0;
-    while (i < n) {
-      if (bitGet(s.still, i)) {
-        ++i;
-        continue;
-      }
-      const uint32_t start = i;
-      uint32_t end = i;
-      while (end + 1 < n && !bitGet(s.still, end + 1)) ++end;
-      const uint32_t anchor = start == 0 ? 0 : start - 1;
-      const uint32_t stop = end + 1 < n ? end + 1 : n - 1;
-      float v[3] = {0.0f, 0.0f, 0.0f};
-      for (uint32_t k = anchor + 1; k <= stop; ++k) {
-        for (int a = 0; a < 3; ++a) {
-          v[a] += s.vec[k][a];
-          s.vec[k][a] = v[a];
-        }
-      }
-      if (end + 1 < n && stop > anchor) {
-        const float total_s = span_s(anchor, stop);
-        float t = 0.0f;
-        for (uint32_t k = anchor + 1; k <= stop; ++k) {
-          t += c.dtS(k);
-          const float frac = t / total_s;
-          for (int a = 0; a < 3; ++a) s.vec[k][a] -= frac * v[a];
-        }
-        s.vec[stop][0] = s.vec[stop][1] = s.vec[stop][2] = 0.0f;
-      }
-      i = end + 1;
-    }
-    for (uint32_t k = 0; k < n; ++k) {
-      if (bitGet(s.still, k)) s.vec[k][0] = s.vec[k][1] = s.vec[k][2] = 0.0f;
-    }
-  }
-
-  // Position, speed, peak, trajectory.
-  float pos[3] = {0.0f, 0.0f, 0.0f};
-  float peak = -1.0f;
-  uint32_t peak_index = 0;
-  float peak_height = 0.0f;
-  float time_s = 0.0f, peak_time_s = 0.0f;
-  auto clampI16 = [](float v) -> int16_t {
-    const float r = roundf(v);
-    if (r > 32767.0f) return 32767;
-    if (r < -32768.0f) return -32768;
-    return static_cast<int16_t>(r);
-  };
-  for (uint32_t i = 0; i < n; ++i) {
-    if (i > 0) {
-      const float h_s = 0.5f * c.dtS(i);
-      time_s += c.dtS(i);
-      for (int a = 0; a < 3; ++a) pos[a] += (s.vec[i][a] + s.vec[i - 1][a]) * h_s;
-    }
-    const float speed = norm3(s.vec[i]);
-    if (speed > peak) {
-      peak = speed;
-      peak_index = i;
-      peak_height = pos[2];
-      peak_time_s = time_s;
-    }
-    if (i % stride == 0 && i / stride < slot.traj_count) {
-      frame_spec::TrajectorySample& t = slot.traj[i / stride];
-      for (int a = 0; a < 3; ++a) {
-        t.position_mm[a] = clampI16(pos[a] * 1000.0f);
-        t.velocity_mmps[a] = clampI16(s.vec[i][a] * 1000.0f);
-      }
-      const float mmps = roundf(speed * 1000.0f);
-      t.speed_mmps = mmps > 65535.0f ? 65535 : static_cast<uint16_t>(mmps);
-    }
-  }
+  PeakMetrics result = integrateTrajectory(c, slot, track, stride);
   float down = 0.0f, up = 0.0f;
-  if (clip.any) peakInterval(c, clip, track, peak, &down, &up);
-  const float low = std::max(0.0f, peak - down - noise_mps), high = peak + up + noise_mps;
+  if (clip.any) peakInterval(c, clip, track, result.peak, &down, &up);
+  float low = std::max(0.0f, result.peak - down - noise_mps), high = result.peak + up + noise_mps;
   bool reconstructed = false;
   for (uint32_t si = 0; si < g_stretch_count; ++si) {
     reconstructed = reconstructed || g_stretch[si].winner >= 0;
   }
+  if (clip.any) {
+    // moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
+    // widened to include it. The stretch records are done with after the rewrite.
+    SmoothStretch stretches[kMaxStretches];
+    const uint32_t stretch_count = g_stretch_count;
+    for (uint32_t si = 0; si < stretch_count; ++si) stretches[si] = SmoothStretch{g_stretch[si].start, g_stretch[si].end};
+    if (smoothApplies(c, stretches, stretch_count)) {
+      rewriteReconstruction(c, clip, track);
+      g_stretch_count = 0;  // their bytes hold the smooth fit's normal equations from here
+      const uint32_t refitted = reconstructSmooth(c, clip, track, slot, stretches, stretch_count);
+      // The trajectory buffer was borrowed: integrated again (the same numbers if nothing was
+      // refitted, as scratch.vec is 1.6's reconstruction again).
+      result = integrateTrajectory(c, slot, track, stride);
+      if (refitted > 0) {
+        low = std::min(low, result.peak);
+        high = std::max(high, result.peak);
+      }
+    }
+  }
+  const float peak = result.peak;
   // pipeline.py: nothing predicted the held-out samples, or the range is too wide to act on.
   if (clip.any && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
     flags |= kFlagClipFitPoor;
@@ -1877,9 +2424,9 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   slot.summary.peak_speed_high_mps = high;
   slot.summary.peak_speed_reconstructed = reconstructed;
   slot.summary.peak_speed_mps = peak;
-  slot.summary.peak_index = peak_index;
-  slot.summary.peak_time_s = peak_time_s;
-  slot.summary.release_height_m = peak_height;
+  slot.summary.peak_index = result.index;
+  slot.summary.peak_time_s = result.time_s;
+  slot.summary.release_height_m = result.height_m;
   slot.summary.clipped_ms = clipped_ms;
   slot.summary.flags = flags;
   return true;
