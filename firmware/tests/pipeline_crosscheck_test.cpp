@@ -142,8 +142,9 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   const double dev_peak = s.peak_speed_mps;
   EXPECT_NEAR(dev_peak, py_peak, 0.01 * py_peak)
       << "device " << dev_peak << " m/s, server " << py_peak << " m/s";
-  // The interval (moladis-1.6) follows: both ends within 1 % of the speed, same verdict on
-  // whether clipped samples were reconstructed.
+  // The interval (moladis-1.6's, widened to include moladis-1.7's smooth estimate) follows:
+  // both ends within 1 % of the speed, same verdict on whether clipped samples were
+  // reconstructed.
   EXPECT_NEAR(s.peak_speed_low_mps, jsonNumber(py, "peak_speed_low_mps"), 0.01 * py_peak);
   EXPECT_NEAR(s.peak_speed_high_mps, jsonNumber(py, "peak_speed_high_mps"), 0.01 * py_peak);
   EXPECT_LE(s.peak_speed_low_mps, dev_peak);
@@ -166,7 +167,11 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
 // the simulator's throws and the held-out generators' (perturbed_turn seed 4, segment_chain
 // seed 7); two (perturbed_turn seed 14) and three (segment_chain seed 20) sharing one closing
 // still, fitted twice over; and, spinning from sample 1800 on (no closing still), seed 2's
-// stretch (samples 1461-1607) by the unconstrained fit with its held-out residual.
+// stretch (samples 1461-1607) by the unconstrained fit with its held-out residual. moladis-1.7
+// then refits every run a still closes with the smoothest excess (clip_smooth): it moves the
+// peak 0.4 % on seed 2 (25.50 -> 25.40 m/s), 20 % on perturbed_turn seed 14 (15.71 -> 18.81,
+// the interval's high end widened to it) and, on keyframe_ik seed 2 (the fourth generator),
+// 7 % (29.33 -> 31.47, past 1.6's high end 30.31); spinning, seed 2 keeps 1.6's fit.
 INSTANTIATE_TEST_SUITE_P(Throws, PipelineCrosscheck,
                          ::testing::Values(Case{1, "lsm9ds1_16g", "simulator", 0},
                                            Case{2, "lsm9ds1_16g", "simulator", 0},
@@ -177,6 +182,7 @@ INSTANTIATE_TEST_SUITE_P(Throws, PipelineCrosscheck,
                                            Case{7, "lsm9ds1_16g", "segment_chain", 0},
                                            Case{14, "lsm9ds1_8g", "perturbed_turn", 0},
                                            Case{20, "lsm9ds1_8g", "segment_chain", 0},
+                                           Case{2, "lsm9ds1_16g", "keyframe_ik", 0},
                                            Case{2, "lsm9ds1_16g", "simulator", 1800}),
                          [](const ::testing::TestParamInfo<Case>& info) {
                            return std::string(info.param.generator) + "_" + info.param.sensor +

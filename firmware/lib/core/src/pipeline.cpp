@@ -1603,7 +1603,19 @@ constexpr double kSmoothMarginS = 0.05;     // MARGIN_S
 constexpr double kKnotS = 0.025;            // KNOT_S
 constexpr int kMaxCoefficients = 24;        // MAX_COEFFICIENTS
 constexpr double kSmoothDriftMps = 0.3;     // DRIFT_MPS
-constexpr int kWeightCount = 41;            // WEIGHTS = logspace(-4, 6, 41)
+constexpr int kWeightCount = 41;
+// WEIGHTS = numpy.logspace(-4, 6, 41), as numpy computes them (a table: libm's pow costs 3 KB
+// of flash).
+constexpr double kWeights[kWeightCount] = {
+    0.0001, 0.00017782794100389227, 0.00031622776601683794, 0.0005623413251903491, 0.001,
+    0.0017782794100389228, 0.0031622776601683794, 0.005623413251903491, 0.01, 0.01778279410038923,
+    0.03162277660168379, 0.056234132519034905, 0.1, 0.1778279410038923, 0.31622776601683794,
+    0.5623413251903491, 1.0, 1.7782794100389228, 3.1622776601683795, 5.62341325190349,
+    10.0, 17.78279410038923, 31.622776601683793, 56.23413251903491, 100.0,
+    177.82794100389228, 316.2277660168379, 562.341325190349, 1000.0, 1778.2794100389228,
+    3162.2776601683795, 5623.413251903491, 10000.0, 17782.794100389227, 31622.776601683792,
+    56234.13251903491, 100000.0, 177827.94100389228, 316227.7660168379, 562341.3251903491,
+    1000000.0};
 constexpr int kNonnegativeRounds = 6;       // NONNEGATIVE_ROUNDS
 constexpr double kPinWeight = 100.0;        // PIN_WEIGHT
 constexpr double kSmoothRidge = 1e-10;      // RIDGE
@@ -1830,7 +1842,7 @@ void solveSpd4(double* tri, int m, double rhs[kMaxCoefficients][4]) {
 // 3 x 3 Gaussian elimination with partial pivoting (numpy.linalg.solve / slogdet): x = a^-1 b,
 // returns log |det a|.
 double solve3(double a[3][3], double b[3], double x[3]) {
-  double logdet = 0.0;
+  double det = 1.0;
   for (int col = 0; col < 3; ++col) {
     int pivot = col;
     for (int r = col + 1; r < 3; ++r) {
@@ -1840,7 +1852,7 @@ double solve3(double a[3][3], double b[3], double x[3]) {
       for (int j = 0; j < 3; ++j) std::swap(a[col][j], a[pivot][j]);
       std::swap(b[col], b[pivot]);
     }
-    logdet += log(fabs(a[col][col]));
+    det *= a[col][col];
     for (int r = col + 1; r < 3; ++r) {
       const double factor = a[r][col] / a[col][col];
       for (int j = col; j < 3; ++j) a[r][j] -= factor * a[col][j];
@@ -1852,14 +1864,14 @@ double solve3(double a[3][3], double b[3], double x[3]) {
     for (int j = i + 1; j < 3; ++j) v -= a[i][j] * x[j];
     x[i] = v / a[i][i];
   }
-  return logdet;
+  return log(fabs(det));
 }
 
 // choose_weight: the weight under which d0 ~ N(0, DRIFT^2 (I + w M)) is most probable.
 double chooseWeight(const double coupling[3][3], const double d0[3]) {
   double best = 0.0, best_ll = -INFINITY;
   for (int i = 0; i < kWeightCount; ++i) {
-    const double w = pow(10.0, -4.0 + 0.25 * static_cast<double>(i));
+    const double w = kWeights[i];
     double cov[3][3], b[3] = {d0[0], d0[1], d0[2]}, x[3];
     for (int r = 0; r < 3; ++r) {
       for (int q = 0; q < 3; ++q) cov[r][q] = kSmoothDriftMps * kSmoothDriftMps * ((r == q ? 1.0 : 0.0) + w * coupling[r][q]);

@@ -49,7 +49,7 @@ struct CaptureSummary {
   float clipped_ms;
   uint32_t peak_index;
   uint16_t flags;                 // PipelineFlag bits (pipeline.h)
-  float peak_speed_low_mps;       // where the true peak may lie (moladis-1.6 interval)
+  float peak_speed_low_mps;       // where the true peak may lie (moladis-1.7 interval)
   float peak_speed_high_mps;
   bool peak_speed_reconstructed;  // clipped samples were replaced by a fitted model
 };

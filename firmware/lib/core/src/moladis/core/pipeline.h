@@ -1,5 +1,5 @@
 // The on-device kinematics pipeline: a port of the server's `moladis` method, version
-// moladis-1.6 (server/moladis/kinematics/ALGORITHM.md) to float, fixed buffers and a few
+// moladis-1.7 (server/moladis/kinematics/ALGORITHM.md) to float, fixed buffers and a few
 // sequential passes, so it fits the nRF52840. It turns a held capture's counts into the
 // trajectory the session carries and the peak speed the OLED shows right after the throw.
 //
@@ -14,11 +14,17 @@
 // removal; position; peak speed and release metrics; the peak-speed interval from the other
 // candidates, the chosen one with its constraint moved, fitted on one side, or with its
 // held-out residual as timing (or, unconstrained, as a bias), the velocity the fit still
-// leaves at the closing still, and the sensor noise.
+// leaves at the closing still, and the sensor noise; then (moladis-1.7, clip_smooth.py) every
+// motion run a still closes refitted at once: each clipped axis's excess the least-curved
+// |w|^2-scaled cubic B-spline (<= 24 per axis) meeting the closing still under an
+// empirical-Bayes weight, negative samples pinned; its peak is the number, and the interval
+// is widened to include it.
 //
 // Where it differs: float instead of double (the least-squares fits of the lever arm stay in
 // double, in 6 KB of accumulators that borrow the slot's trajectory buffer until the position
-// pass writes it); orientation is recomputed in each pass instead of
+// pass writes it; the smooth refit's 24 x 24 solves are double too, in the stretch records'
+// bytes once the interval is computed, its solutions and pins in the trajectory buffer again,
+// which the position pass then rewrites); orientation is recomputed in each pass instead of
 // stored (saves 45 KB), so the fits and the interval cost a few passes over each clipped
 // stretch. Tolerance: peak speed and both interval ends within 1 % of `moladis process` on
 // simulated throws (firmware/tests/pipeline_crosscheck_test.cpp runs both on the same captures).
