@@ -1643,31 +1643,37 @@ static_assert(alignof(StretchFitC) >= alignof(double), "the stretch records hold
 
 // One clipped axis of one stretch (AxisFit without its arrays).
 struct SmoothFit {
+  uint32_t stretch;      // its index among the run's stretches
   uint32_t start, end;   // the stretch
   uint32_t lo, hi;       // the curvature's window (inclusive)
   uint32_t first;        // rows[0] - 1 (the first knot's sample)
   int axis;
   int m;                 // coefficients
   double step_us;        // knot spacing
+  float inv_step_us;
   uint32_t first_from_lo_us;  // t[first] - t[lo]
 };
 
 // cubic_bspline: the uniform cubic B-spline centred at 0 (support [-2, 2]).
-double cubicBspline(double u) {
-  const double a = fabs(u);
-  if (a < 1.0) return (4.0 - 6.0 * a * a + 3.0 * a * a * a) / 6.0;
-  if (a < 2.0) return (2.0 - a) * (2.0 - a) * (2.0 - a) / 6.0;
-  return 0.0;
+// In float, as every per-sample row of the port (the sums of their products are double).
+float cubicBspline(float u) {
+  const float a = fabsf(u);
+  if (a < 1.0f) return (4.0f - 6.0f * a * a + 3.0f * a * a * a) * (1.0f / 6.0f);
+  if (a < 2.0f) {
+    const float r = 2.0f - a;
+    return r * r * r * (1.0f / 6.0f);
+  }
+  return 0.0f;
 }
 
 // The |w|^2-scaled splines of the row `since_first_us` after t[first]: columns j0 .. j0 + 3
 // (0 outside [0, m)); returns j0.
-int basisAt(const SmoothFit& f, double since_first_us, double rate2, double v[4]) {
-  const double x = since_first_us / f.step_us;
-  const int j0 = static_cast<int>(floor(x)) - 1;
+int basisAt(const SmoothFit& f, int32_t since_first_us, float rate2, float v[4]) {
+  const float x = static_cast<float>(since_first_us) * f.inv_step_us;
+  const int j0 = static_cast<int>(floorf(x)) - 1;
   for (int i = 0; i < 4; ++i) {
     const int j = j0 + i;
-    v[i] = j >= 0 && j < f.m ? cubicBspline(x - static_cast<double>(j)) * rate2 : 0.0;
+    v[i] = j >= 0 && j < f.m ? cubicBspline(x - static_cast<float>(j)) * rate2 : 0.0f;
   }
   return j0;
 }
@@ -1698,6 +1704,7 @@ bool smoothFitOf(const Capture& c, uint32_t start, uint32_t end, int axis, int m
   const double span_s = static_cast<double>(span_us) * 1e-6;
   f->m = static_cast<int>(std::min<long>(kMaxCoefficients, std::max<long>(4, lrint(span_s / kKnotS) + 3)));
   f->step_us = static_cast<double>(span_us) / static_cast<double>(f->m - 1);
+  f->inv_step_us = static_cast<float>(1.0 / f->step_us);
   const int32_t lo = static_cast<int32_t>(start) - 1 - margin;
   f->lo = lo < 0 ? 0 : static_cast<uint32_t>(lo);
   f->hi = std::min(end + 1 + static_cast<uint32_t>(margin), c.n() - 1);
@@ -1721,31 +1728,31 @@ void smoothSystem(const Capture& c, const OrientationTrack& at_start, const Smoo
   }
   struct Row {
     int j0;
-    double v[4];  // sign x basis (0 where the axis is not clipped)
-    double f0;
+    float v[4];  // sign x basis (0 where the axis is not clipped)
+    float f0;
   } w[3];
   OrientationTrack track = at_start;
-  double since_first_us = -static_cast<double>(f.first_from_lo_us);
+  int32_t since_first_us = -static_cast<int32_t>(f.first_from_lo_us);
   for (uint32_t k = f.lo; k <= f.hi; ++k) {
-    if (k > f.lo) since_first_us += c.dtUsRaw(k);
+    if (k > f.lo) since_first_us += static_cast<int32_t>(c.dtUsRaw(k));
     Row& row = w[(k - f.lo) % 3];
-    row.f0 = static_cast<double>(s.vec[k][f.axis]);
+    row.f0 = s.vec[k][f.axis];
     row.j0 = 0;
-    row.v[0] = row.v[1] = row.v[2] = row.v[3] = 0.0;
+    row.v[0] = row.v[1] = row.v[2] = row.v[3] = 0.0f;
     if (k > f.start && k <= f.end) track.advance();
     if (k >= f.start && k <= f.end && bitGet(s.clipped[f.axis], k)) {
-      const double sign = static_cast<double>(signOf(s.vec[k][f.axis]));
-      double b[4];
-      row.j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), b);
+      const float sign = signOf(s.vec[k][f.axis]);
+      float b[4];
+      row.j0 = basisAt(f, since_first_us, rate2Of(c, k, rate2_scale), b);
       for (int i = 0; i < 4; ++i) row.v[i] = sign * b[i];
       // The velocity each coefficient adds (trapezoid weight (t[k+1] - t[k-1]) / 2).
       float rot[9];
       qMatrix(track.smoothed(), rot);
-      const double w_s = 0.5 * static_cast<double>(c.dtUsRaw(k) + c.dtUsRaw(k + 1)) * 1e-6;
+      const float w_s = 0.5f * static_cast<float>(c.dtUsRaw(k) + c.dtUsRaw(k + 1)) * 1e-6f;
       for (int r = 0; r < 3; ++r) {
-        const double coef = static_cast<double>(kG0) * w_s * static_cast<double>(rot[r * 3 + f.axis]);
+        const float coef = kG0 * w_s * rot[r * 3 + f.axis];
         for (int i = 0; i < 4; ++i) {
-          if (row.v[i] != 0.0) impulse[r][row.j0 + i] += coef * row.v[i];
+          if (row.v[i] != 0.0f) impulse[r][row.j0 + i] += static_cast<double>(coef * row.v[i]);
         }
       }
     }
@@ -1754,25 +1761,26 @@ void smoothSystem(const Capture& c, const OrientationTrack& at_start, const Smoo
     const Row& a = w[(k - 2 - f.lo) % 3];
     const Row& b = w[(k - 1 - f.lo) % 3];
     const Row& cc = row;
-    double d[kMaxCoefficients + 6] = {};  // columns j + 3 (j0 may be -1 .. m - 1)
-    int lo_j = kMaxCoefficients + 6, hi_j = -1;
+    float d[kMaxCoefficients] = {};
+    int lo_j = kMaxCoefficients, hi_j = -1;
     const Row* rows3[3] = {&a, &b, &cc};
-    const double weights3[3] = {1.0, -2.0, 1.0};
+    const float weights3[3] = {1.0f, -2.0f, 1.0f};
     for (int r = 0; r < 3; ++r) {
       for (int i = 0; i < 4; ++i) {
-        if (rows3[r]->v[i] == 0.0) continue;
+        if (rows3[r]->v[i] == 0.0f) continue;
         const int j = rows3[r]->j0 + i;
         d[j] += weights3[r] * rows3[r]->v[i];
         lo_j = std::min(lo_j, j);
         hi_j = std::max(hi_j, j);
       }
     }
-    const double d2f0 = cc.f0 - 2.0 * b.f0 + a.f0;
+    const double d2f0 = static_cast<double>(cc.f0 - 2.0f * b.f0 + a.f0);
     for (int p = lo_j; p <= hi_j; ++p) {
-      if (d[p] == 0.0) continue;
-      rhs[p][0] -= d[p] * d2f0;
+      if (d[p] == 0.0f) continue;
+      const double dp = static_cast<double>(d[p]);
+      rhs[p][0] -= dp * d2f0;
       double* lower = tri + p * (p + 1) / 2;
-      for (int q = lo_j; q <= p; ++q) lower[q] += d[p] * d[q];
+      for (int q = lo_j; q <= p; ++q) lower[q] += dp * static_cast<double>(d[q]);
     }
   }
   for (int r = 0; r < 3; ++r) {
@@ -1782,17 +1790,18 @@ void smoothSystem(const Capture& c, const OrientationTrack& at_start, const Smoo
   double trace = 0.0;
   for (int j = 0; j < m; ++j) trace += tri[j * (j + 1) / 2 + j];
   const double pin = kPinWeight * trace / static_cast<double>(m);
-  since_first_us = -static_cast<double>(f.first_from_lo_us);
+  since_first_us = -static_cast<int32_t>(f.first_from_lo_us);
   for (uint32_t k = f.lo; k <= f.end; ++k) {
-    if (k > f.lo) since_first_us += c.dtUsRaw(k);
+    if (k > f.lo) since_first_us += static_cast<int32_t>(c.dtUsRaw(k));
     if (k < f.start || !bitGet(pinned, k) || !bitGet(s.clipped[f.axis], k)) continue;
-    double b[4];
-    const int j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), b);
+    float b[4];
+    const int j0 = basisAt(f, since_first_us, rate2Of(c, k, rate2_scale), b);
     for (int i = 0; i < 4; ++i) {
-      if (b[i] == 0.0) continue;
+      if (b[i] == 0.0f) continue;
       double* lower = tri + (j0 + i) * (j0 + i + 1) / 2;
+      const double pin_i = pin * static_cast<double>(b[i]);
       for (int q = 0; q <= i; ++q) {
-        if (b[q] != 0.0) lower[j0 + q] += pin * b[i] * b[q];
+        if (b[q] != 0.0f) lower[j0 + q] += pin_i * static_cast<double>(b[q]);
       }
     }
   }
@@ -1887,14 +1896,14 @@ double chooseWeight(const double coupling[3][3], const double d0[3]) {
 }
 
 // The excess x0 + K mu of a fit at one row.
-double excessAt(const float (*sol)[4], int j0, const double b[4], const double mu[3], int m) {
+double excessAt(const float (*sol)[4], int j0, const float b[4], const double mu[3], int m) {
   double v = 0.0;
   for (int i = 0; i < 4; ++i) {
     const int j = j0 + i;
-    if (j < 0 || j >= m || b[i] == 0.0) continue;
+    if (j < 0 || j >= m || b[i] == 0.0f) continue;
     const double coef = static_cast<double>(sol[j][0]) + static_cast<double>(sol[j][1]) * mu[0] +
                         static_cast<double>(sol[j][2]) * mu[1] + static_cast<double>(sol[j][3]) * mu[2];
-    v += b[i] * coef;
+    v += static_cast<double>(b[i]) * coef;
   }
   return v;
 }
@@ -1916,7 +1925,9 @@ bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, Sm
   for (uint32_t si = 0; si < inside_count; ++si) {
     if (inside[si].start < 1 || inside[si].end + 1 >= n) continue;
     for (int axis = 0; axis < 3; ++axis) {
-      if (smoothFitOf(c, inside[si].start, inside[si].end, axis, margin, &fits[count])) ++count;
+      if (smoothFitOf(c, inside[si].start, inside[si].end, axis, margin, &fits[count])) {
+        fits[count++].stretch = si;
+      }
     }
   }
   if (count == 0) return false;
@@ -1931,14 +1942,20 @@ bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, Sm
       }
     }
   }
-  // The run must end at rest: the velocity the excess must supply.
+  // The run must end at rest: the velocity the excess must supply. The orientation at each
+  // stretch's start is kept from this pass (the rounds below start there, not from sample 0).
   double needed[3] = {0.0, 0.0, 0.0};
+  alignas(OrientationTrack) unsigned char start_bytes[kMaxStretches][sizeof(OrientationTrack)];
+  const OrientationTrack* at_start[kMaxStretches] = {};
   {
     const uint32_t a = p == 0 ? 0 : p - 1, b = q + 1;
     track.seek(a);
     float prev[3] = {0.0f, 0.0f, 0.0f};
     for (uint32_t k = a; k <= b; ++k) {
       if (k > a) track.advance();
+      for (uint32_t si = 0; si < inside_count; ++si) {
+        if (inside[si].start == k) at_start[si] = new (static_cast<void*>(start_bytes[si])) OrientationTrack(track);
+      }
       float e[3];
       earth(track.smoothed(), s.vec[k], e);
       e[2] -= 1.0f;
@@ -1959,8 +1976,7 @@ bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, Sm
     for (uint32_t fi = 0; fi < count; ++fi) {
       const SmoothFit& f = fits[fi];
       double rhs[kMaxCoefficients][4], impulse[3][kMaxCoefficients];
-      track.seek(f.start);
-      smoothSystem(c, track, f, rate2_scale, work.fit.pinned[f.axis], tri, rhs, impulse);
+      smoothSystem(c, *at_start[f.stretch], f, rate2_scale, work.fit.pinned[f.axis], tri, rhs, impulse);
       solveSpd4(tri, f.m, rhs);
       for (int r = 0; r < 3; ++r) {
         for (int j = 0; j < f.m; ++j) {
@@ -1983,12 +1999,12 @@ bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, Sm
     bool new_negative = false;
     for (uint32_t fi = 0; fi < count; ++fi) {
       const SmoothFit& f = fits[fi];
-      double since_first_us = -static_cast<double>(f.first_from_lo_us);
+      int32_t since_first_us = -static_cast<int32_t>(f.first_from_lo_us);
       for (uint32_t k = f.lo; k <= f.end; ++k) {
-        if (k > f.lo) since_first_us += c.dtUsRaw(k);
+        if (k > f.lo) since_first_us += static_cast<int32_t>(c.dtUsRaw(k));
         if (k < f.start || !bitGet(s.clipped[f.axis], k)) continue;
-        double bv[4];
-        const int j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), bv);
+        float bv[4];
+        const int j0 = basisAt(f, since_first_us, rate2Of(c, k, rate2_scale), bv);
         if (excessAt(work.fit.solution[fi], j0, bv, mu, f.m) < kNegativeG && !bitGet(work.fit.pinned[f.axis], k)) {
           new_negative = true;
           bitSet(work.fit.pinned[f.axis], k, true);
@@ -2000,12 +2016,12 @@ bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, Sm
   // Written back, never below the clip level.
   for (uint32_t fi = 0; fi < count; ++fi) {
     const SmoothFit& f = fits[fi];
-    double since_first_us = -static_cast<double>(f.first_from_lo_us);
+    int32_t since_first_us = -static_cast<int32_t>(f.first_from_lo_us);
     for (uint32_t k = f.lo; k <= f.end; ++k) {
-      if (k > f.lo) since_first_us += c.dtUsRaw(k);
+      if (k > f.lo) since_first_us += static_cast<int32_t>(c.dtUsRaw(k));
       if (k < f.start || !bitGet(s.clipped[f.axis], k)) continue;
-      double bv[4];
-      const int j0 = basisAt(f, since_first_us, static_cast<double>(rate2Of(c, k, rate2_scale)), bv);
+      float bv[4];
+      const int j0 = basisAt(f, since_first_us, rate2Of(c, k, rate2_scale), bv);
       const float raw = s.vec[k][f.axis];  // the level
       const float sign = signOf(raw);
       const float value = sign * raw + static_cast<float>(excessAt(work.fit.solution[fi], j0, bv, mu, f.m));
