@@ -1629,6 +1629,7 @@ constexpr int kCoefTriangle = kMaxCoefficients * (kMaxCoefficients + 1) / 2;
 // moladis-1.6's reconstruction rewritten from them, hold one fit's normal equations at a time.
 struct SmoothWork {
   union {
+    uint16_t dt_us[kCaptureSamples];         // the steps, for their median (MARGIN_S in samples)
     float rate2[kCaptureSamples / 2];        // the clipped rows' |w|^2, for their median
     struct {
       uint8_t pinned[3][kBitBytes];          // per axis: a sample pinned to the level
@@ -2083,6 +2084,13 @@ uint32_t reconstructSmooth(Capture& c, const ClipLevels& levels, OrientationTrac
   PipelineScratch& s = c.s();
   const uint32_t n = c.n();
   SmoothWork& work = *new (static_cast<void*>(slot.traj)) SmoothWork;
+  // MARGIN_S in samples: over np.median(np.diff(t)) (the pipeline's period repeats dt[1]).
+  for (uint32_t k = 1; k < n; ++k) work.dt_us[k - 1] = static_cast<uint16_t>(c.dtUsRaw(k));
+  const uint32_t steps = n - 1;
+  std::nth_element(work.dt_us, work.dt_us + steps / 2, work.dt_us + steps);
+  double median_step_us = work.dt_us[steps / 2];
+  if (steps % 2 == 0) median_step_us = 0.5 * (median_step_us + *std::max_element(work.dt_us, work.dt_us + steps / 2));
+  const int margin = static_cast<int>(lrint(kSmoothMarginS / (median_step_us * 1e-6)));
   // |w|^2 normalised by its median over the clipped rows (np.median: the mean of the two
   // middle values of an even count).
   uint32_t rows = 0;
@@ -2097,7 +2105,6 @@ uint32_t reconstructSmooth(Capture& c, const ClipLevels& levels, OrientationTrac
   if (rows % 2 == 0) median = 0.5f * (median + *std::max_element(work.rate2, work.rate2 + rows / 2));
   const float rate2_scale = 1.0f / std::max(median, 1e-9f);
   double* tri = (new (static_cast<void*>(g_stretch)) CoefNormal)->tri;
-  const int margin = static_cast<int>(lrint(kSmoothMarginS / static_cast<double>(c.period_s)));
   uint32_t refitted = 0;
   uint32_t i = 0;
   while (i < n) {
