@@ -160,6 +160,31 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   EXPECT_EQ(flags, jsonFlags(py));
   EXPECT_NEAR(s.clipped_ms, jsonNumber(py, "clipped_ms"), 2.5);  // one sample
   EXPECT_NEAR(s.release_height_m, jsonNumber(py, "release_height_m"), 0.02);
+
+  // The trajectory the session carries (every kTrajStride-th sample; rewritten after
+  // moladis-1.7's refit) against the server's at the same samples.
+  const core::CaptureSlot& slot = *rig.store->newestHeld();
+  std::ifstream traj(dir + "/traj.csv");
+  std::string line;
+  std::getline(traj, line);  // header: time_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,speed_mps
+  double worst_speed = 0.0, worst_position = 0.0;
+  uint32_t compared = 0;
+  for (uint32_t row = 0; std::getline(traj, line); ++row) {
+    if (row % slot.header.traj_stride != 0 || row / slot.header.traj_stride >= slot.traj_count) continue;
+    double v[8];
+    ASSERT_EQ(sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                     &v[6], &v[7]),
+              8)
+        << line;
+    const frame_spec::TrajectorySample& t = slot.traj[row / slot.header.traj_stride];
+    worst_speed = std::max(worst_speed, std::fabs(t.speed_mmps * 1e-3 - v[7]));
+    for (int a = 0; a < 3; ++a) worst_position = std::max(worst_position, std::fabs(t.position_mm[a] * 1e-3 - v[1 + a]));
+    ++compared;
+  }
+  EXPECT_EQ(compared, slot.traj_count);
+  // Measured: <= 1.4 mm/s and 1.2 mm on these throws (the mm, mm/s int16 rounding is 0.5).
+  EXPECT_LE(worst_speed, 0.01 * py_peak) << "largest trajectory speed difference, m/s";
+  EXPECT_LE(worst_position, 0.01) << "largest trajectory position difference, m";
 }
 
 // Seeds 1 and 8 do not clip; the others clip at 16 g for 10-400 ms; lsm9ds1_8g clips longest.
