@@ -1630,7 +1630,7 @@ constexpr int kCoefTriangle = kMaxCoefficients * (kMaxCoefficients + 1) / 2;
 struct SmoothWork {
   union {
     uint16_t dt_us[kCaptureSamples];         // the steps, for their median (MARGIN_S in samples)
-    float rate2[kCaptureSamples / 2];        // the clipped rows' |w|^2, for their median
+    float rate2[sizeof(CaptureSlot::traj) / (sizeof(float))];  // the clipped rows' |w|^2, for their median
     struct {
       uint8_t pinned[3][kBitBytes];          // per axis: a sample pinned to the level
       float solution[kMaxSmoothFits][kMaxCoefficients][4];  // x0, K[:, 0..2]
@@ -2096,7 +2096,8 @@ uint32_t reconstructSmooth(Capture& c, const ClipLevels& levels, OrientationTrac
   uint32_t rows = 0;
   for (uint32_t k = 0; k < n; ++k) {
     if (!anyClipped(s, k)) continue;
-    if (rows == sizeof work.rate2 / sizeof work.rate2[0]) return 0;  // > 3 s clipped: 1.6 stays
+    // More than 1,666 clipped rows (3.5 s of a 6 s capture): 1.6's reconstruction stays.
+    if (rows == sizeof work.rate2 / sizeof work.rate2[0]) return 0;
     work.rate2[rows++] = rate2Of(c, k, 1.0f);
   }
   if (rows == 0) return 0;
