@@ -256,7 +256,7 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
       const labels = await page.$$eval("[data-role=throws] input[type=checkbox]", (boxes) => boxes.map((b) => b.getAttribute("aria-label") ?? ""));
       expect(labels.length >= 2, `compare checkboxes: ${labels.length}`);
       expect(labels.every((l) => l.startsWith("Compare the throw of ") && l.includes("m/s")), `labels say which throw: ${JSON.stringify(labels)}`);
-      expectEqual(new Set(labels).size, labels.length, "every compare label is different");
+      expectEqual(new Set(labels).size, labels.length, `every compare label is different: ${JSON.stringify(labels)}`);
       await waitFor(`the title of Ana's history page (now "${await page.title()}")`, async () => (await page.title()) === "Ana Atleta · MOLADIS");
     })],
   ];

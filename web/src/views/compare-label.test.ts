@@ -9,5 +9,8 @@ it("names the throw a compare checkbox selects", () => {
   expect(label).toContain("2026");
   const other = compareLabel({ captured_at: "2026-12-15T10:30:00Z", implement_kg: 1.75, peak_speed_mps: 21.456 });
   expect(other).not.toBe(label); // two rows never share a label
+  // ... not even two throws of the same minute with the same implement and speed
+  const sameMinute = compareLabel({ captured_at: "2026-12-16T10:30:07Z", implement_kg: 1.75, peak_speed_mps: 21.456 });
+  expect(sameMinute).not.toBe(label);
   expect(compareLabelAttr({ captured_at: "<x>", implement_kg: 1, peak_speed_mps: 1 })).not.toContain("<");
 });
