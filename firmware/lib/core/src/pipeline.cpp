@@ -1685,6 +1685,21 @@ float rate2Of(const Capture& c, uint32_t k, float scale) {
   return (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * scale;
 }
 
+// Calls visit(k, j0, basis) on every clipped row of `f`, its time since t[first] summed from
+// the raw microsecond steps (as the fit's set-up does, so both see the same basis).
+template <typename Visit>
+void forEachClippedRow(const Capture& c, const SmoothFit& f, float rate2_scale, Visit visit) {
+  const PipelineScratch& s = c.s();
+  int32_t since_first_us = -static_cast<int32_t>(f.first_from_lo_us);
+  for (uint32_t k = f.lo; k <= f.end; ++k) {
+    if (k > f.lo) since_first_us += static_cast<int32_t>(c.dtUsRaw(k));
+    if (k < f.start || !bitGet(s.clipped[f.axis], k)) continue;
+    float b[4];
+    const int j0 = basisAt(f, since_first_us, rate2Of(c, k, rate2_scale), b);
+    visit(k, j0, b);
+  }
+}
+
 // axis_fit's set-up: false if the axis clipped on fewer than two samples of the stretch.
 bool smoothFitOf(const Capture& c, uint32_t start, uint32_t end, int axis, int margin, SmoothFit* f) {
   const PipelineScratch& s = c.s();
@@ -2000,34 +2015,24 @@ bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, Sm
     bool new_negative = false;
     for (uint32_t fi = 0; fi < count; ++fi) {
       const SmoothFit& f = fits[fi];
-      int32_t since_first_us = -static_cast<int32_t>(f.first_from_lo_us);
-      for (uint32_t k = f.lo; k <= f.end; ++k) {
-        if (k > f.lo) since_first_us += static_cast<int32_t>(c.dtUsRaw(k));
-        if (k < f.start || !bitGet(s.clipped[f.axis], k)) continue;
-        float bv[4];
-        const int j0 = basisAt(f, since_first_us, rate2Of(c, k, rate2_scale), bv);
+      forEachClippedRow(c, f, rate2_scale, [&](uint32_t k, int j0, const float bv[4]) {
         if (excessAt(work.fit.solution[fi], j0, bv, mu, f.m) < kNegativeG && !bitGet(work.fit.pinned[f.axis], k)) {
           new_negative = true;
           bitSet(work.fit.pinned[f.axis], k, true);
         }
-      }
+      });
     }
     if (!new_negative) break;
   }
   // Written back, never below the clip level.
   for (uint32_t fi = 0; fi < count; ++fi) {
     const SmoothFit& f = fits[fi];
-    int32_t since_first_us = -static_cast<int32_t>(f.first_from_lo_us);
-    for (uint32_t k = f.lo; k <= f.end; ++k) {
-      if (k > f.lo) since_first_us += static_cast<int32_t>(c.dtUsRaw(k));
-      if (k < f.start || !bitGet(s.clipped[f.axis], k)) continue;
-      float bv[4];
-      const int j0 = basisAt(f, since_first_us, rate2Of(c, k, rate2_scale), bv);
+    forEachClippedRow(c, f, rate2_scale, [&](uint32_t k, int j0, const float bv[4]) {
       const float raw = s.vec[k][f.axis];  // the level
       const float sign = signOf(raw);
       const float value = sign * raw + static_cast<float>(excessAt(work.fit.solution[fi], j0, bv, mu, f.m));
       s.vec[k][f.axis] = sign * std::max(value, floorOf(levels, f.axis, sign));
-    }
+    });
   }
   return true;
 }
