@@ -26,7 +26,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from moladis.kinematics.clip_smooth import cubic_bspline as _cubic_bspline
+from moladis.kinematics.clip_smooth import trapezoid_weights as _trapezoid_weights
 from moladis.kinematics.clipping import StretchFit, merged_stretches
+from moladis.kinematics.integration import earth_accel_mps2
 from moladis.kinematics.stationary import runs
 from moladis.kinematics.types import STANDARD_GRAVITY_MPS2
 
@@ -64,30 +67,11 @@ class SplineStretch:
     coupling: np.ndarray  # (3, 3) sum of J A^-1 J^T over the axes
 
 
-def _cubic_bspline(u: np.ndarray) -> np.ndarray:
-    """The uniform cubic B-spline centred at 0 (support [-2, 2])."""
-    a = np.abs(u)
-    return np.where(a < 1.0, (4.0 - 6.0 * a**2 + 3.0 * a**3) / 6.0,
-                    np.where(a < 2.0, (2.0 - a) ** 3 / 6.0, 0.0))
-
-
 def bspline_basis(time_s: np.ndarray, t0: float, t1: float, count: int) -> np.ndarray:
     """`count` cubic B-splines with uniform knots spanning [t0, t1] (centres t0 .. t1)."""
     step = (t1 - t0) / (count - 1)
     centres = t0 + step * np.arange(count)
     return _cubic_bspline((time_s[:, None] - centres[None, :]) / step)
-
-
-def _trapezoid_weights(time_s: np.ndarray, a: int, b: int) -> np.ndarray:
-    w = np.zeros(len(time_s))
-    h = np.diff(time_s[a:b + 1])
-    w[a:b] += 0.5 * h
-    w[a + 1:b + 1] += 0.5 * h
-    return w
-
-
-def _earth_accel(rot, accel_g):
-    return STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_g) - [0.0, 0.0, 1.0])
 
 
 def _boundary_velocities(accel_g, rot, time_s, still, s, e):
@@ -97,7 +81,7 @@ def _boundary_velocities(accel_g, rot, time_s, still, s, e):
     if run is None:
         return None, None, None
     p, q = run
-    acc = _earth_accel(rot, accel_g)
+    acc = earth_accel_mps2(rot, accel_g)
     lo = max(p - 1, 0)
     w = _trapezoid_weights(time_s, lo, s - 1)
     v_before = (acc * w[:, None]).sum(axis=0)
@@ -181,7 +165,7 @@ def fit_stretch(accel_g, mask, rot, time_s, still, s, e) -> SplineStretch | None
     v_before, v_after, _ = _boundary_velocities(accel_g, rot, time_s, still, s, e)
     needed = None
     if v_before is not None and v_after is not None:
-        acc0 = _earth_accel(rot, accel_g)
+        acc0 = earth_accel_mps2(rot, accel_g)
         wab = _trapezoid_weights(time_s, a, b)
         # What the excess must supply: the closing still's velocity minus the level's.
         needed = v_after - (v_before + (acc0 * wab[:, None]).sum(axis=0))
@@ -346,7 +330,7 @@ def fit_run(accel_g, mask, rot, time_s, still, stretches, run):
         return None
     needed = None
     if q + 1 < n:
-        acc0 = _earth_accel(rot, accel_g)
+        acc0 = earth_accel_mps2(rot, accel_g)
         w = _trapezoid_weights(time_s, max(p - 1, 0), q + 1)
         needed = -(acc0 * w[:, None]).sum(axis=0)
     free = [np.ones(len(f.normal), dtype=bool) for f in axes]

@@ -2,7 +2,8 @@
 bench's clipped +-16 g throws of each generator: |peak error| median / p90 / max, and per throw.
 
     PYTHONPATH=server:bench/wip .venv/bin/python bench/wip/eval_method.py clip_bodyvel:reconstruct_bodyvel keyframe_ik
-(method "baseline" = moladis-1.6 as landed)
+(method "baseline" = the pipeline as landed, moladis-1.7; V16=1 turns its step 7d off, and
+any other method replaces 1.6's fit with step 7d off; SENSORS=lsm9ds1_8g for other sensors)
 """
 import importlib
 import json
@@ -26,7 +27,7 @@ def run(method, generator, seed, sensor, speed):
 
     pipeline.reconstruct_constrained = wrapped
     smooth = pipeline.reconstruct_smooth
-    if V16:  # moladis-1.6 as it was: no step 7d
+    if V16 or method is not None:  # 1.6 as it was, or the method alone: no step 7d on top
         pipeline.reconstruct_smooth = lambda fixed, *a: (fixed, 0)
     try:
         result = pipeline.process_moladis(samples, accel_range_g=split_sensor(sensor)[0].accel_range_g)

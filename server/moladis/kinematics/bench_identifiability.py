@@ -27,17 +27,15 @@ recording is at least half the range.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import generator_bench as bench
 from . import quaternion as quat
+from .clip_smooth import cubic_bspline, trapezoid_weights
 from .clipping import detect_clipping
-from .sensor_stage import fine_grid, simulate_from_motion
 from .sensors import split_sensor
-from .simulator import simulate_throw
 from .types import STANDARD_GRAVITY_MPS2
 
 KNOT_S = 0.025
@@ -63,8 +61,7 @@ class Range:
 def _bspline(time_s: np.ndarray, t0: float, t1: float) -> np.ndarray:
     count = max(4, int(round((t1 - t0) / KNOT_S)) + 3)
     step = (t1 - t0) / (count - 1)
-    u = np.abs((time_s[:, None] - (t0 + step * np.arange(count))[None, :]) / step)
-    return np.where(u < 1, (4 - 6 * u**2 + 3 * u**3) / 6, np.where(u < 2, (2 - u) ** 3 / 6, 0.0))
+    return cubic_bspline((time_s[:, None] - (t0 + step * np.arange(count))[None, :]) / step)
 
 
 def _local_frames(v: np.ndarray) -> np.ndarray:
@@ -82,18 +79,10 @@ def _axis_runs(column: np.ndarray) -> list[tuple[int, int]]:
 
 
 def ideal_and_recorded(generator: str, seed: int, sensor: str, speed_mps: float):
+    """(ideal capture, recorded capture, truth) of one bench throw."""
     make = bench.available_generators()[generator]
-    if make is None:
-        recorded, truth = simulate_throw(seed, sensor, speed_mps)
-        ideal, _ = simulate_throw(seed, sensor, speed_mps, ideal=True)
-        return ideal, recorded, truth
-    model = split_sensor(sensor)[0]
-    motions = []
-    for _ in range(2):  # the same motion twice (the generator consumes its rng)
-        rng = np.random.default_rng([bench.SEED_BASE + seed, sum(map(ord, generator))])
-        motions.append(make(rng, fine_grid(1.0 / model.odr_hz)[0], speed_mps))
-    recorded, truth = simulate_from_motion(motions[0], sensor, bench.SEED_BASE + seed)
-    ideal, _ = simulate_from_motion(motions[1], sensor, bench.SEED_BASE + seed, ideal=True)
+    ideal, _ = bench.throw_capture(generator, make, seed, sensor, speed_mps, ideal=True)
+    recorded, truth = bench.throw_capture(generator, make, seed, sensor, speed_mps)
     return ideal, recorded, truth
 
 
@@ -113,10 +102,7 @@ def peak_range(generator: str, seed: int, sensor: str, speed_mps: float, *,
     # No more extreme than the true throw itself: its largest load and its fastest-changing axis.
     bound = np.minimum(bound, np.linalg.norm(force, axis=1).max())
     jerk_max = float(np.abs(np.diff(force, axis=0) / np.diff(t)[:, None]).max())
-    w = np.zeros(len(t))  # trapezoid weights
-    h = np.diff(t)
-    w[:-1] += 0.5 * h
-    w[1:] += 0.5 * h
+    w = trapezoid_weights(t, 0, len(t) - 1)
     k_peak = truth.peak_index
     u = truth.velocity_mps[k_peak] / np.linalg.norm(truth.velocity_mps[k_peak])
     blocks = []  # (axis, rows, sign, basis)

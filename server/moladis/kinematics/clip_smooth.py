@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .clipping import merged_stretches
+from .clipping import merged_stretches, velocity_left_at_closing_still
 from .stationary import runs
 from .types import STANDARD_GRAVITY_MPS2
 
@@ -60,10 +60,6 @@ def trapezoid_weights(time_s: np.ndarray, a: int, b: int) -> np.ndarray:
     w[a:b] += 0.5 * h
     w[a + 1:b + 1] += 0.5 * h
     return w
-
-
-def earth_accel_mps2(rot: np.ndarray, accel_g: np.ndarray) -> np.ndarray:
-    return STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_g) - [0.0, 0.0, 1.0])
 
 
 def axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis) -> AxisFit | None:
@@ -128,15 +124,13 @@ def solve_run(fits: list[AxisFit], needed: np.ndarray) -> None:
         f.coefficients = x + kk @ mu
 
 
-def fit_run(accel_g, mask, rot, time_s, rate2, stretches, run) -> list[AxisFit]:
+def fit_run(accel_g, mask, rot, time_s, rate2, stretches, needed) -> list[AxisFit]:
+    """`needed`: the earth-frame velocity the excess must supply for the run to end at rest."""
     n = len(time_s)
-    p, q = run
     fits = [f for s, e in stretches if s >= 1 and e + 1 < n
             for f in (axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis) for axis in range(3)) if f]
     if not fits:
         return []
-    w = trapezoid_weights(time_s, max(p - 1, 0), q + 1)
-    needed = -(earth_accel_mps2(rot, accel_g) * w[:, None]).sum(axis=0)  # the run must end at rest
     base = [f.normal.copy() for f in fits]
     pinned = [np.zeros(len(f.rows), dtype=bool) for f in fits]
     for _ in range(NONNEGATIVE_ROUNDS):
@@ -155,24 +149,25 @@ def fit_run(accel_g, mask, rot, time_s, rate2, stretches, run) -> list[AxisFit]:
 def reconstruct_smooth(fixed_g, accel_raw_g, clip, time_s, gyro_rps, rot, still) -> tuple[np.ndarray, int]:
     """`fixed_g` (moladis-1.6's reconstruction) with every motion run that has a closing still
     refitted; returns (accelerometer, number of runs refitted)."""
-    n = len(time_s)
     merged = merged_stretches(clip.mask, time_s)
-    rate2 = np.sum(gyro_rps**2, axis=1)
-    clipped = clip.mask.any(axis=1)
-    if not merged or not clipped.any():
+    if not merged:
         return fixed_g, 0
-    rate2 = rate2 / max(float(np.median(rate2[clipped])), 1e-9)
+    rate2 = np.sum(gyro_rps**2, axis=1)
+    rate2 = rate2 / max(float(np.median(rate2[clip.mask.any(axis=1)])), 1e-9)
     out = fixed_g.copy()
     refitted = 0
     for run in runs(~still):
         inside = [(s, e) for s, e in merged if run[0] <= s and e <= run[1]]
-        if not inside or run[1] + 1 >= n:
-            continue  # no clipping here, or no closing still: 1.6's unconstrained fit stays
+        if not inside:
+            continue
         level = out.copy()
         for s, e in inside:
             rows = slice(s, e + 1)
             level[rows] = np.where(clip.mask[rows], accel_raw_g[rows], out[rows])
-        fits = fit_run(level, clip.mask, rot, time_s, rate2, inside, run)
+        left = velocity_left_at_closing_still(level, rot, time_s, still, inside[0])
+        if left is None:
+            continue  # no closing still: 1.6's unconstrained fit stays
+        fits = fit_run(level, clip.mask, rot, time_s, rate2, inside, -left)
         if not fits:
             continue
         out = level

@@ -66,14 +66,16 @@ class ThrowRecord:
     reconstructed: bool
 
 
-def throw_capture(generator: str, make, seed: int, sensor: str, speed_mps: float):
+def throw_capture(generator: str, make, seed: int, sensor: str, speed_mps: float, *, ideal: bool = False):
+    """(capture, truth) of one bench throw; `ideal`: the same motion seen by an error-free,
+    unsaturated sensor (bench_identifiability's true specific force)."""
     if make is None:
-        return simulate_throw(seed, sensor, speed_mps)
+        return simulate_throw(seed, sensor, speed_mps, ideal=ideal)
     model = split_sensor(sensor)[0]
     rng = np.random.default_rng([SEED_BASE + seed, sum(map(ord, generator))])
     t_fine, _ = fine_grid(1.0 / model.odr_hz)
     motion = make(rng, t_fine, speed_mps)
-    return simulate_from_motion(motion, sensor, SEED_BASE + seed)
+    return simulate_from_motion(motion, sensor, SEED_BASE + seed, ideal=ideal)
 
 
 def run_generator(generator: str, make, speeds: list[float],

@@ -12,7 +12,7 @@ from .clipping import POOR_FIT_RMS_G, ClipReport, detect_clipping, reconstruct_c
 from .clip_constrained import reconstruct_constrained
 from .clip_smooth import reconstruct_smooth
 from .interval import NOISE_Z, noise_half_width_mps, peak_interval
-from .integration import integrate_position, zupt_velocity
+from .integration import earth_accel_mps2, integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
 from .stationary import (
     DEFAULT_STATIONARY,
@@ -69,6 +69,14 @@ def release_metrics(time_s, position_m, velocity_mps, speed_mps):
     v = velocity_mps[k]
     angle = math.degrees(math.atan2(v[2], math.hypot(v[0], v[1]))) if speed_mps[k] > 0 else 0.0
     return k, float(speed_mps[k]), float(time_s[k]), float(position_m[k, 2]), angle
+
+
+def _trajectory(accel_g, rot, t, still):
+    """Velocity (zero-velocity updates at `still`), position, speed and release metrics."""
+    velocity = zupt_velocity(earth_accel_mps2(rot, accel_g), t, still)
+    position = integrate_position(velocity, t)
+    speed = np.linalg.norm(velocity, axis=1)
+    return velocity, position, speed, release_metrics(t, position, velocity, speed)
 
 
 def process_moladis(
@@ -172,13 +180,9 @@ def process_moladis(
     if clipped_any.any():
         flags.append("accel_clipped")
 
-    accel_earth = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_fixed) - [0.0, 0.0, 1.0])
     if zupt_still is not None:
-        still = detect_stationary_earth(accel_earth, period_s, zupt_still)
-    velocity = zupt_velocity(accel_earth, t, still)
-    position = integrate_position(velocity, t)
-    speed = np.linalg.norm(velocity, axis=1)
-    k, peak, peak_t, height, angle = release_metrics(t, position, velocity, speed)
+        still = detect_stationary_earth(earth_accel_mps2(rot, accel_fixed), period_s, zupt_still)
+    velocity, position, speed, (k, peak, peak_t, height, angle) = _trajectory(accel_fixed, rot, t, still)
     noise = noise_half_width_mps(accel[first], t, still)
     if fused is not None:
         noise = highg_addon.noise_half_width_mps(fused, ~still, period_s, NOISE_Z, STANDARD_GRAVITY_MPS2)
@@ -189,11 +193,7 @@ def process_moladis(
         smooth, refitted = reconstruct_smooth(accel_fixed, accel, clip, t, gyro_rps, rot, still)
         if refitted:
             accel_fixed = smooth
-            accel_earth = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot, accel_fixed) - [0.0, 0.0, 1.0])
-            velocity = zupt_velocity(accel_earth, t, still)
-            position = integrate_position(velocity, t)
-            speed = np.linalg.norm(velocity, axis=1)
-            k, peak, peak_t, height, angle = release_metrics(t, position, velocity, speed)
+            velocity, position, speed, (k, peak, peak_t, height, angle) = _trajectory(accel_fixed, rot, t, still)
             low, high = min(low, peak), max(high, peak)
     if fused is not None:
         down, up = highg_addon.scale_doubt_mps(fused, peak, rot, t, still, velocity)

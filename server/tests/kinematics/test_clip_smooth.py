@@ -5,8 +5,7 @@ import pytest
 
 from moladis.kinematics import clip_smooth, pipeline
 from moladis.kinematics import generator_bench as bench
-from moladis.kinematics.stationary import runs
-from moladis.kinematics.types import STANDARD_GRAVITY_MPS2
+from moladis.kinematics.clipping import merged_stretches, velocity_left_at_closing_still
 
 # A fast torque_chain throw on the BMI270 (one long stretch, +-16 g) and a slower one.
 FAST = ("torque_chain", 20, "bmi270", 24.0)
@@ -32,11 +31,9 @@ def _inputs(generator, seed, sensor, speed, monkeypatch, cut_end_s=0.0):
     return seen, result, truth
 
 
-def _velocity_left_mps(accel_g, rot, t, still):
-    """Earth velocity at the closing still from the opening one, integrating accel_g as is."""
-    p, q = [r for r in runs(~still)][-1]
-    w = clip_smooth.trapezoid_weights(t, max(p - 1, 0), q + 1)
-    return np.linalg.norm((clip_smooth.earth_accel_mps2(rot, accel_g) * w[:, None]).sum(axis=0))
+def _velocity_left_mps(accel_g, rot, t, still, stretch):
+    """|earth velocity| at the still closing the stretch's run, integrating accel_g as is."""
+    return float(np.linalg.norm(velocity_left_at_closing_still(accel_g, rot, t, still, stretch)))
 
 
 def test_the_refit_lets_the_athlete_stop_and_never_reads_below_the_level(monkeypatch):
@@ -45,9 +42,9 @@ def test_the_refit_lets_the_athlete_stop_and_never_reads_below_the_level(monkeyp
     smooth, refitted = seen["out"]
     assert refitted == 1 and clip.mask.sum() > 100
     # At the clip level the athlete would not stop; the refit leaves about the drift.
-    level_left = _velocity_left_mps(raw, rot, t, still)
-    assert level_left > 5.0
-    assert _velocity_left_mps(smooth, rot, t, still) < clip_smooth.DRIFT_MPS * np.sqrt(3.0)
+    stretch = merged_stretches(clip.mask, t)[0]
+    assert _velocity_left_mps(raw, rot, t, still, stretch) > 5.0
+    assert _velocity_left_mps(smooth, rot, t, still, stretch) < clip_smooth.DRIFT_MPS * np.sqrt(3.0)
     # Clipped samples read at least the level; nothing else moved.
     rows, axes = np.nonzero(clip.mask)
     level = np.abs(clip.level_g[axes, (raw[rows, axes] > 0).astype(int)])

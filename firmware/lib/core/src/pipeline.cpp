@@ -1482,6 +1482,28 @@ void altDeltas(const Capture& c, const ClipLevels& levels, const StretchFitC& f,
   }
 }
 
+// One sample of a pass of peaksWith over the stretch (and the sample after it): every
+// alternative's earth-frame difference at k (zero past the stretch's end), integrated by the
+// trapezoid rule into `sum`. Both passes step the same way, so their velocities agree.
+void stepAltDeltas(const Capture& c, const ClipLevels& levels, const StretchFitC& f, uint32_t k, OrientationTrack* track,
+                   double* us, float e[][3], float prev[][3], float sum[][3]) {
+  if (k > f.start) {
+    track->advance();
+    *us += c.dtUsRaw(k);
+  }
+  if (k <= f.end) {
+    altDeltas(c, levels, f, k, track->smoothed(), static_cast<float>(f.tau_start + *us / f.half_us), e);
+  } else {
+    for (uint32_t ai = 0; ai < f.alt_count; ++ai) e[ai][0] = e[ai][1] = e[ai][2] = 0.0f;
+  }
+  for (uint32_t ai = 0; ai < f.alt_count; ++ai) {
+    for (int x = 0; x < 3; ++x) {
+      sum[ai][x] += 0.5f * (e[ai][x] + prev[ai][x]) * c.dtS(k);
+      prev[ai][x] = e[ai][x];
+    }
+  }
+}
+
 // interval.py _peak_with for every alternative of a stretch at once: the peak speed when it
 // replaces the stretch's samples (-1 where the stretch opens on a still sample). scratch.vec
 // holds the velocity; each difference goes through the same zero-velocity update.
@@ -1505,23 +1527,7 @@ void peaksWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_
   const uint32_t last = std::min(f.end + 1, stop);
   OrientationTrack track = at_start;
   double us = 0.0;  // t_k - t_start, for tau
-  for (uint32_t k = f.start; k <= last; ++k) {
-    if (k > f.start) {
-      track.advance();
-      us += c.dtUsRaw(k);
-    }
-    if (k <= f.end) {
-      altDeltas(c, levels, f, k, track.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), e);
-    } else {
-      for (uint32_t ai = 0; ai < count; ++ai) e[ai][0] = e[ai][1] = e[ai][2] = 0.0f;
-    }
-    for (uint32_t ai = 0; ai < count; ++ai) {
-      for (int x = 0; x < 3; ++x) {
-        total[ai][x] += 0.5f * (e[ai][x] + prev[ai][x]) * c.dtS(k);
-        prev[ai][x] = e[ai][x];
-      }
-    }
-  }
+  for (uint32_t k = f.start; k <= last; ++k) stepAltDeltas(c, levels, f, k, &track, &us, e, prev, total);
   // Pass 2: the speed at every sample of the run with the change and its drift removal.
   uint32_t span_us = 0;
   for (uint32_t k = anchor + 1; k <= stop; ++k) span_us += c.dtUsRaw(k);
@@ -1535,23 +1541,7 @@ void peaksWith(Capture& c, const ClipLevels& levels, const OrientationTrack& at_
   us = 0.0;
   for (uint32_t k = anchor + 1; k <= stop; ++k) {
     t_us += c.dtUsRaw(k);
-    if (k >= f.start && k <= last) {
-      if (k > f.start) {
-        again.advance();
-        us += c.dtUsRaw(k);
-      }
-      if (k <= f.end) {
-        altDeltas(c, levels, f, k, again.smoothed(), static_cast<float>(f.tau_start + us / f.half_us), e);
-      } else {
-        for (uint32_t ai = 0; ai < count; ++ai) e[ai][0] = e[ai][1] = e[ai][2] = 0.0f;
-      }
-      for (uint32_t ai = 0; ai < count; ++ai) {
-        for (int x = 0; x < 3; ++x) {
-          dv[ai][x] += 0.5f * (e[ai][x] + prev[ai][x]) * c.dtS(k);
-          prev[ai][x] = e[ai][x];
-        }
-      }
-    }
+    if (k >= f.start && k <= last) stepAltDeltas(c, levels, f, k, &again, &us, e, prev, dv);
     if (drift && k == stop) continue;  // zero at the closing still
     const float frac = drift && span_us > 0 ? static_cast<float>(t_us) / static_cast<float>(span_us) : 0.0f;
     for (uint32_t ai = 0; ai < count; ++ai) {
