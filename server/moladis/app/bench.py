@@ -27,7 +27,8 @@ from sqlalchemy import insert
 
 from moladis.app.core.config import REPO_ROOT, Settings
 from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
-from moladis.app.core.security import create_access_token, hash_password
+from moladis.app.core.security import hash_password
+from moladis.app.crud.logins import issue_token
 from moladis.app.models import Athlete, Squad, Throw, User, unix_ms
 
 SECRET = "bench-secret-key-not-used-anywhere-else"
@@ -126,9 +127,9 @@ def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
     app = create_app(settings, serve_web=False)
     engine = make_engine(url)
     with make_sessionmaker(engine)() as db:
-        token_key = db.get(User, coach_id).token_key
+        token = issue_token(db, user=db.get(User, coach_id), secret_key=SECRET, expire_minutes=60)
     engine.dispose()
-    headers = {"Authorization": "Bearer " + create_access_token(subject=token_key, secret_key=SECRET, expire_minutes=60)}
+    headers = {"Authorization": "Bearer " + token}
     rng = np.random.default_rng(7)
     results = []
     with TestClient(app) as client:

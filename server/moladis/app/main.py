@@ -20,7 +20,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 from moladis.app import __version__
 from moladis.app.api.main import api_router
 from moladis.app.core.config import Settings, get_settings
-from moladis.app.core.db import RETRY_AFTER_S, UNAVAILABLE_DETAIL, make_engine, make_sessionmaker, unavailable_errors
+from moladis.app.core.db import RETRY_AFTER_S, UNAVAILABLE_DETAIL, make_engine, make_probe_engine, make_sessionmaker, settings_timeouts, unavailable_errors
 from moladis.app.core.headers import SecurityHeaders
 from moladis.app.core.limits import BodySizeLimit
 from moladis.app.crud.errors import CaptureLogError, CrudError
@@ -88,6 +88,7 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         gc.freeze()
     yield
     app.state.engine.dispose()
+    app.state.probe_engine.dispose()
 
 
 class ApiGzip:
@@ -117,8 +118,9 @@ def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> F
         generate_unique_id_function=operation_id,
     )
     app.state.settings = settings
-    app.state.engine = make_engine(settings.database_url)
+    app.state.engine = make_engine(settings.database_url, timeouts=settings_timeouts(settings))
     app.state.sessionmaker = make_sessionmaker(app.state.engine)
+    app.state.probe_engine = make_probe_engine(settings.database_url, timeouts=settings_timeouts(settings))
     install_error_handlers(app)
     app.include_router(api_router)
     if settings.cors_origins:  # closed unless configured

@@ -95,8 +95,25 @@ class LoginAttempt(Base):
 
     id: Mapped[int] = mapped_column(primary_key=True)
     email: Mapped[str] = mapped_column(String(320))  # normalized
-    address: Mapped[str] = mapped_column(String(64))  # the client address (a trusted proxy's X-Forwarded-For)
+    # The client address (a trusted proxy's X-Forwarded-For); an IPv6 address's /64.
+    address: Mapped[str] = mapped_column(String(64))
     attempted_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    # "pending" while its password is checked, then "failed" or "ok" (crud/login_throttle.py):
+    # failures count towards the limits; the one "ok" row of a pair marks a known address.
+    outcome: Mapped[str] = mapped_column(String(8), default="failed", server_default="failed")
+
+
+class AuthSession(Base):
+    """One login: its token names it (`sid`), so logging out ends that token on the server and
+    not only the cookie (issue 24, row 13). Deactivating the user ends them all (token_key)."""
+
+    __tablename__ = "auth_sessions"
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_token_key)
+    user_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="CASCADE"), index=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    expires_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, index=True)
+    revoked_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime, nullable=True)
 
 
 class Squad(Base):

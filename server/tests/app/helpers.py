@@ -10,7 +10,7 @@ from pathlib import Path
 
 from sqlalchemy.orm import Session
 
-from moladis.app.core.security import create_access_token
+from moladis.app.crud.logins import issue_token
 from moladis.app.models import Athlete, Squad, User
 
 SECRET = "test-secret-key-0123456789abcdef"
@@ -42,7 +42,7 @@ class World:
                     created_by_id=created_by.id if created_by else None)
         self.db.add(user)
         self.db.commit()
-        token = create_access_token(subject=user.token_key, secret_key=SECRET, expire_minutes=60)
+        token = issue_token(self.db, user=user, secret_key=SECRET, expire_minutes=60)
         return Actor(user, {"Authorization": f"Bearer {token}"})
 
     def squad(self, coach: Actor, name: str = "Squad") -> Squad:

@@ -56,9 +56,14 @@ def test_login_attempts_are_limited_per_email_and_address_in_the_database(client
 def test_missing_expired_and_forged_tokens_are_rejected(client, world):
     coach = world.user("coach")
     assert client.get("/api/users/me").json() == {"detail": "Not authenticated"}
-    expired = create_access_token(subject=coach.user.token_key, secret_key=SECRET, expire_minutes=-1)
-    forged = create_access_token(subject=coach.user.token_key, secret_key="another-secret-0123456789abcdefghijkl", expire_minutes=5)
-    for token in (expired, forged, "not-a-jwt"):
+    sid = jwt.decode(coach.headers["Authorization"].split()[1], SECRET, algorithms=["HS256"])["sid"]
+    expired = create_access_token(subject=coach.user.token_key, session_id=sid, secret_key=SECRET, expire_minutes=-1)
+    forged = create_access_token(subject=coach.user.token_key, session_id=sid,
+                                 secret_key="another-secret-0123456789abcdefghijkl", expire_minutes=5)
+    unknown_session = create_access_token(subject=coach.user.token_key, session_id="00000000-0000-4000-8000-00000000000f",
+                                          secret_key=SECRET, expire_minutes=5)
+    no_session = jwt.encode({"sub": coach.user.token_key, "exp": 2_000_000_000}, SECRET, algorithm="HS256")
+    for token in (expired, forged, unknown_session, no_session, "not-a-jwt"):
         res = client.get("/api/users/me", headers={"Authorization": f"Bearer {token}"})
         assert res.status_code == 401
         assert res.json() == {"detail": "Could not validate credentials"}

@@ -7,7 +7,6 @@ from dataclasses import replace
 import pytest
 from sqlalchemy import delete, func, select
 
-from moladis.app.core.security import create_access_token
 from moladis.app.models import Device, DeviceCalibration, User
 from moladis.frames import decode_capture_log, encode_capture_log
 

@@ -66,7 +66,8 @@ def test_a_500_answers_json_and_keeps_the_connection_open(backend):
 def test_every_route_answers_503_with_retry_after_when_the_database_is_down(backend):
     url = f"postgresql+psycopg://moladis:x@127.0.0.1:{_free_port()}/moladis?connect_timeout=2"
     app = create_app(replace(backend.settings, database_url=url), serve_web=False)
-    token = create_access_token(subject="00000000-0000-4000-8000-000000000000", secret_key=SECRET, expire_minutes=5)
+    token = create_access_token(subject="00000000-0000-4000-8000-000000000000",
+                                session_id="00000000-0000-4000-8000-000000000002", secret_key=SECRET, expire_minutes=5)
     headers = {"Authorization": f"Bearer {token}"}
     uuid0 = "00000000-0000-4000-8000-000000000001"
     with TestClient(app, raise_server_exceptions=False) as client:

@@ -14,7 +14,7 @@ from sqlalchemy.orm import Session
 
 from moladis.app.core.config import Settings
 from moladis.app.core.security import decode_access_token
-from moladis.app.crud import access
+from moladis.app.crud import access, logins
 from moladis.app.crud.errors import NotFoundError
 from moladis.app.models import Athlete, Device, Squad, Throw, TrainingSession, User
 
@@ -65,8 +65,8 @@ def request_token(request: Request, bearer: str | None) -> str:
 
 
 def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
-    key = decode_access_token(request_token(request, bearer), secret_key=settings.secret_key)
-    user = db.scalars(select(User).where(User.token_key == key)).first() if key is not None else None
+    claims = decode_access_token(request_token(request, bearer), secret_key=settings.secret_key)
+    user = logins.user_for(db, claims=claims) if claims is not None else None
     if user is None or not user.is_active:
         raise HTTPException(401, CREDENTIALS_ERROR, headers={"WWW-Authenticate": "Bearer"})
     release_connection(db)

@@ -24,6 +24,10 @@ ENV_NAMES: tuple[str, ...] = (
     "MOLADIS_WEB_DIST",
     "MOLADIS_WORKERS",
     "MOLADIS_TRUSTED_PROXIES",
+    "MOLADIS_REQUEST_TIMEOUT_S",
+    "MOLADIS_DB_LOCK_TIMEOUT_S",
+    "MOLADIS_DB_STATEMENT_TIMEOUT_S",
+    "MOLADIS_DB_POOL_TIMEOUT_S",
 )
 
 # The repository root, for web/dist when the package runs from the checkout (editable install).
@@ -44,11 +48,18 @@ class Settings:
     # A 6 s, 476 Hz capture is ~60 kB as base64; 4 MiB leaves room for long captures, not abuse.
     max_upload_bytes: int = 4 * 1024 * 1024
     login_max_attempts: int = 5
-    login_window_s: int = 300
+    login_window_s: int = 3600  # failures count for an hour (ASVS 2.2.1 counts per hour)
     web_dist: Path = REPO_ROOT / "web" / "dist"
     workers: int = 1
     # Addresses or networks of the reverse proxies whose X-Forwarded-For is believed; none by default.
     trusted_proxies: tuple[str, ...] = ()
+    # How long a client waits for an answer: deploy/moladis-site.caddy's response_header_timeout.
+    # Every database wait is shorter, so a stuck database answers 503 (retry) before the proxy
+    # gives up, and its worker thread is free again (issue 24, row 3).
+    request_timeout_s: int = 30
+    db_lock_timeout_s: int = 5  # SQLite busy_timeout, PostgreSQL lock_timeout
+    db_statement_timeout_s: int = 15  # PostgreSQL statement_timeout; SQLite: interrupted past it
+    db_pool_timeout_s: int = 5  # waiting for a pooled connection
 
     @property
     def is_sqlite(self) -> bool:
@@ -139,4 +150,16 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
         web_dist=web_dist,
         workers=_int(env, "MOLADIS_WORKERS", 1),
         trusted_proxies=_networks(env, "MOLADIS_TRUSTED_PROXIES"),
+        **_timeouts(env),
     )
+
+
+def _timeouts(env: dict[str, str]) -> dict[str, int]:
+    request_s = _int(env, "MOLADIS_REQUEST_TIMEOUT_S", 30)
+    out = {"request_timeout_s": request_s}
+    for name, default in (("DB_LOCK_TIMEOUT_S", 5), ("DB_STATEMENT_TIMEOUT_S", 15), ("DB_POOL_TIMEOUT_S", 5)):
+        value = _int(env, f"MOLADIS_{name}", min(default, max(1, request_s - 1)))
+        if value >= request_s:
+            raise SettingsError(f"MOLADIS_{name} must be below MOLADIS_REQUEST_TIMEOUT_S ({request_s}), got {value}")
+        out[name.lower()] = value
+    return out

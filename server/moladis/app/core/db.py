@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+import math
+import os
+import time
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 from sqlalchemy import Engine, create_engine, event
@@ -13,12 +17,61 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1]
 ALEMBIC_INI = PACKAGE_DIR / "alembic.ini"
 
 
-def make_engine(url: str, *, pool_size: int = 10) -> Engine:
+@dataclass(frozen=True)
+class DbTimeouts:
+    """How long any one database wait may last (Settings; all below the request timeout)."""
+
+    lock_s: int
+    statement_s: int
+    pool_s: int
+
+
+SQLITE_FILE_MODE = 0o600
+SQLITE_SUFFIXES = ("", "-wal", "-shm", "-journal")
+
+
+def private_sqlite_files(path: Path) -> None:
+    """The database, its WAL and shared-memory files readable by this user only (issue 24, row
+    12). SQLite creates -wal and -shm with the database file's own mode, so a database created
+    0600 keeps them 0600; files of an older install are narrowed here."""
+    if not path.exists():
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT, SQLITE_FILE_MODE)
+        os.close(fd)
+    for suffix in SQLITE_SUFFIXES:
+        file = path.with_name(path.name + suffix)
+        if file.exists() and file.stat().st_mode & 0o077:
+            os.chmod(file, SQLITE_FILE_MODE)
+
+
+def _sqlite_statement_deadline(engine: Engine, statement_s: float) -> None:
+    """SQLite has no statement timeout: a progress handler interrupts a statement still running
+    `statement_s` after it started ("interrupted", an OperationalError: a 503)."""
+
+    @event.listens_for(engine, "connect")
+    def _handler(dbapi_conn, record) -> None:  # noqa: ANN001
+        deadline = record.info["moladis_deadline"] = [math.inf]
+        dbapi_conn.set_progress_handler(lambda: 1 if time.monotonic() > deadline[0] else 0, 10_000)
+
+    @event.listens_for(engine, "before_cursor_execute")
+    def _start(conn, *_args) -> None:  # noqa: ANN001, ANN002
+        conn.connection.info["moladis_deadline"][0] = time.monotonic() + statement_s
+
+    @event.listens_for(engine, "after_cursor_execute")
+    def _end(conn, *_args) -> None:  # noqa: ANN001, ANN002
+        conn.connection.info["moladis_deadline"][0] = math.inf
+
+
+def make_engine(url: str, *, pool_size: int = 10, timeouts: DbTimeouts | None = None) -> Engine:
+    """`timeouts` for the server (a request must never wait longer); the command line's
+    migrations and demo seed run without them (SQLite then waits up to 30 s for a lock)."""
     if url.startswith("sqlite"):
         path = url.split("///", 1)[1] if "///" in url else ""
         if path and path != ":memory:":
             Path(path).parent.mkdir(parents=True, exist_ok=True)
-        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": 30})
+            private_sqlite_files(Path(path))
+        busy_ms = timeouts.lock_s * 1000 if timeouts else 30_000
+        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": busy_ms / 1000},
+                               pool_timeout=timeouts.pool_s if timeouts else 30)
 
         @event.listens_for(engine, "connect")
         def _sqlite_pragmas(dbapi_conn, _record) -> None:  # noqa: ANN001
@@ -27,11 +80,34 @@ def make_engine(url: str, *, pool_size: int = 10) -> Engine:
             cur.execute("PRAGMA foreign_keys=ON")
             cur.execute("PRAGMA journal_mode=WAL")
             cur.execute("PRAGMA synchronous=NORMAL")
-            cur.execute("PRAGMA busy_timeout=30000")
+            cur.execute(f"PRAGMA busy_timeout={busy_ms}")
             cur.close()
 
+        if timeouts:
+            _sqlite_statement_deadline(engine, timeouts.statement_s)
         return engine
-    return create_engine(url, pool_size=pool_size, max_overflow=20, pool_pre_ping=True)
+    if timeouts is None:
+        return create_engine(url, pool_size=pool_size, max_overflow=20, pool_pre_ping=True)
+    options = (f"-c lock_timeout={timeouts.lock_s * 1000} -c statement_timeout={timeouts.statement_s * 1000} "
+               f"-c idle_in_transaction_session_timeout={max(60, 2 * timeouts.statement_s) * 1000}")
+    return create_engine(url, pool_size=pool_size, max_overflow=20, pool_pre_ping=True,
+                         pool_timeout=timeouts.pool_s,
+                         connect_args={"options": options, "connect_timeout": timeouts.pool_s})
+
+
+def make_probe_engine(url: str, *, timeouts: DbTimeouts) -> Engine:
+    """For /api/health alone: a connection of its own each time (no pool to wait on behind
+    stuck requests), bounded by the same timeouts."""
+    from sqlalchemy.pool import NullPool
+
+    if url.startswith("sqlite"):
+        return create_engine(url, poolclass=NullPool, connect_args={"check_same_thread": False, "timeout": timeouts.lock_s})
+    return create_engine(url, poolclass=NullPool, connect_args={
+        "options": f"-c statement_timeout={timeouts.statement_s * 1000}", "connect_timeout": timeouts.pool_s})
+
+
+def settings_timeouts(settings) -> DbTimeouts:  # noqa: ANN001 - core.config.Settings
+    return DbTimeouts(settings.db_lock_timeout_s, settings.db_statement_timeout_s, settings.db_pool_timeout_s)
 
 
 def make_sessionmaker(engine: Engine) -> sessionmaker[Session]:

@@ -43,6 +43,7 @@ class SecurityHeaders:
             return
         path: str = scope.get("path", "")
         https = scope.get("scheme") == "https"
+        api = path == "/api" or path.startswith("/api/")
         started = False
 
         async def send_with_headers(message: Message) -> None:
@@ -56,6 +57,10 @@ class SecurityHeaders:
                     headers.setdefault("Content-Security-Policy", APP_CSP)
                 if https:
                     headers.setdefault("Strict-Transport-Security", HSTS)
+                if api:
+                    # Answers carry a user's data (and the login body a token): no cache, the
+                    # browser's or a shared one, keeps a copy (issue 24, row 13).
+                    headers.setdefault("Cache-Control", "no-store")
             await send(message)
 
         try:

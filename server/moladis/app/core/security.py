@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+from dataclasses import dataclass
 from functools import lru_cache
 
 import jwt
@@ -31,22 +32,29 @@ def dummy_hash() -> str:
     return hash_password("not-a-real-password")
 
 
-def create_access_token(*, subject: str, secret_key: str, expire_minutes: int) -> str:
+def create_access_token(*, subject: str, session_id: str, secret_key: str, expire_minutes: int) -> str:
     """`subject` is the user's `token_key`: random and never reused, unlike a row id (SQLite
-    hands a deleted user's id to the next user), and replaced when the user is deactivated."""
+    hands a deleted user's id to the next user), and replaced when the user is deactivated.
+    `session_id` names the login's row in auth_sessions, which logout ends (crud/logins.py)."""
     now = dt.datetime.now(dt.UTC)
-    payload = {"sub": subject, "iat": now, "exp": now + dt.timedelta(minutes=expire_minutes)}
+    payload = {"sub": subject, "sid": session_id, "iat": now, "exp": now + dt.timedelta(minutes=expire_minutes)}
     return jwt.encode(payload, secret_key, algorithm=ALGORITHM)
 
 
-def decode_access_token(token: str, *, secret_key: str) -> str | None:
-    """The user's token key, or None for a bad, forged or expired token (or one naming a row id,
-    as tokens did before revision 0002)."""
+@dataclass(frozen=True)
+class TokenClaims:
+    user_key: str
+    session_id: str
+
+
+def decode_access_token(token: str, *, secret_key: str) -> TokenClaims | None:
+    """The user's token key and the session, or None for a bad, forged or expired token (or one
+    naming a row id, as tokens did before revision 0002, or no session, before 0006)."""
     try:
-        payload = jwt.decode(token, secret_key, algorithms=[ALGORITHM], options={"require": ["exp", "sub"]})
+        payload = jwt.decode(token, secret_key, algorithms=[ALGORITHM], options={"require": ["exp", "sub", "sid"]})
     except jwt.PyJWTError:
         return None
-    subject = payload["sub"]
-    if not isinstance(subject, str) or len(subject) != 36:
+    subject, session_id = payload["sub"], payload["sid"]
+    if not isinstance(subject, str) or len(subject) != 36 or not isinstance(session_id, str) or len(session_id) != 36:
         return None
-    return subject
+    return TokenClaims(subject, session_id)

@@ -6,9 +6,11 @@ from fastapi import APIRouter, Depends, HTTPException, Request, Response
 from fastapi.security import OAuth2PasswordRequestForm
 
 from moladis.app import schemas
-from moladis.app.api.deps import SESSION_COOKIE, SessionDep, SettingsDep
+from moladis.app.api.deps import SESSION_COOKIE, SessionDep, SettingsDep, TokenDep, request_token
 from moladis.app.api.release import ReleasingRoute
-from moladis.app.core.security import create_access_token
+from moladis.app.core.origin import require_same_site
+from moladis.app.core.security import decode_access_token
+from moladis.app.crud import logins
 from moladis.app.crud.users import LoginThrottled, authenticate
 
 router = APIRouter(route_class=ReleasingRoute, prefix="/auth", tags=["auth"])
@@ -24,7 +26,11 @@ def _set_session_cookie(request: Request, response: Response, token: str, max_ag
     )
 
 
-@router.post("/token", responses={429: {"model": schemas.ErrorPublic, "description": "Too many failed logins"}})
+CROSS_SITE = {403: {"model": schemas.ErrorPublic, "description": "Sent by a page of another site"}}
+
+
+@router.post("/token", dependencies=[Depends(require_same_site)], responses={
+    **CROSS_SITE, 429: {"model": schemas.ErrorPublic, "description": "Too many failed logins"}})
 def login(
     request: Request,
     response: Response,
@@ -52,16 +58,23 @@ def login(
         ) from None
     if user is None:
         raise HTTPException(401, "Incorrect email or password", headers={"WWW-Authenticate": "Bearer"})
-    token = create_access_token(
-        subject=user.token_key, secret_key=settings.secret_key, expire_minutes=settings.token_expire_minutes
-    )
+    token = logins.issue_token(db, user=user, secret_key=settings.secret_key,
+                               expire_minutes=settings.token_expire_minutes)
     _set_session_cookie(request, response, token, settings.token_expire_minutes * 60)
     return schemas.Token(access_token=token, expires_in_s=settings.token_expire_minutes * 60)
 
 
-@router.post("/logout", status_code=204)
-def logout(request: Request) -> Response:
-    """Ends the web app's session cookie (a bearer token simply stops being sent)."""
+@router.post("/logout", status_code=204, dependencies=[Depends(require_same_site)], responses=CROSS_SITE)
+def logout(request: Request, db: SessionDep, settings: SettingsDep, bearer: TokenDep) -> Response:
+    """Ends the session on the server (the token, wherever it was kept, stops working) and the
+    web app's cookie. Without a token or with a dead one it still clears the cookie."""
+    token = bearer or request.cookies.get(SESSION_COOKIE)
+    if token:
+        if not bearer:
+            request_token(request, None)  # a cookie-borne logout carries the CSRF header
+        claims = decode_access_token(token, secret_key=settings.secret_key)
+        if claims is not None:
+            logins.end_session(db, claims=claims)
     response = Response(status_code=204)
     response.delete_cookie(SESSION_COOKIE, path="/api", httponly=True, samesite="strict",
                            secure=request.url.scheme == "https")
