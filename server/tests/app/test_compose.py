@@ -129,7 +129,7 @@ def test_caddyfile_has_hsts_compression_and_the_upstream(compose):
     site = (REPO_ROOT / "deploy" / "moladis-site.caddy").read_text()
     assert re.search(r'^header \{\s+defer\s+Strict-Transport-Security "max-age=31536000"\s+\}$', site, re.M)
     assert re.search(r"^encode zstd gzip$", site, re.M)
-    assert re.search(r"^reverse_proxy \{\$MOLADIS_UPSTREAM\}$", site, re.M)
+    assert re.search(r"^reverse_proxy \{\$MOLADIS_UPSTREAM\}( \{|$)", site, re.M)
     directives = [ln for ln in site.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     assert not any("trusted_proxies" in ln for ln in directives)  # a client's own X-Forwarded-For is never passed on
 

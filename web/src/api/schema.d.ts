@@ -149,7 +149,8 @@ export interface paths {
         put?: never;
         /**
          * Logout
-         * @description Ends the web app's session cookie (a bearer token simply stops being sent).
+         * @description Ends the session on the server (the token, wherever it was kept, stops working) and the
+         *     web app's cookie. Without a token or with a dead one it still clears the cookie.
          */
         post: operations["auth-logout"];
         delete?: never;
@@ -1952,7 +1953,7 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorPublic"];
                 };
             };
-            /** @description Visible, but not yours to change */
+            /** @description Sent by a page of another site */
             403: {
                 headers: {
                     [name: string]: unknown;
@@ -2012,7 +2013,7 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorPublic"];
                 };
             };
-            /** @description Visible, but not yours to change */
+            /** @description Sent by a page of another site */
             403: {
                 headers: {
                     [name: string]: unknown;

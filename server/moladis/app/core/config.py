@@ -137,6 +137,7 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
     if len(secret) < 32:  # HS256 wants a key of at least 256 bits (RFC 7518 3.2)
         raise SettingsError(f"MOLADIS_SECRET_KEY must be at least 32 characters, got {len(secret)}")
     origins = tuple(o.strip() for o in env.get("MOLADIS_CORS_ORIGINS", "").split(",") if o.strip())
+    request_s = _int(env, "MOLADIS_REQUEST_TIMEOUT_S", 30)
     web_dist = Path(env["MOLADIS_WEB_DIST"]) if env.get("MOLADIS_WEB_DIST") else REPO_ROOT / "web" / "dist"
     return Settings(
         database_url=url,
@@ -150,16 +151,17 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
         web_dist=web_dist,
         workers=_int(env, "MOLADIS_WORKERS", 1),
         trusted_proxies=_networks(env, "MOLADIS_TRUSTED_PROXIES"),
-        **_timeouts(env),
+        request_timeout_s=request_s,
+        db_lock_timeout_s=_below(env, "MOLADIS_DB_LOCK_TIMEOUT_S", 5, request_s),
+        db_statement_timeout_s=_below(env, "MOLADIS_DB_STATEMENT_TIMEOUT_S", 15, request_s),
+        db_pool_timeout_s=_below(env, "MOLADIS_DB_POOL_TIMEOUT_S", 5, request_s),
     )
 
 
-def _timeouts(env: dict[str, str]) -> dict[str, int]:
-    request_s = _int(env, "MOLADIS_REQUEST_TIMEOUT_S", 30)
-    out = {"request_timeout_s": request_s}
-    for name, default in (("DB_LOCK_TIMEOUT_S", 5), ("DB_STATEMENT_TIMEOUT_S", 15), ("DB_POOL_TIMEOUT_S", 5)):
-        value = _int(env, f"MOLADIS_{name}", min(default, max(1, request_s - 1)))
-        if value >= request_s:
-            raise SettingsError(f"MOLADIS_{name} must be below MOLADIS_REQUEST_TIMEOUT_S ({request_s}), got {value}")
-        out[name.lower()] = value
-    return out
+def _below(env: dict[str, str], name: str, default: int, request_s: int) -> int:
+    """A database wait, shorter than the request timeout (a shorter request timeout shortens
+    the defaults with it)."""
+    value = _int(env, name, min(default, max(1, request_s - 1)))
+    if value >= request_s:
+        raise SettingsError(f"{name} must be below MOLADIS_REQUEST_TIMEOUT_S ({request_s}), got {value}")
+    return value

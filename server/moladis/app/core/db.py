@@ -70,8 +70,8 @@ def make_engine(url: str, *, pool_size: int = 10, timeouts: DbTimeouts | None = 
             Path(path).parent.mkdir(parents=True, exist_ok=True)
             private_sqlite_files(Path(path))
         busy_ms = timeouts.lock_s * 1000 if timeouts else 30_000
-        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": busy_ms / 1000},
-                               pool_timeout=timeouts.pool_s if timeouts else 30)
+        pooled = {"pool_timeout": timeouts.pool_s} if timeouts and path not in ("", ":memory:") else {}
+        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": busy_ms / 1000}, **pooled)
 
         @event.listens_for(engine, "connect")
         def _sqlite_pragmas(dbapi_conn, _record) -> None:  # noqa: ANN001
