@@ -24,7 +24,11 @@ async function start(): Promise<void> {
   const badge = document.getElementById("queue-badge") as HTMLAnchorElement;
   const offlineBanner = mountOfflineBanner(document.querySelector<HTMLElement>("header.topbar")!);
   const db = await openThrowDb();
-  const queue = new UploadQueue(db, uploadThrow);
+  // Throws carry the login they were saved under; one saved under another is held and the
+  // badge asks who it goes to (issue 24, row 2).
+  const queue = new UploadQueue(db, uploadThrow, {
+    account: () => (ctx.user ? { id: ctx.user.id, email: ctx.user.email } : null),
+  });
 
   const ctx: AppContext = {
     db,
@@ -79,10 +83,22 @@ async function start(): Promise<void> {
     if (state.pending > 0) parts.push(`${state.pending} ${state.pending === 1 ? "throw" : "throws"} waiting to upload`);
     if (state.needsLogin && state.pending > 0) parts.push("log in to upload");
     if (state.rejected > 0) parts.push(`${state.rejected} refused by the server`);
+    if (state.held > 0) parts.push(`${state.held} saved as ${state.heldFor.join(", ")}: choose where to send`);
     badge.hidden = parts.length === 0;
     badge.textContent = parts.join(" · ");
     badge.dataset.pending = String(state.pending);
     badge.href = state.needsLogin ? "/login" : "/capture";
+  });
+  badge.addEventListener("click", (event) => {
+    const state = queue.getState();
+    if (state.held === 0 || !ctx.user) return;
+    event.preventDefault();
+    const to = { id: ctx.user.id, email: ctx.user.email };
+    const question = `${state.held} ${state.held === 1 ? "throw was" : "throws were"} saved while logged in as ` +
+      `${state.heldFor.join(", ")}. Send ${state.held === 1 ? "it" : "them"} to ${to.email}?\n\n` +
+      `OK: send to ${to.email}. Cancel: keep ${state.held === 1 ? "it" : "them"} for ${state.heldFor.join(", ")} ` +
+      "(sent when that login is back).";
+    void (window.confirm(question) ? queue.sendHeldTo(to) : queue.releaseHeld());
   });
   window.addEventListener("online", () => void queue.flush({ ignoreBackoff: true }));
   document.addEventListener("visibilitychange", () => {

@@ -3,8 +3,10 @@
 import { openDB, type DBSchema, type IDBPDatabase } from "idb";
 
 /** draft: received and acknowledged, not yet saved with an athlete; pending: saved, waiting
- * for the server; uploaded: the server has it; rejected: the server refused it (kept). */
-export type UploadStatus = "draft" | "pending" | "uploaded" | "rejected";
+ * for the server; uploaded: the server has it; rejected: the server refused it (kept); held:
+ * saved under another login than the one now in use (or the login now in use may not send it
+ * to its athlete), waiting for the user to say which account it goes to (kept). */
+export type UploadStatus = "draft" | "pending" | "uploaded" | "rejected" | "held";
 
 export interface ThrowMeta {
   /** 0 while a draft. */
@@ -29,6 +31,9 @@ export interface StoredThrow extends ThrowMeta {
   next_attempt_ms: number;
   last_error: string | null;
   server_throw_id: number | string | null;
+  /** Who was logged in when it was saved (absent on throws saved before this was recorded). */
+  account_id?: number | null;
+  account_email?: string | null;
 }
 
 interface MoladisDb extends DBSchema {

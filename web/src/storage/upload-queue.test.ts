@@ -204,3 +204,63 @@ describe("backoffDelay_ms", () => {
     expect(backoffDelay_ms(20, "x", 1000, 60_000)).toBeLessThanOrEqual(72_000);
   });
 });
+
+describe("UploadQueue when the account changes (issue 24, row 2)", () => {
+  const coach = { id: 1, email: "coach@club.example" };
+  const other = { id: 2, email: "someone@else.example" };
+
+  it("holds a field throw saved under another login and asks, instead of sending or dropping it", async () => {
+    const server = new FakeServer();
+    let me: typeof coach | null = coach;
+    const queue = new UploadQueue(db, server.upload, { ...new ManualClock(), account: () => me });
+    server.up = false;
+    await queue.enqueue(sample("field", 1)); // saved at the field, offline, as the coach
+    await queue.flush();
+    server.up = true;
+    me = other; // the browser is now logged in to another account (e.g. a forced login)
+    await queue.loggedIn();
+    expect(server.calls.filter((id) => id === "field")).toHaveLength(1); // only the offline try
+    expect(server.stored.size).toBe(0);
+    const [row] = await allThrows(db);
+    expect(row?.status).toBe("held");
+    expect(row?.last_error).toBe("saved while logged in as coach@club.example");
+    expect(queue.getState()).toMatchObject({ held: 1, heldFor: ["coach@club.example"], rejected: 0, pending: 0 });
+
+    // the user says: keep it for the coach; the coach logs in again and it goes
+    await queue.releaseHeld();
+    me = coach;
+    await queue.loggedIn();
+    expect(server.stored.has("field")).toBe(true);
+    expect((await allThrows(db))[0]?.status).toBe("uploaded");
+  });
+
+  it("sends held throws to the account the user picks", async () => {
+    const server = new FakeServer();
+    let me: typeof coach | null = coach;
+    const queue = new UploadQueue(db, server.upload, { ...new ManualClock(), account: () => me });
+    server.up = false;
+    await queue.enqueue(sample("a", 1));
+    await queue.flush();
+    server.up = true;
+    me = other;
+    await queue.flush({ ignoreBackoff: true });
+    expect(queue.getState().held).toBe(1);
+    await queue.sendHeldTo(other);
+    const [row] = await allThrows(db);
+    expect([row?.status, row?.account_email]).toEqual(["uploaded", "someone@else.example"]);
+    expect(queue.getState()).toMatchObject({ held: 0, heldFor: [] });
+  });
+
+  it("a 404 for an athlete this login cannot see holds the throw; it is never marked refused", async () => {
+    const answers: UploadOutcome[] = [{ kind: "other_account", message: "this login cannot send it (404): Athlete not found" }];
+    const server = new FakeServer();
+    const upload = async (r: StoredThrow): Promise<UploadOutcome> => answers.shift() ?? server.upload(r);
+    const queue = new UploadQueue(db, upload, { ...new ManualClock(), account: () => coach });
+    await queue.enqueue(sample("a", 1));
+    await queue.flush({ ignoreBackoff: true });
+    expect((await allThrows(db))[0]?.status).toBe("held");
+    expect(queue.getState()).toMatchObject({ held: 1, rejected: 0 });
+    await queue.sendHeldTo(coach);
+    expect(server.stored.has("a")).toBe(true);
+  });
+});

@@ -11,13 +11,25 @@ export type UploadOutcome =
   /** Not logged in or the token expired: wait for a login, keep the throw. */
   | { kind: "unauthorized"; message: string }
   /** Network down, server error, rate limit: try again later. */
-  | { kind: "retry"; message: string };
+  | { kind: "retry"; message: string }
+  /** The login in use may not send it there (403/404: the athlete is another account's): hold it
+   * and ask which account it goes to; never "refused", never dropped. */
+  | { kind: "other_account"; message: string };
+
+/** Who is logged in, as the queue needs it. */
+export interface Account {
+  id: number;
+  email: string;
+}
 
 export type Uploader = (record: StoredThrow) => Promise<UploadOutcome>;
 
 export interface QueueState {
   pending: number;
   rejected: number;
+  /** Throws waiting for the user to say which account they go to, and the logins they were saved under. */
+  held: number;
+  heldFor: string[];
   needsLogin: boolean;
   lastError: string | null;
   uploading: boolean;
@@ -29,6 +41,8 @@ export interface QueueOptions {
   clearTimer?: (handle: unknown) => void;
   base_delay_ms?: number;
   max_delay_ms?: number;
+  /** The login in use now (null: nobody). A throw saved under another login is held, not sent. */
+  account?: () => Account | null;
 }
 
 /** Exponential backoff with a per-throw offset (from its UUID, not a random draw) so that
@@ -48,7 +62,8 @@ export class UploadQueue {
   /** After a failed attempt the whole queue waits: the server is down for all throws alike. */
   private blockedUntil_ms = 0;
   private readonly listeners = new Set<(state: QueueState) => void>();
-  private state: QueueState = { pending: 0, rejected: 0, needsLogin: false, lastError: null, uploading: false };
+  private state: QueueState = { pending: 0, rejected: 0, held: 0, heldFor: [], needsLogin: false, lastError: null, uploading: false };
+  private readonly account: () => Account | null;
   private readonly now: () => number;
   private readonly setTimer: (fn: () => void, delay_ms: number) => unknown;
   private readonly clearTimer: (handle: unknown) => void;
@@ -65,6 +80,7 @@ export class UploadQueue {
     this.clearTimer = options.clearTimer ?? ((h) => clearTimeout(h as ReturnType<typeof setTimeout>));
     this.base_ms = options.base_delay_ms ?? 1000;
     this.max_ms = options.max_delay_ms ?? 60_000;
+    this.account = options.account ?? (() => null);
   }
 
   subscribe(listener: (state: QueueState) => void): () => void {
@@ -79,6 +95,7 @@ export class UploadQueue {
 
   /** Stores the throw (awaited: it is on disk when this resolves), then starts an upload. */
   async enqueue(record: Omit<StoredThrow, "status" | "attempts" | "next_attempt_ms" | "last_error" | "server_throw_id">): Promise<void> {
+    const account = this.account();
     await putThrow(this.db, {
       ...record,
       status: "pending",
@@ -86,9 +103,32 @@ export class UploadQueue {
       next_attempt_ms: 0,
       last_error: null,
       server_throw_id: null,
+      account_id: account?.id ?? null,
+      account_email: account?.email ?? null,
     });
     await this.refresh();
     void this.flush();
+  }
+
+  /** The user's answer to "who do these go to?": every held throw is sent to `account` (the
+   * login now in use), from now on as that account's. */
+  async sendHeldTo(account: Account): Promise<void> {
+    for (const record of await throwsWithStatus(this.db, "held")) {
+      await putThrow(this.db, {
+        ...record, status: "pending", attempts: 0, next_attempt_ms: 0, last_error: null,
+        account_id: account.id, account_email: account.email,
+      });
+    }
+    await this.refresh();
+    await this.flush({ ignoreBackoff: true });
+  }
+
+  /** Held throws go back to waiting for the login they were saved under (sent when it is back). */
+  async releaseHeld(): Promise<void> {
+    for (const record of await throwsWithStatus(this.db, "held")) {
+      await putThrow(this.db, { ...record, status: "pending", last_error: null });
+    }
+    await this.refresh();
   }
 
   /** After a login, throws that waited for one go at once. */
@@ -100,7 +140,9 @@ export class UploadQueue {
   async refresh(): Promise<void> {
     const pending = await throwsWithStatus(this.db, "pending");
     const rejected = await throwsWithStatus(this.db, "rejected");
-    this.emit({ pending: pending.length, rejected: rejected.length });
+    const held = await throwsWithStatus(this.db, "held");
+    const heldFor = [...new Set(held.map((r) => r.account_email ?? "another login"))];
+    this.emit({ pending: pending.length, rejected: rejected.length, held: held.length, heldFor });
   }
 
   /** Uploads every due pending throw. A call during a pass queues one more pass (calls while
@@ -139,12 +181,21 @@ export class UploadQueue {
       // Re-read from the database: another tab may have uploaded some meanwhile.
       const pending = await throwsWithStatus(this.db, "pending");
       if (!ignoreBackoff && this.blockedUntil_ms > this.now()) return;
+      const account = this.account();
       for (const record of pending) {
+        if (account && record.account_id != null && record.account_id !== account.id) {
+          // Saved under another login: sending it as this one could give it to the wrong coach
+          // (or, after a forced login, to a stranger). Ask first.
+          await putThrow(this.db, { ...record, status: "held", last_error: `saved while logged in as ${record.account_email ?? "another login"}` });
+          continue;
+        }
         if (!ignoreBackoff && record.next_attempt_ms > this.now()) continue;
         const outcome = await this.tryUpload(record);
         if (outcome.kind !== "retry") this.blockedUntil_ms = 0;
         if (outcome.kind === "stored") {
           await putThrow(this.db, { ...record, status: "uploaded", server_throw_id: outcome.server_throw_id, last_error: null });
+        } else if (outcome.kind === "other_account") {
+          await putThrow(this.db, { ...record, status: "held", last_error: outcome.message });
         } else if (outcome.kind === "rejected") {
           await putThrow(this.db, { ...record, status: "rejected", last_error: outcome.message });
         } else if (outcome.kind === "unauthorized") {

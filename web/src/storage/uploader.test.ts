@@ -17,8 +17,13 @@ describe("outcomeFor", () => {
     expect(outcomeFor(503, { detail: "Service unavailable" }, null).kind).toBe("retry");
     expect(outcomeFor(429, { detail: "slow down" }, null).kind).toBe("retry");
   });
+  it("an athlete this login cannot see holds the throw for a choice of account, never refuses it", () => {
+    expect(outcomeFor(404, { detail: "Athlete not found" }, null)).toEqual({ kind: "other_account", message: "this login cannot send it (404): Athlete not found" });
+    expect(outcomeFor(403, { detail: "Not your athlete" }, null).kind).toBe("other_account");
+  });
   it("other refusals say what the server said", () => {
-    expect(outcomeFor(404, { detail: "Athlete not found" }, null)).toEqual({ kind: "rejected", message: "server refused the throw (404): Athlete not found" });
+    expect(outcomeFor(409, { detail: "Throw id is already used by a different capture" }, null)).toEqual({
+      kind: "rejected", message: "server refused the throw (409): Throw id is already used by a different capture" });
   });
 });
 

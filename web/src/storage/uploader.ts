@@ -16,6 +16,8 @@ export function outcomeFor(status: number, body: unknown, id: string | null): Up
   const detail = detailOf(body, status);
   if (status === 401) return { kind: "unauthorized", message: detail };
   if (status === 408 || status === 429 || status >= 500) return { kind: "retry", message: `server answered ${status}: ${detail}` };
+  // The athlete is not one this login may send throws to: the account changed since the save.
+  if (status === 403 || status === 404) return { kind: "other_account", message: `this login cannot send it (${status}): ${detail}` };
   if (status === 422 && body && typeof body === "object" && "code" in body) {
     const { code, offset } = body as { code: unknown; offset: unknown };
     return { kind: "rejected", message: `${detail} (${String(code)} at byte ${String(offset)})` };

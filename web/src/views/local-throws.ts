@@ -8,6 +8,7 @@ const STATE_WORDS: Record<StoredThrow["status"], string> = {
   pending: "waiting to upload",
   uploaded: "uploaded",
   rejected: "refused by the server",
+  held: "saved under another login: choose where to send",
 };
 
 export interface LocalThrowActions {
