@@ -103,6 +103,16 @@ class LoginAttempt(Base):
     outcome: Mapped[str] = mapped_column(String(8), default="failed", server_default="failed")
 
 
+class RunLock(Base):
+    """A job that must not run twice at once, across every worker: its row exists while it
+    runs (crud/run_lock.py)."""
+
+    __tablename__ = "run_locks"
+
+    name: Mapped[str] = mapped_column(String(40), primary_key=True)
+    started_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
 class AuthSession(Base):
     """One login: its token names it (`sid`), so logging out ends that token on the server and
     not only the cookie (issue 24, row 13). Deactivating the user ends them all (token_key)."""

@@ -248,9 +248,17 @@ class ThrowDetail(ThrowPublic):
     device_trajectory: TrajectoryArrays | None
 
 
+class ReprocessFailure(BaseModel):
+    throw_id: uuid.UUID
+    code: str = Field(description="the codec's or the pipeline's error code")
+    detail: str
+
+
 class ReprocessResult(BaseModel):
     reprocessed: int
     pipeline_version: str
+    failed: list[ReprocessFailure] = Field(
+        default_factory=list, description="throws that could not be recomputed: they keep the result they had")
 
 
 # --- trends and squads -----------------------------------------------------------------------

@@ -276,7 +276,7 @@ def test_reprocess_all_only_touches_outdated_throws_by_default(client, db, squad
     stale.pipeline_version, stale.peak_speed_mps = "moladis-0.9", 1.0
     db.commit()
     res = client.post("/api/throws/reprocess", headers=coach.headers)
-    assert res.json() == {"reprocessed": 1, "pipeline_version": PIPELINE_VERSION}
+    assert res.json() == {"reprocessed": 1, "pipeline_version": PIPELINE_VERSION, "failed": []}
     db.expire_all()
     assert db.get(Throw, uuid.UUID(ids[0])).peak_speed_mps > 5
     assert client.post("/api/throws/reprocess?only_outdated=false", headers=coach.headers).json()["reprocessed"] == 2

@@ -511,7 +511,8 @@ export interface paths {
         put?: never;
         /**
          * Reprocess All
-         * @description Recompute every throw the user manages (by default only those made by an older pipeline).
+         * @description Recompute every throw the user manages (by default only those made by an older pipeline);
+         *     `failed` names each throw that could not be, and why. One run at a time.
          */
         post: operations["throws-reprocess_all"];
         delete?: never;
@@ -911,8 +912,28 @@ export interface components {
             /** Rank */
             rank: number;
         };
+        /** ReprocessFailure */
+        ReprocessFailure: {
+            /**
+             * Code
+             * @description the codec's or the pipeline's error code
+             */
+            code: string;
+            /** Detail */
+            detail: string;
+            /**
+             * Throw Id
+             * Format: uuid
+             */
+            throw_id: string;
+        };
         /** ReprocessResult */
         ReprocessResult: {
+            /**
+             * Failed
+             * @description throws that could not be recomputed: they keep the result they had
+             */
+            failed?: components["schemas"]["ReprocessFailure"][];
             /** Pipeline Version */
             pipeline_version: string;
             /** Reprocessed */
@@ -3859,6 +3880,15 @@ export interface operations {
             };
             /** @description Not found, or not visible to you */
             404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description A run is already going */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };

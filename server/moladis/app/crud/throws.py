@@ -20,12 +20,12 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from moladis.app import schemas
-from moladis.app.crud import access
+from moladis.app.crud import access, run_lock
 from moladis.app.crud.bounds import check_capture, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
 from moladis.app.models import Athlete, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
-from moladis.frames import FrameError, SessionHeader, decode_capture_log, session_to_imu
+from moladis.frames import FrameError, decode_capture_log, session_to_imu
 from moladis.frames import Session as CaptureSession
 from moladis.kinematics import PIPELINE_VERSION, KinematicsResult, process_imu
 
@@ -402,27 +402,39 @@ def delete_throw(db: Session, *, user: User, throw: Throw) -> None:
 
 
 def reprocess_throw(db: Session, *, throw: Throw, commit: bool = True) -> Throw:
-    """Recompute from the stored decoded raw samples and header, not from the device's result."""
+    """Recompute from the stored capture log, decoded again: every part of the capture (the
+    high-g add-on's samples too; issue 24 row 5, rebuilding from the raw IMU samples alone
+    lost them), never the device's own result."""
     data = get_data(db, throw=throw)
-    session = CaptureSession(header=SessionHeader.from_canonical(data.header), raw=unpack_raw(data))
-    _apply_result(throw, data, process_session(session))
+    _apply_result(throw, data, decode_and_process(data.capture_log))
     if commit:
         db.commit()
     return throw
 
 
-def reprocess_all(db: Session, *, user: User, only_outdated: bool) -> int:
-    stmt = select(Throw).where(access.throw_filter(user))
-    if only_outdated:
-        stmt = stmt.where(Throw.pipeline_version != PIPELINE_VERSION)
-    count = 0
-    for throw in db.scalars(stmt.order_by(Throw.captured_at)).all():
-        try:
-            reprocess_throw(db, throw=throw, commit=False)
-        except CaptureLogError:
-            continue  # this pipeline cannot process it: the throw keeps the result it has
-        count += 1
-        if count % 50 == 0:
-            db.commit()
-    db.commit()
-    return count
+@dataclass(frozen=True)
+class NotReprocessed:
+    throw_id: uuid.UUID
+    code: str
+    detail: str
+
+
+def reprocess_all(db: Session, *, user: User, only_outdated: bool) -> tuple[int, list[NotReprocessed]]:
+    """(how many were recomputed, each one that could not be, with why). One run at a time
+    across every worker; a throw that fails keeps the result it had."""
+    with run_lock.held(db, name="reprocess_all", what="reprocess"):
+        stmt = select(Throw).where(access.throw_filter(user))
+        if only_outdated:
+            stmt = stmt.where(Throw.pipeline_version != PIPELINE_VERSION)
+        count, failed = 0, []
+        for throw in db.scalars(stmt.order_by(Throw.captured_at)).all():
+            try:
+                reprocess_throw(db, throw=throw, commit=False)
+            except CaptureLogError as exc:
+                failed.append(NotReprocessed(throw.id, exc.code, exc.detail))
+                continue
+            count += 1
+            if count % 50 == 0:
+                db.commit()
+        db.commit()
+    return count, failed

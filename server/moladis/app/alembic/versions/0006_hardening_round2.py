@@ -1,4 +1,4 @@
-"""hardening round 2 (issue 24): login outcomes for the throttle, server-side sessions
+"""hardening round 2 (issue 24): login outcomes for the throttle, server-side sessions, run locks
 
 Revision ID: 0006_hardening_round2
 Revises: 0005_accel_source
@@ -23,6 +23,11 @@ depends_on = None
 def upgrade() -> None:
     with op.batch_alter_table('login_attempts', schema=None) as batch_op:
         batch_op.add_column(sa.Column('outcome', sa.String(length=8), server_default='failed', nullable=False))
+    op.create_table('run_locks',
+        sa.Column('name', sa.String(length=40), nullable=False),
+        sa.Column('started_at', sa.DateTime(), nullable=False),
+        sa.PrimaryKeyConstraint('name'),
+    )
     op.create_table('auth_sessions',
         sa.Column('id', sa.String(length=36), nullable=False),
         sa.Column('user_id', sa.Integer(), nullable=False),
@@ -42,5 +47,6 @@ def downgrade() -> None:
         batch_op.drop_index(batch_op.f('ix_auth_sessions_expires_at'))
         batch_op.drop_index(batch_op.f('ix_auth_sessions_user_id'))
     op.drop_table('auth_sessions')
+    op.drop_table('run_locks')
     with op.batch_alter_table('login_attempts', schema=None) as batch_op:
         batch_op.drop_column('outcome')

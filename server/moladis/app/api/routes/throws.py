@@ -108,9 +108,12 @@ def reprocess_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> s
     return crud.reprocess_throw(db, throw=throw)
 
 
-@router.post("/reprocess")
+@router.post("/reprocess", responses={409: {"model": schemas.ErrorPublic, "description": "A run is already going"}})
 def reprocess_all(user: CurrentUser, db: SessionDep, only_outdated: bool = True) -> schemas.ReprocessResult:
-    """Recompute every throw the user manages (by default only those made by an older pipeline)."""
+    """Recompute every throw the user manages (by default only those made by an older pipeline);
+    `failed` names each throw that could not be, and why. One run at a time."""
     access.require_role(user, Role.coach, Role.admin)
-    count = crud.reprocess_all(db, user=user, only_outdated=only_outdated)
-    return schemas.ReprocessResult(reprocessed=count, pipeline_version=PIPELINE_VERSION)
+    count, failed = crud.reprocess_all(db, user=user, only_outdated=only_outdated)
+    return schemas.ReprocessResult(
+        reprocessed=count, pipeline_version=PIPELINE_VERSION,
+        failed=[schemas.ReprocessFailure(throw_id=f.throw_id, code=f.code, detail=f.detail) for f in failed])
