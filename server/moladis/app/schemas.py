@@ -29,6 +29,13 @@ class UserCreate(BaseModel):
     password: str = Field(min_length=8, max_length=200)
     role: RoleName
     full_name: str = Field(default="", max_length=200)
+    athlete_id: int | None = Field(default=None, ge=1, le=2**31 - 1, description=(
+        "an athlete of the caller's, not linked to a login yet, to link the new login to (the answer "
+        "does not say whether the email had an account, so it names no user id to link later)"))
+
+
+class UserCreateAccepted(BaseModel):
+    detail: str
 
 
 class UserUpdate(BaseModel):

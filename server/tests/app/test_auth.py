@@ -81,14 +81,13 @@ def test_who_may_create_logins(client, world):
     admin, coach, athlete = world.user("admin"), world.user("coach"), world.user("athlete")
     new = {"email": "new@example.org", "password": "long enough", "role": "coach"}
     res = client.post("/api/users", json=new, headers=admin.headers)
-    assert res.status_code == 201 and res.json()["role"] == "coach"
-    assert client.post("/api/users", json=new, headers=admin.headers).json() == {
-        "detail": "A user with this email already exists"
-    }
+    assert res.status_code == 202
+    # the same answer again: it does not say the email now has an account (issue 24, row 9)
+    assert client.post("/api/users", json=new, headers=admin.headers).json() == res.json()
     res = client.post("/api/users", json={**new, "email": "x@example.org"}, headers=coach.headers)
     assert res.status_code == 403 and res.json() == {"detail": "Coaches can only create athlete logins"}
     res = client.post("/api/users", json={**new, "email": "a@example.org", "role": "athlete"}, headers=coach.headers)
-    assert res.status_code == 201
+    assert res.status_code == 202
     res = client.post("/api/users", json={**new, "email": "b@example.org"}, headers=athlete.headers)
     assert res.status_code == 403 and res.json() == {"detail": "This needs the admin or coach role"}
     assert client.get("/api/users", headers=coach.headers).status_code == 403

@@ -110,8 +110,8 @@ def test_a_coach_cannot_take_over_another_coachs_athlete_login(client, db, world
     w = coaches
     res = client.post("/api/users", json={"email": "bnew@example.org", "password": "long enough", "role": "athlete"},
                       headers=w["coach_b"].headers)
-    assert res.status_code == 201
-    b_login = res.json()["id"]
+    assert res.status_code == 202  # the answer names no id (issue 24 row 9): look it up
+    b_login = db.scalars(select(User.id).where(User.email == "bnew@example.org")).one()
     for login_id in (b_login, w["cy_login"].id):
         res = client.patch(f"/api/athletes/{w['ana'].id}", json={"user_id": login_id}, headers=w["coach_a"].headers)
         assert res.status_code == 422, res.text
@@ -127,8 +127,9 @@ def test_a_coach_cannot_take_over_another_coachs_athlete_login(client, db, world
     assert client.post("/api/athletes", json={"squad_id": w["squad_a"].id, "name": "Op", "user_id": operators.id},
                        headers=w["coach_a"].headers).status_code == 201
     # A login coach A created is A's to link.
-    mine = client.post("/api/users", json={"email": "anew@example.org", "password": "long enough", "role": "athlete"},
-                       headers=w["coach_a"].headers).json()["id"]
+    client.post("/api/users", json={"email": "anew@example.org", "password": "long enough", "role": "athlete"},
+                headers=w["coach_a"].headers)
+    mine = db.scalars(select(User.id).where(User.email == "anew@example.org")).one()
     assert client.patch(f"/api/athletes/{w['ana'].id}", json={"user_id": mine},
                         headers=w["coach_a"].headers).status_code == 200
 

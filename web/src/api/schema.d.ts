@@ -533,7 +533,10 @@ export interface paths {
         put?: never;
         /**
          * Create User
-         * @description Admins create any login; coaches create athlete logins (to link to their athletes).
+         * @description Admins create any login; coaches create athlete logins, linked to an athlete of theirs
+         *     with `athlete_id`. The answer is the same whether or not the email already had an account
+         *     (issue 24, row 9: 409 against 201 told any coach who has one); an existing account is left
+         *     as it is. Admins see every login in GET /api/users.
          */
         post: operations["users-create_user"];
         delete?: never;
@@ -1292,6 +1295,11 @@ export interface components {
         };
         /** UserCreate */
         UserCreate: {
+            /**
+             * Athlete Id
+             * @description an athlete of the caller's, not linked to a login yet, to link the new login to (the answer does not say whether the email had an account, so it names no user id to link later)
+             */
+            athlete_id?: number | null;
             /** Email */
             email: string;
             /**
@@ -1306,6 +1314,11 @@ export interface components {
              * @enum {string}
              */
             role: "coach" | "athlete" | "admin";
+        };
+        /** UserCreateAccepted */
+        UserCreateAccepted: {
+            /** Detail */
+            detail: string;
         };
         /** UserPublic */
         UserPublic: {
@@ -3977,12 +3990,12 @@ export interface operations {
         };
         responses: {
             /** @description Successful Response */
-            201: {
+            202: {
                 headers: {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["UserPublic"];
+                    "application/json": components["schemas"]["UserCreateAccepted"];
                 };
             };
             /** @description Not logged in, or the token is invalid or expired */

@@ -110,7 +110,7 @@ def export_squad_csv(
         .where(Athlete.squad_id == squad.id, access.athlete_filter(user)),
         date_from=date_from, date_to=date_to, implement_kg=implement_kg,
     ).order_by(Athlete.name, Athlete.id, Throw.captured_at, Throw.id)
-    rows = ([str(t.athlete_id), name, *_history_row(t)] for t, name in db.execute(stmt))
+    rows = ([str(t.athlete_id), _text(name), *_history_row(t)] for t, name in db.execute(stmt))
     return _csv(SQUAD_COLUMNS, rows, f"squad-{squad.id}-throws.csv")
 
 
