@@ -55,6 +55,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
     settings = _settings()
     run_migrations(settings.database_url)  # once, before any worker starts
+    demo_line = _secure_demo(settings, args.host)
     workers = args.workers or settings.workers
     port = args.port or (8443 if args.tls else 8000)
     web = settings.web_dist / "index.html"
@@ -74,10 +75,31 @@ def cmd_serve(args: argparse.Namespace) -> int:
     print(f"MOLADIS on {scheme}://{args.host}:{port} ({workers} worker(s), "
           f"{'sqlite' if settings.is_sqlite else 'postgresql'}, web: {web if web.is_file() else 'build missing'}"
           f"{proxies})", flush=True)
+    if demo_line:
+        print(demo_line, flush=True)
     uvicorn.run(app, factory=True, host=args.host, port=port, workers=workers, log_level=args.log_level,
                 proxy_headers=bool(trusted), forwarded_allow_ips=",".join(trusted) if trusted else None,
                 **tls_options)
     return 0
+
+
+def _secure_demo(settings, host: str) -> str | None:  # noqa: ANN001
+    """Beyond loopback the published demo password stops working (issue 24, row 4)."""
+    from moladis.app.core.db import make_engine, make_sessionmaker
+    from moladis.app.demo import DEMO_ATHLETE_EMAIL, DEMO_EMAIL
+    from moladis.app.demo_access import secure_demo_logins
+
+    engine = make_engine(settings.database_url)
+    try:
+        with make_sessionmaker(engine)() as db:
+            password = secure_demo_logins(db, data_dir=settings.data_dir, host=host)
+    finally:
+        engine.dispose()
+    if password is None:
+        return None
+    return (f"listening beyond loopback ({host}): the README's demo password does not work here; this install's "
+            f"demo logins are {DEMO_EMAIL} and {DEMO_ATHLETE_EMAIL} with password {password} "
+            f"(kept in {settings.data_dir / 'demo_password'})")
 
 
 def cmd_users_create(args: argparse.Namespace) -> int:
@@ -138,6 +160,8 @@ def cmd_demo_seed(args: argparse.Namespace) -> int:
     print(f"{report} in {time.perf_counter() - started:.1f} s (CPU {cpu_s:.1f} s)")
     print(f"demo logins: coach   {DEMO_EMAIL} / {DEMO_PASSWORD}")
     print(f"             athlete {DEMO_ATHLETE_EMAIL} / {DEMO_PASSWORD}")
+    print("             (on loopback only: `moladis serve` on any other address gives them this install's "
+          "own password and prints it)")
     return 0
 
 
