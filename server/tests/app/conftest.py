@@ -74,9 +74,47 @@ def truncate_all(engine: Engine) -> None:
                 conn.execute(text(f"DELETE FROM {name}"))
 
 
+# The audit's figures (issue 24): every request the shared app answered in this run, and how many
+# were 5xx, per backend; the crossing probes add theirs. Printed at the end of the run.
+AUDIT: dict[str, dict[str, int]] = {}
+
+
+class CountAnswers:
+    """Pure ASGI: counts each answer's status class for the run's audit line."""
+
+    def __init__(self, app, tally: dict[str, int]) -> None:  # noqa: ANN001
+        self.app, self.tally = app, tally
+
+    async def __call__(self, scope, receive, send) -> None:  # noqa: ANN001
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+
+        async def counting(message) -> None:  # noqa: ANN001
+            if message["type"] == "http.response.start":
+                self.tally["requests"] += 1
+                if message["status"] >= 500:
+                    self.tally["5xx"] += 1
+            await send(message)
+
+        await self.app(scope, receive, counting)
+
+
+def audit_tally(backend_name: str) -> dict[str, int]:
+    return AUDIT.setdefault(backend_name, {"requests": 0, "5xx": 0, "probes": 0, "crossings": 0})
+
+
+def pytest_terminal_summary(terminalreporter) -> None:  # noqa: ANN001
+    for name, t in AUDIT.items():
+        terminalreporter.write_line(
+            f"audit figures ({name}): {t['requests']} requests to the shared app, {t['5xx']} answered 5xx; "
+            f"{t['probes']} cross-tenant probes, {t['crossings']} crossings")
+
+
 @pytest.fixture(scope="session")
 def app(backend: Backend):  # noqa: ANN201
     application = create_app(backend.settings)
+    application.add_middleware(CountAnswers, tally=audit_tally(backend.name))
     yield application
     application.state.engine.dispose()
 
