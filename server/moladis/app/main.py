@@ -22,7 +22,7 @@ from moladis.app.api.main import api_router
 from moladis.app.core.config import Settings, get_settings
 from moladis.app.core.db import RETRY_AFTER_S, UNAVAILABLE_DETAIL, make_engine, make_probe_engine, make_sessionmaker, settings_timeouts, unavailable_errors
 from moladis.app.core.headers import SecurityHeaders
-from moladis.app.core.limits import BodySizeLimit
+from moladis.app.core.limits import BodySizeLimit, BodyTooLarge
 from moladis.app.crud.errors import CaptureLogError, CrudError
 from moladis.app.web import mount_web
 
@@ -44,7 +44,7 @@ def _validation_message(exc: RequestValidationError) -> str:
 def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(CaptureLogError)
     async def _capture(_: Request, exc: CaptureLogError) -> JSONResponse:
-        return JSONResponse({"detail": exc.detail, "code": exc.code, "offset": exc.offset}, status_code=422)
+        return JSONResponse({"detail": exc.detail, "code": exc.code, "offset": exc.offset}, status_code=exc.status_code)
 
     @app.exception_handler(CrudError)
     async def _crud(_: Request, exc: CrudError) -> JSONResponse:
@@ -57,7 +57,8 @@ def install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
-        return JSONResponse({"detail": exc.detail}, status_code=exc.status_code, headers=exc.headers)
+        body = {"detail": exc.detail, **({"code": exc.code} if isinstance(exc, BodyTooLarge) else {})}
+        return JSONResponse(body, status_code=exc.status_code, headers=exc.headers)
 
     async def _unavailable(request: Request, exc: Exception) -> JSONResponse:
         log.warning("database unavailable on %s %s: %s", request.method, request.url.path, exc)

@@ -66,3 +66,72 @@ def test_a_coach_creates_an_athlete_login_linked_to_their_athlete(client, world,
     res = client.post("/api/users", json={"email": "x@example.org", "password": "long enough", "role": "athlete",
                                           "athlete_id": athlete.id}, headers=other.headers)
     assert res.status_code == 404 and res.json() == {"detail": "Athlete not found"}
+
+
+# --- row 7: a capture longer than any throw is refused with a code, before the pipeline runs --
+def _repeated_log(k: int) -> bytes:
+    import numpy as np
+
+    from moladis.frames import capture_log_from_imu
+    from moladis.kinematics import ImuSamples, simulate_throw
+
+    one, _truth = simulate_throw(1)
+    span_s = float(one.time_s[-1] - one.time_s[0]) + float(np.median(np.diff(one.time_s)))
+    tile = lambda a: None if a is None else np.concatenate([a] * k)  # noqa: E731
+    samples = ImuSamples(time_s=np.concatenate([one.time_s + i * span_s for i in range(k)]), accel_g=tile(one.accel_g),
+                         gyro_dps=tile(one.gyro_dps), mag_uT=tile(one.mag_uT))
+    return capture_log_from_imu(samples, sensor_model="LSM9DS1", mtu=23)
+
+
+def test_more_samples_than_the_longest_capture_is_a_422_with_a_code(client, world, monkeypatch):
+    from moladis.app.crud import bounds, throws as throws_crud
+    from .helpers import upload_body
+
+    assert bounds.MAX_IMU_SAMPLES == 4 * 2856
+    ran = []
+    monkeypatch.setattr(throws_crud, "process_imu", lambda *a, **kw: ran.append(1))
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "Ana")
+    log = _repeated_log(5)  # 14,280 samples: 5 x the spec's 6 s capture
+    assert len(log) <= bounds.MAX_CAPTURE_LOG_BYTES
+    res = client.post("/api/throws", json=upload_body(athlete.id, log), headers=coach.headers)
+    assert res.status_code == 422, res.text
+    assert res.json() == {"detail": "Capture rejected: 14280 IMU samples; the longest capture accepted has 11424 "
+                                    "(4 x the spec's 6 s, 476 Hz capture)", "code": "too_many_samples", "offset": 0}
+    assert ran == []  # the pipeline never ran
+
+
+def test_a_capture_log_longer_than_the_longest_capture_is_a_413_with_a_code_before_decoding(
+        backend, world, db, monkeypatch):
+    from dataclasses import replace
+
+    from fastapi.testclient import TestClient
+
+    from moladis.app.crud import bounds, throws as throws_crud
+    from moladis.app.main import create_app
+    from .helpers import upload_body
+
+    decoded = []
+    monkeypatch.setattr(throws_crud, "decode_capture_log", lambda log: decoded.append(1))
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "Ana")
+    log = bytes(bounds.MAX_CAPTURE_LOG_BYTES + 1)
+    app = create_app(replace(backend.settings, max_upload_bytes=4 * 1024 * 1024), serve_web=False)
+    with TestClient(app, raise_server_exceptions=False) as client:
+        res = client.post("/api/throws", json=upload_body(athlete.id, log), headers=coach.headers)
+        assert res.status_code == 413, res.text
+        assert res.json()["code"] == "capture_too_large"
+        assert res.json()["detail"] == (f"Capture rejected: the capture log is {len(log)} bytes; the longest capture "
+                                        f"accepted is {bounds.MAX_CAPTURE_LOG_BYTES} bytes (11424 IMU samples)")
+        # and a body over the server's limit says so with a code too
+        big = client.post("/api/throws", content=b"x" * (4 * 1024 * 1024 + 1), headers={
+            **coach.headers, "Content-Type": "application/json"})
+        assert big.status_code == 413 and big.json()["code"] == "body_too_large"
+    assert decoded == []
+
+
+def test_the_longest_accepted_capture_fits_the_byte_cap_at_the_costliest_framing():
+    from moladis.app.crud import bounds
+
+    log = _repeated_log(4)  # 11,424 samples, MTU 23: the most bytes per sample the spec's framing costs
+    assert len(log) <= bounds.MAX_CAPTURE_LOG_BYTES, (len(log), bounds.MAX_CAPTURE_LOG_BYTES)

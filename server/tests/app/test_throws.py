@@ -148,7 +148,7 @@ def test_upload_over_the_size_limit_is_413_json(client, squad_setup):
     body = upload_body(athlete.id, bytes(800_000))  # ~1.07 MB as base64, limit 1 MB in the tests
     res = client.post("/api/throws", json=body, headers=coach.headers)
     assert res.status_code == 413
-    assert res.json() == {"detail": "Upload too large: the limit is 1000000 bytes"}
+    assert res.json() == {"detail": "Upload too large: the limit is 1000000 bytes", "code": "body_too_large"}
 
 
 def test_streamed_upload_without_a_length_is_cut_off_at_the_limit(client, db, squad_setup):
@@ -165,7 +165,7 @@ def test_streamed_upload_without_a_length_is_cut_off_at_the_limit(client, db, sq
     res = client.post("/api/throws", content=chunks(), headers={**coach.headers, "Content-Type": "application/json"})
     assert res.request.headers.get("transfer-encoding") == "chunked" and "content-length" not in res.request.headers
     assert res.status_code == 413
-    assert res.json() == {"detail": "Upload too large: the limit is 1000000 bytes"}
+    assert res.json() == {"detail": "Upload too large: the limit is 1000000 bytes", "code": "body_too_large"}
     assert count(db, Throw) == 0
 
 

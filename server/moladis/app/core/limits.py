@@ -17,6 +17,7 @@ class BodyTooLarge(HTTPException):
 
     def __init__(self, limit: int) -> None:
         super().__init__(status_code=413, detail=too_large_message(limit))
+        self.code = "body_too_large"
 
 
 class BodySizeLimit:
@@ -36,7 +37,7 @@ class BodySizeLimit:
                 except ValueError:
                     declared = 0
                 if declared > limit:
-                    await JSONResponse({"detail": too_large_message(limit)}, status_code=413)(scope, receive, send)
+                    await JSONResponse({"detail": too_large_message(limit), "code": "body_too_large"}, status_code=413)(scope, receive, send)
                     return
         seen = 0
 

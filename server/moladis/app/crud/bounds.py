@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from moladis.app.crud.errors import CaptureLogError
+from moladis.app.crud.errors import CaptureLogError, CaptureTooLargeError
 from moladis.frames import Session as CaptureSession
 
 MAX_SPEED_MPS = 100.0
@@ -24,6 +24,26 @@ MAX_ANGLE_DEG = 90.0  # of the velocity to the horizontal
 MAX_UNIX_MS = int((dt.datetime(9999, 12, 31, 23, 59, 59, tzinfo=dt.UTC) - dt.datetime(1970, 1, 1, tzinfo=dt.UTC))
                   .total_seconds() * 1000)
 MIN_SAMPLES = 16  # the pipeline's own minimum (kinematics.process_imu)
+
+# The longest capture (issue 24, row 7): the spec's capture is 6 s at 476 Hz, 2,856 IMU samples
+# (SPEC section 12; the firmware's capture_store.h kCaptureSamples). Four times that leaves room
+# for a device with twice the buffer at twice the rate; anything longer is not one throw, and
+# would cost the pipeline seconds of CPU for nothing. The high-g add-on: the same 12 s at its
+# fastest rate in the spec (ADXL375, 3,200 Hz).
+SPEC_CAPTURE_SAMPLES = 2856
+MAX_IMU_SAMPLES = 4 * SPEC_CAPTURE_SAMPLES
+MAX_HIGHG_SAMPLES = 12 * 3200
+# A capture log's bytes at the most per sample the spec's framing costs (MTU 23, magnetometer,
+# every sample in the trajectory: 42 B per IMU sample in SPEC section 12's table; a high-g sample
+# is 6 B plus framing): a longer log is refused before it is decoded.
+MAX_CAPTURE_LOG_BYTES = MAX_IMU_SAMPLES * 48 + MAX_HIGHG_SAMPLES * 10
+
+
+def check_log_size(log: bytes) -> None:
+    if len(log) > MAX_CAPTURE_LOG_BYTES:
+        raise CaptureTooLargeError(
+            f"Capture rejected: the capture log is {len(log)} bytes; the longest capture accepted is "
+            f"{MAX_CAPTURE_LOG_BYTES} bytes ({MAX_IMU_SAMPLES} IMU samples)", code="capture_too_large", offset=0)
 
 
 def _reject(code: str, detail: str) -> CaptureLogError:
@@ -40,6 +60,12 @@ def check_capture(session: CaptureSession) -> None:
         raise _reject("bad_sensor_scale", f"mag_scale_pT is {h.mag_scale_pT} with a magnetometer; expected > 0")
     if not 0 <= h.start_unix_ms <= MAX_UNIX_MS:
         raise _reject("bad_start_time", f"start_unix_ms {h.start_unix_ms} is after 9999-12-31")
+    if len(session.raw) > MAX_IMU_SAMPLES:
+        raise _reject("too_many_samples", f"{len(session.raw)} IMU samples; the longest capture accepted has "
+                      f"{MAX_IMU_SAMPLES} (4 x the spec's 6 s, 476 Hz capture)")
+    if len(getattr(session, "highg", None) or ()) > MAX_HIGHG_SAMPLES:
+        raise _reject("too_many_samples", f"{len(session.highg)} high-g samples; the longest capture accepted "
+                      f"has {MAX_HIGHG_SAMPLES} (12 s at 3,200 Hz)")
     if len(session.raw) < MIN_SAMPLES:
         raise _reject("too_short", f"{len(session.raw)} samples; the pipeline needs at least {MIN_SAMPLES}")
     dt_us = np.asarray([row[0] for row in session.raw], dtype=np.int64)

@@ -40,3 +40,9 @@ class CaptureLogError(CrudError):
         super().__init__(detail)
         self.code = code
         self.offset = offset
+
+
+class CaptureTooLargeError(CaptureLogError):
+    """A capture log longer than the longest capture the server accepts (crud/bounds.py): 413."""
+
+    status_code = 413

@@ -21,7 +21,7 @@ from sqlalchemy.orm import Session
 
 from moladis.app import schemas
 from moladis.app.crud import access, run_lock
-from moladis.app.crud.bounds import check_capture, check_result
+from moladis.app.crud.bounds import check_capture, check_log_size, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
 from moladis.app.models import Athlete, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
@@ -54,6 +54,7 @@ def decode_b64(text: str) -> bytes:
 
 
 def decode_and_process(log: bytes) -> Processed:
+    check_log_size(log)  # before decoding: its cost grows with the log
     try:
         session = decode_capture_log(log)
     except FrameError as exc:
