@@ -24,6 +24,7 @@ from sqlalchemy import (
     Uuid,
 )
 from sqlalchemy import event
+from sqlalchemy import true as sa_true
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 
@@ -166,6 +167,10 @@ class Device(Base):
     sensor_model: Mapped[str] = mapped_column(String(20), default="")
     is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+    # False for a device first seen in an athlete's upload (owned provisionally by the athlete's
+    # coach): the first coach to register its id takes it (issue 24, row 10). A coach's own
+    # upload registers it. Rows from before revision 0006 count as registered.
+    registered: Mapped[bool] = mapped_column(Boolean, default=True, server_default=sa_true())
 
 
 class DeviceCalibration(Base):

@@ -149,6 +149,8 @@ class DevicePublic(ORM):
     sensor_model: str
     is_demo: bool
     created_at: dt.datetime
+    registered: bool = Field(description="false: first seen in an athlete's upload, not registered by a coach yet "
+                                         "(the first coach to register its id takes it)")
 
 
 class CalibrationValues(BaseModel):

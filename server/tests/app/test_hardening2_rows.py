@@ -135,3 +135,47 @@ def test_the_longest_accepted_capture_fits_the_byte_cap_at_the_costliest_framing
 
     log = _repeated_log(4)  # 11,424 samples, MTU 23: the most bytes per sample the spec's framing costs
     assert len(log) <= bounds.MAX_CAPTURE_LOG_BYTES, (len(log), bounds.MAX_CAPTURE_LOG_BYTES)
+
+
+# --- row 10: a device is its registering owner's; an id first seen in an upload is released ---
+def test_a_device_id_squatted_by_an_upload_is_released_to_the_coach_who_registers_it(client, world, db, simulated):
+    from moladis.app.models import Device
+    from moladis.frames import decode_capture_log
+    from .helpers import upload_body
+
+    coach_a, coach_b = world.user("coach"), world.user("coach")
+    b_login = world.user("athlete")
+    world.athlete(world.squad(coach_b), "Squatter", login=b_login)
+    cy = db.scalars(select(User).where(User.id == b_login.id)).one()
+    athlete_b = client.get("/api/users/me", headers=b_login.headers).json()["athlete_id"]
+    assert cy is not None and athlete_b is not None
+    # B's athlete uploads a capture naming A's wristband before A registered it
+    res = client.post("/api/throws", json=upload_body(athlete_b, simulated[1]), headers=b_login.headers)
+    assert res.status_code == 201, res.text
+    ble_id = decode_capture_log(simulated[1]).header.device_id
+    squatted = db.scalars(select(Device).where(Device.ble_id == ble_id)).one()
+    assert squatted.owner_id == coach_b.id and squatted.registered is False
+    # A registers it: A's now (not a 409), registered; B no longer lists it
+    res = client.post("/api/devices", json={"ble_id": ble_id, "name": "A's band"}, headers=coach_a.headers)
+    assert res.status_code == 201, res.text
+    assert res.json()["owner_id"] == coach_a.id and res.json()["registered"] is True and res.json()["name"] == "A's band"
+    assert ble_id not in [d["ble_id"] for d in client.get("/api/devices", headers=coach_b.headers).json()]
+    # a registered device is not taken from its owner
+    res = client.post("/api/devices", json={"ble_id": ble_id}, headers=coach_b.headers)
+    assert res.status_code == 409 and res.json() == {"detail": "This BLE id is already registered"}
+    # the squatter's throw is still stored
+    assert client.get(f"/api/throws?athlete_id={athlete_b}", headers=b_login.headers).json() != []
+
+
+def test_a_device_a_coach_used_first_is_not_taken_by_another_registering_it(client, world, simulated):
+    from moladis.frames import decode_capture_log
+    from .helpers import upload_body
+
+    coach_a, coach_b = world.user("coach"), world.user("coach")
+    ana = world.athlete(world.squad(coach_a), "Ana")
+    assert client.post("/api/throws", json=upload_body(ana.id, simulated[1]), headers=coach_a.headers).status_code == 201
+    ble_id = decode_capture_log(simulated[1]).header.device_id
+    res = client.post("/api/devices", json={"ble_id": ble_id}, headers=coach_b.headers)
+    assert res.status_code == 409 and res.json() == {"detail": "This BLE id is already registered"}
+    [mine] = client.get("/api/devices", headers=coach_a.headers).json()
+    assert mine["ble_id"] == ble_id and mine["registered"] is True

@@ -820,6 +820,11 @@ export interface components {
             name: string;
             /** Owner Id */
             owner_id: number;
+            /**
+             * Registered
+             * @description false: first seen in an athlete's upload, not registered by a coach yet (the first coach to register its id takes it)
+             */
+            registered: boolean;
             /** Sensor Model */
             sensor_model: string;
         };

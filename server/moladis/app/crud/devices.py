@@ -21,9 +21,19 @@ BLE_ID_TAKEN = "This BLE id is already registered"  # the same words for one's o
 
 
 def create_device(db: Session, *, user: User, data: schemas.DeviceCreate) -> Device:
-    """Coaches and admins register devices; athletes throw with their coach's."""
+    """Coaches and admins register devices; athletes throw with their coach's. An id only seen
+    in uploads so far (anyone's athlete can name any id in a capture) goes to the coach who
+    registers it; a registered one stays its owner's (409)."""
     access.require_role(user, Role.coach, Role.admin)
-    device = Device(owner_id=user.id, **data.model_dump())
+    seen = db.scalars(select(Device).where(Device.ble_id == data.ble_id, Device.registered.is_(False))).first()
+    if seen is not None:
+        seen.owner_id, seen.registered = user.id, True
+        for name, value in data.model_dump().items():
+            if value or name == "ble_id":
+                setattr(seen, name, value)
+        db.commit()
+        return seen
+    device = Device(owner_id=user.id, registered=True, **data.model_dump())
     db.add(device)
     try:
         db.commit()
@@ -103,6 +113,9 @@ def upsert_capture_device(db: Session, *, user: User, header: SessionHeader, ath
             name=f"MOLADIS-{header.device_id[-4:]}",
             firmware=header.firmware,
             sensor_model=header.sensor_model,
+            # An athlete's upload names any id it likes: provisional until a coach registers
+            # the id (issue 24, row 10). A coach's own upload counts as registering it.
+            registered=user.role != Role.athlete,
         )
         db.add(device)
         db.flush()

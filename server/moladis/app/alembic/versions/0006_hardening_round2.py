@@ -1,4 +1,4 @@
-"""hardening round 2 (issue 24): login outcomes for the throttle, server-side sessions, run locks
+"""hardening round 2 (issue 24): login outcomes for the throttle, server-side sessions, run locks, devices.registered
 
 Revision ID: 0006_hardening_round2
 Revises: 0005_accel_source
@@ -23,6 +23,8 @@ depends_on = None
 def upgrade() -> None:
     with op.batch_alter_table('login_attempts', schema=None) as batch_op:
         batch_op.add_column(sa.Column('outcome', sa.String(length=8), server_default='failed', nullable=False))
+    with op.batch_alter_table('devices', schema=None) as batch_op:
+        batch_op.add_column(sa.Column('registered', sa.Boolean(), server_default=sa.true(), nullable=False))
     op.create_table('run_locks',
         sa.Column('name', sa.String(length=40), nullable=False),
         sa.Column('started_at', sa.DateTime(), nullable=False),
@@ -48,5 +50,7 @@ def downgrade() -> None:
         batch_op.drop_index(batch_op.f('ix_auth_sessions_user_id'))
     op.drop_table('auth_sessions')
     op.drop_table('run_locks')
+    with op.batch_alter_table('devices', schema=None) as batch_op:
+        batch_op.drop_column('registered')
     with op.batch_alter_table('login_attempts', schema=None) as batch_op:
         batch_op.drop_column('outcome')
