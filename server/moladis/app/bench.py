@@ -23,20 +23,71 @@ import uuid
 from pathlib import Path
 
 import numpy as np
-from sqlalchemy import insert
 
 from moladis.app.core.config import REPO_ROOT, Settings
 from moladis.app.core.db import make_engine, make_sessionmaker, run_migrations
 from moladis.app.core.security import create_access_token, hash_password
-from moladis.app.models import Athlete, Squad, Throw, User, unix_ms
+from moladis.app.crud.summaries import rebuild as rebuild_summaries
+from moladis.app.models import Athlete, Squad, User, unix_ms
 
 SECRET = "bench-secret-key-not-used-anywhere-else"
 SQUADS, ATHLETES_PER_SQUAD, THROWS_PER_ATHLETE = 5, 10, 1000
 START = dt.datetime(2026, 1, 1, tzinfo=dt.UTC)
 
 
-def populate(url: str) -> tuple[int, list[int], list[int], int]:
-    """Coach, 5 squads x 10 athletes x 1,000 throws, plus one 50-athlete squad view (same rows)."""
+SOURCE_SHARES = (("imu", 0.6), ("reconstructed", 0.3), ("highg", 0.1))  # of the synthetic throws
+THROW_COLUMNS = ("id", "athlete_id", "captured_at", "captured_unix_ms", "uploaded_at", "implement_kg", "notes",
+                 "tags", "is_demo", "capture_id", "sensor_model", "firmware", "sample_count", "sample_rate_hz",
+                 "crc32", "pipeline_version", "peak_speed_mps", "peak_time_s", "clipped_ms", "flags",
+                 "peak_speed_low_mps", "peak_speed_high_mps", "peak_speed_reconstructed", "accel_source")
+
+
+def _athlete_rows(rng: np.random.Generator, athlete_id: int, n: int) -> list[tuple]:
+    """n synthetic throws of one athlete over 2026, as DB-API tuples in THROW_COLUMNS order:
+    a third reconstructed (with a +-4 % interval), a tenth measured by the add-on."""
+    base = rng.uniform(15, 21)
+    days = np.sort(rng.uniform(0, 365, n))
+    speeds = base + 0.004 * days + rng.normal(0, 0.7, n)
+    kgs = rng.choice([0.75, 1.0, 1.5, 2.0], n)
+    sources = rng.choice([s for s, _ in SOURCE_SHARES], n, p=[p for _, p in SOURCE_SHARES])
+    start_ms = unix_ms(START)
+    times_ms = start_ms + np.round(days * 86_400_000).astype(np.int64)
+    ids = rng.bytes(16 * n)
+    rows = []
+    for i in range(n):
+        v, src, t_ms = float(speeds[i]), str(sources[i]), int(times_ms[i])
+        half = 0.04 * v if src == "reconstructed" else 0.0005 * v
+        captured = START + dt.timedelta(milliseconds=t_ms - start_ms)
+        rows.append((uuid.UUID(bytes=ids[16 * i:16 * i + 16], version=4), athlete_id, captured, t_ms, START,
+                     float(kgs[i]), "", "[]", False, 0, "LSM9DS1", "1.0.0", 2856, 476.0, 0, "bench", v, 3.0,
+                     0.0, "[]", v - half, v + half, src == "reconstructed", "highg" if src == "highg" else "imu"))
+    return rows
+
+
+def _bulk_insert(engine, rows: list[tuple]) -> None:  # noqa: ANN001
+    """Throw rows straight through the driver: COPY on PostgreSQL, executemany on SQLite (the
+    ORM's per-row work would make 500,000 rows take many minutes)."""
+    raw = engine.raw_connection()
+    try:
+        cur = raw.cursor()
+        cols = ", ".join(THROW_COLUMNS)
+        if engine.dialect.name == "postgresql":
+            with cur.copy(f"COPY throws ({cols}) FROM STDIN") as copy:
+                for r in rows:
+                    copy.write_row((*r[:2], r[2].replace(tzinfo=None), r[3], r[4].replace(tzinfo=None), *r[5:]))
+        else:
+            marks = ", ".join("?" * len(THROW_COLUMNS))
+            cur.executemany(f"INSERT INTO throws ({cols}) VALUES ({marks})", [
+                (r[0].hex, r[1], f"{r[2]:%Y-%m-%d %H:%M:%S.%f}", r[3], f"{r[4]:%Y-%m-%d %H:%M:%S.%f}", *r[5:8],
+                 int(r[8]), *r[9:22], int(r[22]), r[23]) for r in rows])
+        raw.commit()
+    finally:
+        raw.close()
+
+
+def populate(url: str, throws_per_athlete: int = THROWS_PER_ATHLETE) -> tuple[int, list[int], list[int], int]:
+    """Coach, 5 squads x 10 athletes x N throws (bulk-loaded), the summaries rebuilt from them,
+    and one empty squad the 50-athlete case moves everyone into."""
     engine = make_engine(url)
     factory = make_sessionmaker(engine)
     rng = np.random.default_rng(50_1000)
@@ -49,35 +100,17 @@ def populate(url: str) -> tuple[int, list[int], list[int], int]:
         db.flush()
         athletes = [Athlete(squad_id=s.id, name=f"Athlete {s.id}-{k}") for s in squads for k in range(ATHLETES_PER_SQUAD)]
         db.add_all(athletes)
+        big = Squad(name="Everyone", coach_id=coach.id)
+        db.add(big)
         db.commit()
-        coach_id, squad_ids, athlete_ids = coach.id, [s.id for s in squads], [a.id for a in athletes]
-    rows = []
+        coach_id, squad_ids, athlete_ids, big_id = coach.id, [s.id for s in squads], [a.id for a in athletes], big.id
     for athlete_id in athlete_ids:
-        base = rng.uniform(15, 21)
-        days = np.sort(rng.uniform(0, 365, THROWS_PER_ATHLETE))
-        speeds = base + 0.004 * days + rng.normal(0, 0.7, THROWS_PER_ATHLETE)
-        kgs = rng.choice([0.75, 1.0, 1.5, 2.0], THROWS_PER_ATHLETE)
-        for d, v, kg in zip(days, speeds, kgs, strict=True):
-            captured = START + dt.timedelta(days=float(d))
-            rows.append(dict(
-                id=uuid.UUID(bytes=rng.bytes(16), version=4), athlete_id=athlete_id,
-                captured_at=captured, captured_unix_ms=unix_ms(captured), uploaded_at=START, implement_kg=float(kg),
-                notes="", is_demo=False, capture_id=0, sensor_model="LSM9DS1", firmware="1.0.0",
-                sample_count=2856, sample_rate_hz=476.0, crc32=0, pipeline_version="bench",
-                peak_speed_mps=float(v), peak_time_s=3.0, clipped_ms=0.0, flags=[],
-            ))
+        _bulk_insert(engine, _athlete_rows(rng, athlete_id, throws_per_athlete))
     with engine.begin() as conn:
-        for i in range(0, len(rows), 5000):
-            conn.execute(insert(Throw), rows[i:i + 5000])
+        rebuild_summaries(conn)  # a bulk load passes the ORM's hook by
     with engine.begin() as conn:
         # Planner statistics, as autovacuum would gather after a bulk load of this size.
         conn.exec_driver_sql("ANALYZE")
-    # One squad holding all 50 athletes: the worst case of the squad view (50,000 rows).
-    with factory() as db:
-        big = Squad(name="Everyone", coach_id=coach_id)
-        db.add(big)
-        db.commit()
-        big_id = big.id
     engine.dispose()
     return coach_id, squad_ids, athlete_ids, big_id
 

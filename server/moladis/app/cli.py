@@ -37,6 +37,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     remove = demo_sub.add_parser("remove", help="delete the demo data (rows marked is_demo) and the demo logins")
     remove.set_defaults(func=cmd_demo_remove)
 
+    from moladis.app.crud.summaries import register as register_summaries
+
+    register_summaries(subparsers)  # `moladis summaries rebuild`
+
 
 def _settings():  # noqa: ANN202
     from moladis.app.core.config import SettingsError, get_settings

@@ -256,6 +256,7 @@ def remove_demo(db: Session) -> str:
     made with the demo device keeps its data and loses only the device link."""
     from sqlalchemy import delete, func, or_
 
+    from moladis.app.crud.summaries import rebuild as rebuild_summaries
     from moladis.app.models import Device
 
     demo_users = select(User.id).where(User.is_demo.is_(True))
@@ -263,6 +264,7 @@ def remove_demo(db: Session) -> str:
     demo_athletes = select(Athlete.id).where(or_(Athlete.is_demo.is_(True), Athlete.squad_id.in_(demo_squads)))
     throws = db.scalar(select(func.count(Throw.id)).where(
         or_(Throw.is_demo.is_(True), Throw.athlete_id.in_(demo_athletes))))
+    touched = db.scalars(select(Throw.athlete_id).where(Throw.is_demo.is_(True)).distinct()).all()
     # Children first, so the result never depends on the database's own cascades.
     db.execute(delete(Throw).where(or_(Throw.is_demo.is_(True), Throw.athlete_id.in_(demo_athletes))))
     athletes = db.execute(delete(Athlete).where(Athlete.id.in_(demo_athletes))).rowcount
@@ -271,6 +273,8 @@ def remove_demo(db: Session) -> str:
     squads = db.execute(delete(Squad).where(Squad.id.in_(demo_squads))).rowcount
     db.execute(delete(Device).where(or_(Device.is_demo.is_(True), Device.owner_id.in_(demo_users))))
     users = db.execute(delete(User).where(User.is_demo.is_(True))).rowcount
+    # A bulk delete passes the ORM by: recount the real athletes that lost demo throws.
+    rebuild_summaries(db.connection(), athlete_ids=db.scalars(select(Athlete.id).where(Athlete.id.in_(touched))).all())
     db.commit()
     return f"demo removed: {users} logins, {squads} squads, {athletes} athletes, {throws} throws"
 

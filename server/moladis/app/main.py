@@ -90,12 +90,20 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     app.state.engine.dispose()
 
 
+# Compression where it pays: a throw's detail (~0.5 MB) or a long trend shrink 5-10x, which a
+# field connection feels; a squad board of 6 kB does not. Level 1 keeps most of the gain for a
+# third of level 6's CPU: at level 6 gzip was 28 % of a 1,000-throw trend request on 8b03058
+# (bench_profile.py; bench/server.md).
+GZIP_MIN_BYTES = 16 * 1024
+GZIP_LEVEL = 1
+
+
 class ApiGzip:
     """GZipMiddleware for /api answers only (pure ASGI, so streaming and errors pass as they are)."""
 
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
-        self.gzip = GZipMiddleware(app, minimum_size=1024, compresslevel=6)
+        self.gzip = GZipMiddleware(app, minimum_size=GZIP_MIN_BYTES, compresslevel=GZIP_LEVEL)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] == "http" and scope["path"].startswith("/api/"):

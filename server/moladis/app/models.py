@@ -259,3 +259,59 @@ class ThrowData(Base):
     device_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # 2-byte words (m, 7), SPEC §9 "trajectory"
     server_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # float32 (n, 8): t, xyz, vxyz, speed
     pipeline_version: Mapped[str] = mapped_column(String(40))
+
+
+class _SummaryColumns:
+    """What a summary cell holds about the counted throws it covers (crud/summaries.py keeps
+    it, in the transaction of every write of a throw). Everything a trend, a best or the squad
+    board shows is combined from these: counts and sums add, bests and minima compare, and the
+    speed histogram (uint32 counts of HIST_BIN_MPS-wide bins from `hist_first_bin`) gives the
+    quartiles. Times are days since SUMMARY_EPOCH_MS, so the slope sums keep their precision."""
+
+    throw_count: Mapped[int] = mapped_column(Integer)
+    speed_sum_mps: Mapped[float] = mapped_column(Float)
+    speed_min_mps: Mapped[float] = mapped_column(Float)
+    # The best throw of the cell (the earliest on a tie) and what its row says about it.
+    best_mps: Mapped[float] = mapped_column(Float)
+    best_throw_id: Mapped[uuid.UUID] = mapped_column(Uuid)
+    best_unix_ms: Mapped[int] = mapped_column(BigInteger)
+    best_low_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
+    best_high_mps: Mapped[float | None] = mapped_column(Float, nullable=True)
+    best_accel_source: Mapped[str | None] = mapped_column(String(8), nullable=True)
+    # Least-squares sums of speed over time (t in days since SUMMARY_EPOCH_MS).
+    t_sum_d: Mapped[float] = mapped_column(Float)
+    t2_sum_d2: Mapped[float] = mapped_column(Float)
+    tv_sum_d_mps: Mapped[float] = mapped_column(Float)
+    first_unix_ms: Mapped[int] = mapped_column(BigInteger)
+    last_unix_ms: Mapped[int] = mapped_column(BigInteger)
+    hist_first_bin: Mapped[int] = mapped_column(Integer)
+    hist_counts: Mapped[bytes] = mapped_column(LargeBinary)
+
+
+class AthleteDaySummary(_SummaryColumns, Base):
+    """One athlete's counted throws of one UTC day with one implement and one peak source
+    ("imu", "highg", "reconstructed", "unknown": see crud/summaries.peak_source). Trends and
+    date-filtered views read these: their number grows with training days, not with throws."""
+
+    __tablename__ = "athlete_day_summaries"
+
+    athlete_id: Mapped[int] = mapped_column(ForeignKey("athletes.id", ondelete="CASCADE"), primary_key=True)
+    day: Mapped[int] = mapped_column(Integer, primary_key=True)  # days since 1970-01-01 (UTC)
+    implement_g: Mapped[int] = mapped_column(Integer, primary_key=True)
+    source: Mapped[str] = mapped_column(String(16), primary_key=True)
+
+
+class AthleteSummary(_SummaryColumns, Base):
+    """One athlete's counted throws of all time with one implement and one peak source: the
+    squad board, per-implement bests and the measured/reconstructed split read a few of these."""
+
+    __tablename__ = "athlete_summaries"
+
+    athlete_id: Mapped[int] = mapped_column(ForeignKey("athletes.id", ondelete="CASCADE"), primary_key=True)
+    implement_g: Mapped[int] = mapped_column(Integer, primary_key=True)
+    source: Mapped[str] = mapped_column(String(16), primary_key=True)
+
+
+# Registers the summaries' after_flush hook wherever the models are used (import last: it reads
+# the classes above).
+from moladis.app.crud import summaries as _summaries  # noqa: E402, F401

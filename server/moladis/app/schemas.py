@@ -277,6 +277,10 @@ class ImplementStats(BaseModel):
     count: int
     best_peak_speed_mps: float
     mean_peak_speed_mps: float
+    measured_count: int = Field(description="throws whose peak was measured (nothing clipped, or the high-g add-on)")
+    reconstructed_count: int = Field(description="throws whose peak was reconstructed from a clipped IMU (a range)")
+    best: ThrowPoint = Field(description="the best throw with this implement (its interval says if it is reconstructed)")
+    best_measured: ThrowPoint | None = Field(description="the best throw with this implement whose peak was measured")
 
 
 class AthleteTrends(BaseModel):
@@ -284,7 +288,8 @@ class AthleteTrends(BaseModel):
     count: int
     rolling_n: int
     personal_best: ThrowPoint | None
-    per_throw: list[ThrowPoint]  # oldest first
+    per_throw: list[ThrowPoint] = Field(description="the latest max_throws throws under the filters, oldest first "
+                                        "(count is all of them; per_day and by_implement cover all)")
     rolling_best_mps: list[float] = Field(description="best of the last rolling_n throws, aligned with per_throw")
     per_day: list[DayPoint]
     by_implement: list[ImplementStats]

@@ -31,3 +31,22 @@ def test_throw_detail_is_gzipped_for_a_client_that_accepts_it(client, world, sim
 def test_a_small_answer_stays_plain(client):
     res = client.get("/api/health", headers={"Accept-Encoding": "gzip"})
     assert res.status_code == 200 and "content-encoding" not in res.headers
+
+
+def test_a_mid_sized_answer_is_not_worth_compressing(client, world):
+    """Issue 25: gzip only where it pays; a board of a few kB goes plain (it cost more CPU than
+    the bytes it saved). Failed on 8b03058, which compressed everything over 1 kB at level 6."""
+    from moladis.app.main import GZIP_MIN_BYTES
+
+    from .helpers import add_metric_rows
+    import datetime as dt
+
+    coach = world.user("coach")
+    squad = world.squad(coach)
+    for i in range(8):
+        athlete = world.athlete(squad, f"Athlete {i}")
+        add_metric_rows(world.db, athlete, [(dt.datetime(2026, 9, 1, tzinfo=dt.UTC), 1.0, 18.0 + i)])
+    res = client.get(f"/api/squads/{squad.id}/comparison", headers={**coach.headers, "Accept-Encoding": "gzip"})
+    assert res.status_code == 200
+    assert 1024 < len(res.content) < GZIP_MIN_BYTES, len(res.content)
+    assert "content-encoding" not in res.headers

@@ -75,8 +75,14 @@ def test_report_is_self_contained_html(client, uploaded):
     page = res.text
     assert "<h1>Ana &lt;b&gt;</h1>" in page  # names are escaped
     assert "Squad: Throwers · throws: 3" in page
-    best = max(t["peak_speed_mps"] for t in throws)
-    assert f"personal best: {best:.2f} m/s" in page
+    best = max(throws, key=lambda t: t["peak_speed_mps"])
+    # Issue 23: the report keeps the "≈" of a reconstructed best and its range, as the app does.
+    mark = "≈" if best["peak_speed_reconstructed"] else ""
+    assert f"personal best: {mark}{best['peak_speed_mps']:.2f} m/s" in page
+    if best["peak_speed_reconstructed"]:
+        assert f"({best['peak_speed_low_mps']:.2f}–{best['peak_speed_high_mps']:.2f})" in page
+    assert any(t["peak_speed_reconstructed"] for t in throws), "the fixture has a reconstructed throw"
+    assert page.count("≈") >= 1 + sum(bool(t["peak_speed_reconstructed"]) for t in throws)  # recent rows too
     assert "<script src=" not in page  # plotly.js is inlined: opens offline
     assert "Plotly.newPlot" in page and len(page) > 1_000_000
 

@@ -10,6 +10,7 @@ import pytest
 
 from moladis.app import schemas
 from moladis.app.crud.stats import rolling_max
+from moladis.app.crud.summaries import HIST_BIN_MPS
 
 from .helpers import add_metric_rows
 
@@ -63,9 +64,15 @@ def test_trends_per_throw_day_best_rolling_and_implement(client, ana):
         {"date": "2026-09-06", "count": 2, "best_peak_speed_mps": 17.9, "mean_peak_speed_mps": pytest.approx(17.45)},
     ]
     assert t["rolling_best_mps"] == [15.0, 16.5, 17.2, 17.2, 18.1, 18.1, 18.1]
+    # Per implement: each best is its throw (a link), none measured yet (no interval stored).
     assert t["by_implement"] == [
-        {"implement_kg": 0.75, "count": 2, "best_peak_speed_mps": 17.9, "mean_peak_speed_mps": pytest.approx(17.55)},
-        {"implement_kg": 1.0, "count": 5, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(16.52)},
+        {"implement_kg": 0.75, "count": 2, "best_peak_speed_mps": 17.9, "mean_peak_speed_mps": pytest.approx(17.55),
+         "measured_count": 0, "reconstructed_count": 0, "best_measured": None,
+         "best": {"throw_id": str(ids[6]), "captured_at": "2026-09-06T17:01:00Z", "implement_kg": 0.75,
+                  "peak_speed_mps": 17.9, **NO_INTERVAL}},
+        {"implement_kg": 1.0, "count": 5, "best_peak_speed_mps": 18.1, "mean_peak_speed_mps": pytest.approx(16.52),
+         "measured_count": 0, "reconstructed_count": 0, "best_measured": None,
+         "best": t["personal_best"]},
     ]
 
 
@@ -97,8 +104,10 @@ def test_squad_comparison_distribution_slope_and_leaderboard(client, world, ana)
     q1, med, q3 = statistics.quantiles(speeds, n=4, method="inclusive")
     a = by_name["Ana"]
     assert a["count"] == 7 and a["best_peak_speed_mps"] == 18.1 and a["min_peak_speed_mps"] == 15.0
-    assert a["p25_peak_speed_mps"] == pytest.approx(q1) and a["median_peak_speed_mps"] == pytest.approx(med)
-    assert a["p75_peak_speed_mps"] == pytest.approx(q3)
+    # Quartiles come from the summaries' speed histograms: within one bin of the exact ones.
+    assert a["p25_peak_speed_mps"] == pytest.approx(q1, abs=HIST_BIN_MPS)
+    assert a["median_peak_speed_mps"] == pytest.approx(med, abs=HIST_BIN_MPS)
+    assert a["p75_peak_speed_mps"] == pytest.approx(q3, abs=HIST_BIN_MPS)
     days = [(r[0] - rows[0][0]).total_seconds() / 86400 for r in rows]
     assert a["trend_slope_mps_per_day"] == pytest.approx(statistics.linear_regression(days, speeds).slope)
     assert by_name["Bea"]["trend_slope_mps_per_day"] == pytest.approx(0.5)
@@ -135,8 +144,10 @@ def test_squad_statistics_match_numpy_on_interleaved_random_throws(client, world
     for row in cmp["athletes"]:
         days, speeds = map(np.array, zip(*expected[row["athlete_id"]], strict=True))
         assert row["count"] == 100
-        assert row["median_peak_speed_mps"] == pytest.approx(float(np.median(speeds)), abs=1e-12)
-        assert row["p25_peak_speed_mps"] == pytest.approx(float(np.quantile(speeds, 0.25)), abs=1e-12)
+        assert row["median_peak_speed_mps"] == pytest.approx(float(np.median(speeds)), abs=HIST_BIN_MPS)
+        assert row["p25_peak_speed_mps"] == pytest.approx(float(np.quantile(speeds, 0.25)), abs=HIST_BIN_MPS)
+        assert row["mean_peak_speed_mps"] == pytest.approx(float(np.mean(speeds)), rel=1e-12)
+        assert row["min_peak_speed_mps"] == min(speeds)
         assert row["trend_slope_mps_per_day"] == pytest.approx(float(np.polyfit(days, speeds, 1)[0]), rel=1e-6)
         assert row["best_peak_speed_mps"] == max(speeds)  # exact: the best throw is found by value
     assert len(cmp["leaderboard"]) == 3

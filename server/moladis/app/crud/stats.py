@@ -1,8 +1,8 @@
-"""Trends per athlete and squad comparison, computed with numpy over narrow rows.
+"""Trends per athlete and squad comparison, read from the summaries (crud/summaries.py).
 
-Speed matters here (a coach's dashboard opens several of these at once), so the queries read
-plain numbers through Core (no ORM objects, no datetime parsing: `captured_unix_ms`), the
-statistics are vectorised, and the results are plain dicts that the routes serialise once.
+Nothing here reads an athlete's whole history: per-day and per-implement numbers, bests and the
+squad board combine summary cells (their number grows with training days, not throws), and the
+per-throw list of a trend is the latest `max_throws` throws under the filters (one index range).
 The shapes are `schemas.AthleteTrends` and `schemas.SquadComparison` (tests validate them).
 """
 
@@ -11,20 +11,31 @@ from __future__ import annotations
 import datetime as dt
 import uuid
 from collections import defaultdict
+from collections.abc import Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import String, Text, and_, cast, func, or_, select
+from sqlalchemy import String, cast, func, select
 from sqlalchemy.orm import Session
 
-from moladis.app.crud.bounds import MAX_SPEED_MPS
+from moladis.app.crud.summaries import (
+    CELL_COLUMNS,
+    COUNTED,
+    MEASURED_SOURCES,
+    MS_PER_DAY,
+    best_cell,
+    combine,
+    hist_quantiles,
+    implement_grams,
+    merge_hist,
+    slope_per_day,
+    source_reconstructed,
+)
 from moladis.app.crud.throws import apply_filters
-from moladis.app.models import Athlete, Throw
+from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw, unix_ms
 
-MS_PER_DAY = 86_400_000.0
-# Uploads are bounds-checked (crud/bounds.py), but rows stored before that, or written by other
-# means, may hold NaN, infinities or absurd values: the statistics leave them out instead of
-# failing (PostgreSQL orders NaN above every number, so BETWEEN excludes it too).
-PLAUSIBLE = Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS)
+# A trend lists its latest throws one by one (the chart's points); everything older is in its
+# per-day and per-implement numbers. Bounded, so the answer does not grow with the history.
+TREND_THROWS = 500
 
 
 def iso_utc(ms: int) -> str:
@@ -50,19 +61,37 @@ def rolling_max(values: np.ndarray, n: int) -> np.ndarray:
     return np.lib.stride_tricks.sliding_window_view(padded, n).max(axis=1)
 
 
-def trend_slope_per_day(time_ms: np.ndarray, values: np.ndarray) -> float | None:
-    """Least-squares slope of value over time, per day; None without two distinct days."""
-    if len(values) < 2:
-        return None
-    days = (time_ms - time_ms.min()) / MS_PER_DAY
-    if np.ptp(np.floor(days)) < 1:
-        return None
-    dx = days - days.mean()
-    return float(np.dot(dx, values - values.mean()) / np.dot(dx, dx))
+def _mean(total: float, count: int) -> float:
+    return float(total / count)
 
 
-def _mean(values: list[float]) -> float:
-    return float(sum(values) / len(values))
+def _day(date: dt.date) -> int:
+    return unix_ms(dt.datetime.combine(date, dt.time(), dt.UTC)) // MS_PER_DAY
+
+
+def cell_filters(table, *, date_from: dt.date | None, date_to: dt.date | None,  # noqa: ANN001
+                 implement_kg: float | None, measured_only: bool) -> list:
+    """The trend/board filters on summary cells (the same meaning as throws.apply_filters)."""
+    out = []
+    if measured_only:
+        out.append(table.source.in_(MEASURED_SOURCES))
+    if implement_kg is not None:
+        out.append(table.implement_g == implement_grams(implement_kg))
+    if date_from is not None:
+        out.append(table.day >= _day(date_from))
+    if date_to is not None and date_to < dt.date.max:
+        out.append(table.day <= _day(date_to))
+    return out
+
+
+def best_point(cell: Mapping, implement_kg: float, source: str) -> dict:
+    """A summary cell's best throw as a trend point (with its interval: a link to the throw)."""
+    return {
+        "throw_id": uuid_text(cell["best_throw_id"]), "captured_at": iso_utc(cell["best_unix_ms"]),
+        "implement_kg": implement_kg, "peak_speed_mps": cell["best_mps"],
+        "peak_speed_low_mps": cell["best_low_mps"], "peak_speed_high_mps": cell["best_high_mps"],
+        "peak_speed_reconstructed": source_reconstructed(source), "accel_source": cell["best_accel_source"],
+    }
 
 
 def athlete_trends(
@@ -74,41 +103,91 @@ def athlete_trends(
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
     measured_only: bool = False,
+    max_throws: int = TREND_THROWS,
 ) -> dict:
-    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
-                  *INTERVAL_COLUMNS).where(Throw.athlete_id == athlete.id, PLAUSIBLE)
-    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-                         measured_only=measured_only)
-    rows = db.connection().execute(stmt.order_by(Throw.captured_unix_ms, Throw.id)).all()
-    ids = [uuid_text(r[0]) for r in rows]
-    times = [iso_utc(r[1]) for r in rows]
-    speeds = np.array([r[3] for r in rows], dtype=float)
-    per_throw = [
-        {"throw_id": i, "captured_at": t, "implement_kg": r[2], "peak_speed_mps": r[3], **_interval(r[4:])}
-        for i, t, r in zip(ids, times, rows, strict=True)
-    ]
-    by_day: dict[str, list[float]] = defaultdict(list)
-    by_kg: dict[float, list[float]] = defaultdict(list)
-    for t, r in zip(times, rows, strict=True):
-        by_day[t[:10]].append(r[3])
-        by_kg[round(r[2], 3)].append(r[3])
-    rolling = rolling_max(speeds, rolling_n).tolist()
+    conn = db.connection()
+    filters = dict(date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only)
+    D = AthleteDaySummary
+    where = [D.athlete_id == athlete.id, *cell_filters(D, **filters)]
+    per_day = conn.execute(
+        select(D.day, func.sum(D.throw_count), func.sum(D.speed_sum_mps), func.max(D.best_mps))
+        .where(*where).group_by(D.day).order_by(D.day)
+    ).all()
+    by_implement, personal_best, count = _implement_bests(conn, where)
+    per_throw, rolling = _latest_throws(conn, athlete.id, rolling_n, max_throws, filters)
     return {
         "athlete_id": athlete.id,
-        "count": len(rows),
+        "count": count,
         "rolling_n": rolling_n,
-        "personal_best": per_throw[int(np.argmax(speeds))] if rows else None,
+        "personal_best": personal_best,
         "per_throw": per_throw,
-        "per_day": [
-            {"date": d, "count": len(v), "best_peak_speed_mps": max(v), "mean_peak_speed_mps": _mean(v)}
-            for d, v in sorted(by_day.items())
-        ],
         "rolling_best_mps": rolling,
-        "by_implement": [
-            {"implement_kg": kg, "count": len(v), "best_peak_speed_mps": max(v), "mean_peak_speed_mps": _mean(v)}
-            for kg, v in sorted(by_kg.items())
+        "per_day": [
+            {"date": iso_utc(d * MS_PER_DAY)[:10], "count": int(n), "best_peak_speed_mps": best,
+             "mean_peak_speed_mps": _mean(total, n)}
+            for d, n, total, best in per_day
         ],
+        "by_implement": by_implement,
     }
+
+
+def _implement_bests(conn, where: list) -> tuple[list[dict], dict | None, int]:  # noqa: ANN001
+    """Per implement: count, mean, the best throw (measured or not: marked), the best measured
+    one and the measured / reconstructed counts; and the personal best over them all. One query:
+    the database picks each (implement, source)'s best cell with a window."""
+    D = AthleteDaySummary
+    w = dict(partition_by=(D.implement_g, D.source))
+    inner = select(
+        D.implement_g, D.source,
+        func.sum(D.throw_count).over(**w).label("throw_count"),
+        func.sum(D.speed_sum_mps).over(**w).label("speed_sum_mps"),
+        D.best_mps, D.best_throw_id, D.best_unix_ms, D.best_low_mps, D.best_high_mps, D.best_accel_source,
+        func.row_number().over(order_by=(D.best_mps.desc(), D.best_unix_ms, D.best_throw_id), **w).label("rn"),
+    ).where(*where).subquery()
+    groups: dict[int, list[Mapping]] = defaultdict(list)
+    for r in conn.execute(select(inner).where(inner.c.rn == 1).order_by(inner.c.implement_g, inner.c.source)):
+        groups[r.implement_g].append(r._mapping)
+    out, total = [], 0
+    for g, cells in sorted(groups.items()):
+        kg = g / 1000.0
+        n = sum(int(c["throw_count"]) for c in cells)
+        best = best_cell(cells)
+        measured = [c for c in cells if c["source"] in MEASURED_SOURCES]
+        best_measured = best_cell(measured) if measured else None
+        entry = {
+            "implement_kg": kg, "count": n, "best_peak_speed_mps": best["best_mps"],
+            "mean_peak_speed_mps": _mean(sum(c["speed_sum_mps"] for c in cells), n),
+            "measured_count": sum(int(c["throw_count"]) for c in measured),
+            "reconstructed_count": sum(int(c["throw_count"]) for c in cells if c["source"] == "reconstructed"),
+            "best": best_point(best, kg, best["source"]),
+            "best_measured": None if best_measured is None else best_point(best_measured, kg, best_measured["source"]),
+        }
+        out.append(entry)
+        total += n
+    if not out:
+        return out, None, 0
+    overall = best_cell([c for cells in groups.values() for c in cells])
+    return out, best_point(overall, overall["implement_g"] / 1000.0, overall["source"]), total
+
+
+def _latest_throws(conn, athlete_id: int, rolling_n: int, max_throws: int,  # noqa: ANN001
+                   filters: dict) -> tuple[list[dict], list[float]]:
+    """The latest `max_throws` throws, oldest first, and the rolling best aligned with them
+    (read with rolling_n - 1 throws before them, so the first one's rolling best is exact)."""
+    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
+                  *INTERVAL_COLUMNS).where(Throw.athlete_id == athlete_id, COUNTED)
+    stmt = apply_filters(stmt, **filters)
+    rows = conn.execute(stmt.order_by(Throw.captured_unix_ms.desc(), Throw.id.desc())
+                        .limit(max_throws + rolling_n - 1)).all()[::-1]
+    speeds = np.array([r[3] for r in rows], dtype=float)
+    rolling = rolling_max(speeds, rolling_n).tolist()
+    shown = rows[-max_throws:]
+    per_throw = [
+        {"throw_id": uuid_text(r[0]), "captured_at": iso_utc(r[1]), "implement_kg": r[2], "peak_speed_mps": r[3],
+         **_interval(r[4:])}
+        for r in shown
+    ]
+    return per_throw, rolling[len(rows) - len(shown):]
 
 
 def _empty_distribution(athlete_id: int, name: str) -> dict:
@@ -127,79 +206,47 @@ def squad_comparison(
     implement_kg: float | None = None,
     measured_only: bool = False,
 ) -> dict:
+    """Each athlete's distribution and best from the all-time cells (a date range: the day cells
+    in it). Quartiles come from the cells' speed histograms: within HIST_BIN_MPS of exact."""
     conn = db.connection()
     athletes = conn.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id).order_by(Athlete.id)).all()
-    groups = _series_by_athlete(db, squad_id, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-                                measured_only=measured_only)
+    dated = date_from is not None or date_to is not None
+    table = AthleteDaySummary if dated else AthleteSummary
+    order = (table.athlete_id, table.day) if dated else (table.athlete_id, table.implement_g, table.source)
+    stmt = select(table.athlete_id, table.source, *(getattr(table, c) for c in CELL_COLUMNS)).where(
+        table.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id)),
+        *cell_filters(table, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                      measured_only=measured_only),
+    ).order_by(*order)
+    groups: dict[int, list[Mapping]] = defaultdict(list)
+    for r in conn.execute(stmt):
+        groups[r.athlete_id].append(r._mapping)
     out, leaders = [], []
     for athlete_id, name in athletes:
-        group = groups.get(athlete_id)
-        if group is None:
+        cells = groups.get(athlete_id)
+        if not cells:
             out.append(_empty_distribution(athlete_id, name))
             continue
-        time_ms, v = group
-        lo, q1, med, q3, hi = np.quantile(v, [0.0, 0.25, 0.5, 0.75, 1.0]).tolist()
+        total = combine(cells)
+        n, lo, hi = total["throw_count"], total["speed_min_mps"], total["best_mps"]
+        q1, med, q3 = hist_quantiles(merge_hist(cells), (0.25, 0.5, 0.75), n=n, lo=lo, hi=hi)
         out.append({
-            "athlete_id": athlete_id, "name": name, "count": len(v), "best_peak_speed_mps": hi,
-            "mean_peak_speed_mps": float(v.mean()), "min_peak_speed_mps": lo, "p25_peak_speed_mps": q1,
-            "median_peak_speed_mps": med, "p75_peak_speed_mps": q3, "max_peak_speed_mps": hi,
-            "trend_slope_mps_per_day": trend_slope_per_day(time_ms, v),
+            "athlete_id": athlete_id, "name": name, "count": n, "best_peak_speed_mps": hi,
+            "mean_peak_speed_mps": _mean(total["speed_sum_mps"], n), "min_peak_speed_mps": lo,
+            "p25_peak_speed_mps": q1, "median_peak_speed_mps": med, "p75_peak_speed_mps": q3,
+            "max_peak_speed_mps": hi, "trend_slope_mps_per_day": slope_per_day(total),
         })
-        leaders.append((hi, athlete_id, name))
-    best_ids = _best_throw_ids(db, leaders, measured_only)
+        best = best_cell(cells)
+        leaders.append((hi, athlete_id, name, best))
     leaders.sort(key=lambda e: (-e[0], e[1]))
     board = [
-        {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b, "best_throw_id": best_ids[a][0],
-         **best_ids[a][1]}
-        for i, (b, a, n) in enumerate(leaders)
+        {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b,
+         "best_throw_id": uuid_text(c["best_throw_id"]),
+         **_interval((c["best_low_mps"], c["best_high_mps"], source_reconstructed(c["source"]),
+                      c["best_accel_source"]))}
+        for i, (b, a, n, c) in enumerate(leaders)
     ]
     return {"squad_id": squad_id, "athletes": out, "leaderboard": board}
-
-
-def _series_by_athlete(
-    db: Session, squad_id: int, *, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None,
-    measured_only: bool = False,
-) -> dict[int, tuple[np.ndarray, np.ndarray]]:
-    """Each athlete's (captured_unix_ms, peak_speed_mps) arrays.
-
-    The database joins each athlete's values into one text per column, so Python parses 2
-    strings per athlete in C instead of building 10,000 row objects (3x faster on SQLite and
-    PostgreSQL; bench/server.md). Floats travel as round-trip-exact text (17 significant digits),
-    so the leaderboard can look the best throw up by its exact value.
-    """
-    # Both databases feed each row of a group to every aggregate of the query in turn, so the
-    # two texts list the same rows in the same order (no ORDER BY needed: the statistics do not
-    # depend on it, and sorting is the slow part).
-    conn = db.connection()
-    if conn.dialect.name == "postgresql":
-        times = func.string_agg(cast(Throw.captured_unix_ms, Text), ",")
-        speeds = func.string_agg(cast(Throw.peak_speed_mps, Text), ",")  # shortest exact text (PG >= 12)
-    else:
-        times = func.group_concat(Throw.captured_unix_ms, ",")
-        speeds = func.group_concat(func.printf("%!.17g", Throw.peak_speed_mps), ",")  # "!": all 17 digits
-    stmt = select(Throw.athlete_id, times, speeds).where(
-        Throw.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id)), PLAUSIBLE
-    )
-    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-                         measured_only=measured_only)
-    return {
-        athlete_id: (np.fromstring(t, sep=","), np.fromstring(v, sep=","))
-        for athlete_id, t, v in conn.execute(stmt.group_by(Throw.athlete_id)).all()
-    }
-
-
-def _best_throw_ids(db: Session, leaders: list[tuple[float, int, str]],
-                    measured_only: bool = False) -> dict[int, tuple[str, dict]]:
-    """The throw holding each athlete's best, with its interval (one query; the earliest on a tie)."""
-    if not leaders:
-        return {}
-    match = or_(*(and_(Throw.athlete_id == a, Throw.peak_speed_mps == best) for best, a, _ in leaders))
-    stmt = select(Throw.athlete_id, cast(Throw.id, String), *INTERVAL_COLUMNS).where(match).order_by(
-        Throw.captured_unix_ms.desc(), Throw.id.desc()
-    )
-    if measured_only:  # the same best value may also belong to a reconstructed throw
-        stmt = stmt.where(Throw.peak_speed_reconstructed.is_(False))
-    return {r[0]: (uuid_text(r[1]), _interval(r[2:])) for r in db.connection().execute(stmt).all()}
 
 
 # Every row that shows a peak speed also says where the true peak may lie, and whether it was
@@ -208,7 +255,7 @@ INTERVAL_COLUMNS = (Throw.peak_speed_low_mps, Throw.peak_speed_high_mps, Throw.p
                     Throw.accel_source)
 
 
-def _interval(values) -> dict:
+def _interval(values: Sequence) -> dict:
     low, high, reconstructed, accel_source = values
     return {"peak_speed_low_mps": low, "peak_speed_high_mps": high,
             "peak_speed_reconstructed": None if reconstructed is None else bool(reconstructed),

@@ -11,6 +11,7 @@ from fastapi.responses import HTMLResponse
 
 from moladis.app import figures, report, schemas
 from moladis.app.api.deps import CurrentUser, SessionDep, VisibleAthlete, VisibleSquad, VisibleThrow
+from moladis.app.api.responses import PrebuiltJSON
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import access
 from moladis.app.crud import throws as crud
@@ -118,8 +119,9 @@ def export_squad_csv(
 def throw_speed_figure(throw: VisibleThrow, db: SessionDep) -> dict:
     """Plotly figure JSON: hand speed over time (server and device), peak marked."""
     data = crud.get_data(db, throw=throw)
-    fig = figures.speed_figure(schemas.ThrowPublic.model_validate(throw), crud.server_arrays(data), crud.device_arrays(data))
-    return figures.figure_json(fig)
+    fig = figures.speed_figure({"peak_time_s": throw.peak_time_s, "peak_speed_mps": throw.peak_speed_mps},
+                               crud.server_arrays(data), crud.device_arrays(data))
+    return PrebuiltJSON(fig)
 
 
 @router.get("/athletes/{athlete_id}/figures/trend", tags=["figures"])
@@ -133,17 +135,15 @@ def athlete_trend_figure(
     measured_only: bool = Query(default=False, description="only throws whose peak was measured, not reconstructed"),
 ) -> dict:
     """Plotly figure JSON: every throw, best of each day, rolling best, personal best."""
-    trends = schemas.AthleteTrends.model_validate(athlete_trends(
-        db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-        measured_only=measured_only))
-    return figures.figure_json(figures.trend_figure(trends, athlete.name))
+    trends = athlete_trends(db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to,
+                            implement_kg=implement_kg, measured_only=measured_only)
+    return PrebuiltJSON(figures.trend_figure(trends, athlete.name))
 
 
 @router.get("/athletes/{athlete_id}/figures/implements", tags=["figures"])
 def athlete_implement_figure(athlete: VisibleAthlete, db: SessionDep) -> dict:
     """Plotly figure JSON: best and mean peak speed per implement mass."""
-    trends = schemas.AthleteTrends.model_validate(athlete_trends(db, athlete=athlete, rolling_n=1))
-    return figures.figure_json(figures.implement_figure(trends, athlete.name))
+    return PrebuiltJSON(figures.implement_figure(athlete_trends(db, athlete=athlete, rolling_n=1), athlete.name))
 
 
 @router.get("/squads/{squad_id}/figures/comparison", tags=["figures"])
@@ -158,10 +158,9 @@ def squad_comparison_figure(
 ) -> dict:
     """Plotly figure JSON: a box of peak speeds per athlete (athletes: as for the comparison)."""
     access.require_squad_stats_reader(user, squad)
-    cmp = schemas.SquadComparison.model_validate(
-        squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-                         measured_only=measured_only))
-    return figures.figure_json(figures.squad_figure(cmp, squad.name))
+    cmp = squad_comparison(db, squad_id=squad.id, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                           measured_only=measured_only)
+    return PrebuiltJSON(figures.squad_figure(cmp, squad.name))
 
 
 # The page is HTML but its errors are JSON like everywhere else (FastAPI would file them under
@@ -176,7 +175,7 @@ JSON_ERRORS = {
 @router.get("/athletes/{athlete_id}/report", tags=["reports"], response_class=HTMLResponse, responses=JSON_ERRORS)
 def athlete_report(athlete: VisibleAthlete, db: SessionDep) -> HTMLResponse:
     """A self-contained HTML report (plotly.js inlined): trends, implements, recent throws."""
-    trends = schemas.AthleteTrends.model_validate(athlete_trends(db, athlete=athlete, rolling_n=10))
+    trends = athlete_trends(db, athlete=athlete, rolling_n=10)
     recent = db.scalars(
         select(Throw).where(Throw.athlete_id == athlete.id).order_by(Throw.captured_at.desc()).limit(30)
     )

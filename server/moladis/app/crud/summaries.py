@@ -1,0 +1,361 @@
+"""Per-athlete summaries of the throws that count, kept in the transaction of every write.
+
+Why: a trend, a best or the squad board used to read every throw of every athlete on every
+request, so it grew with the history (issue 25). Now they read summary cells (models.py):
+
+- `athlete_day_summaries`: one athlete, one UTC day, one implement, one peak source. Trends and
+  date-filtered views read these; their number grows with training days, not with throws.
+- `athlete_summaries`: the same of all time. The squad board, per-implement bests and the
+  measured / reconstructed split read a handful of these per athlete.
+
+How they stay right: an ORM `after_flush` hook sees every throw inserted, changed or deleted
+through a Session (upload, edit, move, delete, reprocess, demo seed, tests) and, in that same
+transaction, recomputes the day cells it touched from the throws themselves and then the
+all-time cells from their day cells. Recomputing (not adding and subtracting) means a cell can
+never drift. Writers of one athlete are serialised (PostgreSQL: a row lock on the athlete, taken
+after the throw's own write, so the recount sees every committed throw; SQLite: one writer at a
+time already). Writes that bypass the ORM (bulk loads) call `rebuild`, which is also the
+maintenance command (`moladis summaries rebuild`) and the reference the tests compare with.
+
+Which throws count is ONE filter, `COUNTED`: every summary and every per-throw list of the
+statistics uses it. A flag that keeps throws out of bests and boards (simulated, unverified)
+goes there, and then `moladis summaries rebuild` (or a migration calling `rebuild`) recounts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import uuid
+from collections import defaultdict
+from collections.abc import Iterable, Mapping, Sequence
+
+import numpy as np
+from sqlalchemy import Connection, delete, event, inspect, or_, select
+from sqlalchemy.orm import Session
+
+from moladis.app.crud.bounds import MAX_SPEED_MPS
+from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw
+
+# THE rule for which throws enter trends, bests and the squad board. Uploads are bounds-checked
+# (crud/bounds.py), but rows stored before that, or written by other means, may hold NaN,
+# infinities or absurd values (PostgreSQL orders NaN above every number, so BETWEEN excludes it).
+COUNTED = Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS)
+
+MS_PER_DAY = 86_400_000
+SUMMARY_EPOCH_MS = 1_735_689_600_000  # 2025-01-01T00:00Z: slope sums in days from here
+HIST_BIN_MPS = 0.02  # quartiles from the histogram are within one bin of the exact ones
+MEASURED_SOURCES = ("imu", "highg")
+SOURCES = ("imu", "highg", "reconstructed", "unknown")
+
+THROW_COLUMNS = (Throw.id, Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
+                 Throw.peak_speed_low_mps, Throw.peak_speed_high_mps, Throw.peak_speed_reconstructed,
+                 Throw.accel_source)
+CELL_COLUMNS = ("throw_count", "speed_sum_mps", "speed_min_mps", "best_mps", "best_throw_id", "best_unix_ms",
+                "best_low_mps", "best_high_mps", "best_accel_source", "t_sum_d", "t2_sum_d2", "tv_sum_d_mps",
+                "first_unix_ms", "last_unix_ms", "hist_first_bin", "hist_counts")
+DAY_KEY = ("athlete_id", "day", "implement_g", "source")
+ALL_KEY = ("athlete_id", "implement_g", "source")
+
+
+def peak_source(reconstructed: bool | None, accel_source: str | None) -> str:
+    """"imu" (nothing clipped), "highg" (the add-on measured through the clip), "reconstructed"
+    (an estimate from a clipped IMU), "unknown" (a row not reprocessed since moladis-1.5)."""
+    if reconstructed is None:
+        return "unknown"
+    if reconstructed:
+        return "reconstructed"
+    return "highg" if accel_source == "highg" else "imu"
+
+
+def source_reconstructed(source: str) -> bool | None:
+    return None if source == "unknown" else source == "reconstructed"
+
+
+def implement_grams(kg: float) -> int:
+    return int(round(kg * 1000.0))
+
+
+def day_of(unix_ms: int) -> int:
+    return int(unix_ms) // MS_PER_DAY
+
+
+# --- cells -----------------------------------------------------------------------------------
+def _id_text(value: object) -> str:
+    return value.hex if isinstance(value, uuid.UUID) else str(value).replace("-", "")
+
+
+SOURCE_CODE = {s: i for i, s in enumerate(SOURCES)}
+
+
+def throw_cells(rows: Sequence[Sequence]) -> dict[tuple[int, int, str], dict]:
+    """Day cells {(day, implement_g, source): columns} of throw rows (THROW_COLUMNS order).
+    Vectorised (a rebuild counts 500,000 throws); each cell's throws are taken in (time, id)
+    order, so a cell counted in a refresh and in a rebuild has the very same sums."""
+    if not rows:
+        return {}
+    ids = np.array([_id_text(r[0]) for r in rows])
+    ms = np.array([r[1] for r in rows], dtype=np.int64)
+    grams = np.rint(np.array([r[2] for r in rows], dtype=float) * 1000.0).astype(np.int64)
+    speeds = np.array([r[3] for r in rows], dtype=float)
+    src = np.array([SOURCE_CODE[peak_source(r[6], r[7])] for r in rows], dtype=np.int64)
+    day = ms // MS_PER_DAY
+    order = np.lexsort((ids, ms, src, grams, day))
+    ms, grams, speeds, src, day = ms[order], grams[order], speeds[order], src[order], day[order]
+    n = len(order)
+    change = np.ones(n, dtype=bool)
+    change[1:] = (np.diff(day) != 0) | (np.diff(grams) != 0) | (np.diff(src) != 0)
+    starts = np.flatnonzero(change)
+    ends = np.append(starts[1:], n)
+    counts = ends - starts
+    best = np.maximum.reduceat(speeds, starts)
+    cell_of = np.repeat(np.arange(len(starts)), counts)
+    hits = np.flatnonzero(speeds == best[cell_of])
+    _, first_hit = np.unique(cell_of[hits], return_index=True)
+    best_at = order[hits[first_hit]]  # the earliest best of each cell, as an index into rows
+    t_d = (ms - SUMMARY_EPOCH_MS) / MS_PER_DAY
+    sums = {name: np.add.reduceat(values, starts) for name, values in (
+        ("speed_sum_mps", speeds), ("t_sum_d", t_d), ("t2_sum_d2", t_d * t_d), ("tv_sum_d_mps", t_d * speeds))}
+    minimum = np.minimum.reduceat(speeds, starts)
+    bins = np.floor(speeds / HIST_BIN_MPS).astype(np.int64)
+    first_bins = np.minimum.reduceat(bins, starts)
+    cells = {}
+    for c, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
+        r = rows[int(best_at[c])]
+        cells[(int(day[a]), int(grams[a]), SOURCES[int(src[a])])] = {
+            "throw_count": b - a, "speed_sum_mps": float(sums["speed_sum_mps"][c]),
+            "speed_min_mps": float(minimum[c]), "best_mps": float(best[c]), "best_throw_id": _as_uuid(r[0]),
+            "best_unix_ms": int(r[1]), "best_low_mps": r[4], "best_high_mps": r[5], "best_accel_source": r[7],
+            "t_sum_d": float(sums["t_sum_d"][c]), "t2_sum_d2": float(sums["t2_sum_d2"][c]),
+            "tv_sum_d_mps": float(sums["tv_sum_d_mps"][c]), "first_unix_ms": int(ms[a]), "last_unix_ms": int(ms[b - 1]),
+            "hist_first_bin": int(first_bins[c]),
+            "hist_counts": np.bincount(bins[a:b] - first_bins[c]).astype("<u4").tobytes(),
+        }
+    return cells
+
+
+def insert_cells(conn: Connection, table: type, rows: list[dict]) -> None:
+    """Cells through the driver's executemany (a rebuild writes ~200,000; the ORM's per-row
+    parameter work would take minutes), with the values SQLAlchemy itself would bind."""
+    if not rows:
+        return
+    keys = DAY_KEY if table is AthleteDaySummary else ALL_KEY
+    names = (*keys, *CELL_COLUMNS)
+    sqlite = conn.dialect.name == "sqlite"
+    mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
+    sql = f"INSERT INTO {table.__tablename__} ({', '.join(names)}) VALUES ({', '.join([mark] * len(names))})"
+    values = [tuple(r["best_throw_id"].hex if (k == "best_throw_id" and sqlite) else r[k] for k in names)
+              for r in rows]
+    conn.exec_driver_sql(sql, values)
+
+
+def _as_uuid(value: object) -> uuid.UUID:
+    return value if isinstance(value, uuid.UUID) else uuid.UUID(str(value))
+
+
+def merge_hist(cells: Sequence[Mapping]) -> tuple[int, np.ndarray]:
+    """(first bin, counts) of the cells' histograms added together."""
+    arrays = [np.frombuffer(c["hist_counts"], dtype="<u4") for c in cells]
+    lo = min(c["hist_first_bin"] for c in cells)
+    hi = max(c["hist_first_bin"] + len(a) for c, a in zip(cells, arrays, strict=True))
+    out = np.zeros(hi - lo, dtype=np.int64)
+    for c, a in zip(cells, arrays, strict=True):
+        start = c["hist_first_bin"] - lo
+        out[start:start + len(a)] += a
+    return lo, out
+
+
+def best_cell(cells: Sequence[Mapping]) -> Mapping:
+    """The cell holding the best throw: the fastest, the earliest on a tie (then the lowest id)."""
+    return max(cells, key=lambda c: (c["best_mps"], -c["best_unix_ms"], -_id_order(c["best_throw_id"])))
+
+
+def combine(cells: Sequence[Mapping]) -> dict:  # noqa: D417
+    """Cells of one athlete (in day order) as one: the same columns as a cell. Sums are exact
+    to the last bit (math.fsum), so a cell combined from others equals one counted afresh."""
+    best = best_cell(cells)
+    first_bin, counts = merge_hist(cells)
+    return {
+        "throw_count": sum(c["throw_count"] for c in cells),
+        "speed_sum_mps": math.fsum(c["speed_sum_mps"] for c in cells),
+        "speed_min_mps": min(c["speed_min_mps"] for c in cells),
+        **{k: best[k] for k in ("best_mps", "best_throw_id", "best_unix_ms", "best_low_mps", "best_high_mps",
+                                "best_accel_source")},
+        "t_sum_d": math.fsum(c["t_sum_d"] for c in cells),
+        "t2_sum_d2": math.fsum(c["t2_sum_d2"] for c in cells),
+        "tv_sum_d_mps": math.fsum(c["tv_sum_d_mps"] for c in cells),
+        "first_unix_ms": min(c["first_unix_ms"] for c in cells),
+        "last_unix_ms": max(c["last_unix_ms"] for c in cells),
+        "hist_first_bin": first_bin, "hist_counts": counts.astype("<u4").tobytes(),
+    }
+
+
+def _id_order(value: object) -> int:
+    return _as_uuid(value).int
+
+
+def hist_quantiles(cells_or_merged: tuple[int, np.ndarray], qs: Sequence[float], *, n: int, lo: float,
+                   hi: float) -> list[float]:
+    """Quantiles (numpy's linear rule) of the values a histogram holds, each value placed evenly
+    inside its bin; within HIST_BIN_MPS of the exact ones, clamped to the exact min and max."""
+    first_bin, counts = cells_or_merged
+    cum = np.cumsum(counts)
+    out = []
+    for q in qs:
+        pos = q * (n - 1)
+        k0 = math.floor(pos)
+        values = []
+        for k in (k0, min(k0 + 1, n - 1)):
+            b = int(np.searchsorted(cum, k, side="right"))
+            before = int(cum[b - 1]) if b else 0
+            v = (first_bin + b + (k - before + 0.5) / int(counts[b])) * HIST_BIN_MPS
+            values.append(min(max(v, lo), hi))
+        out.append(values[0] + (pos - k0) * (values[1] - values[0]))
+    return out
+
+
+def slope_per_day(cell: Mapping) -> float | None:
+    """Least-squares slope of speed over time from the cell's sums; None without a day between
+    the first and the last throw (the same rule as a fit over the throws themselves)."""
+    n = cell["throw_count"]
+    if n < 2 or cell["last_unix_ms"] - cell["first_unix_ms"] < MS_PER_DAY:
+        return None
+    sxx = cell["t2_sum_d2"] - cell["t_sum_d"] ** 2 / n
+    sxy = cell["tv_sum_d_mps"] - cell["t_sum_d"] * cell["speed_sum_mps"] / n
+    return float(sxy / sxx) if sxx > 0 else None
+
+
+# --- keeping them up to date -----------------------------------------------------------------
+def _lock_athletes(conn: Connection, athlete_ids: Sequence[int]) -> None:
+    """PostgreSQL: one writer of an athlete's summaries at a time, in id order (no deadlock).
+    FOR NO KEY UPDATE does not wait for the KEY SHARE lock a throw's foreign key takes."""
+    if conn.dialect.name == "postgresql" and athlete_ids:
+        conn.execute(select(Athlete.id).where(Athlete.id.in_(athlete_ids)).order_by(Athlete.id)
+                     .with_for_update(key_share=True)).all()
+
+
+def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
+    """Recount the day cells {athlete_id: {day, ...}} from the throws, then the all-time cells
+    of every (implement, source) those days held before or hold now."""
+    athlete_ids = sorted(touched)
+    _lock_athletes(conn, athlete_ids)
+    for athlete_id in athlete_ids:
+        days = sorted(touched[athlete_id])
+        in_days = or_(*(Throw.captured_unix_ms.between(d * MS_PER_DAY, (d + 1) * MS_PER_DAY - 1) for d in days))
+        rows = conn.execute(select(*THROW_COLUMNS).where(Throw.athlete_id == athlete_id, in_days, COUNTED)).all()
+        D = AthleteDaySummary
+        day_filter = (D.athlete_id == athlete_id, D.day.in_(days))
+        pairs = {(g, s) for g, s in conn.execute(select(D.implement_g, D.source).where(*day_filter)).all()}
+        conn.execute(delete(D).where(*day_filter))
+        cells = throw_cells(rows)
+        insert_cells(conn, D, [{"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c}
+                               for (d, g, s), c in cells.items()])
+        pairs |= {(g, s) for _, g, s in cells}
+        for g, s in sorted(pairs):
+            _refresh_all_time(conn, athlete_id, g, s)
+
+
+def _refresh_all_time(conn: Connection, athlete_id: int, implement_g: int, source: str) -> None:
+    D, A = AthleteDaySummary, AthleteSummary
+    days = conn.execute(select(*(getattr(D, c) for c in CELL_COLUMNS)).where(
+        D.athlete_id == athlete_id, D.implement_g == implement_g, D.source == source).order_by(D.day)).all()
+    conn.execute(delete(A).where(A.athlete_id == athlete_id, A.implement_g == implement_g, A.source == source))
+    if days:
+        insert_cells(conn, A, [{"athlete_id": athlete_id, "implement_g": implement_g, "source": source,
+                                **combine([r._mapping for r in days])}])
+
+
+def _old(state, key: str):  # noqa: ANN001, ANN202 - an InstanceState's value before this flush
+    history = state.attrs[key].history
+    for values in (history.deleted, history.unchanged, history.added):
+        if values:
+            return values[0]
+    return None
+
+
+@event.listens_for(Session, "after_flush")
+def _after_flush(session: Session, _context) -> None:  # noqa: ANN001
+    touched: dict[int, set[int]] = defaultdict(set)
+    for obj in session.new:
+        if isinstance(obj, Throw):
+            touched[obj.athlete_id].add(day_of(obj.captured_unix_ms))
+    for obj in session.dirty:
+        if isinstance(obj, Throw) and session.is_modified(obj, include_collections=False):
+            state = inspect(obj)
+            touched[_old(state, "athlete_id")].add(day_of(_old(state, "captured_unix_ms")))
+            touched[obj.athlete_id].add(day_of(obj.captured_unix_ms))
+    for obj in session.deleted:
+        if isinstance(obj, Throw):
+            state = inspect(obj)
+            touched[_old(state, "athlete_id")].add(day_of(_old(state, "captured_unix_ms")))
+    if touched:
+        refresh(session.connection(), touched)
+
+
+# --- rebuilding ------------------------------------------------------------------------------
+def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
+    """Recount every summary (or those of `athlete_ids`) from the throws, in the caller's
+    transaction; returns the number of day cells written."""
+    D, A = AthleteDaySummary, AthleteSummary
+    if athlete_ids is None:
+        ids = [r[0] for r in conn.execute(select(Athlete.id).order_by(Athlete.id)).all()]
+        conn.execute(delete(D))
+        conn.execute(delete(A))
+    else:
+        ids = sorted(set(athlete_ids))
+        conn.execute(delete(D).where(D.athlete_id.in_(ids)))
+        conn.execute(delete(A).where(A.athlete_id.in_(ids)))
+    _lock_athletes(conn, ids)
+    written = 0
+    for start in range(0, len(ids), 20):  # a few athletes per read: bounded memory
+        chunk = ids[start:start + 20]
+        by_athlete: dict[int, list] = defaultdict(list)
+        stmt = select(Throw.athlete_id, *THROW_COLUMNS).where(Throw.athlete_id.in_(chunk), COUNTED)
+        for r in conn.execute(stmt).all():
+            by_athlete[r[0]].append(r[1:])
+        day_rows, all_rows = [], []
+        for athlete_id, rows in sorted(by_athlete.items()):
+            cells = throw_cells(rows)
+            per_pair: dict[tuple[int, str], list[tuple[int, dict]]] = defaultdict(list)
+            for (d, g, s), c in cells.items():
+                day_rows.append({"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c})
+                per_pair[(g, s)].append((d, c))
+            for (g, s), items in sorted(per_pair.items()):
+                items.sort(key=lambda e: e[0])
+                all_rows.append({"athlete_id": athlete_id, "implement_g": g, "source": s,
+                                 **combine([c for _, c in items])})
+        insert_cells(conn, D, day_rows)
+        insert_cells(conn, A, all_rows)
+        written += len(day_rows)
+    return written
+
+
+def read_all(conn: Connection) -> tuple[list[dict], list[dict]]:
+    """Every summary row as plain dicts, in key order (what the consistency tests compare)."""
+    D, A = AthleteDaySummary, AthleteSummary
+    day = conn.execute(select(D).order_by(*(getattr(D, k) for k in DAY_KEY))).mappings().all()
+    all_time = conn.execute(select(A).order_by(*(getattr(A, k) for k in ALL_KEY))).mappings().all()
+    return [dict(r) for r in day], [dict(r) for r in all_time]
+
+
+# --- maintenance command ---------------------------------------------------------------------
+def register(subparsers: argparse._SubParsersAction) -> None:
+    summaries = subparsers.add_parser("summaries", help="per-athlete summaries behind trends and boards")
+    sub = summaries.add_subparsers(dest="summaries_command", required=True)
+    cmd = sub.add_parser("rebuild", help="recount every summary from the throws (after a bulk load, or a "
+                                         "change of which throws count)")
+    cmd.set_defaults(func=cmd_rebuild)
+
+
+def cmd_rebuild(_args: argparse.Namespace) -> int:
+    from moladis.app.core.config import get_settings
+    from moladis.app.core.db import make_engine
+
+    engine = make_engine(get_settings().database_url)
+    try:
+        with engine.begin() as conn:
+            cells = rebuild(conn)
+    finally:
+        engine.dispose()
+    print(f"summaries rebuilt: {cells} day cells")
+    return 0

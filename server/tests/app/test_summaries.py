@@ -1,0 +1,170 @@
+"""Per-athlete summaries (issue 25): kept in the transaction of every write, equal to a rebuild
+from the throws after any mix of writes, and under concurrent uploads on both databases."""
+
+from __future__ import annotations
+
+import datetime as dt
+import threading
+import uuid
+
+import numpy as np
+import pytest
+from sqlalchemy import func, select
+
+from moladis.app import schemas
+from moladis.app.crud.summaries import HIST_BIN_MPS, hist_quantiles, merge_hist, read_all, rebuild, throw_cells
+from moladis.app.crud.throws import create_throw
+from moladis.app.models import AthleteDaySummary, AthleteSummary, Throw
+from moladis.frames import decode_capture_log, encode_capture_log
+
+from .helpers import add_metric_rows, upload_body
+
+DAY0 = dt.datetime(2026, 9, 1, 17, 0, tzinfo=dt.UTC)
+
+
+def assert_summaries_equal_a_rebuild(backend) -> tuple[list[dict], list[dict]]:  # noqa: ANN001
+    """The summaries as the writes left them, then recounted from the throws: the same rows."""
+    with backend.engine.begin() as conn:
+        kept = read_all(conn)
+        rebuild(conn)
+        fresh = read_all(conn)
+    assert len(kept[0]) == len(fresh[0]) and len(kept[1]) == len(fresh[1])
+    for incremental, rebuilt in zip(kept[0] + kept[1], fresh[0] + fresh[1], strict=True):
+        assert incremental == rebuilt
+    return kept
+
+
+def _logs(base: bytes, n: int, *, first_ms: int) -> list[bytes]:
+    session = decode_capture_log(base)
+    out = []
+    for i in range(n):
+        session.header.capture_id = 500 + i
+        session.header.start_unix_ms = first_ms + i * 90_000  # the same day, 1.5 min apart
+        out.append(encode_capture_log(session))
+    return out
+
+
+def test_every_kind_of_write_keeps_the_summaries_equal_to_a_rebuild(client, world, backend, simulated):
+    coach = world.user("coach")
+    squad = world.squad(coach)
+    ana, bea = world.athlete(squad, "Ana"), world.athlete(squad, "Bea")
+    ids = add_metric_rows(world.db, ana, [(DAY0 + dt.timedelta(days=d % 5, minutes=d), 1.0 if d % 3 else 0.75,
+                                           15.0 + 0.37 * d) for d in range(12)])
+    up = [client.post("/api/throws", json=upload_body(a.id, log, implement_kg=kg), headers=coach.headers)
+          for a, log, kg in ((ana, simulated[1], 1.0), (bea, simulated[2], 2.0), (ana, simulated[3], 1.0))]
+    assert [r.status_code for r in up] == [201, 201, 201], [r.text for r in up]
+    assert_summaries_equal_a_rebuild(backend)
+    h = coach.headers
+    # edit: implement, date, move to another athlete; tags only
+    assert client.patch(f"/api/throws/{ids[0]}", json={"implement_kg": 2.0}, headers=h).status_code == 200
+    assert client.patch(f"/api/throws/{ids[1]}", json={"athlete_id": bea.id}, headers=h).status_code == 200
+    assert client.patch(f"/api/throws/{ids[2]}", json={"tags": ["wind"]}, headers=h).status_code == 200
+    # delete the best throw of a cell, and "undo" it the way the app can: upload the capture again
+    best = up[0].json()
+    assert client.delete(f"/api/throws/{best['id']}", headers=h).status_code == 204
+    assert_summaries_equal_a_rebuild(backend)
+    again = client.post("/api/throws", json=upload_body(ana.id, simulated[1], implement_kg=1.0, id=best["id"]),
+                        headers=h)
+    assert again.status_code == 201, again.text
+    # reprocess (the stored raw samples through the pipeline again), after the stored result was
+    # changed so that the reprocess changes it back
+    with backend.session() as db:
+        db.get(Throw, uuid.UUID(up[2].json()["id"])).peak_speed_mps = 5.0
+        db.commit()
+    for throw in (up[1].json(), up[2].json()):
+        res = client.post(f"/api/throws/{throw['id']}/reprocess", headers=h)
+        assert res.status_code == 200 and res.json()["peak_speed_mps"] == throw["peak_speed_mps"]
+    # a throw changed straight through the ORM (as a maintenance script would)
+    with backend.session() as db:
+        throw = db.get(Throw, ids[3])
+        throw.peak_speed_mps, throw.peak_speed_reconstructed, throw.accel_source = 30.5, False, "highg"
+        db.delete(db.get(Throw, ids[4]))
+        db.commit()
+    day, all_time = assert_summaries_equal_a_rebuild(backend)
+    # ... and the rows say what the throws say
+    with backend.session() as db:
+        assert sum(r["throw_count"] for r in all_time) == db.scalar(select(func.count(Throw.id)))
+        assert sum(r["throw_count"] for r in day) == db.scalar(select(func.count(Throw.id)))
+        top = max(all_time, key=lambda r: r["best_mps"])
+        assert (top["athlete_id"], top["best_mps"], top["source"], top["best_throw_id"]) == (ana.id, 30.5, "highg", ids[3])
+    trends = client.get(f"/api/athletes/{ana.id}/trends", headers=h).json()
+    assert trends["personal_best"]["throw_id"] == str(ids[3]) and trends["personal_best"]["accel_source"] == "highg"
+
+
+def test_deleting_an_athlete_takes_its_summaries(client, world, backend):
+    coach = world.user("coach")
+    squad = world.squad(coach)
+    ana = world.athlete(squad, "Ana")
+    add_metric_rows(world.db, ana, [(DAY0, 1.0, 17.0)])
+    with backend.session() as db:
+        assert db.scalar(select(func.count()).select_from(AthleteSummary)) == 1
+    assert client.delete(f"/api/athletes/{ana.id}", headers=coach.headers).status_code == 204
+    with backend.session() as db:
+        assert db.scalar(select(func.count()).select_from(AthleteSummary)) == 0
+        assert db.scalar(select(func.count()).select_from(AthleteDaySummary)) == 0
+
+
+def test_concurrent_uploads_to_one_athlete_and_day_lose_no_throw(backend, world, simulated):
+    """Eight uploads at once into the same summary cells. Without the athlete lock, PostgreSQL's
+    READ COMMITTED lets each writer recount without the others' throws (lost updates)."""
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "Ana")
+    logs = _logs(simulated[1], 8, first_ms=1_780_000_000_000)
+    barrier = threading.Barrier(len(logs))
+    errors: list[BaseException] = []
+
+    def upload(log: bytes) -> None:
+        try:
+            with backend.session() as db:
+                user = db.get(type(coach.user), coach.id)
+                payload = schemas.ThrowCreate(**upload_body(athlete.id, log, implement_kg=1.0))
+                barrier.wait()
+                create_throw(db, user=user, payload=payload)
+        except BaseException as exc:  # noqa: BLE001 - reported by the assertion below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=upload, args=(log,)) for log in logs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    _, all_time = assert_summaries_equal_a_rebuild(backend)
+    assert sum(r["throw_count"] for r in all_time) == len(logs)
+
+
+def test_histogram_quartiles_are_within_one_bin_of_numpy():
+    rng = np.random.default_rng(3)
+    speeds = rng.normal(19, 1.2, 2000)
+    rows = [(f"{i:032x}", 1_780_000_000_000 + int(i) * 3_600_000, 1.0, float(v), None, None, False, "imu")
+            for i, v in enumerate(speeds)]
+    cells = list(throw_cells(rows).values())
+    got = hist_quantiles(merge_hist(cells), (0.1, 0.25, 0.5, 0.75, 0.9), n=len(speeds), lo=speeds.min(),
+                         hi=speeds.max())
+    want = np.quantile(speeds, [0.1, 0.25, 0.5, 0.75, 0.9])
+    assert np.max(np.abs(np.array(got) - want)) <= HIST_BIN_MPS
+    assert sum(c["throw_count"] for c in cells) == 2000
+
+
+@pytest.mark.parametrize("backend", ["sqlite"], indirect=True)
+def test_the_rebuild_command_recounts_a_bulk_load(backend, world, monkeypatch):
+    """A load that passes the ORM by leaves the summaries behind; `moladis summaries rebuild`
+    puts them right."""
+    from moladis.app.crud import summaries
+
+    coach = world.user("coach")
+    ana = world.athlete(world.squad(coach), "Ana")
+    add_metric_rows(world.db, ana, [(DAY0, 1.0, 17.0)])
+    with backend.engine.begin() as conn:
+        conn.execute(Throw.__table__.update().values(peak_speed_mps=18.5))  # Core: no hook
+    with backend.session() as db:
+        assert db.scalar(select(AthleteSummary.best_mps)) == 17.0
+    monkeypatch.setenv("MOLADIS_DATABASE_URL", backend.url)
+    monkeypatch.setenv("MOLADIS_SECRET_KEY", "x" * 32)
+    from moladis.app.core import config
+
+    if hasattr(config.get_settings, "cache_clear"):
+        config.get_settings.cache_clear()
+    assert summaries.cmd_rebuild(None) == 0
+    with backend.session() as db:
+        assert db.scalar(select(AthleteSummary.best_mps)) == 18.5
