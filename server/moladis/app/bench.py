@@ -1,12 +1,15 @@
-"""Server benchmark: trend and squad endpoints with 50 athletes x 1,000 throws, and uploads.
+"""Server benchmark: trends, squad board and figures over 5 squads x 10 athletes x N throws, and uploads.
 
-    .venv/bin/python -m moladis.app.bench            # writes bench/server.md
+    .venv/bin/python -m moladis.app.bench --throws-per-athlete 1000 10000   # writes bench/server.md
 
-Synthetic throw rows are bulk-inserted straight into the database (the trend and squad views
-read only the metrics columns); uploads go through the real path (decode, check, process, store)
-with simulated 6 s captures. Requests go through the whole ASGI app in-process (FastAPI's
-TestClient), so the times include routing, auth, access checks, queries and JSON, not a network.
-Targets (issue 4): trend and squad p95 <= 50 ms on SQLite and PostgreSQL, upload p50 <= 100 ms.
+Synthetic throw rows are bulk-loaded straight into the database (COPY / executemany) and the
+summaries rebuilt from them (crud/summaries.py), which is what the trend and squad views read;
+uploads go through the real path (decode, check, process, store, summaries) with simulated 6 s
+captures. Requests go through the whole ASGI app in-process (FastAPI's TestClient), so the
+times include routing, auth, access checks, queries and JSON, not a network.
+Targets (issue 25): trend, filtered trend and squad comparison p95 <= 20 ms at every size, the
+largest size within 1.5x of the smallest; squad of 50 and figure JSON p95 <= 50 ms; upload +
+processing p50 <= 30 ms.
 """
 
 from __future__ import annotations
@@ -140,20 +143,26 @@ def _p(values: list[float], q: float) -> float:
     return float(np.percentile(values, q))
 
 
-def _row(name: str, case: str, times: list[float], target: float | None, metric: str) -> dict:
+def _row(name: str, size: int, case: str, detail: str, times: list[float], target: float | None,
+         metric: str) -> dict:
     cpu = CPU[id(times)]
-    return dict(backend=name, case=case, n=len(times), p50=_p(times, 50), p95=_p(times, 95),
-                cpu50=_p(cpu, 50), cpu95=_p(cpu, 95), target=target, metric=metric)
+    return dict(backend=name, size=size, case=case, detail=detail, n=len(times), p50=_p(times, 50),
+                p95=_p(times, 95), cpu50=_p(cpu, 50), cpu95=_p(cpu, 95), target=target, metric=metric)
 
 
-def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
+FLAT_RATIO = 1.5  # the largest size's p95 within this factor of the smallest's (issue 25)
+FLAT_CASES = ("trend", "trend, filtered", "squad comparison")
+
+
+def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: int) -> list[dict]:
     from fastapi.testclient import TestClient
 
+    from moladis.app.crud.throws import decode_and_process
     from moladis.app.main import create_app
 
     run_migrations(url)
     t0 = time.perf_counter()
-    coach_id, squad_ids, athlete_ids, big_id = populate(url)
+    coach_id, squad_ids, athlete_ids, big_id = populate(url, throws_per_athlete)
     populate_s = time.perf_counter() - t0
     settings = Settings(database_url=url, secret_key=SECRET, web_dist=Path("/nonexistent"))
     app = create_app(settings, serve_web=False)
@@ -161,42 +170,60 @@ def bench_backend(name: str, url: str, logs: list[bytes]) -> list[dict]:
     with make_sessionmaker(engine)() as db:
         token_key = db.get(User, coach_id).token_key
     engine.dispose()
-    headers = {"Authorization": "Bearer " + create_access_token(subject=token_key, secret_key=SECRET, expire_minutes=60)}
+    headers = {"Authorization": "Bearer " + create_access_token(subject=token_key, secret_key=SECRET, expire_minutes=60),
+               "Accept-Encoding": "gzip"}
     rng = np.random.default_rng(7)
     results = []
+    size = f"{throws_per_athlete:,}"
     with TestClient(app) as client:
         pick = rng.choice(athlete_ids, 400)
         spick = rng.choice(squad_ids, 200)
         _timed(client, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", headers, 20)  # warm-up
         cases = [
-            ("trend (1 athlete, 1,000 throws)", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 200, 50.0),
-            ("trend, filtered (date range + implement)", "GET",
+            ("trend", f"1 athlete, {size} throws", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 200, 20.0),
+            ("trend, filtered", "date range + implement", "GET",
              lambda i: f"/api/athletes/{pick[i]}/trends?date_from=2026-03-01&date_to=2026-09-30&implement_kg=1",
-             200, 50.0),
-            ("squad comparison (10 athletes, 10,000 throws)", "GET", lambda i: f"/api/squads/{spick[i]}/comparison",
-             100, 50.0),
-            ("squad figure JSON (10 athletes)", "GET", lambda i: f"/api/squads/{spick[i]}/figures/comparison", 50, None),
-            ("trend figure JSON (1 athlete)", "GET", lambda i: f"/api/athletes/{pick[i]}/figures/trend", 50, None),
+             200, 20.0),
+            ("squad comparison", f"10 athletes, {10 * throws_per_athlete:,} throws", "GET",
+             lambda i: f"/api/squads/{spick[i]}/comparison", 100, 20.0),
+            ("squad comparison, measured only", "10 athletes", "GET",
+             lambda i: f"/api/squads/{spick[i]}/comparison?measured_only=true", 100, None),
+            ("squad comparison, date range", "10 athletes, Mar-Sep", "GET",
+             lambda i: f"/api/squads/{spick[i]}/comparison?date_from=2026-03-01&date_to=2026-09-30", 50, None),
+            ("squad figure JSON", "10 athletes", "GET", lambda i: f"/api/squads/{spick[i]}/figures/comparison", 50, 50.0),
+            ("trend figure JSON", "1 athlete", "GET", lambda i: f"/api/athletes/{pick[i]}/figures/trend", 50, 50.0),
         ]
-        for label, method, url_fn, n, target in cases:
+        for case, detail, method, url_fn, n, target in cases:
             times = _timed(client, method, url_fn, headers, n)
-            results.append(_row(name, label, times, target, "p95"))
+            results.append(_row(name, throws_per_athlete, case, detail, times, target, "p95"))
         # Uploads: the real path, distinct 6 s captures.
         athlete = int(athlete_ids[0])
         bodies = [dict(id=str(uuid.UUID(bytes=rng.bytes(16), version=4)), athlete_id=athlete, implement_kg=2.0,
                        capture_log_b64=base64.b64encode(log).decode()) for log in logs]
         _timed(client, "POST", "/api/throws", headers, 3, json=lambda i: bodies[i])  # warm-up
         times = _timed(client, "POST", "/api/throws", headers, len(bodies) - 3, json=lambda i: bodies[i + 3])
-        results.append(_row(name, "upload + processing (6 s capture, 2,856 samples)", times, 100.0, "p50"))
-        # Worst case, measured last because it moves every athlete into one squad of 50
-        # (50,000 throws); the issue sets no target for it.
+        results.append(_row(name, throws_per_athlete, "upload + processing", "6 s capture, 2,856 samples", times,
+                            30.0, "p50"))
+        # What the server adds around the pipeline: the same captures decoded and processed alone.
+        proc, cpu = [], []
+        for log in logs[3:]:
+            c0, t0 = time.process_time(), time.perf_counter()
+            decode_and_process(log)
+            proc.append((time.perf_counter() - t0) * 1000)
+            cpu.append((time.process_time() - c0) * 1000)
+        CPU[id(proc)] = cpu
+        results.append(_row(name, throws_per_athlete, "decode + pipeline alone", "(i22's part of the upload)", proc,
+                            None, "p50"))
+        # Worst case, measured last because it moves every athlete into one squad of 50.
         with make_sessionmaker(app.state.engine)() as db:
             db.query(Athlete).update({Athlete.squad_id: big_id})
             db.commit()
-        times = _timed(client, "GET", f"/api/squads/{big_id}/comparison", headers, 30)
-        results.append(_row(name, "squad comparison, one squad of 50 (50,000 throws)", times, None, "p95"))
+        times = _timed(client, "GET", f"/api/squads/{big_id}/comparison", headers, 50)
+        results.append(_row(name, throws_per_athlete, "squad comparison, one squad of 50",
+                            f"{50 * throws_per_athlete:,} throws", times, 50.0, "p95"))
     app.state.engine.dispose()
-    print(f"{name}: populated 50,000 throws in {populate_s:.1f} s", file=sys.stderr)
+    print(f"{name}: populated {50 * throws_per_athlete:,} throws and their summaries in {populate_s:.1f} s",
+          file=sys.stderr)
     return results
 
 
@@ -212,22 +239,43 @@ def simulated_logs(n: int) -> list[bytes]:
     return logs
 
 
-def render(results: list[dict], meta: str) -> str:
+def flatness(results: list[dict]) -> list[tuple[str, str, float, float, float, bool]]:
+    """(backend, case, smallest-size p95, largest-size p95, ratio, within FLAT_RATIO)."""
+    out = []
+    sizes = sorted({r["size"] for r in results})
+    if len(sizes) < 2:
+        return out
+    for backend in dict.fromkeys(r["backend"] for r in results):
+        for case in FLAT_CASES:
+            small = next(r for r in results if (r["backend"], r["size"], r["case"]) == (backend, sizes[0], case))
+            large = next(r for r in results if (r["backend"], r["size"], r["case"]) == (backend, sizes[-1], case))
+            ratio = large["p95"] / small["p95"]
+            out.append((backend, case, small["p95"], large["p95"], ratio, ratio <= FLAT_RATIO))
+    return out
+
+
+def render(results: list[dict], meta: str, loads: list[str], profile: str) -> str:
     lines = [
         "# Server benchmark",
         "",
-        "Generated by `.venv/bin/python -m moladis.app.bench` (server/moladis/app/bench.py). " + meta,
+        "Generated by `.venv/bin/python -m moladis.app.bench --throws-per-athlete "
+        + " ".join(str(s) for s in sorted({r["size"] for r in results})) + "` (server/moladis/app/bench.py). " + meta,
         "",
-        "Data: 5 squads x 10 athletes x 1,000 throws = 50,000 throws, bulk-inserted; uploads through the",
-        "real path (base64 decode, frame decode + CRC, kinematics pipeline, one-transaction insert) with",
+        "Data: 5 squads x 10 athletes x N throws per athlete over 2026 (four implements; 60 % measured by",
+        "the IMU, 30 % reconstructed with a +-4 % interval, 10 % measured by the high-g add-on), bulk-loaded,",
+        "then the per-athlete summaries rebuilt from them. Uploads through the real path (base64 decode,",
+        "frame decode + CRC, kinematics pipeline, one-transaction insert with its summary cells) with",
         "distinct simulated 6 s LSM9DS1 captures. Requests run in-process through the full ASGI app",
-        "(TestClient): routing, token check, access filter, query, statistics, JSON; no network.",
+        "(TestClient) with `Accept-Encoding: gzip`: routing, token check, access filter, queries,",
+        "statistics, JSON, compression; no network.",
         "",
         "Wall-clock times are what a client waits; CPU times are the process CPU spent on each request",
-        "(the app runs in-process), which other load on the shared 2-core machine does not inflate.",
+        "(the app runs in-process). On a loaded shared machine both rise; CPU less so.",
         "",
-        "| backend | case | n | p50 (ms) | p95 (ms) | CPU p50 (ms) | CPU p95 (ms) | target | pass |",
-        "|---|---|---:|---:|---:|---:|---:|---|---|",
+        "Load average (1 min) at each step: " + "; ".join(loads) + ".",
+        "",
+        "| backend | N | case | detail | n | p50 (ms) | p95 (ms) | CPU p50 (ms) | CPU p95 (ms) | target | pass |",
+        "|---|---:|---|---|---:|---:|---:|---:|---:|---|---|",
     ]
     for r in results:
         if r["target"] is None:
@@ -235,8 +283,15 @@ def render(results: list[dict], meta: str) -> str:
         else:
             value = r[r["metric"]]
             target, ok = f"{r['metric']} <= {r['target']:.0f} ms", "yes" if value <= r["target"] else "NO"
-        lines.append(f"| {r['backend']} | {r['case']} | {r['n']} | {r['p50']:.1f} | {r['p95']:.1f} | "
-                     f"{r['cpu50']:.1f} | {r['cpu95']:.1f} | {target} | {ok} |")
+        lines.append(f"| {r['backend']} | {r['size']:,} | {r['case']} | {r['detail']} | {r['n']} | {r['p50']:.1f} | "
+                     f"{r['p95']:.1f} | {r['cpu50']:.1f} | {r['cpu95']:.1f} | {target} | {ok} |")
+    flat = flatness(results)
+    if flat:
+        lines += ["", f"Flat in history: p95 at the largest N over p95 at the smallest (target <= {FLAT_RATIO}x).", "",
+                  "| backend | case | p95 small N (ms) | p95 large N (ms) | ratio | pass |", "|---|---|---:|---:|---:|---|"]
+        lines += [f"| {b} | {c} | {s:.1f} | {l:.1f} | {x:.2f} | {'yes' if ok else 'NO'} |" for b, c, s, l, x, ok in flat]
+    if profile:
+        lines += ["", profile.rstrip()]
     return "\n".join(lines) + "\n"
 
 
@@ -244,27 +299,38 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "bench" / "server.md")
     parser.add_argument("--uploads", type=int, default=33)
+    parser.add_argument("--throws-per-athlete", type=int, nargs="+", default=[THROWS_PER_ATHLETE],
+                        help="one or more sizes (throws per athlete); each is a fresh database")
+    parser.add_argument("--backends", nargs="+", default=["sqlite", "postgresql"], choices=["sqlite", "postgresql"])
+    parser.add_argument("--profile-notes", type=Path, default=REPO_ROOT / "bench" / "server-profile.md",
+                        help="appended to the output as it is (the profile section, from bench_profile.py)")
     args = parser.parse_args(argv)
     from moladis.app import pgcluster
 
     logs = simulated_logs(args.uploads)
-    load_before = os.getloadavg()[0]
+    loads = [f"start {os.getloadavg()[0]:.1f}"]
     results = []
-    with tempfile.TemporaryDirectory() as tmp:
-        results += bench_backend("sqlite", f"sqlite:///{tmp}/bench.db", logs)
-    cluster = pgcluster.start_cluster()
-    try:
-        results += bench_backend("postgresql", cluster.url, logs)
-    finally:
-        cluster.stop()
+    for size in sorted(args.throws_per_athlete):
+        if "sqlite" in args.backends:
+            with tempfile.TemporaryDirectory() as tmp:
+                results += bench_backend("sqlite", f"sqlite:///{tmp}/bench.db", logs, size)
+            loads.append(f"after sqlite N={size:,} {os.getloadavg()[0]:.1f}")
+        if "postgresql" in args.backends:
+            cluster = pgcluster.start_cluster()
+            try:
+                results += bench_backend("postgresql", cluster.url, logs, size)
+            finally:
+                cluster.stop()
+            loads.append(f"after postgresql N={size:,} {os.getloadavg()[0]:.1f}")
     meta = (f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
-            f"{os.cpu_count()} shared cores, load average {load_before:.1f} before and {os.getloadavg()[0]:.1f} "
-            f"after the run; PostgreSQL from /usr/lib/postgresql (fsync off, a test cluster); "
+            f"{os.cpu_count()} shared cores; PostgreSQL from /usr/lib/postgresql (fsync off, a test cluster); "
             f"run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC.")
-    text = render(results, meta)
+    profile = args.profile_notes.read_text() if args.profile_notes.exists() else ""
+    text = render(results, meta, loads, profile)
     args.out.write_text(text)
     print(text)
     failed = [r for r in results if r["target"] is not None and r[r["metric"]] > r["target"]]
+    failed += [f for f in flatness(results) if not f[5]]
     return 1 if failed else 0
 
 

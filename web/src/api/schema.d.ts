@@ -654,7 +654,10 @@ export interface components {
             count: number;
             /** Per Day */
             per_day: components["schemas"]["DayPoint"][];
-            /** Per Throw */
+            /**
+             * Per Throw
+             * @description the latest max_throws throws under the filters, oldest first (count is all of them; per_day and by_implement cover all)
+             */
             per_throw: components["schemas"]["ThrowPoint"][];
             personal_best: components["schemas"]["ThrowPoint"] | null;
             /**
@@ -874,6 +877,10 @@ export interface components {
         };
         /** ImplementStats */
         ImplementStats: {
+            /** @description the best throw with this implement (its interval says if it is reconstructed) */
+            best: components["schemas"]["ThrowPoint"];
+            /** @description the best throw with this implement whose peak was measured */
+            best_measured: components["schemas"]["ThrowPoint"] | null;
             /** Best Peak Speed Mps */
             best_peak_speed_mps: number;
             /** Count */
@@ -882,6 +889,16 @@ export interface components {
             implement_kg: number;
             /** Mean Peak Speed Mps */
             mean_peak_speed_mps: number;
+            /**
+             * Measured Count
+             * @description throws whose peak was measured (nothing clipped, or the high-g add-on)
+             */
+            measured_count: number;
+            /**
+             * Reconstructed Count
+             * @description throws whose peak was reconstructed from a clipped IMU (a range)
+             */
+            reconstructed_count: number;
         };
         /** LeaderboardEntry */
         LeaderboardEntry: {
@@ -1868,6 +1885,8 @@ export interface operations {
                 date_from?: string | null;
                 date_to?: string | null;
                 implement_kg?: number | null;
+                /** @description how many of the latest throws per_throw lists (count, per_day and by_implement cover them all) */
+                max_throws?: number;
                 /** @description only throws whose peak was measured, not reconstructed (nothing clipped, or the high-g add-on measured through the clip) */
                 measured_only?: boolean;
                 rolling_n?: number;

@@ -10,6 +10,7 @@ import { drawFigure, purgeChart } from "../charts/plotly-loader";
 import { openAthleteReport } from "../app/athlete-report";
 import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
 import { groupBySession, loadSessions, type SessionPublic } from "../app/training-sessions";
+import { implementBestsHtml } from "./implement-bests";
 
 const RECENT_ROWS = 30;
 
@@ -63,6 +64,10 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       </div>
     </section>
     <section class="card">
+      <h2>Bests by implement</h2>
+      <div data-role="bests"></div>
+    </section>
+    <section class="card">
       <h2>Peak hand speed over time</h2>
       <label class="inline"><input type="checkbox" data-role="measured-only" style="width:auto" ${measuredOnly ? "checked" : ""} /> Measured peaks only (leave out reconstructed ones)</label>
       <div class="chart" data-role="trend"></div>
@@ -103,7 +108,9 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     loadSessions(ctx.db),
   ]);
   const pb = trends.personal_best;
-  el(root, "pb").innerHTML = pb ? speedHtml(pb.peak_speed_mps, pb as SpeedInterval) : "–";
+  // The headline best is a link to its throw; per implement, measured apart: the table below.
+  el(root, "pb").innerHTML = pb ? `<a href="/throws/${pb.throw_id}" data-link>${speedHtml(pb.peak_speed_mps, pb as SpeedInterval)}</a> <span class="muted">${pb.implement_kg} kg</span>` : "–";
+  el(root, "bests").innerHTML = implementBestsHtml(trends);
   if (pb) el(root, "pb").dataset.value = String(pb.peak_speed_mps);
   el(root, "count").textContent = String(trends.count);
   el(root, "rolling").textContent = formatSpeed(trends.rolling_best_mps.at(-1));

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { SquadComparison } from "../api/client";
-import { apiFilters, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, DEFAULT_STATE, apiQueryString } from "./squad-board";
+import { apiFilters, bestCell, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, DEFAULT_STATE, apiQueryString } from "./squad-board";
 
 const athlete = (athlete_id: number, name: string, mean: number | null, median: number | null, count: number, slope: number | null) => ({
   athlete_id, name, count, best_peak_speed_mps: null, mean_peak_speed_mps: mean, min_peak_speed_mps: null, p25_peak_speed_mps: null,
@@ -29,6 +29,17 @@ describe("boardRows", () => {
     const rows = boardRows(comparison);
     expect(rows[0]!.best_interval).toEqual({ peak_speed_low_mps: 22.9, peak_speed_high_mps: 24.2, peak_speed_reconstructed: true });
     expect(rows[2]!.best_interval.peak_speed_reconstructed).toBeNull();
+  });
+});
+
+describe("bestCell", () => {
+  const rows = boardRows(comparison);
+  it("shows a reconstructed best with its mark and its range in the cell", () => {
+    expect(bestCell(rows[0]!)).toEqual({ reconstructed: true, value: "23.50", range: "22.90–24.20" });
+  });
+  it("leaves a measured best's noise-wide interval out, and a row with no interval plain", () => {
+    expect(bestCell(rows[1]!)).toEqual({ reconstructed: false, value: "22.10", range: null });
+    expect(bestCell(rows[2]!)).toEqual({ reconstructed: false, value: "19.00", range: null });
   });
 });
 

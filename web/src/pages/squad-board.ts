@@ -2,7 +2,7 @@
 // any column, and the page state (squad, filters, sort) kept in the URL so a link or a reload
 // shows the same board. No DOM here, so it is unit-tested in node.
 import type { SquadComparison } from "../api/client";
-import type { SpeedInterval } from "../app/speed-format";
+import { isReconstructed, shownInterval, type SpeedInterval } from "../app/speed-format";
 
 export interface BoardRow {
   rank: number;
@@ -56,6 +56,25 @@ export function boardRows(comparison: SquadComparison): BoardRow[] {
       trend_mps_per_week: slope === null || slope === undefined ? null : slope * DAYS_PER_WEEK,
     };
   });
+}
+
+/** What the best cell says, in the cell itself (a phone has no hover): the number, "≈" when it
+ * was reconstructed from a clipped accelerometer, and its range when that is wider than the
+ * sensor noise, e.g. ≈ "21.09" "21.03–21.45" (issue 22: the interval wherever a reconstructed
+ * speed appears). Numbers in m/s, as the column header says. */
+export interface BestCell {
+  reconstructed: boolean;
+  value: string;
+  range: string | null;
+}
+
+export function bestCell(row: Pick<BoardRow, "best_mps" | "best_interval">): BestCell {
+  const range = shownInterval(row.best_mps, row.best_interval);
+  return {
+    reconstructed: isReconstructed(row.best_interval),
+    value: row.best_mps.toFixed(2),
+    range: range ? `${range[0].toFixed(2)}–${range[1].toFixed(2)}` : null,
+  };
 }
 
 function sortValue(row: BoardRow, key: SortKey): number | string | null {

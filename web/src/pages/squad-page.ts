@@ -5,9 +5,9 @@ import { api, call, downloadCsv, type SquadPublic } from "../api/client";
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt } from "../app/dom";
 import type { Page } from "../app/router";
-import { isReconstructed, RECONSTRUCTED_MARK, RECONSTRUCTED_TITLE, shownInterval } from "../app/speed-format";
+import { RECONSTRUCTED_MARK, RECONSTRUCTED_TITLE } from "../app/speed-format";
 import { BASE_CONFIG, BASE_LAYOUT, drawFigure, loadPlotly, purgeChart } from "../charts/plotly-loader";
-import { apiFilters, apiQueryString, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, type BoardRow, type BoardState, type SortKey } from "./squad-board";
+import { apiFilters, apiQueryString, bestCell, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, type BoardRow, type BoardState, type SortKey } from "./squad-board";
 import "./squad-page.css";
 
 const IMPLEMENTS_KG = [0.75, 1, 1.5, 1.6, 1.75, 2];
@@ -185,13 +185,16 @@ function renderHead(root: HTMLElement, state: BoardState, onSort: (key: SortKey)
   head.querySelectorAll<HTMLButtonElement>("[data-sort]").forEach((b) => b.addEventListener("click", () => onSort(b.dataset.sort as SortKey)));
 }
 
-/** "≈" before a best speed that was reconstructed (the accelerometer clipped), its range in the
- * tooltip: the board says which numbers were measured. */
-function bestMark(row: BoardRow): string {
-  if (!isReconstructed(row.best_interval)) return "";
-  const range = shownInterval(row.best_mps, row.best_interval);
-  const title = `${RECONSTRUCTED_TITLE}${range ? `; range ${fmt(range[0], 2)}–${fmt(range[1], 2)} m/s` : ""}`;
-  return `<span class="reconstructed" data-reconstructed="true" title="${escapeHtml(title)}">${RECONSTRUCTED_MARK}</span>`;
+/** The best cell: "≈" before a reconstructed best (the accelerometer clipped), and its range in
+ * the cell, not only in a tooltip, so the board says which numbers were measured and how well
+ * the others are known. */
+function bestCellHtml(row: BoardRow): string {
+  const cell = bestCell(row);
+  const mark = cell.reconstructed
+    ? `<span class="reconstructed" data-reconstructed="true" title="${escapeHtml(RECONSTRUCTED_TITLE)}">${RECONSTRUCTED_MARK}</span>`
+    : "";
+  const range = cell.range ? ` <span class="range muted" data-role="best-range" aria-label="likely between ${cell.range.replace("–", " and ")} m/s">(${cell.range})</span>` : "";
+  return `${mark}${cell.value}${range}`;
 }
 
 function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: string, athleteView = false): void {
@@ -204,7 +207,7 @@ function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: str
         return `<tr data-athlete-id="${row.athlete_id}">
           <td class="rank" data-label="${label(0)}">${row.rank}</td>
           <td class="athlete" data-label="${label(1)}" data-rank="${row.rank}"><a href="/history/${row.athlete_id}" data-link>${escapeHtml(row.name)}</a></td>
-          <td class="num" data-col="best" data-label="${label(2)}"><a href="/throws/${row.best_throw_id}" data-link>${bestMark(row)}${fmt(row.best_mps, 2)}</a></td>
+          <td class="num" data-col="best" data-label="${label(2)}"><a href="/throws/${row.best_throw_id}" data-link>${bestCellHtml(row)}</a></td>
           <td class="num" data-col="mean" data-label="${label(3)}">${fmt(row.mean_mps, 2)}</td>
           <td class="num" data-col="median" data-label="${label(4)}">${fmt(row.median_mps, 2)}</td>
           <td class="num" data-col="count" data-label="${label(5)}">${row.count}</td>

@@ -9,7 +9,7 @@ from moladis.app.api.deps import CurrentUser, QueryId, SessionDep, VisibleAthlet
 from moladis.app.api.responses import PrebuiltJSON
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import squads as crud
-from moladis.app.crud.stats import athlete_trends
+from moladis.app.crud.stats import TREND_THROWS, athlete_trends
 
 router = APIRouter(route_class=ReleasingRoute, prefix="/athletes", tags=["athletes"])
 
@@ -50,6 +50,8 @@ def read_trends(
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
     rolling_n: int = Query(default=10, ge=1, le=1000),
+    max_throws: int = Query(default=TREND_THROWS, ge=1, le=5000, description="how many of the latest throws "
+                            "per_throw lists (count, per_day and by_implement cover them all)"),
     measured_only: bool = Query(default=False, description="only throws whose peak was measured, not reconstructed "
                                 "(nothing clipped, or the high-g add-on measured through the clip)"),
 ) -> PrebuiltJSON:
@@ -57,5 +59,5 @@ def read_trends(
     implement mass."""
     return PrebuiltJSON(athlete_trends(
         db, athlete=athlete, rolling_n=rolling_n, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-        measured_only=measured_only,
+        measured_only=measured_only, max_throws=max_throws,
     ))
