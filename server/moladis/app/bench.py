@@ -180,6 +180,8 @@ def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: in
         spick = rng.choice(squad_ids, 200)
         _timed(client, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", headers, 20)  # warm-up
         cases = [
+            ("baseline: read one squad", "auth, access check, one row: the fixed cost", "GET",
+             lambda i: f"/api/squads/{spick[i]}", 100, None),
             ("trend", f"1 athlete, {size} throws", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 200, 20.0),
             ("trend, filtered", "date range + implement", "GET",
              lambda i: f"/api/athletes/{pick[i]}/trends?date_from=2026-03-01&date_to=2026-09-30&implement_kg=1",

@@ -14,7 +14,7 @@ from collections import defaultdict
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import String, cast, func, select
+from sqlalchemy import String, and_, cast, func, or_, select
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.summaries import (
@@ -34,8 +34,11 @@ from moladis.app.crud.throws import apply_filters
 from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw, unix_ms
 
 # A trend lists its latest throws one by one (the chart's points); everything older is in its
-# per-day and per-implement numbers. Bounded, so the answer does not grow with the history.
-TREND_THROWS = 500
+# per-day and per-implement numbers. Bounded, so the answer does not grow with the history: 200
+# throws are 4-10 sessions of a thrower, and a ~70 kB answer (500 made it 190 kB and doubled the
+# JSON encoding and datetime formatting; bench/server.md).
+TREND_THROWS = 200
+EPOCH_ORDINAL = dt.date(1970, 1, 1).toordinal()
 
 
 def iso_utc(ms: int) -> str:
@@ -113,7 +116,7 @@ def athlete_trends(
         select(D.day, func.sum(D.throw_count), func.sum(D.speed_sum_mps), func.max(D.best_mps))
         .where(*where).group_by(D.day).order_by(D.day)
     ).all()
-    by_implement, personal_best, count = _implement_bests(conn, where)
+    by_implement, personal_best, count = _implement_bests(conn, athlete.id, filters)
     per_throw, rolling = _latest_throws(conn, athlete.id, rolling_n, max_throws, filters)
     return {
         "athlete_id": athlete.id,
@@ -123,7 +126,7 @@ def athlete_trends(
         "per_throw": per_throw,
         "rolling_best_mps": rolling,
         "per_day": [
-            {"date": iso_utc(d * MS_PER_DAY)[:10], "count": int(n), "best_peak_speed_mps": best,
+            {"date": dt.date.fromordinal(EPOCH_ORDINAL + d).isoformat(), "count": int(n), "best_peak_speed_mps": best,
              "mean_peak_speed_mps": _mean(total, n)}
             for d, n, total, best in per_day
         ],
@@ -131,22 +134,33 @@ def athlete_trends(
     }
 
 
-def _implement_bests(conn, where: list) -> tuple[list[dict], dict | None, int]:  # noqa: ANN001
+def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], dict | None, int]:  # noqa: ANN001
     """Per implement: count, mean, the best throw (measured or not: marked), the best measured
-    one and the measured / reconstructed counts; and the personal best over them all. One query:
-    the database picks each (implement, source)'s best cell with a window."""
-    D = AthleteDaySummary
-    w = dict(partition_by=(D.implement_g, D.source))
-    inner = select(
-        D.implement_g, D.source,
-        func.sum(D.throw_count).over(**w).label("throw_count"),
-        func.sum(D.speed_sum_mps).over(**w).label("speed_sum_mps"),
-        D.best_mps, D.best_throw_id, D.best_unix_ms, D.best_low_mps, D.best_high_mps, D.best_accel_source,
-        func.row_number().over(order_by=(D.best_mps.desc(), D.best_unix_ms, D.best_throw_id), **w).label("rn"),
-    ).where(*where).subquery()
+    one and the measured / reconstructed counts; and the personal best over them all. Without a
+    date range from the all-time cells (a few rows); with one, each (implement, source)'s sums
+    and best over its day cells, then the cells holding those bests."""
+    dated = filters["date_from"] is not None or filters["date_to"] is not None
+    T = AthleteDaySummary if dated else AthleteSummary
+    where = (T.athlete_id == athlete_id, *cell_filters(T, **filters))
+    best_columns = (T.best_mps, T.best_throw_id, T.best_unix_ms, T.best_low_mps, T.best_high_mps, T.best_accel_source)
+    if not dated:
+        cells = [r._mapping for r in conn.execute(
+            select(T.implement_g, T.source, T.throw_count, T.speed_sum_mps, *best_columns).where(*where))]
+    else:
+        sums = {(g, src): (int(n), total, best) for g, src, n, total, best in conn.execute(
+            select(T.implement_g, T.source, func.sum(T.throw_count), func.sum(T.speed_sum_mps), func.max(T.best_mps))
+            .where(*where).group_by(T.implement_g, T.source))}
+        holders: dict[tuple[int, str], list[Mapping]] = defaultdict(list)
+        if sums:
+            match = or_(*(and_(T.implement_g == g, T.source == src, T.best_mps == best)
+                          for (g, src), (_, _, best) in sums.items()))
+            for r in conn.execute(select(T.implement_g, T.source, *best_columns).where(*where, match)):
+                holders[(r.implement_g, r.source)].append(r._mapping)
+        cells = [{"implement_g": g, "source": src, "throw_count": n, "speed_sum_mps": total,
+                  **best_cell(holders[(g, src)])} for (g, src), (n, total, _) in sums.items()]
     groups: dict[int, list[Mapping]] = defaultdict(list)
-    for r in conn.execute(select(inner).where(inner.c.rn == 1).order_by(inner.c.implement_g, inner.c.source)):
-        groups[r.implement_g].append(r._mapping)
+    for c in cells:
+        groups[c["implement_g"]].append(c)
     out, total = [], 0
     for g, cells in sorted(groups.items()):
         kg = g / 1000.0
@@ -227,9 +241,10 @@ def squad_comparison(
         if not cells:
             out.append(_empty_distribution(athlete_id, name))
             continue
-        total = combine(cells)
+        merged = merge_hist(cells)
+        total = combine(cells, merged)
         n, lo, hi = total["throw_count"], total["speed_min_mps"], total["best_mps"]
-        q1, med, q3 = hist_quantiles(merge_hist(cells), (0.25, 0.5, 0.75), n=n, lo=lo, hi=hi)
+        q1, med, q3 = hist_quantiles(merged, (0.25, 0.5, 0.75), n=n, lo=lo, hi=hi)
         out.append({
             "athlete_id": athlete_id, "name": name, "count": n, "best_peak_speed_mps": hi,
             "mean_peak_speed_mps": _mean(total["speed_sum_mps"], n), "min_peak_speed_mps": lo,

@@ -167,14 +167,17 @@ def merge_hist(cells: Sequence[Mapping]) -> tuple[int, np.ndarray]:
 
 def best_cell(cells: Sequence[Mapping]) -> Mapping:
     """The cell holding the best throw: the fastest, the earliest on a tie (then the lowest id)."""
-    return max(cells, key=lambda c: (c["best_mps"], -c["best_unix_ms"], -_id_order(c["best_throw_id"])))
+    top = max(cells, key=lambda c: (c["best_mps"], -c["best_unix_ms"]))
+    ties = [c for c in cells if c["best_mps"] == top["best_mps"] and c["best_unix_ms"] == top["best_unix_ms"]]
+    return top if len(ties) == 1 else min(ties, key=lambda c: _id_order(c["best_throw_id"]))
 
 
-def combine(cells: Sequence[Mapping]) -> dict:  # noqa: D417
-    """Cells of one athlete (in day order) as one: the same columns as a cell. Sums are exact
-    to the last bit (math.fsum), so a cell combined from others equals one counted afresh."""
+def combine(cells: Sequence[Mapping], merged: tuple[int, np.ndarray] | None = None) -> dict:
+    """Cells of one athlete (in day order) as one: the same columns as a cell (`merged`: their
+    histograms already added, by merge_hist). Sums are exact to the last bit (math.fsum), so a
+    cell combined from others equals one counted afresh."""
     best = best_cell(cells)
-    first_bin, counts = merge_hist(cells)
+    first_bin, counts = merged or merge_hist(cells)
     return {
         "throw_count": sum(c["throw_count"] for c in cells),
         "speed_sum_mps": math.fsum(c["speed_sum_mps"] for c in cells),
