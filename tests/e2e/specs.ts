@@ -218,6 +218,13 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
       const trends = await w.coachApi.get<{ personal_best: { peak_speed_mps: number } }>(`/api/athletes/${w.ana.id}/trends`);
       expectEqual(Number(await page.getAttribute("[data-role=pb]", "data-value")), trends.personal_best.peak_speed_mps, "personal best shown vs the server's");
+      // Issue 23 point 3: bests per implement, the best and the best measured, each a link to its throw.
+      const bests = await w.coachApi.get<{ by_implement: { implement_kg: number; best: { throw_id: string }; best_measured: { throw_id: string } | null }[] }>(`/api/athletes/${w.ana.id}/trends`);
+      const links = await page.$$eval("[data-role=implement-bests] tr[data-implement-kg]", (trs) => trs.map((tr) => [
+        Number((tr as HTMLElement).dataset.implementKg), tr.querySelector("a[data-role=best]")?.getAttribute("href") ?? null,
+        tr.querySelector("a[data-role=best-measured]")?.getAttribute("href") ?? null]));
+      expectEqual(links, bests.by_implement.map((s) => [s.implement_kg, `/throws/${s.best.throw_id}`, s.best_measured ? `/throws/${s.best_measured.throw_id}` : null]), "bests per implement, each a link to its throw");
+      expect(links.length > 0, "the athlete has bests per implement");
       await screenshot(page, `${w.tag}-history`);
 
       await page.click(`[data-throw-id="${id}"] a`);
@@ -387,13 +394,21 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await page.goto(`${w.server.base}/squad`);
       await page.waitForSelector("main [data-loaded=true], [data-loaded=true]", { timeout: 30_000 });
-      const comparison = await w.coachApi.get<{ leaderboard: { athlete_id: number; best_peak_speed_mps: number; peak_speed_reconstructed: boolean | null }[] }>(`/api/squads/${w.squadId}/comparison`);
+      type Entry = { athlete_id: number; best_peak_speed_mps: number; peak_speed_reconstructed: boolean | null; peak_speed_low_mps: number | null; peak_speed_high_mps: number | null };
+      const comparison = await w.coachApi.get<{ leaderboard: Entry[] }>(`/api/squads/${w.squadId}/comparison`);
       const rows = await page.$$eval("[data-role=board] tr[data-athlete-id]", (trs) => trs.map((tr) => {
         const cell = tr.querySelectorAll("td")[2]!;
-        return [Number((tr as HTMLElement).dataset.athleteId), cell.textContent!.trim().replace(/^≈/, ""), cell.querySelector("[data-reconstructed]") !== null];
+        const range = cell.querySelector("[data-role=best-range]")?.textContent?.trim() ?? null;
+        const best = cell.textContent!.trim().replace(/^≈/, "").replace(/\s*\(.*\)$/, "");
+        return [Number((tr as HTMLElement).dataset.athleteId), best, cell.querySelector("[data-reconstructed]") !== null, range];
       }));
-      // The board says which best speeds were reconstructed (clipped accelerometer), as the server does.
-      expectEqual(rows, comparison.leaderboard.map((e) => [e.athlete_id, e.best_peak_speed_mps.toFixed(2), e.peak_speed_reconstructed === true]), "leaderboard rows vs the server's");
+      // The board says which best speeds were reconstructed (clipped accelerometer), as the server
+      // does, and shows their range in the cell itself (issue 22), wider than the noise (1 %).
+      const shownRange = (e: Entry): string | null =>
+        e.peak_speed_low_mps !== null && e.peak_speed_high_mps !== null && e.peak_speed_high_mps - e.peak_speed_low_mps > 0.01 * e.best_peak_speed_mps
+          ? `(${e.peak_speed_low_mps.toFixed(2)}–${e.peak_speed_high_mps.toFixed(2)})` : null;
+      expectEqual(rows, comparison.leaderboard.map((e) => [e.athlete_id, e.best_peak_speed_mps.toFixed(2), e.peak_speed_reconstructed === true, shownRange(e)]), "leaderboard rows vs the server's");
+      expect(rows.some((r) => r[3] !== null) || comparison.leaderboard.every((e) => shownRange(e) === null), "a range the server gives is in its cell");
       await page.waitForSelector("[data-role=dist] .main-svg");
       await page.waitForSelector("[data-role=trends] .main-svg");
       await screenshot(page, `${w.tag}-squad`);

@@ -11,7 +11,7 @@ type BestPoint = ImplementStats["best"];
 function bestLink(best: BestPoint | null | undefined, role: string): string {
   if (!best) return `<span class="muted" data-role="${role}">none measured</span>`;
   const day = best.captured_at.slice(0, 10);
-  return `<a href="/throws/${best.throw_id}" data-link data-role="${role}" data-throw-id="${best.throw_id}">${speedHtml(best.peak_speed_mps, best as SpeedInterval)}</a> <span class="muted">${day}</span>`;
+  return `<a href="/throws/${best.throw_id}" data-link data-role="${role}">${speedHtml(best.peak_speed_mps, best as SpeedInterval)}</a> <span class="muted">${day}</span>`;
 }
 
 /** A table row per implement: best, best measured, throws (measured / reconstructed). */
