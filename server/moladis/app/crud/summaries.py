@@ -154,15 +154,17 @@ def _as_uuid(value: object) -> uuid.UUID:
 
 
 def merge_hist(cells: Sequence[Mapping]) -> tuple[int, np.ndarray]:
-    """(first bin, counts) of the cells' histograms added together."""
-    arrays = [np.frombuffer(c["hist_counts"], dtype="<u4") for c in cells]
-    lo = min(c["hist_first_bin"] for c in cells)
-    hi = max(c["hist_first_bin"] + len(a) for c, a in zip(cells, arrays, strict=True))
-    out = np.zeros(hi - lo, dtype=np.int64)
-    for c, a in zip(cells, arrays, strict=True):
-        start = c["hist_first_bin"] - lo
-        out[start:start + len(a)] += a
-    return lo, out
+    """(first bin, counts) of the cells' histograms added together (one bincount, not a loop:
+    a date-ranged squad board adds thousands of day cells)."""
+    blobs = [c["hist_counts"] for c in cells]
+    firsts = np.array([c["hist_first_bin"] for c in cells], dtype=np.int64)
+    lengths = np.array([len(b) // 4 for b in blobs], dtype=np.int64)
+    counts = np.frombuffer(b"".join(blobs), dtype="<u4")
+    lo = int(firsts.min())
+    starts = np.cumsum(lengths) - lengths  # where each cell's counts begin in `counts`
+    positions = np.arange(len(counts)) - np.repeat(starts, lengths) + np.repeat(firsts - lo, lengths)
+    size = int((firsts + lengths).max()) - lo
+    return lo, np.bincount(positions, weights=counts, minlength=size).astype(np.int64)
 
 
 def best_cell(cells: Sequence[Mapping]) -> Mapping:
