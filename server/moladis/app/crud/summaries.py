@@ -250,13 +250,17 @@ def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
         rows = conn.execute(select(*THROW_COLUMNS).where(Throw.athlete_id == athlete_id, in_days, COUNTED)).all()
         D = AthleteDaySummary
         day_filter = (D.athlete_id == athlete_id, D.day.in_(days))
-        pairs = {(g, s) for g, s in conn.execute(select(D.implement_g, D.source).where(*day_filter)).all()}
-        conn.execute(delete(D).where(*day_filter))
+        before = {(r.day, r.implement_g, r.source): {c: getattr(r, c) for c in CELL_COLUMNS}
+                  for r in conn.execute(select(D).where(*day_filter))}
         cells = throw_cells(rows)
+        changed = {key for key in before.keys() | cells.keys() if before.get(key) != cells.get(key)}
+        if not changed:
+            continue  # a change that moves no number (notes, tags, a session)
+        conn.execute(delete(D).where(D.athlete_id == athlete_id, D.day.in_(sorted({d for d, _, _ in changed}))))
         insert_cells(conn, D, [{"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c}
-                               for (d, g, s), c in cells.items()])
-        pairs |= {(g, s) for _, g, s in cells}
-        for g, s in sorted(pairs):
+                               for (d, g, s), c in cells.items() if d in {k[0] for k in changed}])
+        # Only the all-time cells whose day cells changed are recounted (an upload: one).
+        for g, s in sorted({(g, s) for _, g, s in changed}):
             _refresh_all_time(conn, athlete_id, g, s)
 
 
