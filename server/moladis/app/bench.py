@@ -181,19 +181,19 @@ def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: in
         _timed(client, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", headers, 20)  # warm-up
         cases = [
             ("baseline: read one squad", "auth, access check, one row: the fixed cost", "GET",
-             lambda i: f"/api/squads/{spick[i]}", 100, None),
-            ("trend", f"1 athlete, {size} throws", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 200, 20.0),
+             lambda i: f"/api/squads/{spick[i]}", 60, None),
+            ("trend", f"1 athlete, {size} throws", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 120, 20.0),
             ("trend, filtered", "date range + implement", "GET",
              lambda i: f"/api/athletes/{pick[i]}/trends?date_from=2026-03-01&date_to=2026-09-30&implement_kg=1",
-             200, 20.0),
+             120, 20.0),
             ("squad comparison", f"10 athletes, {10 * throws_per_athlete:,} throws", "GET",
              lambda i: f"/api/squads/{spick[i]}/comparison", 100, 20.0),
             ("squad comparison, measured only", "10 athletes", "GET",
-             lambda i: f"/api/squads/{spick[i]}/comparison?measured_only=true", 100, None),
+             lambda i: f"/api/squads/{spick[i]}/comparison?measured_only=true", 60, None),
             ("squad comparison, date range", "10 athletes, Mar-Sep", "GET",
-             lambda i: f"/api/squads/{spick[i]}/comparison?date_from=2026-03-01&date_to=2026-09-30", 50, None),
-            ("squad figure JSON", "10 athletes", "GET", lambda i: f"/api/squads/{spick[i]}/figures/comparison", 50, 50.0),
-            ("trend figure JSON", "1 athlete", "GET", lambda i: f"/api/athletes/{pick[i]}/figures/trend", 50, 50.0),
+             lambda i: f"/api/squads/{spick[i]}/comparison?date_from=2026-03-01&date_to=2026-09-30", 30, None),
+            ("squad figure JSON", "10 athletes", "GET", lambda i: f"/api/squads/{spick[i]}/figures/comparison", 60, 50.0),
+            ("trend figure JSON", "1 athlete", "GET", lambda i: f"/api/athletes/{pick[i]}/figures/trend", 60, 50.0),
         ]
         for case, detail, method, url_fn, n, target in cases:
             times = _timed(client, method, url_fn, headers, n)
