@@ -25,6 +25,10 @@ import threading
 import time
 from pathlib import Path
 
+# Run as a file, Python puts this directory first on sys.path, where `alembic/` (the migrations)
+# would hide the alembic package.
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+
 COMPONENTS = (  # a frame's file path -> its component; the innermost frame that has one wins
     ("gzip", ("/gzip.py",)),
     ("json encode", ("json/encoder.py", "json/__init__.py", "fastapi/encoders.py")),
