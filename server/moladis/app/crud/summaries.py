@@ -9,9 +9,9 @@ request, so it grew with the history (issue 25). Now they read summary cells (mo
   measured / reconstructed split read a handful of these per athlete.
 
 How they stay right: an ORM `after_flush` hook sees every throw inserted, changed or deleted
-through a Session (upload, edit, move, delete, reprocess, demo seed, tests) and, in that same
-transaction, recomputes the day cells it touched from the throws themselves and then the
-all-time cells from their day cells. Recomputing (not adding and subtracting) means a cell can
+through a Session (upload, edit, move, delete, reprocess, demo seed, tests) and, at the commit of
+that same transaction, recomputes the day cells it touched from the throws themselves and then
+the all-time cells from their day cells. Recomputing (not adding and subtracting) means a cell can
 never drift. Writers of one athlete are serialised (PostgreSQL: a row lock on the athlete, taken
 after the throw's own write, so the recount sees every committed throw; SQLite: one writer at a
 time already). Writes that bypass the ORM (bulk loads) call `rebuild`, which is also the
@@ -282,9 +282,15 @@ def _old(state, key: str):  # noqa: ANN001, ANN202 - an InstanceState's value be
     return None
 
 
+TOUCHED = "moladis.summaries.touched"  # session.info key: {athlete_id: {day}} flushed, not yet recounted
+
+
 @event.listens_for(Session, "after_flush")
 def _after_flush(session: Session, _context) -> None:  # noqa: ANN001
-    touched: dict[int, set[int]] = defaultdict(set)
+    """Note the cells a flush touched; `_before_commit` recounts them. Recounting at commit, not
+    at each flush, holds the athlete lock only for the recount itself (not for the throw's
+    200 kB of data that follows), so concurrent uploads of one athlete queue for less."""
+    touched: dict[int, set[int]] = session.info.setdefault(TOUCHED, defaultdict(set))
     for obj in session.new:
         if isinstance(obj, Throw):
             touched[obj.athlete_id].add(day_of(obj.captured_unix_ms))
@@ -297,8 +303,19 @@ def _after_flush(session: Session, _context) -> None:  # noqa: ANN001
         if isinstance(obj, Throw):
             state = inspect(obj)
             touched[_old(state, "athlete_id")].add(day_of(_old(state, "captured_unix_ms")))
+
+
+@event.listens_for(Session, "before_commit")
+def _before_commit(session: Session) -> None:
+    session.flush()  # what is still pending, so its cells are noted too
+    touched = session.info.pop(TOUCHED, None)
     if touched:
         refresh(session.connection(), touched)
+
+
+@event.listens_for(Session, "after_rollback")
+def _after_rollback(session: Session) -> None:
+    session.info.pop(TOUCHED, None)  # those writes are gone, and so is the need to recount
 
 
 # --- rebuilding ------------------------------------------------------------------------------
