@@ -12,6 +12,7 @@ from .clipping import POOR_FIT_RMS_G, ClipReport, detect_clipping, reconstruct_c
 from .clip_constrained import reconstruct_constrained
 from .clip_smooth import reconstruct_smooth
 from .interval import NOISE_Z, noise_half_width_mps, peak_interval
+from .interval_calibration import calibrated_interval
 from .integration import earth_accel_mps2, integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
 from .stationary import (
@@ -92,6 +93,7 @@ def process_moladis(
     highg_range_g: float = 200.0,
     use_highg: bool = True,
     still_mask: np.ndarray | None = None,
+    calibrate_interval: bool = True,
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
     (what the clip reconstruction and the orientation smoother are each worth).
@@ -114,6 +116,7 @@ def process_moladis(
 
     clip = detect_clipping(accel, accel_range_g)
     imu_clipped_any = clip.mask.any(axis=1)
+    clipped_axes = int(np.count_nonzero(clip.mask.any(axis=0)))  # the interval's class
     if np.any(np.abs(gyro_dps) >= GYRO_OVER_RANGE * gyro_range_dps):
         flags.append("gyro_over_range")
 
@@ -187,6 +190,7 @@ def process_moladis(
     if fused is not None:
         noise = highg_addon.noise_half_width_mps(fused, ~still, period_s, NOISE_Z, STANDARD_GRAVITY_MPS2)
     low, high = peak_interval(peak, accel_fixed, accel, clip, rot, t, still, velocity, noise)
+    refitted = False
     if reconstruct and clipped_any.any():
         # moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
         # lever-arm alternatives widened to include it (the two priors' disagreement is doubt).
@@ -198,16 +202,22 @@ def process_moladis(
     if fused is not None:
         down, up = highg_addon.scale_doubt_mps(fused, peak, rot, t, still, velocity)
         low, high = low - down, high + up
-    reconstructed = reconstruct and any(f.model != "none" for f in clip.stretches)
-    # Honest about it: nothing predicted the held-out samples, or the range is too wide to act on.
+    # The strategy that gave the number: the smooth refit, else a lever-arm model of 1.5/1.6.
+    reconstructed = bool(refitted) or (reconstruct and any(f.model != "none" for f in clip.stretches))
+    # Honest about it: nothing predicted the held-out samples, or the alternatives disagree by
+    # too much to act on (the pipeline's own spread, before the class calibration below).
     if reconstruct and clipped_any.any() and (
             clip.fell_back or clip.fit_rms_g > POOR_FIT_RMS_G or high - low > POOR_WIDTH * max(peak, 1e-9)):
         flags.append("clip_fit_poor")
+    own_interval = (max(0.0, low), high)
+    if calibrate_interval:  # the pipeline's own error too, by class of throw (issue 22)
+        low, high = calibrated_interval(peak, own_interval[0], high, clipped_axes, fused is not None)
     return KinematicsResult(
         peak_speed_low_mps=max(0.0, low), peak_speed_high_mps=high, peak_speed_reconstructed=reconstructed,
         time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,
         peak_speed_mps=peak, peak_time_s=peak_t, release_height_m=height, release_angle_deg=angle,
         clipped_ms=clipped_ms, flags=flags, method="moladis", peak_index=k, quaternion_wxyz=q,
         accel_source="highg" if fused is not None and imu_clipped_any.any() else "imu",
-        highg_residual_g=highg_residual_g,
+        highg_residual_g=highg_residual_g, clipped_axes=clipped_axes, highg_fused=fused is not None,
+        own_interval_mps=own_interval,
     )

@@ -110,6 +110,10 @@ class KinematicsResult:
     # "highg": the add-on measured where the IMU clipped; "imu": the IMU alone (or nothing clipped).
     accel_source: str = "imu"
     highg_residual_g: float | None = None  # the add-on's alignment residual, RMS g (None: no add-on)
+    clipped_axes: int = 0  # accelerometer axes the IMU clipped on (the interval's class)
+    highg_fused: bool = False  # the add-on's samples were used (the interval's class)
+    # The pipeline's own (low, high) before the class calibration (interval_calibration.py).
+    own_interval_mps: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         # A method without an interval (the thesis chain) reports a zero-width one, never NaN.

@@ -11,6 +11,7 @@ from moladis.app.models import ThrowData
 from moladis.frames import decode_capture_log, encode_capture_log, session_to_imu
 from moladis.frames.highg import add_highg
 from moladis.kinematics import process_imu
+from moladis.kinematics.clipping import detect_clipping
 
 from .helpers import upload_body
 
@@ -46,3 +47,32 @@ def test_dual_capture_is_stored_whole_and_processed_with_its_highg_samples(clien
     again = client.post("/api/throws", json=upload_body(athlete.id, log, id=body["id"]), headers=coach.headers)
     assert again.status_code in (200, 201), again.text
     assert again.json()["id"] == body["id"]
+
+
+def _saturating_log(v1_log: bytes) -> bytes:
+    """An H3LIS331DL at +-100 g that saturates exactly where the IMU clips (both rails at once):
+    nothing measured that peak, so the add-on must not be used (ALGORITHM.md 4b.1)."""
+    session = decode_capture_log(v1_log)
+    imu = session_to_imu(session)
+    t = imu.time_s - imu.time_s[0]
+    g = imu.accel_g.copy()
+    clipped = detect_clipping(g, 16.0).mask
+    g[clipped] = np.sign(g[clipped]) * 120.0  # add_highg saturates the counts at the part's +-100 g
+    add_highg(session, g, t, part="H3LIS331DL", range_g=100, odr_mhz=round(1e9 / np.median(np.diff(imu.time_s * 1e6))))
+    return encode_capture_log(session)
+
+
+def test_the_highg_range_comes_from_the_session_header(client, world, simulated):
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "Ana")
+    log = _saturating_log(simulated[2])
+    imu = session_to_imu(decode_capture_log(log))
+    at_header_range = process_imu(imu, accel_range_g=16, gyro_range_dps=2000, highg_range_g=100)
+    at_default_range = process_imu(imu, accel_range_g=16, gyro_range_dps=2000)
+    # The test means something only if the range changes the answer.
+    assert (at_header_range.accel_source, at_default_range.accel_source) == ("imu", "highg")
+    res = client.post("/api/throws", json=upload_body(athlete.id, log), headers=coach.headers)
+    assert res.status_code == 201, res.text
+    body = res.json()
+    assert body["accel_source"] == "imu"
+    assert body["peak_speed_mps"] == pytest.approx(at_header_range.peak_speed_mps, abs=1e-9)

@@ -193,3 +193,24 @@ def test_a_clipped_simulator_throw_ends_at_rest_and_its_interval_holds_the_truth
         assert np.linalg.norm(raw_left) > 2.0 and np.linalg.norm(left) < 0.5
     assert abs(result.peak_speed_mps / truth.peak_speed_mps - 1) < 0.02
     assert result.peak_speed_low_mps <= truth.peak_speed_mps <= result.peak_speed_high_mps
+
+
+def _spec_clipping_cases():
+    from pathlib import Path
+    import json
+
+    path = Path(__file__).resolve().parents[3] / "shared/frame_spec/clipping_vectors.json"
+    return json.loads(path.read_text())["cases"]
+
+
+def test_spec_saturation_vectors_are_what_the_pipeline_detects():
+    """SPEC 4.6's cases, the ones web/src/capture/saturation.test.ts runs too: one rule."""
+    cases = _spec_clipping_cases()
+    assert len(cases) >= 6
+    for case in cases:
+        values = np.asarray(case["values_g"], dtype=float)
+        accel = np.zeros((len(values), 3))
+        accel[:, 1] = values
+        mask = detect_clipping(accel, case["accel_range_g"]).mask
+        assert np.flatnonzero(mask[:, 1]).tolist() == case["clipped"], case["name"]
+        assert not mask[:, [0, 2]].any(), case["name"]

@@ -129,3 +129,25 @@ def test_without_a_magnetometer_the_speed_is_the_same_and_only_heading_is_lost(t
     # Horizontal distance from the start is heading-free too.
     k = with_mag.peak_index
     assert abs(np.hypot(*no_mag.position_m[k, :2]) - np.hypot(*with_mag.position_m[k, :2])) < 0.05
+
+
+def test_a_number_from_the_smooth_refit_alone_is_marked_reconstructed(throw, monkeypatch):
+    """Every lever-arm stretch falls back (model "none") and only the smoothest excess (clip_smooth,
+    step 7d) gives the number: it is still a reconstructed number, the one the coach must read as
+    "≈" (issue 22: peak_speed_reconstructed from the strategy that gave the number)."""
+    from moladis.kinematics import pipeline
+    from moladis.kinematics.clipping import StretchFit, merged_stretches
+
+    def fall_back(accel_raw_g, clip, time_s, *_args, **_kwargs):
+        clip.stretches = [StretchFit(start=s, end=e, model="none", heldout_rms_g=float("nan"))
+                          for s, e in merged_stretches(clip.mask, time_s)]
+        clip.fell_back = True
+        return accel_raw_g.copy()
+
+    monkeypatch.setattr(pipeline, "reconstruct_constrained", fall_back)
+    monkeypatch.setattr(pipeline, "reconstruct_clipped", lambda accel_g, *_a, **_k: accel_g.copy())
+    samples, _truth = throw
+    result = process_imu(samples)
+    left_alone = pipeline.process_moladis(samples, reconstruct=False)
+    assert abs(result.peak_speed_mps - left_alone.peak_speed_mps) > 0.1  # the smooth refit moved it
+    assert result.peak_speed_reconstructed is True

@@ -13,6 +13,9 @@ export function pathFromSession(session: Session, label = "this throw"): PathDat
     y_m: t.position_m[1],
     z_m: t.position_m[2],
     speed_mps: t.speed_mps,
+    vx_mps: t.velocity_mps[0],
+    vy_mps: t.velocity_mps[1],
+    vz_mps: t.velocity_mps[2],
     label,
   });
 }
@@ -56,6 +59,9 @@ export function pathFromServer(
     y_m: arrays.y_m,
     z_m: arrays.z_m,
     speed_mps: arrays.speed_mps,
+    vx_mps: arrays.vx_mps,
+    vy_mps: arrays.vy_mps,
+    vz_mps: arrays.vz_mps,
     release_index,
     start_z_m: release.release_height_m === null ? null : release_z - release.release_height_m,
     wrist_height_m: release.wrist_height_m ?? null,

@@ -7,6 +7,9 @@ export interface PathData {
   y_m: Float64Array;
   z_m: Float64Array;
   speed_mps: Float64Array;
+  /** The hand's velocity (earth frame, m/s) where the source has it (device trajectory frames,
+   * server trajectory); null for a legacy thesis log. The release angle is read from it. */
+  velocity_mps: readonly [Float64Array, Float64Array, Float64Array] | null;
   /** Index of the release (peak speed unless the server says otherwise). */
   release_index: number;
   /** Height of the start position (the still hand before the throw) in the path's frame: the
@@ -39,6 +42,9 @@ export function pathFromArrays(input: {
   y_m: ArrayLike<number>;
   z_m: ArrayLike<number>;
   speed_mps: ArrayLike<number>;
+  vx_mps?: ArrayLike<number> | null;
+  vy_mps?: ArrayLike<number> | null;
+  vz_mps?: ArrayLike<number> | null;
   release_index?: number | null;
   start_z_m?: number | null;
   wrist_height_m?: number | null;
@@ -58,6 +64,10 @@ export function pathFromArrays(input: {
     y_m: Float64Array.from(input.y_m),
     z_m: Float64Array.from(input.z_m),
     speed_mps: speed,
+    velocity_mps:
+      input.vx_mps && input.vy_mps && input.vz_mps
+        ? [Float64Array.from(input.vx_mps), Float64Array.from(input.vy_mps), Float64Array.from(input.vz_mps)]
+        : null,
     release_index: input.release_index ?? indexOfMax(speed),
     start_z_m: input.start_z_m ?? Number(input.z_m[0] ?? 0),
     wrist_height_m: input.wrist_height_m ?? null,

@@ -72,6 +72,8 @@ def process_session(session: CaptureSession) -> Processed:
                 session_to_imu(session),
                 accel_range_g=float(header.accel_range_g),
                 gyro_range_dps=float(header.gyro_range_dps),
+                # The add-on's own full scale (SPEC 4.5): an H3LIS331DL at +-100 g saturates there.
+                **({} if header.highg is None else {"highg_range_g": float(header.highg.range_g)}),
             )
     except (ValueError, ArithmeticError, IndexError, np.linalg.LinAlgError) as exc:
         raise CaptureLogError(f"Capture rejected: the pipeline could not process it: {exc}",

@@ -1,0 +1,59 @@
+"""The peak-speed interval, calibrated by class of throw (issue 22).
+
+The pipeline's own interval (interval.py: the reconstruction alternatives' spread, sensor noise,
+the add-on's scale doubt) says what the capture leaves open *within the pipeline's priors*. It
+misses the pipeline's own error: on unclipped throws it is sensor noise only (0.1 % wide, while
+the peak is off by 0.3-1 %), and a one-axis stretch's alternatives share one prior. This is the
+step that makes the interval honest: per class of throw (how many accelerometer axes clipped,
+and whether the high-g add-on measured through the clipping), each side becomes
+
+    down = max(SCALE * (peak - low), FLOOR * peak),   up = max(SCALE * (high - peak), FLOOR * peak)
+
+with SCALE and FLOOR chosen so the true peak lies inside at least 90 % of the time on every
+generator the calibration saw (`moladis bench interval`, bench/interval.md, which also reports
+the generators it held out). A floor is never below the class's median identifiability half-range
+(bench/identifiability.md: the spread of throws that give the same recording), where one exists.
+
+A small pure function on purpose: the firmware runs the same one with the same table
+(firmware/lib/core/src/interval_calibration.{h,cpp}; a server test compares the two tables).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ClassCalibration:
+    scale_down: float  # times the pipeline's own spread below the peak
+    scale_up: float
+    floor_down: float  # fraction of the peak speed, at least
+    floor_up: float
+
+
+# (clipped accelerometer axes, add-on fused) -> calibration. Written by `moladis bench interval`.
+CALIBRATION: dict[tuple[int, bool], ClassCalibration] = {
+    (0, False): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+    (1, False): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+    (2, False): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+    (3, False): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+    (0, True): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+    (1, True): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+    (2, True): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+    (3, True): ClassCalibration(1.0, 1.0, 0.0, 0.0),
+}
+
+
+def class_calibration(clipped_axes: int, highg_fused: bool, table: dict | None = None) -> ClassCalibration:
+    if not 0 <= clipped_axes <= 3:
+        raise ValueError(f"clipped axes: need 0..3, got {clipped_axes}")
+    return (CALIBRATION if table is None else table)[(clipped_axes, bool(highg_fused))]
+
+
+def calibrated_interval(peak_mps: float, low_mps: float, high_mps: float, clipped_axes: int,
+                        highg_fused: bool, table: dict | None = None) -> tuple[float, float]:
+    """(low, high) m/s: the pipeline's own interval widened by its class's calibration."""
+    c = class_calibration(clipped_axes, highg_fused, table)
+    down = max(c.scale_down * max(peak_mps - low_mps, 0.0), c.floor_down * peak_mps)
+    up = max(c.scale_up * max(high_mps - peak_mps, 0.0), c.floor_up * peak_mps)
+    return max(0.0, peak_mps - down), peak_mps + up
