@@ -15,13 +15,15 @@ TLS_PORT ?= 8443
 
 WEB_SOURCES := $(shell find web/src web/public web/index.html web/vite.config.ts -type f 2>/dev/null)
 
-.PHONY: help setup setup-test run run-tls test system-packages firmware testees clean
+.PHONY: help setup setup-test setup-bench run run-tls test system-packages firmware testees clean \
+        bench-accuracy bench-speed bench-identifiability bench-interval
 
 help:
 	@echo "make run      install what the app needs and start it on http://$(HOST):$(PORT)"
 	@echo "make run-tls  the same over HTTPS for a phone on this network (https://<this machine>:$(TLS_PORT))"
 	@echo "make test     install what the tests need and run every suite"
 	@echo "make setup    the project set-up alone (.venv, node_modules, web build)"
+	@echo "make bench-accuracy | bench-speed | bench-identifiability | bench-interval   one benchmark (installs the bench package)"
 
 # What serving needs, nothing more: the test set-up (testees, firmware) is in setup-test.
 setup: $(VENV)/.stamp web/node_modules/.stamp web/dist/index.html
@@ -32,6 +34,19 @@ $(VENV)/.stamp: requirements.lock server/pyproject.toml
 	$(PY) -m pip install --disable-pip-version-check --progress-bar on -r requirements.lock
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e server
 	touch $@
+
+# The benchmark package (bench/moladis_bench: generators, benches, walk probes) and what only it
+# needs (scipy, imufusion): for the tests and the bench targets, never for serving.
+$(VENV)/.bench-stamp: $(VENV)/.stamp bench/requirements.lock bench/pyproject.toml
+	$(PY) -m pip install --disable-pip-version-check --progress-bar on -r bench/requirements.lock
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e bench
+	touch $@
+
+setup-bench: $(VENV)/.bench-stamp
+
+# `make bench-accuracy` etc.: one benchmark, writing bench/<which>.md.
+bench-accuracy bench-speed bench-identifiability bench-interval: setup-bench
+	$(VENV)/bin/moladis bench $(patsubst bench-%,%,$@)
 
 web/node_modules/.stamp: web/package-lock.json
 	cd web && npm ci --no-audit --no-fund --progress=true
@@ -65,7 +80,7 @@ firmware: system-packages
 testees: web/node_modules/.stamp
 	@bash scripts/build-testees.sh
 
-setup-test: setup system-packages firmware testees
+setup-test: setup setup-bench system-packages firmware testees
 
 test: setup-test
 	@bash scripts/run-all-tests.sh

@@ -36,7 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                      help="peak hand speed (default: drawn from 12-26 m/s by the seed)")
     sim.add_argument("--generator", default="simulator",
                      help="throw motion generator: simulator (default, ours) or one of the held-out "
-                     "generators (kinematics/generators: segment_chain, perturbed_turn, keyframe_ik); all share "
+                     "generators (bench/moladis_bench/generators: segment_chain, perturbed_turn, keyframe_ik, torque_chain; "
+                     "needs the bench package); all share "
                      "the sensor models")
     sim.set_defaults(func=_simulate)
 
@@ -57,7 +58,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     proc.set_defaults(func=_process)
 
     bench = subparsers.add_parser("bench", help="accuracy and speed benchmarks (write bench/*.md)")
-    bench.add_argument("which", choices=("accuracy", "speed", "identifiability"))
+    bench.add_argument("which", choices=("accuracy", "speed", "identifiability", "interval"))
     bench.add_argument("--out", default=None, help="markdown file (default bench/<which>.md)")
     bench.add_argument("--quick", action="store_true", help="fewer throws, for a smoke test")
     bench.set_defaults(func=_bench)
@@ -69,7 +70,10 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.generator == "simulator":
         samples, truth = simulate_throw(args.seed, args.sensor, args.release_speed_mps)
     else:
-        from .generator_bench import available_generators, throw_capture
+        bench = _bench_package("simulate --generator " + args.generator)
+        if bench is None:
+            return EXIT_BAD_INPUT
+        from moladis_bench.generator_bench import available_generators, throw_capture
 
         generators = available_generators()
         if args.generator not in generators:
@@ -110,11 +114,21 @@ def _process(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_package(what: str):
+    """The benchmark package (bench/moladis_bench), or None after saying how to install it: the
+    product installs and serves without it (make setup-test and the bench targets install it)."""
+    try:
+        import moladis_bench
+    except ImportError:
+        print(f"moladis {what}: needs the benchmark package moladis_bench, which is not installed "
+              "(make setup-test, or: .venv/bin/python -m pip install -e bench)", file=sys.stderr)
+        return None
+    return moladis_bench
+
+
 def _bench(args: argparse.Namespace) -> int:
-    if args.which == "accuracy":
-        from .bench_accuracy import main as run
-    elif args.which == "identifiability":
-        from .bench_identifiability import main as run
-    else:
-        from .bench_speed import main as run
-    return run(out=args.out, quick=args.quick)
+    if _bench_package("bench " + args.which) is None:
+        return EXIT_BAD_INPUT
+    from moladis_bench.cli import run
+
+    return run(args.which, out=args.out, quick=args.quick)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -42,29 +43,6 @@ def _mag_disturbed(mag_ut: np.ndarray, start_mean_ut: np.ndarray) -> bool:
     return bool(np.any(np.abs(norm - ref) > MAG_DEVIATION * ref))
 
 
-def fusion_orientation(q0, gyro_dps, accel_g, dt_s, gyro_range_dps) -> np.ndarray:
-    """x-io Fusion AHRS (gain 0.5, 10 degree acceleration rejection), started at q0.
-
-    The alternative we measured against the smoother (bench/accuracy.md, ablation rows)."""
-    import imufusion
-
-    rate_hz = 1.0 / float(np.median(dt_s))
-    ahrs = imufusion.Ahrs()
-    ahrs.set_settings(imufusion.AhrsSettings(
-        sample_rate=rate_hz, convention=imufusion.CONVENTION_NWU, gain=0.5,
-        gyroscope_range=gyro_range_dps, acceleration_rejection=10.0, magnetic_rejection=0.0,
-        rejection_timeout=5.0 * rate_hz))
-    ahrs.set_quaternion(np.asarray(q0, dtype=float))
-    ahrs.skip_startup()
-    out = np.empty((len(dt_s), 4))
-    out[0] = q0
-    for k in range(1, len(dt_s)):
-        ahrs.set_sample_period(float(dt_s[k]))
-        ahrs.update_no_magnetometer(gyro_dps[k].copy(), accel_g[k].copy())
-        out[k] = ahrs.get_quaternion()
-    return out
-
-
 def release_metrics(time_s, position_m, velocity_mps, speed_mps):
     k = int(np.argmax(speed_mps))
     v = velocity_mps[k]
@@ -87,7 +65,7 @@ def process_moladis(
     gyro_range_dps: float = 2000.0,
     stationary: StationarySettings = DEFAULT_STATIONARY,
     reconstruct: bool = True,
-    orientation: str = "smoother",
+    orientation: str | Callable[..., np.ndarray] = "smoother",
     zupt_still: EarthStillSettings | None = None,
     level_min_still_s: float = 0.0,
     highg_range_g: float = 200.0,
@@ -95,9 +73,10 @@ def process_moladis(
     still_mask: np.ndarray | None = None,
     calibrate_interval: bool = True,
 ) -> KinematicsResult:
-    """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
-    (what the clip reconstruction and the orientation smoother are each worth).
-    `zupt_still` (with `orientation="fusion"`) is x-io's walk rule
+    """`reconstruct=False` and `orientation=<function>` exist for the benchmark's ablation rows
+    (what the clip reconstruction and the orientation smoother are each worth; the bench package's
+    `moladis_bench.fusion.fusion_orientation` is x-io's Fusion AHRS).
+    `zupt_still` (with Fusion's orientation) is x-io's walk rule
     (`walks.WALK_SETTINGS_XIO_RULES`): zero-velocity updates where the earth-frame acceleration is small
     instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration").
     `level_min_still_s`: the orientation smoother re-levels only at still runs at least this long
@@ -157,8 +136,11 @@ def process_moladis(
         accel = fused.accel_g
         clip = ClipReport(mask=np.zeros(accel.shape, dtype=bool), level_g=np.zeros((3, 2)))
     q0 = initial_orientation(accel[first].mean(axis=0), mag_mean)
-    if orientation == "fusion":
-        q = fusion_orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
+    if callable(orientation):
+        q = orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
+    elif orientation != "smoother":
+        raise ValueError(f"orientation: need 'smoother' or a function (q0, gyro_dps, accel_g, dt_s, "
+                         f"gyro_range_dps) -> (N, 4) quaternions, got {orientation!r}")
     else:
         q_raw = quat.integrate_gyro(q0, gyro_rps, dt)
         level_runs = still_runs[:1] + [

@@ -17,7 +17,7 @@ def test_simulate_then_process(tmp_path, capsys):
         assert key in summary
     assert summary["peak_speed_low_mps"] < summary["peak_speed_mps"] < summary["peak_speed_high_mps"]
     assert summary["peak_speed_reconstructed"] is True  # seed 3 clips for ~200 ms
-    assert summary["pipeline_version"] == "moladis-1.7"
+    assert summary["pipeline_version"] == "moladis-1.8"
     assert summary["samples"] == sim["samples"] == 2856
     assert abs(summary["peak_speed_mps"] / sim["peak_speed_mps"] - 1) < 0.03
     lines = traj.read_text().splitlines()
@@ -70,15 +70,6 @@ def test_process_subprocess_contract(tmp_path):
     assert run.stderr.splitlines() == [f"moladis process: {bad}: line 3, column 4 (az_g): expected a number, got 'zz'"]
 
 
-def test_bench_accuracy_quick_writes_the_table(tmp_path, capsys):
-    out = tmp_path / "accuracy.md"
-    assert main(["bench", "accuracy", "--quick", "--out", str(out)]) == 0
-    text = out.read_text()
-    assert "| **all +-16 g (lsm9ds1_16g, bmi270)** | moladis | 10 |" in text
-    assert "| lsm9ds1_16g | thesis | 5 |" in text
-    assert "short_walk" in text  # the x-io walks are part of the benchmark
-
-
 def test_simulate_help_lists_sensor_models(capsys):
     import pytest
 
@@ -114,17 +105,6 @@ def test_same_time_different_values_is_still_an_error(tmp_path, capsys):
     assert main(["process", str(bad), "--out", str(tmp_path / "t.csv")]) == 2
     err = capsys.readouterr().err
     assert "line 5, column 1 (time_s): time must increase, got 0.1 after 0.1" in err
-
-
-def test_simulate_with_a_held_out_generator_and_an_unknown_one(tmp_path, capsys):
-    cap, truth = tmp_path / "cap.csv", tmp_path / "truth.csv"
-    assert main(["simulate", "--seed", "4", "--generator", "perturbed_turn", "--sensor", "bmi270",
-                 "--release-speed-mps", "22", "--out", str(cap), "--truth", str(truth)]) == 0
-    sim = json.loads(capsys.readouterr().out)
-    assert sim["generator"] == "perturbed_turn" and abs(sim["peak_speed_mps"] - 22.0) < 0.2
-    assert sim["clipped_ms"] > 100  # a +-16 g part clips on this throw
-    assert main(["simulate", "--seed", "4", "--generator", "kalman", "--out", str(cap), "--truth", str(truth)]) == 2
-    assert "unknown generator 'kalman': expected one of simulator, segment_chain, perturbed_turn" in capsys.readouterr().err
 
 
 def test_highg_columns_measure_through_the_clip(tmp_path, capsys):
@@ -167,3 +147,27 @@ def test_malformed_highg_column_names_line_and_column(tmp_path, capsys):
     assert main(["process", str(bad), "--out", str(tmp_path / "t.csv")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "line 22, column 9 (hy_g): expected a number, got ''" in err
+
+
+@pytest.mark.parametrize("argv", [["bench", "accuracy", "--quick"],
+                                  ["simulate", "--seed", "1", "--generator", "torque_chain", "--out", "x", "--truth", "y"]])
+def test_without_the_bench_package_the_bench_commands_say_how_to_install_it(argv, monkeypatch, capsys):
+    """The product installs and serves without bench/moladis_bench (issue 22)."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "moladis_bench", None)  # import fails as if not installed
+    assert main(argv) == 2
+    assert "needs the benchmark package moladis_bench, which is not installed (make setup-test" in capsys.readouterr().err
+
+
+def test_the_product_never_imports_the_bench_package():
+    """Only the CLI's two lazy imports mention it; nothing the server runs does."""
+    from pathlib import Path
+
+    import moladis
+
+    root = Path(moladis.__file__).parent
+    users = sorted(str(p.relative_to(root)) for p in root.rglob("*.py") if "moladis_bench" in p.read_text())
+    assert users == ["kinematics/cli.py"]
+    deps = (root.parent / "pyproject.toml").read_text()
+    assert '"scipy"' not in deps and '"imufusion"' not in deps

@@ -63,9 +63,8 @@ def test_flat_top_found_even_with_the_wrong_range():
 def test_coarse_high_g_peak_is_not_clipping():
     from moladis.kinematics import process_imu, simulate_throw
 
-    from moladis.kinematics.bench_accuracy import release_speeds
-
-    samples, truth = simulate_throw(5, "highg", release_speeds(24)[5])  # repeats its top count
+    # The accuracy bench's sixth speed of 24 over 12-26 m/s: this throw repeats its top count.
+    samples, truth = simulate_throw(5, "highg", 12.0 + 14.0 * 5.5 / 24)
     assert truth.clipped_ms == 0
     assert "accel_clipped" not in process_imu(samples, accel_range_g=200.0).flags
 
@@ -130,32 +129,6 @@ def _process_seeing_the_fit(samples):
         return process_imu(samples), seen
     finally:
         pipeline.reconstruct_constrained = original
-
-
-def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so():
-    """A held-out generator's throw where no lever-arm model predicts held-out samples well
-    (moladis-1.6): the fit is made to meet the velocity the closing still implies, so the hand
-    is brought (nearly) to rest without a post-hoc rescale, and the result is flagged with a
-    wide range."""
-    from moladis.kinematics import pipeline, process_imu
-    from moladis.kinematics.clipping import velocity_left_at_closing_still
-    from moladis.kinematics.generator_bench import available_generators, throw_capture
-
-    samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 2, "bmi270", 22.0)
-    result, seen = _process_seeing_the_fit(samples)
-    (fit,) = seen["report"].stretches
-    assert fit.model.endswith("constrained") and fit.heldout_rms_g > 0.6
-    stretch = (fit.start, fit.end)
-    left_raw = velocity_left_at_closing_still(seen["raw"], seen["rot"], seen["t"], seen["still"], stretch)
-    left = velocity_left_at_closing_still(seen["out"], seen["rot"], seen["t"], seen["still"], stretch)
-    assert np.linalg.norm(left_raw) > 3.0 and np.linalg.norm(left) < 0.25 * np.linalg.norm(left_raw)
-    assert result.peak_speed_reconstructed and "clip_fit_poor" in result.flags
-    assert process_imu(samples).peak_speed_mps == result.peak_speed_mps  # deterministic
-    # -7.1 % on the current sensor stage (moladis-1.5 there: worse); left alone the clipped samples give -20 %. The truth lies just
-    # above this throw's interval (13 % of the clipped throws are outside theirs, bench/accuracy.md).
-    plain = pipeline.process_moladis(samples, reconstruct=False).peak_speed_mps
-    error = abs(result.peak_speed_mps / truth.peak_speed_mps - 1)
-    assert error < 0.08 and error < 0.4 * abs(plain / truth.peak_speed_mps - 1)
 
 
 def test_the_soft_velocity_constraint_is_met_where_the_data_allow_and_moves_the_fit():

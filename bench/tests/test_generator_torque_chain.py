@@ -13,8 +13,8 @@ import functools
 import numpy as np
 import pytest
 
-from moladis.kinematics.generators import GENERATORS, Motion, torque_chain
-from moladis.kinematics.generators.torque_chain_dynamics import Chain, integrate
+from moladis_bench.generators import GENERATORS, Motion, torque_chain
+from moladis_bench.generators.torque_chain_dynamics import Chain, integrate
 
 GRID_S = np.arange(0.0, 6.0 + 1e-9, 1.0 / (476.0 * 8))  # the caller's fine grid
 DT_S = float(GRID_S[1] - GRID_S[0])

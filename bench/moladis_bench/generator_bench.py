@@ -8,14 +8,15 @@ pipeline) are held out: their numbers are a check, never a tuning target.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from . import SENSOR_MODELS, process_imu, simulate_throw
+from moladis.kinematics import SENSOR_MODELS, process_imu, simulate_throw
 from .metrics import throw_errors
-from .pipeline import process_moladis
-from .sensor_stage import fine_grid, simulate_from_motion
-from .sensors import SENSOR_PAIRS, split_sensor
+from moladis.kinematics.pipeline import process_moladis
+from moladis.kinematics.sensor_stage import fine_grid, simulate_from_motion
+from moladis.kinematics.sensors import SENSOR_PAIRS, split_sensor
 
 SIXTEEN_G = ("lsm9ds1_16g", "bmi270")
 UNCLIPPED = ("highg",)
@@ -36,8 +37,10 @@ def role_of(generator: str) -> str:
         return "blind, arrived after 1.7's candidates were built (it picked between the last two)"
     return "blind, never seen during the design"
 SEED_BASE = 200  # generator throws use their own seeds; the simulator keeps 0..count-1
+# Issue 22 withdrew issue 9's interval width target (<= 6 %) for throws that clip 2-3 axes
+# (bench/identifiability.md) and asks for coverage >= 90 % in every class: the class table below.
 TARGETS = dict(speed_med=2.0, speed_p90=5.0, speed_max=8.0, rmse_med=0.25, unclipped_med=0.5,
-               coverage=0.80, width_med=6.0)
+               coverage=0.90, width_med=6.0)
 # Issue 14: a +-16 g IMU with the high-g add-on, on every generator.
 PAIR_TARGETS = dict(speed_med=0.5, speed_max=2.0, rmse_med=0.15)
 
@@ -64,6 +67,9 @@ class ThrowRecord:
     width_pct: float
     unreconstructed_pct: float  # the same capture with the clipped samples left alone
     reconstructed: bool
+    clipped_axes: int = 0  # the interval's class (interval_calibration.py) ...
+    fused: bool = False  # ... with the add-on's samples used or not
+    own_covered: bool = False  # the pipeline's own interval (before the class calibration) held the truth
 
 
 def throw_capture(generator: str, make, seed: int, sensor: str, speed_mps: float, *, ideal: bool = False):
@@ -93,7 +99,9 @@ def run_generator(generator: str, make, speeds: list[float],
                 generator, sensor, err.peak_speed_pct, err.rmse_m, truth.clipped_ms,
                 bool(result.peak_speed_low_mps <= truth.peak_speed_mps <= result.peak_speed_high_mps),
                 100.0 * (result.peak_speed_high_mps - result.peak_speed_low_mps) / max(result.peak_speed_mps, 1e-9),
-                100.0 * (plain.peak_speed_mps / truth.peak_speed_mps - 1.0), result.peak_speed_reconstructed))
+                100.0 * (plain.peak_speed_mps / truth.peak_speed_mps - 1.0), result.peak_speed_reconstructed,
+                result.clipped_axes, result.highg_fused,
+                bool(result.own_interval_mps[0] <= truth.peak_speed_mps <= result.own_interval_mps[1])))
     return out
 
 
@@ -170,11 +178,52 @@ def render_generators(records: dict[str, list[ThrowRecord]]) -> list[str]:
     if pooled:
         cov = float(np.mean([r.covered for r in pooled]))
         width = float(np.median([r.width_pct for r in pooled]))
-        verdict = "met" if cov >= t["coverage"] and width <= t["width_med"] else "MISSED"
         lines += ["", f"Interval over the clipped +-16 g throws of all generators ({len(pooled)}): coverage "
-                  f"{cov:.0%} (target >= {t['coverage']:.0%}), median width {width:.2f} % (target <= "
-                  f"{t['width_med']:g} %): {verdict}."]
+                  f"{cov:.0%}, median width {width:.2f} % (issue 9's <= 6 % width target is withdrawn by "
+                  "issue 22 for throws that clip 2-3 axes; the interval is judged by class, below)."]
+    lines += ["", *render_classes(records)]
     if len(records) == 1:
         lines += ["", "Only our own simulator is here: the held-out generators "
-                  "(`server/moladis/kinematics/generators/`) were not in this tree when this was run."]
+                  "(`bench/moladis_bench/generators/`) were not in this tree when this was run."]
+    return lines
+
+
+def render_classes(records: dict[str, list[ThrowRecord]]) -> list[str]:
+    """Issue 22: coverage and median width by class of throw, per generator, on these seeds (0-23,
+    none of which the interval calibration saw: it used seeds 300+, bench/interval.md)."""
+    from .bench_interval import MIN_CLASS_THROWS, TARGET_COVERAGE, twins_half_range_pct
+
+    twins = twins_half_range_pct(Path(__file__).resolve().parents[2] / "bench")
+    lines = ["## The interval by class of throw (issue 22)", "",
+             "Class = accelerometer axes the IMU clipped on, with or without the add-on fused; sensors "
+             f"{', '.join(SIXTEEN_G + SENSOR_PAIRS)}. These seeds were never seen by the interval's calibration "
+             "(`moladis bench interval`, bench/interval.md), so every row is held out. Twins width: twice the class's "
+             "median identifiability half-range (bench/identifiability.md). \"own\": the pipeline's interval before "
+             f"the class calibration (moladis-1.7's). Target: cover >= {TARGET_COVERAGE:.0%} in every class with "
+             f">= {MIN_CLASS_THROWS} throws.", "",
+             "| generator | class | throws | cover | width med % | twins width med % | own cover | verdict |",
+             "|---|---|---|---|---|---|---|---|"]
+    judged, failed = 0, []
+    for gen, recs in records.items():
+        sel = [r for r in recs if r.sensor in SIXTEEN_G + SENSOR_PAIRS]
+        for fused in (False, True):
+            for axes in range(4):
+                cls = [r for r in sel if (r.clipped_axes, r.fused) == (axes, fused)]
+                if not cls:
+                    continue
+                cov = float(np.mean([r.covered for r in cls]))
+                name = f"{axes} axes" + (" + add-on" if fused else "")
+                tw = twins.get(axes) if axes and not fused else None
+                if len(cls) >= MIN_CLASS_THROWS:
+                    judged += 1
+                    verdict = "pass" if cov >= TARGET_COVERAGE else "FAIL"
+                    if verdict == "FAIL":
+                        failed.append(f"{gen} {name}")
+                else:
+                    verdict = f"(< {MIN_CLASS_THROWS} throws)"
+                lines.append(f"| {gen} | {name} | {len(cls)} | {cov:.0%} | "
+                             f"{float(np.median([r.width_pct for r in cls])):.2f} | "
+                             f"{'-' if tw is None else f'{2 * tw:.2f}'} | "
+                             f"{float(np.mean([r.own_covered for r in cls])):.0%} | {verdict} |")
+    lines += ["", f"Classes judged: {judged}; below the target: {', '.join(failed) if failed else 'none'}."]
     return lines

@@ -32,11 +32,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import generator_bench as bench
-from . import quaternion as quat
-from .clip_smooth import cubic_bspline, trapezoid_weights
-from .clipping import detect_clipping
-from .sensors import split_sensor
-from .types import STANDARD_GRAVITY_MPS2
+from moladis.kinematics import quaternion as quat
+from moladis.kinematics.clip_smooth import cubic_bspline, trapezoid_weights
+from moladis.kinematics.clipping import detect_clipping
+from moladis.kinematics.sensors import split_sensor
+from moladis.kinematics.types import STANDARD_GRAVITY_MPS2
 
 KNOT_S = 0.025
 REACH_M = 1.6
@@ -201,7 +201,7 @@ def peak_range(generator: str, seed: int, sensor: str, speed_mps: float, *,
 
 def _pipeline_error_pct(generator: str, seed: int, sensor: str, speed_mps: float) -> float:
     """moladis process's peak-speed error on the recording (the same for the throw's twins)."""
-    from .pipeline import process_moladis
+    from moladis.kinematics.pipeline import process_moladis
 
     _, recorded, truth = ideal_and_recorded(generator, seed, sensor, speed_mps)
     result = process_moladis(recorded, accel_range_g=split_sensor(sensor)[0].accel_range_g)
@@ -215,7 +215,7 @@ def main(out: str | None = None, quick: bool = False) -> int:
     lines = [
         "# Identifiability of the peak speed on a +-16 g recording",
         "",
-        "Written by `moladis bench identifiability` (server/moladis/kinematics/bench_identifiability.py,",
+        "Written by `moladis bench identifiability` (bench/moladis_bench/bench_identifiability.py,",
         "whose docstring states the constraints). For every clipped +-16 g bench throw: the lowest and",
         "highest peak speed of a second throw that gives the same recording sample for sample, within",
         "the stated physical bounds. No reconstruction can tell the two apart, so its worst-case",
@@ -261,7 +261,7 @@ def main(out: str | None = None, quick: bool = False) -> int:
     for axes in sorted(by_axes):
         h = np.array(by_axes[axes])
         lines.append(f"| {axes} | {len(h)} | {cells(h[:, 0])} | {cells(h[:, 1])} |")
-    target = Path(out) if out else Path(__file__).resolve().parents[3] / "bench" / "identifiability.md"
+    target = Path(out) if out else Path(__file__).resolve().parents[2] / "bench" / "identifiability.md"
     target.write_text("\n".join(lines) + "\n")
     print(f"wrote {target}")
     return 0

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .pipeline import process_moladis
-from .stationary import StationarySettings, detect_stationary, runs
-from .types import ImuSamples
+from moladis.kinematics.pipeline import process_moladis
+from moladis.kinematics.stationary import StationarySettings, detect_stationary, runs
+from moladis.kinematics.types import ImuSamples
 from .walks import WALK_SETTINGS, WALK_STATIONARY, WalkSettings, read_xio_csv
 
 # How the reported configuration's final error moves when one stance-detector setting changes

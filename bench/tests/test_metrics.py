@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from moladis.kinematics.metrics import heading_alignment
+from moladis_bench.metrics import heading_alignment
 from moladis.kinematics.pipeline import release_metrics
 
 

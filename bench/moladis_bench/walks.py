@@ -7,9 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .pipeline import MIN_STILL_START_S, process_moladis
-from .stationary import EarthStillSettings, StationarySettings
-from .types import ImuSamples
+from .fusion import fusion_orientation
+from moladis.kinematics.pipeline import MIN_STILL_START_S, process_moladis
+from moladis.kinematics.stationary import EarthStillSettings, StationarySettings
+from moladis.kinematics.types import ImuSamples
 
 XIO_PUBLISHED_M = {"short_walk": 0.082, "long_walk": 0.421}
 
@@ -27,7 +28,7 @@ class WalkSettings:
 
     label: str
     stationary: StationarySettings = WALK_STATIONARY  # opening still; ZUPTs too unless zupt_still
-    orientation: str = "smoother"  # or "fusion"
+    orientation: object = "smoother"  # or fusion.fusion_orientation (x-io Fusion AHRS)
     zupt_still: EarthStillSettings | None = None
     level_min_still_s: float = 0.0  # smoother re-levels only at still runs this long
 
@@ -47,7 +48,7 @@ WALK_SETTINGS_EVERY_STANCE = WalkSettings("moladis: foot thresholds, re-level at
 # x-io's reference choices inside our machinery: Fusion AHRS (gain 0.5, 10 deg rejection) for
 # orientation, and ZUPTs where |earth acceleration| <= 3 m/s^2, margins 0.1 s.
 WALK_SETTINGS_XIO_RULES = WalkSettings(
-    "moladis: x-io's still rule + Fusion orientation", orientation="fusion",
+    "moladis: x-io's still rule + Fusion orientation", orientation=fusion_orientation,
     zupt_still=EarthStillSettings(accel_threshold_mps2=3.0, margin_before_s=0.1, margin_after_s=0.1),
 )
 WALK_CONFIGS = (WALK_SETTINGS, WALK_SETTINGS_EVERY_STANCE, WALK_SETTINGS_XIO_RULES)
@@ -56,7 +57,7 @@ WALK_CONFIGS = (WALK_SETTINGS, WALK_SETTINGS_EVERY_STANCE, WALK_SETTINGS_XIO_RUL
 def default_walk_dir() -> Path:
     # A copy (MIT, with its licence) ships in bench/data so a bare clone can run the tests;
     # the workplace's ../shared/data/xio-gait is the same two files.
-    repo = Path(__file__).resolve().parents[3]
+    repo = Path(__file__).resolve().parents[2]
     shipped = repo / "bench" / "data" / "xio-gait"
     return shipped if shipped.is_dir() else repo.parent / "shared" / "data" / "xio-gait"
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from moladis.kinematics import clip_smooth, pipeline
-from moladis.kinematics import generator_bench as bench
+from moladis_bench import generator_bench as bench
 from moladis.kinematics.clipping import merged_stretches, velocity_left_at_closing_still
 
 # A fast torque_chain throw on the BMI270 (one long stretch, +-16 g) and a slower one.

@@ -12,7 +12,7 @@ import functools
 import numpy as np
 import pytest
 
-from moladis.kinematics.generators import GENERATORS, Motion
+from moladis_bench.generators import GENERATORS, Motion
 
 GRID_S = np.arange(0.0, 6.0 + 1e-9, 1.0 / (476.0 * 8))  # the caller's fine grid
 SEEDS = range(10)

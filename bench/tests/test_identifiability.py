@@ -3,7 +3,7 @@
 import numpy as np
 
 from moladis.kinematics import quaternion as quat
-from moladis.kinematics.bench_identifiability import ideal_and_recorded, peak_range
+from moladis_bench.bench_identifiability import ideal_and_recorded, peak_range
 from moladis.kinematics.clipping import detect_clipping
 from moladis.kinematics.types import STANDARD_GRAVITY_MPS2
 

@@ -10,7 +10,8 @@ import pytest
 from moladis.kinematics.pipeline import process_moladis
 from moladis.kinematics.stationary import EarthStillSettings, detect_stationary_earth, runs
 from moladis.kinematics.types import STANDARD_GRAVITY_MPS2, ImuSamples
-from moladis.kinematics.walks import (
+from moladis_bench.fusion import fusion_orientation
+from moladis_bench.walks import (
     WALK_CONFIGS,
     WALK_SETTINGS,
     WALK_SETTINGS_XIO_RULES,
@@ -53,7 +54,7 @@ def _level_slide(duration_s: float, speed_mps: float, start_s: float = 1.0, tota
     return ImuSamples(t, accel_g, np.zeros((len(t), 3)), None)
 
 
-@pytest.mark.parametrize("orientation", ["smoother", "fusion"])
+@pytest.mark.parametrize("orientation", ["smoother", fusion_orientation])
 def test_walk_configuration_recovers_a_closed_form_slide(orientation):
     samples = _level_slide(duration_s=0.5, speed_mps=2.0)
     result = process_moladis(samples, orientation=orientation, zupt_still=EarthStillSettings())
@@ -122,8 +123,8 @@ def test_still_mask_replaces_the_detector():
 
 
 def test_stance_count_counts_still_runs_between_the_opening_and_closing_stills():
-    from moladis.kinematics.walk_probes import stance_count
-    from moladis.kinematics.walks import WALK_STATIONARY
+    from moladis_bench.walk_probes import stance_count
+    from moladis_bench.walks import WALK_STATIONARY
 
     period_s = 0.0025
     t = np.arange(0.0, 6.0, period_s)

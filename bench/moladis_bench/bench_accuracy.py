@@ -13,10 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import PIPELINE_VERSION, SENSOR_MODELS, process_imu, simulate_throw
+from moladis.kinematics import PIPELINE_VERSION, SENSOR_MODELS, process_imu, simulate_throw
 from .generator_bench import available_generators, render_generators, run_generator
 from .metrics import throw_errors
-from .pipeline import process_moladis
+from .fusion import fusion_orientation
+from moladis.kinematics.pipeline import process_moladis
 from .walk_probes import render_walk_probes
 from .walks import WALK_CONFIGS, XIO_PUBLISHED_M, default_walk_dir, run_walk
 
@@ -29,7 +30,7 @@ UNCLIPPED = ("highg",)
 
 
 def default_bench_dir() -> Path:
-    return Path(__file__).resolve().parents[3] / "bench"
+    return Path(__file__).resolve().parents[2] / "bench"
 
 
 def release_speeds(count: int) -> list[float]:
@@ -54,7 +55,7 @@ def _stats(errors: list) -> dict:
 # What each part is worth: the moladis pipeline with one part swapped out.
 ABLATIONS = {
     "moladis without clip reconstruction": dict(reconstruct=False),
-    "moladis with Fusion AHRS orientation": dict(orientation="fusion"),
+    "moladis with Fusion AHRS orientation": dict(orientation=fusion_orientation),
 }
 
 

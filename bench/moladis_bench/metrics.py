@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .types import KinematicsResult, Truth
+from moladis.kinematics.types import KinematicsResult, Truth
 
 
 def heading_alignment(estimate_m: np.ndarray, truth_m: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ import functools
 import numpy as np
 import pytest
 
-from moladis.kinematics.generators import GENERATORS, keyframe_ik
+from moladis_bench.generators import GENERATORS, keyframe_ik
 
 GRID_S = np.arange(0.0, 6.0 + 1e-9, 1.0 / (476.0 * 8))  # the caller's fine grid
 DT_S = float(GRID_S[1] - GRID_S[0])

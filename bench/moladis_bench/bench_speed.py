@@ -11,7 +11,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import PIPELINE_VERSION, process_imu, simulate_throw, write_capture_csv
+from moladis.kinematics import PIPELINE_VERSION, process_imu, simulate_throw, write_capture_csv
 from .bench_accuracy import default_bench_dir
 
 REPEATS = 40

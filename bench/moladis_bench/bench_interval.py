@@ -1,0 +1,283 @@
+"""`moladis bench interval`: calibrate the peak-speed interval by class, and check it on throws
+the calibration never saw (issue 22).
+
+Calibration set: our simulator and three blind generators (segment_chain, perturbed_turn,
+keyframe_ik) on seeds CALIBRATION_SEEDS. Held out, never looked at while choosing the
+constants: the blind generator torque_chain on every seed, and every generator on the fresh seeds
+HELD_OUT_SEEDS. Each throw is seen by the two +-16 g IMUs, the same IMUs with the ADXL375 add-on,
+and the unclipped high-g IMU. A throw's class is (accelerometer axes the IMU clipped on, add-on
+fused); `interval_calibration.calibrated_interval` is the one function the pipeline and the
+firmware run. Writes bench/interval.md; `--fit` prints the constants table it would choose.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import re
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .generator_bench import SEED_BASE, available_generators, throw_capture
+from moladis.kinematics.interval_calibration import CALIBRATION, ClassCalibration, calibrated_interval
+from moladis.kinematics.pipeline import process_moladis
+from moladis.kinematics.sensor_stage import fine_grid, simulate_from_motion
+from moladis.kinematics.sensors import SENSOR_PAIRS, split_sensor
+
+CALIBRATION_GENERATORS = ("simulator", "segment_chain", "perturbed_turn", "keyframe_ik")
+HELD_OUT_GENERATORS = ("torque_chain",)
+CALIBRATION_SEEDS = range(300, 314)
+HELD_OUT_SEEDS = range(500, 508)
+# The targets are at +-16 g and with the add-on (an unclipped +-16 g throw is the 0-axes class).
+SENSORS = ("lsm9ds1_16g", "bmi270") + SENSOR_PAIRS
+SPEED_RANGE_MPS = (12.0, 26.0)
+TARGET_COVERAGE = 0.90  # in every class with at least MIN_CLASS_THROWS throws, on every generator
+MIN_CLASS_THROWS = 10
+# Each side may miss at most this share of a calibration generator's throws in a class: 2 x 2.5 %
+# leaves half the 10 % the target allows for generators the calibration never saw.
+SIDE_MISS = 0.025
+FIT_MIN_GROUP = 5
+SCALES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0)
+FLOOR_STEP = 0.0005  # floors are searched in 0.05 % steps of the peak speed
+CLASSES = tuple((axes, fused) for fused in (False, True) for axes in range(4))
+
+
+@dataclass
+class IntervalRecord:
+    generator: str
+    sensor: str
+    seed: int
+    true_peak_mps: float
+    peak_mps: float
+    own_low_mps: float  # the pipeline's own interval, before the class calibration
+    own_high_mps: float
+    low_mps: float  # what the pipeline reports (calibrated)
+    high_mps: float
+    clipped_axes: int
+    fused: bool
+
+
+def speed_of(seed: int) -> float:
+    """Release speeds spread over 12-26 m/s by a fixed low-discrepancy sequence of the seed."""
+    lo, hi = SPEED_RANGE_MPS
+    return lo + (hi - lo) * ((seed * 0.6180339887) % 1.0)
+
+
+def collect(generators, seeds, sensors=SENSORS) -> list[IntervalRecord]:
+    makers = available_generators()
+    out = []
+    for gen in generators:
+        for seed in seeds:
+            make = makers[gen]
+            if make is not None:  # one motion per seed, seen by every sensor (as throw_capture makes it)
+                motion = make(np.random.default_rng([SEED_BASE + seed, sum(map(ord, gen))]),
+                              fine_grid(1.0 / split_sensor(sensors[0])[0].odr_hz)[0], speed_of(seed))
+            for sensor in sensors:
+                if make is None:
+                    samples, truth = throw_capture(gen, None, seed, sensor, speed_of(seed))
+                else:
+                    samples, truth = simulate_from_motion(motion, sensor, SEED_BASE + seed)
+                r = process_moladis(samples, accel_range_g=split_sensor(sensor)[0].accel_range_g)
+                own_low, own_high = r.own_interval_mps
+                out.append(IntervalRecord(gen, sensor, seed, truth.peak_speed_mps, r.peak_speed_mps, own_low,
+                                          own_high, r.peak_speed_low_mps, r.peak_speed_high_mps, r.clipped_axes,
+                                          r.highg_fused))
+    return out
+
+
+def class_of(r: IntervalRecord) -> tuple[int, bool]:
+    return (r.clipped_axes, r.fused)
+
+
+def _side_needs(recs, side: str) -> tuple[np.ndarray, np.ndarray]:
+    """(own half-width, needed half-width) per throw, as fractions of the peak, on one side."""
+    peak = np.array([r.peak_mps for r in recs])
+    truth = np.array([r.true_peak_mps for r in recs])
+    if side == "down":
+        own = np.array([r.peak_mps - r.own_low_mps for r in recs])
+        need = peak - truth
+    else:
+        own = np.array([r.own_high_mps - r.peak_mps for r in recs])
+        need = truth - peak
+    return np.maximum(own, 0.0) / peak, need / peak
+
+
+def _fit_side(groups: list[list[IntervalRecord]], side: str, floor_min: float) -> tuple[float, float]:
+    """(scale, floor) with the least median half-width over all groups such that in each group at
+    most SIDE_MISS of the throws fall outside this side."""
+    best = None
+    for scale in SCALES:
+        floor = floor_min
+        while True:
+            ok, widths = True, []
+            for recs in groups:
+                own, need = _side_needs(recs, side)
+                half = np.maximum(scale * own, floor)
+                widths.append(half)
+                if np.mean(need > half) > SIDE_MISS:
+                    ok = False
+            if ok:
+                break
+            floor += FLOOR_STEP
+        width = float(np.median(np.concatenate(widths)))
+        if best is None or width < best[0] - 1e-12:
+            best = (width, scale, floor)
+    return best[1], best[2]
+
+
+def twins_half_range_pct(bench_dir: Path) -> dict[int, float]:
+    """{clipped axes: median twins' half-range %} from bench/identifiability.md's class table."""
+    path = bench_dir / "identifiability.md"
+    found = {}
+    if path.exists():
+        for m in re.finditer(r"^\| (\d) \| \d+ \| ([\d.]+) / [\d.]+ / [\d.]+ \|", path.read_text(), re.M):
+            found[int(m.group(1))] = float(m.group(2))
+    return found
+
+
+def fit(records: list[IntervalRecord], twins_pct: dict[int, float]) -> dict:
+    """The constants table from the calibration records; a class with too few throws on every
+    generator borrows from the class with one axis fewer (same add-on state)."""
+    table: dict = {}
+    for axes, fused in CLASSES:
+        pooled = [r for r in records if class_of(r) == (axes, fused)]
+        groups = [[r for r in pooled if r.generator == g] for g in CALIBRATION_GENERATORS]
+        # Every generator's share of misses counts where it has a few throws in the class (with
+        # fewer than 40, SIDE_MISS allows none), and the pool's.
+        groups = [g for g in groups if len(g) >= FIT_MIN_GROUP] + ([pooled] if len(pooled) >= FIT_MIN_GROUP else [])
+        # The identifiability floor: never narrower than the class's median twins (IMU alone).
+        floor_min = 0.0 if fused else twins_pct.get(axes, 0.0) / 100.0
+        if not groups:
+            prev = table.get((axes - 1, fused)) if axes else None
+            c = prev or ClassCalibration(1.0, 1.0, 0.0, 0.0)
+            table[(axes, fused)] = ClassCalibration(c.scale_down, c.scale_up, max(c.floor_down, floor_min),
+                                                    max(c.floor_up, floor_min))
+            continue
+        sd, fd = _fit_side(groups, "down", floor_min)
+        su, fu = _fit_side(groups, "up", floor_min)
+        table[(axes, fused)] = ClassCalibration(sd, su, round(fd, 4), round(fu, 4))
+    return table
+
+
+def evaluate(records, table=None) -> dict:
+    """{(generator, class): (throws, coverage, median width %, own coverage, own width %)}."""
+    out = {}
+    for r in records:
+        out.setdefault((r.generator, class_of(r)), []).append(r)
+    result = {}
+    for key, recs in out.items():
+        cov, width, own_cov, own_width = [], [], [], []
+        for r in recs:
+            lo, hi = (r.low_mps, r.high_mps) if table is None else calibrated_interval(
+                r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, table)
+            cov.append(lo <= r.true_peak_mps <= hi)
+            width.append(100.0 * (hi - lo) / r.peak_mps)
+            own_cov.append(r.own_low_mps <= r.true_peak_mps <= r.own_high_mps)
+            own_width.append(100.0 * (r.own_high_mps - r.own_low_mps) / r.peak_mps)
+        result[key] = (len(recs), float(np.mean(cov)), float(np.median(width)), float(np.mean(own_cov)),
+                       float(np.median(own_width)))
+    return result
+
+
+def _class_name(key) -> str:
+    axes, fused = key
+    return f"{axes} axes" + (" + add-on" if fused else "")
+
+
+def render(calibration, held_out, twins_pct, seconds) -> list[str]:
+    lines = [
+        "# Peak-speed interval by class of throw (issue 22)",
+        "",
+        "Written by `moladis bench interval` (bench_interval.py). \"cover\" is the share of throws whose true "
+        "peak lies in [peak_speed_low_mps, peak_speed_high_mps]; \"own\" is the pipeline's interval before the "
+        "class calibration (interval_calibration.py), the one moladis-1.7 reported. Class = accelerometer axes the "
+        "IMU clipped on, and whether the high-g add-on was fused. Sensors: "
+        f"{', '.join(SENSORS)}. Target: cover >= {TARGET_COVERAGE:.0%} in every class with >= {MIN_CLASS_THROWS} "
+        "throws, on every generator. Twins: the median identifiability half-range of the class "
+        "(bench/identifiability.md, +-16 g IMU alone), doubled to a width; the calibrated floor is never below it.",
+        "",
+    ]
+    verdicts = []
+    for title, res, note in (
+            ("Calibration set", calibration,
+             f"{', '.join(CALIBRATION_GENERATORS)}, seeds {CALIBRATION_SEEDS.start}-{CALIBRATION_SEEDS.stop - 1} "
+             "(the constants were chosen here)"),
+            ("Held out", held_out,
+             f"{', '.join(HELD_OUT_GENERATORS)} on seeds {CALIBRATION_SEEDS.start}-{CALIBRATION_SEEDS.stop - 1} and "
+             f"{HELD_OUT_SEEDS.start}-{HELD_OUT_SEEDS.stop - 1}, and every generator on the fresh seeds "
+             f"{HELD_OUT_SEEDS.start}-{HELD_OUT_SEEDS.stop - 1}: never seen by the calibration")):
+        lines += [f"## {title}", "", note + ".", "",
+                  "| generator | class | throws | cover | width med % | twins width med % | own cover | own width med % | verdict |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for (gen, key), (n, cov, width, own_cov, own_width) in sorted(res.items(), key=lambda kv: (kv[0][0], kv[0][1][1], kv[0][1][0])):
+            twins = twins_pct.get(key[0]) if not key[1] and key[0] else None
+            if n >= MIN_CLASS_THROWS:
+                ok = cov >= TARGET_COVERAGE
+                verdicts.append((title, gen, key, ok))
+                verdict = "pass" if ok else "FAIL"
+            else:
+                verdict = f"(< {MIN_CLASS_THROWS} throws)"
+            lines.append(f"| {gen} | {_class_name(key)} | {n} | {cov:.0%} | {width:.2f} | "
+                         f"{'-' if twins is None else f'{2 * twins:.2f}'} | {own_cov:.0%} | {own_width:.2f} | {verdict} |")
+        lines.append("")
+    failed = [v for v in verdicts if not v[3]]
+    lines += [f"Classes judged: {len(verdicts)}; below the {TARGET_COVERAGE:.0%} target: "
+              + (", ".join(f"{t.lower()} {g} {_class_name(k)}" for t, g, k, _ in failed) if failed else "none") + ".",
+              "", "## The constants (interval_calibration.CALIBRATION)", "",
+              "| class | scale down | scale up | floor down % | floor up % |", "|---|---|---|---|---|"]
+    for key in CLASSES:
+        c = CALIBRATION[key]
+        lines.append(f"| {_class_name(key)} | {c.scale_down:g} | {c.scale_up:g} | {100 * c.floor_down:.2f} | {100 * c.floor_up:.2f} |")
+    lines += ["", f"Run time {seconds:.0f} s on {platform.machine()}, Python {platform.python_version()}."]
+    return lines
+
+
+def _cached(path: Path | None, generators, seeds) -> list[IntervalRecord]:
+    if path is not None and path.exists():
+        return [IntervalRecord(**d) for d in json.loads(path.read_text())]
+    recs = collect(generators, seeds)
+    if path is not None:
+        path.write_text(json.dumps([asdict(r) for r in recs]))
+    return recs
+
+
+def main(out: str | None = None, quick: bool = False, *, fit_only: bool = False,
+         cache_dir: Path | None = None) -> int:
+    """`quick`: two seeds per set (a smoke test, not a calibration)."""
+    start = time.perf_counter()
+    bench_dir = Path(__file__).resolve().parents[2] / "bench"
+    target = Path(out) if out else bench_dir / "interval.md"
+    cal_seeds, fresh_seeds = (CALIBRATION_SEEDS[:2], HELD_OUT_SEEDS[:2]) if quick else (CALIBRATION_SEEDS, HELD_OUT_SEEDS)
+    twins = twins_half_range_pct(bench_dir)
+    cal = _cached(cache_dir and cache_dir / "interval-calibration.json", CALIBRATION_GENERATORS, cal_seeds)
+    if fit_only:
+        table = fit(cal, twins)
+        for key, c in table.items():
+            print(f"    {key}: ClassCalibration({c.scale_down:g}, {c.scale_up:g}, {c.floor_down:.4f}, {c.floor_up:.4f}),")
+        for (gen, key), v in sorted(evaluate(cal, table).items()):
+            print(gen, _class_name(key), v)
+        return 0
+    held = _cached(cache_dir and cache_dir / "interval-held-out.json", HELD_OUT_GENERATORS, cal_seeds)
+    held += _cached(cache_dir and cache_dir / "interval-fresh.json", CALIBRATION_GENERATORS + HELD_OUT_GENERATORS,
+                    fresh_seeds)
+    table = CALIBRATION if cache_dir else None  # cached records were run under an older table
+    lines = render(evaluate(cal, table), evaluate(held, table), twins, time.perf_counter() - start)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    import argparse
+
+    parser = argparse.ArgumentParser(description="calibrate and check the peak-speed interval by class")
+    parser.add_argument("--fit", action="store_true", help="print the constants the calibration set chooses")
+    parser.add_argument("--cache-dir", type=Path, default=None, help="keep/reuse the throws' records here")
+    parser.add_argument("--out", default=None)
+    a = parser.parse_args()
+    sys.exit(main(a.out, fit_only=a.fit, cache_dir=a.cache_dir))
