@@ -41,6 +41,9 @@ MIN_CLASS_THROWS = 10
 # leaves half the 10 % the target allows for generators the calibration never saw.
 SIDE_MISS = 0.025
 FIT_MIN_GROUP = 5
+# A floor the data chose is raised by a quarter: it is an extreme quantile of 10-60 throws per
+# class, and the owner checks on throws we never see (fixed before the held-out sets were run).
+FLOOR_MARGIN = 1.25
 SCALES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0)
 FLOOR_STEP = 0.0005  # floors are searched in 0.05 % steps of the peak speed
 CLASSES = tuple((axes, fused) for fused in (False, True) for axes in range(4))
@@ -139,12 +142,22 @@ def twins_half_range_pct(bench_dir: Path) -> dict[int, float]:
     return found
 
 
+def fit_group(key: tuple[int, bool]) -> tuple:
+    """Classes fitted on one pool: nothing clipped (add-on or not: the same samples), and every
+    clipped class with the add-on fused (it measured through the clip whatever the axes); a
+    constant per class still, so the table and the firmware keep one row per class."""
+    axes, fused = key
+    if axes == 0:
+        return (0,)
+    return ("add-on",) if fused else (axes, False)
+
+
 def fit(records: list[IntervalRecord], twins_pct: dict[int, float]) -> dict:
     """The constants table from the calibration records; a class with too few throws on every
     generator borrows from the class with one axis fewer (same add-on state)."""
     table: dict = {}
     for axes, fused in CLASSES:
-        pooled = [r for r in records if class_of(r) == (axes, fused)]
+        pooled = [r for r in records if fit_group(class_of(r)) == fit_group((axes, fused))]
         groups = [[r for r in pooled if r.generator == g] for g in CALIBRATION_GENERATORS]
         # Every generator's share of misses counts where it has a few throws in the class (with
         # fewer than 40, SIDE_MISS allows none), and the pool's.
@@ -159,19 +172,27 @@ def fit(records: list[IntervalRecord], twins_pct: dict[int, float]) -> dict:
             continue
         sd, fd = _fit_side(groups, "down", floor_min)
         su, fu = _fit_side(groups, "up", floor_min)
+        fd, fu = (max(floor_min, FLOOR_MARGIN * f) if f > floor_min else f for f in (fd, fu))
         table[(axes, fused)] = ClassCalibration(sd, su, round(fd, 4), round(fu, 4))
     return table
 
 
-def evaluate(records, table=None) -> dict:
-    """{(generator, class): (throws, coverage, median width %, own coverage, own width %)}."""
+def evaluate(records, table=None, bare=None) -> dict:
+    """{(generator, class): (throws, coverage, median width %, own coverage, own width %,
+    coverage and median width % under `bare`, the table fitted without the twins' floors)}."""
     out = {}
     for r in records:
         out.setdefault((r.generator, class_of(r)), []).append(r)
+    for r in records:  # every generator of the set together, per class
+        out.setdefault(("(all)", class_of(r)), []).append(r)
     result = {}
     for key, recs in out.items():
-        cov, width, own_cov, own_width = [], [], [], []
+        cov, width, own_cov, own_width, bare_cov, bare_width = [], [], [], [], [], []
         for r in recs:
+            if bare is not None:
+                blo, bhi = calibrated_interval(r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, bare)
+                bare_cov.append(blo <= r.true_peak_mps <= bhi)
+                bare_width.append(100.0 * (bhi - blo) / r.peak_mps)
             lo, hi = (r.low_mps, r.high_mps) if table is None else calibrated_interval(
                 r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, table)
             cov.append(lo <= r.true_peak_mps <= hi)
@@ -179,7 +200,8 @@ def evaluate(records, table=None) -> dict:
             own_cov.append(r.own_low_mps <= r.true_peak_mps <= r.own_high_mps)
             own_width.append(100.0 * (r.own_high_mps - r.own_low_mps) / r.peak_mps)
         result[key] = (len(recs), float(np.mean(cov)), float(np.median(width)), float(np.mean(own_cov)),
-                       float(np.median(own_width)))
+                       float(np.median(own_width)), float(np.mean(bare_cov)) if bare_cov else float("nan"),
+                       float(np.median(bare_width)) if bare_width else float("nan"))
     return result
 
 
@@ -188,7 +210,7 @@ def _class_name(key) -> str:
     return f"{axes} axes" + (" + add-on" if fused else "")
 
 
-def render(calibration, held_out, twins_pct, seconds) -> list[str]:
+def render(calibration, held_out, twins_pct, seconds, fresh_seeds=()) -> list[str]:
     lines = [
         "# Peak-speed interval by class of throw (issue 22)",
         "",
@@ -198,7 +220,9 @@ def render(calibration, held_out, twins_pct, seconds) -> list[str]:
         "IMU clipped on, and whether the high-g add-on was fused. Sensors: "
         f"{', '.join(SENSORS)}. Target: cover >= {TARGET_COVERAGE:.0%} in every class with >= {MIN_CLASS_THROWS} "
         "throws, on every generator. Twins: the median identifiability half-range of the class "
-        "(bench/identifiability.md, +-16 g IMU alone), doubled to a width; the calibrated floor is never below it.",
+        "(bench/identifiability.md, +-16 g IMU alone), doubled to a width; the calibrated floor is never below it. "
+        "\"without the twins' floor\": the same fit with no floor from the twins (what coverage alone asks for; shown, "
+        "not used). \"(all)\" pools the set's generators.",
         "",
     ]
     verdicts = []
@@ -207,13 +231,13 @@ def render(calibration, held_out, twins_pct, seconds) -> list[str]:
              f"{', '.join(CALIBRATION_GENERATORS)}, seeds {CALIBRATION_SEEDS.start}-{CALIBRATION_SEEDS.stop - 1} "
              "(the constants were chosen here)"),
             ("Held out", held_out,
-             f"{', '.join(HELD_OUT_GENERATORS)} on seeds {CALIBRATION_SEEDS.start}-{CALIBRATION_SEEDS.stop - 1} and "
-             f"{HELD_OUT_SEEDS.start}-{HELD_OUT_SEEDS.stop - 1}, and every generator on the fresh seeds "
-             f"{HELD_OUT_SEEDS.start}-{HELD_OUT_SEEDS.stop - 1}: never seen by the calibration")):
+             f"{', '.join(HELD_OUT_GENERATORS)} on seeds {CALIBRATION_SEEDS.start}-{CALIBRATION_SEEDS.stop - 1}, "
+             f"and every generator on the fresh seeds {', '.join(map(str, fresh_seeds))}: never seen by the calibration")):
         lines += [f"## {title}", "", note + ".", "",
-                  "| generator | class | throws | cover | width med % | twins width med % | own cover | own width med % | verdict |",
-                  "|---|---|---|---|---|---|---|---|---|"]
-        for (gen, key), (n, cov, width, own_cov, own_width) in sorted(res.items(), key=lambda kv: (kv[0][0], kv[0][1][1], kv[0][1][0])):
+                  "| generator | class | throws | cover | width med % | twins width med % | own cover | own width med % "
+                  "| without the twins' floor: cover / width med % | verdict |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for (gen, key), (n, cov, width, own_cov, own_width, bare_cov, bare_width) in sorted(res.items(), key=lambda kv: (kv[0][0], kv[0][1][1], kv[0][1][0])):
             twins = twins_pct.get(key[0]) if not key[1] and key[0] else None
             if n >= MIN_CLASS_THROWS:
                 ok = cov >= TARGET_COVERAGE
@@ -222,7 +246,8 @@ def render(calibration, held_out, twins_pct, seconds) -> list[str]:
             else:
                 verdict = f"(< {MIN_CLASS_THROWS} throws)"
             lines.append(f"| {gen} | {_class_name(key)} | {n} | {cov:.0%} | {width:.2f} | "
-                         f"{'-' if twins is None else f'{2 * twins:.2f}'} | {own_cov:.0%} | {own_width:.2f} | {verdict} |")
+                         f"{'-' if twins is None else f'{2 * twins:.2f}'} | {own_cov:.0%} | {own_width:.2f} | "
+                         f"{bare_cov:.0%} / {bare_width:.2f} | {verdict} |")
         lines.append("")
     failed = [v for v in verdicts if not v[3]]
     lines += [f"Classes judged: {len(verdicts)}; below the {TARGET_COVERAGE:.0%} target: "
@@ -265,7 +290,13 @@ def main(out: str | None = None, quick: bool = False, *, fit_only: bool = False,
     held += _cached(cache_dir and cache_dir / "interval-fresh.json", CALIBRATION_GENERATORS + HELD_OUT_GENERATORS,
                     fresh_seeds)
     table = CALIBRATION if cache_dir else None  # cached records were run under an older table
-    lines = render(evaluate(cal, table), evaluate(held, table), twins, time.perf_counter() - start)
+    bare = fit(cal, {})  # what coverage alone would ask for: shown beside, never used
+    lines = render(evaluate(cal, table, bare), evaluate(held, table, bare), twins, time.perf_counter() - start,
+                   sorted({r.seed for r in held if r.seed in HELD_OUT_SEEDS}))
+    if cache_dir:
+        lines.append(f"Throws read from {cache_dir} (records this bench's collect() wrote: the pipeline's own "
+                     "interval per throw), the calibrated interval recomputed with interval_calibration.calibrated_interval, "
+                     "the function the pipeline runs.")
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

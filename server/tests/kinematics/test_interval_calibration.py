@@ -47,3 +47,20 @@ def test_the_module_is_pure_numbers_and_one_function():
     """The device runs the same function: no numpy, no I/O in the module."""
     source = Path(ic.__file__).read_text()
     assert "import numpy" not in source and "open(" not in source
+
+
+def test_the_pipeline_reports_its_own_interval_widened_by_the_class_and_it_holds_unclipped_throws():
+    """Unclipped, moladis-1.7's interval was sensor noise alone (~0.1 % wide) while the peak is
+    0.1-1 % off: it missed most throws (bench/interval.md, "own cover"). Issue 22's class floor holds them."""
+    from moladis.kinematics import process_imu, simulate_throw
+
+    own_missed = 0
+    for seed in range(4):
+        samples, truth = simulate_throw(seed, "highg", 14.0 + 3.0 * seed)
+        r = process_imu(samples, accel_range_g=200.0)
+        assert (r.clipped_axes, r.highg_fused) == (0, False)
+        assert (r.peak_speed_low_mps, r.peak_speed_high_mps) == pytest.approx(
+            calibrated_interval(r.peak_speed_mps, *r.own_interval_mps, 0, False), abs=1e-12)
+        assert r.peak_speed_low_mps <= truth.peak_speed_mps <= r.peak_speed_high_mps, seed
+        own_missed += not (r.own_interval_mps[0] <= truth.peak_speed_mps <= r.own_interval_mps[1])
+    assert own_missed >= 1  # the case this calibration exists for

@@ -9,6 +9,7 @@
 #include <new>
 
 #include "moladis/core/calibration.h"
+#include "moladis/core/interval_calibration.h"  // issue 22 (i22): the interval calibration
 
 namespace moladis {
 namespace core {
@@ -2451,6 +2452,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   if (clip.any && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
     flags |= kFlagClipFitPoor;
   }
+  intervalCalibrate(peak, intervalClippedAxes(clip.level_g), /*highg_fused=*/false, &low, &high);  // issue 22 (i22): interval by class, interval_calibration.cpp
   slot.summary.peak_speed_low_mps = low;
   slot.summary.peak_speed_high_mps = high;
   slot.summary.peak_speed_reconstructed = reconstructed;

@@ -1,0 +1,34 @@
+// Port of server/moladis/kinematics/interval_calibration.py; the constants are that module's
+// CALIBRATION table, in the same order (a server test reads this file and compares).
+#include "moladis/core/interval_calibration.h"
+
+#include <algorithm>
+
+namespace moladis {
+namespace core {
+
+// clang-format off
+const IntervalClassCalibration kIntervalCalibration[2][4] = {
+  // IMU alone: 0, 1, 2, 3 clipped axes
+  {{1.0f, 1.0f, 0.0100f, 0.0119f}, {1.0f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
+  // high-g add-on fused: 0, 1, 2, 3 clipped axes
+  {{1.0f, 1.0f, 0.0100f, 0.0119f}, {1.0f, 1.0f, 0.0169f, 0.0125f}, {1.0f, 1.0f, 0.0169f, 0.0125f}, {1.0f, 1.0f, 0.0169f, 0.0125f}},
+};
+// clang-format on
+
+uint32_t intervalClippedAxes(const float level_g[3][2]) {
+  uint32_t axes = 0;
+  for (int a = 0; a < 3; ++a) axes += (level_g[a][0] > 0.0f || level_g[a][1] > 0.0f) ? 1u : 0u;
+  return axes;
+}
+
+void intervalCalibrate(float peak_mps, uint32_t clipped_axes, bool highg_fused, float* low_mps, float* high_mps) {
+  const IntervalClassCalibration& c = kIntervalCalibration[highg_fused ? 1 : 0][std::min(clipped_axes, 3u)];
+  const float down = std::max(c.scale_down * std::max(peak_mps - *low_mps, 0.0f), c.floor_down * peak_mps);
+  const float up = std::max(c.scale_up * std::max(*high_mps - peak_mps, 0.0f), c.floor_up * peak_mps);
+  *low_mps = std::max(0.0f, peak_mps - down);
+  *high_mps = peak_mps + up;
+}
+
+}  // namespace core
+}  // namespace moladis

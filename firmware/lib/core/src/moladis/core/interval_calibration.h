@@ -1,0 +1,32 @@
+// The peak-speed interval calibrated by class of throw: port of
+// server/moladis/kinematics/interval_calibration.py (issue 22). The pipeline's own interval
+// (the reconstruction alternatives' spread and sensor noise) misses the pipeline's own error;
+// per class (accelerometer axes clipped, high-g add-on fused) each side becomes
+//   down = max(scale_down * (peak - low), floor_down * peak), up likewise,
+// with the constants `moladis bench interval` chose (bench/interval.md). The table below and
+// the Python one are compared by server/tests/kinematics/test_interval_calibration.py.
+#pragma once
+
+#include <stdint.h>
+
+namespace moladis {
+namespace core {
+
+struct IntervalClassCalibration {
+  float scale_down;  // times the pipeline's own spread below the peak
+  float scale_up;
+  float floor_down;  // fraction of the peak speed, at least
+  float floor_up;
+};
+
+// Indexed [highg_fused][clipped_axes 0..3].
+extern const IntervalClassCalibration kIntervalCalibration[2][4];
+
+// Axes with a clip level on either side (ClipLevels::level_g, 0 = that side never clipped).
+uint32_t intervalClippedAxes(const float level_g[3][2]);
+
+// Widens [*low_mps, *high_mps] around `peak_mps` by its class's calibration, in place.
+void intervalCalibrate(float peak_mps, uint32_t clipped_axes, bool highg_fused, float* low_mps, float* high_mps);
+
+}  // namespace core
+}  // namespace moladis
