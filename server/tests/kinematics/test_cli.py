@@ -161,13 +161,39 @@ def test_without_the_bench_package_the_bench_commands_say_how_to_install_it(argv
 
 
 def test_the_product_never_imports_the_bench_package():
-    """Only the CLI's two lazy imports mention it; nothing the server runs does."""
+    """Only the CLI's lazy imports name it; nothing the server runs does."""
+    import re
     from pathlib import Path
 
     import moladis
 
     root = Path(moladis.__file__).parent
-    users = sorted(str(p.relative_to(root)) for p in root.rglob("*.py") if "moladis_bench" in p.read_text())
+    users = sorted(str(p.relative_to(root)) for p in root.rglob("*.py")
+                   if re.search(r"^\s*(import|from) moladis_bench", p.read_text(), re.M))
     assert users == ["kinematics/cli.py"]
     deps = (root.parent / "pyproject.toml").read_text()
     assert '"scipy"' not in deps and '"imufusion"' not in deps
+
+
+def test_the_server_imports_and_processes_a_throw_without_scipy_imufusion_or_the_bench(tmp_path):
+    """What serving needs, nothing more: with those three imports made to fail, the app module
+    loads and a simulated throw is processed."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, importlib.abc\n"
+        "class Block(importlib.abc.MetaPathFinder):\n"
+        "    def find_spec(self, name, path, target=None):\n"
+        "        if name.split('.')[0] in ('scipy', 'imufusion', 'moladis_bench'):\n"
+        "            raise ImportError('blocked: ' + name)\n"
+        "sys.meta_path.insert(0, Block())\n"
+        "import moladis.app.main\n"
+        "from moladis.kinematics import process_imu, simulate_throw\n"
+        "samples, truth = simulate_throw(3)\n"
+        "r = process_imu(samples)\n"
+        "print(round(abs(r.peak_speed_mps / truth.peak_speed_mps - 1), 3) < 0.05)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "True"
