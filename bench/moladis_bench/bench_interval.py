@@ -30,7 +30,7 @@ from moladis.kinematics.sensors import SENSOR_PAIRS, split_sensor
 
 CALIBRATION_GENERATORS = ("simulator", "segment_chain", "perturbed_turn", "keyframe_ik")
 HELD_OUT_GENERATORS = ("torque_chain",)
-CALIBRATION_SEEDS = range(300, 314)
+CALIBRATION_SEEDS = range(300, 328)
 HELD_OUT_SEEDS = range(500, 508)
 # The targets are at +-16 g and with the add-on (an unclipped +-16 g throw is the 0-axes class).
 SENSORS = ("lsm9ds1_16g", "bmi270") + SENSOR_PAIRS

@@ -36,15 +36,15 @@ CALIBRATION: dict[tuple[int, bool], ClassCalibration] = {
     # IMU alone. Unclipped: the pipeline's own error (orientation, drift), ~1 % each side. Clipped:
     # floors at the class's median twins' half-range (2.76 / 22.14 / 34.33 %): one axis holds
     # the peak to a few %, two or three do not (bench/identifiability.md).
-    (0, False): ClassCalibration(1.0, 1.0, 0.0100, 0.0119),
-    (1, False): ClassCalibration(1.0, 2.5, 0.0276, 0.0276),
+    (0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    (1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
     (2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
     (3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
     # The add-on fused: it measured through the clip, whatever the axes (one pool, one row each).
-    (0, True): ClassCalibration(1.0, 1.0, 0.0100, 0.0119),
-    (1, True): ClassCalibration(1.0, 1.0, 0.0169, 0.0125),
-    (2, True): ClassCalibration(1.0, 1.0, 0.0169, 0.0125),
-    (3, True): ClassCalibration(1.0, 1.0, 0.0169, 0.0125),
+    (0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    (1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    (2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    (3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
 }
 
 

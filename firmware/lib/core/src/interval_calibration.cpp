@@ -10,9 +10,9 @@ namespace core {
 // clang-format off
 const IntervalClassCalibration kIntervalCalibration[2][4] = {
   // IMU alone: 0, 1, 2, 3 clipped axes
-  {{1.0f, 1.0f, 0.0100f, 0.0119f}, {1.0f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
+  {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.25f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
   // high-g add-on fused: 0, 1, 2, 3 clipped axes
-  {{1.0f, 1.0f, 0.0100f, 0.0119f}, {1.0f, 1.0f, 0.0169f, 0.0125f}, {1.0f, 1.0f, 0.0169f, 0.0125f}, {1.0f, 1.0f, 0.0169f, 0.0125f}},
+  {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}},
 };
 // clang-format on
 
