@@ -210,7 +210,7 @@ def _class_name(key) -> str:
     return f"{axes} axes" + (" + add-on" if fused else "")
 
 
-def render(calibration, held_out, twins_pct, seconds, fresh_seeds=()) -> list[str]:
+def render(calibration, held_out, twins_pct, seconds, fresh_seeds=(), held_seeds=(0,)) -> list[str]:
     lines = [
         "# Peak-speed interval by class of throw (issue 22)",
         "",
@@ -231,7 +231,7 @@ def render(calibration, held_out, twins_pct, seconds, fresh_seeds=()) -> list[st
              f"{', '.join(CALIBRATION_GENERATORS)}, seeds {CALIBRATION_SEEDS.start}-{CALIBRATION_SEEDS.stop - 1} "
              "(the constants were chosen here)"),
             ("Held out", held_out,
-             f"{', '.join(HELD_OUT_GENERATORS)} on seeds {CALIBRATION_SEEDS.start}-{CALIBRATION_SEEDS.stop - 1}, "
+             f"{', '.join(HELD_OUT_GENERATORS)} on seeds {held_seeds[0]}-{held_seeds[-1]}, "
              f"and every generator on the fresh seeds {', '.join(map(str, fresh_seeds))}: never seen by the calibration")):
         lines += [f"## {title}", "", note + ".", "",
                   "| generator | class | throws | cover | width med % | twins width med % | own cover | own width med % "
@@ -292,7 +292,8 @@ def main(out: str | None = None, quick: bool = False, *, fit_only: bool = False,
     table = CALIBRATION if cache_dir else None  # cached records were run under an older table
     bare = fit(cal, {})  # what coverage alone would ask for: shown beside, never used
     lines = render(evaluate(cal, table, bare), evaluate(held, table, bare), twins, time.perf_counter() - start,
-                   sorted({r.seed for r in held if r.seed in HELD_OUT_SEEDS}))
+                   sorted({r.seed for r in held if r.seed in HELD_OUT_SEEDS}),
+                   sorted({r.seed for r in held if r.generator in HELD_OUT_GENERATORS and r.seed not in HELD_OUT_SEEDS}))
     if cache_dir:
         lines.append(f"Throws read from {cache_dir} (records this bench's collect() wrote: the pipeline's own "
                      "interval per throw), the calibrated interval recomputed with interval_calibration.calibrated_interval, "
