@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from moladis.kinematics import quaternion as quat
 from moladis.kinematics.clipping import detect_clipping, reconstruct_clipped
@@ -97,6 +98,7 @@ def test_nothing_predicts_so_the_clip_level_is_kept():
 
 def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     from moladis.kinematics import process_imu, simulate_throw
+    from moladis.kinematics.interval_calibration import CALIBRATION
 
     samples, truth = simulate_throw(3, "bmi270")
     clipped = process_imu(samples)
@@ -107,9 +109,14 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     samples, truth = simulate_throw(3, "highg")
     clean = process_imu(samples, accel_range_g=200.0)
     assert not clean.peak_speed_reconstructed and truth.clipped_ms == 0
-    half = 0.5 * (clean.peak_speed_high_mps - clean.peak_speed_low_mps)
+    own_low, own_high = clean.own_interval_mps
+    half = 0.5 * (own_high - own_low)  # the pipeline's own: sensor noise, symmetric
     assert 0 < half < 0.01 * clean.peak_speed_mps  # 0.06 g white noise integrated over ~3.7 s
-    assert abs(clean.peak_speed_high_mps + clean.peak_speed_low_mps - 2 * clean.peak_speed_mps) < 1e-9
+    assert abs(own_high + own_low - 2 * clean.peak_speed_mps) < 1e-9
+    # Reported: the unclipped class's floors (interval_calibration.py), the pipeline's own error.
+    c = CALIBRATION[(0, False)]
+    assert clean.peak_speed_low_mps == pytest.approx(clean.peak_speed_mps * (1 - c.floor_down), rel=1e-12)
+    assert clean.peak_speed_high_mps == pytest.approx(clean.peak_speed_mps * (1 + c.floor_up), rel=1e-12)
 
 
 def _process_seeing_the_fit(samples):

@@ -23,7 +23,7 @@ uint32_t intervalClippedAxes(const float level_g[3][2]) {
 }
 
 void intervalCalibrate(float peak_mps, uint32_t clipped_axes, bool highg_fused, float* low_mps, float* high_mps) {
-  const IntervalClassCalibration& c = kIntervalCalibration[highg_fused ? 1 : 0][std::min(clipped_axes, 3u)];
+  const IntervalClassCalibration& c = kIntervalCalibration[highg_fused ? 1 : 0][std::min<uint32_t>(clipped_axes, 3u)];
   const float down = std::max(c.scale_down * std::max(peak_mps - *low_mps, 0.0f), c.floor_down * peak_mps);
   const float up = std::max(c.scale_up * std::max(*high_mps - peak_mps, 0.0f), c.floor_up * peak_mps);
   *low_mps = std::max(0.0f, peak_mps - down);
