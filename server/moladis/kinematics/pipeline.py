@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -12,6 +13,7 @@ from .clipping import POOR_FIT_RMS_G, ClipReport, detect_clipping, reconstruct_c
 from .clip_constrained import reconstruct_constrained
 from .clip_smooth import reconstruct_smooth
 from .interval import NOISE_Z, noise_half_width_mps, peak_interval
+from .interval_calibration import calibrated_interval
 from .integration import earth_accel_mps2, integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
 from .stationary import (
@@ -41,29 +43,6 @@ def _mag_disturbed(mag_ut: np.ndarray, start_mean_ut: np.ndarray) -> bool:
     return bool(np.any(np.abs(norm - ref) > MAG_DEVIATION * ref))
 
 
-def fusion_orientation(q0, gyro_dps, accel_g, dt_s, gyro_range_dps) -> np.ndarray:
-    """x-io Fusion AHRS (gain 0.5, 10 degree acceleration rejection), started at q0.
-
-    The alternative we measured against the smoother (bench/accuracy.md, ablation rows)."""
-    import imufusion
-
-    rate_hz = 1.0 / float(np.median(dt_s))
-    ahrs = imufusion.Ahrs()
-    ahrs.set_settings(imufusion.AhrsSettings(
-        sample_rate=rate_hz, convention=imufusion.CONVENTION_NWU, gain=0.5,
-        gyroscope_range=gyro_range_dps, acceleration_rejection=10.0, magnetic_rejection=0.0,
-        rejection_timeout=5.0 * rate_hz))
-    ahrs.set_quaternion(np.asarray(q0, dtype=float))
-    ahrs.skip_startup()
-    out = np.empty((len(dt_s), 4))
-    out[0] = q0
-    for k in range(1, len(dt_s)):
-        ahrs.set_sample_period(float(dt_s[k]))
-        ahrs.update_no_magnetometer(gyro_dps[k].copy(), accel_g[k].copy())
-        out[k] = ahrs.get_quaternion()
-    return out
-
-
 def release_metrics(time_s, position_m, velocity_mps, speed_mps):
     k = int(np.argmax(speed_mps))
     v = velocity_mps[k]
@@ -86,16 +65,18 @@ def process_moladis(
     gyro_range_dps: float = 2000.0,
     stationary: StationarySettings = DEFAULT_STATIONARY,
     reconstruct: bool = True,
-    orientation: str = "smoother",
+    orientation: str | Callable[..., np.ndarray] = "smoother",
     zupt_still: EarthStillSettings | None = None,
     level_min_still_s: float = 0.0,
     highg_range_g: float = 200.0,
     use_highg: bool = True,
     still_mask: np.ndarray | None = None,
+    calibrate_interval: bool = True,
 ) -> KinematicsResult:
-    """`reconstruct=False` and `orientation="fusion"` exist for the benchmark's ablation rows
-    (what the clip reconstruction and the orientation smoother are each worth).
-    `zupt_still` (with `orientation="fusion"`) is x-io's walk rule
+    """`reconstruct=False` and `orientation=<function>` exist for the benchmark's ablation rows
+    (what the clip reconstruction and the orientation smoother are each worth; the bench package's
+    `moladis_bench.fusion.fusion_orientation` is x-io's Fusion AHRS).
+    `zupt_still` (with Fusion's orientation) is x-io's walk rule
     (`walks.WALK_SETTINGS_XIO_RULES`): zero-velocity updates where the earth-frame acceleration is small
     instead of where `stationary` says; throws never use it (ALGORITHM.md, "Walk configuration").
     `level_min_still_s`: the orientation smoother re-levels only at still runs at least this long
@@ -114,6 +95,7 @@ def process_moladis(
 
     clip = detect_clipping(accel, accel_range_g)
     imu_clipped_any = clip.mask.any(axis=1)
+    clipped_axes = int(np.count_nonzero(clip.mask.any(axis=0)))  # the interval's class
     if np.any(np.abs(gyro_dps) >= GYRO_OVER_RANGE * gyro_range_dps):
         flags.append("gyro_over_range")
 
@@ -154,8 +136,11 @@ def process_moladis(
         accel = fused.accel_g
         clip = ClipReport(mask=np.zeros(accel.shape, dtype=bool), level_g=np.zeros((3, 2)))
     q0 = initial_orientation(accel[first].mean(axis=0), mag_mean)
-    if orientation == "fusion":
-        q = fusion_orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
+    if callable(orientation):
+        q = orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
+    elif orientation != "smoother":
+        raise ValueError(f"orientation: need 'smoother' or a function (q0, gyro_dps, accel_g, dt_s, "
+                         f"gyro_range_dps) -> (N, 4) quaternions, got {orientation!r}")
     else:
         q_raw = quat.integrate_gyro(q0, gyro_rps, dt)
         level_runs = still_runs[:1] + [
@@ -187,6 +172,7 @@ def process_moladis(
     if fused is not None:
         noise = highg_addon.noise_half_width_mps(fused, ~still, period_s, NOISE_Z, STANDARD_GRAVITY_MPS2)
     low, high = peak_interval(peak, accel_fixed, accel, clip, rot, t, still, velocity, noise)
+    refitted = False
     if reconstruct and clipped_any.any():
         # moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
         # lever-arm alternatives widened to include it (the two priors' disagreement is doubt).
@@ -198,16 +184,22 @@ def process_moladis(
     if fused is not None:
         down, up = highg_addon.scale_doubt_mps(fused, peak, rot, t, still, velocity)
         low, high = low - down, high + up
-    reconstructed = reconstruct and any(f.model != "none" for f in clip.stretches)
-    # Honest about it: nothing predicted the held-out samples, or the range is too wide to act on.
+    # The strategy that gave the number: the smooth refit, else a lever-arm model of 1.5/1.6.
+    reconstructed = bool(refitted) or (reconstruct and any(f.model != "none" for f in clip.stretches))
+    # Honest about it: nothing predicted the held-out samples, or the alternatives disagree by
+    # too much to act on (the pipeline's own spread, before the class calibration below).
     if reconstruct and clipped_any.any() and (
             clip.fell_back or clip.fit_rms_g > POOR_FIT_RMS_G or high - low > POOR_WIDTH * max(peak, 1e-9)):
         flags.append("clip_fit_poor")
+    own_interval = (max(0.0, low), high)
+    if calibrate_interval:  # the pipeline's own error too, by class of throw (issue 22)
+        low, high = calibrated_interval(peak, own_interval[0], high, clipped_axes, fused is not None)
     return KinematicsResult(
         peak_speed_low_mps=max(0.0, low), peak_speed_high_mps=high, peak_speed_reconstructed=reconstructed,
         time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,
         peak_speed_mps=peak, peak_time_s=peak_t, release_height_m=height, release_angle_deg=angle,
         clipped_ms=clipped_ms, flags=flags, method="moladis", peak_index=k, quaternion_wxyz=q,
         accel_source="highg" if fused is not None and imu_clipped_any.any() else "imu",
-        highg_residual_g=highg_residual_g,
+        highg_residual_g=highg_residual_g, clipped_axes=clipped_axes, highg_fused=fused is not None,
+        own_interval_mps=own_interval,
     )

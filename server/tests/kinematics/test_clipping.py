@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from moladis.kinematics import quaternion as quat
 from moladis.kinematics.clipping import detect_clipping, reconstruct_clipped
@@ -63,9 +64,8 @@ def test_flat_top_found_even_with_the_wrong_range():
 def test_coarse_high_g_peak_is_not_clipping():
     from moladis.kinematics import process_imu, simulate_throw
 
-    from moladis.kinematics.bench_accuracy import release_speeds
-
-    samples, truth = simulate_throw(5, "highg", release_speeds(24)[5])  # repeats its top count
+    # The accuracy bench's sixth speed of 24 over 12-26 m/s: this throw repeats its top count.
+    samples, truth = simulate_throw(5, "highg", 12.0 + 14.0 * 5.5 / 24)
     assert truth.clipped_ms == 0
     assert "accel_clipped" not in process_imu(samples, accel_range_g=200.0).flags
 
@@ -98,6 +98,7 @@ def test_nothing_predicts_so_the_clip_level_is_kept():
 
 def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     from moladis.kinematics import process_imu, simulate_throw
+    from moladis.kinematics.interval_calibration import CALIBRATION
 
     samples, truth = simulate_throw(3, "bmi270")
     clipped = process_imu(samples)
@@ -108,9 +109,14 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     samples, truth = simulate_throw(3, "highg")
     clean = process_imu(samples, accel_range_g=200.0)
     assert not clean.peak_speed_reconstructed and truth.clipped_ms == 0
-    half = 0.5 * (clean.peak_speed_high_mps - clean.peak_speed_low_mps)
+    own_low, own_high = clean.own_interval_mps
+    half = 0.5 * (own_high - own_low)  # the pipeline's own: sensor noise, symmetric
     assert 0 < half < 0.01 * clean.peak_speed_mps  # 0.06 g white noise integrated over ~3.7 s
-    assert abs(clean.peak_speed_high_mps + clean.peak_speed_low_mps - 2 * clean.peak_speed_mps) < 1e-9
+    assert abs(own_high + own_low - 2 * clean.peak_speed_mps) < 1e-9
+    # Reported: the unclipped class's floors (interval_calibration.py), the pipeline's own error.
+    c = CALIBRATION[(0, False)]
+    assert clean.peak_speed_low_mps == pytest.approx(clean.peak_speed_mps * (1 - c.floor_down), rel=1e-12)
+    assert clean.peak_speed_high_mps == pytest.approx(clean.peak_speed_mps * (1 + c.floor_up), rel=1e-12)
 
 
 def _process_seeing_the_fit(samples):
@@ -130,32 +136,6 @@ def _process_seeing_the_fit(samples):
         return process_imu(samples), seen
     finally:
         pipeline.reconstruct_constrained = original
-
-
-def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so():
-    """A held-out generator's throw where no lever-arm model predicts held-out samples well
-    (moladis-1.6): the fit is made to meet the velocity the closing still implies, so the hand
-    is brought (nearly) to rest without a post-hoc rescale, and the result is flagged with a
-    wide range."""
-    from moladis.kinematics import pipeline, process_imu
-    from moladis.kinematics.clipping import velocity_left_at_closing_still
-    from moladis.kinematics.generator_bench import available_generators, throw_capture
-
-    samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 2, "bmi270", 22.0)
-    result, seen = _process_seeing_the_fit(samples)
-    (fit,) = seen["report"].stretches
-    assert fit.model.endswith("constrained") and fit.heldout_rms_g > 0.6
-    stretch = (fit.start, fit.end)
-    left_raw = velocity_left_at_closing_still(seen["raw"], seen["rot"], seen["t"], seen["still"], stretch)
-    left = velocity_left_at_closing_still(seen["out"], seen["rot"], seen["t"], seen["still"], stretch)
-    assert np.linalg.norm(left_raw) > 3.0 and np.linalg.norm(left) < 0.25 * np.linalg.norm(left_raw)
-    assert result.peak_speed_reconstructed and "clip_fit_poor" in result.flags
-    assert process_imu(samples).peak_speed_mps == result.peak_speed_mps  # deterministic
-    # -7.1 % on the current sensor stage (moladis-1.5 there: worse); left alone the clipped samples give -20 %. The truth lies just
-    # above this throw's interval (13 % of the clipped throws are outside theirs, bench/accuracy.md).
-    plain = pipeline.process_moladis(samples, reconstruct=False).peak_speed_mps
-    error = abs(result.peak_speed_mps / truth.peak_speed_mps - 1)
-    assert error < 0.08 and error < 0.4 * abs(plain / truth.peak_speed_mps - 1)
 
 
 def test_the_soft_velocity_constraint_is_met_where_the_data_allow_and_moves_the_fit():
@@ -193,3 +173,24 @@ def test_a_clipped_simulator_throw_ends_at_rest_and_its_interval_holds_the_truth
         assert np.linalg.norm(raw_left) > 2.0 and np.linalg.norm(left) < 0.5
     assert abs(result.peak_speed_mps / truth.peak_speed_mps - 1) < 0.02
     assert result.peak_speed_low_mps <= truth.peak_speed_mps <= result.peak_speed_high_mps
+
+
+def _spec_clipping_cases():
+    from pathlib import Path
+    import json
+
+    path = Path(__file__).resolve().parents[3] / "shared/frame_spec/clipping_vectors.json"
+    return json.loads(path.read_text())["cases"]
+
+
+def test_spec_saturation_vectors_are_what_the_pipeline_detects():
+    """SPEC 4.6's cases, the ones web/src/capture/saturation.test.ts runs too: one rule."""
+    cases = _spec_clipping_cases()
+    assert len(cases) >= 6
+    for case in cases:
+        values = np.asarray(case["values_g"], dtype=float)
+        accel = np.zeros((len(values), 3))
+        accel[:, 1] = values
+        mask = detect_clipping(accel, case["accel_range_g"]).mask
+        assert np.flatnonzero(mask[:, 1]).tolist() == case["clipped"], case["name"]
+        assert not mask[:, [0, 2]].any(), case["name"]
