@@ -74,7 +74,7 @@ class CaptureSlot final : public frame_spec::SampleSource {
   CaptureSummary summary = {};
   PackedSample raw[kCaptureSamples];
   // alignas(8): while the pipeline runs, before it writes the trajectory, this buffer holds
-  // its clip-fit accumulators (doubles; pipeline.cpp fitWorkIn).
+  // its clip-fit accumulators (doubles; moladis/core/pipeline/memory.h).
   alignas(8) frame_spec::TrajectorySample traj[kTrajSamples];
   HighGWindow highg;              // the add-on's samples; on the wire only in a spec_version 2 header
 };

@@ -28,6 +28,10 @@
 // stored (saves 45 KB), so the fits and the interval cost a few passes over each clipped
 // stretch. Tolerance: peak speed and both interval ends within 1 % of `moladis process` on
 // simulated throws (firmware/tests/pipeline_crosscheck_test.cpp runs both on the same captures).
+//
+// The code: one file a stage, named after the Python module it mirrors (lib/core/src/
+// pipeline_*.cpp, headers in moladis/core/pipeline/), run in order by pipeline.cpp; every
+// buffer that holds more than one thing in turn is named in moladis/core/pipeline/memory.h.
 #pragma once
 
 #include <stdint.h>
