@@ -1,0 +1,64 @@
+// pipeline_interval.cpp's finaliseInterval: the one place the interval's ends are set
+// (pipeline.py's combination of moladis-1.6's spread, the sensor noise and moladis-1.7's peak).
+#include <gtest/gtest.h>
+
+#include "moladis/core/pipeline/interval.h"
+
+namespace moladis {
+namespace {
+
+using core::pipeline::IntervalParts;
+using core::pipeline::PeakRange;
+using core::pipeline::finaliseInterval;
+
+IntervalParts parts(float peak, float down, float up, float noise) {
+  IntervalParts p = {};
+  p.lever_arm_peak_mps = peak;
+  p.down_mps = down;
+  p.up_mps = up;
+  p.noise_mps = noise;
+  return p;
+}
+
+TEST(FinaliseInterval, SpreadAndNoiseAroundTheLeverArmPeak) {
+  const PeakRange r = finaliseInterval(parts(25.0f, 0.5f, 0.25f, 0.125f));
+  EXPECT_FLOAT_EQ(r.low_mps, 25.0f - 0.5f - 0.125f);
+  EXPECT_FLOAT_EQ(r.high_mps, 25.0f + 0.25f + 0.125f);
+}
+
+TEST(FinaliseInterval, LowEndNeverBelowZero) {
+  const PeakRange r = finaliseInterval(parts(0.3f, 0.5f, 0.0f, 0.1f));
+  EXPECT_EQ(r.low_mps, 0.0f) << "expected the low end clamped at 0 m/s, got " << r.low_mps;
+  EXPECT_FLOAT_EQ(r.high_mps, 0.4f);
+}
+
+TEST(FinaliseInterval, WidenedToIncludeTheSmoothRefitsPeak) {
+  IntervalParts above = parts(25.0f, 0.5f, 0.5f, 0.0f);
+  above.smooth_refitted = true;
+  above.smooth_peak_mps = 27.0f;  // 1.7 moved the number above 1.6's range
+  PeakRange r = finaliseInterval(above);
+  EXPECT_FLOAT_EQ(r.low_mps, 24.5f);
+  EXPECT_FLOAT_EQ(r.high_mps, 27.0f);
+
+  IntervalParts below = above;
+  below.smooth_peak_mps = 23.0f;
+  r = finaliseInterval(below);
+  EXPECT_FLOAT_EQ(r.low_mps, 23.0f);
+  EXPECT_FLOAT_EQ(r.high_mps, 25.5f);
+
+  IntervalParts inside = above;
+  inside.smooth_peak_mps = 25.2f;  // inside 1.6's range: nothing moves
+  r = finaliseInterval(inside);
+  EXPECT_FLOAT_EQ(r.low_mps, 24.5f);
+  EXPECT_FLOAT_EQ(r.high_mps, 25.5f);
+}
+
+TEST(FinaliseInterval, TheSmoothPeakCountsOnlyWhenARunWasRefitted) {
+  IntervalParts p = parts(25.0f, 0.5f, 0.5f, 0.0f);
+  p.smooth_peak_mps = 30.0f;  // left over: smooth_refitted is false
+  const PeakRange r = finaliseInterval(p);
+  EXPECT_FLOAT_EQ(r.high_mps, 25.5f);
+}
+
+}  // namespace
+}  // namespace moladis
