@@ -42,6 +42,20 @@ def _delivery(sb: SessionBuilder, p: dict, k: float, el_gain: float, psi_rel: fl
     ch["hip_z"].step(t_rel - 0.06, p["leg_drive_m"], 0.06)  # the legs extend into the throw
     ch["bend"].move_to(t_rel - 0.1, p["bend_release"] * DEG, 0.08)
     ch["arm_el"].move_to(t_rel + 0.1, (p["el_release"] + p["el_after"]) * DEG, 0.08)
+    # The reverse: the athlete steps through, the arm comes down, the axis returns to the feet.
+    # (Part of the calibrated build: the tails of these moves reach back to the release.)
+    x, y = sb.position()
+    ch["bx"].move_to(t_rel + 0.35, x + p["fwd_m"], 0.15)
+    ch["hip_z"].step(t_rel + 0.25, -p["dip_m"], 0.1)
+    ch["yaw"].step(t_rel + 0.6, p["yaw_reverse_deg"] * DEG, 0.2)
+    ch["arm_el"].move_to(t_rel + 0.45, p["el_reverse"] * DEG, 0.15)
+    t_down = t_rel + p["down_delay_s"]
+    sb.hang(t_down, p["down_sigma"])
+    x, y = sb.position()
+    yaw = sb.value("yaw")
+    back = -(p["shoulder_off"] - sb.athlete.shoulder_half_width_m)
+    ch["bx"].move_to(t_down, x + back * -math.sin(yaw), 0.25)
+    ch["by"].move_to(t_down, y + back * math.cos(yaw), 0.25)
     sb.body.planes.append(DeliveryPlane(t_on=t_rel - 0.2, s_on=0.04, t_off=t_rel + 0.22,
                                         s_off=0.06, psi_release=psi_rel,
                                         el_release=p["el_release"] * DEG, el_gain=el_gain))
@@ -57,20 +71,22 @@ def _measure(sb: SessionBuilder, t_from: float, t_to: float) -> dict:
     ch = sb.body.ch
     ti = np.array([t[i]])
     psi = float(ch["yaw"](ti)[0] + ch["arm_az"](ti)[0])
+    vy = -v[1] if sb.athlete.left_handed else v[1]  # in the right-handed frame
     return {"t_rel": float(t[i]), "speed": float(speed[i]), "psi": psi,
+            "direction": math.atan2(vy, v[0]),
             "launch_deg": math.degrees(math.atan2(v[2], math.hypot(v[0], v[1]))),
             "edge": i in (0, len(t) - 1)}
 
 
-def throw(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg: float,
-          still_before_s: float, n_swings: int, swing_speed_mps: float) -> dict:
-    """Adds one throw at the cursor (the athlete already stands at the stance position) and
-    returns its ground truth; the cursor ends where the athlete is at rest again."""
+def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg: float,
+           still_before_s: float, n_swings: int, swing_speed_mps: float, heading_off: float,
+           k: float, el_gain: float) -> dict:
+    """One attempt at the throw from the stance on, facing `heading_off` off the nominal."""
     r = sb.rng
     a = sb.athlete
     ch = sb.body.ch
     t0 = sb.t
-    heading0 = math.pi if rotational else -math.pi / 2
+    heading0 = (math.pi if rotational else -math.pi / 2) + heading_off
     sb.face(t0 + 0.4, 0.25, heading0)
     heading = sb.value("yaw")
     t_ready = ready(sb, t0 + 0.2)
@@ -99,7 +115,10 @@ def throw(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg:
          "arm_lead": r.uniform(-0.03, 0.0), "decel_delay": r.uniform(0.08, 0.16),
          "decel_sigma": r.uniform(0.08, 0.12), "leg_drive_m": r.uniform(0.03, 0.08),
          "bend_release": r.uniform(-5, 5), "el_after": r.uniform(15, 30),
-         "el_release": r.uniform(-10, 5)}
+         "el_release": r.uniform(-10, 5), "fwd_m": r.uniform(0.2, 0.5),
+         "dip_m": r.uniform(0.04, 0.1), "yaw_reverse_deg": r.uniform(10, 40),
+         "el_reverse": r.uniform(-60, -35), "down_delay_s": 0.9 + r.uniform(0.0, 1.4),
+         "down_sigma": r.uniform(0.2, 0.35), "shoulder_off": shoulder_off}
     if rotational:
         turn_s = r.uniform(1.2, 1.6)
         t_unwind = t_last + 2.0 * s_sw
@@ -125,7 +144,6 @@ def throw(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg:
         ch["hip_z"].step(t_last, -r.uniform(0.06, 0.14), s_sw)  # knees bend in the wind-up
     t_rel = p["t_power"] + r.uniform(0.17, 0.22)
     mark = sb.body.mark()
-    k, el_gain = 1.0, 1.0
     ti = np.array([t_rel])
     psi_rel = float(ch["yaw"](ti)[0] + ch["arm_az"](ti)[0])
     target_tan = math.tan(launch_deg * DEG)
@@ -153,21 +171,41 @@ def throw(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg:
         raise RuntimeError(f"throw at {t0:.1f} s did not reach {speed_mps:.2f} m/s at "
                            f"{launch_deg:.1f} deg: got {m['speed']:.2f} m/s at "
                            f"{m['launch_deg']:.1f} deg")
-    # Reverse: the athlete steps through, the arm comes down, the axis returns to the feet.
-    t_r = m["t_rel"]
-    fwd = r.uniform(0.2, 0.5)
-    x, y = sb.position()
-    ch["bx"].move_to(t_r + 0.35, x + fwd, 0.15)
-    ch["hip_z"].step(t_r + 0.25, -r.uniform(0.04, 0.1), 0.1)
-    ch["yaw"].step(t_r + 0.6, r.uniform(10, 40) * DEG, 0.2)
-    ch["arm_el"].move_to(t_r + 0.45, r.uniform(-60, -35) * DEG, 0.15)
-    t_down = t_r + 0.9 + r.uniform(0.0, 1.4)
-    sb.hang(t_down, r.uniform(0.2, 0.35))
-    x, y = sb.position()
-    yaw = sb.value("yaw")
-    back = -(shoulder_off - a.shoulder_half_width_m)
-    ch["bx"].move_to(t_down, x + back * -math.sin(yaw), 0.25)
-    ch["by"].move_to(t_down, y + back * math.cos(yaw), 0.25)
+    return {"m": m, "it": it, "k": k, "el_gain": el_gain, "windup_start": windup_start,
+            "turn_start": turn_start, "turn_s": turn_s, "p": p, "shoulder_off": shoulder_off}
+
+
+def throw(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg: float,
+          still_before_s: float, n_swings: int, swing_speed_mps: float) -> dict:
+    """Adds one throw at the cursor (the athlete already stands at the stance position) and
+    returns its ground truth; the cursor ends where the athlete is at rest again."""
+    r = sb.rng
+    a = sb.athlete
+    ch = sb.body.ch
+    # The same draws for every attempt: the attempts differ only in the facing direction
+    # (turned until the release goes along +x, into the sector) and the delivery's scale.
+    seed_local = int(r.integers(2**62))
+    mark0 = sb.body.mark()
+    n_stills = len(sb.truth.stills)
+    heading_off, k, el_gain = 0.0, 1.0, 1.0
+    for _ in range(6):
+        sb.body.rollback(mark0)
+        del sb.truth.stills[n_stills:]
+        sb.rng = np.random.default_rng(seed_local)
+        try:
+            b = _build(sb, rotational=rotational, speed_mps=speed_mps, launch_deg=launch_deg,
+                       still_before_s=still_before_s, n_swings=n_swings,
+                       swing_speed_mps=swing_speed_mps, heading_off=heading_off, k=k,
+                       el_gain=el_gain)
+        finally:
+            sb.rng = r
+        k, el_gain = b["k"], b["el_gain"]
+        if abs(b["m"]["direction"]) < 3 * DEG:
+            break
+        heading_off -= b["m"]["direction"]
+    m, it, p = b["m"], b["it"], b["p"]
+    windup_start, turn_start, turn_s = b["windup_start"], b["turn_start"], b["turn_s"]
+    shoulder_off = b["shoulder_off"]
     rest_start = sb.settled_after()
     t_after = np.arange(m["t_rel"] - 1.0, rest_start, EVAL_STEP_S)
     sig = true_signals(sb.body, t_after)
