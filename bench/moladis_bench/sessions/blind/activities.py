@@ -53,7 +53,7 @@ def walk_to(sb: SessionBuilder, x_m: float, y_m: float, speed_mps: float,
     if dist < 0.05:
         return
     heading = math.atan2(dy, dx)
-    s_turn = r.uniform(0.15, 0.3)
+    s_turn = r.uniform(0.25, 0.45)
     sb.hang(t0 + 0.4, 0.15)
     sb.face(t0 + 0.5, s_turn, heading)
     t_on = t0 + 0.5 + 2.5 * s_turn

@@ -21,6 +21,8 @@ from .builder import DEG, SessionBuilder
 RING_BACK_X_M = -0.75  # where the rotation axis starts (ring radius 1.25 m)
 RING_FRONT_X_M = 0.35  # stance of a standing throw
 EVAL_STEP_S = 2.5e-4
+DEBUG = False
+EL_GAIN_CAP = 1.6  # rad: the arm's elevation swing about release (low point 90 deg below it)
 
 
 def stance_position(rotational: bool) -> tuple[float, float]:
@@ -29,15 +31,17 @@ def stance_position(rotational: bool) -> tuple[float, float]:
 
 def _delivery(sb: SessionBuilder, p: dict, k: float, el_gain: float, psi_rel: float,
               t_rel: float) -> None:
-    """Terms from the power position on; `k` scales the delivery's rotation rates."""
+    """Terms from the power position on; `k` scales the delivery: the trunk's extra rate as
+    k^1.5, the arm's sweep rate as k^0.5 (a slower thrower's arm still whips through in a
+    quarter of a second or so)."""
     ch = sb.body.ch
     t_p = p["t_power"]
     w1 = p["turn_rate"]
-    w2 = k * p["delivery_rate"]
+    w2 = k**1.5 * p["delivery_rate"]
     ch["yaw"].ramp(t_p, w2, 0.05)
     ch["yaw"].ramp(t_rel + p["decel_delay"], -(w1 + w2), p["decel_sigma"])
     # The arm catches up with the trunk and wraps across the body.
-    ch["arm_az"].move_to(t_rel + p["arm_lead"] / k, p["arm_end"] * DEG, p["arm_sigma"] / k)
+    ch["arm_az"].move_to(t_rel + p["arm_lead"] / k**0.5, p["arm_end"] * DEG, p["arm_sigma"] / k**0.5)
     ch["arm_az"].step(t_rel + 0.28, p["wrap_deg"] * DEG, 0.1)
     ch["hip_z"].step(t_rel - 0.06, p["leg_drive_m"], 0.06)  # the legs extend into the throw
     ch["bend"].move_to(t_rel - 0.1, p["bend_release"] * DEG, 0.08)
@@ -142,13 +146,13 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
         p["turn_rate"] = 0.0
         p["delivery_rate"] = r.uniform(7.0, 10.0)
         ch["hip_z"].step(t_last, -r.uniform(0.06, 0.14), s_sw)  # knees bend in the wind-up
-    t_rel = p["t_power"] + r.uniform(0.17, 0.22)
+    t_rel = p["t_power"] + r.uniform(0.22, 0.3)  # the speed peaks some 0.07 s before this anchor
     mark = sb.body.mark()
     ti = np.array([t_rel])
     psi_rel = float(ch["yaw"](ti)[0] + ch["arm_az"](ti)[0])
     target_tan = math.tan(launch_deg * DEG)
     window = (p["t_power"] - 0.3, p["t_power"] + 0.9)
-    for it in range(20):
+    for it in range(30):
         sb.body.rollback(mark)
         _delivery(sb, p, k, el_gain, psi_rel, t_rel)
         m = _measure(sb, *window)
@@ -158,14 +162,19 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
         window = (m["t_rel"] - 0.05, m["t_rel"] + 0.05)
         speed_err = m["speed"] / speed_mps - 1.0
         launch_err = m["launch_deg"] - launch_deg
-        if abs(speed_err) < 0.002 and abs(launch_err) < 0.3 and abs(m["psi"] - psi_rel) < 0.02:
+        # At the cap the arm cannot swing lower: keep the launch angle reached (reported).
+        launch_ok = abs(launch_err) < 0.3 or (el_gain >= EL_GAIN_CAP and launch_err < 0)
+        if abs(speed_err) < 0.002 and launch_ok and abs(m["psi"] - psi_rel) < 0.02:
             break
+        if DEBUG:
+            print(f"  it {it}: k {k:.4f} gain {el_gain:.4f} speed {m['speed']:.3f} "
+                  f"launch {m['launch_deg']:.2f} psi {m['psi']:.4f}/{psi_rel:.4f}")
         k *= speed_mps / m["speed"]
         if m["launch_deg"] > 1.0:
             el_gain *= target_tan / math.tan(m["launch_deg"] * DEG)
         else:
             el_gain *= 1.5
-        el_gain = min(el_gain, 1.6)
+        el_gain = min(el_gain, EL_GAIN_CAP)
         psi_rel = m["psi"]
     else:
         raise RuntimeError(f"throw at {t0:.1f} s did not reach {speed_mps:.2f} m/s at "
