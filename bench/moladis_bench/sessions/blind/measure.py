@@ -33,6 +33,7 @@ def measure_seed(seed: int, minutes: float) -> dict:
     body, rec = s.body, s.recording
     t_rec = rec.time_us * 1e-6
     peaks, errs, launch, height, radius, load, clip, gyro_peak, nyq = [], [], [], [], [], [], [], [], []
+    turn_speed, windup_speed, delivery_s = [], [], []
     for tr in s.truth.throws:
         t = np.arange(tr["release_s"] - 0.4, tr["release_s"] + 0.4, 1e-4)
         vel = velocity(body, t)
@@ -54,10 +55,24 @@ def measure_seed(seed: int, minutes: float) -> dict:
         nyq.append(e[freq > 238].sum() / e.sum())
         sel = (t_rec >= tr["windup_start_s"]) & (t_rec <= tr["rest_start_s"])
         clip.append(int(rec.accel_clipped[sel].sum()))
+        delivery_s.append(tr["release_s"] - tr["delivery_start_s"])
+        in_fine = (tf >= tr["windup_start_s"]) & (tf < (tr["turn_start_s"] or tr["delivery_start_s"]))
+        windup_speed.append(sig.speed_mps[in_fine].max())
+        if tr["turn_start_s"] is not None:
+            in_turn = (tf >= tr["turn_start_s"] + 0.3) & (tf < tr["delivery_start_s"])
+            turn_speed.append(sig.speed_mps[in_turn].max())
     releases = np.array([tr["release_s"] for tr in s.truth.throws])
     gaps_min = np.diff(releases) / 60
     kinds = Counter(a["kind"] for a in s.truth.activities)
     walk_m = sum(a.get("distance_m", 0.0) for a in s.truth.activities)
+    other_load, other_rate = [], []
+    for a in s.truth.activities:
+        if a["kind"] in ("throw", "stand_still") or a["end_s"] - a["start_s"] < 0.1:
+            continue
+        ta = np.arange(a["start_s"], a["end_s"], 1 / 476)
+        sig = true_signals(body, ta)
+        other_load.append(np.linalg.norm(sig.specific_force_g, axis=1).max())
+        other_rate.append(np.linalg.norm(sig.gyro_dps, axis=1).max())
     still_rate = []
     for st in s.truth.stills:
         ts = np.arange(st["start_s"], st["end_s"], 1 / 476)
@@ -76,6 +91,9 @@ def measure_seed(seed: int, minutes: float) -> dict:
         "still_dps": max(still_rate) if still_rate else 0.0,
         "nyq": max(nyq) if nyq else 0.0, "cpu": cpu_s,
         "gyro_clip": int(rec.gyro_clipped.sum()),
+        "windup": _rng(windup_speed), "turn": _rng(turn_speed), "deliv": _rng(delivery_s, "{:.2f}"),
+        "other_g": max(other_load) if other_load else 0.0,
+        "other_dps": max(other_rate) if other_rate else 0.0,
     }
 
 
@@ -86,10 +104,14 @@ COLUMNS = [
     ("height", "release height m", "{}"), ("radius", "release radius m", "{}"),
     ("load", "peak true axis load g", "{}"), ("clip", "clipped samples per throw", "{}"),
     ("gyro", "peak true axis rate dps", "{}"), ("gyro_clip", "gyro clipped samples", "{}"),
+    ("windup", "wind-up peak speed m/s", "{}"), ("turn", "turn peak speed m/s", "{}"),
+    ("deliv", "power position to release s", "{}"),
     ("gap", "release-to-release min", "{}"), ("walk", "walked m", "{:.0f}"),
     ("pick", "pick-ups", "{}"), ("shake", "shake-outs", "{}"), ("talk", "talks", "{}"),
     ("sit", "sits", "{}"), ("dry", "dry swings", "{}"), ("stills", "still intervals", "{}"),
     ("still_s", "still s", "{:.0f}"), ("still_dps", "max true rate in stills dps", "{:.2f}"),
+    ("other_g", "max true norm of f between throws g", "{:.1f}"),
+    ("other_dps", "max true norm of rate between throws dps", "{:.0f}"),
     ("nyq", "max energy above 238 Hz (throws)", "{:.1e}"), ("cpu", "CPU s", "{:.0f}"),
 ]
 
