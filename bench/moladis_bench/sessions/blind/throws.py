@@ -152,6 +152,7 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
     psi_rel = float(ch["yaw"](ti)[0] + ch["arm_az"](ti)[0])
     target_tan = math.tan(launch_deg * DEG)
     window = (p["t_power"] - 0.3, p["t_power"] + 0.9)
+    best = None  # (speed error, launch error, k, el_gain, psi_rel) of the closest attempt
     for it in range(30):
         sb.body.rollback(mark)
         _delivery(sb, p, k, el_gain, psi_rel, t_rel)
@@ -166,20 +167,30 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
         launch_ok = abs(launch_err) < 0.3 or (el_gain >= EL_GAIN_CAP and launch_err < 0)
         if abs(speed_err) < 0.002 and launch_ok and abs(m["psi"] - psi_rel) < 0.02:
             break
+        if best is None or (abs(speed_err), abs(launch_err)) < best[:2]:
+            best = (abs(speed_err), abs(launch_err), k, el_gain, psi_rel)
         if DEBUG:
             print(f"  it {it}: k {k:.4f} gain {el_gain:.4f} speed {m['speed']:.3f} "
                   f"launch {m['launch_deg']:.2f} psi {m['psi']:.4f}/{psi_rel:.4f}")
-        k *= speed_mps / m["speed"]
+        damp = 1.0 if it < 10 else 0.5  # the speed and the angle pull on each other
+        k *= (speed_mps / m["speed"]) ** damp
         if m["launch_deg"] > 1.0:
-            el_gain *= target_tan / math.tan(m["launch_deg"] * DEG)
+            el_gain *= (target_tan / math.tan(m["launch_deg"] * DEG)) ** damp
         else:
             el_gain *= 1.5
         el_gain = min(el_gain, EL_GAIN_CAP)
         psi_rel = m["psi"]
     else:
-        raise RuntimeError(f"throw at {t0:.1f} s did not reach {speed_mps:.2f} m/s at "
-                           f"{launch_deg:.1f} deg: got {m['speed']:.2f} m/s at "
-                           f"{m['launch_deg']:.1f} deg")
+        # No attempt met every tolerance: rebuild the closest one; its speed must still be
+        # within 0.5 % (the angle reached is what the truth reports).
+        _, _, k, el_gain, psi_rel = best
+        sb.body.rollback(mark)
+        _delivery(sb, p, k, el_gain, psi_rel, t_rel)
+        m = _measure(sb, m["t_rel"] - 0.1, m["t_rel"] + 0.1)
+        if abs(m["speed"] / speed_mps - 1.0) > 0.005:
+            raise RuntimeError(f"throw at {t0:.1f} s did not reach {speed_mps:.2f} m/s at "
+                               f"{launch_deg:.1f} deg: got {m['speed']:.2f} m/s at "
+                               f"{m['launch_deg']:.1f} deg")
     return {"m": m, "it": it, "k": k, "el_gain": el_gain, "windup_start": windup_start,
             "turn_start": turn_start, "turn_s": turn_s, "p": p, "shoulder_off": shoulder_off}
 
