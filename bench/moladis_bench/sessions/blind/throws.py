@@ -31,12 +31,16 @@ def stance_position(rotational: bool) -> tuple[float, float]:
 
 def _delivery(sb: SessionBuilder, p: dict, k: float, el_gain: float, psi_rel: float,
               t_rel: float) -> None:
-    """Terms from the power position on; `k` scales the delivery: the trunk's extra rate as
+    """The turn's rate and the terms from the power position on; `k` scales the delivery: the
+    trunk's extra rate as
     k^1.5, the arm's sweep rate as k^0.5 (a slower thrower's arm still whips through in a
     quarter of a second or so)."""
     ch = sb.body.ch
     t_p = p["t_power"]
-    w1 = p["turn_rate"]
+    # A slow thrower (k < 1) also turns slower: the turn's rate scales as sqrt(k).
+    w1 = p["turn_rate"] * min(1.0, k) ** 0.5
+    if w1:
+        ch["yaw"].ramp(p["t_unwind"], w1, 0.1)
     w2 = k**1.5 * p["delivery_rate"]
     ch["yaw"].ramp(t_p, w2, 0.05)
     ch["yaw"].ramp(t_rel + p["decel_delay"], -(w1 + w2), p["decel_sigma"])
@@ -131,7 +135,7 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
         p["t_power"] = t_unwind + turn_s
         p["turn_rate"] = turn_deg * DEG / turn_s
         p["delivery_rate"] = r.uniform(3.0, 5.0)
-        ch["yaw"].ramp(t_unwind, p["turn_rate"], 0.1)
+        p["t_unwind"] = t_unwind
         ch["arm_az"].move_to(t_unwind + 0.3, r.uniform(-165, -150) * DEG, 0.15)  # trailing
         ch["arm_el"].move_to(t_unwind + 0.3, r.uniform(-25, -10) * DEG, 0.15)
         dist = r.uniform(1.4, 1.9)  # across the ring, towards +x
@@ -149,16 +153,18 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
     t_rel = p["t_power"] + r.uniform(0.22, 0.3)  # the speed peaks some 0.07 s before this anchor
     mark = sb.body.mark()
     ti = np.array([t_rel])
+    _delivery(sb, p, k, el_gain, 0.0, t_rel)  # a first build, for the hand's azimuth at release
     psi_rel = float(ch["yaw"](ti)[0] + ch["arm_az"](ti)[0])
     target_tan = math.tan(launch_deg * DEG)
-    window = (p["t_power"] - 0.3, p["t_power"] + 0.9)
+    full = (p["t_power"] - 0.3, p["t_power"] + 0.9)
+    window = full
     best = None  # (speed error, launch error, k, el_gain, psi_rel) of the closest attempt
     for it in range(30):
         sb.body.rollback(mark)
         _delivery(sb, p, k, el_gain, psi_rel, t_rel)
         m = _measure(sb, *window)
         if m["edge"]:
-            window = (p["t_power"] - 0.3, p["t_power"] + 0.9)
+            window = full
             m = _measure(sb, *window)
         window = (m["t_rel"] - 0.05, m["t_rel"] + 0.05)
         speed_err = m["speed"] / speed_mps - 1.0
@@ -166,7 +172,14 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
         # At the cap the arm cannot swing lower: keep the launch angle reached (reported).
         launch_ok = abs(launch_err) < 0.3 or (el_gain >= EL_GAIN_CAP and launch_err < 0)
         if abs(speed_err) < 0.002 and launch_ok and abs(m["psi"] - psi_rel) < 0.02:
-            break
+            # The narrow window may hold only a local peak: the release is the global one.
+            m_full = _measure(sb, *full)
+            if abs(m_full["t_rel"] - m["t_rel"]) < 0.002:
+                break
+            m = m_full
+            speed_err = m["speed"] / speed_mps - 1.0
+            launch_err = m["launch_deg"] - launch_deg
+            window = (m["t_rel"] - 0.05, m["t_rel"] + 0.05)
         if best is None or (abs(speed_err), abs(launch_err)) < best[:2]:
             best = (abs(speed_err), abs(launch_err), k, el_gain, psi_rel)
         if DEBUG:
@@ -186,7 +199,7 @@ def _build(sb: SessionBuilder, *, rotational: bool, speed_mps: float, launch_deg
         _, _, k, el_gain, psi_rel = best
         sb.body.rollback(mark)
         _delivery(sb, p, k, el_gain, psi_rel, t_rel)
-        m = _measure(sb, m["t_rel"] - 0.1, m["t_rel"] + 0.1)
+        m = _measure(sb, *full)
         if abs(m["speed"] / speed_mps - 1.0) > 0.005:
             raise RuntimeError(f"throw at {t0:.1f} s did not reach {speed_mps:.2f} m/s at "
                                f"{launch_deg:.1f} deg: got {m['speed']:.2f} m/s at "
