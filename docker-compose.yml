@@ -1,7 +1,8 @@
 # MOLADIS on a public host: Caddy (HTTPS, automatic certificates for MOLADIS_DOMAIN, HSTS,
 # compression) in front of the server, and PostgreSQL. Secrets come from the environment and have
 # no defaults:
-#   MOLADIS_DOMAIN=moladis.example.org MOLADIS_DB_PASSWORD=... MOLADIS_SECRET_KEY=... docker compose up --build
+#   MOLADIS_DOMAIN=moladis.example.org MOLADIS_DB_PASSWORD=... MOLADIS_SECRET_KEY=... \
+#   MOLADIS_OBJECTS_PASSWORD=... docker compose up --build
 # (use URL-safe characters in MOLADIS_DB_PASSWORD: it is part of the database URL). The domain's
 # DNS must point at this machine and ports 80/443 reach it, for the certificate.
 # Only the proxy publishes ports: the server is reachable through it alone, and it believes
@@ -9,6 +10,9 @@
 # limiter counts each real client, never the proxy, nor an address a client claims.
 # The server is stateless, so `MOLADIS_WORKERS` (or more server replicas) share one PostgreSQL;
 # `moladis serve` runs the Alembic migrations once before its workers start.
+# Throw videos go to MinIO (an S3-compatible object store, `objects`) so that server replicas
+# share them; `objects-init` creates the bucket once. Any S3 store works the same way: point
+# MOLADIS_S3_ENDPOINT_URL (and the keys) at it.
 name: moladis
 
 services:
@@ -28,6 +32,32 @@ services:
       retries: 20
     restart: unless-stopped
 
+  objects:
+    image: minio/minio:latest
+    command: ["server", "/data"]
+    environment:
+      MINIO_ROOT_USER: moladis
+      MINIO_ROOT_PASSWORD: ${MOLADIS_OBJECTS_PASSWORD:?set MOLADIS_OBJECTS_PASSWORD (8 or more characters)}
+    volumes:
+      - objectdata:/data
+    networks: [backend]
+    healthcheck:
+      test: ["CMD", "mc", "ready", "local"]
+      interval: 5s
+      timeout: 3s
+      retries: 20
+    restart: unless-stopped
+
+  objects-init:
+    image: minio/mc:latest
+    depends_on:
+      objects:
+        condition: service_healthy
+    environment:
+      MOLADIS_OBJECTS_PASSWORD: ${MOLADIS_OBJECTS_PASSWORD:?set MOLADIS_OBJECTS_PASSWORD (8 or more characters)}
+    entrypoint: ["/bin/sh", "-c", "mc alias set store http://objects:9000 moladis \"$$MOLADIS_OBJECTS_PASSWORD\" && mc mb --ignore-existing store/moladis-media"]
+    networks: [backend]
+
   server:
     build:
       context: .
@@ -35,6 +65,8 @@ services:
     depends_on:
       db:
         condition: service_healthy
+      objects-init:
+        condition: service_completed_successfully
     environment:
       MOLADIS_DATABASE_URL: postgresql+psycopg://moladis:${MOLADIS_DB_PASSWORD:?set MOLADIS_DB_PASSWORD}@db:5432/moladis
       MOLADIS_SECRET_KEY: ${MOLADIS_SECRET_KEY:?set MOLADIS_SECRET_KEY (32 or more random characters)}
@@ -42,6 +74,12 @@ services:
       MOLADIS_CORS_ORIGINS: ${MOLADIS_CORS_ORIGINS:-}
       MOLADIS_MAX_UPLOAD_BYTES: ${MOLADIS_MAX_UPLOAD_BYTES:-4194304}
       MOLADIS_TRUSTED_PROXIES: 172.30.58.2
+      MOLADIS_MEDIA_STORE: s3
+      MOLADIS_S3_ENDPOINT_URL: http://objects:9000
+      MOLADIS_S3_BUCKET: moladis-media
+      MOLADIS_S3_ACCESS_KEY_ID: moladis
+      MOLADIS_S3_SECRET_ACCESS_KEY: ${MOLADIS_OBJECTS_PASSWORD:?set MOLADIS_OBJECTS_PASSWORD (8 or more characters)}
+      MOLADIS_MAX_VIDEO_BYTES: ${MOLADIS_MAX_VIDEO_BYTES:-33554432}
     command: ["moladis", "serve", "--host", "0.0.0.0", "--port", "8000"]
     expose: ["8000"]  # to the proxy on the edge network; no published port
     networks:
@@ -90,5 +128,6 @@ networks:
 
 volumes:
   pgdata:
+  objectdata:
   caddy_data:
   caddy_config:

@@ -24,6 +24,9 @@ from moladis.app.core.db import RETRY_AFTER_S, UNAVAILABLE_DETAIL, make_engine, 
 from moladis.app.core.headers import SecurityHeaders
 from moladis.app.core.limits import BodySizeLimit
 from moladis.app.crud.errors import CaptureLogError, CrudError
+from moladis.app.crud.media import VideoRejected
+from moladis.app.api.routes.media import VIDEO_UPLOAD_PATH
+from moladis.app.media.store import MediaStoreError, make_media_store
 from moladis.app.web import mount_web
 
 log = logging.getLogger("moladis.app")
@@ -45,6 +48,16 @@ def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(CaptureLogError)
     async def _capture(_: Request, exc: CaptureLogError) -> JSONResponse:
         return JSONResponse({"detail": exc.detail, "code": exc.code, "offset": exc.offset}, status_code=422)
+
+    @app.exception_handler(VideoRejected)  # issue 21: a refused clip says why, with a code
+    async def _video(_: Request, exc: VideoRejected) -> JSONResponse:
+        return JSONResponse({"detail": exc.detail, "code": exc.code}, status_code=exc.status_code)
+
+    @app.exception_handler(MediaStoreError)
+    async def _media_store(request: Request, exc: MediaStoreError) -> JSONResponse:
+        log.warning("media store failed on %s %s: %s", request.method, request.url.path, exc)
+        return JSONResponse({"detail": "The media store is unavailable; try again later"}, status_code=503,
+                            headers={"Retry-After": str(RETRY_AFTER_S)})
 
     @app.exception_handler(CrudError)
     async def _crud(_: Request, exc: CrudError) -> JSONResponse:
@@ -119,6 +132,7 @@ def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> F
     app.state.settings = settings
     app.state.engine = make_engine(settings.database_url)
     app.state.sessionmaker = make_sessionmaker(app.state.engine)
+    app.state.media_store = make_media_store(settings.media, settings.data_dir)  # issue 21
     install_error_handlers(app)
     app.include_router(api_router)
     if settings.cors_origins:  # closed unless configured
@@ -128,7 +142,8 @@ def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> F
             allow_methods=["GET", "POST", "PATCH", "DELETE"],
             allow_headers=["Authorization", "Content-Type"],
         )
-    app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_upload_bytes)
+    app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_upload_bytes,
+                       larger=((VIDEO_UPLOAD_PATH, settings.media.max_video_bytes),))
     # A throw's detail carries ~2,900 samples of trajectory as JSON (~0.5 MB); gzip makes it a
     # fraction of that on a field connection. Precompressed static files already carry their
     # Content-Encoding and pass through untouched.

@@ -259,3 +259,30 @@ class ThrowData(Base):
     device_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # 2-byte words (m, 7), SPEC §9 "trajectory"
     server_trajectory: Mapped[bytes] = mapped_column(LargeBinary)  # float32 (n, 8): t, xyz, vxyz, speed
     pipeline_version: Mapped[str] = mapped_column(String(40))
+
+
+class ThrowMedia(Base):
+    """The video clip of a throw (issue 21). The bytes live in the media store under
+    `storage_key`; this row says where, what they are and how the clip sits on the capture's
+    time axis: capture time (s from the first sample) = clip time + `offset_s`."""
+
+    __tablename__ = "throw_media"
+
+    throw_id: Mapped[uuid.UUID] = mapped_column(
+        ForeignKey("throws.id", ondelete="CASCADE"), primary_key=True
+    )
+    storage_key: Mapped[str] = mapped_column(String(200))
+    content_type: Mapped[str] = mapped_column(String(40))
+    size_bytes: Mapped[int] = mapped_column(BigInteger)
+    sha256: Mapped[str] = mapped_column(String(64))
+    offset_s: Mapped[float] = mapped_column(Float)
+    duration_s: Mapped[float] = mapped_column(Float)
+    width: Mapped[int] = mapped_column(Integer, default=0)
+    height: Mapped[int] = mapped_column(Integer, default=0)
+    frame_rate_hz: Mapped[float] = mapped_column(Float, default=0.0)
+    # How the two clocks were tied: "set_time" (the device's start_unix_ms against the camera's
+    # frame clock) or "status_arrival" (the capturing notification's arrival, when the device
+    # clock was never set).
+    sync_method: Mapped[str] = mapped_column(String(20), default="set_time")
+    uploaded_by: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"), nullable=True)
+    uploaded_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)

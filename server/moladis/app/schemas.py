@@ -343,3 +343,19 @@ class Health(BaseModel):
     database: str
     pipeline_version: str
     version: str
+
+
+class VideoPublic(ORM):
+    """A throw's clip: capture time (s from the first sample) = clip time + `offset_s`."""
+
+    throw_id: uuid.UUID
+    content_type: str
+    size_bytes: int
+    sha256: str
+    offset_s: float
+    duration_s: float
+    width: int
+    height: int
+    frame_rate_hz: float
+    sync_method: str
+    uploaded_at: dt.datetime

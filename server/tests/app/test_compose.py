@@ -14,10 +14,12 @@ import pytest
 import yaml
 
 from moladis.app.core import config
+from moladis.app.media import config as media_config
 
 from .helpers import REPO_ROOT
 
-SECRET_NAMES = ("MOLADIS_SECRET_KEY", "MOLADIS_DB_PASSWORD", "MOLADIS_DOMAIN")
+SECRET_NAMES = ("MOLADIS_SECRET_KEY", "MOLADIS_DB_PASSWORD", "MOLADIS_DOMAIN", "MOLADIS_OBJECTS_PASSWORD")
+SERVER_ENV_NAMES = set(config.ENV_NAMES) | set(media_config.MEDIA_ENV_NAMES)
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +39,7 @@ def test_env_names_list_is_what_the_settings_read():
 
 def test_services_healthchecks_and_start_order(compose):
     services = compose["services"]
-    assert set(services) == {"db", "server", "proxy"}
+    assert set(services) == {"db", "objects", "objects-init", "server", "proxy"}
     assert services["db"]["image"].startswith("postgres:")
     for name in ("db", "server"):
         assert services[name]["healthcheck"]["test"], name
@@ -50,7 +52,7 @@ def test_services_healthchecks_and_start_order(compose):
 
 def test_server_environment_matches_the_settings(compose):
     env = compose["services"]["server"]["environment"]
-    assert set(env) <= set(config.ENV_NAMES), set(env) - set(config.ENV_NAMES)
+    assert set(env) <= SERVER_ENV_NAMES, set(env) - SERVER_ENV_NAMES
     assert {"MOLADIS_DATABASE_URL", "MOLADIS_SECRET_KEY"} <= set(env)
     url = env["MOLADIS_DATABASE_URL"]
     assert url.startswith("postgresql+psycopg://moladis:") and url.endswith("@db:5432/moladis")
@@ -99,7 +101,7 @@ def test_server_port_is_the_same_in_command_healthcheck_and_proxy(compose):
 
 def test_only_the_proxy_publishes_ports_and_the_server_trusts_only_it(compose):
     services = compose["services"]
-    assert "ports" not in services["server"] and "ports" not in services["db"]
+    assert all("ports" not in services[name] for name in ("server", "db", "objects", "objects-init"))
     assert sorted(str(p) for p in services["proxy"]["ports"]) == ["443:443", "443:443/udp", "80:80"]
     assert services["proxy"]["image"].startswith("caddy:")  # the official image
     proxy_address = services["proxy"]["networks"]["edge"]["ipv4_address"]
@@ -142,3 +144,28 @@ def test_caddy_accepts_the_caddyfile():
                           capture_output=True, text=True, env=env, timeout=60)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "Valid configuration" in done.stdout + done.stderr
+
+
+def test_media_env_names_list_is_what_media_settings_read():
+    source = inspect.getsource(media_config.media_settings)
+    read = set(re.findall(r'"(MOLADIS_[A-Z0-9_]+)"', source))
+    assert read == set(media_config.MEDIA_ENV_NAMES)
+    assert not read & set(config.ENV_NAMES)  # each name is read in one place
+
+
+def test_the_server_keeps_videos_in_the_object_store_service(compose):
+    services = compose["services"]
+    env = services["server"]["environment"]
+    assert services["objects"]["image"].startswith("minio/minio")
+    assert services["objects"]["networks"] == ["backend"]  # not reachable from the internet
+    assert "/data" in services["objects"]["command"] and any(v.endswith(":/data") for v in services["objects"]["volumes"])
+    assert services["server"]["depends_on"]["objects-init"]["condition"] == "service_completed_successfully"
+    init = " ".join(services["objects-init"]["entrypoint"])
+    assert f"store/{env['MOLADIS_S3_BUCKET']}" in init and "http://objects:9000" in init
+    assert env["MOLADIS_S3_ENDPOINT_URL"] == "http://objects:9000"
+    assert env["MOLADIS_S3_ACCESS_KEY_ID"] == services["objects"]["environment"]["MINIO_ROOT_USER"]
+    secret = services["objects"]["environment"]["MINIO_ROOT_PASSWORD"]
+    assert env["MOLADIS_S3_SECRET_ACCESS_KEY"] == secret
+    settings = media_config.media_settings({k: v for k, v in env.items() if k in media_config.MEDIA_ENV_NAMES
+                                            and "${" not in v})
+    assert settings.store == "s3" and settings.s3.bucket == "moladis-media" and settings.s3.endpoint_url == env["MOLADIS_S3_ENDPOINT_URL"]

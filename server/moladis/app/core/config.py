@@ -12,6 +12,8 @@ import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from moladis.app.media.config import MediaSettings, media_settings
+
 ENV_NAMES: tuple[str, ...] = (
     "MOLADIS_DATABASE_URL",
     "MOLADIS_SECRET_KEY",
@@ -49,6 +51,8 @@ class Settings:
     workers: int = 1
     # Addresses or networks of the reverse proxies whose X-Forwarded-For is believed; none by default.
     trusted_proxies: tuple[str, ...] = ()
+    # Where throw videos are kept and their limits (issue 21; media/config.py reads them).
+    media: MediaSettings = field(default_factory=MediaSettings)
 
     @property
     def is_sqlite(self) -> bool:
@@ -139,4 +143,5 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
         web_dist=web_dist,
         workers=_int(env, "MOLADIS_WORKERS", 1),
         trusted_proxies=_networks(env, "MOLADIS_TRUSTED_PROXIES"),
+        media=media_settings(env),
     )

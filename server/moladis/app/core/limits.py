@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 from starlette.exceptions import HTTPException
 from starlette.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -20,15 +22,22 @@ class BodyTooLarge(HTTPException):
 
 
 class BodySizeLimit:
-    def __init__(self, app: ASGIApp, max_body_bytes: int) -> None:
+    def __init__(self, app: ASGIApp, max_body_bytes: int,
+                 larger: tuple[tuple[str, int], ...] = ()) -> None:
         self.app = app
         self.max_body_bytes = max_body_bytes
+        # (path regex, limit) for routes that take bigger bodies and check them themselves
+        # (a throw's video, issue 21).
+        self.larger = tuple((re.compile(pattern), limit) for pattern, limit in larger)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
         limit = self.max_body_bytes
+        for pattern, bigger in self.larger:
+            if pattern.match(scope.get("path", "")):
+                limit = max(limit, bigger)
         for name, value in scope.get("headers", []):
             if name == b"content-length":
                 try:

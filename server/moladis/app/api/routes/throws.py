@@ -8,7 +8,9 @@ from fastapi import APIRouter, Query, Response
 from moladis.app import schemas
 from moladis.app.api.deps import MAX_DB_ID, CurrentUser, QueryId, SessionDep, VisibleThrow
 from moladis.app.api.release import ReleasingRoute
+from moladis.app.api.routes.media import MediaStoreDep
 from moladis.app.crud import access
+from moladis.app.crud import media
 from moladis.app.crud import throws as crud
 from moladis.app.models import Athlete, Role, Throw
 from moladis.kinematics import FLAG_MESSAGES, PIPELINE_VERSION
@@ -96,8 +98,10 @@ def update_throw(
 
 
 @router.delete("/{throw_id}", status_code=204)
-def delete_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> Response:
+def delete_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep, store: MediaStoreDep) -> Response:
+    video_key = media.video_key_for_delete(db, throw_id=throw.id)  # issue 21: the clip goes with it
     crud.delete_throw(db, user=user, throw=throw)
+    media.delete_stored(store, video_key)
     return Response(status_code=204)
 
 
