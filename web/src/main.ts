@@ -89,6 +89,8 @@ async function start(): Promise<void> {
     if (document.visibilityState === "visible") void queue.flush();
   });
 
+  void import("./video/clip-uploads").then((m) => m.startClipUploads(db, queue)); // issue 21: clips follow their throws
+
   await ctx.refreshUser();
   await queue.refresh();
   void queue.flush({ ignoreBackoff: true });

@@ -25,6 +25,7 @@ import { renderLocalThrows } from "../views/local-throws";
 import { STATE_WORDS, TEMPLATE } from "./capture-template";
 import "./capture.css";
 import { ThrowView } from "../views/throw-view";
+import { mountCameraPanel, type CameraPanel } from "../video/camera-panel"; // issue 21 hook
 
 export const SIMULATED_LOG_URL = "/sim/demo-capture.log";
 const LEGACY_IDLE_MS = 1500; // the thesis device has no end marker: quiet means done
@@ -91,11 +92,13 @@ class CapturePage {
   private readonly linkOffs: (() => void)[] = [];
   private athletes: AthletePublic[] = [];
   private sessions: SessionPublic[] = [];
+  private readonly camera: CameraPanel; // issue 21 hook: the camera and each throw's clip
 
   constructor(
     private readonly root: HTMLElement,
     private readonly ctx: AppContext,
   ) {
+    this.camera = mountCameraPanel(el(root, "device-panel")); // issue 21 hook
     const btNotice = el<HTMLDetailsElement>(root, "bt-missing");
     if (!bluetoothAvailable()) {
       btNotice.hidden = false;
@@ -175,7 +178,10 @@ class CapturePage {
       }),
     );
     const [info, battery] = [await link.readInfo(), await link.readBattery_pct()];
-    await link.send({ op: "set_time", unix_ms: BigInt(Date.now()) }); // so captures carry wall-clock time
+    const setTimeBefore_perf_ms = performance.now(); // issue 21 hook: ties the camera to the device clock
+    const unix_ms = Date.now();
+    await link.send({ op: "set_time", unix_ms: BigInt(unix_ms) }); // so captures carry wall-clock time
+    this.camera.clockSet({ unix_ms, before_perf_ms: setTimeBefore_perf_ms, after_perf_ms: performance.now() }); // issue 21 hook
     el(this.root, "device-info").textContent = [info.manufacturer, info.model, battery === null ? null : `battery ${battery} %`].filter(Boolean).join(" · ");
     this.root.querySelector<HTMLElement>("[data-role=device-panel]")!.dataset.connected = "moladis";
     this.onStatus(await link.readStatus());
@@ -219,6 +225,7 @@ class CapturePage {
 
   private onStatus(status: Status): void {
     this.status = status;
+    this.camera.statusSeen(status.state); // issue 21 hook
     const name = this.link?.name ?? "device";
     this.setDeviceLine(`${name}: ${STATE_WORDS[status.state]}`);
     el(this.root, "status").innerHTML = `
@@ -246,6 +253,7 @@ class CapturePage {
         void this.showThrow({ id, kind: "moladis", path, devicePeak_mps: null, server: null }, qualityNotes(session).map((n) => n.message));
         this.setSaveDisabled(true); // until the draft is on disk
         await saveDraft(this.ctx.db, { id, created_ms: Date.now(), capture_log: log, device_peak_speed_mps: path ? peakSpeed_mps(path) : null });
+        void this.camera.throwReceived(id, session, path); // issue 21 hook: the throw's clip, cut from the recording
         this.setSaveDisabled(false);
       },
     });

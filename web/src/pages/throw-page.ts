@@ -14,6 +14,7 @@ import { pathFromServer } from "../capture/session-path";
 import { alignAtRelease } from "../scene/align";
 import { highgBadge } from "../views/highg-badge";
 import { ThrowView } from "../views/throw-view";
+import { mountVideoPanel, type VideoPanel } from "../video/video-panel"; // issue 21 hook
 import { editFormHtml, wireEditForm } from "./throw-edit";
 import "./throw-page.css";
 
@@ -122,6 +123,8 @@ export function page(ctx: AppContext): Page {
       const view = new ThrowView(el(root, "view"));
       const main = pathOf(detail, "this throw", athlete);
       view.show(main, other ? alignAtRelease(main, pathOf(other, "compared throw", athletes.find((a) => a.id === other!.athlete_id))) : null);
+      let video: VideoPanel | null = null; // issue 21 hook: the clip beside the path, on one time axis
+      void mountVideoPanel(el(root, "view-card"), detail, view, other).then((panel) => (video = panel));
       el(root, "csv").addEventListener("click", () => void downloadCsv(`/api/throws/${detail.id}/export.csv`, `throw-${detail.id}.csv`));
       el(root, "report").addEventListener("click", () => void openAthleteReport(detail.athlete_id).catch((e: unknown) => alert((e as Error).message)));
       const select = el<HTMLSelectElement>(root, "compare");
@@ -136,7 +139,7 @@ export function page(ctx: AppContext): Page {
           select.append(option);
         }
       }).catch(() => {});
-      if (ctx.user.role === "athlete") return () => view.dispose(); // the coach edits; the server refuses an athlete too
+      if (ctx.user.role === "athlete") return () => (video?.dispose(), view.dispose()); // the coach edits; the server refuses an athlete too
       wireEditForm(root, detail, athletes, sessions, () => ctx.go(location.pathname + location.search));
 
       // Delete with undo: the card folds away at once; the delete is sent when the window ends.
@@ -176,6 +179,7 @@ export function page(ctx: AppContext): Page {
       el(root, "undo").addEventListener("click", () => pending?.undo());
       return () => {
         void pending?.flush(); // leaving the page: the delete goes now
+        video?.dispose(); // issue 21 hook
         view.dispose();
       };
     },

@@ -16,6 +16,8 @@ export class ThrowView {
   private readonly slider: HTMLInputElement;
   private readonly timeLabel: HTMLElement;
   private readonly chart: HTMLElement;
+  /** Told the capture time the coach dragged the replay slider to (issue 21: the video follows). */
+  private readonly seekListeners = new Set<(t_s: number) => void>();
 
   /** `chartHost`: where the speed chart goes when not right under the 3D view (the capture
    * page keeps its Save form above the chart, inside the first screen of a phone). */
@@ -61,6 +63,8 @@ export class ThrowView {
     this.slider.addEventListener("input", () => {
       this.stop();
       this.seek(Number(this.slider.value) / 1000);
+      const t0 = this.path?.time_s[0] ?? 0;
+      for (const l of this.seekListeners) l(t0 + (Number(this.slider.value) / 1000) * this.duration_s());
     });
     el(root, "play").addEventListener("click", () => (this.playing ? this.stop() : this.play()));
   }
@@ -158,6 +162,27 @@ export class ThrowView {
     if (this.playing) cancelAnimationFrame(this.playing);
     this.playing = 0;
     el(this.root, "play").textContent = "▶";
+  }
+
+  /** The chart's element (issue 21: the video panel draws its cursor there and seeks on a click). */
+  get chartElement(): HTMLElement {
+    return this.chart;
+  }
+
+  /** Moves the slider and the hand marker to capture time `t_s` (issue 21: the video drives it). */
+  setTime(t_s: number): void {
+    if (!this.path) return;
+    this.stop();
+    const t0 = this.path.time_s[0] ?? 0;
+    const fraction = Math.min(1, Math.max(0, (t_s - t0) / Math.max(1e-9, this.duration_s())));
+    this.slider.value = String(Math.min(999, Math.round(fraction * 1000)));
+    this.pathView?.setReplayTime(t_s);
+    this.timeLabel.textContent = `${fmt(t_s - t0, 2)} s`;
+  }
+
+  onSeek(listener: (t_s: number) => void): () => void {
+    this.seekListeners.add(listener);
+    return () => this.seekListeners.delete(listener);
   }
 
   dispose(): void {

@@ -97,13 +97,23 @@ def read_video_meta(throw: VisibleThrow, db: SessionDep) -> schemas.VideoPublic:
     return schemas.VideoPublic.model_validate(crud.get_video(db, throw=throw))
 
 
-@router.api_route("/{throw_id}/video", methods=["GET", "HEAD"], response_class=Response, responses={
+@router.get("/{throw_id}/video", response_class=Response, responses={
     200: {"content": {t: {} for t in crud.VIDEO_TYPES}, "description": "The whole clip"},
     206: {"content": {t: {} for t in crud.VIDEO_TYPES}, "description": "The byte range asked for"},
     416: {"description": "The range starts past the end"},
 })
 def read_video(throw: VisibleThrow, request: Request, db: SessionDep, store: MediaStoreDep) -> Response:
     """The clip's bytes; a `Range: bytes=a-b` header gets a 206 with that part (seeking)."""
+    return _video_response(throw, request, db, store)
+
+
+@router.head("/{throw_id}/video", response_class=Response, include_in_schema=False)
+def head_video(throw: VisibleThrow, request: Request, db: SessionDep, store: MediaStoreDep) -> Response:
+    """GET's headers without the body (a player asking the size first)."""
+    return _video_response(throw, request, db, store)
+
+
+def _video_response(throw, request: Request, db, store: MediaStore) -> Response:  # noqa: ANN001
     row = crud.get_video(db, throw=throw)
     size = row.size_bytes
     headers = {"Accept-Ranges": "bytes", "ETag": f'"{row.sha256}"', "Cache-Control": "private, max-age=3600"}
