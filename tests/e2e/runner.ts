@@ -11,6 +11,7 @@ import { highgSpecs } from "./highg-specs";
 import { onceSpecs, seed, specs } from "./specs";
 import { fieldOnceSpecs, fieldSpecs } from "./specs-field";
 import { tlsRounds } from "./tls-journeys";
+import { videoSpecs } from "./video-specs";
 
 // Comma-separated substrings of test names, for working on a few tests.
 const only = process.env.E2E_ONLY ? process.env.E2E_ONLY.split(",") : null;
@@ -30,7 +31,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     world.measurements = measurements;
     const tests = [
       ...specs(world), ...fieldSpecs(world),
-      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world)] : []),
+      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...videoSpecs(world)] : []),
     ];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;

@@ -50,8 +50,8 @@ def test_upload_is_idempotent_and_keeps_the_first_clip(client, team):  # noqa: A
     assert again.status_code == 200 and again.json()["sha256"] == body["sha256"]
     other = put_video(client, team, data=MP4, content_type="video/mp4")
     assert other.status_code == 409 and other.json()["detail"] == "This throw already has a different video"
-    meta = client.get(f"/api/throws/{team['throw_id']}/video/meta", headers=team["athlete"].headers)
-    assert meta.status_code == 200 and meta.json()["sha256"] == body["sha256"] and meta.json()["width"] == 1280
+    meta = client.get(f"/api/throws/{team['throw_id']}/videos", headers=team["athlete"].headers)
+    assert meta.status_code == 200 and [m["sha256"] for m in meta.json()] == [body["sha256"]] and meta.json()[0]["width"] == 1280
     whole = client.get(f"/api/throws/{team['throw_id']}/video", headers=team["coach"].headers)
     assert whole.content == WEBM  # still the first clip
 
@@ -84,7 +84,7 @@ def test_another_coach_or_athlete_gets_404(client, team):  # noqa: ANN001
     assert put_video(client, team).status_code == 201
     url = f"/api/throws/{team['throw_id']}/video"
     for who in ("other_coach", "other_athlete"):
-        for path in (url, url + "/meta"):
+        for path in (url, url + "s"):
             res = client.get(path, headers={**team[who].headers, "Range": "bytes=0-10"})
             assert res.status_code == 404 and res.json()["detail"] == "Throw not found", (who, path, res.text)
         res = put_video(client, team, data=MP4, content_type="video/mp4", who=who)
@@ -99,9 +99,10 @@ def test_the_athlete_may_watch_but_not_upload(client, team):  # noqa: ANN001
 
 
 def test_a_throw_without_video(client, team):  # noqa: ANN001
-    for path in ("/video", "/video/meta"):
-        res = client.get(f"/api/throws/{team['throw_id']}{path}", headers=team["coach"].headers)
-        assert res.status_code == 404 and res.json()["detail"] == "Video not found"
+    res = client.get(f"/api/throws/{team['throw_id']}/video", headers=team["coach"].headers)
+    assert res.status_code == 404 and res.json()["detail"] == "Video not found"
+    listed = client.get(f"/api/throws/{team['throw_id']}/videos", headers=team["coach"].headers)
+    assert listed.status_code == 200 and listed.json() == []
     detail = client.get(f"/api/throws/{team['throw_id']}", headers=team["coach"].headers)
     assert detail.status_code == 200  # the throw itself is untouched
 
@@ -115,7 +116,7 @@ def test_a_throw_without_video(client, team):  # noqa: ANN001
 def test_wrong_types_are_415_with_a_code(client, team, data, content_type, code):  # noqa: ANN001
     res = put_video(client, team, data=data, content_type=content_type)
     assert res.status_code == 415 and res.json()["code"] == code, res.text
-    assert client.get(f"/api/throws/{team['throw_id']}/video/meta", headers=team["coach"].headers).status_code == 404
+    assert client.get(f"/api/throws/{team['throw_id']}/videos", headers=team["coach"].headers).json() == []
 
 
 def test_mismatch_names_what_arrived(client, team):  # noqa: ANN001
@@ -136,7 +137,7 @@ def test_bigger_than_the_json_limit_is_fine_past_the_video_limit_413(client, tea
 def test_deleted_with_its_throw(client, team, app):  # noqa: ANN001
     assert put_video(client, team).status_code == 201
     key = client.app.state.media_store
-    meta = client.get(f"/api/throws/{team['throw_id']}/video/meta", headers=team["coach"].headers).json()
+    meta = client.get(f"/api/throws/{team['throw_id']}/videos", headers=team["coach"].headers).json()[0]
     stored = f"throws/{team['throw_id']}/{meta['sha256'][:16]}.webm"
     assert key.size(stored) == len(WEBM)
     assert client.delete(f"/api/throws/{team['throw_id']}", headers=team["coach"].headers).status_code == 204

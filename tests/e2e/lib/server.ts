@@ -158,7 +158,16 @@ export class Api {
 
   /** The transport: plain fetch here; TlsApi (lib/tls.ts) sends over HTTPS with its own CA. */
   protected async send(url: string, init: { method: string; headers: Record<string, string>; body?: string }): Promise<{ status: number; text: string }> {
-    const r = await fetch(url, init);
+    let r: Response;
+    try {
+      r = await fetch(url, init);
+    } catch (error) {
+      // uvicorn closes a kept-alive connection idle for 5 s; on a loaded machine the next
+      // request (after a slow devsim run) can race that close. Every request the tests send
+      // is safe to repeat (uploads are idempotent by UUID), so one retry on a fresh socket.
+      if ((error as { cause?: { code?: string } }).cause?.code !== "UND_ERR_SOCKET") throw error;
+      r = await fetch(url, init);
+    }
     return { status: r.status, text: await r.text() };
   }
 

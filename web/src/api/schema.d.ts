@@ -525,15 +525,19 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
-    "/api/throws/{throw_id}/video/meta": {
+    "/api/throws/{throw_id}/videos": {
         parameters: {
             query?: never;
             header?: never;
             path?: never;
             cookie?: never;
         };
-        /** Read Video Meta */
-        get: operations["media-read_video_meta"];
+        /**
+         * List Videos
+         * @description The throw's clips: none (made without a camera, or before videos existed) or one. A
+         *     list, so a throw without video is an ordinary 200, not an error the browser reports.
+         */
+        get: operations["media-list_videos"];
         put?: never;
         post?: never;
         delete?: never;
@@ -4077,7 +4081,7 @@ export interface operations {
             };
         };
     };
-    "media-read_video_meta": {
+    "media-list_videos": {
         parameters: {
             query?: never;
             header?: never;
@@ -4094,7 +4098,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["VideoPublic"];
+                    "application/json": components["schemas"]["VideoPublic"][];
                 };
             };
             /** @description Not logged in, or the token is invalid or expired */
@@ -4115,7 +4119,7 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorPublic"];
                 };
             };
-            /** @description No clip */
+            /** @description Not found, or not visible to you */
             404: {
                 headers: {
                     [name: string]: unknown;

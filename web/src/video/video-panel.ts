@@ -20,9 +20,10 @@ export interface VideoMeta {
 
 export async function fetchVideoMeta(throwId: string): Promise<VideoMeta | null> {
   try {
-    const response = await fetch(`/api/throws/${throwId}/video/meta`, { credentials: "same-origin" });
-    if (!response.ok) return null; // 404: no clip for this throw
-    return (await response.json()) as VideoMeta;
+    const response = await fetch(`/api/throws/${throwId}/videos`, { credentials: "same-origin" });
+    if (!response.ok) return null;
+    return ((await response.json()) as VideoMeta[])[0] ?? null; // none: made without a camera, or before videos
+
   } catch {
     return null; // offline: the page still shows the path and the chart
   }

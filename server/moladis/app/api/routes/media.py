@@ -92,9 +92,12 @@ def upload_video(
     return schemas.VideoPublic.model_validate(row)
 
 
-@router.get("/{throw_id}/video/meta", responses={404: {"model": schemas.ErrorPublic, "description": "No clip"}})
-def read_video_meta(throw: VisibleThrow, db: SessionDep) -> schemas.VideoPublic:
-    return schemas.VideoPublic.model_validate(crud.get_video(db, throw=throw))
+@router.get("/{throw_id}/videos")
+def list_videos(throw: VisibleThrow, db: SessionDep) -> list[schemas.VideoPublic]:
+    """The throw's clips: none (made without a camera, or before videos existed) or one. A
+    list, so a throw without video is an ordinary 200, not an error the browser reports."""
+    row = db.get(crud.ThrowMedia, throw.id)
+    return [] if row is None else [schemas.VideoPublic.model_validate(row)]
 
 
 @router.get("/{throw_id}/video", response_class=Response, responses={
