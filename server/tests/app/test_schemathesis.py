@@ -18,7 +18,14 @@ import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
 
+from schemathesis.transport.asgi import ASGI_TRANSPORT
+from schemathesis.transport.requests import binary_serializer
+
 from .helpers import upload_body
+
+# PUT /api/throws/{id}/video takes the clip's raw bytes as video/webm or video/mp4 (issue 21):
+# send generated bodies as bytes, as for application/octet-stream.
+ASGI_TRANSPORT.serializer("video/webm", "video/mp4")(binary_serializer)
 
 EXAMPLES = int(os.environ.get("MOLADIS_SCHEMATHESIS_EXAMPLES", "15"))
 
