@@ -12,6 +12,8 @@ import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from moladis.app.media.config import MediaSettings, media_settings
+
 ENV_NAMES: tuple[str, ...] = (
     "MOLADIS_DATABASE_URL",
     "MOLADIS_SECRET_KEY",
@@ -60,6 +62,8 @@ class Settings:
     db_lock_timeout_s: int = 5  # SQLite busy_timeout, PostgreSQL lock_timeout
     db_statement_timeout_s: int = 15  # PostgreSQL statement_timeout; SQLite: interrupted past it
     db_pool_timeout_s: int = 5  # waiting for a pooled connection
+    # Where throw videos are kept and their limits (issue 21; media/config.py reads them).
+    media: MediaSettings = field(default_factory=MediaSettings)
 
     @property
     def is_sqlite(self) -> bool:
@@ -155,6 +159,7 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
         db_lock_timeout_s=_below(env, "MOLADIS_DB_LOCK_TIMEOUT_S", 5, request_s),
         db_statement_timeout_s=_below(env, "MOLADIS_DB_STATEMENT_TIMEOUT_S", 15, request_s),
         db_pool_timeout_s=_below(env, "MOLADIS_DB_POOL_TIMEOUT_S", 5, request_s),
+        media=media_settings(env),
     )
 
 
