@@ -57,9 +57,9 @@ class Settings:
     # Every database wait is shorter, so a stuck database answers 503 (retry) before the proxy
     # gives up, and its worker thread is free again (issue 24, row 3).
     request_timeout_s: int = 30
-    db_lock_timeout_s: int = 5  # SQLite busy_timeout, PostgreSQL lock_timeout
-    db_statement_timeout_s: int = 15  # PostgreSQL statement_timeout; SQLite: interrupted past it
-    db_pool_timeout_s: int = 5  # waiting for a pooled connection
+    db_lock_timeout_s: int = 10  # SQLite busy_timeout, PostgreSQL lock_timeout
+    db_statement_timeout_s: int = 20  # PostgreSQL statement_timeout; SQLite: interrupted past it
+    db_pool_timeout_s: int = 10  # waiting for a pooled connection
 
     @property
     def is_sqlite(self) -> bool:
@@ -152,9 +152,9 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
         workers=_int(env, "MOLADIS_WORKERS", 1),
         trusted_proxies=_networks(env, "MOLADIS_TRUSTED_PROXIES"),
         request_timeout_s=request_s,
-        db_lock_timeout_s=_below(env, "MOLADIS_DB_LOCK_TIMEOUT_S", 5, request_s),
-        db_statement_timeout_s=_below(env, "MOLADIS_DB_STATEMENT_TIMEOUT_S", 15, request_s),
-        db_pool_timeout_s=_below(env, "MOLADIS_DB_POOL_TIMEOUT_S", 5, request_s),
+        db_lock_timeout_s=_below(env, "MOLADIS_DB_LOCK_TIMEOUT_S", 10, request_s),
+        db_statement_timeout_s=_below(env, "MOLADIS_DB_STATEMENT_TIMEOUT_S", 20, request_s),
+        db_pool_timeout_s=_below(env, "MOLADIS_DB_POOL_TIMEOUT_S", 10, request_s),
     )
 
 

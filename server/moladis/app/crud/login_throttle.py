@@ -33,7 +33,7 @@ import ipaddress
 import math
 from dataclasses import dataclass
 
-from sqlalchemy import and_, delete, or_, select
+from sqlalchemy import and_, delete, func, or_, select
 from sqlalchemy.orm import Session
 
 from moladis.app.models import LoginAttempt, utcnow
@@ -139,11 +139,15 @@ def begin(db: Session, *, email: str, client_ip: str, pair_free: int, window_s: 
 def finish(db: Session, *, attempt: LoginAttempt, succeeded: bool) -> None:
     """A failure stays as a failure; a success clears the pair's failures and is remembered as
     the pair's one success (the address is known to the account from now on)."""
-    if succeeded:
-        db.execute(delete(LoginAttempt).where(
-            LoginAttempt.email == attempt.email, LoginAttempt.address == attempt.address,
-            LoginAttempt.id != attempt.id,
-        ))
+    pair = (LoginAttempt.email == attempt.email, LoginAttempt.address == attempt.address,
+            LoginAttempt.id != attempt.id)
+    stale = clock() - dt.timedelta(seconds=PENDING_STALE_S)
+    in_flight = db.scalar(select(func.count(LoginAttempt.id)).where(
+        *pair, LoginAttempt.outcome == PENDING, LoginAttempt.attempted_at > stale))
+    # Forgive the pair's failures, unless guesses of the same pair are being checked right now:
+    # clearing their rows would let the next parallel guesses past the limit.
+    if succeeded and not in_flight:
+        db.execute(delete(LoginAttempt).where(*pair))
     db.execute(
         LoginAttempt.__table__.update()
         .where(LoginAttempt.__table__.c.id == attempt.id)
