@@ -25,6 +25,7 @@ suite cpp-cross     bash -c "bash firmware/cross/build.sh && bash firmware/lib/f
 suite arduino-sdk   bash firmware/arduino/sdk_check.sh
 suite conformance   tests/conformance/run
 suite browser       tests/e2e/run.sh
+suite browser-bt    tests/e2e/emulation/run.sh   # the capture page on Chromium's own Web Bluetooth
 
 passed=0; failed=0; skipped=0
 echo "=== summary"

@@ -45,6 +45,11 @@ case "$suite" in
     need_cmd cmake cmake
     need_cmd g++ g++
     ;;
+  browser-bt)
+    need_cmd chromium chromium
+    need_cmd cmake cmake
+    need_cmd g++ g++
+    ;;
   *)
     ;;  # a suite with no system needs listed here yet: nothing to check
 

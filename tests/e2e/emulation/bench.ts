@@ -1,0 +1,83 @@
+// One test's browser: Debian's Chromium with Web Bluetooth on (Linux needs the experimental
+// flag), a fresh profile (playwright's own temporary user-data-dir for every launch), the
+// wristband on the emulated adapter, and the chooser answered through DeviceAccess.
+import { chromium, type Browser, type CDPSession, type Page } from "playwright-core";
+import type { DevsimCapture } from "../lib/devsim";
+import { ARTIFACTS } from "../lib/browser";
+import { mkdirSync } from "node:fs";
+import { join } from "node:path";
+import type { GattService } from "./gatt-table";
+import { ADDRESS, Wristband, type Behaviour } from "./wristband";
+
+export const CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync"];
+export const WEB_BLUETOOTH_FLAG = "--enable-experimental-web-platform-features";
+
+export interface Bench {
+  browser: Browser;
+  page: Page;
+  band: Wristband;
+  /** Choosers the page opened, and what the test did with each. */
+  prompts: { at_ms: number; devices: string[]; answer: "select" | "cancel" }[];
+  /** What the next chooser gets: our wristband, or Cancel. */
+  chooser: "select" | "cancel";
+  errors: string[];
+}
+
+export function launch(flags: string[] = [WEB_BLUETOOTH_FLAG]): Promise<Browser> {
+  return chromium.launch({ executablePath: "/usr/bin/chromium", headless: true, args: [...CHROMIUM_ARGS, ...flags] });
+}
+
+/** Does this Chromium have the BluetoothEmulation domain? (null = yes, else why not) */
+export async function emulationMissing(): Promise<string | null> {
+  const browser = await launch();
+  try {
+    const cdp = await browser.newBrowserCDPSession();
+    await cdp.send("BluetoothEmulation.enable", { state: "powered-on", leSupported: true });
+    await cdp.send("BluetoothEmulation.disable");
+    return null;
+  } catch (error) {
+    return `BluetoothEmulation.enable failed: ${(error as Error).message}`;
+  } finally {
+    await browser.close();
+  }
+}
+
+export async function withBench(name: string, table: GattService[], capture: DevsimCapture, behaviour: Behaviour, fn: (b: Bench) => Promise<void>): Promise<void> {
+  const browser = await launch();
+  let bench: Bench | null = null;
+  try {
+    const band = await Wristband.start(browser, table, capture, behaviour);
+    const page = await browser.newPage({ viewport: { width: 412, height: 915 } });
+    band.attach(page);
+    const errors: string[] = [];
+    page.on("pageerror", (e) => errors.push(`page error: ${e.message}`));
+    page.on("console", (m) => {
+      if (m.type() === "error") errors.push(`console: ${m.text()}`);
+    });
+    const b: Bench = { browser, page, band, prompts: [], chooser: "select", errors };
+    bench = b;
+    const session: CDPSession = await page.context().newCDPSession(page);
+    await session.send("DeviceAccess.enable");
+    const answered = new Set<string>();
+    session.on("DeviceAccess.deviceRequestPrompted", (e) => {
+      const { id, devices } = e as { id: string; devices: { id: string; name: string }[] };
+      if (answered.has(id)) return; // the emulation may prompt twice for one chooser; answering twice crashes it
+      answered.add(id);
+      b.prompts.push({ at_ms: band.ms(), devices: devices.map((d) => d.id), answer: b.chooser });
+      const ours = devices.find((d) => d.id.toUpperCase() === ADDRESS);
+      if (b.chooser === "cancel" || !ours) void session.send("DeviceAccess.cancelPrompt", { id }).catch((err) => errors.push(String(err)));
+      else void session.send("DeviceAccess.selectPrompt", { id, deviceId: ours.id }).catch((err) => errors.push(String(err)));
+    });
+    await fn(b);
+    if (band.errors.length) throw new Error(`the wristband model failed:\n${band.errors.join("\n")}`);
+  } catch (error) {
+    if (bench) {
+      mkdirSync(ARTIFACTS, { recursive: true });
+      await bench.page.screenshot({ path: join(ARTIFACTS, `FAILED-bt-${name}.png`), fullPage: true }).catch(() => {});
+    }
+    throw error;
+  } finally {
+    bench?.band.close();
+    await browser.close();
+  }
+}
