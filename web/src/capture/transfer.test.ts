@@ -3,9 +3,10 @@
 import { describe, expect, it } from "vitest";
 import { encodeCaptureLog, type Session } from "../frame-spec";
 import { makeHeader } from "../frame-spec/test-support";
+import { DeviceConnection } from "../device/connection";
 import { MoladisLink } from "../device/moladis-link";
 import { SimulatedDevice, type SimulatedDeviceOptions } from "../device/simulated-device";
-import { CaptureTransfer } from "./transfer";
+import { CaptureTransfer, type TransferOptions } from "./transfer";
 
 function captureLog(sampleCount: number, chunkBytes: number): Uint8Array {
   const header = { ...makeHeader({ sampleCount, hasMag: false, rawPerFrame: 16, trajPerFrame: 16, trajStride: 1 }), capture_id: 42 };
@@ -19,17 +20,20 @@ function captureLog(sampleCount: number, chunkBytes: number): Uint8Array {
 
 const LOG = captureLog(400, 242);
 
-async function transfer(options: SimulatedDeviceOptions, log = LOG) {
+/** The transfer through DeviceConnection, which owns the reconnection (set_time left out of
+ * `commands`: the connection sends it at every set-up). */
+async function transfer(options: SimulatedDeviceOptions, log = LOG, transferOptions: TransferOptions = {}) {
   const device = new SimulatedDevice(log, { heldAtStart: 1, perTick: 8, tick_ms: 1, ...options });
-  const link = new MoladisLink(device);
-  await link.connect();
-  const t = new CaptureTransfer(link, { idle_ms: 60, reconnectDelays_ms: [5, 10, 20] });
+  const connection = new DeviceConnection(new MoladisLink(device), { reconnectDelays_ms: [5, 10, 20] });
+  await connection.open();
+  const t = new CaptureTransfer(connection, { idle_ms: 60, ...transferOptions });
   const notes: string[] = [];
   t.on("note", (n) => notes.push(n));
   try {
     const result = await t.run();
-    return { result, device, notes };
+    return { result, device: { commands: device.commands.filter((c) => c.op !== "set_time") }, notes, connection };
   } finally {
+    connection.close();
     device.dispose();
   }
 }
@@ -97,13 +101,15 @@ describe("CaptureTransfer", () => {
   it("never acknowledges a capture that did not arrive whole", async () => {
     const device = new SimulatedDevice(LOG, { heldAtStart: 1, perTick: 8, tick_ms: 1, dropOnce: [4] });
     const link = new MoladisLink(device);
-    await link.connect();
+    const connection = new DeviceConnection(link);
+    await connection.open();
     // a device that ignores RESEND: notification 4 never comes
     const original = link.send.bind(link);
     link.send = async (cmd) => (cmd.op === "resend" ? undefined : original(cmd));
-    const t = new CaptureTransfer(link, { idle_ms: 20, maxResendRounds: 3 });
+    const t = new CaptureTransfer(connection, { idle_ms: 20, firstNotification_ms: 20, maxResendRounds: 3 });
     await expect(t.run()).rejects.toThrow(/did not send notifications 4/);
     expect(device.commands.some((c) => c.op === "ack")).toBe(false);
+    connection.close();
     device.dispose();
   });
 });

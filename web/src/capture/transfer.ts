@@ -1,7 +1,8 @@
 // One capture's transfer from the device: start it, feed notifications to the reassembler,
-// ask again for what went missing, survive a dropped link by reconnecting (with backoff) and
-// resuming from the first missing notification, check the whole log, and only then ACK so the
-// device may free the capture. Rendering and storage never see any of this.
+// ask again for what went missing, survive a dropped link (the connection reconnects, see
+// device/connection.ts; the transfer resumes from the first missing notification), check the
+// whole log, and only then ACK so the device may free the capture, then read the status so the
+// page shows what the device holds now. Rendering and storage never see any of this.
 import { Emitter } from "../app/emitter";
 import {
   chunkBytesForMtu,
@@ -13,10 +14,17 @@ import {
   type Session,
   type Status,
 } from "../frame-spec";
+import type { ConnectionEvents } from "../device/connection";
 import { DeviceError } from "../device/device-error";
-import type { MoladisLink } from "../device/moladis-link";
+import type { Command } from "../frame-spec";
 
-export type TransferLink = Pick<MoladisLink, "connected" | "connect" | "send" | "readStatus" | "on">;
+/** What a transfer needs of the connection (DeviceConnection, or a test's stand-in). */
+export interface TransferLink {
+  readonly connected: boolean;
+  send(command: Command): Promise<void>;
+  readStatus(): Promise<Status>;
+  on: Emitter<Pick<ConnectionEvents, "data" | "status" | "dropped" | "reconnected">>["on"];
+}
 
 export type TransferPhase = "starting" | "receiving" | "resending" | "reconnecting" | "verifying" | "acknowledging" | "done" | "failed";
 
@@ -53,11 +61,12 @@ export type TransferEvents = {
 export interface TransferOptions {
   /** Which capture; the device's oldest by default. */
   captureId?: number;
-  /** Quiet time after which missing notifications are requested again. */
+  /** Quiet time after a notification after which missing ones are requested again. */
   idle_ms?: number;
+  /** Wait after START_TRANSFER or a RESEND before the first notification counts as missing:
+   * the firmware serves resends first, so asking early can send the whole capture twice. */
+  firstNotification_ms?: number;
   maxResendRounds?: number;
-  /** Waits before each reconnection attempt. */
-  reconnectDelays_ms?: readonly number[];
   maxRestarts?: number;
   now?: () => number;
   /** Runs after the log passed its checks and before the ACK: the page stores the capture
@@ -65,7 +74,6 @@ export interface TransferOptions {
   beforeAck?: (log: Uint8Array, session: Session) => Promise<void>;
 }
 
-const DEFAULT_RECONNECT_DELAYS_MS = [200, 400, 800, 1600, 3200, 6400] as const;
 const MAX_RANGES_PER_ROUND = 16;
 
 export function describeRanges(ranges: readonly (readonly [number, number])[]): string {
@@ -90,8 +98,10 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
   private resolve!: (result: TransferResult) => void;
   private reject!: (error: Error) => void;
   private readonly idle_ms: number;
+  private readonly firstNotification_ms: number;
+  /** A notification arrived since the last START_TRANSFER / RESEND. */
+  private heardSinceRequest = false;
   private readonly maxResendRounds: number;
-  private readonly reconnectDelays_ms: readonly number[];
   private readonly maxRestarts: number;
   private readonly now: () => number;
   private readonly beforeAck: (log: Uint8Array, session: Session) => Promise<void>;
@@ -104,8 +114,8 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     super();
     this.captureId = options.captureId ?? OLDEST_CAPTURE;
     this.idle_ms = options.idle_ms ?? 400;
+    this.firstNotification_ms = options.firstNotification_ms ?? 3000;
     this.maxResendRounds = options.maxResendRounds ?? 10;
-    this.reconnectDelays_ms = options.reconnectDelays_ms ?? DEFAULT_RECONNECT_DELAYS_MS;
     this.maxRestarts = options.maxRestarts ?? 2;
     this.now = options.now ?? (() => performance.now());
     this.beforeAck = options.beforeAck ?? (async () => {});
@@ -118,7 +128,8 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     });
     this.unsubscribe.push(
       this.link.on("data", (value) => this.onData(value)),
-      this.link.on("disconnected", () => void this.onDisconnected()),
+      this.link.on("dropped", () => this.onDropped()),
+      this.link.on("reconnected", () => void this.onReconnected()),
       this.link.on("status", (status) => this.onStatus(status)),
     );
     this.startedAt_ms = this.now();
@@ -161,9 +172,15 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
       const status = await this.link.readStatus();
       if (status.oldest_capture_id !== 0xffff) this.captureId = status.oldest_capture_id;
     }
-    await this.link.send({ op: "start_transfer", capture_id: this.captureId });
+    await this.request({ op: "start_transfer", capture_id: this.captureId });
     this.setPhase("receiving");
     this.armIdle();
+  }
+
+  /** START_TRANSFER or RESEND: what follows waits for a first notification, not a gap. */
+  private async request(command: Command): Promise<void> {
+    this.heardSinceRequest = false;
+    await this.link.send(command);
   }
 
   private onData(value: Uint8Array): void {
@@ -176,6 +193,7 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     if (result.kind === "conflict") this.emit("note", `notification ${result.seq} arrived twice with different bytes; kept the first`);
     if (result.kind !== "new") return;
     this.lastNotification_ms = this.now();
+    this.heardSinceRequest = true;
     if (result.seq === 0) {
       this.chunkBytes = value.length - 2;
       const header = this.reassembler.header;
@@ -207,12 +225,15 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
 
   private armIdle(): void {
     this.clearIdle();
-    this.idleTimer = setTimeout(() => {
-      this.idleTimer = null;
-      if (this.phase === "receiving" || this.phase === "resending") {
-        void this.requestMissing().catch((error: unknown) => this.fail(error));
-      }
-    }, this.idle_ms);
+    this.idleTimer = setTimeout(
+      () => {
+        this.idleTimer = null;
+        if (this.phase === "receiving" || this.phase === "resending") {
+          void this.requestMissing().catch((error: unknown) => this.fail(error));
+        }
+      },
+      this.heardSinceRequest ? this.idle_ms : this.firstNotification_ms,
+    );
   }
 
   private clearIdle(): void {
@@ -231,7 +252,7 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     this.emit("note", `notifications ${describeRanges(ranges)} missing: asked the device to send them again`);
     for (const [from, to] of ranges) {
       this.resentRequested += to === LAST_SEQ ? 0 : to - from + 1;
-      await this.link.send({ op: "resend", capture_id: this.captureId, from_seq: from, to_seq: to });
+      await this.request({ op: "resend", capture_id: this.captureId, from_seq: from, to_seq: to });
     }
     this.armIdle();
   }
@@ -244,28 +265,24 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     return expected === null ? ranges : ranges.filter(([from]) => from < expected);
   }
 
-  private async onDisconnected(): Promise<void> {
+  /** The link dropped: the connection reconnects by itself; the transfer waits for it. */
+  private onDropped(): void {
     if (this.finished) return;
     this.clearIdle();
     this.setPhase("reconnecting");
     this.emit("note", "Bluetooth link lost during the transfer: reconnecting");
-    for (const delay_ms of this.reconnectDelays_ms) {
-      await sleep(delay_ms);
-      if (this.finished) return;
-      try {
-        await this.link.connect();
-      } catch {
-        continue;
-      }
-      this.reconnects++;
-      try {
-        await this.resume();
-      } catch (error) {
-        this.fail(error);
-      }
-      return;
+  }
+
+  private async onReconnected(): Promise<void> {
+    if (this.finished) return;
+    this.reconnects++;
+    try {
+      await this.resume();
+    } catch (error) {
+      // A drop during the resume: the next reconnection resumes again.
+      if (!this.link.connected) return;
+      this.fail(error);
     }
-    this.fail(new DeviceError("disconnected", `lost the device and could not reconnect after ${this.reconnectDelays_ms.length} attempts; the capture stays on the device`));
   }
 
   /** After a reconnection: continue from the first missing notification, never from 0. */
@@ -278,10 +295,10 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     const first = this.missingRanges()[0]?.[0] ?? 0;
     if (first === 0 && this.reassembler.header === null && this.reassembler.progress().notificationsReceived === 0) {
       this.emit("note", "reconnected before any data arrived: starting the transfer");
-      await this.link.send({ op: "start_transfer", capture_id: this.captureId });
+      await this.request({ op: "start_transfer", capture_id: this.captureId });
     } else {
       this.emit("note", `reconnected: resuming from notification ${first}`);
-      await this.link.send({ op: "resend", capture_id: this.captureId, from_seq: first, to_seq: LAST_SEQ });
+      await this.request({ op: "resend", capture_id: this.captureId, from_seq: first, to_seq: LAST_SEQ });
     }
     this.resendRounds = 0;
     this.setPhase("receiving");
@@ -294,7 +311,7 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     this.reassembler = new Reassembler();
     this.chunkBytes = null;
     this.resendRounds = 0;
-    await this.link.send({ op: "start_transfer", capture_id: this.captureId });
+    await this.request({ op: "start_transfer", capture_id: this.captureId });
     this.setPhase("receiving");
     this.armIdle();
   }
@@ -319,6 +336,12 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     await this.link.send({ op: "ack", capture_id: session.header.capture_id, crc32: session.end.crc32 });
     this.finished = true;
     this.cleanup();
+    try {
+      // Whatever the device notifies (or not), the page shows what it holds after the ACK.
+      await this.link.readStatus();
+    } catch (error) {
+      this.emit("note", `the status after the ACK could not be read: ${(error as Error).message}`);
+    }
     this.setPhase("done");
     this.resolve({ log, session, captureId: session.header.capture_id, lastNotification_ms: this.lastNotification_ms, progress: this.progress() });
   }
@@ -341,8 +364,4 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     this.phase = phase;
     this.emit("phase", phase);
   }
-}
-
-function sleep(ms: number): Promise<void> {
-  return new Promise((resolve) => setTimeout(resolve, ms));
 }

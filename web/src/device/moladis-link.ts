@@ -2,7 +2,7 @@
 // information and battery. Bytes are parsed only by the frame-spec codec.
 import { Emitter } from "../app/emitter";
 import { decodeStatus, encodeCommand, GATT, type Command, type Status } from "../frame-spec";
-import { DeviceError } from "./device-error";
+import { DEFAULT_GATT_TIMEOUTS, DeviceError, withTimeout, type DeviceStep, type GattTimeouts } from "./device-error";
 import { bytesOf, type CharacteristicLike, type DeviceLike, type GattServerLike } from "./gatt-like";
 
 export interface DeviceInfo {
@@ -26,7 +26,10 @@ export class MoladisLink extends Emitter<LinkEvents> {
   private statusChar: CharacteristicLike | null = null;
   private closing = false;
 
-  constructor(readonly device: DeviceLike) {
+  constructor(
+    readonly device: DeviceLike,
+    private readonly timeouts: GattTimeouts = DEFAULT_GATT_TIMEOUTS,
+  ) {
     super();
     device.addEventListener("gattserverdisconnected", () => {
       if (!this.closing) this.emit("disconnected", undefined);
@@ -41,40 +44,55 @@ export class MoladisLink extends Emitter<LinkEvents> {
     return this.server?.connected ?? false;
   }
 
-  /** Connects (or reconnects: handles from a dropped link are stale, so all are fetched anew). */
+  /** Connects (or reconnects: handles from a dropped link are stale, so all are fetched anew).
+   * Every step has its own time limit; a failure names the step (DeviceError.step). */
   async connect(): Promise<void> {
     const gatt = this.device.gatt;
-    if (!gatt) throw new DeviceError("gatt-failed", `${this.name} has no GATT server`);
+    if (!gatt) throw new DeviceError("gatt-failed", `${this.name} has no GATT server`, { step: "connect" });
     this.closing = false;
+    const { connect_ms, step_ms } = this.timeouts;
+    this.server = await this.step("connect", `connecting to ${this.name}`, connect_ms, () => gatt.connect());
+    const server = this.server;
+    const service = await this.step("discover", `finding the MOLADIS service on ${this.name}`, step_ms, () => server.getPrimaryService(GATT.service), "unsupported");
+    this.detach();
+    const char = (uuid: string, what: string) => this.step("discover", `finding the ${what} characteristic ${uuid}`, step_ms, () => service.getCharacteristic(uuid), "unsupported");
+    this.dataChar = await char(GATT.data, "data");
+    this.controlChar = await char(GATT.control, "control");
+    this.statusChar = await char(GATT.status, "status");
+    this.dataChar.addEventListener("characteristicvaluechanged", this.onData);
+    this.statusChar.addEventListener("characteristicvaluechanged", this.onStatus);
+    const data = this.dataChar;
+    const status = this.statusChar;
+    await this.step("subscribe", "subscribing to data notifications", step_ms, () => data.startNotifications());
+    await this.step("subscribe", "subscribing to status notifications", step_ms, () => status.startNotifications());
+  }
+
+  /** One GATT step under its time limit; a DOMException becomes a DeviceError naming the step.
+   * NotFoundError (no such service or characteristic) is `notFound`: the device lacks it. */
+  private async step<T>(step: DeviceStep, what: string, ms: number, run: () => Promise<T>, notFound: "unsupported" | "gatt-failed" = "gatt-failed"): Promise<T> {
     try {
-      this.server = await gatt.connect();
-      const service = await this.server.getPrimaryService(GATT.service);
-      this.detach();
-      this.dataChar = await service.getCharacteristic(GATT.data);
-      this.controlChar = await service.getCharacteristic(GATT.control);
-      this.statusChar = await service.getCharacteristic(GATT.status);
-      this.dataChar.addEventListener("characteristicvaluechanged", this.onData);
-      this.statusChar.addEventListener("characteristicvaluechanged", this.onStatus);
-      await this.dataChar.startNotifications();
-      await this.statusChar.startNotifications();
+      return await withTimeout(run(), ms, what, step);
     } catch (error) {
       if (error instanceof DeviceError) throw error;
-      throw new DeviceError("gatt-failed", `could not connect to ${this.name}: ${(error as Error).message ?? error}`, { cause: error });
+      const code = error instanceof DOMException && error.name === "NotFoundError" ? notFound : "gatt-failed";
+      throw new DeviceError(code, `${what}: ${(error as Error).message ?? error}`, { cause: error, step });
     }
   }
 
   async readStatus(): Promise<Status> {
-    const value = await this.need(this.statusChar, "status").readValue();
-    return decodeStatus(bytesOf(value));
+    const status = this.need(this.statusChar, "status");
+    const value = await this.step("read-status", "reading the status", this.timeouts.step_ms, () => status.readValue());
+    try {
+      return decodeStatus(bytesOf(value));
+    } catch (error) {
+      throw new DeviceError("protocol", `the status did not decode: ${(error as Error).message}`, { cause: error, step: "read-status" });
+    }
   }
 
   async send(command: Command): Promise<void> {
     const control = this.need(this.controlChar, "control");
-    try {
-      await control.writeValueWithResponse(new Uint8Array(encodeCommand(command)));
-    } catch (error) {
-      throw new DeviceError("gatt-failed", `${command.op} was not accepted: ${(error as Error).message ?? error}`, { cause: error });
-    }
+    const step: DeviceStep = command.op === "set_time" ? "set-time" : "command";
+    await this.step(step, `${command.op} was not accepted`, this.timeouts.step_ms, () => control.writeValueWithResponse(new Uint8Array(encodeCommand(command))));
   }
 
   /** Device Information and Battery are optional: a device without them still works. */
@@ -82,11 +100,13 @@ export class MoladisLink extends Emitter<LinkEvents> {
     const info: DeviceInfo = { manufacturer: null, model: null, firmware: null };
     if (!this.server) return info;
     try {
-      const service = await this.server.getPrimaryService(GATT.deviceInformation);
+      const server = this.server;
+      const ms = this.timeouts.step_ms;
+      const service = await withTimeout(server.getPrimaryService(GATT.deviceInformation), ms, "Device Information", "discover");
       const text = new TextDecoder();
       const read = async (uuid: number) => {
         try {
-          return text.decode(bytesOf(await (await service.getCharacteristic(uuid)).readValue()));
+          return text.decode(bytesOf(await withTimeout(service.getCharacteristic(uuid).then((c) => c.readValue()), ms, `Device Information ${uuid}`, "discover")));
         } catch {
           return null;
         }
@@ -103,22 +123,25 @@ export class MoladisLink extends Emitter<LinkEvents> {
   async readBattery_pct(): Promise<number | null> {
     if (!this.server) return null;
     try {
-      const service = await this.server.getPrimaryService(GATT.battery);
-      const value = await (await service.getCharacteristic(GATT.batteryLevel)).readValue();
+      const server = this.server;
+      const value = await withTimeout(
+        server.getPrimaryService(GATT.battery).then((service) => service.getCharacteristic(GATT.batteryLevel)).then((c) => c.readValue()),
+        this.timeouts.step_ms, "Battery Level", "discover");
       return value.byteLength >= 1 ? value.getUint8(0) : null;
     } catch {
       return null;
     }
   }
 
+  /** Closes the link (also one still being set up: a timed-out connect may yet succeed). */
   disconnect(): void {
     this.closing = true;
     this.detach();
-    this.server?.disconnect();
+    (this.server ?? this.device.gatt)?.disconnect();
   }
 
   private need(char: CharacteristicLike | null, what: string): CharacteristicLike {
-    if (!char || !this.connected) throw new DeviceError("disconnected", `${this.name} is not connected (needed ${what})`);
+    if (!char || !this.connected) throw new DeviceError("disconnected", `${this.name} is not connected (needed ${what})`, { step: "command" });
     return char;
   }
 

@@ -3,8 +3,20 @@
 import { describe, expect, it } from "vitest";
 import { decodeCaptureLog, encodeCaptureLog, type Session } from "../frame-spec";
 import { makeHeader } from "../frame-spec/test-support";
-import { CaptureTransfer } from "../capture/transfer";
+import { CaptureTransfer, type TransferLink } from "../capture/transfer";
 import { MoladisLink } from "./moladis-link";
+
+/** The link alone, without DeviceConnection's reconnection (these tests never drop it). */
+function noReconnection(link: MoladisLink): TransferLink {
+  return {
+    get connected() {
+      return link.connected;
+    },
+    send: (command) => link.send(command),
+    readStatus: () => link.readStatus(),
+    on: ((event: string, listener: (value: unknown) => void) => (event === "data" || event === "status" ? link.on(event, listener) : () => {})) as TransferLink["on"],
+  };
+}
 import { SimulatedDevice } from "./simulated-device";
 
 const OLD_STAMP_MS = 1_765_584_000_000n; // 13 Dec 2025, as the bundled log was made
@@ -26,7 +38,7 @@ async function captureAfter(setTime_ms: bigint | null) {
   await link.send({ op: "start_capture" });
   await new Promise((resolve) => setTimeout(resolve, phases_ms[0] + phases_ms[1] + phases_ms[2] + 40));
   try {
-    const result = await new CaptureTransfer(link, { idle_ms: 60, reconnectDelays_ms: [5] }).run();
+    const result = await new CaptureTransfer(noReconnection(link), { idle_ms: 60 }).run();
     return { result, device, sentAt_ms, stabilise_ms: phases_ms[0] };
   } finally {
     device.dispose();

@@ -1,4 +1,4 @@
-// The capture page's markup and words; capture-page.ts finds its parts by data-role.
+// The capture page's markup and words; the views (capture/*-view.ts) find their parts by data-role.
 import type { Status } from "../frame-spec";
 
 /** The device states (SPEC §7) as the coach reads them. */
@@ -29,9 +29,11 @@ export const TEMPLATE = `
       <button type="button" data-role="simulate" class="secondary">Use simulated device</button>
     </div>
     <div class="row device-row">
-      <p data-role="device-line" class="device-line">No device connected.</p>
-      <button type="button" data-role="start-capture" class="moladis-only">Start capture</button>
+      <p data-role="device-line" class="device-line" aria-live="polite">No device connected.</p>
+      <button type="button" data-role="start-capture" class="moladis-only" hidden>Start capture</button>
+      <button type="button" data-role="reconnect" hidden>Reconnect</button>
     </div>
+    <p class="notice" data-role="warning" hidden></p>
     <details class="transfer" data-role="transfer" hidden>
       <summary><span>Transfer</span> <span class="muted" data-role="phase"></span> <progress data-role="progress" value="0" max="1"></progress></summary>
       <p data-role="progress-text" class="mono" aria-live="polite"></p>
@@ -46,7 +48,10 @@ export const TEMPLATE = `
         <button type="button" data-role="disconnect" class="secondary">Disconnect</button>
       </div>
     </details>
-    <p class="error" data-role="error" role="alert" hidden></p>
+    <div class="error" data-role="error" role="alert" hidden>
+      <p data-role="error-words"></p>
+      <details data-role="error-detail"><summary>Technical detail</summary><code data-role="error-code"></code></details>
+    </div>
   </section>
   <section class="card result" data-role="throw" hidden>
     <h2 class="visually-hidden">The throw</h2>
