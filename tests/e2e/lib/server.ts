@@ -158,7 +158,16 @@ export class Api {
 
   /** The transport: plain fetch here; TlsApi (lib/tls.ts) sends over HTTPS with its own CA. */
   protected async send(url: string, init: { method: string; headers: Record<string, string>; body?: string }): Promise<{ status: number; text: string }> {
-    const r = await fetch(url, init);
+    let r: Response;
+    try {
+      r = await fetch(url, init);
+    } catch (error) {
+      // The server closed an idle keep-alive connection just as this request went out on it
+      // (seen on a loaded machine between uploads: "other side closed", no response read).
+      // Nothing was answered, so the request is sent once more on a new connection.
+      if ((error as { cause?: { code?: string } }).cause?.code !== "UND_ERR_SOCKET") throw error;
+      r = await fetch(url, init);
+    }
     return { status: r.status, text: await r.text() };
   }
 

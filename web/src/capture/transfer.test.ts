@@ -6,7 +6,7 @@ import { makeHeader } from "../frame-spec/test-support";
 import { DeviceConnection } from "../device/connection";
 import { MoladisLink } from "../device/moladis-link";
 import { SimulatedDevice, type SimulatedDeviceOptions } from "../device/simulated-device";
-import { CaptureTransfer, type TransferOptions } from "./transfer";
+import { CaptureTransfer, type TransferLink, type TransferOptions } from "./transfer";
 
 function captureLog(sampleCount: number, chunkBytes: number): Uint8Array {
   const header = { ...makeHeader({ sampleCount, hasMag: false, rawPerFrame: 16, trajPerFrame: 16, trajStride: 1 }), capture_id: 42 };
@@ -111,5 +111,65 @@ describe("CaptureTransfer", () => {
     expect(device.commands.some((c) => c.op === "ack")).toBe(false);
     connection.close();
     device.dispose();
+  });
+});
+
+/** A TransferLink stand-in that records every call in order and answers from a capture log;
+ * `firstDelay_ms` holds back the first notification after START_TRANSFER (a slow wristband). */
+function recordingLink(log: Uint8Array, firstDelay_ms: number) {
+  const values: Uint8Array[] = [];
+  for (let o = 0; o < log.length; ) {
+    const len = log[o]! | (log[o + 1]! << 8);
+    values.push(log.slice(o + 2, o + 2 + len));
+    o += 2 + len;
+  }
+  const calls: string[] = [];
+  const listeners: Record<string, ((v: unknown) => void)[]> = {};
+  const emit = (event: string, value: unknown) => (listeners[event] ?? []).forEach((l) => l(value));
+  let held = 1;
+  const status = () => ({ status_version: 2, state: held ? "ready" : "idle", battery_pct: 80, firmware: "1.0.0", mtu: 247, captures_held: held, oldest_capture_id: held ? 42 : 0xffff, last_result: "ok", last_peak_speed_cmps: 0xffff }) as never;
+  const link: TransferLink = {
+    connected: true,
+    async send(command) {
+      calls.push(command.op);
+      if (command.op === "start_transfer") setTimeout(() => values.forEach((v) => emit("data", v)), firstDelay_ms);
+      if (command.op === "ack") held = 0; // and, like a quiet wristband, no status notification
+    },
+    async readStatus() {
+      calls.push("read_status");
+      return status();
+    },
+    on: ((event: string, listener: (v: unknown) => void) => {
+      (listeners[event] ??= []).push(listener);
+      return () => {};
+    }) as TransferLink["on"],
+  };
+  return { link, calls };
+}
+
+describe("CaptureTransfer timing and the status after the ACK (issue 19)", () => {
+  it("reads the status after the ACK, so the page stops showing a capture held (defect 7)", async () => {
+    const { link, calls } = recordingLink(LOG, 0);
+    const statuses: number[] = [];
+    const wrapped: TransferLink = { ...link, connected: true, readStatus: async () => { const s = await link.readStatus(); statuses.push(s.captures_held); return s; } };
+    await new CaptureTransfer(wrapped, { idle_ms: 60 }).run();
+    expect(calls.slice(-2)).toEqual(["ack", "read_status"]);
+    expect(statuses.at(-1)).toBe(0);
+  });
+
+  it("a slow first notification gets no RESEND: the first ask waits for a real gap (defect 8)", async () => {
+    const { link, calls } = recordingLink(LOG, 400);
+    const result = await new CaptureTransfer(link, { idle_ms: 60 }).run();
+    expect(calls.filter((c) => c === "resend")).toEqual([]);
+    expect(result.progress.duplicatesDropped).toBe(0);
+  });
+
+  it("a first notification that never comes is asked for after firstNotification_ms", async () => {
+    const { link, calls } = recordingLink(LOG, 10_000);
+    const t = new CaptureTransfer(link, { idle_ms: 20, firstNotification_ms: 80, maxResendRounds: 1 });
+    const started = Date.now();
+    await expect(t.run()).rejects.toThrow(/did not send notifications 0 to the end after 1 requests/);
+    expect(calls.filter((c) => c === "resend")).toHaveLength(1);
+    expect(Date.now() - started).toBeGreaterThanOrEqual(150); // two waits of 80 ms, not 20
   });
 });
