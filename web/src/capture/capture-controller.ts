@@ -195,7 +195,12 @@ export class CaptureController extends Emitter<ControllerEvents> {
     this.offs.push(
       adapter.on("progress", (n) => this.emit("thesisProgress", n)),
       adapter.on("capture", (log) => this.emit("thesisCapture", log)),
-      adapter.on("disconnected", () => this.emit("line", `${adapter.name}: disconnected. Press Connect device to listen again.`)),
+      adapter.on("disconnected", () => {
+        // The thesis device has no commands to resume with: offer Connect again, no dead panel.
+        const name = adapter.name;
+        this.disconnect();
+        this.emit("line", `${name}: disconnected. Press Connect device to listen again.`);
+      }),
     );
     this.emitConnection("ready");
   }

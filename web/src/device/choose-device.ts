@@ -16,7 +16,7 @@ export const NO_BLUETOOTH_MESSAGE =
 /** Chrome and Chromium on Linux ship Web Bluetooth behind a flag (it needs BlueZ). */
 export const LINUX_FLAG_URL = "chrome://flags/#enable-experimental-web-platform-features";
 export const LINUX_BLUETOOTH_MESSAGE =
-  `On Linux, Chrome and Chromium keep Web Bluetooth behind a flag: open ${LINUX_FLAG_URL}, set "Experimental Web Platform features" to Enabled and relaunch the browser (the computer needs a Bluetooth adapter and BlueZ). The simulated device, your history and the squad pages work meanwhile.`;
+  `On Linux, Chrome and Chromium keep Web Bluetooth behind a flag: open ${LINUX_FLAG_URL}, set "Experimental Web Platform features" to Enabled and relaunch the browser (the computer needs a Bluetooth adapter and BlueZ, and the page must come over HTTPS or on localhost). The simulated device, your history and the squad pages work meanwhile.`;
 
 /** Desktop Linux (not Android, not ChromeOS), where the flag is the answer, not another browser. */
 export function isDesktopLinux(userAgent: string): boolean {
