@@ -83,6 +83,7 @@ export class Wristband {
   private connected = false;
   private pending: Uint8Array[] = []; // the next data reads' answers, in order
   private feeding = false;
+  private generation = 0; // link generations: a drop starts a new one
   private page: Page | null = null;
   private readonly timers = new Set<ReturnType<typeof setTimeout>>();
   private readonly started_ms = Date.now();
@@ -141,6 +142,10 @@ export class Wristband {
   async drop(): Promise<void> {
     this.connected = false;
     this.pending = [];
+    // A read the feeder issued before the drop may never be answered: that feeder is left
+    // behind (its generation is over) and the next START_TRANSFER/RESEND starts a new one.
+    this.generation++;
+    this.feeding = false;
     if (this.state === "transferring") this.state = "ready";
     this.log.drops.push(this.ms());
     await this.cdp.send("BluetoothEmulation.simulateGATTDisconnection", { address: ADDRESS });
@@ -323,13 +328,14 @@ export class Wristband {
   private async feed(): Promise<void> {
     if (this.feeding) return;
     this.feeding = true;
+    const generation = this.generation;
     try {
-      while (this.pending.length > 0 && this.connected && !this.closed) {
+      while (this.pending.length > 0 && this.connected && !this.closed && generation === this.generation) {
         const ok = await this.readOnPage("data", this.pending.length);
         if (!ok) break;
       }
     } finally {
-      this.feeding = false;
+      if (generation === this.generation) this.feeding = false;
     }
   }
 

@@ -139,7 +139,7 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
 
   /** Stops listening; the device keeps the capture (it was not acknowledged). */
   cancel(): void {
-    this.fail(new DeviceError("cancelled", "transfer cancelled"));
+    this.fail(new DeviceError("cancelled", "transfer cancelled", { step: "transfer" }));
   }
 
   /** performance.now() when the last new notification arrived. */
@@ -245,7 +245,7 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
     if (this.finished || !this.link.connected) return;
     if (this.reassembler.isComplete()) return this.finish();
     if (++this.resendRounds > this.maxResendRounds) {
-      throw new DeviceError("timeout", `the device did not send notifications ${describeRanges(this.missingRanges())} after ${this.maxResendRounds} requests`);
+      throw new DeviceError("timeout", `the device did not send notifications ${describeRanges(this.missingRanges())} after ${this.maxResendRounds} requests`, { step: "transfer" });
     }
     const ranges = this.missingRanges().slice(0, MAX_RANGES_PER_ROUND);
     this.setPhase("resending");
@@ -306,7 +306,7 @@ export class CaptureTransfer extends Emitter<TransferEvents> {
   }
 
   private async restart(reason: string): Promise<void> {
-    if (++this.restarts > this.maxRestarts) throw new DeviceError("protocol", `gave up after ${this.maxRestarts} restarts: ${reason}`);
+    if (++this.restarts > this.maxRestarts) throw new DeviceError("protocol", `gave up after ${this.maxRestarts} restarts: ${reason}`, { step: "transfer" });
     this.emit("note", `${reason}: starting the transfer again`);
     this.reassembler = new Reassembler();
     this.chunkBytes = null;

@@ -7,6 +7,11 @@ import { DeviceError, type DeviceErrorCode, type DeviceStep } from "./device-err
 const PROTOCOL_WORDS = /GATT|UUID|characteristic|DOMException|NotFoundError|NetworkError|set_time|start_transfer|0x/i;
 const NEXT_STEP = /press|move|turn|try|update|pick/i;
 
+it("a transfer that gave up points at Download capture, not at Connect (the link is up)", () => {
+  const m = coachMessage(new DeviceError("timeout", "the device did not send notifications 4 after 10 requests", { step: "transfer" }));
+  expect(m.words).toBe("The wristband stopped sending the throw. Press Download capture to try again; your throws stay on the wristband.");
+});
+
 const cases: [DeviceErrorCode, DeviceStep, string][] = [
   ["gatt-failed", "connect", "could not connect to MOLADIS-e5f6: Unknown error when connecting to the device."],
   ["unsupported", "discover", "finding the status characteristic 4d4f4c41-0004-4a8e-9c1b-2f5d3e7a6b10: No Characteristics matching UUID"],
@@ -16,6 +21,8 @@ const cases: [DeviceErrorCode, DeviceStep, string][] = [
   ["gatt-failed", "command", "start_capture was not accepted: GATT operation failed"],
   ["disconnected", "reconnect", "4 reconnection attempts failed"],
   ["protocol", "read-status", "the status did not decode: bad_length at 0"],
+  ["timeout", "transfer", "the device did not send notifications 4 after 10 requests"],
+  ["protocol", "transfer", "gave up after 2 restarts: the capture failed its integrity check (crc_mismatch at byte 120)"],
   ["not-moladis", "discover", "Heart Rate Strap has neither the MOLADIS service nor the thesis device's service."],
 ];
 

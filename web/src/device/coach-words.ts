@@ -20,6 +20,9 @@ export function coachMessage(error: unknown, afterDrop = false): CoachMessage {
   const detail = error.message;
   const press = afterDrop ? "press Reconnect" : "press Connect device";
   const words = (() => {
+    // A transfer that gave up while the link stayed up: the capture is still held, Download is there.
+    if (error.step === "transfer" && error.code === "timeout") return `The wristband stopped sending the throw. Press Download capture to try again; ${SAFE}`;
+    if (error.step === "transfer" && error.code === "protocol") return `The throw kept arriving damaged. Move closer and press Download capture to try again; ${SAFE}`;
     switch (error.code) {
       case "bluetooth-unavailable":
         return error.message; // written for the coach (choose-device.ts)

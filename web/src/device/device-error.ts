@@ -11,7 +11,7 @@ export type DeviceErrorCode =
   | "protocol"; // the device sent something the spec does not allow
 
 /** Which part of the connection failed: the coach's words depend on it (coach-words.ts). */
-export type DeviceStep = "choose" | "connect" | "discover" | "subscribe" | "read-status" | "set-time" | "command" | "reconnect";
+export type DeviceStep = "choose" | "connect" | "discover" | "subscribe" | "read-status" | "set-time" | "command" | "reconnect" | "transfer";
 
 export class DeviceError extends Error {
   override readonly name = "DeviceError";
