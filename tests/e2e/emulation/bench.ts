@@ -72,6 +72,10 @@ export async function withBench(name: string, table: GattService[], capture: Dev
     if (band.errors.length) throw new Error(`the wristband model failed:\n${band.errors.join("\n")}`);
   } catch (error) {
     if (bench) {
+      // What the wristband saw, for the failure's story (commands with times, drops, its own errors).
+      const log = bench.band.log;
+      const detail = await bench.page.evaluate(() => document.querySelector("[data-role=error-code]")?.textContent ?? "").catch(() => "");
+      (error as Error).message += `\n    page's technical detail: ${detail}\n    wristband: commands ${JSON.stringify(log.commands.map((c) => [c.op, c.at_ms, c.from_seq]))}, drops ${JSON.stringify(log.drops)}, connections ${JSON.stringify(log.connectionAttempts)}, sent ${log.sent.length}${bench.band.errors.length ? `, errors ${bench.band.errors.join(" | ").slice(0, 600)}` : ""}`;
       mkdirSync(ARTIFACTS, { recursive: true });
       await bench.page.screenshot({ path: join(ARTIFACTS, `FAILED-bt-${name}.png`), fullPage: true }).catch(() => {});
     }

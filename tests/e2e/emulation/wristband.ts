@@ -84,6 +84,7 @@ export class Wristband {
   private pending: Uint8Array[] = []; // the next data reads' answers, in order
   private feeding = false;
   private generation = 0; // link generations: a drop starts a new one
+  private dropWhenIdle = false;
   private page: Page | null = null;
   private readonly timers = new Set<ReturnType<typeof setTimeout>>();
   private readonly started_ms = Date.now();
@@ -232,7 +233,7 @@ export class Wristband {
       this.log.sent.push(seq);
       if (this.dropAfter !== null && seq === this.dropAfter) {
         this.dropAfter = null;
-        await this.drop();
+        this.dropWhenIdle = true; // by the feeder, once no read is in flight (see feed())
       }
       return;
     }
@@ -331,7 +332,16 @@ export class Wristband {
     const generation = this.generation;
     try {
       while (this.pending.length > 0 && this.connected && !this.closed && generation === this.generation) {
-        const ok = await this.readOnPage("data", this.pending.length);
+        // Read up to the seq after which the link drops, and drop it between reads: a read still
+        // in flight at simulateGATTDisconnection left Chromium's emulated link half up (no
+        // connection request on the next gatt.connect(), writes never delivered).
+        const k = this.dropAfter === null ? -1 : this.pending.findIndex((v) => (v[0]! | (v[1]! << 8)) === this.dropAfter);
+        const ok = await this.readOnPage("data", k >= 0 ? k + 1 : this.pending.length);
+        if (this.dropWhenIdle) {
+          this.dropWhenIdle = false;
+          await this.drop();
+          break;
+        }
         if (!ok) break;
       }
     } finally {
