@@ -179,7 +179,7 @@ export function emulatedSpecs(w: World, measurements: Record<string, number | st
       await waitState(b.page, "ready");
       b.band.setBehaviour({ refuseConnections: () => true });
       await b.band.drop();
-      const dropped = b.band.ms();
+      const dropped = b.band.log.drops.at(-1)!; // when the drop began: the page may retry before drop() returns
       await waitState(b.page, "lost", 30_000);
       const attempts = b.band.log.connectionAttempts.filter((a) => a.at_ms > dropped);
       expect(attempts.length >= 3 && attempts.every((a) => a.refused), `several refused attempts before "lost": ${JSON.stringify(attempts)}`);
