@@ -219,6 +219,9 @@ export class CameraRecorder {
     while (this.newest_perf_ms < to_perf_ms && performance.now() < deadline && !this.stopped) {
       await new Promise((r) => setTimeout(r, 50));
     }
+    // Every chunk placed with the clock as it stands now: its offset only gets better (a frame
+    // delivered faster than all before lowers it), and one clip must use one offset.
+    for (const c of this.ring) c.perf_ms = this.clock.perf_ms(c.timestamp_us);
     const range = selectChunks(this.ring, from_perf_ms, to_perf_ms);
     if (!range || !this.decoderConfig) return null;
     const chunks = this.ring.slice(range[0], range[1] + 1);
