@@ -62,6 +62,7 @@ export class ClipUploader {
   private timer: ReturnType<typeof setTimeout> | null = null;
   private readonly listeners = new Set<(s: ClipQueueState) => void>();
   private state: ClipQueueState = { waiting: 0, lastError: null };
+  private ignoreBackoff = false;
 
   constructor(
     private readonly clips: ClipDb,
@@ -76,8 +77,10 @@ export class ClipUploader {
     return () => this.listeners.delete(listener);
   }
 
-  /** One pass over the waiting clips; a call during a pass runs one more after it. */
-  flush(): Promise<void> {
+  /** One pass over the waiting clips; a call during a pass runs one more after it.
+   * `ignoreBackoff`: back online, waiting clips go at once (as the throws' queue does). */
+  flush(ignoreBackoff = false): Promise<void> {
+    this.ignoreBackoff ||= ignoreBackoff;
     if (this.running) {
       this.again = true;
       return this.running;
@@ -93,6 +96,8 @@ export class ClipUploader {
   }
 
   private async pass(): Promise<void> {
+    const ignoreBackoff = this.ignoreBackoff;
+    this.ignoreBackoff = false;
     let earliest = Infinity;
     for (const clip of await allClips(this.clips)) {
       if (clip.status !== "waiting") continue;
@@ -102,7 +107,7 @@ export class ClipUploader {
         continue;
       }
       if (record.status !== "uploaded") continue; // the throw's own upload comes first
-      if (clip.next_attempt_ms > this.now()) {
+      if (!ignoreBackoff && clip.next_attempt_ms > this.now()) {
         earliest = Math.min(earliest, clip.next_attempt_ms);
         continue;
       }

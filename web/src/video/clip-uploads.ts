@@ -16,7 +16,7 @@ export async function startClipUploads(db: ThrowDb, queue: UploadQueue): Promise
   uploader ??= new ClipUploader(await openClipDb(), db);
   const u = uploader;
   queue.subscribe(() => void u.flush());
-  window.addEventListener("online", () => void u.flush());
+  window.addEventListener("online", () => void u.flush(true));
   void u.flush();
   return u;
 }
