@@ -14,11 +14,12 @@ namespace fakes {
 struct DeviceRig {
   explicit DeviceRig(const core::SensorConfig& sensor,
                      const core::DeviceSettings& settings = core::kDefaultDeviceSettings,
-                     const frame_spec::Calibration& calibration = core::calibrationIdentity())
+                     const frame_spec::Calibration& calibration = core::calibrationIdentity(),
+                     const core::DeviceIdentity& id = identity())
       : imu(sensor, clock),
         store(new core::CaptureStore()),
         scratch(new core::PipelineScratch()),
-        device(imu, ble, clock, display, motor, *store, *scratch, identity(), calibration, settings) {}
+        device(imu, ble, clock, display, motor, *store, *scratch, id, calibration, settings) {}
 
   static core::DeviceIdentity identity() {
     return core::DeviceIdentity{{0x10, 0x32, 0x54, 0x76, 0x98, 0xba}, {1, 0, 0}};

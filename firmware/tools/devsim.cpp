@@ -2,7 +2,12 @@
 //
 //   moladis-devsim CAPTURE.csv --mtu 247 --out CAPTURE.log [--drop 5,17] [--dup 3]
 //       [--sensor lsm9ds1_16g] [--capture-id N] [--unix-ms N] [--resend-dropped]
+//       [--device-id HEX12]
 //       [--notifications-out NOTIFICATIONS.json] [--highg adxl375|h3lis331dl] [--free-heap N]
+//
+// --device-id: the header's device_id (12 hex digits, transmitted order; default the rig's
+// 1032547698ba). The web app's simulated device uses SPEC 4.1's reserved ffffffffffff, so the
+// server can tell its throws from a real device's.
 //
 // The status (version 2) names the IMU of --sensor, the --highg add-on ("none" without it) and
 // --free-heap bytes: the host has no mbed heap, so without the option it reports 0 (= not
@@ -23,6 +28,7 @@
 // stdout: one JSON line (capture_id, samples, notifications, bytes, peak_speed_mps and its
 // interval's ends, crc32...).
 // Exit status: 0 ok, 2 bad arguments or input, 1 the device failed.
+#include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -57,6 +63,7 @@ struct Options {
   bool resend_dropped = false;
   std::string highg;              // "" = no add-on
   uint32_t free_heap_bytes = 0;   // status free_heap_bytes; 0 = not measured
+  moladis::core::DeviceIdentity identity = moladis::fakes::DeviceRig::identity();
 };
 
 void usage(FILE* f) {
@@ -64,7 +71,7 @@ void usage(FILE* f) {
           "usage: moladis-devsim CAPTURE.csv --mtu 247 --out CAPTURE.log [--drop 5,17] [--dup 3]\n"
           "       [--sensor lsm9ds1_16g|lsm9ds1_8g|bmi270] [--capture-id N] [--unix-ms N]\n"
           "       [--resend-dropped] [--notifications-out FILE.json] [--highg adxl375|h3lis331dl]\n"
-          "       [--free-heap BYTES]\n");
+          "       [--free-heap BYTES] [--device-id HEX12]\n");
 }
 
 bool parseUnsigned(const char* text, uint64_t max, uint64_t* out) {
@@ -158,6 +165,20 @@ bool parseArgs(int argc, char** argv, Options* o) {
         return false;
       }
       o->free_heap_bytes = static_cast<uint32_t>(v);
+    } else if (a == "--device-id") {
+      const char* t = value("--device-id");
+      bool ok = t != nullptr && strlen(t) == 12;
+      for (int k = 0; ok && k < 6; ++k) {
+        char pair[3] = {t[2 * k], t[2 * k + 1], 0};
+        char* end = nullptr;
+        const unsigned long b = strtoul(pair, &end, 16);
+        ok = *end == '\0' && isxdigit(static_cast<unsigned char>(pair[0])) && isxdigit(static_cast<unsigned char>(pair[1]));
+        o->identity.device_id[k] = static_cast<uint8_t>(b);
+      }
+      if (!ok) {
+        fprintf(stderr, "moladis-devsim: --device-id: expected 12 hex digits, got '%s'\n", t ? t : "");
+        return false;
+      }
     } else if (a == "--resend-dropped") {
       o->resend_dropped = true;
     } else if (a == "-h" || a == "--help") {
@@ -244,7 +265,7 @@ int main(int argc, char** argv) {
             readings.size(), opt.csv.c_str(), core::kCaptureSamples);
   }
 
-  fakes::DeviceRig rig(sensor);
+  fakes::DeviceRig rig(sensor, core::kDefaultDeviceSettings, core::calibrationIdentity(), opt.identity);
   rig.device.setNextCaptureId(opt.capture_id);
   rig.device.setBatteryPercent(87);
   if (opt.have_unix_ms) rig.setTime(opt.unix_ms);

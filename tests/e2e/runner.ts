@@ -6,6 +6,7 @@ import { join } from "node:path";
 import { ARTIFACTS } from "./lib/browser";
 import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
+import { coachSpecs } from "./specs-coach";
 import { deliverySpecs } from "./delivery-specs";
 import { highgSpecs } from "./highg-specs";
 import { onceSpecs, seed, specs } from "./specs";
@@ -30,7 +31,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     world.measurements = measurements;
     const tests = [
       ...specs(world), ...fieldSpecs(world),
-      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world)] : []),
+      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...coachSpecs(world)] : []),
     ];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;
@@ -39,7 +40,8 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     }
   } catch (error) {
     results.push({ name: `${kind}: set-up`, ok: false, ms: 0, error: String(error) });
-    console.log(`  set-up FAILED: ${(error as Error).stack ?? error}`);
+    console.log(`  set-up FAILED: ${(error as Error).stack ?? error}${(error as Error).cause ? `\n    cause: ${String((error as Error).cause)}` : ""}`);
+    if (server) console.log(`    server log (tail):\n${server.logs().split("\n").slice(-25).join("\n")}`);
   } finally {
     await server?.stop();
     await db?.close();

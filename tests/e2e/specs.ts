@@ -67,6 +67,9 @@ export async function seedWorld(
   measurements: Record<string, number> = {},
   tag = "",
 ): Promise<World> {
+  // devsim first: execFileSync blocks Node's event loop, and a keep-alive socket the server
+  // closed meanwhile would be reused for the next request ("other side closed") on a busy machine.
+  const logs = new Map([11, 12, 13].map((seed) => [seed, base64(devsim(seed).log)] as const));
   const coach = { email: "coach@e2e.test", password: "coach-pass-1" };
   createUser(coach.email, coach.password, "coach", "Coach E2E");
   const anaUser = createUser("ana@e2e.test", "ana-pass-123", "athlete", "Ana Atleta");
@@ -77,7 +80,7 @@ export async function seedWorld(
   const ben = await coachApi.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ben Lanzador", user_id: benUser });
   const upload = async (athlete_id: number, seed: number) => {
     const id = randomUUID();
-    await coachApi.post("/api/throws", { id, athlete_id, implement_kg: 2, capture_log_b64: base64(devsim(seed).log) });
+    await coachApi.post("/api/throws", { id, athlete_id, implement_kg: 2, capture_log_b64: logs.get(seed)! });
     return id;
   };
   return {
@@ -461,16 +464,19 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
       expect(committed === generated, "web/src/api/schema.d.ts differs from the types generated from the live server: run cd web && npx tsx scripts/api-types.ts");
     }],
 
-    ["the bundled simulated-device capture is the device simulator's output", async () => {
-      // Same seeded throw through today's devsim: the raw samples must be identical (the
-      // device's own trajectory may change with its pipeline; regenerate the file then).
-      const out = join(mkdtempSync(join(tmpdir(), "moladis-e2e-demo-")), "demo.log");
+    ["the bundled simulated-device captures are the device simulator's output", async () => {
+      // The same seeded throws through today's devsim: the raw samples must be identical (the
+      // device's own trajectory may change with its pipeline; regenerate the files then).
+      const out = mkdtempSync(join(tmpdir(), "moladis-e2e-demo-"));
       execFileSync(join(ROOT, "web/scripts/make-demo-capture.sh"), [out], { stdio: "ignore" });
-      const fresh = decodeCaptureLog(new Uint8Array(readFileSync(out)));
-      const bundled = decodeCaptureLog(new Uint8Array(readFileSync(join(ROOT, "web/public/sim/demo-capture.log"))));
-      expectEqual(bundled.raw.length, fresh.raw.length, "raw samples in the bundled capture");
-      expect(JSON.stringify(bundled.raw) === JSON.stringify(fresh.raw), "web/public/sim/demo-capture.log has other raw samples than devsim writes now: run web/scripts/make-demo-capture.sh");
-      expect(bundled.trajectory.length > 0, "the bundled capture carries the device's trajectory");
+      for (const name of ["demo-capture", "demo-capture-2", "demo-capture-3", "demo-capture-4"]) {
+        const fresh = decodeCaptureLog(new Uint8Array(readFileSync(join(out, `${name}.log`))));
+        const bundled = decodeCaptureLog(new Uint8Array(readFileSync(join(ROOT, `web/public/sim/${name}.log`))));
+        expectEqual(bundled.raw.length, fresh.raw.length, `raw samples in the bundled ${name}.log`);
+        expect(JSON.stringify(bundled.raw) === JSON.stringify(fresh.raw), `web/public/sim/${name}.log has other raw samples than devsim writes now: run web/scripts/make-demo-capture.sh`);
+        expect(bundled.trajectory.length > 0, `the bundled ${name}.log carries the device's trajectory`);
+        expectEqual(bundled.header.device_id, "ffffffffffff", `${name}.log carries the simulated device's reserved id`);
+      }
     }],
 
     ["orbit frame rate with a full-capture path (measured, not asserted)", () => withBrowser("orbit", async ({ page }) => {

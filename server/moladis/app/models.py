@@ -24,6 +24,7 @@ from sqlalchemy import (
     Uuid,
 )
 from sqlalchemy import event
+from sqlalchemy import false as sa_false
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 
@@ -199,6 +200,9 @@ class Throw(Base):
     # The coach's labels ("wind", "new technique"): a short list, filtered in the browser.
     tags: Mapped[list] = mapped_column(JSON, default=list, server_default="[]")
     is_demo: Mapped[bool] = mapped_column(Boolean, default=False)
+    # From the web app's simulated device (its capture header carries SPEC 4.1's reserved
+    # device_id): shown with a badge and never in bests, trends or the leaderboard.
+    simulated: Mapped[bool] = mapped_column(Boolean, default=False, server_default=sa_false())
     # What the capture was
     capture_id: Mapped[int] = mapped_column(Integer, default=0)
     sensor_model: Mapped[str] = mapped_column(String(20), default="")

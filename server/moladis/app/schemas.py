@@ -114,6 +114,7 @@ class SessionPublic(ORM):
     place: str
     notes: str
     is_demo: bool
+    created_at: dt.datetime
 
 
 # --- devices ---------------------------------------------------------------------------------
@@ -206,6 +207,7 @@ class ThrowPublic(ORM):
     notes: str
     tags: list[str]
     is_demo: bool
+    simulated: bool = Field(description="from the web app's simulated device (SPEC 4.1's reserved device_id): kept out of bests, trends and the leaderboard")
     capture_id: int
     sensor_model: str
     firmware: str
@@ -246,6 +248,14 @@ class ThrowDetail(ThrowPublic):
     flag_messages: list[FlagPublic]
     server_trajectory: TrajectoryArrays
     device_trajectory: TrajectoryArrays | None
+
+
+class BulkDelete(BaseModel):
+    throw_ids: list[uuid.UUID] = Field(min_length=1, max_length=1000)
+
+
+class BulkDeleteResult(BaseModel):
+    deleted: int
 
 
 class ReprocessResult(BaseModel):

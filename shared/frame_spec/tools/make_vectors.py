@@ -219,6 +219,9 @@ def valid_logs() -> None:
     add("log_header_maxima", "log", log_of(s),
         "Every header field at its maximum: start_unix_ms 2^64-1 (u64; TS needs BigInt), u32 scales, "
         "capture_id 0xFFFF, i16/i32 calibration extremes.")
+    add("log_simulated_device", "log", log_of(session(4, traj_stride=1, device_id="ffffffffffff")),
+        "The web app's simulated device: device_id ffffffffffff, reserved for it (SPEC 4.1). It decodes "
+        "like any capture; the server stores its throw as simulated.")
     s = session(3, start_unix_ms=0, start_uptime_ms=0, capture_id=0, device_id="000000000000",
                 firmware="0.0.0", rpf=1, tpf=1)
     add("log_header_zeros", "log", log_of(s), "Header fields at zero where allowed; one sample per frame.")

@@ -499,6 +499,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/throws/bulk-delete": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Bulk Delete Throws
+         * @description Delete the listed throws (a coach cleaning simulated or mislabelled ones): all, or none
+         *     when one of them is not the caller's to delete.
+         */
+        post: operations["throws-bulk_delete_throws"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/throws/reprocess": {
         parameters: {
             query?: never;
@@ -704,6 +725,16 @@ export interface components {
             scope: string;
             /** Username */
             username: string;
+        };
+        /** BulkDelete */
+        BulkDelete: {
+            /** Throw Ids */
+            throw_ids: string[];
+        };
+        /** BulkDeleteResult */
+        BulkDeleteResult: {
+            /** Deleted */
+            deleted: number;
         };
         /** CalibrationCreate */
         CalibrationCreate: {
@@ -940,6 +971,11 @@ export interface components {
         /** SessionPublic */
         SessionPublic: {
             /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /**
              * Date
              * Format: date
              */
@@ -1109,6 +1145,11 @@ export interface components {
             server_trajectory: components["schemas"]["TrajectoryArrays"];
             /** Session Id */
             session_id: number | null;
+            /**
+             * Simulated
+             * @description from the web app's simulated device (SPEC 4.1's reserved device_id): kept out of bests, trends and the leaderboard
+             */
+            simulated: boolean;
             /** Tags */
             tags: string[];
             /**
@@ -1210,6 +1251,11 @@ export interface components {
             sensor_model: string;
             /** Session Id */
             session_id: number | null;
+            /**
+             * Simulated
+             * @description from the web app's simulated device (SPEC 4.1's reserved device_id): kept out of bests, trends and the leaderboard
+             */
+            simulated: boolean;
             /** Tags */
             tags: string[];
             /**
@@ -3315,6 +3361,8 @@ export interface operations {
                 limit?: number;
                 offset?: number;
                 session_id?: number | null;
+                /** @description true: only the simulated device's throws; false: only real ones */
+                simulated?: boolean | null;
                 squad_id?: number | null;
             };
             header?: never;
@@ -3778,6 +3826,66 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ThrowPublic"];
+                };
+            };
+            /** @description Not logged in, or the token is invalid or expired */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Visible, but not yours to change */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Not found, or not visible to you */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Invalid request, or a capture log that does not decode (with code and offset) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+        };
+    };
+    "throws-bulk_delete_throws": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["BulkDelete"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["BulkDeleteResult"];
                 };
             };
             /** @description Not logged in, or the token is invalid or expired */

@@ -2,7 +2,7 @@ import { expect, it } from "vitest";
 import type { ThrowPublic } from "../api/client";
 import { groupBySession, localDate, type SessionPublic } from "./training-sessions";
 
-const session = (id: number, date: string, place: string): SessionPublic => ({ id, squad_id: 1, date, place, notes: "", is_demo: false });
+const session = (id: number, date: string, place: string): SessionPublic => ({ id, squad_id: 1, date, place, notes: "", is_demo: false, created_at: `${date}T09:00:00Z` });
 const row = (id: string, session_id: number | null) => ({ id, session_id }) as ThrowPublic;
 
 it("history groups throws by session, newest group first, the list's order kept inside", () => {

@@ -16,6 +16,10 @@ import {
 } from "../frame-spec";
 import type { CharacteristicLike, DeviceLike, GattServerLike, ServiceLike } from "./gatt-like";
 
+/** SPEC 4.1: the device_id the simulated device writes, so the server can keep its throws apart
+ * (all ones is no real BLE address). Every capture it sends carries it, whatever the log said. */
+export const SIMULATED_DEVICE_ID = "ffffffffffff";
+
 export interface SimulatedDeviceOptions {
   name?: string;
   /** Seqs left out the first time they are sent (a lossy link); resends always get through. */
@@ -107,9 +111,17 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   private reconnected = false;
   private readonly mtuAfterReconnect: number | null;
 
-  constructor(log: Uint8Array, options: SimulatedDeviceOptions = {}) {
+  /** The captures it holds, one movement each; every new capture is the next (issue 23: two
+   * simulated throws differ in speed, angle and clipping). */
+  private readonly logs: readonly Uint8Array[];
+  private captures = 0;
+
+  constructor(log: Uint8Array | readonly Uint8Array[], options: SimulatedDeviceOptions = {}) {
     super();
-    this.session = this.load(log); // refuse a broken bundled log at once, loudly
+    this.logs = log instanceof Uint8Array ? [log] : log;
+    if (this.logs.length === 0) throw new Error("the simulated device needs at least one capture log, got none");
+    for (const l of this.logs) decodeCaptureLog(l); // refuse a broken bundled log at once, loudly
+    this.session = this.load(this.logs[0]!);
     this.name = options.name ?? "MOLADIS-SIM";
     this.dropOnce = new Set(options.dropOnce ?? []);
     this.disconnectAfterSeq = options.disconnectAfterSeq ?? null;
@@ -157,7 +169,12 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
 
   /** Decodes a capture log and makes it the one this device holds and sends. */
   private load(log: Uint8Array): Session {
-    const session = decodeCaptureLog(log);
+    let session = decodeCaptureLog(log);
+    if (session.header.device_id !== SIMULATED_DEVICE_ID) {
+      const header = { ...session.header, device_id: SIMULATED_DEVICE_ID };
+      log = encodeCaptureLog({ header, raw: session.raw, trajectory: session.trajectory, highg: session.highg }, session.transport.chunk_bytes);
+      session = decodeCaptureLog(log);
+    }
     // The log passed the full check above, so its records can be walked without re-checking.
     const bySeq = new Map<number, Uint8Array>();
     for (let o = 0; o < log.length; ) {
@@ -179,8 +196,8 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
   /** A new capture: the same movement, stamped with the device's clock at its first sample
    * (the header changes, so the stream's CRC-32 and the ACK it expects change with it). */
   private newCapture(firstSample_unix_ms: number): void {
+    const s = this.load(this.logs[this.captures++ % this.logs.length]!);
     if (firstSample_unix_ms === 0) return; // clock never set: the bundled log's own stamp stays
-    const s = this.session;
     const header = { ...s.header, start_unix_ms: BigInt(firstSample_unix_ms) };
     this.load(encodeCaptureLog({ header, raw: s.raw, trajectory: s.trajectory }, s.transport.chunk_bytes));
   }

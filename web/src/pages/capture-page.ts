@@ -18,6 +18,7 @@ import { DeviceError, describeError } from "../device/device-error";
 import { LegacyLink, legacyCaptureLog } from "../device/legacy-link";
 import { MoladisLink } from "../device/moladis-link";
 import { SimulatedDevice } from "../device/simulated-device";
+import { loadSimulatedLogs } from "../capture/simulated-captures"; // i23 hook
 import { decodeCaptureLog, decodeLegacyLog, type Status } from "../frame-spec";
 import type { PathData } from "../scene/path-data";
 import { allThrows, deleteThrow, getThrow, saveDraft, type StoredThrow } from "../storage/throw-db";
@@ -158,9 +159,7 @@ class CapturePage {
 
   private async connectSimulated(): Promise<void> {
     this.disconnect();
-    const response = await fetch(SIMULATED_LOG_URL);
-    if (!response.ok) throw new Error(`the bundled capture ${SIMULATED_LOG_URL} did not load: HTTP ${response.status}`);
-    this.sim = new SimulatedDevice(new Uint8Array(await response.arrayBuffer()));
+    this.sim = new SimulatedDevice(await loadSimulatedLogs()); // i23 hook: four different throws (capture/simulated-captures.ts)
     await this.setupMoladis(new MoladisLink(this.sim));
   }
 

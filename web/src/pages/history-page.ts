@@ -6,6 +6,8 @@ import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import type { Page } from "../app/router";
 import { compareLabelAttr } from "../views/compare-label";
 import { highgBadge } from "../views/highg-badge";
+import { simulatedBadge } from "../views/simulated-badge";
+import { CLEANUP_HTML, mountCleanup } from "../views/throw-cleanup";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
 import { openAthleteReport } from "../app/athlete-report";
 import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
@@ -71,6 +73,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       <h2>Throws</h2>
       <p class="muted">By training session, newest first. Tick two throws to see them overlaid, aligned at release.</p>
       <button type="button" data-role="compare" disabled>Compare the two ticked throws</button>
+      ${ctx.user?.role !== "athlete" ? CLEANUP_HTML : ""}
       <ul class="throw-list" data-role="throws"></ul>
       <button type="button" class="secondary" data-role="more" hidden>Show all throws</button>
     </section>`;
@@ -123,6 +126,8 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       more.hidden = true;
     });
   }
+  const cleanup = root.querySelector<HTMLElement>("[data-role=cleanup]");
+  if (cleanup) mountCleanup(cleanup.parentElement!, list, () => ctx.go(location.pathname + location.search));
   const compare = el<HTMLButtonElement>(root, "compare");
   list.addEventListener("change", () => {
     compare.disabled = list.querySelectorAll("input:checked").length !== 2;
@@ -149,6 +154,7 @@ function groupHead(sessionId: number | null, title: string, count: number): HTML
 function throwRow(t: ThrowPublic, isPb: boolean): HTMLLIElement {
   const li = document.createElement("li");
   li.dataset.throwId = t.id;
+  li.dataset.simulated = String(t.simulated === true);
   const when = fmtDate(t.captured_at);
   const tags = (t as { tags?: string[] }).tags ?? [];
   li.innerHTML = `
@@ -156,7 +162,7 @@ function throwRow(t: ThrowPublic, isPb: boolean): HTMLLIElement {
       <input type="checkbox" value="${t.id}" style="width:auto" aria-label="${compareLabelAttr(t)}" />
       <a href="/throws/${t.id}" data-link style="flex:1">
         <span>${when} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}${tags.length ? ` · ${tags.map((x) => `<span class="badge">${escapeHtml(x)}</span>`).join(" ")}` : ""}</span>
-        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>${highgBadge(t)}
+        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>${highgBadge(t)}${simulatedBadge(t)}
       </a>
     </label>`;
   return li;

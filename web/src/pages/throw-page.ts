@@ -13,6 +13,7 @@ import { PendingDelete } from "../app/undoable-delete";
 import { pathFromServer } from "../capture/session-path";
 import { alignAtRelease } from "../scene/align";
 import { highgBadge } from "../views/highg-badge";
+import { simulatedBadge } from "../views/simulated-badge";
 import { ThrowView } from "../views/throw-view";
 import { editFormHtml, wireEditForm } from "./throw-edit";
 import "./throw-page.css";
@@ -90,7 +91,7 @@ export function page(ctx: AppContext): Page {
           <h1>Throw of ${escapeHtml(label)}</h1>
           <p class="muted">${escapeHtml(athlete?.name ?? `athlete ${detail.athlete_id}`)}${session ? ` · session ${escapeHtml(sessionLabel(session))}` : ""}${tags.length ? ` · ${tags.map((t) => `<span class="badge" data-role="tag">${escapeHtml(t)}</span>`).join(" ")}` : ""}</p>
           <div class="peaks">
-            <div>Peak hand speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${speedHtml(detail.peak_speed_mps, detail as SpeedInterval)}</strong> ${highgBadge(detail)}</div>
+            <div>Peak hand speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${speedHtml(detail.peak_speed_mps, detail as SpeedInterval)}</strong> ${highgBadge(detail)}${simulatedBadge(detail)}</div>
           </div>
           <dl class="status">
             <dt>Peak at</dt><dd>${fmt(detail.peak_time_s, 2, "s")}</dd>

@@ -24,7 +24,8 @@ MS_PER_DAY = 86_400_000.0
 # Uploads are bounds-checked (crud/bounds.py), but rows stored before that, or written by other
 # means, may hold NaN, infinities or absurd values: the statistics leave them out instead of
 # failing (PostgreSQL orders NaN above every number, so BETWEEN excludes it too).
-PLAUSIBLE = Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS)
+# issue 23 (i23): simulated throws (the web app's simulated device) never enter a statistic.
+PLAUSIBLE = and_(Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS), Throw.simulated.is_(False))
 
 
 def iso_utc(ms: int) -> str:

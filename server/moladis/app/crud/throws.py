@@ -30,6 +30,9 @@ from moladis.frames import Session as CaptureSession
 from moladis.kinematics import PIPELINE_VERSION, KinematicsResult, process_imu
 
 ID_TAKEN = "Throw id is already used by a different capture"
+# SPEC 4.1: the device_id the web app's simulated device writes. All ones is no BLE address a
+# real device can have (the Core spec forbids it for a random static address; no OUI is all ones).
+SIMULATED_DEVICE_ID = "ffffffffffff"
 TRAJ_COLUMNS = ("time_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "speed_mps")
 
 
@@ -232,7 +235,10 @@ def store_throw(
     commit: bool = True,
 ) -> Throw:
     """Insert a throw and its data (and register its device) in the caller's transaction."""
-    device = upsert_capture_device(db, user=user, header=processed.session.header, athlete_id=athlete_id)
+    header = processed.session.header
+    # The simulated device is in every browser, nobody's to register: its throws name no device.
+    simulated = header.device_id == SIMULATED_DEVICE_ID
+    device = None if simulated else upsert_capture_device(db, user=user, header=header, athlete_id=athlete_id)
     throw, data = build_throw_rows(
         uploader_id=user.id, device_id=device.id if device is not None else None, throw_id=throw_id, athlete_id=athlete_id,
         session_id=session_id, implement_kg=implement_kg, measured_distance_m=measured_distance_m,
@@ -281,6 +287,7 @@ def build_throw_rows(
         measured_distance_m=measured_distance_m,
         notes=notes,
         is_demo=is_demo,
+        simulated=header.device_id == SIMULATED_DEVICE_ID,
         capture_id=header.capture_id,
         sensor_model=header.sensor_model,
         firmware=header.firmware,
@@ -325,8 +332,12 @@ def throws_query(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
+    simulated: bool | None = None,
 ) -> Select:
+    """`simulated`: None every throw, True only the simulated device's, False only real ones."""
     stmt = select(Throw).where(access.throw_filter(user))
+    if simulated is not None:
+        stmt = stmt.where(Throw.simulated.is_(simulated))
     if athlete_id is not None:
         stmt = stmt.where(Throw.athlete_id == athlete_id)
     if session_id is not None:
@@ -399,6 +410,24 @@ def delete_throw(db: Session, *, user: User, throw: Throw) -> None:
     access.require_athlete_manager(db, user, db.get(Athlete, throw.athlete_id))
     db.delete(throw)
     db.commit()
+
+
+def delete_throws(db: Session, *, user: User, throw_ids: list[uuid.UUID]) -> int:
+    """Delete several throws in one transaction: all of them, or none when one is not visible
+    to the user or not theirs to manage (its id named in the error)."""
+    wanted = list(dict.fromkeys(throw_ids))
+    throws = []
+    for throw_id in wanted:
+        try:
+            throw = access.get_throw(db, user=user, throw_id=throw_id)
+        except NotFoundError:
+            raise NotFoundError(f"Throw not found: {throw_id} (nothing was deleted)") from None
+        access.require_athlete_manager(db, user, db.get(Athlete, throw.athlete_id))
+        throws.append(throw)
+    for throw in throws:
+        db.delete(throw)
+    db.commit()
+    return len(throws)
 
 
 def reprocess_throw(db: Session, *, throw: Throw, commit: bool = True) -> Throw:

@@ -49,13 +49,14 @@ def list_throws(
     date_from: dt.date | None = None,
     date_to: dt.date | None = None,
     implement_kg: float | None = None,
+    simulated: bool | None = Query(default=None, description="true: only the simulated device's throws; false: only real ones"),
     limit: int = Query(default=100, ge=1, le=1000),
     offset: int = Query(default=0, ge=0, le=MAX_DB_ID),
 ) -> list[schemas.ThrowPublic]:
     """Newest first."""
     stmt = crud.throws_query(
         user=user, athlete_id=athlete_id, session_id=session_id, squad_id=squad_id,
-        date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+        date_from=date_from, date_to=date_to, implement_kg=implement_kg, simulated=simulated,
     )
     return list(db.scalars(stmt.order_by(Throw.captured_at.desc(), Throw.id).limit(limit).offset(offset)))
 
@@ -99,6 +100,13 @@ def update_throw(
 def delete_throw(throw: VisibleThrow, user: CurrentUser, db: SessionDep) -> Response:
     crud.delete_throw(db, user=user, throw=throw)
     return Response(status_code=204)
+
+
+@router.post("/bulk-delete")
+def bulk_delete_throws(body: schemas.BulkDelete, user: CurrentUser, db: SessionDep) -> schemas.BulkDeleteResult:
+    """Delete the listed throws (a coach cleaning simulated or mislabelled ones): all, or none
+    when one of them is not the caller's to delete."""
+    return schemas.BulkDeleteResult(deleted=crud.delete_throws(db, user=user, throw_ids=body.throw_ids))
 
 
 @router.post("/{throw_id}/reprocess")

@@ -1,0 +1,95 @@
+// Browser tests of issue 23, "what the coach reads is right": simulated throws kept apart, one
+// throw at a time on the capture screen, release speed in a coach's words, distances typed after
+// the throw, today's session, the front door, and accessible charts. Each journey runs on a
+// phone and on a desktop viewport where the issue asks for both.
+import type { Page } from "playwright-core";
+import { login, screenshot } from "./lib/browser";
+import { expect, expectEqual, waitFor } from "./lib/harness";
+import { transferDone, withBrowser, type World } from "./specs";
+
+export const PHONE = { width: 390, height: 844 };
+export const DESKTOP = { width: 1280, height: 900 };
+
+interface ServerThrow {
+  id: string;
+  athlete_id: number;
+  simulated: boolean;
+  peak_speed_mps: number;
+  session_id: number | null;
+  measured_distance_m: number | null;
+}
+
+interface Comparison {
+  leaderboard: { athlete_id: number; best_throw_id: string; best_peak_speed_mps: number }[];
+}
+
+async function uploaded(page: Page, id: string): Promise<void> {
+  await page.waitForSelector(`[data-role=local] li[data-id="${id}"][data-status=uploaded]`, { timeout: 30_000 });
+}
+
+/** Connect the page's simulated device and capture one throw. */
+export async function simulatedCapture(page: Page): Promise<void> {
+  if (!(await page.isVisible("[data-role=device-panel][data-connected=moladis]"))) {
+    await page.click("[data-role=simulate]");
+    await page.waitForSelector("[data-role=device-panel][data-connected=moladis]");
+  }
+  await page.waitForSelector("[data-role=start-capture]:not([disabled])");
+  await page.click("[data-role=start-capture]");
+  await transferDone(page);
+}
+
+/** Save the throw on screen to an athlete; returns its id (the local list's new saved row). */
+export async function saveShown(page: Page, athleteName: string, distance = ""): Promise<string> {
+  const before = await page.$$eval("[data-role=local] li:not([data-status=draft])", (lis) => lis.map((li) => (li as HTMLElement).dataset.id));
+  await page.selectOption("select[name=athlete]", { label: athleteName });
+  await page.fill("input[name=implement]", "2");
+  await page.fill("input[name=distance]", distance);
+  await page.click("[data-role=save-button]");
+  return waitFor("the saved throw in the local list", () =>
+    page.evaluate((known) => [...document.querySelectorAll<HTMLElement>("[data-role=local] li:not([data-status=draft])")].map((li) => li.dataset.id).find((id) => id && !known.includes(id)) ?? null, before),
+  );
+}
+
+export function coachSpecs(w: World): [string, () => Promise<void>][] {
+  return [
+    ["simulated throws: badge, kept out of the board, varied, found and bulk-deleted (phone)", () => withBrowser("i23-simulated", async ({ page }) => {
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/capture`);
+      await simulatedCapture(page);
+      const first = await saveShown(page, w.ben.name);
+      await uploaded(page, first);
+      await simulatedCapture(page);
+      const second = await saveShown(page, w.ben.name);
+      await uploaded(page, second);
+      const a = await w.coachApi.get<ServerThrow>(`/api/throws/${first}`);
+      const b = await w.coachApi.get<ServerThrow>(`/api/throws/${second}`);
+      expect(a.simulated && b.simulated, `the server stored both as simulated: ${a.simulated}, ${b.simulated}`);
+      expect(Math.abs(a.peak_speed_mps - b.peak_speed_mps) > 0.5, `two simulated throws differ: ${a.peak_speed_mps} vs ${b.peak_speed_mps} m/s`);
+
+      const board = await w.coachApi.get<Comparison>(`/api/squads/${w.squadId}/comparison`);
+      const ben = board.leaderboard.find((e) => e.athlete_id === w.ben.id);
+      expectEqual(ben?.best_throw_id, w.benThrowId, "Ben's best on the board is his real throw, not a simulated one");
+      await page.goto(`${w.server.base}/squad`);
+      await page.waitForSelector("[data-role=board] tr[data-athlete-id]");
+      const hrefs = await page.$$eval("[data-role=board] a[href^='/throws/']", (as) => as.map((x) => x.getAttribute("href")));
+      expect(!hrefs.includes(`/throws/${first}`) && !hrefs.includes(`/throws/${second}`), `the squad board links no simulated throw: ${hrefs.join(", ")}`);
+
+      await page.goto(`${w.server.base}/history/${w.ben.id}`);
+      await page.waitForSelector(`li[data-throw-id="${first}"] [data-role=simulated]`);
+      expectEqual(await page.textContent("[data-role=pb]").then((t) => t?.includes("PB") ?? false), false, "PB cell holds a speed");
+      await page.selectOption("[data-role=show]", "simulated");
+      const shown = await page.$$eval("li[data-throw-id]:not([hidden])", (lis) => lis.map((li) => (li as HTMLElement).dataset.throwId));
+      expectEqual(shown.sort(), [first, second].sort(), "the simulated-only filter shows exactly the simulated throws");
+      await screenshot(page, "i23-simulated-filter-phone");
+      await page.click("[data-role=tick-all]");
+      page.once("dialog", (d) => void d.accept());
+      await page.click("[data-role=delete-ticked]");
+      await waitFor("the two simulated throws deleted", async () => {
+        const left = await w.coachApi.get<ServerThrow[]>(`/api/throws?athlete_id=${w.ben.id}&simulated=true`);
+        return left.length === 0;
+      });
+      const real = await w.coachApi.get<ServerThrow[]>(`/api/throws?athlete_id=${w.ben.id}`);
+      expect(real.some((t) => t.id === w.benThrowId), "Ben's real throw is still there");
+    }, { viewport: PHONE })],
+  ];
+}
