@@ -91,5 +91,30 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       const real = await w.coachApi.get<ServerThrow[]>(`/api/throws?athlete_id=${w.ben.id}`);
       expect(real.some((t) => t.id === w.benThrowId), "Ben's real throw is still there");
     }, { viewport: PHONE })],
+
+    ["one throw at a time: Start refused during a capture, the previous result cleared and saved, not stranded (desktop)", () => withBrowser("i23-one-throw", async ({ page }) => {
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/capture`);
+      await simulatedCapture(page);
+      await page.selectOption("select[name=athlete]", { label: w.ana.name });
+      const firstPeak = await page.getAttribute("[data-testid=peak-speed]", "data-value");
+      const localBefore = await page.$$eval("[data-role=local] li", (lis) => lis.length);
+      // a double tap: one capture
+      await page.dblclick("[data-role=start-capture]");
+      expect(await page.isDisabled("[data-role=start-capture]"), "Start is disabled while the capture runs");
+      await page.waitForSelector("[data-role=throw][data-waiting]", { timeout: 20_000 });
+      expectEqual(await page.textContent("[data-testid=peak-speed]"), "–", "the previous speed left the screen when the next throw started arriving");
+      const note = (await page.textContent("[data-role=previous-note]")) ?? "";
+      expect(note.includes(`saved to ${w.ana.name}`), `the coach is told where the previous throw went: "${note}"`);
+      await page.waitForSelector("[data-role=throw]:not([data-waiting])", { timeout: 30_000 });
+      await transferDone(page);
+      const secondPeak = await page.getAttribute("[data-testid=peak-speed]", "data-value");
+      expect(secondPeak !== firstPeak, `the new throw's number, not the old one: ${firstPeak} then ${secondPeak}`);
+      await page.waitForTimeout(3000); // a second capture from the double tap would have started by now
+      const local = await page.$$eval("[data-role=local] li", (lis) => lis.map((li) => (li as HTMLElement).dataset.status));
+      expectEqual(local.length, localBefore + 1, `one new capture on this phone (statuses ${local.join(", ")})`);
+      expectEqual(local.filter((x) => x === "draft").length, 1, "only the throw on screen is unsaved");
+      await screenshot(page, "i23-one-throw-desktop");
+    }, { viewport: DESKTOP })],
   ];
 }

@@ -19,6 +19,7 @@ import { LegacyLink, legacyCaptureLog } from "../device/legacy-link";
 import { MoladisLink } from "../device/moladis-link";
 import { SimulatedDevice } from "../device/simulated-device";
 import { loadSimulatedLogs } from "../capture/simulated-captures"; // i23 hook
+import { clearResult, resultArrived, startAllowed, type PreviousOutcome } from "../capture/one-throw"; // i23 hook
 import { decodeCaptureLog, decodeLegacyLog, type Status } from "../frame-spec";
 import type { PathData } from "../scene/path-data";
 import { allThrows, deleteThrow, getThrow, saveDraft, type StoredThrow } from "../storage/throw-db";
@@ -92,6 +93,8 @@ class CapturePage {
   private readonly linkOffs: (() => void)[] = [];
   private athletes: AthletePublic[] = [];
   private sessions: SessionPublic[] = [];
+  /** i23 hook: a Start tap sent, its status not back yet (a double tap must not make two captures). */
+  private startPending = false;
 
   constructor(
     private readonly root: HTMLElement,
@@ -128,7 +131,7 @@ class CapturePage {
     });
     el(root, "connect").addEventListener("click", () => void this.guard(() => this.connectReal()));
     el(root, "simulate").addEventListener("click", () => void this.guard(() => this.connectSimulated()));
-    el(root, "start-capture").addEventListener("click", () => void this.guard(() => this.requireLink().send({ op: "start_capture" })));
+    el(root, "start-capture").addEventListener("click", () => void this.guard(() => this.startCapture())); // i23 hook
     el(root, "download").addEventListener("click", () => void this.guard(() => this.runTransfer()));
     el(root, "disconnect").addEventListener("click", () => this.disconnect());
     el<HTMLFormElement>(root, "save-form").addEventListener("submit", (event) => {
@@ -229,6 +232,8 @@ class CapturePage {
       ${status.last_peak_speed_cmps !== 0xffff ? `<dt>Newest capture</dt><dd>peak ${(status.last_peak_speed_cmps / 100).toFixed(2)} m/s (device)</dd>` : ""}
       ${status.last_result !== "ok" ? `<dt>Last command</dt><dd>${status.last_result.replace(/_/g, " ")}</dd>` : ""}`;
     el<HTMLButtonElement>(this.root, "download").disabled = status.captures_held === 0 || this.transfer !== null;
+    this.startPending = false; // i23 hook: the device answered; its state decides from here
+    this.updateStart();
     // A throw on the device comes to the phone at once: the coach sees it seconds after it ends.
     if (status.captures_held > 0 && status.state === "ready" && !this.transfer) void this.guard(() => this.runTransfer());
   }
@@ -249,6 +254,8 @@ class CapturePage {
       },
     });
     this.transfer = transfer;
+    this.updateStart(); // i23 hook
+    if (this.shown) clearResult(this.root, await this.previousOut()); // i23 hook: one throw at a time
     if (!this.shown) {
       // Nothing on screen yet: lay out the 3D view and compile its shaders while the data
       // arrives, so the throw draws quickly once it is in.
@@ -285,6 +292,7 @@ class CapturePage {
     } finally {
       offs.forEach((off) => off());
       this.transfer = null;
+      this.updateStart(); // i23 hook
       if (this.link && this.status) el<HTMLButtonElement>(this.root, "download").disabled = this.status.captures_held === 0;
     }
   }
@@ -336,6 +344,7 @@ class CapturePage {
       if (window.moladisMetrics && !window.moladisMetrics.viewReady_ms) window.moladisMetrics.viewReady_ms = performance.now();
     }
     this.renderResult();
+    resultArrived(this.root); // i23 hook
     this.renderFlags(notes);
     el(this.root, "save").hidden = shown.kind !== "moladis";
     el(this.root, "save-result").textContent = "";
@@ -550,6 +559,48 @@ class CapturePage {
     if (!draft) return;
     const session = decodeCaptureLog(draft.capture_log);
     await this.showThrow({ id, kind: "moladis", path: pathFromSession(session), devicePeak_mps: null, server: null }, qualityNotes(session).map((n) => n.message));
+  }
+
+  // ---- i23 hooks: one throw at a time (logic in capture/one-throw.ts) ---------------------------
+
+  private async startCapture(): Promise<void> {
+    if (!startAllowed(this.status?.state ?? null, this.transfer !== null, this.startPending)) return;
+    this.startPending = true;
+    this.updateStart();
+    try {
+      await this.requireLink().send({ op: "start_capture" });
+    } catch (error) {
+      this.startPending = false;
+      this.updateStart();
+      throw error;
+    }
+  }
+
+  private updateStart(): void {
+    el<HTMLButtonElement>(this.root, "start-capture").disabled = !startAllowed(this.status?.state ?? null, this.transfer !== null, this.startPending);
+  }
+
+  /** The throw on screen before the next arrives: saved with the form as it stands, when it
+   * can be, else kept on this phone (its draft is on disk since it arrived). */
+  private async previousOut(): Promise<PreviousOutcome> {
+    const shown = this.shown;
+    this.shown = null;
+    delete this.root.dataset.serverShown;
+    if (!shown || shown.kind !== "moladis") return { kind: "none" };
+    const draft = await getThrow(this.ctx.db, shown.id);
+    if (!draft || draft.status !== "draft") return { kind: "none" }; // saved already
+    if (!this.ctx.user) return { kind: "kept", reason: "not logged in" };
+    const athlete = this.chosenAthlete();
+    if (!athlete) return { kind: "kept", reason: "no athlete chosen" };
+    this.shown = shown;
+    try {
+      await this.save(false);
+      return { kind: "saved", athlete: athlete.name };
+    } catch (error) {
+      return { kind: "kept", reason: (error as Error).message };
+    } finally {
+      this.shown = null;
+    }
   }
 
   // ---- helpers --------------------------------------------------------------------------------

@@ -50,7 +50,8 @@ export const TEMPLATE = `
   </section>
   <section class="card result" data-role="throw" hidden>
     <h2 class="visually-hidden">The throw</h2>
-    <p class="muted waiting-only">Receiving the throw…</p>
+    <p class="muted waiting-only" role="status">Receiving the throw…</p>
+    <p class="muted" data-role="previous-note"></p>
     <div class="result-head">
       <div class="peak-block">
         <span class="peak-label">Peak hand speed <span class="muted" data-role="peak-source"></span></span>
