@@ -116,5 +116,32 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual(local.filter((x) => x === "draft").length, 1, "only the throw on screen is unsaved");
       await screenshot(page, "i23-one-throw-desktop");
     }, { viewport: DESKTOP })],
+
+    ["release speed in a coach's words: headline named, range labelled on the capture screen, km/h honoured, height said plainly (phone)", () => withBrowser("i23-range", async ({ page }) => {
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/capture`);
+      await page.evaluate(() => localStorage.setItem("moladis.speed_unit", "mps"));
+      await simulatedCapture(page); // the first simulated throw: reconstructed, 21.03-21.45 m/s on the server
+      expect(((await page.textContent(".peak-label")) ?? "").startsWith("Release speed"), "the headline is named release speed");
+      const id = await saveShown(page, w.ana.name);
+      await uploaded(page, id);
+      await waitFor("the server's number on the capture screen", async () => (await page.getAttribute("[data-testid=peak-speed]", "data-source")) === "server", 20_000);
+      const server = await w.coachApi.get<ServerThrow & { peak_speed_low_mps: number; peak_speed_high_mps: number }>(`/api/throws/${id}`);
+      const range = (await page.textContent("[data-role=peak-range]")) ?? "";
+      expectEqual(range, `likely between ${server.peak_speed_low_mps.toFixed(2)} and ${server.peak_speed_high_mps.toFixed(2)} m/s`, "the range in words on the capture screen");
+      expect(((await page.textContent("[data-testid=peak-speed]")) ?? "").startsWith("≈"), "a reconstructed peak is marked on the capture screen");
+      expect(((await page.textContent("[data-role=range-reason]")) ?? "").length > 10, "the mark is explained in words, not only on hover");
+      const height = (await page.textContent("[data-role=release-height]")) ?? "";
+      expect(height.includes("above the start position (height above the ground unknown)"), `release height said plainly without a wrist height: ${height}`);
+      await page.click("[data-role=unit-toggle]");
+      const kmh = (await page.textContent("[data-role=peak-range]")) ?? "";
+      expectEqual(kmh, `likely between ${(server.peak_speed_low_mps * 3.6).toFixed(1)} and ${(server.peak_speed_high_mps * 3.6).toFixed(1)} km/h`, "the range follows the km/h setting");
+      await page.goto(`${w.server.base}/squad`);
+      await page.waitForSelector("[data-role=board-head] th", { state: "attached" });
+      const head = (await page.textContent("[data-role=board-head]")) ?? "";
+      expect(head.includes("(km/h)") && !head.includes("m/s"), `the squad board follows the unit setting: ${head}`);
+      await page.evaluate(() => localStorage.setItem("moladis.speed_unit", "mps"));
+      await screenshot(page, "i23-range-phone");
+    }, { viewport: PHONE })],
   ];
 }

@@ -1,9 +1,9 @@
 import { describe, expect, it } from "vitest";
-import { releaseHeightWords } from "./height-words";
+import { releaseHeightWords, UNKNOWN_GROUND } from "./height-words";
 
 describe("releaseHeightWords", () => {
   it("says the height is above the start position when the wrist height is not known", () => {
-    expect(releaseHeightWords(-0.03, null)).toEqual({ text: "-0.03 m above the start position", detail: null, value_m: -0.03 });
+    expect(releaseHeightWords(-0.03, null)).toEqual({ text: "-0.03 m above the start position (height above the ground unknown)", detail: UNKNOWN_GROUND, value_m: -0.03 });
   });
   it("turns it into height above the ground with the athlete's standing wrist height", () => {
     const words = releaseHeightWords(0.17, 0.85);

@@ -12,12 +12,17 @@ export interface HeightWords {
   value_m: number | null;
 }
 
+/** Said plainly when the athlete's standing wrist height is missing. */
+export const UNKNOWN_GROUND = "measured from where the hand was held still before the throw; set the athlete's standing wrist height (History) to read it from the ground";
+
 export function releaseHeightWords(releaseAboveStart_m: number | null | undefined, standingWrist_m: number | null | undefined): HeightWords {
   if (releaseAboveStart_m === null || releaseAboveStart_m === undefined || !Number.isFinite(releaseAboveStart_m)) {
     return { text: "–", detail: null, value_m: null };
   }
   const aboveStart = `${fmt(releaseAboveStart_m, 2, "m")} above the start position`;
-  if (standingWrist_m === null || standingWrist_m === undefined) return { text: aboveStart, detail: null, value_m: releaseAboveStart_m };
+  if (standingWrist_m === null || standingWrist_m === undefined) {
+    return { text: `${aboveStart} (height above the ground unknown)`, detail: UNKNOWN_GROUND, value_m: releaseAboveStart_m };
+  }
   const aboveGround_m = standingWrist_m + releaseAboveStart_m;
   return { text: `${fmt(aboveGround_m, 2, "m")} above the ground`, detail: `${aboveStart}; standing wrist height ${fmt(standingWrist_m, 2, "m")}`, value_m: aboveGround_m };
 }

@@ -56,13 +56,49 @@ export function shownInterval(mps: number | null | undefined, interval: SpeedInt
   return high - low > INTERVAL_SHOWN_ABOVE_FRACTION * Math.abs(mps) ? [low, high] : null;
 }
 
-/** "21.20 m/s (20.60–21.90)" when the interval matters, else just the speed. */
+/** The number alone in the unit ("21.20", "76.3"), for a table whose header names the unit. */
+export function formatSpeedNumber(mps: number | null | undefined, unit: SpeedUnit = speedUnit()): string {
+  if (mps === null || mps === undefined || !Number.isFinite(mps)) return "–";
+  return (mps * UNIT_FACTOR[unit]).toFixed(UNIT_DIGITS[unit]);
+}
+
+/** A signed difference or rate in the unit: "+0.42 m/s", "−1.5 km/h". */
+export function formatSpeedChange(mps: number | null | undefined, unit: SpeedUnit = speedUnit()): string {
+  if (mps === null || mps === undefined || !Number.isFinite(mps)) return "–";
+  const sign = mps > 0 ? "+" : mps < 0 ? "−" : "";
+  return `${sign}${formatSpeed(Math.abs(mps), unit)}`;
+}
+
+/** "21.20 m/s (likely 20.60–21.90)" when the interval matters, else just the speed. */
 export function formatSpeedWithInterval(mps: number | null | undefined, interval: SpeedInterval | null | undefined, unit: SpeedUnit = speedUnit()): string {
   const shown = shownInterval(mps, interval);
   if (!shown) return formatSpeed(mps, unit);
-  const f = UNIT_FACTOR[unit];
-  const d = UNIT_DIGITS[unit];
-  return `${formatSpeed(mps, unit)} (${(shown[0] * f).toFixed(d)}–${(shown[1] * f).toFixed(d)})`;
+  return `${formatSpeed(mps, unit)} (likely ${formatSpeedNumber(shown[0], unit)}–${formatSpeedNumber(shown[1], unit)})`;
+}
+
+/** What the headline number is, in a coach's words: the peak speed of the hand at the wrist,
+ * reached at release, which is what a throws coach calls release speed. */
+export const SPEED_HEADLINE = "Release speed";
+export const SPEED_HEADLINE_DETAIL = "the hand's peak speed at release, measured at the wrist";
+
+/** Wider than this share of the speed, the range gets a one-line reason. */
+export const RANGE_EXPLAINED_ABOVE_FRACTION = 0.03;
+
+/** "likely between 21.0 and 21.5 m/s", or null when the range is the sensor's noise. */
+export function rangeWords(mps: number | null | undefined, interval: SpeedInterval | null | undefined, unit: SpeedUnit = speedUnit()): string | null {
+  const shown = shownInterval(mps, interval);
+  if (!shown) return null;
+  return `likely between ${formatSpeedNumber(shown[0], unit)} and ${formatSpeed(shown[1], unit)}`;
+}
+
+/** One line on why the range is wide, or null when it is narrow (or not shown). */
+export function rangeReason(mps: number | null | undefined, interval: SpeedInterval | null | undefined): string | null {
+  const shown = shownInterval(mps, interval);
+  if (!shown || mps === null || mps === undefined) return null;
+  if (shown[1] - shown[0] <= RANGE_EXPLAINED_ABOVE_FRACTION * Math.abs(mps)) return null;
+  return isReconstructed(interval)
+    ? "Wide because the wrist sensor saturated near release: the top of the peak was estimated, so trust the range more than the single number."
+    : "Wide because the sensor data around release leave doubt about the exact peak: trust the range more than the single number.";
 }
 
 export function isReconstructed(interval: SpeedInterval | null | undefined): boolean {

@@ -4,7 +4,8 @@ import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt } from "../app/dom";
 import { hardwareRows } from "./device-hardware";
 import { releaseHeightWords } from "../app/height-words";
-import { formatSpeedWithInterval, setSpeedUnit, speedUnit, type SpeedInterval } from "../app/speed-format";
+import { formatSpeed, setSpeedUnit, speedUnit, type SpeedInterval } from "../app/speed-format";
+import { renderSpeedWords } from "../capture/speed-words-view"; // i23 hook
 import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../app/training-sessions";
 import { releaseFromPath } from "../capture/release";
 import type { Page } from "../app/router";
@@ -229,7 +230,7 @@ class CapturePage {
       <dt>Firmware</dt><dd>${escapeHtml(status.firmware)}</dd>
       <dt>MTU</dt><dd data-role="mtu">${status.mtu}</dd>
       <dt>Captures held</dt><dd data-role="held">${status.captures_held}</dd>${hardwareRows(status)}
-      ${status.last_peak_speed_cmps !== 0xffff ? `<dt>Newest capture</dt><dd>peak ${(status.last_peak_speed_cmps / 100).toFixed(2)} m/s (device)</dd>` : ""}
+      ${status.last_peak_speed_cmps !== 0xffff ? `<dt>Newest capture</dt><dd>peak ${formatSpeed(status.last_peak_speed_cmps / 100)} (device)</dd>` : ""}
       ${status.last_result !== "ok" ? `<dt>Last command</dt><dd>${status.last_result.replace(/_/g, " ")}</dd>` : ""}`;
     el<HTMLButtonElement>(this.root, "download").disabled = status.captures_held === 0 || this.transfer !== null;
     this.startPending = false; // i23 hook: the device answered; its state decides from here
@@ -362,7 +363,8 @@ class CapturePage {
     const peak = el(this.root, "peak-speed");
     const server = shown.server;
     const mps = server ? server.peak_speed_mps : shown.devicePeak_mps;
-    peak.textContent = formatSpeedWithInterval(mps, server as SpeedInterval | null, unit);
+    peak.textContent = formatSpeed(mps, unit); // i23 hook: the range in words beside it
+    renderSpeedWords(this.root, mps, server as SpeedInterval | null, unit); // i23 hook
     peak.dataset.value = String(mps ?? "");
     peak.dataset.source = server ? "server" : "device";
     peak.dataset.deviceValue = String(shown.devicePeak_mps ?? "");

@@ -54,8 +54,10 @@ export const TEMPLATE = `
     <p class="muted" data-role="previous-note"></p>
     <div class="result-head">
       <div class="peak-block">
-        <span class="peak-label">Peak hand speed <span class="muted" data-role="peak-source"></span></span>
+        <span class="peak-label">Release speed <span class="visually-hidden">(the hand's peak speed at release, measured at the wrist)</span> <span class="muted" data-role="peak-source"></span></span>
         <strong class="peak-big" data-testid="peak-speed" data-role="peak-speed">–</strong>
+        <span class="peak-range" data-role="peak-range"></span>
+        <span class="muted range-reason" data-role="range-reason"></span>
       </div>
       <dl class="release-facts">
         <dt>Release angle</dt><dd data-role="release-angle">–</dd>

@@ -54,7 +54,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       <h1 data-role="athlete-name">${escapeHtml(athlete.name)}</h1>
       ${picker}
       <div class="peaks">
-        <div>Personal best <strong class="pb" data-role="pb">–</strong></div>
+        <div>Best release speed <strong class="pb" data-role="pb">–</strong></div>
         <div>Throws <strong data-role="count">–</strong></div>
         <div>Best of the last 10 <strong data-role="rolling">–</strong></div>
       </div>
@@ -65,7 +65,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       </div>
     </section>
     <section class="card">
-      <h2>Peak hand speed over time</h2>
+      <h2>Release speed over time</h2>
       <label class="inline"><input type="checkbox" data-role="measured-only" style="width:auto" ${measuredOnly ? "checked" : ""} /> Measured peaks only (leave out reconstructed ones)</label>
       <div class="chart" data-role="trend"></div>
     </section>

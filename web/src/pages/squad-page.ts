@@ -5,7 +5,7 @@ import { api, call, downloadCsv, type SquadPublic } from "../api/client";
 import type { AppContext } from "../app/context";
 import { el, escapeHtml, fmt } from "../app/dom";
 import type { Page } from "../app/router";
-import { isReconstructed, RECONSTRUCTED_MARK, RECONSTRUCTED_TITLE, shownInterval } from "../app/speed-format";
+import { formatSpeed, formatSpeedNumber, isReconstructed, RECONSTRUCTED_MARK, RECONSTRUCTED_TITLE, shownInterval, speedFactor, unitLabel } from "../app/speed-format";
 import { BASE_CONFIG, BASE_LAYOUT, drawFigure, loadPlotly, purgeChart } from "../charts/plotly-loader";
 import { apiFilters, apiQueryString, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, type BoardRow, type BoardState, type SortKey } from "./squad-board";
 import "./squad-page.css";
@@ -13,16 +13,18 @@ import "./squad-page.css";
 const IMPLEMENTS_KG = [0.75, 1, 1.5, 1.6, 1.75, 2];
 
 /** Column headers: label, sort key (none for rank and CSV), numeric alignment. */
+// Speeds in the coach's unit (app/speed-format.ts), read when the board is drawn.
 const COLUMNS: { label: string; key: SortKey | null; num: boolean }[] = [
   { label: "#", key: null, num: false },
   { label: "Athlete", key: "name", num: false },
-  { label: "Best (m/s)", key: "best", num: true },
-  { label: "Mean (m/s)", key: "mean", num: true },
-  { label: "Median (m/s)", key: "median", num: true },
+  { label: "Best release speed", key: "best", num: true },
+  { label: "Mean", key: "mean", num: true },
+  { label: "Median", key: "median", num: true },
   { label: "Throws", key: "count", num: true },
-  { label: "Trend (m/s per week)", key: "trend", num: true },
+  { label: "Trend per week", key: "trend", num: true },
   { label: "CSV", key: null, num: false },
 ];
+const withUnit = (label: string, key: SortKey | null) => (key === "best" || key === "mean" || key === "median" || key === "trend" ? `${label} (${unitLabel()})` : label);
 
 export function page(ctx: AppContext): Page {
   return {
@@ -140,10 +142,10 @@ export function page(ctx: AppContext): Page {
             mode: "lines+markers",
             name,
             x: t.per_throw.map((p) => p.captured_at), // rolling_best_mps is aligned with per_throw
-            y: t.rolling_best_mps,
+            y: t.rolling_best_mps.map((v) => v * speedFactor()),
             marker: { size: 4 },
           })),
-          { ...BASE_LAYOUT, yaxis: { title: { text: "peak hand speed (m/s)" } }, xaxis: { type: "date" } },
+          { ...BASE_LAYOUT, yaxis: { title: { text: `release speed, best of the last 10 (${unitLabel()})` } }, xaxis: { type: "date" } },
           BASE_CONFIG,
         );
         root.dataset.loaded = "true";
@@ -174,7 +176,8 @@ export function page(ctx: AppContext): Page {
 
 function renderHead(root: HTMLElement, state: BoardState, onSort: (key: SortKey) => void): void {
   const head = el(root, "board-head");
-  head.innerHTML = COLUMNS.map(({ label, key, num }) => {
+  head.innerHTML = COLUMNS.map(({ label: bare, key, num }) => {
+    const label = withUnit(bare, key);
     const cls = [num ? "num" : "", key ? "" : "unsortable"].filter(Boolean).join(" ");
     if (!key) return `<th scope="col" class="${cls}">${escapeHtml(label)}</th>`;
     const sorted = state.sort === key;
@@ -190,13 +193,13 @@ function renderHead(root: HTMLElement, state: BoardState, onSort: (key: SortKey)
 function bestMark(row: BoardRow): string {
   if (!isReconstructed(row.best_interval)) return "";
   const range = shownInterval(row.best_mps, row.best_interval);
-  const title = `${RECONSTRUCTED_TITLE}${range ? `; range ${fmt(range[0], 2)}–${fmt(range[1], 2)} m/s` : ""}`;
+  const title = `${RECONSTRUCTED_TITLE}${range ? `; likely between ${formatSpeedNumber(range[0])} and ${formatSpeed(range[1])}` : ""}`;
   return `<span class="reconstructed" data-reconstructed="true" title="${escapeHtml(title)}">${RECONSTRUCTED_MARK}</span>`;
 }
 
 function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: string, athleteView = false): void {
   const board = el(root, "board");
-  const label = (i: number) => escapeHtml(COLUMNS[i]!.label); // the column name, shown per cell on a phone
+  const label = (i: number) => escapeHtml(withUnit(COLUMNS[i]!.label, COLUMNS[i]!.key)); // the column name, shown per cell on a phone
   board.innerHTML =
     rows
       .map((row) => {
@@ -204,11 +207,11 @@ function renderBoard(root: HTMLElement, rows: readonly BoardRow[], apiQuery: str
         return `<tr data-athlete-id="${row.athlete_id}">
           <td class="rank" data-label="${label(0)}">${row.rank}</td>
           <td class="athlete" data-label="${label(1)}" data-rank="${row.rank}"><a href="/history/${row.athlete_id}" data-link>${escapeHtml(row.name)}</a></td>
-          <td class="num" data-col="best" data-label="${label(2)}"><a href="/throws/${row.best_throw_id}" data-link>${bestMark(row)}${fmt(row.best_mps, 2)}</a></td>
-          <td class="num" data-col="mean" data-label="${label(3)}">${fmt(row.mean_mps, 2)}</td>
-          <td class="num" data-col="median" data-label="${label(4)}">${fmt(row.median_mps, 2)}</td>
+          <td class="num" data-col="best" data-label="${label(2)}"><a href="/throws/${row.best_throw_id}" data-link>${bestMark(row)}${formatSpeedNumber(row.best_mps)}</a></td>
+          <td class="num" data-col="mean" data-label="${label(3)}">${formatSpeedNumber(row.mean_mps)}</td>
+          <td class="num" data-col="median" data-label="${label(4)}">${formatSpeedNumber(row.median_mps)}</td>
           <td class="num" data-col="count" data-label="${label(5)}">${row.count}</td>
-          <td class="num" data-col="trend" data-label="${label(6)}">${trend === null ? "–" : `${trend >= 0 ? "+" : ""}${trend.toFixed(2)}`}</td>
+          <td class="num" data-col="trend" data-label="${label(6)}">${trend === null ? "–" : `${trend >= 0 ? "+" : "−"}${formatSpeedNumber(Math.abs(trend))}`}</td>
           <td class="csv">${athleteView ? "" : `<button type="button" class="secondary" data-csv="${row.athlete_id}" data-name="${escapeHtml(row.name)}" aria-label="CSV of ${escapeHtml(row.name)}'s throws">CSV</button>`}</td>
         </tr>`;
       })

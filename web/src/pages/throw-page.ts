@@ -7,7 +7,7 @@ import { el, escapeHtml, fmt, fmtDate } from "../app/dom";
 import { releaseHeightWords } from "../app/height-words";
 import { openAthleteReport } from "../app/athlete-report";
 import type { Page } from "../app/router";
-import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
+import { formatSpeed, formatSpeedChange, rangeReason, rangeWords, speedHtml, type SpeedInterval } from "../app/speed-format";
 import { loadSessions, sessionLabel, type SessionPublic } from "../app/training-sessions";
 import { PendingDelete } from "../app/undoable-delete";
 import { pathFromServer } from "../capture/session-path";
@@ -42,13 +42,13 @@ function differencesHtml(a: ThrowDetail, b: ThrowDetail, athletes: AthletePublic
   const signed = (v: number | null, digits: number, unit: string) => (v === null ? "–" : `${v > 0 ? "+" : v < 0 ? "−" : ""}${Math.abs(v).toFixed(digits)} ${unit}`);
   const diff = (x: number | null | undefined, y: number | null | undefined) => (x === null || x === undefined || y === null || y === undefined ? null : x - y);
   const speedDiff = diff(a.peak_speed_mps, b.peak_speed_mps);
-  const speedDiffText = speedDiff === null ? "–" : `${speedDiff > 0 ? "+" : speedDiff < 0 ? "−" : ""}${formatSpeed(Math.abs(speedDiff))}`;
+  const speedDiffText = formatSpeedChange(speedDiff);
   const bothAboveGround = wrist(a) !== null && wrist(b) !== null;
   return `
     <table class="compare-table" data-role="differences">
       <thead><tr><th></th><th class="num">This throw</th><th class="num" style="color:#f08a24">Compared</th><th class="num">Difference</th></tr></thead>
       <tbody>
-        <tr data-row="peak"><th>Peak hand speed</th><td class="num">${speedHtml(a.peak_speed_mps, a as SpeedInterval)}</td><td class="num">${speedHtml(b.peak_speed_mps, b as SpeedInterval)}</td><td class="num" data-value="${speedDiff ?? ""}">${speedDiffText}</td></tr>
+        <tr data-row="peak"><th>Release speed</th><td class="num">${speedHtml(a.peak_speed_mps, a as SpeedInterval)}</td><td class="num">${speedHtml(b.peak_speed_mps, b as SpeedInterval)}</td><td class="num" data-value="${speedDiff ?? ""}">${speedDiffText}</td></tr>
         <tr data-row="angle"><th>Release angle</th><td class="num">${fmt(a.release_angle_deg, 1, "°")}</td><td class="num">${fmt(b.release_angle_deg, 1, "°")}</td><td class="num">${signed(diff(a.release_angle_deg, b.release_angle_deg), 1, "°")}</td></tr>
         <tr data-row="height"><th>Release height ${bothAboveGround ? "(above the ground)" : "(above the start position)"}</th><td class="num">${fmt(bothAboveGround ? heightA.value_m : a.release_height_m, 2, "m")}</td><td class="num">${fmt(bothAboveGround ? heightB.value_m : b.release_height_m, 2, "m")}</td><td class="num">${signed(diff(bothAboveGround ? heightA.value_m : a.release_height_m, bothAboveGround ? heightB.value_m : b.release_height_m), 2, "m")}</td></tr>
       </tbody>
@@ -91,8 +91,10 @@ export function page(ctx: AppContext): Page {
           <h1>Throw of ${escapeHtml(label)}</h1>
           <p class="muted">${escapeHtml(athlete?.name ?? `athlete ${detail.athlete_id}`)}${session ? ` · session ${escapeHtml(sessionLabel(session))}` : ""}${tags.length ? ` · ${tags.map((t) => `<span class="badge" data-role="tag">${escapeHtml(t)}</span>`).join(" ")}` : ""}</p>
           <div class="peaks">
-            <div>Peak hand speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${speedHtml(detail.peak_speed_mps, detail as SpeedInterval)}</strong> ${highgBadge(detail)}${simulatedBadge(detail)}</div>
+            <div>Release speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${speedHtml(detail.peak_speed_mps, { ...detail, peak_speed_low_mps: null } as SpeedInterval)}</strong> ${highgBadge(detail)}${simulatedBadge(detail)}</div>
           </div>
+          <p data-role="peak-range">${escapeHtml(rangeWords(detail.peak_speed_mps, detail as SpeedInterval) ?? "")}</p>
+          <p class="muted" data-role="range-reason">${escapeHtml(rangeReason(detail.peak_speed_mps, detail as SpeedInterval) ?? "")}</p>
           <dl class="status">
             <dt>Peak at</dt><dd>${fmt(detail.peak_time_s, 2, "s")}</dd>
             <dt>Release height</dt><dd data-role="release-height" title="${escapeHtml(height.detail ?? "measured from where the hand was still before the throw")}">${escapeHtml(height.text)}</dd>

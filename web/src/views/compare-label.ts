@@ -2,7 +2,8 @@
 // date, implement and peak speed), not just "tick for comparison" on every row. The time has
 // seconds: two throws of one minute can share implement and speed to 0.01 m/s (two 21 m/s
 // throws both reconstructed to 20.99 did in the e2e run), and a capture alone lasts 6 s.
-import { escapeHtml, fmt } from "../app/dom";
+import { escapeHtml } from "../app/dom";
+import { formatSpeed } from "../app/speed-format";
 
 function capturedAt(iso: string): string {
   const d = new Date(iso);
@@ -16,7 +17,7 @@ export interface ComparableThrow {
 }
 
 export function compareLabel(t: ComparableThrow): string {
-  return `Compare the throw of ${capturedAt(t.captured_at)}, ${t.implement_kg} kg, ${fmt(t.peak_speed_mps, 2, "m/s")}`;
+  return `Compare the throw of ${capturedAt(t.captured_at)}, ${t.implement_kg} kg, ${formatSpeed(t.peak_speed_mps)}`;
 }
 
 /** The same, escaped for an HTML attribute. */
