@@ -5,6 +5,8 @@
 import type { Page } from "playwright-core";
 import { login, screenshot } from "./lib/browser";
 import { expect, expectEqual, waitFor } from "./lib/harness";
+import { randomUUID } from "node:crypto";
+import { base64, devsim } from "./lib/devsim";
 import { transferDone, withBrowser, type World } from "./specs";
 
 export const PHONE = { width: 390, height: 844 };
@@ -143,5 +145,67 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       await page.evaluate(() => localStorage.setItem("moladis.speed_unit", "mps"));
       await screenshot(page, "i23-range-phone");
     }, { viewport: PHONE })],
+
+    ["distance after the throw: quick entry on the capture screen (phone)", () => withBrowser("i23-quick-distance", async ({ page }) => {
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/capture`);
+      await simulatedCapture(page);
+      const id = await saveShown(page, w.ben.name); // no distance yet: the discus is in the air
+      await uploaded(page, id);
+      const input = page.locator(`[data-role=quick-distance] li[data-id="${id}"] input`);
+      await input.waitFor();
+      await input.fill("51,25"); // a phone's decimal comma
+      await input.press("Enter");
+      await waitFor("the quick distance stored", async () => (await w.coachApi.get<ServerThrow>(`/api/throws/${id}`)).measured_distance_m === 51.25);
+      await screenshot(page, "i23-quick-distance-phone");
+    }, { viewport: PHONE })],
+
+    ["today: sessions named apart, numbered throws, a session page across athletes with distances typed in a row, speed against distance drawn (desktop)", () => withBrowser("i23-session", async ({ page }) => {
+      const logs = [21, 22, 23].map((seed) => base64(devsim(seed).log)); // before any API call (keep-alive, see specs.ts)
+      const today = new Date().toISOString().slice(0, 10);
+      const early = await w.coachApi.post<{ id: number }>("/api/sessions", { squad_id: w.squadId, date: today, place: "" });
+      const session = await w.coachApi.post<{ id: number }>("/api/sessions", { squad_id: w.squadId, date: today, place: "" });
+      const order: [number, string][] = [[w.ana.id, w.ana.name], [w.ben.id, w.ben.name], [w.ana.id, w.ana.name]];
+      const ids: string[] = [];
+      for (const [k, [athlete_id]] of order.entries()) {
+        const id = randomUUID();
+        await w.coachApi.post("/api/throws", { id, athlete_id, implement_kg: 1.5, session_id: session.id, capture_log_b64: logs[k] });
+        ids.push(id);
+      }
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.evaluate((sid) => {
+        localStorage.setItem("moladis.last_athlete_id", String(sid.athlete));
+        localStorage.setItem("moladis.last_session_id", String(sid.session));
+      }, { athlete: w.ana.id, session: session.id });
+      await page.goto(`${w.server.base}/history`);
+      await page.waitForSelector("[data-role=athlete-name]");
+      expectEqual(await page.textContent("[data-role=athlete-name]"), w.ana.name, "history opens on the athlete last captured");
+      await page.waitForSelector(`li.group-head[data-session-id="${session.id}"][data-last=true]`);
+      const heads = await page.$$eval("li.group-head strong", (els) => els.map((e) => e.textContent));
+      expectEqual(new Set(heads).size, heads.length, `session names differ: ${heads.join(" | ")}`);
+      const rowText = (await page.textContent(`li[data-throw-id="${ids[2]}"]`)) ?? "";
+      expect(rowText.includes("#2 ·"), `Ana's second throw of the session is numbered: ${rowText}`);
+      void early;
+
+      await page.goto(`${w.server.base}/sessions/${session.id}`);
+      await page.waitForSelector("[data-role=session-table] tbody tr[data-throw-id]");
+      const rows = await page.$$eval("[data-role=session-table] tbody tr", (trs) => trs.map((tr) => [(tr as HTMLElement).dataset.throwId, tr.children[0]!.textContent, tr.children[2]!.textContent]));
+      expectEqual(rows, ids.map((id, i) => [id, String(i + 1), order[i]![1]]), "the session page lists who threw what, in order, numbered");
+      const distances = ["48.1", "44.6", "50.3"];
+      await page.focus("[data-role=session-table] input[name=distance]");
+      for (const d of distances) {
+        await page.keyboard.type(d);
+        await page.keyboard.press("Enter"); // next row
+      }
+      await waitFor("the three distances stored", async () => {
+        const got = await Promise.all(ids.map((id) => w.coachApi.get<ServerThrow>(`/api/throws/${id}`)));
+        return got.map((t) => t.measured_distance_m).join(",") === distances.map(Number).join(",");
+      });
+      await page.goto(`${w.server.base}/history/${w.ana.id}`);
+      await page.waitForSelector("[data-role=speed-distance][data-drawn=true]", { timeout: 30_000 });
+      expectEqual(await page.getAttribute("[data-role=speed-distance]", "data-points"), "2", "Ana's two throws with a distance are drawn against speed");
+      expectEqual(await page.textContent("[data-role=fit-table] tr[data-kg='1.5'] td"), "2", "the fit table counts them for 1.5 kg");
+      await screenshot(page, "i23-session-desktop");
+    }, { viewport: DESKTOP })],
   ];
 }

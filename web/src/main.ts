@@ -50,6 +50,7 @@ async function start(): Promise<void> {
     route("/history/:athlete_id", withCtx(() => import("./pages/history-page"))),
     route("/throws/:throw_id", withCtx(() => import("./pages/throw-page"))),
     route("/squad", withCtx(() => import("./pages/squad-page"))),
+    route("/sessions/:session_id", withCtx(() => import("./pages/session-page"))),
   ];
 
   function renderNav(pathname: string): void {

@@ -6,6 +6,7 @@ import { hardwareRows } from "./device-hardware";
 import { releaseHeightWords } from "../app/height-words";
 import { formatSpeed, setSpeedUnit, speedUnit, type SpeedInterval } from "../app/speed-format";
 import { renderSpeedWords } from "../capture/speed-words-view"; // i23 hook
+import { renderQuickDistances } from "../capture/quick-distance"; // i23 hook
 import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../app/training-sessions";
 import { releaseFromPath } from "../capture/release";
 import type { Page } from "../app/router";
@@ -440,7 +441,7 @@ class CapturePage {
     const select = el<HTMLSelectElement>(this.root, "session");
     const squad = this.chosenAthlete()?.squad_id;
     const previous = select.value || String(lastChoice().sessionId ?? "");
-    const options = [["", "— none —"], ...this.sessions.filter((x) => x.squad_id === squad).map((x) => [String(x.id), sessionLabel(x)]), ["new", "+ new session today"]];
+    const options = [["", "— none —"], ...this.sessions.filter((x) => x.squad_id === squad).map((x) => [String(x.id), sessionLabel(x, this.sessions)]) /* i23: no two alike */, ["new", "+ new session today"]];
     select.replaceChildren(
       ...options.map(([value, text]) => {
         const option = document.createElement("option");
@@ -551,6 +552,7 @@ class CapturePage {
         if (confirm("Discard this capture? It is not on the device any more.")) void deleteThrow(this.ctx.db, id).then(() => this.renderLocalThrows());
       },
     });
+    if (this.ctx.user) renderQuickDistances(el(this.root, "quick-distance"), rows); // i23 hook
     const current = rows.find((r) => r.id === this.shown?.id);
     if (current?.status === "uploaded") void this.guard(() => this.showServerResult(current));
     if (current?.status === "rejected") el(this.root, "save-result").textContent = `The server refused this throw: ${current.last_error ?? ""}`;

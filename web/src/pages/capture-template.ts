@@ -1,5 +1,6 @@
 // The capture page's markup and words; capture-page.ts finds its parts by data-role.
 import type { Status } from "../frame-spec";
+import { QUICK_DISTANCE_HTML } from "../capture/quick-distance"; // i23 hook
 
 /** The device states (SPEC §7) as the coach reads them. */
 export const STATE_WORDS: Record<Status["state"], string> = {
@@ -89,6 +90,7 @@ export const TEMPLATE = `
     <h3>Data quality</h3>
     <ul data-role="flags" class="flags"></ul>
   </section>
+  ${QUICK_DISTANCE_HTML /* i23 hook: distances after the throw (capture/quick-distance.ts) */}
   <section class="card" data-role="local-section" hidden>
     <h2>On this phone</h2>
     <ul data-role="local" class="local-throws"></ul>

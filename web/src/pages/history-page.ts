@@ -8,10 +8,11 @@ import { compareLabelAttr } from "../views/compare-label";
 import { highgBadge } from "../views/highg-badge";
 import { simulatedBadge } from "../views/simulated-badge";
 import { CLEANUP_HTML, mountCleanup } from "../views/throw-cleanup";
+import { renderSpeedDistance, SPEED_DISTANCE_HTML } from "../views/speed-distance-view";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
 import { openAthleteReport } from "../app/athlete-report";
 import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
-import { groupBySession, loadSessions, type SessionPublic } from "../app/training-sessions";
+import { groupBySession, lastChoice, loadSessions, throwNumbers, type SessionPublic } from "../app/training-sessions";
 
 const RECENT_ROWS = 30;
 
@@ -30,7 +31,11 @@ export function page(ctx: AppContext): Page {
         root.innerHTML = `<section class="card"><h1>History</h1><p class="error">Could not load the athletes: ${escapeHtml((error as Error).message)}</p></section>`;
         return () => {};
       }
-      const wanted = params.athlete_id ? Number(params.athlete_id) : (ctx.user.athlete_id ?? athletes[0]?.id);
+      // Today: a coach lands on the athlete last captured on this phone (issue 23), an athlete on themself.
+      const lastAthlete = lastChoice().athleteId;
+      const wanted = params.athlete_id
+        ? Number(params.athlete_id)
+        : (ctx.user.athlete_id ?? (athletes.some((a) => a.id === lastAthlete) ? lastAthlete : athletes[0]?.id));
       const athlete = athletes.find((a) => a.id === wanted);
       if (!athlete) {
         root.innerHTML = `<section class="card"><h1>History</h1><p>${athletes.length ? "Athlete not found." : "No athletes yet."}</p></section>`;
@@ -69,6 +74,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
       <label class="inline"><input type="checkbox" data-role="measured-only" style="width:auto" ${measuredOnly ? "checked" : ""} /> Measured peaks only (leave out reconstructed ones)</label>
       <div class="chart" data-role="trend"></div>
     </section>
+    ${SPEED_DISTANCE_HTML}
     <section class="card">
       <h2>Throws</h2>
       <p class="muted">By training session, newest first. Tick two throws to see them overlaid, aligned at release.</p>
@@ -112,7 +118,15 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   el(root, "rolling").textContent = formatSpeed(trends.rolling_best_mps.at(-1));
 
   const list = el(root, "throws");
-  list.replaceChildren(...groupBySession(throws, sessions).flatMap(({ session_id, title, rows }) => [groupHead(session_id, title, rows.length), ...rows.map((t) => throwRow(t, pb?.throw_id === t.id))]));
+  const numbers = throwNumbers(throws);
+  list.replaceChildren(...groupBySession(throws, sessions).flatMap(({ session_id, title, rows }) => [groupHead(session_id, title, rows.length), ...rows.map((t) => throwRow(t, pb?.throw_id === t.id, numbers.get(t.id)))]));
+  // Today: the session last captured on this phone is the one opened and scrolled to.
+  const last = lastChoice();
+  const lastHead = last.sessionId !== null ? list.querySelector<HTMLElement>(`li.group-head[data-session-id="${last.sessionId}"]`) : null;
+  if (lastHead) {
+    lastHead.dataset.last = "true";
+    lastHead.scrollIntoView({ block: "start" });
+  }
   if (throws.length === 0) list.innerHTML = `<li class="muted">No throws yet.</li>`;
   // A phone screen shows the recent ones; the rest are one tap away.
   const more = el<HTMLButtonElement>(root, "more");
@@ -137,25 +151,36 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     if (a && b) ctx.go(`/throws/${a}?compare=${b}`);
   });
 
+  void renderSpeedDistance(root, throws);
   const figure = await figureRequest;
   await drawFigure(trendChart, figure as { data?: unknown; layout?: unknown });
   trendChart.dataset.drawn = "true";
-  return () => void purgeChart(trendChart);
+  return () => {
+    void purgeChart(trendChart);
+    const sd = root.querySelector<HTMLElement>("[data-role=speed-distance]");
+    if (sd) void purgeChart(sd);
+  };
+}
+
+/** Date and time to the second: two throws of one minute are told apart. */
+function fmtTime(iso: string): string {
+  const d = new Date(iso);
+  return Number.isNaN(d.getTime()) ? iso : d.toLocaleString(undefined, { dateStyle: "medium", timeStyle: "medium" });
 }
 
 function groupHead(sessionId: number | null, title: string, count: number): HTMLLIElement {
   const li = document.createElement("li");
   li.className = "group-head";
   li.dataset.sessionId = sessionId === null ? "" : String(sessionId);
-  li.innerHTML = `<strong>${escapeHtml(title)}</strong> <span class="muted">${count} ${count === 1 ? "throw" : "throws"}</span>`;
+  li.innerHTML = `<strong>${escapeHtml(title)}</strong> <span class="muted">${count} ${count === 1 ? "throw" : "throws"}</span>${sessionId === null ? "" : ` <a href="/sessions/${sessionId}" data-link>session page and distances</a>`}`;
   return li;
 }
 
-function throwRow(t: ThrowPublic, isPb: boolean): HTMLLIElement {
+function throwRow(t: ThrowPublic, isPb: boolean, number: number | undefined): HTMLLIElement {
   const li = document.createElement("li");
   li.dataset.throwId = t.id;
   li.dataset.simulated = String(t.simulated === true);
-  const when = fmtDate(t.captured_at);
+  const when = `${number === undefined ? "" : `#${number} · `}${fmtTime(t.captured_at)}`;
   const tags = (t as { tags?: string[] }).tags ?? [];
   li.innerHTML = `
     <label class="row" style="display:flex;flex-direction:row;align-items:center;gap:.6rem">

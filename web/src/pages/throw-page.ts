@@ -89,7 +89,7 @@ export function page(ctx: AppContext): Page {
         <section class="card" data-role="throw-card">
           <p class="row"><a href="/history/${detail.athlete_id}" data-link>← History</a> <button type="button" class="secondary" data-role="report">Athlete report</button></p>
           <h1>Throw of ${escapeHtml(label)}</h1>
-          <p class="muted">${escapeHtml(athlete?.name ?? `athlete ${detail.athlete_id}`)}${session ? ` · session ${escapeHtml(sessionLabel(session))}` : ""}${tags.length ? ` · ${tags.map((t) => `<span class="badge" data-role="tag">${escapeHtml(t)}</span>`).join(" ")}` : ""}</p>
+          <p class="muted">${escapeHtml(athlete?.name ?? `athlete ${detail.athlete_id}`)}${session ? ` · session <a href="/sessions/${session.id}" data-link>${escapeHtml(sessionLabel(session, sessions))}</a>` : ""}${tags.length ? ` · ${tags.map((t) => `<span class="badge" data-role="tag">${escapeHtml(t)}</span>`).join(" ")}` : ""}</p>
           <div class="peaks">
             <div>Release speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${speedHtml(detail.peak_speed_mps, { ...detail, peak_speed_low_mps: null } as SpeedInterval)}</strong> ${highgBadge(detail)}${simulatedBadge(detail)}</div>
           </div>
