@@ -207,5 +207,29 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual(await page.textContent("[data-role=fit-table] tr[data-kg='1.5'] td"), "2", "the fit table counts them for 1.5 kg");
       await screenshot(page, "i23-session-desktop");
     }, { viewport: DESKTOP })],
+
+    ["a front door: the landing page says what MOLADIS is; an athlete lands on history with no Squad link (phone)", () => withBrowser("i23-landing", async ({ page }) => {
+      await page.goto(`${w.server.base}/`);
+      await page.waitForSelector("[data-role=landing]");
+      const text = (await page.textContent("[data-role=landing]")) ?? "";
+      expect(text.includes("wristband for discus throwers") && text.includes("Log in"), `the landing page says what MOLADIS is and how to start: ${text.slice(0, 120)}`);
+      expect(!(await page.isVisible("[data-role=bt-missing]")), "a first visit does not land on the Web Bluetooth warning");
+      expect(await page.isHidden("[data-role=demo-logins]"), "no demo logins on an install without the demo");
+      await screenshot(page, "i23-landing-phone");
+      await login(page, w.server.base, w.ana.email, w.ana.password);
+      await page.goto(`${w.server.base}/`);
+      await page.waitForURL("**/history", { timeout: 15_000 });
+      await page.waitForSelector("[data-role=athlete-name]");
+      const nav = await page.$$eval("#nav a", (as) => as.map((a) => a.textContent));
+      expect(!nav.includes("Squad"), `an athlete whose coach shares nothing has no Squad link: ${nav.join(", ")}`);
+    }, { viewport: PHONE })],
+
+    ["a front door: a coach is sent from the landing page to capture (desktop)", () => withBrowser("i23-landing-coach", async ({ page }) => {
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/`);
+      await page.waitForURL("**/capture", { timeout: 15_000 });
+      const nav = await page.$$eval("#nav a", (as) => as.map((a) => a.textContent));
+      expect(nav.includes("Squad"), `a coach keeps the Squad link: ${nav.join(", ")}`);
+    }, { viewport: DESKTOP })],
   ];
 }

@@ -4,6 +4,7 @@ import type { AppContext } from "./app/context";
 import { route, Router, type Page } from "./app/router";
 import { mountOfflineBanner } from "./app/offline-banner";
 import { loadUser } from "./app/session";
+import { api, call } from "./api/client";
 import { openThrowDb } from "./storage/throw-db";
 import { UploadQueue } from "./storage/upload-queue";
 import { uploadThrow } from "./storage/uploader";
@@ -36,6 +37,15 @@ async function start(): Promise<void> {
       const state = await loadUser(db);
       ctx.user = state.user;
       ctx.offline = state.offline;
+      squadShared = false;
+      if (state.user?.role === "athlete" && !state.offline) {
+        try {
+          const squads = await call(api.GET("/api/squads"));
+          squadShared = squads.some((s) => s.athletes_see_leaderboard);
+        } catch {
+          squadShared = false;
+        }
+      }
       offlineBanner.update(state.offline);
       renderNav(location.pathname);
       if (state.user && !state.offline) void queue.loggedIn();
@@ -44,6 +54,7 @@ async function start(): Promise<void> {
 
   const withCtx = (load: () => Promise<{ page(ctx: AppContext): Page }>) => async () => (await load()).page(ctx);
   const routes = [
+    route("/", withCtx(() => import("./pages/landing-page"))),
     route("/capture", withCtx(() => import("./pages/capture-page"))),
     route("/login", withCtx(() => import("./pages/login-page"))),
     route("/history", withCtx(() => import("./pages/history-page"))),
@@ -53,10 +64,12 @@ async function start(): Promise<void> {
     route("/sessions/:session_id", withCtx(() => import("./pages/session-page"))),
   ];
 
+  let squadShared = false;
   function renderNav(pathname: string): void {
     const links: [string, string][] = [["/capture", "Capture"]];
     if (ctx.user) links.push(["/history", "History"]);
-    if (ctx.user) links.push(["/squad", "Squad"]); // athletes: the leaderboard when their coach shares it
+    // An athlete sees "Squad" only when their coach shares the leaderboard (it led to "not shared").
+    if (ctx.user && (ctx.user.role !== "athlete" || squadShared)) links.push(["/squad", "Squad"]);
     links.push(ctx.user ? ["/login", ctx.user.email] : ["/login", "Log in"]);
     nav.replaceChildren(
       ...links.map(([href, text]) => {

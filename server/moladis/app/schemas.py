@@ -250,6 +250,16 @@ class ThrowDetail(ThrowPublic):
     device_trajectory: TrajectoryArrays | None
 
 
+class DemoLogin(BaseModel):
+    email: str
+    password: str
+    role: str
+
+
+class DemoLogins(BaseModel):
+    logins: list[DemoLogin]
+
+
 class BulkDelete(BaseModel):
     throw_ids: list[uuid.UUID] = Field(min_length=1, max_length=1000)
 

@@ -87,7 +87,7 @@ export class Router {
     const generation = ++this.generation;
     this.cleanup?.();
     this.cleanup = null;
-    const pathname = location.pathname === "/" ? "/capture" : location.pathname;
+    const pathname = location.pathname; // "/" is the landing page (issue 23), no longer the capture page
     const found = matchRoute(this.routes, pathname);
     // Each page gets its own container: a page still loading when the user moves on writes
     // into a detached element, never over the next page.

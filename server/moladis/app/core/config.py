@@ -39,7 +39,7 @@ class Settings:
     database_url: str
     secret_key: str = field(repr=False)
     data_dir: Path = Path("data")
-    token_expire_minutes: int = 8 * 60
+    token_expire_minutes: int = 14 * 60  # i23: a training day, 07:00 to 21:00 (8 h ended before the evening session)
     cors_origins: tuple[str, ...] = ()
     # A 6 s, 476 Hz capture is ~60 kB as base64; 4 MiB leaves room for long captures, not abuse.
     max_upload_bytes: int = 4 * 1024 * 1024
@@ -131,7 +131,7 @@ def get_settings(environ: dict[str, str] | None = None) -> Settings:
         database_url=url,
         secret_key=secret,
         data_dir=data_dir,
-        token_expire_minutes=_int(env, "MOLADIS_TOKEN_EXPIRE_MINUTES", 8 * 60),
+        token_expire_minutes=_int(env, "MOLADIS_TOKEN_EXPIRE_MINUTES", 14 * 60),
         cors_origins=origins,
         max_upload_bytes=_int(env, "MOLADIS_MAX_UPLOAD_BYTES", 4 * 1024 * 1024),
         login_max_attempts=_int(env, "MOLADIS_LOGIN_MAX_ATTEMPTS", 5),
