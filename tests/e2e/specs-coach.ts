@@ -133,6 +133,8 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual(range, `likely between ${server.peak_speed_low_mps.toFixed(2)} and ${server.peak_speed_high_mps.toFixed(2)} m/s`, "the range in words on the capture screen");
       expect(((await page.textContent("[data-testid=peak-speed]")) ?? "").startsWith("≈"), "a reconstructed peak is marked on the capture screen");
       expect(((await page.textContent("[data-role=range-reason]")) ?? "").length > 10, "the mark is explained in words, not only on hover");
+      const announced = (await page.textContent("[data-role=announce]")) ?? "";
+      expect(announced.startsWith("Throw received: release speed") && (await page.getAttribute("[data-role=announce]", "aria-live")) === "polite", `a live region announces the throw: "${announced}"`);
       const height = (await page.textContent("[data-role=release-height]")) ?? "";
       expect(height.includes("above the start position (height above the ground unknown)"), `release height said plainly without a wrist height: ${height}`);
       await page.click("[data-role=unit-toggle]");
@@ -205,6 +207,8 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=speed-distance][data-drawn=true]", { timeout: 30_000 });
       expectEqual(await page.getAttribute("[data-role=speed-distance]", "data-points"), "2", "Ana's two throws with a distance are drawn against speed");
       expectEqual(await page.textContent("[data-role=fit-table] tr[data-kg='1.5'] td"), "2", "the fit table counts them for 1.5 kg");
+      const tabbable = await page.$$eval("[data-role=speed-distance] .modebar-btn", (bs) => bs.filter((b) => b.getAttribute("tabindex") !== "-1").length);
+      expectEqual(tabbable, 0, "chart toolbar buttons in the tab order");
       await screenshot(page, "i23-session-desktop");
     }, { viewport: DESKTOP })],
 

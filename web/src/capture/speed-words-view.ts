@@ -14,4 +14,8 @@ export function renderSpeedWords(root: HTMLElement, mps: number | null, interval
   }
   const peak = root.querySelector<HTMLElement>("[data-role=peak-speed]");
   if (peak && reconstructed && !peak.textContent?.startsWith(RECONSTRUCTED_MARK)) peak.textContent = `${RECONSTRUCTED_MARK}${peak.textContent}`;
+  // A live region says the arriving throw's number to a screen reader (issue 23).
+  const announce = root.querySelector<HTMLElement>("[data-role=announce]");
+  const words = peak?.textContent && peak.textContent !== "–" ? `Throw received: release speed ${peak.textContent}${range?.textContent ? `, ${range.textContent}` : ""}.` : "";
+  if (announce && announce.textContent !== words) announce.textContent = words;
 }

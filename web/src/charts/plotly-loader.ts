@@ -48,6 +48,13 @@ export async function drawFigure(root: HTMLElement, figure: { data?: unknown; la
   delete layout.width;
   delete layout.height;
   await Plotly.react(root, data, layout, BASE_CONFIG);
+  untabToolbar(root);
+}
+
+/** plotly's toolbar adds five tab stops per chart before the page's own controls (issue 23): its
+ * buttons leave the tab order (a mouse or touch still reaches them); the numbers are in tables. */
+export function untabToolbar(root: HTMLElement): void {
+  root.querySelectorAll<HTMLElement>(".modebar-btn, .modebar a").forEach((b) => b.setAttribute("tabindex", "-1"));
 }
 
 /** plotly draws its toolbar over the top right corner of the figure, where a centred title

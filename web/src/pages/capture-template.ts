@@ -53,6 +53,7 @@ export const TEMPLATE = `
     <h2 class="visually-hidden">The throw</h2>
     <p class="muted waiting-only" role="status">Receiving the throw…</p>
     <p class="muted" data-role="previous-note"></p>
+    <p class="visually-hidden" aria-live="polite" data-role="announce"></p>
     <div class="result-head">
       <div class="peak-block">
         <span class="peak-label">Release speed <span class="visually-hidden">(the hand's peak speed at release, measured at the wrist)</span> <span class="muted" data-role="peak-source"></span></span>

@@ -2,7 +2,7 @@
 // implement) and the same numbers as a table, for a screen reader and for a coach's notebook.
 import { escapeHtml } from "../app/dom";
 import { speedFactor, unitLabel } from "../app/speed-format";
-import { BASE_CONFIG, BASE_LAYOUT, loadPlotly } from "../charts/plotly-loader";
+import { BASE_CONFIG, BASE_LAYOUT, loadPlotly, untabToolbar } from "../charts/plotly-loader";
 import { fitByImplement, pairsOf, speedDistanceTraces } from "../charts/speed-distance";
 import type { ThrowPublic } from "../api/client";
 
@@ -39,6 +39,7 @@ export async function renderSpeedDistance(root: HTMLElement, throws: readonly Th
     xaxis: { title: { text: `release speed (${unitLabel()})` } },
     yaxis: { title: { text: "distance (m)" } },
   } as never, BASE_CONFIG as never);
+  untabToolbar(chart);
   chart.dataset.drawn = "true";
   chart.dataset.points = String(pairs.length);
 }
