@@ -204,7 +204,8 @@ export function specs(w: World): [string, () => Promise<void>][] {
       const serverShown = await waitFor("the server's peak speed on the capture page", () => page.getAttribute("[data-testid=peak-speed][data-source=server]", "data-value"));
       const detail = await uploadedOnce(w, id, w.ana.id);
       expectEqual(Number(serverShown), detail.peak_speed_mps, "peak speed shown vs the server's");
-      const peakText = (await page.textContent("[data-testid=peak-speed]"))?.trim() ?? "";
+      // "≈" marks a reconstructed peak on the capture screen too (issue 23)
+      const peakText = (await page.textContent("[data-testid=peak-speed]"))?.trim().replace(/^≈/, "") ?? "";
       expect(peakText.startsWith(`${detail.peak_speed_mps.toFixed(2)} m/s`), `one peak number, the server's once uploaded: "${peakText}"`);
       expectEqual(Number(await page.getAttribute("[data-testid=peak-speed]", "data-device-value")), devicePeak, "the device's peak is still known (not shown twice)");
       expect(detail.device_peak_speed_mps !== null && Math.abs(devicePeak - detail.device_peak_speed_mps) < 0.0015, `device peak shown ${devicePeak} vs the server's device peak ${detail.device_peak_speed_mps}`);

@@ -16,8 +16,9 @@ import {
 } from "../frame-spec";
 import type { CharacteristicLike, DeviceLike, GattServerLike, ServiceLike } from "./gatt-like";
 
-/** SPEC 4.1: the device_id the simulated device writes, so the server can keep its throws apart
- * (all ones is no real BLE address). Every capture it sends carries it, whatever the log said. */
+/** SPEC 4.1: the device_id the bundled simulated captures carry (web/scripts/make-demo-capture.sh),
+ * so the server can keep their throws apart (all ones is no real BLE address). The device sends
+ * its logs as they are: tests also use it to stand in for a real device. */
 export const SIMULATED_DEVICE_ID = "ffffffffffff";
 
 export interface SimulatedDeviceOptions {
@@ -169,12 +170,7 @@ export class SimulatedDevice extends EventTarget implements DeviceLike {
 
   /** Decodes a capture log and makes it the one this device holds and sends. */
   private load(log: Uint8Array): Session {
-    let session = decodeCaptureLog(log);
-    if (session.header.device_id !== SIMULATED_DEVICE_ID) {
-      const header = { ...session.header, device_id: SIMULATED_DEVICE_ID };
-      log = encodeCaptureLog({ header, raw: session.raw, trajectory: session.trajectory, highg: session.highg }, session.transport.chunk_bytes);
-      session = decodeCaptureLog(log);
-    }
+    const session = decodeCaptureLog(log);
     // The log passed the full check above, so its records can be walked without re-checking.
     const bySeq = new Map<number, Uint8Array>();
     for (let o = 0; o < log.length; ) {

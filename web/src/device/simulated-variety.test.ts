@@ -39,10 +39,10 @@ describe("simulated device throws", () => {
     expect(new Set(sessions.map((s) => s.header.accel_range_g))).toEqual(new Set([16, 8])); // one at +-8 g clips
   }, 20_000);
 
-  it("stamps the reserved id on a log that lacks it", async () => {
+  it("sends a log as it is (tests use it as a stand-in for a real device)", async () => {
     const real = decodeCaptureLog(logs[0]!);
     const unmarked = encodeCaptureLog({ header: { ...real.header, device_id: "1032547698ba" }, raw: real.raw, trajectory: real.trajectory }, real.transport.chunk_bytes);
     const [session] = await captures(1, [unmarked]);
-    expect(session!.header.device_id).toBe(SIMULATED_DEVICE_ID);
+    expect(session!.header.device_id).toBe("1032547698ba");
   }, 20_000);
 });
