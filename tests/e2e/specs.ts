@@ -341,12 +341,15 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
       // The squad leaderboard is the coach's to share (off by default): the athlete is told so,
       // then sees the board, without the coach's tools, once it is shared.
-      await page.click("#nav a[href='/squad']");
+      // issue 23: no "Squad" link while nothing is shared (it led to "not shared"); the address still says so
+      expect(await page.$("#nav a[href='/squad']") === null, "no Squad link for an athlete while the board is not shared");
+      await page.goto(`${w.server.base}/squad`);
       await page.waitForSelector("[data-role=not-shared]");
       const shared = await w.coachApi.request("PATCH", `/api/squads/${w.squadId}`, { athletes_see_leaderboard: true });
       expectEqual(shared.status, 200, "the coach shares the leaderboard");
       try {
         await page.reload();
+        await page.waitForSelector("#nav a[href='/squad']"); // shared: the link is back
         await page.waitForSelector("[data-loaded=true] [data-role=board] tr[data-athlete-id]", { timeout: 30_000 });
         const board = await page.$$eval("[data-role=board] tr[data-athlete-id]", (trs) => trs.map((tr) => Number((tr as HTMLElement).dataset.athleteId)));
         const comparison = await w.coachApi.get<{ leaderboard: { athlete_id: number }[] }>(`/api/squads/${w.squadId}/comparison`);
