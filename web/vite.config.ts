@@ -23,7 +23,9 @@ function publicFiles(dir = publicDir): string[] {
 type BundleItem = { type: "chunk" } | { type: "asset" };
 
 function precacheList(bundle: Record<string, BundleItem>): string[] {
-  const files = ["/", "/index.html", ...publicFiles()];
+  // The simulated device's extra throws (issue 23) are fetched when it is used, not on install:
+  // precached they add ~63 kB (brotli) to every cold load; offline it has its first throw.
+  const files = ["/", "/index.html", ...publicFiles().filter((f) => !/^\/sim\/demo-capture-\d+\.log$/.test(f))];
   for (const fileName of Object.keys(bundle)) {
     if (fileName.endsWith(".map") || fileName === "sw.js" || fileName.startsWith(".vite/")) continue;
     files.push(`/${fileName}`);

@@ -120,12 +120,14 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
     }, { viewport: DESKTOP })],
 
     ["release speed in a coach's words: headline named, range labelled on the capture screen, km/h honoured, height said plainly (phone)", () => withBrowser("i23-range", async ({ page }) => {
+      // an athlete of their own: earlier journeys give Ana a wrist height
+      const cleo = await w.coachApi.post<{ id: number; name: string }>("/api/athletes", { squad_id: w.squadId, name: "Cleo Range" });
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await page.goto(`${w.server.base}/capture`);
       await page.evaluate(() => localStorage.setItem("moladis.speed_unit", "mps"));
       await simulatedCapture(page); // the first simulated throw: reconstructed, 21.03-21.45 m/s on the server
       expect(((await page.textContent(".peak-label")) ?? "").startsWith("Release speed"), "the headline is named release speed");
-      const id = await saveShown(page, w.ana.name);
+      const id = await saveShown(page, cleo.name);
       await uploaded(page, id);
       await waitFor("the server's number on the capture screen", async () => (await page.getAttribute("[data-testid=peak-speed]", "data-source")) === "server", 20_000);
       const server = await w.coachApi.get<ServerThrow & { peak_speed_low_mps: number; peak_speed_high_mps: number }>(`/api/throws/${id}`);
@@ -164,10 +166,14 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
 
     ["today: sessions named apart, numbered throws, a session page across athletes with distances typed in a row, speed against distance drawn (desktop)", () => withBrowser("i23-session", async ({ page }) => {
       const logs = [21, 22, 23].map((seed) => base64(devsim(seed).log)); // before any API call (keep-alive, see specs.ts)
+      await new Promise((resolve) => setTimeout(resolve, 200)); // let Node see the sockets the server closed meanwhile
       const today = new Date().toISOString().slice(0, 10);
       const early = await w.coachApi.post<{ id: number }>("/api/sessions", { squad_id: w.squadId, date: today, place: "" });
       const session = await w.coachApi.post<{ id: number }>("/api/sessions", { squad_id: w.squadId, date: today, place: "" });
-      const order: [number, string][] = [[w.ana.id, w.ana.name], [w.ben.id, w.ben.name], [w.ana.id, w.ana.name]];
+      // athletes of their own: earlier journeys give Ana and Ben throws with distances
+      const dora = await w.coachApi.post<{ id: number; name: string }>("/api/athletes", { squad_id: w.squadId, name: "Dora Session" });
+      const eli = await w.coachApi.post<{ id: number; name: string }>("/api/athletes", { squad_id: w.squadId, name: "Eli Session" });
+      const order: [number, string][] = [[dora.id, dora.name], [eli.id, eli.name], [dora.id, dora.name]];
       const ids: string[] = [];
       for (const [k, [athlete_id]] of order.entries()) {
         const id = randomUUID();
@@ -178,15 +184,15 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       await page.evaluate((sid) => {
         localStorage.setItem("moladis.last_athlete_id", String(sid.athlete));
         localStorage.setItem("moladis.last_session_id", String(sid.session));
-      }, { athlete: w.ana.id, session: session.id });
+      }, { athlete: dora.id, session: session.id });
       await page.goto(`${w.server.base}/history`);
       await page.waitForSelector("[data-role=athlete-name]");
-      expectEqual(await page.textContent("[data-role=athlete-name]"), w.ana.name, "history opens on the athlete last captured");
+      expectEqual(await page.textContent("[data-role=athlete-name]"), dora.name, "history opens on the athlete last captured");
       await page.waitForSelector(`li.group-head[data-session-id="${session.id}"][data-last=true]`);
       const heads = await page.$$eval("li.group-head strong", (els) => els.map((e) => e.textContent));
       expectEqual(new Set(heads).size, heads.length, `session names differ: ${heads.join(" | ")}`);
       const rowText = (await page.textContent(`li[data-throw-id="${ids[2]}"]`)) ?? "";
-      expect(rowText.includes("#2 ·"), `Ana's second throw of the session is numbered: ${rowText}`);
+      expect(rowText.includes("#2 ·"), `Dora's second throw of the session is numbered: ${rowText}`);
       void early;
 
       await page.goto(`${w.server.base}/sessions/${session.id}`);
@@ -203,9 +209,9 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
         const got = await Promise.all(ids.map((id) => w.coachApi.get<ServerThrow>(`/api/throws/${id}`)));
         return got.map((t) => t.measured_distance_m).join(",") === distances.map(Number).join(",");
       });
-      await page.goto(`${w.server.base}/history/${w.ana.id}`);
+      await page.goto(`${w.server.base}/history/${dora.id}`);
       await page.waitForSelector("[data-role=speed-distance][data-drawn=true]", { timeout: 30_000 });
-      expectEqual(await page.getAttribute("[data-role=speed-distance]", "data-points"), "2", "Ana's two throws with a distance are drawn against speed");
+      expectEqual(await page.getAttribute("[data-role=speed-distance]", "data-points"), "2", "Dora's two throws with a distance are drawn against speed");
       expectEqual(await page.textContent("[data-role=fit-table] tr[data-kg='1.5'] td"), "2", "the fit table counts them for 1.5 kg");
       const tabbable = await page.$$eval("[data-role=speed-distance] .modebar-btn", (bs) => bs.filter((b) => b.getAttribute("tabindex") !== "-1").length);
       expectEqual(tabbable, 0, "chart toolbar buttons in the tab order");
