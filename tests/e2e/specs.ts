@@ -67,6 +67,9 @@ export async function seedWorld(
   measurements: Record<string, number> = {},
   tag = "",
 ): Promise<World> {
+  // devsim first: execFileSync blocks Node's event loop, and a keep-alive socket the server
+  // closed meanwhile would be reused for the next request ("other side closed") on a busy machine.
+  const logs = new Map([11, 12, 13].map((seed) => [seed, base64(devsim(seed).log)] as const));
   const coach = { email: "coach@e2e.test", password: "coach-pass-1" };
   createUser(coach.email, coach.password, "coach", "Coach E2E");
   const anaUser = createUser("ana@e2e.test", "ana-pass-123", "athlete", "Ana Atleta");
@@ -77,7 +80,7 @@ export async function seedWorld(
   const ben = await coachApi.post<{ id: number }>("/api/athletes", { squad_id: squad.id, name: "Ben Lanzador", user_id: benUser });
   const upload = async (athlete_id: number, seed: number) => {
     const id = randomUUID();
-    await coachApi.post("/api/throws", { id, athlete_id, implement_kg: 2, capture_log_b64: base64(devsim(seed).log) });
+    await coachApi.post("/api/throws", { id, athlete_id, implement_kg: 2, capture_log_b64: logs.get(seed)! });
     return id;
   };
   return {
@@ -201,7 +204,8 @@ export function specs(w: World): [string, () => Promise<void>][] {
       const serverShown = await waitFor("the server's peak speed on the capture page", () => page.getAttribute("[data-testid=peak-speed][data-source=server]", "data-value"));
       const detail = await uploadedOnce(w, id, w.ana.id);
       expectEqual(Number(serverShown), detail.peak_speed_mps, "peak speed shown vs the server's");
-      const peakText = (await page.textContent("[data-testid=peak-speed]"))?.trim() ?? "";
+      // "≈" marks a reconstructed peak on the capture screen too (issue 23)
+      const peakText = (await page.textContent("[data-testid=peak-speed]"))?.trim().replace(/^≈/, "") ?? "";
       expect(peakText.startsWith(`${detail.peak_speed_mps.toFixed(2)} m/s`), `one peak number, the server's once uploaded: "${peakText}"`);
       expectEqual(Number(await page.getAttribute("[data-testid=peak-speed]", "data-device-value")), devicePeak, "the device's peak is still known (not shown twice)");
       expect(detail.device_peak_speed_mps !== null && Math.abs(devicePeak - detail.device_peak_speed_mps) < 0.0015, `device peak shown ${devicePeak} vs the server's device peak ${detail.device_peak_speed_mps}`);
@@ -344,12 +348,15 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=trend][data-drawn=true] .main-svg", { timeout: 20_000 });
       // The squad leaderboard is the coach's to share (off by default): the athlete is told so,
       // then sees the board, without the coach's tools, once it is shared.
-      await page.click("#nav a[href='/squad']");
+      // issue 23: no "Squad" link while nothing is shared (it led to "not shared"); the address still says so
+      expect(await page.$("#nav a[href='/squad']") === null, "no Squad link for an athlete while the board is not shared");
+      await page.goto(`${w.server.base}/squad`);
       await page.waitForSelector("[data-role=not-shared]");
       const shared = await w.coachApi.request("PATCH", `/api/squads/${w.squadId}`, { athletes_see_leaderboard: true });
       expectEqual(shared.status, 200, "the coach shares the leaderboard");
       try {
         await page.reload();
+        await page.waitForSelector("#nav a[href='/squad']"); // shared: the link is back
         await page.waitForSelector("[data-loaded=true] [data-role=board] tr[data-athlete-id]", { timeout: 30_000 });
         const board = await page.$$eval("[data-role=board] tr[data-athlete-id]", (trs) => trs.map((tr) => Number((tr as HTMLElement).dataset.athleteId)));
         const comparison = await w.coachApi.get<{ leaderboard: { athlete_id: number }[] }>(`/api/squads/${w.squadId}/comparison`);
@@ -476,16 +483,19 @@ export function onceSpecs(w: World): [string, () => Promise<void>][] {
       expect(committed === generated, "web/src/api/schema.d.ts differs from the types generated from the live server: run cd web && npx tsx scripts/api-types.ts");
     }],
 
-    ["the bundled simulated-device capture is the device simulator's output", async () => {
-      // Same seeded throw through today's devsim: the raw samples must be identical (the
-      // device's own trajectory may change with its pipeline; regenerate the file then).
-      const out = join(mkdtempSync(join(tmpdir(), "moladis-e2e-demo-")), "demo.log");
+    ["the bundled simulated-device captures are the device simulator's output", async () => {
+      // The same seeded throws through today's devsim: the raw samples must be identical (the
+      // device's own trajectory may change with its pipeline; regenerate the files then).
+      const out = mkdtempSync(join(tmpdir(), "moladis-e2e-demo-"));
       execFileSync(join(ROOT, "web/scripts/make-demo-capture.sh"), [out], { stdio: "ignore" });
-      const fresh = decodeCaptureLog(new Uint8Array(readFileSync(out)));
-      const bundled = decodeCaptureLog(new Uint8Array(readFileSync(join(ROOT, "web/public/sim/demo-capture.log"))));
-      expectEqual(bundled.raw.length, fresh.raw.length, "raw samples in the bundled capture");
-      expect(JSON.stringify(bundled.raw) === JSON.stringify(fresh.raw), "web/public/sim/demo-capture.log has other raw samples than devsim writes now: run web/scripts/make-demo-capture.sh");
-      expect(bundled.trajectory.length > 0, "the bundled capture carries the device's trajectory");
+      for (const name of ["demo-capture", "demo-capture-2", "demo-capture-3", "demo-capture-4"]) {
+        const fresh = decodeCaptureLog(new Uint8Array(readFileSync(join(out, `${name}.log`))));
+        const bundled = decodeCaptureLog(new Uint8Array(readFileSync(join(ROOT, `web/public/sim/${name}.log`))));
+        expectEqual(bundled.raw.length, fresh.raw.length, `raw samples in the bundled ${name}.log`);
+        expect(JSON.stringify(bundled.raw) === JSON.stringify(fresh.raw), `web/public/sim/${name}.log has other raw samples than devsim writes now: run web/scripts/make-demo-capture.sh`);
+        expect(bundled.trajectory.length > 0, `the bundled ${name}.log carries the device's trajectory`);
+        expectEqual(bundled.header.device_id, "ffffffffffff", `${name}.log carries the simulated device's reserved id`);
+      }
     }],
 
     ["orbit frame rate with a full-capture path (measured, not asserted)", () => withBrowser("orbit", async ({ page }) => {

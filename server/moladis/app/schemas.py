@@ -121,6 +121,7 @@ class SessionPublic(ORM):
     place: str
     notes: str
     is_demo: bool
+    created_at: dt.datetime
 
 
 # --- devices ---------------------------------------------------------------------------------
@@ -215,6 +216,7 @@ class ThrowPublic(ORM):
     notes: str
     tags: list[str]
     is_demo: bool
+    simulated: bool = Field(description="from the web app's simulated device (SPEC 4.1's reserved device_id): kept out of bests, trends and the leaderboard")
     capture_id: int
     sensor_model: str
     firmware: str
@@ -261,6 +263,22 @@ class ReprocessFailure(BaseModel):
     throw_id: uuid.UUID
     code: str = Field(description="the codec's or the pipeline's error code")
     detail: str
+class DemoLogin(BaseModel):
+    email: str
+    password: str
+    role: str
+
+
+class DemoLogins(BaseModel):
+    logins: list[DemoLogin]
+
+
+class BulkDelete(BaseModel):
+    throw_ids: list[uuid.UUID] = Field(min_length=1, max_length=1000)
+
+
+class BulkDeleteResult(BaseModel):
+    deleted: int
 
 
 class ReprocessResult(BaseModel):

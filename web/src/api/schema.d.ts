@@ -180,6 +180,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/demo/logins": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Demo Logins
+         * @description The demo coach's and athlete's logins when this install has them (empty otherwise).
+         */
+        get: operations["health-demo_logins"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/devices": {
         parameters: {
             query?: never;
@@ -547,6 +567,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/throws/bulk-delete": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Bulk Delete Throws
+         * @description Delete the listed throws (a coach cleaning simulated or mislabelled ones): all, or none
+         *     when one of them is not the caller's to delete.
+         */
+        post: operations["throws-bulk_delete_throws"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/throws/reprocess": {
         parameters: {
             query?: never;
@@ -760,6 +801,16 @@ export interface components {
             /** Username */
             username: string;
         };
+        /** BulkDelete */
+        BulkDelete: {
+            /** Throw Ids */
+            throw_ids: string[];
+        };
+        /** BulkDeleteResult */
+        BulkDeleteResult: {
+            /** Deleted */
+            deleted: number;
+        };
         /** CalibrationCreate */
         CalibrationCreate: {
             /**
@@ -827,6 +878,20 @@ export interface components {
             date: string;
             /** Mean Peak Speed Mps */
             mean_peak_speed_mps: number;
+        };
+        /** DemoLogin */
+        DemoLogin: {
+            /** Email */
+            email: string;
+            /** Password */
+            password: string;
+            /** Role */
+            role: string;
+        };
+        /** DemoLogins */
+        DemoLogins: {
+            /** Logins */
+            logins: components["schemas"]["DemoLogin"][];
         };
         /** DeviceCreate */
         DeviceCreate: {
@@ -1034,6 +1099,11 @@ export interface components {
         /** SessionPublic */
         SessionPublic: {
             /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /**
              * Date
              * Format: date
              */
@@ -1203,6 +1273,11 @@ export interface components {
             server_trajectory: components["schemas"]["TrajectoryArrays"];
             /** Session Id */
             session_id: number | null;
+            /**
+             * Simulated
+             * @description from the web app's simulated device (SPEC 4.1's reserved device_id): kept out of bests, trends and the leaderboard
+             */
+            simulated: boolean;
             /** Tags */
             tags: string[];
             /**
@@ -1304,6 +1379,11 @@ export interface components {
             sensor_model: string;
             /** Session Id */
             session_id: number | null;
+            /**
+             * Simulated
+             * @description from the web app's simulated device (SPEC 4.1's reserved device_id): kept out of bests, trends and the leaderboard
+             */
+            simulated: boolean;
             /** Tags */
             tags: string[];
             /**
@@ -2181,6 +2261,62 @@ export interface operations {
             };
             /** @description Too many failed logins */
             429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+        };
+    };
+    "health-demo_logins": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DemoLogins"];
+                };
+            };
+            /** @description Not logged in, or the token is invalid or expired */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Visible, but not yours to change */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Not found, or not visible to you */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Invalid request, or a capture log that does not decode (with code and offset) */
+            422: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3455,6 +3591,8 @@ export interface operations {
                 limit?: number;
                 offset?: number;
                 session_id?: number | null;
+                /** @description true: only the simulated device's throws; false: only real ones */
+                simulated?: boolean | null;
                 squad_id?: number | null;
             };
             header?: never;
@@ -4158,6 +4296,66 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["VideoPublic"][];
+                };
+            };
+            /** @description Not logged in, or the token is invalid or expired */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Visible, but not yours to change */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Not found, or not visible to you */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Invalid request, or a capture log that does not decode (with code and offset) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+        };
+    };
+    "throws-bulk_delete_throws": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["BulkDelete"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["BulkDeleteResult"];
                 };
             };
             /** @description Not logged in, or the token is invalid or expired */

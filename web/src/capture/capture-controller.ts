@@ -98,7 +98,7 @@ export class CaptureController extends Emitter<ControllerEvents> {
   }
 
   /** The simulated device: the bundled capture, through the same connection code. */
-  async connectSimulated(log: Uint8Array): Promise<void> {
+  async connectSimulated(log: Uint8Array | readonly Uint8Array[]): Promise<void> {
     this.disconnect();
     this.sim = new SimulatedDevice(log);
     await this.openMoladis(new MoladisLink(this.sim, this.options.timeouts), "simulated");

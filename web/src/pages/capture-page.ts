@@ -18,6 +18,9 @@ import { TEMPLATE } from "./capture-template";
 import { DevicePanel } from "./capture/device-panel";
 import { ResultPanel } from "./capture/result-panel";
 import "./capture.css";
+import { loadSimulatedLogs } from "../capture/simulated-captures"; // i23 hook
+import { startAllowed } from "../capture/one-throw"; // i23 hook
+import type { Status } from "../frame-spec";
 import { mountCameraPanel, type CameraPanel } from "../video/camera-panel"; // issue 21 hook
 
 export const SIMULATED_LOG_URL = "/sim/demo-capture.log";
@@ -48,6 +51,9 @@ class CapturePage {
   private readonly result: ResultPanel;
   private readonly controller: CaptureController;
   private readonly camera: CameraPanel; // issue 21 hook: the camera and each throw's clip
+  /** i23 hook: a Start tap sent, its status not back yet (a double tap must not make two captures). */
+  private startPending = false;
+  private status: Status | null = null; // i23 hook: the device state Start depends on
 
   constructor(
     private readonly root: HTMLElement,
@@ -63,19 +69,24 @@ class CapturePage {
     c.on("status", (status) => {
       this.device.showStatus(status, c.transfer !== null);
       this.camera.statusSeen(status.state); // issue 21 hook
+      this.status = status; // i23 hook: the device answered; its state decides from here
+      this.startPending = false;
+      this.updateStart();
     });
     c.on("clockSet", (tie) => this.camera.clockSet(tie)); // issue 21 hook: ties the camera to the device clock
     c.on("info", ({ info, battery_pct }) => this.device.showInfo(info, battery_pct));
     c.on("warning", (words) => this.device.showWarning(words));
     c.on("error", ({ error, afterDrop }) => this.device.showError(error, afterDrop));
     c.on("transfer", (transfer) => {
-      this.result.prepareForTransfer();
+      void this.result.prepareForTransfer();
+      this.updateStart(); // i23 hook
       const off = this.device.followTransfer(transfer);
       const offPhase = transfer.on("phase", (phase) => {
         if (phase === "done") this.device.showProgress(transfer.progress());
         if (phase === "done" || phase === "failed") {
           off();
           offPhase();
+          queueMicrotask(() => this.updateStart()); // i23 hook: after the controller let the transfer go
         }
       });
     });
@@ -85,7 +96,7 @@ class CapturePage {
 
     el(root, "connect").addEventListener("click", () => void this.guard(() => this.connect(() => c.connectReal())));
     el(root, "simulate").addEventListener("click", () => void this.guard(() => this.connect(() => this.connectSimulated())));
-    el(root, "start-capture").addEventListener("click", () => void this.guard(() => c.startCapture()));
+    el(root, "start-capture").addEventListener("click", () => void this.guard(() => this.startCapture())); // i23 hook
     el(root, "download").addEventListener("click", () => void this.guard(() => c.download()));
     el(root, "reconnect").addEventListener("click", () => {
       this.device.clearError();
@@ -104,9 +115,7 @@ class CapturePage {
   }
 
   private async connectSimulated(): Promise<void> {
-    const response = await fetch(SIMULATED_LOG_URL);
-    if (!response.ok) throw new Error(`the bundled capture ${SIMULATED_LOG_URL} did not load: HTTP ${response.status}`);
-    await this.controller.connectSimulated(new Uint8Array(await response.arrayBuffer()));
+    await this.controller.connectSimulated(await loadSimulatedLogs()); // i23 hook: four different throws (capture/simulated-captures.ts)
   }
 
   /** Draw first (it renders on the next frame), store while it draws, ACK once stored. */
@@ -126,6 +135,24 @@ class CapturePage {
     await this.result.showThrow({ id: crypto.randomUUID(), kind: "legacy", path: pathFromLegacy(legacy), devicePeak_mps: null, server: null }, [
       "thesis device: positions and speed as the device computed them; no raw sensor data, so this throw cannot be uploaded or reprocessed",
     ]);
+  }
+
+  // ---- i23 hooks: one throw at a time (logic in capture/one-throw.ts) ----
+  private async startCapture(): Promise<void> {
+    if (!startAllowed(this.status?.state ?? null, this.controller.transfer !== null, this.startPending)) return;
+    this.startPending = true;
+    this.updateStart();
+    try {
+      await this.controller.startCapture();
+    } catch (error) {
+      this.startPending = false;
+      this.updateStart();
+      throw error;
+    }
+  }
+
+  private updateStart(): void {
+    el<HTMLButtonElement>(this.root, "start-capture").disabled = !startAllowed(this.status?.state ?? null, this.controller.transfer !== null, this.startPending);
   }
 
   private readyForNext(): void {

@@ -1,5 +1,6 @@
 // The capture page's markup and words; the views (capture/*-view.ts) find their parts by data-role.
 import type { Status } from "../frame-spec";
+import { QUICK_DISTANCE_HTML } from "../capture/quick-distance"; // i23 hook
 
 /** The device states (SPEC §7) as the coach reads them. */
 export const STATE_WORDS: Record<Status["state"], string> = {
@@ -55,11 +56,15 @@ export const TEMPLATE = `
   </section>
   <section class="card result" data-role="throw" hidden>
     <h2 class="visually-hidden">The throw</h2>
-    <p class="muted waiting-only">Receiving the throw…</p>
+    <p class="muted waiting-only" role="status">Receiving the throw…</p>
+    <p class="muted" data-role="previous-note"></p>
+    <p class="visually-hidden" aria-live="polite" data-role="announce"></p>
     <div class="result-head">
       <div class="peak-block">
-        <span class="peak-label">Peak hand speed <span class="muted" data-role="peak-source"></span></span>
+        <span class="peak-label">Release speed <span class="visually-hidden">(the hand's peak speed at release, measured at the wrist)</span> <span class="muted" data-role="peak-source"></span></span>
         <strong class="peak-big" data-testid="peak-speed" data-role="peak-speed">–</strong>
+        <span class="peak-range" data-role="peak-range"></span>
+        <span class="muted range-reason" data-role="range-reason"></span>
       </div>
       <dl class="release-facts">
         <dt>Release angle</dt><dd data-role="release-angle">–</dd>
@@ -91,6 +96,7 @@ export const TEMPLATE = `
     <h3>Data quality</h3>
     <ul data-role="flags" class="flags"></ul>
   </section>
+  ${QUICK_DISTANCE_HTML /* i23 hook: distances after the throw (capture/quick-distance.ts) */}
   <section class="card" data-role="local-section" hidden>
     <h2>On this phone</h2>
     <ul data-role="local" class="local-throws"></ul>

@@ -20,7 +20,7 @@ describe("implementBestsHtml", () => {
     expect(html).toContain(`href="/throws/bbb"`);
     expect(html).toContain(`href="/throws/ccc"`);
     // the reconstructed best keeps its mark and its range; the measured one is plain
-    expect(html).toMatch(/data-reconstructed="true">≈21\.09 m\/s \(20\.60–21\.45\)/);
+    expect(html).toMatch(/data-reconstructed="true">≈21\.09 m\/s \(likely 20\.60–21\.45\)/);
     expect(html).toContain("20.40 m/s</a>");
     expect(html).toContain("none measured");
     expect(html).toContain("(2 measured, 1 reconstructed)");

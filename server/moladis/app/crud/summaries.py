@@ -31,7 +31,7 @@ from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import Connection, delete, event, inspect, or_, select
+from sqlalchemy import and_, Connection, delete, event, inspect, or_, select
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.bounds import MAX_SPEED_MPS
@@ -40,7 +40,8 @@ from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw
 # THE rule for which throws enter trends, bests and the squad board. Uploads are bounds-checked
 # (crud/bounds.py), but rows stored before that, or written by other means, may hold NaN,
 # infinities or absurd values (PostgreSQL orders NaN above every number, so BETWEEN excludes it).
-COUNTED = Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS)
+# issue 23: throws of the web app's simulated device never enter a statistic.
+COUNTED = and_(Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS), Throw.simulated.is_(False))
 
 MS_PER_DAY = 86_400_000
 SUMMARY_EPOCH_MS = 1_735_689_600_000  # 2025-01-01T00:00Z: slope sums in days from here

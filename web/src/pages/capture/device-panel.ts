@@ -1,6 +1,7 @@
 // The device panel of the capture page: what the connection is doing, the device's status,
 // the transfer's progress and any error in the coach's words. It only renders what the
 // controller tells it (capture/capture-controller.ts); it never touches Bluetooth.
+import { formatSpeed } from "../../app/speed-format"; // i23: every speed through one formatter
 import { el, escapeHtml, fmt } from "../../app/dom";
 import type { ConnectionState } from "../../device/connection";
 import { coachMessage } from "../../device/coach-words";
@@ -86,7 +87,7 @@ export class DevicePanel {
       <dt>Firmware</dt><dd>${escapeHtml(status.firmware)}</dd>
       <dt>MTU</dt><dd data-role="mtu">${status.mtu}</dd>
       <dt>Captures held</dt><dd data-role="held">${status.captures_held}</dd>${hardwareRows(status)}
-      ${status.last_peak_speed_cmps !== 0xffff ? `<dt>Newest capture</dt><dd>peak ${(status.last_peak_speed_cmps / 100).toFixed(2)} m/s (device)</dd>` : ""}
+      ${status.last_peak_speed_cmps !== 0xffff ? `<dt>Newest capture</dt><dd>peak ${formatSpeed(status.last_peak_speed_cmps / 100)} (device)</dd>` : ""}
       ${status.last_result !== "ok" ? `<dt>Last command</dt><dd>${status.last_result.replace(/_/g, " ")}</dd>` : ""}`;
     this.updateDownload();
   }

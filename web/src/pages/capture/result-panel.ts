@@ -8,7 +8,10 @@ import type { AppContext } from "../../app/context";
 import { el, fmt } from "../../app/dom";
 import { releaseHeightWords } from "../../app/height-words";
 import { loadAthletes } from "../../app/session";
-import { formatSpeedWithInterval, setSpeedUnit, speedUnit, type SpeedInterval } from "../../app/speed-format";
+import { formatSpeed, setSpeedUnit, speedUnit, type SpeedInterval } from "../../app/speed-format";
+import { renderSpeedWords } from "../../capture/speed-words-view"; // i23 hook
+import { renderQuickDistances } from "../../capture/quick-distance"; // i23 hook
+import { clearResult, resultArrived, type PreviousOutcome } from "../../capture/one-throw"; // i23 hook
 import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../../app/training-sessions";
 import { qualityNotes } from "../../capture/quality";
 import type { TransferProgress } from "../../capture/transfer";
@@ -96,8 +99,11 @@ export class ResultPanel {
 
   /** A transfer started with nothing on screen: lay out the 3D view and compile its shaders
    * while the data arrives, so the throw draws quickly once it is in. */
-  prepareForTransfer(): void {
-    if (this.shown) return;
+  async prepareForTransfer(): Promise<void> {
+    if (this.shown) {
+      clearResult(this.root, await this.previousOut()); // i23 hook: one throw at a time
+      return;
+    }
     const section = el(this.root, "throw");
     section.hidden = false;
     section.dataset.waiting = "true";
@@ -123,6 +129,7 @@ export class ResultPanel {
       if (window.moladisMetrics && !window.moladisMetrics.viewReady_ms) window.moladisMetrics.viewReady_ms = performance.now();
     }
     this.renderResult();
+    resultArrived(this.root); // i23 hook
     this.renderFlags(notes);
     el(this.root, "save").hidden = shown.kind !== "moladis";
     el(this.root, "save-result").textContent = "";
@@ -145,7 +152,8 @@ export class ResultPanel {
     const peak = el(this.root, "peak-speed");
     const server = shown.server;
     const mps = server ? server.peak_speed_mps : shown.devicePeak_mps;
-    peak.textContent = formatSpeedWithInterval(mps, server as SpeedInterval | null, unit);
+    peak.textContent = formatSpeed(mps, unit); // i23 hook: the range in words beside it
+    renderSpeedWords(this.root, mps, server as SpeedInterval | null, unit); // i23 hook
     peak.dataset.value = String(mps ?? "");
     peak.dataset.source = server ? "server" : "device";
     peak.dataset.deviceValue = String(shown.devicePeak_mps ?? "");
@@ -216,7 +224,7 @@ export class ResultPanel {
     const select = el<HTMLSelectElement>(this.root, "session");
     const squad = this.chosenAthlete()?.squad_id;
     const previous = select.value || String(lastChoice().sessionId ?? "");
-    const options = [["", "— none —"], ...this.sessions.filter((x) => x.squad_id === squad).map((x) => [String(x.id), sessionLabel(x)]), ["new", "+ new session today"]];
+    const options = [["", "— none —"], ...this.sessions.filter((x) => x.squad_id === squad).map((x) => [String(x.id), sessionLabel(x, this.sessions)]) /* i23: no two alike */, ["new", "+ new session today"]];
     select.replaceChildren(
       ...options.map(([value, text]) => {
         const option = document.createElement("option");
@@ -287,6 +295,29 @@ export class ResultPanel {
     if (next) this.readyForNext();
   }
 
+  /** i23 hook: the throw on screen before the next arrives: saved with the form as it stands,
+   * when it can be, else kept on this phone (its draft is on disk since it arrived). */
+  private async previousOut(): Promise<PreviousOutcome> {
+    const shown = this.shown;
+    this.shown = null;
+    delete this.root.dataset.serverShown;
+    if (!shown || shown.kind !== "moladis") return { kind: "none" };
+    const draft = await getThrow(this.ctx.db, shown.id);
+    if (!draft || draft.status !== "draft") return { kind: "none" }; // saved already
+    if (!this.ctx.user) return { kind: "kept", reason: "not logged in" };
+    const athlete = this.chosenAthlete();
+    if (!athlete) return { kind: "kept", reason: "no athlete chosen" };
+    this.shown = shown;
+    try {
+      await this.save(false);
+      return { kind: "saved", athlete: athlete.name };
+    } catch (error) {
+      return { kind: "kept", reason: (error as Error).message };
+    } finally {
+      this.shown = null;
+    }
+  }
+
   /** "Save & next": the result folds away and Start capture is under the thumb again. */
   private readyForNext(): void {
     this.shown = null;
@@ -325,6 +356,7 @@ export class ResultPanel {
         if (confirm("Discard this capture? It is not on the device any more.")) void deleteThrow(this.ctx.db, id).then(() => this.renderLocalThrows());
       },
     });
+    if (this.ctx.user) renderQuickDistances(el(this.root, "quick-distance"), rows); // i23 hook
     const current = rows.find((r) => r.id === this.shown?.id);
     if (current?.status === "uploaded") void this.guard(() => this.showServerResult(current));
     if (current?.status === "rejected") el(this.root, "save-result").textContent = `The server refused this throw: ${current.last_error ?? ""}`;

@@ -1,7 +1,7 @@
 """per-athlete summaries: the day cells and the all-time cells trends and boards read (issue 25)
 
 Revision ID: 0008_athlete_summaries
-Revises: 0005_accel_source
+Revises: 0007_coach_numbers
 Create Date: 2026-12-23
 
 Filled from the throws already stored (crud/summaries.rebuild), in the same migration, so an
@@ -15,7 +15,7 @@ import sqlalchemy as sa
 
 
 revision = '0008_athlete_summaries'
-down_revision = '0005_accel_source'
+down_revision = '0007_coach_numbers'
 branch_labels = None
 depends_on = None
 

@@ -2,7 +2,7 @@
 capture's time axis (issue 21)
 
 Revision ID: 0009_throw_media
-Revises: 0005_accel_source
+Revises: 0008_athlete_summaries
 Create Date: 2026-12-23
 """
 from __future__ import annotations
@@ -11,7 +11,7 @@ from alembic import op
 import sqlalchemy as sa
 
 revision = '0009_throw_media'
-down_revision = '0005_accel_source'
+down_revision = '0008_athlete_summaries'
 branch_labels = None
 depends_on = None
 
