@@ -21,7 +21,7 @@ def test_login_returns_a_working_expiring_bearer_token(client, world):
     assert res.status_code == 200, res.text
     body = res.json()
     assert body["token_type"] == "bearer"
-    assert body["expires_in_s"] == 8 * 3600
+    assert body["expires_in_s"] == 14 * 3600  # a training day (issue 23)
     claims = jwt.decode(body["access_token"], SECRET, algorithms=["HS256"])
     assert claims["sub"] == coach.user.token_key and claims["exp"] > claims["iat"]
     me = client.get("/api/users/me", headers={"Authorization": f"Bearer {body['access_token']}"})

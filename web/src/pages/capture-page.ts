@@ -60,7 +60,9 @@ class CapturePage {
     private readonly ctx: AppContext,
   ) {
     this.device = new DevicePanel(root);
-    this.camera = mountCameraPanel(el(root, "device-panel")); // issue 21 hook
+    // issue 21 hook: below the result card, so a throw's number, path and Save stay on a phone's first
+    // screen (the field-screen test); with no throw on screen it sits right under the device panel.
+    this.camera = mountCameraPanel(el(root, "throw"));
     this.result = new ResultPanel(root, ctx, (fn) => this.guard(fn), () => this.readyForNext());
     this.controller = new CaptureController({ beforeAck: (log, session, transfer) => this.storeBeforeAck(log, session, transfer.lastNotificationAt_ms, transfer.progress()) });
     const c = this.controller;
