@@ -83,7 +83,12 @@ export function deliverySpecs(w: World): [string, () => Promise<void>][] {
     ["every precached file is sent brotli-compressed, hashed assets cached for a year, the rest revalidated", async () => {
       const files = await precacheList(w.server.base);
       expect(files.some((f) => /\/assets\/plotly[^/]*\.js$/.test(f)), `plotly is precached: ${files.join(", ")}`);
-      expect(files.some((f) => /\/assets\/throw-view[^/]*\.js$/.test(f)), "the three.js chunk is precached");
+      // The chunk holding three.js is named after whichever module the bundler groups it with
+      // (throw-view before issue 21, the video panel's shared chunk since): found by its code.
+      const scripts = files.filter((f) => /^\/assets\/[^/]*\.js$/.test(f));
+      const withThree = [];
+      for (const f of scripts) if ((await (await fetch(`${w.server.base}${f}`)).text()).includes("WebGLRenderer")) withThree.push(f);
+      expect(withThree.length > 0, `the three.js chunk is precached: none of ${scripts.join(", ")} holds WebGLRenderer`);
       let brotli = 0;
       let gzip = 0;
       let identity = 0;
