@@ -4159,7 +4159,9 @@ export interface operations {
                 headers: {
                     [name: string]: unknown;
                 };
-                content?: never;
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
             };
             /** @description Invalid request, or a capture log that does not decode (with code and offset) */
             422: {

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from typing import Annotated
 
+from fastapi.responses import JSONResponse
 from fastapi import APIRouter, Depends, Query, Request, Response
 
 from moladis.app import schemas
@@ -103,7 +104,7 @@ def list_videos(throw: VisibleThrow, db: SessionDep) -> list[schemas.VideoPublic
 @router.get("/{throw_id}/video", response_class=Response, responses={
     200: {"content": {t: {} for t in crud.VIDEO_TYPES}, "description": "The whole clip"},
     206: {"content": {t: {} for t in crud.VIDEO_TYPES}, "description": "The byte range asked for"},
-    416: {"description": "The range starts past the end"},
+    416: {"model": schemas.ErrorPublic, "description": "The range starts past the end"},
 })
 def read_video(throw: VisibleThrow, request: Request, db: SessionDep, store: MediaStoreDep) -> Response:
     """The clip's bytes; a `Range: bytes=a-b` header gets a 206 with that part (seeking)."""
@@ -127,7 +128,10 @@ def _video_response(throw, request: Request, db, store: MediaStore) -> Response:
     try:
         wanted = parse_range(header, size)
     except Unsatisfiable:
-        return Response(status_code=416, headers={**headers, "Content-Range": f"bytes */{size}"})
+        # The one error body every route writes (a player reads only the status and Content-Range).
+        detail = f"range not satisfiable: the clip has {size} bytes, got Range: {header}"
+        return JSONResponse({"detail": detail, "code": "range_not_satisfiable"}, status_code=416,
+                            headers={**headers, "Content-Range": f"bytes */{size}"})
     head = request.method == "HEAD"
     if wanted is None:
         body = b"" if head else store.read(row.storage_key)
