@@ -315,7 +315,8 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await captureWithDevice(page, w, capture);
       // the app shell must be cached by the service worker before the server goes away
-      await waitFor("the service worker controls the page", () => page.evaluate(() => navigator.serviceWorker.controller !== null), 15_000);
+      // 30 s: the install precaches every chunk (since issue 21 the video panel's 0.6 MB one too), slow on a loaded CI machine.
+      await waitFor("the service worker controls the page", () => page.evaluate(() => navigator.serviceWorker.controller !== null), 30_000);
       const before = (await w.coachApi.get<unknown[]>(`/api/throws?athlete_id=${w.ana.id}&limit=1000`)).length;
       await w.server.stop();
       try {

@@ -11,7 +11,7 @@ import { loadAthletes } from "../../app/session";
 import { formatSpeed, setSpeedUnit, speedUnit, type SpeedInterval } from "../../app/speed-format";
 import { renderSpeedWords } from "../../capture/speed-words-view"; // i23 hook
 import { renderQuickDistances } from "../../capture/quick-distance"; // i23 hook
-import { clearResult, resultArrived, type PreviousOutcome } from "../../capture/one-throw"; // i23 hook
+import { clearResult, previousWords, resultArrived, type PreviousOutcome } from "../../capture/one-throw"; // i23 hook
 import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../../app/training-sessions";
 import { qualityNotes } from "../../capture/quality";
 import type { TransferProgress } from "../../capture/transfer";
@@ -101,7 +101,13 @@ export class ResultPanel {
    * while the data arrives, so the throw draws quickly once it is in. */
   async prepareForTransfer(): Promise<void> {
     if (this.shown) {
-      clearResult(this.root, await this.previousOut()); // i23 hook: one throw at a time
+      // i23 hook: one throw at a time. The old number leaves the screen at once; what became of
+      // that throw (saved, or kept on this phone) is said when its save has answered.
+      const outcome = this.previousOut(); // takes the shown throw before its first await
+      clearResult(this.root, { kind: "none" });
+      const note = this.root.querySelector<HTMLElement>("[data-role=previous-note]");
+      const words = previousWords(await outcome);
+      if (note) note.textContent = words;
       return;
     }
     const section = el(this.root, "throw");
