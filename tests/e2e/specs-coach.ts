@@ -104,10 +104,15 @@ export function coachSpecs(w: World): [string, () => Promise<void>][] {
       // a double tap: one capture
       await page.dblclick("[data-role=start-capture]");
       expect(await page.isDisabled("[data-role=start-capture]"), "Start is disabled while the capture runs");
-      await page.waitForSelector("[data-role=throw][data-waiting]", { timeout: 20_000 });
-      expectEqual(await page.textContent("[data-testid=peak-speed]"), "–", "the previous speed left the screen when the next throw started arriving");
-      const note = (await page.textContent("[data-role=previous-note]")) ?? "";
-      expect(note.includes(`saved to ${w.ana.name}`), `the coach is told where the previous throw went: "${note}"`);
+      // Read in the same tick as the waiting mark: on a quiet machine the next throw can be drawn
+      // between two separate reads, and its own number is not the previous one.
+      const whileWaiting = await (await page.waitForFunction(() => {
+        const waiting = document.querySelector<HTMLElement>("[data-role=throw]")?.dataset.waiting === "true";
+        return waiting ? (document.querySelector("[data-testid=peak-speed]")?.textContent ?? "") : null;
+      }, undefined, { timeout: 20_000, polling: "raf" })).jsonValue();
+      expectEqual(whileWaiting, "–", "the previous speed left the screen when the next throw started arriving");
+      // The line follows the previous throw's save, which may answer after the next throw is drawn.
+      await waitFor(`the coach is told where the previous throw went (saved to ${w.ana.name})`, async () => ((await page.textContent("[data-role=previous-note]")) ?? "").includes(`saved to ${w.ana.name}`), 15_000);
       await page.waitForSelector("[data-role=throw]:not([data-waiting])", { timeout: 30_000 });
       await transferDone(page);
       const secondPeak = await page.getAttribute("[data-testid=peak-speed]", "data-value");

@@ -266,8 +266,9 @@ export class ResultPanel {
     return created.id;
   }
 
-  private async save(next = false): Promise<void> {
-    const shown = this.shown;
+  /** `shown`: the throw to save; the previous one when the next has started arriving (it is no
+   * longer on screen, and must not come back there when its upload answers). */
+  private async save(next = false, shown: ShownThrow | null = this.shown): Promise<void> {
     if (!shown || shown.kind !== "moladis") throw new Error("nothing to save: receive a throw first");
     const draft = await getThrow(this.ctx.db, shown.id);
     if (!draft) throw new Error(`the capture ${shown.id} is no longer on this phone`);
@@ -313,14 +314,11 @@ export class ResultPanel {
     if (!this.ctx.user) return { kind: "kept", reason: "not logged in" };
     const athlete = this.chosenAthlete();
     if (!athlete) return { kind: "kept", reason: "no athlete chosen" };
-    this.shown = shown;
     try {
-      await this.save(false);
+      await this.save(false, shown);
       return { kind: "saved", athlete: athlete.name };
     } catch (error) {
       return { kind: "kept", reason: (error as Error).message };
-    } finally {
-      this.shown = null;
     }
   }
 
