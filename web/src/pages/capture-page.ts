@@ -23,7 +23,6 @@ import { startAllowed } from "../capture/one-throw"; // i23 hook
 import type { Status } from "../frame-spec";
 import { mountCameraPanel, type CameraPanel } from "../video/camera-panel"; // issue 21 hook
 
-export const SIMULATED_LOG_URL = "/sim/demo-capture.log";
 
 /** One capture page for the life of the tab: leaving it (to look at the history between
  * throws) detaches its markup but keeps the device connected and any transfer running. */

@@ -118,12 +118,6 @@ float reconstruct(Capture& c, const ClipLevels& levels, OrientationTrack& track,
   return worst;
 }
 
-uint32_t clippedAxes(const ClipLevels& clip) {
-  uint32_t axes = 0;
-  for (int a = 0; a < 3; ++a) axes += clip.level_g[a][0] > 0.0f || clip.level_g[a][1] > 0.0f ? 1u : 0u;
-  return axes;
-}
-
 }  // namespace
 
 uint32_t pipelineFlagNames(uint16_t flags, const char** out, uint32_t capacity) {
@@ -211,7 +205,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   IntervalParts parts = {};
   parts.lever_arm_peak_mps = result.peak;
   parts.noise_mps = noise_mps;
-  parts.clipped_axes = clippedAxes(clip);
+  parts.clipped_axes = intervalClippedAxes(clip.level_g);  // the class, counted once (interval_calibration.cpp)
   if (clip.any) peakInterval(c, clip, track, records, result.peak, &parts.down_mps, &parts.up_mps);
   bool reconstructed = false;
   for (uint32_t si = 0; si < records.count; ++si) {
@@ -236,7 +230,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   if (clip.any && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
     flags |= kFlagClipFitPoor;
   }
-  intervalCalibrate(peak, intervalClippedAxes(clip.level_g), /*highg_fused=*/false, &low, &high);  // issue 22 (i22): interval by class, interval_calibration.cpp
+  intervalCalibrate(peak, parts.clipped_axes, /*highg_fused=*/false, &low, &high);  // issue 22 (i22): interval by class, interval_calibration.cpp
   slot.summary.peak_speed_low_mps = low;
   slot.summary.peak_speed_high_mps = high;
   slot.summary.peak_speed_reconstructed = reconstructed;
