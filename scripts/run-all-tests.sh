@@ -13,7 +13,8 @@ suite() {
   # A missing tool or header fails the suite with the Debian package to install, not a compiler error.
   local rc=0
   bash scripts/suite-needs.sh "$name" || rc=1
-  if [ "$rc" -eq 0 ]; then "$@"; rc=$?; fi
+  # Each suite's output is kept so the summary can repeat a failure's lines: CI shows the tail only.
+  if [ "$rc" -eq 0 ]; then "$@" 2>&1 | tee "test-artifacts/suite-$name.log"; rc=${PIPESTATUS[0]}; fi
   if [ "$rc" -eq 0 ]; then results+=("pass"); elif [ "$rc" -eq 77 ]; then results+=("SKIP"); else results+=("FAIL"); fi
   names+=("$name ($((SECONDS - start)) s)")
 }
@@ -28,6 +29,12 @@ suite browser       tests/e2e/run.sh
 suite browser-bt    tests/e2e/emulation/run.sh   # the capture page on Chromium's own Web Bluetooth
 
 passed=0; failed=0; skipped=0
+for i in "${!names[@]}"; do
+  [ "${results[$i]}" = "FAIL" ] || continue
+  name="${names[$i]%% *}"
+  echo "=== $name failed: its failure lines (whole log: test-artifacts/suite-$name.log)"
+  grep -n -i -E "fail|error|not ok|assert|timeout|✗" "test-artifacts/suite-$name.log" 2>/dev/null | grep -v -E "^[0-9]+:.* 0 failed" | tail -40
+done
 echo "=== summary"
 for i in "${!names[@]}"; do
   echo "  ${results[$i]}  ${names[$i]}"
