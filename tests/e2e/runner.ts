@@ -4,7 +4,7 @@
 import { mkdirSync, rmSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { ARTIFACTS } from "./lib/browser";
-import { results, runTest } from "./lib/harness";
+import { flaky, results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { coachSpecs } from "./specs-coach";
 import { deliverySpecs } from "./delivery-specs";
@@ -61,6 +61,10 @@ async function main(): Promise<number> {
   writeFileSync(join(ARTIFACTS, "results.json"), JSON.stringify(results, null, 2));
   console.log("\nmeasurements (reported, not asserted):");
   for (const [k, v] of Object.entries(measurements)) console.log(`  ${k.padEnd(42)} ${v}`);
+  if (flaky.length > 0) {
+    console.log(`\nflaky (timed out once, passed on the second run): ${flaky.length}`);
+    for (const f of flaky) console.log(`  ${f.name}\n    first run: ${f.firstError}`);
+  }
   const passed = results.filter((r) => r.ok).length;
   const failed = results.length - passed;
   console.log(`\ne2e: ${((Date.now() - started) / 1000).toFixed(0)} s, screenshots in test-artifacts/e2e/`);

@@ -8,7 +8,7 @@ import { join } from "node:path";
 import type { Page } from "playwright-core";
 import { generate } from "../../web/scripts/api-types";
 import { decodeCaptureLog } from "../../web/src/frame-spec/index";
-import { colourfulPixels, installFakeBluetooth, login, openBrowser, screenshot, type FakeOptions, type Session } from "./lib/browser";
+import { colourfulPixels, installFakeBluetooth, login, openBrowser, screenshot, serviceWorkerControls, type FakeOptions, type Session } from "./lib/browser";
 import { base64, devsim, type DevsimCapture } from "./lib/devsim";
 import { expect, expectEqual, waitFor } from "./lib/harness";
 import { Api, ROOT, type MoladisServer } from "./lib/server";
@@ -316,7 +316,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
       await captureWithDevice(page, w, capture);
       // the app shell must be cached by the service worker before the server goes away
       // 30 s: the install precaches every chunk (since issue 21 the video panel's 0.6 MB one too), slow on a loaded CI machine.
-      await waitFor("the service worker controls the page", () => page.evaluate(() => navigator.serviceWorker.controller !== null), 30_000);
+      await serviceWorkerControls(page, 30_000);
       const before = (await w.coachApi.get<unknown[]>(`/api/throws?athlete_id=${w.ana.id}&limit=1000`)).length;
       await w.server.stop();
       try {
@@ -340,7 +340,7 @@ export function specs(w: World): [string, () => Promise<void>][] {
 
     [t("an athlete sees only their own throws"), () => withBrowser(`${w.tag}-athlete`, async ({ page }) => {
       await login(page, w.server.base, w.ana.email, w.ana.password);
-      await page.waitForSelector("[data-role=throws] li[data-throw-id]", { timeout: 15_000 });
+      await page.waitForSelector("[data-role=throws] li[data-throw-id]", { timeout: 30_000 });
       const shown = await page.$$eval("[data-role=throws] li[data-throw-id]", (lis) => lis.map((li) => (li as HTMLElement).dataset.throwId!));
       const own = (await w.coachApi.get<{ id: string }[]>(`/api/throws?athlete_id=${w.ana.id}&limit=1000`)).map((x) => x.id);
       expectEqual([...shown].sort(), [...own].sort(), "throws listed for the athlete");

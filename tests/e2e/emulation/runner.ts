@@ -4,7 +4,7 @@
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { ARTIFACTS } from "../lib/browser";
-import { results, runTest } from "../lib/harness";
+import { flaky, results, runTest } from "../lib/harness";
 import { freePort, MoladisServer, sqliteDatabase } from "../lib/server";
 import { devsim } from "../lib/devsim";
 import { seed } from "../specs";
@@ -48,6 +48,10 @@ async function main(): Promise<number> {
   writeFileSync(join(ARTIFACTS, "bt-emulated-measurements.json"), JSON.stringify(measurements, null, 2));
   console.log("\nmeasured through Chromium's emulated adapter (reported, not asserted):");
   for (const [k, v] of Object.entries(measurements)) console.log(`  ${k.padEnd(58)} ${v}`);
+  if (flaky.length > 0) {
+    console.log(`\nflaky (timed out once, passed on the second run): ${flaky.length}`);
+    for (const f of flaky) console.log(`  ${f.name}\n    first run: ${f.firstError}`);
+  }
   const passed = results.filter((r) => r.ok).length;
   const failed = results.length - passed;
   console.log(`\nbt-emulated: ${((Date.now() - started) / 1000).toFixed(0)} s`);

@@ -118,3 +118,18 @@ export async function colourfulPixels(page: Page, selector = "canvas.path-canvas
     return n;
   }, selector);
 }
+
+/** Waits until the service worker controls the page; on a timeout the error says where the
+ * registration stood (installing / waiting / active, or none), not only that it was late. */
+export async function serviceWorkerControls(page: Page, timeout_ms: number): Promise<void> {
+  try {
+    await page.waitForFunction(() => navigator.serviceWorker.controller !== null, null, { timeout: timeout_ms, polling: 250 });
+  } catch (error) {
+    const state = await page.evaluate(async () => {
+      const r = await navigator.serviceWorker.getRegistration();
+      if (!r) return "no registration";
+      return `installing=${r.installing?.state ?? "-"} waiting=${r.waiting?.state ?? "-"} active=${r.active?.state ?? "-"}`;
+    }).catch((e: unknown) => `state unknown (${String(e)})`);
+    throw new Error(`timed out after ${timeout_ms} ms waiting for the service worker to control the page; registration: ${state}; ${(error as Error).message.split("\n")[0]}`);
+  }
+}
