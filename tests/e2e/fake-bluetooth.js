@@ -16,6 +16,10 @@
   const norm = (u) => (typeof u === "number" ? std(u) : String(u).toLowerCase());
   const STATES = ["idle", "stabilising", "capturing", "processing", "ready", "transferring", "acknowledged", "error"];
   const hex = (h) => Uint8Array.from(h.match(/../g).map((b) => parseInt(b, 16)));
+  if (cfg.devices) {
+    installSeveral(cfg); // several wristbands, each with its own devsim captures (the live page)
+    return;
+  }
 
   const all = cfg.notifications.map(hex); // index = seq
   const firstPass = cfg.firstPass.map(hex);
@@ -244,4 +248,255 @@
     },
   };
   Object.defineProperty(navigator, "bluetooth", { value: bluetooth, configurable: true });
+  // ---- Several wristbands (the live page, tests/e2e/live-specs.ts) ----
+  // cfg.devices: [{ id, name, battery, firmware, mtu, statusTailHex, captures: [{ notifications,
+  // firstPass, crc32, captureId, peakCmps }], heldAtStart }]. Each wristband holds captures in
+  // the order it made them and sends the oldest for START_TRANSFER 0xFFFF (or the one named),
+  // answers RESEND from that capture's devsim list, and frees it only on an ACK with its CRC.
+  // window.__fakeBleControl lets the test make a wristband throw (its next capture becomes
+  // held: the device found a throw by itself) and walk out of range and back.
+  function installSeveral(cfg) {
+    const log = { devices: {}, requestDeviceOptions: null, chosen: [] };
+    window.__fakeBle = log;
+    const bands = cfg.devices.map((d) => makeBand(d, cfg, log));
+    const granted = [];
+    window.__fakeBleControl = {
+      throwNow: (id) => bandById(id).throwNow(),
+      outOfRange: (id) => bandById(id).outOfRange(),
+      backInRange: (id) => bandById(id).backInRange(),
+    };
+    const bandById = (id) => {
+      const band = bands.find((b) => b.device.id === id);
+      if (!band) throw new Error(`no fake wristband ${id}: have ${bands.map((b) => b.device.id).join(", ")}`);
+      return band;
+    };
+    const bluetooth = {
+      async getAvailability() {
+        return true;
+      },
+      async getDevices() {
+        return granted.slice();
+      },
+      // The chooser: the user picks the first wristband not picked yet (in cfg.devices order).
+      async requestDevice(options) {
+        log.requestDeviceOptions = JSON.parse(JSON.stringify(options));
+        const wanted = (options.filters || []).some((f) => (f.services || []).map(norm).includes(SERVICE));
+        const next = bands.find((b) => !granted.includes(b.device) && b.inRange());
+        if (!wanted || !next) throw new DOMException("User cancelled the requestDevice() chooser.", "NotFoundError");
+        granted.push(next.device);
+        log.chosen.push(next.device.id);
+        return next.device;
+      },
+    };
+    Object.defineProperty(navigator, "bluetooth", { value: bluetooth, configurable: true });
+  }
+
+  function makeBand(d, cfg, rootLog) {
+    const captures = d.captures.map((c) => ({ ...c, all: c.notifications.map(hex), first: c.firstPass.map(hex) }));
+    const log = { commands: [], sent: [], connects: 0, failedConnects: 0, disconnects: 0, acked: [] };
+    rootLog.devices[d.id] = log;
+    let connected = false;
+    let inRange = true;
+    let state = 0;
+    let lastResult = 0;
+    let made = 0; // captures made so far (the next throw is captures[made])
+    const held = [];
+    for (let k = 0; k < (d.heldAtStart || 0); k++) held.push(captures[made++]);
+    if (held.length) state = 4;
+    let sending = null; // the capture being transferred
+    let queue = [];
+    let pump = null;
+
+    const tail = (d.statusTailHex ?? "").match(/../g)?.map((h) => parseInt(h, 16)) ?? [];
+    const statusBytes = () => {
+      const b = new Uint8Array(tail.length === 4 ? 18 : 14);
+      const dv = new DataView(b.buffer);
+      b[0] = tail.length === 4 ? 2 : 1;
+      if (tail.length === 4) b.set(tail, 14);
+      b[1] = state;
+      b[2] = d.battery;
+      const [ma, mi, pa] = d.firmware.split(".").map(Number);
+      b[3] = ma; b[4] = mi; b[5] = pa;
+      dv.setUint16(6, d.mtu, true);
+      b[8] = held.length;
+      dv.setUint16(9, held.length ? held[0].captureId : 0xffff, true);
+      b[11] = lastResult;
+      dv.setUint16(12, held.length ? held[held.length - 1].peakCmps : 0xffff, true);
+      return b;
+    };
+    const chars = {};
+    const mk = (uuid, read, write) => {
+      const c = new EventTarget();
+      Object.assign(c, {
+        uuid, notifying: false, value: undefined,
+        async readValue() {
+          if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
+          c.value = new DataView(read().buffer.slice(0));
+          return c.value;
+        },
+        async startNotifications() {
+          if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
+          c.notifying = true;
+          return c;
+        },
+        async writeValueWithResponse(value) {
+          if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
+          if (!write) throw new DOMException("Not supported", "NotSupportedError");
+          write(new Uint8Array(value instanceof ArrayBuffer ? value : value.buffer.slice(value.byteOffset, value.byteOffset + value.byteLength)));
+        },
+        notify(bytes) {
+          if (!c.notifying) return;
+          c.value = new DataView(bytes.slice().buffer);
+          c.dispatchEvent(new Event("characteristicvaluechanged"));
+        },
+      });
+      chars[uuid] = c;
+      return c;
+    };
+    const data = mk(DATA, () => new Uint8Array(0));
+    const status = mk(STATUS, statusBytes);
+    const setState = (s) => {
+      state = STATES.indexOf(s);
+      if (connected) status.notify(statusBytes());
+    };
+    const send = (bytes) => {
+      queue.push(bytes);
+      if (pump) return;
+      pump = setInterval(() => {
+        for (let k = 0; k < cfg.perTick; k++) {
+          const item = queue.shift();
+          if (item === undefined) {
+            clearInterval(pump);
+            pump = null;
+            return;
+          }
+          log.sent.push(item[0] | (item[1] << 8));
+          data.notify(item);
+        }
+      }, cfg.tick_ms);
+    };
+    const onCommand = (b) => {
+      const dv = new DataView(b.buffer, b.byteOffset, b.byteLength);
+      const op = b[0];
+      lastResult = 0;
+      if (op === 0x02 && b.length === 3) {
+        const id = dv.getUint16(1, true);
+        log.commands.push({ op: "start_transfer", capture_id: id });
+        sending = id === 0xffff ? held[0] : held.find((c) => c.captureId === id);
+        if (!sending) {
+          lastResult = 3; // no_such_capture
+          setState(STATES[state]);
+          return;
+        }
+        queue = [];
+        setState("transferring");
+        for (const bytes of sending.first) send(bytes);
+      } else if (op === 0x03 && b.length === 7) {
+        const id = dv.getUint16(1, true);
+        const from = dv.getUint16(3, true);
+        const to = dv.getUint16(5, true);
+        log.commands.push({ op: "resend", capture_id: id, from_seq: from, to_seq: to });
+        const c = held.find((x) => x.captureId === id);
+        if (!c) {
+          lastResult = 3;
+          setState(STATES[state]);
+          return;
+        }
+        sending = c;
+        const last = to === 0xffff ? c.all.length - 1 : Math.min(to, c.all.length - 1);
+        for (let s = from; s <= last; s++) send(c.all[s]);
+      } else if (op === 0x04 && b.length === 7) {
+        const id = dv.getUint16(1, true);
+        const crc = dv.getUint32(3, true);
+        log.commands.push({ op: "ack", capture_id: id, crc32: crc });
+        const i = held.findIndex((c) => c.captureId === id && c.crc32 === crc);
+        if (i < 0) {
+          lastResult = 6; // crc_mismatch: the capture stays
+          setState(STATES[state]);
+          return;
+        }
+        held.splice(i, 1);
+        log.acked.push(id);
+        sending = null;
+        setState(held.length ? "ready" : "idle");
+      } else if (op === 0x05 && b.length === 9) {
+        log.commands.push({ op: "set_time", unix_ms: Number(dv.getBigUint64(1, true)) });
+      } else if (op === 0x06 && b.length === 1) {
+        log.commands.push({ op: "abort" });
+        queue = [];
+      } else {
+        log.commands.push({ op: "invalid", bytes: Array.from(b) });
+        lastResult = 1;
+      }
+    };
+    const control = mk(CONTROL, () => new Uint8Array(0), onCommand);
+    const text = (s) => () => new TextEncoder().encode(s);
+    const services = {
+      [SERVICE]: { [DATA]: data, [CONTROL]: control, [STATUS]: status },
+      [std(0x180a)]: { [std(0x2a29)]: mk(std(0x2a29), text("MOLADIS")), [std(0x2a26)]: mk(std(0x2a26), text(d.firmware)) },
+      [std(0x180f)]: { [std(0x2a19)]: mk(std(0x2a19), () => Uint8Array.of(d.battery)) },
+    };
+    const linkLost = () => {
+      if (!connected) return;
+      connected = false;
+      log.disconnects++;
+      queue = [];
+      if (pump) clearInterval(pump);
+      pump = null;
+      data.notifying = false;
+      status.notifying = false;
+      if (state === 5) state = held.length ? 4 : 0;
+      device.dispatchEvent(new Event("gattserverdisconnected"));
+    };
+    const gatt = {
+      get connected() {
+        return connected;
+      },
+      async connect() {
+        await new Promise((r) => setTimeout(r, 30));
+        if (!inRange) {
+          log.failedConnects++;
+          throw new DOMException("Connection attempt failed.", "NetworkError");
+        }
+        connected = true;
+        log.connects++;
+        return gatt;
+      },
+      disconnect() {
+        linkLost();
+      },
+      async getPrimaryService(uuid) {
+        if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
+        const found = services[norm(uuid)];
+        if (!found) throw new DOMException(`No Services matching UUID ${norm(uuid)} found in Device.`, "NotFoundError");
+        return {
+          uuid: norm(uuid),
+          async getCharacteristic(c) {
+            const ch = found[norm(c)];
+            if (!ch) throw new DOMException(`No Characteristics matching UUID ${norm(c)} found in Service.`, "NotFoundError");
+            return ch;
+          },
+        };
+      },
+    };
+    const device = new EventTarget();
+    Object.assign(device, { id: d.id, name: d.name, gatt });
+    return {
+      device,
+      inRange: () => inRange,
+      throwNow() {
+        if (made >= captures.length) throw new Error(`fake wristband ${d.id} has no capture left (made ${made} of ${captures.length})`);
+        held.push(captures[made++]);
+        if (state !== 5) setState("ready");
+        else if (connected) status.notify(statusBytes());
+      },
+      outOfRange() {
+        inRange = false;
+        linkLost();
+      },
+      backInRange() {
+        inRange = true;
+      },
+    };
+  }
 })();

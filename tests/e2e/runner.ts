@@ -9,6 +9,7 @@ import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Databas
 import { coachSpecs } from "./specs-coach";
 import { deliverySpecs } from "./delivery-specs";
 import { highgSpecs } from "./highg-specs";
+import { liveSpecs } from "./live-specs";
 import { onceSpecs, seed, specs } from "./specs";
 import { fieldOnceSpecs, fieldSpecs } from "./specs-field";
 import { tlsRounds } from "./tls-journeys";
@@ -32,7 +33,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     world.measurements = measurements;
     const tests = [
       ...specs(world), ...fieldSpecs(world),
-      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...videoSpecs(world), ...coachSpecs(world)] : []),
+      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...videoSpecs(world), ...coachSpecs(world), ...liveSpecs(world)] : []),
     ];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;

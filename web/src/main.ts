@@ -60,6 +60,7 @@ async function start(): Promise<void> {
   const routes = [
     route("/", withCtx(() => import("./pages/landing-page"))),
     route("/capture", withCtx(() => import("./pages/capture-page"))),
+    route("/live", withCtx(() => import("./pages/live/live-page"))), // issue 20: several wristbands at once
     route("/login", withCtx(() => import("./pages/login-page"))),
     route("/history", withCtx(() => import("./pages/history-page"))),
     route("/history/:athlete_id", withCtx(() => import("./pages/history-page"))),
@@ -71,6 +72,7 @@ async function start(): Promise<void> {
   let squadShared = false;
   function renderNav(pathname: string): void {
     const links: [string, string][] = [["/capture", "Capture"]];
+    if (ctx.user) links.push(["/live", "Live"]); // issue 20: coaches' several wristbands, an athlete's own
     if (ctx.user) links.push(["/history", "History"]);
     // An athlete sees "Squad" only when their coach shares the leaderboard (it led to "not shared").
     if (ctx.user && (ctx.user.role !== "athlete" || squadShared)) links.push(["/squad", "Squad"]);

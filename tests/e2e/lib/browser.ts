@@ -85,6 +85,41 @@ export async function installFakeBluetooth(context: BrowserContext, capture: Dev
   await context.addInitScript({ content: `window.__FAKE_BLE_CONFIG__ = ${JSON.stringify(config)};\n${FAKE_SOURCE}` });
 }
 
+/** One of several fake wristbands (the live page): its own devsim captures, made in this order. */
+export interface FakeWristband {
+  id: string;
+  name: string;
+  captures: DevsimCapture[];
+  /** Captures already held when the page first connects (thrown before the coach arrived). */
+  heldAtStart?: number;
+  battery?: number;
+}
+
+/** navigator.bluetooth with several wristbands (fake-bluetooth.js's installSeveral). */
+export async function installFakeWristbands(context: BrowserContext, bands: FakeWristband[]): Promise<void> {
+  const config = {
+    perTick: 4,
+    tick_ms: 5,
+    devices: bands.map((b) => ({
+      id: b.id,
+      name: b.name,
+      battery: b.battery ?? 80,
+      firmware: "1.0.0",
+      mtu: b.captures[0]!.summary.mtu,
+      statusTailHex: b.captures[0]!.summary.status_hex?.length === 36 ? b.captures[0]!.summary.status_hex.slice(28) : null,
+      heldAtStart: b.heldAtStart ?? 0,
+      captures: b.captures.map((c) => ({
+        notifications: c.notifications,
+        firstPass: logRecords(c.log),
+        crc32: c.summary.crc32,
+        captureId: c.summary.capture_id,
+        peakCmps: Math.round(c.summary.peak_speed_mps * 100),
+      })),
+    })),
+  };
+  await context.addInitScript({ content: `window.__FAKE_BLE_CONFIG__ = ${JSON.stringify(config)};\n${FAKE_SOURCE}` });
+}
+
 export async function screenshot(page: Page, name: string): Promise<void> {
   mkdirSync(ARTIFACTS, { recursive: true });
   await page.screenshot({ path: join(ARTIFACTS, `${name}.png`), fullPage: true });

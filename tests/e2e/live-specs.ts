@@ -1,0 +1,149 @@
+// The coach's live view (issue 20, point 6) in Chromium: two fake wristbands, each replaying its
+// own devsim captures (fake-bluetooth.js installSeveral), bound to two athletes; throws arrive,
+// are listed and upload with no tap; one wristband walks out of range, keeps a throw, comes back
+// and syncs it. The server is asked what it stored: each throw once, under the right athlete.
+import type { Page } from "playwright-core";
+import { installFakeWristbands, login, screenshot } from "./lib/browser";
+import { devsim, type DevsimCapture } from "./lib/devsim";
+import { expect, expectEqual, waitFor } from "./lib/harness";
+import { withBrowser, type World } from "./specs";
+
+interface FakeBandLog {
+  commands: { op: string; capture_id?: number; crc32?: number }[];
+  acked: number[];
+  connects: number;
+  failedConnects: number;
+  disconnects: number;
+}
+
+const bandLog = (page: Page, id: string) => page.evaluate((band) => (window as unknown as { __fakeBle: { devices: Record<string, FakeBandLog> } }).__fakeBle.devices[band]!, id);
+const control = (page: Page, what: "throwNow" | "outOfRange" | "backInRange", id: string) =>
+  page.evaluate(([w, band]) => (window as unknown as { __fakeBleControl: Record<string, (id: string) => void> }).__fakeBleControl[w!]!(band!), [what, id]);
+
+/** The live rows under one athlete: [throw id, capture id, upload state]. */
+async function rowsOf(page: Page, athleteId: number): Promise<{ id: string; capture: number; upload: string }[]> {
+  return page.$$eval(`[data-role=athlete-group][data-athlete-id="${athleteId}"] [data-role=live-throw]:not([data-deleting])`, (lis) =>
+    lis.map((li) => ({ id: (li as HTMLElement).dataset.id!, capture: Number((li as HTMLElement).dataset.captureId), upload: (li as HTMLElement).dataset.upload! })));
+}
+
+async function rowCount(page: Page, athleteId: number, n: number, what: string, timeout_ms = 30_000): Promise<void> {
+  await waitFor(what, async () => (await rowsOf(page, athleteId)).length === n, timeout_ms);
+}
+
+/** What the server holds for an athlete among these capture ids: capture id -> throws. */
+async function serverCaptures(w: World, athleteId: number, captureIds: readonly number[]): Promise<Map<number, string[]>> {
+  const list = await w.coachApi.get<{ id: string; capture_id: number; athlete_id: number }[]>(`/api/throws?athlete_id=${athleteId}&limit=1000`);
+  const out = new Map<number, string[]>();
+  for (const t of list.filter((x) => captureIds.includes(x.capture_id))) out.set(t.capture_id, [...(out.get(t.capture_id) ?? []), t.id]);
+  return out;
+}
+
+async function addAndBind(page: Page, bandId: string, athleteName: string | null): Promise<void> {
+  await page.click("[data-role=add-wristband]");
+  await page.waitForSelector(`[data-role=wristband][data-id="${bandId}"][data-state=ready]`, { timeout: 20_000 });
+  if (athleteName) await page.selectOption(`select[data-role=bind][data-id="${bandId}"]`, { label: athleteName });
+}
+
+const ids = (captures: DevsimCapture[]) => captures.map((c) => c.summary.capture_id);
+
+export function liveSpecs(w: World): [string, () => Promise<void>][] {
+  const t = (name: string) => `${w.tag} ${name}`;
+  return [
+    [t("live: two wristbands bound to two athletes receive throws without a tap; one back in range syncs what it held"), () => withBrowser(`${w.tag}-live`, async ({ page }) => {
+      // Each wristband's captures come from devsim with its own device id and capture ids.
+      const anaBand = [101, 102].map((id, k) => devsim(31 + k, { captureId: id, deviceId: "a1a1a1a1a1a1" }));
+      const benBand = [201, 202, 203].map((id, k) => devsim(41 + k, { captureId: id, deviceId: "b2b2b2b2b2b2" }));
+      await installFakeWristbands(page.context(), [
+        { id: "band-ana", name: "MOLADIS-a1a1", captures: anaBand, heldAtStart: 1, battery: 64 },
+        { id: "band-ben", name: "MOLADIS-b2b2", captures: benBand, battery: 91 },
+      ]);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.click("nav a[href='/live']");
+      await page.waitForSelector("[data-role=live] h1");
+
+      // Ana's wristband held a throw before it was bound: nothing comes until it is.
+      await addAndBind(page, "band-ana", null);
+      await page.waitForSelector("[data-role=wristband][data-id=band-ana] [data-role=unbound-held]");
+      expectEqual((await bandLog(page, "band-ana")).commands.filter((c) => c.op === "start_transfer").length, 0, "transfers from an unbound wristband");
+      await page.selectOption("select[data-role=bind][data-id=band-ana]", { label: w.ana.name });
+      await rowCount(page, w.ana.id, 1, "Ana's held throw listed under her");
+      await addAndBind(page, "band-ben", w.ben.name);
+      expectEqual(await page.textContent("[data-role=wristband][data-id=band-ben] [data-role=battery]"), "91 %", "Ben's wristband battery");
+      expectEqual(await page.textContent("[data-role=wristband][data-id=band-ana] [data-role=battery]"), "64 %", "Ana's wristband battery");
+
+      // Both wristbands find a throw by themselves: no tap on the page.
+      await control(page, "throwNow", "band-ben");
+      await control(page, "throwNow", "band-ana");
+      await rowCount(page, w.ben.id, 1, "Ben's first throw");
+      await rowCount(page, w.ana.id, 2, "Ana's second throw");
+
+      // Ben walks out of range, throws twice there, comes back: both arrive, oldest first.
+      await control(page, "outOfRange", "band-ben");
+      await page.waitForSelector("[data-role=wristband][data-id=band-ben]:is([data-state=reconnecting],[data-state=lost])");
+      await control(page, "throwNow", "band-ben");
+      await control(page, "throwNow", "band-ben");
+      await page.waitForTimeout(1500);
+      expectEqual((await rowsOf(page, w.ben.id)).length, 1, "Ben's throws listed while his wristband is out of range");
+      await control(page, "backInRange", "band-ben");
+      await rowCount(page, w.ben.id, 3, "Ben's two kept throws synced after coming back", 45_000);
+      await waitFor("Ben's wristband shows none held", async () => (await page.textContent("[data-role=wristband][data-id=band-ben] [data-role=held]")) === "0");
+      const ben = await bandLog(page, "band-ben");
+      expectEqual(ben.acked, ids(benBand), "Ben's wristband: captures acknowledged, oldest first, each once");
+      expect(ben.disconnects >= 1 && ben.failedConnects >= 1, `the wristband really was out of reach (disconnects ${ben.disconnects}, failed connects ${ben.failedConnects})`);
+      const ana = await bandLog(page, "band-ana");
+      expectEqual(ana.acked, ids(anaBand), "Ana's wristband: captures acknowledged, oldest first, each once");
+      for (const [name, band, captures] of [["Ana", ana, anaBand], ["Ben", ben, benBand]] as const) {
+        for (const ack of band.commands.filter((c) => c.op === "ack")) {
+          const c = captures.find((x) => x.summary.capture_id === ack.capture_id);
+          expectEqual(ack.crc32, c?.summary.crc32, `${name}'s ACK of capture ${ack.capture_id} carries devsim's CRC-32`);
+        }
+      }
+
+      // Uploaded with no tap, and the server has each throw once, under the right athlete.
+      await waitFor("every live throw uploaded", async () => {
+        const rows = [...(await rowsOf(page, w.ana.id)), ...(await rowsOf(page, w.ben.id))];
+        return rows.length === 5 && rows.every((r) => r.upload === "uploaded");
+      }, 45_000);
+      const all = [...ids(anaBand), ...ids(benBand)];
+      for (const [athlete, expected] of [[w.ana, ids(anaBand)], [w.ben, ids(benBand)]] as const) {
+        const stored = await serverCaptures(w, athlete.id, all);
+        expectEqual([...stored.keys()].sort(), [...expected].sort(), `capture ids the server stored under ${athlete.name}`);
+        for (const [capture, throwIds] of stored) expectEqual(throwIds.length, 1, `${athlete.name}'s copies of capture ${capture} on the server`);
+      }
+      const anaRows = await rowsOf(page, w.ana.id);
+      const speed = await page.textContent(`[data-role=live-throw][data-id="${anaRows[0]!.id}"] [data-role=live-speed]`);
+      expect(/^\d+\.\d\d m\/s$/.test(speed ?? ""), `a live row shows the release speed in the app's format, got "${speed}"`);
+      await screenshot(page, `${w.tag}-live`);
+
+      // Reassign: one of Ana's throws was Ben's; the server moves it.
+      const moved = anaRows.find((r) => r.capture === 102)!;
+      await page.selectOption(`select[data-role=reassign][data-id="${moved.id}"]`, { label: w.ben.name });
+      await rowCount(page, w.ben.id, 4, "the moved throw under Ben");
+      await waitFor("the server moved the throw", async () => (await w.coachApi.get<{ athlete_id: number }>(`/api/throws/${moved.id}`)).athlete_id === w.ben.id);
+
+      // Delete with undo: Undo keeps it on the server; a delete left to run removes it there.
+      const kept = (await rowsOf(page, w.ana.id))[0]!;
+      await page.click(`[data-role=delete][data-id="${kept.id}"]`);
+      await page.click(`[data-role=undo][data-id="${kept.id}"]`);
+      await rowCount(page, w.ana.id, 1, "the undone throw back under Ana");
+      const gone = (await rowsOf(page, w.ben.id)).find((r) => r.capture === 201)!;
+      await page.click(`[data-role=delete][data-id="${gone.id}"]`);
+      await waitFor("the deleted throw gone from the server", async () => (await w.coachApi.request("GET", `/api/throws/${gone.id}`)).status === 404, 30_000);
+      expectEqual((await w.coachApi.request("GET", `/api/throws/${kept.id}`)).status, 200, "the throw whose delete was undone, on the server");
+    })],
+
+    [t("live: an athlete syncs their own wristband on their own phone"), () => withBrowser(`${w.tag}-live-athlete`, async ({ page }) => {
+      const own = [301, 302].map((id, k) => devsim(51 + k, { captureId: id, deviceId: "c3c3c3c3c3c3" }));
+      await installFakeWristbands(page.context(), [{ id: "band-own", name: "MOLADIS-c3c3", captures: own, heldAtStart: 2 }]);
+      await login(page, w.server.base, w.ben.email, w.ben.password);
+      await page.goto(`${w.server.base}/live`);
+      await addAndBind(page, "band-own", null);
+      await page.waitForSelector("[data-role=wristband][data-id=band-own] [data-role=bound-to]");
+      await rowCount(page, w.ben.id, 2, "both throws the athlete made alone, under himself");
+      await waitFor("both uploaded", async () => (await rowsOf(page, w.ben.id)).every((r) => r.upload === "uploaded"), 45_000);
+      const stored = await serverCaptures(w, w.ben.id, ids(own));
+      expectEqual([...stored.keys()].sort(), ids(own), "capture ids the server stored under the athlete");
+      for (const [capture, throwIds] of stored) expectEqual(throwIds.length, 1, `copies of capture ${capture}`);
+    })],
+  ];
+}

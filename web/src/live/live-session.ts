@@ -1,0 +1,288 @@
+// The coach's live view without the DOM: several wristbands, each bound to an athlete once, and
+// every capture a bound wristband holds pulled on its own (oldest first), stored and queued for
+// upload before the wristband is told it may forget it, listed under its athlete, and movable to
+// another athlete or deletable with undo. The page (pages/live/) only subscribes and renders.
+import { UNDO_WINDOW_MS } from "../app/undoable-delete";
+import type { ConnectionState } from "../device/connection";
+import type { Session, Status } from "../frame-spec";
+import { Emitter } from "../app/emitter";
+import type { Binding, BindingStore } from "./bindings";
+import { holdsThrow, type WristbandPort } from "./wristband";
+
+export interface WristbandView {
+  id: string;
+  name: string;
+  state: ConnectionState;
+  binding: Binding | null;
+  battery_pct: number | null;
+  captures_held: number | null;
+  /** When the wristband last answered (a status, a notification's end): ms since 1970. */
+  last_seen_ms: number | null;
+  pulling: boolean;
+  error: string | null;
+}
+
+export interface LiveThrow {
+  /** The throw's UUID (from the capture itself: the same capture pulled twice is one throw). */
+  id: string;
+  wristband_id: string;
+  athlete_id: number;
+  athlete_name: string;
+  capture_id: number;
+  received_ms: number;
+  device_peak_speed_mps: number | null;
+  /** Deleted, Undo still possible. */
+  deleting: boolean;
+}
+
+/** What the session needs done outside it (the page passes the upload queue and the API). */
+export interface LiveDeps {
+  bindings: BindingStore;
+  /** Stores the throw on this phone and queues its upload; awaited before the ACK. */
+  store(entry: LiveThrow, log: Uint8Array): Promise<void>;
+  /** Sends the throw to another athlete (the queued record, or the server's once uploaded). */
+  reassign(entry: LiveThrow, to: Binding): Promise<void>;
+  /** Deletes it for good (the undo window is over). */
+  remove(entry: LiveThrow): Promise<void>;
+  /** The throw's UUID from its capture. */
+  throwId(session: Session): Promise<string>;
+  peakOf(session: Session): number | null;
+  now?: () => number;
+  undo_ms?: number;
+  /** Wait after a failed pull before the next try (a status arriving meanwhile does not hurry it). */
+  retry_ms?: number;
+}
+
+export type LiveEvents = {
+  /** Anything on screen changed. */
+  changed: undefined;
+  /** A throw arrived and is safe on the phone. */
+  arrived: LiveThrow;
+  /** Something failed that the coach should read (a reassign or delete that did not go). */
+  problem: string;
+};
+
+interface Entry {
+  port: WristbandPort;
+  view: WristbandView;
+  status: Status | null;
+  notBefore_ms: number;
+  retryTimer: ReturnType<typeof setTimeout> | null;
+  offs: (() => void)[];
+}
+
+export class LiveSession extends Emitter<LiveEvents> {
+  private readonly entries = new Map<string, Entry>();
+  private readonly list: LiveThrow[] = [];
+  private readonly deletes = new Map<string, ReturnType<typeof setTimeout>>();
+  private readonly now: () => number;
+
+  constructor(private readonly deps: LiveDeps) {
+    super();
+    this.now = deps.now ?? (() => Date.now());
+  }
+
+  get wristbands(): WristbandView[] {
+    return [...this.entries.values()].map((e) => ({ ...e.view }));
+  }
+
+  /** Newest first; deleted ones (undo pending) included, flagged. */
+  get throws(): LiveThrow[] {
+    return this.list.map((t) => ({ ...t }));
+  }
+
+  has(id: string): boolean {
+    return this.entries.has(id);
+  }
+
+  /** A wristband joins (chosen now, or remembered): it is opened, and pulled from once bound. */
+  async add(port: WristbandPort): Promise<void> {
+    if (this.entries.has(port.id)) return;
+    const entry: Entry = {
+      port,
+      view: { id: port.id, name: port.name, state: port.state, binding: this.deps.bindings.get(port.id), battery_pct: null, captures_held: null, last_seen_ms: null, pulling: false, error: null },
+      status: null,
+      notBefore_ms: 0,
+      retryTimer: null,
+      offs: [],
+    };
+    this.entries.set(port.id, entry);
+    entry.offs.push(
+      port.on("state", (state) => {
+        entry.view.state = state;
+        if (state === "ready") entry.view.error = null;
+        this.changed();
+        this.maybePull(entry);
+      }),
+      port.on("status", (status) => {
+        entry.status = status;
+        entry.view.captures_held = status.captures_held;
+        if (status.battery_pct !== 255) entry.view.battery_pct = status.battery_pct;
+        entry.view.last_seen_ms = this.now();
+        this.changed();
+        this.maybePull(entry);
+      }),
+      port.on("battery", (pct) => {
+        if (pct !== null) entry.view.battery_pct = pct;
+        this.changed();
+      }),
+      port.on("error", (error) => {
+        entry.view.error = error.message;
+        this.changed();
+      }),
+    );
+    this.changed();
+    try {
+      await port.open();
+    } catch (error) {
+      this.forget(entry);
+      throw error;
+    }
+    this.maybePull(entry);
+  }
+
+  /** Binds (or re-binds) a wristband to an athlete; its held throws start coming at once. */
+  bind(wristbandId: string, binding: Binding): void {
+    const entry = this.need(wristbandId);
+    this.deps.bindings.set(wristbandId, binding);
+    entry.view.binding = { ...binding };
+    this.changed();
+    this.maybePull(entry);
+  }
+
+  /** The coach's own disconnect: no reconnection follows; the binding stays remembered. */
+  disconnect(wristbandId: string): void {
+    const entry = this.entries.get(wristbandId);
+    if (!entry) return;
+    entry.port.close();
+    this.forget(entry);
+  }
+
+  reconnectNow(wristbandId: string): void {
+    this.entries.get(wristbandId)?.port.reconnectNow();
+  }
+
+  /** Moves a throw to another athlete (stored or uploaded alike). */
+  async reassign(throwId: string, to: Binding): Promise<void> {
+    const entry = this.list.find((t) => t.id === throwId);
+    if (!entry) throw new Error(`no throw ${throwId} in the live list`);
+    if (entry.athlete_id === to.athlete_id) return;
+    const before = { athlete_id: entry.athlete_id, athlete_name: entry.athlete_name };
+    entry.athlete_id = to.athlete_id;
+    entry.athlete_name = to.athlete_name;
+    this.changed();
+    try {
+      await this.deps.reassign({ ...entry }, to);
+    } catch (error) {
+      Object.assign(entry, before); // what is on screen is what is stored
+      this.changed();
+      this.emit("problem", `the throw stays with ${before.athlete_name}: ${(error as Error).message}`);
+      throw error;
+    }
+  }
+
+  /** Deleted from the list at once; sent after the undo window (or at flushDeletes()). */
+  delete(throwId: string): void {
+    const entry = this.list.find((t) => t.id === throwId);
+    if (!entry || entry.deleting) return;
+    entry.deleting = true;
+    this.deletes.set(throwId, setTimeout(() => void this.finishDelete(throwId), this.deps.undo_ms ?? UNDO_WINDOW_MS));
+    this.changed();
+  }
+
+  undo(throwId: string): boolean {
+    const timer = this.deletes.get(throwId);
+    const entry = this.list.find((t) => t.id === throwId);
+    if (timer === undefined || !entry) return false;
+    clearTimeout(timer);
+    this.deletes.delete(throwId);
+    entry.deleting = false;
+    this.changed();
+    return true;
+  }
+
+  /** Leaving the page: every delete waiting for its undo window goes now. */
+  async flushDeletes(): Promise<void> {
+    await Promise.all([...this.deletes.keys()].map((id) => this.finishDelete(id)));
+  }
+
+  private async finishDelete(throwId: string): Promise<void> {
+    const timer = this.deletes.get(throwId);
+    if (timer === undefined) return;
+    clearTimeout(timer);
+    this.deletes.delete(throwId);
+    const index = this.list.findIndex((t) => t.id === throwId);
+    if (index < 0) return;
+    const entry = this.list[index]!;
+    try {
+      await this.deps.remove({ ...entry });
+      this.list.splice(this.list.indexOf(entry), 1);
+    } catch (error) {
+      entry.deleting = false; // it is still stored: show it again
+      this.emit("problem", `the throw was not deleted: ${(error as Error).message}`);
+    }
+    this.changed();
+  }
+
+  private maybePull(entry: Entry): void {
+    const { view, status, port } = entry;
+    if (view.pulling || !view.binding || port.state !== "ready" || !status || !holdsThrow(status)) return;
+    if (this.entries.get(port.id) !== entry) return;
+    const wait_ms = entry.notBefore_ms - this.now();
+    if (wait_ms > 0) {
+      entry.retryTimer ??= setTimeout(() => {
+        entry.retryTimer = null;
+        this.maybePull(entry);
+      }, wait_ms);
+      return;
+    }
+    view.pulling = true;
+    this.changed();
+    const binding = view.binding;
+    port
+      .pullOldest(async (log, session) => {
+        const id = await this.deps.throwId(session);
+        const known = this.list.find((t) => t.id === id);
+        if (known) return; // the ACK was lost last time: the device sent it again, it is stored
+        const arrived: LiveThrow = {
+          id, wristband_id: port.id, athlete_id: binding.athlete_id, athlete_name: binding.athlete_name,
+          capture_id: session.header.capture_id, received_ms: this.now(), device_peak_speed_mps: this.deps.peakOf(session), deleting: false,
+        };
+        await this.deps.store(arrived, log);
+        this.list.unshift(arrived);
+        this.emit("arrived", { ...arrived });
+      })
+      .then(
+        () => {
+          view.error = null;
+          view.last_seen_ms = this.now();
+        },
+        (error: unknown) => {
+          view.error = `a throw is still on the wristband: ${(error as Error).message}`;
+          entry.notBefore_ms = this.now() + (this.deps.retry_ms ?? 3000);
+        },
+      )
+      .finally(() => {
+        view.pulling = false;
+        this.changed();
+        this.maybePull(entry); // the status read after the ACK says whether another waits
+      });
+  }
+
+  private forget(entry: Entry): void {
+    for (const off of entry.offs.splice(0)) off();
+    if (entry.retryTimer) clearTimeout(entry.retryTimer);
+    this.entries.delete(entry.port.id);
+    this.changed();
+  }
+
+  private need(id: string): Entry {
+    const entry = this.entries.get(id);
+    if (!entry) throw new Error(`no wristband ${id} on the live page`);
+    return entry;
+  }
+
+  private changed(): void {
+    this.emit("changed", undefined);
+  }
+}

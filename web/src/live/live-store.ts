@@ -1,0 +1,57 @@
+// Where the live view's throws go: the phone's database and the upload queue (the same queue the
+// capture page saves into: stored on disk before the ACK, uploaded without a tap, idempotent by
+// UUID), and the server for a throw already uploaded when the coach moves or deletes it.
+import { api, call } from "../api/client";
+import { deleteThrow, getThrow, putThrow, type ThrowDb } from "../storage/throw-db";
+import type { UploadQueue } from "../storage/upload-queue";
+import type { Binding } from "./bindings";
+import type { LiveDeps, LiveThrow } from "./live-session";
+
+export interface LiveStoreOptions {
+  db: ThrowDb;
+  queue: UploadQueue;
+  /** The implement every pulled throw is saved with (the page's field), kg. */
+  implement_kg: () => number;
+}
+
+export function liveStore({ db, queue, implement_kg }: LiveStoreOptions): Pick<LiveDeps, "store" | "reassign" | "remove"> {
+  return {
+    async store(entry: LiveThrow, log: Uint8Array) {
+      if (await getThrow(db, entry.id)) return; // the same capture again (its ACK was lost): stored already
+      await queue.enqueue({
+        id: entry.id,
+        created_ms: entry.received_ms,
+        capture_log: log,
+        device_peak_speed_mps: entry.device_peak_speed_mps,
+        athlete_id: entry.athlete_id,
+        athlete_name: entry.athlete_name,
+        session_id: null,
+        implement_kg: implement_kg(),
+        measured_distance_m: null,
+        notes: "",
+      });
+    },
+
+    async reassign(entry: LiveThrow, to: Binding) {
+      // Let an upload under way finish first: it would otherwise write the old athlete back.
+      await queue.flush();
+      const record = await getThrow(db, entry.id);
+      if (!record) throw new Error(`the throw ${entry.id} is no longer on this phone`);
+      if (record.status === "uploaded") {
+        await call(api.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id: entry.id } }, body: { athlete_id: to.athlete_id } }));
+      }
+      await putThrow(db, { ...record, athlete_id: to.athlete_id, athlete_name: to.athlete_name });
+      if (record.status !== "uploaded") void queue.flush({ ignoreBackoff: true });
+    },
+
+    async remove(entry: LiveThrow) {
+      await queue.flush();
+      const record = await getThrow(db, entry.id);
+      if (record?.status === "uploaded") {
+        await call(api.DELETE("/api/throws/{throw_id}", { params: { path: { throw_id: entry.id } } }));
+      }
+      await deleteThrow(db, entry.id);
+      await queue.refresh();
+    },
+  };
+}
