@@ -259,7 +259,9 @@
     const log = { devices: {}, requestDeviceOptions: null, chosen: [] };
     window.__fakeBle = log;
     const bands = cfg.devices.map((d) => makeBand(d, cfg, log));
-    const granted = [];
+    // Chrome remembers which devices the user let this origin use (getDevices after a reload).
+    const GRANTED_KEY = "__fakeBleGranted";
+    const granted = bands.filter((b) => JSON.parse(localStorage.getItem(GRANTED_KEY) ?? "[]").includes(b.device.id)).map((b) => b.device);
     window.__fakeBleControl = {
       throwNow: (id) => bandById(id).throwNow(),
       outOfRange: (id) => bandById(id).outOfRange(),
@@ -284,6 +286,7 @@
         const next = bands.find((b) => !granted.includes(b.device) && b.inRange());
         if (!wanted || !next) throw new DOMException("User cancelled the requestDevice() chooser.", "NotFoundError");
         granted.push(next.device);
+        localStorage.setItem(GRANTED_KEY, JSON.stringify(granted.map((g) => g.id)));
         log.chosen.push(next.device.id);
         return next.device;
       },

@@ -113,6 +113,8 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       const anaRows = await rowsOf(page, w.ana.id);
       const speed = await page.textContent(`[data-role=live-throw][data-id="${anaRows[0]!.id}"] [data-role=live-speed]`);
       expect(/^\d+\.\d\d m\/s$/.test(speed ?? ""), `a live row shows the release speed in the app's format, got "${speed}"`);
+      const ranges = await page.$$eval("[data-role=live-range]", (cells) => cells.map((c) => c.textContent ?? ""));
+      expect(ranges.length > 0 && ranges.every((r) => /^likely between \d+\.\d\d and \d+\.\d\d m\/s$/.test(r)), `the server's interval in the app's words: ${JSON.stringify(ranges)}`);
       await screenshot(page, `${w.tag}-live`);
 
       // Reassign: one of Ana's throws was Ben's; the server moves it.
@@ -130,6 +132,23 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       await page.click(`[data-role=delete][data-id="${gone.id}"]`);
       await waitFor("the deleted throw gone from the server", async () => (await w.coachApi.request("GET", `/api/throws/${gone.id}`)).status === 404, 30_000);
       expectEqual((await w.coachApi.request("GET", `/api/throws/${kept.id}`)).status, 200, "the throw whose delete was undone, on the server");
+    })],
+
+    [t("live: a bound wristband is remembered: after a reload it reconnects without the chooser and its throws go to the same athlete"), () => withBrowser(`${w.tag}-live-remembered`, async ({ page }) => {
+      const band = [401].map((id, k) => devsim(61 + k, { captureId: id, deviceId: "d4d4d4d4d4d4" }));
+      await installFakeWristbands(page.context(), [{ id: "band-rem", name: "MOLADIS-d4d4", captures: band }]);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/live`);
+      await addAndBind(page, "band-rem", w.ana.name);
+      await page.reload(); // a new page: the wristband state and the live list start afresh
+      await page.waitForSelector("[data-role=wristband][data-id=band-rem][data-state=ready]", { timeout: 20_000 });
+      expectEqual(await page.evaluate(() => (window as unknown as { __fakeBle: { chosen: string[] } }).__fakeBle.chosen.length), 0, "choosers opened after the reload");
+      expectEqual(await page.$eval("select[data-role=bind][data-id=band-rem]", (s) => (s as HTMLSelectElement).selectedOptions[0]?.textContent), w.ana.name, "the remembered athlete");
+      await control(page, "throwNow", "band-rem");
+      await rowCount(page, w.ana.id, 1, "the throw under the remembered athlete");
+      await waitFor("uploaded", async () => (await rowsOf(page, w.ana.id))[0]?.upload === "uploaded", 45_000);
+      const stored = await serverCaptures(w, w.ana.id, ids(band));
+      expectEqual(stored.get(401)?.length, 1, "copies of capture 401 under Ana on the server");
     })],
 
     [t("live: an athlete syncs their own wristband on their own phone"), () => withBrowser(`${w.tag}-live-athlete`, async ({ page }) => {
