@@ -7,14 +7,30 @@ import type { UploadQueue } from "../storage/upload-queue";
 import type { Binding } from "./bindings";
 import type { LiveDeps, LiveThrow } from "./live-session";
 
+/** The two server calls for a throw the server already has (the tests pass their own). */
+export interface LiveServer {
+  moveThrow(throwId: string, athlete_id: number): Promise<void>;
+  deleteThrow(throwId: string): Promise<void>;
+}
+
+export const API_SERVER: LiveServer = {
+  moveThrow: async (throw_id, athlete_id) => {
+    await call(api.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id } }, body: { athlete_id } }));
+  },
+  deleteThrow: async (throw_id) => {
+    await call(api.DELETE("/api/throws/{throw_id}", { params: { path: { throw_id } } }));
+  },
+};
+
 export interface LiveStoreOptions {
   db: ThrowDb;
   queue: UploadQueue;
   /** The implement every pulled throw is saved with (the page's field), kg. */
   implement_kg: () => number;
+  server?: LiveServer;
 }
 
-export function liveStore({ db, queue, implement_kg }: LiveStoreOptions): Pick<LiveDeps, "store" | "reassign" | "remove"> {
+export function liveStore({ db, queue, implement_kg, server = API_SERVER }: LiveStoreOptions): Pick<LiveDeps, "store" | "reassign" | "remove"> {
   return {
     async store(entry: LiveThrow, log: Uint8Array) {
       if (await getThrow(db, entry.id)) return; // the same capture again (its ACK was lost): stored already
@@ -38,7 +54,7 @@ export function liveStore({ db, queue, implement_kg }: LiveStoreOptions): Pick<L
       const record = await getThrow(db, entry.id);
       if (!record) throw new Error(`the throw ${entry.id} is no longer on this phone`);
       if (record.status === "uploaded") {
-        await call(api.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id: entry.id } }, body: { athlete_id: to.athlete_id } }));
+        await server.moveThrow(entry.id, to.athlete_id);
       }
       await putThrow(db, { ...record, athlete_id: to.athlete_id, athlete_name: to.athlete_name });
       if (record.status !== "uploaded") void queue.flush({ ignoreBackoff: true });
@@ -48,7 +64,7 @@ export function liveStore({ db, queue, implement_kg }: LiveStoreOptions): Pick<L
       await queue.flush();
       const record = await getThrow(db, entry.id);
       if (record?.status === "uploaded") {
-        await call(api.DELETE("/api/throws/{throw_id}", { params: { path: { throw_id: entry.id } } }));
+        await server.deleteThrow(entry.id);
       }
       await deleteThrow(db, entry.id);
       await queue.refresh();

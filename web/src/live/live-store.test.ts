@@ -1,0 +1,109 @@
+// Where live throws go: the phone's database and the upload queue, then the server's copy when
+// the coach moves or deletes one that is already uploaded (also while its upload is under way).
+import "fake-indexeddb/auto";
+import { beforeEach, describe, expect, it } from "vitest";
+import { getThrow, openThrowDb, type StoredThrow, type ThrowDb } from "../storage/throw-db";
+import { UploadQueue, type UploadOutcome } from "../storage/upload-queue";
+import type { LiveThrow } from "./live-session";
+import { liveStore, type LiveServer } from "./live-store";
+
+/** Stores each UUID once, like the real server; `gate` holds an upload until released. */
+class FakeServer implements LiveServer {
+  throws = new Map<string, { athlete_id: number }>();
+  uploads: string[] = [];
+  up = true;
+  gate: Promise<void> | null = null;
+  upload = async (record: StoredThrow): Promise<UploadOutcome> => {
+    this.uploads.push(record.id);
+    if (!this.up) throw new TypeError("Failed to fetch");
+    if (this.gate) await this.gate;
+    if (!this.throws.has(record.id)) this.throws.set(record.id, { athlete_id: record.athlete_id });
+    return { kind: "stored", server_throw_id: record.id };
+  };
+  async moveThrow(id: string, athlete_id: number): Promise<void> {
+    const t = this.throws.get(id);
+    if (!t) throw new Error(`404 Throw not found: ${id}`);
+    t.athlete_id = athlete_id;
+  }
+  async deleteThrow(id: string): Promise<void> {
+    if (!this.throws.delete(id)) throw new Error(`404 Throw not found: ${id}`);
+  }
+}
+
+let n = 0;
+let db: ThrowDb;
+let server: FakeServer;
+let queue: UploadQueue;
+let store: ReturnType<typeof liveStore>;
+
+const entry = (id: string, athlete_id = 1): LiveThrow => ({ id, wristband_id: "band", athlete_id, athlete_name: `athlete ${athlete_id}`, capture_id: 5, received_ms: 1000, device_peak_speed_mps: 20, deleting: false });
+const LOG = new Uint8Array([1, 2, 3]);
+
+beforeEach(async () => {
+  db = await openThrowDb(`live-store-${n++}`);
+  server = new FakeServer();
+  queue = new UploadQueue(db, server.upload, { base_delay_ms: 1, max_delay_ms: 1 });
+  store = liveStore({ db, queue, implement_kg: () => 1.75, server });
+});
+
+describe("liveStore", () => {
+  it("stores a pulled throw pending with its athlete and implement, and uploads it without a tap", async () => {
+    await store.store(entry("t1", 4), LOG);
+    await queue.flush();
+    expect(server.throws.get("t1")).toEqual({ athlete_id: 4 });
+    expect(await getThrow(db, "t1")).toMatchObject({ status: "uploaded", athlete_id: 4, implement_kg: 1.75, capture_log: LOG });
+  });
+
+  it("stores the same capture once when the wristband sends it again", async () => {
+    await store.store(entry("t1"), LOG);
+    await queue.flush();
+    await store.store(entry("t1"), LOG);
+    await queue.flush();
+    expect(server.uploads).toEqual(["t1"]);
+    expect(await getThrow(db, "t1")).toMatchObject({ status: "uploaded" });
+  });
+
+  it("moves a throw not yet uploaded on the phone: it uploads under the new athlete", async () => {
+    server.up = false;
+    await store.store(entry("t1", 1), LOG);
+    await store.reassign(entry("t1", 1), { athlete_id: 2, athlete_name: "Ben" });
+    expect(await getThrow(db, "t1")).toMatchObject({ status: "pending", athlete_id: 2, athlete_name: "Ben" });
+    server.up = true;
+    await queue.flush({ ignoreBackoff: true });
+    expect(server.throws.get("t1")).toEqual({ athlete_id: 2 });
+  });
+
+  it("moves an uploaded throw on the server, also when the move comes during its upload", async () => {
+    let release!: () => void;
+    server.gate = new Promise((r) => (release = r));
+    await store.store(entry("t1", 1), LOG); // the upload starts and waits at the gate
+    const moving = store.reassign(entry("t1", 1), { athlete_id: 2, athlete_name: "Ben" });
+    await new Promise((r) => setTimeout(r, 20));
+    release();
+    await moving;
+    expect(server.throws.get("t1")).toEqual({ athlete_id: 2 });
+    expect(await getThrow(db, "t1")).toMatchObject({ status: "uploaded", athlete_id: 2 });
+  });
+
+  it("deletes a throw not yet uploaded before it ever reaches the server", async () => {
+    server.up = false;
+    await store.store(entry("t1"), LOG);
+    await store.remove(entry("t1"));
+    server.up = true;
+    await queue.flush({ ignoreBackoff: true });
+    expect(await getThrow(db, "t1")).toBeUndefined();
+    expect(server.throws.has("t1")).toBe(false);
+  });
+
+  it("deletes an uploaded throw on the server and on the phone, also when the delete comes during its upload", async () => {
+    let release!: () => void;
+    server.gate = new Promise((r) => (release = r));
+    await store.store(entry("t1"), LOG);
+    const removing = store.remove(entry("t1"));
+    await new Promise((r) => setTimeout(r, 20));
+    release();
+    await removing;
+    expect(server.throws.has("t1")).toBe(false);
+    expect(await getThrow(db, "t1")).toBeUndefined();
+  });
+});
