@@ -220,16 +220,7 @@
     },
     async getPrimaryService(uuid) {
       if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
-      const chars = services[norm(uuid)];
-      if (!chars) throw new DOMException(`No Services matching UUID ${norm(uuid)} found in Device.`, "NotFoundError");
-      return {
-        uuid: norm(uuid),
-        async getCharacteristic(c) {
-          const found = chars[norm(c)];
-          if (!found) throw new DOMException(`No Characteristics matching UUID ${norm(c)} found in Service.`, "NotFoundError");
-          return found;
-        },
-      };
+      return primaryService(services, uuid);
     },
   };
 
@@ -248,6 +239,21 @@
     },
   };
   Object.defineProperty(navigator, "bluetooth", { value: bluetooth, configurable: true });
+  /** A service of `services` ({ uuid: { uuid: characteristic } }), as the browser's discovery
+   * answers it: NotFoundError for a service or characteristic the device lacks. */
+  function primaryService(services, uuid) {
+    const chars = services[norm(uuid)];
+    if (!chars) throw new DOMException(`No Services matching UUID ${norm(uuid)} found in Device.`, "NotFoundError");
+    return {
+      uuid: norm(uuid),
+      async getCharacteristic(c) {
+        const found = chars[norm(c)];
+        if (!found) throw new DOMException(`No Characteristics matching UUID ${norm(c)} found in Service.`, "NotFoundError");
+        return found;
+      },
+    };
+  }
+
   // ---- Several wristbands (the live page, tests/e2e/live-specs.ts) ----
   // cfg.devices: [{ id, name, battery, firmware, mtu, statusTailHex, captures: [{ notifications,
   // firstPass, crc32, captureId, peakCmps }], heldAtStart }]. Each wristband holds captures in
@@ -470,16 +476,7 @@
       },
       async getPrimaryService(uuid) {
         if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
-        const found = services[norm(uuid)];
-        if (!found) throw new DOMException(`No Services matching UUID ${norm(uuid)} found in Device.`, "NotFoundError");
-        return {
-          uuid: norm(uuid),
-          async getCharacteristic(c) {
-            const ch = found[norm(c)];
-            if (!ch) throw new DOMException(`No Characteristics matching UUID ${norm(c)} found in Service.`, "NotFoundError");
-            return ch;
-          },
-        };
+        return primaryService(services, uuid);
       },
     };
     const device = new EventTarget();
