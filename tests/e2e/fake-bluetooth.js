@@ -272,6 +272,7 @@
       throwNow: (id) => bandById(id).throwNow(),
       outOfRange: (id) => bandById(id).outOfRange(),
       backInRange: (id) => bandById(id).backInRange(),
+      outOfRangeAfterSeq: (id, seq) => bandById(id).outOfRangeAfterSeq(seq),
     };
     const bandById = (id) => {
       const band = bands.find((b) => b.device.id === id);
@@ -313,6 +314,7 @@
     for (let k = 0; k < (d.heldAtStart || 0); k++) held.push(captures[made++]);
     if (held.length) state = 4;
     let sending = null; // the capture being transferred
+    let leaveAfterSeq = null;
     let queue = [];
     let pump = null;
 
@@ -379,8 +381,15 @@
             pump = null;
             return;
           }
-          log.sent.push(item[0] | (item[1] << 8));
+          const seq = item[0] | (item[1] << 8);
+          log.sent.push(seq);
           data.notify(item);
+          if (leaveAfterSeq !== null && seq === leaveAfterSeq) {
+            leaveAfterSeq = null; // the athlete walks away in the middle of a transfer
+            inRange = false;
+            linkLost();
+            return;
+          }
         }
       }, cfg.tick_ms);
     };
@@ -493,6 +502,9 @@
       outOfRange() {
         inRange = false;
         linkLost();
+      },
+      outOfRangeAfterSeq(seq) {
+        leaveAfterSeq = seq;
       },
       backInRange() {
         inRange = true;

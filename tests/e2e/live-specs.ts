@@ -151,15 +151,24 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual(stored.get(401)?.length, 1, "copies of capture 401 under Ana on the server");
     })],
 
-    [t("live: an athlete syncs their own wristband on their own phone"), () => withBrowser(`${w.tag}-live-athlete`, async ({ page }) => {
+    [t("live: an athlete syncs their own wristband on their own phone, also when it goes out of range mid-transfer"), () => withBrowser(`${w.tag}-live-athlete`, async ({ page }) => {
       const own = [301, 302].map((id, k) => devsim(51 + k, { captureId: id, deviceId: "c3c3c3c3c3c3" }));
       await installFakeWristbands(page.context(), [{ id: "band-own", name: "MOLADIS-c3c3", captures: own, heldAtStart: 2 }]);
       await login(page, w.server.base, w.ben.email, w.ben.password);
       await page.goto(`${w.server.base}/live`);
-      await addAndBind(page, "band-own", null);
+      const LEAVE_AFTER_SEQ = 40;
+      expect(own[0]!.summary.notifications > LEAVE_AFTER_SEQ + 10, `capture 301 is long enough to leave in its middle: ${own[0]!.summary.notifications} notifications`);
+      await page.evaluate((seq) => (window as unknown as { __fakeBleControl: { outOfRangeAfterSeq(id: string, seq: number): void } }).__fakeBleControl.outOfRangeAfterSeq("band-own", seq), LEAVE_AFTER_SEQ);
+      await page.click("[data-role=add-wristband]"); // it is ready only for a moment: the pull starts at once
+      await page.waitForSelector("[data-role=wristband][data-id=band-own]:is([data-state=reconnecting],[data-state=lost])", { timeout: 30_000 });
+      await control(page, "backInRange", "band-own");
       await page.waitForSelector("[data-role=wristband][data-id=band-own] [data-role=bound-to]");
       await rowCount(page, w.ben.id, 2, "both throws the athlete made alone, under himself");
       await waitFor("both uploaded", async () => (await rowsOf(page, w.ben.id)).every((r) => r.upload === "uploaded"), 45_000);
+      const log = await bandLog(page, "band-own");
+      expectEqual(log.acked, ids(own), "captures acknowledged, oldest first, each once");
+      const resumed = log.commands.find((c) => c.op === "resend") as { from_seq?: number } | undefined;
+      expect(resumed !== undefined && (resumed.from_seq ?? 0) > 0 && (resumed.from_seq ?? 0) <= LEAVE_AFTER_SEQ + 1, `the transfer resumed with a RESEND from where it stopped (<= ${LEAVE_AFTER_SEQ + 1}), got ${JSON.stringify(log.commands.filter((c) => c.op !== "set_time"))}`);
       const stored = await serverCaptures(w, w.ben.id, ids(own));
       expectEqual([...stored.keys()].sort(), ids(own), "capture ids the server stored under the athlete");
       for (const [capture, throwIds] of stored) expectEqual(throwIds.length, 1, `copies of capture ${capture}`);
