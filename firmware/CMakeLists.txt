@@ -41,7 +41,7 @@ target_link_options(moladis_core_asan PUBLIC ${MOLADIS_SANITIZE})
 set_target_properties(moladis_core_asan PROPERTIES CXX_STANDARD 14 CXX_EXTENSIONS ON)
 
 # Device simulator: the real core behind fake IMU, clock and BLE.
-add_executable(moladis-devsim tools/devsim.cpp tools/capture_csv.cpp)
+add_executable(moladis-devsim tools/devsim.cpp tools/devsim_continuous.cpp tools/capture_csv.cpp)
 target_include_directories(moladis-devsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
 target_link_libraries(moladis-devsim PRIVATE moladis_core)
 target_compile_options(moladis-devsim PRIVATE -Wall -Wextra -Werror)

@@ -4,6 +4,8 @@
 //       [--sensor lsm9ds1_16g] [--capture-id N] [--unix-ms N] [--resend-dropped]
 //       [--device-id HEX12]
 //       [--notifications-out NOTIFICATIONS.json] [--highg adxl375|h3lis331dl] [--free-heap N]
+//   moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--timing]
+//       (a whole session through the detector and the pipeline: devsim_continuous.cpp)
 //
 // --device-id: the header's device_id (12 hex digits, transmitted order; default the rig's
 // 1032547698ba). The web app's simulated device uses SPEC 4.1's reserved ffffffffffff, so the
@@ -40,6 +42,7 @@
 #include <vector>
 
 #include "capture_csv.h"
+#include "devsim_continuous.h"
 #include "device_rig.h"
 #include "moladis/core/pipeline.h"
 
@@ -230,6 +233,9 @@ bool writeFile(const std::string& path, const std::string& data) {
 
 int main(int argc, char** argv) {
   using namespace moladis;
+  for (int i = 1; i < argc; ++i) {
+    if (strcmp(argv[i], "--continuous") == 0) return tools::runContinuous(argc, argv);
+  }
   Options opt;
   if (!parseArgs(argc, argv, &opt)) {
     usage(stderr);

@@ -12,6 +12,7 @@ import sys
 # module path -> the sub-commands it provides; each module has `register(subparsers)`.
 _COMMAND_MODULES: dict[str, tuple[str, ...]] = {
     "moladis.kinematics.cli": ("simulate", "process", "bench"),
+    "moladis.detect.cli": ("detect",),
     "moladis.app.cli": ("serve", "users", "demo"),
 }
 

@@ -1,0 +1,149 @@
+"""The detection bench: `PYTHONPATH=bench python -m moladis_bench.bench_detection [--quick]`
+prints the table of bench/detection.md for both session generators (ours, tuned on; the blind
+one, measured only), several seeds, left and right hand.
+
+Per session: throws of >= 12 m/s missed; false detections (a window holding no true release)
+per 30 minutes of non-throw motion; median |release_s - true release| (ms); median |peak - true
+peak| of the detected throws against the same throws' button captures (the pipeline on the
+generator's true window: ours, the simulated 6 s capture itself; blind, 0.8 s before the
+wind-up to 0.5 s after the rest begins)."""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from moladis.detect import detect_throws
+from moladis.kinematics import ImuSamples, process_imu
+
+MIN_SPEED_MPS = 12.0
+
+
+def _own(seed: int, minutes: float, hand: str):
+    from moladis_bench.sessions.own import generate_session
+
+    s = generate_session(seed, minutes, throws=max(4, int(minutes / 2)), hand=hand)
+    truths = []
+    for t in s.throws:
+        button = process_imu(t["button"])
+        truths.append(dict(release_s=t["release_s"], peak=t["peak_speed_mps"], button=button.peak_speed_mps,
+                           kind="pre-swings" if t["pre_swings"] else "still"))
+    return s.samples, truths, s.non_throw_s
+
+
+def _blind(seed: int, minutes: float, hand: str):
+    from moladis_bench.sessions.blind import generate_session
+
+    s = generate_session(seed=seed, minutes=minutes, hand=hand)
+    rec = s.recording
+    js = s.truth_json()
+    t_s = rec.time_us * 1e-6
+    sm = s.sensor
+    samples = _blind_samples(s)
+    truths = []
+    busy = 0.0
+    for tr in js["throws"]:
+        a = np.searchsorted(t_s, tr["windup_start_s"] - 0.8)
+        b = np.searchsorted(t_s, tr["rest_start_s"] + 0.5)
+        button = process_imu(ImuSamples(samples.time_s[a:b], samples.accel_g[a:b], samples.gyro_dps[a:b]))
+        truths.append(dict(release_s=tr["release_s"], peak=tr["peak_speed_mps"], button=button.peak_speed_mps,
+                           kind=tr["kind"]))
+        busy += tr["rest_start_s"] - tr["windup_start_s"]
+    del sm
+    return samples, truths, js["duration_s"] - busy
+
+
+def _blind_samples(s) -> ImuSamples:
+    """The blind session's CSV, read back as `moladis detect` reads it (no file in between)."""
+    import tempfile
+    from pathlib import Path
+
+    from moladis.kinematics import read_capture_csv
+
+    with tempfile.TemporaryDirectory() as d:
+        csv, _ = s.write(d)
+        return read_capture_csv(Path(csv))
+
+
+def run_one(gen: str, seed: int, minutes: float, hand: str) -> dict:
+    t0 = time.process_time()
+    samples, truths, quiet_s = (_own if gen == "own" else _blind)(seed, minutes, hand)
+    t1 = time.process_time()
+    found = detect_throws(samples)
+    t2 = time.process_time()
+    hits: dict[int, object] = {}
+    false = 0
+    for d in found:
+        inside = [i for i, t in enumerate(truths) if d.start_s <= t["release_s"] <= d.end_s]
+        if inside:
+            hits.setdefault(inside[0], d)
+        else:
+            false += 1
+    big = [i for i, t in enumerate(truths) if t["peak"] >= MIN_SPEED_MPS]
+    missed = [i for i in big if i not in hits]
+    rel_ms, det_err, btn_err = [], [], []
+    for i, d in hits.items():
+        t = truths[i]
+        rel_ms.append(abs(d.release_s - t["release_s"]) * 1e3)
+        det_err.append(abs(d.result.peak_speed_mps - t["peak"]) / t["peak"] * 100)
+        btn_err.append(abs(t["button"] - t["peak"]) / t["peak"] * 100)
+    return dict(gen=gen, seed=seed, hand=hand, minutes=minutes, throws=len(truths), big=len(big),
+                missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
+                missed_kinds=[truths[i]["kind"] for i in missed],
+                detected=len(hits), false=false, quiet_min=quiet_s / 60,
+                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, gen_s=t1 - t0, detect_s=t2 - t1)
+
+
+def _med(x):
+    return statistics.median(x) if x else float("nan")
+
+
+def table(rows: list[dict]) -> str:
+    out = ["| generator | seed | hand | min | throws (>=12 m/s) | detected | missed >=12 | false | false/30 min "
+           "| release err median ms (max) | peak err median % detected | button | detect CPU s |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        fp30 = r["false"] / max(r["quiet_min"], 1e-9) * 30
+        miss = f"{r['missed']}" + (f" ({', '.join(map(str, r['missed_speeds']))} m/s)" if r["missed"] else "")
+        out.append(f"| {r['gen']} | {r['seed']} | {r['hand']} | {r['minutes']:g} | {r['throws']} ({r['big']}) "
+                   f"| {r['detected']} | {miss} | {r['false']} | {fp30:.2f} "
+                   f"| {_med(r['rel_ms']):.1f} ({max(r['rel_ms'], default=float('nan')):.1f}) "
+                   f"| {_med(r['det_err']):.2f} | {_med(r['btn_err']):.2f} | {r['detect_s']:.1f} |")
+    for gen in sorted({r["gen"] for r in rows}):
+        rs = [r for r in rows if r["gen"] == gen]
+        quiet = sum(r["quiet_min"] for r in rs)
+        out.append(f"| **{gen} all** | | | {sum(r['minutes'] for r in rs):g} "
+                   f"| {sum(r['throws'] for r in rs)} ({sum(r['big'] for r in rs)}) "
+                   f"| {sum(r['detected'] for r in rs)} | {sum(r['missed'] for r in rs)} "
+                   f"| {sum(r['false'] for r in rs)} | {sum(r['false'] for r in rs) / max(quiet, 1e-9) * 30:.2f} "
+                   f"| {_med([x for r in rs for x in r['rel_ms']]):.1f} "
+                   f"| {_med([x for r in rs for x in r['det_err']]):.2f} "
+                   f"| {_med([x for r in rs for x in r['btn_err']]):.2f} | |")
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="bench_detection", description=__doc__)
+    p.add_argument("--generators", default="own,blind")
+    p.add_argument("--seeds", default="0,1,2")
+    p.add_argument("--minutes", type=float, default=20.0)
+    p.add_argument("--hands", default="right,left")
+    args = p.parse_args(argv)
+    rows = []
+    for gen in args.generators.split(","):
+        for seed in map(int, args.seeds.split(",")):
+            for hand in args.hands.split(","):
+                r = run_one(gen, seed, args.minutes, hand)
+                print(f"# {gen} seed {seed} {hand}: {r['detected']}/{r['throws']} found, {r['missed']} missed "
+                      f"{r['missed_speeds']} {r['missed_kinds']}, {r['false']} false", file=sys.stderr, flush=True)
+                rows.append(r)
+    print(table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

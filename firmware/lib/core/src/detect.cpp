@@ -1,0 +1,192 @@
+// The streaming throw detector (moladis/core/detect.h): features, then the machine, each a
+// line-for-line mirror of server/moladis/detect/features.py and machine.py.
+#include "moladis/core/detect.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "moladis/frame_spec/session.h"
+
+namespace moladis {
+namespace core {
+
+const DetectSettings kDefaultDetectSettings = {
+    /*still_gyro_dps=*/20.0,  /*still_accel_g=*/0.08, /*still_smooth_n=*/11,
+    /*still_after_n=*/95,     /*still_before_n=*/kDetectLookahead,
+    /*turn_box_n=*/kDetectBox, /*hot_dps=*/250.0,    /*hot_gap_n=*/48,
+    /*core_min_n=*/167,       /*core_peak_dps=*/500.0, /*core_accel_g=*/7.0,
+    /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
+    /*open_n=*/476,           /*max_window_n=*/kCaptureSamples,
+    /*min_peak_speed_mps=*/9.0f,
+};
+
+ThrowDetector::ThrowDetector(const DetectSettings& settings, const SensorConfig& sensor)
+    : s_(settings),
+      accel_lsb_g_(static_cast<double>(sensor.accel_scale_ng) * 1e-9),
+      gyro_lsb_dps_(static_cast<double>(sensor.gyro_scale_udps) * 1e-6) {}
+
+static double norm3(double x, double y, double z) { return sqrt(x * x + y * y + z * z); }
+
+bool ThrowDetector::push(const ImuReading& r, DetectWindow* out) {
+  const uint32_t k = count_++;
+  const uint32_t slot = k % kDetectDelay;
+  // The box sum ends at j = k - 48: the sample leaving the box is j - 95 = k - 143, the one
+  // entering is j, both still in the delay line (slot of k - 143 is this slot, before writing).
+  if (k >= kDetectDelay) {
+    for (int i = 0; i < 3; ++i) box_sum_[i] -= gyro_[slot][i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    gyro_[slot][i] = r.gyro[i];
+    accel_[slot][i] = r.accel[i];
+  }
+  // Still: |w| and the trailing mean of |f| at k.
+  const double w = norm3(r.gyro[0] * gyro_lsb_dps_, r.gyro[1] * gyro_lsb_dps_, r.gyro[2] * gyro_lsb_dps_);
+  const double a = norm3(r.accel[0] * accel_lsb_g_, r.accel[1] * accel_lsb_g_, r.accel[2] * accel_lsb_g_);
+  smooth_[k % s_.still_smooth_n] = a;
+  const uint32_t have = k + 1 < s_.still_smooth_n ? k + 1 : s_.still_smooth_n;
+  double sum = 0.0;
+  // Oldest first, as numpy's cumulative sum adds them (the threshold sees the same value).
+  for (uint32_t i = 0; i < have; ++i) sum += smooth_[(k + 1 - have + i) % s_.still_smooth_n];
+  const double mean = sum / have;
+  if (w > s_.still_gyro_dps || fabs(mean - 1.0) > s_.still_accel_g) {
+    any_moving_ = true;
+    last_moving_ = k;
+  }
+  if (k < kDetectLookahead) return false;
+  const uint32_t j = k - kDetectLookahead;
+  const uint32_t js = j % kDetectDelay;
+  for (int i = 0; i < 3; ++i) box_sum_[i] += gyro_[js][i];
+  // still[j]: no motion in [j - after, j + before] = [k - 143, k], clipped at sample 0.
+  const uint32_t lo = k >= s_.still_after_n + s_.still_before_n ? k - s_.still_after_n - s_.still_before_n : 0;
+  const bool still = !any_moving_ || last_moving_ < lo;
+  const double turn = norm3(box_sum_[0] * gyro_lsb_dps_, box_sum_[1] * gyro_lsb_dps_,
+                            box_sum_[2] * gyro_lsb_dps_) / s_.turn_box_n;
+  const double accel_j = norm3(accel_[js][0] * accel_lsb_g_, accel_[js][1] * accel_lsb_g_,
+                               accel_[js][2] * accel_lsb_g_);
+  return step(j, still, turn >= s_.hot_dps, turn, accel_j, out);
+}
+
+bool ThrowDetector::step(uint32_t j, bool still, bool hot, double turn_dps, double accel_g,
+                         DetectWindow* out) {
+  bool cut = false;
+  if (still) {
+    if (!in_still_) {
+      in_still_ = true;
+      still_start_ = j;
+    }
+    if (armed_ && still_start_ > core_end_ && j - still_start_ + 1 == s_.close_n) {
+      emit(j, true, out);
+      cut = true;
+    }
+  } else if (in_still_) {
+    in_still_ = false;
+    if (j - still_start_ >= s_.open_min_n) {
+      have_last_still_ = true;
+      last_still_start_ = still_start_;
+      last_still_end_ = j - 1;
+    }
+  }
+  if (hot) {
+    if (!in_hot_) {
+      in_hot_ = true;
+      hot_start_ = j;
+      hot_peak_dps_ = 0.0;
+      hot_accel_g_ = 0.0;
+    }
+    last_hot_ = j;
+    if (turn_dps > hot_peak_dps_) hot_peak_dps_ = turn_dps;
+  }
+  if (in_hot_) {
+    if (accel_g > hot_accel_g_) hot_accel_g_ = accel_g;
+    if (j - last_hot_ == s_.hot_gap_n) {
+      in_hot_ = false;
+      if (last_hot_ - hot_start_ + 1 >= s_.core_min_n && hot_peak_dps_ >= s_.core_peak_dps &&
+          hot_accel_g_ >= s_.core_accel_g) {
+        if (!armed_) {
+          armed_ = true;
+          core_start_ = hot_start_;
+          have_opening_ = have_last_still_;
+          opening_start_ = last_still_start_;
+          opening_end_ = last_still_end_;
+        }
+        core_end_ = last_hot_;
+      }
+    }
+  }
+  if (!cut && armed_ && j - core_end_ == s_.after_n) {
+    emit(j, false, out);
+    cut = true;
+  }
+  return cut;
+}
+
+bool ThrowDetector::finish(DetectWindow* out) {
+  if (!armed_ || count_ <= kDetectLookahead) return false;
+  emit(count_ - 1 - kDetectLookahead, false, out);
+  return true;
+}
+
+void ThrowDetector::emit(uint32_t end, bool closed, DetectWindow* out) {
+  uint32_t start = end + 1 >= s_.max_window_n ? end + 1 - s_.max_window_n : 0;
+  if (have_opening_) {
+    if (opening_start_ > start) start = opening_start_;
+    const uint32_t tail = opening_end_ + 1 >= s_.open_n ? opening_end_ + 1 - s_.open_n : 0;
+    if (tail > start) start = tail;
+  }
+  armed_ = false;
+  out->start = start;
+  out->end = end;
+  out->core_start = core_start_;
+  out->core_end = core_end_;
+  // The window opens in a still only if at least open_min_n of it is inside.
+  out->has_opening_still = have_opening_ && opening_end_ + 1 >= start + s_.open_min_n;
+  out->closed_by_still = closed;
+}
+
+static int16_t negated(int16_t v) { return v == INT16_MIN ? INT16_MAX : static_cast<int16_t>(-v); }
+
+bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& calibration,
+                    const ImuReading* readings, uint32_t count, bool reverse, CaptureSlot* slot) {
+  if (count == 0 || count > kCaptureSamples) return false;
+  frame_spec::SessionHeader& h = slot->header;
+  h = frame_spec::SessionHeader{};
+  h.spec_version = frame_spec::kSpecVersion;
+  h.sensor_model = static_cast<uint8_t>(sensor.model);
+  h.flags = sensor.has_mag ? frame_spec::kFlagHasMag : 0;
+  h.odr_mhz = sensor.odr_mhz;
+  h.accel_range_g = sensor.accel_range_g;
+  h.gyro_range_dps = sensor.gyro_range_dps;
+  h.mag_range_uT = sensor.has_mag ? sensor.mag_range_uT : 0;
+  h.accel_scale_ng = sensor.accel_scale_ng;
+  h.gyro_scale_udps = sensor.gyro_scale_udps;
+  h.mag_scale_pT = sensor.has_mag ? sensor.mag_scale_pT : 0;
+  h.raw_per_frame = kRawPerFrame;
+  h.traj_per_frame = kTrajPerFrame;
+  h.traj_stride = kTrajStride;
+  h.calibration = calibration;
+  slot->long_gaps = 0;
+  for (uint32_t i = 0; i < count; ++i) {
+    PackedSample& s = slot->raw[i];
+    // Reversed (detect.h): sample i is the window's count-1-i, the body rate negated, the
+    // steps between stamps the same ones in reverse order.
+    const ImuReading& r = readings[reverse ? count - 1 - i : i];
+    uint32_t dt = 0;
+    if (i > 0) {
+      dt = reverse ? readings[count - i].timestamp_us - r.timestamp_us
+                   : r.timestamp_us - readings[i - 1].timestamp_us;
+    }
+    if (dt > 0xFFFFu) ++slot->long_gaps;
+    s.dt_us = static_cast<uint16_t>(dt > 0xFFFFu ? 0xFFFFu : dt);
+    for (int a = 0; a < 3; ++a) {
+      s.accel[a] = r.accel[a];
+      s.gyro[a] = reverse ? negated(r.gyro[a]) : r.gyro[a];
+      s.mag[a] = sensor.has_mag ? r.mag[a] : 0;
+    }
+  }
+  slot->sample_count = count;
+  h.sample_count = count;
+  return true;
+}
+
+}  // namespace core
+}  // namespace moladis

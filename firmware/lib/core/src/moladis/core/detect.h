@@ -1,0 +1,110 @@
+// Throw detection in the continuous stream: the streaming port of server/moladis/detect
+// (README.md there says how it was designed and what it keys on). One call per IMU sample,
+// fixed memory (a 143-sample delay line, ~1.9 KB), no heap, no floats kept between samples
+// except a few sums; double arithmetic for the features so the decisions match the Python
+// reference sample for sample (the Cortex-M4F does doubles in software: ~60 double operations a
+// sample, about 3 k cycles at 476 Hz, under 3 % of 64 MHz... see bench/detection.md).
+//
+// It decides on index j = k - 48 once sample k has arrived (the still flag looks 0.1 s ahead),
+// and cuts a window [start, end] of sample indices counted from the first pushed sample; the
+// caller's ring buffer must still hold sample `start` when push() returns the window: at most
+// kDetectMaxWindow + kDetectLookahead samples back.
+#pragma once
+
+#include <stdint.h>
+
+#include "moladis/core/capture_store.h"
+#include "moladis/core/ports.h"
+#include "moladis/core/sensor.h"
+
+namespace moladis {
+namespace core {
+
+// Every count in samples at 476 Hz (server/moladis/detect/settings.py, the same values).
+struct DetectSettings {
+  double still_gyro_dps;     // |w| above this is motion (the pipeline's still rule)
+  double still_accel_g;      // | mean |f| - 1 g | above this is motion
+  uint32_t still_smooth_n;   // trailing mean of |f|, samples (<= kDetectSmoothMax)
+  uint32_t still_after_n;    // motion settles this long after it shows
+  uint32_t still_before_n;   // and starts this long before: the lookahead (== kDetectLookahead)
+  uint32_t turn_box_n;       // vector mean of the gyro over this many samples (== kDetectBox)
+  double hot_dps;            // that mean's magnitude that counts as turning
+  uint32_t hot_gap_n;        // dips shorter than this do not end a turn
+  uint32_t core_min_n;       // a throw turns at least this long
+  double core_peak_dps;      // and its mean rate reaches this
+  double core_accel_g;       // |f| in the turn or the hot_gap_n after it
+  uint32_t close_n;          // the window ends this far into the still after the throw
+  uint32_t after_n;          // no still by then after the turn: the window ends there
+  uint32_t open_min_n;       // a shorter still does not open a window
+  uint32_t open_n;           // at most this much of the opening still is kept
+  uint32_t max_window_n;     // the capture buffer (kCaptureSamples)
+  float min_peak_speed_mps;  // after the pipeline: a slower peak is a swing
+};
+
+constexpr uint32_t kDetectLookahead = 48;
+constexpr uint32_t kDetectBox = 95;
+constexpr uint32_t kDetectSmoothMax = 16;
+constexpr uint32_t kDetectDelay = kDetectLookahead + kDetectBox;  // samples the delay line holds
+extern const DetectSettings kDefaultDetectSettings;
+
+struct DetectWindow {
+  uint32_t start;            // first sample index (from the first push)
+  uint32_t end;              // last, inclusive
+  uint32_t core_start;       // the turn run that armed the detector
+  uint32_t core_end;
+  bool has_opening_still;    // >= open_min_n of the opening still is inside the window; if not
+                             // (the athlete swung straight into the turn), the pipeline runs
+                             // the window reversed, from its closing still back
+  bool closed_by_still;      // false: the time-out cut it
+};
+
+class ThrowDetector {
+ public:
+  ThrowDetector(const DetectSettings& settings, const SensorConfig& sensor);
+  // Feeds sample k (= samples() before the call). True when a window was cut; *out holds it.
+  bool push(const ImuReading& r, DetectWindow* out);
+  // The stream ends: an armed throw is cut at the last index decided. True when it was.
+  bool finish(DetectWindow* out);
+  uint32_t samples() const { return count_; }
+
+ private:
+  bool step(uint32_t j, bool still, bool hot, double turn_dps, double accel_g, DetectWindow* out);
+  void emit(uint32_t end, bool closed, DetectWindow* out);
+
+  DetectSettings s_;
+  double accel_lsb_g_;
+  double gyro_lsb_dps_;
+  uint32_t count_ = 0;
+  // Delay line of the last kDetectDelay samples' counts (the box needs 95, the lookahead 48).
+  int16_t gyro_[kDetectDelay][3] = {};
+  int16_t accel_[kDetectDelay][3] = {};
+  int32_t box_sum_[3] = {0, 0, 0};     // gyro counts of samples j-94..j (exact: integers)
+  double smooth_[kDetectSmoothMax] = {};
+  bool any_moving_ = false;
+  uint32_t last_moving_ = 0;
+  // The machine (server/moladis/detect/machine.py, the same fields).
+  bool in_still_ = false;
+  uint32_t still_start_ = 0;
+  bool have_last_still_ = false;
+  uint32_t last_still_start_ = 0, last_still_end_ = 0;
+  bool in_hot_ = false;
+  uint32_t hot_start_ = 0, last_hot_ = 0;
+  double hot_peak_dps_ = 0.0, hot_accel_g_ = 0.0;
+  bool armed_ = false;
+  uint32_t core_start_ = 0, core_end_ = 0;
+  bool have_opening_ = false;
+  uint32_t opening_start_ = 0, opening_end_ = 0;
+};
+
+// Fills `slot` (header from `sensor` and `calibration`, raw samples) with `count` readings
+// (<= kCaptureSamples) as a button capture of the same samples would be, ready for
+// pipelineRun; `reverse`: played backwards (a rigid body's motion run backwards: the body
+// rate changes sign, the specific force at each instant does not), so the closing still
+// opens it; the summary's peak_index then counts from the window's end. Returns false when
+// count is 0 or above kCaptureSamples.
+bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& calibration,
+                    const ImuReading* readings, uint32_t count, bool reverse,
+                    CaptureSlot* slot);
+
+}  // namespace core
+}  // namespace moladis

@@ -1,0 +1,133 @@
+// moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--timing]
+//
+// The device core's continuous mode over a whole session: every sample goes through the
+// streaming detector (core/detect.h) as the IMU delivers it; each window it cuts is copied
+// into a capture slot as a button capture of those samples would be and run through the
+// on-device pipeline (pipelineRun); windows whose peak is under the detector's speed gate are
+// dropped as swings. stdout: one JSON line per throw, the fields of `moladis detect`.
+// --timing adds host_detect_ns_per_sample to a last line and host_pipeline_ms to each throw
+// (host wall time; bench/detection.md scales it to the device with firmware/BENCH.md's count).
+// Exit status: 0 ok, 2 bad arguments or input.
+#include "devsim_continuous.h"
+
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "capture_csv.h"
+#include "moladis/core/calibration.h"
+#include "moladis/core/detect.h"
+#include "moladis/core/pipeline.h"
+
+namespace moladis {
+namespace tools {
+namespace {
+
+constexpr int kExitBadInput = 2;
+
+double nowNs() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec * 1e9 + ts.tv_nsec;
+}
+
+}  // namespace
+
+int runContinuous(int argc, char** argv) {
+  std::string csv_path, sensor_name = "lsm9ds1_16g";
+  bool timing = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--continuous") {
+      if (i + 1 >= argc) {
+        fprintf(stderr, "moladis-devsim: --continuous: expected SESSION.csv after it, got nothing\n");
+        return kExitBadInput;
+      }
+      csv_path = argv[++i];
+    } else if (a == "--sensor") {
+      if (i + 1 >= argc) {
+        fprintf(stderr, "moladis-devsim: --sensor: expected a sensor name, got nothing\n");
+        return kExitBadInput;
+      }
+      sensor_name = argv[++i];
+    } else if (a == "--timing") {
+      timing = true;
+    } else {
+      fprintf(stderr, "moladis-devsim: --continuous takes SESSION.csv, --sensor and --timing, got '%s'\n",
+              a.c_str());
+      return kExitBadInput;
+    }
+  }
+  const core::SensorConfig* known = core::sensorConfigByName(sensor_name.c_str());
+  if (known == nullptr) {
+    fprintf(stderr, "moladis-devsim: --sensor: expected lsm9ds1_16g, lsm9ds1_8g or bmi270, got '%s'\n",
+            sensor_name.c_str());
+    return kExitBadInput;
+  }
+  CsvCapture csv;
+  std::string error;
+  if (!readCaptureCsv(csv_path, &csv, &error)) {
+    fprintf(stderr, "moladis-devsim: %s\n", error.c_str());
+    return kExitBadInput;
+  }
+  core::SensorConfig sensor = *known;
+  if (!csv.has_mag) {
+    sensor.has_mag = false;
+    sensor.mag_range_uT = 0;
+    sensor.mag_scale_pT = 0;
+  }
+  std::vector<core::ImuReading> readings;
+  captureToReadings(csv, sensor, &readings);
+
+  // The slot and the scratch are static on the device; here on the heap of the host tool.
+  std::unique_ptr<core::CaptureSlot> slot(new core::CaptureSlot());
+  std::unique_ptr<core::PipelineScratch> scratch(new core::PipelineScratch());
+  std::unique_ptr<core::ThrowDetector> detector(new core::ThrowDetector(core::kDefaultDetectSettings, sensor));
+  const frame_spec::Calibration calibration = core::calibrationIdentity();
+  double detect_ns = 0.0;
+
+  auto process = [&](const core::DetectWindow& w) {
+    const uint32_t count = w.end - w.start + 1;
+    const bool reverse = !w.has_opening_still;
+    if (!core::detectFillSlot(sensor, calibration, &readings[w.start], count, reverse, slot.get())) return;
+    const double t0 = nowNs();
+    core::pipelineRun(*slot, *scratch);
+    const double pipeline_ms = (nowNs() - t0) * 1e-6;
+    const core::CaptureSummary& s = slot->summary;
+    if (!(s.peak_speed_mps >= core::kDefaultDetectSettings.min_peak_speed_mps)) return;
+    const uint32_t release = w.start + (reverse ? count - 1 - s.peak_index : s.peak_index);
+    const char* names[8];
+    const uint32_t nflags = core::pipelineFlagNames(s.flags, names, 8);
+    std::string flags;
+    for (uint32_t i = 0; i < nflags; ++i) flags += (i ? ",\"" : "\"") + std::string(names[i]) + "\"";
+    printf("{\"start_s\": %.6f, \"end_s\": %.6f, \"release_s\": %.6f, \"peak_speed_mps\": %.4f, "
+           "\"peak_speed_low_mps\": %.4f, \"peak_speed_high_mps\": %.4f, \"samples\": %u, \"reversed\": %s, "
+           "\"flags\": [%s]",
+           csv.time_s[w.start], csv.time_s[w.end], csv.time_s[release],
+           static_cast<double>(s.peak_speed_mps), static_cast<double>(s.peak_speed_low_mps),
+           static_cast<double>(s.peak_speed_high_mps), count, reverse ? "true" : "false", flags.c_str());
+    if (timing) printf(", \"host_pipeline_ms\": %.3f", pipeline_ms);
+    printf("}\n");
+  };
+
+  core::DetectWindow w;
+  for (const core::ImuReading& r : readings) {
+    const double t0 = nowNs();
+    const bool cut = detector->push(r, &w);
+    detect_ns += nowNs() - t0;
+    if (cut) process(w);
+  }
+  if (detector->finish(&w)) process(w);
+  if (timing && !readings.empty()) {
+    printf("{\"samples\": %zu, \"host_detect_ns_per_sample\": %.1f}\n", readings.size(),
+           detect_ns / static_cast<double>(readings.size()));
+  }
+  return 0;
+}
+
+}  // namespace tools
+}  // namespace moladis

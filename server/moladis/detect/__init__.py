@@ -1,0 +1,101 @@
+"""Throw detection in a continuous stream: find each throw and cut it into a capture window
+that the kinematics pipeline processes exactly as a button capture. README.md says how it was
+designed and what it keys on; the C++ port is firmware/lib/core/src/detect.cpp.
+
+Public API: detect_windows (the windows), detect_throws (windows + pipeline, swings dropped),
+DetectSettings, DEFAULT_SETTINGS, DetectedThrow, Window.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from moladis.kinematics import ImuSamples, KinematicsResult, process_imu
+
+from .features import compute_features
+from .machine import DetectMachine, Window
+from .settings import DEFAULT_SETTINGS, DetectSettings
+
+
+@dataclass
+class DetectedThrow:
+    window: Window
+    start_s: float
+    end_s: float
+    result: KinematicsResult  # of the window as processed (reversed: on the reversed clock)
+    accepted: bool  # False: the pipeline's peak is below min_peak_speed_mps (a swing)
+    release_index: int  # the sample of the peak, in the stream
+    release_s: float
+
+    def line(self) -> dict:
+        """The JSON object `moladis detect` prints (and `moladis-devsim --continuous`)."""
+        r = self.result
+        return {
+            "start_s": round(self.start_s, 6), "end_s": round(self.end_s, 6),
+            "release_s": round(self.release_s, 6),
+            "peak_speed_mps": round(r.peak_speed_mps, 4),
+            "peak_speed_low_mps": round(r.peak_speed_low_mps, 4),
+            "peak_speed_high_mps": round(r.peak_speed_high_mps, 4),
+            "samples": self.window.end - self.window.start + 1,
+            "reversed": self.window.reversed,
+            "flags": list(r.flags),
+        }
+
+
+def detect_windows(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTINGS) -> list[Window]:
+    """Capture windows (sample indices), in the order the streaming machine cuts them."""
+    f = compute_features(samples.accel_g, samples.gyro_dps, settings)
+    machine = DetectMachine(settings)
+    windows: list[Window] = []
+    last = len(samples) - 1 - settings.still_before_n  # the last index whose still flag is known
+    still, hot = f.still.tolist(), f.hot.tolist()
+    turn, accel = f.turn_dps.tolist(), f.accel_norm_g.tolist()
+    step = machine.step
+    for j in range(last + 1):
+        w = step(j, still[j], hot[j], turn[j], accel[j])
+        if w is not None:
+            windows.append(w)
+    if last >= 0:
+        w = machine.finish(last)
+        if w is not None:
+            windows.append(w)
+    return windows
+
+
+def window_samples(samples: ImuSamples, w: Window, *, reverse: bool = False) -> ImuSamples:
+    """The window's samples; `reverse`: played backwards in time (README.md, "Which still").
+
+    Reversed, the motion is a rigid body's run backwards: the orientation retraces itself, so
+    the body rate changes sign, while position, hence acceleration and specific force, are the
+    same at each instant; the steps between stamps are the same ones in reverse order."""
+    sl = slice(w.start, w.end + 1)
+    t, a, g = samples.time_s[sl], samples.accel_g[sl], samples.gyro_dps[sl]
+    m = None if samples.mag_uT is None else samples.mag_uT[sl]
+    h = None if samples.highg_g is None else samples.highg_g[sl]
+    if not reverse:
+        return ImuSamples(t, a, g, m, highg_g=h)
+    return ImuSamples(t[0] + (t[-1] - t[::-1]), a[::-1], -g[::-1], None if m is None else m[::-1],
+                      highg_g=None if h is None else h[::-1])
+
+
+def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTINGS, *,
+                  accel_range_g: float = 16.0, gyro_range_dps: float = 2000.0,
+                  keep_rejected: bool = False) -> list[DetectedThrow]:
+    """Every window through the single-capture pipeline (process_imu); windows whose peak hand
+    speed stays under `settings.min_peak_speed_mps` are swings and dropped unless asked for."""
+    out = []
+    for w in detect_windows(samples, settings):
+        result = process_imu(window_samples(samples, w, reverse=w.reversed),
+                             accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
+        accepted = result.peak_speed_mps >= settings.min_peak_speed_mps
+        k = w.start + (w.end - w.start - result.peak_index if w.reversed else result.peak_index)
+        if accepted or keep_rejected:
+            out.append(DetectedThrow(window=w, start_s=float(samples.time_s[w.start]),
+                                     end_s=float(samples.time_s[w.end]), result=result,
+                                     accepted=accepted, release_index=k,
+                                     release_s=float(samples.time_s[k])))
+    return out
+
+
+__all__ = ["DEFAULT_SETTINGS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
+           "detect_throws", "detect_windows", "window_samples"]

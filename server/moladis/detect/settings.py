@@ -1,0 +1,42 @@
+"""The detector's settings, in samples at the capture rate (476 Hz), so the C++ port
+(firmware/lib/core/src/detect.cpp) counts exactly the same samples."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+ODR_HZ = 476  # the capture rate; every count below assumes it (SPEC: 476 Hz on both IMUs)
+
+
+def samples(seconds: float) -> int:
+    return int(round(seconds * ODR_HZ))
+
+
+@dataclass(frozen=True)
+class DetectSettings:
+    # Still: the pipeline's own rule (kinematics/stationary.py), so a window the detector opens
+    # and closes on a still is one the pipeline finds still too.
+    still_gyro_dps: float = 20.0  # |w| above this is motion
+    still_accel_g: float = 0.08  # | mean |f| - 1 g | above this is motion
+    still_smooth_n: int = 11  # trailing mean of |f| (0.02 s, the pipeline's smoothing)
+    still_after_n: int = samples(0.20)  # motion settles 0.2 s after it stops showing (95)
+    still_before_n: int = samples(0.10)  # and starts 0.1 s before it shows (48): the lookahead
+    # Turn: the magnitude of the gyroscope VECTOR averaged over 0.2 s. A shake-out or a tremor
+    # reverses within a cycle and averages out; a turn and a delivery keep one sense of rotation.
+    turn_box_n: int = samples(0.20)  # 95 samples
+    hot_dps: float = 250.0  # the averaged rate that counts as turning
+    hot_gap_n: int = samples(0.10)  # dips shorter than this do not end a turn (48)
+    core_min_n: int = samples(0.35)  # a throw turns for at least this long (167)
+    core_peak_dps: float = 500.0  # and its averaged rate reaches this (the delivery's whip)
+    core_accel_g: float = 7.0  # |f| some time in the turn or the 0.1 s after it (release)
+    # Window: the closing still, the time-out when the athlete walks off, the opening still.
+    close_n: int = samples(0.40)  # the window ends this far into the still after the throw
+    after_n: int = samples(3.0)  # no still by then after the turn: the window ends there
+    open_min_n: int = samples(0.30)  # a still shorter than this does not open a window
+    open_n: int = samples(1.0)  # at most this much of the opening still is kept
+    max_window_n: int = 2856  # the device's capture buffer: 6 s (core/capture_store.h)
+    # After the pipeline: a motion whose reconstructed peak hand speed is below this is a swing.
+    min_peak_speed_mps: float = 9.0
+
+
+DEFAULT_SETTINGS = DetectSettings()
