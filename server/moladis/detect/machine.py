@@ -105,5 +105,7 @@ class DetectMachine:
         opening = self.opening
         if opening is not None and opening[1] - start + 1 < s.open_min_n:
             opening = None
+        if opening is None:
+            start = max(start, self.core_start - s.reverse_pre_n)
         return Window(start=start, end=end, core_start=self.core_start, core_end=self.core_end,
                       opening_still=opening, closed_by_still=closed)

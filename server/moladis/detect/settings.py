@@ -35,6 +35,10 @@ class DetectSettings:
     open_min_n: int = samples(0.30)  # a still shorter than this does not open a window
     open_n: int = samples(1.0)  # at most this much of the opening still is kept
     max_window_n: int = 2856  # the device's capture buffer: 6 s (core/capture_store.h)
+    # No opening still in reach: the window runs reversed from its closing still and has no
+    # still at its other end, so its velocity drift grows with its length; it starts this long
+    # before the turn (the wind-up swings before it add nothing to the peak, only drift).
+    reverse_pre_n: int = samples(0.50)
     # After the pipeline: a motion whose reconstructed peak hand speed is below this is a swing.
     min_peak_speed_mps: float = 9.0
 

@@ -100,7 +100,7 @@ class _Builder:
         radius = 0.7
         amp = speed / (radius * 2 * np.pi * f)
         t = self._t(cycles / f)
-        env = np.sin(np.pi * t / t[-1]) ** 0.5
+        env = np.clip(np.sin(np.pi * t / t[-1]), 0.0, None) ** 0.5
         theta_dot = amp * 2 * np.pi * f * np.sin(2 * np.pi * f * t) * env
         self.motion(np.degrees(theta_dot)[:, None] * self.up[None, :], -radius * self.forearm)
 

@@ -16,7 +16,7 @@ const DetectSettings kDefaultDetectSettings = {
     /*turn_box_n=*/kDetectBox, /*hot_dps=*/250.0,    /*hot_gap_n=*/48,
     /*core_min_n=*/167,       /*core_peak_dps=*/500.0, /*core_accel_g=*/7.0,
     /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
-    /*open_n=*/476,           /*max_window_n=*/kCaptureSamples,
+    /*open_n=*/476,           /*max_window_n=*/kCaptureSamples, /*reverse_pre_n=*/238,
     /*min_peak_speed_mps=*/9.0f,
 };
 
@@ -133,13 +133,17 @@ void ThrowDetector::emit(uint32_t end, bool closed, DetectWindow* out) {
     const uint32_t tail = opening_end_ + 1 >= s_.open_n ? opening_end_ + 1 - s_.open_n : 0;
     if (tail > start) start = tail;
   }
+  // The window opens in a still only if at least open_min_n of it is inside.
+  const bool opening = have_opening_ && opening_end_ + 1 >= start + s_.open_min_n;
+  if (!opening && core_start_ >= s_.reverse_pre_n && core_start_ - s_.reverse_pre_n > start) {
+    start = core_start_ - s_.reverse_pre_n;
+  }
   armed_ = false;
   out->start = start;
   out->end = end;
   out->core_start = core_start_;
   out->core_end = core_end_;
-  // The window opens in a still only if at least open_min_n of it is inside.
-  out->has_opening_still = have_opening_ && opening_end_ + 1 >= start + s_.open_min_n;
+  out->has_opening_still = opening;
   out->closed_by_still = closed;
 }
 

@@ -38,6 +38,7 @@ struct DetectSettings {
   uint32_t open_min_n;       // a shorter still does not open a window
   uint32_t open_n;           // at most this much of the opening still is kept
   uint32_t max_window_n;     // the capture buffer (kCaptureSamples)
+  uint32_t reverse_pre_n;    // no opening still: the window starts this long before the turn
   float min_peak_speed_mps;  // after the pipeline: a slower peak is a swing
 };
 
