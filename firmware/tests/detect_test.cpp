@@ -1,0 +1,168 @@
+// The streaming throw detector (core/detect.h) on synthetic streams: a spin with a throw's
+// force is cut into one window opening in the still before it and closing 0.4 s into the
+// still after; the same spin without the force, a shake-out and sub-threshold motion are not;
+// the time-out and the reversed fill; its memory stays small and fixed.
+#include <gtest/gtest.h>
+#include <math.h>
+
+#include <memory>
+#include <vector>
+
+#include "moladis/core/calibration.h"
+#include "moladis/core/detect.h"
+
+namespace moladis {
+namespace {
+
+using core::DetectWindow;
+using core::ImuReading;
+using core::kDefaultDetectSettings;
+
+const core::SensorConfig& kSensor = core::kLsm9ds1_16g;
+
+struct Stream {
+  std::vector<ImuReading> r;
+  uint32_t period_us = 2101;
+  // `seconds` of rotation about z at rate(t) dps with the sensor `radius_m` out, gravity on z.
+  template <typename Rate>
+  void add(double seconds, double radius_m, Rate rate) {
+    const double g_lsb = kSensor.accel_scale_ng * 1e-9, w_lsb = kSensor.gyro_scale_udps * 1e-6;
+    const uint32_t n = static_cast<uint32_t>(lround(seconds * 476.0));
+    for (uint32_t i = 0; i < n; ++i) {
+      const double t = i / 476.0;
+      const double w = rate(t) * M_PI / 180.0;
+      const double wdot = (rate(t + 1e-4) - rate(t - 1e-4)) / 2e-4 * M_PI / 180.0;
+      ImuReading x = {};
+      x.timestamp_us = static_cast<uint32_t>(r.size()) * period_us;
+      const double ax = -radius_m * w * w / 9.80665, ay = radius_m * wdot / 9.80665;
+      const double clip = kSensor.accel_clip_counts;
+      x.accel[0] = static_cast<int16_t>(fmax(-clip, fmin(clip, lround(ax / g_lsb))));
+      x.accel[1] = static_cast<int16_t>(fmax(-clip, fmin(clip, lround(ay / g_lsb))));
+      x.accel[2] = static_cast<int16_t>(lround(1.0 / g_lsb));
+      x.gyro[2] = static_cast<int16_t>(lround(rate(t) / w_lsb));
+      r.push_back(x);
+    }
+  }
+  void still(double seconds) {
+    add(seconds, 0.0, [](double) { return 0.0; });
+  }
+  // A turn that rises to `peak_dps` over `seconds` (a throw's turn and delivery, one sense).
+  void turn(double seconds, double peak_dps, double radius_m) {
+    add(seconds, radius_m, [=](double t) {
+      const double u = t / seconds;
+      return u <= 0 || u >= 1 ? 0.0 : peak_dps * pow(sin(M_PI * u), 2.0) * (0.4 + 0.6 * u);
+    });
+  }
+  std::vector<DetectWindow> detect() const {
+    core::ThrowDetector d(kDefaultDetectSettings, kSensor);
+    std::vector<DetectWindow> out;
+    DetectWindow w;
+    for (const ImuReading& x : r) {
+      if (d.push(x, &w)) out.push_back(w);
+    }
+    if (d.finish(&w)) out.push_back(w);
+    return out;
+  }
+};
+
+TEST(Detect, ATurnWithAThrowsForceIsCutFromTheStillBeforeToTheStillAfter) {
+  Stream s;
+  s.still(3.0);
+  const uint32_t turn_start = static_cast<uint32_t>(s.r.size());
+  s.turn(1.5, 1000.0, 0.9);  // 17 rad/s at 0.9 m: ~27 g, clipped at 20 g
+  const uint32_t turn_end = static_cast<uint32_t>(s.r.size());
+  s.still(3.0);
+  const std::vector<DetectWindow> w = s.detect();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_TRUE(w[0].has_opening_still);
+  EXPECT_TRUE(w[0].closed_by_still);
+  // 1 s of the opening still (open_n), ending 0.1 s (the lookahead) before the first moving
+  // sample, which comes when the rate passes 20 dps, within 60 samples of the turn's start.
+  const uint32_t opening_end = w[0].start + kDefaultDetectSettings.open_n - 1;
+  EXPECT_GE(opening_end + 1 + kDefaultDetectSettings.still_before_n, turn_start);
+  EXPECT_LE(opening_end + 1 + kDefaultDetectSettings.still_before_n, turn_start + 60);
+  EXPECT_GT(w[0].core_start, turn_start);
+  EXPECT_LT(w[0].core_end, turn_end);
+  // The still after begins 0.2 s after the last motion; the window ends close_n into it.
+  EXPECT_GT(w[0].end, turn_end + kDefaultDetectSettings.still_after_n);
+  EXPECT_LT(w[0].end, turn_end + kDefaultDetectSettings.still_after_n + kDefaultDetectSettings.close_n);
+  EXPECT_LE(w[0].end - w[0].start + 1, core::kCaptureSamples);
+}
+
+TEST(Detect, TheSameTurnWithoutTheForceOrTooShortIsNoThrow) {
+  Stream weak;
+  weak.still(2.0);
+  weak.turn(1.5, 1000.0, 0.05);  // same rates, the sensor near the axis: ~1.5 g
+  weak.still(2.0);
+  EXPECT_TRUE(weak.detect().empty());
+  Stream brief;
+  brief.still(2.0);
+  brief.turn(0.3, 1500.0, 0.9);  // a flick: forceful but shorter than core_min_n
+  brief.still(2.0);
+  EXPECT_TRUE(brief.detect().empty());
+}
+
+TEST(Detect, AShakeOutAveragesOutOfTheVectorMean) {
+  Stream s;
+  s.still(2.0);
+  s.add(5.0, 0.9, [](double t) { return 1500.0 * sin(2 * M_PI * 6.0 * t); });  // 6 Hz, 1500 dps
+  s.still(2.0);
+  EXPECT_TRUE(s.detect().empty());
+}
+
+TEST(Detect, NoStillAfterTheTurnTheWindowTimesOut) {
+  Stream s;
+  s.still(2.0);
+  s.turn(1.5, 1000.0, 0.9);
+  s.add(10.0, 0.3, [](double t) { return 100.0 * sin(2 * M_PI * 0.9 * t); });  // walking off
+  const std::vector<DetectWindow> w = s.detect();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_FALSE(w[0].closed_by_still);
+  EXPECT_EQ(w[0].end, w[0].core_end + kDefaultDetectSettings.after_n);
+}
+
+TEST(Detect, NoOpeningStillInReachStartsHalfASecondBeforeTheTurn) {
+  Stream s;
+  s.still(2.0);
+  s.add(7.0, 0.3, [](double t) { return 150.0 * sin(2 * M_PI * 0.6 * t); });  // swinging, < 250 dps mean
+  s.turn(1.5, 1000.0, 0.9);
+  s.still(2.0);
+  const std::vector<DetectWindow> w = s.detect();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_FALSE(w[0].has_opening_still);
+  EXPECT_EQ(w[0].start, w[0].core_start - kDefaultDetectSettings.reverse_pre_n);
+}
+
+TEST(Detect, ReversedFillPlaysTheWindowBackwardsWithTheRateNegated) {
+  std::vector<ImuReading> r(4);
+  const uint32_t stamps[4] = {100, 2200, 4400, 6500};
+  for (int i = 0; i < 4; ++i) {
+    r[i] = ImuReading{};
+    r[i].timestamp_us = stamps[i];
+    r[i].accel[0] = static_cast<int16_t>(10 * i);
+    r[i].gyro[1] = static_cast<int16_t>(i == 3 ? INT16_MIN : 7 * i);
+  }
+  std::unique_ptr<core::CaptureSlot> slot(new core::CaptureSlot());
+  ASSERT_TRUE(core::detectFillSlot(kSensor, core::calibrationIdentity(), r.data(), 4, true, slot.get()));
+  EXPECT_EQ(slot->sample_count, 4u);
+  EXPECT_EQ(slot->raw[0].accel[0], 30);
+  EXPECT_EQ(slot->raw[0].gyro[1], INT16_MAX);  // -(-32768) saturates
+  EXPECT_EQ(slot->raw[3].gyro[1], 0);
+  EXPECT_EQ(slot->raw[1].gyro[1], -14);
+  const uint16_t steps[4] = {0, 2100, 2200, 2100};
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(slot->raw[i].dt_us, steps[i]) << i;
+  ASSERT_TRUE(core::detectFillSlot(kSensor, core::calibrationIdentity(), r.data(), 4, false, slot.get()));
+  EXPECT_EQ(slot->raw[1].dt_us, 2100);
+  EXPECT_EQ(slot->raw[3].gyro[1], INT16_MIN);
+  EXPECT_FALSE(core::detectFillSlot(kSensor, core::calibrationIdentity(), r.data(), 0, false, slot.get()));
+  EXPECT_FALSE(core::detectFillSlot(kSensor, core::calibrationIdentity(), r.data(), core::kCaptureSamples + 1,
+                                    false, slot.get()));
+}
+
+TEST(Detect, StateIsSmallAndFixed) {
+  // The delay line (143 samples x 12 B) and a few counters: no buffer grows with the stream.
+  EXPECT_LE(sizeof(core::ThrowDetector), 2560u);
+}
+
+}  // namespace
+}  // namespace moladis
