@@ -5,8 +5,10 @@
 // into a capture slot as a button capture of those samples would be and run through the
 // on-device pipeline (pipelineRun); windows whose peak is under the detector's speed gate are
 // dropped as swings. stdout: one JSON line per throw, the fields of `moladis detect`.
-// --timing adds host_detect_ns_per_sample to a last line and host_pipeline_ms to each throw
-// (host wall time; bench/detection.md scales it to the device with firmware/BENCH.md's count).
+// --timing adds host_pipeline_ms to each throw and a last line with host_detect_ns_per_sample
+// and host_button_ms, the pipeline on the stream's first 6 s as one forward button capture
+// (on `moladis simulate --seed 2` that is firmware/BENCH.md's QEMU throw, whose instruction
+// count scales the others: bench/detection.md). Host wall times, the least of 3 runs.
 // Exit status: 0 ok, 2 bad arguments or input.
 #include "devsim_continuous.h"
 
@@ -90,13 +92,24 @@ int runContinuous(int argc, char** argv) {
   const frame_spec::Calibration calibration = core::calibrationIdentity();
   double detect_ns = 0.0;
 
+  const int runs = timing ? 3 : 1;
+  // The least of `runs` fills and runs (the fill is the device's copy out of its ring buffer).
+  auto timed = [&](uint32_t start, uint32_t count, bool reverse) {
+    double best_ms = 1e300;
+    for (int i = 0; i < runs; ++i) {
+      const double t0 = nowNs();
+      if (!core::detectFillSlot(sensor, calibration, &readings[start], count, reverse, slot.get())) return -1.0;
+      core::pipelineRun(*slot, *scratch);
+      const double ms = (nowNs() - t0) * 1e-6;
+      if (ms < best_ms) best_ms = ms;
+    }
+    return best_ms;
+  };
   auto process = [&](const core::DetectWindow& w) {
     const uint32_t count = w.end - w.start + 1;
     const bool reverse = !w.has_opening_still;
-    if (!core::detectFillSlot(sensor, calibration, &readings[w.start], count, reverse, slot.get())) return;
-    const double t0 = nowNs();
-    core::pipelineRun(*slot, *scratch);
-    const double pipeline_ms = (nowNs() - t0) * 1e-6;
+    const double pipeline_ms = timed(w.start, count, reverse);
+    if (pipeline_ms < 0) return;
     const core::CaptureSummary& s = slot->summary;
     if (!(s.peak_speed_mps >= core::kDefaultDetectSettings.min_peak_speed_mps)) return;
     const uint32_t release = w.start + (reverse ? count - 1 - s.peak_index : s.peak_index);
@@ -123,8 +136,13 @@ int runContinuous(int argc, char** argv) {
   }
   if (detector->finish(&w)) process(w);
   if (timing && !readings.empty()) {
-    printf("{\"samples\": %zu, \"host_detect_ns_per_sample\": %.1f}\n", readings.size(),
-           detect_ns / static_cast<double>(readings.size()));
+    const uint32_t button = readings.size() < core::kCaptureSamples ? static_cast<uint32_t>(readings.size())
+                                                                     : core::kCaptureSamples;
+    const double button_ms = timed(0, button, false);
+    printf("{\"samples\": %zu, \"host_detect_ns_per_sample\": %.1f, \"host_button_ms\": %.3f, "
+           "\"button_samples\": %u, \"button_peak_speed_mps\": %.4f}\n",
+           readings.size(), detect_ns / static_cast<double>(readings.size()), button_ms, button,
+           static_cast<double>(slot->summary.peak_speed_mps));
   }
   return 0;
 }
