@@ -85,17 +85,24 @@ def run_one(gen: str, seed: int, minutes: float, hand: str) -> dict:
             false += 1
     big = [i for i, t in enumerate(truths) if t["peak"] >= MIN_SPEED_MPS]
     missed = [i for i in big if i not in hits]
-    rel_ms, det_err, btn_err = [], [], []
+    rel_ms, det_err, btn_err, rev_err, outliers = [], [], [], [], []
     for i, d in hits.items():
         t = truths[i]
         rel_ms.append(abs(d.release_s - t["release_s"]) * 1e3)
         det_err.append(abs(d.result.peak_speed_mps - t["peak"]) / t["peak"] * 100)
         btn_err.append(abs(t["button"] - t["peak"]) / t["peak"] * 100)
+        if d.window.reversed:
+            rev_err.append(det_err[-1])
+        if rel_ms[-1] > 30.0:
+            outliers.append(f"release {rel_ms[-1]:.0f} ms off: true {t['peak']:.1f} m/s, read "
+                            f"{d.result.peak_speed_mps:.1f}, {'reversed' if d.window.reversed else 'forward'} "
+                            f"{d.window.end - d.window.start + 1} samples, flags {d.result.flags}")
     return dict(gen=gen, seed=seed, hand=hand, minutes=minutes, throws=len(truths), big=len(big),
                 missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
                 missed_kinds=[truths[i]["kind"] for i in missed],
                 detected=len(hits), false=false, quiet_min=quiet_s / 60,
-                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, gen_s=t1 - t0, detect_s=t2 - t1)
+                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, rev_err=rev_err, outliers=outliers,
+                gen_s=t1 - t0, detect_s=t2 - t1)
 
 
 def _med(x):
@@ -104,15 +111,17 @@ def _med(x):
 
 def table(rows: list[dict]) -> str:
     out = ["| generator | seed | hand | min | throws (>=12 m/s) | detected | missed >=12 | false | false/30 min "
-           "| release err median ms (max) | peak err median % detected | button | detect CPU s |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "| release err median ms (max) | peak err median % detected | button | reversed windows: n, peak err median % "
+           "| detect CPU s |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         fp30 = r["false"] / max(r["quiet_min"], 1e-9) * 30
         miss = f"{r['missed']}" + (f" ({', '.join(map(str, r['missed_speeds']))} m/s)" if r["missed"] else "")
         out.append(f"| {r['gen']} | {r['seed']} | {r['hand']} | {r['minutes']:g} | {r['throws']} ({r['big']}) "
                    f"| {r['detected']} | {miss} | {r['false']} | {fp30:.2f} "
                    f"| {_med(r['rel_ms']):.1f} ({max(r['rel_ms'], default=float('nan')):.1f}) "
-                   f"| {_med(r['det_err']):.2f} | {_med(r['btn_err']):.2f} | {r['detect_s']:.1f} |")
+                   f"| {_med(r['det_err']):.2f} | {_med(r['btn_err']):.2f} "
+                   f"| {len(r['rev_err'])}, {_med(r['rev_err']):.2f} | {r['detect_s']:.1f} |")
     for gen in sorted({r["gen"] for r in rows}):
         rs = [r for r in rows if r["gen"] == gen]
         quiet = sum(r["quiet_min"] for r in rs)
@@ -122,7 +131,11 @@ def table(rows: list[dict]) -> str:
                    f"| {sum(r['false'] for r in rs)} | {sum(r['false'] for r in rs) / max(quiet, 1e-9) * 30:.2f} "
                    f"| {_med([x for r in rs for x in r['rel_ms']]):.1f} "
                    f"| {_med([x for r in rs for x in r['det_err']]):.2f} "
-                   f"| {_med([x for r in rs for x in r['btn_err']]):.2f} | |")
+                   f"| {_med([x for r in rs for x in r['btn_err']]):.2f} "
+                   f"| {sum(len(r['rev_err']) for r in rs)}, {_med([x for r in rs for x in r['rev_err']]):.2f} | |")
+    notes = [f"- {r['gen']} seed {r['seed']} {r['hand']}: {o}" for r in rows for o in r["outliers"]]
+    if notes:
+        out += ["", "Release errors above 30 ms:", *notes]
     return "\n".join(out)
 
 

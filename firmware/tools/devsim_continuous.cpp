@@ -9,6 +9,9 @@
 // and host_button_ms, the pipeline on the stream's first 6 s as one forward button capture
 // (on `moladis simulate --seed 2` that is firmware/BENCH.md's QEMU throw, whose instruction
 // count scales the others: bench/detection.md). Host wall times, the least of 3 runs.
+// --timing-ref REF.csv: before each throw's timing, REF's first 6 s are timed the same way as
+// a forward capture (host_ref_ms on the throw's line), so the ratio of the two is taken under
+// the same load.
 // Exit status: 0 ok, 2 bad arguments or input.
 #include "devsim_continuous.h"
 
@@ -40,7 +43,7 @@ double nowNs() {
 }  // namespace
 
 int runContinuous(int argc, char** argv) {
-  std::string csv_path, sensor_name = "lsm9ds1_16g";
+  std::string csv_path, ref_path, sensor_name = "lsm9ds1_16g";
   bool timing = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -58,8 +61,15 @@ int runContinuous(int argc, char** argv) {
       sensor_name = argv[++i];
     } else if (a == "--timing") {
       timing = true;
+    } else if (a == "--timing-ref") {
+      if (i + 1 >= argc) {
+        fprintf(stderr, "moladis-devsim: --timing-ref: expected a capture CSV, got nothing\n");
+        return kExitBadInput;
+      }
+      ref_path = argv[++i];
+      timing = true;
     } else {
-      fprintf(stderr, "moladis-devsim: --continuous takes SESSION.csv, --sensor and --timing, got '%s'\n",
+      fprintf(stderr, "moladis-devsim: --continuous takes SESSION.csv, --sensor, --timing and --timing-ref, got '%s'\n",
               a.c_str());
       return kExitBadInput;
     }
@@ -82,8 +92,17 @@ int runContinuous(int argc, char** argv) {
     sensor.mag_range_uT = 0;
     sensor.mag_scale_pT = 0;
   }
-  std::vector<core::ImuReading> readings;
+  std::vector<core::ImuReading> readings, ref;
   captureToReadings(csv, sensor, &readings);
+  if (!ref_path.empty()) {
+    CsvCapture ref_csv;
+    if (!readCaptureCsv(ref_path, &ref_csv, &error)) {
+      fprintf(stderr, "moladis-devsim: --timing-ref: %s\n", error.c_str());
+      return kExitBadInput;
+    }
+    captureToReadings(ref_csv, sensor, &ref);
+    if (ref.size() > core::kCaptureSamples) ref.resize(core::kCaptureSamples);
+  }
 
   // The slot and the scratch are static on the device; here on the heap of the host tool.
   std::unique_ptr<core::CaptureSlot> slot(new core::CaptureSlot());
@@ -94,11 +113,11 @@ int runContinuous(int argc, char** argv) {
 
   const int runs = timing ? 3 : 1;
   // The least of `runs` fills and runs (the fill is the device's copy out of its ring buffer).
-  auto timed = [&](uint32_t start, uint32_t count, bool reverse) {
+  auto timed = [&](const std::vector<core::ImuReading>& from, uint32_t start, uint32_t count, bool reverse) {
     double best_ms = 1e300;
     for (int i = 0; i < runs; ++i) {
       const double t0 = nowNs();
-      if (!core::detectFillSlot(sensor, calibration, &readings[start], count, reverse, slot.get())) return -1.0;
+      if (!core::detectFillSlot(sensor, calibration, &from[start], count, reverse, slot.get())) return -1.0;
       core::pipelineRun(*slot, *scratch);
       const double ms = (nowNs() - t0) * 1e-6;
       if (ms < best_ms) best_ms = ms;
@@ -108,7 +127,8 @@ int runContinuous(int argc, char** argv) {
   auto process = [&](const core::DetectWindow& w) {
     const uint32_t count = w.end - w.start + 1;
     const bool reverse = !w.has_opening_still;
-    const double pipeline_ms = timed(w.start, count, reverse);
+    const double ref_ms = ref.empty() ? -1.0 : timed(ref, 0, static_cast<uint32_t>(ref.size()), false);
+    const double pipeline_ms = timed(readings, w.start, count, reverse);
     if (pipeline_ms < 0) return;
     const core::CaptureSummary& s = slot->summary;
     if (!(s.peak_speed_mps >= core::kDefaultDetectSettings.min_peak_speed_mps)) return;
@@ -124,6 +144,7 @@ int runContinuous(int argc, char** argv) {
            static_cast<double>(s.peak_speed_mps), static_cast<double>(s.peak_speed_low_mps),
            static_cast<double>(s.peak_speed_high_mps), count, reverse ? "true" : "false", flags.c_str());
     if (timing) printf(", \"host_pipeline_ms\": %.3f", pipeline_ms);
+    if (ref_ms >= 0) printf(", \"host_ref_ms\": %.3f", ref_ms);
     printf("}\n");
   };
 
@@ -138,7 +159,7 @@ int runContinuous(int argc, char** argv) {
   if (timing && !readings.empty()) {
     const uint32_t button = readings.size() < core::kCaptureSamples ? static_cast<uint32_t>(readings.size())
                                                                      : core::kCaptureSamples;
-    const double button_ms = timed(0, button, false);
+    const double button_ms = timed(readings, 0, button, false);
     printf("{\"samples\": %zu, \"host_detect_ns_per_sample\": %.1f, \"host_button_ms\": %.3f, "
            "\"button_samples\": %u, \"button_peak_speed_mps\": %.4f}\n",
            readings.size(), detect_ns / static_cast<double>(readings.size()), button_ms, button,
