@@ -6,28 +6,30 @@ import pytest
 from moladis.kinematics import clip_smooth, pipeline
 from moladis_bench import generator_bench as bench
 from moladis.kinematics.clipping import merged_stretches, velocity_left_at_closing_still
+from moladis.kinematics.policy import ReconstructionPolicy
 
 # A fast torque_chain throw on the BMI270 (one long stretch, +-16 g) and a slower one.
 FAST = ("torque_chain", 20, "bmi270", 24.0)
 
 
 def _inputs(generator, seed, sensor, speed, monkeypatch, cut_end_s=0.0):
-    """What process_moladis hands reconstruct_smooth, and its result."""
+    """What process_moladis hands the smooth refit (clip_smooth.SmoothRefit), and its result."""
     samples, truth = bench.throw_capture(generator, bench.available_generators()[generator], seed, sensor, speed)
     if cut_end_s:
         keep = samples.time_s <= samples.time_s[-1] - cut_end_s
         samples = type(samples)(samples.time_s[keep], samples.accel_g[keep], samples.gyro_dps[keep],
                                 None if samples.mag_uT is None else samples.mag_uT[keep], 0)
     seen = {}
-    original = pipeline.reconstruct_smooth
 
-    def spy(*args):
-        out = original(*args)
-        seen["args"], seen["out"] = args, out
-        return out
+    class Spy(clip_smooth.SmoothRefit):
+        def reconstruct(self, capture, clip, base=None):
+            out = super().reconstruct(capture, clip, base)
+            seen["args"] = (base.accel_g, capture.accel_g, clip, capture.time_s, capture.gyro_rps, capture.rot,
+                            capture.still)
+            seen["out"] = (out.accel_g, out.diagnostics.refitted_runs)
+            return out
 
-    monkeypatch.setattr(pipeline, "reconstruct_smooth", spy)
-    result = pipeline.process_moladis(samples, accel_range_g=16.0)
+    result = pipeline.process_moladis(samples, accel_range_g=16.0, policy=ReconstructionPolicy(smooth=Spy()))
     return seen, result, truth
 
 

@@ -3,7 +3,9 @@
 import numpy as np
 
 from moladis.kinematics import pipeline, process_imu
+from moladis.kinematics.clip_constrained import ConstrainedFit
 from moladis.kinematics.clipping import velocity_left_at_closing_still
+from moladis.kinematics.policy import ReconstructionPolicy
 from moladis_bench.generator_bench import available_generators, throw_capture
 
 
@@ -14,15 +16,15 @@ def test_a_poorly_predicting_stretch_is_fitted_to_the_closing_still_and_says_so(
     wide range."""
     samples, truth = throw_capture("perturbed_turn", available_generators()["perturbed_turn"], 2, "bmi270", 22.0)
     seen = {}
-    original = pipeline.reconstruct_constrained
 
-    def spy(raw, report, t, gyro, rot, still):
-        out = original(raw, report, t, gyro, rot, still)
-        seen.update(report=report, raw=raw, out=out, t=t, rot=rot, still=still)
-        return out
+    class Spy(ConstrainedFit):
+        def reconstruct(self, capture, clip, base=None):
+            out = super().reconstruct(capture, clip, base)
+            seen.update(report=out, raw=capture.accel_g, out=out.accel_g, t=capture.time_s, rot=capture.rot,
+                        still=capture.still)
+            return out
 
-    monkeypatch.setattr(pipeline, "reconstruct_constrained", spy)
-    result = process_imu(samples)
+    result = pipeline.process_moladis(samples, policy=ReconstructionPolicy(constrained=Spy()))
     (fit,) = seen["report"].stretches
     assert fit.model.endswith("constrained") and fit.heldout_rms_g > 0.6
     stretch = (fit.start, fit.end)

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from dataclasses import dataclass, field
+
 from .clipping import (
     ACCEPT_FLOOR_G,
     ACCEPT_RATIO,
@@ -23,69 +25,86 @@ from .clipping import (
     FIT_WINDOWS_S,
     HELDOUT_BAND_FRACTION,
     HELDOUT_BAND_S,
+    ClipReport,
     _columns,
     _skew,
-    StretchFit,
     angular_acceleration,
     merged_stretches,
     velocity_left_at_closing_still,
 )
+from .reconstruction import Capture, Reconstruction, StretchFit
+from .solver import solve_scaled_spd
 from .types import STANDARD_GRAVITY_MPS2
 
-CONSTRAINED_CANDIDATES = tuple(CANDIDATES)
-# Written only from the simple candidates: with the size pinned by the constraint, the drifting
-# models' extra freedom only bends the shape (on the simulator they do not help); they stay as
-# alternatives, so where the arm really drifts (a long stretch) the interval says so.
-CHOSEN_FROM = ("arm+offset", "arm+pivot", "arm+offset+pivot")
-RESIDUAL_Z = 1.0
-CLAMP_ITERATIONS = 3  # active set for "never below the clip level"
 # The constraint is as good as the closing still's drift (0.3 m/s median on unclipped
 # simulator throws, moladis-1.5): the interval also shifts it by this much per axis.
 CONSTRAINT_DRIFT_MPS = 0.3
 CONSTRAINT_SIGMA_MPS = 0.3
 FIT_SIGMA_G = 0.02  # floor of the model error on unclipped samples (sensor noise)
 CORRELATED_ROWS = 320  # chosen on the simulator (5, 20, 80, 320, 2000 tried: 320 best median and max)
+RIDGE = 1e-9  # solver.py's conditioning ridge
 
 
-def _scaled_solve(normal, rhs):
-    scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
-    ns = normal * scale[:, None] * scale[None, :] + 1e-9 * np.eye(len(scale))
-    return np.linalg.solve(ns, rhs * scale) * scale
+@dataclass(frozen=True)
+class ConstrainedSettings:
+    candidates: dict = field(default_factory=lambda: dict(CANDIDATES))  # every one is fitted ...
+    # ... but the number is written only from the simple ones: with the size pinned by the
+    # constraint, the drifting models' extra freedom only bends the shape (on the simulator they
+    # do not help); they stay as alternatives, so where the arm really drifts the interval says so.
+    chosen_from: tuple = ("arm+offset", "arm+pivot", "arm+offset+pivot")
+    fit_windows_s: tuple = FIT_WINDOWS_S
+    heldout_band_fraction: float = HELDOUT_BAND_FRACTION
+    heldout_band_s: tuple = HELDOUT_BAND_S
+    accept_ratio: float = ACCEPT_RATIO
+    accept_floor_g: float = ACCEPT_FLOOR_G
+    drift_ridge: float = DRIFT_RIDGE
+    residual_z: float = 1.0  # the held-out residual, as a timing alternative
+    clamp_iterations: int = 3  # active set for "never below the clip level"
+    constraint_drift_mps: float = CONSTRAINT_DRIFT_MPS
+    constraint_sigma_mps: float = CONSTRAINT_SIGMA_MPS
+    fit_sigma_g: float = FIT_SIGMA_G
+    correlated_rows: int = CORRELATED_ROWS
+    ridge: float = RIDGE
 
 
-def fit_normal_equations(a, y, n_fixed):
+DEFAULT_SETTINGS = ConstrainedSettings()
+
+
+def fit_normal_equations(a, y, n_fixed, cfg: ConstrainedSettings = DEFAULT_SETTINGS):
     """(A'A + drift ridge, A'y) over the rows, each row weighted by the model's own error
     there: 1 / (sigma^2 CORRELATED_ROWS), sigma = the plain (unconstrained) fit's RMS residual,
     at least FIT_SIGMA_G. Accumulated once per candidate and row set (the firmware's pass)."""
     p = a.shape[1]
     normal = a.T @ a
     if n_fixed < p:
-        normal[n_fixed:, n_fixed:] += DRIFT_RIDGE * len(y) * np.eye(p - n_fixed)
+        normal[n_fixed:, n_fixed:] += cfg.drift_ridge * len(y) * np.eye(p - n_fixed)
     rhs = a.T @ y
-    x0 = _scaled_solve(normal, rhs)
-    sigma_g = max(float(np.sqrt(np.mean((a @ x0 - y) ** 2))), FIT_SIGMA_G)
-    w = 1.0 / (sigma_g**2 * CORRELATED_ROWS)
+    x0 = solve_scaled_spd(normal, rhs, cfg.ridge)
+    sigma_g = max(float(np.sqrt(np.mean((a @ x0 - y) ** 2))), cfg.fit_sigma_g)
+    w = 1.0 / (sigma_g**2 * cfg.correlated_rows)
     return normal * w, rhs * w
 
 
-def solve_constrained(normal_w, rhs_w, c, d):
+def solve_constrained(normal_w, rhs_w, c, d, cfg: ConstrainedSettings = DEFAULT_SETTINGS):
     """min |a x - y|^2 / (sigma^2 CORRELATED_ROWS) + |c x - d|^2 / CONSTRAINT_SIGMA_MPS^2.
 
     Soft, not hard: where the clipped axes can barely change the velocity (a direction the
     excess cannot reach), a hard constraint would demand a huge arm; a weighted one leaves the
     closing still's drift where it is."""
-    return _scaled_solve(normal_w + c.T @ c / CONSTRAINT_SIGMA_MPS**2, rhs_w + c.T @ d / CONSTRAINT_SIGMA_MPS**2)
+    sigma2 = cfg.constraint_sigma_mps**2
+    return solve_scaled_spd(normal_w + c.T @ c / sigma2, rhs_w + c.T @ d / sigma2, cfg.ridge)
 
 
 class _Stretch:
     """Design matrices of one stretch, shared by every candidate and window."""
 
-    def __init__(self, accel_g, mask, time_s, gyro_rps, alpha, rot, s, e, level_g):
+    def __init__(self, accel_g, mask, time_s, gyro_rps, alpha, rot, s, e, level_g, cfg: ConstrainedSettings):
         t = time_s
         self.s, self.e = s, e
+        self.cfg = cfg
         duration = float(t[e] - t[s])
-        self.band = float(np.clip(HELDOUT_BAND_FRACTION * duration, *HELDOUT_BAND_S))
-        outer = self.band + max(FIT_WINDOWS_S)
+        self.band = float(np.clip(cfg.heldout_band_fraction * duration, *cfg.heldout_band_s))
+        outer = self.band + max(cfg.fit_windows_s)
         self.lo = lo = int(np.searchsorted(t, t[s] - outer))
         self.hi = hi = int(np.searchsorted(t, t[e] + outer, side="right"))
         tt = t[lo:hi]
@@ -98,8 +117,8 @@ class _Stretch:
         self.ok = ~mask[lo:hi]
         self.before = tt < 0.5 * (t[s] + t[e])
         self.gap = np.maximum(np.maximum(t[s] - tt, tt - t[e]), 0.0)
-        self.designs = {name: np.concatenate([_columns(k, lever, rt, eye, tau) for k in CANDIDATES[name][0]], axis=2)
-                        for name in CONSTRAINED_CANDIDATES}
+        self.designs = {name: np.concatenate([_columns(k, lever, rt, eye, tau) for k in kinds], axis=2)
+                        for name, (kinds, _) in cfg.candidates.items()}
         # Trapezoid weights of the stretch's samples (its neighbours are unclipped, unchanged).
         k = np.arange(s, e + 1)
         self.w = 0.5 * (t[np.minimum(k + 1, len(t) - 1)] - t[np.maximum(k - 1, 0)])
@@ -129,24 +148,25 @@ class _Stretch:
         """Constrained fit on `rows` (bool lo..hi x 3); the stretch's clipped entries written
         with the model, never below the clip level. (x, stretch rows) or None. `key` names the
         row set, so its normal equations are accumulated once."""
-        kinds, p = CANDIDATES[name]
+        kinds, p = self.cfg.candidates[name]
         if np.count_nonzero(rows) < 4 * p:
             return None
         n_fixed = 3 * sum(1 for k in kinds if not k.startswith("t"))
         cache_key = (name, key)
         if key is None or cache_key not in self._normal:
             try:
-                self._normal[cache_key] = fit_normal_equations(self.designs[name][rows], self.target[rows], n_fixed)
+                self._normal[cache_key] = fit_normal_equations(self.designs[name][rows], self.target[rows], n_fixed,
+                                                               self.cfg)
             except np.linalg.LinAlgError:
                 return None
         normal_w, rhs_w = self._normal[cache_key]
         active = self.clip.copy()
         sign, floor = self.sign, self.floor
         x = None
-        for _ in range(CLAMP_ITERATIONS):
+        for _ in range(self.cfg.clamp_iterations):
             jac, j0 = self.constraint(name, active)
             try:
-                x = solve_constrained(normal_w, rhs_w, jac, -(left + j0) + shift)
+                x = solve_constrained(normal_w, rhs_w, jac, -(left + j0) + shift, self.cfg)
             except np.linalg.LinAlgError:
                 return None
             model = self.model_rows(name, x)
@@ -166,85 +186,96 @@ class _Stretch:
         return float(np.sqrt(np.mean(r**2)))
 
 
-def reconstruct_constrained(accel_raw_g, clip, time_s, gyro_rps, rot, still):
-    """Fit every merged clipped stretch that has a closing still under the velocity constraint.
+@dataclass(frozen=True)
+class ConstrainedFit:
+    """Every merged clipped stretch that has a closing still, fitted under the velocity constraint.
 
-    Returns the accelerometer; `clip.stretches` gets one StretchFit per merged stretch, with
-    `model`, `heldout_rms_g`, `alternatives` (each meeting the constraint) and
-    `unexplained_mps`; model "none" where there is no closing still (or no candidate could be
-    fitted): the caller then uses the unconstrained fit (clipping.reconstruct_clipped)."""
-    fixed = accel_raw_g.copy()
-    merged = merged_stretches(clip.mask, time_s)
-    clip.stretches = [StretchFit(start=s, end=e, model="none", heldout_rms_g=float("nan")) for s, e in merged]
-    if not merged:
-        return fixed
-    alpha = angular_acceleration(time_s, gyro_rps)
-    # Stretches sharing a motion run share its closing still: a second pass refits each with
-    # the others' reconstruction in place (in the first, later ones are still at the level).
-    passes = 2 if len(merged) > 1 else 1
-    for fit in clip.stretches * passes:
-        s, e = fit.start, fit.end
-        st = _Stretch(accel_raw_g, clip.mask, time_s, gyro_rps, alpha, rot, s, e, clip.level_g)
-        base = fixed.copy()
-        base[s:e + 1] = accel_raw_g[s:e + 1]
-        left = velocity_left_at_closing_still(base, rot, time_s, still, (s, e))
-        if left is None:
-            continue
-        results = {}
-        for name in CONSTRAINED_CANDIDATES:
-            for window in FIT_WINDOWS_S:
-                train = st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
-                found = st.fit(name, train, left, key=f"train {window}")
-                if found is None:
-                    continue
-                score = st.score(name, found[0])
-                final = st.fit(name, st.ok & (st.gap <= window)[:, None], left, key=f"final {window}")
-                if final is not None and np.isfinite(score):
-                    results[f"{name} {window:g}s constrained"] = (score, final[1], name, window)
-        if not results:
-            continue
-        simple = {k: v for k, v in results.items() if v[2] in CHOSEN_FROM}
-        if not simple:
-            continue
-        best = min(v[0] for v in simple.values())
-        accepted = {k: v for k, v in simple.items() if v[0] <= ACCEPT_RATIO * best + ACCEPT_FLOOR_G}
-        order = sorted(accepted, key=lambda k: (CANDIDATES[accepted[k][2]][1], accepted[k][0]))
-        chosen = order[0]
-        fit.model = chosen
-        fit.heldout_rms_g = accepted[chosen][0]
-        fit.scores = {k: v[0] for k, v in results.items()}
-        # Every constrained candidate meets the same velocities: their spread is the shape's doubt.
-        fit.alternatives = {k: v[1] for k, v in results.items() if k != chosen}
-        name, window = accepted[chosen][2], accepted[chosen][3]
-        rows = st.ok & (st.gap <= window)[:, None]
-        for axis in range(3):
+    Its `Reconstruction` has one StretchFit per merged stretch, with `model`, `heldout_rms_g`,
+    `alternatives` (each meeting the constraint) and `unexplained_mps`; model "none" where there
+    is no closing still (or no candidate could be fitted): the policy then hands those stretches
+    to moladis-1.5's unconstrained fit (clip_leverarm.LeverArmFit)."""
+
+    settings: ConstrainedSettings = field(default_factory=ConstrainedSettings)
+    name: str = "constrained_fit"
+
+    def reconstruct(self, capture: Capture, clip: ClipReport, base: Reconstruction | None = None) -> Reconstruction:
+        cfg, name = self.settings, self.name
+        accel_raw_g = capture.accel_g if base is None else base.accel_g
+        time_s, gyro_rps, rot, still = capture.time_s, capture.gyro_rps, capture.rot, capture.still
+        fixed = accel_raw_g.copy()
+        merged = merged_stretches(clip.mask, time_s)
+        stretches = [StretchFit(start=s, end=e, model="none", heldout_rms_g=float("nan")) for s, e in merged]
+        out = Reconstruction(name, fixed, stretches)
+        if not merged:
+            return out
+        alpha = angular_acceleration(time_s, gyro_rps)
+        # Stretches sharing a motion run share its closing still: a second pass refits each with
+        # the others' reconstruction in place (in the first, later ones are still at the level).
+        passes = 2 if len(merged) > 1 else 1
+        for fit in stretches * passes:
+            s, e = fit.start, fit.end
+            st = _Stretch(accel_raw_g, clip.mask, time_s, gyro_rps, alpha, rot, s, e, clip.level_g, cfg)
+            base = fixed.copy()
+            base[s:e + 1] = accel_raw_g[s:e + 1]
+            left = velocity_left_at_closing_still(base, rot, time_s, still, (s, e))
+            if left is None:
+                continue
+            results = {}
+            for cand in cfg.candidates:
+                for window in cfg.fit_windows_s:
+                    train = st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
+                    found = st.fit(cand, train, left, key=f"train {window}")
+                    if found is None:
+                        continue
+                    score = st.score(cand, found[0])
+                    final = st.fit(cand, st.ok & (st.gap <= window)[:, None], left, key=f"final {window}")
+                    if final is not None and np.isfinite(score):
+                        results[f"{cand} {window:g}s constrained"] = (score, final[1], cand, window)
+            if not results:
+                continue
+            simple = {k: v for k, v in results.items() if v[2] in cfg.chosen_from}
+            if not simple:
+                continue
+            best = min(v[0] for v in simple.values())
+            accepted = {k: v for k, v in simple.items() if v[0] <= cfg.accept_ratio * best + cfg.accept_floor_g}
+            order = sorted(accepted, key=lambda k: (cfg.candidates[accepted[k][2]][1], accepted[k][0]))
+            chosen = order[0]
+            fit.model = chosen
+            fit.heldout_rms_g = accepted[chosen][0]
+            fit.scores = {k: v[0] for k, v in results.items()}
+            # Every constrained candidate meets the same velocities: their spread is the shape's doubt.
+            fit.alternatives = {k: v[1] for k, v in results.items() if k != chosen}
+            cand, window = accepted[chosen][2], accepted[chosen][3]
+            rows = st.ok & (st.gap <= window)[:, None]
+            for axis in range(3):
+                for sign in (-1.0, 1.0):
+                    shift = np.zeros(3)
+                    shift[axis] = sign * cfg.constraint_drift_mps
+                    found = st.fit(cand, rows, left, shift, key=f"final {window}")
+                    if found is not None:
+                        fit.alternatives[f"constraint {'xyz'[axis]}{sign:+.0f}"] = found[1]
+            # The model's held-out error as a bias on the clipped axes, outwards over the first half
+            # of the stretch and inwards over the second (and the reverse), refitted so the
+            # velocities still hold: the profile's timing, which the constraint does not pin.
+            count = np.cumsum(st.clip.sum(axis=1))
+            half = (count <= 0.5 * count[-1]).astype(float)[:, None]
             for sign in (-1.0, 1.0):
-                shift = np.zeros(3)
-                shift[axis] = sign * CONSTRAINT_DRIFT_MPS
-                found = st.fit(name, rows, left, shift, key=f"final {window}")
+                bias = sign * cfg.residual_z * fit.heldout_rms_g * (2.0 * half - 1.0)
+                moved = accepted[chosen][1] + np.where(st.clip, bias * np.sign(st.raw), 0.0)
+                fit.alternatives[f"held-out timing {sign:+.0f}"] = np.where(
+                    st.clip, np.sign(st.raw) * np.maximum(np.abs(moved), np.abs(st.raw)), moved)
+            # One side only: a model that describes the motion predicts the stretch the same from
+            # either side; where it does not, the two one-sided fits (both meeting the velocities)
+            # differ in shape, and so in the peak inside the stretch.
+            for label, side in (("before", st.before), ("after", ~st.before)):
+                found = st.fit(cand, rows & side[:, None], left, key=f"{label} {window}")
                 if found is not None:
-                    fit.alternatives[f"constraint {'xyz'[axis]}{sign:+.0f}"] = found[1]
-        # The model's held-out error as a bias on the clipped axes, outwards over the first half
-        # of the stretch and inwards over the second (and the reverse), refitted so the
-        # velocities still hold: the profile's timing, which the constraint does not pin.
-        count = np.cumsum(st.clip.sum(axis=1))
-        half = (count <= 0.5 * count[-1]).astype(float)[:, None]
-        for sign in (-1.0, 1.0):
-            bias = sign * RESIDUAL_Z * fit.heldout_rms_g * (2.0 * half - 1.0)
-            moved = accepted[chosen][1] + np.where(st.clip, bias * np.sign(st.raw), 0.0)
-            fit.alternatives[f"held-out timing {sign:+.0f}"] = np.where(
-                st.clip, np.sign(st.raw) * np.maximum(np.abs(moved), np.abs(st.raw)), moved)
-        # One side only: a model that describes the motion predicts the stretch the same from
-        # either side; where it does not, the two one-sided fits (both meeting the velocities)
-        # differ in shape, and so in the peak inside the stretch.
-        for label, side in (("before", st.before), ("after", ~st.before)):
-            found = st.fit(name, rows & side[:, None], left, key=f"{label} {window}")
-            if found is not None:
-                fit.alternatives[f"{label} only"] = found[1]
-        fixed[s:e + 1] = accepted[chosen][1]
-        # Soft: what the fit still leaves at the closing still widens the interval (interval.py).
-        fit.unexplained_mps = float(np.linalg.norm(velocity_left_at_closing_still(fixed, rot, time_s, still, (s, e))))
-    used = [f.heldout_rms_g for f in clip.stretches if f.model != "none"]
-    clip.fit_rms_g = max(used, default=0.0)
-    clip.longest_stretch_s = max(float(time_s[e] - time_s[s]) for s, e in merged)
-    return fixed
+                    fit.alternatives[f"{label} only"] = found[1]
+            fixed[s:e + 1] = accepted[chosen][1]
+            # Soft: what the fit still leaves at the closing still widens the interval (interval.py).
+            fit.unexplained_mps = float(np.linalg.norm(velocity_left_at_closing_still(fixed, rot, time_s, still, (s, e))))
+        used = [f.heldout_rms_g for f in stretches if f.model != "none"]
+        out.accel_g = fixed
+        out.diagnostics.fit_rms_g = max(used, default=0.0)
+        out.diagnostics.longest_stretch_s = max(float(time_s[e] - time_s[s]) for s, e in merged)
+        return out

@@ -16,11 +16,13 @@ The interval is 1.6's (its alternatives and noise) widened to include this estim
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .clipping import merged_stretches, velocity_left_at_closing_still
+from .clipping import ClipReport, merged_stretches, velocity_left_at_closing_still
+from .reconstruction import Capture, Reconstruction
+from .solver import solve_scaled_spd
 from .stationary import runs
 from .types import STANDARD_GRAVITY_MPS2
 
@@ -31,7 +33,22 @@ DRIFT_MPS = 0.3  # velocity the closing still leaves on unclipped throws (median
 WEIGHTS = np.logspace(-4.0, 6.0, 41)  # data weights tried (relative to the curvature penalty)
 NONNEGATIVE_ROUNDS = 6  # active-set rounds pinning samples whose excess came out negative
 PIN_WEIGHT = 100.0  # a pinned sample's penalty, relative to the curvature penalty's mean diagonal
-RIDGE = 1e-10  # on the unit-diagonal normal equations, so a flat axis still solves
+RIDGE = 1e-10  # solver.py's ridge: the curvature penalty has a null space, so a flat axis still solves
+
+
+@dataclass(frozen=True)
+class SmoothSettings:
+    margin_s: float = MARGIN_S
+    knot_s: float = KNOT_S
+    max_coefficients: int = MAX_COEFFICIENTS
+    drift_mps: float = DRIFT_MPS
+    weights: tuple = tuple(WEIGHTS)
+    nonnegative_rounds: int = NONNEGATIVE_ROUNDS
+    pin_weight: float = PIN_WEIGHT
+    ridge: float = RIDGE
+
+
+DEFAULT_SETTINGS = SmoothSettings()
 
 
 @dataclass
@@ -62,20 +79,20 @@ def trapezoid_weights(time_s: np.ndarray, a: int, b: int) -> np.ndarray:
     return w
 
 
-def axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis) -> AxisFit | None:
+def axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis, cfg: SmoothSettings = DEFAULT_SETTINGS) -> AxisFit | None:
     """One axis of one stretch; None if it clipped on fewer than two samples."""
     rows = np.flatnonzero(mask[s:e + 1, axis]) + s
     if len(rows) < 2:
         return None
     n = len(time_s)
     first, last = rows[0] - 1, rows[-1] + 1
-    count = int(np.clip(round((time_s[last] - time_s[first]) / KNOT_S) + 3, 4, MAX_COEFFICIENTS))
+    count = int(np.clip(round((time_s[last] - time_s[first]) / cfg.knot_s) + 3, 4, cfg.max_coefficients))
     step = (time_s[last] - time_s[first]) / (count - 1)
     centres = time_s[first] + step * np.arange(count)
     basis = cubic_bspline((time_s[rows, None] - centres[None, :]) / step) * rate2[rows, None]
     sign = np.sign(accel_g[rows, axis])
     # Curvature of the force on lo..hi: the measured margins plus the level and the excess.
-    margin = int(round(MARGIN_S / float(np.median(np.diff(time_s)))))
+    margin = int(round(cfg.margin_s / float(np.median(np.diff(time_s)))))
     lo, hi = max(s - 1 - margin, 0), min(e + 1 + margin, n - 1)
     window = np.zeros((hi - lo + 1, count))
     window[rows - lo] = sign[:, None] * basis
@@ -87,20 +104,12 @@ def axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis) -> AxisFit | None:
     return AxisFit(axis, rows, sign, basis, d2.T @ d2, -d2.T @ d2f0, impulse)
 
 
-def solve_spd(normal: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """Symmetric positive definite solve, scaled to a unit diagonal, with a tiny ridge."""
-    scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
-    scaled = normal * scale[:, None] * scale[None, :] + RIDGE * np.eye(len(scale))
-    return np.linalg.solve(scaled, rhs * (scale[:, None] if rhs.ndim == 2 else scale)) * (
-        scale[:, None] if rhs.ndim == 2 else scale)
-
-
-def choose_weight(coupling: np.ndarray, d0: np.ndarray) -> float:
+def choose_weight(coupling: np.ndarray, d0: np.ndarray, cfg: SmoothSettings = DEFAULT_SETTINGS) -> float:
     """The weight w under which the velocity the excess must supply is most probable:
     d0 ~ N(0, DRIFT^2 (I + w M)), M = sum J A^-1 J^T (empirical Bayes)."""
-    best, best_ll = float(WEIGHTS[0]), -np.inf
-    for w in WEIGHTS:
-        cov = DRIFT_MPS**2 * (np.eye(3) + w * coupling)
+    best, best_ll = float(cfg.weights[0]), -np.inf
+    for w in cfg.weights:
+        cov = cfg.drift_mps**2 * (np.eye(3) + w * coupling)
         _, logdet = np.linalg.slogdet(cov)
         ll = -0.5 * logdet - 0.5 * float(d0 @ np.linalg.solve(cov, d0))
         if ll > best_ll:
@@ -108,33 +117,33 @@ def choose_weight(coupling: np.ndarray, d0: np.ndarray) -> float:
     return best
 
 
-def solve_run(fits: list[AxisFit], needed: np.ndarray) -> None:
+def solve_run(fits: list[AxisFit], needed: np.ndarray, cfg: SmoothSettings = DEFAULT_SETTINGS) -> None:
     """Coefficients of every axis: the curvature-only solution x0 plus K mu, mu from the
     closing-still equations at the chosen weight."""
     x0, k = [], []
     for f in fits:
-        sol = solve_spd(f.normal, np.column_stack([f.rhs, f.impulse.T]))
+        sol = solve_scaled_spd(f.normal, np.column_stack([f.rhs, f.impulse.T]), cfg.ridge)
         x0.append(sol[:, 0])
         k.append(sol[:, 1:])
     coupling = sum(f.impulse @ kk for f, kk in zip(fits, k))
     d0 = needed - sum(f.impulse @ x for f, x in zip(fits, x0))
-    weight = choose_weight(coupling, d0)
+    weight = choose_weight(coupling, d0, cfg)
     mu = np.linalg.solve(np.eye(3) / weight + coupling, d0)
     for f, x, kk in zip(fits, x0, k):
         f.coefficients = x + kk @ mu
 
 
-def fit_run(accel_g, mask, rot, time_s, rate2, stretches, needed) -> list[AxisFit]:
+def fit_run(accel_g, mask, rot, time_s, rate2, stretches, needed, cfg: SmoothSettings = DEFAULT_SETTINGS) -> list[AxisFit]:
     """`needed`: the earth-frame velocity the excess must supply for the run to end at rest."""
     n = len(time_s)
     fits = [f for s, e in stretches if s >= 1 and e + 1 < n
-            for f in (axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis) for axis in range(3)) if f]
+            for f in (axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis, cfg) for axis in range(3)) if f]
     if not fits:
         return []
     base = [f.normal.copy() for f in fits]
     pinned = [np.zeros(len(f.rows), dtype=bool) for f in fits]
-    for _ in range(NONNEGATIVE_ROUNDS):
-        solve_run(fits, needed)
+    for _ in range(cfg.nonnegative_rounds):
+        solve_run(fits, needed, cfg)
         negative = [(f.basis @ f.coefficients) < -1e-6 for f in fits]
         if not any((neg & ~pin).any() for neg, pin in zip(negative, pinned)):
             break
@@ -142,38 +151,50 @@ def fit_run(accel_g, mask, rot, time_s, rate2, stretches, needed) -> list[AxisFi
         # least the level there): an active set that only grows.
         for f, b0, neg, pin in zip(fits, base, negative, pinned):
             pin |= neg
-            f.normal = b0 + PIN_WEIGHT * np.trace(b0) / len(b0) * f.basis[pin].T @ f.basis[pin]
+            f.normal = b0 + cfg.pin_weight * np.trace(b0) / len(b0) * f.basis[pin].T @ f.basis[pin]
     return fits
 
 
-def reconstruct_smooth(fixed_g, accel_raw_g, clip, time_s, gyro_rps, rot, still) -> tuple[np.ndarray, int]:
-    """`fixed_g` (moladis-1.6's reconstruction) with every motion run that has a closing still
-    refitted; returns (accelerometer, number of runs refitted)."""
-    merged = merged_stretches(clip.mask, time_s)
-    if not merged:
-        return fixed_g, 0
-    rate2 = np.sum(gyro_rps**2, axis=1)
-    rate2 = rate2 / max(float(np.median(rate2[clip.mask.any(axis=1)])), 1e-9)
-    out = fixed_g.copy()
-    refitted = 0
-    for run in runs(~still):
-        inside = [(s, e) for s, e in merged if run[0] <= s and e <= run[1]]
-        if not inside:
-            continue
-        level = out.copy()
-        for s, e in inside:
-            rows = slice(s, e + 1)
-            level[rows] = np.where(clip.mask[rows], accel_raw_g[rows], out[rows])
-        left = velocity_left_at_closing_still(level, rot, time_s, still, inside[0])
-        if left is None:
-            continue  # no closing still: 1.6's unconstrained fit stays
-        fits = fit_run(level, clip.mask, rot, time_s, rate2, inside, -left)
-        if not fits:
-            continue
-        out = level
-        for f in fits:
-            value = f.sign * accel_raw_g[f.rows, f.axis] + f.basis @ f.coefficients
-            floor = np.abs(clip.level_g[f.axis, (f.sign > 0).astype(int)])
-            out[f.rows, f.axis] = f.sign * np.maximum(value, floor)
-        refitted += 1
-    return out, refitted
+@dataclass(frozen=True)
+class SmoothRefit:
+    """`base` (moladis-1.6's reconstruction) with every motion run that has a closing still
+    refitted; `diagnostics.refitted_runs` says how many (0: the force is `base`'s)."""
+
+    settings: SmoothSettings = field(default_factory=SmoothSettings)
+    name: str = "smooth_refit"
+
+    def reconstruct(self, capture: Capture, clip: ClipReport, base: Reconstruction | None = None) -> Reconstruction:
+        cfg = self.settings
+        fixed_g = capture.accel_g if base is None else base.accel_g
+        accel_raw_g, time_s, gyro_rps, rot, still = (capture.accel_g, capture.time_s, capture.gyro_rps,
+                                                     capture.rot, capture.still)
+        merged = merged_stretches(clip.mask, time_s)
+        if not merged:
+            return Reconstruction(self.name, fixed_g)
+        rate2 = np.sum(gyro_rps**2, axis=1)
+        rate2 = rate2 / max(float(np.median(rate2[clip.mask.any(axis=1)])), 1e-9)
+        out = fixed_g.copy()
+        refitted = 0
+        for run in runs(~still):
+            inside = [(s, e) for s, e in merged if run[0] <= s and e <= run[1]]
+            if not inside:
+                continue
+            level = out.copy()
+            for s, e in inside:
+                rows = slice(s, e + 1)
+                level[rows] = np.where(clip.mask[rows], accel_raw_g[rows], out[rows])
+            left = velocity_left_at_closing_still(level, rot, time_s, still, inside[0])
+            if left is None:
+                continue  # no closing still: 1.6's unconstrained fit stays
+            fits = fit_run(level, clip.mask, rot, time_s, rate2, inside, -left, cfg)
+            if not fits:
+                continue
+            out = level
+            for f in fits:
+                value = f.sign * accel_raw_g[f.rows, f.axis] + f.basis @ f.coefficients
+                floor = np.abs(clip.level_g[f.axis, (f.sign > 0).astype(int)])
+                out[f.rows, f.axis] = f.sign * np.maximum(value, floor)
+            refitted += 1
+        result = Reconstruction(self.name, out)
+        result.diagnostics.refitted_runs = refitted
+        return result

@@ -22,7 +22,7 @@ linear right at saturation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -42,6 +42,24 @@ SCALE_SIGMA = 0.005
 SCALE_Z = 2.0
 NEAR_RANGE = 0.95  # a high-g reading this close to its own full scale is treated as clipped
 ALIGN_ROUNDS = 8  # alternations of the rotation and the (offset, lever arm) fits
+
+
+@dataclass(frozen=True)
+class HighgSettings:
+    clip_guard: int = CLIP_GUARD
+    min_pairs: int = MIN_PAIRS
+    misaligned_noise_ratio: float = MISALIGNED_NOISE_RATIO
+    residual_chunks: int = RESIDUAL_CHUNKS
+    misaligned_floor_g: float = MISALIGNED_FLOOR_G
+    scale_sigma: float = SCALE_SIGMA
+    scale_z: float = SCALE_Z
+    near_range: float = NEAR_RANGE
+    align_rounds: int = ALIGN_ROUNDS
+    imu_lsb_g: float = 1e-3  # the least noise each part can have is its LSB / sqrt(12)
+    highg_lsb_g: float = 0.049
+
+
+DEFAULT_SETTINGS = HighgSettings()
 
 
 @dataclass
@@ -90,7 +108,7 @@ def _polar_rotation(matrix: np.ndarray) -> np.ndarray:
 
 
 def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_noise_g: float,
-          rigid_g: np.ndarray) -> HighgAlignment | None:
+          rigid_g: np.ndarray, cfg: HighgSettings = DEFAULT_SETTINGS) -> HighgAlignment | None:
     """Fit on the `usable` rows (IMU unclipped, high-g in range). None: too few pairs.
     imu_k = R h_k + c - rigid_k r with R a rotation: given R, (c, r) is linear least squares;
     given (c, r), R is Kabsch (SVD) between h and imu - c + rigid r. A few rounds from R = I.
@@ -98,7 +116,7 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     pivot, the centripetal force is itself ~ rigid @ arm), so the add-on's scale and offset are
     its bench calibration (firmware README) and c takes only what is left of the offset."""
     rows = np.flatnonzero(usable)
-    if len(rows) < MIN_PAIRS:
+    if len(rows) < cfg.min_pairs:
         return None
     n = len(rows)
     h, imu, rig = highg_g[rows], imu_g[rows], rigid_g[rows]
@@ -107,7 +125,7 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     design[:, :, 3:] = -rig
     flat = design.reshape(3 * n, 6)
     matrix = np.eye(3)
-    for _ in range(ALIGN_ROUNDS):
+    for _ in range(cfg.align_rounds):
         theta, *_ = np.linalg.lstsq(flat, (imu - h @ matrix.T).reshape(-1), rcond=None)
         target = imu - (design @ theta)  # what R h should be
         u, _, vt = np.linalg.svd(target.T @ h)
@@ -116,10 +134,10 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     resid = imu - h @ matrix.T - (design @ theta)
     per_row = np.sum(resid**2, axis=1) / 3.0
     residual = float(np.sqrt(np.mean(per_row)))
-    worst = max(float(np.sqrt(np.mean(c))) for c in np.array_split(per_row, RESIDUAL_CHUNKS))
+    worst = max(float(np.sqrt(np.mean(c))) for c in np.array_split(per_row, cfg.residual_chunks))
     rotation = _polar_rotation(matrix)
     angle = float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))))
-    limit = max(MISALIGNED_FLOOR_G, MISALIGNED_NOISE_RATIO * still_noise_g)
+    limit = max(cfg.misaligned_floor_g, cfg.misaligned_noise_ratio * still_noise_g)
     return HighgAlignment(matrix, offset, lever, rotation, angle, residual, len(rows), worst > limit)
 
 
@@ -138,20 +156,21 @@ def still_sigma(values_g: np.ndarray, floor_g: float) -> float:
 
 
 def fuse(imu_g, highg_g, imu_clip_mask, first_still: slice, highg_range_g: float, gyro_rps, time_s,
-         imu_lsb_g: float = 1e-3, highg_lsb_g: float = 0.049) -> Fused | None:
+         cfg: HighgSettings = DEFAULT_SETTINGS) -> Fused | None:
     """The fused accelerometer, or None when the add-on cannot be used (too few pairs, or it
     clipped itself). A misaligned fit is returned with `alignment.misaligned` set; the caller
     decides (the pipeline then keeps the IMU alone)."""
-    highg_clipped = np.any(np.abs(highg_g) >= NEAR_RANGE * highg_range_g, axis=1)
+    imu_lsb_g, highg_lsb_g = cfg.imu_lsb_g, cfg.highg_lsb_g
+    highg_clipped = np.any(np.abs(highg_g) >= cfg.near_range * highg_range_g, axis=1)
     if np.any(highg_clipped & imu_clip_mask.any(axis=1)):
         return None  # beyond the add-on's range too: nothing measured the peak
-    taken = _dilate(imu_clip_mask, CLIP_GUARD)
+    taken = _dilate(imu_clip_mask, cfg.clip_guard)
     usable = ~taken.any(axis=1) & ~highg_clipped
     # Quantisation is the least noise a part can have (LSB / sqrt(12)).
     sigma_imu = still_sigma(imu_g[first_still], imu_lsb_g / np.sqrt(12.0))
     raw_highg_sigma = still_sigma(highg_g[first_still], highg_lsb_g / np.sqrt(12.0))
     rigid_g = rigid_body_matrices(gyro_rps, time_s) / G0
-    alignment = align(imu_g, highg_g, usable, float(np.hypot(sigma_imu, raw_highg_sigma)), rigid_g)
+    alignment = align(imu_g, highg_g, usable, float(np.hypot(sigma_imu, raw_highg_sigma)), rigid_g, cfg)
     if alignment is None:
         return None
     highg_imu = alignment.apply(highg_g, rigid_g)
@@ -175,7 +194,8 @@ def noise_half_width_mps(fused: Fused, moving: np.ndarray, period_s: float, z: f
     return float(random_walk + g0 * systematic_g * taken_s)
 
 
-def scale_doubt_mps(fused: Fused, peak_mps: float, rot, time_s, still, velocity) -> tuple[float, float]:
+def scale_doubt_mps(fused: Fused, peak_mps: float, rot, time_s, still, velocity,
+                    cfg: HighgSettings = DEFAULT_SETTINGS) -> tuple[float, float]:
     """(down, up) m/s the peak may move because the add-on's sensitivity is known only to
     SCALE_SIGMA per axis: each axis's effect where the add-on alone measured, by integration,
     combined in quadrature (independent axes), times SCALE_Z."""
@@ -185,10 +205,35 @@ def scale_doubt_mps(fused: Fused, peak_mps: float, rot, time_s, still, velocity)
     down2 = up2 = 0.0
     for axis in range(3):
         col = np.zeros((len(rows), 3))
-        col[:, axis] = np.where(fused.taken[rows, axis], fused.accel_g[rows, axis], 0.0) * SCALE_SIGMA
+        col[:, axis] = np.where(fused.taken[rows, axis], fused.accel_g[rows, axis], 0.0) * cfg.scale_sigma
         if len(rows) == 0 or not col.any():
             continue
         peaks = [_peak_with(sign * col, rows, rot, time_s, still, velocity) for sign in (-1.0, 1.0)]
         down2 += max(0.0, peak_mps - min(peaks)) ** 2
         up2 += max(0.0, max(peaks) - peak_mps) ** 2
-    return SCALE_Z * float(np.sqrt(down2)), SCALE_Z * float(np.sqrt(up2))
+    return cfg.scale_z * float(np.sqrt(down2)), cfg.scale_z * float(np.sqrt(up2))
+
+
+@dataclass(frozen=True)
+class HighgFusion:
+    """The reconstruction strategy that measures instead of modelling: the add-on's samples,
+    aligned, where the IMU clipped. Runs before the orientation (it needs none; the orientation
+    then levels on the fused force). None: no add-on, too few pairs, or it clipped too. A fit
+    that finds the mounting moved is returned with `diagnostics.fused.alignment.misaligned`: the
+    policy decides (it keeps the IMU alone and flags `highg_misaligned`)."""
+
+    settings: HighgSettings = field(default_factory=HighgSettings)
+    name: str = "highg_fusion"
+
+    def reconstruct(self, capture, clip, base=None):
+        from .reconstruction import Reconstruction
+
+        if capture.highg_g is None:
+            return None
+        found = fuse(capture.accel_g, capture.highg_g, clip.mask, capture.first_still, capture.highg_range_g,
+                     capture.gyro_rps, capture.time_s, self.settings)
+        if found is None:
+            return None
+        out = Reconstruction(self.name, found.accel_g)
+        out.diagnostics.fused = found
+        return out

@@ -46,17 +46,19 @@ def noise_half_width_mps(accel_still_g: np.ndarray, time_s: np.ndarray, still: n
     return NOISE_Z * sigma_g * STANDARD_GRAVITY_MPS2 * float(np.sqrt(moving_s * period_s))
 
 
-def peak_interval(peak_mps, accel_fixed_g, accel_raw_g, clip, rot, time_s, still, velocity, noise_mps):
-    """(low, high) m/s around `peak_mps`."""
+def peak_interval(peak_mps, accel_fixed_g, accel_raw_g, stretches, clip_mask, rot, time_s, still, velocity,
+                  noise_mps):
+    """(low, high) m/s around `peak_mps`: each lever-arm stretch's alternatives (`stretches`, the
+    policy's), the held-out residual where no constraint holds the fit, and the noise."""
     down = up = 0.0
-    for fit in clip.stretches:
+    for fit in stretches:
         rows = slice(fit.start, fit.end + 1)
         base = accel_fixed_g[rows]
         peaks = [_peak_with(alt - base, rows, rot, time_s, still, velocity) for alt in fit.alternatives.values()]
         # A velocity-constrained fit's residual is already an alternative (clip_constrained: the
         # profile's timing); a free bias of that size would break the constraint it meets.
         if fit.model != "none" and np.isfinite(fit.heldout_rms_g) and "constrained" not in fit.model:
-            mask = clip.mask[rows]
+            mask = clip_mask[rows]
             unit = np.where(mask, np.sign(accel_raw_g[rows]), 0.0) * fit.heldout_rms_g * RESIDUAL_Z
             peaks += [_peak_with(unit, rows, rot, time_s, still, velocity),
                       _peak_with(-unit, rows, rot, time_s, still, velocity)]

@@ -8,12 +8,10 @@ from collections.abc import Callable
 import numpy as np
 
 from . import quaternion as quat
-from . import highg as highg_addon
-from .clipping import POOR_FIT_RMS_G, ClipReport, detect_clipping, reconstruct_clipped
-from .clip_constrained import reconstruct_constrained
-from .clip_smooth import reconstruct_smooth
-from .interval import NOISE_Z, noise_half_width_mps, peak_interval
+from .clipping import detect_clipping
 from .interval_calibration import calibrated_interval
+from .policy import POLICY, ReconstructionPolicy
+from .reconstruction import Capture
 from .integration import earth_accel_mps2, integrate_position, zupt_velocity
 from .orientation import initial_orientation, smooth_orientation
 from .stationary import (
@@ -24,9 +22,8 @@ from .stationary import (
     detect_stationary_earth,
     runs,
 )
-from .types import STANDARD_GRAVITY_MPS2, ImuSamples, KinematicsResult
+from .types import ImuSamples, KinematicsResult
 
-POOR_WIDTH = 0.08  # peak-speed range wider than 8 % of the speed: flag clip_fit_poor
 MIN_STILL_START_S = 0.30  # shorter: gyro bias and initial tilt are not trustworthy
 MIN_STILL_END_S = 0.20
 MIN_SAMPLES = 16
@@ -72,6 +69,7 @@ def process_moladis(
     use_highg: bool = True,
     still_mask: np.ndarray | None = None,
     calibrate_interval: bool = True,
+    policy: ReconstructionPolicy = POLICY,
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation=<function>` exist for the benchmark's ablation rows
     (what the clip reconstruction and the orientation smoother are each worth; the bench package's
@@ -83,7 +81,8 @@ def process_moladis(
     (the opening still always counts); 0 = every still run, as for throws.
     `samples.highg_g` (the high-g add-on, highg.py) replaces the IMU where it clips, unless the
     add-on clipped too or its mounting moved; `use_highg=False` ignores it (benchmark rows).
-    `still_mask` replaces the detector's still mask (the walk benchmark's leave-one-stance-out)."""
+    `still_mask` replaces the detector's still mask (the walk benchmark's leave-one-stance-out).
+    `policy` (policy.py) runs the reconstruction strategies and decides what they give."""
     t = samples.time_s
     n = len(t)
     flags: list[str] = ["duplicate_samples"] if samples.duplicates_dropped else []
@@ -95,7 +94,7 @@ def process_moladis(
 
     clip = detect_clipping(accel, accel_range_g)
     imu_clipped_any = clip.mask.any(axis=1)
-    clipped_axes = int(np.count_nonzero(clip.mask.any(axis=0)))  # the interval's class
+    clipped_axes = clip.clipped_axes  # the interval's class
     if np.any(np.abs(gyro_dps) >= GYRO_OVER_RANGE * gyro_range_dps):
         flags.append("gyro_over_range")
 
@@ -122,19 +121,11 @@ def process_moladis(
         if _mag_disturbed(mag, mag_mean):
             flags.append("mag_disturbed")
             mag_mean = None
-    # The add-on: where it measured, there is nothing left to reconstruct.
-    fused = None
-    highg_residual_g = None
-    if use_highg and samples.highg_g is not None:
-        fused = highg_addon.fuse(accel, samples.highg_g, clip.mask, first, highg_range_g, gyro_rps, t)
-        if fused is not None:
-            highg_residual_g = fused.alignment.residual_g
-            if fused.alignment.misaligned:
-                flags.append("highg_misaligned")
-                fused = None
-    if fused is not None:
-        accel = fused.accel_g
-        clip = ClipReport(mask=np.zeros(accel.shape, dtype=bool), level_g=np.zeros((3, 2)))
+    # The add-on: where it measured, there is nothing left to reconstruct (policy rule 1).
+    capture = Capture(t, accel, gyro_rps, still, first, None, samples.highg_g, highg_range_g)
+    measured = policy.measure(capture, clip, use_highg)
+    flags += measured.flags
+    accel, fused = measured.accel_g, measured.fused
     q0 = initial_orientation(accel[first].mean(axis=0), mag_mean)
     if callable(orientation):
         q = orientation(q0, np.degrees(gyro_rps), accel, dt, gyro_range_dps)
@@ -149,57 +140,25 @@ def process_moladis(
         q = smooth_orientation(q_raw, accel, gyro_rps, dt, level_runs if has_start else [])
     rot = quat.to_matrix(q)
 
-    accel_fixed = accel
-    if reconstruct:
-        # The velocity constraint where a closing still gives one (clip_constrained), the
-        # unconstrained lever-arm fit elsewhere (clipping.reconstruct_clipped).
-        accel_fixed = reconstruct_constrained(accel, clip, t, gyro_rps, rot, still)
-        rest = [f for f in clip.stretches if f.model == "none"]
-        clip.stretches = [f for f in clip.stretches if f.model != "none"]
-        if rest:
-            accel_fixed = reconstruct_clipped(accel_fixed, clip, t, gyro_rps, rot, only=[(f.start, f.end) for f in rest])
-            clip.stretches.sort(key=lambda f: f.start)
-    clipped_any = clip.mask.any(axis=1)
+    # Walks only: zero-velocity updates where the earth-frame force is small.
+    still_after = None if zupt_still is None else (
+        lambda a: detect_stationary_earth(earth_accel_mps2(rot, a), period_s, zupt_still))
+    decision = policy.decide(capture.oriented(rot, accel), measured, lambda a, s: _trajectory(a, rot, t, s),
+                             reconstruct=reconstruct, period_s=period_s, still_after=still_after)
+    flags += decision.flags
+    velocity, position, speed, (k, peak, peak_t, height, angle) = decision.trajectory
     # The IMU's own clipping, even where the add-on measured through it (shown, not flagged).
     clipped_ms = float(np.sum(dt[imu_clipped_any]) * 1e3)
-    if clipped_any.any():
-        flags.append("accel_clipped")
-
-    if zupt_still is not None:
-        still = detect_stationary_earth(earth_accel_mps2(rot, accel_fixed), period_s, zupt_still)
-    velocity, position, speed, (k, peak, peak_t, height, angle) = _trajectory(accel_fixed, rot, t, still)
-    noise = noise_half_width_mps(accel[first], t, still)
-    if fused is not None:
-        noise = highg_addon.noise_half_width_mps(fused, ~still, period_s, NOISE_Z, STANDARD_GRAVITY_MPS2)
-    low, high = peak_interval(peak, accel_fixed, accel, clip, rot, t, still, velocity, noise)
-    refitted = False
-    if reconstruct and clipped_any.any():
-        # moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
-        # lever-arm alternatives widened to include it (the two priors' disagreement is doubt).
-        smooth, refitted = reconstruct_smooth(accel_fixed, accel, clip, t, gyro_rps, rot, still)
-        if refitted:
-            accel_fixed = smooth
-            velocity, position, speed, (k, peak, peak_t, height, angle) = _trajectory(accel_fixed, rot, t, still)
-            low, high = min(low, peak), max(high, peak)
-    if fused is not None:
-        down, up = highg_addon.scale_doubt_mps(fused, peak, rot, t, still, velocity)
-        low, high = low - down, high + up
-    # The strategy that gave the number: the smooth refit, else a lever-arm model of 1.5/1.6.
-    reconstructed = bool(refitted) or (reconstruct and any(f.model != "none" for f in clip.stretches))
-    # Honest about it: nothing predicted the held-out samples, or the alternatives disagree by
-    # too much to act on (the pipeline's own spread, before the class calibration below).
-    if reconstruct and clipped_any.any() and (
-            clip.fell_back or clip.fit_rms_g > POOR_FIT_RMS_G or high - low > POOR_WIDTH * max(peak, 1e-9)):
-        flags.append("clip_fit_poor")
-    own_interval = (max(0.0, low), high)
+    own_interval = decision.own_interval_mps
+    low, high = own_interval
     if calibrate_interval:  # the pipeline's own error too, by class of throw (issue 22)
-        low, high = calibrated_interval(peak, own_interval[0], high, clipped_axes, fused is not None)
+        low, high = calibrated_interval(peak, low, high, clipped_axes, fused is not None)
     return KinematicsResult(
-        peak_speed_low_mps=max(0.0, low), peak_speed_high_mps=high, peak_speed_reconstructed=reconstructed,
+        peak_speed_low_mps=max(0.0, low), peak_speed_high_mps=high, peak_speed_reconstructed=decision.reconstructed,
         time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,
         peak_speed_mps=peak, peak_time_s=peak_t, release_height_m=height, release_angle_deg=angle,
         clipped_ms=clipped_ms, flags=flags, method="moladis", peak_index=k, quaternion_wxyz=q,
         accel_source="highg" if fused is not None and imu_clipped_any.any() else "imu",
-        highg_residual_g=highg_residual_g, clipped_axes=clipped_axes, highg_fused=fused is not None,
-        own_interval_mps=own_interval,
+        highg_residual_g=measured.residual_g, clipped_axes=clipped_axes, highg_fused=fused is not None,
+        own_interval_mps=own_interval, number_from=decision.number_from,
     )

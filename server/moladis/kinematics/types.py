@@ -114,6 +114,9 @@ class KinematicsResult:
     highg_fused: bool = False  # the add-on's samples were used (the interval's class)
     # The pipeline's own (low, high) before the class calibration (interval_calibration.py).
     own_interval_mps: tuple[float, float] | None = None
+    # The reconstruction strategy that gave the number (policy.py): highg_fusion, smooth_refit,
+    # constrained_fit, lever_arm_fit, or none (nothing was modelled). Diagnostics, not stored.
+    number_from: str = "none"
 
     def __post_init__(self) -> None:
         # A method without an interval (the thesis chain) reports a zero-width one, never NaN.

@@ -2,7 +2,9 @@ import numpy as np
 import pytest
 
 from moladis.kinematics import quaternion as quat
-from moladis.kinematics.clipping import detect_clipping, reconstruct_clipped
+from moladis.kinematics.clip_leverarm import LeverArmFit
+from moladis.kinematics.clipping import detect_clipping
+from moladis.kinematics.reconstruction import Capture
 from moladis.kinematics.types import STANDARD_GRAVITY_MPS2
 
 
@@ -22,6 +24,12 @@ def _rigid_lever_arm(clip_g):
     return t, q, gyro, truth, clipped
 
 
+def reconstruct_clipped(accel_g, report, t, gyro, rot):
+    """moladis-1.5's strategy alone on a capture (no stills: it needs none)."""
+    capture = Capture(t, accel_g, gyro, np.zeros(len(t), dtype=bool), slice(0, 1), rot)
+    return LeverArmFit().reconstruct(capture, report)
+
+
 def test_flat_tops_are_detected_as_clipping():
     _, _, _, truth, clipped = _rigid_lever_arm(16.0)
     report = detect_clipping(clipped, accel_range_g=16.0)
@@ -35,18 +43,18 @@ def test_rigid_lever_arm_is_recovered():
     t, q, gyro, truth, clipped = _rigid_lever_arm(16.0)
     report = detect_clipping(clipped, accel_range_g=16.0)
     assert report.mask.sum() > 100
-    fixed = reconstruct_clipped(clipped, report, t, gyro, quat.to_matrix(q))
+    fit = reconstruct_clipped(clipped, report, t, gyro, quat.to_matrix(q))
     # Exact model, exact data: only the numerical angular acceleration errs.
-    assert np.max(np.abs(fixed - truth)) < 0.05
+    assert np.max(np.abs(fit.accel_g - truth)) < 0.05
     # A spin about z cannot see r_z (it looks like pivot acceleration); x and y are exact.
-    assert np.allclose(report.lever_arm_m[0][:2], [0.9, 0.7], atol=2e-3)
+    assert np.allclose(fit.diagnostics.lever_arm_m[0][:2], [0.9, 0.7], atol=2e-3)
 
 
 def test_nothing_clipped_changes_nothing():
     t, q, gyro, truth, _ = _rigid_lever_arm(100.0)
     report = detect_clipping(truth, accel_range_g=100.0)
     assert not report.mask.any()
-    assert np.array_equal(reconstruct_clipped(truth, report, t, gyro, quat.to_matrix(q)), truth)
+    assert np.array_equal(reconstruct_clipped(truth, report, t, gyro, quat.to_matrix(q)).accel_g, truth)
 
 
 def test_flat_top_found_even_with_the_wrong_range():
@@ -73,12 +81,12 @@ def test_coarse_high_g_peak_is_not_clipping():
 def test_an_exact_simple_model_is_chosen_and_predicts_the_held_out_samples():
     t, q, gyro, truth, clipped = _rigid_lever_arm(16.0)
     report = detect_clipping(clipped, accel_range_g=16.0)
-    reconstruct_clipped(clipped, report, t, gyro, quat.to_matrix(q))
-    (fit,) = report.stretches
+    found = reconstruct_clipped(clipped, report, t, gyro, quat.to_matrix(q))
+    (fit,) = found.stretches
     # A rigid arm about a still pivot: a 6-unknown model is exact, so nothing more complex wins.
     assert fit.model.split(" ")[0] in ("arm+offset", "arm+pivot")
     assert fit.heldout_rms_g < 0.05
-    assert fit.model in fit.alternatives and not report.fell_back
+    assert fit.model in fit.alternatives and not found.diagnostics.fell_back
 
 
 def test_nothing_predicts_so_the_clip_level_is_kept():
@@ -91,9 +99,9 @@ def test_nothing_predicts_so_the_clip_level_is_kept():
     noisy[free] += rng.normal(0.0, 8.0, clipped.shape)[free]
     noisy[free] = np.clip(noisy[free], -15.9, 15.9)
     report = detect_clipping(noisy, accel_range_g=16.0)
-    fixed = reconstruct_clipped(noisy, report, t, gyro, quat.to_matrix(q))
-    assert report.fell_back
-    assert np.array_equal(fixed[report.mask], noisy[report.mask])
+    found = reconstruct_clipped(noisy, report, t, gyro, quat.to_matrix(q))
+    assert found.diagnostics.fell_back
+    assert np.array_equal(found.accel_g[report.mask], noisy[report.mask])
 
 
 def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
@@ -121,21 +129,20 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
 
 def _process_seeing_the_fit(samples):
     """process_imu, with what the pipeline handed clip_constrained and what it got back."""
-    from moladis.kinematics import pipeline, process_imu
+    from moladis.kinematics.clip_constrained import ConstrainedFit
+    from moladis.kinematics.pipeline import process_moladis
+    from moladis.kinematics.policy import ReconstructionPolicy
 
     seen = {}
-    original = pipeline.reconstruct_constrained
 
-    def spy(raw, report, t, gyro, rot, still):
-        out = original(raw, report, t, gyro, rot, still)
-        seen.update(report=report, raw=raw, out=out, t=t, rot=rot, still=still)
-        return out
+    class Spy(ConstrainedFit):
+        def reconstruct(self, capture, clip, base=None):
+            out = super().reconstruct(capture, clip, base)
+            seen.update(report=out, raw=capture.accel_g, out=out.accel_g, t=capture.time_s, rot=capture.rot,
+                        still=capture.still)
+            return out
 
-    pipeline.reconstruct_constrained = spy
-    try:
-        return process_imu(samples), seen
-    finally:
-        pipeline.reconstruct_constrained = original
+    return process_moladis(samples, policy=ReconstructionPolicy(constrained=Spy())), seen
 
 
 def test_the_soft_velocity_constraint_is_met_where_the_data_allow_and_moves_the_fit():

@@ -135,19 +135,29 @@ def test_a_number_from_the_smooth_refit_alone_is_marked_reconstructed(throw, mon
     """Every lever-arm stretch falls back (model "none") and only the smoothest excess (clip_smooth,
     step 7d) gives the number: it is still a reconstructed number, the one the coach must read as
     "≈" (issue 22: peak_speed_reconstructed from the strategy that gave the number)."""
+    from dataclasses import replace
+
     from moladis.kinematics import pipeline
-    from moladis.kinematics.clipping import StretchFit, merged_stretches
+    from moladis.kinematics.clipping import merged_stretches
+    from moladis.kinematics.policy import POLICY
+    from moladis.kinematics.reconstruction import Reconstruction, StretchFit
 
-    def fall_back(accel_raw_g, clip, time_s, *_args, **_kwargs):
-        clip.stretches = [StretchFit(start=s, end=e, model="none", heldout_rms_g=float("nan"))
-                          for s, e in merged_stretches(clip.mask, time_s)]
-        clip.fell_back = True
-        return accel_raw_g.copy()
+    class FallBack:
+        """A lever-arm strategy whose every candidate failed: stretches at the clip level."""
 
-    monkeypatch.setattr(pipeline, "reconstruct_constrained", fall_back)
-    monkeypatch.setattr(pipeline, "reconstruct_clipped", lambda accel_g, *_a, **_k: accel_g.copy())
+        name = "fall_back"
+
+        def reconstruct(self, capture, clip, base=None, only=None):
+            stretches = [StretchFit(start=s, end=e, model="none", heldout_rms_g=float("nan"))
+                         for s, e in (only or merged_stretches(clip.mask, capture.time_s))]
+            out = Reconstruction(self.name, (capture.accel_g if base is None else base.accel_g).copy(), stretches)
+            out.diagnostics.fell_back = True
+            return out
+
+    policy = replace(POLICY, constrained=FallBack(), unconstrained=FallBack())
     samples, _truth = throw
-    result = process_imu(samples)
+    result = pipeline.process_moladis(samples, policy=policy)
     left_alone = pipeline.process_moladis(samples, reconstruct=False)
     assert abs(result.peak_speed_mps - left_alone.peak_speed_mps) > 0.1  # the smooth refit moved it
     assert result.peak_speed_reconstructed is True
+    assert result.number_from == "smooth_refit" and left_alone.number_from == "none"
