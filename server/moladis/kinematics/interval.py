@@ -5,7 +5,7 @@ Two sources, both measured on the capture itself, never a fixed +-x %:
   candidates and windows, one-sided fits, the constraint moved by the closing still's drift, the
   held-out residual as a timing perturbation; all meeting the velocity constraint) each give a
   peak: their spread, and at least UNEXPLAINED_Z x the velocity the fit still leaves at the
-  closing still. A stretch without a closing still (clipping.reconstruct_clipped's fit) also
+  closing still. A stretch without a closing still (clip_leverarm.LeverArmFit) also
   gets the held-out residual as a free bias of either sign on the clipped axes.
 - sensor noise: white accelerometer noise (its spread on the opening still) integrated over the
   motion, as a random walk; this is the whole interval when nothing clipped.

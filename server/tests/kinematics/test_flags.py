@@ -133,7 +133,7 @@ def test_without_a_magnetometer_the_speed_is_the_same_and_only_heading_is_lost(t
 
 def test_a_number_from_the_smooth_refit_alone_is_marked_reconstructed(throw, monkeypatch):
     """Every lever-arm stretch falls back (model "none") and only the smoothest excess (clip_smooth,
-    step 7d) gives the number: it is still a reconstructed number, the one the coach must read as
+    ALGORITHM.md step 13) gives the number: it is still a reconstructed number, the one the coach must read as
     "≈" (issue 22: peak_speed_reconstructed from the strategy that gave the number)."""
     from dataclasses import replace
 

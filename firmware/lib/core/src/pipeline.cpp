@@ -87,7 +87,7 @@ void accelLsbG(const CaptureSlot& slot, PipelineScratch& s, float lsb_g[3]) {
 
 // pipeline.py's reconstruction: clip_constrained on the stretches a still closes (every
 // stretch twice over when there are several, so each sees the others' fits), then
-// reconstruct_clipped on the rest. Returns the worst written held-out residual (g).
+// LeverArmFit on the rest. Returns the worst written held-out residual (g).
 float reconstruct(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
                   StretchRecords& records, bool* fell_back) {
   PipelineScratch& s = c.s();

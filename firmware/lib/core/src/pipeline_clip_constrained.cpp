@@ -1,4 +1,4 @@
-// clip_constrained.py reconstruct_constrained (moladis-1.6).
+// clip_constrained.py ConstrainedFit (moladis-1.6).
 #include "moladis/core/pipeline/clip_constrained.h"
 
 #include <math.h>
@@ -20,7 +20,7 @@ constexpr double kConstraintDriftMps = 0.3;    // CONSTRAINT_DRIFT_MPS
 constexpr double kConstraintSigmaMps = 0.3;    // CONSTRAINT_SIGMA_MPS
 constexpr double kFitSigmaG = 0.02;            // FIT_SIGMA_G
 constexpr double kCorrelatedRows = 320.0;      // CORRELATED_ROWS
-constexpr double kSolveRidge = 1e-9;           // _scaled_solve
+constexpr double kSolveRidge = 1e-9;           // ConstrainedSettings.ridge
 
 // The earth-frame velocity change (m/s) from replacing a set of clipped entries by a model:
 // J x + j0 over the superset's columns (_Stretch.constraint), trapezoid weights

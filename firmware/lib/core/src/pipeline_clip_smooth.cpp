@@ -1,4 +1,4 @@
-// clip_smooth.py reconstruct_smooth (moladis-1.7).
+// clip_smooth.py SmoothRefit (moladis-1.7).
 #include "moladis/core/pipeline/clip_smooth.h"
 
 #include <math.h>
@@ -254,7 +254,7 @@ struct SmoothStretch {
   uint32_t start, end;
 };
 
-// fit_run + the write-back of reconstruct_smooth for the motion run [p, q] (a still at q + 1)
+// fit_run + the write-back of SmoothRefit for the motion run [p, q] (a still at q + 1)
 // and the stretches inside it; scratch.vec holds the accelerometer (g, sensor frame). False
 // (nothing changed) when no axis of theirs can be fitted.
 bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, SmoothWork& work, double* tri,
@@ -404,7 +404,7 @@ void rewriteReconstruction(Capture& c, const ClipLevels& levels, OrientationTrac
   }
 }
 
-// reconstruct_smooth: scratch.vec (moladis-1.6's reconstruction) with every motion run that a
+// SmoothRefit: scratch.vec (moladis-1.6's reconstruction) with every motion run that a
 // still closes refitted; returns how many runs were. Borrows the slot's trajectory buffer and
 // the stretch records (see SmoothWork).
 uint32_t reconstructSmooth(Capture& c, const ClipLevels& levels, OrientationTrack& track, CaptureSlot& slot,

@@ -1,5 +1,5 @@
 // clipping.py: detect_clipping, the lever-arm candidates' rows and fits, the merged
-// stretches, velocity_left_at_closing_still, and reconstruct_clipped (moladis-1.5).
+// stretches, velocity_left_at_closing_still, and LeverArmFit (moladis-1.5).
 #include "moladis/core/pipeline/clipping.h"
 
 #include <math.h>

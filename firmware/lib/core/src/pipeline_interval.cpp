@@ -175,7 +175,7 @@ void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track,
     peaksWith(c, levels, at_start, f, peaks);
     float lo = INFINITY, hi = -INFINITY;
     for (uint32_t ai = 0; ai < f.alt_count; ++ai) {
-      // The constrained fit's own result is not among its alternatives (reconstruct_clipped's is).
+      // The constrained fit's own result is not among its alternatives (LeverArmFit's is).
       if (f.constrained && static_cast<int>(ai) == f.winner) continue;
       if (peaks[ai] < 0.0f) continue;
       lo = std::min(lo, peaks[ai]);

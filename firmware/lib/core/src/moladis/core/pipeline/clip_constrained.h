@@ -11,7 +11,7 @@ namespace moladis {
 namespace core {
 namespace pipeline {
 
-// clip_constrained.reconstruct_constrained for one stretch (one of its passes): every
+// clip_constrained.ConstrainedFit for one stretch (one of its passes): every
 // candidate x window fitted under the velocity the closing still implies, the chosen one
 // written into scratch.vec, the others and the chosen's variants kept for the interval.
 // False (nothing written) without a closing still or a fit.

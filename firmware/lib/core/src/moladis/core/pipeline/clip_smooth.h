@@ -26,7 +26,7 @@ static_assert(kMaxCoefficients <= kMaxSpdSize, "solveSpd4 sizes its scaling for 
 constexpr uint32_t kMaxSmoothFits = kMaxStretches * 3;  // one per clipped axis of a stretch
 constexpr int kCoefTriangle = kMaxCoefficients * (kMaxCoefficients + 1) / 2;
 
-// reconstruct_smooth, after moladis-1.6's reconstruction and interval: when some stretch lies
+// SmoothRefit, after moladis-1.6's reconstruction and interval: when some stretch lies
 // in a motion run a still closes (with an axis clipped on >= 2 samples), scratch.vec (the
 // velocity by then) is rewritten to 1.6's reconstruction from `records`, then every such run
 // refitted; the records' bytes and the slot's trajectory buffer are borrowed

@@ -1,7 +1,7 @@
 // clipping.py: clipping detection, the merged clipped stretches, the lever-arm candidates
 // every reconstruction fits (the 21-column superset of their columns, their normal
 // equations, the arm bound), the stretch records that carry a fit and its alternatives to the
-// interval, and moladis-1.5's unconstrained fit (reconstruct_clipped / _fit_stretch) for the
+// interval, and moladis-1.5's unconstrained fit (LeverArmFit / _fit_stretch) for the
 // stretches no still closes. clip_constrained.h fits the others.
 #pragma once
 
@@ -152,7 +152,7 @@ struct StretchFitC {
   uint32_t start, end;
   double tau_start, half_us;  // tau(k) = tau_start + (t_k - t_start) / half
   int8_t winner;              // the alternative written into the stretch; -1: left at the level
-  bool constrained;           // clip_constrained's fit (else reconstruct_clipped's)
+  bool constrained;           // clip_constrained's fit (else LeverArmFit's)
   uint8_t alt_count;
   uint16_t pool_used;
   uint32_t timing_split;      // first sample past the first half of the clipped entries
@@ -241,7 +241,7 @@ void forStretch(const Capture& c, const OrientationTrack& at_start, const Stretc
 // the level). Returns how many there were, kept or not.
 uint32_t findStretches(const Capture& c, StretchFitC* records, uint32_t* count, bool* fell_back);
 
-// clipping.py reconstruct_clipped / _fit_stretch (moladis-1.5's fit, without the end-still
+// clip_leverarm.py LeverArmFit / _fit_stretch (moladis-1.5's fit, without the end-still
 // rescale 1.6 dropped) for a stretch clip_constrained left alone: every candidate on every
 // window scored on held-out rows, the simplest that predicts about as well as the best
 // written, the accepted ones kept for the interval. Returns whether a model was written.

@@ -1,8 +1,9 @@
-// The dense solvers of the reconstruction, in one place (clipping.py solve_least_squares,
-// clip_constrained.py _scaled_solve, clip_smooth.py solve_spd, numpy.linalg.solve/slogdet on
-// 3 x 3). Each scales its matrix to a unit diagonal and adds its caller's ridge, the one
-// setting in which they differ (1e-6, 1e-9, 1e-10: each the Python's). Double precision
-// throughout (the sums they solve are accumulated in double, pipeline/memory.h).
+// The dense solvers of the reconstruction, in one place: the port of solver.py solve_scaled_spd
+// (one scaled SPD solve; the strategies' ridges: clip_leverarm 1e-6, clip_constrained 1e-9,
+// clip_smooth 1e-10), factored three ways for the device's memory (Cholesky, Gauss, Cholesky
+// with 4 right-hand sides), and numpy.linalg.solve/slogdet on 3 x 3. Each scales its matrix to
+// a unit diagonal and adds its caller's ridge. Double precision throughout (the sums they solve are
+// accumulated in double, pipeline/memory.h).
 #pragma once
 
 namespace moladis {
@@ -17,13 +18,13 @@ constexpr int kMaxSpdSize = 24;      // the smooth refit's coefficients per axis
 bool solveScaledCholesky(double a[kMaxUnknowns][kMaxUnknowns], const double b[kMaxUnknowns], int p,
                          double ridge, double x[kMaxUnknowns]);
 
-// _scaled_solve: unit-diagonal scaling, `ridge`, then Gaussian elimination with partial
-// pivoting (numpy.linalg.solve). `a` and `b` are overwritten; false on a zero pivot.
+// clip_constrained's solve: unit-diagonal scaling, `ridge`, then Gaussian elimination with
+// partial pivoting (numpy.linalg.solve). `a` and `b` are overwritten; false on a zero pivot.
 bool solveScaledGauss(double a[kMaxUnknowns][kMaxUnknowns], double b[kMaxUnknowns], int p, double ridge,
                       double x[kMaxUnknowns]);
 
-// solve_spd with 4 right-hand sides: unit-diagonal scaling, `ridge`, Cholesky (the matrix is
-// a sum of squares plus the ridge). `tri` (packed lower triangle, m <= kMaxSpdSize) is
+// clip_smooth's solve with 4 right-hand sides: unit-diagonal scaling, `ridge`, Cholesky (the
+// matrix is a sum of squares plus the ridge). `tri` (packed lower triangle, m <= kMaxSpdSize) is
 // overwritten; `rhs` becomes the solution.
 void solveSpd4(double* tri, int m, double rhs[][4], double ridge);
 
