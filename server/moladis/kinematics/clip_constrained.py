@@ -277,5 +277,4 @@ class ConstrainedFit:
         used = [f.heldout_rms_g for f in stretches if f.model != "none"]
         out.accel_g = fixed
         out.diagnostics.fit_rms_g = max(used, default=0.0)
-        out.diagnostics.longest_stretch_s = max(float(time_s[e] - time_s[s]) for s, e in merged)
         return out

@@ -209,5 +209,4 @@ class LeverArmFit:
             out.stretches.append(fit)
         out.accel_g = fixed
         out.diagnostics.fit_rms_g = worst
-        out.diagnostics.longest_stretch_s = max(float(time_s[e] - time_s[s]) for s, e in merged)
         return out

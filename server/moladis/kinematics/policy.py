@@ -104,8 +104,7 @@ class ReconstructionPolicy:
         rest = [f for f in constrained.stretches if f.model == "none"]
         stretches = [f for f in constrained.stretches if f.model != "none"]
         out = Reconstruction(self.constrained.name if stretches else "none", constrained.accel_g, stretches,
-                             Diagnostics(fit_rms_g=constrained.diagnostics.fit_rms_g,
-                                         longest_stretch_s=constrained.diagnostics.longest_stretch_s))
+                             Diagnostics(fit_rms_g=constrained.diagnostics.fit_rms_g))
         if rest:
             free = self.unconstrained.reconstruct(capture, clip, base=constrained,
                                                   only=[(f.start, f.end) for f in rest])
@@ -114,7 +113,6 @@ class ReconstructionPolicy:
             d = out.diagnostics
             d.fit_rms_g = max(d.fit_rms_g, free.diagnostics.fit_rms_g)
             d.fell_back = free.diagnostics.fell_back
-            d.longest_stretch_s = max(d.longest_stretch_s, free.diagnostics.longest_stretch_s)
             d.lever_arm_m = free.diagnostics.lever_arm_m
             if any(f.model != "none" for f in free.stretches) and out.strategy == "none":
                 out.strategy = self.unconstrained.name

@@ -58,7 +58,6 @@ class StretchFit:
 class Diagnostics:
     fit_rms_g: float = 0.0  # worst held-out residual of the models used
     fell_back: bool = False  # some stretch had no model that predicted: left at the clip level
-    longest_stretch_s: float = 0.0  # longest merged clipped stretch the strategy saw
     lever_arm_m: list = field(default_factory=list)  # the chosen lever arms (1.5), for diagnostics
     refitted_runs: int = 0  # motion runs the smooth refit replaced (1.7)
     fused: object | None = None  # highg.Fused when the add-on was fused (its alignment, noise)
