@@ -68,8 +68,11 @@ def highg_times_s(session: Session) -> np.ndarray:
 def highg_on_imu_times(session: Session, imu_time_s: np.ndarray) -> np.ndarray | None:
     """(N, 3) high-g specific force in g, IMU sensor frame, at `imu_time_s` (seconds after raw sample 0).
 
-    Linear interpolation; before the first or after the last high-g sample the nearest one is held
-    (the firmware starts and stops both parts in the same loop, so this is at most one high-g period).
+    Linear interpolation. Outside the add-on's samples (the firmware keeps a window of them around
+    the IMU's clipping, firmware/lib/core/src/moladis/core/highg.h) the rows are NaN, not the
+    nearest sample held: a held value is no measurement, and the pipeline's alignment would fit
+    it as one (kinematics/highg.py fuses only the rows the add-on recorded). Within one high-g
+    period of either end the nearest sample is held (both parts start in the same loop).
     None for a session without the add-on.
     """
     g = session.header.highg
@@ -81,4 +84,8 @@ def highg_on_imu_times(session: Session, imu_time_s: np.ndarray) -> np.ndarray |
     t = highg_times_s(session)
     order = np.argsort(t, kind="stable")  # frame times come from the device: do not trust their order
     t, in_imu_axes = t[order], in_imu_axes[order]
-    return np.column_stack([np.interp(imu_time_s, t, in_imu_axes[:, k]) for k in range(3)])
+    out = np.column_stack([np.interp(imu_time_s, t, in_imu_axes[:, k]) for k in range(3)])
+    period_s = 1e3 / g.odr_mhz
+    outside = (imu_time_s < t[0] - period_s) | (imu_time_s > t[-1] + period_s) if len(t) else np.ones(len(out), bool)
+    out[outside] = np.nan
+    return out

@@ -161,24 +161,33 @@ def fuse(imu_g, highg_g, imu_clip_mask, first_still: slice, highg_range_g: float
     clipped itself). A misaligned fit is returned with `alignment.misaligned` set; the caller
     decides (the pipeline then keeps the IMU alone)."""
     imu_lsb_g, highg_lsb_g = cfg.imu_lsb_g, cfg.highg_lsb_g
+    # Rows the add-on did not record (NaN: outside the window the device keeps, SPEC 4.5 and
+    # frames/highg.py) are neither fitted nor fused: the IMU alone there.
+    covered = np.all(np.isfinite(highg_g), axis=1)
+    highg_g = np.where(covered[:, None], highg_g, 0.0)
     highg_clipped = np.any(np.abs(highg_g) >= cfg.near_range * highg_range_g, axis=1)
     if np.any(highg_clipped & imu_clip_mask.any(axis=1)):
         return None  # beyond the add-on's range too: nothing measured the peak
     taken = _dilate(imu_clip_mask, cfg.clip_guard)
-    usable = ~taken.any(axis=1) & ~highg_clipped
+    if np.any(taken.any(axis=1) & ~covered):
+        return None  # the add-on did not record where the IMU clipped: nothing measured it
+    usable = ~taken.any(axis=1) & ~highg_clipped & covered
+    still_rows = np.arange(len(imu_g))[first_still]
+    highg_still = still_rows[covered[still_rows]]
     # Quantisation is the least noise a part can have (LSB / sqrt(12)).
     sigma_imu = still_sigma(imu_g[first_still], imu_lsb_g / np.sqrt(12.0))
-    raw_highg_sigma = still_sigma(highg_g[first_still], highg_lsb_g / np.sqrt(12.0))
+    raw_highg_sigma = still_sigma(highg_g[highg_still], highg_lsb_g / np.sqrt(12.0))
     rigid_g = rigid_body_matrices(gyro_rps, time_s) / G0
     alignment = align(imu_g, highg_g, usable, float(np.hypot(sigma_imu, raw_highg_sigma)), rigid_g, cfg)
     if alignment is None:
         return None
     highg_imu = alignment.apply(highg_g, rigid_g)
-    sigma_h = still_sigma(highg_imu[first_still], highg_lsb_g / np.sqrt(12.0))
+    sigma_h = still_sigma(highg_imu[highg_still], highg_lsb_g / np.sqrt(12.0))
     w_imu = sigma_h**2 / (sigma_h**2 + sigma_imu**2)
     blended = w_imu * imu_g + (1.0 - w_imu) * highg_imu
+    blended = np.where(covered[:, None], blended, imu_g)
     fused = np.where(taken, highg_imu, blended)
-    sigma_blend = sigma_imu * sigma_h / np.hypot(sigma_imu, sigma_h)
+    sigma_blend = np.where(covered[:, None], sigma_imu * sigma_h / np.hypot(sigma_imu, sigma_h), sigma_imu)
     sigma = np.where(taken, sigma_h, sigma_blend)
     return Fused(fused, sigma, taken, alignment, sigma_imu, sigma_h)
 

@@ -51,6 +51,21 @@ def test_highg_start_offset_shifts_the_resampling():
     assert np.abs(out.highg_g[inside] - _highg_truth(imu.time_s[inside])).max() < 0.06
 
 
+def test_rows_outside_the_add_on_window_are_not_recorded():
+    """The device keeps a window of add-on samples around the IMU's clipping (highg.h): the IMU
+    rows outside it are NaN (no measurement), not the window's first or last sample held."""
+    imu = _imu()
+    th = np.arange(0.30, 0.60, 1 / 800)  # a 0.3 s window in a 0.84 s capture
+    log = capture_log_from_imu(imu, highg={"highg_g": _highg_truth(th), "time_s": th})
+    out = session_to_imu(decode_capture_log(log))
+    t = out.time_s - out.time_s[0]
+    inside = (t >= th[0]) & (t <= th[-1])
+    assert np.all(np.isfinite(out.highg_g[inside])) and inside.sum() > 100
+    assert np.abs(out.highg_g[inside] - _highg_truth(t[inside])).max() < 0.06
+    far = (t < th[0] - 1 / 800) | (t > th[-1] + 1 / 800)
+    assert far.sum() > 200 and np.all(np.isnan(out.highg_g[far]))
+
+
 def test_v1_capture_has_no_highg():
     log = capture_log_from_imu(_imu())
     session = decode_capture_log(log)

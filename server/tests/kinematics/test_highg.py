@@ -69,3 +69,45 @@ def test_pair_beats_reconstruction_on_a_clipped_throw():
     err = abs(fused.peak_speed_mps / truth.peak_speed_mps - 1)
     assert err < 0.01
     assert fused.peak_speed_high_mps - fused.peak_speed_low_mps < recon.peak_speed_high_mps - recon.peak_speed_low_mps
+
+
+def _window_like_the_device(samples, truth, keep_s=1.2, tail_s=0.3):
+    """The add-on's samples only in the window the firmware keeps (highg.h: 1.2 s ending 0.3 s
+    after the IMU last clipped); elsewhere not recorded (NaN, as frames/highg.py gives them)."""
+    from moladis.kinematics.clipping import detect_clipping
+
+    clipped = np.flatnonzero(detect_clipping(samples.accel_g, 16.0).mask.any(axis=1))
+    end_s = samples.time_s[clipped[-1]] + tail_s
+    outside = (samples.time_s > end_s) | (samples.time_s < end_s - keep_s)
+    windowed = samples.highg_g.copy()
+    windowed[outside] = np.nan
+    return ImuSamples(samples.time_s, samples.accel_g, samples.gyro_dps, samples.mag_uT, 0, windowed)
+
+
+def test_the_add_on_window_is_fused_where_it_recorded_and_nowhere_else():
+    """Issue 22: held edge values outside the device's window were fitted as measurements
+    (highg_misaligned, the IMU alone). Rows the add-on did not record are left out: the window's
+    throw fuses, within 0.5 % of the same throw with the add-on recorded throughout."""
+    samples, truth = simulate_throw(2, "lsm9ds1_16g+adxl375", 25.0)
+    assert truth.clipped_ms > 100
+    full = process_imu(samples)
+    windowed = process_imu(_window_like_the_device(samples, truth))
+    assert full.accel_source == "highg" and windowed.accel_source == "highg"
+    assert "highg_misaligned" not in windowed.flags and not windowed.peak_speed_reconstructed
+    assert abs(windowed.peak_speed_mps / full.peak_speed_mps - 1) < 0.005
+    assert windowed.peak_speed_low_mps <= truth.peak_speed_mps <= windowed.peak_speed_high_mps
+    # The same window with its edges held (what the server did before): not a measurement.
+    held = _window_like_the_device(samples, truth)
+    rows = np.flatnonzero(np.isfinite(held.highg_g[:, 0]))
+    held.highg_g[: rows[0]] = held.highg_g[rows[0]]
+    held.highg_g[rows[-1] + 1:] = held.highg_g[rows[-1]]
+    assert "highg_misaligned" in process_imu(held).flags
+
+
+def test_an_add_on_window_that_missed_the_clip_is_not_used():
+    samples, truth = simulate_throw(2, "lsm9ds1_16g+adxl375", 25.0)
+    late = samples.highg_g.copy()
+    late[samples.time_s < samples.time_s[-1] - 0.8] = np.nan  # recorded only the closing still
+    result = process_imu(ImuSamples(samples.time_s, samples.accel_g, samples.gyro_dps, samples.mag_uT, 0, late))
+    assert result.accel_source == "imu" and result.highg_residual_g is None
+    assert result.peak_speed_reconstructed and "highg_misaligned" not in result.flags
