@@ -39,6 +39,8 @@ target_compile_options(moladis_frame_spec PRIVATE ${MOLADIS_FRAME_SPEC_FLAGS})
 if(MOLADIS_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   set(MOLADIS_FRAME_SPEC_HOST_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec_json_read.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec_json_write.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/json.cpp
   )
   add_library(moladis_frame_spec_host STATIC ${MOLADIS_FRAME_SPEC_HOST_SOURCES})
