@@ -10,6 +10,7 @@ namespace {
 using core::pipeline::IntervalParts;
 using core::pipeline::PeakRange;
 using core::pipeline::finaliseInterval;
+using core::pipeline::peakReconstructed;
 
 IntervalParts parts(float peak, float down, float up, float noise) {
   IntervalParts p = {};
@@ -58,6 +59,23 @@ TEST(FinaliseInterval, TheSmoothPeakCountsOnlyWhenARunWasRefitted) {
   p.smooth_peak_mps = 30.0f;  // left over: smooth_refitted is false
   const PeakRange r = finaliseInterval(p);
   EXPECT_FLOAT_EQ(r.high_mps, 25.5f);
+}
+
+// Issue 22: peak_speed_reconstructed follows the strategy that gave the number (policy.py;
+// server/tests/kinematics/test_flags.py has the server's case). The smooth refit alone (every
+// lever-arm stretch fell back) still gives a reconstructed number; nothing modelled gives none.
+TEST(PeakReconstructed, TheSmoothRefitAloneGivesAReconstructedNumber) {
+  IntervalParts p = parts(25.0f, 0.5f, 0.25f, 0.125f);
+  p.smooth_refitted = true;
+  p.smooth_peak_mps = 26.0f;
+  EXPECT_TRUE(peakReconstructed(p, /*lever_arm_modelled=*/false));
+  EXPECT_TRUE(peakReconstructed(p, true));
+}
+
+TEST(PeakReconstructed, NothingModelledIsNotReconstructed) {
+  const IntervalParts p = parts(25.0f, 0.0f, 0.0f, 0.125f);
+  EXPECT_FALSE(peakReconstructed(p, false));
+  EXPECT_TRUE(peakReconstructed(p, true));
 }
 
 }  // namespace

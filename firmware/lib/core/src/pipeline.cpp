@@ -207,9 +207,9 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   parts.noise_mps = noise_mps;
   parts.clipped_axes = intervalClippedAxes(clip.level_g);  // the class, counted once (interval_calibration.cpp)
   if (clip.any) peakInterval(c, clip, track, records, result.peak, &parts.down_mps, &parts.up_mps);
-  bool reconstructed = false;
+  bool lever_arm_modelled = false;
   for (uint32_t si = 0; si < records.count; ++si) {
-    reconstructed = reconstructed || records.fit[si].winner >= 0;
+    lever_arm_modelled = lever_arm_modelled || records.fit[si].winner >= 0;
   }
   if (clip.any) {
     // moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
@@ -233,7 +233,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   intervalCalibrate(peak, parts.clipped_axes, /*highg_fused=*/false, &low, &high);  // issue 22 (i22): interval by class, interval_calibration.cpp
   slot.summary.peak_speed_low_mps = low;
   slot.summary.peak_speed_high_mps = high;
-  slot.summary.peak_speed_reconstructed = reconstructed;
+  slot.summary.peak_speed_reconstructed = peakReconstructed(parts, lever_arm_modelled);
   slot.summary.peak_speed_mps = peak;
   slot.summary.peak_index = result.index;
   slot.summary.peak_time_s = result.time_s;

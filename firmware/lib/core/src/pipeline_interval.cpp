@@ -200,6 +200,11 @@ PeakRange finaliseInterval(const IntervalParts& parts) {
   return range;
 }
 
+bool peakReconstructed(const IntervalParts& parts, bool lever_arm_modelled) {
+  // The server's `reconstructed = bool(refitted) or any(model != "none")` (policy.py).
+  return parts.smooth_refitted || lever_arm_modelled;
+}
+
 }  // namespace pipeline
 }  // namespace core
 }  // namespace moladis

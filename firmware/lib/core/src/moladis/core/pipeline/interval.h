@@ -48,6 +48,11 @@ struct PeakRange {
 // clip_fit_poor width test read what this returns).
 PeakRange finaliseInterval(const IntervalParts& parts);
 
+// policy.py's peak_speed_reconstructed: the strategy that gave the number modelled samples:
+// moladis-1.7's smooth refit rewrote a run (parts.smooth_refitted), or a lever-arm stretch of
+// 1.5/1.6 used a model (`lever_arm_modelled`).
+bool peakReconstructed(const IntervalParts& parts, bool lever_arm_modelled);
+
 }  // namespace pipeline
 }  // namespace core
 }  // namespace moladis
