@@ -10,10 +10,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "capture_csv.h"
 #include "device_rig.h"
@@ -267,6 +269,33 @@ TEST_F(DevsimLogs, DuplicatedNotificationIsRejectedAsTheSpecSays) {
   ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 185 --out '" + dir + "/dup.log' --dup 3", &out), 0)
       << out;
   EXPECT_NE(decodeWithPython(dir + "/dup.log").find("duplicate_sequence"), std::string::npos);
+}
+
+// Issue 22: devsim reads the add-on's own columns (hx_g,hy_g,hz_g) of `moladis simulate
+// --sensor lsm9ds1_16g+adxl375`, and the server fuses the window the device keeps (the rows
+// outside it are not recorded): the add-on measured the clip, within 1 % of the same throw
+// fused from the CSV with the add-on at every sample.
+TEST_F(DevsimLogs, TheAddOnWindowIsFusedByTheServer) {
+  const std::string csv = simulate(2, "lsm9ds1_16g+adxl375");
+  std::string out;
+  ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --highg adxl375 --out '" + dir + "/h.log'", &out), 0) << out;
+  EXPECT_GT(jsonNumber(out, "highg_samples"), 100) << out;
+  std::string py;
+  run(kPython + " -c \"import sys, json; from moladis.frames import decode_capture_log, session_to_imu; "
+                "from moladis.kinematics import process_imu; "
+                "s = decode_capture_log(open(sys.argv[1], 'rb').read()); "
+                "r = process_imu(session_to_imu(s), accel_range_g=s.header.accel_range_g, "
+                "highg_range_g=s.header.highg.range_g); "
+                "print(json.dumps(dict(accel_source=r.accel_source, flags=r.flags, peak_speed_mps=r.peak_speed_mps)))\" '" +
+          dir + "/h.log'",
+      &py);
+  std::string full;
+  ASSERT_EQ(run(kMoladis + " process '" + csv + "' --out '" + dir + "/traj.csv'", &full), 0) << full;
+  ASSERT_NE(full.find("\"accel_source\": \"highg\""), std::string::npos) << full;
+  EXPECT_NE(py.find("\"accel_source\": \"highg\""), std::string::npos) << py;
+  EXPECT_EQ(py.find("highg_misaligned"), std::string::npos) << py;
+  const double full_peak = jsonNumber(full, "peak_speed_mps");
+  EXPECT_NEAR(jsonNumber(py, "peak_speed_mps"), full_peak, 0.01 * full_peak) << py;
 }
 
 TEST_F(DevsimLogs, BadInputIsNamed) {

@@ -12,6 +12,8 @@ namespace {
 
 const char* const kColumns[] = {"time_s", "ax_g",   "ay_g",   "az_g",  "gx_dps",
                                 "gy_dps", "gz_dps", "mx_uT", "my_uT", "mz_uT"};
+// The high-g add-on's columns (`moladis simulate --sensor lsm9ds1_16g+adxl375`), last.
+const char* const kHighGColumns[] = {"hx_g", "hy_g", "hz_g"};
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
@@ -57,18 +59,24 @@ bool readCaptureCsv(const std::string& path, CsvCapture* out, std::string* error
   }
   if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) line = line.substr(3);
   std::vector<std::string> header = split(line);
-  if (header.size() != 7 && header.size() != 10) {
-    *error = path + ": line 1: expected 7 or 10 columns, got " + std::to_string(header.size());
+  // time + accel + gyro [+ mag] [+ high-g]: 7, 10, 10 (hx_g in column 8) or 13 columns.
+  const bool highg = header.size() == 13 || (header.size() == 10 && trim(header[7]) == kHighGColumns[0]);
+  if (header.size() != 7 && header.size() != 10 && header.size() != 13) {
+    *error = path + ": line 1: expected 7, 10 or 13 columns (time, accel, gyro[, mag][, hx_g,hy_g,hz_g]), got " +
+             std::to_string(header.size());
     return false;
   }
+  const size_t imu_columns = highg ? header.size() - 3 : header.size();
   for (size_t i = 0; i < header.size(); ++i) {
-    if (trim(header[i]) != kColumns[i]) {
-      *error = path + ": line 1, column " + std::to_string(i + 1) + ": expected header '" +
-               kColumns[i] + "', got '" + trim(header[i]) + "'";
+    const char* want = i < imu_columns ? kColumns[i] : kHighGColumns[i - imu_columns];
+    if (trim(header[i]) != want) {
+      *error = path + ": line 1, column " + std::to_string(i + 1) + ": expected header '" + want +
+               "', got '" + trim(header[i]) + "'";
       return false;
     }
   }
-  out->has_mag = header.size() == 10;
+  out->has_mag = imu_columns == 10;
+  out->has_highg = highg;
   out->time_s.clear();
   out->values.clear();
   size_t lineno = 1;

@@ -15,9 +15,11 @@ namespace tools {
 
 struct CsvCapture {
   bool has_mag = false;
+  bool has_highg = false;      // hx_g,hy_g,hz_g: the add-on's specific force, last in each row
   std::vector<double> time_s;
-  std::vector<double> values;  // row-major: 6 or 9 per row (accel g, gyro dps, mag uT)
-  size_t columns() const { return has_mag ? 9 : 6; }
+  std::vector<double> values;  // row-major: 6, 9 or 12 per row (accel g, gyro dps[, mag uT][, high-g g])
+  size_t columns() const { return (has_mag ? 9 : 6) + (has_highg ? 3 : 0); }
+  size_t highgColumn() const { return has_mag ? 9 : 6; }  // first high-g value in a row
   size_t rows() const { return time_s.size(); }
 };
 

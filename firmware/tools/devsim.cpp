@@ -13,12 +13,13 @@
 // --free-heap bytes: the host has no mbed heap, so without the option it reports 0 (= not
 // measured, SPEC 7).
 //
-// --highg: a high-g add-on beside the IMU (SPEC 4.5): it sees the CSV's own accelerometer
-// columns (the true specific force, which the IMU's counts saturate), interpolated to the
-// part's rate, and the capture goes out as spec_version 2.
+// --highg: a high-g add-on beside the IMU (SPEC 4.5): it reads the CSV's hx_g,hy_g,hz_g
+// columns when there are any (13 columns, or 10 without the magnetometer), else the CSV's
+// accelerometer columns (the true specific force of an unsaturated sensor's CSV), interpolated
+// to the part's rate, and the capture goes out as spec_version 2.
 //
-// The CSV (time_s,ax_g,...,gz_dps[,mx_uT,my_uT,mz_uT], calibrated units, as `moladis
-// simulate` writes it) is turned into the sensor's int16 counts, replayed through a fake IMU
+// The CSV (time_s,ax_g,...,gz_dps[,mx_uT,my_uT,mz_uT][,hx_g,hy_g,hz_g], calibrated units, as
+// `moladis simulate` writes it) is turned into the sensor's int16 counts, replayed through a fake IMU
 // into the state machine (left button, 20 s stabilisation, capture), processed by the
 // on-device pipeline, and sent through a fake BLE link at the given MTU after a
 // START_TRANSFER. The capture log (SPEC 5: u16 LE length + notification value, in arrival
@@ -289,14 +290,18 @@ int main(int argc, char** argv) {
     const double t0 = n ? csv.time_s[0] : 0.0;
     const double seconds = n ? csv.time_s[n - 1] - t0 : 0.0;
     size_t j = 0;
+    // The add-on reads the CSV's hx_g,hy_g,hz_g when it has them (`moladis simulate --sensor
+    // lsm9ds1_16g+adxl375`: the add-on's own noise, scale and mounting), else its accelerometer.
+    const size_t first = csv.has_highg ? csv.highgColumn() : 0;
     highg.replay(
         [&](double t_s, int axis) {
-          // Linear interpolation of the CSV's accelerometer (columns 0..2) at t0 + t_s.
+          // Linear interpolation of those columns at t0 + t_s.
           const double t = t0 + t_s;
           while (j + 1 < n && csv.time_s[j + 1] < t) ++j;
-          if (j + 1 >= n) return csv.values[j * csv.columns() + axis];
+          const size_t c = first + static_cast<size_t>(axis);
+          if (j + 1 >= n) return csv.values[j * csv.columns() + c];
           const double f = (t - csv.time_s[j]) / (csv.time_s[j + 1] - csv.time_s[j]);
-          return csv.values[j * csv.columns() + axis] * (1 - f) + csv.values[(j + 1) * csv.columns() + axis] * f;
+          return csv.values[j * csv.columns() + c] * (1 - f) + csv.values[(j + 1) * csv.columns() + c] * f;
         },
         start_us, seconds);
     while (rig.device.state() == DeviceState::Capturing || rig.device.state() == DeviceState::Processing) {
