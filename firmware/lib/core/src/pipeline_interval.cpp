@@ -175,7 +175,7 @@ void peakInterval(Capture& c, const ClipLevels& levels, OrientationTrack& track,
     peaksWith(c, levels, at_start, f, peaks);
     float lo = INFINITY, hi = -INFINITY;
     for (uint32_t ai = 0; ai < f.alt_count; ++ai) {
-      // The constrained fit's own result is not among its alternatives (reconstruct_clipped's is).
+      // The constrained fit's own result is not among its alternatives (LeverArmFit's is).
       if (f.constrained && static_cast<int>(ai) == f.winner) continue;
       if (peaks[ai] < 0.0f) continue;
       lo = std::min(lo, peaks[ai]);
@@ -198,6 +198,11 @@ PeakRange finaliseInterval(const IntervalParts& parts) {
   // The place for issue 22's calibration of the interval by class (interval_calibration.h, by
   // parts.clipped_axes): applied to `range` here, the last step before the ends are read.
   return range;
+}
+
+bool peakReconstructed(const IntervalParts& parts, bool lever_arm_modelled) {
+  // The server's `reconstructed = bool(refitted) or any(model != "none")` (policy.py).
+  return parts.smooth_refitted || lever_arm_modelled;
 }
 
 }  // namespace pipeline
