@@ -2,6 +2,8 @@
 // forms are codec_json_write.cpp (sessions -> JSON) and codec_json_read.cpp (JSON -> sessions).
 #include "moladis/frame_spec/host/codec.h"
 
+#include "codec_detail.h"
+
 #include <string.h>
 
 #include <limits>
@@ -11,6 +13,19 @@
 namespace moladis {
 namespace frame_spec {
 namespace host {
+namespace detail {
+
+int hexDigit(unsigned char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+}  // namespace detail
+
+using detail::hexDigit;
+
 namespace {
 
 // ---- decoding -------------------------------------------------------------------------
@@ -240,5 +255,6 @@ std::string testeeEncode(const std::string& line) {
   return e.ok() ? hexEncode(log) : errorJson(e);
 }
 
+}  // namespace host
 }  // namespace frame_spec
 }  // namespace moladis

@@ -2,6 +2,8 @@
 // forms (split out of codec.cpp unchanged).
 #include "moladis/frame_spec/host/codec.h"
 
+#include "codec_detail.h"
+
 #include <string.h>
 
 #include <limits>
@@ -11,6 +13,7 @@
 namespace moladis {
 namespace frame_spec {
 namespace host {
+using detail::hexDigit;
 namespace {
 
 // ---- canonical JSON reading -----------------------------------------------------------
@@ -96,13 +99,6 @@ class FieldReader {
   std::string* why_;
   FrameError error_ = frameOk();
 };
-
-int hexDigit(unsigned char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
 
 bool parseDeviceId(const std::string& s, uint8_t out[6]) {
   if (s.size() != 12) return false;
