@@ -16,9 +16,11 @@ from .model import (
     Session,
     SessionEnd,
     SessionHeader,
+    Signature,
     Status,
     Transport,
 )
+from .signature import Verdict, compute_hmac, sign, verify
 from .stream import chunk_bytes_for_mtu, crc32, decode_capture_log, encode_capture_log, encode_stream
 
 __all__ = [
@@ -27,4 +29,5 @@ __all__ = [
     "chunk_bytes_for_mtu", "crc32", "decode_capture_log", "decode_command", "decode_legacy_frame",
     "decode_legacy_log", "decode_status", "encode_capture_log", "encode_command", "encode_legacy_frame",
     "encode_legacy_log", "encode_status", "encode_stream", "session_to_imu",
+    "Signature", "Verdict", "compute_hmac", "sign", "verify",
 ]

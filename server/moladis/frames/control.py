@@ -85,7 +85,8 @@ def decode_command(b: bytes) -> Command:
     if not b:
         raise FrameError("bad_length", 0, "command: need at least the op byte, got 0 bytes")
     if b[0] not in _OPS:
-        raise FrameError("unknown_command", 0, f"command op: need 0x01..0x06, got 0x{b[0]:02x}")
+        known = ", ".join(f"0x{op:02x}" for op in sorted(_OPS))
+        raise FrameError("unknown_command", 0, f"command op: need one of {known}, got 0x{b[0]:02x}")
     name, fields = _OPS[b[0]]
     fmt = struct.Struct("<B" + "".join(f for _, f in fields))
     if len(b) != fmt.size:
@@ -99,6 +100,10 @@ def encode_command(c: Command) -> bytes:
         raise FrameError("unknown_command", 0, f"command op: need one of {sorted(COMMANDS)}, got {c.op!r}")
     op, fields = COMMANDS[c.op]
     fmt = struct.Struct("<B" + "".join(f for _, f in fields))
+    for name, f in fields:  # struct pads a short bytes value with zeros: refuse it instead
+        value = getattr(c, name)
+        if f.endswith("s") and (not isinstance(value, bytes | bytearray) or len(value) != int(f[:-1])):
+            raise FrameError("value_out_of_range", 0, f"{c.op} command {name}: need {f[:-1]} bytes, got {value!r}")
     try:
         return fmt.pack(op, *(getattr(c, f) for f, _ in fields))
     except struct.error as exc:

@@ -113,6 +113,9 @@ class SessionHeader:
     calibration: Calibration = field(default_factory=Calibration)
     spec_version: int = 1
     highg: HighGHeader | None = None  # present exactly when spec_version is 2
+    # flags bit 1 as decoded (SPEC 13); not in the canonical JSON, where `signature` says it.
+    # The encoder sets the bit from the session's signature, not from here.
+    signed: bool = field(default=False, compare=False)
 
     @property
     def traj_count(self) -> int:
@@ -178,6 +181,21 @@ class Transport:
 
 
 @dataclass
+class Signature:
+    """The Signature frame of a signed capture (SPEC 13): which device key, and the HMAC-SHA256."""
+
+    key_id: int
+    hmac: bytes
+
+    def to_canonical(self) -> dict:
+        return {"hmac": self.hmac.hex(), "key_id": self.key_id}
+
+    @classmethod
+    def from_canonical(cls, d: dict) -> Signature:
+        return cls(key_id=int(d["key_id"]), hmac=bytes.fromhex(d["hmac"]))
+
+
+@dataclass
 class Session:
     """One decoded capture: header, raw int16 counts, device trajectory, end, transport."""
 
@@ -190,6 +208,10 @@ class Session:
     # the time of its first sample in microseconds after raw sample 0 (SPEC 4.5).
     highg: list[tuple[int, int, int]] = field(default_factory=list)
     highg_frame_t_us: list[int] = field(default_factory=list)
+    # Signed captures (SPEC 13): the Signature frame, and (decoded sessions only) the stream bytes
+    # its HMAC covers, so the server verifies exactly what arrived. Not part of the canonical JSON.
+    signature: Signature | None = None
+    signed_message: bytes | None = field(default=None, repr=False, compare=False)
 
     def to_canonical(self) -> dict:
         if self.end is None:
@@ -202,7 +224,8 @@ class Session:
             "transport": self.transport.to_canonical(),
         } | ({"highg": {"frame_t_us": list(self.highg_frame_t_us),
                         "samples": [list(map(int, s)) for s in self.highg]}}
-             if self.header.highg is not None else {})
+             if self.header.highg is not None else {}) \
+          | ({"signature": self.signature.to_canonical()} if self.signature is not None else {})
 
     @classmethod
     def from_canonical(cls, d: dict) -> Session:
@@ -217,6 +240,7 @@ class Session:
             transport=Transport(int(transport["chunk_bytes"]), int(transport["notifications"])),
             highg=[_ints(s, 3, "highg sample") for s in highg["samples"]],
             highg_frame_t_us=[int(t) for t in highg["frame_t_us"]],
+            signature=Signature.from_canonical(d["signature"]) if "signature" in d else None,
         )
 
 
@@ -305,7 +329,11 @@ COMMANDS: dict[str, tuple[int, tuple[tuple[str, str], ...]]] = {
     "ack": (0x04, (("capture_id", "H"), ("crc32", "I"))),
     "set_time": (0x05, (("unix_ms", "Q"),)),
     "abort": (0x06, ()),
+    # --- signed captures (SPEC 13; spec.json "signed_captures") ---
+    "set_secret": (0x10, (("key_id", "I"), ("secret", "32s"))),
+    # --- end signed captures ---
 }
+BYTES_FIELDS = frozenset({"secret"})  # bytes in Python, lowercase hex in the canonical JSON
 
 
 @dataclass
@@ -318,13 +346,16 @@ class Command:
     to_seq: int | None = None
     crc32: int | None = None
     unix_ms: int | None = None
+    key_id: int | None = None
+    secret: bytes | None = None
 
     def to_canonical(self) -> dict:
         out: dict[str, Any] = {"op": self.op}
         for name, _ in COMMANDS[self.op][1]:
-            out[name] = getattr(self, name)
+            value = getattr(self, name)
+            out[name] = value.hex() if name in BYTES_FIELDS else value
         return out
 
     @classmethod
     def from_canonical(cls, d: dict) -> Command:
-        return cls(**d)
+        return cls(**{k: bytes.fromhex(v) if k in BYTES_FIELDS else v for k, v in d.items()})

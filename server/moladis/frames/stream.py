@@ -10,6 +10,7 @@ import struct
 import zlib
 from collections.abc import Iterable, Sequence
 
+from . import signature as sig
 from .errors import FrameError
 from .model import (
     HIGHG_PART_NAMES,
@@ -72,8 +73,9 @@ def _range(value: int, lo: int, hi: int, what: str) -> int:
     return value
 
 
-def header_body(h: SessionHeader) -> bytes:
-    """The SessionHeader body: 138 bytes, or 190 with the high-g block (spec_version 2)."""
+def header_body(h: SessionHeader, signed: bool = False) -> bytes:
+    """The SessionHeader body: 138 bytes, or 190 with the high-g block (spec_version 2).
+    `signed`: flags bit 1, a Signature frame follows (SPEC 13)."""
     if h.sensor_model not in SENSOR_MODELS:
         raise FrameError("value_out_of_range", 0, f"sensor_model: need one of {sorted(SENSOR_MODELS)}, got {h.sensor_model!r}")
     try:
@@ -90,7 +92,7 @@ def header_body(h: SessionHeader) -> bytes:
     u8, u16, u32 = 0xFF, 0xFFFF, 0xFFFFFFFF
     head = _HEADER_FMT.pack(
         _range(h.spec_version, 1, 2, "spec_version"), SENSOR_MODELS[h.sensor_model], device_id, *fw,
-        1 if h.has_mag else 0,
+        (1 if h.has_mag else 0) | (sig.FLAG_SIGNED if signed else 0),
         _range(h.capture_id, 0, u16, "capture_id"),
         _range(h.sample_count, 1, u32, "sample_count"), _range(h.odr_mhz, 1, u32, "odr_mhz"),
         _range(h.accel_range_g, 0, u16, "accel_range_g"), _range(h.gyro_range_dps, 0, u16, "gyro_range_dps"),
@@ -199,7 +201,7 @@ def encode_stream(session: Session) -> bytes:
                          f"traj_stride {h.traj_stride} needs {h.traj_count} trajectory samples, got {len(session.trajectory)}")
     if h.raw_per_frame < 1 or h.traj_per_frame < 1:
         raise FrameError("value_out_of_range", 0, "raw_per_frame and traj_per_frame: need at least 1, got 0")
-    parts = [frame(T_HEADER, header_body(h))]
+    parts = [frame(T_HEADER, header_body(h, signed=session.signature is not None))]
     n = h.raw_per_frame
     for i in range(0, len(session.raw), n):
         parts.append(frame(T_RAW, raw_body(i, session.raw[i:i + n], h.has_mag)))
@@ -217,8 +219,17 @@ def encode_stream(session: Session) -> bytes:
     n = h.traj_per_frame
     for i in range(0, len(session.trajectory), n):
         parts.append(frame(T_TRAJ, traj_body(i, session.trajectory[i:i + n])))
+    if session.signature is not None:  # SPEC 13: last before the SessionEnd, inside its CRC
+        parts.append(frame(sig.T_SIGNATURE, sig.signature_body(session.signature)))
     stream = b"".join(parts)
     return stream + frame(T_END, end_body(len(session.raw), len(session.trajectory), stream))
+
+
+def signed_part(session: Session) -> bytes:
+    """The stream bytes a Signature's HMAC covers (SPEC 13): everything before the Signature frame."""
+    stream = encode_stream(session)
+    return stream[:len(stream) - FRAME_PREFIX_BYTES - END_BODY_BYTES
+                  - (FRAME_PREFIX_BYTES + sig.SIGNATURE_BODY_BYTES if session.signature is not None else 0)]
 
 
 def chunk_stream(stream: bytes, chunk_bytes: int) -> list[bytes]:
@@ -305,7 +316,7 @@ def _parse_header(body: bytes, fail) -> SessionHeader:
     cal = _CAL_FMT.unpack_from(body, _HEADER_FMT.size)
     for bad, what in (
         (model not in SENSOR_MODEL_NAMES, f"sensor_model: need 1..4, got {model}"),
-        (flags & ~1, f"flags: need only bit 0, got 0x{flags:02x}"),
+        (flags & ~(1 | sig.FLAG_SIGNED), f"flags: need only bits 0 and 1, got 0x{flags:02x}"),
         (sample_count == 0, "sample_count: need at least 1, got 0"),
         (odr_mhz == 0, "odr_mhz: need above 0, got 0"),
         (raw_per_frame == 0, "raw_per_frame: need at least 1, got 0"),
@@ -332,6 +343,7 @@ def _parse_header(body: bytes, fail) -> SessionHeader:
     return SessionHeader(
         sensor_model=SENSOR_MODEL_NAMES[model], device_id=device_id.hex(),
         firmware=f"{fw_major}.{fw_minor}.{fw_patch}", has_mag=bool(flags & 1), capture_id=capture_id,
+        signed=bool(flags & sig.FLAG_SIGNED),
         sample_count=sample_count, odr_mhz=odr_mhz, accel_range_g=accel_range_g,
         gyro_range_dps=gyro_range_dps, mag_range_uT=mag_range_ut, accel_scale_ng=accel_scale_ng,
         gyro_scale_udps=gyro_scale_udps, mag_scale_pT=mag_scale_pt, start_unix_ms=start_unix_ms,
@@ -355,6 +367,8 @@ def decode_capture_log(data: bytes) -> Session:
     highg: list[tuple[int, ...]] = []
     highg_t_us: list[int] = []
     seen_traj = seen_highg = False
+    signature = None
+    signed_end = 0
     p = 0
     while p < size:
         at = rec.log_offset(p)
@@ -371,21 +385,30 @@ def decode_capture_log(data: bytes) -> Session:
         if header is None and frame_type != T_HEADER:
             fail("missing_header", f"first frame: need a SessionHeader (type 1), got type {frame_type}")
         last_type = T_HIGHG if header is not None and header.highg is not None else T_END
-        if not T_HEADER <= frame_type <= last_type:
+        if not T_HEADER <= frame_type <= last_type and frame_type != sig.T_SIGNATURE:
             fail("unknown_frame_type", f"frame type (spec version {header.spec_version if header else 1}): "
                                        f"need 1..{last_type}, got {frame_type}")
         if header is not None and frame_type == T_HEADER:
             fail("unexpected_frame", "a second SessionHeader")
+        if signature is not None and frame_type != T_END:
+            fail("unexpected_frame", f"a frame of type {frame_type} after the Signature: need the SessionEnd")
         if frame_type == T_RAW and (seen_traj or seen_highg):
             fail("unexpected_frame", "a RawSamples frame after a HighGSamples or Trajectory frame")
         if frame_type == T_HIGHG and seen_traj:
             fail("unexpected_frame", "a HighGSamples frame after a Trajectory frame")
         if frame_type == T_TRAJ and header is not None and header.traj_stride == 0:
             fail("unexpected_frame", "a Trajectory frame while traj_stride is 0")
+        if frame_type == sig.T_SIGNATURE and header is not None and not header.signed:
+            fail("unexpected_frame", "a Signature frame but the header's flags bit 1 (signed) is clear")
+        if frame_type == T_END and header is not None and header.signed and signature is None:
+            fail("unexpected_frame", "a SessionEnd before the Signature the header's flags bit 1 promises")
         body = stream[p + FRAME_PREFIX_BYTES:p + FRAME_PREFIX_BYTES + length]
 
         if frame_type == T_HEADER:
             header = _parse_header(body, fail)
+        elif frame_type == sig.T_SIGNATURE:
+            signature = sig.parse_signature(body, fail)
+            signed_end = p
         elif frame_type == T_HIGHG:
             assert header is not None and header.highg is not None
             g = header.highg
@@ -453,7 +476,8 @@ def decode_capture_log(data: bytes) -> Session:
             return Session(
                 header=header, raw=raw, trajectory=traj, end=SessionEnd(raw_count, traj_count, crc),
                 transport=Transport(rec.chunk_bytes, len(rec.offsets)),
-                highg=highg, highg_frame_t_us=highg_t_us,
+                highg=highg, highg_frame_t_us=highg_t_us, signature=signature,
+                signed_message=stream[:signed_end] if signature is not None else None,
             )
         p += FRAME_PREFIX_BYTES + length
     raise FrameError("incomplete", rec.log_length, "capture log ends before the SessionEnd frame")

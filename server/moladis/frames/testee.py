@@ -15,10 +15,11 @@ from .control import decode_command, decode_status
 from .errors import FrameError
 from .legacy import decode_legacy_log
 from .model import Session
+from .signature import SECRET_BYTES, verify
 from .stream import decode_capture_log, encode_capture_log
 
 _HEX = re.compile(r"[0-9a-fA-F]*\Z")
-_KINDS = ("log", "legacy", "status", "command")
+_KINDS = ("log", "legacy", "status", "command", "verify")
 
 
 def answer(line: str) -> str:
@@ -34,6 +35,12 @@ def answer(line: str) -> str:
             out = {"ok": True, "session": decode_capture_log(data).to_canonical()}
         elif kind == "legacy":
             out = {"ok": True, "session": decode_legacy_log(data).to_canonical()}
+        elif kind == "verify":  # SPEC 13.5: 32-byte secret, then the capture log
+            if len(data) < SECRET_BYTES:
+                raise FrameError("bad_length", 0, f"verify: need a {SECRET_BYTES}-byte secret first, got {len(data)} bytes")
+            session = decode_capture_log(data[SECRET_BYTES:])
+            out = {"ok": True, "session": session.to_canonical(),
+                   "verdict": verify(session, data[:SECRET_BYTES]).value}
         elif kind == "status":
             out = {"ok": True, "status": decode_status(data).to_canonical()}
         else:

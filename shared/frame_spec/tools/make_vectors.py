@@ -52,6 +52,7 @@ from moladis.frames.stream import (
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import highg_vectors  # noqa: E402
+import signature_vectors  # noqa: E402
 
 VECTORS_DIR = Path(__file__).resolve().parent.parent / "vectors"
 MAX_HEX_CHARS = 100_000
@@ -63,6 +64,8 @@ DECODERS = {
     "command": lambda b: decode_command(b).to_canonical(),
 }
 RESULT_KEY = {"log": "session", "legacy": "session", "status": "status", "command": "command"}
+# SPEC 13.5: a `verify:` answer has two keys beside "ok"; the Python testee writes it.
+from moladis.frames.testee import answer as _testee_answer  # noqa: E402
 
 
 # ------------------------------------------------------------------ building blocks
@@ -139,7 +142,10 @@ VECTORS: list[dict] = []
 def add(name: str, kind: str, data: bytes, description: str, *, error: str | None = None,
         offset: int | None = None, roundtrip: bool | None = None) -> None:
     try:
-        result = {"ok": True, RESULT_KEY[kind]: DECODERS[kind](data)}
+        if kind == "verify":
+            result = json.loads(_testee_answer(f"verify:{data.hex()}"))
+        else:
+            result = {"ok": True, RESULT_KEY[kind]: DECODERS[kind](data)}
     except FrameError as exc:
         result = exc.to_canonical()
     if error is None:
@@ -274,6 +280,7 @@ def valid_logs() -> None:
     add("log_complete_capture_mtu23", "log", _complete_capture(23),
         "The same capture at MTU 23 (18-byte chunks).")
     highg_vectors.valid(add, session, log_of)
+    signature_vectors.valid(add, session, log_of)
 
 
 def _uneven() -> bytes:
@@ -415,7 +422,7 @@ def invalid_logs() -> None:
         "A version-1 SessionHeader of 137 bytes.", error="bad_length", offset=4)
     for name, off, value, what in (
         ("sensor_model", 1, 0, "sensor_model 0"), ("sensor_model_5", 1, 5, "sensor_model 5"),
-        ("flags", 11, 0x02, "flags bit 1 set"), ("sample_count", 14, 0, "sample_count 0"),
+        ("flags", 11, 0x04, "flags bit 2 set"), ("sample_count", 14, 0, "sample_count 0"),
         ("odr", 18, 0, "odr_mhz 0"), ("raw_per_frame", 52, 0, "raw_per_frame 0"),
         ("traj_per_frame", 53, 0, "traj_per_frame 0"), ("reserved", 55, 1, "reserved byte 1"),
     ):
@@ -498,6 +505,7 @@ def invalid_logs() -> None:
         "SessionEnd's type byte sits in the reordered log.", error="crc_mismatch",
         offset=expected_at)
     highg_vectors.invalid(add, session, stream_log, with_end)
+    signature_vectors.invalid(add, session, stream_log, with_end, highg_vectors.dual)
 
 
 def _flip_crc(log: bytes, s: Session) -> bytes:

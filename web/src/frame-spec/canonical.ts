@@ -55,6 +55,7 @@ export function toCanonical(session: Session): JsonValue {
         samples: (session.highg?.samples ?? []).map((s) => [...s]),
       },
     }),
+    ...(session.signature === undefined ? {} : { signature: { hmac: session.signature.hmac, key_id: session.signature.key_id } }),
   };
 }
 
@@ -184,6 +185,12 @@ export function sessionFromCanonical(json: string | JsonValue): Session {
         samples: list(obj(root.highg, "highg").samples, "highg.samples"),
       },
     }),
+    ...(root.signature === undefined ? {} : {
+      signature: {
+        hmac: str(obj(root.signature, "signature").hmac, "signature.hmac"),
+        key_id: int(obj(root.signature, "signature").key_id, "signature.key_id"),
+      },
+    }),
   };
 }
 
@@ -246,5 +253,7 @@ export function commandFromCanonical(json: string | JsonValue): Command {
       return { op, capture_id: int(c.capture_id, "capture_id"), crc32: int(c.crc32, "crc32") };
     case "set_time":
       return { op, unix_ms: big(c.unix_ms, "unix_ms") };
+    case "set_secret":
+      return { op, key_id: int(c.key_id, "key_id"), secret: str(c.secret, "secret") };
   }
 }

@@ -1,8 +1,9 @@
 /** Control commands written to the `control` characteristic (SPEC §6). */
 
-import { ByteWriter, describe, view } from "./bytes.js";
+import { ByteWriter, describe, fromHex, toHex, view } from "./bytes.js";
 import { FrameError } from "./errors.js";
 import { COMMAND_BODY_BYTES, COMMAND_OPS, type CommandName } from "./gatt.js";
+import { DEVICE_SECRET_BYTES } from "./signature.js";
 import type { Command } from "./types.js";
 
 const NAMES = new Map<number, CommandName>(
@@ -17,7 +18,8 @@ export function decodeCommand(value: Uint8Array): Command {
   if (value.length === 0) throw new FrameError("bad_length", 0, "command is empty, expected an op byte");
   const name = NAMES.get(value[0]!);
   if (name === undefined) {
-    throw new FrameError("unknown_command", 0, `command op must be 0x01..0x06, got 0x${value[0]!.toString(16).padStart(2, "0")}`);
+    const known = [...NAMES.keys()].map((op) => `0x${op.toString(16).padStart(2, "0")}`).join(", ");
+    throw new FrameError("unknown_command", 0, `command op must be one of ${known}, got 0x${value[0]!.toString(16).padStart(2, "0")}`);
   }
   const expected = 1 + COMMAND_BODY_BYTES[name];
   if (value.length !== expected) {
@@ -36,6 +38,8 @@ export function decodeCommand(value: Uint8Array): Command {
       return { op: name, capture_id: dv.getUint16(1, true), crc32: dv.getUint32(3, true) };
     case "set_time":
       return { op: name, unix_ms: dv.getBigUint64(1, true) };
+    case "set_secret":
+      return { op: name, key_id: dv.getUint32(1, true), secret: toHex(value.subarray(5, 5 + DEVICE_SECRET_BYTES)) };
   }
 }
 
@@ -66,6 +70,15 @@ export function encodeCommand(cmd: Command): Uint8Array {
     case "set_time":
       w.putU64("unix_ms", cmd.unix_ms);
       break;
+    case "set_secret": {
+      w.put("u32", "key_id", cmd.key_id);
+      const secret = typeof cmd.secret === "string" ? fromHex(cmd.secret) : null;
+      if (secret === null || secret.length !== DEVICE_SECRET_BYTES) {
+        throw new FrameError("value_out_of_range", 0, `set_secret secret: expected ${DEVICE_SECRET_BYTES * 2} hex digits, got ${describe(cmd.secret)}`);
+      }
+      for (const b of secret) w.put("u8", "secret", b);
+      break;
+    }
   }
   return w.bytes();
 }

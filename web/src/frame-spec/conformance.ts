@@ -10,6 +10,7 @@ import { commandToCanonical, legacyToCanonical, sessionFromCanonical, statusToCa
 import { decodeCommand } from "./commands.js";
 import { FrameError } from "./errors.js";
 import { decodeLegacyLog } from "./legacy.js";
+import { verifySignature, DEVICE_SECRET_BYTES } from "./signature.js";
 import { decodeStatus } from "./status.js";
 
 const KINDS: Record<string, (bytes: Uint8Array) => JsonValue> = {
@@ -17,6 +18,14 @@ const KINDS: Record<string, (bytes: Uint8Array) => JsonValue> = {
   legacy: (b) => ({ ok: true, session: legacyToCanonical(decodeLegacyLog(b)) }),
   status: (b) => ({ ok: true, status: statusToCanonical(decodeStatus(b)) }),
   command: (b) => ({ ok: true, command: commandToCanonical(decodeCommand(b)) }),
+  // SPEC §13.5: the 32-byte secret, then a capture log.
+  verify: (b) => {
+    if (b.length < DEVICE_SECRET_BYTES) {
+      throw new FrameError("bad_length", 0, `verify: expected a ${DEVICE_SECRET_BYTES}-byte secret first, got ${b.length} bytes`);
+    }
+    const session = decodeCaptureLog(b.subarray(DEVICE_SECRET_BYTES));
+    return { ok: true, session: toCanonical(session), verdict: verifySignature(session, b.subarray(0, DEVICE_SECRET_BYTES)) };
+  },
 };
 
 function failure(code: string, offset: number): string {

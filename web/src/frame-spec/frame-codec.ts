@@ -8,6 +8,7 @@ import { ByteWriter, checkInt, describe, view } from "./bytes.js";
 import { crc32 } from "./crc32.js";
 import { FrameError } from "./errors.js";
 import { readHighGBlock, readHighGSamples, writeHighGBlock } from "./highg.js";
+import { FLAG_SIGNED, SIGNATURE_BODY_BYTES, SIGNATURE_FRAME_TYPE, readSignature, writeSignatureFrame, type Signature } from "./signature.js";
 import {
   HIGHG_PREFIX_BYTES,
   HIGHG_SAMPLE_BYTES,
@@ -38,6 +39,9 @@ export interface DecodedStream {
   trajectory: TrajectorySample[];
   end: SessionEnd;
   highg?: HighGData;
+  /** SPEC §13: the Signature, and the stream bytes its HMAC covers. */
+  signature?: Signature;
+  signedMessage?: Uint8Array;
 }
 
 /** Bytes per raw sample: 14, or 20 with the magnetometer. */
@@ -65,6 +69,7 @@ export function canonicalStreamBytes(header: SessionHeader): number {
     Math.ceil(n / header.raw_per_frame) * frame +
     n * rawSampleBytes(header.has_mag) +
     (t === 0 ? 0 : Math.ceil(t / header.traj_per_frame) * frame + t * TRAJECTORY_SAMPLE_BYTES) +
+    (header.signed === true ? FRAME_HEADER_BYTES + SIGNATURE_BODY_BYTES : 0) +
     FRAME_HEADER_BYTES +
     SESSION_END_BODY_BYTES
   );
@@ -91,7 +96,7 @@ export function readHeaderBody(body: Uint8Array): SessionHeader | string {
   const model = MODEL_NAMES.get(dv.getUint8(1));
   const flags = dv.getUint8(11);
   if (model === undefined) return `sensor_model: expected 1..4, got ${dv.getUint8(1)}`;
-  if ((flags & ~FLAG_HAS_MAG) !== 0) return `flags: expected only bit 0, got 0x${flags.toString(16)}`;
+  if ((flags & ~(FLAG_HAS_MAG | FLAG_SIGNED)) !== 0) return `flags: expected only bits 0 and 1, got 0x${flags.toString(16)}`;
   const sampleCount = dv.getUint32(14, true);
   const odr = dv.getUint32(18, true);
   if (sampleCount === 0) return "sample_count: expected >= 1, got 0";
@@ -135,6 +140,7 @@ export function readHeaderBody(body: Uint8Array): SessionHeader | string {
     traj_stride: dv.getUint8(54),
     calibration,
     ...(highg === undefined ? {} : { highg }),
+    ...((flags & FLAG_SIGNED) !== 0 ? { signed: true as const } : {}),
   };
 }
 
@@ -144,6 +150,7 @@ const TYPE_NAMES: Record<number, string> = {
   3: "Trajectory",
   4: "SessionEnd",
   5: "HighGSamples",
+  [SIGNATURE_FRAME_TYPE]: "Signature",
 };
 
 /**
@@ -165,6 +172,8 @@ export function decodeSessionStream(
   const highg: HighGData = { frame_t_us: [], samples: [] };
   const raw: RawSample[] = [];
   const trajectory: TrajectorySample[] = [];
+  let signature: Signature | undefined;
+  let signedEnd = 0;
   let p = 0;
 
   while (p < n) {
@@ -184,11 +193,14 @@ export function decodeSessionStream(
       err("missing_header", `first frame must be a SessionHeader (type 0x01), got type 0x${type.toString(16)}`);
     }
     const lastType = header?.highg !== undefined ? FRAME_TYPE.highGSamples : FRAME_TYPE.sessionEnd;
-    if (type < FRAME_TYPE.sessionHeader || type > lastType) {
+    if ((type < FRAME_TYPE.sessionHeader || type > lastType) && type !== SIGNATURE_FRAME_TYPE) {
       err("unknown_frame_type", `frame type must be 0x01..0x0${lastType} (spec_version ${header?.spec_version ?? 1}), got 0x${type.toString(16)}`);
     }
     if (header !== undefined) {
       if (type === FRAME_TYPE.sessionHeader) err("unexpected_frame", "a second SessionHeader");
+      if (signature !== undefined && type !== FRAME_TYPE.sessionEnd) {
+        err("unexpected_frame", `a ${TYPE_NAMES[type]} frame after the Signature: only the SessionEnd may follow it`);
+      }
       if (type === FRAME_TYPE.rawSamples && (seenTrajectory || seenHighG)) {
         err("unexpected_frame", "a RawSamples frame after a HighGSamples or Trajectory frame");
       }
@@ -197,6 +209,12 @@ export function decodeSessionStream(
       }
       if (type === FRAME_TYPE.trajectory && header.traj_stride === 0) {
         err("unexpected_frame", "a Trajectory frame but the header's traj_stride is 0");
+      }
+      if (type === SIGNATURE_FRAME_TYPE && header.signed !== true) {
+        err("unexpected_frame", "a Signature frame but the header's flags bit 1 (signed) is clear");
+      }
+      if (type === FRAME_TYPE.sessionEnd && header.signed === true && signature === undefined) {
+        err("unexpected_frame", "a SessionEnd before the Signature the header's flags bit 1 promises");
       }
     }
 
@@ -215,6 +233,9 @@ export function decodeSessionStream(
       header = parsed as SessionHeader;
       sampleBytes = rawSampleBytes(header.has_mag);
       trajExpected = expectedTrajectoryCount(header);
+    } else if (type === SIGNATURE_FRAME_TYPE) {
+      signature = readSignature(stream.subarray(body, body + len), err);
+      signedEnd = p;
     } else if (type === FRAME_TYPE.highGSamples) {
       const g = header!.highg!;
       if (len < HIGHG_PREFIX_BYTES) err("bad_length", `HighGSamples body needs >= ${HIGHG_PREFIX_BYTES} bytes, got ${len}`);
@@ -293,7 +314,11 @@ export function decodeSessionStream(
       if (after < n) {
         throw new FrameError("trailing_data", at(after), `${n - after} bytes after SessionEnd`);
       }
-      return { header: h, raw, trajectory, end, ...(h.highg === undefined ? {} : { highg }) };
+      return {
+        header: h, raw, trajectory, end,
+        ...(h.highg === undefined ? {} : { highg }),
+        ...(signature === undefined ? {} : { signature, signedMessage: stream.slice(0, signedEnd) }),
+      };
     }
     p = body + len;
   }
@@ -316,7 +341,7 @@ function checkArray(name: string, value: unknown, length: number): unknown[] {
   return value;
 }
 
-function writeHeaderBody(w: ByteWriter, h: SessionHeader): void {
+function writeHeaderBody(w: ByteWriter, h: SessionHeader, signed: boolean): void {
   const wantVersion = h.highg === undefined ? SPEC_VERSION : SPEC_VERSION_HIGHG;
   if (h.spec_version !== wantVersion) {
     throw new FrameError("value_out_of_range", 0, `spec_version: expected ${wantVersion} (${h.highg === undefined ? "no" : "a"} high-g block), got ${describe(h.spec_version)}`);
@@ -347,7 +372,7 @@ function writeHeaderBody(w: ByteWriter, h: SessionHeader): void {
   w.put("u8", "sensor_model", model);
   for (let k = 0; k < 6; k++) w.put("u8", "device_id", parseInt(h.device_id.substr(k * 2, 2), 16));
   for (let k = 1; k <= 3; k++) w.put("u8", "firmware", Number(fw[k]));
-  w.put("u8", "flags", h.has_mag ? FLAG_HAS_MAG : 0);
+  w.put("u8", "flags", (h.has_mag ? FLAG_HAS_MAG : 0) | (signed ? FLAG_SIGNED : 0));
   w.put("u16", "capture_id", h.capture_id);
   w.put("u32", "sample_count", h.sample_count);
   w.put("u32", "odr_mhz", h.odr_mhz);
@@ -403,11 +428,12 @@ export function encodeSessionStream(session: {
   raw: RawSample[];
   trajectory: TrajectorySample[];
   highg?: HighGData;
+  signature?: Signature;
 }): Uint8Array {
   const h = session.header;
   const w = new ByteWriter();
   const at = beginFrame(w, FRAME_TYPE.sessionHeader);
-  writeHeaderBody(w, h);
+  writeHeaderBody(w, h, session.signature !== undefined);
   endFrame(w, at);
 
   const raw = session.raw;
@@ -446,6 +472,7 @@ export function encodeSessionStream(session: {
     }
     endFrame(w, lenAt);
   }
+  if (session.signature !== undefined) writeSignatureFrame(w, session.signature); // SPEC §13.2
   // The length is written up front: the CRC covers it.
   w.put("u8", "frame type", FRAME_TYPE.sessionEnd);
   w.put("u16", "frame len", SESSION_END_BODY_BYTES);

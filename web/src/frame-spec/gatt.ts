@@ -137,6 +137,9 @@ export const COMMAND_OPS = {
   ack: 0x04,
   set_time: 0x05,
   abort: 0x06,
+  // --- signed captures (SPEC §13; spec.json "signed_captures") ---
+  set_secret: 0x10,
+  // --- end signed captures ---
 } as const;
 export type CommandName = keyof typeof COMMAND_OPS;
 
@@ -148,6 +151,7 @@ export const COMMAND_BODY_BYTES: Record<CommandName, number> = {
   ack: 6,
   set_time: 8,
   abort: 0,
+  set_secret: 36, // signed captures: u32 key_id + 32-byte secret
 };
 
 /** capture_id 0xFFFF in start_transfer: the oldest capture held. */

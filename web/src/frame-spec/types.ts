@@ -72,6 +72,8 @@ export interface SessionHeader {
   calibration: Calibration;
   /** Present exactly when spec_version is 2. */
   highg?: HighGHeader;
+  /** Decoded headers only, not canonical: flags bit 1, a Signature frame follows (SPEC §13). */
+  signed?: true;
 }
 
 export interface SessionEnd {
@@ -93,6 +95,8 @@ export type RawSample = number[];
 /** [x_mm, y_mm, z_mm, vx_mmps, vy_mmps, vz_mmps, speed_mmps]. */
 export type TrajectorySample = number[];
 
+import type { Signature } from "./signature.js";
+
 export interface Session {
   header: SessionHeader;
   raw: RawSample[];
@@ -101,6 +105,10 @@ export interface Session {
   transport: Transport;
   /** Present exactly when the header has `highg`. */
   highg?: HighGData;
+  /** Signed captures (SPEC §13): present exactly when the header's flags bit 1 is set. */
+  signature?: Signature;
+  /** Decoded sessions only, not canonical: the stream bytes the signature's HMAC covers. */
+  signedMessage?: Uint8Array;
 }
 
 /** A decoded legacy (thesis device) capture log; values in hundredths, as sent. */
@@ -138,4 +146,6 @@ export type Command =
   | { op: "resend"; capture_id: number; from_seq: number; to_seq: number }
   | { op: "ack"; capture_id: number; crc32: number }
   | { op: "set_time"; unix_ms: bigint }
-  | { op: "abort" };
+  | { op: "abort" }
+  // signed captures (SPEC §13)
+  | { op: "set_secret"; key_id: number; secret: string };
