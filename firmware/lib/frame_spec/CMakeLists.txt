@@ -24,6 +24,7 @@ set(MOLADIS_FRAME_SPEC_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/log_reassembler.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/session.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/session_encoder.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/signature.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/status.cpp
 )
 # The device flags that matter for correctness; the warnings are those of the cross build.
@@ -40,6 +41,7 @@ if(MOLADIS_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   set(MOLADIS_FRAME_SPEC_HOST_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/json.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/host/src/signature.cpp
   )
   add_library(moladis_frame_spec_host STATIC ${MOLADIS_FRAME_SPEC_HOST_SOURCES})
   target_include_directories(moladis_frame_spec_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/host/include)

@@ -18,10 +18,17 @@ constexpr OpInfo kOps[] = {
     {"start_capture", 1}, {"start_transfer", 3}, {"resend", 7}, {"ack", 7}, {"set_time", 9}, {"abort", 1},
 };
 constexpr uint8_t kOpCount = sizeof(kOps) / sizeof(kOps[0]);
+// Signed captures (SPEC 13): op 0x10, outside the table's run.
+constexpr OpInfo kSetSecret = {"set_secret", static_cast<uint8_t>(kCommandBytesMax)};
+
+const OpInfo* opInfo(uint8_t op) {
+  if (op >= 1 && op <= kOpCount) return &kOps[op - 1];
+  return op == kSetSecretOp ? &kSetSecret : nullptr;
+}
 
 }  // namespace
 
-const char* commandOpName(uint8_t op) { return (op >= 1 && op <= kOpCount) ? kOps[op - 1].name : nullptr; }
+const char* commandOpName(uint8_t op) { return opInfo(op) ? opInfo(op)->name : nullptr; }
 
 bool commandOpFromName(const char* name, uint8_t* out) {
   for (uint8_t i = 0; i < kOpCount; ++i) {
@@ -30,10 +37,14 @@ bool commandOpFromName(const char* name, uint8_t* out) {
       return true;
     }
   }
+  if (strcmp(kSetSecret.name, name) == 0) {
+    *out = kSetSecretOp;
+    return true;
+  }
   return false;
 }
 
-size_t commandBytes(uint8_t op) { return (op >= 1 && op <= kOpCount) ? kOps[op - 1].bytes : 0; }
+size_t commandBytes(uint8_t op) { return opInfo(op) ? opInfo(op)->bytes : 0; }
 
 size_t commandEncode(const ControlCommand& c, uint8_t* out, size_t capacity) {
   const uint8_t op = static_cast<uint8_t>(c.op);
@@ -52,6 +63,10 @@ size_t commandEncode(const ControlCommand& c, uint8_t* out, size_t capacity) {
       writeU32(out + 3, c.crc32);
       break;
     case CommandOp::SetTime: writeU64(out + 1, c.unix_ms); break;
+    case CommandOp::SetSecret:
+      writeU32(out + 1, c.key_id);
+      memcpy(out + 5, c.secret, kDeviceSecretBytes);
+      break;
     case CommandOp::StartCapture:
     case CommandOp::Abort: break;
   }
@@ -78,6 +93,10 @@ FrameError commandDecode(const uint8_t* data, size_t len, ControlCommand* c) {
       c->crc32 = readU32(data + 3);
       break;
     case CommandOp::SetTime: c->unix_ms = readU64(data + 1); break;
+    case CommandOp::SetSecret:
+      c->key_id = readU32(data + 1);
+      memcpy(c->secret, data + 5, kDeviceSecretBytes);
+      break;
     case CommandOp::StartCapture:
     case CommandOp::Abort: break;
   }

@@ -14,7 +14,7 @@ constexpr uint32_t kRecordPrefixBytes = 2 + kSeqBytes;  // u16 length + u16 seq
 
 // The session stream, read in place: stream byte p is in the record of seq p / chunk_bytes,
 // so nothing is concatenated (SPEC 5.1 step 5 maps positions back to log offsets the same way).
-class Stream {
+class Stream final : public StreamBytes {
  public:
   Stream(const uint8_t* log, const uint32_t* slots, uint32_t chunk_bytes, uint32_t len)
       : log_(log), slots_(slots), chunk_bytes_(chunk_bytes), len_(len) {}
@@ -23,7 +23,7 @@ class Stream {
   uint32_t logOffset(uint32_t p) const { return slots_[p / chunk_bytes_] + kRecordPrefixBytes + p % chunk_bytes_; }
 
   // Copies [p, p+n), which must lie inside the stream.
-  void read(uint32_t p, uint8_t* out, uint32_t n) const {
+  void read(uint32_t p, uint8_t* out, uint32_t n) const override {
     while (n > 0) {
       const uint32_t within = p % chunk_bytes_;
       uint32_t take = chunk_bytes_ - within;
@@ -81,12 +81,17 @@ class FrameReader {
       // Type 5 exists only in a spec_version 2 session; in a v1 session it is unknown, as it is
       // to a v1 decoder.
       const uint8_t last_type = (have_header_ && header_.hasHighG()) ? 0x05 : 0x04;
-      if (type < 0x01 || type > last_type) return frameError(FrameResult::UnknownFrameType, at);
+      if ((type < 0x01 || type > last_type) && type != kSignatureFrameType) {
+        return frameError(FrameResult::UnknownFrameType, at);
+      }
       const FrameType ft = static_cast<FrameType>(type);
       if ((ft == FrameType::SessionHeader && have_header_) ||
           (ft == FrameType::RawSamples && (in_trajectory_ || in_highg_)) ||
           (ft == FrameType::HighGSamples && in_trajectory_) ||
-          (ft == FrameType::Trajectory && header_.traj_stride == 0)) {
+          (ft == FrameType::Trajectory && header_.traj_stride == 0) ||
+          // SPEC 13: only the SessionEnd after the Signature, which the header's flag announces.
+          (signed_seen_ && ft != FrameType::SessionEnd) || (ft == FrameType::Signature && !header_.isSigned()) ||
+          (ft == FrameType::SessionEnd && header_.isSigned() && !signed_seen_)) {
         return frameError(FrameResult::UnexpectedFrame, at);
       }
       const uint32_t body = p + kFrameHeaderBytes;
@@ -96,6 +101,7 @@ class FrameReader {
         case FrameType::RawSamples: r = samples(body, len, false); break;
         case FrameType::Trajectory: r = samples(body, len, true); break;
         case FrameType::HighGSamples: r = highg(body, len); break;
+        case FrameType::Signature: r = signature(p, body, len); break;
         case FrameType::SessionEnd: {
           r = end(p, len);
           if (r != FrameResult::Ok) return frameError(r, at);
@@ -192,6 +198,17 @@ class FrameReader {
     return FrameResult::Ok;
   }
 
+  FrameResult signature(uint32_t p, uint32_t body, uint32_t len) {
+    uint8_t b[kSignatureBodyBytes] = {};
+    if (len == kSignatureBodyBytes) s_.read(body, b, kSignatureBodyBytes);
+    Signature sig;
+    const FrameResult r = signatureBodyParse(b, len, &sig);
+    if (r != FrameResult::Ok) return r;
+    signed_seen_ = true;
+    visitor_.onSignature(sig, s_, p);
+    return FrameResult::Ok;
+  }
+
   FrameResult end(uint32_t p, uint32_t len) {
     if (len != kEndBodyBytes) return FrameResult::BadLength;
     uint8_t b[kEndBodyBytes];
@@ -216,6 +233,7 @@ class FrameReader {
   bool have_header_ = false;
   bool in_trajectory_ = false;
   bool in_highg_ = false;
+  bool signed_seen_ = false;
   uint32_t highg_received_ = 0;
   uint32_t highg_frames_ = 0;
   uint32_t raw_sample_bytes_ = kRawSampleBytes;

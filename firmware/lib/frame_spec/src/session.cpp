@@ -1,4 +1,5 @@
 #include "moladis/frame_spec/session.h"
+#include "moladis/frame_spec/signature.h"
 
 #include <string.h>
 
@@ -134,7 +135,7 @@ void headerBodyParse(const uint8_t in[kHeaderBodyBytes], SessionHeader* h) {
 
 FrameResult headerCheck(const SessionHeader& h) {
   if (sensorModelName(h.sensor_model) == nullptr) return FrameResult::BadField;
-  if ((h.flags & ~kFlagHasMag) != 0) return FrameResult::BadField;
+  if ((h.flags & ~(kFlagHasMag | kFlagSigned)) != 0) return FrameResult::BadField;
   if (h.sample_count == 0 || h.odr_mhz == 0) return FrameResult::BadField;
   if (h.raw_per_frame == 0 || h.traj_per_frame == 0) return FrameResult::BadField;
   if (h.reserved != 0) return FrameResult::BadField;
@@ -171,7 +172,8 @@ SessionLayout sessionLayout(const SessionHeader& h) {
   l.highg_start = l.raw_start + uint64_t{l.raw_frames} * prefix + uint64_t{l.raw_count} * l.raw_sample_bytes;
   l.traj_start = l.highg_start + uint64_t{l.highg_frames} * (kFrameHeaderBytes + kHighGPrefixBytes) +
                  uint64_t{l.highg_count} * kHighGSampleBytes;
-  l.end_start = l.traj_start + uint64_t{l.traj_frames} * prefix + uint64_t{l.traj_count} * kTrajectorySampleBytes;
+  l.signature_start = l.traj_start + uint64_t{l.traj_frames} * prefix + uint64_t{l.traj_count} * kTrajectorySampleBytes;
+  l.end_start = l.signature_start + (h.isSigned() ? kSignatureFrameBytes : 0);
   l.stream_bytes = l.end_start + kFrameHeaderBytes + kEndBodyBytes;
   return l;
 }

@@ -42,6 +42,9 @@ FrameError SessionEncoder::checkShape() {
     return frameError(FrameResult::ValueOutOfRange, 0);
   }
   if (chunk_bytes_ == 0 || chunk_bytes_ > kChunkBytesMax) return frameError(FrameResult::ValueOutOfRange, 0);
+  if (header_.isSigned() && (signature_ == nullptr || signature_->key_id == 0)) {
+    return frameError(FrameResult::ValueOutOfRange, 0);  // SPEC 13: a signed header needs its Signature
+  }
   const uint64_t notifications = (layout_.stream_bytes + chunk_bytes_ - 1) / chunk_bytes_;
   if (notifications > kMaxNotifications) return frameError(FrameResult::ValueOutOfRange, 0);
   notification_count_ = static_cast<uint32_t>(notifications);
@@ -105,8 +108,18 @@ size_t SessionEncoder::readStream(uint32_t pos, uint8_t* out, size_t len) const 
       n = readSampleSection(static_cast<uint32_t>(pos - layout_.raw_start), out + done, len - done, false);
     } else if (pos < layout_.traj_start) {
       n = readHighGSection(static_cast<uint32_t>(pos - layout_.highg_start), out + done, len - done);
-    } else if (pos < layout_.end_start) {
+    } else if (pos < layout_.signature_start) {
       n = readSampleSection(static_cast<uint32_t>(pos - layout_.traj_start), out + done, len - done, true);
+    } else if (pos < layout_.end_start) {
+      // SPEC 13.2; before setSignature() (a device computing the HMAC) nothing reads this far.
+      if (signature_ == nullptr) return 0;
+      uint8_t frame[kSignatureFrameBytes];
+      frame[0] = kSignatureFrameType;
+      writeU16(frame + 1, static_cast<uint16_t>(kSignatureBodyBytes));
+      signatureBodyEncode(*signature_, frame + kFrameHeaderBytes);
+      const uint32_t within = static_cast<uint32_t>(pos - layout_.signature_start);
+      n = minSize(len - done, kSignatureFrameBytes - within);
+      memcpy(out + done, frame + within, n);
     } else {
       uint8_t end[kEndFrameBytes];
       end[0] = static_cast<uint8_t>(FrameType::SessionEnd);

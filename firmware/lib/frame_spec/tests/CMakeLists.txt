@@ -13,6 +13,7 @@ add_executable(frame_spec_tests
   codec_test.cpp
   fuzz_test.cpp
   reassembler_test.cpp
+  signature_test.cpp
   ${MOLADIS_FRAME_SPEC_SOURCES}
   ${MOLADIS_FRAME_SPEC_HOST_SOURCES}
 )

@@ -195,9 +195,10 @@ TEST(Status, Version2CarriesImuHighGAndHeap) {
 
 TEST(ControlCommand, EveryOpRoundTripsAndWrongLengthsAreRefused) {
   const ControlCommand commands[] = {
-      {CommandOp::StartCapture, 0, 0, 0, 0, 0}, {CommandOp::StartTransfer, kOldestCapture, 0, 0, 0, 0},
-      {CommandOp::Resend, 9, 17, kLastSeq, 0, 0}, {CommandOp::Ack, 9, 0, 0, 0xDEADBEEF, 0},
-      {CommandOp::SetTime, 0, 0, 0, 0, 18446744073709551615ull}, {CommandOp::Abort, 0, 0, 0, 0, 0},
+      {CommandOp::StartCapture, 0, 0, 0, 0, 0, 0, {}}, {CommandOp::StartTransfer, kOldestCapture, 0, 0, 0, 0, 0, {}},
+      {CommandOp::Resend, 9, 17, kLastSeq, 0, 0, 0, {}}, {CommandOp::Ack, 9, 0, 0, 0xDEADBEEF, 0, 0, {}},
+      {CommandOp::SetTime, 0, 0, 0, 0, 18446744073709551615ull, 0, {}}, {CommandOp::Abort, 0, 0, 0, 0, 0, 0, {}},
+      {CommandOp::SetSecret, 0, 0, 0, 0, 0, 7, {1, 2, 3, 250}},  // signed captures (SPEC 13)
   };
   for (const ControlCommand& c : commands) {
     uint8_t b[kCommandBytesMax + 1];

@@ -1,4 +1,5 @@
 #include "moladis/frame_spec/host/codec.h"
+#include "moladis/frame_spec/host/signature.h"
 
 #include <string.h>
 
@@ -27,6 +28,12 @@ class CollectingVisitor : public SessionVisitor {
   void onHighGFrame(uint32_t, int32_t t_first_us) override { s_->highg_frame_t_us.push_back(t_first_us); }
   void onHighGSample(uint32_t, const HighGSample& sample) override { s_->highg.push_back(sample); }
   void onEnd(const SessionEnd& end) override { s_->end = end; }
+  void onSignature(const Signature& signature, const StreamBytes& stream, uint32_t signed_bytes) override {
+    s_->has_signature = true;
+    s_->signature = signature;
+    s_->signed_message.resize(signed_bytes);
+    stream.read(0, s_->signed_message.data(), signed_bytes);
+  }
 
  private:
   Session* s_;
@@ -380,7 +387,9 @@ std::string sessionJson(const Session& s) {
     }
     out.push_back(']');
   }
-  out.append("],\"trajectory\":[");
+  out.push_back(']');
+  appendSignatureJson(&out, s);  // between "raw" and "trajectory" in code-point order
+  out.append(",\"trajectory\":[");
   for (size_t i = 0; i < s.trajectory.size(); ++i) {
     const TrajectorySample& t = s.trajectory[i];
     if (i) out.push_back(',');
@@ -472,6 +481,7 @@ std::string commandJson(const ControlCommand& c) {
       out.append(op + ",\"unix_ms\":");
       appendUint(&out, c.unix_ms);
       break;
+    case CommandOp::SetSecret: out.append(setSecretJson(c)); break;
     case CommandOp::StartCapture:
     case CommandOp::Abort: out.append(op); break;
   }
@@ -659,6 +669,10 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
                                              std::to_string(s->raw.size()) + " and " + std::to_string(s->trajectory.size()));
     return top.error();
   }
+  {
+    const FrameError e = signatureFromJson(json, s, why);
+    if (!e.ok()) return e;
+  }
   // end and transport are results of encoding, not inputs; read them when present.
   if (const Json* ej = json.find("end")) {
     FieldReader er(*ej, "end", why);
@@ -760,6 +774,7 @@ FrameError commandFromJson(const Json& json, ControlCommand* c, std::string* why
       r.integer("crc32", &c->crc32);
       break;
     case CommandOp::SetTime: r.integer("unix_ms", &c->unix_ms); break;
+    case CommandOp::SetSecret: return setSecretFromJson(json, c, why);
     case CommandOp::StartCapture:
     case CommandOp::Abort: break;
   }
@@ -774,6 +789,7 @@ FrameError encodeLog(const Session& s, uint32_t chunk_bytes, Bytes* log) {
   }
   const VectorSource source(s);
   SessionEncoder encoder(s.header, source, static_cast<uint8_t>(chunk_bytes));
+  if (s.has_signature) encoder.setSignature(&s.signature);
   const FrameError e = encoder.begin();
   if (!e.ok()) return e;
   log->reserve(encoder.streamBytes() + encoder.notificationCount() * 4);
@@ -841,8 +857,9 @@ std::string testeeAnswer(const std::string& line) {
     text = line.substr(colon + 1);
   }
   Bytes data;
-  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command";
+  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command" || kind == "verify";
   if (!known || !hexDecode(text, &data)) return errorJson(frameError(FrameResult::BadHex, 0));
+  if (kind == "verify") return verifyAnswer(data);
 
   if (kind == "log") {
     Session s;

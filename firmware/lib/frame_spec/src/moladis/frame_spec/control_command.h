@@ -5,17 +5,19 @@
 #include <stdint.h>
 
 #include "moladis/frame_spec/frame_result.h"
+#include "moladis/frame_spec/signature.h"
 
 namespace moladis {
 namespace frame_spec {
 
 enum class CommandOp : uint8_t {
   StartCapture = 0x01, StartTransfer = 0x02, Resend = 0x03, Ack = 0x04, SetTime = 0x05, Abort = 0x06,
+  SetSecret = kSetSecretOp,  // signed captures (SPEC 13)
 };
 
 constexpr uint16_t kOldestCapture = 0xFFFF;   // start_transfer capture_id: the oldest held
 constexpr uint16_t kLastSeq = 0xFFFF;         // resend to_seq: up to the last notification
-constexpr size_t kCommandBytesMax = 9;        // set_time: op + u64
+constexpr size_t kCommandBytesMax = 1 + 4 + kDeviceSecretBytes;  // set_secret: op + u32 + 32 bytes
 
 // Only the fields of `op` are meaningful (SPEC 6); the others are ignored by the encoder
 // and zeroed by the decoder.
@@ -26,6 +28,8 @@ struct ControlCommand {
   uint16_t to_seq;                // resend, inclusive
   uint32_t crc32;                 // ack
   uint64_t unix_ms;               // set_time
+  uint32_t key_id;                // set_secret (0 = forget the secret)
+  uint8_t secret[kDeviceSecretBytes];  // set_secret
 };
 
 // "start_capture", ...; nullptr for an unknown op.

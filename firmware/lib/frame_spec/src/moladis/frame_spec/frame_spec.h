@@ -10,4 +10,5 @@
 #include "moladis/frame_spec/log_reassembler.h"
 #include "moladis/frame_spec/session.h"
 #include "moladis/frame_spec/session_encoder.h"
+#include "moladis/frame_spec/signature.h"
 #include "moladis/frame_spec/status.h"

@@ -12,6 +12,16 @@
 namespace moladis {
 namespace frame_spec {
 
+// Read access to the reassembled session stream during a decode (the log is not copied).
+class StreamBytes {
+ public:
+  // Copies stream bytes [p, p+n), which lie inside the stream.
+  virtual void read(uint32_t p, uint8_t* out, uint32_t n) const = 0;
+
+ protected:
+  ~StreamBytes() = default;
+};
+
 // Receives a session as it is validated. On an error later in the log the calls made so
 // far stand; a caller that needs all-or-nothing discards what it collected.
 class SessionVisitor {
@@ -30,6 +40,13 @@ class SessionVisitor {
   virtual void onHighGSample(uint32_t index, const HighGSample& sample) {
     (void)index;
     (void)sample;
+  }
+  // Signed captures (SPEC 13): the Signature, and the stream whose bytes [0, signed_bytes) its
+  // HMAC covers (valid during the call only). The codec checks no HMAC: it holds no key.
+  virtual void onSignature(const Signature& signature, const StreamBytes& stream, uint32_t signed_bytes) {
+    (void)signature;
+    (void)stream;
+    (void)signed_bytes;
   }
   virtual void onEnd(const SessionEnd& end) { (void)end; }
 

@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "moladis/frame_spec/frame_result.h"
+#include "moladis/frame_spec/signature.h"
 
 namespace moladis {
 namespace frame_spec {
@@ -21,6 +22,7 @@ enum class FrameType : uint8_t {
   Trajectory = 0x03,
   SessionEnd = 0x04,
   HighGSamples = 0x05,  // only in a spec_version 2 session
+  Signature = 0x10,     // signed captures (SPEC 13), any version; signature.h
 };
 
 constexpr uint32_t kFrameHeaderBytes = 3;          // u8 type + u16 len
@@ -114,6 +116,7 @@ struct SessionHeader {
 
   bool hasMag() const { return (flags & kFlagHasMag) != 0; }
   bool hasHighG() const { return spec_version == kSpecVersionHighG; }
+  bool isSigned() const { return (flags & kFlagSigned) != 0; }  // SPEC 13
   uint32_t bodyBytes() const { return hasHighG() ? kHeaderV2BodyBytes : kHeaderBodyBytes; }
 };
 
@@ -167,6 +170,7 @@ struct SessionLayout {
   uint64_t raw_start;             // first RawSamples type byte
   uint64_t highg_start;           // first HighGSamples type byte (== traj_start without the add-on)
   uint64_t traj_start;            // first Trajectory type byte (== end_start without trajectory)
+  uint64_t signature_start;       // Signature type byte (== end_start when not signed, SPEC 13)
   uint64_t end_start;             // SessionEnd type byte
   uint64_t stream_bytes;          // total, SessionEnd included
 };

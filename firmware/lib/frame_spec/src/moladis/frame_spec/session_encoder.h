@@ -10,6 +10,7 @@
 #include "moladis/frame_spec/crc32.h"
 #include "moladis/frame_spec/frame_result.h"
 #include "moladis/frame_spec/session.h"
+#include "moladis/frame_spec/signature.h"
 
 namespace moladis {
 namespace frame_spec {
@@ -59,6 +60,12 @@ class SessionEncoder {
   // caller vouches that `known_crc32` is what begin() computed for these samples.
   FrameError begin(uint32_t known_crc32);
 
+  // Signed captures (SPEC 13): a header with flags bit 1 needs the Signature it carries
+  // before begin() (begin() refuses it otherwise, ValueOutOfRange); `signature` must outlive
+  // the encoder. The bytes it covers, [0, signedBytes()), can be read before it is known.
+  void setSignature(const Signature* signature) { signature_ = signature; }
+  uint32_t signedBytes() const { return static_cast<uint32_t>(layout_.signature_start); }
+
   bool ready() const { return ready_; }
   uint32_t streamBytes() const { return stream_bytes_; }
   uint32_t notificationCount() const { return notification_count_; }
@@ -93,6 +100,7 @@ class SessionEncoder {
   uint32_t stream_bytes_ = 0;
   uint32_t notification_count_ = 0;
   uint32_t crc_ = 0;
+  const Signature* signature_ = nullptr;
 };
 
 }  // namespace frame_spec

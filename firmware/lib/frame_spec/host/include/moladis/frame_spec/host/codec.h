@@ -24,6 +24,10 @@ struct Session {
   std::vector<HighGSample> highg;
   std::vector<int32_t> highg_frame_t_us;
   SessionEnd end{};
+  // Signed captures (SPEC 13): the Signature, and (decoded sessions) the bytes its HMAC covers.
+  bool has_signature = false;
+  Signature signature{};
+  Bytes signed_message;
   uint32_t chunk_bytes = 0;
   uint32_t notifications = 0;
 };
