@@ -72,12 +72,14 @@ describe("gatt.ts matches shared/frame_spec/spec.json", () => {
     });
   });
   it("commands, status, legacy", () => {
-    for (const [name, c] of Object.entries<any>(spec.commands)) {
+    // signed captures (SPEC §13) keep their command in their own section of spec.json
+    const commands = { ...spec.commands, ...spec.signed_captures.command };
+    for (const [name, c] of Object.entries<any>(commands)) {
       expect(G.COMMAND_OPS[name as G.CommandName]).toBe(c.op);
-      const bytes = c.fields.reduce((n: number, f: [string, string]) => n + ({ u16: 2, u32: 4, u64: 8 } as any)[f[1]], 0);
+      const bytes = c.fields.reduce((n: number, f: [string, string]) => n + ({ u16: 2, u32: 4, u64: 8, bytes32: 32 } as any)[f[1]], 0);
       expect(G.COMMAND_BODY_BYTES[name as G.CommandName]).toBe(bytes);
     }
-    expect(Object.keys(G.COMMAND_OPS)).toEqual(Object.keys(spec.commands));
+    expect(Object.keys(G.COMMAND_OPS)).toEqual(Object.keys(commands));
     expect(G.STATUS_BYTES).toBe(spec.status.bytes);
     expect([...G.DEVICE_STATES]).toEqual(spec.status.states);
     expect([...G.COMMAND_RESULTS]).toEqual(spec.status.results);

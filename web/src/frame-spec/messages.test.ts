@@ -144,7 +144,7 @@ describe("commands", () => {
   it("empty is bad_length, unknown op is unknown_command whatever its length", () => {
     expect(() => decodeCommand(new Uint8Array(0))).toThrowError(expect.objectContaining({ code: "bad_length", offset: 0 }));
     expect(() => decodeCommand(Uint8Array.from([0]))).toThrowError(expect.objectContaining({ code: "unknown_command", offset: 0 }));
-    expect(() => decodeCommand(Uint8Array.from([7, 1, 2, 3]))).toThrow(/op must be 0x01..0x06, got 0x07/);
+    expect(() => decodeCommand(Uint8Array.from([7, 1, 2, 3]))).toThrow(/op must be one of 0x01, .*0x06, 0x10, got 0x07/);
   });
   it("encoder refuses out-of-range fields", () => {
     expect(() => encodeCommand({ op: "resend", capture_id: 1, from_seq: -1, to_seq: 2 })).toThrowError(
