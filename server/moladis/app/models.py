@@ -21,6 +21,7 @@ from sqlalchemy import (
     String,
     Text,
     TypeDecorator,
+    UniqueConstraint,
     Uuid,
 )
 from sqlalchemy import event
@@ -174,6 +175,22 @@ class Device(Base):
     registered: Mapped[bool] = mapped_column(Boolean, default=True, server_default=sa_true())
 
 
+class DeviceKey(Base):
+    """A device's signing secret (SPEC 13), one row per key the coach's page gave it. The secret
+    is stored encrypted (crud/device_keys.py): the server must read it back to check an HMAC,
+    so it cannot be hashed like a password."""
+
+    __tablename__ = "device_keys"
+    __table_args__ = (UniqueConstraint("device_id", "key_id", name="uq_device_keys_device_key"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    device_id: Mapped[int] = mapped_column(ForeignKey("devices.id", ondelete="CASCADE"))
+    key_id: Mapped[int] = mapped_column(BigInteger)  # u32, 1.. per device
+    secret_sealed: Mapped[bytes] = mapped_column(LargeBinary)  # AES-GCM nonce + ciphertext + tag
+    created_by: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"), nullable=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
 class DeviceCalibration(Base):
     """One calibration the device reported (SPEC §4.1) or a coach entered; the history of a
     device is its rows by `recorded_at`."""
@@ -235,6 +252,15 @@ class Throw(Base):
     # From the web app's simulated device (its capture header carries SPEC 4.1's reserved
     # device_id): shown with a badge and never in bests, trends or the leaderboard.
     simulated: Mapped[bool] = mapped_column(Boolean, default=False, server_default=sa_false())
+    # --- signed captures (issue 24 row 11, SPEC 13) ---
+    # verified: its device signed it with the key the server holds; unsigned: no signature (the
+    # thesis device, files, older firmware); simulated; unknown_key: a signature the server has
+    # no key for; before_signing: stored before revision 0010. Only "verified" counts, unless
+    # a coach includes the throw (include_unverified), in crud/summaries.COUNTED.
+    verification: Mapped[str] = mapped_column(String(16), default="unsigned", server_default="unsigned")
+    signature_key_id: Mapped[int | None] = mapped_column(BigInteger, nullable=True)  # u32
+    include_unverified: Mapped[bool] = mapped_column(Boolean, default=False, server_default=sa_false())
+    # --- end signed captures ---
     # What the capture was
     capture_id: Mapped[int] = mapped_column(Integer, default=0)
     sensor_model: Mapped[str] = mapped_column(String(20), default="")

@@ -112,6 +112,9 @@ class SessionUpdate(BaseModel):
     date: dt.date | None = None
     place: str | None = Field(default=None, max_length=200)
     notes: str | None = Field(default=None, max_length=5000)
+    include_unverified: bool | None = Field(
+        default=None, description="true: a throw its device did not sign counts in bests, trends and the board anyway "
+                                  "(the coach vouches for it); false: it does not (issue 24 row 11)")
 
 
 class SessionPublic(ORM):
@@ -152,6 +155,19 @@ class DevicePublic(ORM):
     created_at: dt.datetime
     registered: bool = Field(description="false: first seen in an athlete's upload, not registered by a coach yet "
                                          "(the first coach to register its id takes it)")
+
+
+class DeviceKeyCreate(BaseModel):
+    """A signing secret the coach's page generated for a device (SPEC 13.1); never returned."""
+
+    secret_hex: str = Field(min_length=64, max_length=64, pattern=r"^[0-9a-fA-F]{64}$",
+                            description="32 random bytes (crypto.getRandomValues), 64 hex digits")
+
+
+class DeviceKeyPublic(ORM):
+    device_id: int
+    key_id: int = Field(description="write it to the device with the secret: set_secret(key_id, secret), SPEC 13.1")
+    created_at: dt.datetime
 
 
 class CalibrationValues(BaseModel):
@@ -217,6 +233,11 @@ class ThrowPublic(ORM):
     tags: list[str]
     is_demo: bool
     simulated: bool = Field(description="from the web app's simulated device (SPEC 4.1's reserved device_id): kept out of bests, trends and the leaderboard")
+    verification: Literal["verified", "unsigned", "simulated", "unknown_key", "before_signing"] = Field(
+        description="verified: its device signed it with the key the server holds (SPEC 13); the others are unverified")
+    include_unverified: bool = Field(
+        description="an unverified throw counts in bests, trends and the board only when this is true (a coach's "
+                    "own upload, or a coach included it)")
     capture_id: int
     sensor_model: str
     firmware: str

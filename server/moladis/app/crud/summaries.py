@@ -41,7 +41,12 @@ from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw
 # (crud/bounds.py), but rows stored before that, or written by other means, may hold NaN,
 # infinities or absurd values (PostgreSQL orders NaN above every number, so BETWEEN excludes it).
 # issue 23: throws of the web app's simulated device never enter a statistic.
-COUNTED = and_(Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS), Throw.simulated.is_(False))
+# issue 24 row 11: a throw counts when its device signed it (SPEC 13), or a coach included it
+# (a coach's own upload does; an athlete's unsigned upload does not until its coach says so).
+COUNTED = and_(Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS), Throw.simulated.is_(False),
+               or_(Throw.verification == "verified", Throw.include_unverified.is_(True)))
+# The throws columns COUNTED reads: the migration adding the last of them recounts (0010).
+COUNTED_COLUMNS = ("peak_speed_mps", "simulated", "verification", "include_unverified")
 
 MS_PER_DAY = 86_400_000
 SUMMARY_EPOCH_MS = 1_735_689_600_000  # 2025-01-01T00:00Z: slope sums in days from here

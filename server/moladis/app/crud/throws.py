@@ -20,11 +20,11 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from moladis.app import schemas
-from moladis.app.crud import access, run_lock
+from moladis.app.crud import access, device_keys, run_lock
 from moladis.app.crud.bounds import check_capture, check_log_size, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
-from moladis.app.models import Athlete, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
+from moladis.app.models import Athlete, Role, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
 from moladis.frames import FrameError, decode_capture_log, session_to_imu
 from moladis.frames import Session as CaptureSession
 from moladis.kinematics import PIPELINE_VERSION, KinematicsResult, process_imu
@@ -179,9 +179,12 @@ def _existing(db: Session, *, user: User, payload: schemas.ThrowCreate, log: byt
     return visible
 
 
-def create_throw(db: Session, *, user: User, payload: schemas.ThrowCreate) -> tuple[Throw, bool]:
+def create_throw(db: Session, *, user: User, payload: schemas.ThrowCreate,
+                 secret_key: str | None = None) -> tuple[Throw, bool]:
     """Store an upload; returns (throw, created). Idempotent on `payload.id`, also when two
-    uploads of the same UUID race: the primary key decides, the loser returns the winner's row."""
+    uploads of the same UUID race: the primary key decides, the loser returns the winner's row.
+    `secret_key` (the install's) opens the device keys that check signed captures (SPEC 13);
+    without it a signed capture is stored as unknown_key."""
     log = decode_b64(payload.capture_log_b64)
     found = _existing(db, user=user, payload=payload, log=log)
     if found is not None:
@@ -190,9 +193,12 @@ def create_throw(db: Session, *, user: User, payload: schemas.ThrowCreate) -> tu
     if payload.session_id is not None:
         _check_session(db, user=user, athlete=athlete, session_id=payload.session_id)
     processed = decode_and_process(log)  # outside any write: nothing is stored if it fails
+    # A signature that does not match is refused here, before the write (SPEC 13.4).
+    verification = device_keys.verdict(db, capture=processed.session, secret_key=secret_key)
     for attempt in range(3):
         try:
-            throw = _insert(db, user=user, payload=payload, log=log, processed=processed)
+            throw = _insert(db, user=user, payload=payload, log=log, processed=processed,
+                            verification=verification)
             return throw, True
         except IntegrityError:
             db.rollback()
@@ -214,11 +220,12 @@ def _check_session(db: Session, *, user: User, athlete: Athlete, session_id: int
         raise InvalidError("The session belongs to another squad than the athlete")
 
 
-def _insert(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes, processed: Processed) -> Throw:
+def _insert(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes, processed: Processed,
+            verification: tuple[str, int | None]) -> Throw:
     return store_throw(
         db, user=user, throw_id=payload.id, athlete_id=payload.athlete_id, session_id=payload.session_id,
         implement_kg=payload.implement_kg, measured_distance_m=payload.measured_distance_m, notes=payload.notes,
-        log=log, processed=processed,
+        log=log, processed=processed, verification=verification,
     )
 
 
@@ -236,8 +243,12 @@ def store_throw(
     processed: Processed,
     is_demo: bool = False,
     commit: bool = True,
+    verification: tuple[str, int | None] = (device_keys.UNSIGNED, None),
 ) -> Throw:
-    """Insert a throw and its data (and register its device) in the caller's transaction."""
+    """Insert a throw and its data (and register its device) in the caller's transaction.
+    `verification`: device_keys.verdict's answer. An unverified capture counts only when the
+    uploader is a coach or admin (uploading it is the coach including it; PATCH can undo that),
+    never when an athlete sends it (issue 24 row 11: athletes could top the board with a file)."""
     header = processed.session.header
     # The simulated device is in every browser, nobody's to register: its throws name no device.
     simulated = header.device_id == SIMULATED_DEVICE_ID
@@ -246,6 +257,7 @@ def store_throw(
         uploader_id=user.id, device_id=device.id if device is not None else None, throw_id=throw_id, athlete_id=athlete_id,
         session_id=session_id, implement_kg=implement_kg, measured_distance_m=measured_distance_m,
         notes=notes, log=log, processed=processed, is_demo=is_demo,
+        verification=verification, include_unverified=user.role != Role.athlete,
     )
     db.add(throw)
     db.flush()  # the throw row first: a duplicate UUID fails here, before the blobs are sent
@@ -269,6 +281,8 @@ def build_throw_rows(
     processed: Processed,
     is_demo: bool = False,
     packed: PackedSamples | None = None,
+    verification: tuple[str, int | None] = (device_keys.UNSIGNED, None),
+    include_unverified: bool = True,
 ) -> tuple[Throw, ThrowData]:
     """The two rows of one throw, not yet added to a session (the demo seed adds many at once,
     and passes `packed` for throws that share one capture's samples)."""
@@ -291,6 +305,9 @@ def build_throw_rows(
         notes=notes,
         is_demo=is_demo,
         simulated=header.device_id == SIMULATED_DEVICE_ID,
+        verification=verification[0],
+        signature_key_id=verification[1],
+        include_unverified=include_unverified,
         capture_id=header.capture_id,
         sensor_model=header.sensor_model,
         firmware=header.firmware,
@@ -384,7 +401,7 @@ def update_throw(db: Session, *, user: User, throw: Throw, data: schemas.ThrowUp
     if fields.get("tags") is not None:
         fields["tags"] = list(dict.fromkeys(fields["tags"]))  # same tag twice is one tag; order kept
     for name, value in fields.items():
-        if value is None and name in ("implement_kg", "notes", "athlete_id", "tags"):
+        if value is None and name in ("implement_kg", "notes", "athlete_id", "tags", "include_unverified"):
             continue  # not nullable: null means "leave as is"
         setattr(throw, name, value)
     db.commit()

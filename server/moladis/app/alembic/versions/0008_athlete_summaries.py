@@ -59,9 +59,13 @@ def upgrade() -> None:
         *_cell_columns(),
         sa.PrimaryKeyConstraint('athlete_id', 'implement_g', 'source'),
     )
-    from moladis.app.crud.summaries import rebuild
+    from moladis.app.crud.summaries import COUNTED_COLUMNS, rebuild
 
-    rebuild(op.get_bind())
+    # The model's COUNTED may name columns a later revision adds (0010 signed captures): then
+    # that revision recounts, and this one leaves the new tables empty.
+    have = {c["name"] for c in sa.inspect(op.get_bind()).get_columns("throws")}
+    if set(COUNTED_COLUMNS) <= have:
+        rebuild(op.get_bind())
 
 
 def downgrade() -> None:

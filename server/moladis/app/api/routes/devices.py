@@ -3,8 +3,9 @@ from __future__ import annotations
 from fastapi import APIRouter, Response
 
 from moladis.app import schemas
-from moladis.app.api.deps import CurrentUser, SessionDep, VisibleDevice
+from moladis.app.api.deps import CurrentUser, SessionDep, SettingsDep, VisibleDevice
 from moladis.app.api.release import ReleasingRoute
+from moladis.app.crud import device_keys
 from moladis.app.crud import devices as crud
 
 router = APIRouter(route_class=ReleasingRoute, prefix="/devices", tags=["devices"])
@@ -49,3 +50,20 @@ def add_calibration(
     device: VisibleDevice, data: schemas.CalibrationCreate, user: CurrentUser, db: SessionDep
 ) -> schemas.CalibrationPublic:
     return crud.add_calibration(db, user=user, device=device, data=data)
+
+
+@router.post("/{device_id}/keys", status_code=201)
+def add_device_key(
+    device: VisibleDevice, data: schemas.DeviceKeyCreate, user: CurrentUser, db: SessionDep, settings: SettingsDep
+) -> schemas.DeviceKeyPublic:
+    """Store a signing secret the coach's page generated for this device (SPEC 13.1) and answer
+    its key_id; the page then writes set_secret(key_id, secret) to the device. The device's
+    owner (or an admin) only. The secret is stored sealed and never returned."""
+    return device_keys.add_key(db, user=user, device=device, secret_hex=data.secret_hex,
+                               secret_key=settings.secret_key)
+
+
+@router.get("/{device_id}/keys")
+def list_device_keys(device: VisibleDevice, user: CurrentUser, db: SessionDep) -> list[schemas.DeviceKeyPublic]:
+    """The key numbers this device was given, oldest first (no secrets)."""
+    return device_keys.list_keys(db, device=device)

@@ -6,7 +6,7 @@ import numpy as np
 from fastapi import APIRouter, Query, Response
 
 from moladis.app import schemas
-from moladis.app.api.deps import MAX_DB_ID, CurrentUser, QueryId, SessionDep, VisibleThrow
+from moladis.app.api.deps import MAX_DB_ID, CurrentUser, QueryId, SessionDep, SettingsDep, VisibleThrow
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.api.routes.media import MediaStoreDep
 from moladis.app.crud import access
@@ -32,11 +32,11 @@ UPLOAD_RESPONSES = {
 
 @router.post("", status_code=201, responses=UPLOAD_RESPONSES)
 def upload_throw(
-    payload: schemas.ThrowCreate, response: Response, user: CurrentUser, db: SessionDep
+    payload: schemas.ThrowCreate, response: Response, user: CurrentUser, db: SessionDep, settings: SettingsDep
 ) -> schemas.ThrowPublic:
     """Decode, check, process and store a capture. The same `id` again returns the stored throw
     with 200 instead of 201, and stores nothing."""
-    throw, created = crud.create_throw(db, user=user, payload=payload)
+    throw, created = crud.create_throw(db, user=user, payload=payload, secret_key=settings.secret_key)
     response.status_code = 201 if created else 200
     return schemas.ThrowPublic.model_validate(throw)
 
