@@ -256,10 +256,11 @@ class Throw(Base):
     # verified: its device signed it with the key the server holds; unsigned: no signature (the
     # thesis device, files, older firmware); simulated; unknown_key: a signature the server has
     # no key for; before_signing: stored before revision 0010. Only "verified" counts, unless
-    # a coach includes the throw (include_unverified), in crud/summaries.COUNTED.
+    # include_unverified (crud/summaries.COUNTED). That is true unless the writer says otherwise:
+    # the upload path sets it false for an athlete's upload, true for a coach's (who can change it).
     verification: Mapped[str] = mapped_column(String(16), default="unsigned", server_default="unsigned")
     signature_key_id: Mapped[int | None] = mapped_column(BigInteger, nullable=True)  # u32
-    include_unverified: Mapped[bool] = mapped_column(Boolean, default=False, server_default=sa_false())
+    include_unverified: Mapped[bool] = mapped_column(Boolean, default=True, server_default=sa_true())
     # --- end signed captures ---
     # What the capture was
     capture_id: Mapped[int] = mapped_column(Integer, default=0)

@@ -112,9 +112,6 @@ class SessionUpdate(BaseModel):
     date: dt.date | None = None
     place: str | None = Field(default=None, max_length=200)
     notes: str | None = Field(default=None, max_length=5000)
-    include_unverified: bool | None = Field(
-        default=None, description="true: a throw its device did not sign counts in bests, trends and the board anyway "
-                                  "(the coach vouches for it); false: it does not (issue 24 row 11)")
 
 
 class SessionPublic(ORM):
@@ -218,6 +215,9 @@ class ThrowUpdate(BaseModel):
     implement_kg: float | None = Field(default=None, gt=0, le=10)
     measured_distance_m: float | None = Field(default=None, ge=0, le=120)
     notes: str | None = Field(default=None, max_length=5000)
+    include_unverified: bool | None = Field(
+        default=None, description="true: a throw its device did not sign counts in bests, trends and the board anyway "
+                                  "(the coach vouches for it); false: it does not (issue 24 row 11)")
 
 
 class ThrowPublic(ORM):

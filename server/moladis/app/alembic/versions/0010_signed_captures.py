@@ -7,7 +7,8 @@ Create Date: 2026-12-24
 
 Throws stored before this revision could not be signed: they get verification
 "before_signing" and stay counted (include_unverified true), so boards and bests read the same
-after the upgrade; a coach can exclude any of them. COUNTED reads the new columns, so the
+after the upgrade; a coach can exclude any of them. include_unverified defaults to true for any
+writer; the upload path sets it false for an athlete's upload. COUNTED reads the new columns, so the
 summaries are recounted here (0008 skips its own recount when a COUNTED column is missing).
 """
 from __future__ import annotations
@@ -37,10 +38,9 @@ def upgrade() -> None:
                                    server_default='before_signing'))
         batch.add_column(sa.Column('signature_key_id', sa.BigInteger(), nullable=True))
         batch.add_column(sa.Column('include_unverified', sa.Boolean(), nullable=False, server_default=sa.true()))
-    # New rows get the model's defaults ("unsigned", not included); only existing rows keep these.
+    # New rows get "unsigned" (the upload path names its verdict); only existing rows keep this.
     with op.batch_alter_table('throws') as batch:
         batch.alter_column('verification', server_default='unsigned')
-        batch.alter_column('include_unverified', server_default=sa.false())
 
     from moladis.app.crud.summaries import rebuild
 
