@@ -258,6 +258,32 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/devices/{device_id}/keys": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Device Keys
+         * @description The key numbers this device was given, oldest first (no secrets).
+         */
+        get: operations["devices-list_device_keys"];
+        put?: never;
+        /**
+         * Add Device Key
+         * @description Store a signing secret the coach's page generated for this device (SPEC 13.1) and answer
+         *     its key_id; the page then writes set_secret(key_id, secret) to the device. The device's
+         *     owner (or an admin) only. The secret is stored sealed and never returned.
+         */
+        post: operations["devices-add_device_key"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/health": {
         parameters: {
             query?: never;
@@ -916,6 +942,32 @@ export interface components {
              */
             sensor_model: string;
         };
+        /**
+         * DeviceKeyCreate
+         * @description A signing secret the coach's page generated for a device (SPEC 13.1); never returned.
+         */
+        DeviceKeyCreate: {
+            /**
+             * Secret Hex
+             * @description 32 random bytes (crypto.getRandomValues), 64 hex digits
+             */
+            secret_hex: string;
+        };
+        /** DeviceKeyPublic */
+        DeviceKeyPublic: {
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Device Id */
+            device_id: number;
+            /**
+             * Key Id
+             * @description write it to the device with the secret: set_secret(key_id, secret), SPEC 13.1
+             */
+            key_id: number;
+        };
         /** DevicePublic */
         DevicePublic: {
             /** Ble Id */
@@ -1242,6 +1294,11 @@ export interface components {
             id: string;
             /** Implement Kg */
             implement_kg: number;
+            /**
+             * Include Unverified
+             * @description an unverified throw counts in bests, trends and the board only when this is true (a coach's own upload, or a coach included it)
+             */
+            include_unverified: boolean;
             /** Is Demo */
             is_demo: boolean;
             /** Measured Distance M */
@@ -1285,6 +1342,12 @@ export interface components {
              * Format: date-time
              */
             uploaded_at: string;
+            /**
+             * Verification
+             * @description verified: its device signed it with the key the server holds (SPEC 13); the others are unverified
+             * @enum {string}
+             */
+            verification: "verified" | "unsigned" | "simulated" | "unknown_key" | "before_signing";
         };
         /** ThrowPoint */
         ThrowPoint: {
@@ -1349,6 +1412,11 @@ export interface components {
             id: string;
             /** Implement Kg */
             implement_kg: number;
+            /**
+             * Include Unverified
+             * @description an unverified throw counts in bests, trends and the board only when this is true (a coach's own upload, or a coach included it)
+             */
+            include_unverified: boolean;
             /** Is Demo */
             is_demo: boolean;
             /** Measured Distance M */
@@ -1391,6 +1459,12 @@ export interface components {
              * Format: date-time
              */
             uploaded_at: string;
+            /**
+             * Verification
+             * @description verified: its device signed it with the key the server holds (SPEC 13); the others are unverified
+             * @enum {string}
+             */
+            verification: "verified" | "unsigned" | "simulated" | "unknown_key" | "before_signing";
         };
         /** ThrowUpdate */
         ThrowUpdate: {
@@ -1401,6 +1475,11 @@ export interface components {
             athlete_id?: number | null;
             /** Implement Kg */
             implement_kg?: number | null;
+            /**
+             * Include Unverified
+             * @description true: a throw its device did not sign counts in bests, trends and the board anyway (the coach vouches for it); false: it does not (issue 24 row 11)
+             */
+            include_unverified?: boolean | null;
             /** Measured Distance M */
             measured_distance_m?: number | null;
             /** Notes */
@@ -2698,6 +2777,126 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["CalibrationPublic"];
+                };
+            };
+            /** @description Not logged in, or the token is invalid or expired */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Visible, but not yours to change */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Not found, or not visible to you */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Invalid request, or a capture log that does not decode (with code and offset) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+        };
+    };
+    "devices-list_device_keys": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                device_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DeviceKeyPublic"][];
+                };
+            };
+            /** @description Not logged in, or the token is invalid or expired */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Visible, but not yours to change */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Not found, or not visible to you */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+            /** @description Invalid request, or a capture log that does not decode (with code and offset) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorPublic"];
+                };
+            };
+        };
+    };
+    "devices-add_device_key": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                device_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["DeviceKeyCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DeviceKeyPublic"];
                 };
             };
             /** @description Not logged in, or the token is invalid or expired */
