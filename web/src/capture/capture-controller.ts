@@ -108,6 +108,11 @@ export class CaptureController extends Emitter<ControllerEvents> {
     await this.requireConnection().send({ op: "start_capture" });
   }
 
+  /** Issue 24 row 11: the device's signing secret (SPEC §13.1), after the server stored it. */
+  async writeSecret(keyId: number, secretHex: string): Promise<void> {
+    await this.requireConnection().send({ op: "set_secret", key_id: keyId, secret: secretHex });
+  }
+
   reconnectNow(): void {
     this.connection?.reconnectNow();
   }

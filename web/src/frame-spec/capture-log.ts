@@ -8,6 +8,7 @@ import { ByteWriter, checkInt } from "./bytes.js";
 import { FrameError } from "./errors.js";
 import { decodeSessionStream, encodeSessionStream } from "./frame-codec.js";
 import { TRANSPORT } from "./gatt.js";
+import type { Signature } from "./signature.js";
 import type { HighGData, RawSample, Session, SessionHeader, TrajectorySample } from "./types.js";
 
 export interface LogRecord {
@@ -139,7 +140,7 @@ export function streamToCaptureLog(stream: Uint8Array, chunkBytes: number): Uint
  * own `transport.chunk_bytes`, else 18 (MTU 23). SessionEnd counts and CRC are computed.
  */
 export function encodeCaptureLog(
-  session: { header: SessionHeader; raw: RawSample[]; trajectory: TrajectorySample[]; highg?: HighGData; transport?: { chunk_bytes: number } },
+  session: { header: SessionHeader; raw: RawSample[]; trajectory: TrajectorySample[]; highg?: HighGData; signature?: Signature; transport?: { chunk_bytes: number } },
   chunkBytes?: number,
 ): Uint8Array {
   const chunk = chunkBytes ?? session.transport?.chunk_bytes ?? 18;

@@ -65,9 +65,9 @@ describe("signed captures (SPEC §13)", () => {
     expect(d.signature).toEqual(s.signature);
     expect(verifySignature(d, TEST_SECRET)).toBe("valid");
     const other = TEST_SECRET.slice();
-    other[31] ^= 1;
+    other[31] = other[31]! ^ 1;
     expect(verifySignature(d, other)).toBe("invalid");
-    const unsigned = decodeCaptureLog(encodeCaptureLog({ ...makeSession({ sampleCount: 4 }), transport: { chunk_bytes: 242, notifications: 0 } }));
+    const unsigned = decodeCaptureLog(encodeCaptureLog({ ...makeSession({ sampleCount: 4 }), transport: { chunk_bytes: 242 } }));
     expect(verifySignature(unsigned, TEST_SECRET)).toBe("absent");
     expect(encodeCaptureLog(d, 18)).toEqual(log);
   });

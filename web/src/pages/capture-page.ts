@@ -22,6 +22,7 @@ import { loadSimulatedLogs } from "../capture/simulated-captures"; // i23 hook
 import { startAllowed } from "../capture/one-throw"; // i23 hook
 import type { Status } from "../frame-spec";
 import { mountCameraPanel, type CameraPanel } from "../video/camera-panel"; // issue 21 hook
+import { apiBindSteps, bindDevice } from "../device/bind-device"; // issue 24 row 11 hook
 
 
 /** One capture page for the life of the tab: leaving it (to look at the history between
@@ -104,6 +105,22 @@ class CapturePage {
       c.reconnectNow();
     });
     el(root, "disconnect").addEventListener("click", () => c.disconnect());
+    el(root, "bind-device").addEventListener("click", () => void this.guard(() => this.bindWristband())); // issue 24 row 11
+  }
+
+  /** Issue 24 row 11: the coach binds the wristband whose throw just arrived (its id is in the header). */
+  private seenDeviceId: string | null = null;
+  private async bindWristband(): Promise<void> {
+    const line = el(this.root, "bind-line");
+    if (this.seenDeviceId === null) return;
+    line.textContent = "Binding…";
+    try {
+      const bound = await bindDevice(this.seenDeviceId, `MOLADIS-${this.seenDeviceId.slice(-4)}`,
+        apiBindSteps((keyId, secretHex) => this.controller.writeSecret(keyId, secretHex)));
+      line.textContent = `Bound: its throws from now on are signed (key ${bound.keyId}).`;
+    } catch (error) {
+      line.textContent = `Not bound: ${(error as Error).message}`;
+    }
   }
 
   shownAgain(): void {
@@ -128,6 +145,8 @@ class CapturePage {
     this.result.setSaveDisabled(true); // until the draft is on disk
     await saveDraft(this.ctx.db, { id, created_ms: Date.now(), capture_log: log, device_peak_speed_mps: path ? peakSpeed_mps(path) : null });
     void this.camera.throwReceived(id, session, path); // issue 21 hook: the throw's clip, cut from the recording
+    this.seenDeviceId = session.header.device_id; // issue 24 row 11 hook: a coach may bind this wristband
+    el(this.root, "bind-row").hidden = this.ctx.user?.role !== "coach" || session.header.device_id === "ffffffffffff";
     this.result.setSaveDisabled(false);
   }
 

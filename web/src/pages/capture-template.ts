@@ -48,6 +48,10 @@ export const TEMPLATE = `
         <button type="button" data-role="download" class="secondary" disabled>Download capture</button>
         <button type="button" data-role="disconnect" class="secondary">Disconnect</button>
       </div>
+      <div class="row" data-role="bind-row" hidden>
+        <button type="button" data-role="bind-device" class="secondary">Bind this wristband: sign its throws</button>
+        <span class="muted" data-role="bind-line" aria-live="polite"></span>
+      </div>
     </details>
     <div class="error" data-role="error" role="alert" hidden>
       <p data-role="error-words"></p>

@@ -7,6 +7,7 @@ import type { Page } from "../app/router";
 import { compareLabelAttr } from "../views/compare-label";
 import { highgBadge } from "../views/highg-badge";
 import { simulatedBadge } from "../views/simulated-badge";
+import { verificationBadge } from "../views/verification-badge"; // issue 24 row 11 hook
 import { CLEANUP_HTML, mountCleanup } from "../views/throw-cleanup";
 import { renderSpeedDistance, SPEED_DISTANCE_HTML } from "../views/speed-distance-view";
 import { drawFigure, purgeChart } from "../charts/plotly-loader";
@@ -194,7 +195,7 @@ function throwRow(t: ThrowPublic, isPb: boolean, number: number | undefined): HT
       <input type="checkbox" value="${t.id}" style="width:auto" aria-label="${compareLabelAttr(t)}" />
       <a href="/throws/${t.id}" data-link style="flex:1">
         <span>${when} · ${t.implement_kg} kg${t.measured_distance_m !== null ? ` · ${fmt(t.measured_distance_m, 2, "m")}` : ""}${tags.length ? ` · ${tags.map((x) => `<span class="badge">${escapeHtml(x)}</span>`).join(" ")}` : ""}</span>
-        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>${highgBadge(t)}${simulatedBadge(t)}
+        <strong class="${isPb ? "pb" : ""}" data-role="peak">${speedHtml(t.peak_speed_mps, t as SpeedInterval)}${isPb ? " PB" : ""}</strong>${highgBadge(t)}${simulatedBadge(t)}${verificationBadge(t)}
       </a>
     </label>`;
   return li;

@@ -14,6 +14,7 @@ import { pathFromServer } from "../capture/session-path";
 import { alignAtRelease } from "../scene/align";
 import { highgBadge } from "../views/highg-badge";
 import { simulatedBadge } from "../views/simulated-badge";
+import { includeToggleHtml, verificationBadge } from "../views/verification-badge"; // issue 24 row 11 hook
 import { ThrowView } from "../views/throw-view";
 import { mountVideoPanel, type VideoPanel } from "../video/video-panel"; // issue 21 hook
 import { editFormHtml, wireEditForm } from "./throw-edit";
@@ -92,7 +93,7 @@ export function page(ctx: AppContext): Page {
           <h1>Throw of ${escapeHtml(label)}</h1>
           <p class="muted">${escapeHtml(athlete?.name ?? `athlete ${detail.athlete_id}`)}${session ? ` · session <a href="/sessions/${session.id}" data-link>${escapeHtml(sessionLabel(session, sessions))}</a>` : ""}${tags.length ? ` · ${tags.map((t) => `<span class="badge" data-role="tag">${escapeHtml(t)}</span>`).join(" ")}` : ""}</p>
           <div class="peaks">
-            <div>Release speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${speedHtml(detail.peak_speed_mps, { ...detail, peak_speed_low_mps: null } as SpeedInterval)}</strong> ${highgBadge(detail)}${simulatedBadge(detail)}</div>
+            <div>Release speed <strong data-role="peak" data-value="${detail.peak_speed_mps}">${speedHtml(detail.peak_speed_mps, { ...detail, peak_speed_low_mps: null } as SpeedInterval)}</strong> ${highgBadge(detail)}${simulatedBadge(detail)}${verificationBadge(detail)}</div>
           </div>
           <p data-role="peak-range">${escapeHtml(rangeWords(detail.peak_speed_mps, detail as SpeedInterval) ?? "")}</p>
           <p class="muted" data-role="range-reason">${escapeHtml(rangeReason(detail.peak_speed_mps, detail as SpeedInterval) ?? "")}</p>
@@ -117,7 +118,7 @@ export function page(ctx: AppContext): Page {
             <button type="button" class="secondary" data-role="csv">Download CSV</button>
           </div>
           ${other ? differencesHtml(detail, other, athletes) : ""}
-          ${ctx.user.role === "athlete" ? "" : `<details data-role="edit"><summary>Edit this throw</summary>${editFormHtml(detail, athletes)}</details>
+          ${ctx.user.role === "athlete" ? "" : `<div class="row">${includeToggleHtml(detail)}</div><details data-role="edit"><summary>Edit this throw</summary>${editFormHtml(detail, athletes)}</details>
           <div class="row"><button type="button" class="secondary danger" data-role="delete">Delete this throw</button></div>`}
         </section>
         <section class="card" data-role="undo-bar" hidden>
@@ -144,6 +145,12 @@ export function page(ctx: AppContext): Page {
       }).catch(() => {});
       if (ctx.user.role === "athlete") return () => (video?.dispose(), view.dispose()); // the coach edits; the server refuses an athlete too
       wireEditForm(root, detail, athletes, sessions, () => ctx.go(location.pathname + location.search));
+      root.querySelector<HTMLButtonElement>('[data-role="include-unverified"]')?.addEventListener("click", (event) => {
+        const include = (event.currentTarget as HTMLButtonElement).dataset.include === "true";
+        void call(api.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id: detail.id } }, body: { include_unverified: include } }))
+          .then(() => ctx.go(location.pathname + location.search))
+          .catch((e: unknown) => alert((e as Error).message));
+      });
 
       // Delete with undo: the card folds away at once; the delete is sent when the window ends.
       let pending: PendingDelete | null = null;
