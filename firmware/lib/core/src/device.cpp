@@ -174,7 +174,9 @@ void Device::pollProcessing() {
   pipelineRun(slot, scratch_);
   // The CRC is known from now on, so an ACK is checked even when the capture was received in
   // an earlier connection than the one the ACK arrives on.
+  const frame_spec::Signature* signature = signer_.sign(store_.indexOf(&slot), &h, slot);  // SPEC 13
   SessionEncoder hasher(h, slot, frame_spec::kChunkBytesMax);
+  hasher.setSignature(signature);
   const frame_spec::FrameError error = hasher.begin();
   filling_ = nullptr;
   if (!error.ok()) {
@@ -200,7 +202,7 @@ uint8_t Device::restoreFromVault() {
   for (uint32_t i = 0; i < kCaptureSlots; ++i) {
     CaptureSlot* slot = store_.beginRestore(i);
     if (slot == nullptr) continue;
-    if (!vaultLoad(*vault_, static_cast<uint8_t>(i), slot)) {
+    if (!vaultLoad(*vault_, static_cast<uint8_t>(i), slot) || !CaptureSigner::unsignRestored(slot)) {
       store_.release(slot);
       continue;
     }
@@ -343,6 +345,7 @@ CommandResult Device::applyControlWrite(const uint8_t* data, size_t len) {
         time_known_ = true;
         break;
       case CommandOp::Abort: abortTransfer(); break;
+      case CommandOp::SetSecret: signer_.setKey(command.key_id, command.secret); break;  // SPEC 13.1
     }
   }
   last_result_ = result;
@@ -354,6 +357,7 @@ bool Device::openEncoder(CaptureSlot* slot, uint8_t chunk_bytes) {
   if (transfer_slot_ == slot && encoder_ && encoder_->chunkBytes() == chunk_bytes) return true;
   closeEncoder();
   encoder_ = new (encoder_storage_) SessionEncoder(slot->header, *slot, chunk_bytes);
+  encoder_->setSignature(signer_.signatureFor(store_.indexOf(slot), slot->header));
   if (!encoder_->begin().ok()) {
     // The running transfer's encoder is gone with it: nothing pending may outlive it.
     closeTransfer();

@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "moladis/core/calibration.h"
+#include "moladis/core/capture_signer.h"
 #include "moladis/core/capture_store.h"
 #include "moladis/core/capture_vault.h"
 #include "moladis/core/highg.h"
@@ -101,6 +102,8 @@ class Device {
   // The capture being sent, or nullptr.
   const CaptureSlot* transferSlot() const { return transfer_slot_; }
   const frame_spec::SessionEncoder* transferEncoder() const { return encoder_; }
+  // The signing key set_secret gave (0 = none; SPEC 13).
+  uint32_t signingKeyId() const { return signer_.keyId(); }
   // Notifications sent since start-up (resends included).
   uint32_t notificationsSent() const { return notifications_sent_; }
   // Control writes refused because kMaxQueuedEvents were already waiting (result Busy).
@@ -186,6 +189,7 @@ class Device {
   uint32_t busy_until_ms_ = 0;
   bool showing_busy_ = false;
 
+  CaptureSigner signer_;           // issue 24 row 11: set_secret's key, each capture's Signature
   CaptureVault* vault_ = nullptr;
   uint32_t vault_failures_ = 0;
 
