@@ -184,3 +184,15 @@ def test_sealed_secrets_open_only_for_their_own_device_key_and_install():
     assert device_keys.unseal("install secret", BLE[1], 2, sealed) is None
     assert device_keys.unseal("another install", BLE[1], 1, sealed) is None
     assert base64.b64encode(SECRET) not in base64.b64encode(sealed)
+
+
+def test_the_login_window_default_is_the_documented_hour():
+    """Issue 24 (README): the documented policy counts failures for an hour (ASVS 2.2.1); the
+    environment fallback said 300 s while the settings default and both READMEs said 3600."""
+    from moladis.app.core.config import Settings, get_settings
+
+    from .helpers import SECRET
+
+    assert get_settings({"MOLADIS_SECRET_KEY": SECRET}).login_window_s == 3600
+    assert Settings.__dataclass_fields__["login_window_s"].default == 3600
+    assert get_settings({"MOLADIS_SECRET_KEY": SECRET, "MOLADIS_LOGIN_WINDOW_S": "900"}).login_window_s == 900
