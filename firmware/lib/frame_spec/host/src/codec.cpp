@@ -1,6 +1,7 @@
 // Whole capture logs: decoding, encoding, hex, and the conformance testee's answers. The JSON
 // forms are codec_json_write.cpp (sessions -> JSON) and codec_json_read.cpp (JSON -> sessions).
 #include "moladis/frame_spec/host/codec.h"
+#include "moladis/frame_spec/host/signature.h"
 
 #include "codec_detail.h"
 
@@ -44,6 +45,12 @@ class CollectingVisitor : public SessionVisitor {
   void onHighGFrame(uint32_t, int32_t t_first_us) override { s_->highg_frame_t_us.push_back(t_first_us); }
   void onHighGSample(uint32_t, const HighGSample& sample) override { s_->highg.push_back(sample); }
   void onEnd(const SessionEnd& end) override { s_->end = end; }
+  void onSignature(const Signature& signature, const StreamBytes& stream, uint32_t signed_bytes) override {
+    s_->has_signature = true;
+    s_->signature = signature;
+    s_->signed_message.resize(signed_bytes);
+    stream.read(0, s_->signed_message.data(), signed_bytes);
+  }
 
  private:
   Session* s_;
@@ -133,6 +140,7 @@ FrameError encodeLog(const Session& s, uint32_t chunk_bytes, Bytes* log) {
   }
   const VectorSource source(s);
   SessionEncoder encoder(s.header, source, static_cast<uint8_t>(chunk_bytes));
+  if (s.has_signature) encoder.setSignature(&s.signature);
   const FrameError e = encoder.begin();
   if (!e.ok()) return e;
   log->reserve(encoder.streamBytes() + encoder.notificationCount() * 4);
@@ -200,8 +208,9 @@ std::string testeeAnswer(const std::string& line) {
     text = line.substr(colon + 1);
   }
   Bytes data;
-  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command";
+  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command" || kind == "verify";
   if (!known || !hexDecode(text, &data)) return errorJson(frameError(FrameResult::BadHex, 0));
+  if (kind == "verify") return verifyAnswer(data);
 
   if (kind == "log") {
     Session s;

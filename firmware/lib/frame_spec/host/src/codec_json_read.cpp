@@ -1,6 +1,7 @@
 // Canonical JSON reading: sessions, legacy logs, status and control commands from their JSON
 // forms (split out of codec.cpp unchanged).
 #include "moladis/frame_spec/host/codec.h"
+#include "moladis/frame_spec/host/signature.h"
 
 #include "codec_detail.h"
 
@@ -320,6 +321,10 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
                                              std::to_string(s->raw.size()) + " and " + std::to_string(s->trajectory.size()));
     return top.error();
   }
+  {
+    const FrameError e = signatureFromJson(json, s, why);
+    if (!e.ok()) return e;
+  }
   // end and transport are results of encoding, not inputs; read them when present.
   if (const Json* ej = json.find("end")) {
     FieldReader er(*ej, "end", why);
@@ -421,6 +426,7 @@ FrameError commandFromJson(const Json& json, ControlCommand* c, std::string* why
       r.integer("crc32", &c->crc32);
       break;
     case CommandOp::SetTime: r.integer("unix_ms", &c->unix_ms); break;
+    case CommandOp::SetSecret: return setSecretFromJson(json, c, why);
     case CommandOp::StartCapture:
     case CommandOp::Abort: break;
   }

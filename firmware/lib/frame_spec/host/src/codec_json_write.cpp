@@ -1,6 +1,7 @@
 // Canonical JSON writing of sessions, legacy logs, status and control commands (split out of
 // codec.cpp unchanged).
 #include "moladis/frame_spec/host/codec.h"
+#include "moladis/frame_spec/host/signature.h"
 
 #include <string.h>
 
@@ -158,7 +159,9 @@ std::string sessionJson(const Session& s) {
     }
     out.push_back(']');
   }
-  out.append("],\"trajectory\":[");
+  out.push_back(']');
+  appendSignatureJson(&out, s);  // between "raw" and "trajectory" in code-point order
+  out.append(",\"trajectory\":[");
   for (size_t i = 0; i < s.trajectory.size(); ++i) {
     const TrajectorySample& t = s.trajectory[i];
     if (i) out.push_back(',');
@@ -250,6 +253,7 @@ std::string commandJson(const ControlCommand& c) {
       out.append(op + ",\"unix_ms\":");
       appendUint(&out, c.unix_ms);
       break;
+    case CommandOp::SetSecret: out.append(setSecretJson(c)); break;
     case CommandOp::StartCapture:
     case CommandOp::Abort: out.append(op); break;
   }
