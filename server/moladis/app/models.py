@@ -337,6 +337,20 @@ class AthleteDaySummary(_SummaryColumns, Base):
     source: Mapped[str] = mapped_column(String(16), primary_key=True)
 
 
+class AthleteMonthSummary(_SummaryColumns, Base):
+    """The day cells of one calendar month (UTC) combined (issue 25): a date-ranged board or
+    trend reads whole months here and only the days of a partial month at either end from
+    the day cells, so it reads ~12 cells a year per (implement, source) and not one a day; the
+    all-time cells are combined from these too."""
+
+    __tablename__ = "athlete_month_summaries"
+
+    athlete_id: Mapped[int] = mapped_column(ForeignKey("athletes.id", ondelete="CASCADE"), primary_key=True)
+    month: Mapped[int] = mapped_column(Integer, primary_key=True)  # months since 1970-01 (UTC)
+    implement_g: Mapped[int] = mapped_column(Integer, primary_key=True)
+    source: Mapped[str] = mapped_column(String(16), primary_key=True)
+
+
 class AthleteSummary(_SummaryColumns, Base):
     """One athlete's counted throws of all time with one implement and one peak source: the
     squad board, per-implement bests and the measured/reconstructed split read a few of these."""

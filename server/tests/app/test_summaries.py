@@ -22,14 +22,15 @@ from .helpers import add_metric_rows, upload_body
 DAY0 = dt.datetime(2026, 9, 1, 17, 0, tzinfo=dt.UTC)
 
 
-def assert_summaries_equal_a_rebuild(backend) -> tuple[list[dict], list[dict]]:  # noqa: ANN001
+def assert_summaries_equal_a_rebuild(backend) -> tuple[list[dict], list[dict], list[dict]]:  # noqa: ANN001
     """The summaries as the writes left them, then recounted from the throws: the same rows."""
     with backend.engine.begin() as conn:
         kept = read_all(conn)
         rebuild(conn)
         fresh = read_all(conn)
-    assert len(kept[0]) == len(fresh[0]) and len(kept[1]) == len(fresh[1])
-    for incremental, rebuilt in zip(kept[0] + kept[1], fresh[0] + fresh[1], strict=True):
+    assert [len(rows) for rows in kept] == [len(rows) for rows in fresh]  # day, month, all-time cells
+    assert kept[1], "no month cells were kept"
+    for incremental, rebuilt in zip(kept[0] + kept[1] + kept[2], fresh[0] + fresh[1] + fresh[2], strict=True):
         assert incremental == rebuilt
     return kept
 
@@ -79,8 +80,13 @@ def test_every_kind_of_write_keeps_the_summaries_equal_to_a_rebuild(client, worl
         throw = db.get(Throw, ids[3])
         throw.peak_speed_mps, throw.peak_speed_reconstructed, throw.accel_source = 30.5, False, "highg"
         db.delete(db.get(Throw, ids[4]))
+        # moved across month ends: out of September into August, and into October
+        db.get(Throw, ids[5]).captured_at = DAY0 - dt.timedelta(days=3)
+        db.get(Throw, ids[6]).captured_at = DAY0 + dt.timedelta(days=31)
         db.commit()
-    day, all_time = assert_summaries_equal_a_rebuild(backend)
+    day, month, all_time = assert_summaries_equal_a_rebuild(backend)
+    assert {679, 680, 681} <= {r["month"] for r in month}  # 2026-08, -09, -10 (months since 1970-01)
+    assert sum(r["throw_count"] for r in month) == sum(r["throw_count"] for r in day)
     # ... and the rows say what the throws say
     with backend.session() as db:
         assert sum(r["throw_count"] for r in all_time) == db.scalar(select(func.count(Throw.id)))
@@ -129,7 +135,7 @@ def test_concurrent_uploads_to_one_athlete_and_day_lose_no_throw(backend, world,
     for t in threads:
         t.join()
     assert errors == []
-    _, all_time = assert_summaries_equal_a_rebuild(backend)
+    _, _, all_time = assert_summaries_equal_a_rebuild(backend)
     assert sum(r["throw_count"] for r in all_time) == len(logs)
 
 

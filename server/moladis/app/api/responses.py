@@ -4,13 +4,15 @@ the OpenAPI schema is right, and tests validate real responses against it."""
 
 from __future__ import annotations
 
-import json
-
+import orjson
 from fastapi.responses import JSONResponse
 
 
 class PrebuiltJSON(JSONResponse):
-    """A JSONResponse (so OpenAPI shows the route's response_model) rendered compactly."""
+    """A JSONResponse (so OpenAPI shows the route's response_model) rendered by orjson: a
+    1,000-throw trend (~110 kB) in 0.2 ms instead of the standard library's 3.2 ms (a sixth of
+    the request; bench_cprofile.py). orjson writes NaN and infinities as null where json.dumps
+    would refuse them; COUNTED keeps them out of every statistic, so none arrive here."""
 
     def render(self, content: object) -> bytes:
-        return json.dumps(content, separators=(",", ":"), allow_nan=False).encode()
+        return orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY)

@@ -38,12 +38,27 @@ from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw
 # throws are 4-10 sessions of a thrower, and a ~70 kB answer (500 made it 190 kB and doubled the
 # JSON encoding and datetime formatting; bench/server.md).
 TREND_THROWS = 200
-EPOCH_ORDINAL = dt.date(1970, 1, 1).toordinal()
 
 
 def iso_utc(ms: int) -> str:
     """The same text pydantic writes for an aware UTC datetime."""
     return dt.datetime.fromtimestamp(ms / 1000.0, dt.UTC).isoformat().replace("+00:00", "Z")
+
+
+def iso_utc_many(ms: Sequence[int]) -> list[str]:
+    """iso_utc of many instants at once (numpy formats them: a trend's 200 throws in a tenth
+    of the time datetime.isoformat takes one by one). Whole seconds have no fraction, as there."""
+    at = np.asarray(ms, dtype=np.int64).astype("datetime64[ms]")
+    text = np.datetime_as_string(at, unit="us")
+    whole = at.astype(np.int64) % 1000 == 0
+    if whole.any():
+        text = np.where(whole, np.datetime_as_string(at, unit="s"), text)
+    return [t + "Z" for t in text.tolist()]
+
+
+def iso_days(days: Sequence[int]) -> list[str]:
+    """Days since 1970-01-01 as ISO dates."""
+    return np.datetime_as_string(np.asarray(days, dtype=np.int64).astype("datetime64[D]")).tolist()
 
 
 def uuid_text(value: object) -> str:
@@ -126,9 +141,8 @@ def athlete_trends(
         "per_throw": per_throw,
         "rolling_best_mps": rolling,
         "per_day": [
-            {"date": dt.date.fromordinal(EPOCH_ORDINAL + d).isoformat(), "count": int(n), "best_peak_speed_mps": best,
-             "mean_peak_speed_mps": _mean(total, n)}
-            for d, n, total, best in per_day
+            {"date": date, "count": int(n), "best_peak_speed_mps": best, "mean_peak_speed_mps": _mean(total, n)}
+            for (_, n, total, best), date in zip(per_day, iso_days([r[0] for r in per_day]), strict=True)
         ],
         "by_implement": by_implement,
     }
@@ -197,9 +211,10 @@ def _latest_throws(conn, athlete_id: int, rolling_n: int, max_throws: int,  # no
     rolling = rolling_max(speeds, rolling_n).tolist()
     shown = rows[-max_throws:]
     per_throw = [
-        {"throw_id": uuid_text(r[0]), "captured_at": iso_utc(r[1]), "implement_kg": r[2], "peak_speed_mps": r[3],
-         **_interval(r[4:])}
-        for r in shown
+        {"throw_id": uuid_text(r[0]), "captured_at": at, "implement_kg": r[2], "peak_speed_mps": r[3],
+         "peak_speed_low_mps": r[4], "peak_speed_high_mps": r[5],
+         "peak_speed_reconstructed": None if r[6] is None else bool(r[6]), "accel_source": r[7]}
+        for r, at in zip(shown, iso_utc_many([r[1] for r in shown]), strict=True)
     ]
     return per_throw, rolling[len(rows) - len(shown):]
 

@@ -5,14 +5,16 @@ request, so it grew with the history (issue 25). Now they read summary cells (mo
 
 - `athlete_day_summaries`: one athlete, one UTC day, one implement, one peak source. Trends and
   date-filtered views read these; their number grows with training days, not with throws.
-- `athlete_summaries`: the same of all time. The squad board, per-implement bests and the
-  measured / reconstructed split read a handful of these per athlete.
+- `athlete_month_summaries`: the day cells of a calendar month combined. A date-ranged view
+  reads whole months here and the days of a partial month at either end from the day cells.
+- `athlete_summaries`: the same of all time, combined from the month cells. The squad board,
+  per-implement bests and the measured / reconstructed split read a handful of these per athlete.
 
 How they stay right: an ORM `after_flush` hook sees every throw inserted, changed or deleted
 through a Session (upload, edit, move, delete, reprocess, demo seed, tests) and, at the commit of
-that same transaction, recomputes the day cells it touched from the throws themselves and then
-the all-time cells from their day cells. Recomputing (not adding and subtracting) means a cell can
-never drift. Writers of one athlete are serialised (PostgreSQL: a row lock on the athlete, taken
+that same transaction, recomputes the day cells it touched from the throws themselves, then
+their month cells from the day cells and the all-time cells from the month cells. Recomputing
+(not adding and subtracting) means a cell can never drift. Writers of one athlete are serialised (PostgreSQL: a row lock on the athlete, taken
 after the throw's own write, so the recount sees every committed throw; SQLite: one writer at a
 time already). Writes that bypass the ORM (bulk loads) call `rebuild`, which is also the
 maintenance command (`moladis summaries rebuild`) and the reference the tests compare with.
@@ -35,7 +37,7 @@ from sqlalchemy import and_, Connection, delete, event, inspect, or_, select
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.bounds import MAX_SPEED_MPS
-from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw
+from moladis.app.models import Athlete, AthleteDaySummary, AthleteMonthSummary, AthleteSummary, Throw
 
 # THE rule for which throws enter trends, bests and the squad board. Uploads are bounds-checked
 # (crud/bounds.py), but rows stored before that, or written by other means, may hold NaN,
@@ -56,6 +58,7 @@ CELL_COLUMNS = ("throw_count", "speed_sum_mps", "speed_min_mps", "best_mps", "be
                 "best_low_mps", "best_high_mps", "best_accel_source", "t_sum_d", "t2_sum_d2", "tv_sum_d_mps",
                 "first_unix_ms", "last_unix_ms", "hist_first_bin", "hist_counts")
 DAY_KEY = ("athlete_id", "day", "implement_g", "source")
+MONTH_KEY = ("athlete_id", "month", "implement_g", "source")
 ALL_KEY = ("athlete_id", "implement_g", "source")
 
 
@@ -79,6 +82,18 @@ def implement_grams(kg: float) -> int:
 
 def day_of(unix_ms: int) -> int:
     return int(unix_ms) // MS_PER_DAY
+
+
+def month_of_day(day: int) -> int:
+    """The calendar month (months since 1970-01, UTC) of a day (days since 1970-01-01)."""
+    return int(np.datetime64(int(day), "D").astype("datetime64[M]").astype(np.int64))
+
+
+def month_days(month: int) -> tuple[int, int]:
+    """The first and the last day of a month (days since 1970-01-01)."""
+    first = np.datetime64(int(month), "M").astype("datetime64[D]").astype(np.int64)
+    after = np.datetime64(int(month) + 1, "M").astype("datetime64[D]").astype(np.int64)
+    return int(first), int(after) - 1
 
 
 # --- cells -----------------------------------------------------------------------------------
@@ -140,7 +155,7 @@ def insert_cells(conn: Connection, table: type, rows: list[dict]) -> None:
     parameter work would take minutes), with the values SQLAlchemy itself would bind."""
     if not rows:
         return
-    keys = DAY_KEY if table is AthleteDaySummary else ALL_KEY
+    keys = {AthleteDaySummary: DAY_KEY, AthleteMonthSummary: MONTH_KEY, AthleteSummary: ALL_KEY}[table]
     names = (*keys, *CELL_COLUMNS)
     sqlite = conn.dialect.name == "sqlite"
     mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
@@ -241,8 +256,8 @@ def _lock_athletes(conn: Connection, athlete_ids: Sequence[int]) -> None:
 
 
 def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
-    """Recount the day cells {athlete_id: {day, ...}} from the throws, then the all-time cells
-    of every (implement, source) those days held before or hold now."""
+    """Recount the day cells {athlete_id: {day, ...}} from the throws, then the month and the
+    all-time cells of every (implement, source) those days held before or hold now."""
     athlete_ids = sorted(touched)
     _lock_athletes(conn, athlete_ids)
     for athlete_id in athlete_ids:
@@ -260,19 +275,35 @@ def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
         conn.execute(delete(D).where(D.athlete_id == athlete_id, D.day.in_(sorted({d for d, _, _ in changed}))))
         insert_cells(conn, D, [{"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c}
                                for (d, g, s), c in cells.items() if d in {k[0] for k in changed}])
-        # Only the all-time cells whose day cells changed are recounted (an upload: one).
+        # Only the month and all-time cells whose day cells changed are recounted (an upload:
+        # one of each, from at most 31 day cells and 12 month cells a year).
+        for m, g, s in sorted({(month_of_day(d), g, s) for d, g, s in changed}):
+            _refresh_month(conn, athlete_id, m, g, s)
         for g, s in sorted({(g, s) for _, g, s in changed}):
             _refresh_all_time(conn, athlete_id, g, s)
 
 
-def _refresh_all_time(conn: Connection, athlete_id: int, implement_g: int, source: str) -> None:
-    D, A = AthleteDaySummary, AthleteSummary
+def _refresh_month(conn: Connection, athlete_id: int, month: int, implement_g: int, source: str) -> None:
+    D, M = AthleteDaySummary, AthleteMonthSummary
+    first, last = month_days(month)
     days = conn.execute(select(*(getattr(D, c) for c in CELL_COLUMNS)).where(
-        D.athlete_id == athlete_id, D.implement_g == implement_g, D.source == source).order_by(D.day)).all()
-    conn.execute(delete(A).where(A.athlete_id == athlete_id, A.implement_g == implement_g, A.source == source))
+        D.athlete_id == athlete_id, D.implement_g == implement_g, D.source == source,
+        D.day.between(first, last)).order_by(D.day)).all()
+    conn.execute(delete(M).where(M.athlete_id == athlete_id, M.month == month, M.implement_g == implement_g,
+                                 M.source == source))
     if days:
+        insert_cells(conn, M, [{"athlete_id": athlete_id, "month": month, "implement_g": implement_g,
+                                "source": source, **combine([r._mapping for r in days])}])
+
+
+def _refresh_all_time(conn: Connection, athlete_id: int, implement_g: int, source: str) -> None:
+    M, A = AthleteMonthSummary, AthleteSummary
+    months = conn.execute(select(*(getattr(M, c) for c in CELL_COLUMNS)).where(
+        M.athlete_id == athlete_id, M.implement_g == implement_g, M.source == source).order_by(M.month)).all()
+    conn.execute(delete(A).where(A.athlete_id == athlete_id, A.implement_g == implement_g, A.source == source))
+    if months:
         insert_cells(conn, A, [{"athlete_id": athlete_id, "implement_g": implement_g, "source": source,
-                                **combine([r._mapping for r in days])}])
+                                **combine([r._mapping for r in months])}])
 
 
 def _old(state, key: str):  # noqa: ANN001, ANN202 - an InstanceState's value before this flush
@@ -323,15 +354,15 @@ def _after_rollback(session: Session) -> None:
 def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
     """Recount every summary (or those of `athlete_ids`) from the throws, in the caller's
     transaction; returns the number of day cells written."""
-    D, A = AthleteDaySummary, AthleteSummary
+    tables = (AthleteDaySummary, AthleteMonthSummary, AthleteSummary)
     if athlete_ids is None:
         ids = [r[0] for r in conn.execute(select(Athlete.id).order_by(Athlete.id)).all()]
-        conn.execute(delete(D))
-        conn.execute(delete(A))
+        for table in tables:
+            conn.execute(delete(table))
     else:
         ids = sorted(set(athlete_ids))
-        conn.execute(delete(D).where(D.athlete_id.in_(ids)))
-        conn.execute(delete(A).where(A.athlete_id.in_(ids)))
+        for table in tables:
+            conn.execute(delete(table).where(table.athlete_id.in_(ids)))
     _lock_athletes(conn, ids)
     written = 0
     for start in range(0, len(ids), 20):  # a few athletes per read: bounded memory
@@ -340,7 +371,7 @@ def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
         stmt = select(Throw.athlete_id, *THROW_COLUMNS).where(Throw.athlete_id.in_(chunk), COUNTED)
         for r in conn.execute(stmt).all():
             by_athlete[r[0]].append(r[1:])
-        day_rows, all_rows = [], []
+        day_rows, month_rows, all_rows = [], [], []
         for athlete_id, rows in sorted(by_athlete.items()):
             cells = throw_cells(rows)
             per_pair: dict[tuple[int, str], list[tuple[int, dict]]] = defaultdict(list)
@@ -348,21 +379,30 @@ def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
                 day_rows.append({"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c})
                 per_pair[(g, s)].append((d, c))
             for (g, s), items in sorted(per_pair.items()):
-                items.sort(key=lambda e: e[0])
+                items.sort(key=lambda e: e[0])  # day order, as _refresh_month reads them
+                by_month: dict[int, list[dict]] = defaultdict(list)
+                for d, c in items:
+                    by_month[month_of_day(d)].append(c)
+                months = [(m, combine(cells)) for m, cells in sorted(by_month.items())]
+                month_rows += [{"athlete_id": athlete_id, "month": m, "implement_g": g, "source": s, **c}
+                               for m, c in months]
                 all_rows.append({"athlete_id": athlete_id, "implement_g": g, "source": s,
-                                 **combine([c for _, c in items])})
-        insert_cells(conn, D, day_rows)
-        insert_cells(conn, A, all_rows)
+                                 **combine([c for _, c in months])})
+        insert_cells(conn, AthleteDaySummary, day_rows)
+        insert_cells(conn, AthleteMonthSummary, month_rows)
+        insert_cells(conn, AthleteSummary, all_rows)
         written += len(day_rows)
     return written
 
 
-def read_all(conn: Connection) -> tuple[list[dict], list[dict]]:
-    """Every summary row as plain dicts, in key order (what the consistency tests compare)."""
-    D, A = AthleteDaySummary, AthleteSummary
-    day = conn.execute(select(D).order_by(*(getattr(D, k) for k in DAY_KEY))).mappings().all()
-    all_time = conn.execute(select(A).order_by(*(getattr(A, k) for k in ALL_KEY))).mappings().all()
-    return [dict(r) for r in day], [dict(r) for r in all_time]
+def read_all(conn: Connection) -> tuple[list[dict], list[dict], list[dict]]:
+    """Every summary row as plain dicts, in key order: day, month and all-time cells (what the
+    consistency tests compare)."""
+    out = []
+    for table, keys in ((AthleteDaySummary, DAY_KEY), (AthleteMonthSummary, MONTH_KEY), (AthleteSummary, ALL_KEY)):
+        rows = conn.execute(select(table).order_by(*(getattr(table, k) for k in keys))).mappings().all()
+        out.append([dict(r) for r in rows])
+    return tuple(out)
 
 
 # --- maintenance command ---------------------------------------------------------------------

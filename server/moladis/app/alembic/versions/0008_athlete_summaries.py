@@ -4,9 +4,9 @@ Revision ID: 0008_athlete_summaries
 Revises: 0007_coach_numbers
 Create Date: 2026-12-23
 
-Filled from the throws already stored (crud/summaries.rebuild), in the same migration, so an
-upgraded install serves the same numbers at once. The rebuild reads the throws' columns the
-COUNTED rule names: this migration must run after every migration that adds such a column.
+Filled from the throws already stored by 0011_reads (crud/summaries.rebuild), so an upgraded
+install serves the same numbers at once. The rebuild reads the throws' columns the COUNTED rule
+names and writes every summary table: it runs in the last migration that adds either.
 """
 from __future__ import annotations
 
@@ -59,9 +59,8 @@ def upgrade() -> None:
         *_cell_columns(),
         sa.PrimaryKeyConstraint('athlete_id', 'implement_g', 'source'),
     )
-    from moladis.app.crud.summaries import rebuild
-
-    rebuild(op.get_bind())
+    # Filled by 0011_reads: the rebuild writes every summary table with the code's COUNTED
+    # rule, so it runs in the last migration that adds a table or a column it needs.
 
 
 def downgrade() -> None:

@@ -1,0 +1,45 @@
+"""month summary cells (the date-ranged board and trend read whole months), and the summaries'
+rebuild moved here from 0008 (issue 25)
+
+Revision ID: 0011_reads
+Revises: 0009_throw_media
+Create Date: 2026-12-24
+
+The rebuild (crud/summaries.rebuild) recounts every summary table from the throws with the
+code's COUNTED rule, so it must run in the LAST migration that adds a column COUNTED reads or a
+table rebuild writes; 0008 now only creates its tables (on a database that ran the old 0008
+this migration recounts them again, which changes no number). Chain this after any migration
+that adds such a column (issue 24's 'verified').
+"""
+from __future__ import annotations
+
+import importlib
+
+from alembic import op
+import sqlalchemy as sa
+
+
+revision = '0011_reads'
+down_revision = '0009_throw_media'
+branch_labels = None
+depends_on = None
+
+
+def upgrade() -> None:
+    cells = importlib.import_module("moladis.app.alembic.versions.0008_athlete_summaries")._cell_columns
+    op.create_table(
+        'athlete_month_summaries',
+        sa.Column('athlete_id', sa.Integer(), sa.ForeignKey('athletes.id', ondelete='CASCADE'), nullable=False),
+        sa.Column('month', sa.Integer(), nullable=False),
+        sa.Column('implement_g', sa.Integer(), nullable=False),
+        sa.Column('source', sa.String(length=16), nullable=False),
+        *cells(),
+        sa.PrimaryKeyConstraint('athlete_id', 'month', 'implement_g', 'source'),
+    )
+    from moladis.app.crud.summaries import rebuild
+
+    rebuild(op.get_bind())
+
+
+def downgrade() -> None:
+    op.drop_table('athlete_month_summaries')
