@@ -193,3 +193,45 @@ def test_measured_only_filters_trends_and_leaderboard(client, world, ana):
         ("Bea", 19.0, True), ("Ana", 18.1, True)]
     bad = client.get(f"{url}?measured_only=maybe", headers=coach.headers)
     assert bad.status_code == 422 and "measured_only" in bad.json()["detail"]
+
+
+@pytest.mark.parametrize("date_from, date_to", [
+    ("2026-10-01", "2026-10-31"),  # one whole month: month cells alone
+    ("2026-09-13", "2026-11-08"),  # partial months at both ends around a whole one
+    ("2026-10-05", "2026-10-20"),  # inside one month: day cells alone
+    (None, "2026-10-14"),  # open start
+    ("2026-09-30", None),  # open end, starting on a month's last day
+    ("2026-09-01", "2026-11-30"),  # whole months from the first throw on
+])
+def test_date_ranged_board_and_bests_match_numpy_over_the_throws_in_range(client, world, date_from, date_to):
+    """Whole months come from the month cells and the ends from the day cells (crud/stats
+    range_parts); every split must give what the throws in the range give."""
+    coach = world.user("coach")
+    squad = world.squad(coach)
+    athletes = [world.athlete(squad, f"A{i}") for i in range(2)]
+    rng = np.random.default_rng(25)
+    thrown: dict[int, list[tuple[dt.datetime, float, float]]] = {a.id: [] for a in athletes}
+    for k in range(240):
+        a = athletes[k % 2]
+        when = DAY0 + dt.timedelta(days=float(rng.uniform(0, 91)))  # 2026-09-01 .. 11-30
+        kg, speed = (1.0, 0.75)[k % 3 == 0], float(20 + rng.normal(0, 0.8))
+        add_metric_rows(world.db, a, [(when, kg, speed)])
+        thrown[a.id].append((when, kg, speed))
+    lo = dt.date.fromisoformat(date_from) if date_from else dt.date.min
+    hi = dt.date.fromisoformat(date_to) if date_to else dt.date.max
+    query = "&".join(f"{k}={v}" for k, v in (("date_from", date_from), ("date_to", date_to)) if v)
+    cmp = client.get(f"/api/squads/{squad.id}/comparison?{query}", headers=coach.headers).json()
+    for row in cmp["athletes"]:
+        in_range = [(w, kg, v) for w, kg, v in thrown[row["athlete_id"]] if lo <= w.date() <= hi]
+        speeds = np.array([v for _, _, v in in_range])
+        assert row["count"] == len(in_range) > 0, (row, date_from, date_to)
+        assert row["best_peak_speed_mps"] == speeds.max() and row["min_peak_speed_mps"] == speeds.min()
+        assert row["mean_peak_speed_mps"] == pytest.approx(float(speeds.mean()), rel=1e-12)
+        assert row["median_peak_speed_mps"] == pytest.approx(float(np.median(speeds)), abs=HIST_BIN_MPS)
+        trends = client.get(f"/api/athletes/{row['athlete_id']}/trends?{query}", headers=coach.headers).json()
+        assert trends["count"] == len(in_range)
+        assert trends["personal_best"]["peak_speed_mps"] == speeds.max()
+        for entry in trends["by_implement"]:
+            of_kg = [v for _, kg, v in in_range if kg == entry["implement_kg"]]
+            assert (entry["count"], entry["best_peak_speed_mps"]) == (len(of_kg), max(of_kg))
+            assert entry["mean_peak_speed_mps"] == pytest.approx(float(np.mean(of_kg)), rel=1e-12)

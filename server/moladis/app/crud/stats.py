@@ -9,12 +9,13 @@ The shapes are `schemas.AthleteTrends` and `schemas.SquadComparison` (tests vali
 from __future__ import annotations
 
 import datetime as dt
+import math
 import uuid
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import String, and_, cast, func, or_, select
+from sqlalchemy import String, cast, func, select, union_all
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.summaries import (
@@ -23,15 +24,16 @@ from moladis.app.crud.summaries import (
     MEASURED_SOURCES,
     MS_PER_DAY,
     best_cell,
-    combine,
+    combine_rows,
     hist_quantiles,
     implement_grams,
-    merge_hist,
+    month_days,
+    month_of_day,
     slope_per_day,
     source_reconstructed,
 )
 from moladis.app.crud.throws import apply_filters
-from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw, unix_ms
+from moladis.app.models import Athlete, AthleteDaySummary, AthleteMonthSummary, AthleteSummary, Throw, unix_ms
 
 # A trend lists its latest throws one by one (the chart's points); everything older is in its
 # per-day and per-implement numbers. Bounded, so the answer does not grow with the history: 200
@@ -102,6 +104,45 @@ def cell_filters(table, *, date_from: dt.date | None, date_to: dt.date | None,  
     return out
 
 
+def range_parts(date_from: dt.date | None, date_to: dt.date | None) -> list[tuple[type, list]]:
+    """A date range as summary tables and conditions on them: the whole months inside it from
+    the month cells, the days of a partial month at either end from the day cells. So a
+    board over Mar-Sep reads 7 cells per (implement, source) and not 214, whatever the number
+    of throws (a day cell per training day and combination would grow with the history)."""
+    D, M = AthleteDaySummary, AthleteMonthSummary
+    lo = None if date_from is None else _day(date_from)
+    hi = None if date_to is None or date_to >= dt.date.max else _day(date_to)
+    m0 = None if lo is None else month_of_day(lo) + (month_days(month_of_day(lo))[0] != lo)
+    m1 = None if hi is None else month_of_day(hi) - (month_days(month_of_day(hi))[1] != hi)
+    if m0 is not None and m1 is not None and m0 > m1:  # no whole month inside: days only
+        return [(D, [D.day.between(lo, hi)])]
+    months = [c for c in (None if m0 is None else M.month >= m0, None if m1 is None else M.month <= m1) if c is not None]
+    parts = [(M, months)]
+    if m0 is not None and lo < month_days(m0)[0]:
+        parts.append((D, [D.day >= lo, D.day < month_days(m0)[0]]))
+    if m1 is not None and hi > month_days(m1)[1]:
+        parts.append((D, [D.day > month_days(m1)[1], D.day <= hi]))
+    return parts
+
+
+def cell_column(table, name: str):  # noqa: ANN001, ANN201
+    """A summary column to read; the best throw's id as text (uuid_text shapes it): building a
+    uuid.UUID for each of a board's hundreds of cells cost more than the query."""
+    column = getattr(table, name)
+    return cast(column, String) if name == "best_throw_id" else column
+
+
+def ranged_cells(columns: Sequence[str], athlete_where, *, date_from: dt.date | None,  # noqa: ANN001
+                 date_to: dt.date | None, implement_kg: float | None, measured_only: bool):  # noqa: ANN201
+    """One statement for the cells of a date range (range_parts), `columns` of each; athlete_where(table)
+    is the condition on the athlete."""
+    selects = [select(*(cell_column(t, c) for c in columns)).where(
+        athlete_where(t), *conditions,
+        *cell_filters(t, date_from=None, date_to=None, implement_kg=implement_kg, measured_only=measured_only))
+        for t, conditions in range_parts(date_from, date_to)]
+    return selects[0] if len(selects) == 1 else union_all(*selects)
+
+
 def best_point(cell: Mapping, implement_kg: float, source: str) -> dict:
     """A summary cell's best throw as a trend point (with its interval: a link to the throw)."""
     return {
@@ -154,24 +195,14 @@ def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], 
     date range from the all-time cells (a few rows); with one, each (implement, source)'s sums
     and best over its day cells, then the cells holding those bests."""
     dated = filters["date_from"] is not None or filters["date_to"] is not None
-    T = AthleteDaySummary if dated else AthleteSummary
-    where = (T.athlete_id == athlete_id, *cell_filters(T, **filters))
-    best_columns = (T.best_mps, T.best_throw_id, T.best_unix_ms, T.best_low_mps, T.best_high_mps, T.best_accel_source)
+    columns = ("implement_g", "source", "throw_count", "speed_sum_mps", "best_mps", "best_throw_id", "best_unix_ms",
+               "best_low_mps", "best_high_mps", "best_accel_source")
     if not dated:
-        cells = [r._mapping for r in conn.execute(
-            select(T.implement_g, T.source, T.throw_count, T.speed_sum_mps, *best_columns).where(*where))]
+        T = AthleteSummary
+        stmt = select(*(cell_column(T, c) for c in columns)).where(T.athlete_id == athlete_id, *cell_filters(T, **filters))
     else:
-        sums = {(g, src): (int(n), total, best) for g, src, n, total, best in conn.execute(
-            select(T.implement_g, T.source, func.sum(T.throw_count), func.sum(T.speed_sum_mps), func.max(T.best_mps))
-            .where(*where).group_by(T.implement_g, T.source))}
-        holders: dict[tuple[int, str], list[Mapping]] = defaultdict(list)
-        if sums:
-            match = or_(*(and_(T.implement_g == g, T.source == src, T.best_mps == best)
-                          for (g, src), (_, _, best) in sums.items()))
-            for r in conn.execute(select(T.implement_g, T.source, *best_columns).where(*where, match)):
-                holders[(r.implement_g, r.source)].append(r._mapping)
-        cells = [{"implement_g": g, "source": src, "throw_count": n, "speed_sum_mps": total,
-                  **best_cell(holders[(g, src)])} for (g, src), (n, total, _) in sums.items()]
+        stmt = ranged_cells(columns, lambda t: t.athlete_id == athlete_id, **filters)
+    cells = [r._mapping for r in conn.execute(stmt)]
     groups: dict[int, list[Mapping]] = defaultdict(list)
     for c in cells:
         groups[c["implement_g"]].append(c)
@@ -184,7 +215,7 @@ def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], 
         best_measured = best_cell(measured) if measured else None
         entry = {
             "implement_kg": kg, "count": n, "best_peak_speed_mps": best["best_mps"],
-            "mean_peak_speed_mps": _mean(sum(c["speed_sum_mps"] for c in cells), n),
+            "mean_peak_speed_mps": _mean(math.fsum(c["speed_sum_mps"] for c in cells), n),
             "measured_count": sum(int(c["throw_count"]) for c in measured),
             "reconstructed_count": sum(int(c["throw_count"]) for c in cells if c["source"] == "reconstructed"),
             "best": best_point(best, kg, best["source"]),
@@ -239,26 +270,29 @@ def squad_comparison(
     in it). Quartiles come from the cells' speed histograms: within HIST_BIN_MPS of exact."""
     conn = db.connection()
     athletes = conn.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id).order_by(Athlete.id)).all()
-    dated = date_from is not None or date_to is not None
-    table = AthleteDaySummary if dated else AthleteSummary
-    order = (table.athlete_id, table.day) if dated else (table.athlete_id, table.implement_g, table.source)
-    stmt = select(table.athlete_id, table.source, *(getattr(table, c) for c in CELL_COLUMNS)).where(
-        table.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id)),
-        *cell_filters(table, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-                      measured_only=measured_only),
-    ).order_by(*order)
-    groups: dict[int, list[Mapping]] = defaultdict(list)
-    for r in conn.execute(stmt):
-        groups[r.athlete_id].append(r._mapping)
+    in_squad = lambda t: t.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))  # noqa: E731
+    columns = ("athlete_id", "source", *CELL_COLUMNS)
+    filters = dict(implement_kg=implement_kg, measured_only=measured_only)
+    if date_from is not None or date_to is not None:
+        stmt = ranged_cells(columns, in_squad, date_from=date_from, date_to=date_to, **filters)
+    else:
+        T = AthleteSummary
+        stmt = select(*(cell_column(T, c) for c in columns)).where(
+            in_squad(T), *cell_filters(T, date_from=None, date_to=None, **filters))
+    groups: dict[int, list[tuple]] = defaultdict(list)
+    sources: dict[int, list[str]] = defaultdict(list)
+    for r in conn.execute(stmt).tuples().all():  # plain tuples: a board combines hundreds of cells
+        groups[r[0]].append(r[2:])
+        sources[r[0]].append(r[1])
     out, leaders = [], []
     for athlete_id, name in athletes:
         cells = groups.get(athlete_id)
         if not cells:
             out.append(_empty_distribution(athlete_id, name))
             continue
-        merged = merge_hist(cells)
-        total = combine(cells, merged)
+        total, at = combine_rows(cells)
         n, lo, hi = total["throw_count"], total["speed_min_mps"], total["best_mps"]
+        merged = (total["hist_first_bin"], np.frombuffer(total["hist_counts"], dtype="<u4").astype(np.int64))
         q1, med, q3 = hist_quantiles(merged, (0.25, 0.5, 0.75), n=n, lo=lo, hi=hi)
         out.append({
             "athlete_id": athlete_id, "name": name, "count": n, "best_peak_speed_mps": hi,
@@ -266,8 +300,7 @@ def squad_comparison(
             "p25_peak_speed_mps": q1, "median_peak_speed_mps": med, "p75_peak_speed_mps": q3,
             "max_peak_speed_mps": hi, "trend_slope_mps_per_day": slope_per_day(total),
         })
-        best = best_cell(cells)
-        leaders.append((hi, athlete_id, name, best))
+        leaders.append((hi, athlete_id, name, {**total, "source": sources[athlete_id][at]}))
     leaders.sort(key=lambda e: (-e[0], e[1]))
     board = [
         {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b,

@@ -170,10 +170,14 @@ def _as_uuid(value: object) -> uuid.UUID:
 
 
 def merge_hist(cells: Sequence[Mapping]) -> tuple[int, np.ndarray]:
-    """(first bin, counts) of the cells' histograms added together (one bincount, not a loop:
-    a date-ranged squad board adds thousands of day cells)."""
-    blobs = [c["hist_counts"] for c in cells]
-    firsts = np.array([c["hist_first_bin"] for c in cells], dtype=np.int64)
+    """(first bin, counts) of the cells' histograms added together."""
+    return merge_hist_blobs([c["hist_first_bin"] for c in cells], [c["hist_counts"] for c in cells])
+
+
+def merge_hist_blobs(first_bins: Sequence[int], blobs: Sequence[bytes]) -> tuple[int, np.ndarray]:
+    """merge_hist of the cells' hist_first_bin and hist_counts columns (one bincount, not a
+    loop: a date-ranged squad board adds hundreds of cells)."""
+    firsts = np.array(first_bins, dtype=np.int64)
     lengths = np.array([len(b) // 4 for b in blobs], dtype=np.int64)
     counts = np.frombuffer(b"".join(blobs), dtype="<u4")
     lo = int(firsts.min())
@@ -190,25 +194,38 @@ def best_cell(cells: Sequence[Mapping]) -> Mapping:
     return top if len(ties) == 1 else min(ties, key=lambda c: _id_order(c["best_throw_id"]))
 
 
-def combine(cells: Sequence[Mapping], merged: tuple[int, np.ndarray] | None = None) -> dict:
-    """Cells of one athlete (in day order) as one: the same columns as a cell (`merged`: their
-    histograms already added, by merge_hist). Sums are exact to the last bit (math.fsum), so a
-    cell combined from others equals one counted afresh."""
-    best = best_cell(cells)
-    first_bin, counts = merged or merge_hist(cells)
+BEST_COLUMNS = ("best_mps", "best_throw_id", "best_unix_ms", "best_low_mps", "best_high_mps", "best_accel_source")
+_AT = {c: i for i, c in enumerate(CELL_COLUMNS)}
+
+
+def combine(cells: Sequence[Mapping]) -> dict:
+    """Cells of one athlete as one: the same columns as a cell."""
+    return combine_rows([tuple(c[k] for k in CELL_COLUMNS) for c in cells])[0]
+
+
+def combine_rows(rows: Sequence[Sequence]) -> tuple[dict, int]:
+    """Cells (tuples in CELL_COLUMNS order) as one, and the index of the row holding the best.
+    Column by column (a board combines hundreds of cells per request). Sums are exact to the
+    last bit (math.fsum), so a cell combined from others equals one counted afresh, in any order."""
+    cols = list(zip(*rows, strict=True))
+    best_mps = max(cols[_AT["best_mps"]])
+    tied = [i for i, v in enumerate(cols[_AT["best_mps"]]) if v == best_mps]
+    at = tied[0] if len(tied) == 1 else min(tied, key=lambda i: (rows[i][_AT["best_unix_ms"]],
+                                                                 _id_order(rows[i][_AT["best_throw_id"]])))
+    first_bin, counts = merge_hist_blobs(cols[_AT["hist_first_bin"]], cols[_AT["hist_counts"]])
+    best = rows[at]
     return {
-        "throw_count": sum(c["throw_count"] for c in cells),
-        "speed_sum_mps": math.fsum(c["speed_sum_mps"] for c in cells),
-        "speed_min_mps": min(c["speed_min_mps"] for c in cells),
-        **{k: best[k] for k in ("best_mps", "best_throw_id", "best_unix_ms", "best_low_mps", "best_high_mps",
-                                "best_accel_source")},
-        "t_sum_d": math.fsum(c["t_sum_d"] for c in cells),
-        "t2_sum_d2": math.fsum(c["t2_sum_d2"] for c in cells),
-        "tv_sum_d_mps": math.fsum(c["tv_sum_d_mps"] for c in cells),
-        "first_unix_ms": min(c["first_unix_ms"] for c in cells),
-        "last_unix_ms": max(c["last_unix_ms"] for c in cells),
+        "throw_count": sum(cols[_AT["throw_count"]]),
+        "speed_sum_mps": math.fsum(cols[_AT["speed_sum_mps"]]),
+        "speed_min_mps": min(cols[_AT["speed_min_mps"]]),
+        **{k: best[_AT[k]] for k in BEST_COLUMNS},
+        "t_sum_d": math.fsum(cols[_AT["t_sum_d"]]),
+        "t2_sum_d2": math.fsum(cols[_AT["t2_sum_d2"]]),
+        "tv_sum_d_mps": math.fsum(cols[_AT["tv_sum_d_mps"]]),
+        "first_unix_ms": min(cols[_AT["first_unix_ms"]]),
+        "last_unix_ms": max(cols[_AT["last_unix_ms"]]),
         "hist_first_bin": first_bin, "hist_counts": counts.astype("<u4").tobytes(),
-    }
+    }, at
 
 
 def _id_order(value: object) -> int:
