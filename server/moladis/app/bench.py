@@ -1,12 +1,15 @@
 """Server benchmark: trends, squad board and figures over 5 squads x 10 athletes x N throws, and uploads.
 
-    .venv/bin/python -m moladis.app.bench --throws-per-athlete 1000 10000   # writes bench/server.md
+    .venv/bin/python -m moladis.app.bench   # the whole table: N = 1,000 and 10,000 on SQLite and
+                                            # PostgreSQL, writes bench/server.md
+    .venv/bin/python -m moladis.app.bench --throws-per-athlete 1000 --backends sqlite   # one part
 
 Synthetic throw rows are bulk-loaded straight into the database (COPY / executemany) and the
 summaries rebuilt from them (crud/summaries.py), which is what the trend and squad views read;
 uploads go through the real path (decode, check, process, store, summaries) with simulated 6 s
-captures. Requests go through the whole ASGI app in-process (FastAPI's TestClient), so the
-times include routing, auth, access checks, queries and JSON, not a network.
+captures. Requests go through the whole ASGI app in-process (InProcessClient: httpx over
+ASGITransport on this thread's event loop, sync routes in anyio's thread pool, as under uvicorn),
+so the times include routing, auth, access checks, queries, JSON and compression, not a network.
 Targets (issue 25): trend, filtered trend and squad comparison p95 <= 20 ms at every size, the
 largest size within 1.5x of the smallest; squad of 50 and figure JSON p95 <= 50 ms; upload +
 processing p50 <= 30 ms.
@@ -35,7 +38,8 @@ from moladis.app.crud.summaries import rebuild as rebuild_summaries
 from moladis.app.models import Athlete, Squad, User, unix_ms
 
 SECRET = "bench-secret-key-not-used-anywhere-else"
-SQUADS, ATHLETES_PER_SQUAD, THROWS_PER_ATHLETE = 5, 10, 1000
+SQUADS, ATHLETES_PER_SQUAD = 5, 10
+SIZES = (1000, 10_000)  # throws per athlete of the whole table (issue 25)
 START = dt.datetime(2026, 1, 1, tzinfo=dt.UTC)
 
 
@@ -89,7 +93,7 @@ def _bulk_insert(engine, rows: list[tuple]) -> None:  # noqa: ANN001
         raw.close()
 
 
-def populate(url: str, throws_per_athlete: int = THROWS_PER_ATHLETE) -> tuple[int, list[int], list[int], int]:
+def populate(url: str, throws_per_athlete: int = SIZES[0]) -> tuple[int, list[int], list[int], int]:
     """Coach, 5 squads x 10 athletes x N throws (bulk-loaded), the summaries rebuilt from them,
     and one empty squad the 50-athlete case moves everyone into."""
     engine = make_engine(url)
@@ -117,6 +121,41 @@ def populate(url: str, throws_per_athlete: int = THROWS_PER_ATHLETE) -> tuple[in
         conn.exec_driver_sql("ANALYZE")
     engine.dispose()
     return coach_id, squad_ids, athlete_ids, big_id
+
+
+class InProcessClient:
+    """The app on an event loop in this thread, as uvicorn runs it (its lifespan included), and
+    an httpx client on the same loop. Not TestClient: that runs the app on a second thread and
+    hands every request over to it, which cost 2.5-6 ms CPU per request on the loaded bench
+    machine, a cost no deployment has. The body is read as it arrives (aiter_raw), so the
+    client's gzip decoding is not counted as the server's work."""
+
+    def __init__(self, app) -> None:  # noqa: ANN001
+        import asyncio
+
+        self.app, self.loop = app, asyncio.new_event_loop()
+
+    def __enter__(self) -> InProcessClient:
+        import httpx
+
+        self.lifespan = self.app.router.lifespan_context(self.app)
+        self.loop.run_until_complete(self.lifespan.__aenter__())
+        self.client = httpx.AsyncClient(transport=httpx.ASGITransport(app=self.app), base_url="http://bench")
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.loop.run_until_complete(self.client.aclose())
+        self.loop.run_until_complete(self.lifespan.__aexit__(None, None, None))
+        self.loop.close()
+
+    def request(self, method: str, url: str, *, headers: dict, json: object = None):  # noqa: ANN201
+        async def send():  # noqa: ANN202
+            async with self.client.stream(method, url, headers=headers, json=json) as res:
+                body = b"".join([chunk async for chunk in res.aiter_raw()])
+            return res.status_code, body
+
+        status, body = self.loop.run_until_complete(send())
+        return argparse.Namespace(status_code=status, content=body, text=body[:200].decode("utf-8", "replace"))
 
 
 CPU: dict[int, list[float]] = {}  # id(wall list) -> CPU ms per request of the same run
@@ -156,8 +195,6 @@ FLAT_CASES = ("trend", "trend, filtered", "squad comparison")
 
 
 def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: int) -> list[dict]:
-    from fastapi.testclient import TestClient
-
     from moladis.app.crud.throws import decode_and_process
     from moladis.app.main import create_app
 
@@ -175,7 +212,7 @@ def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: in
     rng = np.random.default_rng(7)
     results = []
     size = f"{throws_per_athlete:,}"
-    with TestClient(app) as client:
+    with InProcessClient(app) as client:
         pick = rng.choice(athlete_ids, 400)
         spick = rng.choice(squad_ids, 200)
         _timed(client, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", headers, 20)  # warm-up
@@ -190,8 +227,10 @@ def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: in
              lambda i: f"/api/squads/{spick[i]}/comparison", 100, 20.0),
             ("squad comparison, measured only", "10 athletes", "GET",
              lambda i: f"/api/squads/{spick[i]}/comparison?measured_only=true", 60, None),
-            ("squad comparison, date range", "10 athletes, Mar-Sep", "GET",
+            ("squad comparison, date range", "10 athletes, Mar-Sep (whole months)", "GET",
              lambda i: f"/api/squads/{spick[i]}/comparison?date_from=2026-03-01&date_to=2026-09-30", 30, None),
+            ("squad comparison, date range mid-month", "10 athletes, 15 Mar-15 Sep", "GET",
+             lambda i: f"/api/squads/{spick[i]}/comparison?date_from=2026-03-15&date_to=2026-09-15", 30, None),
             ("squad figure JSON", "10 athletes", "GET", lambda i: f"/api/squads/{spick[i]}/figures/comparison", 60, 50.0),
             ("trend figure JSON", "1 athlete", "GET", lambda i: f"/api/athletes/{pick[i]}/figures/trend", 60, 50.0),
         ]
@@ -241,8 +280,9 @@ def simulated_logs(n: int) -> list[bytes]:
     return logs
 
 
-def flatness(results: list[dict]) -> list[tuple[str, str, float, float, float, bool]]:
-    """(backend, case, smallest-size p95, largest-size p95, ratio, within FLAT_RATIO)."""
+def flatness(results: list[dict], key: str = "p95") -> list[tuple[str, str, float, float, float, bool]]:
+    """(backend, case, smallest-size p95, largest-size p95, ratio, within FLAT_RATIO); `key`
+    "cpu95" compares the CPU p95s."""
     out = []
     sizes = sorted({r["size"] for r in results})
     if len(sizes) < 2:
@@ -251,8 +291,8 @@ def flatness(results: list[dict]) -> list[tuple[str, str, float, float, float, b
         for case in FLAT_CASES:
             small = next(r for r in results if (r["backend"], r["size"], r["case"]) == (backend, sizes[0], case))
             large = next(r for r in results if (r["backend"], r["size"], r["case"]) == (backend, sizes[-1], case))
-            ratio = large["p95"] / small["p95"]
-            out.append((backend, case, small["p95"], large["p95"], ratio, ratio <= FLAT_RATIO))
+            ratio = large[key] / small[key]
+            out.append((backend, case, small[key], large[key], ratio, ratio <= FLAT_RATIO))
     return out
 
 
@@ -268,8 +308,11 @@ def render(results: list[dict], meta: str, loads: list[str], profile: str) -> st
         "then the per-athlete summaries rebuilt from them. Uploads through the real path (base64 decode,",
         "frame decode + CRC, kinematics pipeline, one-transaction insert with its summary cells) with",
         "distinct simulated 6 s LSM9DS1 captures. Requests run in-process through the full ASGI app",
-        "(TestClient) with `Accept-Encoding: gzip`: routing, token check, access filter, queries,",
-        "statistics, JSON, compression; no network.",
+        "(httpx over ASGITransport on the app's own event loop, sync routes in its thread pool, as under",
+        "uvicorn) with `Accept-Encoding: gzip`: routing, token check, access filter, queries,",
+        "statistics, JSON, compression; no network. Since issue 25's second round, not TestClient, whose",
+        "hand-over of each request to a second thread cost 2.5-6 ms CPU per request under load, and the",
+        "client's gzip decoding is no longer counted: CPU figures before that round are not comparable.",
         "",
         "Wall-clock times are what a client waits; CPU times are the process CPU spent on each request",
         "(the app runs in-process). On a loaded shared machine both rise; CPU less so.",
@@ -292,6 +335,11 @@ def render(results: list[dict], meta: str, loads: list[str], profile: str) -> st
         lines += ["", f"Flat in history: p95 at the largest N over p95 at the smallest (target <= {FLAT_RATIO}x).", "",
                   "| backend | case | p95 small N (ms) | p95 large N (ms) | ratio | pass |", "|---|---|---:|---:|---:|---|"]
         lines += [f"| {b} | {c} | {s:.1f} | {l:.1f} | {x:.2f} | {'yes' if ok else 'NO'} |" for b, c, s, l, x, ok in flat]
+        lines += ["", "The same on CPU p95 (what the request itself costs, whatever else loads the machine).", "",
+                  "| backend | case | CPU p95 small N (ms) | CPU p95 large N (ms) | ratio | pass |",
+                  "|---|---|---:|---:|---:|---|"]
+        lines += [f"| {b} | {c} | {s:.1f} | {l:.1f} | {x:.2f} | {'yes' if ok else 'NO'} |"
+                  for b, c, s, l, x, ok in flatness(results, "cpu95")]
     if profile:
         lines += ["", profile.rstrip()]
     return "\n".join(lines) + "\n"
@@ -301,14 +349,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "bench" / "server.md")
     parser.add_argument("--uploads", type=int, default=33)
-    parser.add_argument("--throws-per-athlete", type=int, nargs="+", default=[THROWS_PER_ATHLETE],
-                        help="one or more sizes (throws per athlete); each is a fresh database")
+    parser.add_argument("--throws-per-athlete", type=int, nargs="+", default=list(SIZES),
+                        help="one or more sizes (throws per athlete; default: the whole table's 1,000 and "
+                             "10,000); each is a fresh database")
     parser.add_argument("--backends", nargs="+", default=["sqlite", "postgresql"], choices=["sqlite", "postgresql"])
     parser.add_argument("--profile-notes", type=Path, default=REPO_ROOT / "bench" / "server-profile.md",
                         help="appended to the output as it is (the profile section, from bench_profile.py)")
     args = parser.parse_args(argv)
     from moladis.app import pgcluster
 
+    started = time.perf_counter()
     logs = simulated_logs(args.uploads)
     loads = [f"start {os.getloadavg()[0]:.1f}"]
     results = []
@@ -326,7 +376,8 @@ def main(argv: list[str] | None = None) -> int:
             loads.append(f"after postgresql N={size:,} {os.getloadavg()[0]:.1f}")
     meta = (f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
             f"{os.cpu_count()} shared cores; PostgreSQL from /usr/lib/postgresql (fsync off, a test cluster); "
-            f"run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC.")
+            f"run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC; the whole run took "
+            f"{(time.perf_counter() - started) / 60:.1f} min.")
     profile = args.profile_notes.read_text() if args.profile_notes.exists() else ""
     text = render(results, meta, loads, profile)
     args.out.write_text(text)

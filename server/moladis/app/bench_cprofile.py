@@ -140,7 +140,9 @@ def main(argv: list[str] | None = None) -> int:
                     out = io.StringIO()
                     stats = pstats.Stats(prof, stream=out)
                     stats.sort_stats("tottime").print_stats(args.top)
-                    stats.sort_stats("cumulative").print_stats(args.top)
+                    # cumulative: the app's own functions and the middleware (where the time is spent below)
+                    stats.sort_stats("cumulative").print_stats(r"moladis/app|gzip\.py|solve_dependencies|"
+                                                               r"serialize_response|_match", args.top)
                     print(f"=== {case}: CPU p50 {cpu[len(cpu) // 2]:.2f} ms, p95 {cpu[int(0.95 * (len(cpu) - 1))]:.2f} "
                           f"ms per request (n={args.n}, without the profiler)")
                     print("\n".join(line for line in out.getvalue().splitlines() if line.strip()

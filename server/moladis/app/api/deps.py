@@ -4,7 +4,7 @@ user may see (through crud.access), so routes never repeat ownership checks."""
 from __future__ import annotations
 
 import uuid
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from typing import Annotated
 
 from fastapi import Depends, HTTPException, Query, Request
@@ -31,11 +31,17 @@ MAX_DB_ID = 2**31 - 1
 QueryId = Annotated[int | None, Query(ge=1, le=MAX_DB_ID)]
 
 
-def get_settings_dep(request: Request) -> Settings:
+async def get_settings_dep(request: Request) -> Settings:
+    # async: nothing to wait for, so no thread-pool hop (a sync dependency costs one per request)
     return request.app.state.settings
 
 
-def get_db(request: Request) -> Iterator[Session]:
+async def get_db(request: Request) -> AsyncIterator[Session]:
+    """The request's session. async, so opening and closing it are not two thread-pool hops
+    per request (each cost 1-2 ms CPU under TestClient on the loaded bench machine): making a
+    Session connects to nothing, and by its close the route (api/release.py) and every
+    dependency (release_connection) have given the connection back, so close() waits for no
+    database, except after an error inside a route, where it rolls back."""
     db = request.app.state.sessionmaker()
     try:
         yield db

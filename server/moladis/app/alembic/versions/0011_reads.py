@@ -1,5 +1,5 @@
-"""month summary cells (the date-ranged board and trend read whole months), and the summaries'
-rebuild moved here from 0008 (issue 25)
+"""month summary cells (the date-ranged board and trend read whole months), a covering index
+for a trend's per-day list, and the summaries' rebuild moved here from 0008 (issue 25)
 
 Revision ID: 0011_reads
 Revises: 0009_throw_media
@@ -36,10 +36,13 @@ def upgrade() -> None:
         *cells(),
         sa.PrimaryKeyConstraint('athlete_id', 'month', 'implement_g', 'source'),
     )
+    op.create_index('ix_day_summaries_totals', 'athlete_day_summaries',
+                    ['athlete_id', 'day', 'implement_g', 'source', 'throw_count', 'speed_sum_mps', 'best_mps'])
     from moladis.app.crud.summaries import rebuild
 
     rebuild(op.get_bind())
 
 
 def downgrade() -> None:
+    op.drop_index('ix_day_summaries_totals', table_name='athlete_day_summaries')
     op.drop_table('athlete_month_summaries')
