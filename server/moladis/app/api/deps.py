@@ -70,11 +70,23 @@ def request_token(request: Request, bearer: str | None) -> str:
     return cookie
 
 
-def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
+def authenticate(request: Request, db: Session, bearer: str | None, settings: Settings) -> User:
+    """The request's user, looked up once per request (kept in request.state): the Visible*
+    dependencies authenticate in their own thread-pool job, so a route that needs only a visible
+    row costs one job, not two (each ~0.5-2 ms CPU; bench/server-profile.md)."""
+    user = getattr(request.state, "moladis_user", None)
+    if user is not None:
+        return user
     claims = decode_access_token(request_token(request, bearer), secret_key=settings.secret_key)
     user = logins.user_for(db, claims=claims) if claims is not None else None
     if user is None or not user.is_active:
         raise HTTPException(401, CREDENTIALS_ERROR, headers={"WWW-Authenticate": "Bearer"})
+    request.state.moladis_user = user
+    return user
+
+
+def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
+    user = authenticate(request, db, bearer, settings)
     release_connection(db)
     return user
 
@@ -98,32 +110,41 @@ def release_connection(db: Session) -> None:
 CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
-def visible_squad(squad_id: int, db: SessionDep, user: CurrentUser) -> Squad:
+def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                  settings: SettingsDep) -> Squad:
+    user = authenticate(request, db, bearer, settings)
     squad = access.get_squad(db, user=user, squad_id=_row_id(squad_id, "Squad not found"))
     release_connection(db)
     return squad
 
 
-def visible_athlete(athlete_id: int, db: SessionDep, user: CurrentUser) -> Athlete:
+def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                    settings: SettingsDep) -> Athlete:
+    user = authenticate(request, db, bearer, settings)
     athlete = access.get_athlete(db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found"))
     release_connection(db)
     return athlete
 
 
-def visible_session(session_id: int, db: SessionDep, user: CurrentUser) -> TrainingSession:
+def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                    settings: SettingsDep) -> TrainingSession:
+    user = authenticate(request, db, bearer, settings)
     session = access.get_session(db, user=user, session_id=_row_id(session_id, "Session not found"))
     release_connection(db)
     return session
 
 
-def visible_device(device_id: int, db: SessionDep, user: CurrentUser) -> Device:
+def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                   settings: SettingsDep) -> Device:
+    user = authenticate(request, db, bearer, settings)
     device = access.get_device(db, user=user, device_id=_row_id(device_id, "Device not found"))
     release_connection(db)
     return device
 
 
-def visible_throw(throw_id: uuid.UUID, db: SessionDep, user: CurrentUser) -> Throw:
-    throw = access.get_throw(db, user=user, throw_id=throw_id)
+def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep,
+                  settings: SettingsDep) -> Throw:
+    throw = access.get_throw(db, user=authenticate(request, db, bearer, settings), throw_id=throw_id)
     release_connection(db)
     return throw
 

@@ -9,13 +9,14 @@ The shapes are `schemas.AthleteTrends` and `schemas.SquadComparison` (tests vali
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import math
 import uuid
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import String, cast, func, select, union_all
+from sqlalchemy import String, bindparam, cast, func, select, union_all
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.summaries import (
@@ -166,12 +167,7 @@ def athlete_trends(
 ) -> dict:
     conn = db.connection()
     filters = dict(date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only)
-    D = AthleteDaySummary
-    where = [D.athlete_id == athlete.id, *cell_filters(D, **filters)]
-    per_day = conn.execute(
-        select(D.day, func.sum(D.throw_count), func.sum(D.speed_sum_mps), func.max(D.best_mps))
-        .where(*where).group_by(D.day).order_by(D.day)
-    ).all()
+    per_day = conn.execute(_per_day_statement(**filters), {"athlete_id": athlete.id}).all()
     by_implement, personal_best, count = _implement_bests(conn, athlete.id, filters)
     per_throw, rolling = _latest_throws(conn, athlete.id, rolling_n, max_throws, filters)
     return {
@@ -189,20 +185,63 @@ def athlete_trends(
     }
 
 
+# Statements built once per distinct filter and reused with the athlete as a bound parameter:
+# building a statement and its cache key cost ~0.9 ms a query, more than running it (SQLite, a
+# 209-row read: 2.3 ms built each time, 1.3 ms reused; bench_cprofile.py).
+STATEMENTS_KEPT = 256
+
+
+@functools.lru_cache(maxsize=STATEMENTS_KEPT)
+def _per_day_statement(*, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None,
+                       measured_only: bool):  # noqa: ANN202
+    D = AthleteDaySummary
+    return (select(D.day, func.sum(D.throw_count), func.sum(D.speed_sum_mps), func.max(D.best_mps))
+            .where(D.athlete_id == bindparam("athlete_id"), *cell_filters(
+                D, date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only))
+            .group_by(D.day).order_by(D.day))
+
+
+@functools.lru_cache(maxsize=STATEMENTS_KEPT)
+def _latest_statement(limit: int, *, date_from: dt.date | None, date_to: dt.date | None,
+                      implement_kg: float | None, measured_only: bool):  # noqa: ANN202
+    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
+                  *INTERVAL_COLUMNS).where(Throw.athlete_id == bindparam("athlete_id"), COUNTED)
+    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                         measured_only=measured_only)
+    return stmt.order_by(Throw.captured_unix_ms.desc(), Throw.id.desc()).limit(limit)
+
+
+SCOPES = {  # whose cells: one athlete, or every athlete of a squad (bound parameters)
+    "athlete": lambda t: t.athlete_id == bindparam("athlete_id"),
+    "squad": lambda t: t.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == bindparam("squad_id"))),
+}
+
+
+@functools.lru_cache(maxsize=STATEMENTS_KEPT)
+def _cells_statement(columns: tuple[str, ...], scope: str, *, date_from: dt.date | None, date_to: dt.date | None,
+                     implement_kg: float | None, measured_only: bool):  # noqa: ANN202
+    """`columns` of the summary cells of a scope under the filters: the all-time cells, or
+    with a date range the month and day cells that make it up (range_parts)."""
+    if date_from is None and date_to is None:
+        T = AthleteSummary
+        return select(*(cell_column(T, c) for c in columns)).where(SCOPES[scope](T), *cell_filters(
+            T, date_from=None, date_to=None, implement_kg=implement_kg, measured_only=measured_only))
+    return ranged_cells(columns, SCOPES[scope], date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                        measured_only=measured_only)
+
+
+BEST_CELL_COLUMNS = ("implement_g", "source", "throw_count", "speed_sum_mps", "best_mps", "best_throw_id",
+                     "best_unix_ms", "best_low_mps", "best_high_mps", "best_accel_source")
+BOARD_CELL_COLUMNS = ("athlete_id", "source", *CELL_COLUMNS)
+SQUAD_ATHLETES = select(Athlete.id, Athlete.name).where(Athlete.squad_id == bindparam("squad_id")).order_by(Athlete.id)
+
+
 def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], dict | None, int]:  # noqa: ANN001
     """Per implement: count, mean, the best throw (measured or not: marked), the best measured
     one and the measured / reconstructed counts; and the personal best over them all. Without a
-    date range from the all-time cells (a few rows); with one, each (implement, source)'s sums
-    and best over its day cells, then the cells holding those bests."""
-    dated = filters["date_from"] is not None or filters["date_to"] is not None
-    columns = ("implement_g", "source", "throw_count", "speed_sum_mps", "best_mps", "best_throw_id", "best_unix_ms",
-               "best_low_mps", "best_high_mps", "best_accel_source")
-    if not dated:
-        T = AthleteSummary
-        stmt = select(*(cell_column(T, c) for c in columns)).where(T.athlete_id == athlete_id, *cell_filters(T, **filters))
-    else:
-        stmt = ranged_cells(columns, lambda t: t.athlete_id == athlete_id, **filters)
-    cells = [r._mapping for r in conn.execute(stmt)]
+    date range from the all-time cells (a few rows); with one, from its month and day cells."""
+    stmt = _cells_statement(BEST_CELL_COLUMNS, "athlete", **filters)
+    cells = [r._mapping for r in conn.execute(stmt, {"athlete_id": athlete_id})]
     groups: dict[int, list[Mapping]] = defaultdict(list)
     for c in cells:
         groups[c["implement_g"]].append(c)
@@ -233,11 +272,8 @@ def _latest_throws(conn, athlete_id: int, rolling_n: int, max_throws: int,  # no
                    filters: dict) -> tuple[list[dict], list[float]]:
     """The latest `max_throws` throws, oldest first, and the rolling best aligned with them
     (read with rolling_n - 1 throws before them, so the first one's rolling best is exact)."""
-    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
-                  *INTERVAL_COLUMNS).where(Throw.athlete_id == athlete_id, COUNTED)
-    stmt = apply_filters(stmt, **filters)
-    rows = conn.execute(stmt.order_by(Throw.captured_unix_ms.desc(), Throw.id.desc())
-                        .limit(max_throws + rolling_n - 1)).all()[::-1]
+    stmt = _latest_statement(max_throws + rolling_n - 1, **filters)
+    rows = conn.execute(stmt, {"athlete_id": athlete_id}).all()[::-1]
     speeds = np.array([r[3] for r in rows], dtype=float)
     rolling = rolling_max(speeds, rolling_n).tolist()
     shown = rows[-max_throws:]
@@ -266,22 +302,17 @@ def squad_comparison(
     implement_kg: float | None = None,
     measured_only: bool = False,
 ) -> dict:
-    """Each athlete's distribution and best from the all-time cells (a date range: the day cells
-    in it). Quartiles come from the cells' speed histograms: within HIST_BIN_MPS of exact."""
+    """Each athlete's distribution and best from the all-time cells (a date range: the month
+    and day cells of it). Quartiles come from the cells' speed histograms: within HIST_BIN_MPS
+    of exact."""
     conn = db.connection()
-    athletes = conn.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id).order_by(Athlete.id)).all()
-    in_squad = lambda t: t.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id))  # noqa: E731
-    columns = ("athlete_id", "source", *CELL_COLUMNS)
-    filters = dict(implement_kg=implement_kg, measured_only=measured_only)
-    if date_from is not None or date_to is not None:
-        stmt = ranged_cells(columns, in_squad, date_from=date_from, date_to=date_to, **filters)
-    else:
-        T = AthleteSummary
-        stmt = select(*(cell_column(T, c) for c in columns)).where(
-            in_squad(T), *cell_filters(T, date_from=None, date_to=None, **filters))
+    params = {"squad_id": squad_id}
+    athletes = conn.execute(SQUAD_ATHLETES, params).all()
+    stmt = _cells_statement(BOARD_CELL_COLUMNS, "squad", date_from=date_from, date_to=date_to,
+                            implement_kg=implement_kg, measured_only=measured_only)
     groups: dict[int, list[tuple]] = defaultdict(list)
     sources: dict[int, list[str]] = defaultdict(list)
-    for r in conn.execute(stmt).tuples().all():  # plain tuples: a board combines hundreds of cells
+    for r in conn.execute(stmt, params).tuples().all():  # plain tuples: a board combines hundreds of cells
         groups[r[0]].append(r[2:])
         sources[r[0]].append(r[1])
     out, leaders = [], []
