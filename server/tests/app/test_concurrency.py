@@ -235,3 +235,24 @@ def _cpu_s(pid: int) -> float:
     with open(f"/proc/{pid}/stat") as fh:
         fields = fh.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def test_no_connection_is_held_while_an_upload_is_processed(backend, app, client, world, simulated, monkeypatch):
+    """The pipeline takes tens of ms of CPU per capture (seconds with 200 uploads in flight on
+    a loaded machine): a connection held through it is one the other uploads wait for, and at
+    the pool timeout they get 503 (test_four_workers_200_concurrent_uploads_with_repeated_uuids)."""
+    import moladis.app.crud.throws as throws
+
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "P")
+    held: list[int] = []
+    process = throws.decode_and_process
+
+    def checking(log: bytes):  # noqa: ANN202
+        held.append(app.state.engine.pool.checkedout())
+        return process(log)
+
+    monkeypatch.setattr(throws, "decode_and_process", checking)
+    r = client.post("/api/throws", json=upload_body(athlete.id, simulated[2]), headers=coach.headers)
+    assert r.status_code == 201, r.text
+    assert held == [0], held

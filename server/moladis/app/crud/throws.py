@@ -189,6 +189,11 @@ def create_throw(db: Session, *, user: User, payload: schemas.ThrowCreate) -> tu
     athlete = access.get_athlete(db, user=user, athlete_id=payload.athlete_id)
     if payload.session_id is not None:
         _check_session(db, user=user, athlete=athlete, session_id=payload.session_id)
+    # End the read transaction first: the pipeline is tens of ms of CPU (seconds with many
+    # uploads in flight), and a pooled connection held through it is one the other requests wait
+    # for until the pool timeout (503). A concurrent upload of the same id is caught at insert.
+    # commit, not rollback: nothing was written, and the loaded rows stay loaded (no expiry).
+    db.commit()
     processed = decode_and_process(log)  # outside any write: nothing is stored if it fails
     for attempt in range(3):
         try:
