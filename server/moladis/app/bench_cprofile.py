@@ -38,7 +38,8 @@ def _inline_threads() -> None:
 
 
 CASES = ("baseline", "trend", "trend, filtered", "squad comparison", "squad comparison, date range",
-         "squad of 50", "squad figure JSON", "trend figure JSON", "upload + processing")
+         "squad figure JSON", "trend figure JSON", "upload + processing",
+         "squad of 50")  # last: it moves every athlete into one squad
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -120,9 +121,11 @@ def main(argv: list[str] | None = None) -> int:
 
                     async def go(i: int) -> None:
                         m, u, body = make[case](i)
-                        res = await client.request(m, u, headers=headers, json=body)
+                        # read raw, as bench.InProcessClient does: the client's gzip decoding is not the server's
+                        async with client.stream(m, u, headers=headers, json=body) as res:
+                            raw = b"".join([chunk async for chunk in res.aiter_raw()])
                         if res.status_code not in (200, 201):
-                            raise RuntimeError(f"{m} {u}: {res.status_code} {res.text[:200]}")
+                            raise RuntimeError(f"{m} {u}: {res.status_code} {raw[:200]!r}")
 
                     for i in range(3):
                         await go(i)
