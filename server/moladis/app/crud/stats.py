@@ -9,12 +9,14 @@ The shapes are `schemas.AthleteTrends` and `schemas.SquadComparison` (tests vali
 from __future__ import annotations
 
 import datetime as dt
+import functools
+import math
 import uuid
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import String, and_, cast, func, or_, select
+from sqlalchemy import String, bindparam, cast, func, select, union_all
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.summaries import (
@@ -23,27 +25,43 @@ from moladis.app.crud.summaries import (
     MEASURED_SOURCES,
     MS_PER_DAY,
     best_cell,
-    combine,
+    combine_rows,
     hist_quantiles,
     implement_grams,
-    merge_hist,
+    month_days,
+    month_of_day,
     slope_per_day,
     source_reconstructed,
 )
 from moladis.app.crud.throws import apply_filters
-from moladis.app.models import Athlete, AthleteDaySummary, AthleteSummary, Throw, unix_ms
+from moladis.app.models import Athlete, AthleteDaySummary, AthleteMonthSummary, AthleteSummary, Throw, unix_ms
 
 # A trend lists its latest throws one by one (the chart's points); everything older is in its
 # per-day and per-implement numbers. Bounded, so the answer does not grow with the history: 200
 # throws are 4-10 sessions of a thrower, and a ~70 kB answer (500 made it 190 kB and doubled the
 # JSON encoding and datetime formatting; bench/server.md).
 TREND_THROWS = 200
-EPOCH_ORDINAL = dt.date(1970, 1, 1).toordinal()
 
 
 def iso_utc(ms: int) -> str:
     """The same text pydantic writes for an aware UTC datetime."""
     return dt.datetime.fromtimestamp(ms / 1000.0, dt.UTC).isoformat().replace("+00:00", "Z")
+
+
+def iso_utc_many(ms: Sequence[int]) -> list[str]:
+    """iso_utc of many instants at once (numpy formats them: a trend's 200 throws in a tenth
+    of the time datetime.isoformat takes one by one). Whole seconds have no fraction, as there."""
+    at = np.asarray(ms, dtype=np.int64).astype("datetime64[ms]")
+    text = np.datetime_as_string(at, unit="us")
+    whole = at.astype(np.int64) % 1000 == 0
+    if whole.any():
+        text = np.where(whole, np.datetime_as_string(at, unit="s"), text)
+    return [t + "Z" for t in text.tolist()]
+
+
+def iso_days(days: Sequence[int]) -> list[str]:
+    """Days since 1970-01-01 as ISO dates."""
+    return np.datetime_as_string(np.asarray(days, dtype=np.int64).astype("datetime64[D]")).tolist()
 
 
 def uuid_text(value: object) -> str:
@@ -87,6 +105,45 @@ def cell_filters(table, *, date_from: dt.date | None, date_to: dt.date | None,  
     return out
 
 
+def range_parts(date_from: dt.date | None, date_to: dt.date | None) -> list[tuple[type, list]]:
+    """A date range as summary tables and conditions on them: the whole months inside it from
+    the month cells, the days of a partial month at either end from the day cells. So a
+    board over Mar-Sep reads 7 cells per (implement, source) and not 214, whatever the number
+    of throws (a day cell per training day and combination would grow with the history)."""
+    D, M = AthleteDaySummary, AthleteMonthSummary
+    lo = None if date_from is None else _day(date_from)
+    hi = None if date_to is None or date_to >= dt.date.max else _day(date_to)
+    m0 = None if lo is None else month_of_day(lo) + (month_days(month_of_day(lo))[0] != lo)
+    m1 = None if hi is None else month_of_day(hi) - (month_days(month_of_day(hi))[1] != hi)
+    if m0 is not None and m1 is not None and m0 > m1:  # no whole month inside: days only
+        return [(D, [D.day.between(lo, hi)])]
+    months = [c for c in (None if m0 is None else M.month >= m0, None if m1 is None else M.month <= m1) if c is not None]
+    parts = [(M, months)]
+    if m0 is not None and lo < month_days(m0)[0]:
+        parts.append((D, [D.day >= lo, D.day < month_days(m0)[0]]))
+    if m1 is not None and hi > month_days(m1)[1]:
+        parts.append((D, [D.day > month_days(m1)[1], D.day <= hi]))
+    return parts
+
+
+def cell_column(table, name: str):  # noqa: ANN001, ANN201
+    """A summary column to read; the best throw's id as text (uuid_text shapes it): building a
+    uuid.UUID for each of a board's hundreds of cells cost more than the query."""
+    column = getattr(table, name)
+    return cast(column, String) if name == "best_throw_id" else column
+
+
+def ranged_cells(columns: Sequence[str], athlete_where, *, date_from: dt.date | None,  # noqa: ANN001
+                 date_to: dt.date | None, implement_kg: float | None, measured_only: bool):  # noqa: ANN201
+    """One statement for the cells of a date range (range_parts), `columns` of each; athlete_where(table)
+    is the condition on the athlete."""
+    selects = [select(*(cell_column(t, c) for c in columns)).where(
+        athlete_where(t), *conditions,
+        *cell_filters(t, date_from=None, date_to=None, implement_kg=implement_kg, measured_only=measured_only))
+        for t, conditions in range_parts(date_from, date_to)]
+    return selects[0] if len(selects) == 1 else union_all(*selects)
+
+
 def best_point(cell: Mapping, implement_kg: float, source: str) -> dict:
     """A summary cell's best throw as a trend point (with its interval: a link to the throw)."""
     return {
@@ -110,12 +167,7 @@ def athlete_trends(
 ) -> dict:
     conn = db.connection()
     filters = dict(date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only)
-    D = AthleteDaySummary
-    where = [D.athlete_id == athlete.id, *cell_filters(D, **filters)]
-    per_day = conn.execute(
-        select(D.day, func.sum(D.throw_count), func.sum(D.speed_sum_mps), func.max(D.best_mps))
-        .where(*where).group_by(D.day).order_by(D.day)
-    ).all()
+    per_day = conn.execute(_per_day_statement(**filters), {"athlete_id": athlete.id}).all()
     by_implement, personal_best, count = _implement_bests(conn, athlete.id, filters)
     per_throw, rolling = _latest_throws(conn, athlete.id, rolling_n, max_throws, filters)
     return {
@@ -126,38 +178,70 @@ def athlete_trends(
         "per_throw": per_throw,
         "rolling_best_mps": rolling,
         "per_day": [
-            {"date": dt.date.fromordinal(EPOCH_ORDINAL + d).isoformat(), "count": int(n), "best_peak_speed_mps": best,
-             "mean_peak_speed_mps": _mean(total, n)}
-            for d, n, total, best in per_day
+            {"date": date, "count": int(n), "best_peak_speed_mps": best, "mean_peak_speed_mps": _mean(total, n)}
+            for (_, n, total, best), date in zip(per_day, iso_days([r[0] for r in per_day]), strict=True)
         ],
         "by_implement": by_implement,
     }
 
 
+# Statements built once per distinct filter and reused with the athlete as a bound parameter:
+# building a statement and its cache key cost ~0.9 ms a query, more than running it (SQLite, a
+# 209-row read: 2.3 ms built each time, 1.3 ms reused; bench_cprofile.py).
+STATEMENTS_KEPT = 256
+
+
+@functools.lru_cache(maxsize=STATEMENTS_KEPT)
+def _per_day_statement(*, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None,
+                       measured_only: bool):  # noqa: ANN202
+    D = AthleteDaySummary
+    return (select(D.day, func.sum(D.throw_count), func.sum(D.speed_sum_mps), func.max(D.best_mps))
+            .where(D.athlete_id == bindparam("athlete_id"), *cell_filters(
+                D, date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only))
+            .group_by(D.day).order_by(D.day))
+
+
+@functools.lru_cache(maxsize=STATEMENTS_KEPT)
+def _latest_statement(limit: int, *, date_from: dt.date | None, date_to: dt.date | None,
+                      implement_kg: float | None, measured_only: bool):  # noqa: ANN202
+    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
+                  *INTERVAL_COLUMNS).where(Throw.athlete_id == bindparam("athlete_id"), COUNTED)
+    stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                         measured_only=measured_only)
+    return stmt.order_by(Throw.captured_unix_ms.desc(), Throw.id.desc()).limit(limit)
+
+
+SCOPES = {  # whose cells: one athlete, or every athlete of a squad (bound parameters)
+    "athlete": lambda t: t.athlete_id == bindparam("athlete_id"),
+    "squad": lambda t: t.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == bindparam("squad_id"))),
+}
+
+
+@functools.lru_cache(maxsize=STATEMENTS_KEPT)
+def _cells_statement(columns: tuple[str, ...], scope: str, *, date_from: dt.date | None, date_to: dt.date | None,
+                     implement_kg: float | None, measured_only: bool):  # noqa: ANN202
+    """`columns` of the summary cells of a scope under the filters: the all-time cells, or
+    with a date range the month and day cells that make it up (range_parts)."""
+    if date_from is None and date_to is None:
+        T = AthleteSummary
+        return select(*(cell_column(T, c) for c in columns)).where(SCOPES[scope](T), *cell_filters(
+            T, date_from=None, date_to=None, implement_kg=implement_kg, measured_only=measured_only))
+    return ranged_cells(columns, SCOPES[scope], date_from=date_from, date_to=date_to, implement_kg=implement_kg,
+                        measured_only=measured_only)
+
+
+BEST_CELL_COLUMNS = ("implement_g", "source", "throw_count", "speed_sum_mps", "best_mps", "best_throw_id",
+                     "best_unix_ms", "best_low_mps", "best_high_mps", "best_accel_source")
+BOARD_CELL_COLUMNS = ("athlete_id", "source", *CELL_COLUMNS)
+SQUAD_ATHLETES = select(Athlete.id, Athlete.name).where(Athlete.squad_id == bindparam("squad_id")).order_by(Athlete.id)
+
+
 def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], dict | None, int]:  # noqa: ANN001
     """Per implement: count, mean, the best throw (measured or not: marked), the best measured
     one and the measured / reconstructed counts; and the personal best over them all. Without a
-    date range from the all-time cells (a few rows); with one, each (implement, source)'s sums
-    and best over its day cells, then the cells holding those bests."""
-    dated = filters["date_from"] is not None or filters["date_to"] is not None
-    T = AthleteDaySummary if dated else AthleteSummary
-    where = (T.athlete_id == athlete_id, *cell_filters(T, **filters))
-    best_columns = (T.best_mps, T.best_throw_id, T.best_unix_ms, T.best_low_mps, T.best_high_mps, T.best_accel_source)
-    if not dated:
-        cells = [r._mapping for r in conn.execute(
-            select(T.implement_g, T.source, T.throw_count, T.speed_sum_mps, *best_columns).where(*where))]
-    else:
-        sums = {(g, src): (int(n), total, best) for g, src, n, total, best in conn.execute(
-            select(T.implement_g, T.source, func.sum(T.throw_count), func.sum(T.speed_sum_mps), func.max(T.best_mps))
-            .where(*where).group_by(T.implement_g, T.source))}
-        holders: dict[tuple[int, str], list[Mapping]] = defaultdict(list)
-        if sums:
-            match = or_(*(and_(T.implement_g == g, T.source == src, T.best_mps == best)
-                          for (g, src), (_, _, best) in sums.items()))
-            for r in conn.execute(select(T.implement_g, T.source, *best_columns).where(*where, match)):
-                holders[(r.implement_g, r.source)].append(r._mapping)
-        cells = [{"implement_g": g, "source": src, "throw_count": n, "speed_sum_mps": total,
-                  **best_cell(holders[(g, src)])} for (g, src), (n, total, _) in sums.items()]
+    date range from the all-time cells (a few rows); with one, from its month and day cells."""
+    stmt = _cells_statement(BEST_CELL_COLUMNS, "athlete", **filters)
+    cells = [r._mapping for r in conn.execute(stmt, {"athlete_id": athlete_id})]
     groups: dict[int, list[Mapping]] = defaultdict(list)
     for c in cells:
         groups[c["implement_g"]].append(c)
@@ -170,7 +254,7 @@ def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], 
         best_measured = best_cell(measured) if measured else None
         entry = {
             "implement_kg": kg, "count": n, "best_peak_speed_mps": best["best_mps"],
-            "mean_peak_speed_mps": _mean(sum(c["speed_sum_mps"] for c in cells), n),
+            "mean_peak_speed_mps": _mean(math.fsum(c["speed_sum_mps"] for c in cells), n),
             "measured_count": sum(int(c["throw_count"]) for c in measured),
             "reconstructed_count": sum(int(c["throw_count"]) for c in cells if c["source"] == "reconstructed"),
             "best": best_point(best, kg, best["source"]),
@@ -188,18 +272,16 @@ def _latest_throws(conn, athlete_id: int, rolling_n: int, max_throws: int,  # no
                    filters: dict) -> tuple[list[dict], list[float]]:
     """The latest `max_throws` throws, oldest first, and the rolling best aligned with them
     (read with rolling_n - 1 throws before them, so the first one's rolling best is exact)."""
-    stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
-                  *INTERVAL_COLUMNS).where(Throw.athlete_id == athlete_id, COUNTED)
-    stmt = apply_filters(stmt, **filters)
-    rows = conn.execute(stmt.order_by(Throw.captured_unix_ms.desc(), Throw.id.desc())
-                        .limit(max_throws + rolling_n - 1)).all()[::-1]
+    stmt = _latest_statement(max_throws + rolling_n - 1, **filters)
+    rows = conn.execute(stmt, {"athlete_id": athlete_id}).all()[::-1]
     speeds = np.array([r[3] for r in rows], dtype=float)
     rolling = rolling_max(speeds, rolling_n).tolist()
     shown = rows[-max_throws:]
     per_throw = [
-        {"throw_id": uuid_text(r[0]), "captured_at": iso_utc(r[1]), "implement_kg": r[2], "peak_speed_mps": r[3],
-         **_interval(r[4:])}
-        for r in shown
+        {"throw_id": uuid_text(r[0]), "captured_at": at, "implement_kg": r[2], "peak_speed_mps": r[3],
+         "peak_speed_low_mps": r[4], "peak_speed_high_mps": r[5],
+         "peak_speed_reconstructed": None if r[6] is None else bool(r[6]), "accel_source": r[7]}
+        for r, at in zip(shown, iso_utc_many([r[1] for r in shown]), strict=True)
     ]
     return per_throw, rolling[len(rows) - len(shown):]
 
@@ -220,30 +302,28 @@ def squad_comparison(
     implement_kg: float | None = None,
     measured_only: bool = False,
 ) -> dict:
-    """Each athlete's distribution and best from the all-time cells (a date range: the day cells
-    in it). Quartiles come from the cells' speed histograms: within HIST_BIN_MPS of exact."""
+    """Each athlete's distribution and best from the all-time cells (a date range: the month
+    and day cells of it). Quartiles come from the cells' speed histograms: within HIST_BIN_MPS
+    of exact."""
     conn = db.connection()
-    athletes = conn.execute(select(Athlete.id, Athlete.name).where(Athlete.squad_id == squad_id).order_by(Athlete.id)).all()
-    dated = date_from is not None or date_to is not None
-    table = AthleteDaySummary if dated else AthleteSummary
-    order = (table.athlete_id, table.day) if dated else (table.athlete_id, table.implement_g, table.source)
-    stmt = select(table.athlete_id, table.source, *(getattr(table, c) for c in CELL_COLUMNS)).where(
-        table.athlete_id.in_(select(Athlete.id).where(Athlete.squad_id == squad_id)),
-        *cell_filters(table, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-                      measured_only=measured_only),
-    ).order_by(*order)
-    groups: dict[int, list[Mapping]] = defaultdict(list)
-    for r in conn.execute(stmt):
-        groups[r.athlete_id].append(r._mapping)
+    params = {"squad_id": squad_id}
+    athletes = conn.execute(SQUAD_ATHLETES, params).all()
+    stmt = _cells_statement(BOARD_CELL_COLUMNS, "squad", date_from=date_from, date_to=date_to,
+                            implement_kg=implement_kg, measured_only=measured_only)
+    groups: dict[int, list[tuple]] = defaultdict(list)
+    sources: dict[int, list[str]] = defaultdict(list)
+    for r in conn.execute(stmt, params).tuples().all():  # plain tuples: a board combines hundreds of cells
+        groups[r[0]].append(r[2:])
+        sources[r[0]].append(r[1])
     out, leaders = [], []
     for athlete_id, name in athletes:
         cells = groups.get(athlete_id)
         if not cells:
             out.append(_empty_distribution(athlete_id, name))
             continue
-        merged = merge_hist(cells)
-        total = combine(cells, merged)
+        total, at = combine_rows(cells)
         n, lo, hi = total["throw_count"], total["speed_min_mps"], total["best_mps"]
+        merged = (total["hist_first_bin"], np.frombuffer(total["hist_counts"], dtype="<u4").astype(np.int64))
         q1, med, q3 = hist_quantiles(merged, (0.25, 0.5, 0.75), n=n, lo=lo, hi=hi)
         out.append({
             "athlete_id": athlete_id, "name": name, "count": n, "best_peak_speed_mps": hi,
@@ -251,8 +331,7 @@ def squad_comparison(
             "p25_peak_speed_mps": q1, "median_peak_speed_mps": med, "p75_peak_speed_mps": q3,
             "max_peak_speed_mps": hi, "trend_slope_mps_per_day": slope_per_day(total),
         })
-        best = best_cell(cells)
-        leaders.append((hi, athlete_id, name, best))
+        leaders.append((hi, athlete_id, name, {**total, "source": sources[athlete_id][at]}))
     leaders.sort(key=lambda e: (-e[0], e[1]))
     board = [
         {"rank": i + 1, "athlete_id": a, "name": n, "best_peak_speed_mps": b,

@@ -41,10 +41,8 @@ def upgrade() -> None:
     # New rows get "unsigned" (the upload path names its verdict); only existing rows keep this.
     with op.batch_alter_table('throws') as batch:
         batch.alter_column('verification', server_default='unsigned')
-
-    from moladis.app.crud.summaries import rebuild
-
-    rebuild(op.get_bind())
+    # The summaries are recounted with the new COUNTED rule by 0011_reads, the last revision
+    # that adds something the rebuild writes or reads.
 
 
 def downgrade() -> None:
