@@ -71,7 +71,7 @@ body {{ font-family: system-ui, sans-serif; margin: 2rem; color: #222; }}
 table {{ border-collapse: collapse; margin: 1rem 0; }}
 td, th {{ border: 1px solid #ccc; padding: 0.25rem 0.6rem; text-align: right; }}
 th {{ background: #f3f3f3; }}
-</style></head><body>
+</style></head><body><main>
 <h1>{esc(athlete_name)}</h1>
 <p>Squad: {esc(squad_name)} · throws: {trends["count"]} · personal best: {esc(pb_text)}</p>
 {trend}
@@ -87,7 +87,7 @@ th {{ background: #f3f3f3; }}
 <th>distance (m)</th><th>flags</th></tr>
 {rows}
 </table>
-</body></html>
+</main></body></html>
 """
 
 

@@ -3,7 +3,9 @@ import type { PathData } from "../scene/path-data";
 import { formatSpeed, speedFactor, unitLabel } from "../app/speed-format";
 import { BASE_CONFIG, BASE_LAYOUT, loadPlotly } from "./plotly-loader";
 
-const COLORS = ["#1f6f8b", "#f08a24"];
+// The compared throw in a darker orange than the 3D overlay (#f08a24 is 2.5:1 on white; a
+// line needs 3:1, WCAG 1.4.11): #c05f00 is 4.3:1.
+const COLORS = ["#1f6f8b", "#c05f00"];
 
 export async function drawSpeedChart(root: HTMLElement, paths: readonly PathData[], cursor_s: number | null = null): Promise<void> {
   const Plotly = await loadPlotly();

@@ -47,7 +47,7 @@ function differencesHtml(a: ThrowDetail, b: ThrowDetail, athletes: AthletePublic
   const bothAboveGround = wrist(a) !== null && wrist(b) !== null;
   return `
     <table class="compare-table" data-role="differences">
-      <thead><tr><th></th><th class="num">This throw</th><th class="num" style="color:#f08a24">Compared</th><th class="num">Difference</th></tr></thead>
+      <thead><tr><th scope="col"><span class="visually-hidden">Figure</span></th><th scope="col" class="num">This throw</th><th scope="col" class="num compared-head">Compared</th><th class="num">Difference</th></tr></thead>
       <tbody>
         <tr data-row="peak"><th>Release speed</th><td class="num">${speedHtml(a.peak_speed_mps, a as SpeedInterval)}</td><td class="num">${speedHtml(b.peak_speed_mps, b as SpeedInterval)}</td><td class="num" data-value="${speedDiff ?? ""}">${speedDiffText}</td></tr>
         <tr data-row="angle"><th>Release angle</th><td class="num">${fmt(a.release_angle_deg, 1, "°")}</td><td class="num">${fmt(b.release_angle_deg, 1, "°")}</td><td class="num">${signed(diff(a.release_angle_deg, b.release_angle_deg), 1, "°")}</td></tr>
@@ -107,7 +107,7 @@ export function page(ctx: AppContext): Page {
             <dt>Processed by</dt><dd>${escapeHtml(detail.pipeline_version)}</dd>
             ${detail.notes ? `<dt>Notes</dt><dd data-role="notes">${escapeHtml(detail.notes)}</dd>` : ""}
           </dl>
-          <h3>Data quality</h3>
+          <h2 class="sub">Data quality</h2>
           <ul class="flags" data-role="flags">${(detail.flag_messages.length ? detail.flag_messages.map((f) => f.message) : ["no problems found in the data"]).map((m) => `<li>${escapeHtml(m)}</li>`).join("")}</ul>
         </section>
         <section class="card" data-role="view-card"><div data-role="view"></div></section>
