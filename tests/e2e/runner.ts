@@ -7,6 +7,7 @@ import { ARTIFACTS } from "./lib/browser";
 import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { a11ySpecs } from "./a11y-specs";
+import { chartSpecs } from "./chart-specs";
 import { coachSpecs } from "./specs-coach";
 import { deliverySpecs } from "./delivery-specs";
 import { highgSpecs } from "./highg-specs";
@@ -33,7 +34,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     world.measurements = measurements;
     const tests = [
       ...specs(world), ...fieldSpecs(world),
-      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...videoSpecs(world), ...coachSpecs(world), ...a11ySpecs(world)] : []),
+      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...videoSpecs(world), ...coachSpecs(world), ...chartSpecs(world), ...a11ySpecs(world)] : []),
     ];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;

@@ -1,6 +1,8 @@
 // plotly.js, the cartesian bundle (scatter, bar and box are all the app and the server's figures
 // draw): 1.4 MB, 377 KB as brotli. A dynamic import makes its own chunk, so a page's first
 // paint does not wait for it; the service worker still caches it at install for offline use.
+import { chartSizeFor } from "./chart-size";
+
 type PlotlyApi = typeof import("plotly.js-cartesian-dist-min");
 type PlotlyModule = Pick<PlotlyApi, "react" | "purge" | "Plots">;
 
@@ -41,12 +43,16 @@ export async function drawFigure(root: HTMLElement, figure: { data?: unknown; la
   const data = Array.isArray(figure.data) ? figure.data : [];
   const layout: Record<string, unknown> = { ...BASE_LAYOUT, ...((figure.layout as Record<string, unknown> | undefined) ?? {}) };
   delete layout.template; // the server's template would override our colours and fonts
-  // The legend goes below the plot, clear of the x-axis title, so narrow phone screens stay readable.
-  layout.legend = { ...((layout.legend as Record<string, unknown> | undefined) ?? {}), orientation: "h", y: -0.3, yanchor: "top" };
-  layout.margin = { ...((layout.margin as Record<string, unknown> | undefined) ?? {}), b: 90 };
   keepTitleBelowToolbar(layout);
+  // The legend goes below the plot, clear of the x-axis title, with the height sized in pixels
+  // from the width it is drawn at (chart-size.ts), so a phone's plot stays readable.
+  const names = (data as { name?: unknown; showlegend?: unknown }[]).filter((t) => t.showlegend !== false && typeof t.name === "string").map((t) => t.name as string);
+  const xaxis = layout.xaxis as { title?: unknown } | undefined;
+  const size = chartSizeFor(root.clientWidth || 360, names, { title: Boolean(layout.title), xTitle: Boolean(xaxis?.title) });
+  layout.legend = { ...((layout.legend as Record<string, unknown> | undefined) ?? {}), orientation: "h", x: 0, xanchor: "left", y: size.legend_y, yanchor: "top" };
+  layout.margin = { ...((layout.margin as Record<string, unknown> | undefined) ?? {}), t: size.margin.t, b: size.margin.b };
   delete layout.width;
-  delete layout.height;
+  layout.height = size.height_px;
   await Plotly.react(root, data, layout, BASE_CONFIG);
   untabToolbar(root);
 }
@@ -74,8 +80,9 @@ function keepTitleBelowToolbar(layout: Record<string, unknown>): void {
     pad: { b: 10 },
     font: { size: 14, ...((title.font as Record<string, unknown> | undefined) ?? {}) },
   };
-  const margin = layout.margin as Record<string, unknown>;
+  const margin = (layout.margin ?? {}) as Record<string, unknown>;
   margin.t = Math.max(Number(margin.t) || 0, TITLE_TOP_MARGIN_PX);
+  layout.margin = margin;
 }
 
 export async function purgeChart(root: HTMLElement): Promise<void> {

@@ -14,6 +14,7 @@ import { openAthleteReport } from "../app/athlete-report";
 import { formatSpeed, speedHtml, type SpeedInterval } from "../app/speed-format";
 import { groupBySession, lastChoice, loadSessions, throwNumbers, type SessionPublic } from "../app/training-sessions";
 import { implementBestsHtml } from "./implement-bests";
+import { trendTableHtml } from "../views/trend-table";
 
 const RECENT_ROWS = 30;
 
@@ -77,7 +78,8 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
     <section class="card">
       <h2>Release speed over time</h2>
       <label class="inline"><input type="checkbox" data-role="measured-only" style="width:auto" ${measuredOnly ? "checked" : ""} /> Measured peaks only (leave out reconstructed ones)</label>
-      <div class="chart" data-role="trend"></div>
+      <div class="chart" data-role="trend" role="figure" aria-label="Release speed over time; the same numbers are in the table below"></div>
+      <details data-role="trend-table-box"><summary>The trend as a table</summary><div data-role="trend-table-host"></div></details>
     </section>
     ${SPEED_DISTANCE_HTML}
     <section class="card">
@@ -120,6 +122,7 @@ async function renderHistory(root: HTMLElement, ctx: AppContext, athlete: Athlet
   // The headline best is a link to its throw; per implement, measured apart: the table below.
   el(root, "pb").innerHTML = pb ? `<a href="/throws/${pb.throw_id}" data-link>${speedHtml(pb.peak_speed_mps, pb as SpeedInterval)}</a> <span class="muted">${pb.implement_kg} kg</span>` : "–";
   el(root, "bests").innerHTML = implementBestsHtml(trends);
+  el(root, "trend-table-host").innerHTML = trendTableHtml(trends.per_day);
   if (pb) el(root, "pb").dataset.value = String(pb.peak_speed_mps);
   el(root, "count").textContent = String(trends.count);
   el(root, "rolling").textContent = formatSpeed(trends.rolling_best_mps.at(-1));

@@ -15,6 +15,7 @@ import { alignAtRelease } from "../scene/align";
 import { highgBadge } from "../views/highg-badge";
 import { simulatedBadge } from "../views/simulated-badge";
 import { ThrowView } from "../views/throw-view";
+import { withReleaseRange } from "../charts/release-range";
 import { mountVideoPanel, type VideoPanel } from "../video/video-panel"; // issue 21 hook
 import { editFormHtml, wireEditForm } from "./throw-edit";
 import "./throw-page.css";
@@ -24,11 +25,11 @@ function fetchThrow(id: string): Promise<ThrowDetail> {
 }
 
 function pathOf(detail: ThrowDetail, label: string, athlete: AthletePublic | undefined) {
-  return pathFromServer(
+  return withReleaseRange(detail, pathFromServer(
     detail.server_trajectory,
     { peak_time_s: detail.peak_time_s, release_height_m: detail.release_height_m, wrist_height_m: athlete?.standing_wrist_height_m ?? null },
     label,
-  );
+  ));
 }
 
 function tagsOf(t: ThrowPublic): string[] {

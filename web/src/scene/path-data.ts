@@ -19,6 +19,9 @@ export interface PathData {
    * below the start position. Null: a typical height is assumed (and said). */
   wrist_height_m: number | null;
   label: string;
+  /** Where the release speed likely lies (the server's interval, m/s) once known; the speed
+   * chart draws it as a band. Absent or null: no band. */
+  release_range_mps?: readonly [number, number] | null;
 }
 
 /** Ground below the start position when the athlete's own wrist height is not known: an

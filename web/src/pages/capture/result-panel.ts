@@ -10,6 +10,7 @@ import { releaseHeightWords } from "../../app/height-words";
 import { loadAthletes } from "../../app/session";
 import { formatSpeed, setSpeedUnit, speedUnit, type SpeedInterval } from "../../app/speed-format";
 import { renderSpeedWords } from "../../capture/speed-words-view"; // i23 hook
+import { withReleaseRange } from "../../charts/release-range"; // i23 hook
 import { renderQuickDistances } from "../../capture/quick-distance"; // i23 hook
 import { clearResult, previousWords, resultArrived, type PreviousOutcome } from "../../capture/one-throw"; // i23 hook
 import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../../app/training-sessions";
@@ -339,6 +340,10 @@ export class ResultPanel {
     if (this.shown?.id !== record.id) return;
     this.shown.server = detail;
     this.renderResult();
+    if (this.shown.path) {
+      withReleaseRange(detail, this.shown.path); // i23 hook: the server's range as a band on the chart
+      this.view?.redrawChart();
+    }
     this.renderFlags(detail.flag_messages.map((f) => f.message));
     if (!this.shown.path && this.view) {
       // the device sent no trajectory: draw the server's
