@@ -8,6 +8,8 @@ import { expect, expectEqual, waitFor } from "./lib/harness";
 import { A11Y_VIEWPORTS } from "./a11y-specs";
 import { saveShown, simulatedCapture } from "./specs-coach";
 import { withBrowser, type World } from "./specs";
+import { randomUUID } from "node:crypto";
+import { base64, devsim } from "./lib/devsim";
 
 interface Box { top: number; bottom: number; left: number; right: number; height: number }
 
@@ -92,6 +94,49 @@ export function chartSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual([Math.min(...py).toFixed(2), Math.max(...py).toFixed(2)], [server.peak_speed_low_mps!.toFixed(2), server.peak_speed_high_mps!.toFixed(2)], "the throw page's band spans the server's range");
       expect(onPage.release !== null && Math.abs(onPage.release.x0 - server.peak_time_s) < 0.02, `the release line at the server's release time ${server.peak_time_s} s: ${JSON.stringify(onPage.release)}`);
       await screenshot(page, `i23-band-${name}`);
+    }, { viewport })]),
+
+    ...viewports.map(([name, viewport]): [string, () => Promise<void>] => [`squad: release speed against distance per athlete and implement, with the fit and its spread, and the CSV's fit columns (${name})`, () => withBrowser(`i23-squad-sd-${name}`, async ({ page }) => {
+      const seeds = name === "phone" ? [31, 32, 33, 34, 35, 36] : [41, 42, 43, 44, 45, 46];
+      const logs = seeds.map((seed) => base64(devsim(seed).log)); // before any API call (keep-alive, see specs.ts)
+      await new Promise((resolve) => setTimeout(resolve, 200));
+      const made: { id: number; name: string; throws: { v: number; d: number }[] }[] = [];
+      for (const [k, who] of [`Gus SD ${name}`, `Hal SD ${name}`].entries()) {
+        const athlete = await w.coachApi.post<{ id: number; name: string }>("/api/athletes", { squad_id: w.squadId, name: who });
+        const throws: { v: number; d: number }[] = [];
+        for (let i = 0; i < 3; i++) {
+          const d = 40 + 3 * i + k * 5 + (i === 1 ? 1.5 : 0);
+          const t = await w.coachApi.post<{ peak_speed_mps: number }>("/api/throws", { id: randomUUID(), athlete_id: athlete.id, implement_kg: 1.75, measured_distance_m: d, capture_log_b64: logs[k * 3 + i] });
+          throws.push({ v: t.peak_speed_mps, d });
+        }
+        made.push({ ...athlete, throws });
+      }
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.evaluate(() => localStorage.setItem("moladis.speed_unit", "mps"));
+      await page.goto(`${w.server.base}/squad?squad=${w.squadId}`);
+      await page.waitForSelector("[data-role=squad-speed-distance][data-drawn=true]", { timeout: 30_000 });
+      const csv = (await w.coachApi.request<string>("GET", `/api/squads/${w.squadId}/throws.csv?implement_kg=1.75`)).body;
+      const [head, ...lines] = csv.trim().split(/\r?\n/);
+      const col = (h: string) => head!.split(",").indexOf(h);
+      for (const a of made) {
+        // the fit worked here, independently: least squares and the residual SD with n - 2
+        const n = a.throws.length;
+        const mx = a.throws.reduce((s, t) => s + t.v, 0) / n;
+        const my = a.throws.reduce((s, t) => s + t.d, 0) / n;
+        const slope = a.throws.reduce((s, t) => s + (t.v - mx) * (t.d - my), 0) / a.throws.reduce((s, t) => s + (t.v - mx) ** 2, 0);
+        const spread = Math.sqrt(a.throws.reduce((s, t) => s + (t.d - (my + slope * (t.v - mx))) ** 2, 0) / (n - 2));
+        const row = await page.$eval(`[data-role=squad-fit-table] tr[data-athlete-id="${a.id}"][data-kg="1.75"]`, (tr) => [tr.querySelector("th")?.textContent, tr.querySelector("[data-role=n]")?.textContent, tr.querySelector("[data-role=slope]")?.textContent, tr.querySelector("[data-role=spread]")?.textContent]);
+        expectEqual(row, [a.name, "3", slope.toFixed(2), `± ${spread.toFixed(2)}`], `${a.name}'s fit on the squad page (athlete, throws, slope m per m/s, spread m)`);
+        const mine = lines.filter((l) => l.startsWith(`${a.id},`));
+        expectEqual(mine.length, 3, `${a.name}'s rows in the squad CSV`);
+        for (const l of mine) {
+          const cells = l.split(",");
+          expectEqual([cells[col("fit_n")], Number(cells[col("fit_slope_m_per_mps")]).toFixed(2), Number(cells[col("fit_spread_m")]).toFixed(2)], ["3", slope.toFixed(2), spread.toFixed(2)], `${a.name}'s fit columns in the squad CSV`);
+        }
+      }
+      const legend = await page.$$eval("[data-role=squad-speed-distance] .legendtext", (ts) => ts.map((t) => t.textContent ?? ""));
+      expect(made.every((a) => legend.some((t) => t.startsWith(`${a.name} · 1.75 kg`))), `each athlete drawn by name and implement: ${legend.join(" | ")}`);
+      await screenshot(page, `i23-squad-sd-${name}`);
     }, { viewport })]),
   ];
 }

@@ -133,3 +133,45 @@ def test_figures_follow_the_measured_only_filter(client, uploaded):
     assert box["lowerfence"] == [pytest.approx(min(t["peak_speed_mps"] for t in measured))]
     every = client.get(f"/api/squads/{squad.id}/figures/comparison", headers=coach.headers).json()["data"][0]
     assert every["upperfence"] == [pytest.approx(max(t["peak_speed_mps"] for t in throws))]
+
+
+def test_csv_fit_columns_are_the_speed_distance_fit_per_athlete_and_implement(client, world, simulated):
+    """Issue 23: the CSVs carry each athlete's fit of distance on release speed per implement
+    (slope, intercept, spread with n - 2) and each throw's residual, checked against numpy."""
+    import numpy as np
+
+    coach = world.user("coach")
+    squad = world.squad(coach, "Fitters")
+    ana = world.athlete(squad, "Ana")
+    bo = world.athlete(squad, "Bo")
+    distances = {1: 41.5, 2: 47.25, 3: 44.0}
+    ids = {}
+    for seed, d in distances.items():
+        res = client.post("/api/throws", json=upload_body(ana.id, simulated[seed], implement_kg=1.0, measured_distance_m=d),
+                          headers=coach.headers)
+        assert res.status_code == 201, res.text
+        ids[res.json()["id"]] = (res.json()["peak_speed_mps"], d)
+    no_distance = client.post("/api/throws", json=upload_body(ana.id, simulated[1], implement_kg=0.75), headers=coach.headers).json()
+    bo_throw = client.post("/api/throws", json=upload_body(bo.id, simulated[2], implement_kg=1.0, measured_distance_m=50.0),
+                           headers=coach.headers).json()
+    x = np.array([v for v, _ in ids.values()])
+    y = np.array([d for _, d in ids.values()])
+    slope, intercept = np.polyfit(x, y, 1)
+    spread = float(np.sqrt(np.sum((y - (intercept + slope * x)) ** 2) / (len(x) - 2)))
+
+    for url in (f"/api/athletes/{ana.id}/throws.csv", f"/api/squads/{squad.id}/throws.csv"):
+        rows = {r["throw_id"]: r for r in csv.DictReader(io.StringIO(client.get(url, headers=coach.headers).text))}
+        for tid, (v, d) in ids.items():
+            r = rows[tid]
+            assert int(r["fit_n"]) == 3, url
+            assert float(r["fit_slope_m_per_mps"]) == pytest.approx(slope, rel=1e-4), url
+            assert float(r["fit_intercept_m"]) == pytest.approx(intercept, rel=1e-4, abs=1e-3), url
+            assert float(r["fit_spread_m"]) == pytest.approx(spread, rel=1e-4), url
+            assert float(r["fit_residual_m"]) == pytest.approx(d - (intercept + slope * v), abs=1e-3), url
+        # 0.75 kg is its own group, with no distance: no line, no residual
+        other = rows[no_distance["id"]]
+        assert (other["fit_n"], other["fit_slope_m_per_mps"], other["fit_residual_m"]) == ("0", "", ""), url
+    squad_rows = {r["throw_id"]: r for r in csv.DictReader(io.StringIO(
+        client.get(f"/api/squads/{squad.id}/throws.csv", headers=coach.headers).text))}
+    # Bo's one throw is his own fit (one point: no line), not Ana's
+    assert (squad_rows[bo_throw["id"]]["fit_n"], squad_rows[bo_throw["id"]]["fit_slope_m_per_mps"]) == ("1", "")

@@ -9,6 +9,7 @@ import { formatSpeed, formatSpeedNumber, isReconstructed, RECONSTRUCTED_MARK, RE
 import { BASE_CONFIG, BASE_LAYOUT, drawFigure, loadPlotly, purgeChart } from "../charts/plotly-loader";
 import { apiFilters, apiQueryString, bestCell, boardRows, nextSort, queryFromState, sortRows, stateFromQuery, type BoardRow, type BoardState, type SortKey } from "./squad-board";
 import "./squad-page.css";
+import { renderSquadSpeedDistance, SQUAD_SPEED_DISTANCE_HTML } from "../views/squad-speed-distance";
 
 const IMPLEMENTS_KG = [0.75, 1, 1.5, 1.6, 1.75, 2];
 
@@ -76,7 +77,8 @@ export function page(ctx: AppContext): Page {
         <div class="two-col">
           <section class="card"><h2>Distributions</h2><div class="chart" data-role="dist"></div></section>
           ${athleteView ? "" : `<section class="card"><h2>Trends (best of the last 10)</h2><div class="chart" data-role="trends"></div></section>`}
-        </div>`;
+        </div>
+        ${athleteView ? "" : SQUAD_SPEED_DISTANCE_HTML}`;
       const form = el<HTMLFormElement>(root, "filters");
       const field = <T extends HTMLElement>(name: string) => form.elements.namedItem(name) as unknown as T;
       field<HTMLSelectElement>("squad").value = String(state.squad);
@@ -127,6 +129,9 @@ export function page(ctx: AppContext): Page {
           root.dataset.loaded = "true";
           return; // teammates' own trends stay theirs (and their coach's)
         }
+        // issue 23: speed against distance per athlete and implement, the board's filters applied
+        const speedDistance = call(api.GET("/api/throws", { params: { query: { squad_id: squadId, simulated: false, limit: 1000, implement_kg: query.implement_kg, date_from: query.date_from, date_to: query.date_to } } }))
+          .then((throws) => (g === generation ? renderSquadSpeedDistance(root, throws, comparison.athletes) : undefined));
         const perAthlete = await Promise.all(
           comparison.athletes.map(async (a) => ({
             name: a.name,
@@ -148,6 +153,7 @@ export function page(ctx: AppContext): Page {
           { ...BASE_LAYOUT, yaxis: { title: { text: `release speed, best of the last 10 (${unitLabel()})` } }, xaxis: { type: "date" } },
           BASE_CONFIG,
         );
+        await speedDistance;
         root.dataset.loaded = "true";
       };
       const showError = (error: unknown) => {
@@ -169,6 +175,8 @@ export function page(ctx: AppContext): Page {
         generation++;
         void purgeChart(dist);
         if (trends) void purgeChart(trends);
+        const sd = root.querySelector<HTMLElement>("[data-role=squad-speed-distance]");
+        if (sd) void purgeChart(sd);
       };
     },
   };

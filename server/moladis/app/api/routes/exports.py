@@ -15,6 +15,7 @@ from moladis.app.api.responses import PrebuiltJSON
 from moladis.app.api.release import ReleasingRoute
 from moladis.app.crud import access
 from moladis.app.crud import throws as crud
+from moladis.app.crud.speed_distance import FIT_COLUMNS, fit_cells, fits_by_athlete_implement
 from moladis.app.crud.stats import athlete_trends, squad_comparison
 from moladis.app.models import Athlete, Squad, Throw
 from sqlalchemy import select
@@ -25,6 +26,9 @@ HISTORY_COLUMNS = (
     "throw_id", "captured_at", "implement_kg", "peak_speed_mps", "peak_time_s", "release_height_m",
     "release_angle_deg", "clipped_ms", "measured_distance_m", "session_id", "device_id", "sensor_model",
     "pipeline_version", "flags", "notes",
+    # issue 23: release speed against distance, the athlete's fit for this implement over the
+    # rows of this file (crud/speed_distance.py), and this throw's distance from its line
+    *FIT_COLUMNS,
 )
 
 
@@ -79,15 +83,17 @@ def export_athlete_csv(
         select(Throw).where(Throw.athlete_id == athlete.id),
         date_from=date_from, date_to=date_to, implement_kg=implement_kg,
     ).order_by(Throw.captured_at, Throw.id)
-    rows = (_history_row(t) for t in db.scalars(stmt))
+    throws = list(db.scalars(stmt))
+    fits = fits_by_athlete_implement(throws)
+    rows = (_history_row(t, fits) for t in throws)
     return _csv(HISTORY_COLUMNS, rows, f"athlete-{athlete.id}-throws.csv")
 
 
-def _history_row(t: Throw) -> list[str]:
+def _history_row(t: Throw, fits: dict) -> list[str]:
     return [_fmt(t.id), t.captured_at.isoformat(), _fmt(t.implement_kg), _fmt(t.peak_speed_mps), _fmt(t.peak_time_s),
             _fmt(t.release_height_m), _fmt(t.release_angle_deg), _fmt(t.clipped_ms), _fmt(t.measured_distance_m),
             _fmt(t.session_id), _fmt(t.device_id), _text(t.sensor_model), _text(t.pipeline_version),
-            _text(";".join(t.flags)), _text(t.notes)]
+            _text(";".join(t.flags)), _text(t.notes), *(_fmt(v) for v in fit_cells(t, fits))]
 
 
 SQUAD_COLUMNS = ("athlete_id", "athlete_name", *HISTORY_COLUMNS)
@@ -111,7 +117,9 @@ def export_squad_csv(
         .where(Athlete.squad_id == squad.id, access.athlete_filter(user)),
         date_from=date_from, date_to=date_to, implement_kg=implement_kg,
     ).order_by(Athlete.name, Athlete.id, Throw.captured_at, Throw.id)
-    rows = ([str(t.athlete_id), _text(name), *_history_row(t)] for t, name in db.execute(stmt))
+    found = list(db.execute(stmt))
+    fits = fits_by_athlete_implement(t for t, _ in found)
+    rows = ([str(t.athlete_id), _text(name), *_history_row(t, fits)] for t, name in found)
     return _csv(SQUAD_COLUMNS, rows, f"squad-{squad.id}-throws.csv")
 
 
