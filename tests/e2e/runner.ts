@@ -8,6 +8,7 @@ import { results, runTest } from "./lib/harness";
 import { freePort, MoladisServer, postgresDatabase, sqliteDatabase, type Database } from "./lib/server";
 import { a11ySpecs } from "./a11y-specs";
 import { chartSpecs } from "./chart-specs";
+import { saveNextSpecs } from "./save-next-specs";
 import { coachSpecs } from "./specs-coach";
 import { deliverySpecs } from "./delivery-specs";
 import { highgSpecs } from "./highg-specs";
@@ -34,7 +35,7 @@ async function round(kind: string, makeDb: () => Promise<Database>, withOnce: bo
     world.measurements = measurements;
     const tests = [
       ...specs(world), ...fieldSpecs(world),
-      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...videoSpecs(world), ...coachSpecs(world), ...chartSpecs(world), ...a11ySpecs(world)] : []),
+      ...(withOnce ? [...onceSpecs(world), ...fieldOnceSpecs(world), ...deliverySpecs(world), ...highgSpecs(world), ...videoSpecs(world), ...coachSpecs(world), ...chartSpecs(world), ...saveNextSpecs(world), ...a11ySpecs(world)] : []),
     ];
     for (const [name, fn] of tests) {
       if (only && !only.some((o) => name.includes(o))) continue;

@@ -8,6 +8,7 @@ import { api, call } from "./api/client";
 import { openThrowDb } from "./storage/throw-db";
 import { UploadQueue } from "./storage/upload-queue";
 import { uploadThrow } from "./storage/uploader";
+import { mountHeldPrompt } from "./app/held-prompt";
 
 /** Pages that draw a plotly chart. plotly (1.4 MB of script to fetch, parse and run) is started
  * as soon as such a page is known, alongside the page's own chunk and API calls, instead of
@@ -103,16 +104,17 @@ async function start(): Promise<void> {
     badge.dataset.pending = String(state.pending);
     badge.href = state.needsLogin ? "/login" : "/capture";
   });
+  // Held throws: an in-page prompt with both logins named on its buttons (app/held-prompt.ts).
+  const heldHost = document.createElement("aside");
+  heldHost.className = "held-host";
+  heldHost.setAttribute("aria-label", "Throws saved under another login");
+  root.insertAdjacentElement("beforebegin", heldHost);
+  const heldPrompt = mountHeldPrompt(heldHost, queue, () => (ctx.user ? { id: ctx.user.id, email: ctx.user.email } : null));
   badge.addEventListener("click", (event) => {
     const state = queue.getState();
     if (state.held === 0 || !ctx.user) return;
     event.preventDefault();
-    const to = { id: ctx.user.id, email: ctx.user.email };
-    const question = `${state.held} ${state.held === 1 ? "throw was" : "throws were"} saved while logged in as ` +
-      `${state.heldFor.join(", ")}. Send ${state.held === 1 ? "it" : "them"} to ${to.email}?\n\n` +
-      `OK: send to ${to.email}. Cancel: keep ${state.held === 1 ? "it" : "them"} for ${state.heldFor.join(", ")} ` +
-      "(sent when that login is back).";
-    void (window.confirm(question) ? queue.sendHeldTo(to) : queue.releaseHeld());
+    heldPrompt.open();
   });
   window.addEventListener("online", () => void queue.flush({ ignoreBackoff: true }));
   document.addEventListener("visibilitychange", () => {

@@ -1,5 +1,6 @@
 """Plotly figures as plain figure JSON ({"data", "layout"}), served to the web and embedded in
-the HTML report.
+the HTML report. The headline number is named as the app names it, "release speed" (issue 23:
+the hand's peak speed at release, at the wrist); "hand speed" is the curve over time.
 
 Built as dicts, not `plotly.graph_objects.Figure`s: validating every trace property and then
 `to_json()` + `json.loads()` cost 49 % of a trend figure request (bench/server.md, profile of
@@ -43,10 +44,10 @@ def speed_figure(throw: Mapping, server: np.ndarray, device: np.ndarray | None) 
         data.append({"type": "scatter", "x": _list(device[:, 0]), "y": _list(device[:, 7]), "mode": "lines",
                      "name": "device", "line": {"dash": "dot"}})
     data.append({"type": "scatter", "x": [throw["peak_time_s"]], "y": [throw["peak_speed_mps"]], "mode": "markers",
-                 "name": "peak", "marker": {"size": 10, "symbol": "star"}})
-    return {"data": data, "layout": layout(title=_title(f"Hand speed, peak {throw['peak_speed_mps']:.2f} m/s"),
+                 "name": "release", "marker": {"size": 10, "symbol": "star"}})
+    return {"data": data, "layout": layout(title=_title(f"Hand speed, release speed {throw['peak_speed_mps']:.2f} m/s"),
                                            xaxis={"title": _title("time (s)")},
-                                           yaxis={"title": _title("speed (m/s)")})}
+                                           yaxis={"title": _title("hand speed (m/s)")})}
 
 
 def trend_figure(trends: Mapping, name: str) -> dict:
@@ -86,8 +87,8 @@ def trend_figure(trends: Mapping, name: str) -> dict:
         data.append({"type": "scatter", "x": [pb["captured_at"]], "y": [pb["peak_speed_mps"]], "mode": "markers",
                      "name": "personal best (reconstructed)" if pb["peak_speed_reconstructed"] else "personal best",
                      "marker": {"size": 14, "symbol": "star"}})
-    return {"data": data, "layout": layout(title=_title(f"{name}: peak hand speed"), xaxis={"title": _title("date")},
-                                           yaxis={"title": _title("peak speed (m/s)")})}
+    return {"data": data, "layout": layout(title=_title(f"{name}: release speed"), xaxis={"title": _title("date")},
+                                           yaxis={"title": _title("release speed (m/s)")})}
 
 
 def implement_figure(trends: Mapping, name: str) -> dict:
@@ -96,7 +97,7 @@ def implement_figure(trends: Mapping, name: str) -> dict:
     data = [{"type": "bar", "x": kgs, "y": [s["best_peak_speed_mps"] for s in by_kg], "name": "best"},
             {"type": "bar", "x": kgs, "y": [s["mean_peak_speed_mps"] for s in by_kg], "name": "mean"}]
     return {"data": data, "layout": layout(title=_title(f"{name}: by implement"),
-                                           yaxis={"title": _title("peak speed (m/s)")}, barmode="group")}
+                                           yaxis={"title": _title("release speed (m/s)")}, barmode="group")}
 
 
 def squad_figure(cmp: Mapping, squad_name: str) -> dict:
@@ -107,7 +108,7 @@ def squad_figure(cmp: Mapping, squad_name: str) -> dict:
         **{key: [a[f"{col}_peak_speed_mps"] for a in rows] for key, col in (
             ("q1", "p25"), ("median", "median"), ("q3", "p75"), ("lowerfence", "min"), ("upperfence", "max"),
             ("mean", "mean"))},
-        "name": "peak speed",
+        "name": "release speed",
     }
-    return {"data": [box], "layout": layout(title=_title(f"{squad_name}: peak speed by athlete"),
-                                            yaxis={"title": _title("peak speed (m/s)")})}
+    return {"data": [box], "layout": layout(title=_title(f"{squad_name}: release speed by athlete"),
+                                            yaxis={"title": _title("release speed (m/s)")})}

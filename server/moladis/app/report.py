@@ -15,8 +15,8 @@ from moladis.app import figures, schemas
 
 
 INTERVAL_SHOWN_ABOVE_FRACTION = 0.01  # as the web's speed formatter: narrower is sensor noise
-RECONSTRUCTED_NOTE = ("≈ reconstructed: the accelerometer clipped near the peak, so the peak was estimated; "
-                      "the range in brackets is where the true peak likely lies")
+RECONSTRUCTED_NOTE = ("≈ reconstructed: the wrist sensor saturated near release, so the release speed was estimated; "
+                      "the range in brackets is where the true release speed likely lies")
 
 
 def speed_text(mps: float, point: Mapping | None) -> str:
@@ -83,7 +83,7 @@ th {{ background: #f3f3f3; }}
 </table>
 <p>{esc(RECONSTRUCTED_NOTE)}.</p>
 <h2>Recent throws</h2>
-<table><tr><th>captured (UTC)</th><th>implement (kg)</th><th>peak speed</th><th>release angle (°)</th>
+<table><tr><th>captured (UTC)</th><th>implement (kg)</th><th>release speed</th><th>release angle (°)</th>
 <th>distance (m)</th><th>flags</th></tr>
 {rows}
 </table>

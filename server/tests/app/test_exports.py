@@ -175,3 +175,24 @@ def test_csv_fit_columns_are_the_speed_distance_fit_per_athlete_and_implement(cl
         client.get(f"/api/squads/{squad.id}/throws.csv", headers=coach.headers).text))}
     # Bo's one throw is his own fit (one point: no line), not Ana's
     assert (squad_rows[bo_throw["id"]]["fit_n"], squad_rows[bo_throw["id"]]["fit_slope_m_per_mps"]) == ("1", "")
+
+
+def test_report_and_figures_say_release_speed(client, uploaded):
+    """Issue 23: one wording for the headline number, as the app says it ("Release speed"), in the
+    athlete report and the server's figures; "peak hand speed" nowhere."""
+    coach, squad, athlete, throws = uploaded
+    page = client.get(f"/api/athletes/{athlete.id}/report", headers=coach.headers).text
+    assert "<th>release speed</th>" in page and "<th>peak speed</th>" not in page
+    assert "so the release speed was estimated" in page
+    trend = client.get(f"/api/athletes/{athlete.id}/figures/trend", headers=coach.headers).json()
+    assert trend["layout"]["title"]["text"] == "Ana <b>: release speed"
+    assert trend["layout"]["yaxis"]["title"]["text"] == "release speed (m/s)"
+    kg = client.get(f"/api/athletes/{athlete.id}/figures/implements", headers=coach.headers).json()
+    assert kg["layout"]["yaxis"]["title"]["text"] == "release speed (m/s)"
+    box = client.get(f"/api/squads/{squad.id}/figures/comparison", headers=coach.headers).json()
+    assert box["layout"]["title"]["text"] == "Throwers: release speed by athlete" and box["data"][0]["name"] == "release speed"
+    speed = client.get(f"/api/throws/{throws[0]['id']}/figures/speed", headers=coach.headers).json()
+    assert speed["layout"]["title"]["text"].startswith("Hand speed, release speed ")
+    assert [t["name"] for t in speed["data"]][-1] == "release"
+    for text in (page, str(trend), str(kg), str(box), str(speed)):
+        assert "peak hand speed" not in text.lower()

@@ -3,6 +3,7 @@
 // starts arriving the previous result leaves the screen: saved with the form as it stood, or
 // kept on this phone with a line saying so, never left looking like the new one.
 import type { DeviceState } from "../frame-spec";
+import { formatSpeed, isReconstructed, rangeWords, RECONSTRUCTED_MARK, SPEED_HEADLINE, speedUnit, type SpeedInterval, type SpeedUnit } from "../app/speed-format";
 
 /** Device states in which a new START_CAPTURE would start a second capture over the first. */
 const BUSY_STATES: ReadonlySet<DeviceState> = new Set(["stabilising", "capturing", "processing", "transferring"]);
@@ -48,4 +49,16 @@ export function clearResult(root: HTMLElement, previous: PreviousOutcome): void 
 /** The new throw is drawn: its view and chart come back. */
 export function resultArrived(root: HTMLElement): void {
   root.querySelector<HTMLElement>("[data-role=chart-host]")!.hidden = false;
+}
+
+/** The server's answer for a throw no longer on screen (Save & next, or saved when the next one
+ * started arriving): the coach reads its number and range without opening it (issue 23). */
+export function previousServerWords(athlete: string, detail: SpeedInterval & { peak_speed_mps: number }, unit: SpeedUnit = speedUnit()): string {
+  const mark = isReconstructed(detail) ? RECONSTRUCTED_MARK : "";
+  const range = rangeWords(detail.peak_speed_mps, detail, unit);
+  return `Previous throw${athlete ? ` (${athlete})` : ""}: ${SPEED_HEADLINE.toLowerCase()} ${mark}${formatSpeed(detail.peak_speed_mps, unit)}${range ? `, ${range}` : ""}, from the server.`;
+}
+
+export function previousRefusedWords(athlete: string, reason: string): string {
+  return `Previous throw${athlete ? ` (${athlete})` : ""}: the server refused it (${reason}). It stays under "On this phone".`;
 }

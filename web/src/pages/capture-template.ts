@@ -34,6 +34,7 @@ export const TEMPLATE = `
       <button type="button" data-role="start-capture" class="moladis-only" hidden>Start capture</button>
       <button type="button" data-role="reconnect" hidden>Reconnect</button>
     </div>
+    <p class="muted" data-role="previous-server" aria-live="polite"></p>
     <p class="notice" data-role="warning" hidden></p>
     <details class="transfer" data-role="transfer" hidden>
       <summary><span>Transfer</span> <span class="muted" data-role="phase"></span> <progress data-role="progress" value="0" max="1"></progress></summary>

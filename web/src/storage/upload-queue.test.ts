@@ -234,6 +234,25 @@ describe("UploadQueue when the account changes (issue 24, row 2)", () => {
     expect((await allThrows(db))[0]?.status).toBe("uploaded");
   });
 
+  it("a throw kept for its login goes when that login is back, even if a pass under the other login held it again", async () => {
+    const server = new FakeServer();
+    let me: typeof coach | null = coach;
+    const queue = new UploadQueue(db, server.upload, { ...new ManualClock(), account: () => me });
+    server.up = false;
+    await queue.enqueue(sample("kept", 1));
+    await queue.flush();
+    server.up = true;
+    me = other;
+    await queue.flush({ ignoreBackoff: true });
+    await queue.releaseHeld(); // "keep it for the coach"
+    await queue.flush({ ignoreBackoff: true }); // a pass while the other login is still in: held again
+    expect((await allThrows(db))[0]?.status).toBe("held");
+    me = coach;
+    await queue.loggedIn();
+    expect(server.stored.has("kept")).toBe(true);
+    expect((await allThrows(db))[0]?.status).toBe("uploaded");
+  });
+
   it("sends held throws to the account the user picks", async () => {
     const server = new FakeServer();
     let me: typeof coach | null = coach;

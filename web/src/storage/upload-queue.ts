@@ -54,6 +54,9 @@ export function backoffDelay_ms(attempts: number, id: string, base_ms: number, m
   return Math.round(exp * (0.8 + 0.4 * ((hash % 1000) / 1000)));
 }
 
+/** The reason a throw is held because another login is in use (not a 404 for this login). */
+const HELD_FOR_ANOTHER_LOGIN = "saved while logged in as ";
+
 export class UploadQueue {
   private running: Promise<void> | null = null;
   private queued: Promise<void> | null = null;
@@ -178,15 +181,22 @@ export class UploadQueue {
   private async pass(ignoreBackoff: boolean): Promise<void> {
     this.emit({ uploading: true });
     try {
+      const account = this.account();
+      // Held for the login now in use ("keep it for them", then a pass under the other login
+      // held it again): that login is back, so it goes.
+      if (account) {
+        for (const record of await throwsWithStatus(this.db, "held")) {
+          if (record.account_id === account.id && record.last_error?.startsWith(HELD_FOR_ANOTHER_LOGIN)) await putThrow(this.db, { ...record, status: "pending", last_error: null });
+        }
+      }
       // Re-read from the database: another tab may have uploaded some meanwhile.
       const pending = await throwsWithStatus(this.db, "pending");
       if (!ignoreBackoff && this.blockedUntil_ms > this.now()) return;
-      const account = this.account();
       for (const record of pending) {
         if (account && record.account_id != null && record.account_id !== account.id) {
           // Saved under another login: sending it as this one could give it to the wrong coach
           // (or, after a forced login, to a stranger). Ask first.
-          await putThrow(this.db, { ...record, status: "held", last_error: `saved while logged in as ${record.account_email ?? "another login"}` });
+          await putThrow(this.db, { ...record, status: "held", last_error: `${HELD_FOR_ANOTHER_LOGIN}${record.account_email ?? "another login"}` });
           continue;
         }
         if (!ignoreBackoff && record.next_attempt_ms > this.now()) continue;

@@ -12,7 +12,7 @@ import { formatSpeed, setSpeedUnit, speedUnit, type SpeedInterval } from "../../
 import { renderSpeedWords } from "../../capture/speed-words-view"; // i23 hook
 import { withReleaseRange } from "../../charts/release-range"; // i23 hook
 import { renderQuickDistances } from "../../capture/quick-distance"; // i23 hook
-import { clearResult, previousWords, resultArrived, type PreviousOutcome } from "../../capture/one-throw"; // i23 hook
+import { clearResult, previousRefusedWords, previousServerWords, previousWords, resultArrived, type PreviousOutcome } from "../../capture/one-throw"; // i23 hook
 import { createSession, lastChoice, loadSessions, rememberChoice, sessionLabel, type SessionPublic } from "../../app/training-sessions";
 import { qualityNotes } from "../../capture/quality";
 import type { TransferProgress } from "../../capture/transfer";
@@ -52,6 +52,9 @@ declare global {
 export class ResultPanel {
   private view: ThrowView | null = null;
   private shown: ShownThrow | null = null;
+  /** i23 hook: a throw saved off screen (Save & next, or when the next arrived), whose server
+   * answer goes on the previous-throw line when its upload has answered. */
+  private savedAway: string | null = null;
   private athletes: AthletePublic[] = [];
   private sessions: SessionPublic[] = [];
 
@@ -300,7 +303,32 @@ export class ResultPanel {
     el(this.root, "save-result").textContent = "Saved on this phone. It uploads by itself when the server can be reached.";
     form.querySelector<HTMLInputElement>("input[name=distance]")!.value = "";
     form.querySelector<HTMLTextAreaElement>("textarea[name=notes]")!.value = "";
+    if (next || shown !== this.shown) this.watchSavedAway(shown.id); // i23 hook
     if (next) this.readyForNext();
+  }
+
+  /** i23 hook: the previous-throw line waits for this throw's upload to answer. */
+  private watchSavedAway(id: string): void {
+    this.savedAway = id;
+    const line = el(this.root, "previous-server");
+    line.textContent = "";
+    delete line.dataset.throwId;
+  }
+
+  private async showSavedAway(rows: readonly StoredThrow[]): Promise<void> {
+    const id = this.savedAway;
+    const row = id ? rows.find((r) => r.id === id) : undefined;
+    if (!id || !row || (row.status !== "uploaded" && row.status !== "rejected")) return;
+    this.savedAway = null;
+    const line = el(this.root, "previous-server");
+    if (row.status === "rejected") {
+      line.textContent = previousRefusedWords(row.athlete_name, row.last_error ?? "no reason given");
+      return;
+    }
+    const detail: ThrowDetail = await call(api.GET("/api/throws/{throw_id}", { params: { path: { throw_id: id } } }));
+    line.textContent = previousServerWords(row.athlete_name, detail);
+    line.dataset.throwId = id;
+    line.dataset.value = String(detail.peak_speed_mps);
   }
 
   /** i23 hook: the throw on screen before the next arrives: saved with the form as it stands,
@@ -366,6 +394,7 @@ export class ResultPanel {
       },
     });
     if (this.ctx.user) renderQuickDistances(el(this.root, "quick-distance"), rows); // i23 hook
+    void this.guard(() => this.showSavedAway(rows)); // i23 hook
     const current = rows.find((r) => r.id === this.shown?.id);
     if (current?.status === "uploaded") void this.guard(() => this.showServerResult(current));
     if (current?.status === "rejected") el(this.root, "save-result").textContent = `The server refused this throw: ${current.last_error ?? ""}`;
