@@ -15,8 +15,8 @@ from moladis.app import figures, schemas
 
 
 INTERVAL_SHOWN_ABOVE_FRACTION = 0.01  # as the web's speed formatter: narrower is sensor noise
-RECONSTRUCTED_NOTE = ("≈ reconstructed: the accelerometer clipped near the peak, so the peak was estimated; "
-                      "the range in brackets is where the true peak likely lies")
+RECONSTRUCTED_NOTE = ("≈ reconstructed: the wrist sensor saturated near release, so the release speed was estimated; "
+                      "the range in brackets is where the true release speed likely lies")
 
 
 def speed_text(mps: float, point: Mapping | None) -> str:
@@ -71,7 +71,7 @@ body {{ font-family: system-ui, sans-serif; margin: 2rem; color: #222; }}
 table {{ border-collapse: collapse; margin: 1rem 0; }}
 td, th {{ border: 1px solid #ccc; padding: 0.25rem 0.6rem; text-align: right; }}
 th {{ background: #f3f3f3; }}
-</style></head><body>
+</style></head><body><main>
 <h1>{esc(athlete_name)}</h1>
 <p>Squad: {esc(squad_name)} · throws: {trends["count"]} · personal best: {esc(pb_text)}</p>
 {trend}
@@ -83,11 +83,11 @@ th {{ background: #f3f3f3; }}
 </table>
 <p>{esc(RECONSTRUCTED_NOTE)}.</p>
 <h2>Recent throws</h2>
-<table><tr><th>captured (UTC)</th><th>implement (kg)</th><th>peak speed</th><th>release angle (°)</th>
+<table><tr><th>captured (UTC)</th><th>implement (kg)</th><th>release speed</th><th>release angle (°)</th>
 <th>distance (m)</th><th>flags</th></tr>
 {rows}
 </table>
-</body></html>
+</main></body></html>
 """
 
 
