@@ -115,6 +115,9 @@ async function auditEveryPage(w: World, page: Page, viewport: string): Promise<P
   await page.goto(`${base}/sessions/${sessionId}`);
   await page.waitForSelector("[data-role=session-table]");
   await audit("session");
+  await page.goto(`${base}/live`);
+  await page.waitForSelector("[data-role=add-wristband]");
+  await audit("live (no wristband yet)");
   await page.goto(`${base}/squad`);
   await page.waitForSelector("[data-role=board] tr[data-athlete-id]");
   await chartsDrawn(page, "main").catch(() => {});
