@@ -59,6 +59,13 @@ export function chartSpecs(w: World): [string, () => Promise<void>][] {
       const unit = await page.evaluate(() => localStorage.getItem("moladis.speed_unit") ?? "mps");
       const want = [...trends.per_day].sort((x, y) => y.date.localeCompare(x.date)).map((d) => [d.date, unit === "kmh" ? `${(d.best_peak_speed_mps * 3.6).toFixed(1)} km/h` : `${d.best_peak_speed_mps.toFixed(2)} m/s`]);
       expectEqual(rows, want, "the trend table: one row per day, its best as the API gives it");
+      // The bests-by-implement table stays inside its card (on a 412 px phone its last column ran past it).
+      const overflow = await page.evaluate(() => {
+        const table = document.querySelector<HTMLElement>("[data-role=implement-bests]");
+        const card = table?.closest<HTMLElement>(".card") ?? table?.parentElement;
+        return table && card ? Math.round(table.getBoundingClientRect().right - card.getBoundingClientRect().right) : null;
+      });
+      expect(overflow !== null && overflow <= 0, `the bests table inside its card: expected its right edge at or left of the card's, got ${overflow} px past it`);
       await screenshot(page, `i23-trend-${name}`);
     }, { viewport })]),
 
