@@ -6,6 +6,7 @@
 #include "moladis/frame_spec/control_command.h"
 #include "moladis/frame_spec/session.h"
 #include "moladis/frame_spec/status.h"
+#include "moladis/frame_spec/throw_summary.h"
 
 namespace moladis {
 
@@ -20,6 +21,9 @@ BLECharacteristic controlCharacteristic("4d4f4c41-0003-4a8e-9c1b-2f5d3e7a6b10", 
 BLECharacteristic statusCharacteristic("4d4f4c41-0004-4a8e-9c1b-2f5d3e7a6b10",
                                        BLERead | BLENotify,
                                        static_cast<int>(frame_spec::kStatusBytes), true);
+// SPEC 7.1: one throw summary per notification (spec.json "vault.gatt").
+BLECharacteristic throwsCharacteristic("4d4f4c41-0005-4a8e-9c1b-2f5d3e7a6b10", BLERead | BLENotify,
+                                       static_cast<int>(frame_spec::kThrowSummaryBytes), true);
 
 BLEService deviceInformationService("180A");
 BLECharacteristic manufacturerName("2A29", BLERead, "MOLADIS");
@@ -55,6 +59,7 @@ bool ArduinoBleLink::begin(const char* model_name, const char* firmware_revision
   moladisService.addCharacteristic(dataCharacteristic);
   moladisService.addCharacteristic(controlCharacteristic);
   moladisService.addCharacteristic(statusCharacteristic);
+  moladisService.addCharacteristic(throwsCharacteristic);
   BLE.addService(moladisService);
   deviceInformationService.addCharacteristic(manufacturerName);
   deviceInformationService.addCharacteristic(*modelNumber);

@@ -25,6 +25,7 @@ set(MOLADIS_FRAME_SPEC_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/session.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/session_encoder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/status.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/throw_summary.cpp
 )
 # The device flags that matter for correctness; the warnings are those of the cross build.
 set(MOLADIS_FRAME_SPEC_FLAGS -Wall -Wextra -Wdouble-promotion -Werror -fno-exceptions -fno-rtti)
@@ -39,6 +40,7 @@ target_compile_options(moladis_frame_spec PRIVATE ${MOLADIS_FRAME_SPEC_FLAGS})
 if(MOLADIS_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   set(MOLADIS_FRAME_SPEC_HOST_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/host/src/vault_json.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/json.cpp
   )
   add_library(moladis_frame_spec_host STATIC ${MOLADIS_FRAME_SPEC_HOST_SOURCES})

@@ -19,11 +19,12 @@ from .model import (
     Status,
     Transport,
 )
+from .throw_summary import ThrowSummary, decode_throw_summary, encode_throw_summary
 from .stream import chunk_bytes_for_mtu, crc32, decode_capture_log, encode_capture_log, encode_stream
 
 __all__ = [
     "ERROR_CODES", "SENSOR_SCALES", "Calibration", "Command", "FrameError", "HighGHeader", "LegacySession", "Session",
-    "SessionEnd", "SessionHeader", "Status", "Transport", "canonical_json", "capture_log_from_imu",
+    "SessionEnd", "SessionHeader", "Status", "ThrowSummary", "Transport", "decode_throw_summary", "encode_throw_summary", "canonical_json", "capture_log_from_imu",
     "chunk_bytes_for_mtu", "crc32", "decode_capture_log", "decode_command", "decode_legacy_frame",
     "decode_legacy_log", "decode_status", "encode_capture_log", "encode_command", "encode_legacy_frame",
     "encode_legacy_log", "encode_status", "encode_stream", "session_to_imu",

@@ -5,15 +5,20 @@ from __future__ import annotations
 import struct
 
 from .errors import FrameError
-from .model import COMMANDS, RESULTS, STATES, STATUS_HIGHG, STATUS_IMUS, Command, Status
+from .model import COMMANDS, MODES, RESULTS, STATES, STATUS_HIGHG, STATUS_IMUS, Command, Status
+from .spec_constants import STATUS_BYTES_BY_VERSION, STATUS_OFFSETS, STATUS_VERSION, VAULT_FLAGS
 
-# status_version -> value length (SPEC 7); version 2 appends imu, highg, free_heap_bytes.
-STATUS_BYTES_BY_VERSION = {1: 14, 2: 18}
-STATUS_VERSION = 2
+# status_version -> value length (SPEC 7, generated); version 2 appends imu, highg, free_heap_bytes,
+# version 3 vault_flags (mode, full, storage error) and vault_capacity.
 STATUS_BYTES = STATUS_BYTES_BY_VERSION[STATUS_VERSION]
 _STATUS_V1_FMT = struct.Struct("<BBB3BHBHBH")
 _STATUS_V2_TAIL = struct.Struct("<BBH")
-assert _STATUS_V1_FMT.size == 14 and _STATUS_V1_FMT.size + _STATUS_V2_TAIL.size == STATUS_BYTES
+_STATUS_V3_TAIL = struct.Struct("<BB")
+assert _STATUS_V1_FMT.size == STATUS_BYTES_BY_VERSION[1] == STATUS_OFFSETS["imu"]
+assert _STATUS_V1_FMT.size + _STATUS_V2_TAIL.size == STATUS_BYTES_BY_VERSION[2] == STATUS_OFFSETS["vault_flags"]
+assert STATUS_BYTES_BY_VERSION[2] + _STATUS_V3_TAIL.size == STATUS_BYTES_BY_VERSION[3]
+_VAULT_FLAGS_KNOWN = sum(VAULT_FLAGS.values())
+_VERSIONS = " or ".join(map(str, sorted(STATUS_BYTES_BY_VERSION)))
 _OPS = {op: (name, fields) for name, (op, fields) in COMMANDS.items()}
 
 
@@ -25,7 +30,7 @@ def decode_status(b: bytes) -> Status:
         raise FrameError("bad_length", 0, f"status: need {' or '.join(map(str, lengths))} bytes, got {len(b)}")
     version = b[0]
     if version not in STATUS_BYTES_BY_VERSION:
-        raise FrameError("unknown_version", 0, f"status version: need 1 or 2, got {version}")
+        raise FrameError("unknown_version", 0, f"status version: need {_VERSIONS}, got {version}")
     if len(b) != STATUS_BYTES_BY_VERSION[version]:
         raise FrameError("bad_length", 0,
                          f"status version {version}: need {STATUS_BYTES_BY_VERSION[version]} bytes, got {len(b)}")
@@ -42,6 +47,14 @@ def decode_status(b: bytes) -> Status:
         if highg >= len(STATUS_HIGHG):
             raise FrameError("bad_field", 15, f"status highg: need 0..{len(STATUS_HIGHG) - 1}, got {highg}")
         extra = {"imu": STATUS_IMUS[imu], "highg": STATUS_HIGHG[highg], "free_heap_bytes": heap}
+    if version >= 3:
+        flags, capacity = _STATUS_V3_TAIL.unpack_from(b, STATUS_OFFSETS["vault_flags"])
+        if flags & ~_VAULT_FLAGS_KNOWN:
+            raise FrameError("bad_field", STATUS_OFFSETS["vault_flags"],
+                             f"status vault_flags: need bits of 0x{_VAULT_FLAGS_KNOWN:02x}, got 0x{flags:02x}")
+        extra.update(mode=MODES[flags & VAULT_FLAGS["continuous"]], vault_capacity=capacity,
+                     vault_full=bool(flags & VAULT_FLAGS["full"]),
+                     vault_storage_error=bool(flags & VAULT_FLAGS["storage_error"]))
     return Status(
         state=STATES[state], battery_pct=battery, firmware=f"{major}.{minor}.{patch}", mtu=mtu,
         captures_held=held, oldest_capture_id=oldest, last_result=RESULTS[result],
@@ -55,7 +68,7 @@ def encode_status(s: Status) -> bytes:
         return FrameError("value_out_of_range", 0, f"status {what}")
 
     if s.status_version not in STATUS_BYTES_BY_VERSION:
-        raise bad(f"status_version: need 1 or 2, got {s.status_version!r}")
+        raise bad(f"status_version: need {_VERSIONS}, got {s.status_version!r}")
     if s.state not in STATES:
         raise bad(f"state: need one of {', '.join(STATES)}, got {s.state!r}")
     if s.last_result not in RESULTS:
@@ -68,6 +81,8 @@ def encode_status(s: Status) -> bytes:
             raise bad(f"imu: need one of {', '.join(STATUS_IMUS)}, got {s.imu!r}")
         if s.highg not in STATUS_HIGHG:
             raise bad(f"highg: need one of {', '.join(STATUS_HIGHG)}, got {s.highg!r}")
+    if s.status_version >= 3 and s.mode not in MODES:
+        raise bad(f"mode: need one of {', '.join(MODES)}, got {s.mode!r}")
     try:
         out = _STATUS_V1_FMT.pack(
             s.status_version, STATES.index(s.state), s.battery_pct, *map(int, parts), s.mtu, s.captures_held,
@@ -75,6 +90,10 @@ def encode_status(s: Status) -> bytes:
         )
         if s.status_version >= 2:
             out += _STATUS_V2_TAIL.pack(STATUS_IMUS.index(s.imu), STATUS_HIGHG.index(s.highg), s.free_heap_bytes)
+        if s.status_version >= 3:
+            flags = (MODES.index(s.mode) * VAULT_FLAGS["continuous"]) | (VAULT_FLAGS["full"] if s.vault_full else 0) | (
+                VAULT_FLAGS["storage_error"] if s.vault_storage_error else 0)
+            out += _STATUS_V3_TAIL.pack(flags, s.vault_capacity)
         return out
     except struct.error as exc:
         raise bad(f"field out of range: {exc}") from None
@@ -85,7 +104,8 @@ def decode_command(b: bytes) -> Command:
     if not b:
         raise FrameError("bad_length", 0, "command: need at least the op byte, got 0 bytes")
     if b[0] not in _OPS:
-        raise FrameError("unknown_command", 0, f"command op: need 0x01..0x06, got 0x{b[0]:02x}")
+        known = ", ".join(f"0x{op:02x}" for op in sorted(_OPS))
+        raise FrameError("unknown_command", 0, f"command op: need one of {known}, got 0x{b[0]:02x}")
     name, fields = _OPS[b[0]]
     fmt = struct.Struct("<B" + "".join(f for _, f in fields))
     if len(b) != fmt.size:

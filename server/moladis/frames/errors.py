@@ -2,28 +2,9 @@
 
 from __future__ import annotations
 
-ERROR_CODES: tuple[str, ...] = (
-    "empty_log",
-    "truncated",
-    "bad_length",
-    "duplicate_sequence",
-    "sequence_gap",
-    "missing_header",
-    "unknown_version",
-    "unknown_frame_type",
-    "unexpected_frame",
-    "bad_field",
-    "sample_index_mismatch",
-    "count_mismatch",
-    "crc_mismatch",
-    "incomplete",
-    "trailing_data",
-    "legacy_bad_length",
-    "legacy_malformed",
-    "unknown_command",
-    "value_out_of_range",
-    "bad_hex",
-)
+from .spec_constants import ERROR_CODES  # generated from spec.json
+
+__all__ = ["ERROR_CODES", "FrameError"]
 
 
 class FrameError(Exception):

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 from .errors import FrameError
 from .model import Calibration, Session, SessionHeader, Transport
 from .stream import CHUNK_BYTES_MAX, chunk_bytes_for_mtu, encode_capture_log
+from .spec_constants import SENSOR_MAG
+from .spec_constants import SENSOR_SCALES as GENERATED_SCALES
 
 if TYPE_CHECKING:
     from moladis.kinematics import ImuSamples
@@ -26,17 +28,12 @@ class SensorScales:
     mag: tuple[int, int] | None  # (mag_range_uT, pico-tesla per LSB), None without magnetometer
 
 
-# Datasheet sensitivities; SPEC 4.1 names the ones the firmware uses.
+# Datasheet sensitivities (BMI270 gyroscope: 16.4 LSB/dps at 2000 dps, not 2000/32768): the table is
+# spec.json's sensor_scales (SPEC 4.1), generated into spec_constants.
 SENSOR_SCALES: dict[str, SensorScales] = {
-    "LSM9DS1": SensorScales({2: 61000, 4: 122000, 8: 244000, 16: 732000},
-                            {245: 8750, 500: 17500, 2000: 70000}, (400, 14000)),
-    # BMI270 gyroscope: 16.4 LSB/dps at 2000 dps (datasheet), not 2000/32768.
-    "BMI270_BMM150": SensorScales({2: 61035, 4: 122070, 8: 244141, 16: 488281},
-                                  {125: 3815, 250: 7622, 500: 15244, 1000: 30488, 2000: 60976}, (1300, 312500)),
-    "LSM6DSO32": SensorScales({4: 122000, 8: 244000, 16: 488000, 32: 976000},
-                              {125: 4375, 250: 8750, 500: 17500, 1000: 35000, 2000: 70000}, None),
-    # A +-200 g part (ADXL375, 49 mg/LSB) beside a 2000 dps gyroscope, for the fastest throws.
-    "HIGH_G": SensorScales({200: 49000000}, {2000: 70000}, None),
+    name: SensorScales(dict(s["accel_scale_ng"]), dict(s["gyro_scale_udps"]),
+                       SENSOR_MAG[name] if SENSOR_MAG[name][1] else None)
+    for name, s in GENERATED_SCALES.items()
 }
 
 

@@ -5,10 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-SENSOR_MODELS: dict[str, int] = {"LSM9DS1": 1, "BMI270_BMM150": 2, "LSM6DSO32": 3, "HIGH_G": 4}
+# Generated from spec.json (shared/frame_spec/tools/gen_constants.py); re-exported for the codec.
+from .spec_constants import COMMANDS, HIGHG_PARTS, MODES, RESULTS, SENSOR_MODELS, STATES, STATUS_HIGHG, STATUS_IMUS
+
+__all__ = ["COMMANDS", "HIGHG_PARTS", "MODES", "RESULTS", "SENSOR_MODELS", "STATES", "STATUS_HIGHG", "STATUS_IMUS"]
+
 SENSOR_MODEL_NAMES: dict[int, str] = {v: k for k, v in SENSOR_MODELS.items()}
 # The high-g add-on's part (SPEC 4.5), only in a spec_version 2 header.
-HIGHG_PARTS: dict[str, int] = {"ADXL375": 1, "H3LIS331DL": 2}
 HIGHG_PART_NAMES: dict[int, str] = {v: k for k, v in HIGHG_PARTS.items()}
 IDENTITY_PPM: tuple[int, ...] = (1000000, 0, 0, 0, 1000000, 0, 0, 0, 1000000)
 
@@ -238,12 +241,6 @@ class LegacySession:
         return cls([tuple(int(v) for v in s) for s in d["legacy"]], int(d["transport"]["notifications"]))
 
 
-STATES: tuple[str, ...] = (
-    "idle", "stabilising", "capturing", "processing", "ready", "transferring", "acknowledged", "error",
-)
-RESULTS: tuple[str, ...] = (
-    "ok", "unknown_command", "bad_length", "no_such_capture", "busy", "mtu_changed", "crc_mismatch", "bad_range",
-)
 
 
 @dataclass
@@ -267,6 +264,11 @@ class Status:
     highg: str = "none"
     # 0 = not measured; 65535 = 65535 bytes or more (the device saturates).
     free_heap_bytes: int = 0
+    # Version 3 (continuous mode and the session vault): absent from a version 1 or 2 value.
+    mode: str = "button"          # vault_flags bit 0: "continuous" (throws detected) or "button"
+    vault_capacity: int = 0       # throws the flash vault holds at most (captures_held counts them)
+    vault_full: bool = False
+    vault_storage_error: bool = False
 
     def to_canonical(self) -> dict:
         out = {
@@ -282,6 +284,9 @@ class Status:
         }
         if self.status_version >= 2:
             out.update(free_heap_bytes=self.free_heap_bytes, highg=self.highg, imu=self.imu)
+        if self.status_version >= 3:
+            out.update(mode=self.mode, vault_capacity=self.vault_capacity,
+                       vault_full=self.vault_full, vault_storage_error=self.vault_storage_error)
         return dict(sorted(out.items()))
 
     @classmethod
@@ -290,22 +295,13 @@ class Status:
                 "last_result", "last_peak_speed_cmps", "status_version"]
         if d.get("status_version") != 1:
             keys += ["imu", "highg", "free_heap_bytes"]
+        if d.get("status_version", 0) >= 3:
+            keys += ["mode", "vault_capacity", "vault_full", "vault_storage_error"]
         return cls(**{k: d[k] for k in keys})
 
 
-STATUS_IMUS: tuple[str, ...] = ("unknown", "LSM9DS1", "BMI270_BMM150")
-STATUS_HIGHG: tuple[str, ...] = ("none", "ADXL375", "H3LIS331DL")
 
 
-# op name -> (op byte, fields with their struct format), SPEC 6.
-COMMANDS: dict[str, tuple[int, tuple[tuple[str, str], ...]]] = {
-    "start_capture": (0x01, ()),
-    "start_transfer": (0x02, (("capture_id", "H"),)),
-    "resend": (0x03, (("capture_id", "H"), ("from_seq", "H"), ("to_seq", "H"))),
-    "ack": (0x04, (("capture_id", "H"), ("crc32", "I"))),
-    "set_time": (0x05, (("unix_ms", "Q"),)),
-    "abort": (0x06, ()),
-}
 
 
 @dataclass
@@ -318,6 +314,8 @@ class Command:
     to_seq: int | None = None
     crc32: int | None = None
     unix_ms: int | None = None
+    mode: int | None = None         # set_mode: index into MODES
+    throw_id: int | None = None     # delete_throw
 
     def to_canonical(self) -> dict:
         out: dict[str, Any] = {"op": self.op}

@@ -10,6 +10,7 @@ import struct
 import zlib
 from collections.abc import Iterable, Sequence
 
+from . import spec_constants as spec
 from .errors import FrameError
 from .model import (
     HIGHG_PART_NAMES,
@@ -24,15 +25,18 @@ from .model import (
     Transport,
 )
 
-T_HEADER, T_RAW, T_TRAJ, T_END, T_HIGHG = 0x01, 0x02, 0x03, 0x04, 0x05
-HEADER_BODY_BYTES = 138
-HEADER_V2_BODY_BYTES = 190  # v1 body + the high-g block (SPEC 4.5)
-HIGHG_PREFIX_BYTES, HIGHG_SAMPLE_BYTES = 9, 6
-END_BODY_BYTES = 12
-FRAME_PREFIX_BYTES = 3
-SAMPLE_PREFIX_BYTES = 5
-RAW_SAMPLE_BYTES, RAW_SAMPLE_BYTES_MAG, TRAJ_SAMPLE_BYTES = 14, 20, 14
-RECORD_LEN_MIN, RECORD_LEN_MAX = 3, 244
+_T = spec.FRAME_TYPES
+T_HEADER, T_RAW, T_TRAJ, T_END, T_HIGHG = (
+    _T["session_header"], _T["raw_samples"], _T["trajectory"], _T["session_end"], _T["highg_samples"])
+HEADER_BODY_BYTES = spec.HEADER_BODY_BYTES
+HEADER_V2_BODY_BYTES = spec.HEADER_V2_BODY_BYTES  # v1 body + the high-g block (SPEC 4.5)
+HIGHG_PREFIX_BYTES, HIGHG_SAMPLE_BYTES = spec.HIGHG_PREFIX_BYTES, spec.HIGHG_SAMPLE_BYTES
+END_BODY_BYTES = spec.END_BODY_BYTES
+FRAME_PREFIX_BYTES = spec.FRAME_HEADER_BYTES
+SAMPLE_PREFIX_BYTES = spec.RAW_PREFIX_BYTES
+RAW_SAMPLE_BYTES, RAW_SAMPLE_BYTES_MAG = spec.RAW_SAMPLE_BYTES, spec.RAW_SAMPLE_BYTES_WITH_MAG
+TRAJ_SAMPLE_BYTES = spec.TRAJECTORY_SAMPLE_BYTES
+RECORD_LEN_MIN, RECORD_LEN_MAX = spec.TRANSPORT["record_length_min"], spec.TRANSPORT["record_length_max"]
 CHUNK_BYTES_MAX = RECORD_LEN_MAX - 2
 
 # SessionHeader body up to the calibration block, then the calibration block (SPEC 4.1).

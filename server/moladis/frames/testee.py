@@ -16,9 +16,10 @@ from .errors import FrameError
 from .legacy import decode_legacy_log
 from .model import Session
 from .stream import decode_capture_log, encode_capture_log
+from .throw_summary import decode_throw_summary
 
 _HEX = re.compile(r"[0-9a-fA-F]*\Z")
-_KINDS = ("log", "legacy", "status", "command")
+_KINDS = ("log", "legacy", "status", "command", "throw_summary")
 
 
 def answer(line: str) -> str:
@@ -36,6 +37,8 @@ def answer(line: str) -> str:
             out = {"ok": True, "session": decode_legacy_log(data).to_canonical()}
         elif kind == "status":
             out = {"ok": True, "status": decode_status(data).to_canonical()}
+        elif kind == "throw_summary":
+            out = {"ok": True, "throw_summary": decode_throw_summary(data).to_canonical()}
         else:
             out = {"ok": True, "command": decode_command(data).to_canonical()}
     except FrameError as exc:

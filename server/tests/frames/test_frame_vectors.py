@@ -14,15 +14,18 @@ from moladis.frames import (
     LegacySession,
     Session,
     Status,
+    ThrowSummary,
     canonical_json,
     decode_capture_log,
     decode_command,
     decode_legacy_log,
     decode_status,
+    decode_throw_summary,
     encode_capture_log,
     encode_command,
     encode_legacy_log,
     encode_status,
+    encode_throw_summary,
 )
 from moladis.frames.testee import answer
 
@@ -33,6 +36,7 @@ DECODE = {
     "legacy": (decode_legacy_log, "session"),
     "status": (decode_status, "status"),
     "command": (decode_command, "command"),
+    "throw_summary": (decode_throw_summary, "throw_summary"),
 }
 NAMES = vector_names()
 
@@ -52,6 +56,8 @@ def _encode(kind: str, value: dict) -> bytes:
         return encode_legacy_log(LegacySession.from_canonical(value).samples)
     if kind == "status":
         return encode_status(Status.from_canonical(value))
+    if kind == "throw_summary":
+        return encode_throw_summary(ThrowSummary.from_canonical(value))
     return encode_command(Command.from_canonical(value))
 
 

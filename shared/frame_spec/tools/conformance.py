@@ -27,7 +27,7 @@ REPO = Path(__file__).resolve().parents[3]
 VECTORS_DIR = REPO / "shared" / "frame_spec" / "vectors"
 CONFORMANCE_DIR = REPO / "tests" / "conformance"
 TESTEES = ("py", "ts", "cpp")
-KINDS = ("log", "legacy", "status", "command")
+KINDS = ("log", "legacy", "status", "command", "throw_summary")
 MAX_SHOWN = 5
 
 

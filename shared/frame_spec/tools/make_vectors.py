@@ -23,16 +23,19 @@ from moladis.frames import (
     Session,
     SessionHeader,
     Status,
+    ThrowSummary,
     Transport,
     canonical_json,
     decode_capture_log,
     decode_command,
     decode_legacy_log,
     decode_status,
+    decode_throw_summary,
     encode_capture_log,
     encode_command,
     encode_legacy_log,
     encode_status,
+    encode_throw_summary,
 )
 from moladis.frames.model import RESULTS, STATES
 from moladis.frames.stream import (
@@ -52,6 +55,7 @@ from moladis.frames.stream import (
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import highg_vectors  # noqa: E402
+import vault_vectors  # noqa: E402
 
 VECTORS_DIR = Path(__file__).resolve().parent.parent / "vectors"
 MAX_HEX_CHARS = 100_000
@@ -61,8 +65,10 @@ DECODERS = {
     "legacy": lambda b: decode_legacy_log(b).to_canonical(),
     "status": lambda b: decode_status(b).to_canonical(),
     "command": lambda b: decode_command(b).to_canonical(),
+    "throw_summary": lambda b: decode_throw_summary(b).to_canonical(),
 }
-RESULT_KEY = {"log": "session", "legacy": "session", "status": "status", "command": "command"}
+RESULT_KEY = {"log": "session", "legacy": "session", "status": "status", "command": "command",
+              "throw_summary": "throw_summary"}
 
 
 # ------------------------------------------------------------------ building blocks
@@ -167,6 +173,8 @@ def reencode(kind: str, canonical: dict) -> bytes:
         return encode_legacy_log(canonical["legacy"])
     if kind == "status":
         return encode_status(Status.from_canonical(canonical))
+    if kind == "throw_summary":
+        return encode_throw_summary(ThrowSummary.from_canonical(canonical))
     return encode_command(Command.from_canonical(canonical))
 
 
@@ -348,6 +356,7 @@ def valid_others() -> None:
         add(f"command_{c.op}", "command", encode_command(c), f"The {c.op} command.")
     add("command_set_time_realistic", "command", encode_command(Command("set_time", unix_ms=1765584000000)),
         "set_time with a 2025 wall clock.")
+    vault_vectors.valid(add)
 
 
 def invalid_logs() -> None:
@@ -537,7 +546,7 @@ def invalid_others() -> None:
                                 status_version=1))
     add("status_bad_length", "status", base[:13], "A 13-byte status.", error="bad_length", offset=0)
     add("status_too_long", "status", base + b"\x00", "A 15-byte status.", error="bad_length", offset=0)
-    add("status_unknown_version", "status", b"\x03" + base[1:], "status_version 3 at 14 bytes.",
+    add("status_unknown_version", "status", b"\x04" + base[1:], "status_version 4 at 14 bytes.",
         error="unknown_version", offset=0)
     v2 = encode_status(Status(state="ready", battery_pct=80, mtu=247, captures_held=1, oldest_capture_id=3,
                               imu="LSM9DS1", highg="ADXL375", free_heap_bytes=30000))
@@ -571,6 +580,7 @@ def invalid_others() -> None:
         "A resend of 5 bytes instead of 7.", error="bad_length", offset=0)
     add("command_abort_with_body", "command", b"\x06\x00", "abort followed by a byte.", error="bad_length",
         offset=0)
+    vault_vectors.invalid(add)
 
 
 def build() -> dict[str, str]:

@@ -7,7 +7,7 @@
 import { canonicalJson, parseJson, type JsonValue } from "./canonical-json.js";
 import { describe } from "./bytes.js";
 import { FrameError } from "./errors.js";
-import { COMMAND_OPS, COMMAND_RESULTS, DEVICE_STATES, HIGHG_PARTS, SENSOR_MODELS, STATUS_HIGHG, STATUS_IMUS, type HighGPartName, type SensorModelName } from "./gatt.js";
+import { COMMAND_OPS, COMMAND_RESULTS, DEVICE_MODES, DEVICE_STATES, HIGHG_PARTS, SENSOR_MODELS, STATUS_HIGHG, STATUS_IMUS, type HighGPartName, type SensorModelName } from "./gatt.js";
 import type { Calibration, Command, HighGHeader, LegacySession, Session, SessionHeader, Status } from "./types.js";
 
 export function toCanonical(session: Session): JsonValue {
@@ -223,11 +223,19 @@ export function statusFromCanonical(json: string | JsonValue): Status {
     last_peak_speed_cmps: int(s.last_peak_speed_cmps, "last_peak_speed_cmps"),
   };
   if (status.status_version === 1) return status;
-  return {
+  const v2: Status = {
     ...status,
     imu: oneOf(s.imu, "imu", STATUS_IMUS),
     highg: oneOf(s.highg, "highg", STATUS_HIGHG),
     free_heap_bytes: int(s.free_heap_bytes, "free_heap_bytes"),
+  };
+  if (status.status_version === 2) return v2;
+  return {
+    ...v2,
+    mode: oneOf(s.mode, "mode", DEVICE_MODES),
+    vault_capacity: int(s.vault_capacity, "vault_capacity"),
+    vault_full: s.vault_full === true,
+    vault_storage_error: s.vault_storage_error === true,
   };
 }
 
@@ -237,7 +245,12 @@ export function commandFromCanonical(json: string | JsonValue): Command {
   switch (op) {
     case "start_capture":
     case "abort":
+    case "list_held":
       return { op };
+    case "set_mode":
+      return { op, mode: int(c.mode, "mode") };
+    case "delete_throw":
+      return { op, throw_id: int(c.throw_id, "throw_id") };
     case "start_transfer":
       return { op, capture_id: int(c.capture_id, "capture_id") };
     case "resend":

@@ -17,7 +17,7 @@ export function decodeCommand(value: Uint8Array): Command {
   if (value.length === 0) throw new FrameError("bad_length", 0, "command is empty, expected an op byte");
   const name = NAMES.get(value[0]!);
   if (name === undefined) {
-    throw new FrameError("unknown_command", 0, `command op must be 0x01..0x06, got 0x${value[0]!.toString(16).padStart(2, "0")}`);
+    throw new FrameError("unknown_command", 0, `command op must be one of ${[...NAMES.keys()].map((op) => `0x${op.toString(16).padStart(2, "0")}`).join(", ")}, got 0x${value[0]!.toString(16).padStart(2, "0")}`);
   }
   const expected = 1 + COMMAND_BODY_BYTES[name];
   if (value.length !== expected) {
@@ -27,7 +27,12 @@ export function decodeCommand(value: Uint8Array): Command {
   switch (name) {
     case "start_capture":
     case "abort":
+    case "list_held":
       return { op: name };
+    case "set_mode":
+      return { op: name, mode: dv.getUint8(1) };
+    case "delete_throw":
+      return { op: name, throw_id: dv.getUint16(1, true) };
     case "start_transfer":
       return { op: name, capture_id: dv.getUint16(1, true) };
     case "resend":
@@ -50,6 +55,13 @@ export function encodeCommand(cmd: Command): Uint8Array {
   switch (cmd.op) {
     case "start_capture":
     case "abort":
+    case "list_held":
+      break;
+    case "set_mode":
+      w.put("u8", "mode", cmd.mode);
+      break;
+    case "delete_throw":
+      w.put("u16", "throw_id", cmd.throw_id);
       break;
     case "start_transfer":
       w.put("u16", "capture_id", cmd.capture_id);

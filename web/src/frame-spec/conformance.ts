@@ -11,12 +11,14 @@ import { decodeCommand } from "./commands.js";
 import { FrameError } from "./errors.js";
 import { decodeLegacyLog } from "./legacy.js";
 import { decodeStatus } from "./status.js";
+import { decodeThrowSummary } from "./throw-summary.js";
 
 const KINDS: Record<string, (bytes: Uint8Array) => JsonValue> = {
   log: (b) => ({ ok: true, session: toCanonical(decodeCaptureLog(b)) }),
   legacy: (b) => ({ ok: true, session: legacyToCanonical(decodeLegacyLog(b)) }),
   status: (b) => ({ ok: true, status: statusToCanonical(decodeStatus(b)) }),
   command: (b) => ({ ok: true, command: commandToCanonical(decodeCommand(b)) }),
+  throw_summary: (b) => ({ ok: true, throw_summary: { ...decodeThrowSummary(b) } }),
 };
 
 function failure(code: string, offset: number): string {

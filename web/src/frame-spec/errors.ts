@@ -4,28 +4,10 @@
  * the three implementations can be compared by code and offset alone.
  */
 
-export const FRAME_ERROR_CODES = [
-  "empty_log",
-  "truncated",
-  "bad_length",
-  "duplicate_sequence",
-  "sequence_gap",
-  "missing_header",
-  "unknown_version",
-  "unknown_frame_type",
-  "unexpected_frame",
-  "bad_field",
-  "sample_index_mismatch",
-  "count_mismatch",
-  "crc_mismatch",
-  "incomplete",
-  "trailing_data",
-  "legacy_bad_length",
-  "legacy_malformed",
-  "unknown_command",
-  "value_out_of_range",
-  "bad_hex",
-] as const;
+import { ERROR_CODES } from "./spec-constants.js";
+
+/** Generated from spec.json (spec-constants.ts). */
+export const FRAME_ERROR_CODES = ERROR_CODES;
 
 export type FrameErrorCode = (typeof FRAME_ERROR_CODES)[number];
 

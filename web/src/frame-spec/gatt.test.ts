@@ -72,13 +72,16 @@ describe("gatt.ts matches shared/frame_spec/spec.json", () => {
     });
   });
   it("commands, status, legacy", () => {
-    for (const [name, c] of Object.entries<any>(spec.commands)) {
+    const allCommands = { ...spec.commands, ...spec.vault.commands };
+    for (const [name, c] of Object.entries<any>(allCommands)) {
       expect(G.COMMAND_OPS[name as G.CommandName]).toBe(c.op);
-      const bytes = c.fields.reduce((n: number, f: [string, string]) => n + ({ u16: 2, u32: 4, u64: 8 } as any)[f[1]], 0);
+      const bytes = c.fields.reduce((n: number, f: [string, string]) => n + ({ u8: 1, u16: 2, u32: 4, u64: 8 } as any)[f[1]], 0);
       expect(G.COMMAND_BODY_BYTES[name as G.CommandName]).toBe(bytes);
     }
-    expect(Object.keys(G.COMMAND_OPS)).toEqual(Object.keys(spec.commands));
-    expect(G.STATUS_BYTES).toBe(spec.status.bytes);
+    expect(Object.keys(G.COMMAND_OPS).sort()).toEqual(Object.keys(allCommands).sort());
+    expect(G.STATUS_BYTES_BY_VERSION[2]).toBe(spec.status.bytes);
+    expect(G.STATUS_BYTES).toBe(spec.vault.status_v3.bytes);
+    expect(G.GATT.throws).toBe(spec.vault.gatt.throws);
     expect([...G.DEVICE_STATES]).toEqual(spec.status.states);
     expect([...G.COMMAND_RESULTS]).toEqual(spec.status.results);
     expect(G.LEGACY_FRAME_BYTES).toBe(spec.legacy.frame_bytes);

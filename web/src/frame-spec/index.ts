@@ -26,6 +26,7 @@ export {
 export { decodeLegacyFrame, decodeLegacyLog, encodeLegacyLog } from "./legacy.js";
 export { decodeStatus, encodeStatus } from "./status.js";
 export { decodeCommand, encodeCommand } from "./commands.js";
+export { decodeThrowSummary, encodeThrowSummary } from "./throw-summary.js";
 export {
   commandFromCanonical,
   commandToCanonical,

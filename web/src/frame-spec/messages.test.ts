@@ -61,7 +61,7 @@ describe("status", () => {
     const bytes = encodeStatus(status);
     expect(() => decodeStatus(bytes.subarray(0, 13))).toThrowError(expect.objectContaining({ code: "bad_length", offset: 0 }));
     const v2 = bytes.slice();
-    v2[0] = 3;
+    v2[0] = 4;
     v2[1] = 9;
     expect(() => decodeStatus(v2)).toThrowError(expect.objectContaining({ code: "unknown_version", offset: 0 }));
     v2[0] = 2; // a version-2 value must be 18 bytes
@@ -144,7 +144,7 @@ describe("commands", () => {
   it("empty is bad_length, unknown op is unknown_command whatever its length", () => {
     expect(() => decodeCommand(new Uint8Array(0))).toThrowError(expect.objectContaining({ code: "bad_length", offset: 0 }));
     expect(() => decodeCommand(Uint8Array.from([0]))).toThrowError(expect.objectContaining({ code: "unknown_command", offset: 0 }));
-    expect(() => decodeCommand(Uint8Array.from([7, 1, 2, 3]))).toThrow(/op must be 0x01..0x06, got 0x07/);
+    expect(() => decodeCommand(Uint8Array.from([7, 1, 2, 3]))).toThrow(/op must be one of 0x01, .*0x12, got 0x07/);
   });
   it("encoder refuses out-of-range fields", () => {
     expect(() => encodeCommand({ op: "resend", capture_id: 1, from_seq: -1, to_seq: 2 })).toThrowError(

@@ -6,10 +6,13 @@
 
 import { ByteWriter, describe, view } from "./bytes.js";
 import { FrameError } from "./errors.js";
-import { COMMAND_RESULTS, DEVICE_STATES, STATUS_BYTES_BY_VERSION, STATUS_HIGHG, STATUS_IMUS } from "./gatt.js";
+import { COMMAND_RESULTS, DEVICE_MODES, DEVICE_STATES, STATUS_BYTES_BY_VERSION, STATUS_HIGHG, STATUS_IMUS } from "./gatt.js";
+import { STATUS_OFFSETS as AT, VAULT_FLAGS } from "./spec-constants.js";
 import type { Status } from "./types.js";
 
 const KNOWN_LENGTHS = [...new Set(Object.values(STATUS_BYTES_BY_VERSION))].sort((a, b) => a - b);
+const VERSIONS = Object.keys(STATUS_BYTES_BY_VERSION).join(" or ");
+const VAULT_FLAGS_KNOWN = VAULT_FLAGS.continuous | VAULT_FLAGS.full | VAULT_FLAGS.storage_error;
 
 /** Decodes a status value; offsets are within the value. Checks in SPEC §7's order. */
 export function decodeStatus(value: Uint8Array): Status {
@@ -20,7 +23,7 @@ export function decodeStatus(value: Uint8Array): Status {
   const version = dv.getUint8(0);
   const versionBytes = STATUS_BYTES_BY_VERSION[version];
   if (versionBytes === undefined) {
-    throw new FrameError("unknown_version", 0, `status_version 1 or 2 expected, got ${version}`);
+    throw new FrameError("unknown_version", 0, `status_version ${VERSIONS} expected, got ${version}`);
   }
   if (value.length !== versionBytes) {
     throw new FrameError("bad_length", 0, `status version ${version} must be ${versionBytes} bytes, got ${value.length}`);
@@ -53,7 +56,19 @@ export function decodeStatus(value: Uint8Array): Status {
   if (highg === undefined) {
     throw new FrameError("bad_field", 15, `status highg must be 0..${STATUS_HIGHG.length - 1}, got ${dv.getUint8(15)}`);
   }
-  return { ...status, imu, highg, free_heap_bytes: dv.getUint16(16, true) };
+  const v2: Status = { ...status, imu, highg, free_heap_bytes: dv.getUint16(16, true) };
+  if (version === 2) return v2;
+  const flags = dv.getUint8(AT.vault_flags);
+  if ((flags & ~VAULT_FLAGS_KNOWN) !== 0) {
+    throw new FrameError("bad_field", AT.vault_flags, `status vault_flags must use bits of 0x${VAULT_FLAGS_KNOWN.toString(16)}, got 0x${flags.toString(16)}`);
+  }
+  return {
+    ...v2,
+    mode: DEVICE_MODES[flags & VAULT_FLAGS.continuous]!,
+    vault_capacity: dv.getUint8(AT.vault_capacity),
+    vault_full: (flags & VAULT_FLAGS.full) !== 0,
+    vault_storage_error: (flags & VAULT_FLAGS.storage_error) !== 0,
+  };
 }
 
 export function encodeStatus(status: Status): Uint8Array {
@@ -63,8 +78,8 @@ export function encodeStatus(status: Status): Uint8Array {
   if (result < 0) throw new FrameError("value_out_of_range", 0, `last_result: expected one of ${COMMAND_RESULTS.join(", ")}, got ${describe(status.last_result)}`);
   const fw = typeof status.firmware === "string" ? /^(\d{1,3})\.(\d{1,3})\.(\d{1,3})$/.exec(status.firmware) : null;
   if (fw === null) throw new FrameError("value_out_of_range", 0, `firmware: expected "major.minor.patch", got ${describe(status.firmware)}`);
-  if (status.status_version !== 1 && status.status_version !== 2) {
-    throw new FrameError("value_out_of_range", 0, `status_version: expected 1 or 2, got ${describe(status.status_version)}`);
+  if (status.status_version !== 1 && status.status_version !== 2 && status.status_version !== 3) {
+    throw new FrameError("value_out_of_range", 0, `status_version: expected ${VERSIONS}, got ${describe(status.status_version)}`);
   }
   const w = new ByteWriter();
   w.put("u8", "status_version", status.status_version);
@@ -76,7 +91,7 @@ export function encodeStatus(status: Status): Uint8Array {
   w.put("u16", "oldest_capture_id", status.oldest_capture_id);
   w.put("u8", "last_result", result);
   w.put("u16", "last_peak_speed_cmps", status.last_peak_speed_cmps);
-  if (status.status_version === 2) {
+  if (status.status_version >= 2) {
     const imu = STATUS_IMUS.indexOf(status.imu as (typeof STATUS_IMUS)[number]);
     const highg = STATUS_HIGHG.indexOf(status.highg as (typeof STATUS_HIGHG)[number]);
     if (imu < 0) throw new FrameError("value_out_of_range", 0, `imu: expected one of ${STATUS_IMUS.join(", ")}, got ${describe(status.imu)}`);
@@ -84,6 +99,13 @@ export function encodeStatus(status: Status): Uint8Array {
     w.put("u8", "imu", imu);
     w.put("u8", "highg", highg);
     w.put("u16", "free_heap_bytes", status.free_heap_bytes);
+  }
+  if (status.status_version === 3) {
+    const mode = DEVICE_MODES.indexOf(status.mode as (typeof DEVICE_MODES)[number]);
+    if (mode < 0) throw new FrameError("value_out_of_range", 0, `mode: expected one of ${DEVICE_MODES.join(", ")}, got ${describe(status.mode)}`);
+    const flags = (mode === 1 ? VAULT_FLAGS.continuous : 0) | (status.vault_full ? VAULT_FLAGS.full : 0) | (status.vault_storage_error ? VAULT_FLAGS.storage_error : 0);
+    w.put("u8", "vault_flags", flags);
+    w.put("u8", "vault_capacity", status.vault_capacity ?? 0);
   }
   return w.bytes();
 }

@@ -4,7 +4,7 @@
  * are `bigint` because they can exceed 2^53.
  */
 
-import type { CommandResult, DeviceState, HighGPartName, SensorModelName, StatusHighG, StatusImu } from "./gatt.js";
+import type { CommandResult, DeviceMode, DeviceState, HighGPartName, SensorModelName, StatusHighG, StatusImu } from "./gatt.js";
 
 /** The high-g add-on named by a spec_version 2 header (SPEC 4.5). */
 export interface HighGHeader {
@@ -130,6 +130,29 @@ export interface Status {
   highg?: StatusHighG;
   /** Version 2 only: free heap after BLE.begin(), bytes; 0 = not measured, 65535 = that or more. */
   free_heap_bytes?: number;
+  /** Version 3 only: "button" (captures on the button / start_capture) or "continuous" (throws detected). */
+  mode?: DeviceMode;
+  /** Version 3 only: how many throws the flash vault can hold (captures_held counts those held). */
+  vault_capacity?: number;
+  /** Version 3 only: the vault is full (new throws are not kept) / the flash failed. */
+  vault_full?: boolean;
+  vault_storage_error?: boolean;
+}
+
+/** One held throw, as the `throws` characteristic notifies it (SPEC §7.1). */
+export interface ThrowSummary {
+  summary_version: number;
+  throw_id: number;
+  /** false: taken with the button or start_capture. */
+  detected: boolean;
+  has_interval: boolean;
+  /** 0 = the device's clock was never set. */
+  release_unix_ms: bigint;
+  /** cm/s, 0xFFFF = none. */
+  peak_speed_cmps: number;
+  peak_speed_low_cmps: number;
+  peak_speed_high_cmps: number;
+  sample_count: number;
 }
 
 export type Command =
@@ -138,4 +161,7 @@ export type Command =
   | { op: "resend"; capture_id: number; from_seq: number; to_seq: number }
   | { op: "ack"; capture_id: number; crc32: number }
   | { op: "set_time"; unix_ms: bigint }
-  | { op: "abort" };
+  | { op: "abort" }
+  | { op: "set_mode"; mode: number }
+  | { op: "delete_throw"; throw_id: number }
+  | { op: "list_held" };

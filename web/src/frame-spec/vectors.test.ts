@@ -16,13 +16,14 @@ import { encodeCommand } from "./commands.js";
 import { answerDecode } from "./conformance.js";
 import { encodeLegacyLog } from "./legacy.js";
 import { encodeStatus } from "./status.js";
+import { encodeThrowSummary } from "./throw-summary.js";
 import { SPEC_DIR } from "./test-support.js";
 
 const VECTORS = resolve(SPEC_DIR, "vectors");
 
 interface Vector {
   name: string;
-  kind: "log" | "legacy" | "status" | "command";
+  kind: "log" | "legacy" | "status" | "command" | "throw_summary";
   roundtrip: boolean;
   hex: string;
   expect_line: string;
@@ -52,7 +53,22 @@ function encode(v: Vector): Uint8Array {
       return encodeStatus(statusFromCanonical(expected.status!));
     case "command":
       return encodeCommand(commandFromCanonical(expected.command!));
+    case "throw_summary": {
+      const t = expected.throw_summary as { [k: string]: JsonValue };
+      return encodeThrowSummary({
+        summary_version: Number(t.summary_version),
+        throw_id: Number(t.throw_id),
+        detected: t.detected === true,
+        has_interval: t.has_interval === true,
+        release_unix_ms: BigInt(t.release_unix_ms as number | bigint),
+        peak_speed_cmps: Number(t.peak_speed_cmps),
+        peak_speed_low_cmps: Number(t.peak_speed_low_cmps),
+        peak_speed_high_cmps: Number(t.peak_speed_high_cmps),
+        sample_count: Number(t.sample_count),
+      });
+    }
   }
+  throw new Error(`expected a known vector kind, got ${v.kind}`);
 }
 
 describe("vector index", () => {

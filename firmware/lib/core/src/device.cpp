@@ -343,6 +343,9 @@ CommandResult Device::applyControlWrite(const uint8_t* data, size_t len) {
         time_known_ = true;
         break;
       case CommandOp::Abort: abortTransfer(); break;
+      case CommandOp::SetMode:
+      case CommandOp::DeleteThrow:
+      case CommandOp::ListHeld: result = CommandResult::UnknownCommand; break;  // not yet wired in
     }
   }
   last_result_ = result;

@@ -8,32 +8,35 @@ namespace moladis {
 namespace frame_spec {
 namespace {
 
-struct OpInfo {
-  const char* name;
-  uint8_t bytes;  // op byte included
-};
-
-// Indexed by op - 1 (SPEC 6, spec.json "commands").
-constexpr OpInfo kOps[] = {
-    {"start_capture", 1}, {"start_transfer", 3}, {"resend", 7}, {"ack", 7}, {"set_time", 9}, {"abort", 1},
-};
-constexpr uint8_t kOpCount = sizeof(kOps) / sizeof(kOps[0]);
+// The generated table (spec.json "commands" and every section's "commands"), sorted by op.
+const spec::CommandInfo* find(uint8_t op) {
+  for (const spec::CommandInfo& c : spec::kCommands) {
+    if (c.op == op) return &c;
+  }
+  return nullptr;
+}
 
 }  // namespace
 
-const char* commandOpName(uint8_t op) { return (op >= 1 && op <= kOpCount) ? kOps[op - 1].name : nullptr; }
+const char* commandOpName(uint8_t op) {
+  const spec::CommandInfo* c = find(op);
+  return c ? c->name : nullptr;
+}
 
 bool commandOpFromName(const char* name, uint8_t* out) {
-  for (uint8_t i = 0; i < kOpCount; ++i) {
-    if (strcmp(kOps[i].name, name) == 0) {
-      *out = static_cast<uint8_t>(i + 1);
+  for (const spec::CommandInfo& c : spec::kCommands) {
+    if (strcmp(c.name, name) == 0) {
+      *out = c.op;
       return true;
     }
   }
   return false;
 }
 
-size_t commandBytes(uint8_t op) { return (op >= 1 && op <= kOpCount) ? kOps[op - 1].bytes : 0; }
+size_t commandBytes(uint8_t op) {
+  const spec::CommandInfo* c = find(op);
+  return c ? c->bytes : 0;
+}
 
 size_t commandEncode(const ControlCommand& c, uint8_t* out, size_t capacity) {
   const uint8_t op = static_cast<uint8_t>(c.op);
@@ -52,8 +55,11 @@ size_t commandEncode(const ControlCommand& c, uint8_t* out, size_t capacity) {
       writeU32(out + 3, c.crc32);
       break;
     case CommandOp::SetTime: writeU64(out + 1, c.unix_ms); break;
+    case CommandOp::SetMode: out[1] = c.mode; break;
+    case CommandOp::DeleteThrow: writeU16(out + 1, c.throw_id); break;
     case CommandOp::StartCapture:
-    case CommandOp::Abort: break;
+    case CommandOp::Abort:
+    case CommandOp::ListHeld: break;
   }
   return len;
 }
@@ -78,8 +84,11 @@ FrameError commandDecode(const uint8_t* data, size_t len, ControlCommand* c) {
       c->crc32 = readU32(data + 3);
       break;
     case CommandOp::SetTime: c->unix_ms = readU64(data + 1); break;
+    case CommandOp::SetMode: c->mode = data[1]; break;
+    case CommandOp::DeleteThrow: c->throw_id = readU16(data + 1); break;
     case CommandOp::StartCapture:
-    case CommandOp::Abort: break;
+    case CommandOp::Abort:
+    case CommandOp::ListHeld: break;
   }
   return frameOk();
 }

@@ -2,49 +2,35 @@
 
 #include <string.h>
 
+#include "moladis/frame_spec/spec_constants.h"
+
 namespace moladis {
 namespace frame_spec {
 namespace {
 
-// Indexed by FrameResult; the spec's strings (SPEC section 11, spec.json "error_codes").
-constexpr const char* kNames[] = {
-    "ok",
-    "empty_log",
-    "truncated",
-    "bad_length",
-    "duplicate_sequence",
-    "sequence_gap",
-    "missing_header",
-    "unknown_version",
-    "unknown_frame_type",
-    "unexpected_frame",
-    "bad_field",
-    "sample_index_mismatch",
-    "count_mismatch",
-    "crc_mismatch",
-    "incomplete",
-    "trailing_data",
-    "legacy_bad_length",
-    "legacy_malformed",
-    "unknown_command",
-    "value_out_of_range",
-    "bad_hex",
-    "capacity_exceeded",
-};
-constexpr size_t kNameCount = sizeof(kNames) / sizeof(kNames[0]);
-static_assert(kNameCount == static_cast<size_t>(FrameResult::CapacityExceeded) + 1,
-              "every FrameResult needs a name");
+// FrameResult n (n >= 1) is spec.json's error_codes[n - 1] (generated, spec_constants.h); Ok is
+// "ok" and CapacityExceeded, not a spec code, is "capacity_exceeded".
+constexpr size_t kSpecCodes = spec::kErrorCodesCount;
+static_assert(kSpecCodes + 1 == static_cast<size_t>(FrameResult::CapacityExceeded),
+              "spec.json error_codes changed: update FrameResult to match");
+constexpr size_t kNameCount = kSpecCodes + 2;
+
+const char* nameAt(size_t i) {
+  if (i == 0) return "ok";
+  if (i <= kSpecCodes) return spec::kErrorCodes[i - 1];
+  return "capacity_exceeded";
+}
 
 }  // namespace
 
 const char* frameResultName(FrameResult result) {
   const size_t i = static_cast<size_t>(result);
-  return i < kNameCount ? kNames[i] : "unknown";
+  return i < kNameCount ? nameAt(i) : "unknown";
 }
 
 bool frameResultFromName(const char* name, FrameResult* out) {
   for (size_t i = 0; i < kNameCount; ++i) {
-    if (strcmp(kNames[i], name) == 0) {
+    if (strcmp(nameAt(i), name) == 0) {
       *out = static_cast<FrameResult>(i);
       return true;
     }

@@ -62,7 +62,11 @@ TEST(SpecTables, NamesAndNumbersMatchSpecJson) {
   const Json* header = spec.find("session_header");
   ASSERT_NE(header, nullptr);
   EXPECT_EQ(header->find("body_bytes")->magnitude, kHeaderBodyBytes);
-  EXPECT_EQ(spec.find("status")->find("bytes")->magnitude, kStatusBytes);
+  EXPECT_EQ(spec.find("status")->find("bytes")->magnitude, kStatusBytesV2);
+  EXPECT_EQ(spec.find("vault")->find("status_v3")->find("bytes")->magnitude, kStatusBytes) << "the device writes v3";
+  for (const auto& c : spec.find("vault")->find("commands")->members) {
+    EXPECT_EQ(commandOpName(static_cast<uint8_t>(c.second.find("op")->magnitude)), c.first);
+  }
   EXPECT_EQ(spec.find("transport")->find("record_length_max")->magnitude, kRecordLengthMax);
 }
 
@@ -137,7 +141,7 @@ TEST(LogDecoder, VisitorSeesSamplesInOrder) {
 
 TEST(Status, Version1EncodeDecodeAndErrors) {
   DeviceStatus st{1, static_cast<uint8_t>(DeviceState::Transferring), 87, {1, 2, 3}, 247, 2, 41,
-                  static_cast<uint8_t>(CommandResult::MtuChanged), 2345, 0, 0, 0};
+                  static_cast<uint8_t>(CommandResult::MtuChanged), 2345, 0, 0, 0, 0, 0};
   uint8_t b[kStatusBytes];
   ASSERT_EQ(statusEncode(st, b), kStatusBytesV1);
   DeviceStatus back{};
@@ -157,18 +161,18 @@ TEST(Status, Version1EncodeDecodeAndErrors) {
   b[11] = 8;
   e = statusDecode(b, kStatusBytesV1, &back);
   EXPECT_EQ(e.offset, 11u);
-  b[0] = 3;
+  b[0] = 4;
   EXPECT_EQ(statusDecode(b, kStatusBytesV1, &back).result, FrameResult::UnknownVersion);
   b[0] = 2;  // version 2 in 14 bytes: the length of that version is wrong
   EXPECT_EQ(statusDecode(b, kStatusBytesV1, &back).result, FrameResult::BadLength);
 }
 
 TEST(Status, Version2CarriesImuHighGAndHeap) {
-  DeviceStatus st{kStatusVersion, static_cast<uint8_t>(DeviceState::Ready), 60, {2, 1, 0}, 185, 1, 7,
+  DeviceStatus st{2, static_cast<uint8_t>(DeviceState::Ready), 60, {2, 1, 0}, 185, 1, 7,
                   static_cast<uint8_t>(CommandResult::Ok), 2410, static_cast<uint8_t>(StatusImu::Bmi270Bmm150),
-                  static_cast<uint8_t>(StatusHighG::Adxl375), 28672};
-  uint8_t b[kStatusBytes];
-  ASSERT_EQ(statusEncode(st, b), kStatusBytes);
+                  static_cast<uint8_t>(StatusHighG::Adxl375), 28672, 0, 0};
+  uint8_t b[kStatusBytesV2];
+  ASSERT_EQ(statusEncode(st, b), kStatusBytesV2);
   EXPECT_EQ(b[14], 2);
   EXPECT_EQ(b[15], 1);
   EXPECT_EQ(b[16] | (b[17] << 8), 28672);
@@ -187,17 +191,55 @@ TEST(Status, Version2CarriesImuHighGAndHeap) {
   EXPECT_EQ(statusDecode(b, sizeof b, &back).offset, 15u);
   b[0] = 1;  // version 1 in 18 bytes
   EXPECT_EQ(statusDecode(b, sizeof b, &back).result, FrameResult::BadLength);
-  st.status_version = 3;
-  EXPECT_EQ(statusEncode(st, b), 0u);
+  st.status_version = 4;
+  uint8_t wide[kStatusBytes];
+  EXPECT_EQ(statusEncode(st, wide), 0u);
   EXPECT_EQ(freeHeapField(70000), 0xFFFF);
   EXPECT_EQ(freeHeapField(31000), 31000);
 }
 
+TEST(Status, Version3CarriesModeAndVault) {
+  DeviceStatus st{3, static_cast<uint8_t>(DeviceState::Idle), 60, {2, 2, 0}, 247, 24, 40,
+                  static_cast<uint8_t>(CommandResult::Ok), 2210, static_cast<uint8_t>(StatusImu::Lsm9ds1),
+                  0, 24576, spec::kVaultFlagContinuous | spec::kVaultFlagFull, 24};
+  uint8_t b[kStatusBytes];
+  ASSERT_EQ(statusEncode(st, b), 20u) << "one notification at the minimum MTU";
+  EXPECT_EQ(b[18], 3);
+  EXPECT_EQ(b[19], 24);
+  DeviceStatus back{};
+  ASSERT_TRUE(statusDecode(b, sizeof b, &back).ok());
+  EXPECT_EQ(host::statusJson(back),
+            "{\"battery_pct\":60,\"captures_held\":24,\"firmware\":\"2.2.0\",\"free_heap_bytes\":24576,"
+            "\"highg\":\"none\",\"imu\":\"LSM9DS1\",\"last_peak_speed_cmps\":2210,\"last_result\":\"ok\","
+            "\"mode\":\"continuous\",\"mtu\":247,\"oldest_capture_id\":40,\"state\":\"idle\",\"status_version\":3,"
+            "\"vault_capacity\":24,\"vault_full\":true,\"vault_storage_error\":false}");
+  b[18] = 8;  // an unknown flag
+  EXPECT_EQ(statusDecode(b, sizeof b, &back).offset, 18u);
+  EXPECT_EQ(statusDecode(b, 18, &back).result, FrameResult::BadLength) << "version 3 in a version-2 length";
+}
+
+TEST(ThrowSummary, RoundTripsAndRefusesFlagsThatDisagree) {
+  const ThrowSummary s{spec::kSummaryVersion, true, 41, 1766534400123ull, 2287, 2250, 2331, 2142};
+  uint8_t b[kThrowSummaryBytes];
+  ASSERT_EQ(throwSummaryEncode(s, b), 20u);
+  EXPECT_EQ(b[1], spec::kSummaryFlagDetected | spec::kSummaryFlagHasInterval);
+  ThrowSummary back{};
+  ASSERT_TRUE(throwSummaryDecode(b, sizeof b, &back).ok());
+  EXPECT_EQ(host::throwSummaryJson(back), host::throwSummaryJson(s));
+  b[1] = spec::kSummaryFlagDetected;  // bounds present, flag clear
+  EXPECT_EQ(throwSummaryDecode(b, sizeof b, &back).result, FrameResult::BadField);
+  EXPECT_EQ(throwSummaryDecode(b, 19, &back).result, FrameResult::BadLength);
+  b[0] = 2;
+  EXPECT_EQ(throwSummaryDecode(b, sizeof b, &back).result, FrameResult::UnknownVersion);
+}
+
 TEST(ControlCommand, EveryOpRoundTripsAndWrongLengthsAreRefused) {
   const ControlCommand commands[] = {
-      {CommandOp::StartCapture, 0, 0, 0, 0, 0}, {CommandOp::StartTransfer, kOldestCapture, 0, 0, 0, 0},
-      {CommandOp::Resend, 9, 17, kLastSeq, 0, 0}, {CommandOp::Ack, 9, 0, 0, 0xDEADBEEF, 0},
-      {CommandOp::SetTime, 0, 0, 0, 0, 18446744073709551615ull}, {CommandOp::Abort, 0, 0, 0, 0, 0},
+      {CommandOp::StartCapture, 0, 0, 0, 0, 0, 0, 0}, {CommandOp::StartTransfer, kOldestCapture, 0, 0, 0, 0, 0, 0},
+      {CommandOp::Resend, 9, 17, kLastSeq, 0, 0, 0, 0}, {CommandOp::Ack, 9, 0, 0, 0xDEADBEEF, 0, 0, 0},
+      {CommandOp::SetTime, 0, 0, 0, 0, 18446744073709551615ull, 0, 0}, {CommandOp::Abort, 0, 0, 0, 0, 0, 0, 0},
+      {CommandOp::SetMode, 0, 0, 0, 0, 0, 1, 0}, {CommandOp::DeleteThrow, 0, 0, 0, 0, 0, 0, 0xFFFE},
+      {CommandOp::ListHeld, 0, 0, 0, 0, 0, 0, 0},
   };
   for (const ControlCommand& c : commands) {
     uint8_t b[kCommandBytesMax + 1];

@@ -38,6 +38,21 @@ std::string encodeExpected(const Vector& v, std::string* why) {
     e = host::statusFromJson(*value, &st, why);
     bytes.resize(kStatusBytes);
     if (e.ok()) bytes.resize(statusEncode(st, bytes.data()));
+  } else if (v.kind == "throw_summary") {
+    value = v.expect.find("throw_summary");
+    if (value == nullptr) return *why = "expect has no throw_summary", "";
+    auto num = [&](const char* key) -> uint64_t {
+      const Json* f = value->find(key);
+      return f != nullptr && f->isInt() ? f->magnitude : 0;
+    };
+    const Json* detected = value->find("detected");
+    const ThrowSummary t{static_cast<uint8_t>(num("summary_version")), detected != nullptr && detected->boolean,
+                         static_cast<uint16_t>(num("throw_id")), num("release_unix_ms"),
+                         static_cast<uint16_t>(num("peak_speed_cmps")), static_cast<uint16_t>(num("peak_speed_low_cmps")),
+                         static_cast<uint16_t>(num("peak_speed_high_cmps")), static_cast<uint16_t>(num("sample_count"))};
+    bytes.resize(kThrowSummaryBytes);
+    bytes.resize(throwSummaryEncode(t, bytes.data()));
+    if (host::throwSummaryJson(t) != host::jsonCanonical(*value)) *why = "the summary read back differs from expect";
   } else {
     value = v.expect.find("command");
     if (value == nullptr) return *why = "expect has no command", "";

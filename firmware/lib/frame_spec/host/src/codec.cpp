@@ -432,7 +432,13 @@ std::string statusJson(const DeviceStatus& s) {
   appendUint(&out, s.last_peak_speed_cmps);
   out.append(",\"last_result\":\"");
   out.append(commandResultName(s.last_result));
-  out.append("\",\"mtu\":");
+  out.push_back('"');
+  if (s.status_version >= 3) {  // "mode" sorts between "last_result" and "mtu"
+    out.append(",\"mode\":\"");
+    out.append(spec::kModes[(s.vault_flags & spec::kVaultFlagContinuous) ? 1 : 0]);
+    out.push_back('"');
+  }
+  out.append(",\"mtu\":");
   appendUint(&out, s.mtu);
   out.append(",\"oldest_capture_id\":");
   appendUint(&out, s.oldest_capture_id);
@@ -440,6 +446,13 @@ std::string statusJson(const DeviceStatus& s) {
   out.append(deviceStateName(s.state));
   out.append("\",\"status_version\":");
   appendUint(&out, s.status_version);
+  if (s.status_version >= 3) {
+    out.append(",\"vault_capacity\":");
+    appendUint(&out, s.vault_capacity);
+    out.append((s.vault_flags & spec::kVaultFlagFull) ? ",\"vault_full\":true" : ",\"vault_full\":false");
+    out.append((s.vault_flags & spec::kVaultFlagStorageError) ? ",\"vault_storage_error\":true"
+                                                              : ",\"vault_storage_error\":false");
+  }
   out.push_back('}');
   return out;
 }
@@ -472,8 +485,18 @@ std::string commandJson(const ControlCommand& c) {
       out.append(op + ",\"unix_ms\":");
       appendUint(&out, c.unix_ms);
       break;
+    case CommandOp::SetMode:
+      out.append("\"mode\":");
+      appendUint(&out, c.mode);
+      out.append("," + op);
+      break;
+    case CommandOp::DeleteThrow:
+      out.append(op + ",\"throw_id\":");
+      appendUint(&out, c.throw_id);
+      break;
     case CommandOp::StartCapture:
-    case CommandOp::Abort: out.append(op); break;
+    case CommandOp::Abort:
+    case CommandOp::ListHeld: out.append(op); break;
   }
   out.push_back('}');
   return out;
@@ -705,6 +728,18 @@ FrameError legacyFromJson(const Json& json, LegacyLog* l, std::string* why) {
   return frameOk();
 }
 
+namespace {
+bool modeFromName(const std::string& name, uint8_t* out) {
+  for (uint8_t i = 0; i < spec::kModesCount; ++i) {
+    if (name == spec::kModes[i]) {
+      *out = i;
+      return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
 FrameError statusFromJson(const Json& json, DeviceStatus* s, std::string* why) {
   *s = DeviceStatus{};
   FieldReader r(json, "status", why);
@@ -734,6 +769,17 @@ FrameError statusFromJson(const Json& json, DeviceStatus* s, std::string* why) {
       }
     }
   }
+  if (s->status_version >= 3) {  // version 3: continuous mode and the vault
+    r.integer("vault_capacity", &s->vault_capacity);
+    const Json* mode = r.need("mode", Json::Kind::String, "a string");
+    uint8_t m = 0;
+    if (mode && !modeFromName(mode->text, &m)) r.fail(FrameResult::BadField, "status.mode: unknown \"" + mode->text + "\"");
+    if (m == 1) s->vault_flags |= spec::kVaultFlagContinuous;
+    const Json* full = json.find("vault_full");
+    const Json* storage = json.find("vault_storage_error");
+    if (full && full->kind == Json::Kind::Bool && full->boolean) s->vault_flags |= spec::kVaultFlagFull;
+    if (storage && storage->kind == Json::Kind::Bool && storage->boolean) s->vault_flags |= spec::kVaultFlagStorageError;
+  }
   return r.error();
 }
 
@@ -760,8 +806,11 @@ FrameError commandFromJson(const Json& json, ControlCommand* c, std::string* why
       r.integer("crc32", &c->crc32);
       break;
     case CommandOp::SetTime: r.integer("unix_ms", &c->unix_ms); break;
+    case CommandOp::SetMode: r.integer("mode", &c->mode); break;
+    case CommandOp::DeleteThrow: r.integer("throw_id", &c->throw_id); break;
     case CommandOp::StartCapture:
-    case CommandOp::Abort: break;
+    case CommandOp::Abort:
+    case CommandOp::ListHeld: break;
   }
   return r.error();
 }
@@ -841,7 +890,8 @@ std::string testeeAnswer(const std::string& line) {
     text = line.substr(colon + 1);
   }
   Bytes data;
-  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command";
+  const bool known =
+      kind == "log" || kind == "legacy" || kind == "status" || kind == "command" || kind == "throw_summary";
   if (!known || !hexDecode(text, &data)) return errorJson(frameError(FrameResult::BadHex, 0));
 
   if (kind == "log") {
@@ -858,6 +908,11 @@ std::string testeeAnswer(const std::string& line) {
     DeviceStatus st;
     const FrameError e = statusDecode(data.data(), data.size(), &st);
     return e.ok() ? "{\"ok\":true,\"status\":" + statusJson(st) + "}" : errorJson(e);
+  }
+  if (kind == "throw_summary") {
+    ThrowSummary t;
+    const FrameError e = throwSummaryDecode(data.data(), data.size(), &t);
+    return e.ok() ? "{\"ok\":true,\"throw_summary\":" + throwSummaryJson(t) + "}" : errorJson(e);
   }
   ControlCommand c;
   const FrameError e = commandDecode(data.data(), data.size(), &c);

@@ -5,17 +5,21 @@
 #include <stdint.h>
 
 #include "moladis/frame_spec/frame_result.h"
+#include "moladis/frame_spec/spec_constants.h"
 
 namespace moladis {
 namespace frame_spec {
 
+// Values from spec_constants.h (spec.json "commands" and "vault.commands").
 enum class CommandOp : uint8_t {
-  StartCapture = 0x01, StartTransfer = 0x02, Resend = 0x03, Ack = 0x04, SetTime = 0x05, Abort = 0x06,
+  StartCapture = spec::kOpStartCapture, StartTransfer = spec::kOpStartTransfer, Resend = spec::kOpResend,
+  Ack = spec::kOpAck, SetTime = spec::kOpSetTime, Abort = spec::kOpAbort,
+  SetMode = spec::kOpSetMode, DeleteThrow = spec::kOpDeleteThrow, ListHeld = spec::kOpListHeld,
 };
 
 constexpr uint16_t kOldestCapture = 0xFFFF;   // start_transfer capture_id: the oldest held
 constexpr uint16_t kLastSeq = 0xFFFF;         // resend to_seq: up to the last notification
-constexpr size_t kCommandBytesMax = 9;        // set_time: op + u64
+constexpr size_t kCommandBytesMax = spec::kCommandBytesMax;  // set_time: op + u64
 
 // Only the fields of `op` are meaningful (SPEC 6); the others are ignored by the encoder
 // and zeroed by the decoder.
@@ -26,6 +30,8 @@ struct ControlCommand {
   uint16_t to_seq;                // resend, inclusive
   uint32_t crc32;                 // ack
   uint64_t unix_ms;               // set_time
+  uint8_t mode;                   // set_mode (DeviceMode of status.h)
+  uint16_t throw_id;              // delete_throw
 };
 
 // "start_capture", ...; nullptr for an unknown op.

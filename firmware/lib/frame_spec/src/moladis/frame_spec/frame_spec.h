@@ -11,3 +11,4 @@
 #include "moladis/frame_spec/session.h"
 #include "moladis/frame_spec/session_encoder.h"
 #include "moladis/frame_spec/status.h"
+#include "moladis/frame_spec/throw_summary.h"

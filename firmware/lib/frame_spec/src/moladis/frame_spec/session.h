@@ -6,40 +6,42 @@
 #include <stdint.h>
 
 #include "moladis/frame_spec/frame_result.h"
+#include "moladis/frame_spec/spec_constants.h"
 
 namespace moladis {
 namespace frame_spec {
 
-constexpr uint8_t kSpecVersion = 1;
+constexpr uint8_t kSpecVersion = spec::kSpecVersion;
 // A header naming the high-g add-on (SPEC 4.5); written only when the add-on is present, so a
 // v1 decoder refuses exactly those captures (unknown_version).
-constexpr uint8_t kSpecVersionHighG = 2;
+constexpr uint8_t kSpecVersionHighG = spec::kSpecVersionHighG;
 
 enum class FrameType : uint8_t {
-  SessionHeader = 0x01,
-  RawSamples = 0x02,
-  Trajectory = 0x03,
-  SessionEnd = 0x04,
-  HighGSamples = 0x05,  // only in a spec_version 2 session
+  SessionHeader = spec::kFrameTypeSessionHeader,
+  RawSamples = spec::kFrameTypeRawSamples,
+  Trajectory = spec::kFrameTypeTrajectory,
+  SessionEnd = spec::kFrameTypeSessionEnd,
+  HighGSamples = spec::kFrameTypeHighgSamples,  // only in a spec_version 2 session
 };
 
-constexpr uint32_t kFrameHeaderBytes = 3;          // u8 type + u16 len
-constexpr uint32_t kHeaderBodyBytes = 138;
+constexpr uint32_t kFrameHeaderBytes = spec::kFrameHeaderBytes;  // u8 type + u16 len
+constexpr uint32_t kHeaderBodyBytes = spec::kHeaderBodyBytes;
 constexpr uint32_t kHighGBlockBytes = 52;          // after the v1 body in a spec_version 2 header
 constexpr uint32_t kHeaderV2BodyBytes = kHeaderBodyBytes + kHighGBlockBytes;  // 190
-constexpr uint32_t kHighGPrefixBytes = 9;          // u32 first_index + u8 count + i32 t_first_us
-constexpr uint32_t kHighGSampleBytes = 6;          // i16 hx, hy, hz
-constexpr uint32_t kSampleFramePrefixBytes = 5;    // u32 first_index + u8 count
-constexpr uint32_t kRawSampleBytes = 14;
-constexpr uint32_t kRawSampleBytesWithMag = 20;
-constexpr uint32_t kTrajectorySampleBytes = 14;
-constexpr uint32_t kEndBodyBytes = 12;
-constexpr uint8_t kFlagHasMag = 0x01;
+static_assert(kHeaderV2BodyBytes == spec::kHeaderV2BodyBytes, "the high-g block is 52 bytes (SPEC 4.5)");
+constexpr uint32_t kHighGPrefixBytes = spec::kHighgPrefixBytes;      // u32 first_index + u8 count + i32 t_first_us
+constexpr uint32_t kHighGSampleBytes = spec::kHighgSampleBytes;      // i16 hx, hy, hz
+constexpr uint32_t kSampleFramePrefixBytes = spec::kRawPrefixBytes;  // u32 first_index + u8 count
+constexpr uint32_t kRawSampleBytes = spec::kRawSampleBytes;
+constexpr uint32_t kRawSampleBytesWithMag = spec::kRawSampleBytesWithMag;
+constexpr uint32_t kTrajectorySampleBytes = spec::kTrajectorySampleBytes;
+constexpr uint32_t kEndBodyBytes = spec::kEndBodyBytes;
+constexpr uint8_t kFlagHasMag = spec::kFlagHasMag;
 
 // Transport (SPEC section 3 and 5).
 constexpr uint32_t kSeqBytes = 2;
-constexpr uint32_t kRecordLengthMin = 3;           // seq + at least one stream byte
-constexpr uint32_t kRecordLengthMax = 244;         // MTU 247 - 3
+constexpr uint32_t kRecordLengthMin = spec::kRecordLengthMin;  // seq + at least one stream byte
+constexpr uint32_t kRecordLengthMax = spec::kRecordLengthMax;  // MTU 247 - 3
 constexpr uint32_t kChunkBytesMax = kRecordLengthMax - kSeqBytes;  // 242
 constexpr uint32_t kMaxNotifications = 65536;      // u16 seq
 
@@ -49,14 +51,17 @@ constexpr uint8_t chunkBytesForMtu(uint16_t mtu) {
   return static_cast<uint8_t>((mtu < 23 ? 23 : (mtu > 247 ? 247 : mtu)) - 3 - 2);
 }
 
-enum class SensorModel : uint8_t { Lsm9ds1 = 1, Bmi270Bmm150 = 2, Lsm6dso32 = 3, HighG = 4 };
+enum class SensorModel : uint8_t {
+  Lsm9ds1 = spec::kSensorModelLSM9DS1, Bmi270Bmm150 = spec::kSensorModelBMI270BMM150,
+  Lsm6dso32 = spec::kSensorModelLSM6DSO32, HighG = spec::kSensorModelHIGHG,
+};
 
 // "LSM9DS1", ...; nullptr for a model number the spec does not define.
 const char* sensorModelName(uint8_t model);
 // Inverse of sensorModelName; 0 when unknown.
 uint8_t sensorModelFromName(const char* name);
 
-enum class HighGPart : uint8_t { Adxl375 = 1, H3lis331dl = 2 };
+enum class HighGPart : uint8_t { Adxl375 = spec::kHighGPartADXL375, H3lis331dl = spec::kHighGPartH3LIS331DL };
 
 // "ADXL375", "H3LIS331DL"; nullptr when unknown.
 const char* highGPartName(uint8_t part);

@@ -1,19 +1,23 @@
 // The `status` characteristic value (SPEC section 7): 14 bytes in version 1, 18 in version 2
-// (imu, highg, free_heap_bytes appended). The device writes version 2; decoders accept both.
+// (imu, highg, free_heap_bytes appended), 20 in version 3 (vault_flags: mode, vault full, storage
+// error; vault_capacity) -- 20 bytes is what one notification carries at the minimum MTU. The device writes version 3; decoders accept all three. Sizes, offsets and names
+// come from spec_constants.h (generated from spec.json).
 #pragma once
 
 #include <stddef.h>
 #include <stdint.h>
 
 #include "moladis/frame_spec/frame_result.h"
+#include "moladis/frame_spec/spec_constants.h"
 
 namespace moladis {
 namespace frame_spec {
 
-constexpr size_t kStatusBytes = 18;     // version 2, what the device writes (and the buffer size)
-constexpr size_t kStatusBytesV1 = 14;   // version 1, still decoded
-constexpr uint8_t kStatusVersion = 2;
-constexpr uint16_t kFreeHeapUnknown = 0;  // free_heap_bytes when not measured; 65535 = that or more
+constexpr uint8_t kStatusVersion = spec::kStatusVersionMax;  // what the device writes
+constexpr size_t kStatusBytes = spec::kStatusBytesV3;      // version 3, 20 bytes (and the buffer size)
+constexpr size_t kStatusBytesV2 = spec::kStatusBytesV2;    // version 2, still decoded
+constexpr size_t kStatusBytesV1 = spec::kStatusBytesV1;    // version 1, still decoded
+constexpr uint16_t kFreeHeapUnknown = spec::kFreeHeapUnknown;  // not measured; 65535 = that or more
 constexpr uint16_t kNoCapture = 0xFFFF;       // oldest_capture_id when none is held
 constexpr uint16_t kNoPeakSpeed = 0xFFFF;     // last_peak_speed_cmps when none
 constexpr uint8_t kBatteryUnknown = 255;
@@ -26,6 +30,10 @@ enum class DeviceState : uint8_t {
 enum class CommandResult : uint8_t {
   Ok = 0, UnknownCommand, BadLength, NoSuchCapture, Busy, MtuChanged, CrcMismatch, BadRange,
 };
+
+// status.mode (version 3).
+enum class DeviceMode : uint8_t { Button = 0, Continuous = 1 };
+static_assert(spec::kModesCount == 2, "spec.json vault.modes changed: update DeviceMode");
 
 // status.imu (version 2): the IMU found at boot.
 enum class StatusImu : uint8_t { Unknown = 0, Lsm9ds1 = 1, Bmi270Bmm150 = 2 };
@@ -63,15 +71,19 @@ struct DeviceStatus {
   uint8_t imu;                    // StatusImu
   uint8_t highg;                  // StatusHighG
   uint16_t free_heap_bytes;       // kFreeHeapUnknown = not measured; 65535 = 65535 or more
+  // Version 3 only (left 0 when a version-1 or 2 value is decoded):
+  uint8_t vault_flags;            // spec::kVaultFlagContinuous | kVaultFlagFull | kVaultFlagStorageError
+  uint8_t vault_capacity;         // throws the vault can hold (0: no vault); captures_held counts them
 };
 
-// Writes the version `status.status_version` names (1: 14 bytes, 2: 18) and returns the length;
-// 0 (nothing written) for any other version.
+// Writes the version `status.status_version` names (1: 14 bytes, 2: 18, 3: 20) and returns the
+// length; 0 (nothing written) for any other version.
 size_t statusEncode(const DeviceStatus& status, uint8_t out[kStatusBytes]);
 
-// Checks in SPEC 7's order: length not 14 or 18 -> BadLength at 0; version not 1 or 2 ->
+// Checks in SPEC 7's order: length not 14, 18 or 20 -> BadLength at 0; version not 1..3 ->
 // UnknownVersion at 0; length not that version's -> BadLength at 0; BadField at 1 (state),
-// 11 (last_result), then for version 2 at 14 (imu) and 15 (highg).
+// 11 (last_result), then from version 2 at 14 (imu) and 15 (highg), then for version 3 at 18
+// (unknown vault_flags bits).
 FrameError statusDecode(const uint8_t* data, size_t len, DeviceStatus* status);
 
 }  // namespace frame_spec

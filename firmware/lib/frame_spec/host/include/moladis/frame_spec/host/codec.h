@@ -43,6 +43,8 @@ std::string sessionJson(const Session& session);
 std::string legacyJson(const LegacyLog& legacy);
 std::string statusJson(const DeviceStatus& status);
 std::string commandJson(const ControlCommand& command);
+// Canonical JSON of a throw summary (SPEC 7.1): keys in code-point order (vault_json.cpp).
+std::string throwSummaryJson(const ThrowSummary& summary);
 
 // From canonical JSON back to values, as an encoder sees them. Errors: BadField (a key
 // missing or of the wrong JSON type), ValueOutOfRange (anything the wire cannot carry or a

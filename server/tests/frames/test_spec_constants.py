@@ -1,0 +1,40 @@
+"""The codecs' constants are generated from spec.json: the committed files are what the generator writes."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from moladis.frames import spec_constants
+
+from ._vectors import REPO
+
+GENERATOR = REPO / "shared" / "frame_spec" / "tools" / "gen_constants.py"
+
+
+def test_generated_files_match_spec_json() -> None:
+    done = subprocess.run([sys.executable, str(GENERATOR), "--check"], capture_output=True, text=True)
+    assert done.returncode == 0, f"expected the generated constants to match spec.json, got:\n{done.stderr}"
+
+
+def test_check_fails_when_a_generated_file_drifts(tmp_path) -> None:
+    """The drift check can fail: a hand edit of a generated file is named."""
+    target = REPO / "server" / "moladis" / "frames" / "spec_constants.py"
+    original = target.read_text()
+    try:
+        target.write_text(original.replace("SUMMARY_BYTES = 20", "SUMMARY_BYTES = 21"))
+        done = subprocess.run([sys.executable, str(GENERATOR), "--check"], capture_output=True, text=True)
+        assert done.returncode == 1
+        assert "server/moladis/frames/spec_constants.py differs" in done.stderr
+    finally:
+        target.write_text(original)
+
+
+def test_generated_values_are_spec_json_values() -> None:
+    spec = json.loads((REPO / "shared" / "frame_spec" / "spec.json").read_text())
+    assert list(spec_constants.ERROR_CODES) == spec["error_codes"]
+    assert spec_constants.GATT_UUIDS["throws"] == spec["vault"]["gatt"]["throws"]
+    assert spec_constants.STATUS_BYTES_BY_VERSION[3] == spec["vault"]["status_v3"]["bytes"] == 20
+    ops = {name: op for name, (op, _) in spec_constants.COMMANDS.items()}
+    assert ops["set_mode"] == 0x10 and ops["start_capture"] == 1 and ops["list_held"] == 0x12
