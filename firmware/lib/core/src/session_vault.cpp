@@ -1,0 +1,209 @@
+#include "moladis/core/session_vault.h"
+
+#include <stddef.h>
+#include <string.h>
+
+#include "moladis/core/window_codec.h"
+#include "moladis/frame_spec/crc32.h"
+
+namespace moladis {
+namespace core {
+
+namespace {
+
+constexpr uint8_t kMagic[4] = {'M', 'L', 'S', '1'};
+// A record of another body layout is not loaded (the firmware changed shape).
+constexpr uint32_t kLayout = static_cast<uint32_t>(sizeof(frame_spec::SessionHeader) * 131u +
+                                                   sizeof(CaptureSummary) * 7u + kWindowChannels);
+
+struct Head {
+  uint8_t magic[4];
+  uint32_t layout;
+  uint32_t seq;
+  uint32_t body_bytes;
+  uint32_t body_crc;
+  uint32_t sample_count;
+  uint16_t throw_id;
+  uint16_t reserved;
+  uint32_t head_crc;              // of the fields above
+};
+
+struct BodyFixed {
+  frame_spec::SessionHeader header;
+  CaptureSummary summary;
+  uint32_t sample_count;
+  uint32_t coded_bytes;
+};
+
+uint32_t headCrc(const Head& h) {
+  return frame_spec::crc32(reinterpret_cast<const uint8_t*>(&h), offsetof(Head, head_crc));
+}
+
+uint32_t roundUp(uint32_t n) { return (n + kVaultBlockBytes - 1) / kVaultBlockBytes * kVaultBlockBytes; }
+
+bool readHead(CaptureVault& flash, uint8_t region, Head* head) {
+  uint8_t block[kVaultBlockBytes];
+  if (!flash.read(region, 0, block, kVaultBlockBytes)) return false;
+  memcpy(head, block, sizeof *head);
+  return memcmp(head->magic, kMagic, sizeof kMagic) == 0 && head->layout == kLayout &&
+         head->head_crc == headCrc(*head) && kVaultBlockBytes + head->body_bytes <= flash.regionBytes();
+}
+
+// CRC of the body as stored, read back block by block.
+bool bodyCrc(CaptureVault& flash, uint8_t region, uint32_t body_bytes, uint32_t* crc) {
+  frame_spec::Crc32 c;
+  uint8_t block[kVaultBlockBytes];
+  for (uint32_t off = 0; off < body_bytes; off += kVaultBlockBytes) {
+    if (!flash.read(region, kVaultBlockBytes + off, block, kVaultBlockBytes)) return false;
+    const uint32_t n = body_bytes - off < kVaultBlockBytes ? body_bytes - off : kVaultBlockBytes;
+    c.update(block, n);
+  }
+  *crc = c.value();
+  return true;
+}
+
+}  // namespace
+
+SessionVault::SessionVault(CaptureVault& flash, uint8_t regions)
+    : flash_(flash), regions_(regions > kSessionVaultRegionsMax ? kSessionVaultRegionsMax : regions) {}
+
+uint8_t SessionVault::mount() {
+  next_seq_ = 1;
+  for (uint8_t r = 0; r < regions_; ++r) {
+    Entry& e = entries_[r];
+    e = Entry{};
+    Head head;
+    uint32_t crc = 0;
+    if (!readHead(flash_, r, &head) || !bodyCrc(flash_, r, head.body_bytes, &crc) || crc != head.body_crc) continue;
+    e = Entry{true, head.throw_id, head.seq, head.sample_count, kVaultBlockBytes + head.body_bytes};
+    if (head.seq >= next_seq_) next_seq_ = head.seq + 1;
+  }
+  return held();
+}
+
+uint8_t SessionVault::held() const {
+  uint8_t n = 0;
+  for (uint8_t r = 0; r < regions_; ++r) n += entries_[r].held ? 1 : 0;
+  return n;
+}
+
+int SessionVault::findRegion(uint16_t throw_id) const {
+  for (uint8_t r = 0; r < regions_; ++r) {
+    if (entries_[r].held && entries_[r].throw_id == throw_id) return r;
+  }
+  return -1;
+}
+
+int SessionVault::freeRegion() const {
+  int newest = -1;
+  for (uint8_t r = 0; r < regions_; ++r) {
+    if (entries_[r].held && (newest < 0 || entries_[r].seq > entries_[newest].seq)) newest = r;
+  }
+  for (uint8_t i = 1; i <= regions_; ++i) {
+    const int r = (newest + i + regions_) % regions_;
+    if (!entries_[r].held) return r;
+  }
+  return -1;
+}
+
+VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& header, const CaptureSummary& summary,
+                           const PackedSample* samples, uint32_t count, uint8_t* scratch, uint32_t scratch_bytes) {
+  const int region = freeRegion();
+  if (region < 0) return VaultPut::Full;
+  if (scratch_bytes < sizeof(BodyFixed)) return VaultPut::TooBig;
+  const uint32_t room = flash_.regionBytes() - kVaultBlockBytes;
+  const uint32_t limit = (room < scratch_bytes ? room : scratch_bytes) - static_cast<uint32_t>(sizeof(BodyFixed));
+  const uint32_t coded = windowEncode(samples, count, scratch + sizeof(BodyFixed), limit);
+  if (coded == 0 && count > 0) return VaultPut::TooBig;
+  BodyFixed fixed;
+  memset(&fixed, 0, sizeof fixed);  // padding too: it is hashed
+  fixed.header = header;
+  fixed.summary = summary;
+  fixed.sample_count = count;
+  fixed.coded_bytes = coded;
+  memcpy(scratch, &fixed, sizeof fixed);
+  const uint32_t body = static_cast<uint32_t>(sizeof fixed) + coded;
+  const uint32_t padded = roundUp(body);
+  // Pad the last block with 0xFF (what erased flash reads): programming it changes nothing.
+  for (uint32_t i = body; i < padded && i < scratch_bytes; ++i) scratch[i] = 0xFF;
+  uint8_t block[kVaultBlockBytes];
+  const uint8_t r = static_cast<uint8_t>(region);
+  if (!flash_.erase(r)) return VaultPut::FlashError;
+  for (uint32_t off = 0; off < padded; off += kVaultBlockBytes) {
+    memset(block, 0xFF, sizeof block);
+    const uint32_t n = body - off < kVaultBlockBytes ? body - off : kVaultBlockBytes;
+    memcpy(block, scratch + off, n);
+    if (!flash_.program(r, kVaultBlockBytes + off, block, kVaultBlockBytes)) return VaultPut::FlashError;
+  }
+  Head head;
+  memset(&head, 0, sizeof head);
+  memcpy(head.magic, kMagic, sizeof kMagic);
+  head.layout = kLayout;
+  head.seq = next_seq_;
+  head.body_bytes = body;
+  head.body_crc = frame_spec::crc32(scratch, body);
+  head.sample_count = count;
+  head.throw_id = throw_id;
+  head.head_crc = headCrc(head);
+  memset(block, 0xFF, sizeof block);
+  memcpy(block, &head, sizeof head);
+  if (!flash_.program(r, 0, block, kVaultBlockBytes)) return VaultPut::FlashError;
+  entries_[r] = Entry{true, throw_id, next_seq_, count, kVaultBlockBytes + body};
+  ++next_seq_;
+  return VaultPut::Ok;
+}
+
+uint8_t SessionVault::listOldestFirst(uint16_t* ids, uint8_t max) const {
+  uint8_t n = 0;
+  uint32_t after = 0;
+  while (n < max) {
+    int best = -1;
+    for (uint8_t r = 0; r < regions_; ++r) {
+      if (entries_[r].held && entries_[r].seq > after && (best < 0 || entries_[r].seq < entries_[best].seq)) best = r;
+    }
+    if (best < 0) break;
+    ids[n++] = entries_[best].throw_id;
+    after = entries_[best].seq;
+  }
+  return n;
+}
+
+bool SessionVault::info(uint16_t throw_id, VaultThrowInfo* out) const {
+  const int r = findRegion(throw_id);
+  if (r < 0) return false;
+  *out = VaultThrowInfo{throw_id, entries_[r].seq, entries_[r].sample_count, entries_[r].stored_bytes};
+  return true;
+}
+
+bool SessionVault::load(uint16_t throw_id, frame_spec::SessionHeader* header, CaptureSummary* summary,
+                        PackedSample* samples, uint32_t max_samples, uint8_t* scratch, uint32_t scratch_bytes) {
+  const int region = findRegion(throw_id);
+  if (region < 0) return false;
+  const uint8_t r = static_cast<uint8_t>(region);
+  Head head;
+  if (!readHead(flash_, r, &head) || head.throw_id != throw_id || roundUp(head.body_bytes) > scratch_bytes) return false;
+  for (uint32_t off = 0; off < head.body_bytes; off += kVaultBlockBytes) {
+    if (!flash_.read(r, kVaultBlockBytes + off, scratch + off, kVaultBlockBytes)) return false;
+  }
+  if (frame_spec::crc32(scratch, head.body_bytes) != head.body_crc) return false;
+  BodyFixed fixed;
+  memcpy(&fixed, scratch, sizeof fixed);
+  if (fixed.sample_count > max_samples || sizeof fixed + fixed.coded_bytes != head.body_bytes) return false;
+  if (!windowDecode(scratch + sizeof fixed, fixed.coded_bytes, samples, fixed.sample_count)) return false;
+  *header = fixed.header;
+  *summary = fixed.summary;
+  return true;
+}
+
+bool SessionVault::remove(uint16_t throw_id) {
+  const int r = findRegion(throw_id);
+  if (r < 0) return false;
+  uint8_t zeros[kVaultBlockBytes];
+  memset(zeros, 0, sizeof zeros);
+  if (!flash_.program(static_cast<uint8_t>(r), 0, zeros, kVaultBlockBytes)) return false;
+  entries_[r].held = false;
+  return true;
+}
+
+}  // namespace core
+}  // namespace moladis
