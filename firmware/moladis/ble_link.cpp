@@ -131,6 +131,10 @@ void ArduinoBleLink::publishStatus(const uint8_t* value, size_t len) {
   statusCharacteristic.writeValue(value, static_cast<int>(len));
 }
 
+void ArduinoBleLink::publishThrow(const uint8_t* value, size_t len) {
+  throwsCharacteristic.writeValue(value, static_cast<int>(len));
+}
+
 void ArduinoBleLink::onConnected(BLEDevice central) {
   if (instance == nullptr) return;
   instance->connection_handle_ = connectionHandleOf(central);

@@ -26,6 +26,7 @@ class ArduinoBleLink final : public core::BleLink {
   uint16_t mtu() const override;
   bool notifyData(const uint8_t* value, size_t len) override;
   void publishStatus(const uint8_t* value, size_t len) override;
+  void publishThrow(const uint8_t* value, size_t len) override;
 
  private:
   uint16_t negotiatedMtu() const;

@@ -114,6 +114,7 @@ class FakeBle final : public core::BleLink {
     status.assign(value, value + len);
     ++status_updates;
   }
+  void publishThrow(const uint8_t* value, size_t len) override { throws.emplace_back(value, value + len); }
 
   bool is_connected = false;
   uint16_t mtu_value = 23;
@@ -122,6 +123,7 @@ class FakeBle final : public core::BleLink {
   std::vector<std::vector<uint8_t>> notifications;
   std::vector<uint8_t> status;
   uint32_t status_updates = 0;
+  std::vector<std::vector<uint8_t>> throws;  // throw summaries published, in order
 };
 
 class FakeDisplay final : public core::Display {

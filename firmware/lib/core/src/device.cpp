@@ -343,9 +343,13 @@ CommandResult Device::applyControlWrite(const uint8_t* data, size_t len) {
         time_known_ = true;
         break;
       case CommandOp::Abort: abortTransfer(); break;
-      case CommandOp::SetMode:
-      case CommandOp::DeleteThrow:
-      case CommandOp::ListHeld: result = CommandResult::UnknownCommand; break;  // not yet wired in
+      case CommandOp::SetMode: result = setModeCommand(command.mode); break;
+      case CommandOp::DeleteThrow: {
+        CaptureSlot* slot = store_.findHeld(command.throw_id);
+        result = slot == nullptr ? CommandResult::NoSuchCapture : forget(slot);
+        break;
+      }
+      case CommandOp::ListHeld: result = listHeld(); break;
     }
   }
   last_result_ = result;
@@ -419,6 +423,10 @@ CommandResult Device::ack(uint16_t capture_id, uint32_t crc32) {
   CaptureSlot* slot = store_.findHeld(capture_id);
   if (slot == nullptr) return CommandResult::NoSuchCapture;
   if (slot->crc32 != crc32) return CommandResult::CrcMismatch;
+  return forget(slot);
+}
+
+CommandResult Device::forget(CaptureSlot* slot) {
   if (transfer_slot_ == slot) closeTransfer();
   if (vault_ != nullptr && !vaultForget(*vault_, store_.indexOf(slot))) ++vault_failures_;
   store_.release(slot);
@@ -430,6 +438,52 @@ CommandResult Device::ack(uint16_t capture_id, uint32_t crc32) {
     state_ = DeviceState::Acknowledged;
   }
   return CommandResult::Ok;
+}
+
+CommandResult Device::setModeCommand(uint8_t mode) {
+  if (mode >= frame_spec::spec::kModesCount) return CommandResult::BadRange;
+  if (state_ == DeviceState::Stabilising || state_ == DeviceState::Capturing ||
+      state_ == DeviceState::Processing) {
+    return CommandResult::Busy;
+  }
+  mode_ = static_cast<frame_spec::DeviceMode>(mode);
+  return CommandResult::Ok;
+}
+
+CommandResult Device::listHeld() {
+  // Oldest first (SPEC 6): by the slots' order, at most kCaptureSlots of them.
+  uint32_t after = 0;
+  for (uint32_t n = 0; n < kCaptureSlots; ++n) {
+    const CaptureSlot* next = nullptr;
+    for (uint32_t i = 0; i < kCaptureSlots; ++i) {
+      const CaptureSlot& s = store_.slot(i);
+      if (s.state == SlotState::Held && s.order > after && (next == nullptr || s.order < next->order)) next = &s;
+    }
+    if (next == nullptr) break;
+    after = next->order;
+    sendThrow(*next);
+  }
+  return CommandResult::Ok;
+}
+
+void Device::sendThrow(const CaptureSlot& slot) {
+  frame_spec::ThrowSummary t = {};
+  t.summary_version = frame_spec::spec::kSummaryVersion;
+  t.detected = false;  // button / start_capture captures; the detector's windows set it
+  t.throw_id = slot.header.capture_id;
+  t.release_unix_ms = slot.header.start_unix_ms == 0
+                          ? 0
+                          : slot.header.start_unix_ms + static_cast<uint64_t>(slot.summary.peak_time_s * 1000.0f);
+  t.peak_speed_cmps = toCmps(slot.summary.peak_speed_mps);
+  const bool interval = slot.summary.peak_speed_high_mps > 0.0f;
+  t.peak_speed_low_cmps = interval ? toCmps(slot.summary.peak_speed_low_mps) : frame_spec::kNoSpeed;
+  t.peak_speed_high_cmps = interval ? toCmps(slot.summary.peak_speed_high_mps) : frame_spec::kNoSpeed;
+  t.sample_count = static_cast<uint16_t>(slot.sample_count > 0xFFFFu ? 0xFFFFu : slot.sample_count);
+  uint8_t value[frame_spec::kThrowSummaryBytes];
+  if (frame_spec::throwSummaryEncode(t, value) == 0) return;
+  ++link_depth_;
+  link_.publishThrow(value, sizeof value);
+  --link_depth_;
 }
 
 void Device::abortTransfer() {
@@ -608,6 +662,11 @@ void Device::statusBytes(uint8_t out[kStatusBytes]) const {
   st.imu = static_cast<uint8_t>(statusImuOf(boot_.imu));
   st.highg = static_cast<uint8_t>(statusHighGOf(boot_.highg));
   st.free_heap_bytes = frame_spec::freeHeapField(boot_.free_heap_bytes);
+  // Version 3: the mode, and the store that holds throws until they are synced (the RAM slots,
+  // mirrored to flash when a vault is attached); full = a new throw would not be kept.
+  st.vault_flags = static_cast<uint8_t>((mode_ == frame_spec::DeviceMode::Continuous ? frame_spec::spec::kVaultFlagContinuous : 0) |
+                                        (store_.full() ? frame_spec::spec::kVaultFlagFull : 0));
+  st.vault_capacity = static_cast<uint8_t>(kCaptureSlots);
   frame_spec::statusEncode(st, out);
 }
 

@@ -17,6 +17,7 @@
 #include "moladis/frame_spec/control_command.h"
 #include "moladis/frame_spec/session_encoder.h"
 #include "moladis/frame_spec/status.h"
+#include "moladis/frame_spec/throw_summary.h"
 
 namespace moladis {
 namespace core {
@@ -93,6 +94,9 @@ class Device {
   // Capture numbers continue from a stored value after a power cycle (0 and 0xFFFF skipped).
   void setNextCaptureId(uint16_t id) { next_capture_id_ = (id == 0 || id == kNoCapture) ? 1 : id; }
   void setCalibration(const Calibration& calibration) { calibration_ = calibration; }
+  // The capture mode (set_mode, SPEC 6): a setting the sketch stores and restores at boot.
+  void setMode(frame_spec::DeviceMode mode) { mode_ = mode; }
+  frame_spec::DeviceMode mode() const { return mode_; }
 
   DeviceState state() const { return state_; }
   CommandResult lastResult() const { return last_result_; }
@@ -108,7 +112,7 @@ class Device {
   // Largest number of events that waited at once, for tests of the re-entrant path.
   uint8_t eventsQueuedMax() const { return events_queued_max_; }
 
-  // The 14-byte status value of SPEC 7.
+  // The status value of SPEC 7 (version 3, 20 bytes).
   void statusBytes(uint8_t out[kStatusBytes]) const;
 
  private:
@@ -142,6 +146,10 @@ class Device {
   CommandResult startTransfer(uint16_t capture_id);
   CommandResult resend(uint16_t capture_id, uint16_t from_seq, uint16_t to_seq);
   CommandResult ack(uint16_t capture_id, uint32_t crc32);
+  CommandResult setModeCommand(uint8_t mode);
+  CommandResult forget(CaptureSlot* slot);   // ack and delete_throw: frees the slot and its vault copy
+  CommandResult listHeld();
+  void sendThrow(const CaptureSlot& slot);
   void abortTransfer();
   bool openEncoder(CaptureSlot* slot, uint8_t chunk_bytes);
   void closeTransfer();
@@ -171,6 +179,7 @@ class Device {
   DeviceSettings settings_;
 
   DeviceState state_ = DeviceState::Idle;
+  frame_spec::DeviceMode mode_ = frame_spec::DeviceMode::Button;
   CommandResult last_result_ = CommandResult::Ok;
   uint8_t battery_pct_ = 255;
   BootReport boot_ = {ImuKind::None, HighGKind::None, 0};

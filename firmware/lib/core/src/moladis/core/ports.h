@@ -49,8 +49,11 @@ class BleLink {
   // which calls the device's onControlWrite()/onConnected()/onDisconnected() re-entrantly
   // (ArduinoBLE's writeValue() does); the device queues those until the call returns.
   virtual bool notifyData(const uint8_t* value, size_t len) = 0;
-  // Publishes the 14-byte `status` value (read and notify).
+  // Publishes the `status` value (read and notify; 20 bytes in status version 3).
   virtual void publishStatus(const uint8_t* value, size_t len) = 0;
+  // Publishes one 20-byte throw summary on `throws` (SPEC 7.1, read and notify); may block and
+  // re-enter like the two calls above.
+  virtual void publishThrow(const uint8_t* value, size_t len) = 0;
 
  protected:
   ~BleLink() = default;
