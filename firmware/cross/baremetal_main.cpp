@@ -113,8 +113,13 @@ class CountingLink final : public core::BleLink {
   void publishStatus(const uint8_t* value, size_t len) override {
     memcpy(status, value, len < sizeof status ? len : sizeof status);
   }
+  void publishThrow(const uint8_t* value, size_t len) override {
+    (void)value;
+    throws_bytes += len;
+  }
   uint32_t notifications = 0;
   uint32_t bytes = 0;
+  uint32_t throws_bytes = 0;
   uint8_t status[14] = {};
 };
 
