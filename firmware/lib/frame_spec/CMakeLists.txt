@@ -26,6 +26,7 @@ set(MOLADIS_FRAME_SPEC_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/session_encoder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/signature.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/status.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/throw_summary.cpp
 )
 # The device flags that matter for correctness; the warnings are those of the cross build.
 set(MOLADIS_FRAME_SPEC_FLAGS -Wall -Wextra -Wdouble-promotion -Werror -fno-exceptions -fno-rtti)
@@ -42,6 +43,7 @@ if(MOLADIS_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec_json_read.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/codec_json_write.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/host/src/vault_json.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/json.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/host/src/signature.cpp
   )

@@ -13,17 +13,17 @@ import struct
 from collections.abc import Callable
 from enum import Enum
 
+from . import spec_constants as _spec
 from .errors import FrameError
 from .model import Session, Signature
 
-# --- signed captures: constants (spec.json "signed_captures"; regenerate at merge) ---
-T_SIGNATURE = 0x10
-SIGNATURE_BODY_BYTES = 36  # u32 key_id + 32-byte HMAC-SHA256
-SECRET_BYTES = 32
-HMAC_BYTES = 32
-OP_SET_SECRET = 0x10
-FLAG_SIGNED = 0x02  # SessionHeader flags bit 1
-# --- end signed captures constants ---
+# Signed captures' constants come from spec.json "signed_captures" (generated, SPEC 13).
+T_SIGNATURE = _spec.SIGNATURE_FRAME_TYPE
+SIGNATURE_BODY_BYTES = _spec.SIGNATURE_BODY_BYTES  # u32 key_id + 32-byte HMAC-SHA256
+SECRET_BYTES = _spec.SECRET_BYTES
+HMAC_BYTES = _spec.HMAC_BYTES
+OP_SET_SECRET = _spec.COMMANDS["set_secret"][0]
+FLAG_SIGNED = _spec.FLAG_SIGNED  # SessionHeader flags bit 1
 _BODY_FMT = struct.Struct("<I32s")
 assert _BODY_FMT.size == SIGNATURE_BODY_BYTES
 

@@ -17,9 +17,10 @@ from .legacy import decode_legacy_log
 from .model import Session
 from .signature import SECRET_BYTES, verify
 from .stream import decode_capture_log, encode_capture_log
+from .throw_summary import decode_throw_summary
 
 _HEX = re.compile(r"[0-9a-fA-F]*\Z")
-_KINDS = ("log", "legacy", "status", "command", "verify")
+_KINDS = ("log", "legacy", "status", "command", "verify", "throw_summary")
 
 
 def answer(line: str) -> str:
@@ -43,6 +44,8 @@ def answer(line: str) -> str:
                    "verdict": verify(session, data[:SECRET_BYTES]).value}
         elif kind == "status":
             out = {"ok": True, "status": decode_status(data).to_canonical()}
+        elif kind == "throw_summary":
+            out = {"ok": True, "throw_summary": decode_throw_summary(data).to_canonical()}
         else:
             out = {"ok": True, "command": decode_command(data).to_canonical()}
     except FrameError as exc:

@@ -40,7 +40,7 @@ def test_constants_match_spec_json() -> None:
     assert sig.T_SIGNATURE == sc["frame_type"]
     assert sig.SIGNATURE_BODY_BYTES == sc["signature"]["body_bytes"]
     assert sig.SECRET_BYTES == sc["secret_bytes"] and sig.HMAC_BYTES == sc["hmac_bytes"]
-    assert sig.OP_SET_SECRET == sc["command"]["set_secret"]["op"]
+    assert sig.OP_SET_SECRET == sc["commands"]["set_secret"]["op"]
     assert sig.FLAG_SIGNED == spec["session_header"]["flags"]["signed"]
     assert bytes.fromhex(sc["test_secret_hex"]) == SECRET
 

@@ -92,5 +92,6 @@ def invalid(add: Callable, session: Callable[..., Session], stream_log: Callable
     add("command_set_secret_long", "command", good + b"\x00", "set_secret of 38 bytes.", error="bad_length",
         offset=0)
     add("command_unknown_op_0f", "command", b"\x0f", "Op 0x0F, below set_secret.", error="unknown_command", offset=0)
-    add("command_unknown_op_11", "command", b"\x11" + bytes(36), "Op 0x11, above set_secret.",
+    add("command_unknown_op_14", "command", b"\x14" + bytes(36),
+        "Op 0x14, above set_secret (0x10) and the vault's ops (0x11-0x13), with set_secret's length.",
         error="unknown_command", offset=0)

@@ -29,7 +29,12 @@ export function decodeCommand(value: Uint8Array): Command {
   switch (name) {
     case "start_capture":
     case "abort":
+    case "list_held":
       return { op: name };
+    case "set_mode":
+      return { op: name, mode: dv.getUint8(1) };
+    case "delete_throw":
+      return { op: name, throw_id: dv.getUint16(1, true) };
     case "start_transfer":
       return { op: name, capture_id: dv.getUint16(1, true) };
     case "resend":
@@ -54,6 +59,13 @@ export function encodeCommand(cmd: Command): Uint8Array {
   switch (cmd.op) {
     case "start_capture":
     case "abort":
+    case "list_held":
+      break;
+    case "set_mode":
+      w.put("u8", "mode", cmd.mode);
+      break;
+    case "delete_throw":
+      w.put("u16", "throw_id", cmd.throw_id);
       break;
     case "start_transfer":
       w.put("u16", "capture_id", cmd.capture_id);

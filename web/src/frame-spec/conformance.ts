@@ -12,6 +12,7 @@ import { FrameError } from "./errors.js";
 import { decodeLegacyLog } from "./legacy.js";
 import { verifySignature, DEVICE_SECRET_BYTES } from "./signature.js";
 import { decodeStatus } from "./status.js";
+import { decodeThrowSummary } from "./throw-summary.js";
 
 const KINDS: Record<string, (bytes: Uint8Array) => JsonValue> = {
   log: (b) => ({ ok: true, session: toCanonical(decodeCaptureLog(b)) }),
@@ -26,6 +27,7 @@ const KINDS: Record<string, (bytes: Uint8Array) => JsonValue> = {
     const session = decodeCaptureLog(b.subarray(DEVICE_SECRET_BYTES));
     return { ok: true, session: toCanonical(session), verdict: verifySignature(session, b.subarray(0, DEVICE_SECRET_BYTES)) };
   },
+  throw_summary: (b) => ({ ok: true, throw_summary: { ...decodeThrowSummary(b) } }),
 };
 
 function failure(code: string, offset: number): string {

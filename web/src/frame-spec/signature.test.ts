@@ -43,7 +43,7 @@ describe("signed captures (SPEC §13)", () => {
     expect(SIGNATURE_BODY_BYTES).toBe(sc.signature.body_bytes);
     expect(HMAC_BYTES).toBe(sc.hmac_bytes);
     expect(DEVICE_SECRET_BYTES).toBe(sc.secret_bytes);
-    expect(SET_SECRET_OP).toBe(sc.command.set_secret.op);
+    expect(SET_SECRET_OP).toBe(sc.commands.set_secret.op);
     expect(FLAG_SIGNED).toBe(spec.session_header.flags.signed);
   });
 

@@ -10,15 +10,15 @@ import { hmac } from "@noble/hashes/hmac.js";
 import { sha256 } from "@noble/hashes/sha2.js";
 import { ByteWriter, fromHex, toHex } from "./bytes.js";
 import { FrameError } from "./errors.js";
+import * as S from "./spec-constants.js";
 
-// --- signed captures: constants (spec.json "signed_captures"; regenerate at merge) ---
-export const SIGNATURE_FRAME_TYPE = 0x10;
-export const SIGNATURE_BODY_BYTES = 36; // u32 key_id + 32-byte HMAC-SHA256
-export const DEVICE_SECRET_BYTES = 32;
-export const HMAC_BYTES = 32;
-export const SET_SECRET_OP = 0x10;
-export const FLAG_SIGNED = 0x02; // SessionHeader flags bit 1
-// --- end signed captures constants ---
+// Signed captures' constants, generated from spec.json "signed_captures" (spec-constants.ts).
+export const SIGNATURE_FRAME_TYPE = S.SIGNATURE_FRAME_TYPE;
+export const SIGNATURE_BODY_BYTES = S.SIGNATURE_BODY_BYTES; // u32 key_id + 32-byte HMAC-SHA256
+export const DEVICE_SECRET_BYTES = S.SECRET_BYTES;
+export const HMAC_BYTES = S.HMAC_BYTES;
+export const SET_SECRET_OP = S.COMMANDS.set_secret.op;
+export const FLAG_SIGNED = S.FLAG_SIGNED; // SessionHeader flags bit 1
 
 export interface Signature {
   key_id: number;

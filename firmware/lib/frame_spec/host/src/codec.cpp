@@ -208,7 +208,8 @@ std::string testeeAnswer(const std::string& line) {
     text = line.substr(colon + 1);
   }
   Bytes data;
-  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command" || kind == "verify";
+  const bool known = kind == "log" || kind == "legacy" || kind == "status" || kind == "command" || kind == "verify" ||
+                     kind == "throw_summary";
   if (!known || !hexDecode(text, &data)) return errorJson(frameError(FrameResult::BadHex, 0));
   if (kind == "verify") return verifyAnswer(data);
 
@@ -226,6 +227,11 @@ std::string testeeAnswer(const std::string& line) {
     DeviceStatus st;
     const FrameError e = statusDecode(data.data(), data.size(), &st);
     return e.ok() ? "{\"ok\":true,\"status\":" + statusJson(st) + "}" : errorJson(e);
+  }
+  if (kind == "throw_summary") {
+    ThrowSummary t;
+    const FrameError e = throwSummaryDecode(data.data(), data.size(), &t);
+    return e.ok() ? "{\"ok\":true,\"throw_summary\":" + throwSummaryJson(t) + "}" : errorJson(e);
   }
   ControlCommand c;
   const FrameError e = commandDecode(data.data(), data.size(), &c);

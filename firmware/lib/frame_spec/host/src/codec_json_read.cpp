@@ -371,6 +371,18 @@ FrameError legacyFromJson(const Json& json, LegacyLog* l, std::string* why) {
   return frameOk();
 }
 
+namespace {
+bool modeFromName(const std::string& name, uint8_t* out) {
+  for (uint8_t i = 0; i < spec::kModesCount; ++i) {
+    if (name == spec::kModes[i]) {
+      *out = i;
+      return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
 FrameError statusFromJson(const Json& json, DeviceStatus* s, std::string* why) {
   *s = DeviceStatus{};
   FieldReader r(json, "status", why);
@@ -400,6 +412,17 @@ FrameError statusFromJson(const Json& json, DeviceStatus* s, std::string* why) {
       }
     }
   }
+  if (s->status_version >= 3) {  // version 3: continuous mode and the vault
+    r.integer("vault_capacity", &s->vault_capacity);
+    const Json* mode = r.need("mode", Json::Kind::String, "a string");
+    uint8_t m = 0;
+    if (mode && !modeFromName(mode->text, &m)) r.fail(FrameResult::BadField, "status.mode: unknown \"" + mode->text + "\"");
+    if (m == 1) s->vault_flags |= spec::kVaultFlagContinuous;
+    const Json* full = json.find("vault_full");
+    const Json* storage = json.find("vault_storage_error");
+    if (full && full->kind == Json::Kind::Bool && full->boolean) s->vault_flags |= spec::kVaultFlagFull;
+    if (storage && storage->kind == Json::Kind::Bool && storage->boolean) s->vault_flags |= spec::kVaultFlagStorageError;
+  }
   return r.error();
 }
 
@@ -427,8 +450,11 @@ FrameError commandFromJson(const Json& json, ControlCommand* c, std::string* why
       break;
     case CommandOp::SetTime: r.integer("unix_ms", &c->unix_ms); break;
     case CommandOp::SetSecret: return setSecretFromJson(json, c, why);
+    case CommandOp::SetMode: r.integer("mode", &c->mode); break;
+    case CommandOp::DeleteThrow: r.integer("throw_id", &c->throw_id); break;
     case CommandOp::StartCapture:
-    case CommandOp::Abort: break;
+    case CommandOp::Abort:
+    case CommandOp::ListHeld: break;
   }
   return r.error();
 }

@@ -213,7 +213,13 @@ std::string statusJson(const DeviceStatus& s) {
   appendUint(&out, s.last_peak_speed_cmps);
   out.append(",\"last_result\":\"");
   out.append(commandResultName(s.last_result));
-  out.append("\",\"mtu\":");
+  out.push_back('"');
+  if (s.status_version >= 3) {  // "mode" sorts between "last_result" and "mtu"
+    out.append(",\"mode\":\"");
+    out.append(spec::kModes[(s.vault_flags & spec::kVaultFlagContinuous) ? 1 : 0]);
+    out.push_back('"');
+  }
+  out.append(",\"mtu\":");
   appendUint(&out, s.mtu);
   out.append(",\"oldest_capture_id\":");
   appendUint(&out, s.oldest_capture_id);
@@ -221,6 +227,13 @@ std::string statusJson(const DeviceStatus& s) {
   out.append(deviceStateName(s.state));
   out.append("\",\"status_version\":");
   appendUint(&out, s.status_version);
+  if (s.status_version >= 3) {
+    out.append(",\"vault_capacity\":");
+    appendUint(&out, s.vault_capacity);
+    out.append((s.vault_flags & spec::kVaultFlagFull) ? ",\"vault_full\":true" : ",\"vault_full\":false");
+    out.append((s.vault_flags & spec::kVaultFlagStorageError) ? ",\"vault_storage_error\":true"
+                                                              : ",\"vault_storage_error\":false");
+  }
   out.push_back('}');
   return out;
 }
@@ -254,8 +267,18 @@ std::string commandJson(const ControlCommand& c) {
       appendUint(&out, c.unix_ms);
       break;
     case CommandOp::SetSecret: out.append(setSecretJson(c)); break;
+    case CommandOp::SetMode:
+      out.append("\"mode\":");
+      appendUint(&out, c.mode);
+      out.append("," + op);
+      break;
+    case CommandOp::DeleteThrow:
+      out.append(op + ",\"throw_id\":");
+      appendUint(&out, c.throw_id);
+      break;
     case CommandOp::StartCapture:
-    case CommandOp::Abort: out.append(op); break;
+    case CommandOp::Abort:
+    case CommandOp::ListHeld: out.append(op); break;
   }
   out.push_back('}');
   return out;

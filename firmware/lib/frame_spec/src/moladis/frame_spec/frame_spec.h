@@ -12,3 +12,4 @@
 #include "moladis/frame_spec/session_encoder.h"
 #include "moladis/frame_spec/signature.h"
 #include "moladis/frame_spec/status.h"
+#include "moladis/frame_spec/throw_summary.h"

@@ -12,18 +12,18 @@
 #include <stdint.h>
 
 #include "moladis/frame_spec/frame_result.h"
+#include "moladis/frame_spec/spec_constants.h"
 
 namespace moladis {
 namespace frame_spec {
 
-// --- signed captures: constants (spec.json "signed_captures"; regenerate at merge) ---
-constexpr uint8_t kSignatureFrameType = 0x10;
-constexpr uint32_t kSignatureBodyBytes = 36;   // u32 key_id + 32-byte HMAC
-constexpr uint32_t kDeviceSecretBytes = 32;
-constexpr uint32_t kHmacBytes = 32;
-constexpr uint8_t kSetSecretOp = 0x10;
-constexpr uint8_t kFlagSigned = 0x02;          // SessionHeader flags bit 1
-// --- end signed captures constants ---
+// Signed captures' constants, generated from spec.json "signed_captures" (spec_constants.h).
+constexpr uint8_t kSignatureFrameType = spec::kFrameTypeSignature;
+constexpr uint32_t kSignatureBodyBytes = spec::kSignatureBodyBytes;  // u32 key_id + 32-byte HMAC
+constexpr uint32_t kDeviceSecretBytes = spec::kDeviceSecretBytes;
+constexpr uint32_t kHmacBytes = spec::kHmacBytes;
+constexpr uint8_t kSetSecretOp = spec::kOpSetSecret;
+constexpr uint8_t kFlagSigned = spec::kFlagSigned;  // SessionHeader flags bit 1
 constexpr uint32_t kSignatureFrameBytes = 3 + kSignatureBodyBytes;
 
 class Sha256 {
