@@ -64,9 +64,13 @@ TEST(SpecTables, NamesAndNumbersMatchSpecJson) {
   EXPECT_EQ(header->find("body_bytes")->magnitude, kHeaderBodyBytes);
   EXPECT_EQ(spec.find("status")->find("bytes")->magnitude, kStatusBytesV2);
   EXPECT_EQ(spec.find("vault")->find("status_v3")->find("bytes")->magnitude, kStatusBytes) << "the device writes v3";
-  for (const auto& c : spec.find("vault")->find("commands")->members) {
-    EXPECT_EQ(commandOpName(static_cast<uint8_t>(c.second.find("op")->magnitude)), c.first);
+  for (const char* section : {"vault", "signed_captures"}) {  // each section's own commands table
+    for (const auto& c : spec.find(section)->find("commands")->members) {
+      EXPECT_EQ(commandOpName(static_cast<uint8_t>(c.second.find("op")->magnitude)), c.first) << section;
+    }
   }
+  EXPECT_EQ(commandBytes(kSetSecretOp), 1 + 4 + kDeviceSecretBytes) << "set_secret keeps op 0x10 and 37 bytes";
+  EXPECT_EQ(spec.find("signed_captures")->find("frame_type")->magnitude, static_cast<uint8_t>(FrameType::Signature));
   EXPECT_EQ(spec.find("transport")->find("record_length_max")->magnitude, kRecordLengthMax);
 }
 
