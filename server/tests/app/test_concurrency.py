@@ -84,9 +84,19 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
         # All 200 in flight at once: one connection and one thread each, released together.
         start = threading.Barrier(len(requests))
 
+        shed = []  # 503 "try again shortly": the pool's 10 s wait ran out (issue 24 row 3)
+
         def send(body: dict) -> httpx.Response:
             start.wait()
-            return http.post("/api/throws", json=body)
+            # 200 pipelines at once are ~10 s of CPU on a 2-core machine, so a 503 is the server
+            # shedding load as designed; the app's upload queue sends again, and so does this.
+            for attempt in range(6):
+                res = http.post("/api/throws", json=body)
+                if res.status_code != 503:
+                    return res
+                shed.append(res.text)
+                time.sleep(0.5 * (attempt + 1))
+            return res
 
         with httpx.Client(base_url=base, headers=coach.headers, timeout=120,
                           limits=httpx.Limits(max_connections=len(requests))) as http:
@@ -98,7 +108,9 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
         proc.wait(timeout=30)
     assert len(busy) >= 2, busy  # the uploads were shared between workers on one database
     codes = [r.status_code for r in responses]
+    print(f"4 workers, 200 uploads: {len(shed)} answered 503 and were sent again")
     assert set(codes) <= {200, 201}, [r.text for r in responses if r.status_code not in (200, 201)][:3]
+    assert len(shed) <= 40, f"expected at most 40 of 200 uploads shed with 503, got {len(shed)}: {shed[:2]}"
     created = [r.json()["id"] for r in responses if r.status_code == 201]
     assert len(created) == distinct and len(set(created)) == distinct  # each UUID created exactly once
     with backend.session() as db:

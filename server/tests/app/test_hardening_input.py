@@ -71,9 +71,12 @@ def test_statistics_skip_stored_values_that_are_not_plausible(client, db, squad,
 
 # --- row 8: the spec's valid logs, zero dt and far-future start times are answered, not 500 ---
 def _valid_log_vectors() -> list[dict]:
+    # A vector's own "expect" says whether it is valid: the index lists the valid sections first,
+    # but its "valid" count also counts the signature checks ("verify" vectors whose answer is ok)
+    # listed among the invalid ones, so a slice by that count took in log_empty.
     index = json.loads((VECTORS / "index.json").read_text())
-    names = index["vectors"][: index["valid"]]
-    return [json.loads((VECTORS / f"{n}.json").read_text()) for n in names if n.startswith("log_")]
+    vectors = [json.loads((VECTORS / f"{n}.json").read_text()) for n in index["vectors"]]
+    return [v for v in vectors if v["kind"] == "log" and v["expect"]["ok"]]
 
 
 def test_every_valid_spec_log_is_stored_or_refused_with_a_code(client, db, squad):
@@ -85,7 +88,7 @@ def test_every_valid_spec_log_is_stored_or_refused_with_a_code(client, db, squad
         answers[vector["name"]] = res.status_code
         assert res.status_code in (201, 422), (vector["name"], res.status_code, res.text[:300])
         if res.status_code == 422:
-            assert res.json()["code"], vector["name"]
+            assert res.json().get("code"), (vector["name"], res.text[:400])
     stored = sum(1 for s in answers.values() if s == 201)
     assert _throw_count(db) == stored
     assert answers["log_complete_capture"] == 201
