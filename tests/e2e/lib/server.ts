@@ -147,10 +147,17 @@ export class Api {
   ) {}
 
   static async login(base: string, email: string, password: string): Promise<Api> {
-    const r = await fetch(`${base}/api/auth/token`, {
+    const post = () => fetch(`${base}/api/auth/token`, {
       method: "POST",
       headers: { "Content-Type": "application/x-www-form-urlencoded" },
       body: new URLSearchParams({ username: email, password, grant_type: "password" }),
+    });
+    // Node's fetch reuses a kept-alive socket the server may have just closed (e.g. after a
+    // spawnSync blocked this process past uvicorn's 5 s keep-alive) and does not retry a POST:
+    // "fetch failed" before any answer. A login is safe to send again once.
+    const r = await post().catch((error: unknown) => {
+      if (error instanceof TypeError && error.message === "fetch failed") return post();
+      throw error;
     });
     if (!r.ok) throw new Error(`login ${email}: expected 200, got ${r.status} ${await r.text()}`);
     return new Api(base, ((await r.json()) as { access_token: string }).access_token);
