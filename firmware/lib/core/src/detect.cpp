@@ -153,21 +153,7 @@ bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& c
                     const ImuReading* readings, uint32_t count, bool reverse, CaptureSlot* slot) {
   if (count == 0 || count > kCaptureSamples) return false;
   frame_spec::SessionHeader& h = slot->header;
-  h = frame_spec::SessionHeader{};
-  h.spec_version = frame_spec::kSpecVersion;
-  h.sensor_model = static_cast<uint8_t>(sensor.model);
-  h.flags = sensor.has_mag ? frame_spec::kFlagHasMag : 0;
-  h.odr_mhz = sensor.odr_mhz;
-  h.accel_range_g = sensor.accel_range_g;
-  h.gyro_range_dps = sensor.gyro_range_dps;
-  h.mag_range_uT = sensor.has_mag ? sensor.mag_range_uT : 0;
-  h.accel_scale_ng = sensor.accel_scale_ng;
-  h.gyro_scale_udps = sensor.gyro_scale_udps;
-  h.mag_scale_pT = sensor.has_mag ? sensor.mag_scale_pT : 0;
-  h.raw_per_frame = kRawPerFrame;
-  h.traj_per_frame = kTrajPerFrame;
-  h.traj_stride = kTrajStride;
-  h.calibration = calibration;
+  h = sensorHeader(sensor, calibration);
   slot->long_gaps = 0;
   for (uint32_t i = 0; i < count; ++i) {
     PackedSample& s = slot->raw[i];

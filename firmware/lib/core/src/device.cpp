@@ -281,27 +281,12 @@ CommandResult Device::startCapture() {
   }
   const SensorConfig& sensor = imu_.config();
   frame_spec::SessionHeader& h = slot->header;
-  h = frame_spec::SessionHeader{};
-  h.spec_version = frame_spec::kSpecVersion;
-  h.sensor_model = static_cast<uint8_t>(sensor.model);
+  h = sensorHeader(sensor, calibration_);
   memcpy(h.device_id, identity_.device_id, sizeof h.device_id);
   memcpy(h.firmware, identity_.firmware, sizeof h.firmware);
-  h.flags = sensor.has_mag ? frame_spec::kFlagHasMag : 0;
   h.capture_id = next_capture_id_;
   next_capture_id_ = static_cast<uint16_t>(next_capture_id_ + 1);
   if (next_capture_id_ == kNoCapture) next_capture_id_ = 1;  // 0xFFFF means "oldest"
-  h.odr_mhz = sensor.odr_mhz;
-  h.accel_range_g = sensor.accel_range_g;
-  h.gyro_range_dps = sensor.gyro_range_dps;
-  h.mag_range_uT = sensor.has_mag ? sensor.mag_range_uT : 0;
-  h.accel_scale_ng = sensor.accel_scale_ng;
-  h.gyro_scale_udps = sensor.gyro_scale_udps;
-  h.mag_scale_pT = sensor.has_mag ? sensor.mag_scale_pT : 0;
-  h.raw_per_frame = kRawPerFrame;
-  h.traj_per_frame = kTrajPerFrame;
-  h.traj_stride = kTrajStride;
-  h.reserved = 0;
-  h.calibration = calibration_;
   filling_ = slot;
   showing_busy_ = false;
   start_vibrated_ = false;

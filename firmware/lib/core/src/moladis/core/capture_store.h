@@ -17,6 +17,7 @@
 #include <stdint.h>
 
 #include "moladis/core/highg.h"
+#include "moladis/core/sensor.h"
 #include "moladis/frame_spec/session.h"
 #include "moladis/frame_spec/session_encoder.h"
 
@@ -105,6 +106,10 @@ class CaptureStore {
   CaptureSlot slots_[kCaptureSlots];
   uint32_t next_order_ = 1;
 };
+
+/** A capture's header as the sensor and calibration give it (identity, capture id and add-on are
+ * the caller's): one place for the button capture (device.cpp) and a detected window (detect.cpp). */
+frame_spec::SessionHeader sensorHeader(const SensorConfig& sensor, const frame_spec::Calibration& calibration);
 
 }  // namespace core
 }  // namespace moladis
