@@ -4,7 +4,7 @@ import { releaseFromPath } from "./release";
 
 it("release height is from the start position and the angle from the velocity at release", () => {
   // The positions rise along a 45° chord around the peak, but the hand's velocity at the release
-  // sample points 30° up: the angle is the velocity's (ALGORITHM.md step 11), not the chord's.
+  // sample points 30° up: the angle is the velocity's (ALGORITHM.md step 11.4), not the chord's.
   const up30 = Math.tan(Math.PI / 6);
   const path = pathFromArrays({
     time_s: [0, 0.1, 0.2, 0.3], x_m: [0, 0.1, 0.2, 0.3], y_m: [0, 0, 0, 0], z_m: [0.2, 0.3, 0.4, 0.5],

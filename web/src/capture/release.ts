@@ -1,5 +1,5 @@
 // Release angle and height from a path alone (the device's trajectory, before the server has
-// its own figures). One definition on every side (ALGORITHM.md step 11, the server's
+// its own figures). One definition on every side (ALGORITHM.md step 11.4, the server's
 // release_metrics): the angle of the hand's velocity at the release sample above the horizontal,
 // atan2(vz, hypot(vx, vy)). Differencing strided positions instead reads the chord of a curving
 // path, several degrees off the tangent on a discus throw's sweep.
