@@ -13,7 +13,7 @@ STANDARD_GRAVITY_MPS2 = 9.80665
 # User-visible quality flags. The codes are stable API (the web and the database store them);
 # the sentences are what a coach reads. `{clipped_ms}` is filled in by `flag_message`.
 FLAG_MESSAGES: dict[str, str] = {
-    "accel_clipped": "accelerometer clipped for {clipped_ms:.0f} ms — peak speed reconstructed, shown with its range",
+    "accel_clipped": "accelerometer clipped for {clipped_ms:.0f} ms: the pull of the turn went past what the sensor reads, so the speed in that stretch is estimated and shown as a range",
     "clip_fit_poor": "the clipped stretch could not be reconstructed reliably: throws of quite different speeds give this same recording — trust the speed range, not the single number",
     "gyro_over_range": "gyroscope went over range — orientation and speed are unreliable",
     "no_still_start": "no still period at the start — hold the device still for 1 s before the throw",

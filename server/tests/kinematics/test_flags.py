@@ -70,7 +70,7 @@ def test_every_flag_has_a_sentence_and_summary_is_json(throw):
     assert summary["messages"] == [flag_message(code, clipped_ms=summary["clipped_ms"])
                                    for code in summary["flags"]]
     assert flag_message("accel_clipped", clipped_ms=140.2) == \
-        "accelerometer clipped for 140 ms — peak speed reconstructed, shown with its range"
+        "accelerometer clipped for 140 ms: the pull of the turn went past what the sensor reads, so the speed in that stretch is estimated and shown as a range"
     for code in ("accel_clipped", "gyro_over_range", "no_still_start", "no_still_end",
                  "mag_disturbed", "clip_fit_poor"):
         assert FLAG_MESSAGES[code]
