@@ -16,14 +16,14 @@ TLS_PORT ?= 8443
 WEB_SOURCES := $(shell find web/src web/public web/index.html web/vite.config.ts -type f 2>/dev/null)
 
 .PHONY: help setup setup-test setup-bench run run-tls test system-packages firmware testees clean \
-        bench-accuracy bench-speed bench-identifiability bench-interval
+        bench-accuracy bench-ablation bench-speed bench-identifiability bench-interval
 
 help:
 	@echo "make run      install what the app needs and start it on http://$(HOST):$(PORT)"
 	@echo "make run-tls  the same over HTTPS for a phone on this network (https://<this machine>:$(TLS_PORT))"
 	@echo "make test     install what the tests need and run every suite"
 	@echo "make setup    the project set-up alone (.venv, node_modules, web build)"
-	@echo "make bench-accuracy | bench-speed | bench-identifiability | bench-interval   one benchmark (installs the bench package)"
+	@echo "make bench-accuracy | bench-ablation | bench-speed | bench-identifiability | bench-interval   one benchmark (installs the bench package)"
 
 # What serving needs, nothing more: the test set-up (testees, firmware) is in setup-test.
 setup: $(VENV)/.stamp web/node_modules/.stamp web/dist/index.html
@@ -45,7 +45,7 @@ $(VENV)/.bench-stamp: $(VENV)/.stamp bench/requirements.lock bench/pyproject.tom
 setup-bench: $(VENV)/.bench-stamp
 
 # `make bench-accuracy` etc.: one benchmark, writing bench/<which>.md.
-bench-accuracy bench-speed bench-identifiability bench-interval: setup-bench
+bench-accuracy bench-ablation bench-speed bench-identifiability bench-interval: setup-bench
 	$(VENV)/bin/moladis bench $(patsubst bench-%,%,$@)
 
 web/node_modules/.stamp: web/package-lock.json

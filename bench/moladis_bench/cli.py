@@ -12,6 +12,8 @@ def run(which: str, *, out: str | None = None, quick: bool = False) -> int:
         from .bench_interval import main
     elif which == "speed":
         from .bench_speed import main
+    elif which == "ablation":
+        from .bench_ablation import main
     else:
-        raise ValueError(f"bench: need accuracy, identifiability, interval or speed, got {which!r}")
+        raise ValueError(f"bench: need accuracy, ablation, identifiability, interval or speed, got {which!r}")
     return main(out=out, quick=quick)

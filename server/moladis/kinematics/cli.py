@@ -58,7 +58,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     proc.set_defaults(func=_process)
 
     bench = subparsers.add_parser("bench", help="accuracy and speed benchmarks (write bench/*.md)")
-    bench.add_argument("which", choices=("accuracy", "speed", "identifiability", "interval"))
+    bench.add_argument("which", choices=("accuracy", "ablation", "speed", "identifiability", "interval"))
     bench.add_argument("--out", default=None, help="markdown file (default bench/<which>.md)")
     bench.add_argument("--quick", action="store_true", help="fewer throws, for a smoke test")
     bench.set_defaults(func=_bench)
