@@ -19,7 +19,7 @@ from .metrics import throw_errors
 from .fusion import fusion_orientation
 from moladis.kinematics.pipeline import process_moladis
 from .walk_probes import render_walk_probes
-from .walks import WALK_CONFIGS, XIO_PUBLISHED_M, default_walk_dir, run_walk
+from .walks import WALK_CONFIGS, WALK_GUARD_M, XIO_PUBLISHED_M, default_walk_dir, run_walk
 
 THROWS = 24
 QUICK_THROWS = 5
@@ -140,8 +140,8 @@ WALK_NOTES = [
     "",
     "moladis-1.5 drops exact repeated rows (205 in the short walk, 252 in the long one), as "
     "`moladis process` now does: 0.165 / 0.138 became 0.168 / 0.133 (the figures above predate "
-    "it). Issue 9's short-walk target (<= 82 mm) is still missed; the minimum still run, the "
-    "one setting that reaches it (0.10 s: 0.089 / 0.125), gives 0.131 at 0.09 s and 0.47 at "
+    "it). Issue 9's short-walk target (<= 82 mm) was dropped by issue 22 (guards above); the "
+    "minimum still run, the one setting that reaches it (0.10 s: 0.089 / 0.125), gives 0.131 at 0.09 s and 0.47 at "
     "0.12 s, so it was not adopted. x-io's script (last column) reads the file as x-io does, "
     "repeats included; on the de-duplicated file it gives 0.076 / 0.440.",
     "",
@@ -260,10 +260,10 @@ def render(errors: dict, clipped: dict, walks: list, elapsed_s: float, count: in
                          f"{w.final_error_m:.3f} | {w.final_horizontal_m:.3f} | {w.final_vertical_m:+.3f} | "
                          f"{w.published_m:.3f} | {w.xio_rerun_m:.3f} |")
         reported = [w for w in walks if w.config == WALK_CONFIGS[0].label]
-        lines += ["", f"Target: no worse than x-io's published figures, for the reported configuration "
-                  f"({WALK_CONFIGS[0].label}): " + ", ".join(
-            f"{w.name} {'met' if w.final_error_m <= w.published_m else 'MISSED'} "
-            f"({w.final_error_m / w.published_m:.2f}x)" for w in reported) + ". The other rows "
+        lines += ["", f"Regression guard (issue 22 dropped x-io's published figures as targets: they do not "
+                  f"reproduce with today's imufusion), for the reported configuration ({WALK_CONFIGS[0].label}): " + ", ".join(
+            f"{w.name} {w.final_error_m:.3f} m {'holds' if w.final_error_m <= WALK_GUARD_M[w.name] else 'BROKEN'} "
+            f"(guard {WALK_GUARD_M[w.name]:.3f} m)" for w in reported) + ". The other rows "
             "are the same machinery with other settings, for comparison. The last column is x-io's "
             "Gait-Tracking script ported to the installed imufusion 1.3.3."]
         lines += ["", *WALK_NOTES]

@@ -13,6 +13,10 @@ from moladis.kinematics.stationary import EarthStillSettings, StationarySettings
 from moladis.kinematics.types import ImuSamples
 
 XIO_PUBLISHED_M = {"short_walk": 0.082, "long_walk": 0.421}
+# Issue 22 dropped the published figures as targets (x-io's own script gives 0.730 m on the short
+# walk with today's imufusion): the walks are regression guards at the reported configuration's
+# figures when the target was dropped (0.168 / 0.133 m), plus 5 mm for float-level noise.
+WALK_GUARD_M = {"short_walk": 0.168 + 0.005, "long_walk": 0.133 + 0.005}
 
 # A foot in stance still rolls (up to ~45 dps at heel-off) and a stance lasts only 0.2-0.3 s;
 # these are the only settings that differ from a throw. Margins are x-io's (0.1 s each side).

@@ -13,6 +13,7 @@ from moladis.kinematics.types import STANDARD_GRAVITY_MPS2, ImuSamples
 from moladis_bench.fusion import fusion_orientation
 from moladis_bench.walks import (
     WALK_CONFIGS,
+    WALK_GUARD_M,
     WALK_SETTINGS,
     WALK_SETTINGS_XIO_RULES,
     default_walk_dir,
@@ -138,3 +139,11 @@ def test_stance_count_counts_still_runs_between_the_opening_and_closing_stills()
     # Margins of 0.2 s each side swallow a 0.4 s stance: none left.
     wide = dataclasses.replace(WALK_STATIONARY, margin_before_s=0.2, margin_after_s=0.2)
     assert stance_count(samples, wide) == 0
+
+
+@pytest.mark.parametrize("walk", ["short_walk", "long_walk"])
+def test_real_walks_stay_within_their_regression_guard(walk):
+    # Issue 22: x-io's published 82 mm is no longer a target; today's 168 / 133 mm are guards.
+    result = run_walk(default_walk_dir() / f"{walk}.csv", WALK_SETTINGS, xio_rerun_m=0.0)
+    assert result.final_error_m <= WALK_GUARD_M[walk], (
+        f"{walk}: final error {result.final_error_m:.3f} m, guard {WALK_GUARD_M[walk]:.3f} m")
