@@ -11,6 +11,8 @@ generators, not only on our simulator. Writes bench/ablation.md.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import itertools
 import os
 import platform
 import sys
@@ -29,6 +31,7 @@ from moladis.kinematics.pipeline import process_moladis
 from moladis.kinematics.policy import ReconstructionPolicy
 from moladis.kinematics.reconstruction import Diagnostics, Reconstruction, StretchFit
 from moladis.kinematics.sensors import split_sensor
+from moladis.kinematics.types import ImuSamples
 
 from .generator_bench import SIXTEEN_G, available_generators, role_of, throw_capture
 
@@ -71,9 +74,25 @@ VARIANTS: dict[str, dict] = {
 }
 
 
+# The second scenario: the same throw cut this long after its release (no closing still), as a
+# detected window that timed out or a fixed window that ends in the follow-through. Only here does
+# number rule 4 (1.5, stretches without a closing still) have anything to do.
+CUT_AFTER_RELEASE_S = 0.5
+SCENARIOS = ("whole capture", f"cut {CUT_AFTER_RELEASE_S:g} s after release")
+
+
+def cut_after(samples: ImuSamples, end_s: float) -> ImuSamples:
+    keep = samples.time_s <= end_s
+    return dataclasses.replace(
+        samples, time_s=samples.time_s[keep], accel_g=samples.accel_g[keep], gyro_dps=samples.gyro_dps[keep],
+        mag_uT=None if samples.mag_uT is None else samples.mag_uT[keep],
+        highg_g=None if samples.highg_g is None else samples.highg_g[keep])
+
+
 @dataclass
 class Row:
     generator: str
+    scenario: str
     variant: str
     clipped_axes: int
     error_pct: float  # signed
@@ -91,11 +110,13 @@ def run(generators: dict, throws: int) -> list[Row]:
     for gen, make in generators.items():
         for seed, speed in enumerate(release_speeds(throws)):
             for sensor in SIXTEEN_G:
-                samples, truth = throw_capture(gen, make, seed, sensor, speed)
+                whole, truth = throw_capture(gen, make, seed, sensor, speed)
                 range_g = split_sensor(sensor)[0].accel_range_g
-                for variant, kwargs in VARIANTS.items():
+                cut = cut_after(whole, truth.peak_time_s + CUT_AFTER_RELEASE_S)
+                for (scenario, samples), (variant, kwargs) in itertools.product(
+                        zip(SCENARIOS, (whole, cut)), VARIANTS.items()):
                     r = process_moladis(samples, accel_range_g=range_g, **kwargs)
-                    rows.append(Row(gen, variant, r.clipped_axes,
+                    rows.append(Row(gen, scenario, variant, r.clipped_axes,
                                     100.0 * (r.peak_speed_mps / truth.peak_speed_mps - 1.0),
                                     bool(r.peak_speed_low_mps <= truth.peak_speed_mps <= r.peak_speed_high_mps),
                                     100.0 * (r.peak_speed_high_mps - r.peak_speed_low_mps) / max(r.peak_speed_mps, 1e-9)))
@@ -109,34 +130,34 @@ def _stats(sel: list[Row]) -> tuple[float, float, float, float, float]:
 
 
 def _table(rows: list[Row], label: str) -> list[str]:
-    out = [f"| {label} | clipped axes | variant | throws | error median % | p90 % | max % | "
+    out = [f"| {label} | capture | clipped axes | variant | throws | error median % | p90 % | max % | "
            "p90 vs full (points) | cover | width median % |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
-    for name in dict.fromkeys(r.generator for r in rows):
-        for axes in (0, 1, 2, 3):
-            per = {v: [r for r in rows if r.generator == name and r.clipped_axes == axes and r.variant == v]
-                   for v in VARIANTS}
-            if not per["full policy"]:
-                continue
-            full_p90 = _stats(per["full policy"])[1]
-            for v in VARIANTS:
-                med, p90, worst, cover, width = _stats(per[v])
-                out.append(f"| {name} | {axes} | {v} | {len(per[v])} | {med:.2f} | {p90:.2f} | {worst:.2f} | "
-                           f"{p90 - full_p90:+.2f} | {cover:.0%} | {width:.1f} |")
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, scenario, axes in itertools.product(dict.fromkeys(r.generator for r in rows), SCENARIOS, range(4)):
+        per = {v: [r for r in rows if (r.generator, r.scenario, r.clipped_axes, r.variant) == (name, scenario, axes, v)]
+               for v in VARIANTS}
+        if not per["full policy"]:
+            continue
+        full_p90 = _stats(per["full policy"])[1]
+        for v in VARIANTS:
+            med, p90, worst, cover, width = _stats(per[v])
+            out.append(f"| {name} | {scenario} | {axes} | {v} | {len(per[v])} | {med:.2f} | {p90:.2f} | {worst:.2f} | "
+                       f"{p90 - full_p90:+.2f} | {cover:.0%} | {width:.1f} |")
     return out
 
 
 def render(rows: list[Row], throws: int, seconds: float) -> str:
     load = os.getloadavg()[0]
     gens = list(dict.fromkeys(r.generator for r in rows))
-    blind = [Row("blind, pooled", *[getattr(r, f) for f in ("variant", "clipped_axes", "error_pct", "covered",
-                                                            "width_pct")]) for r in rows if r.generator != "simulator"]
+    blind = [dataclasses.replace(r, generator="blind, pooled") for r in rows if r.generator != "simulator"]
     out = [
         "# Reconstruction ablation",
         "",
         f"Written by `moladis bench ablation` (`python -m moladis_bench.bench_ablation --throws {throws}`) ({PIPELINE_VERSION}): {throws} "
         f"throws per generator at 12-26 m/s on each ±16 g model ({', '.join(SIXTEEN_G)}), the same captures "
-        "through every variant. A variant takes one strategy out of the policy (policy.py): the strategy then "
+        "through every variant, once whole and once cut "
+        f"{CUT_AFTER_RELEASE_S:g} s after the release (no closing still: only there does 1.5 have stretches to "
+        "fit). A variant takes one strategy out of the policy (policy.py): the strategy then "
         "finds nothing and the policy falls through to its next rule, as on a capture where that strategy does "
         "not apply. The interval is the calibrated one (interval_calibration.py, calibrated on the full policy), "
         "so a variant's coverage says whether the shipped interval would still hold without that strategy.",

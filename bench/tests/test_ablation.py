@@ -39,3 +39,15 @@ def test_table_has_a_row_per_variant_and_class():
     text = render(rows, 1, 1.0)
     for variant in VARIANTS:
         assert f"| {variant} |" in text
+
+
+def test_a_capture_cut_after_release_is_where_the_lever_arm_fit_gives_the_number(clipped_throw):
+    from moladis_bench.bench_ablation import CUT_AFTER_RELEASE_S, cut_after
+
+    _, truth = simulate_throw(3, "lsm9ds1_16g", 22.0)
+    cut = cut_after(clipped_throw, truth.peak_time_s + CUT_AFTER_RELEASE_S)
+    assert len(cut.time_s) < len(clipped_throw.time_s)
+    full = process_moladis(cut)
+    assert "no_still_end" in full.flags
+    assert full.number_from == "lever_arm_fit"
+    assert process_moladis(cut, policy=ReconstructionPolicy(unconstrained=WithoutLeverArm())).number_from == "none"
