@@ -72,8 +72,9 @@ export async function installFakeBluetooth(context: BrowserContext, capture: Dev
     mtu: capture.summary.mtu,
     battery: 81,
     firmware: "1.0.0",
-    // Bytes 14..17 of devsim's status version 2: the IMU, the add-on and the free heap it reports.
-    statusTailHex: capture.summary.status_hex?.length === 36 ? capture.summary.status_hex.slice(28) : null,
+    // Bytes 14..17 of devsim's status (version 2, or 3 since the session vault: 20 bytes): the IMU,
+    // the add-on and the free heap it reports. Version 3's two vault bytes are not replayed here.
+    statusTailHex: statusTailHex(capture.summary.status_hex),
     perTick: 4,
     tick_ms: 5,
     phases_ms: [300, 600, 200],
@@ -95,6 +96,13 @@ export interface FakeWristband {
   battery?: number;
 }
 
+/** Bytes 14..17 (imu, highg, free_heap_bytes) of a status version 2 (18 bytes) or 3 (20 bytes),
+ * as hex; null for a version 1 or no status. */
+export function statusTailHex(statusHex: string | undefined): string | null {
+  if (statusHex === undefined || (statusHex.length !== 36 && statusHex.length !== 40)) return null;
+  return statusHex.slice(28, 36);
+}
+
 /** navigator.bluetooth with several wristbands (fake-bluetooth.js's installSeveral). */
 export async function installFakeWristbands(context: BrowserContext, bands: FakeWristband[]): Promise<void> {
   const config = {
@@ -106,7 +114,7 @@ export async function installFakeWristbands(context: BrowserContext, bands: Fake
       battery: b.battery ?? 80,
       firmware: "1.0.0",
       mtu: b.captures[0]!.summary.mtu,
-      statusTailHex: b.captures[0]!.summary.status_hex?.length === 36 ? b.captures[0]!.summary.status_hex.slice(28) : null,
+      statusTailHex: statusTailHex(b.captures[0]!.summary.status_hex),
       heldAtStart: b.heldAtStart ?? 0,
       captures: b.captures.map((c) => ({
         notifications: c.notifications,
