@@ -13,7 +13,7 @@
 // connected and stop advertising); a refused set_time is reported and the connection kept (only
 // the capture's date depends on it). Every GATT step has a time limit (MoladisLink).
 import { Emitter } from "../app/emitter";
-import type { Command, Status } from "../frame-spec";
+import type { Command, Status, ThrowSummary } from "../frame-spec";
 import { CLOCK_NOT_SET_WORDS } from "./coach-words";
 import { DeviceError } from "./device-error";
 import type { DeviceInfo, MoladisLink } from "./moladis-link";
@@ -38,6 +38,8 @@ export const DEFAULT_CONNECTION_SETTINGS: ConnectionSettings = {
 export type ConnectionEvents = {
   state: ConnectionState;
   status: Status;
+  /** A throw summary on `throws` (SPEC §7.1; only from a device that has the characteristic). */
+  summary: ThrowSummary;
   data: Uint8Array;
   info: { info: DeviceInfo; battery_pct: number | null };
   /** The link dropped (a transfer pauses). */
@@ -72,6 +74,7 @@ export class DeviceConnection extends Emitter<ConnectionEvents> {
     this.offs = [
       link.on("data", (v) => this.emit("data", v)),
       link.on("status", (s) => this.emit("status", s)),
+      link.on("summary", (s) => this.emit("summary", s)),
       link.on("error", (e) => this.emit("error", e)),
       link.on("disconnected", () => this.onDrop()),
     ];

@@ -1,7 +1,8 @@
-// The MOLADIS GATT profile (SPEC §2): data notifications, control commands, status, device
+// The MOLADIS GATT profile (SPEC §2): data notifications, control commands, status, throw
+// summaries (SPEC §7.1, optional: a device before status version 3 has no `throws`), device
 // information and battery. Bytes are parsed only by the frame-spec codec.
 import { Emitter } from "../app/emitter";
-import { decodeStatus, encodeCommand, GATT, type Command, type Status } from "../frame-spec";
+import { decodeStatus, decodeThrowSummary, encodeCommand, GATT, type Command, type Status, type ThrowSummary } from "../frame-spec";
 import { DEFAULT_GATT_TIMEOUTS, DeviceError, withTimeout, type DeviceStep, type GattTimeouts } from "./device-error";
 import { bytesOf, type CharacteristicLike, type DeviceLike, type GattServerLike } from "./gatt-like";
 
@@ -14,6 +15,8 @@ export interface DeviceInfo {
 export type LinkEvents = {
   data: Uint8Array;
   status: Status;
+  /** A throw the wristband holds (a detected throw, or one answer to list_held). */
+  summary: ThrowSummary;
   disconnected: undefined;
   /** Failures inside notification handlers (a status that does not decode): never swallowed. */
   error: DeviceError;
@@ -24,6 +27,7 @@ export class MoladisLink extends Emitter<LinkEvents> {
   private dataChar: CharacteristicLike | null = null;
   private controlChar: CharacteristicLike | null = null;
   private statusChar: CharacteristicLike | null = null;
+  private throwsChar: CharacteristicLike | null = null;
   private closing = false;
 
   constructor(
@@ -44,6 +48,12 @@ export class MoladisLink extends Emitter<LinkEvents> {
     return this.server?.connected ?? false;
   }
 
+  /** The device has the `throws` characteristic (SPEC §7.1): it tells of each throw it holds
+   * before the samples come. False for a device before status version 3. */
+  get hasThrowSummaries(): boolean {
+    return this.throwsChar !== null;
+  }
+
   /** Connects (or reconnects: handles from a dropped link are stale, so all are fetched anew).
    * Every step has its own time limit; a failure names the step (DeviceError.step). */
   async connect(): Promise<void> {
@@ -59,12 +69,19 @@ export class MoladisLink extends Emitter<LinkEvents> {
     this.dataChar = await char(GATT.data, "data");
     this.controlChar = await char(GATT.control, "control");
     this.statusChar = await char(GATT.status, "status");
+    this.throwsChar = await char(GATT.throws, "throws").catch((error: unknown) => {
+      if (error instanceof DeviceError && error.code === "unsupported") return null; // an older device: it still works
+      throw error;
+    });
     this.dataChar.addEventListener("characteristicvaluechanged", this.onData);
     this.statusChar.addEventListener("characteristicvaluechanged", this.onStatus);
+    this.throwsChar?.addEventListener("characteristicvaluechanged", this.onThrow);
     const data = this.dataChar;
     const status = this.statusChar;
+    const throws = this.throwsChar;
     await this.step("subscribe", "subscribing to data notifications", step_ms, () => data.startNotifications());
     await this.step("subscribe", "subscribing to status notifications", step_ms, () => status.startNotifications());
+    if (throws) await this.step("subscribe", "subscribing to throw summaries", step_ms, () => throws.startNotifications());
   }
 
   /** One GATT step under its time limit; a DOMException becomes a DeviceError naming the step.
@@ -148,6 +165,7 @@ export class MoladisLink extends Emitter<LinkEvents> {
   private detach(): void {
     this.dataChar?.removeEventListener("characteristicvaluechanged", this.onData);
     this.statusChar?.removeEventListener("characteristicvaluechanged", this.onStatus);
+    this.throwsChar?.removeEventListener("characteristicvaluechanged", this.onThrow);
   }
 
   private readonly onData = (event: Event): void => {
@@ -162,6 +180,16 @@ export class MoladisLink extends Emitter<LinkEvents> {
       this.emit("status", decodeStatus(bytesOf(value)));
     } catch (error) {
       this.emit("error", new DeviceError("protocol", `status notification did not decode: ${(error as Error).message}`, { cause: error }));
+    }
+  };
+
+  private readonly onThrow = (event: Event): void => {
+    const value = (event.target as CharacteristicLike).value;
+    if (!value) return;
+    try {
+      this.emit("summary", decodeThrowSummary(bytesOf(value)));
+    } catch (error) {
+      this.emit("error", new DeviceError("protocol", `throw summary notification did not decode: ${(error as Error).message}`, { cause: error }));
     }
   };
 }

@@ -1,10 +1,13 @@
 // The coach's live view without the DOM: several wristbands, each bound to an athlete once, and
 // every capture a bound wristband holds pulled on its own (oldest first), stored and queued for
 // upload before the wristband is told it may forget it, listed under its athlete, and movable to
-// another athlete or deletable with undo. The page (pages/live/) only subscribes and renders.
+// another athlete or deletable with undo. A wristband with throw summaries (status version 3,
+// SPEC §7.1) tells of each throw before its samples: the row appears at once with the device's
+// speed and interval, marked waiting, and the transfer completes that same row. The page
+// (pages/live/) only subscribes and renders.
 import { UNDO_WINDOW_MS } from "../app/undoable-delete";
 import type { ConnectionState } from "../device/connection";
-import type { Session, Status } from "../frame-spec";
+import type { DeviceMode, Session, Status, ThrowSummary } from "../frame-spec";
 import { Emitter } from "../app/emitter";
 import type { Binding, BindingStore } from "./bindings";
 import { holdsThrow, type WristbandPort } from "./wristband";
@@ -16,6 +19,18 @@ export interface WristbandView {
   binding: Binding | null;
   battery_pct: number | null;
   captures_held: number | null;
+  /** Status version 3 only (null before): "continuous" = worn, throws found by the wristband. */
+  mode: DeviceMode | null;
+  /** How many throws the wristband can keep (status version 3; null before, 0 = no vault). */
+  vault_capacity: number | null;
+  /** A new throw would not be kept (status version 3). */
+  vault_full: boolean;
+  /** The wristband's flash failed (status version 3). */
+  storage_error: boolean;
+  /** It tells of each throw before the samples (has the `throws` characteristic). */
+  summaries: boolean;
+  /** A set_mode is on its way. */
+  switching_mode: boolean;
   /** When the wristband last answered (a status, a notification's end): ms since 1970. */
   last_seen_ms: number | null;
   pulling: boolean;
@@ -31,8 +46,19 @@ export interface LiveThrow {
   capture_id: number;
   received_ms: number;
   device_peak_speed_mps: number | null;
+  /** The device's interval of the peak (its throw summary), when it sent one. */
+  device_peak_low_mps: number | null;
+  device_peak_high_mps: number | null;
+  /** The wristband told of this throw (summary) and its samples have not arrived yet: nothing
+   * is stored on the phone and the id is provisional (`waiting:` + wristband + throw id). */
+  waiting: boolean;
   /** Deleted, Undo still possible. */
   deleting: boolean;
+}
+
+/** A summary's speed field in m/s (0xFFFF cm/s = none, SPEC §7.1). */
+function summarySpeed_mps(cmps: number): number | null {
+  return cmps === 0xffff ? null : cmps / 100;
 }
 
 /** What the session needs done outside it (the page passes the upload queue and the API). */
@@ -68,6 +94,10 @@ interface Entry {
   status: Status | null;
   notBefore_ms: number;
   retryTimer: ReturnType<typeof setTimeout> | null;
+  /** list_held was sent since the wristband was last ready. */
+  listed: boolean;
+  /** Throw ids pulled (or deleted) from it on this page: a late summary does not bring them back. */
+  done: Set<number>;
   offs: (() => void)[];
 }
 
@@ -100,10 +130,16 @@ export class LiveSession extends Emitter<LiveEvents> {
     if (this.entries.has(port.id)) return;
     const entry: Entry = {
       port,
-      view: { id: port.id, name: port.name, state: port.state, binding: this.deps.bindings.get(port.id), battery_pct: null, captures_held: null, last_seen_ms: null, pulling: false, error: null },
+      view: {
+        id: port.id, name: port.name, state: port.state, binding: this.deps.bindings.get(port.id), battery_pct: null, captures_held: null,
+        mode: null, vault_capacity: null, vault_full: false, storage_error: false, summaries: false, switching_mode: false,
+        last_seen_ms: null, pulling: false, error: null,
+      },
       status: null,
       notBefore_ms: 0,
       retryTimer: null,
+      listed: false,
+      done: new Set(),
       offs: [],
     };
     this.entries.set(port.id, entry);
@@ -111,17 +147,28 @@ export class LiveSession extends Emitter<LiveEvents> {
       port.on("state", (state) => {
         entry.view.state = state;
         if (state === "ready") entry.view.error = null;
+        if (state !== "ready" && state !== "transferring") entry.listed = false; // back in range: ask again
         this.changed();
+        this.maybeList(entry);
         this.maybePull(entry);
       }),
       port.on("status", (status) => {
         entry.status = status;
-        entry.view.captures_held = status.captures_held;
-        if (status.battery_pct !== 255) entry.view.battery_pct = status.battery_pct;
-        entry.view.last_seen_ms = this.now();
+        const view = entry.view;
+        view.captures_held = status.captures_held;
+        if (status.battery_pct !== 255) view.battery_pct = status.battery_pct;
+        view.mode = status.mode ?? null;
+        view.vault_capacity = status.vault_capacity ?? null;
+        view.vault_full = status.vault_full ?? false;
+        view.storage_error = status.vault_storage_error ?? false;
+        view.last_seen_ms = this.now();
+        // Held nothing: a row still waiting will get no samples (deleted elsewhere). A pulled one is
+        // complete before its ACK, so none of those is dropped.
+        if (status.captures_held === 0) this.dropWaiting(entry);
         this.changed();
         this.maybePull(entry);
       }),
+      port.on("summary", (summary) => this.onSummary(entry, summary)),
       port.on("battery", (pct) => {
         if (pct !== null) entry.view.battery_pct = pct;
         this.changed();
@@ -138,6 +185,9 @@ export class LiveSession extends Emitter<LiveEvents> {
       this.forget(entry);
       throw error;
     }
+    entry.view.summaries = port.hasThrowSummaries;
+    this.changed();
+    this.maybeList(entry);
     this.maybePull(entry);
   }
 
@@ -147,7 +197,25 @@ export class LiveSession extends Emitter<LiveEvents> {
     this.deps.bindings.set(wristbandId, binding);
     entry.view.binding = { ...binding };
     this.changed();
+    this.maybeList(entry);
     this.maybePull(entry);
+  }
+
+  /** The coach switches a wristband between worn (continuous) and button mode. */
+  async setMode(wristbandId: string, mode: DeviceMode): Promise<void> {
+    const entry = this.need(wristbandId);
+    entry.view.switching_mode = true;
+    this.changed();
+    try {
+      await entry.port.setMode(mode);
+    } catch (error) {
+      entry.view.error = `the mode was not changed: ${(error as Error).message}`;
+      this.emit("problem", `${entry.view.name} stays in its mode: ${(error as Error).message}`);
+      throw error;
+    } finally {
+      entry.view.switching_mode = false;
+      this.changed();
+    }
   }
 
   /** The coach's own disconnect: no reconnection follows; the binding stays remembered. */
@@ -171,6 +239,7 @@ export class LiveSession extends Emitter<LiveEvents> {
     entry.athlete_id = to.athlete_id;
     entry.athlete_name = to.athlete_name;
     this.changed();
+    if (entry.waiting) return; // nothing stored yet: the samples are stored under the new athlete
     try {
       await this.deps.reassign({ ...entry }, to);
     } catch (error) {
@@ -215,7 +284,8 @@ export class LiveSession extends Emitter<LiveEvents> {
     if (index < 0) return;
     const entry = this.list[index]!;
     try {
-      await this.deps.remove({ ...entry });
+      if (entry.waiting) await this.forgetOnWristband(entry);
+      else await this.deps.remove({ ...entry });
       this.list.splice(this.list.indexOf(entry), 1);
     } catch (error) {
       entry.deleting = false; // it is still stored: show it again
@@ -242,14 +312,25 @@ export class LiveSession extends Emitter<LiveEvents> {
     port
       .pullOldest(async (log, session) => {
         const id = await this.deps.throwId(session);
+        const captureId = session.header.capture_id;
         const known = this.list.find((t) => t.id === id);
         if (known) return; // the ACK was lost last time: the device sent it again, it is stored
+        // Told of before (summary): the same row is completed, under whoever it was moved to.
+        const told = this.list.find((t) => t.waiting && t.wristband_id === port.id && t.capture_id === captureId);
         const arrived: LiveThrow = {
-          id, wristband_id: port.id, athlete_id: binding.athlete_id, athlete_name: binding.athlete_name,
-          capture_id: session.header.capture_id, received_ms: this.now(), device_peak_speed_mps: this.deps.peakOf(session), deleting: false,
+          id, wristband_id: port.id,
+          athlete_id: told?.athlete_id ?? binding.athlete_id, athlete_name: told?.athlete_name ?? binding.athlete_name,
+          capture_id: captureId, received_ms: told?.received_ms ?? this.now(),
+          device_peak_speed_mps: told?.device_peak_speed_mps ?? this.deps.peakOf(session),
+          device_peak_low_mps: told?.device_peak_low_mps ?? null, device_peak_high_mps: told?.device_peak_high_mps ?? null,
+          waiting: false, deleting: false,
         };
         await this.deps.store(arrived, log);
-        this.list.unshift(arrived);
+        entry.done.add(captureId);
+        const at = told ? this.list.indexOf(told) : -1;
+        if (at >= 0) this.list[at] = arrived;
+        else this.list.unshift(arrived);
+        if (told) this.carryDelete(told, arrived);
         this.emit("arrived", { ...arrived });
       })
       .then(
@@ -267,6 +348,67 @@ export class LiveSession extends Emitter<LiveEvents> {
         this.changed();
         this.maybePull(entry); // the status read after the ACK says whether another waits
       });
+  }
+
+  /** A summary: a new throw on the wristband (or one answer to list_held). Only a bound
+   * wristband's throws are listed; a throw already pulled or listed is not listed again. */
+  private onSummary(entry: Entry, summary: ThrowSummary): void {
+    const { view, port } = entry;
+    view.last_seen_ms = this.now();
+    const binding = view.binding;
+    if (!binding || entry.done.has(summary.throw_id) || this.entries.get(port.id) !== entry) return this.changed();
+    const device_peak_speed_mps = summarySpeed_mps(summary.peak_speed_cmps);
+    const low = summary.has_interval ? summarySpeed_mps(summary.peak_speed_low_cmps) : null;
+    const high = summary.has_interval ? summarySpeed_mps(summary.peak_speed_high_cmps) : null;
+    const listed = this.list.find((t) => t.waiting && t.wristband_id === port.id && t.capture_id === summary.throw_id);
+    if (listed) {
+      Object.assign(listed, { device_peak_speed_mps, device_peak_low_mps: low, device_peak_high_mps: high });
+    } else {
+      this.list.unshift({
+        id: `waiting:${port.id}:${summary.throw_id}`, wristband_id: port.id, athlete_id: binding.athlete_id, athlete_name: binding.athlete_name,
+        capture_id: summary.throw_id, received_ms: this.now(), device_peak_speed_mps, device_peak_low_mps: low, device_peak_high_mps: high,
+        waiting: true, deleting: false,
+      });
+    }
+    this.changed();
+  }
+
+  /** list_held once per time the bound wristband is ready (it may have found throws meanwhile). */
+  private maybeList(entry: Entry): void {
+    const { view, port } = entry;
+    if (entry.listed || !view.binding || !port.hasThrowSummaries || port.state !== "ready" || this.entries.get(port.id) !== entry) return;
+    entry.listed = true;
+    port.listHeld().catch((error: unknown) => {
+      entry.listed = false;
+      view.error = `the wristband did not list its throws: ${(error as Error).message}`;
+      this.changed();
+    });
+  }
+
+  /** The wristband says it holds nothing: rows still waiting for its samples will not get them. */
+  private dropWaiting(entry: Entry): void {
+    for (let i = this.list.length - 1; i >= 0; i--) {
+      const t = this.list[i]!;
+      if (t.waiting && !t.deleting && t.wristband_id === entry.port.id) this.list.splice(i, 1);
+    }
+  }
+
+  /** A waiting row deleted for good: the wristband forgets the throw (delete_throw). */
+  private async forgetOnWristband(row: LiveThrow): Promise<void> {
+    const entry = this.entries.get(row.wristband_id);
+    if (!entry) throw new Error("its wristband is not on this page: it still holds the throw");
+    await entry.port.deleteThrow(row.capture_id);
+    entry.done.add(row.capture_id);
+  }
+
+  /** The coach deleted the row while it waited (Undo still open): the completed throw stays
+   * deleted, with the undo window started again under its real id. */
+  private carryDelete(told: LiveThrow, arrived: LiveThrow): void {
+    const timer = this.deletes.get(told.id);
+    if (timer !== undefined) clearTimeout(timer);
+    this.deletes.delete(told.id);
+    arrived.deleting = told.deleting;
+    if (arrived.deleting) this.deletes.set(arrived.id, setTimeout(() => void this.finishDelete(arrived.id), this.deps.undo_ms ?? UNDO_WINDOW_MS));
   }
 
   private forget(entry: Entry): void {

@@ -1,18 +1,23 @@
 // One wristband on the live page, as the live session needs it: its connection's state, its
-// status, and "pull the oldest capture it holds". The real one is a DeviceConnection (with its
-// reconnection and resume) and a CaptureTransfer asking for capture 0xFFFF (SPEC §6: the oldest
-// held); the unit tests give the session their own port instead of Bluetooth.
+// status, its throw summaries (status version 3 devices: SPEC §7.1, each held throw told before
+// its samples come), "pull the oldest capture it holds", and the vault commands (set_mode,
+// list_held, delete_throw). The real one is a DeviceConnection (with its reconnection and
+// resume) and a CaptureTransfer asking for capture 0xFFFF (SPEC §6: the oldest held); the unit
+// tests give the session their own port instead of Bluetooth.
 import { Emitter } from "../app/emitter";
 import { CaptureTransfer, type TransferOptions, type TransferResult } from "../capture/transfer";
 import { DeviceConnection, type ConnectionSettings, type ConnectionState } from "../device/connection";
-import type { DeviceError, GattTimeouts } from "../device/device-error";
+import type { GattTimeouts } from "../device/device-error";
 import type { DeviceLike } from "../device/gatt-like";
 import { MoladisLink } from "../device/moladis-link";
-import { OLDEST_CAPTURE, type DeviceState, type Session, type Status } from "../frame-spec";
+import { DeviceError } from "../device/device-error";
+import { DEVICE_MODES, OLDEST_CAPTURE, type DeviceMode, type DeviceState, type Session, type Status, type ThrowSummary } from "../frame-spec";
 
 export type WristbandEvents = {
   state: ConnectionState;
   status: Status;
+  /** A throw the wristband holds, told before its samples (only when hasThrowSummaries). */
+  summary: ThrowSummary;
   battery: number | null;
   error: DeviceError;
 };
@@ -26,21 +31,41 @@ export interface WristbandPort {
   readonly id: string;
   readonly name: string;
   readonly state: ConnectionState;
+  /** It has the `throws` characteristic (known once open; false for a status v2 device). */
+  readonly hasThrowSummaries: boolean;
   on: Emitter<WristbandEvents>["on"];
   open(): Promise<void>;
   pullOldest(store: StoreBeforeAck): Promise<TransferResult>;
+  /** set_mode, then the status read back: resolves with it once the wristband is in `mode`. */
+  setMode(mode: DeviceMode): Promise<Status>;
+  /** list_held: one summary per held throw arrives on "summary", oldest first. */
+  listHeld(): Promise<void>;
+  /** delete_throw: the wristband forgets a held throw without sending it. */
+  deleteThrow(throwId: number): Promise<void>;
   reconnectNow(): void;
   close(): void;
 }
 
 /** Device states in which START_TRANSFER is refused (firmware device.cpp: Busy) or one runs. */
 const BUSY: ReadonlySet<DeviceState> = new Set(["stabilising", "capturing", "processing", "transferring"]);
+/** oldest_capture_id when none is held (SPEC §7). */
+const NO_CAPTURE = 0xffff;
 
-/** The one place that says "this status means a throw waits on the wristband". Today that is
- * captures_held; a newer status (the session vault's queue depth) only has to be read into
- * captures_held by the codec, or added here, and the same pull follows. */
+/** The one place that says "this status means a throw waits on the wristband and may be asked
+ * for now". Every status version counts held throws in captures_held (version 3: the vault's
+ * queue depth, SPEC §7); none waits when oldest_capture_id says none is held. A busy state
+ * refuses START_TRANSFER whatever the mode (firmware device.cpp: Busy while stabilising,
+ * capturing or processing, in continuous mode while a detected window is processed); a full
+ * vault or a storage error does not stop a sync: syncing is what frees the vault. */
 export function holdsThrow(status: Status): boolean {
-  return status.captures_held > 0 && !BUSY.has(status.state);
+  return status.captures_held > 0 && status.oldest_capture_id !== NO_CAPTURE && !BUSY.has(status.state);
+}
+
+/** The mode byte of set_mode (SPEC §6: 0 button, 1 continuous). */
+export function modeByte(mode: DeviceMode): number {
+  const byte = DEVICE_MODES.indexOf(mode);
+  if (byte < 0) throw new RangeError(`mode: expected one of ${DEVICE_MODES.join(", ")}, got ${String(mode)}`);
+  return byte;
 }
 
 export interface BluetoothWristbandOptions {
@@ -60,6 +85,7 @@ export class BluetoothWristband extends Emitter<WristbandEvents> implements Wris
     this.connection = new DeviceConnection(new MoladisLink(device, options.timeouts), options.connection);
     this.connection.on("state", (s) => this.emit("state", s));
     this.connection.on("status", (s) => this.emit("status", s));
+    this.connection.on("summary", (s) => this.emit("summary", s));
     this.connection.on("info", ({ battery_pct }) => this.emit("battery", battery_pct));
     this.connection.on("error", (e) => this.emit("error", e));
   }
@@ -76,6 +102,10 @@ export class BluetoothWristband extends Emitter<WristbandEvents> implements Wris
     return this.connection.state;
   }
 
+  get hasThrowSummaries(): boolean {
+    return this.connection.link.hasThrowSummaries;
+  }
+
   open(): Promise<void> {
     return this.connection.open();
   }
@@ -88,6 +118,25 @@ export class BluetoothWristband extends Emitter<WristbandEvents> implements Wris
     } finally {
       this.connection.endTransfer();
     }
+  }
+
+  async setMode(mode: DeviceMode): Promise<Status> {
+    await this.connection.send({ op: "set_mode", mode: modeByte(mode) });
+    const status = await this.connection.readStatus();
+    if (status.mode !== mode) {
+      throw new DeviceError("protocol", `set_mode ${mode}: the wristband stayed in ${status.mode ?? "a mode it does not report"} (it answered ${status.last_result})`, { step: "command" });
+    }
+    return status;
+  }
+
+  async listHeld(): Promise<void> {
+    await this.connection.send({ op: "list_held" });
+  }
+
+  async deleteThrow(throwId: number): Promise<void> {
+    await this.connection.send({ op: "delete_throw", throw_id: throwId });
+    const status = await this.connection.readStatus();
+    if (status.last_result !== "ok") throw new DeviceError("protocol", `delete_throw ${throwId}: the wristband answered ${status.last_result}`, { step: "command" });
   }
 
   reconnectNow(): void {

@@ -19,7 +19,7 @@ import { LiveSession, type LiveThrow, type WristbandView } from "../../live/live
 import { liveStore } from "../../live/live-store";
 import { captureThrowId } from "../../live/throw-identity";
 import { BluetoothWristband } from "../../live/wristband";
-import { lastSeenWords, uploadWords } from "./live-words";
+import { heldWords, lastSeenWords, modeSwitchWords, modeWords, STORAGE_ERROR_WORDS, uploadWords, vaultFullWords, WAITING_WORDS } from "./live-words";
 import "./live.css";
 
 const TEMPLATE = `
@@ -181,7 +181,17 @@ class LiveView {
     if (button.dataset.role === "delete") this.session.delete(id);
     else if (button.dataset.role === "undo") this.session.undo(id);
     else if (button.dataset.role === "reconnect") this.session.reconnectNow(id);
+    else if (button.dataset.role === "set-mode") void this.switchMode(id, button.dataset.mode === "continuous" ? "continuous" : "button");
     else if (button.dataset.role === "remove-wristband") this.session.disconnect(id);
+  }
+
+  private async switchMode(id: string, mode: "continuous" | "button"): Promise<void> {
+    try {
+      await this.session.setMode(id, mode);
+      this.line(mode === "continuous" ? "Worn mode: the wristband finds each throw by itself." : "Button mode: the wristband takes a throw when its button is pressed.");
+    } catch {
+      // the session said why (its "problem" line and the wristband's error)
+    }
   }
 
   private line(words: string): void {
@@ -191,6 +201,7 @@ class LiveView {
   /** Upload state of each listed throw, and the server's numbers once it has them. */
   private async refreshUploads(): Promise<void> {
     for (const t of this.session.throws) {
+      if (t.waiting) continue; // nothing stored yet
       const record = await getThrow(this.ctx.db, t.id);
       const status = record?.status ?? "gone";
       this.uploads.set(t.id, status);
@@ -238,15 +249,27 @@ class LiveView {
       : `<label>Athlete <select data-role="bind" data-id="${escapeHtml(w.id)}" ${this.ctx.user ? "" : "disabled"}>${this.athleteOptions(w.binding?.athlete_id ?? null, "— choose —")}</select></label>`;
     const waiting = !w.binding && (w.captures_held ?? 0) > 0 ? `<p class="error" data-role="unbound-held">${w.captures_held} held: choose the athlete and they come over.</p>` : "";
     const reconnect = w.state === "reconnecting" || w.state === "lost" ? `<button type="button" class="secondary" data-role="reconnect" data-id="${escapeHtml(w.id)}">Reconnect</button>` : "";
+    const mode = modeWords(w.mode);
+    const other = w.mode === "continuous" ? "button" : "continuous";
+    const modeHtml = mode && w.mode
+      ? `<span>Mode <span data-role="mode" data-mode="${w.mode}">${escapeHtml(mode)}</span></span>
+        <button type="button" class="secondary" data-role="set-mode" data-id="${escapeHtml(w.id)}" data-mode="${other}" ${w.switching_mode || w.state !== "ready" ? "disabled" : ""}>${escapeHtml(modeSwitchWords(w.mode))}</button>`
+      : "";
+    const vault = [
+      w.vault_full ? `<p class="error" data-role="vault-full">${escapeHtml(vaultFullWords(w.binding !== null))}</p>` : "",
+      w.storage_error ? `<p class="error" data-role="storage-error">${escapeHtml(STORAGE_ERROR_WORDS)}</p>` : "",
+    ].join("");
     return `<li class="live-wristband" data-role="wristband" data-id="${escapeHtml(w.id)}" data-state="${w.state}" data-pulling="${w.pulling}">
       <strong data-role="wristband-name">${escapeHtml(w.name)}</strong> <span class="muted" data-role="wristband-state">${escapeHtml(stateWords(w))}</span>
       ${bind}
       <span>Battery <span data-role="battery">${w.battery_pct === null ? "–" : `${w.battery_pct} %`}</span></span>
-      <span>Throws held <span data-role="held">${w.captures_held ?? "–"}</span></span>
+      <span>Throws held <span data-role="held" data-held="${w.captures_held ?? ""}" data-capacity="${w.vault_capacity ?? ""}">${heldWords(w.captures_held, w.vault_capacity)}</span></span>
+      ${modeHtml}
       <span>Last seen <span data-role="last-seen" data-ms="${w.last_seen_ms ?? ""}"></span></span>
       ${reconnect}
       <button type="button" class="secondary" data-role="remove-wristband" data-id="${escapeHtml(w.id)}">Disconnect</button>
       ${waiting}
+      ${vault}
       ${w.error ? `<p class="error" data-role="wristband-error">${escapeHtml(w.error)}</p>` : ""}
     </li>`;
   }
@@ -276,13 +299,15 @@ class LiveView {
     }
     const server = this.server.get(t.id);
     const mps = server?.peak_speed_mps ?? t.device_peak_speed_mps;
-    const range = server ? rangeWords(server.peak_speed_mps, server) : null;
-    const upload = this.uploads.get(t.id) ?? "pending";
-    return `<li data-role="live-throw" data-id="${id}" data-upload="${upload}" data-capture-id="${t.capture_id}">
+    // The server's interval once it has the throw; before, the one the wristband sent (if any).
+    const range = server ? rangeWords(server.peak_speed_mps, server) : rangeWords(mps, { peak_speed_low_mps: t.device_peak_low_mps, peak_speed_high_mps: t.device_peak_high_mps });
+    const stored = this.uploads.get(t.id) ?? "pending";
+    const upload = t.waiting ? "waiting" : stored;
+    return `<li data-role="live-throw" data-id="${id}" data-upload="${upload}" data-waiting="${t.waiting}" data-capture-id="${t.capture_id}">
       <span class="muted">${time}</span>
       <span>${SPEED_HEADLINE} <strong data-role="live-speed" data-value="${mps ?? ""}" data-source="${server ? "server" : "device"}">${escapeHtml(formatSpeed(mps))}</strong></span>
-      ${range ? `<span data-role="live-range">${escapeHtml(range)}</span>` : ""}
-      <span class="muted" data-role="live-upload">${escapeHtml(uploadWords(upload))}</span>
+      ${range ? `<span data-role="live-range" data-source="${server ? "server" : "device"}">${escapeHtml(range)}</span>` : ""}
+      <span class="muted" data-role="live-upload">${escapeHtml(t.waiting ? WAITING_WORDS : uploadWords(stored))}</span>
       <label>Move to <select data-role="reassign" data-id="${id}">${this.athleteOptions(t.athlete_id, null)}</select></label>
       <button type="button" class="secondary" data-role="delete" data-id="${id}">Delete</button>
       ${server ? `<a href="/throws/${id}" data-link>Open</a>` : ""}

@@ -1,4 +1,5 @@
 // The live page's small phrases, kept apart so they are tested without a DOM.
+import type { DeviceMode } from "../../frame-spec";
 import type { UploadStatus } from "../../storage/throw-db";
 
 /** "just now", "40 s ago", "3 min ago"; "–" before the wristband ever answered. */
@@ -21,3 +22,33 @@ export function uploadWords(status: UploadStatus | "gone"): string {
     case "gone": return "deleted";
   }
 }
+
+/** The wristband's mode in a coach's words (status version 3; null before: no mode shown). */
+export function modeWords(mode: DeviceMode | null): string | null {
+  if (mode === "continuous") return "worn: finds each throw by itself";
+  if (mode === "button") return "button: a throw is taken when the button is pressed";
+  return null;
+}
+
+/** The mode switch's label: what pressing it does. */
+export function modeSwitchWords(mode: DeviceMode): string {
+  return mode === "continuous" ? "Use the button instead" : "Switch to worn mode";
+}
+
+/** "3", or "3 of 22" when the wristband says how many it can keep. */
+export function heldWords(held: number | null, capacity: number | null): string {
+  if (held === null) return "–";
+  return capacity ? `${held} of ${capacity}` : String(held);
+}
+
+/** What a full vault means for the coach, and the next step. */
+export function vaultFullWords(bound: boolean): string {
+  return bound
+    ? "Full: this wristband keeps no new throws until the ones it holds are sent here. They are being sent now; keep it near this phone."
+    : "Full: this wristband keeps no new throws until the ones it holds are sent. Choose the athlete and they come over.";
+}
+
+export const STORAGE_ERROR_WORDS =
+  "The wristband's memory failed: new throws may not be kept. Let it send what it holds, then switch it off and on again.";
+
+export const WAITING_WORDS = "the wristband's number: its samples are on the way";
