@@ -31,6 +31,7 @@ fi
 # The device simulator, rebuilt if the firmware changed (incremental: quick when up to date).
 [ -f build/firmware/CMakeCache.txt ] || cmake -S firmware -B build/firmware -DCMAKE_BUILD_TYPE=Debug >/dev/null
 cmake --build build/firmware -j2 --target moladis-devsim >/dev/null
+bash tests/e2e/device-values/build.sh
 (cd web && npx vite build --logLevel error)
 
 # Node resolves playwright-core for tests/e2e from here (node_modules/ is gitignored).

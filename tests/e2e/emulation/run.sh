@@ -12,6 +12,7 @@ cd "$ROOT"
 [ -d web/node_modules ] || (cd web && npm ci --no-audit --no-fund)
 [ -f build/firmware/CMakeCache.txt ] || cmake -S firmware -B build/firmware -DCMAKE_BUILD_TYPE=Debug >/dev/null
 cmake --build build/firmware -j2 --target moladis-devsim >/dev/null
+bash tests/e2e/device-values/build.sh
 (cd web && npx vite build --logLevel error)
 ln -sfn ../../web/node_modules tests/e2e/node_modules
 web/node_modules/.bin/tsc -p tests/e2e/tsconfig.json || { echo "bt-emulated: the tests do not type-check"; echo "0 passed, 1 failed"; exit 1; }

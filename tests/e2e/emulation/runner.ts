@@ -9,7 +9,9 @@ import { freePort, MoladisServer, sqliteDatabase } from "../lib/server";
 import { devsim } from "../lib/devsim";
 import { seed } from "../specs";
 import { emulationMissing } from "./bench";
+import { emulatedLiveSpecs } from "./live-specs";
 import { emulatedSpecs } from "./specs";
+import { gattTableFromSpec } from "./gatt-table";
 
 const only = process.env.E2E_ONLY ? process.env.E2E_ONLY.split(",") : null;
 export const SKIPPED = 77;
@@ -29,13 +31,13 @@ async function main(): Promise<number> {
     // seed() uploads devsim(11..13): made first, because `moladis simulate` can take longer than
     // uvicorn's 5 s keep-alive on a busy machine and the API client's next request then meets a
     // closed connection ("other side closed"). The scenarios' own capture too.
-    for (const s of [11, 12, 13, 3]) devsim(s);
+    for (const s of [11, 12, 13, 3, 71, 72]) devsim(s);
     await server.start();
     const world = await seed(server).catch((error: unknown) => {
       throw new Error(`seeding the server failed: ${(error as Error).message}\nserver log (tail):\n${server.logs().split("\n").slice(-20).join("\n")}`);
     });
     world.tag = "bt-emulated";
-    for (const [name, fn] of emulatedSpecs(world, measurements)) {
+    for (const [name, fn] of [...emulatedSpecs(world, measurements), ...emulatedLiveSpecs(world, measurements, gattTableFromSpec())]) {
       if (only && !only.some((o) => name.includes(o))) continue;
       const ok = await runTest(name, fn);
       if (!ok) console.log(`    server log (tail):\n${server.logs().split("\n").slice(-8).join("\n")}`);

@@ -110,7 +110,7 @@ export function emulatedSpecs(w: World, measurements: Record<string, number | st
     ["bt-emulated the GATT table from SPEC §2 is the one ble_link.cpp declares", async () => {
       const firmware = gattTableFromFirmware();
       expectEqual(gattDifferences(table, firmware), [], "differences between SPEC §2 and firmware/moladis/ble_link.cpp");
-      expectEqual(table.map((s) => s.characteristics.length), [3, 3, 1], "characteristics per service (MOLADIS, Device Information, Battery)");
+      expectEqual(table.map((s) => s.characteristics.map((c) => c.name)), [["data", "control", "status", "throws"], ["manufacturer_name", "model_number", "firmware_revision"], ["battery_level"]], "characteristics per service (MOLADIS, Device Information, Battery)");
       // The comparison can fail: the status characteristic without notify is caught.
       const changed = readFileSync(BLE_LINK_PATH, "utf8").replace("BLERead | BLENotify,\n", "BLERead,\n");
       const diff = gattDifferences(table, gattTableFromFirmware(changed));
@@ -123,7 +123,7 @@ export function emulatedSpecs(w: World, measurements: Record<string, number | st
       await waitState(b.page, "ready");
       expectEqual(b.prompts.length, 1, "choosers opened");
       await waitFor("the status MTU shown", async () => (await b.page.textContent("[data-role=mtu]")) === String(capture.summary.mtu));
-      expectEqual(b.band.log.subscribes.map((s) => s.name).sort(), ["data", "status"], "notifications subscribed");
+      expectEqual(b.band.log.subscribes.map((s) => s.name).sort(), ["data", "status", "throws"], "notifications subscribed");
       expect(b.band.log.commands.some((c) => c.op === "set_time" && Math.abs((c.unix_ms ?? 0) - Date.now()) < 60_000), "set_time carries the wall clock");
       await captureAndWait(b);
       checkCommands(b, capture);

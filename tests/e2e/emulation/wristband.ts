@@ -4,7 +4,11 @@
 // Its GATT table comes from the spec (gatt-table.ts); every operation the page makes arrives here
 // as an event and is answered by this model. Its bytes are devsim's (the firmware core's host
 // build): the capture log's records for START_TRANSFER, every notification by seq for RESEND.
+// Its status (version 3) and throw summaries are written by the firmware's codec
+// (lib/device-values.ts), the fixed part of the status being the one devsim's device wrote.
 // The model parses commands itself (not with the app's codec), as the firmware would.
+// Several wristbands share one browser-level CDP session (one emulated adapter): each answers
+// only the events of its own address, characteristics and descriptors.
 //
 // Emulation quirks this works around (Chromium 156):
 // - no command pushes a notification; a readValue() answered with bytes fires
@@ -17,6 +21,7 @@
 import type { Browser, CDPSession, Page } from "playwright-core";
 import type { DevsimCapture } from "../lib/devsim";
 import { logRecords } from "../lib/devsim";
+import { devsimStatus, summaryOfCapture, type CanonicalStatus, type DeviceValues } from "../lib/device-values";
 import { CCCD, type GattService } from "./gatt-table";
 
 export const ADDRESS = "E5:F6:4D:4F:4C:41"; // upper case: the emulation answers with upper case
@@ -27,7 +32,11 @@ type State = (typeof STATES)[number];
 const GATT_REFUSED = 0x0e;
 /** HCI "connection failed to be established". */
 const HCI_CONNECT_FAILED = 0x3e;
-const COMMAND_LENGTHS: Record<number, [string, number]> = { 1: ["start_capture", 1], 2: ["start_transfer", 3], 3: ["resend", 7], 4: ["ack", 7], 5: ["set_time", 9], 6: ["abort", 1] };
+const COMMAND_LENGTHS: Record<number, [string, number]> = {
+  1: ["start_capture", 1], 2: ["start_transfer", 3], 3: ["resend", 7], 4: ["ack", 7], 5: ["set_time", 9], 6: ["abort", 1],
+  0x11: ["set_mode", 2], 0x12: ["delete_throw", 3], 0x13: ["list_held", 1],
+};
+const RESULTS = ["ok", "unknown_command", "bad_length", "no_such_capture", "busy", "mtu_changed", "crc_mismatch", "bad_range"] as const;
 
 export interface Behaviour {
   /** Connection attempts refused, counted from the first (the chooser's) one. */
@@ -49,6 +58,16 @@ export interface Behaviour {
   /** The wristband sends no status notification after an ACK (the page must read it). */
   quietAfterAck?: boolean;
   phases_ms?: [number, number, number];
+  /** Battery Level and the status's battery_pct. */
+  battery_pct?: number;
+  /** The mode the wristband starts in (status version 3). */
+  mode?: "button" | "continuous";
+}
+
+export interface Peripheral {
+  /** Upper case (the emulation answers with upper case). */
+  address: string;
+  name: string;
 }
 
 export interface Command {
@@ -59,6 +78,8 @@ export interface Command {
   to_seq?: number;
   crc32?: number;
   unix_ms?: number;
+  mode?: number;
+  throw_id?: number;
   bytes?: number[];
 }
 
@@ -70,11 +91,14 @@ export interface WristbandLog {
   subscribes: { name: string; at_ms: number }[];
   sent: number[];
   drops: number[];
+  /** Characteristic names read by the page (through Chromium), in order. */
+  reads: string[];
 }
 
 export class Wristband {
-  readonly log: WristbandLog = { connectionAttempts: [], discoveries: 0, commands: [], writeTypes: [], subscribes: [], sent: [], drops: [] };
+  readonly log: WristbandLog = { connectionAttempts: [], discoveries: 0, commands: [], writeTypes: [], subscribes: [], sent: [], drops: [], reads: [] };
   private readonly byId = new Map<string, string>(); // characteristic id -> name
+  private readonly descriptors = new Set<string>();
   private readonly all: Uint8Array[];
   private readonly firstPass: Uint8Array[];
   private state: State;
@@ -82,6 +106,9 @@ export class Wristband {
   private lastResult = 0;
   private connected = false;
   private pending: Uint8Array[] = []; // the next data reads' answers, in order
+  private pendingThrows: Uint8Array[] = []; // the next throws reads' answers (list_held)
+  private mode: "button" | "continuous";
+  private readonly base: CanonicalStatus;
   private feeding = false;
   private generation = 0; // link generations: a drop starts a new one
   private dropWhenIdle = false;
@@ -96,7 +123,11 @@ export class Wristband {
     private readonly table: GattService[],
     private readonly capture: DevsimCapture,
     private readonly behaviour: Behaviour,
+    readonly peripheral: Peripheral,
+    private readonly values: DeviceValues,
   ) {
+    this.base = devsimStatus(capture);
+    this.mode = behaviour.mode ?? this.base.mode ?? "button";
     this.all = capture.notifications.map((h) => Uint8Array.from(Buffer.from(h, "hex")));
     this.firstPass = logRecords(capture.log).map((h) => Uint8Array.from(Buffer.from(h, "hex")));
     this.held = behaviour.heldAtStart ?? 0;
@@ -104,24 +135,38 @@ export class Wristband {
     this.dropAfter = behaviour.dropAfterSeq ?? null;
   }
 
-  /** Enables the emulated adapter on `browser` and makes the wristband visible to a chooser. */
-  static async start(browser: Browser, table: GattService[], capture: DevsimCapture, behaviour: Behaviour = {}): Promise<Wristband> {
-    const cdp = await browser.newBrowserCDPSession();
-    const band = new Wristband(cdp, table, capture, behaviour);
-    cdp.on("BluetoothEmulation.gattOperationReceived", (e) => void band.onGatt(e as { address: string; type: string }).catch(band.report));
-    cdp.on("BluetoothEmulation.characteristicOperationReceived", (e) => void band.onCharacteristic(e as CharOp).catch(band.report));
+  /** Enables the emulated adapter on `browser` (or joins the one `cdp` enabled: a second
+   * wristband) and makes the wristband visible to a chooser. */
+  static async start(browser: Browser, table: GattService[], capture: DevsimCapture, behaviour: Behaviour, values: DeviceValues, options: { cdp?: CDPSession; peripheral?: Peripheral } = {}): Promise<Wristband> {
+    const cdp = options.cdp ?? (await browser.newBrowserCDPSession());
+    const peripheral = options.peripheral ?? { address: ADDRESS, name: NAME };
+    const band = new Wristband(cdp, table, capture, behaviour, peripheral, values);
+    cdp.on("BluetoothEmulation.gattOperationReceived", (e) => {
+      const g = e as { address: string; type: string };
+      if (g.address.toUpperCase() === peripheral.address) void band.onGatt(g).catch(band.report);
+    });
+    cdp.on("BluetoothEmulation.characteristicOperationReceived", (e) => {
+      const c = e as CharOp;
+      if (band.byId.has(c.characteristicId)) void band.onCharacteristic(c).catch(band.report);
+    });
     cdp.on("BluetoothEmulation.descriptorOperationReceived", (e) => {
       const d = e as { descriptorId: string; type: string };
+      if (!band.descriptors.has(d.descriptorId)) return;
       void cdp.send("BluetoothEmulation.simulateDescriptorOperationResponse", { descriptorId: d.descriptorId, type: d.type as "read", code: 0 }).catch(band.report);
     });
-    await cdp.send("BluetoothEmulation.enable", { state: "powered-on", leSupported: true });
+    if (!options.cdp) await cdp.send("BluetoothEmulation.enable", { state: "powered-on", leSupported: true });
     const uuids = [table[0]!.uuid];
-    await cdp.send("BluetoothEmulation.simulatePreconnectedPeripheral", { address: ADDRESS, name: NAME, manufacturerData: [], knownServiceUuids: uuids });
+    await cdp.send("BluetoothEmulation.simulatePreconnectedPeripheral", { address: peripheral.address, name: peripheral.name, manufacturerData: [], knownServiceUuids: uuids });
     await cdp.send("BluetoothEmulation.simulateAdvertisement", {
-      entry: { deviceAddress: ADDRESS, rssi: -55, scanRecord: { name: NAME, uuids, appearance: 0, txPower: 0, manufacturerData: [] } },
+      entry: { deviceAddress: peripheral.address, rssi: -55, scanRecord: { name: peripheral.name, uuids, appearance: 0, txPower: 0, manufacturerData: [] } },
     });
     await band.addServices();
     return band;
+  }
+
+  /** The CDP session of the emulated adapter (a second wristband joins it). */
+  get session(): CDPSession {
+    return this.cdp;
   }
 
   /** The page whose characteristics the feeder reads (its own objects, through getDevices()). */
@@ -149,8 +194,9 @@ export class Wristband {
     this.feeding = false;
     if (this.state === "transferring") this.state = "ready";
     this.log.drops.push(this.ms());
-    await this.cdp.send("BluetoothEmulation.simulateGATTDisconnection", { address: ADDRESS });
+    await this.cdp.send("BluetoothEmulation.simulateGATTDisconnection", { address: this.peripheral.address });
     this.byId.clear();
+    this.descriptors.clear();
     await this.addServices(); // the disconnection dropped them
   }
 
@@ -174,12 +220,15 @@ export class Wristband {
 
   private async addServices(): Promise<void> {
     for (const service of this.table) {
-      const { serviceId } = await this.cdp.send("BluetoothEmulation.addService", { address: ADDRESS, serviceUuid: service.uuid });
+      const { serviceId } = await this.cdp.send("BluetoothEmulation.addService", { address: this.peripheral.address, serviceUuid: service.uuid });
       for (const c of service.characteristics) {
         if (this.behaviour.omit?.includes(c.name)) continue;
         const { characteristicId } = await this.cdp.send("BluetoothEmulation.addCharacteristic", { serviceId, characteristicUuid: c.uuid, properties: c.properties });
         this.byId.set(characteristicId, c.name);
-        if (c.properties.notify || c.properties.indicate) await this.cdp.send("BluetoothEmulation.addDescriptor", { characteristicId, descriptorUuid: CCCD });
+        if (c.properties.notify || c.properties.indicate) {
+          const { descriptorId } = await this.cdp.send("BluetoothEmulation.addDescriptor", { characteristicId, descriptorUuid: CCCD });
+          this.descriptors.add(descriptorId);
+        }
       }
     }
   }
@@ -224,6 +273,7 @@ export class Wristband {
       return;
     }
     // reads
+    this.log.reads.push(name);
     if (this.behaviour.refuseReads?.includes(name)) return void (await answer(GATT_REFUSED));
     if (name === "data") {
       const value = this.pending.shift();
@@ -237,16 +287,21 @@ export class Wristband {
       }
       return;
     }
+    if (name === "throws") {
+      // A list_held answer the feeder reads (fires characteristicvaluechanged on the page), or the newest held.
+      const value = this.pendingThrows.shift() ?? (this.held > 0 ? await this.summaryBytes() : null);
+      return void (await (value ? answer(0, value) : answer(GATT_REFUSED)));
+    }
     const text = (s: string) => new TextEncoder().encode(s);
-    const values: Record<string, () => Uint8Array> = {
+    const values: Record<string, () => Uint8Array | Promise<Uint8Array>> = {
       status: () => this.statusBytes(),
       manufacturer_name: () => text("MOLADIS"),
       model_number: () => text("LSM9DS1"),
-      firmware_revision: () => text("1.0.0"),
-      battery_level: () => Uint8Array.of(81),
+      firmware_revision: () => text(this.base.firmware),
+      battery_level: () => Uint8Array.of(this.battery()),
     };
     const value = values[name];
-    await (value ? answer(0, value()) : answer(GATT_REFUSED));
+    await (value ? answer(0, await value()) : answer(GATT_REFUSED));
   }
 
   private onCommand(b: Uint8Array): void {
@@ -304,6 +359,24 @@ export class Wristband {
       case "set_time":
         this.log.commands.push({ op, at_ms, unix_ms: Number(dv.getBigUint64(1, true)) });
         return;
+      case "set_mode": {
+        const mode = b[1]!;
+        this.log.commands.push({ op, at_ms, mode });
+        if (mode > 1) this.lastResult = RESULTS.indexOf("bad_range");
+        else this.mode = mode === 1 ? "continuous" : "button";
+        return this.notifyStatus();
+      }
+      case "list_held":
+        this.log.commands.push({ op, at_ms });
+        if (this.held > 0) void this.summaryBytes().then((v) => this.sendThrows([v]), this.report);
+        return;
+      case "delete_throw": {
+        const id = dv.getUint16(1, true);
+        this.log.commands.push({ op, at_ms, throw_id: id });
+        if (this.held > 0 && id === this.capture.summary.capture_id) this.held = 0;
+        else this.lastResult = RESULTS.indexOf("no_such_capture");
+        return this.notifyStatus();
+      }
       default:
         this.log.commands.push({ op, at_ms });
         this.pending = [];
@@ -318,6 +391,13 @@ export class Wristband {
   /** A status notification: the page's status characteristic read once from the test side. */
   private notifyStatus(): void {
     if (this.connected) void this.readOnPage("status", 1);
+  }
+
+  /** Summaries "notified" on throws: the page's characteristic read once per value. */
+  private sendThrows(values: Uint8Array[]): void {
+    if (!this.connected) return;
+    this.pendingThrows.push(...values);
+    void this.readOnPage("throws", values.length);
   }
 
   private send(values: Uint8Array[]): void {
@@ -355,13 +435,13 @@ export class Wristband {
     if (!this.page || !uuid) return false;
     try {
       await this.page.evaluate(
-        async ({ service, characteristic, count }) => {
-          const [device] = await navigator.bluetooth.getDevices();
+        async ({ service, characteristic, count, name }) => {
+          const device = (await navigator.bluetooth.getDevices()).find((d) => d.name === name);
           if (!device?.gatt?.connected) return;
           const c = await (await device.gatt.getPrimaryService(service)).getCharacteristic(characteristic);
           for (let i = 0; i < count && device.gatt.connected; i++) await c.readValue();
         },
-        { service: uuid.service, characteristic: uuid.uuid, count },
+        { service: uuid.service, characteristic: uuid.uuid, count, name: this.peripheral.name },
       );
       return true;
     } catch {
@@ -369,22 +449,32 @@ export class Wristband {
     }
   }
 
-  private statusBytes(): Uint8Array {
-    // devsim's own status (SPEC 7, version 2) supplies the tail: imu, high-g, free heap.
-    const tail = Buffer.from(this.capture.summary.status_hex ?? "", "hex").subarray(14, 18);
-    const b = new Uint8Array(18);
-    const dv = new DataView(b.buffer);
-    b[0] = 2;
-    b[1] = STATES.indexOf(this.state);
-    b[2] = 81;
-    b.set([1, 0, 0], 3);
-    dv.setUint16(6, this.capture.summary.mtu, true);
-    b[8] = this.held;
-    dv.setUint16(9, this.held > 0 ? this.capture.summary.capture_id : 0xffff, true);
-    b[11] = this.lastResult;
-    dv.setUint16(12, this.held > 0 ? Math.round(this.capture.summary.peak_speed_mps * 100) : 0xffff, true);
-    b.set(tail, 14);
-    return b;
+  private battery(): number {
+    return this.behaviour.battery_pct ?? 81;
+  }
+
+  /** The status (version 3) now, as the firmware's codec writes it: devsim's device supplies the
+   * fixed part (firmware, IMU, add-on, free heap, vault capacity), this model the rest. */
+  private statusBytes(): Promise<Uint8Array> {
+    const held = this.held > 0;
+    return this.values.bytes("status", {
+      ...this.base,
+      state: this.state,
+      battery_pct: this.battery(),
+      mtu: this.capture.summary.mtu,
+      captures_held: this.held,
+      oldest_capture_id: held ? this.capture.summary.capture_id : 0xffff,
+      last_result: RESULTS[this.lastResult] ?? "ok",
+      last_peak_speed_cmps: held ? Math.floor(this.capture.summary.peak_speed_mps * 100 + 0.5) : 0xffff,
+      mode: this.mode,
+      vault_full: this.held >= (this.base.vault_capacity ?? 0) && (this.base.vault_capacity ?? 0) > 0,
+      vault_storage_error: false,
+    });
+  }
+
+  /** The held capture's summary, as device.cpp sendThrow() writes it (firmware codec). */
+  private summaryBytes(): Promise<Uint8Array> {
+    return this.values.bytes("throw_summary", summaryOfCapture(this.capture, { detected: this.mode === "continuous" }));
   }
 }
 

@@ -15,7 +15,7 @@ export interface DevsimCapture {
   /** Every notification of the transfer, by seq, as hex. */
   notifications: string[];
   /** devsim's own summary line (peak_speed_mps, crc32, capture_id, ...). */
-  summary: { capture_id: number; crc32: number; peak_speed_mps: number; notifications: number; samples: number; mtu: number; dropped: number[]; duplicated: number[]; highg?: string; highg_samples?: number; spec_version?: number; status_hex?: string };
+  summary: { capture_id: number; crc32: number; peak_speed_mps: number; peak_speed_low_mps: number; peak_speed_high_mps: number; peak_time_s: number; notifications: number; samples: number; mtu: number; dropped: number[]; duplicated: number[]; highg?: string; highg_samples?: number; spec_version?: number; status_hex?: string };
 }
 
 const work = mkdtempSync(join(tmpdir(), "moladis-e2e-devsim-"));

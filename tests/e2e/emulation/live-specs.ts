@@ -1,0 +1,135 @@
+// The live page (issue 20, point 6) through Chromium's own Web Bluetooth stack: TWO emulated
+// wristbands in the emulated chooser, each chosen with the page's real Add wristband button,
+// bound to its own athlete, and each one's status (battery, throws held of capacity, mode) read
+// through Chromium (the status bytes are the firmware codec's, lib/device-values.ts). The mode
+// switch is a real set_mode write and a real status read; the held throw comes over by real
+// writes (list_held, start_transfer, ack) and page-side reads of the page's own characteristics,
+// the only way the emulation lets a peripheral "notify" (wristband.ts).
+// Where the line falls: this suite carries the chooser, connect, discovery, subscriptions, every
+// read and write; tests/e2e/live-specs.ts (the fake) carries what needs a peripheral to push on
+// its own time: throws found while the page watches, a wristband walking out of range and back.
+import { readdirSync, readFileSync } from "node:fs";
+import { join } from "node:path";
+import type { Page } from "playwright-core";
+import { login } from "../lib/browser";
+import { DeviceValues, devsimStatus, type CanonicalStatus, type SummaryValues } from "../lib/device-values";
+import { ROOT } from "../lib/server";
+import { devsim, type DevsimCapture } from "../lib/devsim";
+import { expect, expectEqual, waitFor } from "../lib/harness";
+import type { World } from "../specs";
+import { withBench } from "./bench";
+import type { GattService } from "./gatt-table";
+import { ADDRESS, NAME } from "./wristband";
+
+type Spec = [string, () => Promise<void>];
+const SECOND = { address: "F6:A7:4D:4F:4C:42", name: "MOLADIS-f6a7" };
+
+interface Row {
+  id: string;
+  name: string;
+  state: string;
+  battery: string;
+  held: string;
+  mode: string | null;
+  bound: string | null;
+}
+
+async function rows(page: Page): Promise<Row[]> {
+  // No named helpers inside: tsx would wrap them in __name(), which the page does not have.
+  return page.$$eval("[data-role=wristband]", (lis) =>
+    lis.map((li) => {
+      const select = li.querySelector<HTMLSelectElement>("select[data-role=bind]");
+      return {
+        id: (li as HTMLElement).dataset.id!,
+        name: li.querySelector("[data-role=wristband-name]")?.textContent ?? "",
+        state: (li as HTMLElement).dataset.state ?? "",
+        battery: li.querySelector("[data-role=battery]")?.textContent ?? "",
+        held: li.querySelector("[data-role=held]")?.textContent ?? "",
+        mode: li.querySelector<HTMLElement>("[data-role=mode]")?.dataset.mode ?? null,
+        bound: select?.selectedOptions[0]?.value ? (select.selectedOptions[0].textContent ?? null) : null,
+      };
+    }));
+}
+
+async function rowOf(page: Page, name: string): Promise<Row> {
+  return waitFor(`the wristband ${name} listed`, async () => (await rows(page)).find((r) => r.name === name) ?? null, 20_000);
+}
+
+export function emulatedLiveSpecs(w: World, measurements: Record<string, number | string>, table: GattService[]): Spec[] {
+  const base = w.server.base;
+  return [
+    ["bt-emulated device-values writes every valid status and throw_summary vector's bytes from its canonical JSON", async () => {
+      // The wristband models' status and summary bytes come from device-values: it must be the codec.
+      const dir = join(ROOT, "shared/frame_spec/vectors");
+      const vectors = readdirSync(dir).filter((f) => f.endsWith(".json")).map((f) => JSON.parse(readFileSync(join(dir, f), "utf8")) as { name: string; kind?: string; roundtrip?: boolean; hex: string; expect_line: string; expect: { ok: boolean; status?: CanonicalStatus; throw_summary?: SummaryValues } })
+        .filter((v) => (v.kind === "status" || v.kind === "throw_summary") && v.expect.ok && v.roundtrip !== false);
+      expect(vectors.some((v) => v.kind === "status" && v.expect.status?.status_version === 3) && vectors.some((v) => v.kind === "throw_summary"), `status v3 and summary vectors found in ${dir}: ${vectors.length}`);
+      const values = new DeviceValues();
+      try {
+        for (const v of vectors) {
+          // The canonical JSON as the vector writes it (a u64 release time beyond 2^53 keeps its digits).
+          const json = v.expect_line.slice(v.expect_line.indexOf(`"${v.kind}":`) + v.kind!.length + 3, -1);
+          const hex = await values.hexOfJson(v.kind as "status", json);
+          expectEqual(hex, v.hex, `device-values for vector ${v.name}`);
+        }
+      } finally {
+        values.close();
+      }
+      measurements["bt-emulated device-values: vectors written byte for byte"] = vectors.length;
+    }],
+    ["bt-emulated live: two wristbands in the emulated chooser, each bound to its athlete, each one's battery, held and mode read through Chromium", () => {
+      const first: DevsimCapture = devsim(71, { captureId: 501, deviceId: "e5f64d4f4c41" });
+      const second: DevsimCapture = devsim(72, { captureId: 601, deviceId: "f6a74d4f4c42" });
+      const capacity = devsimStatus(first).vault_capacity!;
+      return withBench("live-two-wristbands", table, first, { heldAtStart: 1, battery_pct: 81, mode: "continuous" }, async (b) => {
+        const [bandA, bandB] = b.bands as [typeof b.band, typeof b.band];
+        await login(b.page, base, w.coach.email, w.coach.password);
+        await b.page.goto(`${base}/live`);
+        b.choose.push(ADDRESS);
+        await b.page.click("[data-role=add-wristband]");
+        await waitFor("the first wristband ready", async () => (await rowOf(b.page, NAME)).state === "ready", 20_000);
+        b.choose.push(SECOND.address);
+        await b.page.click("[data-role=add-wristband]");
+        await waitFor("the second wristband ready", async () => (await rowOf(b.page, SECOND.name)).state === "ready", 20_000);
+        expectEqual(b.prompts.map((p) => p.answer), ["select", "select"], "choosers opened and answered");
+        const listed = b.prompts.map((p) => p.devices.map((d) => d.toUpperCase()));
+        expect(listed[0]!.includes(ADDRESS) && listed[1]!.includes(SECOND.address), `each chooser listed the wristband chosen in it: ${JSON.stringify(listed)}`);
+        measurements["bt-emulated live: wristbands listed in the second chooser"] = listed[1]!.length;
+
+        // Each one's own status, read through Chromium: nothing crossed between the two.
+        const a = await rowOf(b.page, NAME);
+        const c = await rowOf(b.page, SECOND.name);
+        expect(a.id !== c.id, `two Bluetooth device ids: ${a.id} ${c.id}`);
+        expectEqual([a.battery, a.held, a.mode], ["81 %", `1 of ${capacity}`, "continuous"], `${NAME}: battery, held of capacity, mode`);
+        expectEqual([c.battery, c.held, c.mode], ["57 %", `0 of ${capacity}`, "button"], `${SECOND.name}: battery, held of capacity, mode`);
+        for (const band of [bandA, bandB]) {
+          expect(band.log.reads.includes("status") && band.log.reads.includes("battery_level"), `${band.peripheral.name}: status and battery read through Chromium: ${JSON.stringify(band.log.reads)}`);
+          expectEqual(band.log.subscribes.map((s) => s.name).sort(), ["data", "status", "throws"], `${band.peripheral.name}: notifications subscribed`);
+        }
+        expectEqual(bandA.log.commands.filter((x) => x.op === "start_transfer").length, 0, "transfers from the unbound wristband");
+
+        // Bound once each: the first one's held throw comes over, under its athlete, uploaded.
+        await b.page.selectOption(`select[data-role=bind][data-id="${a.id}"]`, { label: w.ana.name });
+        await b.page.selectOption(`select[data-role=bind][data-id="${c.id}"]`, { label: w.ben.name });
+        expectEqual([(await rowOf(b.page, NAME)).bound, (await rowOf(b.page, SECOND.name)).bound], [w.ana.name, w.ben.name], "the athletes bound");
+        const throwId = await waitFor("the held throw uploaded under Ana", () =>
+          b.page.evaluate((athlete) => document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-throw][data-upload=uploaded]`)?.dataset.id ?? null, w.ana.id), 45_000);
+        const detail = await w.coachApi.get<{ crc32: number; capture_id: number; athlete_id: number }>(`/api/throws/${throwId}`);
+        expectEqual([detail.capture_id, detail.crc32, detail.athlete_id], [501, first.summary.crc32, w.ana.id], "the server's throw: devsim's capture id and CRC-32, under Ana");
+        expect(bandA.log.commands.some((x) => x.op === "list_held"), `the bound wristband was asked what it holds: ${JSON.stringify(bandA.log.commands.map((x) => x.op))}`);
+        expectEqual(bandA.log.commands.filter((x) => x.op === "ack").map((x) => [x.capture_id, x.crc32]), [[501, first.summary.crc32]], "ACKs of the first wristband");
+        await waitFor("the first wristband holds none", async () => (await rowOf(b.page, NAME)).held === `0 of ${capacity}`, 10_000);
+        expectEqual(bandB.log.commands.filter((x) => ["start_transfer", "ack"].includes(x.op)).length, 0, "transfers from the wristband that held nothing");
+
+        // The coach switches the second one to worn mode: a set_mode write, the status read back.
+        await b.page.click(`[data-role=set-mode][data-id="${c.id}"]`);
+        await waitFor("the second wristband in worn mode", async () => (await rowOf(b.page, SECOND.name)).mode === "continuous", 10_000);
+        expectEqual(bandB.log.commands.filter((x) => x.op === "set_mode").map((x) => x.mode), [1], "set_mode writes to the second wristband");
+        expectEqual(bandA.log.commands.filter((x) => x.op === "set_mode").length, 0, "set_mode writes to the first");
+        expectEqual((await rowOf(b.page, NAME)).mode, "continuous", "the first wristband's mode");
+        expect(bandB.log.writeTypes.every((t) => t === "control:write-with-response"), `writes with response: ${JSON.stringify(bandB.log.writeTypes)}`);
+        measurements["bt-emulated live: choosers for two wristbands"] = b.prompts.length;
+      }, [{ capture: second, behaviour: { battery_pct: 57, mode: "button" }, peripheral: SECOND }]);
+    }],
+  ];
+}
