@@ -12,6 +12,8 @@
   const DATA = "4d4f4c41-0002-4a8e-9c1b-2f5d3e7a6b10";
   const CONTROL = "4d4f4c41-0003-4a8e-9c1b-2f5d3e7a6b10";
   const STATUS = "4d4f4c41-0004-4a8e-9c1b-2f5d3e7a6b10";
+  const THROWS = "4d4f4c41-0005-4a8e-9c1b-2f5d3e7a6b10";
+  const RESULTS = ["ok", "unknown_command", "bad_length", "no_such_capture", "busy", "mtu_changed", "crc_mismatch", "bad_range"];
   const std = (n) => `0000${n.toString(16).padStart(4, "0")}-0000-1000-8000-00805f9b34fb`;
   const norm = (u) => (typeof u === "number" ? std(u) : String(u).toLowerCase());
   const STATES = ["idle", "stabilising", "capturing", "processing", "ready", "transferring", "acknowledged", "error"];
@@ -255,12 +257,19 @@
   }
 
   // ---- Several wristbands (the live page, tests/e2e/live-specs.ts) ----
-  // cfg.devices: [{ id, name, battery, firmware, mtu, statusTailHex, captures: [{ notifications,
-  // firstPass, crc32, captureId, peakCmps }], heldAtStart }]. Each wristband holds captures in
-  // the order it made them and sends the oldest for START_TRANSFER 0xFFFF (or the one named),
-  // answers RESEND from that capture's devsim list, and frees it only on an ACK with its CRC.
+  // cfg.devices: [{ id, name, battery, firmware, mtu, statusBase, statusVersion, mode, capacity,
+  // captures: [{ notifications, firstPass, crc32, captureId, peakCmps, summaryHex }],
+  // heldAtStart }]. Each wristband holds captures in the order it made them and sends the oldest
+  // for START_TRANSFER 0xFFFF (or the one named), answers RESEND from that capture's devsim
+  // list, and frees it only on an ACK with its CRC. Its status is written by the firmware's codec
+  // (window.__moladisDeviceValue, lib/device-values.ts) from its state as canonical JSON, on
+  // devsim's own status (statusBase); statusVersion 3 (the default) adds the mode and the vault
+  // and the `throws` characteristic: each throw's summary (summaryHex, written by the firmware
+  // codec from devsim's capture values) is notified when the throw is made and for list_held;
+  // set_mode and delete_throw are answered. statusVersion 2 is a wristband from before.
   // window.__fakeBleControl lets the test make a wristband throw (its next capture becomes
-  // held: the device found a throw by itself) and walk out of range and back.
+  // held: the device found a throw by itself), walk out of range and back, and hold a
+  // transfer's samples back (holdSamples / releaseSamples) to see the page before they come.
   function installSeveral(cfg) {
     const log = { devices: {}, requestDeviceOptions: null, chosen: [] };
     window.__fakeBle = log;
@@ -273,6 +282,8 @@
       outOfRange: (id) => bandById(id).outOfRange(),
       backInRange: (id) => bandById(id).backInRange(),
       outOfRangeAfterSeq: (id, seq) => bandById(id).outOfRangeAfterSeq(seq),
+      holdSamples: (id) => bandById(id).holdSamples(),
+      releaseSamples: (id) => bandById(id).releaseSamples(),
     };
     const bandById = (id) => {
       const band = bands.find((b) => b.device.id === id);
@@ -303,7 +314,7 @@
 
   function makeBand(d, cfg, rootLog) {
     const captures = d.captures.map((c) => ({ ...c, all: c.notifications.map(hex), first: c.firstPass.map(hex) }));
-    const log = { commands: [], sent: [], connects: 0, failedConnects: 0, disconnects: 0, acked: [] };
+    const log = { commands: [], sent: [], connects: 0, failedConnects: 0, disconnects: 0, acked: [], summaries: [], errors: [] };
     rootLog.devices[d.id] = log;
     let connected = false;
     let inRange = true;
@@ -317,24 +328,23 @@
     let leaveAfterSeq = null;
     let queue = [];
     let pump = null;
+    let samplesHeld = false;
+    const v3 = d.statusVersion !== 2;
+    let mode = d.mode;
 
-    const tail = (d.statusTailHex ?? "").match(/../g)?.map((h) => parseInt(h, 16)) ?? [];
-    const statusBytes = () => {
-      const b = new Uint8Array(tail.length === 4 ? 18 : 14);
-      const dv = new DataView(b.buffer);
-      b[0] = tail.length === 4 ? 2 : 1;
-      if (tail.length === 4) b.set(tail, 14);
-      b[1] = state;
-      b[2] = d.battery;
-      const [ma, mi, pa] = d.firmware.split(".").map(Number);
-      b[3] = ma; b[4] = mi; b[5] = pa;
-      dv.setUint16(6, d.mtu, true);
-      b[8] = held.length;
-      dv.setUint16(9, held.length ? held[0].captureId : 0xffff, true);
-      b[11] = lastResult;
-      dv.setUint16(12, held.length ? held[held.length - 1].peakCmps : 0xffff, true);
-      return b;
+    // The status as canonical JSON (SPEC 9); the bytes come from the firmware's codec.
+    const statusJson = () => {
+      const json = {
+        ...d.statusBase, status_version: v3 ? 3 : 2, state: STATES[state], battery_pct: d.battery, firmware: d.firmware, mtu: d.mtu,
+        captures_held: held.length, oldest_capture_id: held.length ? held[0].captureId : 0xffff, last_result: RESULTS[lastResult],
+        last_peak_speed_cmps: held.length ? held[held.length - 1].peakCmps : 0xffff,
+      };
+      if (v3) Object.assign(json, { mode, vault_capacity: d.capacity, vault_full: held.length >= d.capacity, vault_storage_error: false });
+      return json;
     };
+    const encodeStatus = async (json) => hex(await window.__moladisDeviceValue("status", JSON.stringify(json)));
+    const statusBytes = () => encodeStatus(statusJson());
+    let statusChain = Promise.resolve();
     const chars = {};
     const mk = (uuid, read, write) => {
       const c = new EventTarget();
@@ -342,7 +352,8 @@
         uuid, notifying: false, value: undefined,
         async readValue() {
           if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
-          c.value = new DataView(read().buffer.slice(0));
+          const bytes = await read();
+          c.value = new DataView(bytes.buffer.slice(0));
           return c.value;
         },
         async startNotifications() {
@@ -366,14 +377,32 @@
     };
     const data = mk(DATA, () => new Uint8Array(0));
     const status = mk(STATUS, statusBytes);
+    let lastSummary = new Uint8Array(0);
+    const throws = mk(THROWS, () => lastSummary); // a read gives the newest (SPEC 7.1)
+    const summaryOf = (c) => hex(c.summaryHex[mode === "continuous" ? "continuous" : "button"]);
+    const tell = (c) => {
+      if (!v3 || !connected) return;
+      lastSummary = summaryOf(c);
+      log.summaries.push(c.captureId);
+      throws.notify(lastSummary);
+    };
+    // A status notification of the state now (snapshot), sent in order once encoded.
+    const notifyStatus = () => {
+      const json = statusJson();
+      statusChain = statusChain.then(async () => {
+        const bytes = await encodeStatus(json);
+        if (connected) status.notify(bytes);
+      }).catch((e) => log.errors.push(String(e)));
+    };
     const setState = (s) => {
       state = STATES.indexOf(s);
-      if (connected) status.notify(statusBytes());
+      if (connected) notifyStatus();
     };
     const send = (bytes) => {
       queue.push(bytes);
       if (pump) return;
       pump = setInterval(() => {
+        if (samplesHeld) return; // the test looks at the page before the samples come
         for (let k = 0; k < cfg.perTick; k++) {
           const item = queue.shift();
           if (item === undefined) {
@@ -442,6 +471,22 @@
       } else if (op === 0x06 && b.length === 1) {
         log.commands.push({ op: "abort" });
         queue = [];
+      } else if (v3 && op === 0x11 && b.length === 2) {
+        log.commands.push({ op: "set_mode", mode: b[1] });
+        if (b[1] > 1) lastResult = 7; // bad_range
+        else mode = b[1] === 1 ? "continuous" : "button";
+        setState(STATES[state]);
+      } else if (v3 && op === 0x12 && b.length === 3) {
+        const id = dv.getUint16(1, true);
+        log.commands.push({ op: "delete_throw", throw_id: id });
+        const i = held.findIndex((c) => c.captureId === id);
+        if (i < 0) lastResult = 3;
+        else held.splice(i, 1);
+        setState(held.length ? STATES[state] : "idle");
+      } else if (v3 && op === 0x13 && b.length === 1) {
+        log.commands.push({ op: "list_held" });
+        const now = held.slice();
+        setTimeout(() => now.forEach(tell), 0); // notified after the write's response, oldest first
       } else {
         log.commands.push({ op: "invalid", bytes: Array.from(b) });
         lastResult = 1;
@@ -450,7 +495,7 @@
     const control = mk(CONTROL, () => new Uint8Array(0), onCommand);
     const text = (s) => () => new TextEncoder().encode(s);
     const services = {
-      [SERVICE]: { [DATA]: data, [CONTROL]: control, [STATUS]: status },
+      [SERVICE]: v3 ? { [DATA]: data, [CONTROL]: control, [STATUS]: status, [THROWS]: throws } : { [DATA]: data, [CONTROL]: control, [STATUS]: status },
       [std(0x180a)]: { [std(0x2a29)]: mk(std(0x2a29), text("MOLADIS")), [std(0x2a26)]: mk(std(0x2a26), text(d.firmware)) },
       [std(0x180f)]: { [std(0x2a19)]: mk(std(0x2a19), () => Uint8Array.of(d.battery)) },
     };
@@ -463,6 +508,7 @@
       pump = null;
       data.notifying = false;
       status.notifying = false;
+      throws.notifying = false;
       if (state === 5) state = held.length ? 4 : 0;
       device.dispatchEvent(new Event("gattserverdisconnected"));
     };
@@ -495,9 +541,17 @@
       inRange: () => inRange,
       throwNow() {
         if (made >= captures.length) throw new Error(`fake wristband ${d.id} has no capture left (made ${made} of ${captures.length})`);
-        held.push(captures[made++]);
+        const c = captures[made++];
+        held.push(c);
+        tell(c); // the summary first: the samples follow only when the page asks
         if (state !== 5) setState("ready");
-        else if (connected) status.notify(statusBytes());
+        else if (connected) notifyStatus();
+      },
+      holdSamples() {
+        samplesHeld = true;
+      },
+      releaseSamples() {
+        samplesHeld = false;
       },
       outOfRange() {
         inRange = false;

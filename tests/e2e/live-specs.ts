@@ -3,7 +3,9 @@
 // are listed and upload with no tap; one wristband walks out of range, keeps a throw, comes back
 // and syncs it. The server is asked what it stored: each throw once, under the right athlete.
 import type { Page } from "playwright-core";
+import { A11Y_VIEWPORTS, axeAudit, describeAudit } from "./a11y-specs";
 import { installFakeWristbands, login, screenshot } from "./lib/browser";
+import { summaryOfCapture } from "./lib/device-values";
 import { devsim, type DevsimCapture } from "./lib/devsim";
 import { expect, expectEqual, waitFor } from "./lib/harness";
 import { withBrowser, type World } from "./specs";
@@ -17,13 +19,19 @@ interface FakeBandLog {
 }
 
 const bandLog = (page: Page, id: string) => page.evaluate((band) => (window as unknown as { __fakeBle: { devices: Record<string, FakeBandLog> } }).__fakeBle.devices[band]!, id);
-const control = (page: Page, what: "throwNow" | "outOfRange" | "backInRange", id: string) =>
+const control = (page: Page, what: "throwNow" | "outOfRange" | "backInRange" | "holdSamples" | "releaseSamples", id: string) =>
   page.evaluate(([w, band]) => (window as unknown as { __fakeBleControl: Record<string, (id: string) => void> }).__fakeBleControl[w!]!(band!), [what, id]);
 
-/** The live rows under one athlete: [throw id, capture id, upload state]. */
-async function rowsOf(page: Page, athleteId: number): Promise<{ id: string; capture: number; upload: string }[]> {
+/** The live rows under one athlete: throw id, capture id, upload state, waiting, speed shown. */
+async function rowsOf(page: Page, athleteId: number): Promise<{ id: string; capture: number; upload: string; waiting: boolean; speed: string; speedValue: number; source: string }[]> {
   return page.$$eval(`[data-role=athlete-group][data-athlete-id="${athleteId}"] [data-role=live-throw]:not([data-deleting])`, (lis) =>
-    lis.map((li) => ({ id: (li as HTMLElement).dataset.id!, capture: Number((li as HTMLElement).dataset.captureId), upload: (li as HTMLElement).dataset.upload! })));
+    lis.map((li) => {
+      const speed = li.querySelector<HTMLElement>("[data-role=live-speed]");
+      return {
+        id: (li as HTMLElement).dataset.id!, capture: Number((li as HTMLElement).dataset.captureId), upload: (li as HTMLElement).dataset.upload!,
+        waiting: (li as HTMLElement).dataset.waiting === "true", speed: speed?.textContent ?? "", speedValue: Number(speed?.dataset.value), source: speed?.dataset.source ?? "",
+      };
+    }));
 }
 
 async function rowCount(page: Page, athleteId: number, n: number, what: string, timeout_ms = 30_000): Promise<void> {
@@ -86,7 +94,7 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual((await rowsOf(page, w.ben.id)).length, 1, "Ben's throws listed while his wristband is out of range");
       await control(page, "backInRange", "band-ben");
       await rowCount(page, w.ben.id, 3, "Ben's two kept throws synced after coming back", 45_000);
-      await waitFor("Ben's wristband shows none held", async () => (await page.textContent("[data-role=wristband][data-id=band-ben] [data-role=held]")) === "0");
+      await waitFor("Ben's wristband shows none held", async () => (await page.getAttribute("[data-role=wristband][data-id=band-ben] [data-role=held]", "data-held")) === "0");
       const ben = await bandLog(page, "band-ben");
       expectEqual(ben.acked, ids(benBand), "Ben's wristband: captures acknowledged, oldest first, each once");
       expect(ben.disconnects >= 1 && ben.failedConnects >= 1, `the wristband really was out of reach (disconnects ${ben.disconnects}, failed connects ${ben.failedConnects})`);
@@ -136,7 +144,8 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
 
     [t("live: a bound wristband is remembered: after a reload it reconnects without the chooser and its throws go to the same athlete"), () => withBrowser(`${w.tag}-live-remembered`, async ({ page }) => {
       const band = [401].map((id, k) => devsim(61 + k, { captureId: id, deviceId: "d4d4d4d4d4d4" }));
-      await installFakeWristbands(page.context(), [{ id: "band-rem", name: "MOLADIS-d4d4", captures: band }]);
+      // A wristband from before status version 3 (no mode, no vault, no throw summaries) keeps working.
+      await installFakeWristbands(page.context(), [{ id: "band-rem", name: "MOLADIS-d4d4", captures: band, statusVersion: 2 }]);
       await login(page, w.server.base, w.coach.email, w.coach.password);
       await page.goto(`${w.server.base}/live`);
       await addAndBind(page, "band-rem", w.ana.name);
@@ -144,6 +153,7 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       await page.waitForSelector("[data-role=wristband][data-id=band-rem][data-state=ready]", { timeout: 20_000 });
       expectEqual(await page.evaluate(() => (window as unknown as { __fakeBle: { chosen: string[] } }).__fakeBle.chosen.length), 0, "choosers opened after the reload");
       expectEqual(await page.$eval("select[data-role=bind][data-id=band-rem]", (s) => (s as HTMLSelectElement).selectedOptions[0]?.textContent), w.ana.name, "the remembered athlete");
+      expectEqual(await page.$$eval("[data-role=wristband][data-id=band-rem] [data-role=mode]", (m) => m.length), 0, "a mode shown for a status version 2 wristband");
       await control(page, "throwNow", "band-rem");
       await rowCount(page, w.ana.id, 1, "the throw under the remembered athlete");
       await waitFor("uploaded", async () => (await rowsOf(page, w.ana.id))[0]?.upload === "uploaded", 45_000);
@@ -172,6 +182,75 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       const stored = await serverCaptures(w, w.ben.id, ids(own));
       expectEqual([...stored.keys()].sort(), ids(own), "capture ids the server stored under the athlete");
       for (const [capture, throwIds] of stored) expectEqual(throwIds.length, 1, `copies of capture ${capture}`);
+    })],
+
+    [t("live: two wristbands worn: each throw listed with the wristband's number before its samples, then completed and uploaded with no tap; a full wristband says so"), () => withBrowser(`${w.tag}-live-worn`, async ({ page }) => {
+      const anaBand = [701, 702].map((id, k) => devsim(81 + k, { captureId: id, deviceId: "e1e1e1e1e1e1" }));
+      const benBand = [801].map((id, k) => devsim(91 + k, { captureId: id, deviceId: "f2f2f2f2f2f2" }));
+      const fullBand = [901, 902].map((id, k) => devsim(95 + k, { captureId: id, deviceId: "a3a3a3a3a3a3" }));
+      await installFakeWristbands(page.context(), [
+        { id: "band-wa", name: "MOLADIS-e1e1", captures: anaBand, mode: "continuous", battery: 70 },
+        { id: "band-wb", name: "MOLADIS-f2f2", captures: benBand, mode: "continuous", battery: 55 },
+        { id: "band-full", name: "MOLADIS-a3a3", captures: fullBand, heldAtStart: 2, capacity: 2, mode: "continuous" },
+      ]);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/live`);
+      await addAndBind(page, "band-wa", w.ana.name);
+      await addAndBind(page, "band-wb", w.ben.name);
+      for (const id of ["band-wa", "band-wb"]) {
+        expectEqual(await page.getAttribute(`[data-role=wristband][data-id=${id}] [data-role=mode]`, "data-mode"), "continuous", `${id}: the mode its status says`);
+      }
+
+      // Both find a throw; their samples are held back: the rows come from the summaries alone.
+      await control(page, "holdSamples", "band-wa");
+      await control(page, "holdSamples", "band-wb");
+      await control(page, "throwNow", "band-wa");
+      await control(page, "throwNow", "band-wb");
+      for (const [athlete, capture] of [[w.ana, anaBand[0]!], [w.ben, benBand[0]!]] as const) {
+        const told = summaryOfCapture(capture, { detected: true });
+        const row = await waitFor(`${athlete.name}'s throw listed before its samples`, async () => (await rowsOf(page, athlete.id)).find((r) => r.capture === told.throw_id && r.waiting) ?? null, 10_000);
+        expectEqual([row.speedValue, row.source], [told.peak_speed_cmps / 100, "device"], `${athlete.name}'s waiting row: the wristband's speed (its summary, cm/s / 100)`);
+        expect(/^\d+\.\d\d m\/s$/.test(row.speed), `the speed in the app's format: "${row.speed}"`);
+        expectEqual(row.upload, "waiting", `${athlete.name}'s waiting row's upload state`);
+      }
+      expectEqual((await serverCaptures(w, w.ana.id, [701])).size + (await serverCaptures(w, w.ben.id, [801])).size, 0, "throws on the server before their samples");
+
+      // The samples come: the same rows complete and upload, with no tap.
+      await control(page, "releaseSamples", "band-wa");
+      await control(page, "releaseSamples", "band-wb");
+      await waitFor("both rows completed and uploaded", async () => {
+        const rows = [...(await rowsOf(page, w.ana.id)), ...(await rowsOf(page, w.ben.id))];
+        return rows.length === 2 && rows.every((r) => !r.waiting && r.upload === "uploaded");
+      }, 45_000);
+      await control(page, "throwNow", "band-wa"); // Ana's next throw, samples not held
+      await waitFor("Ana's second throw uploaded", async () => (await rowsOf(page, w.ana.id)).filter((r) => r.upload === "uploaded").length === 2, 45_000);
+      for (const [name, id, captures] of [["Ana", "band-wa", anaBand], ["Ben", "band-wb", benBand]] as const) {
+        const log = await bandLog(page, id);
+        expectEqual(log.acked, ids(captures), `${name}'s wristband: captures acknowledged, oldest first, each once`);
+        for (const ack of log.commands.filter((c) => c.op === "ack")) expectEqual(ack.crc32, captures.find((c) => c.summary.capture_id === ack.capture_id)?.summary.crc32, `${name}'s ACK of ${ack.capture_id}: devsim's CRC-32`);
+      }
+      for (const [athlete, expected] of [[w.ana, ids(anaBand)], [w.ben, ids(benBand)]] as const) {
+        const stored = await serverCaptures(w, athlete.id, [...ids(anaBand), ...ids(benBand)]);
+        expectEqual([...stored.keys()].sort(), [...expected].sort(), `capture ids the server stored under ${athlete.name}`);
+        for (const [capture, throwIds] of stored) expectEqual(throwIds.length, 1, `${athlete.name}'s copies of capture ${capture} on the server`);
+      }
+
+      // A wristband whose vault is full says so in plain words (and holds its throws for the athlete).
+      await addAndBind(page, "band-full", null);
+      const full = "[data-role=wristband][data-id=band-full]";
+      await page.waitForSelector(`${full} [data-role=vault-full]`, { timeout: 10_000 });
+      expect(/keeps no new throws/.test((await page.textContent(`${full} [data-role=vault-full]`)) ?? ""), "the full vault in plain words");
+      expectEqual(await page.textContent(`${full} [data-role=held]`), "2 of 2", "throws held of capacity");
+      for (const [viewport, size] of Object.entries(A11Y_VIEWPORTS)) {
+        await page.setViewportSize(size);
+        const audit = await axeAudit(page, `live with three wristbands, one full (${viewport})`);
+        console.log(describeAudit(audit));
+        expectEqual(audit.violations.map((v) => v.id), [], `axe violations on the live page at ${size.width}x${size.height}`);
+      }
+      await screenshot(page, `${w.tag}-live-worn`);
+      await page.selectOption("select[data-role=bind][data-id=band-full]", { label: w.ana.name });
+      await waitFor("the full wristband's throws uploaded under Ana", async () => (await rowsOf(page, w.ana.id)).filter((r) => r.upload === "uploaded").length === 4, 45_000);
+      await waitFor("no longer full", async () => !(await page.isVisible(`${full} [data-role=vault-full]`)), 10_000);
     })],
   ];
 }

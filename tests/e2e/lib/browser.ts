@@ -6,6 +6,7 @@ import { join } from "node:path";
 import { chromium, type BrowserContext, type Page } from "playwright-core";
 import type { DevsimCapture } from "./devsim";
 import { logRecords } from "./devsim";
+import { devsimStatus, DeviceValues, summaryOfCapture } from "./device-values";
 import { ROOT } from "./server";
 
 export const ARTIFACTS = join(ROOT, "test-artifacts/e2e");
@@ -93,30 +94,54 @@ export interface FakeWristband {
   /** Captures already held when the page first connects (thrown before the coach arrived). */
   heldAtStart?: number;
   battery?: number;
+  /** 3 (default): the mode, the vault and throw summaries; 2: a wristband from before them. */
+  statusVersion?: 2 | 3;
+  /** The mode it starts in (default devsim's). */
+  mode?: "button" | "continuous";
+  /** Throws it can keep (default devsim's vault_capacity). */
+  capacity?: number;
 }
 
-/** navigator.bluetooth with several wristbands (fake-bluetooth.js's installSeveral). */
+/** navigator.bluetooth with several wristbands (fake-bluetooth.js's installSeveral). Their status
+ * and summary bytes are written by the firmware's codec: summaries here, from devsim's capture
+ * values; statuses as the page asks, through window.__moladisDeviceValue (a binding to
+ * device-values in this process). */
 export async function installFakeWristbands(context: BrowserContext, bands: FakeWristband[]): Promise<void> {
-  const config = {
-    perTick: 4,
-    tick_ms: 5,
-    devices: bands.map((b) => ({
-      id: b.id,
-      name: b.name,
-      battery: b.battery ?? 80,
-      firmware: "1.0.0",
-      mtu: b.captures[0]!.summary.mtu,
-      statusTailHex: b.captures[0]!.summary.status_hex?.length === 36 ? b.captures[0]!.summary.status_hex.slice(28) : null,
-      heldAtStart: b.heldAtStart ?? 0,
-      captures: b.captures.map((c) => ({
+  const values = new DeviceValues();
+  context.on("close", () => values.close());
+  await context.exposeBinding("__moladisDeviceValue", (_source, kind: "status" | "throw_summary", json: string) => values.hex(kind, JSON.parse(json)));
+  const devices = [];
+  for (const b of bands) {
+    const base = devsimStatus(b.captures[0]!);
+    const captures = [];
+    for (const c of b.captures) {
+      captures.push({
         notifications: c.notifications,
         firstPass: logRecords(c.log),
         crc32: c.summary.crc32,
         captureId: c.summary.capture_id,
         peakCmps: Math.round(c.summary.peak_speed_mps * 100),
-      })),
-    })),
-  };
+        summaryHex: {
+          continuous: await values.hex("throw_summary", summaryOfCapture(c, { detected: true })),
+          button: await values.hex("throw_summary", summaryOfCapture(c, { detected: false })),
+        },
+      });
+    }
+    devices.push({
+      id: b.id,
+      name: b.name,
+      battery: b.battery ?? 80,
+      firmware: base.firmware,
+      mtu: b.captures[0]!.summary.mtu,
+      statusBase: base,
+      statusVersion: b.statusVersion ?? 3,
+      mode: b.mode ?? base.mode ?? "button",
+      capacity: b.capacity ?? base.vault_capacity ?? 0,
+      heldAtStart: b.heldAtStart ?? 0,
+      captures,
+    });
+  }
+  const config = { perTick: 4, tick_ms: 5, devices };
   await context.addInitScript({ content: `window.__FAKE_BLE_CONFIG__ = ${JSON.stringify(config)};\n${FAKE_SOURCE}` });
 }
 
