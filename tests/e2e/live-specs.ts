@@ -6,7 +6,7 @@ import type { Page } from "playwright-core";
 import { A11Y_VIEWPORTS, axeAudit, describeAudit } from "./a11y-specs";
 import { installFakeWristbands, login, screenshot } from "./lib/browser";
 import { summaryOfCapture } from "./lib/device-values";
-import { devsim, type DevsimCapture } from "./lib/devsim";
+import { devsim, devsimHasHeldStreams, devsimHeldStreams, type DevsimCapture } from "./lib/devsim";
 import { expect, expectEqual, waitFor } from "./lib/harness";
 import { withBrowser, type World } from "./specs";
 
@@ -251,6 +251,43 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       await page.selectOption("select[data-role=bind][data-id=band-full]", { label: w.ana.name });
       await waitFor("the full wristband's throws uploaded under Ana", async () => (await rowsOf(page, w.ana.id)).filter((r) => r.upload === "uploaded").length === 4, 45_000);
       await waitFor("no longer full", async () => !(await page.isVisible(`${full} [data-role=vault-full]`)), 10_000);
+    })],
+
+    [t("live: a worn wristband's session as the device core keeps it (devsim --continuous --held-streams) syncs once bound, each throw told first"), () => withBrowser(`${w.tag}-live-session`, async ({ page }) => {
+      const real = devsimHasHeldStreams();
+      const held: (DevsimCapture & { summaryHex?: string })[] = real
+        ? devsimHeldStreams(7, { minutes: 2, throws: 2, unix_ms: Date.UTC(2026, 11, 24, 6) })
+        : [97, 98].map((seed, k) => devsim(seed, { captureId: k + 1, deviceId: "5e555e555e55" }));
+      if (!real) console.log("    (this devsim has no --held-streams: the held throws are its button captures, their summaries the firmware codec's from its values)");
+      expect(held.length >= 2, `the session left at least two throws held: ${held.length}`);
+      await installFakeWristbands(page.context(), [{ id: "band-sess", name: "MOLADIS-5e55", captures: held, heldAtStart: held.length, mode: "continuous" }]);
+      await login(page, w.server.base, w.coach.email, w.coach.password);
+      await page.goto(`${w.server.base}/live`);
+      await addAndBind(page, "band-sess", null);
+      const band = "[data-role=wristband][data-id=band-sess]";
+      expectEqual(await page.getAttribute(`${band} [data-role=held]`, "data-held"), String(held.length), "throws held, as the device's status says");
+      await control(page, "holdSamples", "band-sess");
+      await page.selectOption(`select[data-role=bind][data-id=band-sess]`, { label: w.ben.name });
+      const told = await waitFor("every held throw listed before its samples", async () => {
+        const rows = (await rowsOf(page, w.ben.id)).filter((r) => r.waiting && held.some((h) => h.summary.capture_id === r.capture));
+        return rows.length === held.length ? rows : null;
+      }, 10_000);
+      for (const h of held) {
+        const cmps = real ? Buffer.from(h.summaryHex!, "hex").readUInt16LE(12) : summaryOfCapture(h, { detected: true }).peak_speed_cmps;
+        expectEqual(told.find((r) => r.capture === h.summary.capture_id)?.speedValue, cmps / 100, `throw ${h.summary.capture_id}: the wristband's speed before its samples`);
+      }
+      await control(page, "releaseSamples", "band-sess");
+      const done = await waitFor("every held throw uploaded", async () => {
+        const rows = (await rowsOf(page, w.ben.id)).filter((r) => held.some((h) => h.summary.capture_id === r.capture));
+        return rows.length === held.length && rows.every((r) => !r.waiting && r.upload === "uploaded") ? rows : null;
+      }, 60_000);
+      const log = await bandLog(page, "band-sess");
+      expectEqual(log.acked, ids(held), "captures acknowledged, oldest first, each once");
+      for (const r of done) {
+        const detail = await w.coachApi.get<{ capture_id: number; crc32: number; athlete_id: number }>(`/api/throws/${r.id}`);
+        const h = held.find((x) => x.summary.capture_id === r.capture)!;
+        expectEqual([detail.capture_id, detail.crc32, detail.athlete_id], [h.summary.capture_id, h.summary.crc32, w.ben.id], `the server's throw ${r.id}: the device's capture id and CRC-32, under Ben`);
+      }
     })],
   ];
 }

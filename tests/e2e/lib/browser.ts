@@ -121,10 +121,13 @@ export async function installFakeWristbands(context: BrowserContext, bands: Fake
         crc32: c.summary.crc32,
         captureId: c.summary.capture_id,
         peakCmps: Math.round(c.summary.peak_speed_mps * 100),
-        summaryHex: {
-          continuous: await values.hex("throw_summary", summaryOfCapture(c, { detected: true })),
-          button: await values.hex("throw_summary", summaryOfCapture(c, { detected: false })),
-        },
+        // The device core's own summary when devsim wrote one (--held-streams), else the firmware codec's from devsim's values.
+        summaryHex: "summaryHex" in c && typeof c.summaryHex === "string"
+          ? { continuous: c.summaryHex, button: c.summaryHex }
+          : {
+              continuous: await values.hex("throw_summary", summaryOfCapture(c, { detected: true })),
+              button: await values.hex("throw_summary", summaryOfCapture(c, { detected: false })),
+            },
       });
     }
     devices.push({

@@ -62,3 +62,43 @@ export function logRecords(log: Uint8Array): string[] {
 export function base64(bytes: Uint8Array): string {
   return Buffer.from(bytes).toString("base64");
 }
+
+/** Does this devsim write a continuous session's held throws (`--continuous ... --held-streams DIR`)? */
+export function devsimHasHeldStreams(): boolean {
+  return existsSync(DEVSIM) && readFileSync(DEVSIM).includes("--held-streams");
+}
+
+/** A held throw as the device core wrote it after a continuous session: its stream, summary
+ * (the bytes it publishes on `throws`) and CRC; `summary` is shaped like devsim()'s. */
+export interface HeldStream extends DevsimCapture {
+  summaryHex: string;
+}
+
+/** A worn wristband's session: our own session generator (bench/moladis_bench/sessions/own),
+ * then `moladis-devsim --continuous SESSION.csv --held-streams DIR`: the device core detects the
+ * throws, keeps them in its session vault, and writes what it holds (held.json, SPEC 5 logs,
+ * summaries, the status after the session). */
+export function devsimHeldStreams(seed: number, options: { minutes: number; throws: number; unix_ms: number }): HeldStream[] {
+  const out = join(work, `held-${seed}`);
+  const csv = join(work, `own_seed${seed}.csv`);
+  if (!existsSync(csv)) {
+    execFileSync(join(ROOT, ".venv/bin/python"), ["-m", "moladis_bench.sessions.own", "--seed", String(seed), "--minutes", String(options.minutes), "--throws", String(options.throws), "--hand", "right", "--out", work],
+      { stdio: "ignore", env: { ...process.env, PYTHONPATH: join(ROOT, "bench") } });
+  }
+  execFileSync("mkdir", ["-p", out]);
+  execFileSync(DEVSIM, ["--continuous", csv, "--held-streams", out, "--mtu", "247", "--unix-ms", String(options.unix_ms)], { stdio: "ignore" });
+  const held = JSON.parse(readFileSync(join(out, "held.json"), "utf8")) as { mtu: number; status_hex: string; held: { throw_id: number; log: string; summary_hex: string; notifications: number; crc32: number; samples: number }[] };
+  return held.held.map((h) => {
+    const log = new Uint8Array(readFileSync(join(out, h.log)));
+    const peak = new DataView(Buffer.from(h.summary_hex, "hex").buffer.slice(0)).getUint16(12, true);
+    return {
+      log,
+      notifications: logRecords(log),
+      summaryHex: h.summary_hex,
+      summary: {
+        capture_id: h.throw_id, crc32: h.crc32, peak_speed_mps: peak / 100, peak_speed_low_mps: 0, peak_speed_high_mps: 0, peak_time_s: 0,
+        notifications: h.notifications, samples: h.samples, mtu: held.mtu, dropped: [], duplicated: [], status_hex: held.status_hex,
+      },
+    };
+  });
+}
