@@ -33,7 +33,7 @@ from .clipping import (
     velocity_left_at_closing_still,
 )
 from .reconstruction import Capture, Reconstruction, StretchFit
-from .solver import solve_scaled_spd
+from .solver import ScaledSpd, solve_scaled_spd
 from .types import STANDARD_GRAVITY_MPS2
 
 # The constraint is as good as the closing still's drift (0.3 m/s median on unclipped
@@ -95,6 +95,12 @@ def solve_constrained(normal_w, rhs_w, c, d, cfg: ConstrainedSettings = DEFAULT_
     return solve_scaled_spd(normal_w + c.T @ c / sigma2, rhs_w + c.T @ d / sigma2, cfg.ridge)
 
 
+def constrained_system(normal_w, c, cfg: ConstrainedSettings = DEFAULT_SETTINGS) -> ScaledSpd:
+    """`solve_constrained`'s matrix, for solving it again with other velocities d:
+    x = system.solve(rhs_w + c.T @ d / CONSTRAINT_SIGMA_MPS^2)."""
+    return ScaledSpd(normal_w + c.T @ c / cfg.constraint_sigma_mps**2, cfg.ridge)
+
+
 class _Stretch:
     """Design matrices of one stretch, shared by every candidate and window."""
 
@@ -125,7 +131,10 @@ class _Stretch:
         self.rot = rot[s:e + 1]
         self.raw = accel_g[s:e + 1]
         self.clip = mask[s:e + 1]
-        self._normal = {}
+        self._normal = {}  # (candidate, row set) -> weighted normal equations
+        self._first = {}  # candidate -> the constraint with every clipped entry active (each fit's first round)
+        self._system = {}  # (candidate, row set) -> that round's scaled system
+        self._heldout = {}  # candidate -> (design rows, target) of the held-out samples
         inside = slice(s - lo, e - lo + 1)
         self.stretch_designs = {name: d[inside] for name, d in self.designs.items()}
         self.gravity_body = rt[inside, :, 2]
@@ -159,14 +168,29 @@ class _Stretch:
                                                                self.cfg)
             except np.linalg.LinAlgError:
                 return None
+            self._system.pop(cache_key, None)
         normal_w, rhs_w = self._normal[cache_key]
-        active = self.clip.copy()
+        sigma2 = self.cfg.constraint_sigma_mps**2
+        active = self.clip
         sign, floor = self.sign, self.floor
         x = None
-        for _ in range(self.cfg.clamp_iterations):
-            jac, j0 = self.constraint(name, active)
+        for round_ in range(self.cfg.clamp_iterations):
+            # Every fit starts with all clipped entries active: that round's constraint and system
+            # depend on the candidate and the row set only, so they are formed once.
+            if round_ == 0:
+                if name not in self._first:
+                    self._first[name] = self.constraint(name, active)
+                jac, j0 = self._first[name]
+            else:
+                jac, j0 = self.constraint(name, active)
+            d = -(left + j0) + shift
             try:
-                x = solve_constrained(normal_w, rhs_w, jac, -(left + j0) + shift, self.cfg)
+                if round_ == 0:
+                    if cache_key not in self._system:
+                        self._system[cache_key] = constrained_system(normal_w, jac, self.cfg)
+                    x = self._system[cache_key].solve(rhs_w + jac.T @ d / sigma2)
+                else:
+                    x = solve_constrained(normal_w, rhs_w, jac, d, self.cfg)
             except np.linalg.LinAlgError:
                 return None
             model = self.model_rows(name, x)
@@ -179,10 +203,13 @@ class _Stretch:
         return x, out
 
     def score(self, name, x):
-        heldout = self.ok & (self.gap <= self.band)[:, None]
-        if not heldout.any():
+        if name not in self._heldout:
+            heldout = self.ok & (self.gap <= self.band)[:, None]
+            self._heldout[name] = (self.designs[name][heldout], self.target[heldout]) if heldout.any() else None
+        if self._heldout[name] is None:
             return float("nan")
-        r = self.designs[name][heldout] @ x - self.target[heldout]
+        design, target = self._heldout[name]
+        r = design @ x - target
         return float(np.sqrt(np.mean(r**2)))
 
 
@@ -212,23 +239,31 @@ class ConstrainedFit:
         # Stretches sharing a motion run share its closing still: a second pass refits each with
         # the others' reconstruction in place (in the first, later ones are still at the level).
         passes = 2 if len(merged) > 1 else 1
+        # A stretch's design matrices and normal equations read only the measured force, so the
+        # second pass reuses the first's.
+        designs = {}
         for fit in stretches * passes:
             s, e = fit.start, fit.end
-            st = _Stretch(accel_raw_g, clip.mask, time_s, gyro_rps, alpha, rot, s, e, clip.level_g, cfg)
+            if (s, e) not in designs:
+                designs[s, e] = _Stretch(accel_raw_g, clip.mask, time_s, gyro_rps, alpha, rot, s, e, clip.level_g,
+                                         cfg)
+            st = designs[s, e]
             base = fixed.copy()
             base[s:e + 1] = accel_raw_g[s:e + 1]
             left = velocity_left_at_closing_still(base, rot, time_s, still, (s, e))
             if left is None:
                 continue
             results = {}
+            trains = {window: st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
+                      for window in cfg.fit_windows_s}
+            finals = {window: st.ok & (st.gap <= window)[:, None] for window in cfg.fit_windows_s}
             for cand in cfg.candidates:
                 for window in cfg.fit_windows_s:
-                    train = st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
-                    found = st.fit(cand, train, left, key=f"train {window}")
+                    found = st.fit(cand, trains[window], left, key=f"train {window}")
                     if found is None:
                         continue
                     score = st.score(cand, found[0])
-                    final = st.fit(cand, st.ok & (st.gap <= window)[:, None], left, key=f"final {window}")
+                    final = st.fit(cand, finals[window], left, key=f"final {window}")
                     if final is not None and np.isfinite(score):
                         results[f"{cand} {window:g}s constrained"] = (score, final[1], cand, window)
             if not results:

@@ -13,11 +13,22 @@ from __future__ import annotations
 import numpy as np
 
 
+class ScaledSpd:
+    """The scaled system of one normal matrix, kept to solve it for several right-hand sides
+    (a strategy that refits under changed constraints only moves the right-hand side)."""
+
+    def __init__(self, normal: np.ndarray, ridge: float) -> None:
+        self.scale = scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
+        self.scaled = normal * scale[:, None] * scale[None, :] + ridge * np.eye(len(scale))
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Raises numpy.linalg.LinAlgError when the scaled system is singular."""
+        s = self.scale[:, None] if rhs.ndim == 2 else self.scale
+        return np.linalg.solve(self.scaled, rhs * s) * s
+
+
 def solve_scaled_spd(normal: np.ndarray, rhs: np.ndarray, ridge: float) -> np.ndarray:
     """x with (normal + ridge * diag(normal)) x = rhs, rhs one column (p,) or several (p, k).
 
     Raises numpy.linalg.LinAlgError when the scaled system is singular."""
-    scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
-    scaled = normal * scale[:, None] * scale[None, :] + ridge * np.eye(len(scale))
-    s = scale[:, None] if rhs.ndim == 2 else scale
-    return np.linalg.solve(scaled, rhs * s) * s
+    return ScaledSpd(normal, ridge).solve(rhs)
