@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .integration import zupt_velocity
+from .stationary import runs
 from .types import STANDARD_GRAVITY_MPS2
 
 RESIDUAL_Z = 1.0  # the held-out residual is already a one-sided prediction error
@@ -29,12 +29,69 @@ NOISE_Z = 2.0  # two sigma of the noise random walk
 UNEXPLAINED_Z = 0.5  # (moladis-1.5's choice; moladis-1.6 keeps it)
 
 
+class PeakProbe:
+    """Peak speed of `velocity` when accelerometer rows change, for many changes of one capture.
+
+    Velocity is linear in the force, so a change costs one integration (integration.zupt_velocity's
+    arithmetic) of its own difference, and only over the motion runs that contain it: elsewhere it
+    adds exactly zero. A change and its negative give exactly opposite differences, so both signs
+    cost one integration."""
+
+    def __init__(self, rot, time_s, still, velocity):
+        self.rot, self.time_s, self.velocity = rot, time_s, velocity
+        self.speed = np.linalg.norm(velocity, axis=1)
+        self.index = np.arange(len(time_s))
+        self.moving_runs = runs(~still)
+
+    def peaks(self, deltas_body_g, rows, signs=(1.0,)) -> list[float]:
+        """Peak speed for each change in `deltas_body_g` ((k, m, 3) g, or a list of (m, 3)) of the
+        accelerometer rows `rows` (a slice or an index array of m rows), each with every sign."""
+        deltas = np.asarray(deltas_body_g, dtype=float)
+        index = self.index[rows]
+        if len(deltas) == 0:
+            return []
+        if len(index) == 0:
+            return [float(self.speed.max())] * (len(deltas) * len(signs))
+        t, n = self.time_s, len(self.time_s)
+        first, last = int(index[0]), int(index[-1])
+        # Runs whose integrated samples (anchor + 1 .. stop) meet an increment the change makes
+        # (samples first .. last + 1); the others get exactly zero.
+        touched = []
+        for start, end in self.moving_runs:
+            anchor, stop = max(start - 1, 0), min(end + 1, n - 1)
+            if anchor + 1 <= last + 1 and stop >= first:
+                touched.append((anchor, stop, end))
+        if not touched:
+            return [float(self.speed.max())] * (len(deltas) * len(signs))
+        lo, hi = touched[0][0], touched[-1][1]
+        delta = np.zeros((len(deltas), hi - lo + 1, 3))
+        earth = STANDARD_GRAVITY_MPS2 * np.einsum("nij,knj->kni", self.rot[rows], deltas)
+        inside = (index >= lo) & (index <= hi)  # rows outside lo..hi reach no touched run
+        delta[:, index[inside] - lo] = earth[:, inside]
+        dv = np.zeros_like(delta)
+        for anchor, stop, end in touched:
+            a, b = anchor - lo, stop - lo
+            v = np.cumsum(0.5 * (delta[:, a + 1:b + 1] + delta[:, a:b]) * np.diff(t[anchor:stop + 1])[None, :, None],
+                          axis=1)
+            if end + 1 < n and stop > anchor:
+                frac = (t[anchor + 1:stop + 1] - t[anchor]) / (t[stop] - t[anchor])
+                v -= frac[None, :, None] * v[:, -1:]
+            dv[:, a + 1:b + 1] = v
+            if end + 1 < n:
+                dv[:, b] = 0.0
+        outside = max(float(self.speed[:lo].max(initial=0.0)), float(self.speed[hi + 1:].max(initial=0.0)))
+        velocity = self.velocity[lo:hi + 1]
+        out = []
+        for k in range(len(deltas)):
+            for sign in signs:
+                peak = np.linalg.norm(velocity + sign * dv[k], axis=1).max()
+                out.append(float(np.maximum(peak, outside)))  # NaN stays NaN, as in one max over all
+        return out
+
+
 def _peak_with(delta_body_g, rows, rot, time_s, still, velocity):
     """Peak speed when the accelerometer rows `rows` change by `delta_body_g`."""
-    delta = np.zeros((len(time_s), 3))
-    delta[rows] = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[rows], delta_body_g)
-    dv = zupt_velocity(delta, time_s, still)
-    return float(np.linalg.norm(velocity + dv, axis=1).max())
+    return PeakProbe(rot, time_s, still, velocity).peaks([delta_body_g], rows)[0]
 
 
 def noise_half_width_mps(accel_still_g: np.ndarray, time_s: np.ndarray, still: np.ndarray) -> float:
@@ -51,17 +108,17 @@ def peak_interval(peak_mps, accel_fixed_g, accel_raw_g, stretches, clip_mask, ro
     """(low, high) m/s around `peak_mps`: each lever-arm stretch's alternatives (`stretches`, the
     policy's), the held-out residual where no constraint holds the fit, and the noise."""
     down = up = 0.0
+    probe = PeakProbe(rot, time_s, still, velocity) if stretches else None
     for fit in stretches:
         rows = slice(fit.start, fit.end + 1)
         base = accel_fixed_g[rows]
-        peaks = [_peak_with(alt - base, rows, rot, time_s, still, velocity) for alt in fit.alternatives.values()]
+        peaks = probe.peaks([alt - base for alt in fit.alternatives.values()], rows)
         # A velocity-constrained fit's residual is already an alternative (clip_constrained: the
         # profile's timing); a free bias of that size would break the constraint it meets.
         if fit.model != "none" and np.isfinite(fit.heldout_rms_g) and "constrained" not in fit.model:
             mask = clip_mask[rows]
             unit = np.where(mask, np.sign(accel_raw_g[rows]), 0.0) * fit.heldout_rms_g * RESIDUAL_Z
-            peaks += [_peak_with(unit, rows, rot, time_s, still, velocity),
-                      _peak_with(-unit, rows, rot, time_s, still, velocity)]
+            peaks += probe.peaks([unit], rows, signs=(1.0, -1.0))
         if peaks:
             unexplained = UNEXPLAINED_Z * fit.unexplained_mps
             down += max(0.0, peak_mps - min(peaks), unexplained)
