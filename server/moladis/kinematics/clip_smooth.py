@@ -106,15 +106,15 @@ def axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis, cfg: SmoothSettings 
 
 def choose_weight(coupling: np.ndarray, d0: np.ndarray, cfg: SmoothSettings = DEFAULT_SETTINGS) -> float:
     """The weight w under which the velocity the excess must supply is most probable:
-    d0 ~ N(0, DRIFT^2 (I + w M)), M = sum J A^-1 J^T (empirical Bayes)."""
-    best, best_ll = float(cfg.weights[0]), -np.inf
-    for w in cfg.weights:
-        cov = cfg.drift_mps**2 * (np.eye(3) + w * coupling)
-        _, logdet = np.linalg.slogdet(cov)
-        ll = -0.5 * logdet - 0.5 * float(d0 @ np.linalg.solve(cov, d0))
-        if ll > best_ll:
-            best, best_ll = float(w), ll
-    return best
+    d0 ~ N(0, DRIFT^2 (I + w M)), M = sum J A^-1 J^T (empirical Bayes). Every weight at once
+    (one stack of 3 x 3 systems); the first of equally likely weights wins."""
+    weights = np.asarray(cfg.weights, dtype=float)
+    cov = cfg.drift_mps**2 * (np.eye(3) + weights[:, None, None] * coupling)
+    _, logdet = np.linalg.slogdet(cov)
+    solved = np.linalg.solve(cov, d0)
+    ll = -0.5 * logdet - 0.5 * (d0[0] * solved[:, 0] + d0[1] * solved[:, 1] + d0[2] * solved[:, 2])
+    ll = np.where(np.isnan(ll), -np.inf, ll)  # a NaN likelihood never wins
+    return float(weights[int(np.argmax(ll))])
 
 
 def solve_run(fits: list[AxisFit], needed: np.ndarray, cfg: SmoothSettings = DEFAULT_SETTINGS) -> None:
