@@ -135,6 +135,7 @@ class _Stretch:
         self._first = {}  # candidate -> the constraint with every clipped entry active (each fit's first round)
         self._system = {}  # (candidate, row set) -> that round's scaled system
         self._heldout = {}  # candidate -> (design rows, target) of the held-out samples
+        self._entries = {}  # candidate -> each clipped entry's share of the constraint (see `constraint`)
         inside = slice(s - lo, e - lo + 1)
         self.stretch_designs = {name: d[inside] for name, d in self.designs.items()}
         self.gravity_body = rt[inside, :, 2]
@@ -144,14 +145,24 @@ class _Stretch:
 
     def constraint(self, name, active):
         """(J, j0): earth velocity change (m/s) from replacing the `active` clipped entries by
-        the model, = J x + j0."""
-        a = self.stretch_designs[name] * active[:, :, None]
-        g = np.where(active, self.gravity_body - self.raw, 0.0)
-        return np.einsum("nij,njp->ip", self.weighted_rot, a), np.einsum("nij,nj->i", self.weighted_rot, g)
+        the model, = J x + j0: the sum over active entries (sample n, axis j) of
+        W[n, :, j] (D[n, j, :] x + gravity[n, j] - raw[n, j]), W the weighted rotation. Each entry's
+        share is formed once per candidate, so an active set costs one matrix-vector product."""
+        if name not in self._entries:
+            d = self.stretch_designs[name]  # (m, 3, p)
+            m, _, p = d.shape
+            w_by_axis = self.weighted_rot.transpose(0, 2, 1)  # (m, j, i)
+            per_x = (w_by_axis[:, :, :, None] * d[:, :, None, :]).reshape(3 * m, 3 * p)
+            per_one = (w_by_axis * (self.gravity_body - self.raw)[:, :, None]).reshape(3 * m, 3)
+            self._entries[name] = (np.concatenate([per_x, per_one], axis=1), p)
+        entries, p = self._entries[name]
+        both = active.reshape(-1).astype(float) @ entries
+        return both[:3 * p].reshape(3, p), both[3 * p:]
 
     def model_rows(self, name, x):
         """Model accelerometer (g) on the stretch's samples."""
-        return self.stretch_designs[name] @ x + self.gravity_body
+        d = self.stretch_designs[name]
+        return (d.reshape(-1, d.shape[2]) @ x).reshape(-1, 3) + self.gravity_body
 
     def fit(self, name, rows, left, shift=np.zeros(3), key=None):
         """Constrained fit on `rows` (bool lo..hi x 3); the stretch's clipped entries written
@@ -184,18 +195,19 @@ class _Stretch:
             else:
                 jac, j0 = self.constraint(name, active)
             d = -(left + j0) + shift
+            if round_ == 0:
+                if cache_key not in self._system:
+                    self._system[cache_key] = constrained_system(normal_w, jac, self.cfg)
+                system = self._system[cache_key]
+            else:
+                system = constrained_system(normal_w, jac, self.cfg)
             try:
-                if round_ == 0:
-                    if cache_key not in self._system:
-                        self._system[cache_key] = constrained_system(normal_w, jac, self.cfg)
-                    x = self._system[cache_key].solve(rhs_w + jac.T @ d / sigma2)
-                else:
-                    x = solve_constrained(normal_w, rhs_w, jac, d, self.cfg)
+                x = system.solve(rhs_w + jac.T @ d / sigma2)
             except np.linalg.LinAlgError:
                 return None
             model = self.model_rows(name, x)
             below = self.clip & (sign * model < floor)
-            if not np.any(below & active):
+            if not (below & active).any():
                 break
             active = self.clip & ~below
         out = self.raw.copy()
