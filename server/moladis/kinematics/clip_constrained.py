@@ -33,7 +33,7 @@ from .clipping import (
     velocity_left_at_closing_still,
 )
 from .reconstruction import Capture, Reconstruction, StretchFit
-from .solver import ScaledSpd, solve_scaled_spd
+from .solver import ScaledSpd, identity, solve_scaled_spd
 from .types import STANDARD_GRAVITY_MPS2
 
 # The constraint is as good as the closing still's drift (0.3 m/s median on unclipped
@@ -95,10 +95,9 @@ def solve_constrained(normal_w, rhs_w, c, d, cfg: ConstrainedSettings = DEFAULT_
     return solve_scaled_spd(normal_w + c.T @ c / sigma2, rhs_w + c.T @ d / sigma2, cfg.ridge)
 
 
-def constrained_system(normal_w, c, cfg: ConstrainedSettings = DEFAULT_SETTINGS) -> ScaledSpd:
-    """`solve_constrained`'s matrix, for solving it again with other velocities d:
-    x = system.solve(rhs_w + c.T @ d / CONSTRAINT_SIGMA_MPS^2)."""
-    return ScaledSpd(normal_w + c.T @ c / cfg.constraint_sigma_mps**2, cfg.ridge)
+def system_normal(normal_w, c, sigma2):
+    """`solve_constrained`'s normal matrix."""
+    return normal_w + c.T @ c / sigma2
 
 
 class _Stretch:
@@ -133,7 +132,6 @@ class _Stretch:
         self.clip = mask[s:e + 1]
         self._normal = {}  # (candidate, row set) -> weighted normal equations
         self._first = {}  # candidate -> the constraint with every clipped entry active (each fit's first round)
-        self._system = {}  # (candidate, row set) -> that round's scaled system
         self._heldout = {}  # candidate -> (design rows, target) of the held-out samples
         self._entries = {}  # candidate -> each clipped entry's share of the constraint (see `constraint`)
         inside = slice(s - lo, e - lo + 1)
@@ -159,60 +157,115 @@ class _Stretch:
         both = active.reshape(-1).astype(float) @ entries
         return both[:3 * p].reshape(3, p), both[3 * p:]
 
+    def constraint_many(self, name, active):
+        """`constraint` of each active set of a stack (b, m, 3): (J (b, 3, p), j0 (b, 3))."""
+        self.constraint(name, self.clip)  # forms the entries
+        entries, p = self._entries[name]
+        both = active.reshape(len(active), -1).astype(float) @ entries
+        return both[:, :3 * p].reshape(-1, 3, p), both[:, 3 * p:]
+
     def model_rows(self, name, x):
         """Model accelerometer (g) on the stretch's samples."""
         d = self.stretch_designs[name]
         return (d.reshape(-1, d.shape[2]) @ x).reshape(-1, 3) + self.gravity_body
 
+    def model_many(self, name, x):
+        """`model_rows` of each solution of a stack (b, p): (b, m, 3)."""
+        d = self.stretch_designs[name]
+        return (x @ d.reshape(-1, d.shape[2]).T).reshape(len(x), -1, 3) + self.gravity_body
+
+    def normal_equations(self, name, jobs):
+        """`fit_normal_equations` of each (key, rows) of `jobs` not formed yet (None: too few rows
+        or a singular plain fit); the plain fits of one candidate solved as one stack."""
+        kinds, p = self.cfg.candidates[name]
+        n_fixed = 3 * sum(1 for k in kinds if not k.startswith("t"))
+        todo = {}
+        for key, rows in jobs:
+            if (name, key) not in self._normal and key not in todo:
+                if np.count_nonzero(rows) < 4 * p:
+                    self._normal[name, key] = None
+                else:
+                    todo[key] = (self.designs[name][rows], self.target[rows])
+        if not todo:
+            return
+        normal = np.stack([a.T @ a for a, _ in todo.values()])
+        if n_fixed < p:
+            count = np.array([len(y) for _, y in todo.values()], dtype=float)
+            normal[:, n_fixed:, n_fixed:] += (self.cfg.drift_ridge * count)[:, None, None] * identity(p - n_fixed)
+        rhs = np.stack([a.T @ y for a, y in todo.values()])
+        try:
+            plain = ScaledSpd(normal, self.cfg.ridge).solve(rhs)
+        except np.linalg.LinAlgError:  # some plain fit is singular: find which, one by one
+            for key, (a, y) in todo.items():
+                try:
+                    self._normal[name, key] = fit_normal_equations(a, y, n_fixed, self.cfg)
+                except np.linalg.LinAlgError:
+                    self._normal[name, key] = None
+            return
+        for (key, (a, y)), nm, r, x0 in zip(todo.items(), normal, rhs, plain):
+            sigma_g = max(float(np.sqrt(np.mean((a @ x0 - y) ** 2))), self.cfg.fit_sigma_g)
+            w = 1.0 / (sigma_g**2 * self.cfg.correlated_rows)
+            self._normal[name, key] = (nm * w, r * w)
+
+    def fit_many(self, name, jobs, left):
+        """`fit` of each (key, rows, shift) of `jobs`, solved together (one stack of systems per
+        round of the active set); a list of (x, stretch rows) or None, in the order of `jobs`."""
+        self.normal_equations(name, [(key, rows) for key, rows, _ in jobs])
+        out = [None] * len(jobs)
+        live = [i for i, (key, _, _) in enumerate(jobs) if self._normal[name, key] is not None]
+        if not live:
+            return out
+        normal_w = np.stack([self._normal[name, jobs[i][0]][0] for i in live])
+        rhs_w = np.stack([self._normal[name, jobs[i][0]][1] for i in live])
+        shift = np.stack([jobs[i][2] for i in live])
+        sigma2 = self.cfg.constraint_sigma_mps**2
+        clip, sign, floor = self.clip, self.sign, self.floor
+        # Every fit starts with all clipped entries active: that round's constraint depends on
+        # the candidate only.
+        if name not in self._first:
+            self._first[name] = self.constraint(name, clip)
+        jac0, j00 = self._first[name]
+        jac = np.broadcast_to(jac0, (len(live),) + jac0.shape)
+        j0 = np.broadcast_to(j00, (len(live), 3))
+        active = np.broadcast_to(clip, (len(live),) + clip.shape)
+        ids = np.array(live)
+        for round_ in range(self.cfg.clamp_iterations):
+            d = -(left + j0) + shift
+            system = ScaledSpd(normal_w + jac.transpose(0, 2, 1) @ jac / sigma2, self.cfg.ridge)
+            rhs = rhs_w + (jac.transpose(0, 2, 1) @ d[:, :, None])[:, :, 0] / sigma2
+            try:
+                x = system.solve(rhs)
+                solved = np.ones(len(ids), dtype=bool)
+            except np.linalg.LinAlgError:  # which one is singular: that fit fails, as alone
+                x = np.zeros(rhs.shape)
+                solved = np.zeros(len(ids), dtype=bool)
+                for j in range(len(ids)):
+                    try:
+                        x[j] = ScaledSpd(system_normal(normal_w[j], jac[j], sigma2), self.cfg.ridge).solve(rhs[j])
+                        solved[j] = True
+                    except np.linalg.LinAlgError:
+                        pass
+            model = self.model_many(name, x)
+            below = clip & (sign * model < floor)
+            moved = (below & active).any(axis=(1, 2)) & solved
+            last = round_ == self.cfg.clamp_iterations - 1
+            for j in np.flatnonzero(solved & (~moved | last)):
+                rows = self.raw.copy()
+                rows[clip] = (sign * np.maximum(sign * model[j], floor))[clip]
+                out[ids[j]] = (x[j], rows)
+            if last or not moved.any():
+                break
+            keep = np.flatnonzero(moved)
+            ids, normal_w, rhs_w, shift = ids[keep], normal_w[keep], rhs_w[keep], shift[keep]
+            active = clip & ~below[keep]
+            jac, j0 = self.constraint_many(name, active)
+        return out
+
     def fit(self, name, rows, left, shift=np.zeros(3), key=None):
         """Constrained fit on `rows` (bool lo..hi x 3); the stretch's clipped entries written
         with the model, never below the clip level. (x, stretch rows) or None. `key` names the
         row set, so its normal equations are accumulated once."""
-        kinds, p = self.cfg.candidates[name]
-        if np.count_nonzero(rows) < 4 * p:
-            return None
-        n_fixed = 3 * sum(1 for k in kinds if not k.startswith("t"))
-        cache_key = (name, key)
-        if key is None or cache_key not in self._normal:
-            try:
-                self._normal[cache_key] = fit_normal_equations(self.designs[name][rows], self.target[rows], n_fixed,
-                                                               self.cfg)
-            except np.linalg.LinAlgError:
-                return None
-            self._system.pop(cache_key, None)
-        normal_w, rhs_w = self._normal[cache_key]
-        sigma2 = self.cfg.constraint_sigma_mps**2
-        active = self.clip
-        sign, floor = self.sign, self.floor
-        x = None
-        for round_ in range(self.cfg.clamp_iterations):
-            # Every fit starts with all clipped entries active: that round's constraint and system
-            # depend on the candidate and the row set only, so they are formed once.
-            if round_ == 0:
-                if name not in self._first:
-                    self._first[name] = self.constraint(name, active)
-                jac, j0 = self._first[name]
-            else:
-                jac, j0 = self.constraint(name, active)
-            d = -(left + j0) + shift
-            if round_ == 0:
-                if cache_key not in self._system:
-                    self._system[cache_key] = constrained_system(normal_w, jac, self.cfg)
-                system = self._system[cache_key]
-            else:
-                system = constrained_system(normal_w, jac, self.cfg)
-            try:
-                x = system.solve(rhs_w + jac.T @ d / sigma2)
-            except np.linalg.LinAlgError:
-                return None
-            model = self.model_rows(name, x)
-            below = self.clip & (sign * model < floor)
-            if not (below & active).any():
-                break
-            active = self.clip & ~below
-        out = self.raw.copy()
-        out[self.clip] = (sign * np.maximum(sign * model, floor))[self.clip]
-        return x, out
+        return self.fit_many(name, [(key, rows, shift)], left)[0]
 
     def score(self, name, x):
         if name not in self._heldout:
@@ -269,13 +322,17 @@ class ConstrainedFit:
             trains = {window: st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
                       for window in cfg.fit_windows_s}
             finals = {window: st.ok & (st.gap <= window)[:, None] for window in cfg.fit_windows_s}
+            no_shift = np.zeros(3)
             for cand in cfg.candidates:
-                for window in cfg.fit_windows_s:
-                    found = st.fit(cand, trains[window], left, key=f"train {window}")
+                # Each window's training fit (scored on the held-out band) and final fit, together.
+                jobs = ([(f"train {w}", trains[w], no_shift) for w in cfg.fit_windows_s]
+                        + [(f"final {w}", finals[w], no_shift) for w in cfg.fit_windows_s])
+                fitted = st.fit_many(cand, jobs, left)
+                for i, window in enumerate(cfg.fit_windows_s):
+                    found, final = fitted[i], fitted[len(cfg.fit_windows_s) + i]
                     if found is None:
                         continue
                     score = st.score(cand, found[0])
-                    final = st.fit(cand, finals[window], left, key=f"final {window}")
                     if final is not None and np.isfinite(score):
                         results[f"{cand} {window:g}s constrained"] = (score, final[1], cand, window)
             if not results:
@@ -294,13 +351,16 @@ class ConstrainedFit:
             fit.alternatives = {k: v[1] for k, v in results.items() if k != chosen}
             cand, window = accepted[chosen][2], accepted[chosen][3]
             rows = st.ok & (st.gap <= window)[:, None]
+            shifted = []
             for axis in range(3):
                 for sign in (-1.0, 1.0):
                     shift = np.zeros(3)
                     shift[axis] = sign * cfg.constraint_drift_mps
-                    found = st.fit(cand, rows, left, shift, key=f"final {window}")
-                    if found is not None:
-                        fit.alternatives[f"constraint {'xyz'[axis]}{sign:+.0f}"] = found[1]
+                    shifted.append((f"constraint {'xyz'[axis]}{sign:+.0f}", shift))
+            for (label, _), found in zip(shifted, st.fit_many(cand, [(f"final {window}", rows, shift)
+                                                                     for _, shift in shifted], left)):
+                if found is not None:
+                    fit.alternatives[label] = found[1]
             # The model's held-out error as a bias on the clipped axes, outwards over the first half
             # of the stretch and inwards over the second (and the reverse), refitted so the
             # velocities still hold: the profile's timing, which the constraint does not pin.
@@ -314,8 +374,9 @@ class ConstrainedFit:
             # One side only: a model that describes the motion predicts the stretch the same from
             # either side; where it does not, the two one-sided fits (both meeting the velocities)
             # differ in shape, and so in the peak inside the stretch.
-            for label, side in (("before", st.before), ("after", ~st.before)):
-                found = st.fit(cand, rows & side[:, None], left, key=f"{label} {window}")
+            sides = (("before", st.before), ("after", ~st.before))
+            for (label, _), found in zip(sides, st.fit_many(cand, [(f"{label} {window}", rows & side[:, None], no_shift)
+                                                                   for label, side in sides], left)):
                 if found is not None:
                     fit.alternatives[f"{label} only"] = found[1]
             fixed[s:e + 1] = accepted[chosen][1]

@@ -14,17 +14,36 @@ import numpy as np
 
 
 class ScaledSpd:
-    """The scaled system of one normal matrix, kept to solve it for several right-hand sides
-    (a strategy that refits under changed constraints only moves the right-hand side)."""
+    """The scaled system of one normal matrix (p, p), or of a stack of them (b, p, p), kept to
+    solve it for several right-hand sides (a strategy that refits under changed constraints only
+    moves the right-hand side). A stack is solved matrix by matrix by the same LAPACK routine, so
+    each answer is the one its matrix alone gives."""
 
     def __init__(self, normal: np.ndarray, ridge: float) -> None:
-        self.scale = scale = 1.0 / np.sqrt(np.maximum(np.diag(normal), 1e-300))
-        self.scaled = normal * scale[:, None] * scale[None, :] + ridge * np.eye(len(scale))
+        self.scale = scale = 1.0 / np.sqrt(np.maximum(normal.diagonal(axis1=-2, axis2=-1), 1e-300))
+        self.scaled = normal * scale[..., :, None] * scale[..., None, :] + ridge * identity(normal.shape[-1])
+        self.stacked = normal.ndim == 3
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """Raises numpy.linalg.LinAlgError when the scaled system is singular."""
-        s = self.scale[:, None] if rhs.ndim == 2 else self.scale
-        return np.linalg.solve(self.scaled, rhs * s) * s
+        """rhs: (p,) or (p, k) for one matrix, (b, p) or (b, p, k) for a stack.
+        Raises numpy.linalg.LinAlgError when a scaled system is singular."""
+        if rhs.ndim == self.scaled.ndim:  # several columns
+            s = self.scale[..., :, None]
+            return np.linalg.solve(self.scaled, rhs * s) * s
+        if self.stacked:  # numpy solves a stack of (p, 1) matrices, not of vectors
+            return np.linalg.solve(self.scaled, (rhs * self.scale)[..., None])[..., 0] * self.scale
+        return np.linalg.solve(self.scaled, rhs * self.scale) * self.scale
+
+
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+
+def identity(p: int) -> np.ndarray:
+    """np.eye(p), made once (read-only): the solvers add it to thousands of small systems a second."""
+    if p not in _IDENTITIES:
+        _IDENTITIES[p] = np.eye(p)
+        _IDENTITIES[p].flags.writeable = False
+    return _IDENTITIES[p]
 
 
 def solve_scaled_spd(normal: np.ndarray, rhs: np.ndarray, ridge: float) -> np.ndarray:
