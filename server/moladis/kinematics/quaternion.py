@@ -107,10 +107,23 @@ def integrate_gyro(q0: np.ndarray, gyro_rps: np.ndarray, dt_s: np.ndarray) -> np
     steps = np.empty((n, 4))
     steps[0] = q0
     steps[1:] = from_rotation_vector(0.5 * (gyro_rps[1:] + gyro_rps[:-1]) * dt_s[1:, None])
+    # One contiguous array per component: each pass is `multiply`'s arithmetic, term for term,
+    # without the strided (n, 4) layout.
+    w, x, y, z = (np.ascontiguousarray(steps[:, i]) for i in range(4))
     offset = 1
     while offset < n:
-        steps[offset:] = multiply(steps[:-offset], steps[offset:])
+        pw, px, py, pz = w[:-offset], x[:-offset], y[:-offset], z[:-offset]
+        qw, qx, qy, qz = w[offset:], x[offset:], y[offset:], z[offset:]
+        product = (
+            pw * qw - px * qx - py * qy - pz * qz,
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+        )
+        for component, value in zip((w, x, y, z), product):
+            component[offset:] = value
         offset *= 2
+    steps = np.stack((w, x, y, z), axis=-1)
     return steps / np.linalg.norm(steps, axis=1, keepdims=True)
 
 
