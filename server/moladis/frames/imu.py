@@ -37,6 +37,23 @@ SENSOR_SCALES: dict[str, SensorScales] = {
 }
 
 
+def raw_counts(session: Session):
+    """(N, 7) or (N, 10) int64: dt_us, then the int16 counts, of `session.raw`. Straight from the
+    wire bytes when the decoder kept them and raw is still what it decoded (frames.model.DecodedRaw)."""
+    import numpy as np
+
+    has_mag = session.header.has_mag
+    cols = 10 if has_mag else 7
+    decoded = session.decoded_raw
+    if decoded is not None and decoded.has_mag == has_mag and decoded.holds(session.raw):
+        wire = np.frombuffer(decoded.sample_bytes, dtype=np.dtype([("dt_us", "<u2"), ("counts", "<i2", (cols - 1,))]))
+        out = np.empty((len(wire), cols), dtype=np.int64)
+        out[:, 0] = wire["dt_us"]
+        out[:, 1:] = wire["counts"]
+        return out
+    return np.asarray(session.raw, dtype=np.int64).reshape(len(session.raw), cols)
+
+
 def session_to_imu(session: Session) -> ImuSamples:
     """Calibrated samples of a decoded session: time_s from cumulative dt_us, accel_g, gyro_dps, mag_uT."""
     import numpy as np
@@ -45,7 +62,7 @@ def session_to_imu(session: Session) -> ImuSamples:
 
     h = session.header
     c = h.calibration
-    raw = np.asarray(session.raw, dtype=np.int64).reshape(len(session.raw), 10 if h.has_mag else 7)
+    raw = raw_counts(session)
     time_s = np.cumsum(raw[:, 0]) * 1e-6
     accel_g = ((raw[:, 1:4] - np.asarray(c.accel_bias)) * (h.accel_scale_ng * 1e-9)
                * (1.0 + np.asarray(c.accel_gain_ppm) * 1e-6))

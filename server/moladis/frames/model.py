@@ -198,6 +198,24 @@ class Signature:
         return cls(key_id=int(d["key_id"]), hmac=bytes.fromhex(d["hmac"]))
 
 
+@dataclass(frozen=True)
+class DecodedRaw:
+    """The raw samples' wire bytes as the decoder read them, so the pipeline converts them to
+    numbers in one step (imu.raw_counts) instead of from 2,856 tuples of Python ints. Valid only
+    while `Session.raw` holds the very tuples decoded (`holds`): an edited session falls back."""
+
+    rows: tuple[RawSample, ...]  # the decoded tuples themselves (identity, not value, is checked)
+    sample_bytes: bytes  # every RawSamples frame's samples, in order
+    has_mag: bool
+
+    def holds(self, raw: list[RawSample]) -> bool:
+        return len(raw) == len(self.rows) and all(map(_same, raw, self.rows))
+
+
+def _same(a: object, b: object) -> bool:
+    return a is b
+
+
 @dataclass
 class Session:
     """One decoded capture: header, raw int16 counts, device trajectory, end, transport."""
@@ -215,6 +233,8 @@ class Session:
     # its HMAC covers, so the server verifies exactly what arrived. Not part of the canonical JSON.
     signature: Signature | None = None
     signed_message: bytes | None = field(default=None, repr=False, compare=False)
+    # Set by the decoder only (stream.decode_capture_log); a copy (dataclasses.replace) drops it.
+    decoded_raw: DecodedRaw | None = field(default=None, init=False, repr=False, compare=False)
 
     def to_canonical(self) -> dict:
         if self.end is None:

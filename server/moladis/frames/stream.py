@@ -19,6 +19,7 @@ from .model import (
     SENSOR_MODEL_NAMES,
     SENSOR_MODELS,
     Calibration,
+    DecodedRaw,
     HighGHeader,
     Session,
     SessionEnd,
@@ -366,7 +367,8 @@ def decode_capture_log(data: bytes) -> Session:
     stream = rec.stream
     size = len(stream)
     header: SessionHeader | None = None
-    raw: list[tuple[int, ...]] = []
+    raw_chunks: list[bytes] = []  # RawSamples frames' sample bytes, unpacked once at the end
+    raw_received = 0
     traj: list[tuple[int, ...]] = []
     highg: list[tuple[int, ...]] = []
     highg_t_us: list[int] = []
@@ -449,13 +451,17 @@ def decode_capture_log(data: bytes) -> Session:
             need = SAMPLE_PREFIX_BYTES + count * fmt.size
             if length != need:
                 fail("bad_length", f"{name} body for {count} samples: need {need} bytes, got {length}")
-            so_far = len(raw) if is_raw else len(traj)
+            so_far = raw_received if is_raw else len(traj)
             if first_index != so_far:
                 fail("sample_index_mismatch", f"{name} first_index: need {so_far}, got {first_index}")
             total = header.sample_count if is_raw else header.traj_count
             if so_far + count > total:
                 fail("count_mismatch", f"{name}: header allows {total} samples, this frame brings {so_far + count}")
-            (raw if is_raw else traj).extend(fmt.iter_unpack(body[SAMPLE_PREFIX_BYTES:]))
+            if is_raw:
+                raw_chunks.append(body[SAMPLE_PREFIX_BYTES:])
+                raw_received += count
+            else:
+                traj.extend(fmt.iter_unpack(body[SAMPLE_PREFIX_BYTES:]))
             seen_traj = seen_traj or not is_raw
         else:
             assert header is not None
@@ -465,8 +471,8 @@ def decode_capture_log(data: bytes) -> Session:
             actual = crc32(stream[:p + FRAME_PREFIX_BYTES + 8])
             if crc != actual:
                 fail("crc_mismatch", f"session CRC-32: computed 0x{actual:08x}, frame says 0x{crc:08x}")
-            if raw_count != header.sample_count or raw_count != len(raw):
-                fail("count_mismatch", f"raw samples: header {header.sample_count}, received {len(raw)}, "
+            if raw_count != header.sample_count or raw_count != raw_received:
+                fail("count_mismatch", f"raw samples: header {header.sample_count}, received {raw_received}, "
                                        f"SessionEnd {raw_count}")
             if traj_count != header.traj_count or traj_count != len(traj):
                 fail("count_mismatch", f"trajectory samples: expected {header.traj_count}, received {len(traj)}, "
@@ -477,11 +483,15 @@ def decode_capture_log(data: bytes) -> Session:
             if after < size:
                 raise FrameError("trailing_data", rec.log_offset(after),
                                  f"stream ends at the SessionEnd: need 0 more bytes, got {size - after}")
-            return Session(
+            sample_bytes = b"".join(raw_chunks)
+            raw = list((_RAW_MAG_FMT if header.has_mag else _RAW_FMT).iter_unpack(sample_bytes))
+            session = Session(
                 header=header, raw=raw, trajectory=traj, end=SessionEnd(raw_count, traj_count, crc),
                 transport=Transport(rec.chunk_bytes, len(rec.offsets)),
                 highg=highg, highg_frame_t_us=highg_t_us, signature=signature,
                 signed_message=stream[:signed_end] if signature is not None else None,
             )
+            session.decoded_raw = DecodedRaw(tuple(raw), sample_bytes, header.has_mag)
+            return session
         p += FRAME_PREFIX_BYTES + length
     raise FrameError("incomplete", rec.log_length, "capture log ends before the SessionEnd frame")

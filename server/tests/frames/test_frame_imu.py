@@ -85,3 +85,29 @@ def test_accel_saturates_at_int16() -> None:
     samples = ImuSamples(time_s=[0.0], accel_g=[[100.0, -100.0, 0.0]], gyro_dps=np.zeros((1, 3)))
     session = decode_capture_log(capture_log_from_imu(samples))
     assert session.raw[0][1:4] == (32767, -32768, 0)
+
+
+@pytest.mark.parametrize("with_mag", [True, False])
+def test_counts_from_the_wire_bytes_are_the_decoded_tuples(with_mag: bool) -> None:
+    """session_to_imu reads a freshly decoded session's counts from the wire bytes the decoder
+    kept (frames.model.DecodedRaw); they are exactly the tuples in session.raw, and a session whose
+    raw was edited after decoding is converted from what it holds now, never from the stale bytes."""
+    from dataclasses import replace
+
+    from moladis.frames.imu import raw_counts
+
+    samples, _ = simulate_throw(11)
+    if not with_mag:
+        samples = ImuSamples(samples.time_s, samples.accel_g, samples.gyro_dps)
+    session = decode_capture_log(capture_log_from_imu(samples))
+    assert session.header.has_mag == with_mag
+    assert session.decoded_raw is not None and session.decoded_raw.holds(session.raw)
+    counts = raw_counts(session)
+    assert counts.dtype == np.int64 and counts.shape == (len(session.raw), 10 if session.header.has_mag else 7)
+    assert counts.tolist() == [list(row) for row in session.raw]
+    before = session_to_imu(session).accel_g[5].copy()
+    session.raw[5] = (session.raw[5][0], 1000, *session.raw[5][2:])  # edited in place
+    assert not session.decoded_raw.holds(session.raw)
+    assert raw_counts(session)[5, 1] == 1000
+    assert session_to_imu(session).accel_g[5, 0] != before[0]
+    assert replace(session).decoded_raw is None  # a copy does not carry the decoder's bytes
