@@ -19,7 +19,9 @@ QUICK_REPEATS = 5
 CLI_REPEATS = 5
 SEED = 3
 TARGET_MS = 30.0
-THESIS_QUIET_MS = 30.71  # the thesis chain's median at load 0.4 (moladis-1.6's run); thesis.py unchanged since
+# A run judges the target only on a quiet machine: above this 1-minute load average (before or
+# after the run) other jobs share the two cores and every row is slower than the code is.
+QUIET_LOAD_MAX = 1.0
 
 
 def _time_ms(samples, method: str, repeats: int) -> tuple[list[float], list[float]]:
@@ -49,8 +51,25 @@ def _time_cli_ms(samples, repeats: int) -> list[float]:
     return times
 
 
+def target_verdict(median_ms: float, load_before: float, load_after: float) -> str:
+    """The target line: met or missed by the measured median, or no verdict on a loaded machine."""
+    target = f"Target (issue 22): median <= {TARGET_MS:.0f} ms for moladis"
+    load = max(load_before, load_after)
+    if not load <= QUIET_LOAD_MAX:  # NaN (no load average) is not quiet either
+        return (f"{target}: NOT JUDGED: this run is not valid for the target (1-minute load average "
+                f"{load_before:.1f} before, {load_after:.1f} after, above {QUIET_LOAD_MAX:.1f}); "
+                f"measured median {median_ms:.2f} ms. Re-run on a quiet machine.")
+    verdict = "met" if median_ms <= TARGET_MS else f"MISSED by {median_ms - TARGET_MS:.1f} ms"
+    return f"{target}: {verdict} (measured median {median_ms:.2f} ms, wall clock, this run)."
+
+
+def _load() -> float:
+    return os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+
+
 def main(out: str | None = None, quick: bool = False) -> int:
     repeats = QUICK_REPEATS if quick else REPEATS
+    load_before = _load()
     samples, truth = simulate_throw(SEED)
     lines = [
         "# Kinematics speed benchmark",
@@ -84,25 +103,14 @@ def main(out: str | None = None, quick: bool = False) -> int:
     t = _time_cli_ms(samples, CLI_REPEATS if not quick else 2)
     lines.append(f"| `moladis process` command (start-up, CSV in and out) | {statistics.median(t):.0f} | "
                  f"{min(t):.0f} | {max(t):.0f} | - | - | - |")
-    verdict = "met" if medians["moladis"] <= TARGET_MS else f"MISSED by {medians['moladis'] - TARGET_MS:.1f} ms"
-    estimate = cpu_medians["moladis"] / cpu_medians["thesis"] * THESIS_QUIET_MS
-    estimate_verdict = "met" if estimate <= TARGET_MS else f"MISSED by {estimate - TARGET_MS:.1f} ms"
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    lines += [
-        "",
-        f"Target (issue 3): median <= {TARGET_MS:.0f} ms for moladis: {verdict} (wall clock, this run).",
-        f"Estimated quiet median from the CPU ratio: {cpu_medians['moladis'] / cpu_medians['thesis']:.3f} x "
-        f"{THESIS_QUIET_MS:.2f} ms = {estimate:.1f} ms: {estimate_verdict}.",
-        "",
-        "On a loaded machine read the ratio, not the milliseconds: the two methods run interleaved "
-        "in one process, so the load slows both alike; the thesis chain has not changed since "
-        "moladis-1.6, so the ratio times the thesis chain's quiet median (THESIS_QUIET_MS, from the "
-        "last run at load 0.4) estimates moladis's quiet median.",
-        "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {sys.version.split()[0]}, "
-        f"1-minute load average {load:.1f} when run (other jobs slow every row).",
-        "",
-    ]
+    load_after = _load()
+    lines += ["", target_verdict(medians["moladis"], load_before, load_after), "",
+              "Every figure is measured in this run; none is estimated from another run. The two methods "
+              "run interleaved in one process, so their ratio holds under load; the milliseconds do not.",
+              "",
+              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {sys.version.split()[0]}, "
+              f"1-minute load average {load_before:.1f} before and {load_after:.1f} after the run.",
+              ""]
     text = "\n".join(lines)
     print(text)
     target_path = Path(out) if out else default_bench_dir() / "speed.md"

@@ -23,3 +23,28 @@ def test_simulate_with_a_held_out_generator_and_an_unknown_one(tmp_path, capsys)
     assert sim["clipped_ms"] > 100  # a +-16 g part clips on this throw
     assert main(["simulate", "--seed", "4", "--generator", "kalman", "--out", str(cap), "--truth", str(truth)]) == 2
     assert "unknown generator 'kalman': expected one of simulator, segment_chain, perturbed_turn" in capsys.readouterr().err
+
+
+def test_bench_speed_quick_reports_measured_numbers_and_the_load(tmp_path, monkeypatch):
+    """The speed bench prints what it measured and the load; it estimates nothing from another
+    run, and on a loaded machine it judges no target."""
+    from moladis_bench import bench_speed
+
+    loads = iter([7.5, 8.0])
+    monkeypatch.setattr(bench_speed, "_load", lambda: next(loads))
+    out = tmp_path / "speed.md"
+    assert main(["bench", "speed", "--quick", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "| moladis |" in text and "| thesis |" in text
+    assert "Estimated" not in text and "THESIS_QUIET" not in text
+    assert "NOT JUDGED: this run is not valid for the target" in text
+    assert "load average 7.5 before and 8.0 after" in text
+
+
+def test_the_speed_target_is_judged_only_on_a_quiet_machine():
+    from moladis_bench.bench_speed import target_verdict
+
+    assert target_verdict(18.2, 0.3, 0.4).endswith("met (measured median 18.20 ms, wall clock, this run).")
+    assert "MISSED by 2.5 ms" in target_verdict(32.5, 0.3, 0.3)
+    assert "NOT JUDGED" in target_verdict(18.2, 0.3, 1.6)
+    assert "NOT JUDGED" in target_verdict(18.2, float("nan"), float("nan"))
