@@ -124,9 +124,12 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     design[:, :, :3] = np.eye(3)
     design[:, :, 3:] = -rig
     flat = design.reshape(3 * n, 6)
+    # The design does not change between rounds, only the target: its least-squares solver
+    # (the pseudo-inverse, 6 x 3n) is formed once instead of one SVD per round.
+    least_squares = np.linalg.pinv(flat)
     matrix = np.eye(3)
     for _ in range(cfg.align_rounds):
-        theta, *_ = np.linalg.lstsq(flat, (imu - h @ matrix.T).reshape(-1), rcond=None)
+        theta = least_squares @ (imu - h @ matrix.T).reshape(-1)
         target = imu - (design @ theta)  # what R h should be
         u, _, vt = np.linalg.svd(target.T @ h)
         matrix = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
