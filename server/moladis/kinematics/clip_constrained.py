@@ -95,11 +95,6 @@ def solve_constrained(normal_w, rhs_w, c, d, cfg: ConstrainedSettings = DEFAULT_
     return solve_scaled_spd(normal_w + c.T @ c / sigma2, rhs_w + c.T @ d / sigma2, cfg.ridge)
 
 
-def system_normal(normal_w, c, sigma2):
-    """`solve_constrained`'s normal matrix."""
-    return normal_w + c.T @ c / sigma2
-
-
 class _Stretch:
     """Design matrices of one stretch, shared by every candidate and window."""
 
@@ -164,13 +159,8 @@ class _Stretch:
         both = active.reshape(len(active), -1).astype(float) @ entries
         return both[:, :3 * p].reshape(-1, 3, p), both[:, 3 * p:]
 
-    def model_rows(self, name, x):
-        """Model accelerometer (g) on the stretch's samples."""
-        d = self.stretch_designs[name]
-        return (d.reshape(-1, d.shape[2]) @ x).reshape(-1, 3) + self.gravity_body
-
     def model_many(self, name, x):
-        """`model_rows` of each solution of a stack (b, p): (b, m, 3)."""
+        """Model accelerometer (g) on the stretch's samples for each solution of a stack (b, p): (b, m, 3)."""
         d = self.stretch_designs[name]
         return (x @ d.reshape(-1, d.shape[2]).T).reshape(len(x), -1, 3) + self.gravity_body
 
@@ -208,8 +198,11 @@ class _Stretch:
             self._normal[name, key] = (nm * w, r * w)
 
     def fit_many(self, name, jobs, left):
-        """`fit` of each (key, rows, shift) of `jobs`, solved together (one stack of systems per
-        round of the active set); a list of (x, stretch rows) or None, in the order of `jobs`."""
+        """Constrained fits of candidate `name`, one per (key, rows, shift) of `jobs`: on `rows`
+        (bool lo..hi x 3, named by `key`, so its normal equations are formed once), with the
+        closing-still velocity `left` moved by `shift`; the stretch's clipped entries written with
+        the model, never below the clip level (an active set). A list of (x, stretch rows) or None,
+        in the order of `jobs`; the fits are solved together, one stack of systems per round."""
         self.normal_equations(name, [(key, rows) for key, rows, _ in jobs])
         out = [None] * len(jobs)
         live = [i for i, (key, _, _) in enumerate(jobs) if self._normal[name, key] is not None]
@@ -241,7 +234,7 @@ class _Stretch:
                 solved = np.zeros(len(ids), dtype=bool)
                 for j in range(len(ids)):
                     try:
-                        x[j] = ScaledSpd(system_normal(normal_w[j], jac[j], sigma2), self.cfg.ridge).solve(rhs[j])
+                        x[j] = solve_constrained(normal_w[j], rhs_w[j], jac[j], d[j], self.cfg)
                         solved[j] = True
                     except np.linalg.LinAlgError:
                         pass
@@ -260,12 +253,6 @@ class _Stretch:
             active = clip & ~below[keep]
             jac, j0 = self.constraint_many(name, active)
         return out
-
-    def fit(self, name, rows, left, shift=np.zeros(3), key=None):
-        """Constrained fit on `rows` (bool lo..hi x 3); the stretch's clipped entries written
-        with the model, never below the clip level. (x, stretch rows) or None. `key` names the
-        row set, so its normal equations are accumulated once."""
-        return self.fit_many(name, [(key, rows, shift)], left)[0]
 
     def score(self, name, x):
         if name not in self._heldout:
