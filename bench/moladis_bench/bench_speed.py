@@ -117,3 +117,74 @@ def main(out: str | None = None, quick: bool = False) -> int:
     target_path.parent.mkdir(parents=True, exist_ok=True)
     target_path.write_text(text, encoding="utf-8")
     return 0
+
+
+def _package_of(rev: str, into: Path) -> str:
+    """The server package of commit `rev`, copied under `into` as a package of its own name
+    (`moladis_<rev>`, its absolute imports renamed), so both run in this one process."""
+    import io
+    import re
+    import tarfile
+
+    name = "moladis_" + re.sub(r"\W", "_", rev)
+    repo = Path(__file__).resolve().parents[2]
+    archive = subprocess.run(["git", "-C", str(repo), "archive", rev, "server/moladis"], check=True,
+                             capture_output=True).stdout
+    tarfile.open(fileobj=io.BytesIO(archive)).extractall(into / "tmp", filter="data")
+    (into / "tmp" / "server" / "moladis").rename(into / name)
+    pattern = re.compile(r"\bmoladis(\.(?:kinematics|frames|app|cli|core)\b| import\b)")
+    for path in (into / name).rglob("*.py"):
+        path.write_text(pattern.sub(lambda m: name + m.group(1), path.read_text(encoding="utf-8")), encoding="utf-8")
+    return name
+
+
+def compare(rev: str, repeats: int = 21) -> str:
+    """This tree's pipeline against commit `rev`'s, interleaved in one process (so the load slows
+    both alike): CPU medians and their ratio on the bench capture and on the server's upload path
+    (decode_and_process of six simulated LSM9DS1 logs, seeds 700-705, as moladis.app.bench)."""
+    import importlib
+
+    from moladis.app.crud.throws import decode_and_process
+    from moladis.frames import capture_log_from_imu
+
+    with tempfile.TemporaryDirectory() as tmp:
+        name = _package_of(rev, Path(tmp))
+        sys.path.insert(0, tmp)
+        try:
+            other = importlib.import_module(f"{name}.kinematics")
+            other_upload = importlib.import_module(f"{name}.app.crud.throws").decode_and_process
+        finally:
+            sys.path.remove(tmp)
+        samples, _ = simulate_throw(SEED)
+        logs = [capture_log_from_imu(simulate_throw(seed)[0], sensor_model="LSM9DS1", capture_id=seed,
+                                     device_id=bytes.fromhex("be0c00000001")) for seed in range(700, 706)]
+        cases = {
+            f"bench capture (seed {SEED})": (lambda: other.process_imu(samples), lambda: process_imu(samples), 1),
+            "decode + pipeline (6 upload logs)": (lambda: [other_upload(log) for log in logs],
+                                                  lambda: [decode_and_process(log) for log in logs], len(logs)),
+        }
+        load_before = _load()
+        lines = [f"| case | {rev} CPU ms | this tree CPU ms | ratio |", "|---|---|---|---|"]
+        for case, (theirs, ours, per) in cases.items():
+            theirs(), ours()
+            times = ([], [])
+            for _ in range(repeats):
+                for run, out in ((theirs, times[0]), (ours, times[1])):
+                    start = time.process_time()
+                    run()
+                    out.append((time.process_time() - start) * 1e3 / per)
+            a, b = statistics.median(times[0]), statistics.median(times[1])
+            lines.append(f"| {case} | {a:.2f} | {b:.2f} | {b / a:.3f} |")
+        lines.append(f"\nCPU medians of {repeats} interleaved runs per capture; 1-minute load average "
+                     f"{load_before:.1f} before, {_load():.1f} after. Ratios, not milliseconds, hold under load.")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # python -m moladis_bench.bench_speed --against c4ea4ce
+    import argparse
+
+    parser = argparse.ArgumentParser(description=compare.__doc__)
+    parser.add_argument("--against", required=True, help="a commit of this repository")
+    parser.add_argument("--repeats", type=int, default=21)
+    args = parser.parse_args()
+    print(compare(args.against, args.repeats))

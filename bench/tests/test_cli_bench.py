@@ -48,3 +48,23 @@ def test_the_speed_target_is_judged_only_on_a_quiet_machine():
     assert "MISSED by 2.5 ms" in target_verdict(32.5, 0.3, 0.3)
     assert "NOT JUDGED" in target_verdict(18.2, 0.3, 1.6)
     assert "NOT JUDGED" in target_verdict(18.2, float("nan"), float("nan"))
+
+
+def test_the_speed_comparison_runs_another_commit_beside_this_tree(tmp_path):
+    """`python -m moladis_bench.bench_speed --against REV` imports REV's server package under its
+    own name: none of its absolute imports may still reach this tree's `moladis`."""
+    import importlib
+    import re
+    import sys
+
+    from moladis_bench.bench_speed import _package_of
+
+    name = _package_of("HEAD", tmp_path)
+    sources = [p.read_text(encoding="utf-8") for p in (tmp_path / name).rglob("*.py")]
+    assert sources and not any(re.search(r"^\s*(from|import) moladis(\.| )", s, re.M) for s in sources)
+    sys.path.insert(0, str(tmp_path))
+    try:
+        kinematics = importlib.import_module(f"{name}.kinematics")
+    finally:
+        sys.path.remove(str(tmp_path))
+    assert kinematics.__file__.startswith(str(tmp_path)) and kinematics.PIPELINE_VERSION.startswith("moladis-")
