@@ -33,7 +33,7 @@ from .clipping import (
     velocity_left_at_closing_still,
 )
 from .reconstruction import Capture, Reconstruction, StretchFit
-from .solver import solve_scaled_spd
+from .solver import ScaledSpd, identity, solve_scaled_spd
 from .types import STANDARD_GRAVITY_MPS2
 
 # The constraint is as good as the closing still's drift (0.3 m/s median on unclipped
@@ -125,7 +125,10 @@ class _Stretch:
         self.rot = rot[s:e + 1]
         self.raw = accel_g[s:e + 1]
         self.clip = mask[s:e + 1]
-        self._normal = {}
+        self._normal = {}  # (candidate, row set) -> weighted normal equations
+        self._first = {}  # candidate -> the constraint with every clipped entry active (each fit's first round)
+        self._heldout = {}  # candidate -> (design rows, target) of the held-out samples
+        self._entries = {}  # candidate -> each clipped entry's share of the constraint (see `constraint`)
         inside = slice(s - lo, e - lo + 1)
         self.stretch_designs = {name: d[inside] for name, d in self.designs.items()}
         self.gravity_body = rt[inside, :, 2]
@@ -135,54 +138,130 @@ class _Stretch:
 
     def constraint(self, name, active):
         """(J, j0): earth velocity change (m/s) from replacing the `active` clipped entries by
-        the model, = J x + j0."""
-        a = self.stretch_designs[name] * active[:, :, None]
-        g = np.where(active, self.gravity_body - self.raw, 0.0)
-        return np.einsum("nij,njp->ip", self.weighted_rot, a), np.einsum("nij,nj->i", self.weighted_rot, g)
+        the model, = J x + j0: the sum over active entries (sample n, axis j) of
+        W[n, :, j] (D[n, j, :] x + gravity[n, j] - raw[n, j]), W the weighted rotation. Each entry's
+        share is formed once per candidate, so an active set costs one matrix-vector product."""
+        if name not in self._entries:
+            d = self.stretch_designs[name]  # (m, 3, p)
+            m, _, p = d.shape
+            w_by_axis = self.weighted_rot.transpose(0, 2, 1)  # (m, j, i)
+            per_x = (w_by_axis[:, :, :, None] * d[:, :, None, :]).reshape(3 * m, 3 * p)
+            per_one = (w_by_axis * (self.gravity_body - self.raw)[:, :, None]).reshape(3 * m, 3)
+            self._entries[name] = (np.concatenate([per_x, per_one], axis=1), p)
+        entries, p = self._entries[name]
+        both = active.reshape(-1).astype(float) @ entries
+        return both[:3 * p].reshape(3, p), both[3 * p:]
 
-    def model_rows(self, name, x):
-        """Model accelerometer (g) on the stretch's samples."""
-        return self.stretch_designs[name] @ x + self.gravity_body
+    def constraint_many(self, name, active):
+        """`constraint` of each active set of a stack (b, m, 3): (J (b, 3, p), j0 (b, 3))."""
+        self.constraint(name, self.clip)  # forms the entries
+        entries, p = self._entries[name]
+        both = active.reshape(len(active), -1).astype(float) @ entries
+        return both[:, :3 * p].reshape(-1, 3, p), both[:, 3 * p:]
 
-    def fit(self, name, rows, left, shift=np.zeros(3), key=None):
-        """Constrained fit on `rows` (bool lo..hi x 3); the stretch's clipped entries written
-        with the model, never below the clip level. (x, stretch rows) or None. `key` names the
-        row set, so its normal equations are accumulated once."""
+    def model_many(self, name, x):
+        """Model accelerometer (g) on the stretch's samples for each solution of a stack (b, p): (b, m, 3)."""
+        d = self.stretch_designs[name]
+        return (x @ d.reshape(-1, d.shape[2]).T).reshape(len(x), -1, 3) + self.gravity_body
+
+    def normal_equations(self, name, jobs):
+        """`fit_normal_equations` of each (key, rows) of `jobs` not formed yet (None: too few rows
+        or a singular plain fit); the plain fits of one candidate solved as one stack."""
         kinds, p = self.cfg.candidates[name]
-        if np.count_nonzero(rows) < 4 * p:
-            return None
         n_fixed = 3 * sum(1 for k in kinds if not k.startswith("t"))
-        cache_key = (name, key)
-        if key is None or cache_key not in self._normal:
+        todo = {}
+        for key, rows in jobs:
+            if (name, key) not in self._normal and key not in todo:
+                if np.count_nonzero(rows) < 4 * p:
+                    self._normal[name, key] = None
+                else:
+                    todo[key] = (self.designs[name][rows], self.target[rows])
+        if not todo:
+            return
+        normal = np.stack([a.T @ a for a, _ in todo.values()])
+        if n_fixed < p:
+            count = np.array([len(y) for _, y in todo.values()], dtype=float)
+            normal[:, n_fixed:, n_fixed:] += (self.cfg.drift_ridge * count)[:, None, None] * identity(p - n_fixed)
+        rhs = np.stack([a.T @ y for a, y in todo.values()])
+        try:
+            plain = ScaledSpd(normal, self.cfg.ridge).solve(rhs)
+        except np.linalg.LinAlgError:  # some plain fit is singular: find which, one by one
+            for key, (a, y) in todo.items():
+                try:
+                    self._normal[name, key] = fit_normal_equations(a, y, n_fixed, self.cfg)
+                except np.linalg.LinAlgError:
+                    self._normal[name, key] = None
+            return
+        for (key, (a, y)), nm, r, x0 in zip(todo.items(), normal, rhs, plain):
+            sigma_g = max(float(np.sqrt(np.mean((a @ x0 - y) ** 2))), self.cfg.fit_sigma_g)
+            w = 1.0 / (sigma_g**2 * self.cfg.correlated_rows)
+            self._normal[name, key] = (nm * w, r * w)
+
+    def fit_many(self, name, jobs, left):
+        """Constrained fits of candidate `name`, one per (key, rows, shift) of `jobs`: on `rows`
+        (bool lo..hi x 3, named by `key`, so its normal equations are formed once), with the
+        closing-still velocity `left` moved by `shift`; the stretch's clipped entries written with
+        the model, never below the clip level (an active set). A list of (x, stretch rows) or None,
+        in the order of `jobs`; the fits are solved together, one stack of systems per round."""
+        self.normal_equations(name, [(key, rows) for key, rows, _ in jobs])
+        out = [None] * len(jobs)
+        live = [i for i, (key, _, _) in enumerate(jobs) if self._normal[name, key] is not None]
+        if not live:
+            return out
+        normal_w = np.stack([self._normal[name, jobs[i][0]][0] for i in live])
+        rhs_w = np.stack([self._normal[name, jobs[i][0]][1] for i in live])
+        shift = np.stack([jobs[i][2] for i in live])
+        sigma2 = self.cfg.constraint_sigma_mps**2
+        clip, sign, floor = self.clip, self.sign, self.floor
+        # Every fit starts with all clipped entries active: that round's constraint depends on
+        # the candidate only.
+        if name not in self._first:
+            self._first[name] = self.constraint(name, clip)
+        jac0, j00 = self._first[name]
+        jac = np.broadcast_to(jac0, (len(live),) + jac0.shape)
+        j0 = np.broadcast_to(j00, (len(live), 3))
+        active = np.broadcast_to(clip, (len(live),) + clip.shape)
+        ids = np.array(live)
+        for round_ in range(self.cfg.clamp_iterations):
+            d = -(left + j0) + shift
+            system = ScaledSpd(normal_w + jac.transpose(0, 2, 1) @ jac / sigma2, self.cfg.ridge)
+            rhs = rhs_w + (jac.transpose(0, 2, 1) @ d[:, :, None])[:, :, 0] / sigma2
             try:
-                self._normal[cache_key] = fit_normal_equations(self.designs[name][rows], self.target[rows], n_fixed,
-                                                               self.cfg)
-            except np.linalg.LinAlgError:
-                return None
-        normal_w, rhs_w = self._normal[cache_key]
-        active = self.clip.copy()
-        sign, floor = self.sign, self.floor
-        x = None
-        for _ in range(self.cfg.clamp_iterations):
-            jac, j0 = self.constraint(name, active)
-            try:
-                x = solve_constrained(normal_w, rhs_w, jac, -(left + j0) + shift, self.cfg)
-            except np.linalg.LinAlgError:
-                return None
-            model = self.model_rows(name, x)
-            below = self.clip & (sign * model < floor)
-            if not np.any(below & active):
+                x = system.solve(rhs)
+                solved = np.ones(len(ids), dtype=bool)
+            except np.linalg.LinAlgError:  # which one is singular: that fit fails, as alone
+                x = np.zeros(rhs.shape)
+                solved = np.zeros(len(ids), dtype=bool)
+                for j in range(len(ids)):
+                    try:
+                        x[j] = solve_constrained(normal_w[j], rhs_w[j], jac[j], d[j], self.cfg)
+                        solved[j] = True
+                    except np.linalg.LinAlgError:
+                        pass
+            model = self.model_many(name, x)
+            below = clip & (sign * model < floor)
+            moved = (below & active).any(axis=(1, 2)) & solved
+            last = round_ == self.cfg.clamp_iterations - 1
+            for j in np.flatnonzero(solved & (~moved | last)):
+                rows = self.raw.copy()
+                rows[clip] = (sign * np.maximum(sign * model[j], floor))[clip]
+                out[ids[j]] = (x[j], rows)
+            if last or not moved.any():
                 break
-            active = self.clip & ~below
-        out = self.raw.copy()
-        out[self.clip] = (sign * np.maximum(sign * model, floor))[self.clip]
-        return x, out
+            keep = np.flatnonzero(moved)
+            ids, normal_w, rhs_w, shift = ids[keep], normal_w[keep], rhs_w[keep], shift[keep]
+            active = clip & ~below[keep]
+            jac, j0 = self.constraint_many(name, active)
+        return out
 
     def score(self, name, x):
-        heldout = self.ok & (self.gap <= self.band)[:, None]
-        if not heldout.any():
+        if name not in self._heldout:
+            heldout = self.ok & (self.gap <= self.band)[:, None]
+            self._heldout[name] = (self.designs[name][heldout], self.target[heldout]) if heldout.any() else None
+        if self._heldout[name] is None:
             return float("nan")
-        r = self.designs[name][heldout] @ x - self.target[heldout]
+        design, target = self._heldout[name]
+        r = design @ x - target
         return float(np.sqrt(np.mean(r**2)))
 
 
@@ -212,23 +291,35 @@ class ConstrainedFit:
         # Stretches sharing a motion run share its closing still: a second pass refits each with
         # the others' reconstruction in place (in the first, later ones are still at the level).
         passes = 2 if len(merged) > 1 else 1
+        # A stretch's design matrices and normal equations read only the measured force, so the
+        # second pass reuses the first's.
+        designs = {}
         for fit in stretches * passes:
             s, e = fit.start, fit.end
-            st = _Stretch(accel_raw_g, clip.mask, time_s, gyro_rps, alpha, rot, s, e, clip.level_g, cfg)
+            if (s, e) not in designs:
+                designs[s, e] = _Stretch(accel_raw_g, clip.mask, time_s, gyro_rps, alpha, rot, s, e, clip.level_g,
+                                         cfg)
+            st = designs[s, e]
             base = fixed.copy()
             base[s:e + 1] = accel_raw_g[s:e + 1]
             left = velocity_left_at_closing_still(base, rot, time_s, still, (s, e))
             if left is None:
                 continue
             results = {}
+            trains = {window: st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
+                      for window in cfg.fit_windows_s}
+            finals = {window: st.ok & (st.gap <= window)[:, None] for window in cfg.fit_windows_s}
+            no_shift = np.zeros(3)
             for cand in cfg.candidates:
-                for window in cfg.fit_windows_s:
-                    train = st.ok & (~(st.gap <= st.band) & (st.gap <= st.band + window))[:, None]
-                    found = st.fit(cand, train, left, key=f"train {window}")
+                # Each window's training fit (scored on the held-out band) and final fit, together.
+                jobs = ([(f"train {w}", trains[w], no_shift) for w in cfg.fit_windows_s]
+                        + [(f"final {w}", finals[w], no_shift) for w in cfg.fit_windows_s])
+                fitted = st.fit_many(cand, jobs, left)
+                for i, window in enumerate(cfg.fit_windows_s):
+                    found, final = fitted[i], fitted[len(cfg.fit_windows_s) + i]
                     if found is None:
                         continue
                     score = st.score(cand, found[0])
-                    final = st.fit(cand, st.ok & (st.gap <= window)[:, None], left, key=f"final {window}")
                     if final is not None and np.isfinite(score):
                         results[f"{cand} {window:g}s constrained"] = (score, final[1], cand, window)
             if not results:
@@ -247,13 +338,16 @@ class ConstrainedFit:
             fit.alternatives = {k: v[1] for k, v in results.items() if k != chosen}
             cand, window = accepted[chosen][2], accepted[chosen][3]
             rows = st.ok & (st.gap <= window)[:, None]
+            shifted = []
             for axis in range(3):
                 for sign in (-1.0, 1.0):
                     shift = np.zeros(3)
                     shift[axis] = sign * cfg.constraint_drift_mps
-                    found = st.fit(cand, rows, left, shift, key=f"final {window}")
-                    if found is not None:
-                        fit.alternatives[f"constraint {'xyz'[axis]}{sign:+.0f}"] = found[1]
+                    shifted.append((f"constraint {'xyz'[axis]}{sign:+.0f}", shift))
+            for (label, _), found in zip(shifted, st.fit_many(cand, [(f"final {window}", rows, shift)
+                                                                     for _, shift in shifted], left)):
+                if found is not None:
+                    fit.alternatives[label] = found[1]
             # The model's held-out error as a bias on the clipped axes, outwards over the first half
             # of the stretch and inwards over the second (and the reverse), refitted so the
             # velocities still hold: the profile's timing, which the constraint does not pin.
@@ -267,8 +361,9 @@ class ConstrainedFit:
             # One side only: a model that describes the motion predicts the stretch the same from
             # either side; where it does not, the two one-sided fits (both meeting the velocities)
             # differ in shape, and so in the peak inside the stretch.
-            for label, side in (("before", st.before), ("after", ~st.before)):
-                found = st.fit(cand, rows & side[:, None], left, key=f"{label} {window}")
+            sides = (("before", st.before), ("after", ~st.before))
+            for (label, _), found in zip(sides, st.fit_many(cand, [(f"{label} {window}", rows & side[:, None], no_shift)
+                                                                   for label, side in sides], left)):
                 if found is not None:
                     fit.alternatives[f"{label} only"] = found[1]
             fixed[s:e + 1] = accepted[chosen][1]
