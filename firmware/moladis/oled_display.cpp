@@ -61,6 +61,12 @@ void OledDisplay::show(const core::ScreenInfo& info) {
     case Screen::Busy:
       lines("Memoria llena:", "enviar capturas", false);
       break;
+    case Screen::VaultFull:
+      // Continuous mode: every region of the session vault holds an unsynced throw, so the
+      // next one would not be kept. Nothing held is overwritten.
+      snprintf(line, sizeof line, "%u lanzam.", static_cast<unsigned>(info.captures_held));
+      lines("Memoria llena: sync", line, false);
+      break;
   }
 }
 

@@ -47,6 +47,9 @@ TEST_F(DeviceModeTest, SetModeIsReportedInStatusVersion3AndBadValuesAreRefused) 
   rig.device.poll();
   ASSERT_EQ(rig.ble.status.size(), 20u) << "status version 3 fits one notification at MTU 23";
   EXPECT_EQ(statusOf(rig).vault_flags & frame_spec::spec::kVaultFlagContinuous, 0);
+  EXPECT_EQ(write(rig, {kSetMode, 0x01}), CommandResult::BadRange) << "no session vault: nothing could keep a throw";
+  EXPECT_EQ(rig.device.mode(), frame_spec::DeviceMode::Button);
+  rig.attachSessionVault();
   EXPECT_EQ(write(rig, {kSetMode, 0x01}), CommandResult::Ok);
   rig.device.poll();
   EXPECT_EQ(rig.device.mode(), frame_spec::DeviceMode::Continuous);
@@ -54,8 +57,27 @@ TEST_F(DeviceModeTest, SetModeIsReportedInStatusVersion3AndBadValuesAreRefused) 
   EXPECT_EQ(write(rig, {kSetMode, 0x02}), CommandResult::BadRange);
   EXPECT_EQ(rig.device.mode(), frame_spec::DeviceMode::Continuous) << "a refused value changes nothing";
   EXPECT_EQ(write(rig, {kSetMode}), CommandResult::BadLength);
+  EXPECT_EQ(rig.device.state(), DeviceState::Idle);
+  EXPECT_EQ(statusOf(rig).vault_capacity, core::kSessionVaultRegions) << "continuous: the session vault's capacity";
+  rig.device.pressLeft();
+  EXPECT_EQ(rig.device.state(), DeviceState::Idle) << "continuous: the button takes no capture";
+  EXPECT_EQ(rig.device.lastResult(), CommandResult::Busy);
   EXPECT_EQ(write(rig, {kSetMode, 0x00}), CommandResult::Ok);
   EXPECT_EQ(rig.device.mode(), frame_spec::DeviceMode::Button);
+  EXPECT_EQ(rig.device.sampler(), nullptr);
+  rig.device.poll();
+  EXPECT_EQ(statusOf(rig).vault_capacity, core::kCaptureSlots) << "button: the RAM slots, as before";
+}
+
+TEST_F(DeviceModeTest, ContinuousModeIsRefusedWhileButtonCapturesAreHeld) {
+  rig.attachSessionVault();
+  const uint16_t first = captureOne();
+  EXPECT_EQ(write(rig, {kSetMode, 0x01}), CommandResult::Busy) << "the held capture's slot would become the ring";
+  EXPECT_EQ(rig.device.mode(), frame_spec::DeviceMode::Button);
+  EXPECT_EQ(write(rig, {kDeleteThrow, static_cast<uint8_t>(first & 0xFF), static_cast<uint8_t>(first >> 8)}),
+            CommandResult::Ok);
+  EXPECT_EQ(write(rig, {kSetMode, 0x01}), CommandResult::Ok);
+  EXPECT_NE(rig.device.sampler(), nullptr);
 }
 
 TEST_F(DeviceModeTest, ListHeldSendsOneSummaryPerHeldCaptureOldestFirstAndFullIsReported) {

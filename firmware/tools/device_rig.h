@@ -6,6 +6,7 @@
 
 #include "host_fakes.h"
 #include "moladis/core/device.h"
+#include "moladis/core/session_vault.h"
 #include "moladis/frame_spec/control_command.h"
 
 namespace moladis {
@@ -45,6 +46,43 @@ struct DeviceRig {
     }
   }
 
+  // Continuous mode's store on `flash` (the rig's own NOR flash of `regions` regions when
+  // null), mounted and attached; returns how many throws it held at mount.
+  uint8_t attachSessionVault(uint8_t regions = core::kSessionVaultRegions, NorFlash* flash = nullptr) {
+    if (flash == nullptr) {
+      own_flash.reset(new NorFlash(regions, core::kSessionVaultRegionBytes));
+      flash = own_flash.get();
+    }
+    session_flash = flash;
+    session_vault.reset(new core::SessionVault(*flash, regions));
+    const uint8_t held = session_vault->mount();
+    device.attachSessionVault(session_vault.get());
+    return held;
+  }
+
+  core::CommandResult setMode(frame_spec::DeviceMode mode) {
+    frame_spec::ControlCommand c = {};
+    c.op = frame_spec::CommandOp::SetMode;
+    c.mode = static_cast<uint8_t>(mode);
+    return command(c);
+  }
+
+  // Continuous mode: the readings replayed from now at their own times, polled every step_ms,
+  // until the IMU has delivered them all and the last window is processed. `until` (optional)
+  // is asked after every poll and stops the replay early when it returns true.
+  template <typename Until>
+  void stream(const std::vector<core::ImuReading>& readings, Until until, uint32_t step_ms = 5) {
+    imu.replay(readings, clock.now_ms * 1000u);
+    while (!imu.queue.empty() || device.state() == core::DeviceState::Processing) {
+      clock.now_ms += step_ms;
+      device.poll();
+      if (until()) return;
+    }
+  }
+  void stream(const std::vector<core::ImuReading>& readings, uint32_t step_ms = 5) {
+    stream(readings, [] { return false; }, step_ms);
+  }
+
   core::CommandResult command(const frame_spec::ControlCommand& c) {
     uint8_t bytes[frame_spec::kCommandBytesMax];
     const size_t len = frame_spec::commandEncode(c, bytes, sizeof bytes);
@@ -70,6 +108,17 @@ struct DeviceRig {
     c.op = frame_spec::CommandOp::Ack;
     c.capture_id = capture_id;
     c.crc32 = crc32;
+    return command(c);
+  }
+  core::CommandResult deleteThrow(uint16_t throw_id) {
+    frame_spec::ControlCommand c = {};
+    c.op = frame_spec::CommandOp::DeleteThrow;
+    c.throw_id = throw_id;
+    return command(c);
+  }
+  core::CommandResult listHeld() {
+    frame_spec::ControlCommand c = {};
+    c.op = frame_spec::CommandOp::ListHeld;
     return command(c);
   }
   core::CommandResult setTime(uint64_t unix_ms) {
@@ -105,6 +154,9 @@ struct DeviceRig {
   std::unique_ptr<core::CaptureStore> store;
   std::unique_ptr<core::PipelineScratch> scratch;
   core::Device device;
+  std::unique_ptr<NorFlash> own_flash;
+  NorFlash* session_flash = nullptr;
+  std::unique_ptr<core::SessionVault> session_vault;
 };
 
 }  // namespace fakes

@@ -5,9 +5,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include <string.h>
+
+#include <algorithm>
 #include <deque>
 #include <vector>
 
+#include "moladis/core/capture_vault.h"
 #include "moladis/core/ports.h"
 #include "moladis/core/sensor.h"
 #include "moladis/core/highg.h"
@@ -140,6 +144,49 @@ class FakeMotor final : public core::Motor {
   }
   bool is_on = false;
   std::vector<bool> edges;
+};
+
+// NOR flash in equal regions (the session vault's internal flash): erase sets 0xFF, program
+// can only clear bits. Every erase and every program is one step; with `cut_at` >= 0 the
+// power is lost before that step: it and every later one fail and change nothing, as after a
+// reset nothing more is written (what was written before stays).
+class NorFlash final : public core::CaptureVault {
+ public:
+  NorFlash(uint8_t regions, uint32_t region_bytes)
+      : mem(regions, std::vector<uint8_t>(region_bytes, 0x00)), bytes_(region_bytes) {}
+  uint32_t regionBytes() const override { return bytes_; }
+  bool erase(uint8_t r) override {
+    if (!step() || r >= mem.size()) return false;
+    std::fill(mem[r].begin(), mem[r].end(), 0xFF);
+    ++erases;
+    return true;
+  }
+  bool program(uint8_t r, uint32_t off, const uint8_t* data, uint32_t len) override {
+    if (!step() || r >= mem.size() || off + len > bytes_ || off % core::kVaultBlockBytes != 0) return false;
+    for (uint32_t i = 0; i < len; ++i) mem[r][off + i] &= data[i];
+    ++programs;
+    return true;
+  }
+  bool read(uint8_t r, uint32_t off, uint8_t* out, uint32_t len) override {
+    if (r >= mem.size() || off + len > bytes_) return false;
+    memcpy(out, mem[r].data() + off, len);
+    return true;
+  }
+  // The power comes back: steps work again (cut_at cleared).
+  void powerOn() { cut_at = -1; }
+
+  std::vector<std::vector<uint8_t>> mem;
+  long steps = 0;
+  long cut_at = -1;
+  int erases = 0;
+  int programs = 0;
+
+ private:
+  bool step() {
+    const long now = steps++;
+    return !(cut_at >= 0 && now >= cut_at);
+  }
+  uint32_t bytes_;
 };
 
 }  // namespace fakes

@@ -8,22 +8,36 @@ namespace core {
 
 const StillBiasSettings kDefaultStillBiasSettings = {3.0f, 0.1f, 1.0f, 1.0f / 128.0f};
 
-void SampleRing::attach(PackedSample* storage, uint32_t capacity) {
-  buf_ = storage;
-  capacity_ = capacity;
+void SampleRing::attach(PackedSample* first, uint32_t first_count, uint8_t* extra, uint32_t extra_samples) {
+  buf_ = first;
+  first_ = first_count;
+  extra_ = extra;
+  capacity_ = first_count + (extra != nullptr ? extra_samples : 0);
   total_ = 0;
 }
 
 void SampleRing::push(const PackedSample& s) {
   if (capacity_ == 0) return;
-  buf_[total_ % capacity_] = s;
+  const uint32_t at = total_ % capacity_;
+  if (at < first_) {
+    buf_[at] = s;
+  } else {
+    memcpy(extra_ + (at - first_) * sizeof(PackedSample), &s, sizeof s);
+  }
   ++total_;
 }
 
 bool SampleRing::copy(uint32_t first, uint32_t count, PackedSample* out) const {
   if (count == 0) return true;
   if (!holds(first) || !holds(first + count - 1)) return false;
-  for (uint32_t i = 0; i < count; ++i) out[i] = buf_[(first + i) % capacity_];
+  for (uint32_t i = 0; i < count; ++i) {
+    const uint32_t at = (first + i) % capacity_;
+    if (at < first_) {
+      out[i] = buf_[at];
+    } else {
+      memcpy(&out[i], extra_ + (at - first_) * sizeof(PackedSample), sizeof out[i]);
+    }
+  }
   return true;
 }
 
@@ -96,51 +110,66 @@ void OrientationTracker::update(const int16_t gyro[3], const int16_t accel[3], c
   for (int i = 0; i < 4; ++i) q[i] /= norm;
 }
 
-void ContinuousSampler::begin(const SensorConfig& sensor, PackedSample* ring_storage, uint32_t ring_capacity,
-                              ThrowDetector* detector) {
-  ring_.attach(ring_storage, ring_capacity);
+ContinuousSampler::ContinuousSampler(const SensorConfig& sensor, const DetectSettings& settings)
+    : detector_(settings, sensor), sensor_(sensor) {
   bias_.begin(sensor);
   orientation_.begin(sensor);
-  detector_ = detector;
-  pending_count_ = 0;
-  missed_ = 0;
 }
 
-void ContinuousSampler::onSample(const PackedSample& s) {
+void ContinuousSampler::attachRing(PackedSample* first, uint32_t first_count, uint8_t* extra,
+                                   uint32_t extra_samples) {
+  ring_.attach(first, first_count, extra, extra_samples);
+  detector_.reset();
+  detector_base_ = 0;
+  have_last_ = false;
+}
+
+bool ContinuousSampler::onReading(const ImuReading& r, DetectWindow* out) {
+  // Packed as a button capture packs it (device.cpp), so a window out of the ring is the
+  // capture the same samples would have made.
+  PackedSample s;
+  const uint32_t dt = have_last_ ? r.timestamp_us - last_timestamp_us_ : 0;
+  s.dt_us = static_cast<uint16_t>(dt > 0xFFFFu ? 0xFFFFu : dt);
+  for (int i = 0; i < 3; ++i) {
+    s.accel[i] = r.accel[i];
+    s.gyro[i] = r.gyro[i];
+    s.mag[i] = sensor_.has_mag ? r.mag[i] : 0;
+  }
   const uint32_t index = ring_.total();
+  if (have_last_ && dt > kStreamGapUs) {
+    // The detector's counts are samples: across a gap they would lie. It starts over here.
+    detector_.reset();
+    detector_base_ = index;
+    ++gaps_;
+  }
+  have_last_ = true;
+  last_timestamp_us_ = r.timestamp_us;
   ring_.push(s);
   bias_.update(s.gyro, s.accel);
-  orientation_.update(s.gyro, s.accel, bias_.biasCounts(), s.dt_us * 1e-6f, bias_.still());
-  // A pending window whose start has left the ring can no longer be taken whole.
-  while (pending_count_ > 0 && !ring_.holds(pending_[0].first)) {
-    memmove(pending_, pending_ + 1, (pending_count_ - 1) * sizeof pending_[0]);
-    --pending_count_;
-    ++missed_;
-  }
-  CaptureWindow w;
-  if (detector_ != nullptr && detector_->onSample(s, index, &w)) {
-    if (w.first > w.last || w.last > index || !ring_.holds(w.first) || pending_count_ == 4) {
-      ++missed_;  // longer than the ring, from the future, or too many waiting
-    } else {
-      pending_[pending_count_++] = w;
-    }
-  }
+  orientation_.update(s.gyro, s.accel, bias_.biasCounts(), static_cast<float>(s.dt_us) * 1e-6f, bias_.still());
+  if (!detector_.push(r, out)) return false;
+  out->start += detector_base_;
+  out->end += detector_base_;
+  out->core_start += detector_base_;
+  out->core_end += detector_base_;
+  return true;
 }
 
-bool ContinuousSampler::takeWindow(PackedSample* out, uint32_t max, uint32_t* count, CaptureWindow* window) {
-  if (pending_count_ == 0) return false;
-  const CaptureWindow w = pending_[0];
-  memmove(pending_, pending_ + 1, (pending_count_ - 1) * sizeof pending_[0]);
-  --pending_count_;
-  uint32_t n = w.last - w.first + 1;
-  if (n > max) n = max;
-  if (!ring_.copy(w.first, n, out)) {
-    ++missed_;
-    return false;
-  }
-  *count = n;
-  *window = w;
+bool ContinuousSampler::copyWindow(const DetectWindow& w, PackedSample* out) const {
+  if (w.end < w.start || w.end - w.start + 1 > kCaptureSamples) return false;
+  if (!ring_.copy(w.start, w.end - w.start + 1, out)) return false;
+  out[0].dt_us = 0;  // a capture's first sample has no step
   return true;
+}
+
+uint32_t ContinuousSampler::microsSince(uint32_t ring_index) const {
+  uint32_t us = 0;
+  for (uint32_t i = ring_index + 1; i < ring_.total(); ++i) {
+    PackedSample s;
+    if (!ring_.copy(i, 1, &s)) break;
+    us += s.dt_us;
+  }
+  return us;
 }
 
 }  // namespace core

@@ -21,9 +21,13 @@ const DetectSettings kDefaultDetectSettings = {
 };
 
 ThrowDetector::ThrowDetector(const DetectSettings& settings, const SensorConfig& sensor)
-    : s_(settings),
-      accel_lsb_g_(static_cast<double>(sensor.accel_scale_ng) * 1e-9),
-      gyro_lsb_dps_(static_cast<double>(sensor.gyro_scale_udps) * 1e-6) {}
+    : ThrowDetector(settings, static_cast<double>(sensor.accel_scale_ng) * 1e-9,
+                    static_cast<double>(sensor.gyro_scale_udps) * 1e-6) {}
+
+ThrowDetector::ThrowDetector(const DetectSettings& settings, double accel_lsb_g, double gyro_lsb_dps)
+    : s_(settings), accel_lsb_g_(accel_lsb_g), gyro_lsb_dps_(gyro_lsb_dps) {}
+
+void ThrowDetector::reset() { *this = ThrowDetector(s_, accel_lsb_g_, gyro_lsb_dps_); }
 
 static double norm3(double x, double y, double z) { return sqrt(x * x + y * y + z * z); }
 
@@ -157,25 +161,36 @@ bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& c
   slot->long_gaps = 0;
   for (uint32_t i = 0; i < count; ++i) {
     PackedSample& s = slot->raw[i];
-    // Reversed (detect.h): sample i is the window's count-1-i, the body rate negated, the
-    // steps between stamps the same ones in reverse order.
-    const ImuReading& r = readings[reverse ? count - 1 - i : i];
-    uint32_t dt = 0;
-    if (i > 0) {
-      dt = reverse ? readings[count - i].timestamp_us - r.timestamp_us
-                   : r.timestamp_us - readings[i - 1].timestamp_us;
-    }
+    const ImuReading& r = readings[i];
+    const uint32_t dt = i > 0 ? r.timestamp_us - readings[i - 1].timestamp_us : 0;
     if (dt > 0xFFFFu) ++slot->long_gaps;
     s.dt_us = static_cast<uint16_t>(dt > 0xFFFFu ? 0xFFFFu : dt);
     for (int a = 0; a < 3; ++a) {
       s.accel[a] = r.accel[a];
-      s.gyro[a] = reverse ? negated(r.gyro[a]) : r.gyro[a];
+      s.gyro[a] = r.gyro[a];
       s.mag[a] = sensor.has_mag ? r.mag[a] : 0;
     }
   }
+  if (reverse) detectReverseSamples(slot->raw, count);
   slot->sample_count = count;
   h.sample_count = count;
   return true;
+}
+
+void detectReverseSamples(PackedSample* samples, uint32_t count) {
+  if (count == 0) return;
+  for (uint32_t i = 0, j = count - 1; i < j; ++i, --j) {
+    const PackedSample t = samples[i];
+    samples[i] = samples[j];
+    samples[j] = t;
+  }
+  // Reversed sample i is forward sample n-1-i; its step is the one forward sample n-i carried,
+  // which now sits at i-1: the dt column moves down by one and the first step is 0.
+  for (uint32_t i = count - 1; i > 0; --i) samples[i].dt_us = samples[i - 1].dt_us;
+  samples[0].dt_us = 0;
+  for (uint32_t i = 0; i < count; ++i) {
+    for (int a = 0; a < 3; ++a) samples[i].gyro[a] = negated(samples[i].gyro[a]);
+  }
 }
 
 }  // namespace core

@@ -26,14 +26,14 @@ namespace {
 // opening still period the pipeline takes its orientation from.
 constexpr uint32_t kStartVibrationLeadMs = 1000;
 
-uint16_t toCmps(float speed_mps) {
+}  // namespace
+
+uint16_t speedCmps(float speed_mps) {
   const float cmps = speed_mps * 100.0f + 0.5f;
   if (!(cmps >= 0.0f)) return 0;
   if (cmps >= 65534.0f) return 65534;
   return static_cast<uint16_t>(cmps);
 }
-
-}  // namespace
 
 Device::Device(Imu& imu, BleLink& link, Clock& clock, Display& display, Motor& motor,
                CaptureStore& store, PipelineScratch& scratch, const DeviceIdentity& identity,
@@ -55,7 +55,9 @@ Device::Device(Imu& imu, BleLink& link, Clock& clock, Display& display, Motor& m
 void Device::poll() {
   const uint32_t now_ms = clock_.nowMs();
   vibration_.poll(now_ms);
-  switch (state_) {
+  if (continuous()) {
+    pollContinuous(now_ms);
+  } else switch (state_) {
     case DeviceState::Stabilising: pollStabilising(now_ms); break;
     case DeviceState::Capturing: pollCapturing(now_ms); break;
     case DeviceState::Processing: pollProcessing(); break;
@@ -191,7 +193,7 @@ void Device::pollProcessing() {
   // Blocking (erase + program, ~1.5 s of flash on the nRF52840, still in "Calculando"): once
   // this returns, a reset no longer loses the throw.
   if (vault_ != nullptr && !vaultSave(*vault_, store_.indexOf(&slot), slot)) ++vault_failures_;
-  last_peak_cmps_ = toCmps(slot.summary.peak_speed_mps);
+  last_peak_cmps_ = speedCmps(slot.summary.peak_speed_mps);
   state_ = DeviceState::Ready;
 }
 
@@ -226,14 +228,14 @@ uint8_t Device::restoreFromVault() {
   }
   if (newest != nullptr) {
     setNextCaptureId(static_cast<uint16_t>(newest->header.capture_id + 1));
-    last_peak_cmps_ = toCmps(newest->summary.peak_speed_mps);
+    last_peak_cmps_ = speedCmps(newest->summary.peak_speed_mps);
     settle();
   }
   return restored;
 }
 
 void Device::settle() {
-  state_ = store_.heldCount() > 0 ? DeviceState::Ready : DeviceState::Idle;
+  state_ = heldCount() > 0 ? DeviceState::Ready : DeviceState::Idle;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -272,6 +274,7 @@ CommandResult Device::startCapture() {
     default:
       break;
   }
+  if (continuous()) return CommandResult::Busy;  // the detector takes the throws
   CaptureSlot* slot = store_.beginCapture();
   if (slot == nullptr) {
     vibration_.play(Vibration::Refused, now_ms);
@@ -331,8 +334,16 @@ CommandResult Device::applyControlWrite(const uint8_t* data, size_t len) {
         break;
       case CommandOp::Abort: abortTransfer(); break;
       case CommandOp::SetSecret: signer_.setKey(command.key_id, command.secret); break;  // SPEC 13.1
-      case CommandOp::SetMode: result = setModeCommand(command.mode); break;
+      case CommandOp::SetMode:
+        result = command.mode >= frame_spec::spec::kModesCount
+                     ? CommandResult::BadRange
+                     : setMode(static_cast<frame_spec::DeviceMode>(command.mode));
+        break;
       case CommandOp::DeleteThrow: {
+        if (continuous()) {
+          result = forgetThrow(command.throw_id);
+          break;
+        }
         CaptureSlot* slot = store_.findHeld(command.throw_id);
         result = slot == nullptr ? CommandResult::NoSuchCapture : forget(slot);
         break;
@@ -365,8 +376,14 @@ CommandResult Device::startTransfer(uint16_t capture_id) {
       state_ == DeviceState::Processing) {
     return CommandResult::Busy;
   }
-  CaptureSlot* slot =
-      capture_id == frame_spec::kOldestCapture ? store_.oldestHeld() : store_.findHeld(capture_id);
+  CaptureSlot* slot = nullptr;
+  if (continuous()) {
+    uint16_t id = capture_id;
+    if (capture_id == frame_spec::kOldestCapture && !oldestThrow(&id)) return CommandResult::NoSuchCapture;
+    slot = heldThrow(id);
+  } else {
+    slot = capture_id == frame_spec::kOldestCapture ? store_.oldestHeld() : store_.findHeld(capture_id);
+  }
   if (slot == nullptr) return CommandResult::NoSuchCapture;
   // A new transfer fixes chunk_bytes from this connection's MTU (SPEC 3).
   const uint8_t chunk = frame_spec::chunkBytesForMtu(link_.mtu());
@@ -384,7 +401,10 @@ CommandResult Device::resend(uint16_t capture_id, uint16_t from_seq, uint16_t to
       state_ == DeviceState::Processing) {
     return CommandResult::Busy;
   }
-  CaptureSlot* slot = store_.findHeld(capture_id);
+  if (continuous() && pending_count_ > 0 && loaded_id_ != capture_id && session_vault_->holds(capture_id)) {
+    return CommandResult::Busy;  // checked before heldThrow() would load it over the running one
+  }
+  CaptureSlot* slot = continuous() ? heldThrow(capture_id) : store_.findHeld(capture_id);
   if (slot == nullptr) return CommandResult::NoSuchCapture;
   // One capture is sent at a time: the pending ranges belong to the current one.
   if (pending_count_ > 0 && slot != transfer_slot_) return CommandResult::Busy;
@@ -409,6 +429,7 @@ CommandResult Device::resend(uint16_t capture_id, uint16_t from_seq, uint16_t to
 }
 
 CommandResult Device::ack(uint16_t capture_id, uint32_t crc32) {
+  if (continuous()) return ackThrow(capture_id, crc32);
   CaptureSlot* slot = store_.findHeld(capture_id);
   if (slot == nullptr) return CommandResult::NoSuchCapture;
   if (slot->crc32 != crc32) return CommandResult::CrcMismatch;
@@ -419,6 +440,11 @@ CommandResult Device::forget(CaptureSlot* slot) {
   if (transfer_slot_ == slot) closeTransfer();
   if (vault_ != nullptr && !vaultForget(*vault_, store_.indexOf(slot))) ++vault_failures_;
   store_.release(slot);
+  acknowledged();
+  return CommandResult::Ok;
+}
+
+void Device::acknowledged() {
   vibration_.play(Vibration::Acknowledged, clock_.nowMs());
   // A transfer of another capture keeps going; a capture in progress keeps its phase.
   const bool other_transfer = state_ == DeviceState::Transferring && pending_count_ > 0;
@@ -426,20 +452,26 @@ CommandResult Device::forget(CaptureSlot* slot) {
                           state_ == DeviceState::Idle || state_ == DeviceState::Acknowledged)) {
     state_ = DeviceState::Acknowledged;
   }
-  return CommandResult::Ok;
 }
 
-CommandResult Device::setModeCommand(uint8_t mode) {
-  if (mode >= frame_spec::spec::kModesCount) return CommandResult::BadRange;
+CommandResult Device::setMode(frame_spec::DeviceMode mode) {
   if (state_ == DeviceState::Stabilising || state_ == DeviceState::Capturing ||
       state_ == DeviceState::Processing) {
     return CommandResult::Busy;
   }
-  mode_ = static_cast<frame_spec::DeviceMode>(mode);
+  if (mode == mode_) return CommandResult::Ok;
+  if (mode == frame_spec::DeviceMode::Continuous) {
+    const CommandResult entered = enterContinuous();
+    if (entered != CommandResult::Ok) return entered;
+  } else {
+    leaveContinuous();
+  }
+  mode_ = mode;
   return CommandResult::Ok;
 }
 
 CommandResult Device::listHeld() {
+  if (continuous()) return listThrows();
   // Oldest first (SPEC 6): by the slots' order, at most kCaptureSlots of them.
   uint32_t after = 0;
   for (uint32_t n = 0; n < kCaptureSlots; ++n) {
@@ -456,22 +488,33 @@ CommandResult Device::listHeld() {
 }
 
 void Device::sendThrow(const CaptureSlot& slot) {
+  uint8_t value[frame_spec::kThrowSummaryBytes];
+  throwSummaryOf(slot, false, slot.summary.peak_time_s, value);  // button / start_capture captures
+  publishThrowValue(value);
+}
+
+void Device::throwSummaryOf(const CaptureSlot& slot, bool detected, float release_s, uint8_t* value) const {
   frame_spec::ThrowSummary t = {};
   t.summary_version = frame_spec::spec::kSummaryVersion;
-  t.detected = false;  // button / start_capture captures; the detector's windows set it
+  t.detected = detected;
   t.throw_id = slot.header.capture_id;
+  const float release_ms = release_s > 0.0f ? release_s * 1000.0f : 0.0f;
   t.release_unix_ms = slot.header.start_unix_ms == 0
                           ? 0
-                          : slot.header.start_unix_ms + static_cast<uint64_t>(slot.summary.peak_time_s * 1000.0f);
-  t.peak_speed_cmps = toCmps(slot.summary.peak_speed_mps);
+                          : slot.header.start_unix_ms + static_cast<uint64_t>(release_ms);
+  t.peak_speed_cmps = speedCmps(slot.summary.peak_speed_mps);
   const bool interval = slot.summary.peak_speed_high_mps > 0.0f;
-  t.peak_speed_low_cmps = interval ? toCmps(slot.summary.peak_speed_low_mps) : frame_spec::kNoSpeed;
-  t.peak_speed_high_cmps = interval ? toCmps(slot.summary.peak_speed_high_mps) : frame_spec::kNoSpeed;
+  t.peak_speed_low_cmps = interval ? speedCmps(slot.summary.peak_speed_low_mps) : frame_spec::kNoSpeed;
+  t.peak_speed_high_cmps = interval ? speedCmps(slot.summary.peak_speed_high_mps) : frame_spec::kNoSpeed;
   t.sample_count = static_cast<uint16_t>(slot.sample_count > 0xFFFFu ? 0xFFFFu : slot.sample_count);
-  uint8_t value[frame_spec::kThrowSummaryBytes];
-  if (frame_spec::throwSummaryEncode(t, value) == 0) return;
+  static_assert(frame_spec::kThrowSummaryBytes == kThrowSummaryValueBytes, "SPEC 7.1: 20 bytes");
+  if (frame_spec::throwSummaryEncode(t, value) == 0) memset(value, 0, frame_spec::kThrowSummaryBytes);
+}
+
+void Device::publishThrowValue(const uint8_t* value) {
+  // Like every BleLink call: what arrives re-entrantly meanwhile is queued (device.h).
   ++link_depth_;
-  link_.publishThrow(value, sizeof value);
+  link_.publishThrow(value, frame_spec::kThrowSummaryBytes);
   --link_depth_;
 }
 
@@ -643,19 +686,24 @@ void Device::statusBytes(uint8_t out[kStatusBytes]) const {
   st.battery_pct = battery_pct_;
   memcpy(st.firmware, identity_.firmware, sizeof st.firmware);
   st.mtu = link_.connected() ? link_.mtu() : 23;
-  st.captures_held = store_.heldCount();
+  st.captures_held = heldCount();
   const CaptureSlot* oldest = store_.oldestHeld();
   st.oldest_capture_id = oldest ? oldest->header.capture_id : kNoCapture;
+  if (continuous() && !oldestThrow(&st.oldest_capture_id)) st.oldest_capture_id = kNoCapture;
   st.last_result = static_cast<uint8_t>(last_result_);
   st.last_peak_speed_cmps = last_peak_cmps_;
   st.imu = static_cast<uint8_t>(statusImuOf(boot_.imu));
   st.highg = static_cast<uint8_t>(statusHighGOf(boot_.highg));
   st.free_heap_bytes = frame_spec::freeHeapField(boot_.free_heap_bytes);
-  // Version 3: the mode, and the store that holds throws until they are synced (the RAM slots,
-  // mirrored to flash when a vault is attached); full = a new throw would not be kept.
+  // Version 3: the mode, and the store that holds throws until they are synced: in button mode
+  // the RAM slots (mirrored to flash when a vault is attached), in continuous mode the session
+  // vault; full = a new throw would not be kept; storage_error = a detected throw was lost to
+  // the flash (or did not fit a region) since continuous mode started.
+  const bool full = continuous() ? session_vault_->full() : store_.full();
   st.vault_flags = static_cast<uint8_t>((mode_ == frame_spec::DeviceMode::Continuous ? frame_spec::spec::kVaultFlagContinuous : 0) |
-                                        (store_.full() ? frame_spec::spec::kVaultFlagFull : 0));
-  st.vault_capacity = static_cast<uint8_t>(kCaptureSlots);
+                                        (full ? frame_spec::spec::kVaultFlagFull : 0) |
+                                        (continuous() && storage_error_ ? frame_spec::spec::kVaultFlagStorageError : 0));
+  st.vault_capacity = static_cast<uint8_t>(continuous() ? session_vault_->capacity() : kCaptureSlots);
   frame_spec::statusEncode(st, out);
 }
 
@@ -671,7 +719,7 @@ void Device::publishIfChanged() {
 void Device::updateDisplay(uint32_t now_ms) {
   ScreenInfo info;
   memset(&info, 0, sizeof info);  // padding too: screens are compared with memcmp
-  info.captures_held = store_.heldCount();
+  info.captures_held = heldCount();
   info.connected = link_.connected();
   info.peak_speed_cmps = last_peak_cmps_;
   switch (state_) {
@@ -696,6 +744,10 @@ void Device::updateDisplay(uint32_t now_ms) {
     }
     case DeviceState::Acknowledged: info.screen = Screen::Acknowledged; break;
     case DeviceState::Error: info.screen = Screen::Idle; break;
+  }
+  // Continuous mode with every region held: a throw now would not be kept (the phone must sync).
+  if (continuous() && session_vault_->full() && (state_ == DeviceState::Idle || state_ == DeviceState::Ready)) {
+    info.screen = Screen::VaultFull;
   }
   if (showing_busy_) {
     if (static_cast<int32_t>(now_ms - busy_until_ms_) < 0) {

@@ -14,7 +14,8 @@ namespace {
 constexpr uint8_t kMagic[4] = {'M', 'L', 'S', '1'};
 // A record of another body layout is not loaded (the firmware changed shape).
 constexpr uint32_t kLayout = static_cast<uint32_t>(sizeof(frame_spec::SessionHeader) * 131u +
-                                                   sizeof(CaptureSummary) * 7u + kWindowChannels);
+                                                   sizeof(CaptureSummary) * 7u + kWindowChannels +
+                                                   sizeof(VaultThrowMeta) * 1009u);
 
 struct Head {
   uint8_t magic[4];
@@ -31,6 +32,7 @@ struct Head {
 struct BodyFixed {
   frame_spec::SessionHeader header;
   CaptureSummary summary;
+  VaultThrowMeta meta;
   uint32_t sample_count;
   uint32_t coded_bytes;
 };
@@ -64,6 +66,16 @@ bool bodyCrc(CaptureVault& flash, uint8_t region, uint32_t body_bytes, uint32_t*
 
 }  // namespace
 
+SessionVault::Entry SessionVault::entryOf(uint16_t throw_id, uint32_t seq, uint32_t samples, uint32_t stored) {
+  SessionVault::Entry e = {};
+  e.seq = seq;
+  e.throw_id = throw_id;
+  e.sample_count = static_cast<uint16_t>(samples);
+  e.stored_bytes = static_cast<uint16_t>(stored);
+  e.held = true;
+  return e;
+}
+
 SessionVault::SessionVault(CaptureVault& flash, uint8_t regions)
     : flash_(flash), regions_(regions > kSessionVaultRegionsMax ? kSessionVaultRegionsMax : regions) {}
 
@@ -75,7 +87,7 @@ uint8_t SessionVault::mount() {
     Head head;
     uint32_t crc = 0;
     if (!readHead(flash_, r, &head) || !bodyCrc(flash_, r, head.body_bytes, &crc) || crc != head.body_crc) continue;
-    e = Entry{true, head.throw_id, head.seq, head.sample_count, kVaultBlockBytes + head.body_bytes};
+    e = entryOf(head.throw_id, head.seq, head.sample_count, kVaultBlockBytes + head.body_bytes);
     if (head.seq >= next_seq_) next_seq_ = head.seq + 1;
   }
   return held();
@@ -107,10 +119,11 @@ int SessionVault::freeRegion() const {
 }
 
 VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& header, const CaptureSummary& summary,
-                           const PackedSample* samples, uint32_t count, uint8_t* scratch, uint32_t scratch_bytes) {
+                           const PackedSample* samples, uint32_t count, uint8_t* scratch, uint32_t scratch_bytes,
+                           const VaultThrowMeta& meta) {
   const int region = freeRegion();
   if (region < 0) return VaultPut::Full;
-  if (scratch_bytes < sizeof(BodyFixed)) return VaultPut::TooBig;
+  if (scratch_bytes < sizeof(BodyFixed) || count > 0xFFFFu || flash_.regionBytes() > 0xFFFFu) return VaultPut::TooBig;
   const uint32_t room = flash_.regionBytes() - kVaultBlockBytes;
   const uint32_t limit = (room < scratch_bytes ? room : scratch_bytes) - static_cast<uint32_t>(sizeof(BodyFixed));
   const uint32_t coded = windowEncode(samples, count, scratch + sizeof(BodyFixed), limit);
@@ -119,6 +132,7 @@ VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& h
   memset(&fixed, 0, sizeof fixed);  // padding too: it is hashed
   fixed.header = header;
   fixed.summary = summary;
+  fixed.meta = meta;
   fixed.sample_count = count;
   fixed.coded_bytes = coded;
   memcpy(scratch, &fixed, sizeof fixed);
@@ -148,7 +162,7 @@ VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& h
   memset(block, 0xFF, sizeof block);
   memcpy(block, &head, sizeof head);
   if (!flash_.program(r, 0, block, kVaultBlockBytes)) return VaultPut::FlashError;
-  entries_[r] = Entry{true, throw_id, next_seq_, count, kVaultBlockBytes + body};
+  entries_[r] = entryOf(throw_id, next_seq_, count, kVaultBlockBytes + body);
   ++next_seq_;
   return VaultPut::Ok;
 }
@@ -192,6 +206,22 @@ bool SessionVault::load(uint16_t throw_id, frame_spec::SessionHeader* header, Ca
   if (!windowDecode(scratch + sizeof fixed, fixed.coded_bytes, samples, fixed.sample_count)) return false;
   *header = fixed.header;
   *summary = fixed.summary;
+  return true;
+}
+
+bool SessionVault::meta(uint16_t throw_id, VaultThrowMeta* out) {
+  const int r = findRegion(throw_id);
+  if (r < 0) return false;
+  constexpr uint32_t kFixedBlocks = (sizeof(BodyFixed) + kVaultBlockBytes - 1) / kVaultBlockBytes;
+  uint8_t blocks[kFixedBlocks * kVaultBlockBytes];
+  for (uint32_t b = 0; b < kFixedBlocks; ++b) {
+    if (!flash_.read(static_cast<uint8_t>(r), kVaultBlockBytes * (1 + b), blocks + b * kVaultBlockBytes, kVaultBlockBytes)) {
+      return false;
+    }
+  }
+  BodyFixed fixed;
+  memcpy(&fixed, blocks, sizeof fixed);
+  *out = fixed.meta;
   return true;
 }
 

@@ -1,24 +1,30 @@
-// Continuous mode's plumbing (issue 20 point 1): the IMU runs all the time into a ring buffer,
-// the gyroscope bias is learnt whenever the wrist is still for about a second (the shape of x-io
-// Fusion's FusionOffset), orientation is tracked on every sample, and a throw detector -- any
-// class behind ThrowDetector, written elsewhere -- turns the stream into capture windows that are
-// copied out of the ring. The ring's storage is the caller's: in continuous mode the device lends
-// it the second capture slot's sample array (capture_store.h), so it costs no RAM of its own.
+// Continuous mode (issue 20 point 1): the IMU runs all the time into a ring buffer, the
+// gyroscope bias is learnt whenever the wrist is still for about a second (the shape of x-io
+// Fusion's FusionOffset), orientation is tracked on every sample, and the throw detector
+// (detect.h, the one detector) cuts the stream into capture windows that are copied out of the
+// ring. The ring's storage is the caller's: the device lends it the second capture slot's sample
+// array and the part of its trajectory array this sampler does not sit in (device_continuous.cpp),
+// so continuous mode costs no RAM of its own.
 #pragma once
 
 #include <stddef.h>
 #include <stdint.h>
 
 #include "moladis/core/capture_store.h"
+#include "moladis/core/detect.h"
+#include "moladis/core/ports.h"
 #include "moladis/core/sensor.h"
 
 namespace moladis {
 namespace core {
 
-// The last `capacity` samples, addressed by their absolute index since start().
+// The last `capacity` samples, addressed by their absolute index since attach(). The storage
+// may be two pieces: `first` samples, then `extra_samples` more as bytes (copied with memcpy, so
+// they need no alignment: the device's second piece is the tail of a trajectory array).
 class SampleRing {
  public:
-  void attach(PackedSample* storage, uint32_t capacity);
+  void attach(PackedSample* storage, uint32_t capacity) { attach(storage, capacity, nullptr, 0); }
+  void attach(PackedSample* first, uint32_t first_count, uint8_t* extra, uint32_t extra_samples);
   void push(const PackedSample& s);
   uint32_t capacity() const { return capacity_; }
   uint32_t total() const { return total_; }            // samples pushed since attach
@@ -29,6 +35,8 @@ class SampleRing {
 
  private:
   PackedSample* buf_ = nullptr;
+  uint32_t first_ = 0;
+  uint8_t* extra_ = nullptr;
   uint32_t capacity_ = 0;
   uint32_t total_ = 0;
 };
@@ -73,47 +81,47 @@ class OrientationTracker {
   float q_[4] = {1, 0, 0, 0};
 };
 
-// A capture window in ring indices: [first, last], with the release the detector saw.
-struct CaptureWindow {
-  uint32_t first;
-  uint32_t last;
-  uint32_t release;
-};
+// A step between two samples above this is a gap in the stream (the FIFO overflowed while the
+// device was busy: processing a throw, a flash erase): the detector starts over after it, so no
+// window spans a gap. 50 ms is 24 samples at 476 Hz; the LSM9DS1's FIFO holds 67 ms.
+constexpr uint32_t kStreamGapUs = 50000;
 
-// What a throw detector implements (the detector itself is issue 20 point 1's other half, in
-// detect*.{h,cpp}); the plumbing calls onSample once per sample, in order.
-class ThrowDetector {
- public:
-  // `index` is the sample's absolute ring index; true with *out filled when a window closed.
-  virtual bool onSample(const PackedSample& sample, uint32_t index, CaptureWindow* out) = 0;
-
- protected:
-  ~ThrowDetector() = default;
-};
-
-// Ring + bias + orientation + detector. Windows come out through takeWindow(), copied from the
-// ring before they are overwritten; one the caller cannot take in time is counted as missed.
+// Ring + bias + orientation + the detector, one call per IMU reading. A window the detector cuts
+// is returned in ring indices and must be copied out (copyWindow) before the ring overwrites its
+// start: the caller does it before the next reading.
 class ContinuousSampler {
  public:
-  void begin(const SensorConfig& sensor, PackedSample* ring_storage, uint32_t ring_capacity, ThrowDetector* detector);
-  // One IMU sample (counts, dt since the previous sample in us).
-  void onSample(const PackedSample& sample);
-  // The oldest pending window, copied into out (at most max samples); false when none is pending.
-  // `count` gets the samples copied.
-  bool takeWindow(PackedSample* out, uint32_t max, uint32_t* count, CaptureWindow* window);
-  uint32_t windowsMissed() const { return missed_; }
+  ContinuousSampler(const SensorConfig& sensor, const DetectSettings& settings = kDefaultDetectSettings);
+  // The ring's storage (SampleRing::attach); the ring must hold a whole window when it is cut:
+  // ringSamplesNeeded() samples.
+  void attachRing(PackedSample* first, uint32_t first_count, uint8_t* extra, uint32_t extra_samples);
+  static constexpr uint32_t ringSamplesNeeded() { return kCaptureSamples + kDetectLookahead + 1; }
+
+  // One reading; true when the detector cut a window (*out, its start and end in ring indices).
+  bool onReading(const ImuReading& r, DetectWindow* out);
+  // Copies the window's samples (<= kCaptureSamples of them) packed and forward into out;
+  // false when the ring no longer holds its start.
+  bool copyWindow(const DetectWindow& w, PackedSample* out) const;
+  // Microseconds from ring sample `ring_index` to the newest one (the sum of the steps between):
+  // a window's start time is the newest reading's time minus this.
+  uint32_t microsSince(uint32_t ring_index) const;
+
+  uint32_t gaps() const { return gaps_; }          // detector restarts after a gap
   const StillBias& bias() const { return bias_; }
   const OrientationTracker& orientation() const { return orientation_; }
   const SampleRing& ring() const { return ring_; }
+  const ThrowDetector& detector() const { return detector_; }
 
  private:
   SampleRing ring_;
   StillBias bias_;
   OrientationTracker orientation_;
-  ThrowDetector* detector_ = nullptr;
-  CaptureWindow pending_[4] = {};
-  uint8_t pending_count_ = 0;
-  uint32_t missed_ = 0;
+  ThrowDetector detector_;
+  uint32_t detector_base_ = 0;    // ring index of the detector's sample 0
+  bool have_last_ = false;
+  uint32_t last_timestamp_us_ = 0;
+  uint32_t gaps_ = 0;
+  const SensorConfig& sensor_;
 };
 
 }  // namespace core

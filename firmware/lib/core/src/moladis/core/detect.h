@@ -67,8 +67,12 @@ class ThrowDetector {
   // The stream ends: an armed throw is cut at the last index decided. True when it was.
   bool finish(DetectWindow* out);
   uint32_t samples() const { return count_; }
+  // Starts over as if just constructed (same settings and sensor): the stream had a gap, so
+  // the delay line and the machine would mix samples from both sides of it.
+  void reset();
 
  private:
+  ThrowDetector(const DetectSettings& settings, double accel_lsb_g, double gyro_lsb_dps);
   bool step(uint32_t j, bool still, bool hot, double turn_dps, double accel_g, DetectWindow* out);
   void emit(uint32_t end, bool closed, DetectWindow* out);
 
@@ -106,6 +110,12 @@ class ThrowDetector {
 bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& calibration,
                     const ImuReading* readings, uint32_t count, bool reverse,
                     CaptureSlot* slot);
+
+// Plays `count` packed samples (forward, dt_us = the step from the previous sample, 0 first)
+// backwards in place, as detectFillSlot's `reverse`: order reversed, gyro negated (INT16_MIN
+// saturates to INT16_MAX), each step kept between the same two samples. The device's windows
+// come out of its ring already packed and go through this.
+void detectReverseSamples(PackedSample* samples, uint32_t count);
 
 }  // namespace core
 }  // namespace moladis

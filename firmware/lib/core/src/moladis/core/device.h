@@ -11,9 +11,11 @@
 #include "moladis/core/capture_signer.h"
 #include "moladis/core/capture_store.h"
 #include "moladis/core/capture_vault.h"
+#include "moladis/core/continuous.h"
 #include "moladis/core/highg.h"
 #include "moladis/core/pipeline.h"
 #include "moladis/core/ports.h"
+#include "moladis/core/session_vault.h"
 #include "moladis/core/vibration.h"
 #include "moladis/frame_spec/control_command.h"
 #include "moladis/frame_spec/session_encoder.h"
@@ -44,6 +46,9 @@ struct DeviceSettings {
 };
 
 extern const DeviceSettings kDefaultDeviceSettings;
+
+// A speed as status and summaries carry it: cm/s, rounded, 65534 at most, 0 for NaN or negative.
+uint16_t speedCmps(float speed_mps);
 
 // What the sketch found at boot, reported in status version 2 (SPEC 7).
 struct BootReport {
@@ -95,9 +100,25 @@ class Device {
   // Capture numbers continue from a stored value after a power cycle (0 and 0xFFFF skipped).
   void setNextCaptureId(uint16_t id) { next_capture_id_ = (id == 0 || id == kNoCapture) ? 1 : id; }
   void setCalibration(const Calibration& calibration) { calibration_ = calibration; }
-  // The capture mode (set_mode, SPEC 6): a setting the sketch stores and restores at boot.
-  void setMode(frame_spec::DeviceMode mode) { mode_ = mode; }
+  // Continuous mode's store (session_vault.h), mounted by the caller before the first poll.
+  // Without one, continuous mode cannot keep a throw and set_mode continuous is refused.
+  void attachSessionVault(SessionVault* vault) { session_vault_ = vault; }
+  // The capture mode (set_mode, SPEC 6), with set_mode's result. Button: the left button and
+  // start_capture take a capture, as always. Continuous (device_continuous.cpp): every IMU
+  // sample goes into a ring and the detector; each throw found is processed, kept in the session
+  // vault and its summary published on `throws`; start_capture is refused (Busy). Refused
+  // (Busy) mid-capture and while button captures are held in RAM (their slots become the ring);
+  // BadRange without a session vault. The default at boot is Button.
+  CommandResult setMode(frame_spec::DeviceMode mode);
   frame_spec::DeviceMode mode() const { return mode_; }
+  // Continuous mode's sampler (ring, bias, orientation, detector); nullptr in button mode.
+  const ContinuousSampler* sampler() const { return sampler_; }
+  // Detected windows: kept in the vault, dropped under the detector's speed gate (swings),
+  // refused because the vault was full, lost to a flash error or a window too big to store.
+  uint32_t throwsKept() const { return throws_kept_; }
+  uint32_t windowsGated() const { return windows_gated_; }
+  uint32_t throwsRefused() const { return throws_refused_; }
+  uint32_t throwsLost() const { return throws_lost_; }
 
   DeviceState state() const { return state_; }
   CommandResult lastResult() const { return last_result_; }
@@ -149,10 +170,28 @@ class Device {
   CommandResult startTransfer(uint16_t capture_id);
   CommandResult resend(uint16_t capture_id, uint16_t from_seq, uint16_t to_seq);
   CommandResult ack(uint16_t capture_id, uint32_t crc32);
-  CommandResult setModeCommand(uint8_t mode);
   CommandResult forget(CaptureSlot* slot);   // ack and delete_throw: frees the slot and its vault copy
   CommandResult listHeld();
   void sendThrow(const CaptureSlot& slot);
+  // The 20-byte summary of a processed capture; `release_s` from its first sample in time.
+  void throwSummaryOf(const CaptureSlot& slot, bool detected, float release_s, uint8_t* value) const;
+  void publishThrowValue(const uint8_t* value);  // wraps the re-entrant BleLink call
+  void acknowledged();            // the vibration and the phase after a throw is forgotten
+
+  // Continuous mode (device_continuous.cpp).
+  bool continuous() const { return sampler_ != nullptr; }
+  CommandResult enterContinuous();
+  void leaveContinuous();
+  void pollContinuous(uint32_t now_ms);
+  void takeWindow(const DetectWindow& w, uint32_t now_ms);  // out of the ring into work_
+  void processWindow();
+  // A held throw ready to send in work_ (loaded from the vault if it is not there yet), or nullptr.
+  CaptureSlot* heldThrow(uint16_t throw_id);
+  bool oldestThrow(uint16_t* throw_id) const;
+  CommandResult ackThrow(uint16_t throw_id, uint32_t crc32);
+  CommandResult forgetThrow(uint16_t throw_id);
+  CommandResult listThrows();
+  uint8_t heldCount() const;      // what status and the OLED call captures held
   void abortTransfer();
   bool openEncoder(CaptureSlot* slot, uint8_t chunk_bytes);
   void closeTransfer();
@@ -201,6 +240,21 @@ class Device {
   CaptureSigner signer_;           // issue 24 row 11: set_secret's key, each capture's Signature
   CaptureVault* vault_ = nullptr;
   uint32_t vault_failures_ = 0;
+
+  SessionVault* session_vault_ = nullptr;
+  // In continuous mode both RAM slots are the device's: ring_slot_ lends its sample array (and
+  // the rest of its trajectory array, where sampler_ itself is constructed) to the ring; work_
+  // holds a detected window while it is processed, then one held throw's stream (loaded_id_).
+  ContinuousSampler* sampler_ = nullptr;
+  CaptureSlot* work_ = nullptr;
+  CaptureSlot* ring_slot_ = nullptr;
+  uint16_t loaded_id_ = kNoCapture;
+  bool window_reversed_ = false;
+  bool storage_error_ = false;
+  uint32_t throws_kept_ = 0;
+  uint32_t windows_gated_ = 0;
+  uint32_t throws_refused_ = 0;
+  uint32_t throws_lost_ = 0;
 
   CaptureSlot* transfer_slot_ = nullptr;
   // The open encoder lives in this storage (placement new; gnu++14 has no std::optional,

@@ -69,6 +69,7 @@ enum class Screen : uint8_t {
   Transferring,
   Acknowledged,
   Busy,           // both slots hold unsent captures: send them first
+  VaultFull,      // continuous mode, every region of the session vault held: sync to keep throwing
 };
 
 struct ScreenInfo {

@@ -25,7 +25,19 @@
 namespace moladis {
 namespace core {
 
-constexpr uint8_t kSessionVaultRegionsMax = 64;
+// The device's vault: 22 regions of 20 KB (5 nRF52840 pages) at 0x72000-0xDFFFF (VAULT.md).
+constexpr uint8_t kSessionVaultRegionsMax = 24;
+constexpr uint8_t kSessionVaultRegions = 22;
+constexpr uint32_t kSessionVaultRegionBytes = 20480;
+constexpr uint32_t kThrowSummaryValueBytes = 20;  // SPEC 7.1, frame_spec::kThrowSummaryBytes
+
+// What the device stores beside a throw's samples, so a held throw can be listed and
+// acknowledged without decoding it: the 20-byte summary it published, and the CRC-32 of its
+// session stream (what the right ACK repeats).
+struct VaultThrowMeta {
+  uint8_t summary[kThrowSummaryValueBytes];
+  uint32_t stream_crc32;
+};
 
 // What the vault keeps about a throw besides its samples.
 struct VaultThrowInfo {
@@ -53,11 +65,17 @@ class SessionVault {
   // device: the pipeline's scratch, idle once a capture is processed); TooBig when the
   // compressed window does not fit a region or the scratch.
   VaultPut put(uint16_t throw_id, const frame_spec::SessionHeader& header, const CaptureSummary& summary,
-               const PackedSample* samples, uint32_t count, uint8_t* scratch, uint32_t scratch_bytes);
+               const PackedSample* samples, uint32_t count, uint8_t* scratch, uint32_t scratch_bytes,
+               const VaultThrowMeta& meta = VaultThrowMeta{});
 
   // Held throw ids, oldest first; returns how many were written (at most max).
   uint8_t listOldestFirst(uint16_t* ids, uint8_t max) const;
   bool info(uint16_t throw_id, VaultThrowInfo* out) const;
+  bool holds(uint16_t throw_id) const { return findRegion(throw_id) >= 0; }
+  // The oldest held throw's id; false when none is held.
+  bool oldest(uint16_t* throw_id) const { return listOldestFirst(throw_id, 1) == 1; }
+  // The meta a held throw was put with, read from flash (its body CRC was checked at mount).
+  bool meta(uint16_t throw_id, VaultThrowMeta* out);
 
   // Reads a held throw back (samples up to `max_samples`); false when it is not held or its
   // bytes no longer check out.
@@ -69,13 +87,15 @@ class SessionVault {
   bool remove(uint16_t throw_id);
 
  private:
+  // 12 bytes: the sketch's static RAM has a few hundred bytes to spare (arduino/RAM.md).
   struct Entry {
-    bool held;
-    uint16_t throw_id;
     uint32_t seq;
-    uint32_t sample_count;
-    uint32_t stored_bytes;
+    uint16_t throw_id;
+    uint16_t sample_count;        // <= kCaptureSamples
+    uint16_t stored_bytes;        // <= a region (20,480 B on the device)
+    bool held;
   };
+  static Entry entryOf(uint16_t throw_id, uint32_t seq, uint32_t samples, uint32_t stored);
   int findRegion(uint16_t throw_id) const;
   int freeRegion() const;         // the free region after the newest, for even wear; -1 if none
 

@@ -1,0 +1,275 @@
+// Continuous mode of the device (device.h, set_mode 1; firmware/VAULT.md): every IMU sample goes
+// into a ring and the detector; a window the detector cuts is copied into the work slot, run
+// through the pipeline a button capture runs through (reversed when no still opens it), kept in
+// the session vault (compressed, record-then-head) and its summary published on `throws`.
+// Held throws are sent from the vault: start_transfer loads one into the work slot and sends the
+// usual session stream, the right ACK or delete_throw forgets it.
+//
+// Timing on the device: the pipeline (up to ~1.8 s at 64 MHz) and the vault's flash erase and
+// programming (5 page erases of ~85 ms) run in one stretch right after the closing still, while
+// nobody reads the IMU: its FIFO (67 ms) overflows and the samples of that stretch are lost. The
+// time stamps show the gap and the detector starts over after it (kStreamGapUs): the athlete is
+// walking back to the ring, no throw is cut across the gap, and no erase ever runs while a throw
+// could be in progress (VAULT.md "Flash erase stalls").
+#include <string.h>
+
+#include <new>
+
+#include "moladis/core/device.h"
+
+namespace moladis {
+namespace core {
+
+using frame_spec::SessionEncoder;
+
+namespace {
+
+// Readings taken per poll: the FIFO's 32 and some, so a poll that found a backlog catches up
+// while buttons and BLE events still get their turn.
+constexpr int kReadingsPerPoll = 64;
+
+// The sampler sits at the start of the ring slot's trajectory array (idle in continuous mode);
+// the rest of that array extends the ring beyond the slot's own sample array.
+constexpr uint32_t kTrajBytes = sizeof(frame_spec::TrajectorySample) * kTrajSamples;
+constexpr uint32_t kSamplerBytes =
+    (sizeof(ContinuousSampler) + alignof(PackedSample) - 1) / alignof(PackedSample) * alignof(PackedSample);
+constexpr uint32_t kRingExtraSamples = (kTrajBytes - kSamplerBytes) / sizeof(PackedSample);
+static_assert(kSamplerBytes <= kTrajBytes, "the sampler must fit the ring slot's trajectory array");
+static_assert(kCaptureSamples + kRingExtraSamples >= ContinuousSampler::ringSamplesNeeded(),
+              "the ring must still hold a window's first sample when the detector cuts it");
+static_assert(alignof(ContinuousSampler) <= 8, "the trajectory array is alignas(8)");
+
+}  // namespace
+
+CommandResult Device::enterContinuous() {
+  if (session_vault_ == nullptr) return CommandResult::BadRange;
+  // Both slots become the device's: a held button capture must be synced first.
+  if (filling_ != nullptr || store_.heldCount() > 0) return CommandResult::Busy;
+  CaptureSlot* work = store_.beginCapture();
+  CaptureSlot* ring = store_.beginCapture();
+  if (work == nullptr || ring == nullptr) {
+    if (work != nullptr) store_.release(work);
+    return CommandResult::Busy;
+  }
+  closeTransfer();
+  work_ = work;
+  ring_slot_ = ring;
+  uint8_t* traj = reinterpret_cast<uint8_t*>(ring->traj);
+  sampler_ = new (traj) ContinuousSampler(imu_.config());
+  sampler_->attachRing(ring->raw, kCaptureSamples, traj + kSamplerBytes, kRingExtraSamples);
+  loaded_id_ = kNoCapture;
+  storage_error_ = false;
+  // Ids continue after the newest the vault holds (from before a reset), so none is given twice.
+  uint16_t ids[kSessionVaultRegionsMax];
+  const uint8_t held = session_vault_->listOldestFirst(ids, kSessionVaultRegionsMax);
+  if (held > 0 && static_cast<int16_t>(ids[held - 1] - next_capture_id_) >= 0) {
+    setNextCaptureId(static_cast<uint16_t>(ids[held - 1] + 1));
+  }
+  settle();
+  return CommandResult::Ok;
+}
+
+void Device::leaveContinuous() {
+  if (!continuous()) return;
+  closeTransfer();
+  sampler_->~ContinuousSampler();
+  sampler_ = nullptr;
+  store_.release(work_);
+  store_.release(ring_slot_);
+  work_ = nullptr;
+  ring_slot_ = nullptr;
+  loaded_id_ = kNoCapture;
+  settle();
+}
+
+uint8_t Device::heldCount() const { return continuous() ? session_vault_->held() : store_.heldCount(); }
+
+bool Device::oldestThrow(uint16_t* throw_id) const {
+  return continuous() ? session_vault_->oldest(throw_id) : false;
+}
+
+void Device::pollContinuous(uint32_t now_ms) {
+  if (state_ == DeviceState::Processing) {
+    processWindow();
+    return;
+  }
+  ImuReading r;
+  DetectWindow w;
+  for (int i = 0; i < kReadingsPerPoll && imu_.read(&r); ++i) {
+    if (sampler_->onReading(r, &w)) {
+      // Copied out before another reading can overwrite its start in the ring.
+      takeWindow(w, now_ms);
+      break;
+    }
+  }
+  drainHighG(nullptr);  // the add-on's window is a button capture's (highg.h)
+  if (state_ == DeviceState::Transferring) pollTransfer();
+}
+
+void Device::takeWindow(const DetectWindow& w, uint32_t now_ms) {
+  if (session_vault_->full()) {
+    // Nothing held is overwritten: this throw is not kept, the OLED and status say full.
+    ++throws_refused_;
+    vibration_.play(Vibration::Refused, now_ms);
+    return;
+  }
+  // The work slot holds the window from now on: a stream being sent from it stops (the app
+  // sees the state change and starts that transfer again; the throw is still in the vault).
+  closeTransfer();
+  loaded_id_ = kNoCapture;
+  CaptureSlot& slot = *work_;
+  const uint32_t count = w.end - w.start + 1;
+  const uint32_t since_start_us = sampler_->microsSince(w.start);
+  if (!sampler_->copyWindow(w, slot.raw)) {
+    ++throws_lost_;
+    settle();
+    return;
+  }
+  frame_spec::SessionHeader& h = slot.header;
+  h = sensorHeader(imu_.config(), calibration_);
+  memcpy(h.device_id, identity_.device_id, sizeof h.device_id);
+  memcpy(h.firmware, identity_.firmware, sizeof h.firmware);
+  h.capture_id = kNoCapture;  // given when it is kept, so swings use no id
+  h.start_uptime_ms = now_ms - since_start_us / 1000u;
+  h.start_unix_ms = time_known_ ? unix_ms_at_uptime_zero_ + h.start_uptime_ms : 0;
+  slot.sample_count = count;
+  slot.long_gaps = 0;
+  for (uint32_t i = 1; i < count; ++i) slot.long_gaps += slot.raw[i].dt_us == 0xFFFFu ? 1 : 0;
+  slot.traj_count = 0;
+  slot.crc32 = 0;
+  slot.transfer_chunk_bytes = 0;
+  slot.summary = CaptureSummary{};
+  slot.highg.reset();
+  // No still opens the window (the athlete swung straight into the turn): the pipeline runs it
+  // from its closing still backwards (detect.h), as `moladis detect` does.
+  window_reversed_ = !w.has_opening_still;
+  if (window_reversed_) detectReverseSamples(slot.raw, count);
+  // Processing runs on the next poll, so the status notify and the OLED say so first.
+  state_ = DeviceState::Processing;
+}
+
+void Device::processWindow() {
+  CaptureSlot& slot = *work_;
+  frame_spec::SessionHeader& h = slot.header;
+  h.sample_count = slot.sample_count;
+  pipelineRun(slot, scratch_);
+  const CaptureSummary& s = slot.summary;
+  if (!(s.peak_speed_mps >= kDefaultDetectSettings.min_peak_speed_mps)) {
+    ++windows_gated_;  // a hard dry swing, not a throw (server/moladis/detect/README.md)
+    settle();
+    return;
+  }
+  h.capture_id = next_capture_id_;
+  const frame_spec::Signature* signature = signer_.sign(store_.indexOf(&slot), &h, slot);  // SPEC 13
+  SessionEncoder hasher(h, slot, frame_spec::kChunkBytesMax);
+  hasher.setSignature(signature);
+  if (!hasher.begin().ok()) {
+    ++throws_lost_;  // only a step above 65535 us gets here, and the detector cuts none
+    settle();
+    return;
+  }
+  slot.crc32 = hasher.crc32();
+  // The release in time: a reversed window's pipeline time runs from its end.
+  float duration_s = 0.0f;
+  for (uint32_t i = 1; i < slot.sample_count; ++i) duration_s += static_cast<float>(slot.raw[i].dt_us) * 1e-6f;
+  const float release_s = window_reversed_ ? duration_s - s.peak_time_s : s.peak_time_s;
+  VaultThrowMeta meta = {};
+  throwSummaryOf(slot, true, release_s, meta.summary);
+  meta.stream_crc32 = slot.crc32;
+  // Blocking (erase + program, ~0.5 s on the nRF52840): once it returns the throw survives a
+  // power loss. The pipeline's scratch is idle now: it stages the compressed record.
+  const VaultPut put = session_vault_->put(h.capture_id, h, s, slot.raw, slot.sample_count,
+                                           reinterpret_cast<uint8_t*>(&scratch_), sizeof scratch_, meta);
+  if (put != VaultPut::Ok) {
+    // Full cannot happen (checked when the window was cut); TooBig or a flash error: the throw
+    // is lost, and status says so (storage_error) until continuous mode is entered again.
+    if (put == VaultPut::Full) {
+      ++throws_refused_;
+    } else {
+      ++throws_lost_;
+      storage_error_ = true;
+    }
+    settle();
+    return;
+  }
+  next_capture_id_ = static_cast<uint16_t>(next_capture_id_ + 1);
+  if (next_capture_id_ == kNoCapture) next_capture_id_ = 1;
+  ++throws_kept_;
+  loaded_id_ = h.capture_id;  // the work slot holds its stream: sending it needs no reload
+  last_peak_cmps_ = speedCmps(s.peak_speed_mps);
+  vibration_.play(Vibration::CaptureDone, clock_.nowMs());
+  state_ = DeviceState::Ready;
+  publishThrowValue(meta.summary);
+}
+
+CaptureSlot* Device::heldThrow(uint16_t throw_id) {
+  if (!session_vault_->holds(throw_id)) return nullptr;
+  if (loaded_id_ == throw_id) return work_;
+  closeTransfer();
+  loaded_id_ = kNoCapture;
+  CaptureSlot& slot = *work_;
+  uint8_t* staging = reinterpret_cast<uint8_t*>(&scratch_);
+  if (!session_vault_->load(throw_id, &slot.header, &slot.summary, slot.raw, kCaptureSamples, staging,
+                            sizeof scratch_)) {
+    return nullptr;
+  }
+  VaultThrowInfo info = {};
+  session_vault_->info(throw_id, &info);
+  slot.sample_count = info.sample_count;
+  slot.traj_count = 0;
+  slot.transfer_chunk_bytes = 0;
+  slot.highg.reset();
+  // The vault keeps the samples, not the trajectory: the same pipeline on the same samples
+  // gives it back (and the same summary), so the stream is the one the throw had when kept.
+  pipelineRun(slot, scratch_);
+  const frame_spec::Signature* signature = signer_.sign(store_.indexOf(&slot), &slot.header, slot);
+  SessionEncoder hasher(slot.header, slot, frame_spec::kChunkBytesMax);
+  hasher.setSignature(signature);
+  if (!hasher.begin().ok()) return nullptr;
+  slot.crc32 = hasher.crc32();
+  loaded_id_ = throw_id;
+  return work_;
+}
+
+CommandResult Device::ackThrow(uint16_t throw_id, uint32_t crc32) {
+  if (!session_vault_->holds(throw_id)) return CommandResult::NoSuchCapture;
+  uint32_t expected = 0;
+  if (loaded_id_ == throw_id) {
+    expected = work_->crc32;
+  } else {
+    VaultThrowMeta meta = {};
+    if (!session_vault_->meta(throw_id, &meta)) return CommandResult::NoSuchCapture;
+    expected = meta.stream_crc32;
+  }
+  if (crc32 != expected) return CommandResult::CrcMismatch;
+  return forgetThrow(throw_id);
+}
+
+CommandResult Device::forgetThrow(uint16_t throw_id) {
+  if (!session_vault_->holds(throw_id)) return CommandResult::NoSuchCapture;
+  if (loaded_id_ == throw_id) {
+    if (transfer_slot_ == work_) closeTransfer();
+    loaded_id_ = kNoCapture;
+  }
+  if (!session_vault_->remove(throw_id)) {
+    // A flash error: the throw stays held (and listed); the app may try again.
+    ++vault_failures_;
+    storage_error_ = true;
+    return CommandResult::Busy;
+  }
+  acknowledged();
+  return CommandResult::Ok;
+}
+
+CommandResult Device::listThrows() {
+  uint16_t ids[kSessionVaultRegionsMax];
+  const uint8_t n = session_vault_->listOldestFirst(ids, kSessionVaultRegionsMax);
+  for (uint8_t i = 0; i < n; ++i) {
+    VaultThrowMeta meta = {};
+    if (session_vault_->meta(ids[i], &meta)) publishThrowValue(meta.summary);
+  }
+  return CommandResult::Ok;
+}
+
+}  // namespace core
+}  // namespace moladis
