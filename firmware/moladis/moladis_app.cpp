@@ -76,7 +76,10 @@ core::ImuKind imu_kind = core::ImuKind::None;
 core::CaptureStore store;
 core::PipelineScratch scratch;
 ArduinoBleLink link;
-FlashVault vault;
+FlashVault vault(FlashVault::kMirrorStart, FlashVault::kMirrorRegionBytes, FlashVault::kMirrorRegions);
+// Continuous mode's throws (session_vault.h): 22 x 20 KB below the mirror.
+FlashVault session_flash(FlashVault::kSessionStart, core::kSessionVaultRegionBytes, core::kSessionVaultRegions);
+core::SessionVault session_vault(session_flash, core::kSessionVaultRegions);
 OledDisplay display;
 PinMotor motor;
 MillisClock clock_ms;
@@ -176,12 +179,24 @@ void setup() {
   device = new (device_storage) core::Device(*imu, link, clock_ms, display, motor, store, scratch,
                                              identity, deviceCalibration());
   // Held captures that a reset or power loss left in flash are held (and sent) again.
-  if (vault.begin()) {
+  if (vault.begin(core::vaultRecordBytes())) {
     device->attachVault(&vault);
     Serial.print("captures restored from flash: ");
     Serial.println(static_cast<unsigned int>(device->restoreFromVault()));
   } else {
     Serial.println("flash vault unavailable: held captures live in RAM only");
+  }
+  // The session vault is mounted at boot whatever the mode: what a session left there (synced
+  // or not, through a power loss) is held again, and set_mode continuous can keep throws.
+  // The mode itself starts as button (device.h); the app sets it on connecting.
+  if (session_flash.begin(core::kVaultBlockBytes)) {
+    Serial.print("session vault: throws held ");
+    Serial.print(static_cast<unsigned int>(session_vault.mount()));
+    Serial.print(" of ");
+    Serial.println(static_cast<unsigned int>(session_vault.capacity()));
+    device->attachSessionVault(&session_vault);
+  } else {
+    Serial.println("session vault unavailable: continuous mode refused");
   }
   // The add-on, if one answers on Wire: absent means single-IMU mode, exactly as before.
   {

@@ -5,7 +5,10 @@
 //       [--device-id HEX12]
 //       [--notifications-out NOTIFICATIONS.json] [--highg adxl375|h3lis331dl] [--free-heap N]
 //   moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--timing]
-//       (a whole session through the detector and the pipeline: devsim_continuous.cpp)
+//       [--held-streams DIR [--mtu 247] [--unix-ms N]]
+//       (a whole session through the detector and the pipeline; --held-streams: then through
+//       the whole device core in continuous mode, writing each held throw's stream and summary
+//       into DIR: devsim_continuous.cpp)
 //
 // --device-id: the header's device_id (12 hex digits, transmitted order; default the rig's
 // 1032547698ba). The web app's simulated device uses SPEC 4.1's reserved ffffffffffff, so the
@@ -75,7 +78,9 @@ void usage(FILE* f) {
           "usage: moladis-devsim CAPTURE.csv --mtu 247 --out CAPTURE.log [--drop 5,17] [--dup 3]\n"
           "       [--sensor lsm9ds1_16g|lsm9ds1_8g|bmi270] [--capture-id N] [--unix-ms N]\n"
           "       [--resend-dropped] [--notifications-out FILE.json] [--highg adxl375|h3lis331dl]\n"
-          "       [--free-heap BYTES] [--device-id HEX12]\n");
+          "       [--free-heap BYTES] [--device-id HEX12]\n"
+          "       moladis-devsim --continuous SESSION.csv [--sensor NAME] [--timing] [--timing-ref REF.csv]\n"
+          "       [--held-streams DIR [--mtu 247] [--unix-ms N]]\n");
 }
 
 bool parseUnsigned(const char* text, uint64_t max, uint64_t* out) {

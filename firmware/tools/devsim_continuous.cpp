@@ -1,4 +1,5 @@
 // moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--timing]
+//     [--held-streams DIR [--mtu 247] [--unix-ms N]]
 //
 // The device core's continuous mode over a whole session: every sample goes through the
 // streaming detector (core/detect.h) as the IMU delivers it; each window it cuts is copied
@@ -12,10 +13,22 @@
 // --timing-ref REF.csv: before each throw's timing, REF's first 6 s are timed the same way as
 // a forward capture (host_ref_ms on the throw's line), so the ratio of the two is taken under
 // the same load.
+// --held-streams DIR: afterwards the same stream goes through the whole device core (Device in
+// continuous mode, a session vault of 22 regions on a NOR-flash model, fake IMU/BLE), and what
+// it holds after the session is written to DIR, oldest first, as the device produces it:
+//   held_NN_ID.log      the session stream of held throw ID, as start_transfer sends it at --mtu:
+//                       the capture log of SPEC 5 (u16 LE length + notification value, in order)
+//   held_NN_ID.summary  its 20-byte throw summary (SPEC 7.1), as published on `throws`
+//   status.bin          the 20-byte status (version 3) after the session
+//   held.json           {"mtu", "status_hex", "held": [{"throw_id", "log", "summary",
+//                       "summary_hex", "notifications", "crc32", "samples"}...]}
+// NN counts from 01 in send order. --unix-ms: set_time before the session (the summaries'
+// release_unix_ms; without it 0 = clock never set). A last stdout line {"held_streams": N}.
 // Exit status: 0 ok, 2 bad arguments or input.
 #include "devsim_continuous.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -24,15 +37,95 @@
 #include <vector>
 
 #include "capture_csv.h"
+#include "device_rig.h"
 #include "moladis/core/calibration.h"
 #include "moladis/core/detect.h"
 #include "moladis/core/pipeline.h"
+#include "moladis/frame_spec/throw_summary.h"
 
 namespace moladis {
 namespace tools {
 namespace {
 
 constexpr int kExitBadInput = 2;
+constexpr int kExitDeviceFailed = 1;
+
+std::string hex(const uint8_t* data, size_t len) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (size_t i = 0; i < len; ++i) {
+    out += digits[data[i] >> 4];
+    out += digits[data[i] & 15];
+  }
+  return out;
+}
+
+bool writeFile(const std::string& path, const std::vector<uint8_t>& bytes) {
+  FILE* f = fopen(path.c_str(), "wb");
+  if (f == nullptr) return false;
+  const bool ok = fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  return fclose(f) == 0 && ok;
+}
+
+// The device core over the whole session, then every held throw sent as the app would ask.
+int writeHeldStreams(const std::vector<core::ImuReading>& readings, const core::SensorConfig& sensor,
+                     const std::string& dir, uint16_t mtu, bool have_unix_ms, uint64_t unix_ms) {
+  std::unique_ptr<fakes::DeviceRig> rig(new fakes::DeviceRig(sensor));
+  rig->attachSessionVault();
+  if (rig->setMode(frame_spec::DeviceMode::Continuous) != core::CommandResult::Ok) {
+    fprintf(stderr, "moladis-devsim: --held-streams: the device refused continuous mode\n");
+    return kExitDeviceFailed;
+  }
+  if (have_unix_ms) rig->setTime(unix_ms);
+  rig->stream(readings);
+  rig->connect(mtu);
+  rig->device.poll();
+  const std::vector<uint8_t> status = rig->ble.status;
+  rig->ble.throws.clear();
+  rig->listHeld();
+  const std::vector<std::vector<uint8_t>> summaries = rig->ble.throws;
+  std::string json = "{\"mtu\": " + std::to_string(mtu) + ", \"status_hex\": \"" + hex(status.data(), status.size()) +
+                     "\", \"held\": [";
+  for (size_t n = 0; n < summaries.size(); ++n) {
+    frame_spec::ThrowSummary t = {};
+    if (!frame_spec::throwSummaryDecode(summaries[n].data(), summaries[n].size(), &t).ok()) {
+      fprintf(stderr, "moladis-devsim: --held-streams: list_held sent a summary that does not decode\n");
+      return kExitDeviceFailed;
+    }
+    rig->ble.notifications.clear();
+    if (rig->startTransfer(t.throw_id) != core::CommandResult::Ok) {
+      fprintf(stderr, "moladis-devsim: --held-streams: start_transfer %u refused\n", t.throw_id);
+      return kExitDeviceFailed;
+    }
+    rig->drain();
+    std::vector<uint8_t> log;
+    for (const std::vector<uint8_t>& v : rig->ble.notifications) {
+      log.push_back(static_cast<uint8_t>(v.size()));
+      log.push_back(static_cast<uint8_t>(v.size() >> 8));
+      log.insert(log.end(), v.begin(), v.end());
+    }
+    char stem[32];
+    snprintf(stem, sizeof stem, "held_%02u_%u", static_cast<unsigned>(n + 1), t.throw_id);
+    if (!writeFile(dir + "/" + stem + ".log", log) || !writeFile(dir + "/" + stem + ".summary", summaries[n])) {
+      fprintf(stderr, "moladis-devsim: --held-streams: cannot write %s/%s.*\n", dir.c_str(), stem);
+      return kExitBadInput;
+    }
+    const core::CaptureSlot* slot = rig->device.transferSlot();
+    json += std::string(n ? ", " : "") + "{\"throw_id\": " + std::to_string(t.throw_id) + ", \"log\": \"" + stem +
+            ".log\", \"summary\": \"" + stem + ".summary\", \"summary_hex\": \"" +
+            hex(summaries[n].data(), summaries[n].size()) + "\", \"notifications\": " +
+            std::to_string(rig->ble.notifications.size()) + ", \"crc32\": " +
+            std::to_string(slot != nullptr ? slot->crc32 : 0) + ", \"samples\": " + std::to_string(t.sample_count) + "}";
+  }
+  json += "]}\n";
+  if (!writeFile(dir + "/status.bin", status) ||
+      !writeFile(dir + "/held.json", std::vector<uint8_t>(json.begin(), json.end()))) {
+    fprintf(stderr, "moladis-devsim: --held-streams: cannot write into %s\n", dir.c_str());
+    return kExitBadInput;
+  }
+  printf("{\"held_streams\": %zu}\n", summaries.size());
+  return 0;
+}
 
 double nowNs() {
   timespec ts;
@@ -43,8 +136,11 @@ double nowNs() {
 }  // namespace
 
 int runContinuous(int argc, char** argv) {
-  std::string csv_path, ref_path, sensor_name = "lsm9ds1_16g";
+  std::string csv_path, ref_path, held_dir, sensor_name = "lsm9ds1_16g";
   bool timing = false;
+  uint16_t mtu = 247;
+  bool have_unix_ms = false;
+  uint64_t unix_ms = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--continuous") {
@@ -61,6 +157,27 @@ int runContinuous(int argc, char** argv) {
       sensor_name = argv[++i];
     } else if (a == "--timing") {
       timing = true;
+    } else if (a == "--held-streams") {
+      if (i + 1 >= argc) {
+        fprintf(stderr, "moladis-devsim: --held-streams: expected a directory, got nothing\n");
+        return kExitBadInput;
+      }
+      held_dir = argv[++i];
+    } else if (a == "--mtu" || a == "--unix-ms") {
+      char* end = nullptr;
+      const unsigned long long v = i + 1 < argc ? strtoull(argv[i + 1], &end, 10) : 0;
+      if (i + 1 >= argc || end == argv[i + 1] || *end != '\0' || (a == "--mtu" && (v < 23 || v > 517))) {
+        fprintf(stderr, "moladis-devsim: %s: expected %s, got '%s'\n", a.c_str(),
+                a == "--mtu" ? "an ATT MTU of 23..517" : "milliseconds since 1970", i + 1 < argc ? argv[i + 1] : "");
+        return kExitBadInput;
+      }
+      ++i;
+      if (a == "--mtu") {
+        mtu = static_cast<uint16_t>(v);
+      } else {
+        unix_ms = v;
+        have_unix_ms = true;
+      }
     } else if (a == "--timing-ref") {
       if (i + 1 >= argc) {
         fprintf(stderr, "moladis-devsim: --timing-ref: expected a capture CSV, got nothing\n");
@@ -69,7 +186,9 @@ int runContinuous(int argc, char** argv) {
       ref_path = argv[++i];
       timing = true;
     } else {
-      fprintf(stderr, "moladis-devsim: --continuous takes SESSION.csv, --sensor, --timing and --timing-ref, got '%s'\n",
+      fprintf(stderr,
+              "moladis-devsim: --continuous takes SESSION.csv, --sensor, --timing, --timing-ref, --held-streams, "
+              "--mtu and --unix-ms, got '%s'\n",
               a.c_str());
       return kExitBadInput;
     }
@@ -165,6 +284,7 @@ int runContinuous(int argc, char** argv) {
            readings.size(), detect_ns / static_cast<double>(readings.size()), button_ms, button,
            static_cast<double>(slot->summary.peak_speed_mps));
   }
+  if (!held_dir.empty()) return writeHeldStreams(readings, sensor, held_dir, mtu, have_unix_ms, unix_ms);
   return 0;
 }
 
