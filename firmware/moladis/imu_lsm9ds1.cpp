@@ -102,7 +102,7 @@ void Lsm9ds1Imu::refill() {
   const uint32_t now_us = static_cast<uint32_t>(micros());
   fifo_count_ = 0;
   fifo_next_ = 0;
-  for (uint8_t k = 0; k < unread && k < 32; ++k) {
+  for (uint8_t k = 0; k < unread && k < kBatch; ++k) {
     uint8_t g[6], a[6];
     if (!readRegisters(kAddrAccelGyro, kOutXLG, g, 6)) break;
     if (!readRegisters(kAddrAccelGyro, kOutXLXL, a, 6)) break;

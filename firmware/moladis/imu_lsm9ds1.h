@@ -24,7 +24,11 @@ class Lsm9ds1Imu final : public core::Imu {
   void refill();
 
   TwoWire& wire_;
-  core::ImuReading fifo_[32] = {};
+  // Half the chip's 32-sample FIFO per refill: each sample in RAM is stamped when it is read
+  // out, the rest waits in the chip (and is stamped by the next refill). 16 x 24 B instead of
+  // 32: the sketch's RAM budget (arduino/RAM.md) had no room for the session vault otherwise.
+  static constexpr uint8_t kBatch = 16;
+  core::ImuReading fifo_[kBatch] = {};
   uint8_t fifo_count_ = 0;
   uint8_t fifo_next_ = 0;
   int16_t mag_[3] = {0, 0, 0};

@@ -79,7 +79,6 @@ ArduinoBleLink link;
 FlashVault vault(FlashVault::kMirrorStart, FlashVault::kMirrorRegionBytes, FlashVault::kMirrorRegions);
 // Continuous mode's throws (session_vault.h): 22 x 20 KB below the mirror.
 FlashVault session_flash(FlashVault::kSessionStart, core::kSessionVaultRegionBytes, core::kSessionVaultRegions);
-core::SessionVault session_vault(session_flash, core::kSessionVaultRegions);
 OledDisplay display;
 PinMotor motor;
 MillisClock clock_ms;
@@ -186,15 +185,20 @@ void setup() {
   } else {
     Serial.println("flash vault unavailable: held captures live in RAM only");
   }
-  // The session vault is mounted at boot whatever the mode: what a session left there (synced
-  // or not, through a power loss) is held again, and set_mode continuous can keep throws.
+  // The session vault's flash is checked and mounted at boot whatever the mode: what a session
+  // left there (through a power loss too) is held again once set_mode continuous starts.
   // The mode itself starts as button (device.h); the app sets it on connecting.
   if (session_flash.begin(core::kVaultBlockBytes)) {
-    Serial.print("session vault: throws held ");
-    Serial.print(static_cast<unsigned int>(session_vault.mount()));
-    Serial.print(" of ");
-    Serial.println(static_cast<unsigned int>(session_vault.capacity()));
-    device->attachSessionVault(&session_vault);
+    {
+      // A look at what it holds, for the serial port; the device mounts its own copy (in RAM it
+      // lends itself) each time continuous mode starts.
+      core::SessionVault probe(session_flash, core::kSessionVaultRegions);
+      Serial.print("session vault: throws held ");
+      Serial.print(static_cast<unsigned int>(probe.mount()));
+      Serial.print(" of ");
+      Serial.println(static_cast<unsigned int>(probe.capacity()));
+    }
+    device->attachSessionFlash(&session_flash, core::kSessionVaultRegions);
   } else {
     Serial.println("session vault unavailable: continuous mode refused");
   }

@@ -193,7 +193,7 @@ TEST_F(DeviceContinuousCrosscheck, EveryThrowDevsimFindsIsHeldWithADetectedSumma
   const std::vector<DevsimThrow>& expected = session_->throws;
   ASSERT_EQ(rig->ble.throws.size(), expected.size()) << "one summary published per throw devsim prints";
   EXPECT_EQ(rig->device.throwsKept(), expected.size());
-  EXPECT_EQ(rig->session_vault->held(), expected.size());
+  EXPECT_EQ(rig->vault()->held(), expected.size());
   for (size_t i = 0; i < expected.size(); ++i) {
     const frame_spec::ThrowSummary t = summaryOf(rig->ble.throws[i]);
     EXPECT_TRUE(t.detected) << i;
@@ -224,7 +224,7 @@ TEST_F(DeviceContinuousCrosscheck, TransfersSendTheHeldWindowsOldestFirstAndTheR
   std::unique_ptr<DeviceRig> rig = continuousRig();
   rig->stream(session_->readings);
   const std::vector<DevsimThrow>& expected = session_->throws;
-  ASSERT_EQ(rig->session_vault->held(), expected.size());
+  ASSERT_EQ(rig->vault()->held(), expected.size());
   rig->connect(247);
   // The oldest is loaded from the vault (its trajectory recomputed); then the second, which
   // evicts the first from the work slot: the first's ACK is then checked against the CRC the
@@ -235,7 +235,7 @@ TEST_F(DeviceContinuousCrosscheck, TransfersSendTheHeldWindowsOldestFirstAndTheR
   std::unique_ptr<testing::Decoded> second = transfer(*rig, 2);
   EXPECT_EQ(second->header.capture_id, 2);
   EXPECT_EQ(rig->ack(1, first->end.crc32 ^ 1u), CommandResult::CrcMismatch);
-  EXPECT_EQ(rig->session_vault->held(), expected.size()) << "a wrong CRC forgets nothing";
+  EXPECT_EQ(rig->vault()->held(), expected.size()) << "a wrong CRC forgets nothing";
   EXPECT_EQ(rig->ack(1, first->end.crc32), CommandResult::Ok);
   EXPECT_EQ(rig->ack(2, second->end.crc32), CommandResult::Ok);
   for (size_t i = 2; i < expected.size(); ++i) {
@@ -250,7 +250,7 @@ TEST_F(DeviceContinuousCrosscheck, TransfersSendTheHeldWindowsOldestFirstAndTheR
       ASSERT_EQ(memcmp(&d->raw[k], &want[k], sizeof want[k]), 0) << "sample " << k << " of " << expected[i].line;
     }
     EXPECT_EQ(rig->ack(static_cast<uint16_t>(i + 1), d->end.crc32), CommandResult::Ok);
-    EXPECT_EQ(rig->session_vault->held(), expected.size() - i - 1);
+    EXPECT_EQ(rig->vault()->held(), expected.size() - i - 1);
   }
   rig->device.poll();
   EXPECT_EQ(statusOf(*rig).captures_held, 0);
@@ -321,7 +321,7 @@ TEST_F(DeviceContinuousCrosscheck, APowerLossInTheMiddleOfAPutKeepsEveryThrowAlr
     flash.powerOn();
     std::unique_ptr<DeviceRig> rebooted = continuousRig(core::kSessionVaultRegions, &flash);
     const uint32_t expect_held = cut < steps ? 1u : 2u;
-    EXPECT_EQ(rebooted->session_vault->held(), expect_held);
+    EXPECT_EQ(rebooted->vault()->held(), expect_held);
     rebooted->ble.throws.clear();
     EXPECT_EQ(rebooted->listHeld(), CommandResult::Ok);
     ASSERT_EQ(rebooted->ble.throws.size(), expect_held);

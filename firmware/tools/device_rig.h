@@ -47,18 +47,17 @@ struct DeviceRig {
   }
 
   // Continuous mode's store on `flash` (the rig's own NOR flash of `regions` regions when
-  // null), mounted and attached; returns how many throws it held at mount.
-  uint8_t attachSessionVault(uint8_t regions = core::kSessionVaultRegions, NorFlash* flash = nullptr) {
+  // null); the device mounts it when continuous mode starts.
+  void attachSessionVault(uint8_t regions = core::kSessionVaultRegions, NorFlash* flash = nullptr) {
     if (flash == nullptr) {
       own_flash.reset(new NorFlash(regions, core::kSessionVaultRegionBytes));
       flash = own_flash.get();
     }
     session_flash = flash;
-    session_vault.reset(new core::SessionVault(*flash, regions));
-    const uint8_t held = session_vault->mount();
-    device.attachSessionVault(session_vault.get());
-    return held;
+    device.attachSessionFlash(flash, regions);
   }
+  // The device's mounted session vault (continuous mode), or nullptr.
+  const core::SessionVault* vault() const { return device.sessionVault(); }
 
   core::CommandResult setMode(frame_spec::DeviceMode mode) {
     frame_spec::ControlCommand c = {};
@@ -156,7 +155,6 @@ struct DeviceRig {
   core::Device device;
   std::unique_ptr<NorFlash> own_flash;
   NorFlash* session_flash = nullptr;
-  std::unique_ptr<core::SessionVault> session_vault;
 };
 
 }  // namespace fakes

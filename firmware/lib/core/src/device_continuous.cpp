@@ -28,13 +28,16 @@ namespace {
 // while buttons and BLE events still get their turn.
 constexpr int kReadingsPerPoll = 64;
 
-// The sampler sits at the start of the ring slot's trajectory array (idle in continuous mode);
-// the rest of that array extends the ring beyond the slot's own sample array.
+// The sampler and the session vault's table sit at the start of the ring slot's trajectory
+// array (idle in continuous mode); the rest of that array extends the ring beyond the slot's
+// own sample array.
+constexpr uint32_t roundUp8(uint32_t n) { return (n + 7u) / 8u * 8u; }
 constexpr uint32_t kTrajBytes = sizeof(frame_spec::TrajectorySample) * kTrajSamples;
-constexpr uint32_t kSamplerBytes =
-    (sizeof(ContinuousSampler) + alignof(PackedSample) - 1) / alignof(PackedSample) * alignof(PackedSample);
-constexpr uint32_t kRingExtraSamples = (kTrajBytes - kSamplerBytes) / sizeof(PackedSample);
-static_assert(kSamplerBytes <= kTrajBytes, "the sampler must fit the ring slot's trajectory array");
+constexpr uint32_t kSamplerBytes = roundUp8(sizeof(ContinuousSampler));
+constexpr uint32_t kLentBytes = kSamplerBytes + roundUp8(sizeof(SessionVault));
+constexpr uint32_t kRingExtraSamples = (kTrajBytes - kLentBytes) / sizeof(PackedSample);
+static_assert(kLentBytes <= kTrajBytes, "the sampler and the vault must fit the ring slot's trajectory array");
+static_assert(alignof(SessionVault) <= 8, "placed at an 8-byte boundary");
 static_assert(kCaptureSamples + kRingExtraSamples >= ContinuousSampler::ringSamplesNeeded(),
               "the ring must still hold a window's first sample when the detector cuts it");
 static_assert(alignof(ContinuousSampler) <= 8, "the trajectory array is alignas(8)");
@@ -42,7 +45,7 @@ static_assert(alignof(ContinuousSampler) <= 8, "the trajectory array is alignas(
 }  // namespace
 
 CommandResult Device::enterContinuous() {
-  if (session_vault_ == nullptr) return CommandResult::BadRange;
+  if (session_flash_ == nullptr) return CommandResult::BadRange;
   // Both slots become the device's: a held button capture must be synced first.
   if (filling_ != nullptr || store_.heldCount() > 0) return CommandResult::Busy;
   CaptureSlot* work = store_.beginCapture();
@@ -56,7 +59,11 @@ CommandResult Device::enterContinuous() {
   ring_slot_ = ring;
   uint8_t* traj = reinterpret_cast<uint8_t*>(ring->traj);
   sampler_ = new (traj) ContinuousSampler(imu_.config());
-  sampler_->attachRing(ring->raw, kCaptureSamples, traj + kSamplerBytes, kRingExtraSamples);
+  sampler_->attachRing(ring->raw, kCaptureSamples, traj + kLentBytes, kRingExtraSamples);
+  // Mounted again each time: it reads every region's head and checks its body (what a reset or
+  // a power loss left is held again).
+  session_vault_ = new (traj + kSamplerBytes) SessionVault(*session_flash_, session_regions_);
+  session_vault_->mount();
   loaded_id_ = kNoCapture;
   storage_error_ = false;
   // Ids continue after the newest the vault holds (from before a reset), so none is given twice.
@@ -74,6 +81,8 @@ void Device::leaveContinuous() {
   closeTransfer();
   sampler_->~ContinuousSampler();
   sampler_ = nullptr;
+  session_vault_->~SessionVault();
+  session_vault_ = nullptr;
   store_.release(work_);
   store_.release(ring_slot_);
   work_ = nullptr;

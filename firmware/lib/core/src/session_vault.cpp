@@ -66,13 +66,11 @@ bool bodyCrc(CaptureVault& flash, uint8_t region, uint32_t body_bytes, uint32_t*
 
 }  // namespace
 
-SessionVault::Entry SessionVault::entryOf(uint16_t throw_id, uint32_t seq, uint32_t samples, uint32_t stored) {
+SessionVault::Entry SessionVault::entryOf(uint16_t throw_id, uint32_t seq, uint32_t samples) {
   SessionVault::Entry e = {};
   e.seq = seq;
   e.throw_id = throw_id;
   e.sample_count = static_cast<uint16_t>(samples);
-  e.stored_bytes = static_cast<uint16_t>(stored);
-  e.held = true;
   return e;
 }
 
@@ -87,7 +85,8 @@ uint8_t SessionVault::mount() {
     Head head;
     uint32_t crc = 0;
     if (!readHead(flash_, r, &head) || !bodyCrc(flash_, r, head.body_bytes, &crc) || crc != head.body_crc) continue;
-    e = entryOf(head.throw_id, head.seq, head.sample_count, kVaultBlockBytes + head.body_bytes);
+    if (head.seq == 0) continue;  // 0 means free in the table; put() never writes it
+    e = entryOf(head.throw_id, head.seq, head.sample_count);
     if (head.seq >= next_seq_) next_seq_ = head.seq + 1;
   }
   return held();
@@ -95,13 +94,13 @@ uint8_t SessionVault::mount() {
 
 uint8_t SessionVault::held() const {
   uint8_t n = 0;
-  for (uint8_t r = 0; r < regions_; ++r) n += entries_[r].held ? 1 : 0;
+  for (uint8_t r = 0; r < regions_; ++r) n += entries_[r].seq != 0 ? 1 : 0;
   return n;
 }
 
 int SessionVault::findRegion(uint16_t throw_id) const {
   for (uint8_t r = 0; r < regions_; ++r) {
-    if (entries_[r].held && entries_[r].throw_id == throw_id) return r;
+    if (entries_[r].seq != 0 && entries_[r].throw_id == throw_id) return r;
   }
   return -1;
 }
@@ -109,11 +108,11 @@ int SessionVault::findRegion(uint16_t throw_id) const {
 int SessionVault::freeRegion() const {
   int newest = -1;
   for (uint8_t r = 0; r < regions_; ++r) {
-    if (entries_[r].held && (newest < 0 || entries_[r].seq > entries_[newest].seq)) newest = r;
+    if (entries_[r].seq != 0 && (newest < 0 || entries_[r].seq > entries_[newest].seq)) newest = r;
   }
   for (uint8_t i = 1; i <= regions_; ++i) {
     const int r = (newest + i + regions_) % regions_;
-    if (!entries_[r].held) return r;
+    if (entries_[r].seq == 0) return r;
   }
   return -1;
 }
@@ -162,7 +161,7 @@ VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& h
   memset(block, 0xFF, sizeof block);
   memcpy(block, &head, sizeof head);
   if (!flash_.program(r, 0, block, kVaultBlockBytes)) return VaultPut::FlashError;
-  entries_[r] = entryOf(throw_id, next_seq_, count, kVaultBlockBytes + body);
+  entries_[r] = entryOf(throw_id, next_seq_, count);
   ++next_seq_;
   return VaultPut::Ok;
 }
@@ -173,7 +172,7 @@ uint8_t SessionVault::listOldestFirst(uint16_t* ids, uint8_t max) const {
   while (n < max) {
     int best = -1;
     for (uint8_t r = 0; r < regions_; ++r) {
-      if (entries_[r].held && entries_[r].seq > after && (best < 0 || entries_[r].seq < entries_[best].seq)) best = r;
+      if (entries_[r].seq != 0 && entries_[r].seq > after && (best < 0 || entries_[r].seq < entries_[best].seq)) best = r;
     }
     if (best < 0) break;
     ids[n++] = entries_[best].throw_id;
@@ -185,7 +184,9 @@ uint8_t SessionVault::listOldestFirst(uint16_t* ids, uint8_t max) const {
 bool SessionVault::info(uint16_t throw_id, VaultThrowInfo* out) const {
   const int r = findRegion(throw_id);
   if (r < 0) return false;
-  *out = VaultThrowInfo{throw_id, entries_[r].seq, entries_[r].sample_count, entries_[r].stored_bytes};
+  Head head;
+  const uint32_t stored = readHead(flash_, static_cast<uint8_t>(r), &head) ? kVaultBlockBytes + head.body_bytes : 0;
+  *out = VaultThrowInfo{throw_id, entries_[r].seq, entries_[r].sample_count, stored};
   return true;
 }
 
@@ -231,7 +232,7 @@ bool SessionVault::remove(uint16_t throw_id) {
   uint8_t zeros[kVaultBlockBytes];
   memset(zeros, 0, sizeof zeros);
   if (!flash_.program(static_cast<uint8_t>(r), 0, zeros, kVaultBlockBytes)) return false;
-  entries_[r].held = false;
+  entries_[r].seq = 0;  // 0 = free
   return true;
 }
 

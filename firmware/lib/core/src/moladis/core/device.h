@@ -100,9 +100,16 @@ class Device {
   // Capture numbers continue from a stored value after a power cycle (0 and 0xFFFF skipped).
   void setNextCaptureId(uint16_t id) { next_capture_id_ = (id == 0 || id == kNoCapture) ? 1 : id; }
   void setCalibration(const Calibration& calibration) { calibration_ = calibration; }
-  // Continuous mode's store (session_vault.h), mounted by the caller before the first poll.
-  // Without one, continuous mode cannot keep a throw and set_mode continuous is refused.
-  void attachSessionVault(SessionVault* vault) { session_vault_ = vault; }
+  // The flash of continuous mode's store (session_vault.h, `regions` regions). The SessionVault
+  // itself is built and mounted each time continuous mode starts, in the ring slot's idle
+  // trajectory array beside the sampler (no static RAM: arduino/RAM.md). Without this flash,
+  // continuous mode cannot keep a throw and set_mode continuous is refused.
+  void attachSessionFlash(CaptureVault* flash, uint8_t regions) {
+    session_flash_ = flash;
+    session_regions_ = regions;
+  }
+  // The mounted session vault in continuous mode; nullptr in button mode.
+  const SessionVault* sessionVault() const { return session_vault_; }
   // The capture mode (set_mode, SPEC 6), with set_mode's result. Button: the left button and
   // start_capture take a capture, as always. Continuous (device_continuous.cpp): every IMU
   // sample goes into a ring and the detector; each throw found is processed, kept in the session
@@ -241,7 +248,9 @@ class Device {
   CaptureVault* vault_ = nullptr;
   uint32_t vault_failures_ = 0;
 
-  SessionVault* session_vault_ = nullptr;
+  CaptureVault* session_flash_ = nullptr;
+  uint8_t session_regions_ = 0;
+  SessionVault* session_vault_ = nullptr;  // continuous mode only, in the ring slot's storage
   // In continuous mode both RAM slots are the device's: ring_slot_ lends its sample array (and
   // the rest of its trajectory array, where sampler_ itself is constructed) to the ring; work_
   // holds a detected window while it is processed, then one held throw's stream (loaded_id_).

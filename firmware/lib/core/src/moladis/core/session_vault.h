@@ -26,7 +26,7 @@ namespace moladis {
 namespace core {
 
 // The device's vault: 22 regions of 20 KB (5 nRF52840 pages) at 0x72000-0xDFFFF (VAULT.md).
-constexpr uint8_t kSessionVaultRegionsMax = 24;
+constexpr uint8_t kSessionVaultRegionsMax = 22;
 constexpr uint8_t kSessionVaultRegions = 22;
 constexpr uint32_t kSessionVaultRegionBytes = 20480;
 constexpr uint32_t kThrowSummaryValueBytes = 20;  // SPEC 7.1, frame_spec::kThrowSummaryBytes
@@ -44,7 +44,7 @@ struct VaultThrowInfo {
   uint16_t throw_id;
   uint32_t seq;                   // write order: oldest first on sync
   uint32_t sample_count;
-  uint32_t stored_bytes;          // head + body as written (before rounding to blocks)
+  uint32_t stored_bytes;          // head + body as written (before rounding to blocks), read from flash
 };
 
 enum class VaultPut : uint8_t { Ok, Full, TooBig, FlashError };
@@ -87,15 +87,13 @@ class SessionVault {
   bool remove(uint16_t throw_id);
 
  private:
-  // 12 bytes: the sketch's static RAM has a few hundred bytes to spare (arduino/RAM.md).
+  // 8 bytes: the sketch's static RAM has next to nothing to spare (arduino/RAM.md).
   struct Entry {
-    uint32_t seq;
+    uint32_t seq;                 // 0 = the region holds no throw
     uint16_t throw_id;
     uint16_t sample_count;        // <= kCaptureSamples
-    uint16_t stored_bytes;        // <= a region (20,480 B on the device)
-    bool held;
   };
-  static Entry entryOf(uint16_t throw_id, uint32_t seq, uint32_t samples, uint32_t stored);
+  static Entry entryOf(uint16_t throw_id, uint32_t seq, uint32_t samples);
   int findRegion(uint16_t throw_id) const;
   int freeRegion() const;         // the free region after the newest, for even wear; -1 if none
 
