@@ -76,7 +76,9 @@ core::ImuKind imu_kind = core::ImuKind::None;
 core::CaptureStore store;
 core::PipelineScratch scratch;
 ArduinoBleLink link;
-FlashVault vault;
+FlashVault vault(FlashVault::kMirrorStart, FlashVault::kMirrorRegionBytes, FlashVault::kMirrorRegions);
+// Continuous mode's throws (session_vault.h): 22 x 20 KB below the mirror.
+FlashVault session_flash(FlashVault::kSessionStart, core::kSessionVaultRegionBytes, core::kSessionVaultRegions);
 OledDisplay display;
 PinMotor motor;
 MillisClock clock_ms;
@@ -176,12 +178,29 @@ void setup() {
   device = new (device_storage) core::Device(*imu, link, clock_ms, display, motor, store, scratch,
                                              identity, deviceCalibration());
   // Held captures that a reset or power loss left in flash are held (and sent) again.
-  if (vault.begin()) {
+  if (vault.begin(core::vaultRecordBytes())) {
     device->attachVault(&vault);
     Serial.print("captures restored from flash: ");
     Serial.println(static_cast<unsigned int>(device->restoreFromVault()));
   } else {
     Serial.println("flash vault unavailable: held captures live in RAM only");
+  }
+  // The session vault's flash is checked and mounted at boot whatever the mode: what a session
+  // left there (through a power loss too) is held again once set_mode continuous starts.
+  // The mode itself starts as button (device.h); the app sets it on connecting.
+  if (session_flash.begin(core::kVaultBlockBytes)) {
+    {
+      // A look at what it holds, for the serial port; the device mounts its own copy (in RAM it
+      // lends itself) each time continuous mode starts.
+      core::SessionVault probe(session_flash, core::kSessionVaultRegions);
+      Serial.print("session vault: throws held ");
+      Serial.print(static_cast<unsigned int>(probe.mount()));
+      Serial.print(" of ");
+      Serial.println(static_cast<unsigned int>(probe.capacity()));
+    }
+    device->attachSessionFlash(&session_flash, core::kSessionVaultRegions);
+  } else {
+    Serial.println("session vault unavailable: continuous mode refused");
   }
   // The add-on, if one answers on Wire: absent means single-IMU mode, exactly as before.
   {
