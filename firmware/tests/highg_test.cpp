@@ -62,11 +62,35 @@ TEST(HighGDetect, AbsentOrOtherPartsAreNone) {
 
 core::HighGReading at(uint32_t t_us, int16_t x) { return core::HighGReading{t_us, {x, 0, 0}}; }
 
-TEST(HighGWindow, KeepsTheLastFourFramesWithTheirTimes) {
+TEST(HighGWindow, StoresTheMeanOfEach5msAt200HzForEitherPart) {
+  // ADXL375 at 800 Hz: 4 readings a bin; H3LIS331DL at 1000 Hz: 5. Either way 200 Hz stored.
+  for (const uint32_t period_us : {1250u, 1000u}) {
+    std::unique_ptr<core::HighGWindow> w(new core::HighGWindow());
+    w->reset();
+    const uint32_t t0 = 7000, phase = 300;  // readings 300 us into each bin of raw sample 0's clock
+    for (uint32_t i = 0; i < 400; ++i) {
+      w->push(at(t0 + phase + i * period_us, static_cast<int16_t>(3 * i)), t0);
+    }
+    const uint32_t per_bin = 5000 / period_us;
+    // The last bin is still open (a later reading closes it).
+    EXPECT_EQ(w->count(), 400 / per_bin - 1) << period_us;
+    frame_spec::HighGSample s;
+    ASSERT_TRUE(w->sample(1, &s));
+    // Bin 1 holds readings per_bin..2 per_bin - 1, values 3i: their mean.
+    EXPECT_EQ(s.accel[0], static_cast<int16_t>(3 * (per_bin + (per_bin - 1) / 2.0) + 0.5)) << period_us;
+    int32_t t = 0;
+    ASSERT_TRUE(w->frameTime(0, &t));
+    // The first sample's time: the mean of its readings' times.
+    EXPECT_EQ(t, static_cast<int32_t>(phase + (per_bin - 1) * period_us / 2.0 + 0.5)) << period_us;
+  }
+}
+
+TEST(HighGWindow, KeepsTheLastFourFramesOf4Point8Seconds) {
   std::unique_ptr<core::HighGWindow> w(new core::HighGWindow());
   w->reset();
-  for (uint32_t i = 0; i < 1000; ++i) w->push(at(5000 + i * 1250, static_cast<int16_t>(i)), 5000);
-  // 1000 samples = frames 0..4 (the last holds 40): frame 0 was overwritten, 1..4 remain.
+  // 1001 bins of 4 readings at 800 Hz: 1000 stored (the last bin open) = frames 0..4, the last
+  // holding 40; frame 0 was overwritten, 1..4 remain (4.8 s x 200 Hz = 960 samples at most).
+  for (uint32_t i = 0; i < 4004; ++i) w->push(at(5000 + i * 1250, static_cast<int16_t>(i / 4)), 5000);
   EXPECT_EQ(w->frames(), 4u);
   EXPECT_EQ(w->count(), 760u);
   frame_spec::HighGSample s;
@@ -77,28 +101,52 @@ TEST(HighGWindow, KeepsTheLastFourFramesWithTheirTimes) {
   EXPECT_FALSE(w->sample(760, &s));
   int32_t t = 0;
   ASSERT_TRUE(w->frameTime(0, &t));
-  EXPECT_EQ(t, 240 * 1250);
+  EXPECT_EQ(t, 240 * 5000 + 1875);  // bin 240's readings at +0, 1250, 2500, 3750 us: mean 1875
   ASSERT_TRUE(w->frameTime(3, &t));
-  EXPECT_EQ(t, 960 * 1250);
+  EXPECT_EQ(t, 960 * 5000 + 1875);
   EXPECT_FALSE(w->frameTime(4, &t));
 }
 
-TEST(HighGWindow, StopsThreeTenthsOfASecondAfterTheLastImuClip) {
+TEST(HighGWindow, StopsOneAndAHalfSecondsAfterTheLastImuClip) {
   std::unique_ptr<core::HighGWindow> w(new core::HighGWindow());
   w->reset();
-  for (uint32_t i = 0; i < 4000; ++i) {
+  for (uint32_t i = 0; i < 8000; ++i) {
     const uint32_t t = i * 1250;
     if (i >= 1600 && i < 1900) w->noteImuClip(t);  // clipped from 2.0 s to 2.375 s
-    w->push(at(t, static_cast<int16_t>(i)), 0);
+    w->push(at(t, static_cast<int16_t>(i / 4)), 0);
   }
   EXPECT_TRUE(w->frozen());
-  // Last clip at sample 1899 (2.37375 s); samples up to 0.3 s later are kept: 1899 + 240 = 2139.
+  // Last clip at reading 1899 (2.37375 s); readings up to 1.5 s later are kept: 1899 + 1200 =
+  // 3099, in bin 774 (its readings 3096..3099), the last stored.
   frame_spec::HighGSample last;
   ASSERT_TRUE(w->sample(w->count() - 1, &last));
-  EXPECT_EQ(last.accel[0], 2139);
+  EXPECT_EQ(last.accel[0], 774);
   frame_spec::HighGSample first;
   ASSERT_TRUE(w->sample(0, &first));
-  EXPECT_LT(first.accel[0], 1600);  // the clipped span is inside the window, with a margin before it
+  EXPECT_EQ(first.accel[0], 0);  // the window reaches back to the capture's start: the whole motion
+  EXPECT_EQ(w->count(), 775u);
+}
+
+TEST(HighGWindow, HoldsAShortGapAndStartsAgainAfterALongOne) {
+  std::unique_ptr<core::HighGWindow> w(new core::HighGWindow());
+  w->reset();
+  uint32_t t = 0;
+  for (uint32_t i = 0; i < 8; ++i, t += 1250) w->push(at(t, 10), 0);   // bins 0, 1
+  t += 3 * 5000;                                                       // bins 2..4 get nothing
+  for (uint32_t i = 0; i < 8; ++i, t += 1250) w->push(at(t, 20), 0);   // bins 5, 6
+  // Stored: 0, 1, three held copies of 1's mean, 5 (6 is open).
+  ASSERT_EQ(w->count(), 6u);
+  frame_spec::HighGSample s;
+  ASSERT_TRUE(w->sample(4, &s));
+  EXPECT_EQ(s.accel[0], 10);
+  ASSERT_TRUE(w->sample(5, &s));
+  EXPECT_EQ(s.accel[0], 20);
+  t += (core::kHighGMaxHeldBins + 1) * 5000;  // longer than the window may hold over
+  for (uint32_t i = 0; i < 8; ++i, t += 1250) w->push(at(t, 30), 0);
+  // Bin 6 was stored, then the gap: the window starts again at the next bin.
+  ASSERT_EQ(w->count(), 1u);
+  ASSERT_TRUE(w->sample(0, &s));
+  EXPECT_EQ(s.accel[0], 30);
 }
 
 // A throw whose centripetal acceleration reaches about 64 g (1600 dps, 0.8 m): the IMU (+-16 g, clips near 20 g) clips,
@@ -135,14 +183,16 @@ TEST(HighGDevice, DualCaptureIsSentAsSpecVersion2WithTheClippedSpanInside) {
   ASSERT_TRUE(d->result.error.ok()) << testing::errorName(d->result);
   EXPECT_EQ(d->header.spec_version, frame_spec::kSpecVersionHighG);
   EXPECT_EQ(d->header.highg.part, static_cast<uint8_t>(frame_spec::HighGPart::Adxl375));
-  EXPECT_EQ(d->header.highg.odr_mhz, 800000u);
+  EXPECT_EQ(d->header.highg.odr_mhz, core::kHighGStoredOdrMhz);  // 200 Hz: the window's 5 ms means
   EXPECT_EQ(d->header.highg.rotation_ppm[0], 1000000);
-  ASSERT_GT(d->highg.size(), 700u);
+  // 200 Hz from the capture's first 5 ms to 1.5 s after the last clip: the whole motion.
+  ASSERT_GT(d->highg.size(), 600u);
+  EXPECT_LT(d->highg_t_us[0], 5000);
   ASSERT_EQ(d->highg_t_us.size(), (d->highg.size() + 239) / 240);
   // The window's samples are the add-on's, at the times the frames say: peak near 40 g inside.
   double peak_g = 0;
   for (size_t i = 0; i < d->highg.size(); ++i) {
-    const double t_s = (d->highg_t_us[i / 240] + (i % 240) * 1250.0) * 1e-6;
+    const double t_s = (d->highg_t_us[i / 240] + (i % 240) * 5000.0) * 1e-6;
     const double g = d->highg[i].accel[0] * 0.049;
     EXPECT_NEAR(g, trueAccelG(t_s, 0), 0.2) << "sample " << i;
     if (-g > peak_g) peak_g = -g;

@@ -166,7 +166,7 @@ void Device::pollProcessing() {
     h.highg.per_frame = kHighGPerFrame;
     h.highg.range_g = g.range_g;
     h.highg.scale_ng = g.scale_ng;
-    h.highg.odr_mhz = g.odr_mhz;
+    h.highg.odr_mhz = kHighGStoredOdrMhz;  // the window stores 5 ms means (highg.h), not the part's rate
     h.highg.sample_count = slot.highg.count();
     // Mounted beside the Nano with the axes parallel (firmware/README.md): identity.
     for (int i = 0; i < 9; ++i) h.highg.rotation_ppm[i] = (i % 4 == 0) ? 1000000 : 0;

@@ -1,5 +1,7 @@
 #include "moladis/core/highg.h"
 
+#include <algorithm>
+
 namespace moladis {
 namespace core {
 
@@ -53,31 +55,84 @@ const HighGConfig* highGConfigFor(HighGKind kind) {
 void HighGWindow::reset() {
   total_ = 0;
   last_clip_us_ = 0;
-  clipped_ = false;
-  frozen_ = false;
+  state_ = 0;
 }
 
-void HighGWindow::push(const HighGReading& r, uint32_t imu_t0_us) {
-  if (frozen_) return;
-  // Signed: a FIFO sample timed back from its read may be older than the last clip.
-  const int32_t since_clip_us = static_cast<int32_t>(r.timestamp_us - last_clip_us_);
-  if (clipped_ && since_clip_us > static_cast<int32_t>(kHighGTailUs)) {
-    frozen_ = true;
-    return;
-  }
+namespace {
+// floor(a / b) for a signed a: a FIFO reading timed back from its read can precede raw sample 0.
+int32_t floorDiv(int32_t a, int32_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+int16_t roundedMean(int32_t sum, uint32_t count) {
+  const int32_t c = static_cast<int32_t>(count), half = c / 2;
+  return static_cast<int16_t>(sum >= 0 ? (sum + half) / c : -((-sum + half) / c));
+}
+}  // namespace
+
+uint16_t HighGWindow::lastOffsetUs() const {
+  return total_ == 0 ? kHighGStoredPeriodUs / 2 : phase_us_[((total_ - 1) / kHighGPerFrame) % kHighGFrames];
+}
+
+void HighGWindow::store(const int16_t accel[3], uint16_t offset_us) {
   if (total_ == 0xFFFFFFFFu) return;
-  if (total_ % kHighGPerFrame == 0) {
-    // uint32 uptimes wrap; their difference as int32 is right within +-35 minutes.
-    frame_t_us_[(total_ / kHighGPerFrame) % kHighGFrames] = static_cast<int32_t>(r.timestamp_us - imu_t0_us);
-  }
+  if (total_ % kHighGPerFrame == 0) phase_us_[(total_ / kHighGPerFrame) % kHighGFrames] = offset_us;
   frame_spec::HighGSample& s = ring_[total_ % kHighGWindowSamples];
-  for (int i = 0; i < 3; ++i) s.accel[i] = r.accel[i];
+  for (int i = 0; i < 3; ++i) s.accel[i] = accel[i];
   ++total_;
 }
 
+void HighGWindow::flushBin() {
+  const uint32_t readings = state_ & kReadingsMask;
+  if (readings == 0) return;
+  int16_t mean[3];
+  for (int i = 0; i < 3; ++i) mean[i] = roundedMean(bin_sum_[i], readings);
+  store(mean, static_cast<uint16_t>((bin_offset_sum_us_ + readings / 2) / readings));
+  state_ = static_cast<uint8_t>(state_ & ~kReadingsMask);
+}
+
+void HighGWindow::push(const HighGReading& r, uint32_t imu_t0_us) {
+  if (frozen()) return;
+  // Signed: a FIFO sample timed back from its read may be older than the last clip.
+  const int32_t since_clip_us = static_cast<int32_t>(r.timestamp_us - last_clip_us_);
+  if ((state_ & kClipped) != 0 && since_clip_us > static_cast<int32_t>(kHighGTailUs)) {
+    flushBin();  // its readings are all within the tail
+    state_ = static_cast<uint8_t>(state_ | kFrozen);
+    return;
+  }
+  // uint32 uptimes wrap; their difference as int32 is right within +-35 minutes.
+  const int32_t t_us = static_cast<int32_t>(r.timestamp_us - imu_t0_us);
+  const int32_t period = static_cast<int32_t>(kHighGStoredPeriodUs);
+  const int32_t bin = floorDiv(t_us, period);
+  const bool open = (state_ & kReadingsMask) != 0;
+  if (!open && total_ == 0) {
+    origin_bin_ = bin;  // the first reading (after reset or a restart)
+  } else if (bin > origin_bin_ + static_cast<int32_t>(total_)) {
+    // A later bin than the open one: that one is complete; bins nothing fell in hold its mean.
+    flushBin();
+    const int32_t empty = bin - (origin_bin_ + static_cast<int32_t>(total_));
+    if (empty > static_cast<int32_t>(kHighGMaxHeldBins)) {
+      total_ = 0;  // the part stopped delivering: what came before is not continuous with this
+      origin_bin_ = bin;
+    } else if (total_ > 0) {
+      const frame_spec::HighGSample held = ring_[(total_ - 1) % kHighGWindowSamples];
+      for (int32_t e = 0; e < empty; ++e) store(held.accel, lastOffsetUs());
+    }
+  }
+  const uint32_t readings = state_ & kReadingsMask;
+  if (readings == kReadingsMask) return;  // 63 readings in 5 ms: no part runs that fast
+  if (readings == 0) {
+    bin_sum_[0] = bin_sum_[1] = bin_sum_[2] = 0;
+    bin_offset_sum_us_ = 0;
+  }
+  // The open bin is the next to be stored; a reading older than it counts at its start.
+  const int32_t open_start_us = (origin_bin_ + static_cast<int32_t>(total_)) * period;
+  for (int i = 0; i < 3; ++i) bin_sum_[i] += r.accel[i];
+  bin_offset_sum_us_ += static_cast<uint32_t>(std::max<int32_t>(0, t_us - open_start_us));
+  state_ = static_cast<uint8_t>(state_ + 1);
+}
+
 void HighGWindow::noteImuClip(uint32_t timestamp_us) {
-  if (frozen_) return;
-  clipped_ = true;
+  if (frozen()) return;
+  state_ = static_cast<uint8_t>(state_ | kClipped);
   last_clip_us_ = timestamp_us;
 }
 
@@ -99,7 +154,9 @@ bool HighGWindow::sample(uint32_t index, frame_spec::HighGSample* out) const {
 
 bool HighGWindow::frameTime(uint32_t frame, int32_t* t_first_us) const {
   if (frame >= frames()) return false;
-  *t_first_us = frame_t_us_[(firstFrame() + frame) % kHighGFrames];
+  const uint32_t absolute = firstFrame() + frame;
+  *t_first_us = (origin_bin_ + static_cast<int32_t>(absolute * kHighGPerFrame)) * static_cast<int32_t>(kHighGStoredPeriodUs) +
+                phase_us_[absolute % kHighGFrames];
   return true;
 }
 

@@ -55,39 +55,61 @@ class HighGAccel {
   ~HighGAccel() = default;
 };
 
-// What a capture keeps of the add-on. RAM (firmware/arduino/RAM.md) has no room for 6 s at
-// 800 Hz in each of two slots (2 x 28,800 B), so each slot keeps a ring of 4 frames of 240
-// samples (1.2 s, 5,760 B) that stops 0.3 s after the IMU last clipped: the clipped interval
-// with unclipped margins for the alignment of issue 14, item 4. Frame boundaries are those of
-// SPEC 4.5, so the encoder reads the ring in place.
+// What a capture keeps of the add-on: the whole motion, stored at 200 Hz. RAM
+// (firmware/arduino/RAM.md) has no room for the part's 800 Hz over the 3.4-4.4 s of a throw in
+// each of two slots (16.4-21.1 KB per slot), so the window averages the stream over 5 ms bins of
+// the IMU's clock (4 readings of the ADXL375 at 800 Hz, 5 of the H3LIS331DL at 1000 Hz) and keeps
+// a ring of 4 frames of 240 such samples (4.8 s, 5,760 B) that stops 1.5 s after the IMU last
+// clipped. bench/highg-window.md measured this design against the add-on recorded at every IMU
+// sample: fused peak within median 0.020 % / max 0.201 % (the 1.2 s window at 800 Hz it replaces:
+// 0.104 / 0.835 %). Frame boundaries are those of SPEC 4.5, so the encoder reads the ring in place;
+// the header's highg.odr_mhz is the stored rate, kHighGStoredOdrMhz, not the part's.
 constexpr uint8_t kHighGPerFrame = 240;
 constexpr uint32_t kHighGFrames = 4;
 constexpr uint32_t kHighGWindowSamples = kHighGPerFrame * kHighGFrames;  // 960
-constexpr uint32_t kHighGTailUs = 300000;
+constexpr uint32_t kHighGStoredPeriodUs = 5000;                          // one stored sample per 5 ms bin
+constexpr uint32_t kHighGStoredOdrMhz = 1000000000u / kHighGStoredPeriodUs;  // 200 Hz
+constexpr uint32_t kHighGTailUs = 1500000;
+// A bin no reading fell in (a late FIFO read) holds the previous mean, up to this many in a row;
+// a longer gap is no measurement: the window starts again after it.
+constexpr uint32_t kHighGMaxHeldBins = 4;
 
 class HighGWindow {
  public:
   void reset();
-  // `imu_t0_us`: the timestamp of the capture's raw sample 0.
+  // `imu_t0_us`: the timestamp of the capture's raw sample 0. Readings arrive in time order (a
+  // reading older than the open bin is averaged into it).
   void push(const HighGReading& r, uint32_t imu_t0_us);
   // The IMU clipped at `timestamp_us`: keep recording until kHighGTailUs after the last one.
   void noteImuClip(uint32_t timestamp_us);
 
-  bool frozen() const { return frozen_; }
-  uint32_t count() const;         // samples in the window (the oldest frame first)
+  bool frozen() const { return (state_ & kFrozen) != 0; }
+  uint32_t count() const;         // stored samples in the window (the oldest frame first)
   uint32_t frames() const;
   bool sample(uint32_t index, frame_spec::HighGSample* out) const;
+  // A frame's time: the mean time of the readings averaged into its first sample, us after raw
+  // sample 0; sample k of the frame is kHighGStoredPeriodUs * k later (SPEC 4.5).
   bool frameTime(uint32_t frame, int32_t* t_first_us) const;
 
  private:
   uint32_t firstFrame() const;    // absolute frame number of the window's first frame
+  void flushBin();                // the open bin's mean, stored
+  void store(const int16_t accel[3], uint16_t offset_us);
+  uint16_t lastOffsetUs() const;
 
+  // sizeof <= 5,800 (capture_store.cpp): the samples, and 40 B of state. The stored samples are
+  // consecutive 5 ms bins (a gap is held or restarts the window), so sample i is bin
+  // origin_bin_ + i, the open bin is origin_bin_ + total_, and a frame's time is its first bin's
+  // start plus the mean offset of that bin's readings (phase_us_).
   frame_spec::HighGSample ring_[kHighGWindowSamples];
-  int32_t frame_t_us_[kHighGFrames];
-  uint32_t total_ = 0;            // samples pushed since reset()
+  int32_t origin_bin_ = 0;        // the bin of stored sample 0: [bin * 5 ms, +5 ms) after raw sample 0
+  uint32_t total_ = 0;            // samples stored since reset() (or the last restart)
   uint32_t last_clip_us_ = 0;
-  bool clipped_ = false;
-  bool frozen_ = false;
+  int32_t bin_sum_[3] = {0, 0, 0};  // the open bin's readings, summed
+  uint32_t bin_offset_sum_us_ = 0;  // their times after the bin's start, summed
+  uint16_t phase_us_[kHighGFrames] = {0, 0, 0, 0};  // each frame's first sample: offset in its bin
+  uint8_t state_ = 0;             // bits 0-5: readings in the open bin; kClipped, kFrozen
+  static constexpr uint8_t kReadingsMask = 0x3F, kClipped = 0x40, kFrozen = 0x80;
 };
 
 }  // namespace core
