@@ -298,6 +298,73 @@ TEST_F(DevsimLogs, TheAddOnWindowIsFusedByTheServer) {
   EXPECT_NEAR(jsonNumber(py, "peak_speed_mps"), full_peak, 0.01 * full_peak) << py;
 }
 
+// Issue 22 item 4: the device fuses the add-on itself (pipeline_highg.cpp, the port of
+// kinematics/highg.py), so the OLED's number is the fused one. devsim replays the add-on's own
+// CSV columns at the part's rate into the 200 Hz window; the server processes the log devsim
+// sends, and the peak and both interval ends agree within 1 % of the peak, with the same flags.
+struct AddOnCase {
+  int seed;
+  const char* sensor;
+  const char* generator;
+  const char* part;
+};
+
+class AddOnCrosscheck : public DevsimLogs, public ::testing::WithParamInterface<AddOnCase> {};
+
+TEST_P(AddOnCrosscheck, TheFusedPeakAndIntervalWithinOnePercentOfTheServer) {
+  const AddOnCase c = GetParam();
+  const std::string csv = simulate(c.seed, c.sensor, c.generator);
+  std::string dev;
+  ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --sensor " + std::string(c.sensor).substr(0, std::string(c.sensor).find('+')) +
+                    " --highg " + c.part + " --out '" + dir + "/h.log'",
+                &dev),
+            0)
+      << dev;
+  std::string py;
+  ASSERT_EQ(run(kPython + " -c \"import sys, json; from moladis.frames import decode_capture_log, session_to_imu; "
+                          "from moladis.kinematics import process_imu; "
+                          "s = decode_capture_log(open(sys.argv[1], 'rb').read()); "
+                          "r = process_imu(session_to_imu(s), accel_range_g=s.header.accel_range_g, "
+                          "gyro_range_dps=s.header.gyro_range_dps, highg_range_g=s.header.highg.range_g); "
+                          "print(json.dumps(dict(accel_source=r.accel_source, flags=r.flags, highg_fused=r.highg_fused, "
+                          "peak_speed_mps=r.peak_speed_mps, peak_speed_low_mps=r.peak_speed_low_mps, "
+                          "peak_speed_high_mps=r.peak_speed_high_mps)))\" '" +
+                    dir + "/h.log'",
+                &py),
+            0)
+      << py;
+  ASSERT_NE(py.find("\"accel_source\": \"highg\""), std::string::npos) << py;  // the IMU clipped, the add-on measured
+  const double py_peak = jsonNumber(py, "peak_speed_mps");
+  ASSERT_TRUE(std::isfinite(py_peak)) << py;
+  EXPECT_NEAR(jsonNumber(dev, "peak_speed_mps"), py_peak, 0.01 * py_peak) << dev << py;
+  EXPECT_NEAR(jsonNumber(dev, "peak_speed_low_mps"), jsonNumber(py, "peak_speed_low_mps"), 0.01 * py_peak) << dev << py;
+  EXPECT_NEAR(jsonNumber(dev, "peak_speed_high_mps"), jsonNumber(py, "peak_speed_high_mps"), 0.01 * py_peak) << dev << py;
+  EXPECT_EQ(jsonFlags(dev), jsonFlags(py));  // no accel_clipped: nothing was left to reconstruct
+  // The OLED shows what the status carries (SPEC 7 offset 12, u16 cm/s): the fused peak.
+  const std::regex status_re("\"status_hex\":\"([0-9a-f]+)\"");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dev, m, status_re)) << dev;
+  const std::string status = m[1];
+  ASSERT_GE(status.size(), 28u) << status;
+  const int cmps = std::stoi(status.substr(24, 2), nullptr, 16) + 256 * std::stoi(status.substr(26, 2), nullptr, 16);
+  EXPECT_NEAR(cmps, py_peak * 100.0, 1.0) << status;
+}
+
+// Clipped throws of both IMUs, of our simulator and two blind generators, and the H3LIS331DL (5
+// readings per 5 ms) as well as the ADXL375 (4).
+INSTANTIATE_TEST_SUITE_P(Throws, AddOnCrosscheck,
+                         ::testing::Values(AddOnCase{2, "lsm9ds1_16g+adxl375", "simulator", "adxl375"},
+                                           AddOnCase{3, "lsm9ds1_16g+adxl375", "simulator", "h3lis331dl"},
+                                           AddOnCase{5, "bmi270+adxl375", "simulator", "adxl375"},
+                                           AddOnCase{4, "lsm9ds1_16g+adxl375", "perturbed_turn", "adxl375"},
+                                           AddOnCase{2, "lsm9ds1_16g+adxl375", "keyframe_ik", "adxl375"}),
+                         [](const ::testing::TestParamInfo<AddOnCase>& info) {
+                           std::string sensor = info.param.sensor;
+                           sensor = sensor.substr(0, sensor.find('+'));
+                           return std::string(info.param.generator) + "_" + sensor + "_" + info.param.part + "_seed" +
+                                  std::to_string(info.param.seed);
+                         });
+
 TEST_F(DevsimLogs, BadInputIsNamed) {
   const std::string csv = dir + "/bad.csv";
   FILE* f = fopen(csv.c_str(), "w");

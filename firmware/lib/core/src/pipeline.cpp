@@ -1,6 +1,7 @@
 // The on-device pipeline, stage by stage as server/moladis/kinematics/pipeline.py runs it
 // (ALGORITHM.md). Each stage is its own file, named after the Python module it mirrors:
 //   pipeline_stationary.cpp       stationary.py           still samples and runs
+//   pipeline_highg.cpp            highg.py                the add-on aligned and fused (policy rule 1)
 //   pipeline_orientation.cpp      orientation.py          opening still, orientation track
 //   pipeline_clipping.cpp         clipping.py             detection, lever-arm fits (1.5)
 //   pipeline_clip_constrained.cpp clip_constrained.py     velocity-constrained fits (1.6)
@@ -22,6 +23,7 @@
 #include "moladis/core/pipeline/clip_constrained.h"
 #include "moladis/core/pipeline/clip_smooth.h"
 #include "moladis/core/pipeline/clipping.h"
+#include "moladis/core/pipeline/highg.h"
 #include "moladis/core/pipeline/integration.h"
 #include "moladis/core/pipeline/interval.h"
 #include "moladis/core/pipeline/memory.h"
@@ -128,7 +130,8 @@ uint32_t pipelineFlagNames(uint16_t flags, const char** out, uint32_t capacity) 
   } kNames[] = {
       {kFlagCaptureTooShort, "capture_too_short"}, {kFlagGyroOverRange, "gyro_over_range"},
       {kFlagNoStillStart, "no_still_start"},       {kFlagNoStillEnd, "no_still_end"},
-      {kFlagMagDisturbed, "mag_disturbed"},        {kFlagAccelClipped, "accel_clipped"},
+      {kFlagMagDisturbed, "mag_disturbed"},        {kFlagHighgMisaligned, "highg_misaligned"},
+      {kFlagAccelClipped, "accel_clipped"},
       {kFlagClipFitPoor, "clip_fit_poor"},
   };
   uint32_t count = 0;
@@ -178,8 +181,18 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   if (!ends.has_end) flags |= kFlagNoStillEnd;
 
   bool mag_disturbed = false;
-  const uint32_t first_end = openingStill(c, has_start, &mag_disturbed);
+  uint32_t first_end = openingStill(c, has_start, &mag_disturbed);
   if (mag_disturbed) flags |= kFlagMagDisturbed;
+
+  // policy.py rule 1: where the add-on measured through the clip nothing is left to reconstruct.
+  HighgFit highg = {};
+  if (h.hasHighG()) {
+    fuseHighg(c, slot, first_end, &highg);
+    if (highg.misaligned) flags |= kFlagHighgMisaligned;
+    // The tilt and heading from the fused force, as pipeline.py (the gyroscope bias is unchanged).
+    if (highg.fused) first_end = openingStill(c, has_start, &mag_disturbed);
+  }
+  const bool reconstruct_clip = clip.any && !highg.fused;
 
   // Tilt corrections only from still runs when the capture opens still (as the server).
   const uint32_t smooth_runs = has_start ? s.run_count : 0;
@@ -192,26 +205,29 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   float worst = 0.0f;
   StretchRecords& records = g_records;
   records.count = 0;
-  if (clip.any) {
+  if (reconstruct_clip) {
     worst = reconstruct(c, clip, track, fitWorkIn(slot), records, &fell_back);
     memset(slot.traj, 0, sizeof slot.traj);  // the fit's accumulators are done with
-    for (uint32_t i = 0; i < n; ++i) {
-      if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;
-    }
     flags |= kFlagAccelClipped;
+  }
+  // The IMU's own clipping, even where the add-on measured through it (shown, not flagged).
+  for (uint32_t i = 0; clip.any && i < n; ++i) {
+    if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;
   }
 
   PeakMetrics result = integrateTrajectory(c, slot, track, stride);
   IntervalParts parts = {};
   parts.lever_arm_peak_mps = result.peak;
-  parts.noise_mps = noise_mps;
+  parts.noise_mps = highg.fused ? highg.noise_mps : noise_mps;
   parts.clipped_axes = intervalClippedAxes(clip.level_g);  // the class, counted once (interval_calibration.cpp)
-  if (clip.any) peakInterval(c, clip, track, records, result.peak, &parts.down_mps, &parts.up_mps);
+  if (reconstruct_clip) peakInterval(c, clip, track, records, result.peak, &parts.down_mps, &parts.up_mps);
+  // The add-on's sensitivity doubt where it alone measured (policy.py: after the number).
+  if (highg.fused) highgScaleDoubt(c, slot, highg, track, result.peak, &parts.down_mps, &parts.up_mps);
   bool lever_arm_modelled = false;
   for (uint32_t si = 0; si < records.count; ++si) {
     lever_arm_modelled = lever_arm_modelled || records.fit[si].winner >= 0;
   }
-  if (clip.any) {
+  if (reconstruct_clip) {
     // moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
     // widened to include it. The stretch records are done with after the rewrite.
     uint32_t refitted = 0;
@@ -227,10 +243,10 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   float low = range.low_mps, high = range.high_mps;
   const float peak = result.peak;
   // pipeline.py: nothing predicted the held-out samples, or the range is too wide to act on.
-  if (clip.any && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
+  if (reconstruct_clip && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
     flags |= kFlagClipFitPoor;
   }
-  intervalCalibrate(peak, parts.clipped_axes, /*highg_fused=*/false, &low, &high);  // issue 22 (i22): interval by class, interval_calibration.cpp
+  intervalCalibrate(peak, parts.clipped_axes, highg.fused, &low, &high);  // issue 22 (i22): interval by class, interval_calibration.cpp
   slot.summary.peak_speed_low_mps = low;
   slot.summary.peak_speed_high_mps = high;
   slot.summary.peak_speed_reconstructed = peakReconstructed(parts, lever_arm_modelled);

@@ -4,7 +4,9 @@
 // trajectory the session carries and the peak speed the OLED shows right after the throw.
 //
 // The stages, as in the server: calibration; clipping detection; stationary detection;
-// gyroscope bias, tilt and heading from the opening still period; orientation by gyroscope
+// gyroscope bias from the opening still period; with the high-g add-on, its window aligned to
+// the IMU and fused (highg.py: where it measured the clip, nothing is reconstructed; tilt and
+// heading then come from the fused force); tilt and heading from the opening still period; orientation by gyroscope
 // integration, re-levelled at every still period (a smoother, not a causal AHRS);
 // reconstruction of clipped accelerometer samples: five lever-arm models x two fit windows,
 // each fitted with the velocity the closing still implies weighted into its least squares
@@ -50,6 +52,7 @@ enum PipelineFlag : uint16_t {
   kFlagNoStillEnd = 1u << 4,       // no_still_end
   kFlagMagDisturbed = 1u << 5,     // mag_disturbed
   kFlagCaptureTooShort = 1u << 6,  // capture_too_short
+  kFlagHighgMisaligned = 1u << 7,  // highg_misaligned: the add-on's mounting moved, the IMU alone
 };
 
 // The server's flag names for the bits set in `flags`, in the server's order; returns how

@@ -7,6 +7,8 @@
 //    a. the time steps (u16, 5,712 B) for their median          pipeline.cpp medianPeriodS
 //    b. one accelerometer axis's counts (i16, 5,712 B), sorted  pipeline.cpp accelLsbG
 //    c. the calibrated accelerometer, g, sensor frame           pipeline.cpp, from then on
+//    c'. ... fused with the add-on where it recorded, in place   highg fuseHighg (then no d/g:
+//        (the alignment's sums are 71 doubles on its stack)      nothing is left to reconstruct)
 //    d. ... with the clipped stretches reconstructed            clip_constrained, clipping
 //    e. earth-frame specific force less gravity, m/s^2          integration (first pass)
 //    f. velocity, m/s, earth frame (the interval reads it)      integration, interval
