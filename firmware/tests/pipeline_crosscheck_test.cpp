@@ -307,13 +307,60 @@ struct AddOnCase {
   const char* sensor;
   const char* generator;
   const char* part;
+  // The breakout mounted turned by this many degrees about `axis` (0 = parallel): the header
+  // still says identity, so only the alignment's rotation can find it.
+  double turned_deg = 0.0;
+  int axis = 2;
 };
+
+// Rewrites the CSV's hx_g,hy_g,hz_g (its last three columns) as an add-on mounted turned:
+// v_addon = R^T v_imu, R the rotation by `deg` about `axis` (v_imu = R v_addon).
+void turnAddOn(const std::string& csv, double deg, int axis) {
+  const double c = std::cos(deg * M_PI / 180.0), s = std::sin(deg * M_PI / 180.0);
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  double r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  r[i][i] = c;
+  r[i][j] = -s;
+  r[j][i] = s;
+  r[j][j] = c;
+  std::ifstream in(csv);
+  std::string line, out;
+  std::getline(in, line);
+  out = line + "\n";
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    size_t start = 0;
+    for (size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1) {
+      cells.push_back(line.substr(start, comma - start));
+    }
+    cells.push_back(line.substr(start));
+    const size_t h = cells.size() - 3;
+    double v[3], turned[3];
+    for (int k = 0; k < 3; ++k) v[k] = std::stod(cells[h + k]);
+    for (int k = 0; k < 3; ++k) turned[k] = r[0][k] * v[0] + r[1][k] * v[1] + r[2][k] * v[2];  // R^T v
+    char buf[64];
+    for (int k = 0; k < 3; ++k) {
+      snprintf(buf, sizeof buf, "%.6f", turned[k]);
+      cells[h + k] = buf;
+    }
+    for (size_t k = 0; k < cells.size(); ++k) out += (k ? "," : "") + cells[k];
+    out += "\n";
+  }
+  in.close();
+  std::ofstream(csv) << out;
+}
 
 class AddOnCrosscheck : public DevsimLogs, public ::testing::WithParamInterface<AddOnCase> {};
 
 TEST_P(AddOnCrosscheck, TheFusedPeakAndIntervalWithinOnePercentOfTheServer) {
   const AddOnCase c = GetParam();
   const std::string csv = simulate(c.seed, c.sensor, c.generator);
+  std::string parallel;
+  if (c.turned_deg != 0.0) {
+    // The same throw with the breakout parallel, as the server fuses it from the CSV.
+    ASSERT_EQ(run(kMoladis + " process '" + csv + "' --out '" + dir + "/p.csv'", &parallel), 0) << parallel;
+    turnAddOn(csv, c.turned_deg, c.axis);
+  }
   std::string dev;
   ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --sensor " + std::string(c.sensor).substr(0, std::string(c.sensor).find('+')) +
                     " --highg " + c.part + " --out '" + dir + "/h.log'",
@@ -348,6 +395,11 @@ TEST_P(AddOnCrosscheck, TheFusedPeakAndIntervalWithinOnePercentOfTheServer) {
   ASSERT_GE(status.size(), 28u) << status;
   const int cmps = std::stoi(status.substr(24, 2), nullptr, 16) + 256 * std::stoi(status.substr(26, 2), nullptr, 16);
   EXPECT_NEAR(cmps, py_peak * 100.0, 1.0) << status;
+  if (c.turned_deg != 0.0) {
+    // Found from the data: the fused peak as with the breakout parallel (measured: within 0.3 %).
+    const double parallel_peak = jsonNumber(parallel, "peak_speed_mps");
+    EXPECT_NEAR(jsonNumber(dev, "peak_speed_mps"), parallel_peak, 0.01 * parallel_peak) << dev << parallel;
+  }
 }
 
 // Clipped throws of both IMUs, of our simulator and two blind generators, and the H3LIS331DL (5
@@ -357,12 +409,19 @@ INSTANTIATE_TEST_SUITE_P(Throws, AddOnCrosscheck,
                                            AddOnCase{3, "lsm9ds1_16g+adxl375", "simulator", "h3lis331dl"},
                                            AddOnCase{5, "bmi270+adxl375", "simulator", "adxl375"},
                                            AddOnCase{4, "lsm9ds1_16g+adxl375", "perturbed_turn", "adxl375"},
-                                           AddOnCase{2, "lsm9ds1_16g+adxl375", "keyframe_ik", "adxl375"}),
+                                           AddOnCase{2, "lsm9ds1_16g+adxl375", "keyframe_ik", "adxl375"},
+                                           AddOnCase{2, "lsm9ds1_16g+adxl375", "simulator", "adxl375", 90.0, 2},
+                                           AddOnCase{3, "lsm9ds1_16g+adxl375", "simulator", "adxl375", 180.0, 0},
+                                           AddOnCase{4, "bmi270+adxl375", "simulator", "adxl375", 120.0, 1}),
                          [](const ::testing::TestParamInfo<AddOnCase>& info) {
                            std::string sensor = info.param.sensor;
                            sensor = sensor.substr(0, sensor.find('+'));
                            return std::string(info.param.generator) + "_" + sensor + "_" + info.param.part + "_seed" +
-                                  std::to_string(info.param.seed);
+                                  std::to_string(info.param.seed) +
+                                  (info.param.turned_deg != 0.0
+                                       ? "_turned" + std::to_string(static_cast<int>(info.param.turned_deg)) + "_about" +
+                                             std::string(1, "xyz"[info.param.axis])
+                                       : "");
                          });
 
 TEST_F(DevsimLogs, BadInputIsNamed) {

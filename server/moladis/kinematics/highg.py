@@ -42,6 +42,13 @@ SCALE_SIGMA = 0.005
 SCALE_Z = 2.0
 NEAR_RANGE = 0.95  # a high-g reading this close to its own full scale is treated as clipped
 ALIGN_ROUNDS = 8  # alternations of the rotation and the (offset, lever arm) fits
+# The alternation starts from the configured mounting (the header's rotation, already applied:
+# identity here) unless the rotation the data say (Kabsch of the centred pairs, offset and lever
+# arm ignored) is further from it than this: a breakout glued beside the Nano by hand is within a
+# few degrees (sensors.MOUNT_MISALIGNMENT_SIGMA_DEG, 2 per axis), where 8 rounds from the
+# configured one converge; a breakout mounted turned (90 degrees, upside down) is not, and from
+# identity the lever arm takes up the rotation and the fit calls the mounting moved.
+ROTATION_START_DEG = 15.0
 
 
 @dataclass(frozen=True)
@@ -55,6 +62,7 @@ class HighgSettings:
     scale_z: float = SCALE_Z
     near_range: float = NEAR_RANGE
     align_rounds: int = ALIGN_ROUNDS
+    rotation_start_deg: float = ROTATION_START_DEG
     imu_lsb_g: float = 1e-3  # the least noise each part can have is its LSB / sqrt(12)
     highg_lsb_g: float = 0.049
 
@@ -107,6 +115,17 @@ def _polar_rotation(matrix: np.ndarray) -> np.ndarray:
     return u @ np.diag([1.0, 1.0, d]) @ vt
 
 
+def _angle_deg(rotation: np.ndarray) -> float:
+    return float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))))
+
+
+def data_rotation(imu_g: np.ndarray, highg_g: np.ndarray) -> np.ndarray:
+    """The rotation that best maps the add-on's rows onto the IMU's, offsets removed (Kabsch of
+    the centred pairs; the lever arm's few g against the +-16 g swing are left in)."""
+    u, _, vt = np.linalg.svd((imu_g - imu_g.mean(axis=0)).T @ (highg_g - highg_g.mean(axis=0)))
+    return u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
+
+
 def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_noise_g: float,
           rigid_g: np.ndarray, cfg: HighgSettings = DEFAULT_SETTINGS) -> HighgAlignment | None:
     """Fit on the `usable` rows (IMU unclipped, high-g in range). None: too few pairs.
@@ -114,7 +133,9 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     given (c, r), R is Kabsch (SVD) between h and imu - c + rigid r. A few rounds from R = I.
     R is kept a rotation: a free scale would trade against r (for a wrist turning about one
     pivot, the centripetal force is itself ~ rigid @ arm), so the add-on's scale and offset are
-    its bench calibration (firmware README) and c takes only what is left of the offset."""
+    its bench calibration (firmware README) and c takes only what is left of the offset.
+    The start is R = I (the configured mounting) unless the data's rotation is more than
+    `rotation_start_deg` from it (ROTATION_START_DEG): then that rotation."""
     rows = np.flatnonzero(usable)
     if len(rows) < cfg.min_pairs:
         return None
@@ -125,6 +146,9 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     design[:, :, 3:] = -rig
     flat = design.reshape(3 * n, 6)
     matrix = np.eye(3)
+    start = data_rotation(imu, h)
+    if _angle_deg(start) > cfg.rotation_start_deg:
+        matrix = start
     for _ in range(cfg.align_rounds):
         theta, *_ = np.linalg.lstsq(flat, (imu - h @ matrix.T).reshape(-1), rcond=None)
         target = imu - (design @ theta)  # what R h should be
@@ -136,7 +160,7 @@ def align(imu_g: np.ndarray, highg_g: np.ndarray, usable: np.ndarray, still_nois
     residual = float(np.sqrt(np.mean(per_row)))
     worst = max(float(np.sqrt(np.mean(c))) for c in np.array_split(per_row, cfg.residual_chunks))
     rotation = _polar_rotation(matrix)
-    angle = float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))))
+    angle = _angle_deg(rotation)
     limit = max(cfg.misaligned_floor_g, cfg.misaligned_noise_ratio * still_noise_g)
     return HighgAlignment(matrix, offset, lever, rotation, angle, residual, len(rows), worst > limit)
 

@@ -58,6 +58,29 @@ def test_mounting_that_moved_is_flagged_and_not_used():
     assert result.peak_speed_reconstructed  # back to the IMU-only reconstruction
 
 
+@pytest.mark.parametrize("turn", [(90.0, 2), (180.0, 0), (120.0, 1)])
+def test_a_breakout_mounted_turned_is_found_from_the_data(turn):
+    """Issue 22 item 4: the header says identity, the breakout is turned. The alignment starts
+    from the data's rotation (highg.data_rotation) when it is more than ROTATION_START_DEG from
+    the configured one; from identity (before) the lever arm took up the rotation and the fit
+    called the mounting moved (highg_misaligned, the IMU alone)."""
+    samples, truth = simulate_throw(2, "lsm9ds1_16g+adxl375", 25.0)
+    parallel = process_imu(samples)
+    deg, axis = turn
+    a = np.radians(deg)
+    i, j = (axis + 1) % 3, (axis + 2) % 3
+    rot = np.eye(3)
+    rot[i, i] = rot[j, j] = np.cos(a)
+    rot[i, j], rot[j, i] = -np.sin(a), np.sin(a)
+    turned = ImuSamples(samples.time_s, samples.accel_g, samples.gyro_dps, samples.mag_uT, 0,
+                        samples.highg_g @ rot)  # v_addon = rot^T v_imu
+    result = process_imu(turned)
+    assert parallel.accel_source == "highg" and result.accel_source == "highg"
+    assert "highg_misaligned" not in result.flags
+    assert abs(result.peak_speed_mps / parallel.peak_speed_mps - 1) < 0.005
+    assert result.highg_residual_g < 1.05 * parallel.highg_residual_g
+
+
 def test_pair_beats_reconstruction_on_a_clipped_throw():
     with_addon, truth = simulate_throw(7, "bmi270+adxl375", 24.0)
     alone, truth_alone = simulate_throw(7, "bmi270", 24.0)

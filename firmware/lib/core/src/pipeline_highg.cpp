@@ -25,6 +25,7 @@ constexpr float kScaleSigma = 0.005f;         // SCALE_SIGMA
 constexpr float kScaleZ = 2.0f;               // SCALE_Z
 constexpr float kNearRange = 0.95f;           // NEAR_RANGE
 constexpr int kAlignRounds = 8;               // ALIGN_ROUNDS
+constexpr double kRotationStartDeg = 15.0;    // ROTATION_START_DEG
 constexpr double kImuLsbG = 1e-3;             // HighgSettings.imu_lsb_g
 constexpr double kHighgLsbG = 0.049;          // HighgSettings.highg_lsb_g
 constexpr float kNoiseZ = 2.0f;               // interval.NOISE_Z
@@ -211,7 +212,16 @@ void kabsch(const double b[3][3], double r[3][3]) {
 // highg.align's alternation on the sums: given A, (c, r) by least squares; given (c, r), A by
 // Kabsch between h and imu - c + R r. Returns false when the 6 x 6 system is singular.
 bool alignFromSums(const HighgSums& s, HighgFit* f) {
+  // The start: the configured mounting (identity: the header's rotation is applied already)
+  // unless the data's rotation, Kabsch of the centred pairs, is further from it than 15 degrees.
   double a[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  double centred[3][3], start[3][3];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) centred[i][j] = s.imu_h[i][j] - s.imu[i] * s.h[j] / s.n;
+  }
+  kabsch(centred, start);
+  const double cos_start = std::min(1.0, std::max(-1.0, (start[0][0] + start[1][1] + start[2][2] - 1.0) / 2.0));
+  if (acos(cos_start) * 57.29577951308232 > kRotationStartDeg) memcpy(a, start, sizeof a);
   double theta[kMaxUnknowns] = {};
   for (int round = 0; round < kAlignRounds; ++round) {
     double normal[kMaxUnknowns][kMaxUnknowns] = {}, rhs[kMaxUnknowns] = {};
