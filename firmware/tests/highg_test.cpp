@@ -81,7 +81,9 @@ TEST(HighGWindow, StoresTheMeanOfEach5msAt200HzForEitherPart) {
     int32_t t = 0;
     ASSERT_TRUE(w->frameTime(0, &t));
     // The first sample's time: the mean of its readings' times.
-    EXPECT_EQ(t, static_cast<int32_t>(phase + (per_bin - 1) * period_us / 2.0 + 0.5)) << period_us;
+    // (kept in 20 us units: the frame time's resolution)
+    const double mean_us = phase + (per_bin - 1) * period_us / 2.0;
+    EXPECT_EQ(t, static_cast<int32_t>(std::lround(mean_us / 20.0) * 20)) << period_us;
   }
 }
 
@@ -101,9 +103,9 @@ TEST(HighGWindow, KeepsTheLastFourFramesOf4Point8Seconds) {
   EXPECT_FALSE(w->sample(760, &s));
   int32_t t = 0;
   ASSERT_TRUE(w->frameTime(0, &t));
-  EXPECT_EQ(t, 240 * 5000 + 1875);  // bin 240's readings at +0, 1250, 2500, 3750 us: mean 1875
+  EXPECT_EQ(t, 240 * 5000 + 1880);  // bin 240's readings at +0, 1250, 2500, 3750 us: mean 1875, to 20 us
   ASSERT_TRUE(w->frameTime(3, &t));
-  EXPECT_EQ(t, 960 * 5000 + 1875);
+  EXPECT_EQ(t, 960 * 5000 + 1880);
   EXPECT_FALSE(w->frameTime(4, &t));
 }
 

@@ -52,6 +52,9 @@ const HighGConfig* highGConfigFor(HighGKind kind) {
   return nullptr;
 }
 
+// RAM.md: 20 KB free after BLE.begin() holds only with the window no larger than before (5,792 B).
+static_assert(sizeof(HighGWindow) <= 5792, "the high-g window: 960 samples of 6 B and 32 B of state");
+
 void HighGWindow::reset() {
   total_ = 0;
   last_clip_us_ = 0;
@@ -69,12 +72,16 @@ int16_t roundedMean(int32_t sum, uint32_t count) {
 }  // namespace
 
 uint16_t HighGWindow::lastOffsetUs() const {
-  return total_ == 0 ? kHighGStoredPeriodUs / 2 : phase_us_[((total_ - 1) / kHighGPerFrame) % kHighGFrames];
+  return static_cast<uint16_t>(total_ == 0 ? kHighGStoredPeriodUs / 2
+                                           : phase_[((total_ - 1) / kHighGPerFrame) % kHighGFrames] * kPhaseUnitUs);
 }
 
 void HighGWindow::store(const int16_t accel[3], uint16_t offset_us) {
-  if (total_ == 0xFFFFFFFFu) return;
-  if (total_ % kHighGPerFrame == 0) phase_us_[(total_ / kHighGPerFrame) % kHighGFrames] = offset_us;
+  if (total_ == 0xFFFFu) return;
+  if (total_ % kHighGPerFrame == 0) {
+    const uint32_t units = (offset_us + kPhaseUnitUs / 2) / kPhaseUnitUs;
+    phase_[(total_ / kHighGPerFrame) % kHighGFrames] = static_cast<uint8_t>(units > 249 ? 249 : units);
+  }
   frame_spec::HighGSample& s = ring_[total_ % kHighGWindowSamples];
   for (int i = 0; i < 3; ++i) s.accel[i] = accel[i];
   ++total_;
@@ -156,7 +163,7 @@ bool HighGWindow::frameTime(uint32_t frame, int32_t* t_first_us) const {
   if (frame >= frames()) return false;
   const uint32_t absolute = firstFrame() + frame;
   *t_first_us = (origin_bin_ + static_cast<int32_t>(absolute * kHighGPerFrame)) * static_cast<int32_t>(kHighGStoredPeriodUs) +
-                phase_us_[absolute % kHighGFrames];
+                static_cast<int32_t>(phase_[absolute % kHighGFrames] * kPhaseUnitUs);
   return true;
 }
 

@@ -96,18 +96,20 @@ class HighGWindow {
   void flushBin();                // the open bin's mean, stored
   void store(const int16_t accel[3], uint16_t offset_us);
   uint16_t lastOffsetUs() const;
+  static constexpr uint32_t kPhaseUnitUs = 20;  // 5,000 / 20 = 250 fits a byte
 
-  // sizeof <= 5,800 (capture_store.cpp): the samples, and 40 B of state. The stored samples are
+  // sizeof 5,792 (capture_store.cpp bounds it at 5,800; RAM.md keeps 20 KB free after BLE.begin()
+  // only with these bytes): the samples, and 32 B of state. The stored samples are
   // consecutive 5 ms bins (a gap is held or restarts the window), so sample i is bin
   // origin_bin_ + i, the open bin is origin_bin_ + total_, and a frame's time is its first bin's
   // start plus the mean offset of that bin's readings (phase_us_).
   frame_spec::HighGSample ring_[kHighGWindowSamples];
   int32_t origin_bin_ = 0;        // the bin of stored sample 0: [bin * 5 ms, +5 ms) after raw sample 0
-  uint32_t total_ = 0;            // samples stored since reset() (or the last restart)
   uint32_t last_clip_us_ = 0;
   int32_t bin_sum_[3] = {0, 0, 0};  // the open bin's readings, summed
   uint32_t bin_offset_sum_us_ = 0;  // their times after the bin's start, summed
-  uint16_t phase_us_[kHighGFrames] = {0, 0, 0, 0};  // each frame's first sample: offset in its bin
+  uint8_t phase_[kHighGFrames] = {0, 0, 0, 0};  // each frame's first sample: offset in its bin, 20 us units
+  uint16_t total_ = 0;            // samples stored since reset() (or the last restart); 6 s is 1,200
   uint8_t state_ = 0;             // bits 0-5: readings in the open bin; kClipped, kFrozen
   static constexpr uint8_t kReadingsMask = 0x3F, kClipped = 0x40, kFrozen = 0x80;
 };
