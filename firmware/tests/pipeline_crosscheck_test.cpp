@@ -298,6 +298,132 @@ TEST_F(DevsimLogs, TheAddOnWindowIsFusedByTheServer) {
   EXPECT_NEAR(jsonNumber(py, "peak_speed_mps"), full_peak, 0.01 * full_peak) << py;
 }
 
+// Issue 22 item 4: the device fuses the add-on itself (pipeline_highg.cpp, the port of
+// kinematics/highg.py), so the OLED's number is the fused one. devsim replays the add-on's own
+// CSV columns at the part's rate into the 200 Hz window; the server processes the log devsim
+// sends, and the peak and both interval ends agree within 1 % of the peak, with the same flags.
+struct AddOnCase {
+  int seed;
+  const char* sensor;
+  const char* generator;
+  const char* part;
+  // The breakout mounted turned by this many degrees about `axis` (0 = parallel): the header
+  // still says identity, so only the alignment's rotation can find it.
+  double turned_deg = 0.0;
+  int axis = 2;
+};
+
+// Rewrites the CSV's hx_g,hy_g,hz_g (its last three columns) as an add-on mounted turned:
+// v_addon = R^T v_imu, R the rotation by `deg` about `axis` (v_imu = R v_addon).
+void turnAddOn(const std::string& csv, double deg, int axis) {
+  const double c = std::cos(deg * M_PI / 180.0), s = std::sin(deg * M_PI / 180.0);
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  double r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  r[i][i] = c;
+  r[i][j] = -s;
+  r[j][i] = s;
+  r[j][j] = c;
+  std::ifstream in(csv);
+  std::string line, out;
+  std::getline(in, line);
+  out = line + "\n";
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    size_t start = 0;
+    for (size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1) {
+      cells.push_back(line.substr(start, comma - start));
+    }
+    cells.push_back(line.substr(start));
+    const size_t h = cells.size() - 3;
+    double v[3], turned[3];
+    for (int k = 0; k < 3; ++k) v[k] = std::stod(cells[h + k]);
+    for (int k = 0; k < 3; ++k) turned[k] = r[0][k] * v[0] + r[1][k] * v[1] + r[2][k] * v[2];  // R^T v
+    char buf[64];
+    for (int k = 0; k < 3; ++k) {
+      snprintf(buf, sizeof buf, "%.6f", turned[k]);
+      cells[h + k] = buf;
+    }
+    for (size_t k = 0; k < cells.size(); ++k) out += (k ? "," : "") + cells[k];
+    out += "\n";
+  }
+  in.close();
+  std::ofstream(csv) << out;
+}
+
+class AddOnCrosscheck : public DevsimLogs, public ::testing::WithParamInterface<AddOnCase> {};
+
+TEST_P(AddOnCrosscheck, TheFusedPeakAndIntervalWithinOnePercentOfTheServer) {
+  const AddOnCase c = GetParam();
+  const std::string csv = simulate(c.seed, c.sensor, c.generator);
+  std::string parallel;
+  if (c.turned_deg != 0.0) {
+    // The same throw with the breakout parallel, as the server fuses it from the CSV.
+    ASSERT_EQ(run(kMoladis + " process '" + csv + "' --out '" + dir + "/p.csv'", &parallel), 0) << parallel;
+    turnAddOn(csv, c.turned_deg, c.axis);
+  }
+  std::string dev;
+  ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --sensor " + std::string(c.sensor).substr(0, std::string(c.sensor).find('+')) +
+                    " --highg " + c.part + " --out '" + dir + "/h.log'",
+                &dev),
+            0)
+      << dev;
+  std::string py;
+  ASSERT_EQ(run(kPython + " -c \"import sys, json; from moladis.frames import decode_capture_log, session_to_imu; "
+                          "from moladis.kinematics import process_imu; "
+                          "s = decode_capture_log(open(sys.argv[1], 'rb').read()); "
+                          "r = process_imu(session_to_imu(s), accel_range_g=s.header.accel_range_g, "
+                          "gyro_range_dps=s.header.gyro_range_dps, highg_range_g=s.header.highg.range_g); "
+                          "print(json.dumps(dict(accel_source=r.accel_source, flags=r.flags, highg_fused=r.highg_fused, "
+                          "peak_speed_mps=r.peak_speed_mps, peak_speed_low_mps=r.peak_speed_low_mps, "
+                          "peak_speed_high_mps=r.peak_speed_high_mps)))\" '" +
+                    dir + "/h.log'",
+                &py),
+            0)
+      << py;
+  ASSERT_NE(py.find("\"accel_source\": \"highg\""), std::string::npos) << py;  // the IMU clipped, the add-on measured
+  const double py_peak = jsonNumber(py, "peak_speed_mps");
+  ASSERT_TRUE(std::isfinite(py_peak)) << py;
+  EXPECT_NEAR(jsonNumber(dev, "peak_speed_mps"), py_peak, 0.01 * py_peak) << dev << py;
+  EXPECT_NEAR(jsonNumber(dev, "peak_speed_low_mps"), jsonNumber(py, "peak_speed_low_mps"), 0.01 * py_peak) << dev << py;
+  EXPECT_NEAR(jsonNumber(dev, "peak_speed_high_mps"), jsonNumber(py, "peak_speed_high_mps"), 0.01 * py_peak) << dev << py;
+  EXPECT_EQ(jsonFlags(dev), jsonFlags(py));  // no accel_clipped: nothing was left to reconstruct
+  // The OLED shows what the status carries (SPEC 7 offset 12, u16 cm/s): the fused peak.
+  const std::regex status_re("\"status_hex\":\"([0-9a-f]+)\"");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dev, m, status_re)) << dev;
+  const std::string status = m[1];
+  ASSERT_GE(status.size(), 28u) << status;
+  const int cmps = std::stoi(status.substr(24, 2), nullptr, 16) + 256 * std::stoi(status.substr(26, 2), nullptr, 16);
+  EXPECT_NEAR(cmps, py_peak * 100.0, 1.0) << status;
+  if (c.turned_deg != 0.0) {
+    // Found from the data: the fused peak as with the breakout parallel (measured: within 0.3 %).
+    const double parallel_peak = jsonNumber(parallel, "peak_speed_mps");
+    EXPECT_NEAR(jsonNumber(dev, "peak_speed_mps"), parallel_peak, 0.01 * parallel_peak) << dev << parallel;
+  }
+}
+
+// Clipped throws of both IMUs, of our simulator and two blind generators, and the H3LIS331DL (5
+// readings per 5 ms) as well as the ADXL375 (4).
+INSTANTIATE_TEST_SUITE_P(Throws, AddOnCrosscheck,
+                         ::testing::Values(AddOnCase{2, "lsm9ds1_16g+adxl375", "simulator", "adxl375"},
+                                           AddOnCase{3, "lsm9ds1_16g+adxl375", "simulator", "h3lis331dl"},
+                                           AddOnCase{5, "bmi270+adxl375", "simulator", "adxl375"},
+                                           AddOnCase{4, "lsm9ds1_16g+adxl375", "perturbed_turn", "adxl375"},
+                                           AddOnCase{2, "lsm9ds1_16g+adxl375", "keyframe_ik", "adxl375"},
+                                           AddOnCase{2, "lsm9ds1_16g+adxl375", "simulator", "adxl375", 90.0, 2},
+                                           AddOnCase{3, "lsm9ds1_16g+adxl375", "simulator", "adxl375", 180.0, 0},
+                                           AddOnCase{4, "bmi270+adxl375", "simulator", "adxl375", 120.0, 1}),
+                         [](const ::testing::TestParamInfo<AddOnCase>& info) {
+                           std::string sensor = info.param.sensor;
+                           sensor = sensor.substr(0, sensor.find('+'));
+                           return std::string(info.param.generator) + "_" + sensor + "_" + info.param.part + "_seed" +
+                                  std::to_string(info.param.seed) +
+                                  (info.param.turned_deg != 0.0
+                                       ? "_turned" + std::to_string(static_cast<int>(info.param.turned_deg)) + "_about" +
+                                             std::string(1, "xyz"[info.param.axis])
+                                       : "");
+                         });
+
 TEST_F(DevsimLogs, BadInputIsNamed) {
   const std::string csv = dir + "/bad.csv";
   FILE* f = fopen(csv.c_str(), "w");
