@@ -382,6 +382,24 @@ class AthleteMonthSummary(_SummaryColumns, Base):
     source: Mapped[str] = mapped_column(String(16), primary_key=True)
 
 
+class AthleteDayTotal(Base):
+    """A trend's per-day line, ready to read (issue 25 round 3): one athlete's counted throws of
+    one UTC day, with one implement or all (`implement_g` 0), of every peak source or of the
+    measured ones only. Kept from the day cells with them (crud/summaries.py). A trend read its
+    per-day list by adding up the day cells of each day (up to 12 a day: implement x source),
+    which grew with the throws per day; this reads one row a day, whatever the filter."""
+
+    __tablename__ = "athlete_day_totals"
+
+    athlete_id: Mapped[int] = mapped_column(ForeignKey("athletes.id", ondelete="CASCADE"), primary_key=True)
+    implement_g: Mapped[int] = mapped_column(Integer, primary_key=True)  # 0: every implement
+    measured_only: Mapped[bool] = mapped_column(Boolean, primary_key=True)
+    day: Mapped[int] = mapped_column(Integer, primary_key=True)  # days since 1970-01-01 (UTC)
+    throw_count: Mapped[int] = mapped_column(Integer)
+    speed_sum_mps: Mapped[float] = mapped_column(Float)
+    best_mps: Mapped[float] = mapped_column(Float)
+
+
 class AthleteSummary(_SummaryColumns, Base):
     """One athlete's counted throws of all time with one implement and one peak source: the
     squad board, per-implement bests and the measured/reconstructed split read a few of these."""

@@ -22,17 +22,38 @@ from .helpers import add_metric_rows, upload_body
 DAY0 = dt.datetime(2026, 9, 1, 17, 0, tzinfo=dt.UTC)
 
 
-def assert_summaries_equal_a_rebuild(backend) -> tuple[list[dict], list[dict], list[dict]]:  # noqa: ANN001
+def assert_summaries_equal_a_rebuild(backend) -> tuple[list[dict], ...]:  # noqa: ANN001
     """The summaries as the writes left them, then recounted from the throws: the same rows."""
     with backend.engine.begin() as conn:
         kept = read_all(conn)
         rebuild(conn)
         fresh = read_all(conn)
-    assert [len(rows) for rows in kept] == [len(rows) for rows in fresh]  # day, month, all-time cells
+    # day, month, all-time cells, per-day totals
+    assert [len(rows) for rows in kept] == [len(rows) for rows in fresh]
     assert kept[1], "no month cells were kept"
-    for incremental, rebuilt in zip(kept[0] + kept[1] + kept[2], fresh[0] + fresh[1] + fresh[2], strict=True):
+    assert kept[3], "no per-day totals were kept"
+    for incremental, rebuilt in zip(sum(kept, []), sum(fresh, []), strict=True):
         assert incremental == rebuilt
+    assert_totals_add_up_the_day_cells(kept[0], kept[3])
     return kept
+
+
+def assert_totals_add_up_the_day_cells(day_cells: list[dict], totals: list[dict]) -> None:
+    """Each per-day total is its day's cells under its filter, added up here independently."""
+    expected: dict[tuple, list] = {}
+    for c in day_cells:
+        for grams in (0, c["implement_g"]):
+            for measured_only in (False, True):
+                if measured_only and c["source"] not in ("imu", "highg"):
+                    continue
+                n, total, best = expected.get((c["athlete_id"], grams, measured_only, c["day"]), (0, 0.0, -1.0))
+                expected[(c["athlete_id"], grams, measured_only, c["day"])] = (
+                    n + c["throw_count"], total + c["speed_sum_mps"], max(best, c["best_mps"]))
+    got = {(t["athlete_id"], t["implement_g"], bool(t["measured_only"]), t["day"]):
+           (t["throw_count"], t["speed_sum_mps"], t["best_mps"]) for t in totals}
+    assert got.keys() == expected.keys()
+    for key, (n, total, best) in expected.items():
+        assert got[key][0] == n and got[key][2] == best and got[key][1] == pytest.approx(total, rel=1e-12), key
 
 
 def _logs(base: bytes, n: int, *, first_ms: int) -> list[bytes]:
@@ -84,7 +105,7 @@ def test_every_kind_of_write_keeps_the_summaries_equal_to_a_rebuild(client, worl
         db.get(Throw, ids[5]).captured_at = DAY0 - dt.timedelta(days=3)
         db.get(Throw, ids[6]).captured_at = DAY0 + dt.timedelta(days=31)
         db.commit()
-    day, month, all_time = assert_summaries_equal_a_rebuild(backend)
+    day, month, all_time, _ = assert_summaries_equal_a_rebuild(backend)
     assert {679, 680, 681} <= {r["month"] for r in month}  # 2026-08, -09, -10 (months since 1970-01)
     assert sum(r["throw_count"] for r in month) == sum(r["throw_count"] for r in day)
     # ... and the rows say what the throws say
@@ -135,7 +156,7 @@ def test_concurrent_uploads_to_one_athlete_and_day_lose_no_throw(backend, world,
     for t in threads:
         t.join()
     assert errors == []
-    _, _, all_time = assert_summaries_equal_a_rebuild(backend)
+    _, _, all_time, _ = assert_summaries_equal_a_rebuild(backend)
     assert sum(r["throw_count"] for r in all_time) == len(logs)
 
 

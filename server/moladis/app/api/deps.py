@@ -4,20 +4,21 @@ user may see (through crud.access), so routes never repeat ownership checks."""
 from __future__ import annotations
 
 import uuid
-from collections.abc import AsyncIterator
-from typing import Annotated
+from collections.abc import AsyncIterator, Callable
+from typing import Annotated, TypeVar
 
 from fastapi import Depends, HTTPException, Query, Request
 from fastapi.security import OAuth2PasswordBearer
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from moladis.app.core.config import Settings
 from moladis.app.core.security import decode_access_token
 from moladis.app.crud import access, logins
 from moladis.app.crud.errors import NotFoundError
+from moladis.app.crud.fastsql import read_only
 from moladis.app.models import Athlete, Device, Squad, Throw, TrainingSession, User
 
+T = TypeVar("T")
 # Not auto_error: the web app authenticates with the session cookie instead (SESSION_COOKIE,
 # set by routes/auth.py at login).
 oauth2_scheme = OAuth2PasswordBearer(tokenUrl="/api/auth/token", auto_error=False)
@@ -86,7 +87,8 @@ def authenticate(request: Request, db: Session, bearer: str | None, settings: Se
 
 
 def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
-    user = authenticate(request, db, bearer, settings)
+    with read_only(db):
+        user = authenticate(request, db, bearer, settings)
     release_connection(db)
     return user
 
@@ -110,43 +112,43 @@ def release_connection(db: Session) -> None:
 CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
+def _visible(request: Request, db: Session, bearer: str | None, settings: Settings,
+             get: Callable[[User], T]) -> T:
+    """The user, then the row `get` finds for them: only reads (crud/fastsql.read_only: on
+    PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route."""
+    with read_only(db):
+        row = get(authenticate(request, db, bearer, settings))
+    release_connection(db)
+    return row
+
+
 def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep,
                   settings: SettingsDep) -> Squad:
-    user = authenticate(request, db, bearer, settings)
-    squad = access.get_squad(db, user=user, squad_id=_row_id(squad_id, "Squad not found"))
-    release_connection(db)
-    return squad
+    return _visible(request, db, bearer, settings, lambda user: access.get_squad(
+        db, user=user, squad_id=_row_id(squad_id, "Squad not found")))
 
 
 def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep,
                     settings: SettingsDep) -> Athlete:
-    user = authenticate(request, db, bearer, settings)
-    athlete = access.get_athlete(db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found"))
-    release_connection(db)
-    return athlete
+    return _visible(request, db, bearer, settings, lambda user: access.get_athlete(
+        db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found")))
 
 
 def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep,
                     settings: SettingsDep) -> TrainingSession:
-    user = authenticate(request, db, bearer, settings)
-    session = access.get_session(db, user=user, session_id=_row_id(session_id, "Session not found"))
-    release_connection(db)
-    return session
+    return _visible(request, db, bearer, settings, lambda user: access.get_session(
+        db, user=user, session_id=_row_id(session_id, "Session not found")))
 
 
 def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep,
                    settings: SettingsDep) -> Device:
-    user = authenticate(request, db, bearer, settings)
-    device = access.get_device(db, user=user, device_id=_row_id(device_id, "Device not found"))
-    release_connection(db)
-    return device
+    return _visible(request, db, bearer, settings, lambda user: access.get_device(
+        db, user=user, device_id=_row_id(device_id, "Device not found")))
 
 
 def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep,
                   settings: SettingsDep) -> Throw:
-    throw = access.get_throw(db, user=authenticate(request, db, bearer, settings), throw_id=throw_id)
-    release_connection(db)
-    return throw
+    return _visible(request, db, bearer, settings, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
 
 
 VisibleSquad = Annotated[Squad, Depends(visible_squad)]

@@ -87,12 +87,40 @@ def make_engine(url: str, *, pool_size: int = 10, timeouts: DbTimeouts | None = 
             _sqlite_statement_deadline(engine, timeouts.statement_s)
         return engine
     if timeouts is None:
-        return create_engine(url, pool_size=pool_size, max_overflow=20, pool_pre_ping=True)
+        return _ping_when_idle(create_engine(url, pool_size=pool_size, max_overflow=20))
     options = (f"-c lock_timeout={timeouts.lock_s * 1000} -c statement_timeout={timeouts.statement_s * 1000} "
                f"-c idle_in_transaction_session_timeout={max(60, 2 * timeouts.statement_s) * 1000}")
-    return create_engine(url, pool_size=pool_size, max_overflow=20, pool_pre_ping=True,
-                         pool_timeout=timeouts.pool_s,
-                         connect_args={"options": options, "connect_timeout": timeouts.pool_s})
+    return _ping_when_idle(create_engine(url, pool_size=pool_size, max_overflow=20, pool_timeout=timeouts.pool_s,
+                                         connect_args={"options": options, "connect_timeout": timeouts.pool_s}))
+
+
+# A pooled PostgreSQL connection idle longer than this is pinged before use (SQLAlchemy's
+# "pessimistic" disconnect handling, done by hand): pool_pre_ping pinged on EVERY checkout, a
+# round trip of its own, and a read checks a connection out twice (deps.release_connection), so
+# two of a trend's eleven round trips were pings (issue 25 round 3). A connection returned
+# moments ago was working moments ago; one that failed since (the server restarted) makes that
+# one request a 503 and SQLAlchemy then replaces every connection of the pool.
+IDLE_PING_S = 5.0
+
+
+def _ping_when_idle(engine: Engine) -> Engine:
+    from sqlalchemy import exc
+
+    @event.listens_for(engine, "checkin")
+    def _returned(_dbapi_conn, record) -> None:  # noqa: ANN001
+        record.info["moladis_idle_since"] = time.monotonic()
+
+    @event.listens_for(engine, "checkout")
+    def _check(dbapi_conn, record, _proxy) -> None:  # noqa: ANN001
+        since = record.info.get("moladis_idle_since")
+        if since is None or time.monotonic() - since <= IDLE_PING_S:
+            return  # new, or returned moments ago
+        try:
+            engine.dialect.do_ping(dbapi_conn)
+        except Exception as error:  # noqa: BLE001 - any failure: the pool tries a new connection
+            raise exc.DisconnectionError(f"pooled connection failed its ping: {error}") from error
+
+    return engine
 
 
 def make_probe_engine(url: str, *, timeouts: DbTimeouts) -> Engine:

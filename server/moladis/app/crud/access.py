@@ -13,38 +13,70 @@ people's data cannot be probed.
 
 from __future__ import annotations
 
+import functools
 import uuid
 from typing import TypeVar
 
-from sqlalchemy import ColumnElement, Select, select, true
+from sqlalchemy import BindParameter, ColumnElement, Select, bindparam, select, true
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.errors import ForbiddenError, NotFoundError
+from moladis.app.crud.fastsql import Prebuilt, attach, table_columns
 from moladis.app.models import Athlete, Device, Role, Squad, Throw, TrainingSession, User
 
 T = TypeVar("T")
+# A user is given to the rules below by role and id; the id may be a bound parameter, so the
+# statements of the access checks every request runs are built once per role (_visible_row).
+UserId = int | BindParameter
+
+
+def _squad_ids_of(role: str, user_id: UserId) -> Select | None:
+    if role == Role.admin:
+        return None
+    if role == Role.coach:
+        return select(Squad.id).where(Squad.coach_id == user_id)
+    return select(Athlete.squad_id).where(Athlete.user_id == user_id)
+
+
+def _squad_filter_of(role: str, user_id: UserId) -> ColumnElement[bool]:
+    ids = _squad_ids_of(role, user_id)
+    return true() if ids is None else Squad.id.in_(ids)
+
+
+def _athlete_filter_of(role: str, user_id: UserId) -> ColumnElement[bool]:
+    if role == Role.admin:
+        return true()
+    if role == Role.coach:
+        return Athlete.squad_id.in_(select(Squad.id).where(Squad.coach_id == user_id))
+    return Athlete.user_id == user_id
+
+
+def _throw_filter_of(role: str, user_id: UserId) -> ColumnElement[bool]:
+    if role == Role.admin:
+        return true()
+    return Throw.athlete_id.in_(select(Athlete.id).where(_athlete_filter_of(role, user_id)))
+
+
+def _session_filter_of(role: str, user_id: UserId) -> ColumnElement[bool]:
+    ids = _squad_ids_of(role, user_id)
+    return true() if ids is None else TrainingSession.squad_id.in_(ids)
+
+
+def _device_filter_of(role: str, user_id: UserId) -> ColumnElement[bool]:
+    return true() if role == Role.admin else Device.owner_id == user_id
 
 
 def visible_squad_ids(user: User) -> Select | None:
     """A subquery of squad ids the user may see, or None for 'all' (admin)."""
-    if user.role == Role.admin:
-        return None
-    if user.role == Role.coach:
-        return select(Squad.id).where(Squad.coach_id == user.id)
-    return select(Athlete.squad_id).where(Athlete.user_id == user.id)
+    return _squad_ids_of(user.role, user.id)
 
 
 def squad_filter(user: User) -> ColumnElement[bool]:
-    ids = visible_squad_ids(user)
-    return true() if ids is None else Squad.id.in_(ids)
+    return _squad_filter_of(user.role, user.id)
 
 
 def athlete_filter(user: User) -> ColumnElement[bool]:
-    if user.role == Role.admin:
-        return true()
-    if user.role == Role.coach:
-        return Athlete.squad_id.in_(select(Squad.id).where(Squad.coach_id == user.id))
-    return Athlete.user_id == user.id
+    return _athlete_filter_of(user.role, user.id)
 
 
 def visible_athlete_ids(user: User) -> Select | None:
@@ -54,45 +86,55 @@ def visible_athlete_ids(user: User) -> Select | None:
 
 
 def throw_filter(user: User) -> ColumnElement[bool]:
-    ids = visible_athlete_ids(user)
-    return true() if ids is None else Throw.athlete_id.in_(ids)
+    return _throw_filter_of(user.role, user.id)
 
 
 def session_filter(user: User) -> ColumnElement[bool]:
-    ids = visible_squad_ids(user)
-    return true() if ids is None else TrainingSession.squad_id.in_(ids)
+    return _session_filter_of(user.role, user.id)
 
 
 def device_filter(user: User) -> ColumnElement[bool]:
-    return true() if user.role == Role.admin else Device.owner_id == user.id
+    return _device_filter_of(user.role, user.id)
 
 
-def _one(db: Session, stmt: Select, message: str):  # noqa: ANN202
-    row = db.scalars(stmt).first()
-    if row is None:
+ROW_FILTERS = {Squad: _squad_filter_of, Athlete: _athlete_filter_of, TrainingSession: _session_filter_of,
+               Device: _device_filter_of, Throw: _throw_filter_of}
+
+
+@functools.lru_cache(maxsize=None)
+def _visible_row(model: type, role: str) -> Prebuilt:
+    """The row of `model` with id :row_id if the user :user_id of `role` may see it: the same
+    rules as above, one statement built once (crud/fastsql.py; every request runs one)."""
+    return Prebuilt(select(*table_columns(model)).where(
+        model.id == bindparam("row_id"), ROW_FILTERS[model](role, bindparam("user_id"))).limit(1))
+
+
+def _one(db: Session, model: type, user: User, row_id: object, message: str):  # noqa: ANN202
+    statement = _visible_row(model, str(user.role))
+    rows = statement.rows(db.connection(), row_id=row_id, user_id=user.id)
+    if not rows:
         raise NotFoundError(message)
-    return row
+    return attach(db, model, statement.columns, rows[0])
 
 
 def get_squad(db: Session, *, user: User, squad_id: int) -> Squad:
-    return _one(db, select(Squad).where(Squad.id == squad_id, squad_filter(user)), "Squad not found")
+    return _one(db, Squad, user, squad_id, "Squad not found")
 
 
 def get_athlete(db: Session, *, user: User, athlete_id: int) -> Athlete:
-    return _one(db, select(Athlete).where(Athlete.id == athlete_id, athlete_filter(user)), "Athlete not found")
+    return _one(db, Athlete, user, athlete_id, "Athlete not found")
 
 
 def get_session(db: Session, *, user: User, session_id: int) -> TrainingSession:
-    stmt = select(TrainingSession).where(TrainingSession.id == session_id, session_filter(user))
-    return _one(db, stmt, "Session not found")
+    return _one(db, TrainingSession, user, session_id, "Session not found")
 
 
 def get_device(db: Session, *, user: User, device_id: int) -> Device:
-    return _one(db, select(Device).where(Device.id == device_id, device_filter(user)), "Device not found")
+    return _one(db, Device, user, device_id, "Device not found")
 
 
 def get_throw(db: Session, *, user: User, throw_id: uuid.UUID) -> Throw:
-    return _one(db, select(Throw).where(Throw.id == throw_id, throw_filter(user)), "Throw not found")
+    return _one(db, Throw, user, throw_id, "Throw not found")
 
 
 def can_manage_squad(user: User, squad: Squad) -> bool:

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import datetime as dt
 
-from sqlalchemy import delete, select, update
+from sqlalchemy import bindparam, delete, select, update
 from sqlalchemy.orm import Session
 
 from moladis.app.core.security import TokenClaims, create_access_token
+from moladis.app.crud.fastsql import Prebuilt, attach, table_columns
 from moladis.app.models import AuthSession, User, utcnow
 
 
@@ -24,16 +25,22 @@ def issue_token(db: Session, *, user: User, secret_key: str, expire_minutes: int
                                expire_minutes=expire_minutes)
 
 
+# Run on every authenticated request, so built once (crud/fastsql.py): the session must be
+# live on the database at this very moment (logout and deactivation stop a token at once).
+_LIVE_USER = Prebuilt(
+    select(*table_columns(User)).join(AuthSession, AuthSession.user_id == User.id).where(
+        User.token_key == bindparam("user_key"),
+        AuthSession.id == bindparam("session_id"),
+        AuthSession.revoked_at.is_(None),
+        AuthSession.expires_at > bindparam("now", type_=AuthSession.expires_at.type),
+    ).limit(1)
+)
+
+
 def user_for(db: Session, *, claims: TokenClaims) -> User | None:
     """The user a token names if its session is live (one query: the user joined to it)."""
-    return db.scalars(
-        select(User).join(AuthSession, AuthSession.user_id == User.id).where(
-            User.token_key == claims.user_key,
-            AuthSession.id == claims.session_id,
-            AuthSession.revoked_at.is_(None),
-            AuthSession.expires_at > utcnow(),
-        )
-    ).first()
+    rows = _LIVE_USER.rows(db.connection(), user_key=claims.user_key, session_id=claims.session_id, now=utcnow())
+    return attach(db, User, _LIVE_USER.columns, rows[0]) if rows else None
 
 
 def end_session(db: Session, *, claims: TokenClaims) -> None:

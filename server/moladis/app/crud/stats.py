@@ -16,12 +16,13 @@ from collections import defaultdict
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import String, bindparam, cast, func, select, union_all
+from sqlalchemy import String, bindparam, cast, select, union_all
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.summaries import (
     CELL_COLUMNS,
     COUNTED,
+    EVERY_IMPLEMENT_G,
     MEASURED_SOURCES,
     MS_PER_DAY,
     best_cell,
@@ -33,8 +34,10 @@ from moladis.app.crud.summaries import (
     slope_per_day,
     source_reconstructed,
 )
+from moladis.app.crud.fastsql import Prebuilt, read_only
 from moladis.app.crud.throws import apply_filters
-from moladis.app.models import Athlete, AthleteDaySummary, AthleteMonthSummary, AthleteSummary, Throw, unix_ms
+from moladis.app.models import (Athlete, AthleteDaySummary, AthleteDayTotal, AthleteMonthSummary, AthleteSummary,
+                                Throw, unix_ms)
 
 # A trend lists its latest throws one by one (the chart's points); everything older is in its
 # per-day and per-implement numbers. Bounded, so the answer does not grow with the history: 200
@@ -165,11 +168,11 @@ def athlete_trends(
     measured_only: bool = False,
     max_throws: int = TREND_THROWS,
 ) -> dict:
-    conn = db.connection()
     filters = dict(date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only)
-    per_day = conn.execute(_per_day_statement(**filters), {"athlete_id": athlete.id}).all()
-    by_implement, personal_best, count = _implement_bests(conn, athlete.id, filters)
-    per_throw, rolling = _latest_throws(conn, athlete.id, rolling_n, max_throws, filters)
+    with read_only(db) as conn:
+        per_day = _per_day_statement(**filters).raw(conn, athlete_id=athlete.id)
+        by_implement, personal_best, count = _implement_bests(conn, athlete.id, filters)
+        per_throw, rolling = _latest_throws(conn, athlete.id, rolling_n, max_throws, filters)
     return {
         "athlete_id": athlete.id,
         "count": count,
@@ -187,28 +190,34 @@ def athlete_trends(
 
 # Statements built once per distinct filter and reused with the athlete as a bound parameter:
 # building a statement and its cache key cost ~0.9 ms a query, more than running it (SQLite, a
-# 209-row read: 2.3 ms built each time, 1.3 ms reused; bench_cprofile.py).
+# 209-row read: 2.3 ms built each time, 1.3 ms reused; bench_cprofile.py). They run through the
+# driver (crud/fastsql.py) and are read as the driver's plain values: the columns are numbers,
+# text and blobs, and booleans are read with bool().
 STATEMENTS_KEPT = 256
 
 
 @functools.lru_cache(maxsize=STATEMENTS_KEPT)
 def _per_day_statement(*, date_from: dt.date | None, date_to: dt.date | None, implement_kg: float | None,
-                       measured_only: bool):  # noqa: ANN202
-    D = AthleteDaySummary
-    return (select(D.day, func.sum(D.throw_count), func.sum(D.speed_sum_mps), func.max(D.best_mps))
-            .where(D.athlete_id == bindparam("athlete_id"), *cell_filters(
-                D, date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only))
-            .group_by(D.day).order_by(D.day))
+                       measured_only: bool) -> Prebuilt:
+    """A trend's per-day line: one row a day (the per-day totals, whatever the filter)."""
+    T = AthleteDayTotal
+    where = [T.athlete_id == bindparam("athlete_id"), T.measured_only == measured_only,
+             T.implement_g == (EVERY_IMPLEMENT_G if implement_kg is None else implement_grams(implement_kg))]
+    if date_from is not None:
+        where.append(T.day >= _day(date_from))
+    if date_to is not None and date_to < dt.date.max:
+        where.append(T.day <= _day(date_to))
+    return Prebuilt(select(T.day, T.throw_count, T.speed_sum_mps, T.best_mps).where(*where).order_by(T.day))
 
 
 @functools.lru_cache(maxsize=STATEMENTS_KEPT)
 def _latest_statement(limit: int, *, date_from: dt.date | None, date_to: dt.date | None,
-                      implement_kg: float | None, measured_only: bool):  # noqa: ANN202
+                      implement_kg: float | None, measured_only: bool) -> Prebuilt:
     stmt = select(cast(Throw.id, String), Throw.captured_unix_ms, Throw.implement_kg, Throw.peak_speed_mps,
                   *INTERVAL_COLUMNS).where(Throw.athlete_id == bindparam("athlete_id"), COUNTED)
     stmt = apply_filters(stmt, date_from=date_from, date_to=date_to, implement_kg=implement_kg,
                          measured_only=measured_only)
-    return stmt.order_by(Throw.captured_unix_ms.desc(), Throw.id.desc()).limit(limit)
+    return Prebuilt(stmt.order_by(Throw.captured_unix_ms.desc(), Throw.id.desc()).limit(limit))
 
 
 SCOPES = {  # whose cells: one athlete, or every athlete of a squad (bound parameters)
@@ -219,21 +228,22 @@ SCOPES = {  # whose cells: one athlete, or every athlete of a squad (bound param
 
 @functools.lru_cache(maxsize=STATEMENTS_KEPT)
 def _cells_statement(columns: tuple[str, ...], scope: str, *, date_from: dt.date | None, date_to: dt.date | None,
-                     implement_kg: float | None, measured_only: bool):  # noqa: ANN202
+                     implement_kg: float | None, measured_only: bool) -> Prebuilt:
     """`columns` of the summary cells of a scope under the filters: the all-time cells, or
     with a date range the month and day cells that make it up (range_parts)."""
     if date_from is None and date_to is None:
         T = AthleteSummary
-        return select(*(cell_column(T, c) for c in columns)).where(SCOPES[scope](T), *cell_filters(
-            T, date_from=None, date_to=None, implement_kg=implement_kg, measured_only=measured_only))
-    return ranged_cells(columns, SCOPES[scope], date_from=date_from, date_to=date_to, implement_kg=implement_kg,
-                        measured_only=measured_only)
+        return Prebuilt(select(*(cell_column(T, c) for c in columns)).where(SCOPES[scope](T), *cell_filters(
+            T, date_from=None, date_to=None, implement_kg=implement_kg, measured_only=measured_only)))
+    return Prebuilt(ranged_cells(columns, SCOPES[scope], date_from=date_from, date_to=date_to,
+                                 implement_kg=implement_kg, measured_only=measured_only))
 
 
 BEST_CELL_COLUMNS = ("implement_g", "source", "throw_count", "speed_sum_mps", "best_mps", "best_throw_id",
                      "best_unix_ms", "best_low_mps", "best_high_mps", "best_accel_source")
 BOARD_CELL_COLUMNS = ("athlete_id", "source", *CELL_COLUMNS)
-SQUAD_ATHLETES = select(Athlete.id, Athlete.name).where(Athlete.squad_id == bindparam("squad_id")).order_by(Athlete.id)
+SQUAD_ATHLETES = Prebuilt(select(Athlete.id, Athlete.name).where(Athlete.squad_id == bindparam("squad_id"))
+                          .order_by(Athlete.id))
 
 
 def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], dict | None, int]:  # noqa: ANN001
@@ -241,7 +251,7 @@ def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], 
     one and the measured / reconstructed counts; and the personal best over them all. Without a
     date range from the all-time cells (a few rows); with one, from its month and day cells."""
     stmt = _cells_statement(BEST_CELL_COLUMNS, "athlete", **filters)
-    cells = [r._mapping for r in conn.execute(stmt, {"athlete_id": athlete_id})]
+    cells = [dict(zip(BEST_CELL_COLUMNS, r, strict=True)) for r in stmt.raw(conn, athlete_id=athlete_id)]
     groups: dict[int, list[Mapping]] = defaultdict(list)
     for c in cells:
         groups[c["implement_g"]].append(c)
@@ -273,7 +283,7 @@ def _latest_throws(conn, athlete_id: int, rolling_n: int, max_throws: int,  # no
     """The latest `max_throws` throws, oldest first, and the rolling best aligned with them
     (read with rolling_n - 1 throws before them, so the first one's rolling best is exact)."""
     stmt = _latest_statement(max_throws + rolling_n - 1, **filters)
-    rows = conn.execute(stmt, {"athlete_id": athlete_id}).all()[::-1]
+    rows = stmt.raw(conn, athlete_id=athlete_id)[::-1]
     speeds = np.array([r[3] for r in rows], dtype=float)
     rolling = rolling_max(speeds, rolling_n).tolist()
     shown = rows[-max_throws:]
@@ -305,14 +315,14 @@ def squad_comparison(
     """Each athlete's distribution and best from the all-time cells (a date range: the month
     and day cells of it). Quartiles come from the cells' speed histograms: within HIST_BIN_MPS
     of exact."""
-    conn = db.connection()
-    params = {"squad_id": squad_id}
-    athletes = conn.execute(SQUAD_ATHLETES, params).all()
     stmt = _cells_statement(BOARD_CELL_COLUMNS, "squad", date_from=date_from, date_to=date_to,
                             implement_kg=implement_kg, measured_only=measured_only)
+    with read_only(db) as conn:
+        athletes = SQUAD_ATHLETES.raw(conn, squad_id=squad_id)
+        cell_rows = stmt.raw(conn, squad_id=squad_id)
     groups: dict[int, list[tuple]] = defaultdict(list)
     sources: dict[int, list[str]] = defaultdict(list)
-    for r in conn.execute(stmt, params).tuples().all():  # plain tuples: a board combines hundreds of cells
+    for r in cell_rows:  # plain tuples: a board combines hundreds of cells
         groups[r[0]].append(r[2:])
         sources[r[0]].append(r[1])
     out, leaders = [], []

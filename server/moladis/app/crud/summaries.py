@@ -7,6 +7,8 @@ request, so it grew with the history (issue 25). Now they read summary cells (mo
   date-filtered views read these; their number grows with training days, not with throws.
 - `athlete_month_summaries`: the day cells of a calendar month combined. A date-ranged view
   reads whole months here and the days of a partial month at either end from the day cells.
+- `athlete_day_totals`: a trend's per-day line, one row per athlete, day and filter (every
+  implement or one; every peak source or the measured ones), summed from the day cells.
 - `athlete_summaries`: the same of all time, combined from the month cells. The squad board,
   per-implement bests and the measured / reconstructed split read a handful of these per athlete.
 
@@ -33,11 +35,12 @@ from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
-from sqlalchemy import and_, Connection, delete, event, inspect, or_, select
+from sqlalchemy import and_, bindparam, Connection, delete, event, inspect, or_, select
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.bounds import MAX_SPEED_MPS
-from moladis.app.models import Athlete, AthleteDaySummary, AthleteMonthSummary, AthleteSummary, Throw
+from moladis.app.crud.fastsql import Prebuilt
+from moladis.app.models import Athlete, AthleteDaySummary, AthleteDayTotal, AthleteMonthSummary, AthleteSummary, Throw
 
 # THE rule for which throws enter trends, bests and the squad board. Uploads are bounds-checked
 # (crud/bounds.py), but rows stored before that, or written by other means, may hold NaN,
@@ -63,6 +66,9 @@ CELL_COLUMNS = ("throw_count", "speed_sum_mps", "speed_min_mps", "best_mps", "be
                 "best_low_mps", "best_high_mps", "best_accel_source", "t_sum_d", "t2_sum_d2", "tv_sum_d_mps",
                 "first_unix_ms", "last_unix_ms", "hist_first_bin", "hist_counts")
 DAY_KEY = ("athlete_id", "day", "implement_g", "source")
+TOTAL_KEY = ("athlete_id", "implement_g", "measured_only", "day")
+TOTAL_COLUMNS = ("throw_count", "speed_sum_mps", "best_mps")
+EVERY_IMPLEMENT_G = 0  # a per-day total over every implement (no implement weighs 0 g)
 MONTH_KEY = ("athlete_id", "month", "implement_g", "source")
 ALL_KEY = ("athlete_id", "implement_g", "source")
 
@@ -168,6 +174,38 @@ def insert_cells(conn: Connection, table: type, rows: list[dict]) -> None:
     values = [tuple(r["best_throw_id"].hex if (k == "best_throw_id" and sqlite) else r[k] for k in names)
               for r in rows]
     conn.exec_driver_sql(sql, values)
+
+
+def day_totals(cells: Mapping[tuple[int, int, str], Mapping]) -> dict[tuple[int, int, bool], dict]:
+    """The per-day totals {(day, implement_g or EVERY_IMPLEMENT_G, measured_only): columns} of
+    day cells {(day, implement_g, source): cell}. The sum is exact (math.fsum), so totals made
+    from the same cells in any order are equal to the last bit."""
+    groups: dict[tuple[int, int, bool], list[Mapping]] = defaultdict(list)
+    for (day, grams, source), cell in cells.items():
+        for g in (EVERY_IMPLEMENT_G, grams):
+            groups[(day, g, False)].append(cell)
+            if source in MEASURED_SOURCES:
+                groups[(day, g, True)].append(cell)
+    return {key: {"throw_count": sum(int(c["throw_count"]) for c in group),
+                  "speed_sum_mps": math.fsum(c["speed_sum_mps"] for c in group),
+                  "best_mps": max(c["best_mps"] for c in group)}
+            for key, group in sorted(groups.items())}
+
+
+def insert_totals(conn: Connection, athlete_id: int, totals: Mapping[tuple[int, int, bool], Mapping]) -> None:
+    rows = [{"athlete_id": athlete_id, "day": d, "implement_g": g, "measured_only": m, **t}
+            for (d, g, m), t in totals.items()]
+    insert_total_rows(conn, rows)
+
+
+def insert_total_rows(conn: Connection, rows: list[dict]) -> None:
+    if not rows:
+        return
+    names = (*TOTAL_KEY, *TOTAL_COLUMNS)
+    mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
+    sql = (f"INSERT INTO {AthleteDayTotal.__tablename__} ({', '.join(names)}) "
+           f"VALUES ({', '.join([mark] * len(names))})")
+    conn.exec_driver_sql(sql, [tuple(r[k] for k in names) for r in rows])
 
 
 def _as_uuid(value: object) -> uuid.UUID:
@@ -277,6 +315,30 @@ def _lock_athletes(conn: Connection, athlete_ids: Sequence[int]) -> None:
                      .with_for_update(key_share=True)).all()
 
 
+# The statements of a recount, built once (an upload runs about ten of them under the athlete's
+# lock; building each cost more than running it: bench_cprofile.py, issue 25 round 3).
+_bp = bindparam
+_D, _M, _A = AthleteDaySummary, AthleteMonthSummary, AthleteSummary
+_DAY_THROWS = Prebuilt(select(*THROW_COLUMNS).where(
+    Throw.athlete_id == _bp("athlete_id"), Throw.captured_unix_ms.between(_bp("first_ms"), _bp("last_ms")), COUNTED))
+_DAY_CELLS = Prebuilt(select(_D.day, _D.implement_g, _D.source, *(getattr(_D, c) for c in CELL_COLUMNS)).where(
+    _D.athlete_id == _bp("athlete_id"), _D.day == _bp("day")))
+_DELETE_DAY = delete(_D).where(_D.athlete_id == _bp("athlete_id"), _D.day == _bp("day"))
+_T = AthleteDayTotal
+_DELETE_TOTALS = delete(_T).where(_T.athlete_id == _bp("athlete_id"), _T.day == _bp("day"),
+                                  _T.implement_g.in_(_bp("implements", expanding=True)))
+_MONTH_DAYS = Prebuilt(select(*(getattr(_D, c) for c in CELL_COLUMNS)).where(
+    _D.athlete_id == _bp("athlete_id"), _D.implement_g == _bp("implement_g"), _D.source == _bp("source"),
+    _D.day.between(_bp("first"), _bp("last"))).order_by(_D.day))
+_DELETE_MONTH = delete(_M).where(_M.athlete_id == _bp("athlete_id"), _M.month == _bp("month"),
+                                 _M.implement_g == _bp("implement_g"), _M.source == _bp("source"))
+_ALL_MONTHS = Prebuilt(select(*(getattr(_M, c) for c in CELL_COLUMNS)).where(
+    _M.athlete_id == _bp("athlete_id"), _M.implement_g == _bp("implement_g"), _M.source == _bp("source"))
+    .order_by(_M.month))
+_DELETE_ALL = delete(_A).where(_A.athlete_id == _bp("athlete_id"), _A.implement_g == _bp("implement_g"),
+                               _A.source == _bp("source"))
+
+
 def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
     """Recount the day cells {athlete_id: {day, ...}} from the throws, then the month and the
     all-time cells of every (implement, source) those days held before or hold now."""
@@ -284,19 +346,23 @@ def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
     _lock_athletes(conn, athlete_ids)
     for athlete_id in athlete_ids:
         days = sorted(touched[athlete_id])
-        in_days = or_(*(Throw.captured_unix_ms.between(d * MS_PER_DAY, (d + 1) * MS_PER_DAY - 1) for d in days))
-        rows = conn.execute(select(*THROW_COLUMNS).where(Throw.athlete_id == athlete_id, in_days, COUNTED)).all()
-        D = AthleteDaySummary
-        day_filter = (D.athlete_id == athlete_id, D.day.in_(days))
-        before = {(r.day, r.implement_g, r.source): {c: getattr(r, c) for c in CELL_COLUMNS}
-                  for r in conn.execute(select(D).where(*day_filter))}
+        rows = [r for d in days for r in _DAY_THROWS.raw(conn, athlete_id=athlete_id, first_ms=d * MS_PER_DAY,
+                                                          last_ms=(d + 1) * MS_PER_DAY - 1)]
+        before = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True))
+                  for d in days for r in _DAY_CELLS.rows(conn, athlete_id=athlete_id, day=d)}
         cells = throw_cells(rows)
         changed = {key for key in before.keys() | cells.keys() if before.get(key) != cells.get(key)}
         if not changed:
             continue  # a change that moves no number (notes, tags, a session)
-        conn.execute(delete(D).where(D.athlete_id == athlete_id, D.day.in_(sorted({d for d, _, _ in changed}))))
-        insert_cells(conn, D, [{"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c}
-                               for (d, g, s), c in cells.items() if d in {k[0] for k in changed}])
+        changed_days = sorted({d for d, _, _ in changed})
+        for d in changed_days:
+            conn.execute(_DELETE_DAY, {"athlete_id": athlete_id, "day": d})
+            # the day's totals: every implement the day held before or holds now, and "all"
+            held = {EVERY_IMPLEMENT_G} | {g for day, g, _ in before.keys() | cells.keys() if day == d}
+            conn.execute(_DELETE_TOTALS, {"athlete_id": athlete_id, "day": d, "implements": sorted(held)})
+        insert_cells(conn, AthleteDaySummary, [{"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c}
+                                               for (d, g, s), c in cells.items() if d in changed_days])
+        insert_totals(conn, athlete_id, day_totals({k: c for k, c in cells.items() if k[0] in changed_days}))
         # Only the month and all-time cells whose day cells changed are recounted (an upload:
         # one of each, from at most 31 day cells and 12 month cells a year).
         for m, g, s in sorted({(month_of_day(d), g, s) for d, g, s in changed}):
@@ -306,26 +372,20 @@ def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
 
 
 def _refresh_month(conn: Connection, athlete_id: int, month: int, implement_g: int, source: str) -> None:
-    D, M = AthleteDaySummary, AthleteMonthSummary
     first, last = month_days(month)
-    days = conn.execute(select(*(getattr(D, c) for c in CELL_COLUMNS)).where(
-        D.athlete_id == athlete_id, D.implement_g == implement_g, D.source == source,
-        D.day.between(first, last)).order_by(D.day)).all()
-    conn.execute(delete(M).where(M.athlete_id == athlete_id, M.month == month, M.implement_g == implement_g,
-                                 M.source == source))
+    key = {"athlete_id": athlete_id, "implement_g": implement_g, "source": source}
+    days = _MONTH_DAYS.rows(conn, **key, first=first, last=last)
+    conn.execute(_DELETE_MONTH, {**key, "month": month})
     if days:
-        insert_cells(conn, M, [{"athlete_id": athlete_id, "month": month, "implement_g": implement_g,
-                                "source": source, **combine([r._mapping for r in days])}])
+        insert_cells(conn, AthleteMonthSummary, [{**key, "month": month, **combine_rows(days)[0]}])
 
 
 def _refresh_all_time(conn: Connection, athlete_id: int, implement_g: int, source: str) -> None:
-    M, A = AthleteMonthSummary, AthleteSummary
-    months = conn.execute(select(*(getattr(M, c) for c in CELL_COLUMNS)).where(
-        M.athlete_id == athlete_id, M.implement_g == implement_g, M.source == source).order_by(M.month)).all()
-    conn.execute(delete(A).where(A.athlete_id == athlete_id, A.implement_g == implement_g, A.source == source))
+    key = {"athlete_id": athlete_id, "implement_g": implement_g, "source": source}
+    months = _ALL_MONTHS.rows(conn, **key)
+    conn.execute(_DELETE_ALL, key)
     if months:
-        insert_cells(conn, A, [{"athlete_id": athlete_id, "implement_g": implement_g, "source": source,
-                                **combine([r._mapping for r in months])}])
+        insert_cells(conn, AthleteSummary, [{**key, **combine_rows(months)[0]}])
 
 
 def _old(state, key: str):  # noqa: ANN001, ANN202 - an InstanceState's value before this flush
@@ -376,7 +436,7 @@ def _after_rollback(session: Session) -> None:
 def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
     """Recount every summary (or those of `athlete_ids`) from the throws, in the caller's
     transaction; returns the number of day cells written."""
-    tables = (AthleteDaySummary, AthleteMonthSummary, AthleteSummary)
+    tables = (AthleteDaySummary, AthleteMonthSummary, AthleteSummary, AthleteDayTotal)
     if athlete_ids is None:
         ids = [r[0] for r in conn.execute(select(Athlete.id).order_by(Athlete.id)).all()]
         for table in tables:
@@ -393,9 +453,11 @@ def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
         stmt = select(Throw.athlete_id, *THROW_COLUMNS).where(Throw.athlete_id.in_(chunk), COUNTED)
         for r in conn.execute(stmt).all():
             by_athlete[r[0]].append(r[1:])
-        day_rows, month_rows, all_rows = [], [], []
+        day_rows, month_rows, all_rows, total_rows = [], [], [], []
         for athlete_id, rows in sorted(by_athlete.items()):
             cells = throw_cells(rows)
+            total_rows += [{"athlete_id": athlete_id, "day": d, "implement_g": g, "measured_only": m, **t}
+                           for (d, g, m), t in day_totals(cells).items()]
             per_pair: dict[tuple[int, str], list[tuple[int, dict]]] = defaultdict(list)
             for (d, g, s), c in cells.items():
                 day_rows.append({"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c})
@@ -413,15 +475,17 @@ def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
         insert_cells(conn, AthleteDaySummary, day_rows)
         insert_cells(conn, AthleteMonthSummary, month_rows)
         insert_cells(conn, AthleteSummary, all_rows)
+        insert_total_rows(conn, total_rows)
         written += len(day_rows)
     return written
 
 
-def read_all(conn: Connection) -> tuple[list[dict], list[dict], list[dict]]:
-    """Every summary row as plain dicts, in key order: day, month and all-time cells (what the
-    consistency tests compare)."""
+def read_all(conn: Connection) -> tuple[list[dict], list[dict], list[dict], list[dict]]:
+    """Every summary row as plain dicts, in key order: day, month and all-time cells and the
+    per-day totals (what the consistency tests compare)."""
     out = []
-    for table, keys in ((AthleteDaySummary, DAY_KEY), (AthleteMonthSummary, MONTH_KEY), (AthleteSummary, ALL_KEY)):
+    for table, keys in ((AthleteDaySummary, DAY_KEY), (AthleteMonthSummary, MONTH_KEY), (AthleteSummary, ALL_KEY),
+                        (AthleteDayTotal, TOTAL_KEY)):
         rows = conn.execute(select(table).order_by(*(getattr(table, k) for k in keys))).mappings().all()
         out.append([dict(r) for r in rows])
     return tuple(out)

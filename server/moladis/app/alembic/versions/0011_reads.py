@@ -7,9 +7,9 @@ Create Date: 2026-12-24
 
 The rebuild (crud/summaries.rebuild) recounts every summary table from the throws with the
 code's COUNTED rule, so it must run in the LAST migration that adds a column COUNTED reads or a
-table rebuild writes; 0008 now only creates its tables (on a database that ran the old 0008
-this migration recounts them again, which changes no number). Chain this after any migration
-that adds such a column (issue 24's 'verified').
+table rebuild writes: it ran here until 0012_reads_fast added the per-day totals, and runs
+there now (0008 and this one only create their tables; on a database that ran them when they
+rebuilt, 0012 recounts again, which changes no number).
 """
 from __future__ import annotations
 
@@ -38,9 +38,7 @@ def upgrade() -> None:
     )
     op.create_index('ix_day_summaries_totals', 'athlete_day_summaries',
                     ['athlete_id', 'day', 'implement_g', 'source', 'throw_count', 'speed_sum_mps', 'best_mps'])
-    from moladis.app.crud.summaries import rebuild
-
-    rebuild(op.get_bind())
+    # The rebuild that was here runs in 0012_reads_fast, the last migration adding a table it writes.
 
 
 def downgrade() -> None:

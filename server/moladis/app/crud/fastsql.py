@@ -1,0 +1,132 @@
+"""Hot read statements run through the driver: compiled once per dialect, executed with
+`exec_driver_sql`, values converted by the columns' own type processors.
+
+Why: on every authenticated read SQLAlchemy built the statement (~0.9 ms), generated its cache
+key and looked up the compiled form, then loaded ORM objects; for the few statements every
+request runs (the login session, the access check, a trend's three reads) that was more CPU than
+the database's own work (bench_cprofile.py, issue 25 round 3). The statement is still written
+with SQLAlchemy (so the SQL of each dialect is SQLAlchemy's), bound values still pass the types'
+bind processors and results their result processors, and execution still passes the engine's
+events (SQLite's statement deadline, core/db.py). IN lists of values fixed in the statement are
+expanded once; a parameter the caller gives must be a single value (no expanding IN list).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+from sqlalchemy import Connection, CursorResult
+from sqlalchemy.orm import Session, class_mapper, make_transient_to_detached
+from sqlalchemy.orm.attributes import set_committed_value
+from sqlalchemy.sql import Select
+
+
+@dataclass(frozen=True)
+class _Compiled:
+    sql: str
+    names: tuple[str, ...] | None  # positional paramstyle: the parameters' order; else None
+    defaults: dict[str, Any]  # values bound inside the statement (literals, LIMIT)
+    binders: dict[str, Callable[[Any], Any]]
+
+
+class Prebuilt:
+    """A statement with `bindparam`s, run by `rows(conn, **values)` as plain tuples."""
+
+    def __init__(self, statement: Select) -> None:
+        self.statement = statement
+        self.columns = tuple(c.key for c in statement.selected_columns)
+        self._by_dialect: dict[str, _Compiled] = {}
+        self._readers: dict[str, tuple[Callable[[Any], Any] | None, ...]] = {}
+
+    def _compiled(self, conn: Connection) -> _Compiled:
+        dialect = conn.dialect
+        found = self._by_dialect.get(dialect.name)
+        if found is None:
+            compiled = self.statement.compile(dialect=dialect)
+            # The SQL as it is run: IN lists of values fixed in the statement expanded into
+            # plain parameters; a stand-in for each parameter the caller gives (replaced in _execute)
+            state = compiled.construct_expanded_state({b.key: None for b in compiled.binds.values() if b.required})
+            binders = {}
+            for bind, name in compiled.bind_names.items():
+                processor = bind.type.dialect_impl(dialect).bind_processor(dialect)
+                if processor is not None:
+                    binders[name] = processor
+            binders.update(state.processors or {})  # those of the expanded IN lists' parameters
+            binders = {name: p for name, p in binders.items() if name in state.parameters}
+            names = tuple(state.positiontup) if compiled.positional else None
+            found = _Compiled(state.statement, names, dict(state.parameters), binders)
+            self._by_dialect[dialect.name] = found
+        return found
+
+    def _execute(self, conn: Connection, values: dict[str, Any]) -> CursorResult:
+        c = self._compiled(conn)
+        params = {**c.defaults, **values}
+        for name, processor in c.binders.items():
+            params[name] = processor(params[name])
+        args: Sequence | Mapping = tuple(params[n] for n in c.names) if c.names is not None else params
+        return conn.exec_driver_sql(c.sql, args)
+
+    def raw(self, conn: Connection, **values: Any) -> list[tuple]:
+        """Rows as the driver returns them (no result processors: the caller knows the values)."""
+        return self._execute(conn, values).fetchall()
+
+    def rows(self, conn: Connection, **values: Any) -> list[tuple]:
+        """Rows with each column's result processor applied (the values the ORM would hold)."""
+        result = self._execute(conn, values)
+        readers = self._readers.get(conn.dialect.name)
+        if readers is None:  # the driver's column types decide some processors (PostgreSQL numbers)
+            dialect, described = conn.dialect, result.cursor.description
+            readers = tuple(c.type.dialect_impl(dialect).result_processor(dialect, d[1])
+                            for c, d in zip(self.statement.selected_columns, described, strict=True))
+            self._readers[dialect.name] = readers
+        out = result.fetchall()
+        if not any(readers):
+            return out
+        return [tuple(v if r is None or v is None else r(v) for r, v in zip(readers, row, strict=True))
+                for row in out]
+
+
+def table_columns(model: type) -> tuple:
+    """Every column of a model's table, in order (what `attach` sets)."""
+    return tuple(model.__table__.columns)
+
+
+def attach(db: Session, model: type, keys: Sequence[str], values: Sequence[Any]) -> Any:
+    """The row as a persistent instance of `model` in `db`, as if the ORM had loaded it (no
+    query, no attribute events, no history: a later change flushes as an UPDATE)."""
+    mapper = class_mapper(model)
+    named = dict(zip(keys, values, strict=True))
+    identity = mapper.identity_key_from_primary_key([named[c.key] for c in mapper.primary_key])
+    known = db.identity_map.get(identity)
+    if known is not None:  # already in this session: that instance (it may hold changes)
+        return known
+    obj = mapper.class_manager.new_instance()
+    for key, value in zip(keys, values, strict=True):
+        set_committed_value(obj, key, value)
+    make_transient_to_detached(obj)
+    db.add(obj)
+    return obj
+
+
+@contextmanager
+def read_only(db: Session) -> Iterator[Connection]:
+    """The connection for a run of statements that only read. On PostgreSQL, when `db` has no
+    transaction open, they run in autocommit and the session's transaction is ended after them:
+    no BEGIN and no COMMIT, two of the round trips of a read's few (issue 25 round 3). Nothing
+    is lost: at READ COMMITTED each statement sees its own snapshot inside a transaction too,
+    and any write after this opens a transaction of its own. SQLite already runs a SELECT
+    outside a transaction (pysqlite begins one only before a write), so it is left as it is."""
+    if db.in_transaction() or db.get_bind().dialect.name != "postgresql":
+        yield db.connection()
+        return
+    conn = db.connection(execution_options=AUTOCOMMIT)
+    try:
+        yield conn
+    finally:
+        db.commit()  # nothing to commit: ends the session's transaction, gives the connection back
+
+
+AUTOCOMMIT = {"isolation_level": "AUTOCOMMIT"}
