@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "shell_support.h"
+
 namespace moladis {
 namespace {
 
@@ -23,22 +25,8 @@ const std::string kRepo = MOLADIS_REPO_ROOT;
 const std::string kPython = kRepo + "/.venv/bin/python";
 const std::string kDevsim = MOLADIS_DEVSIM;
 
-int run(const std::string& command, std::string* out) {
-  FILE* p = popen(command.c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  out->clear();
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-  const int status = pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-double number(const std::string& line, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(line, m, std::regex("\"" + key + "\": ?(-?[0-9.eE+-]+)"))) return NAN;
-  return std::stod(m[1]);
-}
+using testing::number;
+using testing::run;
 
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;

@@ -22,6 +22,7 @@
 #include "device_rig.h"
 #include "moladis/frame_spec/status.h"
 #include "moladis/frame_spec/throw_summary.h"
+#include "shell_support.h"
 #include "test_support.h"
 
 namespace moladis {
@@ -35,22 +36,8 @@ const std::string kPython = kRepo + "/.venv/bin/python";
 const std::string kDevsim = MOLADIS_DEVSIM;
 constexpr uint64_t kUnixMs = 1798000000000ull;  // set_time at the start of the session
 
-int run(const std::string& command, std::string* out) {
-  FILE* p = popen(command.c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  out->clear();
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-  const int status = pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-double number(const std::string& line, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(line, m, std::regex("\"" + key + "\": ?(-?[0-9.eE+-]+)"))) return NAN;
-  return std::stod(m[1]);
-}
+using testing::number;
+using testing::run;
 
 // One throw as `moladis-devsim --continuous` printed it.
 struct DevsimThrow {
