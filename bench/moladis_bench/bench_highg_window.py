@@ -29,8 +29,8 @@ WINDOW_SAMPLES = 960  # highg.h kHighGWindowSamples: 4 frames of 240 (5,760 B pe
 # (label, stored rate Hz, tail after the IMU's last clip s): the window holds WINDOW_SAMPLES at
 # that rate ending `tail` after the last clipped IMU sample.
 DESIGNS = (
-    ("800 Hz, 1.2 s ending 0.3 s after the last clip (firmware today)", 800.0, 0.3),
-    ("200 Hz (800 Hz averaged 4:1), 4.8 s ending 1.5 s after the last clip", 200.0, 1.5),
+    ("800 Hz, 1.2 s ending 0.3 s after the last clip (firmware before round 3)", 800.0, 0.3),
+    ("200 Hz (800 Hz averaged 4:1), 4.8 s ending 1.5 s after the last clip (firmware since round 3)", 200.0, 1.5),
     ("100 Hz, 9.6 s (the whole capture)", 100.0, 1.5),
 )
 
@@ -42,13 +42,13 @@ NOTES = [
     "its 100 Hz bandwidth, which can only help).",
     "",
     "Decision (issue 22 step 5): with the server fusing only the rows the add-on recorded "
-    "(moladis-1.8 + this round), today's window already fuses every clipped throw here. A window "
+    "(moladis-1.8 + this round), the 1.2 s window already fused every clipped throw here. A window "
     "covering the whole motion fits the same RAM only by storing fewer samples per second: 800 Hz "
     "over the motion (3.4-4.4 s, i22fw's measurement) needs 16.4-21.1 KB per slot, 33-42 KB for "
     "two, against the 11.5 KB (2 x 5,760 B) reserved and 365 B of headroom (RAM.md); 960 samples "
     "at 200 Hz (the 800 Hz stream averaged 4:1 on the device) cover 4.8 s in the same 5,760 B and "
-    "move the fused peak less (row 2). That is the design to build next: it changes the header's "
-    "high-g rate (device.cpp) and the window's push (highg.cpp), not yet done.",
+    "move the fused peak less (row 2). The device builds row 2 since round 3 (r3-highg: "
+    "the header's high-g rate in device.cpp, the 5 ms averaging push in highg.cpp).",
 ]
 
 
