@@ -95,8 +95,9 @@ def test_pair_beats_reconstruction_on_a_clipped_throw():
 
 
 def _window_like_the_device(samples, truth, keep_s=1.2, tail_s=0.3):
-    """The add-on's samples only in the window the firmware keeps (highg.h: 1.2 s ending 0.3 s
-    after the IMU last clipped); elsewhere not recorded (NaN, as frames/highg.py gives them)."""
+    """The add-on's samples only in the window the firmware kept before round 3 (1.2 s ending 0.3 s
+    after the IMU last clipped; it keeps 4.8 s at 200 Hz now, which holds more of the motion, so
+    this is the harder case); elsewhere not recorded (NaN, as frames/highg.py gives them)."""
     from moladis.kinematics.clipping import detect_clipping
 
     clipped = np.flatnonzero(detect_clipping(samples.accel_g, 16.0).mask.any(axis=1))
