@@ -9,6 +9,8 @@ import { join, resolve } from "node:path";
 export const ROOT = resolve(import.meta.dirname, "../../..");
 export const MOLADIS = join(ROOT, ".venv/bin/moladis");
 export const PYTHON = join(ROOT, ".venv/bin/python");
+/** How long a child server (moladis serve, caddy) may take to answer at start-up. */
+export const STARTUP_WAIT_MS = 90_000;
 
 export function freePort(): Promise<number> {
   return new Promise((res, rej) => {
@@ -100,7 +102,9 @@ export class MoladisServer {
     this.child = child;
     running.add(child);
     child.once("exit", () => running.delete(child));
-    const deadline = Date.now() + 30_000;
+    // A readiness wait, not a timing check: a cold `moladis serve` (imports, migrations) took over
+    // 30 s at load 11 on this machine, so the wait is generous and the error says what it waited for.
+    const deadline = Date.now() + STARTUP_WAIT_MS;
     for (;;) {
       if (child.exitCode !== null) throw new Error(`moladis serve exited with ${child.exitCode}:\n${this.output}`);
       try {
@@ -109,7 +113,7 @@ export class MoladisServer {
       } catch {
         // not listening yet
       }
-      if (Date.now() > deadline) throw new Error(`moladis serve did not answer /api/health in 30 s:\n${this.output}`);
+      if (Date.now() > deadline) throw new Error(`moladis serve did not answer /api/health in ${STARTUP_WAIT_MS / 1000} s:\n${this.output}`);
       await new Promise((r) => setTimeout(r, 150));
     }
   }

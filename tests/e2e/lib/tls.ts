@@ -8,7 +8,7 @@ import type { IncomingHttpHeaders } from "node:http";
 import type { LookupFunction } from "node:net";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
-import { Api, MOLADIS, ROOT } from "./server";
+import { Api, MOLADIS, ROOT, STARTUP_WAIT_MS } from "./server";
 
 export interface Reply {
   status: number;
@@ -94,7 +94,7 @@ export class Child {
     return this.output;
   }
 
-  async waitUntil(what: string, ready: () => Promise<boolean>, timeout_ms = 30_000): Promise<void> {
+  async waitUntil(what: string, ready: () => Promise<boolean>, timeout_ms = STARTUP_WAIT_MS): Promise<void> {
     const deadline = Date.now() + timeout_ms;
     for (;;) {
       if (this.proc.exitCode !== null) throw new Error(`${this.name} exited with ${this.proc.exitCode}:\n${this.output}`);
