@@ -129,7 +129,8 @@ class DeviceContinuousCrosscheck : public ::testing::Test {
     return rig;
   }
 
-  // The window's samples as the CSV gives them, in the order the device processes them.
+  // The window's samples as the CSV gives them, in measured order (SPEC 4.7: an end-anchored
+  // window goes out forward too).
   static std::vector<frame_spec::RawSample> expectedWindow(const DevsimThrow& t) {
     const std::vector<double>& time = session_->csv.time_s;
     const size_t first = static_cast<size_t>(std::lower_bound(time.begin(), time.end(), t.start_s - 1e-7) - time.begin());
@@ -144,14 +145,6 @@ class DeviceContinuousCrosscheck : public ::testing::Test {
         s.mag[a] = session_->sensor.has_mag ? r.mag[a] : 0;
       }
       out.push_back(s);
-    }
-    if (t.reversed) {
-      std::vector<frame_spec::RawSample> rev(out.rbegin(), out.rend());
-      for (size_t i = 0; i < rev.size(); ++i) {
-        rev[i].dt_us = i == 0 ? 0 : out[out.size() - i].dt_us;
-        for (int a = 0; a < 3; ++a) rev[i].gyro[a] = rev[i].gyro[a] == INT16_MIN ? INT16_MAX : static_cast<int16_t>(-rev[i].gyro[a]);
-      }
-      return rev;
     }
     return out;
   }
@@ -230,7 +223,9 @@ TEST_F(DeviceContinuousCrosscheck, TransfersSendTheHeldWindowsOldestFirstAndTheR
     EXPECT_EQ(statusOf(*rig).oldest_capture_id, i + 1) << "oldest first";
     std::unique_ptr<testing::Decoded> d = transfer(*rig, frame_spec::kOldestCapture);
     EXPECT_EQ(d->header.capture_id, i + 1);
-    // The samples on the wire are the CSV's window, reversed when devsim ran it reversed.
+    // The samples on the wire are the CSV's window in measured order; the header says whether
+    // the pipeline ran it from its closing still (devsim's "reversed").
+    EXPECT_EQ(d->header.isEndAnchored(), expected[i].reversed) << expected[i].line;
     const std::vector<frame_spec::RawSample> want = expectedWindow(expected[i]);
     ASSERT_EQ(d->raw.size(), want.size()) << expected[i].line;
     for (size_t k = 0; k < want.size(); ++k) {
@@ -242,6 +237,52 @@ TEST_F(DeviceContinuousCrosscheck, TransfersSendTheHeldWindowsOldestFirstAndTheR
   rig->device.poll();
   EXPECT_EQ(statusOf(*rig).captures_held, 0);
   EXPECT_EQ(rig->startTransfer(frame_spec::kOldestCapture), CommandResult::NoSuchCapture);
+}
+
+// The trajectory frames of every held throw run forward: the fastest sample is at the release
+// devsim prints (counted from the window's start), the velocity points the way the position
+// moves, and the stream of the throw just kept equals the one rebuilt from the vault.
+TEST_F(DeviceContinuousCrosscheck, EndAnchoredThrowsGoOutForwardWithTheirFlagAndAForwardTrajectory) {
+  std::unique_ptr<DeviceRig> rig = continuousRig();
+  rig->stream(session_->readings);
+  const std::vector<DevsimThrow>& expected = session_->throws;
+  ASSERT_EQ(rig->vault()->held(), expected.size());
+  size_t anchored = 0;
+  rig->connect(247);
+  const uint16_t last = static_cast<uint16_t>(expected.size());
+  std::unique_ptr<testing::Decoded> kept = transfer(*rig, last);  // still in the work slot
+  const std::vector<std::vector<uint8_t>> kept_bytes = rig->ble.notifications;
+  for (size_t i = 0; i < expected.size(); ++i) {
+    const DevsimThrow& t = expected[i];
+    std::unique_ptr<testing::Decoded> d = transfer(*rig, static_cast<uint16_t>(i + 1));  // from the vault
+    if (i + 1 == last) {
+      EXPECT_EQ(rig->ble.notifications, kept_bytes) << "the reload sends the stream it had when kept";
+    }
+    EXPECT_EQ(d->header.isEndAnchored(), t.reversed) << t.line;
+    anchored += d->header.isEndAnchored() ? 1 : 0;
+    const uint32_t stride = d->header.traj_stride;
+    ASSERT_GT(stride, 0u);
+    ASSERT_FALSE(d->traj.empty());
+    size_t peak = 0;
+    for (size_t k = 1; k < d->traj.size(); ++k) {
+      if (d->traj[k].speed_mmps > d->traj[peak].speed_mmps) peak = k;
+    }
+    std::vector<double> time_s(d->raw.size(), 0.0);
+    for (size_t k = 1; k < d->raw.size(); ++k) time_s[k] = time_s[k - 1] + d->raw[k].dt_us * 1e-6;
+    const double peak_s = time_s[std::min<size_t>(peak * stride, time_s.size() - 1)];
+    EXPECT_NEAR(peak_s, t.release_s - t.start_s, (stride + 1) / 476.0) << "trajectory peak in forward time: " << t.line;
+    EXPECT_NEAR(d->traj[peak].speed_mmps, t.peak_mps * 1000.0, 0.01 * t.peak_mps * 1000.0) << t.line;
+    // Forward velocity: around the peak, the position moves the way the velocity points.
+    double along = 0.0;
+    for (size_t k = peak > 3 ? peak - 3 : 0; k + 1 < d->traj.size() && k < peak + 3; ++k) {
+      for (int a = 0; a < 3; ++a) {
+        along += static_cast<double>(d->traj[k + 1].position_mm[a] - d->traj[k].position_mm[a]) * d->traj[k].velocity_mmps[a];
+      }
+    }
+    EXPECT_GT(along, 0.0) << "velocity and position disagree on the direction of time: " << t.line;
+  }
+  EXPECT_EQ(kept->header.isEndAnchored(), expected.back().reversed);
+  EXPECT_GT(anchored, 0u) << "the session must have an end-anchored window for this test to mean something";
 }
 
 TEST_F(DeviceContinuousCrosscheck, AFullVaultKeepsWhatItHoldsRefusesTheNextThrowAndSaysSo) {

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from moladis.kinematics import ImuSamples, KinematicsResult, process_imu
+from moladis.kinematics.end_anchored import reverse_samples
 
 from .features import compute_features
 from .machine import DetectMachine, Window
@@ -72,10 +73,8 @@ def window_samples(samples: ImuSamples, w: Window, *, reverse: bool = False) -> 
     t, a, g = samples.time_s[sl], samples.accel_g[sl], samples.gyro_dps[sl]
     m = None if samples.mag_uT is None else samples.mag_uT[sl]
     h = None if samples.highg_g is None else samples.highg_g[sl]
-    if not reverse:
-        return ImuSamples(t, a, g, m, highg_g=h)
-    return ImuSamples(t[0] + (t[-1] - t[::-1]), a[::-1], -g[::-1], None if m is None else m[::-1],
-                      highg_g=None if h is None else h[::-1])
+    forward = ImuSamples(t, a, g, m, highg_g=h)
+    return reverse_samples(forward) if reverse else forward
 
 
 def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTINGS, *,

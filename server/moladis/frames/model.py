@@ -119,6 +119,10 @@ class SessionHeader:
     # flags bit 1 as decoded (SPEC 13); not in the canonical JSON, where `signature` says it.
     # The encoder sets the bit from the session's signature, not from here.
     signed: bool = field(default=False, compare=False)
+    # flags bit 2 (SPEC 4.1): the samples are in measured (forward) time order, but the
+    # reconstruction anchors at the still that closes the window and runs backwards. Canonical
+    # JSON `end_anchored`, present only when set.
+    end_anchored: bool = False
 
     @property
     def traj_count(self) -> int:
@@ -149,7 +153,8 @@ class SessionHeader:
             "start_uptime_ms": self.start_uptime_ms,
             "traj_per_frame": self.traj_per_frame,
             "traj_stride": self.traj_stride,
-        } | ({"highg": self.highg.to_canonical()} if self.highg is not None else {})
+        } | ({"highg": self.highg.to_canonical()} if self.highg is not None else {}) | (
+            {"end_anchored": True} if self.end_anchored else {})
 
     @classmethod
     def from_canonical(cls, d: dict) -> SessionHeader:
@@ -159,7 +164,11 @@ class SessionHeader:
             "gyro_scale_udps", "mag_scale_pT", "start_unix_ms", "start_uptime_ms",
             "raw_per_frame", "traj_per_frame", "traj_stride", "spec_version")}
         highg = HighGHeader.from_canonical(d["highg"]) if "highg" in d else None
-        return cls(calibration=Calibration.from_canonical(d["calibration"]), highg=highg, **plain)
+        end_anchored = d.get("end_anchored", False)
+        if not isinstance(end_anchored, bool):
+            raise ValueError(f"header.end_anchored: need true or false, got {end_anchored!r}")
+        return cls(calibration=Calibration.from_canonical(d["calibration"]), highg=highg,
+                   end_anchored=end_anchored, **plain)
 
 
 @dataclass

@@ -34,6 +34,7 @@ HEADER_BODY_BYTES = spec.HEADER_BODY_BYTES
 HEADER_V2_BODY_BYTES = spec.HEADER_V2_BODY_BYTES  # v1 body + the high-g block (SPEC 4.5)
 HIGHG_PREFIX_BYTES, HIGHG_SAMPLE_BYTES = spec.HIGHG_PREFIX_BYTES, spec.HIGHG_SAMPLE_BYTES
 END_BODY_BYTES = spec.END_BODY_BYTES
+FLAG_END_ANCHORED = spec.FLAG_END_ANCHORED  # SessionHeader flags bit 2 (SPEC 4.1)
 FRAME_PREFIX_BYTES = spec.FRAME_HEADER_BYTES
 SAMPLE_PREFIX_BYTES = spec.RAW_PREFIX_BYTES
 RAW_SAMPLE_BYTES, RAW_SAMPLE_BYTES_MAG = spec.RAW_SAMPLE_BYTES, spec.RAW_SAMPLE_BYTES_WITH_MAG
@@ -97,7 +98,7 @@ def header_body(h: SessionHeader, signed: bool = False) -> bytes:
     u8, u16, u32 = 0xFF, 0xFFFF, 0xFFFFFFFF
     head = _HEADER_FMT.pack(
         _range(h.spec_version, 1, 2, "spec_version"), SENSOR_MODELS[h.sensor_model], device_id, *fw,
-        (1 if h.has_mag else 0) | (sig.FLAG_SIGNED if signed else 0),
+        (1 if h.has_mag else 0) | (sig.FLAG_SIGNED if signed else 0) | (FLAG_END_ANCHORED if h.end_anchored else 0),
         _range(h.capture_id, 0, u16, "capture_id"),
         _range(h.sample_count, 1, u32, "sample_count"), _range(h.odr_mhz, 1, u32, "odr_mhz"),
         _range(h.accel_range_g, 0, u16, "accel_range_g"), _range(h.gyro_range_dps, 0, u16, "gyro_range_dps"),
@@ -321,7 +322,7 @@ def _parse_header(body: bytes, fail) -> SessionHeader:
     cal = _CAL_FMT.unpack_from(body, _HEADER_FMT.size)
     for bad, what in (
         (model not in SENSOR_MODEL_NAMES, f"sensor_model: need 1..4, got {model}"),
-        (flags & ~(1 | sig.FLAG_SIGNED), f"flags: need only bits 0 and 1, got 0x{flags:02x}"),
+        (flags & ~(1 | sig.FLAG_SIGNED | FLAG_END_ANCHORED), f"flags: need only bits 0, 1 and 2, got 0x{flags:02x}"),
         (sample_count == 0, "sample_count: need at least 1, got 0"),
         (odr_mhz == 0, "odr_mhz: need above 0, got 0"),
         (raw_per_frame == 0, "raw_per_frame: need at least 1, got 0"),
@@ -348,7 +349,7 @@ def _parse_header(body: bytes, fail) -> SessionHeader:
     return SessionHeader(
         sensor_model=SENSOR_MODEL_NAMES[model], device_id=device_id.hex(),
         firmware=f"{fw_major}.{fw_minor}.{fw_patch}", has_mag=bool(flags & 1), capture_id=capture_id,
-        signed=bool(flags & sig.FLAG_SIGNED),
+        signed=bool(flags & sig.FLAG_SIGNED), end_anchored=bool(flags & FLAG_END_ANCHORED),
         sample_count=sample_count, odr_mhz=odr_mhz, accel_range_g=accel_range_g,
         gyro_range_dps=gyro_range_dps, mag_range_uT=mag_range_ut, accel_scale_ng=accel_scale_ng,
         gyro_scale_udps=gyro_scale_udps, mag_scale_pT=mag_scale_pt, start_unix_ms=start_unix_ms,

@@ -111,6 +111,7 @@ def model(spec: dict) -> dict:
         "summary_no_speed": summary["no_speed"],
         "commands": cmds,
         "flag_signed": spec["session_header"]["flags"]["signed"],
+        "flag_end_anchored": spec["session_header"]["flags"]["end_anchored"],
         "signature_frame_type": signed["frame_type"],
         "signature_body_bytes": signed["signature"]["body_bytes"],
         "hmac_bytes": signed["hmac_bytes"],
@@ -147,6 +148,7 @@ def render_cpp(m: dict) -> str:
         L.append(f"constexpr uint32_t k{camel(key)} = {m[key]};")
     L.append(f"constexpr uint8_t kFlagHasMag = 0x{m['flag_has_mag']:02X};")
     L.append(f"constexpr uint8_t kFlagSigned = 0x{m['flag_signed']:02X};")
+    L.append(f"constexpr uint8_t kFlagEndAnchored = 0x{m['flag_end_anchored']:02X};")
     L += [f"constexpr uint8_t kSensorModel{camel(k)} = {v};" for k, v in m["sensor_models"].items()]
     L += [f"constexpr uint8_t kHighGPart{camel(k)} = {v};" for k, v in m["highg_parts"].items()]
     L += ["", "// Scale an encoder writes per model and range (SPEC 4.1): accel in ng/LSB, gyro in udps/LSB.",
@@ -217,7 +219,8 @@ def render_py(m: dict) -> str:
     put("FRAME_TYPES", m["frame_types"], "dict[str, int]")
     for key in ("header_body_bytes", "header_v2_body_bytes", "raw_prefix_bytes", "raw_sample_bytes",
                 "raw_sample_bytes_with_mag", "trajectory_sample_bytes", "end_body_bytes", "highg_prefix_bytes",
-                "highg_sample_bytes", "flag_has_mag", "flag_signed", "signature_frame_type", "signature_body_bytes",
+                "highg_sample_bytes", "flag_has_mag", "flag_signed", "flag_end_anchored", "signature_frame_type",
+                "signature_body_bytes",
                 "hmac_bytes", "secret_bytes", "key_id_forget"):
         put(key.upper(), m[key])
     put("SENSOR_MODELS", m["sensor_models"], "dict[str, int]")
@@ -277,7 +280,8 @@ def render_ts(m: dict) -> str:
     put("FRAME_TYPES", m["frame_types"])
     for key in ("header_body_bytes", "header_v2_body_bytes", "raw_prefix_bytes", "raw_sample_bytes",
                 "raw_sample_bytes_with_mag", "trajectory_sample_bytes", "end_body_bytes", "highg_prefix_bytes",
-                "highg_sample_bytes", "flag_has_mag", "flag_signed", "signature_frame_type", "signature_body_bytes",
+                "highg_sample_bytes", "flag_has_mag", "flag_signed", "flag_end_anchored", "signature_frame_type",
+                "signature_body_bytes",
                 "hmac_bytes", "secret_bytes", "key_id_forget"):
         put(key.upper(), m[key])
     put("SENSOR_MODELS", m["sensor_models"])

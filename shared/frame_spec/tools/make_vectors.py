@@ -54,6 +54,7 @@ from moladis.frames.stream import (
 )
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import end_anchored_vectors  # noqa: E402
 import highg_vectors  # noqa: E402
 import signature_vectors  # noqa: E402
 import vault_vectors  # noqa: E402
@@ -289,6 +290,7 @@ def valid_logs() -> None:
         "The same capture at MTU 23 (18-byte chunks).")
     highg_vectors.valid(add, session, log_of)
     signature_vectors.valid(add, session, log_of)
+    end_anchored_vectors.valid(add, session, log_of, signature_vectors.TEST_SECRET)
 
 
 def _uneven() -> bytes:
@@ -431,7 +433,7 @@ def invalid_logs() -> None:
         "A version-1 SessionHeader of 137 bytes.", error="bad_length", offset=4)
     for name, off, value, what in (
         ("sensor_model", 1, 0, "sensor_model 0"), ("sensor_model_5", 1, 5, "sensor_model 5"),
-        ("flags", 11, 0x04, "flags bit 2 set"), ("sample_count", 14, 0, "sample_count 0"),
+        ("flags", 11, 0x08, "flags bit 3 set"), ("sample_count", 14, 0, "sample_count 0"),
         ("odr", 18, 0, "odr_mhz 0"), ("raw_per_frame", 52, 0, "raw_per_frame 0"),
         ("traj_per_frame", 53, 0, "traj_per_frame 0"), ("reserved", 55, 1, "reserved byte 1"),
     ):
@@ -515,6 +517,7 @@ def invalid_logs() -> None:
         offset=expected_at)
     highg_vectors.invalid(add, session, stream_log, with_end)
     signature_vectors.invalid(add, session, stream_log, with_end, highg_vectors.dual)
+    end_anchored_vectors.invalid(add, session, stream_log, with_end, signature_vectors.TEST_SECRET)
 
 
 def _flip_crc(log: bytes, s: Session) -> bytes:

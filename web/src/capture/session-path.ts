@@ -3,11 +3,15 @@ import type { TrajectoryArrays } from "../api/client";
 import { trajectorySI, type LegacySession, type Session } from "../frame-spec";
 import { pathFromArrays, type PathData } from "../scene/path-data";
 
-/** The device's own trajectory frames (what the browser has right after the transfer). */
+/** The device's own trajectory frames (what the browser has right after the transfer). They run
+ * forward in time whatever the device's pipeline did; an end-anchored capture (SPEC §4.7) was
+ * reconstructed from the still that closes it, so its heights are measured from there. */
 export function pathFromSession(session: Session, label = "this throw"): PathData | null {
   if (session.trajectory.length === 0) return null;
   const t = trajectorySI(session);
+  const z = t.position_m[2];
   return pathFromArrays({
+    start_z_m: session.header.end_anchored === true ? (z[z.length - 1] ?? 0) : null,
     time_s: t.time_s,
     x_m: t.position_m[0],
     y_m: t.position_m[1],

@@ -45,6 +45,7 @@ export function toCanonical(session: Session): JsonValue {
       traj_per_frame: h.traj_per_frame,
       traj_stride: h.traj_stride,
       ...(h.highg === undefined ? {} : { highg: { ...h.highg, rotation_ppm: [...h.highg.rotation_ppm] } }),
+      ...(h.end_anchored === true ? { end_anchored: true } : {}),
     },
     raw: session.raw.map((s) => [...s]),
     trajectory: session.trajectory.map((s) => [...s]),
@@ -164,6 +165,7 @@ export function sessionFromCanonical(json: string | JsonValue): Session {
     calibration,
   };
   if (h.highg !== undefined) header.highg = highgHeaderFromCanonical(obj(h.highg, "header.highg"));
+  if (h.end_anchored !== undefined && bool(h.end_anchored, "header.end_anchored")) header.end_anchored = true;
   const list = (v: JsonValue | undefined, path: string) => {
     if (!Array.isArray(v)) return bad(path, "an array", v);
     return v.map((s, k) => intList(s, `${path}[${k}]`));

@@ -14,6 +14,7 @@ import {
   HIGHG_SAMPLE_BYTES,
   SESSION_HEADER_V2_BODY_BYTES,
   SPEC_VERSION_HIGHG,
+  FLAG_END_ANCHORED,
   FLAG_HAS_MAG,
   FRAME_HEADER_BYTES,
   FRAME_TYPE,
@@ -96,7 +97,9 @@ export function readHeaderBody(body: Uint8Array): SessionHeader | string {
   const model = MODEL_NAMES.get(dv.getUint8(1));
   const flags = dv.getUint8(11);
   if (model === undefined) return `sensor_model: expected 1..4, got ${dv.getUint8(1)}`;
-  if ((flags & ~(FLAG_HAS_MAG | FLAG_SIGNED)) !== 0) return `flags: expected only bits 0 and 1, got 0x${flags.toString(16)}`;
+  if ((flags & ~(FLAG_HAS_MAG | FLAG_SIGNED | FLAG_END_ANCHORED)) !== 0) {
+    return `flags: expected only bits 0, 1 and 2, got 0x${flags.toString(16)}`;
+  }
   const sampleCount = dv.getUint32(14, true);
   const odr = dv.getUint32(18, true);
   if (sampleCount === 0) return "sample_count: expected >= 1, got 0";
@@ -141,6 +144,7 @@ export function readHeaderBody(body: Uint8Array): SessionHeader | string {
     calibration,
     ...(highg === undefined ? {} : { highg }),
     ...((flags & FLAG_SIGNED) !== 0 ? { signed: true as const } : {}),
+    ...((flags & FLAG_END_ANCHORED) !== 0 ? { end_anchored: true as const } : {}),
   };
 }
 
@@ -372,7 +376,10 @@ function writeHeaderBody(w: ByteWriter, h: SessionHeader, signed: boolean): void
   w.put("u8", "sensor_model", model);
   for (let k = 0; k < 6; k++) w.put("u8", "device_id", parseInt(h.device_id.substr(k * 2, 2), 16));
   for (let k = 1; k <= 3; k++) w.put("u8", "firmware", Number(fw[k]));
-  w.put("u8", "flags", (h.has_mag ? FLAG_HAS_MAG : 0) | (signed ? FLAG_SIGNED : 0));
+  if (h.end_anchored !== undefined && h.end_anchored !== true) {
+    throw new FrameError("value_out_of_range", 0, `end_anchored: expected true or absent, got ${describe(h.end_anchored)}`);
+  }
+  w.put("u8", "flags", (h.has_mag ? FLAG_HAS_MAG : 0) | (signed ? FLAG_SIGNED : 0) | (h.end_anchored ? FLAG_END_ANCHORED : 0));
   w.put("u16", "capture_id", h.capture_id);
   w.put("u32", "sample_count", h.sample_count);
   w.put("u32", "odr_mhz", h.odr_mhz);

@@ -83,6 +83,7 @@ export const RAW_SAMPLE_BYTES = S.RAW_SAMPLE_BYTES;
 export const RAW_SAMPLE_BYTES_WITH_MAG = S.RAW_SAMPLE_BYTES_WITH_MAG;
 export const TRAJECTORY_SAMPLE_BYTES = S.TRAJECTORY_SAMPLE_BYTES;
 export const FLAG_HAS_MAG = S.FLAG_HAS_MAG;
+export const FLAG_END_ANCHORED = S.FLAG_END_ANCHORED; // SessionHeader flags bit 2 (SPEC §4.1)
 
 /** sensor_model byte values (SPEC §4.1); the canonical JSON carries the name. */
 export const SENSOR_MODELS = S.SENSOR_MODELS;

@@ -20,6 +20,7 @@ export const HIGHG_PREFIX_BYTES = 9 as const;
 export const HIGHG_SAMPLE_BYTES = 6 as const;
 export const FLAG_HAS_MAG = 1 as const;
 export const FLAG_SIGNED = 2 as const;
+export const FLAG_END_ANCHORED = 4 as const;
 export const SIGNATURE_FRAME_TYPE = 16 as const;
 export const SIGNATURE_BODY_BYTES = 36 as const;
 export const HMAC_BYTES = 32 as const;

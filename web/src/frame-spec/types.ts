@@ -74,6 +74,10 @@ export interface SessionHeader {
   highg?: HighGHeader;
   /** Decoded headers only, not canonical: flags bit 1, a Signature frame follows (SPEC §13). */
   signed?: true;
+  /** flags bit 2 (SPEC §4.1): the samples are in measured (forward) time order, but the
+   * reconstruction anchors at the still that closes the window and runs backwards (a detected
+   * window with no still before the wind-up). Canonical key `end_anchored`, present only when set. */
+  end_anchored?: true;
 }
 
 export interface SessionEnd {

@@ -152,6 +152,8 @@ bool ContinuousSampler::onReading(const ImuReading& r, DetectWindow* out) {
   out->end += detector_base_;
   out->core_start += detector_base_;
   out->core_end += detector_base_;
+  last_window_ = *out;
+  have_last_window_ = true;
   return true;
 }
 
@@ -160,6 +162,10 @@ bool ContinuousSampler::copyWindow(const DetectWindow& w, PackedSample* out) con
   if (!ring_.copy(w.start, w.end - w.start + 1, out)) return false;
   out[0].dt_us = 0;  // a capture's first sample has no step
   return true;
+}
+
+bool ContinuousSampler::copyLastWindow(PackedSample* out) const {
+  return have_last_window_ && copyWindow(last_window_, out);
 }
 
 uint32_t ContinuousSampler::microsSince(uint32_t ring_index) const {

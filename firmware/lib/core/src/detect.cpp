@@ -193,5 +193,46 @@ void detectReverseSamples(PackedSample* samples, uint32_t count) {
   }
 }
 
+static int16_t lerpI16(int16_t a, int16_t b, float f) {
+  const float v = static_cast<float>(a) + (static_cast<float>(b) - static_cast<float>(a)) * f;
+  return static_cast<int16_t>(v < 0.0f ? v - 0.5f : v + 0.5f);  // between a and b: fits
+}
+
+bool detectForwardResult(CaptureSlot* slot, frame_spec::TrajectorySample* temp, uint32_t temp_count) {
+  const uint32_t n = slot->sample_count;
+  const uint32_t m = slot->traj_count;
+  const uint32_t stride = slot->header.traj_stride;
+  if (m > temp_count) return false;
+  CaptureSummary& s = slot->summary;
+  float duration_s = 0.0f;
+  for (uint32_t i = 1; i < n; ++i) duration_s += static_cast<float>(slot->raw[i].dt_us) * 1e-6f;
+  if (n > 0 && s.peak_index < n) s.peak_index = n - 1 - s.peak_index;
+  s.peak_time_s = duration_s - s.peak_time_s;
+  if (m == 0 || stride == 0 || n == 0) return true;
+  memcpy(temp, slot->traj, m * sizeof(frame_spec::TrajectorySample));
+  for (uint32_t k = 0; k < m; ++k) {
+    const uint32_t forward_raw = k * stride;
+    const uint32_t reversed_raw = forward_raw < n ? n - 1 - forward_raw : 0;
+    uint32_t i0 = reversed_raw / stride;
+    const uint32_t rem = reversed_raw % stride;
+    if (i0 >= m) i0 = m - 1;
+    // Forward sample 0 (reversed raw n-1) lies past the last reversed trajectory sample when
+    // (n-1) % stride != 0: the nearest one, less than a stride away, stands in.
+    const uint32_t i1 = rem == 0 || i0 + 1 >= m ? i0 : i0 + 1;
+    const float f = i1 == i0 ? 0.0f : static_cast<float>(rem) / static_cast<float>(stride);
+    const frame_spec::TrajectorySample& a = temp[i0];
+    const frame_spec::TrajectorySample& b = temp[i1];
+    frame_spec::TrajectorySample& out = slot->traj[k];
+    for (int axis = 0; axis < 3; ++axis) {
+      out.position_mm[axis] = lerpI16(a.position_mm[axis], b.position_mm[axis], f);
+      out.velocity_mmps[axis] = negated(lerpI16(a.velocity_mmps[axis], b.velocity_mmps[axis], f));
+    }
+    const float speed = static_cast<float>(a.speed_mmps) +
+                        (static_cast<float>(b.speed_mmps) - static_cast<float>(a.speed_mmps)) * f;
+    out.speed_mmps = static_cast<uint16_t>(speed + 0.5f);
+  }
+  return true;
+}
+
 }  // namespace core
 }  // namespace moladis

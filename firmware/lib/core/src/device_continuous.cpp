@@ -150,9 +150,10 @@ void Device::takeWindow(const DetectWindow& w, uint32_t now_ms) {
   slot.summary = CaptureSummary{};
   slot.highg.reset();
   // No still opens the window (the athlete swung straight into the turn): the pipeline runs it
-  // from its closing still backwards (detect.h), as `moladis detect` does.
+  // from its closing still backwards (detect.h), as `moladis detect` does. The samples stay in
+  // measured order in the slot, the vault and the stream; the header says end-anchored (SPEC 4.7).
   window_reversed_ = !w.has_opening_still;
-  if (window_reversed_) detectReverseSamples(slot.raw, count);
+  if (window_reversed_) h.flags = static_cast<uint8_t>(h.flags | frame_spec::kFlagEndAnchored);
   // Processing runs on the next poll, so the status notify and the OLED say so first.
   state_ = DeviceState::Processing;
 }
@@ -161,7 +162,11 @@ void Device::processWindow() {
   CaptureSlot& slot = *work_;
   frame_spec::SessionHeader& h = slot.header;
   h.sample_count = slot.sample_count;
-  pipelineRun(slot, scratch_);
+  if (!runPipeline(slot, false)) {
+    ++throws_lost_;
+    settle();
+    return;
+  }
   const CaptureSummary& s = slot.summary;
   if (!(s.peak_speed_mps >= kDefaultDetectSettings.min_peak_speed_mps)) {
     ++windows_gated_;  // a hard dry swing, not a throw (server/moladis/detect/README.md)
@@ -178,12 +183,8 @@ void Device::processWindow() {
     return;
   }
   slot.crc32 = hasher.crc32();
-  // The release in time: a reversed window's pipeline time runs from its end.
-  float duration_s = 0.0f;
-  for (uint32_t i = 1; i < slot.sample_count; ++i) duration_s += static_cast<float>(slot.raw[i].dt_us) * 1e-6f;
-  const float release_s = window_reversed_ ? duration_s - s.peak_time_s : s.peak_time_s;
   VaultThrowMeta meta = {};
-  throwSummaryOf(slot, true, release_s, meta.summary);
+  throwSummaryOf(slot, true, s.peak_time_s, meta.summary);  // forward time (runPipeline)
   meta.stream_crc32 = slot.crc32;
   // Blocking (erase + program, ~0.5 s on the nRF52840): once it returns the throw survives a
   // power loss. The pipeline's scratch is idle now: it stages the compressed record.
@@ -230,7 +231,7 @@ CaptureSlot* Device::heldThrow(uint16_t throw_id) {
   slot.highg.reset();
   // The vault keeps the samples, not the trajectory: the same pipeline on the same samples
   // gives it back (and the same summary), so the stream is the one the throw had when kept.
-  pipelineRun(slot, scratch_);
+  if (!runPipeline(slot, true)) return nullptr;
   const frame_spec::Signature* signature = signer_.sign(store_.indexOf(&slot), &slot.header, slot);
   SessionEncoder hasher(slot.header, slot, frame_spec::kChunkBytesMax);
   hasher.setSignature(signature);
@@ -238,6 +239,33 @@ CaptureSlot* Device::heldThrow(uint16_t throw_id) {
   slot.crc32 = hasher.crc32();
   loaded_id_ = throw_id;
   return work_;
+}
+
+bool Device::runPipeline(CaptureSlot& slot, bool from_vault) {
+  if (!slot.header.isEndAnchored()) {
+    pipelineRun(slot, scratch_);
+    return true;
+  }
+  // From the closing still backwards, then the samples back in measured order, copied again
+  // from where they came (the ring, or the vault) rather than reversed twice (continuous.h).
+  detectReverseSamples(slot.raw, slot.sample_count);
+  pipelineRun(slot, scratch_);
+  const CaptureSummary reversed_summary = slot.summary;
+  bool restored = false;
+  if (from_vault) {
+    uint8_t* staging = reinterpret_cast<uint8_t*>(&scratch_);
+    frame_spec::SessionHeader header;
+    CaptureSummary kept;
+    restored = session_vault_->load(slot.header.capture_id, &header, &kept, slot.raw, kCaptureSamples, staging,
+                                    sizeof scratch_);
+  } else {
+    restored = sampler_->copyLastWindow(slot.raw);
+  }
+  if (!restored) return false;
+  slot.summary = reversed_summary;
+  static_assert(sizeof(PipelineScratch) >= sizeof(frame_spec::TrajectorySample) * kTrajSamples,
+                "the pipeline's scratch holds the trajectory while it is turned forward");
+  return detectForwardResult(&slot, reinterpret_cast<frame_spec::TrajectorySample*>(&scratch_), kTrajSamples);
 }
 
 CommandResult Device::ackThrow(uint16_t throw_id, uint32_t crc32) {

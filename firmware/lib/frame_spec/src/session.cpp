@@ -135,7 +135,7 @@ void headerBodyParse(const uint8_t in[kHeaderBodyBytes], SessionHeader* h) {
 
 FrameResult headerCheck(const SessionHeader& h) {
   if (sensorModelName(h.sensor_model) == nullptr) return FrameResult::BadField;
-  if ((h.flags & ~(kFlagHasMag | kFlagSigned)) != 0) return FrameResult::BadField;
+  if ((h.flags & ~(kFlagHasMag | kFlagSigned | kFlagEndAnchored)) != 0) return FrameResult::BadField;
   if (h.sample_count == 0 || h.odr_mhz == 0) return FrameResult::BadField;
   if (h.raw_per_frame == 0 || h.traj_per_frame == 0) return FrameResult::BadField;
   if (h.reserved != 0) return FrameResult::BadField;

@@ -23,6 +23,7 @@ from moladis.app import schemas
 from moladis.app.crud import access, device_keys, run_lock
 from moladis.app.crud.bounds import check_capture, check_log_size, check_result
 from moladis.app.crud.devices import upsert_capture_device
+from moladis.app.crud.end_anchored import process_end_anchored
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
 from moladis.app.models import Athlete, Role, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
 from moladis.frames import FrameError, decode_capture_log, session_to_imu
@@ -62,6 +63,8 @@ def decode_and_process(log: bytes) -> Processed:
         session = decode_capture_log(log)
     except FrameError as exc:
         raise CaptureLogError(f"Capture log rejected: {exc.detail}", code=exc.code, offset=exc.offset) from None
+    if session.header.end_anchored:  # SPEC 4.7: run from the closing still, stored forward
+        return process_end_anchored(session, process_session)
     return process_session(session)
 
 

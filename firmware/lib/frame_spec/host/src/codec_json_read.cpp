@@ -232,6 +232,13 @@ FrameError sessionFromJson(const Json& json, Session* s, std::string* why) {
   }
   readFirmware(r, "header", h.firmware);
   if (const Json* mag = r.need("has_mag", Json::Kind::Bool, "true or false")) h.flags = mag->boolean ? kFlagHasMag : 0;
+  if (const Json* anchored = hj->find("end_anchored")) {  // SPEC 9: absent means false
+    if (anchored->kind != Json::Kind::Bool) {
+      r.fail(FrameResult::ValueOutOfRange, "header.end_anchored: expected true or false");
+    } else if (anchored->boolean) {
+      h.flags = static_cast<uint8_t>(h.flags | kFlagEndAnchored);
+    }
+  }
   r.integer("capture_id", &h.capture_id);
   r.integer("sample_count", &h.sample_count);
   r.integer("odr_mhz", &h.odr_mhz);

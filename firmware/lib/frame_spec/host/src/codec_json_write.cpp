@@ -83,7 +83,9 @@ std::string sessionJson(const Session& s) {
     out.push_back(kHex[b >> 4]);
     out.push_back(kHex[b & 15]);
   }
-  out.append("\",\"firmware\":");
+  out.append("\"");
+  if (h.isEndAnchored()) out.append(",\"end_anchored\":true");  // SPEC 9: present only when set
+  out.append(",\"firmware\":");
   appendFirmware(&out, h.firmware);
   out.append(",\"gyro_range_dps\":");
   appendUint(&out, h.gyro_range_dps);

@@ -102,6 +102,10 @@ class ContinuousSampler {
   // Copies the window's samples (<= kCaptureSamples of them) packed and forward into out;
   // false when the ring no longer holds its start.
   bool copyWindow(const DetectWindow& w, PackedSample* out) const;
+  // The last window onReading() cut, copied again (an end-anchored window's samples back in
+  // forward order after its reversed pipeline run: exact, where reversing twice would turn a
+  // gyro count of -32768 into -32767); false when there is none or the ring lost its start.
+  bool copyLastWindow(PackedSample* out) const;
   // Microseconds from ring sample `ring_index` to the newest one (the sum of the steps between):
   // a window's start time is the newest reading's time minus this.
   uint32_t microsSince(uint32_t ring_index) const;
@@ -121,6 +125,8 @@ class ContinuousSampler {
   bool have_last_ = false;
   uint32_t last_timestamp_us_ = 0;
   uint32_t gaps_ = 0;
+  DetectWindow last_window_ = {};
+  bool have_last_window_ = false;
   const SensorConfig& sensor_;
 };
 

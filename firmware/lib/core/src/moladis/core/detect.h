@@ -117,5 +117,14 @@ bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& c
 // come out of its ring already packed and go through this.
 void detectReverseSamples(PackedSample* samples, uint32_t count);
 
+// An end-anchored window (SPEC 4.7, header flags bit 2) after its pipeline ran on the reversed
+// samples and its samples were put back in forward order: the pipeline's results turned into
+// forward time, so the stream carries nothing backwards. Trajectory sample k (raw sample
+// k*stride) is the reversed trajectory at reversed raw sample n-1-k*stride, interpolated between
+// its two neighbours, velocity negated; the summary's peak_index and peak_time_s count from the
+// window's start. `temp` holds a copy of the trajectory meanwhile (>= slot->traj_count samples;
+// the pipeline's scratch, idle by then). Returns false (nothing changed) when temp is too small.
+bool detectForwardResult(CaptureSlot* slot, frame_spec::TrajectorySample* temp, uint32_t temp_count);
+
 }  // namespace core
 }  // namespace moladis

@@ -192,6 +192,10 @@ class Device {
   void pollContinuous(uint32_t now_ms);
   void takeWindow(const DetectWindow& w, uint32_t now_ms);  // out of the ring into work_
   void processWindow();
+  // pipelineRun on work_, end-anchored windows (SPEC 4.7) from the closing still backwards with
+  // the results turned forward; their samples are restored from the ring or (from_vault) the
+  // vault. False: they could not be restored.
+  bool runPipeline(CaptureSlot& slot, bool from_vault);
   // A held throw ready to send in work_ (loaded from the vault if it is not there yet), or nullptr.
   CaptureSlot* heldThrow(uint16_t throw_id);
   bool oldestThrow(uint16_t* throw_id) const;

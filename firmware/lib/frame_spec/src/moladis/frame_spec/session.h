@@ -39,6 +39,9 @@ constexpr uint32_t kRawSampleBytesWithMag = spec::kRawSampleBytesWithMag;
 constexpr uint32_t kTrajectorySampleBytes = spec::kTrajectorySampleBytes;
 constexpr uint32_t kEndBodyBytes = spec::kEndBodyBytes;
 constexpr uint8_t kFlagHasMag = spec::kFlagHasMag;
+// The samples are in measured (forward) time order, but the reconstruction anchors at the still
+// that closes the window and runs backwards (a detected window with no still before the wind-up).
+constexpr uint8_t kFlagEndAnchored = spec::kFlagEndAnchored;
 
 // Transport (SPEC section 3 and 5).
 constexpr uint32_t kSeqBytes = 2;
@@ -122,6 +125,7 @@ struct SessionHeader {
   bool hasMag() const { return (flags & kFlagHasMag) != 0; }
   bool hasHighG() const { return spec_version == kSpecVersionHighG; }
   bool isSigned() const { return (flags & kFlagSigned) != 0; }  // SPEC 13
+  bool isEndAnchored() const { return (flags & kFlagEndAnchored) != 0; }  // SPEC 4.1
   uint32_t bodyBytes() const { return hasHighG() ? kHeaderV2BodyBytes : kHeaderBodyBytes; }
 };
 

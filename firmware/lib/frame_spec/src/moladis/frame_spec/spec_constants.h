@@ -48,6 +48,7 @@ constexpr uint32_t kHighgPrefixBytes = 9;
 constexpr uint32_t kHighgSampleBytes = 6;
 constexpr uint8_t kFlagHasMag = 0x01;
 constexpr uint8_t kFlagSigned = 0x02;
+constexpr uint8_t kFlagEndAnchored = 0x04;
 constexpr uint8_t kSensorModelLSM9DS1 = 1;
 constexpr uint8_t kSensorModelBMI270BMM150 = 2;
 constexpr uint8_t kSensorModelLSM6DSO32 = 3;
