@@ -136,7 +136,7 @@ describe("frames (SPEC §5.1 step 5)", () => {
   const fields: Array<[string, (b: number[]) => void]> = [
     ["sensor_model 0", (b) => (b[1] = 0)],
     ["sensor_model 5", (b) => (b[1] = 5)],
-    ["flags bit 2", (b) => (b[11] = 4)], // bit 1 is "signed" (SPEC §13)
+    ["flags bit 3", (b) => (b[11] = 8)], // bit 1 is "signed" (SPEC §13), bit 2 "end-anchored" (§4.7)
     ["sample_count 0", (b) => b.splice(14, 4, 0, 0, 0, 0)],
     ["odr_mhz 0", (b) => b.splice(18, 4, 0, 0, 0, 0)],
     ["raw_per_frame 0", (b) => (b[52] = 0)],
