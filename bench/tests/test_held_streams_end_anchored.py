@@ -64,6 +64,9 @@ def test_the_server_gives_the_devices_peak_at_the_release_in_forward_time(held):
         assert r.peak_speed_mps == pytest.approx(device_peak, rel=0.01), line
         assert r.peak_speed_mps == pytest.approx(line["peak_speed_mps"], rel=0.01), line
         release_in_window_s = line["release_s"] - line["start_s"]
+        print(f"held {processed.session.header.capture_id}: device {device_peak:.2f} m/s, server "
+              f"{r.peak_speed_mps:.4f} m/s ({100 * (r.peak_speed_mps / device_peak - 1):+.2f} %), release "
+              f"devsim {release_in_window_s:.4f} s / server {r.peak_time_s:.4f} s into the window")
         assert np.all(np.diff(r.time_s) > 0)
         assert abs(r.peak_time_s - release_in_window_s) <= 2.5 / ODR_HZ, (r.peak_time_s, line)
         assert r.time_s[r.peak_index] == pytest.approx(r.peak_time_s)
