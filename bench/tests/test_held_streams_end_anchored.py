@@ -63,6 +63,10 @@ def test_the_server_gives_the_devices_peak_at_the_release_in_forward_time(held):
         device_peak = decode_throw_summary(summary).peak_speed_cmps / 100.0
         assert r.peak_speed_mps == pytest.approx(device_peak, rel=0.01), line
         assert r.peak_speed_mps == pytest.approx(line["peak_speed_mps"], rel=0.01), line
+        t = decode_throw_summary(summary)
+        assert t.has_interval, line
+        assert (r.peak_speed_low_mps, r.peak_speed_high_mps) == pytest.approx(
+            (t.peak_speed_low_cmps / 100.0, t.peak_speed_high_cmps / 100.0), rel=0.01), "the device's interval"
         release_in_window_s = line["release_s"] - line["start_s"]
         print(f"held {processed.session.header.capture_id}: device {device_peak:.2f} m/s, server "
               f"{r.peak_speed_mps:.4f} m/s ({100 * (r.peak_speed_mps / device_peak - 1):+.2f} %), release "
