@@ -141,31 +141,65 @@ class InProcessClient:
         self.lifespan = self.app.router.lifespan_context(self.app)
         self.loop.run_until_complete(self.lifespan.__aenter__())
         self.client = httpx.AsyncClient(transport=httpx.ASGITransport(app=self.app), base_url="http://bench")
+        self.replay = Replay()
+        self.replay_client = httpx.AsyncClient(transport=httpx.ASGITransport(app=self.replay), base_url="http://bench")
         return self
 
     def __exit__(self, *exc: object) -> None:
+        self.loop.run_until_complete(self.replay_client.aclose())
         self.loop.run_until_complete(self.client.aclose())
         self.loop.run_until_complete(self.lifespan.__aexit__(None, None, None))
         self.loop.close()
 
-    def request(self, method: str, url: str, *, headers: dict, json: object = None):  # noqa: ANN201
+    def request(self, method: str, url: str, *, headers: dict, json: object = None, client=None):  # noqa: ANN001, ANN201
         async def send():  # noqa: ANN202
-            async with self.client.stream(method, url, headers=headers, json=json) as res:
+            async with (client or self.client).stream(method, url, headers=headers, json=json) as res:
                 body = b"".join([chunk async for chunk in res.aiter_raw()])
-            return res.status_code, body
+            return res.status_code, list(res.headers.raw), body
 
-        status, body = self.loop.run_until_complete(send())
-        return argparse.Namespace(status_code=status, content=body, text=body[:200].decode("utf-8", "replace"))
+        status, raw_headers, body = self.loop.run_until_complete(send())
+        return argparse.Namespace(status_code=status, content=body, headers=raw_headers,
+                                  text=body[:200].decode("utf-8", "replace"))
+
+    def client_cpu_ms(self, method: str, url: str, *, headers: dict, json: object, answer) -> float:  # noqa: ANN001
+        """The process CPU ms of the same request sent to `Replay`, which answers at once with
+        `answer` (a response of the app: status, headers, body): what the bench's own client and
+        in-process transport cost, which the app's CPU column also holds (issue 25 round 4)."""
+        self.replay.answer = (answer.status_code, answer.headers, answer.content)
+        c0 = time.process_time()
+        self.request(method, url, headers=headers, json=json, client=self.replay_client)
+        return (time.process_time() - c0) * 1000
+
+
+class Replay:
+    """An ASGI app that reads the request and answers with a recorded response, doing nothing
+    else: its requests cost the client's work alone (building and sending the request, reading
+    the answer) plus a few microseconds of its own."""
+
+    answer: tuple[int, list, bytes] = (200, [], b"")
+
+    async def __call__(self, scope, receive, send) -> None:  # noqa: ANN001
+        if scope["type"] != "http":
+            return
+        more = True
+        while more:
+            more = (await receive()).get("more_body", False)
+        status, headers, body = self.answer
+        await send({"type": "http.response.start", "status": status, "headers": headers})
+        await send({"type": "http.response.body", "body": body})
 
 
 CPU: dict[int, list[float]] = {}  # id(wall list) -> CPU ms per request of the same run
+CLIENT: dict[int, list[float]] = {}  # id(wall list) -> the client's CPU ms of each of those requests
 
 
 def _timed(client, method: str, url: str, headers: dict, n: int, **kw) -> list[float]:  # noqa: ANN001, ANN003
     """Wall-clock ms per request; the process CPU ms of each request is kept in CPU (the app runs
     in a thread of this process, so CPU time is the request's own work, whatever else loads the
-    shared machine)."""
-    times, cpu = [], []
+    shared machine). That CPU includes the in-process client's own; after the timed requests
+    each is sent again to the Replay app with the answer it got, and that CPU is kept in
+    CLIENT, so the server's share is the difference request by request."""
+    times, cpu, answers = [], [], []
     for i in range(n):
         target = url(i) if callable(url) else url
         body = kw["json"](i) if callable(kw.get("json")) else kw.get("json")
@@ -175,7 +209,10 @@ def _timed(client, method: str, url: str, headers: dict, n: int, **kw) -> list[f
         cpu.append((time.process_time() - c0) * 1000)
         if res.status_code not in (200, 201):
             raise RuntimeError(f"{method} {target}: {res.status_code} {res.text[:200]}")
+        answers.append((target, body, res))
     CPU[id(times)] = cpu
+    CLIENT[id(times)] = [client.client_cpu_ms(method, target, headers=headers, json=body, answer=res)
+                         for target, body, res in answers]
     return times
 
 
@@ -186,8 +223,11 @@ def _p(values: list[float], q: float) -> float:
 def _row(name: str, size: int, case: str, detail: str, times: list[float], target: float | None,
          metric: str) -> dict:
     cpu = CPU[id(times)]
+    client = CLIENT.get(id(times))  # None: not a request (decode + pipeline alone)
+    server = cpu if client is None else [max(0.0, c - k) for c, k in zip(cpu, client, strict=True)]
     return dict(backend=name, size=size, case=case, detail=detail, n=len(times), p50=_p(times, 50),
-                p95=_p(times, 95), cpu50=_p(cpu, 50), cpu95=_p(cpu, 95), target=target, metric=metric)
+                p95=_p(times, 95), cpu50=_p(cpu, 50), cpu95=_p(cpu, 95), target=target, metric=metric,
+                client50=_p(client, 50) if client else 0.0, server50=_p(server, 50), server95=_p(server, 95))
 
 
 FLAT_RATIO = 1.5  # the largest size's p95 within this factor of the smallest's (issue 25)
@@ -316,11 +356,18 @@ def render(results: list[dict], meta: str, loads: list[str], profile: str) -> st
         "",
         "Wall-clock times are what a client waits; CPU times are the process CPU spent on each request",
         "(the app runs in-process). On a loaded shared machine both rise; CPU less so.",
+        "Both include the bench's own client (httpx and its in-process transport, on the app's thread).",
+        "Since issue 25's fourth round every timed request is sent again to an app that only answers",
+        "with the response recorded for it (`bench.Replay`): its CPU is the client CPU column, and the",
+        "server CPU columns are CPU minus client CPU, request by request. Neither includes an HTTP",
+        "server's parsing (uvicorn's), which the in-process transport replaces. The pass column is",
+        "judged on the wall-clock figure, client included, as before.",
         "",
         "Load average (1 min) at each step: " + "; ".join(loads) + ".",
         "",
-        "| backend | N | case | detail | n | p50 (ms) | p95 (ms) | CPU p50 (ms) | CPU p95 (ms) | target | pass |",
-        "|---|---:|---|---|---:|---:|---:|---:|---:|---|---|",
+        "| backend | N | case | detail | n | p50 (ms) | p95 (ms) | CPU p50 (ms) | CPU p95 (ms) | client CPU p50 (ms) "
+        "| server CPU p50 (ms) | server CPU p95 (ms) | target | pass |",
+        "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|",
     ]
     for r in results:
         if r["target"] is None:
@@ -329,7 +376,8 @@ def render(results: list[dict], meta: str, loads: list[str], profile: str) -> st
             value = r[r["metric"]]
             target, ok = f"{r['metric']} <= {r['target']:.0f} ms", "yes" if value <= r["target"] else "NO"
         lines.append(f"| {r['backend']} | {r['size']:,} | {r['case']} | {r['detail']} | {r['n']} | {r['p50']:.1f} | "
-                     f"{r['p95']:.1f} | {r['cpu50']:.1f} | {r['cpu95']:.1f} | {target} | {ok} |")
+                     f"{r['p95']:.1f} | {r['cpu50']:.1f} | {r['cpu95']:.1f} | {r['client50']:.1f} | {r['server50']:.1f} | "
+                     f"{r['server95']:.1f} | {target} | {ok} |")
     flat = flatness(results)
     if flat:
         lines += ["", f"Flat in history: p95 at the largest N over p95 at the smallest (target <= {FLAT_RATIO}x).", "",

@@ -16,6 +16,7 @@ import numpy as np
 
 from moladis.app.crud.errors import CaptureLogError, CaptureTooLargeError
 from moladis.frames import Session as CaptureSession
+from moladis.frames.imu import raw_counts
 
 MAX_SPEED_MPS = 100.0
 MAX_HEIGHT_M = 20.0  # release height above the start position
@@ -68,7 +69,9 @@ def check_capture(session: CaptureSession) -> None:
                       f"has {MAX_HIGHG_SAMPLES} (12 s at 3,200 Hz)")
     if len(session.raw) < MIN_SAMPLES:
         raise _reject("too_short", f"{len(session.raw)} samples; the pipeline needs at least {MIN_SAMPLES}")
-    dt_us = np.asarray([row[0] for row in session.raw], dtype=np.int64)
+    # The decoder's wire bytes when it kept them (frames.imu.raw_counts), else the tuples.
+    dt_us = (raw_counts(session)[:, 0] if session.decoded_raw is not None
+             else np.asarray([row[0] for row in session.raw], dtype=np.int64))
     if int(dt_us[1:].sum()) <= 0:
         raise _reject("bad_timing", "every sample interval dt_us is 0; expected time to pass between samples")
 

@@ -15,7 +15,7 @@ import uuid
 from dataclasses import dataclass
 
 import numpy as np
-from sqlalchemy import Select, select
+from sqlalchemy import Select, bindparam, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
@@ -24,8 +24,10 @@ from moladis.app.crud import access, device_keys, run_lock
 from moladis.app.crud.bounds import check_capture, check_log_size, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
+from moladis.app.crud.fastsql import Prebuilt, read_only
 from moladis.app.models import Athlete, Role, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
 from moladis.frames import FrameError, decode_capture_log, session_to_imu
+from moladis.frames.imu import raw_counts
 from moladis.frames import Session as CaptureSession
 from moladis.kinematics import PIPELINE_VERSION, KinematicsResult, process_imu
 
@@ -90,7 +92,10 @@ def process_session(session: CaptureSession) -> Processed:
 def pack_raw(session: CaptureSession) -> tuple[int, bytes]:
     """Raw samples as little-endian 2-byte words (n, 7 or 10): dt_us as u16, counts as i16."""
     cols = 10 if session.header.has_mag else 7
-    arr = np.asarray(session.raw, dtype=np.int64).reshape(-1, cols)
+    # From the decoder's wire bytes when it kept them (frames.imu.raw_counts): the same numbers
+    # as np.asarray(session.raw), without 2,856 tuples of Python ints (~2.5 ms of an upload).
+    arr = raw_counts(session) if session.decoded_raw is not None else np.asarray(
+        session.raw, dtype=np.int64).reshape(-1, cols)
     return cols, arr.astype(np.uint16).astype("<u2").tobytes()  # two's complement keeps i16 exact
 
 
@@ -164,11 +169,15 @@ def _same_upload(existing: Throw, db: Session, payload: schemas.ThrowCreate, log
     return existing.athlete_id == payload.athlete_id and stored == log
 
 
+# Whether a throw id is stored, built once (crud/fastsql.py): an ORM get of a missing row cost
+# ~1 ms of every upload's CPU (issue 25 round 4).
+_ID_TAKEN = Prebuilt(select(Throw.id).where(Throw.id == bindparam("throw_id")))
+
+
 def _existing(db: Session, *, user: User, payload: schemas.ThrowCreate, log: bytes) -> Throw | None:
     """The stored throw for a repeated UUID; a UUID taken by a different capture is a conflict,
     in the same words whether or not that capture is the caller's (no probing of ids)."""
-    existing = db.get(Throw, payload.id)
-    if existing is None:
+    if not _ID_TAKEN.raw(db.connection(), throw_id=payload.id):  # a new id: the usual case, one cheap read
         return None
     try:
         visible = access.get_throw(db, user=user, throw_id=payload.id)
@@ -186,15 +195,17 @@ def create_throw(db: Session, *, user: User, payload: schemas.ThrowCreate,
     `secret_key` (the install's) opens the device keys that check signed captures (SPEC 13);
     without it a signed capture is stored as unknown_key."""
     log = decode_b64(payload.capture_log_b64)
-    found = _existing(db, user=user, payload=payload, log=log)
-    if found is not None:
-        return found, False
-    athlete = access.get_athlete(db, user=user, athlete_id=payload.athlete_id)
-    if payload.session_id is not None:
-        _check_session(db, user=user, athlete=athlete, session_id=payload.session_id)
-    # End the read transaction first: the pipeline is tens of ms of CPU (seconds with many
-    # uploads in flight), and a pooled connection held through it is one the other requests wait
-    # for until the pool timeout (503). A concurrent upload of the same id is caught at insert.
+    # Only reads (fastsql.read_only: on PostgreSQL no BEGIN/COMMIT round trips), and the read
+    # transaction ended before the pipeline: it is tens of ms of CPU (seconds with many uploads
+    # in flight), and a pooled connection held through it is one the other requests wait for
+    # until the pool timeout (503). A concurrent upload of the same id is caught at insert.
+    with read_only(db):
+        found = _existing(db, user=user, payload=payload, log=log)
+        if found is not None:
+            return found, False
+        athlete = access.get_athlete(db, user=user, athlete_id=payload.athlete_id)
+        if payload.session_id is not None:
+            _check_session(db, user=user, athlete=athlete, session_id=payload.session_id)
     # commit, not rollback: nothing was written, and the loaded rows stay loaded (no expiry).
     db.commit()
     processed = decode_and_process(log)  # outside any write: nothing is stored if it fails

@@ -1,0 +1,53 @@
+"""The server bench's client CPU column (issue 25 round 4): the same request sent again to
+bench.Replay costs the client's work only, so CPU minus client CPU is what the app spent."""
+
+from __future__ import annotations
+
+import time
+
+from fastapi import FastAPI
+from fastapi.responses import Response
+
+from moladis.app import bench
+
+BURN_MS = 20.0
+
+
+def _burning_app() -> FastAPI:
+    app = FastAPI()
+
+    @app.get("/burn")
+    async def burn() -> Response:  # CPU in the app's own code, on the request's thread
+        c0 = time.process_time()
+        while (time.process_time() - c0) * 1000 < BURN_MS:
+            pass
+        return Response(b"x" * 40_000, media_type="application/octet-stream")
+
+    return app
+
+
+def test_the_client_cpu_is_the_request_without_the_app_and_the_server_cpu_the_rest() -> None:
+    with bench.InProcessClient(_burning_app()) as client:
+        times = bench._timed(client, "GET", "/burn", {}, 5)
+        row = bench._row("test", 1, "burn", "", times, None, "p50")
+    # The app burnt BURN_MS on each request: the server column holds it, the client column not.
+    assert row["cpu50"] >= BURN_MS
+    assert 0.0 < row["client50"] < BURN_MS / 4, row
+    assert abs(row["server50"] - (row["cpu50"] - row["client50"])) < BURN_MS / 4, row
+    assert row["server50"] >= BURN_MS * 0.9, row
+
+
+def test_the_replay_answers_with_the_recorded_response() -> None:
+    with bench.InProcessClient(_burning_app()) as client:
+        res = client.request("GET", "/burn", headers={})
+        client.replay.answer = (res.status_code, res.headers, res.content)
+        again = client.request("GET", "/burn", headers={}, client=client.replay_client)
+    assert (again.status_code, again.content) == (200, b"x" * 40_000)
+
+
+def test_the_table_has_the_client_and_server_columns() -> None:
+    row = dict(backend="sqlite", size=1000, case="trend", detail="d", n=3, p50=10.0, p95=12.0, cpu50=9.0, cpu95=11.0,
+               client50=2.0, server50=7.0, server95=8.5, target=20.0, metric="p95")
+    text = bench.render([row], "meta", ["start 0.1"], "")
+    assert "| client CPU p50 (ms) | server CPU p50 (ms) | server CPU p95 (ms) |" in text
+    assert "| sqlite | 1,000 | trend | d | 3 | 10.0 | 12.0 | 9.0 | 11.0 | 2.0 | 7.0 | 8.5 | p95 <= 20 ms | yes |" in text
