@@ -10,7 +10,9 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.cors import CORSMiddleware
-from starlette.middleware.gzip import GZipMiddleware
+from isal import isal_zlib
+from starlette.datastructures import Headers
+from starlette.middleware.gzip import DEFAULT_EXCLUDED_CONTENT_TYPES, GZipResponder, IdentityResponder
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
 from sqlalchemy.exc import DataError
@@ -106,25 +108,44 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
 
 
 # Compression where it pays: a throw's detail (~0.5 MB) or a long trend shrink 5-10x, which a
-# field connection feels; a squad board of 6 kB does not. Level 1 keeps most of the gain for a
-# third of level 6's CPU: at level 6 gzip was 28 % of a 1,000-throw trend request on 8b03058
-# (bench_profile.py; bench/server.md).
+# field connection feels; a squad board of 6 kB does not. At zlib level 6 gzip was 28 % of a
+# 1,000-throw trend request on 8b03058 (bench_profile.py; bench/server.md); zlib level 1 still
+# cost 1.1 ms of a 103 kB trend. ISA-L (isal) level 1 writes the same gzip format in 0.3 ms,
+# and smaller (24.5 kB against zlib level 1's 26.8 kB; issue 25 round 4, loaded machine).
 GZIP_MIN_BYTES = 16 * 1024
-GZIP_LEVEL = 1
+GZIP_LEVEL = 1  # ISA-L's levels are 0-3
+_EXCLUDED_TYPES = tuple(t.partition(";")[0].strip().lower() for t in DEFAULT_EXCLUDED_CONTENT_TYPES)
+
+
+class IsalGZipResponder(GZipResponder):
+    """Starlette's gzip responder (streaming, Vary, excluded types, large bodies in a thread)
+    with ISA-L's compressor in place of zlib's."""
+
+    @property
+    def compressor(self):  # noqa: ANN201 - isal_zlib's Compress, zlib's API
+        if self._compressor is None:
+            self._compressor = isal_zlib.compressobj(self.compresslevel, isal_zlib.DEFLATED, 16 + isal_zlib.MAX_WBITS)
+        return self._compressor
 
 
 class ApiGzip:
-    """GZipMiddleware for /api answers only (pure ASGI, so streaming and errors pass as they are)."""
+    """Starlette's GZipMiddleware for /api answers only (pure ASGI, so streaming and errors pass
+    as they are), compressing with ISA-L."""
 
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
-        self.gzip = GZipMiddleware(app, minimum_size=GZIP_MIN_BYTES, compresslevel=GZIP_LEVEL)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] == "http" and scope["path"].startswith("/api/"):
-            await self.gzip(scope, receive, send)
-        else:
+        if scope["type"] != "http" or not scope["path"].startswith("/api/"):
             await self.app(scope, receive, send)
+            return
+        responder: ASGIApp
+        if "gzip" in Headers(scope=scope).get("Accept-Encoding", ""):
+            responder = IsalGZipResponder(self.app, GZIP_MIN_BYTES, compresslevel=GZIP_LEVEL,
+                                          exclude_content_types=_EXCLUDED_TYPES)
+        else:
+            responder = IdentityResponder(self.app, GZIP_MIN_BYTES, exclude_content_types=_EXCLUDED_TYPES)
+        await responder(scope, receive, send)
 
 
 def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> FastAPI:

@@ -50,3 +50,46 @@ def test_a_mid_sized_answer_is_not_worth_compressing(client, world):
     assert res.status_code == 200
     assert 1024 < len(res.content) < GZIP_MIN_BYTES, len(res.content)
     assert "content-encoding" not in res.headers
+
+
+def _gzip_app_answers(body_parts: list[bytes], accept: str) -> tuple[dict, bytes]:
+    """ApiGzip around an app sending `body_parts` (more than one: a streaming answer); the
+    headers and wire bytes the client gets."""
+    import asyncio
+
+    from moladis.app.main import ApiGzip
+
+    async def app(scope, receive, send):  # noqa: ANN001, ANN202
+        await send({"type": "http.response.start", "status": 200,
+                    "headers": [(b"content-type", b"application/json")]})
+        for i, part in enumerate(body_parts):
+            await send({"type": "http.response.body", "body": part, "more_body": i < len(body_parts) - 1})
+
+    sent: list[dict] = []
+
+    async def send(message):  # noqa: ANN001, ANN202
+        sent.append(message)
+
+    async def receive():  # noqa: ANN202
+        return {"type": "http.request", "body": b"", "more_body": False}
+
+    scope = {"type": "http", "path": "/api/x", "method": "GET", "headers": [(b"accept-encoding", accept.encode())]}
+    asyncio.run(ApiGzip(app)(scope, receive, send))
+    headers = {k.decode(): v.decode() for k, v in sent[0]["headers"]}
+    return headers, b"".join(m.get("body", b"") for m in sent[1:])
+
+
+def test_the_api_gzip_is_standard_gzip_inline_and_streamed():
+    """Issue 25 round 4: ISA-L writes the gzip (a quarter of zlib's CPU); any gzip reader must
+    read it, for a body compressed inline (16-128 kB), and for a streamed one (sync flushes)."""
+    import json
+
+    body = json.dumps([{"id": i, "speed_mps": 18.0 + i / 997} for i in range(2500)]).encode()
+    assert 16 * 1024 < len(body) < 128 * 1024
+    headers, wire = _gzip_app_answers([body], "gzip")
+    assert headers["content-encoding"] == "gzip" and headers["content-length"] == str(len(wire))
+    assert gzip.decompress(wire) == body and len(wire) < len(body) / 3
+    headers, wire = _gzip_app_answers([body[:20_000], body[20_000:40_000], body[40_000:]], "gzip")
+    assert headers["content-encoding"] == "gzip" and gzip.decompress(wire) == body
+    headers, wire = _gzip_app_answers([body], "identity")
+    assert "content-encoding" not in headers and wire == body
