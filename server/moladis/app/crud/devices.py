@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from sqlalchemy import select
+from sqlalchemy import bindparam, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from moladis.app import schemas
 from moladis.app.crud import access
 from moladis.app.crud.errors import ConflictError
+from moladis.app.crud.fastsql import Prebuilt, attach, table_columns
 from moladis.app.models import Athlete, Device, DeviceCalibration, Role, Squad, User
 from moladis.frames import SessionHeader
 
@@ -100,12 +101,18 @@ def may_report_on(db: Session, *, user: User, device: Device, athlete_id: int) -
     return _device_owner_for(db, user, athlete_id) == device.owner_id
 
 
+# Every upload looks its device up: a statement built once, the row attached as the ORM would
+# load it (crud/fastsql.py; the ORM query cost ~1 ms of each upload, issue 25 round 4).
+_BY_BLE_ID = Prebuilt(select(*table_columns(Device)).where(Device.ble_id == bindparam("ble_id")).limit(1))
+
+
 def upsert_capture_device(db: Session, *, user: User, header: SessionHeader, athlete_id: int) -> Device | None:
     """The device a capture came from, registered on first sight (owner: see _device_owner_for),
     its firmware and sensor kept current, and a calibration it reports added to its history;
     None for a device registered to someone else (the throw keeps the capture's own header).
     Runs inside the caller's transaction (the throw insert)."""
-    device = db.scalars(select(Device).where(Device.ble_id == header.device_id)).first()
+    found = _BY_BLE_ID.rows(db.connection(), ble_id=header.device_id)
+    device = attach(db, Device, _BY_BLE_ID.columns, found[0]) if found else None
     if device is None:
         device = Device(
             ble_id=header.device_id,

@@ -21,7 +21,7 @@ from typing import Any
 from sqlalchemy import Connection, CursorResult
 from sqlalchemy.orm import Session, class_mapper, make_transient_to_detached
 from sqlalchemy.orm.attributes import set_committed_value
-from sqlalchemy.sql import Select
+from sqlalchemy.sql import Executable, Select
 
 
 @dataclass(frozen=True)
@@ -35,9 +35,10 @@ class _Compiled:
 class Prebuilt:
     """A statement with `bindparam`s, run by `rows(conn, **values)` as plain tuples."""
 
-    def __init__(self, statement: Select) -> None:
+    def __init__(self, statement: Select | Executable) -> None:
         self.statement = statement
-        self.columns = tuple(c.key for c in statement.selected_columns)
+        # A DELETE or UPDATE selects nothing (run it with `run`)
+        self.columns = tuple(c.key for c in getattr(statement, "selected_columns", ()))
         self._by_dialect: dict[str, _Compiled] = {}
         self._readers: dict[str, tuple[Callable[[Any], Any] | None, ...]] = {}
 
@@ -68,6 +69,10 @@ class Prebuilt:
             params[name] = processor(params[name])
         args: Sequence | Mapping = tuple(params[n] for n in c.names) if c.names is not None else params
         return conn.exec_driver_sql(c.sql, args)
+
+    def run(self, conn: Connection, **values: Any) -> None:
+        """Run a statement that returns no rows (a DELETE)."""
+        self._execute(conn, values)
 
     def raw(self, conn: Connection, **values: Any) -> list[tuple]:
         """Rows as the driver returns them (no result processors: the caller knows the values)."""

@@ -310,9 +310,14 @@ def slope_per_day(cell: Mapping) -> float | None:
 def _lock_athletes(conn: Connection, athlete_ids: Sequence[int]) -> None:
     """PostgreSQL: one writer of an athlete's summaries at a time, in id order (no deadlock).
     FOR NO KEY UPDATE does not wait for the KEY SHARE lock a throw's foreign key takes."""
-    if conn.dialect.name == "postgresql" and athlete_ids:
+    if conn.dialect.name == "postgresql" and len(athlete_ids) == 1:  # an upload: a statement built once
+        _LOCK_ONE.raw(conn, athlete_id=athlete_ids[0])
+    elif conn.dialect.name == "postgresql" and athlete_ids:
         conn.execute(select(Athlete.id).where(Athlete.id.in_(athlete_ids)).order_by(Athlete.id)
                      .with_for_update(key_share=True)).all()
+
+
+_LOCK_ONE = Prebuilt(select(Athlete.id).where(Athlete.id == bindparam("athlete_id")).with_for_update(key_share=True))
 
 
 # The statements of a recount, built once (an upload runs about ten of them under the athlete's
@@ -323,20 +328,20 @@ _DAY_THROWS = Prebuilt(select(*THROW_COLUMNS).where(
     Throw.athlete_id == _bp("athlete_id"), Throw.captured_unix_ms.between(_bp("first_ms"), _bp("last_ms")), COUNTED))
 _DAY_CELLS = Prebuilt(select(_D.day, _D.implement_g, _D.source, *(getattr(_D, c) for c in CELL_COLUMNS)).where(
     _D.athlete_id == _bp("athlete_id"), _D.day == _bp("day")))
-_DELETE_DAY = delete(_D).where(_D.athlete_id == _bp("athlete_id"), _D.day == _bp("day"))
+_DELETE_DAY = Prebuilt(delete(_D).where(_D.athlete_id == _bp("athlete_id"), _D.day == _bp("day")))
 _T = AthleteDayTotal
 _DELETE_TOTALS = delete(_T).where(_T.athlete_id == _bp("athlete_id"), _T.day == _bp("day"),
                                   _T.implement_g.in_(_bp("implements", expanding=True)))
 _MONTH_DAYS = Prebuilt(select(*(getattr(_D, c) for c in CELL_COLUMNS)).where(
     _D.athlete_id == _bp("athlete_id"), _D.implement_g == _bp("implement_g"), _D.source == _bp("source"),
     _D.day.between(_bp("first"), _bp("last"))).order_by(_D.day))
-_DELETE_MONTH = delete(_M).where(_M.athlete_id == _bp("athlete_id"), _M.month == _bp("month"),
-                                 _M.implement_g == _bp("implement_g"), _M.source == _bp("source"))
+_DELETE_MONTH = Prebuilt(delete(_M).where(_M.athlete_id == _bp("athlete_id"), _M.month == _bp("month"),
+                                          _M.implement_g == _bp("implement_g"), _M.source == _bp("source")))
 _ALL_MONTHS = Prebuilt(select(*(getattr(_M, c) for c in CELL_COLUMNS)).where(
     _M.athlete_id == _bp("athlete_id"), _M.implement_g == _bp("implement_g"), _M.source == _bp("source"))
     .order_by(_M.month))
-_DELETE_ALL = delete(_A).where(_A.athlete_id == _bp("athlete_id"), _A.implement_g == _bp("implement_g"),
-                               _A.source == _bp("source"))
+_DELETE_ALL = Prebuilt(delete(_A).where(_A.athlete_id == _bp("athlete_id"), _A.implement_g == _bp("implement_g"),
+                                        _A.source == _bp("source")))
 
 
 def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
@@ -356,7 +361,7 @@ def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
             continue  # a change that moves no number (notes, tags, a session)
         changed_days = sorted({d for d, _, _ in changed})
         for d in changed_days:
-            conn.execute(_DELETE_DAY, {"athlete_id": athlete_id, "day": d})
+            _DELETE_DAY.run(conn, athlete_id=athlete_id, day=d)
             # the day's totals: every implement the day held before or holds now, and "all"
             held = {EVERY_IMPLEMENT_G} | {g for day, g, _ in before.keys() | cells.keys() if day == d}
             conn.execute(_DELETE_TOTALS, {"athlete_id": athlete_id, "day": d, "implements": sorted(held)})
@@ -375,7 +380,7 @@ def _refresh_month(conn: Connection, athlete_id: int, month: int, implement_g: i
     first, last = month_days(month)
     key = {"athlete_id": athlete_id, "implement_g": implement_g, "source": source}
     days = _MONTH_DAYS.rows(conn, **key, first=first, last=last)
-    conn.execute(_DELETE_MONTH, {**key, "month": month})
+    _DELETE_MONTH.run(conn, **key, month=month)
     if days:
         insert_cells(conn, AthleteMonthSummary, [{**key, "month": month, **combine_rows(days)[0]}])
 
@@ -383,7 +388,7 @@ def _refresh_month(conn: Connection, athlete_id: int, month: int, implement_g: i
 def _refresh_all_time(conn: Connection, athlete_id: int, implement_g: int, source: str) -> None:
     key = {"athlete_id": athlete_id, "implement_g": implement_g, "source": source}
     months = _ALL_MONTHS.rows(conn, **key)
-    conn.execute(_DELETE_ALL, key)
+    _DELETE_ALL.run(conn, **key)
     if months:
         insert_cells(conn, AthleteSummary, [{**key, **combine_rows(months)[0]}])
 
