@@ -62,13 +62,16 @@ class Prebuilt:
             self._by_dialect[dialect.name] = found
         return found
 
-    def _execute(self, conn: Connection, values: dict[str, Any]) -> CursorResult:
+    def bound(self, conn: Connection, values: dict[str, Any]) -> tuple[str, Sequence | Mapping]:
+        """The SQL and the driver's parameters for `values`."""
         c = self._compiled(conn)
         params = {**c.defaults, **values}
         for name, processor in c.binders.items():
             params[name] = processor(params[name])
-        args: Sequence | Mapping = tuple(params[n] for n in c.names) if c.names is not None else params
-        return conn.exec_driver_sql(c.sql, args)
+        return c.sql, tuple(params[n] for n in c.names) if c.names is not None else params
+
+    def _execute(self, conn: Connection, values: dict[str, Any]) -> CursorResult:
+        return conn.exec_driver_sql(*self.bound(conn, values))
 
     def run(self, conn: Connection, **values: Any) -> None:
         """Run a statement that returns no rows (a DELETE)."""
@@ -92,6 +95,32 @@ class Prebuilt:
             return out
         return [tuple(v if r is None or v is None else r(v) for r, v in zip(readers, row, strict=True))
                 for row in out]
+
+
+def raw_together(conn: Connection, *reads: tuple[Prebuilt, dict[str, Any]]) -> list[list[tuple]]:
+    """Each (statement, values)'s rows as the driver returns them (Prebuilt.raw). On PostgreSQL
+    the statements go out together in psycopg's pipeline mode, one round trip for all instead of
+    one each (a trend's three reads; issue 25 round 4). psycopg's own errors become SQLAlchemy's,
+    as exec_driver_sql would raise them (a database that cannot answer is a 503, app/main.py)."""
+    if conn.dialect.name != "postgresql":
+        return [statement.raw(conn, **values) for statement, values in reads]
+    import psycopg
+    from sqlalchemy.exc import DBAPIError
+
+    bound = [statement.bound(conn, values) for statement, values in reads]
+    driver = conn.connection.dbapi_connection
+    try:
+        cursors = []
+        with driver.pipeline():
+            for sql, args in bound:
+                cursors.append(driver.cursor())
+                cursors[-1].execute(sql, args)
+        out = [cursor.fetchall() for cursor in cursors]
+        for cursor in cursors:
+            cursor.close()
+        return out
+    except psycopg.Error as error:
+        raise DBAPIError.instance(bound[0][0], bound[0][1], error, psycopg.Error) from error
 
 
 def table_columns(model: type) -> tuple:

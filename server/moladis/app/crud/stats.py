@@ -34,7 +34,7 @@ from moladis.app.crud.summaries import (
     slope_per_day,
     source_reconstructed,
 )
-from moladis.app.crud.fastsql import Prebuilt, read_only
+from moladis.app.crud.fastsql import Prebuilt, raw_together, read_only
 from moladis.app.crud.throws import apply_filters
 from moladis.app.models import (Athlete, AthleteDaySummary, AthleteDayTotal, AthleteMonthSummary, AthleteSummary,
                                 Throw, unix_ms)
@@ -169,10 +169,13 @@ def athlete_trends(
     max_throws: int = TREND_THROWS,
 ) -> dict:
     filters = dict(date_from=date_from, date_to=date_to, implement_kg=implement_kg, measured_only=measured_only)
-    with read_only(db) as conn:
-        per_day = _per_day_statement(**filters).raw(conn, athlete_id=athlete.id)
-        by_implement, personal_best, count = _implement_bests(conn, athlete.id, filters)
-        per_throw, rolling = _latest_throws(conn, athlete.id, rolling_n, max_throws, filters)
+    key = {"athlete_id": athlete.id}
+    with read_only(db) as conn:  # the three reads in one round trip on PostgreSQL (raw_together)
+        per_day, cell_rows, latest_rows = raw_together(
+            conn, (_per_day_statement(**filters), key), (_cells_statement(BEST_CELL_COLUMNS, "athlete", **filters), key),
+            (_latest_statement(max_throws + rolling_n - 1, **filters), key))
+    by_implement, personal_best, count = _implement_bests(cell_rows)
+    per_throw, rolling = _latest_throws(latest_rows, rolling_n, max_throws)
     return {
         "athlete_id": athlete.id,
         "count": count,
@@ -246,12 +249,12 @@ SQUAD_ATHLETES = Prebuilt(select(Athlete.id, Athlete.name).where(Athlete.squad_i
                           .order_by(Athlete.id))
 
 
-def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], dict | None, int]:  # noqa: ANN001
+def _implement_bests(cell_rows: list[tuple]) -> tuple[list[dict], dict | None, int]:
     """Per implement: count, mean, the best throw (measured or not: marked), the best measured
-    one and the measured / reconstructed counts; and the personal best over them all. Without a
-    date range from the all-time cells (a few rows); with one, from its month and day cells."""
-    stmt = _cells_statement(BEST_CELL_COLUMNS, "athlete", **filters)
-    cells = [dict(zip(BEST_CELL_COLUMNS, r, strict=True)) for r in stmt.raw(conn, athlete_id=athlete_id)]
+    one and the measured / reconstructed counts; and the personal best over them all. From the
+    BEST_CELL_COLUMNS of the athlete's cells under the filters: without a date range the
+    all-time cells (a few rows); with one, its month and day cells."""
+    cells = [dict(zip(BEST_CELL_COLUMNS, r, strict=True)) for r in cell_rows]
     groups: dict[int, list[Mapping]] = defaultdict(list)
     for c in cells:
         groups[c["implement_g"]].append(c)
@@ -278,12 +281,11 @@ def _implement_bests(conn, athlete_id: int, filters: dict) -> tuple[list[dict], 
     return out, best_point(overall, overall["implement_g"] / 1000.0, overall["source"]), total
 
 
-def _latest_throws(conn, athlete_id: int, rolling_n: int, max_throws: int,  # noqa: ANN001
-                   filters: dict) -> tuple[list[dict], list[float]]:
-    """The latest `max_throws` throws, oldest first, and the rolling best aligned with them
-    (read with rolling_n - 1 throws before them, so the first one's rolling best is exact)."""
-    stmt = _latest_statement(max_throws + rolling_n - 1, **filters)
-    rows = stmt.raw(conn, athlete_id=athlete_id)[::-1]
+def _latest_throws(latest_rows: list[tuple], rolling_n: int, max_throws: int) -> tuple[list[dict], list[float]]:
+    """The latest `max_throws` throws, oldest first, and the rolling best aligned with them,
+    from the rows of _latest_statement (newest first, with rolling_n - 1 throws before them, so
+    the first one's rolling best is exact)."""
+    rows = list(latest_rows)[::-1]
     speeds = np.array([r[3] for r in rows], dtype=float)
     rolling = rolling_max(speeds, rolling_n).tolist()
     shown = rows[-max_throws:]
@@ -317,9 +319,8 @@ def squad_comparison(
     of exact."""
     stmt = _cells_statement(BOARD_CELL_COLUMNS, "squad", date_from=date_from, date_to=date_to,
                             implement_kg=implement_kg, measured_only=measured_only)
-    with read_only(db) as conn:
-        athletes = SQUAD_ATHLETES.raw(conn, squad_id=squad_id)
-        cell_rows = stmt.raw(conn, squad_id=squad_id)
+    with read_only(db) as conn:  # one round trip on PostgreSQL (raw_together)
+        athletes, cell_rows = raw_together(conn, (SQUAD_ATHLETES, {"squad_id": squad_id}), (stmt, {"squad_id": squad_id}))
     groups: dict[int, list[tuple]] = defaultdict(list)
     sources: dict[int, list[str]] = defaultdict(list)
     for r in cell_rows:  # plain tuples: a board combines hundreds of cells
