@@ -227,7 +227,7 @@ def _row(name: str, size: int, case: str, detail: str, times: list[float], targe
     server = cpu if client is None else [max(0.0, c - k) for c, k in zip(cpu, client, strict=True)]
     return dict(backend=name, size=size, case=case, detail=detail, n=len(times), p50=_p(times, 50),
                 p95=_p(times, 95), cpu50=_p(cpu, 50), cpu95=_p(cpu, 95), target=target, metric=metric,
-                client50=_p(client, 50) if client else 0.0, server50=_p(server, 50), server95=_p(server, 95))
+                client50=_p(client, 50) if client else None, server50=_p(server, 50), server95=_p(server, 95))
 
 
 FLAT_RATIO = 1.5  # the largest size's p95 within this factor of the smallest's (issue 25)
@@ -376,7 +376,8 @@ def render(results: list[dict], meta: str, loads: list[str], profile: str) -> st
             value = r[r["metric"]]
             target, ok = f"{r['metric']} <= {r['target']:.0f} ms", "yes" if value <= r["target"] else "NO"
         lines.append(f"| {r['backend']} | {r['size']:,} | {r['case']} | {r['detail']} | {r['n']} | {r['p50']:.1f} | "
-                     f"{r['p95']:.1f} | {r['cpu50']:.1f} | {r['cpu95']:.1f} | {r['client50']:.1f} | {r['server50']:.1f} | "
+                     f"{r['p95']:.1f} | {r['cpu50']:.1f} | {r['cpu95']:.1f} | "
+                     f"{'-' if r.get('client50') is None else format(r['client50'], '.1f')} | {r['server50']:.1f} | "
                      f"{r['server95']:.1f} | {target} | {ok} |")
     flat = flatness(results)
     if flat:

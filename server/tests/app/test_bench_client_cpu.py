@@ -48,6 +48,8 @@ def test_the_replay_answers_with_the_recorded_response() -> None:
 def test_the_table_has_the_client_and_server_columns() -> None:
     row = dict(backend="sqlite", size=1000, case="trend", detail="d", n=3, p50=10.0, p95=12.0, cpu50=9.0, cpu95=11.0,
                client50=2.0, server50=7.0, server95=8.5, target=20.0, metric="p95")
-    text = bench.render([row], "meta", ["start 0.1"], "")
+    alone = {**row, "case": "decode + pipeline alone", "client50": None, "target": None}
+    text = bench.render([row, alone], "meta", ["start 0.1"], "")
     assert "| client CPU p50 (ms) | server CPU p50 (ms) | server CPU p95 (ms) |" in text
+    assert "| decode + pipeline alone | d | 3 | 10.0 | 12.0 | 9.0 | 11.0 | - | 7.0 | 8.5 | - | - |" in text
     assert "| sqlite | 1,000 | trend | d | 3 | 10.0 | 12.0 | 9.0 | 11.0 | 2.0 | 7.0 | 8.5 | p95 <= 20 ms | yes |" in text
