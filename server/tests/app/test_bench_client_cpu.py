@@ -53,3 +53,24 @@ def test_the_table_has_the_client_and_server_columns() -> None:
     assert "| client CPU p50 (ms) | server CPU p50 (ms) | server CPU p95 (ms) |" in text
     assert "| decode + pipeline alone | d | 3 | 10.0 | 12.0 | 9.0 | 11.0 | - | 7.0 | 8.5 | - | - |" in text
     assert "| sqlite | 1,000 | trend | d | 3 | 10.0 | 12.0 | 9.0 | 11.0 | 2.0 | 7.0 | 8.5 | p95 <= 20 ms | yes |" in text
+
+
+def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
+    """bench_split.py, the committed source of the thread and phase CPU figures of issue 25
+    round 4, on a tiny fresh SQLite database: every case, and phases inside create_throw."""
+    import anyio.to_thread
+
+    from moladis.app import bench_split
+    from moladis.app.crud import throws
+
+    before = (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process)
+    assert bench_split.main(["--throws-per-athlete", "3", "--n", "2", "--uploads", "1"]) == 0
+    assert (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process) == before  # undone
+    out = capsys.readouterr().out
+    for case in ("baseline: read one squad", "trend", "trend, filtered", "squad comparison", "upload + processing"):
+        assert f"| {case} | " in out, out
+    phases = dict(line.strip("|").rsplit("|", 1) for line in out.splitlines() if line.startswith("| ")
+                  and line.count("|") == 3 and "---" not in line and "phase" not in line)
+    phases = {k.strip(): float(v) for k, v in phases.items()}
+    assert 0 < phases["decode + pipeline"] < phases["create_throw (the route's crud call)"], phases
+    assert 0 < phases["summaries recount"] < phases["store_throw (all of the write)"], phases
