@@ -78,6 +78,24 @@ def _time_phases(phases: dict[str, float]):  # noqa: ANN202 - returns the undo
     return lambda: [setattr(module, name, func) for module, name, func in reversed(originals)]
 
 
+def _gzip_costs(answer: bytes, repeats: int = 50) -> None:
+    """CPU ms and size of a trend's answer gzipped by zlib level 1 (Starlette's compressor, the
+    app's before issue 25 round 4) and by ISA-L level 1 (the app's now)."""
+    import zlib
+
+    from isal import isal_zlib
+
+    plain = zlib.decompress(answer, 47) if answer[:2] == b"\x1f\x8b" else answer
+    for name, module in (("zlib level 1", zlib), ("ISA-L level 1", isal_zlib)):
+        c0 = time.process_time()
+        for _ in range(repeats):
+            packer = module.compressobj(1, module.DEFLATED, 31)
+            packed = packer.compress(plain) + packer.flush()
+        assert zlib.decompress(packed, 47) == plain
+        print(f"| gzip of the trend's {len(plain):,} B answer, {name} | {(time.process_time() - c0) / repeats * 1000:.2f} "
+              f"ms CPU, {len(packed):,} B |")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--db", help="a database bench.populate filled (else a fresh SQLite or PostgreSQL one)")
@@ -167,6 +185,8 @@ def _run(args: argparse.Namespace, jobs: list[float], phases: dict[str, float]) 
                 loop = np.subtract(cpu, job)
                 print(f"| {case} | {np.median(wall):.1f} | {np.median(cpu):.1f} | {np.median(job):.1f} | "
                       f"{np.median(loop):.1f} | {np.median(own):.1f} |")
+                if case == "trend":
+                    _gzip_costs(answers[-1][2].content)
                 if method == "POST":
                     print("\nupload phases, thread CPU per upload (mean; nested: the last two hold the others)\n")
                     print("| phase | CPU ms |\n|---|---:|")

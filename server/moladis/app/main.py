@@ -110,8 +110,8 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
 # Compression where it pays: a throw's detail (~0.5 MB) or a long trend shrink 5-10x, which a
 # field connection feels; a squad board of 6 kB does not. At zlib level 6 gzip was 28 % of a
 # 1,000-throw trend request on 8b03058 (bench_profile.py; bench/server.md); zlib level 1 still
-# cost 1.1 ms of a 103 kB trend. ISA-L (isal) level 1 writes the same gzip format in 0.3 ms,
-# and smaller (24.5 kB against zlib level 1's 26.8 kB; issue 25 round 4, loaded machine).
+# cost 1.5 ms CPU of a 103 kB trend. ISA-L (isal) level 1 writes the same gzip format in 0.35 ms,
+# and smaller (25.0 kB against 27.2 kB; bench_split.py, issue 25 round 4, load ~14).
 GZIP_MIN_BYTES = 16 * 1024
 GZIP_LEVEL = 1  # ISA-L's levels are 0-3
 _EXCLUDED_TYPES = tuple(t.partition(";")[0].strip().lower() for t in DEFAULT_EXCLUDED_CONTENT_TYPES)

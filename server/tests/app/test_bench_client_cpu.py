@@ -69,8 +69,9 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     out = capsys.readouterr().out
     for case in ("baseline: read one squad", "trend", "trend, filtered", "squad comparison", "upload + processing"):
         assert f"| {case} | " in out, out
+    assert "zlib level 1 |" in out and "ISA-L level 1 |" in out, out
     phases = dict(line.strip("|").rsplit("|", 1) for line in out.splitlines() if line.startswith("| ")
-                  and line.count("|") == 3 and "---" not in line and "phase" not in line)
+                  and line.count("|") == 3 and "---" not in line and "phase" not in line and "gzip" not in line)
     phases = {k.strip(): float(v) for k, v in phases.items()}
     assert 0 < phases["decode + pipeline"] < phases["create_throw (the route's crud call)"], phases
     assert 0 < phases["summaries recount"] < phases["store_throw (all of the write)"], phases
