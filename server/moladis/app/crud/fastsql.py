@@ -97,12 +97,18 @@ class Prebuilt:
                 for row in out]
 
 
+# Off: with the pipeline, test_concurrency's 200 concurrent reads on 4 workers (PostgreSQL) timed
+# out (httpx ReadTimeout at 25 s) at load 13-14, twice; not yet understood, so the reads go one
+# by one (issue 25 round 4, not done).
+PIPELINE = False
+
+
 def raw_together(conn: Connection, *reads: tuple[Prebuilt, dict[str, Any]]) -> list[list[tuple]]:
     """Each (statement, values)'s rows as the driver returns them (Prebuilt.raw). On PostgreSQL
     the statements go out together in psycopg's pipeline mode, one round trip for all instead of
     one each (a trend's three reads; issue 25 round 4). psycopg's own errors become SQLAlchemy's,
     as exec_driver_sql would raise them (a database that cannot answer is a 503, app/main.py)."""
-    if conn.dialect.name != "postgresql":
+    if conn.dialect.name != "postgresql" or not PIPELINE:
         return [statement.raw(conn, **values) for statement, values in reads]
     import psycopg
     from sqlalchemy.exc import DBAPIError
