@@ -6,7 +6,9 @@ Per session: throws of >= 12 m/s missed; false detections (a window holding no t
 per 30 minutes of non-throw motion; median |release_s - true release| (ms); median |peak - true
 peak| of the detected throws against the same throws' button captures (the pipeline on the
 generator's true window: ours, the simulated 6 s capture itself; blind, 0.8 s before the
-wind-up to 0.5 s after the rest begins)."""
+wind-up to 0.5 s after the rest begins); how often the detected throw's calibrated interval
+[peak_speed_low_mps, peak_speed_high_mps] holds the true peak, and its median width (% of the
+peak), with the interval classes' ends (interval_calibration.interval_ends) the windows fell in."""
 
 from __future__ import annotations
 
@@ -86,22 +88,31 @@ def run_one(gen: str, seed: int, minutes: float, hand: str) -> dict:
     big = [i for i, t in enumerate(truths) if t["peak"] >= MIN_SPEED_MPS]
     missed = [i for i in big if i not in hits]
     rel_ms, det_err, btn_err, rev_err, outliers = [], [], [], [], []
+    covered, width_pct, ends = [], [], []
     for i, d in hits.items():
         t = truths[i]
         rel_ms.append(abs(d.release_s - t["release_s"]) * 1e3)
         det_err.append(abs(d.result.peak_speed_mps - t["peak"]) / t["peak"] * 100)
         btn_err.append(abs(t["button"] - t["peak"]) / t["peak"] * 100)
+        r = d.result
+        inside = r.peak_speed_low_mps <= t["peak"] <= r.peak_speed_high_mps
+        covered.append(inside)
+        width_pct.append(100.0 * (r.peak_speed_high_mps - r.peak_speed_low_mps) / max(r.peak_speed_mps, 1e-9))
+        ends.append(f"{r.interval_ends}, {r.clipped_axes} axes" + (" + add-on" if r.highg_fused else ""))
         if d.window.reversed:
             rev_err.append(det_err[-1])
         if rel_ms[-1] > 30.0:
             outliers.append(f"release {rel_ms[-1]:.0f} ms off: true {t['peak']:.1f} m/s, read "
                             f"{d.result.peak_speed_mps:.1f}, {'reversed' if d.window.reversed else 'forward'} "
-                            f"{d.window.end - d.window.start + 1} samples, flags {d.result.flags}")
+                            f"{d.window.end - d.window.start + 1} samples, flags {d.result.flags}; interval "
+                            f"{r.peak_speed_low_mps:.1f}-{r.peak_speed_high_mps:.1f} m/s ({r.interval_ends}, "
+                            f"{r.clipped_axes} axes): the truth is {'inside' if inside else 'OUTSIDE'}")
     return dict(gen=gen, seed=seed, hand=hand, minutes=minutes, throws=len(truths), big=len(big),
                 missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
                 missed_kinds=[truths[i]["kind"] for i in missed],
                 detected=len(hits), false=false, quiet_min=quiet_s / 60,
                 rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, rev_err=rev_err, outliers=outliers,
+                covered=covered, width_pct=width_pct, ends=ends,
                 gen_s=t1 - t0, detect_s=t2 - t1)
 
 
@@ -109,11 +120,15 @@ def _med(x):
     return statistics.median(x) if x else float("nan")
 
 
+def _cover(flags: list[bool]) -> str:
+    return f"{sum(flags)}/{len(flags)} ({100.0 * sum(flags) / len(flags):.0f}%)" if flags else "-"
+
+
 def table(rows: list[dict]) -> str:
     out = ["| generator | seed | hand | min | throws (>=12 m/s) | detected | missed >=12 | false | false/30 min "
            "| release err median ms (max) | peak err median % detected | button | reversed windows: n, peak err median % "
-           "| detect CPU s |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "| interval cover | width med % | detect CPU s |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         fp30 = r["false"] / max(r["quiet_min"], 1e-9) * 30
         miss = f"{r['missed']}" + (f" ({', '.join(map(str, r['missed_speeds']))} m/s)" if r["missed"] else "")
@@ -121,7 +136,8 @@ def table(rows: list[dict]) -> str:
                    f"| {r['detected']} | {miss} | {r['false']} | {fp30:.2f} "
                    f"| {_med(r['rel_ms']):.1f} ({max(r['rel_ms'], default=float('nan')):.1f}) "
                    f"| {_med(r['det_err']):.2f} | {_med(r['btn_err']):.2f} "
-                   f"| {len(r['rev_err'])}, {_med(r['rev_err']):.2f} | {r['detect_s']:.1f} |")
+                   f"| {len(r['rev_err'])}, {_med(r['rev_err']):.2f} | {_cover(r['covered'])} "
+                   f"| {_med(r['width_pct']):.1f} | {r['detect_s']:.1f} |")
     for gen in sorted({r["gen"] for r in rows}):
         rs = [r for r in rows if r["gen"] == gen]
         quiet = sum(r["quiet_min"] for r in rs)
@@ -132,7 +148,19 @@ def table(rows: list[dict]) -> str:
                    f"| {_med([x for r in rs for x in r['rel_ms']]):.1f} "
                    f"| {_med([x for r in rs for x in r['det_err']]):.2f} "
                    f"| {_med([x for r in rs for x in r['btn_err']]):.2f} "
-                   f"| {sum(len(r['rev_err']) for r in rs)}, {_med([x for r in rs for x in r['rev_err']]):.2f} | |")
+                   f"| {sum(len(r['rev_err']) for r in rs)}, {_med([x for r in rs for x in r['rev_err']]):.2f} "
+                   f"| {_cover([x for r in rs for x in r['covered']])} "
+                   f"| {_med([x for r in rs for x in r['width_pct']]):.1f} | |")
+    out += ["", "Interval by class of the detected windows (interval_calibration.interval_ends; axes clipped):", "",
+            "| generator | class | throws | interval cover | width med % |", "|---|---|---|---|---|"]
+    for gen in sorted({r["gen"] for r in rows}):
+        rs = [r for r in rows if r["gen"] == gen]
+        per: dict[str, list] = {}
+        for r in rs:
+            for e, c, w in zip(r["ends"], r["covered"], r["width_pct"]):
+                per.setdefault(e, []).append((c, w))
+        for e, cw in sorted(per.items()):
+            out.append(f"| {gen} | {e} | {len(cw)} | {_cover([c for c, _ in cw])} | {_med([w for _, w in cw]):.1f} |")
     notes = [f"- {r['gen']} seed {r['seed']} {r['hand']}: {o}" for r in rows for o in r["outliers"]]
     if notes:
         out += ["", "Release errors above 30 ms:", *notes]

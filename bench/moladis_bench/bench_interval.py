@@ -5,9 +5,12 @@ Calibration set: our simulator and three blind generators (segment_chain, pertur
 keyframe_ik) on seeds CALIBRATION_SEEDS. Held out, never looked at while choosing the
 constants: the blind generator torque_chain on every seed, and every generator on the fresh seeds
 HELD_OUT_SEEDS. Each throw is seen by the two +-16 g IMUs, the same IMUs with the ADXL375 add-on,
-and the unclipped high-g IMU. A throw's class is (accelerometer axes the IMU clipped on, add-on
-fused); `interval_calibration.calibrated_interval` is the one function the pipeline and the
-firmware run. Writes bench/interval.md; `--fit` prints the constants table it would choose.
+and the unclipped high-g IMU. Each capture is processed as three windows (bench_interval_windows.py):
+whole, cut in the follow-through (no closing still), and end-anchored (the detector's reversed
+window). A throw's class is (ends: interval_calibration.interval_ends, accelerometer axes the IMU
+clipped on, add-on fused); `interval_calibration.calibrated_interval` is the one function the
+pipeline and the firmware run. Writes bench/interval.md; `--fit` prints the constants table it
+would choose.
 """
 
 from __future__ import annotations
@@ -22,8 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .bench_interval_windows import CUT_AFTER_RELEASE_S, WINDOWS, windows_of
 from .generator_bench import SEED_BASE, available_generators, throw_capture
-from moladis.kinematics.interval_calibration import CALIBRATION, ClassCalibration, calibrated_interval
+from moladis.kinematics.interval_calibration import (CALIBRATION, ENDS, SHORT_OPEN_MAX_S, ClassCalibration,
+                                                     calibrated_interval, interval_ends)
 from moladis.kinematics.pipeline import process_moladis
 from moladis.kinematics.sensor_stage import fine_grid, simulate_from_motion
 from moladis.kinematics.sensors import SENSOR_PAIRS, split_sensor
@@ -46,7 +51,7 @@ FIT_MIN_GROUP = 5
 FLOOR_MARGIN = 1.25
 SCALES = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0)
 FLOOR_STEP = 0.0005  # floors are searched in 0.05 % steps of the peak speed
-CLASSES = tuple((axes, fused) for fused in (False, True) for axes in range(4))
+CLASSES = tuple((ends, axes, fused) for ends in ENDS for fused in (False, True) for axes in range(4))
 
 
 @dataclass
@@ -62,6 +67,13 @@ class IntervalRecord:
     high_mps: float
     clipped_axes: int
     fused: bool
+    window: str = "whole"  # bench_interval_windows.WINDOWS
+    has_closing_still: bool = True
+    anchor_to_peak_s: float = float("nan")
+
+    @property
+    def ends(self) -> str:
+        return interval_ends(self.has_closing_still, self.anchor_to_peak_s)
 
 
 def speed_of(seed: int) -> float:
@@ -84,16 +96,20 @@ def collect(generators, seeds, sensors=SENSORS) -> list[IntervalRecord]:
                     samples, truth = throw_capture(gen, None, seed, sensor, speed_of(seed))
                 else:
                     samples, truth = simulate_from_motion(motion, sensor, SEED_BASE + seed)
-                r = process_moladis(samples, accel_range_g=split_sensor(sensor)[0].accel_range_g)
-                own_low, own_high = r.own_interval_mps
-                out.append(IntervalRecord(gen, sensor, seed, truth.peak_speed_mps, r.peak_speed_mps, own_low,
-                                          own_high, r.peak_speed_low_mps, r.peak_speed_high_mps, r.clipped_axes,
-                                          r.highg_fused))
+                for window, cut in windows_of(samples, truth.peak_time_s, seed).items():
+                    if cut is None:  # the detector cut no window around the release: not a capture
+                        continue
+                    r = process_moladis(cut, accel_range_g=split_sensor(sensor)[0].accel_range_g)
+                    own_low, own_high = r.own_interval_mps
+                    out.append(IntervalRecord(gen, sensor, seed, truth.peak_speed_mps, r.peak_speed_mps, own_low,
+                                              own_high, r.peak_speed_low_mps, r.peak_speed_high_mps, r.clipped_axes,
+                                              r.highg_fused, window, "no_still_end" not in r.flags,
+                                              r.anchor_to_peak_s))
     return out
 
 
-def class_of(r: IntervalRecord) -> tuple[int, bool]:
-    return (r.clipped_axes, r.fused)
+def class_of(r: IntervalRecord) -> tuple[str, int, bool]:
+    return (r.ends, r.clipped_axes, r.fused)
 
 
 def _side_needs(recs, side: str) -> tuple[np.ndarray, np.ndarray]:
@@ -142,59 +158,62 @@ def twins_half_range_pct(bench_dir: Path) -> dict[int, float]:
     return found
 
 
-def fit_group(key: tuple[int, bool]) -> tuple:
-    """Classes fitted on one pool: nothing clipped (add-on or not: the same samples), and every
-    clipped class with the add-on fused (it measured through the clip whatever the axes); a
+def fit_group(key: tuple[str, int, bool]) -> tuple:
+    """Classes fitted on one pool, per ends: nothing clipped (add-on or not: the same samples), and
+    every clipped class with the add-on fused (it measured through the clip whatever the axes); a
     constant per class still, so the table and the firmware keep one row per class."""
-    axes, fused = key
+    ends, axes, fused = key
     if axes == 0:
-        return (0,)
-    return ("add-on",) if fused else (axes, False)
+        return (ends, 0)
+    return (ends, "add-on") if fused else (ends, axes, False)
 
 
 def fit(records: list[IntervalRecord], twins_pct: dict[int, float]) -> dict:
     """The constants table from the calibration records; a class with too few throws on every
-    generator borrows from the class with one axis fewer (same add-on state)."""
+    generator borrows from the class with one axis fewer (same ends and add-on state). Each
+    generator and kind of window in a class must be held on its own (a class's windows differ)."""
     table: dict = {}
-    for axes, fused in CLASSES:
-        pooled = [r for r in records if fit_group(class_of(r)) == fit_group((axes, fused))]
-        groups = [[r for r in pooled if r.generator == g] for g in CALIBRATION_GENERATORS]
+    for ends, axes, fused in CLASSES:
+        pooled = [r for r in records if fit_group(class_of(r)) == fit_group((ends, axes, fused))]
+        groups = [[r for r in pooled if (r.generator, r.window) == (g, w)]
+                  for g in CALIBRATION_GENERATORS for w in WINDOWS]
         # Every generator's share of misses counts where it has a few throws in the class (with
         # fewer than 40, SIDE_MISS allows none), and the pool's.
         groups = [g for g in groups if len(g) >= FIT_MIN_GROUP] + ([pooled] if len(pooled) >= FIT_MIN_GROUP else [])
         # The identifiability floor: never narrower than the class's median twins (IMU alone).
         floor_min = 0.0 if fused else twins_pct.get(axes, 0.0) / 100.0
         if not groups:
-            prev = table.get((axes - 1, fused)) if axes else None
+            prev = table.get((ends, axes - 1, fused)) if axes else None
             c = prev or ClassCalibration(1.0, 1.0, 0.0, 0.0)
-            table[(axes, fused)] = ClassCalibration(c.scale_down, c.scale_up, max(c.floor_down, floor_min),
-                                                    max(c.floor_up, floor_min))
+            table[(ends, axes, fused)] = ClassCalibration(c.scale_down, c.scale_up, max(c.floor_down, floor_min),
+                                                          max(c.floor_up, floor_min))
             continue
         sd, fd = _fit_side(groups, "down", floor_min)
         su, fu = _fit_side(groups, "up", floor_min)
         fd, fu = (max(floor_min, FLOOR_MARGIN * f) if f > floor_min else f for f in (fd, fu))
-        table[(axes, fused)] = ClassCalibration(sd, su, round(fd, 4), round(fu, 4))
+        table[(ends, axes, fused)] = ClassCalibration(sd, su, round(fd, 4), round(fu, 4))
     return table
 
 
 def evaluate(records, table=None, bare=None) -> dict:
-    """{(generator, class): (throws, coverage, median width %, own coverage, own width %,
+    """{(generator, window, class): (throws, coverage, median width %, own coverage, own width %,
     coverage and median width % under `bare`, the table fitted without the twins' floors)}."""
     out = {}
     for r in records:
-        out.setdefault((r.generator, class_of(r)), []).append(r)
+        out.setdefault((r.generator, r.window, class_of(r)), []).append(r)
     for r in records:  # every generator of the set together, per class
-        out.setdefault(("(all)", class_of(r)), []).append(r)
+        out.setdefault(("(all)", r.window, class_of(r)), []).append(r)
     result = {}
     for key, recs in out.items():
         cov, width, own_cov, own_width, bare_cov, bare_width = [], [], [], [], [], []
         for r in recs:
             if bare is not None:
-                blo, bhi = calibrated_interval(r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, bare)
+                blo, bhi = calibrated_interval(r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, bare,
+                                               ends=r.ends)
                 bare_cov.append(blo <= r.true_peak_mps <= bhi)
                 bare_width.append(100.0 * (bhi - blo) / r.peak_mps)
             lo, hi = (r.low_mps, r.high_mps) if table is None else calibrated_interval(
-                r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, table)
+                r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, table, ends=r.ends)
             cov.append(lo <= r.true_peak_mps <= hi)
             width.append(100.0 * (hi - lo) / r.peak_mps)
             own_cov.append(r.own_low_mps <= r.true_peak_mps <= r.own_high_mps)
@@ -205,24 +224,49 @@ def evaluate(records, table=None, bare=None) -> dict:
     return result
 
 
+ENDS_NAMES = {"closed": "closing still", "short_open": "no closing still, short",
+              "long_open": "no closing still, long"}
+
+
 def _class_name(key) -> str:
-    axes, fused = key
-    return f"{axes} axes" + (" + add-on" if fused else "")
+    ends, axes, fused = key
+    return f"{ENDS_NAMES[ends]}: {axes} axes" + (" + add-on" if fused else "")
 
 
-def render(calibration, held_out, twins_pct, seconds, fresh_seeds=(), held_seeds=(0,)) -> list[str]:
+def anchor_table(records) -> list[str]:
+    """Where the runtime key puts each kind of window: the anchoring still to the peak, for the
+    captures with no closing still (the class boundary SHORT_OPEN_MAX_S lies between the kinds)."""
+    lines = ["| window | captures with no closing still | anchoring still to peak s: min / p10 / median / p90 / max "
+             f"| short (<= {SHORT_OPEN_MAX_S:g} s) |", "|---|---|---|---|"]
+    for w in WINDOWS:
+        x = np.array([r.anchor_to_peak_s for r in records if r.window == w and not r.has_closing_still])
+        if len(x):
+            q = np.percentile(x, [0, 10, 50, 90, 100])
+            lines.append(f"| {w} | {len(x)} | {' / '.join(f'{v:.2f}' for v in q)} | {np.mean(x <= SHORT_OPEN_MAX_S):.0%} |")
+        else:
+            lines.append(f"| {w} | 0 | - | - |")
+    return lines
+
+
+def render(calibration, held_out, twins_pct, seconds, fresh_seeds=(), held_seeds=(0,), anchors=()) -> list[str]:
     lines = [
         "# Peak-speed interval by class of throw (issue 22)",
         "",
         "Written by `moladis bench interval` (bench_interval.py). \"cover\" is the share of throws whose true "
         "peak lies in [peak_speed_low_mps, peak_speed_high_mps]; \"own\" is the pipeline's interval before the "
         "class calibration (interval_calibration.py), the one moladis-1.7 reported. Class = accelerometer axes the "
-        "IMU clipped on, and whether the high-g add-on was fused. Sensors: "
+        "IMU clipped on, whether the high-g add-on was fused, and the capture's ends: a closing still, or none "
+        f"with the peak at most {SHORT_OPEN_MAX_S:g} s (\"short\") or more (\"long\") after the anchoring still "
+        "(interval_calibration.interval_ends, what the pipeline knows at run time). Every throw is processed as three "
+        "windows: whole; a forward cut "
+        f"{CUT_AFTER_RELEASE_S[0]:g}-{CUT_AFTER_RELEASE_S[1]:g} s after the release (spread by seed: no closing still); and "
+        "end-anchored (the device's detector with no opening still in reach cuts 0.5 s before the turn to 0.4 s into the "
+        "closing still and runs it backwards, as server/moladis/detect does). Sensors: "
         f"{', '.join(SENSORS)}. Target: cover >= {TARGET_COVERAGE:.0%} in every class with >= {MIN_CLASS_THROWS} "
         "throws, on every generator. Twins: the median identifiability half-range of the class "
         "(bench/identifiability.md, +-16 g IMU alone), doubled to a width; the calibrated floor is never below it. "
         "\"without the twins' floor\": the same fit with no floor from the twins (what coverage alone asks for; shown, "
-        "not used). \"(all)\" pools the set's generators.",
+        "not used). \"(all)\" pools the set's generators. A verdict is per generator, kind of window and class.",
         "",
     ]
     verdicts = []
@@ -234,25 +278,30 @@ def render(calibration, held_out, twins_pct, seconds, fresh_seeds=(), held_seeds
              f"{', '.join(HELD_OUT_GENERATORS)} on seeds {held_seeds[0]}-{held_seeds[-1]}, "
              f"and every generator on the fresh seeds {', '.join(map(str, fresh_seeds))}: never seen by the calibration")):
         lines += [f"## {title}", "", note + ".", "",
-                  "| generator | class | throws | cover | width med % | twins width med % | own cover | own width med % "
+                  "| generator | window | class | throws | cover | width med % | twins width med % | own cover | own width med % "
                   "| without the twins' floor: cover / width med % | verdict |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
-        for (gen, key), (n, cov, width, own_cov, own_width, bare_cov, bare_width) in sorted(res.items(), key=lambda kv: (kv[0][0], kv[0][1][1], kv[0][1][0])):
-            twins = twins_pct.get(key[0]) if not key[1] and key[0] else None
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+        order = {w: i for i, w in enumerate(WINDOWS)}
+        for (gen, window, key), (n, cov, width, own_cov, own_width, bare_cov, bare_width) in sorted(
+                res.items(), key=lambda kv: (kv[0][0], order[kv[0][1]], ENDS.index(kv[0][2][0]), kv[0][2][2], kv[0][2][1])):
+            twins = twins_pct.get(key[1]) if not key[2] and key[1] else None
             if n >= MIN_CLASS_THROWS:
                 ok = cov >= TARGET_COVERAGE
-                verdicts.append((title, gen, key, ok))
+                verdicts.append((title, gen, window, key, ok))
                 verdict = "pass" if ok else "FAIL"
             else:
                 verdict = f"(< {MIN_CLASS_THROWS} throws)"
-            lines.append(f"| {gen} | {_class_name(key)} | {n} | {cov:.0%} | {width:.2f} | "
+            lines.append(f"| {gen} | {window} | {_class_name(key)} | {n} | {cov:.0%} | {width:.2f} | "
                          f"{'-' if twins is None else f'{2 * twins:.2f}'} | {own_cov:.0%} | {own_width:.2f} | "
                          f"{bare_cov:.0%} / {bare_width:.2f} | {verdict} |")
         lines.append("")
-    failed = [v for v in verdicts if not v[3]]
+    failed = [v for v in verdicts if not v[4]]
     lines += [f"Classes judged: {len(verdicts)}; below the {TARGET_COVERAGE:.0%} target: "
-              + (", ".join(f"{t.lower()} {g} {_class_name(k)}" for t, g, k, _ in failed) if failed else "none") + ".",
-              "", "## The constants (interval_calibration.CALIBRATION)", "",
+              + (", ".join(f"{t.lower()} {g} {w} {_class_name(k)}" for t, g, w, k, _ in failed) if failed else "none") + ".",
+              "", "## Anchoring still to peak (the class boundary)", "",
+              "Every window of both sets with no closing still. The boundary was set between the two kinds, "
+              "not fitted: a class holds whatever falls into it, and the tables above judge each kind in each class.", "",
+              *anchors, "", "## The constants (interval_calibration.CALIBRATION)", "",
               "| class | scale down | scale up | floor down % | floor up % |", "|---|---|---|---|---|"]
     for key in CLASSES:
         c = CALIBRATION[key]
@@ -283,8 +332,8 @@ def main(out: str | None = None, quick: bool = False, *, fit_only: bool = False,
         table = fit(cal, twins)
         for key, c in table.items():
             print(f"    {key}: ClassCalibration({c.scale_down:g}, {c.scale_up:g}, {c.floor_down:.4f}, {c.floor_up:.4f}),")
-        for (gen, key), v in sorted(evaluate(cal, table).items()):
-            print(gen, _class_name(key), v)
+        for (gen, window, key), v in sorted(evaluate(cal, table).items()):
+            print(gen, window, _class_name(key), v)
         return 0
     held = _cached(cache_dir and cache_dir / "interval-held-out.json", HELD_OUT_GENERATORS, cal_seeds)
     held += _cached(cache_dir and cache_dir / "interval-fresh.json", CALIBRATION_GENERATORS + HELD_OUT_GENERATORS,
@@ -293,7 +342,8 @@ def main(out: str | None = None, quick: bool = False, *, fit_only: bool = False,
     bare = fit(cal, {})  # what coverage alone would ask for: shown beside, never used
     lines = render(evaluate(cal, table, bare), evaluate(held, table, bare), twins, time.perf_counter() - start,
                    sorted({r.seed for r in held if r.seed in HELD_OUT_SEEDS}),
-                   sorted({r.seed for r in held if r.generator in HELD_OUT_GENERATORS and r.seed not in HELD_OUT_SEEDS}))
+                   sorted({r.seed for r in held if r.generator in HELD_OUT_GENERATORS and r.seed not in HELD_OUT_SEEDS}),
+                   anchor_table(cal + held))
     if cache_dir:
         lines.append(f"Throws read from {cache_dir} (records this bench's collect() wrote: the pipeline's own "
                      "interval per throw), the calibrated interval recomputed with interval_calibration.calibrated_interval, "

@@ -1,11 +1,12 @@
-"""The peak-speed interval, calibrated by class of throw (issue 22).
+"""The peak-speed interval, calibrated by class of throw (issue 22; captures with no closing still: round 4).
 
 The pipeline's own interval (interval.py: the reconstruction alternatives' spread, sensor noise,
 the add-on's scale doubt) says what the capture leaves open *within the pipeline's priors*. It
 misses the pipeline's own error: on unclipped throws it is sensor noise only (0.1 % wide, while
 the peak is off by 0.3-1 %), and a one-axis stretch's alternatives share one prior. This is the
-step that makes the interval honest: per class of throw (how many accelerometer axes clipped,
-and whether the high-g add-on measured through the clipping), each side becomes
+step that makes the interval honest: per class of throw (which ends of the capture are still,
+how many accelerometer axes clipped, and whether the high-g add-on measured through the
+clipping), each side becomes
 
     down = max(SCALE * (peak - low), FLOOR * peak),   up = max(SCALE * (high - peak), FLOOR * peak)
 
@@ -14,6 +15,14 @@ generator the calibration saw (`moladis bench interval`, bench/interval.md, whic
 the generators it held out). A floor is never below the class's median identifiability half-range
 (bench/identifiability.md: the spread of throws that give the same recording), where one exists.
 
+The ends ("closed", "short_open", "long_open"): with no still after the peak nothing removes the
+velocity drift, and what is left of it at the peak grows with the time integrated from the
+anchoring still (the opening one: the capture's first still, or its first 0.1 s) to the peak.
+A forward window cut in the follow-through integrates the wind-up and the turn (seconds); a
+detected window run backwards from its closing still (server/moladis/detect, "Which still")
+integrates only the follow-through. The pipeline knows both facts at run time (its `no_still_end`
+flag and the peak's time), not how the window was cut, so those are the key.
+
 A small pure function on purpose: the firmware runs the same one with the same table
 (firmware/lib/core/src/interval_calibration.{h,cpp}; a server test compares the two tables).
 """
@@ -21,6 +30,12 @@ A small pure function on purpose: the firmware runs the same one with the same t
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+ENDS = ("closed", "short_open", "long_open")
+# No closing still and the peak at most this long after the anchoring still: "short_open". Set
+# between the two kinds of window (bench/interval.md, "anchoring still to peak"), with room either
+# side; it is a class boundary, not a fitted constant.
+SHORT_OPEN_MAX_S = 1.5
 
 
 @dataclass(frozen=True)
@@ -31,33 +46,61 @@ class ClassCalibration:
     floor_up: float
 
 
-# (clipped accelerometer axes, add-on fused) -> calibration. Written by `moladis bench interval`.
-CALIBRATION: dict[tuple[int, bool], ClassCalibration] = {
-    # IMU alone. Unclipped: the pipeline's own error (orientation, drift), ~1 % each side. Clipped:
-    # floors at the class's median twins' half-range (2.76 / 22.14 / 34.33 %): one axis holds
-    # the peak to a few %, two or three do not (bench/identifiability.md).
-    (0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
-    (1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
-    (2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
-    (3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
+# (ends, clipped accelerometer axes, add-on fused) -> calibration. Written by `moladis bench interval`.
+CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
+    # A closing still. IMU alone. Unclipped: the pipeline's own error (orientation, drift), ~1 %
+    # each side. Clipped: floors at the class's median twins' half-range (2.76 / 22.14 / 34.33 %):
+    # one axis holds the peak to a few %, two or three do not (bench/identifiability.md).
+    ("closed", 0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("closed", 1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
+    ("closed", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
+    ("closed", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
     # The add-on fused: it measured through the clip, whatever the axes (one pool, one row each).
-    (0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
-    (1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    (2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    (3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("closed", 0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("closed", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("closed", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("closed", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    # No closing still: placeholder, written by the bench below.
+    ("short_open", 0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("short_open", 1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
+    ("short_open", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
+    ("short_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
+    ("short_open", 0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("short_open", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("short_open", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("short_open", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    # No closing still: placeholder, written by the bench below.
+    ("long_open", 0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("long_open", 1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
+    ("long_open", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
+    ("long_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
+    ("long_open", 0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("long_open", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("long_open", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("long_open", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
 }
 
 
-def class_calibration(clipped_axes: int, highg_fused: bool, table: dict | None = None) -> ClassCalibration:
+def interval_ends(has_closing_still: bool, anchor_to_peak_s: float) -> str:
+    """The ends part of the class, from what the pipeline knows at run time."""
+    if has_closing_still:
+        return "closed"
+    return "short_open" if anchor_to_peak_s <= SHORT_OPEN_MAX_S else "long_open"
+
+
+def class_calibration(clipped_axes: int, highg_fused: bool, table: dict | None = None, *,
+                      ends: str = "closed") -> ClassCalibration:
     if not 0 <= clipped_axes <= 3:
         raise ValueError(f"clipped axes: need 0..3, got {clipped_axes}")
-    return (CALIBRATION if table is None else table)[(clipped_axes, bool(highg_fused))]
+    if ends not in ENDS:
+        raise ValueError(f"interval ends: need one of {', '.join(ENDS)}, got {ends!r}")
+    return (CALIBRATION if table is None else table)[(ends, clipped_axes, bool(highg_fused))]
 
 
 def calibrated_interval(peak_mps: float, low_mps: float, high_mps: float, clipped_axes: int,
-                        highg_fused: bool, table: dict | None = None) -> tuple[float, float]:
+                        highg_fused: bool, table: dict | None = None, *, ends: str = "closed") -> tuple[float, float]:
     """(low, high) m/s: the pipeline's own interval widened by its class's calibration."""
-    c = class_calibration(clipped_axes, highg_fused, table)
+    c = class_calibration(clipped_axes, highg_fused, table, ends=ends)
     down = max(c.scale_down * max(peak_mps - low_mps, 0.0), c.floor_down * peak_mps)
     up = max(c.scale_up * max(high_mps - peak_mps, 0.0), c.floor_up * peak_mps)
     return max(0.0, peak_mps - down), peak_mps + up

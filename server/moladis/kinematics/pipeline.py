@@ -9,7 +9,7 @@ import numpy as np
 
 from . import quaternion as quat
 from .clipping import detect_clipping
-from .interval_calibration import calibrated_interval
+from .interval_calibration import calibrated_interval, interval_ends
 from .policy import POLICY, ReconstructionPolicy
 from .reconstruction import Capture
 from .integration import earth_accel_mps2, integrate_position, zupt_velocity
@@ -151,8 +151,11 @@ def process_moladis(
     clipped_ms = float(np.sum(dt[imu_clipped_any]) * 1e3)
     own_interval = decision.own_interval_mps
     low, high = own_interval
+    # The class's ends: drift left at the peak grows with the time integrated from the anchoring still.
+    anchor_to_peak_s = float(peak_t - t[min(first.stop, n) - 1])
+    ends = interval_ends(has_end, anchor_to_peak_s)
     if calibrate_interval:  # the pipeline's own error too, by class of throw (issue 22)
-        low, high = calibrated_interval(peak, low, high, clipped_axes, fused is not None)
+        low, high = calibrated_interval(peak, low, high, clipped_axes, fused is not None, ends=ends)
     return KinematicsResult(
         peak_speed_low_mps=max(0.0, low), peak_speed_high_mps=high, peak_speed_reconstructed=decision.reconstructed,
         time_s=t, position_m=position, velocity_mps=velocity, speed_mps=speed,
@@ -160,5 +163,6 @@ def process_moladis(
         clipped_ms=clipped_ms, flags=flags, method="moladis", peak_index=k, quaternion_wxyz=q,
         accel_source="highg" if fused is not None and imu_clipped_any.any() else "imu",
         highg_residual_g=measured.residual_g, clipped_axes=clipped_axes, highg_fused=fused is not None,
-        own_interval_mps=own_interval, number_from=decision.number_from,
+        own_interval_mps=own_interval, number_from=decision.number_from, interval_ends=ends,
+        anchor_to_peak_s=anchor_to_peak_s,
     )

@@ -114,6 +114,11 @@ class KinematicsResult:
     highg_fused: bool = False  # the add-on's samples were used (the interval's class)
     # The pipeline's own (low, high) before the class calibration (interval_calibration.py).
     own_interval_mps: tuple[float, float] | None = None
+    # The rest of the interval's class (interval_calibration.interval_ends): "closed" (a still
+    # closes the capture), "short_open" / "long_open" (none; the peak within / beyond
+    # SHORT_OPEN_MAX_S of the anchoring still, `anchor_to_peak_s`).
+    interval_ends: str = "closed"
+    anchor_to_peak_s: float = float("nan")
     # The reconstruction strategy that gave the number (policy.py): highg_fusion, smooth_refit,
     # constrained_fit, lever_arm_fit, or none (nothing was modelled). Diagnostics, not stored.
     number_from: str = "none"

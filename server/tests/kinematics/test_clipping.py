@@ -122,7 +122,7 @@ def test_interval_brackets_the_peak_and_is_sensor_noise_when_nothing_clipped():
     assert 0 < half < 0.01 * clean.peak_speed_mps  # 0.06 g white noise integrated over ~3.7 s
     assert abs(own_high + own_low - 2 * clean.peak_speed_mps) < 1e-9
     # Reported: the unclipped class's floors (interval_calibration.py), the pipeline's own error.
-    c = CALIBRATION[(0, False)]
+    c = CALIBRATION[("closed", 0, False)]
     assert clean.peak_speed_low_mps == pytest.approx(clean.peak_speed_mps * (1 - c.floor_down), rel=1e-12)
     assert clean.peak_speed_high_mps == pytest.approx(clean.peak_speed_mps * (1 + c.floor_up), rel=1e-12)
 

@@ -8,11 +8,25 @@ namespace moladis {
 namespace core {
 
 // clang-format off
-const IntervalClassCalibration kIntervalCalibration[2][4] = {
-  // IMU alone: 0, 1, 2, 3 clipped axes
-  {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.25f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
-  // high-g add-on fused: 0, 1, 2, 3 clipped axes
-  {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}},
+const IntervalClassCalibration kIntervalCalibration[3][2][4] = {
+  {  // a closing still
+    // IMU alone: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.25f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
+    // high-g add-on fused: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}},
+  },
+  {  // no closing still, the peak <= 1.5 s after the anchoring still
+    // IMU alone: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.25f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
+    // high-g add-on fused: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}},
+  },
+  {  // no closing still, the peak later
+    // IMU alone: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.25f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
+    // high-g add-on fused: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}},
+  },
 };
 // clang-format on
 
@@ -22,8 +36,15 @@ uint32_t intervalClippedAxes(const float level_g[3][2]) {
   return axes;
 }
 
-void intervalCalibrate(float peak_mps, uint32_t clipped_axes, bool highg_fused, float* low_mps, float* high_mps) {
-  const IntervalClassCalibration& c = kIntervalCalibration[highg_fused ? 1 : 0][std::min<uint32_t>(clipped_axes, 3u)];
+IntervalEnds intervalEnds(bool has_closing_still, float anchor_to_peak_s) {
+  if (has_closing_still) return IntervalEnds::Closed;
+  return anchor_to_peak_s <= kIntervalShortOpenMaxS ? IntervalEnds::ShortOpen : IntervalEnds::LongOpen;
+}
+
+void intervalCalibrate(float peak_mps, uint32_t clipped_axes, bool highg_fused, IntervalEnds ends, float* low_mps,
+                       float* high_mps) {
+  const IntervalClassCalibration& c =
+      kIntervalCalibration[static_cast<uint8_t>(ends)][highg_fused ? 1 : 0][std::min<uint32_t>(clipped_axes, 3u)];
   const float down = std::max(c.scale_down * std::max(peak_mps - *low_mps, 0.0f), c.floor_down * peak_mps);
   const float up = std::max(c.scale_up * std::max(*high_mps - peak_mps, 0.0f), c.floor_up * peak_mps);
   *low_mps = std::max(0.0f, peak_mps - down);

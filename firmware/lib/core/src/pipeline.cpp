@@ -246,7 +246,9 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   if (reconstruct_clip && (fell_back || worst > kPoorFitRmsG || high - low > kPoorWidth * std::max(peak, 1e-9f))) {
     flags |= kFlagClipFitPoor;
   }
-  intervalCalibrate(peak, parts.clipped_axes, highg.fused, &low, &high);  // issue 22 (i22): interval by class, interval_calibration.cpp
+  // issue 22 (i22): interval by class, interval_calibration.cpp; its ends from the still after the peak (r4-cal).
+  const IntervalEnds interval_ends = intervalEnds(ends.has_end, anchorToPeakS(c, first_end, result.index));
+  intervalCalibrate(peak, parts.clipped_axes, highg.fused, interval_ends, &low, &high);
   slot.summary.peak_speed_low_mps = low;
   slot.summary.peak_speed_high_mps = high;
   slot.summary.peak_speed_reconstructed = peakReconstructed(parts, lever_arm_modelled);

@@ -205,6 +205,19 @@ bool peakReconstructed(const IntervalParts& parts, bool lever_arm_modelled) {
   return parts.smooth_refitted || lever_arm_modelled;
 }
 
+float anchorToPeakS(const Capture& c, uint32_t first_end, uint32_t peak_index) {
+  const uint32_t n = c.n();
+  if (n == 0) return 0.0f;
+  const uint32_t anchor = std::min(std::max<uint32_t>(first_end, 1u), n) - 1u;
+  // Integer microseconds summed, then scaled once: the same instant differences as the server's
+  // float seconds to well under a sample.
+  uint64_t us = 0;
+  const uint32_t lo = std::min(anchor, peak_index), hi = std::max(anchor, peak_index);
+  for (uint32_t i = lo + 1; i <= hi && i < n; ++i) us += c.dtUsRaw(i);
+  const float s = static_cast<float>(us) * 1e-6f;
+  return peak_index >= anchor ? s : -s;
+}
+
 }  // namespace pipeline
 }  // namespace core
 }  // namespace moladis

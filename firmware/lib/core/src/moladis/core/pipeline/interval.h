@@ -48,6 +48,11 @@ struct PeakRange {
 // clip_fit_poor width test read what this returns).
 PeakRange finaliseInterval(const IntervalParts& parts);
 
+// pipeline.py's anchor_to_peak_s: t[peak_index] - t[first_end - 1] (first_end: the opening
+// still's end, exclusive, as openingStill returns it), from the stored steps; negative if the
+// peak lies inside the opening still. The interval class's ends (interval_calibration.h).
+float anchorToPeakS(const Capture& c, uint32_t first_end, uint32_t peak_index);
+
 // policy.py's peak_speed_reconstructed: the strategy that gave the number modelled samples:
 // moladis-1.7's smooth refit rewrote a run (parts.smooth_refitted), or a lever-arm stretch of
 // 1.5/1.6 used a model (`lever_arm_modelled`).
