@@ -31,8 +31,8 @@ from moladis.kinematics.pipeline import process_moladis
 from moladis.kinematics.policy import ReconstructionPolicy
 from moladis.kinematics.reconstruction import Diagnostics, Reconstruction, StretchFit
 from moladis.kinematics.sensors import split_sensor
-from moladis.kinematics.types import ImuSamples
 
+from .bench_interval_windows import cut_after
 from .generator_bench import SIXTEEN_G, available_generators, role_of, throw_capture
 
 SPEED_RANGE_MPS = (12.0, 26.0)
@@ -79,14 +79,6 @@ VARIANTS: dict[str, dict] = {
 # number rule 4 (1.5, stretches without a closing still) have anything to do.
 CUT_AFTER_RELEASE_S = 0.5
 SCENARIOS = ("whole capture", f"cut {CUT_AFTER_RELEASE_S:g} s after release")
-
-
-def cut_after(samples: ImuSamples, end_s: float) -> ImuSamples:
-    keep = samples.time_s <= end_s
-    return dataclasses.replace(
-        samples, time_s=samples.time_s[keep], accel_g=samples.accel_g[keep], gyro_dps=samples.gyro_dps[keep],
-        mag_uT=None if samples.mag_uT is None else samples.mag_uT[keep],
-        highg_g=None if samples.highg_g is None else samples.highg_g[keep])
 
 
 @dataclass

@@ -168,12 +168,16 @@ def fit_group(key: tuple[str, int, bool]) -> tuple:
     return (ends, "add-on") if fused else (ends, axes, False)
 
 
-def fit(records: list[IntervalRecord], twins_pct: dict[int, float]) -> dict:
+def fit(records: list[IntervalRecord], twins_pct: dict[int, float], closed: dict | None = None) -> dict:
     """The constants table from the calibration records; a class with too few throws on every
     generator borrows from the class with one axis fewer (same ends and add-on state). Each
-    generator and kind of window in a class must be held on its own (a class's windows differ)."""
-    table: dict = {}
+    generator and kind of window in a class must be held on its own (a class's windows differ).
+    `closed`: keep these rows of the closed classes as they are (issue 22's, checked on whole
+    captures and held out), fit only the classes with no closing still."""
+    table: dict = {} if closed is None else {k: c for k, c in closed.items() if k[0] == "closed"}
     for ends, axes, fused in CLASSES:
+        if (ends, axes, fused) in table:
+            continue
         pooled = [r for r in records if fit_group(class_of(r)) == fit_group((ends, axes, fused))]
         groups = [[r for r in pooled if (r.generator, r.window) == (g, w)]
                   for g in CALIBRATION_GENERATORS for w in WINDOWS]
@@ -182,15 +186,19 @@ def fit(records: list[IntervalRecord], twins_pct: dict[int, float]) -> dict:
         groups = [g for g in groups if len(g) >= FIT_MIN_GROUP] + ([pooled] if len(pooled) >= FIT_MIN_GROUP else [])
         # The identifiability floor: never narrower than the class's median twins (IMU alone).
         floor_min = 0.0 if fused else twins_pct.get(axes, 0.0) / 100.0
+        # No closing still is never held tighter than a closing still (same axes and add-on).
+        shut = table.get(("closed", axes, fused)) if ends != "closed" else None
+        min_down = max(floor_min, shut.floor_down) if shut else floor_min
+        min_up = max(floor_min, shut.floor_up) if shut else floor_min
         if not groups:
             prev = table.get((ends, axes - 1, fused)) if axes else None
             c = prev or ClassCalibration(1.0, 1.0, 0.0, 0.0)
-            table[(ends, axes, fused)] = ClassCalibration(c.scale_down, c.scale_up, max(c.floor_down, floor_min),
-                                                          max(c.floor_up, floor_min))
+            table[(ends, axes, fused)] = ClassCalibration(c.scale_down, c.scale_up, max(c.floor_down, min_down),
+                                                          max(c.floor_up, min_up))
             continue
-        sd, fd = _fit_side(groups, "down", floor_min)
-        su, fu = _fit_side(groups, "up", floor_min)
-        fd, fu = (max(floor_min, FLOOR_MARGIN * f) if f > floor_min else f for f in (fd, fu))
+        sd, fd = _fit_side(groups, "down", min_down)
+        su, fu = _fit_side(groups, "up", min_up)
+        fd, fu = (max(m, FLOOR_MARGIN * f) if f > m else f for f, m in ((fd, min_down), (fu, min_up)))
         table[(ends, axes, fused)] = ClassCalibration(sd, su, round(fd, 4), round(fu, 4))
     return table
 
@@ -329,7 +337,11 @@ def main(out: str | None = None, quick: bool = False, *, fit_only: bool = False,
     twins = twins_half_range_pct(bench_dir)
     cal = _cached(cache_dir and cache_dir / "interval-calibration.json", CALIBRATION_GENERATORS, cal_seeds)
     if fit_only:
-        table = fit(cal, twins)
+        refit = fit(cal, twins)  # the closed rows refitted too: shown, to see they did not need to move
+        for key in CLASSES:
+            if key[0] == "closed":
+                print(f"    refit {key}: {refit[key]} (kept: {CALIBRATION[key]})")
+        table = fit(cal, twins, CALIBRATION)
         for key, c in table.items():
             print(f"    {key}: ClassCalibration({c.scale_down:g}, {c.scale_up:g}, {c.floor_down:.4f}, {c.floor_up:.4f}),")
         for (gen, window, key), v in sorted(evaluate(cal, table).items()):

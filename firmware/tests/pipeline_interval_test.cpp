@@ -2,6 +2,7 @@
 // (pipeline.py's combination of moladis-1.6's spread, the sensor noise and moladis-1.7's peak).
 #include <gtest/gtest.h>
 
+#include "moladis/core/interval_calibration.h"
 #include "moladis/core/pipeline/interval.h"
 
 namespace moladis {
@@ -79,4 +80,27 @@ TEST(PeakReconstructed, NothingModelledIsNotReconstructed) {
 }
 
 }  // namespace
+// interval_calibration.cpp (r4-cal): the class's ends, as interval_calibration.interval_ends.
+TEST(IntervalEnds, AClosingStillIsClosedWhateverTheTime) {
+  EXPECT_EQ(core::intervalEnds(true, 0.2f), core::IntervalEnds::Closed);
+  EXPECT_EQ(core::intervalEnds(true, 5.0f), core::IntervalEnds::Closed);
+}
+
+TEST(IntervalEnds, NoClosingStillSplitsAtTheBoundary) {
+  EXPECT_EQ(core::intervalEnds(false, 0.4f), core::IntervalEnds::ShortOpen);
+  EXPECT_EQ(core::intervalEnds(false, core::kIntervalShortOpenMaxS), core::IntervalEnds::ShortOpen);
+  EXPECT_EQ(core::intervalEnds(false, core::kIntervalShortOpenMaxS + 0.01f), core::IntervalEnds::LongOpen);
+}
+
+TEST(IntervalCalibrate, TheEndsPickTheRow) {
+  // A 20 m/s peak with no spread: each side is its class's floor, so the three rows show.
+  for (uint8_t e = 0; e < 3; ++e) {
+    float low = 20.0f, high = 20.0f;
+    core::intervalCalibrate(20.0f, 1, false, static_cast<core::IntervalEnds>(e), &low, &high);
+    const core::IntervalClassCalibration& c = core::kIntervalCalibration[e][0][1];
+    EXPECT_FLOAT_EQ(low, 20.0f - c.floor_down * 20.0f) << "ends " << int(e);
+    EXPECT_FLOAT_EQ(high, 20.0f + c.floor_up * 20.0f) << "ends " << int(e);
+  }
+}
+
 }  // namespace moladis

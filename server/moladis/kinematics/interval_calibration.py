@@ -33,8 +33,10 @@ from dataclasses import dataclass
 
 ENDS = ("closed", "short_open", "long_open")
 # No closing still and the peak at most this long after the anchoring still: "short_open". Set
-# between the two kinds of window (bench/interval.md, "anchoring still to peak"), with room either
-# side; it is a class boundary, not a fitted constant.
+# once from the simulator's two kinds (about 1.0 s end-anchored, 2.4 s forward cut), not fitted.
+# On every generator no forward cut falls below 1.99 s; 82 % of the end-anchored windows fall
+# under it, the rest (long follow-throughs, or drift that moved the peak into the turn) go to the
+# wider long class and are judged there (bench/interval.md, "Anchoring still to peak").
 SHORT_OPEN_MAX_S = 1.5
 
 
@@ -60,24 +62,27 @@ CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
     ("closed", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
     ("closed", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
     ("closed", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    # No closing still: placeholder, written by the bench below.
+    # No closing still, the peak <= SHORT_OPEN_MAX_S after the anchoring still (an end-anchored
+    # detected window: only the follow-through integrated). Never tighter than the closed row.
     ("short_open", 0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
-    ("short_open", 1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
-    ("short_open", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
+    ("short_open", 1, False): ClassCalibration(1.0, 3.0, 0.1651, 0.2101),
+    ("short_open", 2, False): ClassCalibration(1.0, 4.0, 0.2214, 0.3524),
     ("short_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
     ("short_open", 0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
-    ("short_open", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    ("short_open", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    ("short_open", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    # No closing still: placeholder, written by the bench below.
-    ("long_open", 0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
-    ("long_open", 1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
-    ("long_open", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
-    ("long_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
-    ("long_open", 0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
-    ("long_open", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    ("long_open", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    ("long_open", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("short_open", 1, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
+    ("short_open", 2, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
+    ("short_open", 3, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
+    # No closing still, the peak later (a forward window cut in the follow-through: the wind-up and
+    # the turn integrated with nothing to remove the drift). Clipped, IMU alone: very wide, and
+    # that is the honest answer (bench/interval.md): the drift is not observable without a still.
+    ("long_open", 0, False): ClassCalibration(1.0, 1.0, 0.0305, 0.0289),
+    ("long_open", 1, False): ClassCalibration(1.0, 2.5, 0.2876, 0.3976),
+    ("long_open", 2, False): ClassCalibration(1.0, 2.5, 0.2214, 0.4843),
+    ("long_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.6316),
+    ("long_open", 0, True): ClassCalibration(1.0, 1.0, 0.0305, 0.0289),
+    ("long_open", 1, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
+    ("long_open", 2, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
+    ("long_open", 3, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
 }
 
 
