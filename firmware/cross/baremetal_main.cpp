@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "moladis/core/device.h"
+#include "qemu_support.h"
 #include "moladis/frame_spec/control_command.h"
 
 // The throw: 2856 stored samples (u16 dt_us + 9 x i16), `moladis simulate --seed 2` at
@@ -29,37 +30,6 @@ __asm__(
 namespace {
 
 using namespace moladis;
-
-// ----- instruction counter: SysTick under QEMU -icount (one tick per 40 instructions) -----
-volatile uint32_t systick_wraps = 0;
-constexpr uint32_t kSysTickReload = 0xFFFFFF;
-volatile uint32_t* const kSysTickCtrl = reinterpret_cast<volatile uint32_t*>(0xE000E010);
-volatile uint32_t* const kSysTickLoad = reinterpret_cast<volatile uint32_t*>(0xE000E014);
-volatile uint32_t* const kSysTickVal = reinterpret_cast<volatile uint32_t*>(0xE000E018);
-
-uint64_t ticks() {
-  uint32_t wraps, val;
-  do {
-    wraps = systick_wraps;
-    val = *kSysTickVal;
-  } while (wraps != systick_wraps);
-  return static_cast<uint64_t>(wraps) * (kSysTickReload + 1u) + (kSysTickReload - val);
-}
-
-// ----- semihosting (ARM: bkpt 0xAB, r0 = operation, r1 = argument) -----
-int semihost(int op, const void* arg) {
-  register int r0 __asm__("r0") = op;
-  register const void* r1 __asm__("r1") = arg;
-  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
-  return r0;
-}
-void print(const char* s) { semihost(0x04, s); }  // SYS_WRITE0
-[[noreturn]] void exitQemu(int code) {
-  const uint32_t block[2] = {0x20026u, static_cast<uint32_t>(code)};  // ApplicationExit
-  semihost(0x20, block);                                              // SYS_EXIT_EXTENDED
-  for (;;) {
-  }
-}
 
 // ----- ports -----
 class TickClock final : public core::Clock {
@@ -142,25 +112,11 @@ NoMotor motor;
 
 }  // namespace
 
-extern "C" void SysTick_Handler() { systick_wraps = systick_wraps + 1; }
-
 int main() {
-  *kSysTickLoad = kSysTickReload;
-  *kSysTickVal = 0;
-  *kSysTickCtrl = 7;  // processor clock, interrupt, enable
-  while (*kSysTickVal == 0) {
-  }  // VAL reads 0 until the first reload: only then is ticks() monotonic
-
-  // How many instructions one SysTick tick is under QEMU: 2,000,000 instructions of a known
-  // loop (subs + bne per iteration), so the conversion is measured, not assumed.
-  const uint64_t c0 = ticks();
-  {
-    register uint32_t n __asm__("r4") = 1000000u;
-    __asm__ volatile("1: subs %0, %0, #1\n bne 1b" : "+r"(n) : : "cc");
-  }
-  const uint64_t c1 = ticks();
-  const double insn_per_tick = 2000000.0 / static_cast<double>(c1 - c0);
-  auto insn = [&](uint64_t t) { return static_cast<unsigned long>(static_cast<double>(t) * insn_per_tick); };
+  using qemu::ticks;
+  qemu::startCounter();
+  const double insn_per_tick = qemu::insnPerTick();
+  auto insn = [](uint64_t t) { return qemu::insn(t); };
 
   static const core::DeviceIdentity identity = {{1, 2, 3, 4, 5, 6}, {1, 0, 0}};
   static core::Device device(imu, link, clock_ms, display, motor, store, scratch, identity,
@@ -211,40 +167,6 @@ int main() {
            static_cast<unsigned long>(link.notifications), device.lastPeakSpeedCmps(),
            insn(t2 - t1), static_cast<unsigned long>(samples), insn(t3 - t2),
            insn(p1 - p0), insn(p2 - p1));
-  print(line);
-  exitQemu(acked ? 0 : 1);
-}
-
-// ----- start-up -----
-extern "C" {
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
-extern void (*__preinit_array_start[])(void);
-extern void (*__preinit_array_end[])(void);
-extern void (*__init_array_start[])(void);
-extern void (*__init_array_end[])(void);
-
-[[noreturn]] void Reset_Handler() {
-  // The FPU first: the core's float code must not fault.
-  volatile uint32_t* const cpacr = reinterpret_cast<volatile uint32_t*>(0xE000ED88);
-  *cpacr |= 0xFu << 20;
-  __asm__ volatile("dsb\n isb" ::: "memory");
-  for (uint32_t *src = &_sidata, *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
-  for (uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0;
-  for (auto* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
-  for (auto* f = __init_array_start; f < __init_array_end; ++f) (*f)();
-  main();
-  for (;;) {
-  }
-}
-
-void Default_Handler() {
-  for (;;) {
-  }
-}
-
-__attribute__((section(".isr_vector"), used)) void (*const kVectors[16])() = {
-    reinterpret_cast<void (*)()>(&_estack), Reset_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, nullptr, nullptr, nullptr, nullptr,
-    Default_Handler, Default_Handler, nullptr, Default_Handler, SysTick_Handler,
-};
+  qemu::print(line);
+  qemu::exitQemu(acked ? 0 : 1);
 }

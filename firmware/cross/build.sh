@@ -22,20 +22,28 @@ CXXFLAGS=(-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
   -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections -fdata-sections
   -I"$fw/lib/core/src" -I"$fw/lib/frame_spec/src"
   -DMOLADIS_THROW_BIN="\"$here/throw_seed2_lsm9ds1_16g.bin\"")
-sources=("$fw"/lib/core/src/*.cpp "$fw"/lib/frame_spec/src/*.cpp "$here/baremetal_main.cpp")
+sources=("$fw"/lib/core/src/*.cpp "$fw"/lib/frame_spec/src/*.cpp)
 objects=()
 for src in "${sources[@]}"; do
   obj="$out/obj/$(basename "$(dirname "$(dirname "$src")")")_$(basename "${src%.cpp}").o"
-  [ "$src" = "$here/baremetal_main.cpp" ] && obj="$out/obj/baremetal_main.o"
   arm-none-eabi-g++ "${CXXFLAGS[@]}" -c "$src" -o "$obj"
   objects+=("$obj")
 done
-# The device-only objects, without the measuring main, for the core's own footprint.
-arm-none-eabi-ar rcs "$out/libmoladis_core_arm.a" "${objects[@]:0:${#objects[@]}-1}"
-arm-none-eabi-g++ -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard \
-  --specs=nosys.specs --specs=nano.specs -nostartfiles -Wl,--gc-sections \
-  -T "$here/nrf52840.ld" -Wl,-Map="$out/moladis_core.map" \
-  "$out/obj/baremetal_main.o" "$out/libmoladis_core_arm.a" -lm -o "$out/moladis_core.elf"
+# The measuring harness (not firmware): start-up + QEMU counter, and one main per image.
+for src in qemu_support baremetal_main baremetal_continuous; do
+  arm-none-eabi-g++ "${CXXFLAGS[@]}" -c "$here/$src.cpp" -o "$out/obj/$src.o"
+done
+# The device-only objects, without the measuring mains, for the core's own footprint.
+arm-none-eabi-ar rcs "$out/libmoladis_core_arm.a" "${objects[@]}"
+link() {  # image name, main object
+  arm-none-eabi-g++ -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard \
+    --specs=nosys.specs --specs=nano.specs -nostartfiles -Wl,--gc-sections \
+    -T "$here/nrf52840.ld" -Wl,-Map="$out/$1.map" \
+    "$out/obj/$2.o" "$out/obj/qemu_support.o" "$out/libmoladis_core_arm.a" -lm -o "$out/$1.elf"
+}
+link moladis_core baremetal_main
+# Continuous mode over a session file (bench/moladis_bench/bench_device_latency.py runs it).
+link moladis_continuous baremetal_continuous
 
 # No heap, no exceptions: the core and codec must not even reference an allocator.
 heap=$(arm-none-eabi-nm -u "$out/libmoladis_core_arm.a" | awk '{print $2}' | sort -u |

@@ -1,0 +1,262 @@
+"""Continuous mode on the Cortex-M4F, counted under QEMU (issue 20 points 4 and 7):
+`.venv/bin/python -m moladis_bench.bench_device_latency [--seeds 0,1] [--minutes 10]`
+(after `bash firmware/cross/build.sh` and the host build of moladis-devsim; `make setup-bench`).
+
+Each session (our generator and the blind one) is written as `session.bin` and replayed by the
+bare-metal image `build/firmware-cross/moladis_continuous.elf` (firmware/cross/
+baremetal_continuous.cpp) under `qemu-system-arm -M mps2-an386 -icount shift=0`: once through
+ContinuousSampler::onReading alone, once through a Device in continuous mode whose session vault
+is a RAM model of the NOR flash. Which figures are which:
+- COUNTED (QEMU instructions): the per-sample cost; from the reading on which the detector cuts
+  a window to the summary's publish on `throws` (copy out of the ring, pipeline, stream CRC,
+  vault put with the window codec, publish); the held stream's encoding at MTU 247 and 23 and
+  its notification count; the pipeline, CRC pass, codec and vault put/load alone.
+- COMPUTED: seconds = instructions / 64 MHz at 1.0 cycle an instruction (a floor: flash wait
+  states and FPU stalls) and at 1.3; the flash's own time from the operations the vault asked
+  for, at the nRF52840 datasheet's maxima (page erase 85 ms, word write 41 us), since QEMU's
+  RAM has none; the radio's time from the notification count at a stated connection interval
+  and packets per connection event (1M PHY air time caps the packets an event can carry).
+- The detector's own delay before the cut (close_n + the still flag's lookahead, 0.4 + 0.1 s,
+  server/moladis/detect/settings.py) is added for "from the first sample of the closing still".
+A cross-check: every throw the device keeps under QEMU is one `moladis-devsim --continuous`
+prints for the same CSV (same sample count, peak within 1 cm/s), so the image ran the core on
+the same readings the host build does."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import statistics
+import struct
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+CPU_HZ = 64e6
+CPI = (1.0, 1.3)
+ODR_HZ = 476.0
+ERASE_PAGE_S = 85e-3       # nRF52840 PS, NVMC t_ERASEPAGE (max)
+WRITE_WORD_S = 41e-6       # nRF52840 PS, NVMC t_WRITE, one 32-bit word (max)
+CUT_DELAY_S = 0.4 + 0.1    # close_n + still_before_n (settings.py): the cut comes this late
+TARGET_S = 3.0
+# Kept in step with firmware/lib/core/src/sensor.cpp kLsm9ds1_16g (SPEC 4.1 scales).
+ACCEL_G_PER_COUNT = 732000 * 1e-9
+GYRO_DPS_PER_COUNT = 70000 * 1e-6
+MAG_UT_PER_COUNT = 14000 * 1e-6
+# BLE 1M PHY: an LL data PDU of n payload bytes is (1 + 4 + 2 + n + 3) bytes at 1 us a bit,
+# then T_IFS, the peer's empty PDU (80 us) and T_IFS before the next one.
+T_IFS_S = 150e-6
+EMPTY_PDU_S = 80e-6
+
+
+def _llround(x: float) -> int:
+    """C's llround for x >= 0 (half away from zero), exact."""
+    i = math.floor(x)
+    return i + (1 if x - i >= 0.5 else 0)
+
+
+def _saturate(counts: float) -> int:
+    r = round(counts)  # nearbyint: half to even, as Python's round
+    return max(-32768, min(32767, r))
+
+
+def write_session_bin(csv_path: Path, out: Path) -> int:
+    """The CSV as moladis-devsim reads it (tools/capture_csv.cpp), one 22-byte record a reading."""
+    with csv_path.open(newline="") as f:
+        rows = csv.reader(f)
+        header = [h.strip() for h in next(rows)]
+        if header[:7] != ["time_s", "ax_g", "ay_g", "az_g", "gx_dps", "gy_dps", "gz_dps"]:
+            raise ValueError(f"{csv_path}: expected time_s,ax_g,...,gz_dps first, got {header[:7]}")
+        has_mag = header[7:10] == ["mx_uT", "my_uT", "mz_uT"]
+        records = []
+        t0 = None
+        for row in rows:
+            v = [float(x) for x in row]
+            t0 = v[0] if t0 is None else t0
+            acc = [_saturate(v[1 + a] / ACCEL_G_PER_COUNT) for a in range(3)]
+            gyr = [_saturate(v[4 + a] / GYRO_DPS_PER_COUNT) for a in range(3)]
+            mag = [_saturate(v[7 + a] / MAG_UT_PER_COUNT) for a in range(3)] if has_mag else [0, 0, 0]
+            records.append(struct.pack("<I9h", _llround((v[0] - t0) * 1e6), *acc, *gyr, *mag))
+    out.write_bytes(b"MLSS" + struct.pack("<IB3x", len(records), int(has_mag)) + b"".join(records))
+    return len(records)
+
+
+def run_qemu(qemu: str, elf: Path, workdir: Path) -> tuple[list[dict], int]:
+    proc = subprocess.run([qemu, "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none",
+                           "-semihosting-config", "enable=on,target=native",
+                           "-icount", "shift=0,align=off,sleep=off", "-kernel", str(elf)],
+                          cwd=workdir, capture_output=True, text=True, timeout=3600)
+    lines = [json.loads(x) for x in proc.stdout.splitlines() if x.startswith("{")]
+    return lines, proc.returncode
+
+
+def packet_s(payload_bytes: int) -> float:
+    return (10 + payload_bytes) * 8e-6 + T_IFS_S + EMPTY_PDU_S + T_IFS_S
+
+
+def link_s(notifications: int, value_bytes: int, ci_s: float, per_event: int, ll_payload: int) -> float:
+    """Radio time for `notifications` values of about value_bytes each: L2CAP (4) + ATT (3)
+    headers, cut into LL PDUs of ll_payload bytes, at most per_event PDUs an event (and what
+    1M PHY air time lets through in ci_s)."""
+    pdus_each = math.ceil((value_bytes + 7) / ll_payload)
+    fit = max(1, int(ci_s / packet_s(ll_payload)))
+    events = math.ceil(notifications * pdus_each / min(per_event, fit))
+    return events * ci_s
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="bench_device_latency", description=__doc__.split("\n\n")[0])
+    p.add_argument("--seeds", default="0,1")
+    p.add_argument("--minutes", type=float, default=10.0)
+    p.add_argument("--qemu", default="qemu-system-arm")
+    p.add_argument("--elf", default="build/firmware-cross/moladis_continuous.elf")
+    p.add_argument("--devsim", default="build/firmware/moladis-devsim")
+    args = p.parse_args(argv)
+    from moladis_bench.sessions.blind import generate_session as blind
+    from moladis_bench.sessions.own import generate_session as own
+
+    elf = Path(args.elf).resolve()
+    if not elf.exists():
+        print(f"expected {elf}: bash firmware/cross/build.sh", file=sys.stderr)
+        return 2
+    sampler, sampling, kept, gated = [], [], [], []
+    with tempfile.TemporaryDirectory() as d:
+        for seed in map(int, args.seeds.split(",")):
+            for gen, make in (("own", lambda s: own(s, args.minutes, throws=max(3, int(args.minutes / 2)))),
+                              ("blind", lambda s: blind(seed=s, minutes=args.minutes))):
+                work = Path(d) / f"{gen}{seed}"
+                work.mkdir()
+                csv_path, _ = make(seed).write(work, "session")
+                write_session_bin(csv_path, work / "session.bin")
+                lines, rc = run_qemu(args.qemu, elf, work)
+                if rc != 0 or not lines:
+                    print(f"{gen} seed {seed}: the QEMU image exited {rc} after {len(lines)} lines: {lines[-1:]}",
+                          file=sys.stderr)
+                    return 1
+                host = [json.loads(x) for x in subprocess.run(
+                    [args.devsim, "--continuous", str(csv_path)], check=True, capture_output=True,
+                    text=True).stdout.splitlines()]
+                dev = [x for x in lines if x.get("pass") == "device" and x["kept"]]
+                if len(dev) != len(host) or any(
+                        a["samples"] != b["samples"] or abs(a["peak_speed_cmps"] - b["peak_speed_mps"] * 100) > 1
+                        for a, b in zip(dev, host)):
+                    print(f"{gen} seed {seed}: QEMU kept {[(a['samples'], a['peak_speed_cmps']) for a in dev]}, "
+                          f"devsim {[(b['samples'], round(b['peak_speed_mps'] * 100)) for b in host]}",
+                          file=sys.stderr)
+                    return 1
+                for a, b in zip(dev, host):
+                    a.update(gen=gen, seed=seed, clipped="accel_clipped" in b["flags"])
+                kept += dev
+                gated += [x for x in lines if x.get("pass") == "device" and not x["kept"]]
+                sampler += [x for x in lines if x.get("pass") == "sampler"]
+                sampling += [x for x in lines if x.get("pass") == "device_sampling"]
+    _report(args, sampler, sampling, kept, gated)
+    return 0
+
+
+def _s(insn: float, cpi: float = 1.0) -> float:
+    return insn * cpi / CPU_HZ
+
+
+def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], gated: list[dict]) -> None:
+    n = sum(x["samples"] for x in sampler)
+    per = sum(x["onreading_insn_per_sample"] * x["samples"] for x in sampler) / n
+    worst = max(x["onreading_insn_max"] for x in sampler)
+    dev_per = sum(x["insn_per_sample"] * x["samples"] for x in sampling) / sum(x["samples"] for x in sampling)
+    idle = statistics.median(x["idle_poll_insn"] for x in sampling)
+    read = statistics.median(x["fake_read_insn_per_sample"] for x in sampler)
+    print(f"Sessions: own and blind, seeds {args.seeds}, {args.minutes:g} min each; {n:,} samples; "
+          f"{len(kept)} throws kept, {len(gated)} windows gated (swings); every kept throw equals "
+          f"`moladis-devsim --continuous` (samples, peak within 1 cm/s).\n")
+    print("## CPU per sample (counted), duty cycle at 476 Hz (computed)\n")
+    print("| what | insn a sample (mean) | max | us at 64 MHz (CPI 1.0 / 1.3) | CPU at 476 Hz (CPI 1.0 / 1.3) |")
+    print("|---|---:|---:|---:|---:|")
+    for label, v, mx in (("ContinuousSampler::onReading (ring + StillBias + OrientationTracker + detector)", per,
+                          f"{worst:,}"),
+                         ("Device::poll in continuous mode, per reading (incl. the harness's fake IMU read, "
+                          f"~{read:.0f} insn)", dev_per, "")):
+        print(f"| {label} | {v:,.0f} | {mx} | {_s(v) * 1e6:.1f} / {_s(v, 1.3) * 1e6:.1f} "
+              f"| {v * ODR_HZ / CPU_HZ * 100:.2f} % / {v * 1.3 * ODR_HZ / CPU_HZ * 100:.2f} % |")
+    print(f"\nA poll with nothing to read: {idle:,.0f} insn (the sketch's loop adds BLE.poll and the IMU's "
+          "I2C reads, not counted here).\n")
+
+    print("## One kept throw: the parts (counted)\n")
+    print("| part | insn median | max | ms at 64 MHz, max (CPI 1.0 / 1.3) |")
+    print("|---|---:|---:|---:|")
+    for label, key in (("pipeline on the detected window", "pipeline_insn"),
+                       ("stream CRC pass (SessionEncoder::begin)", "crc_pass_insn"),
+                       ("window codec: compress (windowEncode)", "encode_insn"),
+                       ("window codec: decompress (windowDecode)", "decode_insn"),
+                       ("SessionVault::put (codec + CRCs + programming calls; RAM flash)", "put_insn"),
+                       ("SessionVault::load (read + CRCs + decode)", "load_insn"),
+                       ("held stream sent at MTU 247 (encode + CRC, every notification)", "transfer_247_insn"),
+                       ("held stream sent at MTU 23", "transfer_23_insn")):
+        v = [x[key] for x in kept]
+        print(f"| {label} | {statistics.median(v):,.0f} | {max(v):,} | {_s(max(v)) * 1e3:.1f} / "
+              f"{_s(max(v), 1.3) * 1e3:.1f} |")
+    coded = [x["coded_bytes"] / (x["samples"] * 20) * 100 for x in kept]
+    print(f"\nCompressed size: median {statistics.median(coded):.1f} % of raw (max {max(coded):.1f} %); "
+          f"every window decoded back bit for bit, and the vault's load returned the same samples.\n")
+
+    print("## Latency: closing still -> summary on `throws` (a), -> held stream sent (b)\n")
+    print("Per kept throw: cut -> publish counted; flash time computed from the operations counted "
+          "(pages erased x 85 ms + words programmed x 41 us); (a) adds up to one connection interval "
+          "for the summary notification; 'from still' adds the detector's 0.5 s before the cut.\n")
+    print("| windows | kind | samples median | cut -> publish CPU s max (CPI 1.0 / 1.3) | flash s max "
+          "| device, cut -> summary sent s max (CPI 1.3) | (a) still -> on the phone s max, CI 15 ms (CPI 1.3) |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+
+    def flash_s(x: dict) -> float:
+        return x["pages_erased"] * ERASE_PAGE_S + x["bytes_programmed"] / 4 * WRITE_WORD_S
+
+    def device_s(x: dict, cpi: float) -> float:
+        return _s(x["cut_to_summary_insn"], cpi) + flash_s(x)
+
+    for label, sel in (("forward, clipped", lambda x: not x["reversed"] and x["clipped"]),
+                       ("forward, not clipped", lambda x: not x["reversed"] and not x["clipped"]),
+                       ("reversed, clipped", lambda x: x["reversed"] and x["clipped"]),
+                       ("reversed, not clipped", lambda x: x["reversed"] and not x["clipped"]),
+                       ("all", lambda x: True)):
+        rs = [x for x in kept if sel(x)]
+        if not rs:
+            continue
+        cpu = [x["cut_to_summary_insn"] for x in rs]
+        print(f"| {len(rs)} | {label} | {statistics.median(x['samples'] for x in rs):.0f} "
+              f"| {_s(max(cpu)):.2f} / {_s(max(cpu), 1.3):.2f} | {max(flash_s(x) for x in rs):.2f} "
+              f"| {max(device_s(x, 1.3) for x in rs):.2f} "
+              f"| {CUT_DELAY_S + max(device_s(x, 1.3) for x in rs) + 0.015:.2f} |")
+    worst = max(kept, key=lambda x: device_s(x, 1.3))
+    a_s = CUT_DELAY_S + device_s(worst, 1.3)
+    print(f"\nWorst throw ({worst['gen']} seed {worst['seed']}, window {worst['window']}, {worst['samples']} samples, "
+          f"{'reversed' if worst['reversed'] else 'forward'}): {worst['cut_to_summary_insn']:,} insn cut -> publish, "
+          f"{worst['pages_erased']} pages erased, {worst['bytes_programmed']:,} B programmed.\n")
+
+    print("(b) the held stream after the summary: the app writes start_transfer (one connection event "
+          "each way: 2 CI), then the notifications go out; CPU of the transfer (counted) runs while the "
+          "radio waits, so the stream takes max(CPU, radio). Radio computed for the worst throw's stream "
+          f"({worst['notifications_247']} notifications at MTU 247, {worst['notifications_23']} at MTU 23):\n")
+    print("| MTU | LL payload | connection interval ms | packets an event | radio s | (b) still -> stream "
+          "on the phone s (CPI 1.3) | <= 3 s |")
+    print("|---:|---:|---:|---:|---:|---:|---|")
+    for mtu, key, value in ((247, "notifications_247", 244), (23, "notifications_23", 20)):
+        for ll in ((251, 27) if mtu == 247 else (27,)):
+            for ci_ms in (7.5, 15.0, 30.0, 50.0):
+                for ppe in (1, 2, 4, 6):
+                    if mtu == 23 and ppe not in (1, 4):
+                        continue
+                    radio = link_s(worst[key], value, ci_ms / 1000, ppe, ll)
+                    cpu = _s(worst[f"transfer_{mtu}_insn"], 1.3)
+                    b_s = a_s + 0.015 + 2 * ci_ms / 1000 + max(cpu, radio)
+                    print(f"| {mtu} | {ll} | {ci_ms:g} | {ppe} | {radio:.2f} | {b_s:.2f} | "
+                          f"{'yes' if b_s <= TARGET_S else 'no'} |")
+    print(f"\n(a) worst, from the first sample of the closing still to the summary on the phone: "
+          f"{a_s + 0.015:.2f} s at CPI 1.3 and CI 15 ms ({CUT_DELAY_S + device_s(worst, 1.0) + 0.015:.2f} s at "
+          f"CPI 1.0); from the cut itself {device_s(worst, 1.3) + 0.015:.2f} s. Target 3 s: "
+          f"{'met' if a_s + 0.015 <= TARGET_S else 'NOT met'}.")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

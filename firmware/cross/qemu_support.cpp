@@ -1,0 +1,115 @@
+#include "qemu_support.h"
+
+#include <string.h>
+
+namespace qemu {
+namespace {
+
+volatile uint32_t systick_wraps = 0;
+constexpr uint32_t kSysTickReload = 0xFFFFFF;
+volatile uint32_t* const kSysTickCtrl = reinterpret_cast<volatile uint32_t*>(0xE000E010);
+volatile uint32_t* const kSysTickLoad = reinterpret_cast<volatile uint32_t*>(0xE000E014);
+volatile uint32_t* const kSysTickVal = reinterpret_cast<volatile uint32_t*>(0xE000E018);
+double insn_per_tick = 0.0;
+
+// ARM semihosting: bkpt 0xAB, r0 = operation, r1 = argument.
+int semihost(int op, const void* arg) {
+  register int r0 __asm__("r0") = op;
+  register const void* r1 __asm__("r1") = arg;
+  __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
+  return r0;
+}
+
+}  // namespace
+
+void onSysTick() { systick_wraps = systick_wraps + 1; }
+
+void startCounter() {
+  *kSysTickLoad = kSysTickReload;
+  *kSysTickVal = 0;
+  *kSysTickCtrl = 7;  // processor clock, interrupt, enable
+  while (*kSysTickVal == 0) {
+  }  // VAL reads 0 until the first reload: only then is ticks() monotonic
+  const uint64_t c0 = ticks();
+  {
+    register uint32_t n __asm__("r4") = 1000000u;
+    __asm__ volatile("1: subs %0, %0, #1\n bne 1b" : "+r"(n) : : "cc");
+  }
+  const uint64_t c1 = ticks();
+  insn_per_tick = 2000000.0 / static_cast<double>(c1 - c0);
+}
+
+uint64_t ticks() {
+  uint32_t wraps, val;
+  do {
+    wraps = systick_wraps;
+    val = *kSysTickVal;
+  } while (wraps != systick_wraps);
+  return static_cast<uint64_t>(wraps) * (kSysTickReload + 1u) + (kSysTickReload - val);
+}
+
+double insnPerTick() { return insn_per_tick; }
+
+void print(const char* s) { semihost(0x04, s); }
+
+void exitQemu(int code) {
+  const uint32_t block[2] = {0x20026u, static_cast<uint32_t>(code)};  // ApplicationExit
+  semihost(0x20, block);                                              // SYS_EXIT_EXTENDED
+  for (;;) {
+  }
+}
+
+int openRead(const char* path) {
+  const uint32_t block[3] = {reinterpret_cast<uint32_t>(path), 1u /* "rb" */, static_cast<uint32_t>(strlen(path))};
+  return semihost(0x01, block);  // SYS_OPEN
+}
+
+size_t read(int handle, void* out, size_t len) {
+  const uint32_t block[3] = {static_cast<uint32_t>(handle), reinterpret_cast<uint32_t>(out),
+                             static_cast<uint32_t>(len)};
+  const int not_read = semihost(0x06, block);  // SYS_READ: returns the bytes NOT read
+  return not_read < 0 ? 0 : len - static_cast<size_t>(not_read);
+}
+
+void close(int handle) {
+  const uint32_t block[1] = {static_cast<uint32_t>(handle)};
+  semihost(0x02, block);  // SYS_CLOSE
+}
+
+}  // namespace qemu
+
+// ----- start-up -----
+extern "C" {
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern void (*__preinit_array_start[])(void);
+extern void (*__preinit_array_end[])(void);
+extern void (*__init_array_start[])(void);
+extern void (*__init_array_end[])(void);
+
+void SysTick_Handler() { qemu::onSysTick(); }
+
+[[noreturn]] void Reset_Handler() {
+  // The FPU first: the core's float code must not fault.
+  volatile uint32_t* const cpacr = reinterpret_cast<volatile uint32_t*>(0xE000ED88);
+  *cpacr |= 0xFu << 20;
+  __asm__ volatile("dsb\n isb" ::: "memory");
+  for (uint32_t *src = &_sidata, *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
+  for (uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0;
+  for (auto* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
+  for (auto* f = __init_array_start; f < __init_array_end; ++f) (*f)();
+  main();
+  for (;;) {
+  }
+}
+
+void Default_Handler() {
+  for (;;) {
+  }
+}
+
+__attribute__((section(".isr_vector"), used)) void (*const kVectors[16])() = {
+    reinterpret_cast<void (*)()>(&_estack), Reset_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, nullptr, nullptr, nullptr, nullptr,
+    Default_Handler, Default_Handler, nullptr, Default_Handler, SysTick_Handler,
+};
+}

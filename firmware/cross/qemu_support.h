@@ -1,0 +1,32 @@
+// What the two bare-metal measuring images (baremetal_main.cpp: one button capture;
+// baremetal_continuous.cpp: continuous mode over a session) share under QEMU: the start-up code
+// and vector table, an instruction counter built on SysTick, and ARM semihosting for output,
+// the session file and the exit code. On a real board semihosting would trap: measuring only.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+namespace qemu {
+
+// Starts SysTick and measures how many instructions one tick is under -icount (a known loop of
+// 2,000,000 instructions), so counts are converted with a measured factor, not an assumed one.
+void startCounter();
+uint64_t ticks();                   // monotonic, SysTick periods since startCounter()
+double insnPerTick();
+inline unsigned long insn(uint64_t ticks_elapsed) {
+  return static_cast<unsigned long>(static_cast<double>(ticks_elapsed) * insnPerTick() + 0.5);
+}
+
+void onSysTick();                  // the SysTick handler's one job
+void print(const char* s);          // SYS_WRITE0 to QEMU's stdout
+[[noreturn]] void exitQemu(int code);
+// A host file (QEMU's working directory), read-only binary: handle, or -1.
+int openRead(const char* path);
+// Reads up to len bytes; returns how many were read (0 at the end).
+size_t read(int handle, void* out, size_t len);
+void close(int handle);
+
+}  // namespace qemu
+
+int main();
