@@ -77,8 +77,11 @@ core::CaptureStore store;
 core::PipelineScratch scratch;
 ArduinoBleLink link;
 FlashVault vault(FlashVault::kMirrorStart, FlashVault::kMirrorRegionBytes, FlashVault::kMirrorRegions);
-// Continuous mode's throws (session_vault.h): 22 x 20 KB below the mirror.
-FlashVault session_flash(FlashVault::kSessionStart, core::kSessionVaultRegionBytes, core::kSessionVaultRegions);
+// Continuous mode's throws (session_vault.h): 22 x 20 KB below the mirror, and the settings
+// record's two pages right below them (settings_store.h: the mode survives a reset).
+FlashVault session_flash(FlashVault::kSessionStart, core::kSessionVaultRegionBytes, core::kSessionVaultRegions,
+                         FlashVault::kSettingsPages);
+FlashSettingsPages settings_pages(session_flash);
 OledDisplay display;
 PinMotor motor;
 MillisClock clock_ms;
@@ -187,7 +190,8 @@ void setup() {
   }
   // The session vault's flash is checked and mounted at boot whatever the mode: what a session
   // left there (through a power loss too) is held again once set_mode continuous starts.
-  // The mode itself starts as button (device.h); the app sets it on connecting.
+  // The mode comes back from the settings record (button when none): a wristband left in
+  // continuous mode keeps finding throws after a reset, without a phone.
   if (session_flash.begin(core::kVaultBlockBytes)) {
     {
       // A look at what it holds, for the serial port; the device mounts its own copy (in RAM it
@@ -199,6 +203,12 @@ void setup() {
       Serial.println(static_cast<unsigned int>(probe.capacity()));
     }
     device->attachSessionFlash(&session_flash, core::kSessionVaultRegions);
+    device->attachSettingsFlash(&settings_pages);
+    const core::CommandResult restored = device->restoreMode();
+    Serial.print("mode at boot: ");
+    Serial.print(device->mode() == frame_spec::DeviceMode::Continuous ? "continuous" : "button");
+    if (restored != core::CommandResult::Ok) Serial.print(" (the stored continuous mode was refused)");
+    Serial.println();
   } else {
     Serial.println("session vault unavailable: continuous mode refused");
   }

@@ -4,7 +4,6 @@
 
 #include <new>
 
-
 namespace moladis {
 namespace core {
 
@@ -452,22 +451,6 @@ void Device::acknowledged() {
                           state_ == DeviceState::Idle || state_ == DeviceState::Acknowledged)) {
     state_ = DeviceState::Acknowledged;
   }
-}
-
-CommandResult Device::setMode(frame_spec::DeviceMode mode) {
-  if (state_ == DeviceState::Stabilising || state_ == DeviceState::Capturing ||
-      state_ == DeviceState::Processing) {
-    return CommandResult::Busy;
-  }
-  if (mode == mode_) return CommandResult::Ok;
-  if (mode == frame_spec::DeviceMode::Continuous) {
-    const CommandResult entered = enterContinuous();
-    if (entered != CommandResult::Ok) return entered;
-  } else {
-    leaveContinuous();
-  }
-  mode_ = mode;
-  return CommandResult::Ok;
 }
 
 CommandResult Device::listHeld() {

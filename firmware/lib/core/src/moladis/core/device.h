@@ -91,7 +91,8 @@ class Device {
   void attachHighG(HighGAccel* highg) { highg_ = highg; }
   // Returns how many captures came back; capture ids continue after the largest.
   uint8_t restoreFromVault();
-  // Vault writes or clears that failed (the capture is still held in RAM).
+  // Vault writes or clears that failed (the capture is still held in RAM), and settings saves
+  // that failed (the mode is changed, but a reset would bring back the previous one).
   uint32_t vaultFailures() const { return vault_failures_; }
 
   void setBatteryPercent(uint8_t percent) { battery_pct_ = percent; }
@@ -108,6 +109,13 @@ class Device {
     session_flash_ = flash;
     session_regions_ = regions;
   }
+  // The settings record's flash (settings_store.h, kSettingsRegions regions): set_mode's mode is
+  // saved there whenever it changes, and restoreMode() brings it back after a reset.
+  void attachSettingsFlash(CaptureVault* flash) { settings_flash_ = flash; }
+  // At boot, after attachSessionFlash() and before the first poll: the mode the last set_mode
+  // saved (button when nothing valid is stored). Returns setMode's result: continuous mode
+  // without session flash stays button (BadRange). Saves nothing.
+  CommandResult restoreMode();
   // The mounted session vault in continuous mode; nullptr in button mode.
   const SessionVault* sessionVault() const { return session_vault_; }
   // The capture mode (set_mode, SPEC 6), with set_mode's result. Button: the left button and
@@ -179,6 +187,7 @@ class Device {
   CommandResult ack(uint16_t capture_id, uint32_t crc32);
   CommandResult forget(CaptureSlot* slot);   // ack and delete_throw: frees the slot and its vault copy
   CommandResult listHeld();
+  CommandResult switchMode(frame_spec::DeviceMode mode);  // setMode without the settings save
   void sendThrow(const CaptureSlot& slot);
   // The 20-byte summary of a processed capture; `release_s` from its first sample in time.
   void throwSummaryOf(const CaptureSlot& slot, bool detected, float release_s, uint8_t* value) const;
@@ -248,6 +257,7 @@ class Device {
   CaptureVault* vault_ = nullptr;
   uint32_t vault_failures_ = 0;
 
+  CaptureVault* settings_flash_ = nullptr;
   CaptureVault* session_flash_ = nullptr;
   uint8_t session_regions_ = 0;
   SessionVault* session_vault_ = nullptr;  // continuous mode only, in the ring slot's storage
