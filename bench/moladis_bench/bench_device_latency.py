@@ -89,7 +89,8 @@ def run_qemu(qemu: str, elf: Path, workdir: Path) -> tuple[list[dict], int]:
                            "-semihosting-config", "enable=on,target=native",
                            "-icount", "shift=0,align=off,sleep=off", "-kernel", str(elf)],
                           cwd=workdir, capture_output=True, text=True, timeout=3600)
-    lines = [json.loads(x) for x in proc.stdout.splitlines() if x.startswith("{")]
+    # Semihosting's console goes to stderr when stdout is not a terminal: both are read.
+    lines = [json.loads(x) for x in (proc.stdout + proc.stderr).splitlines() if x.startswith("{")]
     return lines, proc.returncode
 
 
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     if not elf.exists():
         print(f"expected {elf}: bash firmware/cross/build.sh", file=sys.stderr)
         return 2
-    sampler, sampling, kept, gated = [], [], [], []
+    sampler, sampling, kept, gated, sizes = [], [], [], [], []
     with tempfile.TemporaryDirectory() as d:
         for seed in map(int, args.seeds.split(",")):
             for gen, make in (("own", lambda s: own(s, args.minutes, throws=max(3, int(args.minutes / 2)))),
@@ -153,7 +154,9 @@ def main(argv: list[str] | None = None) -> int:
                 gated += [x for x in lines if x.get("pass") == "device" and not x["kept"]]
                 sampler += [x for x in lines if x.get("pass") == "sampler"]
                 sampling += [x for x in lines if x.get("pass") == "device_sampling"]
+                sizes += [x for x in lines if x.get("pass") == "sizes"]
     _report(args, sampler, sampling, kept, gated)
+    _report_highg(sizes[0])
     return 0
 
 
@@ -256,6 +259,29 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
           f"{a_s + 0.015:.2f} s at CPI 1.3 and CI 15 ms ({CUT_DELAY_S + device_s(worst, 1.0) + 0.015:.2f} s at "
           f"CPI 1.0); from the cut itself {device_s(worst, 1.3) + 0.015:.2f} s. Target 3 s: "
           f"{'met' if a_s + 0.015 <= TARGET_S else 'NOT met'}.")
+
+
+def _report_highg(z: dict) -> None:
+    """Issue 20's "add-on in continuous mode, or its RAM cost": the sizes the image printed."""
+    window_s = z["ring_samples_needed"] / ODR_HZ
+    need = math.ceil(window_s * z["highg_stored_hz"])
+    per = z["highg_window_bytes"] / z["highg_window_samples"]
+    spare = (z["ring_samples"] - z["ring_samples_needed"]) * z["packed_sample_bytes"]
+    have = z["highg_window_bytes"] + spare
+    print("\n## The high-g add-on in continuous mode: RAM it would need (sizes printed by the image)\n")
+    print("| what | bytes |")
+    print("|---|---:|")
+    print(f"| add-on ring: the detector's longest window + look-ahead ({z['ring_samples_needed']} samples, "
+          f"{window_s:.2f} s) at {z['highg_stored_hz']} Hz = {need} stored samples x {per:.2f} B | {need * per:,.0f} |")
+    print(f"| idle in continuous mode: the ring slot's own HighGWindow ({z['highg_window_samples']} samples) "
+          f"| {z['highg_window_bytes']:,} |")
+    print(f"| idle in continuous mode: the sample ring's spare ({z['ring_samples']} held - {z['ring_samples_needed']} "
+          f"needed) x {z['packed_sample_bytes']} B | {spare:,} |")
+    print(f"| the work slot's HighGWindow (the copy of a window's add-on samples, as a button capture has) "
+          f"| {z['highg_window_bytes']:,} (already reserved) |")
+    print(f"\nNeeded {need * per:,.0f} B, idle {have:,} B: {'fits without new static RAM' if have >= need * per else 'does NOT fit'}"
+          f" (sampler {z['sampler_bytes']:,} B and vault table {z['session_vault_bytes']} B already sit in the ring "
+          "slot's trajectory array).")
 
 
 if __name__ == "__main__":

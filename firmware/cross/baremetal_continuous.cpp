@@ -426,6 +426,21 @@ bool passDevice(double overhead_ticks) {
       ++sampling_polls;
     }
   }
+  // What the high-g add-on would need in continuous mode (issue 20, "if it fits"): its window
+  // type's size, and what the ring slot has spare beyond the samples the detector needs.
+  const core::SampleRing& ring = device.sampler()->ring();
+  snprintf(line, sizeof line,
+           "{\"pass\":\"sizes\",\"ring_samples\":%lu,\"ring_samples_needed\":%lu,\"packed_sample_bytes\":%lu,"
+           "\"highg_window_bytes\":%lu,\"highg_window_samples\":%lu,\"highg_stored_hz\":%lu,"
+           "\"sampler_bytes\":%lu,\"session_vault_bytes\":%lu,\"capture_slot_bytes\":%lu}\n",
+           static_cast<unsigned long>(ring.capacity()),
+           static_cast<unsigned long>(core::ContinuousSampler::ringSamplesNeeded()),
+           static_cast<unsigned long>(sizeof(core::PackedSample)), static_cast<unsigned long>(sizeof(core::HighGWindow)),
+           static_cast<unsigned long>(core::kHighGWindowSamples),
+           static_cast<unsigned long>(core::kHighGStoredOdrMhz / 1000u),
+           static_cast<unsigned long>(sizeof(core::ContinuousSampler)),
+           static_cast<unsigned long>(sizeof(core::SessionVault)), static_cast<unsigned long>(sizeof(core::CaptureSlot)));
+  qemu::print(line);
   const double idle_ticks = static_cast<double>(idle) / 200.0 - overhead_ticks;
   snprintf(line, sizeof line,
            "{\"pass\":\"device_sampling\",\"samples\":%lu,\"polls\":%lu,\"insn_per_sample\":%lu,"

@@ -129,7 +129,7 @@ TEST(DeviceSettings, ARebootedDeviceComesUpInTheModeSetModeLastChose) {
     EXPECT_TRUE(statusSaysContinuous(*rig));
     const long programs = band.settings.programs;
     EXPECT_EQ(rig->setMode(DeviceMode::Continuous), CommandResult::Ok);
-    EXPECT_EQ(band.settings.programs, programs) << "the same mode again (each connection) writes nothing";
+    EXPECT_EQ(band.settings.programs, programs) << "the same mode again (an app setting it on connecting) writes nothing";
     ASSERT_EQ(rig->setMode(DeviceMode::Button), CommandResult::Ok);
   }
   {

@@ -10,8 +10,8 @@ namespace core {
 CommandResult Device::setMode(frame_spec::DeviceMode mode) {
   const frame_spec::DeviceMode before = mode_;
   const CommandResult result = switchMode(mode);
-  // Saved only on a change: the app sends set_mode on every connection (erase budget:
-  // settings_store.h).
+  // Saved only on a change: a set_mode repeating the mode (an app setting it on connecting)
+  // costs no flash (erase budget: settings_store.h).
   if (result == CommandResult::Ok && mode_ != before && settings_flash_ != nullptr &&
       !settingsSave(*settings_flash_, StoredSettings{mode_})) {
     ++vault_failures_;

@@ -123,7 +123,7 @@ class Device {
   // sample goes into a ring and the detector; each throw found is processed, kept in the session
   // vault and its summary published on `throws`; start_capture is refused (Busy). Refused
   // (Busy) mid-capture and while button captures are held in RAM (their slots become the ring);
-  // BadRange without a session vault. The default at boot is Button.
+  // BadRange without a session vault. Kept across resets (attachSettingsFlash, restoreMode).
   CommandResult setMode(frame_spec::DeviceMode mode);
   frame_spec::DeviceMode mode() const { return mode_; }
   // Continuous mode's sampler (ring, bias, orientation, detector); nullptr in button mode.
