@@ -168,6 +168,7 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
     n = sum(x["samples"] for x in sampler)
     per = sum(x["onreading_insn_per_sample"] * x["samples"] for x in sampler) / n
     worst = max(x["onreading_insn_max"] for x in sampler)
+    det = sum(x["detector_push_insn_per_sample"] * x["samples"] for x in sampler) / n
     dev_per = sum(x["insn_per_sample"] * x["samples"] for x in sampling) / sum(x["samples"] for x in sampling)
     idle = statistics.median(x["idle_poll_insn"] for x in sampling)
     read = statistics.median(x["fake_read_insn_per_sample"] for x in sampler)
@@ -179,6 +180,7 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
     print("|---|---:|---:|---:|---:|")
     for label, v, mx in (("ContinuousSampler::onReading (ring + StillBias + OrientationTracker + detector)", per,
                           f"{worst:,}"),
+                         ("of which ThrowDetector::push alone (same readings, a second detector)", det, ""),
                          ("Device::poll in continuous mode, per reading (incl. the harness's fake IMU read, "
                           f"~{read:.0f} insn)", dev_per, "")):
         print(f"| {label} | {v:,.0f} | {mx} | {_s(v) * 1e6:.1f} / {_s(v, 1.3) * 1e6:.1f} "
@@ -248,7 +250,7 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
         for ll in ((251, 27) if mtu == 247 else (27,)):
             for ci_ms in (7.5, 15.0, 30.0, 50.0):
                 for ppe in (1, 2, 4, 6):
-                    if mtu == 23 and ppe not in (1, 4):
+                    if (mtu == 23 or ll == 27) and ppe != 4:
                         continue
                     radio = link_s(worst[key], value, ci_ms / 1000, ppe, ll)
                     cpu = _s(worst[f"transfer_{mtu}_insn"], 1.3)
