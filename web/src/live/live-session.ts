@@ -49,6 +49,12 @@ export interface LiveThrow {
   /** The device's interval of the peak (its throw summary), when it sent one. */
   device_peak_low_mps: number | null;
   device_peak_high_mps: number | null;
+  /** From its summary: the wristband found this throw itself (worn mode), false when it was taken
+   * with the button or start_capture; null when the wristband sent no summary (status v1/v2). */
+  detected: boolean | null;
+  /** From its summary: the release on the wristband's clock, ms since 1970; null when it sent no
+   * summary or its clock was never set (the summary says 0). */
+  release_unix_ms: number | null;
   /** The wristband told of this throw (summary) and its samples have not arrived yet: nothing
    * is stored on the phone and the id is provisional (`waiting:` + wristband + throw id). */
   waiting: boolean;
@@ -59,6 +65,11 @@ export interface LiveThrow {
 /** A summary's speed field in m/s (0xFFFF cm/s = none, SPEC §7.1). */
 function summarySpeed_mps(cmps: number): number | null {
   return cmps === 0xffff ? null : cmps / 100;
+}
+
+/** A summary's release time, ms since 1970 (0 = the wristband's clock was never set, SPEC §7.1). */
+function summaryRelease_ms(summary: ThrowSummary): number | null {
+  return summary.release_unix_ms === 0n ? null : Number(summary.release_unix_ms);
 }
 
 /** What the session needs done outside it (the page passes the upload queue and the API). */
@@ -105,6 +116,9 @@ export class LiveSession extends Emitter<LiveEvents> {
   private readonly entries = new Map<string, Entry>();
   private readonly list: LiveThrow[] = [];
   private readonly deletes = new Map<string, ReturnType<typeof setTimeout>>();
+  /** Rows told of whose samples are being written to the phone (by their waiting id): settles
+   * once the throw is stored under the athlete the row shows (a move made meanwhile included). */
+  private readonly storing = new Map<string, Promise<void>>();
   private readonly now: () => number;
 
   constructor(private readonly deps: LiveDeps) {
@@ -239,7 +253,12 @@ export class LiveSession extends Emitter<LiveEvents> {
     entry.athlete_id = to.athlete_id;
     entry.athlete_name = to.athlete_name;
     this.changed();
-    if (entry.waiting) return; // nothing stored yet: the samples are stored under the new athlete
+    if (entry.waiting) {
+      // Nothing stored yet: the samples are stored under the athlete the row shows. When they are
+      // being written now (under the athlete before), the stored throw is moved once written.
+      await this.storing.get(entry.id);
+      return;
+    }
     try {
       await this.deps.reassign({ ...entry }, to);
     } catch (error) {
@@ -323,14 +342,13 @@ export class LiveSession extends Emitter<LiveEvents> {
           capture_id: captureId, received_ms: told?.received_ms ?? this.now(),
           device_peak_speed_mps: told?.device_peak_speed_mps ?? this.deps.peakOf(session),
           device_peak_low_mps: told?.device_peak_low_mps ?? null, device_peak_high_mps: told?.device_peak_high_mps ?? null,
+          detected: told?.detected ?? null, release_unix_ms: told?.release_unix_ms ?? null,
           waiting: false, deleting: false,
         };
-        await this.deps.store(arrived, log);
+        if (told) await this.storeTold(told, arrived, log);
+        else await this.deps.store(arrived, log);
         entry.done.add(captureId);
-        const at = told ? this.list.indexOf(told) : -1;
-        if (at >= 0) this.list[at] = arrived;
-        else this.list.unshift(arrived);
-        if (told) this.carryDelete(told, arrived);
+        if (!told) this.list.unshift(arrived);
         this.emit("arrived", { ...arrived });
       })
       .then(
@@ -360,14 +378,14 @@ export class LiveSession extends Emitter<LiveEvents> {
     const device_peak_speed_mps = summarySpeed_mps(summary.peak_speed_cmps);
     const low = summary.has_interval ? summarySpeed_mps(summary.peak_speed_low_cmps) : null;
     const high = summary.has_interval ? summarySpeed_mps(summary.peak_speed_high_cmps) : null;
+    const told = { device_peak_speed_mps, device_peak_low_mps: low, device_peak_high_mps: high, detected: summary.detected, release_unix_ms: summaryRelease_ms(summary) };
     const listed = this.list.find((t) => t.waiting && t.wristband_id === port.id && t.capture_id === summary.throw_id);
     if (listed) {
-      Object.assign(listed, { device_peak_speed_mps, device_peak_low_mps: low, device_peak_high_mps: high });
+      Object.assign(listed, told);
     } else {
       this.list.unshift({
         id: `waiting:${port.id}:${summary.throw_id}`, wristband_id: port.id, athlete_id: binding.athlete_id, athlete_name: binding.athlete_name,
-        capture_id: summary.throw_id, received_ms: this.now(), device_peak_speed_mps, device_peak_low_mps: low, device_peak_high_mps: high,
-        waiting: true, deleting: false,
+        capture_id: summary.throw_id, received_ms: this.now(), ...told, waiting: true, deleting: false,
       });
     }
     this.changed();
@@ -399,6 +417,48 @@ export class LiveSession extends Emitter<LiveEvents> {
     if (!entry) throw new Error("its wristband is not on this page: it still holds the throw");
     await entry.port.deleteThrow(row.capture_id);
     entry.done.add(row.capture_id);
+  }
+
+  /** The samples of a row told of are stored (before the ACK); the row is then completed in place.
+   * The coach may move the row while the phone writes it: the throw was written under the athlete
+   * before, so it is moved once written, to whoever the row shows by then. A failed store leaves
+   * the row waiting (a move made meanwhile stays on it); a failed move puts the row back under
+   * the athlete it is stored under and says so, and the ACK still goes: the throw is safe. */
+  private async storeTold(told: LiveThrow, arrived: LiveThrow, log: Uint8Array): Promise<void> {
+    let settle!: () => void;
+    let fail!: (error: unknown) => void;
+    const settled = new Promise<void>((resolve, reject) => {
+      settle = resolve;
+      fail = reject;
+    });
+    settled.catch(() => {}); // awaited only by a move made meanwhile, which reports its failure itself
+    this.storing.set(told.id, settled);
+    try {
+      await this.deps.store(arrived, log);
+    } catch (error) {
+      this.storing.delete(told.id);
+      settle();
+      throw error;
+    }
+    this.storing.delete(told.id);
+    const storedAs = { athlete_id: arrived.athlete_id, athlete_name: arrived.athlete_name };
+    const to: Binding = { athlete_id: told.athlete_id, athlete_name: told.athlete_name };
+    arrived.athlete_id = to.athlete_id;
+    arrived.athlete_name = to.athlete_name;
+    const at = this.list.indexOf(told);
+    if (at >= 0) this.list[at] = arrived;
+    else this.list.unshift(arrived);
+    this.carryDelete(told, arrived);
+    if (to.athlete_id === storedAs.athlete_id) {
+      settle();
+      return;
+    }
+    this.deps.reassign({ ...arrived, ...storedAs }, to).then(settle, (error: unknown) => {
+      Object.assign(arrived, storedAs); // what is on screen is what is stored
+      this.changed();
+      this.emit("problem", `the throw stays with ${storedAs.athlete_name}: ${(error as Error).message}`);
+      fail(error);
+    });
   }
 
   /** The coach deleted the row while it waited (Undo still open): the completed throw stays

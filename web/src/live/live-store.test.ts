@@ -36,7 +36,7 @@ let server: FakeServer;
 let queue: UploadQueue;
 let store: ReturnType<typeof liveStore>;
 
-const entry = (id: string, athlete_id = 1): LiveThrow => ({ id, wristband_id: "band", athlete_id, athlete_name: `athlete ${athlete_id}`, capture_id: 5, received_ms: 1000, device_peak_speed_mps: 20, device_peak_low_mps: null, device_peak_high_mps: null, waiting: false, deleting: false });
+const entry = (id: string, athlete_id = 1): LiveThrow => ({ id, wristband_id: "band", athlete_id, athlete_name: `athlete ${athlete_id}`, capture_id: 5, received_ms: 1000, device_peak_speed_mps: 20, device_peak_low_mps: null, device_peak_high_mps: null, detected: null, release_unix_ms: null, waiting: false, deleting: false });
 const LOG = new Uint8Array([1, 2, 3]);
 
 beforeEach(async () => {

@@ -165,6 +165,36 @@ describe("LiveSession with throw summaries", () => {
     expect(stored[0]!.entry).toMatchObject({ athlete_id: BEN.athlete_id, athlete_name: "Ben", capture_id: 9 });
   });
 
+  it("carries the summary's detected flag and release time (the wristband's clock, not the phone's) to the completed row", async () => {
+    const RELEASE_MS = Date.UTC(2026, 11, 24, 7, 12, 3, 456);
+    const { session, stored } = harness({ now: () => RELEASE_MS + 9_000 }); // the phone hears of it 9 s later
+    const band = new FakeWristband("band-a", "band-a", { summaries: true });
+    await session.add(band);
+    session.bind("band-a", ANA);
+    const samples = gate();
+    band.gate = samples.promise;
+    band.summaryOver = { 3: { detected: false, release_unix_ms: BigInt(RELEASE_MS) }, 4: { detected: true, release_unix_ms: 0n } };
+    band.throwNow(3); // taken with the button, the wristband's clock set
+    band.throwNow(4); // found by the wristband, its clock never set
+    await until("both waiting", () => session.throws.length === 2);
+    expect(session.throws.map((t) => [t.capture_id, t.detected, t.release_unix_ms, t.received_ms])).toEqual([
+      [4, true, null, RELEASE_MS + 9_000],
+      [3, false, RELEASE_MS, RELEASE_MS + 9_000],
+    ]);
+    samples.open();
+    await until("both stored", () => stored.length === 2);
+    await until("both completed", () => session.throws.every((t) => !t.waiting));
+    expect(session.throws.map((t) => [t.capture_id, t.detected, t.release_unix_ms])).toEqual([[4, true, null], [3, false, RELEASE_MS]]);
+    expect(stored.map((s) => [s.entry.capture_id, s.entry.detected, s.entry.release_unix_ms])).toEqual([[3, false, RELEASE_MS], [4, true, null]]);
+    // A wristband without summaries (status v1/v2) says neither.
+    const old = new FakeWristband("band-old");
+    old.throwNow(5);
+    await session.add(old);
+    session.bind("band-old", BEN);
+    await until("the old one's throw stored", () => stored.length === 3);
+    expect(session.throws[0]).toMatchObject({ capture_id: 5, detected: null, release_unix_ms: null });
+  });
+
   it("drops rows still waiting when the wristband says it holds nothing (deleted elsewhere)", async () => {
     const { session } = harness();
     const band = new FakeWristband("band-a", "band-a", { summaries: true });

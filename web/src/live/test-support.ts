@@ -51,6 +51,8 @@ export class FakeWristband extends Emitter<WristbandEvents> implements Wristband
   refuseMode = false;
   readonly summaries: boolean;
   readonly capacity: number;
+  /** Summary fields this wristband reports differently for a capture id (detected, release time). */
+  summaryOver: Record<number, Partial<ThrowSummary>> = {};
   listCalls = 0;
   deleted: number[] = [];
   modes: DeviceMode[] = [];
@@ -78,8 +80,12 @@ export class FakeWristband extends Emitter<WristbandEvents> implements Wristband
   throwNow(captureId: number): void {
     const c = capture(captureId, this.deviceId);
     this.held.push(c);
-    if (this.summaries && (this.state === "ready" || this.state === "transferring")) this.emit("summary", summaryOf(c));
+    if (this.summaries && (this.state === "ready" || this.state === "transferring")) this.emit("summary", this.summaryOf(c));
     if (this.state === "ready") this.sendStatus();
+  }
+
+  summaryOf(c: { session: Session }): ThrowSummary {
+    return { ...summaryOf(c), ...this.summaryOver[c.session.header.capture_id] };
   }
 
   setState(state: ConnectionState): void {
@@ -131,7 +137,7 @@ export class FakeWristband extends Emitter<WristbandEvents> implements Wristband
     // A status version 1 or 2 device answers unknown_command: the session must not ask it.
     if (!this.summaries) throw new DeviceError("protocol", "list_held: unknown_command");
     this.listCalls++;
-    for (const c of [...this.held]) setTimeout(() => this.emit("summary", summaryOf(c)), 1);
+    for (const c of [...this.held]) setTimeout(() => this.emit("summary", this.summaryOf(c)), 1);
   }
 
   async deleteThrow(throwId: number): Promise<void> {

@@ -19,7 +19,7 @@ import { LiveSession, type LiveThrow, type WristbandView } from "../../live/live
 import { liveStore } from "../../live/live-store";
 import { captureThrowId } from "../../live/throw-identity";
 import { BluetoothWristband } from "../../live/wristband";
-import { heldWords, lastSeenWords, modeSwitchWords, modeWords, STORAGE_ERROR_WORDS, uploadWords, vaultFullWords, WAITING_WORDS } from "./live-words";
+import { heldWords, lastSeenWords, modeSwitchWords, modeWords, STORAGE_ERROR_WORDS, takenWords, throwTime, uploadWords, vaultFullWords, WAITING_WORDS } from "./live-words";
 import "./live.css";
 
 const TEMPLATE = `
@@ -293,10 +293,11 @@ class LiveView {
 
   private throwHtml(t: LiveThrow): string {
     const id = escapeHtml(t.id);
-    const time = new Date(t.received_ms).toLocaleTimeString(undefined, { timeStyle: "short" });
+    const when = throwTime(t, (ms) => new Date(ms).toLocaleTimeString(undefined, { timeStyle: "medium" }));
     if (t.deleting) {
-      return `<li data-role="live-throw" data-id="${id}" data-deleting="true">Deleted the ${time} throw. <button type="button" data-role="undo" data-id="${id}">Undo</button></li>`;
+      return `<li data-role="live-throw" data-id="${id}" data-deleting="true">Deleted the throw ${escapeHtml(when.words)}. <button type="button" data-role="undo" data-id="${id}">Undo</button></li>`;
     }
+    const taken = takenWords(t.detected);
     const server = this.server.get(t.id);
     const mps = server?.peak_speed_mps ?? t.device_peak_speed_mps;
     // The server's interval once it has the throw; before, the one the wristband sent (if any).
@@ -304,7 +305,8 @@ class LiveView {
     const stored = this.uploads.get(t.id) ?? "pending";
     const upload = t.waiting ? "waiting" : stored;
     return `<li data-role="live-throw" data-id="${id}" data-upload="${upload}" data-waiting="${t.waiting}" data-capture-id="${t.capture_id}">
-      <span class="muted">${time}</span>
+      <time class="muted" data-role="live-time" data-source="${when.source}" data-ms="${when.ms}" datetime="${new Date(when.ms).toISOString()}">${escapeHtml(when.words)}</time>
+      ${taken ? `<span class="muted" data-role="live-taken" data-detected="${t.detected}">${escapeHtml(taken)}</span>` : ""}
       <span>${SPEED_HEADLINE} <strong data-role="live-speed" data-value="${mps ?? ""}" data-source="${server ? "server" : "device"}">${escapeHtml(formatSpeed(mps))}</strong></span>
       ${range ? `<span data-role="live-range" data-source="${server ? "server" : "device"}">${escapeHtml(range)}</span>` : ""}
       <span class="muted" data-role="live-upload">${escapeHtml(t.waiting ? WAITING_WORDS : uploadWords(stored))}</span>

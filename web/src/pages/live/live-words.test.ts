@@ -1,6 +1,6 @@
 // The live page's words for status version 3: mode, held of capacity, a full vault.
 import { describe, expect, it } from "vitest";
-import { heldWords, modeSwitchWords, modeWords, vaultFullWords } from "./live-words";
+import { heldWords, modeSwitchWords, modeWords, takenWords, throwTime, vaultFullWords } from "./live-words";
 
 describe("live words for status version 3", () => {
   it("names the mode in a coach's words, and nothing for a device that reports none", () => {
@@ -19,5 +19,16 @@ describe("live words for status version 3", () => {
   it("says what a full vault means and what to do", () => {
     expect(vaultFullWords(false)).toMatch(/keeps no new throws.*Choose the athlete/);
     expect(vaultFullWords(true)).toMatch(/keeps no new throws.*keep it near this phone/);
+  });
+  it("says how a throw was taken, and nothing when the wristband did not say", () => {
+    expect(takenWords(true)).toBe("found by the wristband");
+    expect(takenWords(false)).toBe("taken with the button");
+    expect(takenWords(null)).toBeNull();
+  });
+  it("times a throw by its release on the wristband's clock, and says when it is only the phone's received time", () => {
+    const clock = (ms: number) => new Date(ms).toISOString().slice(11, 19);
+    const release = Date.UTC(2026, 11, 24, 7, 12, 3);
+    expect(throwTime({ release_unix_ms: release, received_ms: release + 9_000 }, clock)).toEqual({ ms: release, source: "wristband", words: "released 07:12:03" });
+    expect(throwTime({ release_unix_ms: null, received_ms: release + 9_000 }, clock)).toEqual({ ms: release + 9_000, source: "phone", words: "received 07:12:12" });
   });
 });

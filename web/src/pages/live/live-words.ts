@@ -52,3 +52,25 @@ export const STORAGE_ERROR_WORDS =
   "The wristband's memory failed: new throws may not be kept. Let it send what it holds, then switch it off and on again.";
 
 export const WAITING_WORDS = "the wristband's number: its samples are on the way";
+
+/** How the throw was taken, from its summary (null: the wristband sent none, status v1/v2). */
+export function takenWords(detected: boolean | null): string | null {
+  if (detected === true) return "found by the wristband";
+  if (detected === false) return "taken with the button";
+  return null;
+}
+
+export interface ThrowTime {
+  ms: number;
+  /** "wristband": the release by the wristband's clock (its summary); "phone": when this phone
+   * heard of the throw, used only when the wristband gave no release time. */
+  source: "wristband" | "phone";
+  words: string;
+}
+
+/** The row's time: the release the wristband measured when it gave one, else the phone's
+ * received time, and the words say which ("released 10:32:05" / "received 10:32:05"). */
+export function throwTime(t: { release_unix_ms: number | null; received_ms: number }, clock: (ms: number) => string): ThrowTime {
+  if (t.release_unix_ms !== null) return { ms: t.release_unix_ms, source: "wristband", words: `released ${clock(t.release_unix_ms)}` };
+  return { ms: t.received_ms, source: "phone", words: `received ${clock(t.received_ms)}` };
+}
