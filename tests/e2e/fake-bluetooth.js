@@ -4,7 +4,10 @@
 // browser would receive, with devsim's --drop/--dup applied), `notifications` is devsim's
 // --notifications-out list of every notification by seq, used to answer RESEND byte for byte.
 // The fake parses the control commands itself (not with the app's codec) and records them in
-// window.__fakeBle for the test to check. Config: window.__FAKE_BLE_CONFIG__ (set before this).
+// window.__fakeBle for the test to check. Its status (version 3, on devsim's own status:
+// cfg.statusBase) and its throw summary are written by the firmware's codec
+// (window.__moladisDeviceValue, lib/device-values.ts), never by hand. Config:
+// window.__FAKE_BLE_CONFIG__ (set before this).
 (() => {
   const cfg = window.__FAKE_BLE_CONFIG__;
   if (!cfg) return;
@@ -32,6 +35,7 @@
   let state = cfg.heldAtStart > 0 ? 4 : 0;
   let held = cfg.heldAtStart || 0;
   let lastResult = 0;
+  let mode = cfg.statusBase.mode ?? "button";
   let failReconnects = cfg.failReconnects || 0;
   let disconnectAfter = cfg.disconnectAfterSeq ?? null;
   let corruptOnce = cfg.corruptOnce ?? null; // the one deliberate change to devsim's bytes
@@ -50,7 +54,8 @@
     async readValue() {
       if (!connected) throw new DOMException("GATT Server is disconnected.", "NetworkError");
       log.reads++;
-      this.value = new DataView(this._read().buffer.slice(0));
+      const bytes = await this._read();
+      this.value = new DataView(bytes.buffer.slice(0));
       return this.value;
     }
     async startNotifications() {
@@ -75,31 +80,33 @@
     }
   }
 
-  // devsim's own status (SPEC 7) supplies the version-2 tail (imu, highg, free_heap_bytes); without
-  // it (an older devsim) the fake speaks version 1, which the page must still read.
-  const tail = (cfg.statusTailHex ?? "").match(/../g)?.map((h) => parseInt(h, 16)) ?? [];
-  const statusBytes = () => {
-    const b = new Uint8Array(tail.length === 4 ? 18 : 14);
-    const dv = new DataView(b.buffer);
-    b[0] = tail.length === 4 ? 2 : 1;
-    if (tail.length === 4) b.set(tail, 14);
-    b[1] = state;
-    b[2] = cfg.battery;
-    const [ma, mi, pa] = cfg.firmware.split(".").map(Number);
-    b[3] = ma; b[4] = mi; b[5] = pa;
-    dv.setUint16(6, cfg.mtu, true);
-    b[8] = held;
-    dv.setUint16(9, held > 0 ? cfg.captureId : 0xffff, true);
-    b[11] = lastResult;
-    dv.setUint16(12, held > 0 ? cfg.peakCmps : 0xffff, true);
-    return b;
-  };
+  // The status as canonical JSON (SPEC 9) on devsim's own (the IMU, add-on, free heap and
+  // vault capacity the device core reports); the firmware's codec writes its bytes.
+  const statusJson = () => ({
+    ...cfg.statusBase, status_version: 3, state: STATES[state], battery_pct: cfg.battery, firmware: cfg.firmware, mtu: cfg.mtu,
+    captures_held: held, oldest_capture_id: held > 0 ? cfg.captureId : 0xffff, last_result: RESULTS[lastResult],
+    last_peak_speed_cmps: held > 0 ? cfg.peakCmps : 0xffff,
+    mode, vault_full: held >= cfg.statusBase.vault_capacity, vault_storage_error: false,
+  });
+  const encodeStatus = async (json) => hex(await window.__moladisDeviceValue("status", JSON.stringify(json)));
+  const statusBytes = () => encodeStatus(statusJson());
+  let statusChain = Promise.resolve();
 
   const data = new Char(DATA, () => new Uint8Array(0));
   const status = new Char(STATUS, statusBytes);
+  // SPEC 7.1: a read gives the newest summary told; the device tells them for list_held only in
+  // button mode (device.cpp listHeld/sendThrow: detected = false).
+  let lastSummary = new Uint8Array(0);
+  const throws = new Char(THROWS, () => lastSummary);
+  // A status notification of the state now (a snapshot), sent in order once encoded.
   const setState = (s) => {
     state = STATES.indexOf(s);
-    if (connected) status.notify(statusBytes());
+    if (!connected) return;
+    const json = statusJson();
+    statusChain = statusChain.then(async () => {
+      const bytes = await encodeStatus(json);
+      if (connected) status.notify(bytes);
+    }).catch((e) => (log.errors = [...(log.errors ?? []), String(e)]));
   };
 
   const send = (seqOrBytes) => {
@@ -140,6 +147,7 @@
     pump = null;
     data.notifying = false;
     status.notifying = false;
+    throws.notifying = false;
     if (state === 5) state = 4;
     device.dispatchEvent(new Event("gattserverdisconnected"));
   };
@@ -183,15 +191,35 @@
     } else if (op === 0x06 && b.length === 1) {
       log.commands.push({ op: "abort" });
       queue = [];
+    } else if (op === 0x11 && b.length === 2) {
+      log.commands.push({ op: "set_mode", mode: b[1] });
+      if (b[1] > 1) lastResult = 7; // bad_range
+      else mode = b[1] === 1 ? "continuous" : "button";
+      setState(STATES[state]);
+    } else if (op === 0x12 && b.length === 3) {
+      const id = dv.getUint16(1, true);
+      log.commands.push({ op: "delete_throw", throw_id: id });
+      if (held > 0 && id === cfg.captureId) held = 0;
+      else lastResult = 3; // no_such_capture
+      setState(held > 0 ? STATES[state] : "idle");
+    } else if (op === 0x13 && b.length === 1) {
+      log.commands.push({ op: "list_held" });
+      if (held > 0) {
+        setTimeout(() => {
+          lastSummary = hex(cfg.summaryHex);
+          throws.notify(lastSummary); // after the write's response
+        }, 0);
+      }
     } else {
       log.commands.push({ op: "invalid", bytes: Array.from(b) });
-      lastResult = 2;
+      // control_command.cpp: an op it knows with the wrong length is bad_length, else unknown_command
+      lastResult = [0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x11, 0x12, 0x13].includes(op) ? 2 : 1;
     }
   };
 
   const text = (s) => () => new TextEncoder().encode(s);
   const services = {
-    [SERVICE]: { [DATA]: data, [CONTROL]: new Char(CONTROL, () => new Uint8Array(0), onCommand), [STATUS]: status },
+    [SERVICE]: { [DATA]: data, [CONTROL]: new Char(CONTROL, () => new Uint8Array(0), onCommand), [STATUS]: status, [THROWS]: throws },
     [std(0x180a)]: {
       [std(0x2a29)]: new Char(std(0x2a29), text("MOLADIS")),
       [std(0x2a24)]: new Char(std(0x2a24), text("LSM9DS1")),

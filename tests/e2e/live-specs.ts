@@ -4,7 +4,7 @@
 // and syncs it. The server is asked what it stored: each throw once, under the right athlete.
 import type { Page } from "playwright-core";
 import { A11Y_VIEWPORTS, axeAudit, describeAudit } from "./a11y-specs";
-import { installFakeWristbands, login, screenshot } from "./lib/browser";
+import { captureStart_ms, installFakeWristbands, login, screenshot } from "./lib/browser";
 import { summaryOfCapture } from "./lib/device-values";
 import { devsim, devsimHasHeldStreams, devsimHeldStreams, type DevsimCapture } from "./lib/devsim";
 import { expect, expectEqual, waitFor } from "./lib/harness";
@@ -22,14 +22,32 @@ const bandLog = (page: Page, id: string) => page.evaluate((band) => (window as u
 const control = (page: Page, what: "throwNow" | "outOfRange" | "backInRange" | "holdSamples" | "releaseSamples", id: string) =>
   page.evaluate(([w, band]) => (window as unknown as { __fakeBleControl: Record<string, (id: string) => void> }).__fakeBleControl[w!]!(band!), [what, id]);
 
-/** The live rows under one athlete: throw id, capture id, upload state, waiting, speed shown. */
-async function rowsOf(page: Page, athleteId: number): Promise<{ id: string; capture: number; upload: string; waiting: boolean; speed: string; speedValue: number; source: string }[]> {
+interface LiveRow {
+  id: string;
+  capture: number;
+  upload: string;
+  waiting: boolean;
+  speed: string;
+  speedValue: number;
+  source: string;
+  /** The row's time: its ms, "wristband" (the summary's release) or "phone" (received), its words. */
+  time: { ms: number; source: string; words: string };
+  /** "found by the wristband" / "taken with the button" (data-detected), or null when not shown. */
+  taken: { detected: string; words: string } | null;
+}
+
+/** The live rows under one athlete: throw id, capture id, upload state, waiting, speed, time, how taken. */
+async function rowsOf(page: Page, athleteId: number): Promise<LiveRow[]> {
   return page.$$eval(`[data-role=athlete-group][data-athlete-id="${athleteId}"] [data-role=live-throw]:not([data-deleting])`, (lis) =>
     lis.map((li) => {
       const speed = li.querySelector<HTMLElement>("[data-role=live-speed]");
+      const time = li.querySelector<HTMLElement>("[data-role=live-time]");
+      const taken = li.querySelector<HTMLElement>("[data-role=live-taken]");
       return {
         id: (li as HTMLElement).dataset.id!, capture: Number((li as HTMLElement).dataset.captureId), upload: (li as HTMLElement).dataset.upload!,
         waiting: (li as HTMLElement).dataset.waiting === "true", speed: speed?.textContent ?? "", speedValue: Number(speed?.dataset.value), source: speed?.dataset.source ?? "",
+        time: { ms: Number(time?.dataset.ms), source: time?.dataset.source ?? "", words: time?.textContent ?? "" },
+        taken: taken ? { detected: taken.dataset.detected ?? "", words: taken.textContent ?? "" } : null,
       };
     }));
 }
@@ -75,6 +93,8 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual((await bandLog(page, "band-ana")).commands.filter((c) => c.op === "start_transfer").length, 0, "transfers from an unbound wristband");
       await page.selectOption("select[data-role=bind][data-id=band-ana]", { label: w.ana.name });
       await rowCount(page, w.ana.id, 1, "Ana's held throw listed under her");
+      const held = await waitFor("Ana's held throw's summary shown", async () => (await rowsOf(page, w.ana.id))[0]?.taken ?? null);
+      expectEqual(held, { detected: "false", words: "taken with the button" }, "a button-mode wristband's throw: how it was taken (the summary's detected flag)");
       await addAndBind(page, "band-ben", w.ben.name);
       expectEqual(await page.textContent("[data-role=wristband][data-id=band-ben] [data-role=battery]"), "91 %", "Ben's wristband battery");
       expectEqual(await page.textContent("[data-role=wristband][data-id=band-ana] [data-role=battery]"), "64 %", "Ana's wristband battery");
@@ -156,6 +176,8 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual(await page.$$eval("[data-role=wristband][data-id=band-rem] [data-role=mode]", (m) => m.length), 0, "a mode shown for a status version 2 wristband");
       await control(page, "throwNow", "band-rem");
       await rowCount(page, w.ana.id, 1, "the throw under the remembered athlete");
+      const row = (await rowsOf(page, w.ana.id))[0]!;
+      expect(row.taken === null && row.time.source === "phone" && row.time.words.startsWith("received "), `a status version 2 wristband sends no summary: no "how taken", the phone's time said so: ${JSON.stringify(row)}`);
       await waitFor("uploaded", async () => (await rowsOf(page, w.ana.id))[0]?.upload === "uploaded", 45_000);
       const stored = await serverCaptures(w, w.ana.id, ids(band));
       expectEqual(stored.get(401)?.length, 1, "copies of capture 401 under Ana on the server");
@@ -185,7 +207,9 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
     })],
 
     [t("live: two wristbands worn: each throw listed with the wristband's number before its samples, then completed and uploaded with no tap; a full wristband says so"), () => withBrowser(`${w.tag}-live-worn`, async ({ page }) => {
-      const anaBand = [701, 702].map((id, k) => devsim(81 + k, { captureId: id, deviceId: "e1e1e1e1e1e1" }));
+      // Ana's wristband had its clock set (devsim --unix-ms): its summaries carry the release time.
+      const CLOCK_MS = Date.UTC(2026, 11, 24, 7, 0, 0);
+      const anaBand = [701, 702].map((id, k) => devsim(81 + k, { captureId: id, deviceId: "e1e1e1e1e1e1", unixMs: CLOCK_MS + k * 60_000 }));
       const benBand = [801].map((id, k) => devsim(91 + k, { captureId: id, deviceId: "f2f2f2f2f2f2" }));
       const fullBand = [901, 902].map((id, k) => devsim(95 + k, { captureId: id, deviceId: "a3a3a3a3a3a3" }));
       await installFakeWristbands(page.context(), [
@@ -206,13 +230,25 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
       await control(page, "holdSamples", "band-wb");
       await control(page, "throwNow", "band-wa");
       await control(page, "throwNow", "band-wb");
+      const waitingRows = new Map<number, LiveRow>();
       for (const [athlete, capture] of [[w.ana, anaBand[0]!], [w.ben, benBand[0]!]] as const) {
-        const told = summaryOfCapture(capture, { detected: true });
+        const told = summaryOfCapture(capture, { detected: true, start_unix_ms: captureStart_ms(capture) });
         const row = await waitFor(`${athlete.name}'s throw listed before its samples`, async () => (await rowsOf(page, athlete.id)).find((r) => r.capture === told.throw_id && r.waiting) ?? null, 10_000);
         expectEqual([row.speedValue, row.source], [told.peak_speed_cmps / 100, "device"], `${athlete.name}'s waiting row: the wristband's speed (its summary, cm/s / 100)`);
         expect(/^\d+\.\d\d m\/s$/.test(row.speed), `the speed in the app's format: "${row.speed}"`);
         expectEqual(row.upload, "waiting", `${athlete.name}'s waiting row's upload state`);
+        expectEqual(row.taken, { detected: "true", words: "found by the wristband" }, `${athlete.name}'s row: how the throw was taken (the summary's detected flag)`);
+        waitingRows.set(told.throw_id, row);
       }
+      // Ana's wristband's clock was set: the row's time is the summary's release (start + peak time),
+      // not when the phone heard of it; Ben's was never set (release 0): the phone's time, said so.
+      const anaTold = summaryOfCapture(anaBand[0]!, { detected: true, start_unix_ms: captureStart_ms(anaBand[0]!) });
+      expect(anaTold.release_unix_ms > CLOCK_MS, `devsim's capture carries the clock: release ${anaTold.release_unix_ms}`);
+      const anaTime = waitingRows.get(701)!.time;
+      expectEqual([anaTime.source, anaTime.ms], ["wristband", anaTold.release_unix_ms], "Ana's row: the release time from the summary");
+      expect(anaTime.words.startsWith("released "), `the release time in words: "${anaTime.words}"`);
+      const benTime = waitingRows.get(801)!.time;
+      expect(benTime.source === "phone" && benTime.words.startsWith("received ") && Math.abs(benTime.ms - Date.now()) < 120_000, `Ben's row (clock never set): the phone's time, said so: ${JSON.stringify(benTime)}`);
       expectEqual((await serverCaptures(w, w.ana.id, [701])).size + (await serverCaptures(w, w.ben.id, [801])).size, 0, "throws on the server before their samples");
 
       // The samples come: the same rows complete and upload, with no tap.
@@ -222,6 +258,8 @@ export function liveSpecs(w: World): [string, () => Promise<void>][] {
         const rows = [...(await rowsOf(page, w.ana.id)), ...(await rowsOf(page, w.ben.id))];
         return rows.length === 2 && rows.every((r) => !r.waiting && r.upload === "uploaded");
       }, 45_000);
+      const anaDone = (await rowsOf(page, w.ana.id)).find((r) => r.capture === 701)!;
+      expectEqual([anaDone.time.ms, anaDone.time.source, anaDone.taken?.detected], [anaTold.release_unix_ms, "wristband", "true"], "Ana's completed row keeps the summary's release time and detected flag");
       await control(page, "throwNow", "band-wa"); // Ana's next throw, samples not held
       await waitFor("Ana's second throw uploaded", async () => (await rowsOf(page, w.ana.id)).filter((r) => r.upload === "uploaded").length === 2, 45_000);
       for (const [name, id, captures] of [["Ana", "band-wa", anaBand], ["Ben", "band-wb", benBand]] as const) {

@@ -8,6 +8,7 @@ import type { DevsimCapture } from "./devsim";
 import { logRecords } from "./devsim";
 import { devsimStatus, DeviceValues, summaryOfCapture } from "./device-values";
 import { ROOT } from "./server";
+import { decodeCaptureLog } from "../../../web/src/frame-spec/index";
 
 export const ARTIFACTS = join(ROOT, "test-artifacts/e2e");
 const FAKE_SOURCE = readFileSync(join(import.meta.dirname, "../fake-bluetooth.js"), "utf8");
@@ -61,8 +62,11 @@ export async function openBrowser(name: string, options: { viewport?: { width: n
   };
 }
 
-/** navigator.bluetooth replaying `capture` (firstPass = devsim's log, resends from its list). */
+/** navigator.bluetooth replaying `capture` (firstPass = devsim's log, resends from its list).
+ * Its status (version 3, on devsim's own) and its throw summary are written by the firmware's
+ * codec: the summary here, the status as the page reads it (window.__moladisDeviceValue). */
 export async function installFakeBluetooth(context: BrowserContext, capture: DevsimCapture, options: FakeOptions = {}): Promise<void> {
+  const values = await deviceValuesFor(context);
   const config = {
     name: "MOLADIS-e5f6",
     notifications: capture.notifications,
@@ -73,9 +77,10 @@ export async function installFakeBluetooth(context: BrowserContext, capture: Dev
     mtu: capture.summary.mtu,
     battery: 81,
     firmware: "1.0.0",
-    // Bytes 14..17 of devsim's status (version 2, or 3 since the session vault: 20 bytes): the IMU,
-    // the add-on and the free heap it reports. Version 3's two vault bytes are not replayed here.
-    statusTailHex: statusTailHex(capture.summary.status_hex),
+    // The device core's own status after the capture (IMU, add-on, free heap, mode, vault capacity).
+    statusBase: devsimStatus(capture),
+    // What list_held tells of the held capture: a button capture (device.cpp sendThrow).
+    summaryHex: await values.hex("throw_summary", summaryOfCapture(capture, { detected: false, start_unix_ms: captureStart_ms(capture) })),
     perTick: 4,
     tick_ms: 5,
     phases_ms: [300, 600, 200],
@@ -103,11 +108,27 @@ export interface FakeWristband {
   capacity?: number;
 }
 
-/** Bytes 14..17 (imu, highg, free_heap_bytes) of a status version 2 (18 bytes) or 3 (20 bytes),
- * as hex; null for a version 1 or no status. */
-export function statusTailHex(statusHex: string | undefined): string | null {
-  if (statusHex === undefined || (statusHex.length !== 36 && statusHex.length !== 40)) return null;
-  return statusHex.slice(28, 36);
+/** One device-values process per browser context, answering the page's fakes through the
+ * `__moladisDeviceValue` binding (a binding can be exposed once per context). */
+const valuesOf = new WeakMap<BrowserContext, Promise<DeviceValues>>();
+function deviceValuesFor(context: BrowserContext): Promise<DeviceValues> {
+  let values = valuesOf.get(context);
+  if (!values) {
+    const made = new DeviceValues();
+    context.on("close", () => made.close());
+    values = context.exposeBinding("__moladisDeviceValue", (_source, kind: "status" | "throw_summary", json: string) => made.hex(kind, JSON.parse(json))).then(() => made);
+    valuesOf.set(context, values);
+  }
+  return values;
+}
+
+/** The capture's first-sample wall clock (its header's start_unix_ms; 0 = never set), which the
+ * device's summary counts the release from. */
+export function captureStart_ms(c: DevsimCapture): number {
+  // From every notification once, in seq order (devsim's list): its log may carry --drop/--dup.
+  const records = c.notifications.map((h) => Buffer.from(h, "hex"));
+  const log = Buffer.concat(records.flatMap((r) => [Buffer.from([r.length & 0xff, r.length >> 8]), r]));
+  return Number(decodeCaptureLog(new Uint8Array(log)).header.start_unix_ms);
 }
 
 /** navigator.bluetooth with several wristbands (fake-bluetooth.js's installSeveral). Their status
@@ -115,9 +136,7 @@ export function statusTailHex(statusHex: string | undefined): string | null {
  * values; statuses as the page asks, through window.__moladisDeviceValue (a binding to
  * device-values in this process). */
 export async function installFakeWristbands(context: BrowserContext, bands: FakeWristband[]): Promise<void> {
-  const values = new DeviceValues();
-  context.on("close", () => values.close());
-  await context.exposeBinding("__moladisDeviceValue", (_source, kind: "status" | "throw_summary", json: string) => values.hex(kind, JSON.parse(json)));
+  const values = await deviceValuesFor(context);
   const devices = [];
   for (const b of bands) {
     const base = devsimStatus(b.captures[0]!);
@@ -133,8 +152,8 @@ export async function installFakeWristbands(context: BrowserContext, bands: Fake
         summaryHex: "summaryHex" in c && typeof c.summaryHex === "string"
           ? { continuous: c.summaryHex, button: c.summaryHex }
           : {
-              continuous: await values.hex("throw_summary", summaryOfCapture(c, { detected: true })),
-              button: await values.hex("throw_summary", summaryOfCapture(c, { detected: false })),
+              continuous: await values.hex("throw_summary", summaryOfCapture(c, { detected: true, start_unix_ms: captureStart_ms(c) })),
+              button: await values.hex("throw_summary", summaryOfCapture(c, { detected: false, start_unix_ms: captureStart_ms(c) })),
             },
       });
     }

@@ -30,9 +30,9 @@ function captureCsv(seed: number): string {
   return path;
 }
 
-export function devsim(seed: number, options: { drop?: number[]; dup?: number[]; captureId?: number; highg?: "adxl375" | "h3lis331dl"; deviceId?: string } = {}): DevsimCapture {
+export function devsim(seed: number, options: { drop?: number[]; dup?: number[]; captureId?: number; highg?: "adxl375" | "h3lis331dl"; deviceId?: string; unixMs?: number } = {}): DevsimCapture {
   if (!existsSync(DEVSIM)) throw new Error(`device simulator missing: expected ${DEVSIM} (build it: make firmware)`);
-  const tag = `${seed}-${(options.drop ?? []).join("_")}-${(options.dup ?? []).join("_")}-${options.captureId ?? 1}-${options.highg ?? "imu"}${options.deviceId ? `-${options.deviceId}` : ""}`;
+  const tag = `${seed}-${(options.drop ?? []).join("_")}-${(options.dup ?? []).join("_")}-${options.captureId ?? 1}-${options.highg ?? "imu"}${options.deviceId ? `-${options.deviceId}` : ""}${options.unixMs ? `-t${options.unixMs}` : ""}`;
   const log = join(work, `capture-${tag}.log`);
   const notes = join(work, `notifications-${tag}.json`);
   const args = [captureCsv(seed), "--mtu", "247", "--capture-id", String(options.captureId ?? 1), "--out", log, "--notifications-out", notes];
@@ -40,6 +40,7 @@ export function devsim(seed: number, options: { drop?: number[]; dup?: number[];
   if (options.dup?.length) args.push("--dup", options.dup.join(","));
   if (options.highg) args.push("--highg", options.highg);
   if (options.deviceId) args.push("--device-id", options.deviceId); // several wristbands (live-specs.ts)
+  if (options.unixMs) args.push("--unix-ms", String(options.unixMs)); // the wristband's clock was set (the header's start_unix_ms)
   const stdout = execFileSync(DEVSIM, args, { encoding: "utf8" });
   return {
     log: new Uint8Array(readFileSync(log)),
