@@ -4,7 +4,9 @@
 // through Chromium (the status bytes are the firmware codec's, lib/device-values.ts). The mode
 // switch is a real set_mode write and a real status read; the held throw comes over by real
 // writes (list_held, start_transfer, ack) and page-side reads of the page's own characteristics,
-// the only way the emulation lets a peripheral "notify" (wristband.ts).
+// the only way the emulation lets a peripheral "notify" (wristband.ts). The second one walks out
+// of range (simulateGATTDisconnection, connections refused), its throw is made there, and when it
+// is back the page's own reconnection (Chromium's gatt.connect) finds it and syncs the throw.
 // Where the line falls: this suite carries the chooser, connect, discovery, subscriptions, every
 // read and write; tests/e2e/live-specs.ts (the fake) carries what needs a peripheral to push on
 // its own time: throws found while the page watches, a wristband walking out of range and back.
@@ -77,7 +79,7 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
       }
       measurements["bt-emulated device-values: vectors written byte for byte"] = vectors.length;
     }],
-    ["bt-emulated live: two wristbands in the emulated chooser, each bound to its athlete, each one's battery, held and mode read through Chromium", () => {
+    ["bt-emulated live: two wristbands in the emulated chooser, each bound to its athlete, each one's battery, held and mode read through Chromium; one out of range and back syncs the throw it made there, no tap", () => {
       const first: DevsimCapture = devsim(71, { captureId: 501, deviceId: "e5f64d4f4c41" });
       const second: DevsimCapture = devsim(72, { captureId: 601, deviceId: "f6a74d4f4c42" });
       const capacity = devsimStatus(first).vault_capacity!;
@@ -129,6 +131,29 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
         expectEqual((await rowOf(b.page, NAME)).mode, "continuous", "the first wristband's mode");
         expect(bandB.log.writeTypes.every((t) => t === "control:write-with-response"), `writes with response: ${JSON.stringify(bandB.log.writeTypes)}`);
         measurements["bt-emulated live: choosers for two wristbands"] = b.prompts.length;
+
+        // Ben's wristband walks out of range, its throw is made there (nobody hears it), and it
+        // comes back: the page reconnects by itself through Chromium and syncs it, with no tap.
+        bandB.setBehaviour({ refuseConnections: () => true });
+        await bandB.drop();
+        const away = bandB.log.drops.at(-1)!;
+        await waitFor("Ben's wristband out of range on the page", async () => ["reconnecting", "lost"].includes((await rowOf(b.page, SECOND.name)).state), 20_000);
+        bandB.findThrow();
+        await waitFor("a refused reconnection while away", async () => bandB.log.connectionAttempts.some((x) => x.at_ms > away && x.refused), 20_000);
+        expectEqual(bandB.log.commands.filter((x) => x.op === "start_transfer").length, 0, "transfers from Ben's wristband while it was away");
+        bandB.setBehaviour({ refuseConnections: () => false });
+        const back = bandB.ms();
+        const benThrow = await waitFor("Ben's kept throw synced and uploaded under him after coming back", () =>
+          b.page.evaluate((athlete) => document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-throw][data-upload=uploaded]`)?.dataset.id ?? null, w.ben.id), 60_000);
+        const benDetail = await w.coachApi.get<{ crc32: number; capture_id: number; athlete_id: number }>(`/api/throws/${benThrow}`);
+        expectEqual([benDetail.capture_id, benDetail.crc32, benDetail.athlete_id], [601, second.summary.crc32, w.ben.id], "the server's throw from the wristband that came back: devsim's capture id and CRC-32, under Ben");
+        const reconnected = bandB.log.connectionAttempts.find((x) => x.at_ms >= back && !x.refused);
+        expect(reconnected !== undefined, `the page reconnected by itself after the wristband came back: ${JSON.stringify(bandB.log.connectionAttempts)}`);
+        expectEqual(b.prompts.length, 2, "choosers opened (coming back needs none)");
+        expect(bandB.log.commands.some((x) => x.op === "list_held" && x.at_ms >= back), `asked what it held when back: ${JSON.stringify(bandB.log.commands.map((x) => x.op))}`);
+        expectEqual(bandB.log.commands.filter((x) => x.op === "ack").map((x) => [x.capture_id, x.crc32]), [[601, second.summary.crc32]], "ACKs of the wristband that came back");
+        expectEqual(bandA.log.commands.filter((x) => x.op === "ack").length, 1, "ACKs of the first wristband (none new)");
+        measurements["bt-emulated live: back in range to the throw uploaded (ms)"] = bandB.ms() - back;
       }, [{ capture: second, behaviour: { battery_pct: 57, mode: "button" }, peripheral: SECOND }]);
     }],
   ];

@@ -200,6 +200,23 @@ export class Wristband {
     await this.addServices(); // the disconnection dropped them
   }
 
+  /** The wristband finds its throw by itself (worn mode) or the athlete presses the button
+   * away from the page: it now holds its capture. When connected it tells the page (a status
+   * "notification" and, on the throws characteristic, the summary); out of range nobody hears. */
+  findThrow(): void {
+    if (this.held > 0) throw new Error(`${this.peripheral.name} already holds its one capture`);
+    this.held = 1;
+    this.state = "ready";
+    if (!this.connected) return;
+    this.notifyStatus();
+    void this.summaryBytes().then((v) => this.sendThrows([v]), this.report);
+  }
+
+  /** Is the link up (as the model sees it)? */
+  get isConnected(): boolean {
+    return this.connected;
+  }
+
   /** Lets the next `count` connection attempts through or not, from now on. */
   setBehaviour(change: Partial<Behaviour>): void {
     Object.assign(this.behaviour, change);
