@@ -72,6 +72,36 @@ function summaryRelease_ms(summary: ThrowSummary): number | null {
   return summary.release_unix_ms === 0n ? null : Number(summary.release_unix_ms);
 }
 
+/** What the page knows of a throw it pulled from (or deleted on) a wristband: enough to tell a
+ * late summary of that same throw (a list_held answer after the pull, an ACK lost and the link
+ * back) from a new throw under the same id (a reset wristband starts its capture ids again). */
+interface SeenThrow {
+  sample_count: number;
+  /** The summary it was told with, when there was one. */
+  summary: ThrowSummary | null;
+  /** From the capture's header: its first sample's wall clock (null = unknown) and its length. */
+  start_unix_ms: number | null;
+  window_ms: number | null;
+}
+
+function sameThrow(seen: SeenThrow, s: ThrowSummary): boolean {
+  if (s.sample_count !== seen.sample_count) return false;
+  if (seen.summary) return s.peak_speed_cmps === seen.summary.peak_speed_cmps && s.release_unix_ms === seen.summary.release_unix_ms && s.detected === seen.summary.detected;
+  const release = summaryRelease_ms(s);
+  if (release !== null && seen.start_unix_ms !== null && seen.window_ms !== null) return release >= seen.start_unix_ms && release <= seen.start_unix_ms + seen.window_ms;
+  return true; // nothing tells them apart: taken as the same (a new one still comes with the pull)
+}
+
+function seenFromCapture(session: Session, summary: ThrowSummary | null): SeenThrow {
+  const h = session.header;
+  return {
+    sample_count: Math.min(h.sample_count, 0xffff), // the summary's u16 (device.cpp throwSummaryOf)
+    summary,
+    start_unix_ms: h.start_unix_ms === 0n ? null : Number(h.start_unix_ms),
+    window_ms: h.odr_mhz > 0 ? (h.sample_count * 1e6) / h.odr_mhz : null,
+  };
+}
+
 /** What the session needs done outside it (the page passes the upload queue and the API). */
 export interface LiveDeps {
   bindings: BindingStore;
@@ -107,8 +137,9 @@ interface Entry {
   retryTimer: ReturnType<typeof setTimeout> | null;
   /** list_held was sent since the wristband was last ready. */
   listed: boolean;
-  /** Throw ids pulled (or deleted) from it on this page: a late summary does not bring them back. */
-  done: Set<number>;
+  /** Throws pulled (or deleted) from it on this page, by id: a late summary of the same throw does
+   * not bring it back; a different throw under that id (after a reset) is listed. */
+  done: Map<number, SeenThrow>;
   offs: (() => void)[];
 }
 
@@ -119,6 +150,8 @@ export class LiveSession extends Emitter<LiveEvents> {
   /** Rows told of whose samples are being written to the phone (by their waiting id): settles
    * once the throw is stored under the athlete the row shows (a move made meanwhile included). */
   private readonly storing = new Map<string, Promise<void>>();
+  /** The summary each waiting row was told with (by its waiting id). */
+  private readonly toldWith = new Map<string, ThrowSummary>();
   private readonly now: () => number;
 
   constructor(private readonly deps: LiveDeps) {
@@ -153,7 +186,7 @@ export class LiveSession extends Emitter<LiveEvents> {
       notBefore_ms: 0,
       retryTimer: null,
       listed: false,
-      done: new Set(),
+      done: new Map(),
       offs: [],
     };
     this.entries.set(port.id, entry);
@@ -347,7 +380,8 @@ export class LiveSession extends Emitter<LiveEvents> {
         };
         if (told) await this.storeTold(told, arrived, log);
         else await this.deps.store(arrived, log);
-        entry.done.add(captureId);
+        entry.done.set(captureId, seenFromCapture(session, told ? (this.toldWith.get(told.id) ?? null) : null));
+        if (told) this.toldWith.delete(told.id);
         if (!told) this.list.unshift(arrived);
         this.emit("arrived", { ...arrived });
       })
@@ -374,7 +408,10 @@ export class LiveSession extends Emitter<LiveEvents> {
     const { view, port } = entry;
     view.last_seen_ms = this.now();
     const binding = view.binding;
-    if (!binding || entry.done.has(summary.throw_id) || this.entries.get(port.id) !== entry) return this.changed();
+    if (!binding || this.entries.get(port.id) !== entry) return this.changed();
+    const seen = entry.done.get(summary.throw_id);
+    if (seen && sameThrow(seen, summary)) return this.changed();
+    if (seen) entry.done.delete(summary.throw_id); // another throw under that id: the wristband was reset
     const device_peak_speed_mps = summarySpeed_mps(summary.peak_speed_cmps);
     const low = summary.has_interval ? summarySpeed_mps(summary.peak_speed_low_cmps) : null;
     const high = summary.has_interval ? summarySpeed_mps(summary.peak_speed_high_cmps) : null;
@@ -382,11 +419,14 @@ export class LiveSession extends Emitter<LiveEvents> {
     const listed = this.list.find((t) => t.waiting && t.wristband_id === port.id && t.capture_id === summary.throw_id);
     if (listed) {
       Object.assign(listed, told);
+      this.toldWith.set(listed.id, summary);
     } else {
+      const id = `waiting:${port.id}:${summary.throw_id}`;
       this.list.unshift({
-        id: `waiting:${port.id}:${summary.throw_id}`, wristband_id: port.id, athlete_id: binding.athlete_id, athlete_name: binding.athlete_name,
+        id, wristband_id: port.id, athlete_id: binding.athlete_id, athlete_name: binding.athlete_name,
         capture_id: summary.throw_id, received_ms: this.now(), ...told, waiting: true, deleting: false,
       });
+      this.toldWith.set(id, summary);
     }
     this.changed();
   }
@@ -407,7 +447,10 @@ export class LiveSession extends Emitter<LiveEvents> {
   private dropWaiting(entry: Entry): void {
     for (let i = this.list.length - 1; i >= 0; i--) {
       const t = this.list[i]!;
-      if (t.waiting && !t.deleting && t.wristband_id === entry.port.id) this.list.splice(i, 1);
+      if (t.waiting && !t.deleting && t.wristband_id === entry.port.id) {
+        this.list.splice(i, 1);
+        this.toldWith.delete(t.id);
+      }
     }
   }
 
@@ -416,7 +459,9 @@ export class LiveSession extends Emitter<LiveEvents> {
     const entry = this.entries.get(row.wristband_id);
     if (!entry) throw new Error("its wristband is not on this page: it still holds the throw");
     await entry.port.deleteThrow(row.capture_id);
-    entry.done.add(row.capture_id);
+    const summary = this.toldWith.get(row.id);
+    this.toldWith.delete(row.id);
+    entry.done.set(row.capture_id, { sample_count: summary?.sample_count ?? -1, summary: summary ?? null, start_unix_ms: null, window_ms: null });
   }
 
   /** The samples of a row told of are stored (before the ACK); the row is then completed in place.

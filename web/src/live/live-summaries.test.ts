@@ -195,6 +195,31 @@ describe("LiveSession with throw summaries", () => {
     expect(session.throws[0]).toMatchObject({ capture_id: 5, detected: null, release_unix_ms: null });
   });
 
+  it("a throw under an id used before on this page (the wristband was reset) is told and listed; the same throw told again is not", async () => {
+    const { session, stored } = harness();
+    const band = new FakeWristband("band-a", "band-a", { summaries: true });
+    await session.add(band);
+    session.bind("band-a", ANA);
+    band.throwNow(1);
+    await until("throw 1 stored", () => stored.length === 1);
+    await until("its row completed", () => session.throws[0]?.waiting === false);
+    // The same throw told again (a late list_held answer, or an ACK lost and the link back): no row.
+    band.emit("summary", band.summaryOf(band.made[0]!));
+    await settle(10);
+    expect(session.throws).toHaveLength(1);
+    // The wristband is reset (its ids start again): its new throw 1 is another throw.
+    const samples = gate();
+    band.gate = samples.promise;
+    band.throwNow(1, { seed: 101, sampleCount: 16 });
+    await until("the new throw 1 listed from its summary", () => session.throws.some((t) => t.waiting && t.capture_id === 1));
+    expect(session.throws[0]).toMatchObject({ waiting: true, capture_id: 1, device_peak_speed_mps: 20.01 });
+    samples.open();
+    await until("the new throw 1 stored", () => stored.length === 2);
+    await until("no row waiting", () => session.throws.every((t) => !t.waiting));
+    expect(session.throws).toHaveLength(2);
+    expect(new Set(stored.map((s) => s.entry.id)).size).toBe(2);
+  });
+
   it("drops rows still waiting when the wristband says it holds nothing (deleted elsewhere)", async () => {
     const { session } = harness();
     const band = new FakeWristband("band-a", "band-a", { summaries: true });

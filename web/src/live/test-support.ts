@@ -13,8 +13,14 @@ import { LiveSession, type LiveDeps, type LiveThrow } from "./live-session";
 import { captureThrowId } from "./throw-identity";
 import type { StoreBeforeAck, WristbandEvents, WristbandPort } from "./wristband";
 
-export function capture(captureId: number, deviceId: string): { log: Uint8Array; session: Session } {
-  const s = makeSession({ sampleCount: 12, seed: captureId });
+/** Another throw under the same id (a wristband reset starts its capture ids again). */
+export interface CaptureVariant {
+  seed?: number;
+  sampleCount?: number;
+}
+
+export function capture(captureId: number, deviceId: string, variant: CaptureVariant = {}): { log: Uint8Array; session: Session } {
+  const s = makeSession({ sampleCount: variant.sampleCount ?? 12, seed: variant.seed ?? captureId });
   const log = encodeCaptureLog({ ...s, header: { ...s.header, capture_id: captureId, device_id: deviceId } }, 64);
   return { log, session: decodeCaptureLog(log) };
 }
@@ -38,6 +44,8 @@ export interface FakeOptions {
 export class FakeWristband extends Emitter<WristbandEvents> implements WristbandPort {
   state: ConnectionState = "idle";
   held: { log: Uint8Array; session: Session }[] = [];
+  /** Every capture it made, in order (held or not). */
+  made: { log: Uint8Array; session: Session }[] = [];
   pulls: number[] = [];
   /** Make the next pulls fail (the link went before the ACK): the capture stays held. */
   failNext = 0;
@@ -77,9 +85,10 @@ export class FakeWristband extends Emitter<WristbandEvents> implements Wristband
   }
 
   /** The wristband found a throw (or was out of range while it did): a v3 one tells of it. */
-  throwNow(captureId: number): void {
-    const c = capture(captureId, this.deviceId);
+  throwNow(captureId: number, variant: CaptureVariant = {}): void {
+    const c = capture(captureId, this.deviceId, variant);
     this.held.push(c);
+    this.made.push(c);
     if (this.summaries && (this.state === "ready" || this.state === "transferring")) this.emit("summary", this.summaryOf(c));
     if (this.state === "ready") this.sendStatus();
   }
