@@ -156,5 +156,54 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
         measurements["bt-emulated live: back in range to the throw uploaded (ms)"] = bandB.ms() - back;
       }, [{ capture: second, behaviour: { battery_pct: 57, mode: "button" }, peripheral: SECOND }]);
     }],
+    // The live page mounted again in the same page life (the coach went to History and back): a
+    // reload cannot be shown here, since Chromium's emulation forgets its grants on a reload
+    // (getDevices() answers [] afterwards) and the emulated adapter with them.
+    ["bt-emulated live: a remembered wristband out of range when the live page mounts is watched for (watchAdvertisements) and syncs its throw when heard, no tap", () => {
+      const capture: DevsimCapture = devsim(73, { captureId: 511, deviceId: "e5f64d4f4c41" });
+      return withBench("live-watch-advertisements", table, capture, { battery_pct: 66, mode: "continuous" }, async (b) => {
+        await login(b.page, base, w.coach.email, w.coach.password);
+        await b.page.goto(`${base}/live`);
+        await b.page.click("[data-role=add-wristband]");
+        await waitFor("the wristband ready", async () => (await rowOf(b.page, NAME)).state === "ready", 20_000);
+        const id = (await rowOf(b.page, NAME)).id;
+        await b.page.selectOption(`select[data-role=bind][data-id="${id}"]`, { label: w.ana.name });
+        // Bound: it is asked what it holds (nothing). The drop waits for that write's answer: a
+        // write in flight at simulateGATTDisconnection leaves the emulated link half up.
+        await waitFor("list_held answered", async () => b.band.log.commands.some((x) => x.op === "list_held"), 10_000);
+        await b.page.waitForTimeout(500);
+        // It goes out of range; the coach disconnects it (the binding stays remembered); its throw
+        // is found out there; the coach looks at History and comes back to the live page.
+        b.band.setBehaviour({ refuseConnections: () => true });
+        await b.band.drop();
+        await waitFor("out of range on the page", async () => ["reconnecting", "lost"].includes((await rowOf(b.page, NAME)).state), 20_000);
+        await b.page.click(`[data-role=remove-wristband][data-id="${id}"]`);
+        await waitFor("the wristband off the page", async () => (await rows(b.page)).length === 0, 10_000);
+        b.band.findThrow();
+        await b.page.click("#nav a[href='/history']");
+        await b.page.waitForSelector("[data-role=athlete]");
+        const reopened = b.band.ms();
+        await b.page.click("#nav a[href='/live']");
+        const line = await waitFor("the page says it waits for the remembered wristband", async () => {
+          const words = (await b.page.textContent("[data-role=live-line]")) ?? "";
+          return words.includes("connects by itself when it is back") ? words : null;
+        }, 30_000);
+        expect(line.startsWith(NAME), `the line names the wristband: "${line}"`);
+        expect(b.band.log.connectionAttempts.some((x) => x.at_ms >= reopened && x.refused), `the live page tried it when mounted and was refused: ${JSON.stringify(b.band.log.connectionAttempts)}`);
+        const attemptsWhileAway = b.band.log.connectionAttempts.length;
+        await b.page.waitForTimeout(3000);
+        expectEqual(b.band.log.connectionAttempts.length, attemptsWhileAway, "connection attempts while nothing is heard (the page only listens)");
+        // Back in range: it advertises; the page connects and the throw comes over under Ana.
+        b.band.setBehaviour({ refuseConnections: () => false });
+        const back = b.band.ms();
+        await b.band.advertise();
+        const throwId = await waitFor("the throw uploaded under Ana after the wristband was heard", () =>
+          b.page.evaluate((athlete) => document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-throw][data-upload=uploaded]`)?.dataset.id ?? null, w.ana.id), 45_000);
+        const detail = await w.coachApi.get<{ crc32: number; capture_id: number; athlete_id: number }>(`/api/throws/${throwId}`);
+        expectEqual([detail.capture_id, detail.crc32, detail.athlete_id], [511, capture.summary.crc32, w.ana.id], "the server's throw: devsim's capture id and CRC-32, under Ana");
+        expectEqual(b.prompts.length, 1, "choosers opened (coming back needs none)");
+        measurements["bt-emulated live: advertisement heard to the throw uploaded (ms)"] = b.band.ms() - back;
+      });
+    }],
   ];
 }

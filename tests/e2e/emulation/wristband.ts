@@ -212,6 +212,15 @@ export class Wristband {
     void this.summaryBytes().then((v) => this.sendThrows([v]), this.report);
   }
 
+  /** One advertisement on the emulated adapter (the wristband is in range and advertising):
+   * a page watching it (watchAdvertisements) gets advertisementreceived. */
+  async advertise(rssi = -58): Promise<void> {
+    const uuids = [this.table[0]!.uuid];
+    await this.cdp.send("BluetoothEmulation.simulateAdvertisement", {
+      entry: { deviceAddress: this.peripheral.address, rssi, scanRecord: { name: this.peripheral.name, uuids, appearance: 0, txPower: 0, manufacturerData: [] } },
+    });
+  }
+
   /** Is the link up (as the model sees it)? */
   get isConnected(): boolean {
     return this.connected;

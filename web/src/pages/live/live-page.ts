@@ -14,6 +14,7 @@ import { bluetoothAvailable, noBluetoothMessage, requestDevice } from "../../dev
 import { DeviceError } from "../../device/device-error";
 import type { DeviceLike } from "../../device/gatt-like";
 import { getThrow, type UploadStatus } from "../../storage/throw-db";
+import { watchUntilHeard } from "../../live/advertisements";
 import { storedBindings, type Binding } from "../../live/bindings";
 import { LiveSession, type LiveThrow, type WristbandView } from "../../live/live-session";
 import { liveStore } from "../../live/live-store";
@@ -74,6 +75,8 @@ class LiveView {
   private readonly server = new Map<string, ServerSpeed>();
   private rendering = false;
   private again = false;
+  /** Remembered wristbands out of range, watched for (their advertisements): stop functions by id. */
+  private readonly watching = new Map<string, () => void>();
 
   constructor(
     private readonly root: HTMLElement,
@@ -144,6 +147,8 @@ class LiveView {
     }
     this.line(`Connecting to ${device.name ?? "the wristband"}…`);
     await this.session.add(new BluetoothWristband(device));
+    this.watching.get(device.id)?.(); // added (chosen again, or heard): no longer watched for
+    this.watching.delete(device.id);
     this.selfBindAll();
     this.line(`${device.name ?? "The wristband"} connected.`);
   }
@@ -161,8 +166,25 @@ class LiveView {
       return; // the permission backend is not there (older Chrome): the chooser still works
     }
     for (const device of devices.filter((d) => bound.has(d.id) && !this.session.has(d.id))) {
-      await this.addDevice(device).catch((error: unknown) => this.line(`${device.name ?? "A remembered wristband"} is not in range yet (${(error as Error).message}): add it again when it is.`));
+      await this.addDevice(device).catch((error: unknown) => this.watchFor(device, error as Error));
     }
+  }
+
+  /** A remembered wristband out of range: connected as soon as it is heard advertising, where the
+   * browser can watch for it; otherwise the coach is asked to add it again when it is back. */
+  private async watchFor(device: BluetoothDevice, error: Error): Promise<void> {
+    const name = device.name ?? "A remembered wristband";
+    if (this.watching.has(device.id) || this.session.has(device.id)) return;
+    const stop = await watchUntilHeard(device, () => {
+      this.watching.delete(device.id);
+      void this.addDevice(device).catch((again: unknown) => this.watchFor(device, again as Error));
+    });
+    if (!stop) {
+      this.line(`${name} is not in range yet (${error.message}): add it again when it is.`);
+      return;
+    }
+    this.watching.set(device.id, stop);
+    this.line(`${name} is not in range (${error.message}): it connects by itself when it is back.`);
   }
 
   private onChange(event: Event): void {
