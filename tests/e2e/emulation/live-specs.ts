@@ -4,7 +4,9 @@
 // through Chromium (the status bytes are the firmware codec's, lib/device-values.ts). The mode
 // switch is a real set_mode write and a real status read; the held throw comes over by real
 // writes (list_held, start_transfer, ack) and page-side reads of the page's own characteristics,
-// the only way the emulation lets a peripheral "notify" (wristband.ts).
+// the only way the emulation lets a peripheral "notify" (wristband.ts). The second one walks out
+// of range (simulateGATTDisconnection, connections refused), its throw is made there, and when it
+// is back the page's own reconnection (Chromium's gatt.connect) finds it and syncs the throw.
 // Where the line falls: this suite carries the chooser, connect, discovery, subscriptions, every
 // read and write; tests/e2e/live-specs.ts (the fake) carries what needs a peripheral to push on
 // its own time: throws found while the page watches, a wristband walking out of range and back.
@@ -77,7 +79,7 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
       }
       measurements["bt-emulated device-values: vectors written byte for byte"] = vectors.length;
     }],
-    ["bt-emulated live: two wristbands in the emulated chooser, each bound to its athlete, each one's battery, held and mode read through Chromium", () => {
+    ["bt-emulated live: two wristbands in the emulated chooser, each bound to its athlete, each one's battery, held and mode read through Chromium; one out of range and back syncs the throw it made there, no tap", () => {
       const first: DevsimCapture = devsim(71, { captureId: 501, deviceId: "e5f64d4f4c41" });
       const second: DevsimCapture = devsim(72, { captureId: 601, deviceId: "f6a74d4f4c42" });
       const capacity = devsimStatus(first).vault_capacity!;
@@ -129,7 +131,79 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
         expectEqual((await rowOf(b.page, NAME)).mode, "continuous", "the first wristband's mode");
         expect(bandB.log.writeTypes.every((t) => t === "control:write-with-response"), `writes with response: ${JSON.stringify(bandB.log.writeTypes)}`);
         measurements["bt-emulated live: choosers for two wristbands"] = b.prompts.length;
+
+        // Ben's wristband walks out of range, its throw is made there (nobody hears it), and it
+        // comes back: the page reconnects by itself through Chromium and syncs it, with no tap.
+        bandB.setBehaviour({ refuseConnections: () => true });
+        await bandB.drop();
+        const away = bandB.log.drops.at(-1)!;
+        await waitFor("Ben's wristband out of range on the page", async () => ["reconnecting", "lost"].includes((await rowOf(b.page, SECOND.name)).state), 20_000);
+        bandB.findThrow();
+        await waitFor("a refused reconnection while away", async () => bandB.log.connectionAttempts.some((x) => x.at_ms > away && x.refused), 20_000);
+        expectEqual(bandB.log.commands.filter((x) => x.op === "start_transfer").length, 0, "transfers from Ben's wristband while it was away");
+        bandB.setBehaviour({ refuseConnections: () => false });
+        const back = bandB.ms();
+        const benThrow = await waitFor("Ben's kept throw synced and uploaded under him after coming back", () =>
+          b.page.evaluate((athlete) => document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-throw][data-upload=uploaded]`)?.dataset.id ?? null, w.ben.id), 60_000);
+        const benDetail = await w.coachApi.get<{ crc32: number; capture_id: number; athlete_id: number }>(`/api/throws/${benThrow}`);
+        expectEqual([benDetail.capture_id, benDetail.crc32, benDetail.athlete_id], [601, second.summary.crc32, w.ben.id], "the server's throw from the wristband that came back: devsim's capture id and CRC-32, under Ben");
+        const reconnected = bandB.log.connectionAttempts.find((x) => x.at_ms >= back && !x.refused);
+        expect(reconnected !== undefined, `the page reconnected by itself after the wristband came back: ${JSON.stringify(bandB.log.connectionAttempts)}`);
+        expectEqual(b.prompts.length, 2, "choosers opened (coming back needs none)");
+        expect(bandB.log.commands.some((x) => x.op === "list_held" && x.at_ms >= back), `asked what it held when back: ${JSON.stringify(bandB.log.commands.map((x) => x.op))}`);
+        expectEqual(bandB.log.commands.filter((x) => x.op === "ack").map((x) => [x.capture_id, x.crc32]), [[601, second.summary.crc32]], "ACKs of the wristband that came back");
+        expectEqual(bandA.log.commands.filter((x) => x.op === "ack").length, 1, "ACKs of the first wristband (none new)");
+        measurements["bt-emulated live: back in range to the throw uploaded (ms)"] = bandB.ms() - back;
       }, [{ capture: second, behaviour: { battery_pct: 57, mode: "button" }, peripheral: SECOND }]);
+    }],
+    // The live page mounted again in the same page life (the coach went to History and back): a
+    // reload cannot be shown here, since Chromium's emulation forgets its grants on a reload
+    // (getDevices() answers [] afterwards) and the emulated adapter with them.
+    ["bt-emulated live: a remembered wristband out of range when the live page mounts is watched for (watchAdvertisements) and syncs its throw when heard, no tap", () => {
+      const capture: DevsimCapture = devsim(73, { captureId: 511, deviceId: "e5f64d4f4c41" });
+      return withBench("live-watch-advertisements", table, capture, { battery_pct: 66, mode: "continuous" }, async (b) => {
+        await login(b.page, base, w.coach.email, w.coach.password);
+        await b.page.goto(`${base}/live`);
+        await b.page.click("[data-role=add-wristband]");
+        await waitFor("the wristband ready", async () => (await rowOf(b.page, NAME)).state === "ready", 20_000);
+        const id = (await rowOf(b.page, NAME)).id;
+        await b.page.selectOption(`select[data-role=bind][data-id="${id}"]`, { label: w.ana.name });
+        // Bound: it is asked what it holds (nothing). The drop waits for that write's answer: a
+        // write in flight at simulateGATTDisconnection leaves the emulated link half up.
+        await waitFor("list_held answered", async () => b.band.log.commands.some((x) => x.op === "list_held"), 10_000);
+        await b.page.waitForTimeout(500);
+        // It goes out of range; the coach disconnects it (the binding stays remembered); its throw
+        // is found out there; the coach looks at History and comes back to the live page.
+        b.band.setBehaviour({ refuseConnections: () => true });
+        await b.band.drop();
+        await waitFor("out of range on the page", async () => ["reconnecting", "lost"].includes((await rowOf(b.page, NAME)).state), 20_000);
+        await b.page.click(`[data-role=remove-wristband][data-id="${id}"]`);
+        await waitFor("the wristband off the page", async () => (await rows(b.page)).length === 0, 10_000);
+        b.band.findThrow();
+        await b.page.click("#nav a[href='/history']");
+        await b.page.waitForSelector("[data-role=athlete]");
+        const reopened = b.band.ms();
+        await b.page.click("#nav a[href='/live']");
+        const line = await waitFor("the page says it waits for the remembered wristband", async () => {
+          const words = (await b.page.textContent("[data-role=live-line]")) ?? "";
+          return words.includes("connects by itself when it is back") ? words : null;
+        }, 30_000);
+        expect(line.startsWith(NAME), `the line names the wristband: "${line}"`);
+        expect(b.band.log.connectionAttempts.some((x) => x.at_ms >= reopened && x.refused), `the live page tried it when mounted and was refused: ${JSON.stringify(b.band.log.connectionAttempts)}`);
+        const attemptsWhileAway = b.band.log.connectionAttempts.length;
+        await b.page.waitForTimeout(3000);
+        expectEqual(b.band.log.connectionAttempts.length, attemptsWhileAway, "connection attempts while nothing is heard (the page only listens)");
+        // Back in range: it advertises; the page connects and the throw comes over under Ana.
+        b.band.setBehaviour({ refuseConnections: () => false });
+        const back = b.band.ms();
+        await b.band.advertise();
+        const throwId = await waitFor("the throw uploaded under Ana after the wristband was heard", () =>
+          b.page.evaluate((athlete) => document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-throw][data-upload=uploaded]`)?.dataset.id ?? null, w.ana.id), 45_000);
+        const detail = await w.coachApi.get<{ crc32: number; capture_id: number; athlete_id: number }>(`/api/throws/${throwId}`);
+        expectEqual([detail.capture_id, detail.crc32, detail.athlete_id], [511, capture.summary.crc32, w.ana.id], "the server's throw: devsim's capture id and CRC-32, under Ana");
+        expectEqual(b.prompts.length, 1, "choosers opened (coming back needs none)");
+        measurements["bt-emulated live: advertisement heard to the throw uploaded (ms)"] = b.band.ms() - back;
+      });
     }],
   ];
 }

@@ -14,12 +14,13 @@ import { bluetoothAvailable, noBluetoothMessage, requestDevice } from "../../dev
 import { DeviceError } from "../../device/device-error";
 import type { DeviceLike } from "../../device/gatt-like";
 import { getThrow, type UploadStatus } from "../../storage/throw-db";
+import { watchUntilHeard } from "../../live/advertisements";
 import { storedBindings, type Binding } from "../../live/bindings";
 import { LiveSession, type LiveThrow, type WristbandView } from "../../live/live-session";
 import { liveStore } from "../../live/live-store";
 import { captureThrowId } from "../../live/throw-identity";
 import { BluetoothWristband } from "../../live/wristband";
-import { heldWords, lastSeenWords, modeSwitchWords, modeWords, STORAGE_ERROR_WORDS, uploadWords, vaultFullWords, WAITING_WORDS } from "./live-words";
+import { heldWords, lastSeenWords, modeSwitchWords, modeWords, STORAGE_ERROR_WORDS, takenWords, throwTime, uploadWords, vaultFullWords, WAITING_WORDS } from "./live-words";
 import "./live.css";
 
 const TEMPLATE = `
@@ -74,6 +75,8 @@ class LiveView {
   private readonly server = new Map<string, ServerSpeed>();
   private rendering = false;
   private again = false;
+  /** Remembered wristbands out of range, watched for (their advertisements): stop functions by id. */
+  private readonly watching = new Map<string, () => void>();
 
   constructor(
     private readonly root: HTMLElement,
@@ -144,6 +147,8 @@ class LiveView {
     }
     this.line(`Connecting to ${device.name ?? "the wristband"}…`);
     await this.session.add(new BluetoothWristband(device));
+    this.watching.get(device.id)?.(); // added (chosen again, or heard): no longer watched for
+    this.watching.delete(device.id);
     this.selfBindAll();
     this.line(`${device.name ?? "The wristband"} connected.`);
   }
@@ -161,8 +166,25 @@ class LiveView {
       return; // the permission backend is not there (older Chrome): the chooser still works
     }
     for (const device of devices.filter((d) => bound.has(d.id) && !this.session.has(d.id))) {
-      await this.addDevice(device).catch((error: unknown) => this.line(`${device.name ?? "A remembered wristband"} is not in range yet (${(error as Error).message}): add it again when it is.`));
+      await this.addDevice(device).catch((error: unknown) => this.watchFor(device, error as Error));
     }
+  }
+
+  /** A remembered wristband out of range: connected as soon as it is heard advertising, where the
+   * browser can watch for it; otherwise the coach is asked to add it again when it is back. */
+  private async watchFor(device: BluetoothDevice, error: Error): Promise<void> {
+    const name = device.name ?? "A remembered wristband";
+    if (this.watching.has(device.id) || this.session.has(device.id)) return;
+    const stop = await watchUntilHeard(device, () => {
+      this.watching.delete(device.id);
+      void this.addDevice(device).catch((again: unknown) => this.watchFor(device, again as Error));
+    });
+    if (!stop) {
+      this.line(`${name} is not in range yet (${error.message}): add it again when it is.`);
+      return;
+    }
+    this.watching.set(device.id, stop);
+    this.line(`${name} is not in range (${error.message}): it connects by itself when it is back.`);
   }
 
   private onChange(event: Event): void {
@@ -293,10 +315,11 @@ class LiveView {
 
   private throwHtml(t: LiveThrow): string {
     const id = escapeHtml(t.id);
-    const time = new Date(t.received_ms).toLocaleTimeString(undefined, { timeStyle: "short" });
+    const when = throwTime(t, (ms) => new Date(ms).toLocaleTimeString(undefined, { timeStyle: "medium" }));
     if (t.deleting) {
-      return `<li data-role="live-throw" data-id="${id}" data-deleting="true">Deleted the ${time} throw. <button type="button" data-role="undo" data-id="${id}">Undo</button></li>`;
+      return `<li data-role="live-throw" data-id="${id}" data-deleting="true">Deleted the throw ${escapeHtml(when.words)}. <button type="button" data-role="undo" data-id="${id}">Undo</button></li>`;
     }
+    const taken = takenWords(t.detected);
     const server = this.server.get(t.id);
     const mps = server?.peak_speed_mps ?? t.device_peak_speed_mps;
     // The server's interval once it has the throw; before, the one the wristband sent (if any).
@@ -304,7 +327,8 @@ class LiveView {
     const stored = this.uploads.get(t.id) ?? "pending";
     const upload = t.waiting ? "waiting" : stored;
     return `<li data-role="live-throw" data-id="${id}" data-upload="${upload}" data-waiting="${t.waiting}" data-capture-id="${t.capture_id}">
-      <span class="muted">${time}</span>
+      <time class="muted" data-role="live-time" data-source="${when.source}" data-ms="${when.ms}" datetime="${new Date(when.ms).toISOString()}">${escapeHtml(when.words)}</time>
+      ${taken ? `<span class="muted" data-role="live-taken" data-detected="${t.detected}">${escapeHtml(taken)}</span>` : ""}
       <span>${SPEED_HEADLINE} <strong data-role="live-speed" data-value="${mps ?? ""}" data-source="${server ? "server" : "device"}">${escapeHtml(formatSpeed(mps))}</strong></span>
       ${range ? `<span data-role="live-range" data-source="${server ? "server" : "device"}">${escapeHtml(range)}</span>` : ""}
       <span class="muted" data-role="live-upload">${escapeHtml(t.waiting ? WAITING_WORDS : uploadWords(stored))}</span>
