@@ -20,6 +20,7 @@
 #include "capture_csv.h"
 #include "device_rig.h"
 #include "moladis/core/pipeline.h"
+#include "shell_support.h"
 
 namespace moladis {
 namespace {
@@ -29,23 +30,8 @@ const std::string kMoladis = kRepo + "/.venv/bin/moladis";
 const std::string kPython = kRepo + "/.venv/bin/python";
 const std::string kDevsim = MOLADIS_DEVSIM;
 
-int run(const std::string& command, std::string* out) {
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  out->clear();
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-  const int status = pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-double jsonNumber(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\": ?(-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) return NAN;
-  return std::stod(m[1]);
-}
+// stderr joins stdout, so a failed command's message lands in the assertion's output.
+int run(const std::string& command, std::string* out) { return testing::run(command + " 2>&1", out); }
 
 std::string jsonFlags(const std::string& json) {
   const std::regex re("\"flags\": ?\\[([^\\]]*)\\]");
@@ -129,7 +115,7 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
                 &py),
             0)
       << py;
-  const double py_peak = jsonNumber(py, "peak_speed_mps");
+  const double py_peak = testing::number(py, "peak_speed_mps");
   ASSERT_TRUE(std::isfinite(py_peak)) << py;
 
   tools::CsvCapture capture;
@@ -147,8 +133,8 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   // The interval (moladis-1.6's, widened to include moladis-1.7's smooth estimate) follows:
   // both ends within 1 % of the speed, same verdict on whether clipped samples were
   // reconstructed.
-  EXPECT_NEAR(s.peak_speed_low_mps, jsonNumber(py, "peak_speed_low_mps"), 0.01 * py_peak);
-  EXPECT_NEAR(s.peak_speed_high_mps, jsonNumber(py, "peak_speed_high_mps"), 0.01 * py_peak);
+  EXPECT_NEAR(s.peak_speed_low_mps, testing::number(py, "peak_speed_low_mps"), 0.01 * py_peak);
+  EXPECT_NEAR(s.peak_speed_high_mps, testing::number(py, "peak_speed_high_mps"), 0.01 * py_peak);
   EXPECT_LE(s.peak_speed_low_mps, dev_peak);
   EXPECT_GE(s.peak_speed_high_mps, dev_peak);
   EXPECT_EQ(s.peak_speed_reconstructed, py.find("\"peak_speed_reconstructed\": true") != std::string::npos);
@@ -160,8 +146,8 @@ TEST_P(PipelineCrosscheck, PeakSpeedWithinOnePercentOfThePythonPipeline) {
   std::string flags;
   for (uint32_t i = 0; i < n; ++i) flags += (i ? ",\"" : "\"") + std::string(names[i]) + "\"";
   EXPECT_EQ(flags, jsonFlags(py));
-  EXPECT_NEAR(s.clipped_ms, jsonNumber(py, "clipped_ms"), 2.5);  // one sample
-  EXPECT_NEAR(s.release_height_m, jsonNumber(py, "release_height_m"), 0.02);
+  EXPECT_NEAR(s.clipped_ms, testing::number(py, "clipped_ms"), 2.5);  // one sample
+  EXPECT_NEAR(s.release_height_m, testing::number(py, "release_height_m"), 0.02);
 
   // The trajectory the session carries (every kTrajStride-th sample; rewritten after
   // moladis-1.7's refit) against the server's at the same samples.
@@ -241,9 +227,9 @@ TEST_F(DevsimLogs, CompleteLogDecodesAndMatchesTheSummary) {
                 &out),
             0)
       << out;
-  EXPECT_EQ(jsonNumber(out, "notifications"), 265);
-  EXPECT_EQ(jsonNumber(out, "capture_id"), 7);
-  const long crc = static_cast<long>(jsonNumber(out, "crc32"));
+  EXPECT_EQ(testing::number(out, "notifications"), 265);
+  EXPECT_EQ(testing::number(out, "capture_id"), 7);
+  const long crc = static_cast<long>(testing::number(out, "crc32"));
   const std::string py = decodeWithPython(dir + "/a.log");
   EXPECT_EQ(py, "ok 7 2856 476 " + std::to_string(crc) + "\n");
 }
@@ -259,7 +245,7 @@ TEST_F(DevsimLogs, DroppedNotificationsAreAGapUntilResent) {
                 &out),
             0)
       << out;
-  EXPECT_EQ(jsonNumber(out, "resent"), 3);
+  EXPECT_EQ(testing::number(out, "resent"), 3);
   EXPECT_EQ(decodeWithPython(dir + "/re.log").rfind("ok 1 2856 476", 0), 0u);
 }
 
@@ -279,7 +265,7 @@ TEST_F(DevsimLogs, TheAddOnWindowIsFusedByTheServer) {
   const std::string csv = simulate(2, "lsm9ds1_16g+adxl375");
   std::string out;
   ASSERT_EQ(run(kDevsim + " '" + csv + "' --mtu 247 --highg adxl375 --out '" + dir + "/h.log'", &out), 0) << out;
-  EXPECT_GT(jsonNumber(out, "highg_samples"), 100) << out;
+  EXPECT_GT(testing::number(out, "highg_samples"), 100) << out;
   std::string py;
   run(kPython + " -c \"import sys, json; from moladis.frames import decode_capture_log, session_to_imu; "
                 "from moladis.kinematics import process_imu; "
@@ -294,8 +280,8 @@ TEST_F(DevsimLogs, TheAddOnWindowIsFusedByTheServer) {
   ASSERT_NE(full.find("\"accel_source\": \"highg\""), std::string::npos) << full;
   EXPECT_NE(py.find("\"accel_source\": \"highg\""), std::string::npos) << py;
   EXPECT_EQ(py.find("highg_misaligned"), std::string::npos) << py;
-  const double full_peak = jsonNumber(full, "peak_speed_mps");
-  EXPECT_NEAR(jsonNumber(py, "peak_speed_mps"), full_peak, 0.01 * full_peak) << py;
+  const double full_peak = testing::number(full, "peak_speed_mps");
+  EXPECT_NEAR(testing::number(py, "peak_speed_mps"), full_peak, 0.01 * full_peak) << py;
 }
 
 // Issue 22 item 4: the device fuses the add-on itself (pipeline_highg.cpp, the port of
@@ -381,11 +367,11 @@ TEST_P(AddOnCrosscheck, TheFusedPeakAndIntervalWithinOnePercentOfTheServer) {
             0)
       << py;
   ASSERT_NE(py.find("\"accel_source\": \"highg\""), std::string::npos) << py;  // the IMU clipped, the add-on measured
-  const double py_peak = jsonNumber(py, "peak_speed_mps");
+  const double py_peak = testing::number(py, "peak_speed_mps");
   ASSERT_TRUE(std::isfinite(py_peak)) << py;
-  EXPECT_NEAR(jsonNumber(dev, "peak_speed_mps"), py_peak, 0.01 * py_peak) << dev << py;
-  EXPECT_NEAR(jsonNumber(dev, "peak_speed_low_mps"), jsonNumber(py, "peak_speed_low_mps"), 0.01 * py_peak) << dev << py;
-  EXPECT_NEAR(jsonNumber(dev, "peak_speed_high_mps"), jsonNumber(py, "peak_speed_high_mps"), 0.01 * py_peak) << dev << py;
+  EXPECT_NEAR(testing::number(dev, "peak_speed_mps"), py_peak, 0.01 * py_peak) << dev << py;
+  EXPECT_NEAR(testing::number(dev, "peak_speed_low_mps"), testing::number(py, "peak_speed_low_mps"), 0.01 * py_peak) << dev << py;
+  EXPECT_NEAR(testing::number(dev, "peak_speed_high_mps"), testing::number(py, "peak_speed_high_mps"), 0.01 * py_peak) << dev << py;
   EXPECT_EQ(jsonFlags(dev), jsonFlags(py));  // no accel_clipped: nothing was left to reconstruct
   // The OLED shows what the status carries (SPEC 7 offset 12, u16 cm/s): the fused peak.
   const std::regex status_re("\"status_hex\":\"([0-9a-f]+)\"");
@@ -397,8 +383,8 @@ TEST_P(AddOnCrosscheck, TheFusedPeakAndIntervalWithinOnePercentOfTheServer) {
   EXPECT_NEAR(cmps, py_peak * 100.0, 1.0) << status;
   if (c.turned_deg != 0.0) {
     // Found from the data: the fused peak as with the breakout parallel (measured: within 0.3 %).
-    const double parallel_peak = jsonNumber(parallel, "peak_speed_mps");
-    EXPECT_NEAR(jsonNumber(dev, "peak_speed_mps"), parallel_peak, 0.01 * parallel_peak) << dev << parallel;
+    const double parallel_peak = testing::number(parallel, "peak_speed_mps");
+    EXPECT_NEAR(testing::number(dev, "peak_speed_mps"), parallel_peak, 0.01 * parallel_peak) << dev << parallel;
   }
 }
 
