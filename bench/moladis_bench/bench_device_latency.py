@@ -8,8 +8,8 @@ baremetal_continuous.cpp) under `qemu-system-arm -M mps2-an386 -icount shift=0`:
 ContinuousSampler::onReading alone, once through a Device in continuous mode whose session vault
 is a RAM model of the NOR flash. Which figures are which:
 - COUNTED (QEMU instructions): the per-sample cost; from the reading on which the detector cuts
-  a window to the summary's publish on `throws` (copy out of the ring, pipeline, stream CRC,
-  vault put with the window codec, publish); the held stream's encoding at MTU 247 and 23 and
+  a window to the status that carries its number (copy out of the ring, pipeline, stream CRC) and
+  to the summary's publish on `throws` (then the vault put with the window codec, publish); the held stream's encoding at MTU 247 and 23 and
   its notification count; the pipeline, CRC pass, codec and vault put/load alone.
 - COMPUTED: seconds = instructions / 64 MHz at 1.0 cycle an instruction (a floor: flash wait
   states and FPU stalls) and at 1.3; the flash's own time from the operations the vault asked
@@ -150,6 +150,14 @@ def main(argv: list[str] | None = None) -> int:
                     return 1
                 for a, b in zip(dev, host):
                     a.update(gen=gen, seed=seed, clipped="accel_clipped" in b["flags"])
+                    # The number's status: found, with this throw's peak, and no flash operation before it.
+                    if (a["cut_to_number_insn"] == 0 or a["number_peak_cmps"] != a["peak_speed_cmps"]
+                            or a["flash_ops_cut_to_number"] != 0):
+                        print(f"{gen} seed {seed} window {a['window']}: expected a processing status with the "
+                              f"peak {a['peak_speed_cmps']} cm/s before any flash operation, got "
+                              f"{a['cut_to_number_insn']} insn, peak {a['number_peak_cmps']}, "
+                              f"{a['flash_ops_cut_to_number']} flash operations", file=sys.stderr)
+                        return 1
                 kept += dev
                 gated += [x for x in lines if x.get("pass") == "device" and not x["kept"]]
                 sampler += [x for x in lines if x.get("pass") == "sampler"]
@@ -206,19 +214,29 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
     print(f"\nCompressed size: median {statistics.median(coded):.1f} % of raw (max {max(coded):.1f} %); "
           f"every window decoded back bit for bit, and the vault's load returned the same samples.\n")
 
-    print("## Latency: closing still -> summary on `throws` (a), -> held stream sent (b)\n")
-    print("Per kept throw: cut -> publish counted; flash time computed from the operations counted "
-          "(pages erased x 85 ms + words programmed x 41 us); (a) adds up to one connection interval "
-          "for the summary notification; 'from still' adds the detector's 0.5 s before the cut.\n")
-    print("| windows | kind | samples median | cut -> publish CPU s max (CPI 1.0 / 1.3) | flash s max "
-          "| device, cut -> summary sent s max (CPI 1.3) | (a) still -> on the phone s max, CI 15 ms (CPI 1.3) |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    print("## Latency: closing still -> the number on the phone (a0), -> summary on `throws` (a), "
+          "-> held stream sent (b)\n")
+    print("Per kept throw, counted: cut -> the status that carries the throw's number (state `processing`, "
+          "`last_peak_speed_cmps`; it promises nothing held, captures_held does not count it yet) and "
+          "cut -> the summary's publish (after the vault put: a summary is a held throw, SPEC 7.1). "
+          "Flash time computed from the operations counted (pages erased x 85 ms + words programmed x "
+          "41 us); no flash operation comes before the number (checked), and the put programs only "
+          "(its region erased ahead, 100 ms after the previous summary). (a0) and (a) add up to one "
+          "connection interval for the notification; 'from still' adds the detector's 0.5 s before the cut.\n")
+    print("| windows | kind | samples median | cut -> number CPU s max (CPI 1.0 / 1.3) "
+          "| cut -> summary CPU s max (CPI 1.0 / 1.3) | pages erased cut -> summary, max | flash s max "
+          "| (a0) still -> number on the phone s max, CI 15 ms (CPI 1.0 / 1.3) "
+          "| (a) still -> summary on the phone s max, CI 15 ms (CPI 1.0 / 1.3) |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
 
     def flash_s(x: dict) -> float:
         return x["pages_erased"] * ERASE_PAGE_S + x["bytes_programmed"] / 4 * WRITE_WORD_S
 
     def device_s(x: dict, cpi: float) -> float:
         return _s(x["cut_to_summary_insn"], cpi) + flash_s(x)
+
+    def number_s(x: dict, cpi: float) -> float:
+        return _s(x["cut_to_number_insn"], cpi)
 
     for label, sel in (("forward, clipped", lambda x: not x["reversed"] and x["clipped"]),
                        ("forward, not clipped", lambda x: not x["reversed"] and not x["clipped"]),
@@ -228,15 +246,23 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
         rs = [x for x in kept if sel(x)]
         if not rs:
             continue
+        num = [x["cut_to_number_insn"] for x in rs]
         cpu = [x["cut_to_summary_insn"] for x in rs]
         print(f"| {len(rs)} | {label} | {statistics.median(x['samples'] for x in rs):.0f} "
-              f"| {_s(max(cpu)):.2f} / {_s(max(cpu), 1.3):.2f} | {max(flash_s(x) for x in rs):.2f} "
-              f"| {max(device_s(x, 1.3) for x in rs):.2f} "
-              f"| {CUT_DELAY_S + max(device_s(x, 1.3) for x in rs) + 0.015:.2f} |")
+              f"| {_s(max(num)):.2f} / {_s(max(num), 1.3):.2f} "
+              f"| {_s(max(cpu)):.2f} / {_s(max(cpu), 1.3):.2f} | {max(x['pages_erased'] for x in rs)} "
+              f"| {max(flash_s(x) for x in rs):.2f} "
+              f"| {CUT_DELAY_S + max(number_s(x, 1.0) for x in rs) + 0.015:.2f} / "
+              f"{CUT_DELAY_S + max(number_s(x, 1.3) for x in rs) + 0.015:.2f} "
+              f"| {CUT_DELAY_S + max(device_s(x, 1.0) for x in rs) + 0.015:.2f} / "
+              f"{CUT_DELAY_S + max(device_s(x, 1.3) for x in rs) + 0.015:.2f} |")
+    worst_number = max(kept, key=lambda x: number_s(x, 1.3))
+    a0_s = CUT_DELAY_S + number_s(worst_number, 1.3) + 0.015
     worst = max(kept, key=lambda x: device_s(x, 1.3))
     a_s = CUT_DELAY_S + device_s(worst, 1.3)
     print(f"\nWorst throw ({worst['gen']} seed {worst['seed']}, window {worst['window']}, {worst['samples']} samples, "
-          f"{'reversed' if worst['reversed'] else 'forward'}): {worst['cut_to_summary_insn']:,} insn cut -> publish, "
+          f"{'reversed' if worst['reversed'] else 'forward'}): {worst['cut_to_number_insn']:,} insn cut -> number, "
+          f"{worst['cut_to_summary_insn']:,} insn cut -> summary, "
           f"{worst['pages_erased']} pages erased, {worst['bytes_programmed']:,} B programmed.\n")
 
     print("(b) the held stream after the summary: the app writes start_transfer (one connection event "
@@ -257,10 +283,14 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
                     b_s = a_s + 0.015 + 2 * ci_ms / 1000 + max(cpu, radio)
                     print(f"| {mtu} | {ll} | {ci_ms:g} | {ppe} | {radio:.2f} | {b_s:.2f} | "
                           f"{'yes' if b_s <= TARGET_S else 'no'} |")
-    print(f"\n(a) worst, from the first sample of the closing still to the summary on the phone: "
+    print(f"\n(a0) worst, from the first sample of the closing still to the throw's number on the phone "
+          f"(status): {a0_s:.2f} s at CPI 1.3 and CI 15 ms "
+          f"({CUT_DELAY_S + number_s(worst_number, 1.0) + 0.015:.2f} s at CPI 1.0). Target 3 s: "
+          f"{'met' if a0_s <= TARGET_S else 'NOT met'}.")
+    print(f"(a) worst, to the summary on `throws` (the throw held in flash): "
           f"{a_s + 0.015:.2f} s at CPI 1.3 and CI 15 ms ({CUT_DELAY_S + device_s(worst, 1.0) + 0.015:.2f} s at "
-          f"CPI 1.0); from the cut itself {device_s(worst, 1.3) + 0.015:.2f} s. Target 3 s: "
-          f"{'met' if a_s + 0.015 <= TARGET_S else 'NOT met'}.")
+          f"CPI 1.0); from the cut itself {device_s(worst, 1.3) + 0.015:.2f} s. Within 3 s: "
+          f"{'yes' if a_s + 0.015 <= TARGET_S else 'no'}.")
 
 
 def _report_highg(z: dict) -> None:

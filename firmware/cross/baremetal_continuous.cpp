@@ -128,6 +128,8 @@ class SessionImu final : public core::Imu {
   uint8_t chunk_[kChunkRecords * kRecordBytes] = {};
 };
 
+uint32_t flash_operations = 0;  // every erase and program the session flash was asked for
+
 class CountingLink final : public core::BleLink {
  public:
   bool connected() const override { return true; }
@@ -137,7 +139,16 @@ class CountingLink final : public core::BleLink {
     bytes += len;
     return true;
   }
-  void publishStatus(const uint8_t*, size_t) override {}
+  // The number on the phone comes first in a status (state processing, last_peak_speed_cmps
+  // set: device_continuous.cpp); the newest processing status before the summary is that one.
+  void publishStatus(const uint8_t* value, size_t len) override {
+    if (len >= 14 && value[1] == static_cast<uint8_t>(core::DeviceState::Processing)) {
+      ++processing_statuses;
+      processing_status_ticks = ticks();
+      processing_status_peak = static_cast<uint16_t>(value[12] | value[13] << 8);
+      processing_status_flash_ops = flash_operations;
+    }
+  }
   void publishThrow(const uint8_t*, size_t len) override {
     throw_ticks = ticks();
     throws_bytes += len;
@@ -147,6 +158,10 @@ class CountingLink final : public core::BleLink {
   uint32_t bytes = 0;
   uint32_t throws_bytes = 0;
   uint64_t throw_ticks = 0;
+  uint32_t processing_statuses = 0;  // since the cut
+  uint64_t processing_status_ticks = 0;
+  uint16_t processing_status_peak = 0xFFFF;
+  uint32_t processing_status_flash_ops = 0;
 };
 
 // The session flash as NOR (erase = 0xFF, program clears bits) in RAM, counting what the
@@ -159,6 +174,7 @@ class RamNorFlash final : public core::CaptureVault {
     if (r != 0) return false;
     memset(mem_, 0xFF, sizeof mem_);
     pages_erased += kRegionBytes / 4096u;
+    ++flash_operations;
     return true;
   }
   bool program(uint8_t r, uint32_t off, const uint8_t* data, uint32_t len) override {
@@ -166,6 +182,7 @@ class RamNorFlash final : public core::CaptureVault {
     for (uint32_t i = 0; i < len; ++i) mem_[off + i] &= data[i];
     bytes_programmed += len;
     ++programs;
+    ++flash_operations;
     return true;
   }
   bool read(uint8_t r, uint32_t off, uint8_t* out, uint32_t len) override {
@@ -199,7 +216,7 @@ CountingLink link;
 RamNorFlash flash;  // one region: each throw is acknowledged after its transfer, as the app does
 NoDisplay display;
 NoMotor motor;
-char line[640];
+char line[896];
 // Pass 1's windows, in order: pass 2's device cuts the same ones from the same readings.
 constexpr uint32_t kWindowsMax = 128;
 struct CutWindow {
@@ -306,8 +323,10 @@ Transfer transfer(core::Device& device, uint16_t id, uint16_t mtu) {
 }
 
 // Everything measured on one kept window once its summary is out; returns false on a mismatch.
+uint32_t cut_flash_operations = 0;  // flash_operations when the window was cut
+
 bool measureKept(core::Device& device, uint16_t id, uint32_t window, unsigned long cut_to_summary,
-                 unsigned long processing_poll, uint32_t pages, uint32_t programmed, uint32_t programs,
+                 unsigned long cut_to_number, unsigned long processing_poll, uint32_t pages, uint32_t programmed, uint32_t programs,
                  bool reversed) {
   core::CaptureSlot* slot = slotHolding(id);
   if (slot == nullptr) return false;
@@ -351,7 +370,8 @@ bool measureKept(core::Device& device, uint16_t id, uint32_t window, unsigned lo
   vault.remove(id);
   snprintf(line, sizeof line,
            "{\"pass\":\"device\",\"window\":%lu,\"kept\":true,\"throw_id\":%u,\"samples\":%lu,\"reversed\":%s,"
-           "\"peak_speed_cmps\":%u,\"cut_to_summary_insn\":%lu,\"processing_poll_insn\":%lu,"
+           "\"peak_speed_cmps\":%u,\"cut_to_summary_insn\":%lu,\"cut_to_number_insn\":%lu,"
+           "\"number_peak_cmps\":%u,\"flash_ops_cut_to_number\":%lu,\"processing_poll_insn\":%lu,"
            "\"pages_erased\":%lu,\"bytes_programmed\":%lu,\"programs\":%lu,"
            "\"transfer_247_insn\":%lu,\"notifications_247\":%lu,\"bytes_247\":%lu,"
            "\"transfer_23_insn\":%lu,\"notifications_23\":%lu,\"bytes_23\":%lu,"
@@ -359,7 +379,9 @@ bool measureKept(core::Device& device, uint16_t id, uint32_t window, unsigned lo
            "\"decode_insn\":%lu,\"roundtrip\":%s,\"put_insn\":%lu,\"put_ok\":%s,\"put_pages_erased\":%lu,"
            "\"put_bytes_programmed\":%lu,\"load_insn\":%lu,\"load_same\":%s}\n",
            static_cast<unsigned long>(window), id, static_cast<unsigned long>(n), reversed ? "true" : "false", peak,
-           cut_to_summary, processing_poll, static_cast<unsigned long>(pages),
+           cut_to_summary, cut_to_number, link.processing_status_peak,
+           static_cast<unsigned long>(link.processing_status_flash_ops - cut_flash_operations), processing_poll,
+           static_cast<unsigned long>(pages),
            static_cast<unsigned long>(programmed), static_cast<unsigned long>(programs), t247.insn,
            static_cast<unsigned long>(t247.notifications), static_cast<unsigned long>(t247.bytes), t23.insn,
            static_cast<unsigned long>(t23.notifications), static_cast<unsigned long>(t23.bytes), insn(p1 - p0),
@@ -402,6 +424,8 @@ bool passDevice(double overhead_ticks) {
     if (before != core::DeviceState::Processing && after == core::DeviceState::Processing) {
       cut_ticks = imu.last_served_ticks;
       flash.resetCounts();
+      link.processing_statuses = 0;
+      cut_flash_operations = flash_operations;
       ++window;
       // The device does not say whether it runs this window backwards; pass 1 cut the same one.
       reversed = window <= cut_window_count && cut_windows[window - 1].reversed;
@@ -411,7 +435,10 @@ bool passDevice(double overhead_ticks) {
         ++kept;
         uint16_t id = 0;
         device.sessionVault()->oldest(&id);
-        ok = measureKept(device, id, window, insn(link.throw_ticks - cut_ticks), insn(t1 - t0),
+        // The cut poll published its own processing status before the reset above: one since is
+        // the number's (none when the status did not change: the same cm/s as the last throw).
+        const unsigned long to_number = link.processing_statuses >= 1 ? insn(link.processing_status_ticks - cut_ticks) : 0;
+        ok = measureKept(device, id, window, insn(link.throw_ticks - cut_ticks), to_number, insn(t1 - t0),
                          flash.pages_erased, flash.bytes_programmed, flash.programs, reversed) && ok;
       } else {
         snprintf(line, sizeof line,

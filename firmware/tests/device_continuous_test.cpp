@@ -316,6 +316,76 @@ TEST_F(DeviceContinuousCrosscheck, AFullVaultKeepsWhatItHoldsRefusesTheNextThrow
   EXPECT_NE(rig->display.shown.back().screen, core::Screen::VaultFull);
 }
 
+TEST_F(DeviceContinuousCrosscheck, TheNumberGoesOutInAStatusBeforeThePutAndThePutErasesNothing) {
+  // Latency (bench/device-latency.md): between the cut and the summary the put only programs (its
+  // region was erased ahead, >= 100 ms after the previous summary, before the next cut), and the
+  // number is on the phone first in a status that promises nothing held.
+  std::unique_ptr<DeviceRig> rig = continuousRig();
+  rig->ble.keep_statuses = true;
+  rig->ble.statuses.clear();
+  rig->ble.throws_at_status.clear();
+  struct Kept {
+    int erases_at_cut, erases_at_summary;
+    uint32_t summary_ms;
+  };
+  std::vector<Kept> kept;
+  std::vector<int> erases_at_cut_of;  // per window cut
+  std::vector<uint32_t> erase_ms;     // when an erase ahead ran
+  int erases_before = rig->session_flash->erases;
+  core::DeviceState before = rig->device.state();
+  size_t summaries = rig->ble.throws.size();
+  rig->stream(session_->readings, [&] {
+    const core::DeviceState now = rig->device.state();
+    if (before != core::DeviceState::Processing && now == core::DeviceState::Processing) {
+      erases_at_cut_of.push_back(rig->session_flash->erases);
+    }
+    if (rig->ble.throws.size() > summaries) {
+      kept.push_back(Kept{erases_at_cut_of.empty() ? -1 : erases_at_cut_of.back(), rig->session_flash->erases,
+                          rig->clock.now_ms});
+    } else if (rig->session_flash->erases > erases_before) {
+      erase_ms.push_back(rig->clock.now_ms);
+    }
+    erases_before = rig->session_flash->erases;
+    summaries = rig->ble.throws.size();
+    before = now;
+    return false;
+  });
+  const std::vector<DevsimThrow>& expected = session_->throws;
+  ASSERT_EQ(kept.size(), expected.size());
+  for (size_t i = 0; i < kept.size(); ++i) {
+    EXPECT_EQ(kept[i].erases_at_summary, kept[i].erases_at_cut) << "throw " << i + 1 << ": the put erased a region";
+  }
+  // An erase ahead after each summary (the mount's ran at the first poll): 100 ms after it, so
+  // the summary is on air first, and still in the walk back.
+  for (size_t i = 0; i + 1 < kept.size(); ++i) {
+    const bool erased = std::any_of(erase_ms.begin(), erase_ms.end(), [&](uint32_t ms) {
+      return ms >= kept[i].summary_ms + 100 && ms <= kept[i].summary_ms + 110;
+    });
+    EXPECT_TRUE(erased) << "throw " << i + 1 << ": no erase ahead 100-110 ms after its summary at " << kept[i].summary_ms
+                        << " ms";
+    EXPECT_FALSE(std::any_of(erase_ms.begin(), erase_ms.end(), [&](uint32_t ms) {
+      return ms > kept[i].summary_ms && ms < kept[i].summary_ms + 100;
+    })) << "throw " << i + 1 << ": an erase before its summary had 100 ms to go out";
+  }
+  EXPECT_EQ(rig->device.vaultFailures(), 0u);
+  // The status with each throw's number: state processing, the throws held before it, sent
+  // before its summary.
+  for (size_t i = 0; i < rig->ble.throws.size(); ++i) {
+    const frame_spec::ThrowSummary t = summaryOf(rig->ble.throws[i]);
+    bool found = false;
+    for (size_t k = 0; k < rig->ble.statuses.size() && !found; ++k) {
+      frame_spec::DeviceStatus st = {};
+      ASSERT_TRUE(frame_spec::statusDecode(rig->ble.statuses[k].data(), rig->ble.statuses[k].size(), &st).ok());
+      if (st.last_peak_speed_cmps != t.peak_speed_cmps) continue;
+      found = true;
+      EXPECT_EQ(st.state, static_cast<uint8_t>(core::DeviceState::Processing)) << "throw " << i + 1;
+      EXPECT_EQ(rig->ble.throws_at_status[k], i) << "throw " << i + 1 << ": the number before its summary";
+      EXPECT_EQ(st.captures_held, i) << "throw " << i + 1 << ": the status does not count it held yet";
+    }
+    EXPECT_TRUE(found) << "no status carried throw " << i + 1 << "'s number " << t.peak_speed_cmps << " cm/s";
+  }
+}
+
 TEST_F(DeviceContinuousCrosscheck, APowerLossInTheMiddleOfAPutKeepsEveryThrowAlreadyHeld) {
   // Uncut: where the second throw's put starts in the flash's steps, and how many it takes.
   long second_put_from = -1, second_put_to = -1;

@@ -292,6 +292,104 @@ TEST(SessionVault, APowerCutAtEveryFlashStepKeepsEveryEarlierThrowAndNeverHalfRe
   printf("power cut at each of %d flash steps of one put + forget: every earlier throw survived\n", cuts);
 }
 
+TEST(SessionVault, APutOnARegionErasedAheadOnlyProgramsEvenOnceTheNewestIsAcknowledged) {
+  NorFlash flash(4, kRegionBytes);  // reads 0x00: nothing erased yet
+  SessionVault vault(flash, 4);
+  EXPECT_EQ(vault.mount(), 0u);
+  Kept k{vault};
+  ASSERT_TRUE(vault.eraseAheadDue()) << "after mount";
+  ASSERT_TRUE(vault.eraseAhead());
+  EXPECT_FALSE(vault.eraseAheadDue());
+  EXPECT_EQ(flash.erases[0], 1);
+  ASSERT_EQ(k.put(1), VaultPut::Ok);
+  EXPECT_EQ(flash.erases[0], 1) << "region 0 read blank: the put programs only";
+  ASSERT_TRUE(vault.eraseAheadDue()) << "after a put";
+  ASSERT_TRUE(vault.eraseAhead());
+  EXPECT_EQ(flash.erases[1], 1);
+  ASSERT_TRUE(vault.eraseAhead()) << "nothing due: a no-op";
+  EXPECT_EQ(flash.erases[1] + flash.erases[2] + flash.erases[3], 1);
+  // The phone acknowledges the newest (and only) throw at once, as a live session does: the next
+  // put still takes the region erased ahead, not the first free one after the newest held.
+  ASSERT_TRUE(vault.remove(1));
+  EXPECT_FALSE(vault.eraseAheadDue()) << "an ACK may come mid-throw: it asks for no erase";
+  ASSERT_EQ(k.put(2), VaultPut::Ok);
+  EXPECT_EQ(flash.erases[0], 1);
+  EXPECT_EQ(flash.erases[1], 1) << "put 2 went to region 1, erased ahead, and erased nothing";
+  // No erase ahead before a put: the region (0x00 here) is erased by the put itself.
+  ASSERT_EQ(k.put(3), VaultPut::Ok);
+  EXPECT_EQ(flash.erases[2], 1);
+  SessionVault rebooted(flash, 4);
+  ASSERT_EQ(rebooted.mount(), 2u);
+  Kept r{rebooted};
+  EXPECT_TRUE(r.intact(2));
+  EXPECT_TRUE(r.intact(3));
+  // After a reboot the next put goes after the newest (3, region 2): region 3.
+  ASSERT_TRUE(rebooted.eraseAheadDue());
+  ASSERT_TRUE(rebooted.eraseAhead());
+  EXPECT_EQ(flash.erases[3], 1);
+  ASSERT_EQ(r.put(4), VaultPut::Ok);
+  EXPECT_EQ(flash.erases[3], 1);
+  EXPECT_TRUE(r.intact(4));
+  // Every region used once: the wear is still round robin.
+  for (int e : {flash.erases[0], flash.erases[1], flash.erases[2], flash.erases[3]}) EXPECT_EQ(e, 1);
+}
+
+TEST(SessionVault, APowerCutAtEveryStepOfAnEraseAheadAndTheNextPutKeepsEveryThrowAndLeavesAUsableRegion) {
+  // 20 throws held, 2 regions free: erase ahead, put, erase ahead, forget the oldest, with the
+  // power cut before each step in turn. After every cut a reboot finds the 20 whole, the new one
+  // whole or absent, and a put after the reboot works wherever the cut left the free regions.
+  NorFlash base(kRegions, kRegionBytes);
+  SessionVault v0(base, kRegions);
+  v0.mount();
+  Kept k0{v0};
+  for (uint16_t id = 1; id <= kRegions - 2; ++id) ASSERT_EQ(k0.put(id), VaultPut::Ok);
+  const long before = base.steps;
+  long steps = 0;
+  {
+    NorFlash probe = base;
+    SessionVault vp(probe, kRegions);
+    vp.mount();
+    Kept kp{vp};
+    ASSERT_TRUE(vp.eraseAhead());
+    ASSERT_EQ(kp.put(500), VaultPut::Ok);
+    ASSERT_TRUE(vp.eraseAhead());
+    ASSERT_TRUE(vp.remove(1));
+    steps = probe.steps - before;
+  }
+  ASSERT_GT(steps, 4) << "an erase ahead, the body blocks and the head, an erase ahead, the forget";
+  for (long cut = 0; cut <= steps; ++cut) {
+    NorFlash flash = base;
+    flash.cut_at = flash.steps + cut;
+    SessionVault v(flash, kRegions);
+    v.mount();
+    Kept k{v};
+    v.eraseAhead();
+    if (k.put(500) == VaultPut::Ok) {
+      v.eraseAhead();
+      v.remove(1);
+    }
+    NorFlash after = flash;
+    after.cut_at = -1;
+    SessionVault rebooted(after, kRegions);
+    const uint8_t held = rebooted.mount();
+    Kept r{rebooted};
+    for (uint16_t id = 2; id <= kRegions - 2; ++id) ASSERT_TRUE(r.intact(id)) << "throw " << id << ", cut at step " << cut;
+    VaultThrowInfo info;
+    const bool has_new = rebooted.info(500, &info);
+    if (has_new) EXPECT_TRUE(r.intact(500)) << "cut " << cut;
+    EXPECT_TRUE(rebooted.info(1, &info) || has_new) << "cut " << cut;
+    EXPECT_GE(held, 20u) << "cut " << cut;
+    // A half-erased or half-programmed free region is erased by the next put.
+    ASSERT_EQ(r.put(600), VaultPut::Ok) << "cut " << cut;
+    SessionVault again(after, kRegions);
+    again.mount();
+    Kept a{again};
+    EXPECT_TRUE(a.intact(600)) << "cut " << cut;
+    if (has_new) EXPECT_TRUE(a.intact(500)) << "cut " << cut;
+  }
+  printf("power cut at each of %ld flash steps of erase ahead + put + erase ahead + forget: every throw survived\n", steps + 1);
+}
+
 TEST(SessionVault, GarbageAndAHalfErasedRegionAreNotThrows) {
   NorFlash flash(4, kRegionBytes);
   for (auto& r : flash.mem) {

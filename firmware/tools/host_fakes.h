@@ -117,6 +117,10 @@ class FakeBle final : public core::BleLink {
   void publishStatus(const uint8_t* value, size_t len) override {
     status.assign(value, value + len);
     ++status_updates;
+    if (keep_statuses) {
+      statuses.emplace_back(value, value + len);
+      throws_at_status.push_back(throws.size());
+    }
   }
   void publishThrow(const uint8_t* value, size_t len) override { throws.emplace_back(value, value + len); }
 
@@ -127,6 +131,11 @@ class FakeBle final : public core::BleLink {
   std::vector<std::vector<uint8_t>> notifications;
   std::vector<uint8_t> status;
   uint32_t status_updates = 0;
+  // With keep_statuses: every status value, and how many throw summaries had gone out before it
+  // (what came first on the phone).
+  bool keep_statuses = false;
+  std::vector<std::vector<uint8_t>> statuses;
+  std::vector<size_t> throws_at_status;
   std::vector<std::vector<uint8_t>> throws;  // throw summaries published, in order
 };
 

@@ -11,6 +11,13 @@
 // time stamps show the gap and the detector starts over after it (kStreamGapUs): the athlete is
 // walking back to the ring, no throw is cut across the gap, and no erase ever runs while a throw
 // could be in progress (VAULT.md "Flash erase stalls").
+//
+// Latency (closing still -> the number on the phone, bench/device-latency.md): the number goes
+// out in a status notification (last_peak_speed_cmps, state still `processing`, captures_held not
+// yet counting it) as soon as the pipeline has it, before the put; the throw's summary on `throws`
+// follows the put, so a summary still always means a throw held in flash (SPEC 7.1), and a power
+// cut or a failed put in between leaves a number the status never said was kept. The put itself
+// only programs: the region it takes was erased ahead, 100 ms after the previous throw's summary.
 #include <string.h>
 
 #include <new>
@@ -27,6 +34,11 @@ namespace {
 // Readings taken per poll: the FIFO's 32 and some, so a poll that found a backlog catches up
 // while buttons and BLE events still get their turn.
 constexpr int kReadingsPerPoll = 64;
+
+// The erase ahead waits this long after a throw's summary: the radio sends that notification at
+// the next connection event (<= 50 ms at the slowest interval the bench considers), and a page
+// erase halts the CPU, its interrupts included, for ~85 ms. Still well inside the walk back.
+constexpr uint32_t kEraseAheadDelayMs = 100;
 
 // The sampler and the session vault's table sit at the start of the ring slot's trajectory
 // array (idle in continuous mode); the rest of that array extends the ring beyond the slot's
@@ -66,6 +78,7 @@ CommandResult Device::enterContinuous() {
   session_vault_->mount();
   loaded_id_ = kNoCapture;
   storage_error_ = false;
+  phase_start_ms_ = clock_.nowMs() - kEraseAheadDelayMs;  // the first erase ahead is due at once
   // Ids continue after the newest the vault holds (from before a reset), so none is given twice.
   uint16_t ids[kSessionVaultRegionsMax];
   const uint8_t held = session_vault_->listOldestFirst(ids, kSessionVaultRegionsMax);
@@ -100,6 +113,13 @@ bool Device::oldestThrow(uint16_t* throw_id) const {
 void Device::pollContinuous(uint32_t now_ms) {
   if (state_ == DeviceState::Processing) {
     processWindow();
+    return;
+  }
+  // phase_start_ms_ (a button capture's) is, in continuous mode, when the newest summary went out.
+  if (session_vault_->eraseAheadDue() && now_ms - phase_start_ms_ >= kEraseAheadDelayMs) {
+    // A stall of ~0.43 s (5 page erases): the IMU's FIFO overflows, the time stamps show the gap
+    // and the detector starts over after it, as after every put (VAULT.md "Flash erase stalls").
+    if (!session_vault_->eraseAhead()) ++vault_failures_;  // the next put erases again
     return;
   }
   ImuReading r;
@@ -183,11 +203,15 @@ void Device::processWindow() {
     return;
   }
   slot.crc32 = hasher.crc32();
+  // The number on the phone now, before the put's ~0.3 s: the status promises no throw held (its
+  // state stays `processing`, captures_held unchanged); the summary after the put does.
+  last_peak_cmps_ = speedCmps(s.peak_speed_mps);
+  publishIfChanged();
   VaultThrowMeta meta = {};
   throwSummaryOf(slot, true, s.peak_time_s, meta.summary);  // forward time (runPipeline)
   meta.stream_crc32 = slot.crc32;
-  // Blocking (erase + program, ~0.5 s on the nRF52840): once it returns the throw survives a
-  // power loss. The pipeline's scratch is idle now: it stages the compressed record.
+  // Blocking (program, ~0.1 s on the nRF52840; +0.43 s of erase when no erase ahead ran): once
+  // it returns the throw survives a power loss. The pipeline's scratch is idle now: it stages the compressed record.
   const VaultPut put = session_vault_->put(h.capture_id, h, s, slot.raw, slot.sample_count,
                                            reinterpret_cast<uint8_t*>(&scratch_), sizeof scratch_, meta);
   if (put != VaultPut::Ok) {
@@ -210,6 +234,8 @@ void Device::processWindow() {
   vibration_.play(Vibration::CaptureDone, clock_.nowMs());
   state_ = DeviceState::Ready;
   publishThrowValue(meta.summary);
+  phase_start_ms_ = clock_.nowMs();  // the erase ahead waits kEraseAheadDelayMs after this
+
 }
 
 CaptureSlot* Device::heldThrow(uint16_t throw_id) {

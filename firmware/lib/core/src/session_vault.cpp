@@ -79,6 +79,7 @@ SessionVault::SessionVault(CaptureVault& flash, uint8_t regions)
 
 uint8_t SessionVault::mount() {
   next_seq_ = 1;
+  last_written_ = -1;
   for (uint8_t r = 0; r < regions_; ++r) {
     Entry& e = entries_[r];
     e = Entry{};
@@ -87,8 +88,12 @@ uint8_t SessionVault::mount() {
     if (!readHead(flash_, r, &head) || !bodyCrc(flash_, r, head.body_bytes, &crc) || crc != head.body_crc) continue;
     if (head.seq == 0) continue;  // 0 means free in the table; put() never writes it
     e = entryOf(head.throw_id, head.seq, head.sample_count);
-    if (head.seq >= next_seq_) next_seq_ = head.seq + 1;
+    if (head.seq >= next_seq_) {
+      next_seq_ = head.seq + 1;
+      last_written_ = static_cast<int8_t>(r);
+    }
   }
+  erase_ahead_due_ = true;
   return held();
 }
 
@@ -106,15 +111,31 @@ int SessionVault::findRegion(uint16_t throw_id) const {
 }
 
 int SessionVault::freeRegion() const {
-  int newest = -1;
-  for (uint8_t r = 0; r < regions_; ++r) {
-    if (entries_[r].seq != 0 && (newest < 0 || entries_[r].seq > entries_[newest].seq)) newest = r;
-  }
   for (uint8_t i = 1; i <= regions_; ++i) {
-    const int r = (newest + i + regions_) % regions_;
+    const int r = (last_written_ + i + regions_) % regions_;
     if (entries_[r].seq == 0) return r;
   }
   return -1;
+}
+
+bool SessionVault::regionBlank(uint8_t region) const {
+  uint32_t block[kVaultBlockBytes / 4];
+  for (uint32_t off = 0; off < flash_.regionBytes(); off += kVaultBlockBytes) {
+    if (!flash_.read(region, off, reinterpret_cast<uint8_t*>(block), kVaultBlockBytes)) return false;
+    for (uint32_t w : block) {
+      if (w != 0xFFFFFFFFu) return false;
+    }
+  }
+  return true;
+}
+
+bool SessionVault::eraseAhead() {
+  if (!erase_ahead_due_) return true;
+  erase_ahead_due_ = false;
+  const int region = freeRegion();
+  if (region < 0) return true;
+  const uint8_t r = static_cast<uint8_t>(region);
+  return regionBlank(r) || flash_.erase(r);
 }
 
 VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& header, const CaptureSummary& summary,
@@ -141,7 +162,9 @@ VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& h
   for (uint32_t i = body; i < padded && i < scratch_bytes; ++i) scratch[i] = 0xFF;
   uint8_t block[kVaultBlockBytes];
   const uint8_t r = static_cast<uint8_t>(region);
-  if (!flash_.erase(r)) return VaultPut::FlashError;
+  // Erased ahead (eraseAhead) when it reads blank: programming alone is enough. Anything else
+  // (a forgotten record, a torn erase or program, garbage) is erased here.
+  if (!regionBlank(r) && !flash_.erase(r)) return VaultPut::FlashError;
   for (uint32_t off = 0; off < padded; off += kVaultBlockBytes) {
     memset(block, 0xFF, sizeof block);
     const uint32_t n = body - off < kVaultBlockBytes ? body - off : kVaultBlockBytes;
@@ -163,6 +186,8 @@ VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& h
   if (!flash_.program(r, 0, block, kVaultBlockBytes)) return VaultPut::FlashError;
   entries_[r] = entryOf(throw_id, next_seq_, count);
   ++next_seq_;
+  last_written_ = static_cast<int8_t>(r);
+  erase_ahead_due_ = true;
   return VaultPut::Ok;
 }
 

@@ -11,6 +11,12 @@
 // loss at any step leaves either the whole record or no valid one; a held region is never erased
 // (a new throw goes only to a free region), so no power loss can touch what is already kept.
 // Forgetting a throw programs its head to zeros (no erase: microseconds, radio link up).
+// Erase ahead: the region the next put takes is erased beforehand (eraseAhead(), which the device
+// runs shortly after publishing a throw, in the same stretch without IMU reads), so a put on a
+// region that reads blank programs only: -0.43 s (5 page erases) between the closing still and
+// the summary (bench/device-latency.md). Only a free region is ever erased ahead; a put still
+// erases a region that does not read blank (a torn erase-ahead, or none done), so neither order
+// nor power cut can touch a kept throw.
 // Full: every region holds an unacknowledged throw -> put() refuses (Full); nothing is
 // overwritten, the device shows "vault full" and keeps detecting without keeping.
 #pragma once
@@ -83,8 +89,15 @@ class SessionVault {
             uint32_t max_samples, uint8_t* scratch, uint32_t scratch_bytes);
 
   // Forgets a held throw (after the right ACK, or delete_throw). False when not held or on a
-  // flash error (then it stays held).
+  // flash error (then it stays held). Erases nothing, and asks for no erase ahead: an ACK can
+  // arrive while the athlete is throwing, when a page erase's stall would cut the samples.
   bool remove(uint16_t throw_id);
+
+  // The region the next put takes, erased now unless it already reads blank (0xFF). Due after
+  // mount() and after each put; a no-op (true) when nothing is due or the vault is full. False on
+  // a flash error (the put erases again). Every erase is of a free region.
+  bool eraseAheadDue() const { return erase_ahead_due_; }
+  bool eraseAhead();
 
  private:
   // 8 bytes: the sketch's static RAM has next to nothing to spare (arduino/RAM.md).
@@ -95,11 +108,17 @@ class SessionVault {
   };
   static Entry entryOf(uint16_t throw_id, uint32_t seq, uint32_t samples);
   int findRegion(uint16_t throw_id) const;
-  int freeRegion() const;         // the free region after the newest, for even wear; -1 if none
+  // The first free region after the one written last (at mount: the newest held), for even
+  // wear; -1 if none. Not after the newest *held*: once the phone acknowledges the newest throw
+  // that would move the next put back to a region nobody erased ahead.
+  int freeRegion() const;
+  bool regionBlank(uint8_t region) const;
 
   CaptureVault& flash_;
   uint8_t regions_;
   uint32_t next_seq_ = 1;
+  int8_t last_written_ = -1;      // region of the last put (or the newest held at mount)
+  bool erase_ahead_due_ = false;
   Entry entries_[kSessionVaultRegionsMax] = {};
 };
 
