@@ -376,7 +376,9 @@ TEST(SessionVault, APowerCutAtEveryStepOfAnEraseAheadAndTheNextPutKeepsEveryThro
     for (uint16_t id = 2; id <= kRegions - 2; ++id) ASSERT_TRUE(r.intact(id)) << "throw " << id << ", cut at step " << cut;
     VaultThrowInfo info;
     const bool has_new = rebooted.info(500, &info);
-    if (has_new) EXPECT_TRUE(r.intact(500)) << "cut " << cut;
+    if (has_new) {
+      EXPECT_TRUE(r.intact(500)) << "cut " << cut;
+    }
     EXPECT_TRUE(rebooted.info(1, &info) || has_new) << "cut " << cut;
     EXPECT_GE(held, 20u) << "cut " << cut;
     // A half-erased or half-programmed free region is erased by the next put.
@@ -385,7 +387,9 @@ TEST(SessionVault, APowerCutAtEveryStepOfAnEraseAheadAndTheNextPutKeepsEveryThro
     again.mount();
     Kept a{again};
     EXPECT_TRUE(a.intact(600)) << "cut " << cut;
-    if (has_new) EXPECT_TRUE(a.intact(500)) << "cut " << cut;
+    if (has_new) {
+      EXPECT_TRUE(a.intact(500)) << "cut " << cut;
+    }
   }
   printf("power cut at each of %ld flash steps of erase ahead + put + erase ahead + forget: every throw survived\n", steps + 1);
 }
