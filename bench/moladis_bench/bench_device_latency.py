@@ -42,6 +42,7 @@ ERASE_PAGE_S = 85e-3       # nRF52840 PS, NVMC t_ERASEPAGE (max)
 WRITE_WORD_S = 41e-6       # nRF52840 PS, NVMC t_WRITE, one 32-bit word (max)
 CUT_DELAY_S = 0.4 + 0.1    # close_n + still_before_n (settings.py): the cut comes this late
 TARGET_S = 3.0
+ERASE_AHEAD_PAGES = 5      # a vault region (20 KB), erased ahead 100 ms after each summary
 # Kept in step with firmware/lib/core/src/sensor.cpp kLsm9ds1_16g (SPEC 4.1 scales).
 ACCEL_G_PER_COUNT = 732000 * 1e-9
 GYRO_DPS_PER_COUNT = 70000 * 1e-6
@@ -265,9 +266,12 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
           f"{worst['cut_to_summary_insn']:,} insn cut -> summary, "
           f"{worst['pages_erased']} pages erased, {worst['bytes_programmed']:,} B programmed.\n")
 
+    erase_ahead_s = ERASE_AHEAD_PAGES * ERASE_PAGE_S
     print("(b) the held stream after the summary: the app writes start_transfer (one connection event "
           "each way: 2 CI), then the notifications go out; CPU of the transfer (counted) runs while the "
-          "radio waits, so the stream takes max(CPU, radio). Radio computed for the worst throw's stream "
+          "radio waits, so the stream takes max(CPU, radio), plus the erase ahead, which halts the CPU "
+          f"100 ms after the summary, inside the transfer ({ERASE_AHEAD_PAGES} pages: {erase_ahead_s:.2f} s). "
+          "Radio computed for the worst throw's stream "
           f"({worst['notifications_247']} notifications at MTU 247, {worst['notifications_23']} at MTU 23):\n")
     print("| MTU | LL payload | connection interval ms | packets an event | radio s | (b) still -> stream "
           "on the phone s (CPI 1.3) | <= 3 s |")
@@ -280,7 +284,7 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
                         continue
                     radio = link_s(worst[key], value, ci_ms / 1000, ppe, ll)
                     cpu = _s(worst[f"transfer_{mtu}_insn"], 1.3)
-                    b_s = a_s + 0.015 + 2 * ci_ms / 1000 + max(cpu, radio)
+                    b_s = a_s + 0.015 + 2 * ci_ms / 1000 + max(cpu, radio) + erase_ahead_s
                     print(f"| {mtu} | {ll} | {ci_ms:g} | {ppe} | {radio:.2f} | {b_s:.2f} | "
                           f"{'yes' if b_s <= TARGET_S else 'no'} |")
     print(f"\n(a0) worst, from the first sample of the closing still to the throw's number on the phone "
