@@ -10,6 +10,8 @@ constexpr uint32_t kSysTickReload = 0xFFFFFF;
 volatile uint32_t* const kSysTickCtrl = reinterpret_cast<volatile uint32_t*>(0xE000E010);
 volatile uint32_t* const kSysTickLoad = reinterpret_cast<volatile uint32_t*>(0xE000E014);
 volatile uint32_t* const kSysTickVal = reinterpret_cast<volatile uint32_t*>(0xE000E018);
+volatile uint32_t* const kScbIcsr = reinterpret_cast<volatile uint32_t*>(0xE000ED04);
+constexpr uint32_t kIcsrPendStSet = 1u << 26;  // SysTick exception pending
 double insn_per_tick = 0.0;
 
 // ARM semihosting: bkpt 0xAB, r0 = operation, r1 = argument.
@@ -40,11 +42,21 @@ void startCounter() {
 }
 
 uint64_t ticks() {
-  uint32_t wraps, val;
+  // VAL can reload before the SysTick exception is taken (QEMU takes it at the next block of
+  // code): a wrap count read then is one period (2^24 ticks, ~671 M instructions) behind, and a
+  // difference of two readings goes negative (bench/device-latency.md round 5 printed one).
+  // Read VAL twice around the pending bit: a reload between the two reads is retried; a pending
+  // exception seen between them means VAL already reloaded (unless it still reads 0), and that
+  // wrap is counted here.
+  uint32_t wraps, val, again;
+  bool pending;
   do {
     wraps = systick_wraps;
     val = *kSysTickVal;
-  } while (wraps != systick_wraps);
+    pending = (*kScbIcsr & kIcsrPendStSet) != 0;
+    again = *kSysTickVal;
+  } while (wraps != systick_wraps || again > val);
+  if (pending && val != 0) ++wraps;  // VAL 0 with the exception pending: not reloaded yet
   return static_cast<uint64_t>(wraps) * (kSysTickReload + 1u) + (kSysTickReload - val);
 }
 
