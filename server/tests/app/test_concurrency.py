@@ -124,6 +124,9 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
     assert all(len(v) == 1 for v in by_id.values())  # repeats answered with the stored throw
 
 
+READ_TIMEOUT_S = 25
+
+
 @pytest.mark.parametrize("backend", ["postgresql"], indirect=True)
 def test_four_workers_200_concurrent_reads(backend, world, simulated, tmp_path):
     """200 GETs in flight at once (throw detail, throw list, trends): more than the pool holds
@@ -148,14 +151,17 @@ def test_four_workers_200_concurrent_reads(backend, world, simulated, tmp_path):
         assert len(_worker_pids(proc.pid)) == 4
         start = threading.Barrier(len(paths), timeout=30)
 
-        def get(path: str) -> tuple[str, int, object, float]:
+        def get(path: str) -> tuple[str, int | str, object, float]:
             start.wait()
             t0 = time.monotonic()
-            r = http.get(path)
+            try:
+                r = http.get(path)
+            except httpx.TimeoutException as error:  # named in the failure with the others, not raised alone
+                return path, f"no answer in {READ_TIMEOUT_S} s ({type(error).__name__})", None, time.monotonic() - t0
             return path, r.status_code, r.json(), time.monotonic() - t0
 
         # Bounded: a starved pool shows as timeouts (pool_timeout is 30 s), not as a hang.
-        with httpx.Client(base_url=base, headers=coach.headers, timeout=25,
+        with httpx.Client(base_url=base, headers=coach.headers, timeout=READ_TIMEOUT_S,
                           limits=httpx.Limits(max_connections=len(paths))) as http:
             t0 = time.monotonic()
             with ThreadPoolExecutor(max_workers=len(paths)) as pool:
@@ -165,7 +171,8 @@ def test_four_workers_200_concurrent_reads(backend, world, simulated, tmp_path):
         proc.terminate()
         proc.wait(timeout=30)
     bad = [(p, code, body) for p, code, body, _ in results if code != 200]
-    assert not bad, (len(bad), bad[:3])
+    assert not bad, (f"expected 200 for all {len(paths)} reads, got {len(bad)} others: {bad[:3]}; "
+                     f"server log: {proc.log_path.read_text()[-2000:]}")
     for path, _, body, _ in results:
         if path.endswith("/trends"):
             assert body["count"] == 2 and len(body["per_throw"]) == 2  # two throws per athlete
@@ -174,7 +181,10 @@ def test_four_workers_200_concurrent_reads(backend, world, simulated, tmp_path):
         else:
             assert body["id"] == path.rsplit("/", 1)[1] and len(body["server_trajectory"]["time_s"]) > 10
     slowest_s = max(r[3] for r in results)
-    print(f"200 concurrent reads on 4 workers: wall {wall_s:.2f} s, slowest request {slowest_s:.2f} s")
+    kinds = {"detail": lambda p: "?" not in p and not p.endswith("/trends"), "list": lambda p: "?" in p,
+             "trend": lambda p: p.endswith("/trends")}
+    by_kind = ", ".join(f"{k} {max(r[3] for r in results if is_kind(r[0])):.2f} s" for k, is_kind in kinds.items())
+    print(f"200 concurrent reads on 4 workers: wall {wall_s:.2f} s, slowest request {slowest_s:.2f} s ({by_kind})")
 
 
 @pytest.mark.parametrize("backend", ["postgresql"], indirect=True)
@@ -209,8 +219,11 @@ def _serve(backend, tmp_path) -> tuple[subprocess.Popen, str]:  # noqa: ANN001
     env = {k: v for k, v in os.environ.items() if not k.startswith("MOLADIS_")}
     env.update(MOLADIS_DATABASE_URL=backend.url, MOLADIS_SECRET_KEY=SECRET, MOLADIS_DATA_DIR=str(tmp_path),
                MOLADIS_WEB_DIST=str(tmp_path / "none"))
-    proc = subprocess.Popen([sys.executable, "-m", "moladis.cli", "serve", "--port", str(port), "--workers", "4"],
-                            env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # The server's output to a file: a pipe nobody reads blocks every worker once 64 kB are written
+    with open(tmp_path / "serve.log", "w") as log:
+        proc = subprocess.Popen([sys.executable, "-m", "moladis.cli", "serve", "--port", str(port), "--workers", "4"],
+                                env=env, cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT, text=True)
+    proc.log_path = tmp_path / "serve.log"  # type: ignore[attr-defined]
     return proc, f"http://127.0.0.1:{port}"
 
 
@@ -219,7 +232,7 @@ def _wait_workers(base: str, proc: subprocess.Popen, timeout_s: float = 90.0) ->
     ok = 0
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise AssertionError(f"server exited with {proc.returncode}: {proc.stdout.read()}")
+            raise AssertionError(f"server exited with {proc.returncode}: {proc.log_path.read_text()}")
         try:
             ok = ok + 1 if httpx.get(f"{base}/api/health", timeout=2).status_code == 200 else 0
         except httpx.HTTPError:

@@ -38,3 +38,61 @@ def test_a_failing_read_sent_together_is_sqlalchemy_s_error(backend, pipeline):
     with backend.session() as db, read_only(db) as conn, pytest.raises(DBAPIError) as caught:
         raw_together(conn, (BY_ID_AND_TWICE, {"n": 1, "word": "a"}), (broken, {}))
     assert "no_such_column" in str(caught.value)
+
+
+def test_pipelined_reads_share_a_small_pool_with_ordinary_transactions(backend, world, pipeline):
+    """12 threads on a pool of 3 connections, 30 rounds each: a trend and a board read in
+    autocommit (read_only), a trend inside an open transaction, a read that fails, and an
+    ORM read, on whichever pooled connection comes next. Every connection is used pipelined
+    and then plainly, more than psycopg's prepare threshold (5) times. Every answer must equal
+    the one computed alone, no thread may wait past the deadline, and no connection stays out."""
+    import datetime as dt
+    from concurrent.futures import ThreadPoolExecutor
+
+    from sqlalchemy import create_engine
+
+    from moladis.app.core.db import make_sessionmaker
+    from moladis.app.crud.stats import athlete_trends, squad_comparison
+
+    from .helpers import add_metric_rows
+
+    coach = world.user("coach")
+    squad = world.squad(coach, "Pool")
+    athletes = [world.athlete(squad, f"P{i}") for i in range(3)]
+    day0 = dt.datetime(2026, 9, 1, 17, 0, tzinfo=dt.UTC)
+    for i, athlete in enumerate(athletes):
+        add_metric_rows(world.db, athlete, [(day0 + dt.timedelta(days=d, minutes=i), 1.0, 15.0 + i + d / 10)
+                                            for d in range(6)])
+    engine = create_engine(backend.url, pool_size=3, max_overflow=0, pool_timeout=20)
+    sessions = make_sessionmaker(engine)
+    try:
+        with sessions() as db:
+            expected_trends = [athlete_trends(db, athlete=a, rolling_n=3) for a in athletes]
+            expected_board = squad_comparison(db, squad_id=squad.id)
+        broken = Prebuilt(select(literal_column("no_such_column")))
+
+        def rounds(thread: int) -> int:
+            done = 0
+            for n in range(30):
+                i = (thread + n) % 3
+                with sessions() as db:
+                    assert athlete_trends(db, athlete=athletes[i], rolling_n=3) == expected_trends[i]
+                    assert squad_comparison(db, squad_id=squad.id) == expected_board
+                    db.scalar(select(User.id).where(User.id == coach.id))  # opens a transaction
+                    assert athlete_trends(db, athlete=athletes[i], rolling_n=3) == expected_trends[i]
+                    db.rollback()
+                    if n % 5 == thread % 5:
+                        with read_only(db) as conn, pytest.raises(DBAPIError):
+                            raw_together(conn, (BY_ID_AND_TWICE, {"n": n, "word": "x"}), (broken, {}))
+                        db.rollback()
+                        assert athlete_trends(db, athlete=athletes[i], rolling_n=3) == expected_trends[i]
+                done += 1
+            return done
+
+        with ThreadPoolExecutor(max_workers=12) as pool:
+            futures = [pool.submit(rounds, t) for t in range(12)]
+            finished = [f.result(timeout=120) for f in futures]
+        assert finished == [30] * 12
+        assert engine.pool.checkedout() == 0
+    finally:
+        engine.dispose()
