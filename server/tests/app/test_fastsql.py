@@ -1,8 +1,9 @@
 """crud/fastsql.py's reads sent together (issue 25 round 4): on PostgreSQL, with
 fastsql.PIPELINE on, one psycopg pipeline, one round trip; the rows must be exactly those of the
 statements run one by one, and a failure must arrive as SQLAlchemy's error (so the app's 503
-and 422 handlers still see it). PIPELINE is off in the app (see fastsql.py); these tests run
-both ways so the pipelined path stays correct for whoever turns it back on."""
+and 422 handlers still see it; a lost connection as a disconnect). PIPELINE is on in the app
+(fastsql.py); these tests run both ways, so the one-by-one path (SQLite's, and PIPELINE off)
+stays correct too."""
 
 from __future__ import annotations
 
@@ -93,6 +94,37 @@ def test_pipelined_reads_share_a_small_pool_with_ordinary_transactions(backend, 
             futures = [pool.submit(rounds, t) for t in range(12)]
             finished = [f.result(timeout=120) for f in futures]
         assert finished == [30] * 12
+        assert engine.pool.checkedout() == 0
+    finally:
+        engine.dispose()
+
+
+@pytest.mark.parametrize("backend", ["postgresql"], indirect=True)
+def test_a_connection_lost_under_reads_sent_together_is_a_disconnect_and_replaced(backend, pipeline):
+    """The server ends the connection under a read (a restart, an administrator): the read must
+    fail as the disconnect it is (OperationalError, the app's 503, with the connection
+    invalidated), not as whatever ending the session trips over next, and the pool's next
+    connection must be a new one that works."""
+    from sqlalchemy import create_engine
+    from sqlalchemy.exc import OperationalError
+
+    from moladis.app.core.db import make_sessionmaker
+
+    engine = create_engine(backend.url, pool_size=1, max_overflow=0, pool_timeout=5)
+    sessions = make_sessionmaker(engine)
+    try:
+        with sessions() as db, pytest.raises(DBAPIError) as caught, read_only(db) as conn:
+            lost_pid = conn.exec_driver_sql("select pg_backend_pid()").scalar()
+            with backend.engine.connect() as admin:  # waits up to 5 s for the backend to be gone
+                assert admin.exec_driver_sql(f"select pg_terminate_backend({lost_pid}, 5000)").scalar() is True
+            raw_together(conn, (BY_ID_AND_TWICE, {"n": 1, "word": "a"}), (USERS, {"first": 1}))
+        assert isinstance(caught.value, OperationalError), f"expected OperationalError, got {caught.value!r}"
+        read_sql = BY_ID_AND_TWICE.bound(conn, {"n": 1, "word": "a"})[0]
+        assert caught.value.statement == read_sql, f"expected the read's own error, got {caught.value!r}"
+        assert caught.value.connection_invalidated, f"expected the connection invalidated: {caught.value!r}"
+        with sessions() as db, read_only(db) as conn:
+            assert conn.exec_driver_sql("select pg_backend_pid()").scalar() != lost_pid
+            assert [tuple(r) for r in raw_together(conn, (BY_ID_AND_TWICE, {"n": 2, "word": "b"}))[0]] == [(4, "b")]
         assert engine.pool.checkedout() == 0
     finally:
         engine.dispose()

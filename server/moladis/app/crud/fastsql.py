@@ -97,10 +97,15 @@ class Prebuilt:
                 for row in out]
 
 
-# Off: with the pipeline, test_concurrency's 200 concurrent reads on 4 workers (PostgreSQL) timed
-# out (httpx ReadTimeout at 25 s) at load 13-14, twice; not yet understood, so the reads go one
-# by one (issue 25 round 4, not done).
-PIPELINE = False
+# On. Round 4 shipped it off after test_concurrency's 200 concurrent reads on 4 workers timed out
+# (25 s) with it on, twice at load 13-14. Round 5 found no pipeline fault: the reads sent together
+# stay correct on a 3-connection pool shared by 12 threads with plain transactions and failing
+# reads (test_fastsql.py), and in that test the slowest request is a throw detail (which never
+# pipelines), within a second or two of the run's wall time, with the pipeline on or off: its
+# 25 s limit is load-bound. Two real faults on the error path were fixed: a lost connection was not
+# invalidated here, and read_only's commit after any error replaced a disconnect (503) with a
+# PendingRollbackError (500).
+PIPELINE = True
 
 
 def raw_together(conn: Connection, *reads: tuple[Prebuilt, dict[str, Any]]) -> list[list[tuple]]:
@@ -126,7 +131,12 @@ def raw_together(conn: Connection, *reads: tuple[Prebuilt, dict[str, Any]]) -> l
             cursor.close()
         return out
     except psycopg.Error as error:
-        raise DBAPIError.instance(bound[0][0], bound[0][1], error, psycopg.Error) from error
+        # As exec_driver_sql would: a lost connection is invalidated, so the pool replaces it
+        lost = conn.dialect.is_disconnect(error, driver, None)
+        if lost:
+            conn.invalidate(error)
+        raise DBAPIError.instance(bound[0][0], bound[0][1], error, psycopg.Error, connection_invalidated=lost,
+                                  dialect=conn.dialect) from error
 
 
 def table_columns(model: type) -> tuple:
@@ -165,8 +175,12 @@ def read_only(db: Session) -> Iterator[Connection]:
     conn = db.connection(execution_options=AUTOCOMMIT)
     try:
         yield conn
-    finally:
-        db.commit()  # nothing to commit: ends the session's transaction, gives the connection back
+    except BaseException:
+        # Not a commit: after a lost connection (invalidated) a commit raises PendingRollbackError,
+        # which would replace the disconnect (the app's 503) with a 500 (test_fastsql.py)
+        db.rollback()
+        raise
+    db.commit()  # nothing to commit: ends the session's transaction, gives the connection back
 
 
 AUTOCOMMIT = {"isolation_level": "AUTOCOMMIT"}
