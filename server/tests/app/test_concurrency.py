@@ -124,7 +124,12 @@ def test_four_workers_200_concurrent_uploads_with_repeated_uuids(backend, world,
     assert all(len(v) == 1 for v in by_id.values())  # repeats answered with the stored throw
 
 
-READ_TIMEOUT_S = 25
+# Above every wait the server bounds (pooled connection 10 s, statement 20 s: core/config.py), so a
+# starved pool or a stuck statement fails this test as their 503, and only a true hang as a
+# timeout. At 25 s it also caught plain load: every request here starts at once and the slowest
+# finishes near the run's wall time (10-17 s at load 4-12 on 2 cores, pipeline on or off; round
+# 4's two timeouts were at load 13-14).
+READ_TIMEOUT_S = 60
 
 
 @pytest.mark.parametrize("backend", ["postgresql"], indirect=True)
@@ -160,7 +165,7 @@ def test_four_workers_200_concurrent_reads(backend, world, simulated, tmp_path):
                 return path, f"no answer in {READ_TIMEOUT_S} s ({type(error).__name__})", None, time.monotonic() - t0
             return path, r.status_code, r.json(), time.monotonic() - t0
 
-        # Bounded: a starved pool shows as timeouts (pool_timeout is 30 s), not as a hang.
+        # Bounded: a starved pool shows as 503s (the server's pool timeout), a hang as timeouts.
         with httpx.Client(base_url=base, headers=coach.headers, timeout=READ_TIMEOUT_S,
                           limits=httpx.Limits(max_connections=len(paths))) as http:
             t0 = time.monotonic()
