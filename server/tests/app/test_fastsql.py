@@ -90,9 +90,12 @@ def test_pipelined_reads_share_a_small_pool_with_ordinary_transactions(backend, 
                 done += 1
             return done
 
-        with ThreadPoolExecutor(max_workers=12) as pool:
+        pool = ThreadPoolExecutor(max_workers=12)
+        try:
             futures = [pool.submit(rounds, t) for t in range(12)]
-            finished = [f.result(timeout=120) for f in futures]
+            finished = [f.result(timeout=120) for f in futures]  # a hang fails here (TimeoutError)
+        finally:
+            pool.shutdown(wait=False, cancel_futures=True)  # not `with`: its exit would wait on a hung thread
         assert finished == [30] * 12
         assert engine.pool.checkedout() == 0
     finally:
