@@ -156,6 +156,36 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
         measurements["bt-emulated live: back in range to the throw uploaded (ms)"] = bandB.ms() - back;
       }, [{ capture: second, behaviour: { battery_pct: 57, mode: "button" }, peripheral: SECOND }]);
     }],
+    ["bt-emulated live: a worn wristband's number shows while it stores the throw, then the held throw's row replaces it and uploads, no tap", () => {
+      const capture: DevsimCapture = devsim(74, { captureId: 521, deviceId: "e5f64d4f4c41" });
+      const cmps = Math.floor(capture.summary.peak_speed_mps * 100 + 0.5); // as the firmware rounds it
+      return withBench("live-storing-number", table, capture, { battery_pct: 70, mode: "continuous" }, async (b) => {
+        await login(b.page, base, w.coach.email, w.coach.password);
+        await b.page.goto(`${base}/live`);
+        await b.page.click("[data-role=add-wristband]");
+        await waitFor("the wristband ready", async () => (await rowOf(b.page, NAME)).state === "ready", 20_000);
+        const id = (await rowOf(b.page, NAME)).id;
+        await b.page.selectOption(`select[data-role=bind][data-id="${id}"]`, { label: w.ana.name });
+        await waitFor("list_held answered", async () => b.band.log.commands.some((x) => x.op === "list_held"), 10_000);
+        await b.page.waitForTimeout(300);
+        const storingRow = () => b.page.evaluate((athlete) => {
+          const li = document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-storing]`);
+          return li ? { value: li.querySelector<HTMLElement>("[data-role=live-speed]")?.dataset.value ?? "", rows: document.querySelectorAll("[data-role=live-throw]").length } : null;
+        }, w.ana.id);
+        const cut = b.band.ms();
+        const storing = b.band.findThrowStoring(2500);
+        const shown = await waitFor("the number shown under Ana while the wristband stores the throw", storingRow, 2400);
+        const shown_ms = b.band.ms() - cut;
+        expectEqual([Number(shown.value), shown.rows], [cmps / 100, 0], "the storing number (devsim's peak, in cm/s) and the rows before the throw is held");
+        await storing;
+        const throwId = await waitFor("the held throw uploaded under Ana", () =>
+          b.page.evaluate((athlete) => document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-throw][data-upload=uploaded]`)?.dataset.id ?? null, w.ana.id), 45_000);
+        expectEqual(await storingRow(), null, "the storing number once the held throw's row is there");
+        const detail = await w.coachApi.get<{ crc32: number; capture_id: number; athlete_id: number }>(`/api/throws/${throwId}`);
+        expectEqual([detail.capture_id, detail.crc32, detail.athlete_id], [521, capture.summary.crc32, w.ana.id], "the server's throw: devsim's capture id and CRC-32, under Ana");
+        measurements["bt-emulated live: window cut (processing status) to the storing number on the page (ms)"] = shown_ms;
+      });
+    }],
     // The live page mounted again in the same page life (the coach went to History and back): a
     // reload cannot be shown here, since Chromium's emulation forgets its grants on a reload
     // (getDevices() answers [] afterwards) and the emulated adapter with them.

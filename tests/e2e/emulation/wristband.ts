@@ -106,6 +106,8 @@ export class Wristband {
   private lastResult = 0;
   private connected = false;
   private pending: Uint8Array[] = []; // the next data reads' answers, in order
+  /** The pipeline's number is out while the throw is still being stored (findThrowStoring). */
+  private numberOut = false;
   private pendingThrows: Uint8Array[] = []; // the next throws reads' answers (list_held)
   private mode: "button" | "continuous";
   private readonly base: CanonicalStatus;
@@ -210,6 +212,21 @@ export class Wristband {
     if (!this.connected) return;
     this.notifyStatus();
     void this.summaryBytes().then((v) => this.sendThrows([v]), this.report);
+  }
+
+  /** Worn mode as the firmware runs it (device_continuous.cpp): the window cut (status
+   * `processing`, no new number yet), the pipeline's number in a status still `processing`
+   * before the vault put, `storing_ms` of writing, then the throw held (status and summary).
+   * Each status is read on the page before the next state is set. */
+  async findThrowStoring(storing_ms: number): Promise<void> {
+    if (this.held > 0) throw new Error(`${this.peripheral.name} already holds its one capture`);
+    this.state = "processing";
+    await this.readOnPage("status", 1);
+    this.numberOut = true;
+    await this.readOnPage("status", 1);
+    await new Promise((r) => setTimeout(r, storing_ms));
+    this.numberOut = false;
+    this.findThrow();
   }
 
   /** One advertisement on the emulated adapter (the wristband is in range and advertising):
@@ -491,7 +508,7 @@ export class Wristband {
       captures_held: this.held,
       oldest_capture_id: held ? this.capture.summary.capture_id : 0xffff,
       last_result: RESULTS[this.lastResult] ?? "ok",
-      last_peak_speed_cmps: held ? Math.floor(this.capture.summary.peak_speed_mps * 100 + 0.5) : 0xffff,
+      last_peak_speed_cmps: held || this.numberOut ? Math.floor(this.capture.summary.peak_speed_mps * 100 + 0.5) : 0xffff,
       mode: this.mode,
       vault_full: this.held >= (this.base.vault_capacity ?? 0) && (this.base.vault_capacity ?? 0) > 0,
       vault_storage_error: false,

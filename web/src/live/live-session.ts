@@ -33,6 +33,11 @@ export interface WristbandView {
   switching_mode: boolean;
   /** When the wristband last answered (a status, a notification's end): ms since 1970. */
   last_seen_ms: number | null;
+  /** The number of a throw the wristband has just computed and is now writing to its flash
+   * (m/s): its status says `processing` with a new last_peak_speed_cmps. Not yet a held throw
+   * (SPEC §7: only the summary after the write promises that), so it is shown apart from the
+   * rows, as "storing"; null otherwise. */
+  storing_peak_mps: number | null;
   pulling: boolean;
   error: string | null;
 }
@@ -140,6 +145,10 @@ interface Entry {
   /** Throws pulled (or deleted) from it on this page, by id: a late summary of the same throw does
    * not bring it back; a different throw under that id (after a reset) is listed. */
   done: Map<number, SeenThrow>;
+  /** last_peak_speed_cmps when the wristband entered `processing` (null outside it): a change
+   * while it stays there is the new throw's number (firmware device_continuous.cpp sends it
+   * before the vault put); an unchanged one is the previous throw's. */
+  processingFrom_cmps: number | null;
   offs: (() => void)[];
 }
 
@@ -180,13 +189,14 @@ export class LiveSession extends Emitter<LiveEvents> {
       view: {
         id: port.id, name: port.name, state: port.state, binding: this.deps.bindings.get(port.id), battery_pct: null, captures_held: null,
         mode: null, vault_capacity: null, vault_full: false, storage_error: false, summaries: false, switching_mode: false,
-        last_seen_ms: null, pulling: false, error: null,
+        last_seen_ms: null, storing_peak_mps: null, pulling: false, error: null,
       },
       status: null,
       notBefore_ms: 0,
       retryTimer: null,
       listed: false,
       done: new Map(),
+      processingFrom_cmps: null,
       offs: [],
     };
     this.entries.set(port.id, entry);
@@ -209,6 +219,7 @@ export class LiveSession extends Emitter<LiveEvents> {
         view.vault_full = status.vault_full ?? false;
         view.storage_error = status.vault_storage_error ?? false;
         view.last_seen_ms = this.now();
+        this.noteProcessing(entry, status);
         // Held nothing: a row still waiting will get no samples (deleted elsewhere). A pulled one is
         // complete before its ACK, so none of those is dropped.
         if (status.captures_held === 0) this.dropWaiting(entry);
@@ -404,9 +415,28 @@ export class LiveSession extends Emitter<LiveEvents> {
 
   /** A summary: a new throw on the wristband (or one answer to list_held). Only a bound
    * wristband's throws are listed; a throw already pulled or listed is not listed again. */
+  /** Tracks the "storing" number: set when a `processing` status brings a new peak, cleared
+   * when the state leaves `processing` (kept: its summary came; or lost: storage_error says so). */
+  private noteProcessing(entry: Entry, status: Status): void {
+    const NONE = 0xffff;
+    if (status.state !== "processing") {
+      entry.processingFrom_cmps = null;
+      entry.view.storing_peak_mps = null;
+      return;
+    }
+    if (entry.processingFrom_cmps === null) {
+      entry.processingFrom_cmps = status.last_peak_speed_cmps;
+      return;
+    }
+    if (status.last_peak_speed_cmps !== entry.processingFrom_cmps && status.last_peak_speed_cmps !== NONE) {
+      entry.view.storing_peak_mps = status.last_peak_speed_cmps / 100;
+    }
+  }
+
   private onSummary(entry: Entry, summary: ThrowSummary): void {
     const { view, port } = entry;
     view.last_seen_ms = this.now();
+    view.storing_peak_mps = null; // the held throw's row replaces it
     const binding = view.binding;
     if (!binding || this.entries.get(port.id) !== entry) return this.changed();
     const seen = entry.done.get(summary.throw_id);

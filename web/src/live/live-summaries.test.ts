@@ -220,6 +220,51 @@ describe("LiveSession with throw summaries", () => {
     expect(new Set(stored.map((s) => s.entry.id)).size).toBe(2);
   });
 
+  it("shows the number a processing status brings as storing, apart from the rows, until the held throw's summary", async () => {
+    // The firmware (device_continuous.cpp processWindow) sends the new peak in a status while it
+    // still says `processing`, before the vault put; the summary after the put is the held throw.
+    const { session } = harness();
+    const band = new FakeWristband("band-a", "band-a", { summaries: true });
+    await session.add(band);
+    session.bind("band-a", ANA);
+    const processing = (cmps: number): Status => ({ ...band.status(), state: "processing", last_peak_speed_cmps: cmps });
+    band.emit("status", processing(1850)); // the window was cut: the previous throw's number
+    expect(session.wristbands[0]!.storing_peak_mps).toBeNull();
+    band.emit("status", processing(2007)); // the pipeline ran
+    expect(session.wristbands[0]!.storing_peak_mps).toBe(20.07);
+    expect(session.throws).toHaveLength(0); // not a row: nothing is held yet
+    band.throwNow(7);
+    await until("the waiting row", () => session.throws.length === 1);
+    expect(session.wristbands[0]!.storing_peak_mps).toBeNull();
+    // A put that failed: the state leaves processing with no summary, and the number goes.
+    band.emit("status", processing(2007));
+    band.emit("status", processing(2210));
+    expect(session.wristbands[0]!.storing_peak_mps).toBe(22.1);
+    band.emit("status", { ...band.status(), state: "ready", vault_storage_error: true });
+    expect(session.wristbands[0]!.storing_peak_mps).toBeNull();
+    // A dry swing gated after the pipeline keeps the old number: nothing to show.
+    band.emit("status", processing(2007));
+    band.emit("status", processing(2007));
+    expect(session.wristbands[0]!.storing_peak_mps).toBeNull();
+  });
+
+  it("does not take the number of a page that joined mid-processing for a new throw", async () => {
+    const { session } = harness();
+    const band = new FakeWristband("band-a", "band-a", { summaries: true });
+    const plain = band.status.bind(band);
+    band.status = () => ({ ...plain(), state: "processing", last_peak_speed_cmps: 1990 }); // its first status
+    await session.add(band);
+    session.bind("band-a", ANA);
+    band.sendStatus();
+    expect(session.wristbands[0]!.storing_peak_mps).toBeNull();
+    // The first throw after a boot: no number before (0xFFFF), then this throw's.
+    band.status = () => ({ ...plain(), state: "ready" });
+    band.sendStatus();
+    band.emit("status", { ...plain(), state: "processing", last_peak_speed_cmps: 0xffff });
+    band.emit("status", { ...plain(), state: "processing", last_peak_speed_cmps: 1990 });
+    expect(session.wristbands[0]!.storing_peak_mps).toBe(19.9);
+  });
+
   it("drops rows still waiting when the wristband says it holds nothing (deleted elsewhere)", async () => {
     const { session } = harness();
     const band = new FakeWristband("band-a", "band-a", { summaries: true });

@@ -20,7 +20,7 @@ import { LiveSession, type LiveThrow, type WristbandView } from "../../live/live
 import { liveStore } from "../../live/live-store";
 import { captureThrowId } from "../../live/throw-identity";
 import { BluetoothWristband } from "../../live/wristband";
-import { heldWords, lastSeenWords, modeSwitchWords, modeWords, STORAGE_ERROR_WORDS, takenWords, throwTime, uploadWords, vaultFullWords, WAITING_WORDS } from "./live-words";
+import { heldWords, lastSeenWords, modeSwitchWords, modeWords, STORAGE_ERROR_WORDS, STORING_WORDS, takenWords, throwTime, uploadWords, vaultFullWords, WAITING_WORDS } from "./live-words";
 import "./live.css";
 
 const TEMPLATE = `
@@ -298,17 +298,22 @@ class LiveView {
 
   private renderThrows(): void {
     const throws = this.session.throws;
-    el(this.root, "live-empty").hidden = throws.length > 0;
-    const groups = new Map<number, { name: string; rows: LiveThrow[] }>();
-    for (const t of throws) {
-      const group = groups.get(t.athlete_id) ?? { name: t.athlete_name, rows: [] };
-      group.rows.push(t);
-      groups.set(t.athlete_id, group);
-    }
+    // A bound wristband writing a throw it has just measured: its number leads the athlete's list
+    // until the held throw's row replaces it (about a quarter second later on the nRF52840).
+    const storing = this.session.wristbands.filter((w) => w.binding && w.storing_peak_mps !== null);
+    el(this.root, "live-empty").hidden = throws.length + storing.length > 0;
+    const groups = new Map<number, { name: string; storing: WristbandView[]; rows: LiveThrow[] }>();
+    const groupOf = (id: number, name: string) => {
+      const group = groups.get(id) ?? { name, storing: [], rows: [] };
+      groups.set(id, group);
+      return group;
+    };
+    for (const w of storing) groupOf(w.binding!.athlete_id, w.binding!.athlete_name).storing.push(w);
+    for (const t of throws) groupOf(t.athlete_id, t.athlete_name).rows.push(t);
     setHtml(el(this.root, "athlete-groups"), [...groups.entries()]
       .map(([id, g]) => `<section class="live-athlete" data-role="athlete-group" data-athlete-id="${id}">
         <h3>${escapeHtml(g.name)} <span class="muted">(${g.rows.filter((r) => !r.deleting).length})</span></h3>
-        <ol class="live-throws" reversed>${g.rows.map((t) => this.throwHtml(t)).join("")}</ol>
+        <ol class="live-throws" reversed>${g.storing.map((w) => storingHtml(w)).join("")}${g.rows.map((t) => this.throwHtml(t)).join("")}</ol>
       </section>`)
       .join(""));
   }
@@ -343,6 +348,15 @@ class LiveView {
       cell.textContent = lastSeenWords(cell.dataset.ms ? Number(cell.dataset.ms) : null, Date.now());
     }
   }
+}
+
+/** A throw the wristband has measured and is writing to its flash: its number, not yet a row. */
+function storingHtml(w: WristbandView): string {
+  const mps = w.storing_peak_mps;
+  return `<li data-role="live-storing" data-wristband-id="${escapeHtml(w.id)}" aria-live="polite">
+      <span>${SPEED_HEADLINE} <strong data-role="live-speed" data-value="${mps ?? ""}" data-source="device">${escapeHtml(formatSpeed(mps))}</strong></span>
+      <span class="muted" data-role="live-upload">${escapeHtml(STORING_WORDS)}</span>
+    </li>`;
 }
 
 const shownHtml = new WeakMap<HTMLElement, string>();

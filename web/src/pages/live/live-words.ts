@@ -51,6 +51,8 @@ export function vaultFullWords(bound: boolean): string {
 export const STORAGE_ERROR_WORDS =
   "The wristband's memory failed: new throws may not be kept. Let it send what it holds, then switch it off and on again.";
 
+export const STORING_WORDS = "the wristband's number: it is storing the throw";
+
 export const WAITING_WORDS = "the wristband's number: its samples are on the way";
 
 /** How the throw was taken, from its summary (null: the wristband sent none, status v1/v2). */
