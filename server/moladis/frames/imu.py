@@ -39,18 +39,22 @@ SENSOR_SCALES: dict[str, SensorScales] = {
 
 def raw_counts(session: Session):
     """(N, 7) or (N, 10) int64: dt_us, then the int16 counts, of `session.raw`. Straight from the
-    wire bytes when the decoder kept them and raw is still what it decoded (frames.model.DecodedRaw)."""
+    wire bytes when the decoder kept them and raw is still what it decoded (frames.model.DecodedRaw);
+    that array is made once and is read-only (copy it to change it)."""
     import numpy as np
 
     has_mag = session.header.has_mag
     cols = 10 if has_mag else 7
     decoded = session.decoded_raw
     if decoded is not None and decoded.has_mag == has_mag and decoded.holds(session.raw):
-        wire = np.frombuffer(decoded.sample_bytes, dtype=np.dtype([("dt_us", "<u2"), ("counts", "<i2", (cols - 1,))]))
-        out = np.empty((len(wire), cols), dtype=np.int64)
-        out[:, 0] = wire["dt_us"]
-        out[:, 1:] = wire["counts"]
-        return out
+        if not decoded.counts:  # made once per decoded session, shared read-only
+            wire = np.frombuffer(decoded.sample_bytes, dtype=np.dtype([("dt_us", "<u2"), ("counts", "<i2", (cols - 1,))]))
+            out = np.empty((len(wire), cols), dtype=np.int64)
+            out[:, 0] = wire["dt_us"]
+            out[:, 1:] = wire["counts"]
+            out.flags.writeable = False
+            decoded.counts.append(out)
+        return decoded.counts[0]
     return np.asarray(session.raw, dtype=np.int64).reshape(len(session.raw), cols)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -216,13 +217,13 @@ class DecodedRaw:
     rows: tuple[RawSample, ...]  # the decoded tuples themselves (identity, not value, is checked)
     sample_bytes: bytes  # every RawSamples frame's samples, in order
     has_mag: bool
+    # imu.raw_counts' array of these bytes, made once (read-only): an upload asks for it three
+    # times (the bounds check, the pipeline's input, the stored blob).
+    counts: list = field(default_factory=list, repr=False, compare=False)
 
     def holds(self, raw: list[RawSample]) -> bool:
-        return len(raw) == len(self.rows) and all(map(_same, raw, self.rows))
-
-
-def _same(a: object, b: object) -> bool:
-    return a is b
+        # operator.is_ in C: a Python-level comparison per sample cost ~0.3 ms per call.
+        return len(raw) == len(self.rows) and all(map(operator.is_, raw, self.rows))
 
 
 @dataclass

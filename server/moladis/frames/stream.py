@@ -377,16 +377,28 @@ def decode_capture_log(data: bytes) -> Session:
     signature = None
     signed_end = 0
     p = 0
+    # The common frame, checked in a few lines (set once the header is read): a RawSamples frame
+    # in its place whose every field is right. Anything else, or any field wrong, goes through
+    # the full checks below, which name the error in SPEC 5.1's order.
+    raw_fast = None  # (per_frame, sample bytes, sample_count)
+
+    def fail(code: str, message: str) -> None:
+        raise FrameError(code, rec.log_offset(p), message)  # the offset of the frame being read
+
     while p < size:
-        at = rec.log_offset(p)
-
-        def fail(code: str, message: str, _at: int = at) -> None:
-            raise FrameError(code, _at, message)
-
         if size - p < FRAME_PREFIX_BYTES:
             fail("truncated", f"frame header cut short: need 3 bytes, got {size - p}")
         frame_type = stream[p]
         length = stream[p + 1] | stream[p + 2] << 8
+        if frame_type == T_RAW and raw_fast is not None and SAMPLE_PREFIX_BYTES <= length <= size - p - FRAME_PREFIX_BYTES:
+            first_index, count = _SAMPLES_FMT.unpack_from(stream, p + FRAME_PREFIX_BYTES)
+            per_frame, sample_size, total = raw_fast
+            if (first_index == raw_received and 0 < count <= per_frame and raw_received + count <= total
+                    and length == SAMPLE_PREFIX_BYTES + count * sample_size):
+                raw_chunks.append(stream[p + FRAME_PREFIX_BYTES + SAMPLE_PREFIX_BYTES:p + FRAME_PREFIX_BYTES + length])
+                raw_received += count
+                p += FRAME_PREFIX_BYTES + length
+                continue
         if p + FRAME_PREFIX_BYTES + length > size:
             fail("truncated", f"frame too short: need {FRAME_PREFIX_BYTES + length} bytes, got {size - p}")
         if header is None and frame_type != T_HEADER:
@@ -413,11 +425,14 @@ def decode_capture_log(data: bytes) -> Session:
 
         if frame_type == T_HEADER:
             header = _parse_header(body, fail)
+            raw_fast = (header.raw_per_frame, (_RAW_MAG_FMT if header.has_mag else _RAW_FMT).size, header.sample_count)
         elif frame_type == sig.T_SIGNATURE:
             signature = sig.parse_signature(body, fail)
             signed_end = p
+            raw_fast = None  # only the SessionEnd may follow
         elif frame_type == T_HIGHG:
             assert header is not None and header.highg is not None
+            raw_fast = None  # no RawSamples frame may follow
             g = header.highg
             if length < HIGHG_PREFIX_BYTES:
                 fail("bad_length", f"HighGSamples body: need at least {HIGHG_PREFIX_BYTES} bytes, got {length}")
@@ -464,6 +479,8 @@ def decode_capture_log(data: bytes) -> Session:
             else:
                 traj.extend(fmt.iter_unpack(body[SAMPLE_PREFIX_BYTES:]))
             seen_traj = seen_traj or not is_raw
+            if seen_traj:
+                raw_fast = None  # no RawSamples frame may follow
         else:
             assert header is not None
             if length != END_BODY_BYTES:

@@ -105,6 +105,10 @@ def test_counts_from_the_wire_bytes_are_the_decoded_tuples(with_mag: bool) -> No
     counts = raw_counts(session)
     assert counts.dtype == np.int64 and counts.shape == (len(session.raw), 10 if session.header.has_mag else 7)
     assert counts.tolist() == [list(row) for row in session.raw]
+    # Made once and shared: read-only, so no caller can change what the next one reads.
+    assert raw_counts(session) is counts and not counts.flags.writeable
+    with pytest.raises(ValueError):
+        counts[0, 1] = 7
     before = session_to_imu(session).accel_g[5].copy()
     session.raw[5] = (session.raw[5][0], 1000, *session.raw[5][2:])  # edited in place
     assert not session.decoded_raw.holds(session.raw)
