@@ -242,10 +242,11 @@ class _Stretch:
             below = clip & (sign * model < floor)
             moved = (below & active).any(axis=(1, 2)) & solved
             last = round_ == self.cfg.clamp_iterations - 1
-            for j in np.flatnonzero(solved & (~moved | last)):
-                rows = self.raw.copy()
-                rows[clip] = (sign * np.maximum(sign * model[j], floor))[clip]
-                out[ids[j]] = (x[j], rows)
+            done = np.flatnonzero(solved & (~moved | last))
+            if len(done):  # every finished fit's stretch rows at once: the model, never below the level
+                rows = np.where(clip, sign * np.maximum(sign * model[done], floor), self.raw)
+                for j, r in zip(done.tolist(), rows):
+                    out[ids[j]] = (x[j], r)
             if last or not moved.any():
                 break
             keep = np.flatnonzero(moved)
