@@ -345,8 +345,15 @@ class ConstrainedFit:
                     shift = np.zeros(3)
                     shift[axis] = sign * cfg.constraint_drift_mps
                     shifted.append((f"constraint {'xyz'[axis]}{sign:+.0f}", shift))
-            for (label, _), found in zip(shifted, st.fit_many(cand, [(f"final {window}", rows, shift)
-                                                                     for _, shift in shifted], left)):
+            # One side only: a model that describes the motion predicts the stretch the same from
+            # either side; where it does not, the two one-sided fits (both meeting the velocities)
+            # differ in shape, and so in the peak inside the stretch. Solved in one stack with the
+            # shifted constraints (each fit's answer is its own: fit_many solves matrix by matrix).
+            sides = (("before", st.before), ("after", ~st.before))
+            found_all = st.fit_many(cand, [(f"final {window}", rows, shift) for _, shift in shifted]
+                                    + [(f"{label} {window}", rows & side[:, None], no_shift) for label, side in sides],
+                                    left)
+            for (label, _), found in zip(shifted, found_all[:len(shifted)]):
                 if found is not None:
                     fit.alternatives[label] = found[1]
             # The model's held-out error as a bias on the clipped axes, outwards over the first half
@@ -359,12 +366,7 @@ class ConstrainedFit:
                 moved = accepted[chosen][1] + np.where(st.clip, bias * np.sign(st.raw), 0.0)
                 fit.alternatives[f"held-out timing {sign:+.0f}"] = np.where(
                     st.clip, np.sign(st.raw) * np.maximum(np.abs(moved), np.abs(st.raw)), moved)
-            # One side only: a model that describes the motion predicts the stretch the same from
-            # either side; where it does not, the two one-sided fits (both meeting the velocities)
-            # differ in shape, and so in the peak inside the stretch.
-            sides = (("before", st.before), ("after", ~st.before))
-            for (label, _), found in zip(sides, st.fit_many(cand, [(f"{label} {window}", rows & side[:, None], no_shift)
-                                                                   for label, side in sides], left)):
+            for (label, _), found in zip(sides, found_all[len(shifted):]):
                 if found is not None:
                     fit.alternatives[f"{label} only"] = found[1]
             fixed[s:e + 1] = accepted[chosen][1]

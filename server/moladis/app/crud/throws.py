@@ -278,9 +278,10 @@ def store_throw(
         notes=notes, log=log, processed=processed, is_demo=is_demo,
         verification=verification, include_unverified=user.role != Role.athlete,
     )
-    db.add(throw)
-    db.flush()  # the throw row first: a duplicate UUID fails here, before the blobs are sent
-    db.add(data)
+    # One flush for both rows: the unit of work inserts the throw first (ThrowData's foreign key
+    # and relationship), so a duplicate UUID still fails there, before the blobs are sent.
+    db.add_all((throw, data))
+    db.flush()
     if commit:
         db.commit()
     return throw
