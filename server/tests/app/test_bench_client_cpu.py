@@ -75,3 +75,23 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     phases = {k.strip(): float(v) for k, v in phases.items()}
     assert 0 < phases["decode + pipeline"] < phases["create_throw (the route's crud call)"], phases
     assert 0 < phases["summaries recount"] < phases["store_throw (all of the write)"], phases
+
+
+def test_the_pipeline_split_prints_every_stage_and_restores_what_it_wraps(capsys) -> None:
+    """bench_pipeline.py, the committed source of issue 25 round 6's stage figures: every stage
+    timed inside the one capture's decode + pipeline, nested stages within their parent, and
+    every wrapped function put back."""
+    from moladis.app import bench_pipeline
+    from moladis.kinematics import clip_constrained, pipeline
+
+    before = (pipeline.detect_stationary, clip_constrained.ConstrainedFit.reconstruct)
+    assert bench_pipeline.main(["--captures", "1", "--repeat", "1"]) == 0
+    assert (pipeline.detect_stationary, clip_constrained.ConstrainedFit.reconstruct) == before
+    out = capsys.readouterr().out
+    stages = {k.strip(): float(v) for k, v in (line.strip("|").rsplit("|", 1) for line in out.splitlines()
+                                               if line.startswith("| ") and "---" not in line and "stage" not in line)}
+    assert set(stages) == {label.strip() for *_, label in bench_pipeline.STAGES}, stages
+    whole = stages["pipeline (all of it)"]
+    assert stages["frame decode + CRC"] > 0 and whole > 0, stages
+    assert 0 < stages["constrained lever arms (1.6)"] < whole, stages  # capture 700 clips: the fit runs
+    assert "decode + pipeline, 1 captures x 1" in out, out
