@@ -95,3 +95,17 @@ def test_the_pipeline_split_prints_every_stage_and_restores_what_it_wraps(capsys
     assert stages["frame decode + CRC"] > 0 and whole > 0, stages
     assert 0 < stages["constrained lever arms (1.6)"] < whole, stages  # capture 700 clips: the fit runs
     assert "decode + pipeline, 1 captures x 1" in out, out
+
+
+def test_the_ab_tool_compares_a_tree_with_itself_and_finds_the_same_outputs(capsys) -> None:
+    """bench_pipeline_ab.py against this very tree: both rows, outputs checked equal (exit 0)."""
+    from pathlib import Path
+
+    import moladis
+    from moladis.app import bench_pipeline_ab
+
+    here = Path(moladis.__file__).resolve().parent
+    assert bench_pipeline_ab.main(["--base", str(here), "--repeat", "1", "--captures", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "| ConstrainedFit.reconstruct (same stretch rows and alternatives) | 1 x 3 |" in out, out
+    assert "| decode_capture_log (same samples) | 1 x 3 |" in out, out
