@@ -267,6 +267,8 @@ class _Records:
         n = len(data)
         if n == 0:
             raise FrameError("empty_log", 0, "capture log is empty: need at least one record")
+        if self._in_order(data):
+            return
         records: list[tuple[int, int, int]] = []  # (seq, record offset, chunk length)
         seen: set[int] = set()
         o = 0
@@ -301,6 +303,35 @@ class _Records:
         self.chunk_bytes = chunk_bytes
         self.log_length = n
         self.stream = b"".join(data[offset + 4:offset + 4 + length] for _, offset, length in records)
+
+    def _in_order(self, data: bytes) -> bool:
+        """The usual log, read at once: records 0, 1, 2 ... in order, all of the first one's
+        length but the last (which may be shorter). False for anything else, which the loop in
+        __init__ then reads and names (the same offsets, chunk size and stream either way)."""
+        import numpy as np
+
+        n = len(data)
+        if n < 4:
+            return False
+        length = data[0] | data[1] << 8
+        stride = length + 2
+        if not RECORD_LEN_MIN <= length <= RECORD_LEN_MAX:
+            return False
+        full, rest = divmod(n, stride)
+        if rest:  # a shorter last record must fill the log exactly
+            if rest < 4 or (data[n - rest] | data[n - rest + 1] << 8) != rest - 2 or rest - 2 < RECORD_LEN_MIN:
+                return False
+        records = np.frombuffer(data, dtype=np.uint8, count=full * stride).reshape(full, stride)
+        heads = records[:, :4].copy().view("<u2")  # (full, 2): length, seq
+        if not (np.all(heads[:, 0] == length) and np.array_equal(heads[:, 1], np.arange(full))):
+            return False
+        if rest and (data[n - rest + 2] | data[n - rest + 3] << 8) != full:
+            return False
+        self.offsets = list(range(0, full * stride, stride)) + ([full * stride] if rest else [])
+        self.chunk_bytes = length - 2
+        self.log_length = n
+        self.stream = records[:, 4:].tobytes() + (data[n - rest + 4:] if rest else b"")
+        return True
 
     def log_offset(self, p: int) -> int:
         k = p // self.chunk_bytes
