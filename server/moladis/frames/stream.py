@@ -267,6 +267,8 @@ class _Records:
         n = len(data)
         if n == 0:
             raise FrameError("empty_log", 0, "capture log is empty: need at least one record")
+        if self._in_order(data):
+            return
         records: list[tuple[int, int, int]] = []  # (seq, record offset, chunk length)
         seen: set[int] = set()
         o = 0
@@ -301,6 +303,35 @@ class _Records:
         self.chunk_bytes = chunk_bytes
         self.log_length = n
         self.stream = b"".join(data[offset + 4:offset + 4 + length] for _, offset, length in records)
+
+    def _in_order(self, data: bytes) -> bool:
+        """The usual log, read at once: records 0, 1, 2 ... in order, all of the first one's
+        length but the last (which may be shorter). False for anything else, which the loop in
+        __init__ then reads and names (the same offsets, chunk size and stream either way)."""
+        import numpy as np
+
+        n = len(data)
+        if n < 4:
+            return False
+        length = data[0] | data[1] << 8
+        stride = length + 2
+        if not RECORD_LEN_MIN <= length <= RECORD_LEN_MAX:
+            return False
+        full, rest = divmod(n, stride)
+        if rest:  # a shorter last record must fill the log exactly
+            if rest < 4 or (data[n - rest] | data[n - rest + 1] << 8) != rest - 2 or rest - 2 < RECORD_LEN_MIN:
+                return False
+        records = np.frombuffer(data, dtype=np.uint8, count=full * stride).reshape(full, stride)
+        heads = records[:, :4].copy().view("<u2")  # (full, 2): length, seq
+        if not (np.all(heads[:, 0] == length) and np.array_equal(heads[:, 1], np.arange(full))):
+            return False
+        if rest and (data[n - rest + 2] | data[n - rest + 3] << 8) != full:
+            return False
+        self.offsets = list(range(0, full * stride, stride)) + ([full * stride] if rest else [])
+        self.chunk_bytes = length - 2
+        self.log_length = n
+        self.stream = records[:, 4:].tobytes() + (data[n - rest + 4:] if rest else b"")
+        return True
 
     def log_offset(self, p: int) -> int:
         k = p // self.chunk_bytes
@@ -377,16 +408,28 @@ def decode_capture_log(data: bytes) -> Session:
     signature = None
     signed_end = 0
     p = 0
+    # The common frame, checked in a few lines (set once the header is read): a RawSamples frame
+    # in its place whose every field is right. Anything else, or any field wrong, goes through
+    # the full checks below, which name the error in SPEC 5.1's order.
+    raw_fast = None  # (per_frame, sample bytes, sample_count)
+
+    def fail(code: str, message: str) -> None:
+        raise FrameError(code, rec.log_offset(p), message)  # the offset of the frame being read
+
     while p < size:
-        at = rec.log_offset(p)
-
-        def fail(code: str, message: str, _at: int = at) -> None:
-            raise FrameError(code, _at, message)
-
         if size - p < FRAME_PREFIX_BYTES:
             fail("truncated", f"frame header cut short: need 3 bytes, got {size - p}")
         frame_type = stream[p]
         length = stream[p + 1] | stream[p + 2] << 8
+        if frame_type == T_RAW and raw_fast is not None and SAMPLE_PREFIX_BYTES <= length <= size - p - FRAME_PREFIX_BYTES:
+            first_index, count = _SAMPLES_FMT.unpack_from(stream, p + FRAME_PREFIX_BYTES)
+            per_frame, sample_size, total = raw_fast
+            if (first_index == raw_received and 0 < count <= per_frame and raw_received + count <= total
+                    and length == SAMPLE_PREFIX_BYTES + count * sample_size):
+                raw_chunks.append(stream[p + FRAME_PREFIX_BYTES + SAMPLE_PREFIX_BYTES:p + FRAME_PREFIX_BYTES + length])
+                raw_received += count
+                p += FRAME_PREFIX_BYTES + length
+                continue
         if p + FRAME_PREFIX_BYTES + length > size:
             fail("truncated", f"frame too short: need {FRAME_PREFIX_BYTES + length} bytes, got {size - p}")
         if header is None and frame_type != T_HEADER:
@@ -413,11 +456,14 @@ def decode_capture_log(data: bytes) -> Session:
 
         if frame_type == T_HEADER:
             header = _parse_header(body, fail)
+            raw_fast = (header.raw_per_frame, (_RAW_MAG_FMT if header.has_mag else _RAW_FMT).size, header.sample_count)
         elif frame_type == sig.T_SIGNATURE:
             signature = sig.parse_signature(body, fail)
             signed_end = p
+            raw_fast = None  # only the SessionEnd may follow
         elif frame_type == T_HIGHG:
             assert header is not None and header.highg is not None
+            raw_fast = None  # no RawSamples frame may follow
             g = header.highg
             if length < HIGHG_PREFIX_BYTES:
                 fail("bad_length", f"HighGSamples body: need at least {HIGHG_PREFIX_BYTES} bytes, got {length}")
@@ -464,6 +510,8 @@ def decode_capture_log(data: bytes) -> Session:
             else:
                 traj.extend(fmt.iter_unpack(body[SAMPLE_PREFIX_BYTES:]))
             seen_traj = seen_traj or not is_raw
+            if seen_traj:
+                raw_fast = None  # no RawSamples frame may follow
         else:
             assert header is not None
             if length != END_BODY_BYTES:
