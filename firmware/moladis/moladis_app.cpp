@@ -188,6 +188,24 @@ void setup() {
   } else {
     Serial.println("flash vault unavailable: held captures live in RAM only");
   }
+  // The add-on, if one answers on Wire: absent means single-IMU mode, exactly as before. Before
+  // the mode is restored: continuous mode sets up the add-on's ring when it starts.
+  {
+    WireRegisterReader external(Wire);
+    highg_found = core::detectHighG(external);
+  }
+  Serial.print("high-g add-on: ");
+  Serial.print(core::highGKindName(highg_found.kind));
+  core::HighGKind highg_in_use = core::HighGKind::None;
+  if (highg_found.kind != core::HighGKind::None) {
+    if (highg.begin(highg_found)) {
+      device->attachHighG(&highg);
+      highg_in_use = highg_found.kind;
+    } else {
+      Serial.print(" (found, but its set-up failed: not used)");
+    }
+  }
+  Serial.println();
   // The session vault's flash is checked and mounted at boot whatever the mode: what a session
   // left there (through a power loss too) is held again once set_mode continuous starts.
   // The mode comes back from the settings record (button when none): a wristband left in
@@ -212,23 +230,6 @@ void setup() {
   } else {
     Serial.println("session vault unavailable: continuous mode refused");
   }
-  // The add-on, if one answers on Wire: absent means single-IMU mode, exactly as before.
-  {
-    WireRegisterReader external(Wire);
-    highg_found = core::detectHighG(external);
-  }
-  Serial.print("high-g add-on: ");
-  Serial.print(core::highGKindName(highg_found.kind));
-  core::HighGKind highg_in_use = core::HighGKind::None;
-  if (highg_found.kind != core::HighGKind::None) {
-    if (highg.begin(highg_found)) {
-      device->attachHighG(&highg);
-      highg_in_use = highg_found.kind;
-    } else {
-      Serial.print(" (found, but its set-up failed: not used)");
-    }
-  }
-  Serial.println();
   device->setBootReport(core::BootReport{imu_kind, highg_in_use, free_heap_after_ble});
   link.attach(device);
   device->setBatteryPercent(readBatteryPercent());

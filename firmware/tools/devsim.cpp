@@ -4,7 +4,7 @@
 //       [--sensor lsm9ds1_16g] [--capture-id N] [--unix-ms N] [--resend-dropped]
 //       [--device-id HEX12]
 //       [--notifications-out NOTIFICATIONS.json] [--highg adxl375|h3lis331dl] [--free-heap N]
-//   moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--timing]
+//   moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--highg adxl375|h3lis331dl] [--timing]
 //       [--held-streams DIR [--mtu 247] [--unix-ms N]]
 //       (a whole session through the detector and the pipeline; --held-streams: then through
 //       the whole device core in continuous mode, writing each held throw's stream and summary
@@ -79,7 +79,7 @@ void usage(FILE* f) {
           "       [--sensor lsm9ds1_16g|lsm9ds1_8g|bmi270] [--capture-id N] [--unix-ms N]\n"
           "       [--resend-dropped] [--notifications-out FILE.json] [--highg adxl375|h3lis331dl]\n"
           "       [--free-heap BYTES] [--device-id HEX12]\n"
-          "       moladis-devsim --continuous SESSION.csv [--sensor NAME] [--timing] [--timing-ref REF.csv]\n"
+          "       moladis-devsim --continuous SESSION.csv [--sensor NAME] [--highg PART] [--timing] [--timing-ref REF.csv]\n"
           "       [--held-streams DIR [--mtu 247] [--unix-ms N]]\n");
 }
 
@@ -297,24 +297,7 @@ int main(int argc, char** argv) {
     while (rig.device.state() == DeviceState::Stabilising) rig.advance(10);
     const uint32_t start_us = rig.clock.now_ms * 1000u;
     rig.imu.replay(readings, start_us);
-    const size_t n = csv.rows();
-    const double t0 = n ? csv.time_s[0] : 0.0;
-    const double seconds = n ? csv.time_s[n - 1] - t0 : 0.0;
-    size_t j = 0;
-    // The add-on reads the CSV's hx_g,hy_g,hz_g when it has them (`moladis simulate --sensor
-    // lsm9ds1_16g+adxl375`: the add-on's own noise, scale and mounting), else its accelerometer.
-    const size_t first = csv.has_highg ? csv.highgColumn() : 0;
-    highg.replay(
-        [&](double t_s, int axis) {
-          // Linear interpolation of those columns at t0 + t_s.
-          const double t = t0 + t_s;
-          while (j + 1 < n && csv.time_s[j + 1] < t) ++j;
-          const size_t c = first + static_cast<size_t>(axis);
-          if (j + 1 >= n) return csv.values[j * csv.columns() + c];
-          const double f = (t - csv.time_s[j]) / (csv.time_s[j + 1] - csv.time_s[j]);
-          return csv.values[j * csv.columns() + c] * (1 - f) + csv.values[(j + 1) * csv.columns() + c] * f;
-        },
-        start_us, seconds);
+    replayHighG(csv, start_us, &highg);
     while (rig.device.state() == DeviceState::Capturing || rig.device.state() == DeviceState::Processing) {
       rig.advance(10);
     }

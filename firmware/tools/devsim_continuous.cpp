@@ -1,11 +1,15 @@
-// moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--timing]
-//     [--held-streams DIR [--mtu 247] [--unix-ms N]]
+// moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--highg adxl375|h3lis331dl]
+//     [--timing] [--held-streams DIR [--mtu 247] [--unix-ms N]]
 //
 // The device core's continuous mode over a whole session: every sample goes through the
 // streaming detector (core/detect.h) as the IMU delivers it; each window it cuts is copied
 // into a capture slot as a button capture of those samples would be and run through the
 // on-device pipeline (pipelineRun); windows whose peak is under the detector's speed gate are
-// dropped as swings. stdout: one JSON line per throw, the fields of `moladis detect`.
+// dropped as swings. stdout: one JSON line per throw, the fields of `moladis detect` (with
+// --highg and "highg_samples": the add-on's samples the window carries).
+// --highg: the high-g add-on beside the IMU (as devsim's button mode: the CSV's hx_g,hy_g,hz_g
+// at the part's rate); each window carries the add-on's samples of its span, cut from a ring as
+// the device's continuous mode cuts them (highg.h HighGRing), and the pipeline fuses them.
 // --timing adds host_pipeline_ms to each throw and a last line with host_detect_ns_per_sample
 // and host_button_ms, the pipeline on the stream's first 6 s as one forward button capture
 // (on `moladis simulate --seed 2` that is firmware/BENCH.md's QEMU throw, whose instruction
@@ -32,6 +36,7 @@
 #include <string.h>
 #include <time.h>
 
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,6 +45,7 @@
 #include "device_rig.h"
 #include "moladis/core/calibration.h"
 #include "moladis/core/detect.h"
+#include "moladis/core/highg.h"
 #include "moladis/core/pipeline.h"
 #include "moladis/frame_spec/throw_summary.h"
 
@@ -69,14 +75,21 @@ bool writeFile(const std::string& path, const std::vector<uint8_t>& bytes) {
 
 // The device core over the whole session, then every held throw sent as the app would ask.
 int writeHeldStreams(const std::vector<core::ImuReading>& readings, const core::SensorConfig& sensor,
-                     const std::string& dir, uint16_t mtu, bool have_unix_ms, uint64_t unix_ms) {
+                     const std::string& dir, uint16_t mtu, bool have_unix_ms, uint64_t unix_ms,
+                     const CsvCapture& csv, const core::HighGConfig* highg_config) {
   std::unique_ptr<fakes::DeviceRig> rig(new fakes::DeviceRig(sensor));
+  std::unique_ptr<fakes::FakeHighG> highg;
+  if (highg_config != nullptr) {
+    highg.reset(new fakes::FakeHighG(*highg_config, rig->clock));
+    rig->device.attachHighG(highg.get());
+  }
   rig->attachSessionVault();
   if (rig->setMode(frame_spec::DeviceMode::Continuous) != core::CommandResult::Ok) {
     fprintf(stderr, "moladis-devsim: --held-streams: the device refused continuous mode\n");
     return kExitDeviceFailed;
   }
   if (have_unix_ms) rig->setTime(unix_ms);
+  if (highg) replayHighG(csv, rig->clock.now_ms * 1000u, highg.get());  // where stream() starts the IMU
   rig->stream(readings);
   rig->connect(mtu);
   rig->device.poll();
@@ -127,6 +140,23 @@ int writeHeldStreams(const std::vector<core::ImuReading>& readings, const core::
   return 0;
 }
 
+// The device's add-on ring on the host's heap (the device lends it idle RAM: device_continuous.cpp),
+// fed the add-on's readings up to each IMU reading's time, as the device drains them.
+struct HighGFeed {
+  std::vector<uint8_t> storage = std::vector<uint8_t>(core::kHighGRingBlockBytes * 128);
+  core::HighGRing ring;
+  std::deque<core::HighGReading> queue;
+  explicit HighGFeed(const fakes::FakeHighG& part) : queue(part.queue) {
+    ring.attach(storage.data(), static_cast<uint32_t>(storage.size()), nullptr, 0);
+  }
+  void upTo(uint32_t timestamp_us) {
+    while (!queue.empty() && static_cast<int32_t>(queue.front().timestamp_us - timestamp_us) <= 0) {
+      ring.push(queue.front());
+      queue.pop_front();
+    }
+  }
+};
+
 double nowNs() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -136,7 +166,7 @@ double nowNs() {
 }  // namespace
 
 int runContinuous(int argc, char** argv) {
-  std::string csv_path, ref_path, held_dir, sensor_name = "lsm9ds1_16g";
+  std::string csv_path, ref_path, held_dir, sensor_name = "lsm9ds1_16g", highg_name;
   bool timing = false;
   uint16_t mtu = 247;
   bool have_unix_ms = false;
@@ -157,6 +187,14 @@ int runContinuous(int argc, char** argv) {
       sensor_name = argv[++i];
     } else if (a == "--timing") {
       timing = true;
+    } else if (a == "--highg") {
+      const std::string t = i + 1 < argc ? argv[i + 1] : "";
+      if (t != "adxl375" && t != "h3lis331dl") {
+        fprintf(stderr, "moladis-devsim: --highg: expected adxl375 or h3lis331dl, got '%s'\n", t.c_str());
+        return kExitBadInput;
+      }
+      highg_name = t;
+      ++i;
     } else if (a == "--held-streams") {
       if (i + 1 >= argc) {
         fprintf(stderr, "moladis-devsim: --held-streams: expected a directory, got nothing\n");
@@ -187,8 +225,8 @@ int runContinuous(int argc, char** argv) {
       timing = true;
     } else {
       fprintf(stderr,
-              "moladis-devsim: --continuous takes SESSION.csv, --sensor, --timing, --timing-ref, --held-streams, "
-              "--mtu and --unix-ms, got '%s'\n",
+              "moladis-devsim: --continuous takes SESSION.csv, --sensor, --highg, --timing, --timing-ref, "
+              "--held-streams, --mtu and --unix-ms, got '%s'\n",
               a.c_str());
       return kExitBadInput;
     }
@@ -223,6 +261,16 @@ int runContinuous(int argc, char** argv) {
     if (ref.size() > core::kCaptureSamples) ref.resize(core::kCaptureSamples);
   }
 
+  const core::HighGConfig* highg_config =
+      highg_name.empty() ? nullptr : (highg_name == "h3lis331dl" ? &core::kH3lis331dl_400g : &core::kAdxl375_800Hz);
+  std::unique_ptr<HighGFeed> feed;
+  if (highg_config != nullptr) {
+    fakes::FakeClock never;
+    fakes::FakeHighG part(*highg_config, never);
+    replayHighG(csv, 0, &part);  // captureToReadings' clock starts at the CSV's first row
+    feed.reset(new HighGFeed(part));
+  }
+
   // The slot and the scratch are static on the device; here on the heap of the host tool.
   std::unique_ptr<core::CaptureSlot> slot(new core::CaptureSlot());
   std::unique_ptr<core::PipelineScratch> scratch(new core::PipelineScratch());
@@ -237,6 +285,25 @@ int runContinuous(int argc, char** argv) {
     for (int i = 0; i < runs; ++i) {
       const double t0 = nowNs();
       if (!core::detectFillSlot(sensor, calibration, &from[start], count, reverse, slot.get())) return -1.0;
+      slot->highg.reset();
+      if (feed && &from == &readings) {
+        // The add-on's samples of the window's span, as the device cuts them (device_continuous.cpp).
+        const core::ImuReading* r = &from[start];
+        const int32_t end_us = static_cast<int32_t>(r[count - 1].timestamp_us - r[0].timestamp_us);
+        int32_t clip_us = -1;
+        for (uint32_t k = count; k-- > 0 && clip_us < 0;) {
+          for (int a = 0; a < 3; ++a) {
+            if (r[k].accel[a] >= sensor.accel_clip_counts || r[k].accel[a] <= -sensor.accel_clip_counts) {
+              clip_us = static_cast<int32_t>(r[k].timestamp_us - r[0].timestamp_us);
+            }
+          }
+        }
+        const uint32_t n = feed->ring.cut(r[0].timestamp_us, core::highGCutEndUs(end_us, clip_us), &slot->highg);
+        if (n > 0) {
+          core::highGHeaderFill(*highg_config, n, &slot->header);
+          if (reverse) slot->highg.reversed(end_us);  // the pipeline runs from the closing still
+        }
+      }
       core::pipelineRun(*slot, *scratch);
       const double ms = (nowNs() - t0) * 1e-6;
       if (ms < best_ms) best_ms = ms;
@@ -262,6 +329,7 @@ int runContinuous(int argc, char** argv) {
            csv.time_s[w.start], csv.time_s[w.end], csv.time_s[release],
            static_cast<double>(s.peak_speed_mps), static_cast<double>(s.peak_speed_low_mps),
            static_cast<double>(s.peak_speed_high_mps), count, reverse ? "true" : "false", flags.c_str());
+    if (feed) printf(", \"highg_samples\": %u", slot->header.hasHighG() ? slot->header.highg.sample_count : 0u);
     if (timing) printf(", \"host_pipeline_ms\": %.3f", pipeline_ms);
     if (ref_ms >= 0) printf(", \"host_ref_ms\": %.3f", ref_ms);
     printf("}\n");
@@ -270,6 +338,7 @@ int runContinuous(int argc, char** argv) {
   core::DetectWindow w;
   for (const core::ImuReading& r : readings) {
     const double t0 = nowNs();
+    if (feed) feed->upTo(r.timestamp_us);
     const bool cut = detector->push(r, &w);
     detect_ns += nowNs() - t0;
     if (cut) process(w);
@@ -284,7 +353,7 @@ int runContinuous(int argc, char** argv) {
            readings.size(), detect_ns / static_cast<double>(readings.size()), button_ms, button,
            static_cast<double>(slot->summary.peak_speed_mps));
   }
-  if (!held_dir.empty()) return writeHeldStreams(readings, sensor, held_dir, mtu, have_unix_ms, unix_ms);
+  if (!held_dir.empty()) return writeHeldStreams(readings, sensor, held_dir, mtu, have_unix_ms, unix_ms, csv, highg_config);
   return 0;
 }
 

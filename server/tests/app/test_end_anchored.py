@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 from moladis.app.crud.end_anchored import reversed_session
-from moladis.app.crud.errors import CaptureLogError
 from moladis.app.crud.throws import decode_and_process
 from moladis.frames import decode_capture_log, encode_capture_log
 from moladis.frames.imu import capture_log_from_imu
@@ -76,14 +75,40 @@ def plain_samples(log: bytes):
     return session_to_imu(decode_capture_log(log))
 
 
-def test_an_end_anchored_capture_with_high_g_samples_is_refused_with_a_reason():
-    session = decode_capture_log(capture_log_from_imu(simulate_throw(3)[0]))
-    session = dataclasses.replace(session, header=dataclasses.replace(session.header, end_anchored=True,
-                                                                      spec_version=2))
-    object.__setattr__(session.header, "highg", object())  # any add-on block: refused before use
-    from moladis.app.crud.end_anchored import process_end_anchored
+def test_the_add_on_window_turns_with_the_samples_as_the_device_shows_it():
+    """crud/end_anchored.reversed_highg against the device's HighGWindow::reversed rule worked by
+    hand: 5 samples in frames of 2 (t_first 100, 10100, 20100 us, 5 ms apart), IMU steps summing
+    to T = 25000 us. Reversed frame g starts at T - t(n-1-2g): t(4) = 20100, t(2) = 10100,
+    t(0) = 100."""
+    from moladis.frames.model import HighGHeader
 
-    with pytest.raises(CaptureLogError) as err:
-        process_end_anchored(session, lambda s: pytest.fail("processed"))
-    assert err.value.code == "unprocessable"
-    assert "end-anchored capture (flags bit 2) with high-g samples" in str(err.value)
+    raw = [(0, 0, 0, 1000, 0, 0, 0), (12000, 0, 0, 1000, 5, 0, 0), (13000, 0, 0, 1000, 0, 0, 0)]
+    samples = [(1, 2, 3), (4, 5, 6), (7, 8, 9), (10, 11, 12), (13, 14, 15)]
+    header = SessionHeader(capture_id=1, sample_count=3, spec_version=2, end_anchored=True,
+                           highg=HighGHeader(part="ADXL375", per_frame=2, range_g=200, scale_ng=49000000,
+                                             odr_mhz=200000, sample_count=5))
+    session = Session(header=header, raw=raw, highg=samples, highg_frame_t_us=[100, 10100, 20100])
+    turned = reversed_session(session)
+    assert turned.highg == samples[::-1]
+    assert turned.highg_frame_t_us == [25000 - 20100, 25000 - 10100, 25000 - 100]
+    assert reversed_session(dataclasses.replace(session, raw=raw)).raw[1][0] == 13000  # IMU as before
+
+
+def test_an_end_anchored_capture_with_high_g_samples_is_processed_with_the_add_on_turned():
+    """Until round 6 this was refused (422: "end-anchored capture (flags bit 2) with high-g
+    samples"). A clipped throw with the add-on at 200 Hz, flagged end-anchored: processed from
+    its closing still with the add-on fused, as the same capture forward is."""
+    samples, _ = simulate_throw(2, "lsm9ds1_16g+adxl375")
+    th = np.arange(samples.time_s[0], samples.time_s[-1], 0.005)
+    highg = np.column_stack([np.interp(th, samples.time_s, samples.highg_g[:, k]) for k in range(3)])
+    log = capture_log_from_imu(samples, highg={"highg_g": highg, "time_s": th, "odr_mhz": 200000})
+    forward = decode_and_process(log)
+    assert forward.result.highg_fused and forward.result.clipped_ms > 0, "a clipped throw the add-on covers"
+    anchored = decode_and_process(_flagged(log))
+    assert anchored.session.header.end_anchored and anchored.session.highg == forward.session.highg
+    r = anchored.result
+    assert r.highg_fused, "the add-on's window turned with the IMU's samples is fused"
+    assert r.peak_speed_mps == pytest.approx(forward.result.peak_speed_mps, rel=0.03)
+    assert (r.peak_speed_high_mps - r.peak_speed_low_mps) / r.peak_speed_mps < 0.08
+    assert abs(r.peak_time_s - forward.result.peak_time_s) < 0.02
+    assert np.all(np.diff(r.time_s) > 0)

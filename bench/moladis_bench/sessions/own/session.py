@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from moladis.kinematics import ImuSamples, simulate_throw, write_capture_csv
-from moladis.kinematics.sensors import SENSOR_MODELS
+from moladis.kinematics.sensors import split_sensor
 
 from .motion import rigid, rotate_to
 
@@ -48,6 +48,7 @@ class _Builder:
         self.acc: list[np.ndarray] = []
         self.gyr: list[np.ndarray] = []
         self.own: list[np.ndarray] = []  # True where our model (not the simulator) made the sample
+        self.highg: dict[int, np.ndarray] = {}  # segment index -> the simulator's add-on samples
         self.n = 0
 
     def _add(self, accel, gyro, own=True):
@@ -128,6 +129,8 @@ class _Builder:
     def throw(self, sim: ImuSamples, skip_still_n: int = 0):
         a, g = sim.accel_g[skip_still_n:], sim.gyro_dps[skip_still_n:]
         self._add(a, g, own=False)
+        if sim.highg_g is not None:  # the simulator's add-on (its own mounting, errors, lever arm)
+            self.highg[len(self.acc) - 1] = sim.highg_g[skip_still_n:]
         self.up = a[-200:].mean(axis=0)
         self.up /= np.linalg.norm(self.up)
 
@@ -136,7 +139,7 @@ def generate_session(seed: int, minutes: float = 30.0, throws: int = 12, hand: s
                      sensor: str = "lsm9ds1_16g") -> OwnSession:
     if hand not in ("left", "right"):
         raise ValueError(f"hand: expected 'left' or 'right', got {hand!r}")
-    model = SENSOR_MODELS[sensor]
+    model, addon = split_sensor(sensor)  # "lsm9ds1_16g+adxl375": the high-g add-on's columns too
     rng = np.random.default_rng([seed, 0x0D37])
     dt = 1.0 / (ODR_HZ * (1 + rng.normal(0, 0.003)))
     b = _Builder(rng, dt)
@@ -181,6 +184,14 @@ def generate_session(seed: int, minutes: float = 30.0, throws: int = 12, hand: s
     gyro = np.concatenate(b.gyr)
     own = np.concatenate(b.own)
     n = len(accel)
+    highg = None
+    if addon is not None:
+        # Between throws the add-on reads our segments' true force (mounted parallel, at the IMU's
+        # point) with its own noise, from a stream of its own so the IMU columns stay the same.
+        addon_rng = np.random.default_rng([seed, 0x0D37, 0x4847])
+        parts = [b.highg.get(i, seg + addon_rng.normal(0, addon.accel_noise_g, seg.shape))
+                 for i, seg in enumerate(b.acc)]
+        highg = np.concatenate(parts)
     # Our segments' sensor: bias, noise; the simulator's throws carry their own.
     bias = rng.normal(0, 0.8, 3)
     gyro = gyro + own[:, None] * (bias + rng.normal(0, model.gyro_noise_dps, (n, 3)))
@@ -188,11 +199,15 @@ def generate_session(seed: int, minutes: float = 30.0, throws: int = 12, hand: s
     if hand == "left":  # the mirror image: y flips, and so do the x and z rates (a pseudo-vector)
         accel = accel * np.array([1.0, -1.0, 1.0])
         gyro = gyro * np.array([-1.0, 1.0, -1.0])
+        highg = None if highg is None else highg * np.array([1.0, -1.0, 1.0])
+    if highg is not None:
+        lsb, clip_g = addon.accel_g_per_lsb, addon.accel_clip_g
+        highg = np.clip(np.round(highg / lsb) * lsb, -clip_g, clip_g)
     clip_a = model.accel_clip_counts
     accel = np.clip(np.round(accel / model.accel_g_per_lsb), -clip_a, clip_a) * model.accel_g_per_lsb
     gyro = np.clip(np.round(gyro / model.gyro_dps_per_lsb), -32767, 32767) * model.gyro_dps_per_lsb
     time_s = np.round(np.arange(n) * dt * 1e6) / 1e6
-    samples = ImuSamples(time_s, accel, gyro)
+    samples = ImuSamples(time_s, accel, gyro, highg_g=highg)
 
     out = []
     throw_n = 0

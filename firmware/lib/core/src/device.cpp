@@ -161,16 +161,7 @@ void Device::pollProcessing() {
   h.sample_count = slot.sample_count;
   if (highg_ != nullptr && slot.highg.count() > 0) {
     // spec_version 2 only when the add-on delivered samples (SPEC 4.5): without it, v1 as before.
-    const HighGConfig& g = highg_->config();
-    h.spec_version = frame_spec::kSpecVersionHighG;
-    h.highg.part = static_cast<uint8_t>(g.part);
-    h.highg.per_frame = kHighGPerFrame;
-    h.highg.range_g = g.range_g;
-    h.highg.scale_ng = g.scale_ng;
-    h.highg.odr_mhz = kHighGStoredOdrMhz;  // the window stores 5 ms means (highg.h), not the part's rate
-    h.highg.sample_count = slot.highg.count();
-    // Mounted beside the Nano with the axes parallel (firmware/README.md): identity.
-    for (int i = 0; i < 9; ++i) h.highg.rotation_ppm[i] = (i % 4 == 0) ? 1000000 : 0;
+    highGHeaderFill(highg_->config(), slot.highg.count(), &h);
   }
   pipelineRun(slot, scratch_);
   // The CRC is known from now on, so an ACK is checked even when the capture was received in

@@ -40,19 +40,63 @@ constexpr int kReadingsPerPoll = 64;
 // erase halts the CPU, its interrupts included, for ~85 ms. Still well inside the walk back.
 constexpr uint32_t kEraseAheadDelayMs = 100;
 
-// The sampler and the session vault's table sit at the start of the ring slot's trajectory
-// array (idle in continuous mode); the rest of that array extends the ring beyond the slot's
-// own sample array.
+// The sampler, the session vault's table and the add-on ring's state sit at the start of the
+// ring slot's trajectory array (idle in continuous mode); the rest of that array extends the
+// ring beyond the slot's own sample array. With the high-g add-on, the IMU ring keeps only what
+// it needs (plus kImuRingSpare) of that rest, and the add-on's ring takes the other part and
+// the ring slot's own HighGWindow (idle too: a window is cut into the work slot's).
 constexpr uint32_t roundUp8(uint32_t n) { return (n + 7u) / 8u * 8u; }
 constexpr uint32_t kTrajBytes = sizeof(frame_spec::TrajectorySample) * kTrajSamples;
 constexpr uint32_t kSamplerBytes = roundUp8(sizeof(ContinuousSampler));
-constexpr uint32_t kLentBytes = kSamplerBytes + roundUp8(sizeof(SessionVault));
+constexpr uint32_t kVaultBytes = roundUp8(sizeof(SessionVault));
+constexpr uint32_t kHighGRingAt = kSamplerBytes + kVaultBytes;
+constexpr uint32_t kLentBytes = kHighGRingAt + roundUp8(sizeof(HighGRing));
 constexpr uint32_t kRingExtraSamples = (kTrajBytes - kLentBytes) / sizeof(PackedSample);
 static_assert(kLentBytes <= kTrajBytes, "the sampler and the vault must fit the ring slot's trajectory array");
 static_assert(alignof(SessionVault) <= 8, "placed at an 8-byte boundary");
+static_assert(alignof(HighGRing) <= 8, "placed at an 8-byte boundary");
 static_assert(kCaptureSamples + kRingExtraSamples >= ContinuousSampler::ringSamplesNeeded(),
               "the ring must still hold a window's first sample when the detector cuts it");
 static_assert(alignof(ContinuousSampler) <= 8, "the trajectory array is alignas(8)");
+
+constexpr uint32_t kImuRingSpare = 16;
+constexpr uint32_t kImuRingExtraWithHighG =
+    ContinuousSampler::ringSamplesNeeded() - kCaptureSamples + kImuRingSpare;
+static_assert(kImuRingExtraWithHighG <= kRingExtraSamples, "the IMU ring's part of the lent array");
+constexpr uint32_t kHighGRingExtraBytes = kTrajBytes - kLentBytes - kImuRingExtraWithHighG * sizeof(PackedSample);
+constexpr uint32_t kHighGRingSamples = HighGRing::capacityFor(sizeof(HighGWindow) + kHighGRingExtraBytes);
+// A window is cut up to kDetectLookahead samples after its end, so the add-on's ring must reach
+// back as far as the IMU's (ringSamplesNeeded at 476 Hz: 6.10 s, 1,221 bins of 5 ms), plus the
+// readings drained ahead of the IMU's in a poll (64 at 800 Hz: 80 ms, 16 bins) and the open bin.
+constexpr uint32_t kHighGRingSamplesNeeded =
+    (ContinuousSampler::ringSamplesNeeded() * 1000000ull / kOdrHz + kHighGStoredPeriodUs - 1) / kHighGStoredPeriodUs +
+    16 + 1;
+static_assert(kHighGRingSamples >= kHighGRingSamplesNeeded, "the add-on's ring must reach back to a window's start");
+
+// The add-on's readings into its ring (64 at most a call: 80 ms at 800 Hz, as drainHighG).
+void drainHighGInto(HighGAccel* part, HighGRing* ring) {
+  HighGReading r;
+  for (int i = 0; i < 64 && part->read(&r); ++i) ring->push(r);
+}
+
+// us from raw sample 0 to sample `index` (the steps between, as the pipeline's clock).
+int32_t windowTimeUs(const PackedSample* raw, uint32_t index) {
+  uint32_t t = 0;
+  for (uint32_t i = 1; i <= index; ++i) t += raw[i].dt_us;
+  return static_cast<int32_t>(t);
+}
+
+// Where the add-on's part of a window ends (highg.h highGCutEndUs), from its raw samples.
+int32_t addonEndUs(const PackedSample* raw, uint32_t count, int16_t clip_counts) {
+  for (uint32_t k = count; k-- > 0;) {
+    for (int i = 0; i < 3; ++i) {
+      if (raw[k].accel[i] >= clip_counts || raw[k].accel[i] <= -clip_counts) {
+        return highGCutEndUs(windowTimeUs(raw, count - 1), windowTimeUs(raw, k));
+      }
+    }
+  }
+  return highGCutEndUs(windowTimeUs(raw, count - 1), -1);
+}
 
 }  // namespace
 
@@ -71,7 +115,14 @@ CommandResult Device::enterContinuous() {
   ring_slot_ = ring;
   uint8_t* traj = reinterpret_cast<uint8_t*>(ring->traj);
   sampler_ = new (traj) ContinuousSampler(imu_.config());
-  sampler_->attachRing(ring->raw, kCaptureSamples, traj + kLentBytes, kRingExtraSamples);
+  HighGRing* addon = new (traj + kHighGRingAt) HighGRing();  // no storage (a no-op) without the add-on
+  if (highg_ != nullptr) {
+    sampler_->attachRing(ring->raw, kCaptureSamples, traj + kLentBytes, kImuRingExtraWithHighG);
+    addon->attach(reinterpret_cast<uint8_t*>(&ring->highg), sizeof ring->highg,
+                  traj + kLentBytes + kImuRingExtraWithHighG * sizeof(PackedSample), kHighGRingExtraBytes);
+  } else {
+    sampler_->attachRing(ring->raw, kCaptureSamples, traj + kLentBytes, kRingExtraSamples);
+  }
   // Mounted again each time: it reads every region's head and checks its body (what a reset or
   // a power loss left is held again).
   session_vault_ = new (traj + kSamplerBytes) SessionVault(*session_flash_, session_regions_);
@@ -94,6 +145,7 @@ void Device::leaveContinuous() {
   closeTransfer();
   sampler_->~ContinuousSampler();
   sampler_ = nullptr;
+  ring_slot_->highg.reset();  // its bytes were the add-on's ring
   session_vault_->~SessionVault();
   session_vault_ = nullptr;
   store_.release(work_);
@@ -126,16 +178,22 @@ void Device::pollContinuous(uint32_t now_ms) {
   DetectWindow w;
   for (int i = 0; i < kReadingsPerPoll && imu_.read(&r); ++i) {
     if (sampler_->onReading(r, &w)) {
+      // The add-on's readings up to now into its ring first: its window is cut with the IMU's.
+      if (highg_ != nullptr) drainHighGInto(highg_, highGRing());
       // Copied out before another reading can overwrite its start in the ring.
-      takeWindow(w, now_ms);
+      takeWindow(w, now_ms, r.timestamp_us);
       break;
     }
   }
-  drainHighG(nullptr);  // the add-on's window is a button capture's (highg.h)
+  if (highg_ != nullptr) drainHighGInto(highg_, highGRing());
   if (state_ == DeviceState::Transferring) pollTransfer();
 }
 
-void Device::takeWindow(const DetectWindow& w, uint32_t now_ms) {
+HighGRing* Device::highGRing() {
+  return reinterpret_cast<HighGRing*>(reinterpret_cast<uint8_t*>(ring_slot_->traj) + kHighGRingAt);
+}
+
+void Device::takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us) {
   if (session_vault_->full()) {
     // Nothing held is overwritten: this throw is not kept, the OLED and status say full.
     ++throws_refused_;
@@ -169,6 +227,13 @@ void Device::takeWindow(const DetectWindow& w, uint32_t now_ms) {
   slot.transfer_chunk_bytes = 0;
   slot.summary = CaptureSummary{};
   slot.highg.reset();
+  if (highg_ != nullptr) {
+    // The add-on's samples of the same span (its time stamps against the window's raw sample 0),
+    // forward, into the work slot's window: the throw carries them as a button capture does.
+    const uint32_t n = highGRing()->cut(newest_us - since_start_us,
+                                        addonEndUs(slot.raw, count, imu_.config().accel_clip_counts), &slot.highg);
+    if (n > 0) highGHeaderFill(highg_->config(), n, &h);
+  }
   // No still opens the window (the athlete swung straight into the turn): the pipeline runs it
   // from its closing still backwards (detect.h), as `moladis detect` does. The samples stay in
   // measured order in the slot, the vault and the stream; the header says end-anchored (SPEC 4.7).
@@ -213,7 +278,7 @@ void Device::processWindow() {
   // Blocking (program, ~0.1 s on the nRF52840; +0.43 s of erase when no erase ahead ran): once
   // it returns the throw survives a power loss. The pipeline's scratch is idle now: it stages the compressed record.
   const VaultPut put = session_vault_->put(h.capture_id, h, s, slot.raw, slot.sample_count,
-                                           reinterpret_cast<uint8_t*>(&scratch_), sizeof scratch_, meta);
+                                           reinterpret_cast<uint8_t*>(&scratch_), sizeof scratch_, meta, &slot.highg);
   if (put != VaultPut::Ok) {
     // Full cannot happen (checked when the window was cut); TooBig or a flash error: the throw
     // is lost, and status says so (storage_error) until continuous mode is entered again.
@@ -246,7 +311,7 @@ CaptureSlot* Device::heldThrow(uint16_t throw_id) {
   CaptureSlot& slot = *work_;
   uint8_t* staging = reinterpret_cast<uint8_t*>(&scratch_);
   if (!session_vault_->load(throw_id, &slot.header, &slot.summary, slot.raw, kCaptureSamples, staging,
-                            sizeof scratch_)) {
+                            sizeof scratch_, &slot.highg)) {
     return nullptr;
   }
   VaultThrowInfo info = {};
@@ -254,7 +319,7 @@ CaptureSlot* Device::heldThrow(uint16_t throw_id) {
   slot.sample_count = info.sample_count;
   slot.traj_count = 0;
   slot.transfer_chunk_bytes = 0;
-  slot.highg.reset();
+  if (!slot.header.hasHighG()) slot.highg.reset();  // else load() filled it
   // The vault keeps the samples, not the trajectory: the same pipeline on the same samples
   // gives it back (and the same summary), so the stream is the one the throw had when kept.
   if (!runPipeline(slot, true)) return nullptr;
@@ -274,8 +339,11 @@ bool Device::runPipeline(CaptureSlot& slot, bool from_vault) {
   }
   // From the closing still backwards, then the samples back in measured order, copied again
   // from where they came (the ring, or the vault) rather than reversed twice (continuous.h).
+  // The add-on's window turns with them (its view only: highg.h HighGWindow::reversed).
+  if (slot.header.hasHighG()) slot.highg.reversed(windowTimeUs(slot.raw, slot.sample_count - 1));
   detectReverseSamples(slot.raw, slot.sample_count);
   pipelineRun(slot, scratch_);
+  slot.highg.forward();
   const CaptureSummary reversed_summary = slot.summary;
   bool restored = false;
   if (from_vault) {

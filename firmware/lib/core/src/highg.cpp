@@ -59,6 +59,7 @@ void HighGWindow::reset() {
   total_ = 0;
   last_clip_us_ = 0;
   state_ = 0;
+  view_reversed_ = 0;
 }
 
 namespace {
@@ -153,13 +154,66 @@ uint32_t HighGWindow::count() const { return total_ - firstFrame() * kHighGPerFr
 
 uint32_t HighGWindow::frames() const { return total_ == 0 ? 0 : (total_ - 1) / kHighGPerFrame + 1 - firstFrame(); }
 
-bool HighGWindow::sample(uint32_t index, frame_spec::HighGSample* out) const {
+bool HighGWindow::forwardSample(uint32_t index, frame_spec::HighGSample* out) const {
   if (index >= count()) return false;
   *out = ring_[(firstFrame() * kHighGPerFrame + index) % kHighGWindowSamples];
   return true;
 }
 
+bool HighGWindow::sample(uint32_t index, frame_spec::HighGSample* out) const {
+  if (view_reversed_ == 0) return forwardSample(index, out);
+  return index < count() && forwardSample(count() - 1 - index, out);
+}
+
 bool HighGWindow::frameTime(uint32_t frame, int32_t* t_first_us) const {
+  if (view_reversed_ == 0) return forwardFrameTime(frame, t_first_us);
+  if (frame >= frames()) return false;
+  const uint32_t i = count() - 1 - frame * kHighGPerFrame;  // the forward sample it starts with
+  int32_t t = 0;
+  if (!forwardFrameTime(i / kHighGPerFrame, &t)) return false;
+  t += static_cast<int32_t>((i % kHighGPerFrame) * kHighGStoredPeriodUs);
+  *t_first_us = static_cast<int32_t>(last_clip_us_) - t;
+  return true;
+}
+
+void HighGWindow::reversed(int32_t end_us) {
+  if (!frozen()) {
+    flushBin();
+    state_ = static_cast<uint8_t>(state_ | kFrozen);
+  }
+  last_clip_us_ = static_cast<uint32_t>(end_us);  // a frozen window notes no clip (highg.h)
+  view_reversed_ = 1;
+}
+
+void HighGWindow::frozenAs(uint32_t count, const int32_t t_first_us[kHighGFrames]) {
+  reset();
+  if (count > kHighGWindowSamples) count = kHighGWindowSamples;
+  total_ = static_cast<uint16_t>(count);
+  state_ = kFrozen;
+  if (count == 0) return;
+  const int32_t period = static_cast<int32_t>(kHighGStoredPeriodUs);
+  origin_bin_ = floorDiv(t_first_us[0], period);
+  for (uint32_t f = 0; f * kHighGPerFrame < count; ++f) {
+    const int32_t bin_start_us = (origin_bin_ + static_cast<int32_t>(f * kHighGPerFrame)) * period;
+    const int32_t units = floorDiv(t_first_us[f] - bin_start_us + static_cast<int32_t>(kPhaseUnitUs / 2),
+                                   static_cast<int32_t>(kPhaseUnitUs));
+    phase_[f] = static_cast<uint8_t>(units < 0 ? 0 : (units > 249 ? 249 : units));
+  }
+}
+
+void highGHeaderFill(const HighGConfig& part, uint32_t count, frame_spec::SessionHeader* h) {
+  h->spec_version = frame_spec::kSpecVersionHighG;
+  h->highg.part = static_cast<uint8_t>(part.part);
+  h->highg.per_frame = kHighGPerFrame;
+  h->highg.range_g = part.range_g;
+  h->highg.scale_ng = part.scale_ng;
+  h->highg.odr_mhz = kHighGStoredOdrMhz;  // the window stores 5 ms means, not the part's rate
+  h->highg.sample_count = count;
+  // Mounted beside the Nano with the axes parallel (firmware/README.md): identity.
+  for (int i = 0; i < 9; ++i) h->highg.rotation_ppm[i] = (i % 4 == 0) ? 1000000 : 0;
+}
+
+bool HighGWindow::forwardFrameTime(uint32_t frame, int32_t* t_first_us) const {
   if (frame >= frames()) return false;
   const uint32_t absolute = firstFrame() + frame;
   *t_first_us = (origin_bin_ + static_cast<int32_t>(absolute * kHighGPerFrame)) * static_cast<int32_t>(kHighGStoredPeriodUs) +

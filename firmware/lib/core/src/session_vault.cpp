@@ -37,6 +37,14 @@ struct BodyFixed {
   uint32_t coded_bytes;
 };
 
+// After the IMU's coded samples, when the header carries the add-on (spec_version 2): its window
+// (highg.h), the frame times as HighGWindow::frameTime gives them, then its coded samples.
+struct HighGTrailer {
+  uint32_t count;
+  int32_t frame_t_us[kHighGFrames];
+  uint32_t coded_bytes;
+};
+
 uint32_t headCrc(const Head& h) {
   return frame_spec::crc32(reinterpret_cast<const uint8_t*>(&h), offsetof(Head, head_crc));
 }
@@ -140,7 +148,7 @@ bool SessionVault::eraseAhead() {
 
 VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& header, const CaptureSummary& summary,
                            const PackedSample* samples, uint32_t count, uint8_t* scratch, uint32_t scratch_bytes,
-                           const VaultThrowMeta& meta) {
+                           const VaultThrowMeta& meta, const HighGWindow* highg) {
   const int region = freeRegion();
   if (region < 0) return VaultPut::Full;
   if (scratch_bytes < sizeof(BodyFixed) || count > 0xFFFFu || flash_.regionBytes() > 0xFFFFu) return VaultPut::TooBig;
@@ -148,6 +156,21 @@ VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& h
   const uint32_t limit = (room < scratch_bytes ? room : scratch_bytes) - static_cast<uint32_t>(sizeof(BodyFixed));
   const uint32_t coded = windowEncode(samples, count, scratch + sizeof(BodyFixed), limit);
   if (coded == 0 && count > 0) return VaultPut::TooBig;
+  uint32_t trailer_bytes = 0;
+  if (header.hasHighG() && highg != nullptr) {
+    // The add-on's window is a cut one (HighGRing::cut, forward view): samples()[0, count).
+    HighGTrailer t;
+    memset(&t, 0, sizeof t);
+    t.count = highg->count();
+    for (uint32_t f = 0; f < highg->frames() && f < kHighGFrames; ++f) highg->frameTime(f, &t.frame_t_us[f]);
+    const uint32_t at = static_cast<uint32_t>(sizeof(BodyFixed)) + coded;
+    if (at + sizeof t >= sizeof(BodyFixed) + limit) return VaultPut::TooBig;
+    t.coded_bytes = highgWindowEncode(highg->samples(), t.count, scratch + at + sizeof t,
+                                      static_cast<uint32_t>(sizeof(BodyFixed)) + limit - at - static_cast<uint32_t>(sizeof t));
+    if (t.coded_bytes == 0 && t.count > 0) return VaultPut::TooBig;
+    memcpy(scratch + at, &t, sizeof t);
+    trailer_bytes = static_cast<uint32_t>(sizeof t) + t.coded_bytes;
+  }
   BodyFixed fixed;
   memset(&fixed, 0, sizeof fixed);  // padding too: it is hashed
   fixed.header = header;
@@ -156,7 +179,7 @@ VaultPut SessionVault::put(uint16_t throw_id, const frame_spec::SessionHeader& h
   fixed.sample_count = count;
   fixed.coded_bytes = coded;
   memcpy(scratch, &fixed, sizeof fixed);
-  const uint32_t body = static_cast<uint32_t>(sizeof fixed) + coded;
+  const uint32_t body = static_cast<uint32_t>(sizeof fixed) + coded + trailer_bytes;
   const uint32_t padded = roundUp(body);
   // Pad the last block with 0xFF (what erased flash reads): programming it changes nothing.
   for (uint32_t i = body; i < padded && i < scratch_bytes; ++i) scratch[i] = 0xFF;
@@ -216,7 +239,8 @@ bool SessionVault::info(uint16_t throw_id, VaultThrowInfo* out) const {
 }
 
 bool SessionVault::load(uint16_t throw_id, frame_spec::SessionHeader* header, CaptureSummary* summary,
-                        PackedSample* samples, uint32_t max_samples, uint8_t* scratch, uint32_t scratch_bytes) {
+                        PackedSample* samples, uint32_t max_samples, uint8_t* scratch, uint32_t scratch_bytes,
+                        HighGWindow* highg) {
   const int region = findRegion(throw_id);
   if (region < 0) return false;
   const uint8_t r = static_cast<uint8_t>(region);
@@ -228,7 +252,20 @@ bool SessionVault::load(uint16_t throw_id, frame_spec::SessionHeader* header, Ca
   if (frame_spec::crc32(scratch, head.body_bytes) != head.body_crc) return false;
   BodyFixed fixed;
   memcpy(&fixed, scratch, sizeof fixed);
-  if (fixed.sample_count > max_samples || sizeof fixed + fixed.coded_bytes != head.body_bytes) return false;
+  if (fixed.sample_count > max_samples || sizeof fixed + fixed.coded_bytes > head.body_bytes) return false;
+  const uint32_t at = static_cast<uint32_t>(sizeof fixed) + fixed.coded_bytes;
+  if (fixed.header.hasHighG()) {
+    HighGTrailer t;
+    if (at + sizeof t > head.body_bytes) return false;
+    memcpy(&t, scratch + at, sizeof t);
+    if (t.count > kHighGWindowSamples || at + sizeof t + t.coded_bytes != head.body_bytes) return false;
+    if (highg != nullptr) {
+      if (!highgWindowDecode(scratch + at + sizeof t, t.coded_bytes, highg->samples(), t.count)) return false;
+      highg->frozenAs(t.count, t.frame_t_us);
+    }
+  } else if (at != head.body_bytes) {
+    return false;
+  }
   if (!windowDecode(scratch + sizeof fixed, fixed.coded_bytes, samples, fixed.sample_count)) return false;
   *header = fixed.header;
   *summary = fixed.summary;

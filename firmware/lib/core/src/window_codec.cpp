@@ -102,18 +102,39 @@ class BitReader {
   uint32_t pos_ = 0;
 };
 
-}  // namespace
+// A sample type's channels: PackedSample (dt predicted by the previous value, the rest by a
+// constant slope) and the add-on's HighGSample (3 accelerometer channels, a constant slope).
+struct PackedChannels {
+  using Sample = PackedSample;
+  static constexpr uint32_t kCount = kWindowChannels;
+  static int32_t get(const Sample& s, uint32_t c) { return channel(s, c); }
+  static void set(Sample* s, uint32_t c, int32_t v) {
+    setChannel(s, c, c == 0 ? static_cast<int32_t>(static_cast<uint16_t>(v)) : static_cast<int32_t>(static_cast<int16_t>(v)));
+  }
+  static int32_t predicted(uint32_t c, uint32_t n, int32_t p1, int32_t p2) { return predict(c, n, p1, p2); }
+};
 
-uint32_t windowEncode(const PackedSample* samples, uint32_t count, uint8_t* out, uint32_t capacity) {
+struct HighGChannels {
+  using Sample = frame_spec::HighGSample;
+  static constexpr uint32_t kCount = 3;
+  static int32_t get(const Sample& s, uint32_t c) { return s.accel[c]; }
+  static void set(Sample* s, uint32_t c, int32_t v) { s->accel[c] = static_cast<int16_t>(v); }
+  static int32_t predicted(uint32_t, uint32_t n, int32_t p1, int32_t p2) {
+    return n == 0 ? 0 : (n == 1 ? p1 : 2 * p1 - p2);
+  }
+};
+
+template <typename C>
+uint32_t encodeChannels(const typename C::Sample* samples, uint32_t count, uint8_t* out, uint32_t capacity) {
   BitWriter w(out, capacity);
-  for (uint32_t c = 0; c < kWindowChannels; ++c) {
+  for (uint32_t c = 0; c < C::kCount; ++c) {
     for (uint32_t start = 0; start < count; start += kWindowCodecBlock) {
       const uint32_t end = start + kWindowCodecBlock < count ? start + kWindowCodecBlock : count;
       uint32_t z[kWindowCodecBlock];
       for (uint32_t n = start; n < end; ++n) {
-        const int32_t p1 = n >= 1 ? channel(samples[n - 1], c) : 0;
-        const int32_t p2 = n >= 2 ? channel(samples[n - 2], c) : 0;
-        z[n - start] = zigzag(channel(samples[n], c) - predict(c, n, p1, p2));
+        const int32_t p1 = n >= 1 ? C::get(samples[n - 1], c) : 0;
+        const int32_t p2 = n >= 2 ? C::get(samples[n - 2], c) : 0;
+        z[n - start] = zigzag(C::get(samples[n], c) - C::predicted(c, n, p1, p2));
       }
       uint32_t best_k = 0;
       uint32_t best_bits = 0xFFFFFFFFu;
@@ -142,9 +163,10 @@ uint32_t windowEncode(const PackedSample* samples, uint32_t count, uint8_t* out,
   return w.finish();
 }
 
-bool windowDecode(const uint8_t* in, uint32_t len, PackedSample* samples, uint32_t count) {
+template <typename C>
+bool decodeChannels(const uint8_t* in, uint32_t len, typename C::Sample* samples, uint32_t count) {
   BitReader r(in, len);
-  for (uint32_t c = 0; c < kWindowChannels; ++c) {
+  for (uint32_t c = 0; c < C::kCount; ++c) {
     for (uint32_t start = 0; start < count; start += kWindowCodecBlock) {
       const uint32_t end = start + kWindowCodecBlock < count ? start + kWindowCodecBlock : count;
       uint32_t k = 0;
@@ -165,15 +187,31 @@ bool windowDecode(const uint8_t* in, uint32_t len, PackedSample* samples, uint32
           if (!r.get(k, &low)) return false;
           z = (q << k) | low;
         }
-        const int32_t p1 = n >= 1 ? channel(samples[n - 1], c) : 0;
-        const int32_t p2 = n >= 2 ? channel(samples[n - 2], c) : 0;
-        const int32_t value = predict(c, n, p1, p2) + unzigzag(z);
-        setChannel(&samples[n], c, c == 0 ? static_cast<int32_t>(static_cast<uint16_t>(value))
-                                          : static_cast<int32_t>(static_cast<int16_t>(value)));
+        const int32_t p1 = n >= 1 ? C::get(samples[n - 1], c) : 0;
+        const int32_t p2 = n >= 2 ? C::get(samples[n - 2], c) : 0;
+        C::set(&samples[n], c, C::predicted(c, n, p1, p2) + unzigzag(z));
       }
     }
   }
   return true;
+}
+
+}  // namespace
+
+uint32_t windowEncode(const PackedSample* samples, uint32_t count, uint8_t* out, uint32_t capacity) {
+  return encodeChannels<PackedChannels>(samples, count, out, capacity);
+}
+
+bool windowDecode(const uint8_t* in, uint32_t len, PackedSample* samples, uint32_t count) {
+  return decodeChannels<PackedChannels>(in, len, samples, count);
+}
+
+uint32_t highgWindowEncode(const frame_spec::HighGSample* samples, uint32_t count, uint8_t* out, uint32_t capacity) {
+  return encodeChannels<HighGChannels>(samples, count, out, capacity);
+}
+
+bool highgWindowDecode(const uint8_t* in, uint32_t len, frame_spec::HighGSample* samples, uint32_t count) {
+  return decodeChannels<HighGChannels>(in, len, samples, count);
 }
 
 }  // namespace core

@@ -199,7 +199,11 @@ class Device {
   CommandResult enterContinuous();
   void leaveContinuous();
   void pollContinuous(uint32_t now_ms);
-  void takeWindow(const DetectWindow& w, uint32_t now_ms);  // out of the ring into work_
+  // Out of the ring into work_ (`newest_us`: the time stamp of the reading that cut it), with
+  // the add-on's samples of the same span when one is attached.
+  void takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us);
+  // The add-on's ring (highg.h) in continuous mode, in the ring slot's lent storage.
+  HighGRing* highGRing();
   void processWindow();
   // pipelineRun on work_, end-anchored windows (SPEC 4.7) from the closing still backwards with
   // the results turned forward; their samples are restored from the ring or (from_vault) the

@@ -77,6 +77,20 @@ constexpr uint32_t kHighGMaxHeldBins = 4;
 class HighGWindow {
  public:
   void reset();
+  // Continuous mode fills a window whole (HighGRing::cut, SessionVault::load): samples()[0, count)
+  // in time order first, then frozenAs() with each frame's first time (us after raw sample 0).
+  // A frame time the 5 ms grid of frame 0 cannot place (phases are 0-249 x 20 us of a bin) is
+  // clamped to the nearest it can: the ring's phases drift by tens of us within a window.
+  frame_spec::HighGSample* samples() { return ring_; }
+  const frame_spec::HighGSample* samples() const { return ring_; }
+  void frozenAs(uint32_t count, const int32_t t_first_us[kHighGFrames]);
+  // An end-anchored window's pipeline runs from its closing still backwards (SPEC 4.7): while
+  // reversed, sample(j) is sample count-1-j and frame g starts at end_us - t(count-1-240 g), t(i)
+  // the forward time of sample i (its frame's time + 5 ms per sample), end_us the time of the
+  // IMU's last raw sample. Nothing moves, so forward() gives back exactly what was there.
+  // server/moladis/app/crud/end_anchored.py reverses the add-on of such a capture the same way.
+  void reversed(int32_t end_us);
+  void forward() { view_reversed_ = 0; }
   // `imu_t0_us`: the timestamp of the capture's raw sample 0. Readings arrive in time order (a
   // reading older than the open bin is averaged into it).
   void push(const HighGReading& r, uint32_t imu_t0_us);
@@ -93,6 +107,8 @@ class HighGWindow {
 
  private:
   uint32_t firstFrame() const;    // absolute frame number of the window's first frame
+  bool forwardSample(uint32_t index, frame_spec::HighGSample* out) const;
+  bool forwardFrameTime(uint32_t frame, int32_t* t_first_us) const;
   void flushBin();                // the open bin's mean, stored
   void store(const int16_t accel[3], uint16_t offset_us);
   uint16_t lastOffsetUs() const;
@@ -111,7 +127,72 @@ class HighGWindow {
   uint8_t phase_[kHighGFrames] = {0, 0, 0, 0};  // each frame's first sample: offset in its bin, 20 us units
   uint16_t total_ = 0;            // samples stored since reset() (or the last restart); 6 s is 1,200
   uint8_t state_ = 0;             // bits 0-5: readings in the open bin; kClipped, kFrozen
+  uint8_t view_reversed_ = 0;     // reversed(): in the struct's padding byte (sizeof unchanged)
   static constexpr uint8_t kReadingsMask = 0x3F, kClipped = 0x40, kFrozen = 0x80;
+  // While reversed (the window is frozen, so no clip is noted any more): last_clip_us_ holds end_us.
+};
+
+// The header of a capture that carries the add-on's window (SPEC 4.5): spec_version 2, the part,
+// its range and scale, the stored rate (kHighGStoredOdrMhz, not the part's) and `count` samples,
+// mounted parallel to the IMU (identity rotation, firmware/README.md). Button and continuous mode.
+void highGHeaderFill(const HighGConfig& part, uint32_t count, frame_spec::SessionHeader* h);
+
+// Continuous mode (device_continuous.cpp): the add-on's stream binned into 5 ms means as the
+// window bins it, kept in a ring beside the IMU's ring, so each window the detector cuts gets the
+// add-on's samples of the same time span (cut()). The storage is lent, as the IMU ring's is: the
+// ring slot's own HighGWindow (idle in continuous mode) and what the IMU ring does not need of
+// its trajectory array; two pieces of bytes (memcpy: no alignment needed).
+//   layout: capacity() samples of 6 B, then one phase byte per kHighGRingBlock samples (the mean
+//   offset of the readings in the block's first bin, 20 us units, as a window's frame phase).
+// A gap in the stream longer than kHighGMaxHeldBins bins (the device busy: a pipeline run, a
+// flash erase) starts the ring over: what came before is no longer on the same clock grid.
+// Where a detected window's add-on samples end, us after its raw sample 0: at its last sample, or
+// kHighGTailUs after the IMU's last clipped sample (`last_clip_us`, < 0 when none clipped) when
+// that is earlier, where a button capture's window stops recording.
+inline int32_t highGCutEndUs(int32_t window_end_us, int32_t last_clip_us) {
+  if (last_clip_us < 0) return window_end_us;
+  const int32_t tail_us = last_clip_us + static_cast<int32_t>(kHighGTailUs);
+  return tail_us < window_end_us ? tail_us : window_end_us;
+}
+
+constexpr uint32_t kHighGRingBlock = 16;
+constexpr uint32_t kHighGRingBlockBytes = kHighGRingBlock * sizeof(frame_spec::HighGSample) + 1;  // 97
+
+class HighGRing {
+ public:
+  static constexpr uint32_t capacityFor(uint32_t bytes) { return bytes / kHighGRingBlockBytes * kHighGRingBlock; }
+  void attach(uint8_t* first, uint32_t first_bytes, uint8_t* extra, uint32_t extra_bytes);
+  uint32_t capacity() const { return capacity_; }
+  void push(const HighGReading& r);
+  // The add-on's samples from the window's raw sample 0 (IMU time stamp start_us) up to
+  // last_us after it (the window's end, or 1.5 s after its last clipped sample, as a button
+  // capture's window stops: kHighGTailUs), at most the newest kHighGWindowSamples of them,
+  // into `out` (frozen, forward). Returns how many; 0 leaves `out` empty (reset).
+  uint32_t cut(uint32_t start_us, int32_t last_us, HighGWindow* out) const;
+  uint32_t stored() const { return total_; }     // samples stored since attach()
+  uint32_t restarts() const { return restarts_; }
+
+ private:
+  void store(const int16_t accel[3], uint32_t offset_us);
+  void flushBin();
+  void writeBytes(uint32_t at, const void* src, uint32_t n);
+  void readBytes(uint32_t at, void* dst, uint32_t n) const;
+  uint8_t phaseOf(uint32_t index) const;
+  uint32_t timeOf(uint32_t index) const;     // the stored sample's IMU time stamp, us
+
+  uint8_t* first_ = nullptr;
+  uint32_t first_bytes_ = 0;
+  uint8_t* extra_ = nullptr;
+  uint32_t capacity_ = 0;
+  uint32_t total_ = 0;            // samples stored since attach
+  uint32_t valid_from_ = 0;       // the first stored sample on the current grid (after a restart)
+  uint32_t restarts_ = 0;
+  uint32_t open_start_us_ = 0;    // IMU time stamp where the open bin (stored sample total_) starts
+  int32_t bin_sum_[3] = {0, 0, 0};
+  uint32_t bin_offset_sum_us_ = 0;
+  uint8_t readings_ = 0;          // in the open bin
+  uint8_t last_phase_ = 0;
+  bool started_ = false;
 };
 
 }  // namespace core

@@ -6,7 +6,8 @@
 //   block 0        head: magic "MLS1", seq (u32, larger = newer), throw_id, body length, CRC-32
 //                  of the body, CRC-32 of the head; written LAST
 //   blocks 1..     body: SessionHeader, CaptureSummary, sample count, then the samples
-//                  compressed by window_codec.h
+//                  compressed by window_codec.h; with the high-g add-on (header spec_version 2)
+//                  its window follows: count, 4 frame times, its samples compressed the same way
 // Record-then-head: a region is erased, its body programmed, and only then its head, so a power
 // loss at any step leaves either the whole record or no valid one; a held region is never erased
 // (a new throw goes only to a free region), so no power loss can touch what is already kept.
@@ -72,7 +73,7 @@ class SessionVault {
   // compressed window does not fit a region or the scratch.
   VaultPut put(uint16_t throw_id, const frame_spec::SessionHeader& header, const CaptureSummary& summary,
                const PackedSample* samples, uint32_t count, uint8_t* scratch, uint32_t scratch_bytes,
-               const VaultThrowMeta& meta = VaultThrowMeta{});
+               const VaultThrowMeta& meta = VaultThrowMeta{}, const HighGWindow* highg = nullptr);
 
   // Held throw ids, oldest first; returns how many were written (at most max).
   uint8_t listOldestFirst(uint16_t* ids, uint8_t max) const;
@@ -85,8 +86,10 @@ class SessionVault {
 
   // Reads a held throw back (samples up to `max_samples`); false when it is not held or its
   // bytes no longer check out.
+  // `highg` receives the add-on's window when the throw has one (header spec_version 2); with
+  // nullptr it is skipped.
   bool load(uint16_t throw_id, frame_spec::SessionHeader* header, CaptureSummary* summary, PackedSample* samples,
-            uint32_t max_samples, uint8_t* scratch, uint32_t scratch_bytes);
+            uint32_t max_samples, uint8_t* scratch, uint32_t scratch_bytes, HighGWindow* highg = nullptr);
 
   // Forgets a held throw (after the right ACK, or delete_throw). False when not held or on a
   // flash error (then it stays held). Erases nothing, and asks for no erase ahead: an ACK can

@@ -1,4 +1,5 @@
-// Lossless compression of a capture window (PackedSample, 20 B a sample) for the session vault.
+// Lossless compression of a capture window (PackedSample, 20 B a sample; the add-on's 6 B
+// HighGSample) for the session vault.
 //
 // Per channel (dt_us, accel xyz, gyro xyz, mag xyz), a linear predictor (dt: the previous value;
 // the others: 2 x[n-1] - x[n-2], a constant slope) leaves a small residual on signals sampled at
@@ -30,6 +31,11 @@ uint32_t windowEncode(const PackedSample* samples, uint32_t count, uint8_t* out,
 // Decodes exactly `count` samples from in[0..len); false when the bytes run out first or a
 // code is malformed (a CRC in the vault catches corruption before this runs).
 bool windowDecode(const uint8_t* in, uint32_t len, PackedSample* samples, uint32_t count);
+
+// The same code for the high-g add-on's window (its 3 channels, each predicted by a constant
+// slope): the session vault keeps a detected throw's add-on samples with its IMU samples.
+uint32_t highgWindowEncode(const frame_spec::HighGSample* samples, uint32_t count, uint8_t* out, uint32_t capacity);
+bool highgWindowDecode(const uint8_t* in, uint32_t len, frame_spec::HighGSample* samples, uint32_t count);
 
 }  // namespace core
 }  // namespace moladis
