@@ -220,16 +220,20 @@ TEST_F(DeviceContinuousHighG, KeptThrowsCarryTheAddOnOfTheirWindowAndTheDeviceFu
     // Clipped: fused, the interval a few percent where the IMU alone gives a wide one.
     ++clipped;
     if (line.reversed) ++reversed_clipped;
-    const double width = (line.high - line.low) / line.peak, plain_width = (plain.high - plain.low) / plain.peak;
-    printf("throw %u%s: IMU alone %.2f [%.2f, %.2f] (%.1f %%), with the add-on %.2f [%.2f, %.2f] (%.1f %%), %zu samples\n",
+    // The device's own summary (not devsim's line) against the IMU alone.
+    const double peak = t.peak_speed_cmps / 100.0, low = t.peak_speed_low_cmps / 100.0,
+                 high = t.peak_speed_high_cmps / 100.0;
+    const double width = (high - low) / peak, plain_width = (plain.high - plain.low) / plain.peak;
+    printf("throw %u%s: IMU alone %.2f [%.2f, %.2f] (%.1f %%), the device with the add-on %.2f [%.2f, %.2f] "
+           "(%.1f %%), %zu add-on samples\n",
            t.throw_id, line.reversed ? " (end-anchored)" : "", plain.peak, plain.low, plain.high, 100 * plain_width,
-           line.peak, line.low, line.high, 100 * width, d->highg.size());
+           peak, low, high, 100 * width, d->highg.size());
     EXPECT_EQ(line.text.find("accel_clipped"), std::string::npos) << "fused: no clip reconstruction " << line.text;
     EXPECT_LT(width, 0.08) << line.text;
     EXPECT_LT(width, plain_width / 3) << line.text;
   }
   EXPECT_GE(clipped, 1) << "the session must have a clipped throw to show the fusion";
-  EXPECT_GE(reversed_clipped, 0);
+  printf("%d clipped throws, %d of them end-anchored\n", clipped, reversed_clipped);
   // The vault keeps the add-on: throw 1 loaded back from flash (evicted by the later ones)
   // streams as it did when it was kept.
   const frame_spec::ThrowSummary first = summaryOf(rig->ble.throws[0]);
