@@ -19,7 +19,7 @@ suite() {
   names+=("$name ($((SECONDS - start)) s)")
 }
 
-suite python        .venv/bin/python -m pytest server/tests bench/tests -q -p no:cacheprovider
+suite python        .venv/bin/python -m pytest server/tests bench/tests bench/blind2/tests -q -p no:cacheprovider
 suite typescript    bash -c 'cd web && npx tsc --noEmit && npx vitest run'
 suite cpp-host      ctest --test-dir build/firmware --output-on-failure
 suite cpp-cross     bash -c "bash firmware/cross/build.sh && bash firmware/lib/frame_spec/cross_build.sh"
