@@ -67,8 +67,8 @@ def between_throws(rng: np.random.Generator, ath: Athlete, heading: float, budge
         segs.append(Segment("walk", mo.walk(rng, d2), {"distance_m": d2}))
     options = ["gestures", "shake_out", "practice_swings", "still", "sit_down", "drink", "stretch"]
     weights = np.array([0.22, 0.2, 0.2, 0.16, 0.06, 0.08, 0.08])
-    used = sum(len(s.track.t_s) for s in segs) / mo.FINE_HZ
-    while used < budget_s:
+    used, others = 0.0, 0
+    while used < budget_s or others < 2:  # besides walking, at least two other things each gap
         kind = options[int(rng.choice(len(options), p=weights / weights.sum()))]
         info: dict = {}
         if kind == "gestures":
@@ -88,18 +88,21 @@ def between_throws(rng: np.random.Generator, ath: Athlete, heading: float, budge
             tr = mo.stretch(rng)
         segs.append(Segment(kind, tr, info))
         used += len(tr.t_s) / mo.FINE_HZ
+        others += 1
     segs.append(Segment("still", mo.still(rng, rng.uniform(2.0, 6.0)), {}))  # at the back of the ring
     return segs
 
 
 def session_plan(rng: np.random.Generator, ath: Athlete, minutes: float) -> list[Segment]:
     level = rng.uniform(15.0, 25.0)  # the athlete's usual full-throw speed, m/s
-    n_throws = max(3, int(round(minutes * rng.uniform(0.6, 0.85))))
+    # Brief: 20-40 throws in 30-60 min with several athletes sharing the ring, so one athlete
+    # throws every 45 s to 3 min; the walks out and back take 30-90 s of each gap.
+    n_throws = max(3, int(round(minutes * rng.uniform(0.45, 0.8))))
     gap_s = minutes * 60.0 / n_throws - 6.0
     segs: list[Segment] = [Segment("still", mo.still(rng, rng.uniform(3.0, 6.0)), {})]
     heading = 0.0
     for i in range(n_throws):
-        segs += between_throws(rng, ath, heading, rng.uniform(0.5, 1.2) * gap_s - 40.0, i == 0)
+        segs += between_throws(rng, ath, heading, rng.uniform(0.3, 0.7) * gap_s, i == 0)
         kind = "standing" if rng.random() < 0.3 else "turn"
         if kind == "turn":
             speed = float(np.clip(level + rng.normal(0, 1.5), 12.0, 26.0))

@@ -9,7 +9,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import FINE_HZ, NEUTRAL, Athlete, Track, ideal_signals
+from .kinematics import FINE_HZ, NEUTRAL, Athlete, Track, mirror_left, pose
+
+STEER_EVERY = 5  # the speed that steers a throw to its target is sampled at 2 kHz (targeting only)
+
+
+def peak_speed(track: Track, ath: Athlete, heading0: float) -> float:
+    """Approximate peak wrist speed (m/s) on a 2 kHz subset: only used to aim at a target speed;
+    the truth is computed on the full grid afterwards."""
+    idx = np.arange(0, len(track.t_s), STEER_EVERY)
+    sub = Track(track.t_s[idx], {k: v[idx] for k, v in track.ch.items()}, track.body_m[idx],
+                track.offset_m[idx])
+    p, r = pose(sub, ath, heading0, np.zeros(3))
+    if ath.handed == "left":
+        p, r = mirror_left(p, r)
+    v = np.gradient(p, STEER_EVERY / FINE_HZ, axis=0)
+    return float(np.linalg.norm(v, axis=1).max())
 
 D = np.pi / 180.0
 
@@ -148,11 +163,9 @@ def throw(rng: np.random.Generator, ath: Athlete, kind: str, speed_mps: float,
         "hop_m": rng.uniform(0.05, 0.12), "whip": rng.uniform(15, 30) * D,
     }
     w_pk = speed_mps / 1.0
-    for _ in range(2):  # rescale the peak rate until the simulated peak hits the target
+    for _ in range(3):  # rescale the peak rate until the simulated peak hits the target
         tr, t_rel = _throw_track(rng, kind, w_pk, plan)
-        ideal = ideal_signals(tr, ath, heading0, np.zeros(3))
-        speed = np.linalg.norm(ideal.v_world_mps, axis=1)
-        w_pk *= speed_mps / speed.max()
+        w_pk *= speed_mps / peak_speed(tr, ath, heading0)
     tr, t_rel = _throw_track(rng, kind, w_pk, plan)
     info = {"kind": kind, "designed_release_local_s": t_rel, "peak_heading_rate_dps": np.degrees(w_pk)}
     return tr, info
@@ -247,15 +260,15 @@ def shake_out(rng: np.random.Generator) -> Track:
 
 
 def practice_swings(rng: np.random.Generator, ath: Athlete, heading0: float) -> tuple[Track, float]:
-    """The wind-up alone, no turn; the hardest reach 8-11 m/s. Returns the track and its peak."""
+    """The wind-up alone, no turn; the hardest reach 8-11 m/s. Returns the track and the speed it
+    was aimed at (the truth JSON records the simulated peak of every segment)."""
     n = int(rng.integers(1, 4))
     target = rng.uniform(8.0, 11.0) if rng.random() < 0.5 else rng.uniform(4.0, 8.0)
     amps = [rng.uniform(90, 130) * D for _ in range(2 * n)]
     scale = 1.0
-    for _ in range(4):
+    for _ in range(3):
         tr = _swing_track(amps, scale)
-        speed = np.linalg.norm(ideal_signals(tr, ath, heading0, np.zeros(3)).v_world_mps, axis=1)
-        scale *= target / speed.max()
+        scale *= target / peak_speed(tr, ath, heading0)
     tr = _swing_track(amps, scale)
     return tr, target
 

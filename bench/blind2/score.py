@@ -67,11 +67,14 @@ def score_sessions(sessions_dir: Path, devsim: Path) -> dict:
     agree = {"sessions": 0, "same_throws": 0, "release_1_sample": 0, "peak_1pct": 0, "pairs": 0,
              "disagreements": []}
     non_throw_min = 0.0
+    motions: dict[str, list[dict]] = {}
     for truth_path in sorted(sessions_dir.glob("*.truth.json")):
         truth = json.loads(truth_path.read_text())
         csv = truth_path.with_name(truth_path.name.replace(".truth.json", ".csv"))
         name = csv.stem
         non_throw_min += truth["non_throw_minutes"]
+        for seg in truth["segments"]:
+            motions.setdefault(seg["kind"], []).append(seg)
         py = run_python(csv)
         dev = run_device(devsim, csv)
         for label, dets in (("python", py), ("device", dev)):
@@ -113,7 +116,8 @@ def score_sessions(sessions_dir: Path, devsim: Path) -> dict:
                                           f"matched {len(got)}")
         print(f"{name}: {len(truth['throws'])} throws, python {len(py)} detections, "
               f"device {len(dev)}", file=sys.stderr, flush=True)
-    return {"rows": rows, "false": false, "agree": agree, "non_throw_min": non_throw_min}
+    return {"rows": rows, "false": false, "agree": agree, "non_throw_min": non_throw_min,
+            "motions": motions}
 
 
 def group_line(name: str, rows: list[dict], label: str) -> str:
@@ -147,12 +151,24 @@ def report(result: dict) -> str:
         for label in ("python", "device"):
             out.append(group_line(name, g, label))
     out.append("")
+    out.append("| motion (truth segments) | count | minutes | max wrist speed m/s | max axis accel g "
+               "(unclipped) | max axis gyro dps | python false detections |")
+    out.append("|---|---|---|---|---|---|---|")
+    for kind, segs in sorted(result["motions"].items()):
+        n_false = sum(1 for x in false if x["detector"] == "python" and x["motion"] == kind)
+        out.append(f"| {kind} | {len(segs)} | {sum(s['end_s'] - s['start_s'] for s in segs) / 60:.1f} | "
+                   f"{max(s['peak_wrist_speed_mps'] for s in segs):.1f} | "
+                   f"{max(s['peak_accel_g'] for s in segs):.1f} | "
+                   f"{max(s['peak_gyro_dps'] for s in segs):.0f} | {n_false} |")
+    out.append("")
     minutes = result["non_throw_min"]
     out.append(f"Non-throw motion: {minutes:.1f} min.")
     for label in ("python", "device"):
         f = [x for x in false if x["detector"] == label]
         rate = len(f) / minutes * 30 if minutes else float("nan")
-        out.append(f"- {label}: {len(f)} false detections = {rate:.2f} per 30 min (target <= 1)")
+        slow = sum(1 for x in f if x["peak_speed_mps"] < 12.0)
+        out.append(f"- {label}: {len(f)} false detections = {rate:.2f} per 30 min (target <= 1); "
+                   f"{slow} of them report under 12 m/s")
     by_motion: dict[str, int] = {}
     for x in false:
         if x["detector"] == "python":
