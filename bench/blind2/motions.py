@@ -216,9 +216,10 @@ def pick_up(rng: np.random.Generator) -> Track:
     return tr
 
 
+GESTURE_EXTENDED: list[float] = []  # how much each squeezed gesture segment was lengthened (s)
+
+
 def gestures(rng: np.random.Generator, duration_s: float) -> Track:
-    tr = new_track(duration_s)
-    t = tr.t_s
     times, vals = [0.2], [dict(NEUTRAL)]
     while times[-1] < duration_s - 2.0:
         if rng.random() < 0.3:  # a pause, arm where it is or back down
@@ -235,8 +236,18 @@ def gestures(rng: np.random.Generator, duration_s: float) -> Track:
         limit = rng.uniform(200, 350) * D
         times.append(times[-1] + max(0.6, 1.875 * span / limit))
         vals.append(new)
+    # The arm goes back to hanging at the same rate limit as any wave. (Fixed after the first
+    # results: this move used to end at duration_s - 0.2 whatever time was left, and a move
+    # squeezed into tens of ms gave an 18 g / 1270 dps spike in blind2-6210.)
+    span = np.sqrt(sum((NEUTRAL[k] - vals[-1][k]) ** 2 for k in ("h", "a", "f", "e", "roll")))
+    need = max(0.6, 1.875 * span / (300 * D))
+    if times[-1] + need > duration_s - 0.2:
+        GESTURE_EXTENDED.append(times[-1] + need + 0.2 - duration_s)
+        duration_s = times[-1] + need + 0.2
     times.append(duration_s - 0.2)
     vals.append(dict(NEUTRAL))
+    tr = new_track(duration_s)
+    t = tr.t_s
     for key in ("h", "a", "f", "e", "roll"):
         tr.ch[key] = keyframes(t, times, [v[key] for v in vals])
     return tr

@@ -145,3 +145,18 @@ def test_session_files(tmp_path):
     assert "throw" in kinds and "still" in kinds
     thrown = sum(th["end_s"] - th["start_s"] for th in truth["throws"])
     assert abs(truth["non_throw_minutes"] * 60 + thrown - truth["duration_s"]) < 1.0
+
+
+def test_gestures_end_hanging_after_an_unhurried_last_move():
+    # Before the fix 1 seed in 200 ended off the hanging pose (a jump at the next segment) and
+    # blind2-6210 had a last move squeezed into tens of ms (18 g, 1270 dps).
+    for seed in range(200):
+        rng = np.random.default_rng(seed)
+        tr = mo.gestures(rng, rng.uniform(8, 30))
+        for key, value in mo.NEUTRAL.items():
+            assert abs(tr.ch[key][-1] - value) < 1e-12, (seed, key)
+        moving = np.flatnonzero(np.any(np.abs(np.diff(np.stack([tr.ch[k] for k in ("h", "a", "f", "e", "roll")]), axis=1)) > 0, axis=0))
+        last_rest = np.flatnonzero(np.all(np.diff(np.stack([tr.ch[k] for k in ("h", "a", "f", "e", "roll")]), axis=1) == 0, axis=0))
+        # the final move (from the last rest before the end to the end of motion) lasts >= 0.6 s
+        before = last_rest[last_rest < moving[-1]]
+        assert (moving[-1] - before[-1]) / FINE_HZ >= 0.59, seed
