@@ -86,11 +86,54 @@ def authenticate(request: Request, db: Session, bearer: str | None, settings: Se
     return user
 
 
-def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
+class Deferred:
+    """A dependency's database work, run at the start of the route's own thread-pool job
+    (api/release.py) instead of in a job of its own. FastAPI runs every sync dependency as its
+    own job, so a read that authenticated, checked access and then ran was two or three hops
+    between the event loop and the thread pool, each with its hand-over of the GIL (issue 25
+    round 6). The dependency itself is async and only records what to do; the route class runs
+    the records in the order FastAPI solved them, so a bad token still answers 401 before a
+    missing row's 404, and both before a bad query parameter's 422 (ReleasingRoute)."""
+
+    __slots__ = ("_work", "_done", "_value")
+
+    def __init__(self, work: Callable[[], object]) -> None:
+        self._work, self._done, self._value = work, False, None
+
+    def result(self) -> object:
+        if not self._done:
+            self._value, self._done = self._work(), True
+        return self._value
+
+
+DEFERRED = "moladis_deferred"  # request.state: the request's Deferred, in the order they were made
+
+
+def _defer(request: Request, work: Callable[[], T]) -> T:
+    deferred = Deferred(work)
+    pending = getattr(request.state, DEFERRED, None)
+    if pending is None:
+        pending = []
+        setattr(request.state, DEFERRED, pending)
+    pending.append(deferred)
+    return deferred  # type: ignore[return-value] - the route class gives the endpoint its result
+
+
+def run_deferred(request: Request) -> None:
+    """Run what the request's dependencies left for the route's job (their errors raised)."""
+    for deferred in getattr(request.state, DEFERRED, ()):
+        deferred.result()
+
+
+def _current_user(request: Request, db: Session, bearer: str | None, settings: Settings) -> User:
     with read_only(db):
         user = authenticate(request, db, bearer, settings)
     release_connection(db)
     return user
+
+
+async def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
+    return _defer(request, lambda: _current_user(request, db, bearer, settings))
 
 
 def _row_id(value: int, message: str) -> int:
@@ -115,39 +158,43 @@ CurrentUser = Annotated[User, Depends(get_current_user)]
 def _visible(request: Request, db: Session, bearer: str | None, settings: Settings,
              get: Callable[[User], T]) -> T:
     """The user, then the row `get` finds for them: only reads (crud/fastsql.read_only: on
-    PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route."""
-    with read_only(db):
-        row = get(authenticate(request, db, bearer, settings))
-    release_connection(db)
-    return row
+    PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route.
+    Run in the route's job (Deferred)."""
+    def work() -> T:
+        with read_only(db):
+            row = get(authenticate(request, db, bearer, settings))
+        release_connection(db)
+        return row
+
+    return _defer(request, work)
 
 
-def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                  settings: SettingsDep) -> Squad:
+async def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                        settings: SettingsDep) -> Squad:
     return _visible(request, db, bearer, settings, lambda user: access.get_squad(
         db, user=user, squad_id=_row_id(squad_id, "Squad not found")))
 
 
-def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                    settings: SettingsDep) -> Athlete:
+async def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                          settings: SettingsDep) -> Athlete:
     return _visible(request, db, bearer, settings, lambda user: access.get_athlete(
         db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found")))
 
 
-def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                    settings: SettingsDep) -> TrainingSession:
+async def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                          settings: SettingsDep) -> TrainingSession:
     return _visible(request, db, bearer, settings, lambda user: access.get_session(
         db, user=user, session_id=_row_id(session_id, "Session not found")))
 
 
-def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                   settings: SettingsDep) -> Device:
+async def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep,
+                         settings: SettingsDep) -> Device:
     return _visible(request, db, bearer, settings, lambda user: access.get_device(
         db, user=user, device_id=_row_id(device_id, "Device not found")))
 
 
-def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep,
-                  settings: SettingsDep) -> Throw:
+async def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep,
+                        settings: SettingsDep) -> Throw:
     return _visible(request, db, bearer, settings, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
 
 
