@@ -51,6 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--n", type=int, default=40, help="requests per case")
     parser.add_argument("--top", type=int, default=20)
     parser.add_argument("--case", nargs="+", choices=CASES, default=list(CASES))
+    parser.add_argument("--callers", help="also print who calls the functions matching this regex (pstats)")
     args = parser.parse_args(argv)
     _inline_threads()
     import httpx
@@ -146,6 +147,8 @@ def main(argv: list[str] | None = None) -> int:
                     # cumulative: the app's own functions and the middleware (where the time is spent below)
                     stats.sort_stats("cumulative").print_stats(r"moladis/app|gzip\.py|solve_dependencies|"
                                                                r"serialize_response|_match", args.top)
+                    if args.callers:
+                        stats.print_callers(args.callers)
                     print(f"=== {case}: CPU p50 {cpu[len(cpu) // 2]:.2f} ms, p95 {cpu[int(0.95 * (len(cpu) - 1))]:.2f} "
                           f"ms per request (n={args.n}, without the profiler)")
                     print("\n".join(line for line in out.getvalue().splitlines() if line.strip()

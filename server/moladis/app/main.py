@@ -20,7 +20,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from moladis.app import __version__
-from moladis.app.api.main import api_router
+from moladis.app.api.main import API_PREFIX, ERRORS, api_router
 from moladis.app.core.config import Settings, get_settings
 from moladis.app.core.db import RETRY_AFTER_S, UNAVAILABLE_DETAIL, make_engine, make_probe_engine, make_sessionmaker, settings_timeouts, unavailable_errors
 from moladis.app.core.headers import SecurityHeaders
@@ -166,7 +166,7 @@ def create_app(settings: Settings | None = None, *, serve_web: bool = True) -> F
     app.state.probe_engine = make_probe_engine(settings.database_url, timeouts=settings_timeouts(settings))
     app.state.media_store = make_media_store(settings.media, settings.data_dir)  # issue 21
     install_error_handlers(app)
-    app.include_router(api_router)
+    app.include_router(api_router, prefix=API_PREFIX, responses=ERRORS)
     if settings.cors_origins:  # closed unless configured
         app.add_middleware(
             CORSMiddleware,

@@ -96,3 +96,30 @@ def test_a_cookie_write_without_the_csrf_header_is_403_before_a_bad_body(client,
         assert res.status_code == 200 and res.json()["name"] == "Renamed"
     finally:
         client.cookies.clear()
+
+
+def test_the_flat_api_router_documents_exactly_what_included_routers_did(backend, monkeypatch):
+    """api/main.py puts every module's routes in one router (FastAPI walks each included router
+    on every request); the OpenAPI document, and so the web app's generated types, is the one
+    the modules' routers included under a "/api" router gave."""
+    from fastapi import APIRouter
+
+    import moladis.app.main as app_main
+    from moladis.app.api import main as api_main
+    from moladis.app.main import create_app
+
+    flat = create_app(backend.settings, serve_web=False)
+    included = APIRouter(prefix="/api", responses=api_main.ERRORS)
+    for module in api_main.MODULES:
+        included.include_router(module.router)
+    monkeypatch.setattr(app_main, "api_router", included)
+    monkeypatch.setattr(app_main, "API_PREFIX", "")
+    monkeypatch.setattr(app_main, "ERRORS", None)
+    nested = create_app(backend.settings, serve_web=False)
+    try:
+        assert [type(r).__name__ for r in flat.router.routes].count("_IncludedRouter") == 1
+        assert flat.openapi() == nested.openapi()
+        assert len(flat.openapi()["paths"]) > 30  # every module's routes are there (34 paths)
+    finally:
+        flat.state.engine.dispose()
+        nested.state.engine.dispose()

@@ -12,6 +12,15 @@ ERRORS = {code: {"model": schemas.ErrorPublic, "description": text} for code, te
     (404, "Not found, or not visible to you"),
     (422, "Invalid request, or a capture log that does not decode (with code and offset)"),
 )}
-api_router = APIRouter(prefix="/api", responses=ERRORS)
-for module in (health, demo_info, auth, users, squads, athletes, sessions, devices, throws, media, exports):
-    api_router.include_router(module.router)
+API_PREFIX = "/api"
+# The modules' routes go straight into this one router, not as routers included in it: FastAPI
+# (0.168) keeps an included router as a node that every request walks, matching each level twice
+# (a match, then a handle that matches again), and 11 nested routers were a tenth of a small read's
+# profile (issue 25 round 6). Each route already carries its module's prefix and tags (they are
+# applied when the route is declared) and the modules' routers set nothing else; the app includes
+# this router with API_PREFIX and ERRORS (main.py), so the OpenAPI document is the same
+# (test_request_path.py compares it with the modules' routers included).
+MODULES = (health, demo_info, auth, users, squads, athletes, sessions, devices, throws, media, exports)
+api_router = APIRouter()
+for module in MODULES:
+    api_router.routes.extend(module.router.routes)
