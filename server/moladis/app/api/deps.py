@@ -71,13 +71,16 @@ def request_token(request: Request, bearer: str | None) -> str:
     return cookie
 
 
-def authenticate(request: Request, db: Session, bearer: str | None, settings: Settings) -> User:
+def authenticate(request: Request, db: Session, bearer: str | None) -> User:
     """The request's user, looked up once per request (kept in request.state): the Visible*
     dependencies authenticate in their own thread-pool job, so a route that needs only a visible
     row costs one job, not two (each ~0.5-2 ms CPU; bench/server-profile.md)."""
     user = getattr(request.state, "moladis_user", None)
     if user is not None:
         return user
+    # The app's settings as get_settings_dep gives them (not a dependency here: each one FastAPI
+    # solves per request costs its share of the fixed cost)
+    settings: Settings = request.app.state.settings
     claims = decode_access_token(request_token(request, bearer), secret_key=settings.secret_key)
     user = logins.user_for(db, claims=claims) if claims is not None else None
     if user is None or not user.is_active:
@@ -125,15 +128,15 @@ def run_deferred(request: Request) -> None:
         deferred.result()
 
 
-def _current_user(request: Request, db: Session, bearer: str | None, settings: Settings) -> User:
+def _current_user(request: Request, db: Session, bearer: str | None) -> User:
     with read_only(db):
-        user = authenticate(request, db, bearer, settings)
+        user = authenticate(request, db, bearer)
     release_connection(db)
     return user
 
 
-async def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
-    return _defer(request, lambda: _current_user(request, db, bearer, settings))
+async def get_current_user(request: Request, db: SessionDep, bearer: TokenDep) -> User:
+    return _defer(request, lambda: _current_user(request, db, bearer))
 
 
 def _row_id(value: int, message: str) -> int:
@@ -155,47 +158,41 @@ def release_connection(db: Session) -> None:
 CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
-def _visible(request: Request, db: Session, bearer: str | None, settings: Settings,
-             get: Callable[[User], T]) -> T:
+def _visible(request: Request, db: Session, bearer: str | None, get: Callable[[User], T]) -> T:
     """The user, then the row `get` finds for them: only reads (crud/fastsql.read_only: on
     PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route.
     Run in the route's job (Deferred)."""
     def work() -> T:
         with read_only(db):
-            row = get(authenticate(request, db, bearer, settings))
+            row = get(authenticate(request, db, bearer))
         release_connection(db)
         return row
 
     return _defer(request, work)
 
 
-async def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                        settings: SettingsDep) -> Squad:
-    return _visible(request, db, bearer, settings, lambda user: access.get_squad(
+async def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Squad:
+    return _visible(request, db, bearer, lambda user: access.get_squad(
         db, user=user, squad_id=_row_id(squad_id, "Squad not found")))
 
 
-async def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                          settings: SettingsDep) -> Athlete:
-    return _visible(request, db, bearer, settings, lambda user: access.get_athlete(
+async def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Athlete:
+    return _visible(request, db, bearer, lambda user: access.get_athlete(
         db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found")))
 
 
-async def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                          settings: SettingsDep) -> TrainingSession:
-    return _visible(request, db, bearer, settings, lambda user: access.get_session(
+async def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> TrainingSession:
+    return _visible(request, db, bearer, lambda user: access.get_session(
         db, user=user, session_id=_row_id(session_id, "Session not found")))
 
 
-async def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                         settings: SettingsDep) -> Device:
-    return _visible(request, db, bearer, settings, lambda user: access.get_device(
+async def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Device:
+    return _visible(request, db, bearer, lambda user: access.get_device(
         db, user=user, device_id=_row_id(device_id, "Device not found")))
 
 
-async def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep,
-                        settings: SettingsDep) -> Throw:
-    return _visible(request, db, bearer, settings, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
+async def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep) -> Throw:
+    return _visible(request, db, bearer, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
 
 
 VisibleSquad = Annotated[Squad, Depends(visible_squad)]

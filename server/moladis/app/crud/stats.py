@@ -77,6 +77,15 @@ def uuid_text(value: object) -> str:
     return text
 
 
+def uuid_texts(values: Sequence[object]) -> list[str]:
+    """uuid_text of many ids (a trend's 200 throws): the common cases without a call each."""
+    out = []
+    for value in values:
+        text = value if type(value) is str else str(value)
+        out.append(f"{text[:8]}-{text[8:12]}-{text[12:16]}-{text[16:20]}-{text[20:]}" if len(text) == 32 else text)
+    return out
+
+
 def rolling_max(values: np.ndarray, n: int) -> np.ndarray:
     """Best of the last `n` values at each position (fewer at the start)."""
     if len(values) == 0:
@@ -183,8 +192,8 @@ def athlete_trends(
         "personal_best": personal_best,
         "per_throw": per_throw,
         "rolling_best_mps": rolling,
-        "per_day": [
-            {"date": date, "count": int(n), "best_peak_speed_mps": best, "mean_peak_speed_mps": _mean(total, n)}
+        "per_day": [  # a few hundred days: no call per day (the same values as _mean)
+            {"date": date, "count": int(n), "best_peak_speed_mps": best, "mean_peak_speed_mps": float(total / n)}
             for (_, n, total, best), date in zip(per_day, iso_days([r[0] for r in per_day]), strict=True)
         ],
         "by_implement": by_implement,
@@ -290,10 +299,11 @@ def _latest_throws(latest_rows: list[tuple], rolling_n: int, max_throws: int) ->
     rolling = rolling_max(speeds, rolling_n).tolist()
     shown = rows[-max_throws:]
     per_throw = [
-        {"throw_id": uuid_text(r[0]), "captured_at": at, "implement_kg": r[2], "peak_speed_mps": r[3],
+        {"throw_id": throw_id, "captured_at": at, "implement_kg": r[2], "peak_speed_mps": r[3],
          "peak_speed_low_mps": r[4], "peak_speed_high_mps": r[5],
          "peak_speed_reconstructed": None if r[6] is None else bool(r[6]), "accel_source": r[7]}
-        for r, at in zip(shown, iso_utc_many([r[1] for r in shown]), strict=True)
+        for r, at, throw_id in zip(shown, iso_utc_many([r[1] for r in shown]), uuid_texts([r[0] for r in shown]),
+                                   strict=True)
     ]
     return per_throw, rolling[len(rows) - len(shown):]
 
