@@ -154,6 +154,8 @@ def _run(args: argparse.Namespace, jobs: list[float], phases: dict[str, float]) 
             "trend, filtered": lambda i: f"/api/athletes/{athletes[i % len(athletes)]}/trends?date_from=2026-03-01"
                                          "&date_to=2026-09-30&implement_kg=1",
             "squad comparison": lambda i: f"/api/squads/{squads[i % len(squads)]}/comparison",
+            "squad figure JSON": lambda i: f"/api/squads/{squads[i % len(squads)]}/figures/comparison",
+            "trend figure JSON": lambda i: f"/api/athletes/{athletes[i % len(athletes)]}/figures/trend",
         }
         logs = bench.simulated_logs(args.uploads + 3)
         rng = np.random.default_rng(time.time_ns())

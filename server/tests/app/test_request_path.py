@@ -123,3 +123,12 @@ def test_the_flat_api_router_documents_exactly_what_included_routers_did(backend
     finally:
         flat.state.engine.dispose()
         nested.state.engine.dispose()
+
+
+def test_a_deferred_value_used_outside_a_route_says_what_it_is():
+    from moladis.app.api.deps import Deferred
+
+    deferred = Deferred(lambda: 42)
+    with pytest.raises(TypeError, match=r"expected a resolved dependency value, got a Deferred \(asked for \.id\)"):
+        _ = deferred.id
+    assert deferred.result() == 42 and deferred.result() == 42

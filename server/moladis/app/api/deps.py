@@ -108,6 +108,13 @@ class Deferred:
             self._value, self._done = self._work(), True
         return self._value
 
+    def __getattr__(self, name: str) -> object:
+        # Only a route's parameters are resolved (ReleasingRoute): a dependency that takes
+        # CurrentUser or a Visible* value would get this object, so say so instead of a bare
+        # AttributeError deep in its code.
+        raise TypeError(f"expected a resolved dependency value, got a Deferred (asked for .{name}): only "
+                        "routes of a ReleasingRoute router may take CurrentUser or Visible* values")
+
 
 DEFERRED = "moladis_deferred"  # request.state: the request's Deferred, in the order they were made
 
