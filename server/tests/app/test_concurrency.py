@@ -194,8 +194,8 @@ def test_four_workers_200_concurrent_reads(backend, world, simulated, tmp_path):
 
 @pytest.mark.parametrize("backend", ["postgresql"], indirect=True)
 def test_no_connection_is_held_while_fastapi_serializes(backend, app, client, world, simulated, monkeypatch):
-    """The invariant behind the test above, checked on every response FastAPI serializes: the
-    route's job gave its connection back (api/release.py). Without it the detail and list
+    """The invariant behind the test above, checked on every route's return: the route's job
+    gave its connection back (api/release.py). Without it the detail and list
     routes hold one here, and with enough requests in flight that starves the pool."""
     assert all(isinstance(r, ReleasingRoute) for r in app.routes
                if isinstance(r, APIRoute) and r.path.startswith("/api"))  # new routers too
@@ -204,13 +204,17 @@ def test_no_connection_is_held_while_fastapi_serializes(backend, app, client, wo
     throw_id = client.post("/api/throws", json=upload_body(athlete.id, simulated[2]),
                            headers=coach.headers).json()["id"]
     held: list[int] = []
-    serialize = fastapi.routing.serialize_response
+    run_endpoint = fastapi.routing.run_endpoint_function
 
+    # Checked as the route's job returns (since issue 25 round 6 ReleasingRoute writes a response
+    # model's JSON in that job, so FastAPI's serialize_response is not called for most routes):
+    # whatever FastAPI does next, serializing included, holds no connection.
     async def checking(**kwargs):  # noqa: ANN003, ANN202
+        result = await run_endpoint(**kwargs)
         held.append(app.state.engine.pool.checkedout())
-        return await serialize(**kwargs)
+        return result
 
-    monkeypatch.setattr(fastapi.routing, "serialize_response", checking)
+    monkeypatch.setattr(fastapi.routing, "run_endpoint_function", checking)
     for path in (f"/api/throws/{throw_id}", f"/api/throws?athlete_id={athlete.id}", "/api/squads",
                  f"/api/athletes/{athlete.id}", "/api/health", "/api/devices"):
         r = client.get(path, headers=coach.headers)
