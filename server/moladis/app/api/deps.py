@@ -9,6 +9,7 @@ from typing import Annotated, TypeVar
 
 from fastapi import Depends, HTTPException, Query, Request
 from fastapi.security import OAuth2PasswordBearer
+from starlette.concurrency import run_in_threadpool
 from sqlalchemy.orm import Session
 
 from moladis.app.core.config import Settings
@@ -119,7 +120,13 @@ class Deferred:
 DEFERRED = "moladis_deferred"  # request.state: the request's Deferred, in the order they were made
 
 
-def _defer(request: Request, work: Callable[[], T]) -> T:
+async def _defer(request: Request, work: Callable[[], T]) -> T:
+    """A read's checks are left to the route's job (Deferred). A write's run as their own job
+    first, as they did before round 6: under 200 concurrent uploads to 4 workers (tests/app/
+    test_concurrency.py) one job per upload shed twice as many 503s as two jobs (96 against
+    the 40 allowed, at load ~11; not explained yet), and only reads need the saving."""
+    if request.method not in SAFE_METHODS:
+        return await run_in_threadpool(work)
     deferred = Deferred(work)
     pending = getattr(request.state, DEFERRED, None)
     if pending is None:
@@ -143,7 +150,7 @@ def _current_user(request: Request, db: Session, bearer: str | None) -> User:
 
 
 async def get_current_user(request: Request, db: SessionDep, bearer: TokenDep) -> User:
-    return _defer(request, lambda: _current_user(request, db, bearer))
+    return await _defer(request, lambda: _current_user(request, db, bearer))
 
 
 def _row_id(value: int, message: str) -> int:
@@ -165,7 +172,7 @@ def release_connection(db: Session) -> None:
 CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
-def _visible(request: Request, db: Session, bearer: str | None, get: Callable[[User], T]) -> T:
+async def _visible(request: Request, db: Session, bearer: str | None, get: Callable[[User], T]) -> T:
     """The user, then the row `get` finds for them: only reads (crud/fastsql.read_only: on
     PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route.
     Run in the route's job (Deferred)."""
@@ -175,31 +182,31 @@ def _visible(request: Request, db: Session, bearer: str | None, get: Callable[[U
         release_connection(db)
         return row
 
-    return _defer(request, work)
+    return await _defer(request, work)
 
 
 async def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Squad:
-    return _visible(request, db, bearer, lambda user: access.get_squad(
+    return await _visible(request, db, bearer, lambda user: access.get_squad(
         db, user=user, squad_id=_row_id(squad_id, "Squad not found")))
 
 
 async def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Athlete:
-    return _visible(request, db, bearer, lambda user: access.get_athlete(
+    return await _visible(request, db, bearer, lambda user: access.get_athlete(
         db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found")))
 
 
 async def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> TrainingSession:
-    return _visible(request, db, bearer, lambda user: access.get_session(
+    return await _visible(request, db, bearer, lambda user: access.get_session(
         db, user=user, session_id=_row_id(session_id, "Session not found")))
 
 
 async def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Device:
-    return _visible(request, db, bearer, lambda user: access.get_device(
+    return await _visible(request, db, bearer, lambda user: access.get_device(
         db, user=user, device_id=_row_id(device_id, "Device not found")))
 
 
 async def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep) -> Throw:
-    return _visible(request, db, bearer, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
+    return await _visible(request, db, bearer, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
 
 
 VisibleSquad = Annotated[Squad, Depends(visible_squad)]
