@@ -9,6 +9,7 @@ from typing import Annotated, TypeVar
 
 from fastapi import Depends, HTTPException, Query, Request
 from fastapi.security import OAuth2PasswordBearer
+from starlette.concurrency import run_in_threadpool
 from sqlalchemy.orm import Session
 
 from moladis.app.core.config import Settings
@@ -71,13 +72,16 @@ def request_token(request: Request, bearer: str | None) -> str:
     return cookie
 
 
-def authenticate(request: Request, db: Session, bearer: str | None, settings: Settings) -> User:
+def authenticate(request: Request, db: Session, bearer: str | None) -> User:
     """The request's user, looked up once per request (kept in request.state): the Visible*
     dependencies authenticate in their own thread-pool job, so a route that needs only a visible
     row costs one job, not two (each ~0.5-2 ms CPU; bench/server-profile.md)."""
     user = getattr(request.state, "moladis_user", None)
     if user is not None:
         return user
+    # The app's settings as get_settings_dep gives them (not a dependency here: each one FastAPI
+    # solves per request costs its share of the fixed cost)
+    settings: Settings = request.app.state.settings
     claims = decode_access_token(request_token(request, bearer), secret_key=settings.secret_key)
     user = logins.user_for(db, claims=claims) if claims is not None else None
     if user is None or not user.is_active:
@@ -86,11 +90,67 @@ def authenticate(request: Request, db: Session, bearer: str | None, settings: Se
     return user
 
 
-def get_current_user(request: Request, db: SessionDep, bearer: TokenDep, settings: SettingsDep) -> User:
+class Deferred:
+    """A dependency's database work, run at the start of the route's own thread-pool job
+    (api/release.py) instead of in a job of its own. FastAPI runs every sync dependency as its
+    own job, so a read that authenticated, checked access and then ran was two or three hops
+    between the event loop and the thread pool, each with its hand-over of the GIL (issue 25
+    round 6). The dependency itself is async and only records what to do; the route class runs
+    the records in the order FastAPI solved them, so a bad token still answers 401 before a
+    missing row's 404, and both before a bad query parameter's 422 (ReleasingRoute)."""
+
+    __slots__ = ("_work", "_done", "_value")
+
+    def __init__(self, work: Callable[[], object]) -> None:
+        self._work, self._done, self._value = work, False, None
+
+    def result(self) -> object:
+        if not self._done:
+            self._value, self._done = self._work(), True
+        return self._value
+
+    def __getattr__(self, name: str) -> object:
+        # Only a route's parameters are resolved (ReleasingRoute): a dependency that takes
+        # CurrentUser or a Visible* value would get this object, so say so instead of a bare
+        # AttributeError deep in its code.
+        raise TypeError(f"expected a resolved dependency value, got a Deferred (asked for .{name}): only "
+                        "routes of a ReleasingRoute router may take CurrentUser or Visible* values")
+
+
+DEFERRED = "moladis_deferred"  # request.state: the request's Deferred, in the order they were made
+
+
+async def _defer(request: Request, work: Callable[[], T]) -> T:
+    """A read's checks are left to the route's job (Deferred). A write's run as their own job
+    first, as they did before round 6: under 200 concurrent uploads to 4 workers (tests/app/
+    test_concurrency.py) one job per upload shed twice as many 503s as two jobs (96 against
+    the 40 allowed, at load ~11; not explained yet), and only reads need the saving."""
+    if request.method not in SAFE_METHODS:
+        return await run_in_threadpool(work)
+    deferred = Deferred(work)
+    pending = getattr(request.state, DEFERRED, None)
+    if pending is None:
+        pending = []
+        setattr(request.state, DEFERRED, pending)
+    pending.append(deferred)
+    return deferred  # type: ignore[return-value] - the route class gives the endpoint its result
+
+
+def run_deferred(request: Request) -> None:
+    """Run what the request's dependencies left for the route's job (their errors raised)."""
+    for deferred in getattr(request.state, DEFERRED, ()):
+        deferred.result()
+
+
+def _current_user(request: Request, db: Session, bearer: str | None) -> User:
     with read_only(db):
-        user = authenticate(request, db, bearer, settings)
+        user = authenticate(request, db, bearer)
     release_connection(db)
     return user
+
+
+async def get_current_user(request: Request, db: SessionDep, bearer: TokenDep) -> User:
+    return await _defer(request, lambda: _current_user(request, db, bearer))
 
 
 def _row_id(value: int, message: str) -> int:
@@ -112,43 +172,41 @@ def release_connection(db: Session) -> None:
 CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
-def _visible(request: Request, db: Session, bearer: str | None, settings: Settings,
-             get: Callable[[User], T]) -> T:
+async def _visible(request: Request, db: Session, bearer: str | None, get: Callable[[User], T]) -> T:
     """The user, then the row `get` finds for them: only reads (crud/fastsql.read_only: on
-    PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route."""
-    with read_only(db):
-        row = get(authenticate(request, db, bearer, settings))
-    release_connection(db)
-    return row
+    PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route.
+    Run in the route's job (Deferred)."""
+    def work() -> T:
+        with read_only(db):
+            row = get(authenticate(request, db, bearer))
+        release_connection(db)
+        return row
+
+    return await _defer(request, work)
 
 
-def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                  settings: SettingsDep) -> Squad:
-    return _visible(request, db, bearer, settings, lambda user: access.get_squad(
+async def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Squad:
+    return await _visible(request, db, bearer, lambda user: access.get_squad(
         db, user=user, squad_id=_row_id(squad_id, "Squad not found")))
 
 
-def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                    settings: SettingsDep) -> Athlete:
-    return _visible(request, db, bearer, settings, lambda user: access.get_athlete(
+async def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Athlete:
+    return await _visible(request, db, bearer, lambda user: access.get_athlete(
         db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found")))
 
 
-def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                    settings: SettingsDep) -> TrainingSession:
-    return _visible(request, db, bearer, settings, lambda user: access.get_session(
+async def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> TrainingSession:
+    return await _visible(request, db, bearer, lambda user: access.get_session(
         db, user=user, session_id=_row_id(session_id, "Session not found")))
 
 
-def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep,
-                   settings: SettingsDep) -> Device:
-    return _visible(request, db, bearer, settings, lambda user: access.get_device(
+async def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Device:
+    return await _visible(request, db, bearer, lambda user: access.get_device(
         db, user=user, device_id=_row_id(device_id, "Device not found")))
 
 
-def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep,
-                  settings: SettingsDep) -> Throw:
-    return _visible(request, db, bearer, settings, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
+async def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep) -> Throw:
+    return await _visible(request, db, bearer, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
 
 
 VisibleSquad = Annotated[Squad, Depends(visible_squad)]
