@@ -339,7 +339,7 @@ bool measureKept(core::Device& device, uint16_t id, uint32_t window, unsigned lo
   // the slot forward (SPEC 4.7) but the device's pipeline runs it from its closing still: turned
   // the same way first, so the pipeline's row is the device's run (the rows after it only need
   // a window of the same size; the device's slot is not used again before the next cut).
-  if (slot->header.isEndAnchored()) core::detectReverseSamples(slot->raw, n);
+  if (slot->header.isEndAnchored()) core::detectReverseSamples(slot->raw, n, slot->header.calibration.gyro_bias);
   const uint64_t p0 = ticks();
   core::pipelineRun(*slot, scratch);
   const uint64_t p1 = ticks();

@@ -159,6 +159,44 @@ TEST(Detect, ReversedFillPlaysTheWindowBackwardsWithTheRateNegated) {
                                     false, slot.get()));
 }
 
+TEST(Detect, ReversingNegatesTheCalibratedRateNotTheCounts) {
+  // A header with a gyro bias (and gains): reversed in time, the body rate the calibration gives
+  // is the forward rate negated at the same instant. Negating the counts (-c) instead would read
+  // -(c - b) - 2b: off by twice the bias on every sample.
+  frame_spec::Calibration cal = core::calibrationIdentity();
+  const int16_t bias[3] = {143, -61, 9};
+  const int32_t gain_ppm[3] = {2500, -1200, 0};
+  for (int a = 0; a < 3; ++a) {
+    cal.gyro_bias[a] = bias[a];
+    cal.gyro_gain_ppm[a] = gain_ppm[a];
+  }
+  std::vector<ImuReading> r(5);
+  const int16_t gz[5] = {0, 900, -4000, 32700, -32760};
+  for (int i = 0; i < 5; ++i) {
+    r[i] = ImuReading{};
+    r[i].timestamp_us = static_cast<uint32_t>(i) * 2101;
+    r[i].gyro[0] = static_cast<int16_t>(100 * i);
+    r[i].gyro[1] = static_cast<int16_t>(-37 * i);
+    r[i].gyro[2] = gz[i];
+  }
+  std::unique_ptr<core::CaptureSlot> fwd(new core::CaptureSlot()), rev(new core::CaptureSlot());
+  ASSERT_TRUE(core::detectFillSlot(kSensor, cal, r.data(), 5, false, fwd.get()));
+  ASSERT_TRUE(core::detectFillSlot(kSensor, cal, r.data(), 5, true, rev.get()));
+  const core::CalibrationApplier ap = core::calibrationApplier(cal, kSensor);
+  for (int i = 0; i < 5; ++i) {
+    core::CalibratedSample f, b;
+    calibrationApply(ap, fwd->raw[4 - i].accel, fwd->raw[4 - i].gyro, fwd->raw[4 - i].mag, &f);
+    calibrationApply(ap, rev->raw[i].accel, rev->raw[i].gyro, rev->raw[i].mag, &b);
+    for (int a = 0; a < 3; ++a) {
+      if (a == 2 && i == 0) continue;  // 2 * 9 + 32760 does not fit an int16: saturated below
+      EXPECT_NEAR(b.gyro_dps[a], -f.gyro_dps[a], 1e-3) << "sample " << i << " axis " << a;
+    }
+  }
+  EXPECT_EQ(rev->raw[0].gyro[2], INT16_MAX);  // 2b - c = 32778 saturates
+  EXPECT_EQ(rev->raw[1].gyro[2], -32682);     // 18 - 32700
+  EXPECT_EQ(rev->raw[4].gyro[0], 286);        // 2 * 143 - 0
+}
+
 TEST(Detect, StateIsSmallAndFixed) {
   // The delay line (143 samples x 12 B) and a few counters: no buffer grows with the stream.
   EXPECT_LE(sizeof(core::ThrowDetector), 2560u);

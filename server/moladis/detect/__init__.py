@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from moladis.kinematics import ImuSamples, KinematicsResult, process_imu
 from moladis.kinematics.end_anchored import reverse_samples
 
-from .features import compute_features
+from .features import DEFAULT_SENSOR, DETECT_SENSORS, compute_features
 from .machine import DetectMachine, Window
 from .settings import DEFAULT_SETTINGS, DetectSettings
 
@@ -43,17 +43,19 @@ class DetectedThrow:
         }
 
 
-def detect_windows(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTINGS) -> list[Window]:
-    """Capture windows (sample indices), in the order the streaming machine cuts them."""
-    f = compute_features(samples.accel_g, samples.gyro_dps, settings)
+def detect_windows(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTINGS, *,
+                   sensor: str = DEFAULT_SENSOR) -> list[Window]:
+    """Capture windows (sample indices), in the order the streaming machine cuts them; the
+    features are computed on `sensor`'s counts (features.py), as the device computes them."""
+    f = compute_features(samples.accel_g, samples.gyro_dps, settings, sensor)
     machine = DetectMachine(settings)
     windows: list[Window] = []
     last = len(samples) - 1 - settings.still_before_n  # the last index whose still flag is known
     still, hot = f.still.tolist(), f.hot.tolist()
-    turn, accel = f.turn_dps.tolist(), f.accel_norm_g.tolist()
+    whip, load = f.whip.tolist(), f.load.tolist()
     step = machine.step
     for j in range(last + 1):
-        w = step(j, still[j], hot[j], turn[j], accel[j])
+        w = step(j, still[j], hot[j], whip[j], load[j])
         if w is not None:
             windows.append(w)
     if last >= 0:
@@ -79,11 +81,11 @@ def window_samples(samples: ImuSamples, w: Window, *, reverse: bool = False) -> 
 
 def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTINGS, *,
                   accel_range_g: float = 16.0, gyro_range_dps: float = 2000.0,
-                  keep_rejected: bool = False) -> list[DetectedThrow]:
+                  keep_rejected: bool = False, sensor: str = DEFAULT_SENSOR) -> list[DetectedThrow]:
     """Every window through the single-capture pipeline (process_imu); windows whose peak hand
     speed stays under `settings.min_peak_speed_mps` are swings and dropped unless asked for."""
     out = []
-    for w in detect_windows(samples, settings):
+    for w in detect_windows(samples, settings, sensor=sensor):
         result = process_imu(window_samples(samples, w, reverse=w.reversed),
                              accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
         accepted = result.peak_speed_mps >= settings.min_peak_speed_mps
@@ -96,5 +98,5 @@ def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTIN
     return out
 
 
-__all__ = ["DEFAULT_SETTINGS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
+__all__ = ["DEFAULT_SENSOR", "DEFAULT_SETTINGS", "DETECT_SENSORS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
            "detect_throws", "detect_windows", "window_samples"]

@@ -20,6 +20,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("session", help="capture CSV: time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps[,...]")
     p.add_argument("--accel-range-g", type=float, default=16.0, help="accelerometer full scale (default 16)")
     p.add_argument("--gyro-range-dps", type=float, default=2000.0, help="gyroscope full scale (default 2000)")
+    p.add_argument("--sensor", default="lsm9ds1_16g", choices=("lsm9ds1_16g", "lsm9ds1_8g", "bmi270"),
+                   help="whose counts the detector's features are computed in, as moladis-devsim "
+                   "--continuous --sensor (default lsm9ds1_16g)")
     p.add_argument("--rejected", action="store_true",
                    help="also print the windows the speed gate dropped (\"accepted\": false)")
     p.set_defaults(func=_detect)
@@ -39,7 +42,8 @@ def _detect(args: argparse.Namespace) -> int:
         print(f"moladis detect: {args.session}: cannot read: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     for t in detect_throws(samples, accel_range_g=args.accel_range_g,
-                           gyro_range_dps=args.gyro_range_dps, keep_rejected=args.rejected):
+                           gyro_range_dps=args.gyro_range_dps, keep_rejected=args.rejected,
+                           sensor=args.sensor):
         line = t.line()
         if args.rejected:
             line["accepted"] = t.accepted

@@ -6,7 +6,8 @@ It looks at index j once everything j needs is known (the still flag needs 0.1 s
     still of the next throw;
   - turn runs: where the 0.2 s vector-averaged gyro magnitude stays above `hot_dps` (dips
     shorter than `hot_gap_n` bridged). A run is a throw's core if it lasts `core_min_n`, peaks
-    at `core_peak_dps` and |f| reaches `core_accel_g` in it or in the `hot_gap_n` after it;
+    at `core_peak_dps` (a `whip` sample in it) and |f| reaches `core_accel_g` (a `load` sample)
+    in it or in the `hot_gap_n` after it;
   - a core arms the machine; the window is cut when the still after it has lasted `close_n`
     (or `after_n` after the core's end without one). A core seen while armed extends it.
 """
@@ -42,14 +43,14 @@ class DetectMachine:
         self.in_hot = False
         self.hot_start = 0
         self.last_hot = 0
-        self.hot_peak_dps = 0.0
-        self.hot_accel_g = 0.0
+        self.hot_whip = False
+        self.hot_load = False
         self.armed = False
         self.core_start = 0
         self.core_end = 0
         self.opening: tuple[int, int] | None = None
 
-    def step(self, j: int, still: bool, hot: bool, turn_dps: float, accel_g: float) -> Window | None:
+    def step(self, j: int, still: bool, hot: bool, whip: bool, load: bool) -> Window | None:
         s = self.s
         out = None
         # Still runs.
@@ -69,18 +70,15 @@ class DetectMachine:
             if not self.in_hot:
                 self.in_hot = True
                 self.hot_start = j
-                self.hot_peak_dps = 0.0
-                self.hot_accel_g = 0.0
+                self.hot_whip = False
+                self.hot_load = False
             self.last_hot = j
-            if turn_dps > self.hot_peak_dps:
-                self.hot_peak_dps = turn_dps
+            self.hot_whip = self.hot_whip or whip
         if self.in_hot:
-            if accel_g > self.hot_accel_g:
-                self.hot_accel_g = accel_g
+            self.hot_load = self.hot_load or load
             if j - self.last_hot == s.hot_gap_n:
                 self.in_hot = False
-                if (self.last_hot - self.hot_start + 1 >= s.core_min_n
-                        and self.hot_peak_dps >= s.core_peak_dps and self.hot_accel_g >= s.core_accel_g):
+                if self.last_hot - self.hot_start + 1 >= s.core_min_n and self.hot_whip and self.hot_load:
                     if not self.armed:
                         self.armed = True
                         self.core_start = self.hot_start

@@ -1,5 +1,5 @@
 // The streaming throw detector (moladis/core/detect.h): features, then the machine, each a
-// line-for-line mirror of server/moladis/detect/features.py and machine.py.
+// mirror of server/moladis/detect/features.py (in counts, integers) and machine.py (line for line).
 #include "moladis/core/detect.h"
 
 #include <math.h>
@@ -24,54 +24,83 @@ ThrowDetector::ThrowDetector(const DetectSettings& settings, const SensorConfig&
     : ThrowDetector(settings, static_cast<double>(sensor.accel_scale_ng) * 1e-9,
                     static_cast<double>(sensor.gyro_scale_udps) * 1e-6) {}
 
+// Thresholds in counts, computed once (double, as features.py computes them): for an integer x,
+// x > t <=> x > floor(t) and x >= t <=> x >= ceil(t), so the integer comparisons a sample makes
+// are the real ones on the settings.
+static double squared(double x) { return x * x; }
+
 ThrowDetector::ThrowDetector(const DetectSettings& settings, double accel_lsb_g, double gyro_lsb_dps)
-    : s_(settings), accel_lsb_g_(accel_lsb_g), gyro_lsb_dps_(gyro_lsb_dps) {}
+    : s_(settings),
+      accel_lsb_g_(accel_lsb_g),
+      gyro_lsb_dps_(gyro_lsb_dps),
+      still_gyro_sq_(static_cast<uint32_t>(floor(squared(settings.still_gyro_dps / gyro_lsb_dps)))),
+      accel_sum_hi_(static_cast<uint32_t>(
+          floor(static_cast<double>(settings.still_smooth_n) * (1.0 + settings.still_accel_g) / accel_lsb_g))),
+      accel_sum_lo_(static_cast<uint32_t>(
+          ceil(static_cast<double>(settings.still_smooth_n) * (1.0 - settings.still_accel_g) / accel_lsb_g))),
+      hot_sq_(static_cast<uint64_t>(ceil(squared(settings.hot_dps * settings.turn_box_n / gyro_lsb_dps)))),
+      whip_sq_(static_cast<uint64_t>(ceil(squared(settings.core_peak_dps * settings.turn_box_n / gyro_lsb_dps)))),
+      load_sq_(static_cast<uint32_t>(ceil(squared(settings.core_accel_g / accel_lsb_g)))) {}
 
 void ThrowDetector::reset() { *this = ThrowDetector(s_, accel_lsb_g_, gyro_lsb_dps_); }
 
-static double norm3(double x, double y, double z) { return sqrt(x * x + y * y + z * z); }
+// round(sqrt(x)), exactly: the float root (hardware on the M4F) is within one of it for every
+// x < 2^32, and the integer corrections make it exact, as features.py's round_sqrt.
+static uint32_t roundSqrt(uint32_t x) {
+  uint32_t r = static_cast<uint32_t>(sqrtf(static_cast<float>(x)));
+  while (r > 0 && r * r > x) --r;
+  while ((r + 1) * (r + 1) <= x) ++r;
+  return x - r * r > r ? r + 1 : r;
+}
+
+static uint32_t squareSum(const int16_t v[3]) {
+  return static_cast<uint32_t>(v[0] * v[0]) + static_cast<uint32_t>(v[1] * v[1]) + static_cast<uint32_t>(v[2] * v[2]);
+}
+
+bool ThrowDetector::accelMoving(uint32_t sum, uint32_t have) const {
+  if (have == s_.still_smooth_n) return sum > accel_sum_hi_ || sum < accel_sum_lo_;
+  // The first still_smooth_n - 1 samples after a start: a shorter mean (features.py's bounds).
+  const double h = static_cast<double>(have);
+  return sum > floor(h * (1.0 + s_.still_accel_g) / accel_lsb_g_) || sum < ceil(h * (1.0 - s_.still_accel_g) / accel_lsb_g_);
+}
 
 bool ThrowDetector::push(const ImuReading& r, DetectWindow* out) {
   const uint32_t k = count_++;
-  const uint32_t slot = k % kDetectDelay;
+  const uint32_t slot = slot_;
+  slot_ = slot + 1 == kDetectDelay ? 0 : slot + 1;
   // The box sum ends at j = k - 48: the sample leaving the box is j - 95 = k - 143, the one
   // entering is j, both still in the delay line (slot of k - 143 is this slot, before writing).
   if (k >= kDetectDelay) {
     for (int i = 0; i < 3; ++i) box_sum_[i] -= gyro_[slot][i];
   }
-  for (int i = 0; i < 3; ++i) {
-    gyro_[slot][i] = r.gyro[i];
-    accel_[slot][i] = r.accel[i];
-  }
-  // Still: |w| and the trailing mean of |f| at k.
-  const double w = norm3(r.gyro[0] * gyro_lsb_dps_, r.gyro[1] * gyro_lsb_dps_, r.gyro[2] * gyro_lsb_dps_);
-  const double a = norm3(r.accel[0] * accel_lsb_g_, r.accel[1] * accel_lsb_g_, r.accel[2] * accel_lsb_g_);
-  smooth_[k % s_.still_smooth_n] = a;
+  for (int i = 0; i < 3; ++i) gyro_[slot][i] = r.gyro[i];
+  // Still: |w|^2 and the trailing sum of the rounded |f| counts at k.
+  const uint32_t accel_sq = squareSum(r.accel);
+  load_bits_ = (load_bits_ << 1) | (accel_sq >= load_sq_ ? 1u : 0u);
+  const uint32_t smooth_at = k % s_.still_smooth_n;
+  const uint16_t norm = static_cast<uint16_t>(roundSqrt(accel_sq));  // <= 56756
+  if (k >= s_.still_smooth_n) smooth_sum_ -= smooth_[smooth_at];
+  smooth_[smooth_at] = norm;
+  smooth_sum_ += norm;
   const uint32_t have = k + 1 < s_.still_smooth_n ? k + 1 : s_.still_smooth_n;
-  double sum = 0.0;
-  // Oldest first, as numpy's cumulative sum adds them (the threshold sees the same value).
-  for (uint32_t i = 0; i < have; ++i) sum += smooth_[(k + 1 - have + i) % s_.still_smooth_n];
-  const double mean = sum / have;
-  if (w > s_.still_gyro_dps || fabs(mean - 1.0) > s_.still_accel_g) {
+  if (squareSum(r.gyro) > still_gyro_sq_ || accelMoving(smooth_sum_, have)) {
     any_moving_ = true;
     last_moving_ = k;
   }
   if (k < kDetectLookahead) return false;
   const uint32_t j = k - kDetectLookahead;
-  const uint32_t js = j % kDetectDelay;
+  const uint32_t js = slot >= kDetectLookahead ? slot - kDetectLookahead : slot + kDetectDelay - kDetectLookahead;
   for (int i = 0; i < 3; ++i) box_sum_[i] += gyro_[js][i];
   // still[j]: no motion in [j - after, j + before] = [k - 143, k], clipped at sample 0.
   const uint32_t lo = k >= s_.still_after_n + s_.still_before_n ? k - s_.still_after_n - s_.still_before_n : 0;
   const bool still = !any_moving_ || last_moving_ < lo;
-  const double turn = norm3(box_sum_[0] * gyro_lsb_dps_, box_sum_[1] * gyro_lsb_dps_,
-                            box_sum_[2] * gyro_lsb_dps_) / s_.turn_box_n;
-  const double accel_j = norm3(accel_[js][0] * accel_lsb_g_, accel_[js][1] * accel_lsb_g_,
-                               accel_[js][2] * accel_lsb_g_);
-  return step(j, still, turn >= s_.hot_dps, turn, accel_j, out);
+  uint64_t turn_sq = 0;
+  for (int i = 0; i < 3; ++i) turn_sq += static_cast<uint64_t>(static_cast<int64_t>(box_sum_[i]) * box_sum_[i]);
+  const bool load = ((load_bits_ >> kDetectLookahead) & 1u) != 0;
+  return step(j, still, turn_sq >= hot_sq_, turn_sq >= whip_sq_, load, out);
 }
 
-bool ThrowDetector::step(uint32_t j, bool still, bool hot, double turn_dps, double accel_g,
-                         DetectWindow* out) {
+bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load, DetectWindow* out) {
   bool cut = false;
   if (still) {
     if (!in_still_) {
@@ -94,18 +123,17 @@ bool ThrowDetector::step(uint32_t j, bool still, bool hot, double turn_dps, doub
     if (!in_hot_) {
       in_hot_ = true;
       hot_start_ = j;
-      hot_peak_dps_ = 0.0;
-      hot_accel_g_ = 0.0;
+      hot_whip_ = false;
+      hot_load_ = false;
     }
     last_hot_ = j;
-    if (turn_dps > hot_peak_dps_) hot_peak_dps_ = turn_dps;
+    hot_whip_ = hot_whip_ || whip;
   }
   if (in_hot_) {
-    if (accel_g > hot_accel_g_) hot_accel_g_ = accel_g;
+    hot_load_ = hot_load_ || load;
     if (j - last_hot_ == s_.hot_gap_n) {
       in_hot_ = false;
-      if (last_hot_ - hot_start_ + 1 >= s_.core_min_n && hot_peak_dps_ >= s_.core_peak_dps &&
-          hot_accel_g_ >= s_.core_accel_g) {
+      if (last_hot_ - hot_start_ + 1 >= s_.core_min_n && hot_whip_ && hot_load_) {
         if (!armed_) {
           armed_ = true;
           core_start_ = hot_start_;
@@ -153,6 +181,12 @@ void ThrowDetector::emit(uint32_t end, bool closed, DetectWindow* out) {
 
 static int16_t negated(int16_t v) { return v == INT16_MIN ? INT16_MAX : static_cast<int16_t>(-v); }
 
+// 2 * bias - v, saturated to int16 (bias 0: -v, with -(-32768) saturating to 32767).
+static int16_t negatedAbout(int16_t v, int16_t bias) {
+  const int32_t r = 2 * static_cast<int32_t>(bias) - v;
+  return static_cast<int16_t>(r > INT16_MAX ? INT16_MAX : r < INT16_MIN ? INT16_MIN : r);
+}
+
 bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& calibration,
                     const ImuReading* readings, uint32_t count, bool reverse, CaptureSlot* slot) {
   if (count == 0 || count > kCaptureSamples) return false;
@@ -171,13 +205,13 @@ bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& c
       s.mag[a] = sensor.has_mag ? r.mag[a] : 0;
     }
   }
-  if (reverse) detectReverseSamples(slot->raw, count);
+  if (reverse) detectReverseSamples(slot->raw, count, calibration.gyro_bias);
   slot->sample_count = count;
   h.sample_count = count;
   return true;
 }
 
-void detectReverseSamples(PackedSample* samples, uint32_t count) {
+void detectReverseSamples(PackedSample* samples, uint32_t count, const int16_t gyro_bias[3]) {
   if (count == 0) return;
   for (uint32_t i = 0, j = count - 1; i < j; ++i, --j) {
     const PackedSample t = samples[i];
@@ -188,8 +222,10 @@ void detectReverseSamples(PackedSample* samples, uint32_t count) {
   // which now sits at i-1: the dt column moves down by one and the first step is 0.
   for (uint32_t i = count - 1; i > 0; --i) samples[i].dt_us = samples[i - 1].dt_us;
   samples[0].dt_us = 0;
+  // The calibrated rate is (c - b) * scale * gain (SPEC 4.1): its negation is the count 2b - c,
+  // not -c (whose calibrated rate is -(c - b) - 2b scaled: off by twice the bias).
   for (uint32_t i = 0; i < count; ++i) {
-    for (int a = 0; a < 3; ++a) samples[i].gyro[a] = negated(samples[i].gyro[a]);
+    for (int a = 0; a < 3; ++a) samples[i].gyro[a] = negatedAbout(samples[i].gyro[a], gyro_bias[a]);
   }
 }
 

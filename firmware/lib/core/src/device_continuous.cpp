@@ -274,7 +274,7 @@ bool Device::runPipeline(CaptureSlot& slot, bool from_vault) {
   }
   // From the closing still backwards, then the samples back in measured order, copied again
   // from where they came (the ring, or the vault) rather than reversed twice (continuous.h).
-  detectReverseSamples(slot.raw, slot.sample_count);
+  detectReverseSamples(slot.raw, slot.sample_count, slot.header.calibration.gyro_bias);
   pipelineRun(slot, scratch_);
   const CaptureSummary reversed_summary = slot.summary;
   bool restored = false;

@@ -23,15 +23,17 @@ INT16_MIN, INT16_MAX = -(2**15), 2**15 - 1
 
 def reversed_session(session: CaptureSession) -> CaptureSession:
     """The session played backwards in counts, exactly as the device feeds its pipeline
-    (detectReverseSamples): rows in reverse order, gyroscope counts negated (-32768 saturates to
-    32767, as an i16 must), each dt_us kept between the same two samples (the dt column moves
-    down by one; the first step is 0). Header and device trajectory unchanged."""
+    (detectReverseSamples): rows in reverse order, the calibrated gyroscope rate negated (the
+    count c becomes 2 * calibration.gyro_bias - c, saturated to i16: the rate is (c - b) scaled,
+    SPEC 4.1, so -c would be off by 2b; bias 0: -c, -32768 saturating to 32767), each dt_us kept
+    between the same two samples (the dt column moves down by one; the first step is 0). Header
+    and device trajectory unchanged."""
     fwd = np.asarray(session.raw, dtype=np.int64)
     rev = fwd[::-1].copy()
     rev[0, 0] = 0
     rev[1:, 0] = fwd[:0:-1, 0]
-    gyro = rev[:, 4:7]
-    rev[:, 4:7] = np.where(gyro == INT16_MIN, INT16_MAX, -gyro)
+    bias = 2 * np.asarray(session.header.calibration.gyro_bias, dtype=np.int64)
+    rev[:, 4:7] = np.clip(bias - rev[:, 4:7], INT16_MIN, INT16_MAX)
     return dataclasses.replace(session, raw=[tuple(r) for r in rev.tolist()])
 
 

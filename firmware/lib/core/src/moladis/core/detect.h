@@ -1,9 +1,11 @@
 // Throw detection in the continuous stream: the streaming port of server/moladis/detect
 // (README.md there says how it was designed and what it keys on). One call per IMU sample,
-// fixed memory (a 143-sample delay line, ~1.9 KB), no heap, no floats kept between samples
-// except a few sums; double arithmetic for the features so the decisions match the Python
-// reference sample for sample (the Cortex-M4F does doubles in software: ~60 double operations a
-// sample, about 3 k cycles at 476 Hz, under 3 % of 64 MHz... see bench/detection.md).
+// fixed memory (a 143-sample delay line of gyro counts, ~0.9 KB), no heap. Every feature is
+// computed in 32- and 64-bit integers on the counts and compared with thresholds in counts
+// computed once from the settings (server/moladis/detect/features.py says how), so the decisions
+// match the Python reference sample for sample, and the Cortex-M4F, whose FPU is single
+// precision, runs no double arithmetic a sample (the double features cost it ~7,500
+// instructions a sample; bench/detection.md has today's count).
 //
 // It decides on index j = k - 48 once sample k has arrived (the still flag looks 0.1 s ahead),
 // and cuts a window [start, end] of sample indices counted from the first pushed sample; the
@@ -46,6 +48,7 @@ constexpr uint32_t kDetectLookahead = 48;
 constexpr uint32_t kDetectBox = 95;
 constexpr uint32_t kDetectSmoothMax = 16;
 constexpr uint32_t kDetectDelay = kDetectLookahead + kDetectBox;  // samples the delay line holds
+static_assert(kDetectLookahead < 64, "the load flags of the lookahead fit one 64-bit shift register");
 extern const DetectSettings kDefaultDetectSettings;
 
 struct DetectWindow {
@@ -73,18 +76,28 @@ class ThrowDetector {
 
  private:
   ThrowDetector(const DetectSettings& settings, double accel_lsb_g, double gyro_lsb_dps);
-  bool step(uint32_t j, bool still, bool hot, double turn_dps, double accel_g, DetectWindow* out);
+  bool step(uint32_t j, bool still, bool hot, bool whip, bool load, DetectWindow* out);
   void emit(uint32_t end, bool closed, DetectWindow* out);
+  bool accelMoving(uint32_t sum, uint32_t have) const;
 
   DetectSettings s_;
   double accel_lsb_g_;
   double gyro_lsb_dps_;
+  // The settings in counts (features.py's Thresholds, the same numbers).
+  uint32_t still_gyro_sq_;   // |w|^2 above this is motion
+  uint32_t accel_sum_hi_;    // a full smoothing sum of rounded |f| counts above this is motion
+  uint32_t accel_sum_lo_;    // or below this
+  uint64_t hot_sq_;          // |gyro box sum|^2 at or above this is turning
+  uint64_t whip_sq_;         // and this the delivery's rate (core_peak_dps)
+  uint32_t load_sq_;         // |f|^2 at or above this is a throw's load (core_accel_g)
   uint32_t count_ = 0;
-  // Delay line of the last kDetectDelay samples' counts (the box needs 95, the lookahead 48).
+  uint32_t slot_ = 0;        // count_ % kDetectDelay: where sample count_ goes
+  // Delay line of the last kDetectDelay samples' gyro counts (the box needs 95, the lookahead 48).
   int16_t gyro_[kDetectDelay][3] = {};
-  int16_t accel_[kDetectDelay][3] = {};
   int32_t box_sum_[3] = {0, 0, 0};     // gyro counts of samples j-94..j (exact: integers)
-  double smooth_[kDetectSmoothMax] = {};
+  uint64_t load_bits_ = 0;             // bit i: sample k - i was a load sample
+  uint16_t smooth_[kDetectSmoothMax] = {};  // rounded |f| counts of the last still_smooth_n samples
+  uint32_t smooth_sum_ = 0;            // their sum (exact: integers)
   bool any_moving_ = false;
   uint32_t last_moving_ = 0;
   // The machine (server/moladis/detect/machine.py, the same fields).
@@ -94,7 +107,7 @@ class ThrowDetector {
   uint32_t last_still_start_ = 0, last_still_end_ = 0;
   bool in_hot_ = false;
   uint32_t hot_start_ = 0, last_hot_ = 0;
-  double hot_peak_dps_ = 0.0, hot_accel_g_ = 0.0;
+  bool hot_whip_ = false, hot_load_ = false;
   bool armed_ = false;
   uint32_t core_start_ = 0, core_end_ = 0;
   bool have_opening_ = false;
@@ -112,10 +125,12 @@ bool detectFillSlot(const SensorConfig& sensor, const frame_spec::Calibration& c
                     CaptureSlot* slot);
 
 // Plays `count` packed samples (forward, dt_us = the step from the previous sample, 0 first)
-// backwards in place, as detectFillSlot's `reverse`: order reversed, gyro negated (INT16_MIN
-// saturates to INT16_MAX), each step kept between the same two samples. The device's windows
-// come out of its ring already packed and go through this.
-void detectReverseSamples(PackedSample* samples, uint32_t count);
+// backwards in place, as detectFillSlot's `reverse`: order reversed, the calibrated gyro rate
+// negated (the count c becomes 2 * gyro_bias - c, saturated to int16: with the header's
+// calibration.gyro_bias b the rate is (c - b) scaled, SPEC 4.1, so -c would be off by 2b), each
+// step kept between the same two samples. The device's windows come out of its ring already
+// packed and go through this with their header's calibration.gyro_bias.
+void detectReverseSamples(PackedSample* samples, uint32_t count, const int16_t gyro_bias[3]);
 
 // An end-anchored window (SPEC 4.7, header flags bit 2) after its pipeline ran on the reversed
 // samples and its samples were put back in forward order: the pipeline's results turned into
