@@ -19,10 +19,16 @@ import time
 
 import numpy as np
 
-from moladis.detect import detect_throws
+import dataclasses
+
+from moladis.detect import detect_throws, window_samples
 from moladis.kinematics import ImuSamples, process_imu
 
 MIN_SPEED_MPS = 12.0
+# The cause check of the peak column: a reversed window anchors on its closing still, cut 0.4 s
+# into it (0.2-0.4 s of it still to the pipeline), where a button capture has a second or more;
+# the same window ending this much later, so its anchoring still is that much longer.
+LONGER_STILL_N = 476
 
 
 def _own(seed: int, minutes: float, hand: str):
@@ -87,7 +93,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str) -> dict:
             false += 1
     big = [i for i, t in enumerate(truths) if t["peak"] >= MIN_SPEED_MPS]
     missed = [i for i in big if i not in hits]
-    rel_ms, det_err, btn_err, rev_err, outliers = [], [], [], [], []
+    rel_ms, det_err, btn_err, rev_err, rev_longer_err, outliers = [], [], [], [], [], []
     covered, width_pct, ends = [], [], []
     for i, d in hits.items():
         t = truths[i]
@@ -101,6 +107,9 @@ def run_one(gen: str, seed: int, minutes: float, hand: str) -> dict:
         ends.append(f"{r.interval_ends}, {r.clipped_axes} axes" + (" + add-on" if r.highg_fused else ""))
         if d.window.reversed:
             rev_err.append(det_err[-1])
+            w2 = dataclasses.replace(d.window, end=min(len(samples) - 1, d.window.end + LONGER_STILL_N))
+            longer = process_imu(window_samples(samples, w2, reverse=True)).peak_speed_mps
+            rev_longer_err.append(abs(longer - t["peak"]) / t["peak"] * 100)
         if rel_ms[-1] > 30.0:
             outliers.append(f"release {rel_ms[-1]:.0f} ms off: true {t['peak']:.1f} m/s, read "
                             f"{d.result.peak_speed_mps:.1f}, {'reversed' if d.window.reversed else 'forward'} "
@@ -111,7 +120,8 @@ def run_one(gen: str, seed: int, minutes: float, hand: str) -> dict:
                 missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
                 missed_kinds=[truths[i]["kind"] for i in missed],
                 detected=len(hits), false=false, quiet_min=quiet_s / 60,
-                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, rev_err=rev_err, outliers=outliers,
+                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, rev_err=rev_err, rev_longer_err=rev_longer_err,
+                outliers=outliers,
                 covered=covered, width_pct=width_pct, ends=ends,
                 gen_s=t1 - t0, detect_s=t2 - t1)
 
@@ -127,8 +137,8 @@ def _cover(flags: list[bool]) -> str:
 def table(rows: list[dict]) -> str:
     out = ["| generator | seed | hand | min | throws (>=12 m/s) | detected | missed >=12 | false | false/30 min "
            "| release err median ms (max) | peak err median % detected | button | reversed windows: n, peak err median % "
-           "| interval cover | width med % | detect CPU s |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "| same, +1 s of closing still | interval cover | width med % | detect CPU s |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         fp30 = r["false"] / max(r["quiet_min"], 1e-9) * 30
         miss = f"{r['missed']}" + (f" ({', '.join(map(str, r['missed_speeds']))} m/s)" if r["missed"] else "")
@@ -136,7 +146,8 @@ def table(rows: list[dict]) -> str:
                    f"| {r['detected']} | {miss} | {r['false']} | {fp30:.2f} "
                    f"| {_med(r['rel_ms']):.1f} ({max(r['rel_ms'], default=float('nan')):.1f}) "
                    f"| {_med(r['det_err']):.2f} | {_med(r['btn_err']):.2f} "
-                   f"| {len(r['rev_err'])}, {_med(r['rev_err']):.2f} | {_cover(r['covered'])} "
+                   f"| {len(r['rev_err'])}, {_med(r['rev_err']):.2f} | {_med(r['rev_longer_err']):.2f} "
+                   f"| {_cover(r['covered'])} "
                    f"| {_med(r['width_pct']):.1f} | {r['detect_s']:.1f} |")
     for gen in sorted({r["gen"] for r in rows}):
         rs = [r for r in rows if r["gen"] == gen]
@@ -149,6 +160,7 @@ def table(rows: list[dict]) -> str:
                    f"| {_med([x for r in rs for x in r['det_err']]):.2f} "
                    f"| {_med([x for r in rs for x in r['btn_err']]):.2f} "
                    f"| {sum(len(r['rev_err']) for r in rs)}, {_med([x for r in rs for x in r['rev_err']]):.2f} "
+                   f"| {_med([x for r in rs for x in r['rev_longer_err']]):.2f} "
                    f"| {_cover([x for r in rs for x in r['covered']])} "
                    f"| {_med([x for r in rs for x in r['width_pct']]):.1f} | |")
     out += ["", "Interval by class of the detected windows (interval_calibration.interval_ends; axes clipped):", "",
