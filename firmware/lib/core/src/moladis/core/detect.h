@@ -5,7 +5,7 @@
 // computed once from the settings (server/moladis/detect/features.py says how), so the decisions
 // match the Python reference sample for sample, and the Cortex-M4F, whose FPU is single
 // precision, runs no double arithmetic a sample (the double features cost it ~7,500
-// instructions a sample; bench/detection.md has today's count).
+// instructions a sample; bench/device-latency.md has today's count).
 //
 // It decides on index j = k - 48 once sample k has arrived (the still flag looks 0.1 s ahead),
 // and cuts a window [start, end] of sample indices counted from the first pushed sample; the
