@@ -341,7 +341,7 @@ bool Device::runPipeline(CaptureSlot& slot, bool from_vault) {
   // from where they came (the ring, or the vault) rather than reversed twice (continuous.h).
   // The add-on's window turns with them (its view only: highg.h HighGWindow::reversed).
   if (slot.header.hasHighG()) slot.highg.reversed(windowTimeUs(slot.raw, slot.sample_count - 1));
-  detectReverseSamples(slot.raw, slot.sample_count);
+  detectReverseSamples(slot.raw, slot.sample_count, slot.header.calibration.gyro_bias);
   pipelineRun(slot, scratch_);
   slot.highg.forward();
   const CaptureSummary reversed_summary = slot.summary;
