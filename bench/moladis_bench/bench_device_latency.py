@@ -18,6 +18,11 @@ is a RAM model of the NOR flash. Which figures are which:
   and packets per connection event (1M PHY air time caps the packets an event can carry).
 - The detector's own delay before the cut (close_n + the still flag's lookahead, 0.4 + 0.1 s,
   server/moladis/detect/settings.py) is added for "from the first sample of the closing still".
+Where the pipeline's instructions go: each kept window, as the device's pipeline runs it, is
+written by the image to `windows.bin`, and `build/firmware-cross/moladis_pipeline.elf`
+(firmware/cross/baremetal_pipeline.cpp: the pipeline compiled again with the stage scopes of
+moladis/core/pipeline/profile.h) counts its stages on the same windows (COUNTED, exclusive of
+nested stages; its peak must equal the device's).
 A cross-check: every throw the device keeps under QEMU is one `moladis-devsim --continuous`
 prints for the same CSV (same sample count, peak within 1 cm/s), so the image ran the core on
 the same readings the host build does."""
@@ -28,6 +33,7 @@ import argparse
 import csv
 import json
 import math
+import shutil
 import statistics
 import struct
 import subprocess
@@ -116,14 +122,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--qemu", default="qemu-system-arm")
     p.add_argument("--elf", default="build/firmware-cross/moladis_continuous.elf")
     p.add_argument("--devsim", default="build/firmware/moladis-devsim")
+    p.add_argument("--profile-elf", default="build/firmware-cross/moladis_pipeline.elf")
+    p.add_argument("--keep-windows", default=None,
+                   help="copy each session's windows.bin here (to re-run moladis_pipeline.elf alone)")
     args = p.parse_args(argv)
     from moladis_bench.sessions.blind import generate_session as blind
     from moladis_bench.sessions.own import generate_session as own
 
     elf = Path(args.elf).resolve()
-    if not elf.exists():
-        print(f"expected {elf}: bash firmware/cross/build.sh", file=sys.stderr)
-        return 2
+    profile_elf = Path(args.profile_elf).resolve()
+    for image in (elf, profile_elf):
+        if not image.exists():
+            print(f"expected {image}: bash firmware/cross/build.sh", file=sys.stderr)
+            return 2
+    stage_names: list[str] = []
     sampler, sampling, kept, gated, sizes = [], [], [], [], []
     with tempfile.TemporaryDirectory() as d:
         for seed in map(int, args.seeds.split(",")):
@@ -159,12 +171,27 @@ def main(argv: list[str] | None = None) -> int:
                               f"{a['cut_to_number_insn']} insn, peak {a['number_peak_cmps']}, "
                               f"{a['flash_ops_cut_to_number']} flash operations", file=sys.stderr)
                         return 1
+                if args.keep_windows:
+                    Path(args.keep_windows).mkdir(parents=True, exist_ok=True)
+                    shutil.copy(work / "windows.bin", Path(args.keep_windows) / f"{gen}{seed}.bin")
+                plines, prc = run_qemu(args.qemu, profile_elf, work)
+                prof = [x for x in plines if x.get("pass") == "profile"]
+                stage_names = next((x["names"] for x in plines if x.get("pass") == "profile_stages"), stage_names)
+                if prc != 0 or [x["window"] for x in prof] != [a["window"] for a in dev] or any(
+                        x["peak_speed_cmps"] != a["peak_speed_cmps"] for x, a in zip(prof, dev)):
+                    print(f"{gen} seed {seed}: the profiling image (exit {prc}) gave windows/peaks "
+                          f"{[(x['window'], x['peak_speed_cmps']) for x in prof]}, the device "
+                          f"{[(a['window'], a['peak_speed_cmps']) for a in dev]}: {plines[-1:]}", file=sys.stderr)
+                    return 1
+                for x, a in zip(prof, dev):
+                    a.update(stage_insn=x["stage_insn"], stage_calls=x["stage_calls"], profiled_insn=x["total_insn"])
                 kept += dev
                 gated += [x for x in lines if x.get("pass") == "device" and not x["kept"]]
                 sampler += [x for x in lines if x.get("pass") == "sampler"]
                 sampling += [x for x in lines if x.get("pass") == "device_sampling"]
                 sizes += [x for x in lines if x.get("pass") == "sizes"]
     _report(args, sampler, sampling, kept, gated)
+    _report_stages(stage_names, kept)
     _report_highg(sizes[0])
     return 0
 
@@ -295,6 +322,27 @@ def _report(args, sampler: list[dict], sampling: list[dict], kept: list[dict], g
           f"{a_s + 0.015:.2f} s at CPI 1.3 and CI 15 ms ({CUT_DELAY_S + device_s(worst, 1.0) + 0.015:.2f} s at "
           f"CPI 1.0); from the cut itself {device_s(worst, 1.3) + 0.015:.2f} s. Within 3 s: "
           f"{'yes' if a_s + 0.015 <= TARGET_S else 'no'}.")
+
+
+def _report_stages(names: list[str], kept: list[dict]) -> None:
+    """The pipeline's stages on every kept window (moladis_pipeline.elf), and on the worst one."""
+    worst = max(kept, key=lambda x: x["cut_to_summary_insn"])
+    print("\n## The pipeline stage by stage (counted by moladis_pipeline.elf on the same windows)\n")
+    print(f"Exclusive instruction counts (a stage nested in another is its own row). Worst throw: "
+          f"{worst['gen']} seed {worst['seed']} window {worst['window']} ({worst['samples']} samples, "
+          f"{'reversed' if worst['reversed'] else 'forward'}, {'clipped' if worst['clipped'] else 'not clipped'}).\n")
+    print("| stage | insn median | max | worst throw | calls, worst throw |")
+    print("|---|---:|---:|---:|---:|")
+    for i, name in enumerate(names):
+        v = [x["stage_insn"][i] for x in kept]
+        print(f"| {name} | {statistics.median(v):,.0f} | {max(v):,} | {worst['stage_insn'][i]:,} "
+              f"| {worst['stage_calls'][i]:,} |")
+    prof = [x["profiled_insn"] for x in kept]
+    plain = [x["pipeline_insn"] for x in kept]
+    print(f"| **total, profiled image** | {statistics.median(prof):,.0f} | {max(prof):,} | "
+          f"{worst['profiled_insn']:,} | |")
+    print(f"| pipeline without the scopes (moladis_continuous.elf) | {statistics.median(plain):,.0f} | "
+          f"{max(plain):,} | {worst['pipeline_insn']:,} | |")
 
 
 def _report_highg(z: dict) -> None:

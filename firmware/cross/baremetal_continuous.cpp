@@ -13,6 +13,9 @@
 //           23 (notifications counted), then, on the same window, the pipeline, the stream's
 //           CRC pass, the window codec both ways and a SessionVault put and load alone:
 //           {"pass":"device","window":N,...}
+//           Each kept window is also written to the host file `windows.bin` as the pipeline
+//           runs it (turned when end-anchored), for baremetal_pipeline.cpp's per-stage counts:
+//           "MLWN", u32 window, u32 sizeof(SessionHeader), the header, u32 samples, the samples.
 // QEMU's RAM model is not the nRF52840's flash: instructions here are not cycles (flash wait
 // states, FPU stalls); the bench says which figures are counted and which computed.
 #include <stddef.h>
@@ -322,6 +325,16 @@ Transfer transfer(core::Device& device, uint16_t id, uint16_t mtu) {
   return Transfer{insn(t1 - t0), link.notifications - n0, link.bytes - b0, started};
 }
 
+int windows_out = -1;  // windows.bin
+
+bool writeWindow(uint32_t window, const core::CaptureSlot& slot) {
+  const uint32_t head[2] = {window, static_cast<uint32_t>(sizeof slot.header)};
+  const uint32_t n = slot.sample_count;
+  return windows_out >= 0 && qemu::write(windows_out, "MLWN", 4) && qemu::write(windows_out, head, sizeof head) &&
+         qemu::write(windows_out, &slot.header, sizeof slot.header) && qemu::write(windows_out, &n, sizeof n) &&
+         qemu::write(windows_out, slot.raw, n * sizeof(core::PackedSample));
+}
+
 // Everything measured on one kept window once its summary is out; returns false on a mismatch.
 uint32_t cut_flash_operations = 0;  // flash_operations when the window was cut
 
@@ -340,6 +353,7 @@ bool measureKept(core::Device& device, uint16_t id, uint32_t window, unsigned lo
   // the same way first, so the pipeline's row is the device's run (the rows after it only need
   // a window of the same size; the device's slot is not used again before the next cut).
   if (slot->header.isEndAnchored()) core::detectReverseSamples(slot->raw, n);
+  const bool written = writeWindow(window, *slot);
   const uint64_t p0 = ticks();
   core::pipelineRun(*slot, scratch);
   const uint64_t p1 = ticks();
@@ -394,7 +408,7 @@ bool measureKept(core::Device& device, uint16_t id, uint32_t window, unsigned lo
            static_cast<unsigned long>(flash.pages_erased), static_cast<unsigned long>(flash.bytes_programmed),
            insn(v2 - v1), load_same ? "true" : "false");
   qemu::print(line);
-  return same_window && t247.ok && t23.ok && acked && roundtrip && put == core::VaultPut::Ok && load_same;
+  return written && same_window && t247.ok && t23.ok && acked && roundtrip && put == core::VaultPut::Ok && load_same;
 }
 
 bool passDevice(double overhead_ticks) {
@@ -497,6 +511,8 @@ int main() {
   }
   passSampler(overhead);
   if (!imu.open(clock_ms.now_ms)) qemu::exitQemu(2);
+  windows_out = qemu::openWrite("windows.bin");
   const bool ok = passDevice(overhead);
+  if (windows_out >= 0) qemu::close(windows_out);
   qemu::exitQemu(ok ? 0 : 1);
 }

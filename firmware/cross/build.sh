@@ -29,21 +29,31 @@ for src in "${sources[@]}"; do
   arm-none-eabi-g++ "${CXXFLAGS[@]}" -c "$src" -o "$obj"
   objects+=("$obj")
 done
+# The pipeline again with its stage scopes compiled in (moladis/core/pipeline/profile.h), for
+# baremetal_pipeline.cpp only: the firmware's objects above have none.
+profiled=()
+for src in "$fw"/lib/core/src/pipeline*.cpp; do
+  obj="$out/obj/profiled_$(basename "${src%.cpp}").o"
+  arm-none-eabi-g++ "${CXXFLAGS[@]}" -DMOLADIS_PIPELINE_PROFILE -c "$src" -o "$obj"
+  profiled+=("$obj")
+done
 # The measuring harness (not firmware): start-up + QEMU counter, and one main per image.
-for src in qemu_support baremetal_main baremetal_continuous; do
+for src in qemu_support baremetal_main baremetal_continuous baremetal_pipeline; do
   arm-none-eabi-g++ "${CXXFLAGS[@]}" -c "$here/$src.cpp" -o "$out/obj/$src.o"
 done
 # The device-only objects, without the measuring mains, for the core's own footprint.
 arm-none-eabi-ar rcs "$out/libmoladis_core_arm.a" "${objects[@]}"
-link() {  # image name, main object
+link() {  # image name, main object, objects linked ahead of the core's archive
   arm-none-eabi-g++ -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard \
     --specs=nosys.specs --specs=nano.specs -nostartfiles -Wl,--gc-sections \
     -T "$here/nrf52840.ld" -Wl,-Map="$out/$1.map" \
-    "$out/obj/$2.o" "$out/obj/qemu_support.o" "$out/libmoladis_core_arm.a" -lm -o "$out/$1.elf"
+    "$out/obj/$2.o" "$out/obj/qemu_support.o" "${@:3}" "$out/libmoladis_core_arm.a" -lm -o "$out/$1.elf"
 }
 link moladis_core baremetal_main
 # Continuous mode over a session file (bench/moladis_bench/bench_device_latency.py runs it).
 link moladis_continuous baremetal_continuous
+# The pipeline's stages counted on the windows moladis_continuous kept (windows.bin; the bench runs it).
+link moladis_pipeline baremetal_pipeline "${profiled[@]}"
 
 # No heap, no exceptions: the core and codec must not even reference an allocator.
 heap=$(arm-none-eabi-nm -u "$out/libmoladis_core_arm.a" | awk '{print $2}' | sort -u |

@@ -83,6 +83,17 @@ size_t read(int handle, void* out, size_t len) {
   return not_read < 0 ? 0 : len - static_cast<size_t>(not_read);
 }
 
+int openWrite(const char* path) {
+  const uint32_t block[3] = {reinterpret_cast<uint32_t>(path), 5u /* "wb" */, static_cast<uint32_t>(strlen(path))};
+  return semihost(0x01, block);  // SYS_OPEN
+}
+
+bool write(int handle, const void* data, size_t len) {
+  const uint32_t block[3] = {static_cast<uint32_t>(handle), reinterpret_cast<uint32_t>(data),
+                             static_cast<uint32_t>(len)};
+  return semihost(0x05, block) == 0;  // SYS_WRITE: returns the bytes NOT written
+}
+
 void close(int handle) {
   const uint32_t block[1] = {static_cast<uint32_t>(handle)};
   semihost(0x02, block);  // SYS_CLOSE

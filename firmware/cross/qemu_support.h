@@ -26,6 +26,10 @@ int openRead(const char* path);
 // Reads up to len bytes; returns how many were read (0 at the end).
 size_t read(int handle, void* out, size_t len);
 void close(int handle);
+// A host file created (or truncated) for writing, binary: handle, or -1.
+int openWrite(const char* path);
+// Writes len bytes; false when the host wrote fewer.
+bool write(int handle, const void* data, size_t len);
 
 }  // namespace qemu
 

@@ -28,6 +28,7 @@
 #include "moladis/core/pipeline/interval.h"
 #include "moladis/core/pipeline/memory.h"
 #include "moladis/core/pipeline/orientation.h"
+#include "moladis/core/pipeline/profile.h"
 #include "moladis/core/pipeline/stationary.h"
 
 namespace moladis {
@@ -92,6 +93,7 @@ void accelLsbG(const CaptureSlot& slot, PipelineScratch& s, float lsb_g[3]) {
 // LeverArmFit on the rest. Returns the worst written held-out residual (g).
 float reconstruct(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
                   StretchRecords& records, bool* fell_back) {
+  MOLADIS_STAGE(kStretches);
   PipelineScratch& s = c.s();
   *fell_back = false;
   const uint32_t merged = findStretches(c, records.fit, &records.count, fell_back);
@@ -153,6 +155,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
     slot.summary.flags = kFlagCaptureTooShort;
     return false;
   }
+  MOLADIS_STAGE(kPrepare);
   Capture c(slot, scratch);
   PipelineScratch& s = scratch;
   uint16_t flags = 0;
@@ -171,8 +174,10 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
       if (fabsf(cs.gyro_dps[a]) >= gyro_limit) flags |= kFlagGyroOverRange;
     }
   }
+  MOLADIS_STAGE_NEXT(kClipping);
   const ClipLevels clip = detectClipping(c, static_cast<float>(h.accel_range_g), lsb_g);
 
+  MOLADIS_STAGE_NEXT(kStationary);
   detectStationary(c);
   if (!collectRuns(c)) s.run_count = 0;  // cannot happen in 6 s (see kMaxStillRuns)
   const StillEnds ends = stillEnds(c);
@@ -180,6 +185,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   if (!has_start) flags |= kFlagNoStillStart;
   if (!ends.has_end) flags |= kFlagNoStillEnd;
 
+  MOLADIS_STAGE_NEXT(kOrientation);
   bool mag_disturbed = false;
   uint32_t first_end = openingStill(c, has_start, &mag_disturbed);
   if (mag_disturbed) flags |= kFlagMagDisturbed;
@@ -187,6 +193,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
   // policy.py rule 1: where the add-on measured through the clip nothing is left to reconstruct.
   HighgFit highg = {};
   if (h.hasHighG()) {
+    MOLADIS_STAGE(kHighg);
     fuseHighg(c, slot, first_end, &highg);
     if (highg.misaligned) flags |= kFlagHighgMisaligned;
     // The tilt and heading from the fused force, as pipeline.py (the gyroscope bias is unchanged).
@@ -215,7 +222,9 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
     if (anyClipped(s, i)) clipped_ms += c.dtS(i) * 1e3f;
   }
 
+  MOLADIS_STAGE_NEXT(kIntegration);
   PeakMetrics result = integrateTrajectory(c, slot, track, stride);
+  MOLADIS_STAGE_NEXT(kInterval);
   IntervalParts parts = {};
   parts.lever_arm_peak_mps = result.peak;
   parts.noise_mps = highg.fused ? highg.noise_mps : noise_mps;
@@ -231,7 +240,9 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
     // moladis-1.7: the number is the smoothest excess's (clip_smooth); the range is 1.6's
     // widened to include it. The stretch records are done with after the rewrite.
     uint32_t refitted = 0;
+    MOLADIS_STAGE_NEXT(kSmoothOther);
     if (smoothRefit(c, clip, track, slot, records, &refitted)) {
+      MOLADIS_STAGE_NEXT(kIntegration);
       // The trajectory buffer was borrowed: integrated again (the same numbers if nothing was
       // refitted, as scratch.vec is 1.6's reconstruction again).
       result = integrateTrajectory(c, slot, track, stride);
@@ -239,6 +250,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
       parts.smooth_peak_mps = result.peak;
     }
   }
+  MOLADIS_STAGE_NEXT(kFinalise);
   const PeakRange range = finaliseInterval(parts);
   float low = range.low_mps, high = range.high_mps;
   const float peak = result.peak;

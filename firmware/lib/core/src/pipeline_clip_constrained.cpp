@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "moladis/core/pipeline/memory.h"
+#include "moladis/core/pipeline/profile.h"
 #include "moladis/core/pipeline/solver.h"
 
 namespace moladis {
@@ -55,6 +56,7 @@ struct WeightedSystem {
 };
 
 bool weightedSystem(const NormalEq& eq, const CandidateModel& m, WeightedSystem* out) {
+  MOLADIS_STAGE(kConstrainedSolve);
   const int p = 3 * m.count;
   const int n_fixed = 3 * m.fixed;
   out->p = p;
@@ -84,6 +86,7 @@ bool weightedSystem(const NormalEq& eq, const CandidateModel& m, WeightedSystem*
 bool fitConstrained(const Capture& c, const ClipLevels& levels, const OrientationTrack& at_start,
                     const StretchFitC& f, int cand, const WeightedSystem& sys, const Constraint& full,
                     const double target[3], double x[kMaxUnknowns]) {
+  MOLADIS_STAGE(kConstrainedSolve);
   const CandidateModel& m = kCandidates[cand];
   const int p = sys.p;
   const double inv_var = 1.0 / (kConstraintSigmaMps * kConstraintSigmaMps);
@@ -113,6 +116,7 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
     for (int j = 0; j < p; ++j) xf[j] = static_cast<float>(x[j]);
     bool below_active = false;
     con = full;  // becomes the next solve's constraint
+    MOLADIS_STAGE(kConstraint);  // to the end of this iteration
     forStretch(c, at_start, f, [&](uint32_t k, const Quat& q, float tau) {
       if (!anyClipped(s, k)) return;
       SuperRows rows;
@@ -145,6 +149,7 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
 
 bool reconstructConstrained(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
                             StretchFitC& f) {
+  MOLADIS_STAGE(kConstraint);
   PipelineScratch& s = c.s();
   double left[3];
   if (!velocityLeft(c, track, f, true, left)) return false;

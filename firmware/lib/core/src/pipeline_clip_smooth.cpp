@@ -7,6 +7,7 @@
 #include <new>
 
 #include "moladis/core/pipeline/memory.h"
+#include "moladis/core/pipeline/profile.h"
 #include "moladis/core/pipeline/stationary.h"
 
 namespace moladis {
@@ -129,6 +130,7 @@ bool smoothFitOf(const Capture& c, uint32_t start, uint32_t end, int axis, int m
 void smoothSystem(const Capture& c, const OrientationTrack& at_start, const SmoothFit& f, float rate2_scale,
                   const uint8_t* pinned, double* tri, double rhs[kMaxCoefficients][4],
                   double impulse[3][kMaxCoefficients]) {
+  MOLADIS_STAGE(kSmoothSystem);
   const PipelineScratch& s = c.s();
   const int m = f.m;
   for (int i = 0; i < m * (m + 1) / 2; ++i) tri[i] = 0.0;
@@ -220,6 +222,7 @@ void smoothSystem(const Capture& c, const OrientationTrack& at_start, const Smoo
 
 // choose_weight: the weight under which d0 ~ N(0, DRIFT^2 (I + w M)) is most probable.
 double chooseWeight(const double coupling[3][3], const double d0[3]) {
+  MOLADIS_STAGE(kSmoothSolve);
   double best = 0.0, best_ll = -INFINITY;
   for (int i = 0; i < kWeightCount; ++i) {
     const double w = kWeights[i];
@@ -319,7 +322,10 @@ bool smoothRun(Capture& c, const ClipLevels& levels, OrientationTrack& track, Sm
       const SmoothFit& f = fits[fi];
       double rhs[kMaxCoefficients][4], impulse[3][kMaxCoefficients];
       smoothSystem(c, *at_start[f.stretch], f, rate2_scale, work.fit.pinned[f.axis], tri, rhs, impulse);
-      solveSpd4(tri, f.m, rhs, kSmoothRidge);
+      {
+        MOLADIS_STAGE(kSmoothSolve);
+        solveSpd4(tri, f.m, rhs, kSmoothRidge);
+      }
       for (int r = 0; r < 3; ++r) {
         for (int j = 0; j < f.m; ++j) {
           d0[r] -= impulse[r][j] * rhs[j][0];

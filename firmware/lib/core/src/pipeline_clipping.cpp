@@ -8,6 +8,7 @@
 #include <algorithm>
 
 #include "moladis/core/pipeline/memory.h"
+#include "moladis/core/pipeline/profile.h"
 #include "moladis/core/pipeline/stationary.h"
 
 namespace moladis {
@@ -205,6 +206,7 @@ StretchSpan stretchSpan(const Capture& c, StretchFitC& f) {
 
 void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f, const StretchSpan& sp,
                 FitWork& fit, RowSet set, int side_window) {
+  MOLADIS_STAGE(kAccumulate);
   const PipelineScratch& s = c.s();
   for (int w = 0; w < kWindowCount; ++w) fit.train[w].clear();
   if (set != kRowsFinal) fit.held.clear();
@@ -252,6 +254,7 @@ void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f,
 
 bool velocityLeft(const Capture& c, OrientationTrack& track, const StretchFitC& f, bool raw_inside,
                   double left[3]) {
+  MOLADIS_STAGE(kVelocityLeft);
   const PipelineScratch& s = c.s();
   const uint32_t n = c.n();
   uint32_t a, b;
@@ -325,6 +328,7 @@ uint32_t findStretches(const Capture& c, StretchFitC* records, uint32_t* count, 
 
 bool reconstructUnconstrained(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
                               StretchFitC& f) {
+  MOLADIS_STAGE(kUnconstrained);
   PipelineScratch& s = c.s();
   f.alt_count = 0;
   f.pool_used = 0;

@@ -7,6 +7,7 @@
 
 #include "moladis/core/pipeline.h"
 #include "moladis/core/pipeline/capture.h"
+#include "moladis/core/pipeline/profile.h"
 #include "moladis/core/pipeline/quaternion.h"
 
 namespace moladis {
@@ -58,6 +59,7 @@ class OrientationTrack {
   }
 
   void seek(uint32_t k) {
+    MOLADIS_STAGE(kTrackSeek);
     if (k < k_) reset();
     while (k_ < k) advance();
   }
