@@ -25,22 +25,28 @@ constexpr double kSolveRidge = 1e-9;           // ConstrainedSettings.ridge
 
 // The earth-frame velocity change (m/s) from replacing a set of clipped entries by a model:
 // J x + j0 over the superset's columns (_Stretch.constraint), trapezoid weights
-// w_k = (t[k+1] - t[k-1]) / 2 (the stretch's neighbours are unclipped, unchanged).
+// w_k = (t[k+1] - t[k-1]) / 2 (the stretch's neighbours are unclipped, unchanged). Compensated
+// float sums (compensated.h), as the normal equations: each entry's weight is a float product
+// (g0 w_k R, rounded once, 6e-8 of itself) and every sum over entries keeps ~2^-48 of its size,
+// so taking the entries below the level out again cancels as a double would.
 struct Constraint {
-  double j[3][kSuper];
-  double j0[3];
+  CompensatedSum j[3][kSuper];
+  CompensatedSum j0[3];
   void clear() { memset(this, 0, sizeof *this); }
   // `sign` -1 takes an entry's contribution out again.
   void add(const Capture& c, uint32_t k, const Quat& q, const SuperRows& rows, int axis, float raw,
-           double sign = 1.0) {
+           float sign = 1.0f) {
     const uint32_t next_us = k + 1 < c.n() ? c.dtUsRaw(k + 1) : 0;
-    const double w_s = sign * 0.5 * static_cast<double>(c.dtUsRaw(k) + next_us) * 1e-6;
+    const float w_s = sign * 0.5f * static_cast<float>(c.dtUsRaw(k) + next_us) * 1e-6f;
     float m[9];
     qMatrix(q, m);  // body -> earth
+    const float gap = rows.gravity[axis] - raw;
     for (int i = 0; i < 3; ++i) {
-      const double coef = static_cast<double>(kG0) * w_s * static_cast<double>(m[i * 3 + axis]);
-      for (int col = 0; col < kSuper; ++col) j[i][col] += coef * static_cast<double>(rows.row[axis][col]);
-      j0[i] += coef * static_cast<double>(rows.gravity[axis] - raw);
+      const float coef = kG0 * w_s * m[i * 3 + axis];
+      for (int col = 0; col < kSuper; ++col) {
+        if (rows.row[axis][col] != 0.0f) j[i][col].addProduct(coef, rows.row[axis][col]);
+      }
+      j0[i].addProduct(coef, gap);
     }
   }
 };
@@ -64,7 +70,7 @@ bool weightedSystem(const NormalEq& eq, const CandidateModel& m, WeightedSystem*
   // stack holds one full matrix at a time).
   double a[kMaxUnknowns][kMaxUnknowns], b[kMaxUnknowns], x0[kMaxUnknowns];
   for (int i = 0; i < p; ++i) {
-    b[i] = eq.b[columnIndex(m, i)];
+    b[i] = eq.rhs(columnIndex(m, i));
     for (int j = 0; j < p; ++j) a[i][j] = eq.at(columnIndex(m, i), columnIndex(m, j));
     if (i >= n_fixed) a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
   }
@@ -96,16 +102,20 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
   Constraint con = full;
   float xf[kMaxUnknowns] = {}, xf_prev[kMaxUnknowns] = {};
   for (int it = 0; it < kClampIterations; ++it) {
+    // The constraint's rows over the candidate's columns, read once (J and the target less j0).
+    double jc[3][kMaxUnknowns], gap[3];
+    for (int r = 0; r < 3; ++r) {
+      gap[r] = (target[r] - con.j0[r].value()) * inv_var;
+      for (int i = 0; i < p; ++i) jc[r][i] = con.j[r][cols[i]].value();
+    }
     double a[kMaxUnknowns][kMaxUnknowns], b[kMaxUnknowns];
     for (int i = 0; i < p; ++i) {
-      const int ci = cols[i];
       b[i] = sys.b[i];
-      for (int r = 0; r < 3; ++r) b[i] += con.j[r][ci] * (target[r] - con.j0[r]) * inv_var;
-      for (int j = 0; j < p; ++j) {
-        const int cj = cols[j];
-        double jj = 0.0;
-        for (int r = 0; r < 3; ++r) jj += con.j[r][ci] * con.j[r][cj];
+      for (int r = 0; r < 3; ++r) b[i] += jc[r][i] * gap[r];
+      for (int j = 0; j <= i; ++j) {  // symmetric: J'J and the weighted system both
+        const double jj = jc[0][i] * jc[0][j] + jc[1][i] * jc[1][j] + jc[2][i] * jc[2][j];
         a[i][j] = sys.at(i, j) + jj * inv_var;
+        a[j][i] = a[i][j];
       }
     }
     if (!solveScaledGauss(a, b, p, kSolveRidge, x)) return false;
@@ -136,7 +146,7 @@ bool fitConstrained(const Capture& c, const ClipLevels& levels, const Orientatio
         const bool below = sign * model < floor;
         const bool active = it == 0 || !(sign * model_prev < floor);
         if (below && active) below_active = true;
-        if (below) con.add(c, k, q, rows, ax, raw[ax], -1.0);
+        if (below) con.add(c, k, q, rows, ax, raw[ax], -1.0f);
       }
     });
     if (!below_active) break;

@@ -101,7 +101,7 @@ bool solveCandidate(const NormalEq& eq, const CandidateModel& m, double x[kMaxUn
   double a[kMaxUnknowns][kMaxUnknowns];
   double b[kMaxUnknowns];
   for (int i = 0; i < p; ++i) {
-    b[i] = eq.b[columnIndex(m, i)];
+    b[i] = eq.rhs(columnIndex(m, i));
     for (int j = 0; j < p; ++j) a[i][j] = eq.at(columnIndex(m, i), columnIndex(m, j));
     if (i >= n_fixed) a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
   }
@@ -110,9 +110,9 @@ bool solveCandidate(const NormalEq& eq, const CandidateModel& m, double x[kMaxUn
 
 double heldoutRms(const NormalEq& eq, const CandidateModel& m, const double* x) {
   const int p = 3 * m.count;
-  double ss = eq.yy;
+  double ss = eq.yySum();
   for (int i = 0; i < p; ++i) {
-    ss -= 2.0 * x[i] * eq.b[columnIndex(m, i)];
+    ss -= 2.0 * x[i] * eq.rhs(columnIndex(m, i));
     for (int j = 0; j < p; ++j) ss += x[i] * eq.at(columnIndex(m, i), columnIndex(m, j)) * x[j];
   }
   return sqrt(std::max(ss, 0.0) / static_cast<double>(eq.rows));
@@ -226,7 +226,7 @@ void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f,
     const bool before = t_us < 0.5 * duration_us;  // tt < (t[s] + t[e]) / 2
     for (int a = 0; a < 3; ++a) {
       if (bitGet(s.clipped[a], k)) continue;
-      const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
+      const float y = s.vec[k][a] - rows.gravity[a];
       if (set == kRowsSides) {
         if (gap_s <= kFitWindowsS[side_window]) fit.train[before ? 0 : 1].add(rows.row[a], y);
         continue;

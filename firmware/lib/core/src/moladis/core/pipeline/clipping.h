@@ -11,6 +11,7 @@
 
 #include "moladis/core/pipeline.h"
 #include "moladis/core/pipeline/capture.h"
+#include "moladis/core/pipeline/compensated.h"
 #include "moladis/core/pipeline/orientation.h"
 #include "moladis/core/pipeline/quaternion.h"
 #include "moladis/core/pipeline/solver.h"
@@ -87,38 +88,42 @@ constexpr int kChosenFrom = 3;  // clip_constrained.py CHOSEN_FROM: the first th
 constexpr uint32_t kMaxStretches = 3;
 
 // The normal equations of one fit: A = sum r r^T is symmetric, so only its lower triangle is
-// kept (231 of 441 doubles); at() reads either half. The sums are the ones the full matrix
-// held, in the same order, so every solution is bit-for-bit what it was.
+// kept (231 of 441 sums); at() reads either half. The sums are compensated float pairs
+// (compensated.h), not doubles: this is the reconstruction's hottest loop (~150 products a row),
+// and the products of float rows are exact either way; the sums agree with double ones to
+// ~1e-12 of their size, and the solves read them in double.
 constexpr int kTriangle = kSuper * (kSuper + 1) / 2;
 struct NormalEq {
-  double tri[kTriangle];  // a[p][q] for q <= p at p * (p + 1) / 2 + q
-  double b[kSuper];
-  double yy;
+  CompensatedSum tri[kTriangle];  // a[p][q] for q <= p at p * (p + 1) / 2 + q
+  CompensatedSum b[kSuper];
+  CompensatedSum yy;
   uint32_t rows;
 
   static int index(int p, int q) { return p * (p + 1) / 2 + q; }
-  double at(int i, int j) const { return i >= j ? tri[index(i, j)] : tri[index(j, i)]; }
+  double at(int i, int j) const { return i >= j ? tri[index(i, j)].value() : tri[index(j, i)].value(); }
+  double rhs(int p) const { return b[p].value(); }
+  double yySum() const { return yy.value(); }
   void clear() { memset(this, 0, sizeof *this); }
   // Zero entries (the offset columns' other axes) are skipped: adding their 0 products
-  // changes no sum, and on the Cortex-M4F each double multiply-add is a library call.
-  void add(const float* row, double y) {
+  // changes no sum.
+  void add(const float* row, float y) {
     for (int p = 0; p < kSuper; ++p) {
-      if (row[p] == 0.0f) continue;
-      const double rp = static_cast<double>(row[p]);
-      b[p] += rp * y;
-      double* lower = &tri[index(p, 0)];
+      const float rp = row[p];
+      if (rp == 0.0f) continue;
+      b[p].addProduct(rp, y);
+      CompensatedSum* lower = &tri[index(p, 0)];
       for (int q = 0; q <= p; ++q) {
-        if (row[q] != 0.0f) lower[q] += rp * static_cast<double>(row[q]);
+        if (row[q] != 0.0f) lower[q].addProduct(rp, row[q]);
       }
     }
-    yy += y * y;
+    yy.addProduct(y, y);
     ++rows;
   }
   // Adds another set of rows' sums (the wider window = the narrower one + its outer ring).
   void merge(const NormalEq& other) {
-    for (int i = 0; i < kTriangle; ++i) tri[i] += other.tri[i];
-    for (int i = 0; i < kSuper; ++i) b[i] += other.b[i];
-    yy += other.yy;
+    for (int i = 0; i < kTriangle; ++i) tri[i].add(other.tri[i]);
+    for (int i = 0; i < kSuper; ++i) b[i].add(other.b[i]);
+    yy.add(other.yy);
     rows += other.rows;
   }
 };

@@ -19,7 +19,7 @@
 //    runs (stationary).
 // 3. CaptureSlot::traj (capture_store.h), 476 x 14 = 6,664 B, alignas(8), of the slot being
 //    processed (nothing reads its trajectory while it is Filling):
-//    a. FitWork, 6,096 B: the lever-arm fits' normal equations   clipping, clip_constrained
+//    a. FitWork, 6,084 B: the lever-arm fits' normal equations   clipping, clip_constrained
 //       (fitWorkIn), from the first stretch's fit to the last; zeroed after
 //    b. the trajectory (first pass)                              integration
 //    c. SmoothWork (smoothWorkIn), in turn: the time steps (u16, 5,712 B) for their median,
@@ -73,7 +73,8 @@ struct FitWork {
                                  // pass 3: the chosen window before / after the midpoint
   NormalEq held;                 // the held-out band and the stretch's unclipped axes
 };
-static_assert(sizeof(FitWork) == 3 * (kTriangle + kSuper + 2) * sizeof(double) && sizeof(FitWork) == 6096,
+static_assert(sizeof(FitWork) == 3 * ((kTriangle + kSuper + 1) * sizeof(CompensatedSum) + sizeof(uint32_t)) &&
+                  sizeof(FitWork) == 6084,
               "FitWork: three packed normal equations (train x 2 windows, held) and nothing else");
 static_assert(sizeof(FitWork) <= sizeof(CaptureSlot::traj),
               "the fit accumulators must fit the trajectory buffer they borrow");

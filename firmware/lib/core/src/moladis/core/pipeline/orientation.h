@@ -21,6 +21,7 @@ class OrientationTrack {
   OrientationTrack(const Capture& c, const StillRun* runs, uint32_t run_count)
       : c_(c), runs_(runs), run_count_(run_count) {
     reset();
+    mark_ = Mark{k_, q_raw_, turned_, {prev_w_[0], prev_w_[1], prev_w_[2]}};
   }
 
   void reset() {
@@ -58,10 +59,27 @@ class OrientationTrack {
     for (int i = 0; i < 3; ++i) prev_w_[i] = w[i];
   }
 
+  // A seek back restarts from the sample the last seek back went to, when that is not past
+  // `k`, instead of from sample 0: the stages go back to a stretch's window again and again,
+  // and integrating a forward window's 2,000 samples up to its clip each time was millions of
+  // instructions. The state there is the one the same steps from 0 reached, so every
+  // orientation is bit for bit the same.
   void seek(uint32_t k) {
     MOLADIS_STAGE(kTrackSeek);
-    if (k < k_) reset();
+    if (k >= k_) {
+      while (k_ < k) advance();
+      return;
+    }
+    if (mark_.k <= k) {
+      k_ = mark_.k;
+      q_raw_ = mark_.q_raw;
+      turned_ = mark_.turned;
+      for (int i = 0; i < 3; ++i) prev_w_[i] = mark_.prev_w[i];
+    } else {
+      reset();
+    }
     while (k_ < k) advance();
+    mark_ = Mark{k_, q_raw_, turned_, {prev_w_[0], prev_w_[1], prev_w_[2]}};
   }
 
   // Smoothed orientation at the current sample (smooth_orientation). Needs the runs'
@@ -99,6 +117,12 @@ class OrientationTrack {
   Quat q_raw_ = kIdentity;
   float turned_ = 0.0f;
   float prev_w_[3] = {0.0f, 0.0f, 0.0f};
+  struct Mark {
+    uint32_t k;
+    Quat q_raw;
+    float turned;
+    float prev_w[3];
+  } mark_;  // the track at the last seek back's sample
 };
 
 // The corrections of smooth_orientation, computed once along the raw track: at every still
