@@ -125,7 +125,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--profile-elf", default="build/firmware-cross/moladis_pipeline.elf")
     p.add_argument("--keep-windows", default=None,
                    help="copy each session's windows.bin here (to re-run moladis_pipeline.elf alone)")
+    p.add_argument("--windows", default=None,
+                   help="only count the pipeline's stages on DIR/*.bin (windows kept by an earlier run's "
+                        "--keep-windows), with --profile-elf and, if given, --before-elf side by side")
+    p.add_argument("--before-elf", default=None, help="a moladis_pipeline.elf of an earlier commit (with --windows)")
     args = p.parse_args(argv)
+    if args.windows:
+        return _stages_only(args)
     from moladis_bench.sessions.blind import generate_session as blind
     from moladis_bench.sessions.own import generate_session as own
 
@@ -193,6 +199,50 @@ def main(argv: list[str] | None = None) -> int:
     _report(args, sampler, sampling, kept, gated)
     _report_stages(stage_names, kept)
     _report_highg(sizes[0])
+    return 0
+
+
+def _profile_windows(qemu: str, image: Path, files: list[Path]) -> tuple[list[str], list[dict]]:
+    names: list[str] = []
+    rows: list[dict] = []
+    with tempfile.TemporaryDirectory() as d:
+        for f in files:
+            shutil.copy(f, Path(d) / "windows.bin")
+            lines, rc = run_qemu(qemu, image, Path(d))
+            if rc != 0:
+                raise SystemExit(f"{image} on {f}: exit {rc}, {lines[-1:]}")
+            names = next((x["names"] for x in lines if x.get("pass") == "profile_stages"), names)
+            rows += [dict(x, session=f.stem) for x in lines if x.get("pass") == "profile"]
+    return names, rows
+
+
+def _stages_only(args) -> int:
+    """The pipeline's stages on kept windows, now and (--before-elf) at an earlier commit."""
+    files = sorted(Path(args.windows).glob("*.bin"))
+    if not files:
+        print(f"expected windows (*.bin) in {args.windows}: run the bench with --keep-windows first", file=sys.stderr)
+        return 2
+    names, after = _profile_windows(args.qemu, Path(args.profile_elf).resolve(), files)
+    before = _profile_windows(args.qemu, Path(args.before_elf).resolve(), files)[1] if args.before_elf else []
+    if before and [(x["session"], x["window"], x["peak_speed_cmps"]) for x in before] != [
+            (x["session"], x["window"], x["peak_speed_cmps"]) for x in after]:
+        print("the two images disagree on a window's peak: "
+              f"{[(x['session'], x['window'], x['peak_speed_cmps']) for x in before]} vs "
+              f"{[(x['session'], x['window'], x['peak_speed_cmps']) for x in after]}", file=sys.stderr)
+        return 1
+    worst = max(range(len(after)), key=lambda i: (before or after)[i]["total_insn"])
+    w = after[worst]
+    print(f"Windows: {len(after)} kept windows of {', '.join(f.stem for f in files)} ({args.windows}); every peak "
+          f"the same in both images. Worst: {w['session']} window {w['window']} ({w['samples']} samples).\n")
+    print("| stage | before median | before max | after median | after max | worst window before | after |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for i, name in enumerate(names + ["**total**"]):
+        def col(rows: list[dict]) -> list[int]:
+            return [x["total_insn"] if i == len(names) else x["stage_insn"][i] for x in rows]
+        a = col(after)
+        b = col(before) if before else [0] * len(a)
+        print(f"| {name} | {statistics.median(b):,.0f} | {max(b):,} | {statistics.median(a):,.0f} | {max(a):,} "
+              f"| {b[worst]:,} | {a[worst]:,} |")
     return 0
 
 
