@@ -81,9 +81,14 @@ TEST(NormalEqSums, EveryEntryEqualsTheDoubleSumOfTheSameRows) {
   Rng rng;
   NormalEq eq;
   eq.clear();
+  // The double sums, and the sums of the terms' sizes (what a sum's rounding is relative to:
+  // an off-diagonal sum of mixed signs can cancel to far less).
   static double tri[core::pipeline::kTriangle], b[core::pipeline::kSuper], yy;
+  static double tri_size[core::pipeline::kTriangle], b_size[core::pipeline::kSuper];
   for (double& v : tri) v = 0.0;
   for (double& v : b) v = 0.0;
+  for (double& v : tri_size) v = 0.0;
+  for (double& v : b_size) v = 0.0;
   yy = 0.0;
   for (int k = 0; k < 1500; ++k) {
     float row[core::pipeline::kSuper];
@@ -93,20 +98,25 @@ TEST(NormalEqSums, EveryEntryEqualsTheDoubleSumOfTheSameRows) {
     eq.add(row, y);
     for (int p = 0; p < core::pipeline::kSuper; ++p) {
       b[p] += static_cast<double>(row[p]) * static_cast<double>(y);
-      for (int q = 0; q <= p; ++q) tri[NormalEq::index(p, q)] += static_cast<double>(row[p]) * static_cast<double>(row[q]);
+      b_size[p] += fabs(static_cast<double>(row[p]) * static_cast<double>(y));
+      for (int q = 0; q <= p; ++q) {
+        tri[NormalEq::index(p, q)] += static_cast<double>(row[p]) * static_cast<double>(row[q]);
+        tri_size[NormalEq::index(p, q)] += fabs(static_cast<double>(row[p]) * static_cast<double>(row[q]));
+      }
     }
     yy += static_cast<double>(y) * static_cast<double>(y);
   }
   double worst = 0.0;
   for (int p = 0; p < core::pipeline::kSuper; ++p) {
-    worst = std::max(worst, fabs(eq.rhs(p) - b[p]) / (fabs(b[p]) + 1e-3));
+    if (b_size[p] > 0.0) worst = std::max(worst, fabs(eq.rhs(p) - b[p]) / b_size[p]);
     for (int q = 0; q <= p; ++q) {
-      const double ref = tri[NormalEq::index(p, q)];
-      worst = std::max(worst, fabs(eq.at(p, q) - ref) / (fabs(ref) + 1e-3));
+      const double ref = tri[NormalEq::index(p, q)], size = tri_size[NormalEq::index(p, q)];
+      if (size > 0.0) worst = std::max(worst, fabs(eq.at(p, q) - ref) / size);
       EXPECT_EQ(eq.at(p, q), eq.at(q, p));
     }
   }
-  EXPECT_LT(worst, 1e-11) << "largest relative difference from the double sums";
+  // 1,500 additions of ~2^-48 each at most (and the double reference's own 2^-53 each).
+  EXPECT_LT(worst, 2e-12) << "largest difference from the double sums, over the sum of the terms' sizes";
   EXPECT_NEAR(eq.yySum(), yy, 1e-11 * yy);
   EXPECT_EQ(eq.rows, 1500u);
 }
