@@ -129,6 +129,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="only count the pipeline's stages on DIR/*.bin (windows kept by an earlier run's "
                         "--keep-windows), with --profile-elf and, if given, --before-elf side by side")
     p.add_argument("--before-elf", default=None, help="a moladis_pipeline.elf of an earlier commit (with --windows)")
+    p.add_argument("--before-cut-to-summary-insn", type=int, default=None,
+                   help="with --windows: the worst window's counted cut -> summary of a full run at --before-elf's "
+                        "commit, to compute it now (only the pipeline changed)")
+    p.add_argument("--flash-s", type=float, default=0.0, help="that window's flash time (s) in the same run")
     args = p.parse_args(argv)
     if args.windows:
         return _stages_only(args)
@@ -243,6 +247,15 @@ def _stages_only(args) -> int:
         b = col(before) if before else [0] * len(a)
         print(f"| {name} | {statistics.median(b):,.0f} | {max(b):,} | {statistics.median(a):,.0f} | {max(a):,} "
               f"| {b[worst]:,} | {a[worst]:,} |")
+    if before and args.before_cut_to_summary_insn:
+        # COMPUTED, not counted: the rest of cut -> summary (copy out of the ring, CRC, put) is
+        # the same code on the same window; only the pipeline's count moves.
+        now = args.before_cut_to_summary_insn - (before[worst]["total_insn"] - after[worst]["total_insn"])
+        print(f"\nComputed for the worst window: cut -> summary {args.before_cut_to_summary_insn:,} - "
+              f"({before[worst]['total_insn']:,} - {after[worst]['total_insn']:,}) = {now:,} insn; (a) still -> "
+              f"summary on the phone = {CUT_DELAY_S} + CPU + {args.flash_s:.2f} s flash + 0.015 s (CI) = "
+              + " / ".join(f"{CUT_DELAY_S + _s(now, cpi) + args.flash_s + 0.015:.2f} s" for cpi in CPI)
+              + " at CPI " + " / ".join(f"{cpi:g}" for cpi in CPI) + ".")
     return 0
 
 
