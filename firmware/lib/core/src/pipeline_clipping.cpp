@@ -8,6 +8,7 @@
 #include <algorithm>
 
 #include "moladis/core/pipeline/memory.h"
+#include "moladis/core/pipeline/profile.h"
 #include "moladis/core/pipeline/stationary.h"
 
 namespace moladis {
@@ -100,7 +101,7 @@ bool solveCandidate(const NormalEq& eq, const CandidateModel& m, double x[kMaxUn
   double a[kMaxUnknowns][kMaxUnknowns];
   double b[kMaxUnknowns];
   for (int i = 0; i < p; ++i) {
-    b[i] = eq.b[columnIndex(m, i)];
+    b[i] = eq.rhs(columnIndex(m, i));
     for (int j = 0; j < p; ++j) a[i][j] = eq.at(columnIndex(m, i), columnIndex(m, j));
     if (i >= n_fixed) a[i][i] += kDriftRidge * static_cast<double>(eq.rows);
   }
@@ -109,9 +110,9 @@ bool solveCandidate(const NormalEq& eq, const CandidateModel& m, double x[kMaxUn
 
 double heldoutRms(const NormalEq& eq, const CandidateModel& m, const double* x) {
   const int p = 3 * m.count;
-  double ss = eq.yy;
+  double ss = eq.yySum();
   for (int i = 0; i < p; ++i) {
-    ss -= 2.0 * x[i] * eq.b[columnIndex(m, i)];
+    ss -= 2.0 * x[i] * eq.rhs(columnIndex(m, i));
     for (int j = 0; j < p; ++j) ss += x[i] * eq.at(columnIndex(m, i), columnIndex(m, j)) * x[j];
   }
   return sqrt(std::max(ss, 0.0) / static_cast<double>(eq.rows));
@@ -205,6 +206,7 @@ StretchSpan stretchSpan(const Capture& c, StretchFitC& f) {
 
 void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f, const StretchSpan& sp,
                 FitWork& fit, RowSet set, int side_window) {
+  MOLADIS_STAGE(kAccumulate);
   const PipelineScratch& s = c.s();
   for (int w = 0; w < kWindowCount; ++w) fit.train[w].clear();
   if (set != kRowsFinal) fit.held.clear();
@@ -224,7 +226,7 @@ void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f,
     const bool before = t_us < 0.5 * duration_us;  // tt < (t[s] + t[e]) / 2
     for (int a = 0; a < 3; ++a) {
       if (bitGet(s.clipped[a], k)) continue;
-      const double y = static_cast<double>(s.vec[k][a] - rows.gravity[a]);
+      const float y = s.vec[k][a] - rows.gravity[a];
       if (set == kRowsSides) {
         if (gap_s <= kFitWindowsS[side_window]) fit.train[before ? 0 : 1].add(rows.row[a], y);
         continue;
@@ -252,6 +254,7 @@ void accumulate(const Capture& c, OrientationTrack& track, const StretchFitC& f,
 
 bool velocityLeft(const Capture& c, OrientationTrack& track, const StretchFitC& f, bool raw_inside,
                   double left[3]) {
+  MOLADIS_STAGE(kVelocityLeft);
   const PipelineScratch& s = c.s();
   const uint32_t n = c.n();
   uint32_t a, b;
@@ -325,6 +328,7 @@ uint32_t findStretches(const Capture& c, StretchFitC* records, uint32_t* count, 
 
 bool reconstructUnconstrained(Capture& c, const ClipLevels& levels, OrientationTrack& track, FitWork& fit,
                               StretchFitC& f) {
+  MOLADIS_STAGE(kUnconstrained);
   PipelineScratch& s = c.s();
   f.alt_count = 0;
   f.pool_used = 0;
