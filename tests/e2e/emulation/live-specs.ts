@@ -57,6 +57,18 @@ async function rowOf(page: Page, name: string): Promise<Row> {
   return waitFor(`the wristband ${name} listed`, async () => (await rows(page)).find((r) => r.name === name) ?? null, 20_000);
 }
 
+/** The coach adds the one wristband of a bench with the page's Add button and binds it to an
+ * athlete; resolves with its Bluetooth id once the page asked it what it holds (list_held answered:
+ * a write in flight at simulateGATTDisconnection leaves the emulated link half up). */
+async function addAndBind(b: { page: Page; band: { log: { commands: { op: string }[] } } }, athlete: string): Promise<string> {
+  await b.page.click("[data-role=add-wristband]");
+  await waitFor("the wristband ready", async () => (await rowOf(b.page, NAME)).state === "ready", 20_000);
+  const id = (await rowOf(b.page, NAME)).id;
+  await b.page.selectOption(`select[data-role=bind][data-id="${id}"]`, { label: athlete });
+  await waitFor("list_held answered", async () => b.band.log.commands.some((x) => x.op === "list_held"), 10_000);
+  return id;
+}
+
 export function emulatedLiveSpecs(w: World, measurements: Record<string, number | string>, table: GattService[]): Spec[] {
   const base = w.server.base;
   return [
@@ -162,11 +174,7 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
       return withBench("live-storing-number", table, capture, { battery_pct: 70, mode: "continuous" }, async (b) => {
         await login(b.page, base, w.coach.email, w.coach.password);
         await b.page.goto(`${base}/live`);
-        await b.page.click("[data-role=add-wristband]");
-        await waitFor("the wristband ready", async () => (await rowOf(b.page, NAME)).state === "ready", 20_000);
-        const id = (await rowOf(b.page, NAME)).id;
-        await b.page.selectOption(`select[data-role=bind][data-id="${id}"]`, { label: w.ana.name });
-        await waitFor("list_held answered", async () => b.band.log.commands.some((x) => x.op === "list_held"), 10_000);
+        await addAndBind(b, w.ana.name);
         await b.page.waitForTimeout(300);
         const storingRow = () => b.page.evaluate((athlete) => {
           const li = document.querySelector<HTMLElement>(`[data-role=athlete-group][data-athlete-id="${athlete}"] [data-role=live-storing]`);
@@ -194,13 +202,8 @@ export function emulatedLiveSpecs(w: World, measurements: Record<string, number 
       return withBench("live-watch-advertisements", table, capture, { battery_pct: 66, mode: "continuous" }, async (b) => {
         await login(b.page, base, w.coach.email, w.coach.password);
         await b.page.goto(`${base}/live`);
-        await b.page.click("[data-role=add-wristband]");
-        await waitFor("the wristband ready", async () => (await rowOf(b.page, NAME)).state === "ready", 20_000);
-        const id = (await rowOf(b.page, NAME)).id;
-        await b.page.selectOption(`select[data-role=bind][data-id="${id}"]`, { label: w.ana.name });
-        // Bound: it is asked what it holds (nothing). The drop waits for that write's answer: a
-        // write in flight at simulateGATTDisconnection leaves the emulated link half up.
-        await waitFor("list_held answered", async () => b.band.log.commands.some((x) => x.op === "list_held"), 10_000);
+        // Bound: it is asked what it holds (nothing); the drop below waits for that answer.
+        const id = await addAndBind(b, w.ana.name);
         await b.page.waitForTimeout(500);
         // It goes out of range; the coach disconnects it (the binding stays remembered); its throw
         // is found out there; the coach looks at History and comes back to the live page.
