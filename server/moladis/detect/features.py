@@ -103,6 +103,7 @@ class Features:
     whip: np.ndarray  # (N,) bool: ... >= core_peak_dps
     load: np.ndarray  # (N,) bool: |f| >= core_accel_g
     turn_dps: np.ndarray  # (N,) that averaged magnitude (diagnostics; the decisions use counts)
+    gyro_counts: np.ndarray  # (N, 3) int64: the counts (the machine sums them over each hot run)
 
 
 def _trailing_sum(x: np.ndarray, n: int) -> np.ndarray:
@@ -135,5 +136,5 @@ def compute_features(accel_g: np.ndarray, gyro_dps: np.ndarray, s: DetectSetting
     box = _trailing_sum(g, s.turn_box_n)
     turn_sq = np.sum(box * box, axis=1)
     return Features(still=still, hot=turn_sq >= th.hot_sq, whip=turn_sq >= th.whip_sq,
-                    load=accel_sq >= th.load_sq,
+                    load=accel_sq >= th.load_sq, gyro_counts=g,
                     turn_dps=np.sqrt(turn_sq.astype(np.float64)) * c.gyro_dps_per_count / s.turn_box_n)

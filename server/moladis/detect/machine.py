@@ -9,7 +9,13 @@ It looks at index j once everything j needs is known (the still flag needs 0.1 s
     at `core_peak_dps` (a `whip` sample in it) and |f| reaches `core_accel_g` (a `load` sample)
     in it or in the `hot_gap_n` after it;
   - a core arms the machine; the window is cut when the still after it has lasted `close_n`
-    (or `after_n` after the core's end without one). A core seen while armed extends it.
+    (or `after_n` after the core's end without one). A core seen while armed extends it;
+  - a COUNTER-SWING disarms it: a hot run, while armed, turning the opposite way to the core
+    that armed it (their summed rotations more than 120 deg apart). A throw's delivery ends in
+    a follow-through that keeps the turn's sense and dies out; a practice swing (the wind-up
+    alone) is a pendulum whose sweeps reverse, each as hot as the last. A counter-swing that is
+    itself a core re-arms the machine on it (a wind-up sweep fast enough to be a core, then the
+    turn the other way: the turn is the throw).
 """
 
 from __future__ import annotations
@@ -17,6 +23,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .settings import DetectSettings
+
+# Hot runs longer than this (17.2 s at 476 Hz) are never compared for a counter-swing: no
+# discus turn or swing lasts that long, and the device's 64-bit dot products are exact up to it.
+REVERSAL_MAX_N = 8192
+
+
+def reverses(a: tuple[int, int, int], na: int, b: tuple[int, int, int], nb: int) -> bool:
+    """The summed gyro counts a (a run of na samples) and b point more than 120 deg apart:
+    a.b < 0 and 4 (a.b)^2 >= |a|^2 |b|^2. The dot products are exact integers; the last
+    comparison is in doubles, the same operations in the same order as detect.cpp."""
+    if not (0 < na <= REVERSAL_MAX_N and 0 < nb <= REVERSAL_MAX_N):
+        return False
+    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    if dot >= 0:
+        return False
+    d = float(dot)
+    aa = float(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    bb = float(b[0] * b[0] + b[1] * b[1] + b[2] * b[2])
+    return 4.0 * d * d >= aa * bb
 
 
 @dataclass(frozen=True)
@@ -45,12 +70,18 @@ class DetectMachine:
         self.last_hot = 0
         self.hot_whip = False
         self.hot_load = False
+        self.hot_sum = [0, 0, 0]  # gyro counts summed from the run's start (dips included)
+        self.hot_sum_at_last = (0, 0, 0)  # ... up to its last hot sample
         self.armed = False
+        self.core_sum = (0, 0, 0)  # the arming core's summed counts (its sense of rotation)
+        self.core_n = 0
         self.core_start = 0
         self.core_end = 0
         self.opening: tuple[int, int] | None = None
 
-    def step(self, j: int, still: bool, hot: bool, whip: bool, load: bool) -> Window | None:
+    def step(self, j: int, still: bool, hot: bool, whip: bool, load: bool,
+             gyro: tuple[int, int, int]) -> Window | None:
+        """`gyro`: sample j's gyro counts (summed over each hot run for the counter-swing test)."""
         s = self.s
         out = None
         # Still runs.
@@ -72,17 +103,30 @@ class DetectMachine:
                 self.hot_start = j
                 self.hot_whip = False
                 self.hot_load = False
+                self.hot_sum = [0, 0, 0]
             self.last_hot = j
             self.hot_whip = self.hot_whip or whip
         if self.in_hot:
+            hs = self.hot_sum
+            hs[0] += gyro[0]
+            hs[1] += gyro[1]
+            hs[2] += gyro[2]
+            if hot:
+                self.hot_sum_at_last = (hs[0], hs[1], hs[2])
             self.hot_load = self.hot_load or load
             if j - self.last_hot == s.hot_gap_n:
                 self.in_hot = False
-                if self.last_hot - self.hot_start + 1 >= s.core_min_n and self.hot_whip and self.hot_load:
+                n = self.last_hot - self.hot_start + 1
+                core = n >= s.core_min_n and self.hot_whip and self.hot_load
+                if self.armed and reverses(self.hot_sum_at_last, n, self.core_sum, self.core_n):
+                    self.armed = False  # a counter-swing: no delivery, the arm swings back
+                if core:
                     if not self.armed:
                         self.armed = True
                         self.core_start = self.hot_start
                         self.opening = self.last_still
+                        self.core_sum = self.hot_sum_at_last
+                        self.core_n = n
                     self.core_end = self.last_hot
         if out is None and self.armed and j - self.core_end == s.after_n:
             out = self._emit(j, False)

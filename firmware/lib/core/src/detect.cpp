@@ -97,10 +97,21 @@ bool ThrowDetector::push(const ImuReading& r, DetectWindow* out) {
   uint64_t turn_sq = 0;
   for (int i = 0; i < 3; ++i) turn_sq += static_cast<uint64_t>(static_cast<int64_t>(box_sum_[i]) * box_sum_[i]);
   const bool load = ((load_bits_ >> kDetectLookahead) & 1u) != 0;
-  return step(j, still, turn_sq >= hot_sq_, turn_sq >= whip_sq_, load, out);
+  return step(j, still, turn_sq >= hot_sq_, turn_sq >= whip_sq_, load, gyro_[js], out);
 }
 
-bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load, DetectWindow* out) {
+bool detectReverses(const int64_t a[3], uint32_t na, const int64_t b[3], uint32_t nb) {
+  if (!(na > 0 && na <= kDetectReversalMaxN && nb > 0 && nb <= kDetectReversalMaxN)) return false;
+  const int64_t dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  if (dot >= 0) return false;
+  const double d = static_cast<double>(dot);
+  const double aa = static_cast<double>(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  const double bb = static_cast<double>(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  return 4.0 * d * d >= aa * bb;
+}
+
+bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load, const int16_t gyro[3],
+                         DetectWindow* out) {
   bool cut = false;
   if (still) {
     if (!in_still_) {
@@ -125,21 +136,32 @@ bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load,
       hot_start_ = j;
       hot_whip_ = false;
       hot_load_ = false;
+      for (int i = 0; i < 3; ++i) hot_sum_[i] = 0;
     }
     last_hot_ = j;
     hot_whip_ = hot_whip_ || whip;
   }
   if (in_hot_) {
+    for (int i = 0; i < 3; ++i) hot_sum_[i] += gyro[i];
+    if (hot) {
+      for (int i = 0; i < 3; ++i) hot_sum_last_[i] = hot_sum_[i];
+    }
     hot_load_ = hot_load_ || load;
     if (j - last_hot_ == s_.hot_gap_n) {
       in_hot_ = false;
-      if (last_hot_ - hot_start_ + 1 >= s_.core_min_n && hot_whip_ && hot_load_) {
+      const uint32_t n = last_hot_ - hot_start_ + 1;
+      const bool core = n >= s_.core_min_n && hot_whip_ && hot_load_;
+      // A counter-swing (machine.py): the arm swings back the other way, so no delivery came.
+      if (armed_ && detectReverses(hot_sum_last_, n, core_sum_, core_n_)) armed_ = false;
+      if (core) {
         if (!armed_) {
           armed_ = true;
           core_start_ = hot_start_;
           have_opening_ = have_last_still_;
           opening_start_ = last_still_start_;
           opening_end_ = last_still_end_;
+          for (int i = 0; i < 3; ++i) core_sum_[i] = hot_sum_last_[i];
+          core_n_ = n;
         }
         core_end_ = last_hot_;
       }

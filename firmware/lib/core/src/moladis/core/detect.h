@@ -48,6 +48,12 @@ constexpr uint32_t kDetectLookahead = 48;
 constexpr uint32_t kDetectBox = 95;
 constexpr uint32_t kDetectSmoothMax = 16;
 constexpr uint32_t kDetectDelay = kDetectLookahead + kDetectBox;  // samples the delay line holds
+// Hot runs longer than this (17.2 s) are never compared for a counter-swing (machine.py's
+// REVERSAL_MAX_N): the 64-bit dot products are exact up to it.
+constexpr uint32_t kDetectReversalMaxN = 8192;
+// a (a run of na samples) and b (nb), summed gyro counts, point more than 120 deg apart: a
+// counter-swing (machine.py's `reverses`, the same integers and the same double comparison).
+bool detectReverses(const int64_t a[3], uint32_t na, const int64_t b[3], uint32_t nb);
 static_assert(kDetectLookahead < 64, "the load flags of the lookahead fit one 64-bit shift register");
 extern const DetectSettings kDefaultDetectSettings;
 
@@ -76,7 +82,7 @@ class ThrowDetector {
 
  private:
   ThrowDetector(const DetectSettings& settings, double accel_lsb_g, double gyro_lsb_dps);
-  bool step(uint32_t j, bool still, bool hot, bool whip, bool load, DetectWindow* out);
+  bool step(uint32_t j, bool still, bool hot, bool whip, bool load, const int16_t gyro[3], DetectWindow* out);
   void emit(uint32_t end, bool closed, DetectWindow* out);
   bool accelMoving(uint32_t sum, uint32_t have) const;
 
@@ -108,7 +114,11 @@ class ThrowDetector {
   bool in_hot_ = false;
   uint32_t hot_start_ = 0, last_hot_ = 0;
   bool hot_whip_ = false, hot_load_ = false;
+  int64_t hot_sum_[3] = {0, 0, 0};       // gyro counts summed from the run's start (dips included)
+  int64_t hot_sum_last_[3] = {0, 0, 0};  // ... up to its last hot sample
   bool armed_ = false;
+  int64_t core_sum_[3] = {0, 0, 0};      // the arming core's summed counts (its sense of rotation)
+  uint32_t core_n_ = 0;
   uint32_t core_start_ = 0, core_end_ = 0;
   bool have_opening_ = false;
   uint32_t opening_start_ = 0, opening_end_ = 0;
