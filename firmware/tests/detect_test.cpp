@@ -110,6 +110,47 @@ TEST(Detect, AShakeOutAveragesOutOfTheVectorMean) {
   EXPECT_TRUE(s.detect().empty());
 }
 
+// Practice swings are a pendulum (machine.py's counter-swing rule): two cycles at 11 m/s on a
+// 1 m lever (630 dps, 12 g: every sweep passes the core test), then a gentler cycle (6 m/s, hot
+// but no core): each fast sweep is answered by one the other way, so no throw. The detector
+// before round 7 armed on the first sweep and cut one window (test_counter_swing.py, the same).
+TEST(Detect, HardSwingsAnsweredByACounterSweepAreNoThrow) {
+  Stream s;
+  s.still(3.0);
+  const double w_fast = 11.0 / 1.0 * 180.0 / M_PI, w_slow = 6.0 / 1.0 * 180.0 / M_PI;
+  s.add(2.0 / 0.7, 1.0, [=](double t) { return w_fast * sin(2 * M_PI * 0.7 * t); });
+  s.add(1.0 / 0.7, 1.0, [=](double t) { return w_slow * sin(2 * M_PI * 0.7 * t); });
+  s.still(3.0);
+  const std::vector<DetectWindow> w = s.detect();
+  EXPECT_TRUE(w.empty()) << "expected no window for swings, got " << w.size() << " (first core "
+                         << (w.empty() ? 0u : w[0].core_start) << ")";
+}
+
+// A wind-up sweep fast enough to be a core, then the turn the other way: the counter-swing
+// re-arms on the turn, which is the throw.
+TEST(Detect, AFastWindUpSweepThenTheTurnIsOneThrowAtTheTurn) {
+  Stream s;
+  s.still(3.0);
+  const double w_fast = 11.0 * 180.0 / M_PI;
+  s.add(0.5 / 0.7, 1.0, [=](double t) { return w_fast * sin(2 * M_PI * 0.7 * t); });
+  const uint32_t turn_start = static_cast<uint32_t>(s.r.size());
+  s.turn(1.3, -1100.0, 0.9);
+  s.still(3.0);
+  const std::vector<DetectWindow> w = s.detect();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_GE(w[0].core_start, turn_start) << "the core should be the turn, not the wind-up sweep";
+}
+
+TEST(Detect, ReversesMeansMoreThan120DegreesApart) {
+  const int64_t a[3] = {1000, 0, 0}, opposite[3] = {-1000, 0, 0}, at_120_5[3] = {-1000, 1700, 0},
+                at_119[3] = {-1000, 1800, 0}, across[3] = {0, 1000, 0};
+  EXPECT_TRUE(core::detectReverses(a, 200, opposite, 200));
+  EXPECT_TRUE(core::detectReverses(a, 200, at_120_5, 200));
+  EXPECT_FALSE(core::detectReverses(a, 200, at_119, 200));
+  EXPECT_FALSE(core::detectReverses(a, 200, across, 200));
+  EXPECT_FALSE(core::detectReverses(a, 200, opposite, core::kDetectReversalMaxN + 1));
+}
+
 TEST(Detect, NoStillAfterTheTurnTheWindowTimesOut) {
   Stream s;
   s.still(2.0);

@@ -38,6 +38,19 @@ def core_turn_deg(samples, a: int, b: int) -> float:
     return float(np.linalg.norm((w * dt[:, None]).sum(axis=0)))
 
 
+def _last_still_before(still: np.ndarray, k: int, min_n: int) -> tuple[int, int] | None:
+    j = k - 1
+    while j >= 0:
+        if still[j]:
+            end = j
+            while j >= 0 and still[j]:
+                j -= 1
+            if end - j >= min_n:
+                return j + 1, end
+        j -= 1
+    return None
+
+
 def describe(csv: Path, show_all: bool, around: float | None) -> list[dict]:
     samples = read_capture_csv(str(csv))
     truth_path = csv.with_name(csv.name.replace(".csv", ".truth.json"))
@@ -57,6 +70,10 @@ def describe(csv: Path, show_all: bool, around: float | None) -> list[dict]:
         seg = segment_at(truth["segments"], float(t[k]))
         near = [th for th in truth["throws"] if abs(th["release_s"] - t[k]) <= 2.0]
         speed_fwd = np.asarray(r.speed_mps)[::-1] if w.reversed else np.asarray(r.speed_mps)
+        # The last detector still of >= open_min_n before the core (whether in reach or not),
+        # and the first still after the core (any length): why a window is reversed / timed out.
+        before = _last_still_before(f.still, w.core_start, s.open_min_n)
+        after = int(np.argmax(f.still[w.core_end:])) + w.core_end if f.still[w.core_end:].any() else None
         row = {
             "window_s": [round(float(t[w.start]), 3), round(float(t[w.end]), 3)],
             "core_s": [round(float(t[w.core_start]), 3), round(float(t[w.core_end]), 3)],
@@ -75,12 +92,22 @@ def describe(csv: Path, show_all: bool, around: float | None) -> list[dict]:
             "max_accel_g": round(float(np.abs(samples.accel_g[w.start:w.end + 1]).max()), 2),
             "max_gyro_dps": round(float(np.abs(samples.gyro_dps[w.start:w.end + 1]).max()), 1),
             "accepted": accepted,
+            "last_still_before_core_s": None if before is None else
+            [round(float(t[before[0]]), 3), round(float(t[before[1]]), 3)],
+            "first_still_after_core_s": None if after is None else round(float(t[after]), 3),
             "truth_segment": None if seg is None else {
                 "kind": seg["kind"], "s": [seg["start_s"], seg["end_s"]],
                 "peak_wrist_mps": seg["peak_wrist_speed_mps"], "peak_accel_g": seg["peak_accel_g"]},
             "truth_throws_within_2s": [{"release_s": th["release_s"], "peak_mps": th["peak_speed_mps"],
                                         "kind": th["kind"]} for th in near],
         }
+        # What-if (diagnosis only, not the detector): the speed peak searched only within one box
+        # (0.2 s) either side of the core's fastest box, the delivery's whip.
+        kb = w.core_start + int(np.argmax(f.turn_dps[w.core_start:w.core_end + 1]))
+        lo_b, hi_b = max(w.start, kb - s.turn_box_n), min(w.end, kb + s.turn_box_n)
+        seg_speed = speed_fwd[lo_b - w.start:hi_b - w.start + 1]
+        kw = lo_b + int(np.argmax(seg_speed))
+        row["whip_bounded"] = {"release_s": round(float(t[kw]), 3), "peak_mps": round(float(seg_speed.max()), 2)}
         if near:
             th = near[0]
             j = int(np.argmin(np.abs(t[w.start:w.end + 1] - th["release_s"])))
@@ -109,9 +136,11 @@ def main(argv: list[str] | None = None) -> int:
               f"{'still-closed' if r['closed_by_still'] else 'TIMEOUT'} rel {r['release_s']:.3f} "
               f"({r['release_minus_core_end_s']:+.2f} s from core end) peak {r['peak_mps']:.2f} "
               f"[{r['interval'][0]:.1f},{r['interval'][1]:.1f}] ax{r['clipped_axes']} "
-              f"anchor->peak {r['anchor_to_peak_s']:.2f}s {','.join(r['flags'])} | in {ts.get('kind')} "
+              f"anchor->peak {r['anchor_to_peak_s']:.2f}s {','.join(r['flags'])} "
+              f"still<-{r['last_still_before_core_s']} still->{r['first_still_after_core_s']} | in {ts.get('kind')} "
               f"(true peak {ts.get('peak_wrist_mps')}) {near} "
-              f"speed@truth {r.get('pipeline_speed_at_truth_release_mps', '-')}")
+              f"speed@truth {r.get('pipeline_speed_at_truth_release_mps', '-')} "
+              f"whip-bounded peak {r['whip_bounded']['peak_mps']} at {r['whip_bounded']['release_s']}")
     return 0
 
 
