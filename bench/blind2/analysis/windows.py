@@ -99,6 +99,7 @@ def describe(csv: Path, show_all: bool, around: float | None) -> list[dict]:
                 "kind": seg["kind"], "s": [seg["start_s"], seg["end_s"]],
                 "peak_wrist_mps": seg["peak_wrist_speed_mps"], "peak_accel_g": seg["peak_accel_g"]},
             "truth_throws_within_2s": [{"release_s": th["release_s"], "peak_mps": th["peak_speed_mps"],
+                                        "peak_accel_g": th["peak_accel_g"],
                                         "kind": th["kind"]} for th in near],
         }
         # What-if (diagnosis only, not the detector): the speed peak searched only within one box
