@@ -16,7 +16,7 @@ from . import streams as st
 def test_hard_swings_answered_by_a_counter_sweep_are_not_a_throw():
     """Two cycles at 11 m/s, then a gentler cycle (6 m/s: hot, but no core) before the arm
     hangs: every fast sweep is answered by a sweep the other way. The old machine armed on the
-    first and extended it through the rest (one window, ~11 m/s, reported as a throw)."""
+    first and extended it through the rest (one window)."""
     parts = [st.still(3.0), st.swings(2, 0.7, 11.0, radius_m=1.0), st.swings(1, 0.7, 6.0, radius_m=1.0),
              st.still(3.0)]
     samples = st.stitch(parts)
