@@ -53,7 +53,7 @@ def detect_windows(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTI
     last = len(samples) - 1 - settings.still_before_n  # the last index whose still flag is known
     still, hot = f.still.tolist(), f.hot.tolist()
     whip, load = f.whip.tolist(), f.load.tolist()
-    gyro = [tuple(g) for g in f.gyro_counts.tolist()]
+    gyro = f.gyro_counts.tolist()
     step = machine.step
     for j in range(last + 1):
         w = step(j, still[j], hot[j], whip[j], load[j], gyro[j])

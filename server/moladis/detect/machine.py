@@ -20,6 +20,7 @@ It looks at index j once everything j needs is known (the still flag needs 0.1 s
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .settings import DetectSettings
@@ -80,7 +81,7 @@ class DetectMachine:
         self.opening: tuple[int, int] | None = None
 
     def step(self, j: int, still: bool, hot: bool, whip: bool, load: bool,
-             gyro: tuple[int, int, int]) -> Window | None:
+             gyro: Sequence[int]) -> Window | None:
         """`gyro`: sample j's gyro counts (summed over each hot run for the counter-swing test)."""
         s = self.s
         out = None
