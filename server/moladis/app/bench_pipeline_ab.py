@@ -5,7 +5,8 @@
 Two processes side by side on a loaded 2-core machine differ by +-20 % from run to run (issue 25
 round 6). Here the other tree's frames/stream.py and kinematics/clip_constrained.py are loaded as
 modules of this package, fed the very inputs this tree's pipeline hands them (the bench's
-captures, bench.simulated_logs), checked to give the same outputs bit for bit, and timed
+captures, bench.simulated_logs), checked to give the same outputs (bit for bit, or within `--rtol` with every decision the same:
+bench_pipeline_compare.differences), and timed
 alternately: min of 3 x `--repeat` runs each, thread CPU. Only those two modules are compared;
 everything they import is this tree's.
 """
@@ -19,6 +20,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from moladis.app.bench_pipeline_compare import differences, plain
 
 
 def _load(name: str, path: Path):  # noqa: ANN202 - a module
@@ -46,11 +49,19 @@ def _pair(old, new, repeat: int) -> tuple[float, float]:  # noqa: ANN001
     return o, n
 
 
+def _fit_outcome(rec):  # noqa: ANN001, ANN202 - a Reconstruction
+    """What a reconstruction decided and computed, as plain values (bench_pipeline_compare.plain)."""
+    return plain({"accel_g": rec.accel_g, "stretches": [
+        {"model": f.model, "heldout_rms_g": f.heldout_rms_g, "alternatives": f.alternatives} for f in rec.stretches]})
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", required=True, type=Path, help="the other tree's server/moladis directory")
     parser.add_argument("--repeat", type=int, default=10)
     parser.add_argument("--captures", type=int, default=8)
+    parser.add_argument("--rtol", type=float, default=0.0,
+                        help="the fit's numbers may differ by this, relative (0: bit for bit); its decisions never")
     args = parser.parse_args(argv)
     import moladis.frames.stream as stream_now
     import moladis.kinematics.clip_constrained as fit_now
@@ -75,13 +86,12 @@ def main(argv: list[str] | None = None) -> int:
         fit_now.ConstrainedFit.reconstruct = original
     old_fit, new_fit = fit_base.ConstrainedFit(), fit_now.ConstrainedFit()
     fit_ms = []
+    worst = [0.0, "-"]
     for capture, clip in inputs:
         a, b = old_fit.reconstruct(capture, clip), new_fit.reconstruct(capture, clip)
-        if not np.array_equal(a.accel_g, b.accel_g) or any(
-                fa.alternatives.keys() != fb.alternatives.keys()
-                or not all(np.array_equal(fa.alternatives[k], fb.alternatives[k]) for k in fa.alternatives)
-                for fa, fb in zip(a.stretches, b.stretches, strict=True)):
-            print("ConstrainedFit: the two trees' reconstructions differ", file=sys.stderr)
+        found = differences(_fit_outcome(a), _fit_outcome(b), "reconstruct", args.rtol, worst)
+        if found:
+            print(f"ConstrainedFit: the two trees' reconstructions differ: {found[:5]}", file=sys.stderr)
             return 1
         fit_ms.append(_pair(lambda: old_fit.reconstruct(capture, clip), lambda: new_fit.reconstruct(capture, clip),
                             args.repeat))
@@ -92,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         decode_ms.append(_pair(lambda: stream_base.decode_capture_log(log), lambda: stream_now.decode_capture_log(log),
                                args.repeat))
+    print(f"ConstrainedFit: largest relative difference {worst[0]:.3g} ({worst[1]}), no decision differs")
     print("| part | runs | base ms | this tree ms | ratio |\n|---|---:|---:|---:|---:|")
     for name, pairs in (("ConstrainedFit.reconstruct (same stretch rows and alternatives)", fit_ms),
                         ("decode_capture_log (same samples)", decode_ms)):

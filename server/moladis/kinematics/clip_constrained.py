@@ -152,17 +152,17 @@ class _Stretch:
         both = active.reshape(-1).astype(float) @ entries
         return both[:3 * p].reshape(3, p), both[3 * p:]
 
+    def model_many(self, name, x):
+        """Model accelerometer (g) on the stretch's samples for each solution of a stack (b, p): (b, m, 3)."""
+        d = self.stretch_designs[name]
+        return (x @ d.reshape(-1, d.shape[2]).T).reshape(len(x), -1, 3) + self.gravity_body
+
     def constraint_many(self, name, active):
         """`constraint` of each active set of a stack (b, m, 3): (J (b, 3, p), j0 (b, 3))."""
         self.constraint(name, self.clip)  # forms the entries
         entries, p = self._entries[name]
         both = active.reshape(len(active), -1).astype(float) @ entries
         return both[:, :3 * p].reshape(-1, 3, p), both[:, 3 * p:]
-
-    def model_many(self, name, x):
-        """Model accelerometer (g) on the stretch's samples for each solution of a stack (b, p): (b, m, 3)."""
-        d = self.stretch_designs[name]
-        return (x @ d.reshape(-1, d.shape[2]).T).reshape(len(x), -1, 3) + self.gravity_body
 
     def normal_equations(self, name, jobs):
         """`fit_normal_equations` of each (key, rows) of `jobs` not formed yet (None: too few rows
@@ -198,34 +198,54 @@ class _Stretch:
             self._normal[name, key] = (nm * w, r * w)
 
     def fit_many(self, name, jobs, left):
-        """Constrained fits of candidate `name`, one per (key, rows, shift) of `jobs`: on `rows`
-        (bool lo..hi x 3, named by `key`, so its normal equations are formed once), with the
+        """`fit_batch` of one candidate: jobs of (key, rows, shift)."""
+        return self.fit_batch([(name, key, rows, shift) for key, rows, shift in jobs], left)
+
+    def fit_batch(self, jobs, left):
+        """Constrained fits, one per (candidate, key, rows, shift) of `jobs`: on `rows` (bool
+        lo..hi x 3, named by `key`, so its normal equations are formed once), with the
         closing-still velocity `left` moved by `shift`; the stretch's clipped entries written with
         the model, never below the clip level (an active set). A list of (x, stretch rows) or None,
-        in the order of `jobs`; the fits are solved together, one stack of systems per round."""
-        self.normal_equations(name, [(key, rows) for key, rows, _ in jobs])
+        in the order of `jobs`.
+
+        The systems of every candidate are solved together, one stack per round: each candidate's
+        unknowns padded to the widest one's with an identity block (decoupled, so its solution
+        there is 0). The model and the constraint stay one product per candidate, unpadded
+        (padded, the products grow with the widest candidate and cost more than they save)."""
+        for name in dict.fromkeys(job[0] for job in jobs):
+            self.normal_equations(name, [(key, rows) for n, key, rows, _ in jobs if n == name])
         out = [None] * len(jobs)
-        live = [i for i, (key, _, _) in enumerate(jobs) if self._normal[name, key] is not None]
+        live = [i for i, (name, key, _, _) in enumerate(jobs) if self._normal[name, key] is not None]
         if not live:
             return out
-        normal_w = np.stack([self._normal[name, jobs[i][0]][0] for i in live])
-        rhs_w = np.stack([self._normal[name, jobs[i][0]][1] for i in live])
-        shift = np.stack([jobs[i][2] for i in live])
+        names = list(dict.fromkeys(jobs[i][0] for i in live))
+        sizes = [self.cfg.candidates[name][1] for name in names]
+        width = max(sizes)
+        which = np.array([names.index(jobs[i][0]) for i in live])  # each fit's candidate
+        normal_w = np.tile(identity(width), (len(live), 1, 1))
+        rhs_w = np.zeros((len(live), width))
+        jac = np.zeros((len(live), 3, width))
+        j0 = np.zeros((len(live), 3))
+        for c, (name, p) in enumerate(zip(names, sizes)):
+            of = np.flatnonzero(which == c)
+            normal_w[of, :p, :p] = np.stack([self._normal[name, jobs[live[j]][1]][0] for j in of])
+            rhs_w[of, :p] = np.stack([self._normal[name, jobs[live[j]][1]][1] for j in of])
+            # Every fit starts with all clipped entries active: that round's constraint depends on
+            # the candidate only.
+            if name not in self._first:
+                self._first[name] = self.constraint(name, self.clip)
+            jac[of, :, :p], j0[of] = self._first[name]
+        shift = np.stack([jobs[i][3] for i in live])
         sigma2 = self.cfg.constraint_sigma_mps**2
         clip, sign, floor = self.clip, self.sign, self.floor
-        # Every fit starts with all clipped entries active: that round's constraint depends on
-        # the candidate only.
-        if name not in self._first:
-            self._first[name] = self.constraint(name, clip)
-        jac0, j00 = self._first[name]
-        jac = np.broadcast_to(jac0, (len(live),) + jac0.shape)
-        j0 = np.broadcast_to(j00, (len(live), 3))
         active = np.broadcast_to(clip, (len(live),) + clip.shape)
         ids = np.array(live)
+        model = np.empty((len(live),) + clip.shape)
         for round_ in range(self.cfg.clamp_iterations):
             d = -(left + j0) + shift
-            system = ScaledSpd(normal_w + jac.transpose(0, 2, 1) @ jac / sigma2, self.cfg.ridge)
-            rhs = rhs_w + (jac.transpose(0, 2, 1) @ d[:, :, None])[:, :, 0] / sigma2
+            jac_t = jac.transpose(0, 2, 1)
+            system = ScaledSpd(normal_w + jac_t @ jac / sigma2, self.cfg.ridge)
+            rhs = rhs_w + (jac_t @ d[:, :, None])[:, :, 0] / sigma2
             try:
                 x = system.solve(rhs)
                 solved = np.ones(len(ids), dtype=bool)
@@ -238,7 +258,10 @@ class _Stretch:
                         solved[j] = True
                     except np.linalg.LinAlgError:
                         pass
-            model = self.model_many(name, x)
+            groups = [(c, np.flatnonzero(which == c)) for c in range(len(names))]
+            for c, of in groups:
+                if len(of):
+                    model[of] = self.model_many(names[c], x[of, :sizes[c]])
             below = clip & (sign * model < floor)
             moved = (below & active).any(axis=(1, 2)) & solved
             last = round_ == self.cfg.clamp_iterations - 1
@@ -246,13 +269,18 @@ class _Stretch:
             if len(done):  # every finished fit's stretch rows at once: the model, never below the level
                 rows = np.where(clip, sign * np.maximum(sign * model[done], floor), self.raw)
                 for j, r in zip(done.tolist(), rows):
-                    out[ids[j]] = (x[j], r)
+                    out[ids[j]] = (x[j, :sizes[which[j]]], r)
             if last or not moved.any():
                 break
             keep = np.flatnonzero(moved)
-            ids, normal_w, rhs_w, shift = ids[keep], normal_w[keep], rhs_w[keep], shift[keep]
+            ids, normal_w, rhs_w, shift, which = ids[keep], normal_w[keep], rhs_w[keep], shift[keep], which[keep]
             active = clip & ~below[keep]
-            jac, j0 = self.constraint_many(name, active)
+            model = model[keep]
+            jac, j0 = np.zeros((len(keep), 3, width)), np.zeros((len(keep), 3))
+            for c in range(len(names)):
+                of = np.flatnonzero(which == c)
+                if len(of):
+                    jac[of, :, :sizes[c]], j0[of] = self.constraint_many(names[c], active[of])
         return out
 
     def score(self, name, x):
@@ -311,11 +339,14 @@ class ConstrainedFit:
                       for window in cfg.fit_windows_s}
             finals = {window: st.ok & (st.gap <= window)[:, None] for window in cfg.fit_windows_s}
             no_shift = np.zeros(3)
-            for cand in cfg.candidates:
-                # Each window's training fit (scored on the held-out band) and final fit, together.
-                jobs = ([(f"train {w}", trains[w], no_shift) for w in cfg.fit_windows_s]
-                        + [(f"final {w}", finals[w], no_shift) for w in cfg.fit_windows_s])
-                fitted = st.fit_many(cand, jobs, left)
+            # Each candidate's and window's training fit (scored on the held-out band) and final
+            # fit, all in one stack.
+            per = 2 * len(cfg.fit_windows_s)
+            fitted_all = st.fit_batch([(cand, f"{kind} {w}", rows_of[w], no_shift) for cand in cfg.candidates
+                                       for kind, rows_of in (("train", trains), ("final", finals))
+                                       for w in cfg.fit_windows_s], left)
+            for c, cand in enumerate(cfg.candidates):
+                fitted = fitted_all[c * per:(c + 1) * per]
                 for i, window in enumerate(cfg.fit_windows_s):
                     found, final = fitted[i], fitted[len(cfg.fit_windows_s) + i]
                     if found is None:
