@@ -195,3 +195,92 @@ def test_the_rebuild_command_recounts_a_bulk_load(backend, world, monkeypatch):
     assert summaries.cmd_rebuild(None) == 0
     with backend.session() as db:
         assert db.scalar(select(AthleteSummary.best_mps)) == 18.5
+
+
+def _spy_added(monkeypatch) -> list[bool]:  # noqa: ANN001
+    """What each upload's day did: True added without a recount, False recounted."""
+    from moladis.app.crud import summaries
+
+    seen: list[bool] = []
+    original = summaries._add_throw
+
+    def spy(*args):  # noqa: ANN002, ANN202
+        done = original(*args)
+        seen.append(done)
+        return done
+
+    monkeypatch.setattr(summaries, "_add_throw", spy)
+    return seen
+
+
+def test_uploads_in_and_out_of_order_are_added_or_recounted_and_equal_a_rebuild(backend, world, monkeypatch):
+    """One throw per transaction, as an upload writes it: in time order each is added to its day,
+    month and all-time cells without a recount; earlier than the cell's last throw, or at the
+    same millisecond, the day is recounted. After every write the summaries equal a rebuild."""
+    coach = world.user("coach")
+    ana = world.athlete(world.squad(coach), "Ana")
+    seen = _spy_added(monkeypatch)
+    minute = dt.timedelta(minutes=1)
+    writes = [  # (when, implement kg, speed m/s, added without a recount?)
+        (DAY0, 1.0, 20.0, True),  # a new cell (day, month, all time)
+        (DAY0 + 2 * minute, 1.0, 19.5, True),  # last in its cell: a smaller speed, the min moves
+        (DAY0 + minute, 1.0, 21.0, False),  # earlier than the cell's last throw: recounted
+        (DAY0 + 3 * minute, 1.0, 21.0, True),  # ties the best: the earlier one stays the best
+        (DAY0 + 3 * minute, 1.0, 18.0, False),  # the same millisecond: the ids decide, recounted
+        (DAY0 + 4 * minute, 1.0, 14.37, True),  # a histogram bin far below the cell's first
+        (DAY0 + 5 * minute, 1.0, 25.01, True),  # ... and far above its last: the best moves
+        (DAY0 + 6 * minute, 2.0, 22.0, True),  # another implement: a new cell, same day totals
+        (DAY0 + dt.timedelta(days=1), 1.0, 19.0, True),  # another day of the same month
+        (DAY0 + dt.timedelta(days=40), 1.0, 23.3, True),  # another month
+        (DAY0 + dt.timedelta(days=2), 1.0, 24.0, True),  # earlier month-wise, but last in its own day
+        (DAY0 + dt.timedelta(days=1, minutes=-1), 1.0, 26.0, False),  # before day 1's only throw
+        (DAY0 + 7 * minute, 1.0, -1.0, True),  # not counted (no speed below 0): no cell moves
+    ]
+    for when, kg, speed, added in writes:
+        add_metric_rows(world.db, ana, [(when, kg, speed)])
+        assert seen[-1] is added, (when, speed)
+        assert_summaries_equal_a_rebuild(backend)
+    assert len(seen) == len(writes)
+    # two throws in one transaction: their day is recounted
+    add_metric_rows(world.db, ana, [(DAY0 + 8 * minute, 1.0, 17.0), (DAY0 + 9 * minute, 1.0, 17.5)])
+    assert len(seen) == len(writes)
+    _, month, all_time, _ = assert_summaries_equal_a_rebuild(backend)
+    assert sum(r["throw_count"] for r in all_time) == len(writes) + 1  # every one but the uncounted
+    assert max(r["best_mps"] for r in all_time) == 26.0
+
+
+def test_concurrent_in_order_and_out_of_order_uploads_equal_a_rebuild(backend, world, simulated, monkeypatch):
+    """Uploads at once into one athlete's day, some later and some earlier than what is stored:
+    whichever commits first, each is added (under the athlete lock) or recounted, never lost."""
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "Ana")
+    seen = _spy_added(monkeypatch)
+    first_ms = 1_780_000_000_000
+    stored = _logs(simulated[2], 1, first_ms=first_ms + 30 * 90_000)
+    with backend.session() as db:
+        create_throw(db, user=db.get(type(coach.user), coach.id),
+                     payload=schemas.ThrowCreate(**upload_body(athlete.id, stored[0], implement_kg=1.0)))
+    logs = [log for seed in (1, 3) for log in _logs(simulated[seed], 4, first_ms=first_ms + (seed - 1) * 20 * 90_000)]
+    barrier = threading.Barrier(len(logs))
+    errors: list[BaseException] = []
+
+    def upload(log: bytes) -> None:
+        try:
+            with backend.session() as db:
+                user = db.get(type(coach.user), coach.id)
+                payload = schemas.ThrowCreate(**upload_body(athlete.id, log, implement_kg=1.0))
+                barrier.wait()
+                create_throw(db, user=user, payload=payload)
+        except BaseException as exc:  # noqa: BLE001 - reported by the assertion below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=upload, args=(log,)) for log in logs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert len(seen) == len(logs) + 1 and seen[0] is True
+    assert False in seen  # the throws earlier than the stored one were recounted
+    _, _, all_time, _ = assert_summaries_equal_a_rebuild(backend)
+    assert sum(r["throw_count"] for r in all_time) == len(logs) + 1

@@ -16,7 +16,11 @@ How they stay right: an ORM `after_flush` hook sees every throw inserted, change
 through a Session (upload, edit, move, delete, reprocess, demo seed, tests) and, at the commit of
 that same transaction, recomputes the day cells it touched from the throws themselves, then
 their month cells from the day cells and the all-time cells from the month cells. Recomputing
-(not adding and subtracting) means a cell can never drift. Writers of one athlete are serialised (PostgreSQL: a row lock on the athlete, taken
+(not adding and subtracting) means a cell can never drift. One exception, exact by construction:
+a day whose only change is one inserted throw (an upload) that sorts after every throw of its day
+cell has that throw added to the cell (`added_cell`: a day cell's sums are left folds in (time,
+id) order, so adding to the stored sum is what a recount computes), and its month and all-time
+cells combined again from the cells beside them; any other case is recounted. Writers of one athlete are serialised (PostgreSQL: a row lock on the athlete, taken
 after the throw's own write, so the recount sees every committed throw; SQLite: one writer at a
 time already). Writes that bypass the ORM (bulk loads) call `rebuild`, which is also the
 maintenance command (`moladis summaries rebuild`) and the reference the tests compare with.
@@ -141,7 +145,7 @@ def throw_cells(rows: Sequence[Sequence]) -> dict[tuple[int, int, str], dict]:
     _, first_hit = np.unique(cell_of[hits], return_index=True)
     best_at = order[hits[first_hit]]  # the earliest best of each cell, as an index into rows
     t_d = (ms - SUMMARY_EPOCH_MS) / MS_PER_DAY
-    sums = {name: np.add.reduceat(values, starts) for name, values in (
+    sums = {name: _folded(values, starts, counts) for name, values in (
         ("speed_sum_mps", speeds), ("t_sum_d", t_d), ("t2_sum_d2", t_d * t_d), ("tv_sum_d_mps", t_d * speeds))}
     minimum = np.minimum.reduceat(speeds, starts)
     bins = np.floor(speeds / HIST_BIN_MPS).astype(np.int64)
@@ -159,6 +163,48 @@ def throw_cells(rows: Sequence[Sequence]) -> dict[tuple[int, int, str], dict]:
             "hist_counts": np.bincount(bins[a:b] - first_bins[c]).astype("<u4").tobytes(),
         }
     return cells
+
+
+def _folded(values: np.ndarray, starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Each cell's sum as a left fold, ((0 + v0) + v1) + ..., in the cells' (time, id) order:
+    then a throw that sorts last in its cell adds to the stored sum and gives the very value a
+    recount gives (`added_cell`). np.add.reduceat sums pairwise, which no stored sum can extend."""
+    out = np.zeros(len(starts))
+    for k in range(int(counts.max(initial=0))):  # vectorised over the cells, one step per position
+        live = np.flatnonzero(counts > k)
+        out[live] += values[starts[live] + k]
+    return out
+
+
+def added_cell(cell: Mapping | None, row: Sequence, key: tuple[int, int, str]) -> dict | None:
+    """The day cell `key` with one more counted throw `row` (THROW_COLUMNS order), equal to what
+    `throw_cells` counts from all of them: exact when the throw sorts last in the cell, after
+    every throw there (a later millisecond); None otherwise (the caller recounts)."""
+    if cell is None:
+        return throw_cells([row])[key]
+    ms, speed = int(row[1]), float(row[3])
+    if ms <= cell["last_unix_ms"]:
+        return None  # earlier, or the same millisecond (then the order is the ids')
+    t_d = (ms - SUMMARY_EPOCH_MS) / MS_PER_DAY
+    out = dict(cell)
+    out["throw_count"] = cell["throw_count"] + 1
+    out["speed_sum_mps"] = cell["speed_sum_mps"] + speed
+    out["speed_min_mps"] = min(cell["speed_min_mps"], speed)
+    out["t_sum_d"] = cell["t_sum_d"] + t_d
+    out["t2_sum_d2"] = cell["t2_sum_d2"] + t_d * t_d
+    out["tv_sum_d_mps"] = cell["tv_sum_d_mps"] + t_d * speed
+    out["last_unix_ms"] = ms
+    if speed > cell["best_mps"]:  # a tie keeps the earlier best
+        out.update(best_mps=speed, best_throw_id=_as_uuid(row[0]), best_unix_ms=ms, best_low_mps=row[4],
+                   best_high_mps=row[5], best_accel_source=row[7])
+    b = int(math.floor(speed / HIST_BIN_MPS))
+    counts = np.frombuffer(cell["hist_counts"], dtype="<u4").astype(np.int64)
+    first = min(cell["hist_first_bin"], b)
+    grown = np.zeros(max(cell["hist_first_bin"] + len(counts), b + 1) - first, dtype=np.int64)
+    grown[cell["hist_first_bin"] - first:cell["hist_first_bin"] - first + len(counts)] = counts
+    grown[b - first] += 1
+    out["hist_first_bin"], out["hist_counts"] = first, grown.astype("<u4").tobytes()
+    return out
 
 
 def insert_cells(conn: Connection, table: type, rows: list[dict]) -> None:
@@ -344,13 +390,97 @@ _DELETE_ALL = Prebuilt(delete(_A).where(_A.athlete_id == _bp("athlete_id"), _A.i
                                         _A.source == _bp("source")))
 
 
-def refresh(conn: Connection, touched: Mapping[int, set[int]]) -> None:
+_MONTH_CELLS = Prebuilt(select(_D.day, _D.implement_g, _D.source, *(getattr(_D, c) for c in CELL_COLUMNS)).where(
+    _D.athlete_id == _bp("athlete_id"), _D.day.between(_bp("first"), _bp("last"))))
+_ALL_MONTH_CELLS = Prebuilt(select(_M.month, *(getattr(_M, c) for c in CELL_COLUMNS)).where(
+    _M.athlete_id == _bp("athlete_id"), _M.implement_g == _bp("implement_g"), _M.source == _bp("source")))
+
+
+def _update(table: type, keys: tuple[str, ...]) -> Prebuilt:
+    return Prebuilt(table.__table__.update().where(*(getattr(table, k) == _bp("k_" + k) for k in keys))
+                    .values({c: _bp(c) for c in CELL_COLUMNS}))
+
+
+_UPDATE_DAY, _UPDATE_MONTH, _UPDATE_ALL = _update(_D, DAY_KEY), _update(_M, MONTH_KEY), _update(_A, ALL_KEY)
+
+
+def _write_cell(conn: Connection, table: type, update: Prebuilt, key: dict, cell: Mapping, existed: bool) -> None:
+    if existed:
+        update.run(conn, **{"k_" + k: v for k, v in key.items()}, **{c: cell[c] for c in CELL_COLUMNS})
+    else:
+        insert_cells(conn, table, [{**key, **cell}])
+
+
+def counted(flags: Sequence) -> bool | None:
+    """COUNTED of one throw's (peak_speed_mps, simulated, verification, include_unverified), as
+    the database evaluates it; None where a value is missing (the caller recounts)."""
+    speed, simulated, verification, include_unverified = flags
+    if speed is None or simulated is None or verification is None or include_unverified is None:
+        return None
+    return bool(0.0 <= speed <= MAX_SPEED_MPS and not simulated and (verification == "verified" or include_unverified))
+
+
+def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags: Sequence) -> bool:
+    """One new throw into its day, month and all-time cells without recounting the day's throws;
+    False (nothing written) where that would not give what a recount gives: the caller recounts.
+
+    The day cell is extended (`added_cell`, exact when the throw sorts last in it); its month and
+    all-time cells are combined again from their day and month cells as `_refresh_month` and
+    `_refresh_all_time` do (their sums are exact, math.fsum, so which cells they read in which
+    order does not matter), from one read of the month's day cells and one of the pair's months,
+    each written with one UPDATE (or INSERT) in place of a DELETE and an INSERT."""
+    is_counted = counted(flags)
+    if is_counted is None:
+        return False
+    if not is_counted:
+        return True  # the recount would not see it either: no cell moves
+    grams, source = implement_grams(float(row[2])), peak_source(row[6], row[7])
+    month = month_of_day(day)
+    first, last = month_days(month)
+    cells = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True))
+             for r in _MONTH_CELLS.rows(conn, athlete_id=athlete_id, first=first, last=last)}
+    key = (day, grams, source)
+    cell = added_cell(cells.get(key), row, key)
+    if cell is None:
+        return False
+    existed = key in cells
+    month_existed = any((g, s) == (grams, source) for _, g, s in cells)
+    cells[key] = cell
+    _write_cell(conn, AthleteDaySummary, _UPDATE_DAY,
+                {"athlete_id": athlete_id, "day": day, "implement_g": grams, "source": source}, cell, existed)
+    # the day's totals over every implement and over this one (the others' cells did not move)
+    totals = {k: t for k, t in day_totals({k: c for k, c in cells.items() if k[0] == day}).items()
+              if k[1] in (EVERY_IMPLEMENT_G, grams)}
+    conn.execute(_DELETE_TOTALS, {"athlete_id": athlete_id, "day": day,
+                                  "implements": sorted({EVERY_IMPLEMENT_G, grams})})
+    insert_totals(conn, athlete_id, totals)
+    pair = {"athlete_id": athlete_id, "implement_g": grams, "source": source}
+    month_cell = combine_rows([tuple(c[k] for k in CELL_COLUMNS) for (d, g, s), c in sorted(cells.items())
+                               if (g, s) == (grams, source)])[0]
+    _write_cell(conn, AthleteMonthSummary, _UPDATE_MONTH, {**pair, "month": month}, month_cell, month_existed)
+    months = {r[0]: r[1:] for r in _ALL_MONTH_CELLS.rows(conn, **pair)}
+    all_existed = month_existed or any(m != month for m in months)  # (the month is written already)
+    months[month] = tuple(month_cell[k] for k in CELL_COLUMNS)
+    _write_cell(conn, AthleteSummary, _UPDATE_ALL, pair, combine_rows([months[m] for m in sorted(months)])[0],
+                all_existed)
+    return True
+
+
+def refresh(conn: Connection, touched: Mapping[int, set[int]],
+            added: Mapping[tuple[int, int], Sequence] | None = None) -> None:
     """Recount the day cells {athlete_id: {day, ...}} from the throws, then the month and the
-    all-time cells of every (implement, source) those days held before or hold now."""
+    all-time cells of every (implement, source) those days held before or hold now.
+
+    `added` {(athlete_id, day): (row, counted flags)}: a day whose only change is that one throw
+    was inserted (an upload); it is added without a recount where that is exact (`_add_throw`)."""
     athlete_ids = sorted(touched)
     _lock_athletes(conn, athlete_ids)
     for athlete_id in athlete_ids:
-        days = sorted(touched[athlete_id])
+        days = sorted(d for d in sorted(touched[athlete_id])
+                      if (athlete_id, d) not in (added or {})
+                      or not _add_throw(conn, athlete_id, d, *added[(athlete_id, d)]))
+        if not days:
+            continue
         rows = [r for d in days for r in _DAY_THROWS.raw(conn, athlete_id=athlete_id, first_ms=d * MS_PER_DAY,
                                                           last_ms=(d + 1) * MS_PER_DAY - 1)]
         before = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True))
@@ -402,6 +532,19 @@ def _old(state, key: str):  # noqa: ANN001, ANN202 - an InstanceState's value be
 
 
 TOUCHED = "moladis.summaries.touched"  # session.info key: {athlete_id: {day}} flushed, not yet recounted
+# session.info key: {(athlete_id, day): [(throw row, counted flags), ...]} of the throws inserted,
+# and None for a day something else happened to (an edit, a delete): those days are recounted.
+INSERTED = "moladis.summaries.inserted"
+
+
+def _throw_row(obj: Throw) -> tuple[tuple, tuple]:
+    """A new throw's THROW_COLUMNS row and COUNTED's columns, as the database will return them."""
+    def num(v):  # noqa: ANN001, ANN202
+        return None if v is None else float(v)
+
+    row = (obj.id, int(obj.captured_unix_ms), num(obj.implement_kg), num(obj.peak_speed_mps),
+           num(obj.peak_speed_low_mps), num(obj.peak_speed_high_mps), obj.peak_speed_reconstructed, obj.accel_source)
+    return row, (num(obj.peak_speed_mps), obj.simulated, obj.verification, obj.include_unverified)
 
 
 @event.listens_for(Session, "after_flush")
@@ -410,31 +553,44 @@ def _after_flush(session: Session, _context) -> None:  # noqa: ANN001
     at each flush, holds the athlete lock only for the recount itself (not for the throw's
     200 kB of data that follows), so concurrent uploads of one athlete queue for less."""
     touched: dict[int, set[int]] = session.info.setdefault(TOUCHED, defaultdict(set))
+    inserted: dict[tuple[int, int], list | None] = session.info.setdefault(INSERTED, {})
+
+    def other(athlete_id: int, day: int) -> None:
+        touched[athlete_id].add(day)
+        inserted[(athlete_id, day)] = None
+
     for obj in session.new:
         if isinstance(obj, Throw):
-            touched[obj.athlete_id].add(day_of(obj.captured_unix_ms))
+            day = day_of(obj.captured_unix_ms)
+            touched[obj.athlete_id].add(day)
+            if inserted.get((obj.athlete_id, day), []) is not None:
+                inserted.setdefault((obj.athlete_id, day), []).append(_throw_row(obj))
     for obj in session.dirty:
         if isinstance(obj, Throw) and session.is_modified(obj, include_collections=False):
             state = inspect(obj)
-            touched[_old(state, "athlete_id")].add(day_of(_old(state, "captured_unix_ms")))
-            touched[obj.athlete_id].add(day_of(obj.captured_unix_ms))
+            other(_old(state, "athlete_id"), day_of(_old(state, "captured_unix_ms")))
+            other(obj.athlete_id, day_of(obj.captured_unix_ms))
     for obj in session.deleted:
         if isinstance(obj, Throw):
             state = inspect(obj)
-            touched[_old(state, "athlete_id")].add(day_of(_old(state, "captured_unix_ms")))
+            other(_old(state, "athlete_id"), day_of(_old(state, "captured_unix_ms")))
 
 
 @event.listens_for(Session, "before_commit")
 def _before_commit(session: Session) -> None:
     session.flush()  # what is still pending, so its cells are noted too
     touched = session.info.pop(TOUCHED, None)
+    inserted = session.info.pop(INSERTED, None) or {}
     if touched:
-        refresh(session.connection(), touched)
+        # one inserted throw and nothing else on its day: added without a recount
+        added = {key: rows[0] for key, rows in inserted.items() if rows is not None and len(rows) == 1}
+        refresh(session.connection(), touched, added)
 
 
 @event.listens_for(Session, "after_rollback")
 def _after_rollback(session: Session) -> None:
     session.info.pop(TOUCHED, None)  # those writes are gone, and so is the need to recount
+    session.info.pop(INSERTED, None)
 
 
 # --- rebuilding ------------------------------------------------------------------------------
