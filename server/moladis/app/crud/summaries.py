@@ -390,8 +390,10 @@ _DELETE_ALL = Prebuilt(delete(_A).where(_A.athlete_id == _bp("athlete_id"), _A.i
                                         _A.source == _bp("source")))
 
 
+# A day's cells (its totals) and its (implement, source)'s cells in the month (the month cell).
 _MONTH_CELLS = Prebuilt(select(_D.day, _D.implement_g, _D.source, *(getattr(_D, c) for c in CELL_COLUMNS)).where(
-    _D.athlete_id == _bp("athlete_id"), _D.day.between(_bp("first"), _bp("last"))))
+    _D.athlete_id == _bp("athlete_id"), _D.day.between(_bp("first"), _bp("last")),
+    or_(_D.day == _bp("day"), and_(_D.implement_g == _bp("implement_g"), _D.source == _bp("source")))))
 _ALL_MONTH_CELLS = Prebuilt(select(_M.month, *(getattr(_M, c) for c in CELL_COLUMNS)).where(
     _M.athlete_id == _bp("athlete_id"), _M.implement_g == _bp("implement_g"), _M.source == _bp("source")))
 
@@ -438,7 +440,8 @@ def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags
     month = month_of_day(day)
     first, last = month_days(month)
     cells = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True))
-             for r in _MONTH_CELLS.rows(conn, athlete_id=athlete_id, first=first, last=last)}
+             for r in _MONTH_CELLS.rows(conn, athlete_id=athlete_id, first=first, last=last, day=day,
+                                        implement_g=grams, source=source)}
     key = (day, grams, source)
     cell = added_cell(cells.get(key), row, key)
     if cell is None:
