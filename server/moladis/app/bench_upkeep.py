@@ -6,7 +6,8 @@ The bench's database (bench.populate, `--throws-per-athlete`), then `--throws` s
 transactions into one athlete's training day, each later than the last (an upload's throw), as the
 ORM writes them. They alternate between the two paths of crud/summaries.refresh: the throw added
 to its cells (`_add_throw`) and the day recounted from its throws (`_add_throw` refused), so both
-see the same day sizes and the same moments of the machine's load. Thread CPU of `refresh` per
+see the same day sizes and the same moments of the machine's load. The throws are measured (imu)
+2 kg throws, like the bench's uploads, so their month and all-time cells hold the history's. Thread CPU of `refresh` per
 transaction; p50 of each path. The summaries must then equal a rebuild (exit 1 otherwise).
 """
 
@@ -72,9 +73,12 @@ def main(argv: list[str] | None = None) -> int:
             rng = np.random.default_rng(25)
             for i in range(args.throws):
                 fast[0] = i % 2 == 0
+                v = float(rng.uniform(18.0, 25.0))  # measured (imu), 2 kg: a pair the bench's history fills
                 with sessions() as db:
                     db.add(Throw(id=uuid.uuid4(), athlete_id=athlete_id, captured_at=day + dt.timedelta(minutes=i),
-                                 implement_kg=2.0, peak_speed_mps=float(rng.uniform(18.0, 25.0)), flags=[]))
+                                 implement_kg=2.0, peak_speed_mps=v, peak_speed_low_mps=v - 0.01,
+                                 peak_speed_high_mps=v + 0.01, peak_speed_reconstructed=False, accel_source="imu",
+                                 flags=[]))
                     db.commit()
         finally:
             summaries.refresh, summaries._add_throw = refresh, add_throw
