@@ -54,6 +54,7 @@ from moladis.app.models import Athlete, AthleteDaySummary, AthleteDayTotal, Athl
 # (a coach's own upload does; an athlete's unsigned upload does not until its coach says so).
 COUNTED = and_(Throw.peak_speed_mps.between(0.0, MAX_SPEED_MPS), Throw.simulated.is_(False),
                or_(Throw.verification == "verified", Throw.include_unverified.is_(True)))
+# `counted` is the same rule in Python (an upload's throw added without a recount): change both.
 # The throws columns COUNTED reads: the migration adding the last of them recounts (0010).
 COUNTED_COLUMNS = ("peak_speed_mps", "simulated", "verification", "include_unverified")
 
