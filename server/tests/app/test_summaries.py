@@ -284,3 +284,26 @@ def test_concurrent_in_order_and_out_of_order_uploads_equal_a_rebuild(backend, w
     assert False in seen  # the throws earlier than the stored one were recounted
     _, _, all_time, _ = assert_summaries_equal_a_rebuild(backend)
     assert sum(r["throw_count"] for r in all_time) == len(logs) + 1
+
+
+def test_what_counts_is_decided_alike_for_an_added_throw_and_a_recount(backend, world, monkeypatch):
+    """counted() is COUNTED in Python: at its edges (0 m/s and the bound, simulated, unverified
+    and not included) an added throw moves the cells exactly as a recount from the throws does."""
+    from moladis.app.crud.bounds import MAX_SPEED_MPS
+    from .helpers import new_throw_id
+
+    coach = world.user("coach")
+    ana = world.athlete(world.squad(coach), "Ana")
+    seen = _spy_added(monkeypatch)
+    cases = [dict(peak_speed_mps=0.0), dict(peak_speed_mps=MAX_SPEED_MPS), dict(peak_speed_mps=MAX_SPEED_MPS + 0.01),
+             dict(peak_speed_mps=20.0, simulated=True), dict(peak_speed_mps=21.0, verification="unsigned",
+                                                            include_unverified=False),
+             dict(peak_speed_mps=22.0, verification="verified", include_unverified=False)]
+    for i, columns in enumerate(cases):
+        with backend.session() as db:
+            db.add(Throw(id=new_throw_id(), athlete_id=ana.id, captured_at=DAY0 + dt.timedelta(minutes=i),
+                         implement_kg=1.0, flags=[], **columns))
+            db.commit()
+        assert seen[-1] is True, columns
+        _, _, all_time, _ = assert_summaries_equal_a_rebuild(backend)
+    assert [r["throw_count"] for r in all_time] == [3]  # 0 m/s, the bound, verified
