@@ -5,8 +5,8 @@ Revision ID: 0012_reads_fast
 Revises: 0011_reads
 Create Date: 2026-12-24
 
-The rebuild (crud/summaries.rebuild) writes every summary table, the new one included, so it
-runs in the last migration that adds such a table or a column COUNTED reads: this one.
+The rebuild (crud/summaries.rebuild) that ran here moved to 0013_summaries_folded: it writes every
+summary table as the code at head lays them out, so it runs in the last migration only.
 """
 from __future__ import annotations
 
@@ -32,9 +32,7 @@ def upgrade() -> None:
         sa.Column('best_mps', sa.Float(), nullable=False),
         sa.PrimaryKeyConstraint('athlete_id', 'implement_g', 'measured_only', 'day'),
     )
-    from moladis.app.crud.summaries import rebuild
-
-    rebuild(op.get_bind())
+    # The rebuild runs in 0013_summaries_folded (the last migration).
 
 
 def downgrade() -> None:
