@@ -146,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"expected {image}: bash firmware/cross/build.sh", file=sys.stderr)
             return 2
     stage_names: list[str] = []
-    sampler, sampling, kept, gated, sizes = [], [], [], [], []
+    sampler, sampling, kept, gated, sizes, stacks = [], [], [], [], [], []
     with tempfile.TemporaryDirectory() as d:
         for seed in map(int, args.seeds.split(",")):
             for gen, make in (("own", lambda s: own(s, args.minutes, throws=max(3, int(args.minutes / 2)))),
@@ -200,9 +200,25 @@ def main(argv: list[str] | None = None) -> int:
                 sampler += [x for x in lines if x.get("pass") == "sampler"]
                 sampling += [x for x in lines if x.get("pass") == "device_sampling"]
                 sizes += [x for x in lines if x.get("pass") == "sizes"]
+                stacks += [dict(x, session=f"{gen}{seed}") for x in lines if x.get("pass") == "stack"]
     _report(args, sampler, sampling, kept, gated)
     _report_stages(stage_names, kept)
     _report_highg(sizes[0])
+    return _report_stack(stacks)
+
+
+def _report_stack(stacks: list[dict]) -> int:
+    """The deepest the core's stack went in each session (QEMU paints it at start-up), against
+    the stack the image has: the mbed main thread's 32 KB on the wristband (nrf52840.ld)."""
+    print("\n## Stack (deepest, both passes: the sampler, then a Device cutting, processing and storing)\n")
+    print("| session | deepest stack B | stack B |")
+    print("|---|---:|---:|")
+    for x in stacks:
+        print(f"| {x['session']} | {x['stack_max_bytes']:,} | {x['stack_bytes']:,} |")
+    overflowed = [x["session"] for x in stacks if x["stack_max_bytes"] >= x["stack_bytes"]]
+    if overflowed:
+        print(f"the stack overflowed in {overflowed}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -514,5 +514,11 @@ int main() {
   windows_out = qemu::openWrite("windows.bin");
   const bool ok = passDevice(overhead);
   if (windows_out >= 0) qemu::close(windows_out);
+  // How deep the core's stack went over both passes (the pipeline under Device is the deepest),
+  // against the stack it has here: nrf52840.ld's, the mbed main thread's on the wristband.
+  char line[120];
+  snprintf(line, sizeof line, "{\"pass\":\"stack\",\"stack_max_bytes\":%lu,\"stack_bytes\":%lu}\n",
+           static_cast<unsigned long>(qemu::stackMaxBytes()), static_cast<unsigned long>(qemu::stackSizeBytes()));
+  qemu::print(line);
   qemu::exitQemu(ok ? 0 : 1);
 }

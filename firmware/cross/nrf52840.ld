@@ -8,7 +8,7 @@ MEMORY
   RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 256K
 }
 
-_stack_size = 8K;
+_stack_size = 32K;  /* the mbed main thread's stack on the Nano 33 BLE (firmware/arduino/RAM.md), where the core runs */
 
 SECTIONS
 {
@@ -53,6 +53,7 @@ SECTIONS
   .stack (NOLOAD) :
   {
     . = ALIGN(8);
+    _sstack = .;
     . = . + _stack_size;
     _estack = .;
   } > RAM

@@ -1,5 +1,6 @@
 #include "qemu_support.h"
 
+#include <stdio.h>
 #include <string.h>
 
 namespace qemu {
@@ -103,7 +104,33 @@ void close(int handle) {
 
 // ----- start-up -----
 extern "C" {
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _sstack, _estack;
+
+namespace {
+constexpr uint32_t kStackPaint = 0x5AC4DA7Au;
+
+// Every stack word below the current one gets the paint (a few words of margin for this frame).
+__attribute__((noinline)) void paintStack() {
+  uint32_t* sp;
+  __asm__ volatile("mov %0, sp" : "=r"(sp));
+  for (uint32_t* w = &_sstack; w < sp - 16; ++w) *w = kStackPaint;
+}
+}  // namespace
+
+}  // extern "C"
+
+namespace qemu {
+uint32_t stackSizeBytes() {
+  return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(&_estack) - reinterpret_cast<uintptr_t>(&_sstack));
+}
+uint32_t stackMaxBytes() {
+  const uint32_t* w = &_sstack;
+  while (w < &_estack && *w == kStackPaint) ++w;
+  return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(&_estack) - reinterpret_cast<uintptr_t>(w));
+}
+}  // namespace qemu
+
+extern "C" {
 extern void (*__preinit_array_start[])(void);
 extern void (*__preinit_array_end[])(void);
 extern void (*__init_array_start[])(void);
@@ -118,6 +145,7 @@ void SysTick_Handler() { qemu::onSysTick(); }
   __asm__ volatile("dsb\n isb" ::: "memory");
   for (uint32_t *src = &_sidata, *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
   for (uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0;
+  paintStack();
   for (auto* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
   for (auto* f = __init_array_start; f < __init_array_end; ++f) (*f)();
   main();
@@ -125,9 +153,32 @@ void SysTick_Handler() { qemu::onSysTick(); }
   }
 }
 
-void Default_Handler() {
-  for (;;) {
-  }
+// A fault (an overflowed stack's wild pointer, say) reports itself and ends the run: spinning here
+// left the bench waiting on a QEMU that would never answer. The stacked frame's pc is the
+// faulting instruction (arm-none-eabi-addr2line -e the .elf), cfsr/bfar why and where.
+extern "C" void reportFault(const uint32_t* frame) {
+  const uint32_t vect = *reinterpret_cast<volatile uint32_t*>(0xE000ED04) & 0x1FFu;
+  const uint32_t cfsr = *reinterpret_cast<volatile uint32_t*>(0xE000ED28);
+  const uint32_t bfar = *reinterpret_cast<volatile uint32_t*>(0xE000ED38);
+  char line[200];
+  snprintf(line, sizeof line,
+           "{\"error\":\"fault\",\"exception\":%lu,\"pc\":\"0x%08lx\",\"lr\":\"0x%08lx\","
+           "\"cfsr\":\"0x%08lx\",\"bfar\":\"0x%08lx\",\"stack_max_bytes\":%lu}\n",
+           static_cast<unsigned long>(vect), static_cast<unsigned long>(frame[6]),
+           static_cast<unsigned long>(frame[5]), static_cast<unsigned long>(cfsr),
+           static_cast<unsigned long>(bfar), static_cast<unsigned long>(qemu::stackMaxBytes()));
+  qemu::print(line);
+  qemu::exitQemu(3);
+}
+
+// The exception frame is on whichever stack was in use (EXC_RETURN bit 2).
+__attribute__((naked)) void Default_Handler() {
+  __asm__ volatile(
+      "tst lr, #4\n"
+      "ite eq\n"
+      "mrseq r0, msp\n"
+      "mrsne r0, psp\n"
+      "b reportFault\n");
 }
 
 __attribute__((section(".isr_vector"), used)) void (*const kVectors[16])() = {

@@ -31,6 +31,12 @@ int openWrite(const char* path);
 // Writes len bytes; false when the host wrote fewer.
 bool write(int handle, const void* data, size_t len);
 
+// The deepest the stack has reached since start-up, bytes (Reset_Handler paints the stack; the
+// first word no longer holding the paint marks the depth), and the stack's size. A run whose
+// depth reaches the size overflowed into the statics below the stack (nrf52840.ld).
+uint32_t stackMaxBytes();
+uint32_t stackSizeBytes();
+
 }  // namespace qemu
 
 int main();
