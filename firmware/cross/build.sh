@@ -69,8 +69,8 @@ arm-none-eabi-size "$out/moladis_core.elf"
 read -r text data bss _ < <(arm-none-eabi-size "$out/moladis_core.elf" | tail -1)
 throw_bytes=$(stat -c %s "$here/throw_seed2_lsm9ds1_16g.bin")
 flash=$((text + data))
-ram=$((data + bss))
 stack=32768  # nrf52840.ld _stack_size: the mbed main thread stack the core runs on
+ram=$((data + bss - stack))  # size(1) counts the NOLOAD .stack section in bss
 echo "flash: $flash B of 1048576 ($((flash * 100 / 1048576)) %), of which $throw_bytes B is the test throw (not in the firmware)"
 echo "RAM:   $ram B static + $stack B stack = $((ram + stack)) B of 262144 ($(((ram + stack) * 100 / 262144)) %)"
 echo "== largest RAM symbols"
