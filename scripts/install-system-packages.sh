@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the test suites need, only those missing, only when root.
 #   scripts/install-system-packages.sh           what `make test` needs
-#   scripts/install-system-packages.sh --bench   also what the benchmarks use (not the tests)
+#   (--bench is accepted and adds nothing: the benchmarks' qemu-system-arm is a test package now)
 set -euo pipefail
 
 needed=(
@@ -14,10 +14,8 @@ needed=(
   caddy                     # the browser suite's HTTPS journey through a reverse proxy; deploy/Caddyfile check
   libnss3-tools             # certutil: Chromium in the browser suite trusts the journeys' local CAs
   iproute2                  # `ip`: the TLS tests compare the certificate with this machine's addresses
+  qemu-system-arm           # cpp-cross runs the core's image on a Cortex-M4F (fault and stack check); the device benches count instructions
 )
-if [ "${1:-}" = "--bench" ]; then
-  needed+=(qemu-system-arm)  # firmware/tools/bench.sh: the device pipeline's instruction count (BENCH.md)
-fi
 # scripts/suite-needs.sh names, per suite, which of these provides a missing tool or header.
 missing=()
 for pkg in "${needed[@]}"; do

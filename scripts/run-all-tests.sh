@@ -22,7 +22,7 @@ suite() {
 suite python        .venv/bin/python -m pytest server/tests bench/tests bench/blind2/tests -q -p no:cacheprovider
 suite typescript    bash -c 'cd web && npx tsc --noEmit && npx vitest run'
 suite cpp-host      ctest --test-dir build/firmware --output-on-failure
-suite cpp-cross     bash -c "bash firmware/cross/build.sh && bash firmware/lib/frame_spec/cross_build.sh"
+suite cpp-cross     bash -c "bash firmware/cross/build.sh --run && bash firmware/lib/frame_spec/cross_build.sh"
 suite arduino-sdk   bash firmware/arduino/sdk_check.sh
 suite conformance   tests/conformance/run
 suite browser       tests/e2e/run.sh

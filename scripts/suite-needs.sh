@@ -36,6 +36,7 @@ case "$suite" in
     need_cmd arm-none-eabi-g++ gcc-arm-none-eabi
     need_cross_header stdint.h libnewlib-arm-none-eabi
     need_cross_header optional libstdc++-arm-none-eabi-newlib
+    [ "$1" = cpp-cross ] && need_cmd qemu-system-arm qemu-system-arm
     ;;
   browser)
     need_cmd chromium chromium

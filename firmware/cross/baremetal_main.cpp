@@ -162,11 +162,13 @@ int main() {
   snprintf(line, sizeof line,
            "{\"acked\":%s,\"capture_insn\":%lu,\"insn_per_tick\":%lu,\"notifications\":%lu,"
            "\"peak_speed_cmps\":%u,\"process_insn\":%lu,\"samples\":%lu,\"transfer_insn\":%lu,"
-           "\"pipeline_insn\":%lu,\"crc_pass_insn\":%lu}\n",
+           "\"pipeline_insn\":%lu,\"crc_pass_insn\":%lu,\"stack_max_bytes\":%lu,\"stack_bytes\":%lu}\n",
            acked ? "true" : "false", insn(t1 - t0), static_cast<unsigned long>(insn_per_tick + 0.5),
            static_cast<unsigned long>(link.notifications), device.lastPeakSpeedCmps(),
            insn(t2 - t1), static_cast<unsigned long>(samples), insn(t3 - t2),
-           insn(p1 - p0), insn(p2 - p1));
+           insn(p1 - p0), insn(p2 - p1), static_cast<unsigned long>(qemu::stackMaxBytes()),
+           static_cast<unsigned long>(qemu::stackSizeBytes()));
   qemu::print(line);
-  qemu::exitQemu(acked ? 0 : 1);
+  // A stack that reached its end overflowed into the statics below it: the run proves nothing.
+  qemu::exitQemu(acked && qemu::stackMaxBytes() < qemu::stackSizeBytes() ? 0 : 1);
 }

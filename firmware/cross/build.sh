@@ -3,9 +3,10 @@
 # nRF52840 with Debian's arm-none-eabi-g++, linked into a bare-metal image (cross/nrf52840.ld,
 # nosys specs), and its flash/RAM use. Fails on any warning (-Werror) and when the image does
 # not fit 1 MB flash / 256 KB RAM.
-#   bash firmware/cross/build.sh          build + size (part of `make test`)
+#   bash firmware/cross/build.sh          build + size
 #   bash firmware/cross/build.sh --run    also run it under qemu-system-arm (mps2-an386,
-#                                         a Cortex-M4F) and count instructions per phase
+#                                         a Cortex-M4F): count instructions per phase, and fail
+#                                         on a fault or a stack overflow (part of `make test`)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 fw="$(dirname "$here")"
@@ -82,7 +83,14 @@ if [ "${1:-}" = "--run" ]; then
     exit 1
   }
   echo "== qemu-system-arm -M mps2-an386 -icount shift=0 (1 instruction per virtual ns)"
+  # A clipped 6 s button capture through Device: capture, pipeline, transfer, ack. The image exits
+  # 0 only when the capture was acked and the stack stayed inside nrf52840.ld's 32 KB; a fault
+  # prints pc/lr/cfsr/bfar and exits 3 (qemu_support.cpp).
   timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
     -semihosting-config enable=on,target=native -icount shift=0,align=off,sleep=off \
-    -kernel "$out/moladis_core.elf"
+    -kernel "$out/moladis_core.elf" || {
+    echo "the core's image under QEMU exited $?: expected 0 (acked, no fault, stack within its size)" >&2
+    exit 1
+  }
+  echo
 fi
