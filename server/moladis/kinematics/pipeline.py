@@ -27,6 +27,7 @@ from .types import ImuSamples, KinematicsResult
 MIN_STILL_START_S = 0.30  # shorter: gyro bias and initial tilt are not trustworthy
 MIN_STILL_END_S = 0.20
 MIN_SAMPLES = 16
+STILL_MEAN_SIGMA_FLOOR_DPS = 1e-3  # combined_gyro_bias: no still mean is surer than this
 GYRO_OVER_RANGE = 0.995  # fraction of the nominal range
 MAG_FIELD_RANGE_UT = (20.0, 75.0)  # earth's field anywhere; outside: something magnetic nearby
 MAG_DEVIATION = 0.15  # relative change of |m| during the capture that counts as disturbed
@@ -38,6 +39,21 @@ def _mag_disturbed(mag_ut: np.ndarray, start_mean_ut: np.ndarray) -> bool:
         return True
     norm = np.linalg.norm(mag_ut, axis=1)
     return bool(np.any(np.abs(norm - ref) > MAG_DEVIATION * ref))
+
+
+def combined_gyro_bias(still_gyro_dps: np.ndarray, prior_dps, prior_sigma_dps: float) -> np.ndarray:
+    """The gyro bias from a still's samples and a prior (mean, one sigma), per axis weighted by
+    the inverse of their variances: the still's mean has its samples' variance over their count
+    (floored at STILL_MEAN_SIGMA_FLOOR_DPS: samples one count apart still leave the quantisation).
+    No still samples: the prior."""
+    prior = np.asarray(prior_dps, dtype=float).reshape(3)
+    n = len(still_gyro_dps)
+    if n < 2:
+        return prior
+    mean = still_gyro_dps.mean(axis=0)
+    var_mean = np.maximum(still_gyro_dps.var(axis=0, ddof=1) / n, STILL_MEAN_SIGMA_FLOOR_DPS**2)
+    var_prior = max(float(prior_sigma_dps), 1e-9) ** 2
+    return (mean * var_prior + prior * var_mean) / (var_prior + var_mean)
 
 
 def release_metrics(time_s, position_m, velocity_mps, speed_mps):
@@ -70,6 +86,7 @@ def process_moladis(
     still_mask: np.ndarray | None = None,
     calibrate_interval: bool = True,
     policy: ReconstructionPolicy = POLICY,
+    gyro_bias_prior_dps: tuple[np.ndarray, float] | None = None,
 ) -> KinematicsResult:
     """`reconstruct=False` and `orientation=<function>` exist for the benchmark's ablation rows
     (what the clip reconstruction and the orientation smoother are each worth; the bench package's
@@ -82,7 +99,11 @@ def process_moladis(
     `samples.highg_g` (the high-g add-on, highg.py) replaces the IMU where it clips, unless the
     add-on clipped too or its mounting moved; `use_highg=False` ignores it (benchmark rows).
     `still_mask` replaces the detector's still mask (the walk benchmark's leave-one-stance-out).
-    `policy` (policy.py) runs the reconstruction strategies and decides what they give."""
+    `policy` (policy.py) runs the reconstruction strategies and decides what they give.
+    `gyro_bias_prior_dps` = (bias (3,), one sigma): a bias known from outside the capture,
+    combined with the opening still's mean by their uncertainties (`combined_gyro_bias`); for
+    bench_peak_parity's rows (the throw's true bias; the device's tracked bias), no product path
+    passes one. None: the still's mean alone."""
     t = samples.time_s
     n = len(t)
     flags: list[str] = ["duplicate_samples"] if samples.duplicates_dropped else []
@@ -114,6 +135,8 @@ def process_moladis(
     # Opening still: gyro bias, tilt and heading. Without one, use the first 0.1 s as best we can.
     first = slice(0, still_runs[0][1] + 1) if has_start else slice(0, max(2, int(0.1 / period_s)))
     gyro_bias_dps = gyro_dps[first].mean(axis=0) if has_start else np.zeros(3)
+    if gyro_bias_prior_dps is not None:
+        gyro_bias_dps = combined_gyro_bias(gyro_dps[first] if has_start else gyro_dps[:0], *gyro_bias_prior_dps)
     gyro_rps = np.radians(gyro_dps - gyro_bias_dps)
     mag_mean = None
     if mag is not None:
