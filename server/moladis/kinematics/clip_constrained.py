@@ -34,6 +34,7 @@ from .clipping import (
 )
 from .reconstruction import Capture, Reconstruction, StretchFit
 from .solver import ScaledSpd, identity, solve_scaled_spd
+from . import fit_kernels
 from .types import STANDARD_GRAVITY_MPS2
 
 # The constraint is as good as the closing still's drift (0.3 m/s median on unclipped
@@ -43,6 +44,9 @@ CONSTRAINT_SIGMA_MPS = 0.3
 FIT_SIGMA_G = 0.02  # floor of the model error on unclipped samples (sensor noise)
 CORRELATED_ROWS = 320  # chosen on the simulator (5, 20, 80, 320, 2000 tried: 320 best median and max)
 RIDGE = 1e-9  # solver.py's conditioning ridge
+# The fit's batches run in fit_kernels (compiled); False runs the numpy reference instead
+# (tests/kinematics/test_fit_kernels.py compares the two).
+COMPILED = True
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,7 @@ class _Stretch:
         self._first = {}  # candidate -> the constraint with every clipped entry active (each fit's first round)
         self._heldout = {}  # candidate -> (design rows, target) of the held-out samples
         self._entries = {}  # candidate -> each clipped entry's share of the constraint (see `constraint`)
+        self._padded = None  # (candidates, m, 3, widest p): stretch_designs for fit_kernels
         inside = slice(s - lo, e - lo + 1)
         self.stretch_designs = {name: d[inside] for name, d in self.designs.items()}
         self.gravity_body = rt[inside, :, 2]
@@ -166,7 +171,8 @@ class _Stretch:
 
     def normal_equations(self, name, jobs):
         """`fit_normal_equations` of each (key, rows) of `jobs` not formed yet (None: too few rows
-        or a singular plain fit); the plain fits of one candidate solved as one stack."""
+        or a singular plain fit): compiled (fit_kernels), or the numpy reference below, which
+        also redoes a batch with a singular plain fit (LAPACK decides which)."""
         kinds, p = self.cfg.candidates[name]
         n_fixed = 3 * sum(1 for k in kinds if not k.startswith("t"))
         todo = {}
@@ -175,9 +181,24 @@ class _Stretch:
                 if np.count_nonzero(rows) < 4 * p:
                     self._normal[name, key] = None
                 else:
-                    todo[key] = (self.designs[name][rows], self.target[rows])
+                    todo[key] = rows
         if not todo:
             return
+        if COMPILED:
+            normal, rhs, status = fit_kernels.normal_equations(
+                self.designs[name], self.target, np.stack(list(todo.values())), n_fixed, self.cfg.drift_ridge,
+                self.cfg.ridge, self.cfg.fit_sigma_g, float(self.cfg.correlated_rows))
+            if (status == 1).all():
+                for key, nm, r in zip(todo, normal, rhs):
+                    self._normal[name, key] = (nm, r)
+                return
+        self._normal_equations_reference(
+            name, {key: (self.designs[name][rows], self.target[rows]) for key, rows in todo.items()}, n_fixed)
+
+    def _normal_equations_reference(self, name, todo, n_fixed):
+        """numpy: `todo` maps each key to its (design rows, target); the plain fits of one
+        candidate are solved as one stack."""
+        p = self.cfg.candidates[name][1]
         normal = np.stack([a.T @ a for a, _ in todo.values()])
         if n_fixed < p:
             count = np.array([len(y) for _, y in todo.values()], dtype=float)
@@ -218,6 +239,49 @@ class _Stretch:
         live = [i for i, (name, key, _, _) in enumerate(jobs) if self._normal[name, key] is not None]
         if not live:
             return out
+        if COMPILED and self._fit_compiled(jobs, live, left, out):
+            return out
+        return self._fit_batch_reference(jobs, live, left, out)
+
+    def _fit_compiled(self, jobs, live, left, out):
+        """fit_kernels.active_set_fits on the `live` jobs, written into `out`; False (and `out`
+        untouched) when some system is singular: the reference then decides which fits fail."""
+        if self._padded is None:
+            names = list(self.cfg.candidates)
+            width = max(p for _, p in self.cfg.candidates.values())
+            m = self.e - self.s + 1
+            self._padded = padded = np.zeros((len(names), m, 3, width))
+            for c, name in enumerate(names):
+                padded[c, :, :, :self.cfg.candidates[name][1]] = self.stretch_designs[name]
+            self._index = {name: c for c, name in enumerate(names)}
+            self._sizes = np.array([self.cfg.candidates[name][1] for name in names], dtype=np.int64)
+            # C-contiguous, so every call has the types warm_up compiled.
+            self._stretch_arrays = tuple(np.ascontiguousarray(a, dtype=a.dtype) for a in (
+                self.gravity_body, self.weighted_rot, self.raw, self.clip, self.sign, self.floor))
+        width = self._padded.shape[3]
+        normal_w = np.zeros((len(live), width, width))
+        rhs_w = np.zeros((len(live), width))
+        which = np.empty(len(live), dtype=np.int64)
+        for j, i in enumerate(live):
+            name, key = jobs[i][0], jobs[i][1]
+            nm, r = self._normal[name, key]
+            p = len(r)
+            normal_w[j, :p, :p] = nm
+            rhs_w[j, :p] = r
+            which[j] = self._index[name]
+        shift = np.array([jobs[i][3] for i in live], dtype=float).reshape(len(live), 3)
+        x, rows, solved, singular = fit_kernels.active_set_fits(
+            normal_w, rhs_w, which, self._sizes, shift, np.ascontiguousarray(left, dtype=float), self._padded,
+            *self._stretch_arrays, self.cfg.constraint_sigma_mps**2, self.cfg.ridge, self.cfg.clamp_iterations)
+        if singular:
+            return False
+        for j, i in enumerate(live):
+            if solved[j]:
+                out[i] = (x[j, :self._sizes[which[j]]], rows[j])
+        return True
+
+    def _fit_batch_reference(self, jobs, live, left, out):
+        """numpy: the reference of _fit_compiled, and where a system is singular."""
         names = list(dict.fromkeys(jobs[i][0] for i in live))
         sizes = [self.cfg.candidates[name][1] for name in names]
         width = max(sizes)

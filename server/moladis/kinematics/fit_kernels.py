@@ -1,0 +1,252 @@
+"""Compiled kernels of the constrained lever-arm fit (moladis-1.6, clip_constrained.py).
+
+The fit is hundreds of tiny systems (6x6 to 15x15) per clipped stretch: its normal equations,
+then up to three active-set rounds of a KKT-like solve each. In numpy every one of those is a
+handful of calls on small arrays, and the calls' overhead, not the arithmetic, was half of an
+upload's decode + pipeline CPU (issue 25, rounds 6-7). Here each batch is one compiled loop
+(numba, `cache=True`: compiled once per machine, loaded from the cache by later processes).
+
+These kernels do the same arithmetic as `clip_constrained._Stretch`'s numpy methods, which stay
+as the readable reference and as the fallback wherever a system is singular (LAPACK's error
+decides which fits fail, exactly as before); tests/kinematics/test_fit_kernels.py checks the two
+against each other. Sums run in another order than BLAS's, so results agree within rounding
+(about 1e-12 relative), not bit for bit.
+
+The solver is solver.py's: scale to a unit diagonal, add the ridge, then an LU factorisation
+with partial pivoting (LAPACK's gesv algorithm) and the same singular test (a zero pivot).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+
+def _cache_dir() -> str:
+    """NUMBA_CACHE_DIR if set; else <venv>/var/cache/numba (sys.prefix: set up by `make setup`,
+    so a clean clone compiles once); if that is not writable (a read-only install), a per-user
+    directory under the system temp dir. Numba would otherwise write next to the sources."""
+    for place in (Path(sys.prefix) / "var" / "cache" / "numba",
+                  Path(tempfile.gettempdir()) / f"moladis-numba-{os.getuid()}"):
+        try:
+            place.mkdir(parents=True, exist_ok=True)
+            probe = place / ".writable"
+            probe.touch()
+            return str(place)
+        except OSError:
+            continue
+    return ""
+
+
+if "NUMBA_CACHE_DIR" not in os.environ:
+    os.environ["NUMBA_CACHE_DIR"] = _cache_dir()
+
+import numba  # noqa: E402 - after NUMBA_CACHE_DIR, which numba reads at import
+import numpy as np  # noqa: E402
+
+jit = numba.njit(cache=True, nogil=True)
+
+
+@jit
+def _solve_scaled(a, r, p, ridge, x):
+    """x[:p] with (a + ridge diag(a)) x = r, scaled as solver.ScaledSpd; False if singular."""
+    s = np.empty(p)
+    m = np.empty((p, p))
+    y = np.empty(p)
+    for i in range(p):
+        s[i] = 1.0 / np.sqrt(max(a[i, i], 1e-300))
+    for i in range(p):
+        for j in range(p):
+            m[i, j] = a[i, j] * s[i] * s[j]
+        m[i, i] += ridge
+        y[i] = r[i] * s[i]
+    for k in range(p):
+        piv = k
+        best = abs(m[k, k])
+        for i in range(k + 1, p):
+            if abs(m[i, k]) > best:
+                best = abs(m[i, k])
+                piv = i
+        if m[piv, k] == 0.0:
+            return False
+        if piv != k:
+            for j in range(p):
+                m[k, j], m[piv, j] = m[piv, j], m[k, j]
+            y[k], y[piv] = y[piv], y[k]
+        inv = 1.0 / m[k, k]
+        for i in range(k + 1, p):
+            f = m[i, k] * inv
+            m[i, k] = f
+            for j in range(k + 1, p):
+                m[i, j] -= f * m[k, j]
+            y[i] -= f * y[k]
+    for i in range(p - 1, -1, -1):
+        v = y[i]
+        for j in range(i + 1, p):
+            v -= m[i, j] * x[j]
+        x[i] = v / m[i, i]
+    for i in range(p):
+        x[i] *= s[i]
+    return True
+
+
+@jit
+def normal_equations(design, target, rows, n_fixed, drift_ridge, ridge, fit_sigma_g, correlated_rows):
+    """`fit_normal_equations` for each row set of `rows` (k, n, 3) on one candidate's design
+    (n, 3, p) and target (n, 3): (normal (k, p, p), rhs (k, p), status (k,)), status 1 formed,
+    0 too few rows (< 4 p), -1 a singular plain fit (the caller redoes those with LAPACK)."""
+    n, _, p = design.shape
+    k = rows.shape[0]
+    normal = np.zeros((k, p, p))
+    rhs = np.zeros((k, p))
+    status = np.zeros(k, np.int64)
+    x0 = np.empty(p)
+    for b in range(k):
+        count = 0
+        for i in range(n):
+            for j in range(3):
+                if rows[b, i, j]:
+                    count += 1
+        if count < 4 * p:
+            continue
+        nm = normal[b]
+        r = rhs[b]
+        for i in range(n):
+            for j in range(3):
+                if rows[b, i, j]:
+                    y = target[i, j]
+                    for q in range(p):
+                        dq = design[i, j, q]
+                        r[q] += dq * y
+                        for u in range(q, p):
+                            nm[q, u] += dq * design[i, j, u]
+        for q in range(p):
+            for u in range(q + 1, p):
+                nm[u, q] = nm[q, u]
+        for q in range(n_fixed, p):
+            nm[q, q] += drift_ridge * count
+        if not _solve_scaled(nm, r, p, ridge, x0):
+            status[b] = -1
+            continue
+        total = 0.0
+        for i in range(n):
+            for j in range(3):
+                if rows[b, i, j]:
+                    v = 0.0
+                    for q in range(p):
+                        v += design[i, j, q] * x0[q]
+                    v -= target[i, j]
+                    total += v * v
+        sigma_g = max(np.sqrt(total / count), fit_sigma_g)
+        w = 1.0 / (sigma_g**2 * correlated_rows)
+        for q in range(p):
+            r[q] *= w
+            for u in range(p):
+                nm[q, u] *= w
+        status[b] = 1
+    return normal, rhs, status
+
+
+@jit
+def _constraint(design, weighted_rot, gravity_body, raw, active, p, jac, j0):
+    """_Stretch.constraint: J (3, p) and j0 (3,) of the `active` clipped entries."""
+    m = design.shape[0]
+    jac[:, :] = 0.0
+    j0[:] = 0.0
+    for n in range(m):
+        for j in range(3):
+            if active[n, j]:
+                one = gravity_body[n, j] - raw[n, j]
+                for i in range(3):
+                    w = weighted_rot[n, i, j]
+                    for q in range(p):
+                        jac[i, q] += w * design[n, j, q]
+                    j0[i] += w * one
+
+
+@jit
+def active_set_fits(normal_w, rhs_w, which, sizes, shift, left, designs, gravity_body, weighted_rot, raw, clip,
+                    sign, floor, sigma2, ridge, iterations):
+    """_Stretch.fit_batch's rounds for each fit b of the stack: normal_w (b, W, W) and rhs_w
+    (b, W) hold its weighted normal equations (padded to W), `which` its candidate, designs
+    (candidates, m, 3, W) the stretch's design rows (padded with zeros). Returns (x (b, W),
+    stretch rows (b, m, 3), solved (b,) bool, singular): singular True when some system had a
+    zero pivot, and then the caller solves the whole stack with LAPACK instead."""
+    b_count, width = rhs_w.shape
+    m = clip.shape[0]
+    x_all = np.zeros((b_count, width))
+    rows_all = np.zeros((b_count, m, 3))
+    solved = np.zeros(b_count, np.bool_)
+    jac = np.empty((3, width))
+    j0 = np.empty(3)
+    d = np.empty(3)
+    system = np.empty((width, width))
+    r = np.empty(width)
+    model = np.empty((m, 3))
+    active = np.empty((m, 3), np.bool_)
+    for b in range(b_count):
+        c = which[b]
+        p = sizes[c]
+        design = designs[c]
+        x = x_all[b]
+        active[:, :] = clip
+        for round_ in range(iterations):
+            _constraint(design, weighted_rot, gravity_body, raw, active, p, jac, j0)
+            for i in range(3):
+                d[i] = -(left[i] + j0[i]) + shift[b, i]
+            for q in range(p):
+                for u in range(p):
+                    v = 0.0
+                    for i in range(3):
+                        v += jac[i, q] * jac[i, u]
+                    system[q, u] = normal_w[b, q, u] + v / sigma2
+                v = 0.0
+                for i in range(3):
+                    v += jac[i, q] * d[i]
+                r[q] = rhs_w[b, q] + v / sigma2
+            if not _solve_scaled(system, r, p, ridge, x):
+                return x_all, rows_all, solved, True
+            moved = False
+            for n in range(m):
+                for j in range(3):
+                    if clip[n, j]:
+                        v = 0.0
+                        for q in range(p):
+                            v += x[q] * design[n, j, q]
+                        model[n, j] = v + gravity_body[n, j]
+                        below = sign[n, j] * model[n, j] < floor[n, j]
+                        if below and active[n, j]:
+                            moved = True
+                        active[n, j] = not below
+                    else:
+                        active[n, j] = False
+            if not moved or round_ == iterations - 1:
+                for n in range(m):
+                    for j in range(3):
+                        if clip[n, j]:
+                            v = sign[n, j] * model[n, j]
+                            if v < floor[n, j]:
+                                v = floor[n, j]
+                            rows_all[b, n, j] = sign[n, j] * v
+                        else:
+                            rows_all[b, n, j] = raw[n, j]
+                solved[b] = True
+                break
+    return x_all, rows_all, solved, False
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel with the types the fit passes, so the
+    cost lands at start-up and not in a request."""
+    n, m, p, w = 40, 4, 6, 15
+    rng = np.random.default_rng(0)
+    design = rng.normal(size=(n, 3, p))
+    normal_equations(design, rng.normal(size=(n, 3)), np.ones((2, n, 3), bool), 3, 1e-3, 1e-9, 0.02, 320.0)
+    clip = np.zeros((m, 3), bool)
+    clip[1:3, 0] = True
+    normal_w = np.tile(np.eye(w), (2, 1, 1))
+    active_set_fits(normal_w, np.zeros((2, w)), np.zeros(2, np.int64), np.array([p], np.int64), np.zeros((2, 3)),
+                    np.zeros(3), np.zeros((1, m, 3, w)), np.zeros((m, 3)), np.zeros((m, 3, 3)), np.ones((m, 3)),
+                    clip, np.ones((m, 3)), np.zeros((m, 3)), 0.09, 1e-9, 3)

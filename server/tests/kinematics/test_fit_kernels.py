@@ -1,0 +1,122 @@
+"""The constrained fit's compiled kernels (fit_kernels) against its numpy reference (issue 25 round 8).
+
+Equal within rounding (the sums run in another order than BLAS's) and no decision flipped:
+every chosen candidate, alternative set, flag and string the same. The fallback to the numpy
+reference where a system is singular, and the warm-up covering the types a real fit passes
+(so no compilation lands in a request), are checked too."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from moladis.app.bench_pipeline_compare import differences, plain, simulate_sensor_range
+from moladis.kinematics import clip_constrained, fit_kernels, process_imu, simulate_throw
+
+SEEDS = range(6)
+SENSOR = "lsm9ds1_8g"  # every simulated throw clips at 8 g, so each runs the constrained fit
+
+
+def _run(compiled: bool, monkeypatch) -> dict:
+    monkeypatch.setattr(clip_constrained, "COMPILED", compiled)
+    fits: list = []
+    original = clip_constrained.ConstrainedFit.reconstruct
+
+    def recording(self, capture, clip, base=None):  # noqa: ANN001, ANN202
+        out = original(self, capture, clip, base)
+        fits.append(plain({"accel_g": out.accel_g, "stretches": [
+            {"model": f.model, "scores": getattr(f, "scores", None), "alternatives": getattr(f, "alternatives", None),
+             "unexplained_mps": getattr(f, "unexplained_mps", None)} for f in out.stretches]}))
+        return out
+
+    monkeypatch.setattr(clip_constrained.ConstrainedFit, "reconstruct", recording)
+    results = {}
+    for seed in SEEDS:
+        fits.clear()
+        samples, _ = simulate_throw(seed, SENSOR)
+        with np.errstate(all="ignore"):
+            result = process_imu(samples, accel_range_g=simulate_sensor_range(SENSOR))
+        results[seed] = {"result": plain(result), "fits": list(fits)}
+    monkeypatch.setattr(clip_constrained.ConstrainedFit, "reconstruct", original)
+    return results
+
+
+def _count_calls(monkeypatch, name: str) -> list:
+    calls = []
+    kernel = getattr(fit_kernels, name)
+
+    def counted(*a):  # noqa: ANN002, ANN202
+        out = kernel(*a)
+        calls.append(out)
+        return out
+
+    monkeypatch.setattr(fit_kernels, name, counted)
+    return calls
+
+
+def test_the_compiled_fit_equals_the_numpy_reference_within_rounding_and_no_decision_flips(monkeypatch):
+    reference = _run(False, monkeypatch)
+    calls = _count_calls(monkeypatch, "active_set_fits")
+    compiled = _run(True, monkeypatch)
+    stretches = [s for r in reference.values() for fit in r["fits"] for s in fit["stretches"]]
+    fitted = sum(1 for s in stretches if s["model"] != "none")
+    assert fitted >= 4, f"expected at least 4 fitted stretches to compare, got {fitted}"
+    # Each fitted stretch: one batch of every candidate, one of the chosen one's shifted fits.
+    assert len(calls) >= 2 * fitted, f"expected the kernel in every fit ({2 * fitted} calls), got {len(calls)}"
+    assert not any(singular for *_, singular in calls)
+    worst = [0.0, "-"]
+    assert differences(reference, compiled, "", 1e-9, worst) == []
+    assert worst[0] < 1e-9
+
+
+def test_a_singular_system_in_a_kernel_hands_the_batch_to_the_numpy_reference(monkeypatch):
+    """Both kernels report a zero pivot in every batch: the results are then the reference's,
+    bit for bit (the garbage they return alongside is never used)."""
+    reference = _run(False, monkeypatch)
+    fits, normals = fit_kernels.active_set_fits, fit_kernels.normal_equations
+    seen = []
+
+    def singular_fit(*a):  # noqa: ANN002, ANN202
+        x, rows, solved, _ = fits(*a)
+        seen.append("fit")
+        return x * np.nan, rows * np.nan, solved, True
+
+    def singular_plain(*a):  # noqa: ANN002, ANN202
+        normal, rhs, status = normals(*a)
+        seen.append("normal")
+        status[-1] = -1
+        return normal * np.nan, rhs * np.nan, status
+
+    monkeypatch.setattr(fit_kernels, "active_set_fits", singular_fit)
+    monkeypatch.setattr(fit_kernels, "normal_equations", singular_plain)
+    handed = _run(True, monkeypatch)
+    assert {"fit", "normal"} <= set(seen)
+    assert differences(reference, handed, "", 0.0, [0.0, "-"]) == []
+
+
+def test_the_solver_kernel_matches_lapack_and_reports_a_zero_pivot():
+    rng = np.random.default_rng(3)
+    for p in (3, 6, 15):
+        a = rng.normal(size=(2 * p, p))
+        normal = a.T @ a
+        r = rng.normal(size=p)
+        x = np.empty(p)
+        assert fit_kernels._solve_scaled(normal, r, p, 1e-9, x)
+        s = 1.0 / np.sqrt(normal.diagonal())
+        expected = np.linalg.solve(normal * s[:, None] * s[None, :] + 1e-9 * np.eye(p), r * s) * s
+        np.testing.assert_allclose(x, expected, rtol=1e-10)
+    ones = np.ones((2, 2))
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.solve(ones, np.ones(2))
+    assert not fit_kernels._solve_scaled(ones, np.ones(2), 2, 0.0, np.empty(2))
+
+
+def test_warm_up_compiles_the_types_a_real_fit_passes():
+    fit_kernels.warm_up()
+    before = {k: len(getattr(fit_kernels, k).signatures) for k in ("normal_equations", "active_set_fits")}
+    assert before == {"normal_equations": 1, "active_set_fits": 1}
+    samples, _ = simulate_throw(0, SENSOR)
+    with np.errstate(all="ignore"):
+        process_imu(samples, accel_range_g=simulate_sensor_range(SENSOR))
+    after = {k: len(getattr(fit_kernels, k).signatures) for k in before}
+    assert after == before, f"a real fit compiled new signatures: {before} -> {after}"
