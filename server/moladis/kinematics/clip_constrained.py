@@ -184,7 +184,7 @@ class _Stretch:
                     todo[key] = rows
         if not todo:
             return
-        if COMPILED:
+        if COMPILED and len(todo) <= 8:  # the kernel sums 2^len(todo) groups of rows
             normal, rhs, status = fit_kernels.normal_equations(
                 self.designs[name], self.target, np.stack(list(todo.values())), n_fixed, self.cfg.drift_ridge,
                 self.cfg.ridge, self.cfg.fit_sigma_g, float(self.cfg.correlated_rows))
@@ -354,6 +354,8 @@ class _Stretch:
         if self._heldout[name] is None:
             return float("nan")
         design, target = self._heldout[name]
+        if COMPILED:
+            return fit_kernels.rms_residual(design, target, np.ascontiguousarray(x))
         r = design @ x - target
         return float(np.sqrt(np.mean(r**2)))
 

@@ -96,37 +96,60 @@ def _solve_scaled(a, r, p, ridge, x):
 def normal_equations(design, target, rows, n_fixed, drift_ridge, ridge, fit_sigma_g, correlated_rows):
     """`fit_normal_equations` for each row set of `rows` (k, n, 3) on one candidate's design
     (n, 3, p) and target (n, 3): (normal (k, p, p), rhs (k, p), status (k,)), status 1 formed,
-    0 too few rows (< 4 p), -1 a singular plain fit (the caller redoes those with LAPACK)."""
+    0 too few rows (< 4 p), -1 a singular plain fit (the caller redoes those with LAPACK).
+
+    The row sets overlap (the windows are nested), so each sample's products are summed once
+    into the group of samples that belong to the same sets, and each set's sums are the sum of
+    its groups': half the work of summing every set on its own."""
     n, _, p = design.shape
     k = rows.shape[0]
     normal = np.zeros((k, p, p))
     rhs = np.zeros((k, p))
     status = np.zeros(k, np.int64)
+    counts = np.zeros(k, np.int64)
     x0 = np.empty(p)
-    for b in range(k):
-        count = 0
-        for i in range(n):
-            for j in range(3):
+    groups = 1 << k
+    member = np.zeros((n, 3), np.int64)
+    for i in range(n):
+        for j in range(3):
+            g = 0
+            for b in range(k):
                 if rows[b, i, j]:
-                    count += 1
-        if count < 4 * p:
+                    g |= 1 << b
+                    counts[b] += 1
+            member[i, j] = g
+    gram = np.zeros((groups, p, p))
+    pull = np.zeros((groups, p))
+    used = np.zeros(groups, np.bool_)
+    for i in range(n):
+        for j in range(3):
+            g = member[i, j]
+            if g == 0:
+                continue
+            used[g] = True
+            nm = gram[g]
+            y = target[i, j]
+            for q in range(p):
+                dq = design[i, j, q]
+                pull[g, q] += dq * y
+                for u in range(q, p):
+                    nm[q, u] += dq * design[i, j, u]
+    for b in range(k):
+        if counts[b] < 4 * p:
             continue
         nm = normal[b]
         r = rhs[b]
-        for i in range(n):
-            for j in range(3):
-                if rows[b, i, j]:
-                    y = target[i, j]
-                    for q in range(p):
-                        dq = design[i, j, q]
-                        r[q] += dq * y
-                        for u in range(q, p):
-                            nm[q, u] += dq * design[i, j, u]
+        for g in range(1, groups):
+            if used[g] and (g >> b) & 1:
+                for q in range(p):
+                    r[q] += pull[g, q]
+                    for u in range(q, p):
+                        nm[q, u] += gram[g, q, u]
         for q in range(p):
             for u in range(q + 1, p):
                 nm[u, q] = nm[q, u]
         for q in range(n_fixed, p):
-            nm[q, q] += drift_ridge * count
+            nm[q, q] += drift_ridge * counts[b]
         if not _solve_scaled(nm, r, p, ridge, x0):
             status[b] = -1
             continue
@@ -139,7 +162,7 @@ def normal_equations(design, target, rows, n_fixed, drift_ridge, ridge, fit_sigm
                         v += design[i, j, q] * x0[q]
                     v -= target[i, j]
                     total += v * v
-        sigma_g = max(np.sqrt(total / count), fit_sigma_g)
+        sigma_g = max(np.sqrt(total / counts[b]), fit_sigma_g)
         w = 1.0 / (sigma_g**2 * correlated_rows)
         for q in range(p):
             r[q] *= w
@@ -237,6 +260,19 @@ def active_set_fits(normal_w, rhs_w, which, sizes, shift, left, designs, gravity
     return x_all, rows_all, solved, False
 
 
+@jit
+def rms_residual(design, target, x):
+    """sqrt(mean((design @ x - target)^2)): a candidate's held-out score (design (N, p))."""
+    total = 0.0
+    for i in range(design.shape[0]):
+        v = 0.0
+        for q in range(design.shape[1]):
+            v += design[i, q] * x[q]
+        v -= target[i]
+        total += v * v
+    return np.sqrt(total / design.shape[0])
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel with the types the fit passes, so the
     cost lands at start-up and not in a request."""
@@ -244,6 +280,7 @@ def warm_up() -> None:
     rng = np.random.default_rng(0)
     design = rng.normal(size=(n, 3, p))
     normal_equations(design, rng.normal(size=(n, 3)), np.ones((2, n, 3), bool), 3, 1e-3, 1e-9, 0.02, 320.0)
+    rms_residual(design[:, 0, :].copy(), np.zeros(n), np.zeros(p))
     clip = np.zeros((m, 3), bool)
     clip[1:3, 0] = True
     normal_w = np.tile(np.eye(w), (2, 1, 1))

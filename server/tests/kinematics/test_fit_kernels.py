@@ -89,6 +89,8 @@ def test_a_singular_system_in_a_kernel_hands_the_batch_to_the_numpy_reference(mo
 
     monkeypatch.setattr(fit_kernels, "active_set_fits", singular_fit)
     monkeypatch.setattr(fit_kernels, "normal_equations", singular_plain)
+    # The held-out score is not a solve: here it is the reference's arithmetic, so all is bitwise.
+    monkeypatch.setattr(fit_kernels, "rms_residual", lambda a, y, x: float(np.sqrt(np.mean((a @ x - y) ** 2))))
     handed = _run(True, monkeypatch)
     assert {"fit", "normal"} <= set(seen)
     assert differences(reference, handed, "", 0.0, [0.0, "-"]) == []
@@ -113,8 +115,9 @@ def test_the_solver_kernel_matches_lapack_and_reports_a_zero_pivot():
 
 def test_warm_up_compiles_the_types_a_real_fit_passes():
     fit_kernels.warm_up()
-    before = {k: len(getattr(fit_kernels, k).signatures) for k in ("normal_equations", "active_set_fits")}
-    assert before == {"normal_equations": 1, "active_set_fits": 1}
+    kernels = ("normal_equations", "active_set_fits", "rms_residual")
+    before = {k: len(getattr(fit_kernels, k).signatures) for k in kernels}
+    assert before == {"normal_equations": 1, "active_set_fits": 1, "rms_residual": 1}
     samples, _ = simulate_throw(0, SENSOR)
     with np.errstate(all="ignore"):
         process_imu(samples, accel_range_g=simulate_sensor_range(SENSOR))
