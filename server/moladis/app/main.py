@@ -30,6 +30,7 @@ from moladis.app.crud.media import VideoRejected
 from moladis.app.api.routes.media import VIDEO_UPLOAD_PATH
 from moladis.app.media.store import MediaStoreError, make_media_store
 from moladis.app.web import mount_web
+from moladis.kinematics import fit_kernels
 
 log = logging.getLogger("moladis.app")
 
@@ -100,6 +101,9 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     # cyclic collector's reach. Without this, a full collection during a 10,000-row squad query
     # walks every module object too and turns a 15 ms request into 60 ms (bench/server.md).
     if not gc.get_freeze_count():  # once per process (tests start many apps)
+        # The constrained fit's compiled kernels: loaded from numba's cache (or compiled, the
+        # first time on a machine) here, not in the first upload.
+        fit_kernels.warm_up()
         gc.collect()
         gc.freeze()
     yield
