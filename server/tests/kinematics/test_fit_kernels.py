@@ -41,6 +41,16 @@ def _run(compiled: bool, monkeypatch) -> dict:
     return results
 
 
+_REFERENCE: dict = {}
+
+
+def _reference(monkeypatch) -> dict:
+    """The numpy reference's results, computed once for the tests that compare with them."""
+    if not _REFERENCE:
+        _REFERENCE.update(_run(False, monkeypatch))
+    return _REFERENCE
+
+
 def _count_calls(monkeypatch, name: str) -> list:
     calls = []
     kernel = getattr(fit_kernels, name)
@@ -55,7 +65,7 @@ def _count_calls(monkeypatch, name: str) -> list:
 
 
 def test_the_compiled_fit_equals_the_numpy_reference_within_rounding_and_no_decision_flips(monkeypatch):
-    reference = _run(False, monkeypatch)
+    reference = _reference(monkeypatch)
     calls = _count_calls(monkeypatch, "active_set_fits")
     compiled = _run(True, monkeypatch)
     stretches = [s for r in reference.values() for fit in r["fits"] for s in fit["stretches"]]
@@ -72,7 +82,7 @@ def test_the_compiled_fit_equals_the_numpy_reference_within_rounding_and_no_deci
 def test_a_singular_system_in_a_kernel_hands_the_batch_to_the_numpy_reference(monkeypatch):
     """Both kernels report a zero pivot in every batch: the results are then the reference's,
     bit for bit (the garbage they return alongside is never used)."""
-    reference = _run(False, monkeypatch)
+    reference = _reference(monkeypatch)
     fits, normals = fit_kernels.active_set_fits, fit_kernels.normal_equations
     seen = []
 
