@@ -273,6 +273,25 @@ def rms_residual(design, target, x):
     return np.sqrt(total / design.shape[0])
 
 
+@jit
+def prefix_product(w, x, y, z):
+    """quaternion.integrate_gyro's parallel prefix product, in place on the four components:
+    the same passes and, term for term, the same IEEE operations in the same order (no
+    contraction), so bit for bit the numpy passes' result. Each pass runs k downwards, so
+    q[k - offset] is still the previous pass's value when q[k] reads it."""
+    n = len(w)
+    offset = 1
+    while offset < n:
+        for k in range(n - 1, offset - 1, -1):
+            pw, px, py, pz = w[k - offset], x[k - offset], y[k - offset], z[k - offset]
+            qw, qx, qy, qz = w[k], x[k], y[k], z[k]
+            w[k] = pw * qw - px * qx - py * qy - pz * qz
+            x[k] = pw * qx + px * qw + py * qz - pz * qy
+            y[k] = pw * qy - px * qz + py * qw + pz * qx
+            z[k] = pw * qz + px * qy - py * qx + pz * qw
+        offset *= 2
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel with the types the fit passes, so the
     cost lands at start-up and not in a request."""
@@ -281,6 +300,7 @@ def warm_up() -> None:
     design = rng.normal(size=(n, 3, p))
     normal_equations(design, rng.normal(size=(n, 3)), np.ones((2, n, 3), bool), 3, 1e-3, 1e-9, 0.02, 320.0)
     rms_residual(design[:, 0, :].copy(), np.zeros(n), np.zeros(p))
+    prefix_product(*(np.ones(5) for _ in range(4)))
     clip = np.zeros((m, 3), bool)
     clip[1:3, 0] = True
     normal_w = np.tile(np.eye(w), (2, 1, 1))

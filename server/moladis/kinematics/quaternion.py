@@ -10,6 +10,11 @@ import math
 
 import numpy as np
 
+from . import fit_kernels
+
+# The prefix product runs in fit_kernels (compiled, bit for bit these passes); False: numpy.
+COMPILED = True
+
 
 def multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
@@ -112,8 +117,10 @@ def integrate_gyro(q0: np.ndarray, gyro_rps: np.ndarray, dt_s: np.ndarray) -> np
     # One contiguous array per component: each pass is `multiply`'s arithmetic, term for term,
     # without the strided (n, 4) layout.
     w, x, y, z = (np.ascontiguousarray(steps[:, i]) for i in range(4))
+    if COMPILED:
+        fit_kernels.prefix_product(w, x, y, z)
     offset = 1
-    while offset < n:
+    while offset < n and not COMPILED:
         pw, px, py, pz = w[:-offset], x[:-offset], y[:-offset], z[:-offset]
         qw, qx, qy, qz = w[offset:], x[offset:], y[offset:], z[offset:]
         product = (

@@ -125,11 +125,26 @@ def test_the_solver_kernel_matches_lapack_and_reports_a_zero_pivot():
 
 def test_warm_up_compiles_the_types_a_real_fit_passes():
     fit_kernels.warm_up()
-    kernels = ("normal_equations", "active_set_fits", "rms_residual")
+    kernels = ("normal_equations", "active_set_fits", "rms_residual", "prefix_product")
     before = {k: len(getattr(fit_kernels, k).signatures) for k in kernels}
-    assert before == {"normal_equations": 1, "active_set_fits": 1, "rms_residual": 1}
+    assert before == {k: 1 for k in kernels}
     samples, _ = simulate_throw(0, SENSOR)
     with np.errstate(all="ignore"):
         process_imu(samples, accel_range_g=simulate_sensor_range(SENSOR))
     after = {k: len(getattr(fit_kernels, k).signatures) for k in before}
     assert after == before, f"a real fit compiled new signatures: {before} -> {after}"
+
+
+def test_the_compiled_gyro_prefix_product_is_bit_for_bit_the_numpy_passes(monkeypatch):
+    from moladis.kinematics import quaternion as quat
+
+    rng = np.random.default_rng(11)
+    gyro = rng.normal(scale=8.0, size=(2856, 3))
+    dt = np.full(2856, 1 / 476)
+    q0 = np.array([0.9, 0.1, -0.3, 0.2]) / np.linalg.norm([0.9, 0.1, -0.3, 0.2])
+    monkeypatch.setattr(quat, "COMPILED", False)
+    reference = quat.integrate_gyro(q0, gyro, dt)
+    monkeypatch.setattr(quat, "COMPILED", True)
+    compiled = quat.integrate_gyro(q0, gyro, dt)
+    assert np.array_equal(compiled, reference)
+    assert not np.array_equal(compiled[1:], np.broadcast_to(q0, (2855, 4)))  # it did turn
