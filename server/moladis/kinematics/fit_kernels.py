@@ -12,6 +12,8 @@ decides which fits fail, exactly as before); tests/kinematics/test_fit_kernels.p
 against each other. Sums run in another order than BLAS's, so results agree within rounding
 (about 1e-12 relative), not bit for bit.
 
+Also here: quaternion.integrate_gyro's prefix product, bit for bit its numpy passes.
+
 The solver is solver.py's: scale to a unit diagonal, add the ridge, then an LU factorisation
 with partial pivoting (LAPACK's gesv algorithm) and the same singular test (a zero pivot).
 """
