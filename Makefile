@@ -26,13 +26,19 @@ help:
 	@echo "make bench-accuracy | bench-ablation | bench-speed | bench-identifiability | bench-interval   one benchmark (installs the bench package)"
 
 # What serving needs, nothing more: the test set-up (testees, firmware) is in setup-test.
-setup: $(VENV)/.stamp web/node_modules/.stamp web/dist/index.html
+setup: $(VENV)/.stamp $(VENV)/.kernels-stamp web/node_modules/.stamp web/dist/index.html
 
 # pip and npm print their progress: a first run downloads for a minute or two.
 $(VENV)/.stamp: requirements.lock server/pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install --disable-pip-version-check --progress-bar on -r requirements.lock
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e server
+	touch $@
+
+# The pipeline's numba kernels compiled once into their cache (.venv/var/cache/numba, about 20 s),
+# so neither the first server start nor the first test pays it; again when the kernels change.
+$(VENV)/.kernels-stamp: $(VENV)/.stamp server/moladis/kinematics/fit_kernels.py
+	$(PY) -c "from moladis.kinematics import fit_kernels; fit_kernels.warm_up()"
 	touch $@
 
 # The benchmark package (bench/moladis_bench: generators, benches, walk probes) and what only it
