@@ -35,6 +35,13 @@ UPLOAD_PHASES = (  # (module, function, label): timed inside the route's job
     ("moladis.app.crud.summaries", "refresh", "summaries recount"),
     ("moladis.app.crud.throws", "store_throw", "store_throw (all of the write)"),
     ("moladis.app.crud.throws", "create_throw", "create_throw (the route's crud call)"),
+    # issue 25 round 8: the parts around the crud call and inside the write (absent on older trees: "-")
+    ("moladis.app.crud.throws", "decode_b64", "base64 decode"),
+    ("moladis.app.crud.throws", "_insert_rows", "INSERT of the throw and its data"),
+    ("sqlalchemy.orm.Session", "commit", "Session.commit (every one: the summaries' upkeep, COMMIT)"),
+    ("starlette.requests.Request", "json", "JSON parse of the request body (event loop)"),
+    ("fastapi.dependencies.utils", "request_body_to_args", "body validation into ThrowCreate (event loop)"),
+    ("moladis.app.api.deps", "authenticate", "authentication (its own job)"),
 )
 
 
@@ -61,21 +68,58 @@ def _count_thread_jobs(jobs: list[float]):  # noqa: ANN202 - returns the undo
 def _time_phases(phases: dict[str, float]):  # noqa: ANN202 - returns the undo
     import importlib
 
+    import inspect
+
     originals = []
     for module_name, name, label in UPLOAD_PHASES:
-        module = importlib.import_module(module_name)
-        func = getattr(module, name)
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError:  # a class: module.Class
+            parent, _, attr = module_name.rpartition(".")
+            module = getattr(importlib.import_module(parent), attr)
+        func = getattr(module, name, None)
+        if func is None:  # not in this tree
+            phases[label] = np.nan
+            continue
 
-        def timed(*a, _func=func, _label=label, **k):  # noqa: ANN002, ANN003, ANN202
-            c0 = time.thread_time()
-            try:
-                return _func(*a, **k)
-            finally:
-                phases[_label] += time.thread_time() - c0
+        if inspect.iscoroutinefunction(func):  # on the event loop: its thread's CPU while it runs
+            async def timed(*a, _func=func, _label=label, **k):  # noqa: ANN002, ANN003, ANN202
+                c0 = time.thread_time()
+                try:
+                    return await _func(*a, **k)
+                finally:
+                    phases[_label] += time.thread_time() - c0
+        else:
+            def timed(*a, _func=func, _label=label, **k):  # noqa: ANN002, ANN003, ANN202
+                c0 = time.thread_time()
+                try:
+                    return _func(*a, **k)
+                finally:
+                    phases[_label] += time.thread_time() - c0
 
         originals.append((module, name, func))
         setattr(module, name, timed)
     return lambda: [setattr(module, name, func) for module, name, func in reversed(originals)]
+
+
+def _time_gc(phases: dict[str, float]):  # noqa: ANN202 - returns the undo
+    """The cyclic collector's CPU, whichever thread it interrupts (gc.callbacks: start and stop
+    of every collection), as the phase "cyclic GC (any thread)"."""
+    import gc
+
+    started: list[float] = []
+
+    def callback(phase: str, _info: dict) -> None:
+        if phase == "start":
+            started.append(time.thread_time())
+        elif started:
+            phases[GC_PHASE] += time.thread_time() - started.pop()
+
+    gc.callbacks.append(callback)
+    return lambda: gc.callbacks.remove(callback)
+
+
+GC_PHASE = "cyclic GC (any thread, inside the others or not)"
 
 
 def _gzip_costs(answer: bytes, repeats: int = 50) -> None:
@@ -107,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     jobs = [0.0]
     phases: dict[str, float] = collections.defaultdict(float)
-    undo = [_count_thread_jobs(jobs), _time_phases(phases)]
+    undo = [_count_thread_jobs(jobs), _time_phases(phases), _time_gc(phases)]
     try:
         return _run(args, jobs, phases)
     finally:
@@ -171,7 +215,8 @@ def _run(args: argparse.Namespace, jobs: list[float], phases: dict[str, float]) 
                 client.request("POST", "/api/throws", headers=headers, json=bodies[i])  # warm-up
             for case, method, url_of, body_of, n in cases:
                 wall, cpu, job, answers = [], [], [], []
-                phases.clear()
+                for label in phases:
+                    phases[label] *= 0  # keeps "not in this tree" (nan)
                 for i in range(n):
                     body = body_of(i) if body_of else None
                     j0, c0, t0 = jobs[0], time.process_time(), time.perf_counter()
@@ -192,8 +237,8 @@ def _run(args: argparse.Namespace, jobs: list[float], phases: dict[str, float]) 
                 if method == "POST":
                     print("\nupload phases, thread CPU per upload (mean; nested: the last two hold the others)\n")
                     print("| phase | CPU ms |\n|---|---:|")
-                    for _, _, label in UPLOAD_PHASES:
-                        print(f"| {label} | {phases[label] / n * 1000:.2f} |")
+                    for label in (*(label for _, _, label in UPLOAD_PHASES), GC_PHASE):
+                        print(f"| {label} | " + ("-" if np.isnan(phases[label]) else f"{phases[label] / n * 1000:.2f}") + " |")
         app.state.engine.dispose()
     finally:
         if cluster is not None:

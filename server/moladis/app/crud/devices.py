@@ -106,6 +106,12 @@ def may_report_on(db: Session, *, user: User, device: Device, athlete_id: int) -
 _BY_BLE_ID = Prebuilt(select(*table_columns(Device)).where(Device.ble_id == bindparam("ble_id")).limit(1))
 
 
+# Whether a capture's calibration is in its device's history (built once, as _BY_BLE_ID).
+_CALIBRATION_KNOWN = Prebuilt(select(DeviceCalibration.id).where(
+    DeviceCalibration.device_id == bindparam("device_id"), DeviceCalibration.calibration_id == bindparam("calibration_id"),
+    DeviceCalibration.source == "capture").limit(1))
+
+
 def upsert_capture_device(db: Session, *, user: User, header: SessionHeader, athlete_id: int) -> Device | None:
     """The device a capture came from, registered on first sight (owner: see _device_owner_for),
     its firmware and sensor kept current, and a calibration it reports added to its history;
@@ -129,18 +135,16 @@ def upsert_capture_device(db: Session, *, user: User, header: SessionHeader, ath
     elif not may_report_on(db, user=user, device=device, athlete_id=athlete_id):
         return None
     else:
-        device.firmware = header.firmware
-        device.sensor_model = header.sensor_model
+        # Only a change: an unchanged device (every upload but the first after a firmware
+        # update) stays clean, so the commit's flush has nothing of it to compare.
+        if device.firmware != header.firmware:
+            device.firmware = header.firmware
+        if device.sensor_model != header.sensor_model:
+            device.sensor_model = header.sensor_model
     cal = header.calibration
     if cal.id != 0:
-        known = db.scalar(
-            select(DeviceCalibration.id).where(
-                DeviceCalibration.device_id == device.id,
-                DeviceCalibration.calibration_id == cal.id,
-                DeviceCalibration.source == "capture",
-            )
-        )
-        if known is None:
+        known = _CALIBRATION_KNOWN.raw(db.connection(), device_id=device.id, calibration_id=cal.id)
+        if not known:
             values = cal.to_canonical()
             values.pop("id")
             db.add(DeviceCalibration(device_id=device.id, calibration_id=cal.id, values=values, source="capture"))

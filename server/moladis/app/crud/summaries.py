@@ -551,6 +551,18 @@ def _throw_row(obj: Throw) -> tuple[tuple, tuple]:
     return row, (num(obj.peak_speed_mps), obj.simulated, obj.verification, obj.include_unverified)
 
 
+def note_inserted(session: Session, obj: Throw) -> None:
+    """Note a throw inserted in `session`'s transaction, as `_after_flush` notes one the ORM
+    flushed: a writer that inserts with a Core statement (the upload, crud/throws.py) calls
+    this, so the commit adds it to (or recounts) its cells all the same."""
+    touched: dict[int, set[int]] = session.info.setdefault(TOUCHED, defaultdict(set))
+    inserted: dict[tuple[int, int], list | None] = session.info.setdefault(INSERTED, {})
+    day = day_of(obj.captured_unix_ms)
+    touched[obj.athlete_id].add(day)
+    if inserted.get((obj.athlete_id, day), []) is not None:
+        inserted.setdefault((obj.athlete_id, day), []).append(_throw_row(obj))
+
+
 @event.listens_for(Session, "after_flush")
 def _after_flush(session: Session, _context) -> None:  # noqa: ANN001
     """Note the cells a flush touched; `_before_commit` recounts them. Recounting at commit, not
@@ -565,10 +577,7 @@ def _after_flush(session: Session, _context) -> None:  # noqa: ANN001
 
     for obj in session.new:
         if isinstance(obj, Throw):
-            day = day_of(obj.captured_unix_ms)
-            touched[obj.athlete_id].add(day)
-            if inserted.get((obj.athlete_id, day), []) is not None:
-                inserted.setdefault((obj.athlete_id, day), []).append(_throw_row(obj))
+            note_inserted(session, obj)
     for obj in session.dirty:
         if isinstance(obj, Throw) and session.is_modified(obj, include_collections=False):
             state = inspect(obj)

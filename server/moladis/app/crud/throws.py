@@ -20,12 +20,12 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from moladis.app import schemas
-from moladis.app.crud import access, device_keys, run_lock
+from moladis.app.crud import access, device_keys, run_lock, summaries
 from moladis.app.crud.bounds import check_capture, check_log_size, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.end_anchored import process_end_anchored
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
-from moladis.app.crud.fastsql import Prebuilt, read_only
+from moladis.app.crud.fastsql import Prebuilt, attach, read_only
 from moladis.app.models import Athlete, Role, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
 from moladis.frames import FrameError, decode_capture_log, session_to_imu
 from moladis.frames.imu import raw_counts
@@ -278,13 +278,46 @@ def store_throw(
         notes=notes, log=log, processed=processed, is_demo=is_demo,
         verification=verification, include_unverified=user.role != Role.athlete,
     )
-    # One flush for both rows: the unit of work inserts the throw first (ThrowData's foreign key
-    # and relationship), so a duplicate UUID still fails there, before the blobs are sent.
-    db.add_all((throw, data))
-    db.flush()
+    throw = _insert_rows(db, throw, data)
     if commit:
         db.commit()
     return throw
+
+
+def _insert_statement(table) -> Prebuilt:  # noqa: ANN001
+    return Prebuilt(table.insert().values({c: bindparam("v_" + c.key, type_=c.type) for c in table.columns}))
+
+
+# The two INSERTs of an upload, built once (crud/fastsql.py): the ORM's unit of work (dependency
+# sort, per-attribute history, the flush events) cost more CPU than sending the rows (issue 25
+# round 8, bench_split.py).
+_INSERT_THROW, _INSERT_DATA = _insert_statement(Throw.__table__), _insert_statement(ThrowData.__table__)
+
+
+def _row_values(obj: object, table) -> dict:  # noqa: ANN001
+    """Every column of `obj`'s row, its Python-side default where the object holds none (what the
+    ORM's INSERT would have sent)."""
+    values = {}
+    for column in table.columns:
+        value = obj.__dict__.get(column.key)
+        if value is None and column.default is not None:
+            value = column.default.arg(None) if column.default.is_callable else column.default.arg
+        values[column.key] = value
+    return values
+
+
+def _insert_rows(db: Session, throw: Throw, data: ThrowData) -> Throw:
+    """The throw, then its data (a duplicate UUID fails on the first, before the blobs are sent),
+    as Core INSERTs in the session's transaction; the summaries are told as the ORM's flush
+    would have (summaries.note_inserted). Returns the throw as a persistent instance of `db`
+    holding the stored values, as after a flush: a later change of it flushes as an UPDATE."""
+    conn = db.connection()
+    values = _row_values(throw, Throw.__table__)
+    _INSERT_THROW.run(conn, **{"v_" + k: v for k, v in values.items()})
+    _INSERT_DATA.run(conn, **{"v_" + k: v for k, v in _row_values(data, ThrowData.__table__).items()})
+    stored = attach(db, Throw, tuple(values), tuple(values.values()))
+    summaries.note_inserted(db, stored)
+    return stored
 
 
 def build_throw_rows(
