@@ -94,3 +94,31 @@ def test_a_real_devices_uploads_count_and_equal_a_rebuild(backend, world, simula
         assert [d.ble_id for d in db.scalars(select(Device))] == ["a1b2c3d4e5f6"]
     _, _, all_time, _ = assert_summaries_equal_a_rebuild(backend)
     assert sum(r["throw_count"] for r in all_time) == 3
+
+
+def test_an_upload_is_two_thread_pool_jobs_and_answers_the_stored_throw(client, world, simulated, monkeypatch):
+    """The authentication's job and the route's (writes keep their own authentication job:
+    api/deps._defer). Before round 8 FastAPI validated the route's answer again in a third."""
+    import anyio.to_thread
+
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "Ana")
+    jobs: list[str] = []
+    original = anyio.to_thread.run_sync
+
+    async def run_sync(func, *args, **kw):  # noqa: ANN001, ANN002, ANN003, ANN202
+        inner = getattr(func, "func", func)
+        jobs.append(getattr(inner, "__name__", type(inner).__name__))
+        return await original(func, *args, **kw)
+
+    monkeypatch.setattr(anyio.to_thread, "run_sync", run_sync)
+    body = upload_body(athlete.id, simulated[2], implement_kg=1.5)
+    first = client.post("/api/throws", json=body, headers=coach.headers)
+    assert first.status_code == 201, first.text
+    assert len(jobs) == 2, f"expected two thread-pool jobs, got {len(jobs)}: {jobs}"
+    assert first.headers["content-type"] == "application/json"
+    again = client.post("/api/throws", json=body, headers=coach.headers)
+    assert again.status_code == 200 and again.json() == first.json()
+    listed = client.get(f"/api/throws?athlete_id={athlete.id}", headers=coach.headers)
+    assert listed.json() == [first.json()]  # what FastAPI writes for the same model
+    assert first.json()["id"] == body["id"] and first.json()["implement_kg"] == 1.5

@@ -30,15 +30,16 @@ UPLOAD_RESPONSES = {
 }
 
 
-@router.post("", status_code=201, responses=UPLOAD_RESPONSES)
-def upload_throw(
-    payload: schemas.ThrowCreate, response: Response, user: CurrentUser, db: SessionDep, settings: SettingsDep
-) -> schemas.ThrowPublic:
+@router.post("", status_code=201, responses=UPLOAD_RESPONSES, response_model=schemas.ThrowPublic)
+def upload_throw(payload: schemas.ThrowCreate, user: CurrentUser, db: SessionDep, settings: SettingsDep) -> Response:
     """Decode, check, process and store a capture. The same `id` again returns the stored throw
     with 200 instead of 201, and stores nothing."""
     throw, created = crud.create_throw(db, user=user, payload=payload, secret_key=settings.secret_key)
-    response.status_code = 201 if created else 200
-    return schemas.ThrowPublic.model_validate(throw)
+    # The answer's JSON written here, in the route's job: returning the model, FastAPI validates
+    # it once more in a thread-pool job of its own (a status chosen per call needs its Response
+    # dependency, which keeps ReleasingRoute from writing the JSON itself): one hop per upload.
+    return Response(schemas.ThrowPublic.model_validate(throw).model_dump_json(),
+                    status_code=201 if created else 200, media_type="application/json")
 
 
 @router.get("")
