@@ -63,9 +63,16 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     from moladis.app import bench_split
     from moladis.app.crud import throws
 
-    before = (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process)
+    import gc
+
+    from sqlalchemy.orm import Session
+    from starlette.requests import Request
+
+    before = (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process, Session.commit, Request.json,
+              list(gc.callbacks))
     assert bench_split.main(["--throws-per-athlete", "3", "--n", "2", "--uploads", "1"]) == 0
-    assert (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process) == before  # undone
+    assert (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process, Session.commit, Request.json,
+            list(gc.callbacks)) == before  # undone
     out = capsys.readouterr().out
     for case in ("baseline: read one squad", "trend", "trend, filtered", "squad comparison", "upload + processing"):
         assert f"| {case} | " in out, out
@@ -75,6 +82,10 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     phases = {k.strip(): float(v) for k, v in phases.items()}
     assert 0 < phases["decode + pipeline"] < phases["create_throw (the route's crud call)"], phases
     assert 0 < phases["summaries recount"] < phases["store_throw (all of the write)"], phases
+    # round 8: the write's INSERTs inside store_throw, the parts on the event loop, the GC
+    assert 0 < phases["INSERT of the throw and its data"] < phases["store_throw (all of the write)"], phases
+    assert phases["JSON parse of the request body (event loop)"] > 0, phases
+    assert phases["cyclic GC (any thread, inside the others or not)"] >= 0, phases
 
 
 def test_the_pipeline_split_prints_every_stage_and_restores_what_it_wraps(capsys) -> None:
