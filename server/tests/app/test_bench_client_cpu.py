@@ -120,3 +120,14 @@ def test_the_ab_tool_compares_a_tree_with_itself_and_finds_the_same_outputs(caps
     out = capsys.readouterr().out
     assert "| ConstrainedFit.reconstruct (same stretch rows and alternatives) | 1 x 3 |" in out, out
     assert "| decode_capture_log (same samples) | 1 x 3 |" in out, out
+
+
+def test_the_trend_sizes_tool_prints_both_cases_for_each_size(capsys) -> None:
+    """bench_trend_sizes.py, the committed source of round 8's per_throw/per_day lengths."""
+    from moladis.app import bench_trend_sizes
+
+    assert bench_trend_sizes.main(["4"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| 4 |")]
+    assert [r.split("|")[2].strip() for r in rows] == ["trend", "trend, filtered"], rows
+    unfiltered = rows[0].split("|")
+    assert unfiltered[3].strip() == "4-4", rows  # 4 throws each, all listed: below the cap
