@@ -63,9 +63,16 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     from moladis.app import bench_split
     from moladis.app.crud import throws
 
-    before = (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process)
+    import gc
+
+    from sqlalchemy.orm import Session
+    from starlette.requests import Request
+
+    before = (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process, Session.commit, Request.json,
+              list(gc.callbacks))
     assert bench_split.main(["--throws-per-athlete", "3", "--n", "2", "--uploads", "1"]) == 0
-    assert (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process) == before  # undone
+    assert (anyio.to_thread.run_sync, throws.create_throw, throws.decode_and_process, Session.commit, Request.json,
+            list(gc.callbacks)) == before  # undone
     out = capsys.readouterr().out
     for case in ("baseline: read one squad", "trend", "trend, filtered", "squad comparison", "upload + processing"):
         assert f"| {case} | " in out, out
@@ -75,6 +82,10 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     phases = {k.strip(): float(v) for k, v in phases.items()}
     assert 0 < phases["decode + pipeline"] < phases["create_throw (the route's crud call)"], phases
     assert 0 < phases["summaries recount"] < phases["store_throw (all of the write)"], phases
+    # round 8: the write's INSERTs inside store_throw, the parts on the event loop, the GC
+    assert 0 < phases["INSERT of the throw and its data"] < phases["store_throw (all of the write)"], phases
+    assert phases["JSON parse of the request body (event loop)"] > 0, phases
+    assert phases["cyclic GC (any thread, inside the others or not)"] >= 0, phases
 
 
 def test_the_pipeline_split_prints_every_stage_and_restores_what_it_wraps(capsys) -> None:
@@ -109,3 +120,14 @@ def test_the_ab_tool_compares_a_tree_with_itself_and_finds_the_same_outputs(caps
     out = capsys.readouterr().out
     assert "| ConstrainedFit.reconstruct (same stretch rows and alternatives) | 1 x 3 |" in out, out
     assert "| decode_capture_log (same samples) | 1 x 3 |" in out, out
+
+
+def test_the_trend_sizes_tool_prints_both_cases_for_each_size(capsys) -> None:
+    """bench_trend_sizes.py, the committed source of round 8's per_throw/per_day lengths."""
+    from moladis.app import bench_trend_sizes
+
+    assert bench_trend_sizes.main(["4"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| 4 |")]
+    assert [r.split("|")[2].strip() for r in rows] == ["trend", "trend, filtered"], rows
+    unfiltered = rows[0].split("|")
+    assert unfiltered[3].strip() == "4-4", rows  # 4 throws each, all listed: below the cap
