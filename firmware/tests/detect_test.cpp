@@ -10,6 +10,7 @@
 
 #include "moladis/core/calibration.h"
 #include "moladis/core/detect.h"
+#include "moladis/core/pipeline.h"
 
 namespace moladis {
 namespace {
@@ -236,6 +237,65 @@ TEST(Detect, ReversingNegatesTheCalibratedRateNotTheCounts) {
   EXPECT_EQ(rev->raw[0].gyro[2], INT16_MAX);  // 2b - c = 32778 saturates
   EXPECT_EQ(rev->raw[1].gyro[2], -32682);     // 18 - 32700
   EXPECT_EQ(rev->raw[4].gyro[0], 286);        // 2 * 143 - 0
+}
+
+// The speed gate after the pipeline (round 8; server/tests/detect/test_speed_gate.py, the same
+// streams): one sweep from a still to a still at 10.5 or 11 m/s on a 1 m lever is a core the
+// counter-swing rule cannot answer, measured right (closing still, nothing clipped) above the
+// 9 m/s point gate: only the interval's floor drops it; at 12.5 m/s it is a throw.
+struct SweepResult {
+  bool cut;
+  core::CaptureSummary summary;
+};
+SweepResult sweepThroughThePipeline(double hand_speed_mps) {
+  Stream s;
+  s.still(3.0);
+  const double w = hand_speed_mps / 1.0 * 180.0 / M_PI;
+  s.add(0.5 / 0.7, 1.0, [=](double t) { return w * sin(2 * M_PI * 0.7 * t); });
+  s.still(3.0);
+  const std::vector<DetectWindow> windows = s.detect();
+  if (windows.size() != 1) return {false, {}};
+  const DetectWindow& win = windows[0];
+  std::unique_ptr<core::CaptureSlot> slot(new core::CaptureSlot());
+  std::unique_ptr<core::PipelineScratch> scratch(new core::PipelineScratch());
+  if (!core::detectFillSlot(kSensor, core::calibrationIdentity(), s.r.data() + win.start, win.end - win.start + 1,
+                            !win.has_opening_still, slot.get())) {
+    return {false, {}};
+  }
+  if (!core::pipelineRun(*slot, *scratch)) return {false, {}};
+  return {true, slot->summary};
+}
+
+TEST(Detect, ASwingMeasuredRightAboveThePointGateIsNoThrow) {
+  for (const double v : {10.5, 11.0}) {
+    const SweepResult r = sweepThroughThePipeline(v);
+    ASSERT_TRUE(r.cut) << "expected the " << v << " m/s sweep to be cut into one window and processed";
+    EXPECT_NEAR(r.summary.peak_speed_mps, v, 0.02 * v);
+    EXPECT_GE(r.summary.peak_speed_mps, kDefaultDetectSettings.min_peak_speed_mps);
+    EXPECT_FALSE(core::detectAccepts(kDefaultDetectSettings, r.summary))
+        << v << " m/s swing read " << r.summary.peak_speed_mps << " [" << r.summary.peak_speed_low_mps << ", "
+        << r.summary.peak_speed_high_mps << "] accepted as a throw";
+  }
+  const SweepResult slow_throw = sweepThroughThePipeline(12.5);
+  ASSERT_TRUE(slow_throw.cut);
+  EXPECT_TRUE(core::detectAccepts(kDefaultDetectSettings, slow_throw.summary))
+      << "12.5 m/s read " << slow_throw.summary.peak_speed_mps << " [" << slow_throw.summary.peak_speed_low_mps
+      << ", " << slow_throw.summary.peak_speed_high_mps << "] dropped";
+}
+
+TEST(Detect, TheGateKeysOnTheIntervalAndKeepsThePointGate) {
+  const float floor_mps = kDefaultDetectSettings.min_peak_high_mps;
+  core::CaptureSummary s = {};
+  auto with = [&](float peak, float high) {
+    s.peak_speed_mps = peak;
+    s.peak_speed_high_mps = high;
+    return core::detectAccepts(kDefaultDetectSettings, s);
+  };
+  EXPECT_TRUE(with(10.7f, 15.0f));               // a 12 m/s throw read low, honest interval
+  EXPECT_TRUE(with(12.0f, floor_mps));           // the floor itself is a throw
+  EXPECT_FALSE(with(10.9f, floor_mps - 0.01f));  // a swing measured right
+  EXPECT_FALSE(with(8.9f, 14.0f));               // under the point gate whatever the interval
+  EXPECT_FALSE(with(NAN, NAN));
 }
 
 TEST(Detect, StateIsSmallAndFixed) {

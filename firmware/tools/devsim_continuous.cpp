@@ -317,7 +317,7 @@ int runContinuous(int argc, char** argv) {
     const double pipeline_ms = timed(readings, w.start, count, reverse);
     if (pipeline_ms < 0) return;
     const core::CaptureSummary& s = slot->summary;
-    if (!(s.peak_speed_mps >= core::kDefaultDetectSettings.min_peak_speed_mps)) return;
+    if (!core::detectAccepts(core::kDefaultDetectSettings, s)) return;
     const uint32_t release = w.start + (reverse ? count - 1 - s.peak_index : s.peak_index);
     const char* names[8];
     const uint32_t nflags = core::pipelineFlagNames(s.flags, names, 8);

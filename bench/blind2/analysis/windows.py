@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moladis.detect import DEFAULT_SETTINGS, detect_windows, window_samples
+from moladis.detect import DEFAULT_SETTINGS, accepts, detect_windows, window_samples
 from moladis.detect.features import compute_features
 from moladis.kinematics import process_imu, read_capture_csv
 
@@ -64,7 +64,7 @@ def describe(csv: Path, show_all: bool, around: float | None) -> list[dict]:
             continue
         r = process_imu(window_samples(samples, w, reverse=w.reversed))
         k = w.start + (w.end - w.start - r.peak_index if w.reversed else r.peak_index)
-        accepted = r.peak_speed_mps >= s.min_peak_speed_mps
+        accepted = accepts(r, s)
         if not accepted and not show_all:
             continue
         seg = segment_at(truth["segments"], float(t[k]))

@@ -24,7 +24,7 @@ class DetectedThrow:
     start_s: float
     end_s: float
     result: KinematicsResult  # of the window as processed (reversed: on the reversed clock)
-    accepted: bool  # False: the pipeline's peak is below min_peak_speed_mps (a swing)
+    accepted: bool  # False: `accepts` says a swing (peak or interval's upper bound too low)
     release_index: int  # the sample of the peak, in the stream
     release_s: float
 
@@ -80,16 +80,24 @@ def window_samples(samples: ImuSamples, w: Window, *, reverse: bool = False) -> 
     return reverse_samples(forward) if reverse else forward
 
 
+def accepts(result: KinematicsResult, settings: DetectSettings = DEFAULT_SETTINGS) -> bool:
+    """Is the processed window a throw? Its peak reaches min_peak_speed_mps and its calibrated
+    interval's upper bound min_peak_high_mps (README.md, "The speed gate"; the device's
+    detectAccepts, the same rule). A NaN fails both comparisons: no number, no throw."""
+    return (result.peak_speed_mps >= settings.min_peak_speed_mps
+            and result.peak_speed_high_mps >= settings.min_peak_high_mps)
+
+
 def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTINGS, *,
                   accel_range_g: float = 16.0, gyro_range_dps: float = 2000.0,
                   keep_rejected: bool = False, sensor: str = DEFAULT_SENSOR) -> list[DetectedThrow]:
-    """Every window through the single-capture pipeline (process_imu); windows whose peak hand
-    speed stays under `settings.min_peak_speed_mps` are swings and dropped unless asked for."""
+    """Every window through the single-capture pipeline (process_imu); windows `accepts` calls
+    swings (too slow a peak, or too low an interval's upper bound) are dropped unless asked for."""
     out = []
     for w in detect_windows(samples, settings, sensor=sensor):
         result = process_imu(window_samples(samples, w, reverse=w.reversed),
                              accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
-        accepted = result.peak_speed_mps >= settings.min_peak_speed_mps
+        accepted = accepts(result, settings)
         k = w.start + (w.end - w.start - result.peak_index if w.reversed else result.peak_index)
         if accepted or keep_rejected:
             out.append(DetectedThrow(window=w, start_s=float(samples.time_s[w.start]),
@@ -99,5 +107,5 @@ def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTIN
     return out
 
 
-__all__ = ["DEFAULT_SENSOR", "DEFAULT_SETTINGS", "DETECT_SENSORS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
+__all__ = ["DEFAULT_SENSOR", "accepts", "DEFAULT_SETTINGS", "DETECT_SENSORS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
            "detect_throws", "detect_windows", "window_samples"]

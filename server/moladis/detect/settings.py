@@ -39,8 +39,13 @@ class DetectSettings:
     # still at its other end, so its velocity drift grows with its length; it starts this long
     # before the turn (the wind-up swings before it add nothing to the peak, only drift).
     reverse_pre_n: int = samples(0.50)
-    # After the pipeline: a motion whose reconstructed peak hand speed is below this is a swing.
+    # After the pipeline: a motion whose reconstructed peak hand speed is below this is a swing,
     min_peak_speed_mps: float = 9.0
+    # and so is one whose calibrated interval's upper bound (peak_speed_high_mps) stays below
+    # this: a practice swing (8-11 m/s) is measured within its interval, while every throw of
+    # 12 m/s or more keeps its true speed under its bound (README.md: the margin, and what a
+    # coach loses).
+    min_peak_high_mps: float = 11.5
 
 
 DEFAULT_SETTINGS = DetectSettings()

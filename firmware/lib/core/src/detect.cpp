@@ -17,8 +17,14 @@ const DetectSettings kDefaultDetectSettings = {
     /*core_min_n=*/167,       /*core_peak_dps=*/500.0, /*core_accel_g=*/7.0,
     /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
     /*open_n=*/476,           /*max_window_n=*/kCaptureSamples, /*reverse_pre_n=*/238,
-    /*min_peak_speed_mps=*/9.0f,
+    /*min_peak_speed_mps=*/9.0f,  /*min_peak_high_mps=*/11.5f,
 };
+
+bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary) {
+  // Written so a NaN (no number from the pipeline) is no throw, as Python's comparisons are.
+  return summary.peak_speed_mps >= settings.min_peak_speed_mps &&
+         summary.peak_speed_high_mps >= settings.min_peak_high_mps;
+}
 
 ThrowDetector::ThrowDetector(const DetectSettings& settings, const SensorConfig& sensor)
     : ThrowDetector(settings, static_cast<double>(sensor.accel_scale_ng) * 1e-9,

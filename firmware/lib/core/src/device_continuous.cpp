@@ -253,8 +253,8 @@ void Device::processWindow() {
     return;
   }
   const CaptureSummary& s = slot.summary;
-  if (!(s.peak_speed_mps >= kDefaultDetectSettings.min_peak_speed_mps)) {
-    ++windows_gated_;  // a hard dry swing, not a throw (server/moladis/detect/README.md)
+  if (!detectAccepts(kDefaultDetectSettings, s)) {
+    ++windows_gated_;  // a swing, not a throw (server/moladis/detect/README.md)
     settle();
     return;
   }

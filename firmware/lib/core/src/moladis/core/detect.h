@@ -42,6 +42,8 @@ struct DetectSettings {
   uint32_t max_window_n;     // the capture buffer (kCaptureSamples)
   uint32_t reverse_pre_n;    // no opening still: the window starts this long before the turn
   float min_peak_speed_mps;  // after the pipeline: a slower peak is a swing
+  float min_peak_high_mps;   // and so is a window whose calibrated interval's upper bound
+                             // (peak_speed_high_mps) stays under this (detectAccepts)
 };
 
 constexpr uint32_t kDetectLookahead = 48;
@@ -123,6 +125,13 @@ class ThrowDetector {
   bool have_opening_ = false;
   uint32_t opening_start_ = 0, opening_end_ = 0;
 };
+
+// After the pipeline: is this window a throw (server/moladis/detect/__init__.py `accepts`, the
+// same rule)? Its peak must reach min_peak_speed_mps and its calibrated interval's upper bound
+// min_peak_high_mps: a practice swing (the wind-up alone, 8-11 m/s) is measured within its
+// interval, so a swing cannot reach a floor that every throw of 12 m/s, read low or not, reaches
+// (README.md there: where the floor is and what a coach loses).
+bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary);
 
 // Fills `slot` (header from `sensor` and `calibration`, raw samples) with `count` readings
 // (<= kCaptureSamples) as a button capture of the same samples would be, ready for
