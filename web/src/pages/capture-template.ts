@@ -10,7 +10,7 @@ export const STATE_WORDS: Record<Status["state"], string> = {
   processing: "processing the throw",
   ready: "throw ready to download",
   transferring: "sending the throw",
-  acknowledged: "throw received and freed on the device",
+  acknowledged: "throw received and freed",  // two lines beside Start capture on a 412 px phone
   error: "device error",
 };
 
