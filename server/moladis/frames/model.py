@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import operator
+import struct
+from collections.abc import MutableSequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -208,13 +210,67 @@ class Signature:
         return cls(key_id=int(d["key_id"]), hmac=bytes.fromhex(d["hmac"]))
 
 
+class RawRows(MutableSequence):
+    """`Session.raw` as the decoder returns it: a list of RawSample tuples, unpacked from the
+    samples' wire bytes only when something reads them. An upload never does (its counts come
+    from the bytes, imu.raw_counts), and the 2,856 tuples of a 6 s capture cost ~1.5 ms, most of
+    what was left of the decode. `len` needs no unpacking; any write marks the rows `edited`, so
+    the wire bytes no longer speak for them (DecodedRaw.holds)."""
+
+    def __init__(self, sample_bytes: bytes, row_format: struct.Struct) -> None:
+        self._bytes, self._format = sample_bytes, row_format
+        self._count = len(sample_bytes) // row_format.size
+        self._rows: list[RawSample] | None = None
+        self.edited = False
+
+    def _list(self) -> list[RawSample]:
+        if self._rows is None:
+            self._rows = list(self._format.iter_unpack(self._bytes))
+        return self._rows
+
+    def __getstate__(self) -> dict:  # a struct.Struct does not pickle; its format does
+        return self.__dict__ | {"_format": self._format.format}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state, _format=struct.Struct(state["_format"]))
+
+    def __len__(self) -> int:
+        return self._count if self._rows is None else len(self._rows)
+
+    def __getitem__(self, index):  # noqa: ANN001, ANN204 - list's own overloads
+        return self._list()[index]
+
+    def __setitem__(self, index, value) -> None:  # noqa: ANN001
+        self._list()[index] = value
+        self.edited = True
+
+    def __delitem__(self, index) -> None:  # noqa: ANN001
+        del self._list()[index]
+        self.edited = True
+
+    def insert(self, index: int, value: RawSample) -> None:
+        self._list().insert(index, value)
+        self.edited = True
+
+    def __iter__(self):  # noqa: ANN204
+        return iter(self._list())
+
+    def __eq__(self, other: object) -> bool:
+        return self._list() == (other._list() if isinstance(other, RawRows) else other)
+
+    __hash__ = None  # mutable, as a list
+
+    def __repr__(self) -> str:
+        return repr(self._list())
+
+
 @dataclass(frozen=True)
 class DecodedRaw:
     """The raw samples' wire bytes as the decoder read them, so the pipeline converts them to
     numbers in one step (imu.raw_counts) instead of from 2,856 tuples of Python ints. Valid only
-    while `Session.raw` holds the very tuples decoded (`holds`): an edited session falls back."""
+    while `Session.raw` holds what was decoded (`holds`): an edited session falls back."""
 
-    rows: tuple[RawSample, ...]  # the decoded tuples themselves (identity, not value, is checked)
+    rows: RawRows  # the decoder's rows (identity, and that they were not edited, is checked)
     sample_bytes: bytes  # every RawSamples frame's samples, in order
     has_mag: bool
     # imu.raw_counts' array of these bytes, made once (read-only): an upload asks for it three
@@ -222,8 +278,11 @@ class DecodedRaw:
     counts: list = field(default_factory=list, repr=False, compare=False)
 
     def holds(self, raw: list[RawSample]) -> bool:
-        # operator.is_ in C: a Python-level comparison per sample cost ~0.3 ms per call.
-        return len(raw) == len(self.rows) and all(map(operator.is_, raw, self.rows))
+        if raw is self.rows:
+            return not raw.edited
+        # Another list of the very tuples decoded (a copy). operator.is_ in C: a Python-level
+        # comparison per sample cost ~0.3 ms per call.
+        return not self.rows.edited and len(raw) == len(self.rows) and all(map(operator.is_, raw, self.rows))
 
 
 @dataclass
@@ -231,7 +290,7 @@ class Session:
     """One decoded capture: header, raw int16 counts, device trajectory, end, transport."""
 
     header: SessionHeader
-    raw: list[RawSample]
+    raw: list[RawSample]  # a decoded session holds a RawRows: a list-like, unpacked when first read
     trajectory: list[TrajSample] = field(default_factory=list)
     end: SessionEnd | None = None
     transport: Transport = field(default_factory=Transport)

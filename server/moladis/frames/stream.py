@@ -21,6 +21,7 @@ from .model import (
     Calibration,
     DecodedRaw,
     HighGHeader,
+    RawRows,
     Session,
     SessionEnd,
     SessionHeader,
@@ -533,14 +534,14 @@ def decode_capture_log(data: bytes) -> Session:
                 raise FrameError("trailing_data", rec.log_offset(after),
                                  f"stream ends at the SessionEnd: need 0 more bytes, got {size - after}")
             sample_bytes = b"".join(raw_chunks)
-            raw = list((_RAW_MAG_FMT if header.has_mag else _RAW_FMT).iter_unpack(sample_bytes))
+            raw = RawRows(sample_bytes, _RAW_MAG_FMT if header.has_mag else _RAW_FMT)
             session = Session(
                 header=header, raw=raw, trajectory=traj, end=SessionEnd(raw_count, traj_count, crc),
                 transport=Transport(rec.chunk_bytes, len(rec.offsets)),
                 highg=highg, highg_frame_t_us=highg_t_us, signature=signature,
                 signed_message=stream[:signed_end] if signature is not None else None,
             )
-            session.decoded_raw = DecodedRaw(tuple(raw), sample_bytes, header.has_mag)
+            session.decoded_raw = DecodedRaw(raw, sample_bytes, header.has_mag)
             return session
         p += FRAME_PREFIX_BYTES + length
     raise FrameError("incomplete", rec.log_length, "capture log ends before the SessionEnd frame")

@@ -115,3 +115,33 @@ def test_counts_from_the_wire_bytes_are_the_decoded_tuples(with_mag: bool) -> No
     assert raw_counts(session)[5, 1] == 1000
     assert session_to_imu(session).accel_g[5, 0] != before[0]
     assert replace(session).decoded_raw is None  # a copy does not carry the decoder's bytes
+
+
+def test_decoded_raw_rows_are_unpacked_only_when_read() -> None:
+    """The decoder keeps the samples' wire bytes (frames.model.RawRows): an upload reads the
+    counts from them and never builds the 2,856 tuples; anything that reads session.raw sees the
+    same list of tuples as before, and a write makes the bytes stale for raw_counts."""
+    from moladis.frames import stream
+    from moladis.frames.imu import raw_counts
+    from moladis.frames.model import RawRows
+
+    samples, _ = simulate_throw(12)
+    log = capture_log_from_imu(samples)
+    session = decode_capture_log(log)
+    assert isinstance(session.raw, RawRows) and session.raw._rows is None
+    assert len(session.raw) == session.header.sample_count == 2856
+    session_to_imu(session)
+    assert session.raw._rows is None, "the pipeline's input must come from the wire bytes"
+    expected = list(stream._RAW_MAG_FMT.iter_unpack(session.decoded_raw.sample_bytes))
+    assert session.raw == expected and expected == session.raw and session.raw != expected[:-1]
+    assert session.raw[3] == expected[3] and session.raw[-2:] == expected[-2:] and list(session.raw) == expected
+    assert decode_capture_log(log).raw == session.raw and session.decoded_raw.holds(session.raw)
+    assert raw_counts(session).tolist() == [list(row) for row in expected]
+    import pickle
+
+    copied = pickle.loads(pickle.dumps(decode_capture_log(log)))  # a Struct would not pickle
+    assert copied.raw == expected and copied.decoded_raw.holds(copied.raw)
+    session.raw.append((2100, 1, 2, 3, 4, 5, 6, 7, 8, 9))
+    assert len(session.raw) == 2857 and not session.decoded_raw.holds(session.raw)
+    del session.raw[-1]
+    assert session.raw == expected and not session.decoded_raw.holds(session.raw), "once edited, always re-read"
