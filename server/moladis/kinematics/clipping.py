@@ -22,9 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .stationary import runs
-from .types import STANDARD_GRAVITY_MPS2
-
+from .quaternion import rotate_rows
 from .stationary import runs
 from .types import STANDARD_GRAVITY_MPS2
 
@@ -160,12 +158,12 @@ def velocity_left_at_closing_still(accel_g, rot, time_s, still, stretch, base=No
         if base_left is None:
             return None
         lo, hi = max(s - 1, 0), min(e + 1, len(time_s) - 1)
-        d = STANDARD_GRAVITY_MPS2 * np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_g[lo:hi + 1] - base_accel[lo:hi + 1])
+        d = STANDARD_GRAVITY_MPS2 * rotate_rows(rot[lo:hi + 1], accel_g[lo:hi + 1] - base_accel[lo:hi + 1])
         return base_left + (0.5 * (d[1:] + d[:-1]) * np.diff(time_s[lo:hi + 1])[:, None]).sum(axis=0)
     run = next(((a, b) for a, b in runs(~still) if a <= s and e <= b), None)
     if run is None or run[1] + 1 >= len(time_s):
         return None
     a, b = run
     lo, hi = max(a - 1, 0), b + 1
-    acc = STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot[lo:hi + 1], accel_g[lo:hi + 1]) - [0, 0, 1])
+    acc = STANDARD_GRAVITY_MPS2 * (rotate_rows(rot[lo:hi + 1], accel_g[lo:hi + 1]) - [0, 0, 1])
     return (0.5 * (acc[1:] + acc[:-1]) * np.diff(time_s[lo:hi + 1])[:, None]).sum(axis=0)

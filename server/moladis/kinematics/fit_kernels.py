@@ -294,6 +294,61 @@ def prefix_product(w, x, y, z):
         offset *= 2
 
 
+# --- Rotations of whole captures (quaternion.py, integration.py, clipping.py) ------------------
+# numpy forms each of these as a dozen whole-array passes with their temporaries; one compiled
+# loop does the same IEEE operations per element, in the same order (no contraction), so the
+# results are numpy's bit for bit (tests/kinematics/test_fit_kernels.py).
+
+
+@jit
+def quat_multiply(p, q):
+    """quaternion.multiply of (n, 4) by (n, 4), either side may be one row (1, 4): (n, 4)."""
+    n = max(p.shape[0], q.shape[0])
+    out = np.empty((n, 4))
+    ip, iq = p.shape[0] > 1, q.shape[0] > 1
+    for k in range(n):
+        a, b = k if ip else 0, k if iq else 0
+        pw, px, py, pz = p[a, 0], p[a, 1], p[a, 2], p[a, 3]
+        qw, qx, qy, qz = q[b, 0], q[b, 1], q[b, 2], q[b, 3]
+        out[k, 0] = pw * qw - px * qx - py * qy - pz * qz
+        out[k, 1] = pw * qx + px * qw + py * qz - pz * qy
+        out[k, 2] = pw * qy - px * qz + py * qw + pz * qx
+        out[k, 3] = pw * qz + px * qy - py * qx + pz * qw
+    return out
+
+
+@jit
+def quat_to_matrix(q):
+    """quaternion.to_matrix of (n, 4): (n, 3, 3)."""
+    n = q.shape[0]
+    m = np.empty((n, 3, 3))
+    for k in range(n):
+        w, x, y, z = q[k, 0], q[k, 1], q[k, 2], q[k, 3]
+        m[k, 0, 0] = 1 - 2 * (y * y + z * z)
+        m[k, 0, 1] = 2 * (x * y - w * z)
+        m[k, 0, 2] = 2 * (x * z + w * y)
+        m[k, 1, 0] = 2 * (x * y + w * z)
+        m[k, 1, 1] = 1 - 2 * (x * x + z * z)
+        m[k, 1, 2] = 2 * (y * z - w * x)
+        m[k, 2, 0] = 2 * (x * z - w * y)
+        m[k, 2, 1] = 2 * (y * z + w * x)
+        m[k, 2, 2] = 1 - 2 * (x * x + y * y)
+    return m
+
+
+@jit
+def rotate_rows(rot, v):
+    """np.einsum("nij,nj->ni", rot, v) of C-contiguous (n, 3, 3) and (n, 3): (n, 3). The terms
+    are added as numpy 2.4's einsum adds them for that layout, (0 + 2) + 1: bit for bit."""
+    n = rot.shape[0]
+    out = np.empty((n, 3))
+    for k in range(n):
+        v0, v1, v2 = v[k, 0], v[k, 1], v[k, 2]
+        for i in range(3):
+            out[k, i] = (rot[k, i, 0] * v0 + rot[k, i, 2] * v2) + rot[k, i, 1] * v1
+    return out
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel with the types the fit passes, so the
     cost lands at start-up and not in a request."""
@@ -303,6 +358,8 @@ def warm_up() -> None:
     normal_equations(design, rng.normal(size=(n, 3)), np.ones((2, n, 3), bool), 3, 1e-3, 1e-9, 0.02, 320.0)
     rms_residual(design[:, 0, :].copy(), np.zeros(n), np.zeros(p))
     prefix_product(*(np.ones(5) for _ in range(4)))
+    quat_multiply(np.ones((1, 4)), np.ones((n, 4)))
+    rotate_rows(quat_to_matrix(np.ones((n, 4))), np.ones((n, 3)))
     clip = np.zeros((m, 3), bool)
     clip[1:3, 0] = True
     normal_w = np.tile(np.eye(w), (2, 1, 1))

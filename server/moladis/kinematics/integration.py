@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .quaternion import rotate_rows
 from .stationary import runs
 from .types import STANDARD_GRAVITY_MPS2
 
 
 def earth_accel_mps2(rot_body_to_earth: np.ndarray, accel_g: np.ndarray) -> np.ndarray:
     """Earth-frame acceleration (m/s^2, gravity removed) of body-frame specific force in g."""
-    return STANDARD_GRAVITY_MPS2 * (np.einsum("nij,nj->ni", rot_body_to_earth, accel_g) - [0.0, 0.0, 1.0])
+    return STANDARD_GRAVITY_MPS2 * (rotate_rows(rot_body_to_earth, accel_g) - [0.0, 0.0, 1.0])
 
 
 def zupt_velocity(accel_earth_mps2: np.ndarray, time_s: np.ndarray, still: np.ndarray) -> np.ndarray:

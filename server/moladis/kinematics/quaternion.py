@@ -12,11 +12,31 @@ import numpy as np
 
 from . import fit_kernels
 
-# The prefix product runs in fit_kernels (compiled, bit for bit these passes); False: numpy.
+# The prefix product, `multiply` and `to_matrix` of whole tracks and `rotate_rows` run in
+# fit_kernels (compiled, bit for bit the numpy below); False: numpy.
 COMPILED = True
 
 
+def _rows(a: np.ndarray) -> np.ndarray | None:
+    """`a` as a C-contiguous (n, 4) float array for the kernels, or None (numpy takes it)."""
+    if a.ndim == 1 and a.shape == (4,):
+        return a.reshape(1, 4)
+    if a.ndim == 2 and a.shape[1] == 4 and len(a):
+        return np.ascontiguousarray(a)
+    return None
+
+
 def multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+    if COMPILED and max(p.ndim, q.ndim) == 2:
+        pr, qr = _rows(p), _rows(q)
+        if pr is not None and qr is not None and (len(pr) == len(qr) or 1 in (len(pr), len(qr))):
+            return fit_kernels.quat_multiply(pr, qr)
+    return multiply_reference(p, q)
+
+
+def multiply_reference(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """numpy, any broadcastable shapes: the reference of fit_kernels.quat_multiply."""
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
     pw, px, py, pz = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
     qw, qx, qy, qz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
@@ -35,6 +55,14 @@ def conjugate(q: np.ndarray) -> np.ndarray:
 def to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3), body -> earth."""
     q = np.asarray(q, dtype=float)
+    if COMPILED and q.ndim == 2 and q.shape[1] == 4 and len(q):
+        return fit_kernels.quat_to_matrix(np.ascontiguousarray(q))
+    return to_matrix_reference(q)
+
+
+def to_matrix_reference(q: np.ndarray) -> np.ndarray:
+    """numpy, any (..., 4): the reference of fit_kernels.quat_to_matrix."""
+    q = np.asarray(q, dtype=float)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     m = np.empty(q.shape[:-1] + (3, 3))
     m[..., 0, 0] = 1 - 2 * (y * y + z * z)
@@ -47,6 +75,13 @@ def to_matrix(q: np.ndarray) -> np.ndarray:
     m[..., 2, 1] = 2 * (y * z + w * x)
     m[..., 2, 2] = 1 - 2 * (x * x + y * y)
     return m
+
+
+def rotate_rows(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Each (3, 3) matrix of rot (n, 3, 3) times its row of v (n, 3): (n, 3)."""
+    if COMPILED and rot.ndim == 3 and rot.shape[1:] == (3, 3) and v.shape == (len(rot), 3):
+        return fit_kernels.rotate_rows(np.ascontiguousarray(rot, dtype=float), np.ascontiguousarray(v, dtype=float))
+    return np.einsum("nij,nj->ni", rot, v)
 
 
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -125,7 +125,8 @@ def test_the_solver_kernel_matches_lapack_and_reports_a_zero_pivot():
 
 def test_warm_up_compiles_the_types_a_real_fit_passes():
     fit_kernels.warm_up()
-    kernels = ("normal_equations", "active_set_fits", "rms_residual", "prefix_product")
+    kernels = ("normal_equations", "active_set_fits", "rms_residual", "prefix_product", "quat_multiply",
+               "quat_to_matrix", "rotate_rows")
     before = {k: len(getattr(fit_kernels, k).signatures) for k in kernels}
     assert before == {k: 1 for k in kernels}
     samples, _ = simulate_throw(0, SENSOR)
@@ -148,3 +149,36 @@ def test_the_compiled_gyro_prefix_product_is_bit_for_bit_the_numpy_passes(monkey
     compiled = quat.integrate_gyro(q0, gyro, dt)
     assert np.array_equal(compiled, reference)
     assert not np.array_equal(compiled[1:], np.broadcast_to(q0, (2855, 4)))  # it did turn
+
+
+def test_the_compiled_rotations_are_bit_for_bit_numpy(monkeypatch):
+    """quat_multiply (one row by many, many by one, many by many), quat_to_matrix and
+    rotate_rows against the numpy they replace, exactly; shapes the kernels do not take
+    (single quaternions, (k, n, 4) stacks, mismatched lengths) still go to numpy."""
+    from moladis.kinematics import quaternion as quat
+
+    rng = np.random.default_rng(12)
+    many = rng.normal(size=(2856, 4))
+    other = rng.normal(size=(2856, 4))
+    one = rng.normal(size=4)
+    v = rng.normal(size=(2856, 3))
+    rot = quat.to_matrix_reference(many)
+    for p, q in ((one, many), (many, one), (many, other), (one[None], other), (one, one)):
+        compiled = quat.multiply(p, q)
+        assert np.array_equal(compiled, quat.multiply_reference(p, q)) and compiled.shape == np.broadcast_shapes(
+            np.shape(p), np.shape(q))
+    assert np.array_equal(quat.to_matrix(many), rot)
+    assert np.array_equal(quat.to_matrix(many[5]), quat.to_matrix_reference(many[5]))  # one: numpy
+    assert np.array_equal(quat.to_matrix(many.reshape(2, 1428, 4)), rot.reshape(2, 1428, 3, 3))
+    assert np.array_equal(quat.rotate_rows(rot, v), np.einsum("nij,nj->ni", rot, v))
+    assert np.array_equal(quat.rotate_rows(rot[100:400], v[100:400] - v[99:399]),
+                          np.einsum("nij,nj->ni", rot[100:400], v[100:400] - v[99:399]))
+    # Another layout: numpy's einsum adds the terms in another order there; within rounding.
+    transposed = np.transpose(rot, (0, 2, 1))
+    assert np.allclose(quat.rotate_rows(transposed, v), np.einsum("nij,nj->ni", transposed, v), rtol=1e-15, atol=1e-15)
+    with pytest.raises(ValueError):
+        quat.multiply(many, other[:7])  # numpy's broadcast error, not a kernel reading past the end
+    assert quat.multiply(many[:0], one).shape == (0, 4)
+    monkeypatch.setattr(fit_kernels, "quat_multiply", None)  # the switch: numpy, no kernel called
+    monkeypatch.setattr(quat, "COMPILED", False)
+    assert np.array_equal(quat.multiply(one, many), quat.multiply_reference(one, many))
