@@ -349,6 +349,59 @@ def rotate_rows(rot, v):
     return out
 
 
+@jit
+def zupt_velocity(accel, time_s, still, moving_runs):
+    """integration.zupt_velocity with its motion runs (r, 2) given: the same trapezoid
+    increments, running sums from each run's first increment (as np.cumsum) and drift ramp."""
+    n = len(time_s)
+    inc = np.zeros((n, 3))
+    for k in range(1, n):
+        dt = time_s[k] - time_s[k - 1]
+        for i in range(3):
+            inc[k, i] = 0.5 * (accel[k, i] + accel[k - 1, i]) * dt
+    velocity = np.zeros((n, 3))
+    last = np.empty(3)
+    for r in range(moving_runs.shape[0]):
+        start, end = moving_runs[r, 0], moving_runs[r, 1]
+        anchor = max(start - 1, 0)
+        stop = min(end + 1, n - 1)
+        if stop <= anchor:
+            continue
+        for i in range(3):
+            velocity[anchor + 1, i] = inc[anchor + 1, i]
+        for t in range(anchor + 2, stop + 1):
+            for i in range(3):
+                velocity[t, i] = velocity[t - 1, i] + inc[t, i]
+        if end + 1 < n:
+            span = time_s[stop] - time_s[anchor]
+            for i in range(3):
+                last[i] = velocity[stop, i]
+            for t in range(anchor + 1, stop + 1):
+                frac = (time_s[t] - time_s[anchor]) / span
+                for i in range(3):
+                    velocity[t, i] -= frac * last[i]
+            for i in range(3):
+                velocity[stop, i] = 0.0
+    for k in range(n):
+        if still[k]:
+            for i in range(3):
+                velocity[k, i] = 0.0
+    return velocity
+
+
+@jit
+def integrate_position(velocity, time_s):
+    """integration.integrate_position: trapezoid increments summed from the first (np.cumsum)."""
+    n = len(time_s)
+    position = np.zeros((n, 3))
+    for k in range(1, n):
+        dt = time_s[k] - time_s[k - 1]
+        for i in range(3):
+            step = 0.5 * (velocity[k, i] + velocity[k - 1, i]) * dt
+            position[k, i] = step if k == 1 else position[k - 1, i] + step
+    return position
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel with the types the fit passes, so the
     cost lands at start-up and not in a request."""
@@ -360,6 +413,8 @@ def warm_up() -> None:
     prefix_product(*(np.ones(5) for _ in range(4)))
     quat_multiply(np.ones((1, 4)), np.ones((n, 4)))
     rotate_rows(quat_to_matrix(np.ones((n, 4))), np.ones((n, 3)))
+    integrate_position(zupt_velocity(np.ones((n, 3)), np.arange(n, dtype=float), np.zeros(n, np.bool_),
+                                     np.array([[0, n - 1]], np.int64)), np.arange(n, dtype=float))
     clip = np.zeros((m, 3), bool)
     clip[1:3, 0] = True
     normal_w = np.tile(np.eye(w), (2, 1, 1))

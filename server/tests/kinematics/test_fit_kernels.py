@@ -126,7 +126,7 @@ def test_the_solver_kernel_matches_lapack_and_reports_a_zero_pivot():
 def test_warm_up_compiles_the_types_a_real_fit_passes():
     fit_kernels.warm_up()
     kernels = ("normal_equations", "active_set_fits", "rms_residual", "prefix_product", "quat_multiply",
-               "quat_to_matrix", "rotate_rows")
+               "quat_to_matrix", "rotate_rows", "zupt_velocity", "integrate_position")
     before = {k: len(getattr(fit_kernels, k).signatures) for k in kernels}
     assert before == {k: 1 for k in kernels}
     samples, _ = simulate_throw(0, SENSOR)
@@ -182,3 +182,32 @@ def test_the_compiled_rotations_are_bit_for_bit_numpy(monkeypatch):
     monkeypatch.setattr(fit_kernels, "quat_multiply", None)  # the switch: numpy, no kernel called
     monkeypatch.setattr(quat, "COMPILED", False)
     assert np.array_equal(quat.multiply(one, many), quat.multiply_reference(one, many))
+
+
+@pytest.mark.parametrize("still_at", ["both ends", "none", "start only", "end only", "every other"])
+def test_the_compiled_zupt_velocity_and_position_are_bit_for_bit_numpy(monkeypatch, still_at):
+    """Motion runs that close still (drift ramp), that run to the end (kept), that start at
+    sample 0, and one-sample runs: the compiled sums equal the numpy references exactly."""
+    from moladis.kinematics import integration
+
+    rng = np.random.default_rng(13)
+    n = 2856
+    time_s = np.cumsum(rng.uniform(0.0019, 0.0023, n))
+    accel = rng.normal(scale=30.0, size=(n, 3))
+    still = np.zeros(n, bool)
+    if still_at in ("both ends", "start only"):
+        still[:300] = True
+    if still_at in ("both ends", "end only"):
+        still[-200:] = True
+    if still_at == "both ends":
+        still[1200:1260] = still[1500] = True
+    if still_at == "every other":
+        still[::2] = True
+    velocity = integration.zupt_velocity(accel, time_s, still)
+    assert np.array_equal(velocity, integration.zupt_velocity_reference(accel, time_s, still))
+    assert np.array_equal(integration.integrate_position(velocity, time_s),
+                          integration.integrate_position_reference(velocity, time_s))
+    assert np.abs(velocity[~still]).max() > 0.01 and not velocity[still].any()  # it integrated
+    monkeypatch.setattr(fit_kernels, "zupt_velocity", None)  # the switch: numpy, no kernel called
+    monkeypatch.setattr(integration, "COMPILED", False)
+    assert np.array_equal(integration.zupt_velocity(accel, time_s, still), velocity)
