@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import fit_kernels
 from .clipping import ClipReport, merged_stretches, velocity_left_at_closing_still
 from .reconstruction import Capture, Reconstruction
 from .solver import solve_scaled_spd
@@ -49,6 +50,7 @@ class SmoothSettings:
 
 
 DEFAULT_SETTINGS = SmoothSettings()
+COMPILED = True  # axis_fit's impulse in fit_kernels (bit for bit the einsum); False: numpy
 
 
 @dataclass
@@ -100,7 +102,12 @@ def axis_fit(accel_g, mask, rot, time_s, rate2, s, e, axis, cfg: SmoothSettings 
     f0 = accel_g[lo:hi + 1, axis]
     d2f0 = f0[2:] - 2.0 * f0[1:-1] + f0[:-2]
     w = trapezoid_weights(time_s, s - 1, e + 1)
-    impulse = STANDARD_GRAVITY_MPS2 * np.einsum("k,ki,k,km->im", w[rows], rot[rows][:, :, axis], sign, basis)
+    if COMPILED:  # fit_kernels: numpy's einsum, bit for bit (test), without its generic loop
+        impulse = STANDARD_GRAVITY_MPS2 * fit_kernels.weighted_impulse(
+            w[rows], np.ascontiguousarray(rot[rows][:, :, axis]), np.ascontiguousarray(sign),
+            np.ascontiguousarray(basis))
+    else:
+        impulse = STANDARD_GRAVITY_MPS2 * np.einsum("k,ki,k,km->im", w[rows], rot[rows][:, :, axis], sign, basis)
     return AxisFit(axis, rows, sign, basis, d2.T @ d2, -d2.T @ d2f0, impulse)
 
 

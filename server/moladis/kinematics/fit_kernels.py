@@ -12,7 +12,12 @@ decides which fits fail, exactly as before); tests/kinematics/test_fit_kernels.p
 against each other. Sums run in another order than BLAS's, so results agree within rounding
 (about 1e-12 relative), not bit for bit.
 
-Also here: quaternion.integrate_gyro's prefix product, bit for bit its numpy passes.
+Also here, each bit for bit the numpy it replaces (whole-capture loops whose numpy form is a
+dozen array passes, or an einsum's generic loop): quaternion.integrate_gyro's prefix product;
+quaternion multiply / to_matrix / the per-row rotations; integration's zero-velocity-update
+velocity and position; clip_smooth.axis_fit's impulse. Each caller keeps its numpy reference
+behind a `COMPILED` switch, and the tests compare the two exactly. They live in this one file
+so that `make setup`'s .kernels-stamp (which depends on it) compiles all of them.
 
 The solver is solver.py's: scale to a unit diagonal, add the ridge, then an LU factorisation
 with partial pivoting (LAPACK's gesv algorithm) and the same singular test (a zero pivot).
@@ -350,6 +355,32 @@ def rotate_rows(rot, v):
 
 
 @jit
+def rotate_rows_many(rot, v):
+    """np.einsum("nij,knj->kni", rot, v) of C-contiguous (n, 3, 3) and (k, n, 3), in
+    rotate_rows' order: (k, n, 3), bit for bit."""
+    out = np.empty(v.shape)
+    for c in range(v.shape[0]):
+        for k in range(v.shape[1]):
+            v0, v1, v2 = v[c, k, 0], v[c, k, 1], v[c, k, 2]
+            for i in range(3):
+                out[c, k, i] = (rot[k, i, 0] * v0 + rot[k, i, 2] * v2) + rot[k, i, 1] * v1
+    return out
+
+
+@jit
+def weighted_impulse(w, rot_axis, sign, basis):
+    """np.einsum("k,ki,k,km->im", w, rot_axis, sign, basis) (clip_smooth.axis_fit): each term
+    ((w rot) sign) basis, summed over k in order from zero, as numpy's einsum does: bit for bit."""
+    out = np.zeros((3, basis.shape[1]))
+    for k in range(len(w)):
+        for i in range(3):
+            f = (w[k] * rot_axis[k, i]) * sign[k]
+            for m in range(basis.shape[1]):
+                out[i, m] += f * basis[k, m]
+    return out
+
+
+@jit
 def zupt_velocity(accel, time_s, still, moving_runs):
     """integration.zupt_velocity with its motion runs (r, 2) given: the same trapezoid
     increments, running sums from each run's first increment (as np.cumsum) and drift ramp."""
@@ -413,6 +444,8 @@ def warm_up() -> None:
     prefix_product(*(np.ones(5) for _ in range(4)))
     quat_multiply(np.ones((1, 4)), np.ones((n, 4)))
     rotate_rows(quat_to_matrix(np.ones((n, 4))), np.ones((n, 3)))
+    rotate_rows_many(np.ones((n, 3, 3)), np.ones((2, n, 3)))
+    weighted_impulse(np.ones(n), np.ones((n, 3)), np.ones(n), np.ones((n, p)))
     integrate_position(zupt_velocity(np.ones((n, 3)), np.arange(n, dtype=float), np.zeros(n, np.bool_),
                                      np.array([[0, n - 1]], np.int64)), np.arange(n, dtype=float))
     clip = np.zeros((m, 3), bool)

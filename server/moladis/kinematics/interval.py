@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import quaternion as quat
 from .stationary import runs
 from .types import STANDARD_GRAVITY_MPS2
 
@@ -68,7 +69,7 @@ class PeakProbe:
         first, last = int(index[0]), int(index[-1])
         # The change's earth-frame force on first - 1 .. last + 1 (zero around and between rows).
         padded = np.zeros((k, last - first + 3, 3))
-        padded[:, index - first + 1] = STANDARD_GRAVITY_MPS2 * np.einsum("nij,knj->kni", self.rot[rows], deltas)
+        padded[:, index - first + 1] = STANDARD_GRAVITY_MPS2 * quat.rotate_rows_many(self.rot[rows], deltas)
         parts = []
         for start, end in self.moving_runs:
             anchor, stop = max(start - 1, 0), min(end + 1, n - 1)

@@ -84,8 +84,19 @@ def rotate_rows(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.einsum("nij,nj->ni", rot, v)
 
 
+def rotate_rows_many(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Each (3, 3) matrix of rot (n, 3, 3) times its row of every stack of v (k, n, 3): (k, n, 3)."""
+    if COMPILED and rot.ndim == 3 and rot.shape[1:] == (3, 3) and v.ndim == 3 and v.shape[1:] == (len(rot), 3):
+        return fit_kernels.rotate_rows_many(np.ascontiguousarray(rot, dtype=float),
+                                            np.ascontiguousarray(v, dtype=float))
+    return np.einsum("nij,knj->kni", rot, v)
+
+
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Body -> earth: R(q) v."""
+    q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+    if COMPILED and q.ndim == 2 and v.shape == (len(q), 3):
+        return rotate_rows(to_matrix(q), v)  # numpy's einsum adds in the same order here (test)
     return np.einsum("...ij,...j->...i", to_matrix(q), v)
 
 

@@ -126,7 +126,8 @@ def test_the_solver_kernel_matches_lapack_and_reports_a_zero_pivot():
 def test_warm_up_compiles_the_types_a_real_fit_passes():
     fit_kernels.warm_up()
     kernels = ("normal_equations", "active_set_fits", "rms_residual", "prefix_product", "quat_multiply",
-               "quat_to_matrix", "rotate_rows", "zupt_velocity", "integrate_position")
+               "quat_to_matrix", "rotate_rows", "zupt_velocity", "integrate_position",
+               "rotate_rows_many", "weighted_impulse")
     before = {k: len(getattr(fit_kernels, k).signatures) for k in kernels}
     assert before == {k: 1 for k in kernels}
     samples, _ = simulate_throw(0, SENSOR)
@@ -176,6 +177,15 @@ def test_the_compiled_rotations_are_bit_for_bit_numpy(monkeypatch):
     # Another layout: numpy's einsum adds the terms in another order there; within rounding.
     transposed = np.transpose(rot, (0, 2, 1))
     assert np.allclose(quat.rotate_rows(transposed, v), np.einsum("nij,nj->ni", transposed, v), rtol=1e-15, atol=1e-15)
+    deltas = rng.normal(size=(7, 300, 3))
+    assert np.array_equal(quat.rotate_rows_many(rot[100:400], deltas), np.einsum("nij,knj->kni", rot[100:400], deltas))
+    assert np.array_equal(quat.rotate(many[:900], v[:900]), np.einsum("...ij,...j->...i", rot[:900], v[:900]))
+    # clip_smooth.axis_fit's impulse, with its strided slice of the rotations as einsum gets it.
+    rows = np.flatnonzero(rng.random(2856) < 0.05)
+    w, sign, basis = rng.random(2856)[rows], np.sign(rng.normal(size=len(rows))), rng.normal(size=(len(rows), 17))
+    for axis in range(3):
+        assert np.array_equal(fit_kernels.weighted_impulse(w, np.ascontiguousarray(rot[rows][:, :, axis]), sign, basis),
+                              np.einsum("k,ki,k,km->im", w, rot[rows][:, :, axis], sign, basis))
     with pytest.raises(ValueError):
         quat.multiply(many, other[:7])  # numpy's broadcast error, not a kernel reading past the end
     assert quat.multiply(many[:0], one).shape == (0, 4)
