@@ -11,6 +11,12 @@ runs. cProfile's per-call overhead inflates code made of many small numpy calls 
 
 Compare two trees by running this file with PYTHONPATH=<git archive of the other>/server beside
 this one, at the same time, so both see the same machine load; only same-run ratios mean much.
+Run it from outside the tree (e.g. /tmp): with `-m`, the current directory comes first on sys.path.
+
+`--numpy-ab`: one process, each capture run alternately with issue 25 round 9's compiled loops
+switched off (the numpy references: quaternion.COMPILED_ROTATIONS, integration.COMPILED,
+clip_smooth.COMPILED, and the decoded raw rows unpacked at once, as the decoder did before
+frames.model.RawRows) and on; the median of each over `--repeat` runs, so both see the same load.
 """
 
 from __future__ import annotations
@@ -65,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--captures", type=int, default=8)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--numpy-ab", action="store_true", help="numpy references vs compiled, alternately")
     args = parser.parse_args(argv)
     from moladis.app import bench
     from moladis.app.crud import throws
@@ -72,6 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     logs = bench.simulated_logs(args.captures)
     for log in logs[:2]:
         throws.decode_and_process(log)  # warm-up (imports, caches)
+    if args.numpy_ab:
+        return _numpy_ab(logs, args.repeat)
     spent: dict[str, float] = collections.defaultdict(float)
     undo = _wrap(spent)
     try:
@@ -95,6 +104,44 @@ def main(argv: list[str] | None = None) -> int:
     print("| stage | thread CPU ms (mean over captures) |\n|---|---:|")
     for _, _, _, label in STAGES:
         print(f"| {label} | {np.mean(stages[label]):.2f} |")
+    return 0
+
+
+def _numpy_ab(logs: list[bytes], repeat: int) -> int:
+    from moladis.app.crud import throws
+    from moladis.kinematics import clip_smooth, integration, quaternion
+
+    decode = throws.decode_capture_log
+
+    def decode_unpacked(log: bytes):  # noqa: ANN202 - the decoder's cost before RawRows
+        session = decode(log)
+        session.raw._list()
+        return session
+
+    def switch(on: bool) -> None:
+        quaternion.COMPILED_ROTATIONS = integration.COMPILED = clip_smooth.COMPILED = on
+        throws.decode_capture_log = decode if on else decode_unpacked
+
+    spent = {False: [], True: []}
+    try:
+        for log in logs:
+            runs = {False: [], True: []}
+            for _ in range(repeat):
+                for on in (False, True):
+                    switch(on)
+                    c0 = time.thread_time()
+                    throws.decode_and_process(log)
+                    runs[on].append((time.thread_time() - c0) * 1000)
+            for on in runs:
+                spent[on].append(float(np.median(runs[on])))
+    finally:
+        switch(True)
+    off, on = np.median(spent[False]), np.median(spent[True])
+    print(f"decode + pipeline, {len(logs)} captures x {repeat}, alternately in one process: thread CPU per "
+          f"capture (median over captures of each one's median run)\n")
+    print("| configuration | ms | ratio |\n|---|---:|---:|")
+    print(f"| numpy references (round 9's switches off) | {off:.2f} | 1.00 |")
+    print(f"| compiled (as shipped) | {on:.2f} | {on / off:.2f} |")
     return 0
 
 

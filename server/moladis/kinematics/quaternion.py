@@ -12,9 +12,10 @@ import numpy as np
 
 from . import fit_kernels
 
-# The prefix product, `multiply` and `to_matrix` of whole tracks and `rotate_rows` run in
-# fit_kernels (compiled, bit for bit the numpy below); False: numpy.
+# The prefix product runs in fit_kernels (compiled, bit for bit these passes); False: numpy.
 COMPILED = True
+# `multiply`, `to_matrix` and `rotate` of whole tracks and the per-row rotations likewise.
+COMPILED_ROTATIONS = True
 
 
 def _rows(a: np.ndarray) -> np.ndarray | None:
@@ -28,7 +29,7 @@ def _rows(a: np.ndarray) -> np.ndarray | None:
 
 def multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
-    if COMPILED and max(p.ndim, q.ndim) == 2:
+    if COMPILED_ROTATIONS and max(p.ndim, q.ndim) == 2:
         pr, qr = _rows(p), _rows(q)
         if pr is not None and qr is not None and (len(pr) == len(qr) or 1 in (len(pr), len(qr))):
             return fit_kernels.quat_multiply(pr, qr)
@@ -55,7 +56,7 @@ def conjugate(q: np.ndarray) -> np.ndarray:
 def to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3), body -> earth."""
     q = np.asarray(q, dtype=float)
-    if COMPILED and q.ndim == 2 and q.shape[1] == 4 and len(q):
+    if COMPILED_ROTATIONS and q.ndim == 2 and q.shape[1] == 4 and len(q):
         return fit_kernels.quat_to_matrix(np.ascontiguousarray(q))
     return to_matrix_reference(q)
 
@@ -79,14 +80,14 @@ def to_matrix_reference(q: np.ndarray) -> np.ndarray:
 
 def rotate_rows(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Each (3, 3) matrix of rot (n, 3, 3) times its row of v (n, 3): (n, 3)."""
-    if COMPILED and rot.ndim == 3 and rot.shape[1:] == (3, 3) and v.shape == (len(rot), 3):
+    if COMPILED_ROTATIONS and rot.ndim == 3 and rot.shape[1:] == (3, 3) and v.shape == (len(rot), 3):
         return fit_kernels.rotate_rows(np.ascontiguousarray(rot, dtype=float), np.ascontiguousarray(v, dtype=float))
     return np.einsum("nij,nj->ni", rot, v)
 
 
 def rotate_rows_many(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Each (3, 3) matrix of rot (n, 3, 3) times its row of every stack of v (k, n, 3): (k, n, 3)."""
-    if COMPILED and rot.ndim == 3 and rot.shape[1:] == (3, 3) and v.ndim == 3 and v.shape[1:] == (len(rot), 3):
+    if COMPILED_ROTATIONS and rot.ndim == 3 and rot.shape[1:] == (3, 3) and v.ndim == 3 and v.shape[1:] == (len(rot), 3):
         return fit_kernels.rotate_rows_many(np.ascontiguousarray(rot, dtype=float),
                                             np.ascontiguousarray(v, dtype=float))
     return np.einsum("nij,knj->kni", rot, v)
@@ -95,7 +96,7 @@ def rotate_rows_many(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Body -> earth: R(q) v."""
     q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-    if COMPILED and q.ndim == 2 and v.shape == (len(q), 3):
+    if COMPILED_ROTATIONS and q.ndim == 2 and v.shape == (len(q), 3):
         return rotate_rows(to_matrix(q), v)  # numpy's einsum adds in the same order here (test)
     return np.einsum("...ij,...j->...i", to_matrix(q), v)
 

@@ -108,6 +108,27 @@ def test_the_pipeline_split_prints_every_stage_and_restores_what_it_wraps(capsys
     assert "decode + pipeline, 1 captures x 1" in out, out
 
 
+def test_the_numpy_ab_switches_the_references_off_and_puts_everything_back_on(capsys, monkeypatch) -> None:
+    """bench_pipeline --numpy-ab (issue 25 round 9's same-process figures): both rows printed,
+    the numpy references really run in the first (a kernel replaced by one that fails would
+    not be reached), and every switch and the decoder are back on afterwards."""
+    from moladis.app import bench_pipeline
+    from moladis.app.crud import throws
+    from moladis.kinematics import clip_smooth, fit_kernels, integration, quaternion
+
+    decode = throws.decode_capture_log
+    calls = []
+    real = fit_kernels.zupt_velocity
+    monkeypatch.setattr(fit_kernels, "zupt_velocity", lambda *a: calls.append(integration.COMPILED) or real(*a))
+    assert bench_pipeline.main(["--captures", "1", "--repeat", "1", "--numpy-ab"]) == 0
+    assert calls and all(calls), "the compiled zupt ran only with the switch on"
+    assert quaternion.COMPILED_ROTATIONS and integration.COMPILED and clip_smooth.COMPILED
+    assert throws.decode_capture_log is decode
+    out = capsys.readouterr().out
+    rows = [line for line in out.splitlines() if line.startswith("| numpy references") or line.startswith("| compiled")]
+    assert len(rows) == 2 and float(rows[0].split("|")[2]) > 0 and float(rows[1].split("|")[2]) > 0, out
+
+
 def test_the_ab_tool_compares_a_tree_with_itself_and_finds_the_same_outputs(capsys) -> None:
     """bench_pipeline_ab.py against this very tree: both rows, outputs checked equal (exit 0)."""
     from pathlib import Path

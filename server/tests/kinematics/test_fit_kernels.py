@@ -190,7 +190,7 @@ def test_the_compiled_rotations_are_bit_for_bit_numpy(monkeypatch):
         quat.multiply(many, other[:7])  # numpy's broadcast error, not a kernel reading past the end
     assert quat.multiply(many[:0], one).shape == (0, 4)
     monkeypatch.setattr(fit_kernels, "quat_multiply", None)  # the switch: numpy, no kernel called
-    monkeypatch.setattr(quat, "COMPILED", False)
+    monkeypatch.setattr(quat, "COMPILED_ROTATIONS", False)
     assert np.array_equal(quat.multiply(one, many), quat.multiply_reference(one, many))
 
 
