@@ -163,6 +163,27 @@ TEST(Detect, NoStillAfterTheTurnTheWindowTimesOut) {
   EXPECT_EQ(w[0].end, w[0].core_end + kDefaultDetectSettings.after_n);
 }
 
+TEST(Detect, OpeningStillLeavingTheBufferWithNoStillAfterCutsForward) {
+  // machine.py's reach cut: the time-out (core end + 3 s) would come after the opening still
+  // has left the 6 s buffer, leaving a window with no still at either end.
+  Stream s;
+  s.still(2.0);
+  s.add(2.5, 0.3, [](double t) { return 150.0 * sin(2 * M_PI * 0.6 * t); });  // swinging, < 250 dps mean
+  s.turn(1.5, 1000.0, 0.9);
+  s.add(10.0, 0.3, [](double t) { return 100.0 * sin(2 * M_PI * 0.9 * t); });  // walking off
+  const std::vector<DetectWindow> w = s.detect();
+  ASSERT_EQ(w.size(), 1u);
+  const core::DetectSettings& d = kDefaultDetectSettings;
+  EXPECT_TRUE(w[0].has_opening_still) << "window " << w[0].start << ".." << w[0].end << " core "
+                                      << w[0].core_start << ".." << w[0].core_end;
+  EXPECT_FALSE(w[0].closed_by_still);
+  EXPECT_LT(w[0].end, w[0].core_end + d.after_n) << "cut by the time-out, not the reach";
+  EXPECT_EQ(w[0].end - w[0].start + 1, d.max_window_n);
+  // reach_keep_n of the opening still is kept: the still ends 0.1 s (the lookahead) before the
+  // swinging shows, which is 17 samples into it (150 dps sin(2 pi 0.6 t) > 20 dps).
+  EXPECT_EQ(w[0].start + d.reach_keep_n - 1, 952u + 17 - d.still_before_n - 1);
+}
+
 TEST(Detect, NoOpeningStillInReachStartsHalfASecondBeforeTheTurn) {
   Stream s;
   s.still(2.0);

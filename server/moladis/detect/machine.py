@@ -131,7 +131,21 @@ class DetectMachine:
                     self.core_end = self.last_hot
         if out is None and self.armed and j - self.core_end == s.after_n:
             out = self._emit(j, False)
+        if out is None and self.armed and self._reach_ends(j):
+            out = self._emit(j, False)
         return out
+
+    def _reach_ends(self, j: int) -> bool:
+        """The REACH CUT: a window of max_window_n ending at j holds at most reach_keep_n of
+        the opening still (and at least open_min_n), and no still has begun since the core.
+        Waiting longer would lose the opening still AND leave a window the time-out cuts
+        without a closing still: no still at either end, a reversed run that starts in motion
+        (README.md, "The reach cut"). Cut forward now, while the still is in the buffer."""
+        s = self.s
+        if self.opening is None or (self.in_still and self.still_start > self.core_end):
+            return False
+        o_end = self.opening[1]
+        return o_end - s.reach_keep_n + s.max_window_n <= j <= o_end - s.open_min_n + s.max_window_n
 
     def finish(self, j_last: int) -> Window | None:
         """The stream ends: an armed throw is cut at the last index seen."""

@@ -46,6 +46,11 @@ class DetectSettings:
     # 12 m/s or more keeps its true speed under its bound (README.md: the margin, and what a
     # coach loses).
     min_peak_high_mps: float = 11.5
+    # The reach cut (machine.py): armed, no still begun since the turn, and the opening still
+    # about to leave the 6 s buffer: the window is cut forward while it holds this much of it.
+    # More than open_min_n: the pipeline counts 0.30 s from the first stamp (143 samples span
+    # 0.298 s) and finds the still's edge within a few samples of the detector.
+    reach_keep_n: int = samples(0.40)
 
 
 DEFAULT_SETTINGS = DetectSettings()

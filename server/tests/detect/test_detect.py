@@ -127,3 +127,27 @@ def test_cli_bad_file_names_line_and_column(tmp_path, capsys):
     path.write_text("time_s,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps\n0,0,0,1,0,0,0\n0.002,0,x,1,0,0,0\n")
     assert main(["detect", str(path)]) == 2
     assert "line 3, column 3 (ay_g): expected a number, got 'x'" in capsys.readouterr().err
+
+
+def test_opening_still_leaving_the_buffer_and_no_still_after_cuts_forward():
+    # Still, 1 s of walking, the wind-up and turn (another 2.3 s), then straight into a walk: the
+    # time-out (core end + 3 s) would come after the opening still has left the 6 s buffer, leaving a window with no
+    # still at either end. The reach cut keeps reach_keep_n of the opening still instead.
+    a, g, tr, skip, _ = st.throw(15, 18.0, skip_still_s=0.85)
+    cut = tr.peak_index - skip + int(0.6 * st.ODR_HZ)
+    parts = [st.still(2.0, _up(a, True)), st.walk(1.0), (a[:cut], g[:cut], False), st.walk(20.0)]
+    samples = st.stitch(parts)
+    k = len(parts[0][0]) + len(parts[1][0]) + tr.peak_index - skip
+    (d,) = detect_throws(samples)
+    w = d.window
+    assert not w.reversed and not w.closed_by_still
+    # The premise: a window cut at the time-out would hold less than open_min_n of the still.
+    s = DEFAULT_SETTINGS
+    assert w.core_end + s.after_n > w.opening_still[1] + s.max_window_n - s.open_min_n
+    assert w.end < w.core_end + DEFAULT_SETTINGS.after_n  # cut before the time-out
+    assert w.end - w.start + 1 == DEFAULT_SETTINGS.max_window_n
+    assert w.opening_still[1] - w.start + 1 == DEFAULT_SETTINGS.reach_keep_n
+    assert "no_still_start" not in d.result.flags  # the pipeline finds the still it opens in
+    assert w.start < k < w.end
+    # No accuracy assert here: the closed-form walk is stitched on 0.6 s after the release with
+    # a jump in the arm's velocity, and neither rule reads it right (bench/blind2 measures it).

@@ -17,7 +17,7 @@ const DetectSettings kDefaultDetectSettings = {
     /*core_min_n=*/167,       /*core_peak_dps=*/500.0, /*core_accel_g=*/7.0,
     /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
     /*open_n=*/476,           /*max_window_n=*/kCaptureSamples, /*reverse_pre_n=*/238,
-    /*min_peak_speed_mps=*/9.0f,  /*min_peak_high_mps=*/11.5f,
+    /*min_peak_speed_mps=*/9.0f,  /*min_peak_high_mps=*/11.5f,  /*reach_keep_n=*/190,
 };
 
 bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary) {
@@ -177,7 +177,21 @@ bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load,
     emit(j, false, out);
     cut = true;
   }
+  if (!cut && armed_ && reachEnds(j)) {
+    emit(j, false, out);
+    cut = true;
+  }
   return cut;
+}
+
+// The reach cut (machine.py's _reach_ends): the window of max_window_n ending at j holds at
+// most reach_keep_n of the opening still (and at least open_min_n), no still begun since the
+// core: cut forward now rather than lose the still and time out into a window with no still
+// at either end.
+bool ThrowDetector::reachEnds(uint32_t j) const {
+  if (!have_opening_ || (in_still_ && still_start_ > core_end_)) return false;
+  const uint32_t reach = opening_end_ + s_.max_window_n;
+  return j + s_.reach_keep_n >= reach && j + s_.open_min_n <= reach;
 }
 
 bool ThrowDetector::finish(DetectWindow* out) {

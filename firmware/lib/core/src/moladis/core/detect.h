@@ -44,6 +44,8 @@ struct DetectSettings {
   float min_peak_speed_mps;  // after the pipeline: a slower peak is a swing
   float min_peak_high_mps;   // and so is a window whose calibrated interval's upper bound
                              // (peak_speed_high_mps) stays under this (detectAccepts)
+  uint32_t reach_keep_n;     // the reach cut: armed, no still since the turn, the window is cut
+                             // forward while it holds this much of the opening still
 };
 
 constexpr uint32_t kDetectLookahead = 48;
@@ -86,6 +88,7 @@ class ThrowDetector {
   ThrowDetector(const DetectSettings& settings, double accel_lsb_g, double gyro_lsb_dps);
   bool step(uint32_t j, bool still, bool hot, bool whip, bool load, const int16_t gyro[3], DetectWindow* out);
   void emit(uint32_t end, bool closed, DetectWindow* out);
+  bool reachEnds(uint32_t j) const;
   bool accelMoving(uint32_t sum, uint32_t have) const;
 
   DetectSettings s_;
