@@ -103,7 +103,12 @@ def test_no_still_after_the_throw_the_window_times_out():
     samples = st.stitch(parts)
     (w,) = detect_windows(samples)
     assert not w.closed_by_still
-    assert w.end == w.core_end + DEFAULT_SETTINGS.after_n
+    # The simulated wind-up is 3 s long, so the opening still would leave the 6 s buffer before
+    # the time-out: the reach cut comes first (before it, this window ran reversed with no still
+    # at either end).
+    s = DEFAULT_SETTINGS
+    assert not w.reversed
+    assert w.end == min(w.core_end + s.after_n, w.opening_still[1] + s.max_window_n - s.reach_keep_n)
     k = len(parts[0][0]) + tr.peak_index
     assert w.start < k < w.end
 
