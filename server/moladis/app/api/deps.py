@@ -17,7 +17,7 @@ from moladis.app.core.security import decode_access_token
 from moladis.app.crud import access, logins
 from moladis.app.crud.errors import NotFoundError
 from moladis.app.crud.fastsql import read_only
-from moladis.app.models import Athlete, Device, Squad, Throw, TrainingSession, User
+from moladis.app.models import Athlete, Device, Squad, Throw, TrainingSession, User, utcnow
 
 T = TypeVar("T")
 # Not auto_error: the web app authenticates with the session cookie instead (SESSION_COOKIE,
@@ -153,12 +153,6 @@ async def get_current_user(request: Request, db: SessionDep, bearer: TokenDep) -
     return await _defer(request, lambda: _current_user(request, db, bearer))
 
 
-def _row_id(value: int, message: str) -> int:
-    if not 1 <= value <= MAX_DB_ID:
-        raise NotFoundError(message)
-    return value
-
-
 def release_connection(db: Session) -> None:
     """End the read transaction so the pooled connection goes back before the next dependency
     or the route runs. FastAPI runs each sync dependency and the route as separate thread-pool
@@ -172,13 +166,52 @@ def release_connection(db: Session) -> None:
 CurrentUser = Annotated[User, Depends(get_current_user)]
 
 
-async def _visible(request: Request, db: Session, bearer: str | None, get: Callable[[User], T]) -> T:
-    """The user, then the row `get` finds for them: only reads (crud/fastsql.read_only: on
-    PostgreSQL no BEGIN/COMMIT round trips), and the connection given back before the route.
-    Run in the route's job (Deferred)."""
-    def work() -> T:
+# The user id and role of each login's last request (by session id; this process's memory),
+# so a read can send its authentication and access check as one statement (crud/access.py,
+# visible_with_user). Only a guess: the statement finds the user afresh each time, and a wrong
+# guess (a changed role) costs the second statement, never a wrong answer.
+_LAST_SEEN: dict[str, tuple[int, str]] = {}
+LAST_SEEN_KEPT = 4096
+
+
+def _user_and_visible(request: Request, db: Session, bearer: str | None, model: type, row_id: object,
+                      message: str) -> object:
+    """authenticate, then the row of `model` the user may see, as one statement when this
+    login's user id and role are known from its last request; the same answers as the two
+    (401 for a token or session that is not live, before a 404 for a row not visible)."""
+    if isinstance(row_id, int) and not 1 <= row_id <= MAX_DB_ID:  # names no row: 404, once authenticated
+        authenticate(request, db, bearer)
+        raise NotFoundError(message)
+    if getattr(request.state, "moladis_user", None) is None:
+        settings: Settings = request.app.state.settings
+        claims = decode_access_token(request_token(request, bearer), secret_key=settings.secret_key)
+        guess = _LAST_SEEN.get(claims.session_id) if claims is not None else None
+        if guess is not None:
+            user, row = access.visible_with_user(db, model=model, user_key=claims.user_key,
+                                                 session_id=claims.session_id, now=utcnow(), guess=guess,
+                                                 row_id=row_id, message=message)
+            if user is None or not user.is_active:
+                _LAST_SEEN.pop(claims.session_id, None)
+                raise HTTPException(401, CREDENTIALS_ERROR, headers={"WWW-Authenticate": "Bearer"})
+            request.state.moladis_user = user
+            if row is not None:
+                return row
+        user = authenticate(request, db, bearer)
+        if claims is not None:
+            if len(_LAST_SEEN) >= LAST_SEEN_KEPT:
+                _LAST_SEEN.clear()
+            _LAST_SEEN[claims.session_id] = (user.id, str(user.role))
+    return access.get_visible(db, model=model, user=request.state.moladis_user, row_id=row_id, message=message)
+
+
+async def _visible(request: Request, db: Session, bearer: str | None, model: type, row_id: object,
+                   message: str) -> object:
+    """The user, then the row of `model` with `row_id` they may see: only reads
+    (crud/fastsql.read_only: on PostgreSQL no BEGIN/COMMIT round trips), and the connection
+    given back before the route. Run in the route's job (Deferred)."""
+    def work() -> object:
         with read_only(db):
-            row = get(authenticate(request, db, bearer))
+            row = _user_and_visible(request, db, bearer, model, row_id, message)
         release_connection(db)
         return row
 
@@ -186,27 +219,25 @@ async def _visible(request: Request, db: Session, bearer: str | None, get: Calla
 
 
 async def visible_squad(squad_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Squad:
-    return await _visible(request, db, bearer, lambda user: access.get_squad(
-        db, user=user, squad_id=_row_id(squad_id, "Squad not found")))
+    return await _visible(request, db, bearer, Squad, squad_id, "Squad not found")
 
 
 async def visible_athlete(athlete_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Athlete:
-    return await _visible(request, db, bearer, lambda user: access.get_athlete(
-        db, user=user, athlete_id=_row_id(athlete_id, "Athlete not found")))
+    return await _visible(request, db, bearer, Athlete, athlete_id,
+                          "Athlete not found")
 
 
 async def visible_session(session_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> TrainingSession:
-    return await _visible(request, db, bearer, lambda user: access.get_session(
-        db, user=user, session_id=_row_id(session_id, "Session not found")))
+    return await _visible(request, db, bearer, TrainingSession, session_id,
+                          "Session not found")
 
 
 async def visible_device(device_id: int, request: Request, db: SessionDep, bearer: TokenDep) -> Device:
-    return await _visible(request, db, bearer, lambda user: access.get_device(
-        db, user=user, device_id=_row_id(device_id, "Device not found")))
+    return await _visible(request, db, bearer, Device, device_id, "Device not found")
 
 
 async def visible_throw(throw_id: uuid.UUID, request: Request, db: SessionDep, bearer: TokenDep) -> Throw:
-    return await _visible(request, db, bearer, lambda user: access.get_throw(db, user=user, throw_id=throw_id))
+    return await _visible(request, db, bearer, Throw, throw_id, "Throw not found")
 
 
 VisibleSquad = Annotated[Squad, Depends(visible_squad)]

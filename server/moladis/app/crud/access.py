@@ -18,7 +18,7 @@ import uuid
 from typing import TypeVar
 
 from sqlalchemy import BindParameter, ColumnElement, Select, bindparam, select, true
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, class_mapper
 
 from moladis.app.crud.errors import ForbiddenError, NotFoundError
 from moladis.app.crud.fastsql import Prebuilt, attach, table_columns
@@ -109,12 +109,61 @@ def _visible_row(model: type, role: str) -> Prebuilt:
         model.id == bindparam("row_id"), ROW_FILTERS[model](role, bindparam("user_id"))).limit(1))
 
 
+@functools.lru_cache(maxsize=None)
+def _user_and_row(model: type, role: str) -> tuple[Prebuilt, int]:
+    """The token's live user (crud/logins.py) and, in the same statement, the row of `model`
+    with id :row_id if the user :user_id of `role` may see it (NULLs if not): a read's
+    authentication and access check in one statement instead of two (issue 25 round 9). The
+    row part is right only if the user the statement finds IS :user_id with `role`; the caller
+    checks that on the row it gets back (visible_with_user). Also the number of user columns."""
+    from moladis.app.crud.logins import live_user_select
+
+    user_columns = table_columns(User)
+    row = _visible_row(model, role).statement.subquery("visible")
+    columns = [c.label(f"u_{c.key}") for c in user_columns] + [row.c[c.key].label(f"r_{c.key}")
+                                                              for c in table_columns(model)]
+    statement = live_user_select(*columns).outerjoin(row, true())
+    return Prebuilt(statement), len(user_columns)
+
+
+def visible_with_user(db: Session, *, model: type, user_key: str, session_id: str, now: object,
+                      guess: tuple[int, str], row_id: object, message: str) -> tuple[User | None, object]:
+    """The token's user (None: no live session) and the row of `model` it may see, in one
+    statement, for the user id and role the caller expects (`guess`, from this token's last
+    request). Nothing is taken on trust: if the user found is not `guess` (its role changed),
+    the row is looked up again for the user as found, the two-statement way. Raises
+    NotFoundError(message) for a row the user may not see."""
+    statement, n_user = _user_and_row(model, guess[1])
+    rows = statement.rows(db.connection(), user_key=user_key, session_id=session_id, now=now, row_id=row_id,
+                          user_id=guess[0])
+    if not rows:
+        return None, None
+    found = rows[0]
+    user_keys = tuple(c.key for c in table_columns(User))
+    user = attach(db, User, user_keys, found[:n_user])
+    if (user.id, str(user.role)) != guess or not user.is_active:
+        return user, None  # the caller checks is_active, then asks _one for the user as found
+    if found[n_user + _key_index(model)] is None:  # the LEFT JOIN found no visible row
+        raise NotFoundError(message)
+    return user, attach(db, model, tuple(c.key for c in table_columns(model)), found[n_user:])
+
+
+@functools.lru_cache(maxsize=None)
+def _key_index(model: type) -> int:
+    keys = [c.key for c in table_columns(model)]
+    return keys.index(class_mapper(model).primary_key[0].key)
+
+
 def _one(db: Session, model: type, user: User, row_id: object, message: str):  # noqa: ANN202
     statement = _visible_row(model, str(user.role))
     rows = statement.rows(db.connection(), row_id=row_id, user_id=user.id)
     if not rows:
         raise NotFoundError(message)
     return attach(db, model, statement.columns, rows[0])
+
+
+def get_visible(db: Session, *, model: type, user: User, row_id: object, message: str):  # noqa: ANN201
+    return _one(db, model, user, row_id, message)
 
 
 def get_squad(db: Session, *, user: User, squad_id: int) -> Squad:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import datetime as dt
 
-from sqlalchemy import bindparam, delete, select, update
+from sqlalchemy import Select, bindparam, delete, select, update
 from sqlalchemy.orm import Session
 
 from moladis.app.core.security import TokenClaims, create_access_token
@@ -25,16 +25,19 @@ def issue_token(db: Session, *, user: User, secret_key: str, expire_minutes: int
                                expire_minutes=expire_minutes)
 
 
-# Run on every authenticated request, so built once (crud/fastsql.py): the session must be
-# live on the database at this very moment (logout and deactivation stop a token at once).
-_LIVE_USER = Prebuilt(
-    select(*table_columns(User)).join(AuthSession, AuthSession.user_id == User.id).where(
+def live_user_select(*columns) -> Select:  # noqa: ANN002
+    """The token's user joined to its login session, if the session is live on the database at
+    this very moment (logout and deactivation stop a token at once); `columns` are selected."""
+    return select(*columns).select_from(User).join(AuthSession, AuthSession.user_id == User.id).where(
         User.token_key == bindparam("user_key"),
         AuthSession.id == bindparam("session_id"),
         AuthSession.revoked_at.is_(None),
         AuthSession.expires_at > bindparam("now", type_=AuthSession.expires_at.type),
     ).limit(1)
-)
+
+
+# Run on every authenticated request, so built once (crud/fastsql.py)
+_LIVE_USER = Prebuilt(live_user_select(*table_columns(User)))
 
 
 def user_for(db: Session, *, claims: TokenClaims) -> User | None:
