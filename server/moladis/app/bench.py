@@ -116,11 +116,26 @@ def populate(url: str, throws_per_athlete: int = SIZES[0]) -> tuple[int, list[in
         _bulk_insert(engine, _athlete_rows(rng, athlete_id, throws_per_athlete))
     with engine.begin() as conn:
         rebuild_summaries(conn)  # a bulk load passes the ORM's hook by
-    with engine.begin() as conn:
-        # Planner statistics, as autovacuum would gather after a bulk load of this size.
-        conn.exec_driver_sql("ANALYZE")
+    steady_state(engine)
     engine.dispose()
     return coach_id, squad_ids, athlete_ids, big_id
+
+
+def steady_state(engine) -> None:  # noqa: ANN001
+    """The database as a production one looks between bulk changes: planner statistics
+    gathered and, on PostgreSQL, the bulk load vacuumed. A production database had its history
+    loaded long ago and autovacuum has long since been through it. Here the load is seconds
+    old: with planner statistics alone (ANALYZE, all this did before issue 25's round 9),
+    autovacuum woke within its one-minute nap and vacuumed the 50,000 or 500,000 new rows (and
+    the summaries the rebuild rewrote) while the timed requests ran, on the same 2 cores. VACUUM
+    ANALYZE does that work before the clock starts (it runs outside a transaction, hence
+    autocommit); SQLite has no vacuum debt after inserts and keeps ANALYZE."""
+    if engine.dialect.name == "postgresql":
+        with engine.connect().execution_options(isolation_level="AUTOCOMMIT") as conn:
+            conn.exec_driver_sql("VACUUM ANALYZE")
+        return
+    with engine.begin() as conn:
+        conn.exec_driver_sql("ANALYZE")
 
 
 class InProcessClient:
@@ -128,7 +143,14 @@ class InProcessClient:
     an httpx client on the same loop. Not TestClient: that runs the app on a second thread and
     hands every request over to it, which cost 2.5-6 ms CPU per request on the loaded bench
     machine, a cost no deployment has. The body is read as it arrives (aiter_raw), so the
-    client's gzip decoding is not counted as the server's work."""
+    client's gzip decoding is not counted as the server's work.
+
+    Every request runs inside one long-lived task (`_serve`), as under uvicorn, whose serve()
+    task lives as long as the server: anyio ties its thread pool's workers to the root task
+    (they stop when it ends), so a request run as a task of its own (`run_until_complete` of
+    each request, as this client did before issue 25's round 9) started and stopped a new
+    worker thread for every sync route, a cost uvicorn does not have: thread_ab.py in
+    /work/notes/r9-base.md, and test_bench_client_cpu.py checks the workers are reused."""
 
     def __init__(self, app) -> None:  # noqa: ANN001
         import asyncio
@@ -136,20 +158,46 @@ class InProcessClient:
         self.app, self.loop = app, asyncio.new_event_loop()
 
     def __enter__(self) -> InProcessClient:
+        import asyncio
+
         import httpx
 
         self.lifespan = self.app.router.lifespan_context(self.app)
-        self.loop.run_until_complete(self.lifespan.__aenter__())
+        self.inbox: asyncio.Queue = asyncio.Queue()
+        self.server = self.loop.create_task(self._serve())
+        self.run(self.lifespan.__aenter__())
         self.client = httpx.AsyncClient(transport=httpx.ASGITransport(app=self.app), base_url="http://bench")
         self.replay = Replay()
         self.replay_client = httpx.AsyncClient(transport=httpx.ASGITransport(app=self.replay), base_url="http://bench")
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self.loop.run_until_complete(self.replay_client.aclose())
-        self.loop.run_until_complete(self.client.aclose())
-        self.loop.run_until_complete(self.lifespan.__aexit__(None, None, None))
+        self.run(self.replay_client.aclose())
+        self.run(self.client.aclose())
+        self.run(self.lifespan.__aexit__(None, None, None))
+        self.server.cancel()
+        try:
+            self.loop.run_until_complete(self.server)
+        except BaseException:  # noqa: BLE001 - the cancellation itself
+            pass
         self.loop.close()
+
+    async def _serve(self) -> None:
+        """Awaits each coroutine given to `run` in this one task (anyio's root task: current_task()
+        when no task was started by run_until_complete), so the thread pool's workers outlive
+        each request."""
+        while True:
+            coro, done = await self.inbox.get()
+            try:
+                done.set_result(await coro)
+            except BaseException as error:  # noqa: BLE001 - handed to the caller of run()
+                done.set_exception(error)
+
+    def run(self, coro):  # noqa: ANN001, ANN201
+        """Run `coro` to its end inside the serving task; its result (or its error)."""
+        done = self.loop.create_future()
+        self.inbox.put_nowait((coro, done))
+        return self.loop.run_until_complete(done)
 
     def request(self, method: str, url: str, *, headers: dict, json: object = None, client=None):  # noqa: ANN001, ANN201
         async def send():  # noqa: ANN202
@@ -157,7 +205,7 @@ class InProcessClient:
                 body = b"".join([chunk async for chunk in res.aiter_raw()])
             return res.status_code, list(res.headers.raw), body
 
-        status, raw_headers, body = self.loop.run_until_complete(send())
+        status, raw_headers, body = self.run(send())
         return argparse.Namespace(status_code=status, content=body, headers=raw_headers,
                                   text=body[:200].decode("utf-8", "replace"))
 
@@ -362,6 +410,10 @@ def render(results: list[dict], meta: str, loads: list[str], profile: str) -> st
         "server CPU columns are CPU minus client CPU, request by request. Neither includes an HTTP",
         "server's parsing (uvicorn's), which the in-process transport replaces. The pass column is",
         "judged on the wall-clock figure, client included, as before.",
+        "Since issue 25's ninth round every request runs in one long-lived task, as under uvicorn, so",
+        "the thread pool's workers are reused (before, each request started and stopped one), and",
+        "PostgreSQL is VACUUM ANALYZEd after the bulk load (before, autovacuum did it while the timed",
+        "requests ran): `steady_state` and `InProcessClient` in bench.py say why.",
         "",
         "Load average (1 min) at each step: " + "; ".join(loads) + ".",
         "",

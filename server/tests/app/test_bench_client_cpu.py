@@ -45,6 +45,29 @@ def test_the_replay_answers_with_the_recorded_response() -> None:
     assert (again.status_code, again.content) == (200, b"x" * 40_000)
 
 
+def test_sync_routes_reuse_the_thread_pools_workers_as_under_uvicorn() -> None:
+    """anyio stops its pool's worker threads when its root task ends: with each request a task
+    of its own, every sync route started a new thread (issue 25 round 9). In one serving task,
+    sequential requests are served by the same worker, as under uvicorn's serve() task."""
+    import threading
+
+    app = FastAPI()
+    seen: list[int] = []
+
+    @app.get("/sync")
+    def sync() -> Response:  # a sync route: run in anyio's thread pool
+        seen.append(threading.get_ident())
+        return Response(b"ok")
+
+    with bench.InProcessClient(app) as client:
+        for _ in range(6):
+            assert client.request("GET", "/sync", headers={}).status_code == 200
+        threads_alive = threading.active_count()
+    assert len(seen) == 6 and threading.get_ident() not in seen
+    assert len(set(seen)) == 1, f"expected one worker thread for 6 sequential requests, got {len(set(seen))}"
+    assert threading.active_count() < threads_alive, "the worker should stop with the serving task"
+
+
 def test_the_table_has_the_client_and_server_columns() -> None:
     row = dict(backend="sqlite", size=1000, case="trend", detail="d", n=3, p50=10.0, p95=12.0, cpu50=9.0, cpu95=11.0,
                client50=2.0, server50=7.0, server95=8.5, target=20.0, metric="p95")
