@@ -8,10 +8,11 @@ Each upload stores its capture log, raw samples and trajectories in throw_data (
 PostgreSQL compresses every value over ~2 kB before it TOASTs it, with pglz by default, in the
 server process, inside the upload's INSERT: that is server CPU our process never sees, and it
 was most of the upload's wall-over-CPU gap on PostgreSQL (bench/server.md: 64 ms wall, 42 ms
-CPU). On the bench's machine one upload's INSERT of blobs of these sizes took 9.8 ms with pglz,
-2.5 ms with lz4 and 2.1 ms stored uncompressed (EXTERNAL), with lz4's table as small as pglz's
-(/work/notes/r9-base.md; test_blob_compression.py checks the column setting). lz4 keeps the
-space saving at a fifth of the cost. Values already stored keep pglz and stay readable (each
+CPU). On the bench's machine one upload's INSERT of blobs of these sizes took 9.8-11.4 ms with
+pglz, 2.5-3.5 ms with lz4 and 2.1-3.0 ms stored uncompressed (EXTERNAL), and lz4's table was the
+smallest (191 kB a row against 196: pglz barely shrinks these blobs; bench_blob_compression.py).
+The PostgreSQL server's CPU per upload fell from 16-17 ms to 6-10 ms (bench_upload_pg_cpu.py;
+test_blob_compression.py checks the column setting). Values already stored keep pglz and stay readable (each
 value records its own method); SQLite stores blobs as they are and has nothing to change.
 
 A PostgreSQL built without lz4 refuses the setting; the upgrade then keeps pglz (and says so in
