@@ -8,11 +8,11 @@ stays correct too."""
 from __future__ import annotations
 
 import pytest
-from sqlalchemy import bindparam, literal_column, select
+from sqlalchemy import bindparam, literal_column, select, update
 from sqlalchemy.exc import DBAPIError
 
 from moladis.app.crud import fastsql
-from moladis.app.crud.fastsql import Prebuilt, raw_together, read_only
+from moladis.app.crud.fastsql import Prebuilt, raw_together, read_only, rows_together, run_together
 from moladis.app.models import User
 
 BY_ID_AND_TWICE = Prebuilt(select(bindparam("n") * 2, bindparam("word")))
@@ -39,6 +39,39 @@ def test_a_failing_read_sent_together_is_sqlalchemy_s_error(backend, pipeline):
     with backend.session() as db, read_only(db) as conn, pytest.raises(DBAPIError) as caught:
         raw_together(conn, (BY_ID_AND_TWICE, {"n": 1, "word": "a"}), (broken, {}))
     assert "no_such_column" in str(caught.value)
+
+
+
+def test_rows_together_are_each_statement_s_processed_rows(backend, world, pipeline):
+    """rows_together (the upload's summary reads, issue 25 round 10) gives what Prebuilt.rows
+    gives statement by statement: the result processors applied."""
+    world.user("coach")
+    with backend.session() as db, read_only(db) as conn:
+        together = rows_together(conn, (USERS, {"first": 1}), (BY_ID_AND_TWICE, {"n": 4, "word": "c"}))
+        alone = [USERS.rows(conn, first=1), BY_ID_AND_TWICE.rows(conn, n=4, word="c")]
+    assert [[tuple(r) for r in rows] for rows in together] == [[tuple(r) for r in rows] for rows in alone]
+    assert together[0] and [tuple(r) for r in together[1]] == [(8, "c")]
+
+
+RENAME = Prebuilt(update(User).where(User.id == bindparam("k_id")).values(full_name=bindparam("name")))
+
+
+def test_writes_run_together_in_order_and_a_failure_is_sqlalchemy_s_error(backend, world, pipeline):
+    """run_together (the upload's summary writes): each statement in order in the caller's
+    transaction, a parameter list as executemany; a failing one raises SQLAlchemy's error."""
+    coach = world.user("coach")
+    with backend.session() as db:
+        conn = db.connection()
+        run_together(conn, [RENAME.bound(conn, {"k_id": coach.id, "name": "first"}),
+                            RENAME.bound(conn, {"k_id": coach.id, "name": "second"})])
+        assert db.scalar(select(User.full_name).where(User.id == coach.id)) == "second"
+        sql, params = RENAME.bound(conn, {"k_id": coach.id, "name": "third"})
+        run_together(conn, [(sql, [params, RENAME.bound(conn, {"k_id": coach.id, "name": "fourth"})[1]])])
+        assert db.scalar(select(User.full_name).where(User.id == coach.id)) == "fourth"
+        with pytest.raises(DBAPIError) as caught:
+            run_together(conn, [("UPDATE users SET no_such_column = 1", {} if backend.name == "postgresql" else ())])
+        assert "no_such_column" in str(caught.value)
+        db.rollback()
 
 
 def test_pipelined_reads_share_a_small_pool_with_ordinary_transactions(backend, world, pipeline):

@@ -84,13 +84,16 @@ class Prebuilt:
     def rows(self, conn: Connection, **values: Any) -> list[tuple]:
         """Rows with each column's result processor applied (the values the ORM would hold)."""
         result = self._execute(conn, values)
+        return self.processed(conn, result.cursor.description, result.fetchall())
+
+    def processed(self, conn: Connection, described: Sequence, out: list) -> list[tuple]:
+        """The driver's rows `out` of this statement with the result processors applied (`rows`)."""
         readers = self._readers.get(conn.dialect.name)
         if readers is None:  # the driver's column types decide some processors (PostgreSQL numbers)
-            dialect, described = conn.dialect, result.cursor.description
+            dialect = conn.dialect
             readers = tuple(c.type.dialect_impl(dialect).result_processor(dialect, d[1])
                             for c, d in zip(self.statement.selected_columns, described, strict=True))
             self._readers[dialect.name] = readers
-        out = result.fetchall()
         if not any(readers):
             return out
         return [tuple(v if r is None or v is None else r(v) for r, v in zip(readers, row, strict=True))
@@ -115,18 +118,46 @@ def raw_together(conn: Connection, *reads: tuple[Prebuilt, dict[str, Any]]) -> l
     as exec_driver_sql would raise them (a database that cannot answer is a 503, app/main.py)."""
     if conn.dialect.name != "postgresql" or not PIPELINE:
         return [statement.raw(conn, **values) for statement, values in reads]
+    return [rows for rows, _ in _pipelined(conn, [statement.bound(conn, values) for statement, values in reads])]
+
+
+def rows_together(conn: Connection, *reads: tuple[Prebuilt, dict[str, Any]]) -> list[list[tuple]]:
+    """raw_together with each column's result processor applied (Prebuilt.rows)."""
+    if conn.dialect.name != "postgresql" or not PIPELINE:
+        return [statement.rows(conn, **values) for statement, values in reads]
+    answers = _pipelined(conn, [statement.bound(conn, values) for statement, values in reads])
+    return [statement.processed(conn, described, rows)
+            for (statement, _), (rows, described) in zip(reads, answers, strict=True)]
+
+
+def run_together(conn: Connection, writes: Sequence[tuple[str, Sequence | Mapping | list]]) -> None:
+    """Statements that return no rows, (SQL, the driver's parameters) each, in order; a list of
+    parameter sets runs as executemany. On PostgreSQL in one pipeline: one round trip for all
+    (an upload's summary cells, crud/summaries.py _add_throw); elsewhere one by one, as
+    exec_driver_sql runs them. A failure stops the rest and arrives as SQLAlchemy's error."""
+    if conn.dialect.name != "postgresql" or not PIPELINE:
+        for sql, params in writes:
+            conn.exec_driver_sql(sql, params)
+        return
+    _pipelined(conn, list(writes), fetch=False)
+
+
+def _pipelined(conn: Connection, bound: list[tuple[str, Any]], fetch: bool = True) -> list[tuple[list, Any]]:
+    """(rows, cursor.description) of each (SQL, parameters), sent in one psycopg pipeline."""
     import psycopg
     from sqlalchemy.exc import DBAPIError
 
-    bound = [statement.bound(conn, values) for statement, values in reads]
     driver = conn.connection.dbapi_connection
     try:
         cursors = []
         with driver.pipeline():
             for sql, args in bound:
                 cursors.append(driver.cursor())
-                cursors[-1].execute(sql, args)
-        out = [cursor.fetchall() for cursor in cursors]
+                if isinstance(args, list):
+                    cursors[-1].executemany(sql, args)
+                else:
+                    cursors[-1].execute(sql, args)
+        out = [(cursor.fetchall(), cursor.description) if fetch else ([], None) for cursor in cursors]
         for cursor in cursors:
             cursor.close()
         return out

@@ -43,7 +43,7 @@ from sqlalchemy import and_, bindparam, Connection, delete, event, inspect, or_,
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.bounds import MAX_SPEED_MPS
-from moladis.app.crud.fastsql import Prebuilt
+from moladis.app.crud.fastsql import Prebuilt, rows_together, run_together
 from moladis.app.models import Athlete, AthleteDaySummary, AthleteDayTotal, AthleteMonthSummary, AthleteSummary, Throw
 
 # THE rule for which throws enter trends, bests and the squad board. Uploads are bounds-checked
@@ -211,16 +211,18 @@ def added_cell(cell: Mapping | None, row: Sequence, key: tuple[int, int, str]) -
 def insert_cells(conn: Connection, table: type, rows: list[dict]) -> None:
     """Cells through the driver's executemany (a rebuild writes ~200,000; the ORM's per-row
     parameter work would take minutes), with the values SQLAlchemy itself would bind."""
-    if not rows:
-        return
+    if rows:
+        conn.exec_driver_sql(*_cell_insert(conn, table, rows))
+
+
+def _cell_insert(conn: Connection, table: type, rows: list[dict]) -> tuple[str, list[tuple]]:
     keys = {AthleteDaySummary: DAY_KEY, AthleteMonthSummary: MONTH_KEY, AthleteSummary: ALL_KEY}[table]
     names = (*keys, *CELL_COLUMNS)
     sqlite = conn.dialect.name == "sqlite"
     mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
     sql = f"INSERT INTO {table.__tablename__} ({', '.join(names)}) VALUES ({', '.join([mark] * len(names))})"
-    values = [tuple(r["best_throw_id"].hex if (k == "best_throw_id" and sqlite) else r[k] for k in names)
-              for r in rows]
-    conn.exec_driver_sql(sql, values)
+    return sql, [tuple(r["best_throw_id"].hex if (k == "best_throw_id" and sqlite) else r[k] for k in names)
+                 for r in rows]
 
 
 def day_totals(cells: Mapping[tuple[int, int, str], Mapping]) -> dict[tuple[int, int, bool], dict]:
@@ -407,11 +409,24 @@ def _update(table: type, keys: tuple[str, ...]) -> Prebuilt:
 _UPDATE_DAY, _UPDATE_MONTH, _UPDATE_ALL = _update(_D, DAY_KEY), _update(_M, MONTH_KEY), _update(_A, ALL_KEY)
 
 
-def _write_cell(conn: Connection, table: type, update: Prebuilt, key: dict, cell: Mapping, existed: bool) -> None:
+def _cell_write(conn: Connection, table: type, update: Prebuilt, key: dict, cell: Mapping,
+                existed: bool) -> tuple[str, Sequence | Mapping]:
+    """(SQL, the driver's parameters) writing one cell: its UPDATE, or its INSERT if it is new."""
     if existed:
-        update.run(conn, **{"k_" + k: v for k, v in key.items()}, **{c: cell[c] for c in CELL_COLUMNS})
-    else:
-        insert_cells(conn, table, [{**key, **cell}])
+        return update.bound(conn, {**{"k_" + k: v for k, v in key.items()}, **{c: cell[c] for c in CELL_COLUMNS}})
+    sql, values = _cell_insert(conn, table, [{**key, **cell}])
+    return sql, values[0]
+
+
+def _totals_upsert(conn: Connection, rows: list[dict]) -> tuple[str, list]:
+    """(SQL, parameter sets) writing per-day totals, inserted or replacing the stored row (the
+    same ON CONFLICT clause on SQLite and PostgreSQL)."""
+    names = (*TOTAL_KEY, *TOTAL_COLUMNS)
+    mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
+    sql = (f"INSERT INTO {AthleteDayTotal.__tablename__} ({', '.join(names)}) VALUES ({', '.join([mark] * len(names))})"
+           f" ON CONFLICT ({', '.join(TOTAL_KEY)}) DO UPDATE SET "
+           + ", ".join(f"{c} = excluded.{c}" for c in TOTAL_COLUMNS))
+    return sql, [tuple(r[k] for k in names) for r in rows]
 
 
 def counted(flags: Sequence) -> bool | None:
@@ -423,26 +438,36 @@ def counted(flags: Sequence) -> bool | None:
     return bool(0.0 <= speed <= MAX_SPEED_MPS and not simulated and (verification == "verified" or include_unverified))
 
 
-def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags: Sequence) -> bool:
+def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags: Sequence, lock: bool = False) -> bool:
     """One new throw into its day, month and all-time cells without recounting the day's throws;
     False (nothing written) where that would not give what a recount gives: the caller recounts.
+    `lock`: take the athlete's lock here (in the reads' round trip), for a caller that has not.
 
     The day cell is extended (`added_cell`, exact when the throw sorts last in it); its month and
     all-time cells are combined again from their day and month cells as `_refresh_month` and
     `_refresh_all_time` do (their sums are exact, math.fsum, so which cells they read in which
-    order does not matter), from one read of the month's day cells and one of the pair's months,
-    each written with one UPDATE (or INSERT) in place of a DELETE and an INSERT."""
+    order does not matter). Two round trips on PostgreSQL whatever the history (issue 25 round
+    10): the lock and both reads (the month's day cells, the pair's month cells) go out in one
+    psycopg pipeline, every write in another; the day's totals are one upsert (an added throw
+    only adds to them, so no total row ever has to go)."""
     is_counted = counted(flags)
-    if is_counted is None:
-        return False
-    if not is_counted:
-        return True  # the recount would not see it either: no cell moves
+    if is_counted is None or not is_counted:
+        if lock and is_counted is None:
+            _lock_athletes(conn, [athlete_id])  # the caller recounts
+        return is_counted is not None  # not counted: the recount would not see it either, no cell moves
     grams, source = implement_grams(float(row[2])), peak_source(row[6], row[7])
     month = month_of_day(day)
     first, last = month_days(month)
-    cells = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True))
-             for r in _MONTH_CELLS.rows(conn, athlete_id=athlete_id, first=first, last=last, day=day,
-                                        implement_g=grams, source=source)}
+    pair = {"athlete_id": athlete_id, "implement_g": grams, "source": source}
+    reads = [(_MONTH_CELLS, {"athlete_id": athlete_id, "first": first, "last": last, "day": day,
+                             "implement_g": grams, "source": source}), (_ALL_MONTH_CELLS, pair)]
+    if lock and conn.dialect.name == "postgresql":
+        # In one pipeline the reads still run after the lock is granted, each with its own
+        # snapshot (READ COMMITTED): they see every throw committed before the lock was ours.
+        reads.insert(0, (_LOCK_ONE, {"athlete_id": athlete_id}))
+    answers = rows_together(conn, *reads)
+    month_rows, month_cells = answers[-2], answers[-1]
+    cells = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True)) for r in month_rows}
     key = (day, grams, source)
     cell = added_cell(cells.get(key), row, key)
     if cell is None:
@@ -450,23 +475,22 @@ def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags
     existed = key in cells
     month_existed = any((g, s) == (grams, source) for _, g, s in cells)
     cells[key] = cell
-    _write_cell(conn, AthleteDaySummary, _UPDATE_DAY,
-                {"athlete_id": athlete_id, "day": day, "implement_g": grams, "source": source}, cell, existed)
+    writes = [_cell_write(conn, AthleteDaySummary, _UPDATE_DAY, {**pair, "day": day}, cell, existed)]
     # the day's totals over every implement and over this one (the others' cells did not move)
     totals = {k: t for k, t in day_totals({k: c for k, c in cells.items() if k[0] == day}).items()
               if k[1] in (EVERY_IMPLEMENT_G, grams)}
-    conn.execute(_DELETE_TOTALS, {"athlete_id": athlete_id, "day": day,
-                                  "implements": sorted({EVERY_IMPLEMENT_G, grams})})
-    insert_totals(conn, athlete_id, totals)
-    pair = {"athlete_id": athlete_id, "implement_g": grams, "source": source}
+    writes.append(_totals_upsert(conn, [{"athlete_id": athlete_id, "day": d, "implement_g": g, "measured_only": m, **t}
+                                        for (d, g, m), t in totals.items()]))
     month_cell = combine_rows([tuple(c[k] for k in CELL_COLUMNS) for (d, g, s), c in sorted(cells.items())
                                if (g, s) == (grams, source)])[0]
-    _write_cell(conn, AthleteMonthSummary, _UPDATE_MONTH, {**pair, "month": month}, month_cell, month_existed)
-    months = {r[0]: r[1:] for r in _ALL_MONTH_CELLS.rows(conn, **pair)}
-    all_existed = month_existed or any(m != month for m in months)  # (the month is written already)
+    writes.append(_cell_write(conn, AthleteMonthSummary, _UPDATE_MONTH, {**pair, "month": month}, month_cell,
+                              month_existed))
+    months = {r[0]: r[1:] for r in month_cells}
+    all_existed = bool(months)  # read before this month's cell was written: any month, this one too
     months[month] = tuple(month_cell[k] for k in CELL_COLUMNS)
-    _write_cell(conn, AthleteSummary, _UPDATE_ALL, pair, combine_rows([months[m] for m in sorted(months)])[0],
-                all_existed)
+    writes.append(_cell_write(conn, AthleteSummary, _UPDATE_ALL, pair,
+                              combine_rows([months[m] for m in sorted(months)])[0], all_existed))
+    run_together(conn, writes)
     return True
 
 
@@ -478,11 +502,16 @@ def refresh(conn: Connection, touched: Mapping[int, set[int]],
     `added` {(athlete_id, day): (row, counted flags)}: a day whose only change is that one throw
     was inserted (an upload); it is added without a recount where that is exact (`_add_throw`)."""
     athlete_ids = sorted(touched)
-    _lock_athletes(conn, athlete_ids)
+    added = added or {}
+    # An upload (one athlete, one day, one throw): the lock goes out with the add's reads
+    upload = len(athlete_ids) == 1 and len(touched[athlete_ids[0]]) == 1 and len(added) == 1 \
+        and (athlete_ids[0], next(iter(touched[athlete_ids[0]]))) in added
+    if not upload:
+        _lock_athletes(conn, athlete_ids)
     for athlete_id in athlete_ids:
         days = sorted(d for d in sorted(touched[athlete_id])
-                      if (athlete_id, d) not in (added or {})
-                      or not _add_throw(conn, athlete_id, d, *added[(athlete_id, d)]))
+                      if (athlete_id, d) not in added
+                      or not _add_throw(conn, athlete_id, d, *added[(athlete_id, d)], upload))
         if not days:
             continue
         rows = [r for d in days for r in _DAY_THROWS.raw(conn, athlete_id=athlete_id, first_ms=d * MS_PER_DAY,
