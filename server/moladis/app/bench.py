@@ -356,7 +356,21 @@ def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: in
     return results
 
 
-def simulated_logs(n: int) -> list[bytes]:
+# When the bench's uploads were captured: a training session after the synthetic history (all
+# of 2026), 90 s apart, as a real upload arrives after what is stored. Before issue 25's tenth
+# round they carried no time and were stamped with the wall clock's now, inside the history: on
+# 24 Dec 2026 (the ninth round's quiet run) the day's cells already held throws of later that
+# day (1 in 4 of them at 10,000 throws per athlete, 27 a day), so every upload at 10,000 went to
+# the day's recount (20 statements, not 14) and few at 1,000 did: the upload's cost moved with
+# the calendar and with the throws per day. The recount of an earlier capture is measured on its
+# own (bench_split.py --earlier).
+UPLOADS_START_MS = unix_ms(dt.datetime(2027, 1, 4, 17, 0, tzinfo=dt.UTC))
+UPLOADS_APART_MS = 90_000
+
+
+def simulated_logs(n: int, start_unix_ms: int = UPLOADS_START_MS) -> list[bytes]:
+    """n distinct 6 s LSM9DS1 captures (simulate_throw(700 + i)), the i-th captured at
+    start_unix_ms + i x UPLOADS_APART_MS."""
     from moladis.frames import capture_log_from_imu
     from moladis.kinematics import simulate_throw
 
@@ -364,7 +378,8 @@ def simulated_logs(n: int) -> list[bytes]:
     for seed in range(n):
         samples, _ = simulate_throw(700 + seed)
         logs.append(capture_log_from_imu(samples, sensor_model="LSM9DS1", capture_id=seed + 1,
-                                         device_id=bytes.fromhex("be0c00000001")))
+                                         device_id=bytes.fromhex("be0c00000001"),
+                                         start_unix_ms=start_unix_ms + seed * UPLOADS_APART_MS))
     return logs
 
 

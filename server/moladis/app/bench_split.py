@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import base64
 import collections
+import datetime as dt
 import sys
 import tempfile
 import time
@@ -33,6 +34,7 @@ UPLOAD_PHASES = (  # (module, function, label): timed inside the route's job
     ("moladis.app.crud.throws", "upsert_capture_device", "device upsert"),
     ("moladis.app.crud.throws", "build_throw_rows", "build rows"),
     ("moladis.app.crud.summaries", "refresh", "summaries recount"),
+    ("moladis.app.crud.summaries", "_add_throw", "summaries: the add's reads and writes (inside the recount)"),
     ("moladis.app.crud.throws", "store_throw", "store_throw (all of the write)"),
     ("moladis.app.crud.throws", "create_throw", "create_throw (the route's crud call)"),
     # issue 25 round 8: the parts around the crud call and inside the write (absent on older trees: "-")
@@ -148,6 +150,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--n", type=int, default=60, help="requests per read case")
     parser.add_argument("--uploads", type=int, default=12)
     parser.add_argument("--athlete-index", type=int, default=0, help="whose uploads (two trees at once: differ)")
+    parser.add_argument("--earlier", action="store_true",
+                        help="uploads captured inside the history (15 Jun 2026 from 00:00, 90 s apart), before "
+                             "their day's later throws: each day recounted, not added (bench.UPLOADS_START_MS)")
     args = parser.parse_args(argv)
     jobs = [0.0]
     phases: dict[str, float] = collections.defaultdict(float)
@@ -201,7 +206,8 @@ def _run(args: argparse.Namespace, jobs: list[float], phases: dict[str, float]) 
             "squad figure JSON": lambda i: f"/api/squads/{squads[i % len(squads)]}/figures/comparison",
             "trend figure JSON": lambda i: f"/api/athletes/{athletes[i % len(athletes)]}/figures/trend",
         }
-        logs = bench.simulated_logs(args.uploads + 3)
+        earlier_ms = int(dt.datetime(2026, 6, 15, tzinfo=dt.UTC).timestamp() * 1000)
+        logs = bench.simulated_logs(args.uploads + 3, *([earlier_ms] if args.earlier else []))
         rng = np.random.default_rng(time.time_ns())
         bodies = [dict(id=str(uuid.UUID(bytes=rng.bytes(16), version=4)), athlete_id=int(athletes[args.athlete_index]),
                        implement_kg=2.0, capture_log_b64=base64.b64encode(log).decode()) for log in logs]

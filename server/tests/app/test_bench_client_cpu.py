@@ -105,10 +105,28 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     phases = {k.strip(): float(v) for k, v in phases.items()}
     assert 0 < phases["decode + pipeline"] < phases["create_throw (the route's crud call)"], phases
     assert 0 < phases["summaries recount"] < phases["store_throw (all of the write)"], phases
+    # round 10: the bench's uploads come after its history, so the upload's day is added to
+    assert 0 < phases["summaries: the add's reads and writes (inside the recount)"] <= phases["summaries recount"], phases
     # round 8: the write's INSERTs inside store_throw, the parts on the event loop, the GC
     assert 0 < phases["INSERT of the throw and its data"] < phases["store_throw (all of the write)"], phases
     assert phases["JSON parse of the request body (event loop)"] > 0, phases
     assert phases["cyclic GC (any thread, inside the others or not)"] >= 0, phases
+
+
+
+def test_the_bench_s_uploads_are_captured_after_its_history_and_apart() -> None:
+    """Issue 25 round 10: stamped with the wall clock's now, the uploads landed inside the
+    synthetic history (all of 2026) late in December, in days already holding later throws, so
+    the bench's upload cost depended on the date it ran (a recount instead of an add)."""
+    import datetime as dt
+
+    from moladis.app.models import unix_ms
+    from moladis.frames import decode_capture_log
+
+    starts = [decode_capture_log(log).header.start_unix_ms for log in bench.simulated_logs(3)]
+    history_end_ms = unix_ms(bench.START + dt.timedelta(days=366))
+    assert starts[0] > history_end_ms, f"the first upload is captured at {starts[0]}, inside the history"
+    assert [b - a for a, b in zip(starts, starts[1:])] == [bench.UPLOADS_APART_MS] * 2, starts
 
 
 def test_the_pipeline_split_prints_every_stage_and_restores_what_it_wraps(capsys) -> None:
