@@ -12,7 +12,7 @@ from sqlalchemy import bindparam, literal_column, select, update
 from sqlalchemy.exc import DBAPIError
 
 from moladis.app.crud import fastsql
-from moladis.app.crud.fastsql import Prebuilt, raw_together, read_only, rows_together, run_together
+from moladis.app.crud.fastsql import Prebuilt, raw_together, read_only, rows_together, run_together, together
 from moladis.app.models import User
 
 BY_ID_AND_TWICE = Prebuilt(select(bindparam("n") * 2, bindparam("word")))
@@ -71,6 +71,26 @@ def test_writes_run_together_in_order_and_a_failure_is_sqlalchemy_s_error(backen
         with pytest.raises(DBAPIError) as caught:
             run_together(conn, [("UPDATE users SET no_such_column = 1", {} if backend.name == "postgresql" else ())])
         assert "no_such_column" in str(caught.value)
+        db.rollback()
+
+
+
+NAME_OF = Prebuilt(select(User.full_name).where(User.id == bindparam("k_id")))
+
+
+def test_steps_together_read_the_writes_before_them_in_order(backend, world, pipeline):
+    """fastsql.together (a summaries recount: cells written, then read back in the same round
+    trip): each read sees the writes before it and none after; an empty executemany is skipped."""
+    coach = world.user("coach")
+    with backend.session() as db:
+        conn = db.connection()
+        answers = together(conn, [("run", *RENAME.bound(conn, {"k_id": coach.id, "name": "one"})),
+                                  ("rows", NAME_OF, {"k_id": coach.id}),
+                                  ("run", RENAME.bound(conn, {"k_id": coach.id, "name": "x"})[0], []),
+                                  ("run", *RENAME.bound(conn, {"k_id": coach.id, "name": "two"})),
+                                  ("raw", NAME_OF, {"k_id": coach.id})])
+        assert len(answers) == 4 and answers[0] is None and answers[2] is None  # the empty one: no step
+        assert [tuple(r) for r in answers[1]] == [("one",)] and [tuple(r) for r in answers[3]] == [("two",)], answers
         db.rollback()
 
 

@@ -93,6 +93,9 @@ def test_a_throw_earlier_than_its_day_s_last_is_recounted_after_the_locked_reads
     assert locks == [], f"the lock went out with the reads, yet was taken again: {calls}"
     if backend.name == "postgresql":
         assert calls[0] == "pipeline: 3 statements", calls
+        # then the recount: the day's throws and cells; its writes with the month's reads; the
+        # month's writes with the all-time reads; the all-time writes: one pipeline each
+        assert len(calls) == 5 and all(c.startswith("pipeline") for c in calls), f"expected 5 pipelines, got {calls}"
     _, _, all_time, _ = assert_summaries_equal_a_rebuild(backend)
     assert [r["throw_count"] for r in all_time] == [6]
     assert max(r["best_mps"] for r in all_time) == 23.0

@@ -142,8 +142,32 @@ def run_together(conn: Connection, writes: Sequence[tuple[str, Sequence | Mappin
     _pipelined(conn, list(writes), fetch=False)
 
 
-def _pipelined(conn: Connection, bound: list[tuple[str, Any]], fetch: bool = True) -> list[tuple[list, Any]]:
-    """(rows, cursor.description) of each (SQL, parameters), sent in one psycopg pipeline."""
+def together(conn: Connection, steps: Sequence[tuple]) -> list[list[tuple] | None]:
+    """Reads and writes in order, on PostgreSQL in one pipeline (one round trip), elsewhere one
+    by one: ("rows", Prebuilt, values) and ("raw", Prebuilt, values) answer as Prebuilt.rows and
+    .raw; ("run", SQL, parameters) answers None (a list of parameter sets: executemany; an empty
+    list is skipped). A statement sees the writes before it, as when they are run one by one (a
+    summaries recount: the day cells written, then the month's day cells read back)."""
+    steps = [s for s in steps if not (s[0] == "run" and isinstance(s[2], list) and not s[2])]
+    if conn.dialect.name != "postgresql" or not PIPELINE:
+        out: list[list[tuple] | None] = []
+        for kind, a, b in steps:
+            if kind == "run":
+                conn.exec_driver_sql(a, b)
+                out.append(None)
+            else:
+                out.append(a.rows(conn, **b) if kind == "rows" else a.raw(conn, **b))
+        return out
+    bound = [(a, b) if kind == "run" else a.bound(conn, b) for kind, a, b in steps]
+    answers = _pipelined(conn, bound, [kind != "run" for kind, _, _ in steps])
+    return [None if kind == "run" else a.processed(conn, described, rows) if kind == "rows" else rows
+            for (kind, a, _), (rows, described) in zip(steps, answers, strict=True)]
+
+
+def _pipelined(conn: Connection, bound: list[tuple[str, Any]],
+               fetch: bool | Sequence[bool] = True) -> list[tuple[list, Any]]:
+    """(rows, cursor.description) of each (SQL, parameters), sent in one psycopg pipeline;
+    `fetch` False (for all, or per statement): a statement that returns no rows."""
     import psycopg
     from sqlalchemy.exc import DBAPIError
 
@@ -157,7 +181,8 @@ def _pipelined(conn: Connection, bound: list[tuple[str, Any]], fetch: bool = Tru
                     cursors[-1].executemany(sql, args)
                 else:
                     cursors[-1].execute(sql, args)
-        out = [(cursor.fetchall(), cursor.description) if fetch else ([], None) for cursor in cursors]
+        fetches = [fetch] * len(cursors) if isinstance(fetch, bool) else list(fetch)
+        out = [(cursor.fetchall(), cursor.description) if f else ([], None) for cursor, f in zip(cursors, fetches, strict=True)]
         for cursor in cursors:
             cursor.close()
         return out

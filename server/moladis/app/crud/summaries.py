@@ -43,7 +43,7 @@ from sqlalchemy import and_, bindparam, Connection, delete, event, inspect, or_,
 from sqlalchemy.orm import Session
 
 from moladis.app.crud.bounds import MAX_SPEED_MPS
-from moladis.app.crud.fastsql import Prebuilt, rows_together, run_together
+from moladis.app.crud.fastsql import Prebuilt, rows_together, run_together, together
 from moladis.app.models import Athlete, AthleteDaySummary, AthleteDayTotal, AthleteMonthSummary, AthleteSummary, Throw
 
 # THE rule for which throws enter trends, bests and the squad board. Uploads are bounds-checked
@@ -241,20 +241,17 @@ def day_totals(cells: Mapping[tuple[int, int, str], Mapping]) -> dict[tuple[int,
             for key, group in sorted(groups.items())}
 
 
-def insert_totals(conn: Connection, athlete_id: int, totals: Mapping[tuple[int, int, bool], Mapping]) -> None:
-    rows = [{"athlete_id": athlete_id, "day": d, "implement_g": g, "measured_only": m, **t}
-            for (d, g, m), t in totals.items()]
-    insert_total_rows(conn, rows)
-
-
 def insert_total_rows(conn: Connection, rows: list[dict]) -> None:
-    if not rows:
-        return
+    if rows:
+        conn.exec_driver_sql(*_total_insert(conn, rows))
+
+
+def _total_insert(conn: Connection, rows: list[dict]) -> tuple[str, list[tuple]]:
     names = (*TOTAL_KEY, *TOTAL_COLUMNS)
     mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
     sql = (f"INSERT INTO {AthleteDayTotal.__tablename__} ({', '.join(names)}) "
            f"VALUES ({', '.join([mark] * len(names))})")
-    conn.exec_driver_sql(sql, [tuple(r[k] for k in names) for r in rows])
+    return sql, [tuple(r[k] for k in names) for r in rows]
 
 
 def _as_uuid(value: object) -> uuid.UUID:
@@ -379,8 +376,8 @@ _DAY_CELLS = Prebuilt(select(_D.day, _D.implement_g, _D.source, *(getattr(_D, c)
     _D.athlete_id == _bp("athlete_id"), _D.day == _bp("day")))
 _DELETE_DAY = Prebuilt(delete(_D).where(_D.athlete_id == _bp("athlete_id"), _D.day == _bp("day")))
 _T = AthleteDayTotal
-_DELETE_TOTALS = delete(_T).where(_T.athlete_id == _bp("athlete_id"), _T.day == _bp("day"),
-                                  _T.implement_g.in_(_bp("implements", expanding=True)))
+_DELETE_TOTAL = Prebuilt(delete(_T).where(_T.athlete_id == _bp("athlete_id"), _T.day == _bp("day"),
+                                          _T.implement_g == _bp("implement_g")))
 _MONTH_DAYS = Prebuilt(select(*(getattr(_D, c) for c in CELL_COLUMNS)).where(
     _D.athlete_id == _bp("athlete_id"), _D.implement_g == _bp("implement_g"), _D.source == _bp("source"),
     _D.day.between(_bp("first"), _bp("last"))).order_by(_D.day))
@@ -444,9 +441,8 @@ def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags
     `lock`: take the athlete's lock here (in the reads' round trip), for a caller that has not.
 
     The day cell is extended (`added_cell`, exact when the throw sorts last in it); its month and
-    all-time cells are combined again from their day and month cells as `_refresh_month` and
-    `_refresh_all_time` do (their sums are exact, math.fsum, so which cells they read in which
-    order does not matter). Two round trips on PostgreSQL whatever the history (issue 25 round
+    all-time cells are combined again from their day and month cells as `_recount` does (their
+    sums are exact, math.fsum, so which cells they read in which order does not matter). Two round trips on PostgreSQL whatever the history (issue 25 round
     10): the lock and both reads (the month's day cells, the pair's month cells) go out in one
     psycopg pipeline, every write in another; the day's totals are one upsert (an added throw
     only adds to them, so no total row ever has to go)."""
@@ -514,46 +510,62 @@ def refresh(conn: Connection, touched: Mapping[int, set[int]],
                       or not _add_throw(conn, athlete_id, d, *added[(athlete_id, d)], upload))
         if not days:
             continue
-        rows = [r for d in days for r in _DAY_THROWS.raw(conn, athlete_id=athlete_id, first_ms=d * MS_PER_DAY,
-                                                          last_ms=(d + 1) * MS_PER_DAY - 1)]
-        before = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True))
-                  for d in days for r in _DAY_CELLS.rows(conn, athlete_id=athlete_id, day=d)}
-        cells = throw_cells(rows)
-        changed = {key for key in before.keys() | cells.keys() if before.get(key) != cells.get(key)}
-        if not changed:
-            continue  # a change that moves no number (notes, tags, a session)
-        changed_days = sorted({d for d, _, _ in changed})
-        for d in changed_days:
-            _DELETE_DAY.run(conn, athlete_id=athlete_id, day=d)
-            # the day's totals: every implement the day held before or holds now, and "all"
-            held = {EVERY_IMPLEMENT_G} | {g for day, g, _ in before.keys() | cells.keys() if day == d}
-            conn.execute(_DELETE_TOTALS, {"athlete_id": athlete_id, "day": d, "implements": sorted(held)})
-        insert_cells(conn, AthleteDaySummary, [{"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c}
-                                               for (d, g, s), c in cells.items() if d in changed_days])
-        insert_totals(conn, athlete_id, day_totals({k: c for k, c in cells.items() if k[0] in changed_days}))
-        # Only the month and all-time cells whose day cells changed are recounted (an upload:
-        # one of each, from at most 31 day cells and 12 month cells a year).
-        for m, g, s in sorted({(month_of_day(d), g, s) for d, g, s in changed}):
-            _refresh_month(conn, athlete_id, m, g, s)
-        for g, s in sorted({(g, s) for _, g, s in changed}):
-            _refresh_all_time(conn, athlete_id, g, s)
+        _recount(conn, athlete_id, days)
 
 
-def _refresh_month(conn: Connection, athlete_id: int, month: int, implement_g: int, source: str) -> None:
-    first, last = month_days(month)
-    key = {"athlete_id": athlete_id, "implement_g": implement_g, "source": source}
-    days = _MONTH_DAYS.rows(conn, **key, first=first, last=last)
-    _DELETE_MONTH.run(conn, **key, month=month)
-    if days:
-        insert_cells(conn, AthleteMonthSummary, [{**key, "month": month, **combine_rows(days)[0]}])
-
-
-def _refresh_all_time(conn: Connection, athlete_id: int, implement_g: int, source: str) -> None:
-    key = {"athlete_id": athlete_id, "implement_g": implement_g, "source": source}
-    months = _ALL_MONTHS.rows(conn, **key)
-    _DELETE_ALL.run(conn, **key)
-    if months:
-        insert_cells(conn, AthleteSummary, [{**key, **combine_rows(months)[0]}])
+def _recount(conn: Connection, athlete_id: int, days: Sequence[int]) -> None:
+    """Recount one athlete's days from the throws, then the month and all-time cells of every
+    (implement, source) whose day cells changed. Four round trips on PostgreSQL however many
+    cells (issue 25 round 10, fastsql.together): each step's writes go out with the next step's
+    reads, which see them (the statements run in this order, as one by one)."""
+    key = {"athlete_id": athlete_id}
+    reads = together(conn, [("raw", _DAY_THROWS, {**key, "first_ms": d * MS_PER_DAY, "last_ms": (d + 1) * MS_PER_DAY - 1})
+                            for d in days] + [("rows", _DAY_CELLS, {**key, "day": d}) for d in days])
+    rows = [r for answer in reads[:len(days)] for r in answer]
+    before = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True)) for answer in reads[len(days):]
+              for r in answer}
+    cells = throw_cells(rows)
+    changed = {k for k in before.keys() | cells.keys() if before.get(k) != cells.get(k)}
+    if not changed:
+        return  # a change that moves no number (notes, tags, a session)
+    changed_days = sorted({d for d, _, _ in changed})
+    steps: list[tuple] = []
+    for d in changed_days:
+        steps.append(("run", *_DELETE_DAY.bound(conn, {**key, "day": d})))
+        # the day's totals: every implement the day held before or holds now, and "all"
+        held = {EVERY_IMPLEMENT_G} | {g for day, g, _ in before.keys() | cells.keys() if day == d}
+        steps.append(("run", _DELETE_TOTAL.bound(conn, {**key, "day": d, "implement_g": 0})[0],
+                      [_DELETE_TOTAL.bound(conn, {**key, "day": d, "implement_g": g})[1] for g in sorted(held)]))
+    day_rows = [{**key, "day": d, "implement_g": g, "source": s, **c} for (d, g, s), c in cells.items() if d in changed_days]
+    if day_rows:
+        steps.append(("run", *_cell_insert(conn, AthleteDaySummary, day_rows)))
+    totals = day_totals({k: c for k, c in cells.items() if k[0] in changed_days})
+    steps.append(("run", *_total_insert(conn, [{**key, "day": d, "implement_g": g, "measured_only": m, **t}
+                                                for (d, g, m), t in totals.items()])))
+    # Only the month and all-time cells whose day cells changed are recounted (an upload: one of
+    # each, from at most 31 day cells and 12 month cells a year).
+    months = sorted({(month_of_day(d), g, s) for d, g, s in changed})
+    for m, g, s in months:
+        first, last = month_days(m)
+        steps.append(("rows", _MONTH_DAYS, {**key, "implement_g": g, "source": s, "first": first, "last": last}))
+    answers = together(conn, steps)[-len(months):]
+    steps = []
+    for (m, g, s), month_days_rows in zip(months, answers, strict=True):
+        cell_key = {**key, "implement_g": g, "source": s}
+        steps.append(("run", *_DELETE_MONTH.bound(conn, {**cell_key, "month": m})))
+        if month_days_rows:
+            steps.append(("run", *_cell_insert(conn, AthleteMonthSummary, [{**cell_key, "month": m,
+                                                                             **combine_rows(month_days_rows)[0]}])))
+    pairs = sorted({(g, s) for _, g, s in changed})
+    steps += [("rows", _ALL_MONTHS, {**key, "implement_g": g, "source": s}) for g, s in pairs]
+    answers = together(conn, steps)[-len(pairs):]
+    steps = []
+    for (g, s), month_rows in zip(pairs, answers, strict=True):
+        cell_key = {**key, "implement_g": g, "source": s}
+        steps.append(("run", *_DELETE_ALL.bound(conn, cell_key)))
+        if month_rows:
+            steps.append(("run", *_cell_insert(conn, AthleteSummary, [{**cell_key, **combine_rows(month_rows)[0]}])))
+    together(conn, steps)
 
 
 def _old(state, key: str):  # noqa: ANN001, ANN202 - an InstanceState's value before this flush
@@ -666,7 +678,7 @@ def rebuild(conn: Connection, athlete_ids: Sequence[int] | None = None) -> int:
                 day_rows.append({"athlete_id": athlete_id, "day": d, "implement_g": g, "source": s, **c})
                 per_pair[(g, s)].append((d, c))
             for (g, s), items in sorted(per_pair.items()):
-                items.sort(key=lambda e: e[0])  # day order, as _refresh_month reads them
+                items.sort(key=lambda e: e[0])  # day order, as _recount reads them
                 by_month: dict[int, list[dict]] = defaultdict(list)
                 for d, c in items:
                     by_month[month_of_day(d)].append(c)
