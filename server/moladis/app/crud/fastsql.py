@@ -182,7 +182,8 @@ def _pipelined(conn: Connection, bound: list[tuple[str, Any]],
                 else:
                     cursors[-1].execute(sql, args)
         fetches = [fetch] * len(cursors) if isinstance(fetch, bool) else list(fetch)
-        out = [(cursor.fetchall(), cursor.description) if f else ([], None) for cursor, f in zip(cursors, fetches, strict=True)]
+        out = [(cursor.fetchall(), cursor.description) if f else ([], None)
+               for cursor, f in zip(cursors, fetches, strict=True)]
         for cursor in cursors:
             cursor.close()
         return out

@@ -435,17 +435,19 @@ def counted(flags: Sequence) -> bool | None:
     return bool(0.0 <= speed <= MAX_SPEED_MPS and not simulated and (verification == "verified" or include_unverified))
 
 
-def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags: Sequence, lock: bool = False) -> bool:
+def _add_throw(conn: Connection, athlete_id: int, day: int, row: Sequence, flags: Sequence,
+               lock: bool = False) -> bool:
     """One new throw into its day, month and all-time cells without recounting the day's throws;
     False (nothing written) where that would not give what a recount gives: the caller recounts.
     `lock`: take the athlete's lock here (in the reads' round trip), for a caller that has not.
 
     The day cell is extended (`added_cell`, exact when the throw sorts last in it); its month and
     all-time cells are combined again from their day and month cells as `_recount` does (their
-    sums are exact, math.fsum, so which cells they read in which order does not matter). Two round trips on PostgreSQL whatever the history (issue 25 round
-    10): the lock and both reads (the month's day cells, the pair's month cells) go out in one
-    psycopg pipeline, every write in another; the day's totals are one upsert (an added throw
-    only adds to them, so no total row ever has to go)."""
+    sums are exact, math.fsum, so which cells they read in which order does not matter). Two
+    round trips on PostgreSQL whatever the history (issue 25 round 10): the lock and both reads
+    (the month's day cells, the pair's month cells) go out in one psycopg pipeline, every write
+    in another; the day's totals are one upsert (an added throw only adds to them, so no total
+    row ever has to go)."""
     is_counted = counted(flags)
     if is_counted is None or not is_counted:
         if lock and is_counted is None:
@@ -519,7 +521,8 @@ def _recount(conn: Connection, athlete_id: int, days: Sequence[int]) -> None:
     cells (issue 25 round 10, fastsql.together): each step's writes go out with the next step's
     reads, which see them (the statements run in this order, as one by one)."""
     key = {"athlete_id": athlete_id}
-    reads = together(conn, [("raw", _DAY_THROWS, {**key, "first_ms": d * MS_PER_DAY, "last_ms": (d + 1) * MS_PER_DAY - 1})
+    reads = together(conn, [("raw", _DAY_THROWS, {**key, "first_ms": d * MS_PER_DAY,
+                                                  "last_ms": (d + 1) * MS_PER_DAY - 1})
                             for d in days] + [("rows", _DAY_CELLS, {**key, "day": d}) for d in days])
     rows = [r for answer in reads[:len(days)] for r in answer]
     before = {(r[0], r[1], r[2]): dict(zip(CELL_COLUMNS, r[3:], strict=True)) for answer in reads[len(days):]
@@ -536,7 +539,8 @@ def _recount(conn: Connection, athlete_id: int, days: Sequence[int]) -> None:
         held = {EVERY_IMPLEMENT_G} | {g for day, g, _ in before.keys() | cells.keys() if day == d}
         steps.append(("run", _DELETE_TOTAL.bound(conn, {**key, "day": d, "implement_g": 0})[0],
                       [_DELETE_TOTAL.bound(conn, {**key, "day": d, "implement_g": g})[1] for g in sorted(held)]))
-    day_rows = [{**key, "day": d, "implement_g": g, "source": s, **c} for (d, g, s), c in cells.items() if d in changed_days]
+    day_rows = [{**key, "day": d, "implement_g": g, "source": s, **c} for (d, g, s), c in cells.items()
+                if d in changed_days]
     if day_rows:
         steps.append(("run", *_cell_insert(conn, AthleteDaySummary, day_rows)))
     totals = day_totals({k: c for k, c in cells.items() if k[0] in changed_days})
