@@ -79,6 +79,7 @@ class DetectMachine:
         self.core_start = 0
         self.core_end = 0
         self.opening: tuple[int, int] | None = None
+        self.candidate: Window | None = None  # reach_defer: the forward window cut at the reach
 
     def step(self, j: int, still: bool, hot: bool, whip: bool, load: bool,
              gyro: Sequence[int]) -> Window | None:
@@ -120,7 +121,11 @@ class DetectMachine:
                 n = self.last_hot - self.hot_start + 1
                 core = n >= s.core_min_n and self.hot_whip and self.hot_load
                 if self.armed and reverses(self.hot_sum_at_last, n, self.core_sum, self.core_n):
-                    self.armed = False  # a counter-swing: no delivery, the arm swings back
+                    # A counter-swing: no delivery, the arm swings back. A deferred reach
+                    # candidate is the window the reach cut would have given by now: it stands.
+                    if self.candidate is not None and out is None:
+                        out = self._take_candidate()
+                    self.armed = False
                 if core:
                     if not self.armed:
                         self.armed = True
@@ -130,9 +135,16 @@ class DetectMachine:
                         self.core_n = n
                     self.core_end = self.last_hot
         if out is None and self.armed and j - self.core_end == s.after_n:
-            out = self._emit(j, False)
-        if out is None and self.armed and self._reach_ends(j):
-            out = self._emit(j, False)
+            out = self._take_candidate() if self.candidate is not None else self._emit(j, False)
+        if out is None and self.armed and self.candidate is None and self._reach_ends(j):
+            if s.reach_defer:
+                # THE DEFERRED CHOICE (README.md): keep the forward window and wait. A closing
+                # still before the time-out gives the reversed window it closes (the reading
+                # before the reach cut, which a still at its end anchors); the time-out, a
+                # counter-swing or the stream's end gives this one.
+                self.candidate = self._window(j, False)
+            else:
+                out = self._emit(j, False)
         return out
 
     def _reach_ends(self, j: int) -> bool:
@@ -148,16 +160,30 @@ class DetectMachine:
         return o_end - s.reach_keep_n + s.max_window_n <= j <= o_end - s.open_min_n + s.max_window_n
 
     def finish(self, j_last: int) -> Window | None:
-        """The stream ends: an armed throw is cut at the last index seen."""
-        return self._emit(j_last, False) if self.armed else None
+        """The stream ends: an armed throw is cut at the last index seen (a deferred reach
+        candidate, if one waits: no still came)."""
+        if not self.armed:
+            return None
+        return self._take_candidate() if self.candidate is not None else self._emit(j_last, False)
+
+    def _take_candidate(self) -> Window:
+        w = self.candidate
+        assert w is not None
+        self.candidate = None
+        self.armed = False
+        return w
 
     def _emit(self, end: int, closed: bool) -> Window:
+        self.armed = False
+        self.candidate = None  # a closing still: the window it closes replaces the candidate
+        return self._window(end, closed)
+
+    def _window(self, end: int, closed: bool) -> Window:
         s = self.s
         start = max(0, end - s.max_window_n + 1)
         if self.opening is not None:
             o_start, o_end = self.opening
             start = max(start, o_start, o_end - s.open_n + 1)
-        self.armed = False
         # The window opens in a still only if at least open_min_n of it is inside.
         opening = self.opening
         if opening is not None and opening[1] - start + 1 < s.open_min_n:

@@ -51,6 +51,11 @@ class DetectSettings:
     # More than open_min_n: the pipeline counts 0.30 s from the first stamp (143 samples span
     # 0.298 s) and finds the still's edge within a few samples of the detector.
     reach_keep_n: int = samples(0.40)
+    # The deferred choice (machine.py, README.md "The deferred choice"): at the reach, keep the
+    # forward window as a candidate; a closing still before the time-out gives the reversed
+    # window it closes instead. OFF: the device (detect.cpp) does not do it yet, and device and
+    # Python must agree.
+    reach_defer: bool = False
 
 
 DEFAULT_SETTINGS = DetectSettings()

@@ -4,6 +4,7 @@ walking found never; the window choice (opening still, reversed, time-out) as do
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -156,3 +157,40 @@ def test_opening_still_leaving_the_buffer_and_no_still_after_cuts_forward():
     assert w.start < k < w.end
     # No accuracy assert here: the closed-form walk is stitched on 0.6 s after the release with
     # a jump in the arm's velocity, and neither rule reads it right (bench/blind2 measures it).
+
+
+def _late_still_stream(walk_s: float):
+    """Still, 1 s of walking, the wind-up and turn, 0.6 s of follow-through, `walk_s` of walking,
+    then a still: the opening still reaches the end of the 6 s buffer during that walk."""
+    a, g, tr, skip, _ = st.throw(15, 18.0, skip_still_s=0.85)
+    cut = tr.peak_index - skip + int(0.6 * st.ODR_HZ)
+    parts = [st.still(2.0, _up(a, True)), st.walk(1.0), (a[:cut], g[:cut], False), st.walk(walk_s),
+             st.still(3.0, _up(a, False)), st.walk(5.0)]
+    return st.stitch(parts)
+
+
+DEFER = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=True)
+ROUND_8 = dataclasses.replace(DEFAULT_SETTINGS, reach_keep_n=0)  # no reach cut at all
+
+
+def test_deferred_choice_a_still_after_the_reach_gives_the_reversed_closed_window():
+    samples = _late_still_stream(1.0)
+    (now,) = detect_windows(samples)
+    # The premise: the reach cut (reach_defer off) fires before the still and cuts forward.
+    assert not now.reversed and not now.closed_by_still
+    (w,) = detect_windows(samples, DEFER)
+    assert w.reversed and w.closed_by_still
+    assert w.end > now.end  # it waited for the still
+    (old,) = detect_windows(samples, ROUND_8)
+    assert w == old  # the window the still closes: exactly the one before the reach cut
+
+
+def test_deferred_choice_the_time_out_first_gives_the_reach_candidate():
+    samples = _late_still_stream(2.5)  # the still begins after core end + after_n
+    (now,) = detect_windows(samples)
+    assert not now.reversed and not now.closed_by_still
+    assert now.end < now.core_end + DEFAULT_SETTINGS.after_n  # cut at the reach, not the time-out
+    (w,) = detect_windows(samples, DEFER)
+    assert w == now  # the candidate, given out at the time-out
+    (old,) = detect_windows(samples, ROUND_8)
+    assert old.reversed and not old.closed_by_still  # what the reach cut was built to avoid
