@@ -24,14 +24,14 @@ MATCH_S = 0.5
 ODR_HZ = 476.0
 
 
-def run_python(csv: Path) -> list[dict]:
-    out = subprocess.run([str(ROOT / ".venv/bin/moladis"), "detect", str(csv)], check=True,
+def run_python(csv: Path, extra: list[str] = ()) -> list[dict]:
+    out = subprocess.run([str(ROOT / ".venv/bin/moladis"), "detect", str(csv), *extra], check=True,
                          capture_output=True, text=True).stdout
     return [json.loads(line) for line in out.splitlines() if line.strip()]
 
 
-def run_device(devsim: Path, csv: Path) -> list[dict]:
-    out = subprocess.run([str(devsim), "--continuous", str(csv), "--sensor", "lsm9ds1_16g"],
+def run_device(devsim: Path, csv: Path, extra: list[str] = ()) -> list[dict]:
+    out = subprocess.run([str(devsim), "--continuous", str(csv), "--sensor", "lsm9ds1_16g", *extra],
                          check=True, capture_output=True, text=True).stdout
     return [json.loads(line) for line in out.splitlines() if line.strip().startswith("{")]
 
@@ -61,7 +61,7 @@ def pct(x: list[float], q: float) -> float:
     return float(np.percentile(x, q)) if x else float("nan")
 
 
-def score_sessions(sessions_dir: Path, devsim: Path) -> dict:
+def score_sessions(sessions_dir: Path, devsim: Path, detect_args: list[str] = ()) -> dict:
     rows: list[dict] = []      # one per truth throw
     false: list[dict] = []     # one per false detection
     agree = {"sessions": 0, "same_throws": 0, "release_1_sample": 0, "peak_1pct": 0, "pairs": 0,
@@ -75,8 +75,8 @@ def score_sessions(sessions_dir: Path, devsim: Path) -> dict:
         non_throw_min += truth["non_throw_minutes"]
         for seg in truth["segments"]:
             motions.setdefault(seg["kind"], []).append(seg)
-        py = run_python(csv)
-        dev = run_device(devsim, csv)
+        py = run_python(csv, detect_args)
+        dev = run_device(devsim, csv, detect_args)
         for label, dets in (("python", py), ("device", dev)):
             got, extra = match(truth["throws"], dets)
             for i, t in enumerate(truth["throws"]):
@@ -214,12 +214,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("sessions_dir", type=Path)
     ap.add_argument("--devsim", type=Path, default=ROOT / "build/firmware/moladis-devsim")
     ap.add_argument("--json", type=Path, help="also write the per-throw rows here")
+    ap.add_argument("--reach-defer", action="store_true",
+                    help="both with the deferred choice at the reach (moladis detect --reach-defer, "
+                    "moladis-devsim --continuous --reach-defer)")
     args = ap.parse_args(argv)
     if not args.devsim.exists():
         print(f"expected the device simulator at {args.devsim}, found nothing: build it with "
               "cmake --build build/firmware --target moladis-devsim", file=sys.stderr)
         return 2
-    result = score_sessions(args.sessions_dir, args.devsim)
+    result = score_sessions(args.sessions_dir, args.devsim,
+                            ["--reach-defer"] if args.reach_defer else [])
     print(report(result))
     if args.json:
         for r in result["rows"]:

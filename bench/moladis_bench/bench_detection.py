@@ -21,7 +21,7 @@ import numpy as np
 
 import dataclasses
 
-from moladis.detect import detect_throws, window_samples
+from moladis.detect import DEFAULT_SETTINGS, DetectSettings, detect_throws, window_samples
 from moladis.kinematics import ImuSamples, process_imu
 
 MIN_SPEED_MPS = 12.0
@@ -77,11 +77,12 @@ def _blind_samples(s) -> ImuSamples:
         return read_capture_csv(Path(csv))
 
 
-def run_one(gen: str, seed: int, minutes: float, hand: str) -> dict:
+def run_one(gen: str, seed: int, minutes: float, hand: str,
+            settings: DetectSettings = DEFAULT_SETTINGS) -> dict:
     t0 = time.process_time()
     samples, truths, quiet_s = (_own if gen == "own" else _blind)(seed, minutes, hand)
     t1 = time.process_time()
-    found = detect_throws(samples)
+    found = detect_throws(samples, settings)
     t2 = time.process_time()
     hits: dict[int, object] = {}
     false = 0
@@ -185,12 +186,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", default="0,1,2")
     p.add_argument("--minutes", type=float, default=20.0)
     p.add_argument("--hands", default="right,left")
+    p.add_argument("--reach-defer", action="store_true",
+                   help="the deferred choice at the reach (DetectSettings.reach_defer; Python only: "
+                   "the device does not do it yet)")
     args = p.parse_args(argv)
+    settings = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=args.reach_defer)
     rows = []
     for gen in args.generators.split(","):
         for seed in map(int, args.seeds.split(",")):
             for hand in args.hands.split(","):
-                r = run_one(gen, seed, args.minutes, hand)
+                r = run_one(gen, seed, args.minutes, hand, settings)
                 print(f"# {gen} seed {seed} {hand}: {r['detected']}/{r['throws']} found, {r['missed']} missed "
                       f"{r['missed_speeds']} {r['missed_kinds']}, {r['false']} false", file=sys.stderr, flush=True)
                 rows.append(r)

@@ -271,10 +271,10 @@ void passSampler(double overhead_ticks) {
     read_total += t0 - r0;
     total += t1 - t0;
     if (t1 - t0 > worst) worst = t1 - t0;
-    if (cut && cut_window_count < kWindowsMax) {
+    if (cut && !w.candidate && cut_window_count < kWindowsMax) {  // a reach candidate is no window yet
       cut_windows[cut_window_count++] = CutWindow{w.end - w.start + 1, !w.has_opening_still};
     }
-    windows += cut ? 1 : 0;
+    windows += cut && !w.candidate ? 1 : 0;
   }
   const uint32_t n = imu.served();
   const double per = (static_cast<double>(total) / n - overhead_ticks) * qemu::insnPerTick();

@@ -54,12 +54,19 @@ struct Stream {
       return u <= 0 || u >= 1 ? 0.0 : peak_dps * pow(sin(M_PI * u), 2.0) * (0.4 + 0.6 * u);
     });
   }
-  std::vector<DetectWindow> detect() const {
-    core::ThrowDetector d(kDefaultDetectSettings, kSensor);
+  // The windows cut; a reach candidate (reach_defer) goes to *candidates, not the result.
+  std::vector<DetectWindow> detect(const core::DetectSettings& settings = kDefaultDetectSettings,
+                                   std::vector<DetectWindow>* candidates = nullptr) const {
+    core::ThrowDetector d(settings, kSensor);
     std::vector<DetectWindow> out;
     DetectWindow w;
     for (const ImuReading& x : r) {
-      if (d.push(x, &w)) out.push_back(w);
+      if (!d.push(x, &w)) continue;
+      if (!w.candidate) {
+        out.push_back(w);
+      } else if (candidates != nullptr) {
+        candidates->push_back(w);
+      }
     }
     if (d.finish(&w)) out.push_back(w);
     return out;
@@ -182,6 +189,64 @@ TEST(Detect, OpeningStillLeavingTheBufferWithNoStillAfterCutsForward) {
   // reach_keep_n of the opening still is kept: the still ends 0.1 s (the lookahead) before the
   // swinging shows, which is 17 samples into it (150 dps sin(2 pi 0.6 t) > 20 dps).
   EXPECT_EQ(w[0].start + d.reach_keep_n - 1, 952u + 17 - d.still_before_n - 1);
+}
+
+// The deferred choice (machine.py, reach_defer): still, swinging, the turn, `walk_s` of walking
+// off, then a still (none when walk_s is long).
+Stream lateStill(double walk_s) {
+  Stream s;
+  s.still(2.0);
+  s.add(2.5, 0.3, [](double t) { return 150.0 * sin(2 * M_PI * 0.6 * t); });  // swinging, < 250 dps mean
+  s.turn(1.5, 1000.0, 0.9);
+  s.add(walk_s, 0.3, [](double t) { return 100.0 * sin(2 * M_PI * 0.9 * t); });
+  s.still(3.0);
+  return s;
+}
+
+bool sameWindow(const DetectWindow& a, const DetectWindow& b) {
+  return a.start == b.start && a.end == b.end && a.core_start == b.core_start && a.core_end == b.core_end &&
+         a.has_opening_still == b.has_opening_still && a.closed_by_still == b.closed_by_still;
+}
+
+core::DetectSettings deferSettings() {
+  core::DetectSettings d = kDefaultDetectSettings;
+  d.reach_defer = true;
+  return d;
+}
+
+TEST(Detect, DeferredChoiceAStillAfterTheReachGivesTheReversedClosedWindow) {
+  const Stream s = lateStill(1.8);  // the still begins after the reach, before core end + 3 s
+  const std::vector<DetectWindow> now = s.detect();
+  ASSERT_EQ(now.size(), 1u);
+  ASSERT_TRUE(now[0].has_opening_still && !now[0].closed_by_still) << "the premise: the reach cut fires first";
+  std::vector<DetectWindow> candidates;
+  const std::vector<DetectWindow> w = s.detect(deferSettings(), &candidates);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_FALSE(w[0].has_opening_still);
+  EXPECT_TRUE(w[0].closed_by_still);
+  EXPECT_FALSE(w[0].from_candidate);
+  ASSERT_EQ(candidates.size(), 1u) << "the reach's forward window, handed out to be kept aside";
+  EXPECT_TRUE(sameWindow(candidates[0], now[0]));
+  core::DetectSettings round8 = kDefaultDetectSettings;
+  round8.reach_keep_n = 0;  // no reach cut at all
+  const std::vector<DetectWindow> old = s.detect(round8);
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_TRUE(sameWindow(w[0], old[0])) << "the window the still closes, as before the reach cut: "
+                                        << w[0].start << ".." << w[0].end << " vs " << old[0].start << ".."
+                                        << old[0].end;
+}
+
+TEST(Detect, DeferredChoiceTheTimeOutFirstGivesTheCandidate) {
+  const Stream s = lateStill(10.0);
+  const std::vector<DetectWindow> now = s.detect();
+  ASSERT_EQ(now.size(), 1u);
+  std::vector<DetectWindow> candidates;
+  const std::vector<DetectWindow> w = s.detect(deferSettings(), &candidates);
+  ASSERT_EQ(w.size(), 1u);
+  ASSERT_EQ(candidates.size(), 1u);
+  EXPECT_TRUE(w[0].from_candidate);
+  EXPECT_TRUE(sameWindow(w[0], now[0]));
+  EXPECT_TRUE(sameWindow(candidates[0], now[0]));
 }
 
 TEST(Detect, NoOpeningStillInReachStartsHalfASecondBeforeTheTurn) {

@@ -168,6 +168,7 @@ double nowNs() {
 int runContinuous(int argc, char** argv) {
   std::string csv_path, ref_path, held_dir, sensor_name = "lsm9ds1_16g", highg_name;
   bool timing = false;
+  core::DetectSettings settings = core::kDefaultDetectSettings;
   uint16_t mtu = 247;
   bool have_unix_ms = false;
   uint64_t unix_ms = 0;
@@ -187,6 +188,8 @@ int runContinuous(int argc, char** argv) {
       sensor_name = argv[++i];
     } else if (a == "--timing") {
       timing = true;
+    } else if (a == "--reach-defer") {
+      settings.reach_defer = true;  // as moladis detect --reach-defer
     } else if (a == "--highg") {
       const std::string t = i + 1 < argc ? argv[i + 1] : "";
       if (t != "adxl375" && t != "h3lis331dl") {
@@ -226,7 +229,7 @@ int runContinuous(int argc, char** argv) {
     } else {
       fprintf(stderr,
               "moladis-devsim: --continuous takes SESSION.csv, --sensor, --highg, --timing, --timing-ref, "
-              "--held-streams, --mtu and --unix-ms, got '%s'\n",
+              "--held-streams, --mtu, --unix-ms and --reach-defer, got '%s'\n",
               a.c_str());
       return kExitBadInput;
     }
@@ -274,7 +277,7 @@ int runContinuous(int argc, char** argv) {
   // The slot and the scratch are static on the device; here on the heap of the host tool.
   std::unique_ptr<core::CaptureSlot> slot(new core::CaptureSlot());
   std::unique_ptr<core::PipelineScratch> scratch(new core::PipelineScratch());
-  std::unique_ptr<core::ThrowDetector> detector(new core::ThrowDetector(core::kDefaultDetectSettings, sensor));
+  std::unique_ptr<core::ThrowDetector> detector(new core::ThrowDetector(settings, sensor));
   const frame_spec::Calibration calibration = core::calibrationIdentity();
   double detect_ns = 0.0;
 
@@ -341,7 +344,9 @@ int runContinuous(int argc, char** argv) {
     if (feed) feed->upTo(r.timestamp_us);
     const bool cut = detector->push(r, &w);
     detect_ns += nowNs() - t0;
-    if (cut) process(w);
+    // A reach candidate (reach_defer) is no throw yet: the window that replaces it, or it again
+    // (from_candidate), comes later; this tool holds every reading, so nothing is copied aside.
+    if (cut && !w.candidate) process(w);
   }
   if (detector->finish(&w)) process(w);
   if (timing && !readings.empty()) {

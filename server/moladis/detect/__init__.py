@@ -95,17 +95,24 @@ def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTIN
     swings (too slow a peak, or too low an interval's upper bound) are dropped unless asked for."""
     out = []
     for w in detect_windows(samples, settings, sensor=sensor):
-        result = process_imu(window_samples(samples, w, reverse=w.reversed),
-                             accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
-        accepted = accepts(result, settings)
-        k = w.start + (w.end - w.start - result.peak_index if w.reversed else result.peak_index)
-        if accepted or keep_rejected:
-            out.append(DetectedThrow(window=w, start_s=float(samples.time_s[w.start]),
-                                     end_s=float(samples.time_s[w.end]), result=result,
-                                     accepted=accepted, release_index=k,
-                                     release_s=float(samples.time_s[k])))
+        d = process_window(samples, w, settings, accel_range_g=accel_range_g,
+                           gyro_range_dps=gyro_range_dps)
+        if d.accepted or keep_rejected:
+            out.append(d)
     return out
 
 
+def process_window(samples: ImuSamples, w: Window, settings: DetectSettings = DEFAULT_SETTINGS, *,
+                   accel_range_g: float = 16.0, gyro_range_dps: float = 2000.0) -> DetectedThrow:
+    """One window through the single-capture pipeline (reversed when no still opens it)."""
+    result = process_imu(window_samples(samples, w, reverse=w.reversed),
+                         accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
+    k = w.start + (w.end - w.start - result.peak_index if w.reversed else result.peak_index)
+    return DetectedThrow(window=w, start_s=float(samples.time_s[w.start]),
+                         end_s=float(samples.time_s[w.end]), result=result,
+                         accepted=accepts(result, settings), release_index=k,
+                         release_s=float(samples.time_s[k]))
+
+
 __all__ = ["DEFAULT_SENSOR", "accepts", "DEFAULT_SETTINGS", "DETECT_SENSORS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
-           "detect_throws", "detect_windows", "window_samples"]
+           "detect_throws", "detect_windows", "process_window", "window_samples"]

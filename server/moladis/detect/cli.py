@@ -25,13 +25,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    "--continuous --sensor (default lsm9ds1_16g)")
     p.add_argument("--rejected", action="store_true",
                    help="also print the windows the speed gate dropped (\"accepted\": false)")
+    p.add_argument("--reach-defer", action="store_true",
+                   help="the deferred choice at the reach (DetectSettings.reach_defer; the device "
+                   "does not do it yet, so moladis-devsim --continuous disagrees where it matters)")
     p.set_defaults(func=_detect)
 
 
 def _detect(args: argparse.Namespace) -> int:
     from moladis.kinematics import CaptureCsvError, read_capture_csv
 
-    from . import detect_throws
+    import dataclasses
+
+    from . import DEFAULT_SETTINGS, detect_throws
 
     try:
         samples = read_capture_csv(args.session)
@@ -41,7 +46,8 @@ def _detect(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"moladis detect: {args.session}: cannot read: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    for t in detect_throws(samples, accel_range_g=args.accel_range_g,
+    settings = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=args.reach_defer)
+    for t in detect_throws(samples, settings, accel_range_g=args.accel_range_g,
                            gyro_range_dps=args.gyro_range_dps, keep_rejected=args.rejected,
                            sensor=args.sensor):
         line = t.line()

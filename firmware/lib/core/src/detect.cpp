@@ -18,6 +18,7 @@ const DetectSettings kDefaultDetectSettings = {
     /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
     /*open_n=*/476,           /*max_window_n=*/kCaptureSamples, /*reverse_pre_n=*/238,
     /*min_peak_speed_mps=*/9.0f,  /*min_peak_high_mps=*/11.5f,  /*reach_keep_n=*/190,
+    /*reach_defer=*/false,
 };
 
 bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary) {
@@ -158,7 +159,14 @@ bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load,
       const uint32_t n = last_hot_ - hot_start_ + 1;
       const bool core = n >= s_.core_min_n && hot_whip_ && hot_load_;
       // A counter-swing (machine.py): the arm swings back the other way, so no delivery came.
-      if (armed_ && detectReverses(hot_sum_last_, n, core_sum_, core_n_)) armed_ = false;
+      // A deferred reach candidate is the window the reach cut would have given by now: it stands.
+      if (armed_ && detectReverses(hot_sum_last_, n, core_sum_, core_n_)) {
+        if (have_candidate_ && !cut) {
+          takeCandidate(out);
+          cut = true;
+        }
+        armed_ = false;
+      }
       if (core) {
         if (!armed_) {
           armed_ = true;
@@ -174,14 +182,34 @@ bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load,
     }
   }
   if (!cut && armed_ && j - core_end_ == s_.after_n) {
-    emit(j, false, out);
+    if (have_candidate_) {
+      takeCandidate(out);
+    } else {
+      emit(j, false, out);
+    }
     cut = true;
   }
-  if (!cut && armed_ && reachEnds(j)) {
-    emit(j, false, out);
+  if (!cut && armed_ && !have_candidate_ && reachEnds(j)) {
+    if (s_.reach_defer) {
+      // The deferred choice (machine.py): the forward window goes out as a candidate, the
+      // detector stays armed and waits for a closing still or the time-out.
+      window(j, false, &candidate_);
+      have_candidate_ = true;
+      *out = candidate_;
+      out->candidate = true;
+    } else {
+      emit(j, false, out);
+    }
     cut = true;
   }
   return cut;
+}
+
+void ThrowDetector::takeCandidate(DetectWindow* out) {
+  *out = candidate_;
+  out->from_candidate = true;
+  have_candidate_ = false;
+  armed_ = false;
 }
 
 // The reach cut (machine.py's _reach_ends): the window of max_window_n ending at j holds at
@@ -196,11 +224,21 @@ bool ThrowDetector::reachEnds(uint32_t j) const {
 
 bool ThrowDetector::finish(DetectWindow* out) {
   if (!armed_ || count_ <= kDetectLookahead) return false;
-  emit(count_ - 1 - kDetectLookahead, false, out);
+  if (have_candidate_) {
+    takeCandidate(out);
+  } else {
+    emit(count_ - 1 - kDetectLookahead, false, out);
+  }
   return true;
 }
 
 void ThrowDetector::emit(uint32_t end, bool closed, DetectWindow* out) {
+  armed_ = false;
+  have_candidate_ = false;  // a closing still: the window it closes replaces the candidate
+  window(end, closed, out);
+}
+
+void ThrowDetector::window(uint32_t end, bool closed, DetectWindow* out) const {
   uint32_t start = end + 1 >= s_.max_window_n ? end + 1 - s_.max_window_n : 0;
   if (have_opening_) {
     if (opening_start_ > start) start = opening_start_;
@@ -212,13 +250,14 @@ void ThrowDetector::emit(uint32_t end, bool closed, DetectWindow* out) {
   if (!opening && core_start_ >= s_.reverse_pre_n && core_start_ - s_.reverse_pre_n > start) {
     start = core_start_ - s_.reverse_pre_n;
   }
-  armed_ = false;
   out->start = start;
   out->end = end;
   out->core_start = core_start_;
   out->core_end = core_end_;
   out->has_opening_still = opening;
   out->closed_by_still = closed;
+  out->candidate = false;
+  out->from_candidate = false;
 }
 
 static int16_t negated(int16_t v) { return v == INT16_MIN ? INT16_MAX : static_cast<int16_t>(-v); }

@@ -363,8 +363,8 @@ bool Device::openEncoder(CaptureSlot* slot, uint8_t chunk_bytes) {
 
 CommandResult Device::startTransfer(uint16_t capture_id) {
   if (state_ == DeviceState::Stabilising || state_ == DeviceState::Capturing ||
-      state_ == DeviceState::Processing) {
-    return CommandResult::Busy;
+      state_ == DeviceState::Processing || candidateWaits()) {
+    return CommandResult::Busy;  // candidateWaits: the work slot holds a window (takeWindow)
   }
   CaptureSlot* slot = nullptr;
   if (continuous()) {
@@ -388,7 +388,7 @@ CommandResult Device::startTransfer(uint16_t capture_id) {
 
 CommandResult Device::resend(uint16_t capture_id, uint16_t from_seq, uint16_t to_seq) {
   if (state_ == DeviceState::Stabilising || state_ == DeviceState::Capturing ||
-      state_ == DeviceState::Processing) {
+      state_ == DeviceState::Processing || candidateWaits()) {
     return CommandResult::Busy;
   }
   if (continuous() && pending_count_ > 0 && loaded_id_ != capture_id && session_vault_->holds(capture_id)) {

@@ -194,12 +194,38 @@ HighGRing* Device::highGRing() {
 }
 
 void Device::takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us) {
+  if (w.candidate) {
+    // reach_defer (detect.h): the forward window cut at the reach goes into the work slot now,
+    // while the ring still holds its start; nothing is processed until the detector says
+    // whether a closing still replaces it. The work slot is the only RAM that can hold it
+    // (~57 KB; ram_budget.sh leaves ~20.5 KB after BLE.begin()), and flash cannot: a program
+    // or an erase stalls the IMU past its FIFO, and the gap would restart the detector
+    // (kStreamGapUs) before the closing still it waits for. start_transfer and resend say
+    // Busy while it waits (Device::candidateWaits).
+    candidate_in_work_ = !session_vault_->full() && loadWindow(w, now_ms, newest_us);
+    if (state_ == DeviceState::Transferring) settle();  // loadWindow stopped that stream
+    return;
+  }
+  const bool in_work = w.from_candidate && candidate_in_work_;
+  candidate_in_work_ = false;
   if (session_vault_->full()) {
     // Nothing held is overwritten: this throw is not kept, the OLED and status say full.
     ++throws_refused_;
     vibration_.play(Vibration::Refused, now_ms);
     return;
   }
+  if (w.from_candidate ? !in_work : !loadWindow(w, now_ms, newest_us)) {
+    ++throws_lost_;  // the ring lost the window's start (or the vault was full at the reach)
+    settle();
+    return;
+  }
+  // Processing runs on the next poll, so the status notify and the OLED say so first.
+  state_ = DeviceState::Processing;
+}
+
+bool Device::candidateWaits() const { return continuous() && sampler_->detector().holdsCandidate(); }
+
+bool Device::loadWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us) {
   // The work slot holds the window from now on: a stream being sent from it stops (the app
   // sees the state change and starts that transfer again; the throw is still in the vault).
   closeTransfer();
@@ -207,11 +233,7 @@ void Device::takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_
   CaptureSlot& slot = *work_;
   const uint32_t count = w.end - w.start + 1;
   const uint32_t since_start_us = sampler_->microsSince(w.start);
-  if (!sampler_->copyWindow(w, slot.raw)) {
-    ++throws_lost_;
-    settle();
-    return;
-  }
+  if (!sampler_->copyWindow(w, slot.raw)) return false;
   frame_spec::SessionHeader& h = slot.header;
   h = sensorHeader(imu_.config(), calibration_);
   memcpy(h.device_id, identity_.device_id, sizeof h.device_id);
@@ -239,8 +261,7 @@ void Device::takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_
   // measured order in the slot, the vault and the stream; the header says end-anchored (SPEC 4.7).
   window_reversed_ = !w.has_opening_still;
   if (window_reversed_) h.flags = static_cast<uint8_t>(h.flags | frame_spec::kFlagEndAnchored);
-  // Processing runs on the next poll, so the status notify and the OLED say so first.
-  state_ = DeviceState::Processing;
+  return true;
 }
 
 void Device::processWindow() {

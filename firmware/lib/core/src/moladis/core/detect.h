@@ -46,6 +46,9 @@ struct DetectSettings {
                              // (peak_speed_high_mps) stays under this (detectAccepts)
   uint32_t reach_keep_n;     // the reach cut: armed, no still since the turn, the window is cut
                              // forward while it holds this much of the opening still
+  bool reach_defer;          // the deferred choice: that forward window is a candidate (push()
+                             // returns it with `candidate`); a closing still before the time-out
+                             // gives the reversed window it closes instead (machine.py)
 };
 
 constexpr uint32_t kDetectLookahead = 48;
@@ -70,6 +73,13 @@ struct DetectWindow {
                              // (the athlete swung straight into the turn), the pipeline runs
                              // the window reversed, from its closing still back
   bool closed_by_still;      // false: the time-out cut it
+  // reach_defer: `candidate` = not a throw yet, the forward window cut at the reach: copy its
+  // samples aside now (the ring loses its start while the detector waits for a closing still);
+  // a later window either replaces it or is it. `from_candidate` = this window IS the candidate
+  // given out earlier (the time-out, a counter-swing or the stream's end came first): its
+  // samples are the ones copied aside, the ring may no longer hold them.
+  bool candidate;
+  bool from_candidate;
 };
 
 class ThrowDetector {
@@ -80,6 +90,9 @@ class ThrowDetector {
   // The stream ends: an armed throw is cut at the last index decided. True when it was.
   bool finish(DetectWindow* out);
   uint32_t samples() const { return count_; }
+  // reach_defer: a candidate was given out and neither replaced nor taken yet (its samples
+  // must stay where the caller copied them).
+  bool holdsCandidate() const { return have_candidate_; }
   // Starts over as if just constructed (same settings and sensor): the stream had a gap, so
   // the delay line and the machine would mix samples from both sides of it.
   void reset();
@@ -88,6 +101,8 @@ class ThrowDetector {
   ThrowDetector(const DetectSettings& settings, double accel_lsb_g, double gyro_lsb_dps);
   bool step(uint32_t j, bool still, bool hot, bool whip, bool load, const int16_t gyro[3], DetectWindow* out);
   void emit(uint32_t end, bool closed, DetectWindow* out);
+  void window(uint32_t end, bool closed, DetectWindow* out) const;
+  void takeCandidate(DetectWindow* out);
   bool reachEnds(uint32_t j) const;
   bool accelMoving(uint32_t sum, uint32_t have) const;
 
@@ -127,6 +142,8 @@ class ThrowDetector {
   uint32_t core_start_ = 0, core_end_ = 0;
   bool have_opening_ = false;
   uint32_t opening_start_ = 0, opening_end_ = 0;
+  bool have_candidate_ = false;          // reach_defer: the forward window cut at the reach
+  DetectWindow candidate_ = {};
 };
 
 // After the pipeline: is this window a throw (server/moladis/detect/__init__.py `accepts`, the

@@ -202,6 +202,8 @@ class Device {
   // Out of the ring into work_ (`newest_us`: the time stamp of the reading that cut it), with
   // the add-on's samples of the same span when one is attached.
   void takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us);
+  bool loadWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us);
+  bool candidateWaits() const;
   // The add-on's ring (highg.h) in continuous mode, in the ring slot's lent storage.
   HighGRing* highGRing();
   void processWindow();
@@ -277,6 +279,7 @@ class Device {
   CaptureSlot* ring_slot_ = nullptr;
   uint16_t loaded_id_ = kNoCapture;
   bool window_reversed_ = false;
+  bool candidate_in_work_ = false;  // the detector's reach candidate is in work_ (detect.h)
   bool storage_error_ = false;
   uint32_t throws_kept_ = 0;
   uint32_t windows_gated_ = 0;
