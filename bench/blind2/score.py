@@ -214,16 +214,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("sessions_dir", type=Path)
     ap.add_argument("--devsim", type=Path, default=ROOT / "build/firmware/moladis-devsim")
     ap.add_argument("--json", type=Path, help="also write the per-throw rows here")
-    ap.add_argument("--reach-defer", action="store_true",
-                    help="both with the deferred choice at the reach (moladis detect --reach-defer, "
-                    "moladis-devsim --continuous --reach-defer)")
+    ap.add_argument("--no-reach-defer", action="store_true",
+                    help="both with round 9's reach cut instead of the deferred choice (moladis detect "
+                    "--no-reach-defer, moladis-devsim --continuous --no-reach-defer)")
     args = ap.parse_args(argv)
     if not args.devsim.exists():
         print(f"expected the device simulator at {args.devsim}, found nothing: build it with "
               "cmake --build build/firmware --target moladis-devsim", file=sys.stderr)
         return 2
     result = score_sessions(args.sessions_dir, args.devsim,
-                            ["--reach-defer"] if args.reach_defer else [])
+                            ["--no-reach-defer"] if args.no_reach_defer else [])
     print(report(result))
     if args.json:
         for r in result["rows"]:

@@ -186,11 +186,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", default="0,1,2")
     p.add_argument("--minutes", type=float, default=20.0)
     p.add_argument("--hands", default="right,left")
-    p.add_argument("--reach-defer", action="store_true",
-                   help="the deferred choice at the reach (DetectSettings.reach_defer; Python only: "
-                   "the device does not do it yet)")
+    p.add_argument("--no-reach-defer", action="store_true",
+                   help="round 9's reach cut (DetectSettings.reach_defer False) instead of the deferred choice")
     args = p.parse_args(argv)
-    settings = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=args.reach_defer)
+    settings = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=not args.no_reach_defer)
     rows = []
     for gen in args.generators.split(","):
         for seed in map(int, args.seeds.split(",")):

@@ -11,6 +11,7 @@
 #include "moladis/core/calibration.h"
 #include "moladis/core/detect.h"
 #include "moladis/core/pipeline.h"
+#include "detect_streams.h"
 
 namespace moladis {
 namespace {
@@ -18,60 +19,9 @@ namespace {
 using core::DetectWindow;
 using core::ImuReading;
 using core::kDefaultDetectSettings;
-
-const core::SensorConfig& kSensor = core::kLsm9ds1_16g;
-
-struct Stream {
-  std::vector<ImuReading> r;
-  uint32_t period_us = 2101;
-  // `seconds` of rotation about z at rate(t) dps with the sensor `radius_m` out, gravity on z.
-  template <typename Rate>
-  void add(double seconds, double radius_m, Rate rate) {
-    const double g_lsb = kSensor.accel_scale_ng * 1e-9, w_lsb = kSensor.gyro_scale_udps * 1e-6;
-    const uint32_t n = static_cast<uint32_t>(lround(seconds * 476.0));
-    for (uint32_t i = 0; i < n; ++i) {
-      const double t = i / 476.0;
-      const double w = rate(t) * M_PI / 180.0;
-      const double wdot = (rate(t + 1e-4) - rate(t - 1e-4)) / 2e-4 * M_PI / 180.0;
-      ImuReading x = {};
-      x.timestamp_us = static_cast<uint32_t>(r.size()) * period_us;
-      const double ax = -radius_m * w * w / 9.80665, ay = radius_m * wdot / 9.80665;
-      const double clip = kSensor.accel_clip_counts;
-      x.accel[0] = static_cast<int16_t>(fmax(-clip, fmin(clip, lround(ax / g_lsb))));
-      x.accel[1] = static_cast<int16_t>(fmax(-clip, fmin(clip, lround(ay / g_lsb))));
-      x.accel[2] = static_cast<int16_t>(lround(1.0 / g_lsb));
-      x.gyro[2] = static_cast<int16_t>(lround(rate(t) / w_lsb));
-      r.push_back(x);
-    }
-  }
-  void still(double seconds) {
-    add(seconds, 0.0, [](double) { return 0.0; });
-  }
-  // A turn that rises to `peak_dps` over `seconds` (a throw's turn and delivery, one sense).
-  void turn(double seconds, double peak_dps, double radius_m) {
-    add(seconds, radius_m, [=](double t) {
-      const double u = t / seconds;
-      return u <= 0 || u >= 1 ? 0.0 : peak_dps * pow(sin(M_PI * u), 2.0) * (0.4 + 0.6 * u);
-    });
-  }
-  // The windows cut; a reach candidate (reach_defer) goes to *candidates, not the result.
-  std::vector<DetectWindow> detect(const core::DetectSettings& settings = kDefaultDetectSettings,
-                                   std::vector<DetectWindow>* candidates = nullptr) const {
-    core::ThrowDetector d(settings, kSensor);
-    std::vector<DetectWindow> out;
-    DetectWindow w;
-    for (const ImuReading& x : r) {
-      if (!d.push(x, &w)) continue;
-      if (!w.candidate) {
-        out.push_back(w);
-      } else if (candidates != nullptr) {
-        candidates->push_back(w);
-      }
-    }
-    if (d.finish(&w)) out.push_back(w);
-    return out;
-  }
-};
+using testing::kSensor;
+using testing::lateStill;
+using testing::Stream;
 
 TEST(Detect, ATurnWithAThrowsForceIsCutFromTheStillBeforeToTheStillAfter) {
   Stream s;
@@ -191,43 +141,33 @@ TEST(Detect, OpeningStillLeavingTheBufferWithNoStillAfterCutsForward) {
   EXPECT_EQ(w[0].start + d.reach_keep_n - 1, 952u + 17 - d.still_before_n - 1);
 }
 
-// The deferred choice (machine.py, reach_defer): still, swinging, the turn, `walk_s` of walking
-// off, then a still (none when walk_s is long).
-Stream lateStill(double walk_s) {
-  Stream s;
-  s.still(2.0);
-  s.add(2.5, 0.3, [](double t) { return 150.0 * sin(2 * M_PI * 0.6 * t); });  // swinging, < 250 dps mean
-  s.turn(1.5, 1000.0, 0.9);
-  s.add(walk_s, 0.3, [](double t) { return 100.0 * sin(2 * M_PI * 0.9 * t); });
-  s.still(3.0);
-  return s;
-}
-
 bool sameWindow(const DetectWindow& a, const DetectWindow& b) {
   return a.start == b.start && a.end == b.end && a.core_start == b.core_start && a.core_end == b.core_end &&
          a.has_opening_still == b.has_opening_still && a.closed_by_still == b.closed_by_still;
 }
 
-core::DetectSettings deferSettings() {
+core::DetectSettings deferSettings(bool defer) {
   core::DetectSettings d = kDefaultDetectSettings;
-  d.reach_defer = true;
+  d.reach_defer = defer;
   return d;
 }
 
+TEST(Detect, TheDeferredChoiceIsTheDefault) { EXPECT_TRUE(kDefaultDetectSettings.reach_defer); }
+
 TEST(Detect, DeferredChoiceAStillAfterTheReachGivesTheReversedClosedWindow) {
   const Stream s = lateStill(1.8);  // the still begins after the reach, before core end + 3 s
-  const std::vector<DetectWindow> now = s.detect();
+  const std::vector<DetectWindow> now = s.detect(deferSettings(false));  // round 9's reach cut
   ASSERT_EQ(now.size(), 1u);
   ASSERT_TRUE(now[0].has_opening_still && !now[0].closed_by_still) << "the premise: the reach cut fires first";
   std::vector<DetectWindow> candidates;
-  const std::vector<DetectWindow> w = s.detect(deferSettings(), &candidates);
+  const std::vector<DetectWindow> w = s.detect(deferSettings(true), &candidates);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_FALSE(w[0].has_opening_still);
   EXPECT_TRUE(w[0].closed_by_still);
   EXPECT_FALSE(w[0].from_candidate);
   ASSERT_EQ(candidates.size(), 1u) << "the reach's forward window, handed out to be kept aside";
   EXPECT_TRUE(sameWindow(candidates[0], now[0]));
-  core::DetectSettings round8 = kDefaultDetectSettings;
+  core::DetectSettings round8 = deferSettings(false);
   round8.reach_keep_n = 0;  // no reach cut at all
   const std::vector<DetectWindow> old = s.detect(round8);
   ASSERT_EQ(old.size(), 1u);
@@ -238,10 +178,10 @@ TEST(Detect, DeferredChoiceAStillAfterTheReachGivesTheReversedClosedWindow) {
 
 TEST(Detect, DeferredChoiceTheTimeOutFirstGivesTheCandidate) {
   const Stream s = lateStill(10.0);
-  const std::vector<DetectWindow> now = s.detect();
+  const std::vector<DetectWindow> now = s.detect(deferSettings(false));
   ASSERT_EQ(now.size(), 1u);
   std::vector<DetectWindow> candidates;
-  const std::vector<DetectWindow> w = s.detect(deferSettings(), &candidates);
+  const std::vector<DetectWindow> w = s.detect(deferSettings(true), &candidates);
   ASSERT_EQ(w.size(), 1u);
   ASSERT_EQ(candidates.size(), 1u);
   EXPECT_TRUE(w[0].from_candidate);

@@ -1,5 +1,5 @@
 // moladis-devsim --continuous SESSION.csv [--sensor lsm9ds1_16g] [--highg adxl375|h3lis331dl]
-//     [--timing] [--held-streams DIR [--mtu 247] [--unix-ms N]]
+//     [--timing] [--held-streams DIR [--mtu 247] [--unix-ms N]] [--no-reach-defer]
 //
 // The device core's continuous mode over a whole session: every sample goes through the
 // streaming detector (core/detect.h) as the IMU delivers it; each window it cuts is copied
@@ -188,8 +188,8 @@ int runContinuous(int argc, char** argv) {
       sensor_name = argv[++i];
     } else if (a == "--timing") {
       timing = true;
-    } else if (a == "--reach-defer") {
-      settings.reach_defer = true;  // as moladis detect --reach-defer
+    } else if (a == "--no-reach-defer") {
+      settings.reach_defer = false;  // round 9's reach cut, as moladis detect --no-reach-defer
     } else if (a == "--highg") {
       const std::string t = i + 1 < argc ? argv[i + 1] : "";
       if (t != "adxl375" && t != "h3lis331dl") {
@@ -229,7 +229,7 @@ int runContinuous(int argc, char** argv) {
     } else {
       fprintf(stderr,
               "moladis-devsim: --continuous takes SESSION.csv, --sensor, --highg, --timing, --timing-ref, "
-              "--held-streams, --mtu, --unix-ms and --reach-defer, got '%s'\n",
+              "--held-streams, --mtu, --unix-ms and --no-reach-defer, got '%s'\n",
               a.c_str());
       return kExitBadInput;
     }

@@ -25,8 +25,8 @@ from moladis.detect import DEFAULT_SETTINGS, detect_windows, process_window
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reach import _kind, _sessions, _truth  # noqa: E402
 
-RULES = {"r8": dataclasses.replace(DEFAULT_SETTINGS, reach_keep_n=0),
-         "r9": DEFAULT_SETTINGS,
+_R9 = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=False)
+RULES = {"r8": dataclasses.replace(_R9, reach_keep_n=0), "r9": _R9,
          "defer": dataclasses.replace(DEFAULT_SETTINGS, reach_defer=True)}
 
 

@@ -68,7 +68,8 @@ def main() -> None:
     ap.add_argument("--blind2", nargs="*", default=[])
     ap.add_argument("--keep", type=int, default=DEFAULT_SETTINGS.reach_keep_n, help="reach_keep_n, samples")
     args = ap.parse_args()
-    new_settings = dataclasses.replace(DEFAULT_SETTINGS, reach_keep_n=args.keep)
+    # Round 9's reach cut as it was (not deferred: defer.py compares the deferred choice).
+    new_settings = dataclasses.replace(DEFAULT_SETTINGS, reach_keep_n=args.keep, reach_defer=False)
     print("| session | core s | truth m/s | old window | old release err ms | old m/s | new window "
           "| new release err ms | new m/s | new accepted |")
     print("|---|---|---|---|---|---|---|---|---|---|")

@@ -25,9 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    "--continuous --sensor (default lsm9ds1_16g)")
     p.add_argument("--rejected", action="store_true",
                    help="also print the windows the speed gate dropped (\"accepted\": false)")
-    p.add_argument("--reach-defer", action="store_true",
-                   help="the deferred choice at the reach (DetectSettings.reach_defer; the device "
-                   "does not do it yet, so moladis-devsim --continuous disagrees where it matters)")
+    p.add_argument("--no-reach-defer", action="store_true",
+                   help="round 9's reach cut instead of the deferred choice (DetectSettings.reach_defer "
+                   "False; moladis-devsim --continuous --no-reach-defer is the same rule)")
     p.set_defaults(func=_detect)
 
 
@@ -46,7 +46,7 @@ def _detect(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"moladis detect: {args.session}: cannot read: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    settings = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=args.reach_defer)
+    settings = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=not args.no_reach_defer)
     for t in detect_throws(samples, settings, accel_range_g=args.accel_range_g,
                            gyro_range_dps=args.gyro_range_dps, keep_rejected=args.rejected,
                            sensor=args.sensor):

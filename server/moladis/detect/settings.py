@@ -53,9 +53,9 @@ class DetectSettings:
     reach_keep_n: int = samples(0.40)
     # The deferred choice (machine.py, README.md "The deferred choice"): at the reach, keep the
     # forward window as a candidate; a closing still before the time-out gives the reversed
-    # window it closes instead. OFF: the device (detect.cpp) does not do it yet, and device and
-    # Python must agree.
-    reach_defer: bool = False
+    # window it closes instead (the reading before the reach cut); the time-out gives the
+    # candidate. False: round 9's reach cut, the window cut forward at the reach.
+    reach_defer: bool = True
 
 
 DEFAULT_SETTINGS = DetectSettings()

@@ -170,12 +170,17 @@ def _late_still_stream(walk_s: float):
 
 
 DEFER = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=True)
-ROUND_8 = dataclasses.replace(DEFAULT_SETTINGS, reach_keep_n=0)  # no reach cut at all
+ROUND_9 = dataclasses.replace(DEFAULT_SETTINGS, reach_defer=False)  # the reach cut, not deferred
+ROUND_8 = dataclasses.replace(ROUND_9, reach_keep_n=0)  # no reach cut at all
+
+
+def test_the_deferred_choice_is_the_default():
+    assert DEFAULT_SETTINGS.reach_defer  # detect.cpp's kDefaultDetectSettings says the same
 
 
 def test_deferred_choice_a_still_after_the_reach_gives_the_reversed_closed_window():
     samples = _late_still_stream(1.0)
-    (now,) = detect_windows(samples)
+    (now,) = detect_windows(samples, ROUND_9)
     # The premise: the reach cut (reach_defer off) fires before the still and cuts forward.
     assert not now.reversed and not now.closed_by_still
     (w,) = detect_windows(samples, DEFER)
@@ -187,7 +192,7 @@ def test_deferred_choice_a_still_after_the_reach_gives_the_reversed_closed_windo
 
 def test_deferred_choice_the_time_out_first_gives_the_reach_candidate():
     samples = _late_still_stream(2.5)  # the still begins after core end + after_n
-    (now,) = detect_windows(samples)
+    (now,) = detect_windows(samples, ROUND_9)
     assert not now.reversed and not now.closed_by_still
     assert now.end < now.core_end + DEFAULT_SETTINGS.after_n  # cut at the reach, not the time-out
     (w,) = detect_windows(samples, DEFER)

@@ -18,7 +18,7 @@ const DetectSettings kDefaultDetectSettings = {
     /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
     /*open_n=*/476,           /*max_window_n=*/kCaptureSamples, /*reverse_pre_n=*/238,
     /*min_peak_speed_mps=*/9.0f,  /*min_peak_high_mps=*/11.5f,  /*reach_keep_n=*/190,
-    /*reach_defer=*/false,
+    /*reach_defer=*/true,
 };
 
 bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary) {

@@ -114,7 +114,7 @@ CommandResult Device::enterContinuous() {
   work_ = work;
   ring_slot_ = ring;
   uint8_t* traj = reinterpret_cast<uint8_t*>(ring->traj);
-  sampler_ = new (traj) ContinuousSampler(imu_.config());
+  sampler_ = new (traj) ContinuousSampler(imu_.config(), *detect_settings_);
   HighGRing* addon = new (traj + kHighGRingAt) HighGRing();  // no storage (a no-op) without the add-on
   if (highg_ != nullptr) {
     sampler_->attachRing(ring->raw, kCaptureSamples, traj + kLentBytes, kImuRingExtraWithHighG);
@@ -274,7 +274,7 @@ void Device::processWindow() {
     return;
   }
   const CaptureSummary& s = slot.summary;
-  if (!detectAccepts(kDefaultDetectSettings, s)) {
+  if (!detectAccepts(*detect_settings_, s)) {
     ++windows_gated_;  // a swing, not a throw (server/moladis/detect/README.md)
     settle();
     return;
