@@ -66,7 +66,8 @@ def main() -> None:
             spans = {k: _span(d) if d else None for k, d in ds.items()}
             if len(set(spans.values())) == 1:
                 continue
-            t = _truth(next(d for d in ds.values() if d), truths)
+            # Matched by the rule in force (a round-8 reading can be 1 s off its throw).
+            t = _truth(ds["defer"] or next(d for d in ds.values() if d), truths)
             cells, errs = [], {}
             for k, d in ds.items():
                 if d is None:
