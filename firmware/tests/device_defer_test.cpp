@@ -19,12 +19,8 @@ using core::CommandResult;
 using core::DetectWindow;
 using fakes::DeviceRig;
 
-core::DetectSettings deferSettings() {
-  core::DetectSettings d = core::kDefaultDetectSettings;
-  d.reach_defer = true;
-  return d;
-}
-const core::DetectSettings kDefer = deferSettings();
+// The device runs kDefaultDetectSettings, where reach_defer is on (Detect.TheDeferredChoiceIsTheDefault).
+const core::DetectSettings& kDefer = core::kDefaultDetectSettings;
 
 // The windows ThrowDetector alone cuts (candidates left out) and the reading after which it
 // handed out the first candidate (or -1).
@@ -45,11 +41,10 @@ std::vector<DetectWindow> alone(const testing::Stream& s, long* candidate_at) {
   return out;
 }
 
-// Continuous mode with reach_defer; the stream replayed, with start_transfer tried once
+// Continuous mode; the stream replayed, with start_transfer tried once
 // while the detector holds its candidate. Returns what that start_transfer said.
 CommandResult streamTryingATransfer(DeviceRig* rig, const testing::Stream& s) {
   rig->attachSessionVault();
-  rig->device.useDetectSettings(kDefer);
   EXPECT_EQ(rig->setMode(frame_spec::DeviceMode::Continuous), CommandResult::Ok);
   CommandResult during = CommandResult::Ok;
   bool tried = false;

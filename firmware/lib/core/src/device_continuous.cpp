@@ -114,7 +114,7 @@ CommandResult Device::enterContinuous() {
   work_ = work;
   ring_slot_ = ring;
   uint8_t* traj = reinterpret_cast<uint8_t*>(ring->traj);
-  sampler_ = new (traj) ContinuousSampler(imu_.config(), *detect_settings_);
+  sampler_ = new (traj) ContinuousSampler(imu_.config());
   HighGRing* addon = new (traj + kHighGRingAt) HighGRing();  // no storage (a no-op) without the add-on
   if (highg_ != nullptr) {
     sampler_->attachRing(ring->raw, kCaptureSamples, traj + kLentBytes, kImuRingExtraWithHighG);
@@ -201,13 +201,14 @@ void Device::takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_
     // (~57 KB; ram_budget.sh leaves ~20.5 KB after BLE.begin()), and flash cannot: a program
     // or an erase stalls the IMU past its FIFO, and the gap would restart the detector
     // (kStreamGapUs) before the closing still it waits for. start_transfer and resend say
-    // Busy while it waits (Device::candidateWaits).
-    candidate_in_work_ = !session_vault_->full() && loadWindow(w, now_ms, newest_us);
+    // Busy while it waits (Device::candidateWaits), so nothing else writes the work slot.
+    loadWindow(w, now_ms, newest_us);  // a failure leaves sample_count 0: lost when taken
     if (state_ == DeviceState::Transferring) settle();  // loadWindow stopped that stream
     return;
   }
-  const bool in_work = w.from_candidate && candidate_in_work_;
-  candidate_in_work_ = false;
+  // No flag in RAM says the candidate is in the work slot (ram_budget.sh's margin is ~25 B):
+  // loadWindow left its sample count there, and nothing wrote the slot since.
+  const bool in_work = w.from_candidate && loaded_id_ == kNoCapture && work_->sample_count == w.end - w.start + 1;
   if (session_vault_->full()) {
     // Nothing held is overwritten: this throw is not kept, the OLED and status say full.
     ++throws_refused_;
@@ -215,7 +216,7 @@ void Device::takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_
     return;
   }
   if (w.from_candidate ? !in_work : !loadWindow(w, now_ms, newest_us)) {
-    ++throws_lost_;  // the ring lost the window's start (or the vault was full at the reach)
+    ++throws_lost_;  // the ring had lost the window's start
     settle();
     return;
   }
@@ -231,6 +232,7 @@ bool Device::loadWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_
   closeTransfer();
   loaded_id_ = kNoCapture;
   CaptureSlot& slot = *work_;
+  slot.sample_count = 0;
   const uint32_t count = w.end - w.start + 1;
   const uint32_t since_start_us = sampler_->microsSince(w.start);
   if (!sampler_->copyWindow(w, slot.raw)) return false;
@@ -274,7 +276,7 @@ void Device::processWindow() {
     return;
   }
   const CaptureSummary& s = slot.summary;
-  if (!detectAccepts(*detect_settings_, s)) {
+  if (!detectAccepts(kDefaultDetectSettings, s)) {
     ++windows_gated_;  // a swing, not a throw (server/moladis/detect/README.md)
     settle();
     return;

@@ -128,9 +128,6 @@ class Device {
   frame_spec::DeviceMode mode() const { return mode_; }
   // Continuous mode's sampler (ring, bias, orientation, detector); nullptr in button mode.
   const ContinuousSampler* sampler() const { return sampler_; }
-  // The detector's settings in continuous mode (kDefaultDetectSettings unless a test or a tool
-  // says otherwise; `settings` must outlive the device), from the next set_mode continuous.
-  void useDetectSettings(const DetectSettings& settings) { detect_settings_ = &settings; }
   // Detected windows: kept in the vault, dropped under the detector's speed gate (swings),
   // refused because the vault was full, lost to a flash error or a window too big to store.
   uint32_t throwsKept() const { return throws_kept_; }
@@ -282,8 +279,6 @@ class Device {
   CaptureSlot* ring_slot_ = nullptr;
   uint16_t loaded_id_ = kNoCapture;
   bool window_reversed_ = false;
-  bool candidate_in_work_ = false;  // the detector's reach candidate is in work_ (detect.h)
-  const DetectSettings* detect_settings_ = &kDefaultDetectSettings;
   bool storage_error_ = false;
   uint32_t throws_kept_ = 0;
   uint32_t windows_gated_ = 0;
