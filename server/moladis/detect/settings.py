@@ -51,6 +51,11 @@ class DetectSettings:
     # More than open_min_n: the pipeline counts 0.30 s from the first stamp (143 samples span
     # 0.298 s) and finds the still's edge within a few samples of the detector.
     reach_keep_n: int = samples(0.40)
+    # The deferred choice (machine.py, README.md "The deferred choice"): at the reach, keep the
+    # forward window as a candidate; a closing still before the time-out gives the reversed
+    # window it closes instead (the reading before the reach cut); the time-out gives the
+    # candidate. False: round 9's reach cut, the window cut forward at the reach.
+    reach_defer: bool = True
 
 
 DEFAULT_SETTINGS = DetectSettings()

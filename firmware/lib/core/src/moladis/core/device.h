@@ -202,6 +202,8 @@ class Device {
   // Out of the ring into work_ (`newest_us`: the time stamp of the reading that cut it), with
   // the add-on's samples of the same span when one is attached.
   void takeWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us);
+  bool loadWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_us);
+  bool candidateWaits() const;
   // The add-on's ring (highg.h) in continuous mode, in the ring slot's lent storage.
   HighGRing* highGRing();
   void processWindow();
