@@ -54,6 +54,7 @@ async function armFrame(page: Page, selector = "[data-role=clip]"): Promise<void
     const v = document.querySelector(${JSON.stringify(selector)});
     window.__nextFrame = new Promise((resolve, reject) => {
       const timer = setTimeout(() => reject(new Error("no frame presented within 8 s of the seek")), 8000);
+      window.__frameTimer = timer;
       v.requestVideoFrameCallback((_now, m) => { clearTimeout(timer); resolve({ n: window.__decodeCounter(v), media_s: m.mediaTime, current_s: v.currentTime }); });
     });
   })()`);
@@ -78,6 +79,7 @@ export function videoSpecs(w: World): [string, () => Promise<void>][] {
   const ids: string[] = [];
   let observed: Observed = [];
   let skipped = 0;
+  let outside = 0; // slider moments outside the clip: its edge frame, checked apart
   const mediaDir = () => join(w.server.db.env.MOLADIS_DATA_DIR!, "media", "throws");
 
   return [
@@ -144,6 +146,22 @@ export function videoSpecs(w: World): [string, () => Promise<void>][] {
           await armFrame(page);
           await act();
           await page.waitForFunction(() => !document.querySelector<HTMLVideoElement>("[data-role=clip]")!.seeking);
+          // a slider moment outside the clip (it covers only the motion) shows the clip's first or
+          // last frame, which may be the frame already shown, so no new frame need be presented
+          const clamped = await page.evaluate(() => {
+            const v = document.querySelector<HTMLVideoElement>("[data-role=clip]")!;
+            const side = document.querySelector<HTMLElement>("[data-role=video-panel]")!.dataset.clamped ?? "";
+            if (side) clearTimeout((window as unknown as { __frameTimer: number }).__frameTimer);
+            return { side, current_s: v.currentTime, duration_s: v.duration, label: document.querySelector("[data-role=video-time]")!.textContent ?? "" };
+          });
+          if (clamped.side) {
+            const edge_s = clamped.side === "end" ? clamped.duration_s : 0;
+            expect(Math.abs(clamped.current_s - edge_s) < 1e-3, `${what}: outside the clip, so at its ${clamped.side} (${edge_s} s): at ${clamped.current_s} s`);
+            expect(clamped.label.includes(clamped.side === "end" ? "after the clip ends" : "before the clip starts"), `${what}: the panel says the moment is outside the clip: "${clamped.label}"`);
+            console.log(`      throw ${k + 1} ${what.padEnd(34)} outside the clip (${clamped.side}): shows its ${clamped.side === "end" ? "last" : "first"} frame, not counted`);
+            outside++;
+            continue;
+          }
           const shown = await shownFrame(page);
           const claim_wall_ms = start_wall_ms + (shown.media_s + metas[k]!.offset_s) * 1000;
           const truth = truthWall_ms(observed, shown.n, claim_wall_ms);
@@ -200,13 +218,13 @@ export function videoSpecs(w: World): [string, () => Promise<void>][] {
       expectEqual(columns, 1, "columns of the video and the path on a phone");
       await screenshot(page, "video-compare-phone");
 
-      expect(errors.length >= 4, `frames measured: ${errors.length} (${skipped} not seen by the observer)`);
+      expect(errors.length >= 4, `frames measured: ${errors.length} (${skipped} not seen by the observer, ${outside} outside the clip)`);
       const worst = Math.max(...errors.map(Math.abs));
       const sorted = errors.map(Math.abs).sort((x, y) => x - y);
       w.measurements["video sync error max |ms|"] = Number(worst.toFixed(1));
       w.measurements["video sync error median |ms|"] = Number(sorted[Math.floor(sorted.length / 2)]!.toFixed(1));
       w.measurements["video sync frames measured"] = errors.length;
-      console.log(`      sync error over ${errors.length} frames (${skipped} not seen by the observer): median ${sorted[Math.floor(sorted.length / 2)]!.toFixed(1)} ms, max ${worst.toFixed(1)} ms (target <= ${SYNC_TARGET_MS} ms)`);
+      console.log(`      sync error over ${errors.length} frames (${skipped} not seen by the observer, ${outside} outside the clip): median ${sorted[Math.floor(sorted.length / 2)]!.toFixed(1)} ms, max ${worst.toFixed(1)} ms (target <= ${SYNC_TARGET_MS} ms)`);
       expect(worst <= SYNC_TARGET_MS, `sync error ${worst.toFixed(1)} ms is over the target of ${SYNC_TARGET_MS} ms`);
     }, { allowErrors: (e) => e.includes("ERR_INTERNET_DISCONNECTED") || e.includes("Failed to load resource") }))],
 

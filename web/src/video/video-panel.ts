@@ -77,8 +77,12 @@ export class VideoPanel {
 
   /** Seeks the clip (and the compared one, aligned at release) to capture time `t_s`. */
   seekTo(t_s: number): void {
-    const clip_s = Math.min(Math.max(0, t_s - this.meta.offset_s), Math.max(0, this.video.duration || this.meta.duration_s));
-    this.video.currentTime = clip_s;
+    const wanted_s = t_s - this.meta.offset_s;
+    const end_s = Math.max(0, this.video.duration || this.meta.duration_s);
+    // the path covers the whole capture, the clip only the motion and its margins: a moment
+    // outside the clip shows its first or last frame, and the panel says so
+    this.section.dataset.clamped = wanted_s < 0 ? "start" : wanted_s > end_s ? "end" : "";
+    this.video.currentTime = Math.min(Math.max(0, wanted_s), end_s);
     this.follow();
   }
 
@@ -86,7 +90,8 @@ export class VideoPanel {
     const t = this.time_s;
     this.view.setTime(t);
     void this.cursor(t);
-    this.q("video-time").textContent = `${t.toFixed(3)} s (release ${this.detail.peak_time_s.toFixed(3)} s)`;
+    const outside = { start: " · before the clip starts", end: " · after the clip ends" }[this.section.dataset.clamped ?? ""] ?? "";
+    this.q("video-time").textContent = `${t.toFixed(3)} s (release ${this.detail.peak_time_s.toFixed(3)} s)${outside}`;
     if (this.other && this.compared) {
       // the same moment relative to each throw's release
       const target = t - this.detail.peak_time_s + this.compared.detail.peak_time_s - this.compared.meta.offset_s;
@@ -115,6 +120,7 @@ export class VideoPanel {
     });
     this.video.addEventListener("play", () => {
       play.textContent = "❚❚";
+      this.section.dataset.clamped = ""; // playing runs inside the clip
       const tick = () => {
         this.follow();
         if (!this.video.paused) this.frame = requestAnimationFrame(tick);
