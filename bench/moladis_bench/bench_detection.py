@@ -77,10 +77,17 @@ def _blind_samples(s) -> ImuSamples:
         return read_capture_csv(Path(csv))
 
 
+def generate(gen: str, seed: int, minutes: float, hand: str):
+    """The session's samples, its truth throws (with each one's button capture) and its
+    non-throw seconds."""
+    return (_own if gen == "own" else _blind)(seed, minutes, hand)
+
+
 def run_one(gen: str, seed: int, minutes: float, hand: str,
-            settings: DetectSettings = DEFAULT_SETTINGS) -> dict:
+            settings: DetectSettings = DEFAULT_SETTINGS, session=None) -> dict:
+    """`session`: generate()'s result, to score one session under several settings."""
     t0 = time.process_time()
-    samples, truths, quiet_s = (_own if gen == "own" else _blind)(seed, minutes, hand)
+    samples, truths, quiet_s = session if session is not None else generate(gen, seed, minutes, hand)
     t1 = time.process_time()
     found = detect_throws(samples, settings)
     t2 = time.process_time()
@@ -95,12 +102,15 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
     big = [i for i, t in enumerate(truths) if t["peak"] >= MIN_SPEED_MPS]
     missed = [i for i in big if i not in hits]
     rel_ms, det_err, btn_err, rev_err, rev_longer_err, outliers = [], [], [], [], [], []
+    window_kind = []  # per detected throw, in det_err's order: reversed, both stills, opening only
     covered, width_pct, ends = [], [], []
     for i, d in hits.items():
         t = truths[i]
         rel_ms.append(abs(d.release_s - t["release_s"]) * 1e3)
         det_err.append(abs(d.result.peak_speed_mps - t["peak"]) / t["peak"] * 100)
         btn_err.append(abs(t["button"] - t["peak"]) / t["peak"] * 100)
+        window_kind.append("reversed" if d.window.reversed else
+                           "both stills" if d.window.closed_by_still else "opening only")
         r = d.result
         inside = r.peak_speed_low_mps <= t["peak"] <= r.peak_speed_high_mps
         covered.append(inside)
@@ -121,7 +131,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
                 missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
                 missed_kinds=[truths[i]["kind"] for i in missed],
                 detected=len(hits), false=false, quiet_min=quiet_s / 60,
-                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, rev_err=rev_err, rev_longer_err=rev_longer_err,
+                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, window_kind=window_kind, rev_err=rev_err, rev_longer_err=rev_longer_err,
                 outliers=outliers,
                 covered=covered, width_pct=width_pct, ends=ends,
                 gen_s=t1 - t0, detect_s=t2 - t1)
