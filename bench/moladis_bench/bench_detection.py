@@ -103,12 +103,14 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
     missed = [i for i in big if i not in hits]
     rel_ms, det_err, btn_err, rev_err, rev_longer_err, outliers = [], [], [], [], [], []
     window_kind = []  # per detected throw, in det_err's order: reversed, both stills, opening only
+    window_n = []  # and its window's length, samples
     covered, width_pct, ends = [], [], []
     for i, d in hits.items():
         t = truths[i]
         rel_ms.append(abs(d.release_s - t["release_s"]) * 1e3)
         det_err.append(abs(d.result.peak_speed_mps - t["peak"]) / t["peak"] * 100)
         btn_err.append(abs(t["button"] - t["peak"]) / t["peak"] * 100)
+        window_n.append(d.window.end - d.window.start + 1)
         window_kind.append("reversed" if d.window.reversed else
                            "both stills" if d.window.closed_by_still else "opening only")
         r = d.result
@@ -131,7 +133,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
                 missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
                 missed_kinds=[truths[i]["kind"] for i in missed],
                 detected=len(hits), false=false, quiet_min=quiet_s / 60,
-                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, window_kind=window_kind, rev_err=rev_err, rev_longer_err=rev_longer_err,
+                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, window_kind=window_kind, window_n=window_n, rev_err=rev_err, rev_longer_err=rev_longer_err,
                 outliers=outliers,
                 covered=covered, width_pct=width_pct, ends=ends,
                 gen_s=t1 - t0, detect_s=t2 - t1)

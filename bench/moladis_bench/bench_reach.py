@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from moladis.detect import DEFAULT_SETTINGS, DetectSettings, detect_throws
-from moladis.detect.settings import samples as samples_of
+from moladis.detect.settings import ODR_HZ, samples as samples_of
 from moladis.kinematics import ImuSamples, process_imu, read_capture_csv
 
 from .bench_detection import MIN_SPEED_MPS, generate, run_one
@@ -64,7 +64,7 @@ def _own_blind_rows(gen: str, seed: int, minutes: float, reach_s: float, session
     r = run_one(gen, seed, minutes, "right", settings_for(reach_s), session=session)
     return dict(big=r["big"], found_big=r["big"] - r["missed"], false=r["false"],
                 quiet_min=r["quiet_min"], rel_ms=r["rel_ms"], det_err=r["det_err"],
-                btn_err=r["btn_err"], kinds=r["window_kind"])
+                btn_err=r["btn_err"], kinds=r["window_kind"], window_n=r["window_n"])
 
 
 def _match(truth: list[dict], dets: list) -> dict[int, int]:
@@ -98,7 +98,7 @@ def _blind2_rows(session, reach_s: float) -> dict:
     dets = detect_throws(s, settings_for(reach_s))
     got = _match(truth["throws"], dets)
     out = dict(big=0, found_big=0, false=len(dets) - len(got), quiet_min=truth["non_throw_minutes"],
-               rel_ms=[], det_err=[], btn_err=[], kinds=[])
+               rel_ms=[], det_err=[], btn_err=[], kinds=[], window_n=[])
     for i, t in enumerate(truth["throws"]):
         big = t["peak_speed_mps"] >= MIN_SPEED_MPS
         out["big"] += big
@@ -109,6 +109,7 @@ def _blind2_rows(session, reach_s: float) -> dict:
         out["rel_ms"].append(abs(d.release_s - t["release_s"]) * 1e3)
         out["det_err"].append(abs(d.result.peak_speed_mps / t["peak_speed_mps"] - 1) * 100)
         out["btn_err"].append(abs(buttons[i] / t["peak_speed_mps"] - 1) * 100)
+        out["window_n"].append(d.window.end - d.window.start + 1)
         out["kinds"].append("reversed" if d.window.reversed else
                             "both stills" if d.window.closed_by_still else "opening only")
     return out
@@ -132,13 +133,16 @@ def _fmt(name: str, reach_s: float, m: dict, rng: np.random.Generator) -> str:
             f"| {md(m['det_err']) if m['det_err'] else float('nan'):.2f} "
             f"| {md(m['btn_err']) if m['btn_err'] else float('nan'):.2f} "
             f"| {n['reversed']} / {n['both stills']} / {n['opening only']} "
-            f"| {med:+.2f} [{lo:+.2f}, {hi:+.2f}] | {len(rev)}: {rmed:+.2f} [{rlo:+.2f}, {rhi:+.2f}] |")
+            f"| {med:+.2f} [{lo:+.2f}, {hi:+.2f}] | {len(rev)}: {rmed:+.2f} [{rlo:+.2f}, {rhi:+.2f}] "
+            f"| {md(m['window_n']) / ODR_HZ if m['window_n'] else float('nan'):.1f} / "
+            f"{max(m['window_n'], default=0) / ODR_HZ:.1f} |")
 
 
 HEADER = ("| sessions | reach s | found >= 12 m/s | false (per 30 min) | release err median ms "
           "| peak err median % detected | button | windows: reversed / both stills / opening only "
-          "| paired detected - button, median pp [95 % CI] | reversed only: n, median pp [95 % CI] |\n"
-          "|---|---|---|---|---|---|---|---|---|---|")
+          "| paired detected - button, median pp [95 % CI] | reversed only: n, median pp [95 % CI] "
+          "| window s median / max |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def main(argv: list[str] | None = None) -> int:
