@@ -104,6 +104,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
     rel_ms, det_err, btn_err, rev_err, rev_longer_err, outliers = [], [], [], [], [], []
     window_kind = []  # per detected throw, in det_err's order: reversed, both stills, opening only
     window_n = []  # and its window's length, samples
+    hit_truth = []  # and its index in truths
     covered, width_pct, ends = [], [], []
     for i, d in hits.items():
         t = truths[i]
@@ -111,6 +112,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
         det_err.append(abs(d.result.peak_speed_mps - t["peak"]) / t["peak"] * 100)
         btn_err.append(abs(t["button"] - t["peak"]) / t["peak"] * 100)
         window_n.append(d.window.end - d.window.start + 1)
+        hit_truth.append(i)
         window_kind.append("reversed" if d.window.reversed else
                            "both stills" if d.window.closed_by_still else "opening only")
         r = d.result
@@ -133,7 +135,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
                 missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
                 missed_kinds=[truths[i]["kind"] for i in missed],
                 detected=len(hits), false=false, quiet_min=quiet_s / 60,
-                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, window_kind=window_kind, window_n=window_n, rev_err=rev_err, rev_longer_err=rev_longer_err,
+                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, window_kind=window_kind, window_n=window_n, hit_truth=hit_truth, rev_err=rev_err, rev_longer_err=rev_longer_err,
                 outliers=outliers,
                 covered=covered, width_pct=width_pct, ends=ends,
                 gen_s=t1 - t0, detect_s=t2 - t1)

@@ -64,7 +64,8 @@ def _own_blind_rows(gen: str, seed: int, minutes: float, reach_s: float, session
     r = run_one(gen, seed, minutes, "right", settings_for(reach_s), session=session)
     return dict(big=r["big"], found_big=r["big"] - r["missed"], false=r["false"],
                 quiet_min=r["quiet_min"], rel_ms=r["rel_ms"], det_err=r["det_err"],
-                btn_err=r["btn_err"], kinds=r["window_kind"], window_n=r["window_n"])
+                btn_err=r["btn_err"], kinds=r["window_kind"], window_n=r["window_n"],
+                keys=[(gen, seed, i) for i in r["hit_truth"]])
 
 
 def _match(truth: list[dict], dets: list) -> dict[int, int]:
@@ -93,12 +94,12 @@ def blind2_session(csv: Path):
     return s, truth, buttons
 
 
-def _blind2_rows(session, reach_s: float) -> dict:
+def _blind2_rows(session, reach_s: float, name: str) -> dict:
     s, truth, buttons = session
     dets = detect_throws(s, settings_for(reach_s))
     got = _match(truth["throws"], dets)
     out = dict(big=0, found_big=0, false=len(dets) - len(got), quiet_min=truth["non_throw_minutes"],
-               rel_ms=[], det_err=[], btn_err=[], kinds=[], window_n=[])
+               rel_ms=[], det_err=[], btn_err=[], kinds=[], window_n=[], keys=[])
     for i, t in enumerate(truth["throws"]):
         big = t["peak_speed_mps"] >= MIN_SPEED_MPS
         out["big"] += big
@@ -110,6 +111,7 @@ def _blind2_rows(session, reach_s: float) -> dict:
         out["det_err"].append(abs(d.result.peak_speed_mps / t["peak_speed_mps"] - 1) * 100)
         out["btn_err"].append(abs(buttons[i] / t["peak_speed_mps"] - 1) * 100)
         out["window_n"].append(d.window.end - d.window.start + 1)
+        out["keys"].append((name, i))
         out["kinds"].append("reversed" if d.window.reversed else
                             "both stills" if d.window.closed_by_still else "opening only")
     return out
@@ -120,8 +122,11 @@ def _merge(rows: list[dict]) -> dict:
     return m
 
 
-def _fmt(name: str, reach_s: float, m: dict, rng: np.random.Generator) -> str:
+def _fmt(name: str, reach_s: float, m: dict, rng: np.random.Generator, base: dict) -> str:
+    """`base`: throw key -> its window kind at the first reach (today's 6 s)."""
     diff = [d - b for d, b in zip(m["det_err"], m["btn_err"])]
+    was = [d - b for d, b, k in zip(m["det_err"], m["btn_err"], m["keys"]) if base.get(k) == "reversed"]
+    wmed, wlo, whi = median_ci(was, rng)
     med, lo, hi = median_ci(diff, rng)
     rev = [d - b for d, b, k in zip(m["det_err"], m["btn_err"], m["kinds"]) if k == "reversed"]
     rmed, rlo, rhi = median_ci(rev, rng)
@@ -135,14 +140,15 @@ def _fmt(name: str, reach_s: float, m: dict, rng: np.random.Generator) -> str:
             f"| {n['reversed']} / {n['both stills']} / {n['opening only']} "
             f"| {med:+.2f} [{lo:+.2f}, {hi:+.2f}] | {len(rev)}: {rmed:+.2f} [{rlo:+.2f}, {rhi:+.2f}] "
             f"| {md(m['window_n']) / ODR_HZ if m['window_n'] else float('nan'):.1f} / "
-            f"{max(m['window_n'], default=0) / ODR_HZ:.1f} |")
+            f"{max(m['window_n'], default=0) / ODR_HZ:.1f} "
+            f"| {len(was)}: {wmed:+.2f} [{wlo:+.2f}, {whi:+.2f}] |")
 
 
 HEADER = ("| sessions | reach s | found >= 12 m/s | false (per 30 min) | release err median ms "
           "| peak err median % detected | button | windows: reversed / both stills / opening only "
           "| paired detected - button, median pp [95 % CI] | reversed only: n, median pp [95 % CI] "
-          "| window s median / max |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|")
+          "| window s median / max | reversed at the first reach: n, median pp [95 % CI] |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -175,12 +181,14 @@ def main(argv: list[str] | None = None) -> int:
         for csv in csvs:
             session = blind2_session(csv)
             for reach in reaches:
-                per_reach[reach].append(_blind2_rows(session, reach))
+                per_reach[reach].append(_blind2_rows(session, reach, csv.stem))
             print(f"# {csv.stem} done", file=sys.stderr, flush=True)
         groups.append((f"blind2 {csvs[0].stem.split('-')[-1]}-{csvs[-1].stem.split('-')[-1]}", per_reach))
     for name, per_reach in groups:
+        first = _merge(per_reach[reaches[0]])
+        base = dict(zip(first["keys"], first["kinds"]))
         for reach in reaches:
-            lines.append(_fmt(name, reach, _merge(per_reach[reach]), rng))
+            lines.append(_fmt(name, reach, _merge(per_reach[reach]), rng, base))
     print("\n".join(lines))
     return 0
 
