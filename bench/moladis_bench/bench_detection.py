@@ -84,8 +84,10 @@ def generate(gen: str, seed: int, minutes: float, hand: str):
 
 
 def run_one(gen: str, seed: int, minutes: float, hand: str,
-            settings: DetectSettings = DEFAULT_SETTINGS, session=None) -> dict:
-    """`session`: generate()'s result, to score one session under several settings."""
+            settings: DetectSettings = DEFAULT_SETTINGS, session=None, longer_all: bool = False) -> dict:
+    """`session`: generate()'s result, to score one session under several settings.
+    `longer_all`: also every detected window (not only the reversed) re-run ending LONGER_STILL_N
+    later (`longer_err`, in det_err's order)."""
     t0 = time.process_time()
     samples, truths, quiet_s = session if session is not None else generate(gen, seed, minutes, hand)
     t1 = time.process_time()
@@ -105,6 +107,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
     window_kind = []  # per detected throw, in det_err's order: reversed, both stills, opening only
     window_n = []  # and its window's length, samples
     hit_truth = []  # and its index in truths
+    longer_err = []  # with longer_all: the window ending LONGER_STILL_N later
     covered, width_pct, ends = [], [], []
     for i, d in hits.items():
         t = truths[i]
@@ -120,6 +123,10 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
         covered.append(inside)
         width_pct.append(100.0 * (r.peak_speed_high_mps - r.peak_speed_low_mps) / max(r.peak_speed_mps, 1e-9))
         ends.append(f"{r.interval_ends}, {r.clipped_axes} axes" + (" + add-on" if r.highg_fused else ""))
+        if longer_all:
+            w2 = dataclasses.replace(d.window, end=min(len(samples) - 1, d.window.end + LONGER_STILL_N))
+            longer = process_imu(window_samples(samples, w2, reverse=d.window.reversed)).peak_speed_mps
+            longer_err.append(abs(longer - t["peak"]) / t["peak"] * 100)
         if d.window.reversed:
             rev_err.append(det_err[-1])
             w2 = dataclasses.replace(d.window, end=min(len(samples) - 1, d.window.end + LONGER_STILL_N))
@@ -135,7 +142,7 @@ def run_one(gen: str, seed: int, minutes: float, hand: str,
                 missed=len(missed), missed_speeds=[round(truths[i]["peak"], 1) for i in missed],
                 missed_kinds=[truths[i]["kind"] for i in missed],
                 detected=len(hits), false=false, quiet_min=quiet_s / 60,
-                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, window_kind=window_kind, window_n=window_n, hit_truth=hit_truth, rev_err=rev_err, rev_longer_err=rev_longer_err,
+                rel_ms=rel_ms, det_err=det_err, btn_err=btn_err, window_kind=window_kind, window_n=window_n, hit_truth=hit_truth, longer_err=longer_err, rev_err=rev_err, rev_longer_err=rev_longer_err,
                 outliers=outliers,
                 covered=covered, width_pct=width_pct, ends=ends,
                 gen_s=t1 - t0, detect_s=t2 - t1)

@@ -34,11 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from moladis.detect import DEFAULT_SETTINGS, DetectSettings, detect_throws
+from moladis.detect import DEFAULT_SETTINGS, DetectSettings, detect_throws, window_samples
 from moladis.detect.settings import ODR_HZ, samples as samples_of
 from moladis.kinematics import ImuSamples, process_imu, read_capture_csv
 
-from .bench_detection import MIN_SPEED_MPS, generate, run_one
+from .bench_detection import LONGER_STILL_N, MIN_SPEED_MPS, generate, run_one
 
 BOOTSTRAP_N = 4000
 BOOTSTRAP_SEED = 11
@@ -61,11 +61,11 @@ def median_ci(x: list[float], rng: np.random.Generator) -> tuple[float, float, f
 
 
 def _own_blind_rows(gen: str, seed: int, minutes: float, reach_s: float, session) -> dict:
-    r = run_one(gen, seed, minutes, "right", settings_for(reach_s), session=session)
+    r = run_one(gen, seed, minutes, "right", settings_for(reach_s), session=session, longer_all=True)
     return dict(big=r["big"], found_big=r["big"] - r["missed"], false=r["false"],
                 quiet_min=r["quiet_min"], rel_ms=r["rel_ms"], det_err=r["det_err"],
                 btn_err=r["btn_err"], kinds=r["window_kind"], window_n=r["window_n"],
-                keys=[(gen, seed, i) for i in r["hit_truth"]])
+                keys=[(gen, seed, i) for i in r["hit_truth"]], longer_err=r["longer_err"])
 
 
 def _match(truth: list[dict], dets: list) -> dict[int, int]:
@@ -99,7 +99,7 @@ def _blind2_rows(session, reach_s: float, name: str) -> dict:
     dets = detect_throws(s, settings_for(reach_s))
     got = _match(truth["throws"], dets)
     out = dict(big=0, found_big=0, false=len(dets) - len(got), quiet_min=truth["non_throw_minutes"],
-               rel_ms=[], det_err=[], btn_err=[], kinds=[], window_n=[], keys=[])
+               rel_ms=[], det_err=[], btn_err=[], kinds=[], window_n=[], keys=[], longer_err=[])
     for i, t in enumerate(truth["throws"]):
         big = t["peak_speed_mps"] >= MIN_SPEED_MPS
         out["big"] += big
@@ -112,6 +112,9 @@ def _blind2_rows(session, reach_s: float, name: str) -> dict:
         out["btn_err"].append(abs(buttons[i] / t["peak_speed_mps"] - 1) * 100)
         out["window_n"].append(d.window.end - d.window.start + 1)
         out["keys"].append((name, i))
+        w2 = dataclasses.replace(d.window, end=min(len(s) - 1, d.window.end + LONGER_STILL_N))
+        longer = process_imu(window_samples(s, w2, reverse=d.window.reversed)).peak_speed_mps
+        out["longer_err"].append(abs(longer / t["peak_speed_mps"] - 1) * 100)
         out["kinds"].append("reversed" if d.window.reversed else
                             "both stills" if d.window.closed_by_still else "opening only")
     return out
@@ -127,6 +130,8 @@ def _fmt(name: str, reach_s: float, m: dict, rng: np.random.Generator, base: dic
     diff = [d - b for d, b in zip(m["det_err"], m["btn_err"])]
     was = [d - b for d, b, k in zip(m["det_err"], m["btn_err"], m["keys"]) if base.get(k) == "reversed"]
     wmed, wlo, whi = median_ci(was, rng)
+    longer = [d - b for d, b in zip(m["longer_err"], m["btn_err"])] if m.get("longer_err") else []
+    lmed, llo, lhi = median_ci(longer, rng)
     med, lo, hi = median_ci(diff, rng)
     rev = [d - b for d, b, k in zip(m["det_err"], m["btn_err"], m["kinds"]) if k == "reversed"]
     rmed, rlo, rhi = median_ci(rev, rng)
@@ -141,14 +146,16 @@ def _fmt(name: str, reach_s: float, m: dict, rng: np.random.Generator, base: dic
             f"| {med:+.2f} [{lo:+.2f}, {hi:+.2f}] | {len(rev)}: {rmed:+.2f} [{rlo:+.2f}, {rhi:+.2f}] "
             f"| {md(m['window_n']) / ODR_HZ if m['window_n'] else float('nan'):.1f} / "
             f"{max(m['window_n'], default=0) / ODR_HZ:.1f} "
-            f"| {len(was)}: {wmed:+.2f} [{wlo:+.2f}, {whi:+.2f}] |")
+            f"| {len(was)}: {wmed:+.2f} [{wlo:+.2f}, {whi:+.2f}] "
+            f"| {lmed:+.2f} [{llo:+.2f}, {lhi:+.2f}] |")
 
 
 HEADER = ("| sessions | reach s | found >= 12 m/s | false (per 30 min) | release err median ms "
           "| peak err median % detected | button | windows: reversed / both stills / opening only "
           "| paired detected - button, median pp [95 % CI] | reversed only: n, median pp [95 % CI] "
-          "| window s median / max | reversed at the first reach: n, median pp [95 % CI] |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| window s median / max | reversed at the first reach: n, median pp [95 % CI] "
+          "| every window +1 s of closing still: paired median pp [95 % CI] |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def main(argv: list[str] | None = None) -> int:
