@@ -81,23 +81,27 @@ def _time_phases(phases: dict[str, float]):  # noqa: ANN202 - returns the undo
             module = getattr(importlib.import_module(parent), attr)
         func = getattr(module, name, None)
         if func is None:  # not in this tree
-            phases[label] = np.nan
+            phases[label] = phases[WALL + label] = np.nan
             continue
 
+        # The wall time beside the CPU (issue 25 round 11): on PostgreSQL the difference is the
+        # waits on the server (its own work and the round trips), which thread CPU cannot see.
         if inspect.iscoroutinefunction(func):  # on the event loop: its thread's CPU while it runs
             async def timed(*a, _func=func, _label=label, **k):  # noqa: ANN002, ANN003, ANN202
-                c0 = time.thread_time()
+                c0, t0 = time.thread_time(), time.perf_counter()
                 try:
                     return await _func(*a, **k)
                 finally:
                     phases[_label] += time.thread_time() - c0
+                    phases[WALL + _label] += time.perf_counter() - t0
         else:
             def timed(*a, _func=func, _label=label, **k):  # noqa: ANN002, ANN003, ANN202
-                c0 = time.thread_time()
+                c0, t0 = time.thread_time(), time.perf_counter()
                 try:
                     return _func(*a, **k)
                 finally:
                     phases[_label] += time.thread_time() - c0
+                    phases[WALL + _label] += time.perf_counter() - t0
 
         originals.append((module, name, func))
         setattr(module, name, timed)
@@ -121,6 +125,7 @@ def _time_gc(phases: dict[str, float]):  # noqa: ANN202 - returns the undo
     return lambda: gc.callbacks.remove(callback)
 
 
+WALL = "wall: "  # the key prefix of a phase's wall time
 GC_PHASE = "cyclic GC (any thread, inside the others or not)"
 
 
@@ -140,6 +145,10 @@ def _gzip_costs(answer: bytes, repeats: int = 50) -> None:
         assert zlib.decompress(packed, 47) == plain
         print(f"| gzip of the trend's {len(plain):,} B answer, {name} | {(time.process_time() - c0) / repeats * 1000:.2f} "
               f"ms CPU, {len(packed):,} B |")
+
+
+def _ms(total_s: float, n: int) -> str:
+    return "-" if np.isnan(total_s) else f"{total_s / n * 1000:.2f}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -241,10 +250,11 @@ def _run(args: argparse.Namespace, jobs: list[float], phases: dict[str, float]) 
                 if case == "trend":
                     _gzip_costs(answers[-1][2].content)
                 if method == "POST":
-                    print("\nupload phases, thread CPU per upload (mean; nested: the last two hold the others)\n")
-                    print("| phase | CPU ms |\n|---|---:|")
+                    print("\nupload phases, thread CPU and wall per upload (mean; nested: the last two hold the "
+                          "others; wall minus CPU is waiting: the database, the GIL, the scheduler)\n")
+                    print("| phase | CPU ms | wall ms |\n|---|---:|---:|")
                     for label in (*(label for _, _, label in UPLOAD_PHASES), GC_PHASE):
-                        print(f"| {label} | " + ("-" if np.isnan(phases[label]) else f"{phases[label] / n * 1000:.2f}") + " |")
+                        print(f"| {label} | {_ms(phases[label], n)} | {_ms(phases.get(WALL + label, np.nan), n)} |")
         app.state.engine.dispose()
     finally:
         if cluster is not None:

@@ -100,9 +100,13 @@ def test_the_split_tool_prints_each_case_and_the_upload_phases(capsys) -> None:
     for case in ("baseline: read one squad", "trend", "trend, filtered", "squad comparison", "upload + processing"):
         assert f"| {case} | " in out, out
     assert "zlib level 1 |" in out and "ISA-L level 1 |" in out, out
-    phases = dict(line.strip("|").rsplit("|", 1) for line in out.splitlines() if line.startswith("| ")
-                  and line.count("|") == 3 and "---" not in line and "phase" not in line and "gzip" not in line)
-    phases = {k.strip(): float(v) for k, v in phases.items()}
+    rows = [line.strip("|").rsplit("|", 2) for line in out.splitlines() if line.startswith("| ")
+            and line.count("|") == 4 and "---" not in line and "phase" not in line and "gzip" not in line]
+    phases = {k.strip(): float(cpu) for k, cpu, _ in rows}
+    # round 11: each timed phase's wall beside its CPU (the GC has none: "-")
+    walls = {k.strip(): wall.strip() for k, _, wall in rows}
+    assert walls.pop("cyclic GC (any thread, inside the others or not)") == "-", walls
+    assert all(float(walls[k]) >= phases[k] - 0.05 for k in walls), (walls, phases)
     assert 0 < phases["decode + pipeline"] < phases["create_throw (the route's crud call)"], phases
     assert 0 < phases["summaries recount"] < phases["store_throw (all of the write)"], phases
     # round 10: the bench's uploads come after its history, so the upload's day is added to

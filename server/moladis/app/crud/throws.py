@@ -25,7 +25,7 @@ from moladis.app.crud.bounds import check_capture, check_log_size, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.end_anchored import process_end_anchored
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
-from moladis.app.crud.fastsql import Prebuilt, attach, read_only
+from moladis.app.crud.fastsql import Prebuilt, attach, read_only, run_together
 from moladis.app.models import Athlete, Role, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
 from moladis.frames import FrameError, decode_capture_log, session_to_imu
 from moladis.frames.imu import raw_counts
@@ -307,14 +307,19 @@ def _row_values(obj: object, table) -> dict:  # noqa: ANN001
 
 
 def _insert_rows(db: Session, throw: Throw, data: ThrowData) -> Throw:
-    """The throw, then its data (a duplicate UUID fails on the first, before the blobs are sent),
+    """The throw, then its data (a duplicate UUID fails on the first; the second is not run),
     as Core INSERTs in the session's transaction; the summaries are told as the ORM's flush
     would have (summaries.note_inserted). Returns the throw as a persistent instance of `db`
     holding the stored values, as after a flush: a later change of it flushes as an UPDATE."""
     conn = db.connection()
     values = _row_values(throw, Throw.__table__)
-    _INSERT_THROW.run(conn, **{"v_" + k: v for k, v in values.items()})
-    _INSERT_DATA.run(conn, **{"v_" + k: v for k, v in _row_values(data, ThrowData.__table__).items()})
+    # On PostgreSQL both in one pipeline, one round trip, not two (issue 25 round 11: the wait
+    # on the server was the largest part of the INSERTs' wall). The statements still run in
+    # this order, and a failure of either stops the rest and arrives as SQLAlchemy's error.
+    run_together(conn, [
+        _INSERT_THROW.bound(conn, {"v_" + k: v for k, v in values.items()}),
+        _INSERT_DATA.bound(conn, {"v_" + k: v for k, v in _row_values(data, ThrowData.__table__).items()}),
+    ])
     stored = attach(db, Throw, tuple(values), tuple(values.values()))
     summaries.note_inserted(db, stored)
     return stored
