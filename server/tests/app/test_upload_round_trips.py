@@ -118,3 +118,63 @@ def test_an_id_stored_by_a_racing_upload_answers_the_stored_throw(backend, world
     again, created = _upload(backend, coach, athlete, simulated[2], id="6f1c1c58-9d8e-4a57-8f0e-5a3f2b1e0c11")
     assert not created and again.id == first.id and missed[0] == 1
     assert _counts(backend) == (1, 1)
+
+
+def test_the_id_check_and_the_athlete_are_read_together(backend, world, simulated, monkeypatch):
+    """Before the pipeline an upload reads whether its id is taken and its athlete: on
+    PostgreSQL one pipeline of both (one round trip, not two), on SQLite the two statements."""
+    coach = world.user("coach")
+    athlete = world.athlete(world.squad(coach), "Ana")
+    calls: list[object] = []
+    before = [False]  # inside create_throw, before the pipeline
+    create, decode, pipelined = crud.create_throw, crud.decode_and_process, fastsql._pipelined
+
+    def marked_create(*args, **kw):  # noqa: ANN002, ANN003, ANN202
+        before[0] = True
+        return create(*args, **kw)
+
+    def marked_decode(log):  # noqa: ANN001, ANN202
+        before[0] = False
+        return decode(log)
+
+    def counted_pipeline(conn, bound, fetch=True):  # noqa: ANN001, ANN202
+        if before[0]:
+            calls.append([" ".join(sql.split()[:2] + sql.split()[-6:-5]) for sql, _ in bound])
+        return pipelined(conn, bound, fetch)
+
+    def statement(_conn, _cursor, sql, *_rest) -> None:  # noqa: ANN001, ANN002
+        if before[0]:
+            calls.append(" ".join(sql.split()[:2]))
+
+    monkeypatch.setattr(crud, "create_throw", marked_create)
+    monkeypatch.setattr(crud, "decode_and_process", marked_decode)
+    monkeypatch.setattr(fastsql, "_pipelined", counted_pipeline)
+    event.listen(backend.engine, "before_cursor_execute", statement)
+    try:
+        _, created = _upload(backend, coach, athlete, simulated[1])
+    finally:
+        event.remove(backend.engine, "before_cursor_execute", statement)
+    assert created
+    if backend.name == "postgresql":
+        assert len(calls) == 1 and len(calls[0]) == 2, f"expected one pipeline of two reads, got {calls}"
+        assert calls[0][0].startswith("SELECT throws.id") and calls[0][1].startswith("SELECT athletes.id"), calls
+    else:
+        assert calls == ["SELECT throws.id", "SELECT athletes.id,"], calls
+
+
+def test_a_taken_id_is_answered_before_an_athlete_the_uploader_cannot_see(client, world, simulated):
+    """The id taken by another coach's capture: 409 whatever the athlete named (one the
+    uploader cannot see too), never a 404 that would tell ids apart; an unseen athlete with a
+    new id is a 404."""
+    coach, other = world.user("coach"), world.user("coach")
+    mine = world.athlete(world.squad(coach), "Ana")
+    theirs = world.athlete(world.squad(other), "Eva")
+    body = upload_body(theirs.id, simulated[1])
+    assert client.post("/api/throws", json=body, headers=other.headers).status_code == 201
+    for athlete_id in (mine.id, theirs.id):
+        taken = client.post("/api/throws", json={**body, "athlete_id": athlete_id,
+                                                  "capture_log_b64": upload_body(0, simulated[2])["capture_log_b64"]},
+                            headers=coach.headers)
+        assert taken.status_code == 409 and taken.json()["detail"] == crud.ID_TAKEN, taken.text
+    unseen = client.post("/api/throws", json=upload_body(theirs.id, simulated[2]), headers=coach.headers)
+    assert unseen.status_code == 404 and unseen.json()["detail"] == "Athlete not found", unseen.text

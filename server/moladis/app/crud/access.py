@@ -155,8 +155,18 @@ def _key_index(model: type) -> int:
 
 
 def _one(db: Session, model: type, user: User, row_id: object, message: str):  # noqa: ANN202
-    statement = _visible_row(model, str(user.role))
-    rows = statement.rows(db.connection(), row_id=row_id, user_id=user.id)
+    statement, values = visible_read(model, user=user, row_id=row_id)
+    return visible_from(db, model, statement, statement.rows(db.connection(), **values), message)
+
+
+def visible_read(model: type, *, user: User, row_id: object) -> tuple[Prebuilt, dict]:
+    """_one's read as (statement, values), to send together with others (fastsql.rows_together:
+    an upload's id check and its athlete, one round trip on PostgreSQL; issue 25 round 11)."""
+    return _visible_row(model, str(user.role)), {"row_id": row_id, "user_id": user.id}
+
+
+def visible_from(db: Session, model: type, statement: Prebuilt, rows: list[tuple], message: str):  # noqa: ANN201
+    """The row visible_read's statement returned, attached (NotFoundError(message) if none)."""
     if not rows:
         raise NotFoundError(message)
     return attach(db, model, statement.columns, rows[0])

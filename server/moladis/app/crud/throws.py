@@ -25,7 +25,7 @@ from moladis.app.crud.bounds import check_capture, check_log_size, check_result
 from moladis.app.crud.devices import upsert_capture_device
 from moladis.app.crud.end_anchored import process_end_anchored
 from moladis.app.crud.errors import CaptureLogError, ConflictError, InvalidError, NotFoundError
-from moladis.app.crud.fastsql import Prebuilt, attach, read_only, run_together
+from moladis.app.crud.fastsql import Prebuilt, attach, read_only, rows_together, run_together
 from moladis.app.models import Athlete, Role, Throw, ThrowData, TrainingSession, User, unix_ms, utcnow
 from moladis.frames import FrameError, decode_capture_log, session_to_imu
 from moladis.frames.imu import raw_counts
@@ -202,11 +202,16 @@ def create_throw(db: Session, *, user: User, payload: schemas.ThrowCreate,
     # transaction ended before the pipeline: it is tens of ms of CPU (seconds with many uploads
     # in flight), and a pooled connection held through it is one the other requests wait for
     # until the pool timeout (503). A concurrent upload of the same id is caught at insert.
-    with read_only(db):
-        found = _existing(db, user=user, payload=payload, log=log)
-        if found is not None:
-            return found, False
-        athlete = access.get_athlete(db, user=user, athlete_id=payload.athlete_id)
+    with read_only(db) as conn:
+        # Whether the id is taken and the athlete, in one round trip on PostgreSQL (issue 25
+        # round 11); a taken id is still answered first (409 or the stored throw, never a 404).
+        athlete_read = access.visible_read(Athlete, user=user, row_id=payload.athlete_id)
+        taken, athlete_rows = rows_together(conn, (_ID_TAKEN, {"throw_id": payload.id}), athlete_read)
+        if taken:
+            found = _existing(db, user=user, payload=payload, log=log)
+            if found is not None:
+                return found, False
+        athlete = access.visible_from(db, Athlete, athlete_read[0], athlete_rows, "Athlete not found")
         if payload.session_id is not None:
             _check_session(db, user=user, athlete=athlete, session_id=payload.session_id)
     # commit, not rollback: nothing was written, and the loaded rows stay loaded (no expiry).
