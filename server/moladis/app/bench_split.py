@@ -254,7 +254,8 @@ def _run(args: argparse.Namespace, jobs: list[float], phases: dict[str, float]) 
                           "others; wall minus CPU is waiting: the database, the GIL, the scheduler)\n")
                     print("| phase | CPU ms | wall ms |\n|---|---:|---:|")
                     for label in (*(label for _, _, label in UPLOAD_PHASES), GC_PHASE):
-                        print(f"| {label} | {_ms(phases[label], n)} | {_ms(phases.get(WALL + label, np.nan), n)} |")
+                        wall = np.nan if label == GC_PHASE else phases[WALL + label]  # a phase not run: 0
+                        print(f"| {label} | {_ms(phases[label], n)} | {_ms(wall, n)} |")
         app.state.engine.dispose()
     finally:
         if cluster is not None:
