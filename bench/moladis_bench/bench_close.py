@@ -43,9 +43,24 @@ from moladis.detect.settings import ODR_HZ, samples as samples_of
 from moladis.kinematics import ImuSamples, process_imu
 
 from .bench_detection import MIN_SPEED_MPS, generate
-from .bench_reach import BLIND2_MATCH_S, BOOTSTRAP_SEED, blind2_session, median_ci
+from .bench_reach import BOOTSTRAP_SEED, _match, blind2_session, median_ci
 
 EXTRAS_S = (0.0, 0.25, 0.5, 1.0)
+
+# bench/device-latency.md (rounds 8-10, QEMU icount, CI 15 ms), the worst throw: own seed 1
+# window 4, forward clipped, 2313 samples. (a0) still -> number = the detector's wait (close_n +
+# the still flag's 0.1 s look-ahead) + cut -> number CPU + one connection interval; (a) -> the
+# summary on `throws` adds the vault put and its flash time. Printed here as ARITHMETIC on those
+# counted figures, not counted again.
+LAT_WAIT_S = 0.5
+LAT_CI_S = 0.015
+LAT_WORST_N = 2313
+LAT_A0_S = {1.0: 1.61, 1.3: 1.93}  # CPI -> (a0) worst
+LAT_A_S = {1.0: 1.83, 1.3: 2.19}  # CPI -> (a) worst
+LAT_WORST_CPU_S = {1.0: 1.09, 1.3: 1.42}  # cut -> number, the worst window
+LAT_PLAIN_CPU_S = {1.0: 0.11, 1.3: 0.15}  # cut -> number, forward not clipped, 2430 samples
+LAT_PLAIN_N = 2430
+LAT_TARGET_S = 3.0
 
 
 # --- the helpers the test holds (bench/tests/test_bench_close.py) --------------------------------
@@ -85,15 +100,9 @@ def match_inside(truths: Sequence[dict], dets: Sequence) -> tuple[dict[int, int]
 
 
 def match_release(truths: Sequence[dict], dets: Sequence) -> tuple[dict[int, int], int]:
-    """score.py's rule (blind2): nearest release within 0.5 s, one detection per throw."""
-    pairs = sorted((abs(d.release_s - t["release_s"]), i, j) for i, t in enumerate(truths)
-                   for j, d in enumerate(dets) if abs(d.release_s - t["release_s"]) <= BLIND2_MATCH_S)
-    got: dict[int, int] = {}
-    used: set[int] = set()
-    for _, i, j in pairs:
-        if i not in got and j not in used:
-            got[i] = j
-            used.add(j)
+    """score.py's rule (blind2): nearest release within 0.5 s, one detection per throw
+    (bench_reach's matcher)."""
+    got = _match(truths, dets)
     return got, len(dets) - len(got)
 
 
@@ -242,6 +251,31 @@ def close_row(name: str, x: float, results: list[dict]) -> str:
             f"| {kinds['reversed']} / {kinds['both stills']} / {kinds['opening only']} |")
 
 
+def latency_rows(extras_s: Sequence[float]) -> list[str]:
+    """Worst (a0) and (a) with extra_s more closing still: the wait grows by extra_s; the pipeline's
+    CPU grows by the added samples at a still sample's cost (low: the unclipped forward window's
+    mean a sample) or at the worst window's mean a sample (high: its cost is the clipped stretch's,
+    which still samples do not add)."""
+    out = []
+    for x in extras_s:
+        n = samples_of(x)
+        cells = []
+        for cpi in (1.0, 1.3):
+            low = x + n * LAT_PLAIN_CPU_S[cpi] / LAT_PLAIN_N
+            high = x + n * LAT_WORST_CPU_S[cpi] / LAT_WORST_N
+            cells.append(f"{LAT_A0_S[cpi] + low:.2f} - {LAT_A0_S[cpi] + high:.2f}")
+            cells.append(f"{LAT_A_S[cpi] + low:.2f} - {LAT_A_S[cpi] + high:.2f}")
+        worst = LAT_A0_S[1.3] + x + n * LAT_WORST_CPU_S[1.3] / LAT_WORST_N
+        out.append(f"| +{x:g} | {(DEFAULT_SETTINGS.close_n + n) / ODR_HZ:.2f} | {n} | " + " | ".join(cells)
+                   + f" | {'yes' if worst <= LAT_TARGET_S else 'no' if LAT_A0_S[1.3] + x > LAT_TARGET_S else 'low end only'} |")
+    return out
+
+
+LATENCY_HEADER = (
+    "| extra still s | close_n s | added samples | (a0) still -> number s, CPI 1.0 | (a) -> summary, CPI 1.0 "
+    "| (a0) CPI 1.3 | (a) CPI 1.3 | (a0) at CPI 1.3 within 3 s at both ends |\n|---|---|---|---|---|---|---|---|")
+
+
 RERUN_HEADER = (
     "| sessions | extra still s | throws | peak err median % detected | button "
     "| paired detected - button, median pp [95 % CI] | change from today (extra - 0), median pp [95 % CI] "
@@ -272,6 +306,9 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(rerun_row(name, x, res) for name, res in sets for x in extras))
     print("\nclose_n: the detector cutting later\n\n" + CLOSE_HEADER)
     print("\n".join(close_row(name, x, res) for name, res in sets for x in extras))
+    print("\nLatency, worst throw (ARITHMETIC on bench/device-latency.md's counted figures; "
+          "low - high: an added still sample at the unclipped or the worst window's cost)\n\n" + LATENCY_HEADER)
+    print("\n".join(latency_rows(extras)))
     return 0
 
 

@@ -98,3 +98,15 @@ def test_a_longer_close_n_cuts_the_re_runs_window_where_the_still_is_there(own_s
             assert w2 in later, f"expected the window {w.start}-{w.end} + {xn} among close_n's, got {later}"
             checked += 1
     assert checked >= 2, f"expected at least 2 windows with the extra still there, got {checked}"
+
+
+def test_latency_rows_add_the_wait_and_the_added_samples_cost():
+    from moladis_bench.bench_close import latency_rows
+
+    today, one = latency_rows([0.0, 1.0])
+    cells = [c.strip() for c in today.split("|")[1:-1]]
+    assert cells[5] == "1.93 - 1.93", f"today's (a0) at CPI 1.3 is device-latency.md's 1.93 s, got {cells[5]}"
+    cells = [c.strip() for c in one.split("|")[1:-1]]
+    # 1.93 + 1 s of wait + 476 samples at 0.15 s / 2430 (low) or 1.42 s / 2313 (high)
+    assert cells[5] == "2.96 - 3.22", cells
+    assert cells[7] == "low end only", cells
