@@ -14,7 +14,9 @@ end a window later, both measured on the same throws:
     it cuts, 0.4 s by default) raised by the extra: what a changed default would do. Where the
     extra still is there and the window stays within max_window_n (6 s) it cuts the re-run's
     window; elsewhere it waits for a later still of close_n, or the time-out (after_n) cuts it,
-    or the 6 s buffer moves its start. The table counts where the two differ.
+    or the 6 s buffer moves its start; a window the time-out cut today (no still of close_n within
+    after_n, 3 s after the turn) ends where it did, and a still that begins late may now reach
+    the time-out before it lasts close_n. The table counts where the two differ.
 
 Per set and extra: the paired difference (detected |error| minus its button capture's |error|,
 percentage points) with a percentile-bootstrap 95 % interval of its median, the detected
@@ -248,7 +250,8 @@ def close_row(name: str, x: float, results: list[dict]) -> str:
             f"| {false} ({false / max(quiet, 1e-9) * 30:.2f}) | {_med([r['rel_ms'] for r in rows])} "
             f"| {_med([r['det'] for r in rows])} | {_med([r['btn'] for r in rows])} | {_ci(paired)} "
             f"| {len(rows) - len(differs)}/{len(rows)} | {len(differs)}: {_ci(differs) if differs else '-'} "
-            f"| {kinds['reversed']} / {kinds['both stills']} / {kinds['opening only']} |")
+            f"| {kinds['reversed']} / {kinds['both stills']} / {kinds['opening only']} "
+            f"| {sum(not r['closed'] for r in rows)} |")
 
 
 def latency_rows(extras_s: Sequence[float]) -> list[str]:
@@ -285,8 +288,9 @@ RERUN_HEADER = (
 CLOSE_HEADER = (
     "| sessions | close_n s (extra) | found >= 12 m/s | false (per 30 min) | release err median ms "
     "| peak err median % detected | button | paired detected - button, median pp [95 % CI] "
-    "| window = the re-run's | differs: n, paired | windows: reversed / both stills / opening only |\n"
-    "|---|---|---|---|---|---|---|---|---|---|---|")
+    "| window = the re-run's | differs: n, paired | windows: reversed / both stills / opening only "
+    "| cut by the time-out (after_n), not a still |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def main(argv: list[str] | None = None) -> int:

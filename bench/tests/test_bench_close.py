@@ -110,3 +110,16 @@ def test_latency_rows_add_the_wait_and_the_added_samples_cost():
     # 1.93 + 1 s of wait + 476 samples at 0.15 s / 2430 (low) or 1.42 s / 2313 (high)
     assert cells[5] == "2.96 - 3.22", cells
     assert cells[7] == "low end only", cells
+
+
+def test_close_row_counts_found_false_differing_and_time_out_windows():
+    from moladis_bench.bench_close import close_row
+
+    row = lambda truth, det, same, closed, kind="reversed": dict(  # noqa: E731
+        truth=truth, det=det, btn=1.0, kind=kind, window_n=2000, closed=closed, same=same, rel_ms=2.0)
+    res = dict(quiet_min=60.0, big=3, close={"1.0": dict(false=1, found_big=2, rows=[
+        row(0, 1.1, True, True), row(1, 4.0, False, False, "opening only"), row(2, 1.3, True, True, "both stills")])})
+    cells = [c.strip() for c in close_row("x", 1.0, [res]).split("|")[1:-1]]
+    assert cells[1] == "1.40 (+1)" and cells[2] == "2/3" and cells[3] == "1 (0.50)", cells
+    assert cells[8] == "2/3" and cells[9].startswith("1: +3.00"), cells
+    assert cells[10] == "1 / 1 / 1" and cells[11] == "1", cells
