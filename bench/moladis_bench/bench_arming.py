@@ -18,8 +18,9 @@ Two tables, both from the Python reference (the device computes the same feature
     windows the pipeline runs on (each costs the device 0.1-1.4 s of CPU, bench/device-latency.md,
     and a Busy while it waits), release and peak error, the paired detected - button peak error
     (bench_reach's bootstrap), and the throws whose window differs from the 500 dps one.
-Matching as bench_close: own and blind, a detection holding a true release; blind2, the release
-within 0.5 s. Per-session results are cached in --cache (JSON, keyed by session and thresholds)."""
+Matching as bench_close: own and blind, a detection holding a true release (a second accepted
+detection holding an already found release is counted as a duplicate: the device would store the
+throw twice); blind2, the release within 0.5 s, one detection per throw, the rest false. Per-session results are cached in --cache (JSON, keyed by session and thresholds)."""
 
 from __future__ import annotations
 
@@ -93,6 +94,7 @@ def score_session(samples: ImuSamples, truths: list[dict], quiet_min: float, mat
                              same=base_windows.get(i) == key))
         out["sweep"][f"{th:g}"] = dict(
             windows=len(windows), rejected=len(dets) - len(accepted), false=false,
+            duplicates=len(accepted) - len(got) - false,
             found_big=sum(i in got for i in big),
             missed=[round(truths[i]["peak"], 2) for i in big if i not in got], rows=rows)
     return out
@@ -155,6 +157,7 @@ def sweep_row(name: str, th: float, results: list[dict]) -> str:
     differs = [x["det"] - x["btn"] for x in rows if not x["same"]]
     return (f"| {name} | {th:g} | {sum(c['found_big'] for c in cs)}/{sum(r['big'] for r in results)} "
             f"| {', '.join(f'{v:g}' for v in missed) or '-'} | {false} ({false / max(quiet, 1e-9) * 30:.2f}) "
+            f"| {sum(c['duplicates'] for c in cs)} "
             f"| {windows} ({windows / max(hours, 1e-9):.0f}/h) | {sum(c['rejected'] for c in cs)} "
             f"| {_med([x['rel_ms'] for x in rows])} | {_med([x['det'] for x in rows])} "
             f"| {_ci([x['det'] - x['btn'] for x in rows])} | {len(differs)}: {_ci(differs)} |")
@@ -165,9 +168,10 @@ RATE_HEADER = (
     "| the slowest turns of throws >= 12 m/s |\n|---|---|---|---|---|---|---|")
 SWEEP_HEADER = (
     "| sessions | core_peak_dps | found >= 12 m/s | missed m/s | false (per 30 min) "
+    "| duplicates (a second accepted window holding a found throw's release; blind2's matching counts them as false) "
     "| windows the pipeline ran (per hour) | of them rejected by the speed gate "
     "| release err median ms | peak err median % | paired detected - button, median pp [95 % CI] "
-    "| window not the 500 dps one: n, paired |\n|---|---|---|---|---|---|---|---|---|---|---|")
+    "| window not the 500 dps one: n, paired |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def main(argv: list[str] | None = None) -> int:

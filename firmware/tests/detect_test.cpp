@@ -189,6 +189,31 @@ TEST(Detect, DeferredChoiceTheTimeOutFirstGivesTheCandidate) {
   EXPECT_TRUE(sameWindow(candidates[0], now[0]));
 }
 
+// Round 13 (machine.py, test_counter_swing.py): armed on a fast back-sweep, the reach cut keeps a
+// candidate around it; the turn the other way is a counter-swing that is itself a core and
+// re-arms the machine. The candidate is dropped (it used to stand: the throw came out twice).
+TEST(Detect, ACounterSwingCoreDropsTheReachCandidateOfTheSweep) {
+  Stream s;
+  s.still(3.0);
+  s.add(4.2, 0.3, [](double t) { return 150.0 * sin(2 * M_PI * 0.6 * t); });  // swinging, < 250 dps mean
+  s.add(0.7, 1.0, [](double t) { return 630.0 * sin(M_PI * t / 0.7); });     // the back-sweep: 12 g
+  const uint32_t turn_start = static_cast<uint32_t>(s.r.size());
+  s.add(1.3, 0.9, [](double t) {  // the turn, the other sense
+    const double u = t / 1.3;
+    return u <= 0 || u >= 1 ? 0.0 : -1100.0 * pow(sin(M_PI * u), 2.0) * (0.4 + 0.6 * u);
+  });
+  s.still(3.0);
+  std::vector<DetectWindow> candidates;
+  const std::vector<DetectWindow> w = s.detect(kDefaultDetectSettings, &candidates);
+  ASSERT_EQ(candidates.size(), 1u) << "the premise: the reach cut kept a candidate for the sweep";
+  EXPECT_LT(candidates[0].core_start, turn_start);
+  ASSERT_EQ(w.size(), 1u) << "the turn's window only";
+  EXPECT_GE(w[0].core_start, turn_start);
+  EXPECT_TRUE(w[0].closed_by_still);
+  EXPECT_FALSE(w[0].has_opening_still);
+  EXPECT_FALSE(w[0].from_candidate);
+}
+
 TEST(Detect, NoOpeningStillInReachStartsHalfASecondBeforeTheTurn) {
   Stream s;
   s.still(2.0);

@@ -122,9 +122,16 @@ class DetectMachine:
                 core = n >= s.core_min_n and self.hot_whip and self.hot_load
                 if self.armed and reverses(self.hot_sum_at_last, n, self.core_sum, self.core_n):
                     # A counter-swing: no delivery, the arm swings back. A deferred reach
-                    # candidate is the window the reach cut would have given by now: it stands.
+                    # candidate is the window the reach cut would have given by now: it stands,
+                    # unless the counter-swing is itself a core. Then the machine re-arms on it
+                    # (the turn is the throw, the first core was a wind-up sweep), and the
+                    # candidate, cut around the wind-up, would be the same throw twice with a
+                    # wrong reading (bench/detection.md, round 13: 12.7 m/s read 18.1).
                     if self.candidate is not None and out is None:
-                        out = self._take_candidate()
+                        if core:
+                            self.candidate = None
+                        else:
+                            out = self._take_candidate()
                     self.armed = False
                 if core:
                     if not self.armed:

@@ -27,7 +27,10 @@ class DetectSettings:
     hot_dps: float = 250.0  # the averaged rate that counts as turning
     hot_gap_n: int = samples(0.10)  # dips shorter than this do not end a turn (48)
     core_min_n: int = samples(0.35)  # a throw turns for at least this long (167)
-    core_peak_dps: float = 500.0  # and its averaged rate reaches this (the delivery's whip)
+    # and its averaged rate reaches this (the delivery's whip). 400, not round 1-12's 500: a throw's
+    # rate is its speed over its radius, and the slowest-turning throws measured (37.7 dps per m/s,
+    # own seeds 15-24) put a 12 m/s throw at 452 dps; 500 missed two (bench/detection.md, round 13).
+    core_peak_dps: float = 400.0
     core_accel_g: float = 7.0  # |f| some time in the turn or the 0.1 s after it (release)
     # Window: the closing still, the time-out when the athlete walks off, the opening still.
     close_n: int = samples(0.40)  # the window ends this far into the still after the throw

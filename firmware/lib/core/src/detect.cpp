@@ -14,7 +14,7 @@ const DetectSettings kDefaultDetectSettings = {
     /*still_gyro_dps=*/20.0,  /*still_accel_g=*/0.08, /*still_smooth_n=*/11,
     /*still_after_n=*/95,     /*still_before_n=*/kDetectLookahead,
     /*turn_box_n=*/kDetectBox, /*hot_dps=*/250.0,    /*hot_gap_n=*/48,
-    /*core_min_n=*/167,       /*core_peak_dps=*/500.0, /*core_accel_g=*/7.0,
+    /*core_min_n=*/167,       /*core_peak_dps=*/400.0, /*core_accel_g=*/7.0,
     /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
     /*open_n=*/476,           /*max_window_n=*/kCaptureSamples, /*reverse_pre_n=*/238,
     /*min_peak_speed_mps=*/9.0f,  /*min_peak_high_mps=*/11.5f,  /*reach_keep_n=*/190,
@@ -159,11 +159,18 @@ bool ThrowDetector::step(uint32_t j, bool still, bool hot, bool whip, bool load,
       const uint32_t n = last_hot_ - hot_start_ + 1;
       const bool core = n >= s_.core_min_n && hot_whip_ && hot_load_;
       // A counter-swing (machine.py): the arm swings back the other way, so no delivery came.
-      // A deferred reach candidate is the window the reach cut would have given by now: it stands.
+      // A deferred reach candidate is the window the reach cut would have given by now: it
+      // stands, unless the counter-swing is itself a core: the machine re-arms on that turn,
+      // and the candidate (cut around a wind-up sweep) is dropped, as a closing still's window
+      // replaces it; the work slot is rewritten by the next window (Device::takeWindow).
       if (armed_ && detectReverses(hot_sum_last_, n, core_sum_, core_n_)) {
         if (have_candidate_ && !cut) {
-          takeCandidate(out);
-          cut = true;
+          if (core) {
+            have_candidate_ = false;
+          } else {
+            takeCandidate(out);
+            cut = true;
+          }
         }
         armed_ = false;
       }
