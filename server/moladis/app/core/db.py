@@ -61,6 +61,13 @@ def _sqlite_statement_deadline(engine: Engine, statement_s: float) -> None:
         conn.connection.info["moladis_deadline"][0] = math.inf
 
 
+# psycopg prepares a statement on its 5th run, and PostgreSQL then plans it once for any athlete
+# (a generic plan). For a trend's latest throws at 10,000 throws per athlete that plan took 2.4 ms
+# where the plan for the athlete at hand takes 0.9 (issue 25 round 13, bench/server-profile.md):
+# plan every run for its values, still without parsing it again.
+PG_PLAN_OPTIONS = "-c plan_cache_mode=force_custom_plan"
+
+
 def make_engine(url: str, *, pool_size: int = 10, timeouts: DbTimeouts | None = None) -> Engine:
     """`timeouts` for the server (a request must never wait longer); the command line's
     migrations and demo seed run without them (SQLite then waits up to 30 s for a lock)."""
@@ -87,8 +94,10 @@ def make_engine(url: str, *, pool_size: int = 10, timeouts: DbTimeouts | None = 
             _sqlite_statement_deadline(engine, timeouts.statement_s)
         return engine
     if timeouts is None:
-        return _ping_when_idle(create_engine(url, pool_size=pool_size, max_overflow=20))
-    options = (f"-c lock_timeout={timeouts.lock_s * 1000} -c statement_timeout={timeouts.statement_s * 1000} "
+        return _ping_when_idle(create_engine(url, pool_size=pool_size, max_overflow=20,
+                                             connect_args={"options": PG_PLAN_OPTIONS}))
+    options = (f"{PG_PLAN_OPTIONS} -c lock_timeout={timeouts.lock_s * 1000} "
+               f"-c statement_timeout={timeouts.statement_s * 1000} "
                f"-c idle_in_transaction_session_timeout={max(60, 2 * timeouts.statement_s) * 1000}")
     return _ping_when_idle(create_engine(url, pool_size=pool_size, max_overflow=20, pool_timeout=timeouts.pool_s,
                                          connect_args={"options": options, "connect_timeout": timeouts.pool_s}))
