@@ -37,7 +37,7 @@ from moladis.detect import DEFAULT_SENSOR, DEFAULT_SETTINGS, DetectSettings, det
 from moladis.detect.features import compute_features
 from moladis.kinematics import ImuSamples
 
-from .bench_close import _blind2, _cached, _own_blind, match_inside, match_release, parse_seeds
+from .bench_close import scored_sets
 from .bench_detection import MIN_SPEED_MPS
 from .bench_reach import BOOTSTRAP_SEED, median_ci
 
@@ -101,28 +101,10 @@ def score_session(samples: ImuSamples, truths: list[dict], quiet_min: float, mat
 
 
 def run_set(spec: str, cache: Path, thresholds_dps: Sequence[float]) -> tuple[str, list[dict]]:
-    """`spec`: own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR. -> name, per-session results."""
-    gen, _, rest = spec.partition(":")
+    """bench_close.scored_sets with score_session at each threshold."""
     ths = "_".join(f"{t:g}" for t in thresholds_dps)
-    results = []
-    if gen == "blind2":
-        csvs = sorted(Path(rest).glob("*.csv"))
-        if not csvs:
-            raise SystemExit(f"expected blind2 sessions (*.csv + *.truth.json) in {rest}, found none")
-        for csv in csvs:
-            results.append(_cached(cache, f"arming-{csv.stem}_t{ths}", lambda c=csv: score_session(
-                *_blind2(c), match_release, thresholds_dps)))
-            print(f"# {csv.stem} done", file=sys.stderr, flush=True)
-        return f"blind2 {csvs[0].stem.split('-')[-1]}-{csvs[-1].stem.split('-')[-1]}", results
-    if gen not in ("own", "blind"):
-        raise SystemExit(f"--set: expected own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR, got {spec!r}")
-    seeds_text, _, minutes_text = rest.partition(":")
-    minutes = float(minutes_text or 20)
-    for seed in parse_seeds(seeds_text):
-        results.append(_cached(cache, f"arming-{gen}-{seed}-{minutes:g}min_t{ths}", lambda s=seed: score_session(
-            *_own_blind(gen, s, minutes), match_inside, thresholds_dps)))
-        print(f"# {gen} seed {seed} done", file=sys.stderr, flush=True)
-    return f"{gen} {seeds_text} ({minutes:g} min)", results
+    return scored_sets(spec, cache, f"arming_t{ths}",
+                       lambda session, match: score_session(*session, match, thresholds_dps))
 
 
 def _ci(x: list[float]) -> str:

@@ -185,18 +185,20 @@ def _cached(cache: Path, key: str, compute: Callable[[], dict]) -> dict:
     return r
 
 
-def run_set(spec: str, cache: Path, extras_s: Sequence[float]) -> tuple[str, list[dict]]:
-    """`spec`: own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR. -> name, per-session results."""
+def scored_sets(spec: str, cache: Path, tag: str,
+                score: Callable[[tuple[ImuSamples, list[dict], float], Callable], dict]) -> tuple[str, list[dict]]:
+    """`spec`: own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR. Each session's
+    score(session, match) (session: samples, truths, non-throw minutes; match: match_inside for
+    own and blind, match_release for blind2), cached in `cache` under the session and `tag`.
+    -> name, per-session results."""
     gen, _, rest = spec.partition(":")
-    xs = "_".join(f"{x:g}" for x in extras_s)
     results = []
     if gen == "blind2":
         csvs = sorted(Path(rest).glob("*.csv"))
         if not csvs:
             raise SystemExit(f"expected blind2 sessions (*.csv + *.truth.json) in {rest}, found none")
         for csv in csvs:
-            results.append(_cached(cache, f"{csv.stem}_x{xs}", lambda c=csv: score_session(
-                *_blind2(c), match_release, extras_s)))
+            results.append(_cached(cache, f"{csv.stem}_{tag}", lambda c=csv: score(_blind2(c), match_release)))
             print(f"# {csv.stem} done", file=sys.stderr, flush=True)
         name = f"blind2 {csvs[0].stem.split('-')[-1]}-{csvs[-1].stem.split('-')[-1]}"
         return name, results
@@ -205,10 +207,16 @@ def run_set(spec: str, cache: Path, extras_s: Sequence[float]) -> tuple[str, lis
     seeds_text, _, minutes_text = rest.partition(":")
     minutes = float(minutes_text or 20)
     for seed in parse_seeds(seeds_text):
-        results.append(_cached(cache, f"{gen}-{seed}-{minutes:g}min_x{xs}", lambda s=seed: score_session(
-            *_own_blind(gen, s, minutes), match_inside, extras_s)))
+        results.append(_cached(cache, f"{gen}-{seed}-{minutes:g}min_{tag}", lambda s=seed: score(
+            _own_blind(gen, s, minutes), match_inside)))
         print(f"# {gen} seed {seed} done", file=sys.stderr, flush=True)
     return f"{gen} {seeds_text} ({minutes:g} min)", results
+
+
+def run_set(spec: str, cache: Path, extras_s: Sequence[float]) -> tuple[str, list[dict]]:
+    """scored_sets with score_session at each extra closing still."""
+    xs = "_".join(f"{x:g}" for x in extras_s)
+    return scored_sets(spec, cache, f"x{xs}", lambda session, match: score_session(*session, match, extras_s))
 
 
 def _ci(x: list[float]) -> str:
