@@ -37,9 +37,8 @@ from moladis.detect import DEFAULT_SENSOR, DEFAULT_SETTINGS, DetectSettings, det
 from moladis.detect.features import compute_features
 from moladis.kinematics import ImuSamples
 
-from .bench_close import scored_sets
+from .bench_close import _ci, _med, scored_sets
 from .bench_detection import MIN_SPEED_MPS
-from .bench_reach import BOOTSTRAP_SEED, median_ci
 
 THRESHOLDS_DPS = (500.0, 450.0, 400.0, 350.0, 300.0)
 RATE_BEFORE_S = 2.0  # a throw's turn ends at its release; its whip peaks in the last 0.5 s of it
@@ -105,17 +104,6 @@ def run_set(spec: str, cache: Path, thresholds_dps: Sequence[float]) -> tuple[st
     ths = "_".join(f"{t:g}" for t in thresholds_dps)
     return scored_sets(spec, cache, f"arming_t{ths}",
                        lambda session, match: score_session(*session, match, thresholds_dps))
-
-
-def _ci(x: list[float]) -> str:
-    if not x:
-        return "-"
-    m, lo, hi = median_ci(x, np.random.default_rng(BOOTSTRAP_SEED))
-    return f"{m:+.2f} [{lo:+.2f}, {hi:+.2f}]"
-
-
-def _med(x: list[float]) -> str:
-    return f"{statistics.median(x):.2f}" if x else "nan"
 
 
 def rate_row(name: str, results: list[dict]) -> str:

@@ -220,6 +220,8 @@ def run_set(spec: str, cache: Path, extras_s: Sequence[float]) -> tuple[str, lis
 
 
 def _ci(x: list[float]) -> str:
+    if not x:
+        return "-"
     m, lo, hi = median_ci(x, np.random.default_rng(BOOTSTRAP_SEED))
     return f"{m:+.2f} [{lo:+.2f}, {hi:+.2f}]"
 

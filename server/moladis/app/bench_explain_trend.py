@@ -12,20 +12,15 @@ a read's time on the server grows with the history (rows scanned, buffers) or st
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import sys
-
-FILTER = dict(date_from=dt.date(2026, 3, 1), date_to=dt.date(2026, 9, 30), implement_kg=1.0, measured_only=False)
-
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--throws-per-athlete", type=int, default=10000)
     args = parser.parse_args(argv)
     from moladis.app import bench, pgcluster
+    from moladis.app.bench_pg_plans import FILTERED, trend_statements
     from moladis.app.core.db import make_engine
-    from moladis.app.crud.stats import (BEST_CELL_COLUMNS, TREND_THROWS, _cells_statement, _latest_statement,
-                                        _per_day_statement)
 
     cluster = pgcluster.start_cluster()
     try:
@@ -33,9 +28,7 @@ def main(argv: list[str] | None = None) -> int:
         _, _, athletes, _ = bench.populate(cluster.url, args.throws_per_athlete)
         engine = make_engine(cluster.url)
         bench.steady_state(engine)
-        statements = {"latest throws": _latest_statement(TREND_THROWS + 9, **FILTER),  # rolling_n 10
-                      "per-day line": _per_day_statement(**FILTER),
-                      "month and day cells": _cells_statement(BEST_CELL_COLUMNS, "athlete", **FILTER)}
+        statements = trend_statements(FILTERED)
         athlete = int(athletes[3])
         with engine.connect() as conn:
             for name, prebuilt in statements.items():

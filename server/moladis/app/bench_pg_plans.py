@@ -25,16 +25,19 @@ FILTERED = dict(date_from=dt.date(2026, 3, 1), date_to=dt.date(2026, 9, 30), imp
 UNFILTERED = dict(date_from=None, date_to=None, implement_kg=None, measured_only=False)
 
 
-def _statements() -> dict[str, object]:
+def trend_statements(filters: dict) -> dict[str, object]:
+    """The three reads `athlete_trends` sends under `filters` (rolling_n 10), by name."""
     from moladis.app.crud.stats import (BEST_CELL_COLUMNS, TREND_THROWS, _cells_statement, _latest_statement,
                                         _per_day_statement)
 
-    out = {}
-    for case, f in (("trend, filtered", FILTERED), ("trend", UNFILTERED)):
-        out[f"{case}: latest throws"] = _latest_statement(TREND_THROWS + 9, **f)  # rolling_n 10
-        out[f"{case}: per-day line"] = _per_day_statement(**f)
-        out[f"{case}: cells"] = _cells_statement(BEST_CELL_COLUMNS, "athlete", **f)
-    return out
+    return {"latest throws": _latest_statement(TREND_THROWS + 9, **filters),
+            "per-day line": _per_day_statement(**filters),
+            "cells": _cells_statement(BEST_CELL_COLUMNS, "athlete", **filters)}
+
+
+def _statements() -> dict[str, object]:
+    return {f"{case}: {name}": st for case, f in (("trend, filtered", FILTERED), ("trend", UNFILTERED))
+            for name, st in trend_statements(f).items()}
 
 
 def _time_mode(url: str, mode: str, athletes: np.ndarray, statements: dict) -> dict[str, list[float]]:

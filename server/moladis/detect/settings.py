@@ -29,7 +29,8 @@ class DetectSettings:
     core_min_n: int = samples(0.35)  # a throw turns for at least this long (167)
     # and its averaged rate reaches this (the delivery's whip). 400, not round 1-12's 500: a throw's
     # rate is its speed over its radius, and the slowest-turning throws measured (37.7 dps per m/s,
-    # own seeds 15-24) put a 12 m/s throw at 452 dps; 500 missed two (bench/detection.md, round 13).
+    # own seeds 15-24) put a 12 m/s throw at 452 dps; 500 missed one in each of own seeds 0-14,
+    # 15-24 and 25-34 (bench/detection.md, round 13).
     core_peak_dps: float = 400.0
     core_accel_g: float = 7.0  # |f| some time in the turn or the 0.1 s after it (release)
     # Window: the closing still, the time-out when the athlete walks off, the opening still.

@@ -1,6 +1,6 @@
 """PostgreSQL plans every statement for the values it runs with (core/db.py, PG_PLAN_OPTIONS):
 psycopg prepares a statement on its 5th run and PostgreSQL would then reuse one generic plan for
-every athlete, 2.4 ms instead of 0.9 for a trend's latest throws at 10,000 throws per athlete
+every athlete, 2.33 ms instead of 0.92 for a trend's latest throws at 10,000 throws per athlete
 (bench/server-profile.md, round 13)."""
 
 from __future__ import annotations

@@ -26,20 +26,23 @@ def test_hard_swings_answered_by_a_counter_sweep_are_not_a_throw():
     assert found == [], f"expected no throw, got {[t.line() for t in found]}"
 
 
+def _turn_the_other_way():
+    """The turn after a back-sweep: 1.3 s the opposite sense, rising to 1100 dps, on a 0.9 m lever."""
+    n = int(round(1.3 * st.ODR_HZ))
+    u = np.arange(n) / st.ODR_HZ / 1.3
+    rate = -np.radians(1100.0) * np.sin(np.pi * u) ** 2 * (0.4 + 0.6 * u)
+    wdot = np.gradient(rate, 1.0 / st.ODR_HZ)
+    accel = np.stack((-0.9 * rate ** 2 / st.G, 0.9 * wdot / st.G, np.ones(n)), -1)
+    gyro = np.stack((np.zeros(n), np.zeros(n), np.degrees(rate)), -1)
+    return accel, gyro
+
+
 def test_a_wind_up_sweep_fast_enough_to_be_a_core_then_the_turn_is_one_throw():
     """A fast back-swing (a core by itself) then the turn the other way: the counter-swing
     re-arms on the turn, so the throw is found, with its core at the turn."""
     back = st.swings(1, 0.7, 11.0, radius_m=1.0)
     half = len(back[0]) // 2  # the first half-cycle: one sweep, one sense
-    # the turn: 1.3 s one way, rising to 1100 dps, on a 0.9 m lever
-    n = int(round(1.3 * st.ODR_HZ))
-    t = np.arange(n) / st.ODR_HZ
-    u = t / 1.3
-    rate = -np.radians(1100.0) * np.sin(np.pi * u) ** 2 * (0.4 + 0.6 * u)  # opposite sense
-    wdot = np.gradient(rate, 1.0 / st.ODR_HZ)
-    accel = np.stack((-0.9 * rate ** 2 / st.G, 0.9 * wdot / st.G, np.ones(n)), -1)
-    gyro = np.stack((np.zeros(n), np.zeros(n), np.degrees(rate)), -1)
-    samples = st.stitch([st.still(3.0), (back[0][:half], back[1][:half]), (accel, gyro), st.still(3.0)])
+    samples = st.stitch([st.still(3.0), (back[0][:half], back[1][:half]), _turn_the_other_way(), st.still(3.0)])
     windows = detect_windows(samples)
     assert len(windows) == 1, f"expected one window (the turn), got {windows}"
     turn_start = int(round((3.0 * st.ODR_HZ) + half))
@@ -62,14 +65,7 @@ def _sweep_then_turn(walk_s: float):
     while the machine is armed on the sweep: the reach cut keeps a candidate for the sweep."""
     back = st.swings(1, 0.7, 11.0, radius_m=1.0)
     half = len(back[0]) // 2
-    n = int(round(1.3 * st.ODR_HZ))
-    t = np.arange(n) / st.ODR_HZ
-    u = t / 1.3
-    rate = -np.radians(1100.0) * np.sin(np.pi * u) ** 2 * (0.4 + 0.6 * u)
-    wdot = np.gradient(rate, 1.0 / st.ODR_HZ)
-    accel = np.stack((-0.9 * rate ** 2 / st.G, 0.9 * wdot / st.G, np.ones(n)), -1)
-    gyro = np.stack((np.zeros(n), np.zeros(n), np.degrees(rate)), -1)
-    parts = [st.still(3.0), st.walk(walk_s), (back[0][:half], back[1][:half]), (accel, gyro), st.still(3.0)]
+    parts = [st.still(3.0), st.walk(walk_s), (back[0][:half], back[1][:half]), _turn_the_other_way(), st.still(3.0)]
     turn_start = sum(len(p[0]) for p in parts[:3])
     return st.stitch(parts), turn_start
 

@@ -62,8 +62,8 @@ def _sqlite_statement_deadline(engine: Engine, statement_s: float) -> None:
 
 
 # psycopg prepares a statement on its 5th run, and PostgreSQL then plans it once for any athlete
-# (a generic plan). For a trend's latest throws at 10,000 throws per athlete that plan took 2.4 ms
-# where the plan for the athlete at hand takes 0.9 (issue 25 round 13, bench/server-profile.md):
+# (a generic plan). For a trend's latest throws at 10,000 throws per athlete that plan took 2.33 ms
+# where the plan for the athlete at hand takes 0.92 (issue 25 round 13, bench/server-profile.md):
 # plan every run for its values, still without parsing it again.
 PG_PLAN_OPTIONS = "-c plan_cache_mode=force_custom_plan"
 
