@@ -59,6 +59,16 @@ export async function putThrow(db: ThrowDb, record: StoredThrow): Promise<void> 
   await db.put("throws", record);
 }
 
+/** Writes `record` only if a throw with its id is still stored (one transaction): an upload's
+ * outcome must not bring back a throw deleted while the upload was under way. */
+export async function updateThrow(db: ThrowDb, record: StoredThrow): Promise<boolean> {
+  const tx = db.transaction("throws", "readwrite");
+  const present = (await tx.store.getKey(record.id)) !== undefined;
+  if (present) await tx.store.put(record);
+  await tx.done;
+  return present;
+}
+
 export async function getThrow(db: ThrowDb, id: string): Promise<StoredThrow | undefined> {
   return db.get("throws", id);
 }

@@ -1,6 +1,6 @@
 import "fake-indexeddb/auto";
 import { afterEach, beforeEach, describe, expect, it } from "vitest";
-import { allThrows, openThrowDb, saveDraft, type StoredThrow, type ThrowDb } from "./throw-db";
+import { allThrows, deleteThrow, openThrowDb, saveDraft, type StoredThrow, type ThrowDb } from "./throw-db";
 import { backoffDelay_ms, UploadQueue, type UploadOutcome } from "./upload-queue";
 
 let dbCounter = 0;
@@ -137,6 +137,21 @@ describe("UploadQueue", () => {
     await queue.enqueue(sample("a", 1));
     await Promise.all([queue.flush(), queue.flush(), queue.flush()]);
     expect(server.calls.filter((id) => id === "a")).toHaveLength(1);
+  });
+
+  it("a throw deleted while its upload is under way is not written back by the outcome", async () => {
+    let release!: () => void;
+    const gate = new Promise<void>((r) => (release = r));
+    const upload = async (): Promise<UploadOutcome> => {
+      await gate;
+      throw new TypeError("Failed to fetch"); // a retry outcome: the pass writes attempts back
+    };
+    const queue = new UploadQueue(db, upload, new ManualClock());
+    await queue.enqueue(sample("a", 1)); // its pass starts and waits in the upload
+    await deleteThrow(db, "a");
+    release();
+    await queue.flush();
+    expect(await allThrows(db)).toEqual([]);
   });
 
   it("a rejected throw is kept with the server's message and not retried", async () => {

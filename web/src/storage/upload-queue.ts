@@ -2,7 +2,7 @@
 // "Never twice": the server keys a throw by its client UUID, so a retry after a lost response
 // returns the stored throw instead of a copy; and only one flush runs at a time (per tab by a
 // promise, across tabs by the Web Locks API where the browser has it).
-import { putThrow, throwsWithStatus, type StoredThrow, type ThrowDb } from "./throw-db";
+import { putThrow, throwsWithStatus, updateThrow, type StoredThrow, type ThrowDb } from "./throw-db";
 
 export type UploadOutcome =
   | { kind: "stored"; server_throw_id: number | string }
@@ -201,13 +201,15 @@ export class UploadQueue {
         }
         if (!ignoreBackoff && record.next_attempt_ms > this.now()) continue;
         const outcome = await this.tryUpload(record);
+        // From here on the throw may have been deleted meanwhile (live-store's remove): the
+        // outcome is written only onto a throw still stored (updateThrow), never brings it back.
         if (outcome.kind !== "retry") this.blockedUntil_ms = 0;
         if (outcome.kind === "stored") {
-          await putThrow(this.db, { ...record, status: "uploaded", server_throw_id: outcome.server_throw_id, last_error: null });
+          await updateThrow(this.db, { ...record, status: "uploaded", server_throw_id: outcome.server_throw_id, last_error: null });
         } else if (outcome.kind === "other_account") {
-          await putThrow(this.db, { ...record, status: "held", last_error: outcome.message });
+          await updateThrow(this.db, { ...record, status: "held", last_error: outcome.message });
         } else if (outcome.kind === "rejected") {
-          await putThrow(this.db, { ...record, status: "rejected", last_error: outcome.message });
+          await updateThrow(this.db, { ...record, status: "rejected", last_error: outcome.message });
         } else if (outcome.kind === "unauthorized") {
           this.emit({ needsLogin: true, lastError: outcome.message });
           break; // every other throw would get the same answer
@@ -215,7 +217,7 @@ export class UploadQueue {
           const attempts = record.attempts + 1;
           const delay = backoffDelay_ms(attempts, record.id, this.base_ms, this.max_ms);
           this.blockedUntil_ms = this.now() + delay;
-          await putThrow(this.db, { ...record, attempts, next_attempt_ms: this.blockedUntil_ms, last_error: outcome.message });
+          await updateThrow(this.db, { ...record, attempts, next_attempt_ms: this.blockedUntil_ms, last_error: outcome.message });
           this.emit({ lastError: outcome.message });
           break; // the server is unreachable: do not hammer it with the rest
         }
