@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import argparse
 import base64
+import contextlib
+import dataclasses
 import datetime as dt
 import os
 import platform
@@ -241,27 +243,54 @@ CPU: dict[int, list[float]] = {}  # id(wall list) -> CPU ms per request of the s
 CLIENT: dict[int, list[float]] = {}  # id(wall list) -> the client's CPU ms of each of those requests
 
 
+def _send(client, method: str, target: str, headers: dict, body: object):  # noqa: ANN001, ANN202
+    """One request: (wall ms, process CPU ms, response); a status other than 200/201 stops the bench."""
+    c0, t0 = time.process_time(), time.perf_counter()
+    res = client.request(method, target, headers=headers, json=body)
+    wall, cpu = (time.perf_counter() - t0) * 1000, (time.process_time() - c0) * 1000
+    if res.status_code not in (200, 201):
+        raise RuntimeError(f"{method} {target}: {res.status_code} {res.text[:200]}")
+    return wall, cpu, res
+
+
+def _keep(client, method: str, headers: dict, times: list[float], cpu: list[float], answers: list) -> list[float]:  # noqa: ANN001
+    """Files the CPU of `times`' requests in CPU and, sent again to the Replay app with the answer
+    each got, the client's own CPU in CLIENT."""
+    CPU[id(times)] = cpu
+    CLIENT[id(times)] = [client.client_cpu_ms(method, target, headers=headers, json=body, answer=res)
+                         for target, body, res in answers]
+    return times
+
+
 def _timed(client, method: str, url: str, headers: dict, n: int, **kw) -> list[float]:  # noqa: ANN001, ANN003
     """Wall-clock ms per request; the process CPU ms of each request is kept in CPU (the app runs
     in a thread of this process, so CPU time is the request's own work, whatever else loads the
     shared machine). That CPU includes the in-process client's own; after the timed requests
     each is sent again to the Replay app with the answer it got, and that CPU is kept in
     CLIENT, so the server's share is the difference request by request."""
-    times, cpu, answers = [], [], []
+    return _timed_interleaved([(client, headers)], method, url, n, **kw)[0]
+
+
+def _timed_interleaved(stands: list[tuple], method: str, url: str, n: int, **kw) -> list[list[float]]:  # noqa: ANN003
+    """`_timed` over several (client, headers) stands at once, one request to each in turn (the
+    order reversed every round), so that a slower spell of the shared machine falls on every
+    stand alike: the flatness check compares two sizes, and run one after the other (before issue
+    25's eleventh round) a drift of the machine between them read as growth with history (the
+    fixed-cost baseline, independent of history, rose 1.4 -> 2.4 ms between the sizes' runs)."""
+    times: list[list[float]] = [[] for _ in stands]
+    cpu: list[list[float]] = [[] for _ in stands]
+    answers: list[list] = [[] for _ in stands]
     for i in range(n):
         target = url(i) if callable(url) else url
         body = kw["json"](i) if callable(kw.get("json")) else kw.get("json")
-        c0, t0 = time.process_time(), time.perf_counter()
-        res = client.request(method, target, headers=headers, json=body)
-        times.append((time.perf_counter() - t0) * 1000)
-        cpu.append((time.process_time() - c0) * 1000)
-        if res.status_code not in (200, 201):
-            raise RuntimeError(f"{method} {target}: {res.status_code} {res.text[:200]}")
-        answers.append((target, body, res))
-    CPU[id(times)] = cpu
-    CLIENT[id(times)] = [client.client_cpu_ms(method, target, headers=headers, json=body, answer=res)
-                         for target, body, res in answers]
-    return times
+        order = range(len(stands)) if i % 2 == 0 else reversed(range(len(stands)))
+        for k in order:
+            client, headers = stands[k]
+            wall, c, res = _send(client, method, target, headers, body)
+            times[k].append(wall)
+            cpu[k].append(c)
+            answers[k].append((target, body, res))
+    return [_keep(client, method, headers, times[k], cpu[k], answers[k]) for k, (client, headers) in enumerate(stands)]
 
 
 def _p(values: list[float], q: float) -> float:
@@ -282,8 +311,20 @@ FLAT_RATIO = 1.5  # the largest size's p95 within this factor of the smallest's 
 FLAT_CASES = ("trend", "trend, filtered", "squad comparison")
 
 
-def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: int) -> list[dict]:
-    from moladis.app.crud.throws import decode_and_process
+@dataclasses.dataclass
+class Stand:
+    """One backend's database at one size, populated, with its app and a coach's token."""
+
+    size: int
+    app: object
+    headers: dict
+    squad_ids: list[int]
+    athlete_ids: list[int]
+    big_id: int
+    populate_s: float
+
+
+def open_stand(url: str, throws_per_athlete: int) -> Stand:
     from moladis.app.main import create_app
 
     run_migrations(url)
@@ -297,21 +338,40 @@ def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: in
         token = issue_token(db, user=db.get(User, coach_id), secret_key=SECRET, expire_minutes=60)
     engine.dispose()
     headers = {"Authorization": "Bearer " + token, "Accept-Encoding": "gzip"}
+    return Stand(throws_per_athlete, app, headers, squad_ids, athlete_ids, big_id, populate_s)
+
+
+def bench_backend(name: str, urls: list[str], logs: list[bytes], sizes: list[int]) -> list[dict]:
+    """Every case on one backend at every size (urls[k] holds sizes[k]), the sizes' requests
+    interleaved (`_timed_interleaved`)."""
+    from moladis.app.crud.throws import decode_and_process
+
+    stands = [open_stand(url, size) for url, size in zip(urls, sizes, strict=True)]
     rng = np.random.default_rng(7)
     results = []
-    size = f"{throws_per_athlete:,}"
-    with InProcessClient(app) as client:
+    # The same ids in every size's database: populate makes them in the same order.
+    athlete_ids, squad_ids = stands[0].athlete_ids, stands[0].squad_ids
+    assert all((s.athlete_ids, s.squad_ids) == (athlete_ids, squad_ids) for s in stands)
+    with contextlib.ExitStack() as exits:
+        clients = [(exits.enter_context(InProcessClient(s.app)), s.headers) for s in stands]
         pick = rng.choice(athlete_ids, 400)
         spick = rng.choice(squad_ids, 200)
-        _timed(client, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", headers, 20)  # warm-up
+        _timed_interleaved(clients, "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 20)  # warm-up
+
+        def rows(case: str, detail, times: list[list[float]], target: float | None, metric: str) -> None:  # noqa: ANN001
+            for s, t in zip(stands, times, strict=True):
+                results.append(_row(name, s.size, case, detail(s.size) if callable(detail) else detail, t, target,
+                                    metric))
+
         cases = [
             ("baseline: read one squad", "auth, access check, one row: the fixed cost", "GET",
              lambda i: f"/api/squads/{spick[i]}", 60, None),
-            ("trend", f"1 athlete, {size} throws", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 120, 20.0),
+            ("trend", lambda n: f"1 athlete, {n:,} throws", "GET", lambda i: f"/api/athletes/{pick[i]}/trends", 120,
+             20.0),
             ("trend, filtered", "date range + implement", "GET",
              lambda i: f"/api/athletes/{pick[i]}/trends?date_from=2026-03-01&date_to=2026-09-30&implement_kg=1",
              120, 20.0),
-            ("squad comparison", f"10 athletes, {10 * throws_per_athlete:,} throws", "GET",
+            ("squad comparison", lambda n: f"10 athletes, {10 * n:,} throws", "GET",
              lambda i: f"/api/squads/{spick[i]}/comparison", 100, 20.0),
             ("squad comparison, measured only", "10 athletes", "GET",
              lambda i: f"/api/squads/{spick[i]}/comparison?measured_only=true", 60, None),
@@ -323,36 +383,37 @@ def bench_backend(name: str, url: str, logs: list[bytes], throws_per_athlete: in
             ("trend figure JSON", "1 athlete", "GET", lambda i: f"/api/athletes/{pick[i]}/figures/trend", 60, 50.0),
         ]
         for case, detail, method, url_fn, n, target in cases:
-            times = _timed(client, method, url_fn, headers, n)
-            results.append(_row(name, throws_per_athlete, case, detail, times, target, "p95"))
-        # Uploads: the real path, distinct 6 s captures.
+            rows(case, detail, _timed_interleaved(clients, method, url_fn, n), target, "p95")
+        # Uploads: the real path, distinct 6 s captures (the same ones into every size's database).
         athlete = int(athlete_ids[0])
         bodies = [dict(id=str(uuid.UUID(bytes=rng.bytes(16), version=4)), athlete_id=athlete, implement_kg=2.0,
                        capture_log_b64=base64.b64encode(log).decode()) for log in logs]
-        _timed(client, "POST", "/api/throws", headers, 3, json=lambda i: bodies[i])  # warm-up
-        times = _timed(client, "POST", "/api/throws", headers, len(bodies) - 3, json=lambda i: bodies[i + 3])
-        results.append(_row(name, throws_per_athlete, "upload + processing", "6 s capture, 2,856 samples", times,
-                            30.0, "p50"))
+        _timed_interleaved(clients, "POST", "/api/throws", 3, json=lambda i: bodies[i])  # warm-up
+        times = _timed_interleaved(clients, "POST", "/api/throws", len(bodies) - 3, json=lambda i: bodies[i + 3])
+        rows("upload + processing", "6 s capture, 2,856 samples", times, 30.0, "p50")
         # What the server adds around the pipeline: the same captures decoded and processed alone.
-        proc, cpu = [], []
-        for log in logs[3:]:
-            c0, t0 = time.process_time(), time.perf_counter()
-            decode_and_process(log)
-            proc.append((time.perf_counter() - t0) * 1000)
-            cpu.append((time.process_time() - c0) * 1000)
-        CPU[id(proc)] = cpu
-        results.append(_row(name, throws_per_athlete, "decode + pipeline alone", "(i22's part of the upload)", proc,
-                            None, "p50"))
+        for s in stands:
+            proc, cpu = [], []
+            for log in logs[3:]:
+                c0, t0 = time.process_time(), time.perf_counter()
+                decode_and_process(log)
+                proc.append((time.perf_counter() - t0) * 1000)
+                cpu.append((time.process_time() - c0) * 1000)
+            CPU[id(proc)] = cpu
+            results.append(_row(name, s.size, "decode + pipeline alone", "(i22's part of the upload)", proc, None,
+                                "p50"))
         # Worst case, measured last because it moves every athlete into one squad of 50.
-        with make_sessionmaker(app.state.engine)() as db:
-            db.query(Athlete).update({Athlete.squad_id: big_id})
-            db.commit()
-        times = _timed(client, "GET", f"/api/squads/{big_id}/comparison", headers, 50)
-        results.append(_row(name, throws_per_athlete, "squad comparison, one squad of 50",
-                            f"{50 * throws_per_athlete:,} throws", times, 50.0, "p95"))
-    app.state.engine.dispose()
-    print(f"{name}: populated {50 * throws_per_athlete:,} throws and their summaries in {populate_s:.1f} s",
-          file=sys.stderr)
+        for s in stands:
+            with make_sessionmaker(s.app.state.engine)() as db:
+                db.query(Athlete).update({Athlete.squad_id: s.big_id})
+                db.commit()
+        big = stands[0].big_id
+        assert all(s.big_id == big for s in stands)
+        times = _timed_interleaved(clients, "GET", f"/api/squads/{big}/comparison", 50)
+        rows("squad comparison, one squad of 50", lambda n: f"{50 * n:,} throws", times, 50.0, "p95")
+    for s in stands:
+        s.app.state.engine.dispose()
+        print(f"{name}: populated {50 * s.size:,} throws and their summaries in {s.populate_s:.1f} s", file=sys.stderr)
     return results
 
 
@@ -432,6 +493,10 @@ def render(results: list[dict], meta: str, loads: list[str], profile: str) -> st
         "Since issue 25's tenth round the uploads are captured after the synthetic history (4 Jan 2027,",
         "90 s apart: `UPLOADS_START_MS`); before, they took the wall clock's time, inside the history,",
         "and late in December their day already held later throws, so they recounted it.",
+        "Since issue 25's eleventh round both sizes of a backend are populated first and their requests",
+        "interleaved, one to each in turn (`_timed_interleaved`): run one after the other, a slower spell",
+        "of the shared machine during the second size read as growth with history (the history-free",
+        "baseline rose 1.4 -> 2.4 ms between the sizes' runs). The load averages are per backend.",
         "",
         "Load average (1 min) at each step: " + "; ".join(loads) + ".",
         "",
@@ -481,18 +546,21 @@ def main(argv: list[str] | None = None) -> int:
     logs = simulated_logs(args.uploads)
     loads = [f"start {os.getloadavg()[0]:.1f}"]
     results = []
-    for size in sorted(args.throws_per_athlete):
-        if "sqlite" in args.backends:
-            with tempfile.TemporaryDirectory() as tmp:
-                results += bench_backend("sqlite", f"sqlite:///{tmp}/bench.db", logs, size)
-            loads.append(f"after sqlite N={size:,} {os.getloadavg()[0]:.1f}")
-        if "postgresql" in args.backends:
-            cluster = pgcluster.start_cluster()
-            try:
-                results += bench_backend("postgresql", cluster.url, logs, size)
-            finally:
-                cluster.stop()
-            loads.append(f"after postgresql N={size:,} {os.getloadavg()[0]:.1f}")
+    sizes = sorted(args.throws_per_athlete)
+    if "sqlite" in args.backends:
+        with tempfile.TemporaryDirectory() as tmp:
+            results += bench_backend("sqlite", [f"sqlite:///{tmp}/bench-{n}.db" for n in sizes], logs, sizes)
+        loads.append(f"after sqlite {os.getloadavg()[0]:.1f}")
+    if "postgresql" in args.backends:
+        with contextlib.ExitStack() as exits:
+            clusters = []
+            for _ in sizes:
+                clusters.append(pgcluster.start_cluster())
+                exits.callback(clusters[-1].stop)
+            results += bench_backend("postgresql", [c.url for c in clusters], logs, sizes)
+        loads.append(f"after postgresql {os.getloadavg()[0]:.1f}")
+    # One size after the other in the table; each backend's sizes were measured interleaved.
+    results.sort(key=lambda r: r["size"])
     meta = (f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
             f"{os.cpu_count()} shared cores; PostgreSQL from /usr/lib/postgresql (fsync off, a test cluster); "
             f"run {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC; the whole run took "

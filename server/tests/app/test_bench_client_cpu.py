@@ -52,20 +52,23 @@ def test_sync_routes_reuse_the_thread_pools_workers_as_under_uvicorn() -> None:
     import threading
 
     app = FastAPI()
-    seen: list[int] = []
+    seen: list[threading.Thread] = []
 
     @app.get("/sync")
     def sync() -> Response:  # a sync route: run in anyio's thread pool
-        seen.append(threading.get_ident())
+        seen.append(threading.current_thread())
         return Response(b"ok")
 
     with bench.InProcessClient(app) as client:
         for _ in range(6):
             assert client.request("GET", "/sync", headers={}).status_code == 200
-        threads_alive = threading.active_count()
-    assert len(seen) == 6 and threading.get_ident() not in seen
+        assert seen[0].is_alive()  # the worker waits for the next request
+    assert len(seen) == 6 and threading.current_thread() not in seen
     assert len(set(seen)) == 1, f"expected one worker thread for 6 sequential requests, got {len(set(seen))}"
-    assert threading.active_count() < threads_alive, "the worker should stop with the serving task"
+    # It stops with the serving task; a thread's end is not instant, so it is joined, not counted
+    # (counting all threads at once failed once under load: another test's thread ended late).
+    seen[0].join(timeout=10)
+    assert not seen[0].is_alive(), "the worker should stop with the serving task"
 
 
 def test_the_table_has_the_client_and_server_columns() -> None:
@@ -197,3 +200,26 @@ def test_the_trend_sizes_tool_prints_both_cases_for_each_size(capsys) -> None:
     assert [r.split("|")[2].strip() for r in rows] == ["trend", "trend, filtered"], rows
     unfiltered = rows[0].split("|")
     assert unfiltered[3].strip() == "4-4", rows  # 4 throws each, all listed: below the cap
+
+
+def test_two_sizes_are_timed_interleaved_one_request_to_each_in_turn() -> None:
+    """The flatness check compares two sizes; timed one after the other, a drift of the shared
+    machine between them read as growth (issue 25 round 11). Each round sends one request to
+    every stand, the order reversed every other round, and each stand keeps its own times."""
+    seen: list[str] = []
+
+    def recording(tag: str) -> FastAPI:
+        app = FastAPI()
+
+        @app.get("/r/{i}")
+        def r(i: int) -> Response:
+            seen.append(f"{tag}{i}")
+            return Response(tag.encode())
+
+        return app
+
+    with bench.InProcessClient(recording("a")) as a, bench.InProcessClient(recording("b")) as b:
+        times = bench._timed_interleaved([(a, {}), (b, {})], "GET", lambda i: f"/r/{i}", 4)
+    assert seen == ["a0", "b0", "b1", "a1", "a2", "b2", "b3", "a3"]
+    assert [len(t) for t in times] == [4, 4]
+    assert all(len(bench.CPU[id(t)]) == 4 and len(bench.CLIENT[id(t)]) == 4 for t in times)
