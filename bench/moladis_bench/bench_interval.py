@@ -178,6 +178,9 @@ def fit(records: list[IntervalRecord], twins_pct: dict[int, float], closed: dict
     for ends, axes, fused in CLASSES:
         if (ends, axes, fused) in table:
             continue
+        if ends == "unanchored":  # calibrated on its own windows (bench_unanchored.py), kept as it is
+            table[(ends, axes, fused)] = CALIBRATION[(ends, axes, fused)]
+            continue
         pooled = [r for r in records if fit_group(class_of(r)) == fit_group((ends, axes, fused))]
         groups = [[r for r in pooled if (r.generator, r.window) == (g, w)]
                   for g in CALIBRATION_GENERATORS for w in WINDOWS]
@@ -233,7 +236,7 @@ def evaluate(records, table=None, bare=None) -> dict:
 
 
 ENDS_NAMES = {"closed": "closing still", "short_open": "no closing still, short",
-              "long_open": "no closing still, long"}
+              "long_open": "no closing still, long", "unanchored": "no still at either end"}
 
 
 def _class_name(key) -> str:

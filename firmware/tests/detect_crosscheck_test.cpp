@@ -92,6 +92,40 @@ TEST_P(DetectCrosscheck, SameThrowsReleaseWithinOneSamplePeakWithinOnePercent) {
   }
 }
 
+// Issue 20 round 14: blind2 seed 6230's first throw has no still at either end (the still before
+// it is more than 6 s back, the athlete walks off after it). Until round 13 both sides put its
+// release 1.56 s early (the drifting speed peak of a window run back from a moving anchor); now
+// both read it from the turn's whip (detectWhipPeak): the same sample on both, within 50 ms of
+// the generator's truth, and an interval that holds the truth.
+TEST_F(DetectCrosscheck, Blind2AThrowWithNoStillAtEitherEndIsFoundAtItsReleaseOnBothSides) {
+  std::string out;
+  const std::string gen = std::string("cd '") + kRepo + "' && '" + kPython +
+                          "' bench/blind2/generate.py '" + dir + "' --sessions 1 --minutes 9 --seed 6230 2>&1";
+  ASSERT_EQ(run(gen, &out), 0) << gen << "\n" << out;
+  const std::string csv = dir + "/blind2-6230.csv";
+  std::string truth;
+  ASSERT_EQ(run("cat '" + dir + "/blind2-6230.truth.json'", &truth), 0);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(truth, m, std::regex("\"release_s\": ([0-9.]+),\\s*\"peak_speed_mps\": ([0-9.]+)")))
+      << truth.substr(0, 400);
+  const double true_release_s = std::stod(m[1]), true_peak = std::stod(m[2]);
+  std::string py, dev;
+  ASSERT_EQ(run("'" + kPython + "' -m moladis.cli detect '" + csv + "' 2>&1", &py), 0) << py;
+  ASSERT_EQ(run("'" + kDevsim + "' --continuous '" + csv + "' 2>&1", &dev), 0) << dev;
+  const std::vector<std::string> a = lines(py), b = lines(dev);
+  ASSERT_FALSE(a.empty()) << py;
+  ASSERT_EQ(a.size(), b.size()) << "python:\n" << py << "device:\n" << dev;
+  for (const std::vector<std::string>* side : {&a, &b}) {
+    const std::string& first = side->front();
+    EXPECT_NE(first.find("\"no_still_start\""), std::string::npos) << first;
+    EXPECT_NE(first.find("\"no_still_end\""), std::string::npos) << first;
+    EXPECT_NEAR(number(first, "release_s"), true_release_s, 0.05) << first;
+    EXPECT_LE(number(first, "peak_speed_low_mps"), true_peak) << first;
+    EXPECT_GE(number(first, "peak_speed_high_mps"), true_peak) << first;
+  }
+  EXPECT_LE(std::fabs(number(a[0], "release_s") - number(b[0], "release_s")), 1.01 / 476.0) << a[0] << "\n" << b[0];
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Sessions, DetectCrosscheck,
     ::testing::Values(Session{"own", 21, "right", 4.0, 4}, Session{"own", 22, "left", 4.0, 4},

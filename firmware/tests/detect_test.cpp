@@ -354,5 +354,46 @@ TEST(Detect, StateIsSmallAndFixed) {
   EXPECT_LE(sizeof(core::ThrowDetector), 2560u);
 }
 
+
+// Issue 20 round 14: the whip peak is the largest squared box sum of the gyro counts, the first
+// on a tie, the box reaching box_n - 1 samples before `first` (features.whip_peak).
+TEST(Detect, TheWhipPeakIsTheLargestBoxSumFirstOnATie) {
+  std::vector<core::ImuReading> r(600);
+  uint32_t seed = 12345;
+  for (auto& x : r) {
+    for (int a = 0; a < 3; ++a) {
+      seed = seed * 1103515245u + 12345u;
+      x.gyro[a] = static_cast<int16_t>(static_cast<int32_t>((seed >> 16) % 20001) - 10000);
+    }
+  }
+  const uint32_t box = 95;
+  for (uint32_t first : {0u, 40u, 94u, 95u, 300u}) {
+    const uint32_t last = first + 200;
+    uint32_t expected = first;
+    int64_t best = -1;
+    for (uint32_t k = first; k <= last; ++k) {
+      int64_t b[3] = {0, 0, 0};
+      for (uint32_t i = k + 1 >= box ? k + 1 - box : 0; i <= k; ++i) {
+        for (int a = 0; a < 3; ++a) b[a] += r[i].gyro[a];
+      }
+      const int64_t sq = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+      if (sq > best) best = sq, expected = k;
+    }
+    EXPECT_EQ(core::detectWhipPeak(r.data(), first, last, box), expected) << "first " << first;
+  }
+  // The release of an unanchored window: the whip plus the setting, kept inside the window.
+  const core::DetectSettings& s = core::kDefaultDetectSettings;
+  // A peak far from the whip gives way to it; one near it stands.
+  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 100, 0, 2000), static_cast<uint32_t>(500 + s.unanchored_release_n));
+  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 500 + s.unanchored_peak_after_n + 1, 0, 2000),
+            static_cast<uint32_t>(500 + s.unanchored_release_n));
+  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 500 - s.unanchored_peak_before_n, 0, 2000),
+            500u - s.unanchored_peak_before_n);
+  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 500 + s.unanchored_peak_after_n, 0, 2000),
+            500u + s.unanchored_peak_after_n);
+  EXPECT_EQ(core::detectUnanchoredRelease(s, 10, 1500, 0, 2000), 0u);
+  EXPECT_EQ(core::detectUnanchoredRelease(s, 10, 1500, 20, 2000), 20u);
+}
+
 }  // namespace
 }  // namespace moladis

@@ -92,9 +92,16 @@ TEST(IntervalEnds, NoClosingStillSplitsAtTheBoundary) {
   EXPECT_EQ(core::intervalEnds(false, core::kIntervalShortOpenMaxS + 0.01f), core::IntervalEnds::LongOpen);
 }
 
+// Issue 20 round 14: no still at either end is its own class, whatever the time; a closing still wins.
+TEST(IntervalEnds, NoStillAtEitherEndIsUnanchored) {
+  EXPECT_EQ(core::intervalEnds(false, 0.4f, false), core::IntervalEnds::Unanchored);
+  EXPECT_EQ(core::intervalEnds(false, 5.0f, false), core::IntervalEnds::Unanchored);
+  EXPECT_EQ(core::intervalEnds(true, 5.0f, false), core::IntervalEnds::Closed);
+}
+
 TEST(IntervalCalibrate, TheEndsPickTheRow) {
-  // A 20 m/s peak with no spread: each side is its class's floor, so the three rows show.
-  for (uint8_t e = 0; e < 3; ++e) {
+  // A 20 m/s peak with no spread: each side is its class's floor, so the four rows show.
+  for (uint8_t e = 0; e < 4; ++e) {
     float low = 20.0f, high = 20.0f;
     core::intervalCalibrate(20.0f, 1, false, static_cast<core::IntervalEnds>(e), &low, &high);
     const core::IntervalClassCalibration& c = core::kIntervalCalibration[e][0][1];

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from moladis.kinematics import ImuSamples, KinematicsResult, process_imu
 from moladis.kinematics.end_anchored import reverse_samples
 
-from .features import DEFAULT_SENSOR, DETECT_SENSORS, compute_features
+from .features import DEFAULT_SENSOR, DETECT_SENSORS, compute_features, whip_peak
 from .machine import DetectMachine, Window
 from .settings import DEFAULT_SETTINGS, DetectSettings
 
@@ -96,18 +96,31 @@ def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTIN
     out = []
     for w in detect_windows(samples, settings, sensor=sensor):
         d = process_window(samples, w, settings, accel_range_g=accel_range_g,
-                           gyro_range_dps=gyro_range_dps)
+                           gyro_range_dps=gyro_range_dps, sensor=sensor)
         if d.accepted or keep_rejected:
             out.append(d)
     return out
 
 
+def unanchored(result: KinematicsResult) -> bool:
+    """No still at either end of the processed window: its speed peak rests on a moving anchor."""
+    return "no_still_start" in result.flags and "no_still_end" in result.flags
+
+
 def process_window(samples: ImuSamples, w: Window, settings: DetectSettings = DEFAULT_SETTINGS, *,
-                   accel_range_g: float = 16.0, gyro_range_dps: float = 2000.0) -> DetectedThrow:
-    """One window through the single-capture pipeline (reversed when no still opens it)."""
+                   accel_range_g: float = 16.0, gyro_range_dps: float = 2000.0,
+                   sensor: str = DEFAULT_SENSOR) -> DetectedThrow:
+    """One window through the single-capture pipeline (reversed when no still opens it). The
+    release is the speed peak's sample, or, in a window with no still at either end whose peak is
+    not near the turn's whip, the whip's (settings.unanchored_release_n: a drifting speed peak is
+    not the release)."""
     result = process_imu(window_samples(samples, w, reverse=w.reversed),
                          accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
     k = w.start + (w.end - w.start - result.peak_index if w.reversed else result.peak_index)
+    if unanchored(result):
+        whip = whip_peak(samples.gyro_dps, w.core_start, w.core_end, settings, sensor)
+        if not whip - settings.unanchored_peak_before_n <= k <= whip + settings.unanchored_peak_after_n:
+            k = min(max(whip + settings.unanchored_release_n, w.start), w.end)
     return DetectedThrow(window=w, start_s=float(samples.time_s[w.start]),
                          end_s=float(samples.time_s[w.end]), result=result,
                          accepted=accepts(result, settings), release_index=k,

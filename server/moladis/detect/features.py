@@ -138,3 +138,14 @@ def compute_features(accel_g: np.ndarray, gyro_dps: np.ndarray, s: DetectSetting
     return Features(still=still, hot=turn_sq >= th.hot_sq, whip=turn_sq >= th.whip_sq,
                     load=accel_sq >= th.load_sq, gyro_counts=g,
                     turn_dps=np.sqrt(turn_sq.astype(np.float64)) * c.gyro_dps_per_count / s.turn_box_n)
+
+
+def whip_peak(gyro_dps: np.ndarray, first: int, last: int, s: DetectSettings, sensor: str = DEFAULT_SENSOR) -> int:
+    """The sample in [first, last] (stream indices) of the highest 0.2 s vector-averaged turn rate:
+    the largest |box sum|^2 of the gyro counts, the first on a tie (detect.cpp detectWhipPeak, the
+    same integers). Its box reaches turn_box_n - 1 samples before `first`."""
+    c = sensor_scales(sensor)
+    lo = max(0, first - s.turn_box_n + 1)
+    g = to_counts(gyro_dps[lo:last + 1], c.gyro_dps_per_count)
+    box = _trailing_sum(g, s.turn_box_n)[first - lo:]  # the stream's own box sums from `first` on
+    return first + int(np.argmax(np.sum(box * box, axis=1)))

@@ -23,6 +23,14 @@ detected window run backwards from its closing still (server/moladis/detect, "Wh
 integrates only the follow-through. The pipeline knows both facts at run time (its `no_still_end`
 flag and the peak's time), not how the window was cut, so those are the key.
 
+"unanchored" (issue 20 round 14): no still at either end (the pipeline's no_still_start and
+no_still_end), so its anchor is not still either: a detected window cut by the time-out with no
+still in reach of the 6 s buffer (the wind-up ran longer than it; the athlete walked off after),
+run back from a time-out in the walk. Its reading rests on a moving anchor's velocity and tilt,
+and such windows read 0.73-4.0 times the truth on the choosing sets (bench_unanchored.py,
+bench/detection.md "Round 14"): the speed is not identifiable, and the interval says so (it spans
+every such window of the choosing sets, from a quarter of the reading to 1.38 times it).
+
 A small pure function on purpose: the firmware runs the same one with the same table
 (firmware/lib/core/src/interval_calibration.{h,cpp}; a server test compares the two tables).
 """
@@ -31,7 +39,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-ENDS = ("closed", "short_open", "long_open")
+ENDS = ("closed", "short_open", "long_open", "unanchored")
 # No closing still and the peak at most this long after the anchoring still: "short_open". Set
 # once from the simulator's two kinds (about 1.0 s end-anchored, 2.4 s forward cut), not fitted.
 # On every generator no forward cut falls below 1.99 s; 82 % of the end-anchored windows fall
@@ -84,12 +92,23 @@ CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
     ("long_open", 2, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
     ("long_open", 3, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
 }
+# No still at either end: the floors span every unanchored window of the choosing sets (432 windows
+# of own 15-24, blind 0-4 and blind2 6200-6215, reading over truth 0.726-4.023, bench_unanchored.py):
+# down 1 - 1/4.023 = 0.7515 (a reading four times the truth still holds it), up 1/0.726 - 1 =
+# 0.3783; never tighter than the long_open row of the same clipping.
+UNANCHORED_FLOOR_DOWN, UNANCHORED_FLOOR_UP = 0.7515, 0.3783
+for (_ends, _axes, _fused), _c in list(CALIBRATION.items()):
+    if _ends == "long_open":
+        CALIBRATION[("unanchored", _axes, _fused)] = ClassCalibration(
+            _c.scale_down, _c.scale_up, max(_c.floor_down, UNANCHORED_FLOOR_DOWN), max(_c.floor_up, UNANCHORED_FLOOR_UP))
 
 
-def interval_ends(has_closing_still: bool, anchor_to_peak_s: float) -> str:
+def interval_ends(has_closing_still: bool, anchor_to_peak_s: float, has_opening_still: bool = True) -> str:
     """The ends part of the class, from what the pipeline knows at run time."""
     if has_closing_still:
         return "closed"
+    if not has_opening_still:
+        return "unanchored"
     return "short_open" if anchor_to_peak_s <= SHORT_OPEN_MAX_S else "long_open"
 
 

@@ -176,7 +176,7 @@ def process_moladis(
     low, high = own_interval
     # The class's ends: drift left at the peak grows with the time integrated from the anchoring still.
     anchor_to_peak_s = float(peak_t - t[min(first.stop, n) - 1])
-    ends = interval_ends(has_end, anchor_to_peak_s)
+    ends = interval_ends(has_end, anchor_to_peak_s, has_start)
     if calibrate_interval:  # the pipeline's own error too, by class of throw (issue 22)
         low, high = calibrated_interval(peak, low, high, clipped_axes, fused is not None, ends=ends)
     return KinematicsResult(

@@ -26,7 +26,7 @@ def test_each_side_is_the_larger_of_the_scaled_spread_and_the_floor():
 def test_a_class_out_of_range_is_refused_with_what_arrived():
     with pytest.raises(ValueError, match="clipped axes: need 0..3, got 4"):
         calibrated_interval(20.0, 19.0, 21.0, 4, False)
-    with pytest.raises(ValueError, match="interval ends: need one of closed, short_open, long_open, got 'open'"):
+    with pytest.raises(ValueError, match="interval ends: need one of closed, short_open, long_open, unanchored, got 'open'"):
         calibrated_interval(20.0, 19.0, 21.0, 1, False, ends="open")
 
 
@@ -36,6 +36,10 @@ def test_the_ends_come_from_the_closing_still_and_the_time_from_the_anchoring_st
     assert ic.interval_ends(False, ic.SHORT_OPEN_MAX_S) == "short_open"
     assert ic.interval_ends(False, 0.4) == "short_open"
     assert ic.interval_ends(False, ic.SHORT_OPEN_MAX_S + 0.01) == "long_open"
+    # No still at either end (issue 20 round 14): unanchored, whatever the time; a closing still wins.
+    assert ic.interval_ends(False, 0.4, has_opening_still=False) == "unanchored"
+    assert ic.interval_ends(False, 5.0, has_opening_still=False) == "unanchored"
+    assert ic.interval_ends(True, 5.0, has_opening_still=False) == "closed"
 
 
 def test_every_class_has_constants_and_none_narrows_the_interval():
@@ -47,7 +51,7 @@ def test_every_class_has_constants_and_none_narrows_the_interval():
 def test_a_capture_with_no_closing_still_is_never_held_tighter_than_one_with():
     """Without a closing still nothing removes the drift: the floors never shrink (the bench's
     fit is free to choose; this is the physics it must respect)."""
-    for e in ("short_open", "long_open"):
+    for e in ("short_open", "long_open", "unanchored"):
         for a in range(4):
             for f in (False, True):
                 open_, closed = CALIBRATION[(e, a, f)], CALIBRATION[("closed", a, f)]
@@ -58,12 +62,12 @@ def test_the_firmware_table_is_this_table():
     """interval_calibration.cpp's kIntervalCalibration[ends][fused][axes], in the same order, and
     the class boundary in its header."""
     text = FIRMWARE.read_text()
-    body = text[text.index("kIntervalCalibration[3][2][4] = {"):]
+    body = text[text.index("kIntervalCalibration[4][2][4] = {"):]
     body = body[:body.index("};\n// clang-format on")]
     body = re.sub(r"//[^\n]*", "", body)
     rows = re.findall(r"\{([-\d.ef, ]+)\}", body)
     numbers = [[float(x.strip().rstrip("f")) for x in row.split(",")] for row in rows]
-    assert len(numbers) == 24, f"expected 24 classes in {FIRMWARE.name}, found {len(numbers)}"
+    assert len(numbers) == 32, f"expected 32 classes in {FIRMWARE.name}, found {len(numbers)}"
     keys = [(e, a, f) for e in ic.ENDS for f in (False, True) for a in range(4)]
     for i, key in enumerate(keys):
         c = CALIBRATION[key]
@@ -120,8 +124,14 @@ def test_a_window_cut_in_the_follow_through_and_an_end_anchored_one_get_their_ow
                                       reverse=True))
     assert "no_still_end" in back.flags and back.interval_ends == "short_open"
     assert 0.0 < back.anchor_to_peak_s <= ic.SHORT_OPEN_MAX_S
+    # No still at either end (issue 20 round 14): from 0.4 s before the release to 0.5 s after it.
+    stop = int(np.searchsorted(samples.time_s, truth.peak_time_s + 0.5))
+    neither = process_imu(window_samples(samples, Window(start, stop, start, start, None, True), reverse=True))
+    assert {"no_still_start", "no_still_end"} <= set(neither.flags) and neither.interval_ends == "unanchored"
+    assert neither.peak_speed_low_mps <= (1 - ic.UNANCHORED_FLOOR_DOWN) * neither.peak_speed_mps + 1e-9
+    assert neither.peak_speed_high_mps >= (1 + ic.UNANCHORED_FLOOR_UP) * neither.peak_speed_mps - 1e-9
     # The reported interval is the class's calibration of the own one.
-    for r in (cut, back):
+    for r in (cut, back, neither):
         assert (r.peak_speed_low_mps, r.peak_speed_high_mps) == pytest.approx(calibrated_interval(
             r.peak_speed_mps, *r.own_interval_mps, r.clipped_axes, r.highg_fused, ends=r.interval_ends), abs=1e-12)
     raw = process_moladis(window_samples(samples, Window(0, n - 1, 0, 0, None, False)), calibrate_interval=False)

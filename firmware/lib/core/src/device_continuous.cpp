@@ -262,6 +262,8 @@ bool Device::loadWindow(const DetectWindow& w, uint32_t now_ms, uint32_t newest_
   // from its closing still backwards (detect.h), as `moladis detect` does. The samples stay in
   // measured order in the slot, the vault and the stream; the header says end-anchored (SPEC 4.7).
   window_reversed_ = !w.has_opening_still;
+  window_core_first_ = w.core_start - w.start;
+  window_core_last_ = w.core_end - w.start;
   if (window_reversed_) h.flags = static_cast<uint8_t>(h.flags | frame_spec::kFlagEndAnchored);
   return true;
 }
@@ -296,7 +298,15 @@ void Device::processWindow() {
   last_peak_cmps_ = speedCmps(s.peak_speed_mps);
   publishIfChanged();
   VaultThrowMeta meta = {};
-  throwSummaryOf(slot, true, s.peak_time_s, meta.summary);  // forward time (runPipeline)
+  float release_s = s.peak_time_s;  // forward time (runPipeline)
+  if (detectUnanchored(s)) {
+    // No still at either end: a speed peak far from the turn's whip is not the release (detect.h).
+    const uint32_t whip = detectWhipPeak(slot.raw, window_core_first_, window_core_last_,
+                                         kDefaultDetectSettings.turn_box_n);
+    const uint32_t k = detectUnanchoredRelease(kDefaultDetectSettings, whip, s.peak_index, 0, slot.sample_count - 1);
+    if (k != s.peak_index) release_s = static_cast<float>(windowTimeUs(slot.raw, k)) * 1e-6f;
+  }
+  throwSummaryOf(slot, true, release_s, meta.summary);
   meta.stream_crc32 = slot.crc32;
   // Blocking (program, ~0.1 s on the nRF52840; +0.43 s of erase when no erase ahead ran): once
   // it returns the throw survives a power loss. The pipeline's scratch is idle now: it stages the compressed record.

@@ -8,7 +8,7 @@ namespace moladis {
 namespace core {
 
 // clang-format off
-const IntervalClassCalibration kIntervalCalibration[3][2][4] = {
+const IntervalClassCalibration kIntervalCalibration[4][2][4] = {
   {  // a closing still
     // IMU alone: 0, 1, 2, 3 clipped axes
     {{1.0f, 1.0f, 0.0119f, 0.0131f}, {1.25f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
@@ -27,6 +27,12 @@ const IntervalClassCalibration kIntervalCalibration[3][2][4] = {
     // high-g add-on fused: 0, 1, 2, 3 clipped axes
     {{1.0f, 1.0f, 0.0305f, 0.0289f}, {1.0f, 1.0f, 0.028f, 0.0288f}, {1.0f, 1.0f, 0.028f, 0.0288f}, {1.0f, 1.0f, 0.028f, 0.0288f}},
   },
+  {  // no still at either end: the speed is not identifiable (the long_open rows, floors at least 0.7515 / 0.3783)
+    // IMU alone: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.7515f, 0.3783f}, {1.0f, 2.5f, 0.7515f, 0.3976f}, {1.0f, 2.5f, 0.7515f, 0.4843f}, {1.0f, 1.0f, 0.7515f, 0.6316f}},
+    // high-g add-on fused: 0, 1, 2, 3 clipped axes
+    {{1.0f, 1.0f, 0.7515f, 0.3783f}, {1.0f, 1.0f, 0.7515f, 0.3783f}, {1.0f, 1.0f, 0.7515f, 0.3783f}, {1.0f, 1.0f, 0.7515f, 0.3783f}},
+  },
 };
 // clang-format on
 
@@ -36,8 +42,9 @@ uint32_t intervalClippedAxes(const float level_g[3][2]) {
   return axes;
 }
 
-IntervalEnds intervalEnds(bool has_closing_still, float anchor_to_peak_s) {
+IntervalEnds intervalEnds(bool has_closing_still, float anchor_to_peak_s, bool has_opening_still) {
   if (has_closing_still) return IntervalEnds::Closed;
+  if (!has_opening_still) return IntervalEnds::Unanchored;
   return anchor_to_peak_s <= kIntervalShortOpenMaxS ? IntervalEnds::ShortOpen : IntervalEnds::LongOpen;
 }
 

@@ -259,7 +259,7 @@ bool pipelineRun(CaptureSlot& slot, PipelineScratch& scratch) {
     flags |= kFlagClipFitPoor;
   }
   // issue 22 (i22): interval by class, interval_calibration.cpp; its ends from the still after the peak (r4-cal).
-  const IntervalEnds interval_ends = intervalEnds(ends.has_end, anchorToPeakS(c, first_end, result.index));
+  const IntervalEnds interval_ends = intervalEnds(ends.has_end, anchorToPeakS(c, first_end, result.index), has_start);
   intervalCalibrate(peak, parts.clipped_axes, highg.fused, interval_ends, &low, &high);
   slot.summary.peak_speed_low_mps = low;
   slot.summary.peak_speed_high_mps = high;

@@ -49,6 +49,10 @@ struct DetectSettings {
   bool reach_defer;          // the deferred choice: that forward window is a candidate (push()
                              // returns it with `candidate`); a closing still before the time-out
                              // gives the reversed window it closes instead (machine.py)
+  int32_t unanchored_release_n;  // no still at either end of the processed window: the release is
+                                 // the core's whip peak (detectWhipPeak) plus this (settings.py),
+  uint32_t unanchored_peak_before_n;  // unless the pipeline's peak lies from this long before
+  uint32_t unanchored_peak_after_n;   // the whip to this long after it: then that peak
 };
 
 constexpr uint32_t kDetectLookahead = 48;
@@ -63,6 +67,33 @@ constexpr uint32_t kDetectReversalMaxN = 8192;
 bool detectReverses(const int64_t a[3], uint32_t na, const int64_t b[3], uint32_t nb);
 static_assert(kDetectLookahead < 64, "the load flags of the lookahead fit one 64-bit shift register");
 extern const DetectSettings kDefaultDetectSettings;
+
+// features.whip_peak: the sample in [first, last] of `s` whose trailing box sum of box_n gyro
+// counts has the largest squared magnitude, the first on a tie (exact integers, as Python's).
+// The box of `first` reaches box_n - 1 samples before it (clipped at s[0]). Any sample type
+// with `int16_t gyro[3]`: the stream's ImuReading (devsim) or the work slot's RawSample (device).
+template <class Sample>
+uint32_t detectWhipPeak(const Sample* s, uint32_t first, uint32_t last, uint32_t box_n) {
+  const uint32_t lo = first + 1 >= box_n ? first + 1 - box_n : 0;
+  int64_t box[3] = {0, 0, 0};
+  for (uint32_t i = lo; i < first; ++i) {
+    for (int a = 0; a < 3; ++a) box[a] += s[i].gyro[a];
+  }
+  uint32_t best = first;
+  int64_t best_sq = -1;
+  for (uint32_t k = first; k <= last; ++k) {
+    for (int a = 0; a < 3; ++a) box[a] += s[k].gyro[a];
+    if (k >= lo + box_n) {
+      for (int a = 0; a < 3; ++a) box[a] -= s[k - box_n].gyro[a];
+    }
+    const int64_t sq = box[0] * box[0] + box[1] * box[1] + box[2] * box[2];
+    if (sq > best_sq) {
+      best_sq = sq;
+      best = k;
+    }
+  }
+  return best;
+}
 
 struct DetectWindow {
   uint32_t start;            // first sample index (from the first push)
@@ -152,6 +183,15 @@ class ThrowDetector {
 // interval, so a swing cannot reach a floor that every throw of 12 m/s, read low or not, reaches
 // (README.md there: where the floor is and what a coach loses).
 bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary);
+
+// detect.unanchored: the pipeline found no still at either end of the window (no_still_start and
+// no_still_end), so its speed peak is not the release (settings.py unanchored_release_n).
+bool detectUnanchored(const CaptureSummary& summary);
+// The release of such a window: the pipeline's peak `peak` when it lies within
+// [whip - unanchored_peak_before_n, whip + unanchored_peak_after_n], else the whip plus
+// unanchored_release_n, kept in [first, last] (all in the same sample indices).
+uint32_t detectUnanchoredRelease(const DetectSettings& settings, uint32_t whip, uint32_t peak, uint32_t first,
+                                 uint32_t last);
 
 // Fills `slot` (header from `sensor` and `calibration`, raw samples) with `count` readings
 // (<= kCaptureSamples) as a button capture of the same samples would be, ready for

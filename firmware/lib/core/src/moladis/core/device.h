@@ -279,6 +279,10 @@ class Device {
   CaptureSlot* ring_slot_ = nullptr;
   uint16_t loaded_id_ = kNoCapture;
   bool window_reversed_ = false;
+  // The loaded window's core (the turn run that armed the detector), in window samples: the
+  // release of a window with no still at either end is read from it (detect.h detectWhipPeak).
+  uint32_t window_core_first_ = 0;
+  uint32_t window_core_last_ = 0;
   bool storage_error_ = false;
   uint32_t throws_kept_ = 0;
   uint32_t windows_gated_ = 0;
