@@ -106,4 +106,36 @@ describe("liveStore", () => {
     expect(server.throws.has("t1")).toBe(false);
     expect(await getThrow(db, "t1")).toBeUndefined();
   });
+
+  /** t1 failed its first upload and waits out a long backoff; the server is back, and the next
+   * upload (asked for while the coach's change is being made) waits at the gate. */
+  async function aRetryStartsDuringTheChange(change: (s: ReturnType<typeof liveStore>) => Promise<void>): Promise<void> {
+    queue = new UploadQueue(db, server.upload, { base_delay_ms: 60_000, max_delay_ms: 60_000 });
+    const slow = liveStore({ db, queue, implement_kg: () => 1.75, server });
+    server.up = false;
+    await slow.store(entry("t1", 1), LOG);
+    await queue.flush();
+    server.up = true;
+    let release!: () => void;
+    server.gate = new Promise((r) => (release = r));
+    const changing = change(slow);
+    const retry = queue.flush({ ignoreBackoff: true }); // e.g. the wristband's next throw arriving
+    await new Promise((r) => setTimeout(r, 20));
+    release();
+    await changing;
+    await retry;
+    await queue.flush({ ignoreBackoff: true });
+  }
+
+  it("a delete never leaves the server a copy, also when an upload starts while it is being made", async () => {
+    await aRetryStartsDuringTheChange((s) => s.remove(entry("t1")));
+    expect(await getThrow(db, "t1")).toBeUndefined();
+    expect(server.throws.has("t1")).toBe(false); // before: the upload began after the read and landed after the delete
+  });
+
+  it("a move is never undone by an upload that starts while it is being made", async () => {
+    await aRetryStartsDuringTheChange((s) => s.reassign(entry("t1", 1), { athlete_id: 2, athlete_name: "Ben" }));
+    expect(server.throws.get("t1")).toEqual({ athlete_id: 2 }); // before: the old athlete, sent by the upload
+    expect(await getThrow(db, "t1")).toMatchObject({ status: "uploaded", athlete_id: 2 });
+  });
 });

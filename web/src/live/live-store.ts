@@ -49,24 +49,26 @@ export function liveStore({ db, queue, implement_kg, server = API_SERVER }: Live
     },
 
     async reassign(entry: LiveThrow, to: Binding) {
-      // Let an upload under way finish first: it would otherwise write the old athlete back.
-      await queue.flush();
-      const record = await getThrow(db, entry.id);
-      if (!record) throw new Error(`the throw ${entry.id} is no longer on this phone`);
-      if (record.status === "uploaded") {
-        await server.moveThrow(entry.id, to.athlete_id);
-      }
-      await putThrow(db, { ...record, athlete_id: to.athlete_id, athlete_name: to.athlete_name });
-      if (record.status !== "uploaded") void queue.flush({ ignoreBackoff: true });
+      // No upload may run between reading the throw and writing it back: one would send the old
+      // athlete, and this write would then mark the uploaded throw pending again.
+      const uploaded = await queue.exclusive(async () => {
+        const record = await getThrow(db, entry.id);
+        if (!record) throw new Error(`the throw ${entry.id} is no longer on this phone`);
+        if (record.status === "uploaded") await server.moveThrow(entry.id, to.athlete_id);
+        await putThrow(db, { ...record, athlete_id: to.athlete_id, athlete_name: to.athlete_name });
+        return record.status === "uploaded";
+      });
+      if (!uploaded) void queue.flush({ ignoreBackoff: true });
     },
 
     async remove(entry: LiveThrow) {
-      await queue.flush();
-      const record = await getThrow(db, entry.id);
-      if (record?.status === "uploaded") {
-        await server.deleteThrow(entry.id);
-      }
-      await deleteThrow(db, entry.id);
+      // Likewise: an upload that began after the read and succeeded after the local delete would
+      // leave the server a throw the phone no longer lists (so nothing would ever delete it).
+      await queue.exclusive(async () => {
+        const record = await getThrow(db, entry.id);
+        if (record?.status === "uploaded") await server.deleteThrow(entry.id);
+        await deleteThrow(db, entry.id);
+      });
       await queue.refresh();
     },
   };

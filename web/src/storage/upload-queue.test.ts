@@ -154,6 +154,25 @@ describe("UploadQueue", () => {
     expect(await allThrows(db)).toEqual([]);
   });
 
+  it("an exclusive section's error goes to its caller, and a pass asked for during it runs after it", async () => {
+    const server = new FakeServer();
+    const queue = new UploadQueue(db, server.upload, new ManualClock());
+    await queue.enqueue(sample("a", 1));
+    await queue.flush();
+    const order: string[] = [];
+    const failing = queue.exclusive(async () => {
+      order.push("section");
+      await queue.enqueue(sample("b", 2)); // its flush waits for the section
+      await new Promise((r) => setTimeout(r, 20)); // time enough for a pass that did not wait
+      order.push(`calls during the section: ${server.calls.join(",")}`);
+      throw new Error("the server refused the delete: 404");
+    });
+    await expect(failing).rejects.toThrow("the server refused the delete: 404");
+    await queue.flush();
+    expect(order).toEqual(["section", "calls during the section: a"]);
+    expect(server.calls).toEqual(["a", "b"]);
+  });
+
   it("a rejected throw is kept with the server's message and not retried", async () => {
     const queue = new UploadQueue(db, async () => ({ kind: "rejected", message: "crc_mismatch at byte 812" }), new ManualClock());
     await queue.enqueue(sample("a", 1));

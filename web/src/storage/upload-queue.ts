@@ -163,6 +163,22 @@ export class UploadQueue {
     return this.start();
   }
 
+  /** Runs `fn` with no pass under way and none starting until it ends (in this tab, and in
+   * others through the same Web Lock): a throw read and changed in `fn` is not being uploaded
+   * meanwhile. A pass asked for during `fn` runs after it. */
+  async exclusive<T>(fn: () => Promise<T>): Promise<T> {
+    // No await between the last check and taking `running`: a flush() cannot slip in between.
+    while (this.running || this.queued) await (this.queued ?? this.running)?.catch(() => undefined);
+    const section = this.withLock(fn);
+    this.running = section.then(
+      () => undefined,
+      () => undefined, // fn's error is the caller's (returned below), not the next pass's
+    ).finally(() => {
+      this.running = null;
+    });
+    return section;
+  }
+
   private start(): Promise<void> {
     const ignoreBackoff = this.queuedIgnoreBackoff;
     this.queuedIgnoreBackoff = false;
@@ -172,10 +188,9 @@ export class UploadQueue {
     return this.running;
   }
 
-  private async withLock(fn: () => Promise<void>): Promise<void> {
+  private async withLock<T>(fn: () => Promise<T>): Promise<T> {
     const locks = typeof navigator !== "undefined" ? navigator.locks : undefined;
-    if (locks) await locks.request("moladis-upload-queue", fn);
-    else await fn();
+    return locks ? await locks.request("moladis-upload-queue", fn) : await fn();
   }
 
   private async pass(ignoreBackoff: boolean): Promise<void> {
