@@ -5,7 +5,9 @@ import { beforeEach, describe, expect, it } from "vitest";
 import { getThrow, openThrowDb, type StoredThrow, type ThrowDb } from "../storage/throw-db";
 import { UploadQueue, type UploadOutcome } from "../storage/upload-queue";
 import type { LiveThrow } from "./live-session";
-import { liveStore, type LiveServer } from "./live-store";
+import createClient from "openapi-fetch";
+import type { paths } from "../api/schema";
+import { apiServer, liveStore, type LiveServer } from "./live-store";
 
 /** Stores each UUID once, like the real server; `gate` holds an upload until released. */
 class FakeServer implements LiveServer {
@@ -137,5 +139,15 @@ describe("liveStore", () => {
     await aRetryStartsDuringTheChange((s) => s.reassign(entry("t1", 1), { athlete_id: 2, athlete_name: "Ben" }));
     expect(server.throws.get("t1")).toEqual({ athlete_id: 2 }); // before: the old athlete, sent by the upload
     expect(await getThrow(db, "t1")).toMatchObject({ status: "uploaded", athlete_id: 2 });
+  });
+
+  it("a server call made while the queue is held gives up instead of hanging the uploads", async () => {
+    // A half-open connection: the request is never answered; only its signal can end it.
+    const hanging = (request: Request): Promise<Response> =>
+      new Promise((_, reject) => request.signal.addEventListener("abort", () => reject(request.signal.reason as Error)));
+    const client = createClient<paths>({ baseUrl: "http://127.0.0.1:9", fetch: hanging });
+    const live = apiServer(client, 50);
+    await expect(live.deleteThrow("t1")).rejects.toThrow(/timed? ?out/i);
+    await expect(live.moveThrow("t1", 2)).rejects.toThrow(/timed? ?out/i);
   });
 });

@@ -13,14 +13,22 @@ export interface LiveServer {
   deleteThrow(throwId: string): Promise<void>;
 }
 
-export const API_SERVER: LiveServer = {
-  moveThrow: async (throw_id, athlete_id) => {
-    await call(api.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id } }, body: { athlete_id } }));
-  },
-  deleteThrow: async (throw_id) => {
-    await call(api.DELETE("/api/throws/{throw_id}", { params: { path: { throw_id } } }));
-  },
-};
+/** These calls run while the upload queue is held (see remove): a request that hangs on a
+ * half-open connection must not stop the uploads with it, so it gives up and the coach sees it. */
+export const LIVE_SERVER_TIMEOUT_MS = 15_000;
+
+export function apiServer(client: typeof api = api, timeout_ms = LIVE_SERVER_TIMEOUT_MS): LiveServer {
+  return {
+    moveThrow: async (throw_id, athlete_id) => {
+      await call(client.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id } }, body: { athlete_id }, signal: AbortSignal.timeout(timeout_ms) }));
+    },
+    deleteThrow: async (throw_id) => {
+      await call(client.DELETE("/api/throws/{throw_id}", { params: { path: { throw_id } }, signal: AbortSignal.timeout(timeout_ms) }));
+    },
+  };
+}
+
+export const API_SERVER: LiveServer = apiServer();
 
 export interface LiveStoreOptions {
   db: ThrowDb;
