@@ -317,7 +317,10 @@ def render(calibration, held_out, twins_pct, seconds, fresh_seeds=(), held_seeds
     for key in CLASSES:
         c = CALIBRATION[key]
         lines.append(f"| {_class_name(key)} | {c.scale_down:g} | {c.scale_up:g} | {100 * c.floor_down:.2f} | {100 * c.floor_up:.2f} |")
-    lines += ["", f"Run time {seconds:.0f} s on {platform.machine()}, Python {platform.python_version()}."]
+    lines += ["", "No window of this bench has no still at either end (each kind keeps one), so the \"no still at "
+              "either end\" rows are not judged here: bench_unanchored.py calibrates and checks them "
+              "(bench/detection.md, issue 20 round 14).",
+              "", f"Run time {seconds:.0f} s on {platform.machine()}, Python {platform.python_version()}."]
     return lines
 
 
