@@ -83,8 +83,8 @@ def score(session, _match) -> dict:  # noqa: ANN001
             # The peak searched only where the detector keeps one (the whip's span; on the reversed
             # clock "after" comes first).
             sp = d.result.speed_mps
-            lo = max(0, rev_k - s.unanchored_peak_after_n)
-            hi = min(len(sp), rev_k + s.unanchored_peak_before_n + 1)
+            lo = max(0, rev_k - s.whip_peak_after_n)
+            hi = min(len(sp), rev_k + s.whip_peak_before_n + 1)
             j = lo + int(np.argmax(sp[lo:hi]))
             near = dict(near=float(sp[j]), near_release_err_s=float(t[end - j] - tr["release_s"]))
             row["windows"].append(dict(after_s=after, read=d.result.peak_speed_mps,

@@ -6,7 +6,7 @@ Issue 20 round 15.
 
 Round 14 kept a window's speed peak as its release only near the core's whip (0.35 s before to
 0.05 s after the highest 0.2 s averaged turn rate) in windows with no still at either end, and
-took the whip's release (whip + unanchored_release_n) otherwise. A fresh blind2 session (6246)
+took the whip's release (whip + whip_release_n) otherwise. A fresh blind2 session (6246)
 then gave a clipped 19.0 m/s turn whose end-anchored window (a still at one end) read its speed
 peak 0.506 s before the release: outside score.py's +-0.5 s, a miss and a false detection. This
 runs the detector once per session and scores, for every accepted window, the release three
@@ -47,8 +47,8 @@ def score(session, _match) -> dict:  # noqa: ANN001
         w, flags = d.window, list(d.result.flags)
         k_peak = w.start + (w.end - w.start - d.result.peak_index if w.reversed else d.result.peak_index)
         whip = whip_peak(samples.gyro_dps, w.core_start, w.core_end, s)
-        near = whip - s.unanchored_peak_before_n <= k_peak <= whip + s.unanchored_peak_after_n
-        fallback = min(max(whip + s.unanchored_release_n, w.start), w.end)
+        near = whip - s.whip_peak_before_n <= k_peak <= whip + s.whip_peak_after_n
+        fallback = min(max(whip + s.whip_release_n, w.start), w.end)
         true = [tr["release_s"] for tr in truths if abs(tr["release_s"] - t[whip]) <= NEAR_S]
         if not true:
             continue  # a false detection: no release to be near

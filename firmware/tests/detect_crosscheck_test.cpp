@@ -126,6 +126,38 @@ TEST_F(DetectCrosscheck, Blind2AThrowWithNoStillAtEitherEndIsFoundAtItsReleaseOn
   EXPECT_LE(std::fabs(number(a[0], "release_s") - number(b[0], "release_s")), 1.01 / 476.0) << a[0] << "\n" << b[0];
 }
 
+// Issue 20 round 15: blind2 seed 6246 (fresh, left-handed) ends with a clipped 19.0 m/s turn
+// whose end-anchored window has no still at its far end (no_still_end): its speed peak fell
+// 0.506 s before the release, outside score.py's 0.5 s. The whip check now runs whenever a still
+// is missing at an end: every throw of the session is found within 0.1 s of its release on both
+// sides, at the same sample.
+TEST_F(DetectCrosscheck, Blind2AnEndAnchoredWindowWithItsFarEndOpenIsFoundAtItsRelease) {
+  std::string out;
+  const std::string gen = std::string("cd '") + kRepo + "' && '" + kPython +
+                          "' bench/blind2/generate.py '" + dir + "' --sessions 1 --minutes 9 --seed 6246 2>&1";
+  ASSERT_EQ(run(gen, &out), 0) << gen << "\n" << out;
+  const std::string csv = dir + "/blind2-6246.csv";
+  std::string truth;
+  ASSERT_EQ(run("cat '" + dir + "/blind2-6246.truth.json'", &truth), 0);
+  std::vector<double> releases;
+  const std::regex release("\"release_s\": ([0-9.]+)");
+  for (auto it = std::sregex_iterator(truth.begin(), truth.end(), release); it != std::sregex_iterator(); ++it)
+    releases.push_back(std::stod((*it)[1]));
+  ASSERT_EQ(releases.size(), 4u) << truth.substr(0, 600);
+  std::string py, dev;
+  ASSERT_EQ(run("'" + kPython + "' -m moladis.cli detect '" + csv + "' 2>&1", &py), 0) << py;
+  ASSERT_EQ(run("'" + kDevsim + "' --continuous '" + csv + "' 2>&1", &dev), 0) << dev;
+  const std::vector<std::string> a = lines(py), b = lines(dev);
+  ASSERT_EQ(a.size(), releases.size()) << py;
+  ASSERT_EQ(b.size(), releases.size()) << dev;
+  for (size_t i = 0; i < releases.size(); ++i) {
+    EXPECT_NEAR(number(a[i], "release_s"), releases[i], 0.1) << a[i];
+    EXPECT_NEAR(number(b[i], "release_s"), releases[i], 0.1) << b[i];
+    EXPECT_LE(std::fabs(number(a[i], "release_s") - number(b[i], "release_s")), 1.01 / 476.0) << a[i] << "\n" << b[i];
+  }
+  EXPECT_NE(a.back().find("\"no_still_end\""), std::string::npos) << a.back();
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Sessions, DetectCrosscheck,
     ::testing::Values(Session{"own", 21, "right", 4.0, 4}, Session{"own", 22, "left", 4.0, 4},

@@ -381,18 +381,31 @@ TEST(Detect, TheWhipPeakIsTheLargestBoxSumFirstOnATie) {
     }
     EXPECT_EQ(core::detectWhipPeak(r.data(), first, last, box), expected) << "first " << first;
   }
-  // The release of an unanchored window: the whip plus the setting, kept inside the window.
+  // The release of a window with an open end: the whip plus the setting, kept inside the window.
   const core::DetectSettings& s = core::kDefaultDetectSettings;
   // A peak far from the whip gives way to it; one near it stands.
-  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 100, 0, 2000), static_cast<uint32_t>(500 + s.unanchored_release_n));
-  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 500 + s.unanchored_peak_after_n + 1, 0, 2000),
-            static_cast<uint32_t>(500 + s.unanchored_release_n));
-  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 500 - s.unanchored_peak_before_n, 0, 2000),
-            500u - s.unanchored_peak_before_n);
-  EXPECT_EQ(core::detectUnanchoredRelease(s, 500, 500 + s.unanchored_peak_after_n, 0, 2000),
-            500u + s.unanchored_peak_after_n);
-  EXPECT_EQ(core::detectUnanchoredRelease(s, 10, 1500, 0, 2000), 0u);
-  EXPECT_EQ(core::detectUnanchoredRelease(s, 10, 1500, 20, 2000), 20u);
+  EXPECT_EQ(core::detectWhipRelease(s, 500, 100, 0, 2000), static_cast<uint32_t>(500 + s.whip_release_n));
+  EXPECT_EQ(core::detectWhipRelease(s, 500, 500 + s.whip_peak_after_n + 1, 0, 2000),
+            static_cast<uint32_t>(500 + s.whip_release_n));
+  EXPECT_EQ(core::detectWhipRelease(s, 500, 500 - s.whip_peak_before_n, 0, 2000),
+            500u - s.whip_peak_before_n);
+  EXPECT_EQ(core::detectWhipRelease(s, 500, 500 + s.whip_peak_after_n, 0, 2000),
+            500u + s.whip_peak_after_n);
+  EXPECT_EQ(core::detectWhipRelease(s, 10, 1500, 0, 2000), 0u);
+  EXPECT_EQ(core::detectWhipRelease(s, 10, 1500, 20, 2000), 20u);
+}
+
+TEST(Detect, AStillMissingAtEitherEndIsAnOpenEnd) {
+  core::CaptureSummary s{};
+  EXPECT_FALSE(core::detectOpenEnd(s));
+  s.flags = core::kFlagNoStillStart;
+  EXPECT_TRUE(core::detectOpenEnd(s));
+  s.flags = core::kFlagNoStillEnd;
+  EXPECT_TRUE(core::detectOpenEnd(s));
+  s.flags = core::kFlagNoStillStart | core::kFlagNoStillEnd;
+  EXPECT_TRUE(core::detectOpenEnd(s));
+  s.flags = static_cast<uint16_t>(~(core::kFlagNoStillStart | core::kFlagNoStillEnd));  // every other flag
+  EXPECT_FALSE(core::detectOpenEnd(s));
 }
 
 }  // namespace

@@ -322,9 +322,9 @@ int runContinuous(int argc, char** argv) {
     const core::CaptureSummary& s = slot->summary;
     if (!core::detectAccepts(core::kDefaultDetectSettings, s)) return;
     uint32_t release = w.start + (reverse ? count - 1 - s.peak_index : s.peak_index);
-    if (core::detectUnanchored(s)) {  // no still at either end: the release from the turn (detect.h)
+    if (core::detectOpenEnd(s)) {  // a still missing at an end: the release from the turn (detect.h)
       const uint32_t whip = core::detectWhipPeak(readings.data(), w.core_start, w.core_end, settings.turn_box_n);
-      release = core::detectUnanchoredRelease(settings, whip, release, w.start, w.end);
+      release = core::detectWhipRelease(settings, whip, release, w.start, w.end);
     }
     const char* names[8];
     const uint32_t nflags = core::pipelineFlagNames(s.flags, names, 8);

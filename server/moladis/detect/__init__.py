@@ -107,20 +107,26 @@ def unanchored(result: KinematicsResult) -> bool:
     return "no_still_start" in result.flags and "no_still_end" in result.flags
 
 
+def open_end(result: KinematicsResult) -> bool:
+    """No still at one end of the processed window, or at both: a speed peak far from the turn may
+    be drift (detect.cpp detectOpenEnd, the same rule)."""
+    return "no_still_start" in result.flags or "no_still_end" in result.flags
+
+
 def process_window(samples: ImuSamples, w: Window, settings: DetectSettings = DEFAULT_SETTINGS, *,
                    accel_range_g: float = 16.0, gyro_range_dps: float = 2000.0,
                    sensor: str = DEFAULT_SENSOR) -> DetectedThrow:
     """One window through the single-capture pipeline (reversed when no still opens it). The
-    release is the speed peak's sample, or, in a window with no still at either end whose peak is
-    not near the turn's whip, the whip's (settings.unanchored_release_n: a drifting speed peak is
-    not the release)."""
+    release is the speed peak's sample, or, in a window with a still missing at one end or both
+    whose peak is not near the turn's whip, the whip's (settings.whip_release_n: a drifting speed
+    peak is not the release; README.md "Unanchored windows", bench/detection.md rounds 14-15)."""
     result = process_imu(window_samples(samples, w, reverse=w.reversed),
                          accel_range_g=accel_range_g, gyro_range_dps=gyro_range_dps)
     k = w.start + (w.end - w.start - result.peak_index if w.reversed else result.peak_index)
-    if unanchored(result):
+    if open_end(result):
         whip = whip_peak(samples.gyro_dps, w.core_start, w.core_end, settings, sensor)
-        if not whip - settings.unanchored_peak_before_n <= k <= whip + settings.unanchored_peak_after_n:
-            k = min(max(whip + settings.unanchored_release_n, w.start), w.end)
+        if not whip - settings.whip_peak_before_n <= k <= whip + settings.whip_peak_after_n:
+            k = min(max(whip + settings.whip_release_n, w.start), w.end)
     return DetectedThrow(window=w, start_s=float(samples.time_s[w.start]),
                          end_s=float(samples.time_s[w.end]), result=result,
                          accepted=accepts(result, settings), release_index=k,
@@ -128,4 +134,4 @@ def process_window(samples: ImuSamples, w: Window, settings: DetectSettings = DE
 
 
 __all__ = ["DEFAULT_SENSOR", "accepts", "DEFAULT_SETTINGS", "DETECT_SENSORS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
-           "detect_throws", "detect_windows", "process_window", "window_samples"]
+           "detect_throws", "detect_windows", "open_end", "process_window", "unanchored", "window_samples"]

@@ -60,20 +60,21 @@ class DetectSettings:
     # window it closes instead (the reading before the reach cut); the time-out gives the
     # candidate. False: round 9's reach cut, the window cut forward at the reach.
     reach_defer: bool = True
-    # No still at either end of the processed window (the pipeline's no_still_start and
-    # no_still_end: a time-out window with no still in reach, README.md "Unanchored windows"): the
-    # speed peak rests on a moving anchor and fell 1.3 and 1.6 s before the release on blind2 (round
-    # 13's two misses), so the release is read from the turn instead: the sample of the core's
+    # A still missing at one end of the processed window or both (the pipeline's no_still_start
+    # or no_still_end; README.md "Unanchored windows"): the speed peak rests on a moving anchor at
+    # that end. With no still at either end it fell 1.3 and 1.6 s before the release on blind2
+    # (round 13's two misses); in clipped end-anchored windows with no still at their far end,
+    # 0.21-0.51 s off (round 15). So the release is read from the turn instead: the sample of the core's
     # highest 0.2 s averaged rate, plus this. -36 (-0.076 s): the median of the three generators'
     # medians of release minus that sample on the choosing sets (own -0.053, blind2 -0.075, blind
     # -0.162 s; bench_unanchored.py, bench/detection.md "Round 14").
-    unanchored_release_n: int = -36
+    whip_release_n: int = -36
     # ... unless the pipeline's own speed peak lies where a release can be: from this long before
     # the whip's sample to this long after it (0.35 s / 0.05 s; true release minus whip was
     # -0.175 to -0.046 s, 5th to 95th percentile, on the choosing sets): then it is kept, as in
-    # any window (most unanchored windows read their peak where it is, to a few ms).
-    unanchored_peak_before_n: int = 167
-    unanchored_peak_after_n: int = 24
+    # any window (most such windows read their peak where it is, to a few ms).
+    whip_peak_before_n: int = 167
+    whip_peak_after_n: int = 24
 
 
 DEFAULT_SETTINGS = DetectSettings()

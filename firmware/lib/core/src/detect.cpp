@@ -19,8 +19,8 @@ const DetectSettings kDefaultDetectSettings = {
     /*close_n=*/190,          /*after_n=*/1428,       /*open_min_n=*/143,
     /*open_n=*/476,           /*max_window_n=*/kCaptureSamples, /*reverse_pre_n=*/238,
     /*min_peak_speed_mps=*/9.0f,  /*min_peak_high_mps=*/11.5f,  /*reach_keep_n=*/190,
-    /*reach_defer=*/true,     /*unanchored_release_n=*/-36, /*unanchored_peak_before_n=*/167,
-    /*unanchored_peak_after_n=*/24,
+    /*reach_defer=*/true,     /*whip_release_n=*/-36, /*whip_peak_before_n=*/167,
+    /*whip_peak_after_n=*/24,
 };
 
 bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary) {
@@ -29,18 +29,18 @@ bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary
          summary.peak_speed_high_mps >= settings.min_peak_high_mps;
 }
 
-bool detectUnanchored(const CaptureSummary& summary) {
-  return (summary.flags & kFlagNoStillStart) != 0 && (summary.flags & kFlagNoStillEnd) != 0;
+bool detectOpenEnd(const CaptureSummary& summary) {
+  return (summary.flags & (kFlagNoStillStart | kFlagNoStillEnd)) != 0;
 }
 
-uint32_t detectUnanchoredRelease(const DetectSettings& settings, uint32_t whip, uint32_t peak, uint32_t first,
-                                 uint32_t last) {
+uint32_t detectWhipRelease(const DetectSettings& settings, uint32_t whip, uint32_t peak, uint32_t first,
+                           uint32_t last) {
   const int64_t w = whip, p = peak;
-  if (p >= w - static_cast<int64_t>(settings.unanchored_peak_before_n) &&
-      p <= w + static_cast<int64_t>(settings.unanchored_peak_after_n)) {
+  if (p >= w - static_cast<int64_t>(settings.whip_peak_before_n) &&
+      p <= w + static_cast<int64_t>(settings.whip_peak_after_n)) {
     return peak;
   }
-  const int64_t k = w + settings.unanchored_release_n;
+  const int64_t k = w + settings.whip_release_n;
   return k < first ? first : (k > last ? last : static_cast<uint32_t>(k));
 }
 

@@ -299,11 +299,12 @@ void Device::processWindow() {
   publishIfChanged();
   VaultThrowMeta meta = {};
   float release_s = s.peak_time_s;  // forward time (runPipeline)
-  if (detectUnanchored(s)) {
-    // No still at either end: a speed peak far from the turn's whip is not the release (detect.h).
+  if (detectOpenEnd(s)) {
+    // A still missing at one end or both: a speed peak far from the turn's whip is not the
+    // release (detect.h).
     const uint32_t whip = detectWhipPeak(slot.raw, window_core_first_, window_core_last_,
                                          kDefaultDetectSettings.turn_box_n);
-    const uint32_t k = detectUnanchoredRelease(kDefaultDetectSettings, whip, s.peak_index, 0, slot.sample_count - 1);
+    const uint32_t k = detectWhipRelease(kDefaultDetectSettings, whip, s.peak_index, 0, slot.sample_count - 1);
     if (k != s.peak_index) release_s = static_cast<float>(windowTimeUs(slot.raw, k)) * 1e-6f;
   }
   throwSummaryOf(slot, true, release_s, meta.summary);

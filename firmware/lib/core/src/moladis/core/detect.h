@@ -49,10 +49,10 @@ struct DetectSettings {
   bool reach_defer;          // the deferred choice: that forward window is a candidate (push()
                              // returns it with `candidate`); a closing still before the time-out
                              // gives the reversed window it closes instead (machine.py)
-  int32_t unanchored_release_n;  // no still at either end of the processed window: the release is
-                                 // the core's whip peak (detectWhipPeak) plus this (settings.py),
-  uint32_t unanchored_peak_before_n;  // unless the pipeline's peak lies from this long before
-  uint32_t unanchored_peak_after_n;   // the whip to this long after it: then that peak
+  int32_t whip_release_n;       // a still missing at one end of the processed window or both: the
+                                // release is the core's whip peak (detectWhipPeak) plus this,
+  uint32_t whip_peak_before_n;  // unless the pipeline's peak lies from this long before
+  uint32_t whip_peak_after_n;   // the whip to this long after it: then that peak (settings.py)
 };
 
 constexpr uint32_t kDetectLookahead = 48;
@@ -184,14 +184,14 @@ class ThrowDetector {
 // (README.md there: where the floor is and what a coach loses).
 bool detectAccepts(const DetectSettings& settings, const CaptureSummary& summary);
 
-// detect.unanchored: the pipeline found no still at either end of the window (no_still_start and
-// no_still_end), so its speed peak is not the release (settings.py unanchored_release_n).
-bool detectUnanchored(const CaptureSummary& summary);
+// detect.open_end: the pipeline found no still at one end of the window or at both (no_still_start
+// or no_still_end), so its speed peak may not be the release (settings.py whip_release_n).
+bool detectOpenEnd(const CaptureSummary& summary);
 // The release of such a window: the pipeline's peak `peak` when it lies within
-// [whip - unanchored_peak_before_n, whip + unanchored_peak_after_n], else the whip plus
-// unanchored_release_n, kept in [first, last] (all in the same sample indices).
-uint32_t detectUnanchoredRelease(const DetectSettings& settings, uint32_t whip, uint32_t peak, uint32_t first,
-                                 uint32_t last);
+// [whip - whip_peak_before_n, whip + whip_peak_after_n], else the whip plus
+// whip_release_n, kept in [first, last] (all in the same sample indices).
+uint32_t detectWhipRelease(const DetectSettings& settings, uint32_t whip, uint32_t peak, uint32_t first,
+                           uint32_t last);
 
 // Fills `slot` (header from `sensor` and `calibration`, raw samples) with `count` readings
 // (<= kCaptureSamples) as a button capture of the same samples would be, ready for
