@@ -24,7 +24,6 @@ throw twice); blind2, the release within 0.5 s, one detection per throw, the res
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import statistics
 import sys
@@ -37,7 +36,7 @@ from moladis.detect import DEFAULT_SENSOR, DEFAULT_SETTINGS, DetectSettings, det
 from moladis.detect.features import compute_features
 from moladis.kinematics import ImuSamples
 
-from .bench_close import _ci, _med, scored_sets
+from .bench_close import _ci, _med, scored_sets, set_parser
 from .bench_detection import MIN_SPEED_MPS
 
 THRESHOLDS_DPS = (500.0, 450.0, 400.0, 350.0, 300.0)
@@ -145,12 +144,9 @@ SWEEP_HEADER = (
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="bench_arming", description=__doc__.splitlines()[0])
-    p.add_argument("--set", action="append", required=True, dest="sets",
-                   help="own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR (repeat)")
+    p = set_parser("bench_arming", __doc__.splitlines()[0])
     p.add_argument("--thresholds", default=",".join(f"{t:g}" for t in THRESHOLDS_DPS),
                    help="core_peak_dps values, dps; the first is the reference for 'window not the same'")
-    p.add_argument("--cache", type=Path, required=True, help="per-session results (JSON) kept here")
     args = p.parse_args(argv)
     ths = [float(t) for t in args.thresholds.split(",")]
     args.cache.mkdir(parents=True, exist_ok=True)

@@ -185,6 +185,15 @@ def _cached(cache: Path, key: str, compute: Callable[[], dict]) -> dict:
     return r
 
 
+def set_parser(prog: str, description: str) -> argparse.ArgumentParser:
+    """The options every set bench takes: --set (repeat; args.sets) and --cache."""
+    p = argparse.ArgumentParser(prog=prog, description=description)
+    p.add_argument("--set", action="append", required=True, dest="sets",
+                   help="own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR (repeat)")
+    p.add_argument("--cache", type=Path, required=True, help="per-session results (JSON) kept here")
+    return p
+
+
 def scored_sets(spec: str, cache: Path, tag: str,
                 score: Callable[[tuple[ImuSamples, list[dict], float], Callable], dict]) -> tuple[str, list[dict]]:
     """`spec`: own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR. Each session's
@@ -304,11 +313,8 @@ CLOSE_HEADER = (
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="bench_close", description=__doc__.splitlines()[0])
-    p.add_argument("--set", action="append", required=True, dest="sets",
-                   help="own:SEEDS:MINUTES, blind:SEEDS:MINUTES or blind2:DIR (repeat)")
+    p = set_parser("bench_close", __doc__.splitlines()[0])
     p.add_argument("--extras", default=",".join(f"{x:g}" for x in EXTRAS_S), help="seconds of extra closing still")
-    p.add_argument("--cache", type=Path, required=True, help="per-session results (JSON) kept here")
     args = p.parse_args(argv)
     extras = [float(x) for x in args.extras.split(",")]
     if extras[0] != 0.0:

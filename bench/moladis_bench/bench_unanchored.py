@@ -23,9 +23,7 @@ follow-through or the walk, kept when the pipeline flags both ends open. Per set
 
 from __future__ import annotations
 
-import argparse
 import sys
-from pathlib import Path
 
 import numpy as np
 
@@ -33,7 +31,7 @@ from moladis.detect import DEFAULT_SETTINGS, Window, process_window
 from moladis.detect.features import compute_features
 
 from .bench_arming import RATE_AFTER_S, RATE_BEFORE_S
-from .bench_close import scored_sets
+from .bench_close import scored_sets, set_parser
 
 AFTER_S = (1.0, 2.0, 3.0)
 
@@ -112,16 +110,14 @@ def _print_group(name: str, throws: list[dict], ws: list) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--set", action="append", required=True)
-    p.add_argument("--cache", type=Path, required=True)
+    p = set_parser("bench_unanchored", __doc__.splitlines()[0])
     args = p.parse_args(argv)
     args.cache.mkdir(parents=True, exist_ok=True)
     print("| set, windows | throws >= 9 m/s | release - whip peak, s: 5 / 50 / 95 % | unanchored windows | "
           "pipeline release err s: 5/50/95 | read / true: 5 / 50 / 95 % | "
           "interval holds | near-whip peak / true: 5 / 50 / 95 % | its release err s: 5 / 50 / 95 |")
     print("|---|---:|---|---:|---|---|---:|---|---|")
-    for spec in args.set:
+    for spec in args.sets:
         name, results = scored_sets(spec, args.cache, "unanchored", score)
         throws = [r for res in results for r in res["throws"]]
         every = [(r, w) for r in throws for w in r["windows"]]

@@ -18,16 +18,14 @@ nearest true release (within 1 s of the whip), and how many exceed 0.1 s and 0.5
 
 from __future__ import annotations
 
-import argparse
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from moladis.detect import DEFAULT_SETTINGS, detect_throws
 from moladis.detect.features import whip_peak
 
-from .bench_close import scored_sets
+from .bench_close import scored_sets, set_parser
 
 RULES = ("none", "unanchored", "open end", "every")
 NEAR_S = 1.0
@@ -72,9 +70,7 @@ def _line(name: str, rows: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--set", action="append", required=True)
-    p.add_argument("--cache", type=Path, required=True)
+    p = set_parser("bench_whip_release", __doc__.splitlines()[0])
     args = p.parse_args(argv)
     args.cache.mkdir(parents=True, exist_ok=True)
     head = ["set", "windows matched"]
@@ -82,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
         head += [f"{rule}: moved", f"{rule}: abs err ms median / p90 / max", f"{rule}: > 0.1 s / > 0.5 s"]
     print("| " + " | ".join(head) + " |")
     print("|---|---:|" + "---:|---|---|" * len(RULES))
-    for spec in args.set:
+    for spec in args.sets:
         name, results = scored_sets(spec, args.cache, "whip", score)
         print(_line(name, [r for res in results for r in res["windows"]]), flush=True)
     return 0
