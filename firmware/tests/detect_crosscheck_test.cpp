@@ -61,6 +61,21 @@ class DetectCrosscheck : public ::testing::TestWithParam<Session> {
     if (!dir.empty()) run("rm -rf '" + dir + "'", &ignored);
   }
   std::string dir;
+  // A 9 min blind2 session (bench/blind2/generate.py, `seed`) through both detectors: its truth
+  // file and each side's lines.
+  void detectBlind2(int seed, std::string* truth, std::vector<std::string>* py, std::vector<std::string>* dev) {
+    const std::string name = dir + "/blind2-" + std::to_string(seed);
+    std::string out;
+    const std::string gen = std::string("cd '") + kRepo + "' && '" + kPython + "' bench/blind2/generate.py '" + dir +
+                            "' --sessions 1 --minutes 9 --seed " + std::to_string(seed) + " 2>&1";
+    ASSERT_EQ(run(gen, &out), 0) << gen << "\n" << out;
+    ASSERT_EQ(run("cat '" + name + ".truth.json'", truth), 0);
+    std::string a, b;
+    ASSERT_EQ(run("'" + kPython + "' -m moladis.cli detect '" + name + ".csv' 2>&1", &a), 0) << a;
+    ASSERT_EQ(run("'" + kDevsim + "' --continuous '" + name + ".csv' 2>&1", &b), 0) << b;
+    *py = lines(a);
+    *dev = lines(b);
+  }
 };
 
 TEST_P(DetectCrosscheck, SameThrowsReleaseWithinOneSamplePeakWithinOnePercent) {
@@ -98,23 +113,15 @@ TEST_P(DetectCrosscheck, SameThrowsReleaseWithinOneSamplePeakWithinOnePercent) {
 // both read it from the turn's whip (detectWhipPeak): the same sample on both, within 50 ms of
 // the generator's truth, and an interval that holds the truth.
 TEST_F(DetectCrosscheck, Blind2AThrowWithNoStillAtEitherEndIsFoundAtItsReleaseOnBothSides) {
-  std::string out;
-  const std::string gen = std::string("cd '") + kRepo + "' && '" + kPython +
-                          "' bench/blind2/generate.py '" + dir + "' --sessions 1 --minutes 9 --seed 6230 2>&1";
-  ASSERT_EQ(run(gen, &out), 0) << gen << "\n" << out;
-  const std::string csv = dir + "/blind2-6230.csv";
   std::string truth;
-  ASSERT_EQ(run("cat '" + dir + "/blind2-6230.truth.json'", &truth), 0);
+  std::vector<std::string> a, b;
+  ASSERT_NO_FATAL_FAILURE(detectBlind2(6230, &truth, &a, &b));
   std::smatch m;
   ASSERT_TRUE(std::regex_search(truth, m, std::regex("\"release_s\": ([0-9.]+),\\s*\"peak_speed_mps\": ([0-9.]+)")))
       << truth.substr(0, 400);
   const double true_release_s = std::stod(m[1]), true_peak = std::stod(m[2]);
-  std::string py, dev;
-  ASSERT_EQ(run("'" + kPython + "' -m moladis.cli detect '" + csv + "' 2>&1", &py), 0) << py;
-  ASSERT_EQ(run("'" + kDevsim + "' --continuous '" + csv + "' 2>&1", &dev), 0) << dev;
-  const std::vector<std::string> a = lines(py), b = lines(dev);
-  ASSERT_FALSE(a.empty()) << py;
-  ASSERT_EQ(a.size(), b.size()) << "python:\n" << py << "device:\n" << dev;
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size()) << "python:\n" << ::testing::PrintToString(a) << "device:\n" << ::testing::PrintToString(b);
   for (const std::vector<std::string>* side : {&a, &b}) {
     const std::string& first = side->front();
     EXPECT_NE(first.find("\"no_still_start\""), std::string::npos) << first;
@@ -132,24 +139,16 @@ TEST_F(DetectCrosscheck, Blind2AThrowWithNoStillAtEitherEndIsFoundAtItsReleaseOn
 // is missing at an end: every throw of the session is found within 0.1 s of its release on both
 // sides, at the same sample.
 TEST_F(DetectCrosscheck, Blind2AnEndAnchoredWindowWithItsFarEndOpenIsFoundAtItsRelease) {
-  std::string out;
-  const std::string gen = std::string("cd '") + kRepo + "' && '" + kPython +
-                          "' bench/blind2/generate.py '" + dir + "' --sessions 1 --minutes 9 --seed 6246 2>&1";
-  ASSERT_EQ(run(gen, &out), 0) << gen << "\n" << out;
-  const std::string csv = dir + "/blind2-6246.csv";
   std::string truth;
-  ASSERT_EQ(run("cat '" + dir + "/blind2-6246.truth.json'", &truth), 0);
+  std::vector<std::string> a, b;
+  ASSERT_NO_FATAL_FAILURE(detectBlind2(6246, &truth, &a, &b));
   std::vector<double> releases;
   const std::regex release("\"release_s\": ([0-9.]+)");
   for (auto it = std::sregex_iterator(truth.begin(), truth.end(), release); it != std::sregex_iterator(); ++it)
     releases.push_back(std::stod((*it)[1]));
   ASSERT_EQ(releases.size(), 4u) << truth.substr(0, 600);
-  std::string py, dev;
-  ASSERT_EQ(run("'" + kPython + "' -m moladis.cli detect '" + csv + "' 2>&1", &py), 0) << py;
-  ASSERT_EQ(run("'" + kDevsim + "' --continuous '" + csv + "' 2>&1", &dev), 0) << dev;
-  const std::vector<std::string> a = lines(py), b = lines(dev);
-  ASSERT_EQ(a.size(), releases.size()) << py;
-  ASSERT_EQ(b.size(), releases.size()) << dev;
+  ASSERT_EQ(a.size(), releases.size()) << ::testing::PrintToString(a);
+  ASSERT_EQ(b.size(), releases.size()) << ::testing::PrintToString(b);
   for (size_t i = 0; i < releases.size(); ++i) {
     EXPECT_NEAR(number(a[i], "release_s"), releases[i], 0.1) << a[i];
     EXPECT_NEAR(number(b[i], "release_s"), releases[i], 0.1) << b[i];

@@ -102,11 +102,6 @@ def detect_throws(samples: ImuSamples, settings: DetectSettings = DEFAULT_SETTIN
     return out
 
 
-def unanchored(result: KinematicsResult) -> bool:
-    """No still at either end of the processed window: its speed peak rests on a moving anchor."""
-    return "no_still_start" in result.flags and "no_still_end" in result.flags
-
-
 def open_end(result: KinematicsResult) -> bool:
     """No still at one end of the processed window, or at both: a speed peak far from the turn may
     be drift (detect.cpp detectOpenEnd, the same rule)."""
@@ -134,4 +129,4 @@ def process_window(samples: ImuSamples, w: Window, settings: DetectSettings = DE
 
 
 __all__ = ["DEFAULT_SENSOR", "accepts", "DEFAULT_SETTINGS", "DETECT_SENSORS", "DetectMachine", "DetectSettings", "DetectedThrow", "Window",
-           "detect_throws", "detect_windows", "open_end", "process_window", "unanchored", "window_samples"]
+           "detect_throws", "detect_windows", "open_end", "process_window", "window_samples"]

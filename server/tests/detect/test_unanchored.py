@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from moladis.detect import DEFAULT_SETTINGS, open_end, process_window, unanchored
+from moladis.detect import DEFAULT_SETTINGS, open_end, process_window
 from moladis.detect.features import compute_features, whip_peak
 from moladis.detect.machine import Window
 from moladis.kinematics import simulate_throw
@@ -34,7 +34,7 @@ def _throw_window(seed: int, before_s: float, after_s: float):  # noqa: ANN202
 def test_a_window_with_no_still_at_either_end_keeps_a_peak_near_the_whip_and_replaces_one_far_from_it():
     samples, truth, w = _throw_window(3, 1.5, 0.5)
     d = process_window(samples, w)
-    assert unanchored(d.result), d.result.flags
+    assert {"no_still_start", "no_still_end"} <= set(d.result.flags), d.result.flags
     whip = whip_peak(samples.gyro_dps, w.core_start, w.core_end, DEFAULT_SETTINGS)
     peak = w.start + (w.end - w.start - d.result.peak_index)  # reversed: back on the stream's clock
     s = DEFAULT_SETTINGS
@@ -70,7 +70,7 @@ def test_a_window_with_one_still_missing_takes_the_whips_release_when_its_peak_i
     hot = np.flatnonzero(f.hot[:end + 1])
     w = Window(0, end, int(hot[0]), int(hot[-1]), (0, 100), False)
     d = process_window(samples, w)
-    assert open_end(d.result) and not unanchored(d.result), d.result.flags
+    assert open_end(d.result) and "no_still_start" not in d.result.flags, d.result.flags
     assert d.release_index == d.result.peak_index  # near the whip: kept
     s = DEFAULT_SETTINGS
     narrow = dataclasses.replace(s, whip_peak_before_n=0, whip_peak_after_n=0)
