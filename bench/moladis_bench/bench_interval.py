@@ -125,11 +125,12 @@ def _side_needs(recs, side: str) -> tuple[np.ndarray, np.ndarray]:
     return np.maximum(own, 0.0) / peak, need / peak
 
 
-def _fit_side(groups: list[list[IntervalRecord]], side: str, floor_min: float) -> tuple[float, float]:
+def _fit_side(groups: list[list[IntervalRecord]], side: str, floor_min: float,
+              scales: tuple[float, ...] = SCALES) -> tuple[float, float]:
     """(scale, floor) with the least median half-width over all groups such that in each group at
     most SIDE_MISS of the throws fall outside this side."""
     best = None
-    for scale in SCALES:
+    for scale in scales:
         floor = floor_min
         while True:
             ok, widths = True, []

@@ -1,0 +1,173 @@
+"""The accelerometer's zero-g offset in the field and the unclipped interval (issue 20, round 16).
+
+Why: on blind2 (an independent generator whose IMU carries a zero-g offset of up to +-30 mg per
+axis) the unclipped throws' calibrated intervals held the truth on 21 of 28 (0.75, claim 0.90).
+Removing the generator's own offset from those sessions moves the readings onto the truth
+(round 16 in bench/detection.md): the miss is the offset, not the reconstruction. The interval
+calibration (bench_interval.py) saw only the six-position calibration's residual (sensors.py,
+6 mg one sigma), but a wristband in the field also carries the offset's temperature drift (the
+LSM9DS1's datasheet: +-0.5 mg/degC; a bench calibration at 20 degC and a field at 0-40 degC is
++-10 mg) and an ageing calibration, or none.
+
+What this bench does: every throw of bench_interval's calibration set (its generators, seeds and
+two +-16 g IMUs) gets a field offset on top of the sensor's own, uniform +-FIELD_OFFSET_G per axis
+(drawn per throw and sensor), and each window bench_interval cuts is processed. On the windows with
+no clipped axis, for each ends class, the floors are fitted as bench_interval fits them (each
+generator and window and the pool, SIDE_MISS per side, FLOOR_MARGIN) from the table's floor up:
+the table's 0-axes rows get max(table floor, this floor). Then the coverage of the held-out set
+(torque_chain, and every generator on HELD_OUT_SEEDS, with offsets) under the old and the new
+table. The rule and FIELD_OFFSET_G were fixed before this bench first ran (bench/offset.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import platform
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from .bench_interval import (CALIBRATION_GENERATORS, CALIBRATION_SEEDS, FIT_MIN_GROUP, FLOOR_MARGIN,
+                             HELD_OUT_GENERATORS, HELD_OUT_SEEDS, IntervalRecord, _fit_side, speed_of)
+from .bench_interval_windows import WINDOWS, windows_of
+from .generator_bench import SEED_BASE, available_generators, throw_capture
+from moladis.kinematics.interval_calibration import CALIBRATION, ClassCalibration, calibrated_interval
+from moladis.kinematics.pipeline import process_moladis
+from moladis.kinematics.sensor_stage import fine_grid, simulate_from_motion
+from moladis.kinematics.sensors import split_sensor
+
+FIELD_OFFSET_G = 0.030  # per axis, uniform: calibration residual + temperature drift (see above)
+IMUS = ("lsm9ds1_16g", "bmi270")  # the +-16 g IMUs alone: the 0-axes class is theirs
+OPEN_ENDS = ("closed", "short_open", "long_open")
+
+
+def offset_of(gen: str, seed: int, sensor: str) -> np.ndarray:
+    rng = np.random.default_rng([SEED_BASE + seed, sum(map(ord, gen)), sum(map(ord, sensor)), 16])
+    return rng.uniform(-FIELD_OFFSET_G, FIELD_OFFSET_G, 3)
+
+
+def with_offset(samples, offset_g: np.ndarray, range_g: float):
+    """The samples as the IMU would read them with `offset_g` more zero-g offset (at the rail it stays)."""
+    a = samples.accel_g
+    railed = np.abs(a) >= range_g * (1.0 - 1e-6)
+    moved = np.clip(a + offset_g, -range_g, range_g)
+    return dataclasses.replace(samples, accel_g=np.where(railed, a, moved))
+
+
+def collect(generators, seeds) -> list[IntervalRecord]:
+    makers = available_generators()
+    out = []
+    for gen in generators:
+        for seed in seeds:
+            make = makers[gen]
+            if make is not None:
+                motion = make(np.random.default_rng([SEED_BASE + seed, sum(map(ord, gen))]),
+                              fine_grid(1.0 / split_sensor(IMUS[0])[0].odr_hz)[0], speed_of(seed))
+            for sensor in IMUS:
+                if make is None:
+                    samples, truth = throw_capture(gen, None, seed, sensor, speed_of(seed))
+                else:
+                    samples, truth = simulate_from_motion(motion, sensor, SEED_BASE + seed)
+                range_g = split_sensor(sensor)[0].accel_range_g
+                samples = with_offset(samples, offset_of(gen, seed, sensor), range_g)
+                for window, cut in windows_of(samples, truth.peak_time_s, seed).items():
+                    if cut is None:
+                        continue
+                    r = process_moladis(cut, accel_range_g=range_g)
+                    if r.clipped_axes:
+                        continue
+                    lo, hi = r.own_interval_mps
+                    out.append(IntervalRecord(gen, sensor, seed, truth.peak_speed_mps, r.peak_speed_mps, lo, hi,
+                                              r.peak_speed_low_mps, r.peak_speed_high_mps, 0, False, window,
+                                              "no_still_end" not in r.flags, r.anchor_to_peak_s))
+    return out
+
+
+def fit_offset_floors(records) -> dict[str, ClassCalibration]:
+    """Per ends class: the 0-axes row with its floors raised to what the offset records need."""
+    rows = {}
+    for ends in OPEN_ENDS:
+        row = CALIBRATION[(ends, 0, False)]
+        pooled = [r for r in records if r.ends == ends]
+        groups = [[r for r in pooled if (r.generator, r.window) == (g, w)] for g in CALIBRATION_GENERATORS
+                  for w in WINDOWS]
+        groups = [g for g in groups if len(g) >= FIT_MIN_GROUP] + ([pooled] if len(pooled) >= FIT_MIN_GROUP else [])
+        if not groups:
+            rows[ends] = row
+            continue
+        floors = []
+        for side, have, scale in (("down", row.floor_down, row.scale_down), ("up", row.floor_up, row.scale_up)):
+            _, f = _fit_side(groups, side, 0.0, scales=(scale,))  # the row's scale kept: only the floor moves
+            floors.append(max(have, round(FLOOR_MARGIN * f, 4)) if f > have else have)
+        rows[ends] = ClassCalibration(row.scale_down, row.scale_up, floors[0], floors[1])
+    return rows
+
+
+def coverage(records, rows: dict[str, ClassCalibration] | None):
+    """{(ends, window): (throws, cover, median width %)} under the table (rows: its 0-axes rows replaced)."""
+    table = dict(CALIBRATION)
+    for ends, c in (rows or {}).items():
+        table[(ends, 0, False)] = c
+    out = {}
+    for r in records:
+        lo, hi = calibrated_interval(r.peak_mps, r.own_low_mps, r.own_high_mps, 0, False, table, ends=r.ends)
+        for key in ((r.ends, r.window), (r.ends, "(all)")):
+            out.setdefault(key, []).append((lo <= r.true_peak_mps <= hi, 100.0 * (hi - lo) / r.peak_mps))
+    return {k: (len(v), float(np.mean([c for c, _ in v])), float(np.median([w for _, w in v]))) for k, v in out.items()}
+
+
+def _cached(path: Path | None, generators, seeds):
+    if path is not None and path.exists():
+        return [IntervalRecord(**d) for d in json.loads(path.read_text())]
+    recs = collect(generators, seeds)
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps([asdict(r) for r in recs]))
+    return recs
+
+
+def render(cal, held, rows, seconds) -> list[str]:
+    lines = [f"Field offset: uniform +-{FIELD_OFFSET_G * 1e3:.0f} mg per axis on top of the sensor model's own; "
+             f"IMUs {', '.join(IMUS)}; windows with no clipped axis only.", "",
+             "| ends | old floors down / up % | new floors down / up % |", "|---|---|---|"]
+    for ends in OPEN_ENDS:
+        o, n = CALIBRATION[(ends, 0, False)], rows[ends]
+        lines.append(f"| {ends} | {100 * o.floor_down:.2f} / {100 * o.floor_up:.2f} | "
+                     f"{100 * n.floor_down:.2f} / {100 * n.floor_up:.2f} |")
+    for name, recs in (("Calibration set (the floors were fitted here)", cal),
+                       ("Held out (torque_chain; every generator on the fresh seeds)", held)):
+        old, new = coverage(recs, None), coverage(recs, rows)
+        lines += ["", f"### {name}", "", "| ends | window | throws | cover old | width med % old | cover new "
+                  "| width med % new |", "|---|---|---|---|---|---|---|"]
+        for key in sorted(old):
+            n, c0, w0 = old[key]
+            _, c1, w1 = new[key]
+            lines.append(f"| {key[0]} | {key[1]} | {n} | {c0:.0%} | {w0:.2f} | {c1:.0%} | {w1:.2f} |")
+    lines += ["", f"Run time {seconds:.0f} s on {platform.machine()}, Python {platform.python_version()}."]
+    return lines
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--cache-dir", type=Path, default=None, help="keep/reuse the records here")
+    p.add_argument("--quick", action="store_true", help="two seeds per set (a smoke test)")
+    a = p.parse_args(argv)
+    start = time.perf_counter()
+    cal_seeds, fresh = (CALIBRATION_SEEDS[:2], HELD_OUT_SEEDS[:1]) if a.quick else (CALIBRATION_SEEDS, HELD_OUT_SEEDS)
+    cal = _cached(a.cache_dir and a.cache_dir / "offset-calibration.json", CALIBRATION_GENERATORS, cal_seeds)
+    held = _cached(a.cache_dir and a.cache_dir / "offset-held-out.json", HELD_OUT_GENERATORS, cal_seeds)
+    held += _cached(a.cache_dir and a.cache_dir / "offset-fresh.json", CALIBRATION_GENERATORS + HELD_OUT_GENERATORS,
+                    fresh)
+    rows = fit_offset_floors(cal)
+    print("\n".join(render(cal, held, rows, time.perf_counter() - start)))
+    for ends, c in rows.items():
+        print(f"    (\"{ends}\", 0, *): ClassCalibration({c.scale_down:g}, {c.scale_up:g}, {c.floor_down:.4f}, {c.floor_up:.4f}),")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
