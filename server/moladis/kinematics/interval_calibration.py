@@ -58,36 +58,39 @@ class ClassCalibration:
 
 # (ends, clipped accelerometer axes, add-on fused) -> calibration. Written by `moladis bench interval`.
 CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
-    # A closing still. IMU alone. Unclipped: the pipeline's own error (orientation, drift), ~1 %
-    # each side. Clipped: floors at the class's median twins' half-range (2.76 / 22.14 / 34.33 %):
+    # Nothing clipped (IMU alone or with the add-on: the same samples), every ends: floors raised
+    # to what the accelerometer's field zero-g offset (+-30 mg per axis) moves the peak
+    # (bench_offset.py, bench/offset.md; issue 20 round 16). With 6 mg they were 1.19 / 1.31 %
+    # (closed and short) and 3.05 / 2.89 % (long), and held 21 of blind2's 28 unclipped throws.
+    # A closing still. IMU alone. Clipped: floors at the class's median twins' half-range (2.76 / 22.14 / 34.33 %):
     # one axis holds the peak to a few %, two or three do not (bench/identifiability.md).
-    ("closed", 0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("closed", 0, False): ClassCalibration(1.0, 1.0, 0.0194, 0.0213),
     ("closed", 1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
     ("closed", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
     ("closed", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
     # The add-on fused: it measured through the clip, whatever the axes (one pool, one row each).
-    ("closed", 0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("closed", 0, True): ClassCalibration(1.0, 1.0, 0.0194, 0.0213),
     ("closed", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
     ("closed", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
     ("closed", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
     # No closing still, the peak <= SHORT_OPEN_MAX_S after the anchoring still (an end-anchored
     # detected window: only the follow-through integrated). Never tighter than the closed row.
-    ("short_open", 0, False): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("short_open", 0, False): ClassCalibration(1.0, 1.0, 0.0250, 0.0256),
     ("short_open", 1, False): ClassCalibration(1.0, 3.0, 0.1651, 0.2101),
     ("short_open", 2, False): ClassCalibration(1.0, 4.0, 0.2214, 0.3524),
     ("short_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
-    ("short_open", 0, True): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+    ("short_open", 0, True): ClassCalibration(1.0, 1.0, 0.0250, 0.0256),
     ("short_open", 1, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
     ("short_open", 2, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
     ("short_open", 3, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
     # No closing still, the peak later (a forward window cut in the follow-through: the wind-up and
     # the turn integrated with nothing to remove the drift). Clipped, IMU alone: very wide, and
     # that is the honest answer (bench/interval.md): the drift is not observable without a still.
-    ("long_open", 0, False): ClassCalibration(1.0, 1.0, 0.0305, 0.0289),
+    ("long_open", 0, False): ClassCalibration(1.0, 1.0, 0.0550, 0.0800),
     ("long_open", 1, False): ClassCalibration(1.0, 2.5, 0.2876, 0.3976),
     ("long_open", 2, False): ClassCalibration(1.0, 2.5, 0.2214, 0.4843),
     ("long_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.6316),
-    ("long_open", 0, True): ClassCalibration(1.0, 1.0, 0.0305, 0.0289),
+    ("long_open", 0, True): ClassCalibration(1.0, 1.0, 0.0550, 0.0800),
     ("long_open", 1, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
     ("long_open", 2, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
     ("long_open", 3, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-PIPELINE_VERSION = "moladis-1.10"
+PIPELINE_VERSION = "moladis-1.11"
 STANDARD_GRAVITY_MPS2 = 9.80665
 
 # User-visible quality flags. The codes are stable API (the web and the database store them);

@@ -17,7 +17,7 @@ def test_simulate_then_process(tmp_path, capsys):
         assert key in summary
     assert summary["peak_speed_low_mps"] < summary["peak_speed_mps"] < summary["peak_speed_high_mps"]
     assert summary["peak_speed_reconstructed"] is True  # seed 3 clips for ~200 ms
-    assert summary["pipeline_version"] == "moladis-1.10"
+    assert summary["pipeline_version"] == "moladis-1.11"
     assert summary["samples"] == sim["samples"] == 2856
     assert abs(summary["peak_speed_mps"] / sim["peak_speed_mps"] - 1) < 0.03
     lines = traj.read_text().splitlines()
