@@ -38,10 +38,11 @@ from .generator_bench import SEED_BASE, available_generators, throw_capture
 from moladis.kinematics.interval_calibration import CALIBRATION, ClassCalibration, calibrated_interval
 from moladis.kinematics.pipeline import process_moladis
 from moladis.kinematics.sensor_stage import fine_grid, simulate_from_motion
-from moladis.kinematics.sensors import split_sensor
+from moladis.kinematics.sensors import SENSOR_PAIRS, split_sensor
 
 FIELD_OFFSET_G = 0.030  # per axis, uniform: calibration residual + temperature drift (see above)
-IMUS = ("lsm9ds1_16g", "bmi270")  # the +-16 g IMUs alone: the 0-axes class is theirs
+IMUS = ("lsm9ds1_16g", "bmi270")  # the +-16 g IMUs alone: the 0-axes rows are fitted on them
+ADDON = SENSOR_PAIRS  # the same IMUs with the add-on (step 4): the add-on rows
 OPEN_ENDS = ("closed", "short_open", "long_open")
 
 
@@ -58,7 +59,8 @@ def with_offset(samples, offset_g: np.ndarray, range_g: float):
     return dataclasses.replace(samples, accel_g=np.where(railed, a, moved))
 
 
-def collect(generators, seeds) -> list[IntervalRecord]:
+def collect(generators, seeds, sensors=IMUS + ADDON) -> list[IntervalRecord]:
+    """Windows with no clipped axis (IMUs alone) or with the add-on fused (the pairs)."""
     makers = available_generators()
     out = []
     for gen in generators:
@@ -67,7 +69,7 @@ def collect(generators, seeds) -> list[IntervalRecord]:
             if make is not None:
                 motion = make(np.random.default_rng([SEED_BASE + seed, sum(map(ord, gen))]),
                               fine_grid(1.0 / split_sensor(IMUS[0])[0].odr_hz)[0], speed_of(seed))
-            for sensor in IMUS:
+            for sensor in sensors:
                 if make is None:
                     samples, truth = throw_capture(gen, None, seed, sensor, speed_of(seed))
                 else:
@@ -78,44 +80,70 @@ def collect(generators, seeds) -> list[IntervalRecord]:
                     if cut is None:
                         continue
                     r = process_moladis(cut, accel_range_g=range_g)
-                    if r.clipped_axes:
+                    pair = sensor not in IMUS
+                    if (r.clipped_axes and not (pair and r.highg_fused)) or (pair and not r.clipped_axes):
                         continue
                     lo, hi = r.own_interval_mps
                     out.append(IntervalRecord(gen, sensor, seed, truth.peak_speed_mps, r.peak_speed_mps, lo, hi,
-                                              r.peak_speed_low_mps, r.peak_speed_high_mps, 0, False, window,
+                                              r.peak_speed_low_mps, r.peak_speed_high_mps, r.clipped_axes,
+                                              r.highg_fused, window,
                                               "no_still_end" not in r.flags, r.anchor_to_peak_s))
     return out
 
 
-def fit_offset_floors(records) -> dict[str, ClassCalibration]:
-    """Per ends class: the 0-axes row with its floors raised to what the offset records need."""
+# The rows this bench fits, as they were before it (round 15): the baseline each fit starts from and
+# the "before" columns, so a re-run reproduces the choice whatever the table holds now.
+BEFORE = {("closed", "0 axes"): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+          ("short_open", "0 axes"): ClassCalibration(1.0, 1.0, 0.0119, 0.0131),
+          ("long_open", "0 axes"): ClassCalibration(1.0, 1.0, 0.0305, 0.0289),
+          ("closed", "add-on"): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+          ("short_open", "add-on"): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
+          ("long_open", "add-on"): ClassCalibration(1.0, 1.0, 0.028, 0.0288)}
+
+
+def pool_of(r: IntervalRecord) -> str:
+    """0 axes: the IMUs alone (step 1); add-on: a pair's fused windows, 1-3 axes (step 4)."""
+    if r.clipped_axes == 0 and r.sensor in IMUS:
+        return "0 axes"
+    return "add-on" if r.fused and r.clipped_axes else "-"
+
+
+def table_keys(ends: str, pool: str) -> list[tuple[str, int, bool]]:
+    return [(ends, 0, False), (ends, 0, True)] if pool == "0 axes" else [(ends, a, True) for a in (1, 2, 3)]
+
+
+def fit_offset_floors(records) -> dict[tuple[str, str], ClassCalibration]:
+    """Per (ends, pool): the row with its floors raised to what the offset records need."""
     rows = {}
-    for ends in OPEN_ENDS:
-        row = CALIBRATION[(ends, 0, False)]
-        pooled = [r for r in records if r.ends == ends]
+    for (ends, pool), row in BEFORE.items():
+        pooled = [r for r in records if r.ends == ends and pool_of(r) == pool]
         groups = [[r for r in pooled if (r.generator, r.window) == (g, w)] for g in CALIBRATION_GENERATORS
                   for w in WINDOWS]
         groups = [g for g in groups if len(g) >= FIT_MIN_GROUP] + ([pooled] if len(pooled) >= FIT_MIN_GROUP else [])
         if not groups:
-            rows[ends] = row
+            rows[(ends, pool)] = row
             continue
         floors = []
         for side, have, scale in (("down", row.floor_down, row.scale_down), ("up", row.floor_up, row.scale_up)):
             _, f = _fit_side(groups, side, 0.0, scales=(scale,))  # the row's scale kept: only the floor moves
             floors.append(max(have, round(FLOOR_MARGIN * f, 4)) if f > have else have)
-        rows[ends] = ClassCalibration(row.scale_down, row.scale_up, floors[0], floors[1])
+        rows[(ends, pool)] = ClassCalibration(row.scale_down, row.scale_up, floors[0], floors[1])
     return rows
 
 
-def coverage(records, rows: dict[str, ClassCalibration] | None):
-    """{(ends, window): (throws, cover, median width %)} under the table (rows: its 0-axes rows replaced)."""
+def coverage(records, rows: dict[tuple[str, str], ClassCalibration]):
+    """{(ends, pool, window): (throws, cover, median width %)} under the table with `rows` in it."""
     table = dict(CALIBRATION)
-    for ends, c in (rows or {}).items():
-        table[(ends, 0, False)] = c
+    for (ends, pool), c in rows.items():
+        for key in table_keys(ends, pool):
+            table[key] = c
     out = {}
     for r in records:
-        lo, hi = calibrated_interval(r.peak_mps, r.own_low_mps, r.own_high_mps, 0, False, table, ends=r.ends)
-        for key in ((r.ends, r.window), (r.ends, "(all)")):
+        if pool_of(r) == "-":
+            continue
+        lo, hi = calibrated_interval(r.peak_mps, r.own_low_mps, r.own_high_mps, r.clipped_axes, r.fused, table,
+                                     ends=r.ends)
+        for key in ((r.ends, pool_of(r), r.window), (r.ends, pool_of(r), "(all)")):
             out.setdefault(key, []).append((lo <= r.true_peak_mps <= hi, 100.0 * (hi - lo) / r.peak_mps))
     return {k: (len(v), float(np.mean([c for c, _ in v])), float(np.median([w for _, w in v]))) for k, v in out.items()}
 
@@ -131,22 +159,23 @@ def _cached(path: Path | None, generators, seeds):
 
 
 def render(cal, held, rows, seconds) -> list[str]:
-    lines = [f"Field offset: uniform +-{FIELD_OFFSET_G * 1e3:.0f} mg per axis on top of the sensor model's own; "
-             f"IMUs {', '.join(IMUS)}; windows with no clipped axis only.", "",
-             "| ends | old floors down / up % | new floors down / up % |", "|---|---|---|"]
-    for ends in OPEN_ENDS:
-        o, n = CALIBRATION[(ends, 0, False)], rows[ends]
-        lines.append(f"| {ends} | {100 * o.floor_down:.2f} / {100 * o.floor_up:.2f} | "
+    lines = [f"Field offset: uniform +-{FIELD_OFFSET_G * 1e3:.0f} mg per axis on the IMU, on top of the sensor "
+             f"model's own. 0 axes: {', '.join(IMUS)}, windows with no clipped axis; add-on: {', '.join(ADDON)}, "
+             "windows the add-on measured through (1-3 axes, one row).", "",
+             "| ends | pool | floors before down / up % | floors fitted down / up % |", "|---|---|---|---|"]
+    for key, o in BEFORE.items():
+        n = rows[key]
+        lines.append(f"| {key[0]} | {key[1]} | {100 * o.floor_down:.2f} / {100 * o.floor_up:.2f} | "
                      f"{100 * n.floor_down:.2f} / {100 * n.floor_up:.2f} |")
     for name, recs in (("Calibration set (the floors were fitted here)", cal),
                        ("Held out (torque_chain; every generator on the fresh seeds)", held)):
-        old, new = coverage(recs, None), coverage(recs, rows)
-        lines += ["", f"### {name}", "", "| ends | window | throws | cover old | width med % old | cover new "
-                  "| width med % new |", "|---|---|---|---|---|---|---|"]
+        old, new = coverage(recs, BEFORE), coverage(recs, rows)
+        lines += ["", f"### {name}", "", "| ends | pool | window | throws | cover before | width med % before "
+                  "| cover fitted | width med % fitted |", "|---|---|---|---|---|---|---|---|"]
         for key in sorted(old):
             n, c0, w0 = old[key]
             _, c1, w1 = new[key]
-            lines.append(f"| {key[0]} | {key[1]} | {n} | {c0:.0%} | {w0:.2f} | {c1:.0%} | {w1:.2f} |")
+            lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {n} | {c0:.0%} | {w0:.2f} | {c1:.0%} | {w1:.2f} |")
     lines += ["", f"Run time {seconds:.0f} s on {platform.machine()}, Python {platform.python_version()}."]
     return lines
 
@@ -164,8 +193,9 @@ def main(argv=None) -> int:
                     fresh)
     rows = fit_offset_floors(cal)
     print("\n".join(render(cal, held, rows, time.perf_counter() - start)))
-    for ends, c in rows.items():
-        print(f"    (\"{ends}\", 0, *): ClassCalibration({c.scale_down:g}, {c.scale_up:g}, {c.floor_down:.4f}, {c.floor_up:.4f}),")
+    for (ends, pool), c in rows.items():
+        for key in table_keys(ends, pool):
+            print(f"    {key}: ClassCalibration({c.scale_down:g}, {c.scale_up:g}, {c.floor_down:.4f}, {c.floor_up:.4f}),")
     return 0
 
 
