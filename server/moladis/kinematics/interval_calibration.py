@@ -69,10 +69,12 @@ CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
     ("closed", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),
     ("closed", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
     # The add-on fused: it measured through the clip, whatever the axes (one pool, one row each).
+    # Its rows also carry the IMU's field offset (bench_offset.py step 4; they were 0.69 / 1.25 %
+    # closed, 1.05 / 1.81 % short, 2.80 / 2.88 % long).
     ("closed", 0, True): ClassCalibration(1.0, 1.0, 0.0194, 0.0213),
-    ("closed", 1, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    ("closed", 2, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
-    ("closed", 3, True): ClassCalibration(1.0, 1.0, 0.0069, 0.0125),
+    ("closed", 1, True): ClassCalibration(1.0, 1.0, 0.0163, 0.0181),
+    ("closed", 2, True): ClassCalibration(1.0, 1.0, 0.0163, 0.0181),
+    ("closed", 3, True): ClassCalibration(1.0, 1.0, 0.0163, 0.0181),
     # No closing still, the peak <= SHORT_OPEN_MAX_S after the anchoring still (an end-anchored
     # detected window: only the follow-through integrated). Never tighter than the closed row.
     ("short_open", 0, False): ClassCalibration(1.0, 1.0, 0.0250, 0.0256),
@@ -80,9 +82,9 @@ CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
     ("short_open", 2, False): ClassCalibration(1.0, 4.0, 0.2214, 0.3524),
     ("short_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.3433),
     ("short_open", 0, True): ClassCalibration(1.0, 1.0, 0.0250, 0.0256),
-    ("short_open", 1, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
-    ("short_open", 2, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
-    ("short_open", 3, True): ClassCalibration(1.0, 1.0, 0.0105, 0.0181),
+    ("short_open", 1, True): ClassCalibration(1.0, 1.0, 0.0331, 0.0313),
+    ("short_open", 2, True): ClassCalibration(1.0, 1.0, 0.0331, 0.0313),
+    ("short_open", 3, True): ClassCalibration(1.0, 1.0, 0.0331, 0.0313),
     # No closing still, the peak later (a forward window cut in the follow-through: the wind-up and
     # the turn integrated with nothing to remove the drift). Clipped, IMU alone: very wide, and
     # that is the honest answer (bench/interval.md): the drift is not observable without a still.
@@ -91,9 +93,9 @@ CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
     ("long_open", 2, False): ClassCalibration(1.0, 2.5, 0.2214, 0.4843),
     ("long_open", 3, False): ClassCalibration(1.0, 1.0, 0.3433, 0.6316),
     ("long_open", 0, True): ClassCalibration(1.0, 1.0, 0.0550, 0.0800),
-    ("long_open", 1, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
-    ("long_open", 2, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
-    ("long_open", 3, True): ClassCalibration(1.0, 1.0, 0.0280, 0.0288),
+    ("long_open", 1, True): ClassCalibration(1.0, 1.0, 0.0556, 0.0550),
+    ("long_open", 2, True): ClassCalibration(1.0, 1.0, 0.0556, 0.0550),
+    ("long_open", 3, True): ClassCalibration(1.0, 1.0, 0.0556, 0.0550),
 }
 # No still at either end: the floors span every unanchored window of the choosing sets (432 windows
 # of own 15-24, blind 0-4 and blind2 6200-6215, reading over truth 0.726-4.023, bench_unanchored.py):

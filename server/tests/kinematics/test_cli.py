@@ -122,14 +122,16 @@ def test_highg_columns_measure_through_the_clip(tmp_path, capsys):
     assert "accel_clipped" not in summary["flags"] and "highg_misaligned" not in summary["flags"]
     assert 0.0 < summary["highg_residual_g"] < 0.15  # ADXL375 noise ~0.1 g
     assert abs(summary["peak_speed_mps"] / sim["peak_speed_mps"] - 1) < 0.01
-    # The interval is the fused measurement's, with the add-on class's floors (about 1 % a side,
-    # interval_calibration.py): far narrower than a +-16 g reconstruction's.
+    # The interval is the fused measurement's, with the add-on class's floors (about 1.7 % a side,
+    # the IMU's field offset included: interval_calibration.py): far narrower than a +-16 g
+    # reconstruction's.
     width = summary["peak_speed_high_mps"] - summary["peak_speed_low_mps"]
-    assert 0.0 < width < 0.03 * summary["peak_speed_mps"]
+    assert 0.0 < width < 0.04 * summary["peak_speed_mps"]
     # Without the columns the same capture is an IMU-only reconstruction.
     assert main(["process", str(cap), "--out", str(traj), "--highg-range-g", "10"]) == 0
     capped = json.loads(capsys.readouterr().out)
     assert capped["accel_source"] == "imu"  # the add-on "clipped" at 10 g where the IMU did: not used
+    assert capped["peak_speed_high_mps"] - capped["peak_speed_low_mps"] > width
 
 
 def test_imu_only_summary_says_imu(tmp_path, capsys):

@@ -13,19 +13,19 @@ const IntervalClassCalibration kIntervalCalibration[4][2][4] = {
     // IMU alone: 0, 1, 2, 3 clipped axes
     {{1.0f, 1.0f, 0.0194f, 0.0213f}, {1.25f, 2.5f, 0.0276f, 0.0276f}, {1.0f, 1.0f, 0.2214f, 0.2214f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
     // high-g add-on fused: 0, 1, 2, 3 clipped axes
-    {{1.0f, 1.0f, 0.0194f, 0.0213f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}, {1.0f, 1.0f, 0.0069f, 0.0125f}},
+    {{1.0f, 1.0f, 0.0194f, 0.0213f}, {1.0f, 1.0f, 0.0163f, 0.0181f}, {1.0f, 1.0f, 0.0163f, 0.0181f}, {1.0f, 1.0f, 0.0163f, 0.0181f}},
   },
   {  // no closing still, the peak <= 1.5 s after the anchoring still
     // IMU alone: 0, 1, 2, 3 clipped axes
     {{1.0f, 1.0f, 0.025f, 0.0256f}, {1.0f, 3.0f, 0.1651f, 0.2101f}, {1.0f, 4.0f, 0.2214f, 0.3524f}, {1.0f, 1.0f, 0.3433f, 0.3433f}},
     // high-g add-on fused: 0, 1, 2, 3 clipped axes
-    {{1.0f, 1.0f, 0.025f, 0.0256f}, {1.0f, 1.0f, 0.0105f, 0.0181f}, {1.0f, 1.0f, 0.0105f, 0.0181f}, {1.0f, 1.0f, 0.0105f, 0.0181f}},
+    {{1.0f, 1.0f, 0.025f, 0.0256f}, {1.0f, 1.0f, 0.0331f, 0.0313f}, {1.0f, 1.0f, 0.0331f, 0.0313f}, {1.0f, 1.0f, 0.0331f, 0.0313f}},
   },
   {  // no closing still, the peak later
     // IMU alone: 0, 1, 2, 3 clipped axes
     {{1.0f, 1.0f, 0.055f, 0.08f}, {1.0f, 2.5f, 0.2876f, 0.3976f}, {1.0f, 2.5f, 0.2214f, 0.4843f}, {1.0f, 1.0f, 0.3433f, 0.6316f}},
     // high-g add-on fused: 0, 1, 2, 3 clipped axes
-    {{1.0f, 1.0f, 0.055f, 0.08f}, {1.0f, 1.0f, 0.028f, 0.0288f}, {1.0f, 1.0f, 0.028f, 0.0288f}, {1.0f, 1.0f, 0.028f, 0.0288f}},
+    {{1.0f, 1.0f, 0.055f, 0.08f}, {1.0f, 1.0f, 0.0556f, 0.055f}, {1.0f, 1.0f, 0.0556f, 0.055f}, {1.0f, 1.0f, 0.0556f, 0.055f}},
   },
   {  // no still at either end: the speed is not identifiable (the long_open rows, floors at least 0.7515 / 0.3783)
     // IMU alone: 0, 1, 2, 3 clipped axes
