@@ -82,7 +82,9 @@ def speed_of(seed: int) -> float:
     return lo + (hi - lo) * ((seed * 0.6180339887) % 1.0)
 
 
-def collect(generators, seeds, sensors=SENSORS) -> list[IntervalRecord]:
+def collect(generators, seeds, sensors=SENSORS, *, perturb=None, keep=None) -> list[IntervalRecord]:
+    """`perturb(samples, generator, seed, sensor)`: the samples as some other sensor would read them
+    (bench_offset's field offset); `keep(sensor, result)`: which processed windows to record."""
     makers = available_generators()
     out = []
     for gen in generators:
@@ -96,10 +98,14 @@ def collect(generators, seeds, sensors=SENSORS) -> list[IntervalRecord]:
                     samples, truth = throw_capture(gen, None, seed, sensor, speed_of(seed))
                 else:
                     samples, truth = simulate_from_motion(motion, sensor, SEED_BASE + seed)
+                if perturb is not None:
+                    samples = perturb(samples, gen, seed, sensor)
                 for window, cut in windows_of(samples, truth.peak_time_s, seed).items():
                     if cut is None:  # the detector cut no window around the release: not a capture
                         continue
                     r = process_moladis(cut, accel_range_g=split_sensor(sensor)[0].accel_range_g)
+                    if keep is not None and not keep(sensor, r):
+                        continue
                     own_low, own_high = r.own_interval_mps
                     out.append(IntervalRecord(gen, sensor, seed, truth.peak_speed_mps, r.peak_speed_mps, own_low,
                                               own_high, r.peak_speed_low_mps, r.peak_speed_high_mps, r.clipped_axes,

@@ -31,19 +31,17 @@ from pathlib import Path
 
 import numpy as np
 
+from . import bench_interval
 from .bench_interval import (CALIBRATION_GENERATORS, CALIBRATION_SEEDS, FIT_MIN_GROUP, FLOOR_MARGIN,
-                             HELD_OUT_GENERATORS, HELD_OUT_SEEDS, IntervalRecord, _fit_side, speed_of)
-from .bench_interval_windows import WINDOWS, windows_of
-from .generator_bench import SEED_BASE, available_generators, throw_capture
+                             HELD_OUT_GENERATORS, HELD_OUT_SEEDS, IntervalRecord, _fit_side)
+from .bench_interval_windows import WINDOWS
+from .generator_bench import SEED_BASE
 from moladis.kinematics.interval_calibration import CALIBRATION, ClassCalibration, calibrated_interval
-from moladis.kinematics.pipeline import process_moladis
-from moladis.kinematics.sensor_stage import fine_grid, simulate_from_motion
 from moladis.kinematics.sensors import SENSOR_PAIRS, split_sensor
 
 FIELD_OFFSET_G = 0.030  # per axis, uniform: calibration residual + temperature drift (see above)
 IMUS = ("lsm9ds1_16g", "bmi270")  # the +-16 g IMUs alone: the 0-axes rows are fitted on them
 ADDON = SENSOR_PAIRS  # the same IMUs with the add-on (step 4): the add-on rows
-OPEN_ENDS = ("closed", "short_open", "long_open")
 
 
 def offset_of(gen: str, seed: int, sensor: str) -> np.ndarray:
@@ -59,36 +57,17 @@ def with_offset(samples, offset_g: np.ndarray, range_g: float):
     return dataclasses.replace(samples, accel_g=np.where(railed, a, moved))
 
 
-def collect(generators, seeds, sensors=IMUS + ADDON) -> list[IntervalRecord]:
-    """Windows with no clipped axis (IMUs alone) or with the add-on fused (the pairs)."""
-    makers = available_generators()
-    out = []
-    for gen in generators:
-        for seed in seeds:
-            make = makers[gen]
-            if make is not None:
-                motion = make(np.random.default_rng([SEED_BASE + seed, sum(map(ord, gen))]),
-                              fine_grid(1.0 / split_sensor(IMUS[0])[0].odr_hz)[0], speed_of(seed))
-            for sensor in sensors:
-                if make is None:
-                    samples, truth = throw_capture(gen, None, seed, sensor, speed_of(seed))
-                else:
-                    samples, truth = simulate_from_motion(motion, sensor, SEED_BASE + seed)
-                range_g = split_sensor(sensor)[0].accel_range_g
-                samples = with_offset(samples, offset_of(gen, seed, sensor), range_g)
-                for window, cut in windows_of(samples, truth.peak_time_s, seed).items():
-                    if cut is None:
-                        continue
-                    r = process_moladis(cut, accel_range_g=range_g)
-                    pair = sensor not in IMUS
-                    if (r.clipped_axes and not (pair and r.highg_fused)) or (pair and not r.clipped_axes):
-                        continue
-                    lo, hi = r.own_interval_mps
-                    out.append(IntervalRecord(gen, sensor, seed, truth.peak_speed_mps, r.peak_speed_mps, lo, hi,
-                                              r.peak_speed_low_mps, r.peak_speed_high_mps, r.clipped_axes,
-                                              r.highg_fused, window,
-                                              "no_still_end" not in r.flags, r.anchor_to_peak_s))
-    return out
+def _field(samples, gen: str, seed: int, sensor: str):
+    return with_offset(samples, offset_of(gen, seed, sensor), split_sensor(sensor)[0].accel_range_g)
+
+
+def _kept(sensor: str, r) -> bool:
+    """Windows with no clipped axis (the IMUs alone) or with the add-on fused (the pairs)."""
+    return r.highg_fused and r.clipped_axes > 0 if sensor not in IMUS else r.clipped_axes == 0
+
+
+def collect(generators, seeds) -> list[IntervalRecord]:
+    return bench_interval.collect(generators, seeds, IMUS + ADDON, perturb=_field, keep=_kept)
 
 
 # The rows this bench fits, as they were before it (round 15): the baseline each fit starts from and
