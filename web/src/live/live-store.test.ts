@@ -5,8 +5,8 @@ import { beforeEach, describe, expect, it } from "vitest";
 import { getThrow, openThrowDb, type StoredThrow, type ThrowDb } from "../storage/throw-db";
 import { UploadQueue, type UploadOutcome } from "../storage/upload-queue";
 import type { LiveThrow } from "./live-session";
-import createClient from "openapi-fetch";
-import type { paths } from "../api/schema";
+import type { api } from "../api/client";
+import { neverAnswered } from "../api/test-support";
 import { apiServer, liveStore, type LiveServer } from "./live-store";
 
 /** Stores each UUID once, like the real server; `gate` holds an upload until released. */
@@ -142,11 +142,10 @@ describe("liveStore", () => {
   });
 
   it("a server call made while the queue is held gives up instead of hanging the uploads", async () => {
-    // A half-open connection: the request is never answered; only its signal can end it.
-    const hanging = (request: Request): Promise<Response> =>
-      new Promise((_, reject) => request.signal.addEventListener("abort", () => reject(request.signal.reason as Error)));
-    const client = createClient<paths>({ baseUrl: "http://127.0.0.1:9", fetch: hanging });
-    const live = apiServer(client, 50);
+    // A half-open connection: the request is never answered; only its signal can end it. The stub
+    // is the client (uploader.test.ts says why not a fetch behind openapi-fetch).
+    const never = (_: string, init: { signal?: AbortSignal }) => neverAnswered(init.signal);
+    const live = apiServer({ PATCH: never, DELETE: never } as unknown as typeof api, 50);
     await expect(live.deleteThrow("t1")).rejects.toThrow(/timed? ?out/i);
     await expect(live.moveThrow("t1", 2)).rejects.toThrow(/timed? ?out/i);
   });

@@ -2,6 +2,7 @@
 // capture page saves into: stored on disk before the ACK, uploaded without a tap, idempotent by
 // UUID), and the server for a throw already uploaded when the coach moves or deletes it.
 import { api, call } from "../api/client";
+import { withTimeout } from "../api/timeout";
 import { deleteThrow, getThrow, putThrow, type ThrowDb } from "../storage/throw-db";
 import type { UploadQueue } from "../storage/upload-queue";
 import type { Binding } from "./bindings";
@@ -20,10 +21,10 @@ export const LIVE_SERVER_TIMEOUT_MS = 15_000;
 export function apiServer(client: typeof api = api, timeout_ms = LIVE_SERVER_TIMEOUT_MS): LiveServer {
   return {
     moveThrow: async (throw_id, athlete_id) => {
-      await call(client.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id } }, body: { athlete_id }, signal: AbortSignal.timeout(timeout_ms) }));
+      await withTimeout(timeout_ms, (signal) => call(client.PATCH("/api/throws/{throw_id}", { params: { path: { throw_id } }, body: { athlete_id }, signal })));
     },
     deleteThrow: async (throw_id) => {
-      await call(client.DELETE("/api/throws/{throw_id}", { params: { path: { throw_id } }, signal: AbortSignal.timeout(timeout_ms) }));
+      await withTimeout(timeout_ms, (signal) => call(client.DELETE("/api/throws/{throw_id}", { params: { path: { throw_id } }, signal })));
     },
   };
 }

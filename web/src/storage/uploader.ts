@@ -1,6 +1,7 @@
 // How a stored throw is sent: POST /api/throws with its client UUID, and how each answer
 // maps to what the queue does next.
 import { api, detailOf, hasSession } from "../api/client";
+import { uploadTimeout_ms, withTimeout } from "../api/timeout";
 import type { StoredThrow } from "./throw-db";
 import type { UploadOutcome } from "./upload-queue";
 
@@ -25,25 +26,33 @@ export function outcomeFor(status: number, body: unknown, id: string | null): Up
   return { kind: "rejected", message: `server refused the throw (${status}): ${detail}` };
 }
 
-export async function uploadThrow(record: StoredThrow): Promise<UploadOutcome> {
-  if (!hasSession()) return { kind: "unauthorized", message: "log in to upload" };
-  let result;
-  try {
-    result = await api.POST("/api/throws", {
-      body: {
-        id: record.id,
-        athlete_id: record.athlete_id,
-        session_id: record.session_id,
-        implement_kg: record.implement_kg,
-        measured_distance_m: record.measured_distance_m,
-        notes: record.notes,
-        capture_log_b64: toBase64(record.capture_log),
-      },
-    });
-  } catch (error) {
-    // fetch rejects only when no answer came: offline, server down, connection cut
-    return { kind: "retry", message: `server not reachable (${(error as Error).message}); trying again` };
-  }
-  const { data, error, response } = result;
-  return outcomeFor(response.status, error ?? data, data?.id ?? null);
+// A request on a half-open connection is never answered, and the queue waits on it: each upload
+// gives up (uploadTimeout_ms, by the log's size), then is retried.
+/** The queue's uploader over `client` (tests pass their own client, time-out and session). */
+export function throwUploader(client: typeof api = api, timeoutFor = uploadTimeout_ms, session = hasSession) {
+  return async (record: StoredThrow): Promise<UploadOutcome> => {
+    if (!session()) return { kind: "unauthorized", message: "log in to upload" };
+    let result;
+    try {
+      result = await withTimeout(timeoutFor(record.capture_log.length), (signal) => client.POST("/api/throws", {
+        body: {
+          id: record.id,
+          athlete_id: record.athlete_id,
+          session_id: record.session_id,
+          implement_kg: record.implement_kg,
+          measured_distance_m: record.measured_distance_m,
+          notes: record.notes,
+          capture_log_b64: toBase64(record.capture_log),
+        },
+        signal,
+      }));
+    } catch (error) {
+      // fetch rejects only when no answer came: offline, server down, connection cut, timed out
+      return { kind: "retry", message: `server not reachable (${(error as Error).message}); trying again` };
+    }
+    const { data, error, response } = result;
+    return outcomeFor(response.status, error ?? data, data?.id ?? null);
+  };
 }
+
+export const uploadThrow = throwUploader();

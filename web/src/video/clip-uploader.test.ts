@@ -2,7 +2,8 @@ import "fake-indexeddb/auto";
 import { describe, expect, it } from "vitest";
 import { getClip, openClipDb, saveClip } from "../storage/clip-db";
 import { getThrow, openThrowDb, putThrow, saveDraft } from "../storage/throw-db";
-import { clipOutcomeFor, ClipUploader, type ClipOutcome } from "./clip-uploader";
+import { clipOutcomeFor, ClipUploader, sendClip, type ClipOutcome } from "./clip-uploader";
+import type { StoredClip } from "../storage/clip-db";
 
 let n = 0;
 const roomy = async () => ({ quota: 1e12, usage: 0 });
@@ -63,5 +64,34 @@ describe("clipOutcomeFor", () => {
     expect(clipOutcomeFor(413, { detail: "Video too large: the limit is 4096 bytes, got 5000", code: "video_too_large" })).toEqual({
       kind: "rejected", message: "server refused the video (413): Video too large: the limit is 4096 bytes, got 5000 (video_too_large)",
     });
+  });
+});
+
+describe("sendClip on a connection that stops answering", () => {
+  const clip = { id: "7d4f0e3c-1b2a-4c5d-8e9f-0a1b2c3d4e5f", offset_s: 0, duration_s: 4, width: 640, height: 480,
+    frame_rate_hz: 30, sync_method: "motion", content_type: "video/webm", bytes: new Uint8Array([1, 2, 3]) } as unknown as StoredClip;
+  // As fetch does: the request, and the answer's body, end with an error when the signal aborts.
+  const aborted = (signal: AbortSignal | null | undefined) =>
+    new Promise<never>((_, reject) => signal?.addEventListener("abort", () => reject(signal.reason as Error)));
+
+  it("no answer at all: gives up and is retried", async () => {
+    const hanging = ((_: RequestInfo | URL, init?: RequestInit) => aborted(init?.signal)) as typeof fetch;
+    const outcome = await sendClip(clip, hanging, () => true, () => 50);
+    expect(outcome.kind).toBe("retry");
+    expect(outcome.kind === "retry" && outcome.message).toMatch(/timed? ?out/i);
+  });
+
+  it("an answer whose body never arrives: gives up too, not read as an empty body", async () => {
+    const stalled = (async (_: RequestInfo | URL, init?: RequestInit) => {
+      const body = new ReadableStream({ start(controller) { aborted(init?.signal).catch((e: unknown) => controller.error(e)); } });
+      return new Response(body, { status: 201, headers: { "content-type": "application/json" } });
+    }) as typeof fetch;
+    const outcome = await sendClip(clip, stalled, () => true, () => 50);
+    expect(outcome.kind).toBe("retry");
+  });
+
+  it("a prompt answer is read as before", async () => {
+    const answer = (async () => new Response(JSON.stringify({ id: 1 }), { status: 201 })) as typeof fetch;
+    expect(await sendClip(clip, answer, () => true, () => 5_000)).toEqual(clipOutcomeFor(201, { id: 1 }));
   });
 });

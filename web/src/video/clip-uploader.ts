@@ -3,6 +3,7 @@
 // is stored. PUT is idempotent by content (the same bytes again: 200, nothing stored twice),
 // so a retry after a lost answer is safe.
 import { CSRF_HEADER, detailOf, hasSession } from "../api/client";
+import { uploadTimeout_ms, withTimeout } from "../api/timeout";
 import { allClips, deleteClip, putClip, type ClipDb, type StoredClip } from "../storage/clip-db";
 import { getThrow, type ThrowDb } from "../storage/throw-db";
 import { backoffDelay_ms } from "../storage/upload-queue";
@@ -25,30 +26,38 @@ export function clipOutcomeFor(status: number, body: unknown): ClipOutcome {
   return { kind: "rejected", message: `server refused the video (${status}): ${detail}${code}` };
 }
 
-export async function sendClip(clip: StoredClip): Promise<ClipOutcome> {
-  if (!hasSession()) return { kind: "unauthorized", message: "log in to upload" };
+/** `doFetch`, `session`, `timeoutFor`: tests pass their own. */
+export async function sendClip(clip: StoredClip, doFetch: typeof fetch = fetch, session = hasSession,
+  timeoutFor = uploadTimeout_ms): Promise<ClipOutcome> {
+  if (!session()) return { kind: "unauthorized", message: "log in to upload" };
   const query = new URLSearchParams({
     offset_s: String(clip.offset_s), duration_s: String(clip.duration_s), width: String(clip.width),
     height: String(clip.height), frame_rate_hz: String(clip.frame_rate_hz), sync_method: clip.sync_method,
   });
-  let response: Response;
+  // A half-open connection never answers: the PUT and its answer give up (uploadTimeout_ms, by
+  // the clip's size) and the clip is retried.
+  let answer: { status: number; body: unknown };
   try {
-    response = await fetch(`/api/throws/${clip.id}/video?${query}`, {
-      method: "PUT",
-      headers: { "Content-Type": clip.content_type, [CSRF_HEADER]: "1" },
-      credentials: "same-origin",
-      body: new Blob([clip.bytes as BlobPart], { type: clip.content_type }),
+    answer = await withTimeout(timeoutFor(clip.bytes.length), async (signal) => {
+      const response = await doFetch(`/api/throws/${clip.id}/video?${query}`, {
+        method: "PUT",
+        headers: { "Content-Type": clip.content_type, [CSRF_HEADER]: "1" },
+        credentials: "same-origin",
+        body: new Blob([clip.bytes as BlobPart], { type: clip.content_type }),
+        signal,
+      });
+      let body: unknown = null;
+      try {
+        body = await response.json();
+      } catch (error) {
+        if (signal.aborted) throw error; // the answer stalled: not "no JSON body"
+      }
+      return { status: response.status, body };
     });
   } catch (error) {
     return { kind: "retry", message: `server not reachable (${(error as Error).message}); trying again` };
   }
-  let body: unknown = null;
-  try {
-    body = await response.json();
-  } catch {
-    // no JSON body
-  }
-  return clipOutcomeFor(response.status, body);
+  return clipOutcomeFor(answer.status, answer.body);
 }
 
 export interface ClipQueueState {
