@@ -180,7 +180,9 @@ def fit(records: list[IntervalRecord], twins_pct: dict[int, float], closed: dict
     generator borrows from the class with one axis fewer (same ends and add-on state). Each
     generator and kind of window in a class must be held on its own (a class's windows differ).
     `closed`: keep these rows of the closed classes as they are (issue 22's, checked on whole
-    captures and held out), fit only the classes with no closing still."""
+    captures and held out), fit only the classes with no closing still. These records carry no
+    field offset, so the rows with no clipped axis and the add-on's come out narrower than the
+    table's: bench_offset.py raises those (bench/offset.md)."""
     table: dict = {} if closed is None else {k: c for k, c in closed.items() if k[0] == "closed"}
     for ends, axes, fused in CLASSES:
         if (ends, axes, fused) in table:

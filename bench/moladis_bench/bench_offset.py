@@ -11,12 +11,13 @@ LSM9DS1's datasheet: +-0.5 mg/degC; a bench calibration at 20 degC and a field a
 
 What this bench does: every throw of bench_interval's calibration set (its generators, seeds and
 two +-16 g IMUs) gets a field offset on top of the sensor's own, uniform +-FIELD_OFFSET_G per axis
-(drawn per throw and sensor), and each window bench_interval cuts is processed. On the windows with
-no clipped axis, for each ends class, the floors are fitted as bench_interval fits them (each
-generator and window and the pool, SIDE_MISS per side, FLOOR_MARGIN) from the table's floor up:
-the table's 0-axes rows get max(table floor, this floor). Then the coverage of the held-out set
-(torque_chain, and every generator on HELD_OUT_SEEDS, with offsets) under the old and the new
-table. The rule and FIELD_OFFSET_G were fixed before this bench first ran (bench/offset.md).
+(drawn per throw and sensor), and each window bench_interval cuts is processed. Per ends class,
+on the windows with no clipped axis (the IMUs alone) and, in step 4, on the windows the add-on
+measured through (the same IMUs with it), the floors are fitted as bench_interval fits them (each
+generator and window and the pool, SIDE_MISS per side, FLOOR_MARGIN) from the round-15 row up
+(BEFORE). Then the coverage of the held-out set (torque_chain, and every generator on
+HELD_OUT_SEEDS, with offsets) under the round-15 rows and the fitted ones. The rules and
+FIELD_OFFSET_G were fixed before this bench first ran (bench/offset.md).
 """
 
 from __future__ import annotations
@@ -63,7 +64,9 @@ def _field(samples, gen: str, seed: int, sensor: str):
 
 def _kept(sensor: str, r) -> bool:
     """Windows with no clipped axis (the IMUs alone) or with the add-on fused (the pairs)."""
-    return r.highg_fused and r.clipped_axes > 0 if sensor not in IMUS else r.clipped_axes == 0
+    if sensor in IMUS:
+        return r.clipped_axes == 0
+    return r.highg_fused and r.clipped_axes > 0
 
 
 def collect(generators, seeds) -> list[IntervalRecord]:

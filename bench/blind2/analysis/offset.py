@@ -12,7 +12,6 @@ truth (bench/offset.md, bench/detection.md "Round 16").
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 from pathlib import Path
 
@@ -20,13 +19,10 @@ import numpy as np
 
 from moladis.detect import detect_throws
 from moladis.kinematics import read_capture_csv
+from moladis_bench.bench_offset import with_offset
 
 MATCH_S = 0.5  # score.py's matching: a detection within 0.5 s of a true release
-
-
-def without_offset(samples, offset_g, range_g: float = 16.0):
-    railed = np.abs(samples.accel_g) >= range_g * (1.0 - 1e-6)
-    return dataclasses.replace(samples, accel_g=np.where(railed, samples.accel_g, samples.accel_g - offset_g))
+ACCEL_RANGE_G = 16.0  # blind2's IMU (RESULTS.md: clipped at +-21857 counts)
 
 
 def rows(directory: Path, seed: int) -> list[str]:
@@ -34,7 +30,7 @@ def rows(directory: Path, seed: int) -> list[str]:
     truth = json.loads(base.with_suffix(".truth.json").read_text())
     samples = read_capture_csv(base.with_suffix(".csv"))
     as_made = detect_throws(samples)
-    fixed = detect_throws(without_offset(samples, np.array(truth["accel_bias_g"])))
+    fixed = detect_throws(with_offset(samples, -np.array(truth["accel_bias_g"]), ACCEL_RANGE_G))
     out = []
     for d in as_made:
         if "accel_clipped" in d.result.flags:

@@ -56,14 +56,16 @@ class ClassCalibration:
     floor_up: float
 
 
-# (ends, clipped accelerometer axes, add-on fused) -> calibration. Written by `moladis bench interval`.
+# (ends, clipped accelerometer axes, add-on fused) -> calibration. Written by `moladis bench interval`;
+# the rows with no clipped axis and the add-on's are then raised by bench_offset.py (round 16).
 CALIBRATION: dict[tuple[str, int, bool], ClassCalibration] = {
     # Nothing clipped (IMU alone or with the add-on: the same samples), every ends: floors raised
     # to what the accelerometer's field zero-g offset (+-30 mg per axis) moves the peak
     # (bench_offset.py, bench/offset.md; issue 20 round 16). With 6 mg they were 1.19 / 1.31 %
     # (closed and short) and 3.05 / 2.89 % (long), and held 21 of blind2's 28 unclipped throws.
-    # A closing still. IMU alone. Clipped: floors at the class's median twins' half-range (2.76 / 22.14 / 34.33 %):
-    # one axis holds the peak to a few %, two or three do not (bench/identifiability.md).
+    # A closing still. IMU alone. Clipped: floors at the class's median twins' half-range
+    # (2.76 / 22.14 / 34.33 %): one axis holds the peak to a few %, two or three do not
+    # (bench/identifiability.md).
     ("closed", 0, False): ClassCalibration(1.0, 1.0, 0.0194, 0.0213),
     ("closed", 1, False): ClassCalibration(1.25, 2.5, 0.0276, 0.0276),
     ("closed", 2, False): ClassCalibration(1.0, 1.0, 0.2214, 0.2214),

@@ -26,9 +26,9 @@ export function outcomeFor(status: number, body: unknown, id: string | null): Up
   return { kind: "rejected", message: `server refused the throw (${status}): ${detail}` };
 }
 
-// A request on a half-open connection is never answered, and the queue waits on it: each upload
-// gives up (uploadTimeout_ms, by the log's size), then is retried.
-/** The queue's uploader over `client` (tests pass their own client, time-out and session). */
+/** The queue's uploader over `client` (tests pass their own client, time-out and session). A
+ * request on a half-open connection is never answered and the queue would wait on it: each
+ * upload gives up (uploadTimeout_ms, by the log's size) and is retried. */
 export function throwUploader(client: typeof api = api, timeoutFor = uploadTimeout_ms, session = hasSession) {
   return async (record: StoredThrow): Promise<UploadOutcome> => {
     if (!session()) return { kind: "unauthorized", message: "log in to upload" };
