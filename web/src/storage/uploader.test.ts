@@ -1,3 +1,4 @@
+import { createServer, type Socket } from "node:net";
 import createClient from "openapi-fetch";
 import { describe, expect, it } from "vitest";
 import type { api } from "../api/client";
@@ -54,6 +55,24 @@ describe("throwUploader", () => {
     const outcome = await upload(record);
     expect(outcome.kind).toBe("retry");
     expect(outcome.kind === "retry" && outcome.message).toMatch(/timed? ?out/i);
+  });
+
+  it("the same over a real socket: a loopback server that accepts and never answers", async () => {
+    // Node's own fetch on a half-open connection, not a stub: the upload still ends in a retry.
+    const sockets: Socket[] = [];
+    const server = createServer((socket) => { sockets.push(socket); });
+    await new Promise<void>((resolve) => server.listen(0, "127.0.0.1", resolve));
+    const { port } = server.address() as { port: number };
+    try {
+      const upload = throwUploader(createClient<paths>({ baseUrl: `http://127.0.0.1:${port}` }), () => 200, () => true);
+      const outcome = await upload(record);
+      expect(outcome.kind).toBe("retry");
+      expect(outcome.kind === "retry" && outcome.message).toMatch(/timed? ?out/i);
+      expect(sockets.length).toBe(1); // the request did reach the server
+    } finally {
+      sockets.forEach((socket) => socket.destroy());
+      await new Promise((resolve) => server.close(resolve));
+    }
   });
 
   it("sends the throw with its UUID and the log in base64, and reads the stored id", async () => {
